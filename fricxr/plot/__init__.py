@@ -1,0 +1,1 @@
+"""fricxr.plot"""

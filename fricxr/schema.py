@@ -1,0 +1,445 @@
+"""The fricxr data model: canonical names, dimensions, units and checks.
+
+Every labelled object fricxr reads, makes or writes follows this module.
+Quantities are SI (m, s, Pa, m/s, Hz), temperatures degC, filler contents phr;
+the unit is the string ``attrs["units"]`` of each variable and coordinate.
+
+Kinds of dataset (``kind`` argument of :func:`validate`)
+--------------------------------------------------------
+``"dma_sweep"``
+    ``storage_modulus``, ``loss_modulus`` [Pa] over ``temperature`` [degC] and
+    ``frequency`` [Hz]; ``attrs["deformation"]`` is ``"shear"`` or ``"tensile"``.
+``"master_curve"``
+    the same moduli over reduced ``frequency`` [Hz] with
+    ``attrs["reference_temperature"]`` [degC].
+``"shifts"``
+    ``log_aT`` [decades] over ``temperature``; reduced frequency = a_T · f.
+``"profile"``
+    ``height`` [m] over ``x`` [m]; optionally a ``line`` dim (several scans)
+    or ``y`` and ``x`` (areal scan).
+``"hdc"``
+    ``hdc`` [m^2] over ``lag`` [m].
+``"descriptors"``
+    surface descriptors ``D1``, ``D2``, ``xi_perp``, ``xi_par``, ``lambda2``
+    (and ``s``) as scalars or over ``substrate``.
+``"friction"``
+    ``mu`` over ``velocity`` [m/s], optionally with ``filler`` [phr]
+    (label coordinate ``sample``), ``substrate`` and ``condition``.
+"""
+
+from __future__ import annotations
+
+import datetime as _dt
+import hashlib
+import json
+import os
+
+import numpy as np
+import xarray as xr
+
+from . import units as _units
+from .errors import FricxrTypeError, SchemaError, UnitError
+
+# --------------------------------------------------------------------------
+# canonical names
+# --------------------------------------------------------------------------
+
+#: name -> (canonical unit, long_name)
+VARIABLES: dict[str, tuple[str, str]] = {
+    # coordinates
+    "temperature": ("degC", "temperature"),
+    "frequency": ("Hz", "frequency"),
+    "omega": ("rad/s", "angular frequency"),
+    "x": ("m", "position along the profile"),
+    "y": ("m", "position across the profile"),
+    "line": ("1", "profile line index"),
+    "lag": ("m", "lateral lag"),
+    "velocity": ("m/s", "sliding velocity"),
+    "filler": ("phr", "filler content"),
+    "substrate": ("1", "substrate"),
+    "condition": ("1", "test condition (wet or dry)"),
+    "sample": ("1", "sample label"),
+    "relaxation_time": ("s", "relaxation time"),
+    # DMA
+    "storage_modulus": ("Pa", "storage modulus"),
+    "loss_modulus": ("Pa", "loss modulus"),
+    "complex_modulus": ("Pa", "magnitude of the complex modulus"),
+    "tan_delta": ("1", "loss factor tan delta"),
+    "measured_temperature": ("degC", "measured temperature"),
+    "log_aT": ("1", "horizontal shift factor log10 a_T (reduced frequency = a_T f)"),
+    "log_bT_storage": ("1", "vertical shift factor log10 b_T of the storage modulus"),
+    "log_bT_loss": ("1", "vertical shift factor log10 b_T of the loss modulus"),
+    "relaxation_strength": ("Pa", "Prony relaxation strength"),
+    "equilibrium_modulus": ("Pa", "equilibrium modulus"),
+    "relaxation_spectrum": ("Pa", "relaxation spectrum H(tau) per d ln tau"),
+    "m": ("1", "negative slope of the relaxation spectrum"),
+    "n": ("1", "adhesion exponent n = (1 - m)/(2 - m)"),
+    "modulus_ratio": ("1", "modulus step E_inf/E_0"),
+    # surface
+    "height": ("m", "height"),
+    "hdc": ("m^2", "height-difference correlation"),
+    "pair_count": ("1", "number of valid pairs"),
+    "psd": ("m^3", "one-sided power spectral density of height"),
+    "wavenumber": ("1/m", "wavenumber"),
+    "D1": ("1", "fractal dimension of the mesoscopic range"),
+    "D2": ("1", "fractal dimension of the microscopic range"),
+    "xi_perp": ("m", "vertical cut-off length"),
+    "xi_par": ("m", "lateral cut-off length"),
+    "lambda2": ("m", "cross-over length between the two scaling ranges"),
+    "s": ("1", "affine summit parameter"),
+    "sigma_hd": ("m", "standard deviation of the height distribution"),
+    "z_max": ("m", "fixed point of the summit map"),
+    # friction
+    "mu": ("1", "friction coefficient"),
+    "mu_hys": ("1", "hysteresis friction coefficient"),
+    "mu_adh": ("1", "adhesion friction coefficient"),
+    "mu_simulated": ("1", "simulated friction coefficient"),
+    "residual": ("1", "measured minus simulated friction coefficient"),
+    "pressure": ("Pa", "nominal pressure"),
+    "lambda_min": ("m", "cut-off length"),
+    "gap_distance": ("m", "gap distance"),
+    "penetration_depth": ("m", "mean penetration depth"),
+    "t": ("1", "gap distance over sigma of the height distribution"),
+    "t_s": ("1", "gap distance over sigma of the summit distribution"),
+    "contact_area_ratio": ("1", "real over nominal contact area"),
+    "shear_strength": ("Pa", "interfacial shear strength"),
+    "b": ("1", "excitation-depth factor"),
+    "tau0": ("Pa", "interfacial shear strength at low velocity"),
+    "vc": ("m/s", "critical velocity of adhesion"),
+}
+
+#: Required variables and dims of each kind.
+KINDS: dict[str, dict] = {
+    "dma_sweep": {"vars": ("storage_modulus", "loss_modulus"), "dims": ("temperature", "frequency"), "positive": ("frequency",)},
+    "master_curve": {"vars": ("storage_modulus", "loss_modulus"), "dims": ("frequency",), "positive": ("frequency",), "attrs": ("reference_temperature",)},
+    "shifts": {"vars": ("log_aT",), "dims": ("temperature",), "attrs": ("reference_temperature",)},
+    "profile": {"vars": ("height",), "dims": ("x",), "min_points": 16},
+    "hdc": {"vars": ("hdc",), "dims": ("lag",), "positive": ("lag",)},
+    "descriptors": {"vars": ("D1", "D2", "xi_perp", "xi_par", "lambda2"), "dims": ()},
+    "friction": {"vars": ("mu",), "dims": ("velocity",), "positive": ("velocity",)},
+}
+
+#: Variables that must not be negative where finite.
+NON_NEGATIVE = {"storage_modulus", "hdc", "pair_count", "xi_perp", "xi_par", "lambda2", "mu", "velocity", "lag"}
+
+DEFORMATIONS = ("shear", "tensile")
+
+
+def canonical_unit(name: str) -> str:
+    """Canonical unit string of a canonical variable or coordinate name."""
+    try:
+        return VARIABLES[name][0]
+    except KeyError:
+        raise SchemaError(f"{name!r} is not a canonical fricxr name; known names: {sorted(VARIABLES)}") from None
+
+
+def set_attrs(da: xr.DataArray, name: str | None = None, **extra) -> xr.DataArray:
+    """Return ``da`` with the canonical ``units`` and ``long_name`` of ``name`` attached."""
+    name = name or da.name
+    unit, long_name = VARIABLES[name]
+    da = da.copy(deep=False)
+    da.attrs = {**da.attrs, "units": unit, "long_name": long_name, **extra}
+    return da
+
+
+def annotate(ds: xr.Dataset | xr.DataArray):
+    """Attach canonical units/long_names to every canonical variable and coordinate lacking them."""
+    out = ds.copy(deep=False)
+    items = list(out.coords.items()) + (list(out.data_vars.items()) if isinstance(out, xr.Dataset) else [])
+    for key, var in items:
+        if key in VARIABLES and "units" not in var.attrs:
+            unit, long_name = VARIABLES[key]
+            var.attrs.update(units=unit, long_name=var.attrs.get("long_name", long_name))
+    if isinstance(out, xr.DataArray) and out.name in VARIABLES and "units" not in out.attrs:
+        out.attrs.update(units=VARIABLES[out.name][0], long_name=VARIABLES[out.name][1])
+    return out
+
+
+# --------------------------------------------------------------------------
+# constructors (units explicit, converted to SI here and only here)
+# --------------------------------------------------------------------------
+
+def _array(name, values, unit, what=None):
+    what = what or name
+    values = np.asarray(values, dtype=float)
+    canon = canonical_unit(name)
+    if unit is None:
+        raise UnitError(f"{what}: give its unit explicitly (for example units={{'{name}': '{canon}'}}).")
+    return _units.to_canonical(values, unit, canon, what=what)
+
+
+def _var(name, dims, values, unit=None):
+    unit = canonical_unit(name) if unit is None else unit
+    data = _array(name, values, unit)
+    return xr.Variable(dims, data, {"units": canonical_unit(name), "long_name": VARIABLES[name][1]})
+
+
+def dma_sweep(temperature, frequency, storage_modulus, loss_modulus, *, deformation="shear",
+              temperature_unit="degC", frequency_unit="Hz", modulus_unit="Pa", attrs=None) -> xr.Dataset:
+    """Build a DMA sweep Dataset from a temperature × frequency grid.
+
+    Parameters
+    ----------
+    temperature : array_like, shape (nT,)
+        Isotherm temperatures in ``temperature_unit``.
+    frequency : array_like, shape (nf,)
+        Test frequencies in ``frequency_unit`` ('Hz' or 'rad/s').
+    storage_modulus, loss_modulus : array_like, shape (nT, nf)
+        Moduli in ``modulus_unit``; NaN marks missing points.
+    deformation : {'shear', 'tensile'}
+        What the moduli are: G (shear) or E (tensile).  No conversion is made.
+    """
+    if deformation not in DEFORMATIONS:
+        raise SchemaError(f"deformation={deformation!r}: use 'shear' or 'tensile'.")
+    t = _var("temperature", ("temperature",), temperature, temperature_unit)
+    f = _var("frequency", ("frequency",), frequency, frequency_unit)
+    ds = xr.Dataset(
+        {
+            "storage_modulus": _var("storage_modulus", ("temperature", "frequency"), storage_modulus, modulus_unit),
+            "loss_modulus": _var("loss_modulus", ("temperature", "frequency"), loss_modulus, modulus_unit),
+        },
+        coords={"temperature": t, "frequency": f},
+        attrs={"deformation": deformation, **(attrs or {})},
+    )
+    return validate(ds, "dma_sweep")
+
+
+def master_curve(frequency, storage_modulus, loss_modulus, *, reference_temperature, deformation="shear",
+                 frequency_unit="Hz", modulus_unit="Pa", temperature_unit="degC", attrs=None) -> xr.Dataset:
+    """Build a master-curve Dataset over reduced frequency at a reference temperature."""
+    if deformation not in DEFORMATIONS:
+        raise SchemaError(f"deformation={deformation!r}: use 'shear' or 'tensile'.")
+    f = _var("frequency", ("frequency",), frequency, frequency_unit)
+    tref = float(_units.to_canonical(reference_temperature, temperature_unit, "degC", what="reference_temperature"))
+    ds = xr.Dataset(
+        {
+            "storage_modulus": _var("storage_modulus", ("frequency",), storage_modulus, modulus_unit),
+            "loss_modulus": _var("loss_modulus", ("frequency",), loss_modulus, modulus_unit),
+        },
+        coords={"frequency": f},
+        attrs={"deformation": deformation, "reference_temperature": tref, **(attrs or {})},
+    )
+    ds = ds.sortby("frequency")
+    return validate(ds, "master_curve")
+
+
+def profile(height, x=None, *, dx=None, height_unit="m", x_unit="m", lines=None, attrs=None) -> xr.Dataset:
+    """Build a line-profile Dataset (``height`` over ``x``, optionally over ``line``).
+
+    Give either the positions ``x`` or the uniform spacing ``dx``.  A 2-D
+    ``height`` of shape (n_lines, n_x) gives a ``line`` dim.
+    """
+    h = np.asarray(height, dtype=float)
+    if h.ndim not in (1, 2):
+        raise SchemaError(f"height: expected 1-D (x) or 2-D (line, x) values, got shape {h.shape}.")
+    nx = h.shape[-1]
+    if x is None:
+        if dx is None:
+            raise SchemaError("profile: give the positions x or the spacing dx.")
+        x = np.arange(nx) * float(dx)
+    dims = ("x",) if h.ndim == 1 else ("line", "x")
+    coords = {"x": _var("x", ("x",), x, x_unit)}
+    if h.ndim == 2:
+        coords["line"] = ("line", np.arange(h.shape[0]) if lines is None else np.asarray(lines))
+    ds = xr.Dataset({"height": _var("height", dims, h, height_unit)}, coords=coords, attrs=dict(attrs or {}))
+    return validate(ds, "profile")
+
+
+def areal_profile(height, x, y, *, height_unit="m", x_unit="m", y_unit="m", attrs=None) -> xr.Dataset:
+    """Build an areal scan (``height`` over ``y``, ``x``)."""
+    ds = xr.Dataset(
+        {"height": _var("height", ("y", "x"), height, height_unit)},
+        coords={"x": _var("x", ("x",), x, x_unit), "y": _var("y", ("y",), y, y_unit)},
+        attrs=dict(attrs or {}),
+    )
+    return validate(ds, "profile")
+
+
+def friction(velocity, mu, *, velocity_unit="m/s", dims=("velocity",), coords=None, attrs=None) -> xr.Dataset:
+    """Build a friction Dataset (``mu`` over ``velocity`` and optional extra dims).
+
+    ``dims`` names the axes of ``mu`` (``velocity`` among them); ``coords``
+    gives the other coordinates, for example ``{"filler": [0, 40],
+    "substrate": ["granite"], "condition": ["wet", "dry"]}``.
+    """
+    coords = dict(coords or {})
+    c = {"velocity": _var("velocity", ("velocity",), velocity, velocity_unit)}
+    for key, values in coords.items():
+        values = np.asarray(values)
+        c[key] = xr.Variable((key,), values, {"units": VARIABLES.get(key, ("1",))[0]} if values.dtype.kind in "fiu" else {})
+    ds = xr.Dataset({"mu": _var("mu", dims, mu, "1")}, coords=c, attrs=dict(attrs or {}))
+    return validate(ds, "friction")
+
+
+# --------------------------------------------------------------------------
+# validation
+# --------------------------------------------------------------------------
+
+def _check_coordinate(ds, dim, kind, positive):
+    if dim not in ds.coords:
+        raise SchemaError(f"{kind}: dimension {dim!r} has no coordinate; assign one with .assign_coords({dim}=...).")
+    coord = ds[dim]
+    if coord.dtype.kind not in "fiu":
+        return
+    values = np.asarray(coord.values, dtype=float)
+    if not np.all(np.isfinite(values)):
+        raise SchemaError(f"{kind}: coordinate {dim!r} has NaN or inf values; drop or fix those entries.")
+    if np.unique(values).size != values.size:
+        dup = values[np.r_[False, np.diff(np.sort(values)) == 0]]
+        raise SchemaError(f"{kind}: coordinate {dim!r} has duplicated values {np.unique(dup)[:5]}; average or drop duplicates (e.g. ds.groupby('{dim}').mean()).")
+    d = np.diff(values)
+    if values.size > 1 and not (np.all(d > 0) or np.all(d < 0)):
+        raise SchemaError(f"{kind}: coordinate {dim!r} is not monotonic; sort it with ds.sortby('{dim}').")
+    if dim in positive and np.any(values <= 0):
+        raise SchemaError(f"{kind}: coordinate {dim!r} must be positive; found {values[values <= 0][:5]}.")
+
+
+def _check_units(var, name, kind):
+    canon = VARIABLES.get(name, (None,))[0]
+    if canon is None:
+        return
+    unit = var.attrs.get("units")
+    if unit is None:
+        if canon == "1":
+            return
+        raise UnitError(f"{kind}: {name!r} has no attrs['units']; set it (canonical: {canon!r}).")
+    _units.check_convertible(unit, canon, what=f"{kind}: {name!r}")
+    if not _units.same_unit(unit, canon):
+        raise UnitError(
+            f"{kind}: {name!r} is in {unit!r}; fricxr works in {canon!r}. "
+            f"Convert at the edge with fricxr.to_canonical_units(ds)."
+        )
+
+
+def validate(obj, kind: str):
+    """Check that ``obj`` is a valid fricxr object of the given ``kind``.
+
+    Checks dims, unique monotonic coordinates, units present and canonical,
+    finite values (NaN allowed as a mask, inf never) and physical signs.
+    Returns ``obj`` unchanged so that it can be used inline.
+
+    Raises
+    ------
+    SchemaError, UnitError
+        With a message naming the variable, the problem and the fix.
+    """
+    if kind not in KINDS:
+        raise SchemaError(f"unknown kind {kind!r}; use one of {sorted(KINDS)}.")
+    if isinstance(obj, xr.DataArray):
+        if obj.name is None:
+            raise SchemaError(f"{kind}: the DataArray has no name; name it, e.g. da.rename('{KINDS[kind]['vars'][0]}').")
+        obj_ds = obj.to_dataset()
+    elif isinstance(obj, xr.Dataset):
+        obj_ds = obj
+    else:
+        raise FricxrTypeError(f"{kind}: expected an xarray Dataset or DataArray, got {type(obj).__name__}.")
+    spec = KINDS[kind]
+    for name in spec["vars"]:
+        if name not in obj_ds.data_vars and name not in obj_ds.coords:
+            raise SchemaError(f"{kind}: variable {name!r} is missing; present are {list(obj_ds.data_vars)}.")
+    for dim in spec["dims"]:
+        if dim not in obj_ds.dims:
+            raise SchemaError(f"{kind}: dimension {dim!r} is missing; dims are {tuple(obj_ds.dims)}.")
+        _check_coordinate(obj_ds, dim, kind, spec.get("positive", ()))
+    for attr in spec.get("attrs", ()):
+        if attr not in obj_ds.attrs:
+            raise SchemaError(f"{kind}: attrs[{attr!r}] is missing; set it (degC).")
+    if kind in ("dma_sweep", "master_curve"):
+        deformation = obj_ds.attrs.get("deformation")
+        if deformation not in DEFORMATIONS:
+            raise SchemaError(f"{kind}: attrs['deformation'] is {deformation!r}; set 'shear' (G) or 'tensile' (E).")
+    if kind == "profile":
+        n = obj_ds.sizes["x"]
+        if n < spec["min_points"]:
+            raise SchemaError(f"profile: only {n} points along x; at least {spec['min_points']} are needed.")
+        if not np.any(np.isfinite(obj_ds["height"].values)):
+            raise SchemaError("profile: 'height' is all NaN; nothing to analyse (check the reader's trimming and dropouts).")
+    for name in list(obj_ds.data_vars) + list(obj_ds.coords):
+        var = obj_ds[name]
+        if name in VARIABLES:
+            _check_units(var, name, kind)
+        if var.dtype.kind == "f":
+            values = np.asarray(var.values)
+            if np.any(np.isinf(values)):
+                raise SchemaError(f"{kind}: {name!r} contains inf values; replace them with NaN to mask or fix the source.")
+            if name in NON_NEGATIVE and np.any(values[np.isfinite(values)] < 0):
+                raise SchemaError(f"{kind}: {name!r} has negative values; it must be >= 0 (mask bad points with NaN).")
+    return obj
+
+
+def to_canonical_units(ds):
+    """Return a copy of ``ds`` with every canonical variable converted to its canonical unit."""
+    out = ds.copy()
+    for name in list(out.coords) + (list(out.data_vars) if isinstance(out, xr.Dataset) else []):
+        if name in VARIABLES and "units" in out[name].attrs:
+            canon = VARIABLES[name][0]
+            unit = out[name].attrs["units"]
+            if not _units.same_unit(unit, canon):
+                values = _units.to_canonical(out[name].values, unit, canon, what=name)
+                attrs = {**out[name].attrs, "units": canon}
+                if name in out.coords:
+                    out = out.assign_coords({name: (out[name].dims, values, attrs)})
+                else:
+                    out[name] = (out[name].dims, values, attrs)
+    return out
+
+
+# --------------------------------------------------------------------------
+# provenance
+# --------------------------------------------------------------------------
+
+def file_sha256(path) -> str:
+    """SHA-256 hex digest of a file."""
+    h = hashlib.sha256()
+    with open(path, "rb") as fh:
+        for chunk in iter(lambda: fh.read(1 << 20), b""):
+            h.update(chunk)
+    return h.hexdigest()
+
+
+def _jsonable(value):
+    if isinstance(value, (np.generic,)):
+        return value.item()
+    if isinstance(value, np.ndarray):
+        return value.tolist()
+    if isinstance(value, (xr.DataArray, xr.Dataset)):
+        return f"<{type(value).__name__} {getattr(value, 'name', '')}>"
+    if isinstance(value, (list, tuple)):
+        return [_jsonable(v) for v in value]
+    if isinstance(value, dict):
+        return {str(k): _jsonable(v) for k, v in value.items()}
+    if isinstance(value, (str, int, float, bool)) or value is None:
+        return value
+    return repr(value)
+
+
+def add_provenance(obj, step: str, *, parameters: dict | None = None, source=None):
+    """Return ``obj`` with provenance attrs (netCDF-safe strings) added.
+
+    Sets ``fricxr_version``, appends a line to the CF ``history`` attr, and
+    records ``source_file``/``source_sha256`` (when ``source`` is a path) and
+    ``<step>_parameters`` (JSON) for the step.
+    """
+    from . import __version__
+
+    out = obj.copy(deep=False)
+    out.attrs = dict(obj.attrs)
+    now = _dt.datetime.now(_dt.timezone.utc).isoformat(timespec="seconds")
+    out.attrs["fricxr_version"] = __version__
+    line = f"{now} fricxr {__version__}: {step}"
+    out.attrs["history"] = (out.attrs.get("history", "") + "\n" + line).strip()
+    if parameters is not None:
+        out.attrs[f"{step}_parameters"] = json.dumps(_jsonable(parameters), sort_keys=True)
+    if source is not None:
+        path = os.fspath(source)
+        out.attrs["source_file"] = os.path.basename(path)
+        if os.path.isfile(path):
+            out.attrs["source_sha256"] = file_sha256(path)
+    return out
+
+
+__all__ = [
+    "VARIABLES", "KINDS", "DEFORMATIONS", "canonical_unit", "set_attrs", "annotate",
+    "dma_sweep", "master_curve", "profile", "areal_profile", "friction",
+    "validate", "to_canonical_units", "add_provenance", "file_sha256",
+]
