@@ -1,0 +1,121 @@
+"""Shift-factor laws (kernels on plain arrays; MODEL.md 3.2).
+
+Conventions
+-----------
+* Horizontal: reduced frequency = a_T · f, a_T < 1 above the reference
+  temperature.  WLF in Ferry's form with C1 > 0 (MODEL.md 3.2)::
+
+      log10 a_T = -C1 (T - Tr) / (C2 + T - Tr)
+
+  The chapter writes the same law with the sign absorbed, C1_signed = -C1;
+  :func:`wlf_from_signed` / :func:`wlf_to_signed` convert.
+* Arrhenius (horizontal below Tg, or the vertical shifts of MODEL.md 3.2)::
+
+      log10 a = A (1/T - 1/Tr),  T in K,  A = E_a / (R ln 10)  [K]
+
+* Density-temperature (Ferry) vertical shift: b_T = rho T / (rho0 T0).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+#: Gas constant [J/(mol K)].
+R_GAS = 8.314462618
+#: 0 degC in kelvin.
+T0_KELVIN = 273.15
+
+
+def wlf_log_aT(temperature, C1, C2, reference_temperature):
+    """WLF horizontal shift, Ferry's convention (MODEL.md 3.2).
+
+    Parameters
+    ----------
+    temperature : array_like
+        Temperature T [degC].
+    C1 : float or array_like
+        Ferry's C1 > 0 [1] (the chapter's signed C1 = -3.85 is C1 = +3.85 here).
+    C2 : float or array_like
+        C2 [K].
+    reference_temperature : float or array_like
+        Tr [degC].
+
+    Returns
+    -------
+    ndarray
+        log10 a_T = -C1 (T - Tr)/(C2 + T - Tr) [1]; NaN where T - Tr <= -C2
+        (beyond the WLF singularity, where the law has no meaning).
+    """
+    dt = np.asarray(temperature, dtype=float) - np.asarray(reference_temperature, dtype=float)
+    denom = np.asarray(C2, dtype=float) + dt
+    with np.errstate(divide="ignore", invalid="ignore"):
+        out = -np.asarray(C1, dtype=float) * dt / denom
+    return np.where(denom > 0, out, np.nan)
+
+
+def wlf_from_signed(C1_signed, C2):
+    """Convert the chapter's signed WLF constants (log a_T = C1 ΔT/(C2+ΔT)) to Ferry's (C1 > 0)."""
+    return -np.asarray(C1_signed, dtype=float), np.asarray(C2, dtype=float)
+
+
+def wlf_to_signed(C1, C2):
+    """Convert Ferry's WLF constants (C1 > 0) to the chapter's signed form (C1_signed = -C1)."""
+    return -np.asarray(C1, dtype=float), np.asarray(C2, dtype=float)
+
+
+def wlf_shift_reference(C1, C2, reference_temperature, new_reference):
+    """Re-express WLF constants at another reference temperature (Ferry 11-21).
+
+    C2' = C2 + (T'r - Tr), C1' = C1 C2 / C2'.
+    """
+    c2n = np.asarray(C2, dtype=float) + (np.asarray(new_reference, float) - np.asarray(reference_temperature, float))
+    return np.asarray(C1, dtype=float) * np.asarray(C2, dtype=float) / c2n, c2n
+
+
+def arrhenius_log(temperature, slope, reference_temperature):
+    """Arrhenius law log10 a = A (1/T - 1/Tr) with T in K (MODEL.md 3.2).
+
+    Parameters
+    ----------
+    temperature, reference_temperature : array_like
+        [degC].
+    slope : float or array_like
+        A = E_a/(R ln 10) [K].
+    """
+    tk = np.asarray(temperature, dtype=float) + T0_KELVIN
+    trk = np.asarray(reference_temperature, dtype=float) + T0_KELVIN
+    return np.asarray(slope, dtype=float) * (1.0 / tk - 1.0 / trk)
+
+
+def activation_energy(slope):
+    """E_a [J/mol] from the Arrhenius slope A [K] (A = E_a/(R ln 10))."""
+    return np.asarray(slope, dtype=float) * R_GAS * np.log(10.0)
+
+
+def arrhenius_slope(activation_energy_j_mol):
+    """Arrhenius slope A [K] from the activation energy E_a [J/mol]."""
+    return np.asarray(activation_energy_j_mol, dtype=float) / (R_GAS * np.log(10.0))
+
+
+def density_log_bT(temperature, reference_temperature, density=None, reference_density=None,
+                   expansion_coefficient=None):
+    """Ferry's vertical shift log10 b_T = log10(rho T / (rho0 T0)), T in K.
+
+    ``density`` (array over temperature) and ``reference_density`` may be
+    given directly, or the volumetric ``expansion_coefficient`` alpha [1/K]
+    with rho/rho0 = exp(-alpha (T - T0)).  With neither, rho = rho0.
+    """
+    tk = np.asarray(temperature, dtype=float) + T0_KELVIN
+    trk = np.asarray(reference_temperature, dtype=float) + T0_KELVIN
+    if density is not None:
+        rho0 = np.asarray(reference_density if reference_density is not None else 1.0, dtype=float)
+        ratio = np.asarray(density, dtype=float) / rho0
+    elif expansion_coefficient is not None:
+        ratio = np.exp(-float(expansion_coefficient) * (tk - trk))
+    else:
+        ratio = np.ones_like(tk)
+    return np.log10(ratio * tk / trk)
+
+
+__all__ = ["wlf_log_aT", "wlf_from_signed", "wlf_to_signed", "wlf_shift_reference", "arrhenius_log",
+           "activation_energy", "arrhenius_slope", "density_log_bT", "R_GAS", "T0_KELVIN"]
