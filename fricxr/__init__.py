@@ -20,6 +20,9 @@ from .errors import (  # noqa: E402
 )
 from .schema import validate, to_canonical_units  # noqa: E402
 from . import schema, units  # noqa: E402
+from .accessor import register as _register_accessor  # noqa: E402
+
+_register_accessor()
 
 __all__ = [
     "__version__", "validate", "to_canonical_units", "schema", "units",
@@ -27,3 +30,22 @@ __all__ = [
     "ReadError", "FitError", "ModelError", "FricxrWarning", "DataQualityWarning",
     "ExtrapolationWarning", "FitWarning",
 ]
+
+_SUBMODULES = {"io", "dma", "surface", "friction", "plot", "datasets", "fitresult", "pipeline", "accessor", "cli"}
+
+
+def __getattr__(name):
+    """Import the stage modules on first use (``fricxr.dma``, ``fricxr.surface``, ...)."""
+    import importlib
+
+    if name in _SUBMODULES:
+        return importlib.import_module(f".{name}", __name__)
+    if name == "open_dataset":
+        from .io import open_dataset
+
+        return open_dataset
+    raise AttributeError(f"module 'fricxr' has no attribute {name!r}")
+
+
+def __dir__():
+    return sorted(set(globals()) | _SUBMODULES | {"open_dataset"})
