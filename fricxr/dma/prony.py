@@ -1,0 +1,74 @@
+"""Prony (generalized Maxwell) representation of a linear viscoelastic solid.
+
+This is the material currency of fricxr: the friction model (MODEL.md §5, §4)
+evaluates storage and loss moduli from it at any angular frequency.
+
+    G'(w)  = G_e + sum_i g_i w^2 tau_i^2 / (1 + w^2 tau_i^2)
+    G''(w) =       sum_i g_i w tau_i   / (1 + w^2 tau_i^2)
+
+(MODEL.md §11.2; w in rad/s, tau in s, g and G_e in Pa.)
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+__all__ = ["prony_moduli", "prony_complex_modulus"]
+
+
+def prony_moduli(omega, tau, g, ge, *, chunk: int = 2_000_000):
+    """Storage and loss modulus of a Prony series (MODEL.md §11.2).
+
+    Parameters
+    ----------
+    omega : array_like, shape (..., K)
+        Angular frequency [rad/s].  Its leading dims broadcast against those
+        of ``g``/``ge``; a 1-D ``omega`` is evaluated for every material.
+    tau : array_like, shape (N,) or (..., N)
+        Relaxation times [s] (last axis = Prony terms).
+    g : array_like, shape (..., N)
+        Relaxation strengths [Pa].
+    ge : array_like, shape (...)
+        Equilibrium modulus [Pa].
+    chunk : int
+        Largest number of frequency × term products formed at once.
+
+    Returns
+    -------
+    storage, loss : ndarray, shape broadcast(omega.shape, ge.shape + (K,))
+        G'(w), G''(w) [Pa] (or E', E'' if the strengths are tensile).
+    """
+    omega = np.asarray(omega, dtype=float)
+    tau = np.asarray(tau, dtype=float)
+    g = np.asarray(g, dtype=float)
+    ge = np.asarray(ge, dtype=float)
+    scalar = omega.ndim == 0
+    if scalar:
+        omega = omega[None]
+    lead = np.broadcast_shapes(g.shape[:-1], tau.shape[:-1], ge.shape)
+    shape = np.broadcast_shapes(lead + (1,), omega.shape)
+    om = np.broadcast_to(omega, shape)
+    tau_b = np.broadcast_to(tau, shape[:-1] + (tau.shape[-1],))
+    g_b = np.broadcast_to(g, shape[:-1] + (g.shape[-1],))
+    ge_b = np.broadcast_to(ge, shape[:-1])
+    storage = np.empty(shape)
+    loss = np.empty(shape)
+    k_total, n_terms = shape[-1], tau.shape[-1]
+    n_lead = int(np.prod(shape[:-1], dtype=np.int64)) or 1
+    step = max(1, chunk // max(1, n_terms * n_lead))
+    for start in range(0, k_total, step):
+        sl = slice(start, min(k_total, start + step))
+        x = om[..., sl, None] * tau_b[..., None, :]
+        x2 = x * x
+        den = 1.0 / (1.0 + x2)
+        storage[..., sl] = ge_b[..., None] + np.einsum("...kn,...n->...k", x2 * den, g_b)
+        loss[..., sl] = np.einsum("...kn,...n->...k", x * den, g_b)
+    if scalar:
+        return storage[..., 0], loss[..., 0]
+    return storage, loss
+
+
+def prony_complex_modulus(omega, tau, g, ge):
+    """Magnitude |G*| = sqrt(G'^2 + G''^2) [Pa] of a Prony series (see :func:`prony_moduli`)."""
+    storage, loss = prony_moduli(omega, tau, g, ge)
+    return np.hypot(storage, loss)

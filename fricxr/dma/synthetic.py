@@ -1,0 +1,139 @@
+"""Synthetic SBR-like master curves (MODEL.md §11.2) as Prony Datasets.
+
+The relaxation spectrum per d ln tau at the reference temperature is
+
+    H(tau) = A_g (tau/tau_g)^-m exp(-tau_g/tau) exp(-tau/tau_c)
+           + A_r (tau/1 s)^-0.1 exp(-1e-4 s/tau) exp(-tau/1e8 s)
+
+with A_r = (2/pi) tan_delta_tail G_e and A_g fixed by G'(inf)/G'(0) =
+modulus_ratio.  It is discretised on a log-uniform tau grid into Prony terms
+g_i = H(tau_i) Delta ln tau.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import xarray as xr
+
+from .. import schema
+from ..errors import ModelError
+
+__all__ = ["synthetic_spectrum", "synthetic_compound"]
+
+
+def synthetic_spectrum(tau, modulus_ratio, m, equilibrium_modulus, *, tan_delta_tail=0.1,
+                       tau_g=3e-8, tau_c=1e-3, per_decade=None):
+    """Prony strengths of the MODEL.md §11.2 spectrum (kernel, plain numpy).
+
+    Parameters
+    ----------
+    tau : ndarray, shape (N,)
+        Log-uniform relaxation times [s].
+    modulus_ratio, m, equilibrium_modulus, tan_delta_tail : array_like, shape (...)
+        E_inf/E_0 [1], flank slope m [1], G_e [Pa], plateau loss factor [1];
+        broadcast against each other.
+    tau_g, tau_c : float
+        Glassy cut-off and end of the flank [s].
+
+    Returns
+    -------
+    g : ndarray, shape (..., N)
+        Relaxation strengths [Pa] with sum(g) = (modulus_ratio - 1) G_e.
+    """
+    tau = np.asarray(tau, dtype=float)
+    dlog = np.log(tau[1] / tau[0])
+    R, m, ge, tdt = (np.asarray(a, dtype=float)[..., None] for a in
+                     (modulus_ratio, m, equilibrium_modulus, tan_delta_tail))
+    glassy = (tau / tau_g) ** (-m) * np.exp(-tau_g / tau - tau / tau_c)
+    rubbery = (2.0 / np.pi) * tdt * ge * tau ** (-0.1) * np.exp(-1e-4 / tau - tau / 1e8)
+    g_r = rubbery * dlog
+    total = (R - 1.0) * ge
+    a_g = (total - g_r.sum(-1, keepdims=True)) / (glassy * dlog).sum(-1, keepdims=True)
+    if np.any(a_g <= 0):
+        raise ModelError("synthetic_compound: modulus_ratio is too small for the rubbery tail "
+                         "(glassy amplitude would be negative); raise modulus_ratio or lower tan_delta_tail.")
+    return a_g * glassy * dlog + g_r
+
+
+def _as_da(value, name):
+    if isinstance(value, xr.DataArray):
+        return value.drop_attrs() if hasattr(value, "drop_attrs") else value.copy(data=value.values)
+    return xr.DataArray(np.asarray(value, dtype=float), name=name)
+
+
+def synthetic_compound(modulus_ratio, m, equilibrium_modulus=1.0e6, *, tan_delta_tail=0.1,
+                       tau_g=3e-8, tau_c=1e-3, tau_range=(1e-13, 1e11), per_decade=20,
+                       deformation="shear", reference_temperature=20.0) -> xr.Dataset:
+    """SBR-like generalized Maxwell material (MODEL.md §11.2) as a Prony Dataset.
+
+    Parameters
+    ----------
+    modulus_ratio : float or DataArray
+        Modulus step E_inf/E_0 = G'(inf)/G'(0) [1] (Table 3).
+    m : float or DataArray
+        Negative slope of the spectrum's flank [1] (Table 3).
+    equilibrium_modulus : float or DataArray
+        Rubbery plateau G_e [Pa] (E_e if ``deformation='tensile'``).
+    tan_delta_tail : float or DataArray
+        Loss factor of the rubbery plateau near 1 rad/s [1].
+    tau_g, tau_c : float
+        Glassy cut-off and end of the flank [s].
+    tau_range : (float, float)
+        Range of the log-uniform relaxation-time grid [s].
+    per_decade : int
+        Prony terms per decade.
+    deformation : {'shear', 'tensile'}
+        What the moduli are (no conversion is made).
+    reference_temperature : float
+        Temperature of the master curve [degC].
+
+    Returns
+    -------
+    xarray.Dataset
+        ``relaxation_strength`` over (..., ``relaxation_time``) and
+        ``equilibrium_modulus`` over (...), where (...) are the broadcast dims of
+        the inputs (for example ``filler`` with its ``sample`` coordinate);
+        attrs as in the Prony interface of CONTRACT.md.  The frequency range
+        attrs span the tau grid (the synthetic curve is exact there).
+    """
+    if deformation not in schema.DEFORMATIONS:
+        raise ModelError(f"synthetic_compound: deformation={deformation!r}; use 'shear' or 'tensile'.")
+    arrays = xr.broadcast(*[_as_da(v, k) for v, k in ((modulus_ratio, "modulus_ratio"), (m, "m"),
+                                                       (equilibrium_modulus, "equilibrium_modulus"),
+                                                       (tan_delta_tail, "tan_delta_tail"))])
+    R, mm, ge, tdt = arrays
+    if np.any(R.values <= 1):
+        raise ModelError("synthetic_compound: modulus_ratio must exceed 1 (it is E_inf/E_0).")
+    if np.any((mm.values <= -1) | (mm.values >= 2)):
+        raise ModelError("synthetic_compound: m must lie in (-1, 2) (Table 3 values are 0.36-0.71).")
+    if np.any(ge.values <= 0):
+        raise ModelError("synthetic_compound: equilibrium_modulus must be positive [Pa].")
+    lo, hi = np.log10(tau_range[0]), np.log10(tau_range[1])
+    n_tau = int(round((hi - lo) * per_decade)) + 1
+    tau = np.logspace(lo, hi, n_tau)
+    g = synthetic_spectrum(tau, R.values, mm.values, ge.values, tan_delta_tail=tdt.values,
+                           tau_g=tau_g, tau_c=tau_c)
+    dims = R.dims
+    coords = {k: v for k, v in R.coords.items()}
+    coords["relaxation_time"] = ("relaxation_time", tau, {"units": "s", "long_name": schema.VARIABLES["relaxation_time"][1]})
+    ds = xr.Dataset(
+        {
+            "relaxation_strength": (dims + ("relaxation_time",), g),
+            "equilibrium_modulus": (dims, ge.values.copy()),
+            "modulus_ratio": (dims, R.values.copy()),
+            "m": (dims, mm.values.copy()),
+        },
+        coords=coords,
+        attrs={
+            "representation": "prony",
+            "deformation": deformation,
+            "reference_temperature": float(reference_temperature),
+            "frequency_min": float(1.0 / (2 * np.pi * tau[-1])),
+            "frequency_max": float(1.0 / (2 * np.pi * tau[0])),
+            "source": "synthetic_compound (MODEL.md 11.2)",
+        },
+    )
+    ds = schema.annotate(ds)
+    return schema.add_provenance(ds, "synthetic_compound", parameters={
+        "tan_delta_tail": tdt.values, "tau_g": tau_g, "tau_c": tau_c, "tau_range": list(tau_range),
+        "per_decade": per_decade})
