@@ -1,0 +1,58 @@
+"""Adhesion friction, MODEL.md §6 (chapter Eqs. 15-17).  Plain numpy kernels."""
+
+from __future__ import annotations
+
+import numpy as np
+
+__all__ = ["shear_strength", "adhesion_friction", "adhesion_exponent"]
+
+
+def shear_strength(velocity, tau0, vc, modulus_ratio, n):
+    """Velocity-dependent interfacial shear strength, Eq. (16).
+
+        tau_s(v) = tau0 [1 + (E_inf/E_0) / (1 + v_c/v)^n]
+
+    Parameters
+    ----------
+    velocity : array_like
+        Sliding velocity v [m/s], > 0.
+    tau0 : array_like
+        Shear strength at low velocity [Pa].
+    vc : array_like
+        Critical velocity v_c [m/s], > 0.
+    modulus_ratio : array_like
+        E_inf/E_0 [1] (Table 3, A12).
+    n : array_like
+        Adhesion exponent [1], Eq. (17).
+
+    Returns
+    -------
+    ndarray
+        tau_s [Pa], broadcast over all inputs.  Computed as
+        (v/(v+v_c))^n to stay finite for v -> 0 and v -> inf.
+    """
+    v = np.asarray(velocity, dtype=float)
+    vc = np.asarray(vc, dtype=float)
+    frac = np.power(v / (v + vc), n)
+    return np.asarray(tau0, dtype=float) * (1.0 + np.asarray(modulus_ratio, dtype=float) * frac)
+
+
+def adhesion_friction(shear, contact_area_ratio, pressure):
+    """Adhesion friction coefficient, Eq. (15): mu_adh = tau_s (A_c/A_0) / sigma_0 [1].
+
+    Parameters
+    ----------
+    shear : array_like
+        tau_s [Pa].
+    contact_area_ratio : array_like
+        A_c/A_0 [1].
+    pressure : array_like
+        Nominal pressure sigma_0 [Pa].
+    """
+    return np.asarray(shear, dtype=float) * np.asarray(contact_area_ratio, dtype=float) / np.asarray(pressure, dtype=float)
+
+
+def adhesion_exponent(m):
+    """Eq. (17): n = (1 - m)/(2 - m) [1] from the spectrum slope m."""
+    m = np.asarray(m, dtype=float)
+    return (1.0 - m) / (2.0 - m)
