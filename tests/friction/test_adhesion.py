@@ -5,7 +5,7 @@ from fricxr.friction.adhesion import adhesion_exponent, adhesion_friction, shear
 
 def test_shear_strength_limits_and_vc():
     tau0, vc, R, n = 15.4e3, 1.9e-3, 475.2, 0.283
-    v = np.array([1e-12, vc, 1e6])
+    v = np.array([1e-40, vc, 1e40])
     ts = shear_strength(v, tau0, vc, R, n)
     np.testing.assert_allclose(ts[0], tau0, rtol=1e-6)
     np.testing.assert_allclose(ts[1], tau0 * (1 + R * 2 ** -n), rtol=1e-14)
