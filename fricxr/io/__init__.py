@@ -1,1 +1,11 @@
-"""fricxr.io"""
+"""fricxr.io: readers of instrument exports and the netCDF archive.
+
+Every reader checks the file (missing, directory, empty, truncated), converts to the
+SI data model of :mod:`fricxr.schema` at the edge, masks bad points with a
+:class:`~fricxr.DataQualityWarning` instead of dropping them, and records
+provenance (source file, SHA-256, parameters) in the attrs.
+"""
+
+from .dma import detect_dma_format, read_dma, read_master_curve, read_shift_table
+
+__all__ = ["read_dma", "read_shift_table", "read_master_curve", "detect_dma_format"]

@@ -1,0 +1,660 @@
+"""Readers of dynamic-mechanical (DMA / rheometer) exports.
+
+Formats
+-------
+``"trios"``
+    TA Instruments TRIOS text ("LIMS") export: INI-style header sections, then one
+    ``[Step]`` block per isotherm with ``Variables`` and ``Units`` rows (ARES-G2, shear).
+``"eplexor"``
+    Netzsch/Gabo Eplexor ``.xls`` workbook, sheet ``Exported Data`` (names row, units
+    row, one block of consecutive rows per isotherm); E' is tensile, G' is shear.
+``"pyvisco"``
+    pyvisco's CSV form of the same data (``f, E_stor, E_loss, T, Set`` + units row).
+``"csv"``
+    plain long-format CSV: temperature, frequency, storage and loss columns (units from
+    a units row under the header or from the ``units`` argument).
+
+All give a ``dma_sweep`` Dataset (MODEL.md section 3.1): moduli [Pa] over nominal
+isotherm ``temperature`` [degC] x ``frequency`` [Hz], ``measured_temperature`` kept.
+Moduli are never converted between shear and tensile here.
+"""
+
+from __future__ import annotations
+
+import json
+import re
+import warnings
+
+import numpy as np
+import xarray as xr
+
+from .. import schema
+from .. import units as _units
+from ..errors import DataQualityWarning, ReadError, SchemaError, UnitError
+from . import _common as C
+
+FORMATS = ("trios", "eplexor", "pyvisco", "csv")
+
+# column-name aliases (normalised with _common.normalise_name)
+_ROLE_ALIASES = {
+    "temperature": ("temperature", "temp", "t", "nominal_temperature", "t_nominal"),
+    "measured_temperature": ("measured_temperature", "t_measured", "temperature_measured"),
+    "frequency": ("frequency", "freq", "f"),
+    "omega": ("omega", "angular_frequency", "w", "angular_freq"),
+    "storage_modulus": ("storage_modulus", "storage", "e'", "g'", "e_stor", "g_stor", "e_storage", "g_storage",
+                        "e1", "g1", "e_prime", "g_prime"),
+    "loss_modulus": ("loss_modulus", "loss", "e''", "g''", "e_loss", "g_loss", "e2", "g2", "e_double_prime",
+                     "g_double_prime"),
+    "block": ("set", "block", "step", "isotherm", "segment"),
+}
+
+
+# --------------------------------------------------------------------------
+# public API
+# --------------------------------------------------------------------------
+
+def read_dma(path, format: str | None = None, *, units: dict | None = None, deformation: str | None = None,
+             temperature_resolution: float | None = None, encoding: str | None = None) -> xr.Dataset:
+    """Read a multi-temperature frequency sweep into a ``dma_sweep`` Dataset.
+
+    Parameters
+    ----------
+    path : str or path-like
+        The export file.
+    format : {'trios', 'eplexor', 'pyvisco', 'csv'}, optional
+        File format; detected from the content when omitted.
+    units : dict, optional
+        Units of the columns when the file has no units row, with keys
+        ``'temperature'``, ``'frequency'`` (``'Hz'`` or ``'rad/s'``) and ``'modulus'``
+        (or ``'storage_modulus'``/``'loss_modulus'``).  They override a units row.
+    deformation : {'shear', 'tensile'}, optional
+        What the moduli are.  Default: from the file (E' tensile, G' shear, TRIOS
+        rheometer shear).  Nothing is converted.
+    temperature_resolution : float, optional
+        [K] Nominal isotherm temperatures are the mean measured temperature of each
+        block rounded to this step (default 2.5 K for Eplexor blocks).  For a plain CSV
+        without a block column, rows are grouped by temperature rounded to this step
+        (default: exact values).
+    encoding : str, optional
+        Text encoding (default: UTF-8, falling back to Latin-1).
+
+    Returns
+    -------
+    xarray.Dataset
+        ``storage_modulus``, ``loss_modulus`` [Pa] and ``measured_temperature`` [degC]
+        over (``temperature`` [degC], ``frequency`` [Hz]); NaN where an isotherm has no
+        point at a frequency or a point was masked (negative or infinite modulus, with a
+        :class:`~fricxr.DataQualityWarning`; masked points are listed in
+        ``attrs['masked_points']``).
+
+    Raises
+    ------
+    ReadError, UnitError, SchemaError
+        Missing/empty/unreadable file, missing or unknown units, duplicated isotherms.
+    """
+    p = C.check_path(path)
+    fmt = format or detect_dma_format(p)
+    if fmt not in FORMATS:
+        raise ReadError(f"{p}: unknown DMA format {fmt!r}; use one of {FORMATS}.")
+    if fmt == "eplexor":
+        blocks, meta = _eplexor_blocks(p, temperature_resolution)
+    else:
+        text, used = C.read_text(p, encoding)
+        if fmt == "trios":
+            blocks, meta = _trios_blocks(p, text, temperature_resolution)
+        else:
+            blocks, meta = _csv_blocks(p, text, units, temperature_resolution, fmt)
+        meta["encoding"] = used
+    if deformation is not None:
+        meta["deformation"] = deformation
+    if meta.get("deformation") is None:
+        raise SchemaError(
+            f"{p}: cannot tell whether the moduli are shear (G) or tensile (E) from the column names; "
+            "pass deformation='shear' or deformation='tensile'.")
+    ds = _assemble(p, blocks, meta)
+    return schema.add_provenance(ds, "read_dma", source=p, parameters={
+        "format": fmt, "units": units, "deformation": deformation,
+        "temperature_resolution": temperature_resolution})
+
+
+def detect_dma_format(path) -> str:
+    """Guess the DMA export format of ``path`` from its first bytes."""
+    p = C.check_path(path)
+    head = p.read_bytes()[:4096]
+    if head.startswith(b"\xd0\xcf\x11\xe0") or p.suffix.lower() in (".xls", ".xlsx"):
+        return "eplexor"
+    text = head.decode("latin-1")
+    if "[Step]" in text or text.lstrip("\ufeff\xef\xbb\xbf").startswith("[Version]") or "TRIOS" in text.upper()[:200]:
+        return "trios"
+    first = text.lstrip("\ufeff").replace("\xef\xbb\xbf", "").split("\n", 1)[0]
+    names = {C.normalise_name(c) for c in re.split(r"[,;\t]", first)}
+    if {"e_stor", "e_loss"} <= names or {"g_stor", "g_loss"} <= names:
+        return "pyvisco"
+    return "csv"
+
+
+def read_shift_table(path, *, reference_temperature: float | None = None,
+                     temperature_resolution: float | None = None, encoding: str | None = None) -> xr.Dataset:
+    """Read tabulated shift factors (Eplexor ``Shiftlist`` sheet or pyvisco ``*__shift_factors.csv``).
+
+    Parameters
+    ----------
+    path : str or path-like
+        An Eplexor master-curve ``.xls`` (sheet ``Shiftlist``) or a CSV with columns
+        ``T`` and ``log_aT`` (units row optional; T in degC then).
+    reference_temperature : float, optional
+        [degC] Needed only when the file does not state it and no row has log_aT = 0.
+    temperature_resolution : float, optional
+        [K] Round the tabulated (measured) temperatures to this step for the
+        ``temperature`` coordinate, keeping the raw ones as ``measured_temperature``
+        (default: 2.5 K for Eplexor sheets, none for CSV).
+
+    Returns
+    -------
+    xarray.Dataset
+        ``log_aT`` over ascending ``temperature`` [degC]; attrs ``reference_temperature``
+        [degC] and, when the file has a WLF fit, ``wlf_C1`` [1] and ``wlf_C2`` [K]
+        (Ferry convention log a_T = -C1 (T - Tr)/(C2 + T - Tr), MODEL.md section 3.2).
+        Reduced frequency is a_T * f (a_T > 1 below the reference temperature).
+    """
+    p = C.check_path(path)
+    attrs: dict = {}
+    if p.read_bytes()[:4] == b"\xd0\xcf\x11\xe0" or p.suffix.lower() == ".xls":
+        temps, log_at, attrs = _eplexor_shiftlist(p)
+        res = 2.5 if temperature_resolution is None else temperature_resolution
+    else:
+        text, _ = C.read_text(p, encoding)
+        names, unit_row, data = C.parse_table(text, p)
+        keys = [C.normalise_name(n) for n in names]
+        it = _find(keys, _ROLE_ALIASES["temperature"])
+        ia = _find(keys, ("log_at", "logat", "log_a_t", "log10_at", "shift", "log_shift"))
+        if it is None or ia is None:
+            raise ReadError(f"{p}: needs a temperature column (T) and a log_aT column; found {names}.")
+        t_unit = C.resolve_unit(names[it], "temperature", unit_row[it] if unit_row else None,
+                                {"temperature": "degC"} if unit_row is None else None, p, "degC")
+        temps = _units.to_canonical(data[:, it], t_unit, "degC", what=f"{p}: {names[it]}")
+        log_at = data[:, ia]
+        res = temperature_resolution
+    if reference_temperature is not None:
+        attrs["reference_temperature"] = float(reference_temperature)
+    if "reference_temperature" not in attrs:
+        zero = np.flatnonzero(log_at == 0)
+        if zero.size != 1:
+            raise SchemaError(
+                f"{p}: the reference temperature is not stated and no single row has log_aT = 0; "
+                "pass reference_temperature=<degC>.")
+        attrs["reference_temperature"] = float(temps[zero[0]])
+    good = np.isfinite(temps) & np.isfinite(log_at)
+    if not good.all():
+        warnings.warn(f"{p}: {int((~good).sum())} row(s) without temperature or log_aT dropped.",
+                      DataQualityWarning, stacklevel=2)
+    temps, log_at = temps[good], log_at[good]
+    nominal = temps if not res else np.round(temps / res) * res
+    order = np.argsort(nominal)
+    nominal, temps, log_at = nominal[order], temps[order], log_at[order]
+    _check_unique(nominal, p, "temperature")
+    ds = xr.Dataset(
+        {"log_aT": schema.set_attrs(xr.DataArray(log_at, dims="temperature"), "log_aT")},
+        coords={"temperature": schema.set_attrs(xr.DataArray(nominal, dims="temperature"), "temperature")},
+        attrs={"source_format": "eplexor" if "wlf_C1" in attrs or p.suffix.lower() == ".xls" else "csv", **attrs},
+    )
+    if res:
+        ds["measured_temperature"] = schema.set_attrs(xr.DataArray(temps, dims="temperature"), "measured_temperature")
+    schema.validate(ds, "shifts")
+    return schema.add_provenance(ds, "read_shift_table", source=p, parameters={
+        "reference_temperature": reference_temperature, "temperature_resolution": temperature_resolution})
+
+
+def read_master_curve(path, *, reference_temperature: float | None = None, units: dict | None = None,
+                      deformation: str | None = None, encoding: str | None = None) -> xr.Dataset:
+    """Read a tabulated master curve (Eplexor master ``.xls`` or a CSV f, storage, loss).
+
+    The reference temperature comes from the ``Shiftlist`` sheet, the argument, or a
+    sibling ``<stem>__shift_factors.csv`` (the row with log_aT = 0), in that order.
+
+    Returns
+    -------
+    xarray.Dataset
+        ``master_curve`` kind: moduli [Pa] over reduced ``frequency`` [Hz], attrs
+        ``reference_temperature`` [degC] and ``deformation``.
+    """
+    p = C.check_path(path)
+    attrs: dict = {}
+    if p.read_bytes()[:4] == b"\xd0\xcf\x11\xe0" or p.suffix.lower() == ".xls":
+        book = _open_xls(p)
+        names, unit_row, data = _xls_table(p, book)
+        if "Shiftlist" in book.sheet_names():
+            _, _, attrs = _eplexor_shiftlist(p, book)
+        attrs.update(_eplexor_header(book))
+        cols = _dma_columns(p, names, require_temperature=False)
+        unit_of = {role: unit_row[j] for role, j in cols.items()}
+        given = units
+    else:
+        text, _ = C.read_text(p, encoding)
+        names, unit_row, data = C.parse_table(text, p)
+        cols = _dma_columns(p, names, require_temperature=False)
+        unit_of = {role: (unit_row[j] if unit_row else None) for role, j in cols.items()}
+        given = units
+        sibling = p.with_name(p.stem + "__shift_factors.csv")
+        if reference_temperature is None and sibling.is_file():
+            try:
+                shifts = read_shift_table(sibling)
+                attrs["reference_temperature"] = shifts.attrs["reference_temperature"]
+                attrs["reference_temperature_source"] = sibling.name
+            except (ReadError, SchemaError):
+                pass
+    if reference_temperature is not None:
+        attrs["reference_temperature"] = float(reference_temperature)
+    if "reference_temperature" not in attrs:
+        raise SchemaError(f"{p}: the master curve's reference temperature is not in the file; "
+                          "pass reference_temperature=<degC>.")
+    requested = deformation
+    deformation = deformation or _deformation_from_names([names[cols["storage_modulus"]]])
+    if deformation is None:
+        raise SchemaError(f"{p}: cannot tell shear from tensile; pass deformation='shear' or 'tensile'.")
+    f, e1, e2 = _converted(p, names, cols, unit_of, given, data)[:3]
+    e1, e2, masked = _mask_moduli(p, e1, e2, None, f)
+    order = np.argsort(f)
+    _check_unique(f[order], p, "frequency")
+    if masked:
+        attrs["masked_points"] = json.dumps(masked)
+    ds = schema.master_curve(f[order], e1[order], e2[order], reference_temperature=attrs.pop("reference_temperature"),
+                             deformation=deformation, attrs={"source_format": "eplexor" if p.suffix.lower() == ".xls" else "csv", **attrs})
+    return schema.add_provenance(ds, "read_master_curve", source=p, parameters={
+        "reference_temperature": reference_temperature, "units": units, "deformation": requested})
+
+
+# --------------------------------------------------------------------------
+# format parsers -> list of blocks {temperature, frequency, storage, loss, measured}
+# (already in canonical units: degC, Hz, Pa)
+# --------------------------------------------------------------------------
+
+def _trios_blocks(p, text, resolution):
+    lines = text.split("\n")
+    meta = {"source_format": "trios", "instrument": "TA Instruments TRIOS export"}
+    for ln in lines:
+        if ln.startswith("[Step]"):
+            break
+        key, _, value = ln.partition("\t")
+        if key in ("Instrument type", "Trios version", "Run date", "Name", "Company name") and value.strip():
+            meta.setdefault("trios_" + key.lower().replace(" ", "_"), value.strip())
+    starts = [i for i, ln in enumerate(lines) if ln.strip() == "[Step]"]
+    if not starts:
+        raise ReadError(f"{p}: no [Step] block found; this is not a TRIOS multi-step text export "
+                        "(export 'LIMS text' with all steps, or pass format='csv').")
+    instrument = meta.get("trios_instrument_type", "")
+    meta["deformation"] = "tensile" if re.search(r"RSA|DMA", instrument, re.I) else "shear"
+    blocks, skipped = [], []
+    for k, s in enumerate(starts):
+        end = starts[k + 1] if k + 1 < len(starts) else len(lines)
+        block = _trios_step(p, lines[s + 1:end], s + 1, resolution)
+        if block is None:
+            skipped.append(k)
+        else:
+            blocks.append(block)
+    if not blocks:
+        raise ReadError(f"{p}: none of the {len(starts)} [Step] blocks has storage and loss modulus columns.")
+    if skipped:
+        meta["skipped_steps"] = json.dumps(skipped)
+    return blocks, meta
+
+
+def _trios_step(p, lines, line0, resolution):
+    info, var_row, unit_row, rows = {}, None, None, []
+    for i, ln in enumerate(lines):
+        cells = ln.split("\t")
+        key = cells[0].strip()
+        if key == "Variables":
+            var_row = [c.strip() for c in cells[1:]]
+        elif key == "Units":
+            unit_row = [c.strip() for c in cells[1:]]
+        elif key == "Data point":
+            rows.append((line0 + i + 1, cells[1:]))
+        elif key:
+            info[key] = "\t".join(cells[1:]).strip()
+    name = info.get("Step name", "")
+    if var_row is None:
+        return None
+    if unit_row is None:
+        raise UnitError(f"{p}: [Step] at line {line0} ({name!r}) has a Variables row but no Units row; "
+                        "re-export with units.")
+    need = {"storage_modulus": "Storage modulus", "loss_modulus": "Loss modulus", "measured": "Temperature"}
+    idx = {}
+    for role, col in need.items():
+        if col not in var_row:
+            return None
+        idx[role] = var_row.index(col)
+    if "Frequency" in var_row:
+        idx["frequency"] = var_row.index("Frequency")
+    elif "Angular frequency" in var_row:
+        idx["frequency"] = var_row.index("Angular frequency")
+    else:
+        return None
+    if not rows:
+        return None
+    vals = {}
+    for role, j in idx.items():
+        col = np.full(len(rows), np.nan)
+        for r, (lineno, cells) in enumerate(rows):
+            cell = cells[j].strip() if j < len(cells) else ""
+            try:
+                col[r] = C.to_float(cell)
+            except ValueError:
+                raise ReadError(f"{p}: line {lineno}, column {var_row[j]!r}: {cell!r} is not a number.") from None
+        unit = unit_row[j] if j < len(unit_row) else ""
+        canon = {"frequency": "Hz", "measured": "degC"}.get(role, "Pa")
+        if unit == "":
+            raise UnitError(f"{p}: step {name!r}: column {var_row[j]!r} has an empty unit; expected a unit like {canon!r}.")
+        vals[role] = _units.to_canonical(col, unit, canon, what=f"{p}: {var_row[j]!r}")
+    m = re.search(r"\(\s*([-+]?\d+(?:\.\d+)?)\s*(°\s*C|degC|C|K)\s*\)", name)
+    if m:
+        nominal = float(m.group(1))
+        if m.group(2) == "K":
+            nominal = float(_units.convert(nominal, "K", "degC"))
+    else:
+        nominal = _round(np.nanmean(vals["measured"]), resolution or 1.0)
+    return {"temperature": nominal, "frequency": vals["frequency"], "storage": vals["storage_modulus"],
+            "loss": vals["loss_modulus"], "measured": vals["measured"], "label": name or f"step at line {line0}"}
+
+
+def _open_xls(p):
+    import xlrd
+
+    try:
+        return xlrd.open_workbook(file_contents=p.read_bytes())
+    except Exception as exc:  # xlrd raises XLRDError, struct.error, AssertionError on corrupt input
+        raise ReadError(f"{p}: cannot be read as an Excel .xls workbook ({type(exc).__name__}: {exc}); "
+                        "the file is truncated or not an Eplexor export.") from None
+
+
+def _xls_table(p, book, sheet="Exported Data"):
+    if sheet not in book.sheet_names():
+        raise ReadError(f"{p}: no sheet {sheet!r} (sheets: {book.sheet_names()}); not an Eplexor export.")
+    sh = book.sheet_by_name(sheet)
+    if sh.nrows < 3:
+        raise ReadError(f"{p}: sheet {sheet!r} has {sh.nrows} row(s); expected names, units and data rows.")
+    names = [str(c).strip() for c in sh.row_values(0)]
+    unit_row = [str(c).strip() for c in sh.row_values(1)]
+    data = np.full((sh.nrows - 2, len(names)), np.nan)
+    for i in range(2, sh.nrows):
+        for j, v in enumerate(sh.row_values(i)[: len(names)]):
+            if isinstance(v, (int, float)):
+                data[i - 2, j] = v
+            else:
+                try:
+                    data[i - 2, j] = C.to_float(str(v))
+                except ValueError:
+                    pass  # text cells in non-numeric columns
+    return names, unit_row, data
+
+
+def _eplexor_header(book) -> dict:
+    out = {"instrument": "Eplexor"}
+    if "Data header" not in book.sheet_names():
+        return out
+    sh = book.sheet_by_name("Data header")
+    for i in range(sh.nrows):
+        row = [str(c).strip() for c in sh.row_values(i)]
+        key = row[0]
+        if key == "Measurement type:" and len(row) > 1:
+            out["measurement_type"] = row[1]
+        elif key == "Date / Time:" and len(row) > 1:
+            out["measurement_date"] = row[1]
+        elif key.startswith("Material / Remark:"):
+            out["material"] = key.split(":", 1)[1].strip()
+        elif key == "Operator Name:" and len(row) > 1:
+            out["software"] = row[1]
+    return out
+
+
+def _eplexor_blocks(p, resolution):
+    book = _open_xls(p)
+    if "Shiftlist" in book.sheet_names():
+        raise ReadError(f"{p}: is an Eplexor master-curve workbook (it has a Shiftlist sheet); "
+                        "read it with fricxr.io.read_master_curve (and read_shift_table for its shifts).")
+    names, unit_row, data = _xls_table(p, book)
+    cols = _dma_columns(p, names)
+    unit_of = {role: unit_row[j] for role, j in cols.items()}
+    meta = {"source_format": "eplexor", **_eplexor_header(book),
+            "deformation": _deformation_from_names([names[cols["storage_modulus"]]])}
+    f, e1, e2, temp = _converted(p, names, cols, unit_of, None, data)
+    keep = ~(np.isnan(f) & np.isnan(temp) & np.isnan(e1))
+    f, e1, e2, temp = f[keep], e1[keep], e2[keep], temp[keep]
+    _check_coords_finite(p, f, temp)
+    # a new isotherm starts where the sweep frequency drops back
+    block = np.cumsum(np.r_[0, np.diff(f) < 0])
+    res = 2.5 if resolution is None else resolution
+    blocks = []
+    for b in np.unique(block):
+        sel = block == b
+        blocks.append({"temperature": _round(np.mean(temp[sel]), res), "frequency": f[sel], "storage": e1[sel],
+                       "loss": e2[sel], "measured": temp[sel], "label": f"block {b} (rows {np.flatnonzero(sel)[0] + 3}-"
+                                                                         f"{np.flatnonzero(sel)[-1] + 3})"})
+    meta["temperature_resolution"] = res
+    return blocks, meta
+
+
+def _csv_blocks(p, text, units, resolution, fmt):
+    names, unit_row, data = C.parse_table(text, p)
+    cols = _dma_columns(p, names)
+    unit_of = {role: (unit_row[j] if unit_row else None) for role, j in cols.items()}
+    meta = {"source_format": fmt, "deformation": _deformation_from_names([names[cols["storage_modulus"]]])}
+    f, e1, e2, temp = _converted(p, names, cols, unit_of, units, data)
+    measured = temp
+    if "measured_temperature" in cols:
+        measured = _units.to_canonical(data[:, cols["measured_temperature"]],
+                                       C.resolve_unit(names[cols["measured_temperature"]], "temperature",
+                                                      unit_of["measured_temperature"], units, p, "degC"),
+                                       "degC", what="measured_temperature")
+    _check_coords_finite(p, f, temp)
+    blocks = []
+    if "block" in cols:
+        ids = data[:, cols["block"]]
+        res = 2.5 if resolution is None else resolution
+        groups = [(ids == b, None) for b in _unique_in_order(ids)]
+    else:
+        res = resolution
+        key = temp if not res else np.round(temp / res) * res
+        groups = [(key == t, t) for t in _unique_in_order(key)]
+    for sel, t in groups:
+        nominal = t if t is not None else _round(np.mean(temp[sel]), res)
+        blocks.append({"temperature": float(nominal), "frequency": f[sel], "storage": e1[sel], "loss": e2[sel],
+                       "measured": measured[sel], "label": f"isotherm {nominal:g} degC"})
+    if res:
+        meta["temperature_resolution"] = res
+    return blocks, meta
+
+
+# --------------------------------------------------------------------------
+# shared pieces
+# --------------------------------------------------------------------------
+
+def _find(keys, aliases):
+    for a in aliases:
+        if a in keys:
+            return keys.index(a)
+    return None
+
+
+def _dma_columns(p, names, require_temperature=True):
+    keys = [C.normalise_name(n) for n in names]
+    cols = {}
+    for role in ("temperature", "measured_temperature", "frequency", "omega", "storage_modulus", "loss_modulus", "block"):
+        j = _find(keys, _ROLE_ALIASES[role])
+        if j is not None:
+            cols[role] = j
+    if "frequency" not in cols and "omega" in cols:
+        cols["frequency"] = cols.pop("omega")
+    cols.pop("omega", None)
+    missing = [r for r in ("frequency", "storage_modulus", "loss_modulus") + (("temperature",) if require_temperature else ())
+               if r not in cols]
+    if missing:
+        raise ReadError(
+            f"{p}: cannot find the column(s) {missing} among {names}. Name them temperature, frequency, "
+            "storage_modulus, loss_modulus (or T, f, E'/G', E''/G''), with a units row below the header.")
+    return cols
+
+
+def _deformation_from_names(names):
+    for n in names:
+        n = str(n).strip().lower()
+        if n.startswith("e"):
+            return "tensile"
+        if n.startswith("g"):
+            return "shear"
+    return None
+
+
+def _converted(p, names, cols, unit_of, given, data):
+    given = dict(given or {})
+    if "modulus" in given:
+        given.setdefault("storage_modulus", given["modulus"])
+        given.setdefault("loss_modulus", given["modulus"])
+    out = []
+    for role, canon in (("frequency", "Hz"), ("storage_modulus", "Pa"), ("loss_modulus", "Pa"), ("temperature", "degC")):
+        if role not in cols:
+            out.append(None)
+            continue
+        j = cols[role]
+        unit = C.resolve_unit(names[j], role, unit_of.get(role), given, p, canon)
+        out.append(_units.to_canonical(data[:, j], unit, canon, what=f"{p}: column {names[j]!r}"))
+    return out
+
+
+def _check_coords_finite(p, f, temp):
+    for what, v in (("frequency", f), ("temperature", temp)):
+        bad = ~np.isfinite(v)
+        if bad.any():
+            rows = (np.flatnonzero(bad)[:5] + 1).tolist()
+            raise ReadError(f"{p}: {what} is missing (NaN/inf) in data row(s) {rows}; fix or delete those rows.")
+        if what == "frequency" and np.any(v <= 0):
+            rows = (np.flatnonzero(v <= 0)[:5] + 1).tolist()
+            raise ReadError(f"{p}: frequency <= 0 in data row(s) {rows}; frequencies must be positive.")
+
+
+def _unique_in_order(a):
+    _, idx = np.unique(a, return_index=True)
+    return a[np.sort(idx)]
+
+
+def _round(value, resolution):
+    if not resolution:
+        return float(value)
+    return float(np.round(value / resolution) * resolution)
+
+
+def _check_unique(values, p, what):
+    d = np.diff(np.sort(values))
+    if np.any(d == 0):
+        dup = np.unique(np.sort(values)[1:][d == 0])
+        raise SchemaError(f"{p}: duplicated {what} values {dup[:5].tolist()}; remove or average the repeated rows.")
+
+
+def _frequency_grid(blocks, rtol=2e-3):
+    """Common nominal frequency grid: cluster all frequencies within a relative tolerance."""
+    allf = np.sort(np.concatenate([b["frequency"] for b in blocks]))
+    edges = np.r_[0, np.flatnonzero(np.diff(np.log(allf)) > np.log1p(rtol)) + 1, allf.size]
+    return np.array([np.median(allf[a:b]) for a, b in zip(edges[:-1], edges[1:])])
+
+
+def _mask_moduli(p, e1, e2, temps, freqs):
+    """NaN-mask negative or infinite moduli with a DataQualityWarning; return a record of them."""
+    masked = []
+    e1, e2 = np.array(e1, float), np.array(e2, float)
+    for name, arr in (("storage_modulus", e1), ("loss_modulus", e2)):
+        bad = np.isinf(arr) | (arr < 0)
+        for idx in zip(*np.nonzero(bad)):
+            rec = {"variable": name, "value": float(arr[idx]) if np.isfinite(arr[idx]) else str(arr[idx]),
+                   "reason": "negative" if np.isfinite(arr[idx]) else "infinite"}
+            if temps is not None:
+                rec["temperature"] = float(temps[idx[0]])
+                rec["frequency"] = float(freqs[idx[-1]])
+            else:
+                rec["frequency"] = float(freqs[idx[0]])
+            masked.append(rec)
+        arr[bad] = np.nan
+    if masked:
+        where = "; ".join(
+            f"{m['variable']} = {m['value']} at " + (f"T = {m['temperature']:g} degC, " if "temperature" in m else "")
+            + f"f = {m['frequency']:.4g} Hz" for m in masked[:5])
+        warnings.warn(f"{p}: {len(masked)} point(s) masked to NaN ({where}); "
+                      "a modulus must be finite and >= 0. The values are kept in attrs['masked_points'].",
+                      DataQualityWarning, stacklevel=4)
+    return e1, e2, masked
+
+
+def _assemble(p, blocks, meta):
+    temps = np.array([b["temperature"] for b in blocks], float)
+    if np.unique(temps).size != temps.size:
+        vals, counts = np.unique(temps, return_counts=True)
+        dup = vals[counts > 1]
+        labels = [b["label"] for b in blocks if b["temperature"] in dup][:4]
+        raise SchemaError(
+            f"{p}: duplicated isotherm temperature(s) {dup.tolist()} degC ({labels}). Remove the repeated sweep, "
+            "or pass temperature_resolution= (smaller step) so that the isotherms get distinct nominal temperatures.")
+    grid = _frequency_grid(blocks)
+    nT, nf = temps.size, grid.size
+    e1, e2, tm = (np.full((nT, nf), np.nan) for _ in range(3))
+    unsorted = []
+    for i, b in enumerate(blocks):
+        f = b["frequency"]
+        j = np.abs(np.log(f)[:, None] - np.log(grid)[None, :]).argmin(axis=1)
+        if np.unique(j).size != j.size:
+            jj = j[np.r_[False, np.diff(np.sort(j)) == 0]]
+            raise SchemaError(f"{p}: {b['label']} (T = {b['temperature']:g} degC) has the frequency "
+                              f"{grid[jj[0]]:.4g} Hz more than once; remove the repeated row.")
+        d = np.diff(f)
+        if f.size > 2 and not (np.all(d > 0) or np.all(d < 0)):
+            unsorted.append(b["temperature"])
+        e1[i, j], e2[i, j], tm[i, j] = b["storage"], b["loss"], b["measured"]
+    if unsorted:
+        warnings.warn(f"{p}: the frequency is not monotonic within the isotherm(s) {unsorted[:5]} degC; "
+                      "the points were sorted onto the common frequency grid (none dropped).",
+                      DataQualityWarning, stacklevel=3)
+    order = np.argsort(temps)
+    temps, e1, e2, tm = temps[order], e1[order], e2[order], tm[order]
+    e1, e2, masked = _mask_moduli(p, e1, e2, temps, grid)
+    attrs = {k: v for k, v in meta.items() if k != "deformation" and v is not None}
+    if masked:
+        attrs["masked_points"] = json.dumps(masked)
+    ds = schema.dma_sweep(temps, grid, e1, e2, deformation=meta["deformation"], attrs=attrs)
+    ds["measured_temperature"] = (("temperature", "frequency"), tm,
+                                  {"units": "degC", "long_name": schema.VARIABLES["measured_temperature"][1]})
+    return ds
+
+
+__all__ = ["read_dma", "read_shift_table", "read_master_curve", "detect_dma_format", "FORMATS"]
+
+
+def _eplexor_shiftlist(p, book=None):
+    """Temperatures [degC], log aT and attrs (reference temperature, WLF C1/C2) of a Shiftlist sheet."""
+    book = book or _open_xls(p)
+    if "Shiftlist" not in book.sheet_names():
+        raise ReadError(f"{p}: no 'Shiftlist' sheet (sheets: {book.sheet_names()}); only Eplexor master-curve "
+                        "workbooks carry shift factors.")
+    sh = book.sheet_by_name("Shiftlist")
+    attrs, temps, shifts = {}, [], []
+    for i in range(sh.nrows):
+        row = sh.row_values(i)
+        key = str(row[0]).strip()
+        if key.lower().startswith("ref"):
+            m = re.match(r"\s*([-+]?\d+(?:\.\d+)?)\s*(.*)", str(row[1]))
+            if not m:
+                raise ReadError(f"{p}: Shiftlist row {i + 1}: cannot read the reference temperature {row[1]!r}.")
+            unit = m.group(2).strip() or "degC"
+            attrs["reference_temperature"] = float(_units.to_canonical(float(m.group(1)), unit, "degC",
+                                                                       what=f"{p}: Ref.Temp."))
+        elif key.upper() == "WLF":
+            for cell in row[1:]:
+                m = re.match(r"\s*(C[12])\s*:\s*([-+]?\d+(?:\.\d+)?(?:[eE][-+]?\d+)?)", str(cell))
+                if m:
+                    attrs[f"wlf_{m.group(1)}"] = float(m.group(2))
+        elif isinstance(row[0], float) and isinstance(row[1], float):
+            temps.append(row[0])
+            shifts.append(row[1])
+    if not temps:
+        raise ReadError(f"{p}: the Shiftlist sheet has no rows of temperature and shift.")
+    if "wlf_C1" in attrs:
+        attrs["wlf_reference_temperature"] = attrs.get("reference_temperature", np.nan)
+        attrs["wlf_convention"] = "log10 aT = -C1 (T - Tr) / (C2 + T - Tr), C2 in K"
+    return np.array(temps, float), np.array(shifts, float), attrs
