@@ -1,0 +1,440 @@
+"""Readers of surface-profile measurements.
+
+Formats
+-------
+``"captif"``
+    CAPTIF stationary laser profilometer ``.dat``: ``key<TAB>value`` header, a
+    ``*****DATA*****`` line, columns ``Data Point No:``, ``Distance (mm)``, ``Depth (mm)``
+    (larger = higher), literal ``NaN`` dropouts, raised reference plates at both ends.
+``"dektak"``
+    Bruker/Veeco Dektak CSV (Latin-1): ``Scan Parameters`` and ``Analytical Results``
+    blocks, then ``Scan Data`` with ``Lateral um, Raw Micrometer`` columns.
+``"text"``
+    plain two- or three-column text: x, z [, line]; header and units row optional.
+
+All give a ``profile`` Dataset (``height`` [m] over ``x`` [m], optionally ``line``).
+Dropouts stay NaN; nothing is levelled or filtered (MODEL.md section 2.1 is a later step).
+"""
+
+from __future__ import annotations
+
+import io
+import json
+import logging
+import re
+import warnings
+
+import numpy as np
+import xarray as xr
+
+from .. import schema
+from .. import units as _units
+from ..errors import DataQualityWarning, FricxrError, ReadError, SchemaError, UnitError
+from . import _common as C
+
+log = logging.getLogger("fricxr.io")
+
+FORMATS = ("captif", "dektak", "text")
+
+#: captif-slp's plate rule: heights above 30 mm are plate, cut 2 mm inside the last/first edge
+PLATE_THRESHOLD_MM = 30.0
+PLATE_BUFFER_MM = 2.0
+
+
+def read_profile(path, format: str | None = None, *, x_unit: str | None = None, height_unit: str | None = None,
+                 trim_plates: bool = True, plate_threshold: float = PLATE_THRESHOLD_MM,
+                 plate_buffer: float = PLATE_BUFFER_MM, resample: bool = False,
+                 uniform_rtol: float = 0.01, encoding: str | None = None) -> xr.Dataset:
+    """Read a line profile into a ``profile`` Dataset.
+
+    Parameters
+    ----------
+    path : str or path-like
+    format : {'captif', 'dektak', 'text'}, optional
+        Detected from the content when omitted.
+    x_unit, height_unit : str, optional
+        Units of the columns (e.g. ``'mm'``, ``'um'``); override the file's.  Needed
+        for plain text that states no units.
+    trim_plates : bool
+        CAPTIF only: detect the raised reference plates (forward-filled height above
+        ``plate_threshold`` [mm]) and keep the range between them, ``plate_buffer`` [mm]
+        inside each plate edge (the captif-slp rule).  The kept range is written to
+        ``attrs['trim_start']``, ``attrs['trim_end']`` [m] and logged.
+    resample : bool
+        Interpolate a non-uniform x grid linearly onto a uniform one (same first and
+        last position and number of points).  Default False: the positions are kept
+        and the non-uniformity is reported (``attrs['uniform_grid'] = 0`` and a
+        :class:`~fricxr.DataQualityWarning`).
+    uniform_rtol : float
+        Spacing counts as uniform when max |dx - mean dx| <= uniform_rtol * mean dx.
+
+    Returns
+    -------
+    xarray.Dataset
+        ``height`` [m] over ``x`` [m] (and ``line`` for several scans in one text file);
+        attrs ``dropout_fraction``, ``dx`` [m] (mean spacing), ``uniform_grid`` (0/1) and
+        provenance.
+    """
+    p = C.check_path(path)
+    text, used = C.read_text(p, encoding)
+    fmt = format or _detect(text)
+    if fmt not in FORMATS:
+        raise ReadError(f"{p}: unknown profile format {fmt!r}; use one of {FORMATS}.")
+    params = {"format": fmt, "x_unit": x_unit, "height_unit": height_unit, "resample": resample}
+    if fmt == "captif":
+        x, h, attrs, xu, hu = _captif(p, text)
+        params.update(trim_plates=trim_plates, plate_threshold=plate_threshold, plate_buffer=plate_buffer)
+        xu, hu = x_unit or xu, height_unit or hu
+        if trim_plates:
+            x, h, attrs = _trim_plates(p, x, h, attrs, xu, hu, plate_threshold, plate_buffer)
+        lines = None
+    elif fmt == "dektak":
+        x, h, attrs, xu, hu = _dektak(p, text)
+        xu, hu = x_unit or xu, height_unit or hu
+        lines = None
+    else:
+        x, h, lines, attrs, xu, hu = _plain(p, text, x_unit, height_unit)
+    attrs.update(source_format=fmt, encoding=used)
+    x = _units.to_canonical(x, xu, "m", what=f"{p}: x")
+    h = _units.to_canonical(h, hu, "m", what=f"{p}: height")
+    ds = _build(p, x, h, lines, attrs, resample, uniform_rtol)
+    return schema.add_provenance(ds, "read_profile", source=p, parameters=params)
+
+
+def _detect(text):
+    head = text[:3000]
+    if "*****DATA*****" in head:
+        return "captif"
+    if "Scan Data" in text[:20000] and ("Scan Parameters" in head or "Lateral" in text[:20000]):
+        return "dektak"
+    return "text"
+
+
+# --------------------------------------------------------------------------
+# formats
+# --------------------------------------------------------------------------
+
+def _numeric_block(p, lines, first_line, ncols, names):
+    """Parse numeric rows (delimiter tab/comma/space) into an (n, ncols) float array."""
+    body = "\n".join(lines)
+    delim = "\t" if "\t" in lines[0] else ("," if "," in lines[0] else None)
+    try:
+        import pandas as pd
+
+        df = pd.read_csv(io.StringIO(body), sep=delim if delim else r"\s+", header=None, usecols=range(ncols),
+                         names=names, na_values=["NaN", "nan", ""], keep_default_na=True, engine="c" if delim else "python")
+        data = df.apply(pd.to_numeric, errors="coerce").to_numpy(float)
+        raw = df.to_numpy()
+    except (ValueError, IndexError) as exc:
+        raise ReadError(f"{p}: cannot parse the data rows from line {first_line} on ({exc}); "
+                        f"expected {ncols} numeric columns {names}.") from None
+    # a cell that was neither a number nor NaN: report it rather than silently masking
+    bad = np.isnan(data) & ~_is_nan_cell(raw)
+    if bad.any():
+        i, j = np.argwhere(bad)[0]
+        raise ReadError(f"{p}: line {first_line + i}, column {names[j]!r}: {raw[i, j]!r} is not a number.")
+    return data
+
+
+def _is_nan_cell(raw):
+    out = np.zeros(raw.shape, bool)
+    for idx, v in np.ndenumerate(raw):
+        out[idx] = (isinstance(v, float) and np.isnan(v)) or (isinstance(v, str) and v.strip().lower() in ("nan", ""))
+    return out
+
+
+def _captif(p, text):
+    lines = text.split("\n")
+    try:
+        k = next(i for i, ln in enumerate(lines) if ln.strip().startswith("*****DATA"))
+    except StopIteration:
+        raise ReadError(f"{p}: no '*****DATA*****' line; not a CAPTIF SLP profile.") from None
+    attrs = {}
+    for ln in lines[:k]:
+        parts = [c.strip() for c in ln.split("\t")]
+        if len(parts) >= 2 and parts[0]:
+            key = "captif_" + re.sub(r"[^0-9a-zA-Z]+", "_", parts[0]).strip("_").lower()
+            attrs[key] = parts[1]
+    if k + 1 >= len(lines):
+        raise ReadError(f"{p}: the file ends after the data marker; no column header or data (truncated?).")
+    header = [c.strip() for c in lines[k + 1].split("\t")]
+    try:
+        jx = next(j for j, c in enumerate(header) if c.lower().startswith("distance"))
+        jz = next(j for j, c in enumerate(header) if c.lower().startswith(("depth", "height")))
+    except StopIteration:
+        raise ReadError(f"{p}: header {header} lacks 'Distance (mm)' and 'Depth (mm)' columns.") from None
+    xu = C.unit_from_name(header[jx]) or "mm"
+    hu = C.unit_from_name(header[jz]) or "mm"
+    rows = [ln for ln in lines[k + 2:] if ln.strip()]
+    if not rows:
+        raise ReadError(f"{p}: no data rows after the CAPTIF header (truncated file?).")
+    data = _numeric_block(p, rows, k + 3, len(header), header)
+    x, h = data[:, jx], data[:, jz]
+    if np.isnan(x).any():
+        i = int(np.flatnonzero(np.isnan(x))[0])
+        raise ReadError(f"{p}: line {k + 3 + i}: the distance is missing; every row needs a position.")
+    order = np.argsort(x, kind="stable")
+    return x[order], h[order], attrs, xu, hu
+
+
+def find_plates(x, h, threshold=PLATE_THRESHOLD_MM, buffer=PLATE_BUFFER_MM):
+    """Reference-plate edges of a CAPTIF profile (the captif-slp rule).
+
+    Heights are forward-filled over dropouts and compared with ``threshold``.  In the
+    first half the last plate/no-plate transition plus ``buffer`` is the start, in the
+    second half the first transition minus ``buffer`` is the end (same units as x, h).
+
+    Returns
+    -------
+    (start, end) : floats or None where no plate edge was found.
+    """
+    h = np.asarray(h, float)
+    valid = ~np.isnan(h)
+    idx = np.where(valid, np.arange(h.size), 0)
+    np.maximum.accumulate(idx, out=idx)
+    filled = h[idx]
+    plate = filled > threshold  # NaN before the first valid sample counts as no plate
+    if not plate.any():
+        return None, None
+    change = np.r_[False, plate[1:] != plate[:-1]]
+    mid = int(np.ceil(h.size / 2))
+    first, second = np.flatnonzero(change[:mid]), np.flatnonzero(change[mid:]) + mid
+    start = float(x[first[-1]] + buffer) if first.size else None
+    end = float(x[second[0]] - buffer) if second.size else None
+    return start, end
+
+
+def _trim_plates(p, x, h, attrs, xu, hu, threshold, buffer):
+    thr = float(_units.convert(threshold, "mm", hu))
+    buf = float(_units.convert(buffer, "mm", xu))
+    start, end = find_plates(x, h, thr, buf)
+    keep = np.ones(x.size, bool)
+    if end is not None:
+        keep &= x < end
+    if start is not None:
+        keep &= x >= start
+    n0 = x.size
+    x, h = x[keep], h[keep]
+    to_m = float(_units.convert(1.0, xu, "m"))
+    attrs["trim_rule"] = f"captif-slp reference plates: height > {threshold:g} mm, buffer {buffer:g} mm"
+    attrs["trim_start"] = np.nan if start is None else start * to_m
+    attrs["trim_end"] = np.nan if end is None else end * to_m
+    attrs["trim_points_removed"] = int(n0 - x.size)
+    msg = (f"{p.name}: kept x = {x[0] if x.size else np.nan:g} .. {x[-1] if x.size else np.nan:g} {xu} "
+           f"between the reference plates (start {start}, end {end} {xu}); {n0 - x.size} of {n0} points removed.")
+    attrs["trim_message"] = msg
+    log.info(msg)
+    if start is None or end is None:
+        warnings.warn(f"{p}: reference plate not found at the {'start' if start is None else 'end'} "
+                      f"(no height above {threshold:g} mm); that end was not trimmed.", DataQualityWarning, stacklevel=4)
+    return x, h, attrs
+
+
+def _dektak(p, text):
+    lines = text.split("\n")
+    attrs, section = {}, None
+    k = None
+    for i, ln in enumerate(lines):
+        s = ln.strip()
+        if s in ("Scan Parameters", "Analytical Results"):
+            section = s
+            continue
+        if s == "Scan Data":
+            k = i
+            break
+        if not s or section is None:
+            continue
+        cells = [c.strip() for c in s.split(",")]
+        if section == "Scan Parameters" and len(cells) >= 2:
+            attrs["dektak_" + re.sub(r"[^0-9a-zA-Z]+", "_", cells[0]).strip("_").lower()] = ", ".join(cells[1:])
+        elif section == "Analytical Results" and len(cells) >= 6 and cells[0] != "Function":
+            attrs["instrument_" + cells[0]] = cells[-1]
+    if k is None or k + 1 >= len(lines):
+        raise ReadError(f"{p}: no 'Scan Data' block with a header; not a Dektak CSV export (or truncated).")
+    header = [c.strip() for c in lines[k + 1].split(",")]
+    names = [c for c in header if c]
+    if len(names) < 2:
+        raise ReadError(f"{p}: the Scan Data header {header} needs two columns (lateral, height).")
+    xu, hu = _dektak_unit(p, names[0]), _dektak_unit(p, names[1])
+    rows = [ln for ln in lines[k + 2:] if ln.strip()]
+    if not rows:
+        raise ReadError(f"{p}: the Scan Data block has no rows (truncated file?).")
+    data = _numeric_block(p, rows, k + 3, 2, names[:2])
+    return data[:, 0], data[:, 1], attrs, xu, hu
+
+
+_UNIT_WORDS = {"um": "um", "µm": "um", "micrometer": "um", "micron": "um", "nm": "nm", "nanometer": "nm",
+               "mm": "mm", "millimeter": "mm", "m": "m", "a": "angstrom", "å": "angstrom", "angstrom": "angstrom"}
+
+
+def _dektak_unit(p, name):
+    for word in reversed(re.split(r"[\s\(\)\[\]]+", name.strip())):
+        if word.lower() in _UNIT_WORDS:
+            return _UNIT_WORDS[word.lower()]
+    raise UnitError(f"{p}: cannot find a length unit in the column name {name!r}; pass x_unit= and height_unit=.")
+
+
+def _plain(p, text, x_unit, height_unit):
+    names, unit_row, data = _plain_table(p, text)
+    if data.shape[1] not in (2, 3):
+        raise ReadError(f"{p}: plain profile text needs 2 columns (x, z) or 3 (x, z, line); found {data.shape[1]}.")
+    units = []
+    for j, (given, what, arg) in enumerate(((x_unit, "x", "x_unit"), (height_unit, "height", "height_unit"))):
+        unit = given or (unit_row[j] if unit_row and unit_row[j] else None) or C.unit_from_name(names[j])
+        if unit is None:
+            raise UnitError(f"{p}: the {what} column has no unit (no units row, no unit in the header); "
+                            f"pass {arg}='um' (or 'mm', 'm', 'nm').")
+        _units.check_convertible(unit, "m", what=f"{p}: {what} column")
+        units.append(unit)
+    xu, hu = units
+    x, h = data[:, 0], data[:, 1]
+    lines = data[:, 2] if data.shape[1] == 3 else None
+    return x, h, lines, {}, xu, hu
+
+
+def _plain_table(p, text):
+    rows = [ln for ln in text.split("\n") if ln.strip() and not ln.lstrip().startswith("#")]
+    first = C.split(rows[0], C.sniff_delimiter(rows, p))
+    if C.is_numeric_row(first):
+        names = ["x", "z", "line"][: len(first)]
+        text = ",".join(names) + "\n" + "\n".join(rows)
+        delim = C.sniff_delimiter(rows, p)
+        if delim is not None:
+            text = text.replace(",", delim, len(names) - 1) if delim != "," else text
+        else:
+            text = " ".join(names) + "\n" + "\n".join(rows)
+    return C.parse_table(text, p)
+
+
+# --------------------------------------------------------------------------
+# assembly
+# --------------------------------------------------------------------------
+
+def _build(p, x, h, lines, attrs, resample, rtol):
+    h = C.mask_nonfinite(h, "height", p, where=lambda idx: [f"x = {x[i[0]]:.6g} m" for i in idx])
+    if lines is None:
+        if np.unique(x).size != x.size:
+            d = x[1:][np.diff(x) == 0]
+            raise SchemaError(f"{p}: repeated x positions {d[:5].tolist()} m; remove the duplicated rows.")
+        height, dims, coords = h, ("x",), {}
+    else:
+        labels = np.unique(lines)
+        xs = np.unique(x)
+        height = np.full((labels.size, xs.size), np.nan)
+        li, xi = np.searchsorted(labels, lines), np.searchsorted(xs, x)
+        if np.unique(li * xs.size + xi).size != x.size:
+            raise SchemaError(f"{p}: a line has the same x position twice; remove the duplicated rows.")
+        height[li, xi] = h
+        x = xs
+        dims, coords = ("line", "x"), {"line": ("line", labels.astype(int) if np.all(labels == np.round(labels)) else labels)}
+    n = x.size
+    if n < schema.KINDS["profile"]["min_points"]:
+        raise SchemaError(f"{p}: only {n} profile points; at least {schema.KINDS['profile']['min_points']} are needed "
+                          "for any roughness analysis (check the file and the plate trimming).")
+    if not np.any(np.isfinite(height)):
+        raise SchemaError(f"{p}: every height value is NaN (all dropouts); nothing to analyse. "
+                          "Check the file or the trimming range.")
+    dx = np.diff(x)
+    if np.any(dx <= 0):
+        raise SchemaError(f"{p}: x is not increasing; the reader sorts positions, so this indicates repeated x values.")
+    mean_dx = (x[-1] - x[0]) / (n - 1)
+    uniform = bool(np.max(np.abs(dx - mean_dx)) <= rtol * mean_dx)
+    attrs = dict(attrs)
+    deviation = float(np.max(np.abs(x - (x[0] + mean_dx * np.arange(n)))))
+    attrs.update(dx=float(mean_dx), dx_min=float(dx.min()), dx_max=float(dx.max()), uniform_grid=int(uniform),
+                 max_grid_deviation=deviation)
+    nan_frac = float(np.mean(np.isnan(height)))
+    attrs["dropout_fraction"] = nan_frac
+    if not uniform:
+        if resample:
+            xu = x[0] + mean_dx * np.arange(n)
+            height = _interp_keep_nan(xu, x, height)
+            attrs.update(resampled=1, resampled_from=f"non-uniform grid, dx {dx.min():.4g}..{dx.max():.4g} m",
+                         uniform_grid=1, dx_min=float(mean_dx), dx_max=float(mean_dx), max_grid_deviation=0.0)
+            x = xu
+        else:
+            warnings.warn(
+                f"{p}: the x spacing is not uniform (dx from {dx.min():.4g} to {dx.max():.4g} m, mean {mean_dx:.4g} m; "
+                f"positions deviate up to {deviation:.3g} m from a uniform grid); positions kept as read. Pass resample=True to interpolate onto a uniform grid.",
+                DataQualityWarning, stacklevel=3)
+    if nan_frac > 0:
+        log.info("%s: %.2f %% of the heights are dropouts (NaN, kept).", p.name, 100 * nan_frac)
+    ds = xr.Dataset({"height": (dims, height)}, coords={"x": ("x", x), **coords}, attrs=attrs)
+    ds = schema.annotate(ds)
+    try:
+        return schema.validate(ds, "profile")
+    except FricxrError as exc:  # prefix the file name
+        raise type(exc)(f"{p}: {exc}") from None
+
+
+def _interp_keep_nan(xu, x, height):
+    """Linear interpolation; a target point next to a NaN sample stays NaN."""
+    def one(row):
+        ok = np.isfinite(row)
+        out = np.interp(xu, x[ok], row[ok]) if ok.any() else np.full(xu.size, np.nan)
+        nan_near = np.interp(xu, x, (~ok).astype(float)) > 0
+        out[nan_near] = np.nan
+        return out
+    return one(height) if height.ndim == 1 else np.stack([one(r) for r in height])
+
+
+def read_topography(path, **kwargs) -> xr.Dataset:
+    """Read any topography format known to SurfaceTopography (optional dependency).
+
+    Parameters
+    ----------
+    path : str or path-like
+    **kwargs
+        Passed to ``reader.topography(...)`` (for example ``unit='um'``,
+        ``physical_sizes=...``, ``channel_index=...``).
+
+    Returns
+    -------
+    xarray.Dataset
+        ``profile`` kind: ``height`` [m] over ``x`` [m] for line scans (uniform or not),
+        over (``y``, ``x``) for areal scans.
+
+    Raises
+    ------
+    FricxrError
+        If SurfaceTopography is not installed (``pip install 'fricxr[topography]'``).
+    ReadError
+        If it cannot read the file.
+    """
+    p = C.check_path(path)
+    try:
+        import SurfaceTopography as st
+    except ImportError:
+        raise ReadError(
+            f"{p}: read_topography needs the optional package SurfaceTopography, which is not installed; "
+            "install it with pip install 'fricxr[topography]' (or pip install SurfaceTopography), "
+            "or use fricxr.io.read_profile for CAPTIF, Dektak and plain-text files.") from None
+    try:
+        reader = st.open_topography(str(p))
+        topo = reader.topography(**kwargs)
+    except Exception as exc:  # the library raises many reader-specific classes
+        raise ReadError(f"{p}: SurfaceTopography cannot read it ({type(exc).__name__}: {exc}).") from None
+    unit = topo.unit
+    if unit is None:
+        raise UnitError(f"{p}: the file states no length unit; pass unit='um' (or 'nm', 'mm', 'm').")
+    to_m = float(_units.convert(1.0, str(unit), "m", what=f"{p}: unit"))
+    attrs = {"source_format": f"SurfaceTopography:{type(reader).__name__}", "topography_unit": str(unit)}
+    if topo.dim == 1:
+        x, h = topo.positions_and_heights()
+        ds = xr.Dataset({"height": ("x", np.asarray(h, float) * to_m)}, coords={"x": ("x", np.asarray(x, float) * to_m)},
+                        attrs=attrs)
+    else:
+        x, y = topo.positions()
+        h = np.asarray(topo.heights(), float)  # shape (nx, ny)
+        ds = xr.Dataset({"height": (("y", "x"), h.T * to_m)},
+                        coords={"x": ("x", np.asarray(x, float)[:, 0] * to_m), "y": ("y", np.asarray(y, float)[0, :] * to_m)},
+                        attrs=attrs)
+    ds = schema.annotate(ds)
+    try:
+        schema.validate(ds, "profile")
+    except FricxrError as exc:
+        raise type(exc)(f"{p}: {exc}") from None
+    return schema.add_provenance(ds, "read_topography", source=p, parameters=kwargs)
+
+
+__all__ = ["read_profile", "read_topography", "find_plates", "FORMATS"]
