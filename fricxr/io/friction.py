@@ -1,0 +1,184 @@
+"""Reader of friction measurements: a CSV of sliding velocity and friction coefficient.
+
+Optional columns ``filler`` [phr], ``sample`` (label such as S4K), ``substrate`` and
+``condition`` ("wet"/"dry") become dimensions (``sample`` a label coordinate along
+``filler``), as in the data model of :mod:`fricxr.schema` (kind ``"friction"``).
+"""
+
+from __future__ import annotations
+
+
+import numpy as np
+import xarray as xr
+
+from .. import schema
+from .. import units as _units
+from ..errors import FricxrError, ReadError, SchemaError
+from . import _common as C
+
+_ALIASES = {
+    "velocity": ("velocity", "v", "speed", "sliding_velocity", "sliding_speed"),
+    "mu": ("mu", "cof", "friction_coefficient", "friction", "coefficient_of_friction", "mu_measured"),
+    "filler": ("filler", "filler_content", "phr", "silica", "filler_phr"),
+    "sample": ("sample", "compound", "sample_name"),
+    "substrate": ("substrate", "surface", "track"),
+    "condition": ("condition", "lubrication", "wet_dry", "state"),
+}
+_CASE_DIMS = ("filler", "sample", "substrate", "condition")
+
+
+def read_friction(path, *, units: dict | None = None, aggregate: str | None = None,
+                  encoding: str | None = None, delimiter: str = "auto") -> xr.Dataset:
+    """Read a friction CSV into a ``friction`` Dataset.
+
+    Parameters
+    ----------
+    path : str or path-like
+        CSV with a header row (column names ``velocity``, ``mu`` and optionally
+        ``filler``, ``sample``, ``substrate``, ``condition``) and, under it, an optional
+        units row (for example ``mm/s, 1, phr, , , ``).
+    units : dict, optional
+        ``{'velocity': 'mm/s'}`` etc. when the file has no units row (overrides it).
+    aggregate : {'mean'}, optional
+        Repeated (case, velocity) rows raise an error by default; ``'mean'`` averages
+        them and stores the count of each point in ``n_repeats``.
+    encoding, delimiter : str, optional
+
+    Returns
+    -------
+    xarray.Dataset
+        ``mu`` [1] over the case dims present and ``velocity`` [m/s]; NaN where a case
+        was not measured at a velocity.
+    """
+    p = C.check_path(path)
+    text, used = C.read_text(p, encoding)
+    names, unit_row, cols = _table(p, text, delimiter)
+    keys = [C.normalise_name(n) for n in names]
+    role = {}
+    for r, aliases in _ALIASES.items():
+        for a in aliases:
+            if a in keys:
+                role[r] = keys.index(a)
+                break
+    for need in ("velocity", "mu"):
+        if need not in role:
+            raise ReadError(f"{p}: no {need!r} column among {names}; name the columns velocity and mu "
+                            "(optional: filler, sample, substrate, condition).")
+    given = units or {}
+    v_unit = C.resolve_unit(names[role["velocity"]], "velocity", unit_row[role["velocity"]] if unit_row else None,
+                            given, p, "m/s")
+    v = _units.to_canonical(_floats(p, cols[role["velocity"]], names[role["velocity"]]), v_unit, "m/s",
+                            what=f"{p}: velocity")
+    mu_unit = C.resolve_unit(names[role["mu"]], "mu", unit_row[role["mu"]] if unit_row else None, given, p, "1")
+    mu = _units.to_canonical(_floats(p, cols[role["mu"]], names[role["mu"]]), mu_unit, "1", what=f"{p}: mu")
+    bad = ~np.isfinite(v) | (v <= 0)
+    if bad.any():
+        rows = (np.flatnonzero(bad)[:5] + 1).tolist()
+        raise ReadError(f"{p}: velocity missing, infinite or <= 0 in data row(s) {rows}; velocities must be positive.")
+    mu = C.mask_nonfinite(mu, "mu", p, where=lambda idx: [f"row {i[0] + 1}" for i in idx])
+    case = {}
+    for dim in _CASE_DIMS:
+        if dim in role:
+            raw = cols[role[dim]]
+            if dim == "filler":
+                unit = C.resolve_unit(names[role[dim]], "filler", unit_row[role[dim]] if unit_row else None,
+                                      given or {"filler": "phr"}, p, "phr")
+                case[dim] = _units.to_canonical(_floats(p, raw, names[role[dim]]), unit, "phr", what=f"{p}: filler")
+            else:
+                vals = np.array([s.strip() for s in raw], dtype=object)
+                if dim == "condition":
+                    vals = np.array([s.lower() for s in vals], dtype=object)
+                case[dim] = vals
+    ds = _grid(p, v, mu, case, aggregate)
+    ds.attrs.update(source_format="csv", encoding=used)
+    try:
+        schema.validate(ds, "friction")
+    except FricxrError as exc:
+        raise type(exc)(f"{p}: {exc}") from None
+    return schema.add_provenance(ds, "read_friction", source=p, parameters={"units": units, "aggregate": aggregate})
+
+
+def _table(p, text, delimiter):
+    lines = [ln for ln in text.split("\n") if ln.strip() and not ln.lstrip().startswith("#")]
+    if len(lines) < 2:
+        raise ReadError(f"{p}: needs a header row and at least one data row; found {len(lines)} non-empty line(s).")
+    delim = C.sniff_delimiter(lines, p) if delimiter == "auto" else delimiter
+    names = C.split(lines[0], delim)
+    if len(names) < 2:
+        raise ReadError(f"{p}: the header {lines[0][:60]!r} has one column for the delimiter {delim!r}; "
+                        "pass delimiter=',' or ';' or '\\t'.")
+    rows = [C.split(ln, delim) for ln in lines[1:]]
+    for i, r in enumerate(rows):
+        if len(r) != len(names):
+            raise ReadError(f"{p}: data row {i + 1} has {len(r)} cells, the header {len(names)}; check the delimiter.")
+    unit_row = None
+    jv = [j for j, n in enumerate(names) if C.normalise_name(n) in _ALIASES["velocity"]]
+    if jv and rows:
+        try:
+            C.to_float(rows[0][jv[0]])
+        except ValueError:
+            unit_row, rows = rows[0], rows[1:]
+    if not rows:
+        raise ReadError(f"{p}: no data rows after the header.")
+    cols = [[r[j] for r in rows] for j in range(len(names))]
+    return names, unit_row, cols
+
+
+def _floats(p, cells, name):
+    out = np.empty(len(cells))
+    for i, c in enumerate(cells):
+        try:
+            out[i] = C.to_float(c)
+        except ValueError:
+            raise ReadError(f"{p}: data row {i + 1}, column {name!r}: {c!r} is not a number.") from None
+    return out
+
+
+def _grid(p, v, mu, case, aggregate):
+    dims = [d for d in ("filler", "substrate", "condition") if d in case]
+    sample_coord = None
+    if "sample" in case:
+        if "filler" in case:
+            pairs = {}
+            for f, s in zip(case["filler"], case["sample"]):
+                if pairs.setdefault(float(f), s) != s:
+                    raise SchemaError(f"{p}: filler {f:g} phr has two sample labels ({pairs[float(f)]!r}, {s!r}); "
+                                      "each filler content needs one label.")
+            sample_coord = pairs
+        else:
+            dims.insert(0, "sample")
+    levels = {d: np.unique(case[d]) if d == "filler" else np.array(sorted(set(case[d])), dtype=object) for d in dims}
+    vs = np.unique(v)
+    shape = [levels[d].size for d in dims] + [vs.size]
+    index = [np.searchsorted(levels[d], case[d]) if d == "filler" else
+             np.array([list(levels[d]).index(x) for x in case[d]]) for d in dims] + [np.searchsorted(vs, v)]
+    flat = np.ravel_multi_index(index, shape)
+    counts = np.bincount(flat, minlength=int(np.prod(shape)))
+    if counts.max() > 1 and aggregate != "mean":
+        k = int(np.flatnonzero(counts > 1)[0])
+        where = np.unravel_index(k, shape)
+        desc = ", ".join(f"{d}={levels[d][i]}" for d, i in zip(dims, where[:-1]))
+        raise SchemaError(f"{p}: the point ({desc + ', ' if desc else ''}velocity={vs[where[-1]]:.4g} m/s) appears "
+                          f"{counts[k]} times; remove repeats or pass aggregate='mean'.")
+    total = np.bincount(flat, weights=np.nan_to_num(mu), minlength=counts.size)
+    valid = np.bincount(flat, weights=np.isfinite(mu).astype(float), minlength=counts.size)
+    with np.errstate(invalid="ignore", divide="ignore"):
+        values = np.where(valid > 0, total / np.where(valid > 0, valid, 1), np.nan).reshape(shape)
+    coords = {"velocity": ("velocity", vs, {"units": "m/s", "long_name": schema.VARIABLES["velocity"][1]})}
+    for d in dims:
+        if d == "filler":
+            coords[d] = (d, levels[d].astype(float), {"units": "phr", "long_name": schema.VARIABLES[d][1]})
+        else:
+            coords[d] = (d, levels[d].astype(str), {"long_name": schema.VARIABLES[d][1]})
+    if sample_coord is not None:
+        coords["sample"] = ("filler", np.array([sample_coord[float(f)] for f in levels["filler"]], dtype=str),
+                            {"long_name": schema.VARIABLES["sample"][1]})
+    ds = xr.Dataset({"mu": (tuple(dims) + ("velocity",), values,
+                            {"units": "1", "long_name": schema.VARIABLES["mu"][1]})}, coords=coords)
+    if counts.max() > 1:
+        ds["n_repeats"] = (tuple(dims) + ("velocity",), counts.reshape(shape).astype("int32"),
+                           {"units": "1", "long_name": "number of averaged repeats"})
+    return ds
+
+
+__all__ = ["read_friction"]
