@@ -131,7 +131,24 @@ class KernelFit:
 
     def params_json(self) -> str:
         """The lmfit Parameters as a JSON string (``Parameters.dumps``), '' when no lmfit result."""
-        return self.result.params.dumps() if self.result is not None else ""
+        if self.result is None:
+            return ""
+        # the layout of Parameters.dumps without its (slow, dill-encoded) asteval symbol table
+        states = [_jsonable_state(p.__getstate__()) for p in self.result.params.values()]
+        return json.dumps({"unique_symbols": {}, "params": states})
+
+
+def _jsonable_state(state):
+    def conv(x):
+        if isinstance(x, dict):
+            return {str(k): conv(v) for k, v in x.items()}
+        if isinstance(x, (list, tuple)):
+            return [conv(v) for v in x]
+        if isinstance(x, (np.floating, np.integer, np.bool_)):
+            return x.item()
+        return x
+
+    return conv(state)
 
 
 # ---------------------------------------------------------------------------
@@ -524,6 +541,7 @@ def fit_adhesion(velocity, mu, mu1, ac, *, b, modulus_ratio, n, pressure, residu
     params = lmfit.Parameters()
     params.add("tau0", value=tau_start, min=0.0)
     params.add("log10_vc", value=float(np.clip(lv_start, llo, lhi)), min=llo, max=lhi)
+    params.add("vc", expr="10**log10_vc")
     result = _minimize(resid, params)
     out = _finish(names, result, mask, v, residual, resid)
     if b_stderr is not None and np.isfinite(b_stderr) and b_stderr > 0 and np.all(np.isfinite(out.covariance)):
@@ -573,6 +591,14 @@ def _propagate_b(out, vm, x, a, wm, ym, b, b_stderr, modulus_ratio, n, pressure,
     out.stderr["tau0"] = float(np.sqrt(out.covariance[0, 0]))
     out.stderr["log10_vc"] = float(np.sqrt(out.covariance[1, 1]))
     out.stderr["vc"] = out.values["vc"] * LN10 * out.stderr["log10_vc"]
+    if out.result is not None:  # keep the stored lmfit parameters consistent with the reported errors
+        p = out.result.params
+        for k in ("tau0", "log10_vc", "vc"):
+            p[k].stderr = out.stderr[k]
+        r = out.correlation("tau0", "log10_vc")
+        p["tau0"].correl = {"log10_vc": r}
+        p["log10_vc"].correl = {"tau0": r}
+        out.result.covar = out.covariance.copy()
     return out
 
 
@@ -628,6 +654,7 @@ def fit_joint(velocity, mu_wet, mu_dry, mu1, ac, *, modulus_ratio, n, pressure, 
     params.add("b", value=wet.values["b"], min=0.0)
     params.add("tau0", value=dry.values["tau0"], min=0.0)
     params.add("log10_vc", value=dry.values["log10_vc"], min=llo, max=lhi)
+    params.add("vc", expr="10**log10_vc")
     result = _minimize(resid, params)
     mask = np.concatenate([mw, md])
     out = _finish(names, result, mask, np.concatenate([v, v]), residual, resid)
@@ -690,8 +717,581 @@ def quantile(level=0.95, dof=None):
     return float(stats.norm.ppf(0.5 + level / 2) if dof is None or dof <= 0 else stats.t.ppf(0.5 + level / 2, dof))
 
 
+
+# ===========================================================================
+# labelled API
+# ===========================================================================
+
+PARAMETERS = ("b", "tau0", "log10_vc")
+CONDITIONS = ("wet", "dry")
+
+
+def _xr():
+    import xarray as xr
+
+    return xr
+
+
+def _as_measured(measured):
+    """Validated copy of the measured friction as a Dataset with a ``condition`` dim."""
+    from .. import schema
+    from ..errors import FricxrTypeError, SchemaError
+
+    xr = _xr()
+    if isinstance(measured, xr.DataArray):
+        measured = measured.to_dataset(name=measured.name or "mu")
+    if not isinstance(measured, xr.Dataset):
+        raise FricxrTypeError(f"fit: measured must be an xarray Dataset with 'mu' over 'velocity', got {type(measured).__name__}.")
+    schema.validate(measured, "friction")
+    ds = measured
+    if "condition" not in ds.coords:
+        raise SchemaError("fit: measured has no 'condition' coordinate; add one with "
+                          "ds.expand_dims(condition=['wet']) (or 'dry').")
+    if "condition" not in ds["mu"].dims:
+        ds = ds.assign(mu=ds["mu"].expand_dims(condition=np.atleast_1d(ds["condition"].values)))
+    conds = [str(c) for c in ds["condition"].values]
+    bad = sorted(set(conds) - set(CONDITIONS))
+    if bad:
+        raise SchemaError(f"fit: condition values {bad} are not understood; use 'wet' (lubricated, hysteresis only) and 'dry'.")
+    return ds.sortby("velocity")
+
+
+def _resolve_dma(name, value, material, measured):
+    """E_inf/E0 or n: argument > material variable/attr > busse2010_materials table > (n only) Eq. 17 of m."""
+    xr = _xr()
+    if value is not None:
+        return (value if isinstance(value, xr.DataArray) else xr.DataArray(float(value))), "argument"
+    if material is not None:
+        if name in getattr(material, "data_vars", {}):
+            return material[name], "material"
+        if name in getattr(material, "attrs", {}):
+            return xr.DataArray(float(material.attrs[name])), "material attrs"
+    if "filler" in measured.dims:
+        try:
+            from ..datasets import load
+
+            table = load("busse2010_materials")
+            col = "modulus_ratio_tsweep" if name == "modulus_ratio" else name  # A12: T-sweep by default
+            return table[col].sel(filler=measured["filler"].values).drop_vars("sample", errors="ignore"), \
+                "busse2010_materials (Table 3" + (", T-sweep, A12)" if name == "modulus_ratio" else ")")
+        except Exception:  # table absent or fillers not tabulated: fall through
+            pass
+    if name == "n" and material is not None and "m" in getattr(material, "data_vars", {}):
+        from .adhesion import adhesion_exponent
+
+        return xr.apply_ufunc(adhesion_exponent, material["m"]), "Eq. 17 from material m"
+    raise FitError(f"fit: {name} (Eq. 16) is not known; pass {name}=... (from the DMA analysis, Table 3), or give a "
+                   f"material with a '{name}' variable.")
+
+
+def simulate_basis(material, surface, velocity, pressure, **simulate_kwargs):
+    """mu_Hys with b = 1 and A_c/A0 from :func:`fricxr.friction.simulate` (the fitting basis).
+
+    Returns
+    -------
+    xarray.Dataset
+        ``mu_hys`` (b = 1) and ``contact_area_ratio`` over the broadcast dims of
+        the material, surface and ``velocity``.
+    """
+    from . import simulate
+
+    kw = dict(simulate_kwargs)
+    kw.setdefault("tau0", 0.0)
+    kw.setdefault("vc", 1.0)
+    kw.setdefault("modulus_ratio", 1.0)
+    kw.setdefault("n", 0.3)
+    sim = simulate(material, surface, velocity, pressure, b=1.0, **kw)
+    out = sim[["mu_hys", "contact_area_ratio"]]
+    out.attrs = dict(sim.attrs)
+    return out
+
+
+def _align_basis(basis, ds):
+    """Select the basis at the measured coordinates (fillers, substrates, velocities)."""
+    xr = _xr()
+    for var in ("mu_hys", "contact_area_ratio"):
+        if var not in basis:
+            raise FitError(f"fit: the simulation basis lacks {var!r}; it must hold mu_hys (computed with b = 1) and "
+                           "contact_area_ratio over velocity.")
+    basis = basis[["mu_hys", "contact_area_ratio"]]
+    for dim in basis.dims:
+        if dim not in ds.dims or dim not in basis.coords:
+            continue
+        want = ds[dim].values
+        if basis[dim].dtype.kind in "fc":
+            got = basis[dim].values
+            idx = [int(np.argmin(np.abs(got - w))) for w in want]
+            if not np.allclose(got[idx], want, rtol=1e-9, atol=0):
+                missing = [w for w, i in zip(want, idx) if not np.isclose(got[i], w, rtol=1e-9, atol=0)]
+                raise FitError(f"fit: the simulation has no {dim} = {missing[:5]}; simulate at the measured {dim} values.")
+            basis = basis.isel({dim: idx}).assign_coords({dim: ds[dim]})
+        else:
+            try:
+                basis = basis.sel({dim: want})
+            except KeyError:
+                raise FitError(f"fit: the simulation lacks some measured {dim} values {list(want)}; "
+                               f"it has {list(basis[dim].values)}.") from None
+    extra = [d for d in basis.dims if d not in ds.dims]
+    if extra:
+        raise FitError(f"fit: the simulation has dims {extra} that the measurement lacks; select one case or add "
+                       "the dims to the measurement.")
+    return basis.drop_vars([c for c in basis.coords if c not in basis.dims and c in ds.coords], errors="ignore")
+
+
+def _range_for(velocity_range, cond):
+    if velocity_range is None:
+        return None
+    if isinstance(velocity_range, dict):
+        return velocity_range.get(cond)
+    return tuple(velocity_range)
+
+
+def _case_label(dims, coords, idx):
+    return ", ".join(f"{d}={coords[d][i]!s}" for d, i in zip(dims, idx)) or "single case"
+
+
+def fit(measured, material=None, surface=None, pressure=None, *, modulus_ratio=None, n=None, b=None,
+        residual="log", velocity_range=None, weights=None, joint=False, vc_bounds=(1e-9, 1.0),
+        grid_per_decade=20, min_signal=2.0, propagate_b=True, band=None, basis=None, errors="warn",
+        simulate_kwargs=None):
+    """Fit b (wet), tau0 and v_c (dry) of the DIK model to measured friction (MODEL.md section 8).
+
+    Parameters
+    ----------
+    measured : xarray.Dataset
+        ``mu`` over ``velocity`` [m/s] with a ``condition`` coordinate
+        ('wet', 'dry' or both) and any of the ``filler``/``substrate`` dims
+        (schema kind ``"friction"``). NaN marks missing points.
+    material : xarray.Dataset, optional
+        Master curve or Prony representation passed to
+        :func:`fricxr.friction.simulate` (dims such as ``filler``); may carry
+        ``modulus_ratio`` and ``n`` (or ``m``) variables.
+    surface : xarray.Dataset, optional
+        Surface descriptors (dims such as ``substrate``).
+    pressure : float or xarray.DataArray
+        Nominal pressure sigma0 [Pa].
+    modulus_ratio, n : float or xarray.DataArray, optional
+        E_inf/E0 and the adhesion exponent from the DMA analysis (not
+        fitted, MODEL 8.4). Default: the material's variables, then the
+        ``busse2010_materials`` table (T-sweep E_inf/E0, A12), then for n
+        Eq. 17 of the material's m.
+    b : float or xarray.DataArray, optional
+        Fixed excitation-depth factor; needed for dry-only data.
+    residual : {'log', 'linear'}
+        Residuals ``ln mu_meas - ln mu_model`` (default) or ``mu_meas - mu_model``.
+    velocity_range : (vmin, vmax) or dict {'wet': (...), 'dry': (...)}, optional
+        Fit range [m/s]; None entries leave that side open.
+    weights : xarray.DataArray, optional
+        Multiplies each residual; broadcast against ``measured.mu``
+        (for example 1/sigma); 0 drops a point.
+    joint : bool
+        Fit b, tau0, v_c together on wet and dry data instead of b on wet,
+        then tau0, v_c on dry with b fixed.
+    vc_bounds : (float, float)
+        Search interval of v_c [m/s] (MODEL 8.3).
+    grid_per_decade : int
+        Density of the coarse log10 v_c grid of the profile.
+    min_signal : float
+        tau0 must exceed this many standard errors for an adhesion signal.
+    propagate_b : bool
+        Add the uncertainty of b into the errors of tau0, v_c (sequential fit).
+    band : float, optional
+        Confidence level of a delta-method band ``mu_lower``/``mu_upper``.
+    basis : xarray.Dataset, optional
+        Precomputed ``mu_hys`` (with b = 1) and ``contact_area_ratio`` on the
+        measured velocities (see :func:`simulate_basis`); skips the simulation.
+    errors : {'warn', 'raise'}
+        Undeterminable fits give NaN values, a flag and a FitWarning
+        ('warn') or raise FitError ('raise').
+    simulate_kwargs : dict, optional
+        Further model options passed to ``simulate``.
+
+    Returns
+    -------
+    xarray.Dataset
+        Over the case dims (``filler``, ``substrate``, ...): ``b``, ``tau0``
+        [Pa], ``vc`` [m/s], ``log10_vc``, each with ``_stderr``;
+        ``tau0_vc_correlation`` and ``correlation`` over (parameter,
+        parameter_2); over (``condition``, case dims): ``chisqr``, ``redchi``,
+        ``rmse``, ``ndata``, ``velocity_min``, ``velocity_max``, ``fit_flag``,
+        ``fit_message``, ``lmfit_params``; over (``condition``, case dims,
+        ``velocity``): the measured ``mu`` beside ``mu_simulated``, ``mu_hys``,
+        ``mu_adh``, ``residual`` (measured minus simulated), ``fit_mask`` and
+        ``contact_area_ratio``.
+    """
+    from .. import schema
+
+    xr = _xr()
+    if errors not in ("warn", "raise"):
+        raise FitError(f"errors={errors!r}: use 'warn' or 'raise'.")
+    if residual not in RESIDUALS:
+        raise FitError(f"residual={residual!r}: use 'log' or 'linear'.")
+    ds = _as_measured(measured)
+    if pressure is None:
+        raise FitError("fit: give the nominal pressure [Pa] (the reference study used 12.3e3 Pa).")
+    pressure_da = pressure if isinstance(pressure, xr.DataArray) else xr.DataArray(float(pressure))
+    if np.any(pressure_da.values <= 0):
+        raise FitError(f"fit: pressure must be positive [Pa], got {pressure_da.values}.")
+    if basis is None:
+        if material is None or surface is None:
+            raise FitError("fit: give material and surface (to simulate mu_hys and A_c/A0) or a precomputed basis.")
+        basis = simulate_basis(material, surface, ds["velocity"], pressure_da, **(simulate_kwargs or {}))
+    basis = _align_basis(basis, ds)
+    conds = [str(c) for c in ds["condition"].values]
+    if "dry" in conds or joint:
+        R_da, R_src = _resolve_dma("modulus_ratio", modulus_ratio, material, ds)
+        n_da, n_src = _resolve_dma("n", n, material, ds)
+    else:
+        R_da, R_src, n_da, n_src = xr.DataArray(np.nan), "unused", xr.DataArray(np.nan), "unused"
+    b_da = None if b is None else (b if isinstance(b, xr.DataArray) else xr.DataArray(float(b)))
+    if "wet" not in conds and b_da is None:
+        raise FitError("fit: dry data only; b cannot be separated from tau0 without wet data. Give b=... "
+                       "(from a wet fit) or add the wet measurement.")
+    if joint and not ("wet" in conds and "dry" in conds):
+        raise FitError("fit: joint=True needs both wet and dry data.")
+    w_da = xr.ones_like(ds["mu"]) if weights is None else xr.broadcast(ds["mu"], weights)[1]
+
+    mu = ds["mu"]
+    case_template = xr.broadcast(mu.isel(condition=0, velocity=0, drop=True), basis["mu_hys"].isel(velocity=0, drop=True),
+                                 R_da, n_da, pressure_da, *( [b_da] if b_da is not None else []))[0]
+    cdims = list(case_template.dims)
+    shape = tuple(case_template.sizes[d] for d in cdims)
+    order = cdims + ["velocity"]
+
+    def arr(da, with_cond=False):
+        dims = (["condition"] if with_cond else []) + order
+        return xr.broadcast(da, case_template)[0].transpose(*dims).values
+
+    mu_a = arr(mu, True)
+    w_a = arr(w_da, True)
+    mu1_a = arr(basis["mu_hys"])
+    ac_a = arr(basis["contact_area_ratio"])
+    scal = lambda da: xr.broadcast(da, case_template)[0].transpose(*cdims).values  # noqa: E731
+    R_a, n_a, p_a = scal(R_da), scal(n_da), scal(pressure_da)
+    bfix_a = scal(b_da) if b_da is not None else None
+    v = ds["velocity"].values
+    ic = {c: conds.index(c) for c in conds}
+
+    nc = len(conds)
+    par = {k: np.full(shape, np.nan) for k in ("b", "tau0", "log10_vc", "vc")}
+    se = {k: np.full(shape, np.nan) for k in par}
+    corr = np.full(shape + (3, 3), np.nan)
+    per = {k: np.full((nc,) + shape, np.nan) for k in ("chisqr", "redchi", "rmse", "aic", "bic", "velocity_min", "velocity_max")}
+    ndata = np.zeros((nc,) + shape, dtype=np.int64)
+    nvarys = np.zeros((nc,) + shape, dtype=np.int64)
+    flag = np.zeros((nc,) + shape, dtype=np.int32)
+    success = np.zeros((nc,) + shape, dtype=np.int8)
+    message = np.full((nc,) + shape, "", dtype=object)
+    lmp = np.full((nc,) + shape, "", dtype=object)
+    mask_a = np.zeros((nc,) + shape + (v.size,), dtype=np.int8)
+    issues = []
+
+    for idx in np.ndindex(*shape):
+        label = _case_label(cdims, {d: case_template[d].values if d in case_template.coords else np.arange(case_template.sizes[d])
+                                    for d in cdims}, idx)
+        x, ac = mu1_a[idx], ac_a[idx]
+        R_k, n_k, p_k = float(R_a[idx]), float(n_a[idx]), float(p_a[idx])
+        fits = {}
+        if joint:
+            j = fit_joint(v, mu_a[(ic["wet"],) + idx], mu_a[(ic["dry"],) + idx], x, ac, modulus_ratio=R_k, n=n_k,
+                                    pressure=p_k, residual=residual, weights_wet=w_a[(ic["wet"],) + idx],
+                                    weights_dry=w_a[(ic["dry"],) + idx], velocity_range=_range_for(velocity_range, "wet"),
+                                    vc_bounds=vc_bounds, grid_per_decade=grid_per_decade, min_signal=min_signal)
+            for k in PARAMETERS + ("vc",):
+                par[k][idx], se[k][idx] = j.values.get(k, np.nan), j.stderr.get(k, np.nan)
+            corr[idx] = _corr(j.covariance)
+            nv = v.size
+            for c in ("wet", "dry"):
+                m = j.mask[:nv] if (j.mask is not None and c == "wet") else (j.mask[nv:] if j.mask is not None else None)
+                fits[c] = (j, m)
+        else:
+            # b from the argument if given, else from the wet fit
+            bk = float(bfix_a[idx]) if bfix_a is not None else np.nan
+            bse = 0.0
+            if "wet" in ic and bfix_a is None:
+                fw = fit_b(v, mu_a[(ic["wet"],) + idx], x, residual=residual, weights=w_a[(ic["wet"],) + idx],
+                           velocity_range=_range_for(velocity_range, "wet"))
+                bk, bse = fw.values["b"], fw.stderr["b"]
+                par["b"][idx], se["b"][idx] = bk, bse
+                fits["wet"] = (fw, fw.mask)
+            else:
+                par["b"][idx], se["b"][idx] = bk, np.nan
+            if "dry" in ic:
+                fd = fit_adhesion(v, mu_a[(ic["dry"],) + idx], x, ac, b=bk, modulus_ratio=R_k, n=n_k, pressure=p_k,
+                                  residual=residual, weights=w_a[(ic["dry"],) + idx],
+                                  velocity_range=_range_for(velocity_range, "dry"), vc_bounds=vc_bounds,
+                                  grid_per_decade=grid_per_decade, min_signal=min_signal,
+                                  b_stderr=bse if propagate_b else None)
+                for k in ("tau0", "log10_vc", "vc"):
+                    par[k][idx], se[k][idx] = fd.values[k], fd.stderr[k]
+                fits["dry"] = (fd, fd.mask)
+                c3 = np.full((3, 3), np.nan)
+                c3[1:, 1:] = fd.covariance
+                if np.isfinite(se["b"][idx]):
+                    c3[0, 0] = se["b"][idx] ** 2
+                corr[idx] = _corr(c3)
+            elif np.isfinite(se["b"][idx]):
+                corr[idx][0, 0] = 1.0
+        for c, (kf, m) in fits.items():
+            k = ic[c]
+            mask_a[(k,) + idx] = (m if m is not None else np.zeros(v.size, bool)).astype(np.int8)
+            flag[(k,) + idx] = kf.flag
+            success[(k,) + idx] = int(kf.success)
+            message[(k,) + idx] = kf.message
+            lmp[(k,) + idx] = kf.params_json()
+            nvarys[(k,) + idx] = kf.nvarys
+            if kf.flag:
+                issues.append((kf.flag, f"fit [{label}] {c}: {kf.message}"))
+        if "wet" in ic and "wet" not in fits:
+            message[(ic["wet"],) + idx] = "b fixed by the argument b=...; the wet data were not fitted."
+
+    # simulation on the measured velocities, goodness of fit per condition
+    b_full = par["b"][..., None]
+    mu_hys = b_full * mu1_a
+    tau_full = np.where(np.isfinite(par["tau0"]), par["tau0"], np.nan)[..., None]
+    beta = adhesion_basis(v, ac_a, np.where(np.isfinite(par["vc"]), par["vc"], 1.0)[..., None], R_a[..., None], n_a[..., None],
+                          p_a[..., None])
+    mu_adh_dry = tau_full * beta
+    sim = np.empty((nc,) + shape + (v.size,))
+    adh = np.empty_like(sim)
+    for c, k in ic.items():
+        adh[k] = 0.0 if c == "wet" else mu_adh_dry
+        sim[k] = mu_hys + adh[k]
+    resid_a = mu_a - sim
+    for c, k in ic.items():
+        m = mask_a[k].astype(bool)
+        r = (np.log(np.where(m, mu_a[k], 1.0)) - np.log(np.where(m & (sim[k] > 0), sim[k], 1.0))) if residual == "log" \
+            else np.where(m, resid_a[k], 0.0)
+        r = r * np.where(m, w_a[k], 0.0)
+        nd = m.sum(-1)
+        chi = np.sum(r ** 2, axis=-1)
+        ndata[k] = nd
+        per["chisqr"][k] = np.where(nd > 0, chi, np.nan)
+        dof = nd - nvarys[k]
+        per["redchi"][k] = np.where(dof > 0, chi / np.maximum(dof, 1), np.nan)
+        per["rmse"][k] = np.where(nd > 0, np.sqrt(chi / np.maximum(nd, 1)), np.nan)
+        with np.errstate(divide="ignore", invalid="ignore"):
+            ll = nd * np.log(np.where(nd > 0, chi / np.maximum(nd, 1), np.nan))
+        per["aic"][k] = ll + 2 * nvarys[k]
+        per["bic"][k] = ll + np.log(np.maximum(nd, 1)) * nvarys[k]
+        vv = np.broadcast_to(v, m.shape)
+        per["velocity_min"][k] = np.where(nd > 0, np.min(np.where(m, vv, np.inf), -1), np.nan)
+        per["velocity_max"][k] = np.where(nd > 0, np.max(np.where(m, vv, -np.inf), -1), np.nan)
+        fatal = (flag[k] & FATAL_FLAGS) != 0
+        sim[k] = np.where(fatal[..., None], np.nan, sim[k])
+        resid_a[k] = np.where(fatal[..., None], np.nan, resid_a[k])
+        if c == "dry":
+            adh[k] = np.where(fatal[..., None], np.nan, adh[k])
+
+    out = _assemble(ds, case_template, cdims, conds, v, par, se, corr, per, ndata, nvarys, flag, success, message, lmp,
+                    mask_a, sim, mu_hys, adh, resid_a, ac_a, R_a, n_a, p_a)
+    out.attrs.update({
+        "residual": residual, "joint": int(bool(joint)), "vc_bounds": list(vc_bounds),
+        "modulus_ratio_source": R_src, "n_source": n_src, "propagate_b": int(bool(propagate_b)),
+        "min_signal": float(min_signal), "b_fixed": int(b_da is not None),
+        "method": "MODEL.md 8: b closed form + lmfit (wet); tau0 profile over log10 vc, bounded Brent, lmfit (dry)",
+    })
+    for key in ("model_options", "options"):
+        if key in basis.attrs:
+            out.attrs[f"simulate_{key}"] = str(basis.attrs[key])
+    out = schema.add_provenance(out, "fit", parameters={
+        "residual": residual, "velocity_range": velocity_range, "joint": joint, "vc_bounds": vc_bounds,
+        "grid_per_decade": grid_per_decade, "min_signal": min_signal, "propagate_b": propagate_b,
+        "simulate_kwargs": simulate_kwargs or {}})
+    if band is not None:
+        out = confidence_band(out, level=band)
+    for fl, msg in issues:
+        if errors == "raise" and fl & FATAL_FLAGS:
+            raise FitError(msg)
+    for fl, msg in issues:
+        warnings.warn(msg, FitWarning, stacklevel=2)
+    return out
+
+
+def _corr(cov):
+    d = np.sqrt(np.diag(cov))
+    with np.errstate(invalid="ignore", divide="ignore"):
+        c = cov / np.outer(d, d)
+    c[~np.isfinite(c)] = np.nan
+    return c
+
+
+def _assemble(ds, tmpl, cdims, conds, v, par, se, corr, per, ndata, nvarys, flag, success, message, lmp, mask_a, sim,
+              mu_hys, adh, resid_a, ac_a, R_a, n_a, p_a):
+    from .. import schema
+
+    xr = _xr()
+    coords = {d: tmpl[d] for d in cdims if d in tmpl.coords}
+    for name, c in ds.coords.items():  # label coords such as sample
+        if name not in coords and set(c.dims) <= set(cdims) and c.dims:
+            coords[name] = c
+    coords["condition"] = ("condition", np.array(conds, dtype=object), ds["condition"].attrs)
+    coords["velocity"] = ds["velocity"]
+    coords["parameter"] = ("parameter", list(PARAMETERS))
+    coords["parameter_2"] = ("parameter_2", list(PARAMETERS))
+    C, V_ = ["condition"] + cdims, ["condition"] + cdims + ["velocity"]
+    units = {"b": "1", "tau0": "Pa", "log10_vc": "1", "vc": "m/s"}
+    long = {"b": "excitation-depth factor", "tau0": "interfacial shear strength at low velocity",
+            "log10_vc": "log10 of the critical velocity in m/s", "vc": "critical velocity of adhesion"}
+    data = {}
+    for k in ("b", "tau0", "vc", "log10_vc"):
+        data[k] = (cdims, par[k], {"units": units[k], "long_name": long[k]})
+        data[f"{k}_stderr"] = (cdims, se[k], {"units": units[k], "long_name": f"standard error of {k}"})
+    data["vc_stderr"][2]["comment"] = "delta method vc ln(10) se(log10_vc); build intervals for vc in log10 space"
+    data["tau0_vc_correlation"] = (cdims, corr[..., 1, 2], {"units": "1", "long_name": "correlation of tau0 and log10 vc"})
+    data["correlation"] = (cdims + ["parameter", "parameter_2"], corr,
+                           {"units": "1", "long_name": "parameter correlation",
+                            "comment": "NaN between parameters of separate fits (b from wet, tau0 and vc from dry)"})
+    gof_long = {"chisqr": "chi-square of the fit", "redchi": "reduced chi-square", "rmse": "root-mean-square residual",
+                "aic": "Akaike information criterion", "bic": "Bayesian information criterion",
+                "velocity_min": "lowest velocity used in the fit", "velocity_max": "highest velocity used in the fit"}
+    for k, val in per.items():
+        data[k] = (C, val, {"units": "m/s" if k.startswith("velocity") else "1", "long_name": gof_long[k]})
+    data["ndata"] = (C, ndata, {"units": "1", "long_name": "number of points used"})
+    data["nvarys"] = (C, nvarys, {"units": "1", "long_name": "number of fitted parameters"})
+    data["fit_flag"] = (C, flag, {"long_name": "fit quality flags", "flag_masks": np.array(list(FLAG_MEANINGS), np.int32),
+                                  "flag_meanings": " ".join(FLAG_MEANINGS.values())})
+    data["fit_success"] = (C, success, {"long_name": "lmfit success flag"})
+    data["fit_message"] = (C, message.astype(str), {"long_name": "what went wrong and what to do ('' for a clean fit)"})
+    data["lmfit_params"] = (C, lmp.astype(str), {"long_name": "lmfit Parameters.dumps() of the fit",
+                                                 "comment": "restore with fricxr.friction.fitting.fit_parameters"})
+    data["mu"] = ds["mu"].transpose(*[d for d in V_ if d in ds["mu"].dims])
+    data["mu_simulated"] = (V_, sim, {})
+    data["mu_hys"] = (cdims + ["velocity"], mu_hys, {})
+    data["mu_adh"] = (V_, adh, {})
+    data["residual"] = (V_, resid_a, {})
+    data["contact_area_ratio"] = (cdims + ["velocity"], ac_a, {})
+    data["fit_mask"] = (V_, mask_a, {"long_name": "1 where the point was used in the fit"})
+    data["modulus_ratio"] = (cdims, R_a, {})
+    data["n"] = (cdims, n_a, {})
+    data["pressure"] = (cdims, p_a, {})
+    out = xr.Dataset(data, coords=coords)
+    out = schema.annotate(out)
+    for k in ("mu_simulated", "mu_hys", "mu_adh", "residual", "contact_area_ratio", "modulus_ratio", "n", "pressure"):
+        out[k] = schema.set_attrs(out[k], k)
+    return out
+
+
+def fit_parameters(fitted, condition="dry", **indexers):
+    """lmfit ``Parameters`` of one case and condition of a :func:`fit` result (also after netCDF I/O).
+
+    Example: ``fit_parameters(fitted, "dry", filler=40.0, substrate="granite")``.
+    """
+    import lmfit
+
+    da = fitted["lmfit_params"].sel(condition=condition, **indexers)
+    if da.ndim:
+        raise FitError(f"fit_parameters: select one case; dims {da.dims} are left (give them as keywords).")
+    text = str(da.values)
+    if not text:
+        raise FitError(f"fit_parameters: no lmfit result stored for condition={condition!r} {indexers}; "
+                       f"fit_message: {str(fitted['fit_message'].sel(condition=condition, **indexers).values)!r}")
+    return lmfit.Parameters().loads(text)
+
+
+def fit_result(fitted, condition="dry", **indexers):
+    """One case of a :func:`fit` result in the :func:`fricxr.fitresult.to_dataset` layout."""
+    xr = _xr()
+    params = fit_parameters(fitted, condition, **indexers)
+    sel = fitted.sel(condition=condition, **indexers)
+
+    class _R:  # minimal MinimizerResult stand-in for fitresult.to_dataset
+        pass
+
+    r = _R()
+    r.params = params
+    r.success = bool(sel["fit_success"])
+    r.message = str(sel["fit_message"].values)
+    for k in ("chisqr", "redchi", "aic", "bic"):
+        setattr(r, k, float(sel[k]))
+    r.ndata, r.nvarys = int(sel["ndata"]), int(sel["nvarys"])
+    r.method = "leastsq"
+    from .. import fitresult
+
+    out = fitresult.to_dataset(r, units={"tau0": "Pa", "vc": "m/s", "log10_vc": "1", "b": "1"})
+    return out
+
+
+def confidence_intervals(fitted, level=0.95):
+    """Lower and upper confidence limits of b, tau0 and vc (Student t; vc in log10 space).
+
+    Returns
+    -------
+    xarray.Dataset
+        ``<name>_lower``, ``<name>_upper`` for b, tau0, vc over the case dims.
+    """
+    xr = _xr()
+    out = xr.Dataset()
+    conds = [str(c) for c in fitted["condition"].values]
+
+    def q(cond):
+        if cond not in conds:
+            return xr.DataArray(np.nan)
+        dof = (fitted["ndata"] - fitted["nvarys"]).sel(condition=cond, drop=True)
+        return xr.apply_ufunc(lambda d: stats.t.ppf(0.5 + level / 2, np.where(d > 0, d, np.nan)), dof)
+
+    joint = bool(fitted.attrs.get("joint", 0))
+    qb = q("dry") if joint else q("wet")
+    qd = q("dry")
+    for name, qq in (("b", qb), ("tau0", qd)):
+        out[f"{name}_lower"] = fitted[name] - qq * fitted[f"{name}_stderr"]
+        out[f"{name}_upper"] = fitted[name] + qq * fitted[f"{name}_stderr"]
+        for s in ("lower", "upper"):
+            out[f"{name}_{s}"].attrs = {"units": fitted[name].attrs.get("units", "1")}
+    lv, lse = fitted["log10_vc"], fitted["log10_vc_stderr"]
+    out["vc_lower"] = 10.0 ** (lv - qd * lse)
+    out["vc_upper"] = 10.0 ** (lv + qd * lse)
+    out["vc_lower"].attrs = out["vc_upper"].attrs = {"units": "m/s"}
+    out.attrs["confidence_level"] = float(level)
+    return out
+
+
+def confidence_band(fitted, level=0.95):
+    """Add ``mu_lower``/``mu_upper``: delta-method confidence band of mu(v) from the parameter covariance.
+
+    Uses the stored ``mu_hys``/b (= mu1), ``contact_area_ratio``, standard
+    errors and ``correlation`` of a :func:`fit` result (Eqs. 8, 15, 16).
+    """
+    xr = _xr()
+    out = fitted.copy()
+    lower = xr.full_like(out["mu_simulated"], np.nan)
+    upper = xr.full_like(out["mu_simulated"], np.nan)
+    cdims = [d for d in out["b"].dims]
+    for cond in [str(c) for c in out["condition"].values]:
+        sel = out.sel(condition=cond)
+        b = sel["b"].transpose(*cdims).values
+        tau0 = sel["tau0"].transpose(*cdims).values if cond == "dry" else np.zeros_like(b)
+        lv = sel["log10_vc"].transpose(*cdims).values
+        sd = np.stack([sel[f"{k}_stderr"].transpose(*cdims).values for k in PARAMETERS], -1)
+        corr = sel["correlation"].transpose(*cdims, "parameter", "parameter_2").values
+        corr = np.where(np.isfinite(corr), corr, 0.0)
+        cov = corr * sd[..., :, None] * sd[..., None, :]
+        mu1 = (sel["mu_hys"] / sel["b"]).transpose(*cdims, "velocity").values
+        ac = sel["contact_area_ratio"].transpose(*cdims, "velocity").values
+        R = sel["modulus_ratio"].transpose(*cdims).values
+        nn = sel["n"].transpose(*cdims).values
+        p = sel["pressure"].transpose(*cdims).values
+        dof = (sel["ndata"] - sel["nvarys"]).transpose(*cdims).values
+        lo = np.full(mu1.shape, np.nan)
+        hi = np.full(mu1.shape, np.nan)
+        for idx in np.ndindex(*b.shape):
+            if not np.isfinite(b[idx]) or (cond == "dry" and not np.isfinite(tau0[idx])):
+                continue
+            lo[idx], hi[idx] = friction_band(out["velocity"].values, mu1[idx], ac[idx], b[idx], tau0[idx], lv[idx],
+                                             cov[idx], modulus_ratio=R[idx], n=nn[idx], pressure=p[idx], level=level,
+                                             dof=int(dof[idx]) if dof[idx] > 0 else None)
+        k = [str(c) for c in out["condition"].values].index(cond)
+        lower[{"condition": k}] = xr.DataArray(lo, dims=cdims + ["velocity"]).transpose(*[d for d in lower.dims if d != "condition"]).values
+        upper[{"condition": k}] = xr.DataArray(hi, dims=cdims + ["velocity"]).transpose(*[d for d in upper.dims if d != "condition"]).values
+    attrs = {"units": "1", "confidence_level": float(level), "method": "delta method from the parameter covariance"}
+    out["mu_lower"] = lower.assign_attrs(long_name="lower confidence limit of the simulated friction", **attrs)
+    out["mu_upper"] = upper.assign_attrs(long_name="upper confidence limit of the simulated friction", **attrs)
+    return out
+
+
 __all__ = [
     "FLAG_MEANINGS", "KernelFit", "adhesion_basis", "friction_model",
     "fit_b_closed_form", "fit_b", "profile_tau0", "fit_adhesion", "fit_joint", "friction_band",
-    "quantile", "flag_names",
+    "quantile", "flag_names", "fit", "simulate_basis", "fit_parameters", "fit_result", "confidence_intervals",
+    "confidence_band", "PARAMETERS",
 ]

@@ -268,3 +268,210 @@ def test_band_delta_method_matches_sampling():
     # wet band: b only
     lo_w, hi_w = F.friction_band(V, mu1, ac, p[0], 0.0, np.nan, fit.covariance, modulus_ratio=R, n=n, pressure=P0)
     np.testing.assert_allclose((hi_w - lo_w) / 2, 1.959964 * np.sqrt(fit.covariance[0, 0]) * mu1, rtol=1e-6)
+
+
+# ------------------------------------------------------------------ labelled API (stand-in basis)
+
+import xarray as xr  # noqa: E402
+
+from fricxr import schema  # noqa: E402
+from fricxr.errors import FitWarning, SchemaError  # noqa: E402
+
+FILLER = np.array([40.0, 80.0])
+SUBSTRATES = ["granite", "asphalt"]
+#: (filler, substrate) -> b, tau0 [Pa], vc [m/s] (Table 4, SI)
+TABLE4 = {(40.0, "granite"): (7.0, 15.4e3, 1.90e-3), (80.0, "granite"): (7.5, 48.8e3, 0.33e-3),
+          (40.0, "asphalt"): (4.5, 150e3, 9.00e-3), (80.0, "asphalt"): (7.0, 420e3, 1.00e-3)}
+R_DA = xr.DataArray([475.2, 291.7], dims="filler", coords={"filler": FILLER})
+N_DA = xr.DataArray([0.283, 0.390], dims="filler", coords={"filler": FILLER})
+
+
+def standin_basis(v=V):
+    vel = xr.DataArray(v, dims="velocity", coords={"velocity": v})
+    c = {"filler": FILLER, "substrate": SUBSTRATES}
+    sh = xr.DataArray([[0.10, 0.08], [0.12, 0.10]], dims=("filler", "substrate"), coords=c)
+    sa = xr.DataArray([[2e-3, 3e-4], [1e-3, 1e-4]], dims=("filler", "substrate"), coords=c)
+    return xr.Dataset({"mu_hys": sh * (vel / 1e-3) ** 0.1, "contact_area_ratio": sa * (vel / 1e-3) ** -0.15})
+
+
+def measured_from(basis, noise=0.03, seed=0, table=TABLE4):
+    rng = np.random.default_rng(seed)
+    v = basis["velocity"].values
+    mu = np.zeros((2, FILLER.size, len(SUBSTRATES), v.size))
+    for i, f in enumerate(FILLER):
+        for j, s in enumerate(SUBSTRATES):
+            b, t0, vc = table[(f, s)]
+            m1 = basis["mu_hys"].sel(filler=f, substrate=s).values
+            ac = basis["contact_area_ratio"].sel(filler=f, substrate=s).values
+            mu[0, i, j] = b * m1
+            mu[1, i, j] = F.friction_model(v, m1, ac, b, t0, vc, float(R_DA[i]), float(N_DA[i]), P0)[0]
+    mu *= 1 + noise * rng.standard_normal(mu.shape)
+    ds = schema.friction(v, mu, dims=("condition", "filler", "substrate", "velocity"),
+                         coords={"condition": ["wet", "dry"], "filler": FILLER, "substrate": SUBSTRATES})
+    return ds.assign_coords(sample=("filler", ["S4K", "S8K"]))
+
+
+@pytest.fixture(scope="module")
+def labelled():
+    basis = standin_basis()
+    meas = measured_from(basis)
+    out = F.fit(meas, pressure=P0, basis=basis, modulus_ratio=R_DA, n=N_DA, band=0.95)
+    return basis, meas, out
+
+
+def test_fit_labelled_layout_and_values(labelled):
+    basis, meas, out = labelled
+    for name in ("b", "tau0", "vc", "b_stderr", "tau0_stderr", "vc_stderr", "tau0_vc_correlation"):
+        assert out[name].dims == ("filler", "substrate"), name
+    assert out["correlation"].dims == ("filler", "substrate", "parameter", "parameter_2")
+    for name in ("mu", "mu_simulated", "mu_adh", "residual", "fit_mask", "mu_lower", "mu_upper"):
+        assert set(out[name].dims) == {"condition", "filler", "substrate", "velocity"}, name
+    assert out["tau0"].attrs["units"] == "Pa" and out["vc"].attrs["units"] == "m/s"
+    assert out["mu_simulated"].attrs["units"] == "1" and out["velocity"].attrs["units"] == "m/s"
+    assert list(out["sample"].values) == ["S4K", "S8K"]
+    assert np.all(out["fit_flag"].values == 0)
+    for (f, s), (b, t0, vc) in TABLE4.items():
+        case = out.sel(filler=f, substrate=s)
+        assert float(case["b"]) == pytest.approx(b, rel=0.03)
+        assert float(case["tau0"]) == pytest.approx(t0, rel=0.10)
+        assert 1 / 1.5 < float(case["vc"]) / vc < 1.5
+    # measurement and simulation side by side: compare by coordinate
+    pt = out.sel(condition="dry", filler=80.0, substrate="granite").sel(velocity=1e-3, method="nearest")
+    assert float(pt["residual"]) == pytest.approx(float(pt["mu"] - pt["mu_simulated"]), abs=1e-15)
+    wet = out.sel(condition="wet")
+    xr.testing.assert_allclose(wet["mu_simulated"], wet["mu_hys"].transpose(*wet["mu_simulated"].dims))
+    assert np.all(wet["mu_adh"].values == 0)
+    assert np.all(out["mu_lower"] < out["mu_simulated"]) and np.all(out["mu_simulated"] < out["mu_upper"])
+    # the simulated dry friction at the fitted parameters
+    case = out.sel(filler=40.0, substrate="asphalt")
+    mu_dry = F.friction_model(V, basis["mu_hys"].sel(filler=40.0, substrate="asphalt").values,
+                              basis["contact_area_ratio"].sel(filler=40.0, substrate="asphalt").values,
+                              float(case["b"]), float(case["tau0"]), float(case["vc"]), 475.2, 0.283, P0)[0]
+    np.testing.assert_allclose(case["mu_simulated"].sel(condition="dry").values, mu_dry, rtol=1e-12)
+    assert float(out["velocity_min"].min()) == pytest.approx(V[0])
+    assert int(out["ndata"].sel(condition="dry", filler=40.0, substrate="granite")) == V.size
+
+
+def test_fit_netcdf_round_trip(labelled, tmp_path):
+    _, _, out = labelled
+    path = tmp_path / "fit.nc"
+    out.to_netcdf(path)
+    back = xr.open_dataset(path).load()
+    for name in ("b", "tau0", "vc", "tau0_stderr", "correlation", "mu_simulated", "residual", "fit_flag"):
+        xr.testing.assert_allclose(back[name], out[name])
+    assert str(back["fit_message"].sel(condition="dry", filler=40.0, substrate="granite").values) == ""
+    params = F.fit_parameters(back, "dry", filler=40.0, substrate="granite")
+    case = out.sel(filler=40.0, substrate="granite")
+    assert params["tau0"].value == pytest.approx(float(case["tau0"]), rel=1e-12)
+    assert params["tau0"].stderr == pytest.approx(float(case["tau0_stderr"]), rel=1e-12)
+    assert params["vc"].value == pytest.approx(float(case["vc"]), rel=1e-12)
+    assert params["tau0"].correl["log10_vc"] == pytest.approx(float(case["tau0_vc_correlation"]), rel=1e-9)
+    assert F.fit_parameters(back, "wet", filler=80.0, substrate="asphalt")["b"].value == pytest.approx(
+        float(out["b"].sel(filler=80.0, substrate="asphalt")), rel=1e-12)
+    from fricxr import fitresult
+
+    res = F.fit_result(back, "dry", filler=40.0, substrate="granite")
+    assert fitresult.summary(res)["tau0"][0] == pytest.approx(float(case["tau0"]))
+    assert res.attrs["ndata"] == V.size
+    ci = F.confidence_intervals(back)
+    assert np.all(ci["vc_lower"] < back["vc"]) and np.all(back["vc"] < ci["vc_upper"])
+
+
+def test_fit_linear_residuals_and_ranges():
+    basis = standin_basis()
+    meas = measured_from(basis, noise=0.0)
+    out = F.fit(meas, pressure=P0, basis=basis, modulus_ratio=R_DA, n=N_DA, residual="linear",
+                velocity_range={"wet": (None, 3e-3), "dry": (3e-5, None)})
+    assert float(out["velocity_max"].sel(condition="wet").max()) <= 3e-3
+    assert float(out["velocity_min"].sel(condition="dry").min()) >= 3e-5
+    assert int(out["fit_mask"].sel(condition="wet").isel(filler=0, substrate=0).sum()) == int(np.sum(V <= 3e-3))
+    for (f, s), (b, t0, vc) in TABLE4.items():
+        case = out.sel(filler=f, substrate=s)
+        assert float(case["b"]) == pytest.approx(b, rel=1e-8)
+        assert float(case["tau0"]) == pytest.approx(t0, rel=1e-5)
+        assert float(case["vc"]) == pytest.approx(vc, rel=1e-4)
+
+
+def test_fit_joint_option():
+    basis = standin_basis()
+    meas = measured_from(basis, seed=2)
+    seq = F.fit(meas, pressure=P0, basis=basis, modulus_ratio=R_DA, n=N_DA)
+    joint = F.fit(meas, pressure=P0, basis=basis, modulus_ratio=R_DA, n=N_DA, joint=True)
+    assert joint.attrs["joint"] == 1
+    assert np.all(np.isfinite(joint["correlation"].sel(parameter="b", parameter_2="tau0")))
+    np.testing.assert_allclose(joint["b"], seq["b"], rtol=0.03)
+    np.testing.assert_allclose(joint["tau0"], seq["tau0"], rtol=0.10)
+
+
+def test_fit_flags_undeterminable_case():
+    basis = standin_basis()
+    meas = measured_from(basis, seed=3)
+    # no adhesion on one pair: dry equals wet
+    dry = meas["mu"].sel(condition="dry").copy()
+    dry.loc[{"filler": 80.0, "substrate": "asphalt"}] = meas["mu"].sel(condition="wet", filler=80.0, substrate="asphalt").values
+    mu = meas["mu"].copy()
+    mu.loc[{"condition": "dry"}] = dry
+    # too few points on another pair
+    mu.loc[{"condition": "wet", "filler": 40.0, "substrate": "asphalt"}] = np.where(np.arange(V.size) < 2, 1.0, np.nan) * 0.3
+    bad = meas.assign(mu=mu)
+    with pytest.warns(FitWarning) as rec:
+        out = F.fit(bad, pressure=P0, basis=basis, modulus_ratio=R_DA, n=N_DA)
+    text = " ".join(str(r.message) for r in rec)
+    assert "filler=80.0, substrate=asphalt" in text and "adhesion signal" in text
+    assert "too_few" not in text and "usable point" in text
+    case = out.sel(filler=80.0, substrate="asphalt")
+    assert np.isnan(float(case["tau0"])) and np.isnan(float(case["vc"]))
+    assert int(case["fit_flag"].sel(condition="dry")) & F.FLAG_NO_ADHESION_SIGNAL
+    assert np.all(np.isnan(case["mu_simulated"].sel(condition="dry")))
+    assert "adhesion signal" in str(case["fit_message"].sel(condition="dry").values)
+    few = out.sel(filler=40.0, substrate="asphalt")
+    assert np.isnan(float(few["b"])) and int(few["fit_flag"].sel(condition="wet")) & F.FLAG_TOO_FEW_POINTS
+    assert np.isnan(float(few["tau0"]))  # no b, no dry fit
+    good = out.sel(filler=40.0, substrate="granite")
+    assert int(good["fit_flag"].sel(condition="dry")) == 0 and np.isfinite(float(good["tau0"]))
+    with pytest.raises(FitError, match="adhesion signal|usable point"):
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore")
+            F.fit(bad, pressure=P0, basis=basis, modulus_ratio=R_DA, n=N_DA, errors="raise")
+
+
+def test_fit_dry_only_needs_b():
+    basis = standin_basis()
+    meas = measured_from(basis, noise=0.0).sel(condition=["dry"])
+    with pytest.raises(FitError, match="b=..."):
+        F.fit(meas, pressure=P0, basis=basis, modulus_ratio=R_DA, n=N_DA)
+    b = xr.DataArray([[7.0, 4.5], [7.5, 7.0]], dims=("filler", "substrate"),
+                     coords={"filler": FILLER, "substrate": SUBSTRATES})
+    out = F.fit(meas, pressure=P0, basis=basis, modulus_ratio=R_DA, n=N_DA, b=b)
+    assert float(out["tau0"].sel(filler=80.0, substrate="granite")) == pytest.approx(48.8e3, rel=1e-5)
+    assert list(out["condition"].values) == ["dry"]
+
+
+def test_fit_input_errors():
+    basis = standin_basis()
+    meas = measured_from(basis)
+    with pytest.raises(SchemaError, match="condition"):
+        F.fit(meas.assign_coords(condition=["wet", "icy"]), pressure=P0, basis=basis, modulus_ratio=R_DA, n=N_DA)
+    with pytest.raises(SchemaError, match="condition"):
+        F.fit(meas.isel(condition=0, drop=True), pressure=P0, basis=basis, modulus_ratio=R_DA, n=N_DA)
+    with pytest.raises(FitError, match="pressure"):
+        F.fit(meas, pressure=-1.0, basis=basis, modulus_ratio=R_DA, n=N_DA)
+    with pytest.raises(FitError, match="n \\(Eq. 16\\)|modulus_ratio"):
+        F.fit(meas.drop_vars(["filler", "sample"]).isel(filler=0), pressure=P0,
+              basis=basis.isel(filler=0, drop=True), modulus_ratio=475.2)
+    with pytest.raises(FitError, match="simulation has no filler"):
+        F.fit(meas.assign_coords(filler=("filler", [40.0, 60.0], {"units": "phr"})), pressure=P0, basis=basis, modulus_ratio=R_DA.values[0], n=0.3)
+    # input not modified in place
+    before = meas["mu"].copy()
+    F.fit(meas, pressure=P0, basis=basis, modulus_ratio=R_DA, n=N_DA)
+    xr.testing.assert_identical(before, meas["mu"])
+
+
+def test_fit_dask_chunked_input_equal():
+    pytest.importorskip("dask")
+    basis = standin_basis()
+    meas = measured_from(basis, seed=4)
+    ref = F.fit(meas, pressure=P0, basis=basis, modulus_ratio=R_DA, n=N_DA)
+    lazy = F.fit(meas.chunk({"filler": 1}), pressure=P0, basis=basis.chunk({"velocity": 5}), modulus_ratio=R_DA, n=N_DA)
+    for name in ("b", "tau0", "vc", "tau0_stderr", "mu_simulated"):
+        xr.testing.assert_allclose(lazy[name].compute(), ref[name])
