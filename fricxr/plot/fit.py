@@ -1,0 +1,161 @@
+"""Plots of a friction fit: measured points beside the simulated lines, with residual panels.
+
+Layout of :func:`fit_overview` (like Figs. 14-15 of the reference study):
+one column per substrate, for each condition (wet, dry) a friction panel
+mu(v) with one colour per filler (measured as markers, simulated as lines,
+optional confidence band) and below it a residual panel (measured minus
+simulated). Velocities are shown in mm/s, the unit of the study.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from ..errors import FricxrTypeError
+
+__all__ = ["fit_overview", "fit_case"]
+
+_V_SCALE = 1e3  # m/s -> mm/s for display only
+
+
+def _plt():
+    import matplotlib.pyplot as plt
+
+    return plt
+
+
+def _values(da, dim_order):
+    return da.transpose(*[d for d in dim_order if d in da.dims]).values
+
+
+def _labels(fitted, dim):
+    if dim not in fitted.dims:
+        return [None]
+    return list(fitted[dim].values)
+
+
+def _filler_label(fitted, f):
+    if f is None:
+        return "measured"
+    if "sample" in fitted.coords and "filler" in fitted["sample"].dims:
+        return f"{fitted['sample'].sel(filler=f).item()} ({f:g} phr)"
+    return f"{f:g} phr"
+
+
+def _sel(fitted, **idx):
+    return fitted.sel({k: v for k, v in idx.items() if v is not None and k in fitted.dims})
+
+
+def fit_overview(fitted, *, conditions=None, substrates=None, fillers=None, band=True, figsize=None):
+    """mu vs v, measured and simulated, per substrate (columns) and condition (rows), with residual panels.
+
+    Parameters
+    ----------
+    fitted : xarray.Dataset
+        Result of :func:`fricxr.friction.fitting.fit` (``mu``,
+        ``mu_simulated``, ``residual``, ``fit_mask`` over condition, filler,
+        substrate, velocity; ``mu_lower``/``mu_upper`` when a band was
+        computed).
+    conditions, substrates, fillers : sequence, optional
+        Subsets to show (default: all).
+    band : bool
+        Shade the confidence band when present.
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+        Axes in ``fig.axes`` ordered row by row; each friction axis has its
+        residual axis below it (``ax.residual_axis``).
+    """
+    import xarray as xr
+
+    if not isinstance(fitted, xr.Dataset) or not {"mu", "mu_simulated", "residual"} <= set(fitted.data_vars):
+        raise FricxrTypeError("fit_overview: give the Dataset returned by fricxr.friction.fitting.fit "
+                              "(it needs mu, mu_simulated and residual).")
+    plt = _plt()
+    conds = list(conditions or [str(c) for c in fitted["condition"].values])
+    subs = list(substrates or _labels(fitted, "substrate"))
+    fills = list(fillers or _labels(fitted, "filler"))
+    ncol = len(subs)
+    fig = plt.figure(figsize=figsize or (4.2 * ncol + 1.0, 3.6 * len(conds)), layout="constrained")
+    gs = fig.add_gridspec(2 * len(conds), ncol, height_ratios=[3, 1] * len(conds))
+    colours = plt.get_cmap("viridis")(np.linspace(0.0, 0.85, max(len(fills), 1)))
+    v = fitted["velocity"].values * _V_SCALE
+    for r, cond in enumerate(conds):
+        for c, sub in enumerate(subs):
+            ax = fig.add_subplot(gs[2 * r, c])
+            axr = fig.add_subplot(gs[2 * r + 1, c], sharex=ax)
+            ax.residual_axis = axr
+            for colour, fil in zip(colours, fills):
+                case = _sel(fitted, condition=cond, substrate=sub, filler=fil)
+                _draw_case(ax, axr, case, v, colour, _filler_label(fitted, fil), band)
+            title = cond if sub is None else f"{sub}, {cond}"
+            ax.set_title(title)
+            ax.set_xscale("log")
+            ax.set_ylabel("friction coefficient $\\mu$ [1]")
+            ax.tick_params(labelbottom=False)
+            axr.axhline(0.0, color="0.5", lw=0.8)
+            axr.set_xscale("log")
+            axr.set_ylabel("residual [1]")
+            axr.set_xlabel("sliding velocity $v$ [mm/s]")
+            if r == 0 and c == ncol - 1:
+                ax.legend(fontsize="small", frameon=False)
+    fig.suptitle("measured (markers; open = outside the fit range) and simulated (lines) friction")
+    return fig
+
+
+def _draw_case(ax, axr, case, v, colour, label, band):
+    mu = case["mu"].values
+    sim = case["mu_simulated"].values
+    res = case["residual"].values
+    used = case["fit_mask"].values.astype(bool) if "fit_mask" in case else np.isfinite(mu)
+    ax.plot(v[used], mu[used], "o", color=colour, ms=4, label=label)
+    ax.plot(v[~used], mu[~used], "o", mfc="none", color=colour, ms=4)
+    ax.plot(v, sim, "-", color=colour, lw=1.5)
+    if band and "mu_lower" in case and np.any(np.isfinite(case["mu_lower"].values)):
+        ax.fill_between(v, case["mu_lower"].values, case["mu_upper"].values, color=colour, alpha=0.2, lw=0)
+    axr.plot(v[used], res[used], "o", color=colour, ms=3)
+    axr.plot(v[~used], res[~used], "o", mfc="none", color=colour, ms=3)
+    if "b" in case and np.ndim(case["b"].values) == 0:
+        flag = int(case["fit_flag"].values) if "fit_flag" in case else 0
+        if flag and not np.any(np.isfinite(sim)):
+            ax.text(0.02, 0.95, f"{label}: fit undetermined", transform=ax.transAxes, va="top", fontsize="small",
+                    color=colour)
+
+
+def fit_case(fitted, *, filler=None, substrate=None, band=True, figsize=(5.5, 5.0)):
+    """One compound on one substrate: wet and dry mu(v) with hysteresis/adhesion parts and residuals.
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+    """
+    plt = _plt()
+    case = _sel(fitted, filler=filler, substrate=substrate)
+    fig, (ax, axr) = plt.subplots(2, 1, sharex=True, figsize=figsize, height_ratios=[3, 1], layout="constrained")
+    v = fitted["velocity"].values * _V_SCALE
+    styles = {"wet": ("tab:blue", "s"), "dry": ("tab:red", "o")}
+    for cond in [str(c) for c in case["condition"].values]:
+        colour, marker = styles.get(cond, ("k", "o"))
+        cc = case.sel(condition=cond)
+        ax.plot(v, cc["mu"].values, marker, color=colour, ms=4, ls="none", label=f"{cond} measured")
+        ax.plot(v, cc["mu_simulated"].values, "-", color=colour, label=f"{cond} simulated")
+        if band and "mu_lower" in cc:
+            ax.fill_between(v, cc["mu_lower"].values, cc["mu_upper"].values, color=colour, alpha=0.2, lw=0)
+        if cond == "dry":
+            ax.plot(v, cc["mu_adh"].values, ":", color=colour, label="$\\mu_{adh}$ (dry)")
+        axr.plot(v, cc["residual"].values, marker, color=colour, ms=3)
+    ax.plot(v, case["mu_hys"].values, "--", color="0.4", label="$\\mu_{hys}$")
+    ax.set_xscale("log")
+    ax.set_ylabel("friction coefficient $\\mu$ [1]")
+    parts = []
+    if "filler" in fitted.dims and filler is not None:
+        parts.append(_filler_label(fitted, filler))
+    if substrate is not None:
+        parts.append(str(substrate))
+    ax.set_title(", ".join(parts))
+    ax.legend(fontsize="small", frameon=False)
+    axr.axhline(0.0, color="0.5", lw=0.8)
+    axr.set_ylabel("residual [1]")
+    axr.set_xlabel("sliding velocity $v$ [mm/s]")
+    return fig

@@ -1,0 +1,62 @@
+"""Plots of the friction fit (fricxr.plot.fit): structure, labels, scales and data on the axes."""
+
+from __future__ import annotations
+
+import matplotlib
+
+matplotlib.use("Agg")
+
+import sys  # noqa: E402
+from pathlib import Path  # noqa: E402
+
+import matplotlib.pyplot as plt  # noqa: E402
+import numpy as np  # noqa: E402
+import pytest  # noqa: E402
+
+from fricxr.errors import FricxrTypeError  # noqa: E402
+from fricxr.friction import fitting as F  # noqa: E402
+from fricxr.plot import fit as PF  # noqa: E402
+
+sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "friction"))
+import test_fitting as T  # noqa: E402
+
+
+@pytest.fixture(scope="module")
+def fitted():
+    basis = T.standin_basis()
+    meas = T.measured_from(basis)
+    return F.fit(meas, pressure=T.P0, basis=basis, modulus_ratio=T.R_DA, n=T.N_DA, band=0.95,
+                 velocity_range={"wet": (None, 1e-2), "dry": None})
+
+
+def test_fit_overview_layout(fitted, tmp_path):
+    fig = PF.fit_overview(fitted)
+    assert len(fig.axes) == 2 * 2 * 2  # (friction + residual) x conditions x substrates
+    main = [ax for ax in fig.axes if hasattr(ax, "residual_axis")]
+    assert [ax.get_title() for ax in main] == ["granite, wet", "asphalt, wet", "granite, dry", "asphalt, dry"]
+    for ax in main:
+        assert ax.get_xscale() == "log" and "[1]" in ax.get_ylabel()
+        assert "mm/s" in ax.residual_axis.get_xlabel()
+    # measured points of S4K on granite, dry, are on the axis in mm/s
+    ax = main[2]
+    x, y = ax.lines[0].get_data()
+    case = fitted.sel(condition="dry", filler=40.0, substrate="granite")
+    np.testing.assert_allclose(x, fitted["velocity"].values * 1e3)
+    np.testing.assert_allclose(y, case["mu"].values)
+    # out-of-range wet points drawn open
+    wet = main[0]
+    assert wet.lines[1].get_markerfacecolor() == "none" and len(wet.lines[1].get_xdata()) == int(np.sum(T.V > 1e-2))
+    assert len(ax.collections) == 2  # bands
+    fig.savefig(tmp_path / "overview.png")
+    plt.close(fig)
+
+
+def test_fit_case_and_errors(fitted):
+    fig = PF.fit_case(fitted, filler=80.0, substrate="asphalt")
+    ax = fig.axes[0]
+    labels = [line.get_label() for line in ax.lines]
+    assert {"wet measured", "dry simulated", "$\\mu_{hys}$"} <= set(labels)
+    assert "S8K" in ax.get_title() and "asphalt" in ax.get_title()
+    plt.close(fig)
+    with pytest.raises(FricxrTypeError):
+        PF.fit_overview(fitted["mu"])
