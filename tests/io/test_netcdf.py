@@ -1,0 +1,155 @@
+"""netCDF archive: every dataset kind round-trips exactly (fricxr.io.to_netcdf + open_dataset)."""
+
+import json
+import warnings
+
+import lmfit
+import numpy as np
+import pytest
+import xarray as xr
+
+from fricxr import ReadError, fitresult, schema
+from fricxr.io import open_dataset, read_dma, read_friction, read_profile, read_shift_table, to_netcdf
+from fricxr.io.netcdf import ENCODING_ATTR
+
+
+def _roundtrip(ds, tmp_path, name="x.nc"):
+    p = tmp_path / name
+    to_netcdf(ds, p)
+    back = open_dataset(p)
+    xr.testing.assert_identical(back, ds)
+    for key in list(ds.variables):
+        assert back[key].dtype == ds[key].dtype, key
+        assert back[key].attrs == ds[key].attrs, key
+    for key, value in ds.attrs.items():
+        assert type(back.attrs[key]) is type(value), key
+    assert ENCODING_ATTR not in back.attrs
+    return back
+
+
+def _quiet(fn, *a, **k):
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        return fn(*a, **k)
+
+
+def test_dma_sweep_with_nan_mask_and_provenance(ares, tmp_path):
+    ds = _quiet(read_dma, ares)
+    back = _roundtrip(ds, tmp_path)
+    assert int(back.loss_modulus.isnull().sum()) == 1
+    assert back.attrs["source_sha256"] == ds.attrs["source_sha256"]
+    assert json.loads(back.attrs["masked_points"])[0]["temperature"] == -40.0
+    assert json.loads(back.attrs["read_dma_parameters"])["format"] == "trios"
+
+
+def test_shifts_and_master(pyvisco, tmp_path):
+    from fricxr.io import read_master_curve
+
+    _roundtrip(read_shift_table(pyvisco / "examples/freq_Eplexor_master.xls"), tmp_path, "s.nc")
+    _roundtrip(read_master_curve(pyvisco / "examples/freq_Eplexor_master_shear.xls"), tmp_path, "m.nc")
+
+
+def test_profile_with_dropouts(captif, tmp_path):
+    ds = _quiet(read_profile, captif / "20211011_aylesbury_dec_station_0.dat")
+    back = _roundtrip(ds, tmp_path)
+    assert int(back.height.isnull().sum()) == int(ds.height.isnull().sum()) > 2000
+
+
+def test_areal_profile_and_lines(tmp_path):
+    rng = np.random.default_rng(0)
+    a = schema.areal_profile(rng.normal(size=(4, 20)), np.arange(20) * 1e-6, np.arange(4) * 2e-6)
+    _roundtrip(a, tmp_path, "a.nc")
+    b = schema.profile(rng.normal(size=(3, 20)), dx=1e-6, lines=[0, 1, 2])
+    _roundtrip(b, tmp_path, "b.nc")
+
+
+def test_friction_string_coords_and_bools(tmp_path):
+    mu = np.arange(2 * 2 * 2 * 3, dtype=float).reshape(2, 2, 2, 3) / 30
+    mu[0, 1, 0, 2] = np.nan
+    ds = schema.friction([1e-5, 1e-3, 3e-2], mu, dims=("filler", "substrate", "condition", "velocity"),
+                         coords={"filler": [0.0, 40.0], "substrate": ["granite", "asphalt"],
+                                 "condition": ["wet", "dry"]})
+    ds = ds.assign_coords(sample=("filler", np.array(["S0K", "S4K"])))
+    ds["valid"] = (("filler", "velocity"), np.array([[True, False, True], [True, True, False]]))
+    ds.attrs.update(flag=True, nothing=None, meta={"a": [1, 2]}, n=3, ratio=0.5, names=["x", "y"],
+                    arr=np.array([1.0, np.nan]), barr=np.array([True, False]))
+    ds.mu.attrs["fitted"] = False
+    back = _roundtrip(ds, tmp_path)
+    assert back.valid.dtype == bool and back.sample.dtype == np.dtype("<U3")
+    assert back.attrs["flag"] is True and back.attrs["nothing"] is None and back.mu.attrs["fitted"] is False
+    assert back.attrs["meta"] == {"a": [1, 2]} and back.attrs["names"] == ["x", "y"]
+    assert back.attrs["barr"].dtype == bool
+
+
+def test_friction_reader_output(tmp_path):
+    p = tmp_path / "f.csv"
+    p.write_text("velocity,mu,sample,filler,condition\nmm/s,1,,phr,\n0.1,0.5,S0K,0,wet\n1,0.6,S0K,0,wet\n"
+                 "0.1,0.9,S4K,40,dry\n")
+    _roundtrip(read_friction(p), tmp_path)
+
+
+def _fit_dataset():
+    x = np.linspace(0, 1, 30)
+    y = 2.0 * x + 0.5 + 0.01 * np.sin(40 * x)
+    model = lmfit.models.LinearModel()
+    res = model.fit(y, model.make_params(slope=1, intercept=0), x=x)
+    return fitresult.to_dataset(res, units={"slope": "Pa", "intercept": "Pa"})
+
+
+def test_fit_result(tmp_path):
+    ds = _fit_dataset()
+    back = _roundtrip(ds, tmp_path)
+    assert back.correlation.dims == ("parameter", "parameter_2")
+    np.testing.assert_array_equal(back.correlation.values, ds.correlation.values)
+    assert float(back.slope_stderr) == float(ds.slope_stderr) > 0
+    p = fitresult.parameters(back)
+    assert p["slope"].value == pytest.approx(2.0, abs=0.01)
+    assert p["slope"].correl["intercept"] == pytest.approx(float(ds.correlation.sel(parameter="slope", parameter_2="intercept")))
+    stacked = xr.concat([ds, ds], dim=xr.DataArray(np.array(["granite", "asphalt"]), dims="substrate", name="substrate"))
+    _roundtrip(stacked, tmp_path, "stack.nc")
+
+
+def test_plain_xarray_roundtrip(ares, tmp_path):
+    """Files written by plain ds.to_netcdf open with fricxr.open_dataset as far as xarray allows."""
+    ds = _quiet(read_dma, ares)
+    fit = _fit_dataset()
+    for k, d in enumerate((ds, fit)):
+        p = tmp_path / f"plain{k}.nc"
+        d.to_netcdf(p)
+        back = open_dataset(p)
+        xr.testing.assert_identical(back, d)
+        assert all(type(back.attrs[a]) is type(v) for a, v in d.attrs.items() if isinstance(v, (int, float, str)))
+
+
+def test_input_not_modified(tmp_path):
+    ds = schema.profile(np.ones(20), dx=1.0, attrs={"flag": True})
+    to_netcdf(ds, tmp_path / "p.nc")
+    assert ds.attrs == {"flag": True}
+
+
+def test_dask_chunked_open(ares, tmp_path):
+    ds = _quiet(read_dma, ares)
+    to_netcdf(ds, tmp_path / "d.nc")
+    lazy = open_dataset(tmp_path / "d.nc", chunks={"temperature": 5})
+    assert lazy.storage_modulus.chunks is not None
+    xr.testing.assert_identical(lazy.compute(), ds)
+    lazy.close()
+
+
+def test_truncated_and_corrupt(ares, tmp_path):
+    ds = _quiet(read_dma, ares)
+    good = tmp_path / "good.nc"
+    to_netcdf(ds, good)
+    raw = good.read_bytes()
+    cut = tmp_path / "truncated.nc"
+    cut.write_bytes(raw[: len(raw) // 2])
+    with pytest.raises(ReadError, match=r"truncated\.nc.*truncated, corrupt or not netCDF"):
+        open_dataset(cut)
+    junk = tmp_path / "junk.nc"
+    junk.write_bytes(b"this is not a netCDF file\n" * 10)
+    with pytest.raises(ReadError, match=r"junk\.nc"):
+        open_dataset(junk)
+    with pytest.raises(ReadError, match="no such file"):
+        open_dataset(tmp_path / "missing.nc")
+    with pytest.raises(ReadError, match="is a directory"):
+        open_dataset(tmp_path)
