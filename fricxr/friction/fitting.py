@@ -793,14 +793,13 @@ def simulate_basis(material, surface, velocity, pressure, **simulate_kwargs):
         ``mu_hys`` (b = 1) and ``contact_area_ratio`` over the broadcast dims of
         the material, surface and ``velocity``.
     """
-    from . import simulate
+    try:
+        from .model import simulate
+    except ImportError:  # pragma: no cover - layout of the model module
+        from . import simulate
 
-    kw = dict(simulate_kwargs)
-    kw.setdefault("tau0", 0.0)
-    kw.setdefault("vc", 1.0)
-    kw.setdefault("modulus_ratio", 1.0)
-    kw.setdefault("n", 0.3)
-    sim = simulate(material, surface, velocity, pressure, b=1.0, **kw)
+    kw = {k: val for k, val in simulate_kwargs.items() if k not in ("b", "tau0", "vc")}
+    sim = simulate(material, surface, velocity, pressure, b=1.0, **kw)  # wet run: mu_hys(b = 1), A_c/A0
     out = sim[["mu_hys", "contact_area_ratio"]]
     out.attrs = dict(sim.attrs)
     return out

@@ -475,3 +475,148 @@ def test_fit_dask_chunked_input_equal():
     lazy = F.fit(meas.chunk({"filler": 1}), pressure=P0, basis=basis.chunk({"velocity": 5}), modulus_ratio=R_DA, n=N_DA)
     for name in ("b", "tau0", "vc", "tau0_stderr", "mu_simulated"):
         xr.testing.assert_allclose(lazy[name].compute(), ref[name])
+
+
+# ------------------------------------------------------------------ closed loop on the synthetic S0K-S8K series
+
+SAMPLES = ["S0K", "S2K", "S4K", "S6K", "S8K"]
+FILL5 = np.array([0.0, 20.0, 40.0, 60.0, 80.0])
+TABLE3 = {"modulus_ratio": [491.2, 584.3, 475.2, 457.7, 291.7], "m": [0.714, 0.711, 0.594, 0.441, 0.358],
+          "n": [0.209, 0.211, 0.283, 0.357, 0.390]}
+#: Table 4 in the chapter's units: b, tau0 [kPa], vc [mm/s]; no S0K fit on asphalt (A21)
+TABLE4_CHAPTER = {
+    ("S0K", "granite"): (70, 5.91, 0.020), ("S2K", "granite"): (27, 6.56, 0.045), ("S4K", "granite"): (7, 15.4, 1.90),
+    ("S6K", "granite"): (6.8, 18.8, 0.90), ("S8K", "granite"): (7.5, 48.8, 0.33), ("S2K", "asphalt"): (10, 64, 0.62),
+    ("S4K", "asphalt"): (4.5, 150, 9.00), ("S6K", "asphalt"): (5.5, 110, 0.60), ("S8K", "asphalt"): (7, 420, 1.00),
+}
+V_STUDY = np.logspace(-5, np.log10(3e-2), 20)  # 0.01-30 mm/s
+
+
+def table4_si():
+    from fricxr.units import convert
+
+    return {k: (b, float(convert(t, "kPa", "Pa")), float(convert(vc, "mm/s", "m/s")))
+            for k, (b, t, vc) in TABLE4_CHAPTER.items()}
+
+
+def table1_surfaces():
+    try:
+        from fricxr.datasets import load
+
+        return load("busse2010_surfaces")
+    except Exception:
+        um = {"units": "m"}
+        return xr.Dataset(
+            {"D1": ("substrate", [2.37, 2.39]), "D2": ("substrate", [2.14, 2.09]),
+             "xi_perp": ("substrate", [310e-6, 430e-6], um), "xi_par": ("substrate", [2490e-6, 1440e-6], um),
+             "lambda2": ("substrate", [93e-6, 332e-6], um), "s": ("substrate", [1.251, 1.250])},
+            coords={"substrate": ["granite", "asphalt"]})
+
+
+def table3_da(name):
+    return xr.DataArray(TABLE3[name], dims="filler",
+                        coords={"filler": ("filler", FILL5, {"units": "phr"}), "sample": ("filler", SAMPLES)})
+
+
+@pytest.fixture(scope="module")
+def series():
+    """Synthetic compound series, Table 1 surfaces, and mu_hys(b=1), A_c/A0 from one simulate call."""
+    model = pytest.importorskip("fricxr.friction.model")
+    if not hasattr(model, "simulate"):
+        pytest.skip("fricxr.friction.simulate is not available yet")
+    from fricxr.dma.synthetic import synthetic_compound
+
+    material = synthetic_compound(table3_da("modulus_ratio"), table3_da("m"))
+    surface = table1_surfaces()
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        basis = F.simulate_basis(material, surface, V_STUDY, P0)
+    return material, surface, basis
+
+
+def synthetic_measurement(basis, rng, noise=0.03):
+    """Wet and dry mu of the Table 4 truth with multiplicative noise; NaN for S0K on asphalt."""
+    truth = table4_si()
+    subs = [str(s) for s in basis["substrate"].values]
+    mu = np.full((2, 5, len(subs), V_STUDY.size), np.nan)
+    for i, smp in enumerate(SAMPLES):
+        for j, sub in enumerate(subs):
+            if (smp, sub) not in truth:
+                continue
+            b, t0, vc = truth[(smp, sub)]
+            m1 = basis["mu_hys"].isel(filler=i).sel(substrate=sub).values
+            ac = basis["contact_area_ratio"].isel(filler=i).sel(substrate=sub).values
+            mu[0, i, j] = b * m1
+            mu[1, i, j] = F.friction_model(V_STUDY, m1, ac, b, t0, vc, TABLE3["modulus_ratio"][i], TABLE3["n"][i], P0)[0]
+    mu *= 1 + noise * rng.standard_normal(mu.shape)
+    ds = schema.friction(V_STUDY, mu, dims=("condition", "filler", "substrate", "velocity"),
+                         coords={"condition": ["wet", "dry"], "filler": FILL5, "substrate": subs})
+    return ds.assign_coords(sample=("filler", SAMPLES))
+
+
+def test_closed_loop_labelled_fit_with_simulate(series):
+    material, surface, basis = series
+    meas = synthetic_measurement(basis, np.random.default_rng(20))
+    with pytest.warns(FitWarning, match="S0K|filler=0.0, substrate=asphalt"):
+        out = F.fit(meas, material, surface, P0, modulus_ratio=table3_da("modulus_ratio"), n=table3_da("n"), band=0.95)
+    ci = F.confidence_intervals(out)
+    for (smp, sub), (b, t0, vc) in table4_si().items():
+        case = out.sel(substrate=sub).isel(filler=SAMPLES.index(smp))
+        assert int(case["fit_flag"].sel(condition="wet")) == 0 and int(case["fit_flag"].sel(condition="dry")) == 0
+        assert float(case["b"]) == pytest.approx(b, rel=0.03)
+        assert float(case["tau0"]) == pytest.approx(t0, rel=0.10)
+        assert 1 / 1.5 < float(case["vc"]) / vc < 1.5, (smp, sub)
+        cc = ci.sel(substrate=sub).isel(filler=SAMPLES.index(smp))
+        assert float(cc["vc_lower"]) < float(case["vc"]) < float(cc["vc_upper"])
+    # no fit where the chapter has none: NaN, flag and message
+    s0a = out.sel(substrate="asphalt", filler=0.0)
+    assert np.isnan(float(s0a["b"])) and np.isnan(float(s0a["tau0"]))
+    assert int(s0a["fit_flag"].sel(condition="wet")) & F.FLAG_TOO_FEW_POINTS
+    # the stored simulation equals simulate() run at the fitted parameters
+    from fricxr.friction.model import simulate
+
+    sel = dict(substrate="granite", filler=40.0)
+    case = out.sel(**sel)
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        direct = simulate(material.sel(filler=[40.0]), surface.sel(substrate=["granite"]), V_STUDY, P0,
+                          b=float(case["b"]), tau0=float(case["tau0"]), vc=float(case["vc"]),
+                          modulus_ratio=475.2, n=0.283).isel(filler=0, substrate=0)
+    np.testing.assert_allclose(case["mu_simulated"].sel(condition="dry").values, direct["mu"].values, rtol=1e-9)
+    np.testing.assert_allclose(case["mu_hys"].values, direct["mu_hys"].values, rtol=1e-9)
+    np.testing.assert_allclose(case["mu_adh"].sel(condition="dry").values, direct["mu_adh"].values, rtol=1e-9)
+    np.testing.assert_allclose(case["contact_area_ratio"].values, direct["contact_area_ratio"].values, rtol=1e-12)
+
+
+def test_closed_loop_recovery_and_coverage_50_repeats(series):
+    """Issue 6 validation: 3 % noise, 50 repeats per Table 4 pair (simulate once, reuse mu1 and A_c)."""
+    _, _, basis = series
+    truth = table4_si()
+    rng = np.random.default_rng(2010)
+    report = {}
+    for (smp, sub), (b, t0, vc) in truth.items():
+        i = SAMPLES.index(smp)
+        m1 = basis["mu_hys"].isel(filler=i).sel(substrate=sub).values
+        ac = basis["contact_area_ratio"].isel(filler=i).sel(substrate=sub).values
+        R, n = TABLE3["modulus_ratio"][i], TABLE3["n"][i]
+        wet = b * m1
+        dry = F.friction_model(V_STUDY, m1, ac, b, t0, vc, R, n, P0)[0]
+        hits, est = np.zeros(3, int), []
+        for _ in range(50):
+            fw = F.fit_b(V_STUDY, wet * (1 + 0.03 * rng.standard_normal(V_STUDY.size)), m1)
+            fd = F.fit_adhesion(V_STUDY, dry * (1 + 0.03 * rng.standard_normal(V_STUDY.size)), m1, ac, b=fw.values["b"],
+                                modulus_ratio=R, n=n, pressure=P0, b_stderr=fw.stderr["b"])
+            assert fw.flag == 0 and fd.flag == 0, (smp, sub, fd.message)
+            qw, qd = F.quantile(0.95, fw.dof), F.quantile(0.95, fd.dof)
+            hits += [abs(fw.values["b"] - b) <= qw * fw.stderr["b"],
+                     abs(fd.values["tau0"] - t0) <= qd * fd.stderr["tau0"],
+                     abs(fd.values["log10_vc"] - np.log10(vc)) <= qd * fd.stderr["log10_vc"]]
+            est.append((fw.values["b"] / b, fd.values["tau0"] / t0, fd.values["vc"] / vc))
+        est = np.array(est)
+        report[(smp, sub)] = (hits, est)
+        assert np.all(np.abs(est[:, 0] - 1) < 0.03), (smp, sub)
+        med = np.median(est, axis=0)
+        assert abs(med[1] - 1) < 0.10 and 1 / 1.5 < med[2] < 1.5, (smp, sub, med)
+        assert np.mean(np.abs(est[:, 1] - 1) < 0.10) >= 0.9, (smp, sub)
+    hits = np.array([h for h, _ in report.values()])
+    assert np.all(hits >= 45), {k: tuple(h) for k, (h, _) in report.items()}
