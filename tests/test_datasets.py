@@ -1,0 +1,106 @@
+"""fricxr.datasets: reference tables (MODEL.md section 0.1) and bundled real files."""
+
+import fnmatch
+import tomllib
+import warnings
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+import fricxr
+from fricxr import DataQualityWarning, ReadError
+from fricxr import datasets
+
+REPO = Path(__file__).resolve().parents[1]
+
+
+def test_available():
+    names = datasets.available()
+    for n in ("busse2010_surfaces", "busse2010_materials", "busse2010_friction_parameters",
+              "ares_3m468mp", "eplexor_raw", "captif_station0", "dektak"):
+        assert n in names
+    assert set(datasets.describe()) == set(names)
+    with pytest.raises(ReadError, match="unknown dataset 'nope'.*available"):
+        datasets.load("nope")
+
+
+def test_surfaces_table1():
+    ds = datasets.load("busse2010_surfaces")
+    fricxr.validate(ds, "descriptors")
+    assert list(ds.substrate.values) == ["granite", "asphalt"]
+    g = ds.sel(substrate="granite")
+    assert (float(g.D1), float(g.D2), float(g.s)) == (2.37, 2.14, 1.251)
+    assert float(g.xi_perp) == pytest.approx(310e-6) and float(g.xi_par) == pytest.approx(2490e-6)
+    assert float(ds.lambda2.sel(substrate="asphalt")) == pytest.approx(332e-6)
+    assert ds.xi_par.attrs["units"] == "m" and ds.D1.attrs["units"] == "1"
+    assert float(g.xi_par / g.xi_perp) == pytest.approx(8.03, abs=0.005)  # A19: not the printed 7.96
+    assert "Busse" in ds.attrs["citation"] and "LNACM" not in ds.attrs["citation"]
+    assert "Lecture Notes in Applied and Computational Mechanics 51" in ds.attrs["citation"]
+
+
+def test_materials_table3():
+    ds = datasets.load("busse2010_materials")
+    np.testing.assert_array_equal(ds.filler, [0, 20, 40, 60, 80])
+    assert ds.filler.attrs["units"] == "phr"
+    assert list(ds.sample.values) == ["S0K", "S2K", "S4K", "S6K", "S8K"]
+    s4 = ds.sel(filler=40)
+    assert (float(s4.modulus_ratio_tsweep), float(s4.modulus_ratio_fsweep), float(s4.m), float(s4.n)) == \
+        (475.2, 541.1, 0.594, 0.283)
+    # printed n vs Eq. (17) n = (1 - m)/(2 - m): differ by at most 0.013 (MODEL.md A13)
+    n17 = (1 - ds.m) / (2 - ds.m)
+    assert float(abs(n17 - ds.n).max()) <= 0.0135
+
+
+def test_friction_parameters_table4():
+    ds = datasets.load("busse2010_friction_parameters")
+    assert ds.b.dims == ("filler", "substrate") and list(ds.substrate.values) == ["granite", "asphalt"]
+    assert ds.tau0.attrs["units"] == "Pa" and ds.vc.attrs["units"] == "m/s"
+    s4g = ds.sel(filler=40, substrate="granite")
+    assert float(s4g.b) == 7 and float(s4g.tau0) == pytest.approx(15.4e3) and float(s4g.vc) == pytest.approx(1.9e-3)
+    s8a = ds.sel(filler=80, substrate="asphalt")
+    assert float(s8a.tau0) == pytest.approx(420e3) and float(s8a.vc) == pytest.approx(1e-3)
+    s0a = ds.sel(filler=0, substrate="asphalt")
+    assert np.isnan(s0a.b) and np.isnan(s0a.tau0) and np.isnan(s0a.vc)
+    assert int(ds.b.isnull().sum()) == 1
+    assert str(ds.sample.sel(filler=0).values) == "S0K"
+
+
+def test_real_files():
+    with pytest.warns(DataQualityWarning, match="-40 degC"):
+        ares = datasets.load("ares_3m468mp")
+    assert ares.sizes == {"temperature": 20, "frequency": 17} and ares.attrs["dataset_name"] == "ares_3m468mp"
+    assert ares.attrs["source_sha256"].startswith("4a2d1d4a")
+    ep = datasets.load("eplexor_raw")
+    assert ep.sizes == {"temperature": 21, "frequency": 10} and ep.attrs["deformation"] == "tensile"
+    with pytest.warns(DataQualityWarning):
+        cap = datasets.load("captif_station0")
+    assert cap.attrs["trim_start"] == pytest.approx(62.32e-3) and cap.attrs["trim_end"] == pytest.approx(1.870388)
+    with pytest.warns(DataQualityWarning):
+        dk = datasets.load("dektak")
+    assert dk.sizes["x"] == 9600
+    shifts = datasets.load("eplexor_master_shifts")
+    assert shifts.attrs["wlf_C1"] == 13.5 and shifts.attrs["reference_temperature"] == 25.0
+    assert datasets.load("eplexor_master").attrs["reference_temperature"] == 25.0
+
+
+def test_bundled_files_have_license_and_are_packaged():
+    """Every bundled file ships (pyproject package-data patterns) with LICENSE and SOURCE.md beside it."""
+    cfg = tomllib.loads((REPO / "pyproject.toml").read_text())
+    patterns = cfg["tool"]["setuptools"]["package-data"]["fricxr.bundled"]
+    root = REPO / "datasets"
+    rels = [spec[0] for spec in datasets._FILES.values()] + [spec[0] for spec in datasets._TABLES.values()]
+    rels += ["SOURCE.md"]
+    for spec in datasets._FILES.values():
+        folder = spec[0].split("/")[0]
+        lic = [f for f in ("LICENSE", "LICENSE.md") if (root / folder / f).is_file()]
+        assert lic, folder
+        rels += [f"{folder}/{lic[0]}", f"{folder}/SOURCE.md"]
+    for rel in rels:
+        assert (root / rel).is_file(), rel
+        assert any(fnmatch.fnmatch(rel, pat) for pat in patterns), rel
+
+
+def test_bundled_bytes_exact():
+    assert fricxr.schema.file_sha256(datasets.path("captif_station0")).startswith("ea097ad4")  # CRLF kept
+    assert fricxr.schema.file_sha256(datasets.path("dektak")).startswith("8f621601")
