@@ -74,9 +74,16 @@ def _root():
         return Path(__file__).resolve().parents[2] / "datasets"
 
 
+def _resource(relative: str):
+    res = _root()
+    for part in relative.split("/"):  # one level at a time (MultiplexedPath takes one argument)
+        res = res.joinpath(part)
+    return res
+
+
 @contextlib.contextmanager
 def _file(relative: str):
-    res = _root().joinpath(*relative.split("/"))
+    res = _resource(relative)
     if not res.is_file():
         raise ReadError(f"bundled file {relative!r} is missing from the installation ({_root()}); "
                         "reinstall fricxr (pip install --force-reinstall fricxr).")
@@ -88,8 +95,8 @@ def path(name: str) -> Path:
     """Filesystem path of a bundled real-data file (for passing to a reader yourself)."""
     if name not in _FILES:
         raise ReadError(f"{name!r} is not a bundled file; files are {sorted(_FILES)}.")
-    res = _root().joinpath(*_FILES[name][0].split("/"))
-    return Path(str(res))
+    with _file(_FILES[name][0]) as p:
+        return p
 
 
 def load(name: str) -> xr.Dataset:
