@@ -1,0 +1,156 @@
+"""Benchmark of the friction fit (issue 6): all 10 compound x substrate pairs, wet then dry.
+
+Synthetic S0K-S8K master curves (MODEL.md 11.2, Table 3), Table 1 surfaces,
+20 log-spaced velocities 0.01-30 mm/s at 12.3 kPa, Table 4 truth with 3 %
+multiplicative noise. S0K on asphalt has no Table 4 entry; it borrows the
+S2K asphalt values so that all 10 pairs are fitted. Target: < 5 s in total,
+including the simulate call.
+
+Baseline ("naive"): the same wet + dry fit of one pair with lmfit calling
+``simulate`` inside the objective (no use of the linearity in b, A18, and of
+the fixed contact solution, A17); its time per pair is scaled to 10 pairs.
+
+Run: ``/tmp/venv/bin/python benchmarks/bench_fit.py``
+"""
+
+from __future__ import annotations
+
+import time
+import warnings
+
+import numpy as np
+import xarray as xr
+
+from fricxr import schema
+from fricxr.dma.synthetic import synthetic_compound
+from fricxr.friction import fitting as F
+
+P0 = 12.3e3
+V = np.logspace(-5, np.log10(3e-2), 20)
+SAMPLES = ["S0K", "S2K", "S4K", "S6K", "S8K"]
+FILLER = np.array([0.0, 20.0, 40.0, 60.0, 80.0])
+R = [491.2, 584.3, 475.2, 457.7, 291.7]
+M = [0.714, 0.711, 0.594, 0.441, 0.358]
+N = [0.209, 0.211, 0.283, 0.357, 0.390]
+TABLE4 = {  # b, tau0 [kPa], vc [mm/s]
+    ("S0K", "granite"): (70, 5.91, 0.020), ("S2K", "granite"): (27, 6.56, 0.045), ("S4K", "granite"): (7, 15.4, 1.90),
+    ("S6K", "granite"): (6.8, 18.8, 0.90), ("S8K", "granite"): (7.5, 48.8, 0.33), ("S0K", "asphalt"): (10, 64, 0.62),
+    ("S2K", "asphalt"): (10, 64, 0.62), ("S4K", "asphalt"): (4.5, 150, 9.00), ("S6K", "asphalt"): (5.5, 110, 0.60),
+    ("S8K", "asphalt"): (7, 420, 1.00),
+}
+
+
+def da(values):
+    return xr.DataArray(values, dims="filler", coords={"filler": ("filler", FILLER, {"units": "phr"}),
+                                                       "sample": ("filler", SAMPLES)})
+
+
+def surfaces():
+    um = {"units": "m"}
+    return xr.Dataset(
+        {"D1": ("substrate", [2.37, 2.39]), "D2": ("substrate", [2.14, 2.09]),
+         "xi_perp": ("substrate", [310e-6, 430e-6], um), "xi_par": ("substrate", [2490e-6, 1440e-6], um),
+         "lambda2": ("substrate", [93e-6, 332e-6], um), "s": ("substrate", [1.251, 1.250])},
+        coords={"substrate": ["granite", "asphalt"]})
+
+
+def measurement(basis, rng):
+    subs = [str(s) for s in basis["substrate"].values]
+    mu = np.zeros((2, 5, 2, V.size))
+    for i, smp in enumerate(SAMPLES):
+        for j, sub in enumerate(subs):
+            b, t0, vc = TABLE4[(smp, sub)]
+            m1 = basis["mu_hys"].isel(filler=i, substrate=j).values
+            ac = basis["contact_area_ratio"].isel(filler=i, substrate=j).values
+            mu[0, i, j] = b * m1
+            mu[1, i, j] = F.friction_model(V, m1, ac, b, t0 * 1e3, vc * 1e-3, R[i], N[i], P0)[0]
+    mu *= 1 + 0.03 * rng.standard_normal(mu.shape)
+    ds = schema.friction(V, mu, dims=("condition", "filler", "substrate", "velocity"),
+                         coords={"condition": ["wet", "dry"], "filler": FILLER, "substrate": subs})
+    return ds.assign_coords(sample=("filler", SAMPLES))
+
+
+def naive_one_pair(material, surface, meas, i, j):
+    """lmfit with simulate() inside the objective: b on wet, then tau0, vc on dry (one pair)."""
+    import lmfit
+    from fricxr.friction.model import simulate
+
+    mat, surf = material.isel(filler=[i]), surface.isel(substrate=[j])
+    wet = meas["mu"].isel(condition=0, filler=i, substrate=j).values
+    dry = meas["mu"].isel(condition=1, filler=i, substrate=j).values
+    calls = [0]
+
+    def run(**kw):
+        calls[0] += 1
+        return simulate(mat, surf, V, P0, modulus_ratio=R[i], n=N[i], **kw).isel(filler=0, substrate=0)
+
+    def r_wet(p):
+        return np.log(wet) - np.log(run(b=p["b"].value)["mu"].values)
+
+    pw = lmfit.Parameters()
+    pw.add("b", value=10.0, min=0.0)
+    b = lmfit.minimize(r_wet, pw).params["b"].value
+
+    def r_dry(p):
+        return np.log(dry) - np.log(run(b=b, tau0=p["tau0"].value, vc=10 ** p["lvc"].value)["mu"].values)
+
+    pd = lmfit.Parameters()
+    pd.add("tau0", value=3e4, min=0.0)
+    pd.add("lvc", value=-3.0, min=-9.0, max=0.0)
+    res = lmfit.minimize(r_dry, pd)
+    return b, res.params["tau0"].value, 10 ** res.params["lvc"].value, calls[0]
+
+
+def main():
+    rng = np.random.default_rng(0)
+    t0 = time.perf_counter()
+    material = synthetic_compound(da(R), da(M))
+    surface = surfaces()
+    t_mat = time.perf_counter() - t0
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        basis = F.simulate_basis(material, surface, V, P0)
+    meas = measurement(basis, rng)
+
+    # the timed run: simulate + fit, everything from the labelled API
+    F.fit(meas, pressure=P0, basis=basis, modulus_ratio=da(R), n=da(N))  # warm-up (imports, lmfit)
+    t0 = time.perf_counter()
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        out = F.fit(meas, material, surface, P0, modulus_ratio=da(R), n=da(N))
+    t_total = time.perf_counter() - t0
+    t0 = time.perf_counter()
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        F.simulate_basis(material, surface, V, P0)
+    t_sim = time.perf_counter() - t0
+    t0 = time.perf_counter()
+    out_b = F.fit(meas, pressure=P0, basis=basis, modulus_ratio=da(R), n=da(N), band=0.95)
+    t_fit = time.perf_counter() - t0
+
+    print(f"material (5 synthetic compounds): {t_mat:.3f} s")
+    print(f"fit(): simulate 5 x 2 x {V.size} + 20 fits (10 pairs wet then dry): {t_total:.3f} s (target < 5 s)")
+    print(f"  of which simulate: {t_sim:.3f} s; fits alone (with band): {t_fit:.3f} s")
+    print(f"{'pair':<14}{'b':>8}{'tau0/kPa':>10}{'vc/(mm/s)':>11}   truth b, tau0, vc   flags(wet,dry)")
+    for i, smp in enumerate(SAMPLES):
+        for j, sub in enumerate(["granite", "asphalt"]):
+            c = out.isel(filler=i, substrate=j)
+            b, t, vc = TABLE4[(smp, sub)]
+            print(f"{smp + ' ' + sub:<14}{float(c['b']):8.3g}{float(c['tau0']) / 1e3:10.4g}{float(c['vc']) * 1e3:11.3g}"
+                  f"   {b:g}, {t:g}, {vc:g}   {tuple(int(x) for x in c['fit_flag'].values)}")
+
+    t0 = time.perf_counter()
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        nb, nt, nv, calls = naive_one_pair(material, surface, meas, 2, 0)
+    t_naive = time.perf_counter() - t0
+    c = out.isel(filler=2, substrate=0)
+    print(f"naive baseline (simulate inside the lmfit objective), S4K granite: {t_naive:.3f} s, {calls} simulate calls; "
+          f"b {nb:.4g} vs {float(c['b']):.4g}, tau0 {nt:.4g} vs {float(c['tau0']):.4g} Pa, vc {nv:.4g} vs {float(c['vc']):.4g} m/s")
+    print(f"naive scaled to 10 pairs: {10 * t_naive:.2f} s; ratio naive/fricxr = {10 * t_naive / t_total:.1f}x")
+    assert out_b["mu_lower"].notnull().any()
+    return t_total
+
+
+if __name__ == "__main__":
+    main()
