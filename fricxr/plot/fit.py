@@ -46,7 +46,7 @@ def _sel(fitted, **idx):
     return fitted.sel({k: v for k, v in idx.items() if v is not None and k in fitted.dims})
 
 
-def fit_overview(fitted, *, conditions=None, substrates=None, fillers=None, band=True, figsize=None):
+def fit_overview(fitted, *, conditions=None, substrates=None, fillers=None, band=True, residual="auto", figsize=None):
     """mu vs v, measured and simulated, per substrate (columns) and condition (rows), with residual panels.
 
     Parameters
@@ -60,6 +60,9 @@ def fit_overview(fitted, *, conditions=None, substrates=None, fillers=None, band
         Subsets to show (default: all).
     band : bool
         Shade the confidence band when present.
+    residual : {'auto', 'absolute', 'relative'}
+        Residual panel: measured minus simulated [1], or relative to the
+        simulation [%]; 'auto' is relative for fits with log residuals.
 
     Returns
     -------
@@ -73,6 +76,7 @@ def fit_overview(fitted, *, conditions=None, substrates=None, fillers=None, band
         raise FricxrTypeError("fit_overview: give the Dataset returned by fricxr.friction.fitting.fit "
                               "(it needs mu, mu_simulated and residual).")
     plt = _plt()
+    relative = _relative(fitted, residual)
     conds = list(conditions or [str(c) for c in fitted["condition"].values])
     subs = list(substrates or _labels(fitted, "substrate"))
     fills = list(fillers or _labels(fitted, "filler"))
@@ -88,7 +92,7 @@ def fit_overview(fitted, *, conditions=None, substrates=None, fillers=None, band
             ax.residual_axis = axr
             for colour, fil in zip(colours, fills):
                 case = _sel(fitted, condition=cond, substrate=sub, filler=fil)
-                _draw_case(ax, axr, case, v, colour, _filler_label(fitted, fil), band)
+                _draw_case(ax, axr, case, v, colour, _filler_label(fitted, fil), band, relative)
             title = cond if sub is None else f"{sub}, {cond}"
             ax.set_title(title)
             ax.set_xscale("log")
@@ -96,7 +100,7 @@ def fit_overview(fitted, *, conditions=None, substrates=None, fillers=None, band
             ax.tick_params(labelbottom=False)
             axr.axhline(0.0, color="0.5", lw=0.8)
             axr.set_xscale("log")
-            axr.set_ylabel("residual [1]")
+            axr.set_ylabel("residual [%]" if relative else "residual [1]")
             axr.set_xlabel("sliding velocity $v$ [mm/s]")
             if r == 0 and c == ncol - 1:
                 ax.legend(fontsize="small", frameon=False)
@@ -104,10 +108,19 @@ def fit_overview(fitted, *, conditions=None, substrates=None, fillers=None, band
     return fig
 
 
-def _draw_case(ax, axr, case, v, colour, label, band):
+def _relative(fitted, residual):
+    if residual not in ("auto", "absolute", "relative"):
+        raise ValueError(f"residual={residual!r}: use 'auto', 'absolute' or 'relative'.")
+    return residual == "relative" or (residual == "auto" and fitted.attrs.get("residual") == "log")
+
+
+def _draw_case(ax, axr, case, v, colour, label, band, relative=False):
     mu = case["mu"].values
     sim = case["mu_simulated"].values
     res = case["residual"].values
+    if relative:
+        with np.errstate(invalid="ignore", divide="ignore"):
+            res = 100.0 * res / sim
     used = case["fit_mask"].values.astype(bool) if "fit_mask" in case else np.isfinite(mu)
     ax.plot(v[used], mu[used], "o", color=colour, ms=4, label=label)
     ax.plot(v[~used], mu[~used], "o", mfc="none", color=colour, ms=4)

@@ -37,6 +37,7 @@ def test_fit_overview_layout(fitted, tmp_path):
     for ax in main:
         assert ax.get_xscale() == "log" and "[1]" in ax.get_ylabel()
         assert "mm/s" in ax.residual_axis.get_xlabel()
+        assert ax.residual_axis.get_ylabel() == "residual [%]"  # log-residual fit: relative residuals
     # measured points of S4K on granite, dry, are on the axis in mm/s
     ax = main[2]
     x, y = ax.lines[0].get_data()
@@ -47,6 +48,12 @@ def test_fit_overview_layout(fitted, tmp_path):
     wet = main[0]
     assert wet.lines[1].get_markerfacecolor() == "none" and len(wet.lines[1].get_xdata()) == int(np.sum(T.V > 1e-2))
     assert len(ax.collections) == 2  # bands
+    _, r = ax.residual_axis.lines[0].get_data()
+    np.testing.assert_allclose(r, 100 * (case["residual"] / case["mu_simulated"]).values)
+    absolute = PF.fit_overview(fitted, residual="absolute", conditions=["dry"], substrates=["granite"])
+    assert len(absolute.axes) == 2 and absolute.axes[1].get_ylabel() == "residual [1]"
+    np.testing.assert_allclose(absolute.axes[1].lines[0].get_ydata(), case["residual"].values)
+    plt.close(absolute)
     fig.savefig(tmp_path / "overview.png")
     plt.close(fig)
 
