@@ -620,3 +620,51 @@ def test_closed_loop_recovery_and_coverage_50_repeats(series):
         assert np.mean(np.abs(est[:, 1] - 1) < 0.10) >= 0.9, (smp, sub)
     hits = np.array([h for h, _ in report.values()])
     assert np.all(hits >= 45), {k: tuple(h) for k, (h, _) in report.items()}
+
+
+def test_fit_labelled_weights_equal_range():
+    basis = standin_basis()
+    meas = measured_from(basis, seed=8)
+    w = xr.DataArray(np.where(V <= 5e-3, 1.0, 0.0), dims="velocity", coords={"velocity": meas["velocity"]})
+    weighted = F.fit(meas, pressure=P0, basis=basis, modulus_ratio=R_DA, n=N_DA, weights=w)
+    ranged = F.fit(meas, pressure=P0, basis=basis, modulus_ratio=R_DA, n=N_DA, velocity_range=(None, 5e-3))
+    for name in ("b", "tau0", "vc", "b_stderr", "tau0_stderr", "velocity_max", "ndata"):
+        xr.testing.assert_allclose(weighted[name], ranged[name], rtol=1e-6)
+    assert float(weighted["velocity_max"].max()) <= 5e-3
+
+
+def test_fit_takes_dma_parameters_from_material(series):
+    material, surface, basis = series
+    meas = synthetic_measurement(basis, np.random.default_rng(21)).sel(filler=[40.0, 80.0])
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", FitWarning)
+        out = F.fit(meas, material.sel(filler=[40.0, 80.0]), surface, P0, basis=basis)
+    assert out.attrs["modulus_ratio_source"] == "material"
+    np.testing.assert_allclose(out["modulus_ratio"].isel(substrate=0), [475.2, 291.7])
+    if out.attrs["n_source"].startswith("Eq. 17"):  # no Table 3 loader: n from Eq. 17 of m (A13)
+        np.testing.assert_allclose(out["n"].isel(substrate=0), [(1 - 0.594) / (2 - 0.594), (1 - 0.358) / (2 - 0.358)])
+    else:
+        np.testing.assert_allclose(out["n"].isel(substrate=0), [0.283, 0.390])
+
+
+@pytest.mark.slow
+def test_closed_loop_coverage_400_repeats(series):
+    """Coverage of the 95 % intervals over 400 repeats per pair lies near 0.95 (not only >= 0.9)."""
+    _, _, basis = series
+    rng = np.random.default_rng(400)
+    for (smp, sub), (b, t0, vc) in table4_si().items():
+        i = SAMPLES.index(smp)
+        m1 = basis["mu_hys"].isel(filler=i).sel(substrate=sub).values
+        ac = basis["contact_area_ratio"].isel(filler=i).sel(substrate=sub).values
+        R, n = TABLE3["modulus_ratio"][i], TABLE3["n"][i]
+        dry = F.friction_model(V_STUDY, m1, ac, b, t0, vc, R, n, P0)[0]
+        hits = np.zeros(3)
+        for _ in range(400):
+            fw = F.fit_b(V_STUDY, b * m1 * (1 + 0.03 * rng.standard_normal(V_STUDY.size)), m1)
+            fd = F.fit_adhesion(V_STUDY, dry * (1 + 0.03 * rng.standard_normal(V_STUDY.size)), m1, ac, b=fw.values["b"],
+                                modulus_ratio=R, n=n, pressure=P0, b_stderr=fw.stderr["b"])
+            qw, qd = F.quantile(0.95, fw.dof), F.quantile(0.95, fd.dof)
+            hits += [abs(fw.values["b"] - b) <= qw * fw.stderr["b"],
+                     abs(fd.values["tau0"] - t0) <= qd * fd.stderr["tau0"],
+                     abs(fd.values["log10_vc"] - np.log10(vc)) <= qd * fd.stderr["log10_vc"]]
+        assert np.all(hits / 400 >= 0.92), (smp, sub, hits / 400)
