@@ -151,10 +151,10 @@ def parse_table(text: str, path, *, delimiter="auto", expect_units: bool | None 
             try:
                 data[i, j] = to_float(c)
             except ValueError:
-                raise ReadError(
-                    f"{path}: data row {i + 1}, column {names[j]!r}: {c!r} is not a number; "
-                    "fix the cell or remove the row (a second header/units row must come right after the first)."
-                ) from None
+                hint = ("it looks like a decimal comma; replace decimal commas by points (fricxr reads '.' "
+                        "as the decimal mark)" if re.fullmatch(r"[-+]?\d+,\d+", c) else
+                        "fix the cell or remove the row (a units row must come right after the header)")
+                raise ReadError(f"{path}: data row {i + 1}, column {names[j]!r}: {c!r} is not a number; {hint}.") from None
     if unit_row is not None:
         unit_row = (unit_row[:ncol] + [""] * ncol)[:ncol]
     return names, unit_row, data

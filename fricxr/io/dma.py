@@ -332,6 +332,8 @@ def _trios_step(p, lines, line0, resolution):
         return None
     if not rows:
         return None
+    short = [lineno for lineno, cells in rows if len(cells) < len(var_row)]
+    expected = info.get("Number of points", "")
     vals = {}
     for role, j in idx.items():
         col = np.full(len(rows), np.nan)
@@ -346,6 +348,16 @@ def _trios_step(p, lines, line0, resolution):
         if unit == "":
             raise UnitError(f"{p}: step {name!r}: column {var_row[j]!r} has an empty unit; expected a unit like {canon!r}.")
         vals[role] = _units.to_canonical(col, unit, canon, what=f"{p}: {var_row[j]!r}")
+    no_f = ~np.isfinite(vals["frequency"])
+    if short or no_f.any() or (expected.isdigit() and int(expected) != len(rows)):
+        warnings.warn(
+            f"{p}: step {name!r}: {len(rows)} data rows for {expected or '?'} announced points"
+            + (f"; row(s) at line(s) {short[:3]} have missing cells (read as NaN)" if short else "")
+            + (f"; {int(no_f.sum())} row(s) without a frequency left out" if no_f.any() else "")
+            + "; the file looks truncated.", DataQualityWarning, stacklevel=5)
+        vals = {k: v[~no_f] for k, v in vals.items()}
+        if not vals["frequency"].size:
+            return None
     m = re.search(r"\(\s*([-+]?\d+(?:\.\d+)?)\s*(°\s*C|degC|C|K)\s*\)", name)
     if m:
         nominal = float(m.group(1))
@@ -600,7 +612,8 @@ def _assemble(p, blocks, meta):
         f = b["frequency"]
         j = np.abs(np.log(f)[:, None] - np.log(grid)[None, :]).argmin(axis=1)
         if np.unique(j).size != j.size:
-            jj = j[np.r_[False, np.diff(np.sort(j)) == 0]]
+            sj = np.sort(j)
+            jj = sj[1:][np.diff(sj) == 0]
             raise SchemaError(f"{p}: {b['label']} (T = {b['temperature']:g} degC) has the frequency "
                               f"{grid[jj[0]]:.4g} Hz more than once; remove the repeated row.")
         d = np.diff(f)

@@ -1,0 +1,224 @@
+"""Bad input: each case gives a clear FricxrError (naming file/variable, problem, fix) or a warning; nothing lost."""
+
+import json
+
+import numpy as np
+import pytest
+import xarray as xr
+
+import fricxr
+from fricxr import DataQualityWarning, FricxrError, ReadError, SchemaError, UnitError
+from fricxr.io import open_dataset, read_dma, read_friction, read_profile, read_shift_table, to_netcdf
+
+HEAD = "temperature,frequency,storage_modulus,loss_modulus\ndegC,Hz,MPa,MPa\n"
+
+
+def _rows(temps=(0, 20), freqs=(0.1, 1.0, 10.0)):
+    return "".join(f"{t},{f},{1 + i + t / 10},{0.1 + i / 10}\n" for t in temps for i, f in enumerate(freqs))
+
+
+def _w(tmp_path, text, name="in.csv", encoding="utf-8"):
+    p = tmp_path / name
+    p.write_bytes(text.encode(encoding))
+    return p
+
+
+READERS = [read_dma, read_profile, read_friction, read_shift_table, open_dataset]
+
+
+@pytest.mark.parametrize("reader", READERS)
+def test_empty_file(tmp_path, reader):
+    p = _w(tmp_path, "", "empty.dat")
+    with pytest.raises(ReadError, match=r"empty\.dat: the file is empty.*re-export"):
+        reader(p)
+
+
+@pytest.mark.parametrize("reader", READERS)
+def test_missing_file(tmp_path, reader):
+    with pytest.raises(ReadError, match=r"nothere\.csv: no such file; check the path"):
+        reader(tmp_path / "nothere.csv")
+
+
+@pytest.mark.parametrize("reader", READERS)
+def test_directory_instead_of_file(tmp_path, reader):
+    with pytest.raises(ReadError, match="is a directory, not a file"):
+        reader(tmp_path)
+
+
+def test_whitespace_only(tmp_path):
+    with pytest.raises(ReadError, match="only white space"):
+        read_dma(_w(tmp_path, "\n\n  \n"), format="csv")
+
+
+def test_wrong_delimiter(tmp_path):
+    p = _w(tmp_path, HEAD.replace(",", "|") + _rows().replace(",", "|"), "pipes.csv")
+    with pytest.raises(ReadError, match=r"pipes\.csv: cannot find the column delimiter"):
+        read_dma(p, deformation="shear")
+    with pytest.raises(ReadError, match=r"one column for the delimiter"):
+        read_friction(_w(tmp_path, "velocity;mu\n0.1;0.5\n"), delimiter=",")
+
+
+def test_decimal_comma(tmp_path):
+    text = HEAD.replace(",", ";") + _rows().replace(",", ";").replace(".", ",")
+    with pytest.raises(ReadError, match=r"'0,1' is not a number; it looks like a decimal comma"):
+        read_dma(_w(tmp_path, text), deformation="shear")
+
+
+def test_missing_units_row(tmp_path):
+    p = _w(tmp_path, HEAD.split("\n")[0] + "\n" + _rows(), "nounits.csv")
+    with pytest.raises(UnitError, match=r"nounits\.csv: column 'frequency' \(frequency\) has no unit.*units="):
+        read_dma(p, deformation="shear")
+    ds = read_dma(p, deformation="shear", units={"temperature": "degC", "frequency": "Hz", "modulus": "Pa"})
+    assert ds.sizes == {"temperature": 2, "frequency": 3}
+
+
+def test_unknown_unit(tmp_path):
+    p = _w(tmp_path, HEAD.replace("MPa,MPa", "megapascal-ish,MPa") + _rows(), "badunit.csv")
+    with pytest.raises(UnitError, match=r"badunit\.csv.*storage_modulus.*unknown unit 'megapascal-ish'"):
+        read_dma(p, deformation="shear")
+    q = _w(tmp_path, HEAD.replace("degC,Hz", "degC,m") + _rows(), "wrongdim.csv")
+    with pytest.raises(UnitError, match=r"wrongdim\.csv.*'m' is not convertible to the canonical unit 'Hz'"):
+        read_dma(q, deformation="shear")
+
+
+def test_duplicated_temperatures(tmp_path):
+    # two blocks with the same nominal temperature (Set column)
+    text = "T,f,E_stor,E_loss,Set\nC,Hz,MPa,MPa,-\n" + "".join(
+        f"{t},{f},{10 - b},{1},{b}\n" for b, t in enumerate((20.1, 19.9)) for f in (0.1, 1, 10))
+    with pytest.raises(SchemaError, match=r"duplicated isotherm temperature\(s\) \[20.0\].*temperature_resolution"):
+        read_dma(_w(tmp_path, text, "dup.csv"))
+    ds = read_dma(_w(tmp_path, text, "dup.csv"), temperature_resolution=0.1)
+    np.testing.assert_allclose(ds.temperature, [19.9, 20.1])
+    # the same (T, f) twice in a long CSV
+    with pytest.raises(SchemaError, match=r"has the frequency 1 Hz more than once"):
+        read_dma(_w(tmp_path, HEAD + _rows() + "20,1.0,5,0.5\n"), deformation="shear")
+
+
+def test_non_monotonic_frequency(tmp_path):
+    rows = _rows().splitlines()
+    shuffled = "\n".join([rows[1], rows[0], rows[2]] + rows[3:]) + "\n"
+    with pytest.warns(DataQualityWarning, match=r"not monotonic within the isotherm\(s\) \[0.0\].*none dropped"):
+        ds = read_dma(_w(tmp_path, HEAD + shuffled), deformation="shear")
+    assert ds.sizes == {"temperature": 2, "frequency": 3} and not ds.storage_modulus.isnull().any()
+    np.testing.assert_allclose(ds.storage_modulus.sel(temperature=0), [1e6, 2e6, 3e6])
+    bad = ds.isel(frequency=[1, 0, 2])
+    with pytest.raises(SchemaError, match="'frequency' is not monotonic; sort it"):
+        fricxr.validate(bad, "dma_sweep")
+
+
+def test_nan_and_inf_moduli(tmp_path):
+    text = HEAD + _rows().replace("0,1.0,2.0,0.2", "0,1.0,NaN,0.2").replace("20,10.0,5.0,0.30000000000000004",
+                                                                           "20,10.0,inf,0.3")
+    assert "inf" in text and "NaN" in text
+    with pytest.warns(DataQualityWarning, match=r"storage_modulus = inf at T = 20 degC, f = 10 Hz"):
+        ds = read_dma(_w(tmp_path, text), deformation="shear")
+    assert np.isnan(ds.storage_modulus.sel(temperature=0, frequency=1.0))  # NaN kept as mask
+    assert np.isnan(ds.storage_modulus.sel(temperature=20, frequency=10.0))  # inf masked
+    assert json.loads(ds.attrs["masked_points"])[0]["value"] == "inf"
+    assert float(ds.loss_modulus.sel(temperature=20, frequency=10.0)) == pytest.approx(0.3e6)
+
+
+def test_nan_coordinate(tmp_path):
+    with pytest.raises(ReadError, match=r"frequency is missing \(NaN/inf\) in data row\(s\) \[2\]"):
+        read_dma(_w(tmp_path, HEAD + "0,0.1,1,0.1\n0,NaN,2,0.2\n"), deformation="shear")
+    with pytest.raises(ReadError, match=r"velocity missing, infinite or <= 0 in data row\(s\) \[1\]"):
+        read_friction(_w(tmp_path, "velocity,mu\nm/s,1\ninf,0.5\n0.1,0.6\n"))
+
+
+def test_negative_moduli(tmp_path):
+    text = HEAD + _rows().replace("20,0.1,3.0,0.1", "20,0.1,-3.0,0.1")
+    with pytest.warns(DataQualityWarning, match=r"storage_modulus = -3000000.0 at T = 20 degC, f = 0.1 Hz"):
+        ds = read_dma(_w(tmp_path, text), deformation="shear")
+    assert np.isnan(ds.storage_modulus.sel(temperature=20, frequency=0.1))
+    assert json.loads(ds.attrs["masked_points"]) == [
+        {"variable": "storage_modulus", "value": -3e6, "reason": "negative", "temperature": 20.0, "frequency": 0.1}]
+
+
+def test_negative_mu_rejected(tmp_path):
+    with pytest.raises(SchemaError, match=r"neg\.csv.*'mu' has negative values"):
+        read_friction(_w(tmp_path, "velocity,mu\nm/s,1\n0.1,-0.5\n", "neg.csv"))
+
+
+def test_short_profile(tmp_path):
+    p = _w(tmp_path, "x,z\num,um\n" + "".join(f"{i},{i % 3}\n" for i in range(15)), "short.txt")
+    with pytest.raises(SchemaError, match=r"short\.txt: only 15 profile points; at least 16"):
+        read_profile(p)
+    q = _w(tmp_path, "x,z\num,um\n" + "".join(f"{i},{i % 3}\n" for i in range(16)), "ok.txt")
+    assert read_profile(q).sizes["x"] == 16
+
+
+def test_all_nan_profile(tmp_path):
+    p = _w(tmp_path, "x,z\nmm,mm\n" + "".join(f"{i},NaN\n" for i in range(40)), "allnan.txt")
+    with pytest.raises(SchemaError, match=r"allnan\.txt: every height value is NaN"):
+        read_profile(p)
+
+
+def test_inf_height_masked(tmp_path):
+    p = _w(tmp_path, "x,z\nmm,um\n" + "".join(f"{i},{'inf' if i == 5 else i % 3}\n" for i in range(20)))
+    with pytest.warns(DataQualityWarning, match=r"height has 1 infinite value.*x = 0.005 m"):
+        ds = read_profile(p)
+    assert np.isnan(ds.height[5]) and int(ds.height.isnull().sum()) == 1
+
+
+def test_truncated_netcdf(tmp_path):
+    ds = fricxr.schema.profile(np.arange(40.0), dx=1e-6)
+    p = tmp_path / "p.nc"
+    to_netcdf(ds, p)
+    raw = p.read_bytes()
+    (tmp_path / "cut.nc").write_bytes(raw[: len(raw) - 600])
+    with pytest.raises(ReadError, match=r"cut\.nc: cannot be read as netCDF.*truncated"):
+        open_dataset(tmp_path / "cut.nc")
+
+
+def test_truncated_trios(ares, tmp_path):
+    lines = ares.read_text(encoding="utf-8").split("\n")
+    cut = "\n".join(lines[:-4]) + "\n" + lines[-4][:300]
+    with pytest.warns(DataQualityWarning, match=r"Frequency sweep \(-40.0 °C\).*looks truncated"):
+        ds = read_dma(_w(tmp_path, cut, "cut.txt"))
+    assert ds.sizes["temperature"] == 20
+    assert int(ds.storage_modulus.sel(temperature=-40).notnull().sum()) == 14  # 3 rows cut, one cut mid-row
+
+
+def test_truncated_xls(pyvisco, tmp_path):
+    raw = (pyvisco / "examples/freq_Eplexor_raw.xls").read_bytes()
+    p = _w(tmp_path, "", "cut.xls")
+    p.write_bytes(raw[:30000])
+    with pytest.raises(ReadError, match=r"cut\.xls: cannot be read as an Excel \.xls workbook.*truncated"):
+        read_dma(p)
+
+
+def test_latin1_degree_sign(tmp_path):
+    text = "T,f,G',G''\n°C,Hz,kPa,kPa\n" + _rows()
+    p = _w(tmp_path, text, "latin.csv", encoding="latin-1")
+    assert b"\xb0C" in p.read_bytes()
+    ds = read_dma(p)
+    assert ds.attrs["encoding"] == "latin-1" and ds.attrs["deformation"] == "shear"
+    assert float(ds.storage_modulus[0, 0]) == 1e3
+    q = _w(tmp_path, "x (µm),z (µm)\n" + "".join(f"{i},{i % 4}\n" for i in range(20)), "lat.txt", "latin-1")
+    assert float(read_profile(q).height[1]) == pytest.approx(1e-6)
+
+
+def test_binary_file_as_text(tmp_path):
+    p = tmp_path / "blob.dat"
+    p.write_bytes(bytes(range(256)) * 10)
+    with pytest.raises(ReadError, match=r"blob\.dat: looks like a binary file"):
+        read_profile(p)
+
+
+def test_wrong_reader_for_file(ares, pyvisco):
+    with pytest.raises(ReadError, match="cannot find the column delimiter"):
+        read_profile(ares, format="text")
+    with pytest.raises(ReadError, match=r"no 'Shiftlist' sheet"):
+        read_shift_table(pyvisco / "examples/freq_Eplexor_raw.xls")
+    with pytest.raises(ReadError, match="cannot find the column"):
+        read_dma(pyvisco / "examples/freq_user_master__shift_factors.csv")
+
+
+def test_all_errors_are_fricxr_errors():
+    for cls in (ReadError, SchemaError, UnitError):
+        assert issubclass(cls, FricxrError) and issubclass(cls, ValueError)
+
+
+def test_not_a_dataset_to_netcdf(tmp_path):
+    with pytest.raises(fricxr.FricxrTypeError, match="expected a Dataset"):
+        to_netcdf(xr.DataArray([1.0]), tmp_path / "a.nc")
