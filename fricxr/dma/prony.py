@@ -45,6 +45,19 @@ def prony_moduli(omega, tau, g, ge, *, chunk: int = 2_000_000):
     scalar = omega.ndim == 0
     if scalar:
         omega = omega[None]
+    if tau.ndim == 1 and omega.ndim == 1:
+        # shared relaxation times and frequencies: two matrix products for all materials
+        x = omega[:, None] * tau[None, :]
+        den = 1.0 / (1.0 + x * x)
+        loss_k = x * den
+        stor_k = 1.0 - den
+        lead = np.broadcast_shapes(g.shape[:-1], ge.shape)
+        g2 = np.broadcast_to(g, lead + g.shape[-1:]).reshape(-1, g.shape[-1])
+        storage = (g2 @ stor_k.T).reshape(lead + omega.shape) + np.broadcast_to(ge, lead)[..., None]
+        loss = (g2 @ loss_k.T).reshape(lead + omega.shape)
+        if scalar:
+            return storage[..., 0], loss[..., 0]
+        return storage, loss
     lead = np.broadcast_shapes(g.shape[:-1], tau.shape[:-1], ge.shape)
     shape = np.broadcast_shapes(lead + (1,), omega.shape)
     om = np.broadcast_to(omega, shape)

@@ -1,1 +1,15 @@
-"""fricxr.friction"""
+"""fricxr.friction: the DIK rubber-friction model (MODEL.md §4-7).
+
+Public API: :func:`simulate`, :func:`greenwood_williamson`, the adhesion
+kernels (:func:`shear_strength`, Eq. 16) and the surface-geometry kernels.
+The fitting helpers live in :mod:`fricxr.friction.fitting`.
+"""
+
+from .adhesion import adhesion_exponent, adhesion_friction, shear_strength
+from .geometry import K_L, bifractal_factor, cascade, hdc_model, spectrum, summit_density
+from .gw import greenwood_williamson
+from .model import DEFAULT_OPTIONS, flag_names, simulate
+
+__all__ = ["simulate", "greenwood_williamson", "shear_strength", "adhesion_friction", "adhesion_exponent",
+           "K_L", "hdc_model", "spectrum", "cascade", "summit_density", "bifractal_factor",
+           "DEFAULT_OPTIONS", "flag_names"]

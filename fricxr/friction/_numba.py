@@ -1,0 +1,177 @@
+"""Numba versions of the two hot loops of the DIK kernel (MODEL.md §4.6 step 5, §5).
+
+Same mathematics as the numpy versions in :mod:`fricxr.friction.kernel`
+(which stay as the reference); each point is handled independently, so the
+per-point node counts can adapt to the point's frequency range.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from numba import njit
+
+
+@njit(cache=True, inline="always")
+def _interp(tab, row, x, x0, h):
+    K = tab.shape[1]
+    u = (x - x0) / h
+    i = int(math.floor(u))
+    if i < 1:
+        i = 1
+    elif i > K - 3:
+        i = K - 3
+    w = u - i
+    wm1 = w + 1.0
+    w1 = w - 1.0
+    w2 = w - 2.0
+    return ((-w * w1 * w2 / 6.0) * tab[row, i - 1] + (wm1 * w1 * w2 / 2.0) * tab[row, i]
+            - (wm1 * w * w2 / 2.0) * tab[row, i + 1] + (wm1 * w * w1 / 6.0) * tab[row, i + 2])
+
+
+@njit(cache=True)
+def hysteresis_integral_nb(ln_wmin, ln_w2, ln_wmax, ln_S0, beta1, beta2, rows, ln_aT, tab_loss, x0, h,
+                           per_decade):
+    """Bracket of Eq. (9) [Pa/s] by composite Simpson in ln(omega) with omega2 as a node."""
+    P = ln_wmin.shape[0]
+    out = np.zeros(P)
+    ln10 = math.log(10.0)
+    for p in range(P):
+        lo = ln_wmin[p]
+        lw2 = ln_w2[p]
+        mid = min(lw2, ln_wmax[p])
+        hi = ln_wmax[p]
+        ls0, b1, b2, row, laT = ln_S0[p], beta1[p], beta2[p], rows[p], ln_aT[p]
+        total = 0.0
+        for seg in range(2):
+            a = lo if seg == 0 else mid
+            b = mid if seg == 0 else hi
+            width = b - a
+            if width <= 0.0:
+                continue
+            m = int(math.ceil(per_decade * width / ln10))
+            if m < 8:
+                m = 8
+            if m % 2 == 1:
+                m += 1
+            hs = width / m
+            acc = 0.0
+            for k in range(m + 1):
+                u = a + k * hs
+                if seg == 0:
+                    lns = ls0 - b1 * (u - lo)
+                else:
+                    lns = ls0 - b1 * (lw2 - lo) - b2 * (u - lw2)
+                f = math.exp(2.0 * u + _interp(tab_loss, row, u + laT, x0, h) + lns)
+                if k == 0 or k == m:
+                    wk = 1.0
+                elif k % 2 == 1:
+                    wk = 4.0
+                else:
+                    wk = 2.0
+                acc += wk * f
+            total += acc * hs / 3.0
+        out[p] = total
+    return out
+
+
+@njit(cache=True, inline="always")
+def _g(u, lb0, lwf, lxi, ll2, d1, d2, row, tab_abs, x0, h, ln_E_xi):
+    """g(u) = ln Psi - ln B of Eq. (11) at u = ln lambda (ln_aT folded into lwf)."""
+    if u < ll2:
+        lpsi = (3.0 * d1 - 6.0) * (ll2 - lxi) + (3.0 * d2 - 6.0) * (u - ll2)
+    else:
+        lpsi = (3.0 * d1 - 6.0) * (u - lxi)
+    return lpsi - lb0 - _interp(tab_abs, row, lwf - u, x0, h) + ln_E_xi
+
+
+@njit(cache=True)
+def solve_cutoff_nb(log_B0, ln_wfac, ln_xi, ln_l2, D1, D2, ln_floor, rows, ln_aT, tab_abs, x0, h,
+                    per_decade, tol):
+    """Eq. (11) by a downward scan from xi_par (per_decade nodes) and Illinois regula falsi.
+
+    Returns u_min = ln lambda_min and a code per point: bit 1 lambda_min at xi_par,
+    bit 2 at the floor, bit 32 several sign changes (largest root taken).
+    """
+    P = log_B0.shape[0]
+    u_out = np.empty(P)
+    code = np.zeros(P, dtype=np.int32)
+    du = math.log(10.0) / per_decade
+    for p in range(P):
+        lb0, lxi, ll2, d1, d2, row = log_B0[p], ln_xi[p], ln_l2[p], D1[p], D2[p], rows[p]
+        lwf = ln_wfac[p] + ln_aT[p]
+        ln_E_xi = _interp(tab_abs, row, lwf - lxi, x0, h)
+        g_top = -log_B0[p]
+        if not g_top > 0.0:
+            u_out[p] = ln_xi[p]
+            code[p] = 1
+            continue
+        a = 0.0
+        fa = 0.0
+        b = ln_xi[p]
+        fb = g_top
+        found = False
+        changes = 0
+        prev_neg = False
+        u_prev = ln_xi[p]
+        g_prev = g_top
+        k = 1
+        while True:
+            u = ln_xi[p] - k * du
+            last = False
+            if u <= ln_floor[p]:
+                u = ln_floor[p]
+                last = True
+            gu = _g(u, lb0, lwf, lxi, ll2, d1, d2, row, tab_abs, x0, h, ln_E_xi)
+            neg = gu <= 0.0
+            if neg != prev_neg:
+                changes += 1
+            prev_neg = neg
+            if neg and not found:
+                found = True
+                a = u
+                fa = gu
+                b = u_prev
+                fb = g_prev
+            g_prev = gu
+            u_prev = u
+            if last:
+                break
+            k += 1
+        if not found:
+            u_out[p] = ln_floor[p]
+            code[p] = 2
+            continue
+        if changes > 1:
+            code[p] |= 32
+        if fa == 0.0:
+            u_out[p] = a
+            continue
+        # Illinois regula falsi on [a, b], g(a) <= 0 < g(b)
+        side = 0
+        c = a
+        c_prev = 1e300
+        for _ in range(200):
+            den = fb - fa
+            c = (a * fb - b * fa) / den if den != 0.0 else 0.5 * (a + b)
+            if not (min(a, b) < c < max(a, b)):
+                c = 0.5 * (a + b)
+            fc = _g(c, lb0, lwf, lxi, ll2, d1, d2, row, tab_abs, x0, h, ln_E_xi)
+            if fc > 0.0:
+                b = c
+                fb = fc
+                if side == -1:
+                    fa *= 0.5
+                side = -1
+            else:
+                a = c
+                fa = fc
+                if side == 1:
+                    fb *= 0.5
+                side = 1
+            if fc == 0.0 or abs(c - c_prev) <= tol or abs(b - a) <= tol:
+                break
+            c_prev = c
+        u_out[p] = c
+    return u_out, code
