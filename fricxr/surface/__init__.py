@@ -1,5 +1,16 @@
 """fricxr.surface: levelling, height/summit distributions, HDC, PSD and bifractal descriptors (MODEL.md §2)."""
 
 from .bifractal import bifractal_hdc, monofractal_hdc, spectrum_velocity_frame
+from .fit import fit_bifractal, fit_monofractal
+from .hdc import default_lags, hdc
+from .level import level, rms_height, rms_slope
+from .psd import psd, to_surfacetopography, to_velocity_frame
+from .summits import fit_s_parameter, height_distribution, summit_height_distribution, summits
+from .synthetic import synthetic_profile
 
-__all__ = ["bifractal_hdc", "monofractal_hdc", "spectrum_velocity_frame"]
+__all__ = [
+    "level", "rms_height", "rms_slope", "height_distribution", "summits", "summit_height_distribution",
+    "fit_s_parameter", "hdc", "default_lags", "psd", "to_surfacetopography", "to_velocity_frame",
+    "fit_bifractal", "fit_monofractal", "synthetic_profile", "bifractal_hdc", "monofractal_hdc",
+    "spectrum_velocity_frame",
+]

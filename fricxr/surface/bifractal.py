@@ -86,4 +86,125 @@ def spectrum_velocity_frame(omega, D1, D2, xi_perp, xi_par, lambda2, velocity):
     return np.where(omega < w_min, 0.0, np.where(omega <= w2, s1, s2))
 
 
-__all__ = ["bifractal_hdc", "monofractal_hdc", "spectrum_velocity_frame"]
+
+
+
+# --------------------------------------------------------------------------
+# fits (kernel level: plain arrays)
+# --------------------------------------------------------------------------
+
+def _select(lag, value, lag_min, lag_max):
+    lag = np.asarray(lag, dtype=float)
+    value = np.asarray(value, dtype=float)
+    ok = np.isfinite(value) & (value > 0) & np.isfinite(lag) & (lag > 0)
+    if lag_min is not None:
+        ok &= lag >= lag_min
+    if lag_max is not None:
+        ok &= lag <= lag_max
+    return lag[ok], value[ok]
+
+
+def _grid_start(u, y, nbreak):
+    """Global start for the piecewise-linear log-log model by a grid over breakpoints.
+
+    For fixed breakpoints ``u2 < uξ`` the model ``y = c + a1 min(u-uξ, 0) + a2 min(u-u2, 0)``
+    is linear in (c, a1, a2); every pair of candidate breakpoints is solved by least squares
+    (batched normal equations).  Returns (sse, u2, uξ, coef, H1, H2) or None.
+    """
+    cand = np.linspace(u[0], u[-1], 41)[1:-1]
+    if nbreak == 1:
+        a = np.full(cand.size, np.nan)
+        b = cand
+    else:
+        i, j = np.triu_indices(cand.size, k=1)
+        a, b = cand[i], cand[j]
+    cols = [np.ones((a.size, u.size)), np.minimum(u[None, :] - b[:, None], 0.0)]
+    if nbreak == 2:
+        cols.append(np.minimum(u[None, :] - a[:, None], 0.0))
+    X = np.stack(cols, axis=-1)                      # (P, n, p)
+    XtX = np.einsum("pni,pnj->pij", X, X)
+    Xty = np.einsum("pni,n->pi", X, y)
+    ok = np.abs(np.linalg.det(XtX)) > 1e-12
+    coef = np.zeros(Xty.shape)
+    coef[ok] = np.linalg.solve(XtX[ok], Xty[ok][..., None])[..., 0]
+    h1 = coef[:, 1] / 2
+    h2 = (coef[:, 1] + coef[:, 2]) / 2 if nbreak == 2 else h1
+    sse = np.sum((np.einsum("pni,pi->pn", X, coef) - y) ** 2, axis=1)
+    good = ok & (h1 > 0) & (h1 < 1) & (h2 > 0) & (h2 < 1)
+    if not np.any(good):
+        return None
+    k = np.flatnonzero(good)[np.argmin(sse[good])]
+    return float(sse[k]), float(a[k]), float(b[k]), coef[k], float(h1[k]), float(h2[k])
+
+
+def fit_bifractal_arrays(lag, value, *, lag_min=None, lag_max=None, bounds_xi_par=None):
+    """Least-squares fit of :func:`bifractal_hdc` to C_z(λ) in log space (MODEL §2.5 steps 1-5).
+
+    Residuals ``log10 C_model − log10 C`` with equal weight per (log-spaced)
+    lag; start from a grid over the two breakpoints, then Levenberg-Marquardt
+    (lmfit) with bounds 2 < D < 3 and lag_min < λ2, ξ∥ < 2 lag_max.
+
+    Returns
+    -------
+    lmfit.minimizer.MinimizerResult
+        Parameters D1, D2, xi_perp, xi_par, lambda2.
+    """
+    import lmfit
+
+    from ..errors import FitError
+
+    lag, value = _select(lag, value, lag_min, lag_max)
+    if lag.size < 8:
+        raise FitError(f"fit_bifractal: only {lag.size} usable HDC points (need >= 8 positive, finite values "
+                       "in the fit range); widen lag_min/lag_max or use more lags.")
+    u, y = np.log10(lag), np.log10(value)
+    start = _grid_start(u, y, 2)
+    if start is None:
+        raise FitError("fit_bifractal: no breakpoint pair gives Hurst exponents in (0, 1); the HDC does not look "
+                       "bifractal (check levelling and the fit range).")
+    _, a, b, coef, h1, h2 = start
+    lo, hi = lag[0], lag[-1]
+    p = lmfit.Parameters()
+    p.add("D1", value=3 - h1, min=2.0, max=3.0)
+    p.add("D2", value=3 - h2, min=2.0, max=3.0)
+    p.add("xi_perp", value=float(10 ** (coef[0] / 2)), min=0.0)
+    p.add("xi_par", value=float(10**b), min=lo, max=(bounds_xi_par or 2 * hi))
+    p.add("lambda2", value=float(10**a), min=lo, max=2 * hi)
+
+    def residual(par):
+        v = par.valuesdict()
+        return np.log10(bifractal_hdc(lag, v["D1"], v["D2"], v["xi_perp"], v["xi_par"], v["lambda2"])) - y
+
+    result = lmfit.minimize(residual, p, method="leastsq")
+    result.fit_lag = lag
+    return result
+
+
+def fit_monofractal_arrays(lag, value, *, lag_min=None, lag_max=None):
+    """Log-space fit of :func:`monofractal_hdc` (parameters D1, xi_perp, xi_par)."""
+    import lmfit
+
+    from ..errors import FitError
+
+    lag, value = _select(lag, value, lag_min, lag_max)
+    if lag.size < 5:
+        raise FitError(f"fit_monofractal: only {lag.size} usable HDC points (need >= 5).")
+    u, y = np.log10(lag), np.log10(value)
+    start = _grid_start(u, y, 1)
+    if start is None:
+        raise FitError("fit_monofractal: no breakpoint gives a Hurst exponent in (0, 1).")
+    _, _, b, coef, h1, _ = start
+    p = lmfit.Parameters()
+    p.add("D1", value=3 - h1, min=2.0, max=3.0)
+    p.add("xi_perp", value=float(10 ** (coef[0] / 2)), min=0.0)
+    p.add("xi_par", value=float(10**b), min=lag[0], max=2 * lag[-1])
+
+    def residual(par):
+        v = par.valuesdict()
+        return np.log10(monofractal_hdc(lag, v["D1"], v["xi_perp"], v["xi_par"])) - y
+
+    result = lmfit.minimize(residual, p, method="leastsq")
+    result.fit_lag = lag
+    return result
+
+__all__ = ["bifractal_hdc", "monofractal_hdc", "spectrum_velocity_frame", "fit_bifractal_arrays", "fit_monofractal_arrays"]

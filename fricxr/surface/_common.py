@@ -1,0 +1,83 @@
+"""Helpers shared by the surface functions: input checks and grid spacing."""
+
+from __future__ import annotations
+
+import warnings
+
+import numpy as np
+import xarray as xr
+
+from .. import schema
+from ..errors import DataQualityWarning, FricxrTypeError, SchemaError
+
+#: Largest deviation of x from a uniform grid, in units of the step, accepted silently.
+UNIFORM_RTOL = 0.05
+#: Largest deviation accepted with a DataQualityWarning (beyond it a uniform step is refused).
+UNIFORM_RTOL_MAX = 0.5
+
+
+def height_of(profile) -> xr.DataArray:
+    """The validated ``height`` DataArray of a profile Dataset or DataArray."""
+    if isinstance(profile, xr.DataArray):
+        if profile.name is None:
+            profile = profile.rename("height")
+        if profile.name != "height":
+            raise SchemaError(f"profile: expected the DataArray 'height', got {profile.name!r}; "
+                              "rename it with da.rename('height') if it holds heights in m.")
+        ds = profile.to_dataset()
+    elif isinstance(profile, xr.Dataset):
+        ds = profile
+    else:
+        raise FricxrTypeError(f"profile: expected an xarray Dataset or DataArray, got {type(profile).__name__}.")
+    _validate_lazy(ds)
+    return ds["height"]
+
+
+def _validate_lazy(ds):
+    """schema.validate without computing a dask array (coordinates are still checked)."""
+    if ds["height"].chunks is None:
+        schema.validate(ds, "profile")
+        return
+    if "x" not in ds.dims:
+        raise SchemaError(f"profile: dimension 'x' is missing; dims are {tuple(ds.dims)}.")
+    light = ds[["height"]].isel({d: slice(0, 1) for d in ds["height"].dims if d != "x"}).compute()
+    schema.validate(light, "profile")
+
+
+def spacing(height: xr.DataArray, dim: str) -> float:
+    """Uniform sampling step [m] of ``height`` along ``dim``.
+
+    Positions may deviate from the uniform grid ``x0 + i dx`` (dx from the end
+    points) by up to ``UNIFORM_RTOL`` dx silently (rounded instrument output),
+    up to ``UNIFORM_RTOL_MAX`` dx with a :class:`DataQualityWarning`.
+    """
+    if dim not in height.coords:
+        raise SchemaError(f"profile: dimension {dim!r} has no coordinate; assign positions in m.")
+    x = np.asarray(height[dim].values, dtype=float)
+    if x.size < 2:
+        raise SchemaError(f"profile: only {x.size} point(s) along {dim!r}.")
+    dx = (x[-1] - x[0]) / (x.size - 1)
+    if not dx > 0:
+        raise SchemaError(f"profile: {dim!r} must increase; sort with ds.sortby('{dim}').")
+    dev = np.max(np.abs(x - (x[0] + dx * np.arange(x.size)))) / dx
+    if dev > UNIFORM_RTOL_MAX:
+        raise SchemaError(
+            f"profile: {dim!r} is not uniformly spaced (a point lies {dev:.2f} steps off the uniform grid); "
+            f"resample it to a uniform grid first, e.g. ds.interp({dim}=np.linspace(x0, x1, n)).")
+    if dev > UNIFORM_RTOL:
+        warnings.warn(
+            f"profile: {dim!r} deviates from a uniform grid by up to {dev:.2f} steps; it is treated as "
+            f"uniform with step {dx:.6g} m. Resample with ds.interp({dim}=...) if that matters.",
+            DataQualityWarning, stacklevel=3)
+    return float(dx)
+
+
+def other_dims(da: xr.DataArray, core: str) -> list[str]:
+    return [d for d in da.dims if d != core]
+
+
+def dask_kwargs(da: xr.DataArray, **sizes):
+    kw = {"allow_rechunk": True}
+    if sizes:
+        kw["output_sizes"] = sizes
+    return kw

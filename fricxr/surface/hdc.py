@@ -1,0 +1,400 @@
+"""Height-difference correlation C_z(λ), MODEL.md §2.3, Eq. (2).
+
+Kernel: exact direct summation ``Σ (z_{i+k} - z_i)²`` over the valid pairs of
+every line, compiled with numba (parallel over blocks of points, eight
+independent accumulators per block, no fast-math: IEEE arithmetic as written).
+The FFT route ``2[R(0) - R(k)]`` is available as ``method="fft"`` for the
+all-lags mode of long profiles, but it cancels digits at small lags (about
+3e-4 relative at 2^22 points) and is never the default.
+"""
+
+from __future__ import annotations
+
+import math
+import threading
+import warnings
+
+import numba
+import numpy as np
+import xarray as xr
+from numba import prange
+
+from .. import schema
+from ..errors import DataQualityWarning, SchemaError
+from ._common import dask_kwargs, height_of, other_dims, spacing
+
+#: default number of lags per decade of the log-spaced grid
+PER_DECADE = 15
+#: default largest lag as a fraction of the line length L (MODEL §2.3: at most L/4 ... L/2)
+MAX_FRACTION = 0.25
+#: points per block of the summation kernel (fits the L1/L2 cache)
+BLOCK = 16384
+
+# numba's default "workqueue" threading layer must not be entered from two threads at once
+# (dask's threaded scheduler would do so); the kernels themselves run in parallel.
+_LOCK = threading.Lock()
+
+
+# --------------------------------------------------------------------------
+# kernels
+# --------------------------------------------------------------------------
+
+def default_lags(n: int, per_decade: int = PER_DECADE, max_fraction: float = MAX_FRACTION) -> np.ndarray:
+    """Log-spaced integer sample lags from 1 to ``floor(max_fraction * (n - 1))``.
+
+    ``per_decade`` points per decade are placed on a logarithmic grid and
+    rounded to whole samples; duplicates at small lags are removed, so the
+    smallest lags 1, 2, 3, ... are all present.  For n = 2^22, 15/decade and
+    L/4 this gives 85 lags.
+    """
+    kmax = int(math.floor(max_fraction * (n - 1)))
+    if kmax < 1:
+        raise SchemaError(f"hdc: a line of {n} points has no lag up to {max_fraction} of its length; "
+                          "use a longer profile or a larger max_fraction.")
+    m = int(math.ceil(math.log10(kmax) * per_decade)) + 1 if kmax > 1 else 1
+    return np.unique(np.round(np.logspace(0.0, math.log10(kmax), m)).astype(np.int64))
+
+
+def _interleaved(nb: int) -> np.ndarray:
+    # late blocks see fewer lags: alternate from both ends so that static chunks balance
+    idx = np.arange(nb, dtype=np.int64)
+    order = np.empty(nb, np.int64)
+    order[0::2] = idx[: (nb + 1) // 2]
+    order[1::2] = idx[::-1][: nb // 2]
+    return order
+
+
+@numba.njit(cache=True, parallel=True)
+def _sums_dense(z, lags, block, order):  # pragma: no cover - compiled
+    n = z.size
+    nb = (n + block - 1) // block
+    K = lags.size
+    part = np.zeros((nb, K))
+    for t in prange(nb):
+        b = order[t]
+        i0 = b * block
+        i1 = min(i0 + block, n)
+        for j in range(K):
+            k = lags[j]
+            stop = min(i1, n - k)
+            if stop <= i0:
+                break
+            a = z[i0:stop]
+            c = z[i0 + k:stop + k]
+            m = stop - i0
+            s0 = 0.0
+            s1 = 0.0
+            s2 = 0.0
+            s3 = 0.0
+            s4 = 0.0
+            s5 = 0.0
+            s6 = 0.0
+            s7 = 0.0
+            i = 0
+            while i + 8 <= m:
+                d0 = c[i] - a[i]
+                d1 = c[i + 1] - a[i + 1]
+                d2 = c[i + 2] - a[i + 2]
+                d3 = c[i + 3] - a[i + 3]
+                d4 = c[i + 4] - a[i + 4]
+                d5 = c[i + 5] - a[i + 5]
+                d6 = c[i + 6] - a[i + 6]
+                d7 = c[i + 7] - a[i + 7]
+                s0 += d0 * d0
+                s1 += d1 * d1
+                s2 += d2 * d2
+                s3 += d3 * d3
+                s4 += d4 * d4
+                s5 += d5 * d5
+                s6 += d6 * d6
+                s7 += d7 * d7
+                i += 8
+            while i < m:
+                d0 = c[i] - a[i]
+                s0 += d0 * d0
+                i += 1
+            part[t, j] = ((s0 + s1) + (s2 + s3)) + ((s4 + s5) + (s6 + s7))
+    return part
+
+
+@numba.njit(cache=True, parallel=True)
+def _sums_masked(z, w, lags, block, order):  # pragma: no cover - compiled
+    # z has zeros at dropouts, w is 1.0 at valid and 0.0 at missing points:
+    # a pair contributes w_i w_{i+k} (z_{i+k} - z_i)^2 and counts w_i w_{i+k}.
+    n = z.size
+    nb = (n + block - 1) // block
+    K = lags.size
+    part = np.zeros((nb, K))
+    cnt = np.zeros((nb, K))
+    for t in prange(nb):
+        b = order[t]
+        i0 = b * block
+        i1 = min(i0 + block, n)
+        for j in range(K):
+            k = lags[j]
+            stop = min(i1, n - k)
+            if stop <= i0:
+                break
+            a = z[i0:stop]
+            c = z[i0 + k:stop + k]
+            wa = w[i0:stop]
+            wc = w[i0 + k:stop + k]
+            m = stop - i0
+            s0 = 0.0
+            s1 = 0.0
+            s2 = 0.0
+            s3 = 0.0
+            n0 = 0.0
+            n1 = 0.0
+            n2 = 0.0
+            n3 = 0.0
+            i = 0
+            while i + 4 <= m:
+                w0 = wa[i] * wc[i]
+                w1 = wa[i + 1] * wc[i + 1]
+                w2 = wa[i + 2] * wc[i + 2]
+                w3 = wa[i + 3] * wc[i + 3]
+                d0 = c[i] - a[i]
+                d1 = c[i + 1] - a[i + 1]
+                d2 = c[i + 2] - a[i + 2]
+                d3 = c[i + 3] - a[i + 3]
+                s0 += w0 * (d0 * d0)
+                s1 += w1 * (d1 * d1)
+                s2 += w2 * (d2 * d2)
+                s3 += w3 * (d3 * d3)
+                n0 += w0
+                n1 += w1
+                n2 += w2
+                n3 += w3
+                i += 4
+            while i < m:
+                w0 = wa[i] * wc[i]
+                d0 = c[i] - a[i]
+                s0 += w0 * (d0 * d0)
+                n0 += w0
+                i += 1
+            part[t, j] = (s0 + s1) + (s2 + s3)
+            cnt[t, j] = (n0 + n1) + (n2 + n3)
+    return part, cnt
+
+
+def hdc_sums(z, lags, block: int = BLOCK):
+    """Sums of squared height differences and valid-pair counts, MODEL.md Eq. (2).
+
+    Parameters
+    ----------
+    z : array_like, shape (..., n)
+        Heights [m] along the last axis; NaN marks dropouts.
+    lags : array_like of int, shape (K,)
+        Sample lags k >= 1, increasing.
+    block : int
+        Points per block of the kernel (performance only).
+
+    Returns
+    -------
+    sums : numpy.ndarray, shape (..., K)
+        ``Σ_i (z_{i+k} - z_i)²`` over pairs with both points finite [m^2].
+    counts : numpy.ndarray, shape (..., K)
+        Number of those pairs (float, exact below 2^53).
+    """
+    z = np.asarray(z, dtype=float)
+    lags = np.ascontiguousarray(lags, dtype=np.int64)
+    if lags.ndim != 1 or lags.size == 0 or np.any(lags < 1) or np.any(np.diff(lags) <= 0):
+        raise SchemaError("hdc: sample lags must be a non-empty increasing sequence of integers >= 1.")
+    lead = z.shape[:-1]
+    n = z.shape[-1]
+    flat = z.reshape(-1, n)
+    sums = np.zeros((flat.shape[0], lags.size))
+    counts = np.zeros((flat.shape[0], lags.size))
+    nb = (n + block - 1) // block
+    order = _interleaved(nb)
+    valid_lags = lags < n
+    use = lags[valid_lags]
+    for r in range(flat.shape[0]):
+        line = np.ascontiguousarray(flat[r])
+        finite = np.isfinite(line)
+        if use.size == 0:
+            continue
+        with _LOCK:
+            if finite.all():
+                part = _sums_dense(line, use, block, order)
+                cnt = (n - use).astype(float)
+            else:
+                w = finite.astype(float)
+                part, cnt_b = _sums_masked(np.where(finite, line, 0.0), w, use, block, order)
+                cnt = cnt_b.sum(axis=0)
+        sums[r, valid_lags] = part.sum(axis=0)
+        counts[r, valid_lags] = cnt
+    return sums.reshape(lead + (lags.size,)), counts.reshape(lead + (lags.size,))
+
+
+def hdc_sums_fft(z, lags):
+    """FFT version of :func:`hdc_sums` (masked autocorrelations; approximate).
+
+    With w the validity mask and z zero at dropouts,
+    ``Σ w_i w_{i+k}(z_{i+k}-z_i)² = A(w, wz²) + A(wz², w) - 2 A(wz, wz)``
+    with ``A(a, b)_k = Σ_i a_i b_{i+k}``.  O(n log n) for all lags, but the
+    difference of large sums loses digits at small lags (MODEL §2.3).
+    Heights are centred on the valid mean first to limit that loss.
+    """
+    z = np.asarray(z, dtype=float)
+    lags = np.asarray(lags, dtype=np.int64)
+    n = z.shape[-1]
+    w = np.isfinite(z).astype(float)
+    mean = np.nansum(z, axis=-1, keepdims=True) / np.maximum(w.sum(axis=-1, keepdims=True), 1.0)
+    zc = np.where(w > 0, z - mean, 0.0)
+    nfft = 1 << int(math.ceil(math.log2(2 * n)))
+
+    def corr(a, b):  # Σ_i a_i b_{i+k}
+        fa = np.fft.rfft(a, nfft)
+        fb = np.fft.rfft(b, nfft)
+        return np.fft.irfft(np.conj(fa) * fb, nfft)[..., :n]
+
+    z2 = w * zc * zc
+    s = corr(w, z2) + corr(z2, w) - 2.0 * corr(w * zc, w * zc)
+    c = np.rint(corr(w, w))
+    k = np.clip(lags, 0, n - 1)
+    sums = np.where(lags < n, np.maximum(s[..., k], 0.0), 0.0)
+    counts = np.where(lags < n, c[..., k], 0.0)
+    return sums, counts
+
+
+def hdc_bruteforce(z, lags):
+    """Reference C_z at the given sample lags by exactly rounded summation (``math.fsum``).
+
+    Only for tests and benchmarks: O(n K) in Python-level reductions.
+    Returns ``(hdc, counts)`` for a 1-D ``z``; NaN pairs are skipped.
+    """
+    z = np.asarray(z, dtype=float)
+    out = np.empty(len(lags))
+    cnt = np.empty(len(lags))
+    for j, k in enumerate(lags):
+        d = z[k:] - z[:-k]
+        d = d[np.isfinite(d)]
+        cnt[j] = d.size
+        out[j] = math.fsum((d * d).tolist()) / d.size if d.size else np.nan
+    return out, cnt
+
+
+def hdc_kernel(z, lags=None, method: str = "direct"):
+    """C_z [m^2] of one line or of the lines along the last axis pooled, at sample lags ``lags``."""
+    z = np.asarray(z, dtype=float)
+    lags = default_lags(z.shape[-1]) if lags is None else np.asarray(lags, dtype=np.int64)
+    f = hdc_sums if method == "direct" else hdc_sums_fft
+    s, c = f(z.reshape(-1, z.shape[-1]), lags)
+    s, c = s.sum(axis=0), c.sum(axis=0)
+    return np.divide(s, c, out=np.full(s.shape, np.nan), where=c > 0), c
+
+
+# --------------------------------------------------------------------------
+# labelled function
+# --------------------------------------------------------------------------
+
+def _sample_lags(lags, n, dx, per_decade, max_fraction):
+    if lags is None:
+        return default_lags(n, per_decade, max_fraction)
+    if isinstance(lags, str):
+        if lags != "all":
+            raise SchemaError(f"hdc: lags={lags!r}; use None (log-spaced), 'all' or lag values in m.")
+        kmax = int(math.floor(max_fraction * (n - 1)))
+        return np.arange(1, max(kmax, 1) + 1, dtype=np.int64)
+    values = np.atleast_1d(np.asarray(lags, dtype=float))
+    if np.any(~np.isfinite(values)) or np.any(values <= 0):
+        raise SchemaError("hdc: lags must be positive lengths in m.")
+    k = np.unique(np.rint(values / dx).astype(np.int64))
+    if k[0] < 1 or np.any(np.abs(values / dx - np.rint(values / dx)) > 1e-6 * np.maximum(1, values / dx)):
+        warnings.warn(f"hdc: lags were rounded to whole multiples of the sampling step {dx:.6g} m.",
+                      DataQualityWarning, stacklevel=3)
+        k = k[k >= 1]
+    if k.size == 0 or k[0] >= n:
+        raise SchemaError(f"hdc: no requested lag lies between dx = {dx:.6g} m and the line length.")
+    return k
+
+
+def _directional(height, core, lags_k, method):
+    f = hdc_sums if method == "direct" else hdc_sums_fft
+    kw = dict(input_core_dims=[[core]], output_core_dims=[["lag"], ["lag"]], dask="parallelized",
+              vectorize=False, output_dtypes=[float, float],
+              dask_gufunc_kwargs=dask_kwargs(height, lag=lags_k.size))
+    return xr.apply_ufunc(lambda z: f(z, lags_k), height, **kw)
+
+
+def hdc(profile, lags=None, *, axis: str = "x", average: bool = True, per_decade: int = PER_DECADE,
+        max_fraction: float = MAX_FRACTION, method: str = "direct") -> xr.Dataset:
+    """Height-difference correlation C_z(λ) = ⟨(z(x+λ) − z(x))²⟩, MODEL.md §2.3, Eq. (2).
+
+    Parameters
+    ----------
+    profile : xarray.Dataset or DataArray
+        A ``profile`` (``height`` [m] over ``x``, optionally ``line`` or ``y``);
+        NaN marks dropouts.  Level it first (:func:`fricxr.surface.level`) if
+        the raw data are tilted; C_z is insensitive to the mean only.
+    lags : None, 'all' or array_like
+        None: log-spaced, ``per_decade`` per decade from the sampling step dx to
+        ``max_fraction`` of the line length (default 15 per decade up to L/4);
+        'all': every multiple of dx up to that length; array: lags in m
+        (rounded to multiples of dx).
+    axis : {'x', 'y', 'both'}
+        Direction of the differences for areal scans; 'both' pools the two
+        directions (isotropy, MODEL §2.3) and needs dx = dy.
+    average : bool
+        Pool all lines (and other dims) with pair-count weights,
+        ``C = Σ_lines S / Σ_lines N`` (each valid pair weighs the same).
+        False keeps C per line.
+    method : {'direct', 'fft'}
+        'direct' (default) is the exact summation; 'fft' uses masked FFT
+        autocorrelations (fast for all lags, about 1e-4 relative error at small
+        lags of very long lines).
+
+    Returns
+    -------
+    xarray.Dataset
+        ``hdc`` [m^2] and ``pair_count`` [1] over ``lag`` [m]; with
+        ``average=False`` also over the other dims.  Lags without any valid
+        pair hold NaN (reported with a :class:`DataQualityWarning`).
+    """
+    if method not in ("direct", "fft"):
+        raise SchemaError(f"hdc: method={method!r}; use 'direct' or 'fft'.")
+    height = height_of(profile)
+    if axis not in ("x", "y", "both"):
+        raise SchemaError(f"hdc: axis={axis!r}; use 'x', 'y' or 'both'.")
+    cores = ["x", "y"] if axis == "both" else [axis]
+    for core in cores:
+        if core not in height.dims:
+            raise SchemaError(f"hdc: axis {core!r} is not a dimension of height {height.dims}.")
+    steps = [spacing(height, core) for core in cores]
+    if len(steps) == 2 and not math.isclose(steps[0], steps[1], rel_tol=1e-6):
+        raise SchemaError(f"hdc: axis='both' needs equal steps, got dx = {steps[0]:.6g} m, dy = {steps[1]:.6g} m; "
+                          "use axis='x' and axis='y' separately.")
+    dx = steps[0]
+    n = min(height.sizes[c] for c in cores)
+    lags_k = _sample_lags(lags, n, dx, per_decade, max_fraction)
+    sums = counts = None
+    for core in cores:
+        s, c = _directional(height, core, lags_k, method)
+        if average:
+            rest = [d for d in s.dims if d != "lag"]
+            s, c = s.sum(rest), c.sum(rest)
+        elif axis == "both":
+            raise SchemaError("hdc: axis='both' pools the directions; it needs average=True.")
+        sums = s if sums is None else sums + s
+        counts = c if counts is None else counts + c
+    value = sums / counts.where(counts > 0)
+    lag = xr.DataArray(lags_k * dx, dims="lag", attrs={"units": "m", "long_name": schema.VARIABLES["lag"][1]})
+    out = xr.Dataset({"hdc": schema.set_attrs(value.rename("hdc"), "hdc"),
+                      "pair_count": schema.set_attrs(counts.rename("pair_count"), "pair_count")})
+    out = out.assign_coords(lag=lag).transpose(..., "lag")
+    out.attrs.update(sampling_step=dx, lag_rule=(
+        f"{per_decade}/decade log-spaced from dx to {max_fraction} L" if lags is None else
+        ("every multiple of dx" if isinstance(lags, str) else "user lags rounded to multiples of dx")),
+        method=method, axis=axis)
+    if out["pair_count"].chunks is None and np.any(out["pair_count"].values == 0):
+        warnings.warn("hdc: some lags have no valid pair (dropouts); their hdc is NaN.",
+                      DataQualityWarning, stacklevel=2)
+    return schema.add_provenance(out, "surface.hdc", parameters={
+        "lags": "default" if lags is None else ("all" if isinstance(lags, str) else "given"),
+        "axis": axis, "average": average, "per_decade": per_decade, "max_fraction": max_fraction,
+        "method": method})
+
+
+__all__ = ["hdc", "hdc_sums", "hdc_sums_fft", "hdc_kernel", "hdc_bruteforce", "default_lags"]

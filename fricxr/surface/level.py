@@ -1,0 +1,159 @@
+"""Profile levelling and scalar roughness, MODEL.md §2.1.
+
+Levelling subtracts the least-squares straight line ``a + b x`` of each line
+(or the least-squares plane ``a + b x + c y`` of an areal scan) fitted to the
+valid points only; dropouts stay NaN.  No other filtering is applied (a
+high-pass would change ξ∥ and ξ⊥).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import xarray as xr
+
+from .. import schema
+from ..errors import SchemaError
+from ._common import dask_kwargs, height_of
+
+
+# --------------------------------------------------------------------------
+# kernels
+# --------------------------------------------------------------------------
+
+def detrend_lines(z, x):
+    """Subtract the least-squares line of every row of ``z`` (MODEL §2.1).
+
+    Parameters
+    ----------
+    z : array_like, shape (..., n)
+        Heights [m]; NaN points are ignored in the fit and stay NaN.
+    x : array_like, shape (n,)
+        Positions [m].
+
+    Returns
+    -------
+    numpy.ndarray
+        Levelled heights, zero mean and zero slope per row over the valid points.
+    """
+    z = np.asarray(z, dtype=float)
+    x = np.asarray(x, dtype=float)
+    w = np.isfinite(z)
+    zf = np.where(w, z, 0.0)
+    xc = x - x.mean()  # conditioning only
+    n = w.sum(axis=-1, keepdims=True).astype(float)
+    if np.any(n < 2):
+        raise SchemaError("level: a line has fewer than two valid points; drop it before levelling.")
+    sx = (w * xc).sum(axis=-1, keepdims=True)
+    sz = zf.sum(axis=-1, keepdims=True)
+    mx, mz = sx / n, sz / n
+    dxw = np.where(w, xc - mx, 0.0)
+    sxx = (dxw * dxw).sum(axis=-1, keepdims=True)
+    sxz = (dxw * zf).sum(axis=-1, keepdims=True)
+    slope = np.divide(sxz, sxx, out=np.zeros_like(sxz), where=sxx > 0)
+    return np.where(w, z - mz - slope * (xc - mx), np.nan)
+
+
+def detrend_plane(z, x, y):
+    """Subtract the least-squares plane ``a + b x + c y`` from ``z`` of shape (..., ny, nx)."""
+    z = np.asarray(z, dtype=float)
+    X, Y = np.meshgrid(np.asarray(x, float) - np.mean(x), np.asarray(y, float) - np.mean(y))
+    out = np.empty_like(z)
+    flat = z.reshape((-1,) + z.shape[-2:])
+    res = out.reshape(flat.shape)
+    for r, zz in enumerate(flat):
+        w = np.isfinite(zz)
+        if w.sum() < 3:
+            raise SchemaError("level: an areal scan has fewer than three valid points.")
+        A = np.column_stack([np.ones(w.sum()), X[w], Y[w]])
+        coef, *_ = np.linalg.lstsq(A, zz[w], rcond=None)
+        res[r] = np.where(w, zz - (coef[0] + coef[1] * X + coef[2] * Y), np.nan)
+    return out
+
+
+def piecewise_linear_rms(x, z):
+    """RMS height and RMS slope of a possibly non-uniform line, heights linear between points.
+
+    ``h_rms² = (1/L) ∫ (h - ⟨h⟩)² dx`` with ⟨h⟩ the same integral mean and
+    ``h'_rms² = (1/L) Σ Δh_i² / Δx_i`` (L = x_{N-1} - x_0).  This is the
+    convention of SurfaceTopography's non-uniform line scans.  Segments
+    touching a NaN are left out (L is then the summed valid length).
+    """
+    x = np.asarray(x, float)
+    z = np.asarray(z, float)
+    dx = np.diff(x)
+    ok = np.isfinite(z[:-1]) & np.isfinite(z[1:])
+    if not np.any(ok) or np.any(dx <= 0):
+        raise SchemaError("rms: positions must increase and at least one segment must be valid.")
+    L = dx[ok].sum()
+    h1, h2, d = z[:-1][ok], z[1:][ok], dx[ok]
+    mean = np.sum(d * (h1 + h2) / 2) / L
+    a, b = h1 - mean, h2 - mean
+    var = np.sum(d * (a * a + a * b + b * b) / 3) / L
+    slope2 = np.sum((h2 - h1) ** 2 / d) / L
+    return float(np.sqrt(var)), float(np.sqrt(slope2))
+
+
+# --------------------------------------------------------------------------
+# labelled functions
+# --------------------------------------------------------------------------
+
+def level(profile, *, plane: bool | None = None) -> xr.Dataset:
+    """Zero mean and zero slope per line, or a least-squares plane for areal data (MODEL §2.1).
+
+    Parameters
+    ----------
+    profile : xarray.Dataset or DataArray
+        ``height`` [m] over ``x`` (optionally ``line``) or over (``y``, ``x``).
+    plane : bool, optional
+        Areal scans: subtract one plane (default) or, with False, a line per
+        ``y`` row.  Ignored without a ``y`` dim.
+
+    Returns
+    -------
+    xarray.Dataset
+        A copy of the profile with levelled ``height``; the input is unchanged.
+    """
+    height = height_of(profile)
+    ds = profile.to_dataset() if isinstance(profile, xr.DataArray) else profile
+    areal = "y" in height.dims and (plane is None or plane)
+    if areal:
+        new = xr.apply_ufunc(detrend_plane, height, height["x"], height["y"],
+                             input_core_dims=[["y", "x"], ["x"], ["y"]], output_core_dims=[["y", "x"]],
+                             dask="parallelized", output_dtypes=[float],
+                             dask_gufunc_kwargs=dask_kwargs(height))
+    else:
+        new = xr.apply_ufunc(detrend_lines, height, height["x"], input_core_dims=[["x"], ["x"]],
+                             output_core_dims=[["x"]], dask="parallelized", output_dtypes=[float],
+                             dask_gufunc_kwargs=dask_kwargs(height))
+    new = new.transpose(*height.dims)
+    new.attrs = dict(height.attrs)
+    out = ds.copy()
+    out["height"] = new
+    return schema.add_provenance(out, "surface.level", parameters={"method": "plane" if areal else "line"})
+
+
+def rms_height(profile) -> xr.DataArray:
+    """RMS height [m] of each line, heights linear between points (works on non-uniform x).
+
+    No levelling is applied here (call :func:`level` first if wanted); the
+    mean is removed.  See :func:`piecewise_linear_rms`.
+    """
+    return _rms(profile, 0, "rms_height", "root-mean-square height", "m")
+
+
+def rms_slope(profile) -> xr.DataArray:
+    """RMS slope [1] of each line from the piecewise-linear profile (works on non-uniform x)."""
+    return _rms(profile, 1, "rms_slope", "root-mean-square slope", "1")
+
+
+def _rms(profile, which, name, long_name, unit):
+    height = height_of(profile)
+    out = xr.apply_ufunc(lambda z: np.apply_along_axis(lambda r: piecewise_linear_rms(height["x"].values, r)[which], -1, z),
+                         height, input_core_dims=[["x"]], dask="parallelized", output_dtypes=[float],
+                         dask_gufunc_kwargs=dask_kwargs(height))
+    out.name = name
+    out.attrs = {"units": unit, "long_name": long_name}
+    return out
+
+
+__all__ = ["level", "detrend_lines", "detrend_plane", "piecewise_linear_rms", "rms_height", "rms_slope"]

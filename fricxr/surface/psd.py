@@ -1,0 +1,181 @@
+"""One-sided 1-D power spectral density of profiles with dropouts, and converters.
+
+Convention (fricxr)
+-------------------
+Wavenumber ``q = 2π/λ`` [1/m] (angular), one-sided, normalised so that
+
+    ∫_0^∞ C(q) dq = σ²          (variance of the windowed, mean-free heights)
+
+Estimator: the masked, windowed periodogram.  Per line, with the validity
+mask m_i (1 valid, 0 dropout), the window w_i (Hann by default) and the
+heights z_i minus their valid mean,
+
+    C(q_j) = Δx / (π U) · |Σ_i w_i m_i z_i e^{-i q_j x_i}|²,   U = Σ_i w_i² m_i,
+
+at ``q_j = 2π j/(N Δx)``, j = 1 … N/2 (the Nyquist term counted once).
+Dropouts thus contribute nothing, and U renormalises the power to the valid
+samples (Parseval holds exactly for the valid, windowed heights).  The mask
+spreads a little power across q (its own spectrum is convolved in); for the
+scattered dropouts of laser profilometers (5-10 %) this is a white floor far
+below a red roughness spectrum.  Lines are averaged with weights U.
+SurfaceTopography's C1D uses the two-sided normalisation ⟨h²⟩ = (1/π)∫_0^∞ C1D dq,
+i.e. C1D = π C (:func:`to_surfacetopography`); it refuses dropouts.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import scipy.signal
+import xarray as xr
+
+from .. import schema
+from ..errors import SchemaError
+from ._common import dask_kwargs, height_of, spacing
+
+
+def _window(name, n):
+    if name is None or name == "none":
+        return np.ones(n)
+    return scipy.signal.get_window(name, n, fftbins=False)
+
+
+def psd_sums(z, dx, window="hann"):
+    """Masked windowed periodogram of every row of ``z``: weighted power and weights.
+
+    Parameters
+    ----------
+    z : array_like, shape (..., n)
+        Heights [m]; NaN marks dropouts.
+    dx : float
+        Sampling step [m].
+    window : str or None
+        scipy window name ('hann' default) or None.
+
+    Returns
+    -------
+    power : numpy.ndarray, shape (..., n//2)
+        ``U · C(q_j)`` [m^3] at j = 1 … n//2 (see module docstring).
+    weight : numpy.ndarray, shape (..., 1)
+        U = Σ w² m per row.
+    """
+    z = np.asarray(z, dtype=float)
+    n = z.shape[-1]
+    m = np.isfinite(z)
+    cnt = m.sum(axis=-1, keepdims=True)
+    mean = np.divide(np.where(m, z, 0.0).sum(axis=-1, keepdims=True), cnt, out=np.zeros(cnt.shape), where=cnt > 0)
+    w = _window(window, n)
+    g = np.where(m, (z - mean) * w, 0.0)
+    U = (m * w * w).sum(axis=-1, keepdims=True)
+    F = np.fft.rfft(g, axis=-1)[..., 1:n // 2 + 1]
+    power = dx / np.pi * np.abs(F) ** 2
+    if n % 2 == 0:
+        power[..., -1] /= 2.0  # Nyquist term is its own mirror
+    return power, U
+
+
+def psd_kernel(z, dx, window="hann"):
+    """(q [1/m], C(q) [m^3]) of the lines along the last axis of ``z``, averaged with weights U."""
+    p, U = psd_sums(np.reshape(z, (-1, np.shape(z)[-1])), dx, window)
+    n = np.shape(z)[-1]
+    q = 2 * np.pi * np.arange(1, n // 2 + 1) / (n * dx)
+    return q, p.sum(axis=0) / U.sum()
+
+
+def psd(profile, *, window: str | None = "hann", average: bool = True, axis: str = "x") -> xr.Dataset:
+    """One-sided 1-D PSD ``psd`` [m^3] over ``wavenumber`` q = 2π/λ [1/m] (MODEL §2.6).
+
+    Normalisation ∫_0^∞ C dq = σ²; window and dropout handling as described in
+    :mod:`fricxr.surface.psd`.  Level the profile first to remove a tilt.
+
+    Parameters
+    ----------
+    profile : xarray.Dataset or DataArray
+        ``height`` [m] over ``x`` (and ``line`` or ``y``); NaN = dropout.
+    window : str or None
+        Window applied along the line ('hann' default, None for none).
+    average : bool
+        Average over all other dims with weights U (valid window energy).
+    axis : {'x', 'y'}
+        Direction of the lines of an areal scan.
+    """
+    height = height_of(profile)
+    if axis not in height.dims:
+        raise SchemaError(f"psd: axis {axis!r} is not a dimension of height {height.dims}.")
+    dx = spacing(height, axis)
+    n = height.sizes[axis]
+    nq = n // 2
+    q = 2 * np.pi * np.arange(1, nq + 1) / (n * dx)
+    power, U = xr.apply_ufunc(
+        lambda z: psd_sums(z, dx, window), height, input_core_dims=[[axis]],
+        output_core_dims=[["wavenumber"], ["one"]], dask="parallelized", output_dtypes=[float, float],
+        dask_gufunc_kwargs=dask_kwargs(height, wavenumber=nq, one=1))
+    U = U.isel(one=0)
+    if average:
+        rest = [d for d in power.dims if d != "wavenumber"]
+        value = power.sum(rest) / U.sum(rest)
+    else:
+        value = power / U
+    value = value.rename("psd").assign_coords(
+        wavenumber=("wavenumber", q, {"units": "1/m", "long_name": "wavenumber q = 2 pi / wavelength"}))
+    out = xr.Dataset({"psd": schema.set_attrs(value, "psd", convention="one-sided, integral over q = variance",
+                                              window=str(window))}).transpose(..., "wavenumber")
+    out.attrs.update(sampling_step=dx, window=str(window))
+    return schema.add_provenance(out, "surface.psd", parameters={"window": window, "average": average, "axis": axis})
+
+
+def to_surfacetopography(obj):
+    """Convert fricxr's ``hdc`` or ``psd`` to SurfaceTopography's conventions.
+
+    * HDC → ST's "autocorrelation" A(r) = ½⟨(h(x+r) − h(x))²⟩ = C_z/2.
+    * PSD → ST's C1D with ⟨h²⟩ = (1/π)∫_0^∞ C1D dq, i.e. π C.
+
+    Accepts the Dataset returned by :func:`fricxr.surface.hdc` or :func:`psd`
+    and returns a DataArray named ``acf`` or ``psd_st``.
+    """
+    if "hdc" in obj:
+        out = obj["hdc"] / 2.0
+        out.attrs = {"units": "m^2", "long_name": "SurfaceTopography autocorrelation (half the HDC)"}
+        return out.rename("acf")
+    if "psd" in obj:
+        out = obj["psd"] * np.pi
+        out.attrs = {"units": "m^3", "long_name": "SurfaceTopography 1D PSD (two-sided normalisation)"}
+        return out.rename("psd_st")
+    raise SchemaError("to_surfacetopography: expected a Dataset with 'hdc' or 'psd'.")
+
+
+def to_velocity_frame(spectrum, velocity, xi_par) -> xr.DataArray:
+    """Velocity-frame spectrum S(ω) [s] of z/ξ∥ from a PSD, MODEL.md §2.6.
+
+    With ω = v q and ∫ S dω = ∫ C dq / ξ∥² (one-sided both),
+
+        S(ω) = C(q = ω/v) / (v ξ∥²).
+
+    Parameters
+    ----------
+    spectrum : xarray.Dataset
+        Output of :func:`psd` (``psd`` over ``wavenumber``).
+    velocity : float
+        Sliding velocity v [m/s].
+    xi_par : float
+        Lateral cut-off ξ∥ [m] used to make heights dimensionless.
+
+    Returns
+    -------
+    xarray.DataArray
+        ``velocity_spectrum`` [s] over ``omega`` [rad/s].
+    """
+    v = float(velocity)
+    xi = float(xi_par)
+    if not (v > 0 and xi > 0):
+        raise SchemaError(f"to_velocity_frame: velocity ({v}) and xi_par ({xi}) must be positive.")
+    c = spectrum["psd"]
+    omega = c["wavenumber"].values * v
+    out = (c / (v * xi * xi)).rename({"wavenumber": "omega"}).assign_coords(
+        omega=("omega", omega, {"units": "rad/s", "long_name": "angular frequency"}))
+    out.name = "velocity_spectrum"
+    out.attrs = {"units": "s", "long_name": "velocity-frame spectrum of z/xi_par per rad/s (MODEL 2.6)",
+                 "velocity": v, "xi_par": xi}
+    return out
+
+
+__all__ = ["psd", "psd_sums", "psd_kernel", "to_surfacetopography", "to_velocity_frame"]

@@ -1,0 +1,207 @@
+"""Height and summit-height distributions and the affine s-map, MODEL.md §2.2, §2.7 (Eq. 7)."""
+
+from __future__ import annotations
+
+import numpy as np
+import xarray as xr
+
+from .. import fitresult, schema
+from ..errors import FitError, SchemaError
+from ._common import height_of
+
+
+# --------------------------------------------------------------------------
+# kernels
+# --------------------------------------------------------------------------
+
+def summit_mask(z):
+    """Strict three-point local maxima along the last axis (both neighbours finite and lower)."""
+    z = np.asarray(z, dtype=float)
+    m = np.zeros(z.shape, dtype=bool)
+    c, left, right = z[..., 1:-1], z[..., :-2], z[..., 2:]
+    with np.errstate(invalid="ignore"):
+        m[..., 1:-1] = np.isfinite(c) & np.isfinite(left) & np.isfinite(right) & (c > left) & (c > right)
+    return m
+
+
+def histogram_density(samples, edges):
+    """Probability density [1/m] of ``samples`` on bin ``edges`` (∫ = 1 over all samples)."""
+    counts, _ = np.histogram(samples, bins=edges)
+    return counts / (samples.size * np.diff(edges))
+
+
+def mode_of(samples, bandwidth=None):
+    """Mode of a sample by a Gaussian kernel density on 512 points (A5 default for z_max)."""
+    from scipy.stats import gaussian_kde
+
+    s = np.asarray(samples, float)
+    sub = s if s.size <= 20000 else s[np.linspace(0, s.size - 1, 20000).astype(int)]
+    kde = gaussian_kde(sub, bw_method=bandwidth)
+    grid = np.linspace(s.min(), s.max(), 512)
+    return float(grid[np.argmax(kde(grid))])
+
+
+def s_transform_density(z_s, heights_pdf_z, heights_pdf, s, z_max):
+    """Summit density by the affine map, MODEL Eq. (7): ``φ_s(z_s) = s φ(z_max + s (z_s − z_max))``."""
+    return s * np.interp(z_max + s * (np.asarray(z_s) - z_max), heights_pdf_z, heights_pdf, left=0.0, right=0.0)
+
+
+# --------------------------------------------------------------------------
+# labelled functions
+# --------------------------------------------------------------------------
+
+def _pooled(profile):
+    h = height_of(profile)
+    z = np.asarray(h.values, float).ravel()
+    return h, z[np.isfinite(z)]
+
+
+def _edges(z, bins, sigma):
+    if isinstance(bins, (int, np.integer)):
+        return np.linspace(z.min(), z.max(), int(bins) + 1)
+    if bins is None:  # bin width σ/25 (MODEL §2.2: σ/20 ... σ/50)
+        width = sigma / 25
+        return np.arange(z.min(), z.max() + width, width)
+    return np.asarray(bins, float)
+
+
+def _z_max(z, z_max, sigma):
+    if z_max is None or z_max == "mode":
+        return mode_of(z)
+    if z_max == "highest":
+        return float(np.max(z))
+    if isinstance(z_max, str):
+        raise SchemaError(f"z_max={z_max!r}: use 'mode' (default, A5), 'highest' or a height in m.")
+    return float(z_max)
+
+
+def height_distribution(profile, bins=None, *, z_max="mode") -> xr.Dataset:
+    """Height distribution φ(z) of the pooled heights, MODEL §2.2.
+
+    Parameters
+    ----------
+    profile : xarray.Dataset or DataArray
+        Levelled ``height`` [m] (any dims; all finite heights are pooled).
+    bins : int or array_like, optional
+        Number of bins or bin edges [m]; default width σ_HD/25.
+    z_max : 'mode', 'highest' or float
+        Fixed point of the s-map (A5): the mode of φ (default, by a kernel
+        density estimate), the highest point, or a height in m.
+
+    Returns
+    -------
+    xarray.Dataset
+        ``height_pdf`` [1/m] over ``z`` [m] (bin centres), scalars
+        ``sigma_hd`` and ``z_max`` [m]; attrs ``n_samples``, ``skewness``.
+    """
+    _, z = _pooled(profile)
+    sigma = float(np.std(z))
+    edges = _edges(z, bins, sigma)
+    centres = 0.5 * (edges[1:] + edges[:-1])
+    pdf = histogram_density(z, edges)
+    zm = _z_max(z, z_max, sigma)
+    out = xr.Dataset(
+        {"height_pdf": ("z", pdf, {"units": "1/m", "long_name": "height probability density"}),
+         "sigma_hd": ((), sigma, {"units": "m", "long_name": schema.VARIABLES["sigma_hd"][1]}),
+         "z_max": ((), zm, {"units": "m", "long_name": schema.VARIABLES["z_max"][1]})},
+        coords={"z": ("z", centres, {"units": "m", "long_name": "height level"})},
+        attrs={"n_samples": int(z.size), "skewness": float(np.mean((z - z.mean()) ** 3) / sigma**3),
+               "mean": float(z.mean())})
+    return schema.add_provenance(out, "surface.height_distribution", parameters={"z_max": z_max})
+
+
+def summits(profile, *, min_height=None) -> xr.Dataset:
+    """Local maxima (strict three-point) of every line, MODEL §2.7.
+
+    Parameters
+    ----------
+    profile : xarray.Dataset or DataArray
+        Levelled ``height`` [m]; maxima are taken along ``x``.
+    min_height : float or 'mode', optional
+        Drop summits below this height [m] ('mode': below the mode of φ;
+        the chapter keeps the maxima that can touch the rubber).
+
+    Returns
+    -------
+    xarray.Dataset
+        Over dim ``summit``: ``summit_height`` [m], ``summit_x`` [m] and the
+        index of the line/row (``summit_line``) for stacks and areal scans.
+    """
+    h = height_of(profile).transpose(..., "x")
+    z = np.asarray(h.values, float)
+    m = summit_mask(z)
+    idx = np.nonzero(m)
+    heights = z[idx]
+    xs = h["x"].values[idx[-1]]
+    line = np.ravel_multi_index(idx[:-1], z.shape[:-1]) if z.ndim > 1 else np.zeros(heights.size, int)
+    if min_height is not None:
+        thr = mode_of(z[np.isfinite(z)]) if min_height == "mode" else float(min_height)
+        keep = heights >= thr
+        heights, xs, line = heights[keep], xs[keep], line[keep]
+    out = xr.Dataset({"summit_height": ("summit", heights, {"units": "m", "long_name": "summit height"}),
+                      "summit_x": ("summit", xs, {"units": "m", "long_name": "summit position"}),
+                      "summit_line": ("summit", line, {"units": "1", "long_name": "flat index of the line"})})
+    return schema.add_provenance(out, "surface.summits", parameters={"min_height": min_height})
+
+
+def summit_height_distribution(profile, bins=None, *, s=None, z_max="mode", min_height=None) -> xr.Dataset:
+    """Summit-height distribution φ_s and, with ``s``, the s-transformed height distribution (Eq. 7).
+
+    Returns ``summit_pdf`` [1/m] over ``z`` [m] (same bins as
+    :func:`height_distribution`), ``height_pdf`` and, if ``s`` is given,
+    ``height_pdf_transformed`` = s φ(z_max + s (z − z_max)), plus scalars
+    ``sigma_hd``, ``z_max`` and attrs ``n_summits``, ``sigma_summits``.
+    """
+    hd = height_distribution(profile, bins, z_max=z_max)
+    sm = summits(profile, min_height=min_height)["summit_height"].values
+    if sm.size < 10:
+        raise FitError(f"summit_height_distribution: only {sm.size} summits found; the profile is too short or flat.")
+    z = hd["z"].values
+    width = np.diff(z).mean()
+    edges = np.r_[z - width / 2, z[-1] + width / 2]
+    counts, _ = np.histogram(sm, bins=edges)
+    out = hd.copy()
+    out["summit_pdf"] = ("z", counts / (sm.size * width), {"units": "1/m", "long_name": "summit height probability density"})
+    if s is not None:
+        out["height_pdf_transformed"] = ("z", s_transform_density(z, z, hd["height_pdf"].values, float(s),
+                                                                  float(hd["z_max"])),
+                                         {"units": "1/m", "long_name": "s-transformed height density (Eq. 7)", "s": float(s)})
+    out.attrs.update(n_summits=int(sm.size), sigma_summits=float(np.std(sm)))
+    return out
+
+
+def fit_s_parameter(profile, bins=None, *, z_max="mode", min_height=None, s0=None) -> xr.Dataset:
+    """Fit the affine summit parameter s of MODEL Eq. (7) (lmfit, least squares on densities).
+
+    The transformed height density ``s φ(z_max + s (z − z_max))`` is matched to
+    the summit histogram at the bin centres; start ``s0 = σ_HD/σ_summits``.
+
+    Returns
+    -------
+    xarray.Dataset
+        ``s`` with ``s_stderr`` and ``correlation`` (fricxr.fitresult), ``sigma_hd``,
+        ``z_max`` [m], and the densities ``height_pdf``, ``summit_pdf``,
+        ``height_pdf_transformed`` over ``z``.
+    """
+    import lmfit
+
+    d = summit_height_distribution(profile, bins, z_max=z_max, min_height=min_height)
+    z = d["z"].values
+    phi = d["height_pdf"].values
+    target = d["summit_pdf"].values
+    zm = float(d["z_max"])
+    start = s0 or float(d["sigma_hd"]) / d.attrs["sigma_summits"]
+    p = lmfit.Parameters()
+    p.add("s", value=min(max(start, 0.3), 10.0), min=0.2, max=20.0)
+    res = lmfit.minimize(lambda par: s_transform_density(z, z, phi, par["s"].value, zm) - target, p)
+    fit = fitresult.to_dataset(res, names=["s"])
+    out = fit.merge(d[["height_pdf", "summit_pdf", "sigma_hd", "z_max"]], combine_attrs="override")
+    out["height_pdf_transformed"] = ("z", s_transform_density(z, z, phi, float(fit["s"]), zm),
+                                     {"units": "1/m", "long_name": "s-transformed height density (Eq. 7)"})
+    out.attrs.update(fit.attrs, s0=start, z_max_rule=str(z_max), n_summits=d.attrs["n_summits"])
+    return schema.add_provenance(schema.annotate(out), "surface.fit_s_parameter",
+                                 parameters={"z_max": z_max, "min_height": min_height})
+
+
+__all__ = ["height_distribution", "summits", "summit_height_distribution", "fit_s_parameter",
+           "summit_mask", "mode_of", "s_transform_density", "histogram_density"]
