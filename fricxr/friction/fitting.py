@@ -607,13 +607,17 @@ def _propagate_b(out, vm, x, a, wm, ym, b, b_stderr, modulus_ratio, n, pressure,
 # ---------------------------------------------------------------------------
 
 def fit_joint(velocity, mu_wet, mu_dry, mu1, ac, *, modulus_ratio, n, pressure, residual="log", weights_wet=None,
-              weights_dry=None, velocity_range=None, vc_bounds=(1e-9, 1.0), grid_per_decade=20, min_signal=2.0):
+              weights_dry=None, velocity_range=None, velocity_range_dry="same", vc_bounds=(1e-9, 1.0),
+              grid_per_decade=20, min_signal=2.0):
     """Fit b, tau0 and v_c together to wet and dry friction (option of MODEL.md 8).
 
     Starts from the sequential estimates (:func:`fit_b` then
     :func:`fit_adhesion`) and refines all three with one lmfit call on the
     stacked wet and dry residuals; the covariance then includes the b-tau0-v_c
     correlations.
+
+    ``velocity_range`` applies to the wet data and, unless
+    ``velocity_range_dry`` is given, also to the dry data.
 
     Returns
     -------
@@ -627,8 +631,9 @@ def fit_joint(velocity, mu_wet, mu_dry, mu1, ac, *, modulus_ratio, n, pressure, 
     wet = fit_b(velocity, mu_wet, mu1, residual=residual, weights=weights_wet, velocity_range=velocity_range)
     if wet.flag & FATAL_FLAGS:
         return _empty(names, wet.flag, "joint fit: " + wet.message, None, residual, wet.ndata, None)
+    range_dry = velocity_range if isinstance(velocity_range_dry, str) and velocity_range_dry == "same" else velocity_range_dry
     dry = fit_adhesion(velocity, mu_dry, mu1, ac, b=wet.values["b"], modulus_ratio=modulus_ratio, n=n,
-                       pressure=pressure, residual=residual, weights=weights_dry, velocity_range=velocity_range,
+                       pressure=pressure, residual=residual, weights=weights_dry, velocity_range=range_dry,
                        vc_bounds=vc_bounds, grid_per_decade=grid_per_decade, min_signal=min_signal)
     if dry.flag & FATAL_FLAGS:
         out = _empty(names, dry.flag, "joint fit: " + dry.message, None, residual, dry.ndata, None)
@@ -995,6 +1000,7 @@ def fit(measured, material=None, surface=None, pressure=None, *, modulus_ratio=N
             j = fit_joint(v, mu_a[(ic["wet"],) + idx], mu_a[(ic["dry"],) + idx], x, ac, modulus_ratio=R_k, n=n_k,
                                     pressure=p_k, residual=residual, weights_wet=w_a[(ic["wet"],) + idx],
                                     weights_dry=w_a[(ic["dry"],) + idx], velocity_range=_range_for(velocity_range, "wet"),
+                                    velocity_range_dry=_range_for(velocity_range, "dry"),
                                     vc_bounds=vc_bounds, grid_per_decade=grid_per_decade, min_signal=min_signal)
             for k in PARAMETERS + ("vc",):
                 par[k][idx], se[k][idx] = j.values.get(k, np.nan), j.stderr.get(k, np.nan)

@@ -398,6 +398,11 @@ def test_fit_joint_option():
     seq = F.fit(meas, pressure=P0, basis=basis, modulus_ratio=R_DA, n=N_DA)
     joint = F.fit(meas, pressure=P0, basis=basis, modulus_ratio=R_DA, n=N_DA, joint=True)
     assert joint.attrs["joint"] == 1
+    ranged = F.fit(meas, pressure=P0, basis=basis, modulus_ratio=R_DA, n=N_DA, joint=True,
+                   velocity_range={"wet": (None, 3e-3), "dry": (1e-4, None)})
+    assert float(ranged["velocity_max"].sel(condition="wet").max()) <= 3e-3
+    assert float(ranged["velocity_min"].sel(condition="dry").min()) >= 1e-4
+    assert int(ranged["ndata"].sel(condition="dry").isel(filler=0, substrate=0)) == int(np.sum(V >= 1e-4))
     assert np.all(np.isfinite(joint["correlation"].sel(parameter="b", parameter_2="tau0")))
     np.testing.assert_allclose(joint["b"], seq["b"], rtol=0.03)
     np.testing.assert_allclose(joint["tau0"], seq["tau0"], rtol=0.10)
