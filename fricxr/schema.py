@@ -285,7 +285,8 @@ def _check_coordinate(ds, dim, kind, positive):
     if not np.all(np.isfinite(values)):
         raise SchemaError(f"{kind}: coordinate {dim!r} has NaN or inf values; drop or fix those entries.")
     if np.unique(values).size != values.size:
-        dup = values[np.r_[False, np.diff(np.sort(values)) == 0]]
+        ordered = np.sort(values)
+        dup = ordered[1:][np.diff(ordered) == 0]
         raise SchemaError(f"{kind}: coordinate {dim!r} has duplicated values {np.unique(dup)[:5]}; average or drop duplicates (e.g. ds.groupby('{dim}').mean()).")
     d = np.diff(values)
     if values.size > 1 and not (np.all(d > 0) or np.all(d < 0)):

@@ -49,7 +49,16 @@ _ALIASES = {
     "kpa": "kPa",
     "mpa": "MPa",
     "gpa": "GPa",
+    # pint's cycle and revolution are 2*pi rad; in fricxr a cycle per second is 1 Hz
+    "cycles/s": "Hz",
+    "cycle/s": "Hz",
+    "cps": "Hz",
+    "rpm": "1/min",
 }
+
+#: Spellings whose case matters (checked before the case-insensitive aliases):
+#: 'mPa' is millipascal, not the megapascal that the alias 'mpa' stands for.
+_CASE_SENSITIVE = {"mPa": "mPa", "mHz": "mHz"}
 
 #: Canonical unit of each physical dimension used in fricxr.
 CANONICAL = {
@@ -84,7 +93,10 @@ def normalise(unit: str) -> str:
     if unit is None:
         raise UnitError("unit is None: give a unit string such as 'Pa', 'Hz' or 'm'.")
     text = str(unit).strip()
-    key = text.lower().replace("[", "").replace("]", "").strip()
+    bare = text.replace("[", "").replace("]", "").strip()
+    if bare in _CASE_SENSITIVE:
+        return _CASE_SENSITIVE[bare]
+    key = bare.lower()
     if key in _ALIASES:
         return _ALIASES[key]
     text = text.replace("µ", "u").replace("μ", "u").replace("°C", "degC").replace("°", "deg")
