@@ -762,7 +762,8 @@ def _as_measured(measured):
 
 
 def _resolve_dma(name, value, material, measured):
-    """E_inf/E0 or n: argument > material variable/attr > busse2010_materials table > (n only) Eq. 17 of m."""
+    """E_inf/E0 or n (Eq. 16): argument > material variable/attr > (n) Eq. 17 of the material's m
+    > the busse2010_materials table (Table 3, T-sweep E_inf/E0 by A12) matched by filler."""
     xr = _xr()
     if value is not None:
         return (value if isinstance(value, xr.DataArray) else xr.DataArray(float(value))), "argument"
@@ -771,20 +772,21 @@ def _resolve_dma(name, value, material, measured):
             return material[name], "material"
         if name in getattr(material, "attrs", {}):
             return xr.DataArray(float(material.attrs[name])), "material attrs"
+        if name == "n" and "m" in getattr(material, "data_vars", {}):
+            from .adhesion import adhesion_exponent
+
+            return xr.apply_ufunc(adhesion_exponent, material["m"]), "Eq. 17 from the material's m"
     if "filler" in measured.dims:
         try:
             from ..datasets import load
 
             table = load("busse2010_materials")
-            col = "modulus_ratio_tsweep" if name == "modulus_ratio" else name  # A12: T-sweep by default
-            return table[col].sel(filler=measured["filler"].values).drop_vars("sample", errors="ignore"), \
+            col = "modulus_ratio_tsweep" if name == "modulus_ratio" else name
+            found = table[col].sel(filler=measured["filler"].values)
+            return found.drop_vars("sample", errors="ignore"), \
                 "busse2010_materials (Table 3" + (", T-sweep, A12)" if name == "modulus_ratio" else ")")
-        except Exception:  # table absent or fillers not tabulated: fall through
+        except (KeyError, ImportError, ValueError, OSError):  # table absent or fillers not tabulated
             pass
-    if name == "n" and material is not None and "m" in getattr(material, "data_vars", {}):
-        from .adhesion import adhesion_exponent
-
-        return xr.apply_ufunc(adhesion_exponent, material["m"]), "Eq. 17 from material m"
     raise FitError(f"fit: {name} (Eq. 16) is not known; pass {name}=... (from the DMA analysis, Table 3), or give a "
                    f"material with a '{name}' variable.")
 

@@ -646,10 +646,29 @@ def test_fit_takes_dma_parameters_from_material(series):
         out = F.fit(meas, material.sel(filler=[40.0, 80.0]), surface, P0, basis=basis)
     assert out.attrs["modulus_ratio_source"] == "material"
     np.testing.assert_allclose(out["modulus_ratio"].isel(substrate=0), [475.2, 291.7])
-    if out.attrs["n_source"].startswith("Eq. 17"):  # no Table 3 loader: n from Eq. 17 of m (A13)
-        np.testing.assert_allclose(out["n"].isel(substrate=0), [(1 - 0.594) / (2 - 0.594), (1 - 0.358) / (2 - 0.358)])
-    else:
-        np.testing.assert_allclose(out["n"].isel(substrate=0), [0.283, 0.390])
+    # the material carries m, not n: Eq. 17 (A13: differs from the printed n by up to 0.013)
+    assert out.attrs["n_source"].startswith("Eq. 17")
+    np.testing.assert_allclose(out["n"].isel(substrate=0), [(1 - 0.594) / (2 - 0.594), (1 - 0.358) / (2 - 0.358)])
+    # no material, no arguments: Table 3 via fricxr.datasets (T-sweep E_inf/E0, A12; printed n)
+    pytest.importorskip("fricxr.datasets").load("busse2010_materials")
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", FitWarning)
+        tab = F.fit(meas, pressure=P0, basis=basis)
+    assert tab.attrs["n_source"].startswith("busse2010_materials")
+    np.testing.assert_allclose(tab["n"].isel(substrate=0), [0.283, 0.390])
+    np.testing.assert_allclose(tab["modulus_ratio"].isel(substrate=0), [475.2, 291.7])
+    np.testing.assert_allclose(tab["tau0"], out["tau0"], rtol=0.2)
+
+
+def test_table4_conversion_matches_bundled_table():
+    datasets = pytest.importorskip("fricxr.datasets")
+    table = datasets.load("busse2010_friction_parameters")
+    for (smp, sub), (b, t0, vc) in table4_si().items():
+        row = table.sel(substrate=sub).isel(filler=SAMPLES.index(smp))
+        assert str(row["sample"].values) == smp
+        assert float(row["b"]) == pytest.approx(b) and float(row["tau0"]) == pytest.approx(t0)
+        assert float(row["vc"]) == pytest.approx(vc)
+    assert np.isnan(float(table["b"].sel(substrate="asphalt", filler=0.0)))
 
 
 @pytest.mark.slow
