@@ -106,6 +106,11 @@ def read_dma(path, format: str | None = None, *, units: dict | None = None, defo
             blocks, meta = _csv_blocks(p, text, units, temperature_resolution, fmt)
         meta["encoding"] = used
     if deformation is not None:
+        found = meta.get("deformation")
+        if fmt != "trios" and found is not None and found != deformation:
+            warnings.warn(f"{p}: the column names say {found} moduli but deformation={deformation!r} was given; "
+                          f"labelled {deformation!r} as requested, values NOT converted (E = 3G is a separate, "
+                          "explicit step).", DataQualityWarning, stacklevel=2)
         meta["deformation"] = deformation
     if meta.get("deformation") is None:
         raise SchemaError(
@@ -364,6 +369,9 @@ def _trios_step(p, lines, line0, resolution):
         if m.group(2) == "K":
             nominal = float(_units.convert(nominal, "K", "degC"))
     else:
+        if not np.isfinite(vals["measured"]).any():
+            raise ReadError(f"{p}: step {name!r} (line {line0}) states no temperature in its name and has no "
+                            "measured temperature; cannot place the isotherm.")
         nominal = _round(np.nanmean(vals["measured"]), resolution or 1.0)
     return {"temperature": nominal, "frequency": vals["frequency"], "storage": vals["storage_modulus"],
             "loss": vals["loss_modulus"], "measured": vals["measured"], "label": name or f"step at line {line0}"}
@@ -500,6 +508,9 @@ def _dma_columns(p, names, require_temperature=True):
     cols.pop("omega", None)
     missing = [r for r in ("frequency", "storage_modulus", "loss_modulus") + (("temperature",) if require_temperature else ())
                if r not in cols]
+    if missing == ["temperature"]:
+        raise ReadError(f"{p}: no temperature column among {names}; a sweep needs one. If this is a master curve "
+                        "over reduced frequency, read it with fricxr.io.read_master_curve.")
     if missing:
         raise ReadError(
             f"{p}: cannot find the column(s) {missing} among {names}. Name them temperature, frequency, "

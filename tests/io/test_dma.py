@@ -175,3 +175,16 @@ def test_read_dma_does_not_warn_on_clean_file(pyvisco):
     with warnings.catch_warnings():
         warnings.simplefilter("error")
         read_dma(pyvisco / "examples/freq_user_raw.csv")
+
+
+def test_conflicting_deformation_warns_and_does_not_convert(pyvisco):
+    ref = read_dma(pyvisco / "examples/freq_user_raw.csv")
+    with pytest.warns(DataQualityWarning, match="tensile moduli but deformation='shear'.*NOT converted"):
+        ds = read_dma(pyvisco / "examples/freq_user_raw.csv", deformation="shear")
+    assert ds.attrs["deformation"] == "shear"
+    np.testing.assert_array_equal(ds.storage_modulus, ref.storage_modulus)
+
+
+def test_master_csv_to_read_dma_hints(pyvisco):
+    with pytest.raises(ReadError, match="no temperature column.*read_master_curve"):
+        read_dma(pyvisco / "examples/freq_user_master.csv")

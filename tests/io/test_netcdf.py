@@ -153,3 +153,33 @@ def test_truncated_and_corrupt(ares, tmp_path):
         open_dataset(tmp_path / "missing.nc")
     with pytest.raises(ReadError, match="is a directory"):
         open_dataset(tmp_path)
+
+
+def test_dask_chunked_write(ares, tmp_path):
+    ds = _quiet(read_dma, ares)
+    to_netcdf(ds.chunk({"temperature": 4}), tmp_path / "c.nc")
+    xr.testing.assert_identical(open_dataset(tmp_path / "c.nc"), ds)
+
+
+from hypothesis import given, settings, strategies as st  # noqa: E402
+
+_labels = st.lists(st.text(alphabet="abcdefgµ°äK- ", min_size=1, max_size=6), min_size=1, max_size=3, unique=True)
+
+
+@settings(max_examples=25, deadline=None)
+@given(subs=_labels, conds=st.lists(st.sampled_from(["wet", "dry"]), min_size=1, max_size=2, unique=True),
+       nv=st.integers(1, 5), seed=st.integers(0, 2**16), flag=st.booleans(),
+       nan_frac=st.floats(0, 1))
+def test_roundtrip_property(tmp_path_factory, subs, conds, nv, seed, flag, nan_frac):
+    rng = np.random.default_rng(seed)
+    mu = rng.uniform(0, 2, size=(len(subs), len(conds), nv))
+    mu[rng.uniform(size=mu.shape) < nan_frac] = np.nan
+    ds = schema.friction(np.sort(rng.uniform(1e-6, 1, nv)) + np.arange(nv), mu,
+                         dims=("substrate", "condition", "velocity"),
+                         coords={"substrate": subs, "condition": conds})
+    ds.attrs.update(flag=flag, count=int(seed), label=subs[0], weights=list(rng.uniform(size=2)))
+    p = tmp_path_factory.mktemp("h") / "r.nc"
+    to_netcdf(ds, p)
+    back = open_dataset(p)
+    xr.testing.assert_identical(back, ds)
+    assert back.attrs == ds.attrs and back.substrate.dtype == ds.substrate.dtype
