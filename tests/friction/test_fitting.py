@@ -692,3 +692,18 @@ def test_closed_loop_coverage_400_repeats(series):
                      abs(fd.values["tau0"] - t0) <= qd * fd.stderr["tau0"],
                      abs(fd.values["log10_vc"] - np.log10(vc)) <= qd * fd.stderr["log10_vc"]]
         assert np.all(hits / 400 >= 0.92), (smp, sub, hits / 400)
+
+
+def test_fit_independent_of_order_and_input_type():
+    basis = standin_basis()
+    meas = measured_from(basis, seed=1)
+    ref = F.fit(meas, pressure=P0, basis=basis, modulus_ratio=R_DA, n=N_DA)
+    rev = meas.isel(condition=[1, 0], velocity=slice(None, None, -1)).transpose("velocity", "substrate", "condition", "filler")
+    out = F.fit(rev, pressure=P0, basis=basis.isel(velocity=slice(None, None, -1)), modulus_ratio=R_DA, n=N_DA)
+    assert list(out["condition"].values) == ["dry", "wet"]
+    for name in ("b", "tau0", "vc", "tau0_stderr"):
+        xr.testing.assert_allclose(out[name].transpose(*ref[name].dims), ref[name])
+    xr.testing.assert_allclose(out["mu_simulated"].sel(condition="wet").transpose(*ref["mu_simulated"].dims[1:]),
+                               ref["mu_simulated"].sel(condition="wet"))
+    as_da = F.fit(meas["mu"], pressure=P0, basis=basis, modulus_ratio=R_DA, n=N_DA)
+    xr.testing.assert_allclose(as_da["b"], ref["b"])
