@@ -6,18 +6,31 @@ Wavenumber ``q = 2π/λ`` [1/m] (angular), one-sided, normalised so that
 
     ∫_0^∞ C(q) dq = σ²          (variance of the windowed, mean-free heights)
 
-Estimator: the masked, windowed periodogram.  Per line, with the validity
-mask m_i (1 valid, 0 dropout), the window w_i (Hann by default) and the
-heights z_i minus their valid mean,
+Estimator: the windowed periodogram.  Per line, with the window w_i (Hann by
+default) and the heights z_i minus their mean,
 
-    C(q_j) = Δx / (π U) · |Σ_i w_i m_i z_i e^{-i q_j x_i}|²,   U = Σ_i w_i² m_i,
+    C(q_j) = Δx / (π U) · |Σ_i w_i z_i e^{-i q_j x_i}|²,   U = Σ_i w_i²,
 
-at ``q_j = 2π j/(N Δx)``, j = 1 … N/2 (the Nyquist term counted once).
-Dropouts thus contribute nothing, and U renormalises the power to the valid
-samples (Parseval holds exactly for the valid, windowed heights).  The mask
-spreads a little power across q (its own spectrum is convolved in); for the
-scattered dropouts of laser profilometers (5-10 %) this is a white floor far
-below a red roughness spectrum.  Lines are averaged with weights U.
+at ``q_j = 2π j/(N Δx)``, j = 1 … N/2 (the Nyquist term counted once), so
+that Parseval holds exactly for the windowed heights.  Lines are averaged
+with weights U.
+
+Dropouts (NaN), ``dropouts=``:
+
+* ``"interpolate"`` (default): gaps are bridged linearly (end gaps take the
+  nearest valid height) before the periodogram, as in ISO 13473-1 practice.
+  Bridged points carry no short-wavelength power, so C is low by about the
+  dropout fraction at the largest q (measured on synthetic bifractal
+  profiles: ≤ 10 % low for 8 % scattered dropouts, ≤ 5 % for 4.5 % clustered
+  gaps; ≤ 3 % elsewhere).
+* ``"mask"``: Lomb-type masking with prewhitening — the periodogram of the
+  first differences over the valid pairs only (mask m, U = Σ w² m), divided by
+  ``4 sin²(qΔx/2)``.  Masking the heights themselves would spread the large
+  long-wavelength power of a red spectrum over all q through the mask's
+  spectrum (a floor 10-10^4 times the true high-q PSD); the differences have a
+  nearly flat spectrum, so the leakage stays within about ±20 % (8 % scattered
+  dropouts; the bias is low at long and high at short wavelengths).
+
 SurfaceTopography's C1D uses the two-sided normalisation ⟨h²⟩ = (1/π)∫_0^∞ C1D dq,
 i.e. C1D = π C (:func:`to_surfacetopography`); it refuses dropouts.
 """
@@ -39,8 +52,20 @@ def _window(name, n):
     return scipy.signal.get_window(name, n, fftbins=False)
 
 
-def psd_sums(z, dx, window="hann"):
-    """Masked windowed periodogram of every row of ``z``: weighted power and weights.
+def fill_gaps(z):
+    """Linear interpolation across NaN gaps along the last axis (ends: nearest valid value)."""
+    z = np.array(z, dtype=float)
+    flat = z.reshape(-1, z.shape[-1])
+    i = np.arange(z.shape[-1])
+    for row in flat:
+        ok = np.isfinite(row)
+        if not ok.all() and ok.any():
+            row[~ok] = np.interp(i[~ok], i[ok], row[ok])
+    return z
+
+
+def psd_sums(z, dx, window="hann", dropouts="interpolate"):
+    """Windowed periodogram of every row of ``z``: weighted power and weights (module docstring).
 
     Parameters
     ----------
@@ -50,42 +75,56 @@ def psd_sums(z, dx, window="hann"):
         Sampling step [m].
     window : str or None
         scipy window name ('hann' default) or None.
+    dropouts : {'interpolate', 'mask'}
+        How NaN points are treated.
 
     Returns
     -------
     power : numpy.ndarray, shape (..., n//2)
-        ``U · C(q_j)`` [m^3] at j = 1 … n//2 (see module docstring).
+        ``U · C(q_j)`` [m^3] at j = 1 … n//2.
     weight : numpy.ndarray, shape (..., 1)
-        U = Σ w² m per row.
+        U per row.
     """
     z = np.asarray(z, dtype=float)
     n = z.shape[-1]
-    m = np.isfinite(z)
+    if dropouts == "interpolate":
+        g = fill_gaps(z)
+        prewhiten = False
+    elif dropouts == "mask":
+        g = np.concatenate([np.diff(z, axis=-1), np.full(z.shape[:-1] + (1,), np.nan)], axis=-1)
+        prewhiten = True
+    else:
+        raise SchemaError(f"psd: dropouts={dropouts!r}; use 'interpolate' or 'mask'.")
+    m = np.isfinite(g)
     cnt = m.sum(axis=-1, keepdims=True)
-    mean = np.divide(np.where(m, z, 0.0).sum(axis=-1, keepdims=True), cnt, out=np.zeros(cnt.shape), where=cnt > 0)
+    mean = np.divide(np.where(m, g, 0.0).sum(axis=-1, keepdims=True), cnt, out=np.zeros(cnt.shape), where=cnt > 0)
     w = _window(window, n)
-    g = np.where(m, (z - mean) * w, 0.0)
+    g = np.where(m, (g - mean) * w, 0.0)
     U = (m * w * w).sum(axis=-1, keepdims=True)
     F = np.fft.rfft(g, axis=-1)[..., 1:n // 2 + 1]
     power = dx / np.pi * np.abs(F) ** 2
     if n % 2 == 0:
         power[..., -1] /= 2.0  # Nyquist term is its own mirror
+    if prewhiten:
+        q = 2 * np.pi * np.arange(1, n // 2 + 1) / (n * dx)
+        power = power / (4.0 * np.sin(q * dx / 2.0) ** 2)
     return power, U
 
 
-def psd_kernel(z, dx, window="hann"):
+def psd_kernel(z, dx, window="hann", dropouts="interpolate"):
     """(q [1/m], C(q) [m^3]) of the lines along the last axis of ``z``, averaged with weights U."""
-    p, U = psd_sums(np.reshape(z, (-1, np.shape(z)[-1])), dx, window)
+    p, U = psd_sums(np.reshape(z, (-1, np.shape(z)[-1])), dx, window, dropouts)
     n = np.shape(z)[-1]
     q = 2 * np.pi * np.arange(1, n // 2 + 1) / (n * dx)
     return q, p.sum(axis=0) / U.sum()
 
 
-def psd(profile, *, window: str | None = "hann", average: bool = True, axis: str = "x") -> xr.Dataset:
+def psd(profile, *, window: str | None = "hann", dropouts: str = "interpolate", average: bool = True,
+        axis: str = "x") -> xr.Dataset:
     """One-sided 1-D PSD ``psd`` [m^3] over ``wavenumber`` q = 2π/λ [1/m] (MODEL §2.6).
 
-    Normalisation ∫_0^∞ C dq = σ²; window and dropout handling as described in
-    :mod:`fricxr.surface.psd`.  Level the profile first to remove a tilt.
+    Normalisation ∫_0^∞ C dq = σ² (Parseval exact for the windowed heights);
+    window and dropout handling as described in :mod:`fricxr.surface.psd`.  Level the profile first to remove a tilt.
 
     Parameters
     ----------
@@ -93,6 +132,8 @@ def psd(profile, *, window: str | None = "hann", average: bool = True, axis: str
         ``height`` [m] over ``x`` (and ``line`` or ``y``); NaN = dropout.
     window : str or None
         Window applied along the line ('hann' default, None for none).
+    dropouts : {'interpolate', 'mask'}
+        Treatment of NaN points (see :mod:`fricxr.surface.psd`).
     average : bool
         Average over all other dims with weights U (valid window energy).
     axis : {'x', 'y'}
@@ -106,7 +147,7 @@ def psd(profile, *, window: str | None = "hann", average: bool = True, axis: str
     nq = n // 2
     q = 2 * np.pi * np.arange(1, nq + 1) / (n * dx)
     power, U = xr.apply_ufunc(
-        lambda z: psd_sums(z, dx, window), height, input_core_dims=[[axis]],
+        lambda z: psd_sums(z, dx, window, dropouts), height, input_core_dims=[[axis]],
         output_core_dims=[["wavenumber"], ["one"]], dask="parallelized", output_dtypes=[float, float],
         dask_gufunc_kwargs=dask_kwargs(height, wavenumber=nq, one=1))
     U = U.isel(one=0)
@@ -118,9 +159,10 @@ def psd(profile, *, window: str | None = "hann", average: bool = True, axis: str
     value = value.rename("psd").assign_coords(
         wavenumber=("wavenumber", q, {"units": "1/m", "long_name": "wavenumber q = 2 pi / wavelength"}))
     out = xr.Dataset({"psd": schema.set_attrs(value, "psd", convention="one-sided, integral over q = variance",
-                                              window=str(window))}).transpose(..., "wavenumber")
-    out.attrs.update(sampling_step=dx, window=str(window))
-    return schema.add_provenance(out, "surface.psd", parameters={"window": window, "average": average, "axis": axis})
+                                              window=str(window), dropouts=dropouts)}).transpose(..., "wavenumber")
+    out.attrs.update(sampling_step=dx, window=str(window), dropouts=dropouts)
+    return schema.add_provenance(out, "surface.psd", parameters={"window": window, "dropouts": dropouts,
+                                                                  "average": average, "axis": axis})
 
 
 def to_surfacetopography(obj):
@@ -178,4 +220,4 @@ def to_velocity_frame(spectrum, velocity, xi_par) -> xr.DataArray:
     return out
 
 
-__all__ = ["psd", "psd_sums", "psd_kernel", "to_surfacetopography", "to_velocity_frame"]
+__all__ = ["psd", "psd_sums", "fill_gaps", "psd_kernel", "to_surfacetopography", "to_velocity_frame"]

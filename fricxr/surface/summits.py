@@ -46,6 +46,15 @@ def s_transform_density(z_s, heights_pdf_z, heights_pdf, s, z_max):
     return s * np.interp(z_max + s * (np.asarray(z_s) - z_max), heights_pdf_z, heights_pdf, left=0.0, right=0.0)
 
 
+def fit_s_arrays(z, height_pdf, summit_pdf, z_max, s0=1.25):
+    """Least-squares s of MODEL Eq. (7) on densities at bin centres ``z`` (lmfit MinimizerResult)."""
+    import lmfit
+
+    p = lmfit.Parameters()
+    p.add("s", value=min(max(float(s0), 0.3), 10.0), min=0.2, max=20.0)
+    return lmfit.minimize(lambda par: s_transform_density(z, z, height_pdf, par["s"].value, z_max) - summit_pdf, p)
+
+
 # --------------------------------------------------------------------------
 # labelled functions
 # --------------------------------------------------------------------------
@@ -183,17 +192,12 @@ def fit_s_parameter(profile, bins=None, *, z_max="mode", min_height=None, s0=Non
         ``z_max`` [m], and the densities ``height_pdf``, ``summit_pdf``,
         ``height_pdf_transformed`` over ``z``.
     """
-    import lmfit
-
     d = summit_height_distribution(profile, bins, z_max=z_max, min_height=min_height)
     z = d["z"].values
-    phi = d["height_pdf"].values
-    target = d["summit_pdf"].values
     zm = float(d["z_max"])
     start = s0 or float(d["sigma_hd"]) / d.attrs["sigma_summits"]
-    p = lmfit.Parameters()
-    p.add("s", value=min(max(start, 0.3), 10.0), min=0.2, max=20.0)
-    res = lmfit.minimize(lambda par: s_transform_density(z, z, phi, par["s"].value, zm) - target, p)
+    res = fit_s_arrays(z, d["height_pdf"].values, d["summit_pdf"].values, zm, start)
+    phi = d["height_pdf"].values
     fit = fitresult.to_dataset(res, names=["s"])
     out = fit.merge(d[["height_pdf", "summit_pdf", "sigma_hd", "z_max"]], combine_attrs="override")
     out["height_pdf_transformed"] = ("z", s_transform_density(z, z, phi, float(fit["s"]), zm),
@@ -204,4 +208,4 @@ def fit_s_parameter(profile, bins=None, *, z_max="mode", min_height=None, s0=Non
 
 
 __all__ = ["height_distribution", "summits", "summit_height_distribution", "fit_s_parameter",
-           "summit_mask", "mode_of", "s_transform_density", "histogram_density"]
+           "summit_mask", "fit_s_arrays", "mode_of", "s_transform_density", "histogram_density"]
