@@ -128,6 +128,7 @@ def test_input_not_modified(tmp_path):
 
 
 def test_dask_chunked_open(ares, tmp_path):
+    pytest.importorskip("dask")
     ds = _quiet(read_dma, ares)
     to_netcdf(ds, tmp_path / "d.nc")
     lazy = open_dataset(tmp_path / "d.nc", chunks={"temperature": 5})
@@ -156,6 +157,7 @@ def test_truncated_and_corrupt(ares, tmp_path):
 
 
 def test_dask_chunked_write(ares, tmp_path):
+    pytest.importorskip("dask")
     ds = _quiet(read_dma, ares)
     to_netcdf(ds.chunk({"temperature": 4}), tmp_path / "c.nc")
     xr.testing.assert_identical(open_dataset(tmp_path / "c.nc"), ds)
