@@ -33,6 +33,7 @@ import json
 import warnings
 
 import numpy as np
+import xarray as xr
 from scipy import optimize, stats
 
 from ..errors import FitError, FitWarning
@@ -731,18 +732,11 @@ PARAMETERS = ("b", "tau0", "log10_vc")
 CONDITIONS = ("wet", "dry")
 
 
-def _xr():
-    import xarray as xr
-
-    return xr
-
-
 def _as_measured(measured):
     """Validated copy of the measured friction as a Dataset with a ``condition`` dim."""
     from .. import schema
     from ..errors import FricxrTypeError, SchemaError
 
-    xr = _xr()
     if isinstance(measured, xr.DataArray):
         measured = measured.to_dataset(name=measured.name or "mu")
     if not isinstance(measured, xr.Dataset):
@@ -764,7 +758,6 @@ def _as_measured(measured):
 def _resolve_dma(name, value, material, measured):
     """E_inf/E0 or n (Eq. 16): argument > material variable/attr > (n) Eq. 17 of the material's m
     > the busse2010_materials table (Table 3, T-sweep E_inf/E0 by A12) matched by filler."""
-    xr = _xr()
     if value is not None:
         return (value if isinstance(value, xr.DataArray) else xr.DataArray(float(value))), "argument"
     if material is not None:
@@ -814,7 +807,6 @@ def simulate_basis(material, surface, velocity, pressure, **simulate_kwargs):
 
 def _align_basis(basis, ds):
     """Select the basis at the measured coordinates (fillers, substrates, velocities)."""
-    xr = _xr()
     for var in ("mu_hys", "contact_area_ratio"):
         if var not in basis:
             raise FitError(f"fit: the simulation basis lacks {var!r}; it must hold mu_hys (computed with b = 1) and "
@@ -927,7 +919,6 @@ def fit(measured, material=None, surface=None, pressure=None, *, modulus_ratio=N
     """
     from .. import schema
 
-    xr = _xr()
     if errors not in ("warn", "raise"):
         raise FitError(f"errors={errors!r}: use 'warn' or 'raise'.")
     if residual not in RESIDUALS:
@@ -992,53 +983,18 @@ def fit(measured, material=None, surface=None, pressure=None, *, modulus_ratio=N
     mask_a = np.zeros((nc,) + shape + (v.size,), dtype=np.int8)
     issues = []
 
+    opts = dict(residual=residual, velocity_range=velocity_range, vc_bounds=vc_bounds,
+                grid_per_decade=grid_per_decade, min_signal=min_signal, propagate_b=propagate_b)
+    labels = {d: case_template[d].values if d in case_template.coords else np.arange(case_template.sizes[d]) for d in cdims}
     for idx in np.ndindex(*shape):
-        label = _case_label(cdims, {d: case_template[d].values if d in case_template.coords else np.arange(case_template.sizes[d])
-                                    for d in cdims}, idx)
-        x, ac = mu1_a[idx], ac_a[idx]
-        R_k, n_k, p_k = float(R_a[idx]), float(n_a[idx]), float(p_a[idx])
-        fits = {}
-        if joint:
-            j = fit_joint(v, mu_a[(ic["wet"],) + idx], mu_a[(ic["dry"],) + idx], x, ac, modulus_ratio=R_k, n=n_k,
-                                    pressure=p_k, residual=residual, weights_wet=w_a[(ic["wet"],) + idx],
-                                    weights_dry=w_a[(ic["dry"],) + idx], velocity_range=_range_for(velocity_range, "wet"),
-                                    velocity_range_dry=_range_for(velocity_range, "dry"),
-                                    vc_bounds=vc_bounds, grid_per_decade=grid_per_decade, min_signal=min_signal)
-            for k in PARAMETERS + ("vc",):
-                par[k][idx], se[k][idx] = j.values.get(k, np.nan), j.stderr.get(k, np.nan)
-            corr[idx] = _corr(j.covariance)
-            nv = v.size
-            for c in ("wet", "dry"):
-                m = j.mask[:nv] if (j.mask is not None and c == "wet") else (j.mask[nv:] if j.mask is not None else None)
-                fits[c] = (j, m)
-        else:
-            # b from the argument if given, else from the wet fit
-            bk = float(bfix_a[idx]) if bfix_a is not None else np.nan
-            bse = 0.0
-            if "wet" in ic and bfix_a is None:
-                fw = fit_b(v, mu_a[(ic["wet"],) + idx], x, residual=residual, weights=w_a[(ic["wet"],) + idx],
-                           velocity_range=_range_for(velocity_range, "wet"))
-                bk, bse = fw.values["b"], fw.stderr["b"]
-                par["b"][idx], se["b"][idx] = bk, bse
-                fits["wet"] = (fw, fw.mask)
-            else:
-                par["b"][idx], se["b"][idx] = bk, np.nan
-            if "dry" in ic:
-                fd = fit_adhesion(v, mu_a[(ic["dry"],) + idx], x, ac, b=bk, modulus_ratio=R_k, n=n_k, pressure=p_k,
-                                  residual=residual, weights=w_a[(ic["dry"],) + idx],
-                                  velocity_range=_range_for(velocity_range, "dry"), vc_bounds=vc_bounds,
-                                  grid_per_decade=grid_per_decade, min_signal=min_signal,
-                                  b_stderr=bse if propagate_b else None)
-                for k in ("tau0", "log10_vc", "vc"):
-                    par[k][idx], se[k][idx] = fd.values[k], fd.stderr[k]
-                fits["dry"] = (fd, fd.mask)
-                c3 = np.full((3, 3), np.nan)
-                c3[1:, 1:] = fd.covariance
-                if np.isfinite(se["b"][idx]):
-                    c3[0, 0] = se["b"][idx] ** 2
-                corr[idx] = _corr(c3)
-            elif np.isfinite(se["b"][idx]):
-                corr[idx][0, 0] = 1.0
+        rows = {c: mu_a[(k,) + idx] for c, k in ic.items()}
+        wrows = {c: w_a[(k,) + idx] for c, k in ic.items()}
+        b_k = float(bfix_a[idx]) if bfix_a is not None else None
+        values, errs, corr[idx], fits = _fit_case(v, rows, wrows, mu1_a[idx], ac_a[idx], float(R_a[idx]), float(n_a[idx]),
+                                                  float(p_a[idx]), b_k, joint, opts)
+        for key in par:
+            par[key][idx], se[key][idx] = values.get(key, np.nan), errs.get(key, np.nan)
+        label = _case_label(cdims, labels, idx)
         for c, (kf, m) in fits.items():
             k = ic[c]
             mask_a[(k,) + idx] = (m if m is not None else np.zeros(v.size, bool)).astype(np.int8)
@@ -1066,29 +1022,15 @@ def fit(measured, material=None, surface=None, pressure=None, *, modulus_ratio=N
         sim[k] = mu_hys + adh[k]
     resid_a = mu_a - sim
     for c, k in ic.items():
-        m = mask_a[k].astype(bool)
-        r = (np.log(np.where(m, mu_a[k], 1.0)) - np.log(np.where(m & (sim[k] > 0), sim[k], 1.0))) if residual == "log" \
-            else np.where(m, resid_a[k], 0.0)
-        r = r * np.where(m, w_a[k], 0.0)
-        nd = m.sum(-1)
-        chi = np.sum(r ** 2, axis=-1)
-        ndata[k] = nd
-        per["chisqr"][k] = np.where(nd > 0, chi, np.nan)
-        dof = nd - nvarys[k]
-        per["redchi"][k] = np.where(dof > 0, chi / np.maximum(dof, 1), np.nan)
-        per["rmse"][k] = np.where(nd > 0, np.sqrt(chi / np.maximum(nd, 1)), np.nan)
-        with np.errstate(divide="ignore", invalid="ignore"):
-            ll = nd * np.log(np.where(nd > 0, chi / np.maximum(nd, 1), np.nan))
-        per["aic"][k] = ll + 2 * nvarys[k]
-        per["bic"][k] = ll + np.log(np.maximum(nd, 1)) * nvarys[k]
-        vv = np.broadcast_to(v, m.shape)
-        per["velocity_min"][k] = np.where(nd > 0, np.min(np.where(m, vv, np.inf), -1), np.nan)
-        per["velocity_max"][k] = np.where(nd > 0, np.max(np.where(m, vv, -np.inf), -1), np.nan)
-        fatal = (flag[k] & FATAL_FLAGS) != 0
-        sim[k] = np.where(fatal[..., None], np.nan, sim[k])
-        resid_a[k] = np.where(fatal[..., None], np.nan, resid_a[k])
+        gof = _goodness(v, mask_a[k].astype(bool), mu_a[k], sim[k], w_a[k], nvarys[k], residual)
+        ndata[k] = gof.pop("ndata")
+        for key, val in gof.items():
+            per[key][k] = val
+        fatal = ((flag[k] & FATAL_FLAGS) != 0)[..., None]
+        sim[k] = np.where(fatal, np.nan, sim[k])
+        resid_a[k] = np.where(fatal, np.nan, resid_a[k])
         if c == "dry":
-            adh[k] = np.where(fatal[..., None], np.nan, adh[k])
+            adh[k] = np.where(fatal, np.nan, adh[k])
 
     out = _assemble(ds, case_template, cdims, conds, v, par, se, corr, per, ndata, nvarys, flag, success, message, lmp,
                     mask_a, sim, mu_hys, adh, resid_a, ac_a, R_a, n_a, p_a)
@@ -1098,9 +1040,9 @@ def fit(measured, material=None, surface=None, pressure=None, *, modulus_ratio=N
         "min_signal": float(min_signal), "b_fixed": int(b_da is not None),
         "method": "MODEL.md 8: b closed form + lmfit (wet); tau0 profile over log10 vc, bounded Brent, lmfit (dry)",
     })
-    for key in ("model_options", "options"):
-        if key in basis.attrs:
-            out.attrs[f"simulate_{key}"] = str(basis.attrs[key])
+    for key, val in basis.attrs.items():  # the model options of the simulation behind mu_hys and A_c/A0
+        if key not in ("history", "fricxr_version") and not key.endswith("_parameters") and isinstance(val, (str, int, float)):
+            out.attrs[f"simulate_{key}"] = val
     out = schema.add_provenance(out, "fit", parameters={
         "residual": residual, "velocity_range": velocity_range, "joint": joint, "vc_bounds": vc_bounds,
         "grid_per_decade": grid_per_decade, "min_signal": min_signal, "propagate_b": propagate_b,
@@ -1115,6 +1057,63 @@ def fit(measured, material=None, surface=None, pressure=None, *, modulus_ratio=N
     return out
 
 
+def _fit_case(v, rows, wrows, mu1, ac, R, n, p, b_fixed, joint, opts):
+    """Fit one case (wet then dry, or joint). Returns values, stderr, 3x3 correlation, {condition: (KernelFit, mask)}."""
+    vr = opts["velocity_range"]
+    common = dict(residual=opts["residual"], vc_bounds=opts["vc_bounds"], grid_per_decade=opts["grid_per_decade"],
+                  min_signal=opts["min_signal"])
+    if joint:
+        j = fit_joint(v, rows["wet"], rows["dry"], mu1, ac, modulus_ratio=R, n=n, pressure=p, weights_wet=wrows["wet"],
+                      weights_dry=wrows["dry"], velocity_range=_range_for(vr, "wet"),
+                      velocity_range_dry=_range_for(vr, "dry"), **common)
+        masks = (None, None) if j.mask is None else (j.mask[:v.size], j.mask[v.size:])
+        return dict(j.values), dict(j.stderr), _corr(j.covariance), {"wet": (j, masks[0]), "dry": (j, masks[1])}
+    fits = {}
+    values, errs = {"b": np.nan if b_fixed is None else b_fixed}, {"b": np.nan}
+    if b_fixed is None and "wet" in rows:
+        fw = fit_b(v, rows["wet"], mu1, residual=opts["residual"], weights=wrows["wet"],
+                   velocity_range=_range_for(vr, "wet"))
+        values["b"], errs["b"] = fw.values["b"], fw.stderr["b"]
+        fits["wet"] = (fw, fw.mask)
+    c3 = np.full((3, 3), np.nan)
+    if np.isfinite(errs["b"]):
+        c3[0, 0] = errs["b"] ** 2
+    if "dry" in rows:
+        bse = errs["b"] if opts["propagate_b"] and np.isfinite(errs["b"]) else None
+        fd = fit_adhesion(v, rows["dry"], mu1, ac, b=values["b"], modulus_ratio=R, n=n, pressure=p, weights=wrows["dry"],
+                          velocity_range=_range_for(vr, "dry"), b_stderr=bse, **common)
+        for key in ("tau0", "log10_vc", "vc"):
+            values[key], errs[key] = fd.values[key], fd.stderr[key]
+        fits["dry"] = (fd, fd.mask)
+        c3[1:, 1:] = fd.covariance
+    return values, errs, _corr(c3), fits
+
+
+def _goodness(v, m, mu, sim, w, nvarys, residual):
+    """chi-square, reduced chi-square, rmse, AIC, BIC and the velocity range over the used points (last axis)."""
+    if residual == "log":
+        r = np.log(np.where(m, mu, 1.0)) - np.log(np.where(m & (sim > 0), sim, 1.0))
+    else:
+        r = np.where(m, mu - sim, 0.0)
+    r = r * np.where(m, w, 0.0)
+    nd = m.sum(-1)
+    chi = np.sum(r ** 2, axis=-1)
+    dof = nd - nvarys
+    with np.errstate(divide="ignore", invalid="ignore"):
+        ll = nd * np.log(np.where(nd > 0, chi / np.maximum(nd, 1), np.nan))
+    vv = np.broadcast_to(v, m.shape)
+    return {
+        "ndata": nd,
+        "chisqr": np.where(nd > 0, chi, np.nan),
+        "redchi": np.where(dof > 0, chi / np.maximum(dof, 1), np.nan),
+        "rmse": np.where(nd > 0, np.sqrt(chi / np.maximum(nd, 1)), np.nan),
+        "aic": ll + 2 * nvarys,
+        "bic": ll + np.log(np.maximum(nd, 1)) * nvarys,
+        "velocity_min": np.where(nd > 0, np.min(np.where(m, vv, np.inf), -1), np.nan),
+        "velocity_max": np.where(nd > 0, np.max(np.where(m, vv, -np.inf), -1), np.nan),
+    }
+
+
 def _corr(cov):
     d = np.sqrt(np.diag(cov))
     with np.errstate(invalid="ignore", divide="ignore"):
@@ -1127,7 +1126,6 @@ def _assemble(ds, tmpl, cdims, conds, v, par, se, corr, per, ndata, nvarys, flag
               mu_hys, adh, resid_a, ac_a, R_a, n_a, p_a):
     from .. import schema
 
-    xr = _xr()
     coords = {d: tmpl[d] for d in cdims if d in tmpl.coords}
     for name, c in ds.coords.items():  # label coords such as sample
         if name not in coords and set(c.dims) <= set(cdims) and c.dims:
@@ -1198,7 +1196,6 @@ def fit_parameters(fitted, condition="dry", **indexers):
 
 def fit_result(fitted, condition="dry", **indexers):
     """One case of a :func:`fit` result in the :func:`fricxr.fitresult.to_dataset` layout."""
-    xr = _xr()
     params = fit_parameters(fitted, condition, **indexers)
     sel = fitted.sel(condition=condition, **indexers)
 
@@ -1227,7 +1224,6 @@ def confidence_intervals(fitted, level=0.95):
     xarray.Dataset
         ``<name>_lower``, ``<name>_upper`` for b, tau0, vc over the case dims.
     """
-    xr = _xr()
     out = xr.Dataset()
     conds = [str(c) for c in fitted["condition"].values]
 
@@ -1259,7 +1255,6 @@ def confidence_band(fitted, level=0.95):
     Uses the stored ``mu_hys``/b (= mu1), ``contact_area_ratio``, standard
     errors and ``correlation`` of a :func:`fit` result (Eqs. 8, 15, 16).
     """
-    xr = _xr()
     out = fitted.copy()
     lower = xr.full_like(out["mu_simulated"], np.nan)
     upper = xr.full_like(out["mu_simulated"], np.nan)
