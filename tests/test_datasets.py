@@ -2,7 +2,6 @@
 
 import fnmatch
 import tomllib
-import warnings
 from pathlib import Path
 
 import numpy as np

@@ -19,7 +19,6 @@ Dropouts stay NaN; nothing is levelled or filtered (MODEL.md section 2.1 is a la
 from __future__ import annotations
 
 import io
-import json
 import logging
 import re
 import warnings

@@ -1,12 +1,13 @@
 """read_profile on the real CAPTIF and Dektak files, plain text, and read_topography."""
 
+import importlib.util
 import logging
 
 import numpy as np
 import pytest
 
 import fricxr
-from fricxr import DataQualityWarning, ReadError, SchemaError, UnitError
+from fricxr import DataQualityWarning, ReadError, UnitError
 from fricxr.io import find_plates, read_profile, read_topography
 
 
@@ -117,9 +118,7 @@ def test_plain_three_columns_with_units_row(tmp_path):
 
 
 def test_read_topography_missing_dependency_or_reads(dektak):
-    try:
-        import SurfaceTopography  # noqa: F401
-    except ImportError:
+    if importlib.util.find_spec("SurfaceTopography") is None:
         with pytest.raises(ReadError, match="SurfaceTopography.*pip install"):
             read_topography(dektak)
         return
