@@ -112,25 +112,28 @@ def main():
         basis = F.simulate_basis(material, surface, V, P0)
     meas = measurement(basis, rng)
 
-    # the timed run: simulate + fit, everything from the labelled API
+    # the timed run: simulate + fit, everything from the labelled API (best and median of 5)
     F.fit(meas, pressure=P0, basis=basis, modulus_ratio=da(R), n=da(N))  # warm-up (imports, lmfit)
-    t0 = time.perf_counter()
-    with warnings.catch_warnings():
-        warnings.simplefilter("ignore")
-        out = F.fit(meas, material, surface, P0, modulus_ratio=da(R), n=da(N))
-    t_total = time.perf_counter() - t0
-    t0 = time.perf_counter()
-    with warnings.catch_warnings():
-        warnings.simplefilter("ignore")
-        F.simulate_basis(material, surface, V, P0)
-    t_sim = time.perf_counter() - t0
-    t0 = time.perf_counter()
-    out_b = F.fit(meas, pressure=P0, basis=basis, modulus_ratio=da(R), n=da(N), band=0.95)
-    t_fit = time.perf_counter() - t0
+
+    def timed(fn, repeat=5):
+        times = []
+        for _ in range(repeat):
+            t0 = time.perf_counter()
+            with warnings.catch_warnings():
+                warnings.simplefilter("ignore")
+                result = fn()
+            times.append(time.perf_counter() - t0)
+        return result, min(times), float(np.median(times))
+
+    out, t_total, t_total_med = timed(lambda: F.fit(meas, material, surface, P0, modulus_ratio=da(R), n=da(N)))
+    _, t_sim, _ = timed(lambda: F.simulate_basis(material, surface, V, P0))
+    _, t_fit, _ = timed(lambda: F.fit(meas, pressure=P0, basis=basis, modulus_ratio=da(R), n=da(N)))
+    out_b, t_band, _ = timed(lambda: F.fit(meas, pressure=P0, basis=basis, modulus_ratio=da(R), n=da(N), band=0.95))
 
     print(f"material (5 synthetic compounds): {t_mat:.3f} s")
-    print(f"fit(): simulate 5 x 2 x {V.size} + 20 fits (10 pairs wet then dry): {t_total:.3f} s (target < 5 s)")
-    print(f"  of which simulate: {t_sim:.3f} s; fits alone (with band): {t_fit:.3f} s")
+    print(f"fit(): simulate 5 x 2 x {V.size} + 20 fits (10 pairs wet then dry): best {t_total:.3f} s, "
+          f"median {t_total_med:.3f} s (target < 5 s)")
+    print(f"  simulate alone {t_sim:.3f} s; fits alone {t_fit:.3f} s; fits with the 95 % band {t_band:.3f} s")
     print(f"{'pair':<14}{'b':>8}{'tau0/kPa':>10}{'vc/(mm/s)':>11}   truth b, tau0, vc   flags(wet,dry)")
     for i, smp in enumerate(SAMPLES):
         for j, sub in enumerate(["granite", "asphalt"]):
@@ -147,7 +150,7 @@ def main():
     c = out.isel(filler=2, substrate=0)
     print(f"naive baseline (simulate inside the lmfit objective), S4K granite: {t_naive:.3f} s, {calls} simulate calls; "
           f"b {nb:.4g} vs {float(c['b']):.4g}, tau0 {nt:.4g} vs {float(c['tau0']):.4g} Pa, vc {nv:.4g} vs {float(c['vc']):.4g} m/s")
-    print(f"naive scaled to 10 pairs: {10 * t_naive:.2f} s; ratio naive/fricxr = {10 * t_naive / t_total:.1f}x")
+    print(f"naive scaled to 10 pairs: {10 * t_naive:.2f} s; ratio naive/fricxr (median) = {10 * t_naive / t_total_med:.0f}x")
     assert out_b["mu_lower"].notnull().any()
     return t_total
 
