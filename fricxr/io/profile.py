@@ -114,32 +114,32 @@ def _detect(text):
 # --------------------------------------------------------------------------
 
 def _numeric_block(p, lines, first_line, ncols, names):
-    """Parse numeric rows (delimiter tab/comma/space) into an (n, ncols) float array."""
+    """Parse numeric rows (delimiter tab/comma/space) into an (n, ncols) float array.
+
+    ``NaN`` and empty cells become NaN; any other non-number raises a ReadError naming
+    the line and column.
+    """
+    import pandas as pd
+
     body = "\n".join(lines)
     delim = "\t" if "\t" in lines[0] else ("," if "," in lines[0] else None)
     try:
-        import pandas as pd
-
         df = pd.read_csv(io.StringIO(body), sep=delim if delim else r"\s+", header=None, usecols=range(ncols),
-                         names=names, na_values=["NaN", "nan", ""], keep_default_na=True, engine="c" if delim else "python")
-        data = df.apply(pd.to_numeric, errors="coerce").to_numpy(float)
-        raw = df.to_numpy()
-    except (ValueError, IndexError) as exc:
+                         names=list(range(ncols)), na_values=["NaN", "nan"], keep_default_na=True,
+                         engine="c" if delim else "python")
+    except (ValueError, IndexError, pd.errors.ParserError) as exc:
         raise ReadError(f"{p}: cannot parse the data rows from line {first_line} on ({exc}); "
                         f"expected {ncols} numeric columns {names}.") from None
-    # a cell that was neither a number nor NaN: report it rather than silently masking
-    bad = np.isnan(data) & ~_is_nan_cell(raw)
-    if bad.any():
-        i, j = np.argwhere(bad)[0]
-        raise ReadError(f"{p}: line {first_line + i}, column {names[j]!r}: {raw[i, j]!r} is not a number.")
+    data = np.empty((len(df), ncols))
+    for j in range(ncols):
+        col = df[j]
+        numeric = pd.to_numeric(col, errors="coerce")
+        bad = numeric.isna().to_numpy() & col.notna().to_numpy()
+        if bad.any():
+            i = int(np.flatnonzero(bad)[0])
+            raise ReadError(f"{p}: line {first_line + i}, column {names[j]!r}: {col.iloc[i]!r} is not a number.")
+        data[:, j] = numeric.to_numpy(float)
     return data
-
-
-def _is_nan_cell(raw):
-    out = np.zeros(raw.shape, bool)
-    for idx, v in np.ndenumerate(raw):
-        out[idx] = (isinstance(v, float) and np.isnan(v)) or (isinstance(v, str) and v.strip().lower() in ("nan", ""))
-    return out
 
 
 def _captif(p, text):

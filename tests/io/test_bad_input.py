@@ -222,3 +222,11 @@ def test_all_errors_are_fricxr_errors():
 def test_not_a_dataset_to_netcdf(tmp_path):
     with pytest.raises(fricxr.FricxrTypeError, match="expected a Dataset"):
         to_netcdf(xr.DataArray([1.0]), tmp_path / "a.nc")
+
+
+def test_garbage_cell_in_captif(captif, tmp_path):
+    lines = (captif / "20211011_aylesbury_dec_station_1.dat").read_text().split("\n")
+    lines[500] = lines[500].rsplit("\t", 1)[0] + "\tx.y"
+    p = _w(tmp_path, "\n".join(lines), "garbage.dat")
+    with pytest.raises(ReadError, match=r"garbage\.dat: line 501, column 'Depth \(mm\)': 'x.y' is not a number"):
+        read_profile(p)
