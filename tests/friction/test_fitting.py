@@ -707,3 +707,16 @@ def test_fit_independent_of_order_and_input_type():
                                ref["mu_simulated"].sel(condition="wet"))
     as_da = F.fit(meas["mu"], pressure=P0, basis=basis, modulus_ratio=R_DA, n=N_DA)
     xr.testing.assert_allclose(as_da["b"], ref["b"])
+
+
+def test_fit_round_trip_through_fricxr_io(labelled, tmp_path):
+    fio = pytest.importorskip("fricxr.io")
+    _, _, out = labelled
+    path = tmp_path / "fit_io.nc"
+    fio.to_netcdf(out, path)
+    back = fio.open_dataset(path).load()
+    for name in ("b", "tau0_stderr", "correlation", "mu_lower", "fit_mask"):
+        xr.testing.assert_allclose(back[name], out[name])
+    assert back.attrs["vc_bounds"] == out.attrs["vc_bounds"] or list(back.attrs["vc_bounds"]) == out.attrs["vc_bounds"]
+    p = F.fit_parameters(back, "dry", filler=80.0, substrate="asphalt")
+    assert p["log10_vc"].value == pytest.approx(float(out["log10_vc"].sel(filler=80.0, substrate="asphalt")), rel=1e-12)
