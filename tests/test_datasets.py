@@ -1,7 +1,6 @@
 """fricxr.datasets: reference tables (MODEL.md section 0.1) and bundled real files."""
 
 import fnmatch
-import tomllib
 from pathlib import Path
 
 import numpy as np
@@ -85,6 +84,7 @@ def test_real_files():
 
 def test_bundled_files_have_license_and_are_packaged():
     """Every bundled file ships (pyproject package-data patterns) with LICENSE and SOURCE.md beside it."""
+    tomllib = pytest.importorskip("tomllib")  # Python >= 3.11
     cfg = tomllib.loads((REPO / "pyproject.toml").read_text())
     patterns = cfg["tool"]["setuptools"]["package-data"]["fricxr.bundled"]
     root = REPO / "datasets"

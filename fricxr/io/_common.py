@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import io
 import os
 import re
 import warnings
@@ -209,11 +208,6 @@ def mask_nonfinite(values: np.ndarray, what: str, path, where=None) -> np.ndarra
             "masked to NaN.", DataQualityWarning, stacklevel=3)
         values[bad] = np.nan
     return values
-
-
-def open_bytes(path: Path) -> io.BytesIO:
-    """Whole file as an in-memory buffer (small instrument exports)."""
-    return io.BytesIO(path.read_bytes())
 
 
 __all__ = ["check_path", "read_text", "parse_table", "normalise_name", "resolve_unit", "mask_nonfinite"]
