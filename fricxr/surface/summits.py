@@ -47,12 +47,21 @@ def s_transform_density(z_s, heights_pdf_z, heights_pdf, s, z_max):
 
 
 def fit_s_arrays(z, height_pdf, summit_pdf, z_max, s0=1.25):
-    """Least-squares s of MODEL Eq. (7) on densities at bin centres ``z`` (lmfit MinimizerResult)."""
+    """Least-squares s of MODEL Eq. (7) on densities at bin centres ``z`` (lmfit MinimizerResult).
+
+    The objective is rough in s (interpolated histograms), so the start is the
+    best of a log grid 0.25 … 8 and of ``s0``; lmfit then refines it.
+    """
     import lmfit
 
+    def res(s):
+        return s_transform_density(z, z, height_pdf, s, z_max) - summit_pdf
+
+    grid = np.r_[np.geomspace(0.25, 8.0, 241), min(max(float(s0), 0.25), 8.0)]
+    start = grid[np.argmin([np.sum(res(g) ** 2) for g in grid])]
     p = lmfit.Parameters()
-    p.add("s", value=min(max(float(s0), 0.3), 10.0), min=0.2, max=20.0)
-    return lmfit.minimize(lambda par: s_transform_density(z, z, height_pdf, par["s"].value, z_max) - summit_pdf, p)
+    p.add("s", value=float(start), min=0.2, max=20.0)
+    return lmfit.minimize(lambda par: res(par["s"].value), p)
 
 
 # --------------------------------------------------------------------------

@@ -1,0 +1,65 @@
+"""Height and summit distributions, the s-map of MODEL Eq. (7)."""
+
+import numpy as np
+import pytest
+from scipy import stats
+
+from fricxr import schema
+from fricxr.errors import SchemaError
+from fricxr.surface import fit_s_parameter, height_distribution, summit_height_distribution, summits
+from fricxr.surface.summits import fit_s_arrays, histogram_density, s_transform_density, summit_mask
+
+
+def test_summit_mask_strict_and_nan():
+    z = np.array([0, 1, 0, 2, 2, 0, 3, np.nan, 1, 5, 1.0])
+    m = summit_mask(z)
+    assert np.flatnonzero(m).tolist() == [1, 9]   # plateau (2, 2) and the NaN neighbour are no summits
+
+
+def test_s_map_closed_form_gaussian():
+    # φ Gaussian (σ), z_max = 0: φ_s is Gaussian with σ/s and integrates to 1 (MODEL §2.7)
+    z = np.linspace(-8, 8, 4001)
+    phi = stats.norm.pdf(z)
+    for s in (1.0, 1.25, 2.0):
+        ps = s_transform_density(z, z, phi, s, 0.0)
+        assert np.allclose(ps, stats.norm.pdf(z, scale=1 / s), atol=1e-6)
+        assert np.trapezoid(ps, z) == pytest.approx(1.0, abs=1e-6)
+
+
+def test_fit_s_arrays_recovers_known_s():
+    rng = np.random.default_rng(0)
+    heights = rng.standard_normal(400000) * 200e-6
+    summit_h = 50e-6 + (rng.standard_normal(40000) * 200e-6) / 1.25   # Eq. 7 with z_max = 50 µm
+    heights += 50e-6
+    edges = np.linspace(-1e-3, 1.1e-3, 121)
+    z = 0.5 * (edges[1:] + edges[:-1])
+    res = fit_s_arrays(z, histogram_density(heights, edges), histogram_density(summit_h, edges), 50e-6, 1.0)
+    assert res.params["s"].value == pytest.approx(1.25, abs=0.02)
+
+
+def test_labelled_distributions_on_a_profile():
+    rng = np.random.default_rng(1)
+    z = rng.standard_normal((2, 5000)) * 1e-4
+    z[0, :10] = np.nan
+    p = schema.profile(z, dx=1e-5)
+    hd = height_distribution(p)
+    assert hd["height_pdf"].attrs["units"] == "1/m"
+    assert float(hd["height_pdf"].integrate("z")) == pytest.approx(1.0, abs=0.02)
+    assert float(hd["sigma_hd"]) == pytest.approx(np.nanstd(z), rel=1e-12)
+    assert abs(float(hd["z_max"])) < 0.2e-4            # mode of a Gaussian is near 0
+    assert float(height_distribution(p, z_max="highest")["z_max"]) == np.nanmax(z)
+    sm = summits(p)
+    # iid heights: one point in three is a strict local maximum
+    assert sm.sizes["summit"] / (2 * 4990) == pytest.approx(1 / 3, abs=0.02)
+    d = summit_height_distribution(p, s=1.3)
+    assert {"summit_pdf", "height_pdf_transformed"} <= set(d.data_vars)
+    fit = fit_s_parameter(p)
+    # maxima of iid samples (density 3 φ Φ², shifted up) are no affine image of φ; the fit beats s = 1
+    assert 0.25 < float(fit["s"]) < 8.0
+    zz, target = fit["z"].values, fit["summit_pdf"].values
+    phi, zm = fit["height_pdf"].values, float(fit["z_max"])
+    best = np.sum((fit["height_pdf_transformed"].values - target) ** 2)
+    assert best < np.sum((s_transform_density(zz, zz, phi, 1.0, zm) - target) ** 2)
+    assert {"s", "s_stderr", "correlation", "sigma_hd", "z_max"} <= set(fit.variables)
+    with pytest.raises(SchemaError, match="z_max"):
+        height_distribution(p, z_max="top")
