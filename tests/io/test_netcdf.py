@@ -185,3 +185,17 @@ def test_roundtrip_property(tmp_path_factory, subs, conds, nv, seed, flag, nan_f
     back = open_dataset(p)
     xr.testing.assert_identical(back, ds)
     assert back.attrs == ds.attrs and back.substrate.dtype == ds.substrate.dtype
+
+
+def test_prony_and_time_like_units(tmp_path):
+    """Prony representation (CONTRACT.md); variables in 's'/'seconds'/'days' stay floats, not timedeltas."""
+    ds = xr.Dataset(
+        {"relaxation_strength": (("filler", "relaxation_time"), np.ones((2, 3)), {"units": "Pa"}),
+         "equilibrium_modulus": (("filler",), [1e6, 2e6], {"units": "Pa"}),
+         "duration": ((), 5.0, {"units": "seconds"}), "age": (("filler",), [1.0, 2.0], {"units": "days"})},
+        coords={"relaxation_time": ("relaxation_time", [1e-3, 1e-2, 1e-1], {"units": "s"}),
+                "filler": ("filler", [0.0, 40.0], {"units": "phr"})},
+        attrs={"representation": "prony", "deformation": "shear", "reference_temperature": 20.0,
+               "frequency_min": 0.1, "frequency_max": 100.0})
+    back = _roundtrip(ds, tmp_path)
+    assert back.duration.dtype == np.float64 and back.age.dtype == np.float64
