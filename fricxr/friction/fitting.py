@@ -677,44 +677,56 @@ def fit_joint(velocity, mu_wet, mu_dry, mu1, ac, *, modulus_ratio, n, pressure, 
 # ---------------------------------------------------------------------------
 
 def friction_band(velocity, mu1, ac, b, tau0, log10_vc, covariance, *, modulus_ratio, n, pressure, level=0.95,
-                  dof=None, names=("b", "tau0", "log10_vc")):
-    """Delta-method confidence band of the model mu(v) (Eqs. 8, 15, 16).
+                  dof=None, method="delta", samples=2000, seed=0):
+    """Confidence band of the model mu(v) from the parameter covariance (Eqs. 8, 15, 16).
 
-    ``var mu(v) = g^T C g`` with ``g = d mu / d(b, tau0, log10_vc)``.
+    ``method="delta"``: ``var mu(v) = g^T C g`` with ``g = d mu / d(b, tau0,
+    log10_vc)`` and a Student-t (or normal) quantile. ``method="sampling"``:
+    percentiles of mu(v) over ``samples`` parameter draws from the normal
+    distribution with covariance C (captures the curvature in log10 vc).
 
     Parameters
     ----------
     covariance : ndarray, shape (3, 3)
-        Covariance over ``names`` (NaN entries count as zero correlation
-        where the diagonals are finite, e.g. b from a separate wet fit).
+        Covariance over (b, tau0, log10_vc); NaN entries count as zero
+        correlation where the diagonals are finite (e.g. b from a separate wet fit).
     tau0 : float
         0 (or NaN) gives the wet band (hysteresis only).
     level : float
         Two-sided confidence level.
     dof : int, optional
-        Degrees of freedom for a Student-t quantile (normal when None).
+        Degrees of freedom for a Student-t quantile (normal when None; delta only).
 
     Returns
     -------
     lower, upper : ndarray [1]
+        NaN where the needed variances are unknown.
     """
+    if method not in ("delta", "sampling"):
+        raise FitError(f"method={method!r}: use 'delta' or 'sampling'.")
     v = np.asarray(velocity, dtype=float)
+    mu1, ac = np.asarray(mu1, float), np.asarray(ac, float)
     wet = not np.isfinite(tau0) or tau0 == 0
     t0 = 0.0 if wet else tau0
     lv = log10_vc if np.isfinite(log10_vc) else 0.0
-    mu, _, _ = friction_model(v, mu1, ac, b, t0, 10.0 ** lv, modulus_ratio, n, pressure)
-    jac = _jacobian_dry(v, np.asarray(mu1, float), np.asarray(ac, float), b, t0, lv, modulus_ratio, n, pressure)
     cov = np.array(covariance, dtype=float, copy=True)
     diag = np.diag(cov).copy()
     cov = np.where(np.isfinite(cov), cov, 0.0)
     if wet:
         cov[1:, :] = 0.0
         cov[:, 1:] = 0.0
-    var = np.einsum("...i,ij,...j->...", jac, cov, jac)
     if not np.isfinite(diag[0]) or (not wet and not np.all(np.isfinite(diag[1:]))):
-        var = np.full_like(var, np.nan)
-    q = stats.norm.ppf(0.5 + level / 2) if dof is None else stats.t.ppf(0.5 + level / 2, dof)
-    half = q * np.sqrt(var)
+        nan = np.full(v.shape, np.nan)
+        return nan, nan.copy()
+    if method == "sampling":
+        draws = np.random.default_rng(seed).multivariate_normal([b, t0, lv], cov, size=int(samples))
+        mus = friction_model(v, mu1, ac, draws[:, :1], draws[:, 1:2], 10.0 ** draws[:, 2:3], modulus_ratio, n, pressure)[0]
+        lo, hi = np.percentile(mus, [50 * (1 - level), 50 * (1 + level)], axis=0)
+        return lo, hi
+    mu = friction_model(v, mu1, ac, b, t0, 10.0 ** lv, modulus_ratio, n, pressure)[0]
+    jac = _jacobian_dry(v, mu1, ac, b, t0, lv, modulus_ratio, n, pressure)
+    var = np.einsum("...i,ij,...j->...", jac, cov, jac)
+    half = quantile(level, dof) * np.sqrt(var)
     return mu - half, mu + half
 
 
@@ -1249,11 +1261,12 @@ def confidence_intervals(fitted, level=0.95):
     return out
 
 
-def confidence_band(fitted, level=0.95):
-    """Add ``mu_lower``/``mu_upper``: delta-method confidence band of mu(v) from the parameter covariance.
+def confidence_band(fitted, level=0.95, method="delta", samples=2000, seed=0):
+    """Add ``mu_lower``/``mu_upper``: confidence band of mu(v) from the parameter covariance.
 
     Uses the stored ``mu_hys``/b (= mu1), ``contact_area_ratio``, standard
-    errors and ``correlation`` of a :func:`fit` result (Eqs. 8, 15, 16).
+    errors and ``correlation`` of a :func:`fit` result (Eqs. 8, 15, 16);
+    ``method`` is 'delta' (default) or 'sampling' (see :func:`friction_band`).
     """
     out = fitted.copy()
     lower = xr.full_like(out["mu_simulated"], np.nan)
@@ -1281,11 +1294,13 @@ def confidence_band(fitted, level=0.95):
                 continue
             lo[idx], hi[idx] = friction_band(out["velocity"].values, mu1[idx], ac[idx], b[idx], tau0[idx], lv[idx],
                                              cov[idx], modulus_ratio=R[idx], n=nn[idx], pressure=p[idx], level=level,
-                                             dof=int(dof[idx]) if dof[idx] > 0 else None)
+                                             dof=int(dof[idx]) if dof[idx] > 0 else None, method=method,
+                                             samples=samples, seed=seed)
         k = [str(c) for c in out["condition"].values].index(cond)
         lower[{"condition": k}] = xr.DataArray(lo, dims=cdims + ["velocity"]).transpose(*[d for d in lower.dims if d != "condition"]).values
         upper[{"condition": k}] = xr.DataArray(hi, dims=cdims + ["velocity"]).transpose(*[d for d in upper.dims if d != "condition"]).values
-    attrs = {"units": "1", "confidence_level": float(level), "method": "delta method from the parameter covariance"}
+    attrs = {"units": "1", "confidence_level": float(level),
+             "method": ("delta method" if method == "delta" else f"{samples} parameter draws") + " from the parameter covariance"}
     out["mu_lower"] = lower.assign_attrs(long_name="lower confidence limit of the simulated friction", **attrs)
     out["mu_upper"] = upper.assign_attrs(long_name="upper confidence limit of the simulated friction", **attrs)
     return out

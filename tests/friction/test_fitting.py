@@ -720,3 +720,14 @@ def test_fit_round_trip_through_fricxr_io(labelled, tmp_path):
     assert back.attrs["vc_bounds"] == out.attrs["vc_bounds"] or list(back.attrs["vc_bounds"]) == out.attrs["vc_bounds"]
     p = F.fit_parameters(back, "dry", filler=80.0, substrate="asphalt")
     assert p["log10_vc"].value == pytest.approx(float(out["log10_vc"].sel(filler=80.0, substrate="asphalt")), rel=1e-12)
+
+
+def test_band_sampling_method_agrees_with_delta(labelled):
+    _, _, out = labelled
+    samp = F.confidence_band(out, level=0.95, method="sampling", samples=4000, seed=1)
+    width_d = (out["mu_upper"] - out["mu_lower"]).sel(condition="dry")
+    width_s = (samp["mu_upper"] - samp["mu_lower"]).sel(condition="dry")
+    np.testing.assert_allclose(width_s, width_d, rtol=0.2)
+    assert "draws" in samp["mu_lower"].attrs["method"]
+    with pytest.raises(FitError, match="method"):
+        F.confidence_band(out, method="bootstrap")
