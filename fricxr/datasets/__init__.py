@@ -48,6 +48,13 @@ _FILES = {
                         "CAPTIF laser road-texture profile, plates trimmed (MIT, captif-slp)"),
     "dektak": ("dektak/dektak-1.csv", "read_profile", {},
                "Dektak stylus line scan, non-uniform x (MIT, SurfaceTopography)"),
+    # SYNTHETIC replica of the reference study (datasets/virtual_lab/SOURCE.md)
+    "virtual_lab_dma": ("virtual_lab/dma_sweeps.nc", "open_dataset", {},
+                        "SYNTHETIC shear sweeps of S0K-S8K, filler x 23 T x 13 f (virtual lab)"),
+    "virtual_lab_profiles": ("virtual_lab/profiles.nc", "open_dataset", {},
+                             "SYNTHETIC granite/asphalt profiles with the Table 1 descriptors (virtual lab)"),
+    "virtual_lab_friction": ("virtual_lab/friction.nc", "open_dataset", {},
+                             "SYNTHETIC wet/dry friction, condition x filler x substrate x velocity (virtual lab)"),
 }
 
 _CANONICAL = {"modulus_ratio_tsweep": ("1", "modulus step E_inf/E_0 from the temperature sweep"),

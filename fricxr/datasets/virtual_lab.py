@@ -118,3 +118,78 @@ def make_dma_sweeps(seed: int = 20100, noise: float = 0.01, temperatures=None, f
     )
     ds = schema.annotate(ds)
     return schema.add_provenance(ds, "virtual_lab.make_dma_sweeps", parameters={"seed": seed, "noise": noise})
+
+
+#: Study conditions (MODEL.md §0.1).
+PRESSURE = 12.3e3
+VELOCITIES = np.logspace(-5, np.log10(3e-2), 19)
+
+
+def surfaces():
+    """The generating surface descriptors (Table 1) over ``substrate``."""
+    from . import load
+
+    return load("busse2010_surfaces")
+
+
+def make_profiles(seed: int = 2010, n: int = 2**15, dx: float = 2e-6, lines: int = 3) -> xr.Dataset:
+    """Synthetic granite and asphalt line profiles (``height`` over substrate, line, x) [m]."""
+    from ..surface import synthetic_profile
+
+    table = surfaces()
+    parts = []
+    for i, substrate in enumerate(table["substrate"].values):
+        row = table.sel(substrate=substrate)
+        prof = synthetic_profile(float(row.D1), float(row.D2), float(row.xi_perp), float(row.xi_par),
+                                 float(row.lambda2), n, dx, seed=seed + i, lines=lines)
+        parts.append(prof["height"].drop_attrs() if hasattr(prof["height"], "drop_attrs") else prof["height"])
+    height = xr.concat(parts, dim=xr.DataArray(table["substrate"].values, dims="substrate", name="substrate"))
+    ds = xr.Dataset({"height": height})
+    for name in ("D1", "D2", "xi_perp", "xi_par", "lambda2", "s"):
+        ds[f"true_{name}"] = table[name].drop_vars([c for c in table[name].coords if c != "substrate"])
+        ds[f"true_{name}"].attrs = {"units": table[name].attrs.get("units", "1"),
+                                    "long_name": f"generating {name} (Table 1)"}
+    ds.attrs = {"synthetic": 1, "data_origin": ORIGIN, "seed": seed, "sampling_step": dx,
+                "note": "Gaussian heights from Fourier filtering; the summit parameter s is whatever these "
+                        "profiles have, not Table 1's 1.25."}
+    ds = schema.annotate(ds)
+    return schema.add_provenance(ds, "virtual_lab.make_profiles", parameters={"seed": seed, "n": n, "dx": dx, "lines": lines})
+
+
+def generating_parameters() -> xr.Dataset:
+    """b, tau0, vc (Table 4) and E_inf/E_0, n (Table 3) used to make the friction curves."""
+    from . import load
+
+    table4 = load("busse2010_friction_parameters")
+    table3 = load("busse2010_materials")
+    return xr.merge([table4[["b", "tau0", "vc"]], table3[["modulus_ratio_tsweep", "n"]]], compat="override")
+
+
+def make_friction(seed: int = 1966, noise: float = 0.03, velocity=None) -> xr.Dataset:
+    """Synthetic wet and dry friction curves over (condition, filler, substrate, velocity), 3 % noise.
+
+    Simulated with :func:`fricxr.friction.simulate` from the generating master
+    curves, Table 1 surfaces and the Table 4/3 parameters; NaN where Table 4
+    has no value (asphalt S0K), as in the chapter.
+    """
+    from ..friction import simulate
+
+    velocity = VELOCITIES if velocity is None else np.asarray(velocity, float)
+    params = generating_parameters()
+    material = materials()
+    result = simulate(material, surfaces(), velocity, PRESSURE, b=params["b"], tau0=params["tau0"],
+                      vc=params["vc"], modulus_ratio=params["modulus_ratio_tsweep"], n=params["n"])
+    wet, dry = result["mu_hys"], result["mu"]
+    mu = xr.concat([wet, dry], dim=xr.DataArray(["wet", "dry"], dims="condition", name="condition"))
+    mu = mu.transpose("condition", "filler", "substrate", "velocity")
+    rng = np.random.default_rng(seed)
+    noisy = mu.values * (1.0 + noise * rng.standard_normal(mu.shape))
+    ds = xr.Dataset({"mu": (mu.dims, noisy, {"units": "1", "long_name": "friction coefficient (synthetic measurement)"}),
+                     "true_mu": (mu.dims, mu.values, {"units": "1", "long_name": "noise-free simulated friction coefficient"})},
+                    coords={k: v for k, v in mu.coords.items() if k in ("condition", "filler", "sample", "substrate", "velocity")})
+    for name in ("b", "tau0", "vc"):
+        ds[f"true_{name}"] = params[name]
+    ds.attrs = {"synthetic": 1, "data_origin": ORIGIN, "seed": seed, "noise_relative": noise,
+                "pressure": PRESSURE, "pressure_units": "Pa", "temperature": REFERENCE_TEMPERATURE}
+    ds = schema.annotate(ds)
+    return schema.add_provenance(ds, "virtual_lab.make_friction", parameters={"seed": seed, "noise": noise})
