@@ -1,0 +1,167 @@
+"""Fits of shift-factor laws to a shift table (MODEL.md 3.2): WLF and Arrhenius, with lmfit."""
+
+from __future__ import annotations
+
+import warnings
+
+import lmfit
+import numpy as np
+import xarray as xr
+
+from .. import fitresult, schema
+from ..errors import FitError, FitWarning, SchemaError
+from . import laws
+
+
+def _select(shifts, variable, temperature_range, what):
+    if not isinstance(shifts, xr.Dataset):
+        raise SchemaError(f"{what}: expected a shift table Dataset (from shift_factors), got {type(shifts).__name__}.")
+    schema.validate(shifts, "shifts")
+    if variable not in shifts:
+        raise SchemaError(f"{what}: shift table has no {variable!r}; available: {list(shifts.data_vars)}.")
+    da = shifts[variable]
+    extra = [d for d in da.dims if d != "temperature"]
+    if extra:
+        raise SchemaError(f"{what}: {variable!r} has extra dims {extra}; fit one case at a time "
+                          f"(e.g. shifts.isel({extra[0]}=0)) and stack the results with xr.concat.")
+    t = shifts["temperature"].values.astype(float)
+    y = da.values.astype(float)
+    se = shifts[f"{variable}_stderr"].values.astype(float) if f"{variable}_stderr" in shifts else np.full(t.size, np.nan)
+    keep = np.isfinite(y)
+    if temperature_range is not None:
+        lo, hi = temperature_range
+        keep &= (t >= (-np.inf if lo is None else lo)) & (t <= (np.inf if hi is None else hi))
+    return t[keep], y[keep], se[keep]
+
+
+def _weights(se, floor):
+    se = np.where(np.isfinite(se), se, 0.0)
+    return 1.0 / np.sqrt(se ** 2 + floor ** 2)
+
+
+def _warn_bounds(result, what):
+    for name, p in result.params.items():
+        if p.vary and (np.isclose(p.value, p.min, rtol=1e-6, atol=1e-9) or np.isclose(p.value, p.max, rtol=1e-6, atol=1e-9)):
+            warnings.warn(f"{what}: parameter {name} = {p.value:.4g} sits at its bound; the law does not describe "
+                          "the selected temperatures; restrict temperature_range.", FitWarning, stacklevel=3)
+        if p.vary and p.stderr is None:
+            warnings.warn(f"{what}: standard error of {name} could not be estimated (singular fit).", FitWarning,
+                          stacklevel=3)
+
+
+def fit_wlf(shifts, *, temperature_range=None, reference_temperature=None, weighted=True, stderr_floor=0.01,
+            signed=False) -> xr.Dataset:
+    """Fit the WLF law log a_T = -C1 (T - Tr)/(C2 + T - Tr) (Ferry, C1 > 0; MODEL.md 3.2).
+
+    Parameters
+    ----------
+    shifts : xarray.Dataset
+        Shift table (``log_aT`` over ``temperature``, attrs ``reference_temperature``).
+    temperature_range : (float, float), optional
+        Fit only isotherms in [Tmin, Tmax] degC (WLF holds above Tg).
+    reference_temperature : float, optional
+        Tr of the law [degC]; default the table's.  If it differs, an offset
+        log a_T(Tr) is fitted as well (the table is referred to its own Tr).
+    weighted : bool
+        Weight points by 1/sqrt(stderr^2 + stderr_floor^2).
+    signed : bool
+        If true, the parameters of the input are expected in the chapter's
+        signed form and ``C1_signed = -C1`` is also reported (it always is).
+
+    Returns
+    -------
+    xarray.Dataset
+        Fit result (:mod:`fricxr.fitresult` convention) with ``C1`` [1], ``C2``
+        [K], their ``_stderr``, ``C1_signed`` (the chapter's form), attrs
+        ``reference_temperature``, ``temperature_min``, ``temperature_max``.
+    """
+    t, y, se = _select(shifts, "log_aT", temperature_range, "fit_wlf")
+    tref0 = float(shifts.attrs["reference_temperature"])
+    tref = tref0 if reference_temperature is None else float(reference_temperature)
+    offset_free = not np.isclose(tref, tref0)
+    if t.size < 3 + offset_free:
+        raise FitError(f"fit_wlf: only {t.size} isotherms in temperature_range={temperature_range}; need at least "
+                       f"{3 + offset_free}. Widen the range.")
+    c2_min = max(tref - t.min(), 0.0) + 1e-3
+    slope = np.polyfit(t - tref, y, 1)[0]
+    params = lmfit.Parameters()
+    params.add("C2", value=max(100.0, c2_min + 20.0), min=c2_min, max=1e5)
+    params.add("C1", value=max(-slope * params["C2"].value, 0.1), min=0.0, max=1e4)
+    params.add("offset", value=0.0, vary=offset_free)
+    w = _weights(se, stderr_floor) if weighted else np.ones_like(y)
+
+    def resid(p):
+        return w * (laws.wlf_log_aT(t, p["C1"].value, p["C2"].value, tref) + p["offset"].value - y)
+
+    result = lmfit.minimize(resid, params, method="leastsq")
+    if not result.success:
+        raise FitError(f"fit_wlf: the fit did not converge ({result.message}); restrict temperature_range.")
+    _warn_bounds(result, "fit_wlf")
+    out = fitresult.to_dataset(result, units={"C1": "1", "C2": "K", "offset": "1"})
+    out["C1_signed"] = xr.DataArray(-float(out["C1"]), attrs={"units": "1", "long_name": "C1 in the chapter's signed form"})
+    out.attrs.update(reference_temperature=tref, temperature_min=float(t.min()), temperature_max=float(t.max()),
+                     law="wlf", convention="Ferry: log aT = -C1 (T-Tr)/(C2+T-Tr), C1 > 0")
+    return schema.add_provenance(out, "fit_wlf", parameters={"temperature_range": temperature_range,
+                                                              "weighted": weighted, "signed": signed})
+
+
+def fit_arrhenius(shifts, *, variable="log_aT", temperature_range=None, free_offset=None, weighted=True,
+                  stderr_floor=0.01) -> xr.Dataset:
+    """Fit log10 a = A (1/T - 1/Tr) + offset (T in K; MODEL.md 3.2) -> activation energy.
+
+    Parameters
+    ----------
+    shifts : xarray.Dataset
+        Shift table.
+    variable : {'log_aT', 'log_bT_storage', 'log_bT_loss'}
+        Which shift to fit.
+    temperature_range : (float, float), optional
+        Fit only isotherms in [Tmin, Tmax] degC (Arrhenius below Tg).
+    free_offset : bool, optional
+        Fit an offset (needed when the range excludes T_ref); default true for
+        ``log_aT``, false for the vertical shifts (b_T(T_ref) = 1 by definition).
+
+    Returns
+    -------
+    xarray.Dataset
+        Fit result with ``slope`` A [K], ``offset`` [1], ``activation_energy``
+        E_a = A R ln 10 [J/mol] and its stderr.
+    """
+    t, y, se = _select(shifts, variable, temperature_range, "fit_arrhenius")
+    tref = float(shifts.attrs["reference_temperature"])
+    free_offset = (variable == "log_aT") if free_offset is None else bool(free_offset)
+    if t.size < 2 + free_offset:
+        raise FitError(f"fit_arrhenius: only {t.size} isotherms in temperature_range={temperature_range}; "
+                       "widen the range.")
+    u = 1.0 / (t + laws.T0_KELVIN) - 1.0 / (tref + laws.T0_KELVIN)
+    params = lmfit.Parameters()
+    params.add("slope", value=np.polyfit(u, y, 1)[0] if u.size > 1 and np.ptp(u) > 0 else 1000.0)
+    params.add("offset", value=0.0, vary=free_offset)
+    w = _weights(se, stderr_floor) if weighted else np.ones_like(y)
+
+    def resid(p):
+        return w * (p["slope"].value * u + p["offset"].value - y)
+
+    result = lmfit.minimize(resid, params, method="leastsq")
+    _warn_bounds(result, "fit_arrhenius")
+    out = fitresult.to_dataset(result, units={"slope": "K", "offset": "1"})
+    fac = laws.R_GAS * np.log(10.0)
+    out["activation_energy"] = xr.DataArray(float(out["slope"]) * fac, attrs={"units": "J/mol",
+                                            "long_name": "activation energy E_a = A R ln 10"})
+    out["activation_energy_stderr"] = xr.DataArray(float(out["slope_stderr"]) * fac, attrs={"units": "J/mol"})
+    out.attrs.update(reference_temperature=tref, temperature_min=float(t.min()), temperature_max=float(t.max()),
+                     law="arrhenius", variable=variable)
+    return schema.add_provenance(out, "fit_arrhenius", parameters={"variable": variable,
+                                                                    "temperature_range": temperature_range})
+
+
+def wlf_shifts(temperature, fit) -> xr.DataArray:
+    """log a_T of a :func:`fit_wlf` result at ``temperature`` [degC] (DataArray or array)."""
+    t = temperature if isinstance(temperature, xr.DataArray) else xr.DataArray(np.asarray(temperature, float),
+                                                                               dims="temperature")
+    vals = laws.wlf_log_aT(t.values, float(fit["C1"]), float(fit["C2"]), fit.attrs["reference_temperature"])
+    vals = vals + float(fit["offset"]) if "offset" in fit else vals
+    return schema.set_attrs(t.copy(data=vals).rename("log_aT"), "log_aT")
+
+
+__all__ = ["fit_wlf", "fit_arrhenius", "wlf_shifts"]

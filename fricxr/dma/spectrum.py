@@ -1,0 +1,202 @@
+"""Williams-Ferry relaxation spectrum and its flank slope (MODEL.md 3.4, Eqs. 17-19)."""
+
+from __future__ import annotations
+
+import numpy as np
+import xarray as xr
+from scipy.signal import find_peaks
+from scipy.special import gamma
+
+from .. import schema
+from ..errors import FitError, SchemaError
+from .mastercurve import _poly_eval, evaluate, fit_polynomial
+
+
+def correction_factor(m):
+    """A(m) = (2 - m) / [2 Gamma(2 - m/2) Gamma(1 + m/2)] = 2 sin(pi m/2)/(pi m) (MODEL.md 3.4, Eq. 19)."""
+    m = np.asarray(m, dtype=float)
+    return (2.0 - m) / (2.0 * gamma(2.0 - m / 2.0) * gamma(1.0 + m / 2.0))
+
+
+def williams_ferry(log_omega, storage, dlog_storage, iterations=2):
+    """Williams-Ferry spectrum H(tau = 1/omega) per d ln tau, iterated (MODEL.md 3.4, Eq. 18).
+
+    Parameters
+    ----------
+    log_omega : ndarray (K,)
+        log10 angular frequency, increasing, log-uniform.
+    storage : ndarray (..., K)
+        Smoothed G'(omega) [Pa].
+    dlog_storage : ndarray (..., K)
+        d log10 G' / d log10 omega.
+    iterations : int
+        Number of A(m) corrections (MODEL.md: two).
+
+    Returns
+    -------
+    H : ndarray (..., K)   spectrum [Pa], on tau = 1/omega (same order as omega)
+    m : ndarray (..., K)   local negative slope -dlog H/dlog tau used in A
+    """
+    base = storage * dlog_storage  # = dG'/d ln omega
+    H = base.copy()
+    m = np.zeros_like(H)
+    log_tau = -log_omega
+    for _ in range(iterations):
+        with np.errstate(divide="ignore", invalid="ignore"):
+            logH = np.log10(np.where(H > 0, H, np.nan))
+        m = -np.gradient(logH, log_tau, axis=-1)
+        m = np.clip(np.nan_to_num(m, nan=0.0), -1.0 + 1e-6, 1.99)
+        H = correction_factor(m) * base
+    return H, m
+
+
+def relaxation_spectrum(master, *, degree=8, per_decade=20, iterations=2) -> xr.Dataset:
+    """Relaxation spectrum H(tau) per d ln tau by Williams-Ferry with A(m), iterated (MODEL.md 3.4).
+
+    Parameters
+    ----------
+    master : xarray.Dataset
+        A master curve (a degree-``degree`` log-log polynomial is fitted to
+        it first, as the chapter did) or a representation from
+        :func:`fit_polynomial` / :func:`fit_prony`.
+    per_decade : int
+        Points per decade of the log-uniform evaluation grid (>= 20).
+    iterations : int
+        Number of A(m) iteration steps (MODEL.md: two).
+
+    Returns
+    -------
+    xarray.Dataset
+        ``relaxation_spectrum`` [Pa] and ``local_slope`` m(tau) over
+        ``relaxation_time`` [s] (ascending), covering the data range only.
+    """
+    rep = master
+    kind = master.attrs.get("representation") if isinstance(master, xr.Dataset) else None
+    if kind is None:
+        rep = fit_polynomial(master, degree=degree)
+        kind = "loglog_polynomial"
+    fmin, fmax = rep.attrs["frequency_min"], rep.attrs["frequency_max"]
+    n = max(3, int(np.ceil(np.log10(fmax / fmin) * per_decade)) + 1)
+    logf = np.linspace(np.log10(fmin), np.log10(fmax), n)
+    log_omega = logf + np.log10(2 * np.pi)
+    if kind == "loglog_polynomial":
+        (ls, dls), _ = _poly_eval(rep, logf, derivative=True)
+        S = 10.0 ** ls
+    else:
+        ev = evaluate(rep, 10.0 ** logf)
+        S = ev["storage_modulus"].transpose(..., "frequency").values
+        dls = np.gradient(np.log10(S), logf, axis=-1)
+    H, m = williams_ferry(log_omega, S, dls, iterations=iterations)
+    tau = 1.0 / 10.0 ** log_omega
+    H, m, tau = H[..., ::-1], m[..., ::-1], tau[::-1]
+    lead = [d for d in (rep["storage_coefficients"] if kind == "loglog_polynomial" else rep["relaxation_strength"]).dims
+            if d not in ("degree", "relaxation_time")]
+    dims = lead + ["relaxation_time"]
+    ds = xr.Dataset({"relaxation_spectrum": (dims, H), "local_slope": (dims, m)},
+                    coords={**{d: rep[d] for d in lead if d in rep.coords}, "relaxation_time": tau})
+    ds["local_slope"].attrs = {"units": "1", "long_name": "local negative slope -dlog H/dlog tau"}
+    ds.attrs = {"reference_temperature": rep.attrs.get("reference_temperature"),
+                "deformation": rep.attrs.get("deformation", "shear"), "method": "Williams-Ferry, A(m) iterated",
+                "iterations": iterations, "representation": kind}
+    ds = schema.annotate(ds)
+    return schema.add_provenance(ds, "relaxation_spectrum", parameters={"degree": degree, "per_decade": per_decade,
+                                                                         "iterations": iterations})
+
+
+def sliding_slopes(log_tau, log_h, width=1.0):
+    """Least-squares slopes of log H vs log tau in sliding windows ``width`` decades wide (kernel).
+
+    ``log_tau`` is a (nearly) uniform grid; a window holds the points within
+    ``width`` of its first point (rounded to the grid).  Returns (start
+    index, slope) arrays for every window that fits in the data.
+    """
+    n = log_tau.size
+    if n < 3:
+        return np.array([], dtype=int), np.array([])
+    step = np.median(np.diff(log_tau))
+    k = max(3, int(round(width / step)) + 1)
+    starts, slopes = [], []
+    for i in range(0, n - k + 1):
+        x, y = log_tau[i:i + k], log_h[i:i + k]
+        ok = np.isfinite(y)
+        if ok.sum() >= 3:
+            starts.append(i)
+            slopes.append(np.polyfit(x[ok], y[ok], 1)[0])
+    return np.array(starts, dtype=int), np.array(slopes)
+
+
+def _flank_window(log_tau, log_h, prominence=0.1):
+    """MODEL.md 3.4 (i): one decade above the maximum to one decade before the next local minimum.
+
+    Local extrema shallower than ``prominence`` decades (ripples of a
+    discrete or noisy spectrum) are ignored.
+    """
+    y = np.where(np.isfinite(log_h), log_h, np.nanmin(log_h))
+    peaks, _ = find_peaks(np.r_[-np.inf, y, -np.inf], prominence=prominence)
+    k = int(peaks[np.argmax(y[peaks - 1])] - 1) if peaks.size else int(np.argmax(y))
+    lo = log_tau[k] + 1.0
+    minima, _ = find_peaks(-y[k:], prominence=prominence)
+    hi = log_tau[k + minima[0]] - 1.0 if minima.size else log_tau[-1]
+    return lo, hi
+
+
+def spectrum_slope(spectrum, *, window=None, width=1.0) -> xr.DataArray:
+    """Flank slope m of the relaxation spectrum (MODEL.md 3.4, A14).
+
+    The largest negative least-squares slope of log H vs log tau in sliding
+    windows ``width`` decades wide inside the flank window.
+
+    Parameters
+    ----------
+    spectrum : xarray.Dataset or DataArray
+        From :func:`relaxation_spectrum` (``relaxation_spectrum`` over ``relaxation_time``).
+    window : (float, float), optional
+        Flank window [s]; default from one decade above the spectrum maximum
+        to one decade before the first local minimum after it.
+    width : float
+        Width of the sliding windows [decades].
+
+    Returns
+    -------
+    xarray.DataArray
+        ``m`` over the extra dims; attrs ``window_min``, ``window_max`` [s].
+    """
+    H = spectrum["relaxation_spectrum"] if isinstance(spectrum, xr.Dataset) else spectrum
+    if "relaxation_time" not in H.dims:
+        raise SchemaError("spectrum_slope: expected a spectrum over 'relaxation_time' (from relaxation_spectrum).")
+    H = H.sortby("relaxation_time").transpose(..., "relaxation_time")
+    log_tau = np.log10(H["relaxation_time"].values)
+    extra = [d for d in H.dims if d != "relaxation_time"]
+    vals = H.values.reshape(-1, log_tau.size)
+    ms, wins = [], []
+    for row in vals:
+        with np.errstate(divide="ignore", invalid="ignore"):
+            lh = np.log10(np.where(row > 0, row, np.nan))
+        lo, hi = (np.log10(window[0]), np.log10(window[1])) if window is not None else _flank_window(log_tau, lh)
+        sel = (log_tau >= lo - 1e-9) & (log_tau <= hi + 1e-9)
+        if hi - lo < width - 1e-9 or sel.sum() < 3:
+            raise FitError(f"spectrum_slope: the flank window [{10 ** lo:.3g}, {10 ** hi:.3g}] s is shorter than "
+                           f"width={width} decades; give window=(tau_min, tau_max) or a smaller width, or extend "
+                           "the master curve.")
+        _, slopes = sliding_slopes(log_tau[sel], lh[sel], width)
+        if slopes.size == 0:
+            raise FitError("spectrum_slope: no complete sliding window inside the flank window.")
+        ms.append(float(np.max(-slopes)))
+        wins.append((10 ** lo, 10 ** hi))
+    shape = [H.sizes[d] for d in extra]
+    m = xr.DataArray(np.array(ms).reshape(shape), dims=extra, coords={d: H[d] for d in extra if d in H.coords})
+    m = schema.set_attrs(m.rename("m"), "m", width=width)
+    m.attrs["window_min"] = float(min(w[0] for w in wins))
+    m.attrs["window_max"] = float(max(w[1] for w in wins))
+    return m
+
+
+def adhesion_exponent(m) -> xr.DataArray:
+    """n = (1 - m)/(2 - m) (MODEL.md 3.4, Eq. 17)."""
+    da = m if isinstance(m, xr.DataArray) else xr.DataArray(np.asarray(m, dtype=float))
+    n = (1.0 - da) / (2.0 - da)
+    return schema.set_attrs(n.rename("n"), "n")
+
+
+__all__ = ["correction_factor", "williams_ferry", "relaxation_spectrum", "sliding_slopes", "spectrum_slope",
+           "adhesion_exponent"]
