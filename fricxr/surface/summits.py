@@ -30,20 +30,43 @@ def histogram_density(samples, edges):
     return counts / (samples.size * np.diff(edges))
 
 
-def mode_of(samples, bandwidth=None):
-    """Mode of a sample by a Gaussian kernel density on 512 points (A5 default for z_max)."""
-    from scipy.stats import gaussian_kde
+def mode_of(samples):
+    """Mode [m] of a sample: maximum of its kernel density (:func:`smooth_density`); A5 default of z_max."""
+    s = np.asarray(samples, float)
+    grid = np.linspace(s.min(), s.max(), 2049)
+    return float(grid[np.argmax(smooth_density(s)(grid))])
+
+
+def smooth_density(samples, nbins=4096):
+    """Gaussian kernel density φ(z) [1/m] of ``samples`` as a smooth callable.
+
+    Binned kernel estimate: a histogram on ``nbins`` fine bins smoothed with a
+    Gaussian of Scott's bandwidth (1.06 σ N^-1/5), then a cubic spline
+    (zero outside the padded range).
+    """
+    from scipy.interpolate import CubicSpline
+    from scipy.ndimage import gaussian_filter1d
 
     s = np.asarray(samples, float)
-    sub = s if s.size <= 20000 else s[np.linspace(0, s.size - 1, 20000).astype(int)]
-    kde = gaussian_kde(sub, bw_method=bandwidth)
-    grid = np.linspace(s.min(), s.max(), 512)
-    return float(grid[np.argmax(kde(grid))])
+    bw = 1.06 * np.std(s) * s.size ** (-0.2)
+    lo, hi = s.min() - 5 * bw, s.max() + 5 * bw
+    edges = np.linspace(lo, hi, nbins + 1)
+    dens = histogram_density(s, edges)
+    dens = gaussian_filter1d(dens, bw / (edges[1] - edges[0]), mode="constant")
+    spline = CubicSpline(0.5 * (edges[1:] + edges[:-1]), dens, extrapolate=False)
+    return lambda z: np.nan_to_num(np.maximum(spline(np.asarray(z, float)), 0.0))
 
 
 def s_transform_density(z_s, heights_pdf_z, heights_pdf, s, z_max):
-    """Summit density by the affine map, MODEL Eq. (7): ``φ_s(z_s) = s φ(z_max + s (z_s − z_max))``."""
-    return s * np.interp(z_max + s * (np.asarray(z_s) - z_max), heights_pdf_z, heights_pdf, left=0.0, right=0.0)
+    """Summit density by the affine map, MODEL Eq. (7): ``φ_s(z_s) = s φ(z_max + s (z_s − z_max))``.
+
+    ``heights_pdf`` is φ tabulated at ``heights_pdf_z`` (linear interpolation,
+    zero outside) or a callable φ(z) (then ``heights_pdf_z`` is ignored).
+    """
+    zz = z_max + s * (np.asarray(z_s, float) - z_max)
+    if callable(heights_pdf):
+        return s * heights_pdf(zz)
+    return s * np.interp(zz, heights_pdf_z, heights_pdf, left=0.0, right=0.0)
 
 
 def fit_s_arrays(z, height_pdf, summit_pdf, z_max, s0=1.25):
@@ -57,7 +80,7 @@ def fit_s_arrays(z, height_pdf, summit_pdf, z_max, s0=1.25):
     def res(s):
         return s_transform_density(z, z, height_pdf, s, z_max) - summit_pdf
 
-    grid = np.r_[np.geomspace(0.25, 8.0, 241), min(max(float(s0), 0.25), 8.0)]
+    grid = np.r_[np.geomspace(0.25, 8.0, 61), min(max(float(s0), 0.25), 8.0)]
     start = grid[np.argmin([np.sum(res(g) ** 2) for g in grid])]
     p = lmfit.Parameters()
     p.add("s", value=float(start), min=0.2, max=20.0)
@@ -198,15 +221,17 @@ def fit_s_parameter(profile, bins=None, *, z_max="mode", min_height=None, s0=Non
     -------
     xarray.Dataset
         ``s`` with ``s_stderr`` and ``correlation`` (fricxr.fitresult), ``sigma_hd``,
-        ``z_max`` [m], and the densities ``height_pdf``, ``summit_pdf``,
-        ``height_pdf_transformed`` over ``z``.
+        ``z_max`` [m], and the densities ``height_pdf`` (histogram), ``summit_pdf``,
+        ``height_pdf_transformed`` (s-map of the kernel density of the heights) over ``z``.
     """
     d = summit_height_distribution(profile, bins, z_max=z_max, min_height=min_height)
     z = d["z"].values
     zm = float(d["z_max"])
     start = s0 or float(d["sigma_hd"]) / d.attrs["sigma_summits"]
-    res = fit_s_arrays(z, d["height_pdf"].values, d["summit_pdf"].values, zm, start)
-    phi = d["height_pdf"].values
+    # a smooth φ (kernel density) makes the objective smooth in s; a histogram would
+    # favour s = 1 exactly, where its own noise pattern is reproduced
+    phi = smooth_density(_pooled(profile)[1])
+    res = fit_s_arrays(z, phi, d["summit_pdf"].values, zm, start)
     fit = fitresult.to_dataset(res, names=["s"])
     out = fit.merge(d[["height_pdf", "summit_pdf", "sigma_hd", "z_max"]], combine_attrs="override")
     out["height_pdf_transformed"] = ("z", s_transform_density(z, z, phi, float(fit["s"]), zm),

@@ -1,0 +1,70 @@
+"""Real road profiles (CAPTIF SLP, ../shared/datasets/external/captif-slp-road-profiles).
+
+Plates trimmed by the reader (captif-slp rule: 30 mm threshold, 2 mm buffer),
+dropouts kept as NaN, each line levelled; 37.5 µm sampling, ~48 230 points.
+"""
+
+import numpy as np
+import pytest
+
+import fricxr.surface as S
+from fricxr.surface.hdc import hdc_bruteforce
+
+pytestmark = pytest.mark.external
+
+
+@pytest.fixture(scope="module")
+def levelled(captif_profiles):
+    return {k: S.level(p) for k, p in captif_profiles.items()}
+
+
+def test_trim_and_dropouts(captif_profiles):
+    starts = {"0": 62.32e-3, "1": 70.38e-3, "10": 61.907e-3}   # SOURCE.md (station 0: captif-slp's test)
+    for k, p in captif_profiles.items():
+        z = p["height"].values
+        assert np.nanmax(z) < 30e-3
+        assert 0.04 < np.isnan(z).mean() < 0.08                   # 4.8 / 6.1 / 7.0 % (SOURCE.md)
+        assert float(p["x"][0]) >= starts[k] - 1e-9
+
+
+def test_hdc_exact_on_real_dropouts(levelled):
+    p = levelled["0"]
+    h = S.hdc(p)
+    z = p["height"].values
+    k = np.rint(h["lag"].values / h.attrs["sampling_step"]).astype(int)
+    sel = [0, 1, 10, 30, len(k) - 1]
+    ref, cnt = hdc_bruteforce(z, k[sel])
+    assert np.array_equal(h["pair_count"].values[sel], cnt)
+    assert np.allclose(h["hdc"].values[sel], ref, rtol=1e-12)
+
+
+def test_descriptors(levelled):
+    for key, p in levelled.items():
+        h = S.hdc(p)
+        sigma = float(p["height"].std())
+        # the HDC saturates near 2 σ² (MODEL §2.2, A3)
+        assert float(h["hdc"][-10:].mean()) == pytest.approx(2 * sigma**2, rel=0.25)
+        mono = S.fit_monofractal(h)
+        assert 2.25 < float(mono["D1"]) < 2.45
+        assert 4e-3 < float(mono["xi_par"]) < 9e-3
+        assert float(mono["xi_perp"]) / np.sqrt(2) == pytest.approx(sigma, rel=0.25)
+        bi = S.fit_bifractal(h)
+        assert 2.25 < float(bi["D2"]) < 2.45                     # the rising (microscopic) range
+        assert 2e-3 < float(bi["lambda2"]) < 8e-3
+        assert bi.attrs["redchi"] < 5e-3
+        c = S.psd(p)
+        q = c["wavenumber"].values
+        sel = (q > 2 * np.pi / 2e-3) & (q < 2 * np.pi / 0.3e-3)
+        beta = -np.polyfit(np.log(q[sel]), np.log(c["psd"].values[sel]), 1)[0]
+        assert beta == pytest.approx(7 - 2 * float(bi["D2"]), abs=0.5)
+
+
+def test_hdc_twice_surfacetopography_acf(levelled):
+    st = pytest.importorskip("SurfaceTopography")   # runs in the benchmark venv
+    p = levelled["0"]
+    z = p["height"].values
+    dx = S.hdc(p).attrs["sampling_step"]
+    t = st.UniformLineScan(np.ma.masked_invalid(z), z.size * dx, periodic=False)
+    r, acf = t.autocorrelation_from_profile(resampling_method=None, reliable=False)
+    h = S.hdc(p, lags=r[1:2000])
+    assert np.allclose(h["hdc"].values, 2 * np.asarray(acf[1:2000]), rtol=1e-6)
