@@ -726,7 +726,7 @@ def friction_band(velocity, mu1, ac, b, tau0, log10_vc, covariance, *, modulus_r
     mu = friction_model(v, mu1, ac, b, t0, 10.0 ** lv, modulus_ratio, n, pressure)[0]
     jac = _jacobian_dry(v, mu1, ac, b, t0, lv, modulus_ratio, n, pressure)
     var = np.einsum("...i,ij,...j->...", jac, cov, jac)
-    half = quantile(level, dof) * np.sqrt(var)
+    half = quantile(level, dof) * np.sqrt(np.maximum(var, 0.0))
     return mu - half, mu + half
 
 
