@@ -18,7 +18,7 @@ import xarray as xr
 from .. import schema
 from ..errors import ModelError
 
-__all__ = ["synthetic_spectrum", "synthetic_compound"]
+__all__ = ["synthetic_spectrum", "synthetic_compound", "busse2010_series"]
 
 
 def synthetic_spectrum(tau, modulus_ratio, m, equilibrium_modulus, *, tan_delta_tail=0.1,
@@ -137,3 +137,61 @@ def synthetic_compound(modulus_ratio, m, equilibrium_modulus=1.0e6, *, tan_delta
     return schema.add_provenance(ds, "synthetic_compound", parameters={
         "tan_delta_tail": tdt.values, "tau_g": tau_g, "tau_c": tau_c, "tau_range": list(tau_range),
         "per_decade": per_decade})
+
+
+#: Table 3 of the chapter (MODEL.md §0.1), used when fricxr.datasets is unavailable
+_TABLE3 = {"filler": [0.0, 20.0, 40.0, 60.0, 80.0], "sample": ["S0K", "S2K", "S4K", "S6K", "S8K"],
+           "modulus_ratio_tsweep": [491.2, 584.3, 475.2, 457.7, 291.7],
+           "modulus_ratio_fsweep": [473.2, 298.2, 541.1, 389.2, 177.8],
+           "m": [0.714, 0.711, 0.594, 0.441, 0.358], "n": [0.209, 0.211, 0.283, 0.357, 0.390]}
+
+
+def _table3():
+    try:
+        from ..datasets import load
+        return load("busse2010_materials")
+    except Exception:  # datasets stage missing: use the transcribed values
+        coords = {"filler": ("filler", _TABLE3["filler"], {"units": "phr"}), "sample": ("filler", _TABLE3["sample"])}
+        return xr.Dataset({k: ("filler", v) for k, v in _TABLE3.items() if k not in ("filler", "sample")},
+                          coords=coords)
+
+
+def busse2010_series(*, modulus_ratio="tsweep", unfilled_modulus=0.8e6, filler_density=2.0,
+                     rubber_density=0.94, **kwargs) -> xr.Dataset:
+    """Synthetic S0K-S8K compound series (MODEL.md §11.2 with the Table 3 values).
+
+    The rubbery plateau of each compound is reinforced with the Guth-Gold law
+    G_e = G_e0 (1 + 2.5 phi + 14.1 phi^2), phi the silica volume fraction from
+    the phr content and the densities; the glassy modulus is G_e * E_inf/E_0.
+    This is an assumption for tests and demos (the chapter prints no moduli):
+    it makes filled compounds stiffer at low frequency, as the chapter reports.
+
+    Parameters
+    ----------
+    modulus_ratio : {'tsweep', 'fsweep'}
+        Which Table 3 estimate of E_inf/E_0 to use (A12; default T-sweep).
+    unfilled_modulus : float
+        G_e of the unfilled compound [Pa].
+    filler_density, rubber_density : float
+        Densities [g/cm^3] for the volume fraction.
+    **kwargs
+        Passed to :func:`synthetic_compound`.
+
+    Returns
+    -------
+    xarray.Dataset
+        Prony Dataset over ``filler`` (with ``sample``), also holding
+        ``modulus_ratio``, ``m`` and the printed ``n`` (A13).
+    """
+    if modulus_ratio not in ("tsweep", "fsweep"):
+        raise ModelError(f"busse2010_series: modulus_ratio={modulus_ratio!r}; use 'tsweep' or 'fsweep' (A12).")
+    table = _table3()
+    phr = table["filler"]
+    phi = (phr / filler_density) / (100.0 / rubber_density + phr / filler_density)
+    ge = unfilled_modulus * (1.0 + 2.5 * phi + 14.1 * phi**2)
+    ds = synthetic_compound(table[f"modulus_ratio_{modulus_ratio}"], table["m"], ge, **kwargs)
+    ds["n"] = table["n"].astype(float)
+    ds = schema.annotate(ds)
+    ds.attrs["modulus_ratio_source"] = modulus_ratio
+    ds.attrs["equilibrium_modulus_model"] = f"Guth-Gold, G_e0 = {unfilled_modulus} Pa"
+    return ds

@@ -166,12 +166,13 @@ class EmpiricalGW:
     """Tabulated empirical F_n for fast vectorised use inside the solvers.
 
     F_0 and F_1 are exact (sorted samples, cumulative sums); F_1/2 and F_3/2
-    are tabulated exactly on a uniform t grid (step ``h``) from at most
-    ``max_samples`` quantiles of the samples and interpolated (F_3/2 cubic
-    Hermite with dF_3/2/dt = -1.5 F_1/2, F_1/2 linear).
+    are tabulated exactly on a uniform t grid (step ``h``) for the empirical
+    distribution of at most ``max_samples`` equal-probability quantiles of the
+    samples (all samples if fewer) and interpolated (F_3/2 cubic Hermite with
+    dF_3/2/dt = -1.5 F_1/2, F_1/2 linear).
     """
 
-    def __init__(self, samples, *, h=0.004, max_samples=200_000, t_low=-8.0):
+    def __init__(self, samples, *, h=0.005, max_samples=20_000, t_low=-8.0):
         self.x = _standardise(samples)
         N = self.x.size
         xq = self.x if N <= max_samples else np.quantile(self.x, (np.arange(max_samples) + 0.5) / max_samples)

@@ -35,6 +35,7 @@ DEFAULT_OPTIONS = {
     "scan_per_decade": 20,
     "hysteresis_per_decade": 64,
     "table_per_decade": 128,
+    "engine": "numba",
 }
 
 _UNITS = {"lambda_min": "m", "gap_distance": "m", "penetration_depth": "m", "t": "1", "t_s": "1",
@@ -175,7 +176,7 @@ def _run_kernel(velocity, pressure, D1, D2, xi_perp, xi_par, lambda2, s, sigma_h
                              lambda_floor=options["lambda_floor"], resolution=options["resolution"],
                              scan_per_decade=options["scan_per_decade"],
                              hysteresis_per_decade=options["hysteresis_per_decade"],
-                             frequency_range=frequency_range)
+                             frequency_range=frequency_range, engine=options["engine"])
     return tuple(res[name].reshape(lead) for name in _k.OUTPUTS)
 
 
@@ -190,7 +191,8 @@ def _material_parameter(value, material, name, materials_key):
 def simulate(material, surface, velocity, pressure, b=1.0, tau0=None, vc=None, modulus_ratio=None, n=None,
              temperature=None, *, heights=None, shifts=None, wlf=WLF_CHAPTER, closure="chapter",
              s_exponents=(1.5, 1.5), penetration="nominal", z_max="mode", lambda_floor=1e-9,
-             resolution=1e-6, scan_per_decade=20, hysteresis_per_decade=64, table_per_decade=128) -> xr.Dataset:
+             resolution=1e-6, scan_per_decade=20, hysteresis_per_decade=64, table_per_decade=128,
+             engine="numba") -> xr.Dataset:
     """Simulate DIK rubber friction (MODEL.md §4-7) over all broadcast dimensions.
 
     Parameters
@@ -232,6 +234,8 @@ def simulate(material, surface, velocity, pressure, b=1.0, tau0=None, vc=None, m
         Numerical floor of lambda_min and the profile resolution lambda_c [m] (flags).
     scan_per_decade, hysteresis_per_decade, table_per_decade : int
         Numerics: Eq. (11) scan, Simpson nodes of Eq. (9), modulus table.
+    engine : {'numba', 'numpy'}
+        Compiled per-point loops (default) or pure numpy arrays for Eq. (11) and Eq. (9).
 
     Returns
     -------
@@ -243,7 +247,10 @@ def simulate(material, surface, velocity, pressure, b=1.0, tau0=None, vc=None, m
     options = dict(DEFAULT_OPTIONS, closure=closure, s_exponents=tuple(float(x) for x in s_exponents),
                    penetration=penetration, z_max=z_max, lambda_floor=float(lambda_floor),
                    resolution=float(resolution), scan_per_decade=int(scan_per_decade),
-                   hysteresis_per_decade=int(hysteresis_per_decade), table_per_decade=int(table_per_decade))
+                   hysteresis_per_decade=int(hysteresis_per_decade), table_per_decade=int(table_per_decade),
+                   engine=engine)
+    if engine not in ("numba", "numpy"):
+        raise ModelError(f"engine={engine!r}: use 'numba' or 'numpy'.")
     if closure != "chapter":
         raise ModelError(f"closure={closure!r}: only the chapter's implied load balance ('chapter', MODEL.md §4.5) "
                          "is implemented; the 'elastic' closure of A28 is not available yet.")
