@@ -1,0 +1,535 @@
+"""The whole chain, stage by stage, as used by ``fricxr demo`` and the CLI.
+
+Each ``*_stage`` function takes labelled data and returns a dict of labelled
+Datasets (one per product of the stage); ``run_*`` functions add file output
+(netCDF per stage, a combined archive, PNG figures, a summary table).  They
+only call the public functions of :mod:`fricxr.dma`, :mod:`fricxr.surface`
+and :mod:`fricxr.friction`; nothing here is physics.
+"""
+
+from __future__ import annotations
+
+import sys
+import time
+import warnings
+from pathlib import Path
+
+import numpy as np
+import xarray as xr
+
+from . import schema
+from .errors import FricxrWarning, ReadError
+
+#: Conditions of the reference study (MODEL.md §0.1).
+STUDY_PRESSURE = 12.3e3
+STUDY_TEMPERATURE = 20.0
+
+
+# --------------------------------------------------------------------------
+# progress
+# --------------------------------------------------------------------------
+
+class Progress:
+    """Numbered progress lines with the time each step took (steps over a second show it)."""
+
+    def __init__(self, total: int, enabled: bool = True, stream=None):
+        self.total, self.enabled, self.stream = total, enabled, stream or sys.stderr
+        self.index, self.t0 = 0, time.perf_counter()
+
+    def step(self, label: str):
+        return _Step(self, label)
+
+    def _print(self, text):
+        if self.enabled:
+            print(text, file=self.stream, flush=True)
+
+
+class _Step:
+    def __init__(self, progress, label):
+        self.progress, self.label = progress, label
+
+    def __enter__(self):
+        p = self.progress
+        p.index += 1
+        self.start = time.perf_counter()
+        p._print(f"[{p.index}/{p.total}] {self.label} ...")
+        return self
+
+    def __exit__(self, *exc):
+        p = self.progress
+        dt = time.perf_counter() - self.start
+        if exc[0] is None:
+            p._print(f"[{p.index}/{p.total}] {self.label}: done in {dt:.1f} s (total {time.perf_counter() - p.t0:.1f} s)")
+        return False
+
+
+# --------------------------------------------------------------------------
+# helpers
+# --------------------------------------------------------------------------
+
+def per_case(func, obj, dim, *args, **kwargs):
+    """Apply ``func`` to each label of ``dim`` of ``obj`` and concatenate along ``dim``.
+
+    For stage functions that work on one case at a time (e.g. one substrate).
+    """
+    if dim not in obj.dims:
+        return func(obj, *args, **kwargs)
+    parts = [func(obj.isel({dim: i}), *args, **kwargs) for i in range(obj.sizes[dim])]
+    out = xr.concat([p.expand_dims(dim) if dim not in p.dims else p for p in parts], dim=dim,
+                    combine_attrs="override", coords="different", compat="equals")
+    return out.assign_coords({dim: obj[dim].values})
+
+
+def _write(ds: xr.Dataset, path: Path) -> Path:
+    from .io import to_netcdf
+
+    path.parent.mkdir(parents=True, exist_ok=True)
+    to_netcdf(ds, path)
+    return path
+
+
+def write_archive(products: dict[str, xr.Dataset], path: Path) -> Path:
+    """Write several Datasets into one netCDF file, one group per product.
+
+    Read back with ``xarray.open_datatree(path)`` or
+    ``fricxr.open_dataset(path, group="dma/shifts")``.
+    """
+    from .io.netcdf import encode
+
+    path.parent.mkdir(parents=True, exist_ok=True)
+    if path.exists():
+        path.unlink()
+    for i, (group, ds) in enumerate(products.items()):
+        encode(ds).to_netcdf(path, mode="w" if i == 0 else "a", group=group, engine="netcdf4")
+    return path
+
+
+def _savefig(fig, path: Path) -> Path:
+    import matplotlib.pyplot as plt
+
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fig.savefig(path, dpi=120, bbox_inches="tight")
+    plt.close(fig)
+    return path
+
+
+def _figure(func_path: str, *args, **kwargs):
+    """Call a plot function ``module:function``; returns a Figure."""
+    import importlib
+
+    module, name = func_path.split(":")
+    func = getattr(importlib.import_module(f"fricxr.plot.{module}"), name)
+    out = func(*args, **kwargs)
+    if hasattr(out, "savefig"):
+        return out
+    if hasattr(out, "figure"):
+        return out.figure
+    if isinstance(out, (tuple, list)) and out and hasattr(out[0], "savefig"):
+        return out[0]
+    return np.ravel(out)[0].figure
+
+
+# --------------------------------------------------------------------------
+# stages
+# --------------------------------------------------------------------------
+
+def dma_stage(sweeps: xr.Dataset, reference_temperature: float = STUDY_TEMPERATURE, *, vertical=True,
+              horizontal_from=None, wlf_range=None, arrhenius_range=None) -> dict:
+    """DMA sweeps → shifts, WLF/Arrhenius laws, master curves, Prony fit, spectrum, m, n, E∞/E0.
+
+    Parameters
+    ----------
+    sweeps : Dataset
+        DMA sweep (optionally over ``filler``).
+    horizontal_from : dict, optional
+        Selection of the compound whose horizontal shifts serve all compounds
+        (the chapter used the unfilled S0K: ``{"filler": 0.0}``); the others
+        then get only law-constrained vertical shifts.
+    """
+    from . import dma
+
+    if horizontal_from:
+        base = dma.shift_factors(sweeps.sel(horizontal_from), reference_temperature, refine=False)
+        shifts = dma.shift_factors(sweeps, reference_temperature, vertical=vertical,
+                                   fixed=base["log_aT"].values)
+        shifts["log_aT_stderr"] = base["log_aT_stderr"].broadcast_like(shifts["log_aT"])
+        shifts["overlap_residual_horizontal"] = base["overlap_residual"]
+    else:
+        shifts = dma.shift_factors(sweeps, reference_temperature, vertical=vertical, refine=False)
+        base = shifts
+    temps = base["temperature"].values
+    wlf_range = wlf_range or (max(temps.min(), reference_temperature - 60.0), temps.max())
+    wlf = dma.fit_wlf(base, temperature_range=wlf_range)
+    products = {"shifts": shifts, "wlf": wlf}
+    cold = temps[temps <= wlf_range[0]]
+    if arrhenius_range is None and cold.size >= 3:
+        arrhenius_range = (temps.min(), wlf_range[0])
+    if arrhenius_range is not None:
+        products["arrhenius"] = dma.fit_arrhenius(base, temperature_range=arrhenius_range)
+    case_dims = [d for d in shifts["log_aT"].dims if d != "temperature"]
+    if case_dims:  # one master curve per compound (they share the reduced-frequency grid
+        # when the horizontal shifts are common, as with horizontal_from)
+        master = \
+            xr.concat([dma.master_curve(sweeps.isel({case_dims[0]: i}), shifts.isel({case_dims[0]: i}))
+                       for i in range(sweeps.sizes[case_dims[0]])], dim=case_dims[0], combine_attrs="override")
+    else:
+        master = dma.master_curve(sweeps, shifts)
+    prony = dma.fit_prony(master)
+    spectrum = dma.relaxation_spectrum(master)
+    m = dma.spectrum_slope(spectrum)
+    params = xr.Dataset({
+        "m": m,
+        "n": dma.adhesion_exponent(m),
+        "modulus_ratio_tsweep": dma.modulus_ratio(sweeps),
+        "modulus_ratio_fsweep": dma.modulus_ratio(master),
+    })
+    products.update(master=master, prony=prony, spectrum=spectrum, material_parameters=params)
+    return products
+
+
+def surface_stage(profiles: xr.Dataset, *, case_dim: str | None = "substrate") -> dict:
+    """Profiles → levelled heights, HDC, PSD, bifractal descriptors and summit parameter s."""
+    from . import surface
+
+    levelled = surface.level(profiles)
+    hdc = per_case(surface.hdc, levelled, case_dim) if case_dim else surface.hdc(levelled)
+    psd = per_case(surface.psd, levelled, case_dim) if case_dim else surface.psd(levelled)
+    bifractal = per_case(surface.fit_bifractal, hdc, case_dim) if case_dim else surface.fit_bifractal(hdc)
+    summit = per_case(surface.fit_s_parameter, levelled, case_dim) if case_dim else surface.fit_s_parameter(levelled)
+    names = ["D1", "D2", "xi_perp", "xi_par", "lambda2"]
+    descriptors = xr.Dataset({k: bifractal[k] for k in names + [f"{k}_stderr" for k in names] if k in bifractal})
+    descriptors["s"] = summit["s"]
+    descriptors["s_stderr"] = summit["s_stderr"]
+    descriptors["sigma_hd"] = summit["sigma_hd"]
+    descriptors = schema.annotate(descriptors)
+    descriptors.attrs = {"source": "fricxr.surface.fit_bifractal + fit_s_parameter"}
+    return {"hdc": hdc, "psd": psd, "bifractal": bifractal, "summits": summit, "descriptors": descriptors}
+
+
+def friction_stage(material, descriptors, velocity, pressure=STUDY_PRESSURE, **parameters) -> dict:
+    """Material + descriptors → DIK simulation over all broadcast dims."""
+    from .friction import simulate
+
+    return {"simulation": simulate(material, descriptors, velocity, pressure, **parameters)}
+
+
+def fit_stage(measured, material, descriptors, pressure=STUDY_PRESSURE, **options) -> dict:
+    """Measured wet/dry friction → b, τ0, v_c with simulation beside measurement."""
+    from .friction.fitting import fit
+
+    return {"fit": fit(measured, material, descriptors, pressure, **options)}
+
+
+# --------------------------------------------------------------------------
+# the demo on the bundled virtual laboratory
+# --------------------------------------------------------------------------
+
+def _quiet():
+    ctx = warnings.catch_warnings()
+    ctx.__enter__()
+    warnings.simplefilter("ignore", FricxrWarning)
+    return ctx
+
+
+def run_demo(out, *, real: bool = False, progress: bool = True) -> dict:
+    """Run the reference study end to end on the bundled data and write everything to ``out``."""
+    if real:
+        return run_real(out, progress=progress)
+    from . import datasets
+    from .datasets import virtual_lab
+
+    out = Path(out)
+    out.mkdir(parents=True, exist_ok=True)
+    prog = Progress(7, progress)
+    products: dict[str, xr.Dataset] = {}
+    with prog.step("load the bundled virtual laboratory (SYNTHETIC data)"):
+        sweeps = datasets.load("virtual_lab_dma")
+        profiles = datasets.load("virtual_lab_profiles")
+        measured = datasets.load("virtual_lab_friction")
+    with prog.step("DMA: shift factors, WLF/Arrhenius, master curves, Prony fits, spectra, m, n, E_inf/E_0"):
+        ctx = _quiet()
+        dma_out = dma_stage(sweeps[["storage_modulus", "loss_modulus"]], STUDY_TEMPERATURE,
+                            horizontal_from={"filler": 0.0})
+        ctx.__exit__(None, None, None)
+        products.update({f"dma/{k}": v for k, v in dma_out.items()})
+    with prog.step("surface: levelling, HDC, PSD, bifractal descriptors, summit parameter s"):
+        ctx = _quiet()
+        surf_out = surface_stage(profiles[["height"]])
+        ctx.__exit__(None, None, None)
+        products.update({f"surface/{k}": v for k, v in surf_out.items()})
+    material = dma_out["prony"]
+    descriptors = surf_out["descriptors"]
+    matp = dma_out["material_parameters"]
+    generating = virtual_lab.generating_parameters()
+    with prog.step("friction: DIK simulation of the recovered compounds on the recovered surfaces"):
+        sim = friction_stage(material, descriptors, virtual_lab.VELOCITIES, STUDY_PRESSURE,
+                             b=generating["b"], tau0=generating["tau0"], vc=generating["vc"],
+                             modulus_ratio=matp["modulus_ratio_tsweep"], n=matp["n"])
+        products["friction/simulation"] = sim["simulation"]
+    with prog.step("fit: b from wet, tau0 and v_c from dry friction (end to end, and with the generating inputs)"):
+        ctx = _quiet()
+        end_to_end = fit_stage(measured[["mu"]], material, descriptors, STUDY_PRESSURE,
+                               modulus_ratio=matp["modulus_ratio_tsweep"], n=matp["n"])["fit"]
+        oracle = fit_stage(measured[["mu"]], virtual_lab.materials(), virtual_lab.surfaces(), STUDY_PRESSURE,
+                           modulus_ratio=generating["modulus_ratio_tsweep"], n=generating["n"])["fit"]
+        ctx.__exit__(None, None, None)
+        products["fit/end_to_end"] = end_to_end
+        products["fit/generating_inputs"] = oracle
+    with prog.step("write netCDF archives (one per stage and a combined one) and the summary table"):
+        for group, ds in products.items():
+            _write(ds, out / "netcdf" / (group.replace("/", "_") + ".nc"))
+        write_archive(products, out / "fricxr-demo.nc")
+        table = summary_table(sweeps, profiles, measured, dma_out, surf_out, end_to_end, oracle)
+        (out / "summary.md").write_text(table, encoding="utf-8")
+        if progress:
+            print(table)
+    with prog.step("figures of every stage (PNG)"):
+        figures = demo_figures(out / "figures", sweeps, dma_out, surf_out, sim["simulation"], end_to_end,
+                               levelled=profiles)
+    return {"products": products, "figures": figures, "summary": out / "summary.md"}
+
+
+def demo_figures(folder: Path, sweeps, dma_out, surf_out, simulation, fitted, levelled=None) -> list[Path]:
+    """One PNG per stage of the demo; returns the paths written."""
+    import matplotlib
+
+    matplotlib.use("Agg", force=False)
+    specs = [
+        ("dma_isotherms.png", "dma:isotherms", (sweeps, dma_out["shifts"]), {}),
+        ("dma_shift_factors.png", "dma:shift_factors", (dma_out["shifts"],),
+         {"wlf": dma_out["wlf"], "arrhenius": dma_out.get("arrhenius")}),
+        ("dma_vertical_shifts.png", "dma:vertical_shifts", (dma_out["shifts"],), {}),
+        ("dma_master_curves.png", "dma:master_curves", (dma_out["master"],), {"representation": dma_out["prony"]}),
+        ("dma_relaxation_spectrum.png", "dma:relaxation_spectrum", (dma_out["spectrum"],),
+         {"slope": dma_out["material_parameters"]["m"]}),
+        ("surface_profile.png", "surface:profile", (levelled,), {}),
+        ("surface_distributions.png", "surface:distributions", (levelled,), {"s": surf_out["summits"]}),
+        ("surface_hdc.png", "surface:hdc", (surf_out["hdc"],), {"fit": surf_out["bifractal"]}),
+        ("surface_psd.png", "surface:psd", (surf_out["psd"],), {}),
+        ("friction_mu.png", "friction:friction_curves", (simulation,), {}),
+        ("friction_contact.png", "friction:contact", (simulation,), {}),
+        ("fit_overview.png", "fit:fit_overview", (fitted,), {}),
+    ]
+    paths = []
+    for filename, func, args, kwargs in specs:
+        kwargs = {k: v for k, v in kwargs.items() if v is not None}
+        fig = _figure(func, *args, **kwargs)
+        paths.append(_savefig(fig, folder / filename))
+    return paths
+
+
+# --------------------------------------------------------------------------
+# summary table
+# --------------------------------------------------------------------------
+
+def _fmt(x, digits=3):
+    x = float(x)
+    if not np.isfinite(x):
+        return "–"
+    if x != 0 and (abs(x) < 1e-2 or abs(x) >= 1e4):
+        return f"{x:.{digits}g}"
+    return f"{x:.{digits}g}"
+
+
+def summary_table(sweeps, profiles, measured, dma_out, surf_out, end_to_end, oracle) -> str:
+    """Markdown table: recovered vs generating parameters, with the chapter's Tables 1, 3, 4."""
+    from . import datasets
+
+    t1 = datasets.load("busse2010_surfaces")
+    t3 = datasets.load("busse2010_materials")
+    lines = ["# fricxr demo: recovered vs generating parameters (SYNTHETIC virtual laboratory)", ""]
+    shifts = dma_out["shifts"]
+    err = shifts["log_aT"] - sweeps["true_log_aT"]
+    rms = float(np.sqrt((err**2).mean()))
+    wlf = dma_out["wlf"]
+    lines += ["## DMA", "",
+              f"log a_T rms error vs generating law: {rms:.4f} decades over {sweeps.sizes['temperature']} isotherms", "",
+              "| quantity | recovered | generating / chapter |", "|---|---|---|",
+              f"| WLF C1 (Ferry sign) | {_fmt(wlf['C1'])} ± {_fmt(wlf['C1_stderr'])} | 3.85 |",
+              f"| WLF C2 [K] | {_fmt(wlf['C2'])} ± {_fmt(wlf['C2_stderr'])} | 91.2 |", ""]
+    if "arrhenius" in dma_out:
+        arr = dma_out["arrhenius"]
+        ea = arr.get("activation_energy")
+        if ea is not None:
+            lines += [f"Arrhenius below the WLF range: E_a = {_fmt(float(ea) / 1e3)} kJ/mol", ""]
+    p = dma_out["material_parameters"]
+    lines += ["| sample | m | m (Table 3) | n | n (Table 3) | E∞/E0 T-sweep | (Table 3) | E∞/E0 f-sweep | (Table 3) | A_b' [K] | (gen.) | A_b'' [K] | (gen.) |",
+              "|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
+    slope_s = np.atleast_1d(shifts.attrs.get("arrhenius_slope_storage", np.full(sweeps.sizes.get("filler", 1), np.nan)))
+    slope_l = np.atleast_1d(shifts.attrs.get("arrhenius_slope_loss", np.full(sweeps.sizes.get("filler", 1), np.nan)))
+    from .datasets import virtual_lab as vl
+
+    for i, f in enumerate(sweeps["filler"].values):
+        row3 = t3.sel(filler=f)
+        pi = p.sel(filler=f)
+        gen_s, gen_l = vl.VERTICAL_SLOPE_STORAGE_80 * f / 80, vl.VERTICAL_SLOPE_LOSS_80 * f / 80
+        lines.append(f"| {str(row3['sample'].values)} | {_fmt(pi['m'])} | {_fmt(row3['m'])} | {_fmt(pi['n'])} | {_fmt(row3['n'])} | "
+                     f"{_fmt(pi['modulus_ratio_tsweep'])} | {_fmt(row3['modulus_ratio_tsweep'])} | "
+                     f"{_fmt(pi['modulus_ratio_fsweep'])} | {_fmt(row3['modulus_ratio_fsweep'])} | "
+                     f"{_fmt(slope_s[i])} | {_fmt(gen_s)} | {_fmt(slope_l[i])} | {_fmt(gen_l)} |")
+    d = surf_out["descriptors"]
+    lines += ["", "## Surfaces", "", "| substrate | D1 | (Table 1) | D2 | (T1) | ξ⊥ [µm] | (T1) | ξ∥ [µm] | (T1) | λ2 [µm] | (T1) | s | (T1) |",
+              "|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
+    for sub in d["substrate"].values:
+        r, g = d.sel(substrate=sub), t1.sel(substrate=sub)
+        lines.append(f"| {sub} | {_fmt(r.D1)} | {_fmt(g.D1)} | {_fmt(r.D2)} | {_fmt(g.D2)} | {_fmt(r.xi_perp * 1e6)} | {_fmt(g.xi_perp * 1e6)} | "
+                     f"{_fmt(r.xi_par * 1e6)} | {_fmt(g.xi_par * 1e6)} | {_fmt(r.lambda2 * 1e6)} | {_fmt(g.lambda2 * 1e6)} | {_fmt(r.s)} | {_fmt(g.s)} |")
+    lines += ["", "(The synthetic profiles have Gaussian heights; their summit parameter s is what it is, not Table 1's 1.25.)",
+              "", "## Friction fits", "",
+              "b from wet, τ0 and v_c from dry friction. *generating inputs*: fitted with the generating master curves and Table 1 "
+              "surfaces (tests the fit); *end to end*: with the master curves and descriptors recovered above.", "",
+              "| sample | substrate | b gen. | b (gen. inputs) | b (end to end) | τ0 gen. [kPa] | τ0 (gen. inputs) | τ0 (end to end) | v_c gen. [mm/s] | v_c (gen. inputs) | v_c (end to end) |",
+              "|---|---|---|---|---|---|---|---|---|---|---|"]
+    for f in measured["filler"].values:
+        for sub in measured["substrate"].values:
+            g = measured.sel(filler=f, substrate=sub)
+            o, e = oracle.sel(filler=f, substrate=sub), end_to_end.sel(filler=f, substrate=sub)
+            sample = str(measured["sample"].sel(filler=f).values) if "sample" in measured.coords else f"{f:g} phr"
+            lines.append(f"| {sample} | {sub} | {_fmt(g.true_b)} | {_fmt(o.b)} | {_fmt(e.b)} | {_fmt(g.true_tau0 / 1e3)} | "
+                         f"{_fmt(o.tau0 / 1e3)} | {_fmt(e.tau0 / 1e3)} | {_fmt(g.true_vc * 1e3)} | {_fmt(o.vc * 1e3)} | {_fmt(e.vc * 1e3)} |")
+    lines += ["", "Generating values are the chapter's Table 4 (Busse, Le Gal, Klüppel 2010); asphalt S0K has none.", ""]
+    return "\n".join(lines)
+
+
+# --------------------------------------------------------------------------
+# the real-data path and single stages on user files
+# --------------------------------------------------------------------------
+
+def run_real(out, *, progress: bool = True) -> dict:
+    """DMA and surface stages on the bundled real measurements (ARES-G2, Eplexor, CAPTIF, Dektak)."""
+    from . import datasets, surface
+
+    out = Path(out)
+    prog = Progress(4, progress)
+    products = {}
+    with prog.step("DMA: TA ARES-G2 sweeps of 3M 468MP (shear) and Eplexor sweeps of EMS-CA (tensile)"):
+        ctx = _quiet()
+        ares = datasets.load("ares_3m468mp")
+        eplexor = datasets.load("eplexor_raw")
+        for name, sweeps in (("ares", ares), ("eplexor", eplexor)):
+            tref = float(sweeps["temperature"].values[np.argmin(np.abs(sweeps["temperature"].values - 20.0))])
+            res = dma_stage(sweeps[["storage_modulus", "loss_modulus"]], tref, vertical=False)
+            products.update({f"{name}/{k}": v for k, v in res.items()})
+        ctx.__exit__(None, None, None)
+    with prog.step("surface: CAPTIF road profile (plates trimmed, dropouts kept) and Dektak stylus scan"):
+        ctx = _quiet()
+        captif = datasets.load("captif_station0")
+        res = surface_stage(captif[["height"]], case_dim=None)
+        products.update({f"captif/{k}": v for k, v in res.items()})
+        dektak = surface.level(datasets.load("dektak"))
+        products["dektak/levelled"] = dektak
+        ctx.__exit__(None, None, None)
+    with prog.step("write netCDF archives"):
+        for group, ds in products.items():
+            _write(ds, out / "netcdf" / (group.replace("/", "_") + ".nc"))
+        write_archive(products, out / "fricxr-demo-real.nc")
+    with prog.step("figures"):
+        import matplotlib
+
+        matplotlib.use("Agg", force=False)
+        paths = []
+        for name, sweeps in (("ares", ares), ("eplexor", eplexor)):
+            paths.append(_savefig(_figure("dma:isotherms", sweeps, products[f"{name}/shifts"]), out / "figures" / f"{name}_isotherms.png"))
+            paths.append(_savefig(_figure("dma:master_curves", products[f"{name}/master"], representation=products[f"{name}/prony"]),
+                                  out / "figures" / f"{name}_master_curves.png"))
+            paths.append(_savefig(_figure("dma:shift_factors", products[f"{name}/shifts"], wlf=products[f"{name}/wlf"]),
+                                  out / "figures" / f"{name}_shift_factors.png"))
+        paths.append(_savefig(_figure("surface:hdc", products["captif/hdc"], fit=products["captif/bifractal"]), out / "figures" / "captif_hdc.png"))
+        paths.append(_savefig(_figure("surface:psd", products["captif/psd"]), out / "figures" / "captif_psd.png"))
+    if progress:
+        for name in ("ares", "eplexor"):
+            w = products[f"{name}/wlf"]
+            print(f"{name}: WLF C1 = {float(w['C1']):.3g}, C2 = {float(w['C2']):.4g} K at "
+                  f"{products[f'{name}/shifts'].attrs['reference_temperature']:g} degC")
+        d = products["captif/descriptors"]
+        print("CAPTIF: " + ", ".join(f"{k} = {float(d[k]):.4g}" for k in ("D1", "D2", "xi_perp", "xi_par", "lambda2", "s")))
+    return {"products": products, "figures": paths}
+
+
+def run_mastercurve(files, out, *, reference_temperature=None, vertical=False):
+    """``fricxr mastercurve``: DMA files → shifts, laws, master curve, Prony, spectrum (netCDF + PNG)."""
+    from .io import read_dma
+
+    out = Path(out)
+    for path in files:
+        sweeps = read_dma(path)
+        temps = sweeps["temperature"].values
+        tref = reference_temperature
+        if tref is None:
+            tref = float(temps[np.argmin(np.abs(temps - 20.0))])
+        res = dma_stage(sweeps[["storage_modulus", "loss_modulus"]], tref, vertical=vertical)
+        stem = Path(path).stem
+        write_archive(res, out / f"{stem}_mastercurve.nc")
+        _write(res["prony"], out / f"{stem}_prony.nc")
+        _savefig(_figure("dma:master_curves", res["master"], representation=res["prony"]), out / f"{stem}_master_curves.png")
+        _savefig(_figure("dma:shift_factors", res["shifts"], wlf=res["wlf"]), out / f"{stem}_shift_factors.png")
+        w = res["wlf"]
+        print(f"{path}: {sweeps.sizes['temperature']} isotherms, Tref = {tref:g} degC, WLF C1 = {float(w['C1']):.4g}, "
+              f"C2 = {float(w['C2']):.4g} K; m = {float(res['material_parameters']['m']):.3f}; wrote {out}/{stem}_*")
+
+
+def run_roughness(files, out):
+    """``fricxr roughness``: profile files → HDC, PSD, descriptors (netCDF + PNG)."""
+    from .io import read_profile
+
+    out = Path(out)
+    for path in files:
+        profile = read_profile(path)
+        res = surface_stage(profile[["height"]], case_dim=None)
+        stem = Path(path).stem
+        write_archive(res, out / f"{stem}_roughness.nc")
+        _write(res["descriptors"], out / f"{stem}_descriptors.nc")
+        _savefig(_figure("surface:hdc", res["hdc"], fit=res["bifractal"]), out / f"{stem}_hdc.png")
+        d = res["descriptors"]
+        print(f"{path}: " + ", ".join(f"{k} = {float(d[k]):.4g}" for k in ("D1", "D2", "xi_perp", "xi_par", "lambda2", "s"))
+              + f"; wrote {out}/{stem}_*")
+
+
+def _open(path, what):
+    from .io import open_dataset
+
+    path = Path(path)
+    if not path.is_file():
+        raise ReadError(f"{what} file {str(path)!r} does not exist or is not a file; give a netCDF file written by fricxr.")
+    return open_dataset(path)
+
+
+def _material(path):
+    ds = _open(path, "material")
+    if ds.attrs.get("representation") == "prony" or "relaxation_strength" in ds:
+        return ds
+    from .dma import fit_prony
+
+    return fit_prony(ds)
+
+
+def run_simulate(material, surface, out, *, pressure, vmin, vmax, b, tau0, vc, modulus_ratio=None, n=None):
+    """``fricxr simulate``: material + descriptors → μ(v) (netCDF + PNG)."""
+    mat = _material(material)
+    sur = _open(surface, "surface")
+    velocity = np.logspace(np.log10(vmin), np.log10(vmax), 60)
+    kwargs = {"b": b}
+    if tau0 > 0:
+        kwargs.update(tau0=tau0, vc=vc, modulus_ratio=modulus_ratio, n=n)
+    res = friction_stage(mat, sur, velocity, pressure, **kwargs)["simulation"]
+    out = Path(out)
+    _write(res, out / "simulation.nc")
+    _savefig(_figure("friction:friction_curves", res), out / "friction_mu.png")
+    _savefig(_figure("friction:contact", res), out / "friction_contact.png")
+    print(f"simulated {velocity.size} velocities {vmin:g}-{vmax:g} m/s at {pressure:g} Pa; wrote {out}/simulation.nc")
+
+
+def run_fit(friction, material, surface, out, *, pressure, modulus_ratio=None, n=None):
+    """``fricxr fit``: measured friction CSV → b, τ0, v_c (netCDF + PNG)."""
+    from .io import read_friction
+
+    measured = read_friction(friction)
+    res = fit_stage(measured, _material(material), _open(surface, "surface"), pressure,
+                    modulus_ratio=modulus_ratio, n=n)["fit"]
+    out = Path(out)
+    _write(res, out / "fit.nc")
+    _savefig(_figure("fit:fit_overview", res), out / "fit_overview.png")
+    for name in ("b", "tau0", "vc"):
+        if name in res:
+            print(f"{name} = {np.round(res[name].values, 6).tolist()}")
+    print(f"wrote {out}/fit.nc")
