@@ -13,3 +13,8 @@ from .model import DEFAULT_OPTIONS, flag_names, simulate
 __all__ = ["simulate", "greenwood_williamson", "shear_strength", "adhesion_friction", "adhesion_exponent",
            "K_L", "hdc_model", "spectrum", "cascade", "summit_density", "bifractal_factor",
            "DEFAULT_OPTIONS", "flag_names"]
+
+# issue 6: fitting the model to measured wet and dry friction
+from .fitting import confidence_band, confidence_intervals, fit, fit_parameters, fit_result  # noqa: E402
+
+__all__ += ["fit", "confidence_band", "confidence_intervals", "fit_parameters", "fit_result"]
