@@ -175,3 +175,34 @@ def solve_cutoff_nb(log_B0, ln_wfac, ln_xi, ln_l2, D1, D2, ln_floor, rows, ln_aT
             c_prev = c
         u_out[p] = c
     return u_out, code
+
+
+@njit(cache=True)
+def prony_table_nb(omega, tau, g, ge):
+    """Storage and loss modulus of R Prony series sharing ``tau`` at frequencies ``omega`` (one pass).
+
+    omega (K,), tau (N,), g (R, N), ge (R,) -> storage, loss (R, K); same sums as
+    :func:`fricxr.dma.prony.prony_moduli`.
+    """
+    R, N = g.shape
+    K = omega.shape[0]
+    storage = np.empty((R, K))
+    loss = np.empty((R, K))
+    acc_s = np.empty(R)
+    acc_l = np.empty(R)
+    for k in range(K):
+        for r in range(R):
+            acc_s[r] = 0.0
+            acc_l[r] = 0.0
+        for i in range(N):
+            x = omega[k] * tau[i]
+            den = 1.0 / (1.0 + x * x)
+            xs = x * x * den
+            xl = x * den
+            for r in range(R):
+                acc_s[r] += g[r, i] * xs
+                acc_l[r] += g[r, i] * xl
+        for r in range(R):
+            storage[r, k] = ge[r] + acc_s[r]
+            loss[r, k] = acc_l[r]
+    return storage, loss

@@ -47,7 +47,15 @@ def as_prony(material):
 
 def _table_kernel(tau, g, ge, factor, log10_range, per_decade):
     lw = _grid(log10_range, per_decade)
-    storage, loss = prony_moduli(np.exp(lw), tau, g, ge)
+    if tau.ndim == 1:
+        from ._numba import prony_table_nb
+        lead = np.broadcast_shapes(g.shape[:-1], ge.shape)
+        g2 = np.ascontiguousarray(np.broadcast_to(g, lead + g.shape[-1:]).reshape(-1, g.shape[-1]), dtype=float)
+        ge2 = np.ascontiguousarray(np.broadcast_to(ge, lead).reshape(-1), dtype=float)
+        st, lo = prony_table_nb(np.exp(lw), np.ascontiguousarray(tau, dtype=float), g2, ge2)
+        storage, loss = st.reshape(lead + lw.shape), lo.reshape(lead + lw.shape)
+    else:
+        storage, loss = prony_moduli(np.exp(lw), tau, g, ge)
     ln_abs = np.log(factor) + 0.5 * np.log(storage**2 + loss**2)
     ln_loss = np.log(factor) + np.log(np.maximum(loss, 1e-300))
     return ln_abs, ln_loss
