@@ -29,6 +29,8 @@ PER_DECADE = 15
 MAX_FRACTION = 0.25
 #: points per block of the summation kernel (fits the L1/L2 cache)
 BLOCK = 16384
+#: below this many pair operations (points x lags) a line is summed on one thread
+SMALL_WORK = 4_000_000
 
 # numba's default "workqueue" threading layer must not be entered from two threads at once
 # (dask's threaded scheduler would do so); the kernels themselves run in parallel.
@@ -210,19 +212,27 @@ def hdc_sums(z, lags, block: int = BLOCK):
     order = _interleaved(nb)
     valid_lags = lags < n
     use = lags[valid_lags]
+    # waking the thread pool costs more than a small sum: run those on the calling thread
+    small = n * use.size < SMALL_WORK
     for r in range(flat.shape[0]):
         line = np.ascontiguousarray(flat[r])
         finite = np.isfinite(line)
         if use.size == 0:
             continue
         with _LOCK:
-            if finite.all():
-                part = _sums_dense(line, use, block, order)
-                cnt = (n - use).astype(float)
-            else:
-                w = finite.astype(float)
-                part, cnt_b = _sums_masked(np.where(finite, line, 0.0), w, use, block, order)
-                cnt = cnt_b.sum(axis=0)
+            threads = numba.get_num_threads()
+            if small:
+                numba.set_num_threads(1)
+            try:
+                if finite.all():
+                    part = _sums_dense(line, use, block, order)
+                    cnt = (n - use).astype(float)
+                else:
+                    w = finite.astype(float)
+                    part, cnt_b = _sums_masked(np.where(finite, line, 0.0), w, use, block, order)
+                    cnt = cnt_b.sum(axis=0)
+            finally:
+                numba.set_num_threads(threads)
         sums[r, valid_lags] = part.sum(axis=0)
         counts[r, valid_lags] = cnt
     return sums.reshape(lead + (lags.size,)), counts.reshape(lead + (lags.size,))

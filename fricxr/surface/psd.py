@@ -49,7 +49,7 @@ from ._common import dask_kwargs, height_of, spacing
 def _window(name, n):
     if name is None or name == "none":
         return np.ones(n)
-    return scipy.signal.get_window(name, n, fftbins=False)
+    return scipy.signal.get_window(name, n)  # periodic form, as SurfaceTopography
 
 
 def fill_gaps(z):

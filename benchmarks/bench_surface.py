@@ -1,0 +1,145 @@
+"""HDC and PSD: fricxr against SurfaceTopography, side by side in one process.
+
+Run in a venv with both packages (never in the project venv):
+
+    python3 -m venv /tmp/venv-bench-surface
+    /tmp/venv-bench-surface/bin/pip install -e /work/main SurfaceTopography
+    /tmp/venv-bench-surface/bin/python benchmarks/bench_surface.py [--sizes 16 20 22]
+
+Profiles: fricxr.surface.synthetic_profile with the granite descriptors of
+MODEL Table 1 at 1 µm sampling (2^16, 2^20, 2^22 points).  fricxr computes
+the HDC by exact direct summation at its default lags (15 per decade from dx
+to L/4); SurfaceTopography's ``autocorrelation_from_profile`` (non-periodic,
+no resampling) computes A(r) = C_z/2 at every lag by FFT.  Errors are relative
+to exactly rounded sums (math.fsum) on a subset of lags that includes the
+smallest ones.  Timings are the best of ``--repeat`` runs after a warm-up
+(numba compiled and cached).  The CAPTIF station-0 profile (dropouts masked)
+is compared at every lag up to L/4.
+"""
+
+from __future__ import annotations
+
+import argparse
+import math
+import os
+import platform
+import time
+import warnings
+from pathlib import Path
+
+import numpy as np
+
+import fricxr.surface as S
+from fricxr import schema
+from fricxr.surface.hdc import default_lags, hdc_sums, hdc_sums_fft
+from fricxr.surface.psd import psd_kernel
+
+GRANITE = dict(D1=2.37, D2=2.14, xi_perp=310e-6, xi_par=2490e-6, lambda2=93.0e-6)
+
+
+def best(f, repeat):
+    times = []
+    out = None
+    for _ in range(repeat):
+        t = time.perf_counter()
+        out = f()
+        times.append(time.perf_counter() - t)
+    return min(times), out
+
+
+def exact(z, k):
+    d = z[k:] - z[:-k]
+    d = d[np.isfinite(d)]
+    return math.fsum((d * d).tolist()) / d.size
+
+
+def bench_size(p2, repeat, st):
+    n = 2**p2
+    dx = 1e-6
+    z = S.level(S.synthetic_profile(**GRANITE, n=n, dx=dx, seed=p2))["height"].values
+    lags = default_lags(n)
+    hdc_sums(z[:50000], lags[lags < 50000])                      # warm-up (compiled, cached)
+    t_fx, (s, c) = best(lambda: hdc_sums(z, lags), repeat)
+    c_fx = s / c
+    t_fft, (s2, c2) = best(lambda: hdc_sums_fft(z, lags), repeat)
+    c_fft = s2 / c2
+    sub = np.unique(np.r_[np.arange(0, 6), np.linspace(0, lags.size - 1, 6).astype(int)])
+    ref = np.array([exact(z, int(lags[j])) for j in sub])
+    err_fx = np.max(np.abs(c_fx[sub] / ref - 1))
+    err_fft = np.max(np.abs(c_fft[sub] / ref - 1))
+    row = dict(n=n, nlags=lags.size, t_fx=t_fx, err_fx=err_fx, t_fft=t_fft, err_fft=err_fft)
+    t_psd, _ = best(lambda: psd_kernel(z, dx), repeat)
+    row["t_psd_fx"] = t_psd
+    if st is not None:
+        topo = st.UniformLineScan(z, n * dx, periodic=False)
+        t_st, (r, acf) = best(lambda: topo.autocorrelation_from_profile(resampling_method=None, reliable=False), repeat)
+        acf = np.asarray(acf)
+        err_st = np.max(np.abs(2 * acf[lags[sub]] / ref - 1))
+        row.update(t_st=t_st, err_st=err_st, ratio=t_st / t_fx,
+                   fx_vs_st=np.max(np.abs(c_fx / (2 * acf[lags]) - 1)))
+        t_pst, (q, C) = best(lambda: topo.power_spectrum_from_profile(resampling_method=None, reliable=False,
+                                                                      window="hann"), repeat)
+        qf, Cf = psd_kernel(z, dx)
+        m = min(len(qf), len(q) - 1)
+        row.update(t_psd_st=t_pst, psd_ratio=t_pst / t_psd,
+                   psd_vs_st=np.max(np.abs(np.pi * Cf[:m] / np.asarray(C)[1:m + 1] - 1)),
+                   psd_q_match=np.max(np.abs(qf[:m] / np.asarray(q)[1:m + 1] - 1)))
+    return row
+
+
+def captif_check(st):
+    root = Path(os.environ.get("FRICXR_EXTERNAL_DATA", Path(__file__).resolve().parents[2] / "shared/datasets/external"))
+    path = root / "captif-slp-road-profiles" / "20211011_aylesbury_dec_station_0.dat"
+    if not path.is_file() or st is None:
+        return None
+    from fricxr.io import read_profile
+
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        p = S.level(read_profile(path))
+    h = S.hdc(p, lags="all")
+    z = p["height"].values
+    dx = h.attrs["sampling_step"]
+    topo = st.UniformLineScan(np.ma.masked_invalid(z), z.size * dx, periodic=False)
+    r, acf = topo.autocorrelation_from_profile(resampling_method=None, reliable=False)
+    k = np.rint(h["lag"].values / dx).astype(int)
+    rel = np.abs(h["hdc"].values / (2 * np.asarray(acf)[k]) - 1)
+    ref = np.array([exact(z, int(kk)) for kk in (1, 2, 3, 10, 100, 1000, 10000, k[-1])])
+    ours = h["hdc"].values[np.searchsorted(k, [1, 2, 3, 10, 100, 1000, 10000, k[-1]])]
+    st_vals = 2 * np.asarray(acf)[[1, 2, 3, 10, 100, 1000, 10000, k[-1]]]
+    return dict(n=z.size, nlags=k.size, max_rel_fx_vs_2acf=float(rel.max()), median_rel=float(np.median(rel)),
+                err_fx=float(np.max(np.abs(ours / ref - 1))), err_st=float(np.max(np.abs(st_vals / ref - 1))))
+
+
+def main():
+    ap = argparse.ArgumentParser()
+    ap.add_argument("--sizes", type=int, nargs="+", default=[16, 20, 22])
+    ap.add_argument("--repeat", type=int, default=3)
+    args = ap.parse_args()
+    try:
+        import SurfaceTopography as st
+        st_version = st.__version__
+    except ImportError as exc:
+        st, st_version = None, f"not installed ({exc})"
+    import numba
+    print(f"# fricxr HDC/PSD benchmark  {platform.processor() or platform.machine()}, {os.cpu_count()} cores, "
+          f"numba {numba.__version__} ({numba.config.NUMBA_NUM_THREADS} threads), numpy {np.__version__}, "
+          f"SurfaceTopography {st_version}")
+    print("| n | lags | fricxr HDC [s] | max rel err | ST ACF all lags [s] | ST max rel err | ST/fricxr |"
+          " fricxr FFT [s] | FFT err | fricxr vs 2 ST | PSD fricxr [s] | PSD ST [s] | π C_fx / C_ST - 1 |")
+    print("|---|---|---|---|---|---|---|---|---|---|---|---|---|")
+    for p2 in args.sizes:
+        r = bench_size(p2, args.repeat, st)
+        print(f"| 2^{p2} | {r['nlags']} | {r['t_fx']:.4f} | {r['err_fx']:.1e} | {r.get('t_st', float('nan')):.4f} | "
+              f"{r.get('err_st', float('nan')):.1e} | {r.get('ratio', float('nan')):.1f} | {r['t_fft']:.4f} | "
+              f"{r['err_fft']:.1e} | {r.get('fx_vs_st', float('nan')):.1e} | {r['t_psd_fx']:.4f} | "
+              f"{r.get('t_psd_st', float('nan')):.4f} | {r.get('psd_vs_st', float('nan')):.1e} |", flush=True)
+    c = captif_check(st)
+    if c:
+        print(f"\nCAPTIF station 0 ({c['n']} points, dropouts masked, all {c['nlags']} lags to L/4): "
+              f"max |C_fx / (2 A_ST) - 1| = {c['max_rel_fx_vs_2acf']:.2e} (median {c['median_rel']:.1e}); "
+              f"vs fsum: fricxr {c['err_fx']:.1e}, ST {c['err_st']:.1e}")
+
+
+if __name__ == "__main__":
+    main()
