@@ -349,6 +349,7 @@ def simulate(material, surface, velocity, pressure, b=1.0, tau0=None, vc=None, m
         "modulus_conversion": "E = 3G (A26)" if prony.attrs["deformation"] == "shear" else "tensile (E) as given",
         "reference_temperature": reference, "lambda_floor": options["lambda_floor"],
         "resolution": options["resolution"],
+        **({"pressure": float(p.values)} if p.ndim == 0 else {}),
         "gap_distance_note": "d is the model's gap from the implied load balance (MODEL.md 4.5, 15), not an exact elastic mean separation",
     }
     ds.attrs.update(attrs)

@@ -1,0 +1,145 @@
+"""Plots of a DIK friction simulation (:func:`fricxr.friction.simulate` output).
+
+* :func:`friction_curves` — mu_hys, mu_adh and mu against velocity, one row per
+  quantity, one column per substrate, one colour per filler.
+* :func:`contact_curves` — real contact area ratio A_c/A_0 and gap distance d
+  against velocity, like Figs. 16-17 of the reference study.
+
+Velocities are shown in mm/s, lengths in um and the area ratio in % (display
+only; the data stay SI).  Flagged points (lambda_min held at xi_par or at the
+numerical floor, no contact solution) are drawn as open markers.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import xarray as xr
+
+from ..errors import FricxrTypeError, SchemaError
+
+__all__ = ["friction_curves", "contact_curves"]
+
+_V_SCALE = 1e3  # m/s -> mm/s
+
+_LABELS = {
+    "mu_hys": (r"$\mu_\mathrm{Hys}$ [1]", 1.0),
+    "mu_adh": (r"$\mu_\mathrm{Adh}$ [1]", 1.0),
+    "mu": (r"$\mu = \mu_\mathrm{Hys} + \mu_\mathrm{Adh}$ [1]", 1.0),
+    "contact_area_ratio": (r"$A_c/A_0$ [%]", 100.0),
+    "gap_distance": (r"gap distance $d$ [µm]", 1e6),
+    "lambda_min": (r"$\lambda_\mathrm{min}$ [µm]", 1e6),
+    "penetration_depth": (r"$\langle z_p\rangle$ [µm]", 1e6),
+    "shear_strength": (r"$\tau_s$ [MPa]", 1e-6),
+}
+_SEVERE = 1 | 2 | 16  # at xi_par, at floor, no contact solution
+
+
+def _plt():
+    import matplotlib.pyplot as plt
+
+    return plt
+
+
+def _check(ds, variables):
+    if not isinstance(ds, xr.Dataset):
+        raise FricxrTypeError(f"expected the Dataset returned by fricxr.friction.simulate, got {type(ds).__name__}.")
+    if "velocity" not in ds.dims:
+        raise SchemaError("friction plot: the dataset has no 'velocity' dimension.")
+    for name in variables:
+        if name not in ds:
+            raise SchemaError(f"friction plot: variable {name!r} is missing; present are {list(ds.data_vars)}.")
+
+
+def _hue_label(ds, hue, value):
+    if hue == "filler" and "sample" in ds.coords and ds["sample"].dims == ("filler",):
+        return f"{ds['sample'].sel(filler=value).item()} ({value:g} phr)"
+    if hue == "filler":
+        return f"{value:g} phr"
+    return f"{hue} = {value}"
+
+
+def _grid(ds, variables, hue, col, figsize, log_y):
+    plt = _plt()
+    cols = list(ds[col].values) if col in ds.dims else [None]
+    hues = list(ds[hue].values) if hue in ds.dims else [None]
+    fig, axes = plt.subplots(len(variables), len(cols), figsize=figsize or (4.2 * len(cols), 2.9 * len(variables)),
+                             squeeze=False, sharex=True)
+    cmap = plt.get_cmap("viridis")
+    colours = [cmap(x) for x in np.linspace(0.0, 0.85, max(len(hues), 1))]
+    flags = ds["flags"] if "flags" in ds else None
+    for j, c in enumerate(cols):
+        sub = ds.sel({col: c}) if c is not None else ds
+        for i, name in enumerate(variables):
+            ax = axes[i, j]
+            label, scale = _LABELS.get(name, (f"{name} [{ds[name].attrs.get('units', '')}]", 1.0))
+            for h, colour in zip(hues, colours):
+                cur = sub.sel({hue: h}) if h is not None else sub
+                v = cur["velocity"].values * _V_SCALE
+                y = cur[name].transpose("velocity", ...).values * scale
+                if y.ndim > 1:
+                    raise SchemaError(f"friction plot: {name!r} has extra dims {cur[name].dims}; select one "
+                                      "value of each (e.g. ds.sel(pressure=...)).")
+                ax.plot(v, y, color=colour, lw=1.6, label=_hue_label(ds, hue, h) if h is not None else None)
+                if flags is not None:
+                    bad = (cur["flags"].transpose("velocity", ...).values & _SEVERE) > 0
+                    if bad.any():
+                        ax.plot(v[bad], y[bad], "o", mfc="none", color=colour, ms=4)
+            ax.set_xscale("log")
+            if name in log_y:
+                ax.set_yscale("log")
+            ax.set_ylabel(label)
+            ax.grid(True, which="both", alpha=0.25)
+            if i == 0 and c is not None:
+                ax.set_title(str(c))
+        axes[-1, j].set_xlabel("velocity [mm/s]")
+    if hues != [None]:
+        axes[0, -1].legend(fontsize=8, loc="best")
+    fig.tight_layout()
+    return fig
+
+
+def friction_curves(ds, *, variables=("mu_hys", "mu_adh", "mu"), hue="filler", col="substrate", figsize=None,
+                    log_y=()):
+    """mu_hys, mu_adh and mu vs velocity per substrate (columns) and filler (colours).
+
+    Parameters
+    ----------
+    ds : xarray.Dataset
+        Output of :func:`fricxr.friction.simulate` over ``velocity`` (and ``filler``, ``substrate``).
+    variables : sequence of str
+        Quantities, one row each.
+    hue, col : str
+        Dims mapped to colours and columns.
+    log_y : sequence of str
+        Variables drawn on a log y axis.
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+    """
+    _check(ds, variables)
+    fig = _grid(ds, list(variables), hue, col, figsize, set(log_y))
+    fig.suptitle(f"DIK friction, σ0 = {_pressure(ds)}", fontsize=10, y=1.02)
+    return fig
+
+
+def contact_curves(ds, *, variables=("contact_area_ratio", "gap_distance"), hue="filler", col="substrate",
+                   figsize=None, log_y=("contact_area_ratio",)):
+    """Real contact area ratio and gap distance vs velocity (Figs. 16-17 of the study).
+
+    Parameters as in :func:`friction_curves`; the area ratio is drawn on a log axis by default.
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+    """
+    _check(ds, variables)
+    fig = _grid(ds, list(variables), hue, col, figsize, set(log_y))
+    fig.suptitle(f"DIK contact mechanics ({ds.attrs.get('closure', 'chapter')} closure), σ0 = {_pressure(ds)}",
+                 fontsize=10, y=1.02)
+    return fig
+
+
+def _pressure(ds):
+    p = ds.attrs.get("pressure")
+    return f"{float(p) / 1e3:g} kPa" if p is not None else "see data"

@@ -1,0 +1,64 @@
+"""Plots of the DIK friction simulation."""
+
+import matplotlib
+
+matplotlib.use("Agg")
+
+import numpy as np  # noqa: E402
+import pytest  # noqa: E402
+import xarray as xr  # noqa: E402
+
+from fricxr import schema  # noqa: E402
+from fricxr.dma.synthetic import busse2010_series  # noqa: E402
+from fricxr.errors import FricxrTypeError, SchemaError  # noqa: E402
+from fricxr.friction import simulate  # noqa: E402
+from fricxr.plot.friction import contact_curves, friction_curves  # noqa: E402
+
+TABLE1 = {"D1": [2.37, 2.39], "D2": [2.14, 2.09], "xi_perp": [310e-6, 430e-6], "xi_par": [2490e-6, 1440e-6],
+          "lambda2": [93.0e-6, 332e-6], "s": [1.251, 1.250]}
+
+
+@pytest.fixture(scope="module")
+def sim():
+    surf = schema.annotate(xr.Dataset({k: ("substrate", v) for k, v in TABLE1.items()},
+                                      coords={"substrate": ["granite", "asphalt"]}))
+    mat = busse2010_series()
+    v = np.logspace(-5, np.log10(3e-2), 40)
+    b = xr.DataArray([70, 27, 7, 6.8, 7.5], dims="filler", coords={"filler": mat.filler})
+    return simulate(mat, surf, v, 12.3e3, b=b, tau0=2e4, vc=1e-3, n=mat.n)
+
+
+def test_friction_curves(sim):
+    fig = friction_curves(sim)
+    axes = np.array(fig.axes).reshape(3, 2)
+    assert axes[0, 0].get_title() == "granite" and axes[0, 1].get_title() == "asphalt"
+    assert axes[-1, 0].get_xlabel() == "velocity [mm/s]"
+    assert axes[0, 0].get_xscale() == "log"
+    assert "Hys" in axes[0, 0].get_ylabel()
+    assert len(axes[2, 1].get_lines()) >= 5
+    x, y = axes[2, 0].get_lines()[0].get_data()
+    np.testing.assert_allclose(x, sim.velocity.values * 1e3)
+    np.testing.assert_allclose(y, sim.mu.sel(substrate="granite").isel(filler=0).values)
+    labels = [t.get_text() for t in axes[0, 1].get_legend().get_texts()]
+    assert labels[0] == "S0K (0 phr)"
+    assert "12.3 kPa" in fig._suptitle.get_text()
+    fig.savefig("/tmp/fricxr_friction_curves.png", dpi=90)
+
+
+def test_contact_curves(sim):
+    fig = contact_curves(sim)
+    axes = np.array(fig.axes).reshape(2, 2)
+    assert axes[0, 0].get_yscale() == "log"
+    assert "%" in axes[0, 0].get_ylabel() and "µm" in axes[1, 0].get_ylabel()
+    x, y = axes[1, 1].get_lines()[0].get_data()
+    np.testing.assert_allclose(y, sim.gap_distance.sel(substrate="asphalt").isel(filler=0).values * 1e6)
+    fig.savefig("/tmp/fricxr_contact_curves.png", dpi=90)
+
+
+def test_single_case_and_errors(sim):
+    fig = friction_curves(sim.isel(filler=2, substrate=0), variables=("mu",))
+    assert len(fig.axes) == 1
+    with pytest.raises(SchemaError, match="missing"):
+        friction_curves(sim, variables=("nope",))
+    with pytest.raises(FricxrTypeError):
+        contact_curves(sim.mu)
