@@ -1,0 +1,181 @@
+"""Plots of surface roughness: profile, height/summit distributions, HDC with the bifractal fit, PSD.
+
+Lengths are shown in mm or µm (display only); HDC and PSD on log-log axes.
+Every function takes the labelled output of :mod:`fricxr.surface` and
+returns the matplotlib Axes it drew on (a new Figure when ``ax`` is None).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from ..errors import FricxrTypeError
+
+__all__ = ["profile", "distributions", "hdc", "psd", "overview"]
+
+_MM, _UM = 1e3, 1e6
+
+
+def _axes(ax, figsize=(6.4, 4.0)):
+    import matplotlib.pyplot as plt
+
+    if ax is None:
+        _, ax = plt.subplots(figsize=figsize, layout="constrained")
+    return ax
+
+
+def _need(ds, names, what):
+    missing = [n for n in names if n not in ds.variables]
+    if missing:
+        raise FricxrTypeError(f"plot.surface.{what}: the data lack {missing}; pass the output of "
+                              f"fricxr.surface.{what if what != 'distributions' else 'fit_s_parameter'}.")
+
+
+def profile(prof, *, line=0, ax=None, x_range=None):
+    """Height [µm] along x [mm] of one line (dropouts left as gaps).
+
+    Parameters
+    ----------
+    prof : xarray.Dataset
+        A ``profile`` (``height`` over ``x``, optionally ``line`` or ``y``).
+    line : int
+        Index of the line (or y row) shown.
+    x_range : (float, float), optional
+        Window [m] along x.
+    """
+    _need(prof, ["height"], "profile")
+    h = prof["height"]
+    for d in h.dims:
+        if d != "x":
+            h = h.isel({d: line})
+    if x_range is not None:
+        h = h.sel(x=slice(*x_range))
+    ax = _axes(ax, (8, 3))
+    ax.plot(h["x"].values * _MM, h.values * _UM, lw=0.6, color="0.2")
+    ax.set_xlabel("x [mm]")
+    ax.set_ylabel("height [µm]")
+    frac = float(np.isnan(h.values).mean())
+    ax.set_title(f"profile ({h.sizes['x']} points, {100 * frac:.1f} % dropouts)", fontsize="medium")
+    return ax
+
+
+def distributions(sfit, *, ax=None):
+    """Height density φ, summit density φ_s and the s-transformed φ (MODEL Eq. 7).
+
+    ``sfit`` is the output of :func:`fricxr.surface.fit_s_parameter` (or of
+    ``summit_height_distribution`` with ``s`` given).
+    """
+    _need(sfit, ["height_pdf", "summit_pdf", "height_pdf_transformed", "z"], "distributions")
+    ax = _axes(ax)
+    z = sfit["z"].values * _UM
+    w = np.diff(z).mean()
+    ax.bar(z, sfit["height_pdf"].values / _UM, width=w, color="C0", alpha=0.35, label="heights φ(z)")
+    ax.step(z, sfit["summit_pdf"].values / _UM, where="mid", color="C3", lw=1.2, label="summits φ_s(z)")
+    s = float(sfit["s"]) if "s" in sfit else sfit["height_pdf_transformed"].attrs.get("s", np.nan)
+    ax.plot(z, sfit["height_pdf_transformed"].values / _UM, color="k", lw=1.5,
+            label=f"s-transform of φ, s = {s:.3f}")
+    if "z_max" in sfit:
+        ax.axvline(float(sfit["z_max"]) * _UM, color="0.5", ls=":", lw=1, label="z_max (fixed point)")
+    ax.set_xlabel("height z [µm]")
+    ax.set_ylabel("probability density [1/µm]")
+    ax.legend(fontsize="small")
+    return ax
+
+
+def hdc(h, fit=None, *, ax=None):
+    """HDC C_z(λ) [µm²] over λ [mm] (log-log) with the bifractal fit and its three regimes.
+
+    Parameters
+    ----------
+    h : xarray.Dataset
+        Output of :func:`fricxr.surface.hdc` (one curve, or ``line`` dims: all drawn thin).
+    fit : xarray.Dataset, optional
+        Output of :func:`fricxr.surface.fit_bifractal` or ``fit_monofractal``.
+    """
+    _need(h, ["hdc", "lag"], "hdc")
+    ax = _axes(ax)
+    lag = h["lag"].values * _MM
+    c = h["hdc"]
+    rows = c.values.reshape(-1, c.sizes["lag"]) if c.ndim > 1 else c.values[None, :]
+    for i, r in enumerate(rows):
+        ax.loglog(lag, r * _UM**2, "o", ms=3, color="C0", alpha=1 if len(rows) == 1 else 0.4,
+                  label="measured" if i == 0 else None)
+    if fit is not None:
+        _need(fit, ["hdc_fit", "D1", "xi_perp", "xi_par"], "fit_bifractal")
+        ax.loglog(fit["lag"].values * _MM, fit["hdc_fit"].values * _UM**2, color="k", lw=1.5, label="fit")
+        xi, x0, x1 = float(fit["xi_par"]) * _MM, lag[0], lag[-1]
+        bi = "lambda2" in fit
+        l2 = float(fit["lambda2"]) * _MM if bi else x0
+        regimes = [(x0, l2, "micro", f"D2 = {float(fit['D2']):.3f}" if bi else None, "C2"),
+                   (l2, xi, "meso", f"D1 = {float(fit['D1']):.3f}", "C1"),
+                   (xi, x1, "macro", f"ξ⊥ = {float(fit['xi_perp']) * _UM:.3g} µm", "C7")]
+        for a, b, name, text, colour in regimes:
+            if text is None or b <= a:
+                continue
+            ax.axvspan(max(a, x0), min(b, x1), color=colour, alpha=0.12, lw=0)
+            ax.text(np.sqrt(max(a, x0) * min(b, x1)), 0.04, f"{name}\n{text}", transform=ax.get_xaxis_transform(),
+                    ha="center", va="bottom", fontsize="small")
+        if bi:
+            text = f"{l2:.3g} mm" if l2 >= 1 else f"{l2 * 1e3:.3g} µm"
+            ax.axvline(l2, color="C2", ls="--", lw=1, label=f"λ2 = {text}")
+        ax.axvline(xi, color="C1", ls="--", lw=1, label=f"ξ∥ = {xi:.3g} mm")
+    ax.set_xlabel("lag λ [mm]")
+    ax.set_ylabel("C_z(λ) [µm²]")
+    ax.legend(fontsize="small", loc="upper left")
+    return ax
+
+
+def _log_binned(q, c, per_decade):
+    edges = np.logspace(np.log10(q[0]), np.log10(q[-1]) + 1e-12, int(np.log10(q[-1] / q[0]) * per_decade) + 2)
+    idx = np.digitize(q, edges)
+    keep = [i for i in np.unique(idx) if np.sum(idx == i) > 0]
+    return (np.array([np.exp(np.mean(np.log(q[idx == i]))) for i in keep]),
+            np.array([np.mean(c[idx == i]) for i in keep]))
+
+
+def psd(spectrum, *, ax=None, model=None, label="measured", per_decade=10):
+    """One-sided PSD C(q) [µm²·mm] over q [1/mm] (log-log), optionally with a model curve.
+
+    Parameters
+    ----------
+    spectrum : xarray.Dataset
+        Output of :func:`fricxr.surface.psd`.
+    model : (array, array), optional
+        ``(q [1/m], C [m^3])`` drawn as a line (e.g. the designed spectrum of a synthetic profile).
+    per_decade : int or None
+        Also draw the average over log-spaced bins (this many per decade).
+    """
+    _need(spectrum, ["psd", "wavenumber"], "psd")
+    ax = _axes(ax)
+    q = spectrum["wavenumber"].values / _MM
+    c = spectrum["psd"]
+    rows = c.values.reshape(-1, c.sizes["wavenumber"]) if c.ndim > 1 else c.values[None, :]
+    for i, r in enumerate(rows):
+        ax.loglog(q, r * _UM**2 * _MM, lw=0.5, color="C0", alpha=0.5, label=label if i == 0 else None)
+        if per_decade:
+            ok = np.isfinite(r) & (r > 0)
+            qb, cb = _log_binned(q[ok], r[ok], per_decade)
+            ax.loglog(qb, cb * _UM**2 * _MM, "o-", ms=3, lw=1, color="C3",
+                      label=f"log-bin mean ({per_decade}/decade)" if i == 0 else None)
+    if model is not None:
+        ax.loglog(np.asarray(model[0]) / _MM, np.asarray(model[1]) * _UM**2 * _MM, color="k", lw=1.5, label="model")
+    ax.set_xlabel("wavenumber q = 2π/λ [1/mm]")
+    ax.set_ylabel("C(q) [µm²·mm]")
+    ax.set_title(f"one-sided PSD, ∫C dq = σ² ({spectrum['psd'].attrs.get('window', '')} window)", fontsize="medium")
+    ax.legend(fontsize="small")
+    return ax
+
+
+def overview(prof, h, fit, spectrum, sfit=None, *, figsize=(12, 8)):
+    """Four panels: profile, distributions (if ``sfit``), HDC with fit, PSD. Returns the Figure."""
+    import matplotlib.pyplot as plt
+
+    fig, axs = plt.subplots(2, 2, figsize=figsize, layout="constrained")
+    profile(prof, ax=axs[0, 0])
+    if sfit is not None:
+        distributions(sfit, ax=axs[0, 1])
+    else:
+        axs[0, 1].set_axis_off()
+    hdc(h, fit, ax=axs[1, 0])
+    psd(spectrum, ax=axs[1, 1])
+    return fig
