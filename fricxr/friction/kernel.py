@@ -301,7 +301,7 @@ OUTPUTS = ("lambda_min", "gap_distance", "penetration_depth", "t", "t_s", "conta
 def friction_kernel(velocity, pressure, D1, D2, xi_perp, xi_par, lambda2, s, sigma_hd, zmax_hat,
                     b, tau0, vc, modulus_ratio, n, ln_aT, modulus, gw, *, s_exponents=(1.5, 1.5),
                     penetration="nominal", lambda_floor=1e-9, resolution=1e-6, scan_per_decade=20,
-                    hysteresis_per_decade=64, frequency_range=(0.0, np.inf), engine="numba"):
+                    hysteresis_per_decade=64, frequency_range=(0.0, np.inf), engine="numba", closure=None):
     """DIK friction at P points (flat arrays), MODEL.md §4.6 steps 1-8, §5, §6, §7.
 
     ``engine`` = 'numba' (default) runs the Eq. (11) solve and the Eq. (9)
@@ -322,7 +322,15 @@ def friction_kernel(velocity, pressure, D1, D2, xi_perp, xi_par, lambda2, s, sig
     shift = (s - 1.0) * zmax_hat  # F^(s)_n(t_s) = F_n(t_s - shift), MODEL.md §2.9
     # step 2: load balance sigma0 = K_L s^((2a-b)/3) r E_xi F_3/2(t_s)   (§4.5, A10)
     log_target = np.log(pressure) - np.log(geo.K_L) - (2 * a_exp - b_exp) / 3.0 * ln_s - np.log(r) - ln_E_xi
-    t_sh, no_contact = solve_load_balance(log_target, gw)
+    if closure is None:
+        t_sh, no_contact = solve_load_balance(log_target, gw)
+    else:
+        surf = {"D1": D1, "D2": D2, "xi_perp": xi_perp, "xi_par": xi_par, "lambda2": lambda2, "s": s,
+                "sigma_hd": sigma_hd}
+        d_user = np.broadcast_to(np.asarray(closure(pressure, np.exp(ln_E_xi), surf), dtype=float), pressure.shape)
+        t_raw = d_user / sigma_shd - shift
+        no_contact = ~np.isfinite(t_raw) | (t_raw < gw.t_low) | (t_raw > gw.t_high)
+        t_sh = np.clip(np.nan_to_num(t_raw, nan=gw.t_high), gw.t_low, gw.t_high)
     t_s = t_sh + shift
     d = t_s * sigma_shd
     t = d / sigma_hd

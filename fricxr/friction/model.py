@@ -160,7 +160,7 @@ def _mode_hat(emp):
 
 
 def _run_kernel(velocity, pressure, D1, D2, xi_perp, xi_par, lambda2, s, sigma_hd, zmax_hat, b, tau0, vc, R, n,
-                ln_aT, ln_abs, ln_loss, *, gw, x0, step, options, frequency_range):
+                ln_aT, ln_abs, ln_loss, *, gw, x0, step, options, frequency_range, closure):
     lead = np.broadcast_shapes(*(np.shape(a) for a in (velocity, pressure, D1, D2, xi_perp, xi_par, lambda2, s,
                                                           sigma_hd, zmax_hat, b, tau0, vc, R, n, ln_aT)),
                                ln_abs.shape[:-1])
@@ -176,7 +176,8 @@ def _run_kernel(velocity, pressure, D1, D2, xi_perp, xi_par, lambda2, s, sigma_h
                              lambda_floor=options["lambda_floor"], resolution=options["resolution"],
                              scan_per_decade=options["scan_per_decade"],
                              hysteresis_per_decade=options["hysteresis_per_decade"],
-                             frequency_range=frequency_range, engine=options["engine"])
+                             frequency_range=frequency_range, engine=options["engine"],
+                             closure=None if closure == "chapter" else closure)
     return tuple(res[name].reshape(lead) for name in _k.OUTPUTS)
 
 
@@ -221,8 +222,15 @@ def simulate(material, surface, velocity, pressure, b=1.0, tau0=None, vc=None, m
     heights : array_like, DataArray or profile Dataset, optional
         Measured heights: the empirical Greenwood-Williamson functions (MODEL.md §2.9) replace
         the Gaussian ones and sigma_hd becomes their std (unless ``surface`` gives it).
-    closure : {'chapter'}
-        Closure for the gap distance (A10/A28): the implied load balance of §4.5.
+    closure : 'chapter' or callable
+        Closure for the gap distance (A10/A28).  'chapter': the implied load balance of §4.5
+        (Eq. 13 then holds to machine precision).  A callable
+        ``closure(pressure, modulus, surface) -> d [m]`` (numpy, broadcasting; ``modulus`` =
+        |E*(2 pi v/xi_par)| [Pa], ``surface`` a dict of D1, D2, xi_perp, xi_par, lambda2, s,
+        sigma_hd arrays) supplies another load-gap relation, e.g. an exact-elastic mean
+        separation (MODEL.md §15); steps 5-8 of §4.6 are unchanged and ``eq13_residual``
+        reports how far Eq. (13) is then violated.  The built-in 'elastic' closure of A28 is
+        not implemented.
     s_exponents : (float, float)
         Exponents a, b of s in the denominators of Eqs. (11) and (14) (A10; (1.5, 1.5) as printed,
         (-1.5, 1.5) is the GW alternative with s^{3/2} in the numerator of Eq. 11).
@@ -244,27 +252,28 @@ def simulate(material, surface, velocity, pressure, b=1.0, tau0=None, vc=None, m
         shear_strength [Pa], mu_hys, mu_adh, mu [1], eq13_residual [1], ``flags`` (bit mask,
         CF flag_masks/flag_meanings) and one boolean ``flag_<name>`` per flag; options in attrs.
     """
-    options = dict(DEFAULT_OPTIONS, closure=closure, s_exponents=tuple(float(x) for x in s_exponents),
+    options = dict(DEFAULT_OPTIONS, closure=closure if isinstance(closure, str) else "user",
+                   s_exponents=tuple(float(x) for x in s_exponents),
                    penetration=penetration, z_max=z_max, lambda_floor=float(lambda_floor),
                    resolution=float(resolution), scan_per_decade=int(scan_per_decade),
                    hysteresis_per_decade=int(hysteresis_per_decade), table_per_decade=int(table_per_decade),
                    engine=engine)
     if engine not in ("numba", "numpy"):
         raise ModelError(f"engine={engine!r}: use 'numba' or 'numpy'.")
-    if closure != "chapter":
-        raise ModelError(f"closure={closure!r}: only the chapter's implied load balance ('chapter', MODEL.md §4.5) "
-                         "is implemented; the 'elastic' closure of A28 is not available yet.")
+    if not (closure == "chapter" or callable(closure)):
+        raise ModelError(f"closure={closure!r}: use 'chapter' (the implied load balance, MODEL.md §4.5) or a callable "
+                         "closure(pressure, modulus, surface) -> gap distance [m]; a built-in 'elastic' closure (A28) "
+                         "is not implemented.")
     if penetration not in ("nominal", "conditional", "summit"):
         raise ModelError(f"penetration={penetration!r}: use 'nominal' (default, A9), 'conditional' or 'summit'.")
-    if not (0 < lambda_floor < resolution or lambda_floor > 0):
-        raise ModelError("lambda_floor must be positive [m].")
+    if not lambda_floor > 0:
+        raise ModelError(f"lambda_floor={lambda_floor}: the numerical floor of lambda_min must be positive [m].")
     prony = as_prony(material)
     surf = _surface_inputs(surface)
     v = _as_da(velocity, "velocity", dim="velocity")
-    _check(~(_finite_values(v) > 0) if _finite_values(v).size else True,
+    _check(~(np.asarray(v.values, dtype=float) > 0) | ~np.isfinite(np.asarray(v.values, dtype=float)),
            "velocity: sliding velocities must be positive and finite [m/s]; zero or negative values have no "
            "excitation frequency (omega = 2 pi v/lambda).")
-    _check(np.asarray(v.values, dtype=float) <= 0, "velocity: sliding velocities must be positive [m/s].")
     p = _as_da(pressure, "pressure")
     _check(~(np.asarray(p.values, dtype=float) > 0), "pressure: the nominal pressure must be positive [Pa].")
     b_da = _as_da(b, "b")
@@ -315,7 +324,7 @@ def simulate(material, surface, velocity, pressure, b=1.0, tau0=None, vc=None, m
         return xr.apply_ufunc(
             _run_kernel, *a, input_core_dims=core, output_core_dims=[[]] * len(_k.OUTPUTS),
             kwargs=dict(gw=gw, x0=table.attrs["ln_omega0"], step=table.attrs["ln_omega_step"], options=options,
-                        frequency_range=fr),
+                        frequency_range=fr, closure=closure),
             dask="parallelized", output_dtypes=[float] * (len(_k.OUTPUTS) - 1) + [np.int32], vectorize=False)
 
     if isinstance(gw_obj, dict):
@@ -343,7 +352,8 @@ def simulate(material, surface, velocity, pressure, b=1.0, tau0=None, vc=None, m
                                       ...))
     attrs = {
         "model": "DIK/Klueppel rubber friction (Busse, Le Gal, Klueppel 2010), MODEL.md sections 4-7",
-        "closure": closure, "s_exponent_eq11": options["s_exponents"][0], "s_exponent_eq14": options["s_exponents"][1],
+        "closure": closure if isinstance(closure, str) else f"user: {getattr(closure, '__name__', repr(closure))}",
+        "s_exponent_eq11": options["s_exponents"][0], "s_exponent_eq14": options["s_exponents"][1],
         "penetration_depth_definition": penetration, "z_max": str(z_max),
         "height_distribution": "empirical" if gw_obj is not None else "gaussian",
         "modulus_conversion": "E = 3G (A26)" if prony.attrs["deformation"] == "shear" else "tensile (E) as given",

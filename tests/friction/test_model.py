@@ -291,3 +291,27 @@ def test_empirical_heights_close_to_gaussian(dik_series, dik_surfaces, dik_veloc
     np.testing.assert_allclose(emp.contact_area_ratio.values, ref.contact_area_ratio.values, rtol=2e-2)
     np.testing.assert_allclose(emp.mu_hys.values, ref.mu_hys.values, rtol=3e-2)
     assert float(abs(emp.eq13_residual).max()) < 1e-10
+
+
+def test_user_closure(dik_series, dik_surfaces, dik_velocity, base):
+    # a closure that returns the chapter's own gap reproduces the default exactly (Eq. 13 still holds)
+    def chapter_gap(pressure, modulus, surface):
+        from fricxr.friction.kernel import GaussianGW, solve_load_balance
+        r = surface["xi_perp"] / surface["xi_par"]
+        lt = np.log(pressure / (geo.K_L * surface["s"] ** 0.5 * r * modulus))
+        t_s, _ = solve_load_balance(lt, GaussianGW())
+        return t_s * surface["sigma_hd"] / surface["s"]
+
+    a = simulate(dik_series, dik_surfaces, dik_velocity, P0, closure=chapter_gap)
+    np.testing.assert_allclose(a.gap_distance.values, base.gap_distance.values, rtol=1e-10)
+    np.testing.assert_allclose(a.mu_hys.values, base.mu_hys.values, rtol=1e-9)
+    assert float(abs(a.eq13_residual).max()) < 1e-9
+    assert a.attrs["closure"] == "user: chapter_gap"
+
+    # a stiffer (larger) gap: Eq. 13 no longer holds and its residual is reported
+    b = simulate(dik_series, dik_surfaces, dik_velocity, P0, closure=lambda p, e, s: 1.5 * s["sigma_hd"])
+    np.testing.assert_allclose(b.t.values, 1.5)
+    assert float(abs(b.eq13_residual).min()) > 1e-3
+    assert np.all(np.isfinite(b.mu_hys))
+    with pytest.raises(ModelError, match="closure"):
+        simulate(dik_series, dik_surfaces, dik_velocity, P0, closure="elastic")
