@@ -315,3 +315,25 @@ def test_user_closure(dik_series, dik_surfaces, dik_velocity, base):
     assert np.all(np.isfinite(b.mu_hys))
     with pytest.raises(ModelError, match="closure"):
         simulate(dik_series, dik_surfaces, dik_velocity, P0, closure="elastic")
+
+
+def test_tabulated_master_curve_goes_through_fit_prony(dik_surfaces, dik_velocity):
+    pytest.importorskip("fricxr.dma.mastercurve")
+    from fricxr import schema
+    mat = synthetic_compound(450.0, 0.6, 1.2e6)
+    f = np.logspace(-4, 9, 131)
+    st, lo = prony_moduli(2 * np.pi * f, mat.relaxation_time.values, mat.relaxation_strength.values,
+                          float(mat.equilibrium_modulus))
+    master = schema.master_curve(f, st, lo, reference_temperature=20.0)
+    a = simulate(master, dik_surfaces, dik_velocity, P0)
+    b = simulate(mat, dik_surfaces, dik_velocity, P0)
+    for k, tol in (("gap_distance", 1e-3), ("contact_area_ratio", 1e-3), ("lambda_min", 3e-3), ("mu_hys", 3e-3)):
+        assert float(abs(a[k] / b[k] - 1).max()) < tol, k
+    # the same master curve cut at 1 kHz: points needing higher frequencies are flagged as extrapolated
+    cut = master.sel(frequency=slice(None, 1e3))
+    with pytest.warns(ExtrapolationWarning):
+        c = simulate(cut, dik_surfaces, dik_velocity, P0)
+    f_max = 2 * np.pi * c.velocity / c.lambda_min / (2 * np.pi)
+    expected = (f_max > float(cut.frequency.max()) * (1 + 1e-9)).transpose(*c.flag_master_curve_extrapolated.dims)
+    assert bool(expected.any()) and not bool(expected.all())
+    np.testing.assert_array_equal(c.flag_master_curve_extrapolated.values, expected.values)
