@@ -1,1 +1,26 @@
-"""fricxr.plot"""
+"""Plots of every stage; each function takes labelled fricxr data and returns matplotlib Axes or a Figure.
+
+* :mod:`fricxr.plot.dma` — isotherms before/after shifting, shift factors with WLF/Arrhenius,
+  vertical shifts, master curves, relaxation spectrum.
+* :mod:`fricxr.plot.surface` — profile, height/summit distributions, HDC with the bifractal fit, PSD.
+* :mod:`fricxr.plot.friction` — μ(v) and contact quantities of a simulation.
+* :mod:`fricxr.plot.fit` — measured vs simulated friction with residual panels.
+
+Axes show display units (µm, mm/s, MPa); the data stay SI.
+"""
+
+from __future__ import annotations
+
+import importlib
+
+_MODULES = ("dma", "surface", "friction", "fit")
+
+
+def __getattr__(name):
+    if name in _MODULES:
+        return importlib.import_module(f".{name}", __name__)
+    raise AttributeError(f"module 'fricxr.plot' has no attribute {name!r}")
+
+
+def __dir__():
+    return sorted(set(globals()) | set(_MODULES))
