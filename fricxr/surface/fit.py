@@ -35,6 +35,12 @@ def _one(lag, value, names, kernel, model, lag_min, lag_max):
         if p.vary and (np.isclose(p.value, p.min, rtol=1e-6) or np.isclose(p.value, p.max, rtol=1e-6)):
             warnings.warn(f"fit: parameter {k} = {p.value:.4g} sits at its bound; the HDC range "
                           f"[{used[0]:.3g}, {used[-1]:.3g}] m may not contain that regime.", FitWarning, stacklevel=4)
+    poor = [k for k in names if result.params[k].stderr is not None
+            and abs(result.params[k].stderr) > 0.5 * abs(result.params[k].value)]
+    if poor or not all(result.params[k].stderr is not None for k in names):
+        warnings.warn(f"fit: {poor or 'the covariance'} poorly determined (standard error above half the value "
+                      "or not estimable); a scaling range is probably too short or missing in "
+                      f"[{used[0]:.3g}, {used[-1]:.3g}] m — compare with fit_monofractal.", FitWarning, stacklevel=4)
     if "lambda2" in names and not ds["lambda2"] < ds["xi_par"]:
         warnings.warn("fit_bifractal: lambda2 >= xi_par; the HDC shows no second scaling range "
                       "(use fit_monofractal).", FitWarning, stacklevel=4)

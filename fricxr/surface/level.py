@@ -8,11 +8,13 @@ high-pass would change ξ∥ and ξ⊥).
 
 from __future__ import annotations
 
+import warnings
+
 import numpy as np
 import xarray as xr
 
 from .. import schema
-from ..errors import SchemaError
+from ..errors import DataQualityWarning, SchemaError
 from ._common import dask_kwargs, height_of
 
 
@@ -42,7 +44,11 @@ def detrend_lines(z, x):
     xc = x - x.mean()  # conditioning only
     n = w.sum(axis=-1, keepdims=True).astype(float)
     if np.any(n < 2):
-        raise SchemaError("level: a line has fewer than two valid points; drop it before levelling.")
+        warnings.warn(f"level: {int(np.sum(n < 2))} line(s) have fewer than two valid points; they are left "
+                      "all NaN (drop them with ds.dropna('line', how='all')).", DataQualityWarning, stacklevel=2)
+        w = w & (n >= 2)
+        zf = np.where(w, z, 0.0)
+        n = np.maximum(n * (n >= 2), 1.0)
     sx = (w * xc).sum(axis=-1, keepdims=True)
     sz = zf.sum(axis=-1, keepdims=True)
     mx, mz = sx / n, sz / n

@@ -155,7 +155,7 @@ def psd(profile, *, window: str | None = "hann", dropouts: str = "interpolate", 
         rest = [d for d in power.dims if d != "wavenumber"]
         value = power.sum(rest) / U.sum(rest)
     else:
-        value = power / U
+        value = power / U.where(U > 0)   # a line without valid points stays NaN
     value = value.rename("psd").assign_coords(
         wavenumber=("wavenumber", q, {"units": "1/m", "long_name": "wavenumber q = 2 pi / wavelength"}))
     out = xr.Dataset({"psd": schema.set_attrs(value, "psd", convention="one-sided, integral over q = variance",

@@ -38,6 +38,7 @@ def test_hdc_exact_on_real_dropouts(levelled):
     assert np.allclose(h["hdc"].values[sel], ref, rtol=1e-12)
 
 
+@pytest.mark.filterwarnings("ignore::fricxr.errors.FitWarning")
 def test_descriptors(levelled):
     for key, p in levelled.items():
         h = S.hdc(p)
@@ -68,3 +69,12 @@ def test_hdc_twice_surfacetopography_acf(levelled):
     r, acf = t.autocorrelation_from_profile(resampling_method=None, reliable=False)
     h = S.hdc(p, lags=r[1:2000])
     assert np.allclose(h["hdc"].values, 2 * np.asarray(acf[1:2000]), rtol=1e-6)
+
+
+def test_flat_meso_range_is_flagged(levelled):
+    from fricxr.errors import FitWarning
+    # station 0: above λ2 ≈ 5 mm the HDC barely rises (D1 ≈ 2.93) and reaches no plateau by L/4,
+    # so ξ∥ and ξ⊥ of the three-regime model are not determined; the fit says so
+    with pytest.warns(FitWarning, match="poorly determined"):
+        fit = S.fit_bifractal(S.hdc(levelled["0"]))
+    assert float(fit["D1"]) > 2.85

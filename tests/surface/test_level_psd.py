@@ -119,3 +119,18 @@ def test_velocity_frame_of_model_psd_is_eq5():
     C = v * xi_par**2 * S_model
     S = to_velocity_frame(xr.Dataset({"psd": ("wavenumber", C)}, coords={"wavenumber": q}), v, xi_par)
     assert np.allclose(S.values, S_model, rtol=1e-13)
+
+
+def test_empty_line_in_a_stack_stays_nan():
+    from fricxr.errors import DataQualityWarning
+    rng = np.random.default_rng(5)
+    z = np.cumsum(rng.standard_normal((3, 256)), axis=1) * 1e-6
+    z[1] = np.nan
+    p = schema.profile(z, dx=1e-6)
+    with pytest.warns(DataQualityWarning, match="fewer than two"):
+        lv = level(p)
+    assert np.isnan(lv["height"].values[1]).all() and np.isfinite(lv["height"].values[[0, 2]]).all()
+    per_line = psd(lv, average=False)["psd"].values
+    assert np.isnan(per_line[1]).all() and np.isfinite(per_line[[0, 2]]).all()
+    pooled = psd(lv)["psd"].values
+    assert np.isfinite(pooled).all()
