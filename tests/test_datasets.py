@@ -71,8 +71,8 @@ def test_real_files():
     assert ares.attrs["source_sha256"].startswith("4a2d1d4a")
     ep = datasets.load("eplexor_raw")
     assert ep.sizes == {"temperature": 21, "frequency": 10} and ep.attrs["deformation"] == "tensile"
-    with pytest.warns(DataQualityWarning):
-        cap = datasets.load("captif_station0")
+    cap = datasets.load("captif_station0")
+    assert cap.attrs["uniform_grid"] == 1
     assert cap.attrs["trim_start"] == pytest.approx(62.32e-3) and cap.attrs["trim_end"] == pytest.approx(1.870388)
     with pytest.warns(DataQualityWarning):
         dk = datasets.load("dektak")
@@ -82,11 +82,24 @@ def test_real_files():
     assert datasets.load("eplexor_master").attrs["reference_temperature"] == 25.0
 
 
+def test_virtual_lab_is_labelled_synthetic():
+    for name in ("virtual_lab_dma", "virtual_lab_profiles", "virtual_lab_friction"):
+        ds = datasets.load(name)
+        assert ds.attrs["synthetic"] == 1 and "SYNTHETIC" in ds.attrs["data_origin"], name
+    dma = datasets.load("virtual_lab_dma")
+    assert dma.sizes == {"filler": 5, "temperature": 23, "frequency": 13}
+    assert float(dma.true_log_aT.sel(temperature=40.0)) == pytest.approx(-0.6924, abs=1e-4)  # MODEL.md 3.2
+    fr = datasets.load("virtual_lab_friction")
+    assert bool(fr.mu.sel(filler=0.0, substrate="asphalt").isnull().all())  # no Table 4 value
+    assert float(fr.true_b.sel(filler=40.0, substrate="granite")) == 7.0
+
+
 def test_bundled_files_have_license_and_are_packaged():
     """Every bundled file ships (pyproject package-data patterns) with LICENSE and SOURCE.md beside it."""
     tomllib = pytest.importorskip("tomllib")  # Python >= 3.11
     cfg = tomllib.loads((REPO / "pyproject.toml").read_text())
-    patterns = cfg["tool"]["setuptools"]["package-data"]["fricxr.bundled"]
+    package_data = cfg["tool"]["setuptools"]["package-data"]
+    packages = cfg["tool"]["setuptools"]["packages"]
     root = REPO / "datasets"
     rels = [spec[0] for spec in datasets._FILES.values()] + [spec[0] for spec in datasets._TABLES.values()]
     rels += ["SOURCE.md"]
@@ -97,7 +110,10 @@ def test_bundled_files_have_license_and_are_packaged():
         rels += [f"{folder}/{lic[0]}", f"{folder}/SOURCE.md"]
     for rel in rels:
         assert (root / rel).is_file(), rel
-        assert any(fnmatch.fnmatch(rel, pat) for pat in patterns), rel
+        folder, _, name = rel.rpartition("/")
+        package = "fricxr.bundled" + (f".{folder}" if folder else "")
+        assert package in packages, package
+        assert any(fnmatch.fnmatch(name, pat) for pat in package_data[package]), rel
 
 
 def test_bundled_bytes_exact():

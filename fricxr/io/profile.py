@@ -43,7 +43,7 @@ PLATE_BUFFER_MM = 2.0
 def read_profile(path, format: str | None = None, *, x_unit: str | None = None, height_unit: str | None = None,
                  trim_plates: bool = True, plate_threshold: float = PLATE_THRESHOLD_MM,
                  plate_buffer: float = PLATE_BUFFER_MM, resample: bool = False,
-                 uniform_rtol: float = 0.01, encoding: str | None = None) -> xr.Dataset:
+                 uniform_rtol: float = 0.05, encoding: str | None = None) -> xr.Dataset:
     """Read a line profile into a ``profile`` Dataset.
 
     Parameters
@@ -65,7 +65,10 @@ def read_profile(path, format: str | None = None, *, x_unit: str | None = None, 
         and the non-uniformity is reported (``attrs['uniform_grid'] = 0`` and a
         :class:`~fricxr.DataQualityWarning`).
     uniform_rtol : float
-        Spacing counts as uniform when max |dx - mean dx| <= uniform_rtol * mean dx.
+        The grid counts as uniform when no position deviates from the uniform grid
+        x0 + i·dx by more than ``uniform_rtol * dx`` (positions rounded in the export,
+        like CAPTIF's 37/38 µm steps, stay uniform; Dektak's 0.1 µm rounding of a
+        0.156 µm step does not).
 
     Returns
     -------
@@ -337,9 +340,9 @@ def _build(p, x, h, lines, attrs, resample, rtol):
     if np.any(dx <= 0):
         raise SchemaError(f"{p}: x is not increasing; the reader sorts positions, so this indicates repeated x values.")
     mean_dx = (x[-1] - x[0]) / (n - 1)
-    uniform = bool(np.max(np.abs(dx - mean_dx)) <= rtol * mean_dx)
-    attrs = dict(attrs)
     deviation = float(np.max(np.abs(x - (x[0] + mean_dx * np.arange(n)))))
+    uniform = bool(deviation <= rtol * mean_dx)
+    attrs = dict(attrs)
     attrs.update(dx=float(mean_dx), dx_min=float(dx.min()), dx_max=float(dx.max()), uniform_grid=int(uniform),
                  max_grid_deviation=deviation)
     nan_frac = float(np.mean(np.isnan(height)))

@@ -12,8 +12,18 @@ from fricxr.io import find_plates, read_profile, read_topography
 
 
 def _captif(captif, station, **kw):
-    with pytest.warns(DataQualityWarning, match="not uniform"):
+    import warnings
+
+    with warnings.catch_warnings():
+        # positions are rounded to 1 um (37/38 um steps, <= 2 % of dx off a uniform grid): uniform
+        warnings.simplefilter("error", DataQualityWarning)
         return read_profile(captif / f"20211011_aylesbury_dec_station_{station}.dat", **kw)
+
+
+def test_captif_rounded_positions_count_as_uniform(station0):
+    assert station0.attrs["uniform_grid"] == 1
+    assert 0 < station0.attrs["max_grid_deviation"] < 0.05 * station0.attrs["dx"]
+    assert station0.attrs["dx_min"] < station0.attrs["dx_max"]  # the rounding is still visible
 
 
 @pytest.fixture(scope="module")

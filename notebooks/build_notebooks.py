@@ -1,0 +1,244 @@
+"""Write the tutorial notebooks of notebooks/ (outputs stripped).
+
+    python notebooks/build_notebooks.py
+
+The notebooks are plain code and markdown cells kept here, so that a change of
+API is one edit; tests/test_notebooks.py executes them.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import nbformat
+from nbformat.v4 import new_code_cell, new_markdown_cell, new_notebook
+
+HERE = Path(__file__).resolve().parent
+
+
+def md(text):
+    return new_markdown_cell(text.strip())
+
+
+def code(text):
+    return new_code_cell(text.strip())
+
+
+SETUP = code("""
+import warnings
+import numpy as np
+import xarray as xr
+import matplotlib
+import matplotlib.pyplot as plt
+import fricxr
+""")
+
+DMA = [
+    md("""
+# 1 · DMA sweeps to a master curve
+
+From temperature/frequency sweeps to shift factors, WLF and Arrhenius laws, a
+master curve, its Prony representation, the Williams–Ferry relaxation spectrum,
+its flank slope *m* and the adhesion exponent *n* (MODEL.md §3). Two data sets:
+a real TA ARES-G2 export (shear, an acrylic adhesive, through its glass
+transition) and the **synthetic** virtual-laboratory S4K compound.
+"""),
+    SETUP,
+    md("## A real instrument file\nThe reader masks the one negative loss-modulus point with a warning instead of dropping it."),
+    code("""
+with warnings.catch_warnings(record=True) as caught:
+    warnings.simplefilter("always")
+    ares = fricxr.datasets.load("ares_3m468mp")
+print([str(w.message)[:120] for w in caught if issubclass(w.category, fricxr.DataQualityWarning)][:1])
+ares
+"""),
+    code("""
+shifts = fricxr.dma.shift_factors(ares, reference_temperature=20.0)
+wlf = fricxr.dma.fit_wlf(shifts, temperature_range=(0, 150))
+print(f"WLF at 20 degC: C1 = {float(wlf.C1):.2f} ± {float(wlf.C1_stderr):.2f}, C2 = {float(wlf.C2):.1f} ± {float(wlf.C2_stderr):.1f} K")
+shifts[["log_aT", "log_aT_stderr", "overlap_residual"]].to_dataframe().head()
+"""),
+    code("""
+master = fricxr.dma.master_curve(ares, shifts)
+prony = fricxr.dma.fit_prony(master)
+fricxr.plot.dma.master_curves(master, representation=prony);
+"""),
+    md("## The synthetic S4K compound: vertical shifts and the spectrum slope"),
+    code("""
+lab = fricxr.datasets.load("virtual_lab_dma")
+s4k = lab.sel(filler=40.0)[["storage_modulus", "loss_modulus"]]
+shifts4 = s4k.fricxr.shift_factors(20.0, vertical=True)      # accessor = fricxr.dma.shift_factors(s4k, ...)
+print("generating A_b' = 60 K, A_b'' = 120 K; recovered:",
+      round(shifts4.attrs["arrhenius_slope_storage"], 1), round(shifts4.attrs["arrhenius_slope_loss"], 1))
+rms = float(np.sqrt(((shifts4.log_aT - lab.true_log_aT) ** 2).mean()))
+print(f"log aT rms error against the generating law: {rms:.4f} decades")
+"""),
+    code("""
+master4 = fricxr.dma.master_curve(s4k, shifts4)
+spectrum = fricxr.dma.relaxation_spectrum(master4)
+m = fricxr.dma.spectrum_slope(spectrum)
+n = fricxr.dma.adhesion_exponent(m)
+print(f"m = {float(m):.3f}, n = {float(n):.3f}; E_inf/E_0 (T-sweep) = {float(fricxr.dma.modulus_ratio(s4k)):.0f}")
+fricxr.plot.dma.relaxation_spectrum(spectrum, slope=m);
+"""),
+    md("Everything is a labelled Dataset with units, so it archives to netCDF and comes back unchanged:"),
+    code("""
+fricxr.io.to_netcdf(shifts4, "shifts_s4k.nc")
+back = fricxr.open_dataset("shifts_s4k.nc")
+xr.testing.assert_identical(back, shifts4)
+back.log_aT.attrs
+"""),
+]
+
+SURFACE = [
+    md("""
+# 2 · A profile to roughness descriptors
+
+Levelling, the exact height-difference correlation (HDC) with laser dropouts,
+the PSD, the bifractal fit (D1, D2, ξ⊥, ξ∥, λ2) and the summit parameter *s*
+(MODEL.md §2), on a real CAPTIF road profile and on a **synthetic** granite-like
+profile with known descriptors.
+"""),
+    SETUP,
+    code("""
+road = fricxr.datasets.load("captif_station0")
+print(road.attrs["trim_message"])
+print(f"dropouts kept as NaN: {100 * float(road.height.isnull().mean()):.1f} %")
+levelled = fricxr.surface.level(road)
+fricxr.plot.surface.profile(levelled);
+"""),
+    code("""
+h = fricxr.surface.hdc(levelled)          # exact sums over valid pairs only
+fit = fricxr.surface.fit_bifractal(h)
+for k in ("D1", "D2", "xi_perp", "xi_par", "lambda2"):
+    print(f"{k:8s} = {float(fit[k]):.4g} ± {float(fit[k + '_stderr']):.2g}")
+fricxr.plot.surface.hdc(h, fit);
+"""),
+    code("""
+spec = fricxr.surface.psd(levelled)
+fricxr.plot.surface.psd(spec);
+"""),
+    md("## Recovering known descriptors\nA synthetic profile with the chapter's granite descriptors (Table 1):"),
+    code("""
+table1 = fricxr.datasets.load("busse2010_surfaces").sel(substrate="granite")
+synthetic = fricxr.surface.synthetic_profile(float(table1.D1), float(table1.D2), float(table1.xi_perp),
+                                             float(table1.xi_par), float(table1.lambda2), n=2**15, dx=2e-6, seed=1, lines=3)
+got = synthetic.fricxr.level().fricxr.hdc().fricxr.fit_bifractal()
+print(xr.Dataset({"recovered": got[["D1", "D2", "xi_perp", "xi_par", "lambda2"]].to_array(),
+                  "Table 1": table1[["D1", "D2", "xi_perp", "xi_par", "lambda2"]].to_array()}).to_dataframe())
+"""),
+    code("""
+sfit = fricxr.surface.fit_s_parameter(fricxr.surface.level(synthetic))
+print(f"s = {float(sfit.s):.3f} (Gaussian synthetic heights; the chapter's real surfaces give 1.25)")
+fricxr.plot.surface.distributions(sfit);
+"""),
+]
+
+FRICTION = [
+    md("""
+# 3 · Simulating and fitting friction
+
+The DIK model (MODEL.md §4–7) over a grid of compounds × substrates ×
+velocities, then the parameter identification of §8: *b* from wet, τ0 and
+v_c from dry friction. Material: synthetic SBR-like master curves for S0K…S8K
+built from Table 3 (MODEL.md §11.2); surfaces: Table 1.
+"""),
+    SETUP,
+    code("""
+table3 = fricxr.datasets.load("busse2010_materials")
+table4 = fricxr.datasets.load("busse2010_friction_parameters")
+surfaces = fricxr.datasets.load("busse2010_surfaces")
+compounds = fricxr.dma.synthetic_compound(table3.modulus_ratio_tsweep, table3.m,
+                                          equilibrium_modulus=1e9 / table3.modulus_ratio_tsweep)
+velocity = np.logspace(-5, np.log10(3e-2), 40)            # 0.01-30 mm/s
+sim = fricxr.friction.simulate(compounds, surfaces, velocity, 12.3e3, b=table4.b, tau0=table4.tau0,
+                               vc=table4.vc, modulus_ratio=table3.modulus_ratio_tsweep, n=table3.n)
+sim[["mu_hys", "mu_adh", "mu", "contact_area_ratio", "gap_distance"]]
+"""),
+    code("""
+fricxr.plot.friction.friction_curves(sim);
+"""),
+    code("""
+fricxr.plot.friction.contact_curves(sim);
+"""),
+    md("## Fitting measured curves\nThe bundled virtual-laboratory friction curves (SYNTHETIC, 3 % noise) were made with Table 4; the fit should find it again."),
+    code("""
+measured = fricxr.datasets.load("virtual_lab_friction")
+with warnings.catch_warnings():
+    warnings.simplefilter("ignore", fricxr.FitWarning)
+    fitted = fricxr.friction.fit(measured[["mu"]], compounds, surfaces, 12.3e3,
+                                 modulus_ratio=table3.modulus_ratio_tsweep, n=table3.n)
+(fitted.b / table4.b).round(3).to_pandas()
+"""),
+    code("""
+fricxr.plot.fit.fit_overview(fitted);
+"""),
+]
+
+COMPARE = [
+    md("""
+# 4 · Simulation beside measurement, compared by coordinate
+
+A fit result holds the measurement (`mu`) and the simulation (`mu_simulated`,
+`mu_hys`, `mu_adh`, `residual`) on the same coordinates, so comparisons are
+ordinary xarray selections. Data: the **synthetic** virtual laboratory.
+"""),
+    SETUP,
+    code("""
+from fricxr.datasets import virtual_lab
+measured = fricxr.datasets.load("virtual_lab_friction")
+with warnings.catch_warnings():
+    warnings.simplefilter("ignore", fricxr.FitWarning)
+    fitted = fricxr.friction.fit(measured[["mu"]], virtual_lab.materials(), virtual_lab.surfaces(), 12.3e3)
+fitted[["mu", "mu_simulated", "residual"]]
+"""),
+    md("One case, by label:"),
+    code("""
+case = fitted.sel(sample="S4K", substrate="granite", condition="dry") if "sample" in fitted.indexes else \\
+       fitted.sel(filler=40.0, substrate="granite", condition="dry")
+case[["mu", "mu_simulated", "mu_hys", "mu_adh"]].to_dataframe().head()
+"""),
+    md("The rms log-misfit of every case, and at one velocity across all compounds:"),
+    code("""
+rms = np.sqrt((np.log(fitted.mu / fitted.mu_simulated) ** 2).mean("velocity"))
+print(rms.round(3).to_pandas() if rms.ndim == 2 else rms.round(3).to_dataframe(name="rms").unstack())
+fitted.mu_simulated.sel(velocity=1e-3, method="nearest").sel(condition="wet").to_pandas()
+"""),
+    md("Parameters with uncertainties, and the archive round trip (values, standard errors, correlations, provenance):"),
+    code("""
+print(fitted[["b", "b_stderr", "tau0", "tau0_stderr", "vc", "vc_stderr"]].sel(substrate="asphalt").to_dataframe().round(4))
+fricxr.io.to_netcdf(fitted, "fitted.nc")
+back = fricxr.open_dataset("fitted.nc")
+xr.testing.assert_identical(back, fitted)
+print(back.attrs["history"].splitlines()[-1])
+"""),
+    md("The same functions run on dask-chunked data (here the velocity axis) with the same result:"),
+    code("""
+import dask
+table1 = fricxr.datasets.load("busse2010_surfaces")
+v = xr.DataArray(np.logspace(-5, -1.5, 64), dims="velocity").chunk({"velocity": 16})
+lazy = fricxr.friction.simulate(virtual_lab.materials(), table1, v, 12.3e3, b=10.0)
+eager = fricxr.friction.simulate(virtual_lab.materials(), table1, v.compute(), 12.3e3, b=10.0)
+np.testing.assert_allclose(lazy.mu_hys.compute(), eager.mu_hys, rtol=1e-12)
+print("dask == in-memory")
+"""),
+]
+
+NOTEBOOKS = {
+    "01_dma_to_master_curve.ipynb": DMA,
+    "02_profile_to_descriptors.ipynb": SURFACE,
+    "03_simulate_and_fit_friction.ipynb": FRICTION,
+    "04_compare_simulation_and_measurement.ipynb": COMPARE,
+}
+
+
+def main() -> None:
+    for name, cells in NOTEBOOKS.items():
+        nb = new_notebook(cells=cells, metadata={"kernelspec": {"name": "python3", "display_name": "Python 3",
+                                                                "language": "python"}})
+        nbformat.write(nb, HERE / name)
+        print("wrote", HERE / name)
+
+
+if __name__ == "__main__":
+    main()
