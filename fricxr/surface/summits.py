@@ -112,7 +112,13 @@ def _z_max(z, z_max, sigma):
     if z_max == "highest":
         return float(np.max(z))
     if isinstance(z_max, str):
-        raise SchemaError(f"z_max={z_max!r}: use 'mode' (default, A5), 'highest' or a height in m.")
+        if z_max.endswith("sigma"):
+            try:
+                return float(z_max[:-5]) * sigma
+            except ValueError:
+                pass
+        raise SchemaError(f"z_max={z_max!r}: use 'mode' (default, A5), 'highest', a height in m "
+                          "or a multiple of sigma_HD such as '1.5sigma'.")
     return float(z_max)
 
 
@@ -125,9 +131,10 @@ def height_distribution(profile, bins=None, *, z_max="mode") -> xr.Dataset:
         Levelled ``height`` [m] (any dims; all finite heights are pooled).
     bins : int or array_like, optional
         Number of bins or bin edges [m]; default width σ_HD/25.
-    z_max : 'mode', 'highest' or float
+    z_max : 'mode', 'highest', float or '<k>sigma'
         Fixed point of the s-map (A5): the mode of φ (default, by a kernel
-        density estimate), the highest point, or a height in m.
+        density estimate), the highest point, a height in m, or k σ_HD
+        (MODEL §2.7 keeps it configurable as z_max/σ_HD).
 
     Returns
     -------

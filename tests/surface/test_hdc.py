@@ -153,3 +153,11 @@ def test_input_not_modified_and_errors(walk):
     bad = p.assign_coords(x=("x", xbad, {"units": "m"}))
     with pytest.raises(SchemaError, match="uniform"):
         hdc(bad)
+
+
+def test_dataarray_input_and_schema(walk):
+    p = schema.profile(walk, dx=1e-6)
+    a = hdc(p["height"])
+    b = hdc(p)
+    xr.testing.assert_identical(a["hdc"], b["hdc"])
+    schema.validate(b, "hdc")

@@ -63,3 +63,13 @@ def test_labelled_distributions_on_a_profile():
     assert {"s", "s_stderr", "correlation", "sigma_hd", "z_max"} <= set(fit.variables)
     with pytest.raises(SchemaError, match="z_max"):
         height_distribution(p, z_max="top")
+
+
+def test_z_max_options():
+    rng = np.random.default_rng(3)
+    p = schema.profile(rng.standard_normal(4000) * 1e-4, dx=1e-5)
+    sigma = float(height_distribution(p)["sigma_hd"])
+    assert float(height_distribution(p, z_max="1.5sigma")["z_max"]) == pytest.approx(1.5 * sigma)
+    assert float(height_distribution(p, z_max=2e-5)["z_max"]) == 2e-5
+    fit = fit_s_parameter(p, z_max="highest")
+    assert float(fit["z_max"]) == pytest.approx(float(p["height"].max()))
