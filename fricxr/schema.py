@@ -106,6 +106,7 @@ VARIABLES: dict[str, tuple[str, str]] = {
     "b": ("1", "excitation-depth factor"),
     "tau0": ("Pa", "interfacial shear strength at low velocity"),
     "vc": ("m/s", "critical velocity of adhesion"),
+    "eq13_residual": ("1", "relative residual of Eq. (13) against Eq. (14) (DIK contact check)"),
 }
 
 #: Required variables and dims of each kind.

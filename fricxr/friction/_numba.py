@@ -206,3 +206,27 @@ def prony_table_nb(omega, tau, g, ge):
             storage[r, k] = ge[r] + acc_s[r]
             loss[r, k] = acc_l[r]
     return storage, loss
+
+
+@njit(cache=True)
+def empirical_half_orders_nb(x_sorted, grid):
+    """F_1/2 and F_3/2 of the empirical distribution of sorted samples at the grid points (MODEL.md §2.9)."""
+    N = x_sorted.shape[0]
+    K = grid.shape[0]
+    f12 = np.zeros(K)
+    f32 = np.zeros(K)
+    start = 0
+    for k in range(K):
+        t = grid[k]
+        while start < N and x_sorted[start] <= t:
+            start += 1
+        a12 = 0.0
+        a32 = 0.0
+        for i in range(start, N):
+            d = x_sorted[i] - t
+            r = math.sqrt(d)
+            a12 += r
+            a32 += d * r
+        f12[k] = a12 / N
+        f32[k] = a32 / N
+    return f12, f32

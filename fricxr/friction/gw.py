@@ -172,16 +172,18 @@ class EmpiricalGW:
     dF_3/2/dt = -1.5 F_1/2, F_1/2 linear).
     """
 
-    def __init__(self, samples, *, h=0.005, max_samples=20_000, t_low=-8.0):
+    def __init__(self, samples, *, h=0.01, max_samples=200_000, t_low=-8.0):
         self.x = _standardise(samples)
         N = self.x.size
-        xq = self.x if N <= max_samples else np.quantile(self.x, (np.arange(max_samples) + 0.5) / max_samples)
+        # equal-probability quantiles of the (sorted) samples, by interpolation of the order statistics
+        xq = self.x if N <= max_samples else np.interp((np.arange(max_samples) + 0.5) / max_samples * N - 0.5,
+                                                       np.arange(N), self.x)
         self.t0 = min(t_low, self.x[0] - 1.0)
         self.t_max = self.x[-1]
         self.h = h
         self.grid = np.arange(self.t0, self.t_max + h, h)
-        self.f12 = gw_empirical(0.5, self.grid, xq, standardise=False)
-        self.f32 = gw_empirical(1.5, self.grid, xq, standardise=False)
+        from ._numba import empirical_half_orders_nb  # grid is increasing, xq sorted
+        self.f12, self.f32 = empirical_half_orders_nb(np.ascontiguousarray(np.sort(xq)), self.grid)
         self._csum = np.concatenate([[0.0], np.cumsum(self.x[::-1])])[::-1]
 
     def __call__(self, n, t):

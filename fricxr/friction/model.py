@@ -304,11 +304,23 @@ def simulate(material, surface, velocity, pressure, b=1.0, tau0=None, vc=None, m
         zmax_hat = surf["z_max"] / sigma_hd if surf["z_max"] is not None else xr.DataArray(0.0)
     else:
         zmax_hat = xr.DataArray(float(z_max))
-    if isinstance(gw_obj, EmpiricalGW):
+    if gw_obj is not None:
+        # measured heights: their std is sigma_HD (A3) and their mode z_max (A5) unless the surface gives them
+        h_da = heights["height"] if isinstance(heights, xr.Dataset) else heights
+        if isinstance(gw_obj, dict):
+            subs = list(gw_obj)
+            std = [float(np.nanstd(h_da.sel(substrate=k).values)) for k in subs]
+            mode = [_mode_hat(gw_obj[k]) for k in subs]
+            coord = {"substrate": h_da["substrate"].values}
+            std_da = xr.DataArray(std, dims="substrate", coords=coord)
+            mode_da = xr.DataArray(mode, dims="substrate", coords=coord)
+        else:
+            std_da = xr.DataArray(float(np.nanstd(np.asarray(getattr(h_da, "values", h_da), dtype=float))))
+            mode_da = xr.DataArray(_mode_hat(gw_obj))
         if "sigma_hd" not in surface:
-            sigma_hd = xr.DataArray(float(np.nanstd(np.asarray(heights["height"].values if isinstance(heights, xr.Dataset) else heights, dtype=float))))
+            sigma_hd = std_da
         if z_max == "mode" and surf["z_max"] is None:
-            zmax_hat = xr.DataArray(_mode_hat(gw_obj))
+            zmax_hat = mode_da
     # modulus table over the frequency range actually needed
     wmin = 2 * np.pi * _finite_values(v).min() * float(np.exp(_finite_values(ln_aT).min())) / _finite_values(surf["xi_par"]).max()
     wmax = 2 * np.pi * _finite_values(v).max() * float(np.exp(_finite_values(ln_aT).max())) / lambda_floor

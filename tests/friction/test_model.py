@@ -337,3 +337,22 @@ def test_tabulated_master_curve_goes_through_fit_prony(dik_surfaces, dik_velocit
     expected = (f_max > float(cut.frequency.max()) * (1 + 1e-9)).transpose(*c.flag_master_curve_extrapolated.dims)
     assert bool(expected.any()) and not bool(expected.all())
     np.testing.assert_array_equal(c.flag_master_curve_extrapolated.values, expected.values)
+
+
+def test_empirical_heights_per_substrate(dik_series, dik_surfaces, dik_velocity, base):
+    rng = np.random.default_rng(11)
+    sig = (dik_surfaces.xi_perp / np.sqrt(2)).values
+    h = xr.DataArray(rng.standard_normal((2, 200_000)) * 1.1 * sig[:, None], dims=("substrate", "x"),
+                     coords={"substrate": dik_surfaces.substrate})
+    mat = dik_series.isel(filler=[0, 4])
+    ds = simulate(mat, dik_surfaces, dik_velocity, P0, heights=h, z_max=0.0)
+    ref = simulate(mat, dik_surfaces.assign(sigma_hd=dik_surfaces.xi_perp / np.sqrt(2) * 1.1), dik_velocity, P0)
+    assert ds.mu_hys.dims == ("filler", "substrate", "velocity")
+    np.testing.assert_allclose(ds.gap_distance.values, ref.gap_distance.values, rtol=2e-2)
+    np.testing.assert_allclose(ds.mu_hys.values, ref.mu_hys.values, rtol=3e-2)
+    # a right-skewed distribution (more high peaks) changes the contact solution
+    skew = xr.DataArray(np.stack([rng.gamma(2.0, size=200_000)] * 2) * sig[:, None], dims=("substrate", "x"),
+                        coords={"substrate": dik_surfaces.substrate})
+    sk = simulate(mat, dik_surfaces, dik_velocity, P0, heights=skew)
+    assert np.all(np.isfinite(sk.mu_hys)) and float(abs(sk.eq13_residual).max()) < 1e-10
+    assert float(abs(sk.gap_distance / ref.gap_distance - 1).min()) > 1e-2
