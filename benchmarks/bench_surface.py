@@ -53,10 +53,13 @@ def exact(z, k):
     return math.fsum((d * d).tolist()) / d.size
 
 
-def bench_size(p2, repeat, st):
+def bench_size(p2, repeat, st, dropouts=0.0):
     n = 2**p2
     dx = 1e-6
     z = S.level(S.synthetic_profile(**GRANITE, n=n, dx=dx, seed=p2))["height"].values
+    if dropouts:
+        z = z.copy()
+        z[np.random.default_rng(p2).random(n) < dropouts] = np.nan
     lags = default_lags(n)
     hdc_sums(z[:50000], lags[lags < 50000])                      # warm-up (compiled, cached)
     t_fx, (s, c) = best(lambda: hdc_sums(z, lags), repeat)
@@ -71,12 +74,14 @@ def bench_size(p2, repeat, st):
     t_psd, _ = best(lambda: psd_kernel(z, dx), repeat)
     row["t_psd_fx"] = t_psd
     if st is not None:
-        topo = st.UniformLineScan(z, n * dx, periodic=False)
+        topo = st.UniformLineScan(np.ma.masked_invalid(z) if dropouts else z, n * dx, periodic=False)
         t_st, (r, acf) = best(lambda: topo.autocorrelation_from_profile(resampling_method=None, reliable=False), repeat)
         acf = np.asarray(acf)
         err_st = np.max(np.abs(2 * acf[lags[sub]] / ref - 1))
         row.update(t_st=t_st, err_st=err_st, ratio=t_st / t_fx,
                    fx_vs_st=np.max(np.abs(c_fx / (2 * acf[lags]) - 1)))
+        if dropouts:  # SurfaceTopography refuses a PSD with missing points
+            return row
         t_pst, (q, C) = best(lambda: topo.power_spectrum_from_profile(resampling_method=None, reliable=False,
                                                                       window="hann"), repeat)
         qf, Cf = psd_kernel(z, dx)
@@ -115,6 +120,7 @@ def main():
     ap = argparse.ArgumentParser()
     ap.add_argument("--sizes", type=int, nargs="+", default=[16, 20, 22])
     ap.add_argument("--repeat", type=int, default=3)
+    ap.add_argument("--dropouts", type=float, default=0.05, help="dropout fraction of the extra masked run")
     args = ap.parse_args()
     try:
         import SurfaceTopography as st
@@ -134,6 +140,13 @@ def main():
               f"{r.get('err_st', float('nan')):.1e} | {r.get('ratio', float('nan')):.1f} | {r['t_fft']:.4f} | "
               f"{r['err_fft']:.1e} | {r.get('fx_vs_st', float('nan')):.1e} | {r['t_psd_fx']:.4f} | "
               f"{r.get('t_psd_st', float('nan')):.4f} | {r.get('psd_vs_st', float('nan')):.1e} |", flush=True)
+    if args.dropouts:
+        p2 = max(args.sizes)
+        r = bench_size(p2, args.repeat, st, dropouts=args.dropouts)
+        print(f"| 2^{p2}, {100 * args.dropouts:g} % NaN | {r['nlags']} | {r['t_fx']:.4f} | {r['err_fx']:.1e} | "
+              f"{r.get('t_st', float('nan')):.4f} | {r.get('err_st', float('nan')):.1e} | "
+              f"{r.get('ratio', float('nan')):.1f} | {r['t_fft']:.4f} | {r['err_fft']:.1e} | "
+              f"{r.get('fx_vs_st', float('nan')):.1e} | {r['t_psd_fx']:.4f} | (refused) | – |", flush=True)
     c = captif_check(st)
     if c:
         print(f"\nCAPTIF station 0 ({c['n']} points, dropouts masked, all {c['nlags']} lags to L/4): "
