@@ -119,14 +119,7 @@ def _figure(func_path: str, *args, **kwargs):
 
     module, name = func_path.split(":")
     func = getattr(importlib.import_module(f"fricxr.plot.{module}"), name)
-    out = func(*args, **kwargs)
-    if hasattr(out, "savefig"):
-        return out
-    if hasattr(out, "figure"):
-        return out.figure
-    if isinstance(out, (tuple, list)) and out and hasattr(out[0], "savefig"):
-        return out[0]
-    return np.ravel(out)[0].figure
+    return _as_figure(func(*args, **kwargs))
 
 
 # --------------------------------------------------------------------------
@@ -203,7 +196,8 @@ def surface_stage(profiles: xr.Dataset, *, case_dim: str | None = "substrate") -
     descriptors["sigma_hd"] = summit["sigma_hd"]
     descriptors = schema.annotate(descriptors)
     descriptors.attrs = {"source": "fricxr.surface.fit_bifractal + fit_s_parameter"}
-    return {"hdc": hdc, "psd": psd, "bifractal": bifractal, "summits": summit, "descriptors": descriptors}
+    return {"levelled": levelled, "hdc": hdc, "psd": psd, "bifractal": bifractal, "summits": summit,
+            "descriptors": descriptors}
 
 
 def friction_stage(material, descriptors, velocity, pressure=STUDY_PRESSURE, **parameters) -> dict:
@@ -285,37 +279,47 @@ def run_demo(out, *, real: bool = False, progress: bool = True) -> dict:
             print(table)
     with prog.step("figures of every stage (PNG)"):
         figures = demo_figures(out / "figures", sweeps, dma_out, surf_out, sim["simulation"], end_to_end,
-                               levelled=profiles)
+                               levelled=surf_out["levelled"])
     return {"products": products, "figures": figures, "summary": out / "summary.md"}
 
 
 def demo_figures(folder: Path, sweeps, dma_out, surf_out, simulation, fitted, levelled=None) -> list[Path]:
-    """One PNG per stage of the demo; returns the paths written."""
+    """One PNG per stage of the demo (per substrate for the surfaces); returns the paths written."""
     import matplotlib
 
     matplotlib.use("Agg", force=False)
+    from .plot import dma as pdma, fit as pfit, friction as pfric, surface as psurf
+
     specs = [
-        ("dma_isotherms.png", "dma:isotherms", (sweeps, dma_out["shifts"]), {}),
-        ("dma_shift_factors.png", "dma:shift_factors", (dma_out["shifts"],),
-         {"wlf": dma_out["wlf"], "arrhenius": dma_out.get("arrhenius")}),
-        ("dma_vertical_shifts.png", "dma:vertical_shifts", (dma_out["shifts"],), {}),
-        ("dma_master_curves.png", "dma:master_curves", (dma_out["master"],), {"representation": dma_out["prony"]}),
-        ("dma_relaxation_spectrum.png", "dma:relaxation_spectrum", (dma_out["spectrum"],),
-         {"slope": dma_out["material_parameters"]["m"]}),
-        ("surface_profile.png", "surface:profile", (levelled,), {}),
-        ("surface_distributions.png", "surface:distributions", (levelled,), {"s": surf_out["summits"]}),
-        ("surface_hdc.png", "surface:hdc", (surf_out["hdc"],), {"fit": surf_out["bifractal"]}),
-        ("surface_psd.png", "surface:psd", (surf_out["psd"],), {}),
-        ("friction_mu.png", "friction:friction_curves", (simulation,), {}),
-        ("friction_contact.png", "friction:contact", (simulation,), {}),
-        ("fit_overview.png", "fit:fit_overview", (fitted,), {}),
+        ("dma_isotherms.png", lambda: pdma.isotherms(sweeps, dma_out["shifts"])),
+        ("dma_shift_factors.png", lambda: pdma.shift_factors(dma_out["shifts"], wlf=dma_out["wlf"],
+                                                              arrhenius=dma_out.get("arrhenius"))),
+        ("dma_vertical_shifts.png", lambda: pdma.vertical_shifts(dma_out["shifts"])),
+        ("dma_master_curves.png", lambda: pdma.master_curves(dma_out["master"], representation=dma_out["prony"])),
+        ("dma_relaxation_spectrum.png", lambda: pdma.relaxation_spectrum(dma_out["spectrum"],
+                                                                          slope=dma_out["material_parameters"]["m"])),
     ]
-    paths = []
-    for filename, func, args, kwargs in specs:
-        kwargs = {k: v for k, v in kwargs.items() if v is not None}
-        fig = _figure(func, *args, **kwargs)
-        paths.append(_savefig(fig, folder / filename))
-    return paths
+    if levelled is not None and "substrate" in levelled.dims:
+        for sub in levelled["substrate"].values:
+            def one(sub=sub):
+                pick = {"substrate": sub}
+                return psurf.overview(levelled.sel(pick), surf_out["hdc"].sel(pick), surf_out["bifractal"].sel(pick),
+                                      surf_out["psd"].sel(pick), surf_out["summits"].sel(pick))
+            specs.append((f"surface_{sub}.png", one))
+    specs += [
+        ("friction_mu.png", lambda: pfric.friction_curves(simulation)),
+        ("friction_contact.png", lambda: pfric.contact_curves(simulation)),
+        ("fit_overview.png", lambda: pfit.fit_overview(fitted)),
+    ]
+    return [_savefig(_as_figure(make()), folder / name) for name, make in specs]
+
+
+def _as_figure(out):
+    if hasattr(out, "savefig"):
+        return out
+    if hasattr(out, "figure"):
+        return out.figure
+    return np.ravel(out)[0].figure
 
 
 # --------------------------------------------------------------------------
@@ -434,8 +438,9 @@ def run_real(out, *, progress: bool = True) -> dict:
                                   out / "figures" / f"{name}_master_curves.png"))
             paths.append(_savefig(_figure("dma:shift_factors", products[f"{name}/shifts"], wlf=products[f"{name}/wlf"]),
                                   out / "figures" / f"{name}_shift_factors.png"))
-        paths.append(_savefig(_figure("surface:hdc", products["captif/hdc"], fit=products["captif/bifractal"]), out / "figures" / "captif_hdc.png"))
-        paths.append(_savefig(_figure("surface:psd", products["captif/psd"]), out / "figures" / "captif_psd.png"))
+        paths.append(_savefig(_figure("surface:overview", products["captif/levelled"], products["captif/hdc"],
+                                      products["captif/bifractal"], products["captif/psd"], products["captif/summits"]),
+                              out / "figures" / "captif_surface.png"))
     if progress:
         for name in ("ares", "eplexor"):
             w = products[f"{name}/wlf"]
@@ -479,7 +484,8 @@ def run_roughness(files, out):
         stem = Path(path).stem
         write_archive(res, out / f"{stem}_roughness.nc")
         _write(res["descriptors"], out / f"{stem}_descriptors.nc")
-        _savefig(_figure("surface:hdc", res["hdc"], fit=res["bifractal"]), out / f"{stem}_hdc.png")
+        _savefig(_figure("surface:overview", res["levelled"], res["hdc"], res["bifractal"], res["psd"], res["summits"]),
+                 out / f"{stem}_surface.png")
         d = res["descriptors"]
         print(f"{path}: " + ", ".join(f"{k} = {float(d[k]):.4g}" for k in ("D1", "D2", "xi_perp", "xi_par", "lambda2", "s"))
               + f"; wrote {out}/{stem}_*")
@@ -515,7 +521,7 @@ def run_simulate(material, surface, out, *, pressure, vmin, vmax, b, tau0, vc, m
     out = Path(out)
     _write(res, out / "simulation.nc")
     _savefig(_figure("friction:friction_curves", res), out / "friction_mu.png")
-    _savefig(_figure("friction:contact", res), out / "friction_contact.png")
+    _savefig(_figure("friction:contact_curves", res), out / "friction_contact.png")
     print(f"simulated {velocity.size} velocities {vmin:g}-{vmax:g} m/s at {pressure:g} Pa; wrote {out}/simulation.nc")
 
 
