@@ -181,19 +181,25 @@ def _run_kernel(velocity, pressure, D1, D2, xi_perp, xi_par, lambda2, s, sigma_h
     return tuple(res[name].reshape(lead) for name in _k.OUTPUTS)
 
 
-def _material_parameter(value, material, name, materials_key):
+def _material_parameter(value, material, name, source="tsweep"):
+    """A material parameter from the argument, a materials table (Dataset) or the material itself."""
+    if isinstance(value, xr.Dataset):
+        key = f"{name}_{source}" if f"{name}_{source}" in value else name
+        if key not in value:
+            raise SchemaError(f"{name}: the table given has no {key!r} (e.g. fricxr.datasets.load('busse2010_materials')).")
+        return value[key].astype(float), f"table {key}"
     if value is not None:
-        return _as_da(value, name)
+        return _as_da(value, name), "argument"
     if name in material:
-        return material[name].astype(float)
-    return None
+        return material[name].astype(float), f"material {name}"
+    return None, None
 
 
 def simulate(material, surface, velocity, pressure, b=1.0, tau0=None, vc=None, modulus_ratio=None, n=None,
              temperature=None, *, heights=None, shifts=None, wlf=WLF_CHAPTER, closure="chapter",
              s_exponents=(1.5, 1.5), penetration="nominal", z_max="mode", lambda_floor=1e-9,
              resolution=1e-6, scan_per_decade=20, hysteresis_per_decade=64, table_per_decade=128,
-             engine="numba") -> xr.Dataset:
+             engine="numba", modulus_ratio_source="tsweep") -> xr.Dataset:
     """Simulate DIK rubber friction (MODEL.md §4-7) over all broadcast dimensions.
 
     Parameters
@@ -214,8 +220,10 @@ def simulate(material, surface, velocity, pressure, b=1.0, tau0=None, vc=None, m
         Excitation-depth factor, Eq. (10) [1].
     tau0, vc : float or DataArray, optional
         Adhesion parameters of Eq. (16) [Pa], [m/s]; without them mu_adh = 0 (wet friction).
-    modulus_ratio, n : float or DataArray, optional
+    modulus_ratio, n : float, DataArray or materials Dataset, optional
         E_inf/E_0 and the adhesion exponent (default: from ``material``; n from Eq. 17 of m).
+        A materials table such as ``fricxr.datasets.load("busse2010_materials")`` as
+        ``modulus_ratio`` gives ``modulus_ratio_<modulus_ratio_source>`` (A12) and its printed n (A13).
     temperature : float or DataArray, optional
         Test temperature [degC]; other than the material's reference it shifts the frequencies
         by a_T (``shifts`` table, else WLF with ``wlf`` = (C1, C2) Ferry constants).
@@ -244,6 +252,8 @@ def simulate(material, surface, velocity, pressure, b=1.0, tau0=None, vc=None, m
         Numerics: Eq. (11) scan, Simpson nodes of Eq. (9), modulus table.
     engine : {'numba', 'numpy'}
         Compiled per-point loops (default) or pure numpy arrays for Eq. (11) and Eq. (9).
+    modulus_ratio_source : {'tsweep', 'fsweep'}
+        Which E_inf/E_0 of a materials table to use (A12; the chapter does not say, T-sweep default).
 
     Returns
     -------
@@ -257,7 +267,7 @@ def simulate(material, surface, velocity, pressure, b=1.0, tau0=None, vc=None, m
                    penetration=penetration, z_max=z_max, lambda_floor=float(lambda_floor),
                    resolution=float(resolution), scan_per_decade=int(scan_per_decade),
                    hysteresis_per_decade=int(hysteresis_per_decade), table_per_decade=int(table_per_decade),
-                   engine=engine)
+                   engine=engine, modulus_ratio_source=modulus_ratio_source)
     if engine not in ("numba", "numpy"):
         raise ModelError(f"engine={engine!r}: use 'numba' or 'numpy'.")
     if not (closure == "chapter" or callable(closure)):
@@ -278,10 +288,14 @@ def simulate(material, surface, velocity, pressure, b=1.0, tau0=None, vc=None, m
     _check(~(np.asarray(p.values, dtype=float) > 0), "pressure: the nominal pressure must be positive [Pa].")
     b_da = _as_da(b, "b")
     _check(_finite_values(b_da) < 0, "b: the excitation-depth factor must be >= 0 (Eq. 10).")
-    R = _material_parameter(modulus_ratio, prony, "modulus_ratio", None)
-    n_da = _material_parameter(n, prony, "n", None)
+    if modulus_ratio_source not in ("tsweep", "fsweep"):
+        raise ModelError(f"modulus_ratio_source={modulus_ratio_source!r}: use 'tsweep' (A12 default) or 'fsweep'.")
+    R, r_src = _material_parameter(modulus_ratio, prony, "modulus_ratio", modulus_ratio_source)
+    if n is None and isinstance(modulus_ratio, xr.Dataset) and "n" in modulus_ratio:
+        n = modulus_ratio["n"]  # the printed n of Table 3 (A13)
+    n_da, n_src = _material_parameter(n, prony, "n")
     if n_da is None and "m" in prony:
-        n_da = (1.0 - prony["m"]) / (2.0 - prony["m"])  # Eq. (17)
+        n_da, n_src = (1.0 - prony["m"]) / (2.0 - prony["m"]), "Eq. (17) from material m"
     adhesion = tau0 is not None
     if adhesion:
         if vc is None or R is None or n_da is None:
@@ -370,6 +384,8 @@ def simulate(material, surface, velocity, pressure, b=1.0, tau0=None, vc=None, m
         "height_distribution": "empirical" if gw_obj is not None else "gaussian",
         "modulus_conversion": "E = 3G (A26)" if prony.attrs["deformation"] == "shear" else "tensile (E) as given",
         "reference_temperature": reference, "lambda_floor": options["lambda_floor"],
+        "modulus_ratio_source": str(r_src) if adhesion else "none (no adhesion)",
+        "adhesion_exponent_source": str(n_src) if adhesion else "none (no adhesion)",
         "resolution": options["resolution"],
         **({"pressure": float(p.values)} if p.ndim == 0 else {}),
         "gap_distance_note": "d is the model's gap from the implied load balance (MODEL.md 4.5, 15), not an exact elastic mean separation",

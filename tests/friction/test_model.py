@@ -356,3 +356,20 @@ def test_empirical_heights_per_substrate(dik_series, dik_surfaces, dik_velocity,
     sk = simulate(mat, dik_surfaces, dik_velocity, P0, heights=skew)
     assert np.all(np.isfinite(sk.mu_hys)) and float(abs(sk.eq13_residual).max()) < 1e-10
     assert float(abs(sk.gap_distance / ref.gap_distance - 1).min()) > 1e-2
+
+
+def test_materials_table_for_adhesion_A12(dik_series, dik_surfaces, dik_velocity, dik_table4):
+    from fricxr.dma.synthetic import _table3
+    table = _table3()
+    kw = dict(b=1.0, tau0=dik_table4.tau0, vc=dik_table4.vc)
+    a = simulate(dik_series, dik_surfaces, dik_velocity, P0, modulus_ratio=table, **kw)
+    f = simulate(dik_series, dik_surfaces, dik_velocity, P0, modulus_ratio=table, modulus_ratio_source="fsweep", **kw)
+    assert a.attrs["modulus_ratio_source"] == "table modulus_ratio_tsweep"
+    assert f.attrs["modulus_ratio_source"] == "table modulus_ratio_fsweep"
+    assert a.attrs["adhesion_exponent_source"] == "argument"
+    from fricxr.friction import shear_strength
+    exp = shear_strength(dik_velocity.values[None, None, :], dik_table4.tau0.values[..., None],
+                         dik_table4.vc.values[..., None], table.modulus_ratio_fsweep.values[:, None, None],
+                         table.n.values[:, None, None])
+    np.testing.assert_allclose(f.shear_strength.values, exp, rtol=1e-13)
+    assert not np.allclose(a.mu_adh.fillna(0).values, f.mu_adh.fillna(0).values)
