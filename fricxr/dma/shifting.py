@@ -35,8 +35,10 @@ import warnings
 
 import numpy as np
 import xarray as xr
+from scipy import sparse
 from scipy.interpolate import BSpline, CubicSpline
-from scipy.optimize import least_squares, minimize_scalar
+from scipy.linalg import cho_solve_banded, cholesky_banded
+from scipy.optimize import minimize_scalar
 
 from .. import schema
 from ..errors import DataQualityWarning, FitWarning, ModelError, SchemaError
@@ -230,21 +232,39 @@ def solve_network(n, pairs, tref_weights, fixed=None):
 
 
 def _bspline_basis(x, knots_inner, degree=3):
-    """Dense cubic B-spline design matrix on ``x`` for the given inner knots."""
+    """Sparse (CSR) cubic B-spline design matrix on ``x`` for the given inner knots.
+
+    Kept sparse on purpose: the products are then done without a threaded
+    BLAS, which for these small matrices is much slower on a busy machine.
+    """
     t = np.r_[[knots_inner[0]] * degree, knots_inner, [knots_inner[-1]] * degree]
     xc = np.clip(x, knots_inner[0], knots_inner[-1])
-    return BSpline.design_matrix(xc, t, degree).toarray()
+    return BSpline.design_matrix(xc, t, degree).tocsr()
+
+
+def _banded_cholesky(a, u):
+    """Cholesky factor (upper banded storage) of a symmetric banded matrix with ``u`` super-diagonals.
+
+    Banded LAPACK avoids the threaded level-3 BLAS calls that make these
+    small solves slow on a loaded machine.
+    """
+    n = a.shape[0]
+    ab = np.zeros((u + 1, n))
+    for k in range(u + 1):
+        ab[u - k, k:] = np.diagonal(a, k)
+    return cholesky_banded(ab, lower=False, check_finite=False), False
 
 
 def global_refine(curves, s0, tref_weights, *, free, u=None, vertical_columns=(), knot_spacing=0.25,
-                  smoothing=1e-3, loss="soft_l1", f_scale=0.05):
+                  smoothing=1e-3, f_scale=0.05, maxiter=30, tol=1e-5):
     """Refine all shifts at once against one smooth master curve per quantity (step 3b).
 
     Every point of every isotherm is a residual ``y - M_q(x + s_k) - A_q u_k``
     where M_q is a penalised cubic B-spline over reduced log frequency and
     A_q u_k the optional vertical law; the spline coefficients and A_q are
     solved linearly for each trial ``s`` (variable projection), ``s`` by
-    nonlinear least squares.  The condition s(T_ref) = 0 enters as a stiff
+    damped Gauss-Newton with Kaufman's Jacobian and soft-L1 IRLS
+    weights.  The condition s(T_ref) = 0 enters as a stiff
     residual.  Returns (s, stderr, A) with A the vertical slopes per quantity
     (0 when not fitted).
     """
@@ -266,44 +286,110 @@ def global_refine(curves, s0, tref_weights, *, free, u=None, vertical_columns=()
     big = 1e3
     s_fixed = s0.copy()
 
-    def linear_solve(s):
+    tk = np.r_[[knots[0]] * 3, knots, [knots[-1]] * 3]
+    cache = {}
+    free_idx = np.flatnonzero(free)
+    nf = free_idx.size
+    vq = [k for k in range(q) if vcols[k]]
+
+    def split(p):
+        s = s_fixed.copy()
+        s[free] = p[:nf]
+        A = np.zeros(q)
+        A[vq] = p[nf:]
+        return s, A
+
+    def linear_solve(p):
+        key = p.tobytes()
+        if key in cache:
+            return cache[key]
+        s, A = split(p)
         B = _bspline_basis(X + s[idx], knots)
+        BtB = (B.T @ B).toarray() + P + 1e-12 * np.eye(K)
+        fac = _banded_cholesky(BtB, 3)
         resid = np.empty_like(Y)
-        A = np.zeros((q, 2))
+        coefs = []
         for k in range(q):
-            M = np.column_stack([B, uu]) if vcols[k] else B
-            PP = P if not vcols[k] else np.pad(P, ((0, 1), (0, 1)))
-            N = M.T @ M + PP + 1e-12 * np.eye(M.shape[1])
-            coef = np.linalg.solve(N, M.T @ Y[k])
-            resid[k] = Y[k] - M @ coef
-            if vcols[k]:
-                s2 = (resid[k] ** 2).sum() / max(Y.shape[1] - M.shape[1], 1)
-                A[k] = coef[-1], np.sqrt(s2 * np.linalg.inv(N)[-1, -1])
-        return resid, A
+            yk = Y[k] - A[k] * uu
+            coef = cho_solve_banded(fac, B.T @ yk, check_finite=False)
+            resid[k] = yk - B @ coef
+            coefs.append(coef)
+        cache.clear()
+        cache[key] = (resid, coefs, B, fac)
+        return cache[key]
 
     def fun(p):
-        s = s_fixed.copy()
-        s[free] = p
-        resid, _ = linear_solve(s)
+        s, _ = split(p)
+        resid = linear_solve(p)[0]
         return np.r_[resid.ravel(), big * (tref_weights @ s)]
 
-    p0 = s0[free]
+    def jac(p):
+        # variable projection with Kaufman's simplification for the spline
+        # coefficients; shifts and vertical slopes are outer parameters
+        s, _ = split(p)
+        _, coefs, B, fac = linear_solve(p)
+        xr_ = np.clip(X + s[idx], knots[0], knots[-1])
+        J = np.zeros((q * X.size + 1, nf + len(vq)))
+        col = np.searchsorted(free_idx, idx)
+        is_free = free[idx]
+        rows = np.arange(X.size)
+        for k in range(q):
+            dm = BSpline(tk, coefs[k], 3).derivative()(xr_)
+            J[k * X.size + rows[is_free], col[is_free]] = -dm[is_free]
+        for j, k in enumerate(vq):
+            J[k * X.size + rows, nf + j] = -uu
+        for k in range(q):  # project out what the spline coefficients absorb
+            blk = J[k * X.size:(k + 1) * X.size]
+            blk -= B @ cho_solve_banded(fac, B.T @ blk, check_finite=False)
+        J[-1, :nf] = big * tref_weights[free_idx]
+        return J
+
+    p0 = np.r_[s0[free], np.zeros(len(vq))]
     if p0.size == 0:
-        resid, A = linear_solve(s0)
-        return s0, np.zeros(n), A
-    sol = least_squares(fun, p0, method="trf", loss=loss, f_scale=f_scale, x_scale=0.1, diff_step=1e-4)
-    s = s_fixed.copy()
-    s[free] = sol.x
-    resid, A = linear_solve(s)
+        resid = linear_solve(p0)[0]
+        return s0, np.zeros(n), np.zeros((q, 2))
+    # damped Gauss-Newton with robust (soft-L1) IRLS weights
+    p = p0.copy()
+    r = fun(p)
+
+    def cost(rv):
+        return float(np.sum(2.0 * f_scale ** 2 * (np.sqrt(1.0 + (rv / f_scale) ** 2) - 1.0)))
+
+    c_old = cost(r)
+    for _ in range(maxiter):
+        J = jac(p)
+        w = 1.0 / np.sqrt(np.sqrt(1.0 + (r / f_scale) ** 2))
+        Jw = J * w[:, None]
+        # normal equations via einsum: no threaded BLAS for these small products
+        JtJ = np.einsum("ij,ik->jk", Jw, Jw) + 1e-12 * np.eye(p.size)
+        step = np.linalg.solve(JtJ, -np.einsum("ij,i->j", Jw, r * w))
+        lam = 1.0
+        while lam > 1e-3:
+            r_new = fun(p + lam * step)
+            c_new = cost(r_new)
+            if c_new <= c_old:
+                break
+            lam *= 0.5
+        if lam <= 1e-3:
+            break
+        p, r, c_old = p + lam * step, r_new, c_new
+        if np.max(np.abs(lam * step[:nf])) < tol:
+            break
+    s, Aval = split(p)
+    resid = linear_solve(p)[0]
+    J = jac(p)
     dof = max(resid.size - p0.size - q * K, 1)
     sigma2 = float((resid ** 2).sum() / dof)
-    J = sol.jac
     se = np.zeros(n)
+    A = np.zeros((q, 2))
     try:
-        cov = np.linalg.pinv(J.T @ J) * sigma2
-        se[free] = np.sqrt(np.clip(np.diag(cov), 0, None))
+        cov = np.linalg.pinv(np.einsum("ij,ik->jk", J, J)) * sigma2
+        d = np.sqrt(np.clip(np.diag(cov), 0, None))
     except np.linalg.LinAlgError:
-        se[free] = np.nan
+        d = np.full(p.size, np.nan)
+    se[free] = d[:nf]
+    for j, k in enumerate(vq):
+        A[k] = Aval[k], d[nf + j]
     return s, se, A
 
 
