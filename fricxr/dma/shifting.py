@@ -668,7 +668,7 @@ def shift_factors(sweeps, reference_temperature, vertical=False, *, quantities=Q
     if vertical:
         out["log_bT_storage"] = (dims, stack(4))
         out["log_bT_loss"] = (dims, stack(5))
-    out = out.unstack("_case") if extra else out.isel(_case=0, drop=True)
+    out = out.unstack("_case").transpose(*extra, "temperature") if extra else out.isel(_case=0, drop=True)
     out = schema.annotate(out)
     out["log_aT_stderr"].attrs = {"units": "1", "long_name": "standard error of log10 a_T"}
     out["overlap_residual"].attrs = {"units": "1", "long_name": "rms log-log mismatch to neighbouring isotherms"}

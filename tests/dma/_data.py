@@ -1,0 +1,57 @@
+"""Helpers for the DMA tests: synthetic sweeps and the real external sets."""
+
+from __future__ import annotations
+
+import numpy as np
+import xarray as xr
+
+from fricxr import schema
+from fricxr.dma.laws import arrhenius_log, wlf_log_aT
+from fricxr.dma.prony import prony_moduli
+from fricxr.dma.synthetic import synthetic_compound
+
+EPLEXOR = "pyvisco-eplexor-tts"
+ARES = "hermes-3m468mp-ares-tts/test_frequency_sweep_tts_ARES.txt"
+
+
+def material(modulus_ratio=300.0, m=0.6, ge=1e6):
+    """SBR-like Prony material of MODEL.md 11.2 at 20 degC."""
+    return synthetic_compound(modulus_ratio, m, ge, per_decade=10)
+
+
+def synthetic_sweeps(temperature, *, C1=3.85, C2=91.2, tref=20.0, arrhenius=(0.0, 0.0), noise=0.01, seed=0,
+                     frequency=None, rep=None):
+    """Isotherms of a generalized-Maxwell material shifted by a known WLF (and Arrhenius vertical) law.
+
+    G_meas(f, T) = b_T G_ref(a_T f), log b_T = A (1/T - 1/Tr) for storage and loss separately.
+    """
+    temperature = np.asarray(temperature, dtype=float)
+    frequency = np.logspace(-1, 2, 16) if frequency is None else np.asarray(frequency, float)
+    rep = material() if rep is None else rep
+    la = wlf_log_aT(temperature, C1, C2, tref)
+    red = frequency[None, :] * 10.0 ** la[:, None]
+    s, l = prony_moduli(2 * np.pi * red, rep.relaxation_time.values, rep.relaxation_strength.values,
+                        float(rep.equilibrium_modulus))
+    s = s * 10.0 ** arrhenius_log(temperature, arrhenius[0], tref)[:, None]
+    l = l * 10.0 ** arrhenius_log(temperature, arrhenius[1], tref)[:, None]
+    rng = np.random.default_rng(seed)
+    s = s * (1 + noise * rng.standard_normal(s.shape))
+    l = l * (1 + noise * rng.standard_normal(l.shape))
+    return schema.dma_sweep(temperature, frequency, s, l), la
+
+
+def unshift_master(master, shifts, grid):
+    """Rebuild the isotherms of a tabulated master curve (each point is f_red = a_T f with f on ``grid``)."""
+    lf = np.log10(master["frequency"].values)
+    la = shifts["log_aT"].values
+    lg = np.log10(grid)
+    dist = np.abs((lf[:, None] - la[None, :])[:, :, None] - lg[None, None, :])
+    k_t = dist.min(-1).argmin(1)
+    k_f = dist[np.arange(lf.size), k_t].argmin(-1)
+    nT, nf = la.size, lg.size
+    S = np.full((nT, nf), np.nan)
+    L = np.full((nT, nf), np.nan)
+    S[k_t, k_f] = master["storage_modulus"].values
+    L[k_t, k_f] = master["loss_modulus"].values
+    return schema.dma_sweep(shifts["temperature"].values, grid, S, L,
+                            deformation=master.attrs.get("deformation", "tensile"))
