@@ -1,0 +1,124 @@
+"""master_curve, polynomial and Prony representations, evaluate policies, modulus ratio."""
+
+import warnings
+
+import numpy as np
+import pytest
+import xarray as xr
+
+import fricxr.dma as dma
+from fricxr.errors import DataQualityWarning, ExtrapolationWarning, ModelError
+
+from ._data import material, synthetic_sweeps
+
+TEMPS = np.linspace(-40, 55, 20)
+
+
+@pytest.fixture(scope="module")
+def master():
+    sweeps, _ = synthetic_sweeps(TEMPS, noise=0.01, seed=1, arrhenius=(300, 500))
+    sh = dma.shift_factors(sweeps, 20.0, vertical=True)
+    return dma.master_curve(sweeps, sh)
+
+
+def test_master_curve_lies_on_the_truth(master):
+    truth = material()
+    ev = dma.evaluate(truth, master.frequency.values, extrapolation="model")
+    for name in ("storage_modulus", "loss_modulus"):
+        err = np.log10(master[name] / ev[name])
+        assert float(np.sqrt((err ** 2).mean())) < 0.02
+    np.testing.assert_allclose(master.tan_delta, master.loss_modulus / master.storage_modulus)
+    assert master.attrs["reference_temperature"] == 20.0
+    assert master.source_temperature.attrs["units"] == "degC"
+    assert np.all(np.diff(master.frequency.values) > 0)
+
+
+def test_prony_fit_is_kk_consistent_and_close(master, tmp_path):
+    rep = dma.fit_prony(master)
+    assert rep.attrs["representation"] == "prony"
+    assert np.all(rep.relaxation_strength.values >= 0) and float(rep.equilibrium_modulus) >= 0
+    assert rep.attrs["fit_rms_log"] < 0.02
+    truth = material()
+    f = np.logspace(np.log10(master.frequency.values[0]), np.log10(master.frequency.values[-1]), 200)
+    a, b = dma.evaluate(rep, f), dma.evaluate(truth, f)
+    for name in ("storage_modulus", "loss_modulus"):
+        assert float(np.abs(np.log10(a[name] / b[name])).max()) < 0.05
+    path = tmp_path / "prony.nc"
+    rep.to_netcdf(path)
+    back = xr.open_dataset(path)
+    xr.testing.assert_allclose(dma.evaluate(back, f).storage_modulus, a.storage_modulus)
+
+
+def test_polynomial_representation(master):
+    rep = dma.fit_polynomial(master, degree=10)
+    assert rep.attrs["representation"] == "loglog_polynomial"
+    ev = dma.evaluate(rep, master.frequency.values)
+    err = np.log10(ev.storage_modulus / master.storage_modulus)
+    assert float(np.sqrt((err ** 2).mean())) < 0.05
+
+
+def test_extrapolation_policies(master):
+    rep = dma.fit_prony(master)
+    fmin, fmax = rep.attrs["frequency_min"], rep.attrs["frequency_max"]
+    f = np.array([fmin / 100, fmin, np.sqrt(fmin * fmax), fmax, fmax * 100])
+    with pytest.raises(ModelError, match="outside the fitted range"):
+        dma.evaluate(rep, f)
+    with pytest.warns(ExtrapolationWarning):
+        clamp = dma.evaluate(rep, f, extrapolation="clamp")
+    assert clamp.extrapolated.values.tolist() == [True, False, False, False, True]
+    assert float(clamp.storage_modulus[0]) == pytest.approx(float(clamp.storage_modulus[1]))
+    with pytest.warns(ExtrapolationWarning):
+        slope = dma.evaluate(rep, f, extrapolation="slope")
+    s = np.log10(slope.storage_modulus.values)
+    h = 1e-3
+    edge = dma.evaluate(rep, [fmax * 10 ** -h, fmax]).storage_modulus.values
+    expected = s[3] + 2 * (np.log10(edge[1]) - np.log10(edge[0])) / h
+    assert s[4] == pytest.approx(expected, abs=1e-3)
+    with pytest.warns(ExtrapolationWarning):
+        model = dma.evaluate(rep, f, extrapolation="model")
+    assert np.all(np.isfinite(model.storage_modulus))
+
+
+def test_evaluate_is_fast_and_vectorised_over_filler():
+    rep = dma.synthetic_compound(xr.DataArray([300.0, 50.0], dims="filler", coords={"filler": [0.0, 80.0]}),
+                                 xr.DataArray([0.7, 0.4], dims="filler"))
+    f = xr.DataArray(np.logspace(-2, 6, 2000), dims="frequency")
+    ev = dma.evaluate(rep, f)
+    assert ev.storage_modulus.dims == ("filler", "frequency")
+    assert np.all(ev.complex_modulus >= ev.storage_modulus)
+
+
+def test_master_curve_with_extra_dim_vertical_shifts():
+    s1, _ = synthetic_sweeps(TEMPS[1::2], noise=0.0)
+    both = xr.concat([s1, s1 * 2.0], dim="filler").assign_coords(filler=("filler", [0.0, 40.0], {"units": "phr"}))
+    both.attrs = s1.attrs
+    for v in ("storage_modulus", "loss_modulus"):
+        both[v].attrs = s1[v].attrs
+    sh = dma.shift_factors(s1, 15.0)
+    m = dma.master_curve(both, sh)
+    assert m.storage_modulus.dims == ("filler", "frequency")
+    np.testing.assert_allclose(m.storage_modulus.isel(filler=1), 2 * m.storage_modulus.isel(filler=0))
+    rep = dma.fit_prony(m)
+    assert rep.relaxation_strength.dims == ("filler", "relaxation_time")
+
+
+def test_negative_loss_in_master_curve_is_masked_with_warning():
+    s1, _ = synthetic_sweeps(TEMPS[1::2], noise=0.0)
+    sh = dma.shift_factors(s1, 15.0)
+    bad = s1.copy(deep=True)
+    bad["loss_modulus"][0, -1] = -1.0
+    with pytest.warns(DataQualityWarning, match="non-positive"):
+        m = dma.master_curve(bad, sh)
+    assert int(m.loss_modulus.isnull().sum()) == 1
+
+
+def test_modulus_ratio_from_tsweep_master_and_representation(master):
+    sweeps, _ = synthetic_sweeps(TEMPS, noise=0.0)
+    r_t = dma.modulus_ratio(sweeps)
+    r_m = dma.modulus_ratio(master)
+    truth = material()
+    assert float(dma.modulus_ratio(truth)) == pytest.approx(300.0, rel=0.02)
+    s = sweeps.storage_modulus.sel(frequency=1.0, method="nearest")
+    assert float(r_t) == pytest.approx(float(s.isel(temperature=0) / s.isel(temperature=-1)))
+    assert 1 < float(r_m) < 300 and 1 < float(r_t) < 400
+    assert r_t.attrs["units"] == "1" and "T-sweep" in r_t.attrs["method"]

@@ -1,0 +1,65 @@
+"""Williams-Ferry spectrum (MODEL.md 3.4): A(m), exactness on a power law, flank slope, n."""
+
+import numpy as np
+import pytest
+import xarray as xr
+from scipy.special import gamma
+
+import fricxr.dma as dma
+from fricxr import schema
+
+from ._data import material, synthetic_sweeps
+
+
+def test_correction_factor_check_values():
+    A = dma.correction_factor(np.array([1e-12, 0.5, 0.714, 1.0]))
+    np.testing.assert_allclose(A, [1.0, 0.90032, 0.80315, 2 / np.pi], atol=5e-6)
+    m = np.linspace(0.05, 1.9, 20)
+    np.testing.assert_allclose(dma.correction_factor(m), 2 * np.sin(np.pi * m / 2) / (np.pi * m), rtol=1e-12)
+
+
+@pytest.mark.parametrize("m", [0.3, 0.714])
+def test_williams_ferry_exact_on_power_law(m):
+    # H = H0 tau^-m  =>  G'(w) = H0 w^m pi / (2 sin(pi m / 2))  (no equilibrium modulus)
+    H0 = 1e5
+    f = np.logspace(-2, 6, 81)
+    w = 2 * np.pi * f
+    gp = H0 * w ** m * np.pi / (2 * np.sin(np.pi * m / 2))
+    gpp = gp * np.tan(np.pi * m / 2)
+    master = schema.master_curve(f, gp, gpp, reference_temperature=20.0)
+    sp = dma.relaxation_spectrum(master, degree=3)
+    tau = sp.relaxation_time.values
+    np.testing.assert_allclose(sp.relaxation_spectrum, H0 * tau ** (-m), rtol=1e-6)
+    assert float(dma.spectrum_slope(sp, window=(1e-5, 1e-1))) == pytest.approx(m, abs=1e-6)
+
+
+def test_flank_slope_of_synthetic_pipeline():
+    temps = np.linspace(-40, 55, 20)
+    sweeps, _ = synthetic_sweeps(temps, noise=0.01, seed=1)
+    master = dma.master_curve(sweeps, dma.shift_factors(sweeps, 20.0))
+    for rep in (dma.fit_polynomial(master, degree=10), dma.fit_prony(master)):
+        sp = dma.relaxation_spectrum(rep)
+        m = dma.spectrum_slope(sp, window=(1e-7, 1e-4))
+        assert float(m) == pytest.approx(0.6, abs=0.06)  # MODEL.md 3.4: sliding max overestimates by 0.02-0.04
+        assert m.attrs["window_min"] == pytest.approx(1e-7, rel=0.2)
+    sp_truth = dma.relaxation_spectrum(material().assign_attrs(frequency_min=1e-2, frequency_max=1e9))
+    assert float(dma.spectrum_slope(sp_truth, window=(1e-7, 1e-4))) == pytest.approx(0.62, abs=0.03)
+    # default window: from one decade above the maximum
+    m_default = dma.spectrum_slope(sp_truth)
+    assert 0.55 < float(m_default) < 0.8
+
+
+def test_adhesion_exponent():
+    n = dma.adhesion_exponent(xr.DataArray([0.0, 0.714, 1.0], dims="filler"))
+    np.testing.assert_allclose(n, [0.5, (1 - 0.714) / (2 - 0.714), 0.0])
+    assert n.attrs["units"] == "1" and n.name == "n"
+
+
+def test_spectrum_vectorised_over_filler():
+    rep = dma.synthetic_compound(xr.DataArray([300.0, 30.0], dims="filler", coords={"filler": [0.0, 80.0]}),
+                                 xr.DataArray([0.7, 0.4], dims="filler"))
+    rep = rep.assign_attrs(frequency_min=1e-2, frequency_max=1e9)
+    sp = dma.relaxation_spectrum(rep)
+    m = dma.spectrum_slope(sp, window=(1e-7, 1e-4))
+    assert m.dims == ("filler",)
+    assert float(m.sel(filler=0.0)) > float(m.sel(filler=80.0))  # MODEL.md 14: m falls with filler
