@@ -180,15 +180,18 @@ def dma_stage(sweeps: xr.Dataset, reference_temperature: float = STUDY_TEMPERATU
     return products
 
 
-def surface_stage(profiles: xr.Dataset, *, case_dim: str | None = "substrate") -> dict:
-    """Profiles → levelled heights, HDC, PSD, bifractal descriptors and summit parameter s."""
+def surface_stage(profiles: xr.Dataset) -> dict:
+    """Profiles → levelled heights, HDC, PSD, bifractal descriptors and summit parameter s.
+
+    Scans (``line``) are pooled; cases such as ``substrate`` stay separate.
+    """
     from . import surface
 
     levelled = surface.level(profiles)
-    hdc = per_case(surface.hdc, levelled, case_dim) if case_dim else surface.hdc(levelled)
-    psd = per_case(surface.psd, levelled, case_dim) if case_dim else surface.psd(levelled)
-    bifractal = per_case(surface.fit_bifractal, hdc, case_dim) if case_dim else surface.fit_bifractal(hdc)
-    summit = per_case(surface.fit_s_parameter, levelled, case_dim) if case_dim else surface.fit_s_parameter(levelled)
+    hdc = surface.hdc(levelled)
+    psd = surface.psd(levelled)
+    bifractal = surface.fit_bifractal(hdc)
+    summit = surface.fit_s_parameter(levelled)
     names = ["D1", "D2", "xi_perp", "xi_par", "lambda2"]
     descriptors = xr.Dataset({k: bifractal[k] for k in names + [f"{k}_stderr" for k in names] if k in bifractal})
     descriptors["s"] = summit["s"]
@@ -418,7 +421,7 @@ def run_real(out, *, progress: bool = True) -> dict:
     with prog.step("surface: CAPTIF road profile (plates trimmed, dropouts kept) and Dektak stylus scan"):
         ctx = _quiet()
         captif = datasets.load("captif_station0")
-        res = surface_stage(captif[["height"]], case_dim=None)
+        res = surface_stage(captif[["height"]])
         products.update({f"captif/{k}": v for k, v in res.items()})
         dektak = surface.level(datasets.load("dektak"))
         products["dektak/levelled"] = dektak
@@ -480,7 +483,7 @@ def run_roughness(files, out):
     out = Path(out)
     for path in files:
         profile = read_profile(path)
-        res = surface_stage(profile[["height"]], case_dim=None)
+        res = surface_stage(profile[["height"]])
         stem = Path(path).stem
         write_archive(res, out / f"{stem}_roughness.nc")
         _write(res["descriptors"], out / f"{stem}_descriptors.nc")

@@ -81,3 +81,13 @@ def dask_kwargs(da: xr.DataArray, **sizes):
     if sizes:
         kw["output_sizes"] = sizes
     return kw
+
+
+#: Dims that hold repeated scans of one surface; averaging pools these and keeps
+#: every other (labelled case) dim such as ``substrate`` or ``sample``.
+SCAN_DIMS = ("line", "x", "y")
+
+
+def pooled_dims(da: xr.DataArray, core: str, out_core: str) -> list[str]:
+    """The scan dims of ``da`` to pool when averaging along ``core`` (not ``out_core``)."""
+    return [d for d in da.dims if d in SCAN_DIMS and d not in (core, out_core)]

@@ -21,7 +21,7 @@ from numba import prange
 
 from .. import schema
 from ..errors import DataQualityWarning, SchemaError
-from ._common import dask_kwargs, height_of, other_dims, spacing
+from ._common import dask_kwargs, height_of, other_dims, pooled_dims, spacing
 
 #: default number of lags per decade of the log-spaced grid
 PER_DECADE = 15
@@ -348,9 +348,10 @@ def hdc(profile, lags=None, *, axis: str = "x", average: bool = True, per_decade
         Direction of the differences for areal scans; 'both' pools the two
         directions (isotropy, MODEL §2.3) and needs dx = dy.
     average : bool
-        Pool all lines (and other dims) with pair-count weights,
-        ``C = Σ_lines S / Σ_lines N`` (each valid pair weighs the same).
-        False keeps C per line.
+        Pool the scans of one surface (``line``, and the other axis of an areal
+        scan) with pair-count weights, ``C = Σ_lines S / Σ_lines N`` (each valid
+        pair weighs the same); labelled case dims such as ``substrate`` are
+        kept.  False keeps C per line.
     method : {'direct', 'fft'}
         'direct' (default) is the exact summation; 'fft' uses masked FFT
         autocorrelations (fast for all lags, about 1e-4 relative error at small
@@ -383,7 +384,7 @@ def hdc(profile, lags=None, *, axis: str = "x", average: bool = True, per_decade
     for core in cores:
         s, c = _directional(height, core, lags_k, method)
         if average:
-            rest = [d for d in s.dims if d != "lag"]
+            rest = pooled_dims(s, core, "lag")
             s, c = s.sum(rest), c.sum(rest)
         elif axis == "both":
             raise SchemaError("hdc: axis='both' pools the directions; it needs average=True.")

@@ -43,7 +43,7 @@ import xarray as xr
 
 from .. import schema
 from ..errors import SchemaError
-from ._common import dask_kwargs, height_of, spacing
+from ._common import dask_kwargs, height_of, pooled_dims, spacing
 
 
 def _window(name, n):
@@ -135,7 +135,9 @@ def psd(profile, *, window: str | None = "hann", dropouts: str = "interpolate", 
     dropouts : {'interpolate', 'mask'}
         Treatment of NaN points (see :mod:`fricxr.surface.psd`).
     average : bool
-        Average over all other dims with weights U (valid window energy).
+        Average the scans of one surface (``line``, the other axis of an areal
+        scan) with weights U (valid window energy); case dims such as
+        ``substrate`` are kept.
     axis : {'x', 'y'}
         Direction of the lines of an areal scan.
     """
@@ -152,7 +154,7 @@ def psd(profile, *, window: str | None = "hann", dropouts: str = "interpolate", 
         dask_gufunc_kwargs=dask_kwargs(height, wavenumber=nq, one=1))
     U = U.isel(one=0)
     if average:
-        rest = [d for d in power.dims if d != "wavenumber"]
+        rest = pooled_dims(power, axis, "wavenumber")
         value = power.sum(rest) / U.sum(rest)
     else:
         value = power / U.where(U > 0)   # a line without valid points stays NaN

@@ -7,7 +7,7 @@ import xarray as xr
 
 from .. import fitresult, schema
 from ..errors import FitError, SchemaError
-from ._common import height_of
+from ._common import SCAN_DIMS, height_of
 
 
 # --------------------------------------------------------------------------
@@ -122,6 +122,37 @@ def _z_max(z, z_max, sigma):
     return float(z_max)
 
 
+def _over_cases(func):
+    """Run ``func`` once per labelled case (dims other than line/x/y), on shared bin edges.
+
+    The scans of one surface are pooled; cases such as ``substrate`` stay
+    separate and are stacked back along their dims, with one common ``z`` grid.
+    """
+    import functools
+
+    @functools.wraps(func)
+    def wrapper(profile, bins=None, **kwargs):
+        h = height_of(profile)
+        cases = [d for d in h.dims if d not in SCAN_DIMS]
+        if not cases:
+            return func(profile, bins, **kwargs)
+        stacked = h.stack(_case=cases)
+        if bins is None or isinstance(bins, (int, np.integer)):
+            finite = h.values[np.isfinite(h.values)]
+            sigma = min(float(np.nanstd(stacked.isel(_case=i).values)) for i in range(stacked.sizes["_case"]))
+            bins = _edges(finite, bins, sigma)
+        parts = []
+        for i in range(stacked.sizes["_case"]):
+            one = stacked.isel(_case=i).drop_vars(cases + ["_case"], errors="ignore")
+            parts.append(func(one, bins, **kwargs))
+        out = xr.concat(parts, dim="_case", combine_attrs="override", coords="different", compat="equals")
+        out = out.assign_coords(xr.Coordinates.from_pandas_multiindex(stacked.indexes["_case"], "_case"))
+        return out.unstack("_case")
+
+    return wrapper
+
+
+@_over_cases
 def height_distribution(profile, bins=None, *, z_max="mode") -> xr.Dataset:
     """Height distribution φ(z) of the pooled heights, MODEL §2.2.
 
@@ -192,6 +223,7 @@ def summits(profile, *, min_height=None) -> xr.Dataset:
     return schema.add_provenance(out, "surface.summits", parameters={"min_height": min_height})
 
 
+@_over_cases
 def summit_height_distribution(profile, bins=None, *, s=None, z_max="mode", min_height=None) -> xr.Dataset:
     """Summit-height distribution φ_s and, with ``s``, the s-transformed height distribution (Eq. 7).
 
@@ -218,6 +250,7 @@ def summit_height_distribution(profile, bins=None, *, s=None, z_max="mode", min_
     return out
 
 
+@_over_cases
 def fit_s_parameter(profile, bins=None, *, z_max="mode", min_height=None, s0=None) -> xr.Dataset:
     """Fit the affine summit parameter s of MODEL Eq. (7) (lmfit, least squares on densities).
 

@@ -161,3 +161,22 @@ def test_dataarray_input_and_schema(walk):
     b = hdc(p)
     xr.testing.assert_identical(a["hdc"], b["hdc"])
     schema.validate(b, "hdc")
+
+
+def test_average_pools_lines_but_keeps_case_dims():
+    import xarray as xr
+
+    import fricxr
+
+    rng = np.random.default_rng(7)
+    z = rng.standard_normal((2, 3, 400)) * np.array([1.0, 3.0])[:, None, None] * 1e-5
+    ds = xr.Dataset({"height": (("substrate", "line", "x"), z, {"units": "m"})},
+                    coords={"substrate": ["granite", "asphalt"], "x": ("x", np.arange(400) * 1e-6, {"units": "m"})})
+    h = fricxr.surface.hdc(ds)
+    assert h.hdc.dims == ("substrate", "lag")
+    for sub in ("granite", "asphalt"):
+        one = fricxr.surface.hdc(ds.sel(substrate=sub))
+        np.testing.assert_allclose(h.hdc.sel(substrate=sub), one.hdc, rtol=1e-14)
+    assert float(h.hdc.sel(substrate="asphalt")[0] / h.hdc.sel(substrate="granite")[0]) > 5  # 3x the heights
+    p = fricxr.surface.psd(ds)
+    assert p.psd.dims == ("substrate", "wavenumber")

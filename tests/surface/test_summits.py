@@ -73,3 +73,23 @@ def test_z_max_options():
     assert float(height_distribution(p, z_max=2e-5)["z_max"]) == 2e-5
     fit = fit_s_parameter(p, z_max="highest")
     assert float(fit["z_max"]) == pytest.approx(float(p["height"].max()))
+
+
+def test_distributions_and_s_are_per_case():
+    import warnings
+
+    import xarray as xr
+
+    import fricxr
+
+    a = fricxr.surface.synthetic_profile(2.3, 2.1, 3e-4, 2e-3, 1e-4, n=2**13, dx=1e-5, seed=1, lines=2)
+    b = fricxr.surface.synthetic_profile(2.3, 2.1, 6e-4, 2e-3, 1e-4, n=2**13, dx=1e-5, seed=2, lines=2)
+    both = xr.concat([a, b], dim=xr.DataArray(["A", "B"], dims="substrate", name="substrate"))
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", fricxr.FitWarning)
+        fit = fricxr.surface.fit_s_parameter(both)
+        alone = fricxr.surface.fit_s_parameter(both.sel(substrate="B"))
+    assert fit["s"].dims == ("substrate",) and set(fit["summit_pdf"].dims) == {"substrate", "z"}
+    for sub in ("A", "B"):  # each case's own heights, not the pooled ones
+        assert float(fit.sigma_hd.sel(substrate=sub)) == pytest.approx(float(both.height.sel(substrate=sub).std()), rel=1e-6)
+    assert float(fit.s.sel(substrate="B")) == pytest.approx(float(alone.s), abs=0.02)  # bins differ slightly
