@@ -67,19 +67,6 @@ class _Step:
 # helpers
 # --------------------------------------------------------------------------
 
-def per_case(func, obj, dim, *args, **kwargs):
-    """Apply ``func`` to each label of ``dim`` of ``obj`` and concatenate along ``dim``.
-
-    For stage functions that work on one case at a time (e.g. one substrate).
-    """
-    if dim not in obj.dims:
-        return func(obj, *args, **kwargs)
-    parts = [func(obj.isel({dim: i}), *args, **kwargs) for i in range(obj.sizes[dim])]
-    out = xr.concat([p.expand_dims(dim) if dim not in p.dims else p for p in parts], dim=dim,
-                    combine_attrs="override", coords="different", compat="equals")
-    return out.assign_coords({dim: obj[dim].values})
-
-
 def _write(ds: xr.Dataset, path: Path) -> Path:
     from .io import to_netcdf
 
