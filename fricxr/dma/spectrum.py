@@ -159,7 +159,9 @@ def spectrum_slope(spectrum, *, window=None, width=1.0) -> xr.DataArray:
     Returns
     -------
     xarray.DataArray
-        ``m`` over the extra dims; attrs ``window_min``, ``window_max`` [s].
+        ``m`` over the extra dims; attrs ``window_min``, ``window_max`` [s]
+        and ``steepest_window`` (tau range [s] of the steepest sliding window,
+        flattened pairs when there are several cases).
     """
     H = spectrum["relaxation_spectrum"] if isinstance(spectrum, xr.Dataset) else spectrum
     if "relaxation_time" not in H.dims:
@@ -178,16 +180,20 @@ def spectrum_slope(spectrum, *, window=None, width=1.0) -> xr.DataArray:
             raise FitError(f"spectrum_slope: the flank window [{10 ** lo:.3g}, {10 ** hi:.3g}] s is shorter than "
                            f"width={width} decades; give window=(tau_min, tau_max) or a smaller width, or extend "
                            "the master curve.")
-        _, slopes = sliding_slopes(log_tau[sel], lh[sel], width)
+        starts, slopes = sliding_slopes(log_tau[sel], lh[sel], width)
         if slopes.size == 0:
             raise FitError("spectrum_slope: no complete sliding window inside the flank window.")
-        ms.append(float(np.max(-slopes)))
-        wins.append((10 ** lo, 10 ** hi))
+        k = int(np.argmax(-slopes))
+        ms.append(float(-slopes[k]))
+        t0 = log_tau[sel][starts[k]]
+        wins.append((10 ** lo, 10 ** hi, 10 ** t0, 10 ** (t0 + width)))
     shape = [H.sizes[d] for d in extra]
     m = xr.DataArray(np.array(ms).reshape(shape), dims=extra, coords={d: H[d] for d in extra if d in H.coords})
     m = schema.set_attrs(m.rename("m"), "m", width=width)
     m.attrs["window_min"] = float(min(w[0] for w in wins))
     m.attrs["window_max"] = float(max(w[1] for w in wins))
+    steep = [(w[2], w[3]) for w in wins]
+    m.attrs["steepest_window"] = [float(v) for v in steep[0]] if len(steep) == 1 else [float(v) for w in steep for v in w]
     return m
 
 

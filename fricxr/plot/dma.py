@@ -1,0 +1,197 @@
+"""Plots of the viscoelastic stage (MODEL.md 3): isotherms, shift factors, master curves, spectrum.
+
+Moduli are shown in MPa (display only), frequencies in Hz, on log axes.
+Every function takes the labelled output of :mod:`fricxr.dma` and returns the
+matplotlib Axes (or array of Axes) it drew on; a new Figure when ``ax`` is None.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from ..errors import FricxrTypeError
+
+__all__ = ["isotherms", "shift_factors", "vertical_shifts", "master_curve", "relaxation_spectrum"]
+
+_MPA = 1e-6
+_LABEL = {"storage_modulus": "storage modulus", "loss_modulus": "loss modulus", "tan_delta": r"tan $\delta$"}
+
+
+def _axes(ax, n=1, figsize=(6.4, 4.0)):
+    import matplotlib.pyplot as plt
+
+    if ax is not None:
+        return ax
+    _, axs = plt.subplots(1, n, figsize=(figsize[0] * (1 if n == 1 else 0.8 * n), figsize[1]), layout="constrained")
+    return axs
+
+
+def _need(ds, names, what, source):
+    missing = [n for n in names if n not in ds.variables]
+    if missing:
+        raise FricxrTypeError(f"plot.dma.{what}: the data lack {missing}; pass the output of fricxr.dma.{source}.")
+
+
+def _symbol(ds, name):
+    g = "E" if ds.attrs.get("deformation") == "tensile" else "G"
+    return {"storage_modulus": f"{g}'", "loss_modulus": f"{g}''", "tan_delta": r"tan $\delta$"}[name]
+
+
+def _colours(values):
+    import matplotlib.pyplot as plt
+
+    v = np.asarray(values, dtype=float)
+    norm = plt.Normalize(v.min(), v.max() if v.max() > v.min() else v.min() + 1)
+    return plt.cm.coolwarm, norm
+
+
+def isotherms(sweeps, shifts=None, *, quantity="storage_modulus", ax=None):
+    """Isotherms of ``quantity`` vs frequency; with ``shifts`` a second panel after shifting.
+
+    Parameters
+    ----------
+    sweeps : xarray.Dataset
+        DMA sweep (temperature, frequency).
+    shifts : xarray.Dataset, optional
+        Shift table; the right panel shows a_T f and G / b_T.
+    quantity : {'storage_modulus', 'loss_modulus', 'tan_delta'}
+    """
+    _need(sweeps, ("storage_modulus", "loss_modulus"), "isotherms", "shift_factors input (a DMA sweep)")
+    axs = np.atleast_1d(_axes(ax, 2 if shifts is not None else 1))
+    cmap, norm = _colours(sweeps.temperature.values)
+    y = sweeps["loss_modulus"] / sweeps["storage_modulus"] if quantity == "tan_delta" else sweeps[quantity]
+    scale = 1.0 if quantity == "tan_delta" else _MPA
+    f = sweeps.frequency.values
+    for T in sweeps.temperature.values:
+        yy = y.sel(temperature=T).values * scale
+        axs[0].loglog(f, yy, "o-", ms=3, lw=0.8, color=cmap(norm(T)))
+        if shifts is not None:
+            s = shifts.sel(temperature=T, method="nearest")
+            a = 10.0 ** float(s["log_aT"])
+            b = 1.0
+            if quantity != "tan_delta" and f"log_bT_{quantity.split('_')[0]}" in s:
+                b = 10.0 ** float(s[f"log_bT_{quantity.split('_')[0]}"])
+            elif quantity == "tan_delta" and "log_bT_loss" in s:
+                b = 10.0 ** float(s["log_bT_loss"] - s["log_bT_storage"])
+            axs[1].loglog(a * f, yy / b, "o", ms=3, color=cmap(norm(T)))
+    unit = "" if quantity == "tan_delta" else " [MPa]"
+    axs[0].set(xlabel="frequency f [Hz]", ylabel=f"{_symbol(sweeps, quantity)}{unit}", title="isotherms")
+    if shifts is not None:
+        tref = shifts.attrs.get("reference_temperature")
+        axs[1].set(xlabel=r"reduced frequency $a_T f$ [Hz]", ylabel=f"{_symbol(sweeps, quantity)}{unit}",
+                   title=f"shifted to {tref:g} °C")
+    import matplotlib.pyplot as plt
+
+    sm = plt.cm.ScalarMappable(norm=norm, cmap=cmap)
+    axs[0].figure.colorbar(sm, ax=axs[-1], label="temperature [°C]")
+    return axs if axs.size > 1 else axs[0]
+
+
+def shift_factors(shifts, *, wlf=None, arrhenius=None, ax=None):
+    """log a_T vs temperature with error bars, and the WLF / Arrhenius fits (results of fit_wlf, fit_arrhenius)."""
+    from ..dma.laws import arrhenius_log, wlf_log_aT
+
+    _need(shifts, ("log_aT",), "shift_factors", "shift_factors")
+    ax = _axes(ax)
+    T = shifts.temperature.values
+    err = shifts["log_aT_stderr"].values if "log_aT_stderr" in shifts else None
+    ax.errorbar(T, shifts.log_aT.values, yerr=err, fmt="o", ms=4, color="k", label="shift factors")
+    flagged = shifts["shift_flag"].values != 0 if "shift_flag" in shifts else np.zeros(T.size, bool)
+    if flagged.any():
+        ax.plot(T[flagged], shifts.log_aT.values[flagged], "s", mfc="none", mec="r", ms=9, label="flagged")
+    tt = np.linspace(T.min(), T.max(), 200)
+    if wlf is not None:
+        lo, hi = wlf.attrs.get("temperature_min", T.min()), wlf.attrs.get("temperature_max", T.max())
+        t = tt[(tt >= lo) & (tt <= hi)]
+        y = wlf_log_aT(t, float(wlf.C1), float(wlf.C2), wlf.attrs["reference_temperature"]) + float(wlf.get("offset", 0.0))
+        ax.plot(t, y, "-", color="C0", label=f"WLF C1={float(wlf.C1):.2f}, C2={float(wlf.C2):.1f} K")
+    if arrhenius is not None:
+        lo, hi = arrhenius.attrs.get("temperature_min", T.min()), arrhenius.attrs.get("temperature_max", T.max())
+        t = tt[(tt >= lo) & (tt <= hi)]
+        y = arrhenius_log(t, float(arrhenius.slope), arrhenius.attrs["reference_temperature"]) + float(arrhenius.offset)
+        ax.plot(t, y, "--", color="C1",
+                label=f"Arrhenius E_a={float(arrhenius.activation_energy) / 1e3:.0f} kJ/mol")
+    ax.axhline(0, color="0.7", lw=0.5)
+    ax.set(xlabel="temperature T [°C]", ylabel=r"log$_{10}$ $a_T$",
+           title=f"horizontal shift factors (T_ref = {shifts.attrs.get('reference_temperature'):g} °C)")
+    ax.legend(fontsize="small")
+    return ax
+
+
+def vertical_shifts(shifts, *, ax=None):
+    """log b_T of storage and loss modulus vs 1000/T [1/K] with the fitted Arrhenius lines."""
+    _need(shifts, ("log_bT_storage", "log_bT_loss"), "vertical_shifts", "shift_factors(..., vertical=True)")
+    ax = _axes(ax)
+    x = 1000.0 / (shifts.temperature.values + 273.15)
+    for name, c, lab in (("log_bT_storage", "C0", "storage"), ("log_bT_loss", "C3", "loss")):
+        ax.plot(x, shifts[name].values, "o-", color=c, ms=4, label=f"{lab} modulus")
+        slope = shifts.attrs.get(f"arrhenius_slope_{lab}")
+        if isinstance(slope, float):
+            ax.annotate(f"A = {slope:.0f} K", (x[0], shifts[name].values[0]), color=c, fontsize="small")
+    ax.axhline(0, color="0.7", lw=0.5)
+    ax.set(xlabel="1000 / T [1/K]", ylabel=r"log$_{10}$ $b_T$", title="vertical shift factors")
+    ax.legend(fontsize="small")
+    return ax
+
+
+def master_curve(master, representation=None, *, ax=None):
+    """Master curves of G', G'' (left, log-log) and tan delta (right), points coloured by isotherm.
+
+    ``representation`` (from fit_prony / fit_polynomial) is drawn as lines.
+    """
+    _need(master, ("storage_modulus", "loss_modulus"), "master_curve", "master_curve")
+    axs = np.atleast_1d(_axes(ax, 2))
+    f = master.frequency.values
+    src = master["source_temperature"].values if "source_temperature" in master.coords else np.zeros(f.size)
+    cmap, norm = _colours(src)
+    td = master["tan_delta"] if "tan_delta" in master else master["loss_modulus"] / master["storage_modulus"]
+    axs[0].scatter(f, master.storage_modulus.values * _MPA, s=8, c=src, cmap=cmap, norm=norm, marker="o",
+                   label=_symbol(master, "storage_modulus"))
+    axs[0].scatter(f, master.loss_modulus.values * _MPA, s=8, c=src, cmap=cmap, norm=norm, marker="^",
+                   label=_symbol(master, "loss_modulus"))
+    axs[1].scatter(f, td.values, s=8, c=src, cmap=cmap, norm=norm)
+    if representation is not None:
+        from ..dma import evaluate
+
+        ff = np.logspace(np.log10(representation.attrs["frequency_min"]),
+                         np.log10(representation.attrs["frequency_max"]), 400)
+        ev = evaluate(representation, ff)
+        kind = representation.attrs.get("representation")
+        axs[0].loglog(ff, ev.storage_modulus.values * _MPA, "k-", lw=1, label=f"{kind} fit")
+        axs[0].loglog(ff, ev.loss_modulus.values * _MPA, "k--", lw=1)
+        axs[1].plot(ff, ev.tan_delta.values, "k-", lw=1)
+    axs[0].set(xscale="log", yscale="log", xlabel="reduced frequency [Hz]", ylabel="modulus [MPa]",
+               title=f"master curve at {master.attrs.get('reference_temperature'):g} °C")
+    axs[1].set(xscale="log", yscale="log", xlabel="reduced frequency [Hz]", ylabel=r"tan $\delta$")
+    axs[0].legend(fontsize="small")
+    import matplotlib.pyplot as plt
+
+    axs[1].figure.colorbar(plt.cm.ScalarMappable(norm=norm, cmap=cmap), ax=axs[1], label="isotherm [°C]")
+    return axs
+
+
+def relaxation_spectrum(spectrum, m=None, *, ax=None):
+    """H(tau) on log-log axes; with ``m`` (from spectrum_slope) the slope line over its window."""
+    _need(spectrum, ("relaxation_spectrum",), "relaxation_spectrum", "relaxation_spectrum")
+    ax = _axes(ax)
+    H = spectrum["relaxation_spectrum"]
+    tau = spectrum.relaxation_time.values
+    extra = [d for d in H.dims if d != "relaxation_time"]
+    rows = H.transpose(*extra, "relaxation_time").values.reshape(-1, tau.size)
+    for k, row in enumerate(rows):
+        ax.loglog(tau, row * _MPA, "-", color=f"C{k}")
+    if m is not None:
+        lo, hi = m.attrs["window_min"], m.attrs["window_max"]
+        steep = np.asarray(m.attrs.get("steepest_window", [lo, hi]), dtype=float).reshape(-1, 2)
+        for k, (row, mv) in enumerate(zip(rows, np.atleast_1d(m.values).ravel())):
+            s_lo, s_hi = steep[min(k, len(steep) - 1)]
+            t0 = np.sqrt(s_lo * s_hi)
+            h0 = np.exp(np.interp(np.log(t0), np.log(tau), np.log(row)))
+            tt = np.array([lo, hi])
+            ax.loglog(tt, h0 * (tt / t0) ** (-mv) * _MPA, "k--", lw=1.2)
+            ax.annotate(f"m = {mv:.3f}", (t0, h0 * _MPA), textcoords="offset points", xytext=(5, 8),
+                        fontsize="small")
+        ax.axvspan(lo, hi, color="0.9", zorder=0)
+    ax.set(xlabel=r"relaxation time $\tau$ [s]", ylabel=r"H($\tau$) [MPa]",
+           title="relaxation spectrum (Williams–Ferry)")
+    return ax

@@ -1,0 +1,64 @@
+"""Plots of the DMA stage render with labelled axes (Agg backend)."""
+
+import matplotlib
+
+matplotlib.use("Agg")
+
+import matplotlib.pyplot as plt  # noqa: E402
+import numpy as np  # noqa: E402
+import pytest  # noqa: E402
+
+import fricxr.dma as dma  # noqa: E402
+from fricxr.errors import FricxrTypeError  # noqa: E402
+from fricxr.plot import dma as pdma  # noqa: E402
+
+from fricxr import schema  # noqa: E402
+from fricxr.dma.laws import arrhenius_log  # noqa: E402
+
+
+def synthetic_sweeps(temps, noise, seed, arrhenius):
+    """Generalized-Maxwell isotherms shifted by the chapter's WLF law and an Arrhenius vertical law."""
+    rep = dma.synthetic_compound(300.0, 0.6, 1e6, per_decade=10)
+    f = np.logspace(-1, 2, 16)
+    red = f[None, :] * 10.0 ** dma.wlf_log_aT(temps, 3.85, 91.2, 20.0)[:, None]
+    s, l = dma.prony_moduli(2 * np.pi * red, rep.relaxation_time.values, rep.relaxation_strength.values,
+                            float(rep.equilibrium_modulus))
+    rng = np.random.default_rng(seed)
+    s = s * 10.0 ** arrhenius_log(temps, arrhenius[0], 20.0)[:, None] * (1 + noise * rng.standard_normal(s.shape))
+    l = l * 10.0 ** arrhenius_log(temps, arrhenius[1], 20.0)[:, None] * (1 + noise * rng.standard_normal(l.shape))
+    return schema.dma_sweep(temps, f, s, l), None
+
+
+@pytest.fixture(scope="module")
+def chain():
+    temps = np.linspace(-40, 55, 20)
+    sweeps, _ = synthetic_sweeps(temps, noise=0.01, seed=1, arrhenius=(300, 500))
+    sh = dma.shift_factors(sweeps, 20.0, vertical=True)
+    master = dma.master_curve(sweeps, sh)
+    rep = dma.fit_prony(master)
+    sp = dma.relaxation_spectrum(rep)
+    m = dma.spectrum_slope(sp, window=(1e-7, 1e-4))
+    return sweeps, sh, master, rep, sp, m
+
+
+def test_all_plots(chain, tmp_path):
+    sweeps, sh, master, rep, sp, m = chain
+    axs = pdma.isotherms(sweeps, sh)
+    assert "reduced frequency" in axs[1].get_xlabel() and axs[0].get_xscale() == "log"
+    assert "[MPa]" in axs[0].get_ylabel()
+    ax = pdma.shift_factors(sh, wlf=dma.fit_wlf(sh), arrhenius=dma.fit_arrhenius(sh, temperature_range=(None, -20)))
+    assert len(ax.get_lines()) >= 2 and "°C" in ax.get_xlabel()
+    ax = pdma.vertical_shifts(sh)
+    assert "1/K" in ax.get_xlabel()
+    axs = pdma.master_curve(master, rep)
+    assert axs[0].get_yscale() == "log"
+    ax = pdma.relaxation_spectrum(sp, m)
+    assert ax.get_xscale() == "log" and "[s]" in ax.get_xlabel()
+    ax.figure.savefig(tmp_path / "spectrum.png")
+    plt.close("all")
+
+
+def test_plot_rejects_wrong_input(chain):
+    sweeps, sh, *_ = chain
+    with pytest.raises(FricxrTypeError, match="vertical=True"):
+        pdma.vertical_shifts(sh.drop_vars(["log_bT_storage", "log_bT_loss"]))
