@@ -49,8 +49,8 @@ def _warn_bounds(result, what):
                           stacklevel=3)
 
 
-def fit_wlf(shifts, *, temperature_range=None, reference_temperature=None, weighted=True, stderr_floor=0.01,
-            signed=False) -> xr.Dataset:
+def fit_wlf(shifts, *, temperature_range=None, reference_temperature=None, weighted=True,
+            stderr_floor=0.01) -> xr.Dataset:
     """Fit the WLF law log a_T = -C1 (T - Tr)/(C2 + T - Tr) (Ferry, C1 > 0; MODEL.md 3.2).
 
     Parameters
@@ -64,9 +64,8 @@ def fit_wlf(shifts, *, temperature_range=None, reference_temperature=None, weigh
         log a_T(Tr) is fitted as well (the table is referred to its own Tr).
     weighted : bool
         Weight points by 1/sqrt(stderr^2 + stderr_floor^2).
-    signed : bool
-        If true, the parameters of the input are expected in the chapter's
-        signed form and ``C1_signed = -C1`` is also reported (it always is).
+    stderr_floor : float
+        Added in quadrature to each stderr [decades] (the reference isotherm has 0).
 
     Returns
     -------
@@ -102,7 +101,7 @@ def fit_wlf(shifts, *, temperature_range=None, reference_temperature=None, weigh
     out.attrs.update(reference_temperature=tref, temperature_min=float(t.min()), temperature_max=float(t.max()),
                      law="wlf", convention="Ferry: log aT = -C1 (T-Tr)/(C2+T-Tr), C1 > 0")
     return schema.add_provenance(out, "fit_wlf", parameters={"temperature_range": temperature_range,
-                                                              "weighted": weighted, "signed": signed})
+                                                              "weighted": weighted})
 
 
 def fit_arrhenius(shifts, *, variable="log_aT", temperature_range=None, free_offset=None, weighted=True,

@@ -35,7 +35,6 @@ import warnings
 
 import numpy as np
 import xarray as xr
-from scipy import sparse
 from scipy.interpolate import BSpline, CubicSpline
 from scipy.linalg import cho_solve_banded, cholesky_banded
 from scipy.optimize import minimize_scalar
@@ -419,40 +418,6 @@ def _prepare(sweeps):
 def _log(a):
     with np.errstate(divide="ignore", invalid="ignore"):
         return np.where(a > 0, np.log10(np.where(a > 0, a, 1.0)), np.nan)
-
-
-def _law_vertical(temps, tref, law, **law_kw):
-    u = 1.0 / (temps + laws.T0_KELVIN) - 1.0 / (tref + laws.T0_KELVIN)
-    if law == "density":
-        v = laws.density_log_bT(temps, tref, **law_kw)
-        return u, v
-    return u, None
-
-
-def _unused_fit_arrhenius_vertical(curves, s, u, qidx, pair_list):
-    """Least-squares slope A [K] of log b_T = A u from overlap residuals of quantity ``qidx``."""
-    num = den = 0.0
-    res = []
-    for i, j in pair_list:
-        a, b = curves[i], curves[j]
-        if len(a) < 2 or len(b) < 2:
-            continue
-        X = b.x + (s[j] - s[i])
-        m = (X >= a.x[0]) & (X <= a.x[-1])
-        if not m.any():
-            continue
-        r = b.Y[qidx, m] - a.spline(X[m])[qidx]
-        du = u[j] - u[i]
-        num += (r * du).sum()
-        den += du * du * m.sum()
-        res.append((r, du))
-    if den <= 0:
-        return 0.0, np.nan
-    A = num / den
-    ss = sum(((r - A * du) ** 2).sum() for r, du in res)
-    npts = sum(r.size for r, _ in res)
-    se = np.sqrt(ss / max(npts - 1, 1) / den)
-    return float(A), float(se)
 
 
 def _one_case(x, log_s, log_l, temps, tref, *, vertical, quantities, bounds, min_overlap, neighbours,

@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import numpy as np
-import xarray as xr
 
 from fricxr import schema
 from fricxr.dma.laws import arrhenius_log, wlf_log_aT

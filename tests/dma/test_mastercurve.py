@@ -1,7 +1,5 @@
 """master_curve, polynomial and Prony representations, evaluate policies, modulus ratio."""
 
-import warnings
-
 import numpy as np
 import pytest
 import xarray as xr

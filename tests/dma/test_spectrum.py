@@ -3,7 +3,6 @@
 import numpy as np
 import pytest
 import xarray as xr
-from scipy.special import gamma
 
 import fricxr.dma as dma
 from fricxr import schema
