@@ -9,7 +9,7 @@ from scipy.special import gamma
 
 from .. import schema
 from ..errors import FitError, SchemaError
-from .mastercurve import _poly_eval, evaluate, fit_polynomial
+from .mastercurve import _poly_eval, evaluate, fit_polynomial, fit_prony
 
 
 def correction_factor(m):
@@ -50,15 +50,19 @@ def williams_ferry(log_omega, storage, dlog_storage, iterations=2):
     return H, m
 
 
-def relaxation_spectrum(master, *, degree=8, per_decade=20, iterations=2) -> xr.Dataset:
+def relaxation_spectrum(master, *, smoothing="prony", degree=8, per_decade=20, iterations=2) -> xr.Dataset:
     """Relaxation spectrum H(tau) per d ln tau by Williams-Ferry with A(m), iterated (MODEL.md 3.4).
 
     Parameters
     ----------
     master : xarray.Dataset
-        A master curve (a degree-``degree`` log-log polynomial is fitted to
-        it first, as the chapter did) or a representation from
-        :func:`fit_polynomial` / :func:`fit_prony`.
+        A master curve (smoothed first, see ``smoothing``) or a representation
+        from :func:`fit_polynomial` / :func:`fit_prony`.
+    smoothing : {'prony', 'polynomial'}
+        How a tabulated master curve is smoothed before differentiating:
+        a non-negative Prony fit (default; G' is then monotone, so H >= 0
+        everywhere) or the chapter's log-log polynomial of ``degree``
+        (can oscillate and turn negative near the ends of a wide master curve).
     per_decade : int
         Points per decade of the log-uniform evaluation grid (>= 20).
     iterations : int
@@ -73,8 +77,12 @@ def relaxation_spectrum(master, *, degree=8, per_decade=20, iterations=2) -> xr.
     rep = master
     kind = master.attrs.get("representation") if isinstance(master, xr.Dataset) else None
     if kind is None:
-        rep = fit_polynomial(master, degree=degree)
-        kind = "loglog_polynomial"
+        if smoothing == "polynomial":
+            rep, kind = fit_polynomial(master, degree=degree), "loglog_polynomial"
+        elif smoothing == "prony":
+            rep, kind = fit_prony(master), "prony"
+        else:
+            raise SchemaError(f"relaxation_spectrum: smoothing={smoothing!r}; use 'prony' or 'polynomial'.")
     fmin, fmax = rep.attrs["frequency_min"], rep.attrs["frequency_max"]
     n = max(3, int(np.ceil(np.log10(fmax / fmin) * per_decade)) + 1)
     logf = np.linspace(np.log10(fmin), np.log10(fmax), n)
@@ -99,7 +107,8 @@ def relaxation_spectrum(master, *, degree=8, per_decade=20, iterations=2) -> xr.
                 "deformation": rep.attrs.get("deformation", "shear"), "method": "Williams-Ferry, A(m) iterated",
                 "iterations": iterations, "representation": kind}
     ds = schema.annotate(ds)
-    return schema.add_provenance(ds, "relaxation_spectrum", parameters={"degree": degree, "per_decade": per_decade,
+    return schema.add_provenance(ds, "relaxation_spectrum", parameters={"smoothing": smoothing, "degree": degree,
+                                                                         "per_decade": per_decade,
                                                                          "iterations": iterations})
 
 
@@ -128,6 +137,9 @@ def sliding_slopes(log_tau, log_h, width=1.0):
 def _flank_window(log_tau, log_h, prominence=0.1):
     """MODEL.md 3.4 (i): one decade above the maximum to one decade before the next local minimum.
 
+    Without a local minimum (a flank that runs into a slowly falling terminal
+    tail) the "onset of the minimum" is taken as the knee of largest upward
+    curvature of log H.
     Local extrema shallower than ``prominence`` decades (ripples of a
     discrete or noisy spectrum) are ignored.
     """
@@ -136,8 +148,20 @@ def _flank_window(log_tau, log_h, prominence=0.1):
     k = int(peaks[np.argmax(y[peaks - 1])] - 1) if peaks.size else int(np.argmax(y))
     lo = log_tau[k] + 1.0
     minima, _ = find_peaks(-y[k:], prominence=prominence)
-    hi = log_tau[k + minima[0]] - 1.0 if minima.size else log_tau[-1]
-    return lo, hi
+    if minima.size:
+        return lo, log_tau[k + minima[0]] - 1.0
+    # no minimum: the flank ends where it bends into the terminal plateau, i.e. at
+    # the largest upward curvature of log H beyond the window start (its "onset")
+    after = log_tau > lo
+    if after.sum() < 5:
+        return lo, log_tau[-1]
+    step = np.median(np.diff(log_tau))
+    w = max(1, int(round(0.25 / step)))
+    ys = np.convolve(y, np.ones(2 * w + 1) / (2 * w + 1), mode="same")
+    curv = np.gradient(np.gradient(ys, log_tau), log_tau)
+    idx = np.flatnonzero(after)[w:-w] if after.sum() > 2 * w + 2 else np.flatnonzero(after)
+    knee = idx[int(np.argmax(curv[idx]))]
+    return lo, log_tau[knee] - 1.0
 
 
 def spectrum_slope(spectrum, *, window=None, width=1.0) -> xr.DataArray:

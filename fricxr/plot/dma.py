@@ -11,7 +11,7 @@ import numpy as np
 
 from ..errors import FricxrTypeError
 
-__all__ = ["isotherms", "shift_factors", "vertical_shifts", "master_curve", "relaxation_spectrum"]
+__all__ = ["isotherms", "shift_factors", "vertical_shifts", "master_curve", "master_curves", "relaxation_spectrum"]
 
 _MPA = 1e-6
 _LABEL = {"storage_modulus": "storage modulus", "loss_modulus": "loss modulus", "tan_delta": r"tan $\delta$"}
@@ -170,8 +170,9 @@ def master_curve(master, representation=None, *, ax=None):
     return axs
 
 
-def relaxation_spectrum(spectrum, m=None, *, ax=None):
-    """H(tau) on log-log axes; with ``m`` (from spectrum_slope) the slope line over its window."""
+def relaxation_spectrum(spectrum, m=None, *, slope=None, ax=None):
+    """H(tau) on log-log axes; with ``m`` (or ``slope``; from spectrum_slope) the slope line over its window."""
+    m = slope if m is None else m
     _need(spectrum, ("relaxation_spectrum",), "relaxation_spectrum", "relaxation_spectrum")
     ax = _axes(ax)
     H = spectrum["relaxation_spectrum"]
@@ -186,7 +187,8 @@ def relaxation_spectrum(spectrum, m=None, *, ax=None):
         for k, (row, mv) in enumerate(zip(rows, np.atleast_1d(m.values).ravel())):
             s_lo, s_hi = steep[min(k, len(steep) - 1)]
             t0 = np.sqrt(s_lo * s_hi)
-            h0 = np.exp(np.interp(np.log(t0), np.log(tau), np.log(row)))
+            pos = row > 0
+            h0 = np.exp(np.interp(np.log(t0), np.log(tau[pos]), np.log(row[pos])))
             tt = np.array([lo, hi])
             ax.loglog(tt, h0 * (tt / t0) ** (-mv) * _MPA, "k--", lw=1.2)
             ax.annotate(f"m = {mv:.3f}", (t0, h0 * _MPA), textcoords="offset points", xytext=(5, 8),
@@ -195,3 +197,7 @@ def relaxation_spectrum(spectrum, m=None, *, ax=None):
     ax.set(xlabel=r"relaxation time $\tau$ [s]", ylabel=r"H($\tau$) [MPa]",
            title="relaxation spectrum (Williams–Ferry)")
     return ax
+
+
+#: alias (plural form used in the notebooks)
+master_curves = master_curve

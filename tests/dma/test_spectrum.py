@@ -26,7 +26,7 @@ def test_williams_ferry_exact_on_power_law(m):
     gp = H0 * w ** m * np.pi / (2 * np.sin(np.pi * m / 2))
     gpp = gp * np.tan(np.pi * m / 2)
     master = schema.master_curve(f, gp, gpp, reference_temperature=20.0)
-    sp = dma.relaxation_spectrum(master, degree=3)
+    sp = dma.relaxation_spectrum(master, smoothing="polynomial", degree=3)
     tau = sp.relaxation_time.values
     np.testing.assert_allclose(sp.relaxation_spectrum, H0 * tau ** (-m), rtol=1e-6)
     assert float(dma.spectrum_slope(sp, window=(1e-5, 1e-1))) == pytest.approx(m, abs=1e-6)
@@ -62,3 +62,19 @@ def test_spectrum_vectorised_over_filler():
     m = dma.spectrum_slope(sp, window=(1e-7, 1e-4))
     assert m.dims == ("filler",)
     assert float(m.sel(filler=0.0)) > float(m.sel(filler=80.0))  # MODEL.md 14: m falls with filler
+
+
+def test_virtual_lab_flank_slopes_follow_table3():
+    datasets = pytest.importorskip("fricxr.datasets")
+    lab = datasets.load("virtual_lab_dma")
+    table = datasets.load("busse2010_materials")
+    ms = []
+    for f in lab.filler.values:
+        sub = lab.sel(filler=f)[["storage_modulus", "loss_modulus"]]
+        sh = dma.shift_factors(sub, 20.0, vertical=True)
+        assert float(np.sqrt(((sh.log_aT - lab.true_log_aT) ** 2).mean())) < 0.02
+        ms.append(float(dma.spectrum_slope(dma.relaxation_spectrum(dma.master_curve(sub, sh)))))
+    ms = np.array(ms)
+    # MODEL.md 3.4: the sliding-window maximum overestimates the flank slope slightly
+    assert np.all(np.abs(ms - table.m.values) < 0.1)
+    assert ms[0] > ms[2] > ms[3] > ms[4]  # MODEL.md 14: m falls with filler
