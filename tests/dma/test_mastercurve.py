@@ -120,3 +120,24 @@ def test_modulus_ratio_from_tsweep_master_and_representation(master):
     assert float(r_t) == pytest.approx(float(s.isel(temperature=0) / s.isel(temperature=-1)))
     assert 1 < float(r_m) < 300 and 1 < float(r_t) < 400
     assert r_t.attrs["units"] == "1" and "T-sweep" in r_t.attrs["method"]
+
+
+def test_dask_chunked_input_gives_equal_results(master):
+    pytest.importorskip("dask")
+    sweeps, _ = synthetic_sweeps(TEMPS, noise=0.01, seed=2)
+    sh = dma.shift_factors(sweeps, 20.0)
+    a = dma.master_curve(sweeps, sh)
+    b = dma.master_curve(sweeps.chunk({"temperature": 4}), sh)
+    xr.testing.assert_allclose(a.storage_modulus, b.storage_modulus.compute())
+    ra, rb = dma.fit_prony(a), dma.fit_prony(b.chunk({"frequency": 100}))
+    xr.testing.assert_allclose(ra.relaxation_strength, rb.relaxation_strength)
+
+
+def test_evaluate_speed():
+    import time
+
+    rep = dma.synthetic_compound(300.0, 0.6, per_decade=2)
+    f = np.logspace(-3, 8, 100_000)
+    t = time.perf_counter()
+    dma.evaluate(rep, f)
+    assert time.perf_counter() - t < 2.0

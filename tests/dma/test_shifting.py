@@ -148,3 +148,20 @@ def test_shift_table_roundtrips_netcdf(tmp_path):
     back = xr.open_dataset(path)
     xr.testing.assert_allclose(back.log_aT, sh.log_aT)
     assert back.attrs["reference_temperature"] == 15.0
+
+
+def test_density_temperature_vertical_law():
+    from fricxr.dma.laws import density_log_bT
+
+    sweeps, truth = synthetic_sweeps(TEMPS, noise=0.01, seed=11)
+    bt = density_log_bT(TEMPS, 20.0, expansion_coefficient=6e-4)
+    scaled = sweeps.copy(deep=True)
+    for v in ("storage_modulus", "loss_modulus"):
+        scaled[v] = sweeps[v] * 10.0 ** xr.DataArray(bt, dims="temperature")
+        scaled[v].attrs = sweeps[v].attrs
+    sh = dma.shift_factors(scaled, 20.0, vertical="density", density={"expansion_coefficient": 6e-4})
+    assert rms(sh.log_aT, truth) < 0.02
+    np.testing.assert_allclose(sh.log_bT_storage, bt)
+    m = dma.master_curve(scaled, sh)
+    ref = dma.master_curve(sweeps, dma.shift_factors(sweeps, 20.0))
+    assert float(np.abs(np.log10(m.storage_modulus.median() / ref.storage_modulus.median()))) < 0.01
