@@ -372,7 +372,7 @@ def global_refine(curves, s0, tref_weights, *, free, u=None, vertical_columns=()
         if lam <= 1e-3:
             break
         p, r, c_old = p + lam * step, r_new, c_new
-        if np.max(np.abs(lam * step[:nf])) < tol:
+        if nf == 0 or np.max(np.abs(lam * step[:nf])) < tol:
             break
     s, Aval = split(p)
     resid = linear_solve(p)[0]

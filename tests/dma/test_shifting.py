@@ -165,3 +165,11 @@ def test_density_temperature_vertical_law():
     m = dma.master_curve(scaled, sh)
     ref = dma.master_curve(sweeps, dma.shift_factors(sweeps, 20.0))
     assert float(np.abs(np.log10(m.storage_modulus.median() / ref.storage_modulus.median()))) < 0.01
+
+
+def test_fixed_horizontal_with_fitted_vertical_law():
+    sweeps, truth = synthetic_sweeps(TEMPS, arrhenius=(300.0, 500.0), noise=0.01, seed=12)
+    sh = dma.shift_factors(sweeps, 20.0, vertical=True, wlf=(3.85, 91.2))
+    np.testing.assert_allclose(sh.log_aT, truth, atol=1e-12)
+    assert sh.attrs["arrhenius_slope_storage"] == pytest.approx(300.0, rel=0.05)
+    assert sh.attrs["arrhenius_slope_loss"] == pytest.approx(500.0, rel=0.05)
