@@ -141,6 +141,8 @@ def dma_stage(sweeps: xr.Dataset, reference_temperature: float = STUDY_TEMPERATU
     wlf_range = wlf_range or (max(temps.min(), reference_temperature - 60.0), temps.max())
     wlf = dma.fit_wlf(base, temperature_range=wlf_range)
     products = {"shifts": shifts, "wlf": wlf}
+    if horizontal_from:
+        products["shifts_horizontal"] = base     # the reference compound's own fitted shifts
     cold = temps[temps <= wlf_range[0]]
     if arrhenius_range is None and cold.size >= 3:
         arrhenius_range = (temps.min(), wlf_range[0])
@@ -151,7 +153,8 @@ def dma_stage(sweeps: xr.Dataset, reference_temperature: float = STUDY_TEMPERATU
         # when the horizontal shifts are common, as with horizontal_from)
         master = \
             xr.concat([dma.master_curve(sweeps.isel({case_dims[0]: i}), shifts.isel({case_dims[0]: i}))
-                       for i in range(sweeps.sizes[case_dims[0]])], dim=case_dims[0], combine_attrs="override")
+                       for i in range(sweeps.sizes[case_dims[0]])], dim=case_dims[0], combine_attrs="override",
+                      coords="different", compat="equals")
     else:
         master = dma.master_curve(sweeps, shifts)
     prony = dma.fit_prony(master)
@@ -246,9 +249,11 @@ def run_demo(out, *, real: bool = False, progress: bool = True) -> dict:
     matp = dma_out["material_parameters"]
     generating = virtual_lab.generating_parameters()
     with prog.step("friction: DIK simulation of the recovered compounds on the recovered surfaces"):
+        ctx = _quiet()      # flags are kept in the result and counted in the summary
         sim = friction_stage(material, descriptors, virtual_lab.VELOCITIES, STUDY_PRESSURE,
                              b=generating["b"], tau0=generating["tau0"], vc=generating["vc"],
                              modulus_ratio=matp["modulus_ratio_tsweep"], n=matp["n"])
+        ctx.__exit__(None, None, None)
         products["friction/simulation"] = sim["simulation"]
     with prog.step("fit: b from wet, tau0 and v_c from dry friction (end to end, and with the generating inputs)"):
         ctx = _quiet()
@@ -264,6 +269,7 @@ def run_demo(out, *, real: bool = False, progress: bool = True) -> dict:
             _write(ds, out / "netcdf" / (group.replace("/", "_") + ".nc"))
         write_archive(products, out / "fricxr-demo.nc")
         table = summary_table(sweeps, profiles, measured, dma_out, surf_out, end_to_end, oracle)
+        table += flag_summary(sim["simulation"])
         (out / "summary.md").write_text(table, encoding="utf-8")
         if progress:
             print(table)
@@ -280,15 +286,25 @@ def demo_figures(folder: Path, sweeps, dma_out, surf_out, simulation, fitted, le
     matplotlib.use("Agg", force=False)
     from .plot import dma as pdma, fit as pfit, friction as pfric, surface as psurf
 
+    shifts, master, spectrum = dma_out["shifts"], dma_out["master"], dma_out["spectrum"]
+    cases = _case_labels(sweeps)
+    filled = cases[-1] if cases else {}
     specs = [
-        ("dma_isotherms.png", lambda: pdma.isotherms(sweeps, dma_out["shifts"])),
-        ("dma_shift_factors.png", lambda: pdma.shift_factors(dma_out["shifts"], wlf=dma_out["wlf"],
-                                                              arrhenius=dma_out.get("arrhenius"))),
-        ("dma_vertical_shifts.png", lambda: pdma.vertical_shifts(dma_out["shifts"])),
-        ("dma_master_curves.png", lambda: pdma.master_curves(dma_out["master"], representation=dma_out["prony"])),
-        ("dma_relaxation_spectrum.png", lambda: pdma.relaxation_spectrum(dma_out["spectrum"],
-                                                                          slope=dma_out["material_parameters"]["m"])),
+        (f"dma_isotherms{_suffix(filled)}.png", lambda: _row(
+            lambda q, ax: pdma.isotherms(_pick(sweeps, filled), _pick(shifts, filled), quantity=q, ax=ax),
+            ["storage_modulus", "loss_modulus"], pairs=True)),
+        ("dma_shift_factors.png", lambda: pdma.shift_factors(dma_out.get("shifts_horizontal", shifts),
+                                                              wlf=dma_out["wlf"], arrhenius=dma_out.get("arrhenius"))),
+        ("dma_master_curves.png", lambda: _grid(
+            lambda c, ax: pdma.master_curve(_pick(master, c), _pick(dma_out["prony"], c), ax=ax), cases, pairs=True)),
+        ("dma_relaxation_spectrum.png", lambda: _grid(
+            lambda c, ax: _titled(pdma.relaxation_spectrum(_pick(spectrum, c),
+                                                           slope=_pick(dma_out["material_parameters"]["m"], c), ax=ax), c),
+            cases)),
     ]
+    if "log_bT_storage" in shifts:
+        specs.insert(2, ("dma_vertical_shifts.png", lambda: _grid(
+            lambda c, ax: _titled(pdma.vertical_shifts(_pick(shifts, c), ax=ax), c), cases[1:] or [{}])))
     if levelled is not None and "substrate" in levelled.dims:
         for sub in levelled["substrate"].values:
             def one(sub=sub):
@@ -302,6 +318,47 @@ def demo_figures(folder: Path, sweeps, dma_out, surf_out, simulation, fitted, le
         ("fit_overview.png", lambda: pfit.fit_overview(fitted)),
     ]
     return [_savefig(_as_figure(make()), folder / name) for name, make in specs]
+
+
+def _case_labels(ds) -> list[dict]:
+    """One selection dict per compound (``filler``), or [] when there is no case dim."""
+    return [{"filler": float(f)} for f in ds["filler"].values] if "filler" in ds.dims else []
+
+
+def _pick(ds, case: dict):
+    return ds.sel(case) if case else ds
+
+
+def _suffix(case: dict) -> str:
+    return "".join(f"_{v:g}{k[:1]}" for k, v in case.items())
+
+
+def _titled(ax, case):
+    if case:
+        ax.set_title(ax.get_title() + " — " + ", ".join(f"{k} {v:g} phr" for k, v in case.items()), fontsize="small")
+    return ax
+
+
+def _grid(draw, items, *, pairs=False, width=5.0, height=3.6):
+    """A figure with one row per item (two panels per row when ``pairs``); ``draw(item, ax)``."""
+    import matplotlib.pyplot as plt
+
+    items = list(items) or [{}]
+    ncols = 2 if pairs else min(len(items), 2)
+    nrows = len(items) if pairs else int(np.ceil(len(items) / ncols))
+    fig, axs = plt.subplots(nrows, ncols, figsize=(width * ncols, height * nrows), layout="constrained", squeeze=False)
+    for i, item in enumerate(items):
+        ax = axs[i] if pairs else axs.flat[i]
+        draw(item, ax)
+        if pairs and isinstance(item, dict) and item:
+            _titled(ax[0], item)
+    for extra in (axs.flat[len(items):] if not pairs else []):
+        extra.set_axis_off()
+    return fig
+
+
+def _row(draw, items, *, pairs=False):
+    return _grid(draw, items, pairs=pairs)
 
 
 def _as_figure(out):
@@ -388,6 +445,16 @@ def summary_table(sweeps, profiles, measured, dma_out, surf_out, end_to_end, ora
 # --------------------------------------------------------------------------
 # the real-data path and single stages on user files
 # --------------------------------------------------------------------------
+
+def flag_summary(simulation: xr.Dataset) -> str:
+    """Markdown lines counting the points of a simulation that carry each flag."""
+    names = [v for v in simulation.data_vars if v.startswith("flag_")]
+    total = int(np.prod([simulation.sizes[d] for d in simulation["mu_hys"].dims]))
+    lines = ["## Simulation flags", "", f"Of {total} simulated points (compound × substrate × velocity):", ""]
+    for name in names:
+        lines.append(f"* {name[5:].replace('_', ' ')}: {int(simulation[name].sum())}")
+    return "\n".join(lines) + "\n"
+
 
 def run_real(out, *, progress: bool = True) -> dict:
     """DMA and surface stages on the bundled real measurements (ARES-G2, Eplexor, CAPTIF, Dektak)."""

@@ -148,8 +148,8 @@ built from Table 3 (MODEL.md §11.2); surfaces: Table 1.
 table3 = fricxr.datasets.load("busse2010_materials")
 table4 = fricxr.datasets.load("busse2010_friction_parameters")
 surfaces = fricxr.datasets.load("busse2010_surfaces")
-compounds = fricxr.dma.synthetic_compound(table3.modulus_ratio_tsweep, table3.m,
-                                          equilibrium_modulus=fricxr.datasets.virtual_lab.rubbery_shear_modulus(table3.filler))
+# MODEL.md §11.2 spectra with Table 3's E_inf/E_0 and m; rubbery plateau rising with filler (Guth-Gold)
+compounds = fricxr.dma.busse2010_series(unfilled_modulus=1e6)
 velocity = np.logspace(-5, np.log10(3e-2), 40)            # 0.01-30 mm/s
 sim = fricxr.friction.simulate(compounds, surfaces, velocity, 12.3e3, b=table4.b, tau0=table4.tau0,
                                vc=table4.vc, modulus_ratio=table3.modulus_ratio_tsweep, n=table3.n)

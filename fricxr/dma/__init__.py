@@ -11,11 +11,11 @@ from .mastercurve import evaluate, fit_polynomial, fit_prony, master_curve, modu
 from .prony import prony_moduli
 from .shifting import shift_factors
 from .spectrum import adhesion_exponent, correction_factor, relaxation_spectrum, spectrum_slope
-from .synthetic import synthetic_compound
+from .synthetic import busse2010_series, synthetic_compound
 
 __all__ = [
     "shift_factors", "fit_wlf", "fit_arrhenius", "wlf_shifts", "wlf_log_aT", "wlf_from_signed", "wlf_to_signed",
     "master_curve", "fit_polynomial", "fit_prony", "evaluate", "modulus_ratio", "to_tensile", "to_shear",
     "relaxation_spectrum", "spectrum_slope", "adhesion_exponent", "correction_factor", "prony_moduli",
-    "synthetic_compound",
+    "synthetic_compound", "busse2010_series",
 ]
