@@ -114,7 +114,8 @@ def _figure(func_path: str, *args, **kwargs):
 # --------------------------------------------------------------------------
 
 def dma_stage(sweeps: xr.Dataset, reference_temperature: float = STUDY_TEMPERATURE, *, vertical=True,
-              horizontal_from=None, wlf_range=None, arrhenius_range=None) -> dict:
+              horizontal_from=None, wlf_range=None, arrhenius_range=None, quantities=None,
+              spectrum_window=None) -> dict:
     """DMA sweeps → shifts, WLF/Arrhenius laws, master curves, Prony fit, spectrum, m, n, E∞/E0.
 
     Parameters
@@ -125,17 +126,25 @@ def dma_stage(sweeps: xr.Dataset, reference_temperature: float = STUDY_TEMPERATU
         Selection of the compound whose horizontal shifts serve all compounds
         (the chapter used the unfilled S0K: ``{"filler": 0.0}``); the others
         then get only law-constrained vertical shifts.
+    quantities : sequence, optional
+        What the shifting matches (default storage, loss and tan δ; materials
+        that are not thermo-rheologically simple in G'' need ``("storage",)``).
+    spectrum_window : (float, float), optional
+        Flank window of the spectrum slope [s] (default: found automatically).
+        Where m cannot be determined it is NaN and ``m.attrs["message"]`` says why.
     """
     from . import dma
 
+    shift_kw = {} if quantities is None else {"quantities": tuple(quantities)}
+
     if horizontal_from:
-        base = dma.shift_factors(sweeps.sel(horizontal_from), reference_temperature, refine=False)
+        base = dma.shift_factors(sweeps.sel(horizontal_from), reference_temperature, refine=False, **shift_kw)
         shifts = dma.shift_factors(sweeps, reference_temperature, vertical=vertical,
-                                   fixed=base["log_aT"].values)
+                                   fixed=base["log_aT"].values, **shift_kw)
         shifts["log_aT_stderr"] = base["log_aT_stderr"].broadcast_like(shifts["log_aT"])
         shifts["overlap_residual_horizontal"] = base["overlap_residual"]
     else:
-        shifts = dma.shift_factors(sweeps, reference_temperature, vertical=vertical, refine=False)
+        shifts = dma.shift_factors(sweeps, reference_temperature, vertical=vertical, refine=False, **shift_kw)
         base = shifts
     temps = base["temperature"].values
     wlf_range = wlf_range or (max(temps.min(), reference_temperature - 60.0), temps.max())
@@ -159,7 +168,7 @@ def dma_stage(sweeps: xr.Dataset, reference_temperature: float = STUDY_TEMPERATU
         master = dma.master_curve(sweeps, shifts)
     prony = dma.fit_prony(master)
     spectrum = dma.relaxation_spectrum(master)
-    m = dma.spectrum_slope(spectrum)
+    m = _spectrum_slope(spectrum, spectrum_window)
     params = xr.Dataset({
         "m": m,
         "n": dma.adhesion_exponent(m),
@@ -168,6 +177,19 @@ def dma_stage(sweeps: xr.Dataset, reference_temperature: float = STUDY_TEMPERATU
     })
     products.update(master=master, prony=prony, spectrum=spectrum, material_parameters=params)
     return products
+
+
+def _spectrum_slope(spectrum, window):
+    """m from :func:`fricxr.dma.spectrum_slope`, or NaN with the reason when the flank is not found."""
+    from . import dma
+    from .errors import FricxrValueError
+
+    try:
+        return dma.spectrum_slope(spectrum, window=window)
+    except FricxrValueError as exc:
+        template = spectrum["relaxation_spectrum"].isel(relaxation_time=0, drop=True)
+        return xr.full_like(template, np.nan).rename("m").assign_attrs(
+            units="1", long_name="negative slope of the relaxation spectrum", message=str(exc))
 
 
 def surface_stage(profiles: xr.Dataset) -> dict:
@@ -467,9 +489,12 @@ def run_real(out, *, progress: bool = True) -> dict:
         ctx = _quiet()
         ares = datasets.load("ares_3m468mp")
         eplexor = datasets.load("eplexor_raw")
+        # ARES: the acrylic's spectrum has a double maximum, so the flank window is given;
+        # Eplexor: EMS-CA superposes in E' only (not in E'' or tan δ), so only E' is matched
+        options = {"ares": {"spectrum_window": (1e-6, 1e-1)}, "eplexor": {"quantities": ("storage",)}}
         for name, sweeps in (("ares", ares), ("eplexor", eplexor)):
             tref = float(sweeps["temperature"].values[np.argmin(np.abs(sweeps["temperature"].values - 20.0))])
-            res = dma_stage(sweeps[["storage_modulus", "loss_modulus"]], tref, vertical=False)
+            res = dma_stage(sweeps[["storage_modulus", "loss_modulus"]], tref, vertical=False, **options[name])
             products.update({f"{name}/{k}": v for k, v in res.items()})
         ctx.__exit__(None, None, None)
     with prog.step("surface: CAPTIF road profile (plates trimmed, dropouts kept) and Dektak stylus scan"):
@@ -477,6 +502,9 @@ def run_real(out, *, progress: bool = True) -> dict:
         captif = datasets.load("captif_station0")
         res = surface_stage(captif[["height"]])
         products.update({f"captif/{k}": v for k, v in res.items()})
+        # a road HDC that does not level off before L/4 leaves the bifractal xi_par undetermined;
+        # the monofractal fit is the meaningful summary there
+        products["captif/monofractal"] = surface.fit_monofractal(res["hdc"])
         dektak = surface.level(datasets.load("dektak"))
         products["dektak/levelled"] = dektak
         ctx.__exit__(None, None, None)
@@ -503,8 +531,10 @@ def run_real(out, *, progress: bool = True) -> dict:
             w = products[f"{name}/wlf"]
             print(f"{name}: WLF C1 = {float(w['C1']):.3g}, C2 = {float(w['C2']):.4g} K at "
                   f"{products[f'{name}/shifts'].attrs['reference_temperature']:g} degC")
-        d = products["captif/descriptors"]
-        print("CAPTIF: " + ", ".join(f"{k} = {float(d[k]):.4g}" for k in ("D1", "D2", "xi_perp", "xi_par", "lambda2", "s")))
+        d, mono = products["captif/descriptors"], products["captif/monofractal"]
+        print("CAPTIF bifractal: " + ", ".join(f"{k} = {float(d[k]):.4g}" for k in ("D1", "D2", "xi_perp", "xi_par", "lambda2", "s"))
+              + "; monofractal: " + ", ".join(f"{k} = {float(mono[k]):.4g} ± {float(mono[k + '_stderr']):.2g}"
+                                             for k in ("D1", "xi_perp", "xi_par")))
     return {"products": products, "figures": paths}
 
 
