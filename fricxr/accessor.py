@@ -43,6 +43,7 @@ FORWARDS = {
     "relaxation_spectrum": "dma",
     "spectrum_slope": "dma",
     "modulus_ratio": "dma",
+    "adhesion_exponent": "dma",
     "to_tensile": "dma",
     "to_shear": "dma",
     # surface
@@ -55,9 +56,15 @@ FORWARDS = {
     "psd": "surface",
     "fit_bifractal": "surface",
     "fit_monofractal": "surface",
+    "rms_height": "surface",
+    "rms_slope": "surface",
+    "to_surfacetopography": "surface",
+    "to_velocity_frame": "surface",
     # friction
     "simulate": "friction",
     "fit": "friction",
+    "confidence_band": "friction",
+    "confidence_intervals": "friction",
 }
 
 
