@@ -223,8 +223,10 @@ def spectrum_slope(spectrum, *, window=None, width=1.0) -> xr.DataArray:
 
 def adhesion_exponent(m) -> xr.DataArray:
     """n = (1 - m)/(2 - m) (MODEL.md 3.4, Eq. 17)."""
+    from ..friction.adhesion import adhesion_exponent as eq17   # the one kernel of Eq. (17)
+
     da = m if isinstance(m, xr.DataArray) else xr.DataArray(np.asarray(m, dtype=float))
-    n = (1.0 - da) / (2.0 - da)
+    n = xr.apply_ufunc(eq17, da, dask="parallelized", output_dtypes=[float])
     return schema.set_attrs(n.rename("n"), "n")
 
 

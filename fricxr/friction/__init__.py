@@ -6,12 +6,12 @@ The fitting helpers live in :mod:`fricxr.friction.fitting`.
 """
 
 from .adhesion import adhesion_exponent, adhesion_friction, shear_strength
-from .geometry import K_L, bifractal_factor, cascade, hdc_model, spectrum, summit_density
+from .geometry import K_L, bifractal_factor, cascade, summit_density
 from .gw import greenwood_williamson
 from .model import DEFAULT_OPTIONS, flag_names, simulate
 
 __all__ = ["simulate", "greenwood_williamson", "shear_strength", "adhesion_friction", "adhesion_exponent",
-           "K_L", "hdc_model", "spectrum", "cascade", "summit_density", "bifractal_factor",
+           "K_L", "cascade", "summit_density", "bifractal_factor",
            "DEFAULT_OPTIONS", "flag_names"]
 
 # issue 6: fitting the model to measured wet and dry friction

@@ -7,6 +7,8 @@ from __future__ import annotations
 
 import numpy as np
 
+from ..surface.bifractal import bifractal_hdc, spectrum_velocity_frame
+
 __all__ = ["K_L", "hdc_model", "log_spectrum", "spectrum", "log_cascade", "cascade",
            "summit_density", "bifractal_factor", "sigma_from_xi_perp"]
 
@@ -19,35 +21,19 @@ C14 = 808.0 * np.pi
 
 
 def hdc_model(lam, xi_perp, xi_par, lambda2, D1, D2):
-    """Bifractal height-difference correlation C_z(lambda) [m^2], Eqs. (3)-(4) with A1 (MODEL.md §2.5)."""
-    lam = np.asarray(lam, dtype=float)
-    H1, H2 = 3.0 - np.asarray(D1), 3.0 - np.asarray(D2)
-    meso = xi_perp**2 * (np.minimum(lam, xi_par) / xi_par) ** (2 * H1)
-    micro = xi_perp**2 * (lambda2 / xi_par) ** (2 * H1) * (lam / lambda2) ** (2 * H2)
-    return np.where(lam < lambda2, micro, meso)
-
-
-def log_spectrum(omega, velocity, xi_perp, xi_par, lambda2, D1, D2):
-    """ln S(omega) of the velocity-frame spectrum, Eqs. (5)-(6) with A2 (MODEL.md §2.6).
-
-    S [s] is the spectral density of z/xi_par seen at sliding velocity v; it
-    vanishes below omega_min = 2 pi v/xi_par (returns -inf there).
-    """
-    omega = np.asarray(omega, dtype=float)
-    b1, b2 = 7.0 - 2.0 * np.asarray(D1), 7.0 - 2.0 * np.asarray(D2)
-    w_min = 2 * np.pi * velocity / xi_par
-    w2 = 2 * np.pi * velocity / lambda2
-    ln_s0 = np.log((3.0 - D1) * xi_perp**2 / (2 * np.pi * velocity * xi_par))
-    lw = np.log(omega)
-    s1 = ln_s0 - b1 * (lw - np.log(w_min))
-    s2 = ln_s0 - b1 * np.log(w2 / w_min) - b2 * (lw - np.log(w2))
-    out = np.where(omega > w2, s2, s1)
-    return np.where(omega < w_min, -np.inf, out)
+    """Bifractal C_z(lambda) [m^2] (MODEL.md §2.5): :func:`fricxr.surface.bifractal_hdc` in contact-equation order."""
+    return bifractal_hdc(lam, D1, D2, xi_perp, xi_par, lambda2)
 
 
 def spectrum(omega, velocity, xi_perp, xi_par, lambda2, D1, D2):
-    """S(omega) [s], Eqs. (5)-(6) (MODEL.md §2.6)."""
-    return np.exp(log_spectrum(omega, velocity, xi_perp, xi_par, lambda2, D1, D2))
+    """S(omega) [s] (MODEL.md §2.6): :func:`fricxr.surface.spectrum_velocity_frame` in contact-equation order."""
+    return spectrum_velocity_frame(omega, D1, D2, xi_perp, xi_par, lambda2, velocity)
+
+
+def log_spectrum(omega, velocity, xi_perp, xi_par, lambda2, D1, D2):
+    """ln S(omega); -inf below omega_min = 2 pi v/xi_par."""
+    with np.errstate(divide="ignore"):
+        return np.log(spectrum(omega, velocity, xi_perp, xi_par, lambda2, D1, D2))
 
 
 def log_cascade(lam, xi_par, lambda2, D1, D2):
