@@ -9,6 +9,7 @@ and :mod:`fricxr.friction`; nothing here is physics.
 
 from __future__ import annotations
 
+import contextlib
 import sys
 import time
 import warnings
@@ -233,11 +234,12 @@ def fit_stage(measured, material, descriptors, pressure=STUDY_PRESSURE, **option
 # the demo on the bundled virtual laboratory
 # --------------------------------------------------------------------------
 
+@contextlib.contextmanager
 def _quiet():
-    ctx = warnings.catch_warnings()
-    ctx.__enter__()
-    warnings.simplefilter("ignore", FricxrWarning)
-    return ctx
+    """Silence fricxr warnings inside a demo step: their flags stay in the results and the summary."""
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", FricxrWarning)
+        yield
 
 
 def run_demo(out, *, real: bool = False, progress: bool = True) -> dict:
@@ -256,34 +258,30 @@ def run_demo(out, *, real: bool = False, progress: bool = True) -> dict:
         profiles = datasets.load("virtual_lab_profiles")
         measured = datasets.load("virtual_lab_friction")
     with prog.step("DMA: shift factors, WLF/Arrhenius, master curves, Prony fits, spectra, m, n, E_inf/E_0"):
-        ctx = _quiet()
-        dma_out = dma_stage(sweeps[["storage_modulus", "loss_modulus"]], STUDY_TEMPERATURE,
-                            horizontal_from={"filler": 0.0})
-        ctx.__exit__(None, None, None)
+        with _quiet():
+            dma_out = dma_stage(sweeps[["storage_modulus", "loss_modulus"]], STUDY_TEMPERATURE,
+                                horizontal_from={"filler": 0.0})
         products.update({f"dma/{k}": v for k, v in dma_out.items()})
     with prog.step("surface: levelling, HDC, PSD, bifractal descriptors, summit parameter s"):
-        ctx = _quiet()
-        surf_out = surface_stage(profiles[["height"]])
-        ctx.__exit__(None, None, None)
+        with _quiet():
+            surf_out = surface_stage(profiles[["height"]])
         products.update({f"surface/{k}": v for k, v in surf_out.items()})
     material = dma_out["prony"]
     descriptors = surf_out["descriptors"]
     matp = dma_out["material_parameters"]
     generating = virtual_lab.generating_parameters()
     with prog.step("friction: DIK simulation of the recovered compounds on the recovered surfaces"):
-        ctx = _quiet()      # flags are kept in the result and counted in the summary
-        sim = friction_stage(material, descriptors, virtual_lab.VELOCITIES, STUDY_PRESSURE,
-                             b=generating["b"], tau0=generating["tau0"], vc=generating["vc"],
-                             modulus_ratio=matp["modulus_ratio_tsweep"], n=matp["n"])
-        ctx.__exit__(None, None, None)
+        with _quiet():  # flags are kept in the result and counted in the summary
+            sim = friction_stage(material, descriptors, virtual_lab.VELOCITIES, STUDY_PRESSURE,
+                                 b=generating["b"], tau0=generating["tau0"], vc=generating["vc"],
+                                 modulus_ratio=matp["modulus_ratio_tsweep"], n=matp["n"])
         products["friction/simulation"] = sim["simulation"]
     with prog.step("fit: b from wet, tau0 and v_c from dry friction (end to end, and with the generating inputs)"):
-        ctx = _quiet()
-        end_to_end = fit_stage(measured[["mu"]], material, descriptors, STUDY_PRESSURE,
-                               modulus_ratio=matp["modulus_ratio_tsweep"], n=matp["n"])["fit"]
-        oracle = fit_stage(measured[["mu"]], virtual_lab.materials(), virtual_lab.surfaces(), STUDY_PRESSURE,
-                           modulus_ratio=generating["modulus_ratio_tsweep"], n=generating["n"])["fit"]
-        ctx.__exit__(None, None, None)
+        with _quiet():
+            end_to_end = fit_stage(measured[["mu"]], material, descriptors, STUDY_PRESSURE,
+                                   modulus_ratio=matp["modulus_ratio_tsweep"], n=matp["n"])["fit"]
+            oracle = fit_stage(measured[["mu"]], virtual_lab.materials(), virtual_lab.surfaces(), STUDY_PRESSURE,
+                               modulus_ratio=generating["modulus_ratio_tsweep"], n=generating["n"])["fit"]
         products["fit/end_to_end"] = end_to_end
         products["fit/generating_inputs"] = oracle
     with prog.step("write netCDF archives (one per stage and a combined one) and the summary table"):
@@ -312,7 +310,7 @@ def demo_figures(folder: Path, sweeps, dma_out, surf_out, simulation, fitted, le
     cases = _case_labels(sweeps)
     filled = cases[-1] if cases else {}
     specs = [
-        (f"dma_isotherms{_suffix(filled)}.png", lambda: _row(
+        (f"dma_isotherms{_suffix(filled)}.png", lambda: _grid(
             lambda q, ax: pdma.isotherms(_pick(sweeps, filled), _pick(shifts, filled), quantity=q, ax=ax),
             ["storage_modulus", "loss_modulus"], pairs=True)),
         ("dma_shift_factors.png", lambda: pdma.shift_factors(dma_out.get("shifts_horizontal", shifts),
@@ -379,10 +377,6 @@ def _grid(draw, items, *, pairs=False, width=5.0, height=3.6):
     return fig
 
 
-def _row(draw, items, *, pairs=False):
-    return _grid(draw, items, pairs=pairs)
-
-
 def _as_figure(out):
     if hasattr(out, "savefig"):
         return out
@@ -397,11 +391,7 @@ def _as_figure(out):
 
 def _fmt(x, digits=3):
     x = float(x)
-    if not np.isfinite(x):
-        return "–"
-    if x != 0 and (abs(x) < 1e-2 or abs(x) >= 1e4):
-        return f"{x:.{digits}g}"
-    return f"{x:.{digits}g}"
+    return f"{x:.{digits}g}" if np.isfinite(x) else "–"
 
 
 def summary_table(sweeps, profiles, measured, dma_out, surf_out, end_to_end, oracle) -> str:
@@ -486,28 +476,26 @@ def run_real(out, *, progress: bool = True) -> dict:
     prog = Progress(4, progress)
     products = {}
     with prog.step("DMA: TA ARES-G2 sweeps of 3M 468MP (shear) and Eplexor sweeps of EMS-CA (tensile)"):
-        ctx = _quiet()
-        ares = datasets.load("ares_3m468mp")
-        eplexor = datasets.load("eplexor_raw")
-        # ARES: the acrylic's spectrum has a double maximum, so the flank window is given;
-        # Eplexor: EMS-CA superposes in E' only (not in E'' or tan δ), so only E' is matched
-        options = {"ares": {"spectrum_window": (1e-6, 1e-1)}, "eplexor": {"quantities": ("storage",)}}
-        for name, sweeps in (("ares", ares), ("eplexor", eplexor)):
-            tref = float(sweeps["temperature"].values[np.argmin(np.abs(sweeps["temperature"].values - 20.0))])
-            res = dma_stage(sweeps[["storage_modulus", "loss_modulus"]], tref, vertical=False, **options[name])
-            products.update({f"{name}/{k}": v for k, v in res.items()})
-        ctx.__exit__(None, None, None)
+        with _quiet():
+            ares = datasets.load("ares_3m468mp")
+            eplexor = datasets.load("eplexor_raw")
+            # ARES: the acrylic's spectrum has a double maximum, so the flank window is given;
+            # Eplexor: EMS-CA superposes in E' only (not in E'' or tan δ), so only E' is matched
+            options = {"ares": {"spectrum_window": (1e-6, 1e-1)}, "eplexor": {"quantities": ("storage",)}}
+            for name, sweeps in (("ares", ares), ("eplexor", eplexor)):
+                tref = float(sweeps["temperature"].values[np.argmin(np.abs(sweeps["temperature"].values - 20.0))])
+                res = dma_stage(sweeps[["storage_modulus", "loss_modulus"]], tref, vertical=False, **options[name])
+                products.update({f"{name}/{k}": v for k, v in res.items()})
     with prog.step("surface: CAPTIF road profile (plates trimmed, dropouts kept) and Dektak stylus scan"):
-        ctx = _quiet()
-        captif = datasets.load("captif_station0")
-        res = surface_stage(captif[["height"]])
-        products.update({f"captif/{k}": v for k, v in res.items()})
-        # a road HDC that does not level off before L/4 leaves the bifractal xi_par undetermined;
-        # the monofractal fit is the meaningful summary there
-        products["captif/monofractal"] = surface.fit_monofractal(res["hdc"])
-        dektak = surface.level(datasets.load("dektak"))
-        products["dektak/levelled"] = dektak
-        ctx.__exit__(None, None, None)
+        with _quiet():
+            captif = datasets.load("captif_station0")
+            res = surface_stage(captif[["height"]])
+            products.update({f"captif/{k}": v for k, v in res.items()})
+            # a road HDC that does not level off before L/4 leaves the bifractal xi_par undetermined;
+            # the monofractal fit is the meaningful summary there
+            products["captif/monofractal"] = surface.fit_monofractal(res["hdc"])
+            dektak = surface.level(datasets.load("dektak"))
+            products["dektak/levelled"] = dektak
     with prog.step("write netCDF archives"):
         for group, ds in products.items():
             _write(ds, out / "netcdf" / (group.replace("/", "_") + ".nc"))
