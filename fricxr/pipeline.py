@@ -158,15 +158,7 @@ def dma_stage(sweeps: xr.Dataset, reference_temperature: float = STUDY_TEMPERATU
         arrhenius_range = (temps.min(), wlf_range[0])
     if arrhenius_range is not None:
         products["arrhenius"] = dma.fit_arrhenius(base, temperature_range=arrhenius_range)
-    case_dims = [d for d in shifts["log_aT"].dims if d != "temperature"]
-    if case_dims:  # one master curve per compound (they share the reduced-frequency grid
-        # when the horizontal shifts are common, as with horizontal_from)
-        master = \
-            xr.concat([dma.master_curve(sweeps.isel({case_dims[0]: i}), shifts.isel({case_dims[0]: i}))
-                       for i in range(sweeps.sizes[case_dims[0]])], dim=case_dims[0], combine_attrs="override",
-                      coords="different", compat="equals")
-    else:
-        master = dma.master_curve(sweeps, shifts)
+    master = dma.master_curve(sweeps, shifts)
     prony = dma.fit_prony(master)
     spectrum = dma.relaxation_spectrum(master)
     m = _spectrum_slope(spectrum, spectrum_window)

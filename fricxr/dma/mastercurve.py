@@ -38,8 +38,11 @@ def master_curve(sweeps, shifts) -> xr.Dataset:
         DMA sweep (``storage_modulus``, ``loss_modulus`` over temperature, frequency).
     shifts : xarray.Dataset
         Shift table from :func:`shift_factors` (``log_aT``; optional
-        ``log_bT_storage``, ``log_bT_loss``, which may carry extra dims such
-        as ``filler``; ``log_aT`` must not).
+        ``log_bT_storage``, ``log_bT_loss``).  When ``log_aT`` has an extra
+        dim such as ``filler``, one master curve is built per case and they
+        are stacked along it on the union of their reduced frequencies (NaN
+        where a case has no point; identical grids when the horizontal shifts
+        are common, as in the chapter).
 
     Returns
     -------
@@ -51,10 +54,9 @@ def master_curve(sweeps, shifts) -> xr.Dataset:
     """
     schema.validate(sweeps, "dma_sweep")
     schema.validate(shifts, "shifts")
-    la = shifts["log_aT"]
-    if set(la.dims) - {"temperature"}:
-        raise SchemaError("master_curve: log_aT has extra dims " + str([d for d in la.dims if d != "temperature"])
-                          + "; build one master curve per case (e.g. sweeps.sel(filler=f), shifts.sel(filler=f)).")
+    cases = [d for d in shifts["log_aT"].dims if d != "temperature"]
+    if cases:
+        return _per_case(sweeps, shifts, cases[0])
     temps = sweeps["temperature"].values
     missing = [t for t in temps if not np.any(np.isclose(shifts["temperature"].values, t, atol=1e-6))]
     if missing:
@@ -103,6 +105,22 @@ def master_curve(sweeps, shifts) -> xr.Dataset:
     flat = schema.annotate(flat)
     schema.validate(flat, "master_curve")
     return schema.add_provenance(flat, "master_curve", parameters={"vertical": "log_bT_storage" in shifts})
+
+
+def _per_case(sweeps, shifts, dim):
+    """One master curve per label of ``dim``, stacked along it (see :func:`master_curve`)."""
+    parts = [master_curve(sweeps.isel({dim: i}) if dim in sweeps.dims else sweeps, shifts.isel({dim: i}))
+             for i in range(shifts.sizes[dim])]
+    grids = [p["frequency"].values for p in parts]
+    if any(g.shape != grids[0].shape or not np.allclose(g, grids[0], rtol=1e-12) for g in grids[1:]):
+        warnings.warn(f"master_curve: the cases along {dim!r} have different reduced-frequency grids (different "
+                      "horizontal shifts); they are stacked on the union of the grids with NaN elsewhere. "
+                      f"Select one case (e.g. .sel({dim}=...)) to work on its own grid.", DataQualityWarning, stacklevel=3)
+        parts = [p.drop_vars("source_temperature") for p in parts]
+    else:
+        parts = [p.assign_coords(frequency=parts[0]["frequency"]) for p in parts]   # bit-identical index
+    out = xr.concat(parts, dim=dim, join="outer", coords="different", compat="equals", combine_attrs="override")
+    return schema.annotate(out.assign_coords({dim: shifts[dim]}))
 
 
 def _first_source(fr, src):

@@ -141,3 +141,19 @@ def test_evaluate_speed():
     t = time.perf_counter()
     dma.evaluate(rep, f)
     assert time.perf_counter() - t < 2.0
+
+
+def test_master_curve_over_a_filler_dim_equals_the_per_case_curves():
+    import fricxr
+
+    sweeps = fricxr.datasets.load("virtual_lab_dma")[["storage_modulus", "loss_modulus"]].isel(filler=[0, 4])
+    base = fricxr.dma.shift_factors(sweeps.isel(filler=0), 20.0, refine=False)
+    shifts = fricxr.dma.shift_factors(sweeps, 20.0, vertical=True, fixed=base["log_aT"].values)
+    both = fricxr.dma.master_curve(sweeps, shifts)
+    assert both["storage_modulus"].dims == ("filler", "frequency")
+    for i in range(2):
+        one = fricxr.dma.master_curve(sweeps.isel(filler=i), shifts.isel(filler=i))
+        np.testing.assert_array_equal(both["storage_modulus"].isel(filler=i).values, one["storage_modulus"].values)
+        np.testing.assert_array_equal(both["frequency"].values, one["frequency"].values)
+    prony = fricxr.dma.fit_prony(both)          # and the representation broadcasts over the same dim
+    assert prony["relaxation_strength"].dims[0] == "filler"
