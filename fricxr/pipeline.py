@@ -486,8 +486,9 @@ def run_real(out, *, progress: bool = True) -> dict:
             # a road HDC that does not level off before L/4 leaves the bifractal xi_par undetermined;
             # the monofractal fit is the meaningful summary there
             products["captif/monofractal"] = surface.fit_monofractal(res["hdc"])
-            dektak = surface.level(datasets.load("dektak"))
-            products["dektak/levelled"] = dektak
+            dektak = datasets.load("dektak")
+            products["dektak/levelled"] = surface.level(dektak)
+            dektak_rms = (float(surface.rms_height(dektak)), float(surface.rms_slope(dektak)))  # untilted, as SOURCE.md
     with prog.step("write netCDF archives"):
         for group, ds in products.items():
             _write(ds, out / "netcdf" / (group.replace("/", "_") + ".nc"))
@@ -515,6 +516,7 @@ def run_real(out, *, progress: bool = True) -> dict:
         print("CAPTIF bifractal: " + ", ".join(f"{k} = {float(d[k]):.4g}" for k in ("D1", "D2", "xi_perp", "xi_par", "lambda2", "s"))
               + "; monofractal: " + ", ".join(f"{k} = {float(mono[k]):.4g} ± {float(mono[k + '_stderr']):.2g}"
                                              for k in ("D1", "xi_perp", "xi_par")))
+        print(f"Dektak (untilted, non-uniform x): rms height {dektak_rms[0] * 1e6:.6f} um, rms slope {dektak_rms[1]:.6f}")
     return {"products": products, "figures": paths}
 
 
