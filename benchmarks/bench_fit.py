@@ -22,22 +22,21 @@ import numpy as np
 import xarray as xr
 
 from fricxr import schema
+from fricxr.datasets import load
 from fricxr.dma.synthetic import synthetic_compound
 from fricxr.friction import fitting as F
 
 P0 = 12.3e3
 V = np.logspace(-5, np.log10(3e-2), 20)
-SAMPLES = ["S0K", "S2K", "S4K", "S6K", "S8K"]
-FILLER = np.array([0.0, 20.0, 40.0, 60.0, 80.0])
-R = [491.2, 584.3, 475.2, 457.7, 291.7]
-M = [0.714, 0.711, 0.594, 0.441, 0.358]
-N = [0.209, 0.211, 0.283, 0.357, 0.390]
-TABLE4 = {  # b, tau0 [kPa], vc [mm/s]
-    ("S0K", "granite"): (70, 5.91, 0.020), ("S2K", "granite"): (27, 6.56, 0.045), ("S4K", "granite"): (7, 15.4, 1.90),
-    ("S6K", "granite"): (6.8, 18.8, 0.90), ("S8K", "granite"): (7.5, 48.8, 0.33), ("S0K", "asphalt"): (10, 64, 0.62),
-    ("S2K", "asphalt"): (10, 64, 0.62), ("S4K", "asphalt"): (4.5, 150, 9.00), ("S6K", "asphalt"): (5.5, 110, 0.60),
-    ("S8K", "asphalt"): (7, 420, 1.00),
-}
+T3 = load("busse2010_materials")                 # the chapter's tables, one bundled source
+T4 = load("busse2010_friction_parameters")
+SAMPLES = [str(x) for x in T3["sample"].values]
+FILLER = T3["filler"].values
+R, M, N = (T3[k].values for k in ("modulus_ratio_tsweep", "m", "n"))
+#: (sample, substrate) -> b, tau0 [kPa], vc [mm/s]; S0K asphalt borrows S2K asphalt (no Table 4 value)
+TABLE4 = {(smp, str(sub)): tuple(float(T4[k].sel(filler=f, substrate=sub).fillna(T4[k].sel(filler=20.0, substrate=sub)))
+                                 * scale for k, scale in (("b", 1), ("tau0", 1e-3), ("vc", 1e3)))
+          for f, smp in zip(FILLER, SAMPLES) for sub in T4["substrate"].values}
 
 
 def da(values):
@@ -46,12 +45,7 @@ def da(values):
 
 
 def surfaces():
-    um = {"units": "m"}
-    return xr.Dataset(
-        {"D1": ("substrate", [2.37, 2.39]), "D2": ("substrate", [2.14, 2.09]),
-         "xi_perp": ("substrate", [310e-6, 430e-6], um), "xi_par": ("substrate", [2490e-6, 1440e-6], um),
-         "lambda2": ("substrate", [93e-6, 332e-6], um), "s": ("substrate", [1.251, 1.250])},
-        coords={"substrate": ["granite", "asphalt"]})
+    return load("busse2010_surfaces")
 
 
 def measurement(basis, rng):

@@ -140,20 +140,12 @@ def synthetic_compound(modulus_ratio, m, equilibrium_modulus=1.0e6, *, tan_delta
 
 
 #: Table 3 of the chapter (MODEL.md §0.1), used when fricxr.datasets is unavailable
-_TABLE3 = {"filler": [0.0, 20.0, 40.0, 60.0, 80.0], "sample": ["S0K", "S2K", "S4K", "S6K", "S8K"],
-           "modulus_ratio_tsweep": [491.2, 584.3, 475.2, 457.7, 291.7],
-           "modulus_ratio_fsweep": [473.2, 298.2, 541.1, 389.2, 177.8],
-           "m": [0.714, 0.711, 0.594, 0.441, 0.358], "n": [0.209, 0.211, 0.283, 0.357, 0.390]}
 
 
 def _table3():
-    try:
-        from ..datasets import load
-        return load("busse2010_materials")
-    except Exception:  # datasets stage missing: use the transcribed values
-        coords = {"filler": ("filler", _TABLE3["filler"], {"units": "phr"}), "sample": ("filler", _TABLE3["sample"])}
-        return xr.Dataset({k: ("filler", v) for k, v in _TABLE3.items() if k not in ("filler", "sample")},
-                          coords=coords)
+    from ..datasets import load
+
+    return load("busse2010_materials")
 
 
 def busse2010_series(*, modulus_ratio="tsweep", unfilled_modulus=0.8e6, filler_density=2.0,

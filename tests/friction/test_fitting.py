@@ -277,13 +277,20 @@ import xarray as xr  # noqa: E402
 from fricxr import schema  # noqa: E402
 from fricxr.errors import FitWarning, SchemaError  # noqa: E402
 
+from fricxr.datasets import load  # noqa: E402
+
+#: the chapter's Tables 1, 3, 4 from their one bundled source (checked value by value in tests/test_datasets.py)
+CHAPTER_T1 = load("busse2010_surfaces")
+CHAPTER_T3 = load("busse2010_materials")
+CHAPTER_T4 = load("busse2010_friction_parameters")
+
 FILLER = np.array([40.0, 80.0])
 SUBSTRATES = ["granite", "asphalt"]
 #: (filler, substrate) -> b, tau0 [Pa], vc [m/s] (Table 4, SI)
-TABLE4 = {(40.0, "granite"): (7.0, 15.4e3, 1.90e-3), (80.0, "granite"): (7.5, 48.8e3, 0.33e-3),
-          (40.0, "asphalt"): (4.5, 150e3, 9.00e-3), (80.0, "asphalt"): (7.0, 420e3, 1.00e-3)}
-R_DA = xr.DataArray([475.2, 291.7], dims="filler", coords={"filler": FILLER})
-N_DA = xr.DataArray([0.283, 0.390], dims="filler", coords={"filler": FILLER})
+TABLE4 = {(f, s): tuple(float(CHAPTER_T4[k].sel(filler=f, substrate=s)) for k in ("b", "tau0", "vc"))
+          for f in FILLER for s in SUBSTRATES}
+R_DA = CHAPTER_T3["modulus_ratio_tsweep"].sel(filler=FILLER).drop_vars("sample").drop_attrs()
+N_DA = CHAPTER_T3["n"].sel(filler=FILLER).drop_vars("sample").drop_attrs()
 
 
 def standin_basis(v=V):
@@ -484,43 +491,29 @@ def test_fit_dask_chunked_input_equal():
 
 # ------------------------------------------------------------------ closed loop on the synthetic S0K-S8K series
 
-SAMPLES = ["S0K", "S2K", "S4K", "S6K", "S8K"]
-FILL5 = np.array([0.0, 20.0, 40.0, 60.0, 80.0])
-TABLE3 = {"modulus_ratio": [491.2, 584.3, 475.2, 457.7, 291.7], "m": [0.714, 0.711, 0.594, 0.441, 0.358],
-          "n": [0.209, 0.211, 0.283, 0.357, 0.390]}
-#: Table 4 in the chapter's units: b, tau0 [kPa], vc [mm/s]; no S0K fit on asphalt (A21)
-TABLE4_CHAPTER = {
-    ("S0K", "granite"): (70, 5.91, 0.020), ("S2K", "granite"): (27, 6.56, 0.045), ("S4K", "granite"): (7, 15.4, 1.90),
-    ("S6K", "granite"): (6.8, 18.8, 0.90), ("S8K", "granite"): (7.5, 48.8, 0.33), ("S2K", "asphalt"): (10, 64, 0.62),
-    ("S4K", "asphalt"): (4.5, 150, 9.00), ("S6K", "asphalt"): (5.5, 110, 0.60), ("S8K", "asphalt"): (7, 420, 1.00),
-}
+# the chapter's tables, from their one bundled source (checked value by value in tests/test_datasets.py)
+SAMPLES = [str(s) for s in CHAPTER_T3["sample"].values]
+FILL5 = CHAPTER_T3["filler"].values
 V_STUDY = np.logspace(-5, np.log10(3e-2), 20)  # 0.01-30 mm/s
 
 
 def table4_si():
-    from fricxr.units import convert
-
-    return {k: (b, float(convert(t, "kPa", "Pa")), float(convert(vc, "mm/s", "m/s")))
-            for k, (b, t, vc) in TABLE4_CHAPTER.items()}
+    """{(sample, substrate): (b, tau0 [Pa], vc [m/s])} where Table 4 has a value (none for S0K on asphalt, A21)."""
+    out = {}
+    for f, smp in zip(FILL5, SAMPLES):
+        for sub in CHAPTER_T4["substrate"].values:
+            row = CHAPTER_T4.sel(filler=f, substrate=sub)
+            if np.isfinite(row.b):
+                out[(smp, str(sub))] = (float(row.b), float(row.tau0), float(row.vc))
+    return out
 
 
 def table1_surfaces():
-    try:
-        from fricxr.datasets import load
-
-        return load("busse2010_surfaces")
-    except Exception:
-        um = {"units": "m"}
-        return xr.Dataset(
-            {"D1": ("substrate", [2.37, 2.39]), "D2": ("substrate", [2.14, 2.09]),
-             "xi_perp": ("substrate", [310e-6, 430e-6], um), "xi_par": ("substrate", [2490e-6, 1440e-6], um),
-             "lambda2": ("substrate", [93e-6, 332e-6], um), "s": ("substrate", [1.251, 1.250])},
-            coords={"substrate": ["granite", "asphalt"]})
+    return CHAPTER_T1
 
 
 def table3_da(name):
-    return xr.DataArray(TABLE3[name], dims="filler",
-                        coords={"filler": ("filler", FILL5, {"units": "phr"}), "sample": ("filler", SAMPLES)})
+    return CHAPTER_T3[{"modulus_ratio": "modulus_ratio_tsweep"}.get(name, name)]
 
 
 @pytest.fixture(scope="module")
@@ -552,7 +545,7 @@ def synthetic_measurement(basis, rng, noise=0.03):
             m1 = basis["mu_hys"].isel(filler=i).sel(substrate=sub).values
             ac = basis["contact_area_ratio"].isel(filler=i).sel(substrate=sub).values
             mu[0, i, j] = b * m1
-            mu[1, i, j] = F.friction_model(V_STUDY, m1, ac, b, t0, vc, TABLE3["modulus_ratio"][i], TABLE3["n"][i], P0)[0]
+            mu[1, i, j] = F.friction_model(V_STUDY, m1, ac, b, t0, vc, float(CHAPTER_T3.modulus_ratio_tsweep[i]), float(CHAPTER_T3.n[i]), P0)[0]
     mu *= 1 + noise * rng.standard_normal(mu.shape)
     ds = schema.friction(V_STUDY, mu, dims=("condition", "filler", "substrate", "velocity"),
                          coords={"condition": ["wet", "dry"], "filler": FILL5, "substrate": subs})
@@ -603,7 +596,7 @@ def test_closed_loop_recovery_and_coverage_50_repeats(series):
         i = SAMPLES.index(smp)
         m1 = basis["mu_hys"].isel(filler=i).sel(substrate=sub).values
         ac = basis["contact_area_ratio"].isel(filler=i).sel(substrate=sub).values
-        R, n = TABLE3["modulus_ratio"][i], TABLE3["n"][i]
+        R, n = float(CHAPTER_T3.modulus_ratio_tsweep[i]), float(CHAPTER_T3.n[i])
         wet = b * m1
         dry = F.friction_model(V_STUDY, m1, ac, b, t0, vc, R, n, P0)[0]
         hits, est = np.zeros(3, int), []
@@ -680,7 +673,7 @@ def test_closed_loop_coverage_400_repeats(series):
         i = SAMPLES.index(smp)
         m1 = basis["mu_hys"].isel(filler=i).sel(substrate=sub).values
         ac = basis["contact_area_ratio"].isel(filler=i).sel(substrate=sub).values
-        R, n = TABLE3["modulus_ratio"][i], TABLE3["n"][i]
+        R, n = float(CHAPTER_T3.modulus_ratio_tsweep[i]), float(CHAPTER_T3.n[i])
         dry = F.friction_model(V_STUDY, m1, ac, b, t0, vc, R, n, P0)[0]
         hits = np.zeros(3)
         for _ in range(400):

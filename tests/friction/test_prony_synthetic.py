@@ -4,17 +4,16 @@ import numpy as np
 import pytest
 import xarray as xr
 
+from fricxr.datasets import load
 from fricxr.dma.prony import prony_moduli
 from fricxr.dma.synthetic import synthetic_compound
 from fricxr.errors import ModelError
 
-TABLE3 = {"filler": [0.0, 20.0, 40.0, 60.0, 80.0], "sample": ["S0K", "S2K", "S4K", "S6K", "S8K"],
-          "R": [491.2, 584.3, 475.2, 457.7, 291.7], "m": [0.714, 0.711, 0.594, 0.441, 0.358]}
+CHAPTER_T3 = load("busse2010_materials")   # Table 3, one bundled source
 
 
 def table3(name):
-    return xr.DataArray(TABLE3[name], dims="filler",
-                        coords={"filler": TABLE3["filler"], "sample": ("filler", TABLE3["sample"])})
+    return CHAPTER_T3[{"R": "modulus_ratio_tsweep"}.get(name, name)]
 
 
 def test_single_maxwell_closed_form():
@@ -44,12 +43,12 @@ def test_synthetic_compound_series():
     ds = synthetic_compound(table3("R"), table3("m"), 1e6)
     assert ds.attrs["representation"] == "prony"
     assert ds.relaxation_strength.dims == ("filler", "relaxation_time")
-    assert list(ds.sample.values) == TABLE3["sample"]
+    assert list(ds.sample.values) == list(CHAPTER_T3["sample"].values)
     assert ds.relaxation_strength.attrs["units"] == "Pa"
     g = ds.relaxation_strength.values
     ge = ds.equilibrium_modulus.values
     # G'(inf)/G'(0) = modulus ratio (MODEL 11.2)
-    np.testing.assert_allclose((ge + g.sum(-1)) / ge, TABLE3["R"], rtol=1e-12)
+    np.testing.assert_allclose((ge + g.sum(-1)) / ge, CHAPTER_T3["modulus_ratio_tsweep"].values, rtol=1e-12)
     w = np.logspace(-2, 12, 141)
     s, l = prony_moduli(w, ds.relaxation_time.values, g, ge)
     tan = l / s

@@ -9,19 +9,17 @@ import pytest  # noqa: E402
 import xarray as xr  # noqa: E402
 
 from fricxr import schema  # noqa: E402
+from fricxr.datasets import load  # noqa: E402
 from fricxr.dma.synthetic import busse2010_series  # noqa: E402
 from fricxr.errors import FricxrTypeError, SchemaError  # noqa: E402
 from fricxr.friction import simulate  # noqa: E402
 from fricxr.plot.friction import contact_curves, friction_curves  # noqa: E402
 
-TABLE1 = {"D1": [2.37, 2.39], "D2": [2.14, 2.09], "xi_perp": [310e-6, 430e-6], "xi_par": [2490e-6, 1440e-6],
-          "lambda2": [93.0e-6, 332e-6], "s": [1.251, 1.250]}
 
 
 @pytest.fixture(scope="module")
 def sim():
-    surf = schema.annotate(xr.Dataset({k: ("substrate", v) for k, v in TABLE1.items()},
-                                      coords={"substrate": ["granite", "asphalt"]}))
+    surf = load("busse2010_surfaces")
     mat = busse2010_series()
     v = np.logspace(-5, np.log10(3e-2), 40)
     b = xr.DataArray([70, 27, 7, 6.8, 7.5], dims="filler", coords={"filler": mat.filler})
