@@ -32,26 +32,11 @@ from fricxr.io import read_dma, read_master_curve, read_shift_table
 ROOT = Path(os.environ.get("FRICXR_EXTERNAL_DATA", Path(__file__).resolve().parents[2] / "shared" / "datasets" / "external"))
 
 
-def unshift_master(master, shifts, grid):
-    """Isotherms of a tabulated master curve whose points are a_T f with f on ``grid``."""
-    lf = np.log10(master["frequency"].values)
-    la = shifts["log_aT"].values
-    lg = np.log10(grid)
-    dist = np.abs((lf[:, None] - la[None, :])[:, :, None] - lg[None, None, :])
-    k_t = dist.min(-1).argmin(1)
-    k_f = dist[np.arange(lf.size), k_t].argmin(-1)
-    S = np.full((la.size, lg.size), np.nan)
-    L = np.full((la.size, lg.size), np.nan)
-    S[k_t, k_f] = master["storage_modulus"].values
-    L[k_t, k_f] = master["loss_modulus"].values
-    return schema.dma_sweep(shifts["temperature"].values, grid, S, L, deformation="tensile")
-
-
 def datasets():
     ep = ROOT / "pyvisco-eplexor-tts"
     m_path = ep / "examples" / "freq_Eplexor_master.xls"
     ref = read_shift_table(m_path)
-    yield "Eplexor master specimen", unshift_master(read_master_curve(m_path), ref, np.logspace(-1, 2, 10)), 25.0, ref
+    yield "Eplexor master specimen", dma.unshift(read_master_curve(m_path), ref, np.logspace(-1, 2, 10)), 25.0, ref
     ver = read_dma(ep / "verification" / "freq_raw" / "freq_Eplexor_raw.xls")
     vref = read_shift_table(ep / "verification" / "freq_raw" / "freq_Eplexor_raw__shift_factors.csv")
     yield "Eplexor verification raw", ver, -5.0, vref

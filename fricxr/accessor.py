@@ -37,6 +37,7 @@ FORWARDS = {
     "fit_wlf": "dma",
     "fit_arrhenius": "dma",
     "master_curve": "dma",
+    "unshift": "dma",
     "fit_prony": "dma",
     "fit_polynomial": "dma",
     "evaluate": "dma",

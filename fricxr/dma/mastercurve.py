@@ -107,6 +107,42 @@ def master_curve(sweeps, shifts) -> xr.Dataset:
     return schema.add_provenance(flat, "master_curve", parameters={"vertical": "log_bT_storage" in shifts})
 
 
+def unshift(master, shifts, frequency):
+    """Rebuild the isotherms of a tabulated master curve from its shift list (inverse of :func:`master_curve`).
+
+    For instrument exports (e.g. Eplexor master files) whose points are
+    a_T f with f on a known test-frequency grid: each point is assigned to the
+    temperature and test frequency whose a_T f lies nearest in log10.
+
+    Parameters
+    ----------
+    master : xarray.Dataset
+        Master curve over reduced ``frequency`` [Hz].
+    shifts : xarray.Dataset
+        Its shift table (``log_aT`` over ``temperature``).
+    frequency : array_like
+        The test frequencies f [Hz] of the isotherms.
+
+    Returns
+    -------
+    xarray.Dataset
+        DMA sweep over (temperature, frequency); NaN where no master point maps.
+    """
+    schema.validate(master, "master_curve")
+    schema.validate(shifts, "shifts")
+    lf = np.log10(master["frequency"].values)
+    la = shifts["log_aT"].values
+    lg = np.log10(np.asarray(frequency, dtype=float))
+    dist = np.abs((lf[:, None] - la[None, :])[:, :, None] - lg[None, None, :])
+    k_t = dist.min(-1).argmin(1)
+    k_f = dist[np.arange(lf.size), k_t].argmin(-1)
+    grids = {name: np.full((la.size, lg.size), np.nan) for name in MODULI}
+    for name, grid in grids.items():
+        grid[k_t, k_f] = master[name].values
+    return schema.dma_sweep(shifts["temperature"].values, 10.0**lg, grids["storage_modulus"], grids["loss_modulus"],
+                            deformation=master.attrs.get("deformation", "shear"))
+
+
 def _per_case(sweeps, shifts, dim):
     """One master curve per label of ``dim``, stacked along it (see :func:`master_curve`)."""
     parts = [master_curve(sweeps.isel({dim: i}) if dim in sweeps.dims else sweeps, shifts.isel({dim: i}))

@@ -37,20 +37,3 @@ def synthetic_sweeps(temperature, *, C1=3.85, C2=91.2, tref=20.0, arrhenius=(0.0
     s = s * (1 + noise * rng.standard_normal(s.shape))
     l = l * (1 + noise * rng.standard_normal(l.shape))
     return schema.dma_sweep(temperature, frequency, s, l), la
-
-
-def unshift_master(master, shifts, grid):
-    """Rebuild the isotherms of a tabulated master curve (each point is f_red = a_T f with f on ``grid``)."""
-    lf = np.log10(master["frequency"].values)
-    la = shifts["log_aT"].values
-    lg = np.log10(grid)
-    dist = np.abs((lf[:, None] - la[None, :])[:, :, None] - lg[None, None, :])
-    k_t = dist.min(-1).argmin(1)
-    k_f = dist[np.arange(lf.size), k_t].argmin(-1)
-    nT, nf = la.size, lg.size
-    S = np.full((nT, nf), np.nan)
-    L = np.full((nT, nf), np.nan)
-    S[k_t, k_f] = master["storage_modulus"].values
-    L[k_t, k_f] = master["loss_modulus"].values
-    return schema.dma_sweep(shifts["temperature"].values, grid, S, L,
-                            deformation=master.attrs.get("deformation", "tensile"))

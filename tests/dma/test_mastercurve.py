@@ -157,3 +157,11 @@ def test_master_curve_over_a_filler_dim_equals_the_per_case_curves():
         np.testing.assert_array_equal(both["frequency"].values, one["frequency"].values)
     prony = fricxr.dma.fit_prony(both)          # and the representation broadcasts over the same dim
     assert prony["relaxation_strength"].dims[0] == "filler"
+
+
+def test_unshift_inverts_master_curve():
+    sweeps, _ = synthetic_sweeps(np.arange(-20.0, 61.0, 10.0), seed=3)
+    shifts = dma.shift_factors(sweeps, float(sweeps.temperature[len(sweeps.temperature) // 2]), refine=False)
+    back = dma.unshift(dma.master_curve(sweeps, shifts), shifts, sweeps.frequency.values)
+    np.testing.assert_allclose(back.storage_modulus, sweeps.storage_modulus, rtol=1e-12)
+    np.testing.assert_allclose(back.loss_modulus, sweeps.loss_modulus, rtol=1e-12)

@@ -8,7 +8,9 @@ import pytest
 import fricxr.dma as dma
 from fricxr.errors import DataQualityWarning
 
-from ._data import ARES, EPLEXOR, unshift_master
+from fricxr.dma import unshift
+
+from ._data import ARES, EPLEXOR
 
 io = pytest.importorskip("fricxr.io")
 pytestmark = pytest.mark.filterwarnings("ignore::fricxr.errors.FitWarning")
@@ -26,7 +28,7 @@ def eplexor(external):
         master = io.read_master_curve(path)
         ref = io.read_shift_table(path)
     # the master holds every isotherm point at f_red = a_T f with f on the 0.1-100 Hz grid
-    sweeps = unshift_master(master, ref, np.logspace(-1, 2, 10))
+    sweeps = unshift(master, ref, np.logspace(-1, 2, 10))
     return sweeps, ref
 
 
