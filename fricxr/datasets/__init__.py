@@ -57,10 +57,6 @@ _FILES = {
                              "SYNTHETIC wet/dry friction, condition x filler x substrate x velocity (virtual lab)"),
 }
 
-_CANONICAL = {"modulus_ratio_tsweep": ("1", "modulus step E_inf/E_0 from the temperature sweep"),
-              "modulus_ratio_fsweep": ("1", "modulus step E_inf/E_0 from the frequency sweep")}
-
-
 def available() -> list[str]:
     """Names accepted by :func:`load`."""
     return sorted(_TABLES) + sorted(_FILES)
@@ -142,13 +138,13 @@ def _read_csv(relative):
 
 
 def _numeric(cols, units, name):
-    canon = (schema.VARIABLES.get(name) or _CANONICAL.get(name))[0]
+    canon = schema.canonical_unit(name)
     values = np.array([float(v) for v in cols[name]])
     return _units.to_canonical(values, units[name], canon, what=f"{name}"), canon
 
 
 def _var(dims, values, name, canon):
-    long_name = (schema.VARIABLES.get(name) or _CANONICAL.get(name))[1]
+    long_name = schema.VARIABLES[name][1]
     return (dims, values, {"units": canon, "long_name": long_name})
 
 
