@@ -1,13 +1,44 @@
-"""Shared test fixtures: paths to the real external measurements."""
+"""Shared test fixtures: the real external measurements, or their bundled copies on a fresh clone.
+
+The tests address the real files by their place in ``shared/datasets/external`` (the layout of the
+upstream repositories). Beside this workspace that tree is ``../shared/datasets/external``; on a fresh
+clone it is absent, and the ``external`` fixture builds the same layout in a session temporary directory
+from the byte-identical copies bundled in ``datasets/`` (table ``BUNDLED``, checked by SHA-256 in
+``tests/test_datasets.py``). A test whose file is not bundled is then skipped, naming the file.
+
+``FRICXR_EXTERNAL_DATA=DIR`` points the fixture at another external tree; a directory that does not exist
+(e.g. ``FRICXR_EXTERNAL_DATA=/nonexistent``) simulates a fresh clone and selects the bundled copies.
+"""
 
 from __future__ import annotations
 
 import os
+import shutil
 from pathlib import Path
 
 import pytest
 
 REPO = Path(__file__).resolve().parents[1]
+DATASETS = REPO / "datasets"
+
+#: external path (relative to shared/datasets/external) -> (bundled path relative to datasets/, SHA-256)
+BUNDLED = {
+    "hermes-3m468mp-ares-tts/test_frequency_sweep_tts_ARES.txt":
+        ("ares_3m468mp/test_frequency_sweep_tts_ARES.txt",
+         "4a2d1d4ac4a91a94ef787a448818e82ee4d2d5a2449b6908e880e42e9e966aa1"),
+    "pyvisco-eplexor-tts/examples/freq_Eplexor_raw.xls":
+        ("eplexor_raw/freq_Eplexor_raw.xls",
+         "60ce5205c820699ef1f7ecdb03d31cb0f58ff105495a728ed2292ffe259b995c"),
+    "pyvisco-eplexor-tts/examples/freq_Eplexor_master.xls":
+        ("eplexor_master/freq_Eplexor_master.xls",
+         "6769981e3e5b25bfe3f91b17078a51ada1511399c94ef7ea0a8fe346c85bfe58"),
+    "captif-slp-road-profiles/20211011_aylesbury_dec_station_0.dat":
+        ("captif_station0/20211011_aylesbury_dec_station_0.dat",
+         "ea097ad417d64eeb9dd7db2ad5eb7ed5f1f4410d57a00ea336ae76a7fd88f52a"),
+    "surfacetopography-dektak-profile/dektak-1.csv":
+        ("dektak/dektak-1.csv",
+         "8f62160151af4401e09b2e478e40e53cb31548d7348d06a1db04b77ba753b79f"),
+}
 
 
 def _external_root() -> Path:
@@ -23,11 +54,59 @@ def _external_root() -> Path:
 
 
 EXTERNAL = _external_root()
+_FALLBACK: list[Path] = []  # the session's bundled tree, once built
+
+
+def bundled_tree(root: Path) -> Path:
+    """Lay out the bundled copies under ``root`` with the external tree's relative paths."""
+    for rel, (src, _sha) in BUNDLED.items():
+        dst = root / rel
+        dst.parent.mkdir(parents=True, exist_ok=True)
+        try:
+            dst.symlink_to(DATASETS / src)
+        except OSError:  # no symlinks on this file system
+            shutil.copyfile(DATASETS / src, dst)
+    return root
 
 
 @pytest.fixture(scope="session")
-def external():
-    """Root of ../shared/datasets/external (tests needing it are skipped if absent)."""
-    if not EXTERNAL.is_dir():
-        pytest.skip(f"external data not found at {EXTERNAL}; set FRICXR_EXTERNAL_DATA")
-    return EXTERNAL
+def external(tmp_path_factory):
+    """Root of the external measurement tree (the real one, or the bundled copies in its layout)."""
+    if EXTERNAL.is_dir():
+        return EXTERNAL
+    root = bundled_tree(tmp_path_factory.mktemp("external_bundled"))
+    _FALLBACK.append(root)
+    return root
+
+
+def _missing_bundled_file(excinfo) -> str | None:
+    """The relative path of a file the bundled tree lacks, if that is what the error is about."""
+    if not _FALLBACK or excinfo is None:
+        return None
+    root = str(_FALLBACK[0])
+    exc = excinfo.value
+    seen = set()
+    while exc is not None and id(exc) not in seen:  # the error itself, or what it was raised from
+        seen.add(id(exc))
+        name = getattr(exc, "filename", None)
+        text = str(name) if name else str(exc)
+        if isinstance(exc, (FileNotFoundError, OSError, ValueError)) and root in text:
+            rel = text.split(root, 1)[1].lstrip("/\\").split("'")[0].split('"')[0].split()[0].rstrip(":;,)")
+            if not (Path(root) / rel).exists():
+                return rel
+        exc = exc.__cause__ or exc.__context__
+    return None
+
+
+@pytest.hookimpl(hookwrapper=True)
+def pytest_runtest_makereport(item, call):
+    """On a fresh clone, a test that needs an external file that is not bundled is skipped, not failed."""
+    outcome = yield
+    rep = outcome.get_result()
+    if rep.failed:
+        rel = _missing_bundled_file(call.excinfo)
+        if rel is not None:
+            rep.outcome = "skipped"
+            rep.longrepr = (str(item.path), item.location[1] or 0,
+                            f"Skipped: external file {rel} is not bundled in datasets/ "
+                            f"(set FRICXR_EXTERNAL_DATA to the shared/datasets/external tree)")

@@ -117,5 +117,31 @@ def test_bundled_files_have_license_and_are_packaged():
 
 
 def test_bundled_bytes_exact():
+    """Each bundled file is byte-identical to its SOURCE.md hash, and tests/conftest.py maps it to its
+    external place by that hash (so the fresh-clone fallback serves the same bytes)."""
+    import re
+
+    from conftest import BUNDLED, EXTERNAL
+
     assert fricxr.schema.file_sha256(datasets.path("captif_station0")).startswith("ea097ad4")  # CRLF kept
     assert fricxr.schema.file_sha256(datasets.path("dektak")).startswith("8f621601")
+    files = {spec[0] for spec in datasets._FILES.values() if not spec[0].startswith("virtual_lab/")}
+    assert {src for src, _ in BUNDLED.values()} == files  # every bundled file has its external place
+    for ext_rel, (src, sha) in BUNDLED.items():
+        path = REPO / "datasets" / src
+        assert fricxr.schema.file_sha256(path) == sha, src
+        source_md = (path.parent / "SOURCE.md").read_text(encoding="utf-8")
+        assert re.search(rf"SHA-256 {sha}\b", source_md), f"{src}: hash not in its SOURCE.md"
+        assert ext_rel.endswith(path.name), (ext_rel, src)
+        if EXTERNAL.is_dir():
+            assert fricxr.schema.file_sha256(EXTERNAL / ext_rel) == sha, ext_rel
+
+
+def test_fresh_clone_tree_serves_the_bundled_copies(tmp_path):
+    from conftest import BUNDLED, bundled_tree
+
+    root = bundled_tree(tmp_path)
+    for ext_rel, (_src, sha) in BUNDLED.items():
+        assert fricxr.schema.file_sha256(root / ext_rel) == sha
+    ares = fricxr.io.read_dma(root / "hermes-3m468mp-ares-tts" / "test_frequency_sweep_tts_ARES.txt")
+    assert ares.sizes == {"temperature": 20, "frequency": 17}
