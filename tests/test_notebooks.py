@@ -1,19 +1,28 @@
-"""Execute every notebook in notebooks/ so that they cannot rot; outputs must be stripped in git."""
+"""Execute every notebook in notebooks/ and check the numbers it computes (outputs are stripped in git).
+
+Each notebook (built by notebooks/build_notebooks.py) collects its key results in a dict and prints
+it as one ``RESULTS {json}`` line in its last cell; the checks below compare those numbers with the
+truth they should reproduce: the generating laws of the virtual laboratory, Table 1 and Table 4 of the
+reference study, exact identities of the model (THEORY.md §4.5, §7) and the real files' known facts.
+Tolerances are a few times what the fixed-seed runs achieve.
+"""
 
 from __future__ import annotations
 
+import json
 from pathlib import Path
 
+import nbclient
+import nbformat
+import numpy as np
 import pytest
 
-nbformat = pytest.importorskip("nbformat")
-nbclient = pytest.importorskip("nbclient")
-
 NOTEBOOKS = sorted((Path(__file__).resolve().parents[1] / "notebooks").glob("*.ipynb"))
+GRANITE = {"D1": 2.37, "D2": 2.14, "xi_perp": 310e-6, "xi_par": 2490e-6, "lambda2": 93e-6}  # Table 1
 
 
 def test_there_are_four_notebooks():
-    assert len(NOTEBOOKS) >= 4, [p.name for p in NOTEBOOKS]
+    assert [p.stem[:2] for p in NOTEBOOKS] == ["01", "02", "03", "04"], [p.name for p in NOTEBOOKS]
 
 
 @pytest.mark.parametrize("path", NOTEBOOKS, ids=[p.stem for p in NOTEBOOKS])
@@ -24,12 +33,76 @@ def test_outputs_are_stripped(path):
             assert not cell.outputs and cell.execution_count is None, f"{path.name}: strip outputs before committing"
 
 
-@pytest.mark.parametrize("path", NOTEBOOKS, ids=[p.stem for p in NOTEBOOKS])
-def test_notebook_executes(path, tmp_path, monkeypatch):
+def run(path, tmp_path, monkeypatch) -> dict:
+    """Execute a notebook (nbclient raises on any failing cell) and return its RESULTS dict."""
     monkeypatch.setenv("MPLBACKEND", "Agg")
     nb = nbformat.read(path, as_version=4)
-    client = nbclient.NotebookClient(nb, timeout=600, kernel_name="python3",
-                                     resources={"metadata": {"path": str(tmp_path)}})
-    client.execute()
-    errors = [o for c in nb.cells if c.cell_type == "code" for o in c.outputs if o.output_type == "error"]
-    assert not errors
+    nbclient.NotebookClient(nb, timeout=600, kernel_name="python3",
+                            resources={"metadata": {"path": str(tmp_path)}}).execute()
+    lines = [line for c in nb.cells if c.cell_type == "code" for o in c.outputs if o.output_type == "stream"
+             for line in o.text.splitlines() if line.startswith("RESULTS ")]
+    assert len(lines) == 1, f"{path.name}: expected one RESULTS line, got {len(lines)}"
+    return json.loads(lines[0][len("RESULTS "):])
+
+
+def notebook(stem):
+    return next(p for p in NOTEBOOKS if p.stem.startswith(stem))
+
+
+def test_dma_notebook(tmp_path, monkeypatch):
+    r = run(notebook("01"), tmp_path, monkeypatch)
+    # real ARES sweeps: shifts unflagged, monotonic, zero at 20 degC, master curve through Tg
+    t, la = np.array(r["ares_temperature"]), np.array(r["ares_log_aT"])
+    assert r["ares_flags"] == 0 and np.all(np.diff(la) < 0)
+    assert abs(np.interp(20.0, t, la)) < 1e-6
+    assert r["ares_decades"] > 12 and r["ares_prony_rms_log"] < 0.04
+    # the WLF law fitted over 0-150 degC reproduces the shifts there (Ferry form, THEORY.md §3.2)
+    C1, C2 = r["ares_C1"], r["ares_C2"]
+    sel = (t >= 0) & (t <= 150)
+    wlf = -C1 * (t[sel] - 20.0) / (C2 + t[sel] - 20.0)
+    assert C1 > 0 and C2 > 0 and np.sqrt(np.mean((wlf - la[sel]) ** 2)) < 0.3
+    # synthetic S4K: generating Arrhenius slopes 60 K / 120 K and WLF law, Table 3 m = 0.594
+    assert r["s4k_A_storage"] == pytest.approx(60.0, rel=0.12)
+    assert r["s4k_A_loss"] == pytest.approx(120.0, rel=0.06)
+    assert r["s4k_log_aT_rms"] < 0.015
+    assert 0.0 < r["s4k_m"] - 0.594 < 0.09  # the steepest-slope rule is biased upwards (THEORY.md §3.4)
+    assert r["s4k_n"] == pytest.approx((1 - r["s4k_m"]) / (2 - r["s4k_m"]), abs=1e-12)  # Eq. (17)
+    assert 100 < r["s4k_modulus_ratio"] < 1000
+    assert r["roundtrip_identical"] is True
+
+
+def test_surface_notebook(tmp_path, monkeypatch):
+    r = run(notebook("02"), tmp_path, monkeypatch)
+    # bundled CAPTIF station 0 after the plate trim: 48 229 points, 4.8 % dropouts, levelled to zero mean
+    assert r["captif_points"] == 48229
+    assert r["captif_dropout_fraction"] == pytest.approx(0.0483, abs=5e-4)
+    assert abs(r["captif_mean"]) < 1e-12 and 1e-3 < r["captif_rms_height"] < 5e-3
+    assert 2 < r["captif_D2"] < 3 and r["captif_lambda2"] < r["captif_xi_par"]
+    assert r["psd_units"] == "m^3"
+    # synthetic granite-like profile: Table 1 recovered (one seed, 2 lines of 2^14 points)
+    assert abs(r["synthetic_D1"] - GRANITE["D1"]) < 0.06
+    assert abs(r["synthetic_D2"] - GRANITE["D2"]) < 0.03
+    for k in ("xi_perp", "xi_par", "lambda2"):
+        assert r[f"synthetic_{k}"] == pytest.approx(GRANITE[k], rel=0.3), k
+    assert r["synthetic_s"] == pytest.approx(1.0, abs=0.05)  # Gaussian heights: s ~ 1, not 1.25 (THEORY.md §2.7)
+
+
+def test_friction_notebook(tmp_path, monkeypatch):
+    r = run(notebook("03"), tmp_path, monkeypatch)
+    assert r["sim_total_minus_parts"] < 1e-12       # Eq. (8)
+    assert r["sim_eq13_residual"] < 1e-10           # Eq. (13) holds by construction (THEORY.md §4.5)
+    assert r["sim_area_falls_with_v"] and r["sim_gap_rises_with_v"]  # THEORY.md §14 trends
+    assert 10 < r["sim_wet_mu_max_30mm"] < 25       # the implausible wet mu stated in THEORY.md §14
+    b = np.array(r["b_ratio"], dtype=float)         # fitted / Table 4 (S0K asphalt has no value)
+    assert np.isnan(b[0, 1]) and np.nanmax(np.abs(b - 1)) < 0.04
+    tau0 = np.array(r["tau0_ratio"], dtype=float)
+    assert np.nanmax(np.abs(tau0 - 1)) < 0.15
+
+
+def test_comparison_notebook(tmp_path, monkeypatch):
+    r = run(notebook("04"), tmp_path, monkeypatch)
+    assert r["case_mu_minus_parts"] < 1e-12
+    assert r["rms_log_misfit_max"] < 0.06           # 3 % noise gives ~0.03
+    assert np.max(np.abs(np.array(r["b_ratio"]) - 1)) < 0.04
+    assert r["roundtrip_identical"] is True
+    assert r["dask_was_lazy"] is True and r["dask_max_rel_diff"] < 1e-12
