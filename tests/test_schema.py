@@ -122,10 +122,14 @@ def _sweep():
 
 def test_validate_passes_and_returns_same():
     ds = _sweep()
+    before = ds.copy(deep=True)
     assert fricxr.validate(ds, "dma_sweep") is ds
-    assert fricxr.validate(ds.storage_modulus.rename("hdc").rename(temperature="lag").drop_vars("frequency")
-                           .isel(frequency=0).assign_coords(lag=("lag", [1.0, 2.0], {"units": "m"}))
-                           .assign_attrs(units="m^2"), "hdc") is not None
+    xr.testing.assert_identical(ds, before)  # validation never touches its input
+    hdc = (ds.storage_modulus.rename("hdc").rename(temperature="lag").drop_vars("frequency")
+           .isel(frequency=0).assign_coords(lag=("lag", [1.0, 2.0], {"units": "m"})).assign_attrs(units="m^2"))
+    assert fricxr.validate(hdc, "hdc") is hdc
+    with pytest.raises(UnitError, match="hdc"):
+        fricxr.validate(hdc.assign_attrs(units="Pa"), "hdc")
 
 
 @pytest.mark.parametrize("mutate, match", [
@@ -227,12 +231,18 @@ def test_fitresult_roundtrip_params():
     res = model.fit(y, model.make_params(amplitude=1, decay=1), x=x)
     ds = fitresult.to_dataset(res, units={"decay": "s"})
     assert ds.decay.attrs["units"] == "s" and ds.amplitude.attrs["units"] == "1"
+    for name in ("amplitude", "decay"):  # the Dataset holds exactly lmfit's numbers
+        assert float(ds[name]) == res.params[name].value
+        assert float(ds[f"{name}_stderr"]) == res.params[name].stderr
     assert ds.correlation.sel(parameter="amplitude", parameter_2="amplitude") == 1.0
     c = float(ds.correlation.sel(parameter="amplitude", parameter_2="decay"))
-    assert c == float(ds.correlation.sel(parameter="decay", parameter_2="amplitude")) and -1 < c < 1
+    assert c == float(ds.correlation.sel(parameter="decay", parameter_2="amplitude"))
+    assert c == pytest.approx(res.params["amplitude"].correl["decay"], abs=1e-12)
     assert ds.attrs["fit_success"] == 1 and ds.attrs["ndata"] == 40 and ds.attrs["nvarys"] == 2
+    assert ds.attrs["chisqr"] == pytest.approx(res.chisqr, rel=1e-12)
     s = fitresult.summary(ds)
-    assert s["decay"][0] == pytest.approx(0.2, rel=0.02) and s["decay"][1] > 0
+    # the cosine ripple moves the decay by 3.4e-4 (0.17 %) from the true 0.2
+    assert s["decay"][0] == pytest.approx(0.2, rel=0.005) and s["decay"][1] == pytest.approx(4.56e-4, rel=0.01)
     p = fitresult.parameters(ds)
     assert p["decay"].value == pytest.approx(float(ds.decay))
     without = ds.copy()
