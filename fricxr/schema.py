@@ -25,6 +25,17 @@ Kinds of dataset (``kind`` argument of :func:`validate`)
 ``"friction"``
     ``mu`` over ``velocity`` [m/s], optionally with ``filler`` [phr]
     (label coordinate ``sample``), ``substrate`` and ``condition``.
+``"prony"``
+    the material currency of the friction models: ``relaxation_strength`` [Pa]
+    over ``relaxation_time`` [s] and ``equilibrium_modulus`` [Pa], with
+    ``attrs["reference_temperature"]`` [degC] and ``attrs["deformation"]``.
+``"psd"``
+    ``psd`` over ``wavenumber`` [1/m] with ``attrs["psd_dimension"]``: 1 for a
+    one-sided profile PSD [m^3], 2 for an isotropic areal PSD [m^4].
+
+Entry points call :func:`conform`, which converts what they are given to the
+canonical units and then validates; :func:`check_parameter` checks scalar
+model and fit parameters against one table of physical ranges.
 """
 
 from __future__ import annotations
@@ -126,6 +137,15 @@ VARIABLES: dict[str, tuple[str, str]] = {
     "mu_lower": ("1", "lower bound of the friction confidence band"),
     "mu_upper": ("1", "upper bound of the friction confidence band"),
     "eq13_residual": ("1", "relative residual of Eq. (13) against Eq. (14) (DIK contact check)"),
+    "flags": ("1", "model flags (bit mask)"),
+    # --- dma additions (names added by the DMA stage)
+    # --- surface additions (levelling, HDC, summits, roughness fits)
+    # --- psd and persson additions (power spectra, Persson's theory)
+    "mu_visc": ("1", "viscoelastic (hysteresis) friction coefficient of Persson's theory"),
+    # --- io additions (readers and archives)
+    # --- friction model additions (simulate)
+    # --- fit additions (friction fits)
+    # --- pipeline additions (demo, report)
 }
 
 #: Required variables and dims of each kind.
@@ -137,10 +157,18 @@ KINDS: dict[str, dict] = {
     "hdc": {"vars": ("hdc",), "dims": ("lag",), "positive": ("lag",)},
     "descriptors": {"vars": ("D1", "D2", "xi_perp", "xi_par", "lambda2"), "dims": ()},
     "friction": {"vars": ("mu",), "dims": ("velocity",), "positive": ("velocity",)},
+    "prony": {"vars": ("relaxation_strength", "equilibrium_modulus"), "dims": ("relaxation_time",),
+              "positive": ("relaxation_time",), "attrs": ("reference_temperature",)},
+    "psd": {"vars": ("psd",), "dims": ("wavenumber",), "positive": ("wavenumber",), "attrs": ("psd_dimension",)},
 }
 
+#: Canonical unit of ``psd`` by ``attrs["psd_dimension"]``: a profile (1-D) PSD in m^3,
+#: an isotropic areal (2-D) PSD in m^4.
+PSD_UNITS = {1: "m^3", 2: "m^4"}
+
 #: Variables that must not be negative where finite.
-NON_NEGATIVE = {"storage_modulus", "hdc", "pair_count", "xi_perp", "xi_par", "lambda2", "mu", "velocity", "lag"}
+NON_NEGATIVE = {"storage_modulus", "hdc", "pair_count", "xi_perp", "xi_par", "lambda2", "mu", "velocity", "lag",
+                "relaxation_strength", "equilibrium_modulus", "psd", "pressure"}
 
 DEFORMATIONS = ("shear", "tensile")
 
@@ -315,8 +343,26 @@ def _check_coordinate(ds, dim, kind, positive):
         raise SchemaError(f"{kind}: coordinate {dim!r} must be positive; found {values[values <= 0][:5]}.")
 
 
-def _check_units(var, name, kind):
-    canon = VARIABLES.get(name, (None,))[0]
+def canonical_unit_in(ds, name: str) -> str | None:
+    """Canonical unit of variable ``name`` in the context of ``ds`` (None if not canonical).
+
+    Only ``psd`` depends on its dataset: m^3 for a profile PSD, m^4 for an areal one
+    (``attrs["psd_dimension"]`` of the variable or of the dataset).
+    """
+    if name not in VARIABLES:
+        return None
+    if name == "psd":
+        dim = ds[name].attrs.get("psd_dimension", getattr(ds, "attrs", {}).get("psd_dimension", 1))
+        try:
+            return PSD_UNITS[int(dim)]
+        except (KeyError, TypeError, ValueError):
+            raise SchemaError(f"psd: attrs['psd_dimension'] is {dim!r}; set 1 (profile PSD, m^3) "
+                              "or 2 (isotropic areal PSD, m^4).") from None
+    return VARIABLES[name][0]
+
+
+def _check_units(var, name, kind, canon=None):
+    canon = canon if canon is not None else VARIABLES.get(name, (None,))[0]
     if canon is None:
         return
     unit = var.attrs.get("units")
@@ -364,7 +410,10 @@ def validate(obj, kind: str):
         _check_coordinate(obj_ds, dim, kind, spec.get("positive", ()))
     for attr in spec.get("attrs", ()):
         if attr not in obj_ds.attrs:
-            raise SchemaError(f"{kind}: attrs[{attr!r}] is missing; set it (degC).")
+            hint = "1 or 2" if attr == "psd_dimension" else "degC"
+            raise SchemaError(f"{kind}: attrs[{attr!r}] is missing; set it ({hint}).")
+    if kind == "prony" and obj_ds.attrs.get("deformation", "shear") not in DEFORMATIONS:
+        raise SchemaError(f"prony: attrs['deformation'] is {obj_ds.attrs['deformation']!r}; set 'shear' (G) or 'tensile' (E).")
     if kind in ("dma_sweep", "master_curve"):
         deformation = obj_ds.attrs.get("deformation")
         if deformation not in DEFORMATIONS:
@@ -378,7 +427,7 @@ def validate(obj, kind: str):
     for name in list(obj_ds.data_vars) + list(obj_ds.coords):
         var = obj_ds[name]
         if name in VARIABLES:
-            _check_units(var, name, kind)
+            _check_units(var, name, kind, canonical_unit_in(obj_ds, name))
         if var.dtype.kind == "f":
             values = np.asarray(var.values)
             if np.any(np.isinf(values)):
@@ -388,21 +437,198 @@ def validate(obj, kind: str):
     return obj
 
 
-def to_canonical_units(ds):
-    """Return a copy of ``ds`` with every canonical variable converted to its canonical unit."""
-    out = ds.copy()
-    for name in list(out.coords) + (list(out.data_vars) if isinstance(out, xr.Dataset) else []):
-        if name in VARIABLES and "units" in out[name].attrs:
-            canon = VARIABLES[name][0]
-            unit = out[name].attrs["units"]
-            if not _units.same_unit(unit, canon):
-                values = _units.to_canonical(out[name].values, unit, canon, what=name)
-                attrs = {**out[name].attrs, "units": canon}
-                if name in out.coords:
-                    out = out.assign_coords({name: (out[name].dims, values, attrs)})
-                else:
-                    out[name] = (out[name].dims, values, attrs)
+def _affine(unit: str, canon: str, what: str):
+    """(factor, offset) with canonical = factor * value + offset (every fricxr unit is affine)."""
+    zero, one = _units.to_canonical(np.array([0.0, 1.0]), unit, canon, what=what)
+    return float(one - zero), float(zero)
+
+
+def _converted(var: xr.DataArray, name: str, canon: str, kind: str) -> xr.DataArray:
+    unit = var.attrs["units"]
+    if not isinstance(unit, str):
+        raise UnitError(f"{kind}: {name!r} has a non-text attrs['units'] ({unit!r}); set a unit string such as {canon!r}.")
+    if _units.same_unit(unit, canon):
+        return var
+    factor, offset = _affine(unit, canon, f"{kind}: {name!r}")
+    if var.dtype.kind not in "fiu":
+        raise UnitError(f"{kind}: {name!r} has units {unit!r} but holds {var.dtype} values; give numbers.")
+    out = var.astype(float) * factor + offset if offset else var.astype(float) * factor
+    out.attrs = {**var.attrs, "units": canon}
+    if unit != canon:
+        out.attrs.setdefault("original_units", unit)
     return out
+
+
+def conform(obj, kind: str):
+    """Return ``obj`` converted to canonical units and validated as ``kind``.
+
+    Every canonical variable and coordinate with a ``units`` attribute is
+    converted to its canonical SI unit (lazily for dask arrays; the original
+    unit is kept in ``attrs["original_units"]``), then :func:`validate` runs.
+    The caller's object is never modified.
+
+    Raises
+    ------
+    UnitError
+        Naming the variable whose unit is unknown or of the wrong kind.
+    SchemaError
+        As :func:`validate`.
+
+    Examples
+    --------
+    >>> import xarray as xr
+    >>> mu = xr.Dataset({"mu": ("velocity", [0.5, 0.7])},
+    ...                 coords={"velocity": ("velocity", [1.0, 10.0], {"units": "mm/s"})})
+    >>> conform(mu, "friction").velocity.values.tolist()
+    [0.001, 0.01]
+    """
+    if kind not in KINDS:
+        raise SchemaError(f"unknown kind {kind!r}; use one of {sorted(KINDS)}.")
+    if isinstance(obj, xr.DataArray):
+        if obj.name is None:
+            raise SchemaError(f"{kind}: the DataArray has no name; name it, e.g. da.rename('{KINDS[kind]['vars'][0]}').")
+        return conform(obj.to_dataset(), kind)[obj.name]
+    if not isinstance(obj, xr.Dataset):
+        raise FricxrTypeError(f"{kind}: expected an xarray Dataset or DataArray, got {type(obj).__name__}.")
+    out = obj.copy(deep=False)
+    new_coords, new_vars = {}, {}
+    for name in list(out.variables):
+        var = out[name]
+        canon = canonical_unit_in(out, name)
+        if canon is None or "units" not in var.attrs:
+            continue
+        converted = _converted(var, name, canon, kind)
+        if converted is var:
+            continue
+        (new_coords if name in out.coords else new_vars)[name] = converted
+    for name, var in new_vars.items():
+        out[name] = var.variable
+    if new_coords:
+        out = out.assign_coords({k: (v.dims, v.data, v.attrs) for k, v in new_coords.items()})
+    return validate(out, kind)
+
+
+def to_canonical_units(ds):
+    """Return a copy of ``ds`` with every canonical variable and coordinate in its canonical unit.
+
+    Like :func:`conform` without the validation (lazy for dask arrays).
+    """
+    is_da = isinstance(ds, xr.DataArray)
+    out = ds.to_dataset(name=ds.name or "_value") if is_da else ds.copy(deep=False)
+    for name in list(out.variables):
+        canon = canonical_unit_in(out, name)
+        if canon is None or "units" not in out[name].attrs:
+            continue
+        converted = _converted(out[name], name, canon, "to_canonical_units")
+        if converted is out[name]:
+            continue
+        if name in out.coords:
+            out = out.assign_coords({name: (converted.dims, converted.data, converted.attrs)})
+        else:
+            out[name] = converted.variable
+    return out[ds.name or "_value"] if is_da else out
+
+
+# --------------------------------------------------------------------------
+# physical ranges of model and fit parameters
+# --------------------------------------------------------------------------
+
+_INF = float("inf")
+
+#: name -> (low, high, low_inclusive, high_inclusive, meaning); every parameter must
+#: also be finite.  One table for every model and fit of fricxr.
+PHYSICAL_RANGES: dict[str, tuple[float, float, bool, bool, str]] = {
+    "b": (0.0, _INF, False, False, "excitation-depth factor (THEORY.md §4.2)"),
+    "tau0": (0.0, _INF, False, False, "interfacial shear strength [Pa]"),
+    "vc": (0.0, _INF, False, False, "critical velocity of adhesion [m/s]"),
+    "modulus_ratio": (0.0, _INF, False, False, "modulus step E_inf/E_0"),
+    "n": (0.0, 0.5, False, True, "adhesion exponent n = (1 - m)/(2 - m)"),
+    "m": (0.0, 1.0, False, False, "slope of the relaxation spectrum"),
+    "storage_modulus": (0.0, _INF, False, False, "storage modulus [Pa]"),
+    "equilibrium_modulus": (0.0, _INF, False, False, "equilibrium modulus [Pa]"),
+    "relaxation_strength": (0.0, _INF, True, False, "Prony relaxation strength [Pa]"),
+    "relaxation_time": (0.0, _INF, False, False, "relaxation time [s]"),
+    "temperature": (-273.15, _INF, False, False, "temperature [degC]"),
+    "reference_temperature": (-273.15, _INF, False, False, "reference temperature [degC]"),
+    "pressure": (0.0, _INF, False, False, "nominal pressure [Pa]"),
+    "velocity": (0.0, _INF, False, False, "sliding velocity [m/s]"),
+    "D1": (2.0, 3.0, True, False, "fractal dimension of the mesoscopic range"),
+    "D2": (2.0, 3.0, True, False, "fractal dimension of the microscopic range"),
+    "D": (2.0, 3.0, True, False, "fractal dimension"),
+    "xi_perp": (0.0, _INF, False, False, "vertical cut-off length [m]"),
+    "xi_par": (0.0, _INF, False, False, "lateral cut-off length [m]"),
+    "lambda2": (0.0, _INF, False, False, "cross-over length [m]"),
+    "s": (0.0, _INF, False, False, "affine summit parameter"),
+    "sigma_hd": (0.0, _INF, False, False, "standard deviation of the height distribution [m]"),
+    "poisson": (0.0, 0.5, True, True, "Poisson ratio"),
+    "wavenumber": (0.0, _INF, False, False, "wavenumber [1/m]"),
+}
+
+
+def _range_text(low, high, low_inc, high_inc):
+    return f"{'[' if low_inc else '('}{low:g}, {high:g}{']' if high_inc else ')'}"
+
+
+def check_parameter(name: str, value, *, allow: tuple[float, float] | None = None, what: str | None = None):
+    """Check a model or fit parameter against :data:`PHYSICAL_RANGES`.
+
+    Parameters
+    ----------
+    name : str
+        Parameter name (a key of :data:`PHYSICAL_RANGES`).
+    value : float, array or DataArray
+        The value(s); NaN and inf are rejected.
+    allow : (low, high), optional
+        Explicitly allowed closed range replacing the physical one (e.g.
+        ``allow=(0, 1)`` for an adhesion exponent outside the model's range).
+    what : str, optional
+        Context for the message (e.g. ``"simulate"``).
+
+    Returns
+    -------
+    numpy.ndarray or DataArray
+        ``value`` as float (a DataArray stays a DataArray).
+
+    Raises
+    ------
+    ModelError
+        Naming the parameter, the offending value, the allowed range and the fix.
+
+    Examples
+    --------
+    >>> float(check_parameter("b", 10.0))
+    10.0
+    >>> check_parameter("n", 0.7)
+    Traceback (most recent call last):
+    ...
+    fricxr.errors.ModelError: n = 0.7 is outside (0, 0.5] (adhesion exponent n = (1 - m)/(2 - m)); ...
+    """
+    from .errors import ModelError
+
+    label = f"{what}: " if what else ""
+    if name not in PHYSICAL_RANGES:
+        raise SchemaError(f"{label}no physical range is known for parameter {name!r}; known are {sorted(PHYSICAL_RANGES)}.")
+    low, high, low_inc, high_inc, meaning = PHYSICAL_RANGES[name]
+    if allow is not None:
+        low, high, low_inc, high_inc = float(allow[0]), float(allow[1]), True, True
+    is_da = isinstance(value, xr.DataArray)
+    try:
+        arr = np.asarray(value.values if is_da else value, dtype=float)
+    except (TypeError, ValueError):
+        raise ModelError(f"{label}{name} = {value!r} is not a number; give a float ({meaning}).") from None
+    bad = ~np.isfinite(arr)
+    if np.any(bad):
+        raise ModelError(f"{label}{name} contains NaN or inf ({arr[bad].ravel()[:3]}); give finite values ({meaning}).")
+    below = arr < low if low_inc else arr <= low
+    above = arr > high if high_inc else arr >= high
+    out_of_range = below | above
+    if np.any(out_of_range):
+        sample = arr[out_of_range].ravel()
+        shown = f"{sample[0]:g}" if sample.size == 1 else f"{sample[:3].tolist()}"
+        fix = " or pass allow=(low, high) to accept it explicitly" if name in ("n", "m") else ""
+        raise ModelError(f"{label}{name} = {shown} is outside {_range_text(low, high, low_inc, high_inc)} ({meaning}); "
+                         f"check the value and its unit{fix}.")
+    return value.astype(float) if is_da else arr
 
 
 # --------------------------------------------------------------------------
@@ -462,5 +688,6 @@ def add_provenance(obj, step: str, *, parameters: dict | None = None, source=Non
 __all__ = [
     "VARIABLES", "KINDS", "DEFORMATIONS", "canonical_unit", "set_attrs", "annotate",
     "dma_sweep", "master_curve", "profile", "areal_profile", "friction",
-    "validate", "to_canonical_units", "add_provenance", "file_sha256",
+    "validate", "conform", "to_canonical_units", "add_provenance", "file_sha256",
+    "PHYSICAL_RANGES", "check_parameter", "canonical_unit_in", "PSD_UNITS",
 ]

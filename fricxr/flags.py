@@ -1,0 +1,133 @@
+"""Bit-flag tables, written once for every stage.
+
+A stage (shift factors, the DIK model, a fit, Persson's model …) marks each
+result with an integer whose bits say what went wrong or is suspicious.  In
+files the integer variable carries the CF attributes ``flag_masks`` and
+``flag_meanings`` so that any netCDF tool can decode it; in memory each bit is
+also given as a boolean variable ``flag_<name>`` for easy selection.
+
+>>> import numpy as np, xarray as xr
+>>> table = Flags("fit_flag", "fit flags", ["at_bound", "not_converged"])
+>>> table.bit("not_converged")
+2
+>>> table.names_of(3)
+['at_bound', 'not_converged']
+>>> ds = table.attach(xr.Dataset(), xr.DataArray(np.array([0, 2]), dims="case"))
+>>> ds["fit_flag"].attrs["flag_meanings"]
+'at_bound not_converged'
+>>> ds["flag_not_converged"].values.tolist()
+[False, True]
+"""
+
+from __future__ import annotations
+
+from collections.abc import Iterable, Mapping
+
+import numpy as np
+import xarray as xr
+
+from .errors import SchemaError
+
+__all__ = ["Flags"]
+
+
+class Flags:
+    """An ordered table of named bit flags.
+
+    Parameters
+    ----------
+    variable : str
+        Name of the integer flag variable in result Datasets (e.g. ``"flags"``).
+    long_name : str
+        Its CF ``long_name``.
+    names : sequence of str, or mapping name -> bit
+        The flag names; bit ``i`` is ``1 << i`` in the given order.  A mapping
+        gives explicit bit values (to keep the values of existing archives).
+    """
+
+    def __init__(self, variable: str, long_name: str, names: Iterable[str] | Mapping[str, int]):
+        if isinstance(names, Mapping):
+            bits = {str(k): int(v) for k, v in names.items()}
+        else:
+            bits = {str(name): 1 << i for i, name in enumerate(names)}
+        for name, bit in bits.items():
+            if bit <= 0 or bit & (bit - 1):
+                raise SchemaError(f"flag {name!r}: bit value {bit} is not a power of two.")
+        if len(set(bits.values())) != len(bits):
+            raise SchemaError(f"flag table {variable!r}: two flags share a bit: {bits}.")
+        self.variable = variable
+        self.long_name = long_name
+        self.bits: dict[str, int] = bits
+
+    def __repr__(self) -> str:
+        return f"Flags({self.variable!r}, {list(self.bits)})"
+
+    def __iter__(self):
+        return iter(self.bits)
+
+    def __contains__(self, name) -> bool:
+        return name in self.bits
+
+    def bit(self, name: str) -> int:
+        """Bit value of ``name``."""
+        try:
+            return self.bits[name]
+        except KeyError:
+            raise SchemaError(f"{self.variable}: unknown flag {name!r}; known flags are {list(self.bits)}.") from None
+
+    __getitem__ = bit
+
+    def mask(self, *names: str) -> int:
+        """Bitwise OR of the named flags."""
+        out = 0
+        for name in names:
+            out |= self.bit(name)
+        return out
+
+    def names_of(self, value) -> list[str]:
+        """Names of the flags set in the integer ``value``."""
+        value = int(value)
+        return [name for name, bit in self.bits.items() if value & bit]
+
+    def any(self, values, *names: str):
+        """Boolean array: is any of ``names`` (all flags when none given) set in ``values``?"""
+        mask = self.mask(*names) if names else self.mask(*self.bits)
+        return (np.asarray(values).astype(np.int64) & mask) != 0
+
+    def cf_attrs(self) -> dict:
+        """CF attributes of the integer flag variable."""
+        return {"long_name": self.long_name, "units": "1",
+                "flag_masks": np.array(list(self.bits.values()), dtype=np.int32),
+                "flag_meanings": " ".join(self.bits)}
+
+    def attach(self, ds: xr.Dataset, values, *, booleans: bool = True) -> xr.Dataset:
+        """Return ``ds`` with the flag variable (and ``flag_<name>`` booleans) set from ``values``.
+
+        ``values`` is an integer DataArray (or an array with the dims of a
+        variable already in ``ds``, given as a DataArray).
+        """
+        if not isinstance(values, xr.DataArray):
+            values = xr.DataArray(np.asarray(values))
+        out = ds.copy(deep=False)
+        flag = values.astype(np.int32)
+        flag.attrs = self.cf_attrs()
+        out[self.variable] = flag
+        if booleans:
+            for name, bit in self.bits.items():
+                out[f"flag_{name}"] = ((flag & bit) != 0).assign_attrs(
+                    long_name=f"{self.long_name}: {name.replace('_', ' ')}", units="1")
+        return out
+
+    def from_dataset(self, ds: xr.Dataset) -> xr.DataArray:
+        """The integer flag variable of ``ds`` (rebuilt from ``flag_<name>`` booleans if needed)."""
+        if self.variable in ds:
+            return ds[self.variable].astype(np.int64)
+        total = None
+        for name, bit in self.bits.items():
+            key = f"flag_{name}"
+            if key in ds:
+                part = ds[key].astype(np.int64) * bit
+                total = part if total is None else total | part
+        if total is None:
+            raise SchemaError(f"dataset has no {self.variable!r} variable and no flag_<name> booleans.")
+        return total
