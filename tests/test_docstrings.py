@@ -1,7 +1,8 @@
 """Run every ``>>>`` example in the package's docstrings (one test per module, so a failure names it).
 
-Examples run with ``NORMALIZE_WHITESPACE | ELLIPSIS`` and ``np``, ``xr`` and ``fricxr`` in their
-namespace, in a temporary working directory (an example may write a file). Modules without examples
+Examples run as ``python -m doctest`` would run them — in their module's namespace — plus ``np``,
+``xr`` and ``fricxr``, with ``NORMALIZE_WHITESPACE | ELLIPSIS``, in a temporary working directory (an
+example may write a file). Modules without examples
 are counted, not silently passed: ``test_the_examples_were_collected`` says how many modules hold
 examples and fails if modules could not be imported.
 """
@@ -36,7 +37,7 @@ _FINDER = doctest.DocTestFinder(exclude_empty=True)
 
 def _examples(name: str) -> list[doctest.DocTest]:
     module = importlib.import_module(name)
-    tests = _FINDER.find(module, name, globs={"np": np, "xr": xr, "fricxr": fricxr})
+    tests = _FINDER.find(module, name, extraglobs={"np": np, "xr": xr, "fricxr": fricxr})  # + module globals
     # an object re-exported by another module is found there too: keep those defined here
     return [t for t in tests if t.examples and _defined_in(t, module)]
 
