@@ -1,4 +1,4 @@
-"""fricxr.datasets: reference tables (MODEL.md section 0.1) and bundled real files."""
+"""fricxr.datasets: reference tables (THEORY.md §0.1) and bundled real files."""
 
 import fnmatch
 from pathlib import Path
@@ -45,7 +45,7 @@ def test_materials_table3():
     s4 = ds.sel(filler=40)
     assert (float(s4.modulus_ratio_tsweep), float(s4.modulus_ratio_fsweep), float(s4.m), float(s4.n)) == \
         (475.2, 541.1, 0.594, 0.283)
-    # printed n vs Eq. (17) n = (1 - m)/(2 - m): differ by at most 0.013 (MODEL.md A13)
+    # printed n vs Eq. (17) n = (1 - m)/(2 - m): differ by at most 0.013 (THEORY.md §10, A13)
     n17 = (1 - ds.m) / (2 - ds.m)
     assert float(abs(n17 - ds.n).max()) <= 0.0135
 
@@ -88,7 +88,7 @@ def test_virtual_lab_is_labelled_synthetic():
         assert ds.attrs["synthetic"] == 1 and "SYNTHETIC" in ds.attrs["data_origin"], name
     dma = datasets.load("virtual_lab_dma")
     assert dma.sizes == {"filler": 5, "temperature": 23, "frequency": 13}
-    assert float(dma.true_log_aT.sel(temperature=40.0)) == pytest.approx(-0.6924, abs=1e-4)  # MODEL.md 3.2
+    assert float(dma.true_log_aT.sel(temperature=40.0)) == pytest.approx(-0.6924, abs=1e-4)  # THEORY.md §3.2
     fr = datasets.load("virtual_lab_friction")
     assert bool(fr.mu.sel(filler=0.0, substrate="asphalt").isnull().all())  # no Table 4 value
     assert float(fr.true_b.sel(filler=40.0, substrate="granite")) == 7.0
