@@ -12,6 +12,8 @@ from __future__ import annotations
 import doctest
 import importlib
 import pkgutil
+import re
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -70,3 +72,54 @@ def test_docstring_examples(name, tmp_path, monkeypatch):
     result = runner.summarize(verbose=False)
     assert result.attempted == sum(len(t.examples) for t in tests)
     assert result.failed == 0, f"{name}: {result.failed} of {result.attempted} examples failed\n" + "".join(report)
+
+
+# ------------------------------------------------------------------ citations of docs/THEORY.md
+
+REPO = Path(__file__).resolve().parents[1]
+THEORY = REPO / "docs" / "THEORY.md"
+CITATION = re.compile(r"THEORY(?:\.md)?(?:'s register)?,? \(?((?:§\s?[\d.]+(?:\s?[-–]\s?[\d.]+)?(?:,\s?(?=§))?)+)"
+                      r"(?:,\s?(A\d{1,2}))?")
+
+
+def _theory_sections() -> tuple[set[str], set[str]]:
+    text = THEORY.read_text(encoding="utf-8")
+    sections = set(re.findall(r"^#{2,3} (\d+(?:\.\d+)?)\.? ", text, flags=re.M))
+    register = text.split("## 10.", 1)[1].split("\n## 11.", 1)[0]
+    items = set(re.findall(r"^\| (A\d+) \|", register, flags=re.M))
+    return sections, items
+
+
+def _citing_files():
+    for sub in ("fricxr", "tests", "docs", "notebooks", "benchmarks", "datasets"):
+        for path in (REPO / sub).rglob("*"):
+            if path.suffix in (".py", ".md", ".ipynb") and path.is_file() and "bundled" not in path.parts:
+                yield path
+    yield REPO / "README.md"
+
+
+def test_theory_keeps_the_reference_numbering():
+    sections, items = _theory_sections()
+    expected = {str(i) for i in range(17)} | {f"2.{i}" for i in range(1, 10)} | {f"3.{i}" for i in range(1, 5)} \
+        | {f"4.{i}" for i in range(1, 8)} | {f"8.{i}" for i in range(1, 5)} | {"0.1"} | {f"11.{i}" for i in range(1, 5)} | {f"16.{i}" for i in range(1, 5)}
+    assert expected <= sections, sorted(expected - sections)
+    assert items == {f"A{i}" for i in range(1, 29)}, sorted(items)
+
+
+def test_every_theory_citation_resolves():
+    """Each "THEORY.md §x.y" (and "§10, Ak") in code, tests, docs and notebooks names a section that exists."""
+    sections, items = _theory_sections()
+    bad, n = [], 0
+    for path in _citing_files():
+        text = path.read_text(encoding="utf-8", errors="replace")
+        for m in CITATION.finditer(text):
+            n += 1
+            for ref in re.findall(r"§\s?([\d.]+(?:\s?[-–]\s?[\d.]+)?)", m.group(1)):
+                for end in re.split(r"\s?[-–]\s?", ref):
+                    end = end.rstrip(".")
+                    if end not in sections:
+                        bad.append(f"{path.relative_to(REPO)}: §{end} in {m.group(0)!r}")
+            if m.group(2) and m.group(2) not in items:
+                bad.append(f"{path.relative_to(REPO)}: {m.group(2)} in {m.group(0)!r}")
+    assert n > 10, f"only {n} citations of THEORY.md found"
+    assert not bad, "\n".join(bad)
