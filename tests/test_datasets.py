@@ -121,7 +121,7 @@ def test_bundled_bytes_exact():
     external place by that hash (so the fresh-clone fallback serves the same bytes)."""
     import re
 
-    from conftest import BUNDLED, EXTERNAL
+    BUNDLED, EXTERNAL = _conftest().BUNDLED, _conftest().EXTERNAL
 
     assert fricxr.schema.file_sha256(datasets.path("captif_station0")).startswith("ea097ad4")  # CRLF kept
     assert fricxr.schema.file_sha256(datasets.path("dektak")).startswith("8f621601")
@@ -137,8 +137,18 @@ def test_bundled_bytes_exact():
             assert fricxr.schema.file_sha256(EXTERNAL / ext_rel) == sha, ext_rel
 
 
+def _conftest():
+    """tests/conftest.py as a module (``import conftest`` may find tests/<area>/conftest.py first)."""
+    import importlib.util
+
+    spec = importlib.util.spec_from_file_location("fricxr_tests_conftest", REPO / "tests" / "conftest.py")
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    return module
+
+
 def test_fresh_clone_tree_serves_the_bundled_copies(tmp_path):
-    from conftest import BUNDLED, bundled_tree
+    BUNDLED, bundled_tree = _conftest().BUNDLED, _conftest().bundled_tree
 
     root = bundled_tree(tmp_path)
     for ext_rel, (_src, sha) in BUNDLED.items():
