@@ -10,6 +10,7 @@ Tolerances are a few times what the fixed-seed runs achieve.
 from __future__ import annotations
 
 import json
+import re
 from pathlib import Path
 
 import nbclient
@@ -18,11 +19,13 @@ import numpy as np
 import pytest
 
 NOTEBOOKS = sorted((Path(__file__).resolve().parents[1] / "notebooks").glob("*.ipynb"))
+TUTORIALS = ("01", "02", "03", "04")  # built by notebooks/build_notebooks.py, checked one by one below
+OTHERS = [p for p in NOTEBOOKS if p.stem[:2] not in TUTORIALS]  # e.g. 05, built by build_persson_notebook.py
 GRANITE = {"D1": 2.37, "D2": 2.14, "xi_perp": 310e-6, "xi_par": 2490e-6, "lambda2": 93e-6}  # Table 1
 
 
-def test_there_are_four_notebooks():
-    assert [p.stem[:2] for p in NOTEBOOKS] == ["01", "02", "03", "04"], [p.name for p in NOTEBOOKS]
+def test_the_four_tutorials_exist():
+    assert [p.stem[:2] for p in NOTEBOOKS if p.stem[:2] in TUTORIALS] == list(TUTORIALS), [p.name for p in NOTEBOOKS]
 
 
 @pytest.mark.parametrize("path", NOTEBOOKS, ids=[p.stem for p in NOTEBOOKS])
@@ -33,14 +36,20 @@ def test_outputs_are_stripped(path):
             assert not cell.outputs and cell.execution_count is None, f"{path.name}: strip outputs before committing"
 
 
-def run(path, tmp_path, monkeypatch) -> dict:
-    """Execute a notebook (nbclient raises on any failing cell) and return its RESULTS dict."""
+def execute(path, tmp_path, monkeypatch) -> list[str]:
+    """Execute a notebook (nbclient raises on any failing cell); return the printed lines."""
     monkeypatch.setenv("MPLBACKEND", "Agg")
     nb = nbformat.read(path, as_version=4)
     nbclient.NotebookClient(nb, timeout=600, kernel_name="python3",
                             resources={"metadata": {"path": str(tmp_path)}}).execute()
-    lines = [line for c in nb.cells if c.cell_type == "code" for o in c.outputs if o.output_type == "stream"
-             for line in o.text.splitlines() if line.startswith("RESULTS ")]
+    assert all(c.execution_count for c in nb.cells if c.cell_type == "code"), f"{path.name}: a cell did not run"
+    return [line for c in nb.cells if c.cell_type == "code" for o in c.outputs if o.output_type == "stream"
+            for line in o.text.splitlines()]
+
+
+def run(path, tmp_path, monkeypatch) -> dict:
+    """Execute a tutorial notebook and return its RESULTS dict."""
+    lines = [line for line in execute(path, tmp_path, monkeypatch) if line.startswith("RESULTS ")]
     assert len(lines) == 1, f"{path.name}: expected one RESULTS line, got {len(lines)}"
     return json.loads(lines[0][len("RESULTS "):])
 
@@ -106,3 +115,17 @@ def test_comparison_notebook(tmp_path, monkeypatch):
     assert np.max(np.abs(np.array(r["b_ratio"]) - 1)) < 0.04
     assert r["roundtrip_identical"] is True
     assert r["dask_was_lazy"] is True and r["dask_max_rel_diff"] < 1e-12
+
+
+@pytest.mark.parametrize("path", OTHERS, ids=[p.stem for p in OTHERS])
+def test_other_notebooks(path, tmp_path, monkeypatch):
+    """Notebooks built elsewhere: they run, and the numbers they print are checked where we know them."""
+    lines = execute(path, tmp_path, monkeypatch)
+    if path.stem == "05_dik_and_persson":
+        # "q1 = 1e+05 1/m: mu_visc(1 mm/s) = 0.123, P(q1) = 0.0045" for q1 = 1e5, 3e5, 7e5
+        rows = [re.search(r"q1 = (\S+) 1/m: mu_visc\(1 mm/s\) = (\S+), P\(q1\) = (\S+)", line) for line in lines]
+        q1, mu, area = np.array([[float(g) for g in r.groups()] for r in rows if r]).T
+        assert list(q1) == [1e5, 3e5, 7e5]
+        assert np.all(np.diff(mu) > 0) and np.all(np.diff(area) < 0)  # more roughness: more friction, less area
+        assert 0.02 < mu[0] and mu[-1] < 1.0                         # order of measured wet friction (THEORY.md §16)
+        assert 0 < area[-1] and area[0] < 0.05
