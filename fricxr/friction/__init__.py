@@ -1,18 +1,20 @@
-"""fricxr.friction: the DIK rubber-friction model (MODEL.md §4-7).
+"""fricxr.friction: the DIK rubber-friction model (THEORY.md §4-7).
 
 Public API: :func:`simulate`, :func:`greenwood_williamson`, the adhesion
 kernels (:func:`shear_strength`, Eq. 16) and the surface-geometry kernels.
-The fitting helpers live in :mod:`fricxr.friction.fitting`.
+The fitting helpers live in :mod:`fricxr.friction.fitting`; the input
+resolution shared by the friction theories in :mod:`fricxr.friction.inputs`.
 """
 
 from .adhesion import adhesion_exponent, adhesion_friction, shear_strength
 from .geometry import K_L, bifractal_factor, cascade, summit_density
 from .gw import greenwood_williamson
-from .model import DEFAULT_OPTIONS, flag_names, simulate
+from .inputs import resolve_material
+from .model import DEFAULT_OPTIONS, SimulateOptions, flag_names, simulate
 
 __all__ = ["simulate", "greenwood_williamson", "shear_strength", "adhesion_friction", "adhesion_exponent",
            "K_L", "cascade", "summit_density", "bifractal_factor",
-           "DEFAULT_OPTIONS", "flag_names"]
+           "DEFAULT_OPTIONS", "SimulateOptions", "flag_names", "resolve_material"]
 
 # issue 6: fitting the model to measured wet and dry friction
 from .fitting import confidence_band, confidence_intervals, fit, fit_parameters, fit_result  # noqa: E402

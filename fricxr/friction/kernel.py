@@ -9,24 +9,56 @@ omega2 as a node.  No xarray, no units (SI inside).
 
 from __future__ import annotations
 
+from typing import NamedTuple
+
 import numpy as np
 
+from ..flags import Flags
 from . import geometry as geo
 from .gw import _f32_table, f1_gaussian, gw_gaussian, log_f32_fast
 from .material import interp_uniform
 
-__all__ = ["GaussianGW", "Modulus", "FLAG_BITS", "solve_load_balance", "solve_cutoff", "hysteresis_integral",
-           "penetration_depth", "friction_kernel", "OUTPUTS", "EmpiricalAdapter"]
+__all__ = ["GaussianGW", "Modulus", "FLAGS", "FLAG_BITS", "MU_BOUND", "Points", "solve_load_balance", "solve_cutoff",
+           "hysteresis_integral", "penetration_depth", "friction_kernel", "OUTPUTS", "EmpiricalAdapter"]
 
-#: bit of each flag in the ``flags`` mask
-FLAG_BITS = {
-    "lambda_min_at_xi_par": 1,
-    "lambda_min_at_floor": 2,
-    "lambda_min_below_resolution": 4,
-    "master_curve_extrapolated": 8,
-    "no_contact_solution": 16,
-    "multiple_roots": 32,
-}
+#: the flags of the DIK model; the first six keep their bit values of issue 5 (1 ... 32)
+FLAGS = Flags("flags", "DIK model flags", [
+    "lambda_min_at_xi_par",          # Eq. (11) satisfied already at xi_par: no hysteresis
+    "lambda_min_at_floor",           # no root of Eq. (11) above the numerical floor
+    "lambda_min_below_resolution",   # lambda_min below the profile resolution
+    "master_curve_extrapolated",     # frequencies outside the master curve's data
+    "no_contact_solution",           # load balance outside the GW bracket (t clamped)
+    "multiple_roots",                # several sign changes of Eq. (11); the largest root taken
+    "contact_area_above_one",        # A_c/A0 > 1: full contact, outside the model (THEORY.md §4.5)
+    "mu_above_bound",                # mu > MU_BOUND or not finite
+    "non_finite_output",             # an output is NaN or inf although every input is finite
+    "parameter_missing",             # a parameter is NaN (a masked case): outputs NaN
+])
+#: bit of each flag in the ``flags`` mask (name -> bit)
+FLAG_BITS = FLAGS.bits
+#: friction coefficients above this are flagged as unphysical (dry rubber rarely exceeds 3)
+MU_BOUND = 10.0
+
+
+class Points(NamedTuple):
+    """Flat arrays (P,) of the independent inputs of the kernel, by name (SI)."""
+
+    velocity: np.ndarray
+    pressure: np.ndarray
+    D1: np.ndarray
+    D2: np.ndarray
+    xi_perp: np.ndarray
+    xi_par: np.ndarray
+    lambda2: np.ndarray
+    s: np.ndarray
+    sigma_hd: np.ndarray
+    zmax_hat: np.ndarray
+    b: np.ndarray
+    tau0: np.ndarray
+    vc: np.ndarray
+    modulus_ratio: np.ndarray
+    n: np.ndarray
+    ln_aT: np.ndarray
 
 T_BRACKET = (-8.0, 30.0)
 
@@ -298,92 +330,141 @@ OUTPUTS = ("lambda_min", "gap_distance", "penetration_depth", "t", "t_s", "conta
            "shear_strength", "mu_hys", "mu_adh", "mu", "eq13_residual", "flags")
 
 
-def friction_kernel(velocity, pressure, D1, D2, xi_perp, xi_par, lambda2, s, sigma_hd, zmax_hat,
-                    b, tau0, vc, modulus_ratio, n, ln_aT, modulus, gw, *, s_exponents=(1.5, 1.5),
-                    penetration="nominal", lambda_floor=1e-9, resolution=1e-6, scan_per_decade=20,
-                    hysteresis_per_decade=64, frequency_range=(0.0, np.inf), engine="numba", closure=None):
-    """DIK friction at P points (flat arrays), MODEL.md §4.6 steps 1-8, §5, §6, §7.
+def friction_kernel(points: Points, modulus: Modulus, gw, options=None, *, frequency_range=(0.0, np.inf)):
+    """DIK friction at P points (flat arrays), THEORY.md §4.6 steps 1-8, §5, §6, §7.
 
-    ``engine`` = 'numba' (default) runs the Eq. (11) solve and the Eq. (9)
-    quadrature in compiled per-point loops with per-point node counts;
-    'numpy' uses the array versions of this module (same equations, common node
-    count over all points).  Returns a dict of flat arrays named as :data:`OUTPUTS`.
+    Parameters
+    ----------
+    points : Points
+        The independent inputs by name, flat arrays of one length P (SI).
+    modulus : Modulus
+        ln|E*| and ln E'' tables with the row and ln a_T of each point.
+    gw : GaussianGW or EmpiricalAdapter
+        Greenwood-Williamson functions.
+    options : SimulateOptions, optional
+        Model choices and numerics (defaults of :mod:`fricxr.friction.options`).  ``engine`` =
+        'numba' runs the Eq. (11) solve and the Eq. (9) quadrature in compiled per-point loops
+        with per-point node counts; 'numpy' uses the array versions of this module.
+    frequency_range : (float, float)
+        Frequency range of the master curve's data [Hz] (flag ``master_curve_extrapolated``).
+
+    Returns
+    -------
+    dict
+        Flat arrays named as :data:`OUTPUTS`.
     """
-    from .adhesion import shear_strength
+    if options is None:
+        from .options import DEFAULTS as options
+    contact = _contact(points, modulus, gw, options)
+    u_min, flags = _cutoff(points, modulus, contact, options)
+    out = _friction(points, modulus, gw, contact, u_min, options)
+    flags["no_contact_solution"] = contact["no_contact"]
+    flags.update(_output_flags(points, out, u_min, frequency_range, options))
+    mask = np.zeros(points.velocity.shape, dtype=np.int32)
+    for name, bit in FLAG_BITS.items():
+        mask |= np.where(flags[name], bit, 0).astype(np.int32)
+    out["flags"] = mask
+    return out
 
-    a_exp, b_exp = s_exponents
-    ln_xi = np.log(xi_par)
-    ln_wfac = np.log(2.0 * np.pi * velocity)
-    ln_wmin = ln_wfac - ln_xi
-    ln_E_xi = modulus.log_abs(ln_wmin)
-    r = xi_perp / xi_par
-    ln_s = np.log(s)
-    sigma_shd = sigma_hd / s
-    shift = (s - 1.0) * zmax_hat  # F^(s)_n(t_s) = F_n(t_s - shift), MODEL.md §2.9
-    # step 2: load balance sigma0 = K_L s^((2a-b)/3) r E_xi F_3/2(t_s)   (§4.5, A10)
-    log_target = np.log(pressure) - np.log(geo.K_L) - (2 * a_exp - b_exp) / 3.0 * ln_s - np.log(r) - ln_E_xi
-    if closure is None:
+
+def _contact(pt, modulus, gw, options):
+    """Steps 1-4 of THEORY.md §4.6: the load balance (A10, A28) and the GW functions at the gap."""
+    a_exp, b_exp = options.s_exponents
+    ln_xi = np.log(pt.xi_par)
+    ln_wfac = np.log(2.0 * np.pi * pt.velocity)
+    ln_E_xi = modulus.log_abs(ln_wfac - ln_xi)
+    r = pt.xi_perp / pt.xi_par
+    ln_s = np.log(pt.s)
+    sigma_shd = pt.sigma_hd / pt.s
+    shift = (pt.s - 1.0) * pt.zmax_hat  # F^(s)_n(t_s) = F_n(t_s - shift), THEORY.md §2.9
+    if options.closure == "chapter":
+        # sigma0 = K_L s^((2a-b)/3) r E_xi F_3/2(t_s)   (§4.5, A10)
+        log_target = (np.log(pt.pressure) - np.log(geo.K_L) - (2 * a_exp - b_exp) / 3.0 * ln_s - np.log(r)
+                      - ln_E_xi)
         t_sh, no_contact = solve_load_balance(log_target, gw)
     else:
-        surf = {"D1": D1, "D2": D2, "xi_perp": xi_perp, "xi_par": xi_par, "lambda2": lambda2, "s": s,
-                "sigma_hd": sigma_hd}
-        d_user = np.broadcast_to(np.asarray(closure(pressure, np.exp(ln_E_xi), surf), dtype=float), pressure.shape)
+        surf = {"D1": pt.D1, "D2": pt.D2, "xi_perp": pt.xi_perp, "xi_par": pt.xi_par, "lambda2": pt.lambda2,
+                "s": pt.s, "sigma_hd": pt.sigma_hd}
+        d_user = np.broadcast_to(np.asarray(options.closure(pt.pressure, np.exp(ln_E_xi), surf), dtype=float),
+                                 pt.pressure.shape)
         t_raw = d_user / sigma_shd - shift
         no_contact = ~np.isfinite(t_raw) | (t_raw < gw.t_low) | (t_raw > gw.t_high)
         t_sh = np.clip(np.nan_to_num(t_raw, nan=gw.t_high), gw.t_low, gw.t_high)
     t_s = t_sh + shift
     d = t_s * sigma_shd
-    t = d / sigma_hd
-    F0 = np.maximum(gw(0, t), 1e-300)
-    F32 = np.maximum(gw(1.5, t_sh), 1e-300)
-    n_s = geo.summit_density(D2)
-    # step 5: Eq. (11)
-    log_B0 = np.log(geo.C11 * r * n_s) + np.log(F0) - a_exp * ln_s - np.log(F32)
-    ln_floor = np.full_like(ln_xi, np.log(lambda_floor))
-    if engine == "numba":
+    t = d / pt.sigma_hd
+    return {"ln_xi": ln_xi, "ln_wfac": ln_wfac, "ln_E_xi": ln_E_xi, "r": r, "ln_s": ln_s, "sigma_shd": sigma_shd,
+            "t_sh": t_sh, "t_s": t_s, "d": d, "t": t, "no_contact": no_contact,
+            "F0": np.maximum(gw(0, t), 1e-300), "F32": np.maximum(gw(1.5, t_sh), 1e-300),
+            "n_s": geo.summit_density(pt.D2)}
+
+
+def _cutoff(pt, modulus, c, options):
+    """Step 5: lambda_min from Eq. (11); returns ln lambda_min and the solver's flags."""
+    log_B0 = (np.log(geo.C11 * c["r"] * c["n_s"]) + np.log(c["F0"]) - options.s_exponents[0] * c["ln_s"]
+              - np.log(c["F32"]))
+    ln_floor = np.full_like(c["ln_xi"], np.log(options.lambda_floor))
+    if options.engine == "numba":
         from . import _numba
-        u_min, code = _numba.solve_cutoff_nb(log_B0, ln_wfac, ln_xi, np.log(lambda2), D1, D2, ln_floor,
-                                             modulus.rows, modulus.ln_aT, modulus.ln_abs, modulus.x0, modulus.h,
-                                             scan_per_decade, 1e-12)
-        flags = {name: (code & FLAG_BITS[name]) > 0 for name in ("lambda_min_at_xi_par", "lambda_min_at_floor",
-                                                                   "multiple_roots")}
-    else:
-        u_min, flags = solve_cutoff(log_B0, modulus, ln_wfac, ln_xi, np.log(lambda2), D1, D2, ln_floor,
-                                    per_decade=scan_per_decade)
+        u_min, code = _numba.solve_cutoff_nb(log_B0, c["ln_wfac"], c["ln_xi"], np.log(pt.lambda2), pt.D1, pt.D2,
+                                             ln_floor, modulus.rows, modulus.ln_aT, modulus.ln_abs, modulus.x0,
+                                             modulus.h, options.scan_per_decade, 1e-12)
+        names = ("lambda_min_at_xi_par", "lambda_min_at_floor", "multiple_roots")
+        return u_min, {name: (code & FLAG_BITS[name]) > 0 for name in names}
+    return solve_cutoff(log_B0, modulus, c["ln_wfac"], c["ln_xi"], np.log(pt.lambda2), pt.D1, pt.D2, ln_floor,
+                        per_decade=options.scan_per_decade)
+
+
+def _friction(pt, modulus, gw, c, u_min, options):
+    """Steps 6-8: Eq. (14) and the Eq. (13) check, Eq. (9) hysteresis, Eq. (16) adhesion."""
+    from .adhesion import shear_strength
+
     lam = np.exp(u_min)
-    ln_wmax = ln_wfac - u_min
+    ln_wmin = c["ln_wfac"] - c["ln_xi"]
+    ln_wmax = c["ln_wfac"] - u_min
     ln_Em = modulus.log_abs(ln_wmax)
-    # step 7: Eq. (14) and the Eq. (13) check
-    ln_area = (-np.log(r) + 2 * np.log(n_s) + 2 * np.log(F0) + np.log(F32) + ln_E_xi
-               - np.log(geo.C14) - b_exp * ln_s - ln_Em) / 3.0
+    ln_area = (-np.log(c["r"]) + 2 * np.log(c["n_s"]) + 2 * np.log(c["F0"]) + np.log(c["F32"]) + c["ln_E_xi"]
+               - np.log(geo.C14) - options.s_exponents[1] * c["ln_s"] - ln_Em) / 3.0
     area = np.exp(ln_area)
-    cz = geo.hdc_model(lam, xi_perp, xi_par, lambda2, D1, D2)
-    ln_area13 = np.log(pressure) + 2 * u_min - ln_Em - np.log(cz)
-    resid = np.expm1(ln_area13 - ln_area)
-    # step 8 and Eq. (9)
-    zp = penetration_depth(penetration, t, t_sh, sigma_hd, sigma_shd, gw)
-    ln_w2 = ln_wfac - np.log(lambda2)
-    ln_S0 = np.log((3.0 - D1) * xi_perp**2 / (2.0 * np.pi * velocity * xi_par))
-    if engine == "numba":
-        integral = _numba.hysteresis_integral_nb(ln_wmin, ln_w2, ln_wmax, ln_S0, 7.0 - 2.0 * D1, 7.0 - 2.0 * D2,
-                                                 modulus.rows, modulus.ln_aT, modulus.ln_loss, modulus.x0,
-                                                 modulus.h, hysteresis_per_decade)
+    cz = geo.hdc_model(lam, pt.xi_perp, pt.xi_par, pt.lambda2, pt.D1, pt.D2)
+    resid = np.expm1(np.log(pt.pressure) + 2 * u_min - ln_Em - np.log(cz) - ln_area)
+    zp = penetration_depth(options.penetration, c["t"], c["t_sh"], pt.sigma_hd, c["sigma_shd"], gw)
+    ln_w2 = c["ln_wfac"] - np.log(pt.lambda2)
+    ln_S0 = np.log((3.0 - pt.D1) * pt.xi_perp**2 / (2.0 * np.pi * pt.velocity * pt.xi_par))
+    beta1, beta2 = 7.0 - 2.0 * pt.D1, 7.0 - 2.0 * pt.D2
+    if options.engine == "numba":
+        from . import _numba
+        integral = _numba.hysteresis_integral_nb(ln_wmin, ln_w2, ln_wmax, ln_S0, beta1, beta2, modulus.rows,
+                                                 modulus.ln_aT, modulus.ln_loss, modulus.x0, modulus.h,
+                                                 options.hysteresis_per_decade)
     else:
-        integral = hysteresis_integral(ln_wmin, ln_w2, ln_wmax, ln_S0, 7.0 - 2.0 * D1, 7.0 - 2.0 * D2, modulus,
-                                       per_decade=hysteresis_per_decade)
-    mu_hys = b * zp * integral / (2.0 * pressure * velocity)
-    tau_s = shear_strength(velocity, tau0, vc, modulus_ratio, n)
-    mu_adh = tau_s * area / pressure
-    # flags
-    f_lo = np.exp(ln_wmin + ln_aT) / (2 * np.pi)
-    f_hi = np.exp(ln_wmax + ln_aT) / (2 * np.pi)
-    fmin, fmax = frequency_range
-    flags["master_curve_extrapolated"] = (f_lo < fmin * (1 - 1e-9)) | (f_hi > fmax * (1 + 1e-9))
-    flags["no_contact_solution"] = no_contact
-    flags["lambda_min_below_resolution"] = lam < resolution
-    mask = np.zeros(velocity.shape, dtype=np.int32)
-    for name, bit in FLAG_BITS.items():
-        mask |= np.where(flags[name], bit, 0).astype(np.int32)
-    return {"lambda_min": lam, "gap_distance": d, "penetration_depth": zp, "t": t, "t_s": t_s,
+        integral = hysteresis_integral(ln_wmin, ln_w2, ln_wmax, ln_S0, beta1, beta2, modulus,
+                                       per_decade=options.hysteresis_per_decade)
+    mu_hys = pt.b * zp * integral / (2.0 * pt.pressure * pt.velocity)
+    tau_s = shear_strength(pt.velocity, pt.tau0, pt.vc, pt.modulus_ratio, pt.n)
+    mu_adh = tau_s * area / pt.pressure
+    return {"lambda_min": lam, "gap_distance": c["d"], "penetration_depth": zp, "t": c["t"], "t_s": c["t_s"],
             "contact_area_ratio": area, "shear_strength": tau_s, "mu_hys": mu_hys, "mu_adh": mu_adh,
-            "mu": mu_hys + mu_adh, "eq13_residual": resid, "flags": mask}
+            "mu": mu_hys + mu_adh, "eq13_residual": resid}
+
+
+def _output_flags(pt, out, u_min, frequency_range, options):
+    """Flags of the outputs: extrapolated master curve, resolution, and the physical bounds (issue 12)."""
+    ln_wfac = np.log(2.0 * np.pi * pt.velocity)
+    f_lo = np.exp(ln_wfac - np.log(pt.xi_par) + pt.ln_aT) / (2 * np.pi)
+    f_hi = np.exp(ln_wfac - u_min + pt.ln_aT) / (2 * np.pi)
+    fmin, fmax = frequency_range
+    finite = np.ones(pt.velocity.shape, dtype=bool)
+    for name in OUTPUTS[:-1]:
+        finite &= np.isfinite(out[name])
+    given = np.ones(pt.velocity.shape, dtype=bool)
+    for arr in pt:
+        given &= np.isfinite(arr)
+    with np.errstate(invalid="ignore"):
+        return {"master_curve_extrapolated": (f_lo < fmin * (1 - 1e-9)) | (f_hi > fmax * (1 + 1e-9)),
+                "lambda_min_below_resolution": out["lambda_min"] < options.resolution,
+                "contact_area_above_one": (out["contact_area_ratio"] > 1.0)
+                                          | (~np.isfinite(out["contact_area_ratio"]) & given),
+                "mu_above_bound": (out["mu"] > MU_BOUND) | (~np.isfinite(out["mu"]) & given),
+                "non_finite_output": ~finite & given,
+                "parameter_missing": ~given}

@@ -1,6 +1,6 @@
 """Material input of the friction model: modulus tables from Prony Datasets.
 
-The contact mechanics (MODEL.md §4) needs |E*(omega)| and the hysteresis
+The contact mechanics (THEORY.md §4) needs |E*(omega)| and the hysteresis
 integral (§5) E''(omega) at many frequencies per velocity.  Both are tabulated
 once per compound on a uniform ln(omega) grid from the exact Prony sums (E = 3G
 for shear data, A26) and interpolated with 4-point Lagrange cubics in
@@ -35,11 +35,8 @@ def as_prony(material):
             raise SchemaError("material: attrs['deformation'] must be 'shear' (G) or 'tensile' (E).")
         return material
     if "storage_modulus" in material and "frequency" in material.dims:
-        try:
-            from ..dma import fit_prony
-        except ImportError as exc:  # DMA stage not installed yet
-            raise ModelError("material: a tabulated master curve needs fricxr.dma.fit_prony to become a Prony "
-                             "Dataset, which is not available; pass a Prony Dataset (fricxr.dma.synthetic_compound).") from exc
+        from ..dma import fit_prony
+
         return fit_prony(material)
     raise SchemaError("material: neither a Prony Dataset (relaxation_strength over relaxation_time) nor a master curve "
                       "(storage_modulus, loss_modulus over frequency).")

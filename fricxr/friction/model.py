@@ -1,9 +1,12 @@
-"""The labelled DIK friction model: :func:`simulate` (MODEL.md §4-7).
+"""The labelled DIK friction model: :func:`simulate` (THEORY.md §4-7).
 
-Broadcasts material (e.g. ``filler``), surface (e.g. ``substrate``), pressure,
-velocity and the fit parameters (b, tau0, vc) against each other and applies
-the vectorised kernel of :mod:`fricxr.friction.kernel` with
-``xr.apply_ufunc(dask="parallelized")``.
+Four steps: input resolution (:mod:`fricxr.friction.inputs`,
+:mod:`fricxr.friction.descriptors`) → a modulus table over the frequencies
+needed (:func:`fricxr.friction.material.modulus_table`) → the vectorised
+kernel (:func:`fricxr.friction.kernel.friction_kernel`), called with its
+inputs by name through ``xr.apply_ufunc(dask="parallelized")`` → annotation
+(units from ``fricxr.schema.VARIABLES``, flags through :class:`fricxr.flags.Flags`,
+options and provenance in attrs).
 """
 
 from __future__ import annotations
@@ -14,231 +17,254 @@ import numpy as np
 import xarray as xr
 
 from .. import schema
-from ..errors import ExtrapolationWarning, FricxrTypeError, ModelError, SchemaError
+from ..errors import DataQualityWarning, ExtrapolationWarning, ModelError
 from . import kernel as _k
-from .gw import EmpiricalGW
-from .material import as_prony, modulus_table
+from .descriptors import resolve_surface
+from .inputs import as_parameter, as_pressure, as_velocity, material_parameter, resolve_material
+from .material import modulus_table
+from .options import DEFAULT_OPTIONS, DEFAULTS, WLF_CHAPTER, SimulateOptions
 
-__all__ = ["simulate", "DEFAULT_OPTIONS", "flag_names", "WLF_CHAPTER"]
+__all__ = ["simulate", "DEFAULT_OPTIONS", "SimulateOptions", "flag_names", "FLAGS", "WLF_CHAPTER"]
 
-#: chapter's WLF constants in Ferry's convention (C1 > 0, C2 [K]), T_ref = 20 degC (MODEL.md §3.2, A11)
-WLF_CHAPTER = (3.85, 91.2)
+#: the flag table of :func:`simulate` (variable ``flags``)
+FLAGS = _k.FLAGS
 
-DEFAULT_OPTIONS = {
-    "closure": "chapter",            # A10/A28: implied load balance of MODEL.md §4.5
-    "s_exponents": (1.5, 1.5),       # A10: s^a in Eq. (11), s^b in Eq. (14) (denominators)
-    "penetration": "nominal",        # A9: 'nominal' | 'conditional' | 'summit'
-    "z_max": "mode",                 # A5: 'mode' or z_max/sigma_HD as a number
-    "modulus_ratio_source": "tsweep",  # A12 (when taken from a materials table)
-    "lambda_floor": 1e-9,            # numerical floor of lambda_min [m] (§4.6)
-    "resolution": 1e-6,              # profile resolution lambda_c [m] (flag only)
-    "scan_per_decade": 20,
-    "hysteresis_per_decade": 64,
-    "table_per_decade": 128,
-    "engine": "numba",
-}
-
-_UNITS = {"lambda_min": "m", "gap_distance": "m", "penetration_depth": "m", "t": "1", "t_s": "1",
-          "contact_area_ratio": "1", "shear_strength": "Pa", "mu_hys": "1", "mu_adh": "1", "mu": "1",
-          "eq13_residual": "1", "flags": "1"}
+_D = DEFAULTS  # the defaults of the signature below come from here (one source)
 
 
 def flag_names(flag: int) -> list[str]:
     """Names of the bits set in a ``flags`` value of :func:`simulate`."""
-    return [name for name, bit in _k.FLAG_BITS.items() if int(flag) & bit]
+    return FLAGS.names_of(flag)
 
 
-def _as_da(value, name, dim=None):
-    if value is None:
-        return None
-    if isinstance(value, xr.Dataset):
-        raise FricxrTypeError(f"{name}: expected a number, array or DataArray, got a Dataset.")
-    if isinstance(value, xr.DataArray):
-        unit = value.attrs.get("units")
-        canon = schema.VARIABLES.get(name, ("1",))[0]
-        if unit is not None and name in schema.VARIABLES:
-            from .. import units as _units
-            if not _units.same_unit(unit, canon):
-                value = value.copy(data=_units.to_canonical(value.values, unit, canon, what=name))
-        return value.astype(float)
-    arr = np.asarray(value, dtype=float)
-    if arr.ndim == 0:
-        return xr.DataArray(arr)
-    if dim is None or arr.ndim != 1:
-        raise ModelError(f"{name}: give an array as a DataArray with named dims (only velocity may be a plain 1-D array).")
-    return xr.DataArray(arr, dims=(dim,), coords={dim: (dim, arr, {"units": schema.VARIABLES[dim][0]})})
+# --------------------------------------------------------------------------
+# step 1: input resolution
+# --------------------------------------------------------------------------
+
+def _adhesion(prony, tau0, vc, modulus_ratio, n, options, allow):
+    """tau0, vc, E_inf/E_0 and n of Eq. (16) with their sources (A12, A13), range-checked."""
+    R, r_src = material_parameter(modulus_ratio, prony, "modulus_ratio", options.modulus_ratio_source)
+    if n is None and isinstance(modulus_ratio, xr.Dataset) and "n" in modulus_ratio:
+        n = modulus_ratio["n"]  # the printed n of Table 3 (A13)
+    n_da, n_src = material_parameter(n, prony, "n")
+    if n_da is None and "m" in prony:
+        n_da, n_src = (1.0 - prony["m"]) / (2.0 - prony["m"]), "Eq. (17) from material m"
+    if tau0 is None:
+        if vc is not None:
+            raise ModelError("simulate: vc is given without tau0; adhesion (Eq. 16) needs both (or neither for wet "
+                             "friction).")
+        return {"tau0": xr.DataArray(0.0), "vc": xr.DataArray(1.0), "modulus_ratio": xr.DataArray(0.0),
+                "n": xr.DataArray(0.0)}, None
+    if vc is None or R is None or n_da is None:
+        raise ModelError("simulate: adhesion (tau0 given) also needs vc, modulus_ratio and n "
+                         "(or a material carrying modulus_ratio and m).")
+    out = {"tau0": as_parameter(tau0, "tau0", allow=allow.get("tau0"), mask=True),
+           "vc": as_parameter(vc, "vc", allow=allow.get("vc"), mask=True),
+           "modulus_ratio": as_parameter(R, "modulus_ratio", allow=allow.get("modulus_ratio"), mask=True),
+           "n": as_parameter(n_da, "n", allow=allow.get("n"), mask=True)}
+    return out, (r_src, n_src)
 
 
-def _check(cond, message):
-    if np.any(cond):
-        raise ModelError(message)
+def _points(material, surface, velocity, pressure, b, tau0, vc, modulus_ratio, n, temperature, heights, shifts,
+            options, allow):
+    """Every kernel input as a named DataArray (SI), the resolved material and surface."""
+    if not isinstance(allow, dict):
+        raise ModelError(f"simulate: allow={allow!r}: give a dict parameter -> (low, high), e.g. allow={{'n': (0, 1)}}.")
+    prony = resolve_material(material, temperature, shifts, wlf=options.wlf)
+    surf = resolve_surface(surface, heights, options.z_max)
+    adhesion, sources = _adhesion(prony, tau0, vc, modulus_ratio, n, options, allow)
+    points = {"velocity": as_velocity(velocity), "pressure": as_pressure(pressure), **surf.descriptors,
+              "sigma_hd": surf.sigma_hd, "zmax_hat": surf.zmax_hat, "b": as_parameter(b, "b", allow=allow.get("b"), mask=True),
+              **adhesion, "ln_aT": prony["log_aT"] * np.log(10.0)}
+    return points, prony, surf, sources
 
 
-def _finite_values(da):
+# --------------------------------------------------------------------------
+# step 2: the modulus table over the frequencies needed
+# --------------------------------------------------------------------------
+
+def _finite(da):
     v = np.asarray(da.values, dtype=float)
     return v[np.isfinite(v)]
 
 
-def _surface_inputs(surface):
-    if not isinstance(surface, xr.Dataset):
-        raise FricxrTypeError(f"surface: expected a descriptors Dataset (D1, D2, xi_perp, xi_par, lambda2, s), got {type(surface).__name__}.")
-    schema.validate(surface, "descriptors")
-    if "s" not in surface:
-        raise SchemaError("surface: the affine summit parameter 's' is missing (Table 1: 1.25).")
-    out = {k: surface[k].astype(float) for k in ("D1", "D2", "xi_perp", "xi_par", "lambda2", "s")}
-    for key in ("D1", "D2"):
-        v = _finite_values(out[key])
-        _check((v <= 2) | (v >= 3), f"surface: {key} = {v[(v <= 2) | (v >= 3)][:3]} lies outside (2, 3); "
-                                    "a self-affine surface needs 2 < D < 3 (MODEL.md §2.4).")
-    for key in ("xi_perp", "xi_par", "lambda2"):
-        _check(_finite_values(out[key]) <= 0, f"surface: {key} must be positive [m].")
-    _check(_finite_values(out["s"]) <= 0, "surface: s must be positive (Table 1: 1.25).")
-    bad = (out["lambda2"] >= out["xi_par"]).values
-    _check(bad, "surface: lambda2 >= xi_par; the cross-over length must lie below the lateral cut-off "
-                "(lambda2 < xi_par, MODEL.md §2.5). Check the order of the descriptors.")
-    if "sigma_hd" in surface:
-        out["sigma_hd"] = surface["sigma_hd"].astype(float)
-    else:
-        out["sigma_hd"] = out["xi_perp"] / np.sqrt(2.0)  # A3
-    out["z_max"] = surface["z_max"].astype(float) if "z_max" in surface else None
-    return out
+def _table(prony, points, options):
+    """ln|E*|, ln E'' on a uniform ln(omega) grid from the slowest xi_par to the fastest floor (THEORY.md §4.6)."""
+    v, ln_aT = _finite(points["velocity"]), _finite(points["ln_aT"])
+    wmin = 2 * np.pi * v.min() * float(np.exp(ln_aT.min())) / _finite(points["xi_par"]).max()
+    wmax = 2 * np.pi * v.max() * float(np.exp(ln_aT.max())) / options.lambda_floor
+    rng = (np.floor(np.log10(wmin)) - 1.0, np.ceil(np.log10(wmax)) + 1.0)
+    if not (np.all(np.isfinite(rng)) and rng[1] - rng[0] <= 200):
+        raise ModelError(f"simulate: the frequencies needed span log10 omega = {rng} rad/s, beyond any master curve; "
+                         "check the units of velocity, temperature and the descriptors.")
+    return modulus_table(prony.drop_vars("log_aT"), log10_range=rng, per_decade=options.table_per_decade)
 
 
-def _log_aT(temperature, reference, wlf, shifts):
-    if temperature is None:
-        return xr.DataArray(0.0), {"temperature": None}
-    T = _as_da(temperature, "temperature")
-    if shifts is not None:
-        schema.validate(shifts, "shifts")
-        if abs(float(shifts.attrs["reference_temperature"]) - reference) > 1e-9:
-            raise ModelError(f"shifts: reference_temperature {shifts.attrs['reference_temperature']} differs from the "
-                             f"material's {reference} degC; re-reference the shift table.")
-        tt = shifts["temperature"].values
-        _check((_finite_values(T) < tt.min()) | (_finite_values(T) > tt.max()),
-               f"temperature: outside the shift table range [{tt.min()}, {tt.max()}] degC.")
-        log_aT = shifts["log_aT"].interp(temperature=T) if "temperature" in T.dims else \
-            xr.DataArray(np.interp(float(T), tt, shifts["log_aT"].values))
-        info = {"temperature": "shift table"}
-    else:
-        try:
-            from ..dma.laws import wlf_log_aT
-        except ImportError:  # fallback: Ferry's WLF form, MODEL.md §3.2
-            def wlf_log_aT(temperature, C1, C2, reference_temperature):
-                dt = np.asarray(temperature, dtype=float) - reference_temperature
-                return np.where(C2 + dt > 0, -C1 * dt / (C2 + dt), np.nan)
-        C1, C2 = wlf
-        log_aT = xr.apply_ufunc(wlf_log_aT, T, C1, C2, reference)
-        info = {"temperature": "WLF", "wlf_C1": C1, "wlf_C2": C2}
-    _check(~np.isfinite(np.asarray(log_aT.values, dtype=float)),
-           "temperature: the shift factor is undefined (below the WLF singularity T - T_ref <= -C2); "
-           "use a tabulated shift table (shifts=...).")
-    return log_aT * np.log(10.0), info
+# --------------------------------------------------------------------------
+# step 3: the kernel, called by name
+# --------------------------------------------------------------------------
 
-
-def _heights_gw(heights):
-    if heights is None:
-        return None
-    if isinstance(heights, xr.Dataset):
-        if "height" not in heights:
-            raise SchemaError("heights: a Dataset must hold 'height' (a levelled profile).")
-        heights = heights["height"]
-    if isinstance(heights, xr.DataArray) and "substrate" in heights.dims:
-        return {sub: EmpiricalGW(heights.sel(substrate=sub).values) for sub in heights["substrate"].values}
-    vals = heights.values if isinstance(heights, xr.DataArray) else np.asarray(heights, dtype=float)
-    return EmpiricalGW(vals)
-
-
-def _mode_hat(emp):
-    """Mode of the standardised height distribution (histogram with Gaussian smoothing), A5."""
-    x = emp.x
-    edges = np.linspace(x[0], x[-1], 201)
-    hist, _ = np.histogram(x, edges)
-    kern = np.exp(-0.5 * (np.arange(-10, 11) / 4.0) ** 2)
-    smooth = np.convolve(hist, kern / kern.sum(), mode="same")
-    i = int(np.argmax(smooth))
-    return 0.5 * (edges[i] + edges[i + 1])
-
-
-def _run_kernel(velocity, pressure, D1, D2, xi_perp, xi_par, lambda2, s, sigma_hd, zmax_hat, b, tau0, vc, R, n,
-                ln_aT, ln_abs, ln_loss, *, gw, x0, step, options, frequency_range, closure):
-    lead = np.broadcast_shapes(*(np.shape(a) for a in (velocity, pressure, D1, D2, xi_perp, xi_par, lambda2, s,
-                                                          sigma_hd, zmax_hat, b, tau0, vc, R, n, ln_aT)),
-                               ln_abs.shape[:-1])
-    flat = [np.broadcast_to(np.asarray(a, dtype=float), lead).ravel() for a in
-            (velocity, pressure, D1, D2, xi_perp, xi_par, lambda2, s, sigma_hd, zmax_hat, b, tau0, vc, R, n, ln_aT)]
-    tlead = ln_abs.shape[:-1]
+def _run_kernel(*arrays, names, ln_abs_index, x0, step, options, frequency_range, gw):
+    """numpy side of ``apply_ufunc``: broadcast the named point arrays, flatten, run the kernel, reshape."""
+    fields = dict(zip(names, arrays))
+    ln_abs, ln_loss = arrays[ln_abs_index], arrays[ln_abs_index + 1]
+    lead = np.broadcast_shapes(*(np.shape(fields[k]) for k in _k.Points._fields), ln_abs.shape[:-1])
+    flat = {k: np.broadcast_to(np.asarray(fields[k], dtype=float), lead).ravel() for k in _k.Points._fields}
     K = ln_abs.shape[-1]
+    tlead = ln_abs.shape[:-1]
     rows = np.broadcast_to(np.arange(int(np.prod(tlead, dtype=np.int64))).reshape(tlead), lead).ravel()
     mod = _k.Modulus(np.ascontiguousarray(ln_abs).reshape(-1, K), np.ascontiguousarray(ln_loss).reshape(-1, K),
-                     rows, x0, step, flat[-1])
-    res = _k.friction_kernel(*flat[:-1], flat[-1], mod, gw,
-                             s_exponents=options["s_exponents"], penetration=options["penetration"],
-                             lambda_floor=options["lambda_floor"], resolution=options["resolution"],
-                             scan_per_decade=options["scan_per_decade"],
-                             hysteresis_per_decade=options["hysteresis_per_decade"],
-                             frequency_range=frequency_range, engine=options["engine"],
-                             closure=None if closure == "chapter" else closure)
+                     rows, x0, step, flat["ln_aT"])
+    res = _k.friction_kernel(_k.Points(**flat), mod, gw, options, frequency_range=frequency_range)
     return tuple(res[name].reshape(lead) for name in _k.OUTPUTS)
 
 
-def _material_parameter(value, material, name, source="tsweep"):
-    """A material parameter from the argument, a materials table (Dataset) or the material itself."""
-    if isinstance(value, xr.Dataset):
-        key = f"{name}_{source}" if f"{name}_{source}" in value else name
-        if key not in value:
-            raise SchemaError(f"{name}: the table given has no {key!r} (e.g. fricxr.datasets.load('busse2010_materials')).")
-        return value[key].astype(float), f"table {key}"
-    if value is not None:
-        return _as_da(value, name), "argument"
-    if name in material:
-        return material[name].astype(float), f"material {name}"
-    return None, None
+def _apply(points, table, gw, options):
+    names = list(points)
+    args = list(points.values()) + [table["ln_abs_modulus"], table["ln_loss_modulus"]]
+    core = [[]] * len(names) + [["omega_node"], ["omega_node"]]
+    kwargs = dict(names=names, ln_abs_index=len(names), x0=table.attrs["ln_omega0"], step=table.attrs["ln_omega_step"],
+                  options=options, frequency_range=(table.attrs["frequency_min"], table.attrs["frequency_max"]), gw=gw)
+    outs = xr.apply_ufunc(_run_kernel, *args, input_core_dims=core, output_core_dims=[[]] * len(_k.OUTPUTS),
+                          kwargs=kwargs, dask="parallelized", vectorize=False,
+                          output_dtypes=[float] * (len(_k.OUTPUTS) - 1) + [np.int32])
+    return dict(zip(_k.OUTPUTS, outs))
+
+
+def _run(points, table, surf, options):
+    """The kernel over all points; one call per substrate when each has its own measured heights."""
+    if surf.gw is None:
+        return _apply(points, table, _k.GaussianGW(), options)
+    if not isinstance(surf.gw, dict):
+        return _apply(points, table, _k.EmpiricalAdapter(surf.gw), options)
+    parts = []
+    for sub, emp in surf.gw.items():
+        sel = {k: (x.sel(substrate=sub) if "substrate" in x.dims else x) for k, x in points.items()}
+        parts.append(_apply(sel, table, _k.EmpiricalAdapter(emp), options))
+    return {name: xr.concat([p[name] for p in parts], dim="substrate") for name in _k.OUTPUTS}
+
+
+# --------------------------------------------------------------------------
+# step 4: annotation
+# --------------------------------------------------------------------------
+
+def _annotate(outs, prony, surf, points, options, sources):
+    ds = xr.Dataset({name: schema.set_attrs(outs[name], name) for name in _k.OUTPUTS if name != "flags"})
+    ds = FLAGS.attach(ds, outs["flags"])
+    if sources is None:
+        ds["mu_adh"].attrs["note"] = "no adhesion parameters given (wet friction: mu = mu_hys)"
+    order = [d for d in ("filler", "substrate", "pressure", "velocity") if d in ds.dims]
+    ds = schema.annotate(ds.transpose(*order, ...))
+    p = points["pressure"]
+    ds.attrs.update({
+        "model": "DIK/Klueppel rubber friction (Busse, Le Gal, Klueppel 2010), THEORY.md sections 4-7",
+        "closure": options.closure_label,
+        "s_exponent_eq11": options.s_exponents[0], "s_exponent_eq14": options.s_exponents[1],
+        "penetration_depth_definition": options.penetration, "z_max": str(options.z_max),
+        "height_distribution": surf.height_distribution,
+        "modulus_conversion": "E = 3G (A26)" if prony.attrs["deformation"] == "shear" else "tensile (E) as given",
+        "reference_temperature": float(prony.attrs["reference_temperature"]),
+        "lambda_floor": options.lambda_floor,
+        "modulus_ratio_source": str(sources[0]) if sources else "none (no adhesion)",
+        "adhesion_exponent_source": str(sources[1]) if sources else "none (no adhesion)",
+        "resolution": options.resolution,
+        **({"pressure": float(p.values)} if p.ndim == 0 else {}),
+        "gap_distance_note": "d is the model's gap from the implied load balance (THEORY.md §4.5, §15), not an "
+                             "exact elastic mean separation",
+        "mu_bound": _k.MU_BOUND,
+    })
+    for key in ("test_temperature_source", "shift_source", "temperature_note"):
+        if key in prony.attrs:
+            ds.attrs[key] = prony.attrs[key]
+    source = prony.attrs.get("shift_source")
+    t_info = {"temperature": None if source == "none" else source}
+    if source == "WLF":
+        t_info.update(wlf_C1=prony.attrs["wlf_C1"], wlf_C2=prony.attrs["wlf_C2"])
+    return schema.add_provenance(ds, "simulate", parameters=options.record() | t_info)
+
+
+_WARNED = {
+    "master_curve_extrapolated": (ExtrapolationWarning, "the master curve is evaluated outside the frequency range "
+                                  "of its data (flag_master_curve_extrapolated); results there rest on the Prony "
+                                  "extrapolation"),
+    "contact_area_above_one": (ExtrapolationWarning, "A_c/A0 > 1 at {count} point(s) (flag_contact_area_above_one): "
+                               "full contact, outside the partial-contact model (THEORY.md §4.5); lower the pressure "
+                               "or check the descriptors"),
+    "mu_above_bound": (ExtrapolationWarning, "mu > {bound:g} (or not finite) at {count} point(s) (flag_mu_above_bound): "
+                       "beyond a physical friction coefficient; check tau0/pressure and b"),
+    "non_finite_output": (ExtrapolationWarning, "NaN or inf outputs at {count} point(s) with finite inputs "
+                          "(flag_non_finite_output)"),
+    "parameter_missing": (DataQualityWarning, "{count} point(s) have NaN (masked) parameters b, tau0, vc, "
+                          "modulus_ratio or n; their outputs are NaN (flag_parameter_missing)"),
+}
+
+
+def _warn_flags(ds):
+    if ds["flags"].chunks is not None:  # lazy: flags unknown until computed
+        return
+    flags = np.asarray(ds["flags"].values)
+    for name, (category, text) in _WARNED.items():
+        count = int(np.count_nonzero(flags & FLAGS.bit(name)))
+        if count:
+            warnings.warn("simulate: " + text.format(count=count, bound=_k.MU_BOUND) + ".", category, stacklevel=3)
 
 
 def simulate(material, surface, velocity, pressure, b=1.0, tau0=None, vc=None, modulus_ratio=None, n=None,
-             temperature=None, *, heights=None, shifts=None, wlf=WLF_CHAPTER, closure="chapter",
-             s_exponents=(1.5, 1.5), penetration="nominal", z_max="mode", lambda_floor=1e-9,
-             resolution=1e-6, scan_per_decade=20, hysteresis_per_decade=64, table_per_decade=128,
-             engine="numba", modulus_ratio_source="tsweep") -> xr.Dataset:
-    """Simulate DIK rubber friction (MODEL.md §4-7) over all broadcast dimensions.
+             temperature=None, *, heights=None, shifts=None, wlf=_D.wlf, closure=_D.closure,
+             s_exponents=_D.s_exponents, penetration=_D.penetration, z_max=_D.z_max, lambda_floor=_D.lambda_floor,
+             resolution=_D.resolution, scan_per_decade=_D.scan_per_decade,
+             hysteresis_per_decade=_D.hysteresis_per_decade, table_per_decade=_D.table_per_decade,
+             engine=_D.engine, modulus_ratio_source=_D.modulus_ratio_source, allow=None) -> xr.Dataset:
+    """Simulate DIK rubber friction (THEORY.md §4-7) over all broadcast dimensions.
+
+    Inputs in SI, or labelled DataArrays/Datasets whose ``units`` attrs are converted
+    (velocity in mm/s, pressure in kPa, temperature in K, Prony strengths in MPa and
+    relaxation times in ms, descriptor lengths in mm or µm ...).  Parameters are checked
+    at the door (ModelError with the allowed range); outputs outside the model's validity
+    are flagged and warned about.
 
     Parameters
     ----------
     material : xarray.Dataset
-        Prony Dataset (CONTRACT.md; e.g. :func:`fricxr.dma.synthetic.synthetic_compound`) or a
+        Prony Dataset (kind ``"prony"``; e.g. :func:`fricxr.dma.synthetic.synthetic_compound`) or a
         tabulated master curve (converted with ``fricxr.dma.fit_prony``).  Shear moduli are
-        converted with E = 3G (A26).  Extra dims (``filler``) broadcast.  Variables
-        ``modulus_ratio``, ``m``/``n`` in it serve as defaults for Eq. (16).
+        converted with E = 3G (A26).  Extra dims (``filler``, ``sample``) broadcast; zero Prony
+        strengths (ragged compounds on a common grid) are allowed; dask chunks are computed.
+        Variables ``modulus_ratio``, ``m``/``n`` in it serve as defaults for Eq. (16).
     surface : xarray.Dataset
-        Descriptors D1, D2 [1], xi_perp, xi_par, lambda2 [m], s [1], optional sigma_hd, z_max [m]
-        (scalars or over ``substrate``).  sigma_hd defaults to xi_perp/sqrt(2) (A3).
+        Descriptors D1, D2 [1] (2 < D2 < 3, 2 <= D1 < 3), xi_perp, xi_par, lambda2 [m], s [1],
+        optional sigma_hd, z_max [m] (scalars or over ``substrate``).  sigma_hd defaults to
+        xi_perp/sqrt(2) (A3).
     velocity : array_like or DataArray
         Sliding velocity [m/s] (> 0); a plain 1-D array becomes the ``velocity`` dim.
     pressure : float or DataArray
         Nominal pressure sigma_0 [Pa] (> 0).
     b : float or DataArray
-        Excitation-depth factor, Eq. (10) [1].
+        Excitation-depth factor, Eq. (10) [1] (> 0).
     tau0, vc : float or DataArray, optional
-        Adhesion parameters of Eq. (16) [Pa], [m/s]; without them mu_adh = 0 (wet friction).
+        Adhesion parameters of Eq. (16) [Pa], [m/s] (> 0); without them mu_adh = 0 (wet friction).
     modulus_ratio, n : float, DataArray or materials Dataset, optional
-        E_inf/E_0 and the adhesion exponent (default: from ``material``; n from Eq. 17 of m).
-        A materials table such as ``fricxr.datasets.load("busse2010_materials")`` as
-        ``modulus_ratio`` gives ``modulus_ratio_<modulus_ratio_source>`` (A12) and its printed n (A13).
+        E_inf/E_0 (> 0) and the adhesion exponent (0 < n <= 0.5) (default: from ``material``;
+        n from Eq. 17 of m).  A materials table such as
+        ``fricxr.datasets.load("busse2010_materials")`` as ``modulus_ratio`` gives
+        ``modulus_ratio_<modulus_ratio_source>`` (A12) and its printed n (A13).
     temperature : float or DataArray, optional
-        Test temperature [degC]; other than the material's reference it shifts the frequencies
-        by a_T (``shifts`` table, else WLF with ``wlf`` = (C1, C2) Ferry constants).
+        Test temperature [degC] (A27); other than the material's reference it shifts the
+        frequencies by a_T (``shifts`` table, else WLF with ``wlf`` = (C1, C2) Ferry constants).
+        Without it the material's reference temperature is used, with a DataQualityWarning.
     heights : array_like, DataArray or profile Dataset, optional
-        Measured heights: the empirical Greenwood-Williamson functions (MODEL.md §2.9) replace
+        Measured heights: the empirical Greenwood-Williamson functions (THEORY.md §2.9) replace
         the Gaussian ones and sigma_hd becomes their std (unless ``surface`` gives it).
+    shifts : xarray.Dataset, optional
+        Shift table; its reference temperature must agree with the material's within 0.1 K
+        (else re-reference it with ``fricxr.dma.rereference``).
     closure : 'chapter' or callable
         Closure for the gap distance (A10/A28).  'chapter': the implied load balance of §4.5
         (Eq. 13 then holds to machine precision).  A callable
         ``closure(pressure, modulus, surface) -> d [m]`` (numpy, broadcasting; ``modulus`` =
         |E*(2 pi v/xi_par)| [Pa], ``surface`` a dict of D1, D2, xi_perp, xi_par, lambda2, s,
-        sigma_hd arrays) supplies another load-gap relation, e.g. an exact-elastic mean
-        separation (MODEL.md §15); steps 5-8 of §4.6 are unchanged and ``eq13_residual``
-        reports how far Eq. (13) is then violated.  The built-in 'elastic' closure of A28 is
-        not implemented.
+        sigma_hd arrays) supplies another load-gap relation; ``eq13_residual`` reports how far
+        Eq. (13) is then violated.  The built-in 'elastic' closure of A28 is not implemented.
     s_exponents : (float, float)
         Exponents a, b of s in the denominators of Eqs. (11) and (14) (A10; (1.5, 1.5) as printed,
         (-1.5, 1.5) is the GW alternative with s^{3/2} in the numerator of Eq. 11).
@@ -249,160 +275,47 @@ def simulate(material, surface, velocity, pressure, b=1.0, tau0=None, vc=None, m
     lambda_floor, resolution : float
         Numerical floor of lambda_min and the profile resolution lambda_c [m] (flags).
     scan_per_decade, hysteresis_per_decade, table_per_decade : int
-        Numerics: Eq. (11) scan, Simpson nodes of Eq. (9), modulus table.
+        Numerics (>= 1): Eq. (11) scan, Simpson nodes of Eq. (9), modulus table.
     engine : {'numba', 'numpy'}
         Compiled per-point loops (default) or pure numpy arrays for Eq. (11) and Eq. (9).
     modulus_ratio_source : {'tsweep', 'fsweep'}
         Which E_inf/E_0 of a materials table to use (A12; the chapter does not say, T-sweep default).
+    allow : dict, optional
+        Explicitly allowed ranges replacing the physical ones, e.g. ``{"n": (0, 1)}``.
 
     Returns
     -------
     xarray.Dataset
         lambda_min, gap_distance, penetration_depth [m], t, t_s, contact_area_ratio [1],
         shear_strength [Pa], mu_hys, mu_adh, mu [1], eq13_residual [1], ``flags`` (bit mask,
-        CF flag_masks/flag_meanings) and one boolean ``flag_<name>`` per flag; options in attrs.
+        CF flag_masks/flag_meanings; :func:`flag_names` decodes it) and one boolean
+        ``flag_<name>`` per flag; options in attrs.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from fricxr.datasets import load
+    >>> from fricxr.dma.synthetic import synthetic_compound
+    >>> material = synthetic_compound(450.0, 0.6, 1.2e6)            # E_inf/E_0, m, E_0 [Pa]
+    >>> granite = load("busse2010_surfaces").sel(substrate="granite")
+    >>> ds = simulate(material, granite, np.logspace(-4, -2, 3), 12.3e3, b=7.0, temperature=20.0)
+    >>> ds.mu.dims, ds.mu.attrs["units"], int(ds.flags.max())
+    (('velocity',), '1', 0)
+    >>> ds.mu.round(2).values.tolist()                               # wet: hysteresis only
+    [0.24, 0.37, 0.83]
+    >>> dry = simulate(material, granite, np.logspace(-4, -2, 3), 12.3e3, b=7.0, tau0=2e4, vc=1e-3, n=0.3,
+    ...                temperature=20.0)
+    >>> (dry.mu - dry.mu_hys).round(2).values.tolist()               # adhesion, Eq. (16)
+    [1.93, 2.91, 2.91]
     """
-    options = dict(DEFAULT_OPTIONS, closure=closure if isinstance(closure, str) else "user",
-                   s_exponents=tuple(float(x) for x in s_exponents),
-                   penetration=penetration, z_max=z_max, lambda_floor=float(lambda_floor),
-                   resolution=float(resolution), scan_per_decade=int(scan_per_decade),
-                   hysteresis_per_decade=int(hysteresis_per_decade), table_per_decade=int(table_per_decade),
-                   engine=engine, modulus_ratio_source=modulus_ratio_source)
-    if engine not in ("numba", "numpy"):
-        raise ModelError(f"engine={engine!r}: use 'numba' or 'numpy'.")
-    if not (closure == "chapter" or callable(closure)):
-        raise ModelError(f"closure={closure!r}: use 'chapter' (the implied load balance, MODEL.md §4.5) or a callable "
-                         "closure(pressure, modulus, surface) -> gap distance [m]; a built-in 'elastic' closure (A28) "
-                         "is not implemented.")
-    if penetration not in ("nominal", "conditional", "summit"):
-        raise ModelError(f"penetration={penetration!r}: use 'nominal' (default, A9), 'conditional' or 'summit'.")
-    if not lambda_floor > 0:
-        raise ModelError(f"lambda_floor={lambda_floor}: the numerical floor of lambda_min must be positive [m].")
-    prony = as_prony(material)
-    surf = _surface_inputs(surface)
-    v = _as_da(velocity, "velocity", dim="velocity")
-    _check(~(np.asarray(v.values, dtype=float) > 0) | ~np.isfinite(np.asarray(v.values, dtype=float)),
-           "velocity: sliding velocities must be positive and finite [m/s]; zero or negative values have no "
-           "excitation frequency (omega = 2 pi v/lambda).")
-    p = _as_da(pressure, "pressure")
-    _check(~(np.asarray(p.values, dtype=float) > 0), "pressure: the nominal pressure must be positive [Pa].")
-    b_da = _as_da(b, "b")
-    _check(_finite_values(b_da) < 0, "b: the excitation-depth factor must be >= 0 (Eq. 10).")
-    if modulus_ratio_source not in ("tsweep", "fsweep"):
-        raise ModelError(f"modulus_ratio_source={modulus_ratio_source!r}: use 'tsweep' (A12 default) or 'fsweep'.")
-    R, r_src = _material_parameter(modulus_ratio, prony, "modulus_ratio", modulus_ratio_source)
-    if n is None and isinstance(modulus_ratio, xr.Dataset) and "n" in modulus_ratio:
-        n = modulus_ratio["n"]  # the printed n of Table 3 (A13)
-    n_da, n_src = _material_parameter(n, prony, "n")
-    if n_da is None and "m" in prony:
-        n_da, n_src = (1.0 - prony["m"]) / (2.0 - prony["m"]), "Eq. (17) from material m"
-    adhesion = tau0 is not None
-    if adhesion:
-        if vc is None or R is None or n_da is None:
-            raise ModelError("simulate: adhesion (tau0 given) also needs vc, modulus_ratio and n "
-                             "(or a material carrying modulus_ratio and m).")
-        tau0_da, vc_da = _as_da(tau0, "tau0"), _as_da(vc, "vc")
-        _check(_finite_values(tau0_da) < 0, "tau0: the interfacial shear strength must be >= 0 [Pa].")
-        _check(_finite_values(vc_da) <= 0, "vc: the critical velocity must be positive [m/s].")
-    else:
-        tau0_da, vc_da = xr.DataArray(0.0), xr.DataArray(1.0)
-        R = xr.DataArray(0.0) if R is None else R
-        n_da = xr.DataArray(0.0) if n_da is None else n_da
-    reference = float(prony.attrs.get("reference_temperature", np.nan))
-    if temperature is not None and not np.isfinite(reference):
-        raise ModelError("material: attrs['reference_temperature'] is missing; it is needed to shift to temperature.")
-    ln_aT, t_info = _log_aT(temperature, reference, wlf, shifts)
-    gw_obj = _heights_gw(heights)
-    sigma_hd = surf["sigma_hd"]
-    if z_max == "mode":
-        zmax_hat = surf["z_max"] / sigma_hd if surf["z_max"] is not None else xr.DataArray(0.0)
-    else:
-        zmax_hat = xr.DataArray(float(z_max))
-    if gw_obj is not None:
-        # measured heights: their std is sigma_HD (A3) and their mode z_max (A5) unless the surface gives them
-        h_da = heights["height"] if isinstance(heights, xr.Dataset) else heights
-        if isinstance(gw_obj, dict):
-            subs = list(gw_obj)
-            std = [float(np.nanstd(h_da.sel(substrate=k).values)) for k in subs]
-            mode = [_mode_hat(gw_obj[k]) for k in subs]
-            coord = {"substrate": h_da["substrate"].values}
-            std_da = xr.DataArray(std, dims="substrate", coords=coord)
-            mode_da = xr.DataArray(mode, dims="substrate", coords=coord)
-        else:
-            std_da = xr.DataArray(float(np.nanstd(np.asarray(getattr(h_da, "values", h_da), dtype=float))))
-            mode_da = xr.DataArray(_mode_hat(gw_obj))
-        if "sigma_hd" not in surface:
-            sigma_hd = std_da
-        if z_max == "mode" and surf["z_max"] is None:
-            zmax_hat = mode_da
-    # modulus table over the frequency range actually needed
-    wmin = 2 * np.pi * _finite_values(v).min() * float(np.exp(_finite_values(ln_aT).min())) / _finite_values(surf["xi_par"]).max()
-    wmax = 2 * np.pi * _finite_values(v).max() * float(np.exp(_finite_values(ln_aT).max())) / lambda_floor
-    rng = (np.floor(np.log10(wmin)) - 1.0, np.ceil(np.log10(wmax)) + 1.0)
-    table = modulus_table(prony, log10_range=rng, per_decade=options["table_per_decade"])
-    fr = (table.attrs["frequency_min"], table.attrs["frequency_max"])
-    args = [v, p, surf["D1"], surf["D2"], surf["xi_perp"], surf["xi_par"], surf["lambda2"], surf["s"], sigma_hd,
-            zmax_hat, b_da, tau0_da, vc_da, R, n_da, ln_aT, table["ln_abs_modulus"], table["ln_loss_modulus"]]
-    core = [[]] * 16 + [["omega_node"], ["omega_node"]]
-
-    def run(gw, subset=None):
-        a = args if subset is None else [x.sel(substrate=subset) if "substrate" in x.dims else x for x in args]
-        return xr.apply_ufunc(
-            _run_kernel, *a, input_core_dims=core, output_core_dims=[[]] * len(_k.OUTPUTS),
-            kwargs=dict(gw=gw, x0=table.attrs["ln_omega0"], step=table.attrs["ln_omega_step"], options=options,
-                        frequency_range=fr, closure=closure),
-            dask="parallelized", output_dtypes=[float] * (len(_k.OUTPUTS) - 1) + [np.int32], vectorize=False)
-
-    if isinstance(gw_obj, dict):
-        parts = [run(_k.EmpiricalAdapter(g), sub) for sub, g in gw_obj.items()]
-        outs = [xr.concat([pt[i] for pt in parts], dim="substrate") for i in range(len(_k.OUTPUTS))]
-    elif gw_obj is not None:
-        outs = run(_k.EmpiricalAdapter(gw_obj))
-    else:
-        outs = run(_k.GaussianGW())
-    ds = xr.Dataset({name: out for name, out in zip(_k.OUTPUTS, outs)})
-    for name in _k.OUTPUTS:
-        if name in schema.VARIABLES:
-            ds[name] = schema.set_attrs(ds[name], name)
-        else:
-            ds[name].attrs = {"units": _UNITS[name]}
-    ds["eq13_residual"].attrs["long_name"] = "relative residual of Eq. (13) against Eq. (14)"
-    ds["flags"].attrs.update(long_name="DIK model flags", flag_masks=list(_k.FLAG_BITS.values()),
-                             flag_meanings=" ".join(_k.FLAG_BITS))
-    for name, bit in _k.FLAG_BITS.items():
-        ds[f"flag_{name}"] = (ds["flags"] & bit) > 0
-        ds[f"flag_{name}"].attrs = {"units": "1", "long_name": name.replace("_", " ")}
-    if not adhesion:
-        ds["mu_adh"].attrs["note"] = "no adhesion parameters given (wet friction: mu = mu_hys)"
-    ds = schema.annotate(ds.transpose(*[d for d in ("filler", "substrate", "pressure", "velocity") if d in ds.dims],
-                                      ...))
-    attrs = {
-        "model": "DIK/Klueppel rubber friction (Busse, Le Gal, Klueppel 2010), MODEL.md sections 4-7",
-        "closure": closure if isinstance(closure, str) else f"user: {getattr(closure, '__name__', repr(closure))}",
-        "s_exponent_eq11": options["s_exponents"][0], "s_exponent_eq14": options["s_exponents"][1],
-        "penetration_depth_definition": penetration, "z_max": str(z_max),
-        "height_distribution": "empirical" if gw_obj is not None else "gaussian",
-        "modulus_conversion": "E = 3G (A26)" if prony.attrs["deformation"] == "shear" else "tensile (E) as given",
-        "reference_temperature": reference, "lambda_floor": options["lambda_floor"],
-        "modulus_ratio_source": str(r_src) if adhesion else "none (no adhesion)",
-        "adhesion_exponent_source": str(n_src) if adhesion else "none (no adhesion)",
-        "resolution": options["resolution"],
-        **({"pressure": float(p.values)} if p.ndim == 0 else {}),
-        "gap_distance_note": "d is the model's gap from the implied load balance (MODEL.md 4.5, 15), not an exact elastic mean separation",
-    }
-    ds.attrs.update(attrs)
-    ds = schema.add_provenance(ds, "simulate", parameters={k: (list(v) if isinstance(v, tuple) else v)
-                                                           for k, v in options.items()} | t_info)
+    options = SimulateOptions(closure=closure, s_exponents=s_exponents, penetration=penetration, z_max=z_max,
+                              modulus_ratio_source=modulus_ratio_source, lambda_floor=lambda_floor,
+                              resolution=resolution, scan_per_decade=scan_per_decade,
+                              hysteresis_per_decade=hysteresis_per_decade, table_per_decade=table_per_decade,
+                              engine=engine, wlf=wlf)
+    points, prony, surf, sources = _points(material, surface, velocity, pressure, b, tau0, vc, modulus_ratio, n,
+                                           temperature, heights, shifts, options, {} if allow is None else allow)
+    table = _table(prony, points, options)
+    ds = _annotate(_run(points, table, surf, options), prony, surf, points, options, sources)
     _warn_flags(ds)
     return ds
-
-
-def _warn_flags(ds):
-    try:
-        flags = np.asarray(ds["flags"].values)
-    except Exception:  # pragma: no cover - dask without compute
-        return
-    if np.any(flags & _k.FLAG_BITS["master_curve_extrapolated"]):
-        warnings.warn("simulate: the master curve is evaluated outside the frequency range of its data "
-                      "(flag_master_curve_extrapolated); results there rest on the Prony extrapolation.",
-                      ExtrapolationWarning, stacklevel=3)

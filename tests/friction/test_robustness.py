@@ -8,6 +8,7 @@ import xarray as xr
 from fricxr import schema
 from fricxr.dma.synthetic import synthetic_compound
 from fricxr.friction import simulate
+from fricxr.friction.model import FLAGS
 
 N = 10_000
 
@@ -50,8 +51,10 @@ def test_random_parameter_sets_no_nan_only_flags():
     assert np.all(ds.lambda_min >= 1e-9 * (1 - 1e-12))
     assert np.all(ds.mu >= 0) and np.all(ds.contact_area_ratio > 0)
     flags = ds.flags.values
-    # where no flag is raised the chapter's equations hold together (Eq. 13 built-in check)
-    clean = (flags & ~(4 | 8)) == 0
+    # where no solver flag is raised the chapter's equations hold together (Eq. 13 built-in check); the
+    # resolution, extrapolation and physical-bound flags (A_c/A0 > 1, mu > 10) do not concern the solution
+    clean = ~FLAGS.any(flags, "lambda_min_at_xi_par", "lambda_min_at_floor", "no_contact_solution",
+                       "multiple_roots", "non_finite_output", "parameter_missing")
     assert clean.mean() > 0.7
     assert np.max(np.abs(ds.eq13_residual.values[clean])) <= 1e-10
     # the flags that the sweep must exercise

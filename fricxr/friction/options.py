@@ -1,0 +1,143 @@
+"""The options of :func:`fricxr.friction.simulate`, held once.
+
+:class:`SimulateOptions` is the single source of every default: the signature
+of ``simulate`` takes its defaults from :data:`DEFAULTS`, and the dict
+:data:`DEFAULT_OPTIONS` (kept for the public API) is derived from it.  The
+model choices are the switchable ones of THEORY.md §10 (A5, A9, A10, A12, A28).
+"""
+
+from __future__ import annotations
+
+import dataclasses
+from typing import Any, Callable, Union
+
+from ..errors import ModelError
+
+__all__ = ["SimulateOptions", "DEFAULTS", "DEFAULT_OPTIONS", "WLF_CHAPTER"]
+
+#: chapter's WLF constants in Ferry's convention (C1 > 0, C2 [K]), T_ref = 20 degC (THEORY.md §3.2, A11)
+WLF_CHAPTER = (3.85, 91.2)
+
+_PENETRATION = ("nominal", "conditional", "summit")
+_ENGINES = ("numba", "numpy")
+_SOURCES = ("tsweep", "fsweep")
+
+
+@dataclasses.dataclass(frozen=True)
+class SimulateOptions:
+    """Model choices and numerics of one :func:`~fricxr.friction.simulate` call (THEORY.md §4.6, §10).
+
+    Attributes
+    ----------
+    closure : 'chapter' or callable
+        Closure for the gap distance (A10/A28): the implied load balance of THEORY.md §4.5,
+        or ``closure(pressure, modulus, surface) -> d [m]``.
+    s_exponents : (float, float)
+        Exponents of s in the denominators of Eqs. (11) and (14) (A10).
+    penetration : {'nominal', 'conditional', 'summit'}
+        Mean penetration depth (A9).
+    z_max : 'mode' or float
+        Fixed point of Eq. (7) (A5): the mode, or z_max/sigma_HD.
+    modulus_ratio_source : {'tsweep', 'fsweep'}
+        Which E_inf/E_0 of a materials table enters Eq. (16) (A12).
+    lambda_floor : float
+        Numerical floor of lambda_min [m] (THEORY.md §4.6).
+    resolution : float
+        Profile resolution lambda_c [m] (flag only).
+    scan_per_decade, hysteresis_per_decade, table_per_decade : int
+        Nodes per decade of the Eq. (11) scan, the Eq. (9) Simpson rule and the modulus table.
+    engine : {'numba', 'numpy'}
+        Compiled per-point loops or numpy arrays.
+    wlf : (float, float)
+        Ferry WLF constants (C1 [1], C2 [K]) used when a temperature is given without ``shifts``.
+    """
+
+    closure: Union[str, Callable] = "chapter"
+    s_exponents: tuple = (1.5, 1.5)
+    penetration: str = "nominal"
+    z_max: Any = "mode"
+    modulus_ratio_source: str = "tsweep"
+    lambda_floor: float = 1e-9
+    resolution: float = 1e-6
+    scan_per_decade: int = 20
+    hysteresis_per_decade: int = 64
+    table_per_decade: int = 128
+    engine: str = "numba"
+    wlf: tuple = WLF_CHAPTER
+
+    def __post_init__(self):
+        set_ = object.__setattr__
+        if not (self.closure == "chapter" or callable(self.closure)):
+            raise ModelError(f"closure={self.closure!r}: use 'chapter' (the implied load balance, THEORY.md §4.5) or a "
+                             "callable closure(pressure, modulus, surface) -> gap distance [m]; a built-in 'elastic' "
+                             "closure (A28) is not implemented.")
+        if self.penetration not in _PENETRATION:
+            raise ModelError(f"penetration={self.penetration!r}: use 'nominal' (default, A9), 'conditional' or 'summit'.")
+        if self.engine not in _ENGINES:
+            raise ModelError(f"engine={self.engine!r}: use 'numba' or 'numpy'.")
+        if self.modulus_ratio_source not in _SOURCES:
+            raise ModelError(f"modulus_ratio_source={self.modulus_ratio_source!r}: use 'tsweep' (A12 default) or 'fsweep'.")
+        set_(self, "s_exponents", _pair(self.s_exponents, "s_exponents"))
+        set_(self, "wlf", _pair(self.wlf, "wlf"))
+        if not self.wlf[1] > 0:
+            raise ModelError(f"wlf={self.wlf}: C2 must be positive [K] (Ferry's convention, THEORY.md §3.2).")
+        if not (isinstance(self.z_max, str) and self.z_max == "mode"):
+            set_(self, "z_max", _finite(self.z_max, "z_max", "'mode' or z_max/sigma_HD as a finite number"))
+        for name in ("lambda_floor", "resolution"):
+            value = _finite(getattr(self, name), name, "a positive length [m]")
+            if not value > 0:
+                raise ModelError(f"{name}={value}: must be a positive length [m].")
+            set_(self, name, value)
+        for name in ("scan_per_decade", "hysteresis_per_decade", "table_per_decade"):
+            set_(self, name, _count(getattr(self, name), name))
+
+    @property
+    def closure_label(self) -> str:
+        """The closure as recorded in the result's attrs."""
+        if isinstance(self.closure, str):
+            return self.closure
+        return f"user: {getattr(self.closure, '__name__', repr(self.closure))}"
+
+    def record(self) -> dict:
+        """JSON-friendly dict of the options (``simulate_parameters`` of the result)."""
+        out = dataclasses.asdict(self)
+        out["closure"] = self.closure if isinstance(self.closure, str) else "user"
+        return {k: (list(v) if isinstance(v, tuple) else v) for k, v in out.items()}
+
+
+def _finite(value, name, what):
+    try:
+        out = float(value)
+    except (TypeError, ValueError):
+        raise ModelError(f"{name}={value!r}: give {what}.") from None
+    if out != out or out in (float("inf"), float("-inf")):
+        raise ModelError(f"{name}={value!r}: give {what} (not NaN or inf).")
+    return out
+
+
+def _pair(value, name):
+    try:
+        a, b = value
+    except (TypeError, ValueError):
+        raise ModelError(f"{name}={value!r}: give two numbers.") from None
+    return (_finite(a, name, "two finite numbers"), _finite(b, name, "two finite numbers"))
+
+
+def _count(value, name):
+    try:
+        out = int(value)
+    except (TypeError, ValueError, OverflowError):
+        raise ModelError(f"{name}={value!r}: give a whole number of nodes per decade (>= 1).") from None
+    if out != value or out < 1:
+        raise ModelError(f"{name}={value!r}: give a whole number of nodes per decade (>= 1).")
+    if out > 100_000:
+        raise ModelError(f"{name}={value!r}: more than 100000 nodes per decade is beyond any accuracy gain; "
+                         "use the default.")
+    return out
+
+
+#: the defaults (one instance; ``simulate``'s signature reads them from here)
+DEFAULTS = SimulateOptions()
+
+#: the defaults as a plain dict (public since issue 5)
+DEFAULT_OPTIONS = {k: v for k, v in dataclasses.asdict(DEFAULTS).items() if k != "wlf"}
