@@ -1,8 +1,12 @@
-"""Numba versions of the two hot loops of the DIK kernel (MODEL.md §4.6 step 5, §5).
+"""Numba versions of the two hot loops of the DIK kernel (THEORY.md §4.6 step 5, §5).
 
 Same mathematics as the numpy versions in :mod:`fricxr.friction.kernel`
 (which stay as the reference); each point is handled independently, so the
-per-point node counts can adapt to the point's frequency range.
+per-point node counts can adapt to the point's frequency range.  Every kernel
+is ``njit(cache=True)``: compiled once per machine, loaded from the cache in
+later processes.  Loading the first cached kernel of a process initialises
+numba's CPU target (~0.3 s); :func:`_warm` does that once at import, so the
+first :func:`fricxr.friction.simulate` call of a process runs at warm speed.
 """
 
 from __future__ import annotations
@@ -230,3 +234,16 @@ def empirical_half_orders_nb(x_sorted, grid):
         f12[k] = a12 / N
         f32[k] = a32 / N
     return f12, f32
+
+
+@njit(cache=True)
+def _warm_kernel(x):
+    return x + 1.0
+
+
+def _warm():
+    """Initialise numba's CPU target by loading a trivial cached kernel (once per process)."""
+    _warm_kernel(1.0)
+
+
+_warm()

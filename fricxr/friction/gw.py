@@ -30,6 +30,7 @@ import numpy as np
 from scipy import special
 
 from ..errors import ModelError
+from ._numba import empirical_half_orders_nb
 
 __all__ = ["gw_gaussian", "log_gw_gaussian", "gw_empirical", "EmpiricalGW", "greenwood_williamson"]
 
@@ -182,7 +183,7 @@ class EmpiricalGW:
         self.t_max = self.x[-1]
         self.h = h
         self.grid = np.arange(self.t0, self.t_max + h, h)
-        from ._numba import empirical_half_orders_nb  # grid is increasing, xq sorted
+        # grid is increasing, xq sorted
         self.f12, self.f32 = empirical_half_orders_nb(np.ascontiguousarray(np.sort(xq)), self.grid)
         self._csum = np.concatenate([[0.0], np.cumsum(self.x[::-1])])[::-1]
 

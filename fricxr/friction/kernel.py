@@ -14,6 +14,7 @@ from typing import NamedTuple
 import numpy as np
 
 from ..flags import Flags
+from . import _numba
 from . import geometry as geo
 from .gw import _f32_table, f1_gaussian, gw_gaussian, log_f32_fast
 from .material import interp_uniform
@@ -405,7 +406,6 @@ def _cutoff(pt, modulus, c, options):
               - np.log(c["F32"]))
     ln_floor = np.full_like(c["ln_xi"], np.log(options.lambda_floor))
     if options.engine == "numba":
-        from . import _numba
         u_min, code = _numba.solve_cutoff_nb(log_B0, c["ln_wfac"], c["ln_xi"], np.log(pt.lambda2), pt.D1, pt.D2,
                                              ln_floor, modulus.rows, modulus.ln_aT, modulus.ln_abs, modulus.x0,
                                              modulus.h, options.scan_per_decade, 1e-12)
@@ -433,7 +433,6 @@ def _friction(pt, modulus, gw, c, u_min, options):
     ln_S0 = np.log((3.0 - pt.D1) * pt.xi_perp**2 / (2.0 * np.pi * pt.velocity * pt.xi_par))
     beta1, beta2 = 7.0 - 2.0 * pt.D1, 7.0 - 2.0 * pt.D2
     if options.engine == "numba":
-        from . import _numba
         integral = _numba.hysteresis_integral_nb(ln_wmin, ln_w2, ln_wmax, ln_S0, beta1, beta2, modulus.rows,
                                                  modulus.ln_aT, modulus.ln_loss, modulus.x0, modulus.h,
                                                  options.hysteresis_per_decade)

@@ -14,6 +14,7 @@ import xarray as xr
 
 from ..errors import FricxrTypeError, ModelError, SchemaError
 from ..dma.prony import prony_moduli
+from ._numba import prony_table_nb
 
 __all__ = ["TABLE_LOG10_RANGE", "TABLE_PER_DECADE", "as_prony", "modulus_table", "interp_uniform"]
 
@@ -45,7 +46,6 @@ def as_prony(material):
 def _table_kernel(tau, g, ge, factor, log10_range, per_decade):
     lw = _grid(log10_range, per_decade)
     if tau.ndim == 1:
-        from ._numba import prony_table_nb
         lead = np.broadcast_shapes(g.shape[:-1], ge.shape)
         g2 = np.ascontiguousarray(np.broadcast_to(g, lead + g.shape[-1:]).reshape(-1, g.shape[-1]), dtype=float)
         ge2 = np.ascontiguousarray(np.broadcast_to(ge, lead).reshape(-1), dtype=float)
