@@ -47,6 +47,9 @@ def _checked_descriptors(surface, what):
     if "s" not in surface:
         raise SchemaError(f"{what}: surface: the affine summit parameter 's' is missing (Table 1: 1.25).")
     out = {}
+    for key in DESCRIPTORS + ("sigma_hd", "z_max"):
+        if key in surface and surface[key].dtype.kind not in "fiub":
+            raise ModelError(f"{what}: surface: {key} holds {surface[key].dtype} values; give numbers.")
     for key in DESCRIPTORS + ("sigma_hd",):
         if key in surface:
             out[key] = surface[key].astype(float)

@@ -154,6 +154,9 @@ def _in_memory(material):
 
 def _checked_prony(material, what):
     prony = _in_memory(as_prony(material))
+    for name in ("relaxation_strength", "equilibrium_modulus", "relaxation_time", "modulus_ratio", "m", "n"):
+        if name in prony.variables and prony[name].dtype.kind not in "fiub":
+            raise ModelError(f"{what}: material: {name} holds {prony[name].dtype} values; give numbers.")
     missing_reference = "reference_temperature" not in prony.attrs
     if missing_reference:
         prony = prony.copy()

@@ -72,6 +72,9 @@ def _points(material, surface, velocity, pressure, b, tau0, vc, modulus_ratio, n
         raise ModelError(f"simulate: allow={allow!r}: give a dict parameter -> (low, high), e.g. allow={{'n': (0, 1)}}.")
     prony = resolve_material(material, temperature, shifts, wlf=options.wlf)
     surf = resolve_surface(surface, heights, options.z_max)
+    if np.any(surf.descriptors["xi_par"].values <= options.lambda_floor):
+        raise ModelError(f"simulate: lambda_floor = {options.lambda_floor:g} m is not below xi_par; the numerical floor "
+                         "of lambda_min must be far below the lateral cut-off (default 1e-9 m).")
     adhesion, sources = _adhesion(prony, tau0, vc, modulus_ratio, n, options, allow)
     points = {"velocity": as_velocity(velocity), "pressure": as_pressure(pressure), **surf.descriptors,
               "sigma_hd": surf.sigma_hd, "zmax_hat": surf.zmax_hat, "b": as_parameter(b, "b", allow=allow.get("b"), mask=True),
@@ -94,7 +97,7 @@ def _table(prony, points, options):
     wmin = 2 * np.pi * v.min() * float(np.exp(ln_aT.min())) / _finite(points["xi_par"]).max()
     wmax = 2 * np.pi * v.max() * float(np.exp(ln_aT.max())) / options.lambda_floor
     rng = (np.floor(np.log10(wmin)) - 1.0, np.ceil(np.log10(wmax)) + 1.0)
-    if not (np.all(np.isfinite(rng)) and rng[1] - rng[0] <= 200):
+    if not (np.all(np.isfinite(rng)) and 0 < rng[1] - rng[0] <= 200):
         raise ModelError(f"simulate: the frequencies needed span log10 omega = {rng} rad/s, beyond any master curve; "
                          "check the units of velocity, temperature and the descriptors.")
     return modulus_table(prony.drop_vars("log_aT"), log10_range=rng, per_decade=options.table_per_decade)

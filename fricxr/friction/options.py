@@ -67,15 +67,15 @@ class SimulateOptions:
 
     def __post_init__(self):
         set_ = object.__setattr__
-        if not (self.closure == "chapter" or callable(self.closure)):
+        if not ((isinstance(self.closure, str) and self.closure == "chapter") or callable(self.closure)):
             raise ModelError(f"closure={self.closure!r}: use 'chapter' (the implied load balance, THEORY.md §4.5) or a "
                              "callable closure(pressure, modulus, surface) -> gap distance [m]; a built-in 'elastic' "
                              "closure (A28) is not implemented.")
-        if self.penetration not in _PENETRATION:
+        if not _choice(self.penetration, _PENETRATION):
             raise ModelError(f"penetration={self.penetration!r}: use 'nominal' (default, A9), 'conditional' or 'summit'.")
-        if self.engine not in _ENGINES:
+        if not _choice(self.engine, _ENGINES):
             raise ModelError(f"engine={self.engine!r}: use 'numba' or 'numpy'.")
-        if self.modulus_ratio_source not in _SOURCES:
+        if not _choice(self.modulus_ratio_source, _SOURCES):
             raise ModelError(f"modulus_ratio_source={self.modulus_ratio_source!r}: use 'tsweep' (A12 default) or 'fsweep'.")
         set_(self, "s_exponents", _pair(self.s_exponents, "s_exponents"))
         set_(self, "wlf", _pair(self.wlf, "wlf"))
@@ -103,6 +103,10 @@ class SimulateOptions:
         out = dataclasses.asdict(self)
         out["closure"] = self.closure if isinstance(self.closure, str) else "user"
         return {k: (list(v) if isinstance(v, tuple) else v) for k, v in out.items()}
+
+
+def _choice(value, allowed):
+    return isinstance(value, str) and value in allowed
 
 
 def _finite(value, name, what):
