@@ -40,9 +40,17 @@ def _affine(unit, canon, what):
     return float(one - zero), float(zero)
 
 
+def _needs_conversion(var, name):
+    unit = var.attrs.get("units")
+    return unit is not None and name in schema.VARIABLES and unit != schema.VARIABLES[name][0]
+
+
 def _converted(da: xr.DataArray, name: str, what: str) -> xr.DataArray:
     """``da`` in the canonical unit of ``name`` (lazy for dask); its coordinates with units converted too."""
-    out = schema.to_canonical_units(da.to_dataset(name="_value"))["_value"].rename(da.name)
+    if any(_needs_conversion(c, k) for k, c in da.coords.items()):
+        out = schema.to_canonical_units(da.to_dataset(name="_value"))["_value"].rename(da.name)
+    else:
+        out = da
     unit = da.attrs.get("units")
     if unit is None or name not in schema.VARIABLES:
         return out

@@ -152,8 +152,9 @@ def _run(points, table, surf, options):
 # --------------------------------------------------------------------------
 
 def _annotate(outs, prony, surf, points, options, sources):
-    ds = xr.Dataset({name: schema.set_attrs(outs[name], name) for name in _k.OUTPUTS if name != "flags"})
-    ds = FLAGS.attach(ds, outs["flags"])
+    flags = FLAGS.attach(xr.Dataset(), outs["flags"])  # the flag variables on their own: one merge below
+    ds = xr.Dataset({**{name: schema.set_attrs(outs[name], name) for name in _k.OUTPUTS if name != "flags"},
+                     **flags.data_vars})
     if sources is None:
         ds["mu_adh"].attrs["note"] = "no adhesion parameters given (wet friction: mu = mu_hys)"
     order = [d for d in ("filler", "substrate", "pressure", "velocity") if d in ds.dims]
