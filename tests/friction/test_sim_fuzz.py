@@ -45,7 +45,15 @@ PHYSICAL = st.fixed_dictionaries({
     "penetration": st.sampled_from(["nominal", "conditional", "summit"]),
     "s_exponents": st.sampled_from([(1.5, 1.5), (-1.5, 1.5)]),
     "z_max": st.one_of(st.just("mode"), st.floats(-3.0, 3.0)),
+    "heights": st.one_of(st.none(), st.sampled_from(["gaussian", "skewed"])),
 })
+
+
+def _heights(kind, sigma):
+    rng = np.random.default_rng(11)
+    if kind == "gaussian":
+        return rng.standard_normal(600) * sigma
+    return (rng.exponential(1.0, 600) - 1.0) * sigma
 
 
 def _surface(p):
@@ -58,6 +66,8 @@ def _surface(p):
 def _run(p):
     kw = dict(b=p["b"], temperature=p["temperature"], penetration=p["penetration"], s_exponents=p["s_exponents"],
               z_max=p["z_max"])
+    if p["heights"] is not None:
+        kw["heights"] = _heights(p["heights"], p["xi_par"] * p["perp_frac"] / np.sqrt(2.0))
     if p["adhesion"]:
         kw.update(tau0=p["tau0"], vc=p["vc"], n=p["n"], modulus_ratio=100.0)
     with warnings.catch_warnings():
