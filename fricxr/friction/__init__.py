@@ -16,5 +16,6 @@ __all__ = ["simulate", "greenwood_williamson", "shear_strength", "adhesion_frict
 
 # issue 6: fitting the model to measured wet and dry friction
 from .fitting import confidence_band, confidence_intervals, fit, fit_parameters, fit_result  # noqa: E402
+from .fitting import friction_master_curve  # noqa: E402  (issue 11)
 
-__all__ += ["fit", "confidence_band", "confidence_intervals", "fit_parameters", "fit_result"]
+__all__ += ["fit", "confidence_band", "confidence_intervals", "fit_parameters", "fit_result", "friction_master_curve"]

@@ -447,11 +447,13 @@ def test_fit_flags_undeterminable_case():
             F.fit(bad, pressure=P0, basis=basis, modulus_ratio=R_DA, n=N_DA, errors="raise")
 
 
-def test_fit_dry_only_needs_b():
+def test_fit_dry_only_profiles_b_or_takes_it():
+    """Issue 11: dry-only data are fitted by profiling b (was a FitError); a given b still fixes it."""
     basis = standin_basis()
     meas = measured_from(basis, noise=0.0).sel(condition=["dry"])
-    with pytest.raises(FitError, match="b=..."):
-        F.fit(meas, pressure=P0, basis=basis, modulus_ratio=R_DA, n=N_DA)
+    free = F.fit(meas, pressure=P0, basis=basis, modulus_ratio=R_DA, n=N_DA)
+    assert free.attrs["b_method"] == "dry profile" and "b_profile_chisqr" in free
+    assert float(free["b"].sel(filler=80.0, substrate="granite")) == pytest.approx(7.5, rel=1e-3)
     b = xr.DataArray([[7.0, 4.5], [7.5, 7.0]], dims=("filler", "substrate"),
                      coords={"filler": FILLER, "substrate": SUBSTRATES})
     out = F.fit(meas, pressure=P0, basis=basis, modulus_ratio=R_DA, n=N_DA, b=b)

@@ -1,0 +1,53 @@
+"""The bit flags of a friction fit (CF ``flag_masks``/``flag_meanings`` of ``fit_flag``).
+
+The first seven bits keep the values of the earlier ``fitting.py`` so that
+archived results still decode; new conditions are appended as new bits.
+"""
+
+from __future__ import annotations
+
+try:
+    from ...flags import Flags
+except ImportError:  # pragma: no cover - until the shared helper lands on main
+    from ._flags_compat import Flags
+
+FIT_FLAGS = Flags("fit_flag", "fit quality flags", [
+    "too_few_points",         # 1
+    "no_adhesion_signal",     # 2
+    "parameter_at_bound",     # 4
+    "not_converged",          # 8
+    "poorly_determined",      # 16
+    "no_data",                # 32
+    "no_stderr",              # 64
+    "b_not_identifiable",     # 128: flat b profile or its minimum at the end of b_range (dry-only fit)
+    "b_below_one",            # 256: b < 1 has no meaning in the DIK model (THEORY.md §8)
+    "not_moved",              # 512: the optimiser ended at its start values
+    "nonpositive_data",       # 1024: mu <= 0 points dropped (log residuals) or sign-reversed data
+])
+
+FLAG_OK = 0
+FLAG_TOO_FEW_POINTS = FIT_FLAGS.bit("too_few_points")
+FLAG_NO_ADHESION_SIGNAL = FIT_FLAGS.bit("no_adhesion_signal")
+FLAG_AT_BOUND = FIT_FLAGS.bit("parameter_at_bound")
+FLAG_NOT_CONVERGED = FIT_FLAGS.bit("not_converged")
+FLAG_POORLY_DETERMINED = FIT_FLAGS.bit("poorly_determined")
+FLAG_NO_DATA = FIT_FLAGS.bit("no_data")
+FLAG_NO_STDERR = FIT_FLAGS.bit("no_stderr")
+FLAG_B_NOT_IDENTIFIABLE = FIT_FLAGS.bit("b_not_identifiable")
+FLAG_B_BELOW_ONE = FIT_FLAGS.bit("b_below_one")
+FLAG_NOT_MOVED = FIT_FLAGS.bit("not_moved")
+FLAG_NONPOSITIVE_DATA = FIT_FLAGS.bit("nonpositive_data")
+
+#: bit -> name, in bit order (the ``flag_meanings`` of ``fit_flag``)
+FLAG_MEANINGS = {FIT_FLAGS.bit(name): name for name in FIT_FLAGS.names}
+
+#: flags after which the parameter values are NaN (undeterminable)
+FATAL_FLAGS = FLAG_TOO_FEW_POINTS | FLAG_NO_ADHESION_SIGNAL | FLAG_AT_BOUND | FLAG_NO_DATA
+
+
+def flag_names(flag: int) -> list[str]:
+    """Names of the bits set in a ``fit_flag`` value."""
+    return list(FIT_FLAGS.names_of(int(flag)))
+
+
+__all__ = ["FIT_FLAGS", "FLAG_MEANINGS", "FATAL_FLAGS", "flag_names"] + [k for k in dir() if k.startswith("FLAG_")]

@@ -1,0 +1,215 @@
+"""Inputs of the labelled fit: the measurement, the parameters, the DMA constants and the simulation basis."""
+
+from __future__ import annotations
+
+import numpy as np
+import xarray as xr
+
+from ... import schema
+from ... import units as _units
+from ...errors import FitError, FricxrError, FricxrTypeError, ModelError, SchemaError
+
+CONDITIONS = ("wet", "dry")
+#: dims of the measurement over which b, tau0 and v_c are shared (fitted together), not separate cases
+SHARED_DIMS = ("pressure",)
+
+
+def conform(obj, kind):
+    """``schema.conform`` (units converted, then validated); a local equivalent until it is on main."""
+    if hasattr(schema, "conform"):
+        return schema.conform(obj, kind)
+    return schema.validate(schema.to_canonical_units(obj), kind)  # pragma: no cover
+
+
+def check_parameter(name, value, *, allow=None):
+    """``schema.check_parameter`` (physical range, finite) as a float array; ModelError otherwise."""
+    if hasattr(schema, "check_parameter"):
+        return schema.check_parameter(name, value, allow=allow)
+    arr = np.asarray(value.values if isinstance(value, xr.DataArray) else value, dtype=float)  # pragma: no cover
+    ok = {"b": arr > 0, "tau0": arr > 0, "vc": arr > 0, "modulus_ratio": arr > 0, "n": (arr > 0) & (arr <= 0.5),
+          "m": (arr > 0) & (arr < 1), "pressure": arr > 0}.get(name, np.ones(arr.shape, bool))
+    if not np.all(np.isfinite(arr)) or not np.all(ok):
+        raise ModelError(f"{name} = {arr}: not finite or outside its physical range; give a physical {name}.")
+    return arr
+
+
+def as_measured(measured):
+    """Conformed copy of the measured friction as a Dataset with a ``condition`` dim, sorted by velocity."""
+    if isinstance(measured, xr.DataArray):
+        measured = measured.to_dataset(name=measured.name or "mu")
+    if not isinstance(measured, xr.Dataset):
+        raise FricxrTypeError(f"fit: measured must be an xarray Dataset with 'mu' over 'velocity', got "
+                              f"{type(measured).__name__}.")
+    ds = conform(measured, "friction")
+    if "condition" not in ds.coords:
+        raise SchemaError("fit: measured has no 'condition' coordinate; add one with "
+                          "ds.expand_dims(condition=['wet']) (or 'dry').")
+    if "condition" not in ds["mu"].dims:
+        ds = ds.assign(mu=ds["mu"].expand_dims(condition=np.atleast_1d(ds["condition"].values)))
+    conds = [str(c) for c in ds["condition"].values]
+    bad = sorted(set(conds) - set(CONDITIONS))
+    if bad or len(set(conds)) != len(conds):
+        raise SchemaError(f"fit: condition values {conds} are not understood; use 'wet' (lubricated, hysteresis only) "
+                          "and 'dry', each once.")
+    return ds.sortby("velocity")
+
+
+def as_parameter(name, value, unit=None):
+    """A checked parameter as a DataArray (units converted when it carries ``units``), or None."""
+    if value is None:
+        return None
+    da = value if isinstance(value, xr.DataArray) else xr.DataArray(np.asarray(value, dtype=float) if np.ndim(value)
+                                                                     else _float(name, value))
+    if unit is not None and "units" in da.attrs and not _units.same_unit(da.attrs["units"], unit):
+        da = da.copy(data=_units.to_canonical(da.values, da.attrs["units"], unit, what=name)).assign_attrs(units=unit)
+    check_parameter(name, da.values)
+    return da
+
+
+def _float(name, value):
+    try:
+        return float(value)
+    except (TypeError, ValueError):
+        raise FitError(f"fit: {name}={value!r} is not a number; give a float or an xarray.DataArray.") from None
+
+
+def pressure_of(pressure, ds):
+    """The nominal pressure [Pa] (argument, else the measurement's ``pressure`` coordinate), checked."""
+    if pressure is None:
+        if "pressure" in ds.coords:
+            return ds["pressure"]
+        raise FitError("fit: give the nominal pressure [Pa] (the reference study used 12.3e3 Pa), or a 'pressure' "
+                       "coordinate in the measurement.")
+    try:
+        return as_parameter("pressure", pressure, "Pa")
+    except ModelError as exc:
+        raise FitError(f"fit: pressure must be positive and finite [Pa]: {exc}") from None
+
+
+def check_range(name, pair, what):
+    """A (lo, hi) pair of finite, positive, increasing floats."""
+    try:
+        lo, hi = (float(x) for x in pair)
+    except (TypeError, ValueError):
+        raise FitError(f"fit: {name}={pair!r}: give two numbers (lo, hi) {what}.") from None
+    if not (np.isfinite(lo) and np.isfinite(hi) and 0 < lo < hi):
+        raise FitError(f"fit: {name}={pair!r}: give finite 0 < lo < hi {what}.")
+    return lo, hi
+
+
+def check_weights(weights, mu):
+    """Weights broadcast against ``mu``; ModelError-free FitError naming the weights when negative or not finite."""
+    if weights is None:
+        return xr.ones_like(mu)
+    w = weights if isinstance(weights, xr.DataArray) else xr.DataArray(np.asarray(weights, dtype=float))
+    try:
+        w = xr.broadcast(mu, w)[1]
+    except ValueError as exc:
+        raise FitError(f"fit: weights do not broadcast against mu {dict(mu.sizes)}: {exc}") from None
+    vals = np.asarray(w.values, dtype=float)
+    if np.any(~np.isfinite(vals)) or np.any(vals < 0):
+        raise FitError("fit: weights must be finite and >= 0 (0 drops a point, 1/sigma weights a residual); "
+                       f"got values down to {np.nanmin(vals):g} and {int(np.sum(~np.isfinite(vals)))} non-finite.")
+    return w
+
+
+def resolve_dma(name, value, material, measured):
+    """E_inf/E0 or n (Eq. 16) and where it came from.
+
+    Order: the argument > the material's variable (its ``attrs['source']``
+    recorded) or attr > for n, Eq. 17 of the material's m > the
+    ``busse2010_materials`` table (Table 3, T-sweep E_inf/E0 by A12) matched by filler.
+    """
+    if value is not None:
+        return as_parameter(name, value), "argument"
+    if material is not None:
+        if name in getattr(material, "data_vars", {}):
+            da = material[name]
+            return da, "material"
+        if name in getattr(material, "attrs", {}):
+            return as_parameter(name, material.attrs[name]), "material attrs"
+        if name == "n" and "m" in getattr(material, "data_vars", {}):
+            from ..adhesion import adhesion_exponent
+
+            return xr.apply_ufunc(adhesion_exponent, material["m"]).assign_attrs(material["m"].attrs), \
+                "Eq. 17 from the material's m"
+    if "filler" in measured.dims:
+        try:
+            from ...datasets import load
+
+            table = load("busse2010_materials")
+            col = "modulus_ratio_tsweep" if name == "modulus_ratio" else name
+            found = table[col].sel(filler=measured["filler"].values)
+            return found.drop_vars("sample", errors="ignore"), \
+                "busse2010_materials (Table 3" + (", T-sweep, A12)" if name == "modulus_ratio" else ")")
+        except (KeyError, ImportError, ValueError, OSError):  # table absent or fillers not tabulated
+            pass
+    raise FitError(f"fit: {name} (Eq. 16) is not known; pass {name}=... (from the DMA analysis, Table 3), or give a "
+                   f"material with a '{name}' variable.")
+
+
+def source_detail(da):
+    """The ``attrs['source']`` of a DMA constant, '' when absent."""
+    return str(da.attrs.get("source", "")) if isinstance(da, xr.DataArray) else ""
+
+
+def simulate_basis(material, surface, velocity, pressure, **simulate_kwargs):
+    """mu_Hys with b = 1 and A_c/A0 from :func:`fricxr.friction.simulate` (the fitting basis).
+
+    Returns
+    -------
+    xarray.Dataset
+        ``mu_hys`` (b = 1) and ``contact_area_ratio`` over the broadcast dims of
+        the material, surface, ``pressure`` and ``velocity``.
+    """
+    from ..model import simulate
+
+    kw = {k: val for k, val in simulate_kwargs.items() if k not in ("b", "tau0", "vc")}
+    sim = simulate(material, surface, velocity, pressure, b=1.0, **kw)  # wet run: mu_hys(b = 1), A_c/A0
+    out = sim[["mu_hys", "contact_area_ratio"]]
+    out.attrs = dict(sim.attrs)
+    return out
+
+
+def align_basis(basis, ds):
+    """Select the basis at the measured coordinates (fillers, substrates, pressures, velocities)."""
+    for var in ("mu_hys", "contact_area_ratio"):
+        if var not in basis:
+            raise FitError(f"fit: the simulation basis lacks {var!r}; it must hold mu_hys (computed with b = 1) and "
+                           "contact_area_ratio over velocity.")
+    basis = basis[["mu_hys", "contact_area_ratio"]]
+    for dim in basis.dims:
+        if dim in ds.dims and dim in basis.coords:
+            basis = _select(basis, dim, ds[dim])
+    extra = [d for d in basis.dims if d not in ds.dims]
+    if extra:
+        raise FitError(f"fit: the simulation has dims {extra} that the measurement lacks; select one case or add "
+                       "the dims to the measurement.")
+    return basis.drop_vars([c for c in basis.coords if c not in basis.dims and c in ds.coords], errors="ignore")
+
+
+def _select(basis, dim, want_da):
+    want = want_da.values
+    if basis[dim].dtype.kind in "fc":
+        got = basis[dim].values
+        idx = [int(np.argmin(np.abs(got - w))) for w in want]
+        if not np.allclose(got[idx], want, rtol=1e-9, atol=0):
+            missing = [w for w, i in zip(want, idx) if not np.isclose(got[i], w, rtol=1e-9, atol=0)]
+            raise FitError(f"fit: the simulation has no {dim} = {missing[:5]}; simulate at the measured {dim} values.")
+        return basis.isel({dim: idx}).assign_coords({dim: want_da})
+    try:
+        return basis.sel({dim: want})
+    except KeyError:
+        raise FitError(f"fit: the simulation lacks some measured {dim} values {list(want)}; "
+                       f"it has {list(basis[dim].values)}.") from None
+
+
+def reraise(exc, what="fit"):
+    """Turn a raw exception from bad input into a FitError naming the cause (FricxrErrors pass through)."""
+    if isinstance(exc, FricxrError):
+        return exc
+    return FitError(f"{what}: the inputs could not be used ({type(exc).__name__}: {exc}); check the dims, "
+                    "coordinates and values of the measurement, material, surface and parameters.")
+
+
+__all__ = ["simulate_basis"]

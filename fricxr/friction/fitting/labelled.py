@@ -1,0 +1,387 @@
+"""The labelled fit: measured friction Dataset in, fitted parameters beside the data out (THEORY.md §8)."""
+
+from __future__ import annotations
+
+import warnings
+
+import numpy as np
+import xarray as xr
+
+from ... import schema
+from ...errors import FitError, FitWarning
+from .bands import PARAMETERS, confidence_band
+from .cases import METHODS, Case, FitOptions, fit_case
+from .dry import VC_BOUNDS
+from .flags import FATAL_FLAGS, FIT_FLAGS
+from .inputs import SHARED_DIMS, align_basis, as_measured, as_parameter, check_range, check_weights, \
+    pressure_of, reraise, resolve_dma, simulate_basis, source_detail
+from .model import RESIDUALS
+from .profile import B_RANGE, b_grid
+
+_UNITS = {"b": "1", "tau0": "Pa", "log10_vc": "1", "vc": "m/s"}
+_LONG = {"b": "excitation-depth factor", "tau0": "interfacial shear strength at low velocity",
+         "log10_vc": "log10 of the critical velocity in m/s", "vc": "critical velocity of adhesion",
+         "chisqr": "chi-square of the fit", "redchi": "reduced chi-square", "rmse": "root-mean-square residual",
+         "aic": "Akaike information criterion", "bic": "Bayesian information criterion",
+         "velocity_min": "lowest velocity used in the fit", "velocity_max": "highest velocity used in the fit",
+         "ndata": "number of points used", "nvarys": "number of fitted parameters",
+         "fit_success": "lmfit success flag", "fit_message": "what went wrong and what to do ('' for a clean fit)",
+         "fit_mask": "1 where the point was used in the fit"}
+
+
+def fit(measured, material=None, surface=None, pressure=None, *, modulus_ratio=None, n=None, b=None,
+        residual="log", velocity_range=None, weights=None, joint=False, vc_bounds=None, b_range=B_RANGE,
+        condition=None, grid_per_decade=20, min_signal=2.0, propagate_b=True, band=None, basis=None,
+        errors="warn", simulate_kwargs=None):
+    """Fit b, tau0 and v_c of the DIK model to measured friction (THEORY.md §8, parameter identification).
+
+    b comes from wet friction (closed form + lmfit); tau0 and v_c from dry
+    friction with b fixed (tau0 profiled over log10 v_c, lmfit).  Dry data
+    alone give all three by profiling b (tau0 and v_c solved inside); the
+    profile of b is returned and a flat one is flagged.
+
+    Parameters
+    ----------
+    measured : xarray.Dataset or DataArray
+        ``mu`` over ``velocity`` [m/s] with a ``condition`` coordinate
+        ('wet', 'dry' or both; or give ``condition=``) and any case dims
+        (``filler``, ``substrate``, ``temperature``, ...; schema kind
+        ``"friction"``; units attrs such as mm/s are converted).  A
+        ``pressure`` dim holds series at several pressures fitted together.
+        NaN marks missing points.
+    material : xarray.Dataset, optional
+        Master curve or Prony representation passed to
+        :func:`fricxr.friction.simulate`; may carry ``modulus_ratio``, ``n``
+        or ``m`` variables (with ``attrs['source']``).
+    surface : xarray.Dataset, optional
+        Surface descriptors (dims such as ``substrate``).
+    pressure : float or xarray.DataArray, optional
+        Nominal pressure sigma0 [Pa] (``units`` attrs converted); over
+        ``condition`` for wet and dry at different pressures.  Default: the
+        measurement's ``pressure`` coordinate.
+    modulus_ratio, n : float or xarray.DataArray, optional
+        E_inf/E0 and the adhesion exponent (not fitted, THEORY.md §8.4).
+        Default: the material's variables, then for n Eq. 17 of the
+        material's m, then the ``busse2010_materials`` table (by filler).
+        The source is recorded in ``attrs['modulus_ratio_source']`` and
+        ``attrs['n_source']``.
+    b : float or xarray.DataArray, optional
+        Fixed excitation-depth factor (then only tau0, v_c are fitted).
+    residual : {'log', 'linear'}
+        Residuals ``ln mu_meas - ln mu_model`` (default) or ``mu_meas - mu_model``.
+    velocity_range : (vmin, vmax) or dict {'wet': (...), 'dry': (...)}, optional
+        Fit range [m/s]; None entries leave that side open.
+    weights : xarray.DataArray, optional
+        Finite weights >= 0 multiplying each residual, broadcast against
+        ``measured.mu`` (for example 1/sigma); 0 drops a point.
+    joint : bool
+        Fit b, tau0, v_c together (on wet and dry data, or on dry alone).
+    vc_bounds : (float, float), optional
+        Search interval of v_c [m/s]; default from well below the data
+        (``min(1e-9, 1e-4 v_min)``) to 100 m/s; stored in ``attrs['vc_bounds']``.
+    b_range : (float, float)
+        Search range of b for dry-only data [1] (default 0.1 to 1000).
+    condition : str or list of str, optional
+        The condition of a measurement without a ``condition`` coordinate
+        ('wet' or 'dry'), or the conditions to fit of one with it.
+    grid_per_decade : int
+        Density of the coarse log10 v_c grid of the profile.
+    min_signal : float
+        tau0 must exceed this many standard errors for an adhesion signal.
+    propagate_b : bool
+        Add the uncertainty of b into the errors of tau0, v_c (sequential fit).
+    band : float, optional
+        Confidence level of a delta-method band ``mu_lower``/``mu_upper``.
+    basis : xarray.Dataset, optional
+        Precomputed ``mu_hys`` (with b = 1) and ``contact_area_ratio`` on the
+        measured velocities (see :func:`simulate_basis`); skips the simulation.
+    errors : {'warn', 'raise'}
+        Undeterminable fits give NaN values, a flag and a FitWarning
+        ('warn') or raise FitError ('raise').
+    simulate_kwargs : dict, optional
+        Further model options passed to ``simulate`` (e.g. ``shifts``).
+
+    Returns
+    -------
+    xarray.Dataset
+        Over the case dims: ``b``, ``tau0`` [Pa], ``vc`` [m/s],
+        ``log10_vc``, each with ``_stderr``; ``tau0_vc_correlation`` and
+        ``correlation`` over (parameter, parameter_2); over (``condition``,
+        case dims): ``chisqr``, ``redchi``, ``rmse``, ``ndata``,
+        ``velocity_min``, ``velocity_max``, ``fit_flag`` (CF flag table),
+        ``fit_message``, ``lmfit_params``; over (``condition``, case dims,
+        [``pressure``,] ``velocity``): the measured ``mu`` beside
+        ``mu_simulated``, ``mu_hys``, ``mu_adh``, ``residual`` (measured
+        minus simulated), ``fit_mask`` and ``contact_area_ratio``.  Dry-only
+        fits add ``b_profile_chisqr`` over ``b_grid`` and the profile
+        interval ``b_profile_lower``/``b_profile_upper``.
+
+    Examples
+    --------
+    Dry friction alone, on a stand-in basis (mu_hys with b = 1 and A_c/A0):
+
+    >>> import numpy as np, xarray as xr
+    >>> from fricxr import schema
+    >>> from fricxr.friction.fitting import fit, friction_model
+    >>> v = np.logspace(-6, 0, 25)
+    >>> mu1, ac = 0.1 * (v / 1e-3) ** 0.15, 2e-3 * (v / 1e-3) ** -0.1
+    >>> mu = friction_model(v, mu1, ac, 7.0, 15e3, 2e-3, 400.0, 0.3, 12.3e3)[0]
+    >>> meas = schema.friction(v, mu[None], dims=("condition", "velocity"), coords={"condition": ["dry"]})
+    >>> basis = xr.Dataset({"mu_hys": ("velocity", mu1), "contact_area_ratio": ("velocity", ac)},
+    ...                    coords={"velocity": v})
+    >>> out = fit(meas, pressure=12.3e3, basis=basis, modulus_ratio=400.0, n=0.3)
+    >>> print(f"b = {float(out.b):.2f}, tau0 = {float(out.tau0):.0f} Pa, vc = {float(out.vc):.1e} m/s")
+    b = 7.00, tau0 = 15000 Pa, vc = 2.0e-03 m/s
+    >>> out.attrs["b_method"]
+    'dry profile'
+    """
+    try:
+        return _fit(measured, material, surface, pressure, modulus_ratio=modulus_ratio, n=n, b=b, residual=residual,
+                    velocity_range=velocity_range, weights=weights, joint=joint, vc_bounds=vc_bounds, b_range=b_range,
+                    condition=condition, grid_per_decade=grid_per_decade, min_signal=min_signal,
+                    propagate_b=propagate_b, band=band, basis=basis, errors=errors, simulate_kwargs=simulate_kwargs)
+    except (TypeError, ValueError, KeyError, IndexError, AttributeError, ZeroDivisionError) as exc:
+        raise reraise(exc) from exc
+
+
+def _fit(measured, material, surface, pressure, *, modulus_ratio, n, b, residual, velocity_range, weights, joint,
+         vc_bounds, b_range, condition, grid_per_decade, min_signal, propagate_b, band, basis, errors,
+         simulate_kwargs):
+    _check_options(errors, residual, grid_per_decade, min_signal, band)
+    ds = _with_condition(as_measured(_label_condition(measured, condition)), condition)
+    pressure_da = pressure_of(pressure, ds)
+    b_range = check_range("b_range", b_range, "for b [1], e.g. (0.1, 1000)")
+    vc_bounds = _vc_bounds(vc_bounds, ds)
+    conds = [str(c) for c in ds["condition"].values]
+    b_da = as_parameter("b", b)
+    method = _method(conds, b_da is not None, joint)
+    if basis is None:
+        if material is None or surface is None:
+            raise FitError("fit: give material and surface (to simulate mu_hys and A_c/A0) or a precomputed basis.")
+        kw = dict(simulate_kwargs or {})
+        if "temperature" in ds.dims and "temperature" not in kw:
+            kw["temperature"] = ds["temperature"]
+        basis = simulate_basis(material, surface, ds["velocity"], pressure_da, **kw)
+    basis_attrs = dict(basis.attrs)
+    basis = align_basis(basis, ds)
+    dma = {}
+    for name, value in (("modulus_ratio", modulus_ratio), ("n", n)):
+        if "dry" in conds:
+            dma[name], dma[f"{name}_source"] = resolve_dma(name, value, material, ds)
+            as_parameter(name, dma[name].values)  # physical range, finite (ModelError)
+        else:
+            dma[name], dma[f"{name}_source"] = xr.DataArray(np.nan), "unused"
+    opts = FitOptions(method=method, residual=residual, velocity_range=velocity_range, vc_bounds=vc_bounds,
+                      b_range=b_range, grid_per_decade=int(grid_per_decade), min_signal=float(min_signal),
+                      propagate_b=bool(propagate_b))
+    inputs = _inputs(ds, basis, pressure_da, check_weights(weights, ds["mu"]), dma, b_da)
+    out, issues = _fit_all(inputs, ds, opts, conds)
+    out = _annotate(out, ds, inputs, opts, dma, basis_attrs, joint)
+    out = schema.add_provenance(out, "fit", parameters={
+        "residual": residual, "velocity_range": velocity_range, "joint": joint, "vc_bounds": vc_bounds,
+        "b_range": b_range, "grid_per_decade": grid_per_decade, "min_signal": min_signal, "propagate_b": propagate_b,
+        "simulate_kwargs": simulate_kwargs or {}})
+    if band is not None:
+        out = confidence_band(out, level=band)
+    if errors == "raise":
+        for fl, msg in issues:
+            if fl & FATAL_FLAGS:
+                raise FitError(msg)
+    for _, msg in issues:
+        warnings.warn(msg, FitWarning, stacklevel=3)
+    return out
+
+
+def _check_options(errors, residual, grid_per_decade, min_signal, band):
+    if errors not in ("warn", "raise"):
+        raise FitError(f"errors={errors!r}: use 'warn' or 'raise'.")
+    if residual not in RESIDUALS:
+        raise FitError(f"residual={residual!r}: use 'log' or 'linear'.")
+    if not (np.isfinite(float(grid_per_decade)) and 1 <= float(grid_per_decade) <= 1000):
+        raise FitError(f"grid_per_decade={grid_per_decade!r}: give a number of grid points per decade in [1, 1000].")
+    if not (np.isfinite(float(min_signal)) and float(min_signal) >= 0):
+        raise FitError(f"min_signal={min_signal!r}: give a finite number of standard errors >= 0 (default 2).")
+    if band is not None and not (0 < float(band) < 1):
+        raise FitError(f"band={band!r}: give a confidence level between 0 and 1, e.g. 0.95.")
+
+
+def _label_condition(measured, condition):
+    """Attach ``condition`` to a measurement that has no condition coordinate."""
+    if condition is None or not isinstance(measured, (xr.Dataset, xr.DataArray)) or "condition" in measured.coords:
+        return measured
+    conds = [condition] if isinstance(condition, str) else list(condition)
+    if len(conds) != 1:
+        raise FitError(f"fit: condition={condition!r} for a measurement without a condition coordinate: give one "
+                       "condition, 'wet' or 'dry'.")
+    return measured.expand_dims(condition=conds)
+
+
+def _with_condition(ds, condition):
+    if condition is None:
+        return ds
+    conds = [condition] if isinstance(condition, str) else list(condition)
+    have = [str(c) for c in ds["condition"].values]
+    missing = [c for c in conds if c not in have]
+    if missing:
+        raise FitError(f"fit: condition={condition!r}: the measurement has conditions {have}, not {missing}.")
+    return ds.sel(condition=conds)
+
+
+def _vc_bounds(vc_bounds, ds):
+    if vc_bounds is None:
+        vmin = float(np.nanmin(ds["velocity"].values))
+        return (min(VC_BOUNDS[0], 1e-4 * vmin), VC_BOUNDS[1])
+    return check_range("vc_bounds", vc_bounds, "in m/s, e.g. (1e-9, 100)")
+
+
+def _method(conds, b_given, joint):
+    if b_given:
+        return "fixed"
+    if "wet" in conds and "dry" in conds:
+        return "joint" if joint else "sequential"
+    if "dry" in conds:
+        return "dry profile"
+    if joint:
+        raise FitError("fit: joint=True needs dry data (b, tau0, v_c are fitted to the dry curve, with or without wet).")
+    return "wet"
+
+
+def _inputs(ds, basis, pressure_da, weights, dma, b_da):
+    """All inputs broadcast to (case dims..., condition, shared dims..., velocity) in one Dataset."""
+    p = pressure_da.drop_vars("pressure", errors="ignore") if "pressure" not in pressure_da.dims else pressure_da
+    parts = {"mu": ds["mu"], "weights": weights, "mu1": basis["mu_hys"], "ac": basis["contact_area_ratio"],
+             "p": p, "modulus_ratio": dma["modulus_ratio"], "n": dma["n"]}
+    if b_da is not None:
+        parts["b"] = b_da
+    bc = xr.broadcast(*parts.values())
+    return xr.Dataset(dict(zip(parts, bc)))
+
+
+def _fit_all(inputs, ds, opts, conds):
+    """Fit every case; the per-case Datasets are stacked with concat and unstacked to the case dims."""
+    shared = [d for d in SHARED_DIMS if d in inputs.dims]
+    cdims = [d for d in inputs["mu"].dims if d not in ("condition", "velocity", *shared)]
+    order = ["condition", *shared, "velocity"]
+    stacked = inputs.stack(case=cdims) if cdims else inputs.expand_dims(case=[0])
+    arr = {k: np.asarray(stacked[k].transpose("case", *order).values, dtype=float) for k in ("mu", "weights", "mu1", "ac", "p")}
+    nser = int(np.prod([inputs.sizes[d] for d in shared])) if shared else 1
+    arr = {k: a.reshape(a.shape[:2] + (nser, a.shape[-1])) for k, a in arr.items()}
+    scal = {k: np.asarray(stacked[k].isel({d: 0 for d in order}).transpose("case").values, dtype=float)
+            for k in ("modulus_ratio", "n", "b") if k in stacked}
+    index = stacked.indexes["case"] if cdims else None
+    v = ds["velocity"].values
+    parts, issues = [], []
+    for i in range(stacked.sizes["case"]):
+        label = _label(cdims, index, i)
+        case = Case(label=label, conditions=conds, velocity=v, mu=arr["mu"][i], weights=arr["weights"][i],
+                    mu1=arr["mu1"][i], ac=arr["ac"][i], pressure=arr["p"][i], modulus_ratio=float(scal["modulus_ratio"][i]),
+                    n=float(scal["n"][i]), b=float(scal["b"][i]) if "b" in scal else None)
+        part, found = fit_case(case, opts)
+        parts.append(part)
+        issues += found
+    out = xr.concat(parts, dim="case", coords="minimal", compat="override", join="override")
+    if shared:
+        out = _unseries(out, shared, inputs)
+    else:
+        out = out.isel(series=0, drop=True)
+    if cdims:
+        out = out.assign_coords(xr.Coordinates.from_pandas_multiindex(index, "case")).unstack("case")
+    else:
+        out = out.isel(case=0, drop=True)
+    return out, issues
+
+
+def _unseries(out, shared, inputs):
+    """Turn the flat ``series`` dim back into the shared dims (pressure)."""
+    d = shared[0]
+    return out.rename(series=d).assign_coords({d: inputs[d].values})
+
+
+def _label(cdims, index, i):
+    if not cdims:
+        return "single case"
+    key = index[i] if len(cdims) > 1 else (index[i],)
+    return ", ".join(f"{d}={k!s}" for d, k in zip(cdims, key))
+
+
+def _annotate(out, ds, inputs, opts, dma, basis_attrs, joint):
+    """Coordinates, units, flag table, the measurement and attrs of a fit result."""
+    shared = [d for d in SHARED_DIMS if d in inputs.dims]
+    cdims = [d for d in inputs["mu"].dims if d not in ("condition", "velocity", *shared)]
+    coords = {"condition": ("condition", np.array(ds["condition"].values, dtype=object), ds["condition"].attrs),
+              "velocity": ds["velocity"], "parameter": list(PARAMETERS), "parameter_2": list(PARAMETERS)}
+    for name, c in ds.coords.items():  # case coords (units kept) and label coords such as sample
+        if set(c.dims) <= set(cdims + shared) and (c.dims or name in cdims):
+            coords[name] = c
+    if opts.method == "dry profile":
+        coords["b_grid"] = ("b_grid", b_grid(opts.b_range), {"units": "1", "long_name": "grid of b of the profile"})
+    out = out.assign_coords(coords).transpose("condition", *cdims, *shared, ...)
+    new = {}
+    for k, src in (("mu_hys", "mu1"), ("contact_area_ratio", "ac")):  # condition dim only where the basis has one
+        if not _varies(inputs, src, "condition"):
+            new[k] = out[k].isel(condition=0, drop=True)
+    if "pressure" not in shared:
+        p = out["pressure_value"]
+        new["pressure"] = p if _varies(inputs, "p", "condition") else p.isel(condition=0, drop=True)
+    new["tau0_vc_correlation"] = out["correlation"].sel(parameter="tau0", parameter_2="log10_vc", drop=True)
+    for k in ("modulus_ratio", "n"):
+        new[k] = dma[k].broadcast_like(out["b"]) if set(dma[k].dims) <= set(out["b"].dims) else dma[k]
+        new[k].attrs = {}
+    new["mu"] = ds["mu"].transpose(*[d for d in out["mu_simulated"].dims if d in ds["mu"].dims])
+    new["lmfit_params"] = out["lmfit_params"].astype(str)
+    new["fit_message"] = out["fit_message"].astype(str)
+    out = out.drop_vars(["pressure_value"] + [k for k in new if k in out.data_vars]).assign(new)
+    out = FIT_FLAGS.attach(out, out["fit_flag"].astype(np.int32), booleans=False)
+    _variable_attrs(out)
+    out.attrs.update({
+        "residual": opts.residual, "joint": int(bool(joint)), "vc_bounds": [float(x) for x in opts.vc_bounds],
+        "b_range": [float(x) for x in opts.b_range], "b_method": opts.method, "method": METHODS[opts.method],
+        "modulus_ratio_source": dma["modulus_ratio_source"], "n_source": dma["n_source"],
+        "modulus_ratio_source_detail": source_detail(dma["modulus_ratio"]), "n_source_detail": source_detail(dma["n"]),
+        "propagate_b": int(opts.propagate_b), "min_signal": opts.min_signal, "b_fixed": int(opts.method == "fixed"),
+        "reference": "THEORY.md §8 (parameter identification)",
+    })
+    for key, val in basis_attrs.items():  # the model options of the simulation behind mu_hys and A_c/A0
+        if key not in ("history", "fricxr_version") and not key.endswith("_parameters") and isinstance(val, (str, int, float)):
+            out.attrs[f"simulate_{key}"] = val
+    return out
+
+
+def _varies(inputs, name, dim):
+    da = inputs[name]
+    if dim not in da.dims or da.sizes[dim] < 2:
+        return False
+    a = np.moveaxis(np.asarray(da.values, dtype=float), da.dims.index(dim), 0)
+    return not bool(np.all((a == a[:1]) | (np.isnan(a) & np.isnan(a[:1]))))
+
+
+def _variable_attrs(out):
+    """Units and long names, set in place on the variables of ``out``."""
+    attrs = {k: {"units": _UNITS[k], "long_name": _LONG[k]} for k in _UNITS}
+    attrs.update({f"{k}_stderr": {"units": _UNITS[k], "long_name": f"standard error of {k}"} for k in _UNITS})
+    attrs["vc_stderr"]["comment"] = "delta method vc ln(10) se(log10_vc); build intervals for vc in log10 space"
+    attrs["tau0_vc_correlation"] = {"units": "1", "long_name": "correlation of tau0 and log10 vc"}
+    attrs["correlation"] = {"units": "1", "long_name": "parameter correlation",
+                            "comment": "NaN between parameters of separate fits (b from wet, tau0 and vc from dry)"}
+    for k in ("chisqr", "redchi", "rmse", "aic", "bic", "ndata", "nvarys"):
+        attrs[k] = {"units": "1", "long_name": _LONG[k]}
+    for k in ("velocity_min", "velocity_max"):
+        attrs[k] = {"units": "m/s", "long_name": _LONG[k]}
+    for k in ("fit_success", "fit_message", "fit_mask"):
+        attrs[k] = {"long_name": _LONG[k]}
+    attrs["lmfit_params"] = {"long_name": "lmfit Parameters (plain JSON) of the fit",
+                             "comment": "restore with fricxr.friction.fitting.fit_parameters"}
+    for k in ("mu_simulated", "mu_hys", "mu_adh", "residual", "contact_area_ratio", "modulus_ratio", "n", "pressure"):
+        unit, long_name = schema.VARIABLES[k]
+        attrs[k] = {"units": unit, "long_name": long_name}
+    attrs["b_profile_chisqr"] = {"units": "1", "long_name": "profile of b: chi-square with tau0 and vc re-optimised at b"}
+    for s in ("lower", "upper"):
+        attrs[f"b_profile_{s}"] = {"units": "1", "long_name": f"{s} limit of the 95 % profile interval of b"}
+    for k, a in attrs.items():
+        if k in out.data_vars:
+            out.variables[k].attrs = {**out.variables[k].attrs, **a}
+    if "units" not in out["mu"].attrs:
+        out.variables["mu"].attrs = {**out["mu"].attrs, "units": "1", "long_name": schema.VARIABLES["mu"][1]}
+
+
+__all__ = ["fit"]

@@ -1,0 +1,217 @@
+"""b, tau0 and v_c from dry friction alone, by profiling b (THEORY.md §8).
+
+mu_dry = b mu1(v) + tau0 beta(v; v_c): for fixed b and v_c the model is
+linear in tau0, so the objective is profiled in closed form over a grid of
+(b, log10 v_c); its minimum over v_c at each b is the profile of b.  lmfit
+then refines (b, tau0, log10_vc) from the best grid point.  b is only
+identified when the hysteresis and adhesion terms have different shapes
+over the measured velocities (data on both sides of v_c, and a rising mu1);
+the profile says how well, and :func:`fit_dry` flags a flat one.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+
+import numpy as np
+from scipy import stats
+
+from .dry import VC_BOUNDS, _signal_or_blank, check_vc_bounds, log10_vc_grid, profile_tau0, refine_profile
+from .flags import FLAG_B_NOT_IDENTIFIABLE, FLAG_NO_ADHESION_SIGNAL, FLAG_TOO_FEW_POINTS
+from .kernelfit import KernelFit, check_bounds, empty, finish, minimize, prepare
+from .model import adhesion_basis, residuals
+
+#: default range of b searched by the dry-only fit [1]
+B_RANGE = (0.1, 1000.0)
+#: a 95 % profile interval of b wider than this ratio (upper/lower) flags b as not identifiable
+B_SPREAD = 2.0
+
+
+@dataclasses.dataclass
+class BProfile:
+    """The profile of b: the objective with tau0 and v_c re-optimised at each b.
+
+    Attributes
+    ----------
+    b : ndarray
+        Grid of b (log-spaced over ``b_range``).
+    chisqr : ndarray
+        Objective (weighted residual sum of squares in the fit's residual
+        metric) at each b with tau0, v_c at their best values for that b.
+    tau0, log10_vc : ndarray
+        The profiled tau0 [Pa] and log10 v_c at each b.
+    lower, upper : float
+        Profile-likelihood confidence interval of b (NaN where the profile
+        does not rise above the threshold inside ``b_range``).
+    """
+
+    b: np.ndarray
+    chisqr: np.ndarray
+    tau0: np.ndarray
+    log10_vc: np.ndarray
+    lower: float = np.nan
+    upper: float = np.nan
+
+
+def b_grid(b_range=B_RANGE, per_decade=10):
+    """Log-spaced grid of b over ``b_range`` (at least 11 points)."""
+    lo, hi = np.log10(b_range[0]), np.log10(b_range[1])
+    return np.logspace(lo, hi, max(int(np.ceil((hi - lo) * per_decade)) + 1, 11))
+
+
+def profile_b(b_values, velocity, mu, mu1, ac, *, modulus_ratio, n, pressure, weights=None, residual="log",
+              vc_bounds=VC_BOUNDS, grid_per_decade=20):
+    """Profile of the dry objective over b (tau0 in closed form, v_c on a grid then Brent), THEORY.md §8.
+
+    Parameters
+    ----------
+    b_values : ndarray, shape (k,)
+        Values of b to profile.
+    velocity, mu, mu1, ac : ndarray, shape (N,)
+        Usable dry points only: velocity [m/s], mu_dry, mu_Hys(b = 1), A_c/A0.
+    pressure : float or ndarray, shape (N,)
+        Nominal pressure [Pa].
+    weights : ndarray, optional
+        Multiplies each residual.
+
+    Returns
+    -------
+    BProfile
+        Without the interval (see :func:`fit_dry`).
+    """
+    v, y, x, a = (np.asarray(t, dtype=float) for t in (velocity, mu, mu1, ac))
+    w = np.ones_like(y) if weights is None else np.asarray(weights, dtype=float)
+    wp = w / y if residual == "log" else w
+    grid = log10_vc_grid(vc_bounds, grid_per_decade)
+    bs = np.asarray(b_values, dtype=float)
+    beta = adhesion_basis(v[None, :], a[None, :], 10.0 ** grid[:, None], modulus_ratio, n, pressure)   # (g, N)
+    w2 = wp ** 2
+    target = y[None, :] - bs[:, None] * x[None, :]                                                      # (k, N)
+    stb = (target * w2) @ beta.T                                                                        # (k, g)
+    sbb = np.sum(w2 * beta * beta, axis=1)                                                              # (g,)
+    stt = np.sum(w2 * target * target, axis=1)                                                          # (k,)
+    ssr = np.where(stb > 0, stt[:, None] - stb ** 2 / sbb, stt[:, None])                                # tau0 >= 0
+    tau0, lv, chi = np.empty(bs.size), np.empty(bs.size), np.empty(bs.size)
+    for i, b in enumerate(bs):
+        tau0[i], lv[i], _, _ = refine_profile(grid, ssr[i], v, target[i], a, modulus_ratio, n, pressure, wp)
+        tau0[i] = max(tau0[i], 0.0)
+        model = b * x + tau0[i] * adhesion_basis(v, a, 10.0 ** lv[i], modulus_ratio, n, pressure)
+        chi[i] = np.sum(residuals(y, model, w, residual) ** 2)
+    return BProfile(b=bs, chisqr=chi, tau0=tau0, log10_vc=lv)
+
+
+def profile_interval(profile, chisqr_min, dof, level=0.95):
+    """Profile-likelihood interval of b: chi2(b) <= chi2_min (1 + F(1, dof; level) / dof), log-interpolated.
+
+    Returns (lower, upper, closed): ``closed`` is False when the profile does
+    not rise above the threshold on one side inside the grid.
+    """
+    if dof <= 0 or not np.isfinite(chisqr_min):
+        return np.nan, np.nan, False
+    limit = chisqr_min * (1.0 + stats.f.ppf(level, 1, dof) / dof)
+    inside = profile.chisqr <= limit
+    if not inside.any():
+        inside[int(np.nanargmin(profile.chisqr))] = True
+    idx = np.flatnonzero(inside)
+    i, j = idx[0], idx[-1]
+    lb = np.log(profile.b)
+
+    def cross(k_in, k_out):
+        c_in, c_out = profile.chisqr[k_in], profile.chisqr[k_out]
+        t = (limit - c_in) / (c_out - c_in) if c_out != c_in else 0.0
+        return float(np.exp(lb[k_in] + t * (lb[k_out] - lb[k_in])))
+
+    closed = i > 0 and j < profile.b.size - 1
+    lower = cross(i, i - 1) if i > 0 else np.nan
+    upper = cross(j, j + 1) if j < profile.b.size - 1 else np.nan
+    return lower, upper, closed
+
+
+def fit_dry(velocity, mu, mu1, ac, *, modulus_ratio, n, pressure, residual="log", weights=None,
+            velocity_range=None, b_range=B_RANGE, vc_bounds=VC_BOUNDS, grid_per_decade=20, min_points=5,
+            min_signal=2.0, level=0.95):
+    """Fit b, tau0 and v_c to dry friction alone by profiling b (THEORY.md §8).
+
+    The profile of b (:func:`profile_b`, tau0 and v_c solved inside) gives
+    the start and a profile-likelihood interval; lmfit refines all three
+    parameters on the dry residuals and gives the covariance.  b is flagged
+    ``b_not_identifiable`` (values kept) when its profile interval reaches
+    an end of ``b_range``, the best b lies at a bound, or the interval spans
+    more than a factor :data:`B_SPREAD`.
+
+    Parameters
+    ----------
+    velocity, mu, mu1, ac : ndarray, shape (N,)
+        Velocity [m/s], measured dry friction, mu_Hys(b = 1), A_c/A0.
+    modulus_ratio, n : float
+        E_inf/E0 and n from DMA (Eqs. 16, 17; not fitted).
+    pressure : float or ndarray, shape (N,)
+        Nominal pressure [Pa].
+    b_range : (float, float)
+        Search range of b [1] (default 0.1 to 1000).
+    vc_bounds : (float, float)
+        Search range of v_c [m/s].
+    level : float
+        Confidence level of the profile interval of b.
+    residual, weights, velocity_range, grid_per_decade, min_points, min_signal
+        As in :func:`fit_adhesion`.
+
+    Returns
+    -------
+    (KernelFit, BProfile)
+        The fit over (b, tau0, log10_vc) and the profile of b (None when
+        there are too few points).
+    """
+    import lmfit
+
+    names = ["b", "tau0", "log10_vc"]
+    v = np.asarray(velocity, dtype=float)
+    llo, lhi = np.log10(check_vc_bounds(vc_bounds))
+    mask, w = prepare(v, mu, mu1, ac, weights=weights, velocity_range=velocity_range, residual=residual)
+    mask &= np.asarray(ac, dtype=float) > 0
+    ndata = int(mask.sum())
+    need = max(min_points, 4)
+    if ndata < need:
+        return empty(names, FLAG_TOO_FEW_POINTS, f"dry-only fit of b, tau0, vc: {ndata} usable point(s), at least "
+                     f"{need} needed; widen the velocity range or add measurements.", mask, residual, ndata, v), None
+    vm, ym, x, a, wm = v[mask], np.asarray(mu, float)[mask], np.asarray(mu1, float)[mask], \
+        np.asarray(ac, float)[mask], w[mask]
+    pm = np.broadcast_to(np.asarray(pressure, dtype=float), v.shape)[mask] if np.ndim(pressure) else float(pressure)
+    prof = profile_b(b_grid(b_range), vm, ym, x, a, modulus_ratio=modulus_ratio, n=n, pressure=pm, weights=wm,
+                     residual=residual, vc_bounds=vc_bounds, grid_per_decade=grid_per_decade)
+    k = int(np.nanargmin(prof.chisqr))
+    if not prof.tau0[k] > 0:
+        return empty(names, FLAG_NO_ADHESION_SIGNAL, "dry-only fit: the best fit has no adhesion (tau0 = 0); the "
+                     "data look like hysteresis friction alone: fit them as wet.", mask, residual, ndata, v), prof
+
+    def resid(p):
+        model = p["b"].value * x + p["tau0"].value * adhesion_basis(vm, a, 10.0 ** p["log10_vc"].value,
+                                                                    modulus_ratio, n, pm)
+        return residuals(ym, model, wm, residual)
+
+    params = lmfit.Parameters()
+    params.add("b", value=float(prof.b[k]), min=float(b_range[0]), max=float(b_range[1]))
+    params.add("tau0", value=float(prof.tau0[k]), min=0.0)
+    params.add("log10_vc", value=float(np.clip(prof.log10_vc[k], llo, lhi)), min=llo, max=lhi)
+    params.add("vc", expr="10**log10_vc")
+    out = finish(names, minimize(resid, params), mask, v, residual)
+    check_bounds(out, "log10_vc", llo, lhi, rel=1e-4)
+    chi_min = min(out.chisqr, float(prof.chisqr[k])) if np.isfinite(out.chisqr) else float(prof.chisqr[k])
+    prof.lower, prof.upper, closed = profile_interval(prof, chi_min, ndata - 3, level)
+    _check_b_identified(out, prof, closed, b_range)
+    return _signal_or_blank(out, names, min_signal), prof
+
+
+def _check_b_identified(out: KernelFit, prof: BProfile, closed: bool, b_range) -> None:
+    b = out.values["b"]
+    at_edge = not (b_range[0] * 1.001 < b < b_range[1] / 1.001)
+    spread = prof.upper / prof.lower if closed else np.inf
+    if at_edge or not closed or spread > B_SPREAD:
+        where = (f"its {100 * 0.95:.0f} % profile interval [{prof.lower:.3g}, {prof.upper:.3g}]"
+                 if closed else f"its profile does not close inside b_range {tuple(b_range)}")
+        out.note(FLAG_B_NOT_IDENTIFIABLE,
+                 f"b = {b:.3g} is not identified by the dry data alone ({where}{'; b at a bound' if at_edge else ''}): "
+                 "measure wet friction, give b=..., or add velocities on both sides of the adhesion peak.")
+
+
+__all__ = ["BProfile", "profile_b", "profile_interval", "fit_dry", "b_grid", "B_RANGE", "B_SPREAD"]
