@@ -17,7 +17,7 @@ import numpy as np
 from scipy import stats
 
 from .dry import VC_BOUNDS, _signal_or_blank, check_vc_bounds, log10_vc_grid, profile_tau0, refine_profile
-from .flags import FLAG_B_NOT_IDENTIFIABLE, FLAG_NO_ADHESION_SIGNAL, FLAG_TOO_FEW_POINTS
+from .flags import FATAL_FLAGS, FLAG_B_NOT_IDENTIFIABLE, FLAG_NO_ADHESION_SIGNAL, FLAG_TOO_FEW_POINTS
 from .kernelfit import KernelFit, check_bounds, empty, finish, minimize, prepare
 from .model import adhesion_basis, residuals
 
@@ -53,15 +53,21 @@ class BProfile:
     upper: float = np.nan
 
 
-def b_grid(b_range=B_RANGE, per_decade=10):
+def b_grid(b_range=B_RANGE, per_decade=20):
     """Log-spaced grid of b over ``b_range`` (at least 11 points)."""
     lo, hi = np.log10(b_range[0]), np.log10(b_range[1])
     return np.logspace(lo, hi, max(int(np.ceil((hi - lo) * per_decade)) + 1, 11))
 
 
 def profile_b(b_values, velocity, mu, mu1, ac, *, modulus_ratio, n, pressure, weights=None, residual="log",
-              vc_bounds=VC_BOUNDS, grid_per_decade=20):
-    """Profile of the dry objective over b (tau0 in closed form, v_c on a grid then Brent), THEORY.md §8.
+              vc_bounds=VC_BOUNDS, grid_per_decade=20, exact=False):
+    """Profile of the dry objective over b (tau0 in closed form, v_c on a grid), THEORY.md §8.
+
+    At each b, tau0 is the closed-form least-squares value for each v_c of
+    the log10 v_c grid (residuals weighted by 1/mu for log residuals, their
+    first-order equivalent); the best grid point is refined by a parabola
+    through its neighbours (``exact=True``: bounded Brent) and the objective
+    is evaluated there in the fit's own residual metric.
 
     Parameters
     ----------
@@ -83,48 +89,74 @@ def profile_b(b_values, velocity, mu, mu1, ac, *, modulus_ratio, n, pressure, we
     w = np.ones_like(y) if weights is None else np.asarray(weights, dtype=float)
     wp = w / y if residual == "log" else w
     grid = log10_vc_grid(vc_bounds, grid_per_decade)
-    bs = np.asarray(b_values, dtype=float)
-    beta = adhesion_basis(v[None, :], a[None, :], 10.0 ** grid[:, None], modulus_ratio, n, pressure)   # (g, N)
-    w2 = wp ** 2
+    bs = np.atleast_1d(np.asarray(b_values, dtype=float))
     target = y[None, :] - bs[:, None] * x[None, :]                                                      # (k, N)
-    stb = (target * w2) @ beta.T                                                                        # (k, g)
-    sbb = np.sum(w2 * beta * beta, axis=1)                                                              # (g,)
-    stt = np.sum(w2 * target * target, axis=1)                                                          # (k,)
-    ssr = np.where(stb > 0, stt[:, None] - stb ** 2 / sbb, stt[:, None])                                # tau0 >= 0
-    tau0, lv, chi = np.empty(bs.size), np.empty(bs.size), np.empty(bs.size)
-    for i, b in enumerate(bs):
-        tau0[i], lv[i], _, _ = refine_profile(grid, ssr[i], v, target[i], a, modulus_ratio, n, pressure, wp)
-        tau0[i] = max(tau0[i], 0.0)
-        model = b * x + tau0[i] * adhesion_basis(v, a, 10.0 ** lv[i], modulus_ratio, n, pressure)
-        chi[i] = np.sum(residuals(y, model, w, residual) ** 2)
+    if exact:
+        lv = np.empty(bs.size)
+        for i in range(bs.size):
+            ssr_i = profile_tau0(grid, v, target[i], a, modulus_ratio, n, pressure, wp)[1]
+            lv[i] = refine_profile(grid, ssr_i, v, target[i], a, modulus_ratio, n, pressure, wp)[1]
+    else:
+        lv = _grid_minimum(grid, _ssr_grid(grid, v, target, a, modulus_ratio, n, pressure, wp))
+    beta = adhesion_basis(v[None, :], a[None, :], 10.0 ** lv[:, None], modulus_ratio, n, pressure)      # (k, N)
+    w2 = wp ** 2
+    tau0 = np.maximum(np.sum(w2 * beta * target, axis=1) / np.sum(w2 * beta * beta, axis=1), 0.0)
+    model = bs[:, None] * x[None, :] + tau0[:, None] * beta
+    chi = np.sum(residuals(y[None, :], model, w[None, :], residual) ** 2, axis=1)
     return BProfile(b=bs, chisqr=chi, tau0=tau0, log10_vc=lv)
 
 
-def profile_interval(profile, chisqr_min, dof, level=0.95):
-    """Profile-likelihood interval of b: chi2(b) <= chi2_min (1 + F(1, dof; level) / dof), log-interpolated.
+def _ssr_grid(grid, v, target, a, modulus_ratio, n, pressure, wp):
+    """Residual sum of squares over (b, log10 v_c) with tau0 >= 0 profiled out, shape (k, g)."""
+    beta = adhesion_basis(v[None, :], a[None, :], 10.0 ** grid[:, None], modulus_ratio, n, pressure)   # (g, N)
+    w2 = wp ** 2
+    stb = (target * w2) @ beta.T
+    sbb = np.sum(w2 * beta * beta, axis=1)
+    stt = np.sum(w2 * target * target, axis=1)
+    return np.where(stb > 0, stt[:, None] - stb ** 2 / sbb, stt[:, None])
 
-    Returns (lower, upper, closed): ``closed`` is False when the profile does
-    not rise above the threshold on one side inside the grid.
+
+def _grid_minimum(grid, ssr):
+    """log10 v_c of the minimum of each row: the grid minimum refined by a parabola through its neighbours."""
+    i = np.clip(np.argmin(ssr, axis=1), 1, grid.size - 2)
+    rows = np.arange(ssr.shape[0])
+    f0, f1, f2 = ssr[rows, i - 1], ssr[rows, i], ssr[rows, i + 1]
+    den = f0 - 2 * f1 + f2
+    step = grid[1] - grid[0]
+    shift = np.where(den > 0, 0.5 * (f0 - f2) / np.where(den > 0, den, 1.0), 0.0)
+    return grid[i] + np.clip(shift, -1.0, 1.0) * step
+
+
+def profile_interval(chisqr_of, b_hat, chisqr_min, dof, b_range, level=0.95):
+    """Profile-likelihood interval of b: where chi2(b) <= chi2_min (1 + F(1, dof; level) / dof).
+
+    ``chisqr_of(b)`` is the profiled objective at one b.  Each end is found
+    by Brent's method between ``b_hat`` and the first point of a log grid
+    outward where the profile exceeds the threshold.
+
+    Returns (lower, upper, closed): an end that does not rise above the
+    threshold inside ``b_range`` is NaN and ``closed`` is False.
     """
-    if dof <= 0 or not np.isfinite(chisqr_min):
+    from scipy.optimize import brentq
+
+    if dof <= 0 or not np.isfinite(chisqr_min) or not np.isfinite(b_hat):
         return np.nan, np.nan, False
     limit = chisqr_min * (1.0 + stats.f.ppf(level, 1, dof) / dof)
-    inside = profile.chisqr <= limit
-    if not inside.any():
-        inside[int(np.nanargmin(profile.chisqr))] = True
-    idx = np.flatnonzero(inside)
-    i, j = idx[0], idx[-1]
-    lb = np.log(profile.b)
 
-    def cross(k_in, k_out):
-        c_in, c_out = profile.chisqr[k_in], profile.chisqr[k_out]
-        t = (limit - c_in) / (c_out - c_in) if c_out != c_in else 0.0
-        return float(np.exp(lb[k_in] + t * (lb[k_out] - lb[k_in])))
+    def excess(lb):
+        return chisqr_of(float(np.exp(lb))) - limit
 
-    closed = i > 0 and j < profile.b.size - 1
-    lower = cross(i, i - 1) if i > 0 else np.nan
-    upper = cross(j, j + 1) if j < profile.b.size - 1 else np.nan
-    return lower, upper, closed
+    ends = []
+    for edge in (b_range[0], b_range[1]):
+        steps = np.linspace(np.log(b_hat), np.log(edge), 25)[1:]
+        inner, end = np.log(b_hat), np.nan
+        for lb in steps:
+            if excess(lb) > 0:
+                end = float(np.exp(brentq(excess, inner, lb, xtol=1e-4))) if excess(inner) < 0 else float(np.exp(inner))
+                break
+            inner = lb
+        ends.append(end)
+    return ends[0], ends[1], bool(np.all(np.isfinite(ends)))
 
 
 def fit_dry(velocity, mu, mu1, ac, *, modulus_ratio, n, pressure, residual="log", weights=None,
@@ -197,17 +229,26 @@ def fit_dry(velocity, mu, mu1, ac, *, modulus_ratio, n, pressure, residual="log"
     out = finish(names, minimize(resid, params), mask, v, residual)
     check_bounds(out, "log10_vc", llo, lhi, rel=1e-4)
     chi_min = min(out.chisqr, float(prof.chisqr[k])) if np.isfinite(out.chisqr) else float(prof.chisqr[k])
-    prof.lower, prof.upper, closed = profile_interval(prof, chi_min, ndata - 3, level)
-    _check_b_identified(out, prof, closed, b_range)
-    return _signal_or_blank(out, names, min_signal), prof
+
+    def chisqr_of(b):
+        return float(profile_b([b], vm, ym, x, a, modulus_ratio=modulus_ratio, n=n, pressure=pm, weights=wm,
+                               residual=residual, vc_bounds=vc_bounds, grid_per_decade=grid_per_decade,
+                               exact=True).chisqr[0])
+
+    prof.lower, prof.upper, closed = profile_interval(chisqr_of, out.values["b"], chi_min, ndata - 3, b_range, level)
+    _check_b_identified(out, prof, closed, b_range, level)
+    out = _signal_or_blank(out, names, min_signal)
+    if out.flag & FATAL_FLAGS and not out.flag & FLAG_B_NOT_IDENTIFIABLE:
+        out.note(FLAG_B_NOT_IDENTIFIABLE, "b, tau0 and vc are not separately identified by these dry data.")
+    return out, prof
 
 
-def _check_b_identified(out: KernelFit, prof: BProfile, closed: bool, b_range) -> None:
+def _check_b_identified(out: KernelFit, prof: BProfile, closed: bool, b_range, level) -> None:
     b = out.values["b"]
     at_edge = not (b_range[0] * 1.001 < b < b_range[1] / 1.001)
     spread = prof.upper / prof.lower if closed else np.inf
     if at_edge or not closed or spread > B_SPREAD:
-        where = (f"its {100 * 0.95:.0f} % profile interval [{prof.lower:.3g}, {prof.upper:.3g}]"
+        where = (f"its {100 * level:.0f} % profile interval [{prof.lower:.3g}, {prof.upper:.3g}]"
                  if closed else f"its profile does not close inside b_range {tuple(b_range)}")
         out.note(FLAG_B_NOT_IDENTIFIABLE,
                  f"b = {b:.3g} is not identified by the dry data alone ({where}{'; b at a bound' if at_edge else ''}): "
