@@ -7,6 +7,8 @@ the profile optimum and gives the covariance.
 
 from __future__ import annotations
 
+import dataclasses
+
 import numpy as np
 from scipy import optimize
 
@@ -17,6 +19,24 @@ from .model import LN10, adhesion_basis, jacobian_dry, residuals
 
 #: default search interval of v_c [m/s]: far below laboratory speeds up to tyre speeds
 VC_BOUNDS = (1e-9, 100.0)
+
+
+@dataclasses.dataclass(frozen=True)
+class DryPoints:
+    """The usable dry points of one case and the DMA constants of its adhesion term."""
+
+    v: np.ndarray
+    y: np.ndarray
+    x: np.ndarray
+    a: np.ndarray
+    w: np.ndarray
+    pressure: object
+    modulus_ratio: float
+    n: float
+
+    def model(self, b, tau0, lv):
+        """b mu1 + tau0 beta(v; 10**lv) at the points."""
+        return b * self.x + tau0 * adhesion_basis(self.v, self.a, 10.0 ** lv, self.modulus_ratio, self.n, self.pressure)
 
 
 def profile_tau0(log10_vc, velocity, y, ac, modulus_ratio, n, pressure, weights=None):
@@ -164,7 +184,7 @@ def fit_adhesion(velocity, mu, mu1, ac, *, b, modulus_ratio, n, pressure, residu
     params.add("vc", expr="10**log10_vc")
     out = finish(names, minimize(resid, params), mask, v, residual)
     if b_stderr is not None and np.isfinite(b_stderr) and b_stderr > 0 and np.all(np.isfinite(out.covariance)):
-        propagate_b(out, vm, x, a, wm, ym, b, b_stderr, modulus_ratio, n, pm, residual)
+        propagate_b(out, DryPoints(vm, ym, x, a, wm, pm, modulus_ratio, n), b, b_stderr, residual)
     check_bounds(out, "log10_vc", llo, lhi, rel=1e-4)
     if grid_bound and not out.flag & FLAG_AT_BOUND:
         out.note(FLAG_AT_BOUND, f"the tau0 profile has its minimum at the end of vc_bounds {tuple(vc_bounds)} m/s; "
@@ -186,14 +206,13 @@ def _signal_or_blank(out, names, min_signal):
     return out
 
 
-def propagate_b(out, vm, x, a, wm, ym, b, b_stderr, modulus_ratio, n, pressure, residual):
+def propagate_b(out, pts: DryPoints, b, b_stderr, residual):
     """Add the b uncertainty to cov(tau0, log10_vc): cov += s s^T var_b with s = d(theta)/d(b)."""
     tau0, lv = out.values["tau0"], out.values["log10_vc"]
-    jac = jacobian_dry(vm, x, a, b, tau0, lv, modulus_ratio, n, pressure)
+    jac = jacobian_dry(pts.v, pts.x, pts.a, b, tau0, lv, pts.modulus_ratio, pts.n, pts.pressure)
     if residual == "log":
-        mu = b * x + tau0 * adhesion_basis(vm, a, 10.0 ** lv, modulus_ratio, n, pressure)
-        jac = jac / mu[:, None]
-    jac = jac * wm[:, None]
+        jac = jac / pts.model(b, tau0, lv)[:, None]
+    jac = jac * pts.w[:, None]
     jt, gb = jac[:, 1:], jac[:, 0]
     try:
         sens = np.linalg.solve(jt.T @ jt, jt.T @ gb)
@@ -213,4 +232,4 @@ def propagate_b(out, vm, x, a, wm, ym, b, b_stderr, modulus_ratio, n, pressure, 
     return out
 
 
-__all__ = ["profile_tau0", "fit_adhesion", "VC_BOUNDS"]
+__all__ = ["profile_tau0", "fit_adhesion", "VC_BOUNDS", "DryPoints"]

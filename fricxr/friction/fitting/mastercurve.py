@@ -72,7 +72,8 @@ def friction_master_curve(mu, shifts, reference_temperature=None):
     >>> v = np.logspace(-4, -1, 4)
     >>> mu = schema.friction(v, np.ones((2, 4)), dims=("temperature", "velocity"),
     ...                      coords={"temperature": [20.0, 40.0]})
-    >>> shifts = xr.Dataset({"log_aT": ("temperature", [0.0, -2.5])}, coords={"temperature": [20.0, 40.0]},
+    >>> shifts = xr.Dataset({"log_aT": ("temperature", [0.0, -2.5], {"units": "1"})},
+    ...                     coords={"temperature": ("temperature", [20.0, 40.0], {"units": "degC"})},
     ...                     attrs={"reference_temperature": 20.0})
     >>> mc = friction_master_curve(mu, shifts)
     >>> np.log10(mc["velocity"].values).round(1).tolist()

@@ -16,7 +16,7 @@ import dataclasses
 import numpy as np
 from scipy import stats
 
-from .dry import VC_BOUNDS, _signal_or_blank, check_vc_bounds, log10_vc_grid, profile_tau0, refine_profile
+from .dry import VC_BOUNDS, DryPoints, _signal_or_blank, check_vc_bounds, log10_vc_grid, profile_tau0, refine_profile
 from .flags import FATAL_FLAGS, FLAG_B_NOT_IDENTIFIABLE, FLAG_NO_ADHESION_SIGNAL, FLAG_TOO_FEW_POINTS
 from .kernelfit import KernelFit, check_bounds, empty, finish, minimize, prepare
 from .model import adhesion_basis, residuals
@@ -211,8 +211,9 @@ def fit_dry(velocity, mu, mu1, ac, *, modulus_ratio, n, pressure, residual="log"
     pm = np.broadcast_to(np.asarray(pressure, dtype=float), v.shape)[mask] if np.ndim(pressure) else float(pressure)
     prof = profile_b(b_grid(b_range), vm, ym, x, a, modulus_ratio=modulus_ratio, n=n, pressure=pm, weights=wm,
                      residual=residual, vc_bounds=vc_bounds, grid_per_decade=grid_per_decade)
-    k = int(np.nanargmin(prof.chisqr))
-    if not prof.tau0[k] > 0:
+    pts = DryPoints(vm, ym, x, a, wm, pm, modulus_ratio, n)
+    start = _start(prof, pts, residual, log10_vc_grid(vc_bounds, 2 * grid_per_decade), b_range)
+    if start is None:
         return empty(names, FLAG_NO_ADHESION_SIGNAL, "dry-only fit: the best fit has no adhesion (tau0 = 0); the "
                      "data look like hysteresis friction alone: fit them as wet.", mask, residual, ndata, v), prof
 
@@ -222,13 +223,13 @@ def fit_dry(velocity, mu, mu1, ac, *, modulus_ratio, n, pressure, residual="log"
         return residuals(ym, model, wm, residual)
 
     params = lmfit.Parameters()
-    params.add("b", value=float(prof.b[k]), min=float(b_range[0]), max=float(b_range[1]))
-    params.add("tau0", value=float(prof.tau0[k]), min=0.0)
-    params.add("log10_vc", value=float(np.clip(prof.log10_vc[k], llo, lhi)), min=llo, max=lhi)
+    params.add("b", value=start[0], min=float(b_range[0]), max=float(b_range[1]))
+    params.add("tau0", value=start[1], min=0.0)
+    params.add("log10_vc", value=float(np.clip(start[2], llo, lhi)), min=llo, max=lhi)
     params.add("vc", expr="10**log10_vc")
     out = finish(names, minimize(resid, params), mask, v, residual)
     check_bounds(out, "log10_vc", llo, lhi, rel=1e-4)
-    chi_min = min(out.chisqr, float(prof.chisqr[k])) if np.isfinite(out.chisqr) else float(prof.chisqr[k])
+    chi_min = np.nanmin([out.chisqr, np.nanmin(prof.chisqr)])
 
     def chisqr_of(b):
         return float(profile_b([b], vm, ym, x, a, modulus_ratio=modulus_ratio, n=n, pressure=pm, weights=wm,
@@ -241,6 +242,44 @@ def fit_dry(velocity, mu, mu1, ac, *, modulus_ratio, n, pressure, residual="log"
     if out.flag & FATAL_FLAGS and not out.flag & FLAG_B_NOT_IDENTIFIABLE:
         out.note(FLAG_B_NOT_IDENTIFIABLE, "b, tau0 and vc are not separately identified by these dry data.")
     return out, prof
+
+
+def linear_start(velocity, y, x, a, *, modulus_ratio, n, pressure, weights, vc_grid):
+    """(b, tau0, log10_vc) minimising the weighted squares over a log10 v_c grid, (b, tau0) in closed form.
+
+    For fixed v_c the dry model b mu1 + tau0 beta is linear in (b, tau0):
+    the 2 x 2 normal equations are solved at every grid point (b > 0,
+    tau0 > 0 required), so the global minimum over v_c is found on the grid.
+    Returns None when no grid point has b > 0 and tau0 > 0.
+    """
+    beta = adhesion_basis(velocity[None, :], a[None, :], 10.0 ** vc_grid[:, None], modulus_ratio, n, pressure)
+    w2 = weights ** 2
+    sxx, sxy, syy = np.sum(w2 * x * x), np.sum(w2 * x * y), np.sum(w2 * y * y)
+    sxb, sbb, sby = beta @ (w2 * x), np.sum(w2 * beta * beta, axis=1), beta @ (w2 * y)
+    det = sxx * sbb - sxb ** 2
+    with np.errstate(divide="ignore", invalid="ignore"):
+        b = (sbb * sxy - sxb * sby) / det
+        t = (sxx * sby - sxb * sxy) / det
+    ssr = np.where((b > 0) & (t > 0) & (det > 0), syy - b * sxy - t * sby, np.inf)
+    if not np.isfinite(ssr).any():
+        return None
+    i = int(np.argmin(ssr))
+    return float(b[i]), float(t[i]), float(vc_grid[i])
+
+
+def _start(prof, pts: DryPoints, residual, vc_grid, b_range):
+    """The better start of the b profile and of the linear (b, tau0) profile over v_c, by the fit's objective."""
+    starts = []
+    k = int(np.nanargmin(prof.chisqr))
+    if prof.tau0[k] > 0:
+        starts.append((float(prof.b[k]), float(prof.tau0[k]), float(prof.log10_vc[k])))
+    lin = linear_start(pts.v, pts.y, pts.x, pts.a, modulus_ratio=pts.modulus_ratio, n=pts.n, pressure=pts.pressure,
+                       weights=pts.w / pts.y if residual == "log" else pts.w, vc_grid=vc_grid)
+    if lin is not None and b_range[0] <= lin[0] <= b_range[1]:
+        starts.append(lin)
+    if not starts:
+        return None
+    return min(starts, key=lambda s: float(np.sum(residuals(pts.y, pts.model(*s), pts.w, residual) ** 2)))
 
 
 def _check_b_identified(out: KernelFit, prof: BProfile, closed: bool, b_range, level) -> None:
