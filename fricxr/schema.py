@@ -145,6 +145,11 @@ VARIABLES: dict[str, tuple[str, str]] = {
     # --- io additions (readers and archives)
     # --- friction model additions (simulate)
     # --- fit additions (friction fits)
+    "b_grid": ("1", "grid of the excitation-depth factor b of the profile"),
+    "b_profile_chisqr": ("1", "profile of b: chi-square with tau0 and v_c re-optimised at each b"),
+    "b_profile_lower": ("1", "lower limit of the profile-likelihood interval of b"),
+    "b_profile_upper": ("1", "upper limit of the profile-likelihood interval of b"),
+    "measured_velocity": ("m/s", "sliding velocity at which a friction master-curve point was measured"),
     # --- pipeline additions (demo, report)
 }
 

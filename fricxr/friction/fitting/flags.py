@@ -6,10 +6,7 @@ archived results still decode; new conditions are appended as new bits.
 
 from __future__ import annotations
 
-try:
-    from ...flags import Flags
-except ImportError:  # pragma: no cover - until the shared helper lands on main
-    from ._flags_compat import Flags
+from ...flags import Flags
 
 FIT_FLAGS = Flags("fit_flag", "fit quality flags", [
     "too_few_points",         # 1
@@ -39,7 +36,7 @@ FLAG_NOT_MOVED = FIT_FLAGS.bit("not_moved")
 FLAG_NONPOSITIVE_DATA = FIT_FLAGS.bit("nonpositive_data")
 
 #: bit -> name, in bit order (the ``flag_meanings`` of ``fit_flag``)
-FLAG_MEANINGS = {FIT_FLAGS.bit(name): name for name in FIT_FLAGS.names}
+FLAG_MEANINGS = {bit: name for name, bit in FIT_FLAGS.bits.items()}
 
 #: flags after which the parameter values are NaN (undeterminable)
 FATAL_FLAGS = FLAG_TOO_FEW_POINTS | FLAG_NO_ADHESION_SIGNAL | FLAG_AT_BOUND | FLAG_NO_DATA
@@ -47,7 +44,7 @@ FATAL_FLAGS = FLAG_TOO_FEW_POINTS | FLAG_NO_ADHESION_SIGNAL | FLAG_AT_BOUND | FL
 
 def flag_names(flag: int) -> list[str]:
     """Names of the bits set in a ``fit_flag`` value."""
-    return list(FIT_FLAGS.names_of(int(flag)))
+    return FIT_FLAGS.names_of(int(flag))
 
 
 __all__ = ["FIT_FLAGS", "FLAG_MEANINGS", "FATAL_FLAGS", "flag_names"] + [k for k in dir() if k.startswith("FLAG_")]

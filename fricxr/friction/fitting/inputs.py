@@ -14,23 +14,9 @@ CONDITIONS = ("wet", "dry")
 SHARED_DIMS = ("pressure",)
 
 
-def conform(obj, kind):
-    """``schema.conform`` (units converted, then validated); a local equivalent until it is on main."""
-    if hasattr(schema, "conform"):
-        return schema.conform(obj, kind)
-    return schema.validate(schema.to_canonical_units(obj), kind)  # pragma: no cover
-
-
-def check_parameter(name, value, *, allow=None):
-    """``schema.check_parameter`` (physical range, finite) as a float array; ModelError otherwise."""
-    if hasattr(schema, "check_parameter"):
-        return schema.check_parameter(name, value, allow=allow)
-    arr = np.asarray(value.values if isinstance(value, xr.DataArray) else value, dtype=float)  # pragma: no cover
-    ok = {"b": arr > 0, "tau0": arr > 0, "vc": arr > 0, "modulus_ratio": arr > 0, "n": (arr > 0) & (arr <= 0.5),
-          "m": (arr > 0) & (arr < 1), "pressure": arr > 0}.get(name, np.ones(arr.shape, bool))
-    if not np.all(np.isfinite(arr)) or not np.all(ok):
-        raise ModelError(f"{name} = {arr}: not finite or outside its physical range; give a physical {name}.")
-    return arr
+def check_parameter(name, value):
+    """:func:`fricxr.schema.check_parameter` in the context of the fit (ModelError naming the parameter)."""
+    return schema.check_parameter(name, value, what="fit")
 
 
 def as_measured(measured):
@@ -40,7 +26,7 @@ def as_measured(measured):
     if not isinstance(measured, xr.Dataset):
         raise FricxrTypeError(f"fit: measured must be an xarray Dataset with 'mu' over 'velocity', got "
                               f"{type(measured).__name__}.")
-    ds = conform(measured, "friction")
+    ds = schema.conform(measured, "friction")
     if "condition" not in ds.coords:
         raise SchemaError("fit: measured has no 'condition' coordinate; add one with "
                           "ds.expand_dims(condition=['wet']) (or 'dry').")

@@ -11,7 +11,7 @@ import numpy as np
 import xarray as xr
 
 from ...errors import FitError, FricxrTypeError
-from .inputs import conform
+from ...schema import conform
 
 
 def _shift_at(shifts, temperature, what):
