@@ -13,7 +13,30 @@ from __future__ import annotations
 
 import numpy as np
 
-__all__ = ["prony_moduli", "prony_complex_modulus"]
+__all__ = ["prony_kernels", "prony_moduli", "prony_complex_modulus", "decade_grid"]
+
+
+def prony_kernels(omega, tau):
+    """Kernel matrices of the storage and loss moduli of a Prony series (THEORY.md §11.2).
+
+    Returns ``(storage_kernel, loss_kernel)`` of shape (K, N) with
+    G'(w_k) = G_e + sum_i g_i S_ki and G''(w_k) = sum_i g_i L_ki, where
+    S = (w tau)^2/(1 + (w tau)^2) and L = w tau/(1 + (w tau)^2).
+    """
+    x = np.asarray(omega, dtype=float)[:, None] * np.asarray(tau, dtype=float)[None, :]
+    den = 1.0 / (1.0 + x * x)
+    return 1.0 - den, x * den
+
+
+def decade_grid(tau_min, tau_max, per_decade):
+    """Relaxation times 10^(k/per_decade) for every integer k covering [tau_min, tau_max] [s].
+
+    Grids of different compounds fitted with the same ``per_decade`` coincide
+    where they overlap, so their Prony series stack on one ``sample`` dim.
+    """
+    lo = np.floor(np.log10(tau_min) * per_decade + 1e-9)
+    hi = np.ceil(np.log10(tau_max) * per_decade - 1e-9)
+    return 10.0 ** (np.arange(lo, max(hi, lo + 1) + 1) / per_decade)
 
 
 def prony_moduli(omega, tau, g, ge, *, chunk: int = 2_000_000):
@@ -47,10 +70,7 @@ def prony_moduli(omega, tau, g, ge, *, chunk: int = 2_000_000):
         omega = omega[None]
     if tau.ndim == 1 and omega.ndim == 1:
         # shared relaxation times and frequencies: two matrix products for all materials
-        x = omega[:, None] * tau[None, :]
-        den = 1.0 / (1.0 + x * x)
-        loss_k = x * den
-        stor_k = 1.0 - den
+        stor_k, loss_k = prony_kernels(omega, tau)
         lead = np.broadcast_shapes(g.shape[:-1], ge.shape)
         g2 = np.broadcast_to(g, lead + g.shape[-1:]).reshape(-1, g.shape[-1])
         storage = (g2 @ stor_k.T).reshape(lead + omega.shape) + np.broadcast_to(ge, lead)[..., None]

@@ -9,7 +9,7 @@ from scipy.special import gamma
 
 from .. import schema
 from ..errors import FitError, SchemaError
-from .mastercurve import _poly_eval, evaluate, fit_polynomial, fit_prony
+from .representations import evaluate, fit_polynomial, fit_prony, polynomial_log_moduli
 
 
 def correction_factor(m):
@@ -88,7 +88,7 @@ def relaxation_spectrum(master, *, smoothing="prony", degree=8, per_decade=20, i
     logf = np.linspace(np.log10(fmin), np.log10(fmax), n)
     log_omega = logf + np.log10(2 * np.pi)
     if kind == "loglog_polynomial":
-        (ls, dls), _ = _poly_eval(rep, logf, derivative=True)
+        (ls, dls), _ = polynomial_log_moduli(rep, logf, derivative=True)
         S = 10.0 ** ls
     else:
         ev = evaluate(rep, 10.0 ** logf)
