@@ -2,13 +2,17 @@
 
 from __future__ import annotations
 
+import warnings
+from typing import NamedTuple
+
 import numpy as np
 import xarray as xr
 from scipy.signal import find_peaks
 from scipy.special import gamma
 
 from .. import schema
-from ..errors import FitError, SchemaError
+from ..errors import FitError, FitWarning, SchemaError
+from .common import log10_positive
 from .representations import evaluate, fit_polynomial, fit_prony, polynomial_log_moduli
 
 
@@ -42,8 +46,7 @@ def williams_ferry(log_omega, storage, dlog_storage, iterations=2):
     m = np.zeros_like(H)
     log_tau = -log_omega
     for _ in range(iterations):
-        with np.errstate(divide="ignore", invalid="ignore"):
-            logH = np.log10(np.where(H > 0, H, np.nan))
+        logH = log10_positive(H)
         m = -np.gradient(logH, log_tau, axis=-1)
         m = np.clip(np.nan_to_num(m, nan=0.0), -1.0 + 1e-6, 1.99)
         H = correction_factor(m) * base
@@ -134,38 +137,70 @@ def sliding_slopes(log_tau, log_h, width=1.0):
     return np.array(starts, dtype=int), np.array(slopes)
 
 
-def _flank_window(log_tau, log_h, prominence=0.1):
-    """MODEL.md 3.4 (i): one decade above the maximum to one decade before the next local minimum.
+def _smooth(y, log_tau, decades=0.25):
+    """Running mean of ``y`` over ``decades`` (the ripples of a discrete or noisy spectrum removed)."""
+    step = np.median(np.diff(log_tau))
+    w = max(1, int(round(0.5 * decades / step)))
+    pad = np.r_[np.full(w, y[0]), y, np.full(w, y[-1])]
+    return np.convolve(pad, np.ones(2 * w + 1) / (2 * w + 1), mode="valid")
 
-    Without a local minimum (a flank that runs into a slowly falling terminal
-    tail) the "onset of the minimum" is taken as the knee of largest upward
-    curvature of log H.
-    Local extrema shallower than ``prominence`` decades (ripples of a
-    discrete or noisy spectrum) are ignored.
+
+class FlankWindow(NamedTuple):
+    """The default flank window [log10 s] and how its end was found."""
+
+    lo: float
+    hi: float
+    end: str        #: 'minimum', 'knee' or 'data end'
+
+
+def _flank_window(log_tau, log_h, width=1.0, prominence=0.1):
+    """THEORY.md §3.4 (i), A14: one decade above the maximum to one decade before the next minimum.
+
+    Extrema are found on the spectrum smoothed over a quarter decade and
+    shallower than ``prominence`` decades are ignored.  Minima that would
+    leave a window shorter than ``width`` are skipped (ripples just after the
+    maximum).  Without such a minimum, the flank ends one decade before its
+    knee into a terminal tail (the largest upward curvature, when clear), or
+    half a decade before the end of the data.  Raises FitError, saying why,
+    when no window of ``width`` decades fits.
     """
-    y = np.where(np.isfinite(log_h), log_h, np.nanmin(log_h))
+    finite = np.isfinite(log_h)
+    if finite.sum() < 5:
+        raise FitError(f"spectrum_slope: only {int(finite.sum())} positive spectrum values; the flank slope needs "
+                       "a relaxation spectrum over several decades.")
+    y = _smooth(np.where(finite, log_h, np.nanmin(log_h)), log_tau)
     peaks, _ = find_peaks(np.r_[-np.inf, y, -np.inf], prominence=prominence)
     k = int(peaks[np.argmax(y[peaks - 1])] - 1) if peaks.size else int(np.argmax(y))
     lo = log_tau[k] + 1.0
     minima, _ = find_peaks(-y[k:], prominence=prominence)
-    if minima.size:
-        return lo, log_tau[k + minima[0]] - 1.0
-    # no minimum: the flank ends where it bends into the terminal plateau, i.e. at
-    # the largest upward curvature of log H beyond the window start (its "onset")
-    after = log_tau > lo
-    if after.sum() < 5:
-        return lo, log_tau[-1]
-    step = np.median(np.diff(log_tau))
-    w = max(1, int(round(0.25 / step)))
-    ys = np.convolve(y, np.ones(2 * w + 1) / (2 * w + 1), mode="same")
-    curv = np.gradient(np.gradient(ys, log_tau), log_tau)
-    idx = np.flatnonzero(after)[w:-w] if after.sum() > 2 * w + 2 else np.flatnonzero(after)
-    knee = idx[int(np.argmax(curv[idx]))]
-    return lo, log_tau[knee] - 1.0
+    for j in minima:
+        if log_tau[k + j] - 1.0 - lo >= width - 1e-9:
+            return FlankWindow(lo, log_tau[k + j] - 1.0, "minimum")
+    room = log_tau[-1] - lo
+    if room < width + 0.5 - 1e-9:
+        raise FitError(
+            f"spectrum_slope: no flank window of width={width} decades: the spectrum maximum is at tau = "
+            f"{10 ** log_tau[k]:.3g} s and the data end at {10 ** log_tau[-1]:.3g} s, leaving {max(room, 0):.2f} "
+            f"decades after the window start (one decade above the maximum){' before a minimum' if minima.size else ''}. "
+            "Extend the master curve to longer times (warmer isotherms / lower frequencies), or give "
+            "window=(tau_min, tau_max) [s] or a smaller width.")
+    broad = y
+    curv = np.gradient(np.gradient(broad, log_tau), log_tau)
+    candidates, _ = find_peaks(curv, height=0.5)
+    for knee in candidates[np.argsort(-curv[candidates])]:          # the sharpest knee first
+        t = log_tau[knee]
+        span = min(1.0, log_tau[-1] - t)
+        if t - 1.0 - lo < width - 1e-9 or span < 0.3:
+            continue
+        before = np.interp(t - 1.0, log_tau, broad) - broad[knee]           # fall over the decade before
+        after = (broad[knee] - np.interp(t + span, log_tau, broad)) / span   # and per decade after
+        if before > 0 and after < before:                                    # a knee into a flatter tail
+            return FlankWindow(lo, t - 1.0, "knee")
+    return FlankWindow(lo, log_tau[-1] - 0.5, "data end")
 
 
 def spectrum_slope(spectrum, *, window=None, width=1.0) -> xr.DataArray:
-    """Flank slope m of the relaxation spectrum (MODEL.md 3.4, A14).
+    """Flank slope m of the relaxation spectrum (THEORY.md §3.4, A14).
 
     The largest negative least-squares slope of log H vs log tau in sliding
     windows ``width`` decades wide inside the flank window.
@@ -176,49 +211,80 @@ def spectrum_slope(spectrum, *, window=None, width=1.0) -> xr.DataArray:
         From :func:`relaxation_spectrum` (``relaxation_spectrum`` over ``relaxation_time``).
     window : (float, float), optional
         Flank window [s]; default from one decade above the spectrum maximum
-        to one decade before the first local minimum after it.
+        to one decade before the first local minimum after it (or its knee
+        into a terminal tail, or the end of the data); see ``window_end``.
     width : float
         Width of the sliding windows [decades].
 
     Returns
     -------
     xarray.DataArray
-        ``m`` over the extra dims; attrs ``window_min``, ``window_max`` [s]
-        and ``steepest_window`` (tau range [s] of the steepest sliding window,
-        flattened pairs when there are several cases).
+        ``m`` over the extra dims with the boolean coordinate
+        ``outside_range`` (m outside (0, 1), with a FitWarning); attrs
+        ``window_min``, ``window_max`` [s], ``window_end`` (how the default
+        window ended) and ``steepest_window`` (tau range [s] of the steepest
+        sliding window, flattened pairs when there are several cases).
+
+    Raises
+    ------
+    FitError
+        When no window of ``width`` decades fits, saying why.
     """
     H = spectrum["relaxation_spectrum"] if isinstance(spectrum, xr.Dataset) else spectrum
-    if "relaxation_time" not in H.dims:
+    if not isinstance(H, xr.DataArray) or "relaxation_time" not in H.dims:
         raise SchemaError("spectrum_slope: expected a spectrum over 'relaxation_time' (from relaxation_spectrum).")
+    width = float(width)
+    if not (np.isfinite(width) and width > 0):
+        raise SchemaError(f"spectrum_slope: width={width!r}; give a positive window width [decades].")
+    if window is not None:
+        window = tuple(float(v) for v in schema.check_parameter("relaxation_time", np.asarray(window, float),
+                                                                 what="spectrum_slope: window"))
+        if not window[0] < window[1]:
+            raise SchemaError(f"spectrum_slope: window={window}; give (tau_min, tau_max) with tau_min < tau_max [s].")
     H = H.sortby("relaxation_time").transpose(..., "relaxation_time")
     log_tau = np.log10(H["relaxation_time"].values)
     extra = [d for d in H.dims if d != "relaxation_time"]
-    vals = H.values.reshape(-1, log_tau.size)
-    ms, wins = [], []
-    for row in vals:
-        with np.errstate(divide="ignore", invalid="ignore"):
-            lh = np.log10(np.where(row > 0, row, np.nan))
-        lo, hi = (np.log10(window[0]), np.log10(window[1])) if window is not None else _flank_window(log_tau, lh)
-        sel = (log_tau >= lo - 1e-9) & (log_tau <= hi + 1e-9)
-        if hi - lo < width - 1e-9 or sel.sum() < 3:
-            raise FitError(f"spectrum_slope: the flank window [{10 ** lo:.3g}, {10 ** hi:.3g}] s is shorter than "
-                           f"width={width} decades; give window=(tau_min, tau_max) or a smaller width, or extend "
-                           "the master curve.")
+    ms, wins, ends = [], [], []
+    for row in H.values.reshape(-1, log_tau.size):
+        lh = log10_positive(row)
+        fw = FlankWindow(np.log10(window[0]), np.log10(window[1]), "given") if window is not None \
+            else _flank_window(log_tau, lh, width)
+        sel = (log_tau >= fw.lo - 1e-9) & (log_tau <= fw.hi + 1e-9)
+        if fw.hi - fw.lo < width - 1e-9 or sel.sum() < 3:
+            raise FitError(f"spectrum_slope: the window [{10 ** fw.lo:.3g}, {10 ** fw.hi:.3g}] s spans "
+                           f"{fw.hi - fw.lo:.2f} decades, less than width={width}; give a wider window or a "
+                           "smaller width.")
         starts, slopes = sliding_slopes(log_tau[sel], lh[sel], width)
         if slopes.size == 0:
-            raise FitError("spectrum_slope: no complete sliding window inside the flank window.")
+            raise FitError("spectrum_slope: no complete sliding window with three finite points inside the flank "
+                           "window; give a wider window or a smaller width.")
         k = int(np.argmax(-slopes))
         ms.append(float(-slopes[k]))
         t0 = log_tau[sel][starts[k]]
-        wins.append((10 ** lo, 10 ** hi, 10 ** t0, 10 ** (t0 + width)))
+        wins.append((10 ** fw.lo, 10 ** fw.hi, 10 ** t0, 10 ** (t0 + width)))
+        ends.append(fw.end)
     shape = [H.sizes[d] for d in extra]
     m = xr.DataArray(np.array(ms).reshape(shape), dims=extra, coords={d: H[d] for d in extra if d in H.coords})
     m = schema.set_attrs(m.rename("m"), "m", width=width)
-    m.attrs["window_min"] = float(min(w[0] for w in wins))
-    m.attrs["window_max"] = float(max(w[1] for w in wins))
+    m.attrs.update(window_min=float(min(w[0] for w in wins)), window_max=float(max(w[1] for w in wins)),
+                   window_end=ends[0] if len(set(ends)) == 1 else ",".join(ends))
     steep = [(w[2], w[3]) for w in wins]
     m.attrs["steepest_window"] = [float(v) for v in steep[0]] if len(steep) == 1 else [float(v) for w in steep for v in w]
-    return m
+    return _range_flag(m, "m", (0.0, 1.0), "the flank slope of THEORY.md §3.4 lies in (0, 1); check the window")
+
+
+def _range_flag(da, name, bounds, hint, upper_closed=False):
+    """Attach the boolean coordinate ``outside_range`` and warn (FitWarning) where ``da`` leaves ``bounds``."""
+    v = da.values
+    above = v > bounds[1] if upper_closed else v >= bounds[1]
+    bad = np.isfinite(v) & ((v <= bounds[0]) | above)
+    if bad.any():
+        rng = f"({bounds[0]:g}, {bounds[1]:g}{']' if upper_closed else ')'}"
+        warnings.warn(f"{name} = {np.round(v[bad], 3).tolist()} outside {rng} (flag outside_range): {hint}.",
+                      FitWarning, stacklevel=3)
+    out = da.assign_coords(outside_range=(da.dims, bad))
+    out["outside_range"].attrs = {"long_name": f"{name} outside its model range"}
+    return out
 
 
 def adhesion_exponent(m) -> xr.DataArray:
@@ -226,9 +292,13 @@ def adhesion_exponent(m) -> xr.DataArray:
     from ..friction.adhesion import adhesion_exponent as eq17   # the one kernel of Eq. (17)
 
     da = m if isinstance(m, xr.DataArray) else xr.DataArray(np.asarray(m, dtype=float))
-    n = xr.apply_ufunc(eq17, da, dask="parallelized", output_dtypes=[float])
-    return schema.set_attrs(n.rename("n"), "n")
+    da = da.drop_vars("outside_range", errors="ignore")
+    n = schema.set_attrs(xr.apply_ufunc(eq17, da, dask="parallelized", output_dtypes=[float]).rename("n"), "n")
+    if isinstance(n.data, np.ndarray):
+        n = _range_flag(n, "n", (0.0, 0.5), "the adhesion exponent of THEORY.md §3.4 lies in (0, 0.5]; m is outside "
+                        "(0, 1)", upper_closed=True)
+    return n
 
 
 __all__ = ["correction_factor", "williams_ferry", "relaxation_spectrum", "sliding_slopes", "spectrum_slope",
-           "adhesion_exponent"]
+           "adhesion_exponent", "FlankWindow"]
