@@ -1,4 +1,4 @@
-"""Fits of shift-factor laws to a shift table (MODEL.md 3.2): WLF and Arrhenius, with lmfit."""
+"""Fits of shift-factor laws to a shift table (THEORY.md §3.2): WLF and Arrhenius, with lmfit."""
 
 from __future__ import annotations
 
@@ -10,13 +10,14 @@ import xarray as xr
 
 from .. import fitresult, schema
 from ..errors import FitError, FitWarning, SchemaError
+from ..flags import Flags
 from . import laws
 
 
 def _select(shifts, variable, temperature_range, what):
     if not isinstance(shifts, xr.Dataset):
         raise SchemaError(f"{what}: expected a shift table Dataset (from shift_factors), got {type(shifts).__name__}.")
-    schema.validate(shifts, "shifts")
+    shifts = schema.conform(shifts, "shifts")
     if variable not in shifts:
         raise SchemaError(f"{what}: shift table has no {variable!r}; available: {list(shifts.data_vars)}.")
     da = shifts[variable]
@@ -39,9 +40,9 @@ def _weights(se, floor):
     return 1.0 / np.sqrt(se ** 2 + floor ** 2)
 
 
-def _warn_bounds(result, what):
+def _warn_bounds(result, what, only_stderr=False):
     for name, p in result.params.items():
-        if p.vary and (np.isclose(p.value, p.min, rtol=1e-6, atol=1e-9) or np.isclose(p.value, p.max, rtol=1e-6, atol=1e-9)):
+        if not only_stderr and p.vary and (np.isclose(p.value, p.min, rtol=1e-6, atol=1e-9) or np.isclose(p.value, p.max, rtol=1e-6, atol=1e-9)):
             warnings.warn(f"{what}: parameter {name} = {p.value:.4g} sits at its bound; the law does not describe "
                           "the selected temperatures; restrict temperature_range.", FitWarning, stacklevel=3)
         if p.vary and p.stderr is None:
@@ -49,16 +50,80 @@ def _warn_bounds(result, what):
                           stacklevel=3)
 
 
-def fit_wlf(shifts, *, temperature_range=None, reference_temperature=None, weighted=True,
+#: flags of a WLF fit (``fit_flag``)
+WLF_FLAGS = Flags("fit_flag", "WLF fit flags", ("at_bound", "sign_reversed", "unphysical", "ill_conditioned"))
+
+#: WLF constants outside these ranges are far from physical for an elastomer above Tg (THEORY.md §3.2)
+WLF_PHYSICAL = {"C1": (1.0, 30.0), "C2": (20.0, 300.0)}
+
+
+def wlf_temperature_range(temperature, log_aT):
+    """The WLF branch of a shift table: the isotherms from the steepest step upwards (THEORY.md §3.2).
+
+    Above the glass transition |d log a_T/dT| grows towards colder
+    temperatures (WLF); below it the shifts follow an Arrhenius law with a
+    smaller slope.  When the steepest step (3-point median of the step
+    slopes) is not the coldest and the coldest step is clearly flatter (by
+    20 %), the WLF range starts at its cold end, leaving at least four
+    isotherms; otherwise every isotherm is used.
+
+    Returns
+    -------
+    (float, float)
+        [T_min, T_max] of the WLF branch [degC].
+    """
+    t = np.asarray(temperature, dtype=float)
+    y = np.asarray(log_aT, dtype=float)
+    ok = np.isfinite(t) & np.isfinite(y)
+    order = np.argsort(t[ok])
+    t, y = t[ok][order], y[ok][order]
+    if t.size < 6:
+        return float(t.min()), float(t.max())
+    slope = -np.diff(y) / np.diff(t)
+    smooth = np.array([np.median(slope[max(i - 1, 0):i + 2]) for i in range(slope.size)])
+    k = int(np.argmax(smooth[: slope.size - 3]))          # keep at least four isotherms above
+    if k > 0 and smooth[0] < 0.8 * smooth[k]:
+        return float(t[k]), float(t.max())
+    return float(t.min()), float(t.max())
+
+
+def _wlf_flags(result, t, y, tref, c1, c2):
+    """Flag bits and warning texts of a WLF fit."""
+    bits, notes = 0, []
+    if np.polyfit(t - tref, y, 1)[0] >= 0:
+        bits |= WLF_FLAGS.bit("sign_reversed")
+        notes.append("the shifts increase with temperature (sign-reversed: a_T > 1 above T_ref?); Ferry's convention "
+                     "is log a_T < 0 above T_ref (THEORY.md §3.2): negate log_aT if the table uses the other sign")
+    for name, p in result.params.items():
+        if p.vary and (np.isclose(p.value, p.min, rtol=1e-6, atol=1e-9) or np.isclose(p.value, p.max, rtol=1e-6, atol=1e-9)):
+            bits |= WLF_FLAGS.bit("at_bound")
+            notes.append(f"{name} = {p.value:.4g} sits at its bound")
+    (lo1, hi1), (lo2, hi2) = WLF_PHYSICAL["C1"], WLF_PHYSICAL["C2"]
+    if not (lo1 <= c1 <= hi1 and lo2 <= c2 <= hi2):
+        bits |= WLF_FLAGS.bit("unphysical")
+        notes.append(f"C1 = {c1:.3g}, C2 = {c2:.3g} K are far from physical for an elastomer above Tg "
+                     f"(C1 in [{lo1:g}, {hi1:g}], C2 in [{lo2:g}, {hi2:g}] K); only C1/C2 = {c1 / c2:.3g} 1/K "
+                     "(the slope at T_ref) is determined: the shifts are nearly linear in T over the range")
+    corr = (result.params["C1"].correl or {}).get("C2") if result.params["C1"].vary else None
+    if corr is not None and abs(corr) > 0.999:
+        bits |= WLF_FLAGS.bit("ill_conditioned")
+        notes.append(f"C1 and C2 are correlated by {corr:.4f}")
+    return bits, notes
+
+
+def fit_wlf(shifts, *, temperature_range="auto", reference_temperature=None, weighted=True,
             stderr_floor=0.01) -> xr.Dataset:
-    """Fit the WLF law log a_T = -C1 (T - Tr)/(C2 + T - Tr) (Ferry, C1 > 0; MODEL.md 3.2).
+    """Fit the WLF law log a_T = -C1 (T - Tr)/(C2 + T - Tr) (Ferry, C1 > 0; THEORY.md §3.2).
 
     Parameters
     ----------
     shifts : xarray.Dataset
         Shift table (``log_aT`` over ``temperature``, attrs ``reference_temperature``).
-    temperature_range : (float, float), optional
-        Fit only isotherms in [Tmin, Tmax] degC (WLF holds above Tg).
+    temperature_range : 'auto', None or (float, float)
+        Fit only isotherms in [Tmin, Tmax] degC.  'auto' (default): the WLF
+        branch found from the data (:func:`wlf_temperature_range`: above the
+        glass transition; fit the Arrhenius branch below with
+        :func:`fit_arrhenius`); None: every isotherm.
     reference_temperature : float, optional
         Tr of the law [degC]; default the table's.  If it differs, an offset
         log a_T(Tr) is fitted as well (the table is referred to its own Tr).
@@ -71,12 +136,26 @@ def fit_wlf(shifts, *, temperature_range=None, reference_temperature=None, weigh
     -------
     xarray.Dataset
         Fit result (:mod:`fricxr.fitresult` convention) with ``C1`` [1], ``C2``
-        [K], their ``_stderr``, ``C1_signed`` (the chapter's form), attrs
-        ``reference_temperature``, ``temperature_min``, ``temperature_max``.
+        [K], their ``_stderr``, ``C1_signed`` (the chapter's form),
+        ``fit_flag`` (``at_bound``, ``sign_reversed``, ``unphysical``,
+        ``ill_conditioned``; any of them warns with a FitWarning and sets
+        attrs ``fit_success`` = 0), attrs ``reference_temperature``,
+        ``temperature_min``, ``temperature_max``, ``temperature_range_method``.
     """
+    if isinstance(temperature_range, str) and temperature_range != "auto":
+        raise SchemaError(f"fit_wlf: temperature_range={temperature_range!r}; use 'auto', None or (Tmin, Tmax).")
+    method = "given"
+    if temperature_range == "auto":
+        full_t, full_y, _ = _select(shifts, "log_aT", None, "fit_wlf")
+        temperature_range = wlf_temperature_range(full_t, full_y)
+        method = ("auto: every isotherm" if temperature_range[0] <= full_t.min()
+                  else f"auto: above the steepest step (glass transition near {temperature_range[0]:g} degC)")
+    elif temperature_range is None:
+        method = "every isotherm"
     t, y, se = _select(shifts, "log_aT", temperature_range, "fit_wlf")
     tref0 = float(shifts.attrs["reference_temperature"])
-    tref = tref0 if reference_temperature is None else float(reference_temperature)
+    tref = tref0 if reference_temperature is None else float(
+        schema.check_parameter("reference_temperature", reference_temperature, what="fit_wlf"))
     offset_free = not np.isclose(tref, tref0)
     if t.size < 3 + offset_free:
         raise FitError(f"fit_wlf: only {t.size} isotherms in temperature_range={temperature_range}; need at least "
@@ -95,12 +174,21 @@ def fit_wlf(shifts, *, temperature_range=None, reference_temperature=None, weigh
     result = lmfit.minimize(resid, params, method="leastsq")
     if not result.success:
         raise FitError(f"fit_wlf: the fit did not converge ({result.message}); restrict temperature_range.")
-    _warn_bounds(result, "fit_wlf")
+    _warn_bounds(result, "fit_wlf", only_stderr=True)
     out = fitresult.to_dataset(result, units={"C1": "1", "C2": "K", "offset": "1"})
-    out["C1_signed"] = xr.DataArray(-float(out["C1"]), attrs={"units": "1", "long_name": "C1 in the chapter's signed form"})
+    c1, c2 = float(out["C1"]), float(out["C2"])
+    bits, notes = _wlf_flags(result, t, y, tref, c1, c2)
+    if notes:
+        warnings.warn("fit_wlf: " + "; ".join(notes) + " (see fit_flag).", FitWarning, stacklevel=2)
+        out.attrs["fit_success"] = 0
+        out.attrs["fit_message"] = "; ".join(notes)
+    out = WLF_FLAGS.attach(out, xr.DataArray(np.int32(bits)))
+    out["C1_signed"] = xr.DataArray(-c1, attrs={"units": "1", "long_name": "C1 in the chapter's signed form"})
     out.attrs.update(reference_temperature=tref, temperature_min=float(t.min()), temperature_max=float(t.max()),
-                     law="wlf", convention="Ferry: log aT = -C1 (T-Tr)/(C2+T-Tr), C1 > 0")
-    return schema.add_provenance(out, "fit_wlf", parameters={"temperature_range": temperature_range,
+                     temperature_range_method=method, law="wlf",
+                     convention="Ferry: log aT = -C1 (T-Tr)/(C2+T-Tr), C1 > 0")
+    return schema.add_provenance(out, "fit_wlf", parameters={"temperature_range": list(temperature_range)
+                                                              if temperature_range is not None else None,
                                                               "weighted": weighted})
 
 
@@ -163,4 +251,4 @@ def wlf_shifts(temperature, fit) -> xr.DataArray:
     return schema.set_attrs(t.copy(data=vals).rename("log_aT"), "log_aT")
 
 
-__all__ = ["fit_wlf", "fit_arrhenius", "wlf_shifts"]
+__all__ = ["fit_wlf", "fit_arrhenius", "wlf_shifts", "wlf_temperature_range", "WLF_FLAGS", "WLF_PHYSICAL"]
