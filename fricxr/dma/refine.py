@@ -210,6 +210,9 @@ class GlobalRefinement:
 
     def _result(self, p):
         s, A = self.split(p)
+        w_free = self.w_ref[self.free_idx].sum()
+        if abs(w_free) > 1e-6:          # the stiff residual leaves ~1e-9: make s(T_ref) = 0 exact
+            s[self.free_idx] -= (self.w_ref @ s) / w_free
         resid = self.project(p).resid
         J = self.jacobian(p)
         dof = max(resid.size - p.size - self.q * self.K, 1)

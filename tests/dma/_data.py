@@ -1,4 +1,4 @@
-"""Helpers for the DMA tests: synthetic sweeps and the real external sets."""
+"""Helpers for the DMA tests: synthetic sweeps of a known material and shift laws."""
 
 from __future__ import annotations
 
@@ -9,8 +9,6 @@ from fricxr.dma.laws import arrhenius_log, wlf_log_aT
 from fricxr.dma.prony import prony_moduli
 from fricxr.dma.synthetic import synthetic_compound
 
-EPLEXOR = "pyvisco-eplexor-tts"
-ARES = "hermes-3m468mp-ares-tts/test_frequency_sweep_tts_ARES.txt"
 
 
 def material(modulus_ratio=300.0, m=0.6, ge=1e6):

@@ -24,7 +24,7 @@ def test_master_curve_lies_on_the_truth(master):
     ev = dma.evaluate(truth, master.frequency.values, extrapolation="model")
     for name in ("storage_modulus", "loss_modulus"):
         err = np.log10(master[name] / ev[name])
-        assert float(np.sqrt((err ** 2).mean())) < 0.02
+        assert float(np.sqrt((err ** 2).mean())) < 0.015   # achieved 0.004-0.005 (1 % noise)
     np.testing.assert_allclose(master.tan_delta, master.loss_modulus / master.storage_modulus)
     assert master.attrs["reference_temperature"] == 20.0
     assert master.source_temperature.attrs["units"] == "degC"
@@ -35,12 +35,12 @@ def test_prony_fit_is_kk_consistent_and_close(master, tmp_path):
     rep = dma.fit_prony(master)
     assert rep.attrs["representation"] == "prony"
     assert np.all(rep.relaxation_strength.values >= 0) and float(rep.equilibrium_modulus) >= 0
-    assert rep.attrs["fit_rms_log"] < 0.02
+    assert rep.attrs["fit_rms_log"] < 0.012   # achieved 0.004
     truth = material()
     f = np.logspace(np.log10(master.frequency.values[0]), np.log10(master.frequency.values[-1]), 200)
     a, b = dma.evaluate(rep, f), dma.evaluate(truth, f)
     for name in ("storage_modulus", "loss_modulus"):
-        assert float(np.abs(np.log10(a[name] / b[name])).max()) < 0.05
+        assert float(np.abs(np.log10(a[name] / b[name])).max()) < 0.015   # achieved 0.0035-0.005
     path = tmp_path / "prony.nc"
     rep.to_netcdf(path)
     back = xr.open_dataset(path)
@@ -52,7 +52,7 @@ def test_polynomial_representation(master):
     assert rep.attrs["representation"] == "loglog_polynomial"
     ev = dma.evaluate(rep, master.frequency.values)
     err = np.log10(ev.storage_modulus / master.storage_modulus)
-    assert float(np.sqrt((err ** 2).mean())) < 0.05
+    assert float(np.sqrt((err ** 2).mean())) < 0.02   # achieved 0.0064
 
 
 def test_extrapolation_policies(master):
@@ -83,7 +83,12 @@ def test_evaluate_is_fast_and_vectorised_over_filler():
     f = xr.DataArray(np.logspace(-2, 6, 2000), dims="frequency")
     ev = dma.evaluate(rep, f)
     assert ev.storage_modulus.dims == ("filler", "frequency")
-    assert np.all(ev.complex_modulus >= ev.storage_modulus)
+    np.testing.assert_allclose(ev.complex_modulus, np.hypot(ev.storage_modulus, ev.loss_modulus), rtol=1e-12)
+    g = rep.relaxation_strength.sel(filler=80.0).values
+    s, l = dma.prony_moduli(2 * np.pi * f.values, rep.relaxation_time.values, g,
+                            float(rep.equilibrium_modulus.sel(filler=80.0)))
+    np.testing.assert_allclose(ev.storage_modulus.sel(filler=80.0), s, rtol=1e-12)
+    np.testing.assert_allclose(ev.loss_modulus.sel(filler=80.0), l, rtol=1e-12)
 
 
 def test_master_curve_with_extra_dim_vertical_shifts():
@@ -115,10 +120,14 @@ def test_modulus_ratio_from_tsweep_master_and_representation(master):
     r_t = dma.modulus_ratio(sweeps)
     r_m = dma.modulus_ratio(master)
     truth = material()
-    assert float(dma.modulus_ratio(truth)) == pytest.approx(300.0, rel=0.02)
+    assert float(dma.modulus_ratio(truth)) == pytest.approx(300.0, rel=1e-6)   # exact: 299.999997
     s = sweeps.storage_modulus.sel(frequency=1.0, method="nearest")
     assert float(r_t) == pytest.approx(float(s.isel(temperature=0) / s.isel(temperature=-1)))
-    assert 1 < float(r_m) < 300 and 1 < float(r_t) < 400
+    # the 1 Hz T-sweep stops on the transition (no glassy plateau: a lower bound, flagged); the master curve
+    # reaches the glassy plateau but not the end of the rubbery tail
+    assert float(r_m) == pytest.approx(219.65, rel=0.02) and float(r_t) == pytest.approx(194.45, rel=1e-3)
+    assert bool(r_t.no_glassy_plateau) and not bool(r_m.no_glassy_plateau)
+    assert not bool(dma.modulus_ratio(truth).no_glassy_plateau)
     assert r_t.attrs["units"] == "1" and "T-sweep" in r_t.attrs["method"]
 
 

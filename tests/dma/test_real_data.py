@@ -1,4 +1,7 @@
-"""Real DMA data: the Eplexor set (vs the Eplexor software's shift list) and the TA ARES-G2 set."""
+"""Real DMA data (bundled copies): the Eplexor sets (vs the Eplexor software's shift list) and the TA ARES-G2 set.
+
+Bands sit a few times the run-to-run tolerance around the values these deterministic analyses give.
+"""
 
 import warnings
 
@@ -6,13 +9,9 @@ import numpy as np
 import pytest
 
 import fricxr.dma as dma
-from fricxr.errors import DataQualityWarning
+from fricxr import datasets
+from fricxr.errors import DataQualityWarning, FitWarning
 
-from fricxr.dma import unshift
-
-from ._data import ARES, EPLEXOR
-
-io = pytest.importorskip("fricxr.io")
 pytestmark = pytest.mark.filterwarnings("ignore::fricxr.errors.FitWarning")
 
 
@@ -21,15 +20,13 @@ def rms(a, b):
 
 
 @pytest.fixture(scope="module")
-def eplexor(external):
-    path = external / EPLEXOR / "examples" / "freq_Eplexor_master.xls"
+def eplexor():
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")
-        master = io.read_master_curve(path)
-        ref = io.read_shift_table(path)
+        master = datasets.load("eplexor_master")
+        ref = datasets.load("eplexor_master_shifts")
     # the master holds every isotherm point at f_red = a_T f with f on the 0.1-100 Hz grid
-    sweeps = unshift(master, ref, np.logspace(-1, 2, 10))
-    return sweeps, ref
+    return dma.unshift(master, ref, np.logspace(-1, 2, 10)), ref
 
 
 def test_eplexor_shifts_match_the_eplexor_software(eplexor):
@@ -37,15 +34,12 @@ def test_eplexor_shifts_match_the_eplexor_software(eplexor):
     assert int(sweeps.storage_modulus.isnull().sum()) == 0  # every master point found its isotherm
     sh = dma.shift_factors(sweeps, 25.0, quantities=("storage",))  # the Eplexor software shifts E'
     err = rms(sh.log_aT, ref.log_aT)
-    print(f"Eplexor: rms(fricxr - Eplexor shift list) = {err:.3f} decades over {sh.sizes['temperature']} isotherms")
-    assert err < 0.3
+    assert err == pytest.approx(0.210, abs=0.02)
     # monotonic (colder is slower) except on the flat rubbery plateau above 80 degC
     assert np.all(np.diff(sh.log_aT.sel(temperature=slice(None, 80)).values) < 0)
     fit = dma.fit_wlf(sh)
-    ref_fit = dma.fit_wlf(ref)
-    print(f"Eplexor WLF at 25 degC: fricxr C1={float(fit.C1):.2f}, C2={float(fit.C2):.1f} K; same fit of the "
-          f"software's shift list C1={float(ref_fit.C1):.2f}, C2={float(ref_fit.C2):.1f} K; software's own "
-          f"C1={ref.attrs['wlf_C1']}, C2={ref.attrs['wlf_C2']} K")
+    assert float(fit.C1) == pytest.approx(15.25, rel=0.02) and float(fit.C2) == pytest.approx(156.9, rel=0.02)
+    assert int(fit.fit_flag) == 0 and fit.attrs["fit_success"] == 1
     # the WLF law of our shifts reproduces the software's WLF law within 0.5 decades over -50..100 degC
     t = sh.temperature.values
     ours = dma.wlf_log_aT(t, float(fit.C1), float(fit.C2), 25.0)
@@ -55,40 +49,52 @@ def test_eplexor_shifts_match_the_eplexor_software(eplexor):
 
 def test_eplexor_master_curve_is_smooth(eplexor):
     sweeps, ref = eplexor
-    sh = dma.shift_factors(sweeps, 25.0, quantities=("storage",))
-    m = dma.master_curve(sweeps, sh)
-    rep = dma.fit_prony(m)
-    assert rep.attrs["fit_rms_log"] < 0.1
+    m = dma.master_curve(sweeps, dma.shift_factors(sweeps, 25.0, quantities=("storage",)))
+    assert dma.fit_prony(m).attrs["fit_rms_log"] == pytest.approx(0.052, abs=0.01)
     assert m.attrs["deformation"] == "tensile"
+    assert m.storage_modulus.attrs["long_name"].endswith("E'")     # labels say E for tensile data
+
+
+def test_eplexor_raw_wlf_is_fitted_above_the_glass_transition_and_flagged():
+    """The demo's 90/426 K came from a fit through the glassy branch; the WLF branch alone is linear in T."""
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        raw = datasets.load("eplexor_raw")[["storage_modulus", "loss_modulus"]]
+    sh = dma.shift_factors(raw, 17.5, quantities=("storage",), refine=False)
+    with pytest.warns(FitWarning, match="far from physical"):
+        fit = dma.fit_wlf(sh)
+    assert fit.attrs["temperature_min"] == -20.0            # the steepest step; Arrhenius branch below
+    assert bool(fit.flag_unphysical) and fit.attrs["fit_success"] == 0
+    assert float(fit.C1) / float(fit.C2) == pytest.approx(0.225, rel=0.02)   # what the data determine
+    arr = dma.fit_arrhenius(sh, temperature_range=(None, -20.0))
+    assert float(arr.slope) > 0
 
 
 @pytest.fixture(scope="module")
-def ares(external):
+def ares():
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", DataQualityWarning)
-        return io.read_dma(external / ARES)
+        return datasets.load("ares_3m468mp")[["storage_modulus", "loss_modulus"]]
 
 
 def test_ares_master_curve_through_the_glass_transition(ares):
     sh = dma.shift_factors(ares, 20.0)
     assert np.all(sh.shift_flag.values == 0)
     assert np.all(np.diff(sh.log_aT.values) < 0)
-    assert float(sh.overlap_residual.max()) < 0.1
+    assert float(sh.overlap_residual.max()) == pytest.approx(0.069, abs=0.01)
     m = dma.master_curve(ares, sh)
-    decades = np.log10(m.frequency.values[-1] / m.frequency.values[0])
-    assert decades > 12
-    rep = dma.fit_prony(m)
-    print(f"ARES: master over {decades:.1f} decades, Prony rms misfit {rep.attrs['fit_rms_log']:.4f} decades, "
-          f"max overlap residual {float(sh.overlap_residual.max()):.3f}")
-    assert rep.attrs["fit_rms_log"] < 0.03
-    # through the glass transition: G' spans > 4 decades, tan delta has an interior maximum near 1.2
+    assert np.log10(m.frequency.values[-1] / m.frequency.values[0]) == pytest.approx(14.67, abs=0.1)
+    assert dma.fit_prony(m).attrs["fit_rms_log"] == pytest.approx(0.013, abs=0.003)
+    # through the glass transition: G' spans 4.7 decades, tan delta has an interior maximum of 1.18
     g = m.storage_modulus.values
-    assert np.log10(np.nanmax(g) / np.nanmin(g)) > 4
+    assert np.log10(np.nanmax(g) / np.nanmin(g)) == pytest.approx(4.74, abs=0.05)
     td = m.tan_delta.values
     k = int(np.nanargmax(td))
-    assert 0 < k < td.size - 1 and 1.0 < td[k] < 1.5
+    assert 0 < k < td.size - 1 and td[k] == pytest.approx(1.18, abs=0.02)
     fit = dma.fit_wlf(sh, temperature_range=(0, None))
-    assert 0 < float(fit.C1) < 50 and float(fit.C2) > 0
+    assert float(fit.C1) == pytest.approx(9.17, rel=0.02) and float(fit.C2) == pytest.approx(132.5, rel=0.02)
+    auto = dma.fit_wlf(sh)
+    assert float(auto.C1) == pytest.approx(9.00, rel=0.02) and int(auto.fit_flag) == 0
 
 
 def test_ares_negative_loss_point_handled(ares):
@@ -104,3 +110,19 @@ def test_ares_negative_loss_point_handled(ares):
     with pytest.warns(DataQualityWarning, match="non-positive"):
         m = dma.master_curve(raw, sh)
     assert int((m.loss_modulus <= 0).sum()) == 0
+
+
+@pytest.mark.parametrize("name", ["ares", "eplexor_master", "lab"])
+def test_spectrum_slope_default_window_is_valid_on_real_curves(name, ares, eplexor):
+    if name == "ares":
+        master = dma.master_curve(ares, dma.shift_factors(ares, 20.0))
+    elif name == "eplexor_master":
+        master = datasets.load("eplexor_master")
+    else:
+        lab = datasets.load("virtual_lab_dma").sel(filler=40.0)[["storage_modulus", "loss_modulus"]]
+        master = dma.master_curve(lab, dma.shift_factors(lab, 20.0, vertical=True))
+    m = dma.spectrum_slope(dma.relaxation_spectrum(master))
+    assert m.attrs["window_max"] / m.attrs["window_min"] >= 10.0     # at least width=1 decade, min < max
+    expected = {"ares": 0.483, "eplexor_master": 0.323, "lab": 0.614}[name]
+    assert float(m) == pytest.approx(expected, abs=0.02)
+    assert not bool(m.outside_range)

@@ -23,13 +23,13 @@ def rms(a, b):
 def test_closed_loop_wlf_recovered(seed):
     sweeps, truth = synthetic_sweeps(TEMPS, C1=3.85, C2=91.2, noise=0.01, seed=seed)
     sh = dma.shift_factors(sweeps, 20.0)
-    assert rms(sh.log_aT, truth) < 0.02
-    assert float(sh.log_aT.sel(temperature=20.0)) == pytest.approx(0.0, abs=1e-6)
-    assert np.all(sh.log_aT_stderr.values < 0.05)
+    assert rms(sh.log_aT, truth) < 0.015   # achieved 0.004-0.006 (1 % noise)
+    assert float(sh.log_aT.sel(temperature=20.0)) == pytest.approx(0.0, abs=1e-9)
+    assert np.all(sh.log_aT_stderr.values < 0.025)   # achieved < 0.008
     assert np.all(sh.shift_flag.values == 0)
     fit = dma.fit_wlf(sh)
-    assert float(fit.C1) == pytest.approx(3.85, rel=0.05)
-    assert float(fit.C2) == pytest.approx(91.2, rel=0.05)
+    assert float(fit.C1) == pytest.approx(3.85, rel=0.01)   # achieved 0.2 %
+    assert float(fit.C2) == pytest.approx(91.2, rel=0.01)
     assert float(fit.C1_signed) == pytest.approx(-float(fit.C1))
     assert np.isfinite(float(fit.C1_stderr)) and np.isfinite(float(fit.C2_stderr))
 
@@ -38,30 +38,30 @@ def test_closed_loop_steep_wlf_and_reference_between_isotherms():
     temps = np.linspace(-30, 80, 16)  # 7.3 K steps, 20 degC is not an isotherm
     sweeps, truth = synthetic_sweeps(temps, C1=8.86, C2=101.6, noise=0.01, seed=3)
     sh = dma.shift_factors(sweeps, 20.0)
-    assert rms(sh.log_aT, truth) < 0.02
+    assert rms(sh.log_aT, truth) < 0.03   # achieved 0.011
     fit = dma.fit_wlf(sh)
-    assert float(fit.C1) == pytest.approx(8.86, rel=0.05)
-    assert float(fit.C2) == pytest.approx(101.6, rel=0.05)
+    assert float(fit.C1) == pytest.approx(8.86, rel=0.01)   # achieved 0.1 %
+    assert float(fit.C2) == pytest.approx(101.6, rel=0.01)
 
 
 @pytest.mark.parametrize("slopes", [(300.0, 300.0), (300.0, 500.0)])
 def test_closed_loop_arrhenius_vertical_recovered(slopes):
     sweeps, truth = synthetic_sweeps(TEMPS, arrhenius=slopes, noise=0.01, seed=4)
     sh = dma.shift_factors(sweeps, 20.0, vertical=True)
-    assert rms(sh.log_aT, truth) < 0.02
-    assert rms(sh.log_bT_storage, arrhenius_log(TEMPS, slopes[0], 20.0)) < 0.02
-    assert rms(sh.log_bT_loss, arrhenius_log(TEMPS, slopes[1], 20.0)) < 0.02
-    assert sh.attrs["arrhenius_slope_storage"] == pytest.approx(slopes[0], rel=0.05)
-    assert sh.attrs["arrhenius_slope_loss"] == pytest.approx(slopes[1], rel=0.05)
+    assert rms(sh.log_aT, truth) < 0.015   # achieved 0.005
+    assert rms(sh.log_bT_storage, arrhenius_log(TEMPS, slopes[0], 20.0)) < 0.005
+    assert rms(sh.log_bT_loss, arrhenius_log(TEMPS, slopes[1], 20.0)) < 0.005
+    assert sh.attrs["arrhenius_slope_storage"] == pytest.approx(slopes[0], rel=0.02)   # achieved 0.2-1 %
+    assert sh.attrs["arrhenius_slope_loss"] == pytest.approx(slopes[1], rel=0.02)
     fit = dma.fit_arrhenius(sh, variable="log_bT_loss")
-    assert float(fit.slope) == pytest.approx(slopes[1], rel=0.05)
-    assert float(fit.activation_energy) == pytest.approx(slopes[1] * 8.314462618 * np.log(10), rel=0.05)
+    assert float(fit.slope) == pytest.approx(sh.attrs["arrhenius_slope_loss"], rel=1e-6)   # the law is exact
+    assert float(fit.activation_energy) == pytest.approx(float(fit.slope) * 8.314462618 * np.log(10), rel=1e-12)
 
 
 def test_noise_free_is_exact():
     sweeps, truth = synthetic_sweeps(TEMPS[1::2], noise=0.0)  # 10 K steps, T_ref between isotherms
     sh = dma.shift_factors(sweeps, 20.0)
-    np.testing.assert_allclose(sh.log_aT, truth, atol=2e-3)
+    np.testing.assert_allclose(sh.log_aT, truth, atol=2e-4)   # achieved 5e-5
 
 
 def test_fixed_wlf_and_overrides():

@@ -45,7 +45,8 @@ def test_flank_slope_of_synthetic_pipeline():
     assert float(dma.spectrum_slope(sp_truth, window=(1e-7, 1e-4))) == pytest.approx(0.62, abs=0.03)
     # default window: from one decade above the maximum
     m_default = dma.spectrum_slope(sp_truth)
-    assert 0.55 < float(m_default) < 0.8
+    assert float(m_default) == pytest.approx(0.702, abs=0.005)      # deterministic; the window ends at the knee
+    assert m_default.attrs["window_end"] == "knee" and not bool(m_default.outside_range)
 
 
 def test_adhesion_exponent():
@@ -65,7 +66,8 @@ def test_spectrum_vectorised_over_filler():
 
 
 def test_virtual_lab_flank_slopes_follow_table3():
-    datasets = pytest.importorskip("fricxr.datasets")
+    from fricxr import datasets
+
     lab = datasets.load("virtual_lab_dma")
     table = datasets.load("busse2010_materials")
     ms = []
