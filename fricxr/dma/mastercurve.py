@@ -235,7 +235,8 @@ def rereference(shifts, reference_temperature) -> xr.Dataset:
     >>> import numpy as np, xarray as xr, fricxr
     >>> t = np.arange(-20.0, 61.0, 10.0)
     >>> table = xr.Dataset({"log_aT": ("temperature", fricxr.dma.wlf_log_aT(t, 8.86, 101.6, 0.0))},
-    ...                    coords={"temperature": t}, attrs={"reference_temperature": 0.0})
+    ...                    coords={"temperature": ("temperature", t, {"units": "degC"})},
+    ...                    attrs={"reference_temperature": 0.0})
     >>> moved = fricxr.dma.rereference(table, 20.0)
     >>> c1, c2 = fricxr.dma.laws.wlf_shift_reference(8.86, 101.6, 0.0, 20.0)
     >>> bool(np.allclose(moved.log_aT, fricxr.dma.wlf_log_aT(t, c1, c2, 20.0), atol=1e-12))

@@ -78,7 +78,7 @@ def stack_materials(materials, dim="sample") -> xr.Dataset:
         items = [ds.reindex(relaxation_time=grid, method="nearest", tolerance=grid * 1e-9, fill_value=0.0)
                  for ds in items]
     out = xr.concat([ds.expand_dims({dim: [lab]}) for lab, ds in zip(labels, items)], dim=dim, join="outer",
-                    combine_attrs="override", coords="different", compat="override")
+                    combine_attrs="override", coords="minimal", compat="override")
     out.attrs = {**items[0].attrs, "reference_temperature": tref, "deformation": deformation}
     if kind == "prony":
         lo = max(float(ds.attrs.get("frequency_min", 0.0)) for ds in items)
