@@ -8,6 +8,9 @@ Data (../shared/datasets/external, or $FRICXR_EXTERNAL_DATA):
   with f on the 0.1-100 Hz grid); reference = the Eplexor software's shift list (Tref 25 degC).
 * Eplexor verification raw sweep; reference = pyvisco's verification shift table (Tref -5 degC).
 * TA ARES-G2 (3M 468MP); no published reference: rms differences between the methods are shown.
+* Ragged polyisoprene-like export (tests/dma/data/polyisoprene_ragged.csv): 11 isotherms, one frequency grid
+  each (8-14 points), known WLF truth, vertical (Arrhenius) shifts in the data; fricxr with vertical shifts on,
+  mastercurves with a vertical Multiply transform, pyvisco horizontal only (it has no vertical shifts).
 
 All methods shift the storage modulus (what the references did); fricxr also with its default
 (storage, loss, tan delta) on ARES.  mastercurves gets wide bounds (1e-6..1e2 per neighbour step
@@ -30,6 +33,7 @@ from fricxr import schema
 from fricxr.io import read_dma, read_master_curve, read_shift_table
 
 ROOT = Path(os.environ.get("FRICXR_EXTERNAL_DATA", Path(__file__).resolve().parents[2] / "shared" / "datasets" / "external"))
+RAGGED = Path(__file__).resolve().parents[1] / "tests" / "dma" / "data" / "polyisoprene_ragged.csv"
 
 
 def datasets():
@@ -41,6 +45,9 @@ def datasets():
     vref = read_shift_table(ep / "verification" / "freq_raw" / "freq_Eplexor_raw__shift_factors.csv")
     yield "Eplexor verification raw", ver, -5.0, vref
     yield "ARES-G2 468MP", read_dma(ROOT / "hermes-3m468mp-ares-tts" / "test_frequency_sweep_tts_ARES.txt"), 20.0, None
+    ragged = read_dma(RAGGED)
+    truth = dma.wlf_log_aT(ragged.temperature.values, 6.0, 120.0, 0.0)
+    yield "ragged polyisoprene", ragged, 0.0, schema.annotate(ragged[[]].assign(log_aT=("temperature", truth)))
 
 
 def _isotherms(sweeps):
@@ -53,14 +60,14 @@ def _isotherms(sweeps):
         yield T[k], f[ok], S[k, ok], L[k, ok]
 
 
-def run_fricxr(sweeps, tref, quantities=("storage",)):
+def run_fricxr(sweeps, tref, quantities=("storage",), vertical=False):
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")
-        sh = dma.shift_factors(sweeps, tref, quantities=quantities)
+        sh = dma.shift_factors(sweeps, tref, quantities=quantities, vertical=vertical)
     return sh.log_aT.values
 
 
-def run_mastercurves(sweeps, tref):
+def run_mastercurves(sweeps, tref, vertical=False):
     from mastercurves import MasterCurve
     from mastercurves.transforms import Multiply
 
@@ -70,6 +77,8 @@ def run_mastercurves(sweeps, tref):
     mc = MasterCurve()
     mc.add_data(xs, ys, states)
     mc.add_htransform(Multiply(bounds=(1e-6, 1e2), scale="log"))
+    if vertical:
+        mc.add_vtransform(Multiply(scale="log"))
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")
         mc.superpose()
@@ -121,12 +130,16 @@ def main():
     summary = []
     for name, sweeps, tref, ref in datasets():
         ref_vals = None if ref is None else ref.log_aT.interp(temperature=sweeps.temperature).values
+        ragged = name.startswith("ragged")
         fx, t_fx = timed(run_fricxr, sweeps, tref, repeat=3)
         results = [("fricxr (storage)", fx, t_fx)]
-        if ref is None:
-            fx_all, t_all = timed(run_fricxr, sweeps, tref, ("storage", "loss", "tan_delta"), repeat=3)
-            results.append(("fricxr (G', G'', tan d)", fx_all, t_all))
-        for label, fn in (("mastercurves (wide)", run_mastercurves), ("pyvisco", run_pyvisco)):
+        if ref is None or ragged:
+            run_fricxr(sweeps, tref, ("storage", "loss", "tan_delta"), ragged)      # warm
+            fx_all, t_all = timed(run_fricxr, sweeps, tref, ("storage", "loss", "tan_delta"), ragged, repeat=5)
+            results.append(("fricxr (G', G'', tan d" + (", vertical)" if ragged else ")"), fx_all, t_all))
+        peers = (("mastercurves (wide" + (", vertical)" if ragged else ")"), lambda *a: run_mastercurves(*a, ragged)),
+                 ("pyvisco", run_pyvisco))
+        for label, fn in peers:
             try:
                 vals, t = timed(fn, sweeps, tref)
             except Exception as exc:  # a peer failing is a result too
@@ -141,10 +154,12 @@ def main():
         summary.append((name, times, refs))
     print("\nratios (peer time / fricxr time; rms vs reference: fricxr / peer, < 1 means fricxr is closer)")
     for name, times, refs in summary:
-        base = times["fricxr (storage)"]
-        for label in ("mastercurves (wide)", "pyvisco"):
+        main = [k for k in times if k.startswith("fricxr (G'")]
+        fx_label = main[0] if main and name.startswith("ragged") else "fricxr (storage)"
+        base = times[fx_label]
+        for label in [k for k in times if not k.startswith("fricxr")]:
             if label in times:
-                q = refs["fricxr (storage)"] / refs[label] if np.isfinite(refs[label]) else np.nan
+                q = refs[fx_label] / refs[label] if np.isfinite(refs[label]) else np.nan
                 print(f"  {name:26s} {label:20s} speed-up x{times[label] / base:8.1f}   rms ratio {q:6.2f}")
 
 

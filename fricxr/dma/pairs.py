@@ -3,7 +3,7 @@
 Kernels on plain numpy arrays.  An isotherm is a :class:`Curve` in log-log
 space (x = log10 f, rows of Y = log10 of the matched quantities); the
 mismatch of two isotherms at a trial relative shift compares each curve's
-points with the other's piecewise-linear interpolant, for a whole grid of
+points with the other's cubic-spline interpolant (evaluated in Hermite form), for a whole grid of
 trial shifts in one vectorised evaluation.
 """
 
@@ -13,6 +13,7 @@ from typing import NamedTuple
 
 import numpy as np
 from scipy.interpolate import CubicSpline
+from scipy.linalg import solve_banded
 
 from ..errors import ModelError
 from ..flags import Flags
@@ -28,17 +29,63 @@ GRID_STEP = 0.02
 
 
 class Curve(NamedTuple):
-    """One isotherm in log-log space: sorted log10 frequencies ``x`` (n,), log10 quantities ``Y`` (q, n)."""
+    """One isotherm in log-log space: sorted log10 frequencies ``x`` (n,), log10 quantities ``Y`` (q, n).
+
+    ``dY`` (q, n) holds the knot slopes of its interpolant: the not-a-knot
+    cubic spline for four or more points, the parabola for three, the line
+    for two; :meth:`at` evaluates it in Hermite form (vectorised).
+    """
 
     x: np.ndarray
     Y: np.ndarray
+    dY: np.ndarray
 
     def __len__(self):
         return self.x.size
 
     def at(self, t):
-        """Piecewise-linear interpolant of every row of Y at ``t`` (any shape) -> (q, *t.shape)."""
-        return np.stack([np.interp(t, self.x, row) for row in self.Y])
+        """The interpolant of every row of Y at ``t`` (any shape, clipped to the data) -> (q, *t.shape)."""
+        x = self.x
+        t = np.clip(t, x[0], x[-1])
+        j = np.clip(np.searchsorted(x, t, side="right") - 1, 0, x.size - 2)
+        h = x[j + 1] - x[j]
+        u = (t - x[j]) / h
+        u2 = u * u
+        h01 = u2 * (3.0 - 2.0 * u)
+        h10 = h * u * (1.0 - u) ** 2
+        h11 = h * u2 * (u - 1.0)
+        Y0, Y1 = self.Y[:, j], self.Y[:, j + 1]
+        return Y0 + h01 * (Y1 - Y0) + h10 * self.dY[:, j] + h11 * self.dY[:, j + 1]
+
+
+def spline_slopes(x, Y):
+    """Knot slopes (q, n) of the not-a-knot cubic spline through (x, Y) (kernel; parabola/line below 4 points)."""
+    n = x.size
+    if n < 2:
+        return np.zeros_like(Y)
+    if n == 2:
+        return np.repeat((Y[:, 1:] - Y[:, :1]) / (x[1] - x[0]), 2, axis=1)
+    if n == 3:
+        return np.gradient(Y, x, axis=1, edge_order=2)
+    dx = np.diff(x)
+    slope = np.diff(Y, axis=1) / dx
+    A = np.zeros((3, n))
+    b = np.zeros((n, Y.shape[0]))
+    A[1, 1:-1] = 2.0 * (dx[:-1] + dx[1:])
+    A[0, 2:] = dx[:-1]
+    A[2, :-2] = dx[1:]
+    b[1:-1] = (3.0 * (dx[1:, None] * slope[:, :-1].T + dx[:-1, None] * slope[:, 1:].T))
+    d0, d1 = x[2] - x[0], x[-1] - x[-3]
+    A[1, 0], A[0, 1] = dx[1], d0
+    b[0] = ((dx[0] + 2.0 * d0) * dx[1] * slope[:, 0] + dx[0] ** 2 * slope[:, 1]) / d0
+    A[1, -1], A[2, -2] = dx[-2], d1
+    b[-1] = (dx[-1] ** 2 * slope[:, -2] + (2.0 * d1 + dx[-1]) * dx[-2] * slope[:, -1]) / d1
+    return solve_banded((1, 1), A, b, check_finite=False).T
+
+
+def make_curve(x, Y):
+    """A :class:`Curve` from sorted x (n,) and Y (q, n)."""
+    return Curve(x, Y, spline_slopes(x, Y))
 
 
 def curves(log_f, log_quantities):
@@ -53,7 +100,7 @@ def curves(log_f, log_quantities):
         Y = Yall[:, k]
         ok = np.all(np.isfinite(Y), axis=0) & np.isfinite(lf[k])
         order = np.argsort(lf[k][ok])
-        out.append(Curve(lf[k][ok][order], Y[:, ok][:, order]))
+        out.append(make_curve(lf[k][ok][order], Y[:, ok][:, order]))
     return out
 
 
@@ -122,8 +169,9 @@ def pair_shift(a, b, *, bounds=(-np.inf, np.inf), min_overlap=0.3, step=GRID_STE
     """Optimal relative shift d = s_b - s_a of two isotherms (THEORY.md §3.2, step 2).
 
     A grid search with ``step`` decades over every shift that keeps an
-    overlap of ``min_overlap`` decades (and inside ``bounds``), refined on a
-    ten times finer grid and by a parabola through the three best points.  The
+    overlap of ``min_overlap`` decades (and inside ``bounds``), refined on two
+    successively ten times finer grids and by a parabola through the three
+    best points.  The
     standard error follows from the curvature of the mismatch at the minimum,
     sigma^2 = 2 F0 / (n F'').
 
@@ -146,9 +194,12 @@ def pair_shift(a, b, *, bounds=(-np.inf, np.inf), min_overlap=0.3, step=GRID_STE
     h = grid[1] - grid[0]
     F, _ = pair_mismatch(a, b, grid, vshift)
     k = int(np.argmin(F))
-    fine = np.linspace(grid[max(k - 1, 0)], grid[min(k + 1, n - 1)], 21)
-    Ff, _ = pair_mismatch(a, b, fine, vshift)
-    j = int(np.clip(np.argmin(Ff), 1, fine.size - 2))
+    lo_f, hi_f = grid[max(k - 1, 0)], grid[min(k + 1, n - 1)]
+    for _ in range(2):              # two zooms by 10, to 1e-3 of the grid step
+        fine = np.linspace(lo_f, hi_f, 21)
+        Ff, _ = pair_mismatch(a, b, fine, vshift)
+        j = int(np.clip(np.argmin(Ff), 1, fine.size - 2))
+        lo_f, hi_f = fine[j - 1], fine[j + 1]
     d0 = _vertex(fine[j - 1:j + 2], Ff[j - 1:j + 2])
     hh = max(h, 0.02)
     pts = d0 + hh * np.array([0.0, -2.0, -1.0, 1.0, 2.0])
@@ -230,5 +281,5 @@ def solve_network(n, pairs, tref_weights, pinned=None):
     return s, se
 
 
-__all__ = ["Curve", "curves", "PairShift", "pair_mismatch", "pair_shift", "reference_weights", "solve_network",
+__all__ = ["Curve", "curves", "make_curve", "spline_slopes", "PairShift", "pair_mismatch", "pair_shift", "reference_weights", "solve_network",
            "SHIFT_FLAGS", "FLAGS", "GRID_STEP"]

@@ -56,17 +56,19 @@ def test_eplexor_master_curve_is_smooth(eplexor):
 
 
 def test_eplexor_raw_wlf_is_fitted_above_the_glass_transition_and_flagged():
-    """The demo's 90/426 K came from a fit through the glassy branch; the WLF branch alone is linear in T."""
+    """The demo's C1 = 90.1, C2 = 426 K came from a fit from -42.5 degC, through the glassy branch."""
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")
         raw = datasets.load("eplexor_raw")[["storage_modulus", "loss_modulus"]]
     sh = dma.shift_factors(raw, 17.5, quantities=("storage",), refine=False)
+    demo = dma.fit_wlf(sh, temperature_range=(-42.5, None))            # the demo's former range
+    assert float(demo.C1) == pytest.approx(90.1, rel=0.01) and float(demo.C2) == pytest.approx(426.3, rel=0.01)
     with pytest.warns(FitWarning, match="far from physical"):
         fit = dma.fit_wlf(sh)
-    assert fit.attrs["temperature_min"] == -20.0            # the steepest step; Arrhenius branch below
+    assert fit.attrs["temperature_min"] == -12.5            # the steepest steps; Arrhenius branch below
     assert bool(fit.flag_unphysical) and fit.attrs["fit_success"] == 0
-    assert float(fit.C1) / float(fit.C2) == pytest.approx(0.225, rel=0.02)   # what the data determine
-    arr = dma.fit_arrhenius(sh, temperature_range=(None, -20.0))
+    assert float(fit.C1) / float(fit.C2) == pytest.approx(0.224, rel=0.02)   # what the data determine
+    arr = dma.fit_arrhenius(sh, temperature_range=(None, -12.5))
     assert float(arr.slope) > 0
 
 
