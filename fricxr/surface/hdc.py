@@ -1,8 +1,10 @@
 """Height-difference correlation C_z(λ), MODEL.md §2.3, Eq. (2).
 
 Kernel: exact direct summation ``Σ (z_{i+k} - z_i)²`` over the valid pairs of
-every line, compiled with numba (parallel over blocks of points, eight
-independent accumulators per block, no fast-math: IEEE arithmetic as written).
+every line, compiled with numba (parallel over blocks of points; only
+reassociation of each block's sum is allowed, so it vectorises; every
+difference and square is IEEE as written).  Dropouts are NaN: the masked
+kernel skips a pair by a select on ``d == d`` and counts pairs as integers.
 The FFT route ``2[R(0) - R(k)]`` is available as ``method="fft"`` for the
 all-lags mode of long profiles, but it cancels digits at small lags (about
 3e-4 relative at 2^22 points) and is never the default.
@@ -66,15 +68,22 @@ def _interleaved(nb: int) -> np.ndarray:
     return order
 
 
-@numba.njit(cache=True, parallel=True)
+# Reassociation only: the compiler may split each block's sum over several vector
+# accumulators (exact IEEE products and differences, positive terms, so the
+# relative error stays below ~(block / accumulators) * 2^-53); no 'nnan', so the
+# NaN test of the masked kernel is kept.  Blocks are summed in a fixed order,
+# hence the result does not depend on the number of threads.
+_FASTMATH = {"reassoc"}
+
+
+@numba.njit(cache=True, parallel=True, fastmath=_FASTMATH)
 def _sums_dense(z, lags, block, order):  # pragma: no cover - compiled
     n = z.size
     nb = (n + block - 1) // block
     K = lags.size
     part = np.zeros((nb, K))
     for t in prange(nb):
-        b = order[t]
-        i0 = b * block
+        i0 = order[t] * block
         i1 = min(i0 + block, n)
         for j in range(K):
             k = lags[j]
@@ -83,54 +92,25 @@ def _sums_dense(z, lags, block, order):  # pragma: no cover - compiled
                 break
             a = z[i0:stop]
             c = z[i0 + k:stop + k]
-            m = stop - i0
-            s0 = 0.0
-            s1 = 0.0
-            s2 = 0.0
-            s3 = 0.0
-            s4 = 0.0
-            s5 = 0.0
-            s6 = 0.0
-            s7 = 0.0
-            i = 0
-            while i + 8 <= m:
-                d0 = c[i] - a[i]
-                d1 = c[i + 1] - a[i + 1]
-                d2 = c[i + 2] - a[i + 2]
-                d3 = c[i + 3] - a[i + 3]
-                d4 = c[i + 4] - a[i + 4]
-                d5 = c[i + 5] - a[i + 5]
-                d6 = c[i + 6] - a[i + 6]
-                d7 = c[i + 7] - a[i + 7]
-                s0 += d0 * d0
-                s1 += d1 * d1
-                s2 += d2 * d2
-                s3 += d3 * d3
-                s4 += d4 * d4
-                s5 += d5 * d5
-                s6 += d6 * d6
-                s7 += d7 * d7
-                i += 8
-            while i < m:
-                d0 = c[i] - a[i]
-                s0 += d0 * d0
-                i += 1
-            part[t, j] = ((s0 + s1) + (s2 + s3)) + ((s4 + s5) + (s6 + s7))
+            s = 0.0
+            for i in range(stop - i0):
+                d = c[i] - a[i]
+                s += d * d
+            part[t, j] = s
     return part
 
 
-@numba.njit(cache=True, parallel=True)
-def _sums_masked(z, w, lags, block, order):  # pragma: no cover - compiled
-    # z has zeros at dropouts, w is 1.0 at valid and 0.0 at missing points:
-    # a pair contributes w_i w_{i+k} (z_{i+k} - z_i)^2 and counts w_i w_{i+k}.
+@numba.njit(cache=True, parallel=True, fastmath=_FASTMATH)
+def _sums_masked(z, lags, block, order):  # pragma: no cover - compiled
+    # z holds NaN at dropouts: a pair counts when its difference is not NaN;
+    # the select and the integer count vectorise (no branch in the loop).
     n = z.size
     nb = (n + block - 1) // block
     K = lags.size
     part = np.zeros((nb, K))
-    cnt = np.zeros((nb, K))
+    cnt = np.zeros((nb, K), np.int64)
     for t in prange(nb):
-        b = order[t]
-        i0 = b * block
+        i0 = order[t] * block
         i1 = min(i0 + block, n)
         for j in range(K):
             k = lags[j]
@@ -139,44 +119,15 @@ def _sums_masked(z, w, lags, block, order):  # pragma: no cover - compiled
                 break
             a = z[i0:stop]
             c = z[i0 + k:stop + k]
-            wa = w[i0:stop]
-            wc = w[i0 + k:stop + k]
-            m = stop - i0
-            s0 = 0.0
-            s1 = 0.0
-            s2 = 0.0
-            s3 = 0.0
-            n0 = 0.0
-            n1 = 0.0
-            n2 = 0.0
-            n3 = 0.0
-            i = 0
-            while i + 4 <= m:
-                w0 = wa[i] * wc[i]
-                w1 = wa[i + 1] * wc[i + 1]
-                w2 = wa[i + 2] * wc[i + 2]
-                w3 = wa[i + 3] * wc[i + 3]
-                d0 = c[i] - a[i]
-                d1 = c[i + 1] - a[i + 1]
-                d2 = c[i + 2] - a[i + 2]
-                d3 = c[i + 3] - a[i + 3]
-                s0 += w0 * (d0 * d0)
-                s1 += w1 * (d1 * d1)
-                s2 += w2 * (d2 * d2)
-                s3 += w3 * (d3 * d3)
-                n0 += w0
-                n1 += w1
-                n2 += w2
-                n3 += w3
-                i += 4
-            while i < m:
-                w0 = wa[i] * wc[i]
-                d0 = c[i] - a[i]
-                s0 += w0 * (d0 * d0)
-                n0 += w0
-                i += 1
-            part[t, j] = (s0 + s1) + (s2 + s3)
-            cnt[t, j] = (n0 + n1) + (n2 + n3)
+            s = 0.0
+            q = 0
+            for i in range(stop - i0):
+                d = c[i] - a[i]
+                ok = d == d
+                s += d * d if ok else 0.0
+                q += ok
+            part[t, j] = s
+            cnt[t, j] = q
     return part, cnt
 
 
@@ -214,23 +165,26 @@ def hdc_sums(z, lags, block: int = BLOCK):
     use = lags[valid_lags]
     # waking the thread pool costs more than a small sum: run those on the calling thread
     small = n * use.size < SMALL_WORK
+    if use.size == 0:
+        return sums.reshape(lead + (lags.size,)), counts.reshape(lead + (lags.size,))
     for r in range(flat.shape[0]):
         line = np.ascontiguousarray(flat[r])
-        finite = np.isfinite(line)
-        if use.size == 0:
-            continue
+        dense = math.isfinite(float(np.add.reduce(line)))  # a finite sum: every height is finite
+        if not dense:
+            inf = np.isinf(line)
+            if inf.any():  # infinite heights are dropouts like NaN
+                line = np.where(inf, np.nan, line)
         with _LOCK:
             threads = numba.get_num_threads()
             if small:
                 numba.set_num_threads(1)
             try:
-                if finite.all():
+                if dense:
                     part = _sums_dense(line, use, block, order)
                     cnt = (n - use).astype(float)
                 else:
-                    w = finite.astype(float)
-                    part, cnt_b = _sums_masked(np.where(finite, line, 0.0), w, use, block, order)
-                    cnt = cnt_b.sum(axis=0)
+                    part, cnt_b = _sums_masked(line, use, block, order)
+                    cnt = cnt_b.sum(axis=0).astype(float)
             finally:
                 numba.set_num_threads(threads)
         sums[r, valid_lags] = part.sum(axis=0)
