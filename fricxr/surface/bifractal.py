@@ -6,6 +6,8 @@ fits of a measured HDC to the three-regime model (§2.5).
 
 from __future__ import annotations
 
+import inspect
+
 import numpy as np
 
 
@@ -43,10 +45,14 @@ def bifractal_hdc(lag, D1, D2, xi_perp, xi_par, lambda2):
     return xi_perp**2 * np.exp(log_rel)
 
 
-def monofractal_hdc(lag, D, xi_perp, xi_par):
-    """Monofractal HDC: ``ξ⊥² min(λ/ξ∥, 1)^{2(3-D)}`` [m^2] (MODEL.md §2.5 with λ2 → 0)."""
+def monofractal_hdc(lag, D1, xi_perp, xi_par):
+    """Monofractal HDC: ``ξ⊥² min(λ/ξ∥, 1)^{2(3-D1)}`` [m^2] (THEORY.md §2.5 with λ2 → 0).
+
+    One scaling range; the dimension is named ``D1`` as in :func:`bifractal_hdc`
+    (so both fits report the same names).
+    """
     lag = np.asarray(lag, dtype=float)
-    H = 3.0 - np.asarray(D, dtype=float)
+    H = 3.0 - np.asarray(D1, dtype=float)
     rel = np.minimum(lag / np.asarray(xi_par, dtype=float), 1.0)
     return np.asarray(xi_perp, dtype=float) ** 2 * rel ** (2.0 * H)
 
@@ -84,9 +90,6 @@ def spectrum_velocity_frame(omega, D1, D2, xi_perp, xi_par, lambda2, velocity):
         s1 = S0 * (omega / w_min) ** (-b1)
         s2 = S0 * (w_min / w2) ** b1 * (omega / w2) ** (-b2)
     return np.where(omega < w_min, 0.0, np.where(omega <= w2, s1, s2))
-
-
-
 
 
 # --------------------------------------------------------------------------
@@ -137,74 +140,86 @@ def _grid_start(u, y, nbreak):
     return float(sse[k]), float(a[k]), float(b[k]), coef[k], float(h1[k]), float(h2[k])
 
 
-def fit_bifractal_arrays(lag, value, *, lag_min=None, lag_max=None, bounds_xi_par=None):
-    """Least-squares fit of :func:`bifractal_hdc` to C_z(λ) in log space (MODEL §2.5 steps 1-5).
+def law_parameters(law) -> list[str]:
+    """Parameter names of a roughness law ``law(lag, *params)``: its signature after ``lag``."""
+    return list(inspect.signature(law).parameters)[1:]
+
+
+def log_model(law):
+    """``lmfit.Model`` of ``log10 law(lag, ...)`` with the parameter names of ``law``'s signature."""
+    import lmfit
+
+    names = law_parameters(law)
+
+    def log10_law(lag, **params):
+        return np.log10(law(lag, **params))
+
+    log10_law.__name__ = f"log10_{law.__name__}"
+    log10_law.__signature__ = inspect.signature(law)  # lmfit reads the names from here
+    return lmfit.Model(log10_law, independent_vars=["lag"], param_names=names)
+
+
+def _start_and_bounds(law, lag, value, bounds_xi_par=None):
+    """Start values and bounds of every parameter of ``law`` from the breakpoint grid (THEORY.md §2.5)."""
+    from ..errors import FitError
+
+    names = law_parameters(law)
+    nbreak = 2 if "lambda2" in names else 1
+    start = _grid_start(np.log10(lag), np.log10(value), nbreak)
+    if start is None:
+        raise FitError(f"fit of {law.__name__}: no breakpoint {'pair ' if nbreak == 2 else ''}gives Hurst "
+                       "exponents in (0, 1); the HDC does not follow this law (check the levelling and the "
+                       "fit range, or try the other model).")
+    _, a, b, coef, h1, h2 = start
+    lo, hi = lag[0], lag[-1]
+    table = {"D1": (3 - h1, 2.0, 3.0), "D2": (3 - h2, 2.0, 3.0), "D": (3 - h1, 2.0, 3.0),
+             "xi_perp": (float(10 ** (coef[0] / 2)), 0.0, np.inf),
+             "xi_par": (float(10**b), lo, bounds_xi_par or 2 * hi),
+             "lambda2": (float(10**a), lo, 2 * hi)}
+    return {k: table[k] for k in names}
+
+
+def fit_law_arrays(law, lag, value, *, lag_min=None, lag_max=None, bounds_xi_par=None, min_points=None):
+    """Least-squares fit of a roughness law to C_z(λ) in log space (THEORY.md §2.5 steps 1-5).
 
     Residuals ``log10 C_model − log10 C`` with equal weight per (log-spaced)
-    lag; start from a grid over the two breakpoints, then Levenberg-Marquardt
-    (lmfit) with bounds 2 < D < 3 and lag_min < λ2, ξ∥ < 2 lag_max.
+    lag, through :func:`log_model` (parameter names from ``law``'s
+    signature); start from a grid over the breakpoints (two if ``law`` has a
+    ``lambda2``, else one), then Levenberg-Marquardt with bounds 2 ≤ D ≤ 3
+    and lag_min ≤ λ2, ξ∥ ≤ 2 lag_max.
 
     Returns
     -------
-    lmfit.minimizer.MinimizerResult
-        Parameters D1, D2, xi_perp, xi_par, lambda2.
+    lmfit.model.ModelResult
+        With the extra attributes ``fit_lag`` (the lags used [m]) and
+        ``init_values`` (the grid start of each parameter).
     """
-    import lmfit
-
     from ..errors import FitError
 
+    names = law_parameters(law)
+    need = min_points or (8 if len(names) > 3 else 5)
     lag, value = _select(lag, value, lag_min, lag_max)
-    if lag.size < 8:
-        raise FitError(f"fit_bifractal: only {lag.size} usable HDC points (need >= 8 positive, finite values "
-                       "in the fit range); widen lag_min/lag_max or use more lags.")
-    u, y = np.log10(lag), np.log10(value)
-    start = _grid_start(u, y, 2)
-    if start is None:
-        raise FitError("fit_bifractal: no breakpoint pair gives Hurst exponents in (0, 1); the HDC does not look "
-                       "bifractal (check levelling and the fit range).")
-    _, a, b, coef, h1, h2 = start
-    lo, hi = lag[0], lag[-1]
-    p = lmfit.Parameters()
-    p.add("D1", value=3 - h1, min=2.0, max=3.0)
-    p.add("D2", value=3 - h2, min=2.0, max=3.0)
-    p.add("xi_perp", value=float(10 ** (coef[0] / 2)), min=0.0)
-    p.add("xi_par", value=float(10**b), min=lo, max=(bounds_xi_par or 2 * hi))
-    p.add("lambda2", value=float(10**a), min=lo, max=2 * hi)
-
-    def residual(par):
-        v = par.valuesdict()
-        return np.log10(bifractal_hdc(lag, v["D1"], v["D2"], v["xi_perp"], v["xi_par"], v["lambda2"])) - y
-
-    result = lmfit.minimize(residual, p, method="leastsq")
+    if lag.size < need:
+        raise FitError(f"fit of {law.__name__}: only {lag.size} usable HDC points (need >= {need} positive, "
+                       "finite values in the fit range); widen lag_min/lag_max or use more lags.")
+    model = log_model(law)
+    params = model.make_params()
+    for k, (v, vmin, vmax) in _start_and_bounds(law, lag, value, bounds_xi_par).items():
+        params[k].set(value=v, min=vmin, max=vmax)
+    result = model.fit(np.log10(value), params, lag=lag, method="leastsq")
     result.fit_lag = lag
     return result
+
+
+def fit_bifractal_arrays(lag, value, *, lag_min=None, lag_max=None, bounds_xi_par=None):
+    """:func:`fit_law_arrays` of :func:`bifractal_hdc` (parameters D1, D2, xi_perp, xi_par, lambda2)."""
+    return fit_law_arrays(bifractal_hdc, lag, value, lag_min=lag_min, lag_max=lag_max, bounds_xi_par=bounds_xi_par)
 
 
 def fit_monofractal_arrays(lag, value, *, lag_min=None, lag_max=None):
-    """Log-space fit of :func:`monofractal_hdc` (parameters D1, xi_perp, xi_par)."""
-    import lmfit
+    """:func:`fit_law_arrays` of :func:`monofractal_hdc` (parameters D1, xi_perp, xi_par)."""
+    return fit_law_arrays(monofractal_hdc, lag, value, lag_min=lag_min, lag_max=lag_max)
 
-    from ..errors import FitError
 
-    lag, value = _select(lag, value, lag_min, lag_max)
-    if lag.size < 5:
-        raise FitError(f"fit_monofractal: only {lag.size} usable HDC points (need >= 5).")
-    u, y = np.log10(lag), np.log10(value)
-    start = _grid_start(u, y, 1)
-    if start is None:
-        raise FitError("fit_monofractal: no breakpoint gives a Hurst exponent in (0, 1).")
-    _, _, b, coef, h1, _ = start
-    p = lmfit.Parameters()
-    p.add("D1", value=3 - h1, min=2.0, max=3.0)
-    p.add("xi_perp", value=float(10 ** (coef[0] / 2)), min=0.0)
-    p.add("xi_par", value=float(10**b), min=lag[0], max=2 * lag[-1])
-
-    def residual(par):
-        v = par.valuesdict()
-        return np.log10(monofractal_hdc(lag, v["D1"], v["xi_perp"], v["xi_par"])) - y
-
-    result = lmfit.minimize(residual, p, method="leastsq")
-    result.fit_lag = lag
-    return result
-
-__all__ = ["bifractal_hdc", "monofractal_hdc", "spectrum_velocity_frame", "fit_bifractal_arrays", "fit_monofractal_arrays"]
+__all__ = ["bifractal_hdc", "monofractal_hdc", "spectrum_velocity_frame", "fit_bifractal_arrays", "fit_monofractal_arrays",
+           "fit_law_arrays", "log_model", "law_parameters"]

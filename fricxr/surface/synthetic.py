@@ -26,6 +26,7 @@ ends are not correlated.
 
 from __future__ import annotations
 
+import contextlib
 import functools
 import math
 
@@ -127,11 +128,22 @@ def designed_psd(q, qp, theta):
     return np.where(q > qp[-1] * (1 + 1e-12), 0.0, out)
 
 
+def _one_blas_thread():
+    """Context limiting BLAS to one thread: the design's matrices are small (~100 x 700), and a
+    multi-threaded BLAS spinning on a busy 2-core machine made the first call 10x slower."""
+    try:
+        from threadpoolctl import threadpool_limits
+    except ImportError:  # optional: without it BLAS keeps its own setting
+        return contextlib.nullcontext()
+    return threadpool_limits(limits=1, user_api="blas")
+
+
 @functools.lru_cache(maxsize=16)
 def _calibrated(D1, D2, xi_perp, xi_par, lambda2, n, dx):
     """Designed spectrum nodes and the largest error of the bifractal fit of its expected HDC."""
     target = np.array([D1, D2, xi_perp, xi_par, lambda2])
-    qp, theta, lags, cz = _design(D1, D2, xi_perp, xi_par, lambda2, n, dx)
+    with _one_blas_thread():
+        qp, theta, lags, cz = _design(D1, D2, xi_perp, xi_par, lambda2, n, dx)
     res = fit_bifractal_arrays(lags, cz)
     got = np.array([res.params[k].value for k in ("D1", "D2", "xi_perp", "xi_par", "lambda2")])
     err = float(np.max(np.abs(np.r_[got[:2] - target[:2], np.log(got[2:] / target[2:])])))
