@@ -140,6 +140,11 @@ VARIABLES: dict[str, tuple[str, str]] = {
     "flags": ("1", "model flags (bit mask)"),
     # --- dma additions (names added by the DMA stage)
     # --- surface additions (levelling, HDC, summits, roughness fits)
+    "summit_height": ("m", "summit height"),
+    "summit_x": ("m", "summit position"),
+    "summit_line": ("1", "flat index of the line of a summit"),
+    "rms_height": ("m", "root-mean-square height"),
+    "rms_slope": ("1", "root-mean-square slope"),
     # --- psd and persson additions (power spectra, Persson's theory)
     "mu_visc": ("1", "viscoelastic (hysteresis) friction coefficient of Persson's theory"),
     # --- io additions (readers and archives)
@@ -562,6 +567,11 @@ PHYSICAL_RANGES: dict[str, tuple[float, float, bool, bool, str]] = {
     "sigma_hd": (0.0, _INF, False, False, "standard deviation of the height distribution [m]"),
     "poisson": (0.0, 0.5, True, True, "Poisson ratio"),
     "wavenumber": (0.0, _INF, False, False, "wavenumber [1/m]"),
+    # surface: sampling, lags and the fixed point of the summit map
+    "dx": (0.0, _INF, False, False, "sampling step [m]"),
+    "lag": (0.0, _INF, False, False, "lateral lag [m]"),
+    "z_max": (-_INF, _INF, False, False, "fixed point of the summit map [m]"),
+    "max_fraction": (0.0, 1.0, False, True, "largest lag as a fraction of the line length"),
 }
 
 

@@ -16,28 +16,40 @@ UNIFORM_RTOL = 0.05
 UNIFORM_RTOL_MAX = 0.5
 
 
-def height_of(profile) -> xr.DataArray:
-    """The validated ``height`` DataArray of a profile Dataset or DataArray."""
+def profile_of(profile) -> xr.Dataset:
+    """The profile Dataset converted to SI and validated (:func:`fricxr.schema.conform`).
+
+    ``height``, ``x`` and ``y`` given in mm, µm, nm … (``attrs["units"]``) are
+    converted to m; a dask-backed height stays lazy (only its first line is
+    checked eagerly).  The caller's object is not modified.
+    """
     if isinstance(profile, xr.DataArray):
         if profile.name is None:
             profile = profile.rename("height")
         if profile.name != "height":
             raise SchemaError(f"profile: expected the DataArray 'height', got {profile.name!r}; "
-                              "rename it with da.rename('height') if it holds heights in m.")
+                              "rename it with da.rename('height') if it holds heights.")
         ds = profile.to_dataset()
     elif isinstance(profile, xr.Dataset):
         ds = profile
     else:
         raise FricxrTypeError(f"profile: expected an xarray Dataset or DataArray, got {type(profile).__name__}.")
+    if "height" not in ds.data_vars:
+        raise SchemaError(f"profile: variable 'height' is missing; present are {list(ds.data_vars)}.")
+    if ds["height"].chunks is None:
+        return schema.conform(ds, "profile")
+    ds = schema.to_canonical_units(ds)
     _validate_lazy(ds)
-    return ds["height"]
+    return ds
+
+
+def height_of(profile) -> xr.DataArray:
+    """The ``height`` DataArray [m] of a profile Dataset or DataArray (see :func:`profile_of`)."""
+    return profile_of(profile)["height"]
 
 
 def _validate_lazy(ds):
     """schema.validate without computing a dask array (coordinates are still checked)."""
-    if ds["height"].chunks is None:
-        schema.validate(ds, "profile")
-        return
     if "x" not in ds.dims:
         raise SchemaError(f"profile: dimension 'x' is missing; dims are {tuple(ds.dims)}.")
     light = ds[["height"]].isel({d: slice(0, 1) for d in ds["height"].dims if d != "x"}).compute()

@@ -1,4 +1,10 @@
-"""Labelled fits of the bifractal and monofractal HDC models (MODEL.md §2.5)."""
+"""Labelled fits of the bifractal and monofractal HDC laws (THEORY.md §2.5).
+
+Both fits run through one implementation, :func:`fricxr.surface.bifractal.fit_law_arrays`
+(an ``lmfit.Model`` of ``log10 C_z`` whose parameter names are those of the
+law's signature).  Every result carries ``fit_flag`` (:data:`FIT_FLAGS`) and a
+:class:`~fricxr.errors.FitWarning` for each flag raised.
+"""
 
 from __future__ import annotations
 
@@ -8,54 +14,87 @@ import numpy as np
 import xarray as xr
 
 from .. import fitresult, schema
-from ..errors import FitWarning, SchemaError
-from .bifractal import bifractal_hdc, fit_bifractal_arrays, fit_monofractal_arrays, monofractal_hdc
+from ..errors import FitWarning
+from ..flags import Flags
+from .bifractal import bifractal_hdc, fit_law_arrays, law_parameters, monofractal_hdc
 
-BIFRACTAL = ("D1", "D2", "xi_perp", "xi_par", "lambda2")
-MONOFRACTAL = ("D1", "xi_perp", "xi_par")
+#: flags of the roughness fits (``fit_flag``); one FitWarning per raised flag
+FIT_FLAGS = Flags("fit_flag", schema.VARIABLES["fit_flag"][1],
+                  ["not_converged", "at_bound", "not_moved", "poorly_determined", "no_second_range"])
+
+BIFRACTAL = tuple(law_parameters(bifractal_hdc))
+MONOFRACTAL = tuple(law_parameters(monofractal_hdc))
 
 
 def _hdc_of(obj) -> xr.DataArray:
     if isinstance(obj, xr.DataArray):
         obj = obj.rename("hdc").to_dataset()
-    schema.validate(obj, "hdc")
-    return obj["hdc"]
+    return schema.conform(obj, "hdc")["hdc"]
 
 
-def _one(lag, value, names, kernel, model, lag_min, lag_max):
-    result = kernel(lag, value, lag_min=lag_min, lag_max=lag_max)
-    ds = fitresult.to_dataset(result, names=list(names))
-    used = result.fit_lag
-    par = [result.params[k].value for k in names]
-    fitted = model(lag, *par)
-    ds["hdc_fit"] = xr.DataArray(fitted, dims="lag", attrs={"units": "m^2", "long_name": "fitted HDC model"})
-    ds.attrs.update(fit_lag_min=float(used[0]), fit_lag_max=float(used[-1]), fit_npoints=int(used.size))
+def degenerate_flags(result, names, *, what: str, fit_range: str = "") -> tuple[int, list[str]]:
+    """Flag value (:data:`FIT_FLAGS`) and one message per problem of an lmfit result.
+
+    Checks convergence, parameters at a bound (relative 1e-6 of the range end)
+    or not moved from their start (relative 1e-9), and standard errors above
+    half the value or not estimable.
+    """
+    flag, notes = 0, []
+    if not getattr(result, "success", False):
+        flag |= FIT_FLAGS.bit("not_converged")
+        notes.append(f"{what}: the optimiser did not converge ({getattr(result, 'message', '')}).")
+    init = getattr(result, "init_values", {}) or {}
     for k in names:
         p = result.params[k]
-        if p.vary and (np.isclose(p.value, p.min, rtol=1e-6) or np.isclose(p.value, p.max, rtol=1e-6)):
-            warnings.warn(f"fit: parameter {k} = {p.value:.4g} sits at its bound; the HDC range "
-                          f"[{used[0]:.3g}, {used[-1]:.3g}] m may not contain that regime.", FitWarning, stacklevel=4)
-    poor = [k for k in names if result.params[k].stderr is not None
-            and abs(result.params[k].stderr) > 0.5 * abs(result.params[k].value)]
-    if poor or not all(result.params[k].stderr is not None for k in names):
-        warnings.warn(f"fit: {poor or 'the covariance'} poorly determined (standard error above half the value "
-                      "or not estimable); a scaling range is probably too short or missing in "
-                      f"[{used[0]:.3g}, {used[-1]:.3g}] m — compare with fit_monofractal.", FitWarning, stacklevel=4)
-    if "lambda2" in names and not ds["lambda2"] < ds["xi_par"]:
-        warnings.warn("fit_bifractal: lambda2 >= xi_par; the HDC shows no second scaling range "
-                      "(use fit_monofractal).", FitWarning, stacklevel=4)
-    return ds
+        if not p.vary:
+            continue
+        if np.isclose(p.value, p.min, rtol=1e-6) or np.isclose(p.value, p.max, rtol=1e-6):
+            flag |= FIT_FLAGS.bit("at_bound")
+            notes.append(f"{what}: parameter {k} = {p.value:.4g} sits at its bound [{p.min:.4g}, {p.max:.4g}]; "
+                         f"the data {fit_range}may not contain that regime.")
+        if k in init and np.isclose(p.value, init[k], rtol=1e-9, atol=0):
+            flag |= FIT_FLAGS.bit("not_moved")
+            notes.append(f"{what}: parameter {k} = {p.value:.4g} did not move from its start; "
+                         "the data do not constrain it.")
+    poor = [k for k in names if result.params[k].vary and (
+        result.params[k].stderr is None or not np.isfinite(result.params[k].stderr)
+        or abs(result.params[k].stderr) > 0.5 * abs(result.params[k].value))]
+    if poor:
+        flag |= FIT_FLAGS.bit("poorly_determined")
+        notes.append(f"{what}: {poor} poorly determined (standard error above half the value or not "
+                     f"estimable); a scaling range {fit_range}is probably too short or missing.")
+    return flag, notes
 
 
-def _fit(obj, names, kernel, model, step, lag_min, lag_max):
+def _one(lag, value, law, lag_min, lag_max):
+    names = law_parameters(law)
+    result = fit_law_arrays(law, lag, value, lag_min=lag_min, lag_max=lag_max)
+    ds = fitresult.to_dataset(result, names=names)
+    used = result.fit_lag
+    ds["hdc_fit"] = schema.set_attrs(xr.DataArray(law(lag, **result.best_values), dims="lag"), "hdc_fit")
+    ds.attrs.update(fit_lag_min=float(used[0]), fit_lag_max=float(used[-1]), fit_npoints=int(used.size))
+    what = f"fit_{'bi' if 'lambda2' in names else 'mono'}fractal"
+    flag, notes = degenerate_flags(result, names, what=what, fit_range=f"in [{used[0]:.3g}, {used[-1]:.3g}] m ")
+    if "lambda2" in names and not result.params["lambda2"].value < result.params["xi_par"].value:
+        flag |= FIT_FLAGS.bit("no_second_range")
+        notes.append(f"{what}: lambda2 >= xi_par; the HDC shows no second scaling range (use fit_monofractal).")
+    for note in notes:
+        warnings.warn(note, FitWarning, stacklevel=5)
+    return FIT_FLAGS.attach(ds, xr.DataArray(np.int32(flag)))
+
+
+def _fit(obj, law, step, lag_min, lag_max):
+    for name, v in (("lag_min", lag_min), ("lag_max", lag_max)):
+        if v is not None:
+            schema.check_parameter("lambda2", v, what=f"{step}: {name}")  # a length: finite, > 0
     h = _hdc_of(obj)
     lag = h["lag"].values
     rest = [d for d in h.dims if d != "lag"]
     if not rest:
-        out = _one(lag, h.values, names, kernel, model, lag_min, lag_max)
+        out = _one(lag, h.values, law, lag_min, lag_max)
     else:
         stacked = h.stack(case=rest).transpose("case", "lag").compute()
-        parts = [_one(lag, stacked.isel(case=i).values, names, kernel, model, lag_min, lag_max)
+        parts = [_one(lag, stacked.isel(case=i).values, law, lag_min, lag_max)
                  for i in range(stacked.sizes["case"])]
         attrs = {k: [p.attrs[k] for p in parts] for k in ("fit_lag_min", "fit_lag_max", "chisqr")}
         out = xr.concat(parts, dim="case", combine_attrs="drop").assign_coords(case=stacked["case"]).unstack("case")
@@ -67,13 +106,14 @@ def _fit(obj, names, kernel, model, step, lag_min, lag_max):
 
 
 def fit_bifractal(hdc, *, lag_min: float | None = None, lag_max: float | None = None) -> xr.Dataset:
-    """Fit the three-regime bifractal HDC (MODEL §2.5, Eqs. 3-4) in log space.
+    """Fit the three-regime bifractal HDC (THEORY.md §2.5, Eqs. 3-4) in log space.
 
     Parameters
     ----------
     hdc : xarray.Dataset or DataArray
-        ``hdc`` [m^2] over ``lag`` [m] (from :func:`fricxr.surface.hdc`);
-        other dims (e.g. ``line``) are fitted case by case.
+        ``hdc`` [m^2] over ``lag`` [m] (from :func:`fricxr.surface.hdc`; other
+        length units in ``attrs["units"]`` are converted); other dims (e.g.
+        ``line``) are fitted case by case.
     lag_min, lag_max : float, optional
         Fit range [m] (default: all lags with a positive, finite HDC).
 
@@ -82,21 +122,39 @@ def fit_bifractal(hdc, *, lag_min: float | None = None, lag_max: float | None = 
     xarray.Dataset
         ``D1``, ``D2`` [1], ``xi_perp``, ``xi_par``, ``lambda2`` [m] with
         ``<name>_stderr``, ``correlation`` (fricxr.fitresult convention), the
-        fitted curve ``hdc_fit`` over ``lag`` and attrs ``fit_lag_min``,
-        ``fit_lag_max`` [m] (the range actually used).
+        fitted curve ``hdc_fit`` over ``lag``, ``fit_flag`` with the booleans
+        ``flag_<name>`` (:data:`FIT_FLAGS`: not converged, a parameter at a
+        bound or not moved from its start, poorly determined, no second
+        range; each raised flag also gives a FitWarning) and attrs
+        ``fit_lag_min``, ``fit_lag_max`` [m] (the range actually used).
 
     Raises
     ------
     FitError
         Too few usable points or no bifractal shape.
+
+    Examples
+    --------
+    >>> import numpy as np, xarray as xr
+    >>> from fricxr.surface import bifractal_hdc, fit_bifractal
+    >>> lag = np.logspace(-6, -2, 40)
+    >>> truth = dict(D1=2.37, D2=2.14, xi_perp=310e-6, xi_par=2490e-6, lambda2=93e-6)
+    >>> c = xr.Dataset({"hdc": ("lag", bifractal_hdc(lag, **truth), {"units": "m^2"})},
+    ...                coords={"lag": ("lag", lag, {"units": "m"})})
+    >>> fit = fit_bifractal(c)
+    >>> round(float(fit.D1), 3), round(float(fit.D2), 3), int(fit.fit_flag)
+    (2.37, 2.14, 0)
     """
-    return _fit(hdc, BIFRACTAL, fit_bifractal_arrays, bifractal_hdc, "fit_bifractal", lag_min, lag_max)
+    return _fit(hdc, bifractal_hdc, "fit_bifractal", lag_min, lag_max)
 
 
 def fit_monofractal(hdc, *, lag_min: float | None = None, lag_max: float | None = None) -> xr.Dataset:
-    """Fit ``ξ⊥² min(λ/ξ∥, 1)^{2(3-D1)}`` (one scaling range) in log space; output as :func:`fit_bifractal`
-    with ``D1``, ``xi_perp``, ``xi_par``."""
-    return _fit(hdc, MONOFRACTAL, fit_monofractal_arrays, monofractal_hdc, "fit_monofractal", lag_min, lag_max)
+    """Fit ``ξ⊥² min(λ/ξ∥, 1)^{2(3-D1)}`` (one scaling range, THEORY.md §2.5) in log space.
+
+    Same inputs, implementation and outputs as :func:`fit_bifractal`, with the
+    parameters ``D1``, ``xi_perp``, ``xi_par``.
+    """
+    return _fit(hdc, monofractal_hdc, "fit_monofractal", lag_min, lag_max)
 
 
-__all__ = ["fit_bifractal", "fit_monofractal"]
+__all__ = ["fit_bifractal", "fit_monofractal", "FIT_FLAGS", "degenerate_flags"]

@@ -1,4 +1,4 @@
-"""Height-difference correlation C_z(λ), MODEL.md §2.3, Eq. (2).
+"""Height-difference correlation C_z(λ), THEORY.md §2.3, Eq. (2).
 
 Kernel: exact direct summation ``Σ (z_{i+k} - z_i)²`` over the valid pairs of
 every line, compiled with numba (parallel over blocks of points; only
@@ -254,6 +254,13 @@ def hdc_kernel(z, lags=None, method: str = "direct"):
 # labelled function
 # --------------------------------------------------------------------------
 
+def _check_options(per_decade, max_fraction):
+    if isinstance(per_decade, bool) or not isinstance(per_decade, (int, np.integer)) or per_decade < 1:
+        raise SchemaError(f"hdc: per_decade = {per_decade!r}; give a whole number of lags per decade >= 1 "
+                          f"(default {PER_DECADE}).")
+    schema.check_parameter("max_fraction", max_fraction, what="hdc")
+
+
 def _sample_lags(lags, n, dx, per_decade, max_fraction):
     if lags is None:
         return default_lags(n, per_decade, max_fraction)
@@ -262,9 +269,14 @@ def _sample_lags(lags, n, dx, per_decade, max_fraction):
             raise SchemaError(f"hdc: lags={lags!r}; use None (log-spaced), 'all' or lag values in m.")
         kmax = int(math.floor(max_fraction * (n - 1)))
         return np.arange(1, max(kmax, 1) + 1, dtype=np.int64)
-    values = np.atleast_1d(np.asarray(lags, dtype=float))
+    try:
+        values = np.atleast_1d(np.asarray(lags, dtype=float))
+    except (TypeError, ValueError):
+        raise SchemaError(f"hdc: lags={lags!r} are not numbers; give lag lengths in m, None or 'all'.") from None
+    if values.ndim != 1 or values.size == 0:
+        raise SchemaError("hdc: lags must be a non-empty 1-D sequence of lengths in m (or None, 'all').")
     if np.any(~np.isfinite(values)) or np.any(values <= 0):
-        raise SchemaError("hdc: lags must be positive lengths in m.")
+        raise SchemaError(f"hdc: lags must be positive, finite lengths in m; got {values[~(values > 0) | ~np.isfinite(values)][:3]}.")
     k = np.unique(np.rint(values / dx).astype(np.int64))
     if k[0] < 1 or np.any(np.abs(values / dx - np.rint(values / dx)) > 1e-6 * np.maximum(1, values / dx)):
         warnings.warn(f"hdc: lags were rounded to whole multiples of the sampling step {dx:.6g} m.",
@@ -275,8 +287,15 @@ def _sample_lags(lags, n, dx, per_decade, max_fraction):
     return k
 
 
+def _quiet(f):
+    def g(*args):
+        with np.errstate(over="ignore", invalid="ignore"):  # overflow is reported by hdc
+            return f(*args)
+    return g
+
+
 def _directional(height, core, lags_k, method):
-    f = hdc_sums if method == "direct" else hdc_sums_fft
+    f = hdc_sums if method == "direct" else _quiet(hdc_sums_fft)
     kw = dict(input_core_dims=[[core]], output_core_dims=[["lag"], ["lag"]], dask="parallelized",
               vectorize=False, output_dtypes=[float, float],
               dask_gufunc_kwargs=dask_kwargs(height, lag=lags_k.size))
@@ -285,14 +304,19 @@ def _directional(height, core, lags_k, method):
 
 def hdc(profile, lags=None, *, axis: str = "x", average: bool = True, per_decade: int = PER_DECADE,
         max_fraction: float = MAX_FRACTION, method: str = "direct") -> xr.Dataset:
-    """Height-difference correlation C_z(λ) = ⟨(z(x+λ) − z(x))²⟩, MODEL.md §2.3, Eq. (2).
+    """Height-difference correlation C_z(λ) = ⟨(z(x+λ) − z(x))²⟩, THEORY.md §2.3, Eq. (2).
+
+    Exact direct summation over the valid pairs of every lag (see the module
+    docstring); dropouts (NaN) remove only the pairs they touch.
 
     Parameters
     ----------
     profile : xarray.Dataset or DataArray
-        A ``profile`` (``height`` [m] over ``x``, optionally ``line`` or ``y``);
-        NaN marks dropouts.  Level it first (:func:`fricxr.surface.level`) if
-        the raw data are tilted; C_z is insensitive to the mean only.
+        A ``profile`` (``height`` over ``x``, optionally ``line`` or ``y``);
+        NaN marks dropouts.  Heights and positions in other length units
+        (``attrs["units"]`` such as mm, um, nm) are converted to m.  Level
+        it first (:func:`fricxr.surface.level`) if the raw data are tilted;
+        C_z is insensitive to the mean only.
     lags : None, 'all' or array_like
         None: log-spaced, ``per_decade`` per decade from the sampling step dx to
         ``max_fraction`` of the line length (default 15 per decade up to L/4);
@@ -317,9 +341,28 @@ def hdc(profile, lags=None, *, axis: str = "x", average: bool = True, per_decade
         ``hdc`` [m^2] and ``pair_count`` [1] over ``lag`` [m]; with
         ``average=False`` also over the other dims.  Lags without any valid
         pair hold NaN (reported with a :class:`DataQualityWarning`).
+
+    Raises
+    ------
+    SchemaError, UnitError
+        Invalid profile (too few points, all NaN, non-uniform or repeated
+        positions, unknown units) or options.
+
+    Examples
+    --------
+    A line that alternates 0, 1 µm: every odd lag pairs opposite heights.
+
+    >>> import numpy as np
+    >>> from fricxr import schema
+    >>> from fricxr.surface import hdc
+    >>> p = schema.profile(np.tile([0.0, 1.0], 50), dx=1.0, height_unit="um", x_unit="um")
+    >>> c = hdc(p, lags=[1e-6, 2e-6, 3e-6])
+    >>> (c.hdc.values * 1e12).round(12).tolist(), c.pair_count.values.tolist()
+    ([1.0, 0.0, 1.0], [99.0, 98.0, 97.0])
     """
     if method not in ("direct", "fft"):
         raise SchemaError(f"hdc: method={method!r}; use 'direct' or 'fft'.")
+    _check_options(per_decade, max_fraction)
     height = height_of(profile)
     if axis not in ("x", "y", "both"):
         raise SchemaError(f"hdc: axis={axis!r}; use 'x', 'y' or 'both'.")
@@ -345,7 +388,7 @@ def hdc(profile, lags=None, *, axis: str = "x", average: bool = True, per_decade
         sums = s if sums is None else sums + s
         counts = c if counts is None else counts + c
     value = sums / counts.where(counts > 0)
-    lag = xr.DataArray(lags_k * dx, dims="lag", attrs={"units": "m", "long_name": schema.VARIABLES["lag"][1]})
+    lag = schema.set_attrs(xr.DataArray(lags_k * dx, dims="lag"), "lag")
     out = xr.Dataset({"hdc": schema.set_attrs(value.rename("hdc"), "hdc"),
                       "pair_count": schema.set_attrs(counts.rename("pair_count"), "pair_count")})
     out = out.assign_coords(lag=lag).transpose(..., "lag")
@@ -353,6 +396,9 @@ def hdc(profile, lags=None, *, axis: str = "x", average: bool = True, per_decade
         f"{per_decade}/decade log-spaced from dx to {max_fraction} L" if lags is None else
         ("every multiple of dx" if isinstance(lags, str) else "user lags rounded to multiples of dx")),
         method=method, axis=axis)
+    if out["hdc"].chunks is None and np.any(~np.isfinite(out["hdc"].values) & (out["pair_count"].values > 0)):
+        raise SchemaError("hdc: squared height differences overflow (heights beyond ~1e150 m); "
+                          "check the height unit of the profile.")
     if out["pair_count"].chunks is None and np.any(out["pair_count"].values == 0):
         warnings.warn("hdc: some lags have no valid pair (dropouts); their hdc is NaN.",
                       DataQualityWarning, stacklevel=2)

@@ -1,4 +1,4 @@
-"""Profile levelling and scalar roughness, MODEL.md §2.1.
+"""Profile levelling and scalar roughness, THEORY.md §2.1.
 
 Levelling subtracts the least-squares straight line ``a + b x`` of each line
 (or the least-squares plane ``a + b x + c y`` of an areal scan) fitted to the
@@ -15,7 +15,7 @@ import xarray as xr
 
 from .. import schema
 from ..errors import DataQualityWarning, SchemaError
-from ._common import dask_kwargs, height_of
+from ._common import dask_kwargs, height_of, profile_of
 
 
 # --------------------------------------------------------------------------
@@ -92,10 +92,13 @@ def piecewise_linear_rms(x, z):
         raise SchemaError("rms: positions must increase and at least one segment must be valid.")
     L = dx[ok].sum()
     h1, h2, d = z[:-1][ok], z[1:][ok], dx[ok]
-    mean = np.sum(d * (h1 + h2) / 2) / L
-    a, b = h1 - mean, h2 - mean
-    var = np.sum(d * (a * a + a * b + b * b) / 3) / L
-    slope2 = np.sum((h2 - h1) ** 2 / d) / L
+    with np.errstate(over="ignore", invalid="ignore"):
+        mean = np.sum(d * (h1 + h2) / 2) / L
+        a, b = h1 - mean, h2 - mean
+        var = np.sum(d * (a * a + a * b + b * b) / 3) / L
+        slope2 = np.sum((h2 - h1) ** 2 / d) / L
+    if not (np.isfinite(var) and np.isfinite(slope2)):
+        raise SchemaError("rms: the squared heights or slopes overflow; check the height and position units.")
     return float(np.sqrt(var)), float(np.sqrt(slope2))
 
 
@@ -119,8 +122,8 @@ def level(profile, *, plane: bool | None = None) -> xr.Dataset:
     xarray.Dataset
         A copy of the profile with levelled ``height``; the input is unchanged.
     """
-    height = height_of(profile)
-    ds = profile.to_dataset() if isinstance(profile, xr.DataArray) else profile
+    ds = profile_of(profile)
+    height = ds["height"]
     areal = "y" in height.dims and (plane is None or plane)
     if areal:
         new = xr.apply_ufunc(detrend_plane, height, height["x"], height["y"],
@@ -144,22 +147,21 @@ def rms_height(profile) -> xr.DataArray:
     No levelling is applied here (call :func:`level` first if wanted); the
     mean is removed.  See :func:`piecewise_linear_rms`.
     """
-    return _rms(profile, 0, "rms_height", "root-mean-square height", "m")
+    return _rms(profile, 0, "rms_height")
 
 
 def rms_slope(profile) -> xr.DataArray:
     """RMS slope [1] of each line from the piecewise-linear profile (works on non-uniform x)."""
-    return _rms(profile, 1, "rms_slope", "root-mean-square slope", "1")
+    return _rms(profile, 1, "rms_slope")
 
 
-def _rms(profile, which, name, long_name, unit):
+def _rms(profile, which, name):
     height = height_of(profile)
     out = xr.apply_ufunc(lambda z: np.apply_along_axis(lambda r: piecewise_linear_rms(height["x"].values, r)[which], -1, z),
                          height, input_core_dims=[["x"]], dask="parallelized", output_dtypes=[float],
                          dask_gufunc_kwargs=dask_kwargs(height))
-    out.name = name
-    out.attrs = {"units": unit, "long_name": long_name}
-    return out
+    out.attrs = {}
+    return schema.set_attrs(out.rename(name), name)
 
 
 __all__ = ["level", "detrend_lines", "detrend_plane", "piecewise_linear_rms", "rms_height", "rms_slope"]

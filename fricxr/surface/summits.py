@@ -1,12 +1,14 @@
-"""Height and summit-height distributions and the affine s-map, MODEL.md §2.2, §2.7 (Eq. 7)."""
+"""Height and summit-height distributions and the affine s-map, THEORY.md §2.2, §2.7 (Eq. 7)."""
 
 from __future__ import annotations
+
+import warnings
 
 import numpy as np
 import xarray as xr
 
 from .. import fitresult, schema
-from ..errors import FitError, SchemaError
+from ..errors import FitError, FitWarning, SchemaError
 from ._common import SCAN_DIMS, height_of
 
 
@@ -97,29 +99,71 @@ def _pooled(profile):
     return h, z[np.isfinite(z)]
 
 
+#: most bins a default-width histogram may have (beyond it the heights are not one surface)
+MAX_BINS = 1_000_000
+
+
+def _spread(z, what):
+    """σ_HD [m] of the pooled finite heights; SchemaError when it cannot define a distribution."""
+    if z.size < 2:
+        raise SchemaError(f"{what}: only {z.size} finite height(s); a distribution needs many "
+                          "(check the dropouts and the trimming).")
+    with np.errstate(over="ignore", invalid="ignore"):
+        sigma = float(np.std(z))
+    if not np.isfinite(sigma):
+        raise SchemaError(f"{what}: the spread of the heights overflows ({np.min(z):.3g} ... {np.max(z):.3g} m); "
+                          "check the height unit.")
+    if not sigma > 0 or np.max(z) == np.min(z):
+        raise SchemaError(f"{what}: every height equals {z[0]:.6g} m (sigma = 0); a flat or constant "
+                          "profile has no height distribution.")
+    return sigma
+
+
 def _edges(z, bins, sigma):
-    if isinstance(bins, (int, np.integer)):
-        return np.linspace(z.min(), z.max(), int(bins) + 1)
-    if bins is None:  # bin width σ/25 (MODEL §2.2: σ/20 ... σ/50)
+    if bins is None:  # bin width σ/25 (THEORY.md §2.2: σ/20 ... σ/50)
         width = sigma / 25
-        return np.arange(z.min(), z.max() + width, width)
-    return np.asarray(bins, float)
+        count = int(min(np.ceil((z.max() - z.min()) / width), MAX_BINS + 1)) + 1
+        if count > MAX_BINS:
+            raise SchemaError(f"height distribution: width sigma/25 = {width:.3g} m gives more than {MAX_BINS} bins "
+                              "(a few outliers far from the surface?); give bins explicitly or remove them.")
+        return z.min() + width * np.arange(count + 1)
+    if isinstance(bins, (int, np.integer)) and not isinstance(bins, bool):
+        if bins < 1:
+            raise SchemaError(f"height distribution: bins = {bins}; give at least 1 bin (or edges in m).")
+        return np.linspace(z.min(), z.max(), int(bins) + 1)
+    try:
+        edges = np.asarray(bins, float)
+    except (TypeError, ValueError):
+        raise SchemaError(f"height distribution: bins={bins!r}; give a number of bins or bin edges in m.") from None
+    if edges.ndim != 1 or edges.size < 3 or not np.all(np.isfinite(edges)) or np.any(np.diff(edges) <= 0):
+        raise SchemaError("height distribution: bin edges must be at least 3 finite, increasing heights in m.")
+    return edges
 
 
 def _z_max(z, z_max, sigma):
-    if z_max is None or z_max == "mode":
+    if z_max is None or (isinstance(z_max, str) and z_max == "mode"):
         return mode_of(z)
-    if z_max == "highest":
-        return float(np.max(z))
     if isinstance(z_max, str):
+        if z_max == "highest":
+            return float(np.max(z))
         if z_max.endswith("sigma"):
             try:
-                return float(z_max[:-5]) * sigma
+                k = float(z_max[:-5])
             except ValueError:
-                pass
+                k = float("nan")
+            if np.isfinite(k):
+                return k * sigma
         raise SchemaError(f"z_max={z_max!r}: use 'mode' (default, A5), 'highest', a height in m "
                           "or a multiple of sigma_HD such as '1.5sigma'.")
-    return float(z_max)
+    return float(schema.check_parameter("z_max", z_max, what="summit map"))
+
+
+def _min_height(z, min_height):
+    if isinstance(min_height, str):
+        if min_height != "mode":
+            raise SchemaError(f"summits: min_height={min_height!r}; use None, 'mode' or a height in m.")
+        return mode_of(z[np.isfinite(z)])
+    return float(schema.check_parameter("z_max", min_height, what="summits: min_height"))
 
 
 def _over_cases(func):
@@ -174,18 +218,16 @@ def height_distribution(profile, bins=None, *, z_max="mode") -> xr.Dataset:
         ``sigma_hd`` and ``z_max`` [m]; attrs ``n_samples``, ``skewness``.
     """
     _, z = _pooled(profile)
-    sigma = float(np.std(z))
+    sigma = _spread(z, "height_distribution")
     edges = _edges(z, bins, sigma)
     centres = 0.5 * (edges[1:] + edges[:-1])
     pdf = histogram_density(z, edges)
     zm = _z_max(z, z_max, sigma)
-    out = xr.Dataset(
-        {"height_pdf": ("z", pdf, {"units": "1/m", "long_name": "height probability density"}),
-         "sigma_hd": ((), sigma, {"units": "m", "long_name": schema.VARIABLES["sigma_hd"][1]}),
-         "z_max": ((), zm, {"units": "m", "long_name": schema.VARIABLES["z_max"][1]})},
-        coords={"z": ("z", centres, {"units": "m", "long_name": "height level"})},
+    out = schema.annotate(xr.Dataset(
+        {"height_pdf": ("z", pdf), "sigma_hd": ((), sigma), "z_max": ((), zm)},
+        coords={"z": ("z", centres)},
         attrs={"n_samples": int(z.size), "skewness": float(np.mean((z - z.mean()) ** 3) / sigma**3),
-               "mean": float(z.mean())})
+               "mean": float(z.mean())}))
     return schema.add_provenance(out, "surface.height_distribution", parameters={"z_max": z_max})
 
 
@@ -214,12 +256,11 @@ def summits(profile, *, min_height=None) -> xr.Dataset:
     xs = h["x"].values[idx[-1]]
     line = np.ravel_multi_index(idx[:-1], z.shape[:-1]) if z.ndim > 1 else np.zeros(heights.size, int)
     if min_height is not None:
-        thr = mode_of(z[np.isfinite(z)]) if min_height == "mode" else float(min_height)
+        thr = _min_height(z, min_height)
         keep = heights >= thr
         heights, xs, line = heights[keep], xs[keep], line[keep]
-    out = xr.Dataset({"summit_height": ("summit", heights, {"units": "m", "long_name": "summit height"}),
-                      "summit_x": ("summit", xs, {"units": "m", "long_name": "summit position"}),
-                      "summit_line": ("summit", line, {"units": "1", "long_name": "flat index of the line"})})
+    out = schema.annotate(xr.Dataset({"summit_height": ("summit", heights), "summit_x": ("summit", xs),
+                                      "summit_line": ("summit", line)}))
     return schema.add_provenance(out, "surface.summits", parameters={"min_height": min_height})
 
 
@@ -232,6 +273,8 @@ def summit_height_distribution(profile, bins=None, *, s=None, z_max="mode", min_
     ``height_pdf_transformed`` = s φ(z_max + s (z − z_max)), plus scalars
     ``sigma_hd``, ``z_max`` and attrs ``n_summits``, ``sigma_summits``.
     """
+    if s is not None:
+        s = float(schema.check_parameter("s", s, what="summit_height_distribution"))
     hd = height_distribution(profile, bins, z_max=z_max)
     sm = summits(profile, min_height=min_height)["summit_height"].values
     if sm.size < 10:
@@ -241,29 +284,68 @@ def summit_height_distribution(profile, bins=None, *, s=None, z_max="mode", min_
     edges = np.r_[z - width / 2, z[-1] + width / 2]
     counts, _ = np.histogram(sm, bins=edges)
     out = hd.copy()
-    out["summit_pdf"] = ("z", counts / (sm.size * width), {"units": "1/m", "long_name": "summit height probability density"})
+    out["summit_pdf"] = schema.set_attrs(xr.DataArray(counts / (sm.size * width), dims="z"), "summit_pdf")
     if s is not None:
-        out["height_pdf_transformed"] = ("z", s_transform_density(z, z, hd["height_pdf"].values, float(s),
-                                                                  float(hd["z_max"])),
-                                         {"units": "1/m", "long_name": "s-transformed height density (Eq. 7)", "s": float(s)})
+        out["height_pdf_transformed"] = schema.set_attrs(xr.DataArray(
+            s_transform_density(z, z, hd["height_pdf"].values, s, float(hd["z_max"])), dims="z"),
+            "height_pdf_transformed", s=s)
     out.attrs.update(n_summits=int(sm.size), sigma_summits=float(np.std(sm)))
     return out
 
 
 @_over_cases
 def fit_s_parameter(profile, bins=None, *, z_max="mode", min_height=None, s0=None) -> xr.Dataset:
-    """Fit the affine summit parameter s of MODEL Eq. (7) (lmfit, least squares on densities).
+    """Fit the affine summit parameter s of THEORY.md §2.7, Eq. (7) (lmfit, least squares on densities).
 
     The transformed height density ``s φ(z_max + s (z − z_max))`` is matched to
-    the summit histogram at the bin centres; start ``s0 = σ_HD/σ_summits``.
+    the summit histogram at the bin centres; start ``s0 = σ_HD/σ_summits``
+    (refined by a log grid 0.25 … 8, see :func:`fit_s_arrays`).
+
+    Parameters
+    ----------
+    profile : xarray.Dataset or DataArray
+        Levelled ``height`` over ``x`` (any length unit in ``attrs["units"]``).
+    bins : int or array_like, optional
+        As :func:`height_distribution`.
+    z_max : 'mode', 'highest', float or '<k>sigma'
+        Fixed point of the map (finite; see :func:`height_distribution`).
+    min_height : float or 'mode', optional
+        As :func:`summits`.
+    s0 : float, optional
+        Start value (> 0).
 
     Returns
     -------
     xarray.Dataset
         ``s`` with ``s_stderr`` and ``correlation`` (fricxr.fitresult), ``sigma_hd``,
-        ``z_max`` [m], and the densities ``height_pdf`` (histogram), ``summit_pdf``,
-        ``height_pdf_transformed`` (s-map of the kernel density of the heights) over ``z``.
+        ``z_max`` [m], the densities ``height_pdf`` (histogram), ``summit_pdf``,
+        ``height_pdf_transformed`` (s-map of the kernel density of the heights)
+        over ``z``, and ``fit_flag`` (:data:`fricxr.surface.fit.FIT_FLAGS`:
+        not converged, s at a bound or not moved from its start, poorly
+        determined), each raised flag with a FitWarning.
+
+    Raises
+    ------
+    SchemaError, ModelError, FitError
+        Constant or too short profiles, non-finite ``z_max`` or ``s0`` ≤ 0,
+        fewer than 10 summits.
+
+    Examples
+    --------
+    Gaussian heights: the summits of white noise sit higher and are narrower.
+
+    >>> import numpy as np
+    >>> from fricxr import schema
+    >>> from fricxr.surface import fit_s_parameter
+    >>> z = np.random.default_rng(0).standard_normal(20000)
+    >>> fit = fit_s_parameter(schema.profile(z, dx=1.0, height_unit="um", x_unit="um"))
+    >>> bool(1.2 < float(fit.s) < 1.8), int(fit.fit_flag)
+    (True, 0)
     """
+    from .fit import FIT_FLAGS, degenerate_flags
+
+    if s0 is not None:
+        s0 = float(schema.check_parameter("s", s0, what="fit_s_parameter: s0"))
     d = summit_height_distribution(profile, bins, z_max=z_max, min_height=min_height)
     z = d["z"].values
     zm = float(d["z_max"])
@@ -274,9 +356,13 @@ def fit_s_parameter(profile, bins=None, *, z_max="mode", min_height=None, s0=Non
     res = fit_s_arrays(z, phi, d["summit_pdf"].values, zm, start)
     fit = fitresult.to_dataset(res, names=["s"])
     out = fit.merge(d[["height_pdf", "summit_pdf", "sigma_hd", "z_max"]], combine_attrs="override")
-    out["height_pdf_transformed"] = ("z", s_transform_density(z, z, phi, float(fit["s"]), zm),
-                                     {"units": "1/m", "long_name": "s-transformed height density (Eq. 7)"})
+    out["height_pdf_transformed"] = schema.set_attrs(
+        xr.DataArray(s_transform_density(z, z, phi, float(fit["s"]), zm), dims="z"), "height_pdf_transformed")
     out.attrs.update(fit.attrs, s0=start, z_max_rule=str(z_max), n_summits=d.attrs["n_summits"])
+    flag, notes = degenerate_flags(res, ["s"], what="fit_s_parameter", fit_range=f"(z_max = {zm:.3g} m) ")
+    for note in notes:
+        warnings.warn(note, FitWarning, stacklevel=3)
+    out = FIT_FLAGS.attach(out, xr.DataArray(np.int32(flag)))
     return schema.add_provenance(schema.annotate(out), "surface.fit_s_parameter",
                                  parameters={"z_max": z_max, "min_height": min_height})
 

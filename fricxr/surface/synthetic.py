@@ -1,4 +1,4 @@
-"""Synthetic bifractal self-affine profiles with known descriptors (MODEL.md §2.4-2.6).
+"""Synthetic bifractal self-affine profiles with known descriptors (THEORY.md §2.4-2.6).
 
 Method: Fourier filtering of Gaussian white noise with a PSD designed from
 the bifractal HDC itself.  For a stationary profile with the one-sided PSD
@@ -107,7 +107,8 @@ def _design(D1, D2, xi_perp, xi_par, lambda2, n, dx, theta0=None, per_decade=16,
         c = np.exp(P @ th)
         return np.vstack([(G * c[None, :]) @ P / (G @ c)[:, None], D2m])
 
-    res = scipy.optimize.least_squares(fun, theta0, jac=jac, method="trf")
+    with _one_blas_thread():
+        res = scipy.optimize.least_squares(fun, theta0, jac=jac, method="trf")
     return qp, res.x, lags, np.exp(np.log(G @ np.exp(P @ res.x)))
 
 
@@ -142,26 +143,46 @@ def _one_blas_thread():
 def _calibrated(D1, D2, xi_perp, xi_par, lambda2, n, dx):
     """Designed spectrum nodes and the largest error of the bifractal fit of its expected HDC."""
     target = np.array([D1, D2, xi_perp, xi_par, lambda2])
-    with _one_blas_thread():
-        qp, theta, lags, cz = _design(D1, D2, xi_perp, xi_par, lambda2, n, dx)
+    qp, theta, lags, cz = _design(D1, D2, xi_perp, xi_par, lambda2, n, dx)
     res = fit_bifractal_arrays(lags, cz)
     got = np.array([res.params[k].value for k in ("D1", "D2", "xi_perp", "xi_par", "lambda2")])
     err = float(np.max(np.abs(np.r_[got[:2] - target[:2], np.log(got[2:] / target[2:])])))
     return qp, theta, err
 
 
+def _whole(name, value, low):
+    if isinstance(value, bool) or not isinstance(value, (int, np.integer)) and not (
+            isinstance(value, float) and value.is_integer()):
+        raise ModelError(f"synthetic_profile: {name} = {value!r}; give a whole number >= {low}.")
+    if int(value) < low:
+        raise ModelError(f"synthetic_profile: {name} = {value!r}; give a whole number >= {low}.")
+    return int(value)
+
+
+def _checked(D1, D2, xi_perp, xi_par, lambda2, n, dx, lines):
+    """Descriptors checked by :func:`fricxr.schema.check_parameter` and the resolution rule (module docstring)."""
+    what = "synthetic_profile"
+    vals = {k: float(schema.check_parameter(k, v, what=what)) for k, v in
+            (("D1", D1), ("D2", D2), ("xi_perp", xi_perp), ("xi_par", xi_par), ("lambda2", lambda2), ("dx", dx))}
+    for name in ("D1", "D2"):
+        if not vals[name] > 2.0:
+            raise ModelError(f"{what}: {name} = {vals[name]} must lie in (2, 3) (THEORY.md §2.4, Eq. 1): "
+                             "D = 2 is a smooth profile that a spectrum cannot reach.")
+    if not vals["lambda2"] < vals["xi_par"]:
+        raise ModelError(f"{what}: need lambda2 < xi_par (got lambda2={vals['lambda2']:.3g} m, "
+                         f"xi_par={vals['xi_par']:.3g} m).")
+    n = _whole("n", n, 16)
+    lines = None if lines is None else _whole("lines", lines, 1)
+    if not (10 * vals["dx"] <= vals["lambda2"] and 16 * vals["xi_par"] <= n * vals["dx"]):
+        raise ModelError(f"{what}: resolve both ranges: need lambda2 >= 10 dx ({10 * vals['dx']:.3g} m) and "
+                         f"a length n dx >= 16 xi_par ({16 * vals['xi_par']:.3g} m); got {vals['lambda2']:.3g} m "
+                         f"and {n * vals['dx']:.3g} m.")
+    return vals["D1"], vals["D2"], vals["xi_perp"], vals["xi_par"], vals["lambda2"], n, vals["dx"], lines
+
+
 def synthetic_heights(D1, D2, xi_perp, xi_par, lambda2, n, dx, seed=None, lines=None):
     """Kernel of :func:`synthetic_profile`: array (n,) or (lines, n) of heights [m]."""
-    for name, val in (("D1", D1), ("D2", D2)):
-        if not 2.0 < val < 3.0:
-            raise ModelError(f"synthetic_profile: {name} = {val} must lie in (2, 3) (MODEL Eq. 1).")
-    if not (0 < dx and 0 < lambda2 < xi_par and xi_perp > 0):
-        raise ModelError(f"synthetic_profile: need 0 < dx, 0 < lambda2 < xi_par and xi_perp > 0 "
-                         f"(got dx={dx}, lambda2={lambda2}, xi_par={xi_par}, xi_perp={xi_perp}).")
-    n = int(n)
-    if not (10 * dx <= lambda2 and 16 * xi_par <= n * dx):
-        raise ModelError(f"synthetic_profile: resolve both ranges: need lambda2 >= 10 dx ({10 * dx:.3g} m) and "
-                         f"a length n dx >= 16 xi_par ({16 * xi_par:.3g} m); got {lambda2:.3g} m and {n * dx:.3g} m.")
+    D1, D2, xi_perp, xi_par, lambda2, n, dx, lines = _checked(D1, D2, xi_perp, xi_par, lambda2, n, dx, lines)
     qp, theta, _ = _calibrated(float(D1), float(D2), float(xi_perp), float(xi_par), float(lambda2), n, float(dx))
     M = scipy.fft.next_fast_len(2 * n, real=True)
     dq = 2 * math.pi / (M * dx)
@@ -202,8 +223,9 @@ def synthetic_profile(D1, D2, xi_perp, xi_par, lambda2, n, dx, seed=None, *, lin
         bifractal model over dx … L/4, returns the given descriptors (module
         docstring); they are stored in attrs ``true_*``.
     """
+    D1, D2, xi_perp, xi_par, lambda2, n, dx, lines = _checked(D1, D2, xi_perp, xi_par, lambda2, n, dx, lines)
     z = synthetic_heights(D1, D2, xi_perp, xi_par, lambda2, n, dx, seed, lines)
-    _, _, err = _calibrated(float(D1), float(D2), float(xi_perp), float(xi_par), float(lambda2), int(n), float(dx))
+    _, _, err = _calibrated(D1, D2, xi_perp, xi_par, lambda2, n, dx)
     truth = dict(D1=float(D1), D2=float(D2), xi_perp=float(xi_perp), xi_par=float(xi_par), lambda2=float(lambda2))
     attrs = {f"true_{k}": v for k, v in truth.items()}
     attrs.update(calibration_error=err)
