@@ -22,6 +22,9 @@ from .bifractal import bifractal_hdc, fit_law_arrays, law_parameters, monofracta
 FIT_FLAGS = Flags("fit_flag", schema.VARIABLES["fit_flag"][1],
                   ["not_converged", "at_bound", "not_moved", "poorly_determined", "no_second_range"])
 
+#: shortest mesoscopic range ξ∥/λ2 accepted as a second scaling range (0.3 decade)
+MIN_RANGE_RATIO = 2.0
+
 BIFRACTAL = tuple(law_parameters(bifractal_hdc))
 MONOFRACTAL = tuple(law_parameters(monofractal_hdc))
 
@@ -30,6 +33,14 @@ def _hdc_of(obj) -> xr.DataArray:
     if isinstance(obj, xr.DataArray):
         obj = obj.rename("hdc").to_dataset()
     return schema.conform(obj, "hdc")["hdc"]
+
+
+def named(ds: xr.Dataset, names) -> xr.Dataset:
+    """``ds`` with the schema's units and long_name on each fitted parameter (fit attrs kept)."""
+    out = ds.copy(deep=False)
+    for k in names:
+        out[k] = schema.set_attrs(out[k], k)
+    return out
 
 
 def degenerate_flags(result, names, *, what: str, fit_range: str = "") -> tuple[int, list[str]]:
@@ -69,15 +80,16 @@ def degenerate_flags(result, names, *, what: str, fit_range: str = "") -> tuple[
 def _one(lag, value, law, lag_min, lag_max):
     names = law_parameters(law)
     result = fit_law_arrays(law, lag, value, lag_min=lag_min, lag_max=lag_max)
-    ds = fitresult.to_dataset(result, names=names)
+    ds = named(fitresult.to_dataset(result, names=names), names)
     used = result.fit_lag
     ds["hdc_fit"] = schema.set_attrs(xr.DataArray(law(lag, **result.best_values), dims="lag"), "hdc_fit")
     ds.attrs.update(fit_lag_min=float(used[0]), fit_lag_max=float(used[-1]), fit_npoints=int(used.size))
     what = f"fit_{'bi' if 'lambda2' in names else 'mono'}fractal"
     flag, notes = degenerate_flags(result, names, what=what, fit_range=f"in [{used[0]:.3g}, {used[-1]:.3g}] m ")
-    if "lambda2" in names and not result.params["lambda2"].value < result.params["xi_par"].value:
+    if "lambda2" in names and not result.params["xi_par"].value >= MIN_RANGE_RATIO * result.params["lambda2"].value:
         flag |= FIT_FLAGS.bit("no_second_range")
-        notes.append(f"{what}: lambda2 >= xi_par; the HDC shows no second scaling range (use fit_monofractal).")
+        notes.append(f"{what}: xi_par / lambda2 = {result.params['xi_par'].value / result.params['lambda2'].value:.3g} "
+                     f"< {MIN_RANGE_RATIO:g}; the HDC shows no second scaling range (use fit_monofractal).")
     for note in notes:
         warnings.warn(note, FitWarning, stacklevel=5)
     return FIT_FLAGS.attach(ds, xr.DataArray(np.int32(flag)))
@@ -125,7 +137,8 @@ def fit_bifractal(hdc, *, lag_min: float | None = None, lag_max: float | None = 
         fitted curve ``hdc_fit`` over ``lag``, ``fit_flag`` with the booleans
         ``flag_<name>`` (:data:`FIT_FLAGS`: not converged, a parameter at a
         bound or not moved from its start, poorly determined, no second
-        range; each raised flag also gives a FitWarning) and attrs
+        range — ξ∥/λ2 below :data:`MIN_RANGE_RATIO`; each raised flag also
+        gives a FitWarning) and attrs
         ``fit_lag_min``, ``fit_lag_max`` [m] (the range actually used).
 
     Raises
@@ -157,4 +170,4 @@ def fit_monofractal(hdc, *, lag_min: float | None = None, lag_max: float | None 
     return _fit(hdc, monofractal_hdc, "fit_monofractal", lag_min, lag_max)
 
 
-__all__ = ["fit_bifractal", "fit_monofractal", "FIT_FLAGS", "degenerate_flags"]
+__all__ = ["fit_bifractal", "fit_monofractal", "FIT_FLAGS", "degenerate_flags", "named"]

@@ -169,7 +169,8 @@ def hdc_sums(z, lags, block: int = BLOCK):
         return sums.reshape(lead + (lags.size,)), counts.reshape(lead + (lags.size,))
     for r in range(flat.shape[0]):
         line = np.ascontiguousarray(flat[r])
-        dense = math.isfinite(float(np.add.reduce(line)))  # a finite sum: every height is finite
+        with np.errstate(over="ignore", invalid="ignore"):
+            dense = math.isfinite(float(np.add.reduce(line)))  # a finite sum: every height is finite
         if not dense:
             inf = np.isinf(line)
             if inf.any():  # infinite heights are dropouts like NaN

@@ -107,12 +107,13 @@ def piecewise_linear_rms(x, z):
 # --------------------------------------------------------------------------
 
 def level(profile, *, plane: bool | None = None) -> xr.Dataset:
-    """Zero mean and zero slope per line, or a least-squares plane for areal data (MODEL §2.1).
+    """Zero mean and zero slope per line, or a least-squares plane for areal data (THEORY.md §2.1).
 
     Parameters
     ----------
     profile : xarray.Dataset or DataArray
-        ``height`` [m] over ``x`` (optionally ``line``) or over (``y``, ``x``).
+        ``height`` over ``x`` (optionally ``line``) or over (``y``, ``x``); any
+        length unit in ``attrs["units"]`` (mm, um, nm …) is converted to m.
     plane : bool, optional
         Areal scans: subtract one plane (default) or, with False, a line per
         ``y`` row.  Ignored without a ``y`` dim.
@@ -120,7 +121,24 @@ def level(profile, *, plane: bool | None = None) -> xr.Dataset:
     Returns
     -------
     xarray.Dataset
-        A copy of the profile with levelled ``height``; the input is unchanged.
+        A copy of the profile with levelled ``height`` [m]; the input is unchanged.
+
+    Raises
+    ------
+    SchemaError, UnitError
+        Not a valid profile (see :func:`fricxr.schema.validate`).
+
+    Examples
+    --------
+    A tilted straight line in mm levels to zero; the result is in m:
+
+    >>> import numpy as np
+    >>> from fricxr import schema
+    >>> from fricxr.surface import level
+    >>> x = np.arange(20) * 0.1                          # mm
+    >>> flat = level(schema.profile(2.0 + 0.5 * x, x, height_unit="mm", x_unit="mm"))
+    >>> flat.height.attrs["units"], bool(np.abs(flat.height).max() < 1e-15)
+    ('m', True)
     """
     ds = profile_of(profile)
     height = ds["height"]

@@ -35,24 +35,34 @@ def test_hdc_exact_on_real_dropouts(levelled):
     sel = [0, 1, 10, 30, len(k) - 1]
     ref, cnt = hdc_bruteforce(z, k[sel])
     assert np.array_equal(h["pair_count"].values[sel], cnt)
-    assert np.allclose(h["hdc"].values[sel], ref, rtol=1e-12)
+    assert np.allclose(h["hdc"].values[sel], ref, rtol=1e-14, atol=0)   # exact sums (achieved ~1e-16)
+
+
+#: fitted descriptors of the three stations (deterministic fits; checked to 0.01 in D, 5 % in lengths)
+CAPTIF_FITS = {
+    "0": dict(mono_D1=2.3212, mono_xi_par=6.669e-3, bi_D2=2.3078, bi_lambda2=4.907e-3),
+    "1": dict(mono_D1=2.3891, mono_xi_par=6.155e-3, bi_D2=2.3823, bi_lambda2=3.812e-3),
+    "10": dict(mono_D1=2.3797, mono_xi_par=6.071e-3, bi_D2=2.3753, bi_lambda2=5.015e-3),
+}
 
 
 @pytest.mark.filterwarnings("ignore::fricxr.errors.FitWarning")
 def test_descriptors(levelled):
     for key, p in levelled.items():
+        want = CAPTIF_FITS[key]
         h = S.hdc(p)
         sigma = float(p["height"].std())
-        # the HDC saturates near 2 σ² (MODEL §2.2, A3)
+        # the HDC saturates near 2 σ² (THEORY.md §2.2, A3)
         assert float(h["hdc"][-10:].mean()) == pytest.approx(2 * sigma**2, rel=0.25)
         mono = S.fit_monofractal(h)
-        assert 2.25 < float(mono["D1"]) < 2.45
-        assert 4e-3 < float(mono["xi_par"]) < 9e-3
+        assert float(mono["D1"]) == pytest.approx(want["mono_D1"], abs=0.01)
+        assert float(mono["xi_par"]) == pytest.approx(want["mono_xi_par"], rel=0.05)
         assert float(mono["xi_perp"]) / np.sqrt(2) == pytest.approx(sigma, rel=0.25)
+        assert int(mono["fit_flag"]) == 0
         bi = S.fit_bifractal(h)
-        assert 2.25 < float(bi["D2"]) < 2.45                     # the rising (microscopic) range
-        assert 2e-3 < float(bi["lambda2"]) < 8e-3
-        assert bi.attrs["redchi"] < 5e-3
+        assert float(bi["D2"]) == pytest.approx(want["bi_D2"], abs=0.01)      # the rising (microscopic) range
+        assert float(bi["lambda2"]) == pytest.approx(want["bi_lambda2"], rel=0.05)
+        assert bi.attrs["redchi"] < 2e-3
         c = S.psd(p)
         q = c["wavenumber"].values
         sel = (q > 2 * np.pi / 2e-3) & (q < 2 * np.pi / 0.3e-3)
@@ -78,3 +88,4 @@ def test_flat_meso_range_is_flagged(levelled):
     with pytest.warns(FitWarning, match="poorly determined"):
         fit = S.fit_bifractal(S.hdc(levelled["0"]))
     assert float(fit["D1"]) > 2.85
+    assert bool(fit["flag_poorly_determined"]) and int(fit["fit_flag"]) == S.fit.FIT_FLAGS.bit("poorly_determined")

@@ -1,4 +1,8 @@
-"""HDC against brute force, dropouts, line weighting, areal scans, dask (MODEL §2.3)."""
+"""HDC against brute force, dropouts, line weighting, areal scans, dask (THEORY.md §2.3).
+
+Direct sums are exact to a few ulp (achieved <= 7e-16 relative against math.fsum);
+the FFT variant to ~3e-13 on these 1500-point lines.
+"""
 
 import math
 
@@ -10,6 +14,11 @@ from fricxr import schema
 from fricxr.errors import SchemaError
 from fricxr.surface import hdc
 from fricxr.surface.hdc import default_lags, hdc_bruteforce, hdc_sums, hdc_sums_fft
+
+#: relative tolerance of the exact sums (a few times the 4-7e-16 achieved)
+EXACT = 2e-15
+#: relative tolerance of the FFT variant (achieved 2.2-2.8e-13)
+FFT = 1e-12
 
 
 def brute_double_loop(z, k):
@@ -37,7 +46,7 @@ def test_equals_double_loop(walk, dropout):
     for j, k in enumerate(lags):
         ref, n = brute_double_loop(z, k)
         assert c[j] == n
-        assert abs(s[j] / c[j] - ref) <= 1e-12 * ref
+        assert abs(s[j] / c[j] - ref) <= EXACT * ref
 
 
 def test_block_boundaries_and_long_dropout_runs():
@@ -51,7 +60,7 @@ def test_block_boundaries_and_long_dropout_runs():
     assert np.array_equal(c, cnt)
     ok = c > 0
     assert not ok[-1] and np.isnan(ref[-1])   # the last lag pairs two dropouts only
-    assert np.allclose(s[ok] / c[ok], ref[ok], rtol=1e-12, atol=0)
+    assert np.allclose(s[ok] / c[ok], ref[ok], rtol=EXACT, atol=0)
 
 
 def test_all_lags_mode_and_fft(walk):
@@ -60,9 +69,9 @@ def test_all_lags_mode_and_fft(walk):
     assert out.sizes["lag"] == int(0.5 * (walk.size - 1))
     assert np.allclose(out["lag"].values, 2e-6 * np.arange(1, out.sizes["lag"] + 1))
     ref, _ = hdc_bruteforce(walk, np.arange(1, out.sizes["lag"] + 1))
-    assert np.allclose(out["hdc"].values, ref, rtol=1e-12)
+    assert np.allclose(out["hdc"].values, ref, rtol=EXACT, atol=0)
     fft = hdc(p, lags="all", max_fraction=0.5, method="fft")
-    assert np.allclose(fft["hdc"].values, ref, rtol=1e-8)
+    assert np.allclose(fft["hdc"].values, ref, rtol=FFT, atol=0)
     assert np.array_equal(fft["pair_count"].values, out["pair_count"].values)
 
 
@@ -73,7 +82,7 @@ def test_fft_variant_with_dropouts(walk):
     s, c = hdc_sums_fft(z, lags)
     ref, cnt = hdc_bruteforce(z, lags)
     assert np.array_equal(c, cnt)
-    assert np.allclose(s / c, ref, rtol=1e-8)
+    assert np.allclose(s / c, ref, rtol=FFT, atol=0)
 
 
 def test_default_lags_rule():
@@ -104,7 +113,7 @@ def test_user_lags_in_metres(walk):
     out = hdc(p, lags=[2e-6, 10e-6, 1e-4])
     assert np.allclose(out["lag"].values, [2e-6, 10e-6, 1e-4])
     ref, _ = hdc_bruteforce(walk, [1, 5, 50])
-    assert np.allclose(out["hdc"].values, ref, rtol=1e-12)
+    assert np.allclose(out["hdc"].values, ref, rtol=EXACT, atol=0)
     assert out["hdc"].attrs["units"] == "m^2" and out["lag"].attrs["units"] == "m"
 
 
@@ -124,7 +133,6 @@ def test_areal_both_axes():
 
 
 def test_dask_chunked_equal():
-    pytest.importorskip("dask")
     rng = np.random.default_rng(4)
     z = np.cumsum(rng.standard_normal((6, 3000)), axis=1) * 1e-6
     z[rng.random(z.shape) < 0.05] = np.nan

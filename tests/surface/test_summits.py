@@ -54,12 +54,17 @@ def test_labelled_distributions_on_a_profile():
     d = summit_height_distribution(p, s=1.3)
     assert {"summit_pdf", "height_pdf_transformed"} <= set(d.data_vars)
     fit = fit_s_parameter(p)
-    # maxima of iid samples (density 3 φ Φ², shifted up) are no affine image of φ; the fit beats s = 1
-    assert 0.25 < float(fit["s"]) < 8.0
+    # maxima of iid samples (density 3 φ Φ², shifted up) are no affine image of φ; the fitted s is the
+    # least-squares optimum of the smooth objective: 1 % either way is worse, and so is s = 1
+    from fricxr.surface.summits import smooth_density
     zz, target = fit["z"].values, fit["summit_pdf"].values
-    phi, zm = fit["height_pdf"].values, float(fit["z_max"])
-    best = np.sum((fit["height_pdf_transformed"].values - target) ** 2)
-    assert best < np.sum((s_transform_density(zz, zz, phi, 1.0, zm) - target) ** 2)
+    zm, s_fit = float(fit["z_max"]), float(fit["s"])
+    phi = smooth_density(z[np.isfinite(z)])
+    def sse(s):
+        return np.sum((s_transform_density(zz, zz, phi, s, zm) - target) ** 2)
+    assert np.sum((fit["height_pdf_transformed"].values - target) ** 2) == pytest.approx(sse(s_fit), rel=1e-12)
+    assert sse(s_fit) < min(sse(0.99 * s_fit), sse(1.01 * s_fit), sse(1.0))
+    assert int(fit["fit_flag"]) == 0
     assert {"s", "s_stderr", "correlation", "sigma_hd", "z_max"} <= set(fit.variables)
     with pytest.raises(SchemaError, match="z_max"):
         height_distribution(p, z_max="top")
