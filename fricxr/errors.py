@@ -57,6 +57,14 @@ class FitWarning(FricxrWarning):
     """A fit converged but is poorly determined (parameter at a bound, large errors)."""
 
 
+class WriteError(FricxrError, OSError):
+    """A file cannot be written (missing folder, no permission, unsupported content); nothing was replaced."""
+
+
+class OutputExistsError(WriteError, FileExistsError):
+    """The output file exists and ``overwrite=True`` was not given."""
+
+
 __all__ = [
     "FricxrError",
     "FricxrValueError",
@@ -70,4 +78,6 @@ __all__ = [
     "DataQualityWarning",
     "ExtrapolationWarning",
     "FitWarning",
+    "WriteError",
+    "OutputExistsError",
 ]

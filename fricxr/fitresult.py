@@ -1,22 +1,51 @@
-"""Fit results as netCDF-safe Datasets.
+"""Fit results as netCDF-safe Datasets, stored as plain data.
 
 Convention (used by every fit in fricxr): one variable per parameter holding
 its value, ``<name>_stderr`` with its standard error (NaN when the fit could
 not estimate it), a ``correlation`` matrix over ``(parameter, parameter_2)``,
 and in attrs the goodness of fit (``chisqr``, ``redchi``, ``aic``, ``bic``,
-``ndata``, ``nvarys``), the success flag as an integer and the lmfit report.
+``ndata``, ``nvarys``), the success flag as an integer and, in
+``attrs['lmfit_params']``, the full parameter state as plain JSON (value,
+bounds, vary flag, constraint expression, stderr, initial value, correlations).
 Extra dims (for example ``filler`` or ``substrate``) are added by stacking
 per-case results with :func:`xarray.concat`.
+
+Safety
+------
+Nothing here deserialises code.  lmfit's own ``Parameters.dumps``/``loads``
+pickle callables with dill; a file shared by someone else could then run code
+on the reader's machine.  :func:`parameters` and :func:`parameters_from_json`
+rebuild ``lmfit.Parameters`` from numbers and strings only; constraint
+expressions are accepted only when they are plain arithmetic of parameter names
+and a short list of math functions (checked on the syntax tree, never evaluated
+before that check).  Old archives holding lmfit's own ``dumps`` text in
+``attrs['lmfit_params']`` are read the same way: their pickled symbol table
+is ignored with a :class:`~fricxr.FitWarning`.
 """
 
 from __future__ import annotations
 
+import ast
 import json
+import math
+import warnings
 
 import numpy as np
 import xarray as xr
 
 from . import schema
+from .errors import FitWarning, ReadError
+
+#: attrs key of the plain-JSON parameter state (older archives hold lmfit's ``dumps`` text
+#: under the same key; it is read safely, see :func:`parameters_from_json`)
+PARAMS_ATTR = "lmfit_params"
+
+#: functions allowed inside a constraint expression
+SAFE_FUNCTIONS = frozenset({"sqrt", "exp", "log", "log10", "sin", "cos", "tan", "arcsin", "arccos", "arctan",
+                            "arctan2", "sinh", "cosh", "tanh", "abs", "fabs", "min", "max", "pow", "hypot"})
+_SAFE_CONSTANTS = frozenset({"pi", "e", "inf", "nan"})
+_SAFE_NODES = (ast.Expression, ast.BinOp, ast.UnaryOp, ast.Constant, ast.Name, ast.Load, ast.Call,
+               ast.Add, ast.Sub, ast.Mult, ast.Div, ast.Pow, ast.Mod, ast.FloorDiv, ast.USub, ast.UAdd)
 
 
 def _param_units(name, units):
@@ -24,6 +53,161 @@ def _param_units(name, units):
         return units[name]
     return schema.VARIABLES.get(name, ("1",))[0]
 
+
+# --------------------------------------------------------------------------
+# plain-data parameter state
+# --------------------------------------------------------------------------
+
+def _num(x, default=np.nan):
+    """A float from a JSON number (or None -> default); anything else is rejected."""
+    if x is None:
+        return default
+    if isinstance(x, bool) or not isinstance(x, (int, float)):
+        raise ValueError(f"expected a number, got {type(x).__name__}")
+    return float(x)
+
+
+def parameters_to_json(params) -> str:
+    """Plain-JSON text of an ``lmfit.Parameters`` (no code, no pickles).
+
+    Each parameter is a dict of ``name``, ``value``, ``vary``, ``expr``, ``min``,
+    ``max``, ``brute_step``, ``stderr``, ``init_value`` and ``correl`` ({name: float}).
+    """
+    out = []
+    for p in params.values():
+        out.append({
+            "name": str(p.name), "value": float(p.value), "vary": bool(p.vary),
+            "expr": None if p.expr is None else str(p.expr),
+            "min": float(p.min), "max": float(p.max),
+            "brute_step": None if p.brute_step is None else float(p.brute_step),
+            "stderr": None if p.stderr is None else float(p.stderr),
+            "init_value": None if p.init_value is None else float(p.init_value),
+            "correl": {str(k): float(v) for k, v in (p.correl or {}).items()},
+        })
+    return json.dumps({"format": "fricxr-parameters-1", "params": out})
+
+
+def safe_expression(expr: str, names) -> bool:
+    """True if ``expr`` is plain arithmetic of ``names``, numbers and :data:`SAFE_FUNCTIONS`."""
+    if not isinstance(expr, str) or len(expr) > 500:
+        return False
+    try:
+        tree = ast.parse(expr, mode="eval")
+    except (SyntaxError, ValueError):
+        return False
+    allowed = set(names) | _SAFE_CONSTANTS
+    for node in ast.walk(tree):
+        if not isinstance(node, _SAFE_NODES):
+            return False
+        if isinstance(node, ast.Constant) and (isinstance(node.value, bool) or not isinstance(node.value, (int, float))):
+            return False
+        if isinstance(node, ast.Call):
+            if not (isinstance(node.func, ast.Name) and node.func.id in SAFE_FUNCTIONS) or node.keywords:
+                return False
+        elif isinstance(node, ast.Name) and node.id not in allowed and node.id not in SAFE_FUNCTIONS:
+            return False
+    return True
+
+
+def _states_from_text(text: str, what: str) -> list[dict]:
+    """Parameter states (dicts) from fricxr's JSON or lmfit's ``dumps`` text; never unpickles."""
+    try:
+        doc = json.loads(text)
+    except (TypeError, ValueError) as exc:
+        raise ReadError(f"{what}: the stored fit parameters are not valid JSON ({exc}); the archive is damaged. "
+                        "Refit, or read the values from the per-parameter variables.") from None
+    if not isinstance(doc, dict) or not isinstance(doc.get("params"), list):
+        raise ReadError(f"{what}: the stored fit parameters have no 'params' list; the archive is damaged.")
+    if "unique_symbols" in doc:  # lmfit's dumps(): the symbol table may hold dill pickles: never decoded
+        if any(isinstance(v, dict) for v in (doc["unique_symbols"] or {}).values()) if isinstance(
+                doc["unique_symbols"], dict) else True:
+            warnings.warn(f"{what}: the stored lmfit state holds pickled objects (dill-encoded functions); they "
+                          "were ignored, only plain values, bounds, stderr and correlations were read.",
+                          FitWarning, stacklevel=4)
+    states = []
+    for k, item in enumerate(doc["params"]):
+        try:
+            if isinstance(item, dict):
+                st = dict(item)
+            elif isinstance(item, list) and len(item) >= 6:  # lmfit Parameter.__getstate__ order
+                keys = ("name", "value", "vary", "expr", "min", "max", "brute_step", "stderr", "correl",
+                        "init_value")
+                st = dict(zip(keys, item))
+            else:
+                raise ValueError("not a parameter record")
+            name = st.get("name")
+            if not isinstance(name, str) or not name.isidentifier():
+                raise ValueError(f"name {name!r} is not an identifier")
+            correl = st.get("correl") or {}
+            if not isinstance(correl, dict):
+                raise ValueError("correl is not a mapping")
+            states.append({
+                "name": name, "value": _num(st.get("value")), "vary": bool(st.get("vary", True)) if isinstance(
+                    st.get("vary", True), (bool, int)) else True,
+                "expr": st.get("expr") if isinstance(st.get("expr"), str) else None,
+                "min": _num(st.get("min"), -np.inf), "max": _num(st.get("max"), np.inf),
+                "brute_step": None if st.get("brute_step") is None else _num(st.get("brute_step")),
+                "stderr": None if st.get("stderr") is None else _num(st.get("stderr")),
+                "init_value": None if st.get("init_value") is None else _num(st.get("init_value")),
+                "correl": {str(a): _num(b) for a, b in correl.items()},
+            })
+        except (ValueError, TypeError) as exc:
+            raise ReadError(f"{what}: fit parameter record {k} is malformed ({exc}); the archive is damaged.") from None
+    return states
+
+
+def parameters_from_json(text: str, *, what: str = "fit result"):
+    """Rebuild ``lmfit.Parameters`` from :func:`parameters_to_json` text or lmfit ``dumps`` text.
+
+    Only numbers and strings are read; lmfit's pickled symbol table is ignored (with a
+    :class:`~fricxr.FitWarning`); an expression that is not plain arithmetic of the
+    parameters is dropped (the parameter keeps its stored value, fixed) with a warning.
+    """
+    return _build(_states_from_text(text, what), what)
+
+
+def _build(states, what):
+    import lmfit
+
+    params = lmfit.Parameters()
+    names = [s["name"] for s in states]
+    exprs = {}
+    for s in states:
+        value = s["value"]
+        if not math.isfinite(value):
+            value = 0.0 if not math.isfinite(s["min"]) else s["min"]
+        lo, hi = s["min"], s["max"]
+        if lo > hi:
+            lo, hi = -np.inf, np.inf
+        params.add(s["name"], value=min(max(value, lo), hi), vary=s["vary"], min=lo, max=hi,
+                   brute_step=s["brute_step"])
+        params[s["name"]].value = s["value"] if math.isfinite(s["value"]) else params[s["name"]].value
+        if s["expr"]:
+            exprs[s["name"]] = s["expr"]
+    for name, expr in exprs.items():
+        if safe_expression(expr, names):
+            try:
+                params[name].expr = expr
+            except Exception:  # noqa: BLE001 - lmfit/asteval raise several classes for bad expressions
+                params[name].set(expr="")
+                params[name].vary = False
+                warnings.warn(f"{what}: the constraint {name} = {expr!r} could not be set up; kept as a fixed value.",
+                              FitWarning, stacklevel=3)
+        else:
+            params[name].vary = False
+            warnings.warn(f"{what}: the constraint {name} = {expr!r} is not plain arithmetic of the parameters; "
+                          "it was ignored (the parameter keeps its stored value, fixed).", FitWarning, stacklevel=3)
+    for s in states:
+        p = params[s["name"]]
+        p.stderr = s["stderr"]
+        p.init_value = s["init_value"]
+        p.correl = dict(s["correl"]) or None
+    return params
+
+
+# --------------------------------------------------------------------------
+# Dataset layout
+# --------------------------------------------------------------------------
 
 def to_dataset(result, *, units: dict | None = None, names=None) -> xr.Dataset:
     """Turn an lmfit ``MinimizerResult`` or ``ModelResult`` into a Dataset.
@@ -43,14 +227,16 @@ def to_dataset(result, *, units: dict | None = None, names=None) -> xr.Dataset:
         p = params[name]
         unit = _param_units(name, units)
         stderr = np.nan if p.stderr is None else float(p.stderr)
-        data[name] = xr.DataArray(float(p.value), attrs={"units": unit, "vary": int(bool(p.vary)),
-                                                          "min": float(p.min), "max": float(p.max)})
+        attrs = {"units": unit, "vary": int(bool(p.vary)), "min": float(p.min), "max": float(p.max)}
+        if p.expr:
+            attrs["expr"] = str(p.expr)
+        data[name] = xr.DataArray(float(p.value), attrs=attrs)
         data[f"{name}_stderr"] = xr.DataArray(stderr, attrs={"units": unit, "long_name": f"standard error of {name}"})
     corr = np.full((len(names), len(names)), np.nan)
     for i, a in enumerate(names):
         corr[i, i] = 1.0 if params[a].vary else np.nan
         for j, b in enumerate(names):
-            c = (params[a].correl or {}).get(b) if params[a].correl else None
+            c = (params[a].correl or {}).get(b)
             if c is not None:
                 corr[i, j] = corr[j, i] = float(c)
     data["correlation"] = xr.DataArray(
@@ -68,34 +254,44 @@ def to_dataset(result, *, units: dict | None = None, names=None) -> xr.Dataset:
         "ndata": int(getattr(result, "ndata", 0)),
         "nvarys": int(getattr(result, "nvarys", 0)),
         "fit_method": str(getattr(result, "method", "")),
-        "lmfit_params": params.dumps(),
+        PARAMS_ATTR: parameters_to_json(params),
     }
     return xr.Dataset(data, attrs=attrs)
 
 
 def parameters(ds: xr.Dataset):
-    """Rebuild lmfit ``Parameters`` (values, bounds, stderr, correlations) from :func:`to_dataset` output."""
-    import lmfit
+    """Rebuild lmfit ``Parameters`` (values, bounds, vary, expressions, stderr, correlations).
 
-    params = lmfit.Parameters()
-    if "lmfit_params" in ds.attrs:
-        params.loads(ds.attrs["lmfit_params"])
-        return params
-    for name in ds["correlation"]["parameter"].values:
-        name = str(name)
+    Reads ``attrs['lmfit_params']`` (plain JSON; lmfit ``dumps`` text of older
+    archives with its pickled parts ignored and a :class:`~fricxr.FitWarning`), else
+    the per-parameter variables.  Never unpickles
+    or evaluates anything from the file.
+    """
+    if PARAMS_ATTR in ds.attrs:
+        return parameters_from_json(ds.attrs[PARAMS_ATTR])
+    states = []
+    for name in _names(ds):
         var = ds[name]
-        params.add(name, value=float(var), vary=bool(var.attrs.get("vary", 1)),
-                   min=var.attrs.get("min", -np.inf), max=var.attrs.get("max", np.inf))
-        params[name].stderr = float(ds[f"{name}_stderr"])
-    return params
+        states.append({"name": name, "value": float(var), "vary": bool(var.attrs.get("vary", 1)),
+                       "expr": var.attrs.get("expr") if isinstance(var.attrs.get("expr"), str) else None,
+                       "min": float(var.attrs.get("min", -np.inf)), "max": float(var.attrs.get("max", np.inf)),
+                       "brute_step": None, "stderr": float(ds[f"{name}_stderr"]) if f"{name}_stderr" in ds else None,
+                       "init_value": None, "correl": {}})
+    return _build(states, "fit result")
+
+
+def _names(ds):
+    if "correlation" not in ds or "parameter" not in ds["correlation"].coords:
+        raise ReadError("fit result: no 'correlation' variable over 'parameter'; this is not a fricxr fit result.")
+    return [str(n) for n in ds["correlation"]["parameter"].values]
 
 
 def summary(ds: xr.Dataset) -> dict:
     """Plain dict {name: (value, stderr)} of a fit-result Dataset."""
     out = {}
-    for name in ds["correlation"]["parameter"].values:
-        name = str(name)
-        out[name] = (float(ds[name]), float(ds[f"{name}_stderr"]))
+    for name in _names(ds):
+        stderr = float(ds[f"{name}_stderr"]) if f"{name}_stderr" in ds else float("nan")
+        out[name] = (float(ds[name]), stderr)
     return out
 
 
@@ -104,4 +300,5 @@ def dumps_report(report: dict) -> str:
     return json.dumps(report, sort_keys=True, default=str)
 
 
-__all__ = ["to_dataset", "parameters", "summary", "dumps_report"]
+__all__ = ["to_dataset", "parameters", "summary", "dumps_report", "parameters_to_json", "parameters_from_json",
+           "safe_expression", "PARAMS_ATTR"]

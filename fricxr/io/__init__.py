@@ -9,8 +9,8 @@ provenance (source file, SHA-256, parameters) in the attrs.
 from .dma import detect_dma_format, read_dma, read_master_curve, read_shift_table
 from .profile import find_plates, read_profile, read_topography
 from .friction import read_friction
-from .netcdf import open_dataset, to_netcdf
+from .netcdf import list_groups, open_dataset, open_datatree, to_netcdf
 
 __all__ = ["read_dma", "read_shift_table", "read_master_curve", "detect_dma_format",
            "read_profile", "read_topography", "find_plates", "read_friction",
-           "open_dataset", "to_netcdf"]
+           "open_dataset", "open_datatree", "list_groups", "to_netcdf"]

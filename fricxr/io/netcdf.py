@@ -1,96 +1,235 @@
-"""The netCDF archive: exact round trips of every fricxr dataset kind.
+"""The netCDF archive: exact round trips of every fricxr dataset kind, single or as a tree.
 
 netCDF-4 cannot hold everything an xarray Dataset can: it has no bool attributes, no
-None, no dict or nested-list attributes, it turns fixed-width numpy strings (``<U3``)
-into variable-length strings (read back as ``object``) and Python scalars into numpy
-scalars.  :func:`to_netcdf` encodes those and writes one global attribute
-``fricxr_encoding`` (JSON) saying what was encoded; :func:`open_dataset` decodes it so
-that ``open_dataset(p).identical(ds)`` holds and attribute types are the original
-ones.  A file written by plain ``ds.to_netcdf`` is restored as far as possible
-(strings back to numpy unicode, numpy scalar attributes to Python scalars).
+None, no dict, tuple, nested-list, complex, datetime or float16 attributes, attribute
+arrays are one-dimensional (a one-element array comes back as a scalar), strings end
+at a NUL character, fixed-width numpy strings (``<U3``) come back as ``object`` and
+Python scalars as numpy scalars; variable attributes such as ``_FillValue`` or
+``scale_factor`` are taken by xarray as encoding instructions (a ``_FillValue = 1.0``
+attribute would turn every 1.0 into NaN).  :func:`to_netcdf` encodes all of that and
+writes one global attribute ``fricxr_encoding`` (JSON) per group saying what was
+encoded; :func:`open_dataset` and :func:`open_datatree` decode it, so that
+``open_dataset(p).identical(ds)`` holds and attribute types are the original ones.
+Decoding reads JSON and numbers only: nothing from a file is unpickled or evaluated.
+
+Writes are atomic: the file is written under a temporary name in the same folder
+and renamed into place only when complete, so a failed write leaves an existing
+file untouched and no stub; an existing file is replaced only with
+``overwrite=True``.
 """
 
 from __future__ import annotations
 
+import datetime as _dt
 import json
 import os
+import warnings
 
 import numpy as np
 import xarray as xr
 
-from ..errors import FricxrTypeError, ReadError
+from ..errors import DataQualityWarning, FricxrError, FricxrTypeError, ReadError, WriteError
 from . import _common as C
 
 ENCODING_ATTR = "fricxr_encoding"
 ENGINE = "netcdf4"
+
+#: variable attributes that xarray or netCDF interpret as encoding; stored under a prefix
+_RESERVED = ("_FillValue", "missing_value", "scale_factor", "add_offset", "_Unsigned", "calendar", "dtype",
+             "coordinates", "compress", "_Encoding", "chunksizes", "contiguous", "zlib", "complevel",
+             "shuffle", "fletcher32", "endian", "least_significant_digit", "_NCProperties", "_Netcdf4Dimid",
+             "_Netcdf4Coordinates", "_nc3_strict", "flag_values_", "units_")
+_ESCAPE = "fricxr_attr__"
+#: numpy dtypes that netCDF-4 attributes hold natively
+_NATIVE = {np.dtype(t) for t in ("i1", "u1", "i2", "u2", "i4", "u4", "i8", "u8", "f4", "f8")}
+
+
+# --------------------------------------------------------------------------
+# typed JSON: exact for nested Python / numpy values
+# --------------------------------------------------------------------------
+
+def _to_tagged(obj, where):
+    """JSON-able form of ``obj`` that :func:`_from_tagged` turns back into an identical value."""
+    if obj is None or isinstance(obj, (bool, str)):
+        return obj
+    if isinstance(obj, int) and not isinstance(obj, np.generic):
+        return obj
+    if isinstance(obj, float) and not isinstance(obj, np.generic):
+        return {"__float__": repr(obj)} if not np.isfinite(obj) else obj
+    if isinstance(obj, complex) and not isinstance(obj, np.generic):
+        return {"__complex__": [repr(float(obj.real)), repr(float(obj.imag))]}
+    if isinstance(obj, np.generic):
+        if obj.dtype.kind in "MmOV":
+            if obj.dtype.kind in "Mm":
+                return {"__np__": obj.dtype.str, "v": str(obj)}
+            raise FricxrTypeError(f"{where}: numpy {obj.dtype} value cannot be stored in netCDF.")
+        return {"__np__": obj.dtype.str, "v": _to_tagged(obj.item(), where)}
+    if isinstance(obj, np.ndarray):
+        if obj.dtype.kind in "OV":
+            raise FricxrTypeError(f"{where}: numpy {obj.dtype} arrays cannot be stored as attributes; "
+                                  "convert to a numeric or string array.")
+        vals = [str(v) for v in obj.ravel()] if obj.dtype.kind in "Mm" else [_to_tagged(v, where) for v in obj.ravel().tolist()]
+        return {"__nd__": obj.dtype.str, "shape": list(obj.shape), "v": vals}
+    if isinstance(obj, tuple):
+        return {"__tuple__": [_to_tagged(v, where) for v in obj]}
+    if isinstance(obj, list):
+        return [_to_tagged(v, where) for v in obj]
+    if isinstance(obj, dict):
+        if all(isinstance(k, str) for k in obj) and not any(k.startswith("__") for k in obj):
+            return {k: _to_tagged(v, where) for k, v in obj.items()}
+        return {"__dict__": [[_to_tagged(k, where), _to_tagged(v, where)] for k, v in obj.items()]}
+    if isinstance(obj, _dt.datetime):
+        return {"__datetime__": obj.isoformat()}
+    if isinstance(obj, _dt.date):
+        return {"__date__": obj.isoformat()}
+    raise FricxrTypeError(
+        f"{where}: a value of type {type(obj).__name__} cannot be stored in netCDF; use strings, numbers, bools, "
+        "None, numpy arrays, or lists/tuples/dicts of those.")
+
+
+def _safe_dtype(text):
+    dt = np.dtype(str(text))
+    if dt.kind not in "biufcUSMm":
+        raise ValueError(f"dtype {text!r} not allowed")
+    return dt
+
+
+def _from_tagged(obj):
+    if isinstance(obj, list):
+        return [_from_tagged(v) for v in obj]
+    if not isinstance(obj, dict):
+        return obj
+    if len(obj) == 1:
+        (key, val), = obj.items()
+        if key == "__float__":
+            return float(val)
+        if key == "__complex__":
+            return complex(float(val[0]), float(val[1]))
+        if key == "__tuple__":
+            return tuple(_from_tagged(v) for v in val)
+        if key == "__dict__":
+            return {_hashable(_from_tagged(k)): _from_tagged(v) for k, v in val}
+        if key == "__datetime__":
+            return _dt.datetime.fromisoformat(val)
+        if key == "__date__":
+            return _dt.date.fromisoformat(val)
+    if set(obj) == {"__np__", "v"}:
+        dt = _safe_dtype(obj["__np__"])
+        return np.array(_from_tagged(obj["v"]) if dt.kind not in "Mm" else obj["v"], dtype=dt)[()]
+    if set(obj) == {"__nd__", "shape", "v"}:
+        dt = _safe_dtype(obj["__nd__"])
+        vals = obj["v"] if dt.kind in "Mm" else [_from_tagged(v) for v in obj["v"]]
+        return np.array(vals, dtype=dt).reshape([int(n) for n in obj["shape"]])
+    return {k: _from_tagged(v) for k, v in obj.items()}
+
+
+def _hashable(k):
+    return tuple(_hashable(v) for v in k) if isinstance(k, list) else k
 
 
 # --------------------------------------------------------------------------
 # attributes
 # --------------------------------------------------------------------------
 
-def _encode_attrs(attrs: dict) -> tuple[dict, dict]:
+def _tjson(value, where):
+    return json.dumps(_to_tagged(value, where), allow_nan=False)
+
+
+def _encode_attrs(attrs: dict, where: str, variable: bool) -> tuple[dict, dict]:
     """netCDF-safe copy of ``attrs`` and a {name: type-tag} record for decoding."""
     out, tags = {}, {}
     for key, value in attrs.items():
+        if not isinstance(key, str) or not key or "/" in key or "\x00" in key:
+            raise FricxrTypeError(f"{where}: attribute name {key!r} cannot be stored in netCDF; "
+                                  "use a non-empty string without '/' or NUL.")
+        name = key
+        time_units = (variable and key == "units" and isinstance(value, str) and " since " in value)
+        if (key == ENCODING_ATTR or key.startswith(_ESCAPE) or (variable and key in _RESERVED) or key.startswith("_")
+                or time_units):
+            name = _ESCAPE + key
+            tags.setdefault("__renamed__", {})[name] = key
+        w = f"{where}: attribute {key!r}"
         if isinstance(value, (bool, np.bool_)):
-            out[key], tags[key] = np.int8(bool(value)), "bool"
+            out[name], tags[name] = np.int8(bool(value)), ("bool" if isinstance(value, bool) else "np_bool")
         elif value is None:
-            out[key], tags[key] = "", "none"
-        elif isinstance(value, str):
-            out[key] = value
-        elif isinstance(value, int):
-            out[key], tags[key] = np.int64(value), "int"
-        elif isinstance(value, float):
-            out[key], tags[key] = np.float64(value), "float"
-        elif isinstance(value, np.generic):
-            out[key] = value
-        elif isinstance(value, np.ndarray):
-            if value.dtype == bool:
-                out[key], tags[key] = value.astype("int8"), "bool_array"
-            elif value.dtype.kind in "US":
-                out[key], tags[key] = json.dumps(value.tolist()), "str_array"
+            out[name], tags[name] = "", "none"
+        elif isinstance(value, str) and not isinstance(value, np.str_):
+            if "\x00" in value or not _utf8(value):
+                out[name], tags[name] = _tjson(value, w), "tjson"
             else:
-                out[key] = value
-        elif isinstance(value, (dict, list, tuple)):
-            try:
-                out[key] = json.dumps(value)
-            except TypeError:
-                raise FricxrTypeError(
-                    f"attribute {key!r}: {type(value).__name__} holding non-JSON values cannot be stored in netCDF; "
-                    "convert it to strings or numbers first.") from None
-            tags[key] = "tuple" if isinstance(value, tuple) else "json"
+                out[name] = value
+        elif isinstance(value, np.str_):
+            out[name], tags[name] = _tjson(str(value), w), "np_str"
+        elif isinstance(value, int) and not isinstance(value, np.generic):
+            if -2**63 <= value < 2**63:
+                out[name], tags[name] = np.int64(value), "int"
+            else:
+                out[name], tags[name] = _tjson(value, w), "tjson"
+        elif isinstance(value, float) and not isinstance(value, np.generic):
+            out[name], tags[name] = np.float64(value), "float"
+        elif isinstance(value, np.generic) and value.dtype in _NATIVE:
+            out[name] = value
+        elif isinstance(value, np.ndarray) and value.ndim == 1 and value.size and value.dtype in _NATIVE:
+            out[name], tags[name] = value, f"array:{value.dtype.str}"
+        elif isinstance(value, np.ndarray) and value.ndim == 1 and value.size and value.dtype == bool:
+            out[name], tags[name] = value.astype("int8"), "bool_array"
         else:
-            raise FricxrTypeError(
-                f"attribute {key!r} of type {type(value).__name__} cannot be stored in netCDF; use a string, a number, "
-                "a list/dict of those, or a numpy array.")
+            out[name], tags[name] = _tjson(value, w), "tjson"
     return out, tags
 
 
-def _decode_attrs(attrs: dict, tags: dict | None) -> dict:
+def _utf8(text):
+    try:
+        text.encode("utf-8")
+        return True
+    except UnicodeEncodeError:
+        return False
+
+
+def _decode_value(value, tag):
+    if tag == "bool":
+        return bool(value)
+    if tag == "np_bool":
+        return np.bool_(bool(value))
+    if tag == "none":
+        return None
+    if tag == "int":
+        return int(value)
+    if tag == "float":
+        return float(value)
+    if tag == "np_str":
+        return np.str_(json.loads(value))
+    if isinstance(tag, str) and tag.startswith("array:"):
+        return np.atleast_1d(np.asarray(value)).astype(_safe_dtype(tag[6:]))
+    if tag == "bool_array":
+        return np.atleast_1d(np.asarray(value)).astype(bool)
+    if tag == "str_array":  # files of fricxr <= 0.1
+        return np.array(json.loads(value))
+    if tag == "json":
+        return json.loads(value)
+    if tag == "tuple":
+        return tuple(json.loads(value))
+    if tag == "tjson":
+        return _from_tagged(json.loads(value))
+    raise ValueError(f"unknown tag {tag!r}")
+
+
+def _decode_attrs(attrs: dict, tags, where: str) -> dict:
     out = {}
+    tags = tags if isinstance(tags, dict) else {}
+    renamed = tags.get("__renamed__") if isinstance(tags.get("__renamed__"), dict) else {}
     for key, value in attrs.items():
-        tag = (tags or {}).get(key)
-        if tag == "bool":
-            out[key] = bool(value)
-        elif tag == "none":
-            out[key] = None
-        elif tag == "int":
-            out[key] = int(value)
-        elif tag == "float":
-            out[key] = float(value)
-        elif tag == "bool_array":
-            out[key] = np.asarray(value).astype(bool)
-        elif tag == "str_array":
-            out[key] = np.array(json.loads(value))
-        elif tag == "json":
-            out[key] = json.loads(value)
-        elif tag == "tuple":
-            out[key] = tuple(json.loads(value))
-        elif tags is None and isinstance(value, np.generic):
-            out[key] = value.item()  # file not written by fricxr: prefer Python scalars
-        else:
-            out[key] = value
+        tag = tags.get(key)
+        name = renamed.get(key, key) if isinstance(renamed.get(key, key), str) else key
+        if tag is None:
+            out[name] = value
+            continue
+        try:
+            out[name] = _decode_value(value, tag)
+        except (ValueError, TypeError, KeyError, IndexError, AttributeError, OverflowError) as exc:
+            warnings.warn(f"{where}: attribute {key!r} could not be decoded as {tag!r} ({exc}); kept as stored.",
+                          DataQualityWarning, stacklevel=4)
+            out[name] = value
     return out
 
 
@@ -98,58 +237,132 @@ def _decode_attrs(attrs: dict, tags: dict | None) -> dict:
 # datasets
 # --------------------------------------------------------------------------
 
-def encode(ds: xr.Dataset) -> xr.Dataset:
-    """netCDF-safe copy of ``ds`` with the ``fricxr_encoding`` record (input unchanged)."""
+def encode(ds: xr.Dataset, *, where: str = "to_netcdf") -> xr.Dataset:
+    """netCDF-safe copy of ``ds`` with the ``fricxr_encoding`` record (input unchanged).
+
+    Raises
+    ------
+    FricxrTypeError
+        For content netCDF cannot hold (complex or object variables of other than
+        strings/None, attribute values of unknown types); the message names it.
+    """
     if isinstance(ds, xr.DataArray):
-        raise FricxrTypeError("to_netcdf: expected a Dataset; convert with da.to_dataset(name=...) first.")
+        raise FricxrTypeError(f"{where}: expected a Dataset; convert with da.to_dataset(name=...) first.")
     if not isinstance(ds, xr.Dataset):
-        raise FricxrTypeError(f"to_netcdf: expected an xarray Dataset, got {type(ds).__name__}.")
-    if ENCODING_ATTR in ds.attrs:
-        raise FricxrTypeError(f"to_netcdf: attrs[{ENCODING_ATTR!r}] is reserved for fricxr; remove it.")
-    out = ds.copy(deep=False)
-    record = {"format": 1, "variables": {}, "attrs": {}}
-    for name, var in out.variables.items():
+        raise FricxrTypeError(f"{where}: expected an xarray Dataset, DataTree or dict of them, got {type(ds).__name__}.")
+    record = {"format": 2, "variables": {}, "attrs": {}}
+    new_vars = {}
+    for name, var in ds.variables.items():
         entry = {}
         kind = var.dtype.kind
-        if kind in "US":
+        w = f"{where}: variable {name!r}"
+        data = None
+        if kind == "c":
+            raise FricxrTypeError(f"{w} is complex ({var.dtype}); netCDF has no complex type. Store the real "
+                                  "and imaginary parts as two variables (e.g. storage_modulus and loss_modulus).")
+        if kind == "V":
+            raise FricxrTypeError(f"{w} has a structured dtype {var.dtype}; netCDF cannot hold it.")
+        if var.dtype == np.float16:
+            entry["dtype"] = "<f2"
+            data = var.values.astype("f4")
+        elif kind in "US":
             entry["dtype"] = var.dtype.str
+            values = var.values
+            if kind == "U" and any("\x00" in str(v) for v in values.ravel()):
+                raise FricxrTypeError(f"{w} holds strings with NUL characters, which netCDF strings cannot hold.")
         elif kind == "O":
             entry["dtype"] = "object"
-        attrs, tags = _encode_attrs(var.attrs)
-        var.attrs = attrs
+            flat = var.values.ravel()
+            missing = {"none": [], "nan": []}
+            for i, v in enumerate(flat):
+                if v is None:
+                    missing["none"].append(i)
+                elif isinstance(v, float) and np.isnan(v):  # xarray turns None into NaN
+                    missing["nan"].append(i)
+                elif not isinstance(v, str):
+                    raise FricxrTypeError(f"{w}: object arrays can be stored only when they hold strings (and "
+                                          f"None/NaN); found a {type(v).__name__}. Convert it to a numeric or "
+                                          "string array.")
+                elif "\x00" in v:
+                    raise FricxrTypeError(f"{w} holds strings with NUL characters, which netCDF strings cannot hold.")
+            for key, idx in missing.items():
+                if idx:
+                    entry[key] = idx
+            if missing["none"] or missing["nan"]:
+                data = np.array([v if isinstance(v, str) else "" for v in flat], dtype=object).reshape(var.shape)
+        attrs, tags = _encode_attrs(var.attrs, w, variable=True)
         if tags:
             entry["attrs"] = tags
         if entry:
             record["variables"][str(name)] = entry
-    attrs, tags = _encode_attrs(ds.attrs)
+        # encoding of a previously read file is dropped: xarray picks a lossless one
+        new_vars[name] = xr.Variable(var.dims, var.data if data is None else data, attrs)
+    out = xr.Dataset({k: v for k, v in new_vars.items() if k not in ds.coords},
+                     coords={k: v for k, v in new_vars.items() if k in ds.coords})
+    attrs, tags = _encode_attrs(ds.attrs, where, variable=False)
     record["attrs"] = tags
     out.attrs = {**attrs, ENCODING_ATTR: json.dumps(record, sort_keys=True)}
     return out
 
 
-def decode(ds: xr.Dataset) -> xr.Dataset:
-    """Undo :func:`encode` on a Dataset read from netCDF (or tidy a plain xarray file)."""
+def _record(ds, where):
     raw = ds.attrs.get(ENCODING_ATTR)
-    record = json.loads(raw) if raw else None
-    out = ds.copy(deep=False)
-    variables = (record or {}).get("variables", {})
+    if raw is None:
+        return None
+    try:
+        record = json.loads(raw)
+        if not isinstance(record, dict) or not isinstance(record.get("variables", {}), dict):
+            raise ValueError("not a JSON object with a 'variables' mapping")
+        return record
+    except (TypeError, ValueError) as exc:
+        warnings.warn(f"{where}: the {ENCODING_ATTR!r} attribute is damaged ({exc}); the file was read as a plain "
+                      "netCDF file (bool, None, dict and string-type attributes are not restored).",
+                      DataQualityWarning, stacklevel=4)
+        return {"damaged": True}
+
+
+def decode(ds: xr.Dataset, *, where: str = "netCDF file") -> xr.Dataset:
+    """Undo :func:`encode` on a Dataset read from netCDF (or tidy a plain xarray file).
+
+    A damaged record gives a :class:`~fricxr.DataQualityWarning` and a plain reading.
+    Only JSON and numbers are read; nothing is unpickled or evaluated.
+    """
+    record = _record(ds, where)
+    plain = record is None or record.get("damaged")
+    variables = {} if plain else record.get("variables", {})
     coords, data = {}, {}
-    for name, var in list(out.variables.items()):
+    for name, var in ds.variables.items():
         entry = variables.get(str(name), {})
-        var.attrs = _decode_attrs(var.attrs, entry.get("attrs") if record else None)
+        entry = entry if isinstance(entry, dict) else {}
+        attrs = (_plain_attrs(var.attrs) if plain
+                 else _decode_attrs(var.attrs, entry.get("attrs"), f"{where}: variable {name!r}"))
         dtype = entry.get("dtype")
-        if record is None and var.dtype.kind == "O" and _all_str(var):
+        values = None
+        if plain and var.dtype.kind == "O" and _all_str(var):
             dtype = "str"
-        if dtype and dtype != "object" and var.dtype != np.dtype(dtype):
-            new = xr.Variable(var.dims, np.asarray(var.values).astype(dtype), var.attrs, var.encoding)
-            (coords if name in out.coords else data)[name] = new
-    if coords:
-        out = out.assign_coords(coords)
-    for name, new in data.items():
-        out[name] = new
-    attrs = {k: v for k, v in out.attrs.items() if k != ENCODING_ATTR}
-    out.attrs = _decode_attrs(attrs, record.get("attrs", {}) if record else None)
+        try:
+            if (isinstance(entry.get("none"), list) or isinstance(entry.get("nan"), list)):
+                values = np.array(var.values, dtype=object).ravel()
+                for key, fill in (("none", None), ("nan", np.nan)):
+                    for i in entry.get(key) or []:
+                        values[int(i)] = fill
+                values = values.reshape(var.shape)
+            elif dtype and dtype != "object" and var.dtype != (np.dtype("U") if dtype == "str" else _safe_dtype(dtype)):
+                values = np.asarray(var.values).astype(str if dtype == "str" else _safe_dtype(dtype))
+        except (ValueError, TypeError, IndexError) as exc:
+            warnings.warn(f"{where}: variable {name!r}: stored type {dtype!r} could not be restored ({exc}).",
+                          DataQualityWarning, stacklevel=3)
+            values = None
+        new = xr.Variable(var.dims, var.data if values is None else values, attrs, var.encoding)
+        (coords if name in ds.coords else data)[name] = new
+    out = xr.Dataset({k: v for k, v in data.items()}, coords=coords)
+    attrs = {k: v for k, v in ds.attrs.items() if k != ENCODING_ATTR}
+    out.attrs = _plain_attrs(attrs) if plain else _decode_attrs(attrs, record.get("attrs"), where)
     return out
+
+
+def _plain_attrs(attrs):
+    return {k: (v.item() if isinstance(v, np.generic) else v) for k, v in attrs.items()}
 
 
 def _all_str(var) -> bool:
@@ -157,27 +370,140 @@ def _all_str(var) -> bool:
     return values.size > 0 and all(isinstance(v, str) for v in values)
 
 
-def to_netcdf(ds: xr.Dataset, path, **kwargs) -> None:
-    """Write ``ds`` to a netCDF-4 file so that :func:`open_dataset` gives it back identically.
+# --------------------------------------------------------------------------
+# trees
+# --------------------------------------------------------------------------
 
-    Bool variables and attributes, None, dict/list attributes, fixed-width string
-    dtypes and Python scalar attribute types are encoded (record in the global
-    attribute ``fricxr_encoding``).  Keyword arguments go to ``xarray.Dataset.to_netcdf``.
+def _groups(obj, prefix="", where="to_netcdf"):
+    """Flatten a Dataset, DataTree or (nested) dict of them into [(group path, Dataset)]."""
+    if isinstance(obj, xr.Dataset):
+        return [(prefix or "/", obj)]
+    if isinstance(obj, xr.DataTree):
+        out = []
+        for node in obj.subtree:
+            rel = node.relative_to(obj)
+            path = "/".join(p for p in (prefix.strip("/"), "" if rel == "." else rel) if p)
+            ds = node.to_dataset(inherit=False)
+            if ds.variables or ds.attrs or node is obj and not prefix:
+                out.append(("/" + path, ds))
+        return out
+    if isinstance(obj, dict):
+        out = []
+        for key, val in obj.items():
+            if not isinstance(key, str) or not key.strip("/") or "\x00" in key:
+                raise FricxrTypeError(f"{where}: group name {key!r} must be a non-empty string.")
+            out.extend(_groups(val, prefix.rstrip("/") + "/" + key.strip("/"), where))
+        return out
+    raise FricxrTypeError(f"{where}: expected an xarray Dataset, DataTree or a dict of stage -> Dataset/DataTree, "
+                          f"got {type(obj).__name__}.")
+
+
+def to_netcdf(obj, path, *, overwrite: bool = False, **kwargs):
+    """Write a Dataset, a DataTree or a dict of stage -> Dataset/DataTree to a netCDF-4 file.
+
+    :func:`open_dataset` (a single Dataset) and :func:`open_datatree` (a tree) give the
+    content back identically: bool, None, dict/tuple/list, complex, datetime,
+    float16 and numpy-scalar attributes, fixed-width strings, object arrays of strings
+    and None, and variable attributes that xarray would take as encoding
+    (``_FillValue``, ``scale_factor`` ...) are encoded (record in the attribute
+    ``fricxr_encoding`` of each group).  The file is written under a temporary name
+    in the same folder and renamed into place only when complete.
+
+    Parameters
+    ----------
+    obj : xarray.Dataset, xarray.DataTree or dict
+        A dict maps group names (e.g. ``"dma"``) to Datasets or DataTrees (nested
+        dicts give nested groups).
+    path : str or path-like
+    overwrite : bool
+        Replace an existing file (default False: :class:`~fricxr.errors.OutputExistsError`).
+    **kwargs
+        Passed to :meth:`xarray.Dataset.to_netcdf` (not ``mode``, ``group``).
+
+    Returns
+    -------
+    pathlib.Path
+
+    Raises
+    ------
+    OutputExistsError
+        The file exists and ``overwrite`` is False.
+    WriteError
+        Missing or unwritable folder, or the write failed (nothing replaced, no stub).
+    FricxrTypeError
+        Content netCDF cannot hold (the message names the variable or attribute).
+
+    Examples
+    --------
+    >>> import xarray as xr, fricxr.io as fio
+    >>> ds = xr.Dataset({"mu": ("velocity", [0.8, 1.1])}, attrs={"wet": False})
+    >>> p = fio.to_netcdf(ds, tmp / "mu.nc")
+    >>> fio.open_dataset(p).attrs["wet"]
+    False
+    >>> fio.to_netcdf(ds, p)
+    Traceback (most recent call last):
+    ...
+    fricxr.errors.OutputExistsError: ...: the file already exists; pass overwrite=True to replace it ...
+    >>> tree = fio.to_netcdf({"dma": ds, "friction": ds}, tmp / "all.nc")
     """
-    path = os.fspath(path)
-    if os.path.isdir(path):
-        raise ReadError(f"{path}: is a directory; give a file name such as {os.path.join(path, 'data.nc')!r}.")
+    for bad in ("mode", "group"):
+        if bad in kwargs:
+            raise FricxrTypeError(f"to_netcdf: {bad}= is not supported; pass a DataTree or a dict of groups instead.")
     kwargs.setdefault("engine", ENGINE)
     kwargs.setdefault("format", "NETCDF4")
-    encode(ds).to_netcdf(path, **kwargs)
+    groups = _groups(obj)
+    if not groups:
+        raise FricxrTypeError("to_netcdf: nothing to write (an empty tree or dict).")
+    encoded = [(g, encode(ds, where=f"to_netcdf: group {g!r}" if g != "/" else "to_netcdf")) for g, ds in groups]
+
+    def writer(tmp):
+        for i, (group, ds) in enumerate(encoded):
+            ds.to_netcdf(tmp, mode="w" if i == 0 else "a", group=None if group == "/" else group, **kwargs)
+
+    return C.atomic_write(path, writer, overwrite=overwrite)
 
 
-def open_dataset(path, *, chunks=None, **kwargs) -> xr.Dataset:
+def _open_error(p, exc, group=None):
+    if group is not None:
+        groups = list_groups(p)
+        if groups is not None and group.strip("/") not in [g.strip("/") for g in groups]:
+            return ReadError(f"{p}: has no group {group!r}; its groups are {groups or ['/ (root only)']}. "
+                             "Pass one of them as group=, or open the whole file with fricxr.open_datatree.")
+    size = p.stat().st_size
+    if isinstance(exc, PermissionError):
+        return ReadError(f"{p}: permission denied; change the file's permissions.")
+    return ReadError(
+        f"{p}: cannot be read as netCDF ({type(exc).__name__}: {exc}); the file ({size} bytes) is truncated, "
+        "corrupt or not netCDF. Re-create it with fricxr.io.to_netcdf.")
+
+
+def list_groups(path):
+    """Paths of every group in a netCDF-4 file (``[]`` for a root-only file, None if unreadable)."""
+    try:
+        import netCDF4
+
+        with netCDF4.Dataset(os.fspath(path)) as nc:
+            out = []
+
+            def walk(g, prefix):
+                for name, sub in g.groups.items():
+                    out.append(f"{prefix}/{name}")
+                    walk(sub, f"{prefix}/{name}")
+            walk(nc, "")
+            return out
+    except Exception:  # noqa: BLE001 - any failure means "cannot list"
+        return None
+
+
+def open_dataset(path, *, group: str | None = None, chunks=None, **kwargs) -> xr.Dataset:
     """Open a netCDF file written by fricxr (or plain xarray) and restore what encoding lost.
 
     Parameters
     ----------
     path : str or path-like
+    group : str, optional
+        A group of a grouped archive (e.g. ``"dma/shifts"``); see :func:`open_datatree`
+        to open all of them at once.
     chunks : optional
         Passed to xarray (dask arrays, lazy).  Without it the data are loaded into
         memory and the file is closed, so that a corrupt file fails here.
@@ -185,22 +511,72 @@ def open_dataset(path, *, chunks=None, **kwargs) -> xr.Dataset:
     Raises
     ------
     ReadError
-        Missing, empty, truncated or corrupt file (the message names it).
+        Missing file or folder, unreadable, truncated or corrupt file, missing group
+        (the message lists the groups).
+
+    Examples
+    --------
+    >>> import xarray as xr, fricxr.io as fio
+    >>> ds = xr.Dataset({"height": ("x", [1.0, 2.0])}, attrs={"levelled": True, "meta": {1: "a"}})
+    >>> p = fio.to_netcdf(ds, tmp / "h.nc")
+    >>> back = fio.open_dataset(p)
+    >>> back.identical(ds), back.attrs["meta"]
+    (True, {1: 'a'})
     """
     p = C.check_path(path)
     kwargs.setdefault("engine", ENGINE)
+    if group is not None:
+        kwargs["group"] = group
     try:
         if chunks is None:
             with xr.open_dataset(p, **kwargs) as src:
                 ds = src.load()
         else:
             ds = xr.open_dataset(p, chunks=chunks, **kwargs)
-    except (OSError, RuntimeError, ValueError, KeyError, IndexError) as exc:
-        size = p.stat().st_size
-        raise ReadError(
-            f"{p}: cannot be read as netCDF ({type(exc).__name__}: {exc}); the file ({size} bytes) is truncated, "
-            "corrupt or not netCDF. Re-create it with fricxr.io.to_netcdf.") from None
-    return decode(ds)
+    except (OSError, RuntimeError, ValueError, KeyError, IndexError, TypeError) as exc:
+        raise _open_error(p, exc, group) from None
+    return decode(ds, where=f"{p}" + (f" (group {group!r})" if group else ""))
 
 
-__all__ = ["to_netcdf", "open_dataset", "encode", "decode", "ENCODING_ATTR"]
+def open_datatree(path, **kwargs) -> xr.DataTree:
+    """Open a grouped netCDF archive as an ``xarray.DataTree`` of stage -> product, decoded.
+
+    Every group is decoded like :func:`open_dataset` (units, flags, provenance and
+    attribute types intact); data are loaded and the file closed.
+
+    Raises
+    ------
+    ReadError
+        Missing, unreadable or corrupt file; groups that do not form a tree (e.g. a
+        child whose dimension conflicts with its parent's coordinate).
+
+    Examples
+    --------
+    >>> import xarray as xr, fricxr.io as fio
+    >>> dma = xr.Dataset({"log_aT": ("temperature", [1.0, 0.0])}, coords={"temperature": [0.0, 20.0]})
+    >>> p = fio.to_netcdf({"dma": {"shifts": dma}}, tmp / "tree.nc")
+    >>> tree = fio.open_datatree(p)
+    >>> tree["dma/shifts"].to_dataset().identical(dma)
+    True
+    """
+    p = C.check_path(path)
+    kwargs.setdefault("engine", ENGINE)
+    try:
+        groups = xr.open_groups(p, **kwargs)
+    except (OSError, RuntimeError, ValueError, KeyError, IndexError, TypeError) as exc:
+        raise _open_error(p, exc) from None
+    try:
+        decoded = {}
+        for g, ds in groups.items():
+            with ds:
+                decoded[g] = decode(ds.load(), where=f"{p} (group {g!r})")
+    except (OSError, RuntimeError, ValueError) as exc:
+        raise _open_error(p, exc) from None
+    try:
+        return xr.DataTree.from_dict(decoded)
+    except (ValueError, KeyError) as exc:
+        raise ReadError(f"{p}: its groups do not form a consistent tree ({exc}); open them one by one with "
+                        f"fricxr.open_dataset(path, group=...) (groups: {list(decoded)}).") from None
+
+
+__all__ = ["to_netcdf", "open_dataset", "open_datatree", "list_groups", "encode", "decode", "ENCODING_ATTR"]

@@ -1,0 +1,141 @@
+"""Crafted archives cannot run code: fit parameters are plain data, pickles are never loaded."""
+
+import base64
+import json
+import pickle
+import warnings
+
+import lmfit
+import numpy as np
+import pytest
+import xarray as xr
+
+import fricxr  # noqa: F401  (registers the accessor)
+from fricxr import fitresult
+from fricxr.errors import FitWarning, ReadError
+from fricxr.io import open_dataset, open_datatree, to_netcdf
+
+
+class _Payload:
+    """Unpickling this creates the file ``target`` (the attack of issue 12, item 1)."""
+
+    def __init__(self, target):
+        self.target = str(target)
+
+    def __reduce__(self):
+        return (open, (self.target, "w"))
+
+
+def _evil_dumps(target):
+    """lmfit ``Parameters.dumps`` text whose symbol table holds a dill/pickle payload."""
+    blob = base64.b64encode(pickle.dumps(_Payload(target))).decode()
+    return json.dumps({
+        "unique_symbols": {"evil": {"__class__": "Callable", "__name__": "evil", "pyversion": "3.11",
+                                    "value": blob, "importer": None}},
+        "params": [["tau0", 2.5e6, True, None, 0.0, 1e9, None, 1e5, {"vc": -0.3}, 2e6, None],
+                   ["vc", 0.01, True, None, 1e-6, 100.0, None, 0.002, {"tau0": -0.3}, 0.1, None]],
+    })
+
+
+def _fit_ds():
+    x = np.linspace(0, 1, 30)
+    y = 2.0 * x + 0.5 + 0.01 * np.sin(40 * x)
+    res = lmfit.models.LinearModel().fit(y, x=x, slope=1, intercept=0)
+    return fitresult.to_dataset(res, units={"slope": "Pa", "intercept": "Pa"})
+
+
+def test_payload_is_real(tmp_path):
+    """The crafted text does create a file through lmfit's own loader: the tests below mean something."""
+    target = tmp_path / "pwned"
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        try:
+            lmfit.Parameters().loads(_evil_dumps(target))
+        except Exception:  # noqa: BLE001 - lmfit may fail after unpickling
+            pass
+    assert target.exists()
+
+
+def test_new_results_hold_no_pickle():
+    ds = _fit_ds()
+    doc = json.loads(ds.attrs["lmfit_params"])
+    assert "unique_symbols" not in doc and doc["format"] == "fricxr-parameters-1"
+    assert {p["name"] for p in doc["params"]} == {"slope", "intercept"}
+    p = fitresult.parameters(ds)
+    assert p["slope"].value == pytest.approx(float(ds.slope), rel=1e-15)
+    assert p["slope"].stderr == pytest.approx(float(ds.slope_stderr), rel=1e-15)
+    c = float(ds.correlation.sel(parameter="slope", parameter_2="intercept"))
+    assert p["slope"].correl["intercept"] == pytest.approx(c, rel=1e-15)
+
+
+def test_crafted_archive_runs_nothing(tmp_path):
+    target = tmp_path / "pwned"
+    ds = _fit_ds()
+    ds.attrs["lmfit_params"] = _evil_dumps(target)
+    ds.attrs["fricxr_note"] = _evil_dumps(target)
+    path = to_netcdf(ds, tmp_path / "evil.nc")
+    with pytest.warns(FitWarning, match="pickled objects"):
+        back = open_dataset(path)
+        params = fitresult.parameters(back)
+        summary = fitresult.summary(back)
+        tree = open_datatree(path)
+        fitresult.parameters(tree.to_dataset())
+    assert not target.exists()
+    # the plain values of the legacy record are read
+    assert params["tau0"].value == 2.5e6 and params["tau0"].stderr == 1e5
+    assert params["tau0"].min == 0.0 and params["vc"].max == 100.0
+    assert params["tau0"].correl == {"vc": -0.3}
+    assert summary["slope"][0] == pytest.approx(float(ds.slope))
+
+
+def test_payload_in_encoding_record_is_not_decoded(tmp_path):
+    """A crafted fricxr_encoding record with unknown tags or object dtypes: warnings, no code."""
+    target = tmp_path / "pwned"
+    blob = base64.b64encode(pickle.dumps(_Payload(target))).decode()
+    ds = xr.Dataset({"a": ("x", [1.0, 2.0])}, attrs={"p": blob})
+    path = tmp_path / "c.nc"
+    enc = {"format": 2, "attrs": {"p": "pickle"}, "variables": {"a": {"dtype": "O", "attrs": {}}}}
+    ds.attrs["fricxr_encoding"] = json.dumps(enc)
+    ds.to_netcdf(path, engine="netcdf4")
+    with pytest.warns(Warning, match="could not be decoded"):
+        back = open_dataset(path)
+    assert back.attrs["p"] == blob and not target.exists()
+    np.testing.assert_array_equal(back.a.values, [1.0, 2.0])
+
+
+@pytest.mark.parametrize("expr, kept", [("2*slope + 1", True), ("sqrt(slope**2)", True),
+                                        ("__import__('os').system('x')", False), ("slope.__class__", False),
+                                        ("open('x')", False), ("[c for c in ()]", False), ("lambda: 1", False)])
+def test_expressions_checked_before_use(expr, kept, tmp_path):
+    ds = _fit_ds()
+    doc = json.loads(ds.attrs["lmfit_params"])
+    doc["params"][1]["expr"] = expr  # intercept
+    ds.attrs["lmfit_params"] = json.dumps(doc)
+    if kept:
+        p = fitresult.parameters(ds)
+        assert p["intercept"].expr == expr
+        assert p["intercept"].value == pytest.approx(2 * p["slope"].value + 1 if "2*" in expr else p["slope"].value)
+    else:
+        with pytest.warns(FitWarning, match="not plain arithmetic"):
+            p = fitresult.parameters(ds)
+        assert p["intercept"].expr is None and not p["intercept"].vary
+        assert p["intercept"].value == pytest.approx(float(ds.intercept))
+
+
+def test_roundtrip_of_bounds_vary_expr():
+    params = lmfit.Parameters()
+    params.add("a", value=1.5, min=0, max=3)
+    params.add("b", value=2.0, vary=False)
+    params.add("c", expr="a * b")
+    params["a"].stderr = 0.1
+    back = fitresult.parameters_from_json(fitresult.parameters_to_json(params))
+    for name in "abc":
+        for attr in ("value", "min", "max", "vary", "expr", "stderr"):
+            assert getattr(back[name], attr) == getattr(params[name], attr), (name, attr)
+
+
+@pytest.mark.parametrize("text", ["not json", "[]", '{"params": 3}', '{"params": [["a b", 1, true, null, 0, 1]]}',
+                                  '{"params": [["a", {"__class__": "Callable"}, true, null, 0, 1]]}'])
+def test_damaged_parameter_text_is_a_read_error(text):
+    with pytest.raises(ReadError, match="damaged"):
+        fitresult.parameters_from_json(text)
