@@ -376,6 +376,9 @@ def _all_str(var) -> bool:
 
 def _groups(obj, prefix="", where="to_netcdf"):
     """Flatten a Dataset, DataTree or (nested) dict of them into [(group path, Dataset)]."""
+    if isinstance(obj, xr.DataArray):
+        raise FricxrTypeError(f"{where}: expected a Dataset, got a DataArray; convert with da.to_dataset(name=...) "
+                              "first.")
     if isinstance(obj, xr.Dataset):
         return [(prefix or "/", obj)]
     if isinstance(obj, xr.DataTree):
