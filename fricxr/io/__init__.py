@@ -6,10 +6,14 @@ SI data model of :mod:`fricxr.schema` at the edge, masks bad points with a
 provenance (source file, SHA-256, parameters) in the attrs.
 """
 
-from .dma import detect_dma_format, read_dma, read_master_curve, read_shift_table
-from .profile import find_plates, read_profile, read_topography
-from .friction import read_friction
-from .netcdf import list_groups, open_dataset, open_datatree, to_netcdf
+from . import _fast
+
+_fast.install()  # before anything builds a Dataset: the first one would import dask.array
+
+from .dma import detect_dma_format  # noqa: E402, read_dma, read_master_curve, read_shift_table
+from .profile import find_plates, read_profile, read_topography  # noqa: E402
+from .friction import read_friction  # noqa: E402
+from .netcdf import list_groups, open_dataset, open_datatree, to_netcdf  # noqa: E402
 
 __all__ = ["read_dma", "read_shift_table", "read_master_curve", "detect_dma_format",
            "read_profile", "read_topography", "find_plates", "read_friction",
