@@ -10,7 +10,7 @@ from . import _fast
 
 _fast.install()  # before anything builds a Dataset: the first one would import dask.array
 
-from .dma import detect_dma_format  # noqa: E402, read_dma, read_master_curve, read_shift_table
+from .dma import detect_dma_format, read_dma, read_master_curve, read_shift_table  # noqa: E402
 from .profile import find_plates, read_profile, read_topography  # noqa: E402
 from .friction import read_friction  # noqa: E402
 from .netcdf import list_groups, open_dataset, open_datatree, to_netcdf  # noqa: E402
