@@ -181,6 +181,27 @@ def _quantity(unit: str, what: str):
         ) from None
 
 
+def is_known(unit: str) -> bool:
+    """True if ``unit`` is a unit of :data:`TABLE`, a rotation rate, or a compound unit pint parses.
+
+    Single words that pint happens to know (``T`` tesla, ``h`` Planck ...) count only
+    when they are in the table, so that column names are not mistaken for units.
+    """
+    try:
+        if _lookup(unit) is not None:
+            return True
+    except UnitError:
+        return False
+    norm = normalise(unit)
+    if not re.search(r"[/^*.\d]", norm):
+        return False
+    try:
+        _quantity(unit, "unit")
+        return True
+    except UnitError:
+        return False
+
+
 def is_angular(unit: str) -> bool:
     """True for angular-frequency units such as 'rad/s' (radians per time)."""
     return bool(re.search(r"rad", normalise(unit)))
@@ -276,5 +297,5 @@ def same_unit(a: str, b: str) -> bool:
         return False
 
 
-__all__ = ["CANONICAL", "TABLE", "convert", "to_canonical", "check_convertible", "same_unit", "is_angular",
+__all__ = ["CANONICAL", "TABLE", "convert", "is_known", "to_canonical", "check_convertible", "same_unit", "is_angular",
            "normalise", "registry"]

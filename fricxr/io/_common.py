@@ -138,32 +138,115 @@ def atomic_write(path, writer, *, overwrite: bool = False) -> Path:
     return p
 
 
-def read_text(path: Path, encoding: str | None = None) -> tuple[str, str]:
-    """Decode a text file; return ``(text, encoding_used)``.
+def decode_bytes(raw: bytes, path, encoding: str | None = None) -> tuple[str, str]:
+    """Decode the bytes of a text export; return ``(text, encoding_used)``.
 
-    Tries UTF-8 (a BOM is removed), then Latin-1 (instrument software often writes
-    ISO-8859-1, e.g. the Dektak's µ byte 0xB5 or a degree sign 0xB0).  Line ends
-    (CRLF, LF, CR, even CR CR LF) are normalised to LF.
+    Without ``encoding``: a BOM decides (UTF-8, UTF-16 LE/BE, UTF-32); UTF-16 without
+    BOM is recognised from its NUL bytes; then strict UTF-8; then UTF-8 when only a
+    few bytes at the end are broken (a :class:`~fricxr.DataQualityWarning` names
+    them); then Korean CP949/EUC-KR when the text decodes to Hangul; then CP1252 when
+    it uses bytes 0x80-0x9F; else Latin-1 (instrument software often writes
+    ISO-8859-1, e.g. the Dektak's µ byte 0xB5 or a degree sign 0xB0).
     """
-    raw = read_bytes(path)
-    if b"\x00" in raw[:4096] and not raw.startswith((b"\xff\xfe", b"\xfe\xff")):
-        raise ReadError(f"{path}: looks like a binary file, not a text export; check the file type.")
     if encoding is not None:
         try:
             text = raw.decode(encoding)
-        except (UnicodeDecodeError, LookupError) as exc:
-            raise ReadError(f"{path}: cannot be decoded as {encoding!r} ({exc}); try encoding='latin-1'.") from None
-        used = encoding
-    else:
+        except LookupError:
+            raise ReadError(f"{path}: unknown encoding {encoding!r}; use e.g. encoding='utf-8', 'utf-16', "
+                            "'cp949', 'cp1252' or 'latin-1'.") from None
+        except UnicodeDecodeError as exc:
+            raise ReadError(f"{path}: cannot be decoded as {encoding!r} ({exc}); pass another encoding= "
+                            "(e.g. 'utf-8', 'utf-16', 'cp949', 'cp1252', 'latin-1') or omit it to detect it.") from None
+        return text.lstrip("\ufeff"), encoding
+    for bom, enc in ((b"\xef\xbb\xbf", "utf-8-sig"), (b"\xff\xfe\x00\x00", "utf-32"), (b"\x00\x00\xfe\xff", "utf-32"),
+                     (b"\xff\xfe", "utf-16"), (b"\xfe\xff", "utf-16")):
+        if raw.startswith(bom):
+            try:
+                return raw.decode(enc).lstrip("\ufeff"), enc.replace("-sig", "")
+            except UnicodeDecodeError:
+                return _broken_tail(raw, enc, path)
+    head = raw[:4096]
+    if len(head) >= 4 and head.count(b"\x00") >= len(head) // 4:
+        even, odd = head[0::2].count(b"\x00"), head[1::2].count(b"\x00")
+        enc = "utf-16-le" if odd > 3 * max(even, 1) else ("utf-16-be" if even > 3 * max(odd, 1) else None)
+        if enc is None:
+            raise ReadError(f"{path}: looks like a binary file, not a text export; check the file type.")
         try:
-            text, used = raw.decode("utf-8-sig"), "utf-8"
+            return raw.decode(enc), enc
         except UnicodeDecodeError:
-            text, used = raw.decode("latin-1"), "latin-1"
+            return _broken_tail(raw, enc, path)
+    if b"\x00" in head:
+        raise ReadError(f"{path}: looks like a binary file, not a text export; check the file type.")
+    try:
+        return raw.decode("utf-8"), "utf-8"
+    except UnicodeDecodeError as exc:
+        if len(raw) - exc.start <= 16 and exc.start >= 32:  # valid UTF-8 up to a few broken bytes at the end
+            return _broken_tail(raw, "utf-8", path)
+    korean = _try_korean(raw)
+    if korean is not None:
+        return korean, "cp949"
+    if re.search(rb"[\x80-\x9f]", raw):
+        try:
+            return raw.decode("cp1252"), "cp1252"
+        except UnicodeDecodeError:
+            pass
+    return raw.decode("latin-1"), "latin-1"
+
+
+def _broken_tail(raw, enc, path):
+    text = raw.decode(enc, errors="replace")
+    n = text.count("\ufffd")
+    warnings.warn(f"{path}: {n} byte sequence(s) near the end are not valid {enc}; they were replaced by U+FFFD "
+                  "(the file may be cut or padded); the text before them was read as " + enc + ".",
+                  DataQualityWarning, stacklevel=4)
+    return text.lstrip("\ufeff"), enc
+
+
+def _try_korean(raw: bytes):
+    """CP949 text if the non-ASCII bytes decode mainly to Hangul (None otherwise)."""
+    try:
+        text = raw.decode("cp949")
+    except UnicodeDecodeError:
+        return None
+    wide = [c for c in text if ord(c) > 127]
+    if not wide:
+        return None
+    hangul = sum(1 for c in wide if "\uac00" <= c <= "\ud7a3" or "\u3131" <= c <= "\u318e")
+    if hangul < 0.5 * len(wide):
+        return None
+    # most characters in the common KS X 1001 set: rules out Latin-1 such as 'µm' (0xB5 0x6D), which
+    # CP949 would decode to a rare extension syllable
+    ks = 0
+    for c in wide:
+        code = c.encode("cp949")
+        ks += len(code) == 2 and code[0] >= 0xA1 and code[1] >= 0xA1
+    return text if ks >= 0.5 * len(wide) else None
+
+
+def read_text(path: Path, encoding: str | None = None) -> tuple[str, str]:
+    """Read and decode a text file (see :func:`decode_bytes`); return ``(text, encoding_used)``.
+
+    Line ends (CRLF, LF, CR, even CR CR LF) are normalised to LF.
+    """
+    raw = read_bytes(path)
+    text, used = decode_bytes(raw, path, encoding)
     text = text.lstrip("\ufeff")
-    text = re.sub(r"\r+\n", "\n", text).replace("\r", "\n")
+    if "\r" in text:
+        text = re.sub(r"\r+\n", "\n", text).replace("\r", "\n")
     if not text.strip():
         raise ReadError(f"{path}: contains only white space; re-export the data.")
     return text, used
+
+
+def encoding_hint(unit: str, used: str | None) -> str:
+    """A hint at ``encoding=`` when a unit string looks garbled by a wrong decoding."""
+    if unit is None:
+        return ""
+    odd = [c for c in str(unit) if ord(c) > 127 and c not in "µμ°º²³⁻¹·Å"]
+    if not odd:
+        return ""
+    return (f" The text was decoded as {used or 'utf-8/latin-1'} and {unit!r} looks garbled: pass the file's "
+            "encoding, e.g. encoding='cp949' (Korean), 'utf-16', 'cp1252' or 'utf-8'.")
 
 
 def sniff_delimiter(lines: list[str], path) -> str | None:
@@ -179,12 +262,6 @@ def sniff_delimiter(lines: list[str], path) -> str | None:
         f"{path}: cannot find the column delimiter (tried tab, comma, semicolon and white space); "
         "every data row needs at least two columns separated by one of these."
     )
-
-
-def split(line: str, delim: str | None) -> list[str]:
-    """Split a table line, stripping each cell."""
-    cells = line.split(delim) if delim is not None else line.split()
-    return [c.strip().strip('"').strip() for c in cells]
 
 
 def to_float(cell: str) -> float:
@@ -209,56 +286,388 @@ def is_numeric_row(cells: list[str]) -> bool:
     return seen
 
 
-def parse_table(text: str, path, *, delimiter="auto", expect_units: bool | None = None):
-    """Parse a simple delimited table with a header row and an optional units row.
+_COMMENT = ("#", "%", "//")
+_LOG_PREFIX = re.compile(r"(?i)^\s*(log10|log_10|log|lg|ln)(?:\s*[\(\[]\s*([^\)\]]+?)\s*[\)\]](.*)|[\s_\-]+(.+))$")
+_META_LINE = re.compile(r"^\s*([^:=\t,;]{1,60}?)\s*(?::|=|\t|,|;)\s*(.*?)\s*$")
 
-    Returns
-    -------
+
+class Table:
+    """A parsed text table: header, optional units row, data rows, preamble metadata.
+
+    Attributes
+    ----------
     names : list of str
+        Column names (from the header row, a ``#`` comment header, or ``columns=``).
     units : list of str or None
-        None when the file has no units row.
-    data : ndarray, shape (nrows, ncols) of float
+        The units row, None when the file has none.
+    data : ndarray (nrows, ncols) of float
+        NaN for empty or non-numeric cells (see :meth:`floats` for strict parsing).
+    meta : dict
+        ``key: value`` / ``key = value`` lines of the preamble before the table.
+    notes : list of str
+        What the parser did that a user should know (comment header, truncated row).
     """
-    lines = [ln for ln in text.split("\n") if ln.strip() and not ln.lstrip().startswith("#")]
-    if len(lines) < 2:
-        raise ReadError(f"{path}: needs a header row and at least one data row; found {len(lines)} non-empty line(s).")
-    delim = sniff_delimiter(lines, path) if delimiter == "auto" else delimiter
-    names = split(lines[0], delim)
-    if is_numeric_row(names):
-        raise ReadError(f"{path}: the first row {lines[0][:60]!r} holds numbers; add a header row with the column names.")
-    if len(names) < 2:
-        raise ReadError(
-            f"{path}: the header {lines[0][:60]!r} has a single column with the delimiter {delim!r}; "
-            "the file probably uses another delimiter (pass delimiter=',' or ';' or '\\t')."
-        )
-    rows = [split(ln, delim) for ln in lines[1:]]
-    unit_row = None
-    if rows and not is_numeric_row(rows[0]):
-        unit_row, rows = rows[0], rows[1:]
-    if expect_units is False:
-        unit_row = None
+
+    def __init__(self, path, names, units, rows, first_line, delimiter, meta, notes, header_line):
+        self.path, self.names, self.units, self.rows = path, names, units, rows
+        self.first_line, self.delimiter, self.meta, self.notes = first_line, delimiter, meta, notes
+        self.header_line = header_line
+        self._data = None
+
+    @property
+    def ncols(self):
+        return len(self.names)
+
+    def cells(self):
+        """Data rows as lists of stripped strings (padded to ``ncols``)."""
+        n = self.ncols
+        return [(split(r, self.delimiter) + [""] * n)[:n] for r in self.rows]
+
+    @property
+    def data(self) -> np.ndarray:
+        if self._data is None:
+            self._data = self._parse()
+        return self._data
+
+    def _parse(self):
+        n = self.ncols
+        fast = _fast_numeric(self.rows, self.delimiter, n)
+        if fast is not None:
+            return fast
+        out = np.full((len(self.rows), n), np.nan)
+        for i, raw in enumerate(self.rows):
+            cells = split(raw, self.delimiter)
+            if len(cells) > n and any(c for c in cells[n:]):
+                raise ReadError(f"{self.path}: line {self.first_line + i}: {len(cells)} cells for {n} columns "
+                                f"{self.names}; check the delimiter or the header.")
+            for j, c in enumerate(cells[:n]):
+                try:
+                    out[i, j] = to_float(c)
+                except ValueError:
+                    hint = ("it looks like a decimal comma; replace decimal commas by points (fricxr reads '.' "
+                            "as the decimal mark)" if re.fullmatch(r"[-+]?\d+,\d+", c) else
+                            "fix the cell or remove the row (a units row must come right after the header)")
+                    raise ReadError(f"{self.path}: line {self.first_line + i}, column {self.names[j]!r}: {c!r} is not "
+                                    f"a number; {hint}.") from None
+        return out
+
+    def column(self, j) -> np.ndarray:
+        return self.data[:, j]
+
+
+def _fast_numeric(rows, delim, n):
+    """All rows as floats through pandas' C parser (None when a cell is not a number)."""
+    if not rows:
+        return np.empty((0, n))
+    import io as _io
+
+    import pandas as pd
+
+    try:
+        df = pd.read_csv(_io.StringIO("\n".join(rows)), sep=r"\s+" if delim is None else delim, header=None,
+                         names=list(range(n)), usecols=range(n), dtype=float, engine="c", quotechar='"',
+                         na_values=["NaN", "nan", "NA", "N/A", "n/a", "--", ""], keep_default_na=True,
+                         skip_blank_lines=False, index_col=False)
+    except (ValueError, TypeError, IndexError, pd.errors.ParserError):
+        return None
+    if len(df) != len(rows):
+        return None
+    return df.to_numpy(float)
+
+
+def split(line: str, delim: str | None) -> list[str]:
+    """Split a table line, stripping each cell (and surrounding quotes)."""
+    cells = line.split(delim) if delim is not None else line.split()
+    return [c.strip().strip('"').strip() for c in cells]
+
+
+def _is_comment(line: str) -> bool:
+    return line.lstrip().startswith(_COMMENT)
+
+
+def _uncomment(line: str) -> str:
+    s = line.lstrip()
+    for c in _COMMENT:
+        if s.startswith(c):
+            return s.lstrip(c[0]).lstrip("/").strip()
+    return s.strip()
+
+
+def _numeric_cells(line, delim):
+    cells = split(line, delim)
+    if delim is not None and len(cells) > 1 and cells[-1] == "":
+        cells = cells[:-1]  # trailing delimiter
+    return len(cells) if len(cells) >= 1 and is_numeric_row(cells) and all(c != "" for c in cells[:1]) else 0
+
+
+def _find_data(lines, min_cols):
+    """(index of the first data line, delimiter, ncols): the first run of numeric rows of equal width."""
+    content = [i for i, ln in enumerate(lines) if ln.strip() and not _is_comment(ln)]
+    for pos, i in enumerate(content):
+        for delim in ("\t", ",", ";", None):
+            if delim is not None and delim not in lines[i]:
+                continue
+            n = _numeric_cells(lines[i], delim)
+            if n < min_cols:
+                continue
+            ok = True
+            for k in content[pos + 1: pos + 3]:
+                m = _numeric_cells(lines[k], delim)
+                if m != n and not (k == content[-1] and 0 < m <= n):  # a cut last row may be shorter
+                    ok = False
+                    break
+            if ok:
+                return i, delim, n
+    return None
+
+
+def split_header(line: str, delim, n: int):
+    """Split a header line into ``n`` names (None when it does not fit).
+
+    Tries the data delimiter, then tabs/two spaces, then words where a bracketed unit
+    joins the word before it and ``log10``/``log``/``ln`` the word after it
+    (``# freq (Hz)  E' (Pa)`` or ``log10 v (m/s) mu``).
+    """
+    text = _uncomment(line) if _is_comment(line) else line.strip()
+    tries = []
+    if delim is not None:
+        cells = split(text, delim)
+        if len(cells) == n + 1 and cells[-1] == "":
+            cells = cells[:-1]
+        tries.append(cells)
+    for d in ("\t", ",", ";"):
+        if d != delim and d in text:
+            tries.append(split(text, d))
+    tries.append([c.strip() for c in re.split(r"\t|\s{2,}", text.strip()) if c.strip()])
+    words = text.split()
+    merged: list[str] = []
+    join_next = False
+    for w in words:
+        if merged and (join_next or w[:1] in "([" or w in ("/", "in")):
+            merged[-1] += " " + w
+            join_next = w in ("/", "in")
+        else:
+            merged.append(w)
+            join_next = bool(re.fullmatch(r"(?i)log10|log_10|log|lg|ln", w))
+    tries.append(merged)
+    for cells in tries:
+        if len(cells) == n and all(c for c in cells):
+            return [c.strip('"').strip() for c in cells]
+    return None
+
+
+def looks_like_units(cells, share: float = 1.0) -> bool:
+    """True if at least ``share`` of the non-empty cells are units (``mm``, ``[Pa]``, ``°C``, ``1/s``, ``-``, ``1``)
+    and at least one is a real unit."""
+    known = total = real = 0
+    for c in cells:
+        c = c.strip().strip("[]()").strip()
+        if c == "":
+            continue
+        total += 1
+        if c in ("1", "-", "--"):
+            known += 1
+        elif not is_numeric_row([c]) and _units.is_known(c):
+            known += 1
+            real += 1
+    return real > 0 and known >= share * total
+
+
+def _meta(lines) -> dict:
+    """``key: value`` / ``key = value`` / ``key<TAB>value`` lines of a preamble as a dict."""
+    out = {}
+    free = []
+    for ln in lines:
+        text = _uncomment(ln) if _is_comment(ln) else ln.strip()
+        if not text:
+            continue
+        m = _META_LINE.match(text)
+        if m and m.group(2) != "":
+            key = re.sub(r"[^0-9a-z]+", "_", m.group(1).strip().lower()).strip("_") or "field"
+            base, k = key, 2
+            while key in out:
+                key, k = f"{base}_{k}", k + 1
+            out[key] = m.group(2).strip().strip('"')
+        else:
+            free.append(text)
+    if free:
+        out["preamble"] = "\n".join(free)[:2000]
+    return out
+
+
+def read_table(text: str, path, *, delimiter="auto", columns=None, min_cols: int = 2) -> Table:
+    """Parse a delimited text table as labs export it.
+
+    * a header row, or the last ``#`` comment line before the data when it has one
+      name per column (``# freq (Hz)  E' (Pa)  E'' (Pa)``);
+    * an optional units row right under the header;
+    * any preamble before the header (``name: road A``, ``N = 1024``, ``dx, 0.01 mm``)
+      is kept in :attr:`Table.meta`;
+    * headerless numeric files when ``columns`` names the columns;
+    * a last row cut inside its last number (no final newline, fewer digits than every
+      value above it, or missing cells) is dropped with a
+      :class:`~fricxr.DataQualityWarning`.
+
+    Raises
+    ------
+    ReadError
+        No numeric rows, no header (and no ``columns``), an unknown delimiter.
+    """
+    lines = text.split("\n")
+    if delimiter != "auto":
+        found = _find_data_with(lines, delimiter, min_cols)
+    else:
+        found = _find_data(lines, min_cols)
+    if found is None:
+        _no_table_error(lines, path, delimiter, min_cols)
+    start, delim, n = found
+    before = [i for i in range(start) if lines[i].strip()]
+    names = units = None
+    header_line = None
+    notes = []
+    pre_end = start
+    if before:
+        last = before[-1]
+        cand = split_header(lines[last], delim, n)
+        prev = before[-2] if len(before) > 1 else None
+        prev_cand = split_header(lines[prev], delim, n) if prev is not None else None
+        if (cand is not None and prev_cand is not None and looks_like_units(cand, 0.5)
+                and not looks_like_units(prev_cand, 0.5) and not is_numeric_row(prev_cand)):
+            names, units, header_line, pre_end = prev_cand, cand, prev, prev
+        elif cand is not None and not is_numeric_row(cand) and not looks_like_units(cand):
+            names, header_line, pre_end = cand, last, last
+        elif cand is not None and looks_like_units(cand) and prev_cand is None:
+            units, pre_end = cand, last
+        if header_line is not None and _is_comment(lines[header_line]):
+            notes.append(f"column names taken from the comment line {header_line + 1}")
+    if columns is not None:
+        cols = [str(c) for c in columns]
+        if len(cols) != n:
+            raise ReadError(f"{path}: columns={cols} names {len(cols)} columns but the table has {n}"
+                            + (f" ({names})" if names else "") + ".")
+        if names is not None:
+            notes.append(f"header {names} replaced by columns={cols}")
+        names = cols
+    if names is None:
+        first = lines[start].strip()[:60]
+        raise ReadError(f"{path}: the table has no header row (first data line {start + 1}: {first!r}); pass "
+                        f"columns= with {n} names (and the units), or add a header row.")
+    meta = _meta([lines[i] for i in range(pre_end)])
+    rows = [ln for ln in lines[start:] if ln.strip() and not _is_comment(ln)]
+    rows = _drop_cut_row(rows, text, delim, n, path, notes)
     if not rows:
         raise ReadError(f"{path}: no data rows after the header; the file holds no measurements.")
-    ncol = len(names)
-    while ncol > 1 and names[ncol - 1] == "":
-        ncol -= 1
-    names = names[:ncol]
-    data = np.full((len(rows), ncol), np.nan)
-    for i, cells in enumerate(rows):
-        cells = cells[:ncol] + [""] * (ncol - len(cells))
-        if len(cells) > ncol and any(c for c in cells[ncol:]):
-            raise ReadError(f"{path}: data row {i + 1} has more columns than the header; check the delimiter.")
-        for j, c in enumerate(cells[:ncol]):
-            try:
-                data[i, j] = to_float(c)
-            except ValueError:
-                hint = ("it looks like a decimal comma; replace decimal commas by points (fricxr reads '.' "
-                        "as the decimal mark)" if re.fullmatch(r"[-+]?\d+,\d+", c) else
-                        "fix the cell or remove the row (a units row must come right after the header)")
-                raise ReadError(f"{path}: data row {i + 1}, column {names[j]!r}: {c!r} is not a number; {hint}.") from None
-    if unit_row is not None:
-        unit_row = (unit_row[:ncol] + [""] * ncol)[:ncol]
-    return names, unit_row, data
+    return Table(path, names, units, rows, start + 1, delim, meta, notes, header_line)
+
+
+def _no_table_error(lines, path, delimiter, min_cols):
+    content = [(i, ln) for i, ln in enumerate(lines) if ln.strip() and not _is_comment(ln)]
+    if len(content) < 2:
+        raise ReadError(f"{path}: needs a header row and at least one data row; found {len(content)} "
+                        "non-empty line(s).")
+    for i, ln in content:
+        for d in (";", "\t", None):
+            for j, c in enumerate(split(ln, d)):
+                if re.fullmatch(r"[-+]?\d+,\d+", c):
+                    raise ReadError(f"{path}: line {i + 1}, column {j + 1}: {c!r} is not a number; it looks like a "
+                                    "decimal comma; replace decimal commas by points (fricxr reads '.' as the "
+                                    "decimal mark).")
+    if delimiter != "auto":
+        raise ReadError(f"{path}: with delimiter={delimiter!r} no row has {min_cols} or more numeric columns (the "
+                        f"header {content[0][1][:60]!r} has one column for the delimiter {delimiter!r}); pass "
+                        "another delimiter= or leave it out to detect it.")
+    raise ReadError(
+        f"{path}: cannot find the column delimiter or a table of numbers (tried tab, comma, semicolon and white "
+        f"space; every data row needs at least {min_cols} numeric columns separated by one of these).")
+
+
+def _find_data_with(lines, delim, min_cols):
+    for i, ln in enumerate(lines):
+        if ln.strip() and not _is_comment(ln):
+            n = _numeric_cells(ln, delim)
+            if n >= min_cols:
+                return i, delim, n
+    return None
+
+
+def _digits(cell):
+    return len(re.sub(r"[^0-9]", "", cell.split("e")[0].split("E")[0]))
+
+
+def _drop_cut_row(rows, text, delim, n, path, notes):
+    """Drop a last row that the end of the file cut (with a warning)."""
+    if len(rows) < 3 or text.endswith("\n") or text.endswith("\r"):
+        return rows
+    last = split(rows[-1], delim)
+    if delim is not None and len(last) > n and last[-1] == "":
+        last = last[:-1]
+    cut = None
+    if len(last) < n:
+        cut = f"{len(last)} of {n} cells"
+    else:
+        above = [split(r, delim)[len(last) - 1] for r in rows[-21:-1]]
+        above = [c for c in above if c]
+        d = _digits(last[-1])
+        if above and d < min(_digits(c) for c in above) and ("e" in last[-1].lower()) == all(
+                "e" in c.lower() for c in above):
+            cut = f"its last number {last[-1]!r} has fewer digits than every value above it"
+    if cut is None:
+        return rows
+    warnings.warn(f"{path}: the file ends without a line break inside its last row ({cut}); the file looks cut "
+                  f"off, so that row ({rows[-1].strip()[:60]!r}) was dropped. Re-export the file if data are missing.",
+                  DataQualityWarning, stacklevel=4)
+    notes.append(f"last row {rows[-1].strip()[:60]!r} dropped: file cut ({cut})")
+    return rows[:-1]
+
+
+def parse_table(text: str, path, *, delimiter="auto", expect_units: bool | None = None, columns=None,
+                table_out: list | None = None):
+    """Parse a table (see :func:`read_table`); return ``(names, units_row_or_None, data)``.
+
+    ``table_out``, when a list, receives the :class:`Table` (for its metadata and notes).
+    """
+    table = read_table(text, path, delimiter=delimiter, columns=columns)
+    if table_out is not None:
+        table_out.append(table)
+    units = None if expect_units is False else table.units
+    return table.names, units, table.data
+
+
+def parse_column(name: str):
+    """Key, unit and log kind of a column name.
+
+    ``'log10 v (m/s)'`` -> ``('v', 'm/s', 'log10')``; ``'log(aT)'`` -> ``('at', None, 'log10')``;
+    ``'ln f'`` -> ``('f', None, 'ln')``; ``"E' (MPa)"`` -> ``("e'", 'MPa', None)``.  ``log`` and
+    ``lg`` mean log10.
+    """
+    text = str(name).strip()
+    log = None
+    m = _LOG_PREFIX.match(text)
+    if m:
+        kind = m.group(1).lower()
+        log = "ln" if kind == "ln" else "log10"
+        inner = m.group(2) if m.group(2) is not None else m.group(4)
+        rest = m.group(3) or ""
+        unit = unit_from_name(rest) if rest.strip() else unit_from_name(inner)
+        return normalise_name(inner), unit, log
+    return normalise_name(text), unit_from_name(text), None
+
+
+def unlog(values, log):
+    """Linear values of a log column (``'log10'`` or ``'ln'``); unchanged for None."""
+    if log is None:
+        return values
+    with np.errstate(over="ignore"):
+        return np.power(10.0, values) if log == "log10" else np.exp(values)
+
+
+def number_and_unit(text):
+    """(value, unit or None) from ``'40 °C'``, ``'0.01 mm'``, ``'1024'`` (None, None if no number)."""
+    m = re.match(r"\s*([-+]?(?:\d+\.?\d*|\.\d+)(?:[eE][-+]?\d+)?)\s*(.*?)\s*$", str(text))
+    if not m:
+        return None, None
+    unit = m.group(2).strip().strip("[]()").strip() or None
+    return float(m.group(1)), unit
 
 
 def normalise_name(name: str) -> str:
@@ -312,4 +721,5 @@ def mask_nonfinite(values: np.ndarray, what: str, path, where=None) -> np.ndarra
     return values
 
 
-__all__ = ["check_path", "read_bytes", "output_path", "atomic_write", "read_text", "parse_table", "normalise_name", "resolve_unit", "mask_nonfinite"]
+__all__ = ["check_path", "read_bytes", "output_path", "atomic_write", "read_text", "decode_bytes", "read_table",
+           "Table", "parse_column", "unlog", "number_and_unit", "split_header", "encoding_hint", "parse_table", "normalise_name", "resolve_unit", "mask_nonfinite"]
