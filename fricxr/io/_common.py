@@ -393,26 +393,42 @@ def _uncomment(line: str) -> str:
     return s.strip()
 
 
-def _numeric_cells(line, delim):
+def _numeric_cells(line, delim, mixed=False):
+    """Number of cells of a data row (0 if the line is not one).
+
+    A data row is all numbers (first cell not empty); with ``mixed``, rows with at
+    least two numbers and text labels (sample names, conditions) count too.
+    """
     cells = split(line, delim)
     if delim is not None and len(cells) > 1 and cells[-1] == "":
         cells = cells[:-1]  # trailing delimiter
-    return len(cells) if len(cells) >= 1 and is_numeric_row(cells) and all(c != "" for c in cells[:1]) else 0
+    if not cells or cells[0] == "":
+        return 0
+    if mixed:
+        numbers = 0
+        for c in cells:
+            try:
+                float(c)
+                numbers += 1
+            except ValueError:
+                pass
+        return len(cells) if numbers >= 2 else 0
+    return len(cells) if is_numeric_row(cells) else 0
 
 
-def _find_data(lines, min_cols):
+def _find_data(lines, min_cols, mixed=False):
     """(index of the first data line, delimiter, ncols): the first run of numeric rows of equal width."""
     content = [i for i, ln in enumerate(lines) if ln.strip() and not _is_comment(ln)]
     for pos, i in enumerate(content):
         for delim in ("\t", ",", ";", None):
             if delim is not None and delim not in lines[i]:
                 continue
-            n = _numeric_cells(lines[i], delim)
+            n = _numeric_cells(lines[i], delim, mixed)
             if n < min_cols:
                 continue
             ok = True
             for k in content[pos + 1: pos + 3]:
-                m = _numeric_cells(lines[k], delim)
+                m = _numeric_cells(lines[k], delim, mixed)
                 if m != n and not (k == content[-1] and 0 < m <= n):  # a cut last row may be shorter
                     ok = False
                     break
@@ -434,7 +450,8 @@ def split_header(line: str, delim, n: int):
         cells = split(text, delim)
         if len(cells) == n + 1 and cells[-1] == "":
             cells = cells[:-1]
-        tries.append(cells)
+        if len(cells) == n and any(cells):  # empty cells allowed here (units rows such as 'mm/s,,phr,,')
+            return [c.strip('"').strip() for c in cells]
     for d in ("\t", ",", ";"):
         if d != delim and d in text:
             tries.append(split(text, d))
@@ -495,7 +512,8 @@ def _meta(lines) -> dict:
     return out
 
 
-def read_table(text: str, path, *, delimiter="auto", columns=None, min_cols: int = 2) -> Table:
+def read_table(text: str, path, *, delimiter="auto", columns=None, min_cols: int = 2,
+               default_columns=None, mixed: bool = False) -> Table:
     """Parse a delimited text table as labs export it.
 
     * a header row, or the last ``#`` comment line before the data when it has one
@@ -515,9 +533,9 @@ def read_table(text: str, path, *, delimiter="auto", columns=None, min_cols: int
     """
     lines = text.split("\n")
     if delimiter != "auto":
-        found = _find_data_with(lines, delimiter, min_cols)
+        found = _find_data_with(lines, delimiter, min_cols, mixed)
     else:
-        found = _find_data(lines, min_cols)
+        found = _find_data(lines, min_cols, mixed)
     if found is None:
         _no_table_error(lines, path, delimiter, min_cols)
     start, delim, n = found
@@ -548,6 +566,9 @@ def read_table(text: str, path, *, delimiter="auto", columns=None, min_cols: int
         if names is not None:
             notes.append(f"header {names} replaced by columns={cols}")
         names = cols
+    if names is None and default_columns is not None and n <= len(default_columns):
+        names = list(default_columns[:n])
+        notes.append(f"no header row: columns taken as {names}")
     if names is None:
         first = lines[start].strip()[:60]
         raise ReadError(f"{path}: the table has no header row (first data line {start + 1}: {first!r}); pass "
@@ -581,10 +602,10 @@ def _no_table_error(lines, path, delimiter, min_cols):
         f"space; every data row needs at least {min_cols} numeric columns separated by one of these).")
 
 
-def _find_data_with(lines, delim, min_cols):
+def _find_data_with(lines, delim, min_cols, mixed=False):
     for i, ln in enumerate(lines):
         if ln.strip() and not _is_comment(ln):
-            n = _numeric_cells(ln, delim)
+            n = _numeric_cells(ln, delim, mixed)
             if n >= min_cols:
                 return i, delim, n
     return None

@@ -53,8 +53,9 @@ _ROLE_ALIASES = {
 # public API
 # --------------------------------------------------------------------------
 
-def read_dma(path, format: str | None = None, *, units: dict | None = None, deformation: str | None = None,
-             temperature_resolution: float | None = None, encoding: str | None = None) -> xr.Dataset:
+def read_dma(path, format: str | None = None, *, encoding: str | None = None, columns=None,
+             units: dict | None = None, reference_temperature: float | None = None,
+             deformation: str | None = None, temperature_resolution: float | None = None) -> xr.Dataset:
     """Read a multi-temperature frequency sweep into a ``dma_sweep`` Dataset.
 
     Parameters
@@ -76,7 +77,15 @@ def read_dma(path, format: str | None = None, *, units: dict | None = None, defo
         without a block column, rows are grouped by temperature rounded to this step
         (default: exact values).
     encoding : str, optional
-        Text encoding (default: UTF-8, falling back to Latin-1).
+        Text encoding; detected when omitted (UTF-8 with or without BOM, UTF-16,
+        CP949/EUC-KR, CP1252, Latin-1).
+    columns : sequence of str, optional
+        Plain CSV: column names in file order for a headerless file (or replacing its
+        header), e.g. ``['temperature', 'frequency', "E'", "E''"]``; a name such as
+        ``'log10 frequency'`` marks a column of log10 values.  A header row may also be
+        a ``#`` comment line; ``log10 f (Hz)``-style names are recognised.
+    reference_temperature : float, optional
+        [degC] Stored in ``attrs['reference_temperature']`` for later stages.
 
     Returns
     -------
@@ -103,8 +112,10 @@ def read_dma(path, format: str | None = None, *, units: dict | None = None, defo
         if fmt == "trios":
             blocks, meta = _trios_blocks(p, text, temperature_resolution)
         else:
-            blocks, meta = _csv_blocks(p, text, units, temperature_resolution, fmt)
+            blocks, meta = _csv_blocks(p, text, units, temperature_resolution, fmt, columns, used)
         meta["encoding"] = used
+    if reference_temperature is not None:
+        meta["reference_temperature"] = float(reference_temperature)
     if deformation is not None:
         found = meta.get("deformation")
         if fmt != "trios" and found is not None and found != deformation:
@@ -118,7 +129,8 @@ def read_dma(path, format: str | None = None, *, units: dict | None = None, defo
             "pass deformation='shear' or deformation='tensile'.")
     ds = _assemble(p, blocks, meta)
     return schema.add_provenance(ds, "read_dma", source=p, parameters={
-        "format": fmt, "units": units, "deformation": deformation,
+        "format": fmt, "units": units, "deformation": deformation, "encoding": encoding,
+        "columns": None if columns is None else list(columns), "reference_temperature": reference_temperature,
         "temperature_resolution": temperature_resolution})
 
 
@@ -138,21 +150,47 @@ def detect_dma_format(path) -> str:
     return "csv"
 
 
-def read_shift_table(path, *, reference_temperature: float | None = None,
-                     temperature_resolution: float | None = None, encoding: str | None = None) -> xr.Dataset:
-    """Read tabulated shift factors (Eplexor ``Shiftlist`` sheet or pyvisco ``*__shift_factors.csv``).
+_LOG_AT_KEYS = ("log_at", "logat", "log_a_t", "log10_at", "log_shift", "log10_a_t", "log_shift_factor")
+_AT_KEYS = ("at", "a_t", "a", "shift", "shift_factor", "shiftfactor", "a_t_shift", "horizontal_shift")
+_TREF_KEYS = ("reference_temperature", "tref", "t_ref", "ref_temp", "ref_temperature", "reference_temp",
+              "reference", "t_reference", "tr", "t_r", "ref_temp_", "reference_temperature_degc")
+
+
+def _tref_from_meta(meta, p):
+    """(reference temperature [degC], key) from preamble lines such as 'Tref: 40 °C' (None if absent)."""
+    for key in _TREF_KEYS:
+        if key in meta:
+            value, unit = C.number_and_unit(meta[key])
+            if value is not None:
+                return float(_units.to_canonical(value, unit or "degC", "degC", what=f"{p}: {key}")), key
+    return None, None
+
+
+def read_shift_table(path, *, encoding: str | None = None, reference_temperature: float | None = None,
+                     log: bool | None = None, temperature_resolution: float | None = None) -> xr.Dataset:
+    """Read tabulated shift factors (Eplexor ``Shiftlist`` sheet, pyvisco CSV, lab tables).
 
     Parameters
     ----------
     path : str or path-like
-        An Eplexor master-curve ``.xls`` (sheet ``Shiftlist``) or a CSV with columns
-        ``T`` and ``log_aT`` (units row optional; T in degC then).
+        An Eplexor master-curve ``.xls`` (sheet ``Shiftlist``) or a text table with a
+        temperature column and a shift column: ``log_aT`` (also ``log10 aT``,
+        ``log(aT)``) or linear ``aT``.  Units row, ``#`` comment header and a preamble
+        (e.g. ``Tref: 40 °C``) are optional; T in degC unless stated.
+    encoding : str, optional
+        Text encoding; detected when omitted.
     reference_temperature : float, optional
-        [degC] Needed only when the file does not state it and no row has log_aT = 0.
+        [degC] Overrides the file.  Without it: the file's statement (Shiftlist, a
+        preamble line), else the temperature where aT = 1 (a row with log aT = 0, else
+        interpolated between the rows around it), noted in
+        ``attrs['reference_temperature_source']``.
+    log : bool, optional
+        True: the shift column holds log10 aT; False: linear aT.  Default: from the
+        column name (``log...`` is log10, ``aT`` is linear).
     temperature_resolution : float, optional
         [K] Round the tabulated (measured) temperatures to this step for the
         ``temperature`` coordinate, keeping the raw ones as ``measured_temperature``
-        (default: 2.5 K for Eplexor sheets, none for CSV).
+        (default: 2.5 K for Eplexor sheets, none for text).
 
     Returns
     -------
@@ -164,36 +202,66 @@ def read_shift_table(path, *, reference_temperature: float | None = None,
     """
     p = C.check_path(path)
     attrs: dict = {}
-    if p.read_bytes()[:4] == b"\xd0\xcf\x11\xe0" or p.suffix.lower() == ".xls":
+    if C.read_bytes(p)[:4] == b"\xd0\xcf\x11\xe0" or p.suffix.lower() == ".xls":
         temps, log_at, attrs = _eplexor_shiftlist(p)
         res = 2.5 if temperature_resolution is None else temperature_resolution
+        if "reference_temperature" in attrs:
+            attrs["reference_temperature_source"] = "Shiftlist sheet"
     else:
-        text, _ = C.read_text(p, encoding)
-        names, unit_row, data = C.parse_table(text, p)
-        keys = [C.normalise_name(n) for n in names]
+        text, used = C.read_text(p, encoding)
+        tables: list = []
+        names, unit_row, data = C.parse_table(text, p, table_out=tables)
+        table = tables[0]
+        parsed = [C.parse_column(n) for n in names]
+        keys = [k for k, _, _ in parsed]
         it = _find(keys, _ROLE_ALIASES["temperature"])
-        ia = _find(keys, ("log_at", "logat", "log_a_t", "log10_at", "shift", "log_shift"))
+        ia = next((j for j, (k, _, lg) in enumerate(parsed) if k in _LOG_AT_KEYS
+                   or (lg is not None and k in _AT_KEYS)), None)
+        linear = False
+        if ia is None:
+            ia = _find(keys, _AT_KEYS)
+            linear = ia is not None
         if it is None or ia is None:
-            raise ReadError(f"{p}: needs a temperature column (T) and a log_aT column; found {names}.")
-        t_unit = C.resolve_unit(names[it], "temperature", unit_row[it] if unit_row else None,
-                                {"temperature": "degC"} if unit_row is None else None, p, "degC")
-        temps = _units.to_canonical(data[:, it], t_unit, "degC", what=f"{p}: {names[it]}")
-        log_at = data[:, ia]
+            raise ReadError(f"{p}: needs a temperature column (T) and a shift column (log_aT, log10 aT or aT); "
+                            f"found {names}. Name the columns in a header row (a '#' comment line works too).")
+        if log is not None:
+            linear = not log
+        t_unit = (unit_row[it] if unit_row and unit_row[it] else None) or parsed[it][1] or "degC"
+        try:
+            temps = _units.to_canonical(data[:, it], t_unit, "degC", what=f"{p}: {names[it]}")
+        except UnitError as exc:
+            raise UnitError(f"{exc}{C.encoding_hint(t_unit, used)}") from None
+        raw = data[:, ia]
+        if linear:
+            bad = np.isfinite(raw) & (raw <= 0)
+            if bad.any():
+                raise ReadError(f"{p}: column {names[ia]!r} is read as linear aT but holds values <= 0 (rows "
+                                f"{(np.flatnonzero(bad)[:5] + 1).tolist()}); if it holds log10 aT pass log=True.")
+            with np.errstate(divide="ignore"):
+                log_at = np.log10(raw)
+            attrs["shift_column"] = f"{names[ia]} (linear aT, converted to log10)"
+        else:
+            log_at = raw / np.log(10) if parsed[ia][2] == "ln" else raw
+            attrs["shift_column"] = f"{names[ia]} (log10 aT)" if parsed[ia][2] != "ln" else f"{names[ia]} (ln aT)"
+        tref, key = _tref_from_meta(table.meta, p)
+        if tref is not None:
+            attrs["reference_temperature"] = tref
+            attrs["reference_temperature_source"] = f"file preamble ({key})"
+        attrs.update({f"meta_{k}": str(v) for k, v in table.meta.items()})
+        if table.notes:
+            attrs["reader_notes"] = "; ".join(table.notes)
+        attrs["encoding"] = used
         res = temperature_resolution
     if reference_temperature is not None:
         attrs["reference_temperature"] = float(reference_temperature)
-    if "reference_temperature" not in attrs:
-        zero = np.flatnonzero(log_at == 0)
-        if zero.size != 1:
-            raise SchemaError(
-                f"{p}: the reference temperature is not stated and no single row has log_aT = 0; "
-                "pass reference_temperature=<degC>.")
-        attrs["reference_temperature"] = float(temps[zero[0]])
+        attrs["reference_temperature_source"] = "argument reference_temperature"
     good = np.isfinite(temps) & np.isfinite(log_at)
     if not good.all():
-        warnings.warn(f"{p}: {int((~good).sum())} row(s) without temperature or log_aT dropped.",
+        warnings.warn(f"{p}: {int((~good).sum())} row(s) without temperature or shift factor dropped.",
                       DataQualityWarning, stacklevel=2)
     temps, log_at = temps[good], log_at[good]
+    if "reference_temperature" not in attrs:
+        attrs["reference_temperature"], attrs["reference_temperature_source"] = _tref_from_shifts(p, temps, log_at)
     nominal = temps if not res else np.round(temps / res) * res
     order = np.argsort(nominal)
     nominal, temps, log_at = nominal[order], temps[order], log_at[order]
@@ -207,15 +275,59 @@ def read_shift_table(path, *, reference_temperature: float | None = None,
         ds["measured_temperature"] = schema.set_attrs(xr.DataArray(temps, dims="temperature"), "measured_temperature")
     schema.validate(ds, "shifts")
     return schema.add_provenance(ds, "read_shift_table", source=p, parameters={
-        "reference_temperature": reference_temperature, "temperature_resolution": temperature_resolution})
+        "reference_temperature": reference_temperature, "temperature_resolution": temperature_resolution,
+        "encoding": encoding, "log": log})
 
 
-def read_master_curve(path, *, reference_temperature: float | None = None, units: dict | None = None,
-                      deformation: str | None = None, encoding: str | None = None) -> xr.Dataset:
-    """Read a tabulated master curve (Eplexor master ``.xls`` or a CSV f, storage, loss).
+def _tref_from_shifts(p, temps, log_at):
+    """Reference temperature where log aT = 0: a row, else linear interpolation between neighbours."""
+    zero = np.flatnonzero(np.abs(log_at) <= 1e-9)
+    if zero.size == 1:
+        return float(temps[zero[0]]), "row where aT = 1 (the file states no reference temperature)"
+    if zero.size > 1:
+        raise SchemaError(f"{p}: the reference temperature is not stated and {zero.size} rows have aT = 1 "
+                          f"(T = {temps[zero].tolist()} degC); pass reference_temperature=<degC>.")
+    order = np.argsort(temps)
+    t, la = temps[order], log_at[order]
+    cross = np.flatnonzero(np.sign(la[:-1]) * np.sign(la[1:]) < 0)
+    if cross.size == 1 and np.all(np.diff(la) < 0):
+        i = int(cross[0])
+        tref = float(t[i] + (t[i + 1] - t[i]) * la[i] / (la[i] - la[i + 1]))
+        warnings.warn(f"{p}: the reference temperature is not stated and no row has aT = 1; interpolated "
+                      f"Tref = {tref:.4g} degC between {t[i]:g} and {t[i + 1]:g} degC. Pass reference_temperature= "
+                      "if it is known.", DataQualityWarning, stacklevel=3)
+        return tref, f"interpolated where aT = 1 between {t[i]:g} and {t[i + 1]:g} degC"
+    raise SchemaError(f"{p}: the reference temperature is not stated and no row has aT = 1 (log aT = 0); "
+                      "pass reference_temperature=<degC>.")
 
-    The reference temperature comes from the ``Shiftlist`` sheet, the argument, or a
-    sibling ``<stem>__shift_factors.csv`` (the row with log_aT = 0), in that order.
+
+def read_master_curve(path, *, encoding: str | None = None, columns=None, units: dict | None = None,
+                      reference_temperature: float | None = None, deformation: str | None = None,
+                      shifts=None) -> xr.Dataset:
+    """Read a tabulated master curve (Eplexor master ``.xls`` or a text table f, storage, loss).
+
+    The reference temperature comes from, in this order: the argument, the file
+    (Shiftlist sheet, or a preamble line such as ``Tref: 40 °C``), ``shifts`` (a shift
+    table path or Dataset: its reference temperature, e.g. where aT = 1), or a shift
+    table beside the file (``<stem>__shift_factors.csv``, ``<stem>_shift*.*``, or the
+    only file named ``*shift*`` in the folder).  Where it came from is recorded in
+    ``attrs['reference_temperature_source']``.
+
+    Parameters
+    ----------
+    path : str or path-like
+    encoding : str, optional
+        Text encoding; detected when omitted.
+    columns : sequence of str, optional
+        Column names in file order for a headerless file (or replacing its header),
+        e.g. ``['frequency', "E'", "E''"]`` or ``['log10 frequency', ...]``.
+    units : dict, optional
+        ``{'frequency': 'rad/s', 'modulus': 'MPa'}`` when the file states none.
+    reference_temperature : float, optional
+        [degC]
+    deformation : {'shear', 'tensile'}, optional
+    shifts : str, path-like or xarray.Dataset, optional
+        The shift table that belongs to the curve.
 
     Returns
     -------
@@ -225,39 +337,62 @@ def read_master_curve(path, *, reference_temperature: float | None = None, units
     """
     p = C.check_path(path)
     attrs: dict = {}
-    if p.read_bytes()[:4] == b"\xd0\xcf\x11\xe0" or p.suffix.lower() == ".xls":
+    logs: dict = {}
+    if C.read_bytes(p)[:4] == b"\xd0\xcf\x11\xe0" or p.suffix.lower() == ".xls":
         book = _open_xls(p)
         names, unit_row, data = _xls_table(p, book)
         if "Shiftlist" in book.sheet_names():
             _, _, attrs = _eplexor_shiftlist(p, book)
+            if "reference_temperature" in attrs:
+                attrs["reference_temperature_source"] = "Shiftlist sheet"
         attrs.update(_eplexor_header(book))
         cols = _dma_columns(p, names, require_temperature=False)
         unit_of = {role: unit_row[j] for role, j in cols.items()}
-        given = units
+        used = None
     else:
-        text, _ = C.read_text(p, encoding)
-        names, unit_row, data = C.parse_table(text, p)
+        text, used = C.read_text(p, encoding)
+        tables: list = []
+        names, unit_row, data = C.parse_table(text, p, columns=columns, table_out=tables)
+        table = tables[0]
         cols = _dma_columns(p, names, require_temperature=False)
+        logs = _logs(names, cols)
         unit_of = {role: (unit_row[j] if unit_row else None) for role, j in cols.items()}
-        given = units
-        sibling = p.with_name(p.stem + "__shift_factors.csv")
-        if reference_temperature is None and sibling.is_file():
-            try:
-                shifts = read_shift_table(sibling)
-                attrs["reference_temperature"] = shifts.attrs["reference_temperature"]
-                attrs["reference_temperature_source"] = sibling.name
-            except (ReadError, SchemaError):
-                pass
+        tref, key = _tref_from_meta(table.meta, p)
+        if tref is not None:
+            attrs["reference_temperature"] = tref
+            attrs["reference_temperature_source"] = f"file preamble ({key})"
+        attrs.update({f"meta_{k}": str(v) for k, v in table.meta.items()})
+        if table.notes:
+            attrs["reader_notes"] = "; ".join(table.notes)
+        attrs["encoding"] = used
     if reference_temperature is not None:
         attrs["reference_temperature"] = float(reference_temperature)
+        attrs["reference_temperature_source"] = "argument reference_temperature"
+    if "reference_temperature" not in attrs and shifts is not None:
+        sh = shifts if isinstance(shifts, xr.Dataset) else read_shift_table(shifts)
+        attrs["reference_temperature"] = float(sh.attrs["reference_temperature"])
+        attrs["reference_temperature_source"] = "shift table " + (
+            str(sh.attrs.get("source_file", "Dataset")) if isinstance(shifts, xr.Dataset) else str(shifts))
+    if "reference_temperature" not in attrs:
+        for sibling in _sibling_shift_tables(p):
+            try:
+                with warnings.catch_warnings():
+                    warnings.simplefilter("ignore", DataQualityWarning)
+                    sh = read_shift_table(sibling)
+            except (ReadError, SchemaError, UnitError):
+                continue
+            attrs["reference_temperature"] = sh.attrs["reference_temperature"]
+            attrs["reference_temperature_source"] = f"shift table beside the file: {sibling.name} (" + str(
+                sh.attrs.get("reference_temperature_source", "stated")) + ")"
+            break
     if "reference_temperature" not in attrs:
         raise SchemaError(f"{p}: the master curve's reference temperature is not in the file; "
-                          "pass reference_temperature=<degC>.")
+                          "pass reference_temperature=<degC> or shifts=<its shift table>.")
     requested = deformation
     deformation = deformation or _deformation_from_names([names[cols["storage_modulus"]]])
     if deformation is None:
         raise SchemaError(f"{p}: cannot tell shear from tensile; pass deformation='shear' or 'tensile'.")
-    f, e1, e2 = _converted(p, names, cols, unit_of, given, data)[:3]
+    f, e1, e2 = _converted(p, names, cols, unit_of, units, data, logs, used)[:3]
     e1, e2, masked = _mask_moduli(p, e1, e2, None, f)
     order = np.argsort(f)
     _check_unique(f[order], p, "frequency")
@@ -266,7 +401,22 @@ def read_master_curve(path, *, reference_temperature: float | None = None, units
     ds = schema.master_curve(f[order], e1[order], e2[order], reference_temperature=attrs.pop("reference_temperature"),
                              deformation=deformation, attrs={"source_format": "eplexor" if p.suffix.lower() == ".xls" else "csv", **attrs})
     return schema.add_provenance(ds, "read_master_curve", source=p, parameters={
-        "reference_temperature": reference_temperature, "units": units, "deformation": requested})
+        "reference_temperature": reference_temperature, "units": units, "deformation": requested,
+        "encoding": encoding, "columns": None if columns is None else list(columns),
+        "shifts": None if shifts is None or isinstance(shifts, xr.Dataset) else str(shifts)})
+
+
+def _sibling_shift_tables(p):
+    """Shift tables that belong to the file ``p`` (same folder), most specific first."""
+    folder = p.parent
+    exact = [p.with_name(p.stem + "__shift_factors.csv")]
+    named = sorted(q for q in folder.glob(p.stem + "_shift*") if q.is_file() and q != p)
+    others = [q for q in folder.iterdir() if q.is_file() and "shift" in q.name.lower() and q != p
+              and q.suffix.lower() in (".csv", ".txt", ".dat", ".tsv")] if folder.is_dir() else []
+    out = [q for q in exact if q.is_file()] + named
+    if not out and len(others) == 1:
+        out = others
+    return out
 
 
 # --------------------------------------------------------------------------
@@ -454,12 +604,17 @@ def _eplexor_blocks(p, resolution):
     return blocks, meta
 
 
-def _csv_blocks(p, text, units, resolution, fmt):
-    names, unit_row, data = C.parse_table(text, p)
+def _csv_blocks(p, text, units, resolution, fmt, columns=None, used=None):
+    tables: list = []
+    names, unit_row, data = C.parse_table(text, p, columns=columns, table_out=tables)
     cols = _dma_columns(p, names)
+    logs = _logs(names, cols)
     unit_of = {role: (unit_row[j] if unit_row else None) for role, j in cols.items()}
     meta = {"source_format": fmt, "deformation": _deformation_from_names([names[cols["storage_modulus"]]])}
-    f, e1, e2, temp = _converted(p, names, cols, unit_of, units, data)
+    meta.update({f"meta_{k}": str(v) for k, v in tables[0].meta.items()})
+    if tables[0].notes:
+        meta["reader_notes"] = "; ".join(tables[0].notes)
+    f, e1, e2, temp = _converted(p, names, cols, unit_of, units, data, logs, used)
     measured = temp
     if "measured_temperature" in cols:
         measured = _units.to_canonical(data[:, cols["measured_temperature"]],
@@ -496,8 +651,13 @@ def _find(keys, aliases):
     return None
 
 
+def _logs(names, cols):
+    """{role: 'log10' | 'ln'} for the columns whose names say they hold logarithms."""
+    return {role: C.parse_column(names[j])[2] for role, j in cols.items() if C.parse_column(names[j])[2]}
+
+
 def _dma_columns(p, names, require_temperature=True):
-    keys = [C.normalise_name(n) for n in names]
+    keys = [C.parse_column(n)[0] for n in names]
     cols = {}
     for role in ("temperature", "measured_temperature", "frequency", "omega", "storage_modulus", "loss_modulus", "block"):
         j = _find(keys, _ROLE_ALIASES[role])
@@ -528,7 +688,8 @@ def _deformation_from_names(names):
     return None
 
 
-def _converted(p, names, cols, unit_of, given, data):
+def _converted(p, names, cols, unit_of, given, data, logs=None, used=None):
+    logs = logs or {}
     given = dict(given or {})
     if "modulus" in given:
         given.setdefault("storage_modulus", given["modulus"])
@@ -539,8 +700,13 @@ def _converted(p, names, cols, unit_of, given, data):
             out.append(None)
             continue
         j = cols[role]
-        unit = C.resolve_unit(names[j], role, unit_of.get(role), given, p, canon)
-        out.append(_units.to_canonical(data[:, j], unit, canon, what=f"{p}: column {names[j]!r}"))
+        file_unit = unit_of.get(role) or C.parse_column(names[j])[1]
+        try:
+            unit = C.resolve_unit(names[j], role, file_unit, given, p, canon)
+        except UnitError as exc:
+            raise UnitError(f"{exc}{C.encoding_hint(file_unit, used)}") from None
+        values = C.unlog(data[:, j], logs.get(role))
+        out.append(_units.to_canonical(values, unit, canon, what=f"{p}: column {names[j]!r}"))
     return out
 
 

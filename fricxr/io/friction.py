@@ -13,12 +13,13 @@ import xarray as xr
 
 from .. import schema
 from .. import units as _units
-from ..errors import FricxrError, ReadError, SchemaError
+from ..errors import FricxrError, ReadError, SchemaError, UnitError
 from . import _common as C
 
 _ALIASES = {
-    "velocity": ("velocity", "v", "speed", "sliding_velocity", "sliding_speed"),
-    "mu": ("mu", "cof", "friction_coefficient", "friction", "coefficient_of_friction", "mu_measured"),
+    "velocity": ("velocity", "v", "speed", "sliding_velocity", "sliding_speed", "vel", "velocity_m_s"),
+    "mu": ("mu", "cof", "friction_coefficient", "friction", "coefficient_of_friction", "mu_measured", "μ", "µ",
+           "friction_coeff", "coeff_of_friction"),
     "filler": ("filler", "filler_content", "phr", "silica", "filler_phr"),
     "sample": ("sample", "compound", "sample_name"),
     "substrate": ("substrate", "surface", "track"),
@@ -27,22 +28,34 @@ _ALIASES = {
 _CASE_DIMS = ("filler", "sample", "substrate", "condition")
 
 
-def read_friction(path, *, units: dict | None = None, aggregate: str | None = None,
-                  encoding: str | None = None, delimiter: str = "auto") -> xr.Dataset:
-    """Read a friction CSV into a ``friction`` Dataset.
+def read_friction(path, *, encoding: str | None = None, columns=None, velocity_unit: str | None = None,
+                  log_velocity: bool | None = None, units: dict | None = None, aggregate: str | None = None,
+                  delimiter: str = "auto") -> xr.Dataset:
+    """Read a friction table into a ``friction`` Dataset.
 
     Parameters
     ----------
     path : str or path-like
-        CSV with a header row (column names ``velocity``, ``mu`` and optionally
-        ``filler``, ``sample``, ``substrate``, ``condition``) and, under it, an optional
-        units row (for example ``mm/s, 1, phr, , , ``).
+        Text table with a header row (``velocity``, ``mu`` and optionally ``filler``,
+        ``sample``, ``substrate``, ``condition``; a ``#`` comment line works too) and,
+        under it, an optional units row (for example ``mm/s, 1, phr, , , ``).  A
+        preamble before the table is kept in attrs (``meta_<key>``).
+    encoding : str, optional
+        Text encoding; detected when omitted.
+    columns : sequence of str, optional
+        Column names in file order for a headerless file (or replacing its header),
+        e.g. ``['velocity', 'mu']`` or ``['log10 velocity', 'mu']``.
+    velocity_unit : str, optional
+        Unit of the velocity column (e.g. ``'mm/s'``, ``'km/h'``); overrides the file.
+    log_velocity : bool, optional
+        True: the velocity column holds log10 of the velocity (in ``velocity_unit``,
+        default m/s); default: from the column name (``log10 v``, ``log v [m/s]``).
     units : dict, optional
         ``{'velocity': 'mm/s'}`` etc. when the file has no units row (overrides it).
     aggregate : {'mean'}, optional
         Repeated (case, velocity) rows raise an error by default; ``'mean'`` averages
         them and stores the count of each point in ``n_repeats``.
-    encoding, delimiter : str, optional
+    delimiter : str, optional
 
     Returns
     -------
@@ -52,8 +65,10 @@ def read_friction(path, *, units: dict | None = None, aggregate: str | None = No
     """
     p = C.check_path(path)
     text, used = C.read_text(p, encoding)
-    names, unit_row, cols = _table(p, text, delimiter)
-    keys = [C.normalise_name(n) for n in names]
+    table = _read(p, text, delimiter, columns)
+    names, unit_row, cols = table.names, table.units, _columns(table)
+    parsed = [C.parse_column(n) for n in names]
+    keys = [k for k, _, _ in parsed]
     role = {}
     for r, aliases in _ALIASES.items():
         for a in aliases:
@@ -63,18 +78,29 @@ def read_friction(path, *, units: dict | None = None, aggregate: str | None = No
     for need in ("velocity", "mu"):
         if need not in role:
             raise ReadError(f"{p}: no {need!r} column among {names}; name the columns velocity and mu "
-                            "(optional: filler, sample, substrate, condition).")
-    given = units or {}
-    v_unit = C.resolve_unit(names[role["velocity"]], "velocity", unit_row[role["velocity"]] if unit_row else None,
-                            given, p, "m/s")
-    v = _units.to_canonical(_floats(p, cols[role["velocity"]], names[role["velocity"]]), v_unit, "m/s",
-                            what=f"{p}: velocity")
-    mu_unit = C.resolve_unit(names[role["mu"]], "mu", unit_row[role["mu"]] if unit_row else None, given, p, "1")
-    mu = _units.to_canonical(_floats(p, cols[role["mu"]], names[role["mu"]]), mu_unit, "1", what=f"{p}: mu")
+                            "(optional: filler, sample, substrate, condition), or pass columns=['velocity', 'mu'].")
+    given = dict(units or {})
+    if velocity_unit is not None:
+        given["velocity"] = velocity_unit
+    jv = role["velocity"]
+    v_log = parsed[jv][2] if log_velocity is None else ("log10" if log_velocity else None)
+    file_unit = (unit_row[jv] if unit_row else None) or parsed[jv][1]
+    if v_log and not file_unit and "velocity" not in given:
+        file_unit = "m/s"  # log10 v without a unit: m/s, as the schema
+    try:
+        v_unit = C.resolve_unit(names[jv], "velocity", file_unit, given, p, "m/s")
+    except UnitError as exc:
+        raise UnitError(f"{exc}{C.encoding_hint(file_unit, used)}") from None
+    v = C.unlog(_floats(p, cols[jv], names[jv], table), v_log)
+    v = _units.to_canonical(v, v_unit, "m/s", what=f"{p}: velocity")
+    jm = role["mu"]
+    mu_unit = C.resolve_unit(names[jm], "mu", unit_row[jm] if unit_row else None, given, p, "1")
+    mu = _units.to_canonical(_floats(p, cols[jm], names[jm], table), mu_unit, "1", what=f"{p}: mu")
     bad = ~np.isfinite(v) | (v <= 0)
     if bad.any():
         rows = (np.flatnonzero(bad)[:5] + 1).tolist()
-        raise ReadError(f"{p}: velocity missing, infinite or <= 0 in data row(s) {rows}; velocities must be positive.")
+        raise ReadError(f"{p}: velocity missing, infinite or <= 0 in data row(s) {rows}; velocities must be positive"
+                        + ("" if v_log else " (if the column holds log10 v, pass log_velocity=True)") + ".")
     mu = C.mask_nonfinite(mu, "mu", p, where=lambda idx: [f"row {i[0] + 1}" for i in idx])
     case = {}
     for dim in _CASE_DIMS:
@@ -83,7 +109,8 @@ def read_friction(path, *, units: dict | None = None, aggregate: str | None = No
             if dim == "filler":
                 unit = C.resolve_unit(names[role[dim]], "filler", unit_row[role[dim]] if unit_row else None,
                                       given or {"filler": "phr"}, p, "phr")
-                case[dim] = _units.to_canonical(_floats(p, raw, names[role[dim]]), unit, "phr", what=f"{p}: filler")
+                case[dim] = _units.to_canonical(_floats(p, raw, names[role[dim]], table), unit, "phr",
+                                                what=f"{p}: filler")
             else:
                 vals = np.array([s.strip() for s in raw], dtype=object)
                 if dim == "condition":
@@ -91,46 +118,42 @@ def read_friction(path, *, units: dict | None = None, aggregate: str | None = No
                 case[dim] = vals
     ds = _grid(p, v, mu, case, aggregate)
     ds.attrs.update(source_format="csv", encoding=used)
+    ds.attrs.update({f"meta_{k}": str(val) for k, val in table.meta.items()})
+    if table.notes:
+        ds.attrs["reader_notes"] = "; ".join(table.notes)
+    if v_log:
+        ds.attrs["velocity_column"] = f"{names[jv]} (log10 of the velocity in {v_unit}, converted)"
     try:
         schema.validate(ds, "friction")
     except FricxrError as exc:
         raise type(exc)(f"{p}: {exc}") from None
-    return schema.add_provenance(ds, "read_friction", source=p, parameters={"units": units, "aggregate": aggregate})
+    return schema.add_provenance(ds, "read_friction", source=p, parameters={
+        "units": units, "aggregate": aggregate, "encoding": encoding, "velocity_unit": velocity_unit,
+        "log_velocity": log_velocity, "columns": None if columns is None else list(columns)})
 
 
-def _table(p, text, delimiter):
-    lines = [ln for ln in text.split("\n") if ln.strip() and not ln.lstrip().startswith("#")]
-    if len(lines) < 2:
-        raise ReadError(f"{p}: needs a header row and at least one data row; found {len(lines)} non-empty line(s).")
-    delim = C.sniff_delimiter(lines, p) if delimiter == "auto" else delimiter
-    names = C.split(lines[0], delim)
-    if len(names) < 2:
-        raise ReadError(f"{p}: the header {lines[0][:60]!r} has one column for the delimiter {delim!r}; "
+def _read(p, text, delimiter, columns):
+    table = C.read_table(text, p, delimiter=delimiter, columns=columns, mixed=True)
+    if len(table.names) < 2:
+        raise ReadError(f"{p}: the header {table.names} has one column for the delimiter {table.delimiter!r}; "
                         "pass delimiter=',' or ';' or '\\t'.")
-    rows = [C.split(ln, delim) for ln in lines[1:]]
-    for i, r in enumerate(rows):
-        if len(r) != len(names):
-            raise ReadError(f"{p}: data row {i + 1} has {len(r)} cells, the header {len(names)}; check the delimiter.")
-    unit_row = None
-    jv = [j for j, n in enumerate(names) if C.normalise_name(n) in _ALIASES["velocity"]]
-    if jv and rows:
-        try:
-            C.to_float(rows[0][jv[0]])
-        except ValueError:
-            unit_row, rows = rows[0], rows[1:]
-    if not rows:
-        raise ReadError(f"{p}: no data rows after the header.")
-    cols = [[r[j] for r in rows] for j in range(len(names))]
-    return names, unit_row, cols
+    return table
 
 
-def _floats(p, cells, name):
+def _columns(table):
+    rows = table.cells()
+    return [[r[j] for r in rows] for j in range(table.ncols)]
+
+
+def _floats(p, cells, name, table=None):
     out = np.empty(len(cells))
+    first = table.first_line if table is not None else 1
     for i, c in enumerate(cells):
         try:
             out[i] = C.to_float(c)
         except ValueError:
-            raise ReadError(f"{p}: data row {i + 1}, column {name!r}: {c!r} is not a number.") from None
+            raise ReadError(f"{p}: data row {i + 1} (line {first + i}), column {name!r}: {c!r} is not a "
+                            "number.") from None
     return out
 
 

@@ -41,9 +41,9 @@ PLATE_BUFFER_MM = 2.0
 
 
 def read_profile(path, format: str | None = None, *, x_unit: str | None = None, height_unit: str | None = None,
-                 trim_plates: bool = True, plate_threshold: float = PLATE_THRESHOLD_MM,
-                 plate_buffer: float = PLATE_BUFFER_MM, resample: bool = False,
-                 uniform_rtol: float = 0.05, encoding: str | None = None) -> xr.Dataset:
+                 encoding: str | None = None, columns=None, trim_plates: bool = True,
+                 plate_threshold: float = PLATE_THRESHOLD_MM, plate_buffer: float = PLATE_BUFFER_MM,
+                 resample: bool = False, uniform_rtol: float = 0.05) -> xr.Dataset:
     """Read a line profile into a ``profile`` Dataset.
 
     Parameters
@@ -53,7 +53,16 @@ def read_profile(path, format: str | None = None, *, x_unit: str | None = None, 
         Detected from the content when omitted.
     x_unit, height_unit : str, optional
         Units of the columns (e.g. ``'mm'``, ``'um'``); override the file's.  Needed
-        for plain text that states no units.
+        for plain text that states no units (in a units row, in the header such as
+        ``height (µm)``, or in a preamble line such as ``unit: um``).
+    encoding : str, optional
+        Text encoding; detected when omitted (UTF-8 with or without BOM, UTF-16,
+        CP949/EUC-KR, CP1252, Latin-1).
+    columns : sequence of str, optional
+        Plain text: names of the columns of a headerless file (or replacing its
+        header), in file order, from ``'x'``, ``'height'`` (or ``'z'``) and
+        ``'line'``; other names are ignored columns.  Default for headerless files:
+        x, z[, line].
     trim_plates : bool
         CAPTIF only: detect the raised reference plates (forward-filled height above
         ``plate_threshold`` [mm]) and keep the range between them, ``plate_buffer`` [mm]
@@ -74,15 +83,26 @@ def read_profile(path, format: str | None = None, *, x_unit: str | None = None, 
     -------
     xarray.Dataset
         ``height`` [m] over ``x`` [m] (and ``line`` for several scans in one text file);
-        attrs ``dropout_fraction``, ``dx`` [m] (mean spacing), ``uniform_grid`` (0/1) and
-        provenance.
+        attrs ``dropout_fraction``, ``dx`` [m] (mean spacing), ``uniform_grid`` (0/1),
+        the metadata of a plain-text preamble as ``meta_<key>`` (e.g. ``meta_n``,
+        ``meta_dx``) and provenance.
+
+    Examples
+    --------
+    >>> import fricxr.io as fio
+    >>> _ = (tmp / "road.txt").write_text("name: road A\\nunit: mm\\n# x  height\\n"
+    ...                                     + "".join(f"{i * 0.1:.1f} {i % 3 * 0.01:.2f}\\n" for i in range(40)))
+    >>> ds = fio.read_profile(tmp / "road.txt")
+    >>> ds.attrs["meta_name"], float(ds.x[1]), ds.height.attrs["units"]
+    ('road A', 0.0001, 'm')
     """
     p = C.check_path(path)
     text, used = C.read_text(p, encoding)
     fmt = format or _detect(text)
     if fmt not in FORMATS:
         raise ReadError(f"{p}: unknown profile format {fmt!r}; use one of {FORMATS}.")
-    params = {"format": fmt, "x_unit": x_unit, "height_unit": height_unit, "resample": resample}
+    params = {"format": fmt, "x_unit": x_unit, "height_unit": height_unit, "resample": resample,
+              "encoding": encoding, "columns": None if columns is None else list(columns)}
     if fmt == "captif":
         x, h, attrs, xu, hu = _captif(p, text)
         params.update(trim_plates=trim_plates, plate_threshold=plate_threshold, plate_buffer=plate_buffer)
@@ -95,12 +115,19 @@ def read_profile(path, format: str | None = None, *, x_unit: str | None = None, 
         xu, hu = x_unit or xu, height_unit or hu
         lines = None
     else:
-        x, h, lines, attrs, xu, hu = _plain(p, text, x_unit, height_unit)
+        x, h, lines, attrs, xu, hu = _plain(p, text, x_unit, height_unit, columns, used)
     attrs.update(source_format=fmt, encoding=used)
-    x = _units.to_canonical(x, xu, "m", what=f"{p}: x")
-    h = _units.to_canonical(h, hu, "m", what=f"{p}: height")
+    x = _to_m(x, xu, p, "x", "x_unit", used)
+    h = _to_m(h, hu, p, "height", "height_unit", used)
     ds = _build(p, x, h, lines, attrs, resample, uniform_rtol)
     return schema.add_provenance(ds, "read_profile", source=p, parameters=params)
+
+
+def _to_m(values, unit, p, what, arg, used):
+    try:
+        return _units.to_canonical(values, unit, "m", what=f"{p}: {what}")
+    except UnitError as exc:
+        raise UnitError(f"{exc} Pass {arg}= to state the unit.{C.encoding_hint(unit, used)}") from None
 
 
 def _detect(text):
@@ -116,7 +143,7 @@ def _detect(text):
 # formats
 # --------------------------------------------------------------------------
 
-def _numeric_block(p, lines, first_line, ncols, names):
+def _numeric_block(p, lines, first_line, ncols, names, text=None):
     """Parse numeric rows (delimiter tab/comma/space) into an (n, ncols) float array.
 
     ``NaN`` and empty cells become NaN; any other non-number raises a ReadError naming
@@ -124,8 +151,10 @@ def _numeric_block(p, lines, first_line, ncols, names):
     """
     import pandas as pd
 
-    body = "\n".join(lines)
     delim = "\t" if "\t" in lines[0] else ("," if "," in lines[0] else None)
+    if text is not None:
+        lines = C._drop_cut_row(lines, text, delim, ncols, p, [])
+    body = "\n".join(lines)
     try:
         df = pd.read_csv(io.StringIO(body), sep=delim if delim else r"\s+", header=None, usecols=range(ncols),
                          names=list(range(ncols)), na_values=["NaN", "nan"], keep_default_na=True,
@@ -170,7 +199,7 @@ def _captif(p, text):
     rows = [ln for ln in lines[k + 2:] if ln.strip()]
     if not rows:
         raise ReadError(f"{p}: no data rows after the CAPTIF header (truncated file?).")
-    data = _numeric_block(p, rows, k + 3, len(header), header)
+    data = _numeric_block(p, rows, k + 3, len(header), header, text)
     x, h = data[:, jx], data[:, jz]
     if np.isnan(x).any():
         i = int(np.flatnonzero(np.isnan(x))[0])
@@ -261,7 +290,7 @@ def _dektak(p, text):
     rows = [ln for ln in lines[k + 2:] if ln.strip()]
     if not rows:
         raise ReadError(f"{p}: the Scan Data block has no rows (truncated file?).")
-    data = _numeric_block(p, rows, k + 3, 2, names[:2])
+    data = _numeric_block(p, rows, k + 3, 2, names[:2], text)
     return data[:, 0], data[:, 1], attrs, xu, hu
 
 
@@ -273,39 +302,65 @@ def _dektak_unit(p, name):
     for word in reversed(re.split(r"[\s\(\)\[\]]+", name.strip())):
         if word.lower() in _UNIT_WORDS:
             return _UNIT_WORDS[word.lower()]
-    raise UnitError(f"{p}: cannot find a length unit in the column name {name!r}; pass x_unit= and height_unit=.")
+    raise UnitError(f"{p}: cannot find a length unit in the column name {name!r}; pass x_unit= and height_unit=."
+                    + C.encoding_hint(name, None))
 
 
-def _plain(p, text, x_unit, height_unit):
-    names, unit_row, data = _plain_table(p, text)
-    if data.shape[1] not in (2, 3):
-        raise ReadError(f"{p}: plain profile text needs 2 columns (x, z) or 3 (x, z, line); found {data.shape[1]}.")
+_X_NAMES = ("x", "distance", "position", "lateral", "pos", "length", "s", "x_position", "scan_length")
+_H_NAMES = ("z", "h", "height", "depth", "heights", "raw", "profile", "y", "z_height", "높이")
+_LINE_NAMES = ("line", "scan", "profile_no", "line_no", "track", "run")
+#: preamble keys stating units (normalised by _common._meta)
+_X_UNIT_KEYS = ("x_unit", "unit_x", "xunit", "x_units", "lateral_unit", "distance_unit", "x")
+_H_UNIT_KEYS = ("height_unit", "z_unit", "h_unit", "unit_z", "unit_h", "zunit", "height_units", "z_units", "z", "height")
+_BOTH_UNIT_KEYS = ("unit", "units", "length_unit", "unit_of_length")
+
+
+def _plain(p, text, x_unit, height_unit, columns, used):
+    table = C.read_table(text, p, columns=columns, default_columns=("x", "z", "line"))
+    names, unit_row = table.names, table.units
+    parsed = [C.parse_column(n) for n in names]
+    keys = [k for k, _, _ in parsed]
+    jx = _pick(keys, _X_NAMES, 0)
+    jh = _pick(keys, _H_NAMES + ("height",), 1 if jx != 1 else 0)
+    jl = _pick(keys, _LINE_NAMES, 2 if table.ncols == 3 and {0, 1} == {jx, jh} else None)
+    if table.ncols not in (2, 3) and columns is None and (jx is None or jh is None):
+        raise ReadError(f"{p}: plain profile text needs 2 columns (x, z) or 3 (x, z, line); found {table.ncols} "
+                        f"({names}). Pass columns= naming them, e.g. columns=['x', 'height', 'ignored'].")
+    if jx is None or jh is None or jx == jh:
+        raise ReadError(f"{p}: cannot tell the x and height columns among {names}; pass columns= "
+                        "(e.g. columns=['x', 'height']).")
+    meta = table.meta
     units = []
-    for j, (given, what, arg) in enumerate(((x_unit, "x", "x_unit"), (height_unit, "height", "height_unit"))):
-        unit = given or (unit_row[j] if unit_row and unit_row[j] else None) or C.unit_from_name(names[j])
+    for j, (given, what, arg, keys_) in enumerate(((x_unit, "x", "x_unit", _X_UNIT_KEYS),
+                                                   (height_unit, "height", "height_unit", _H_UNIT_KEYS))):
+        col = (jx, jh)[j]
+        from_meta = next((meta[k] for k in keys_ + _BOTH_UNIT_KEYS if k in meta and _units.is_known(
+            str(meta[k]).strip("[]() "))), None)
+        unit = (given or (unit_row[col] if unit_row and unit_row[col] else None) or parsed[col][1]
+                or (str(from_meta).strip("[]() ") if from_meta else None))
         if unit is None:
-            raise UnitError(f"{p}: the {what} column has no unit (no units row, no unit in the header); "
-                            f"pass {arg}='um' (or 'mm', 'm', 'nm').")
-        _units.check_convertible(unit, "m", what=f"{p}: {what} column")
+            raise UnitError(f"{p}: the {what} column has no unit (no units row, no unit in the header, none in a "
+                            f"preamble line such as 'unit: um'); pass {arg}='um' (or 'mm', 'm', 'nm').")
+        try:
+            _units.check_convertible(unit, "m", what=f"{p}: {what} column")
+        except UnitError as exc:
+            raise UnitError(f"{exc} Pass {arg}= to state the unit.{C.encoding_hint(unit, used)}") from None
         units.append(unit)
     xu, hu = units
-    x, h = data[:, 0], data[:, 1]
-    lines = data[:, 2] if data.shape[1] == 3 else None
-    return x, h, lines, {}, xu, hu
+    data = table.data
+    x, h = C.unlog(data[:, jx], parsed[jx][2]), C.unlog(data[:, jh], parsed[jh][2])
+    lines = data[:, jl] if jl is not None else None
+    attrs = {f"meta_{k}": str(v) for k, v in meta.items()}
+    if table.notes:
+        attrs["reader_notes"] = "; ".join(table.notes)
+    return x, h, lines, attrs, xu, hu
 
 
-def _plain_table(p, text):
-    rows = [ln for ln in text.split("\n") if ln.strip() and not ln.lstrip().startswith("#")]
-    first = C.split(rows[0], C.sniff_delimiter(rows, p))
-    if C.is_numeric_row(first):
-        names = ["x", "z", "line"][: len(first)]
-        text = ",".join(names) + "\n" + "\n".join(rows)
-        delim = C.sniff_delimiter(rows, p)
-        if delim is not None:
-            text = text.replace(",", delim, len(names) - 1) if delim != "," else text
-        else:
-            text = " ".join(names) + "\n" + "\n".join(rows)
-    return C.parse_table(text, p)
+def _pick(keys, names, default):
+    for j, k in enumerate(keys):
+        if k in names:
+            return j
+    return default if default is not None and default < len(keys) else None
 
 
 # --------------------------------------------------------------------------
@@ -315,9 +370,11 @@ def _plain_table(p, text):
 def _build(p, x, h, lines, attrs, resample, rtol):
     h = C.mask_nonfinite(h, "height", p, where=lambda idx: [f"x = {x[i[0]]:.6g} m" for i in idx])
     if lines is None:
-        if np.unique(x).size != x.size:
-            d = x[1:][np.diff(x) == 0]
-            raise SchemaError(f"{p}: repeated x positions {d[:5].tolist()} m; remove the duplicated rows.")
+        vals, counts = np.unique(x, return_counts=True)
+        if (counts > 1).any():
+            d = vals[counts > 1]
+            raise SchemaError(f"{p}: {int((counts > 1).sum())} x position(s) appear more than once (first: "
+                              f"{', '.join(f'{v:.6g}' for v in d[:5])} m); remove the duplicated rows.")
         height, dims, coords = h, ("x",), {}
     else:
         labels = np.unique(lines)
@@ -337,8 +394,14 @@ def _build(p, x, h, lines, attrs, resample, rtol):
         raise SchemaError(f"{p}: every height value is NaN (all dropouts); nothing to analyse. "
                           "Check the file or the trimming range.")
     dx = np.diff(x)
+    if lines is None and n > 1 and np.all(dx < 0):  # a scan recorded backwards: reverse it
+        x, height, dx = x[::-1], height[::-1], -dx[::-1]
+        attrs = {**attrs, "reversed": 1}
+        log.info("%s: x decreases along the file; the profile was reversed.", p.name)
     if np.any(dx <= 0):
-        raise SchemaError(f"{p}: x is not increasing; the reader sorts positions, so this indicates repeated x values.")
+        i = int(np.flatnonzero(dx <= 0)[0])
+        raise SchemaError(f"{p}: x is not increasing: row {i + 2} has x = {x[i + 1]:.6g} m after {x[i]:.6g} m. "
+                          "Positions must increase along the scan; sort the rows or check the x column.")
     mean_dx = (x[-1] - x[0]) / (n - 1)
     deviation = float(np.max(np.abs(x - (x[0] + mean_dx * np.arange(n)))))
     uniform = bool(deviation <= rtol * mean_dx)
