@@ -500,7 +500,7 @@ def _meta(lines) -> dict:
             continue
         m = _META_LINE.match(text)
         if m and m.group(2) != "":
-            key = re.sub(r"[^0-9a-z]+", "_", m.group(1).strip().lower()).strip("_") or "field"
+            key = re.sub(r"\W+", "_", m.group(1).strip().lower()).strip("_") or "field"
             base, k = key, 2
             while key in out:
                 key, k = f"{base}_{k}", k + 1

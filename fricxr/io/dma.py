@@ -414,6 +414,9 @@ def _sibling_shift_tables(p):
     others = [q for q in folder.iterdir() if q.is_file() and "shift" in q.name.lower() and q != p
               and q.suffix.lower() in (".csv", ".txt", ".dat", ".tsv")] if folder.is_dir() else []
     out = [q for q in exact if q.is_file()] + named
+    if not out and len(others) > 1:  # 'T1_master.csv' -> prefer 'T1_shifts.csv'
+        prefix = re.split(r"(?i)[_\- ]?(?:master|mc)", p.stem)[0]
+        others = [q for q in others if prefix and q.name.startswith(prefix)]
     if not out and len(others) == 1:
         out = others
     return out
