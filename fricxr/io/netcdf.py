@@ -23,6 +23,8 @@ from __future__ import annotations
 import datetime as _dt
 import json
 import os
+import re
+import unicodedata
 import warnings
 
 import numpy as np
@@ -50,6 +52,12 @@ _NATIVE = {np.dtype(t) for t in ("i1", "u1", "i2", "u2", "i4", "u4", "i8", "u8",
 
 def _to_tagged(obj, where):
     """JSON-able form of ``obj`` that :func:`_from_tagged` turns back into an identical value."""
+    if isinstance(obj, np.generic):  # first: np.str_ and np.float64 are also str and float
+        if obj.dtype.kind in "Mm":
+            return {"__np__": obj.dtype.str, "v": str(obj)}
+        if obj.dtype.kind in "OV":
+            raise FricxrTypeError(f"{where}: numpy {obj.dtype} value cannot be stored in netCDF.")
+        return {"__np__": obj.dtype.str, "v": _to_tagged(obj.item(), where)}
     if obj is None or isinstance(obj, (bool, str)):
         return obj
     if isinstance(obj, int) and not isinstance(obj, np.generic):
@@ -139,14 +147,16 @@ def _encode_attrs(attrs: dict, where: str, variable: bool) -> tuple[dict, dict]:
     """netCDF-safe copy of ``attrs`` and a {name: type-tag} record for decoding."""
     out, tags = {}, {}
     for key, value in attrs.items():
-        if not isinstance(key, str) or not key or "/" in key or "\x00" in key:
-            raise FricxrTypeError(f"{where}: attribute name {key!r} cannot be stored in netCDF; "
-                                  "use a non-empty string without '/' or NUL.")
+        if not isinstance(key, str):
+            raise FricxrTypeError(f"{where}: attribute name {key!r} is a {type(key).__name__}; netCDF attribute names "
+                                  "are strings.")
         name = key
         time_units = (variable and key == "units" and isinstance(value, str) and " since " in value)
         if (key == ENCODING_ATTR or key.startswith(_ESCAPE) or (variable and key in _RESERVED) or key.startswith("_")
-                or time_units):
+                or time_units or not _legal_name(key)):
             name = _ESCAPE + key
+            if not _legal_name(name):
+                name = f"{_ESCAPE}{len(tags.get('__renamed__', {}))}"
             tags.setdefault("__renamed__", {})[name] = key
         w = f"{where}: attribute {key!r}"
         if isinstance(value, (bool, np.bool_)):
@@ -176,6 +186,18 @@ def _encode_attrs(attrs: dict, where: str, variable: bool) -> tuple[dict, dict]:
         else:
             out[name], tags[name] = _tjson(value, w), "tjson"
     return out, tags
+
+
+_ILLEGAL = re.compile(r"[\x00-\x1f\x7f/]")
+
+
+def _legal_name(name: str) -> bool:
+    """True if netCDF-4 stores ``name`` as it is (letters/digits/_/UTF-8 first, no control chars, NFC)."""
+    if not name or name[0] in " -.+@#" or name.endswith(" ") or _ILLEGAL.search(name):
+        return False
+    if not (name[0].isalnum() or name[0] == "_" or ord(name[0]) > 127):
+        return False
+    return _utf8(name) and unicodedata.normalize("NFC", name) == name
 
 
 def _utf8(text):

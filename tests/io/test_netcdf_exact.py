@@ -21,6 +21,7 @@ ATTRS = {
     "mixed": [1, None, "x", {"k": 1}], "strings": np.array(["ab", "c"]), "i8": np.int8(3),
     "u64": np.uint64(2 ** 63), "f4": np.array([1, 2], dtype="f4"), "bools": np.array([True, False]),
     "blank": "", "surrogate": "\udc80x", "fricxr_encoding": "user text", "inf": float("inf"),
+    "a/b": 1, " lead": 2, "tab\there": 3, "e\u0301": 4, "\ud800": 5, "-x": 6,
 }
 
 
@@ -64,7 +65,7 @@ def test_plain_xarray_reads_the_file(tmp_path):
     (lambda ds: ds.assign(c=("x", np.array([1j, 2, 3]))), "complex"),
     (lambda ds: ds.assign(o=("x", np.array([1, "a", object()], dtype=object))), "object arrays"),
     (lambda ds: ds.assign_attrs(f=lambda: 1), "cannot be stored"),
-    (lambda ds: ds.assign_attrs({"a/b": 1}), "attribute name"),
+    (lambda ds: ds.assign_attrs({3: 1}), "attribute name"),
     (lambda ds: ds.assign(s=("x", np.array(["a\x00b", "c", "d"]))), "NUL"),
 ])
 def test_unstorable_content_is_a_clear_error_and_writes_nothing(tmp_path, bad, match):
