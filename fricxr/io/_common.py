@@ -546,9 +546,9 @@ def read_table(text: str, path, *, delimiter="auto", columns=None, min_cols: int
     pre_end = start
     if before:
         last = before[-1]
-        cand = split_header(lines[last], delim, n)
+        cand = _header_candidate(lines[last], delim, n)
         prev = before[-2] if len(before) > 1 else None
-        prev_cand = split_header(lines[prev], delim, n) if prev is not None else None
+        prev_cand = _header_candidate(lines[prev], delim, n) if prev is not None else None
         if (cand is not None and prev_cand is not None and looks_like_units(cand, 0.5)
                 and not looks_like_units(prev_cand, 0.5) and not is_numeric_row(prev_cand)):
             names, units, header_line, pre_end = prev_cand, cand, prev, prev
@@ -579,6 +579,13 @@ def read_table(text: str, path, *, delimiter="auto", columns=None, min_cols: int
     if not rows:
         raise ReadError(f"{path}: no data rows after the header; the file holds no measurements.")
     return Table(path, names, units, rows, start + 1, delim, meta, notes, header_line)
+
+
+def _header_candidate(line, delim, n):
+    cells = split_header(line, delim, n)
+    if cells is not None and n == 1 and re.search(r"\S\s*[:=]\s*\S", cells[0]):
+        return None  # 'unit: um' above a single column is metadata, not a column name
+    return cells
 
 
 def _no_table_error(lines, path, delimiter, min_cols):

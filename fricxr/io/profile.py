@@ -315,8 +315,20 @@ _H_UNIT_KEYS = ("height_unit", "z_unit", "h_unit", "unit_z", "unit_h", "zunit", 
 _BOTH_UNIT_KEYS = ("unit", "units", "length_unit", "unit_of_length")
 
 
+_DX_KEYS = ("dx", "spacing", "x_spacing", "sampling_interval", "step", "x_step", "increment", "delta_x",
+            "sample_spacing", "resolution", "dx_mm", "dx_um")
+_N_KEYS = ("n", "points", "number_of_points", "n_points", "npoints", "samples", "number_of_samples")
+
+
 def _plain(p, text, x_unit, height_unit, columns, used):
-    table = C.read_table(text, p, columns=columns, default_columns=("x", "z", "line"))
+    try:
+        table = C.read_table(text, p, columns=columns, default_columns=("x", "z", "line"))
+    except ReadError:
+        single = C.read_table(text, p, columns=columns, default_columns=("height",), min_cols=1)
+        if single.ncols != 1:
+            raise
+        return _heights_only(p, single, x_unit, height_unit, used)
+    _check_count(p, table)
     names, unit_row = table.names, table.units
     parsed = [C.parse_column(n) for n in names]
     keys = [k for k, _, _ in parsed]
@@ -354,6 +366,43 @@ def _plain(p, text, x_unit, height_unit, columns, used):
     if table.notes:
         attrs["reader_notes"] = "; ".join(table.notes)
     return x, h, lines, attrs, xu, hu
+
+
+def _check_count(p, table):
+    """Warn when a preamble announces another number of points than the file holds."""
+    for key in _N_KEYS:
+        if key in table.meta:
+            value, _ = C.number_and_unit(table.meta[key])
+            if value is not None and value == int(value) and int(value) != len(table.rows):
+                warnings.warn(f"{p}: the preamble announces {key} = {int(value)} points but the file holds "
+                              f"{len(table.rows)} rows; the file may be cut or the preamble wrong.",
+                              DataQualityWarning, stacklevel=5)
+            return
+
+
+def _heights_only(p, table, x_unit, height_unit, used):
+    """A single column of heights with the spacing stated in the preamble (``dx: 0.01 mm``)."""
+    meta = table.meta
+    key = next((k for k in _DX_KEYS if k in meta and C.number_and_unit(meta[k])[0] is not None), None)
+    if key is None:
+        raise ReadError(f"{p}: the table has one column (heights) and the preamble states no spacing; add a line "
+                        "such as 'dx: 0.01 mm' before the data, or an x column.")
+    dx, unit = C.number_and_unit(meta[key])
+    if not dx > 0:
+        raise ReadError(f"{p}: the spacing {key} = {meta[key]!r} must be positive.")
+    xu = x_unit or unit or next((str(meta[k]) for k in _X_UNIT_KEYS + _BOTH_UNIT_KEYS if k in meta), None)
+    hu = height_unit or (table.units[0] if table.units and table.units[0] else None)
+    hu = hu or C.parse_column(table.names[0])[1] or next(
+        (str(meta[k]).strip("[]() ") for k in _H_UNIT_KEYS + _BOTH_UNIT_KEYS if k in meta), None)
+    for unit_, what, arg in ((xu, "x", "x_unit"), (hu, "height", "height_unit")):
+        if unit_ is None:
+            raise UnitError(f"{p}: the {what} unit is not stated; pass {arg}='um' (or 'mm', 'm', 'nm').")
+    _check_count(p, table)
+    h = table.data[:, 0]
+    x = np.arange(h.size) * dx
+    attrs = {f"meta_{k}": str(v) for k, v in meta.items()}
+    attrs["reader_notes"] = "; ".join(table.notes + [f"x built from {key} = {meta[key]}"])
+    return x, h, None, attrs, xu, hu
 
 
 def _pick(keys, names, default):

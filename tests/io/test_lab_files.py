@@ -200,3 +200,20 @@ def test_unknown_encoding_names_the_keyword(tmp_path):
     p.write_bytes("x,z\nµm,µm\n1,2\n2,3\n".encode("latin-1"))
     with pytest.raises(ReadError, match="cannot be decoded as 'utf-8'.*encoding="):
         read_profile(p, encoding="utf-8")
+
+
+def test_single_column_of_heights_with_spacing_in_preamble(tmp_path):
+    p = tmp_path / "h.txt"
+    p.write_text("Profile: tread replica\nN: 40\ndx: 0.5 mm\nunit: um\n" + "".join(f"{k}\n" for k in range(1, 41)))
+    ds = read_profile(p)
+    np.testing.assert_allclose(ds.x.values, np.arange(40) * 5e-4, rtol=1e-12)
+    np.testing.assert_allclose(ds.height.values, np.arange(1, 41) * 1e-6, rtol=1e-12)
+    assert ds.attrs["meta_profile"] == "tread replica" and "dx = 0.5 mm" in ds.attrs["reader_notes"]
+    q = tmp_path / "short.txt"
+    q.write_text("N: 50\ndx: 0.5 mm\nunit: um\n" + "".join(f"{k}\n" for k in range(1, 41)))
+    with pytest.warns(DataQualityWarning, match="announces n = 50 points but the file holds 40"):
+        read_profile(q)
+    r = tmp_path / "nodx.txt"
+    r.write_text("unit: um\n" + "".join(f"{k}\n" for k in range(1, 41)))
+    with pytest.raises(ReadError, match="dx: 0.01 mm"):
+        read_profile(r)
