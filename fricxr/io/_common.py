@@ -633,8 +633,8 @@ def _drop_cut_row(rows, text, delim, n, path, notes):
     if len(last) < n:
         cut = f"{len(last)} of {n} cells"
     else:
-        above = [split(r, delim)[len(last) - 1] for r in rows[-21:-1]]
-        above = [c for c in above if c]
+        j = len(last) - 1
+        above = [cells[j] for cells in (split(r, delim) for r in rows[-21:-1]) if len(cells) > j and cells[j]]
         d = _digits(last[-1])
         if above and d < min(_digits(c) for c in above) and ("e" in last[-1].lower()) == all(
                 "e" in c.lower() for c in above):
