@@ -137,7 +137,7 @@ def read_dma(path, format: str | None = None, *, encoding: str | None = None, co
 def detect_dma_format(path) -> str:
     """Guess the DMA export format of ``path`` from its first bytes."""
     p = C.check_path(path)
-    head = p.read_bytes()[:4096]
+    head = C.read_bytes(p)[:4096]
     if head.startswith(b"\xd0\xcf\x11\xe0") or p.suffix.lower() in (".xls", ".xlsx"):
         return "eplexor"
     text = head.decode("latin-1")
@@ -533,8 +533,9 @@ def _trios_step(p, lines, line0, resolution):
 def _open_xls(p):
     import xlrd
 
+    raw = C.read_bytes(p)
     try:
-        return xlrd.open_workbook(file_contents=p.read_bytes())
+        return xlrd.open_workbook(file_contents=raw)
     except Exception as exc:  # xlrd raises XLRDError, struct.error, AssertionError on corrupt input
         raise ReadError(f"{p}: cannot be read as an Excel .xls workbook ({type(exc).__name__}: {exc}); "
                         "the file is truncated or not an Eplexor export.") from None

@@ -217,3 +217,20 @@ def test_single_column_of_heights_with_spacing_in_preamble(tmp_path):
     r.write_text("unit: um\n" + "".join(f"{k}\n" for k in range(1, 41)))
     with pytest.raises(ReadError, match="dx: 0.01 mm"):
         read_profile(r)
+
+
+@pytest.mark.parametrize("reader, name", [(read_profile, "p.csv"), (read_dma, "d.csv"), (read_friction, "f.csv"),
+                                          (read_shift_table, "s.csv"), (read_master_curve, "m.csv"),
+                                          (read_dma, "d.xls")])
+def test_unreadable_file_is_a_read_error(reader, name, tmp_path, monkeypatch):
+    p = tmp_path / name
+    p.write_text("x,z\n1,2\n")
+
+    def deny(self):
+        raise PermissionError(13, "Permission denied", str(self))
+
+    monkeypatch.setattr(type(p), "read_bytes", deny)
+    with pytest.raises(ReadError, match="permission denied"):
+        reader(p)
+    with pytest.raises(ReadError, match="no such directory"):
+        reader(tmp_path / "missing_dir" / name)
