@@ -560,6 +560,12 @@ def open_dataset(path, *, group: str | None = None, chunks=None, **kwargs) -> xr
             ds = xr.open_dataset(p, chunks=chunks, **kwargs)
     except (OSError, RuntimeError, ValueError, KeyError, IndexError, TypeError) as exc:
         raise _open_error(p, exc, group) from None
+    if group is None and not ds.variables:
+        groups = list_groups(p)
+        if groups:
+            warnings.warn(f"{p}: the root group is empty; the data are in the groups {groups[:8]}"
+                          + (" ..." if len(groups) > 8 else "") + ". Open them all with fricxr.open_datatree(path) "
+                          "or one with open_dataset(path, group=...).", DataQualityWarning, stacklevel=2)
     return decode(ds, where=f"{p}" + (f" (group {group!r})" if group else ""))
 
 

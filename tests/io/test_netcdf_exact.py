@@ -176,6 +176,9 @@ def test_tree_round_trip_from_dict_and_datatree(tmp_path):
     assert tree["friction/measured"]["mu_flag"].attrs["flag_masks"].tolist() == [1, 2]
     again = open_datatree(to_netcdf(tree, tmp_path / "again.nc"))
     assert again.identical(tree)
+    with pytest.warns(DataQualityWarning, match="open_datatree"):
+        root = open_dataset(tmp_path / "all.nc")
+    assert not root.variables
     plain = xr.open_datatree(tmp_path / "all.nc", engine="netcdf4")
     np.testing.assert_array_equal(plain["dma/shifts"]["log_aT"].values, [2.0, 0.0, -1.5])
     assert plain["dma/shifts"]["temperature"].attrs["units"] == "degC"
