@@ -18,3 +18,8 @@ __all__ = ["simulate", "greenwood_williamson", "shear_strength", "adhesion_frict
 from .fitting import confidence_band, confidence_intervals, fit, fit_parameters, fit_result  # noqa: E402
 
 __all__ += ["fit", "confidence_band", "confidence_intervals", "fit_parameters", "fit_result"]
+
+# issue 10: Persson's theory beside the DIK model
+from .persson import PERSSON_FLAGS, compare_theories, persson  # noqa: E402
+
+__all__ += ["persson", "compare_theories", "PERSSON_FLAGS"]

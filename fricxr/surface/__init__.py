@@ -14,3 +14,8 @@ __all__ = [
     "fit_bifractal", "fit_monofractal", "synthetic_profile", "bifractal_hdc", "monofractal_hdc",
     "spectrum_velocity_frame",
 ]
+
+# issue 10: power spectra as a surface input (areal PSD, conversions, bifractal PSD, PSD fit)
+from .psd_convert import bifractal_psd, psd_1d, psd_2d  # noqa: E402
+
+__all__ += ["psd_2d", "psd_1d", "bifractal_psd"]
