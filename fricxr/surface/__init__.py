@@ -19,3 +19,6 @@ __all__ = [
 from .psd_convert import bifractal_psd, psd_1d, psd_2d  # noqa: E402
 
 __all__ += ["psd_2d", "psd_1d", "bifractal_psd"]
+from .psd_fit import fit_psd  # noqa: E402
+
+__all__ += ["fit_psd"]

@@ -119,8 +119,42 @@ def psd_kernel(z, dx, window="hann", dropouts="interpolate"):
     return q, p.sum(axis=0) / U.sum()
 
 
+def log_bin(q, per_decade):
+    """Bin index of every wavenumber for ``per_decade`` logarithmic bins per decade (bins aligned to decades).
+
+    Returns (index (nq,), number of non-empty bins, geometric-mean wavenumber of each non-empty bin, counts).
+    """
+    q = np.asarray(q, dtype=float)
+    k = np.floor(np.log10(q) * per_decade + 1e-9).astype(np.int64)
+    uniq, idx, counts = np.unique(k, return_inverse=True, return_counts=True)
+    centre = np.exp(np.bincount(idx, np.log(q)) / counts)
+    return idx, uniq.size, centre, counts
+
+
+def bin_psd(out: xr.Dataset, per_decade: int) -> xr.Dataset:
+    """Average a PSD Dataset over logarithmic wavenumber bins (``per_decade`` per decade).
+
+    Each bin holds the arithmetic mean of the periodogram values in it, at the
+    geometric mean of their wavenumbers; ``count`` gives how many were averaged.
+    """
+    if not (isinstance(per_decade, (int, np.integer)) and per_decade > 0):
+        raise SchemaError(f"psd: bins={per_decade!r}; give the number of logarithmic bins per decade (e.g. 10).")
+    q = out["wavenumber"].values
+    idx, nb, centre, counts = log_bin(q, int(per_decade))
+    W = np.zeros((nb, q.size))
+    W[idx, np.arange(q.size)] = 1.0 / counts[idx]
+    weights = xr.DataArray(W, dims=("bin", "wavenumber"))
+    value = xr.dot(out["psd"], weights, dim="wavenumber").rename(bin="wavenumber")
+    value.attrs = dict(out["psd"].attrs, binning=f"{per_decade} logarithmic bins per decade")
+    coord = ("wavenumber", centre, dict(out["wavenumber"].attrs))
+    res = xr.Dataset({"psd": value.assign_coords(wavenumber=coord).transpose(..., "wavenumber")}, attrs=dict(out.attrs))
+    res["count"] = xr.DataArray(counts, dims="wavenumber", attrs={"units": "1", "long_name": "periodogram values averaged in the bin"})
+    res.attrs["bins_per_decade"] = int(per_decade)
+    return res
+
+
 def psd(profile, *, window: str | None = "hann", dropouts: str = "interpolate", average: bool = True,
-        axis: str = "x") -> xr.Dataset:
+        axis: str = "x", bins: int | None = None) -> xr.Dataset:
     """One-sided 1-D PSD ``psd`` [m^3] over ``wavenumber`` q = 2π/λ [1/m] (MODEL §2.6).
 
     Normalisation ∫_0^∞ C dq = σ² (Parseval exact for the windowed heights);
@@ -140,6 +174,17 @@ def psd(profile, *, window: str | None = "hann", dropouts: str = "interpolate", 
         ``substrate`` are kept.
     axis : {'x', 'y'}
         Direction of the lines of an areal scan.
+    bins : int, optional
+        Log-binned output with this many bins per decade (10-20 are usual):
+        ``psd`` is the mean of the periodogram values in each bin, at the
+        geometric mean of their wavenumbers, and ``count`` says how many there
+        were (empty bins are left out).  Default: the raw periodogram.
+
+    Returns
+    -------
+    xarray.Dataset
+        ``psd`` [m^3] over ``wavenumber`` [1/m] (attrs ``psd_dimension = 1``),
+        with ``count`` when binned.
     """
     height = height_of(profile)
     if axis not in height.dims:
@@ -162,9 +207,12 @@ def psd(profile, *, window: str | None = "hann", dropouts: str = "interpolate", 
         wavenumber=("wavenumber", q, {"units": "1/m", "long_name": "wavenumber q = 2 pi / wavelength"}))
     out = xr.Dataset({"psd": schema.set_attrs(value, "psd", convention="one-sided, integral over q = variance",
                                               window=str(window), dropouts=dropouts)}).transpose(..., "wavenumber")
-    out.attrs.update(sampling_step=dx, window=str(window), dropouts=dropouts)
+    out.attrs.update(sampling_step=dx, window=str(window), dropouts=dropouts, psd_dimension=1)
+    out["psd"].attrs["psd_dimension"] = 1
+    if bins is not None:
+        out = bin_psd(out, bins)
     return schema.add_provenance(out, "surface.psd", parameters={"window": window, "dropouts": dropouts,
-                                                                  "average": average, "axis": axis})
+                                                                  "average": average, "axis": axis, "bins": bins})
 
 
 def to_surfacetopography(obj):
@@ -222,4 +270,4 @@ def to_velocity_frame(spectrum, velocity, xi_par) -> xr.DataArray:
     return out
 
 
-__all__ = ["psd", "psd_sums", "fill_gaps", "psd_kernel", "to_surfacetopography", "to_velocity_frame"]
+__all__ = ["psd", "psd_sums", "fill_gaps", "psd_kernel", "to_surfacetopography", "to_velocity_frame", "bin_psd", "log_bin"]

@@ -47,7 +47,7 @@ __all__ = ["psd_2d", "psd_1d", "bifractal_psd", "bifractal_psd_arrays", "self_af
            "hdc_from_psd_arrays", "psd_of", "psd_dataset", "tail_slope", "ROLL_OFFS"]
 
 ROLL_OFFS = ("variance", "xi_par")
-_T_PER_DECADE = 96      # Simpson nodes per decade of k in the projection integrals
+_T_PER_DECADE = 256     # Simpson nodes per decade of k in the projection integrals
 _TAIL_DECADES = 6.0     # decades of power-law continuation beyond the last wavenumber
 
 
