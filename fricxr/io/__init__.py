@@ -10,7 +10,8 @@ from .dma import detect_dma_format, read_dma, read_master_curve, read_shift_tabl
 from .profile import find_plates, read_profile, read_topography
 from .friction import read_friction
 from .netcdf import open_dataset, to_netcdf
+from .psd import read_psd  # issue 10
 
 __all__ = ["read_dma", "read_shift_table", "read_master_curve", "detect_dma_format",
            "read_profile", "read_topography", "find_plates", "read_friction",
-           "open_dataset", "to_netcdf"]
+           "open_dataset", "to_netcdf", "read_psd"]

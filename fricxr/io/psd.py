@@ -1,0 +1,193 @@
+"""Reader of two-column power-spectrum files (wavenumber q, PSD C(q)).
+
+Layout: ``#`` comment lines anywhere, an optional header line naming the two
+columns, then rows of two numbers separated by commas, semicolons, tabs or
+white space.  What the reader looks for:
+
+* **log10 columns**: a column name with ``log`` (``log10(q)``, ``log q``,
+  ``lg C``), or ``log=True``; values are then 10**x.
+* **units**: in brackets in the column name (``q [1/um]``, ``C (um^4)``,
+  ``log10(C/m^4)``), in a comment ``# wavenumber_unit: 1/mm`` /
+  ``# psd_unit: m^3``, or given as keywords.  Without any, q is taken in 1/m
+  and C in m^3 or m^4 by its dimension, and the provenance says so.
+* **dimension** (1: one-sided profile PSD [m^3]; 2: isotropic areal PSD
+  [m^4]): the keyword, a comment ``# psd_dimension: 2``, the PSD unit's length
+  power (m^3 → 1, m^4 → 2), or words in the comments/header (``2D``,
+  ``areal``, ``isotropic``, ``C2D`` / ``1D``, ``profile``, ``C1D``).  When none
+  of these tells, a ReadError asks for ``psd_dimension=``.
+"""
+
+from __future__ import annotations
+
+import re
+import warnings
+
+import numpy as np
+import xarray as xr
+
+from .. import schema
+from .. import units as _units
+from ..errors import DataQualityWarning, ReadError, UnitError
+from ._common import check_path, is_numeric_row, read_text, sniff_delimiter, split, to_float
+
+__all__ = ["read_psd"]
+
+_KEY = re.compile(r"^\s*#\s*(psd_dimension|wavenumber_unit|psd_unit|log)\s*[:=]\s*(\S+)", re.I)
+
+
+def _unit_in(name):
+    """Unit inside brackets or after a '/' in a log10(x/unit) name."""
+    m = re.search(r"log\w*\s*\(\s*[^/()]+/\s*\(?([^()]+?)\)?\s*\)", name, re.I)
+    if m:
+        return m.group(1).strip()
+    m = re.search(r"[\[\(]\s*([^\[\]\(\)]*?)\s*[\]\)]\s*$", name)
+    if m and not re.match(r"^log", name.strip(), re.I):
+        return m.group(1).strip() or None
+    m = re.search(r"[\[]\s*([^\[\]]*?)\s*[\]]", name)
+    return m.group(1).strip() if m else None
+
+
+def _length_power(unit, path):
+    try:
+        dims = _units.registry().Quantity(1.0, _units.normalise(unit)).dimensionality
+    except Exception:  # noqa: BLE001 - pint raises many types
+        raise UnitError(f"{path}: PSD unit {unit!r} is not understood; give psd_unit='m^4' (or 'um^3', ...).") from None
+    if set(dims) - {"[length]"}:
+        raise UnitError(f"{path}: PSD unit {unit!r} is not a length power (m^3 or m^4).")
+    return int(round(dims.get("[length]", 0)))
+
+
+def _words_dimension(text):
+    t = text.lower()
+    two = re.search(r"\b(2-?d|areal|isotropic|c2d|two-dimensional)\b", t)
+    one = re.search(r"\b(1-?d|profile|line|c1d|one-dimensional)\b", t)
+    if two and not one:
+        return 2
+    if one and not two:
+        return 1
+    return None
+
+
+def read_psd(path, *, psd_dimension: int | None = None, wavenumber_unit: str | None = None,
+             psd_unit: str | None = None, log: bool | None = None, encoding: str | None = None) -> xr.Dataset:
+    """Read a two-column PSD file (q, C(q)) into a PSD Dataset (module docstring).
+
+    Parameters
+    ----------
+    path : str or path-like
+        Text/CSV file.
+    psd_dimension : {1, 2}, optional
+        1: one-sided profile PSD; 2: isotropic areal PSD (⟨h²⟩ = 2π ∫ q C dq).
+        Default: from the file (unit, comment or words); a ReadError if it cannot be told.
+    wavenumber_unit, psd_unit : str, optional
+        Units of the columns (after undoing log10), overriding the file.
+    log : bool, optional
+        Whether both columns hold log10 values (default: detected from the header).
+    encoding : str, optional
+        Text encoding (default UTF-8, then Latin-1).
+
+    Returns
+    -------
+    xarray.Dataset
+        ``psd`` [m^3 or m^4] over ``wavenumber`` [1/m] (sorted), attrs
+        ``psd_dimension`` and provenance.  Non-positive or non-finite PSD
+        values are masked (NaN) with a DataQualityWarning; rows with a
+        non-positive wavenumber are dropped with one.
+
+    Examples
+    --------
+    >>> import tempfile, os, fricxr
+    >>> text = "# isotropic road PSD\\nq [1/m], C [m^4]\\n1e3, 1e-18\\n1e4, 1e-21\\n1e5, 1e-24\\n"
+    >>> with tempfile.TemporaryDirectory() as d:
+    ...     p = os.path.join(d, "road.csv")
+    ...     _ = open(p, "w").write(text)
+    ...     c = fricxr.io.read_psd(p)
+    >>> c.attrs["psd_dimension"], c.psd.attrs["units"], c.sizes["wavenumber"]
+    (2, 'm^4', 3)
+    """
+    p = check_path(path)
+    text, used = read_text(p, encoding)
+    lines = text.split("\n")
+    comments = [ln for ln in lines if ln.lstrip().startswith("#")]
+    body = [ln for ln in lines if ln.strip() and not ln.lstrip().startswith("#")]
+    keys = {}
+    for ln in comments:
+        m = _KEY.match(ln)
+        if m:
+            keys[m.group(1).lower()] = m.group(2)
+    if not body:
+        raise ReadError(f"{p}: no data rows (only comments); the file holds no spectrum.")
+    delim = sniff_delimiter(body, p)
+    header = None
+    if not is_numeric_row(split(body[0], delim)):
+        header, body = split(body[0], delim), body[1:]
+    rows = []
+    for i, ln in enumerate(body):
+        cells = [c for c in split(ln, delim) if c != ""]
+        if len(cells) < 2:
+            raise ReadError(f"{p}: data row {i + 1} ({ln[:40]!r}) has fewer than two columns.")
+        try:
+            rows.append((to_float(cells[0]), to_float(cells[1])))
+        except ValueError:
+            raise ReadError(f"{p}: data row {i + 1}: {ln[:40]!r} is not two numbers (q, C).") from None
+    if len(rows) < 3:
+        raise ReadError(f"{p}: only {len(rows)} data row(s); a spectrum needs at least 3.")
+    data = np.array(rows, dtype=float)
+    names = header[:2] if header is not None and len(header) >= 2 else ["", ""]
+
+    if log is None:
+        log = "log" in keys and keys["log"].lower() in ("1", "true", "yes", "log10")
+        log = log or any(re.match(r"^\s*(log|lg)", n, re.I) for n in names)
+    q, c = (10.0**data[:, 0], 10.0**data[:, 1]) if log else (data[:, 0], data[:, 1])
+
+    q_unit = wavenumber_unit or keys.get("wavenumber_unit") or _unit_in(names[0])
+    c_unit = psd_unit or keys.get("psd_unit") or _unit_in(names[1])
+    dim = psd_dimension
+    source = "argument"
+    if dim is None and "psd_dimension" in keys:
+        dim, source = int(keys["psd_dimension"]), "file comment"
+    if dim is None and c_unit is not None:
+        dim, source = {3: 1, 4: 2}.get(_length_power(c_unit, p)), "PSD unit"
+    if dim is None:
+        dim = _words_dimension(" ".join(comments + [" ".join(names)]))
+        source = "words in the file"
+    if dim not in (1, 2):
+        raise ReadError(f"{p}: cannot tell whether this is a profile (1-D, m^3) or an isotropic areal (2-D, m^4) PSD; "
+                        "pass psd_dimension=1 or 2 (or add a comment '# psd_dimension: 2' or the unit to the header).")
+    canon = schema.PSD_UNITS[dim]
+    if c_unit is not None and _length_power(c_unit, p) != dim + 2:
+        raise UnitError(f"{p}: PSD unit {c_unit!r} does not fit psd_dimension={dim} (expected a unit like {canon}).")
+    assumed = []
+    if q_unit is None:
+        q_unit = "1/m"
+        assumed.append("wavenumber in 1/m")
+    if c_unit is None:
+        c_unit = canon
+        assumed.append(f"psd in {canon}")
+    q = _units.to_canonical(q, q_unit, "1/m", what=f"{p}: wavenumber")
+    c = _units.to_canonical(c, c_unit, canon, what=f"{p}: psd")
+
+    good_q = np.isfinite(q) & (q > 0)
+    if not good_q.all():
+        warnings.warn(f"{p}: {int((~good_q).sum())} row(s) with a non-positive or missing wavenumber dropped.",
+                      DataQualityWarning, stacklevel=2)
+        q, c = q[good_q], c[good_q]
+    bad = ~(np.isfinite(c) & (c > 0))
+    if bad.any():
+        warnings.warn(f"{p}: {int(bad.sum())} non-positive or non-finite PSD value(s) masked to NaN.",
+                      DataQualityWarning, stacklevel=2)
+        c = np.where(bad, np.nan, c)
+    order = np.argsort(q)
+    q, c = q[order], c[order]
+    if np.any(np.diff(q) == 0):
+        raise ReadError(f"{p}: repeated wavenumbers {np.unique(q[1:][np.diff(q) == 0])[:3]}; average or drop them.")
+    long_name = ("one-sided profile PSD (integral over q = variance)" if dim == 1 else
+                 "isotropic areal PSD (2 pi integral q C dq = variance)")
+    ds = xr.Dataset({"psd": ("wavenumber", c, {"units": canon, "long_name": long_name, "psd_dimension": dim})},
+                    coords={"wavenumber": ("wavenumber", q, {"units": "1/m", "long_name": "wavenumber q = 2 pi / wavelength"})},
+                    attrs={"psd_dimension": dim, "psd_dimension_source": source, "log10_columns": int(bool(log)),
+                           "encoding": used, "units_assumed": ", ".join(assumed) or "none"})
+    ds = schema.conform(ds, "psd")
+    return schema.add_provenance(ds, "io.read_psd", source=p,
+                                 parameters={"psd_dimension": dim, "wavenumber_unit": q_unit, "psd_unit": c_unit,
+                                             "log": bool(log)})
