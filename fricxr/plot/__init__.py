@@ -13,7 +13,7 @@ from __future__ import annotations
 
 import importlib
 
-_MODULES = ("dma", "surface", "friction", "fit")
+_MODULES = ("dma", "surface", "friction", "fit", "persson")
 
 
 def __getattr__(name):

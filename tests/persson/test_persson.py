@@ -187,3 +187,23 @@ def test_profile_psd_is_converted(compound):
     b = quiet(persson, compound, two, [1e-3], 0.3e6, temperature=20.0)
     assert "abel" in a.attrs["psd"]
     np.testing.assert_allclose(a.mu_visc, b.mu_visc, rtol=1e-12)
+
+
+def test_compare_theories_table(compound, road):
+    v = np.logspace(-5, np.log10(3e-2), 7)
+    surf = fricxr.datasets.load("busse2010_surfaces")
+    dik = quiet(fricxr.friction.simulate, compound, surf, v, 12.3e3, b=10.0)
+    per = quiet(persson, compound, road, v, 12.3e3, temperature=20.0)
+    cmp = fricxr.friction.compare_theories(dik, per, velocities=(1e-5, 1e-3, 3e-2))
+    assert set(cmp.mu_ratio.dims) == {"substrate", "velocity"}
+    np.testing.assert_allclose(cmp.velocity, [1e-5, 1e-3, 3e-2])
+    # at a grid velocity the table is the results themselves
+    g = cmp.sel(substrate="granite", velocity=3e-2)
+    assert float(g.mu_dik) == pytest.approx(float(dik.mu_hys.sel(substrate="granite").isel(velocity=-1)), rel=1e-9)
+    assert float(g.mu_ratio) == pytest.approx(float(g.mu_dik / g.mu_persson), rel=1e-12)
+    assert float(g.contact_area_persson) == pytest.approx(
+        float(per.contact_area_ratio.sel(substrate="granite").isel(velocity=-1)), rel=1e-9)
+    with pytest.raises(ModelError, match="range"):
+        fricxr.friction.compare_theories(dik, per, velocities=(1.0,))
+    with pytest.raises(SchemaError, match="mu_visc"):
+        fricxr.friction.compare_theories(dik, dik)

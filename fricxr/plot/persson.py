@@ -1,0 +1,141 @@
+"""Plots of Persson's theory beside the DIK model (:func:`fricxr.friction.persson` output).
+
+* :func:`theories` — μ(v) of both theories side by side, one colour per case.
+* :func:`contact` — P(q) and G(q) of Persson's contact theory against wavenumber.
+* :func:`spectrum` — a PSD (1-D or 2-D) in log-log axes.
+
+Velocities in mm/s, wavenumbers in 1/m (display only; the data stay SI).
+Every function takes ``ax=`` (or ``axes=``) and returns the axes it drew on.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import xarray as xr
+
+from ..errors import FricxrTypeError, SchemaError
+
+__all__ = ["theories", "contact", "spectrum"]
+
+_V = 1e3  # m/s -> mm/s
+
+
+def _plt():
+    import matplotlib.pyplot as plt
+
+    return plt
+
+
+def _need(ds, names, what):
+    if not isinstance(ds, xr.Dataset):
+        raise FricxrTypeError(f"{what}: expected a Dataset, got {type(ds).__name__}.")
+    for n in names:
+        if n not in ds:
+            raise SchemaError(f"{what}: variable {n!r} is missing; present are {list(ds.data_vars)}.")
+
+
+def _cases(da, keep):
+    """(label, 1-D DataArray over ``keep``) for every combination of the other dims."""
+    other = [d for d in da.dims if d != keep]
+    if not other:
+        return [("", da)]
+    stacked = da.stack(case=other)
+    out = []
+    for i in range(stacked.sizes["case"]):
+        one = stacked.isel(case=i)
+        label = ", ".join(f"{d}={one[d].item()}" if d != "filler" or "sample" not in da.coords
+                          else str(da["sample"].sel(filler=one[d].item()).item()) for d in other)
+        out.append((label, one))
+    return out
+
+
+def theories(persson_result, dik_result=None, *, measured=None, axes=None):
+    """μ(v): Persson's μ_visc (left) and the DIK model's μ_Hys (right), same cases, same colours.
+
+    Parameters
+    ----------
+    persson_result : xarray.Dataset
+        :func:`fricxr.friction.persson` output.
+    dik_result : xarray.Dataset, optional
+        :func:`fricxr.friction.simulate` output (``mu_hys``).
+    measured : xarray.DataArray, optional
+        Measured wet μ over ``velocity`` (and the case dims), drawn as markers on both panels.
+    axes : sequence of two matplotlib Axes, optional
+
+    Returns
+    -------
+    numpy.ndarray of Axes
+    """
+    _need(persson_result, ("mu_visc",), "plot.persson.theories")
+    plt = _plt()
+    n = 1 if dik_result is None else 2
+    if axes is None:
+        _, axes = plt.subplots(1, n, figsize=(5.2 * n, 4), sharey=False, squeeze=False)
+        axes = axes[0]
+    axes = np.atleast_1d(axes)
+    colours = {}
+    for label, da in _cases(persson_result["mu_visc"], "velocity"):
+        line, = axes[0].plot(da["velocity"] * _V, da, label=label or "Persson")
+        colours[label] = line.get_color()
+    axes[0].set_title("Persson: $\\mu_\\mathrm{visc}$")
+    if dik_result is not None:
+        _need(dik_result, ("mu_hys",), "plot.persson.theories")
+        for label, da in _cases(dik_result["mu_hys"], "velocity"):
+            axes[1].plot(da["velocity"] * _V, da, color=colours.get(label), label=label or "DIK")
+        axes[1].set_title("DIK: $\\mu_\\mathrm{Hys}$")
+    if measured is not None:
+        for label, da in _cases(measured, "velocity"):
+            for ax in axes[:n]:
+                ax.plot(da["velocity"] * _V, da, "o", ms=3, mfc="none", color=colours.get(label, "k"))
+    for ax in axes[:n]:
+        ax.set_xscale("log")
+        ax.set_xlabel("sliding velocity [mm/s]")
+        ax.set_ylabel("friction coefficient [1]")
+        ax.grid(True, which="both", alpha=0.3)
+    axes[0].legend(fontsize=7)
+    return axes
+
+
+def contact(persson_result, *, axes=None):
+    """P(q) (left) and G(q) (right) of Persson's contact theory; needs ``persson(..., detail=True)``.
+
+    Returns
+    -------
+    numpy.ndarray of two Axes
+    """
+    _need(persson_result, ("contact_area_ratio_q", "persson_G"), "plot.persson.contact (use detail=True)")
+    plt = _plt()
+    if axes is None:
+        _, axes = plt.subplots(1, 2, figsize=(10, 4))
+    axes = np.atleast_1d(axes)
+    for i, (name, ylabel) in enumerate((("contact_area_ratio_q", "$P(q) = A(q)/A_0$ [1]"),
+                                        ("persson_G", "$G(q)$ [1]"))):
+        for label, da in _cases(persson_result[name], "wavenumber"):
+            axes[i].plot(da["wavenumber"], da, label=label)
+        axes[i].set_xscale("log")
+        axes[i].set_yscale("log")
+        axes[i].set_xlabel("wavenumber q [1/m]")
+        axes[i].set_ylabel(ylabel)
+        axes[i].grid(True, which="both", alpha=0.3)
+    if len(_cases(persson_result["persson_G"], "wavenumber")) <= 12:
+        axes[0].legend(fontsize=7)
+    return axes
+
+
+def spectrum(psd, *, ax=None, label=None):
+    """A PSD over wavenumber in log-log axes (unit and dimension from its attrs); returns the Axes."""
+    _need(psd, ("psd",), "plot.persson.spectrum")
+    plt = _plt()
+    if ax is None:
+        _, ax = plt.subplots(figsize=(5, 4))
+    for lab, da in _cases(psd["psd"], "wavenumber"):
+        ax.plot(da["wavenumber"], da, label=label or lab or None)
+    dim = psd.attrs.get("psd_dimension", psd["psd"].attrs.get("psd_dimension"))
+    ax.set_xscale("log")
+    ax.set_yscale("log")
+    ax.set_xlabel("wavenumber q [1/m]")
+    ax.set_ylabel(f"{'areal' if dim == 2 else 'profile'} PSD C(q) [{psd['psd'].attrs.get('units', '')}]")
+    ax.grid(True, which="both", alpha=0.3)
+    if ax.get_legend_handles_labels()[0]:
+        ax.legend(fontsize=7)
+    return ax
