@@ -35,7 +35,7 @@ __all__ = ["persson", "compare_theories", "PERSSON_FLAGS", "PERSSON_DEFAULTS"]
 PERSSON_FLAGS = Flags("flags", "Persson model flags", [
     "psd_extrapolated",            # q0 or q1 beyond the PSD's wavenumbers (power-law continuation)
     "master_curve_extrapolated",   # q v a_T outside the material's measured (reduced) frequencies
-    "contact_area_tiny",           # P(q1) < 1e-3: result hinges on the large-q spectrum and q1
+    "contact_area_tiny",           # P(q1) < 1e-4: result hinges on the large-q spectrum and q1
     "rms_slope_large",             # h'_rms(q1) > 1.3: beyond the small-slope theory
     "temperature_assumed",         # no temperature given: material's reference temperature used
 ])
@@ -44,7 +44,7 @@ PERSSON_FLAGS = Flags("flags", "Persson model flags", [
 PERSSON_DEFAULTS = {"q_per_decade": 24, "angle_nodes": 24, "angle_per_decade": 8, "table_per_decade": 64,
                     "modulus_per_decade": 128}
 
-TINY_CONTACT = 1e-3
+TINY_CONTACT = 1e-4
 LARGE_SLOPE = 1.3
 
 

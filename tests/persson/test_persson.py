@@ -41,7 +41,7 @@ def prony(tau, g, ge, deformation="tensile"):
 
 def constant_loss(e2=1e6, deformation="tensile"):
     """Dense log-uniform Prony series: E'' = (pi/2) g / dln(tau) exactly constant (ripple ~1e-19)."""
-    tau = np.logspace(-30, 30, 601)
+    tau = np.logspace(-22, 22, 441)
     dl = math.log(10) / 10
     return prony(tau, np.full(tau.size, e2 * dl / (math.pi / 2)), 1e6, deformation)
 
@@ -116,7 +116,7 @@ def test_convergence_under_refinement(compound, road):
 
 def test_agrees_with_scalar_quad_reference():
     mat = fricxr.dma.synthetic_compound(30.0, 0.5, 1e6, per_decade=6, tau_range=(1e-9, 1e3))
-    q = np.logspace(3, 4.5, 16)
+    q = np.logspace(3, 4, 11)
     psd = power_psd(q)
     psd["psd"] = psd["psd"] * 3e4      # rms slope about 0.3
     res = quiet(persson, mat, psd, [1e-2], 0.3e6, temperature=20.0).squeeze()

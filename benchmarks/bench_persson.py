@@ -1,0 +1,75 @@
+"""Benchmark of fricxr.friction.persson on 5 compounds x 2 substrates x 200 velocities at 0.3 MPa.
+
+Target (issue 10): <= 0.3 s.  Baseline: the per-point scalar reference
+(fricxr.friction.persson_reference.persson_point: exact Prony moduli, adaptive
+scipy quad_vec over the angle, G and mu integrated as an ODE in ln q), run on a
+few points and extrapolated to the grid.  Prints both times, their ratio and the
+largest relative difference of mu and P(q1) on the reference points.
+
+Run:  PYTHONPATH=. python benchmarks/bench_persson.py [--baseline-points N] [--repeat R]
+"""
+
+from __future__ import annotations
+
+import argparse
+import time
+import warnings
+
+import numpy as np
+
+
+def _inputs():
+    import fricxr
+    from fricxr.dma.synthetic import busse2010_series
+
+    mat = busse2010_series()
+    road = fricxr.surface.bifractal_psd(fricxr.datasets.load("busse2010_surfaces"), np.logspace(2, 6, 81))
+    v = np.logspace(-5, np.log10(3e-2), 200)
+    return mat, road, v, 0.3e6
+
+
+def main(argv=None):
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--baseline-points", type=int, default=2)
+    parser.add_argument("--repeat", type=int, default=5)
+    args = parser.parse_args(argv)
+    from fricxr.friction import persson
+    from fricxr.friction.persson_reference import persson_point
+
+    mat, road, v, p0 = _inputs()
+    warnings.simplefilter("ignore")
+    res = persson(mat, road, v, p0, temperature=20.0)          # warm-up (numba cache, imports)
+    times = []
+    for _ in range(args.repeat):
+        t = time.perf_counter()
+        res = persson(mat, road, v, p0, temperature=20.0)
+        times.append(time.perf_counter() - t)
+    t_vec = min(times)
+    n_points = res.mu_visc.size
+    print(f"fricxr.friction.persson: {n_points} points ({dict(res.mu_visc.sizes)}) in {t_vec:.3f} s "
+          f"(best of {args.repeat}; median {np.median(times):.3f} s)")
+
+    rng = np.random.default_rng(0)
+    picks = [(int(rng.integers(5)), int(rng.integers(2)), int(rng.integers(200))) for _ in range(args.baseline_points)]
+    q = road.wavenumber.values
+    diffs_mu, diffs_a, t_ref = [], [], 0.0
+    for f, s, k in picks:
+        m = mat.isel(filler=f)
+        t = time.perf_counter()
+        mu, area = persson_point(q, road.psd.isel(substrate=s).values, v[k], p0, m.relaxation_time.values,
+                                 m.relaxation_strength.values, float(m.equilibrium_modulus), factor=3.0, rtol=1e-8)
+        t_ref += time.perf_counter() - t
+        got = res.isel(filler=f, substrate=s, velocity=k)
+        diffs_mu.append(abs(float(got.mu_visc) / mu - 1))
+        diffs_a.append(abs(float(got.contact_area_ratio) / area - 1))
+    per_point = t_ref / len(picks)
+    t_base = per_point * n_points
+    print(f"scalar reference (scipy quad_vec + solve_ivp): {per_point:.2f} s per point -> {t_base:.0f} s for the grid "
+          f"(extrapolated from {len(picks)} points)")
+    print(f"speed-up: {t_base / t_vec:.0f}x;  max relative difference on the reference points: "
+          f"mu {max(diffs_mu):.1e}, P(q1) {max(diffs_a):.1e}")
+    print(f"target <= 0.3 s: {'met' if t_vec <= 0.3 else 'NOT met'}")
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,145 @@
+"""Write notebooks/05_dik_and_persson.ipynb (outputs stripped).
+
+    python notebooks/build_persson_notebook.py
+
+The same road and the same compound through the DIK model and Persson's
+theory; tests/test_notebooks.py executes it.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import nbformat
+from nbformat.v4 import new_code_cell, new_markdown_cell, new_notebook
+
+HERE = Path(__file__).resolve().parent
+
+
+def md(text):
+    return new_markdown_cell(text.strip())
+
+
+def code(text):
+    return new_code_cell(text.strip())
+
+
+CELLS = [
+    md("""
+# 5 · One road, one compound, two theories: DIK and Persson
+
+The DIK (Klüppel) model and Persson's theory both predict the hysteresis
+friction of rubber on a rough road from the compound's viscoelasticity and the
+road's roughness, but they describe the road differently and treat the contact
+differently (THEORY.md §16). Here the **synthetic** virtual-laboratory asphalt
+and the S4K compound go through both.
+
+| | DIK model (THEORY.md §4–7) | Persson (THEORY.md §16) |
+|---|---|---|
+| road | bifractal descriptors D1, D2, ξ⊥, ξ∥, λ2 from the HDC, summit parameter s | isotropic 2-D power spectrum C(q) and a cut-off q1 |
+| compound | master curve (Prony) | the same master curve, E = 3G |
+| contact | Greenwood–Williamson summits, load balance, cut-off λ_min | P(q) = erf(1/(2√G(q))), no free parameter |
+| friction | μ_Hys with a fitted excitation depth b | μ_visc, no fitted factor |
+"""),
+    code("""
+import warnings
+import numpy as np
+import matplotlib.pyplot as plt
+import fricxr
+from fricxr.datasets import virtual_lab
+
+warnings.simplefilter("ignore", fricxr.FricxrWarning if hasattr(fricxr, "FricxrWarning") else Warning)
+compound = virtual_lab.materials().sel(filler=40.0)          # S4K, shear Prony series at 20 degC
+profiles = fricxr.datasets.load("virtual_lab_profiles").sel(substrate="asphalt")[["height"]]
+velocity = virtual_lab.VELOCITIES                            # 0.01 ... 30 mm/s
+pressure = virtual_lab.PRESSURE                              # 12.3 kPa
+float(profiles.height.std()) * 1e6, profiles.sizes
+"""),
+    md("""
+## What each theory needs from the profiles
+
+The DIK model needs the HDC and its bifractal fit; Persson's theory needs the
+power spectrum. A profilometer gives a **profile** PSD (1-D); for an isotropic
+road the areal PSD follows exactly by the inverse Abel transform
+(`fricxr.surface.psd_2d`).
+"""),
+    code("""
+hdc = fricxr.surface.hdc(profiles)
+descriptors = fricxr.surface.fit_bifractal(hdc)
+descriptors["s"] = 1.25                                      # Table 1
+profile_psd = fricxr.surface.psd(profiles, bins=10)
+areal_psd = fricxr.surface.psd_2d(profile_psd)               # exact for an isotropic surface
+model_psd = fricxr.surface.bifractal_psd(descriptors, areal_psd.wavenumber.values)
+ax = fricxr.plot.persson.spectrum(areal_psd, label="from the profiles (Abel)")
+ax.plot(model_psd.wavenumber, model_psd.psd, "--", label="from the descriptors (bifractal_psd)")
+ax.legend()
+{k: round(float(descriptors[k]), 6) for k in ("D1", "D2", "xi_perp", "xi_par", "lambda2")}
+"""),
+    md("""
+## Predictions
+
+DIK with the Table 4 excitation depth b of S4K on asphalt; Persson with the
+measured spectrum up to its last wavenumber (q1 ≈ 7·10⁵ 1/m, near the
+profiler's resolution π/Δx), where the rms slope reaches about 1.
+"""),
+    code("""
+b = float(virtual_lab.generating_parameters()["b"].sel(filler=40.0, substrate="asphalt"))
+dik = fricxr.friction.simulate(compound, descriptors, velocity, pressure, b=b)
+per = fricxr.friction.persson(compound, areal_psd, velocity, pressure, temperature=20.0, detail=True)
+per_model = fricxr.friction.persson(compound, model_psd, velocity, pressure, temperature=20.0)
+wet = fricxr.datasets.load("virtual_lab_friction")["mu"].sel(condition="wet", filler=40.0, substrate="asphalt")
+axes = fricxr.plot.persson.theories(per, dik, measured=wet)
+axes[0].plot(velocity * 1e3, per_model.mu_visc, "--", label="PSD from the descriptors")
+axes[0].legend(fontsize=7)
+print(f"rms slope up to q1: {float(per.rms_slope):.2f}; flags: "
+      f"{fricxr.friction.PERSSON_FLAGS.names_of(int(per.flags.max()))}")
+"""),
+    code("""
+table = fricxr.friction.compare_theories(dik, per, velocities=(1e-5, 1e-3, 3e-2))
+table.to_dataframe()[["mu_dik", "mu_persson", "mu_ratio", "contact_area_dik", "contact_area_persson"]]
+"""),
+    md("""
+## Where the contact forms
+
+Persson's P(q) says how much of the nominal area is still in contact when the
+roughness up to wavenumber q is included; G(q) grows with the mean-square
+stress fluctuation. The friction comes mostly from the large q, so the cut-off
+q1 matters (here the last wavenumber of the measured spectrum).
+"""),
+    code("""
+fricxr.plot.persson.contact(per.isel(velocity=[0, 9, 18]))
+for q1 in (1e5, 3e5, 7e5):
+    r = fricxr.friction.persson(compound, areal_psd, [1e-3], pressure, temperature=20.0, q1=q1)
+    print(f"q1 = {q1:.0e} 1/m: mu_visc(1 mm/s) = {float(r.mu_visc.squeeze()):.3f}, "
+          f"P(q1) = {float(r.contact_area_ratio.squeeze()):.4f}")
+"""),
+    md("""
+## Where they differ
+
+* **Magnitude.** With the chapter's parameters the DIK μ_Hys is about ten times
+  Persson's μ_visc on this road (μ_visc ≈ 0.07–0.5, the order of measured wet
+  rubber friction): the excitation depth b is a free factor fitted to measured
+  friction, while Persson's theory has none.
+* **Velocity dependence.** Both rise with velocity as the excitation
+  frequencies q v climb the glass-transition flank of the compound; Persson's
+  integrates every wavenumber up to q1 with the weight q³C(q)P(q), DIK only the
+  band between λ_min and ξ∥ of its velocity-frame spectrum.
+* **Contact area.** DIK's A_c/A_0 comes from summit statistics at the cut-off
+  λ_min, Persson's P(q1) from the elastic stress distribution; both are a
+  fraction of a percent at 12.3 kPa, and both fall as the compound stiffens
+  with velocity.
+* **Roughness description.** The bifractal descriptors and the measured PSD
+  agree on the slopes that dominate friction, so the two Persson curves
+  (measured PSD, PSD from the descriptors) lie close together.
+"""),
+]
+
+
+def main() -> None:
+    nb = new_notebook(cells=CELLS, metadata={"kernelspec": {"name": "python3", "display_name": "Python 3",
+                                                            "language": "python"}})
+    nbformat.write(nb, HERE / "05_dik_and_persson.ipynb")
+
+
+if __name__ == "__main__":
+    main()
