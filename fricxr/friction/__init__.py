@@ -21,3 +21,8 @@ from .fitting import confidence_band, confidence_intervals, fit, fit_parameters,
 from .fitting import friction_master_curve  # noqa: E402  (issue 11)
 
 __all__ += ["fit", "confidence_band", "confidence_intervals", "fit_parameters", "fit_result", "friction_master_curve"]
+
+# issue 10: Persson's theory beside the DIK model
+from .persson import PERSSON_FLAGS, compare_theories, persson  # noqa: E402
+
+__all__ += ["persson", "compare_theories", "PERSSON_FLAGS"]

@@ -14,7 +14,8 @@ from .dma import detect_dma_format, read_dma, read_master_curve, read_shift_tabl
 from .profile import find_plates, read_profile, read_topography  # noqa: E402
 from .friction import read_friction  # noqa: E402
 from .netcdf import list_groups, open_dataset, open_datatree, to_netcdf  # noqa: E402
+from .psd import read_psd  # noqa: E402  (issue 10)
 
 __all__ = ["read_dma", "read_shift_table", "read_master_curve", "detect_dma_format",
            "read_profile", "read_topography", "find_plates", "read_friction",
-           "open_dataset", "open_datatree", "list_groups", "to_netcdf"]
+           "open_dataset", "open_datatree", "list_groups", "to_netcdf", "read_psd"]
