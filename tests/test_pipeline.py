@@ -1,4 +1,9 @@
-"""The end-to-end chain on the bundled data (what `fricxr demo` runs)."""
+"""The end-to-end chain (what `fricxr demo` runs), on the quick subset: two compounds, one scan per substrate.
+
+The recovery targets over many seeds and longer profiles are tested in tests/dma, tests/surface and
+tests/friction; here: every stage runs on the products of the one before, the products, archive,
+summary and figures are written, the stage list can be extended, and nothing is overwritten silently.
+"""
 
 from __future__ import annotations
 
@@ -8,59 +13,129 @@ import xarray as xr
 
 import fricxr
 from fricxr import pipeline
+from fricxr.pipeline import demo as demo_module
+from fricxr.pipeline.output import OutputExistsError, write_netcdf
+
+FILLERS = list(demo_module.QUICK_FILLERS)
 
 
 @pytest.fixture(scope="module")
 def demo(tmp_path_factory):
     out = tmp_path_factory.mktemp("demo")
-    result = pipeline.run_demo(out, progress=False)
-    return out, result
+    return out, pipeline.run_demo(out, progress=False, quick=True)
 
 
-def test_demo_writes_every_stage(demo):
+def test_quick_demo_writes_every_product_archive_summary_and_figure(demo):
     out, result = demo
+    assert set(result["products"]) >= {"dma/shifts", "dma/master", "dma/prony", "dma/spectrum", "surface/hdc",
+                                       "surface/descriptors", "friction/simulation", "fit/end_to_end",
+                                       "fit/generating_inputs"}
     names = {p.name for p in (out / "netcdf").glob("*.nc")}
-    for stage in ("dma_shifts", "dma_master", "dma_prony", "dma_spectrum", "surface_hdc", "surface_descriptors",
-                  "friction_simulation", "fit_end_to_end", "fit_generating_inputs"):
-        assert f"{stage}.nc" in names
-    assert (out / "fricxr-demo.nc").is_file() and (out / "summary.md").is_file()
+    assert names == {k.replace("/", "_") + ".nc" for k in result["products"]}
     figures = {p.name for p in result["figures"]}
-    assert {"dma_master_curves.png", "surface_granite.png", "friction_mu.png", "fit_overview.png"} <= figures
+    assert figures == {"dma_isotherms_80f.png", "dma_shift_factors.png", "dma_vertical_shifts.png",
+                       "dma_master_curves.png", "dma_relaxation_spectrum.png", "surface_granite.png",
+                       "surface_asphalt.png", "friction_mu.png", "friction_contact.png", "fit_overview.png"}
     for p in result["figures"]:
         assert p.stat().st_size > 10_000, p
+    assert not list(out.rglob("*.part*"))          # no temporary files left behind
+    text = (out / "summary.md").read_text(encoding="utf-8")
+    for needle in ("SYNTHETIC", "Table 4", "WLF C1", "granite", "S8K", "Simulation flags"):
+        assert needle in text
+    assert "S4K" not in text                        # the quick subset only
 
 
-def test_demo_archive_round_trips_by_group(demo):
+def test_demo_archive_opens_as_a_tree_of_stages(demo):
     out, result = demo
     tree = xr.open_datatree(out / "fricxr-demo.nc")
-    assert {"dma", "surface", "friction", "fit"} <= set(tree.children)
+    assert set(tree.children) == {"dma", "surface", "friction", "fit"}
+    assert set(tree["fit"].children) == {"end_to_end", "generating_inputs"}
     back = fricxr.open_dataset(out / "netcdf" / "fit_end_to_end.nc")
     xr.testing.assert_identical(back, result["products"]["fit/end_to_end"])
 
 
-def test_demo_recovers_the_generating_parameters(demo):
-    """One fixed-seed run of the bundled data (3 lines x 65 mm per surface, one noise draw per curve).
+def test_quick_demo_recovers_the_generating_parameters(demo):
+    """Bounds a little above what this fixed-seed run measures (rms 0.0082 dec, |ΔD1| ≤ 0.030, b 0.7 %, τ0 2.3 %)."""
+    p = demo[1]["products"]
+    sweeps = fricxr.datasets.load("virtual_lab_dma").sel(filler=FILLERS)
+    err = p["dma/shifts"]["log_aT"] - sweeps["true_log_aT"]
+    assert float(np.sqrt((err**2).mean())) < 0.010
+    wlf = p["dma/wlf"]
+    assert float(wlf.C1) == pytest.approx(fricxr.datasets.virtual_lab.WLF_C1, rel=0.005)
+    assert float(wlf.C2) == pytest.approx(fricxr.datasets.virtual_lab.WLF_C2, rel=0.005)
+    d, t1 = p["surface/descriptors"], fricxr.datasets.load("busse2010_surfaces")
+    assert np.all(np.abs(d.D1 - t1.D1) < 0.04) and np.all(np.abs(d.D2 - t1.D2) < 0.004)
+    oracle = p["fit/generating_inputs"]
+    table4 = fricxr.datasets.load("busse2010_friction_parameters").sel(filler=FILLERS)
+    ok = table4.b.notnull()
+    assert int(ok.sum()) == 3                       # asphalt S0K has no Table 4 values
+    np.testing.assert_allclose(oracle.b.where(ok), table4.b.where(ok), rtol=0.015)
+    np.testing.assert_allclose(oracle.tau0.where(ok), table4.tau0.where(ok), rtol=0.05)
 
-    The issues' recovery targets over many seeds and longer profiles are tested in tests/dma,
-    tests/surface and tests/friction; here the bounds sit just above what this run measures
-    (log aT rms 0.008, |D - Table 1| <= 0.032, b within 1.8 %, tau0 within 10.1 %).
-    """
-    _, result = demo
-    p = result["products"]
+
+def test_a_further_stage_is_one_function_and_one_line(tmp_path):
+    """A stage added to the list sees the products before it; its product, figure and section are written."""
+    def extra(run):
+        measured = run.inputs["measured"]
+        peak = measured["mu"].max("velocity").rename("mu_peak")
+        run.add("extra", peak=peak.to_dataset())
+        run.figure([("extra.png", lambda: fricxr.plot.friction.friction_curves(
+            measured.sel(condition="dry").rename(mu="mu_dry"), variables=("mu_dry",)))])
+        run.section("## Extra\n\npeak mu computed\n")
+
+    stages = [demo_module.DEMO_STAGES[0], ("extra stage", extra)]
+    result = pipeline.run_demo(tmp_path, progress=False, quick=True, stages=stages)
+    peak = fricxr.open_dataset(tmp_path / "netcdf" / "extra_peak.nc")["mu_peak"]
+    measured = fricxr.datasets.load("virtual_lab_friction").sel(filler=FILLERS)
+    np.testing.assert_array_equal(peak.values, measured["mu"].max("velocity").values)
+    assert [p.name for p in result["figures"]] == ["extra.png"]
+    assert "peak mu computed" in (tmp_path / "summary.md").read_text(encoding="utf-8")
+
+
+def test_demo_refuses_to_overwrite_before_computing(demo, monkeypatch):
+    out, _ = demo
+    before = (out / "summary.md").read_bytes()
+    monkeypatch.setattr(demo_module, "load_stage", lambda run: pytest.fail("computed before checking outputs"))
+    with pytest.raises(OutputExistsError, match="--overwrite"):
+        pipeline.run_demo(out, progress=False, quick=True)
+    assert (out / "summary.md").read_bytes() == before
+
+
+def test_a_failed_write_keeps_the_old_file_and_leaves_no_stub(tmp_path, monkeypatch):
+    path = tmp_path / "a.nc"
+    good = xr.Dataset({"mu": ("velocity", [0.5, 0.6])}, coords={"velocity": [1e-3, 1e-2]})
+    write_netcdf(good, path)
+    original = path.read_bytes()
+    with pytest.raises(OutputExistsError):
+        write_netcdf(good, path)
+
+    def half_written(ds, target, **kwargs):
+        open(target, "wb").write(b"CDF\x01 truncated")
+        raise OSError("disk full")
+
+    monkeypatch.setattr(fricxr.io, "to_netcdf", half_written)
+    with pytest.raises(OSError, match="disk full"):
+        write_netcdf(good, path, overwrite=True)
+    assert path.read_bytes() == original
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["a.nc"]
+
+
+def test_nearest_isotherm_is_the_default_reference_temperature():
+    sweeps = xr.Dataset(coords={"temperature": [-10.0, 5.0, 18.0, 23.0, 40.0]})
+    assert pipeline.nearest_isotherm(sweeps) == 18.0
+    assert pipeline.nearest_isotherm(sweeps, 30.0) == 23.0
+
+
+@pytest.mark.slow
+def test_full_demo_recovers_the_generating_parameters(tmp_path):
+    """The full demo (five compounds, three scans per substrate): bounds just above the fixed-seed run."""
+    p = pipeline.run_demo(tmp_path, progress=False)["products"]
     sweeps = fricxr.datasets.load("virtual_lab_dma")
     err = p["dma/shifts"]["log_aT"] - sweeps["true_log_aT"]
-    assert float(np.sqrt((err**2).mean())) < 0.012         # decades
-    wlf = p["dma/wlf"]
-    assert float(wlf.C1) == pytest.approx(3.85, rel=0.05) and float(wlf.C2) == pytest.approx(91.2, rel=0.05)
+    assert float(np.sqrt((err**2).mean())) < 0.012
     d, t1 = p["surface/descriptors"], fricxr.datasets.load("busse2010_surfaces")
     assert np.all(np.abs(d.D1 - t1.D1) < 0.04) and np.all(np.abs(d.D2 - t1.D2) < 0.01)
     oracle, table4 = p["fit/generating_inputs"], fricxr.datasets.load("busse2010_friction_parameters")
     ok = table4.b.notnull()
     np.testing.assert_allclose(oracle.b.where(ok), table4.b.where(ok), rtol=0.03)
     np.testing.assert_allclose(oracle.tau0.where(ok), table4.tau0.where(ok), rtol=0.12)
-
-
-def test_summary_table_names_its_sources(demo):
-    out, _ = demo
-    text = (out / "summary.md").read_text(encoding="utf-8")
-    assert "SYNTHETIC" in text and "Table 4" in text and "WLF C1" in text and "granite" in text

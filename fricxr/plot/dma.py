@@ -10,6 +10,7 @@ from __future__ import annotations
 import numpy as np
 
 from ..errors import FricxrTypeError
+from ._common import colorbar, decimate, log_axis, new_axes
 
 __all__ = ["isotherms", "shift_factors", "vertical_shifts", "master_curve", "master_curves", "relaxation_spectrum"]
 
@@ -17,13 +18,15 @@ _MPA = 1e-6
 _LABEL = {"storage_modulus": "storage modulus", "loss_modulus": "loss modulus", "tan_delta": r"tan $\delta$"}
 
 
-def _axes(ax, n=1, figsize=(6.4, 4.0)):
-    import matplotlib.pyplot as plt
+def _axes(ax, n=1, colorbar=False):
+    return np.atleast_1d(new_axes(ax, n, panel=(5.0, 3.6), colorbar=colorbar)) if n > 1 else new_axes(ax, 1)
 
-    if ax is not None:
-        return ax
-    _, axs = plt.subplots(1, n, figsize=(figsize[0] * (1 if n == 1 else 0.8 * n), figsize[1]), layout="constrained")
-    return axs
+
+def _n_panels(ax, wanted):
+    """Panels to draw: ``wanted``, or 1 when the caller passed a single Axes."""
+    if ax is None:
+        return wanted
+    return min(wanted, np.atleast_1d(np.asarray(ax, dtype=object)).size)
 
 
 def _need(ds, names, what, source):
@@ -32,8 +35,13 @@ def _need(ds, names, what, source):
         raise FricxrTypeError(f"plot.dma.{what}: the data lack {missing}; pass the output of fricxr.dma.{source}.")
 
 
+def _letter(ds):
+    """E for tensile data, G for shear (``attrs["deformation"]``)."""
+    return "E" if str(ds.attrs.get("deformation", "shear")).lower() in ("tensile", "extension", "e") else "G"
+
+
 def _symbol(ds, name):
-    g = "E" if ds.attrs.get("deformation") == "tensile" else "G"
+    g = _letter(ds)
     return {"storage_modulus": f"{g}'", "loss_modulus": f"{g}''", "tan_delta": r"tan $\delta$"}[name]
 
 
@@ -55,36 +63,57 @@ def isotherms(sweeps, shifts=None, *, quantity="storage_modulus", ax=None):
     shifts : xarray.Dataset, optional
         Shift table; the right panel shows a_T f and G / b_T.
     quantity : {'storage_modulus', 'loss_modulus', 'tan_delta'}
+    ax : Axes or pair of Axes, optional
+        Where to draw; with ``shifts`` and a single Axes only the shifted isotherms are drawn.
+
+    Returns
+    -------
+    Axes, or an array of two Axes (unshifted, shifted)
     """
     _need(sweeps, ("storage_modulus", "loss_modulus"), "isotherms", "shift_factors input (a DMA sweep)")
-    axs = np.atleast_1d(_axes(ax, 2 if shifts is not None else 1))
+    panels = _n_panels(ax, 2 if shifts is not None else 1)
+    axs = np.atleast_1d(_axes(ax, panels, colorbar=True))
+    if shifts is None:
+        raw, shifted = axs[0], None
+    elif panels == 2:
+        raw, shifted = axs
+    else:
+        raw, shifted = None, axs[0]
     cmap, norm = _colours(sweeps.temperature.values)
     y = sweeps["loss_modulus"] / sweeps["storage_modulus"] if quantity == "tan_delta" else sweeps[quantity]
     scale = 1.0 if quantity == "tan_delta" else _MPA
     f = sweeps.frequency.values
-    for T in sweeps.temperature.values:
-        yy = y.sel(temperature=T).values * scale
-        axs[0].loglog(f, yy, "o-", ms=3, lw=0.8, color=cmap(norm(T)))
-        if shifts is not None:
-            s = shifts.sel(temperature=T, method="nearest")
-            a = 10.0 ** float(s["log_aT"])
-            b = 1.0
-            if quantity != "tan_delta" and f"log_bT_{quantity.split('_')[0]}" in s:
-                b = 10.0 ** float(s[f"log_bT_{quantity.split('_')[0]}"])
-            elif quantity == "tan_delta" and "log_bT_loss" in s:
-                b = 10.0 ** float(s["log_bT_loss"] - s["log_bT_storage"])
-            axs[1].loglog(a * f, yy / b, "o", ms=3, color=cmap(norm(T)))
+    values = y.transpose("temperature", "frequency").values * scale
+    for T, yy in zip(sweeps.temperature.values, values):
+        if raw is not None:
+            raw.plot(f, yy, "o-", ms=3, lw=0.8, color=cmap(norm(T)))
+        if shifted is not None:
+            a, b = _shift_of(shifts.sel(temperature=T, method="nearest"), quantity)
+            shifted.plot(a * f, yy / b, "o", ms=3, color=cmap(norm(T)))
     unit = "" if quantity == "tan_delta" else " [MPa]"
-    axs[0].set(xlabel="frequency f [Hz]", ylabel=f"{_symbol(sweeps, quantity)}{unit}", title="isotherms")
-    if shifts is not None:
-        tref = shifts.attrs.get("reference_temperature")
-        axs[1].set(xlabel=r"reduced frequency $a_T f$ [Hz]", ylabel=f"{_symbol(sweeps, quantity)}{unit}",
-                   title=f"shifted to {tref:g} °C")
+    label = f"{_symbol(sweeps, quantity)}{unit}"
+    if raw is not None:
+        log_axis(raw)
+        raw.set(xlabel="frequency f [Hz]", ylabel=label, title="isotherms")
+    if shifted is not None:
+        log_axis(shifted)
+        tref = shifts.attrs.get("reference_temperature", float("nan"))
+        shifted.set(xlabel=r"reduced frequency $a_T f$ [Hz]", ylabel=label, title=f"shifted to {tref:g} °C")
     import matplotlib.pyplot as plt
 
-    sm = plt.cm.ScalarMappable(norm=norm, cmap=cmap)
-    axs[0].figure.colorbar(sm, ax=axs[-1], label="temperature [°C]")
+    colorbar(axs[-1].figure, plt.cm.ScalarMappable(norm=norm, cmap=cmap), "temperature [°C]", ax=axs[-1])
     return axs if axs.size > 1 else axs[0]
+
+
+def _shift_of(s, quantity):
+    """(a_T, b_T) of one isotherm for ``quantity`` (b_T = 1 without vertical shifts)."""
+    a = 10.0 ** float(s["log_aT"])
+    b = 1.0
+    if quantity != "tan_delta" and f"log_bT_{quantity.split('_')[0]}" in s:
+        b = 10.0 ** float(s[f"log_bT_{quantity.split('_')[0]}"])
+    elif quantity == "tan_delta" and "log_bT_loss" in s:
+        b = 10.0 ** float(s["log_bT_loss"] - s["log_bT_storage"])
+    return a, b
 
 
 def shift_factors(shifts, *, wlf=None, arrhenius=None, ax=None):
@@ -135,43 +164,71 @@ def vertical_shifts(shifts, *, ax=None):
 
 
 def master_curve(master, representation=None, *, ax=None):
-    """Master curves of G', G'' (left, log-log) and tan delta (right), points coloured by isotherm.
+    """Master curves of G', G'' (or E', E''; left, log-log) and tan delta (right).
 
+    Points are coloured by the isotherm they come from when the master curve
+    was built from isotherms (coordinate ``source_temperature``); a tabulated
+    master curve is drawn in one colour, without a colour bar.
     ``representation`` (from fit_prony / fit_polynomial) is drawn as lines.
+
+    Parameters
+    ----------
+    ax : Axes or pair of Axes, optional
+        Where to draw; a single Axes receives the moduli only.
+
+    Returns
+    -------
+    array of Axes (moduli, tan delta), or the single Axes given
     """
     _need(master, ("storage_modulus", "loss_modulus"), "master_curve", "master_curve")
-    axs = np.atleast_1d(_axes(ax, 2))
+    panels = _n_panels(ax, 2)
+    axs = np.atleast_1d(_axes(ax, panels, colorbar="source_temperature" in master.coords))
     f = master.frequency.values
-    src = master["source_temperature"].values if "source_temperature" in master.coords else np.zeros(f.size)
-    cmap, norm = _colours(src)
+    if "source_temperature" in master.coords:
+        src = master["source_temperature"].values
+        cmap, norm = _colours(src)
+        style = {"c": src, "cmap": cmap, "norm": norm}
+    else:
+        cmap = None
+        style = {"color": "C0"}
     td = master["tan_delta"] if "tan_delta" in master else master["loss_modulus"] / master["storage_modulus"]
-    axs[0].scatter(f, master.storage_modulus.values * _MPA, s=8, c=src, cmap=cmap, norm=norm, marker="o",
-                   label=_symbol(master, "storage_modulus"))
-    axs[0].scatter(f, master.loss_modulus.values * _MPA, s=8, c=src, cmap=cmap, norm=norm, marker="^",
-                   label=_symbol(master, "loss_modulus"))
-    axs[1].scatter(f, td.values, s=8, c=src, cmap=cmap, norm=norm)
+    axs[0].scatter(f, master.storage_modulus.values * _MPA, s=8, marker="o",
+                   label=_symbol(master, "storage_modulus"), **style)
+    axs[0].scatter(f, master.loss_modulus.values * _MPA, s=8, marker="^",
+                   label=_symbol(master, "loss_modulus"), **style)
+    if panels > 1:
+        axs[1].scatter(f, td.values, s=8, **style)
     if representation is not None:
         from ..dma import evaluate
 
         ff = np.logspace(np.log10(representation.attrs["frequency_min"]),
-                         np.log10(representation.attrs["frequency_max"]), 400)
+                         np.log10(representation.attrs["frequency_max"]), 300)
         ev = evaluate(representation, ff)
         kind = representation.attrs.get("representation")
-        axs[0].loglog(ff, ev.storage_modulus.values * _MPA, "k-", lw=1, label=f"{kind} fit")
-        axs[0].loglog(ff, ev.loss_modulus.values * _MPA, "k--", lw=1)
-        axs[1].plot(ff, ev.tan_delta.values, "k-", lw=1)
-    axs[0].set(xscale="log", yscale="log", xlabel="reduced frequency [Hz]", ylabel="modulus [MPa]",
-               title=f"master curve at {master.attrs.get('reference_temperature'):g} °C")
-    axs[1].set(xscale="log", yscale="log", xlabel="reduced frequency [Hz]", ylabel=r"tan $\delta$")
+        axs[0].plot(ff, ev.storage_modulus.values * _MPA, "k-", lw=1, label=f"{kind} fit")
+        axs[0].plot(ff, ev.loss_modulus.values * _MPA, "k--", lw=1)
+        if panels > 1:
+            axs[1].plot(ff, ev.tan_delta.values, "k-", lw=1)
+    for a in axs:
+        log_axis(a)
+    tref = master.attrs.get("reference_temperature", float("nan"))
+    axs[0].set(xlabel="reduced frequency [Hz]", ylabel=f"{_letter(master)}', {_letter(master)}'' [MPa]",
+               title=f"master curve at {tref:g} °C")
+    if panels > 1:
+        axs[1].set(xlabel="reduced frequency [Hz]", ylabel=r"tan $\delta$")
     axs[0].legend(fontsize="small")
-    import matplotlib.pyplot as plt
+    if cmap is not None:
+        import matplotlib.pyplot as plt
 
-    axs[1].figure.colorbar(plt.cm.ScalarMappable(norm=norm, cmap=cmap), ax=axs[1], label="isotherm [°C]")
-    return axs
+        colorbar(axs[-1].figure, plt.cm.ScalarMappable(norm=norm, cmap=cmap), "isotherm [°C]", ax=axs[-1])
+    return axs if ax is None or panels > 1 else axs[0]
 
 
 def relaxation_spectrum(spectrum, m=None, *, slope=None, ax=None):
-    """H(tau) on log-log axes; with ``m`` (or ``slope``; from spectrum_slope) the slope line over its window."""
+    """H(tau) on log-log axes; with ``m`` (or ``slope``; from spectrum_slope) the slope line over its window.
+
+    Returns the Axes drawn on (``ax`` when given).
+    """
     m = slope if m is None else m
     _need(spectrum, ("relaxation_spectrum",), "relaxation_spectrum", "relaxation_spectrum")
     ax = _axes(ax)
@@ -180,7 +237,7 @@ def relaxation_spectrum(spectrum, m=None, *, slope=None, ax=None):
     extra = [d for d in H.dims if d != "relaxation_time"]
     rows = H.transpose(*extra, "relaxation_time").values.reshape(-1, tau.size)
     for k, row in enumerate(rows):
-        ax.loglog(tau, row * _MPA, "-", color=f"C{k}")
+        ax.plot(tau, row * _MPA, "-", color=f"C{k}")
     if m is not None:
         lo, hi = m.attrs["window_min"], m.attrs["window_max"]
         steep = np.asarray(m.attrs.get("steepest_window", [lo, hi]), dtype=float).reshape(-1, 2)
@@ -190,10 +247,11 @@ def relaxation_spectrum(spectrum, m=None, *, slope=None, ax=None):
             pos = row > 0
             h0 = np.exp(np.interp(np.log(t0), np.log(tau[pos]), np.log(row[pos])))
             tt = np.array([lo, hi])
-            ax.loglog(tt, h0 * (tt / t0) ** (-mv) * _MPA, "k--", lw=1.2)
+            ax.plot(tt, h0 * (tt / t0) ** (-mv) * _MPA, "k--", lw=1.2)
             ax.annotate(f"m = {mv:.3f}", (t0, h0 * _MPA), textcoords="offset points", xytext=(5, 8),
                         fontsize="small")
         ax.axvspan(lo, hi, color="0.9", zorder=0)
+    log_axis(ax)
     ax.set(xlabel=r"relaxation time $\tau$ [s]", ylabel=r"H($\tau$) [MPa]",
            title="relaxation spectrum (Williams–Ferry)")
     return ax

@@ -12,6 +12,7 @@ from __future__ import annotations
 import numpy as np
 
 from ..errors import FricxrTypeError
+from ._common import log_axis, subplots
 
 __all__ = ["fit_overview", "fit_case"]
 
@@ -46,7 +47,8 @@ def _sel(fitted, **idx):
     return fitted.sel({k: v for k, v in idx.items() if v is not None and k in fitted.dims})
 
 
-def fit_overview(fitted, *, conditions=None, substrates=None, fillers=None, band=True, residual="auto", figsize=None):
+def fit_overview(fitted, *, conditions=None, substrates=None, fillers=None, band=True, residual="auto", figsize=None,
+                 dense=200, ax=None):
     """mu vs v, measured and simulated, per substrate (columns) and condition (rows), with residual panels.
 
     Parameters
@@ -63,6 +65,13 @@ def fit_overview(fitted, *, conditions=None, substrates=None, fillers=None, band
     residual : {'auto', 'absolute', 'relative'}
         Residual panel: measured minus simulated [1], or relative to the
         simulation [%]; 'auto' is relative for fits with log residuals.
+    dense : int
+        Velocities of the simulated line (log-spaced over the measured
+        range): the fitted model evaluated between the measured points, with
+        μ_hys and A_c/A0 interpolated in log-log and the adhesion term
+        (Eq. 16) exact; 0 draws it through the measured velocities only.
+    ax : array of Axes, optional
+        (2 × conditions) × substrates Axes: each friction row followed by its residual row.
 
     Returns
     -------
@@ -81,30 +90,36 @@ def fit_overview(fitted, *, conditions=None, substrates=None, fillers=None, band
     subs = list(substrates or _labels(fitted, "substrate"))
     fills = list(fillers or _labels(fitted, "filler"))
     ncol = len(subs)
-    fig = plt.figure(figsize=figsize or (4.2 * ncol + 1.0, 3.6 * len(conds)), layout="constrained")
-    gs = fig.add_gridspec(2 * len(conds), ncol, height_ratios=[3, 1] * len(conds))
+    if ax is None:
+        fig, axs = subplots(2 * len(conds), ncol, panel=(4.0, 1.9), height_ratios=[3, 1] * len(conds),
+                            sharex=True, top=0.75, hgap=0.35)
+        if figsize is not None:
+            fig.set_size_inches(*figsize)
+    else:
+        axs = np.asarray(ax, dtype=object).reshape(2 * len(conds), ncol)
+        fig = axs[0, 0].figure
     colours = plt.get_cmap("viridis")(np.linspace(0.0, 0.85, max(len(fills), 1)))
     v = fitted["velocity"].values * _V_SCALE
     for r, cond in enumerate(conds):
         for c, sub in enumerate(subs):
-            ax = fig.add_subplot(gs[2 * r, c])
-            axr = fig.add_subplot(gs[2 * r + 1, c], sharex=ax)
+            ax, axr = axs[2 * r, c], axs[2 * r + 1, c]
             ax.residual_axis = axr
             for colour, fil in zip(colours, fills):
                 case = _sel(fitted, condition=cond, substrate=sub, filler=fil)
-                _draw_case(ax, axr, case, v, colour, _filler_label(fitted, fil), band, relative)
+                _draw_case(ax, axr, case, v, colour, _filler_label(fitted, fil), band, relative, dense)
             title = cond if sub is None else f"{sub}, {cond}"
-            ax.set_title(title)
-            ax.set_xscale("log")
+            ax.set_title(title, fontsize="medium")
+            log_axis(ax, "x")
             ax.set_ylabel("friction coefficient $\\mu$ [1]")
             ax.tick_params(labelbottom=False)
             axr.axhline(0.0, color="0.5", lw=0.8)
-            axr.set_xscale("log")
             axr.set_ylabel("residual [%]" if relative else "residual [1]")
-            axr.set_xlabel("sliding velocity $v$ [mm/s]")
+            if r == len(conds) - 1:
+                axr.set_xlabel("sliding velocity $v$ [mm/s]")
             if r == 0 and c == ncol - 1:
                 ax.legend(fontsize="small", frameon=False)
-    fig.suptitle("measured (markers; open = outside the fit range) and simulated (lines) friction")
+    fig.suptitle("measured (markers; open = outside the fit range) and simulated (lines) friction",
+                 fontsize="medium", y=1 - 0.12 / fig.get_figheight())
     return fig
 
 
@@ -114,7 +129,37 @@ def _relative(fitted, residual):
     return residual == "relative" or (residual == "auto" and fitted.attrs.get("residual") == "log")
 
 
-def _draw_case(ax, axr, case, v, colour, label, band, relative=False):
+def _dense_model(case, n):
+    """(v [m/s], mu) of the fitted model at ``n`` log-spaced velocities, or None when not computable.
+
+    μ_hys and A_c/A0 are smooth in log v and interpolated log-log between the
+    fit's velocities; the adhesion term tau0 [1 + R/(1 + v_c/v)^n] A_c/(A0 σ0)
+    (THEORY.md §4.6, Eq. 16) is evaluated exactly on the dense grid.
+    """
+    from ..friction.adhesion import shear_strength
+
+    v = case["velocity"].values
+    hys = case["mu_hys"].values if "mu_hys" in case else None
+    if n <= 0 or hys is None or v.size < 2 or not np.all(np.isfinite(hys) & (hys > 0)):
+        return None
+    lv = np.log10(v)
+    vv = np.logspace(lv.min(), lv.max(), int(n))
+    mu = 10.0 ** np.interp(np.log10(vv), lv, np.log10(hys))
+    adh = case["mu_adh"].values if "mu_adh" in case else np.zeros(1)
+    if not np.any(np.nan_to_num(adh)):        # wet: hysteresis only
+        return vv, mu
+    need = ("tau0", "vc", "modulus_ratio", "n", "pressure", "contact_area_ratio")
+    if not all(k in case for k in need):
+        return None
+    tau0, vc, ratio, nn, p = (float(case[k]) for k in need[:5])
+    ac = case["contact_area_ratio"].values
+    if not (np.isfinite([tau0, vc, ratio, nn, p]).all() and np.all(np.isfinite(ac) & (ac > 0))):
+        return None
+    acd = 10.0 ** np.interp(np.log10(vv), lv, np.log10(ac))
+    return vv, mu + shear_strength(vv, tau0, vc, ratio, nn) * acd / p
+
+
+def _draw_case(ax, axr, case, v, colour, label, band, relative=False, dense=200):
     mu = case["mu"].values
     sim = case["mu_simulated"].values
     res = case["residual"].values
@@ -124,7 +169,11 @@ def _draw_case(ax, axr, case, v, colour, label, band, relative=False):
     used = case["fit_mask"].values.astype(bool) if "fit_mask" in case else np.isfinite(mu)
     ax.plot(v[used], mu[used], "o", color=colour, ms=4, label=label)
     ax.plot(v[~used], mu[~used], "o", mfc="none", color=colour, ms=4)
-    ax.plot(v, sim, "-", color=colour, lw=1.5)
+    model = _dense_model(case, dense)
+    if model is None:
+        ax.plot(v, sim, "-", color=colour, lw=1.5)
+    else:
+        ax.plot(model[0] * _V_SCALE, model[1], "-", color=colour, lw=1.5)
     if band and "mu_lower" in case and np.any(np.isfinite(case["mu_lower"].values)):
         ax.fill_between(v, case["mu_lower"].values, case["mu_upper"].values, color=colour, alpha=0.2, lw=0)
     axr.plot(v[used], res[used], "o", color=colour, ms=3)
@@ -136,16 +185,24 @@ def _draw_case(ax, axr, case, v, colour, label, band, relative=False):
                     color=colour)
 
 
-def fit_case(fitted, *, filler=None, substrate=None, band=True, figsize=(5.5, 5.0)):
+def fit_case(fitted, *, filler=None, substrate=None, band=True, figsize=None, ax=None):
     """One compound on one substrate: wet and dry mu(v) with hysteresis/adhesion parts and residuals.
+
+    ``ax`` may give the two Axes (friction, residual).
 
     Returns
     -------
     matplotlib.figure.Figure
     """
-    plt = _plt()
     case = _sel(fitted, filler=filler, substrate=substrate)
-    fig, (ax, axr) = plt.subplots(2, 1, sharex=True, figsize=figsize, height_ratios=[3, 1], layout="constrained")
+    if ax is None:
+        fig, axs = subplots(2, 1, panel=(4.6, 2.2), sharex=True, height_ratios=[3, 1], hgap=0.3)
+        if figsize is not None:
+            fig.set_size_inches(*figsize)
+        ax, axr = axs[:, 0]
+    else:
+        ax, axr = np.ravel(np.asarray(ax, dtype=object))[:2]
+        fig = ax.figure
     v = fitted["velocity"].values * _V_SCALE
     styles = {"wet": ("tab:blue", "s"), "dry": ("tab:red", "o")}
     for cond in [str(c) for c in case["condition"].values]:
@@ -159,7 +216,7 @@ def fit_case(fitted, *, filler=None, substrate=None, band=True, figsize=(5.5, 5.
             ax.plot(v, cc["mu_adh"].values, ":", color=colour, label="$\\mu_{adh}$ (dry)")
         axr.plot(v, cc["residual"].values, marker, color=colour, ms=3)
     ax.plot(v, case["mu_hys"].values, "--", color="0.4", label="$\\mu_{hys}$")
-    ax.set_xscale("log")
+    log_axis(ax, "x")
     ax.set_ylabel("friction coefficient $\\mu$ [1]")
     parts = []
     if "filler" in fitted.dims and filler is not None:

@@ -16,6 +16,7 @@ import numpy as np
 import xarray as xr
 
 from ..errors import FricxrTypeError, SchemaError
+from ._common import decimate, log_axis, subplots
 
 __all__ = ["friction_curves", "contact_curves"]
 
@@ -58,12 +59,18 @@ def _hue_label(ds, hue, value):
     return f"{hue} = {value}"
 
 
-def _grid(ds, variables, hue, col, figsize, log_y):
+def _panels(ds, variables, hue, col, figsize, log_y, ax=None):
+    """Draw one panel per (variable, column value); returns the Figure."""
     plt = _plt()
     cols = list(ds[col].values) if col in ds.dims else [None]
     hues = list(ds[hue].values) if hue in ds.dims else [None]
-    fig, axes = plt.subplots(len(variables), len(cols), figsize=figsize or (4.2 * len(cols), 2.9 * len(variables)),
-                             squeeze=False, sharex=True)
+    if ax is None:
+        fig, axes = subplots(len(variables), len(cols), panel=(3.9, 2.4), sharex=True, top=0.65, hgap=0.3)
+        if figsize is not None:
+            fig.set_size_inches(*figsize)
+    else:
+        axes = np.asarray(ax, dtype=object).reshape(len(variables), len(cols))
+        fig = axes[0, 0].figure
     cmap = plt.get_cmap("viridis")
     colours = [cmap(x) for x in np.linspace(0.0, 0.85, max(len(hues), 1))]
     flags = ds["flags"] if "flags" in ds else None
@@ -79,27 +86,26 @@ def _grid(ds, variables, hue, col, figsize, log_y):
                 if y.ndim > 1:
                     raise SchemaError(f"friction plot: {name!r} has extra dims {cur[name].dims}; select one "
                                       "value of each (e.g. ds.sel(pressure=...)).")
-                ax.plot(v, y, color=colour, lw=1.6, label=_hue_label(ds, hue, h) if h is not None else None)
+                ax.plot(*decimate(v, y), color=colour, lw=1.6, label=_hue_label(ds, hue, h) if h is not None else None)
                 if flags is not None:
                     bad = (cur["flags"].transpose("velocity", ...).values & _SEVERE) > 0
                     if bad.any():
                         ax.plot(v[bad], y[bad], "o", mfc="none", color=colour, ms=4)
-            ax.set_xscale("log")
+            log_axis(ax, "x")
             if name in log_y:
-                ax.set_yscale("log")
+                log_axis(ax, "y")
             ax.set_ylabel(label)
-            ax.grid(True, which="both", alpha=0.25)
+            ax.grid(True, which="major", alpha=0.25)
             if i == 0 and c is not None:
                 ax.set_title(str(c))
         axes[-1, j].set_xlabel("velocity [mm/s]")
     if hues != [None]:
         axes[0, -1].legend(fontsize=8, loc="best")
-    fig.tight_layout()
     return fig
 
 
 def friction_curves(ds, *, variables=("mu_hys", "mu_adh", "mu"), hue="filler", col="substrate", figsize=None,
-                    log_y=()):
+                    log_y=(), ax=None):
     """mu_hys, mu_adh and mu vs velocity per substrate (columns) and filler (colours).
 
     Parameters
@@ -112,19 +118,21 @@ def friction_curves(ds, *, variables=("mu_hys", "mu_adh", "mu"), hue="filler", c
         Dims mapped to colours and columns.
     log_y : sequence of str
         Variables drawn on a log y axis.
+    ax : array of Axes, optional
+        ``len(variables)`` × (number of columns) Axes to draw on.
 
     Returns
     -------
     matplotlib.figure.Figure
     """
     _check(ds, variables)
-    fig = _grid(ds, list(variables), hue, col, figsize, set(log_y))
-    fig.suptitle(f"DIK friction, σ0 = {_pressure(ds)}", fontsize=10, y=1.02)
+    fig = _panels(ds, list(variables), hue, col, figsize, set(log_y), ax)
+    fig.suptitle(f"DIK friction, σ0 = {_pressure(ds)}", fontsize=10)
     return fig
 
 
 def contact_curves(ds, *, variables=("contact_area_ratio", "gap_distance"), hue="filler", col="substrate",
-                   figsize=None, log_y=("contact_area_ratio",)):
+                   figsize=None, log_y=("contact_area_ratio",), ax=None):
     """Real contact area ratio and gap distance vs velocity (Figs. 16-17 of the study).
 
     Parameters as in :func:`friction_curves`; the area ratio is drawn on a log axis by default.
@@ -134,9 +142,9 @@ def contact_curves(ds, *, variables=("contact_area_ratio", "gap_distance"), hue=
     matplotlib.figure.Figure
     """
     _check(ds, variables)
-    fig = _grid(ds, list(variables), hue, col, figsize, set(log_y))
+    fig = _panels(ds, list(variables), hue, col, figsize, set(log_y), ax)
     fig.suptitle(f"DIK contact mechanics ({ds.attrs.get('closure', 'chapter')} closure), σ0 = {_pressure(ds)}",
-                 fontsize=10, y=1.02)
+                 fontsize=10)
     return fig
 
 

@@ -10,18 +10,15 @@ from __future__ import annotations
 import numpy as np
 
 from ..errors import FricxrTypeError
+from ._common import decimate, log_axis, new_axes, subplots
 
 __all__ = ["profile", "distributions", "hdc", "psd", "overview"]
 
 _MM, _UM = 1e3, 1e6
 
 
-def _axes(ax, figsize=(6.4, 4.0)):
-    import matplotlib.pyplot as plt
-
-    if ax is None:
-        _, ax = plt.subplots(figsize=figsize, layout="constrained")
-    return ax
+def _axes(ax, panel=(5.0, 3.6)):
+    return new_axes(ax, 1, panel=panel)
 
 
 def _need(ds, names, what):
@@ -51,7 +48,7 @@ def profile(prof, *, line=0, ax=None, x_range=None):
     if x_range is not None:
         h = h.sel(x=slice(*x_range))
     ax = _axes(ax, (8, 3))
-    ax.plot(h["x"].values * _MM, h.values * _UM, lw=0.6, color="0.2")
+    ax.plot(*decimate(h["x"].values * _MM, h.values * _UM), lw=0.6, color="0.2")
     ax.set_xlabel("x [mm]")
     ax.set_ylabel("height [µm]")
     frac = float(np.isnan(h.values).mean())
@@ -98,11 +95,11 @@ def hdc(h, fit=None, *, ax=None):
     c = h["hdc"]
     rows = c.values.reshape(-1, c.sizes["lag"]) if c.ndim > 1 else c.values[None, :]
     for i, r in enumerate(rows):
-        ax.loglog(lag, r * _UM**2, "o", ms=3, color="C0", alpha=1 if len(rows) == 1 else 0.4,
+        ax.plot(lag, r * _UM**2, "o", ms=3, color="C0", alpha=1 if len(rows) == 1 else 0.4,
                   label="measured" if i == 0 else None)
     if fit is not None:
         _need(fit, ["hdc_fit", "D1", "xi_perp", "xi_par"], "fit_bifractal")
-        ax.loglog(fit["lag"].values * _MM, fit["hdc_fit"].values * _UM**2, color="k", lw=1.5, label="fit")
+        ax.plot(fit["lag"].values * _MM, fit["hdc_fit"].values * _UM**2, color="k", lw=1.5, label="fit")
         xi, x0, x1 = float(fit["xi_par"]) * _MM, lag[0], lag[-1]
         bi = "lambda2" in fit
         l2 = float(fit["lambda2"]) * _MM if bi else x0
@@ -119,6 +116,7 @@ def hdc(h, fit=None, *, ax=None):
             text = f"{l2:.3g} mm" if l2 >= 1 else f"{l2 * 1e3:.3g} µm"
             ax.axvline(l2, color="C2", ls="--", lw=1, label=f"λ2 = {text}")
         ax.axvline(xi, color="C1", ls="--", lw=1, label=f"ξ∥ = {xi:.3g} mm")
+    log_axis(ax)
     ax.set_xlabel("lag λ [mm]")
     ax.set_ylabel("C_z(λ) [µm²]")
     ax.legend(fontsize="small", loc="upper left")
@@ -126,11 +124,13 @@ def hdc(h, fit=None, *, ax=None):
 
 
 def _log_binned(q, c, per_decade):
+    """Geometric-mean q and mean C over log-spaced bins (``per_decade`` per decade); empty bins dropped."""
     edges = np.logspace(np.log10(q[0]), np.log10(q[-1]) + 1e-12, int(np.log10(q[-1] / q[0]) * per_decade) + 2)
     idx = np.digitize(q, edges)
-    keep = [i for i in np.unique(idx) if np.sum(idx == i) > 0]
-    return (np.array([np.exp(np.mean(np.log(q[idx == i]))) for i in keep]),
-            np.array([np.mean(c[idx == i]) for i in keep]))
+    count = np.bincount(idx)
+    used = count > 0
+    logq = np.bincount(idx, weights=np.log(q))[used] / count[used]
+    return np.exp(logq), np.bincount(idx, weights=c)[used] / count[used]
 
 
 def psd(spectrum, *, ax=None, model=None, label="measured", per_decade=10):
@@ -151,14 +151,17 @@ def psd(spectrum, *, ax=None, model=None, label="measured", per_decade=10):
     c = spectrum["psd"]
     rows = c.values.reshape(-1, c.sizes["wavenumber"]) if c.ndim > 1 else c.values[None, :]
     for i, r in enumerate(rows):
-        ax.loglog(q, r * _UM**2 * _MM, lw=0.5, color="C0", alpha=0.5, label=label if i == 0 else None)
+        ax.plot(*decimate(q, r * _UM**2 * _MM, log_x=True), lw=0.5, color="C0", alpha=0.5,
+                label=label if i == 0 else None)
         if per_decade:
             ok = np.isfinite(r) & (r > 0)
             qb, cb = _log_binned(q[ok], r[ok], per_decade)
-            ax.loglog(qb, cb * _UM**2 * _MM, "o-", ms=3, lw=1, color="C3",
+            ax.plot(qb, cb * _UM**2 * _MM, "o-", ms=3, lw=1, color="C3",
                       label=f"log-bin mean ({per_decade}/decade)" if i == 0 else None)
     if model is not None:
-        ax.loglog(np.asarray(model[0]) / _MM, np.asarray(model[1]) * _UM**2 * _MM, color="k", lw=1.5, label="model")
+        ax.plot(*decimate(np.asarray(model[0]) / _MM, np.asarray(model[1]) * _UM**2 * _MM, log_x=True),
+                color="k", lw=1.5, label="model")
+    log_axis(ax)
     ax.set_xlabel("wavenumber q = 2π/λ [1/mm]")
     ax.set_ylabel("C(q) [µm²·mm]")
     ax.set_title(f"one-sided PSD, ∫C dq = σ² ({spectrum['psd'].attrs.get('window', '')} window)", fontsize="medium")
@@ -166,11 +169,19 @@ def psd(spectrum, *, ax=None, model=None, label="measured", per_decade=10):
     return ax
 
 
-def overview(prof, h, fit, spectrum, sfit=None, *, figsize=(12, 8)):
-    """Four panels: profile, distributions (if ``sfit``), HDC with fit, PSD. Returns the Figure."""
-    import matplotlib.pyplot as plt
+def overview(prof, h, fit, spectrum, sfit=None, *, figsize=None, ax=None):
+    """Four panels: profile, distributions (if ``sfit``), HDC with fit, PSD.
 
-    fig, axs = plt.subplots(2, 2, figsize=figsize, layout="constrained")
+    ``ax`` may give the four Axes (a 2 × 2 array or a sequence in that order).
+    Returns the Figure drawn on.
+    """
+    if ax is None:
+        fig, axs = subplots(2, 2, panel=(5.2, 3.4), wgap=0.95)
+        if figsize is not None:
+            fig.set_size_inches(*figsize)
+    else:
+        axs = np.asarray(ax, dtype=object).reshape(2, 2)
+        fig = axs[0, 0].figure
     profile(prof, ax=axs[0, 0])
     if sfit is not None:
         distributions(sfit, ax=axs[0, 1])

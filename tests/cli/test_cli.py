@@ -1,13 +1,26 @@
-"""The command line: help, clear errors for bad files, single-stage runs."""
+"""The command line: help, one-line errors, no silent overwrite, distinct outputs, options passed through."""
 
 from __future__ import annotations
 
 import subprocess
 import sys
+import warnings
 
+import numpy as np
 import pytest
+import xarray as xr
 
+import fricxr
 from fricxr import cli
+from fricxr.datasets import virtual_lab
+from fricxr.pipeline import runners
+
+
+@pytest.fixture(autouse=True)
+def _no_fricxr_warnings():
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", fricxr.FricxrWarning)
+        yield
 
 
 def test_help_lists_the_subcommands(capsys):
@@ -15,29 +28,66 @@ def test_help_lists_the_subcommands(capsys):
         cli.main(["--help"])
     assert exc.value.code == 0
     text = capsys.readouterr().out
-    for command in ("demo", "mastercurve", "roughness", "simulate", "fit"):
+    for command in ("demo", "mastercurve", "roughness", "simulate", "fit", "datasets"):
         assert command in text
 
 
-@pytest.mark.parametrize("command", ["demo", "mastercurve", "roughness", "simulate", "fit"])
-def test_every_subcommand_has_help(command, capsys):
+@pytest.mark.parametrize("command, options", [
+    ("demo", ["--quick", "--overwrite"]),
+    ("mastercurve", ["--encoding", "--columns", "--overwrite"]),
+    ("roughness", ["--x-unit", "--height-unit", "--encoding", "--columns", "--overwrite"]),
+    ("simulate", ["--temperature", "--shifts", "--overwrite"]),
+    ("fit", ["--b", "--b-range", "--condition", "--log-columns", "--velocity-unit", "--overwrite"]),
+])
+def test_every_subcommand_documents_its_options(command, options, capsys):
     with pytest.raises(SystemExit) as exc:
         cli.main([command, "--help"])
     assert exc.value.code == 0
-    assert "usage: fricxr " + command in capsys.readouterr().out
+    text = capsys.readouterr().out
+    assert "usage: fricxr " + command in text
+    for option in options:
+        assert option in text
 
 
-def test_missing_file_is_a_one_line_error(tmp_path, capsys):
-    code = cli.main(["roughness", str(tmp_path / "nope.dat"), "--out", str(tmp_path / "o")])
-    assert code == 2
-    err = capsys.readouterr().err
-    assert "nope.dat" in err and "Traceback" not in err
+def _one_line_error(capsys, needle):
+    err = capsys.readouterr().err.strip()
+    assert err.startswith("fricxr: error: ") and "\n" not in err and "Traceback" not in err, err
+    assert needle in err, err
+    return err
 
 
-def test_directory_instead_of_file(tmp_path, capsys):
-    code = cli.main(["mastercurve", str(tmp_path), "--out", str(tmp_path / "o")])
-    assert code == 2
-    assert str(tmp_path) in capsys.readouterr().err
+def test_missing_file_and_folder_instead_of_file(tmp_path, capsys):
+    assert cli.main(["roughness", str(tmp_path / "nope.dat"), "--out", str(tmp_path / "o")]) == 2
+    _one_line_error(capsys, "nope.dat")
+    assert cli.main(["mastercurve", str(tmp_path), "--out", str(tmp_path / "o")]) == 2
+    _one_line_error(capsys, "folder")
+
+
+def test_wrong_format_is_a_one_line_error(tmp_path, capsys):
+    junk = tmp_path / "junk.csv"
+    junk.write_bytes(b"\x00\x01 not a profile \xff\xfe\n")
+    assert cli.main(["roughness", str(junk), "--out", str(tmp_path / "o")]) == 2
+    _one_line_error(capsys, "junk.csv")
+
+
+def test_out_that_is_a_file_is_a_one_line_error(tmp_path, profile_file, capsys):
+    blocker = tmp_path / "blocker"
+    blocker.write_text("x")
+    assert cli.main(["roughness", str(profile_file), "--x-unit", "mm", "--height-unit", "um",
+                     "--out", str(blocker / "sub")]) == 2
+    _one_line_error(capsys, "blocker")
+
+
+def test_unexpected_errors_are_one_line_unless_debug(tmp_path, monkeypatch, capsys):
+    def broken(*args, **kwargs):
+        raise RuntimeError("boom")
+
+    monkeypatch.setattr(runners, "surface_stage", broken)
+    monkeypatch.setattr(runners, "call_reader", lambda *a, **k: xr.Dataset({"height": ("x", [0.0])}))
+    assert cli.main(["roughness", "any.txt", "--out", str(tmp_path / "o")]) == 2
+    _one_line_error(capsys, "RuntimeError: boom")
+    with pytest.raises(RuntimeError, match="boom"):
+        cli.main(["roughness", "any.txt", "--out", str(tmp_path / "o"), "--debug"])
 
 
 def test_console_script_module_entry_point():
@@ -45,61 +95,159 @@ def test_console_script_module_entry_point():
     assert out.stdout.startswith("fricxr ")
 
 
+# --------------------------------------------------------------------------
+# roughness on a small headerless profile: units on the command line, no overwrite, distinct names
+# --------------------------------------------------------------------------
+
+DX_MM, RMS_UM = 0.004, 12.0
+
+
 @pytest.fixture(scope="module")
-def stage_outputs(tmp_path_factory):
-    """mastercurve on the real ARES export and roughness on the real CAPTIF profile, via the CLI."""
-    import warnings
-
-    from fricxr import datasets
-
-    out = tmp_path_factory.mktemp("cli")
-    with warnings.catch_warnings():
-        warnings.simplefilter("ignore")
-        assert cli.main(["mastercurve", str(datasets.path("ares_3m468mp")), "--out", str(out / "dma")]) == 0
-        assert cli.main(["roughness", str(datasets.path("captif_station0")), "--out", str(out / "surf")]) == 0
-    return out
+def profile_file(tmp_path_factory):
+    """A headerless 2-column profile: x in mm, heights in µm (the reader cannot know the units)."""
+    p = fricxr.surface.synthetic_profile(2.37, 2.14, 310e-6, 0.9e-3, 93e-6, 2**12, DX_MM * 1e-3, seed=3)
+    z = p["height"].values
+    z = (z - z.mean()) / z.std() * RMS_UM
+    path = tmp_path_factory.mktemp("profiles") / "road.txt"
+    np.savetxt(path, np.column_stack([np.arange(z.size) * DX_MM, z]), fmt="%.6f")
+    return path
 
 
-def test_mastercurve_and_roughness_write_netcdf_and_png(stage_outputs):
-    import fricxr
+def test_roughness_takes_the_units_from_the_command_line(tmp_path, profile_file, capsys):
+    assert cli.main(["roughness", str(profile_file), "--out", str(tmp_path)]) == 2
+    _one_line_error(capsys, "unit")
+    assert cli.main(["roughness", str(profile_file), "--x-unit", "mm", "--height-unit", "um",
+                     "--out", str(tmp_path)]) == 0
+    levelled = fricxr.open_dataset(tmp_path / "road_roughness.nc", group="levelled")
+    assert float(levelled["x"].diff("x").mean()) == pytest.approx(DX_MM * 1e-3, rel=1e-9)
+    x_mm, z_um = np.loadtxt(profile_file).T
+    expected = fricxr.surface.level(fricxr.schema.profile(z_um * 1e-6, x=x_mm * 1e-3))
+    np.testing.assert_allclose(levelled["height"].values, expected["height"].values, rtol=1e-9, atol=1e-15)
+    assert (tmp_path / "road_surface.png").stat().st_size > 10_000
 
-    prony = fricxr.open_dataset(stage_outputs / "dma" / "test_frequency_sweep_tts_ARES_prony.nc")
-    assert prony.attrs["representation"] == "prony" and prony.attrs["deformation"] == "shear"
-    assert (stage_outputs / "dma" / "test_frequency_sweep_tts_ARES_master_curves.png").stat().st_size > 10_000
-    d = fricxr.open_dataset(stage_outputs / "surf" / "20211011_aylesbury_dec_station_0_descriptors.nc")
-    assert 2.0 < float(d.D2) < 3.0 and d.xi_perp.attrs["units"] == "m"
+
+def test_outputs_are_never_replaced_silently_and_never_collide(tmp_path, profile_file, capsys):
+    a, b = tmp_path / "A", tmp_path / "B"
+    a.mkdir(), b.mkdir()
+    (a / "road.txt").write_bytes(profile_file.read_bytes())
+    heights = np.loadtxt(profile_file)
+    heights[:, 1] *= 2.0
+    np.savetxt(b / "road.txt", heights, fmt="%.6f")
+    args = ["roughness", str(a / "road.txt"), str(b / "road.txt"), "--x-unit", "mm", "--height-unit", "um",
+            "--out", str(tmp_path / "out")]
+    assert cli.main(args) == 0
+    rms = {k: float(fricxr.open_dataset(tmp_path / "out" / f"{k}_road_descriptors.nc")["sigma_hd"])
+           for k in ("A", "B")}
+    assert rms["B"] == pytest.approx(2 * rms["A"], rel=1e-6)
+    before = (tmp_path / "out" / "A_road_descriptors.nc").read_bytes()
+    capsys.readouterr()
+    assert cli.main(args) == 2
+    _one_line_error(capsys, "--overwrite")
+    assert (tmp_path / "out" / "A_road_descriptors.nc").read_bytes() == before
+    assert cli.main(args + ["--overwrite"]) == 0
 
 
-def test_simulate_and_fit_from_the_stage_files(stage_outputs, tmp_path, capsys):
-    import warnings
+def test_output_stems_are_distinct(tmp_path):
+    assert runners.output_stems(["x/a.csv", "y/b.csv"]) == ["a", "b"]
+    assert runners.output_stems(["A/road.csv", "B/road.csv"]) == ["A_road", "B_road"]
+    assert runners.output_stems(["p/A/road.csv", "q/A/road.csv"]) == ["p_A_road", "q_A_road"]
 
-    import numpy as np
 
-    import fricxr
+def test_reader_options_are_passed_only_when_given(monkeypatch):
+    seen = []
 
-    material = stage_outputs / "dma" / "test_frequency_sweep_tts_ARES_prony.nc"
-    surface = stage_outputs / "surf" / "20211011_aylesbury_dec_station_0_descriptors.nc"
-    with warnings.catch_warnings():
-        warnings.simplefilter("ignore")
-        assert cli.main(["simulate", "--material", str(material), "--surface", str(surface), "--b", "5",
-                         "--out", str(tmp_path / "sim")]) == 0
-        sim = fricxr.open_dataset(tmp_path / "sim" / "simulation.nc")
-        assert sim.mu_hys.dims == ("velocity",) and bool(np.all(np.isfinite(sim.mu_hys)))
-        # measured wet curve = that simulation with b = 5 (x 1.0): the fit must return b = 5
-        v, mu = sim.velocity.values, sim.mu_hys.values
-        csv = tmp_path / "wet.csv"
-        csv.write_text("velocity,mu,condition\nm/s,1,\n" + "".join(f"{a},{b},wet\n" for a, b in zip(v, mu)))
-        assert cli.main(["fit", str(csv), "--material", str(material), "--surface", str(surface),
-                         "--out", str(tmp_path / "fit")]) == 0
+    def read_profile(path, *, x_unit=None, height_unit=None, encoding=None):
+        seen.append((x_unit, height_unit, encoding))
+        return "read"
+
+    assert runners.call_reader(read_profile, __file__) == "read"
+    assert runners.call_reader(read_profile, __file__, x_unit="mm", encoding=None) == "read"
+    assert seen == [(None, None, None), ("mm", None, None)]
+    with pytest.raises(fricxr.FricxrError, match="--columns: not supported by fricxr.io.read_profile"):
+        runners.call_reader(read_profile, __file__, columns=["x", "height"])
+
+
+# --------------------------------------------------------------------------
+# simulate and fit on small stage files
+# --------------------------------------------------------------------------
+
+@pytest.fixture(scope="module")
+def stage_files(tmp_path_factory):
+    """A Prony material (S0K), descriptors (granite) and a shift table, as 'fricxr mastercurve/roughness' write them."""
+    folder = tmp_path_factory.mktemp("stage")
+    material = virtual_lab.materials().isel(filler=0, drop=True)
+    surface = virtual_lab.surfaces().sel(substrate="granite", drop=True)
+    temps = np.arange(-10.0, 41.0, 5.0)
+    shifts = xr.Dataset({"log_aT": ("temperature", virtual_lab.horizontal_log_aT(temps), {"units": "1"})},
+                        coords={"temperature": ("temperature", temps, {"units": "degC"})},
+                        attrs={"reference_temperature": 20.0})
+    paths = {"material": folder / "material.nc", "surface": folder / "surface.nc", "shifts": folder / "shifts.nc"}
+    for name, ds in (("material", material), ("surface", surface), ("shifts", shifts)):
+        fricxr.io.to_netcdf(ds, paths[name])
+    return paths, material, surface, shifts
+
+
+def test_simulate_at_a_test_temperature_through_a_shift_table(stage_files, tmp_path):
+    paths, material, surface, shifts = stage_files
+    assert cli.main(["simulate", "--material", str(paths["material"]), "--surface", str(paths["surface"]),
+                     "--b", "5", "--temperature", "0", "--shifts", str(paths["shifts"]),
+                     "--out", str(tmp_path)]) == 0
+    sim = fricxr.open_dataset(tmp_path / "simulation.nc")
+    expected = fricxr.friction.simulate(material, surface, sim["velocity"].values, 12.3e3, b=5.0, temperature=0.0,
+                                        shifts=shifts)
+    np.testing.assert_allclose(sim["mu_hys"].values, expected["mu_hys"].values, rtol=1e-12)
+    at_reference = fricxr.friction.simulate(material, surface, sim["velocity"].values, 12.3e3, b=5.0)
+    assert not np.allclose(sim["mu_hys"].values, at_reference["mu_hys"].values, rtol=0.05)  # 0 °C is not 20 °C
+    assert {"friction_mu.png", "friction_contact.png"} <= {p.name for p in tmp_path.iterdir()}
+
+
+def test_fit_recovers_b_from_a_simulated_wet_curve(stage_files, tmp_path):
+    paths, material, surface, _ = stage_files
+    v = np.logspace(-5, np.log10(3e-2), 12)
+    mu = fricxr.friction.simulate(material, surface, v, 12.3e3, b=5.0)["mu_hys"].values
+    csv = tmp_path / "wet.csv"
+    csv.write_text("velocity,mu,condition\nm/s,1,\n" + "".join(f"{a:.17g},{b:.17g},wet\n" for a, b in zip(v, mu)))
+    assert cli.main(["fit", str(csv), "--material", str(paths["material"]), "--surface", str(paths["surface"]),
+                     "--out", str(tmp_path / "fit")]) == 0
     fitted = fricxr.open_dataset(tmp_path / "fit" / "fit.nc")
     assert float(fitted.b.squeeze()) == pytest.approx(5.0, rel=1e-6)
+    assert (tmp_path / "fit" / "fit_overview.png").stat().st_size > 10_000
 
 
+def test_fit_options_are_passed_through(stage_files, tmp_path, monkeypatch):
+    paths, *_ = stage_files
+    seen = {}
+
+    def fake_fit(measured, material, surface, pressure=None, *, modulus_ratio=None, n=None, b=None, b_range=None,
+                 condition=None):
+        seen.update(b=b, b_range=b_range, condition=condition)
+        raise fricxr.FitError("stop here")
+
+    monkeypatch.setattr("fricxr.friction.fitting.fit", fake_fit)
+    monkeypatch.setattr(runners, "call_reader", lambda *a, **k: xr.Dataset())
+    code = cli.main(["fit", "dry.csv", "--material", str(paths["material"]), "--surface", str(paths["surface"]),
+                     "--b", "8", "--b-range", "2", "40", "--condition", "dry", "--out", str(tmp_path)])
+    assert code == 2 and seen == {"b": 8.0, "b_range": (2.0, 40.0), "condition": "dry"}
+
+
+# --------------------------------------------------------------------------
+# real files (slower)
+# --------------------------------------------------------------------------
+
+def test_mastercurve_on_the_real_ares_export(tmp_path):
+    from fricxr import datasets
+
+    assert cli.main(["mastercurve", str(datasets.path("ares_3m468mp")), "--out", str(tmp_path)]) == 0
+    stem = datasets.path("ares_3m468mp").stem
+    prony = fricxr.open_dataset(tmp_path / f"{stem}_prony.nc")
+    assert prony.attrs["representation"] == "prony" and prony.attrs["deformation"] == "shear"
+    assert float(prony.attrs["reference_temperature"]) in fricxr.io.read_dma(datasets.path("ares_3m468mp"))[
+        "temperature"].values
+    assert (tmp_path / f"{stem}_master_curves.png").stat().st_size > 10_000
+
+
+@pytest.mark.slow
 def test_real_demo_path(tmp_path):
-    import warnings
-
-    with warnings.catch_warnings():
-        warnings.simplefilter("ignore")
-        assert cli.main(["demo", "--real", "--quiet", "--out", str(tmp_path)]) == 0
+    assert cli.main(["demo", "--real", "--quiet", "--out", str(tmp_path)]) == 0
     assert (tmp_path / "fricxr-demo-real.nc").is_file()
     assert {"ares_master_curves.png", "captif_surface.png"} <= {p.name for p in (tmp_path / "figures").iterdir()}

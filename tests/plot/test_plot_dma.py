@@ -62,3 +62,34 @@ def test_plot_rejects_wrong_input(chain):
     sweeps, sh, *_ = chain
     with pytest.raises(FricxrTypeError, match="vertical=True"):
         pdma.vertical_shifts(sh.drop_vars(["log_bT_storage", "log_bT_loss"]))
+
+
+def test_every_dma_plot_draws_on_the_axes_given(chain):
+    sweeps, sh, master, rep, sp, m = chain
+    fig, axs = plt.subplots(2, 3)
+    assert pdma.master_curves(master, rep, ax=axs[0, 0]) is axs[0, 0]           # one Axes: the moduli only
+    assert len(axs[0, 0].collections) == 2 and len(axs[0, 0].lines) == 2
+    out = pdma.master_curve(master, rep, ax=axs[1, :2])
+    assert list(out) == list(axs[1, :2]) and out[1].get_ylabel() == r"tan $\delta$"
+    assert pdma.isotherms(sweeps, sh, ax=axs[0, 1]) is axs[0, 1]                 # one Axes: the shifted panel
+    assert "reduced" in axs[0, 1].get_xlabel() and len(axs[0, 1].lines) == sweeps.sizes["temperature"]
+    assert pdma.shift_factors(sh, ax=axs[0, 2]) is axs[0, 2]
+    assert pdma.vertical_shifts(sh, ax=axs[1, 2]) is axs[1, 2]
+    assert pdma.relaxation_spectrum(sp, m, ax=axs[1, 2]) is axs[1, 2]
+    assert len(fig.axes) == 6 + 3                         # + a colour bar beside each coloured plot (user figure)
+    plt.close(fig)
+
+
+def test_tabulated_master_curve_has_no_isotherm_colour_bar_and_tensile_data_say_E(chain):
+    _, _, master, rep, *_ = chain
+    table = master.drop_vars("source_temperature").assign_attrs(deformation="tensile")
+    axs = pdma.master_curve(table)
+    fig = axs[0].figure
+    assert len(fig.axes) == 2                                                     # no colour bar
+    assert axs[0].get_ylabel() == "E', E'' [MPa]"
+    assert [t.get_text() for t in axs[0].get_legend().get_texts()] == ["E'", "E''"]
+    plt.close(fig)
+    axs = pdma.master_curve(master)
+    assert axs[0].get_ylabel() == "G', G'' [MPa]" and len(axs[0].figure.axes) == 3
+    assert axs[0].figure.axes[2].get_ylabel() == "isotherm [°C]"
+    plt.close(axs[0].figure)

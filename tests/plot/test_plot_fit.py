@@ -36,8 +36,10 @@ def test_fit_overview_layout(fitted, tmp_path):
     assert [ax.get_title() for ax in main] == ["granite, wet", "asphalt, wet", "granite, dry", "asphalt, dry"]
     for ax in main:
         assert ax.get_xscale() == "log" and "[1]" in ax.get_ylabel()
-        assert "mm/s" in ax.residual_axis.get_xlabel()
+        assert ax.residual_axis.get_ylabel() and ax.residual_axis.get_xscale() == "log"
         assert ax.residual_axis.get_ylabel() == "residual [%]"  # log-residual fit: relative residuals
+    assert all("mm/s" in a.residual_axis.get_xlabel() for a in main[2:])     # the bottom row only
+    assert fig._suptitle.get_window_extent().y1 <= fig.bbox.y1                   # the title is not clipped
     # measured points of S4K on granite, dry, are on the axis in mm/s
     ax = main[2]
     x, y = ax.lines[0].get_data()
@@ -56,6 +58,22 @@ def test_fit_overview_layout(fitted, tmp_path):
     plt.close(absolute)
     fig.savefig(tmp_path / "overview.png")
     plt.close(fig)
+
+
+def test_fit_overview_draws_the_model_between_the_measured_velocities(fitted):
+    """The simulated line is the fitted model on 200 log-spaced velocities; at the measured ones it is mu_simulated."""
+    fig = PF.fit_overview(fitted, conditions=["dry"], substrates=["granite"], fillers=[40.0])
+    ax = fig.axes[0]
+    x, y = ax.lines[2].get_data()
+    v = fitted["velocity"].values * 1e3
+    assert len(x) == 200 and x[0] == pytest.approx(v[0]) and x[-1] == pytest.approx(v[-1])
+    case = fitted.sel(condition="dry", filler=40.0, substrate="granite")
+    at_measured = np.exp(np.interp(np.log(v), np.log(x), np.log(y)))
+    np.testing.assert_allclose(at_measured, case["mu_simulated"].values, rtol=2e-3)
+    plt.close(fig)
+    sparse = PF.fit_overview(fitted, conditions=["dry"], substrates=["granite"], fillers=[40.0], dense=0)
+    np.testing.assert_allclose(sparse.axes[0].lines[2].get_ydata(), case["mu_simulated"].values)
+    plt.close(sparse)
 
 
 def test_fit_case_and_errors(fitted):

@@ -1,0 +1,125 @@
+"""Figures of the demo and the CLI runners: one list of ``(file name, maker)`` per stage.
+
+A *maker* is a function without arguments that returns what a
+:mod:`fricxr.plot` function returns (a Figure, Axes or array of Axes);
+:func:`render` draws each and writes it as PNG.  Sheets of several compounds
+use :func:`fricxr.plot._common.grid` (fixed layout, one shared colour bar).
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+from .output import save_figure
+
+
+def _agg():
+    import matplotlib
+
+    if matplotlib.get_backend().lower() != "agg":
+        matplotlib.use("Agg", force=False)
+
+
+def case_labels(ds) -> list[dict]:
+    """One selection dict per compound (``filler``), or [] when there is no case dim."""
+    return [{"filler": float(f)} for f in ds["filler"].values] if "filler" in ds.dims else []
+
+
+def pick(ds, case):
+    """``ds.sel(case)``, or ``ds`` for an empty case."""
+    return ds.sel(case) if case else ds
+
+
+def case_title(case) -> str:
+    return ", ".join(f"{k} {v:g} phr" for k, v in case.items()) if case else ""
+
+
+def _suffix(case: dict) -> str:
+    return "".join(f"_{v:g}{k[:1]}" for k, v in case.items())
+
+
+def dma_figures(sweeps, dma_out, prefix="dma_") -> list:
+    """Isotherms of the most filled compound, shift factors, vertical shifts, master curves, spectra."""
+    from ..plot import _common, dma as pdma
+
+    shifts, master, spectrum = dma_out["shifts"], dma_out["master"], dma_out["spectrum"]
+    cases = case_labels(sweeps)
+    last = cases[-1] if cases else {}
+    quantities = ["storage_modulus", "loss_modulus"]
+    specs = [
+        (f"{prefix}isotherms{_suffix(last)}.png", lambda: _common.grid(
+            lambda q, ax: pdma.isotherms(pick(sweeps, last), pick(shifts, last), quantity=q, ax=ax),
+            quantities, pairs=True, colorbar=True, titles=lambda q: case_title(last))),
+        (f"{prefix}shift_factors.png", lambda: pdma.shift_factors(
+            dma_out.get("shifts_horizontal", shifts), wlf=dma_out["wlf"], arrhenius=dma_out.get("arrhenius"))),
+    ]
+    if "log_bT_storage" in shifts:
+        specs.append((f"{prefix}vertical_shifts.png", lambda: _common.grid(
+            lambda c, ax: pdma.vertical_shifts(pick(shifts, c), ax=ax), cases[1:] or [{}], titles=case_title)))
+    specs += [
+        (f"{prefix}master_curves.png", lambda: _common.grid(
+            lambda c, ax: pdma.master_curve(pick(master, c), pick(dma_out["prony"], c), ax=ax),
+            cases or [{}], pairs=True, colorbar="source_temperature" in master.coords, sharex=True,
+            titles=case_title)),
+        (f"{prefix}relaxation_spectrum.png", lambda: _common.grid(
+            lambda c, ax: pdma.relaxation_spectrum(pick(spectrum, c),
+                                                   slope=pick(dma_out["material_parameters"]["m"], c), ax=ax),
+            cases or [{}], titles=case_title)),
+    ]
+    return specs
+
+
+def surface_figures(surf_out, name="surface") -> list:
+    """One overview sheet (profile, distributions, HDC, PSD) per substrate (or one without the dim)."""
+    from ..plot import surface as psurf
+
+    keys = ("levelled", "hdc", "bifractal", "psd", "summits")
+    levelled = surf_out["levelled"]
+    subs = list(levelled["substrate"].values) if "substrate" in levelled.dims else [None]
+
+    def one(sub):
+        sel = {"substrate": sub} if sub is not None else {}
+        return lambda: psurf.overview(*(pick(surf_out[k], sel) for k in keys))
+
+    return [(f"{name}_{sub}.png" if sub is not None else f"{name}.png", one(sub)) for sub in subs]
+
+
+def friction_figures(simulation, prefix="friction_") -> list:
+    """μ_hys, μ_adh, μ and the contact quantities against velocity."""
+    from ..plot import friction as pfric
+
+    return [(f"{prefix}mu.png", lambda: pfric.friction_curves(simulation)),
+            (f"{prefix}contact.png", lambda: pfric.contact_curves(simulation))]
+
+
+def fit_figures(fitted, name="fit_overview.png") -> list:
+    """Measured beside fitted friction with residual panels."""
+    from ..plot import fit as pfit
+
+    return [(name, lambda: pfit.fit_overview(fitted))]
+
+
+def render(specs, folder, *, overwrite: bool = False, timings: dict | None = None) -> list[Path]:
+    """Draw every ``(file name, maker)`` and write it into ``folder``; returns the paths written.
+
+    ``timings``, when given, receives the seconds each figure took (drawing and writing).
+    """
+    import time
+
+    from ..plot._common import as_figure
+
+    _agg()
+    paths = []
+    for name, make in specs:
+        t0 = time.process_time()
+        paths.append(save_figure(as_figure(make()), Path(folder) / name, overwrite=overwrite))
+        if timings is not None:
+            timings[name] = time.process_time() - t0
+    return paths
+
+
+def demo_figures(folder, sweeps, dma_out, surf_out, simulation, fitted, levelled=None, *, overwrite=False) -> list[Path]:
+    """Every figure of the demo (``levelled`` is taken from ``surf_out``; kept for callers)."""
+    specs = (dma_figures(sweeps, dma_out) + surface_figures(surf_out) + friction_figures(simulation)
+             + fit_figures(fitted))
+    return render(specs, folder, overwrite=overwrite)

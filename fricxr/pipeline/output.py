@@ -1,0 +1,116 @@
+"""Writing results without losing data: temp file in the same folder, then rename; no silent overwrite.
+
+Every product of the demo and the CLI runners goes through :func:`write_netcdf`,
+:func:`write_archive`, :func:`save_figure` or :func:`write_text`.  Each writes
+to a temporary file beside the target and renames it into place only when
+complete, so a failed write leaves an existing file intact and no stub; an
+existing target is an :class:`OutputExistsError` unless ``overwrite=True``.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import os
+import tempfile
+from pathlib import Path
+
+from ..errors import FricxrError
+
+
+class OutputExistsError(FricxrError, FileExistsError):
+    """An output file exists and ``overwrite`` was not asked for."""
+
+
+class OutputFolderError(FricxrError, OSError):
+    """The output folder cannot be created or written."""
+
+
+def check_folder(folder) -> None:
+    """Raise :class:`OutputFolderError` when ``folder`` cannot be created or written (nothing is created here)."""
+    folder = Path(folder)
+    probe = folder
+    while not probe.exists() and probe != probe.parent:
+        probe = probe.parent
+    if not probe.is_dir():
+        raise OutputFolderError(f"output folder {str(folder)!r}: {str(probe)!r} is a file, not a folder; "
+                                "choose another --out.")
+    if not os.access(probe, os.W_OK | os.X_OK):
+        raise OutputFolderError(f"output folder {str(folder)!r}: {str(probe)!r} is not writable; "
+                                "choose another --out or fix its permissions.")
+
+
+def check_free(paths, overwrite: bool) -> None:
+    """Check that every output of ``paths`` can be written before a run starts.
+
+    Raises :class:`OutputFolderError` when a folder cannot be created or
+    written, and :class:`OutputExistsError` naming the first path that exists
+    (unless ``overwrite``); nothing is computed for outputs that cannot be written.
+    """
+    for folder in {Path(p).parent for p in paths}:
+        check_folder(folder)
+    if overwrite:
+        return
+    for path in paths:
+        if Path(path).exists():
+            raise OutputExistsError(f"output {str(path)!r} exists; pass --overwrite (overwrite=True) to replace it, "
+                                    "or choose another --out folder.")
+
+
+@contextlib.contextmanager
+def _replacing(path, overwrite: bool):
+    """Yield a temporary path beside ``path``; rename it onto ``path`` when the block succeeds."""
+    path = Path(path)
+    check_free([path], overwrite)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".part" + path.suffix, dir=path.parent)
+    os.close(fd)
+    tmp = Path(tmp)
+    try:
+        yield tmp
+        os.replace(tmp, path)
+    finally:
+        if tmp.exists():
+            tmp.unlink()
+
+
+def write_netcdf(ds, path, *, overwrite: bool = False) -> Path:
+    """One Dataset as a fricxr netCDF file (:func:`fricxr.io.to_netcdf`), written safely."""
+    from ..io import to_netcdf
+
+    with _replacing(path, overwrite) as tmp:
+        tmp.unlink()                      # let the writer create it
+        to_netcdf(ds, tmp)
+    return Path(path)
+
+
+def write_archive(products: dict, path, *, overwrite: bool = False) -> Path:
+    """Several Datasets in one netCDF file, one group per product (``"dma/shifts"`` …), written safely.
+
+    Read back with ``xarray.open_datatree(path)`` or
+    ``fricxr.open_dataset(path, group="dma/shifts")``.
+    """
+    from ..io.netcdf import encode
+
+    with _replacing(path, overwrite) as tmp:
+        for i, (group, ds) in enumerate(products.items()):
+            encode(ds).to_netcdf(tmp, mode="w" if i == 0 else "a", group=group, engine="netcdf4")
+    return Path(path)
+
+
+def save_figure(fig, path, *, overwrite: bool = False, dpi: int = 110) -> Path:
+    """A Figure as PNG (fixed layout, no tight bounding box), written safely; the Figure is closed."""
+    import matplotlib.pyplot as plt
+
+    try:
+        with _replacing(path, overwrite) as tmp:
+            fig.savefig(tmp, dpi=dpi, format=Path(path).suffix.lstrip(".") or "png")
+    finally:
+        plt.close(fig)
+    return Path(path)
+
+
+def write_text(text: str, path, *, overwrite: bool = False) -> Path:
+    """A UTF-8 text file (the summary table), written safely."""
+    with _replacing(path, overwrite) as tmp:
+        tmp.write_text(text, encoding="utf-8")
+    return Path(path)

@@ -1,0 +1,110 @@
+"""The demo's Markdown summary: recovered beside generating values and the chapter's Tables 1, 3, 4.
+
+One function per section; :func:`summary_table` joins them.  Constants come
+from :mod:`fricxr.datasets` (the chapter's tables and the virtual lab's
+generating laws), never typed again here.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from ..datasets import virtual_lab as vl
+
+TITLE = "# fricxr demo: recovered vs generating parameters (SYNTHETIC virtual laboratory)"
+
+
+def fmt(x, digits=3) -> str:
+    """A number with ``digits`` significant digits, or an en dash when not finite."""
+    x = float(x)
+    return f"{x:.{digits}g}" if np.isfinite(x) else "–"
+
+
+def _table(header, rows) -> list[str]:
+    return ["| " + " | ".join(header) + " |", "|" + "---|" * len(header)] + ["| " + " | ".join(r) + " |" for r in rows]
+
+
+def dma_section(sweeps, dma_out) -> str:
+    """log a_T error, WLF and Arrhenius constants, and m, n, E∞/E0, A_b per compound."""
+    from .. import datasets
+
+    t3 = datasets.load("busse2010_materials")
+    shifts, wlf = dma_out["shifts"], dma_out["wlf"]
+    err = shifts["log_aT"] - sweeps["true_log_aT"]
+    lines = ["## DMA", "", f"log a_T rms error vs generating law: {float(np.sqrt((err**2).mean())):.4f} decades "
+             f"over {sweeps.sizes['temperature']} isotherms", ""]
+    lines += _table(["quantity", "recovered", "generating / chapter"], [
+        ["WLF C1 (Ferry sign)", f"{fmt(wlf['C1'])} ± {fmt(wlf['C1_stderr'])}", fmt(vl.WLF_C1)],
+        ["WLF C2 [K]", f"{fmt(wlf['C2'])} ± {fmt(wlf['C2_stderr'])}", fmt(vl.WLF_C2)]]) + [""]
+    if "arrhenius" in dma_out and "activation_energy" in dma_out["arrhenius"]:
+        ea = float(dma_out["arrhenius"]["activation_energy"]) / 1e3
+        lines += [f"Arrhenius below the WLF range: E_a = {fmt(ea)} kJ/mol", ""]
+    p = dma_out["material_parameters"]
+    nf = sweeps.sizes.get("filler", 1)
+    slope = {q: np.atleast_1d(shifts.attrs.get(f"arrhenius_slope_{q}", np.full(nf, np.nan))) for q in ("storage", "loss")}
+    rows = []
+    for i, f in enumerate(sweeps["filler"].values):
+        r3, pi = t3.sel(filler=f), p.sel(filler=f)
+        rows.append([str(r3["sample"].values), fmt(pi["m"]), fmt(r3["m"]), fmt(pi["n"]), fmt(r3["n"]),
+                     fmt(pi["modulus_ratio_tsweep"]), fmt(r3["modulus_ratio_tsweep"]),
+                     fmt(pi["modulus_ratio_fsweep"]), fmt(r3["modulus_ratio_fsweep"]),
+                     fmt(slope["storage"][i]), fmt(vl.VERTICAL_SLOPE_STORAGE_80 * f / 80),
+                     fmt(slope["loss"][i]), fmt(vl.VERTICAL_SLOPE_LOSS_80 * f / 80)])
+    lines += _table(["sample", "m", "m (Table 3)", "n", "n (Table 3)", "E∞/E0 T-sweep", "(Table 3)", "E∞/E0 f-sweep",
+                     "(Table 3)", "A_b' [K]", "(gen.)", "A_b'' [K]", "(gen.)"], rows)
+    return "\n".join(lines) + "\n"
+
+
+def surface_section(surf_out) -> str:
+    """Bifractal descriptors and s per substrate beside Table 1."""
+    from .. import datasets
+
+    t1 = datasets.load("busse2010_surfaces")
+    d = surf_out["descriptors"]
+    rows = []
+    for sub in d["substrate"].values:
+        r, g = d.sel(substrate=sub), t1.sel(substrate=sub)
+        um = lambda ds, k: fmt(ds[k] * 1e6)  # noqa: E731
+        rows.append([str(sub), fmt(r.D1), fmt(g.D1), fmt(r.D2), fmt(g.D2), um(r, "xi_perp"), um(g, "xi_perp"),
+                     um(r, "xi_par"), um(g, "xi_par"), um(r, "lambda2"), um(g, "lambda2"), fmt(r.s), fmt(g.s)])
+    lines = ["## Surfaces", ""] + _table(["substrate", "D1", "(Table 1)", "D2", "(T1)", "ξ⊥ [µm]", "(T1)", "ξ∥ [µm]",
+                                          "(T1)", "λ2 [µm]", "(T1)", "s", "(T1)"], rows)
+    lines += ["", "(The synthetic profiles have Gaussian heights; their summit parameter s is what it is, "
+              "not Table 1's 1.25.)"]
+    return "\n".join(lines) + "\n"
+
+
+def fit_section(measured, end_to_end, oracle) -> str:
+    """b, τ0, v_c: generating (Table 4), fitted with the generating inputs, fitted end to end."""
+    rows = []
+    for f in measured["filler"].values:
+        for sub in measured["substrate"].values:
+            g = measured.sel(filler=f, substrate=sub)
+            o, e = oracle.sel(filler=f, substrate=sub), end_to_end.sel(filler=f, substrate=sub)
+            sample = str(measured["sample"].sel(filler=f).values) if "sample" in measured.coords else f"{f:g} phr"
+            rows.append([sample, str(sub), fmt(g.true_b), fmt(o.b), fmt(e.b), fmt(g.true_tau0 / 1e3),
+                         fmt(o.tau0 / 1e3), fmt(e.tau0 / 1e3), fmt(g.true_vc * 1e3), fmt(o.vc * 1e3), fmt(e.vc * 1e3)])
+    lines = ["## Friction fits", "",
+             "b from wet, τ0 and v_c from dry friction. *generating inputs*: fitted with the generating master curves "
+             "and Table 1 surfaces (tests the fit); *end to end*: with the master curves and descriptors recovered "
+             "above.", ""]
+    lines += _table(["sample", "substrate", "b gen.", "b (gen. inputs)", "b (end to end)", "τ0 gen. [kPa]",
+                     "τ0 (gen. inputs)", "τ0 (end to end)", "v_c gen. [mm/s]", "v_c (gen. inputs)",
+                     "v_c (end to end)"], rows)
+    lines += ["", "Generating values are the chapter's Table 4 (Busse, Le Gal, Klüppel 2010); asphalt S0K has none."]
+    return "\n".join(lines) + "\n"
+
+
+def flag_summary(simulation) -> str:
+    """Markdown lines counting the points of a simulation that carry each flag."""
+    names = [v for v in simulation.data_vars if v.startswith("flag_")]
+    total = int(np.prod([simulation.sizes[d] for d in simulation["mu_hys"].dims]))
+    lines = ["## Simulation flags", "", f"Of {total} simulated points (compound × substrate × velocity):", ""]
+    lines += [f"* {name[5:].replace('_', ' ')}: {int(simulation[name].sum())}" for name in names]
+    return "\n".join(lines) + "\n"
+
+
+def summary_table(sweeps, profiles, measured, dma_out, surf_out, end_to_end, oracle) -> str:
+    """The whole Markdown summary of the demo's DMA, surface and fit stages (``profiles`` unused, kept for callers)."""
+    return "\n".join([TITLE, "", dma_section(sweeps, dma_out), surface_section(surf_out),
+                      fit_section(measured, end_to_end, oracle)])

@@ -1,0 +1,138 @@
+"""The analysis stages: labelled data in, a dict of labelled Datasets out (one per product).
+
+They only call the public functions of :mod:`fricxr.dma`, :mod:`fricxr.surface`
+and :mod:`fricxr.friction`; nothing here is physics.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import xarray as xr
+
+from .. import schema
+from ..datasets import virtual_lab
+
+#: Conditions of the reference study (THEORY.md §0.1): nominal pressure [Pa], test temperature [degC].
+STUDY_PRESSURE = virtual_lab.PRESSURE
+STUDY_TEMPERATURE = virtual_lab.REFERENCE_TEMPERATURE
+
+
+def nearest_isotherm(sweeps, target: float = STUDY_TEMPERATURE) -> float:
+    """The measured temperature [degC] closest to ``target``: the default reference temperature."""
+    temps = np.asarray(sweeps["temperature"].values, dtype=float)
+    return float(temps[np.argmin(np.abs(temps - target))])
+
+
+def dma_stage(sweeps: xr.Dataset, reference_temperature: float = STUDY_TEMPERATURE, *, vertical=True,
+              horizontal_from=None, wlf_range=None, arrhenius_range=None, quantities=None,
+              spectrum_window=None) -> dict:
+    """DMA sweeps → shifts, WLF/Arrhenius laws, master curves, Prony fit, spectrum, m, n, E∞/E0.
+
+    Parameters
+    ----------
+    sweeps : Dataset
+        DMA sweep (optionally over ``filler``).
+    reference_temperature : float
+        [degC]; ``None`` takes the isotherm nearest 20 °C.
+    horizontal_from : dict, optional
+        Selection of the compound whose horizontal shifts serve all compounds
+        (the chapter used the unfilled S0K: ``{"filler": 0.0}``); the others
+        then get only law-constrained vertical shifts.
+    quantities : sequence, optional
+        What the shifting matches (default storage, loss and tan δ; materials
+        that are not thermo-rheologically simple in G'' need ``("storage",)``).
+    spectrum_window : (float, float), optional
+        Flank window of the spectrum slope [s] (default: found automatically).
+        Where m cannot be determined it is NaN and ``m.attrs["message"]`` says why.
+    """
+    from .. import dma
+
+    if reference_temperature is None:
+        reference_temperature = nearest_isotherm(sweeps)
+    shift_kw = {} if quantities is None else {"quantities": tuple(quantities)}
+    if horizontal_from:
+        base = dma.shift_factors(sweeps.sel(horizontal_from), reference_temperature, refine=False, **shift_kw)
+        shifts = dma.shift_factors(sweeps, reference_temperature, vertical=vertical,
+                                   fixed=base["log_aT"].values, **shift_kw)
+        shifts["log_aT_stderr"] = base["log_aT_stderr"].broadcast_like(shifts["log_aT"])
+        shifts["overlap_residual_horizontal"] = base["overlap_residual"]
+    else:
+        shifts = dma.shift_factors(sweeps, reference_temperature, vertical=vertical, refine=False, **shift_kw)
+        base = shifts
+    products = {"shifts": shifts}
+    if horizontal_from:
+        products["shifts_horizontal"] = base     # the reference compound's own fitted shifts
+    products.update(_laws(base, reference_temperature, wlf_range, arrhenius_range))
+    master = dma.master_curve(sweeps, shifts)
+    spectrum = dma.relaxation_spectrum(master)
+    m = _spectrum_slope(spectrum, spectrum_window)
+    params = xr.Dataset({
+        "m": m,
+        "n": dma.adhesion_exponent(m),
+        "modulus_ratio_tsweep": dma.modulus_ratio(sweeps),
+        "modulus_ratio_fsweep": dma.modulus_ratio(master),
+    })
+    products.update(master=master, prony=dma.fit_prony(master), spectrum=spectrum, material_parameters=params)
+    return products
+
+
+def _laws(shifts, reference_temperature, wlf_range, arrhenius_range) -> dict:
+    """WLF over the warm isotherms (at most 60 K below T_ref), Arrhenius below when ≥ 3 isotherms are left."""
+    from .. import dma
+
+    temps = shifts["temperature"].values
+    wlf_range = wlf_range or (max(temps.min(), reference_temperature - 60.0), temps.max())
+    out = {"wlf": dma.fit_wlf(shifts, temperature_range=wlf_range)}
+    if arrhenius_range is None and np.count_nonzero(temps <= wlf_range[0]) >= 3:
+        arrhenius_range = (temps.min(), wlf_range[0])
+    if arrhenius_range is not None:
+        out["arrhenius"] = dma.fit_arrhenius(shifts, temperature_range=arrhenius_range)
+    return out
+
+
+def _spectrum_slope(spectrum, window):
+    """m from :func:`fricxr.dma.spectrum_slope`, or NaN with the reason when the flank is not found."""
+    from .. import dma
+    from ..errors import FricxrValueError
+
+    try:
+        return dma.spectrum_slope(spectrum, window=window)
+    except FricxrValueError as exc:
+        template = spectrum["relaxation_spectrum"].isel(relaxation_time=0, drop=True)
+        return xr.full_like(template, np.nan).rename("m").assign_attrs(
+            units="1", long_name="negative slope of the relaxation spectrum", message=str(exc))
+
+
+def surface_stage(profiles: xr.Dataset) -> dict:
+    """Profiles → levelled heights, HDC, PSD, bifractal descriptors and summit parameter s.
+
+    Scans (``line``) are pooled; cases such as ``substrate`` stay separate.
+    """
+    from .. import surface
+
+    levelled = surface.level(profiles)
+    hdc = surface.hdc(levelled)
+    bifractal = surface.fit_bifractal(hdc)
+    summit = surface.fit_s_parameter(levelled)
+    names = ["D1", "D2", "xi_perp", "xi_par", "lambda2"]
+    descriptors = xr.Dataset({k: bifractal[k] for k in names + [f"{k}_stderr" for k in names] if k in bifractal})
+    for k in ("s", "s_stderr", "sigma_hd"):
+        descriptors[k] = summit[k]
+    descriptors = schema.annotate(descriptors)
+    descriptors.attrs = {"source": "fricxr.surface.fit_bifractal + fit_s_parameter"}
+    return {"levelled": levelled, "hdc": hdc, "psd": surface.psd(levelled), "bifractal": bifractal,
+            "summits": summit, "descriptors": descriptors}
+
+
+def friction_stage(material, descriptors, velocity, pressure=STUDY_PRESSURE, **parameters) -> dict:
+    """Material + descriptors → DIK simulation over all broadcast dims (``parameters`` go to simulate)."""
+    from ..friction import simulate
+
+    return {"simulation": simulate(material, descriptors, velocity, pressure, **parameters)}
+
+
+def fit_stage(measured, material, descriptors, pressure=STUDY_PRESSURE, **options) -> dict:
+    """Measured wet/dry friction → b, τ0, v_c with simulation beside measurement (``options`` go to fit)."""
+    from ..friction.fitting import fit
+
+    return {"fit": fit(measured, material, descriptors, pressure, **options)}

@@ -1,0 +1,185 @@
+"""Shared figure machinery of :mod:`fricxr.plot`: fixed layouts, light log axes, decimation.
+
+Layouts are fixed (margins in inches, :meth:`Figure.subplots_adjust`) instead of
+matplotlib's constrained or tight layout: those measure every tick label of
+every axes several times per draw, which made a sheet of ten log-log panels
+take seconds.  Log axes get a bounded number of major ticks and minor ticks
+only over short spans.  Long curves are reduced to a min/max envelope per
+pixel column before drawing, which looks the same at figure resolution.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+#: margins of the fixed layout [inch]: left, right, bottom, top, gap between columns, gap between rows
+MARGINS = {"left": 0.8, "right": 0.25, "bottom": 0.55, "top": 0.45, "wgap": 0.85, "hgap": 0.75}
+COLORBAR_WIDTH = 0.9  # inch reserved on the right for one shared colour bar
+#: points kept per curve by :func:`decimate` (about two per pixel column of a 6-inch, 120 dpi panel)
+MAX_POINTS = 1500
+
+
+def subplots(nrows=1, ncols=1, *, panel=(5.0, 3.6), colorbar=False, height_ratios=None, sharex=False,
+             sharey=False, **margins):
+    """A pyplot Figure with ``nrows`` × ``ncols`` Axes in a fixed layout (always a 2-D array).
+
+    Parameters
+    ----------
+    panel : (float, float)
+        Size of one panel [inch]; the figure size follows from it and the margins.
+    colorbar : bool
+        Reserve room on the right for one colour bar (see :func:`colorbar`).
+    height_ratios : sequence, optional
+        Relative row heights (``panel[1]`` is the mean row height).
+    margins
+        Overrides of :data:`MARGINS` [inch].
+    """
+    import matplotlib.pyplot as plt
+
+    m = {**MARGINS, **margins}
+    w, h = panel
+    right = m["right"] + (COLORBAR_WIDTH if colorbar else 0.0)
+    width = m["left"] + right + ncols * w + (ncols - 1) * m["wgap"]
+    height = m["bottom"] + m["top"] + nrows * h + (nrows - 1) * m["hgap"]
+    kw = {"height_ratios": height_ratios} if height_ratios is not None else {}
+    # a fixed title position: matplotlib otherwise measures the tick labels of every axes to place each title
+    with plt.rc_context({"axes.titley": 1.0}):
+        fig, axs = plt.subplots(nrows, ncols, figsize=(width, height), squeeze=False, sharex=sharex, sharey=sharey,
+                                gridspec_kw=kw)
+    fig.subplots_adjust(left=m["left"] / width, right=1 - right / width, bottom=m["bottom"] / height,
+                        top=1 - m["top"] / height, wspace=m["wgap"] / w, hspace=m["hgap"] / h)
+    fig._fricxr_colorbar_room = colorbar
+    return fig, axs
+
+
+def new_axes(ax, ncols=1, *, panel=(5.0, 3.6), colorbar=False):
+    """``ax`` itself when given (an Axes or a sequence of ``ncols`` Axes), else new Axes in a fixed layout.
+
+    Returns one Axes for ``ncols == 1``, else a 1-D array of Axes.
+    """
+    if ax is not None:
+        axs = np.atleast_1d(np.asarray(ax, dtype=object)).ravel()
+        if axs.size < ncols:
+            from ..errors import FricxrTypeError
+
+            raise FricxrTypeError(f"this plot draws {ncols} panels; pass ax= as a sequence of {ncols} Axes "
+                                  f"(got {axs.size}).")
+        return axs[0] if ncols == 1 else axs[:ncols]
+    _, axs = subplots(1, ncols, panel=panel, colorbar=colorbar)
+    return axs[0, 0] if ncols == 1 else axs[0]
+
+
+def colorbar(fig, mappable, label, *, ax=None):
+    """One colour bar: in the room reserved by :func:`subplots`, else beside ``ax`` (stealing space)."""
+    if getattr(fig, "_fricxr_colorbar_room", False):
+        if getattr(fig, "_fricxr_colorbar", None) is not None:
+            return fig._fricxr_colorbar            # one per figure
+        width = fig.get_figwidth()
+        left = 1 - (MARGINS["right"] + COLORBAR_WIDTH) / width + 0.15 / width
+        bottom, top = fig.subplotpars.bottom, fig.subplotpars.top
+        cax = fig.add_axes((left, bottom, 0.15 / width, top - bottom))
+        fig._fricxr_colorbar = fig.colorbar(mappable, cax=cax, label=label)
+        return fig._fricxr_colorbar
+    return fig.colorbar(mappable, ax=ax, label=label)
+
+
+def log_axis(ax, which="both"):
+    """Log scale with at most ~7 labelled decades and minor ticks only over spans up to 4 decades."""
+    from matplotlib.ticker import LogLocator, NullLocator
+
+    for name in ("x", "y") if which == "both" else (which,):
+        axis = getattr(ax, f"{name}axis")
+        getattr(ax, f"set_{name}scale")("log")
+        axis.set_major_locator(LogLocator(base=10.0, numticks=7))
+        axis.set_minor_locator(_SparseMinor())
+    return ax
+
+
+class _SparseMinor:
+    """Minor log ticks (2…9 per decade) when the axis spans at most 4 decades, none beyond."""
+
+    def __new__(cls):
+        from matplotlib.ticker import LogLocator
+
+        class SparseMinor(LogLocator):
+            def tick_values(self, vmin, vmax):
+                if vmin > 0 and vmax > 0 and abs(np.log10(vmax / vmin)) > 4:
+                    return np.array([])
+                return super().tick_values(vmin, vmax)
+
+        return SparseMinor(base=10.0, subs=np.arange(2, 10), numticks=12)
+
+
+def decimate(x, y, max_points=MAX_POINTS, *, log_x=False):
+    """Min/max envelope of ``y(x)`` over ``max_points // 2`` bins of x; NaN gaps are kept.
+
+    Below ``max_points`` points the data come back unchanged.  Each bin keeps
+    its smallest and largest value in their original order, so peaks and the
+    curve's shape survive at figure resolution; a bin holding a NaN (a
+    dropout) is followed by a NaN, so the gap stays visible.  ``log_x`` bins
+    in log10 x (spectra on log axes).
+    """
+    x, y = np.asarray(x, dtype=float), np.asarray(y, dtype=float)
+    if x.size <= max_points:
+        return x, y
+    order = np.argsort(x, kind="stable")
+    x, y = x[order], y[order]
+    with np.errstate(divide="ignore", invalid="ignore"):
+        u = np.log10(x) if log_x else x
+    ok = np.isfinite(u)
+    if not ok.any() or np.nanmax(u[ok]) <= np.nanmin(u[ok]):
+        return x, y
+    x, y, u = x[ok], y[ok], u[ok]
+    nb = max(max_points // 2, 1)
+    bins = np.minimum(((u - u[0]) / (u[-1] - u[0]) * nb).astype(int), nb - 1)
+    starts = np.flatnonzero(np.r_[True, bins[1:] != bins[:-1]])
+    ends = np.r_[starts[1:], bins.size]
+    xo, yo = [], []
+    for s, e in zip(starts, ends):
+        seg = y[s:e]
+        finite = np.isfinite(seg)
+        if finite.any():
+            idx = sorted({s + int(np.nanargmin(seg)), s + int(np.nanargmax(seg))})
+            xo.extend(x[idx])
+            yo.extend(y[idx])
+        if not finite.all():
+            xo.append(x[e - 1])
+            yo.append(np.nan)
+    return np.asarray(xo), np.asarray(yo)
+
+
+def grid(draw, items, *, pairs=False, panel=(5.0, 3.6), colorbar=False, sharex=False, titles=None):
+    """A sheet with one panel per item (one row of two panels per item when ``pairs``).
+
+    ``draw(item, ax)`` draws one item (``ax`` is a pair of Axes when ``pairs``);
+    ``titles(item)`` gives a text added to the first panel's title.  Unused
+    panels are switched off.  Returns the Figure.
+    """
+    items = list(items) or [None]
+    ncols = 2 if pairs else min(len(items), 2)
+    nrows = len(items) if pairs else int(np.ceil(len(items) / ncols))
+    fig, axs = subplots(nrows, ncols, panel=panel, colorbar=colorbar, sharex=sharex)
+    for i, item in enumerate(items):
+        ax = axs[i] if pairs else axs.flat[i]
+        draw(item, ax)
+        if titles is not None and item is not None:
+            first = ax[0] if pairs else ax
+            text = titles(item)
+            if text:
+                first.set_title((first.get_title() + " — " if first.get_title() else "") + text, fontsize="small")
+    if not pairs:
+        for extra in axs.flat[len(items):]:
+            extra.set_axis_off()
+    if sharex:
+        for a in axs[:-1].flat:
+            a.set_xlabel("")
+    return fig
+
+
+def as_figure(out):
+    """The Figure of what a plot function returned (a Figure, an Axes or an array of Axes)."""
+    if hasattr(out, "savefig"):
+        return out
+    if hasattr(out, "figure"):
+        return out.figure
+    return np.ravel(out)[0].figure
