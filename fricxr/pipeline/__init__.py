@@ -16,19 +16,29 @@ Nothing here is physics: the stages only call :mod:`fricxr.dma`,
 
 from __future__ import annotations
 
-from .demo import DEMO_STAGES, DemoRun, run_demo, run_real, run_real_demo
-from .figures import demo_figures, render
-from .output import OutputExistsError, save_figure, write_archive, write_netcdf, write_text
-from .progress import Progress, quiet
-from .report import flag_summary, summary_table
-from .runners import output_stems, run_fit, run_mastercurve, run_roughness, run_simulate
-from .stages import (STUDY_PRESSURE, STUDY_TEMPERATURE, dma_stage, fit_stage, friction_stage, nearest_isotherm,
-                     surface_stage)
+import importlib
 
-__all__ = [
-    "DEMO_STAGES", "DemoRun", "run_demo", "run_real", "run_real_demo", "demo_figures", "render",
-    "OutputExistsError", "save_figure", "write_archive", "write_netcdf", "write_text", "Progress", "quiet",
-    "flag_summary", "summary_table", "output_stems", "run_fit", "run_mastercurve", "run_roughness", "run_simulate",
-    "STUDY_PRESSURE", "STUDY_TEMPERATURE", "dma_stage", "fit_stage", "friction_stage", "nearest_isotherm",
-    "surface_stage",
-]
+#: public name -> submodule that defines it (imported on first use, so ``fricxr.cli`` starts fast)
+_NAMES = {
+    "DEMO_STAGES": "demo", "DemoRun": "demo", "run_demo": "demo", "run_real": "demo", "run_real_demo": "demo",
+    "demo_figures": "figures", "render": "figures",
+    "OutputExistsError": "output", "OutputFolderError": "output", "save_figure": "output",
+    "write_archive": "output", "write_netcdf": "output", "write_text": "output",
+    "Progress": "progress", "quiet": "progress",
+    "flag_summary": "report", "summary_table": "report",
+    "output_stems": "runners", "run_fit": "runners", "run_mastercurve": "runners", "run_roughness": "runners",
+    "run_simulate": "runners",
+    "STUDY_PRESSURE": "stages", "STUDY_TEMPERATURE": "stages", "dma_stage": "stages", "fit_stage": "stages",
+    "friction_stage": "stages", "nearest_isotherm": "stages", "surface_stage": "stages",
+}
+__all__ = sorted(_NAMES)
+
+
+def __getattr__(name):
+    if name in _NAMES:
+        return getattr(importlib.import_module(f".{_NAMES[name]}", __name__), name)
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
+
+
+def __dir__():
+    return sorted(set(globals()) | set(_NAMES))

@@ -18,7 +18,7 @@ from pathlib import Path
 from . import figures as figs, report
 from .output import check_free, write_archive, write_netcdf, write_text
 from .progress import Progress, quiet
-from .stages import STUDY_PRESSURE, STUDY_TEMPERATURE, dma_stage, fit_stage, friction_stage, surface_stage
+from .stages import dma_stage, fit_stage, friction_stage, surface_stage
 
 #: the quick demo (tests, a first look): two compounds, one scan per substrate
 QUICK_FILLERS = (0.0, 80.0)
@@ -75,7 +75,7 @@ def load_stage(run: DemoRun) -> None:
 def dma_demo(run: DemoRun) -> None:
     """Shift factors from S0K, WLF/Arrhenius, master curves, Prony fits, spectra, m, n, E∞/E0."""
     sweeps = run.inputs["sweeps"]
-    out = dma_stage(sweeps[["storage_modulus", "loss_modulus"]], STUDY_TEMPERATURE, horizontal_from={"filler": 0.0})
+    out = dma_stage(sweeps[["storage_modulus", "loss_modulus"]], horizontal_from={"filler": 0.0})   # at 20 °C
     run.add("dma", **out)
     run.figure(figs.dma_figures(sweeps, out))
     run.section(report.dma_section(sweeps, out))
@@ -96,7 +96,7 @@ def friction_demo(run: DemoRun) -> None:
     gen = virtual_lab.generating_parameters().sel(filler=run.inputs["sweeps"]["filler"].values)
     matp = run.get("dma", "material_parameters")
     sim = friction_stage(run.get("dma", "prony"), run.get("surface", "descriptors"), virtual_lab.VELOCITIES,
-                         STUDY_PRESSURE, b=gen["b"], tau0=gen["tau0"], vc=gen["vc"],
+                         virtual_lab.PRESSURE, b=gen["b"], tau0=gen["tau0"], vc=gen["vc"],
                          modulus_ratio=matp["modulus_ratio_tsweep"], n=matp["n"])["simulation"]
     run.add("friction", simulation=sim)
     run.figure(figs.friction_figures(sim))
@@ -111,9 +111,9 @@ def fit_demo(run: DemoRun) -> None:
     matp = run.get("dma", "material_parameters")
     gen = virtual_lab.generating_parameters().sel(filler=fillers)
     end_to_end = fit_stage(measured[["mu"]], run.get("dma", "prony"), run.get("surface", "descriptors"),
-                           STUDY_PRESSURE, modulus_ratio=matp["modulus_ratio_tsweep"], n=matp["n"])["fit"]
+                           virtual_lab.PRESSURE, modulus_ratio=matp["modulus_ratio_tsweep"], n=matp["n"])["fit"]
     oracle = fit_stage(measured[["mu"]], virtual_lab.materials().sel(filler=fillers), virtual_lab.surfaces(),
-                       STUDY_PRESSURE, modulus_ratio=gen["modulus_ratio_tsweep"], n=gen["n"])["fit"]
+                       virtual_lab.PRESSURE, modulus_ratio=gen["modulus_ratio_tsweep"], n=gen["n"])["fit"]
     run.add("fit", end_to_end=end_to_end, generating_inputs=oracle)
     run.figure(figs.fit_figures(end_to_end))
     run.section(report.fit_section(measured, end_to_end, oracle))

@@ -9,8 +9,6 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..datasets import virtual_lab as vl
-
 TITLE = "# fricxr demo: recovered vs generating parameters (SYNTHETIC virtual laboratory)"
 
 
@@ -27,6 +25,7 @@ def _table(header, rows) -> list[str]:
 def dma_section(sweeps, dma_out) -> str:
     """log a_T error, WLF and Arrhenius constants, and m, n, E∞/E0, A_b per compound."""
     from .. import datasets
+    from ..datasets import virtual_lab as vl
 
     t3 = datasets.load("busse2010_materials")
     shifts, wlf = dma_out["shifts"], dma_out["wlf"]

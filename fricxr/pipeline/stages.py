@@ -10,20 +10,33 @@ import numpy as np
 import xarray as xr
 
 from .. import schema
-from ..datasets import virtual_lab
 
-#: Conditions of the reference study (THEORY.md §0.1): nominal pressure [Pa], test temperature [degC].
-STUDY_PRESSURE = virtual_lab.PRESSURE
-STUDY_TEMPERATURE = virtual_lab.REFERENCE_TEMPERATURE
+#: Conditions of the reference study (THEORY.md §0.1), taken from :mod:`fricxr.datasets.virtual_lab` on
+#: first use: ``STUDY_PRESSURE`` nominal pressure [Pa], ``STUDY_TEMPERATURE`` test temperature [degC].
+_STUDY = {"STUDY_PRESSURE": "PRESSURE", "STUDY_TEMPERATURE": "REFERENCE_TEMPERATURE"}
 
 
-def nearest_isotherm(sweeps, target: float = STUDY_TEMPERATURE) -> float:
-    """The measured temperature [degC] closest to ``target``: the default reference temperature."""
+def __getattr__(name):
+    if name in _STUDY:
+        from ..datasets import virtual_lab
+
+        return getattr(virtual_lab, _STUDY[name])
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
+
+
+def _study(name, value):
+    """``value``, or the study's condition ``name`` when it is None."""
+    return __getattr__(name) if value is None else value
+
+
+def nearest_isotherm(sweeps, target: float | None = None) -> float:
+    """The measured temperature [degC] closest to ``target`` (default: the study's 20 °C)."""
+    target = _study("STUDY_TEMPERATURE", target)
     temps = np.asarray(sweeps["temperature"].values, dtype=float)
     return float(temps[np.argmin(np.abs(temps - target))])
 
 
-def dma_stage(sweeps: xr.Dataset, reference_temperature: float = STUDY_TEMPERATURE, *, vertical=True,
+def dma_stage(sweeps: xr.Dataset, reference_temperature: float | None = None, *, vertical=True,
               horizontal_from=None, wlf_range=None, arrhenius_range=None, quantities=None,
               spectrum_window=None) -> dict:
     """DMA sweeps → shifts, WLF/Arrhenius laws, master curves, Prony fit, spectrum, m, n, E∞/E0.
@@ -32,8 +45,8 @@ def dma_stage(sweeps: xr.Dataset, reference_temperature: float = STUDY_TEMPERATU
     ----------
     sweeps : Dataset
         DMA sweep (optionally over ``filler``).
-    reference_temperature : float
-        [degC]; ``None`` takes the isotherm nearest 20 °C.
+    reference_temperature : float, optional
+        [degC]; default the study's 20 °C (:func:`nearest_isotherm` gives the measured one nearest to it).
     horizontal_from : dict, optional
         Selection of the compound whose horizontal shifts serve all compounds
         (the chapter used the unfilled S0K: ``{"filler": 0.0}``); the others
@@ -47,8 +60,7 @@ def dma_stage(sweeps: xr.Dataset, reference_temperature: float = STUDY_TEMPERATU
     """
     from .. import dma
 
-    if reference_temperature is None:
-        reference_temperature = nearest_isotherm(sweeps)
+    reference_temperature = _study("STUDY_TEMPERATURE", reference_temperature)
     shift_kw = {} if quantities is None else {"quantities": tuple(quantities)}
     if horizontal_from:
         base = dma.shift_factors(sweeps.sel(horizontal_from), reference_temperature, refine=False, **shift_kw)
@@ -124,15 +136,21 @@ def surface_stage(profiles: xr.Dataset) -> dict:
             "summits": summit, "descriptors": descriptors}
 
 
-def friction_stage(material, descriptors, velocity, pressure=STUDY_PRESSURE, **parameters) -> dict:
-    """Material + descriptors → DIK simulation over all broadcast dims (``parameters`` go to simulate)."""
+def friction_stage(material, descriptors, velocity, pressure=None, **parameters) -> dict:
+    """Material + descriptors → DIK simulation over all broadcast dims (``parameters`` go to simulate).
+
+    ``pressure`` [Pa] defaults to the study's 12.3 kPa.
+    """
     from ..friction import simulate
 
-    return {"simulation": simulate(material, descriptors, velocity, pressure, **parameters)}
+    return {"simulation": simulate(material, descriptors, velocity, _study("STUDY_PRESSURE", pressure), **parameters)}
 
 
-def fit_stage(measured, material, descriptors, pressure=STUDY_PRESSURE, **options) -> dict:
-    """Measured wet/dry friction → b, τ0, v_c with simulation beside measurement (``options`` go to fit)."""
+def fit_stage(measured, material, descriptors, pressure=None, **options) -> dict:
+    """Measured wet/dry friction → b, τ0, v_c with simulation beside measurement (``options`` go to fit).
+
+    ``pressure`` [Pa] defaults to the study's 12.3 kPa.
+    """
     from ..friction.fitting import fit
 
-    return {"fit": fit(measured, material, descriptors, pressure, **options)}
+    return {"fit": fit(measured, material, descriptors, _study("STUDY_PRESSURE", pressure), **options)}

@@ -144,7 +144,12 @@ def test_outputs_are_never_replaced_silently_and_never_collide(tmp_path, profile
     assert cli.main(args) == 2
     _one_line_error(capsys, "--overwrite")
     assert (tmp_path / "out" / "A_road_descriptors.nc").read_bytes() == before
-    assert cli.main(args + ["--overwrite"]) == 0
+    for suffix in runners.ROUGHNESS_OUTPUTS:                                   # A alone is named road_*
+        (tmp_path / "out" / f"road{suffix}").write_bytes(b"stale")
+    alone = args[:2] + args[3:]
+    assert cli.main(alone) == 2
+    assert cli.main(alone + ["--overwrite"]) == 0
+    assert float(fricxr.open_dataset(tmp_path / "out" / "road_descriptors.nc")["sigma_hd"]) == rms["A"]
 
 
 def test_output_stems_are_distinct(tmp_path):

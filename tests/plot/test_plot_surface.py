@@ -14,7 +14,7 @@ from fricxr.plot import surface as P  # noqa: E402
 
 @pytest.fixture(scope="module")
 def data():
-    p = S.level(S.synthetic_profile(2.37, 2.14, 310e-6, 2490e-6, 93e-6, 2**16, 4e-6, seed=0))
+    p = S.level(S.synthetic_profile(2.37, 2.14, 310e-6, 2490e-6, 93e-6, 2**14, 4e-6, seed=0))
     z = p["height"].values.copy()
     z[np.random.default_rng(0).random(z.size) < 0.03] = np.nan
     p = p.copy(data={"height": z})
