@@ -67,10 +67,17 @@ def _replacing(path, overwrite: bool):
     tmp = Path(tmp)
     try:
         yield tmp
+        os.chmod(tmp, 0o666 & ~_umask())          # mkstemp makes 0600; give the usual permissions
         os.replace(tmp, path)
     finally:
         if tmp.exists():
             tmp.unlink()
+
+
+def _umask() -> int:
+    mask = os.umask(0)
+    os.umask(mask)
+    return mask
 
 
 def write_netcdf(ds, path, *, overwrite: bool = False) -> Path:
@@ -103,7 +110,10 @@ def save_figure(fig, path, *, overwrite: bool = False, dpi: int = 110) -> Path:
 
     try:
         with _replacing(path, overwrite) as tmp:
-            fig.savefig(tmp, dpi=dpi, format=Path(path).suffix.lstrip(".") or "png")
+            fmt = Path(path).suffix.lstrip(".").lower() or "png"
+            # zlib level 1: a third of the encoding time of the default, files ~20 % larger
+            extra = {"pil_kwargs": {"compress_level": 1}} if fmt == "png" else {}
+            fig.savefig(tmp, dpi=dpi, format=fmt, **extra)
     finally:
         plt.close(fig)
     return Path(path)

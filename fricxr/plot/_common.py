@@ -83,31 +83,50 @@ def colorbar(fig, mappable, label, *, ax=None):
     return fig.colorbar(mappable, ax=ax, label=label)
 
 
+_SUPERSCRIPT = str.maketrans("-0123456789", "\u207b\u2070\u00b9\u00b2\u00b3\u2074\u2075\u2076\u2077\u2078\u2079")
+
+
+def _power_of_ten(value, pos=None):
+    """Tick label ``10⁻³`` in plain text (no mathtext parse per label); other values as ``%g``."""
+    if value <= 0 or not np.isfinite(value):
+        return ""
+    exponent = np.log10(value)
+    if abs(exponent - round(exponent)) < 1e-9:
+        return "10" + str(int(round(exponent))).translate(_SUPERSCRIPT)
+    return f"{value:g}"
+
+
 def log_axis(ax, which="both"):
-    """Log scale with at most ~7 labelled decades and minor ticks only over spans up to 4 decades."""
-    from matplotlib.ticker import LogLocator, NullLocator
+    """Log scale with at most ~7 labelled decades (plain-text labels) and sparse, unlabelled minor ticks.
+
+    Minor ticks (at 2 and 5 × 10^k) are drawn only where the axis spans at most
+    three decades; each tick costs matplotlib a few artists to build and lay out.
+    """
+    from matplotlib.ticker import FuncFormatter, LogLocator, NullFormatter
 
     for name in ("x", "y") if which == "both" else (which,):
         axis = getattr(ax, f"{name}axis")
         getattr(ax, f"set_{name}scale")("log")
         axis.set_major_locator(LogLocator(base=10.0, numticks=7))
+        axis.set_major_formatter(FuncFormatter(_power_of_ten))
         axis.set_minor_locator(_SparseMinor())
+        axis.set_minor_formatter(NullFormatter())
     return ax
 
 
 class _SparseMinor:
-    """Minor log ticks (2…9 per decade) when the axis spans at most 4 decades, none beyond."""
+    """Minor log ticks at 2 and 5 per decade when the axis spans at most 3 decades, none beyond."""
 
     def __new__(cls):
         from matplotlib.ticker import LogLocator
 
         class SparseMinor(LogLocator):
             def tick_values(self, vmin, vmax):
-                if vmin > 0 and vmax > 0 and abs(np.log10(vmax / vmin)) > 4:
+                if not (vmin > 0 and vmax > 0) or abs(np.log10(vmax / vmin)) > 3:
                     return np.array([])
                 return super().tick_values(vmin, vmax)
 
-        return SparseMinor(base=10.0, subs=np.arange(2, 10), numticks=12)
+        return SparseMinor(base=10.0, subs=(2.0, 5.0), numticks=12)
 
 
 def decimate(x, y, max_points=MAX_POINTS, *, log_x=False):
