@@ -9,8 +9,13 @@ one line ``fricxr: error: …`` and exit code 2, never a traceback; an
 unexpected failure shows its traceback only with ``--debug``.
 
 Adding a subcommand: a function ``_add_<name>(sub)`` that builds its parser
-and sets ``func`` (``p.set_defaults(func=...)``, called with the parsed
-arguments), plus its name in :data:`COMMANDS`.
+(``_add_out`` gives ``--out``, ``--overwrite``, ``--debug``;
+``_add_reader_options`` the reader options) and sets ``func``
+(``p.set_defaults(func=run)``, called with the parsed arguments), plus its
+name in :data:`COMMANDS`.  The work goes into a runner in
+:mod:`fricxr.pipeline.runners` (check the outputs first with ``check_free``,
+read with ``call_reader`` / ``open_material`` / ``open_spectrum``, write with
+``write_netcdf`` and ``figures.render``).
 """
 
 from __future__ import annotations

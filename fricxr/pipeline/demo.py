@@ -7,6 +7,20 @@ with :meth:`DemoRun.figure` and its summary section with
 stage is one function plus one line in that list.  The runner writes every
 product (one netCDF per product and a combined archive), the summary and the
 figures.
+
+A further stage, e.g. Persson's theory beside the DIK fit, is::
+
+    def persson_demo(run):
+        """μ of Persson's theory beside the DIK μ_hys (fitted b) and the wet measurements."""
+        fitted = run.get("fit", "end_to_end")                  # products of earlier stages
+        spectra = run.get("surface", "psd")
+        result = ...                                           # the Persson model on run.get("dma", "prony")
+        run.add("persson", friction=result)                    # -> netcdf/persson_friction.nc, archive group
+        run.figure([("persson_friction.png", lambda: plot_function(result, fitted, run.inputs["measured"]))])
+        run.section(markdown_table)                            # -> summary.md
+
+plus one line ``("Persson: ...", persson_demo),`` in :data:`DEMO_STAGES` after
+the fit line.  ``run.quick`` says whether the quick subset is running.
 """
 
 from __future__ import annotations

@@ -141,6 +141,29 @@ def open_shifts(path, **read_options):
     return call_reader(read_shift_table, path, **read_options)
 
 
+def open_spectrum(path, **read_options):
+    """A surface's PSD: a fricxr netCDF file holding ``psd`` (from :func:`fricxr.surface.psd`), or a
+    profile (netCDF or any file :func:`fricxr.io.read_profile` reads) levelled and transformed here.
+
+    For commands whose theory works on the spectrum (Persson's) rather than the bifractal descriptors.
+    """
+    from .. import surface
+
+    if Path(path).suffix.lower() in (".nc", ".nc4", ".netcdf"):
+        ds = open_product(path, "surface")
+        if "psd" in ds:
+            return ds
+        if "height" not in ds:
+            raise ReadError(f"{str(path)!r} holds neither a PSD ('psd') nor a profile ('height'); give the output of "
+                            "'fricxr roughness' (*_roughness.nc, group psd) or a profile.")
+        profile = ds
+    else:
+        from ..io import read_profile
+
+        profile = call_reader(read_profile, path, **read_options)
+    return surface.psd(surface.level(profile[["height"]]))
+
+
 SIMULATE_OUTPUTS = ("simulation.nc", "friction_mu.png", "friction_contact.png")
 
 

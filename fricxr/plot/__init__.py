@@ -1,5 +1,10 @@
 """Plots of every stage; each function takes labelled fricxr data and returns matplotlib Axes or a Figure.
 
+Every function takes ``ax=`` (an Axes, or the array of Axes it would create)
+and returns what it drew on; without ``ax`` it makes a new Figure in a fixed
+layout (:mod:`fricxr.plot._common`: no constrained/tight layout, light log
+ticks, long curves reduced to a min/max envelope at figure resolution).
+
 * :mod:`fricxr.plot.dma` — isotherms before/after shifting, shift factors with WLF/Arrhenius,
   vertical shifts, master curves, relaxation spectrum.
 * :mod:`fricxr.plot.surface` — profile, height/summit distributions, HDC with the bifractal fit, PSD.

@@ -256,3 +256,15 @@ def test_real_demo_path(tmp_path):
     assert cli.main(["demo", "--real", "--quiet", "--out", str(tmp_path)]) == 0
     assert (tmp_path / "fricxr-demo-real.nc").is_file()
     assert {"ares_master_curves.png", "captif_surface.png"} <= {p.name for p in (tmp_path / "figures").iterdir()}
+
+
+def test_a_spectrum_comes_from_a_profile_file_or_a_psd_archive(profile_file, tmp_path):
+    psd = runners.open_spectrum(profile_file, x_unit="mm", height_unit="um")
+    x_mm, z_um = np.loadtxt(profile_file).T
+    expected = fricxr.surface.psd(fricxr.surface.level(fricxr.schema.profile(z_um * 1e-6, x=x_mm * 1e-3)))
+    np.testing.assert_allclose(psd["psd"].values, expected["psd"].values, rtol=1e-9)
+    fricxr.io.to_netcdf(expected, tmp_path / "psd.nc")
+    np.testing.assert_array_equal(runners.open_spectrum(tmp_path / "psd.nc")["psd"].values, expected["psd"].values)
+    fricxr.io.to_netcdf(xr.Dataset({"mu": ("v", [1.0])}), tmp_path / "other.nc")
+    with pytest.raises(fricxr.ReadError, match="neither a PSD"):
+        runners.open_spectrum(tmp_path / "other.nc")
