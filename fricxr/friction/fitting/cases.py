@@ -11,7 +11,6 @@ from __future__ import annotations
 import dataclasses
 
 import numpy as np
-import xarray as xr
 
 from .bands import PARAMETERS
 from .dry import fit_adhesion
@@ -81,7 +80,16 @@ def range_for(velocity_range, cond):
 
 
 def fit_case(case: Case, opts: FitOptions):
-    """Fit one case; returns (Dataset over condition/series/velocity, list of (flag, message) issues)."""
+    """Fit one case.
+
+    Returns
+    -------
+    (dict, list)
+        The case's result in Dataset layout, ``{name: (dims, values)}`` over
+        (condition, series, velocity), parameter and b_grid dims (stacked
+        into one Dataset by :func:`fricxr.friction.fitting.labelled.stack_cases`),
+        and the (flag, message) issues to warn about.
+    """
     fits = _fit_stages(case, opts)
     _flag_b_below_one(fits, opts)
     params, cov = _parameters(fits, opts)
@@ -221,7 +229,9 @@ def _to_dataset(case, opts, fits, params, cov):
     data.update({"mu_simulated": (curve, sim), "mu_hys": (curve, mu_hys), "mu_adh": (curve, mu_adh),
                  "residual": (curve, case.mu - sim), "fit_mask": (curve, mask),
                  "contact_area_ratio": (curve, np.asarray(case.ac, float)),
-                 "pressure_value": (curve[:2], case.pressure[..., 0])})
+                 "pressure_value": (curve[:2], case.pressure[..., 0]),
+                 "modulus_ratio": ((), case.modulus_ratio), "n": ((), case.n)})
+    data["fit_flag"] = (("condition",), ints["fit_flag"].astype(np.int32))
     prof = getattr(fits.get("dry"), "profile", None)
     if opts.method == "dry profile":
         from .profile import b_grid
@@ -230,7 +240,7 @@ def _to_dataset(case, opts, fits, params, cov):
         data["b_profile_chisqr"] = (("b_grid",), prof.chisqr if prof is not None else np.full(grid.size, np.nan))
         data["b_profile_lower"] = ((), prof.lower if prof is not None else np.nan)
         data["b_profile_upper"] = ((), prof.upper if prof is not None else np.nan)
-    return xr.Dataset(data), issues
+    return data, issues
 
 
 def _condition_mask(kf: KernelFit, cond, fits, shape, nv):

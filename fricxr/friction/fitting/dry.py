@@ -181,7 +181,6 @@ def fit_adhesion(velocity, mu, mu1, ac, *, b, modulus_ratio, n, pressure, residu
     params = lmfit.Parameters()
     params.add("tau0", value=tau_start, min=0.0)
     params.add("log10_vc", value=float(np.clip(lv_start, llo, lhi)), min=llo, max=lhi)
-    params.add("vc", expr="10**log10_vc")
     out = finish(names, minimize(resid, params), mask, v, residual)
     if b_stderr is not None and np.isfinite(b_stderr) and b_stderr > 0 and np.all(np.isfinite(out.covariance)):
         propagate_b(out, DryPoints(vm, ym, x, a, wm, pm, modulus_ratio, n), b, b_stderr, residual)

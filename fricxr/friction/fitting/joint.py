@@ -67,7 +67,6 @@ def fit_joint(velocity, mu_wet, mu_dry, mu1, ac, *, modulus_ratio, n, pressure, 
     params.add("b", value=wet.values["b"], min=0.0)
     params.add("tau0", value=dry.values["tau0"], min=0.0)
     params.add("log10_vc", value=dry.values["log10_vc"], min=llo, max=lhi)
-    params.add("vc", expr="10**log10_vc")
     out = finish(names, minimize(resid, params), np.concatenate([mw, md]), np.concatenate([v, v]), residual)
     check_bounds(out, "log10_vc", llo, lhi, rel=1e-4)
     if not out.flag & FATAL_FLAGS:

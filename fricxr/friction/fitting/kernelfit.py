@@ -187,6 +187,9 @@ def finish(names, result, mask, v, residual):
     if "log10_vc" in names:
         out.values["vc"] = 10.0 ** values["log10_vc"]
         out.stderr["vc"] = out.values["vc"] * LN10 * stderr["log10_vc"]
+        # vc = 10**log10_vc as a derived parameter (added after the fit: no expression evaluated per iteration)
+        p.add("vc", value=out.values["vc"], vary=False)
+        p["vc"].stderr = out.stderr["vc"] if np.isfinite(out.stderr["vc"]) else None
     if not result.success:
         out.note(FLAG_NOT_CONVERGED, f"lmfit did not converge ({result.message}); check the start values and the fit range.")
     if not np.all(np.isfinite([stderr[k] for k in names])):

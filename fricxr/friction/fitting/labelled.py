@@ -279,7 +279,7 @@ def _fit_all(inputs, ds, opts, conds):
         part, found = fit_case(case, opts)
         parts.append(part)
         issues += found
-    out = xr.concat(parts, dim="case", coords="minimal", compat="override", join="override")
+    out = stack_cases(parts)
     if shared:
         out = _unseries(out, shared, inputs)
     else:
@@ -289,6 +289,11 @@ def _fit_all(inputs, ds, opts, conds):
     else:
         out = out.isel(case=0, drop=True)
     return out, issues
+
+
+def stack_cases(parts):
+    """One Dataset of the per-case results (``{name: (dims, values)}`` of one layout) along a new ``case`` dim."""
+    return xr.Dataset({k: (("case",) + dims, np.stack([p[k][1] for p in parts])) for k, (dims, _) in parts[0].items()})
 
 
 def _unseries(out, shared, inputs):
@@ -319,19 +324,17 @@ def _annotate(out, ds, inputs, opts, dma, basis_attrs, joint):
     new = {}
     for k, src in (("mu_hys", "mu1"), ("contact_area_ratio", "ac")):  # condition dim only where the basis has one
         if not _varies(inputs, src, "condition"):
-            new[k] = out[k].isel(condition=0, drop=True)
+            new[k] = out.variables[k][{"condition": 0}]
     if "pressure" not in shared:
-        p = out["pressure_value"]
-        new["pressure"] = p if _varies(inputs, "p", "condition") else p.isel(condition=0, drop=True)
-    new["tau0_vc_correlation"] = out["correlation"].sel(parameter="tau0", parameter_2="log10_vc", drop=True)
-    for k in ("modulus_ratio", "n"):
-        new[k] = dma[k].broadcast_like(out["b"]) if set(dma[k].dims) <= set(out["b"].dims) else dma[k]
-        new[k].attrs = {}
-    new["mu"] = ds["mu"].transpose(*[d for d in out["mu_simulated"].dims if d in ds["mu"].dims])
-    new["lmfit_params"] = out["lmfit_params"].astype(str)
-    new["fit_message"] = out["fit_message"].astype(str)
+        p = out.variables["pressure_value"]
+        new["pressure"] = p if _varies(inputs, "p", "condition") else p[{"condition": 0}]
+    new["tau0_vc_correlation"] = out.variables["correlation"][{"parameter": 1, "parameter_2": 2}]
+    mu = ds["mu"].transpose(*[d for d in out["mu_simulated"].dims if d in ds["mu"].dims])
+    new["mu"] = mu.variable
+    for k in ("lmfit_params", "fit_message"):
+        new[k] = out.variables[k].astype(str)
     out = out.drop_vars(["pressure_value"] + [k for k in new if k in out.data_vars]).assign(new)
-    out = FIT_FLAGS.attach(out, out["fit_flag"].astype(np.int32), booleans=False)
+    out.variables["fit_flag"].attrs = FIT_FLAGS.cf_attrs()
     _variable_attrs(out)
     out.attrs.update({
         "residual": opts.residual, "joint": int(bool(joint)), "vc_bounds": [float(x) for x in opts.vc_bounds],

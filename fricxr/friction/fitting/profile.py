@@ -226,7 +226,6 @@ def fit_dry(velocity, mu, mu1, ac, *, modulus_ratio, n, pressure, residual="log"
     params.add("b", value=start[0], min=float(b_range[0]), max=float(b_range[1]))
     params.add("tau0", value=start[1], min=0.0)
     params.add("log10_vc", value=float(np.clip(start[2], llo, lhi)), min=llo, max=lhi)
-    params.add("vc", expr="10**log10_vc")
     out = finish(names, minimize(resid, params), mask, v, residual)
     check_bounds(out, "log10_vc", llo, lhi, rel=1e-4)
     chi_min = np.nanmin([out.chisqr, np.nanmin(prof.chisqr)])
