@@ -80,7 +80,8 @@ def plausible_files(draw):
                                      "name: A\nunit: mm\nx,h"]))
         if head == "":
             kwargs = {"x_unit": "mm", "height_unit": "um"}
-        xs = np.cumsum(draw(st.lists(st.sampled_from([0.1, 0.1, 0.1, 0.0, -0.05]), min_size=n, max_size=n)))
+        n = draw(st.integers(12, 60))  # at least 16 points are needed: a few short files stay
+        xs = np.cumsum(draw(st.lists(st.sampled_from([0.1] * 30 + [0.0, -0.05]), min_size=n, max_size=n)))
         rows = [f"{x:.3f}{sep}{draw(st.one_of(num, st.just('NaN')))}" for x in xs]
     elif kind in ("read_dma", "read_master_curve"):
         temps = draw(st.lists(st.sampled_from([-20, 0, 20, 40]), min_size=1, max_size=3, unique=True))

@@ -234,3 +234,16 @@ def test_unreadable_file_is_a_read_error(reader, name, tmp_path, monkeypatch):
         reader(p)
     with pytest.raises(ReadError, match="no such directory"):
         reader(tmp_path / "missing_dir" / name)
+
+
+def test_master_curve_headerless_three_columns(tmp_path):
+    f = np.logspace(-1, 3, 9)
+    p = tmp_path / "mc.dat"
+    p.write_text("".join(f"{a:.6e}\t{2 + np.log10(a):.6f}\t{0.5:.6f}\n" for a in f))
+    with pytest.raises(ReadError, match="columns="):
+        read_master_curve(p, reference_temperature=20.0)
+    mc = read_master_curve(p, columns=["frequency", "G'", "G''"], units={"frequency": "rad/s", "modulus": "MPa"},
+                           reference_temperature=20.0)
+    np.testing.assert_allclose(mc.frequency.values, f / (2 * np.pi), rtol=1e-6)
+    np.testing.assert_allclose(mc.storage_modulus.values, (2 + np.log10(f)) * 1e6, rtol=1e-6)
+    assert mc.attrs["deformation"] == "shear" and mc.storage_modulus.attrs["units"] == "Pa"
