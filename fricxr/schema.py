@@ -142,6 +142,20 @@ VARIABLES: dict[str, tuple[str, str]] = {
     # --- surface additions (levelling, HDC, summits, roughness fits)
     # --- psd and persson additions (power spectra, Persson's theory)
     "mu_visc": ("1", "viscoelastic (hysteresis) friction coefficient of Persson's theory"),
+    "mu_visc_q": ("1", "Persson's mu_visc from the wavenumbers up to q"),
+    "contact_area_ratio_q": ("1", "P(q): contact area ratio at magnification q (Persson)"),
+    "persson_G": ("1", "G(q) of Persson's contact theory"),
+    "rms_slope": ("1", "root-mean-square slope"),
+    "count": ("1", "number of periodogram values averaged in a wavenumber bin"),
+    "roll_off_wavenumber": ("1/m", "roll-off wavenumber q0 of a bifractal PSD"),
+    "crossover_wavenumber": ("1/m", "cross-over wavenumber q2 of a bifractal PSD"),
+    "hurst1": ("1", "Hurst exponent of the mesoscopic range (3 - D1)"),
+    "hurst2": ("1", "Hurst exponent of the microscopic range (3 - D2)"),
+    "mu_dik": ("1", "DIK hysteresis friction coefficient mu_hys"),
+    "mu_persson": ("1", "Persson viscoelastic friction coefficient mu_visc"),
+    "mu_ratio": ("1", "mu_hys (DIK) over mu_visc (Persson)"),
+    "contact_area_dik": ("1", "DIK real contact area ratio A_c/A_0"),
+    "contact_area_persson": ("1", "Persson contact area ratio P(q1)"),
     # --- io additions (readers and archives)
     # --- friction model additions (simulate)
     # --- fit additions (friction fits)

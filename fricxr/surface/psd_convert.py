@@ -34,6 +34,7 @@ friction, are the same.
 from __future__ import annotations
 
 import math
+import warnings
 
 import numpy as np
 import scipy.interpolate
@@ -328,7 +329,6 @@ def psd_2d(psd_1d, *, method: str = "abel", hurst=None) -> xr.Dataset:
         info = {"hurst": "local log-log slope" if hurst is None else "given"}
     neg = np.asarray(out.values) < 0
     if np.any(neg):
-        import warnings
         warnings.warn(f"psd_2d: {int(neg.sum())} negative values of the Abel inversion (a noisy PSD); they are set "
                       "to 0 — bin the profile PSD first (fricxr.surface.psd(profile, bins=10)).",
                       DataQualityWarning, stacklevel=2)

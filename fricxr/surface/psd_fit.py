@@ -3,8 +3,9 @@
 Two routes, both returning the descriptors in the form of
 :func:`fricxr.surface.fit_bifractal` (D1, D2, xi_perp, xi_par, lambda2 with
 ``_stderr``, ``correlation``), plus the spectral view of the result: the
-Hurst exponents ``hurst1``/``hurst2`` (H = 3 − D), the roll-off ``q0`` and the
-cross-over ``q2`` of :func:`fricxr.surface.bifractal_psd` [1/m].
+Hurst exponents ``hurst1``/``hurst2`` (H = 3 − D), the roll-off
+``roll_off_wavenumber`` q0 and the cross-over ``crossover_wavenumber`` q2 of
+:func:`fricxr.surface.bifractal_psd` [1/m].
 
 * ``method="hdc"`` (default): the PSD is turned into the HDC it implies
   (exactly: C_z(λ) = 2 ∫ (1 − cos qλ) C⁺ dq for a profile PSD, 4π ∫ q C (1 − J0(qλ)) dq
@@ -141,8 +142,9 @@ def _one(q, c, dimension, model, method, roll_off):
     ds["hurst1"] = xr.DataArray(3.0 - v["D1"], attrs={"units": "1", "long_name": "Hurst exponent of the mesoscopic range"})
     if model == "bifractal":
         ds["hurst2"] = xr.DataArray(3.0 - v["D2"], attrs={"units": "1", "long_name": "Hurst exponent of the microscopic range"})
-        ds["q2"] = xr.DataArray(float(q2), attrs={"units": "1/m", "long_name": "cross-over wavenumber"})
-    ds["q0"] = xr.DataArray(float(q0), attrs={"units": "1/m", "long_name": f"roll-off wavenumber ({roll_off})"})
+        ds["crossover_wavenumber"] = xr.DataArray(float(q2), attrs={"units": "1/m", "long_name": "cross-over wavenumber q2"})
+    ds["roll_off_wavenumber"] = xr.DataArray(float(q0), attrs={"units": "1/m",
+                                                               "long_name": f"roll-off wavenumber q0 ({roll_off})"})
     return ds
 
 
@@ -170,7 +172,7 @@ def fit_psd(psd, *, model: str = "bifractal", method: str = "hdc", roll_off: str
     xarray.Dataset
         As :func:`fit_bifractal`: ``D1``, ``D2``, ``xi_perp``, ``xi_par``,
         ``lambda2`` with ``_stderr`` and ``correlation``; plus ``hurst1``,
-        ``hurst2``, ``q0``, ``q2``.  Feed it to :func:`fricxr.friction.simulate`
+        ``hurst2``, ``roll_off_wavenumber``, ``crossover_wavenumber`` [1/m].  Feed it to :func:`fricxr.friction.simulate`
         together with a summit parameter ``s``.
 
     Examples

@@ -10,7 +10,6 @@ import pytest
 import xarray as xr
 
 import fricxr
-from fricxr import schema
 from fricxr.errors import DataQualityWarning, ExtrapolationWarning, FricxrTypeError, ModelError, SchemaError
 from fricxr.friction import persson
 from fricxr.friction.persson_reference import persson_point
