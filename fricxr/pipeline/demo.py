@@ -11,7 +11,7 @@ figures.
 A further stage, e.g. Persson's theory beside the DIK fit, is::
 
     def persson_demo(run):
-        """μ of Persson's theory beside the DIK μ_hys (fitted b) and the wet measurements."""
+        # μ of Persson's theory beside the DIK μ_hys (fitted b) and the wet measurements
         fitted = run.get("fit", "end_to_end")                  # products of earlier stages
         spectra = run.get("surface", "psd")
         result = ...                                           # the Persson model on run.get("dma", "prony")
