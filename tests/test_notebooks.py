@@ -21,8 +21,9 @@ NOTEBOOKS = sorted((Path(__file__).resolve().parents[1] / "notebooks").glob("*.i
 GRANITE = {"D1": 2.37, "D2": 2.14, "xi_perp": 310e-6, "xi_par": 2490e-6, "lambda2": 93e-6}  # Table 1
 
 
-def test_there_are_four_notebooks():
-    assert [p.stem[:2] for p in NOTEBOOKS] == ["01", "02", "03", "04"], [p.name for p in NOTEBOOKS]
+def test_notebooks_are_numbered_without_gaps():
+    numbers = [p.stem[:2] for p in NOTEBOOKS]
+    assert len(numbers) >= 5 and numbers == [f"{i:02d}" for i in range(1, len(numbers) + 1)], [p.name for p in NOTEBOOKS]
 
 
 @pytest.mark.parametrize("path", NOTEBOOKS, ids=[p.stem for p in NOTEBOOKS])

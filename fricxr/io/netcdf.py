@@ -460,6 +460,8 @@ def to_netcdf(obj, path, *, overwrite: bool = False, **kwargs):
 
     Examples
     --------
+    >>> import pathlib, tempfile
+    >>> tmp = pathlib.Path(tempfile.mkdtemp())
     >>> import xarray as xr, fricxr.io as fio
     >>> ds = xr.Dataset({"mu": ("velocity", [0.8, 1.1])}, attrs={"wet": False})
     >>> p = fio.to_netcdf(ds, tmp / "mu.nc")
@@ -541,6 +543,8 @@ def open_dataset(path, *, group: str | None = None, chunks=None, **kwargs) -> xr
 
     Examples
     --------
+    >>> import pathlib, tempfile
+    >>> tmp = pathlib.Path(tempfile.mkdtemp())
     >>> import xarray as xr, fricxr.io as fio
     >>> ds = xr.Dataset({"height": ("x", [1.0, 2.0])}, attrs={"levelled": True, "meta": {1: "a"}})
     >>> p = fio.to_netcdf(ds, tmp / "h.nc")
@@ -583,6 +587,8 @@ def open_datatree(path, **kwargs) -> xr.DataTree:
 
     Examples
     --------
+    >>> import pathlib, tempfile
+    >>> tmp = pathlib.Path(tempfile.mkdtemp())
     >>> import xarray as xr, fricxr.io as fio
     >>> dma = xr.Dataset({"log_aT": ("temperature", [1.0, 0.0])}, coords={"temperature": [0.0, 20.0]})
     >>> p = fio.to_netcdf({"dma": {"shifts": dma}}, tmp / "tree.nc")

@@ -89,6 +89,8 @@ def read_profile(path, format: str | None = None, *, x_unit: str | None = None, 
 
     Examples
     --------
+    >>> import pathlib, tempfile
+    >>> tmp = pathlib.Path(tempfile.mkdtemp())
     >>> import fricxr.io as fio
     >>> _ = (tmp / "road.txt").write_text("name: road A\\nunit: mm\\n# x  height\\n"
     ...                                     + "".join(f"{i * 0.1:.1f} {i % 3 * 0.01:.2f}\\n" for i in range(40)))
