@@ -28,6 +28,11 @@ def test_the_four_tutorials_exist():
     assert [p.stem[:2] for p in NOTEBOOKS if p.stem[:2] in TUTORIALS] == list(TUTORIALS), [p.name for p in NOTEBOOKS]
 
 
+def test_notebooks_are_numbered_without_gaps():
+    numbers = [p.stem[:2] for p in NOTEBOOKS]
+    assert len(numbers) >= 5 and numbers == [f"{i:02d}" for i in range(1, len(numbers) + 1)], [p.name for p in NOTEBOOKS]
+
+
 @pytest.mark.parametrize("path", NOTEBOOKS, ids=[p.stem for p in NOTEBOOKS])
 def test_outputs_are_stripped(path):
     nb = nbformat.read(path, as_version=4)

@@ -1,8 +1,10 @@
-"""Height-difference correlation C_z(λ), MODEL.md §2.3, Eq. (2).
+"""Height-difference correlation C_z(λ), THEORY.md §2.3, Eq. (2).
 
 Kernel: exact direct summation ``Σ (z_{i+k} - z_i)²`` over the valid pairs of
-every line, compiled with numba (parallel over blocks of points, eight
-independent accumulators per block, no fast-math: IEEE arithmetic as written).
+every line, compiled with numba (parallel over blocks of points; only
+reassociation of each block's sum is allowed, so it vectorises; every
+difference and square is IEEE as written).  Dropouts are NaN: the masked
+kernel skips a pair by a select on ``d == d`` and counts pairs as integers.
 The FFT route ``2[R(0) - R(k)]`` is available as ``method="fft"`` for the
 all-lags mode of long profiles, but it cancels digits at small lags (about
 3e-4 relative at 2^22 points) and is never the default.
@@ -66,15 +68,22 @@ def _interleaved(nb: int) -> np.ndarray:
     return order
 
 
-@numba.njit(cache=True, parallel=True)
+# Reassociation only: the compiler may split each block's sum over several vector
+# accumulators (exact IEEE products and differences, positive terms, so the
+# relative error stays below ~(block / accumulators) * 2^-53); no 'nnan', so the
+# NaN test of the masked kernel is kept.  Blocks are summed in a fixed order,
+# hence the result does not depend on the number of threads.
+_FASTMATH = {"reassoc"}
+
+
+@numba.njit(cache=True, parallel=True, fastmath=_FASTMATH)
 def _sums_dense(z, lags, block, order):  # pragma: no cover - compiled
     n = z.size
     nb = (n + block - 1) // block
     K = lags.size
     part = np.zeros((nb, K))
     for t in prange(nb):
-        b = order[t]
-        i0 = b * block
+        i0 = order[t] * block
         i1 = min(i0 + block, n)
         for j in range(K):
             k = lags[j]
@@ -83,54 +92,25 @@ def _sums_dense(z, lags, block, order):  # pragma: no cover - compiled
                 break
             a = z[i0:stop]
             c = z[i0 + k:stop + k]
-            m = stop - i0
-            s0 = 0.0
-            s1 = 0.0
-            s2 = 0.0
-            s3 = 0.0
-            s4 = 0.0
-            s5 = 0.0
-            s6 = 0.0
-            s7 = 0.0
-            i = 0
-            while i + 8 <= m:
-                d0 = c[i] - a[i]
-                d1 = c[i + 1] - a[i + 1]
-                d2 = c[i + 2] - a[i + 2]
-                d3 = c[i + 3] - a[i + 3]
-                d4 = c[i + 4] - a[i + 4]
-                d5 = c[i + 5] - a[i + 5]
-                d6 = c[i + 6] - a[i + 6]
-                d7 = c[i + 7] - a[i + 7]
-                s0 += d0 * d0
-                s1 += d1 * d1
-                s2 += d2 * d2
-                s3 += d3 * d3
-                s4 += d4 * d4
-                s5 += d5 * d5
-                s6 += d6 * d6
-                s7 += d7 * d7
-                i += 8
-            while i < m:
-                d0 = c[i] - a[i]
-                s0 += d0 * d0
-                i += 1
-            part[t, j] = ((s0 + s1) + (s2 + s3)) + ((s4 + s5) + (s6 + s7))
+            s = 0.0
+            for i in range(stop - i0):
+                d = c[i] - a[i]
+                s += d * d
+            part[t, j] = s
     return part
 
 
-@numba.njit(cache=True, parallel=True)
-def _sums_masked(z, w, lags, block, order):  # pragma: no cover - compiled
-    # z has zeros at dropouts, w is 1.0 at valid and 0.0 at missing points:
-    # a pair contributes w_i w_{i+k} (z_{i+k} - z_i)^2 and counts w_i w_{i+k}.
+@numba.njit(cache=True, parallel=True, fastmath=_FASTMATH)
+def _sums_masked(z, lags, block, order):  # pragma: no cover - compiled
+    # z holds NaN at dropouts: a pair counts when its difference is not NaN;
+    # the select and the integer count vectorise (no branch in the loop).
     n = z.size
     nb = (n + block - 1) // block
     K = lags.size
     part = np.zeros((nb, K))
-    cnt = np.zeros((nb, K))
+    cnt = np.zeros((nb, K), np.int64)
     for t in prange(nb):
-        b = order[t]
-        i0 = b * block
+        i0 = order[t] * block
         i1 = min(i0 + block, n)
         for j in range(K):
             k = lags[j]
@@ -139,44 +119,15 @@ def _sums_masked(z, w, lags, block, order):  # pragma: no cover - compiled
                 break
             a = z[i0:stop]
             c = z[i0 + k:stop + k]
-            wa = w[i0:stop]
-            wc = w[i0 + k:stop + k]
-            m = stop - i0
-            s0 = 0.0
-            s1 = 0.0
-            s2 = 0.0
-            s3 = 0.0
-            n0 = 0.0
-            n1 = 0.0
-            n2 = 0.0
-            n3 = 0.0
-            i = 0
-            while i + 4 <= m:
-                w0 = wa[i] * wc[i]
-                w1 = wa[i + 1] * wc[i + 1]
-                w2 = wa[i + 2] * wc[i + 2]
-                w3 = wa[i + 3] * wc[i + 3]
-                d0 = c[i] - a[i]
-                d1 = c[i + 1] - a[i + 1]
-                d2 = c[i + 2] - a[i + 2]
-                d3 = c[i + 3] - a[i + 3]
-                s0 += w0 * (d0 * d0)
-                s1 += w1 * (d1 * d1)
-                s2 += w2 * (d2 * d2)
-                s3 += w3 * (d3 * d3)
-                n0 += w0
-                n1 += w1
-                n2 += w2
-                n3 += w3
-                i += 4
-            while i < m:
-                w0 = wa[i] * wc[i]
-                d0 = c[i] - a[i]
-                s0 += w0 * (d0 * d0)
-                n0 += w0
-                i += 1
-            part[t, j] = (s0 + s1) + (s2 + s3)
-            cnt[t, j] = (n0 + n1) + (n2 + n3)
+            s = 0.0
+            q = 0
+            for i in range(stop - i0):
+                d = c[i] - a[i]
+                ok = d == d
+                s += d * d if ok else 0.0
+                q += ok
+            part[t, j] = s
+            cnt[t, j] = q
     return part, cnt
 
 
@@ -214,23 +165,27 @@ def hdc_sums(z, lags, block: int = BLOCK):
     use = lags[valid_lags]
     # waking the thread pool costs more than a small sum: run those on the calling thread
     small = n * use.size < SMALL_WORK
+    if use.size == 0:
+        return sums.reshape(lead + (lags.size,)), counts.reshape(lead + (lags.size,))
     for r in range(flat.shape[0]):
         line = np.ascontiguousarray(flat[r])
-        finite = np.isfinite(line)
-        if use.size == 0:
-            continue
+        with np.errstate(over="ignore", invalid="ignore"):
+            dense = math.isfinite(float(np.add.reduce(line)))  # a finite sum: every height is finite
+        if not dense:
+            inf = np.isinf(line)
+            if inf.any():  # infinite heights are dropouts like NaN
+                line = np.where(inf, np.nan, line)
         with _LOCK:
             threads = numba.get_num_threads()
             if small:
                 numba.set_num_threads(1)
             try:
-                if finite.all():
+                if dense:
                     part = _sums_dense(line, use, block, order)
                     cnt = (n - use).astype(float)
                 else:
-                    w = finite.astype(float)
-                    part, cnt_b = _sums_masked(np.where(finite, line, 0.0), w, use, block, order)
-                    cnt = cnt_b.sum(axis=0)
+                    part, cnt_b = _sums_masked(line, use, block, order)
+                    cnt = cnt_b.sum(axis=0).astype(float)
             finally:
                 numba.set_num_threads(threads)
         sums[r, valid_lags] = part.sum(axis=0)
@@ -300,6 +255,13 @@ def hdc_kernel(z, lags=None, method: str = "direct"):
 # labelled function
 # --------------------------------------------------------------------------
 
+def _check_options(per_decade, max_fraction):
+    if isinstance(per_decade, bool) or not isinstance(per_decade, (int, np.integer)) or per_decade < 1:
+        raise SchemaError(f"hdc: per_decade = {per_decade!r}; give a whole number of lags per decade >= 1 "
+                          f"(default {PER_DECADE}).")
+    schema.check_parameter("max_fraction", max_fraction, what="hdc")
+
+
 def _sample_lags(lags, n, dx, per_decade, max_fraction):
     if lags is None:
         return default_lags(n, per_decade, max_fraction)
@@ -308,9 +270,14 @@ def _sample_lags(lags, n, dx, per_decade, max_fraction):
             raise SchemaError(f"hdc: lags={lags!r}; use None (log-spaced), 'all' or lag values in m.")
         kmax = int(math.floor(max_fraction * (n - 1)))
         return np.arange(1, max(kmax, 1) + 1, dtype=np.int64)
-    values = np.atleast_1d(np.asarray(lags, dtype=float))
+    try:
+        values = np.atleast_1d(np.asarray(lags, dtype=float))
+    except (TypeError, ValueError):
+        raise SchemaError(f"hdc: lags={lags!r} are not numbers; give lag lengths in m, None or 'all'.") from None
+    if values.ndim != 1 or values.size == 0:
+        raise SchemaError("hdc: lags must be a non-empty 1-D sequence of lengths in m (or None, 'all').")
     if np.any(~np.isfinite(values)) or np.any(values <= 0):
-        raise SchemaError("hdc: lags must be positive lengths in m.")
+        raise SchemaError(f"hdc: lags must be positive, finite lengths in m; got {values[~(values > 0) | ~np.isfinite(values)][:3]}.")
     k = np.unique(np.rint(values / dx).astype(np.int64))
     if k[0] < 1 or np.any(np.abs(values / dx - np.rint(values / dx)) > 1e-6 * np.maximum(1, values / dx)):
         warnings.warn(f"hdc: lags were rounded to whole multiples of the sampling step {dx:.6g} m.",
@@ -321,8 +288,15 @@ def _sample_lags(lags, n, dx, per_decade, max_fraction):
     return k
 
 
+def _quiet(f):
+    def g(*args):
+        with np.errstate(over="ignore", invalid="ignore"):  # overflow is reported by hdc
+            return f(*args)
+    return g
+
+
 def _directional(height, core, lags_k, method):
-    f = hdc_sums if method == "direct" else hdc_sums_fft
+    f = hdc_sums if method == "direct" else _quiet(hdc_sums_fft)
     kw = dict(input_core_dims=[[core]], output_core_dims=[["lag"], ["lag"]], dask="parallelized",
               vectorize=False, output_dtypes=[float, float],
               dask_gufunc_kwargs=dask_kwargs(height, lag=lags_k.size))
@@ -331,14 +305,19 @@ def _directional(height, core, lags_k, method):
 
 def hdc(profile, lags=None, *, axis: str = "x", average: bool = True, per_decade: int = PER_DECADE,
         max_fraction: float = MAX_FRACTION, method: str = "direct") -> xr.Dataset:
-    """Height-difference correlation C_z(λ) = ⟨(z(x+λ) − z(x))²⟩, MODEL.md §2.3, Eq. (2).
+    """Height-difference correlation C_z(λ) = ⟨(z(x+λ) − z(x))²⟩, THEORY.md §2.3, Eq. (2).
+
+    Exact direct summation over the valid pairs of every lag (see the module
+    docstring); dropouts (NaN) remove only the pairs they touch.
 
     Parameters
     ----------
     profile : xarray.Dataset or DataArray
-        A ``profile`` (``height`` [m] over ``x``, optionally ``line`` or ``y``);
-        NaN marks dropouts.  Level it first (:func:`fricxr.surface.level`) if
-        the raw data are tilted; C_z is insensitive to the mean only.
+        A ``profile`` (``height`` over ``x``, optionally ``line`` or ``y``);
+        NaN marks dropouts.  Heights and positions in other length units
+        (``attrs["units"]`` such as mm, um, nm) are converted to m.  Level
+        it first (:func:`fricxr.surface.level`) if the raw data are tilted;
+        C_z is insensitive to the mean only.
     lags : None, 'all' or array_like
         None: log-spaced, ``per_decade`` per decade from the sampling step dx to
         ``max_fraction`` of the line length (default 15 per decade up to L/4);
@@ -363,9 +342,28 @@ def hdc(profile, lags=None, *, axis: str = "x", average: bool = True, per_decade
         ``hdc`` [m^2] and ``pair_count`` [1] over ``lag`` [m]; with
         ``average=False`` also over the other dims.  Lags without any valid
         pair hold NaN (reported with a :class:`DataQualityWarning`).
+
+    Raises
+    ------
+    SchemaError, UnitError
+        Invalid profile (too few points, all NaN, non-uniform or repeated
+        positions, unknown units) or options.
+
+    Examples
+    --------
+    A line that alternates 0, 1 µm: every odd lag pairs opposite heights.
+
+    >>> import numpy as np
+    >>> from fricxr import schema
+    >>> from fricxr.surface import hdc
+    >>> p = schema.profile(np.tile([0.0, 1.0], 50), dx=1.0, height_unit="um", x_unit="um")
+    >>> c = hdc(p, lags=[1e-6, 2e-6, 3e-6])
+    >>> (c.hdc.values * 1e12).round(12).tolist(), c.pair_count.values.tolist()
+    ([1.0, 0.0, 1.0], [99.0, 98.0, 97.0])
     """
     if method not in ("direct", "fft"):
         raise SchemaError(f"hdc: method={method!r}; use 'direct' or 'fft'.")
+    _check_options(per_decade, max_fraction)
     height = height_of(profile)
     if axis not in ("x", "y", "both"):
         raise SchemaError(f"hdc: axis={axis!r}; use 'x', 'y' or 'both'.")
@@ -391,7 +389,7 @@ def hdc(profile, lags=None, *, axis: str = "x", average: bool = True, per_decade
         sums = s if sums is None else sums + s
         counts = c if counts is None else counts + c
     value = sums / counts.where(counts > 0)
-    lag = xr.DataArray(lags_k * dx, dims="lag", attrs={"units": "m", "long_name": schema.VARIABLES["lag"][1]})
+    lag = schema.set_attrs(xr.DataArray(lags_k * dx, dims="lag"), "lag")
     out = xr.Dataset({"hdc": schema.set_attrs(value.rename("hdc"), "hdc"),
                       "pair_count": schema.set_attrs(counts.rename("pair_count"), "pair_count")})
     out = out.assign_coords(lag=lag).transpose(..., "lag")
@@ -399,6 +397,9 @@ def hdc(profile, lags=None, *, axis: str = "x", average: bool = True, per_decade
         f"{per_decade}/decade log-spaced from dx to {max_fraction} L" if lags is None else
         ("every multiple of dx" if isinstance(lags, str) else "user lags rounded to multiples of dx")),
         method=method, axis=axis)
+    if out["hdc"].chunks is None and np.any(~np.isfinite(out["hdc"].values) & (out["pair_count"].values > 0)):
+        raise SchemaError("hdc: squared height differences overflow (heights beyond ~1e150 m); "
+                          "check the height unit of the profile.")
     if out["pair_count"].chunks is None and np.any(out["pair_count"].values == 0):
         warnings.warn("hdc: some lags have no valid pair (dropouts); their hdc is NaN.",
                       DataQualityWarning, stacklevel=2)
