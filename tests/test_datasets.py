@@ -153,5 +153,6 @@ def test_fresh_clone_tree_serves_the_bundled_copies(tmp_path):
     root = bundled_tree(tmp_path)
     for ext_rel, (_src, sha) in BUNDLED.items():
         assert fricxr.schema.file_sha256(root / ext_rel) == sha
-    ares = fricxr.io.read_dma(root / "hermes-3m468mp-ares-tts" / "test_frequency_sweep_tts_ARES.txt")
+    with pytest.warns(DataQualityWarning, match="-40 degC"):  # the one negative G'' point of the file
+        ares = fricxr.io.read_dma(root / "hermes-3m468mp-ares-tts" / "test_frequency_sweep_tts_ARES.txt")
     assert ares.sizes == {"temperature": 20, "frequency": 17}
