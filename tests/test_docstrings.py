@@ -123,3 +123,23 @@ def test_every_theory_citation_resolves():
                 bad.append(f"{path.relative_to(REPO)}: {m.group(2)} in {m.group(0)!r}")
     assert n > 10, f"only {n} citations of THEORY.md found"
     assert not bad, "\n".join(bad)
+
+
+def test_theory_names_only_existing_code():
+    """Every `fricxr.<module>.<name>` that docs/THEORY.md names can be imported."""
+    names = sorted({n.rstrip(".") for n in re.findall(r"`(fricxr(?:\.\w+)+)", THEORY.read_text(encoding="utf-8"))})
+    missing = []
+    for name in names:
+        parts = name.split(".")
+        for i in range(len(parts), 0, -1):  # the longest importable prefix, then attributes
+            try:
+                obj = importlib.import_module(".".join(parts[:i]))
+            except ImportError:
+                continue
+            try:
+                for attr in parts[i:]:
+                    obj = getattr(obj, attr)
+            except AttributeError:
+                missing.append(name)
+            break
+    assert len(names) > 40 and not missing, missing
