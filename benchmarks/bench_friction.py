@@ -4,7 +4,10 @@ Target (issue 5): < 0.3 s.  Baseline: the straightforward per-point scalar imple
 (fricxr.friction.reference.simulate_point: exact Prony moduli, scipy brentq for the load
 balance and Eq. 11, scipy quad for Eq. 9), one velocity point at a time.
 
-Run:  /tmp/venv/bin/python benchmarks/bench_friction.py [--baseline-points N]
+Also times the first call in fresh processes (issue 14: within 0.3 s of the warm call once the
+numba cache is warm; ``--first-call N`` processes).
+
+Run:  /tmp/venv/bin/python benchmarks/bench_friction.py [--baseline-points N] [--first-call N]
 """
 
 from __future__ import annotations
@@ -69,11 +72,38 @@ def run_baseline(mat, surf, v, b, tau0, vc, points):
     return out, elapsed, idx
 
 
+_FIRST_CALL = """
+import time, warnings, sys
+sys.path.insert(0, {here!r})
+warnings.simplefilter("ignore")
+import bench_friction as B
+mat, surf, v, b, tau0, vc = B._inputs()
+t0 = time.perf_counter(); B.simulate(mat, surf, v, B.P0, b=b, tau0=tau0, vc=vc, n=mat.n)
+t1 = time.perf_counter(); B.simulate(mat, surf, v, B.P0, b=b, tau0=tau0, vc=vc, n=mat.n)
+print(t1 - t0, time.perf_counter() - t1)
+"""
+
+
+def first_call(processes):
+    """(first, warm) seconds of simulate in each of ``processes`` fresh interpreters."""
+    import os
+    import subprocess
+    import sys
+
+    code = _FIRST_CALL.format(here=os.path.dirname(os.path.abspath(__file__)))
+    out = []
+    for _ in range(processes):
+        res = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
+        out.append(tuple(float(x) for x in res.stdout.split()))
+    return out
+
+
 def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--baseline-points", type=int, default=200,
                     help="velocity points per compound x substrate for the scalar baseline (200 = full grid)")
     ap.add_argument("--repeat", type=int, default=7)
+    ap.add_argument("--first-call", type=int, default=0, help="fresh processes timing the first simulate call")
     args = ap.parse_args(argv)
     warnings.simplefilter("ignore")
     mat, surf, v, b, tau0, vc = _inputs()
@@ -96,6 +126,12 @@ def main(argv=None):
         ok = np.isfinite(base) & (np.abs(base) > 0)
         rel = np.max(np.abs(vec[ok] / base[ok] - 1)) if ok.any() else 0.0
         print(f"  max relative difference {k:20s} {rel:.2e}")
+    if args.first_call:
+        runs = first_call(args.first_call)
+        gaps = [f - w for f, w in runs]
+        print(f"first call in a fresh process: " + ", ".join(f"{f:.3f} s (warm {w:.3f} s)" for f, w in runs))
+        print(f"  first - warm: median {np.median(gaps):.3f} s (target <= 0.3 s: "
+              f"{'met' if np.median(gaps) <= 0.3 else 'NOT met'})")
 
 
 if __name__ == "__main__":

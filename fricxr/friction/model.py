@@ -65,7 +65,7 @@ def _adhesion(prony, tau0, vc, modulus_ratio, n, options, allow):
     return out, (r_src, n_src)
 
 
-def _points(material, surface, velocity, pressure, b, tau0, vc, modulus_ratio, n, temperature, heights, shifts,
+def _points(material, surface, *, velocity, pressure, b, tau0, vc, modulus_ratio, n, temperature, heights, shifts,
             options, allow):
     """Every kernel input as a named DataArray (SI), the resolved material and surface."""
     if not isinstance(allow, dict):
@@ -317,8 +317,10 @@ def simulate(material, surface, velocity, pressure, b=1.0, tau0=None, vc=None, m
                               resolution=resolution, scan_per_decade=scan_per_decade,
                               hysteresis_per_decade=hysteresis_per_decade, table_per_decade=table_per_decade,
                               engine=engine, wlf=wlf)
-    points, prony, surf, sources = _points(material, surface, velocity, pressure, b, tau0, vc, modulus_ratio, n,
-                                           temperature, heights, shifts, options, {} if allow is None else allow)
+    points, prony, surf, sources = _points(material, surface, velocity=velocity, pressure=pressure, b=b, tau0=tau0,
+                                           vc=vc, modulus_ratio=modulus_ratio, n=n, temperature=temperature,
+                                           heights=heights, shifts=shifts, options=options,
+                                           allow={} if allow is None else allow)
     table = _table(prony, points, options)
     ds = _annotate(_run(points, table, surf, options), prony, surf, points, options, sources)
     _warn_flags(ds)
