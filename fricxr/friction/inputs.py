@@ -186,7 +186,7 @@ def _checked_prony(material, what):
     return prony, missing_reference
 
 
-def _shift_table(shifts, temperature, reference, what):
+def _shift_table(shifts, temperature, reference, what, stacklevel):
     """log10 a_T at ``temperature`` from a shift table re-referenced to ``reference`` (A27)."""
     if isinstance(shifts, xr.DataArray):
         shifts = shifts.to_dataset(name=shifts.name or "log_aT", promote_attrs=True)
@@ -205,7 +205,7 @@ def _shift_table(shifts, temperature, reference, what):
                 f"shifts = fricxr.dma.rereference(shifts, reference_temperature={reference:g}).")
         note = (f"shift table referenced at {t_ref:g} degC, material at {reference:g} degC "
                 f"(within {REFERENCE_TOLERANCE} K): the table was re-referenced to the material")
-        warnings.warn(f"{what}: {note}.", DataQualityWarning, stacklevel=4)
+        warnings.warn(f"{what}: {note}.", DataQualityWarning, stacklevel=stacklevel)
     log_aT = shifts["log_aT"].astype(float)
     if log_aT.dims != ("temperature",):
         raise ModelError(f"{what}: shifts: log_aT must be 1-D over 'temperature' (one table per call); "
@@ -225,7 +225,7 @@ def _shift_table(shifts, temperature, reference, what):
     return xr.DataArray(np.interp(T, tt, la), dims=temperature.dims, coords=temperature.coords), note
 
 
-def resolve_material(material, temperature=None, shifts=None, *, wlf=WLF_CHAPTER, what="simulate"):
+def resolve_material(material, temperature=None, shifts=None, *, wlf=WLF_CHAPTER, what="simulate", stacklevel=2):
     """The material at the test temperature: a checked SI Prony Dataset with its shift ``log_aT``.
 
     Every friction theory evaluates the moduli of a compound at the temperature of the
@@ -255,6 +255,9 @@ def resolve_material(material, temperature=None, shifts=None, *, wlf=WLF_CHAPTER
         Ferry WLF constants (C1, C2 [K]) used when ``shifts`` is not given.
     what : str
         Name of the calling model for messages.
+    stacklevel : int
+        ``stacklevel`` of the warnings as seen from this function (2: its caller; a model
+        calling it through one helper passes 4 so that the warning points at the user's line).
 
     Returns
     -------
@@ -276,7 +279,7 @@ def resolve_material(material, temperature=None, shifts=None, *, wlf=WLF_CHAPTER
         where = f"{reference:g} degC" if not missing_reference else "the (unstated) temperature of its data"
         note = (f"no test temperature given: the material is used at its reference temperature, {where} "
                 "(pass temperature=... [degC] and shifts=... or wlf=...)")
-        warnings.warn(f"{what}: {note}.", DataQualityWarning, stacklevel=3)
+        warnings.warn(f"{what}: {note}.", DataQualityWarning, stacklevel=stacklevel)
         log_aT = xr.DataArray(0.0)
         attrs.update(test_temperature_source="reference temperature (no temperature given)", shift_source="none",
                      temperature_note=note)
@@ -287,7 +290,7 @@ def resolve_material(material, temperature=None, shifts=None, *, wlf=WLF_CHAPTER
         T = as_parameter(temperature, "temperature", what=what)
         attrs["test_temperature_source"] = "argument"
         if shifts is not None:
-            log_aT, note = _shift_table(shifts, T, reference, what)
+            log_aT, note = _shift_table(shifts, T, reference, what, stacklevel + 1)
             attrs["shift_source"] = "shift table"
             if note:
                 attrs["temperature_note"] = note

@@ -70,7 +70,7 @@ def _points(material, surface, *, velocity, pressure, b, tau0, vc, modulus_ratio
     """Every kernel input as a named DataArray (SI), the resolved material and surface."""
     if not isinstance(allow, dict):
         raise ModelError(f"simulate: allow={allow!r}: give a dict parameter -> (low, high), e.g. allow={{'n': (0, 1)}}.")
-    prony = resolve_material(material, temperature, shifts, wlf=options.wlf)
+    prony = resolve_material(material, temperature, shifts, wlf=options.wlf, stacklevel=4)
     surf = resolve_surface(surface, heights, options.z_max)
     if np.any(surf.descriptors["xi_par"].values <= options.lambda_floor):
         raise ModelError(f"simulate: lambda_floor = {options.lambda_floor:g} m is not below xi_par; the numerical floor "
