@@ -161,7 +161,10 @@ def _in_memory(material):
 
 
 def _checked_prony(material, what):
-    prony = _in_memory(as_prony(material))
+    if not isinstance(material, xr.Dataset):
+        raise FricxrTypeError(f"{what}: material: expected a Prony Dataset or a master curve, "
+                              f"got {type(material).__name__}.")
+    prony = as_prony(_in_memory(material))
     for name in ("relaxation_strength", "equilibrium_modulus", "relaxation_time", "modulus_ratio", "m", "n"):
         if name in prony.variables and prony[name].dtype.kind not in "fiub":
             raise ModelError(f"{what}: material: {name} holds {prony[name].dtype} values; give numbers.")
