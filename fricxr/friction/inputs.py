@@ -207,7 +207,15 @@ def _shift_table(shifts, temperature, reference, what, stacklevel):
                 f"by more than {REFERENCE_TOLERANCE} K; re-reference the table first: "
                 f"shifts = fricxr.dma.rereference(shifts, reference_temperature={reference:g}).")
         note = (f"shift table referenced at {t_ref:g} degC, material at {reference:g} degC "
-                f"(within {REFERENCE_TOLERANCE} K): the table was re-referenced to the material")
+                f"(within {REFERENCE_TOLERANCE} K)")
+        tt = shifts["temperature"].values
+        if np.nanmin(tt) <= reference <= np.nanmax(tt):
+            from ..dma import rereference
+
+            shifts = rereference(shifts, reference)
+            note += ": the table was re-referenced to the material (fricxr.dma.rereference)"
+        else:
+            note += ": the material's reference lies outside the table, so it is used as it is"
         warnings.warn(f"{what}: {note}.", DataQualityWarning, stacklevel=stacklevel)
     log_aT = shifts["log_aT"].astype(float)
     if log_aT.dims != ("temperature",):
@@ -223,8 +231,6 @@ def _shift_table(shifts, temperature, reference, what, stacklevel):
     if np.any((T < tt.min()) | (T > tt.max())):
         raise ModelError(f"{what}: temperature: outside the shift table range [{tt.min():g}, {tt.max():g}] degC; "
                          "extend the table or use WLF (shifts=None, wlf=(C1, C2)).")
-    if note is not None and tt.min() <= reference <= tt.max():
-        la = la - np.interp(reference, tt, la)
     return xr.DataArray(np.interp(T, tt, la), dims=temperature.dims, coords=temperature.coords), note
 
 

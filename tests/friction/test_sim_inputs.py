@@ -1,7 +1,6 @@
 """simulate's inputs: units honoured, parameters checked at the door, outputs flagged, temperatures explicit
 (issues 11, 12, 14)."""
 
-import doctest
 import warnings
 
 import numpy as np
@@ -9,11 +8,11 @@ import pytest
 import xarray as xr
 
 from fricxr import schema
+from fricxr.dma import rereference, stack_materials
 from fricxr.dma.laws import wlf_log_aT
 from fricxr.dma.synthetic import synthetic_compound
 from fricxr.errors import DataQualityWarning, ExtrapolationWarning, FricxrError, ModelError, UnitError
 from fricxr.friction import resolve_material, simulate
-from fricxr.friction import model as model_module
 from fricxr.friction.model import FLAGS, flag_names
 
 P0 = 12.3e3
@@ -251,6 +250,16 @@ def test_ragged_stack_with_zero_modes_equals_each_compound(granite):
             np.testing.assert_allclose(s[name].sel(sample=label).values, one[name].values, rtol=1e-9)
 
 
+def test_materials_stacked_by_the_dma_stage_simulate_like_each_compound(granite):
+    a, b, _ = _ragged_pair()
+    stacked = stack_materials({"A": a, "B": b})
+    assert float((stacked.relaxation_strength == 0).mean()) > 0.4  # zero modes on the union grid
+    s = simulate(stacked, granite, V, P0, temperature=20.0, **DRY)
+    for label, single in (("A", a), ("B", b)):
+        one = simulate(single, granite, V, P0, temperature=20.0, **DRY)
+        np.testing.assert_allclose(s.mu.sel(sample=label).values, one.mu.values, rtol=1e-9)
+
+
 def test_resolve_material_gives_the_shift_to_the_test_temperature(mat):
     with warnings.catch_warnings():
         warnings.simplefilter("error")
@@ -274,7 +283,7 @@ def test_missing_temperature_warns_and_is_recorded(mat, granite):
 
 
 def _shifts(reference):
-    T = np.array([0.0, 20.0, 40.0, 60.0])
+    T = np.arange(0.0, 61.0, 5.0)
     return xr.Dataset({"log_aT": ("temperature", wlf_log_aT(T, 3.85, 91.2, reference), {"units": "1"})},
                       coords={"temperature": ("temperature", T, {"units": "degC"})},
                       attrs={"reference_temperature": reference})
@@ -284,20 +293,28 @@ def test_shift_table_referenced_within_0p1_K_is_accepted_with_a_warning(mat, gra
     exact = simulate(mat, granite, V, P0, temperature=40.0, shifts=_shifts(20.0), **DRY)
     with pytest.warns(DataQualityWarning, match="re-referenced"):
         near = simulate(mat, granite, V, P0, temperature=40.0, shifts=_shifts(19.96), **DRY)
-    assert "19.96" in near.attrs["temperature_note"]
-    # re-referenced to the material: within the linear interpolation of the table
+    assert "19.96" in near.attrs["temperature_note"] and "rereference" in near.attrs["temperature_note"]
+    # re-referenced to the material by fricxr.dma.rereference: within the interpolation of a 5 K table
     np.testing.assert_allclose(near.mu.values, exact.mu.values, rtol=2e-3)
+    assert not np.allclose(near.mu.values, exact.mu.values, rtol=1e-9)  # it was a different table
 
 
 def test_shift_table_referenced_elsewhere_names_rereference(mat, granite):
     with pytest.raises(ModelError, match=r"fricxr\.dma\.rereference\(shifts, reference_temperature=20\)"):
         _quiet(mat, granite, V, P0, temperature=40.0, shifts=_shifts(25.0))
+    # the fix named in the message works
+    fixed = simulate(mat, granite, V, P0, temperature=40.0, shifts=rereference(_shifts(25.0), 20.0), **DRY)
+    moved = _shifts(25.0)
+    moved["log_aT"] = moved.log_aT - float(wlf_log_aT(20.0, 3.85, 91.2, 25.0))  # exact: T_r' = 20 is a node
+    moved.attrs["reference_temperature"] = 20.0
+    exact = simulate(mat, granite, V, P0, temperature=40.0, shifts=moved, **DRY)
+    np.testing.assert_allclose(fixed.mu.values, exact.mu.values, rtol=1e-12)
     with pytest.raises(ModelError, match="outside the shift table"):
         _quiet(mat, granite, V, P0, temperature=80.0, shifts=_shifts(20.0))
 
 
 # --------------------------------------------------------------------------
-# options held once; the docstring example runs
+# options held once (the docstring example runs in tests/test_docstrings.py)
 # --------------------------------------------------------------------------
 
 def test_signature_defaults_are_the_options_defaults():
@@ -308,15 +325,3 @@ def test_signature_defaults_are_the_options_defaults():
     for name, value in DEFAULT_OPTIONS.items():
         assert sig[name].default == value == getattr(DEFAULTS, name), name
     assert sig["wlf"].default == DEFAULTS.wlf == (3.85, 91.2)
-
-
-def test_simulate_docstring_example_runs():
-    finder = doctest.DocTestFinder()
-    runner = doctest.DocTestRunner(optionflags=doctest.ELLIPSIS)
-    tests = [t for t in finder.find(model_module) if t.name.endswith(".simulate")]
-    assert tests and tests[0].examples
-    with warnings.catch_warnings():
-        warnings.simplefilter("ignore")
-        for t in tests:
-            runner.run(t)
-    assert runner.summarize(verbose=False).failed == 0
