@@ -280,6 +280,13 @@ def resolve_material(material, temperature=None, shifts=None, *, wlf=WLF_CHAPTER
     Raises
     ------
     ModelError, SchemaError, UnitError, FricxrTypeError
+
+    Examples
+    --------
+    >>> from fricxr.dma.synthetic import synthetic_compound
+    >>> material = resolve_material(synthetic_compound(450.0, 0.6, 1.2e6), 40.0)   # Tr = 20 degC, WLF
+    >>> round(float(material.log_aT), 4), material.attrs["shift_source"]
+    (-0.6924, 'WLF')
     """
     prony, missing_reference = _checked_prony(material, what)
     reference = float(prony.attrs["reference_temperature"])
