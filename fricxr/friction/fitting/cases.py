@@ -92,7 +92,9 @@ def fit_case(case: Case, opts: FitOptions):
     """
     fits = _fit_stages(case, opts)
     _flag_b_below_one(fits, opts)
-    params, cov = _parameters(fits, opts)
+    params, cov = _parameters(fits)
+    if opts.method == "fixed":
+        params[0]["b"] = case.b
     return _to_dataset(case, opts, fits, params, cov)
 
 
@@ -115,9 +117,8 @@ def _fit_stages(case, opts):
             return fits
     if opts.method == "dry profile":
         v, y, w, x, a, p = case.points("dry")
-        fd, prof = fit_dry(v, y, x, a, modulus_ratio=R, n=n, pressure=p, weights=w, b_range=opts.b_range,
+        fd, _ = fit_dry(v, y, x, a, modulus_ratio=R, n=n, pressure=p, weights=w, b_range=opts.b_range,
                            velocity_range=range_for(opts.velocity_range, "dry"), **common)
-        fd.profile = prof
         fits["dry"] = fd
         return fits
     b, b_se = (case.b, np.nan) if opts.method == "fixed" else (np.nan, np.nan)
@@ -131,7 +132,6 @@ def _fit_stages(case, opts):
         bse = b_se if opts.propagate_b and np.isfinite(b_se) else None
         fits["dry"] = fit_adhesion(v, y, x, a, b=b, modulus_ratio=R, n=n, pressure=p, weights=w, b_stderr=bse,
                                    velocity_range=range_for(opts.velocity_range, "dry"), **common)
-        fits["dry"].b_fixed = b
     return fits
 
 
@@ -150,7 +150,7 @@ def _flag_b_below_one(fits, opts):
                          "pressure, temperature) or give b=....")
 
 
-def _parameters(fits, opts):
+def _parameters(fits):
     """Values and standard errors of b, tau0, log10_vc, vc, and the 3 x 3 covariance."""
     val = {k: np.nan for k in ("b", "tau0", "log10_vc", "vc")}
     err = dict(val)
@@ -160,8 +160,6 @@ def _parameters(fits, opts):
             val[k], err[k] = fit_.values[k], fit_.stderr[k]
         idx = [PARAMETERS.index(k) for k in fit_.names]
         cov[np.ix_(idx, idx)] = fit_.covariance
-    if opts.method == "fixed" and "dry" in fits:
-        val["b"] = fits["dry"].b_fixed
     return (val, err), cov
 
 
@@ -232,7 +230,7 @@ def _to_dataset(case, opts, fits, params, cov):
                  "pressure_value": (curve[:2], case.pressure[..., 0]),
                  "modulus_ratio": ((), case.modulus_ratio), "n": ((), case.n)})
     data["fit_flag"] = (("condition",), ints["fit_flag"].astype(np.int32))
-    prof = getattr(fits.get("dry"), "profile", None)
+    prof = fits["dry"].profile if "dry" in fits else None
     if opts.method == "dry profile":
         from .profile import b_grid
 

@@ -46,6 +46,8 @@ class KernelFit:
     result : lmfit.minimizer.MinimizerResult or None
         The lmfit result of the final refinement (``chisqr``, ``redchi``,
         ``aic``, ``bic`` and ``success`` are read from it).
+    profile : BProfile or None
+        The profile of b of a dry-only fit.
     """
 
     names: list
@@ -61,6 +63,7 @@ class KernelFit:
     velocity_max: float = np.nan
     residual: str = "log"
     result: object = None
+    profile: object = None
 
     def _stat(self, name):
         return float(getattr(self.result, name)) if self.result is not None else np.nan

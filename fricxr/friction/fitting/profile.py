@@ -240,6 +240,7 @@ def fit_dry(velocity, mu, mu1, ac, *, modulus_ratio, n, pressure, residual="log"
     out = _signal_or_blank(out, names, min_signal)
     if out.flag & FATAL_FLAGS and not out.flag & FLAG_B_NOT_IDENTIFIABLE:
         out.note(FLAG_B_NOT_IDENTIFIABLE, "b, tau0 and vc are not separately identified by these dry data.")
+    out.profile = prof
     return out, prof
 
 
