@@ -10,7 +10,11 @@ Baseline ("naive"): the same wet + dry fit of one pair with lmfit calling
 ``simulate`` inside the objective (no use of the linearity in b, A18, and of
 the fixed contact solution, A17); its time per pair is scaled to 10 pairs.
 
-Run: ``/tmp/venv/bin/python benchmarks/bench_fit.py``
+Dry-only fits (issue 11): S4K on granite simulated at 25 velocities from
+1 um/s to 1 m/s with the Table 4 values, 3 % noise, 20 seeds, fitted
+without wet data (b profiled); recovery, interval coverage and time per fit.
+
+Run: ``PYTHONPATH=$PWD /work/venv/bin/python benchmarks/bench_fit.py``
 """
 
 from __future__ import annotations
@@ -146,7 +150,43 @@ def main():
           f"b {nb:.4g} vs {float(c['b']):.4g}, tau0 {nt:.4g} vs {float(c['tau0']):.4g} Pa, vc {nv:.4g} vs {float(c['vc']):.4g} m/s")
     print(f"naive scaled to 10 pairs: {10 * t_naive:.2f} s; ratio naive/fricxr (median) = {10 * t_naive / t_total_med:.0f}x")
     assert out_b["mu_lower"].notnull().any()
+    dry_only(material, surface)
     return t_total
+
+
+def dry_only(material, surface, seeds=20):
+    """Dry-only fit of S4K on granite: b, tau0, vc recovered without wet data (b profiled)."""
+    from fricxr.friction.model import simulate
+
+    v = np.logspace(-6, 0, 25)
+    i = SAMPLES.index("S4K")
+    b, t0, vc = TABLE4[("S4K", "granite")]
+    t0, vc = t0 * 1e3, vc * 1e-3
+    mat, surf = material.isel(filler=i), surface.sel(substrate="granite")
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        mu = simulate(mat, surf, v, P0, b=b, tau0=t0, vc=vc, modulus_ratio=R[i], n=N[i])["mu"].values
+        basis = F.simulate_basis(mat, surf, v, P0)
+    rng = np.random.default_rng(11)
+    rel, hits, times = [], np.zeros(4), []
+    for _ in range(seeds):
+        meas = schema.friction(v, (mu * (1 + 0.03 * rng.standard_normal(v.size)))[None], dims=("condition", "velocity"),
+                               coords={"condition": ["dry"]})
+        t = time.perf_counter()
+        out = F.fit(meas, pressure=P0, basis=basis, modulus_ratio=R[i], n=N[i])
+        times.append(time.perf_counter() - t)
+        ci = F.confidence_intervals(out)
+        rel.append((float(out["b"]) / b - 1, float(out["tau0"]) / t0 - 1, float(out["vc"]) / vc))
+        hits += [float(ci["b_lower"]) <= b <= float(ci["b_upper"]), float(ci["tau0_lower"]) <= t0 <= float(ci["tau0_upper"]),
+                 float(ci["vc_lower"]) <= vc <= float(ci["vc_upper"]),
+                 float(out["b_profile_lower"]) <= b <= float(out["b_profile_upper"])]
+    rel = np.array(rel)
+    ratio = np.maximum(rel[:, 2], 1 / rel[:, 2])
+    print(f"dry-only S4K granite ({seeds} seeds, 3 % noise, 25 points 1e-6..1 m/s): "
+          f"|b err| max {np.abs(rel[:, 0]).max():.1%} (median {np.median(np.abs(rel[:, 0])):.1%}), "
+          f"|tau0 err| max {np.abs(rel[:, 1]).max():.1%}, vc factor max {ratio.max():.2f}; "
+          f"95 % coverage b/tau0/vc/b-profile {tuple(int(h) for h in hits)} of {seeds}; "
+          f"median {np.median(times) * 1e3:.0f} ms per fit")
 
 
 if __name__ == "__main__":
