@@ -17,7 +17,7 @@ from .dry import fit_adhesion
 from .flags import FATAL_FLAGS, FLAG_B_BELOW_ONE, FLAG_NONPOSITIVE_DATA
 from .joint import fit_joint
 from .kernelfit import KernelFit
-from .model import adhesion_basis
+from .model import adhesion_basis, residuals
 from .profile import fit_dry
 from .wet import fit_b
 
@@ -259,8 +259,5 @@ def _flag_nonpositive(kf, mu, m, opts):
 
 
 def _residual(mu, sim, w, m, residual):
-    if residual == "log":
-        r = np.log(np.where(m, mu, 1.0)) - np.log(np.where(m & (sim > 0), sim, 1.0))
-    else:
-        r = np.where(m, mu - sim, 0.0)
-    return r * np.where(m, w, 0.0)
+    """Weighted residuals of the used points (0 elsewhere)."""
+    return residuals(np.where(m, mu, 1.0), np.where(m, sim, 1.0), np.where(m, w, 0.0), residual)
