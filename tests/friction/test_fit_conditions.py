@@ -143,3 +143,18 @@ def test_condition_keyword_labels_or_selects():
 
     with pytest.raises(FitError, match="condition"):
         F.fit(both, pressure=12.3e3, basis=basis, condition="icy")
+
+
+def test_unphysical_dma_constant_of_the_material_names_its_source():
+    from fricxr.errors import ModelError
+
+    mu1, ac = basis_at(12.3e3)
+    mu1, ac = mu1[0], ac[0]
+    dry = F.friction_model(V, mu1, ac, B, TAU0, VC, R, N, 12.3e3)[0]
+    meas = schema.friction(V, dry[None], dims=("condition", "velocity"), coords={"condition": ["dry"]})
+    basis = xr.Dataset({"mu_hys": ("velocity", mu1), "contact_area_ratio": ("velocity", ac)}, coords={"velocity": V})
+    material = xr.Dataset({"modulus_ratio": ((), R), "n": ((), -0.27, {"source": "spectrum_slope"})})
+    with pytest.raises(ModelError, match="source: material.*pass n="):
+        F.fit(meas, material, pressure=12.3e3, basis=basis, b=B)
+    out = F.fit(meas, material, pressure=12.3e3, basis=basis, b=B, n=N)  # the keyword overrides
+    assert float(out["tau0"]) == pytest.approx(TAU0, rel=1e-5)

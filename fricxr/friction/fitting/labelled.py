@@ -8,7 +8,7 @@ import numpy as np
 import xarray as xr
 
 from ... import schema
-from ...errors import FitError, FitWarning
+from ...errors import FitError, FitWarning, ModelError
 from .bands import PARAMETERS, confidence_band
 from .cases import METHODS, Case, FitOptions, fit_case
 from .dry import VC_BOUNDS
@@ -168,7 +168,11 @@ def _fit(measured, material, surface, pressure, *, modulus_ratio, n, b, residual
     for name, value in (("modulus_ratio", modulus_ratio), ("n", n)):
         if "dry" in conds:
             dma[name], dma[f"{name}_source"] = resolve_dma(name, value, material, ds)
-            as_parameter(name, dma[name].values)  # physical range, finite (ModelError)
+            try:
+                as_parameter(name, dma[name].values)  # physical range, finite
+            except ModelError as exc:
+                raise ModelError(f"{exc} (source: {dma[name + '_source']}); pass {name}=... to fit with another "
+                                 "value.") from None
         else:
             dma[name], dma[f"{name}_source"] = xr.DataArray(np.nan), "unused"
     opts = FitOptions(method=method, residual=residual, velocity_range=velocity_range, vc_bounds=vc_bounds,
