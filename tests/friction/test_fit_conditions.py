@@ -9,6 +9,7 @@ import pytest
 import xarray as xr
 
 from fricxr import schema
+from fricxr.errors import DataQualityWarning
 from fricxr.friction import fitting as F
 
 V = np.logspace(-6, 0, 20)
@@ -99,11 +100,19 @@ def test_dma_constants_from_the_material_with_their_source():
     material = xr.Dataset({"modulus_ratio": ("filler", Rs, {"units": "1", "source": "modulus_ratio(master curve)"}),
                            "n": ("filler", ns, {"units": "1", "source": "Eq. 17 of spectrum_slope"})},
                           coords={"filler": filler})
-    out = F.fit(meas, material, pressure=12.3e3, basis=basis, b=B)
+    with pytest.warns(DataQualityWarning, match="same mu_hys"):  # one stand-in basis for both fillers
+        out = F.fit(meas, material, pressure=12.3e3, basis=basis, b=B)
+    assert out.attrs["basis_shared_over"] == "filler"
     np.testing.assert_allclose(out["tau0"], TAU0, rtol=1e-5)
     assert out.attrs["modulus_ratio_source"] == "material" and out.attrs["n_source"] == "material"
     assert out.attrs["modulus_ratio_source_detail"] == "modulus_ratio(master curve)"
     assert out.attrs["n_source_detail"] == "Eq. 17 of spectrum_slope"
+    # a material variable over sample is taken along the measurement's sample coordinate
+    by_sample = material.rename(filler="sample").assign_coords(sample=["S4K", "S8K"])
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", DataQualityWarning)
+        s = F.fit(meas.assign_coords(sample=("filler", ["S8K", "S4K"])), by_sample, pressure=12.3e3, basis=basis, b=B)
+    np.testing.assert_allclose(s["modulus_ratio"], Rs[::-1])
     # an explicit keyword wins, and says so
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")

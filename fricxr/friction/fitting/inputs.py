@@ -110,8 +110,7 @@ def resolve_dma(name, value, material, measured):
         return as_parameter(name, value), "argument"
     if material is not None:
         if name in getattr(material, "data_vars", {}):
-            da = material[name]
-            return da, "material"
+            return _on_measured_dims(material[name], measured, name), "material"
         if name in getattr(material, "attrs", {}):
             return as_parameter(name, material.attrs[name]), "material attrs"
         if name == "n" and "m" in getattr(material, "data_vars", {}):
@@ -132,6 +131,29 @@ def resolve_dma(name, value, material, measured):
             pass
     raise FitError(f"fit: {name} (Eq. 16) is not known; pass {name}=... (from the DMA analysis, Table 3), or give a "
                    f"material with a '{name}' variable.")
+
+
+def _on_measured_dims(da, measured, name):
+    """A material variable on the measurement's dims: a label dim such as ``sample`` selected along its
+    coordinate (e.g. ``sample`` over ``filler``); a dim the measurement lacks is an error."""
+    for dim in da.dims:
+        if dim in measured.dims:
+            continue
+        if dim in measured.coords and dim in da.coords:
+            try:
+                da = da.sel({dim: measured[dim]})
+            except KeyError:
+                raise FitError(f"fit: the material's {name} lacks some measured {dim} values "
+                               f"{list(measured[dim].values)}.") from None
+            continue
+        raise FitError(f"fit: the material's {name} has a {dim!r} dim ({da.sizes[dim]} values) that the measurement "
+                       f"lacks; select the compound, e.g. material.sel({dim}=...).")
+    return da
+
+
+def shared_material_dims(basis, ds):
+    """Compound or surface dims of the measurement that the simulation basis lacks (one material for all)."""
+    return [d for d in ("filler", "sample", "substrate") if d in ds.dims and ds.sizes[d] > 1 and d not in basis.dims]
 
 
 def source_detail(da):

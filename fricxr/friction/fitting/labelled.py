@@ -8,13 +8,13 @@ import numpy as np
 import xarray as xr
 
 from ... import schema
-from ...errors import FitError, FitWarning, ModelError
+from ...errors import DataQualityWarning, FitError, FitWarning, ModelError
 from .bands import PARAMETERS, confidence_band
 from .cases import METHODS, Case, FitOptions, fit_case
 from .dry import VC_BOUNDS
 from .flags import FATAL_FLAGS, FIT_FLAGS
 from .inputs import SHARED_DIMS, align_basis, as_measured, as_parameter, check_range, check_weights, \
-    pressure_of, reraise, resolve_dma, simulate_basis, source_detail
+    pressure_of, reraise, resolve_dma, shared_material_dims, simulate_basis, source_detail
 from .model import RESIDUALS
 from .profile import B_RANGE, b_grid
 
@@ -164,6 +164,11 @@ def _fit(measured, material, surface, pressure, *, modulus_ratio, n, b, residual
         basis = simulate_basis(material, surface, ds["velocity"], pressure_da, **kw)
     basis_attrs = dict(basis.attrs)
     basis = align_basis(basis, ds)
+    shared_dims = shared_material_dims(basis, ds)
+    for dim in shared_dims:
+        warnings.warn(f"fit: the measurement has {ds.sizes[dim]} {dim} values but the material/surface (simulation "
+                      f"basis) has no {dim} dim: every {dim} is fitted with the same mu_hys and A_c/A0; give one "
+                      f"material or surface per {dim} if they differ.", DataQualityWarning, stacklevel=3)
     dma = {}
     for name, value in (("modulus_ratio", modulus_ratio), ("n", n)):
         if "dry" in conds:
@@ -181,6 +186,8 @@ def _fit(measured, material, surface, pressure, *, modulus_ratio, n, b, residual
     inputs = _inputs(ds, basis, pressure_da, check_weights(weights, ds["mu"]), dma, b_da)
     out, issues = _fit_all(inputs, ds, opts, conds)
     out = _annotate(out, ds, inputs, opts, dma, basis_attrs, joint)
+    if shared_dims:
+        out.attrs["basis_shared_over"] = " ".join(shared_dims)
     out = schema.add_provenance(out, "fit", parameters={
         "residual": residual, "velocity_range": velocity_range, "joint": joint, "vc_bounds": vc_bounds,
         "b_range": b_range, "grid_per_decade": grid_per_decade, "min_signal": min_signal, "propagate_b": propagate_b,
