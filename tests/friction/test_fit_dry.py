@@ -188,3 +188,24 @@ def test_vc_bounds_default_reach_tyre_speeds_and_are_stated():
     assert hi == 100.0 and lo <= 1e-4 * v[0]
     with pytest.warns(FitWarning, match="bound"):
         F.fit(meas, pressure=P0, basis=standin_basis(mu1, ac, v), modulus_ratio=400.0, n=0.3, vc_bounds=(1e-9, 1.0))
+
+
+def test_temperature_dim_simulates_the_basis_at_each_temperature(s4k):
+    """fit(measured over temperature, material, surface): simulate() runs at the measured temperatures."""
+    material, surface, _, _ = s4k
+    from fricxr.friction import simulate
+
+    temps = xr.DataArray([10.0, 30.0], dims="temperature", coords={"temperature": [10.0, 30.0]})
+    v = np.logspace(-6, 0, 12)
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        sim = simulate(material, surface, v, P0, b=7.0, tau0=15.4e3, vc=1.9e-3, modulus_ratio=R4, n=N4,
+                       temperature=temps)
+        meas = schema.friction(v, sim["mu"].transpose("temperature", "velocity").values[None],
+                               dims=("condition", "temperature", "velocity"),
+                               coords={"condition": ["dry"], "temperature": [10.0, 30.0]})
+        out = F.fit(meas, material, surface, P0, modulus_ratio=R4, n=N4, b=7.0)
+    assert out["tau0"].dims == ("temperature",)
+    np.testing.assert_allclose(out["tau0"], 15.4e3, rtol=1e-4)
+    hys = out["mu_hys"].transpose("temperature", "velocity").values
+    assert not np.allclose(hys[0], hys[1])  # a different hysteresis basis at each temperature
