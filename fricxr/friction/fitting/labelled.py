@@ -155,31 +155,8 @@ def _fit(measured, material, surface, pressure, *, modulus_ratio, n, b, residual
     conds = [str(c) for c in ds["condition"].values]
     b_da = as_parameter("b", b)
     method = _method(conds, b_da is not None, joint)
-    if basis is None:
-        if material is None or surface is None:
-            raise FitError("fit: give material and surface (to simulate mu_hys and A_c/A0) or a precomputed basis.")
-        kw = dict(simulate_kwargs or {})
-        if "temperature" in ds.dims and "temperature" not in kw:
-            kw["temperature"] = ds["temperature"]
-        basis = simulate_basis(material, surface, ds["velocity"], pressure_da, **kw)
-    basis_attrs = dict(basis.attrs)
-    basis = align_basis(basis, ds)
-    shared_dims = shared_material_dims(basis, ds)
-    for dim in shared_dims:
-        warnings.warn(f"fit: the measurement has {ds.sizes[dim]} {dim} values but the material/surface (simulation "
-                      f"basis) has no {dim} dim: every {dim} is fitted with the same mu_hys and A_c/A0; give one "
-                      f"material or surface per {dim} if they differ.", DataQualityWarning, stacklevel=3)
-    dma = {}
-    for name, value in (("modulus_ratio", modulus_ratio), ("n", n)):
-        if "dry" in conds:
-            dma[name], dma[f"{name}_source"] = resolve_dma(name, value, material, ds)
-            try:
-                as_parameter(name, dma[name].values)  # physical range, finite
-            except ModelError as exc:
-                raise ModelError(f"{exc} (source: {dma[name + '_source']}); pass {name}=... to fit with another "
-                                 "value.") from None
-        else:
-            dma[name], dma[f"{name}_source"] = xr.DataArray(np.nan), "unused"
+    basis, basis_attrs, shared_dims = _basis(basis, material, surface, ds, pressure_da, simulate_kwargs)
+    dma = _dma_constants(conds, material, ds, modulus_ratio, n)
     opts = FitOptions(method=method, residual=residual, velocity_range=velocity_range, vc_bounds=vc_bounds,
                       b_range=b_range, grid_per_decade=int(grid_per_decade), min_signal=float(min_signal),
                       propagate_b=bool(propagate_b))
@@ -194,13 +171,53 @@ def _fit(measured, material, surface, pressure, *, modulus_ratio, n, b, residual
         "simulate_kwargs": simulate_kwargs or {}})
     if band is not None:
         out = confidence_band(out, level=band)
+    _report(issues, errors)
+    return out
+
+
+def _basis(basis, material, surface, ds, pressure_da, simulate_kwargs):
+    """The simulation basis on the measured coordinates, its attrs, and the compound dims it is shared over."""
+    if basis is None:
+        if material is None or surface is None:
+            raise FitError("fit: give material and surface (to simulate mu_hys and A_c/A0) or a precomputed basis.")
+        kw = dict(simulate_kwargs or {})
+        if "temperature" in ds.dims and "temperature" not in kw:
+            kw["temperature"] = ds["temperature"]
+        basis = simulate_basis(material, surface, ds["velocity"], pressure_da, **kw)
+    attrs = dict(basis.attrs)
+    basis = align_basis(basis, ds)
+    shared = shared_material_dims(basis, ds)
+    for dim in shared:
+        warnings.warn(f"fit: the measurement has {ds.sizes[dim]} {dim} values but the material/surface (simulation "
+                      f"basis) has no {dim} dim: every {dim} is fitted with the same mu_hys and A_c/A0; give one "
+                      f"material or surface per {dim} if they differ.", DataQualityWarning, stacklevel=4)
+    return basis, attrs, shared
+
+
+def _dma_constants(conds, material, ds, modulus_ratio, n):
+    """E_inf/E0 and n (checked) with their sources; NaN and 'unused' without dry data."""
+    dma = {}
+    for name, value in (("modulus_ratio", modulus_ratio), ("n", n)):
+        if "dry" not in conds:
+            dma[name], dma[f"{name}_source"] = xr.DataArray(np.nan), "unused"
+            continue
+        dma[name], dma[f"{name}_source"] = resolve_dma(name, value, material, ds)
+        try:
+            as_parameter(name, dma[name].values)  # physical range, finite
+        except ModelError as exc:
+            raise ModelError(f"{exc} (source: {dma[name + '_source']}); pass {name}=... to fit with another "
+                             "value.") from None
+    return dma
+
+
+def _report(issues, errors):
+    """FitError for the first undeterminable case (errors='raise'), else one FitWarning per flagged case."""
     if errors == "raise":
         for fl, msg in issues:
             if fl & FATAL_FLAGS:
                 raise FitError(msg)
     for _, msg in issues:
-        warnings.warn(msg, FitWarning, stacklevel=3)
-    return out
+        warnings.warn(msg, FitWarning, stacklevel=4)
 
 
 def _check_options(errors, residual, grid_per_decade, min_signal, band):
@@ -269,7 +286,7 @@ def _inputs(ds, basis, pressure_da, weights, dma, b_da):
 
 
 def _fit_all(inputs, ds, opts, conds):
-    """Fit every case; the per-case Datasets are stacked with concat and unstacked to the case dims."""
+    """Fit every case; the per-case results are stacked along ``case`` and unstacked to the case dims."""
     shared = [d for d in SHARED_DIMS if d in inputs.dims]
     cdims = [d for d in inputs["mu"].dims if d not in ("condition", "velocity", *shared)]
     order = ["condition", *shared, "velocity"]
