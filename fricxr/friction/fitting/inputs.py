@@ -62,10 +62,16 @@ def _float(name, value):
 def pressure_of(pressure, ds):
     """The nominal pressure [Pa] (argument, else the measurement's ``pressure`` coordinate), checked."""
     if pressure is None:
-        if "pressure" in ds.coords:
-            return ds["pressure"]
-        raise FitError("fit: give the nominal pressure [Pa] (the reference study used 12.3e3 Pa), or a 'pressure' "
-                       "coordinate in the measurement.")
+        if "pressure" not in ds.coords:
+            raise FitError("fit: give the nominal pressure [Pa] (the reference study used 12.3e3 Pa), or a 'pressure' "
+                           "coordinate in the measurement.")
+        pressure = ds["pressure"]
+        if "pressure" in pressure.dims:  # the coordinate of a pressure dim (converted to Pa by conform)
+            try:
+                check_parameter("pressure", pressure.values)
+            except ModelError as exc:
+                raise FitError(f"fit: the measurement's pressure coordinate: {exc}") from None
+            return pressure
     try:
         return as_parameter("pressure", pressure, "Pa")
     except ModelError as exc:
