@@ -140,8 +140,27 @@ VARIABLES: dict[str, tuple[str, str]] = {
     "flags": ("1", "model flags (bit mask)"),
     # --- dma additions (names added by the DMA stage)
     # --- surface additions (levelling, HDC, summits, roughness fits)
+    "summit_height": ("m", "summit height"),
+    "summit_x": ("m", "summit position"),
+    "summit_line": ("1", "flat index of the line of a summit"),
+    "rms_height": ("m", "root-mean-square height"),
+    "rms_slope": ("1", "root-mean-square slope"),
     # --- psd and persson additions (power spectra, Persson's theory)
     "mu_visc": ("1", "viscoelastic (hysteresis) friction coefficient of Persson's theory"),
+    "mu_visc_q": ("1", "Persson's mu_visc from the wavenumbers up to q"),
+    "contact_area_ratio_q": ("1", "P(q): contact area ratio at magnification q (Persson)"),
+    "persson_G": ("1", "G(q) of Persson's contact theory"),
+    "rms_slope": ("1", "root-mean-square slope"),
+    "count": ("1", "number of periodogram values averaged in a wavenumber bin"),
+    "roll_off_wavenumber": ("1/m", "roll-off wavenumber q0 of a bifractal PSD"),
+    "crossover_wavenumber": ("1/m", "cross-over wavenumber q2 of a bifractal PSD"),
+    "hurst1": ("1", "Hurst exponent of the mesoscopic range (3 - D1)"),
+    "hurst2": ("1", "Hurst exponent of the microscopic range (3 - D2)"),
+    "mu_dik": ("1", "DIK hysteresis friction coefficient mu_hys"),
+    "mu_persson": ("1", "Persson viscoelastic friction coefficient mu_visc"),
+    "mu_ratio": ("1", "mu_hys (DIK) over mu_visc (Persson)"),
+    "contact_area_dik": ("1", "DIK real contact area ratio A_c/A_0"),
+    "contact_area_persson": ("1", "Persson contact area ratio P(q1)"),
     # --- io additions (readers and archives)
     # --- friction model additions (simulate)
     # --- fit additions (friction fits)
@@ -567,6 +586,11 @@ PHYSICAL_RANGES: dict[str, tuple[float, float, bool, bool, str]] = {
     "sigma_hd": (0.0, _INF, False, False, "standard deviation of the height distribution [m]"),
     "poisson": (0.0, 0.5, True, True, "Poisson ratio"),
     "wavenumber": (0.0, _INF, False, False, "wavenumber [1/m]"),
+    # surface: sampling, lags and the fixed point of the summit map
+    "dx": (0.0, _INF, False, False, "sampling step [m]"),
+    "lag": (0.0, _INF, False, False, "lateral lag [m]"),
+    "z_max": (-_INF, _INF, False, False, "fixed point of the summit map [m]"),
+    "max_fraction": (0.0, 1.0, False, True, "largest lag as a fraction of the line length"),
 }
 
 
