@@ -49,9 +49,8 @@ def test_dry_only_recovers_b_tau0_vc_from_simulate(s4k):
     for seed in range(5):
         noisy = mu * (1 + 0.03 * rng.standard_normal(mu.size))
         if seed == 0:  # once through material and surface (simulate inside fit)
-            with warnings.catch_warnings():
-                warnings.simplefilter("ignore", DeprecationWarning)
-                out = F.fit(dry(noisy), material, surface, P0, modulus_ratio=R4, n=N4)
+            measured_at = dry(noisy).assign_coords(temperature=((), 20.0, {"units": "degC"}))
+            out = F.fit(measured_at, material, surface, P0, modulus_ratio=R4, n=N4)
         else:
             out = F.fit(dry(noisy), pressure=P0, basis=basis, modulus_ratio=R4, n=N4)
         assert int(out["fit_flag"].sel(condition="dry")) == 0, str(out["fit_message"].sel(condition="dry").values)

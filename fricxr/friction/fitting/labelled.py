@@ -181,7 +181,7 @@ def _basis(basis, material, surface, ds, pressure_da, simulate_kwargs):
         if material is None or surface is None:
             raise FitError("fit: give material and surface (to simulate mu_hys and A_c/A0) or a precomputed basis.")
         kw = dict(simulate_kwargs or {})
-        if "temperature" in ds.dims and "temperature" not in kw:
+        if "temperature" in ds.coords and "temperature" not in kw:  # the measured test temperature(s)
             kw["temperature"] = ds["temperature"]
         basis = simulate_basis(material, surface, ds["velocity"], pressure_da, **kw)
     attrs = dict(basis.attrs)
