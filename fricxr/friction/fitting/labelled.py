@@ -148,6 +148,7 @@ def _fit(measured, material, surface, pressure, *, modulus_ratio, n, b, residual
          vc_bounds, b_range, condition, grid_per_decade, min_signal, propagate_b, band, basis, errors,
          simulate_kwargs):
     _check_options(errors, residual, grid_per_decade, min_signal, band)
+    velocity_range = _velocity_range(velocity_range)
     ds = _with_condition(as_measured(_label_condition(measured, condition)), condition)
     pressure_da = pressure_of(pressure, ds)
     b_range = check_range("b_range", b_range, "for b [1], e.g. (0.1, 1000)")
@@ -231,6 +232,26 @@ def _check_options(errors, residual, grid_per_decade, min_signal, band):
         raise FitError(f"min_signal={min_signal!r}: give a finite number of standard errors >= 0 (default 2).")
     if band is not None and not (0 < float(band) < 1):
         raise FitError(f"band={band!r}: give a confidence level between 0 and 1, e.g. 0.95.")
+
+
+def _velocity_range(velocity_range):
+    """``(vmin, vmax)`` [m/s] with None for an open side, or ``{'wet': ..., 'dry': ...}``; checked."""
+    if velocity_range is None:
+        return None
+    if isinstance(velocity_range, dict):
+        bad = sorted(set(map(str, velocity_range)) - {"wet", "dry"})
+        if bad:
+            raise FitError(f"velocity_range: keys {bad} are not conditions; use 'wet' and 'dry'.")
+        return {k: _velocity_range(v) for k, v in velocity_range.items()}
+    try:
+        lo, hi = velocity_range
+        lo, hi = (None if x is None else float(x) for x in (lo, hi))
+    except (TypeError, ValueError):
+        raise FitError(f"velocity_range={velocity_range!r}: give (vmin, vmax) in m/s, None for an open side.") from None
+    if any(x is not None and not (np.isfinite(x) and x > 0) for x in (lo, hi)) or (
+            lo is not None and hi is not None and lo >= hi):
+        raise FitError(f"velocity_range={velocity_range!r}: give 0 < vmin < vmax in m/s (None for an open side).")
+    return (lo, hi)
 
 
 def _label_condition(measured, condition):
