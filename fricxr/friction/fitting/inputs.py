@@ -6,8 +6,8 @@ import numpy as np
 import xarray as xr
 
 from ... import schema
-from ... import units as _units
 from ...errors import FitError, FricxrError, FricxrTypeError, ModelError, SchemaError
+from ..inputs import as_parameter as _model_parameter
 
 CONDITIONS = ("wet", "dry")
 #: dims of the measurement over which b, tau0 and v_c are shared (fitted together), not separate cases
@@ -40,23 +40,15 @@ def as_measured(measured):
     return ds.sortby("velocity")
 
 
-def as_parameter(name, value, unit=None):
-    """A checked parameter as a DataArray (units converted when it carries ``units``), or None."""
+def as_parameter(name, value):
+    """A parameter of the fit as a checked float DataArray (units converted), or None.
+
+    The friction models' own resolution (:func:`fricxr.friction.inputs.as_parameter`): ``units``
+    attrs converted to the canonical unit, range checked with ``schema.check_parameter`` (ModelError).
+    """
     if value is None:
         return None
-    da = value if isinstance(value, xr.DataArray) else xr.DataArray(np.asarray(value, dtype=float) if np.ndim(value)
-                                                                     else _float(name, value))
-    if unit is not None and "units" in da.attrs and not _units.same_unit(da.attrs["units"], unit):
-        da = da.copy(data=_units.to_canonical(da.values, da.attrs["units"], unit, what=name)).assign_attrs(units=unit)
-    check_parameter(name, da.values)
-    return da
-
-
-def _float(name, value):
-    try:
-        return float(value)
-    except (TypeError, ValueError):
-        raise FitError(f"fit: {name}={value!r} is not a number; give a float or an xarray.DataArray.") from None
+    return _model_parameter(value, name, what="fit")
 
 
 def pressure_of(pressure, ds):
@@ -73,7 +65,7 @@ def pressure_of(pressure, ds):
                 raise FitError(f"fit: the measurement's pressure coordinate: {exc}") from None
             return pressure
     try:
-        return as_parameter("pressure", pressure, "Pa")
+        return as_parameter("pressure", pressure)
     except ModelError as exc:
         raise FitError(f"fit: pressure must be positive and finite [Pa]: {exc}") from None
 

@@ -204,7 +204,7 @@ def _dma_constants(conds, material, ds, modulus_ratio, n):
             continue
         dma[name], dma[f"{name}_source"] = resolve_dma(name, value, material, ds)
         try:
-            as_parameter(name, dma[name].values)  # physical range, finite
+            as_parameter(name, dma[name])  # physical range, finite
         except ModelError as exc:
             raise ModelError(f"{exc} (source: {dma[name + '_source']}); pass {name}=... to fit with another "
                              "value.") from None
