@@ -9,7 +9,7 @@ import pytest
 import xarray as xr
 
 from fricxr import schema
-from fricxr.errors import FitError
+from fricxr.errors import FitWarning, FricxrError
 from fricxr.friction import fitting as F
 
 V = np.logspace(-6, 0, 16)
@@ -33,7 +33,7 @@ def crafted(fitted, text):
 def test_parameters_round_trip_as_plain_json(fitted):
     text = str(fitted["lmfit_params"].sel(condition="dry").values)
     state = json.loads(text)
-    assert state["unique_symbols"] == {}
+    assert "unique_symbols" not in state and all(isinstance(p, dict) for p in state["params"])
     p = F.fit_parameters(fitted, "dry")
     assert p["vc"].value == pytest.approx(float(fitted["vc"]), rel=1e-12)
     assert p["tau0"].stderr == pytest.approx(float(fitted["tau0_stderr"]), rel=1e-12)
@@ -42,23 +42,26 @@ def test_parameters_round_trip_as_plain_json(fitted):
 def test_crafted_expression_is_refused(fitted, tmp_path):
     marker = tmp_path / "pwned"
     state = json.loads(str(fitted["lmfit_params"].sel(condition="dry").values))
-    state["params"][0][3] = f"__import__('os').system('touch {marker}')"
-    with pytest.raises(FitError, match="not plain arithmetic"):
-        F.fit_parameters(crafted(fitted, json.dumps(state)), "dry")
-    assert not marker.exists()
+    state["params"][0]["expr"] = f"__import__('os').system('touch {marker}')"
+    with pytest.warns(FitWarning, match="not plain arithmetic"):
+        p = F.fit_parameters(crafted(fitted, json.dumps(state)), "dry")
+    assert not marker.exists() and not p["tau0"].vary
 
 
 def test_pickled_symbols_are_ignored(fitted, tmp_path):
     """lmfit's own loads would decode dill-encoded callables from unique_symbols; here they are never read."""
     state = json.loads(str(fitted["lmfit_params"].sel(condition="dry").values))
+    state["params"] = [[p["name"], p["value"], p["vary"], p["expr"], p["min"], p["max"], None, p["stderr"],
+                        p["correl"], p["init_value"]] for p in state["params"]]  # lmfit's dumps() layout
     state["unique_symbols"] = {"evil": {"__class__": "Callable", "__name__": "evil", "pyname": "os.system",
                                         "value": "gANjcG9zaXgKc3lzdGVtCnEAWAQAAAB0cnVlcQGFcQJScQMu"}}
-    p = F.fit_parameters(crafted(fitted, json.dumps(state)), "dry")
+    with pytest.warns(FitWarning, match="pickled"):
+        p = F.fit_parameters(crafted(fitted, json.dumps(state)), "dry")
     assert "evil" not in p and p["tau0"].value == pytest.approx(float(fitted["tau0"]))
 
 
 @pytest.mark.parametrize("text", ["not json", "{}", json.dumps({"params": [["tau0"]]}),
                                   json.dumps({"params": [["tau0", "x", True, None, 0, 1]]})])
-def test_damaged_parameters_are_fit_errors(fitted, text):
-    with pytest.raises(FitError):
+def test_damaged_parameters_are_fricxr_errors(fitted, text):
+    with pytest.raises(FricxrError):
         F.fit_parameters(crafted(fitted, text), "dry")

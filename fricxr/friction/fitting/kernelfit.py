@@ -9,8 +9,6 @@ goodness-of-fit statistics are read from it, not copied.
 from __future__ import annotations
 
 import dataclasses
-import json
-
 import numpy as np
 
 from ...errors import FitError
@@ -96,21 +94,10 @@ class KernelFit:
         self.message = f"{self.message} {text}" if self.message else text
 
     def params_json(self) -> str:
-        """The lmfit Parameters as plain JSON (the ``Parameters.dumps`` layout, no pickled symbols); '' without lmfit."""
-        if self.result is None:
-            return ""
-        states = [_plain(p.__getstate__()) for p in self.result.params.values()]
-        return json.dumps({"unique_symbols": {}, "params": states})
+        """The lmfit Parameters as plain JSON (:func:`fricxr.fitresult.parameters_to_json`); '' without lmfit."""
+        from ...fitresult import parameters_to_json
 
-
-def _plain(x):
-    if isinstance(x, dict):
-        return {str(k): _plain(v) for k, v in x.items()}
-    if isinstance(x, (list, tuple)):
-        return [_plain(v) for v in x]
-    if isinstance(x, (np.floating, np.integer, np.bool_)):
-        return x.item()
-    return x
+        return "" if self.result is None else parameters_to_json(self.result.params)
 
 
 # ---------------------------------------------------------------------------

@@ -1,63 +1,16 @@
 """lmfit Parameters and fitresult Datasets of one case of a :func:`fit` result, rebuilt from plain data.
 
-Nothing is unpickled: the stored JSON is read field by field into
-``lmfit.Parameters``, so a crafted archive cannot run code here.
+Nothing is unpickled: the stored JSON is read by :func:`fricxr.fitresult.parameters_from_json`
+(numbers and strings only, constraint expressions checked), so a crafted archive cannot run code.
 """
 
 from __future__ import annotations
-
-import json
-import re
 
 import numpy as np
 import xarray as xr
 
 from ...errors import FitError
-
-#: expressions lmfit may evaluate: parameter names, numbers and arithmetic only
-_SAFE_EXPR = re.compile(r"^[A-Za-z0-9_\s\.\+\-\*/\(\)eE]+$")
-_FIELDS = ("name", "value", "vary", "expr", "min", "max", "brute_step", "stderr", "correl", "init_value", "user_data")
-
-
-def parameters_from_json(text: str):
-    """``lmfit.Parameters`` from the plain JSON written by :meth:`KernelFit.params_json` (no code is run)."""
-    import lmfit
-
-    try:
-        state = json.loads(text)
-        rows = state["params"]
-    except (ValueError, KeyError, TypeError) as exc:
-        raise FitError(f"fit_parameters: the stored lmfit_params are not the plain JSON fricxr writes ({exc}); "
-                       "refit the data.") from None
-    params = lmfit.Parameters()
-    exprs = {}
-    for row in rows:
-        if not isinstance(row, (list, tuple)) or len(row) < 6:
-            raise FitError("fit_parameters: a stored parameter has an unknown layout; refit the data.")
-        f = dict(zip(_FIELDS, row))
-        name = str(f["name"])
-        params.add(name, value=_num(f["value"]), vary=bool(f["vary"]), min=_num(f["min"], -np.inf),
-                   max=_num(f["max"], np.inf))
-        if f.get("expr"):
-            expr = str(f["expr"])
-            if not _SAFE_EXPR.match(expr) or "__" in expr:
-                raise FitError(f"fit_parameters: the stored expression of {name!r} is not plain arithmetic; refit the data.")
-            exprs[name] = expr
-        p = params[name]
-        p.stderr = None if f.get("stderr") is None else _num(f["stderr"])
-        p.correl = {str(k): _num(v) for k, v in (f.get("correl") or {}).items()} or None
-    for name, expr in exprs.items():  # plain arithmetic of other parameters, checked by lmfit's own evaluator
-        params[name].set(expr=expr)
-    return params
-
-
-def _num(x, default=np.nan):
-    if x is None:
-        return default
-    try:
-        return float(x)
-    except (TypeError, ValueError):
-        raise FitError(f"fit_parameters: a stored parameter field {x!r} is not a number; refit the data.") from None
+from ...fitresult import parameters_from_json
 
 
 def fit_parameters(fitted, condition="dry", **indexers):
@@ -72,7 +25,7 @@ def fit_parameters(fitted, condition="dry", **indexers):
     if not text:
         raise FitError(f"fit_parameters: no lmfit result stored for condition={condition!r} {indexers}; "
                        f"fit_message: {str(fitted['fit_message'].sel(condition=condition, **indexers).values)!r}")
-    return parameters_from_json(text)
+    return parameters_from_json(text, what="fit_parameters")
 
 
 def fit_result(fitted, condition="dry", **indexers):
@@ -110,4 +63,4 @@ def fit_result(fitted, condition="dry", **indexers):
     return xr.Dataset(data, attrs=attrs)
 
 
-__all__ = ["fit_parameters", "fit_result", "parameters_from_json"]
+__all__ = ["fit_parameters", "fit_result"]
