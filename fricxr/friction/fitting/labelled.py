@@ -116,6 +116,17 @@ def fit(measured, material=None, surface=None, pressure=None, *, modulus_ratio=N
         fits add ``b_profile_chisqr`` over ``b_grid`` and the profile
         interval ``b_profile_lower``/``b_profile_upper``.
 
+    Notes
+    -----
+    ``fit_flag`` bits (CF ``flag_masks``/``flag_meanings``; each with a
+    FitWarning): too_few_points, no_adhesion_signal, parameter_at_bound,
+    no_data (values NaN), not_converged, poorly_determined, no_stderr,
+    b_not_identifiable (flat or open profile of b), b_below_one (b < 1 has no
+    meaning in the DIK model), not_moved (optimiser stuck at its start),
+    nonpositive_data (mu <= 0 left out of log residuals).  The method is
+    THEORY.md §8 (parameter identification); ``attrs['b_method']`` says how b
+    was found ('sequential', 'joint', 'dry profile', 'fixed', 'wet').
+
     Examples
     --------
     Dry friction alone, on a stand-in basis (mu_hys with b = 1 and A_c/A0):
