@@ -208,3 +208,15 @@ def test_temperature_dim_simulates_the_basis_at_each_temperature(s4k):
     np.testing.assert_allclose(out["tau0"], 15.4e3, rtol=1e-4)
     hys = out["mu_hys"].transpose("temperature", "velocity").values
     assert not np.allclose(hys[0], hys[1])  # a different hysteresis basis at each temperature
+
+
+def test_dry_only_band_uses_the_full_covariance(s4k):
+    _, _, mu, basis = s4k
+    meas = dry(mu * (1 + 0.03 * np.random.default_rng(4).standard_normal(mu.size)))
+    out = F.fit(meas, pressure=P0, basis=basis, modulus_ratio=R4, n=N4, band=0.95)
+    corr = out["correlation"].values
+    assert np.all(np.isfinite(corr)) and abs(corr[0, 1]) > 0.1  # b and tau0 are estimated together, correlated
+    sim = out["mu_simulated"].sel(condition="dry")
+    lo, hi = out["mu_lower"].sel(condition="dry"), out["mu_upper"].sel(condition="dry")
+    assert np.all(lo < sim) and np.all(sim < hi)
+    assert float(((hi - lo) / sim).max()) < 0.1  # a few percent wide with 3 % noise on 25 points
