@@ -52,11 +52,12 @@ def test_three_temperatures_collapse_onto_the_reference_curve():
 
 
 def test_log_aT_interpolated_between_table_temperatures():
+    """A coarse table (every 20 K): log_aT between the isotherms from the DMA's spline, close to the WLF truth."""
     coarse = shift_table(np.array([-10.0, 10.0, 30.0, 50.0]))
     mc = friction_master_curve(measured(), coarse)
-    expected = np.interp(20.0, [10.0, 30.0], wlf([10.0, 30.0]))
-    at20 = mc.where(mc["source_temperature"] == 20.0, drop=True)
-    np.testing.assert_allclose(at20["log_aT"], expected, rtol=1e-12)
+    for t in TEMPS:
+        got = float(mc["log_aT"].where(mc["source_temperature"] == t, drop=True)[0])
+        assert got == pytest.approx(float(wlf(t)), abs=0.05)
 
 
 def test_other_reference_temperature():

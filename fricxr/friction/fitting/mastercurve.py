@@ -11,25 +11,28 @@ import numpy as np
 import xarray as xr
 
 from ...errors import FitError, FricxrTypeError
+from ...dma import rereference
 from ...schema import conform
 from .inputs import reraise
 
 
 def _shift_at(shifts, temperature, what):
-    """log10 a_T interpolated (linearly) at ``temperature`` [degC]; FitError outside the table."""
+    """log10 a_T at ``temperature`` [degC], interpolated over the table as the DMA stage does
+    (cubic spline, exact at tabulated temperatures; :func:`fricxr.dma.pairs.reference_weights`)."""
+    from ...dma.pairs import reference_weights
+
     t = np.asarray(shifts["temperature"].values, dtype=float)
     la = np.asarray(shifts["log_aT"].values, dtype=float)
     ok = np.isfinite(la)
     t, la = t[ok], la[ok]
-    order = np.argsort(t)
-    t, la = t[order], la[order]
     temperature = np.atleast_1d(np.asarray(temperature, dtype=float))
-    outside = temperature[(temperature < t[0] - 1e-9) | (temperature > t[-1] + 1e-9)] if t.size else temperature
-    if t.size < 1 or outside.size:
+    if not t.size:
+        raise FitError("friction_master_curve: the shift table has no finite log_aT; give a DMA shift table.")
+    outside = temperature[(temperature < t.min() - 1e-9) | (temperature > t.max() + 1e-9)]
+    if outside.size:
         raise FitError(f"friction_master_curve: {what} {list(outside)} degC lie outside the shift table "
-                       f"({t[0] if t.size else np.nan:g} to {t[-1] if t.size else np.nan:g} degC); "
-                       "extend the DMA shift table or drop those temperatures.")
-    return np.interp(temperature, t, la) if t.size > 1 else np.full(temperature.shape, la[0])
+                       f"({t.min():g} to {t.max():g} degC); extend the DMA shift table or drop those temperatures.")
+    return np.array([reference_weights(t, x) @ la for x in temperature])
 
 
 def friction_master_curve(mu, shifts, reference_temperature=None):
@@ -37,7 +40,10 @@ def friction_master_curve(mu, shifts, reference_temperature=None):
 
     Friction at temperature T and velocity v is placed at the reduced
     velocity ``v_reduced = a_T v`` of the reference temperature, with
-    log10 a_T of the DMA shift table interpolated linearly over temperature.
+    log10 a_T of the DMA shift table interpolated over temperature as the
+    DMA stage does (cubic spline, exact at the tabulated temperatures); another
+    reference temperature re-references the table with
+    :func:`fricxr.dma.rereference`.
 
     Parameters
     ----------
@@ -91,10 +97,11 @@ def _master_curve(ds, table, reference_temperature):
     if not np.isfinite(t_ref) or t_ref <= -273.15:
         raise FitError(f"friction_master_curve: reference_temperature={reference_temperature!r} is not a temperature "
                        "above absolute zero [degC].")
+    if reference_temperature is not None and t_ref != float(table.attrs["reference_temperature"]):
+        _shift_at(table, [t_ref], "the reference temperature")  # inside the table, else a FitError
+        table = rereference(table, t_ref)
     temps = np.asarray(ds["temperature"].values, dtype=float)
     log_at = _shift_at(table, temps, "measured temperatures")
-    if reference_temperature is not None:
-        log_at = log_at - _shift_at(table, [t_ref], "the reference temperature")[0]
     stacked = ds["mu"].stack(point=("temperature", "velocity"))
     t_pt = stacked["temperature"].values.astype(float)
     v_pt = stacked["velocity"].values.astype(float)
