@@ -9,6 +9,7 @@ import pytest
 import xarray as xr
 
 from fricxr import schema
+from fricxr.errors import DataQualityWarning
 from fricxr.friction import fitting as F
 
 V = np.logspace(-6, 0, 20)
@@ -99,11 +100,19 @@ def test_dma_constants_from_the_material_with_their_source():
     material = xr.Dataset({"modulus_ratio": ("filler", Rs, {"units": "1", "source": "modulus_ratio(master curve)"}),
                            "n": ("filler", ns, {"units": "1", "source": "Eq. 17 of spectrum_slope"})},
                           coords={"filler": filler})
-    out = F.fit(meas, material, pressure=12.3e3, basis=basis, b=B)
+    with pytest.warns(DataQualityWarning, match="same mu_hys"):  # one stand-in basis for both fillers
+        out = F.fit(meas, material, pressure=12.3e3, basis=basis, b=B)
+    assert out.attrs["basis_shared_over"] == "filler"
     np.testing.assert_allclose(out["tau0"], TAU0, rtol=1e-5)
     assert out.attrs["modulus_ratio_source"] == "material" and out.attrs["n_source"] == "material"
     assert out.attrs["modulus_ratio_source_detail"] == "modulus_ratio(master curve)"
     assert out.attrs["n_source_detail"] == "Eq. 17 of spectrum_slope"
+    # a material variable over sample is taken along the measurement's sample coordinate
+    by_sample = material.rename(filler="sample").assign_coords(sample=["S4K", "S8K"])
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", DataQualityWarning)
+        s = F.fit(meas.assign_coords(sample=("filler", ["S8K", "S4K"])), by_sample, pressure=12.3e3, basis=basis, b=B)
+    np.testing.assert_allclose(s["modulus_ratio"], Rs[::-1])
     # an explicit keyword wins, and says so
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")
@@ -143,3 +152,18 @@ def test_condition_keyword_labels_or_selects():
 
     with pytest.raises(FitError, match="condition"):
         F.fit(both, pressure=12.3e3, basis=basis, condition="icy")
+
+
+def test_unphysical_dma_constant_of_the_material_names_its_source():
+    from fricxr.errors import ModelError
+
+    mu1, ac = basis_at(12.3e3)
+    mu1, ac = mu1[0], ac[0]
+    dry = F.friction_model(V, mu1, ac, B, TAU0, VC, R, N, 12.3e3)[0]
+    meas = schema.friction(V, dry[None], dims=("condition", "velocity"), coords={"condition": ["dry"]})
+    basis = xr.Dataset({"mu_hys": ("velocity", mu1), "contact_area_ratio": ("velocity", ac)}, coords={"velocity": V})
+    material = xr.Dataset({"modulus_ratio": ((), R), "n": ((), -0.27, {"source": "spectrum_slope"})})
+    with pytest.raises(ModelError, match="source: material.*pass n="):
+        F.fit(meas, material, pressure=12.3e3, basis=basis, b=B)
+    out = F.fit(meas, material, pressure=12.3e3, basis=basis, b=B, n=N)  # the keyword overrides
+    assert float(out["tau0"]) == pytest.approx(TAU0, rel=1e-5)

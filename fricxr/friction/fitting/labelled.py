@@ -8,13 +8,13 @@ import numpy as np
 import xarray as xr
 
 from ... import schema
-from ...errors import FitError, FitWarning
+from ...errors import DataQualityWarning, FitError, FitWarning, ModelError
 from .bands import PARAMETERS, confidence_band
 from .cases import METHODS, Case, FitOptions, fit_case
 from .dry import VC_BOUNDS
 from .flags import FATAL_FLAGS, FIT_FLAGS
 from .inputs import SHARED_DIMS, align_basis, as_measured, as_parameter, check_range, check_weights, \
-    pressure_of, reraise, resolve_dma, simulate_basis, source_detail
+    pressure_of, reraise, resolve_dma, shared_material_dims, simulate_basis, source_detail
 from .model import RESIDUALS
 from .profile import B_RANGE, b_grid
 
@@ -116,6 +116,17 @@ def fit(measured, material=None, surface=None, pressure=None, *, modulus_ratio=N
         fits add ``b_profile_chisqr`` over ``b_grid`` and the profile
         interval ``b_profile_lower``/``b_profile_upper``.
 
+    Notes
+    -----
+    ``fit_flag`` bits (CF ``flag_masks``/``flag_meanings``; each with a
+    FitWarning): too_few_points, no_adhesion_signal, parameter_at_bound,
+    no_data (values NaN), not_converged, poorly_determined, no_stderr,
+    b_not_identifiable (flat or open profile of b), b_below_one (b < 1 has no
+    meaning in the DIK model), not_moved (optimiser stuck at its start),
+    nonpositive_data (mu <= 0 left out of log residuals).  The method is
+    THEORY.md §8 (parameter identification); ``attrs['b_method']`` says how b
+    was found ('sequential', 'joint', 'dry profile', 'fixed', 'wet').
+
     Examples
     --------
     Dry friction alone, on a stand-in basis (mu_hys with b = 1 and A_c/A0):
@@ -148,6 +159,7 @@ def _fit(measured, material, surface, pressure, *, modulus_ratio, n, b, residual
          vc_bounds, b_range, condition, grid_per_decade, min_signal, propagate_b, band, basis, errors,
          simulate_kwargs):
     _check_options(errors, residual, grid_per_decade, min_signal, band)
+    velocity_range = _velocity_range(velocity_range)
     ds = _with_condition(as_measured(_label_condition(measured, condition)), condition)
     pressure_da = pressure_of(pressure, ds)
     b_range = check_range("b_range", b_range, "for b [1], e.g. (0.1, 1000)")
@@ -155,41 +167,69 @@ def _fit(measured, material, surface, pressure, *, modulus_ratio, n, b, residual
     conds = [str(c) for c in ds["condition"].values]
     b_da = as_parameter("b", b)
     method = _method(conds, b_da is not None, joint)
-    if basis is None:
-        if material is None or surface is None:
-            raise FitError("fit: give material and surface (to simulate mu_hys and A_c/A0) or a precomputed basis.")
-        kw = dict(simulate_kwargs or {})
-        if "temperature" in ds.dims and "temperature" not in kw:
-            kw["temperature"] = ds["temperature"]
-        basis = simulate_basis(material, surface, ds["velocity"], pressure_da, **kw)
-    basis_attrs = dict(basis.attrs)
-    basis = align_basis(basis, ds)
-    dma = {}
-    for name, value in (("modulus_ratio", modulus_ratio), ("n", n)):
-        if "dry" in conds:
-            dma[name], dma[f"{name}_source"] = resolve_dma(name, value, material, ds)
-            as_parameter(name, dma[name].values)  # physical range, finite (ModelError)
-        else:
-            dma[name], dma[f"{name}_source"] = xr.DataArray(np.nan), "unused"
+    basis, basis_attrs, shared_dims = _basis(basis, material, surface, ds, pressure_da, simulate_kwargs)
+    dma = _dma_constants(conds, material, ds, modulus_ratio, n)
     opts = FitOptions(method=method, residual=residual, velocity_range=velocity_range, vc_bounds=vc_bounds,
                       b_range=b_range, grid_per_decade=int(grid_per_decade), min_signal=float(min_signal),
                       propagate_b=bool(propagate_b))
     inputs = _inputs(ds, basis, pressure_da, check_weights(weights, ds["mu"]), dma, b_da)
     out, issues = _fit_all(inputs, ds, opts, conds)
     out = _annotate(out, ds, inputs, opts, dma, basis_attrs, joint)
+    if shared_dims:
+        out.attrs["basis_shared_over"] = " ".join(shared_dims)
     out = schema.add_provenance(out, "fit", parameters={
         "residual": residual, "velocity_range": velocity_range, "joint": joint, "vc_bounds": vc_bounds,
         "b_range": b_range, "grid_per_decade": grid_per_decade, "min_signal": min_signal, "propagate_b": propagate_b,
         "simulate_kwargs": simulate_kwargs or {}})
     if band is not None:
         out = confidence_band(out, level=band)
+    _report(issues, errors)
+    return out
+
+
+def _basis(basis, material, surface, ds, pressure_da, simulate_kwargs):
+    """The simulation basis on the measured coordinates, its attrs, and the compound dims it is shared over."""
+    if basis is None:
+        if material is None or surface is None:
+            raise FitError("fit: give material and surface (to simulate mu_hys and A_c/A0) or a precomputed basis.")
+        kw = dict(simulate_kwargs or {})
+        if "temperature" in ds.coords and "temperature" not in kw:  # the measured test temperature(s)
+            kw["temperature"] = ds["temperature"]
+        basis = simulate_basis(material, surface, ds["velocity"], pressure_da, **kw)
+    attrs = dict(basis.attrs)
+    basis = align_basis(basis, ds)
+    shared = shared_material_dims(basis, ds)
+    for dim in shared:
+        warnings.warn(f"fit: the measurement has {ds.sizes[dim]} {dim} values but the material/surface (simulation "
+                      f"basis) has no {dim} dim: every {dim} is fitted with the same mu_hys and A_c/A0; give one "
+                      f"material or surface per {dim} if they differ.", DataQualityWarning, stacklevel=4)
+    return basis, attrs, shared
+
+
+def _dma_constants(conds, material, ds, modulus_ratio, n):
+    """E_inf/E0 and n (checked) with their sources; NaN and 'unused' without dry data."""
+    dma = {}
+    for name, value in (("modulus_ratio", modulus_ratio), ("n", n)):
+        if "dry" not in conds:
+            dma[name], dma[f"{name}_source"] = xr.DataArray(np.nan), "unused"
+            continue
+        dma[name], dma[f"{name}_source"] = resolve_dma(name, value, material, ds)
+        try:
+            as_parameter(name, dma[name])  # physical range, finite
+        except ModelError as exc:
+            raise ModelError(f"{exc} (source: {dma[name + '_source']}); pass {name}=... to fit with another "
+                             "value.") from None
+    return dma
+
+
+def _report(issues, errors):
+    """FitError for the first undeterminable case (errors='raise'), else one FitWarning per flagged case."""
     if errors == "raise":
         for fl, msg in issues:
             if fl & FATAL_FLAGS:
                 raise FitError(msg)
     for _, msg in issues:
-        warnings.warn(msg, FitWarning, stacklevel=3)
-    return out
+        warnings.warn(msg, FitWarning, stacklevel=4)
 
 
 def _check_options(errors, residual, grid_per_decade, min_signal, band):
@@ -203,6 +243,26 @@ def _check_options(errors, residual, grid_per_decade, min_signal, band):
         raise FitError(f"min_signal={min_signal!r}: give a finite number of standard errors >= 0 (default 2).")
     if band is not None and not (0 < float(band) < 1):
         raise FitError(f"band={band!r}: give a confidence level between 0 and 1, e.g. 0.95.")
+
+
+def _velocity_range(velocity_range):
+    """``(vmin, vmax)`` [m/s] with None for an open side, or ``{'wet': ..., 'dry': ...}``; checked."""
+    if velocity_range is None:
+        return None
+    if isinstance(velocity_range, dict):
+        bad = sorted(set(map(str, velocity_range)) - {"wet", "dry"})
+        if bad:
+            raise FitError(f"velocity_range: keys {bad} are not conditions; use 'wet' and 'dry'.")
+        return {k: _velocity_range(v) for k, v in velocity_range.items()}
+    try:
+        lo, hi = velocity_range
+        lo, hi = (None if x is None else float(x) for x in (lo, hi))
+    except (TypeError, ValueError):
+        raise FitError(f"velocity_range={velocity_range!r}: give (vmin, vmax) in m/s, None for an open side.") from None
+    if any(x is not None and not (np.isfinite(x) and x > 0) for x in (lo, hi)) or (
+            lo is not None and hi is not None and lo >= hi):
+        raise FitError(f"velocity_range={velocity_range!r}: give 0 < vmin < vmax in m/s (None for an open side).")
+    return (lo, hi)
 
 
 def _label_condition(measured, condition):
@@ -258,7 +318,7 @@ def _inputs(ds, basis, pressure_da, weights, dma, b_da):
 
 
 def _fit_all(inputs, ds, opts, conds):
-    """Fit every case; the per-case Datasets are stacked with concat and unstacked to the case dims."""
+    """Fit every case; the per-case results are stacked along ``case`` and unstacked to the case dims."""
     shared = [d for d in SHARED_DIMS if d in inputs.dims]
     cdims = [d for d in inputs["mu"].dims if d not in ("condition", "velocity", *shared)]
     order = ["condition", *shared, "velocity"]
