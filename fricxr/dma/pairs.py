@@ -24,8 +24,8 @@ SHIFT_FLAGS = Flags("shift_flag", "shift quality flags",
                     ("at_bound", "no_overlap", "override", "fixed", "poorly_determined", "no_data"))
 FLAGS = dict(SHIFT_FLAGS.bits)
 
-#: trial-shift step of the coarse grid search [decades]
-GRID_STEP = 0.02
+#: trial-shift step of the coarse grid search [decades]; two zooms refine it 100-fold
+GRID_STEP = 0.05
 
 
 class Curve(NamedTuple):
@@ -148,32 +148,178 @@ def pair_mismatch(a, b, d, vshift=None):
     return F, count
 
 
-def _vertex(t, F):
-    """Abscissa of the parabola through three points (t0 < t1 < t2), or t1 when it is not convex."""
-    (t0, t1, t2), (f0, f1, f2) = t, F
+#: offset between curves in the flattened search keys of a CurveSet [decades]; far beyond any log10 f
+_KEY_OFFSET = 1.0e4
+
+
+class CurveSet(NamedTuple):
+    """Curves padded to one length for batched evaluation: x (nC, N) padded with +inf, Y and dY (q, nC, N)."""
+
+    x: np.ndarray
+    Y: np.ndarray
+    dY: np.ndarray
+    n: np.ndarray       #: number of points of each curve (nC,)
+    keys: np.ndarray    #: x + k * offset flattened (sorted), padding just below the next curve's keys
+
+
+def curve_set(cs):
+    """Pad a list of :class:`Curve` into a :class:`CurveSet`."""
+    N = max(2, max(len(c) for c in cs))
+    q = cs[0].Y.shape[0]
+    x = np.full((len(cs), N), np.inf)
+    Y = np.zeros((q, len(cs), N))
+    dY = np.zeros((q, len(cs), N))
+    for k, c in enumerate(cs):
+        x[k, :len(c)], Y[:, k, :len(c)], dY[:, k, :len(c)] = c.x, c.Y, c.dY
+    base = _KEY_OFFSET * np.arange(len(cs))[:, None]
+    keys = (np.where(np.isfinite(x), x, 0.5 * _KEY_OFFSET) + base).ravel()
+    return CurveSet(x, Y, dY, np.array([len(c) for c in cs]), keys)
+
+
+def _ends(cs, c):
+    """First and last abscissa of curves ``c``."""
+    return cs.x[c, 0], cs.x[c, np.maximum(cs.n[c] - 1, 0)]
+
+
+def _interp_set(cs, c, t):
+    """Interpolants of curves ``c`` (P,) at ``t`` (P, G, M), clipped to each curve's range -> (q, P, G, M)."""
+    first, last = _ends(cs, c)
+    tc = np.minimum(np.maximum(t, first[:, None, None]), last[:, None, None])
+    N = cs.x.shape[1]
+    base = c[:, None, None]
+    j = np.searchsorted(cs.keys, tc + _KEY_OFFSET * base, side="right") - 1 - N * base
+    j = np.minimum(np.maximum(j, 0), np.maximum(cs.n[c] - 2, 0)[:, None, None])
+    row = c[:, None, None]
+    x0, x1 = cs.x[row, j], cs.x[row, j + 1]
+    h = x1 - x0
+    u = (tc - x0) / h
+    u2 = u * u
+    Y0, Y1 = cs.Y[:, row, j], cs.Y[:, row, j + 1]
+    return (Y0 + u2 * (3.0 - 2.0 * u) * (Y1 - Y0) + h * u * (1.0 - u) ** 2 * cs.dY[:, row, j]
+            + h * u2 * (u - 1.0) * cs.dY[:, row, j + 1])
+
+
+def batch_mismatch(cs, I, J, D):
+    """Mean squared mismatch F (P, G) and residual count of curve J[p] shifted by D[p, g] onto curve I[p].
+
+    Each curve's points are compared with the other's interpolant where they
+    overlap (THEORY.md §3.2, step 2); F is inf without overlap.
+    """
+    fa, la = _ends(cs, I)
+    fb, lb = _ends(cs, J)
+    Xb = cs.x[J][:, None, :] + D[:, :, None]                           # (P, G, N)
+    Xa = cs.x[I][:, None, :] - D[:, :, None]
+    mb = (Xb >= fa[:, None, None]) & (Xb <= la[:, None, None])         # padding (inf) never inside
+    ma = (Xa >= fb[:, None, None]) & (Xa <= lb[:, None, None])
+    rb = cs.Y[:, J][:, :, None, :] - _interp_set(cs, I, np.where(mb, Xb, fa[:, None, None]))
+    ra = cs.Y[:, I][:, :, None, :] - _interp_set(cs, J, np.where(ma, Xa, fb[:, None, None]))
+    ss = (np.where(mb, rb, 0.0) ** 2).sum(axis=(0, 3)) + (np.where(ma, ra, 0.0) ** 2).sum(axis=(0, 3))
+    count = cs.Y.shape[0] * (mb.sum(-1) + ma.sum(-1))
+    with np.errstate(invalid="ignore", divide="ignore"):
+        return np.where(count > 0, ss / np.maximum(count, 1), np.inf), count
+
+
+def _vertices(t, F):
+    """Abscissae (P,) of the parabolas through three points per row (t0 < t1 < t2); t1 where not convex."""
+    (t0, t1, t2), (f0, f1, f2) = t.T, F.T
     den = (t0 - t1) * (f2 - f1) + (t2 - t1) * (f0 - f1)
-    if not np.all(np.isfinite(F)) or den >= 0:
-        return t1
     num = (t0 - t1) ** 2 * (f2 - f1) - (t2 - t1) ** 2 * (f0 - f1)
-    return float(np.clip(t1 + 0.5 * num / den, t0, t2))
+    ok = np.all(np.isfinite(F), axis=1) & (den < 0)
+    with np.errstate(invalid="ignore", divide="ignore"):
+        v = np.clip(t1 + 0.5 * num / np.where(ok, den, -1.0), t0, t2)
+    return np.where(ok, v, t1)
 
 
-def _curvature(t, F):
-    """Second derivative of the least-squares parabola through (t, F)."""
-    V = np.stack([np.ones_like(t), t, t * t], axis=1)
-    coef, *_ = np.linalg.lstsq(V, F, rcond=None)
-    return 2.0 * coef[2]
+def _curvatures(t, F, use):
+    """Second derivatives (P,) of least-squares parabolas through the ``use``d points of each row; NaN below 3."""
+    w = use.astype(float)
+    V = np.stack([np.ones_like(t), t, t * t], axis=-1) * w[..., None]        # (P, M, 3)
+    A = np.einsum("pmi,pmj->pij", V, V) + 1e-300 * np.eye(3)
+    rhs = np.einsum("pmi,pm->pi", V, np.where(use, F, 0.0) * w)
+    ok = use.sum(1) >= 3
+    coef = np.full((t.shape[0], 3), np.nan)
+    if ok.any():
+        coef[ok] = np.linalg.solve(A[ok], rhs[ok][..., None])[..., 0]
+    return 2.0 * coef[:, 2]
+
+
+def _zoom(D, F, n=21):
+    """Finer grids (P, n) spanning the neighbours of each row's best point."""
+    k = np.argmin(F, axis=1)
+    rows = np.arange(D.shape[0])
+    lo = D[rows, np.maximum(k - 1, 0)]
+    hi = D[rows, np.minimum(k + 1, D.shape[1] - 1)]
+    return lo[:, None] + (hi - lo)[:, None] * np.linspace(0.0, 1.0, n)[None, :]
+
+
+def pair_shifts(cs, pairs, *, bounds=(-np.inf, np.inf), min_overlap=0.3, step=GRID_STEP):
+    """Optimal relative shifts of many isotherm pairs at once (THEORY.md §3.2, step 2).
+
+    For each pair (i, j): a grid search with ``step`` decades over every shift
+    d = s_j - s_i that keeps an overlap of ``min_overlap`` decades (and lies
+    inside ``bounds``), refined on two successively ten times finer grids and
+    by a parabola through the three best points; all pairs are evaluated in
+    one batched computation per stage.  The standard error follows from the
+    curvature of the mismatch at the minimum, sigma^2 = 2 F0 / (n F'').
+
+    Parameters
+    ----------
+    cs : CurveSet or list of Curve
+    pairs : sequence of (i, j)
+
+    Returns
+    -------
+    list of PairShift
+        ``d = nan`` (flag ``no_overlap``) where a pair cannot overlap.
+    """
+    cs = cs if isinstance(cs, CurveSet) else curve_set(cs)
+    I, J = (np.asarray(v, dtype=int) for v in zip(*pairs)) if len(pairs) else (np.zeros(0, int),) * 2
+    fa, la = _ends(cs, I)
+    fb, lb = _ends(cs, J)
+    lo = np.maximum(fa - lb + min_overlap, bounds[0])
+    hi = np.minimum(la - fb - min_overlap, bounds[1])
+    ok = (cs.n[I] >= 2) & (cs.n[J] >= 2) & (lo <= hi)
+    out = [PairShift(np.nan, np.nan, np.nan, 0, FLAGS["no_overlap"])] * len(I)
+    if not ok.any():
+        return out
+    I, J, lo, hi = I[ok], J[ok], lo[ok], hi[ok]
+    G = max(3, int(np.ceil(np.max(hi - lo) / step)) + 1)
+    D = lo[:, None] + (hi - lo)[:, None] * np.linspace(0.0, 1.0, G)[None, :]
+    h = (hi - lo) / (G - 1)
+    F, _ = batch_mismatch(cs, I, J, D)
+    for _ in range(2):
+        D = _zoom(D, F)
+        F, _ = batch_mismatch(cs, I, J, D)
+    rows = np.arange(I.size)
+    j = np.clip(np.argmin(F, axis=1), 1, D.shape[1] - 2)
+    d0 = _vertices(np.stack([D[rows, j - 1], D[rows, j], D[rows, j + 1]], 1),
+                   np.stack([F[rows, j - 1], F[rows, j], F[rows, j + 1]], 1))
+    hh = np.maximum(h, 0.02)[:, None] * np.array([0.0, -2.0, -1.0, 1.0, 2.0])[None, :]
+    Fp, cp = batch_mismatch(cs, I, J, d0[:, None] + hh)
+    worse = Fp[:, 0] > F.min(axis=1)             # the vertex fell between worse points: keep the grid optimum
+    if worse.any():
+        d0 = np.where(worse, D[rows, np.argmin(F, axis=1)], d0)
+        Fp, cp = batch_mismatch(cs, I, J, d0[:, None] + hh)
+    pts = d0[:, None] + hh
+    use = (pts >= lo[:, None]) & (pts <= hi[:, None]) & np.isfinite(Fp)
+    curv = _curvatures(hh, Fp, use)
+    noise = np.maximum(Fp[:, 0], 1e-8)
+    with np.errstate(invalid="ignore", divide="ignore"):
+        stderr = np.where(np.isfinite(curv) & (curv > 0),
+                          np.sqrt(2.0 * noise / (np.maximum(cp[:, 0], 1) * np.where(curv > 0, curv, 1.0))), np.inf)
+    tol = 1.5 * h
+    edge = (d0 - lo < tol) | (hi - d0 < tol)
+    at_user = (d0 - bounds[0] < tol) | (bounds[1] - d0 < tol)
+    flag = np.where(edge, np.where(at_user, FLAGS["at_bound"], FLAGS["no_overlap"]), 0)
+    for r, p in enumerate(np.flatnonzero(ok)):
+        out[p] = PairShift(float(d0[r]), float(stderr[r]), float(np.sqrt(Fp[r, 0])), int(cp[r, 0]), int(flag[r]))
+    return out
 
 
 def pair_shift(a, b, *, bounds=(-np.inf, np.inf), min_overlap=0.3, step=GRID_STEP, vshift=None) -> PairShift:
-    """Optimal relative shift d = s_b - s_a of two isotherms (THEORY.md §3.2, step 2).
+    """Optimal relative shift d = s_b - s_a of two isotherms (:func:`pair_shifts` for one pair).
 
-    A grid search with ``step`` decades over every shift that keeps an
-    overlap of ``min_overlap`` decades (and inside ``bounds``), refined on two
-    successively ten times finer grids and by a parabola through the three
-    best points.  The
-    standard error follows from the curvature of the mismatch at the minimum,
-    sigma^2 = 2 F0 / (n F'').
+    ``vshift`` (q,) is a vertical offset of b relative to a [decades], subtracted from b.
 
     Returns
     -------
@@ -182,43 +328,9 @@ def pair_shift(a, b, *, bounds=(-np.inf, np.inf), min_overlap=0.3, step=GRID_STE
         mismatch at the optimum [decades]), ``count``, ``flag`` (FLAGS bits);
         ``d = nan`` when the curves cannot overlap by ``min_overlap``.
     """
-    xa, xb = a.x, b.x
-    if not (len(xa) >= 2 and len(xb) >= 2):
-        return PairShift(np.nan, np.nan, np.nan, 0, FLAGS["no_overlap"])
-    lo = max(xa[0] - xb[-1] + min_overlap, bounds[0])
-    hi = min(xa[-1] - xb[0] - min_overlap, bounds[1])
-    if lo > hi:
-        return PairShift(np.nan, np.nan, np.nan, 0, FLAGS["no_overlap"])
-    n = max(3, int(np.ceil((hi - lo) / step)) + 1)
-    grid = np.linspace(lo, hi, n)
-    h = grid[1] - grid[0]
-    F, _ = pair_mismatch(a, b, grid, vshift)
-    k = int(np.argmin(F))
-    lo_f, hi_f = grid[max(k - 1, 0)], grid[min(k + 1, n - 1)]
-    for _ in range(2):              # two zooms by 10, to 1e-3 of the grid step
-        fine = np.linspace(lo_f, hi_f, 21)
-        Ff, _ = pair_mismatch(a, b, fine, vshift)
-        j = int(np.clip(np.argmin(Ff), 1, fine.size - 2))
-        lo_f, hi_f = fine[j - 1], fine[j + 1]
-    d0 = _vertex(fine[j - 1:j + 2], Ff[j - 1:j + 2])
-    hh = max(h, 0.02)
-    pts = d0 + hh * np.array([0.0, -2.0, -1.0, 1.0, 2.0])
-    Fp, cp = pair_mismatch(a, b, pts, vshift)
-    if Fp[0] > Ff.min():            # the parabola vertex fell between worse points: keep the grid optimum
-        d0 = float(fine[int(np.argmin(Ff))])
-        pts = d0 + hh * np.array([0.0, -2.0, -1.0, 1.0, 2.0])
-        Fp, cp = pair_mismatch(a, b, pts, vshift)
-    F0, c0 = float(Fp[0]), int(cp[0])
-    inside = (pts >= lo) & (pts <= hi) & np.isfinite(Fp)
-    curv = _curvature(pts[inside] - d0, Fp[inside]) if inside.sum() >= 3 else np.nan
-    noise = max(F0, 1e-8)
-    stderr = float(np.sqrt(2.0 * noise / (max(c0, 1) * curv))) if np.isfinite(curv) and curv > 0 else np.inf
-    flag = 0
-    tol = 1.5 * h
-    if d0 - lo < tol or hi - d0 < tol:
-        at_user = (d0 - bounds[0] < tol) or (bounds[1] - d0 < tol)
-        flag |= FLAGS["at_bound"] if at_user else FLAGS["no_overlap"]
-    return PairShift(float(d0), stderr, float(np.sqrt(F0)), c0, flag)
+    if vshift is not None:
+        b = Curve(b.x, b.Y - np.asarray(vshift, dtype=float)[:, None], b.dY)
+    return pair_shifts([a, b], [(0, 1)], bounds=bounds, min_overlap=min_overlap, step=step)[0]
 
 
 def reference_weights(temps, tref):
@@ -281,5 +393,6 @@ def solve_network(n, pairs, tref_weights, pinned=None):
     return s, se
 
 
-__all__ = ["Curve", "curves", "make_curve", "spline_slopes", "PairShift", "pair_mismatch", "pair_shift", "reference_weights", "solve_network",
+__all__ = ["Curve", "curves", "make_curve", "spline_slopes", "CurveSet", "curve_set", "batch_mismatch", "PairShift",
+           "pair_mismatch", "pair_shift", "pair_shifts", "reference_weights", "solve_network",
            "SHIFT_FLAGS", "FLAGS", "GRID_STEP"]

@@ -39,7 +39,8 @@ from .. import schema
 from ..errors import DataQualityWarning, FitWarning, ModelError, SchemaError
 from . import laws
 from .common import case_dims, conform, log10_positive
-from .pairs import FLAGS, SHIFT_FLAGS, Curve, curves, pair_mismatch, pair_shift, reference_weights, solve_network
+from .pairs import (FLAGS, SHIFT_FLAGS, Curve, batch_mismatch, curve_set, curves, pair_mismatch, pair_shift,
+                    pair_shifts, reference_weights, solve_network)
 from .refine import GlobalRefinement
 
 
@@ -152,12 +153,11 @@ def _override_indices(temps, overrides):
 def _pairwise(cs, temps, wref, pinned, opt):
     n = temps.size
     pairs, info = [], {}
-    for k in range(1, opt.neighbours + 1):
-        for i in range(n - k):
-            r = pair_shift(cs[i], cs[i + k], bounds=opt.bounds, min_overlap=opt.min_overlap)
-            info[(i, i + k)] = r
-            if np.isfinite(r.d) and (k == 1 or r.flag == 0):
-                pairs.append((i, i + k, r.d, max(min(r.stderr, 1e3), 1e-4)))
+    index = [(i, i + k) for k in range(1, opt.neighbours + 1) for i in range(n - k)]
+    for (i, j), r in zip(index, pair_shifts(curve_set(cs), index, bounds=opt.bounds, min_overlap=opt.min_overlap)):
+        info[(i, j)] = r
+        if np.isfinite(r.d) and (j == i + 1 or r.flag == 0):
+            pairs.append((i, j, r.d, max(min(r.stderr, 1e3), 1e-4)))
     for k in range(n - 1):
         if not any(i <= k < j for i, j, *_ in pairs) and not (k in pinned and k + 1 in pinned):
             raise ModelError(
@@ -172,11 +172,11 @@ def _residual_and_flags(cs, s, info):
     n = len(cs)
     acc = [[] for _ in range(n)]
     flag = np.zeros(n, dtype=np.int32)
+    I = np.arange(n - 1)
+    F, _ = batch_mismatch(curve_set(cs), I, I + 1, np.diff(s)[:, None])
     for i in range(n - 1):
-        if len(cs[i]) >= 2 and len(cs[i + 1]) >= 2:
-            F, _ = pair_mismatch(cs[i], cs[i + 1], s[i + 1] - s[i])
-            if np.isfinite(F[0]):
-                acc[i].append(F[0]), acc[i + 1].append(F[0])
+        if len(cs[i]) >= 2 and len(cs[i + 1]) >= 2 and np.isfinite(F[i, 0]):
+            acc[i].append(F[i, 0]), acc[i + 1].append(F[i, 0])
         r = info.get((i, i + 1))
         if r is not None and r.flag:
             flag[i] |= r.flag
@@ -370,7 +370,7 @@ def _assemble(results, ds, cases, extra, vertical):
     if vertical:
         out["log_bT_storage"] = stack("log_bT_storage")
         out["log_bT_loss"] = stack("log_bT_loss")
-    out = SHIFT_FLAGS.attach(out, xr.DataArray(stack("flag", np.int32)[1], dims=dims))
+    out = SHIFT_FLAGS.attach(out, xr.DataArray(stack("flag", np.int32)[1], dims=dims), booleans=False)
     out = out.unstack("_case").transpose(*extra, "temperature") if extra else out.isel(_case=0, drop=True)
     return schema.annotate(out)
 

@@ -26,7 +26,7 @@ def test_all_nan_isotherm_is_left_out_with_a_flag(sweeps):
     bad["storage_modulus"][3] = np.nan
     with pytest.warns(DataQualityWarning, match="no data"):
         sh = dma.shift_factors(bad, 20.0)
-    assert np.isnan(float(sh.log_aT[3])) and bool(sh.flag_no_data[3])
+    assert np.isnan(float(sh.log_aT[3])) and dma.shifting.SHIFT_FLAGS.names_of(int(sh.shift_flag[3])) == ["no_data"]
     ok = np.arange(TEMPS.size) != 3
     assert float(np.sqrt(np.mean((sh.log_aT.values[ok] - truth[ok]) ** 2))) < 0.02
     with pytest.warns(DataQualityWarning, match="log_aT is NaN"):   # its loss data are lost: said so
