@@ -139,6 +139,9 @@ VARIABLES: dict[str, tuple[str, str]] = {
     "eq13_residual": ("1", "relative residual of Eq. (13) against Eq. (14) (DIK contact check)"),
     "flags": ("1", "model flags (bit mask)"),
     # --- dma additions (names added by the DMA stage)
+    "parameter_flag": ("1", "DMA material-parameter flags (bit mask)"),
+    "no_glassy_plateau": ("1", "no glassy plateau in the data (modulus ratio is a lower bound)"),
+    "outside_range": ("1", "parameter outside its model range"),
     # --- surface additions (levelling, HDC, summits, roughness fits)
     # --- psd and persson additions (power spectra, Persson's theory)
     "mu_visc": ("1", "viscoelastic (hysteresis) friction coefficient of Persson's theory"),
