@@ -24,7 +24,7 @@ def _select(shifts, variable, temperature_range, what):
     extra = [d for d in da.dims if d != "temperature"]
     if extra:
         raise SchemaError(f"{what}: {variable!r} has extra dims {extra}; fit one case at a time "
-                          f"(e.g. shifts.isel({extra[0]}=0)) and stack the results with xr.concat.")
+                          f"(e.g. shifts.isel({extra[0]}=0)), or call {what} on the whole table.")
     t = shifts["temperature"].values.astype(float)
     y = da.values.astype(float)
     se = shifts[f"{variable}_stderr"].values.astype(float) if f"{variable}_stderr" in shifts else np.full(t.size, np.nan)
@@ -111,6 +111,20 @@ def _wlf_flags(result, t, y, tref, c1, c2):
     return bits, notes
 
 
+def _case_dims(shifts, variable):
+    if isinstance(shifts, xr.Dataset) and variable in shifts:
+        return [d for d in shifts[variable].dims if d != "temperature"]
+    return []
+
+
+def _per_case(fit, shifts, name, **kwargs):
+    """Fit every case of a shift table over case dims (e.g. ``sample``) and stack the results along them."""
+    stacked = shifts.stack(_case=_case_dims(shifts, name))
+    parts = [fit(stacked.isel(_case=k, drop=True), **kwargs) for k in range(stacked.sizes["_case"])]
+    out = xr.concat(parts, dim="_case", combine_attrs="drop_conflicts", coords="minimal", compat="override")
+    return out.assign_coords(_case=stacked["_case"]).unstack("_case")
+
+
 def fit_wlf(shifts, *, temperature_range="auto", reference_temperature=None, weighted=True,
             stderr_floor=0.01) -> xr.Dataset:
     """Fit the WLF law log a_T = -C1 (T - Tr)/(C2 + T - Tr) (Ferry, C1 > 0; THEORY.md §3.2).
@@ -135,13 +149,17 @@ def fit_wlf(shifts, *, temperature_range="auto", reference_temperature=None, wei
     Returns
     -------
     xarray.Dataset
-        Fit result (:mod:`fricxr.fitresult` convention) with ``C1`` [1], ``C2``
+        Fit result (:mod:`fricxr.fitresult` convention; over the case dims of
+        ``log_aT``, one fit per case, when it has any) with ``C1`` [1], ``C2``
         [K], their ``_stderr``, ``C1_signed`` (the chapter's form),
         ``fit_flag`` (``at_bound``, ``sign_reversed``, ``unphysical``,
         ``ill_conditioned``; any of them warns with a FitWarning and sets
         attrs ``fit_success`` = 0), attrs ``reference_temperature``,
         ``temperature_min``, ``temperature_max``, ``temperature_range_method``.
     """
+    if _case_dims(shifts, "log_aT"):
+        return _per_case(fit_wlf, shifts, "log_aT", temperature_range=temperature_range,
+                         reference_temperature=reference_temperature, weighted=weighted, stderr_floor=stderr_floor)
     if isinstance(temperature_range, str) and temperature_range != "auto":
         raise SchemaError(f"fit_wlf: temperature_range={temperature_range!r}; use 'auto', None or (Tmin, Tmax).")
     method = "given"
@@ -214,6 +232,9 @@ def fit_arrhenius(shifts, *, variable="log_aT", temperature_range=None, free_off
         Fit result with ``slope`` A [K], ``offset`` [1], ``activation_energy``
         E_a = A R ln 10 [J/mol] and its stderr.
     """
+    if _case_dims(shifts, variable):
+        return _per_case(fit_arrhenius, shifts, variable, variable=variable, temperature_range=temperature_range,
+                         free_offset=free_offset, weighted=weighted, stderr_floor=stderr_floor)
     t, y, se = _select(shifts, variable, temperature_range, "fit_arrhenius")
     tref = float(shifts.attrs["reference_temperature"])
     free_offset = (variable == "log_aT") if free_offset is None else bool(free_offset)

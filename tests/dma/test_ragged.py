@@ -101,3 +101,17 @@ def test_characterise_attaches_parameters_with_their_source():
     assert float(out.modulus_ratio) == pytest.approx(ratio, rel=1e-12)
     both = dma.characterise(truth.assign_attrs(frequency_min=1e-2, frequency_max=1e9))
     assert both.m.dims == ("filler",) and float(both.m[0]) > float(both.m[1])
+
+
+def test_wlf_fits_run_per_compound_over_a_case_dim():
+    from ._data import synthetic_sweeps
+
+    temps = np.linspace(-40, 55, 20)
+    s1, _ = synthetic_sweeps(temps, noise=0.01, seed=8)
+    s2, _ = synthetic_sweeps(temps, C1=8.86, C2=101.6, noise=0.01, seed=9)
+    both = xr.concat([s1, s2], dim=xr.DataArray(["S0K", "S8K"], dims="sample"))
+    fit = dma.fit_wlf(dma.shift_factors(both, 20.0))
+    assert fit.C1.dims == ("sample",)
+    np.testing.assert_allclose(fit.C1, [3.85, 8.86], rtol=0.01)      # achieved 0.1-0.3 %
+    np.testing.assert_allclose(fit.C2, [91.2, 101.6], rtol=0.01)
+    assert fit.fit_flag.values.tolist() == [0, 0]
