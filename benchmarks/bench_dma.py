@@ -27,6 +27,7 @@ import warnings
 from pathlib import Path
 
 import numpy as np
+import xarray as xr
 
 import fricxr.dma as dma
 from fricxr import schema
@@ -47,7 +48,8 @@ def datasets():
     yield "ARES-G2 468MP", read_dma(ROOT / "hermes-3m468mp-ares-tts" / "test_frequency_sweep_tts_ARES.txt"), 20.0, None
     ragged = read_dma(RAGGED)
     truth = dma.wlf_log_aT(ragged.temperature.values, 6.0, 120.0, 0.0)
-    yield "ragged polyisoprene", ragged, 0.0, schema.annotate(ragged[[]].assign(log_aT=("temperature", truth)))
+    yield "ragged polyisoprene", ragged, 0.0, xr.Dataset({"log_aT": ("temperature", truth)},
+                                                         coords={"temperature": ragged.temperature.values})
 
 
 def _isotherms(sweeps):

@@ -387,7 +387,7 @@ def solve_network(n, pairs, tref_weights, pinned=None):
     rhs *= w
     s, *_ = np.linalg.lstsq(A, rhs, rcond=None)
     try:
-        se = np.sqrt(np.clip(np.diag(np.linalg.pinv(A.T @ A)), 0, None))
+        se = np.sqrt(np.clip(np.diag(np.linalg.pinv(np.einsum("mi,mj->ij", A, A))), 0, None))
     except np.linalg.LinAlgError:
         se = np.full(n, np.nan)
     return s, se

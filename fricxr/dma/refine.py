@@ -159,7 +159,7 @@ class GlobalRefinement:
         col = np.searchsorted(self.free_idx, self.idx)
         is_free = self.free[self.idx]
         rows = np.flatnonzero(is_free)
-        slope = dB @ proj.coefs.T                                  # (N, q): dM_q/dx at the points
+        slope = np.einsum("nk,qk->nq", dB, proj.coefs)             # dM_q/dx at the points (no threaded BLAS)
         for k in range(self.q):
             J[k * N + rows, col[is_free]] = -slope[is_free, k]
         for j, k in enumerate(self.vq):
