@@ -165,6 +165,8 @@ def fit_wlf(shifts, *, temperature_range="auto", reference_temperature=None, wei
     method = "given"
     if temperature_range == "auto":
         full_t, full_y, _ = _select(shifts, "log_aT", None, "fit_wlf")
+        if full_t.size < 3:
+            raise FitError(f"fit_wlf: only {full_t.size} finite log_aT values; need at least 3 isotherms.")
         temperature_range = wlf_temperature_range(full_t, full_y)
         method = ("auto: every isotherm" if temperature_range[0] <= full_t.min()
                   else f"auto: above the steepest step (glass transition near {temperature_range[0]:g} degC)")

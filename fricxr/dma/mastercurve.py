@@ -146,7 +146,13 @@ def unshift(master, shifts, frequency):
     shifts = conform(shifts, "shifts", "unshift")
     lf = np.log10(master["frequency"].values)
     la = shifts["log_aT"].values
-    lg = np.log10(np.asarray(frequency, dtype=float))
+    try:
+        f_test = np.atleast_1d(np.asarray(frequency, dtype=float))
+    except (TypeError, ValueError):
+        raise SchemaError(f"unshift: frequency={frequency!r} is not numeric; give the test frequencies [Hz].") from None
+    if f_test.size == 0 or not np.all(np.isfinite(f_test) & (f_test > 0)):
+        raise SchemaError("unshift: the test frequencies must be finite and positive [Hz].")
+    lg = np.log10(f_test)
     dist = np.abs((lf[:, None] - la[None, :])[:, :, None] - lg[None, None, :])
     k_t = dist.min(-1).argmin(1)
     k_f = dist[np.arange(lf.size), k_t].argmin(-1)

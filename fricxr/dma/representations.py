@@ -189,7 +189,10 @@ def fit_prony(master, *, per_decade=2.0, tau_range=None, equilibrium=True, smoot
     omega = 2 * np.pi * f
     if tau_range is None:
         tau_range = (1.0 / omega.max() / 3.0, 3.0 / omega.min())
-    schema.check_parameter("relaxation_time", np.asarray(tau_range, dtype=float), what="fit_prony: tau_range")
+    tau_range = tuple(float(v) for v in np.atleast_1d(
+        schema.check_parameter("relaxation_time", tau_range, what="fit_prony: tau_range")))
+    if len(tau_range) != 2 or not tau_range[0] < tau_range[1]:
+        raise SchemaError(f"fit_prony: tau_range={tau_range}; give (tau_min, tau_max) with tau_min < tau_max [s].")
     tau = decade_grid(tau_range[0], tau_range[1], per_decade)
     dims, coords, shape = _cases_of(master)
     g_all = np.empty(shape + [tau.size])
@@ -282,7 +285,10 @@ def evaluate(representation, frequency, *, extrapolation="raise") -> xr.Dataset:
         if fda.ndim != 1:
             raise SchemaError("evaluate: frequency must be 1-D; flatten it (e.g. .stack(point=...)) first.")
     else:
-        vals = np.atleast_1d(np.asarray(frequency, dtype=float))
+        try:
+            vals = np.atleast_1d(np.asarray(frequency, dtype=float))
+        except (TypeError, ValueError):
+            raise SchemaError(f"evaluate: frequency={frequency!r} is not numeric; give frequencies [Hz].") from None
         fda = xr.DataArray(vals, dims="frequency", coords={"frequency": vals}, attrs={"units": "Hz"})
     f = fda.values.astype(float)
     if not np.all(np.isfinite(f)) or np.any(f <= 0):

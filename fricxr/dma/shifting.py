@@ -138,7 +138,14 @@ def _shift_case(x, log_s, log_l, temps, tref, opt: _Options) -> CaseShifts:
 def _override_indices(temps, overrides):
     pinned = {}
     spacing = np.min(np.diff(np.sort(temps))) if temps.size > 1 else np.inf
+    if overrides is not None and not isinstance(overrides, dict):
+        raise SchemaError(f"shift_factors: overrides={overrides!r}; give a dict {{temperature [degC]: log_aT}}.")
     for t_over, val in (overrides or {}).items():
+        try:
+            t_over, val = float(t_over), float(val)
+        except (TypeError, ValueError):
+            raise ModelError(f"shift_factors: override {t_over!r}: {val!r} is not a number pair; give "
+                             "{temperature [degC]: log_aT [decades]}.") from None
         k = int(np.argmin(np.abs(temps - float(t_over))))
         if abs(temps[k] - float(t_over)) > 0.5 * spacing:
             raise ModelError(f"shift_factors: override temperature {t_over} degC is not an isotherm; "
@@ -325,10 +332,11 @@ def shift_factors(sweeps, reference_temperature, vertical=False, *, quantities=Q
     if bad_q or not quantities:
         raise SchemaError(f"shift_factors: unknown quantities {bad_q}; choose from {QUANTITIES}.")
     _check_options(bounds, min_overlap, neighbours)
-    tref = float(reference_temperature)
-    if not np.isfinite(tref):
-        raise ModelError(f"shift_factors: reference_temperature={reference_temperature!r} is not finite; give a "
-                         "temperature in degC inside the measured range.")
+    tref = float(schema.check_parameter("reference_temperature", reference_temperature, what="shift_factors"))
+    if density is not None and (not isinstance(density, dict)
+                                or set(density) - {"density", "reference_density", "expansion_coefficient"}):
+        raise SchemaError(f"shift_factors: density={density!r}; give a dict with 'density' and 'reference_density' "
+                          "(arrays over temperature) or 'expansion_coefficient' [1/K].")
     temps = ds["temperature"].values.astype(float)
     x = np.log10(ds["frequency"].values.astype(float))
     opt = _Options(vertical, tuple(quantities), tuple(bounds), float(min_overlap), int(neighbours), overrides,

@@ -77,6 +77,9 @@ def relaxation_spectrum(master, *, smoothing="prony", degree=8, per_decade=20, i
         ``relaxation_spectrum`` [Pa] and ``local_slope`` m(tau) over
         ``relaxation_time`` [s] (ascending), covering the data range only.
     """
+    if not (np.isfinite(per_decade) and per_decade >= 1) or int(iterations) != iterations or iterations < 0:
+        raise SchemaError(f"relaxation_spectrum: per_decade={per_decade!r}, iterations={iterations!r}; give "
+                          "per_decade >= 1 (20 or more recommended) and an integer iterations >= 0.")
     rep = master
     kind = master.attrs.get("representation") if isinstance(master, xr.Dataset) else None
     if kind is None:
@@ -291,7 +294,13 @@ def adhesion_exponent(m) -> xr.DataArray:
     """n = (1 - m)/(2 - m) (MODEL.md 3.4, Eq. 17)."""
     from ..friction.adhesion import adhesion_exponent as eq17   # the one kernel of Eq. (17)
 
-    da = m if isinstance(m, xr.DataArray) else xr.DataArray(np.asarray(m, dtype=float))
+    if isinstance(m, xr.DataArray):
+        da = m
+    else:
+        try:
+            da = xr.DataArray(np.asarray(m, dtype=float))
+        except (TypeError, ValueError):
+            raise SchemaError(f"adhesion_exponent: m={m!r} is not numeric; give the flank slope(s) m.") from None
     da = da.drop_vars("outside_range", errors="ignore")
     n = schema.set_attrs(xr.apply_ufunc(eq17, da, dask="parallelized", output_dtypes=[float]).rename("n"), "n")
     if isinstance(n.data, np.ndarray):

@@ -143,3 +143,33 @@ def test_docstring_examples_run(module):
         warnings.simplefilter("ignore")
         result = doctest.testmod(importlib.import_module(f"fricxr.dma.{module}"), optionflags=doctest.ELLIPSIS)
     assert result.attempted > 0 and result.failed == 0
+
+
+BAD_CALLS = {
+    "string reference": lambda sw, sh, m, rep: dma.shift_factors(sw, "hot"),
+    "no reference": lambda sw, sh, m, rep: dma.shift_factors(sw, None),
+    "override not numeric": lambda sw, sh, m, rep: dma.shift_factors(sw, 20.0, overrides={"x": 1}),
+    "unknown density key": lambda sw, sh, m, rep: dma.shift_factors(sw, 20.0, vertical="density", density={"foo": 1}),
+    "all-NaN sweep": lambda sw, sh, m, rep: dma.shift_factors(sw * np.nan, 20.0),
+    "all-NaN shifts": lambda sw, sh, m, rep: dma.master_curve(sw, sh.assign(log_aT=sh.log_aT * np.nan)),
+    "tau_range text": lambda sw, sh, m, rep: dma.fit_prony(m, tau_range="x"),
+    "frequency text": lambda sw, sh, m, rep: dma.evaluate(rep, "abc"),
+    "WLF of NaN table": lambda sw, sh, m, rep: dma.fit_wlf(sh.assign(log_aT=sh.log_aT * np.nan)),
+    "m text": lambda sw, sh, m, rep: dma.adhesion_exponent("a"),
+    "negative test frequency": lambda sw, sh, m, rep: dma.unshift(m, sh, [-1.0]),
+    "spectrum per_decade 0": lambda sw, sh, m, rep: dma.relaxation_spectrum(rep, per_decade=0),
+    "characterise a master curve": lambda sw, sh, m, rep: dma.characterise(m),
+    "stack a list of numbers": lambda sw, sh, m, rep: dma.stack_materials([1, 2]),
+}
+
+
+@pytest.mark.parametrize("case", sorted(BAD_CALLS))
+def test_bad_input_gives_a_fricxr_error_not_a_raw_exception(case, sweeps):
+    sw, _ = sweeps
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        sh = dma.shift_factors(sw, 20.0)
+        m = dma.master_curve(sw, sh)
+        rep = dma.fit_prony(m)
+        with pytest.raises(FricxrError):
+            BAD_CALLS[case](sw, sh, m, rep)
