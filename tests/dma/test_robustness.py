@@ -163,13 +163,17 @@ BAD_CALLS = {
 }
 
 
-@pytest.mark.parametrize("case", sorted(BAD_CALLS))
-def test_bad_input_gives_a_fricxr_error_not_a_raw_exception(case, sweeps):
+@pytest.fixture(scope="module")
+def products(sweeps):
     sw, _ = sweeps
+    sh = dma.shift_factors(sw, 20.0)
+    m = dma.master_curve(sw, sh)
+    return sw, sh, m, dma.fit_prony(m)
+
+
+@pytest.mark.parametrize("case", sorted(BAD_CALLS))
+def test_bad_input_gives_a_fricxr_error_not_a_raw_exception(case, products):
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")
-        sh = dma.shift_factors(sw, 20.0)
-        m = dma.master_curve(sw, sh)
-        rep = dma.fit_prony(m)
         with pytest.raises(FricxrError):
-            BAD_CALLS[case](sw, sh, m, rep)
+            BAD_CALLS[case](*products)
