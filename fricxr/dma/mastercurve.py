@@ -274,4 +274,9 @@ def rereference(shifts, reference_temperature) -> xr.Dataset:
     return schema.add_provenance(out, "rereference", parameters={"from": old, "to": new})
 
 
+# the representations lived here before the split by topic; kept importable from here
+from .conversions import to_shear, to_tensile  # noqa: E402,F401
+from .parameters import modulus_ratio  # noqa: E402,F401
+from .representations import evaluate, fit_polynomial, fit_prony, prony_nnls  # noqa: E402,F401
+
 __all__ = ["master_curve", "unshift", "rereference"]
