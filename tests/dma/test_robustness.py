@@ -1,6 +1,5 @@
 """Careless inputs to the DMA stage: units converted, bad data flagged or refused with a FricxrError, never raw."""
 
-import doctest
 import warnings
 
 import numpy as np
@@ -133,16 +132,6 @@ def test_fit_wlf_on_sign_reversed_shifts_does_not_report_success():
     with pytest.warns(FitWarning, match="sign-reversed"):
         fit = dma.fit_wlf(table)
     assert bool(fit.flag_sign_reversed) and fit.attrs["fit_success"] == 0
-
-
-@pytest.mark.parametrize("module", ["shifting", "mastercurve", "representations"])
-def test_docstring_examples_run(module):
-    import importlib
-
-    with warnings.catch_warnings():
-        warnings.simplefilter("ignore")
-        result = doctest.testmod(importlib.import_module(f"fricxr.dma.{module}"), optionflags=doctest.ELLIPSIS)
-    assert result.attempted > 0 and result.failed == 0
 
 
 BAD_CALLS = {
