@@ -24,8 +24,10 @@ SHIFT_FLAGS = Flags("shift_flag", "shift quality flags",
                     ("at_bound", "no_overlap", "override", "fixed", "poorly_determined", "no_data"))
 FLAGS = dict(SHIFT_FLAGS.bits)
 
-#: trial-shift step of the coarse grid search [decades]; two zooms refine it 100-fold
-GRID_STEP = 0.05
+#: trial-shift step of the coarse grid search [decades]; three zooms refine it 1000-fold
+#: resolution of the curvature (stderr) and bound tests [decades]
+FINE_STEP = 0.02
+GRID_STEP = 0.1
 
 
 class Curve(NamedTuple):
@@ -88,10 +90,11 @@ def make_curve(x, Y):
     return Curve(x, Y, spline_slopes(x, Y))
 
 
-def curves(log_f, log_quantities):
+def curves(log_f, log_quantities, slopes=True):
     """Per-isotherm :class:`Curve` from log10 f (nT, nf) or (nf,) and log10 quantities (q, nT, nf).
 
-    Only points finite in every quantity (and in frequency) are kept.
+    Only points finite in every quantity (and in frequency) are kept; without
+    ``slopes`` the spline slopes are left zero (for uses that need the points only).
     """
     Yall = np.asarray(log_quantities, dtype=float)
     lf = np.broadcast_to(np.asarray(log_f, dtype=float), Yall.shape[1:])
@@ -100,7 +103,8 @@ def curves(log_f, log_quantities):
         Y = Yall[:, k]
         ok = np.all(np.isfinite(Y), axis=0) & np.isfinite(lf[k])
         order = np.argsort(lf[k][ok])
-        out.append(make_curve(lf[k][ok][order], Y[:, ok][:, order]))
+        x, Yk = lf[k][ok][order], Y[:, ok][:, order]
+        out.append(make_curve(x, Yk) if slopes else Curve(x, Yk, np.zeros_like(Yk)))
     return out
 
 
@@ -257,7 +261,7 @@ def pair_shifts(cs, pairs, *, bounds=(-np.inf, np.inf), min_overlap=0.3, step=GR
 
     For each pair (i, j): a grid search with ``step`` decades over every shift
     d = s_j - s_i that keeps an overlap of ``min_overlap`` decades (and lies
-    inside ``bounds``), refined on two successively ten times finer grids and
+    inside ``bounds``), refined on three successively ten times finer grids and
     by a parabola through the three best points; all pairs are evaluated in
     one batched computation per stage.  The standard error follows from the
     curvature of the mismatch at the minimum, sigma^2 = 2 F0 / (n F'').
@@ -285,16 +289,15 @@ def pair_shifts(cs, pairs, *, bounds=(-np.inf, np.inf), min_overlap=0.3, step=GR
     I, J, lo, hi = I[ok], J[ok], lo[ok], hi[ok]
     G = max(3, int(np.ceil(np.max(hi - lo) / step)) + 1)
     D = lo[:, None] + (hi - lo)[:, None] * np.linspace(0.0, 1.0, G)[None, :]
-    h = (hi - lo) / (G - 1)
     F, _ = batch_mismatch(cs, I, J, D)
-    for _ in range(2):
+    for _ in range(3):                           # three zooms by 10, to 1e-4 decades
         D = _zoom(D, F)
         F, _ = batch_mismatch(cs, I, J, D)
     rows = np.arange(I.size)
     j = np.clip(np.argmin(F, axis=1), 1, D.shape[1] - 2)
     d0 = _vertices(np.stack([D[rows, j - 1], D[rows, j], D[rows, j + 1]], 1),
                    np.stack([F[rows, j - 1], F[rows, j], F[rows, j + 1]], 1))
-    hh = np.maximum(h, 0.02)[:, None] * np.array([0.0, -2.0, -1.0, 1.0, 2.0])[None, :]
+    hh = FINE_STEP * np.broadcast_to(np.array([0.0, -2.0, -1.0, 1.0, 2.0]), (I.size, 5))
     Fp, cp = batch_mismatch(cs, I, J, d0[:, None] + hh)
     worse = Fp[:, 0] > F.min(axis=1)             # the vertex fell between worse points: keep the grid optimum
     if worse.any():
@@ -307,7 +310,7 @@ def pair_shifts(cs, pairs, *, bounds=(-np.inf, np.inf), min_overlap=0.3, step=GR
     with np.errstate(invalid="ignore", divide="ignore"):
         stderr = np.where(np.isfinite(curv) & (curv > 0),
                           np.sqrt(2.0 * noise / (np.maximum(cp[:, 0], 1) * np.where(curv > 0, curv, 1.0))), np.inf)
-    tol = 1.5 * h
+    tol = 1.5 * FINE_STEP
     edge = (d0 - lo < tol) | (hi - d0 < tol)
     at_user = (d0 - bounds[0] < tol) | (bounds[1] - d0 < tol)
     flag = np.where(edge, np.where(at_user, FLAGS["at_bound"], FLAGS["no_overlap"]), 0)

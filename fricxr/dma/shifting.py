@@ -94,8 +94,8 @@ def _shift_case(x, log_s, log_l, temps, tref, opt: _Options) -> CaseShifts:
     if opt.vertical == "density":
         v_storage = v_loss = laws.density_log_bT(temps, tref, **(opt.density or {}))
 
-    def curves_for(names, vs, vl):
-        return curves(x, _log_quantities(log_s - vs[:, None], log_l - vl[:, None], names))
+    def curves_for(names, vs, vl, slopes=True):
+        return curves(x, _log_quantities(log_s - vs[:, None], log_l - vl[:, None], names), slopes)
 
     free = np.ones(n, bool)
     free[list(pinned)] = False
@@ -114,9 +114,9 @@ def _shift_case(x, log_s, log_l, temps, tref, opt: _Options) -> CaseShifts:
             break
         # 3b: global refinement, with the vertical law fitted on the uncorrected moduli
         if opt.vertical == "arrhenius":
-            gc, vcols = curves_for(("storage", "loss"), np.zeros(n), np.zeros(n)), (0, 1)
+            gc, vcols = curves_for(("storage", "loss"), np.zeros(n), np.zeros(n), False), (0, 1)
         else:
-            gc, vcols = curves_for(opt.quantities, v_storage, v_loss), ()
+            gc, vcols = curves_for(opt.quantities, v_storage, v_loss, False), ()
         ref = GlobalRefinement(gc, s, wref, free=free if opt.refine else np.zeros(n, bool), u=u,
                                vertical_columns=vcols).solve()
         steps = np.diff(ref.shifts)
@@ -372,13 +372,11 @@ def _assemble(results, ds, cases, extra, vertical):
     def stack(field, dtype=float):
         return (dims, np.stack([getattr(r, field) for r in results]).astype(dtype))
 
-    out = xr.Dataset({"log_aT": stack("log_aT"), "log_aT_stderr": stack("stderr"),
-                      "overlap_residual": stack("residual")},
-                     coords={"temperature": ds["temperature"], "_case": cases})
+    data = {"log_aT": stack("log_aT"), "log_aT_stderr": stack("stderr"), "overlap_residual": stack("residual"),
+            SHIFT_FLAGS.variable: stack("flag", np.int32) + (SHIFT_FLAGS.cf_attrs(),)}
     if vertical:
-        out["log_bT_storage"] = stack("log_bT_storage")
-        out["log_bT_loss"] = stack("log_bT_loss")
-    out = SHIFT_FLAGS.attach(out, xr.DataArray(stack("flag", np.int32)[1], dims=dims), booleans=False)
+        data.update(log_bT_storage=stack("log_bT_storage"), log_bT_loss=stack("log_bT_loss"))
+    out = xr.Dataset(data, coords={"temperature": ds["temperature"], "_case": cases})
     out = out.unstack("_case").transpose(*extra, "temperature") if extra else out.isel(_case=0, drop=True)
     return schema.annotate(out)
 
