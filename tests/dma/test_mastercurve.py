@@ -174,3 +174,21 @@ def test_unshift_inverts_master_curve():
     back = dma.unshift(dma.master_curve(sweeps, shifts), shifts, sweeps.frequency.values)
     np.testing.assert_allclose(back.storage_modulus, sweeps.storage_modulus, rtol=1e-12)
     np.testing.assert_allclose(back.loss_modulus, sweeps.loss_modulus, rtol=1e-12)
+
+
+def test_modulus_ratio_of_a_curve_without_glassy_plateau_warns_and_flags():
+    from fricxr import schema
+
+    truth = material()
+    f = np.logspace(-2, 4, 40)                     # stops on the transition, G' still rising
+    ev = dma.evaluate(truth, f)
+    cut = schema.master_curve(f, ev.storage_modulus.values, ev.loss_modulus.values, reference_temperature=20.0)
+    with pytest.warns(DataQualityWarning, match="no glassy plateau"):
+        r = dma.modulus_ratio(cut)
+    with pytest.warns(DataQualityWarning, match="E' still rises"):
+        r_e = dma.modulus_ratio(dma.to_tensile(cut))
+    assert bool(r.no_glassy_plateau)
+    assert float(r) == pytest.approx(float(ev.storage_modulus[-1] / ev.storage_modulus[0]), rel=1e-12)
+    assert float(r) < 0.5 * float(dma.modulus_ratio(truth))       # a lower bound only
+    assert r.attrs["long_name"] == "modulus step G_inf/G_0"
+    assert r_e.attrs["long_name"] == "modulus step E_inf/E_0"
