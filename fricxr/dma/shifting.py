@@ -39,7 +39,8 @@ from .. import schema
 from ..errors import DataQualityWarning, FitWarning, ModelError, SchemaError
 from . import laws
 from .common import case_dims, conform, log10_positive
-from .pairs import FLAGS, SHIFT_FLAGS, Curve, curves, pair_mismatch, pair_shift, reference_weights, solve_network
+from .pairs import (FLAGS, SHIFT_FLAGS, Curve, batch_mismatch, curve_set, curves, pair_mismatch, pair_shift,
+                    pair_shifts, reference_weights, solve_network)
 from .refine import GlobalRefinement
 
 
@@ -93,8 +94,8 @@ def _shift_case(x, log_s, log_l, temps, tref, opt: _Options) -> CaseShifts:
     if opt.vertical == "density":
         v_storage = v_loss = laws.density_log_bT(temps, tref, **(opt.density or {}))
 
-    def curves_for(names, vs, vl):
-        return curves(x, _log_quantities(log_s - vs[:, None], log_l - vl[:, None], names))
+    def curves_for(names, vs, vl, slopes=True):
+        return curves(x, _log_quantities(log_s - vs[:, None], log_l - vl[:, None], names), slopes)
 
     free = np.ones(n, bool)
     free[list(pinned)] = False
@@ -113,9 +114,9 @@ def _shift_case(x, log_s, log_l, temps, tref, opt: _Options) -> CaseShifts:
             break
         # 3b: global refinement, with the vertical law fitted on the uncorrected moduli
         if opt.vertical == "arrhenius":
-            gc, vcols = curves_for(("storage", "loss"), np.zeros(n), np.zeros(n)), (0, 1)
+            gc, vcols = curves_for(("storage", "loss"), np.zeros(n), np.zeros(n), False), (0, 1)
         else:
-            gc, vcols = curves_for(opt.quantities, v_storage, v_loss), ()
+            gc, vcols = curves_for(opt.quantities, v_storage, v_loss, False), ()
         ref = GlobalRefinement(gc, s, wref, free=free if opt.refine else np.zeros(n, bool), u=u,
                                vertical_columns=vcols).solve()
         steps = np.diff(ref.shifts)
@@ -137,7 +138,14 @@ def _shift_case(x, log_s, log_l, temps, tref, opt: _Options) -> CaseShifts:
 def _override_indices(temps, overrides):
     pinned = {}
     spacing = np.min(np.diff(np.sort(temps))) if temps.size > 1 else np.inf
+    if overrides is not None and not isinstance(overrides, dict):
+        raise SchemaError(f"shift_factors: overrides={overrides!r}; give a dict {{temperature [degC]: log_aT}}.")
     for t_over, val in (overrides or {}).items():
+        try:
+            t_over, val = float(t_over), float(val)
+        except (TypeError, ValueError):
+            raise ModelError(f"shift_factors: override {t_over!r}: {val!r} is not a number pair; give "
+                             "{temperature [degC]: log_aT [decades]}.") from None
         k = int(np.argmin(np.abs(temps - float(t_over))))
         if abs(temps[k] - float(t_over)) > 0.5 * spacing:
             raise ModelError(f"shift_factors: override temperature {t_over} degC is not an isotherm; "
@@ -152,12 +160,11 @@ def _override_indices(temps, overrides):
 def _pairwise(cs, temps, wref, pinned, opt):
     n = temps.size
     pairs, info = [], {}
-    for k in range(1, opt.neighbours + 1):
-        for i in range(n - k):
-            r = pair_shift(cs[i], cs[i + k], bounds=opt.bounds, min_overlap=opt.min_overlap)
-            info[(i, i + k)] = r
-            if np.isfinite(r.d) and (k == 1 or r.flag == 0):
-                pairs.append((i, i + k, r.d, max(min(r.stderr, 1e3), 1e-4)))
+    index = [(i, i + k) for k in range(1, opt.neighbours + 1) for i in range(n - k)]
+    for (i, j), r in zip(index, pair_shifts(curve_set(cs), index, bounds=opt.bounds, min_overlap=opt.min_overlap)):
+        info[(i, j)] = r
+        if np.isfinite(r.d) and (j == i + 1 or r.flag == 0):
+            pairs.append((i, j, r.d, max(min(r.stderr, 1e3), 1e-4)))
     for k in range(n - 1):
         if not any(i <= k < j for i, j, *_ in pairs) and not (k in pinned and k + 1 in pinned):
             raise ModelError(
@@ -172,11 +179,11 @@ def _residual_and_flags(cs, s, info):
     n = len(cs)
     acc = [[] for _ in range(n)]
     flag = np.zeros(n, dtype=np.int32)
+    I = np.arange(n - 1)
+    F, _ = batch_mismatch(curve_set(cs), I, I + 1, np.diff(s)[:, None])
     for i in range(n - 1):
-        if len(cs[i]) >= 2 and len(cs[i + 1]) >= 2:
-            F, _ = pair_mismatch(cs[i], cs[i + 1], s[i + 1] - s[i])
-            if np.isfinite(F[0]):
-                acc[i].append(F[0]), acc[i + 1].append(F[0])
+        if len(cs[i]) >= 2 and len(cs[i + 1]) >= 2 and np.isfinite(F[i, 0]):
+            acc[i].append(F[i, 0]), acc[i + 1].append(F[i, 0])
         r = info.get((i, i + 1))
         if r is not None and r.flag:
             flag[i] |= r.flag
@@ -325,10 +332,11 @@ def shift_factors(sweeps, reference_temperature, vertical=False, *, quantities=Q
     if bad_q or not quantities:
         raise SchemaError(f"shift_factors: unknown quantities {bad_q}; choose from {QUANTITIES}.")
     _check_options(bounds, min_overlap, neighbours)
-    tref = float(reference_temperature)
-    if not np.isfinite(tref):
-        raise ModelError(f"shift_factors: reference_temperature={reference_temperature!r} is not finite; give a "
-                         "temperature in degC inside the measured range.")
+    tref = float(schema.check_parameter("reference_temperature", reference_temperature, what="shift_factors"))
+    if density is not None and (not isinstance(density, dict)
+                                or set(density) - {"density", "reference_density", "expansion_coefficient"}):
+        raise SchemaError(f"shift_factors: density={density!r}; give a dict with 'density' and 'reference_density' "
+                          "(arrays over temperature) or 'expansion_coefficient' [1/K].")
     temps = ds["temperature"].values.astype(float)
     x = np.log10(ds["frequency"].values.astype(float))
     opt = _Options(vertical, tuple(quantities), tuple(bounds), float(min_overlap), int(neighbours), overrides,
@@ -364,13 +372,11 @@ def _assemble(results, ds, cases, extra, vertical):
     def stack(field, dtype=float):
         return (dims, np.stack([getattr(r, field) for r in results]).astype(dtype))
 
-    out = xr.Dataset({"log_aT": stack("log_aT"), "log_aT_stderr": stack("stderr"),
-                      "overlap_residual": stack("residual")},
-                     coords={"temperature": ds["temperature"], "_case": cases})
+    data = {"log_aT": stack("log_aT"), "log_aT_stderr": stack("stderr"), "overlap_residual": stack("residual"),
+            SHIFT_FLAGS.variable: stack("flag", np.int32) + (SHIFT_FLAGS.cf_attrs(),)}
     if vertical:
-        out["log_bT_storage"] = stack("log_bT_storage")
-        out["log_bT_loss"] = stack("log_bT_loss")
-    out = SHIFT_FLAGS.attach(out, xr.DataArray(stack("flag", np.int32)[1], dims=dims))
+        data.update(log_bT_storage=stack("log_bT_storage"), log_bT_loss=stack("log_bT_loss"))
+    out = xr.Dataset(data, coords={"temperature": ds["temperature"], "_case": cases})
     out = out.unstack("_case").transpose(*extra, "temperature") if extra else out.isel(_case=0, drop=True)
     return schema.annotate(out)
 

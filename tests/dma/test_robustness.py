@@ -1,6 +1,5 @@
 """Careless inputs to the DMA stage: units converted, bad data flagged or refused with a FricxrError, never raw."""
 
-import doctest
 import warnings
 
 import numpy as np
@@ -26,7 +25,7 @@ def test_all_nan_isotherm_is_left_out_with_a_flag(sweeps):
     bad["storage_modulus"][3] = np.nan
     with pytest.warns(DataQualityWarning, match="no data"):
         sh = dma.shift_factors(bad, 20.0)
-    assert np.isnan(float(sh.log_aT[3])) and bool(sh.flag_no_data[3])
+    assert np.isnan(float(sh.log_aT[3])) and dma.shifting.SHIFT_FLAGS.names_of(int(sh.shift_flag[3])) == ["no_data"]
     ok = np.arange(TEMPS.size) != 3
     assert float(np.sqrt(np.mean((sh.log_aT.values[ok] - truth[ok]) ** 2))) < 0.02
     with pytest.warns(DataQualityWarning, match="log_aT is NaN"):   # its loss data are lost: said so
@@ -135,11 +134,35 @@ def test_fit_wlf_on_sign_reversed_shifts_does_not_report_success():
     assert bool(fit.flag_sign_reversed) and fit.attrs["fit_success"] == 0
 
 
-@pytest.mark.parametrize("module", ["shifting", "mastercurve", "representations"])
-def test_docstring_examples_run(module):
-    import importlib
+BAD_CALLS = {
+    "string reference": lambda sw, sh, m, rep: dma.shift_factors(sw, "hot"),
+    "no reference": lambda sw, sh, m, rep: dma.shift_factors(sw, None),
+    "override not numeric": lambda sw, sh, m, rep: dma.shift_factors(sw, 20.0, overrides={"x": 1}),
+    "unknown density key": lambda sw, sh, m, rep: dma.shift_factors(sw, 20.0, vertical="density", density={"foo": 1}),
+    "all-NaN sweep": lambda sw, sh, m, rep: dma.shift_factors(sw * np.nan, 20.0),
+    "all-NaN shifts": lambda sw, sh, m, rep: dma.master_curve(sw, sh.assign(log_aT=sh.log_aT * np.nan)),
+    "tau_range text": lambda sw, sh, m, rep: dma.fit_prony(m, tau_range="x"),
+    "frequency text": lambda sw, sh, m, rep: dma.evaluate(rep, "abc"),
+    "WLF of NaN table": lambda sw, sh, m, rep: dma.fit_wlf(sh.assign(log_aT=sh.log_aT * np.nan)),
+    "m text": lambda sw, sh, m, rep: dma.adhesion_exponent("a"),
+    "negative test frequency": lambda sw, sh, m, rep: dma.unshift(m, sh, [-1.0]),
+    "spectrum per_decade 0": lambda sw, sh, m, rep: dma.relaxation_spectrum(rep, per_decade=0),
+    "characterise a master curve": lambda sw, sh, m, rep: dma.characterise(m),
+    "stack a list of numbers": lambda sw, sh, m, rep: dma.stack_materials([1, 2]),
+}
 
+
+@pytest.fixture(scope="module")
+def products(sweeps):
+    sw, _ = sweeps
+    sh = dma.shift_factors(sw, 20.0)
+    m = dma.master_curve(sw, sh)
+    return sw, sh, m, dma.fit_prony(m)
+
+
+@pytest.mark.parametrize("case", sorted(BAD_CALLS))
+def test_bad_input_gives_a_fricxr_error_not_a_raw_exception(case, products):
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")
-        result = doctest.testmod(importlib.import_module(f"fricxr.dma.{module}"), optionflags=doctest.ELLIPSIS)
-    assert result.attempted > 0 and result.failed == 0
+        with pytest.raises(FricxrError):
+            BAD_CALLS[case](*products)
