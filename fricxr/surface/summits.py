@@ -8,7 +8,7 @@ import numpy as np
 import xarray as xr
 
 from .. import fitresult, schema
-from ..errors import FitError, FitWarning, SchemaError
+from ..errors import FitError, FitWarning, ModelError, SchemaError
 from ._common import SCAN_DIMS, height_of
 
 
@@ -99,6 +99,8 @@ def _pooled(profile):
     return h, z[np.isfinite(z)]
 
 
+#: farthest fixed point z_max of the s-map from the mean height, in sigma_HD
+MAX_Z_MAX_SIGMAS = 100.0
 #: most bins a default-width histogram may have (beyond it the heights are not one surface)
 MAX_BINS = 1_000_000
 
@@ -155,7 +157,12 @@ def _z_max(z, z_max, sigma):
                 return k * sigma
         raise SchemaError(f"z_max={z_max!r}: use 'mode' (default, A5), 'highest', a height in m "
                           "or a multiple of sigma_HD such as '1.5sigma'.")
-    return float(schema.check_parameter("z_max", z_max, what="summit map"))
+    value = float(schema.check_parameter("z_max", z_max, what="summit map"))
+    if abs(value - float(np.mean(z))) > MAX_Z_MAX_SIGMAS * sigma:
+        raise ModelError(f"summit map: z_max = {value:.4g} m lies more than {MAX_Z_MAX_SIGMAS:g} sigma_HD "
+                         f"({sigma:.3g} m) from the mean height; choose a fixed point near the surface "
+                         "(e.g. 'mode', 'highest' or '1.5sigma') and check its unit.")
+    return value
 
 
 def _min_height(z, min_height):

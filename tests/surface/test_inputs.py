@@ -99,11 +99,31 @@ def test_fit_s_options_are_checked(walk, kwargs):
         S.fit_s_parameter(line(walk), **kwargs)
 
 
-def test_far_fixed_point_is_flagged_not_reported_as_success(walk):
-    with pytest.warns(FitWarning):
-        fit = S.fit_s_parameter(line(walk), z_max=1.0)          # 1 m above a µm surface
-    assert int(fit["fit_flag"]) != 0
-    assert FIT_FLAGS.names_of(int(fit["fit_flag"])) == [n for n in FIT_FLAGS if bool(fit[f"flag_{n}"])]
+def test_far_fixed_point_is_refused(walk):
+    with pytest.raises(ModelError, match="near the surface"):
+        S.fit_s_parameter(line(walk), z_max=1.0)                # 1 m above a µm surface: a unit slip
+    fit = S.fit_s_parameter(line(walk), z_max="50sigma")        # far but allowed: s -> 1, a proper optimum
+    assert float(fit["s"]) == pytest.approx(1.0, abs=0.01) and int(fit["fit_flag"]) == 0
+
+
+def test_degenerate_fits_are_flagged():
+    import lmfit
+
+    from fricxr.surface.fit import degenerate_flags
+
+    def fit(data, dead=False):
+        p = lmfit.Parameters()
+        p.add("a", value=1.0, min=0.0, max=10.0)
+        if dead:
+            p.add("b", value=1.0)                               # does not enter the model
+        x = np.linspace(0, 1, 20)
+        return lmfit.minimize(lambda q: q["a"] * x + (0 * q["b"] if dead else 0) - data * x, p)
+
+    assert degenerate_flags(fit(3.0), ["a"], what="t") == (0, [])
+    flag, notes = degenerate_flags(fit(30.0), ["a"], what="t")   # wants a = 30 > 10
+    assert FIT_FLAGS.names_of(flag)[0] == "at_bound" and "bound" in notes[0]
+    flag, _ = degenerate_flags(fit(3.0, dead=True), ["a", "b"], what="t")
+    assert FIT_FLAGS.names_of(flag) == ["not_moved", "poorly_determined"]
 
 
 def test_monofractal_data_flag_the_bifractal_fit():
