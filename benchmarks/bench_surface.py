@@ -1,10 +1,8 @@
 """HDC and PSD: fricxr against SurfaceTopography, side by side in one process.
 
-Run in a venv with both packages (never in the project venv):
+Run from the checkout with SurfaceTopography installed (the ``bench`` extra):
 
-    python3 -m venv /tmp/venv-bench-surface
-    /tmp/venv-bench-surface/bin/pip install -e /work/main SurfaceTopography
-    /tmp/venv-bench-surface/bin/python benchmarks/bench_surface.py [--sizes 16 20 22]
+    PYTHONPATH=$PWD python benchmarks/bench_surface.py [--sizes 16 20 22] [--repeat 7]
 
 Profiles: fricxr.surface.synthetic_profile with the granite descriptors of
 MODEL Table 1 at 1 µm sampling (2^16, 2^20, 2^22 points).  fricxr computes
@@ -12,8 +10,9 @@ the HDC by exact direct summation at its default lags (15 per decade from dx
 to L/4); SurfaceTopography's ``autocorrelation_from_profile`` (non-periodic,
 no resampling) computes A(r) = C_z/2 at every lag by FFT.  Errors are relative
 to exactly rounded sums (math.fsum) on a subset of lags that includes the
-smallest ones.  Timings are the best of ``--repeat`` runs after a warm-up
-(numba compiled and cached).  The CAPTIF station-0 profile (dropouts masked)
+smallest ones.  Timings are the minimum and the median of ``--repeat`` runs
+after a warm-up (numba compiled and cached); on a shared machine the minimum
+is the cost of the code and the median shows the load.  The CAPTIF station-0 profile (dropouts masked)
 is compared at every lag up to L/4.
 """
 
@@ -38,13 +37,14 @@ GRANITE = dict(D1=2.37, D2=2.14, xi_perp=310e-6, xi_par=2490e-6, lambda2=93.0e-6
 
 
 def best(f, repeat):
+    """(minimum, median) wall time [s] of ``repeat`` calls and the last result."""
     times = []
     out = None
     for _ in range(repeat):
         t = time.perf_counter()
         out = f()
         times.append(time.perf_counter() - t)
-    return min(times), out
+    return (min(times), float(np.median(times))), out
 
 
 def exact(z, k):
@@ -53,7 +53,7 @@ def exact(z, k):
     return math.fsum((d * d).tolist()) / d.size
 
 
-def bench_size(p2, repeat, st, dropouts=0.0):
+def bench_size(p2, repeat, st, dropouts=0.0, every_lag=False, st_repeat=2):
     n = 2**p2
     dx = 1e-6
     z = S.level(S.synthetic_profile(**GRANITE, n=n, dx=dx, seed=p2))["height"].values
@@ -66,27 +66,31 @@ def bench_size(p2, repeat, st, dropouts=0.0):
     c_fx = s / c
     t_fft, (s2, c2) = best(lambda: hdc_sums_fft(z, lags), repeat)
     c_fft = s2 / c2
-    sub = np.unique(np.r_[np.arange(0, 6), np.linspace(0, lags.size - 1, 6).astype(int)])
+    # every lag against math.fsum when asked (about 0.3 s per lag at 2^22 points), else a subset
+    sub = (np.arange(lags.size) if every_lag else
+           np.unique(np.r_[np.arange(0, 6), np.linspace(0, lags.size - 1, 6).astype(int)]))
     ref = np.array([exact(z, int(lags[j])) for j in sub])
     err_fx = np.max(np.abs(c_fx[sub] / ref - 1))
     err_fft = np.max(np.abs(c_fft[sub] / ref - 1))
-    row = dict(n=n, nlags=lags.size, t_fx=t_fx, err_fx=err_fx, t_fft=t_fft, err_fft=err_fft)
+    row = dict(n=n, nlags=lags.size, t_fx=t_fx[0], t_fx_med=t_fx[1], err_fx=err_fx, t_fft=t_fft[0],
+               err_fft=err_fft)
     t_psd, _ = best(lambda: psd_kernel(z, dx), repeat)
-    row["t_psd_fx"] = t_psd
+    row["t_psd_fx"] = t_psd[0]
     if st is not None:
         topo = st.UniformLineScan(np.ma.masked_invalid(z) if dropouts else z, n * dx, periodic=False)
-        t_st, (r, acf) = best(lambda: topo.autocorrelation_from_profile(resampling_method=None, reliable=False), repeat)
+        t_st, (r, acf) = best(lambda: topo.autocorrelation_from_profile(resampling_method=None, reliable=False),
+                              st_repeat)
         acf = np.asarray(acf)
         err_st = np.max(np.abs(2 * acf[lags[sub]] / ref - 1))
-        row.update(t_st=t_st, err_st=err_st, ratio=t_st / t_fx,
+        row.update(t_st=t_st[0], t_st_med=t_st[1], err_st=err_st, ratio=t_st[0] / t_fx[0],
                    fx_vs_st=np.max(np.abs(c_fx / (2 * acf[lags]) - 1)))
         if dropouts:  # SurfaceTopography refuses a PSD with missing points
             return row
         t_pst, (q, C) = best(lambda: topo.power_spectrum_from_profile(resampling_method=None, reliable=False,
-                                                                      window="hann"), repeat)
+                                                                      window="hann"), st_repeat)
         qf, Cf = psd_kernel(z, dx)
         m = min(len(qf), len(q) - 1)
-        row.update(t_psd_st=t_pst, psd_ratio=t_pst / t_psd,
+        row.update(t_psd_st=t_pst[0], psd_ratio=t_pst[0] / t_psd[0],
                    psd_vs_st=np.max(np.abs(np.pi * Cf[:m] / np.asarray(C)[1:m + 1] - 1)),
                    psd_q_match=np.max(np.abs(qf[:m] / np.asarray(q)[1:m + 1] - 1)))
     return row
@@ -119,8 +123,10 @@ def captif_check(st):
 def main():
     ap = argparse.ArgumentParser()
     ap.add_argument("--sizes", type=int, nargs="+", default=[16, 20, 22])
-    ap.add_argument("--repeat", type=int, default=3)
+    ap.add_argument("--repeat", type=int, default=7, help="runs of each fricxr timing")
+    ap.add_argument("--st-repeat", type=int, default=2, help="runs of each SurfaceTopography timing (slow)")
     ap.add_argument("--dropouts", type=float, default=0.05, help="dropout fraction of the extra masked run")
+    ap.add_argument("--every-lag", action="store_true", help="check every lag of the largest size against fsum")
     args = ap.parse_args()
     try:
         import SurfaceTopography as st
@@ -131,22 +137,29 @@ def main():
     print(f"# fricxr HDC/PSD benchmark  {platform.processor() or platform.machine()}, {os.cpu_count()} cores, "
           f"numba {numba.__version__} ({numba.config.NUMBA_NUM_THREADS} threads), numpy {np.__version__}, "
           f"SurfaceTopography {st_version}")
-    print("| n | lags | fricxr HDC [s] | max rel err | ST ACF all lags [s] | ST max rel err | ST/fricxr |"
+    print("| n | lags | fricxr HDC min / median [s] | max rel err | ST ACF all lags min / median [s] |"
+          " ST max rel err | ST/fricxr (min) |"
           " fricxr FFT [s] | FFT err | fricxr vs 2 ST | PSD fricxr [s] | PSD ST [s] | π C_fx / C_ST - 1 |")
     print("|---|---|---|---|---|---|---|---|---|---|---|---|---|")
     for p2 in args.sizes:
-        r = bench_size(p2, args.repeat, st)
-        print(f"| 2^{p2} | {r['nlags']} | {r['t_fx']:.4f} | {r['err_fx']:.1e} | {r.get('t_st', float('nan')):.4f} | "
+        r = bench_size(p2, args.repeat, st, every_lag=args.every_lag and p2 == max(args.sizes),
+                       st_repeat=args.st_repeat)
+        dense_min = r["t_fx"]
+        print(f"| 2^{p2} | {r['nlags']} | {r['t_fx']:.4f} / {r['t_fx_med']:.4f} | {r['err_fx']:.1e} | "
+              f"{r.get('t_st', float('nan')):.4f} / {r.get('t_st_med', float('nan')):.4f} | "
               f"{r.get('err_st', float('nan')):.1e} | {r.get('ratio', float('nan')):.1f} | {r['t_fft']:.4f} | "
               f"{r['err_fft']:.1e} | {r.get('fx_vs_st', float('nan')):.1e} | {r['t_psd_fx']:.4f} | "
               f"{r.get('t_psd_st', float('nan')):.4f} | {r.get('psd_vs_st', float('nan')):.1e} |", flush=True)
     if args.dropouts:
         p2 = max(args.sizes)
-        r = bench_size(p2, args.repeat, st, dropouts=args.dropouts)
-        print(f"| 2^{p2}, {100 * args.dropouts:g} % NaN | {r['nlags']} | {r['t_fx']:.4f} | {r['err_fx']:.1e} | "
-              f"{r.get('t_st', float('nan')):.4f} | {r.get('err_st', float('nan')):.1e} | "
+        r = bench_size(p2, args.repeat, st, dropouts=args.dropouts, every_lag=args.every_lag,
+                       st_repeat=args.st_repeat)
+        print(f"| 2^{p2}, {100 * args.dropouts:g} % NaN | {r['nlags']} | {r['t_fx']:.4f} / {r['t_fx_med']:.4f} | "
+              f"{r['err_fx']:.1e} | {r.get('t_st', float('nan')):.4f} / {r.get('t_st_med', float('nan')):.4f} | "
+              f"{r.get('err_st', float('nan')):.1e} | "
               f"{r.get('ratio', float('nan')):.1f} | {r['t_fft']:.4f} | {r['err_fft']:.1e} | "
               f"{r.get('fx_vs_st', float('nan')):.1e} | {r['t_psd_fx']:.4f} | (refused) | – |", flush=True)
+        print(f"\nmasked / dense fricxr HDC at 2^{p2} (minimum times): {r['t_fx'] / dense_min:.2f}")
     c = captif_check(st)
     if c:
         print(f"\nCAPTIF station 0 ({c['n']} points, dropouts masked, all {c['nlags']} lags to L/4): "

@@ -1,4 +1,4 @@
-"""fricxr.surface: levelling, height/summit distributions, HDC, PSD and bifractal descriptors (MODEL.md §2)."""
+"""fricxr.surface: levelling, height/summit distributions, HDC, PSD and bifractal descriptors (THEORY.md §2)."""
 
 from .bifractal import bifractal_hdc, monofractal_hdc, spectrum_velocity_frame
 from .fit import fit_bifractal, fit_monofractal

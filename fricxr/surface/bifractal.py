@@ -1,6 +1,6 @@
 """Bifractal roughness model: HDC C_z(λ) and velocity-frame spectrum S(ω).
 
-Kernels (plain numpy, no units, SI) for MODEL.md §2.4-2.6 and the lmfit
+Kernels (plain numpy, no units, SI) for THEORY.md §2.4-2.6 and the lmfit
 fits of a measured HDC to the three-regime model (§2.5).
 """
 
@@ -12,7 +12,7 @@ import numpy as np
 
 
 def bifractal_hdc(lag, D1, D2, xi_perp, xi_par, lambda2):
-    """Bifractal height-difference correlation, MODEL.md §2.5, Eqs. (3), (4).
+    """Bifractal height-difference correlation, THEORY.md §2.5, Eqs. (3), (4).
 
     ``C_z = ξ⊥²`` for λ ≥ ξ∥; ``ξ⊥² (λ/ξ∥)^{2H1}`` for λ2 ≤ λ < ξ∥;
     ``ξ⊥² (λ2/ξ∥)^{2H1} (λ/λ2)^{2H2}`` for λ < λ2 (typo A1 corrected),
@@ -58,7 +58,7 @@ def monofractal_hdc(lag, D1, xi_perp, xi_par):
 
 
 def spectrum_velocity_frame(omega, D1, D2, xi_perp, xi_par, lambda2, velocity):
-    """Velocity-frame spectrum S(ω) of z/ξ∥, MODEL.md §2.6, Eqs. (5), (6).
+    """Velocity-frame spectrum S(ω) of z/ξ∥, THEORY.md §2.6, Eqs. (5), (6).
 
     ``S0 = (3-D1) ξ⊥² / (2π v ξ∥)`` [s]; ``S = 0`` below ``ω_min = 2πv/ξ∥``,
     ``S0 (ω/ω_min)^{-β1}`` up to ``ω2 = 2πv/λ2`` and
@@ -140,6 +140,10 @@ def _grid_start(u, y, nbreak):
     return float(sse[k]), float(a[k]), float(b[k]), coef[k], float(h1[k]), float(h2[k])
 
 
+def _fit_name(law) -> str:
+    return f"fit_{law.__name__.removesuffix('_hdc')}"
+
+
 def law_parameters(law) -> list[str]:
     """Parameter names of a roughness law ``law(lag, *params)``: its signature after ``lag``."""
     return list(inspect.signature(law).parameters)[1:]
@@ -167,7 +171,7 @@ def _start_and_bounds(law, lag, value, bounds_xi_par=None):
     nbreak = 2 if "lambda2" in names else 1
     start = _grid_start(np.log10(lag), np.log10(value), nbreak)
     if start is None:
-        raise FitError(f"fit of {law.__name__}: no breakpoint {'pair ' if nbreak == 2 else ''}gives Hurst "
+        raise FitError(f"{_fit_name(law)}: no breakpoint {'pair ' if nbreak == 2 else ''}gives Hurst "
                        "exponents in (0, 1); the HDC does not follow this law (check the levelling and the "
                        "fit range, or try the other model).")
     _, a, b, coef, h1, h2 = start
@@ -200,7 +204,7 @@ def fit_law_arrays(law, lag, value, *, lag_min=None, lag_max=None, bounds_xi_par
     need = min_points or (8 if len(names) > 3 else 5)
     lag, value = _select(lag, value, lag_min, lag_max)
     if lag.size < need:
-        raise FitError(f"fit of {law.__name__}: only {lag.size} usable HDC points (need >= {need} positive, "
+        raise FitError(f"{_fit_name(law)}: only {lag.size} usable HDC points (need >= {need} positive, "
                        "finite values in the fit range); widen lag_min/lag_max or use more lags.")
     model = log_model(law)
     params = model.make_params()

@@ -27,7 +27,7 @@ from ._common import dask_kwargs, height_of, other_dims, pooled_dims, spacing
 
 #: default number of lags per decade of the log-spaced grid
 PER_DECADE = 15
-#: default largest lag as a fraction of the line length L (MODEL §2.3: at most L/4 ... L/2)
+#: default largest lag as a fraction of the line length L (THEORY.md §2.3: at most L/4 ... L/2)
 MAX_FRACTION = 0.25
 #: points per block of the summation kernel (fits the L1/L2 cache)
 BLOCK = 16384
@@ -132,7 +132,7 @@ def _sums_masked(z, lags, block, order):  # pragma: no cover - compiled
 
 
 def hdc_sums(z, lags, block: int = BLOCK):
-    """Sums of squared height differences and valid-pair counts, MODEL.md Eq. (2).
+    """Sums of squared height differences and valid-pair counts, THEORY.md §2.3, Eq. (2).
 
     Parameters
     ----------
@@ -199,7 +199,7 @@ def hdc_sums_fft(z, lags):
     With w the validity mask and z zero at dropouts,
     ``Σ w_i w_{i+k}(z_{i+k}-z_i)² = A(w, wz²) + A(wz², w) - 2 A(wz, wz)``
     with ``A(a, b)_k = Σ_i a_i b_{i+k}``.  O(n log n) for all lags, but the
-    difference of large sums loses digits at small lags (MODEL §2.3).
+    difference of large sums loses digits at small lags (THEORY.md §2.3).
     Heights are centred on the valid mean first to limit that loss.
     """
     z = np.asarray(z, dtype=float)
@@ -325,7 +325,7 @@ def hdc(profile, lags=None, *, axis: str = "x", average: bool = True, per_decade
         (rounded to multiples of dx).
     axis : {'x', 'y', 'both'}
         Direction of the differences for areal scans; 'both' pools the two
-        directions (isotropy, MODEL §2.3) and needs dx = dy.
+        directions (isotropy, THEORY.md §2.3) and needs dx = dy.
     average : bool
         Pool the scans of one surface (``line``, and the other axis of an areal
         scan) with pair-count weights, ``C = Σ_lines S / Σ_lines N`` (each valid

@@ -23,7 +23,7 @@ from ._common import dask_kwargs, height_of, profile_of
 # --------------------------------------------------------------------------
 
 def detrend_lines(z, x):
-    """Subtract the least-squares line of every row of ``z`` (MODEL §2.1).
+    """Subtract the least-squares line of every row of ``z`` (THEORY.md §2.1).
 
     Parameters
     ----------

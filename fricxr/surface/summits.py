@@ -60,7 +60,7 @@ def smooth_density(samples, nbins=4096):
 
 
 def s_transform_density(z_s, heights_pdf_z, heights_pdf, s, z_max):
-    """Summit density by the affine map, MODEL Eq. (7): ``φ_s(z_s) = s φ(z_max + s (z_s − z_max))``.
+    """Summit density by the affine map, THEORY.md §2.7, Eq. (7): ``φ_s(z_s) = s φ(z_max + s (z_s − z_max))``.
 
     ``heights_pdf`` is φ tabulated at ``heights_pdf_z`` (linear interpolation,
     zero outside) or a callable φ(z) (then ``heights_pdf_z`` is ignored).
@@ -72,7 +72,7 @@ def s_transform_density(z_s, heights_pdf_z, heights_pdf, s, z_max):
 
 
 def fit_s_arrays(z, height_pdf, summit_pdf, z_max, s0=1.25):
-    """Least-squares s of MODEL Eq. (7) on densities at bin centres ``z`` (lmfit MinimizerResult).
+    """Least-squares s of THEORY.md §2.7, Eq. (7) on densities at bin centres ``z`` (lmfit MinimizerResult).
 
     The objective is rough in s (interpolated histograms), so the start is the
     best of a log grid 0.25 … 8 and of ``s0``; lmfit then refines it.
@@ -205,7 +205,7 @@ def _over_cases(func):
 
 @_over_cases
 def height_distribution(profile, bins=None, *, z_max="mode") -> xr.Dataset:
-    """Height distribution φ(z) of the pooled heights, MODEL §2.2.
+    """Height distribution φ(z) of the pooled heights, THEORY.md §2.2.
 
     Parameters
     ----------
@@ -216,7 +216,7 @@ def height_distribution(profile, bins=None, *, z_max="mode") -> xr.Dataset:
     z_max : 'mode', 'highest', float or '<k>sigma'
         Fixed point of the s-map (A5): the mode of φ (default, by a kernel
         density estimate), the highest point, a height in m, or k σ_HD
-        (MODEL §2.7 keeps it configurable as z_max/σ_HD).
+        (THEORY.md §2.7 keeps it configurable as z_max/σ_HD).
 
     Returns
     -------
@@ -239,7 +239,7 @@ def height_distribution(profile, bins=None, *, z_max="mode") -> xr.Dataset:
 
 
 def summits(profile, *, min_height=None) -> xr.Dataset:
-    """Local maxima (strict three-point) of every line, MODEL §2.7.
+    """Local maxima (strict three-point) of every line, THEORY.md §2.7.
 
     Parameters
     ----------

@@ -12,7 +12,7 @@ process (its covariance ξ⊥²/2 − C_z/2 has a concave corner at ξ∥ with
 linear in log q, 16 nodes per decade between 2π/L and the Nyquist wavenumber
 π/Δx, with a weak curvature penalty — by least squares of
 ``log C_z[C](λ_k) − log C_model(λ_k)`` over the default HDC lags (Δx … L/4).
-The start is the three-range power law of MODEL Eq. (5)-(6) mapped to q
+The start is the three-range power law of THEORY.md §2.6, Eqs. (5)-(6) mapped to q
 (exponents β_i = 7 − 2D_i) with amplitudes from the asymptotic matching
 ``C_z ≈ 2 C0 q0^β I(β) λ^(β−1)``, ``I(β) = π/(2Γ(β) sin(π(β−1)/2))``.
 With 16 nodes per decade and a curvature weight 0.05 the designed
@@ -199,7 +199,7 @@ def synthetic_heights(D1, D2, xi_perp, xi_par, lambda2, n, dx, seed=None, lines=
 
 
 def synthetic_profile(D1, D2, xi_perp, xi_par, lambda2, n, dx, seed=None, *, lines=None) -> xr.Dataset:
-    """A bifractal self-affine profile with known descriptors (MODEL §2.4-2.6).
+    """A bifractal self-affine profile with known descriptors (THEORY.md §2.4-2.6).
 
     Parameters
     ----------
