@@ -97,8 +97,11 @@ def bench_size(p2, repeat, st, dropouts=0.0, every_lag=False, st_repeat=2):
 
 
 def captif_check(st):
+    name = "20211011_aylesbury_dec_station_0.dat"
     root = Path(os.environ.get("FRICXR_EXTERNAL_DATA", Path(__file__).resolve().parents[2] / "shared/datasets/external"))
-    path = root / "captif-slp-road-profiles" / "20211011_aylesbury_dec_station_0.dat"
+    path = root / "captif-slp-road-profiles" / name
+    if not path.is_file():  # the bundled copy
+        path = Path(__file__).resolve().parents[1] / "datasets" / "captif_station0" / name
     if not path.is_file() or st is None:
         return None
     from fricxr.io import read_profile

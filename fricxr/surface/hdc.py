@@ -31,7 +31,7 @@ PER_DECADE = 15
 MAX_FRACTION = 0.25
 #: points per block of the summation kernel (fits the L1/L2 cache)
 BLOCK = 16384
-#: below this many pair operations (points x lags) a line is summed on one thread
+#: below this many pair operations (points x lags) a line is summed by numpy, not numba
 SMALL_WORK = 4_000_000
 
 # numba's default "workqueue" threading layer must not be entered from two threads at once
@@ -224,7 +224,21 @@ def _sums_masked(z, lags, block, order):  # pragma: no cover - compiled
     return part, cnt
 
 
-def hdc_sums(z, lags, block: int = BLOCK):
+def _sums_numpy(line, lags):
+    """Sums and pair counts of one line by numpy (pairwise summation: exact to a few ulp)."""
+    sums = np.empty(lags.size)
+    counts = np.empty(lags.size)
+    for j, k in enumerate(lags):
+        d = line[k:] - line[:-k]
+        bad = np.isnan(d)
+        if bad.any():
+            d[bad] = 0.0
+        sums[j] = np.add.reduce(d * d)
+        counts[j] = d.size - np.count_nonzero(bad)
+    return sums, counts
+
+
+def hdc_sums(z, lags, block: int = BLOCK, *, small_work: int = SMALL_WORK):
     """Sums of squared height differences and valid-pair counts, THEORY.md §2.3, Eq. (2).
 
     Parameters
@@ -235,6 +249,10 @@ def hdc_sums(z, lags, block: int = BLOCK):
         Sample lags k >= 1, increasing.
     block : int
         Points per block of the kernel (performance only).
+    small_work : int
+        Below this many pair operations (points x lags) per line numpy sums
+        the line instead of the compiled kernel (performance only; both are
+        exact to a few ulp).
 
     Returns
     -------
@@ -256,10 +274,11 @@ def hdc_sums(z, lags, block: int = BLOCK):
     order = _interleaved(nb)
     valid_lags = lags < n
     use = lags[valid_lags]
-    # waking the thread pool costs more than a small sum: run those on the calling thread
-    small = n * use.size < SMALL_WORK
     if use.size == 0:
         return sums.reshape(lead + (lags.size,)), counts.reshape(lead + (lags.size,))
+    # a small sum is done by numpy: no numba dispatch (its first use in a process costs
+    # ~0.2-0.5 s of imports) and no thread pool to wake
+    small = n * use.size < small_work
     for r in range(flat.shape[0]):
         line = np.ascontiguousarray(flat[r])
         with np.errstate(over="ignore", invalid="ignore"):
@@ -268,10 +287,11 @@ def hdc_sums(z, lags, block: int = BLOCK):
             inf = np.isinf(line)
             if inf.any():  # infinite heights are dropouts like NaN
                 line = np.where(inf, np.nan, line)
+        if small:
+            sums[r, valid_lags], counts[r, valid_lags] = _sums_numpy(line, use)
+            continue
         with _LOCK:
             threads = numba.get_num_threads()
-            if small:
-                numba.set_num_threads(1)
             try:
                 if dense:
                     part = _sums_dense(line, use, block, order)

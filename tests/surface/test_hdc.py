@@ -37,12 +37,13 @@ def walk():
     return np.cumsum(rng.standard_normal(1500)) * 1e-6 + 3e-3  # offset: differences must not care
 
 
+@pytest.mark.parametrize("small_work", [0, 10**9], ids=["numba", "numpy"])
 @pytest.mark.parametrize("dropout", [0.0, 0.12])
-def test_equals_double_loop(walk, dropout):
+def test_equals_double_loop(walk, dropout, small_work):
     z = walk.copy()
     z[np.random.default_rng(3).random(z.size) < dropout] = np.nan
     lags = default_lags(z.size, max_fraction=0.5)
-    s, c = hdc_sums(z, lags)
+    s, c = hdc_sums(z, lags, small_work=small_work)
     for j, k in enumerate(lags):
         ref, n = brute_double_loop(z, k)
         assert c[j] == n
@@ -55,7 +56,7 @@ def test_block_boundaries_and_long_dropout_runs():
     z[1000:5000] = np.nan          # a long gap crossing kernel blocks
     z[rng.random(z.size) < 0.05] = np.nan
     lags = np.array([1, 2, 7, 16383, 16384, 16385, 20000, 39998, 39999])
-    s, c = hdc_sums(z, lags, block=4096)
+    s, c = hdc_sums(z, lags, block=4096, small_work=0)
     ref, cnt = hdc_bruteforce(z, lags)
     assert np.array_equal(c, cnt)
     ok = c > 0

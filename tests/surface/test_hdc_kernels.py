@@ -25,12 +25,13 @@ def long_walk():
     return np.cumsum(rng.standard_normal(2**18)) * 1e-7 + 0.3   # offset: differences must not care
 
 
+@pytest.mark.parametrize("small_work", [0, 10**9], ids=["numba", "numpy"])
 @pytest.mark.parametrize("dropout", [0.0, 0.05])
-def test_exact_on_a_long_line(long_walk, dropout):
+def test_exact_on_a_long_line(long_walk, dropout, small_work):
     z = long_walk.copy()
     z[np.random.default_rng(2).random(z.size) < dropout] = np.nan
     lags = default_lags(z.size)
-    s, c = hdc_sums(z, lags)
+    s, c = hdc_sums(z, lags, small_work=small_work)
     for j in [0, 1, 2, 7, 20, 40, len(lags) - 1]:
         ref, n = fsum_hdc(z, int(lags[j]))
         assert c[j] == n
@@ -64,14 +65,15 @@ def test_masked_kernel_equals_dense_on_finite_data(long_walk):
     assert np.array_equal(counts.sum(0), z.size - lags)
 
 
-def test_infinite_heights_are_dropouts():
+@pytest.mark.parametrize("small_work", [0, 10**9], ids=["numba", "numpy"])
+def test_infinite_heights_are_dropouts(small_work):
     rng = np.random.default_rng(4)
     z = np.cumsum(rng.standard_normal(5000))
     zi, zn = z.copy(), z.copy()
     zi[[10, 11, 400, 4999]] = [np.inf, -np.inf, np.inf, np.nan]
     zn[[10, 11, 400, 4999]] = np.nan
     lags = np.array([1, 2, 3, 389, 390, 1000])
-    si, ci = hdc_sums(zi, lags)
-    sn, cn = hdc_sums(zn, lags)
+    si, ci = hdc_sums(zi, lags, small_work=small_work)
+    sn, cn = hdc_sums(zn, lags, small_work=small_work)
     assert np.array_equal(si, sn) and np.array_equal(ci, cn)
     assert np.isfinite(zi).sum() == 4996                       # the caller's array is untouched
