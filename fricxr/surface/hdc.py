@@ -27,11 +27,11 @@ from ._common import dask_kwargs, height_of, other_dims, pooled_dims, spacing
 
 #: default number of lags per decade of the log-spaced grid
 PER_DECADE = 15
-#: default largest lag as a fraction of the line length L (MODEL §2.3: at most L/4 ... L/2)
+#: default largest lag as a fraction of the line length L (THEORY.md §2.3: at most L/4 ... L/2)
 MAX_FRACTION = 0.25
 #: points per block of the summation kernel (fits the L1/L2 cache)
 BLOCK = 16384
-#: below this many pair operations (points x lags) a line is summed on one thread
+#: below this many pair operations (points x lags) a line is summed by numpy, not numba
 SMALL_WORK = 4_000_000
 
 # numba's default "workqueue" threading layer must not be entered from two threads at once
@@ -76,6 +76,34 @@ def _interleaved(nb: int) -> np.ndarray:
 _FASTMATH = {"reassoc"}
 
 
+@numba.njit(cache=True, fastmath=_FASTMATH)
+def _lag_sum(z, i0, i1, k):  # pragma: no cover - compiled
+    """Σ (z[i+k] - z[i])² for i in [i0, i1)."""
+    s = 0.0
+    for i in range(i0, i1):
+        d = z[i + k] - z[i]
+        s += d * d
+    return s
+
+
+@numba.njit(cache=True, fastmath=_FASTMATH)
+def _lag_sum_masked(z, i0, i1, k):  # pragma: no cover - compiled
+    """Σ over the pairs without NaN of (z[i+k] - z[i])² and their number, i in [i0, i1)."""
+    s = 0.0
+    q = 0
+    for i in range(i0, i1):
+        d = z[i + k] - z[i]
+        ok = d == d
+        s += d * d if ok else 0.0
+        q += ok
+    return s, q
+
+
+# Lags are taken four at a time: the block's z[i] is loaded once for four
+# differences (5 loads per 4 pairs instead of 8), which cuts the CPU time by a
+# third; the shorter lags of a group finish their few remaining pairs near the
+# end of the line in _lag_sum.
+
 @numba.njit(cache=True, parallel=True, fastmath=_FASTMATH)
 def _sums_dense(z, lags, block, order):  # pragma: no cover - compiled
     n = z.size
@@ -85,18 +113,43 @@ def _sums_dense(z, lags, block, order):  # pragma: no cover - compiled
     for t in prange(nb):
         i0 = order[t] * block
         i1 = min(i0 + block, n)
-        for j in range(K):
+        j = 0
+        while j + 4 <= K:
+            k0, k1, k2, k3 = lags[j], lags[j + 1], lags[j + 2], lags[j + 3]
+            stop = min(i1, n - k3)             # all four lags have their pairs below stop
+            if stop <= i0:
+                break
+            a = z[i0:stop]
+            c0 = z[i0 + k0:stop + k0]
+            c1 = z[i0 + k1:stop + k1]
+            c2 = z[i0 + k2:stop + k2]
+            c3 = z[i0 + k3:stop + k3]
+            s0 = 0.0
+            s1 = 0.0
+            s2 = 0.0
+            s3 = 0.0
+            for i in range(stop - i0):
+                x = a[i]
+                d0 = c0[i] - x
+                d1 = c1[i] - x
+                d2 = c2[i] - x
+                d3 = c3[i] - x
+                s0 += d0 * d0
+                s1 += d1 * d1
+                s2 += d2 * d2
+                s3 += d3 * d3
+            part[t, j] = s0 + _lag_sum(z, stop, min(i1, n - k0), k0)
+            part[t, j + 1] = s1 + _lag_sum(z, stop, min(i1, n - k1), k1)
+            part[t, j + 2] = s2 + _lag_sum(z, stop, min(i1, n - k2), k2)
+            part[t, j + 3] = s3
+            j += 4
+        while j < K:
             k = lags[j]
             stop = min(i1, n - k)
             if stop <= i0:
                 break
-            a = z[i0:stop]
-            c = z[i0 + k:stop + k]
-            s = 0.0
-            for i in range(stop - i0):
-                d = c[i] - a[i]
-                s += d * d
-            part[t, j] = s
+            part[t, j] = _lag_sum(z, i0, stop, k)
+            j += 1
     return part
 
 
@@ -112,27 +165,81 @@ def _sums_masked(z, lags, block, order):  # pragma: no cover - compiled
     for t in prange(nb):
         i0 = order[t] * block
         i1 = min(i0 + block, n)
-        for j in range(K):
+        j = 0
+        while j + 4 <= K:
+            k0, k1, k2, k3 = lags[j], lags[j + 1], lags[j + 2], lags[j + 3]
+            stop = min(i1, n - k3)
+            if stop <= i0:
+                break
+            a = z[i0:stop]
+            c0 = z[i0 + k0:stop + k0]
+            c1 = z[i0 + k1:stop + k1]
+            c2 = z[i0 + k2:stop + k2]
+            c3 = z[i0 + k3:stop + k3]
+            s0 = 0.0
+            s1 = 0.0
+            s2 = 0.0
+            s3 = 0.0
+            q0 = 0
+            q1 = 0
+            q2 = 0
+            q3 = 0
+            for i in range(stop - i0):
+                x = a[i]
+                d0 = c0[i] - x
+                d1 = c1[i] - x
+                d2 = c2[i] - x
+                d3 = c3[i] - x
+                ok0 = d0 == d0
+                ok1 = d1 == d1
+                ok2 = d2 == d2
+                ok3 = d3 == d3
+                s0 += d0 * d0 if ok0 else 0.0
+                s1 += d1 * d1 if ok1 else 0.0
+                s2 += d2 * d2 if ok2 else 0.0
+                s3 += d3 * d3 if ok3 else 0.0
+                q0 += ok0
+                q1 += ok1
+                q2 += ok2
+                q3 += ok3
+            r0, n0 = _lag_sum_masked(z, stop, min(i1, n - k0), k0)
+            r1, n1 = _lag_sum_masked(z, stop, min(i1, n - k1), k1)
+            r2, n2 = _lag_sum_masked(z, stop, min(i1, n - k2), k2)
+            part[t, j] = s0 + r0
+            part[t, j + 1] = s1 + r1
+            part[t, j + 2] = s2 + r2
+            part[t, j + 3] = s3
+            cnt[t, j] = q0 + n0
+            cnt[t, j + 1] = q1 + n1
+            cnt[t, j + 2] = q2 + n2
+            cnt[t, j + 3] = q3
+            j += 4
+        while j < K:
             k = lags[j]
             stop = min(i1, n - k)
             if stop <= i0:
                 break
-            a = z[i0:stop]
-            c = z[i0 + k:stop + k]
-            s = 0.0
-            q = 0
-            for i in range(stop - i0):
-                d = c[i] - a[i]
-                ok = d == d
-                s += d * d if ok else 0.0
-                q += ok
-            part[t, j] = s
-            cnt[t, j] = q
+            part[t, j], cnt[t, j] = _lag_sum_masked(z, i0, stop, k)
+            j += 1
     return part, cnt
 
 
-def hdc_sums(z, lags, block: int = BLOCK):
-    """Sums of squared height differences and valid-pair counts, MODEL.md Eq. (2).
+def _sums_numpy(line, lags):
+    """Sums and pair counts of one line by numpy (pairwise summation: exact to a few ulp)."""
+    sums = np.empty(lags.size)
+    counts = np.empty(lags.size)
+    for j, k in enumerate(lags):
+        d = line[k:] - line[:-k]
+        bad = np.isnan(d)
+        if bad.any():
+            d[bad] = 0.0
+        sums[j] = np.add.reduce(d * d)
+        counts[j] = d.size - np.count_nonzero(bad)
+    return sums, counts
+
+
+def hdc_sums(z, lags, block: int = BLOCK, *, small_work: int = SMALL_WORK):
+    """Sums of squared height differences and valid-pair counts, THEORY.md §2.3, Eq. (2).
 
     Parameters
     ----------
@@ -142,6 +249,10 @@ def hdc_sums(z, lags, block: int = BLOCK):
         Sample lags k >= 1, increasing.
     block : int
         Points per block of the kernel (performance only).
+    small_work : int
+        Below this many pair operations (points x lags) per line numpy sums
+        the line instead of the compiled kernel (performance only; both are
+        exact to a few ulp).
 
     Returns
     -------
@@ -163,10 +274,11 @@ def hdc_sums(z, lags, block: int = BLOCK):
     order = _interleaved(nb)
     valid_lags = lags < n
     use = lags[valid_lags]
-    # waking the thread pool costs more than a small sum: run those on the calling thread
-    small = n * use.size < SMALL_WORK
     if use.size == 0:
         return sums.reshape(lead + (lags.size,)), counts.reshape(lead + (lags.size,))
+    # a small sum is done by numpy: no numba dispatch (its first use in a process costs
+    # ~0.2-0.5 s of imports) and no thread pool to wake
+    small = n * use.size < small_work
     for r in range(flat.shape[0]):
         line = np.ascontiguousarray(flat[r])
         with np.errstate(over="ignore", invalid="ignore"):
@@ -175,10 +287,11 @@ def hdc_sums(z, lags, block: int = BLOCK):
             inf = np.isinf(line)
             if inf.any():  # infinite heights are dropouts like NaN
                 line = np.where(inf, np.nan, line)
+        if small:
+            sums[r, valid_lags], counts[r, valid_lags] = _sums_numpy(line, use)
+            continue
         with _LOCK:
             threads = numba.get_num_threads()
-            if small:
-                numba.set_num_threads(1)
             try:
                 if dense:
                     part = _sums_dense(line, use, block, order)
@@ -199,7 +312,7 @@ def hdc_sums_fft(z, lags):
     With w the validity mask and z zero at dropouts,
     ``Σ w_i w_{i+k}(z_{i+k}-z_i)² = A(w, wz²) + A(wz², w) - 2 A(wz, wz)``
     with ``A(a, b)_k = Σ_i a_i b_{i+k}``.  O(n log n) for all lags, but the
-    difference of large sums loses digits at small lags (MODEL §2.3).
+    difference of large sums loses digits at small lags (THEORY.md §2.3).
     Heights are centred on the valid mean first to limit that loss.
     """
     z = np.asarray(z, dtype=float)
@@ -325,7 +438,7 @@ def hdc(profile, lags=None, *, axis: str = "x", average: bool = True, per_decade
         (rounded to multiples of dx).
     axis : {'x', 'y', 'both'}
         Direction of the differences for areal scans; 'both' pools the two
-        directions (isotropy, MODEL §2.3) and needs dx = dy.
+        directions (isotropy, THEORY.md §2.3) and needs dx = dy.
     average : bool
         Pool the scans of one surface (``line``, and the other axis of an areal
         scan) with pair-count weights, ``C = Σ_lines S / Σ_lines N`` (each valid
