@@ -3,7 +3,13 @@
 Every reader checks the file (missing, directory, empty, truncated), converts to the
 SI data model of :mod:`fricxr.schema` at the edge, masks bad points with a
 :class:`~fricxr.DataQualityWarning` instead of dropping them, and records
-provenance (source file, SHA-256, parameters) in the attrs.
+provenance (source file, SHA-256, parameters) in the attrs.  Text readers detect the
+encoding, take ``#`` comment headers, preambles (kept as ``meta_<key>`` attrs),
+headerless files with ``columns=`` and log10 columns.
+
+The archive: :func:`to_netcdf` writes a Dataset, a DataTree or a dict of stage ->
+product atomically (``overwrite=True`` to replace a file); :func:`open_dataset` and
+:func:`open_datatree` read it back exactly, without deserialising anything but JSON.
 """
 
 from . import _fast
