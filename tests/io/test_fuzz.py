@@ -81,7 +81,15 @@ def plausible_files(draw):
         if head == "":
             kwargs = {"x_unit": "mm", "height_unit": "um"}
         n = draw(st.integers(12, 60))  # at least 16 points are needed: a few short files stay
-        xs = np.cumsum(draw(st.lists(st.sampled_from([0.1] * 30 + [0.0, -0.05]), min_size=n, max_size=n)))
+        xs = 0.1 * np.arange(n)
+        fault = draw(st.sampled_from(["none", "none", "none", "repeat", "step back", "reversed"]))
+        k = draw(st.integers(1, n - 1))
+        if fault == "repeat":
+            xs[k] = xs[k - 1]
+        elif fault == "step back":
+            xs[k] = xs[k - 1] - 0.05
+        elif fault == "reversed":
+            xs = xs[::-1]
         rows = [f"{x:.3f}{sep}{draw(st.one_of(num, st.just('NaN')))}" for x in xs]
     elif kind in ("read_dma", "read_master_curve"):
         temps = draw(st.lists(st.sampled_from([-20, 0, 20, 40]), min_size=1, max_size=3, unique=True))
