@@ -618,6 +618,14 @@ def _find_data_with(lines, delim, min_cols, mixed=False):
     return None
 
 
+def _parses(cell):
+    try:
+        to_float(cell)
+        return True
+    except ValueError:
+        return False
+
+
 def _digits(cell):
     return len(re.sub(r"[^0-9]", "", cell.split("e")[0].split("E")[0]))
 
@@ -632,9 +640,12 @@ def _drop_cut_row(rows, text, delim, n, path, notes):
     cut = None
     if len(last) < n:
         cut = f"{len(last)} of {n} cells"
+    elif last[-1] and not _parses(last[-1]) and any(_parses(c) for c in split(rows[-2], delim)[len(last) - 1:len(last)]):
+        cut = f"its last cell {last[-1]!r} is a fragment, not a number"
     else:
         j = len(last) - 1
-        above = [cells[j] for cells in (split(r, delim) for r in rows[-21:-1]) if len(cells) > j and cells[j]]
+        above = [cells[j] for cells in (split(r, delim) for r in rows[-21:-1])
+                 if len(cells) > j and cells[j] and _digits(cells[j]) > 0]
         d = _digits(last[-1])
         if above and d < min(_digits(c) for c in above) and ("e" in last[-1].lower()) == all(
                 "e" in c.lower() for c in above):

@@ -247,3 +247,11 @@ def test_master_curve_headerless_three_columns(tmp_path):
     np.testing.assert_allclose(mc.frequency.values, f / (2 * np.pi), rtol=1e-6)
     np.testing.assert_allclose(mc.storage_modulus.values, (2 + np.log10(f)) * 1e6, rtol=1e-6)
     assert mc.attrs["deformation"] == "shear" and mc.storage_modulus.attrs["units"] == "Pa"
+
+
+def test_cut_inside_a_nan_cell(tmp_path):
+    p = tmp_path / "cut.csv"
+    p.write_text("x,z\nmm,um\n" + "".join(f"{i},NaN\n" for i in range(30)) + "30,1.5\n31,Na")
+    with pytest.warns(DataQualityWarning, match="'Na' is a fragment"):
+        ds = read_profile(p)
+    assert ds.sizes["x"] == 31 and float(ds.height[-1]) == pytest.approx(1.5e-6)
