@@ -252,6 +252,6 @@ def test_master_curve_headerless_three_columns(tmp_path):
 def test_cut_inside_a_nan_cell(tmp_path):
     p = tmp_path / "cut.csv"
     p.write_text("x,z\nmm,um\n" + "".join(f"{i},NaN\n" for i in range(30)) + "30,1.5\n31,Na")
-    with pytest.warns(DataQualityWarning, match="'Na' is a fragment"):
+    with pytest.warns(DataQualityWarning, match="looks cut off"):
         ds = read_profile(p)
     assert ds.sizes["x"] == 31 and float(ds.height[-1]) == pytest.approx(1.5e-6)
