@@ -273,6 +273,11 @@ def encode(ds: xr.Dataset, *, where: str = "to_netcdf") -> xr.Dataset:
     if not isinstance(ds, xr.Dataset):
         raise FricxrTypeError(f"{where}: expected an xarray Dataset, DataTree or dict of them, got {type(ds).__name__}.")
     record = {"format": 2, "variables": {}, "attrs": {}}
+    for dim, index in ds.indexes.items():
+        if type(index).__name__ == "MultiIndex":
+            raise FricxrTypeError(f"{where}: coordinate {dim!r} is a multi-index ({list(index.names)}), which netCDF "
+                                  f"cannot hold; write ds.reset_index({dim!r}) and rebuild it with set_index after "
+                                  "reading.")
     new_vars = {}
     for name, var in ds.variables.items():
         entry = {}

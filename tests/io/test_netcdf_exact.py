@@ -66,6 +66,7 @@ def test_plain_xarray_reads_the_file(tmp_path):
     (lambda ds: ds.assign(o=("x", np.array([1, "a", object()], dtype=object))), "object arrays"),
     (lambda ds: ds.assign_attrs(f=lambda: 1), "cannot be stored"),
     (lambda ds: ds.assign_attrs({3: 1}), "attribute name"),
+    (lambda ds: ds.stack(s=["x"]), "multi-index"),
     (lambda ds: ds.assign(s=("x", np.array(["a\x00b", "c", "d"]))), "NUL"),
 ])
 def test_unstorable_content_is_a_clear_error_and_writes_nothing(tmp_path, bad, match):
