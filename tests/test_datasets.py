@@ -1,4 +1,4 @@
-"""fricxr.datasets: reference tables (MODEL.md section 0.1) and bundled real files."""
+"""fricxr.datasets: reference tables (THEORY.md §0.1) and bundled real files."""
 
 import fnmatch
 from pathlib import Path
@@ -45,7 +45,7 @@ def test_materials_table3():
     s4 = ds.sel(filler=40)
     assert (float(s4.modulus_ratio_tsweep), float(s4.modulus_ratio_fsweep), float(s4.m), float(s4.n)) == \
         (475.2, 541.1, 0.594, 0.283)
-    # printed n vs Eq. (17) n = (1 - m)/(2 - m): differ by at most 0.013 (MODEL.md A13)
+    # printed n vs Eq. (17) n = (1 - m)/(2 - m): differ by at most 0.013 (THEORY.md §10, A13)
     n17 = (1 - ds.m) / (2 - ds.m)
     assert float(abs(n17 - ds.n).max()) <= 0.0135
 
@@ -88,7 +88,7 @@ def test_virtual_lab_is_labelled_synthetic():
         assert ds.attrs["synthetic"] == 1 and "SYNTHETIC" in ds.attrs["data_origin"], name
     dma = datasets.load("virtual_lab_dma")
     assert dma.sizes == {"filler": 5, "temperature": 23, "frequency": 13}
-    assert float(dma.true_log_aT.sel(temperature=40.0)) == pytest.approx(-0.6924, abs=1e-4)  # MODEL.md 3.2
+    assert float(dma.true_log_aT.sel(temperature=40.0)) == pytest.approx(-0.6924, abs=1e-4)  # THEORY.md §3.2
     fr = datasets.load("virtual_lab_friction")
     assert bool(fr.mu.sel(filler=0.0, substrate="asphalt").isnull().all())  # no Table 4 value
     assert float(fr.true_b.sel(filler=40.0, substrate="granite")) == 7.0
@@ -117,5 +117,41 @@ def test_bundled_files_have_license_and_are_packaged():
 
 
 def test_bundled_bytes_exact():
+    """Each bundled file is byte-identical to its SOURCE.md hash, and tests/conftest.py maps it to its
+    external place by that hash (so the fresh-clone fallback serves the same bytes)."""
+    import re
+
+    BUNDLED, EXTERNAL = _conftest().BUNDLED, _conftest().EXTERNAL
+
     assert fricxr.schema.file_sha256(datasets.path("captif_station0")).startswith("ea097ad4")  # CRLF kept
     assert fricxr.schema.file_sha256(datasets.path("dektak")).startswith("8f621601")
+    files = {spec[0] for spec in datasets._FILES.values() if not spec[0].startswith("virtual_lab/")}
+    assert {src for src, _ in BUNDLED.values()} == files  # every bundled file has its external place
+    for ext_rel, (src, sha) in BUNDLED.items():
+        path = REPO / "datasets" / src
+        assert fricxr.schema.file_sha256(path) == sha, src
+        source_md = (path.parent / "SOURCE.md").read_text(encoding="utf-8")
+        assert re.search(rf"SHA-256 {sha}\b", source_md), f"{src}: hash not in its SOURCE.md"
+        assert ext_rel.endswith(path.name), (ext_rel, src)
+        if EXTERNAL.is_dir():
+            assert fricxr.schema.file_sha256(EXTERNAL / ext_rel) == sha, ext_rel
+
+
+def _conftest():
+    """tests/conftest.py as a module (``import conftest`` may find tests/<area>/conftest.py first)."""
+    import importlib.util
+
+    spec = importlib.util.spec_from_file_location("fricxr_tests_conftest", REPO / "tests" / "conftest.py")
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    return module
+
+
+def test_fresh_clone_tree_serves_the_bundled_copies(tmp_path):
+    BUNDLED, bundled_tree = _conftest().BUNDLED, _conftest().bundled_tree
+
+    root = bundled_tree(tmp_path)
+    for ext_rel, (_src, sha) in BUNDLED.items():
+        assert fricxr.schema.file_sha256(root / ext_rel) == sha
+    ares = fricxr.io.read_dma(root / "hermes-3m468mp-ares-tts" / "test_frequency_sweep_tts_ARES.txt")
+    assert ares.sizes == {"temperature": 20, "frequency": 17}
