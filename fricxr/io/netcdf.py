@@ -420,8 +420,11 @@ def _groups(obj, prefix="", where="to_netcdf"):
     if isinstance(obj, dict):
         out = []
         for key, val in obj.items():
+            if key == "/" and not prefix and isinstance(val, xr.Dataset):  # the root group's own content
+                out.insert(0, ("/", val))
+                continue
             if not isinstance(key, str) or not key.strip("/") or "\x00" in key:
-                raise FricxrTypeError(f"{where}: group name {key!r} must be a non-empty string.")
+                raise FricxrTypeError(f"{where}: group name {key!r} must be a non-empty string ('/' for the root).")
             out.extend(_groups(val, prefix.rstrip("/") + "/" + key.strip("/"), where))
         return out
     raise FricxrTypeError(f"{where}: expected an xarray Dataset, DataTree or a dict of stage -> Dataset/DataTree, "

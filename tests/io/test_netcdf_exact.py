@@ -193,6 +193,8 @@ def test_open_datatree_of_a_flat_file_and_bad_inputs(tmp_path):
         to_netcdf([ds], tmp_path / "x.nc")
     with pytest.raises(FricxrTypeError, match="group name"):
         to_netcdf({"": ds}, tmp_path / "x.nc")
+    tree = open_datatree(to_netcdf({"dma": ds, "/": xr.Dataset(attrs={"title": "run 1"})}, tmp_path / "r.nc"))
+    assert tree.attrs == {"title": "run 1"} and tree["dma"].to_dataset().identical(ds)
     junk = tmp_path / "junk.nc"
     junk.write_bytes(b"\x89HDF\r\n\x1a\n" + bytes(range(200)))
     with pytest.raises(ReadError, match="truncated"):
