@@ -177,6 +177,45 @@ def _fuzz_readers_random_bytes(data, tmp_path_factory):
     _readers(data, tmp_path_factory.mktemp("fb"), next(_counter), "random bytes")
 
 
+# -------------------------------------------------------------------- real files, mutated
+
+_ROOT = __import__("pathlib").Path(__file__).parents[2] / "datasets"
+REAL = {
+    "captif": ("read_profile", _ROOT / "captif_station0" / "20211011_aylesbury_dec_station_0.dat"),
+    "dektak": ("read_profile", _ROOT / "dektak" / "dektak-1.csv"),
+    "trios": ("read_dma", _ROOT / "ares_3m468mp" / "test_frequency_sweep_tts_ARES.txt"),
+    "eplexor": ("read_dma", _ROOT / "eplexor_raw" / "freq_Eplexor_raw.xls"),
+    "eplexor master": ("read_master_curve", _ROOT / "eplexor_master" / "freq_Eplexor_master.xls"),
+}
+_REAL_BYTES: dict = {}
+
+
+def _real(name):
+    if name not in _REAL_BYTES:
+        _REAL_BYTES[name] = REAL[name][1].read_bytes()
+    return _REAL_BYTES[name]
+
+
+def _fuzz_mutated_real_files(name, edits, tmp_path_factory):
+    raw = bytearray(_real(name))
+    for kind, pos, length, byte in edits:
+        pos %= len(raw)
+        if kind == "flip":
+            raw[pos] = byte
+        elif kind == "delete":
+            del raw[pos:pos + length]
+        elif kind == "insert":
+            raw[pos:pos] = bytes([byte]) * length
+        elif kind == "truncate":
+            del raw[max(1, pos):]
+        if not raw:
+            raw = bytearray(b"x")
+    reader, src = REAL[name]
+    path = tmp_path_factory.mktemp("fm") / src.name
+    path.write_bytes(bytes(raw))
+    _run(f"mutated {name} file -> {reader}", READERS[reader], path)
+
+
 # -------------------------------------------------------------------- archive attributes
 
 _leaf = st.one_of(
@@ -278,6 +317,10 @@ def _make(body, fast, **strategies):
 test_fuzz_readers_tables, test_fuzz_readers_tables_slow = _make(_fuzz_readers_tables, FAST, data=table_files())
 test_fuzz_readers_plausible, test_fuzz_readers_plausible_slow = _make(_fuzz_readers_plausible, FAST, case=plausible_files())
 test_fuzz_readers_random_bytes, test_fuzz_readers_random_bytes_slow = _make(_fuzz_readers_random_bytes, FAST // 2, data=st.binary(max_size=400))
+test_fuzz_mutated_real_files, test_fuzz_mutated_real_files_slow = _make(
+    _fuzz_mutated_real_files, FAST // 2, name=st.sampled_from(sorted(REAL)), edits=st.lists(st.tuples(
+        st.sampled_from(["flip", "flip", "delete", "insert", "truncate"]), st.integers(0, 10 ** 6),
+        st.integers(1, 200), st.integers(0, 255)), min_size=1, max_size=4))
 test_fuzz_archive_attrs, test_fuzz_archive_attrs_slow = _make(_fuzz_archive_attrs, FAST, attrs=st.dictionaries(_names, _values, max_size=4), var_attrs=st.dictionaries(
     st.one_of(_names, st.sampled_from(["_FillValue", "scale_factor", "missing_value", "units", "calendar"])),
     _values, max_size=3))
