@@ -533,12 +533,17 @@ def _trios_step(p, lines, line0, resolution):
 def _open_xls(p):
     import xlrd
 
+    import io
+
     raw = C.read_bytes(p)
+    log = io.StringIO()  # xlrd prints its complaints to stdout by default
     try:
-        return xlrd.open_workbook(file_contents=raw)
+        return xlrd.open_workbook(file_contents=raw, logfile=log)
     except Exception as exc:  # xlrd raises XLRDError, struct.error, AssertionError on corrupt input
-        raise ReadError(f"{p}: cannot be read as an Excel .xls workbook ({type(exc).__name__}: {exc}); "
-                        "the file is truncated or not an Eplexor export.") from None
+        said = " ".join(log.getvalue().split())[:200]
+        raise ReadError(f"{p}: cannot be read as an Excel .xls workbook ({type(exc).__name__}: {exc}"
+                        + (f"; xlrd: {said}" if said else "") + "); the file is truncated or not an Eplexor "
+                        "export.") from None
 
 
 def _xls_table(p, book, sheet="Exported Data"):
