@@ -116,7 +116,11 @@ def atomic_write(path, writer, *, overwrite: bool = False) -> Path:
     import tempfile
 
     p = output_path(path, overwrite=overwrite)
-    fd, tmp = tempfile.mkstemp(dir=p.absolute().parent, prefix=f".{p.name}.", suffix=".part")
+    try:
+        fd, tmp = tempfile.mkstemp(dir=p.absolute().parent, prefix=f".{p.name}.", suffix=".part")
+    except OSError as exc:  # read-only file system, quota, ...
+        raise WriteError(f"{p}: cannot create a file in {str(p.absolute().parent)!r} ({exc.strerror or exc}); "
+                         "choose another output folder.") from None
     os.close(fd)
     try:
         writer(Path(tmp))

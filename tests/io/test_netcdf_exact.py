@@ -110,6 +110,14 @@ def test_output_folder_errors(tmp_path, monkeypatch):
         to_netcdf(_dataset(), tmp_path / "missing" / "deeper" / "a.nc")
     with pytest.raises(WriteError, match="is a directory"):
         to_netcdf(_dataset(), tmp_path)
+    import tempfile
+
+    def read_only(*a, **k):
+        raise OSError(30, "Read-only file system")
+
+    monkeypatch.setattr(tempfile, "mkstemp", read_only)
+    with pytest.raises(WriteError, match="Read-only file system"):
+        to_netcdf(_dataset(), tmp_path / "a.nc")
     monkeypatch.setattr(C.os, "access", lambda *a, **k: False)
     with pytest.raises(WriteError, match="not writable"):
         to_netcdf(_dataset(), tmp_path / "a.nc")
