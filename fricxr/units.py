@@ -36,6 +36,7 @@ _ALIASES = {
     "-": "1", "": "1", "1": "1", "dimensionless": "1", "%": "percent", "phr": "phr",
     "rad/sec": "rad/s", "hz": "Hz", "khz": "kHz", "pa": "Pa", "kpa": "kPa", "mpa": "MPa", "gpa": "GPa",
     "å": "angstrom", "angstroms": "angstrom", "sec": "s", "second": "s", "seconds": "s",
+    "r/min": "rpm", "u/min": "rpm", "rev/min": "rpm", "1/min": "1/min", "r/s": "rps", "rev/s": "rps",
 }
 
 #: Spellings whose case matters (checked before the case-insensitive aliases):

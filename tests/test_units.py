@@ -16,7 +16,8 @@ PI = math.pi
 HAND = [
     # rotation rates: a frequency counts cycles per second
     ("cycles/min", "Hz", 1 / 60), ("cycle/min", "Hz", 1 / 60), ("turn/s", "Hz", 1.0), ("turns/s", "Hz", 1.0),
-    ("rev/min", "Hz", 1 / 60), ("rpm", "Hz", 1 / 60), ("rps", "Hz", 1.0), ("rad/s", "Hz", 1 / (2 * PI)),
+    ("rev/min", "Hz", 1 / 60), ("rpm", "Hz", 1 / 60), ("r/min", "Hz", 1 / 60), ("U/min", "Hz", 1 / 60),
+    ("rev/s", "Hz", 1.0), ("rps", "Hz", 1.0), ("rad/s", "Hz", 1 / (2 * PI)),
     ("rad/min", "Hz", 1 / (120 * PI)), ("deg/s", "Hz", 1 / 360), ("°/s", "Hz", 1 / 360),
     ("deg/min", "Hz", 1 / 21600), ("rad s^-1", "Hz", 1 / (2 * PI)), ("rad·s⁻¹", "Hz", 1 / (2 * PI)),
     ("cycles/s", "Hz", 1.0), ("Hz", "Hz", 1.0), ("kHz", "Hz", 1000.0), ("mHz", "Hz", 0.001),
