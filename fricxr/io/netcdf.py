@@ -6,7 +6,9 @@ arrays are one-dimensional (a one-element array comes back as a scalar), strings
 at a NUL character, fixed-width numpy strings (``<U3``) come back as ``object`` and
 Python scalars as numpy scalars; variable attributes such as ``_FillValue`` or
 ``scale_factor`` are taken by xarray as encoding instructions (a ``_FillValue = 1.0``
-attribute would turn every 1.0 into NaN).  :func:`to_netcdf` encodes all of that and
+attribute would turn every 1.0 into NaN); there is no complex type.  :func:`to_netcdf`
+encodes all of that (a complex variable as its real and imaginary parts along an extra
+dimension ``fricxr_complex_part``) and
 writes one global attribute ``fricxr_encoding`` (JSON) per group saying what was
 encoded; :func:`open_dataset` and :func:`open_datatree` decode it, so that
 ``open_dataset(p).identical(ds)`` holds and attribute types are the original ones.
@@ -42,6 +44,7 @@ _RESERVED = ("_FillValue", "missing_value", "scale_factor", "add_offset", "_Unsi
              "shuffle", "fletcher32", "endian", "least_significant_digit", "_NCProperties", "_Netcdf4Dimid",
              "_Netcdf4Coordinates", "_nc3_strict", "flag_values_", "units_")
 _ESCAPE = "fricxr_attr__"
+_COMPLEX_DIM = "fricxr_complex_part"
 #: numpy dtypes that netCDF-4 attributes hold natively
 _NATIVE = {np.dtype(t) for t in ("i1", "u1", "i2", "u2", "i4", "u4", "i8", "u8", "f4", "f8")}
 
@@ -284,9 +287,15 @@ def encode(ds: xr.Dataset, *, where: str = "to_netcdf") -> xr.Dataset:
         kind = var.dtype.kind
         w = f"{where}: variable {name!r}"
         data = None
-        if kind == "c":
-            raise FricxrTypeError(f"{w} is complex ({var.dtype}); netCDF has no complex type. Store the real "
-                                  "and imaginary parts as two variables (e.g. storage_modulus and loss_modulus).")
+        dims = var.dims
+        if kind == "c":  # netCDF has no complex type: real and imaginary parts along an extra dimension
+            if var.dims and var.dims[-1] == _COMPLEX_DIM:
+                raise FricxrTypeError(f"{w}: the dimension name {_COMPLEX_DIM!r} is reserved by fricxr.")
+            values = np.asarray(var.values)
+            entry["dtype"] = var.dtype.str
+            entry["complex"] = True
+            data = np.stack([values.real, values.imag], axis=-1)
+            dims = var.dims + (_COMPLEX_DIM,)
         if kind == "V":
             raise FricxrTypeError(f"{w} has a structured dtype {var.dtype}; netCDF cannot hold it.")
         if var.dtype == np.float16:
@@ -323,7 +332,7 @@ def encode(ds: xr.Dataset, *, where: str = "to_netcdf") -> xr.Dataset:
         if entry:
             record["variables"][str(name)] = entry
         # encoding of a previously read file is dropped: xarray picks a lossless one
-        new_vars[name] = xr.Variable(var.dims, var.data if data is None else data, attrs)
+        new_vars[name] = xr.Variable(dims, var.data if data is None else data, attrs)
     out = xr.Dataset({k: v for k, v in new_vars.items() if k not in ds.coords},
                      coords={k: v for k, v in new_vars.items() if k in ds.coords})
     attrs, tags = _encode_attrs(ds.attrs, where, variable=False)
@@ -367,20 +376,26 @@ def decode(ds: xr.Dataset, *, where: str = "netCDF file") -> xr.Dataset:
         values = None
         if plain and var.dtype.kind == "O" and _all_str(var):
             dtype = "str"
+        dims = var.dims
         try:
-            if (isinstance(entry.get("none"), list) or isinstance(entry.get("nan"), list)):
+            if entry.get("complex") is True and var.dims and var.dims[-1] == _COMPLEX_DIM and var.shape[-1] == 2:
+                parts = np.asarray(var.values)
+                values = (parts[..., 0] + 1j * parts[..., 1]).astype(_safe_dtype(dtype or "<c16"))
+                dims = var.dims[:-1]
+            elif (isinstance(entry.get("none"), list) or isinstance(entry.get("nan"), list)):
                 values = np.array(var.values, dtype=object).ravel()
                 for key, fill in (("none", None), ("nan", np.nan)):
                     for i in entry.get(key) or []:
                         values[int(i)] = fill
                 values = values.reshape(var.shape)
-            elif dtype and dtype != "object" and var.dtype != (np.dtype("U") if dtype == "str" else _safe_dtype(dtype)):
+            elif dtype and dtype != "object" and var.dtype != (np.dtype("U") if dtype == "str" else _safe_dtype(dtype)) \
+                    and not entry.get("complex"):
                 values = np.asarray(var.values).astype(str if dtype == "str" else _safe_dtype(dtype))
         except (ValueError, TypeError, IndexError) as exc:
             warnings.warn(f"{where}: variable {name!r}: stored type {dtype!r} could not be restored ({exc}).",
                           DataQualityWarning, stacklevel=3)
             values = None
-        new = xr.Variable(var.dims, var.data if values is None else values, attrs, var.encoding)
+        new = xr.Variable(dims, var.data if values is None else values, attrs, var.encoding)
         (coords if name in ds.coords else data)[name] = new
     out = xr.Dataset({k: v for k, v in data.items()}, coords=coords)
     attrs = {k: v for k, v in ds.attrs.items() if k != ENCODING_ATTR}
@@ -437,7 +452,7 @@ def to_netcdf(obj, path, *, overwrite: bool = False, **kwargs):
     :func:`open_dataset` (a single Dataset) and :func:`open_datatree` (a tree) give the
     content back identically: bool, None, dict/tuple/list, complex, datetime,
     float16 and numpy-scalar attributes, fixed-width strings, object arrays of strings
-    and None, and variable attributes that xarray would take as encoding
+    and None, complex and float16 variables, and variable attributes that xarray would take as encoding
     (``_FillValue``, ``scale_factor`` ...) are encoded (record in the attribute
     ``fricxr_encoding`` of each group).  The file is written under a temporary name
     in the same folder and renamed into place only when complete.

@@ -38,7 +38,9 @@ def _dataset():
          "labels": ("x", np.array(["a", None, "c"], dtype=object)),
          "half": ("x", np.array([1, 2, 3], dtype="f2")),
          "fixed": ("x", np.array(["a", "bb", "ccc"])),
-         "ok": ("x", np.array([True, False, True]))},
+         "ok": ("x", np.array([True, False, True])),
+         "modulus": ("x", np.array([1e6 + 2e5j, np.nan + 1j, -3.5e-300j])),
+         "z64": (("x", "y"), (np.arange(6).reshape(3, 2) * np.complex64(1 - 0.5j)).astype("c8"))},
         coords={"x": [1, 2, 3]}, attrs=ATTRS)
 
 
@@ -53,6 +55,7 @@ def test_every_attribute_type_round_trips_exactly(tmp_path):
     assert back.v.attrs["_FillValue"] == 1.0 and back.v.dtype == np.float64
     assert back.half.dtype == np.float16 and back.fixed.dtype == np.dtype("<U3")
     assert back.labels.values[0] == "a" and np.isnan(back.labels.values[1])
+    assert back.modulus.dtype == np.complex128 and back.z64.dtype == np.complex64 and "fricxr_complex_part" not in back.dims
 
 
 def test_plain_xarray_reads_the_file(tmp_path):
@@ -62,7 +65,6 @@ def test_plain_xarray_reads_the_file(tmp_path):
 
 
 @pytest.mark.parametrize("bad, match", [
-    (lambda ds: ds.assign(c=("x", np.array([1j, 2, 3]))), "complex"),
     (lambda ds: ds.assign(o=("x", np.array([1, "a", object()], dtype=object))), "object arrays"),
     (lambda ds: ds.assign_attrs(f=lambda: 1), "cannot be stored"),
     (lambda ds: ds.assign_attrs({3: 1}), "attribute name"),
