@@ -203,6 +203,11 @@ def _legal_name(name: str) -> bool:
     return _utf8(name) and unicodedata.normalize("NFC", name) == name
 
 
+def _needs_json(text: str) -> bool:
+    """netCDF strings end at NUL and must be UTF-8: such strings are stored JSON-escaped."""
+    return "\x00" in text or not _utf8(text)
+
+
 def _utf8(text):
     try:
         text.encode("utf-8")
@@ -304,8 +309,9 @@ def encode(ds: xr.Dataset, *, where: str = "to_netcdf") -> xr.Dataset:
         elif kind in "US":
             entry["dtype"] = var.dtype.str
             values = var.values
-            if kind == "U" and any("\x00" in str(v) for v in values.ravel()):
-                raise FricxrTypeError(f"{w} holds strings with NUL characters, which netCDF strings cannot hold.")
+            if kind == "U" and any(_needs_json(str(v)) for v in values.ravel()):
+                entry["json"] = True
+                data = np.array([json.dumps(str(v)) for v in values.ravel()], dtype=object).reshape(var.shape)
         elif kind == "O":
             entry["dtype"] = "object"
             flat = var.values.ravel()
@@ -319,12 +325,14 @@ def encode(ds: xr.Dataset, *, where: str = "to_netcdf") -> xr.Dataset:
                     raise FricxrTypeError(f"{w}: object arrays can be stored only when they hold strings (and "
                                           f"None/NaN); found a {type(v).__name__}. Convert it to a numeric or "
                                           "string array.")
-                elif "\x00" in v:
-                    raise FricxrTypeError(f"{w} holds strings with NUL characters, which netCDF strings cannot hold.")
             for key, idx in missing.items():
                 if idx:
                     entry[key] = idx
-            if missing["none"] or missing["nan"]:
+            if any(isinstance(v, str) and _needs_json(v) for v in flat):  # NUL or lone surrogates
+                entry["json"] = True
+                data = np.array([json.dumps(v) if isinstance(v, str) else "" for v in flat],
+                                dtype=object).reshape(var.shape)
+            elif missing["none"] or missing["nan"]:
                 data = np.array([v if isinstance(v, str) else "" for v in flat], dtype=object).reshape(var.shape)
         attrs, tags = _encode_attrs(var.attrs, w, variable=True)
         if tags:
@@ -378,20 +386,10 @@ def decode(ds: xr.Dataset, *, where: str = "netCDF file") -> xr.Dataset:
             dtype = "str"
         dims = var.dims
         try:
-            if entry.get("complex") is True and var.dims and var.dims[-1] == _COMPLEX_DIM and var.shape[-1] == 2:
-                parts = np.asarray(var.values)
-                values = (parts[..., 0] + 1j * parts[..., 1]).astype(_safe_dtype(dtype or "<c16"))
+            values = _restore_values(var, entry, dtype)
+            if entry.get("complex") is True and values is not None:
                 dims = var.dims[:-1]
-            elif (isinstance(entry.get("none"), list) or isinstance(entry.get("nan"), list)):
-                values = np.array(var.values, dtype=object).ravel()
-                for key, fill in (("none", None), ("nan", np.nan)):
-                    for i in entry.get(key) or []:
-                        values[int(i)] = fill
-                values = values.reshape(var.shape)
-            elif dtype and dtype != "object" and var.dtype != (np.dtype("U") if dtype == "str" else _safe_dtype(dtype)) \
-                    and not entry.get("complex"):
-                values = np.asarray(var.values).astype(str if dtype == "str" else _safe_dtype(dtype))
-        except (ValueError, TypeError, IndexError) as exc:
+        except (ValueError, TypeError, IndexError, KeyError) as exc:
             warnings.warn(f"{where}: variable {name!r}: stored type {dtype!r} could not be restored ({exc}).",
                           DataQualityWarning, stacklevel=3)
             values = None
@@ -401,6 +399,30 @@ def decode(ds: xr.Dataset, *, where: str = "netCDF file") -> xr.Dataset:
     attrs = {k: v for k, v in ds.attrs.items() if k != ENCODING_ATTR}
     out.attrs = _plain_attrs(attrs) if plain else _decode_attrs(attrs, record.get("attrs"), where)
     return out
+
+
+def _restore_values(var, entry, dtype):
+    """The original values of a variable from its stored form (None: keep as read)."""
+    if entry.get("complex") is True and var.dims and var.dims[-1] == _COMPLEX_DIM and var.shape[-1] == 2:
+        parts = np.asarray(var.values)
+        return (parts[..., 0] + 1j * parts[..., 1]).astype(_safe_dtype(dtype or "<c16"))
+    values = None
+    if entry.get("json") is True:
+        values = np.array([json.loads(v) if v else "" for v in np.asarray(var.values, dtype=object).ravel()],
+                          dtype=object).reshape(var.shape)
+    if isinstance(entry.get("none"), list) or isinstance(entry.get("nan"), list):
+        values = np.array(var.values if values is None else values, dtype=object).ravel()
+        for key, fill in (("none", None), ("nan", np.nan)):
+            for i in entry.get(key) or []:
+                values[int(i)] = fill
+        values = values.reshape(var.shape)
+    if dtype and dtype != "object":
+        target = np.dtype("U") if dtype == "str" else _safe_dtype(dtype)
+        current = var.dtype if values is None else values.dtype
+        if current != target:
+            values = np.asarray(var.values if values is None else values).astype(
+                str if dtype == "str" else target)
+    return values
 
 
 def _plain_attrs(attrs):

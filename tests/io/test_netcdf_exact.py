@@ -40,6 +40,8 @@ def _dataset():
          "fixed": ("x", np.array(["a", "bb", "ccc"])),
          "ok": ("x", np.array([True, False, True])),
          "modulus": ("x", np.array([1e6 + 2e5j, np.nan + 1j, -3.5e-300j])),
+         "nul": ("x", np.array(["a\x00b", "c", "\udc80"])),
+         "nul_obj": ("x", np.array(["a\x00", None, "ok"], dtype=object)),
          "z64": (("x", "y"), (np.arange(6).reshape(3, 2) * np.complex64(1 - 0.5j)).astype("c8"))},
         coords={"x": [1, 2, 3]}, attrs=ATTRS)
 
@@ -69,7 +71,6 @@ def test_plain_xarray_reads_the_file(tmp_path):
     (lambda ds: ds.assign_attrs(f=lambda: 1), "cannot be stored"),
     (lambda ds: ds.assign_attrs({3: 1}), "attribute name"),
     (lambda ds: ds.stack(s=["x"]), "multi-index"),
-    (lambda ds: ds.assign(s=("x", np.array(["a\x00b", "c", "d"]))), "NUL"),
 ])
 def test_unstorable_content_is_a_clear_error_and_writes_nothing(tmp_path, bad, match):
     p = tmp_path / "a.nc"
