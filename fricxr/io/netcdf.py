@@ -416,7 +416,9 @@ def _restore_values(var, entry, dtype):
             for i in entry.get(key) or []:
                 values[int(i)] = fill
         values = values.reshape(var.shape)
-    if dtype and dtype != "object":
+    if dtype == "object" and (var.dtype if values is None else values.dtype) != object:
+        values = np.asarray(var.values if values is None else values).astype(object)
+    elif dtype and dtype != "object":
         target = np.dtype("U") if dtype == "str" else _safe_dtype(dtype)
         current = var.dtype if values is None else values.dtype
         if current != target:

@@ -267,6 +267,29 @@ def _fuzz_archive_attrs(attrs, var_attrs, tmp_path_factory):
     _roundtrip(attrs, var_attrs, tmp_path_factory.mktemp("fa"), next(_counter))
 
 
+_arrays = st.one_of(
+    st.lists(st.floats(width=16, allow_nan=False), min_size=3, max_size=3).map(lambda v: np.array(v, "f2")),
+    st.lists(st.complex_numbers(allow_infinity=False, max_magnitude=1e300), min_size=3, max_size=3).map(np.array),
+    st.lists(st.text(max_size=6), min_size=3, max_size=3).map(np.array),
+    st.lists(st.one_of(st.none(), st.text(max_size=6)), min_size=3, max_size=3).map(lambda v: np.array(v, object)),
+    st.lists(st.booleans(), min_size=3, max_size=3).map(np.array),
+    st.lists(st.integers(0, 2 ** 64 - 1), min_size=3, max_size=3).map(lambda v: np.array(v, "u8")),
+    st.lists(st.integers(-128, 127), min_size=3, max_size=3).map(lambda v: np.array(v, "i1")),
+    st.lists(st.floats(allow_nan=True), min_size=3, max_size=3).map(np.array),
+)
+
+
+def _fuzz_archive_variables(arrays, tmp_path_factory):
+    ds = xr.Dataset({f"v{i}": ("x", a) for i, a in enumerate(arrays)}, coords={"x": [0, 1, 2]})
+    path = tmp_path_factory.mktemp("fv") / "v.nc"
+    if _run("random variables -> to_netcdf", to_netcdf, ds, path) is None:
+        return
+    back = _run("random variables -> open_dataset", open_dataset, path)
+    xr.testing.assert_identical(back, ds)
+    for name in ds:
+        assert back[name].dtype == ds[name].dtype, name
+
+
 # -------------------------------------------------------------------- damaged archives
 
 def _valid_file(tmp_path):
@@ -324,6 +347,8 @@ test_fuzz_mutated_real_files, test_fuzz_mutated_real_files_slow = _make(
 test_fuzz_archive_attrs, test_fuzz_archive_attrs_slow = _make(_fuzz_archive_attrs, FAST, attrs=st.dictionaries(_names, _values, max_size=4), var_attrs=st.dictionaries(
     st.one_of(_names, st.sampled_from(["_FillValue", "scale_factor", "missing_value", "units", "calendar"])),
     _values, max_size=3))
+test_fuzz_archive_variables, test_fuzz_archive_variables_slow = _make(
+    _fuzz_archive_variables, FAST // 2, arrays=st.lists(_arrays, min_size=1, max_size=4))
 test_fuzz_damaged_archives, test_fuzz_damaged_archives_slow = _make(_fuzz_damaged_archives, FAST, cut=st.integers(0, 20000), flips=st.lists(st.tuples(st.integers(0, 20000), st.integers(0, 255)), max_size=6))
 test_fuzz_encoding_records, test_fuzz_encoding_records_slow = _make(_fuzz_encoding_records, FAST, record=st.one_of(_json.map(json.dumps), st.text(max_size=30),
                         st.fixed_dictionaries({"variables": st.dictionaries(st.sampled_from(["v", "x"]), _json),
