@@ -38,7 +38,11 @@ def _dataset():
          "labels": ("x", np.array(["a", None, "c"], dtype=object)),
          "half": ("x", np.array([1, 2, 3], dtype="f2")),
          "fixed": ("x", np.array(["a", "bb", "ccc"])),
-         "ok": ("x", np.array([True, False, True]))},
+         "ok": ("x", np.array([True, False, True])),
+         "modulus": ("x", np.array([1e6 + 2e5j, np.nan + 1j, -3.5e-300j])),
+         "nul": ("x", np.array(["a\x00b", "c", "\udc80"])),
+         "nul_obj": ("x", np.array(["a\x00", None, "ok"], dtype=object)),
+         "z64": (("x", "y"), (np.arange(6).reshape(3, 2) * np.complex64(1 - 0.5j)).astype("c8"))},
         coords={"x": [1, 2, 3]}, attrs=ATTRS)
 
 
@@ -53,6 +57,7 @@ def test_every_attribute_type_round_trips_exactly(tmp_path):
     assert back.v.attrs["_FillValue"] == 1.0 and back.v.dtype == np.float64
     assert back.half.dtype == np.float16 and back.fixed.dtype == np.dtype("<U3")
     assert back.labels.values[0] == "a" and np.isnan(back.labels.values[1])
+    assert back.modulus.dtype == np.complex128 and back.z64.dtype == np.complex64 and "fricxr_complex_part" not in back.dims
 
 
 def test_plain_xarray_reads_the_file(tmp_path):
@@ -62,11 +67,10 @@ def test_plain_xarray_reads_the_file(tmp_path):
 
 
 @pytest.mark.parametrize("bad, match", [
-    (lambda ds: ds.assign(c=("x", np.array([1j, 2, 3]))), "complex"),
     (lambda ds: ds.assign(o=("x", np.array([1, "a", object()], dtype=object))), "object arrays"),
     (lambda ds: ds.assign_attrs(f=lambda: 1), "cannot be stored"),
     (lambda ds: ds.assign_attrs({3: 1}), "attribute name"),
-    (lambda ds: ds.assign(s=("x", np.array(["a\x00b", "c", "d"]))), "NUL"),
+    (lambda ds: ds.stack(s=["x"]), "multi-index"),
 ])
 def test_unstorable_content_is_a_clear_error_and_writes_nothing(tmp_path, bad, match):
     p = tmp_path / "a.nc"
@@ -109,6 +113,14 @@ def test_output_folder_errors(tmp_path, monkeypatch):
         to_netcdf(_dataset(), tmp_path / "missing" / "deeper" / "a.nc")
     with pytest.raises(WriteError, match="is a directory"):
         to_netcdf(_dataset(), tmp_path)
+    import tempfile
+
+    def read_only(*a, **k):
+        raise OSError(30, "Read-only file system")
+
+    monkeypatch.setattr(tempfile, "mkstemp", read_only)
+    with pytest.raises(WriteError, match="Read-only file system"):
+        to_netcdf(_dataset(), tmp_path / "a.nc")
     monkeypatch.setattr(C.os, "access", lambda *a, **k: False)
     with pytest.raises(WriteError, match="not writable"):
         to_netcdf(_dataset(), tmp_path / "a.nc")
@@ -192,6 +204,8 @@ def test_open_datatree_of_a_flat_file_and_bad_inputs(tmp_path):
         to_netcdf([ds], tmp_path / "x.nc")
     with pytest.raises(FricxrTypeError, match="group name"):
         to_netcdf({"": ds}, tmp_path / "x.nc")
+    tree = open_datatree(to_netcdf({"dma": ds, "/": xr.Dataset(attrs={"title": "run 1"})}, tmp_path / "r.nc"))
+    assert tree.attrs == {"title": "run 1"} and tree["dma"].to_dataset().identical(ds)
     junk = tmp_path / "junk.nc"
     junk.write_bytes(b"\x89HDF\r\n\x1a\n" + bytes(range(200)))
     with pytest.raises(ReadError, match="truncated"):
