@@ -236,8 +236,10 @@ def psd_of(obj, *, what="psd"):
         obj = obj.rename("psd").to_dataset()
         obj.attrs = dict(obj["psd"].attrs)
     if not isinstance(obj, xr.Dataset) or "psd" not in obj:
+        hint = (" This looks like a profile: make its PSD with fricxr.surface.psd(profile, bins=10)."
+                if isinstance(obj, xr.Dataset) and "height" in obj else "")
         raise SchemaError(f"{what}: expected a PSD Dataset with variable 'psd' over 'wavenumber' "
-                          "(fricxr.surface.psd, fricxr.io.read_psd).")
+                          f"(fricxr.surface.psd, fricxr.io.read_psd).{hint}")
     dim = obj.attrs.get("psd_dimension", obj["psd"].attrs.get("psd_dimension"))
     if dim is None:
         raise SchemaError(f"{what}: attrs['psd_dimension'] is missing; set 1 (profile PSD, m^3) or "
