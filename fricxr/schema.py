@@ -576,6 +576,7 @@ PHYSICAL_RANGES: dict[str, tuple[float, float, bool, bool, str]] = {
     "sigma_hd": (0.0, _INF, False, False, "standard deviation of the height distribution [m]"),
     "poisson": (0.0, 0.5, True, True, "Poisson ratio"),
     "wavenumber": (0.0, _INF, False, False, "wavenumber [1/m]"),
+    "gamma": (0.0, 1.0, True, True, "weight of Persson's area correction S = gamma + (1 - gamma) P^2"),
 }
 
 

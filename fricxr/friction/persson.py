@@ -162,7 +162,7 @@ def _lookup(values, s0, hs, shift, lq, rows):
 
 
 def persson(material, psd, velocity, pressure, *, temperature=None, shifts=None, wlf=None, poisson=0.5,
-            q0=None, q1=None, detail=False, q_per_decade=24, angle_nodes=24, angle_per_decade=8,
+            q0=None, q1=None, gamma=None, detail=False, q_per_decade=24, angle_nodes=24, angle_per_decade=8,
             table_per_decade=64, modulus_per_decade=128) -> xr.Dataset:
     """Persson's viscoelastic friction μ and contact area P(q1) (THEORY.md §16.2, §16.3).
 
@@ -198,6 +198,9 @@ def persson(material, psd, velocity, pressure, *, temperature=None, shifts=None,
         PSD's first and last; beyond them the PSD is continued flat below and
         as the power law of its last decade above, flagged).  q1 controls the
         result when the surface is rough at small scales: report it.
+    gamma : float, optional
+        Switch on the literature's correction factor S(q) = γ + (1 − γ) P(q)² in μ
+        (γ ≈ 0.5; default None: S = 1, Persson's basic theory).
     detail : bool
         Also return P(q) (``contact_area_ratio_q``), G(q) (``persson_G``) and the
         running μ(q) (``mu_visc_q``) over ``wavenumber``.
@@ -228,6 +231,7 @@ def persson(material, psd, velocity, pressure, *, temperature=None, shifts=None,
     if min(numerics.values()) < 2:
         raise ModelError(f"persson: numerical node counts must be >= 2, got {numerics}.")
     nu = float(schema.check_parameter("poisson", poisson, what="persson"))
+    gam = None if gamma is None else float(schema.check_parameter("gamma", gamma, what="persson"))
     prony = as_prony(material)
     if "reference_temperature" in prony.attrs:
         prony = schema.conform(prony, "prony")
@@ -274,7 +278,7 @@ def persson(material, psd, velocity, pressure, *, temperature=None, shifts=None,
         lead = np.broadcast_shapes(qc4_.shape[:-1], pg.shape[:-1], pm.shape[:-1], np.shape(es))
         qc4_, pg, pm = (np.broadcast_to(a, lead + a.shape[-1:]) for a in (qc4_, pg, pm))
         es = np.broadcast_to(es, lead)
-        return _pk.persson_integrals(qc4_, pg, pm, half, es)
+        return _pk.persson_integrals(qc4_, pg, pm, half, es, gamma=gam)
 
     G, P, mu_q, mu = xr.apply_ufunc(kernel, qc4, phi_g, phi_mu, e_s, input_core_dims=[["qnode"]] * 3 + [[]],
                                     output_core_dims=[["qedge"], ["qedge"], ["qedge"], []])
@@ -297,11 +301,13 @@ def persson(material, psd, velocity, pressure, *, temperature=None, shifts=None,
         "model": "Persson viscoelastic friction (Persson 2001, 2006), THEORY.md section 16",
         "modulus_conversion": f"E = 2(1 + nu) G = {2 * (1 + nu):g} G" if shear else "tensile (E) as given",
         "poisson": nu, "q0": lo, "q1": hi, "psd": psd_note,
+        "area_correction": "none (S = 1)" if gam is None else f"S(q) = {gam:g} + {1 - gam:g} P(q)^2",
         "reference_temperature": float(prony.attrs.get("reference_temperature", np.nan)),
         "temperature_source": t_info["temperature"], "flash_temperature": "not included (isothermal)",
         "contact_area_ratio_note": "P(q1) = A(q1)/A0, Persson's contact theory (THEORY.md 16.2)",
     })
-    return schema.add_provenance(ds, "persson", parameters={**numerics, "poisson": nu, "q0": lo, "q1": hi, **t_info})
+    return schema.add_provenance(ds, "persson", parameters={**numerics, "poisson": nu, "q0": lo, "q1": hi,
+                                                             "gamma": gam, **t_info})
 
 
 def _attach_flags(ds, psd_ext, lq, v, ln_aT, table, assumed):

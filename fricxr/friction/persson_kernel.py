@@ -196,7 +196,7 @@ def cumulative_gl(f, half):
     return nodes, edges
 
 
-def persson_integrals(qc4, phi_g, phi_mu, half, e_s):
+def persson_integrals(qc4, phi_g, phi_mu, half, e_s, gamma=None):
     """G, P at the sub-interval ends and μ for stacked cases (module docstring).
 
     Parameters
@@ -209,6 +209,9 @@ def persson_integrals(qc4, phi_g, phi_mu, half, e_s):
         Half-widths of the sub-intervals in ln q.
     e_s : ndarray, broadcastable to qc4[..., 0]
         (1 − ν²) σ0 [Pa].
+    gamma : float, optional
+        If given, μ uses S(q) P(q) with S = γ + (1 − γ) P² (a refinement of the
+        literature; default: S = 1).
 
     Returns
     -------
@@ -221,6 +224,7 @@ def persson_integrals(qc4, phi_g, phi_mu, half, e_s):
         p_nodes = scipy.special.erf(0.5 / np.sqrt(g_nodes * scale))
         p_edges = scipy.special.erf(0.5 / np.sqrt(g_edges * scale))
     p_edges[..., 0] = 1.0
-    _, mu_edges = cumulative_gl(qc4 * p_nodes * phi_mu, half)
+    weight = p_nodes if gamma is None else p_nodes * (gamma + (1.0 - gamma) * p_nodes * p_nodes)
+    _, mu_edges = cumulative_gl(qc4 * weight * phi_mu, half)
     mu_edges = mu_edges / (2.0 * e_s)
     return g_edges * scale, p_edges, mu_edges, mu_edges[..., -1]

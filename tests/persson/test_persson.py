@@ -206,3 +206,16 @@ def test_compare_theories_table(compound, road):
         fricxr.friction.compare_theories(dik, per, velocities=(1.0,))
     with pytest.raises(SchemaError, match="mu_visc"):
         fricxr.friction.compare_theories(dik, dik)
+
+
+def test_area_correction_factor(compound, road):
+    v = [1e-4, 1e-2]
+    base = quiet(persson, compound, road, v, 0.3e6, temperature=20.0)
+    one = quiet(persson, compound, road, v, 0.3e6, temperature=20.0, gamma=1.0)
+    half = quiet(persson, compound, road, v, 0.3e6, temperature=20.0, gamma=0.5)
+    np.testing.assert_allclose(one.mu_visc, base.mu_visc, rtol=1e-13)
+    # S = 0.5 + 0.5 P^2 lies in [0.5, 1]: mu drops, but by at most a half; the contact is unchanged
+    assert bool((half.mu_visc < base.mu_visc).all() and (half.mu_visc > 0.5 * base.mu_visc).all())
+    np.testing.assert_allclose(half.contact_area_ratio, base.contact_area_ratio, rtol=1e-13)
+    with pytest.raises(ModelError, match="gamma"):
+        persson(compound, road, v, 0.3e6, temperature=20.0, gamma=1.5)
