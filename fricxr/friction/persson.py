@@ -161,6 +161,26 @@ def _lookup(values, s0, hs, shift, lq, rows):
     return xr.DataArray(vals.reshape(s_b.shape), dims=s_b.dims, coords=s_b.coords)
 
 
+def _angular_tables(prony, s_lo, s_hi, nu, numerics):
+    """Modulus table over the frequencies needed, the Φ_μ, Φ_G tables per compound and the row index DataArray."""
+    rng = (math.floor((s_lo + math.log(_pk.X_MIN)) / math.log(10)) - 1.0, math.ceil(s_hi / math.log(10)) + 1.0)
+    table = modulus_table(prony, log10_range=rng, per_decade=numerics["modulus_per_decade"])
+    shear = prony.attrs["deformation"] == "shear"
+    ln_factor = math.log(2.0 * (1.0 + nu) / table.attrs["deformation_factor"]) if shear else 0.0
+    mdims = [d for d in table["ln_abs_modulus"].dims if d != "omega_node"]
+    shape = [table.sizes[d] for d in mdims]
+    R = int(np.prod(shape, dtype=np.int64)) if mdims else 1
+    ln_abs = table["ln_abs_modulus"].transpose(*mdims, "omega_node").values.reshape(R, -1)
+    ln_loss = table["ln_loss_modulus"].transpose(*mdims, "omega_node").values.reshape(R, -1)
+    tabs = _pk.phi_tables(ln_abs, ln_loss, table.attrs["ln_omega0"], table.attrs["ln_omega_step"], s_lo, s_hi,
+                          per_decade=numerics["table_per_decade"], n_angle=numerics["angle_nodes"],
+                          angle_per_decade=numerics["angle_per_decade"], ln_factor=ln_factor)
+    rows = xr.DataArray(np.arange(R).reshape(shape), dims=mdims,
+                        coords={k: table[k] for k in table["ln_abs_modulus"].coords if k != "omega_node"
+                                and set(table[k].dims) <= set(mdims)})
+    return table, tabs, rows
+
+
 def persson(material, psd, velocity, pressure, *, temperature=None, shifts=None, wlf=None, poisson=0.5,
             q0=None, q1=None, gamma=None, detail=False, q_per_decade=24, angle_nodes=24, angle_per_decade=8,
             table_per_decade=64, modulus_per_decade=128) -> xr.Dataset:
@@ -250,25 +270,11 @@ def persson(material, psd, velocity, pressure, *, temperature=None, shifts=None,
     edges, lq, half = _pk.q_grid(np.log(qd), math.log(lo), math.log(hi), numerics["q_per_decade"])
     qc4, psd_ext = _psd_on_grid(c, lq)
 
-    # modulus and angular tables over the frequencies needed
     lv = np.log(np.asarray(v.values, float))
     la = np.asarray(ln_aT.values, float)
     s_lo, s_hi = lq[0] + lv.min() + la.min(), lq[-1] + lv.max() + la.max()
-    rng = (math.floor((s_lo + math.log(_pk.X_MIN)) / math.log(10)) - 1.0, math.ceil(s_hi / math.log(10)) + 1.0)
-    table = modulus_table(prony, log10_range=rng, per_decade=numerics["modulus_per_decade"])
+    table, (s0, hs, tab_mu, tab_g), rows = _angular_tables(prony, s_lo, s_hi, nu, numerics)
     shear = prony.attrs["deformation"] == "shear"
-    ln_factor = math.log(2.0 * (1.0 + nu) / table.attrs["deformation_factor"]) if shear else 0.0
-    mdims = [d for d in table["ln_abs_modulus"].dims if d != "omega_node"]
-    R = int(np.prod([table.sizes[d] for d in mdims], dtype=np.int64)) if mdims else 1
-    ln_abs = table["ln_abs_modulus"].transpose(*mdims, "omega_node").values.reshape(R, -1)
-    ln_loss = table["ln_loss_modulus"].transpose(*mdims, "omega_node").values.reshape(R, -1)
-    s0, hs, tab_mu, tab_g = _pk.phi_tables(ln_abs, ln_loss, table.attrs["ln_omega0"], table.attrs["ln_omega_step"],
-                                           s_lo, s_hi, per_decade=numerics["table_per_decade"],
-                                           n_angle=numerics["angle_nodes"],
-                                           angle_per_decade=numerics["angle_per_decade"], ln_factor=ln_factor)
-    rows = xr.DataArray(np.arange(R).reshape([table.sizes[d] for d in mdims]), dims=mdims,
-                        coords={k: table[k] for k in table["ln_abs_modulus"].coords if k != "omega_node"
-                                and set(table[k].dims) <= set(mdims)})
     shift = np.log(v) + ln_aT
     phi_mu = _lookup(tab_mu, s0, hs, shift, lq, rows)
     phi_g = _lookup(tab_g, s0, hs, shift, lq, rows)
