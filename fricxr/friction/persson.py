@@ -260,6 +260,7 @@ def persson(material, psd, velocity, pressure, *, temperature=None, shifts=None,
     p = _as_da(pressure, "pressure", dim="pressure")
     schema.check_parameter("pressure", p, what="persson")
     c, psd_note = _areal_psd(psd)
+    c, v, p = c.compute(), v.compute(), p.compute()      # small inputs: dask-chunked ones are loaded here
     ln_aT, t_info = _log_shift(prony, temperature, shifts, wlf)
 
     qd = c["wavenumber"].values

@@ -219,3 +219,9 @@ def test_area_correction_factor(compound, road):
     np.testing.assert_allclose(half.contact_area_ratio, base.contact_area_ratio, rtol=1e-13)
     with pytest.raises(ModelError, match="gamma"):
         persson(compound, road, v, 0.3e6, temperature=20.0, gamma=1.5)
+
+
+def test_dask_chunked_psd_gives_the_same_result(compound, road):
+    a = quiet(persson, compound, road.chunk({"substrate": 1}), [1e-3], 0.3e6, temperature=20.0)
+    b = quiet(persson, compound, road, [1e-3], 0.3e6, temperature=20.0)
+    np.testing.assert_array_equal(a.mu_visc.values, b.mu_visc.values)
