@@ -79,8 +79,10 @@ ax.legend()
 ## Predictions
 
 DIK with the Table 4 excitation depth b of S4K on asphalt; Persson with the
-measured spectrum up to its last wavenumber (q1 ≈ 7·10⁵ 1/m, near the
-profiler's resolution π/Δx), where the rms slope reaches about 1.
+measured spectrum up to its last wavenumber (q1 ≈ 1.4·10⁶ 1/m, near the
+profiler's resolution π/Δx = 1.6·10⁶ 1/m), where the rms slope reaches about
+1.2. (The Abel inversion finds no areal power at the few lowest wavenumbers,
+where the profile PSD still rises: `psd_2d` warns and sets them to 0.)
 """),
     code("""
 b = float(virtual_lab.generating_parameters()["b"].sel(filler=40.0, substrate="asphalt"))
@@ -108,7 +110,7 @@ q1 matters (here the last wavenumber of the measured spectrum).
 """),
     code("""
 fricxr.plot.persson.contact(per.isel(velocity=[0, 9, 18]))
-for q1 in (1e5, 3e5, 7e5):
+for q1 in (1e5, 3e5, 1e6):
     r = fricxr.friction.persson(compound, areal_psd, [1e-3], pressure, temperature=20.0, q1=q1)
     print(f"q1 = {q1:.0e} 1/m: mu_visc(1 mm/s) = {float(r.mu_visc.squeeze()):.3f}, "
           f"P(q1) = {float(r.contact_area_ratio.squeeze()):.4f}")

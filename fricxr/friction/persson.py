@@ -215,7 +215,7 @@ def persson(material, psd, velocity, pressure, *, temperature=None, shifts=None,
         Poisson ratio ν in [0, 0.5] (rubber: 0.5).
     q0, q1 : float, optional
         Smallest and largest wavenumber of the integrals [1/m] (default: the
-        PSD's first and last; beyond them the PSD is continued flat below and
+        PSD's first and last with a positive value; beyond them the PSD is continued flat below and
         as the power law of its last decade above, flagged).  q1 controls the
         result when the surface is rough at small scales: report it.
     gamma : float, optional
@@ -264,8 +264,11 @@ def persson(material, psd, velocity, pressure, *, temperature=None, shifts=None,
     ln_aT, t_info = _log_shift(prony, temperature, shifts, wlf)
 
     qd = c["wavenumber"].values
-    lo = float(qd[0]) if q0 is None else float(schema.check_parameter("wavenumber", q0, what="persson q0"))
-    hi = float(qd[-1]) if q1 is None else float(schema.check_parameter("wavenumber", q1, what="persson q1"))
+    valid = np.asarray((np.isfinite(c) & (c > 0)).any([d for d in c.dims if d != "wavenumber"]).values)
+    if valid.sum() < 3:
+        raise ModelError("persson: the PSD has fewer than 3 positive values.")
+    lo = float(qd[valid][0]) if q0 is None else float(schema.check_parameter("wavenumber", q0, what="persson q0"))
+    hi = float(qd[valid][-1]) if q1 is None else float(schema.check_parameter("wavenumber", q1, what="persson q1"))
     if not hi > lo:
         raise ModelError(f"persson: q1 = {hi:g} must exceed q0 = {lo:g} [1/m].")
     edges, lq, half = _pk.q_grid(np.log(qd), math.log(lo), math.log(hi), numerics["q_per_decade"])
