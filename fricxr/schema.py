@@ -140,6 +140,11 @@ VARIABLES: dict[str, tuple[str, str]] = {
     "flags": ("1", "model flags (bit mask)"),
     # --- dma additions (names added by the DMA stage)
     # --- surface additions (levelling, HDC, summits, roughness fits)
+    "summit_height": ("m", "summit height"),
+    "summit_x": ("m", "summit position"),
+    "summit_line": ("1", "flat index of the line of a summit"),
+    "rms_height": ("m", "root-mean-square height"),
+    "rms_slope": ("1", "root-mean-square slope"),
     # --- psd and persson additions (power spectra, Persson's theory)
     "mu_visc": ("1", "viscoelastic (hysteresis) friction coefficient of Persson's theory"),
     "mu_visc_q": ("1", "Persson's mu_visc from the wavenumbers up to q"),
@@ -159,6 +164,11 @@ VARIABLES: dict[str, tuple[str, str]] = {
     # --- io additions (readers and archives)
     # --- friction model additions (simulate)
     # --- fit additions (friction fits)
+    "b_grid": ("1", "grid of the excitation-depth factor b of the profile"),
+    "b_profile_chisqr": ("1", "profile of b: chi-square with tau0 and v_c re-optimised at each b"),
+    "b_profile_lower": ("1", "lower limit of the profile-likelihood interval of b"),
+    "b_profile_upper": ("1", "upper limit of the profile-likelihood interval of b"),
+    "measured_velocity": ("m/s", "sliding velocity at which a friction master-curve point was measured"),
     # --- pipeline additions (demo, report)
 }
 
@@ -577,6 +587,11 @@ PHYSICAL_RANGES: dict[str, tuple[float, float, bool, bool, str]] = {
     "poisson": (0.0, 0.5, True, True, "Poisson ratio"),
     "wavenumber": (0.0, _INF, False, False, "wavenumber [1/m]"),
     "gamma": (0.0, 1.0, True, True, "weight of Persson's area correction S = gamma + (1 - gamma) P^2"),
+    # surface: sampling, lags and the fixed point of the summit map
+    "dx": (0.0, _INF, False, False, "sampling step [m]"),
+    "lag": (0.0, _INF, False, False, "lateral lag [m]"),
+    "z_max": (-_INF, _INF, False, False, "fixed point of the summit map [m]"),
+    "max_fraction": (0.0, 1.0, False, True, "largest lag as a fraction of the line length"),
 }
 
 
