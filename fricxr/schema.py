@@ -150,7 +150,6 @@ VARIABLES: dict[str, tuple[str, str]] = {
     "mu_visc_q": ("1", "Persson's mu_visc from the wavenumbers up to q"),
     "contact_area_ratio_q": ("1", "P(q): contact area ratio at magnification q (Persson)"),
     "persson_G": ("1", "G(q) of Persson's contact theory"),
-    "rms_slope": ("1", "root-mean-square slope"),
     "count": ("1", "number of periodogram values averaged in a wavenumber bin"),
     "roll_off_wavenumber": ("1/m", "roll-off wavenumber q0 of a bifractal PSD"),
     "crossover_wavenumber": ("1/m", "cross-over wavenumber q2 of a bifractal PSD"),
