@@ -119,6 +119,13 @@ def _log_shift(prony, temperature, shifts, wlf):
 def _areal_psd(psd):
     from ..surface.psd_convert import psd_of, psd_2d
 
+    if isinstance(psd, xr.Dataset) and "height" in psd and "psd" not in psd:
+        from ..surface import level
+        from ..surface.psd import psd as profile_psd
+
+        one = profile_psd(level(psd), bins=10)
+        c = psd_2d(one, method="abel")["psd"]
+        return c, "profile levelled, PSD binned (10 per decade) and converted with psd_2d(method='abel')"
     c, dim = psd_of(psd, what="persson")
     note = "areal PSD as given"
     if dim == 1:
@@ -200,8 +207,9 @@ def persson(material, psd, velocity, pressure, *, temperature=None, shifts=None,
         Isotropic areal PSD C(q) [m^4] (``psd_dimension = 2``, e.g. from
         :func:`fricxr.surface.bifractal_psd` or :func:`fricxr.io.read_psd`); a
         profile PSD (``psd_dimension = 1``) is converted with
-        :func:`fricxr.surface.psd_2d` (``method='abel'``).  Dims such as
-        ``substrate`` broadcast.
+        :func:`fricxr.surface.psd_2d` (``method='abel'``); a profile (``height``
+        over ``x``) is levelled, its PSD binned (10 per decade) and converted the
+        same way.  Dims such as ``substrate`` broadcast.
     velocity : array_like or DataArray
         Sliding velocity v [m/s] (> 0); a plain 1-D array becomes the ``velocity`` dim.
     pressure : float or DataArray

@@ -225,3 +225,12 @@ def test_dask_chunked_psd_gives_the_same_result(compound, road):
     a = quiet(persson, compound, road.chunk({"substrate": 1}), [1e-3], 0.3e6, temperature=20.0)
     b = quiet(persson, compound, road, [1e-3], 0.3e6, temperature=20.0)
     np.testing.assert_array_equal(a.mu_visc.values, b.mu_visc.values)
+
+
+def test_profile_input_goes_through_the_binned_abel_psd(compound):
+    prof = fricxr.datasets.load("virtual_lab_profiles").sel(substrate="granite")[["height"]]
+    a = quiet(persson, compound, prof, [1e-3], 12.3e3, temperature=20.0)
+    two = quiet(fricxr.surface.psd_2d, fricxr.surface.psd(fricxr.surface.level(prof), bins=10))
+    b = quiet(persson, compound, two, [1e-3], 12.3e3, temperature=20.0)
+    np.testing.assert_allclose(a.mu_visc, b.mu_visc, rtol=1e-12)
+    assert "binned" in a.attrs["psd"]
