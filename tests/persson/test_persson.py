@@ -234,3 +234,13 @@ def test_profile_input_goes_through_the_binned_abel_psd(compound):
     b = quiet(persson, compound, two, [1e-3], 12.3e3, temperature=20.0)
     np.testing.assert_allclose(a.mu_visc, b.mu_visc, rtol=1e-12)
     assert "binned" in a.attrs["psd"]
+
+
+def test_psd_units_are_converted(compound, road):
+    g = road.isel(substrate=0)[["psd"]]
+    other = g.assign_coords(wavenumber=("wavenumber", g.wavenumber.values * 1e-6, {"units": "1/um"}))
+    other["psd"] = other["psd"] * 1e24
+    other["psd"].attrs.update(units="um^4")
+    a = quiet(persson, compound, g, [1e-3], 0.3e6, temperature=20.0)
+    b = quiet(persson, compound, other, [1e-3], 0.3e6, temperature=20.0)
+    np.testing.assert_allclose(b.mu_visc, a.mu_visc, rtol=1e-10)
