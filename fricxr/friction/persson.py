@@ -23,11 +23,12 @@ import numpy as np
 import xarray as xr
 
 from .. import schema
-from .. import units as _units
-from ..errors import DataQualityWarning, ExtrapolationWarning, FricxrTypeError, ModelError, SchemaError
+from ..errors import ExtrapolationWarning, FricxrTypeError, ModelError, SchemaError
 from ..flags import Flags
 from . import persson_kernel as _pk
-from .material import as_prony, modulus_table
+from .inputs import as_pressure, as_velocity, resolve_material
+from .material import modulus_table
+from .options import WLF_CHAPTER
 
 __all__ = ["persson", "compare_theories", "PERSSON_FLAGS", "PERSSON_DEFAULTS"]
 
@@ -48,72 +49,11 @@ TINY_CONTACT = 1e-4
 LARGE_SLOPE = 1.3
 
 
-def _as_da(value, name, dim=None):
-    if isinstance(value, xr.Dataset):
-        raise FricxrTypeError(f"persson: {name} must be a number, array or DataArray, got a Dataset.")
-    if isinstance(value, xr.DataArray):
-        out = value.astype(float)
-        unit = out.attrs.get("units")
-        canon = schema.VARIABLES[name][0]
-        if unit is not None and not _units.same_unit(unit, canon):
-            out = out.copy(data=_units.to_canonical(out.values, unit, canon, what=name))
-            out.attrs["units"] = canon
-        for c in list(out.coords):
-            if c in schema.VARIABLES and "units" in out[c].attrs:
-                cc = schema.VARIABLES[c][0]
-                if not _units.same_unit(out[c].attrs["units"], cc):
-                    out = out.assign_coords({c: (out[c].dims, _units.to_canonical(out[c].values, out[c].attrs["units"], cc, what=c),
-                                                 {**out[c].attrs, "units": cc})})
-        if out.dims == (name,) and name not in out.coords:     # label the dim by its (SI) values
-            out = out.assign_coords({name: (name, out.values, {"units": schema.VARIABLES[name][0]})})
-        return out
-    arr = np.asarray(value, dtype=float)
-    if arr.ndim == 0:
-        return xr.DataArray(arr)
-    if dim is None or arr.ndim != 1:
-        raise ModelError(f"persson: give {name} as a number or a DataArray with named dims "
-                         "(only velocity and temperature may be plain 1-D arrays).")
-    return xr.DataArray(arr, dims=(dim,), coords={dim: (dim, arr, {"units": schema.VARIABLES[dim][0]})})
-
-
-def _log_shift(prony, temperature, shifts, wlf):
-    """ln a_T (DataArray) and a description, with the rules of ``simulate`` (THEORY.md §3)."""
-    reference = float(prony.attrs.get("reference_temperature", np.nan))
-    if temperature is None:
-        warnings.warn(f"persson: no temperature given; the material's reference temperature ({reference:g} degC) "
-                      "is used (flag_temperature_assumed).", DataQualityWarning, stacklevel=3)
-        return xr.DataArray(0.0), {"temperature": "reference (assumed)"}
-    T = _as_da(temperature, "temperature", dim="temperature")
-    schema.check_parameter("temperature", T, what="persson")
-    if not np.isfinite(reference):
-        raise ModelError("persson: material attrs['reference_temperature'] is missing; it is needed to shift to "
-                         "the test temperature.")
-    if shifts is None and wlf is None and np.all(np.asarray(T.values, float) == reference):
-        return xr.zeros_like(T), {"temperature": "reference"}
-    if shifts is not None:
-        shifts = schema.conform(shifts, "shifts")
-        if abs(float(shifts.attrs["reference_temperature"]) - reference) > 1e-9:
-            raise ModelError(f"persson: the shift table is referenced to {shifts.attrs['reference_temperature']} degC, "
-                             f"the material to {reference} degC; re-reference one of them.")
-        tt = shifts["temperature"].values
-        tv = np.asarray(T.values, float)
-        if np.any((tv < tt.min()) | (tv > tt.max())):
-            raise ModelError(f"persson: temperature {tv.ravel()[:3]} degC lies outside the shift table "
-                             f"[{tt.min():g}, {tt.max():g}] degC; extend the table or use WLF.")
-        lat = shifts["log_aT"].interp(temperature=T) if "temperature" in T.dims else \
-            shifts["log_aT"].interp(temperature=float(T)).drop_vars("temperature", errors="ignore")
-        return lat * math.log(10.0), {"temperature": "shift table"}
-    if wlf is None and "wlf_C1" in prony.attrs and "wlf_C2" in prony.attrs:
-        wlf = (float(prony.attrs["wlf_C1"]), float(prony.attrs["wlf_C2"]))
-    if wlf is None:
-        raise ModelError("persson: a temperature other than the reference needs shift factors: pass shifts= (a shift "
-                         "table, fricxr.dma.shift_factors) or wlf=(C1, C2), or use a material whose attrs carry "
-                         "wlf_C1, wlf_C2.")
-    from ..dma.laws import wlf_log_aT
-    lat = xr.apply_ufunc(wlf_log_aT, T, float(wlf[0]), float(wlf[1]), reference)
-    if np.any(~np.isfinite(np.asarray(lat.values, float))):
-        raise ModelError("persson: the WLF shift is undefined at this temperature (T - T_ref <= -C2); give a shift table.")
-    return lat * math.log(10.0), {"temperature": "WLF", "wlf_C1": float(wlf[0]), "wlf_C2": float(wlf[1])}
+def _labelled(da, name):
+    """Give a 1-D DataArray over ``name`` without a coordinate its (SI) values as coordinate."""
+    if da.dims == (name,) and name not in da.coords:
+        da = da.assign_coords({name: (name, da.values, {"units": schema.VARIABLES[name][0]})})
+    return da
 
 
 def _areal_psd(psd):
@@ -188,7 +128,7 @@ def _angular_tables(prony, s_lo, s_hi, nu, numerics):
     return table, tabs, rows
 
 
-def persson(material, psd, velocity, pressure, *, temperature=None, shifts=None, wlf=None, poisson=0.5,
+def persson(material, psd, velocity, pressure, *, temperature=None, shifts=None, wlf=WLF_CHAPTER, poisson=0.5,
             q0=None, q1=None, gamma=None, detail=False, q_per_decade=24, angle_nodes=24, angle_per_decade=8,
             table_per_decade=64, modulus_per_decade=128) -> xr.Dataset:
     """Persson's viscoelastic friction μ and contact area P(q1) (THEORY.md §16.2, §16.3).
@@ -214,11 +154,12 @@ def persson(material, psd, velocity, pressure, *, temperature=None, shifts=None,
         Sliding velocity v [m/s] (> 0); a plain 1-D array becomes the ``velocity`` dim.
     pressure : float or DataArray
         Nominal pressure σ0 [Pa] (> 0).
-    temperature : float, 1-D array or DataArray, optional
+    temperature : float or DataArray, optional
         Test temperature [degC]; None uses the material's reference temperature
         (with a DataQualityWarning and ``flag_temperature_assumed``).  Other
-        temperatures are shifted by ``shifts`` (a shift table), else by WLF
-        (``wlf=(C1, C2)`` or the material's attrs ``wlf_C1``, ``wlf_C2``).
+        temperatures are shifted by ``shifts`` (a shift table), else by WLF with
+        ``wlf=(C1, C2)`` (Ferry constants, default the chapter's) — the rules of
+        :func:`fricxr.friction.simulate` (:func:`fricxr.friction.inputs.resolve_material`).
     poisson : float
         Poisson ratio ν in [0, 0.5] (rubber: 0.5).
     q0, q1 : float, optional
@@ -260,16 +201,15 @@ def persson(material, psd, velocity, pressure, *, temperature=None, shifts=None,
         raise ModelError(f"persson: numerical node counts must be >= 2, got {numerics}.")
     nu = float(schema.check_parameter("poisson", poisson, what="persson"))
     gam = None if gamma is None else float(schema.check_parameter("gamma", gamma, what="persson"))
-    prony = as_prony(material)
-    if "reference_temperature" in prony.attrs:
-        prony = schema.conform(prony, "prony")
-    v = _as_da(velocity, "velocity", dim="velocity")
-    schema.check_parameter("velocity", v, what="persson")
-    p = _as_da(pressure, "pressure", dim="pressure")
-    schema.check_parameter("pressure", p, what="persson")
+    prony = resolve_material(material, temperature, shifts, wlf=wlf, what="persson")
+    ln_aT = prony["log_aT"].drop_attrs() * math.log(10.0)
+    prony = prony.drop_vars("log_aT")
+    t_info = {k: prony.attrs[k] for k in ("test_temperature_source", "shift_source", "wlf_C1", "wlf_C2")
+              if k in prony.attrs}
+    v = _labelled(as_velocity(velocity, what="persson"), "velocity")
+    p = _labelled(as_pressure(pressure, what="persson"), "pressure")
     c, psd_note = _areal_psd(psd)
     c, v, p = c.compute(), v.compute(), p.compute()      # small inputs: dask-chunked ones are loaded here
-    ln_aT, t_info = _log_shift(prony, temperature, shifts, wlf)
 
     qd = c["wavenumber"].values
     valid = np.asarray((np.isfinite(c) & (c > 0)).any([d for d in c.dims if d != "wavenumber"]).values)
@@ -321,7 +261,7 @@ def persson(material, psd, velocity, pressure, *, temperature=None, shifts=None,
         "poisson": nu, "q0": lo, "q1": hi, "psd": psd_note,
         "area_correction": "none (S = 1)" if gam is None else f"S(q) = {gam:g} + {1 - gam:g} P(q)^2",
         "reference_temperature": float(prony.attrs.get("reference_temperature", np.nan)),
-        "temperature_source": t_info["temperature"], "flash_temperature": "not included (isothermal)",
+        **t_info, "flash_temperature": "not included (isothermal)",
         "contact_area_ratio_note": "P(q1) = A(q1)/A0, Persson's contact theory (THEORY.md 16.2)",
     })
     return schema.add_provenance(ds, "persson", parameters={**numerics, "poisson": nu, "q0": lo, "q1": hi,

@@ -62,7 +62,9 @@ def test_constant_loss_full_contact_closed_form():
 
 def test_real_constant_modulus_closed_forms():
     E, nu, p = 5e7, 0.5, 1e3
-    res = quiet(persson, prony([1.0], [0.0], E), power_psd(), [1e-2], p, temperature=20.0, poisson=nu, detail=True)
+    # one negligible mode far above all frequencies (a Prony series needs one): E = E_e to 1e-12
+    res = quiet(persson, prony([1e-30], [1e-12 * E], E), power_psd(), [1e-2], p, temperature=20.0, poisson=nu,
+                detail=True)
     hrms2 = slope2()
     G_exact = (E / ((1 - nu**2) * p)) ** 2 * hrms2 / 8
     G = float(res.persson_G.isel(wavenumber=-1, velocity=0))
@@ -73,7 +75,7 @@ def test_real_constant_modulus_closed_forms():
     # large G: A/A0 -> sqrt(8/pi) (1 - nu^2) sigma0 / (E h'_rms), up to 1/(12 G)
     asym = math.sqrt(8 / math.pi) * (1 - nu**2) * p / (E * math.sqrt(hrms2))
     assert G_exact > 1e4 and area == pytest.approx(asym, rel=2 / (12 * G_exact))
-    assert float(res.mu_visc.squeeze()) < 1e-12          # no loss, no friction
+    assert float(res.mu_visc.squeeze()) < 1e-15          # no loss, no friction
 
 
 def test_shear_material_is_converted_with_poisson():
@@ -128,10 +130,10 @@ def test_agrees_with_scalar_quad_reference():
 def test_broadcasting_units_and_temperature(compound, road):
     mats = fricxr.dma.synthetic_compound(xr.DataArray([100.0, 300.0], dims="filler", coords={"filler": [0.0, 40.0]}),
                                          0.45, 1e6, per_decade=10)
-    mats.attrs.update(wlf_C1=3.85, wlf_C2=91.2)
     v = xr.DataArray([1.0, 10.0], dims="velocity", attrs={"units": "mm/s"})
     p = xr.DataArray([0.1, 0.3], dims="pressure", attrs={"units": "MPa"})
-    res = quiet(persson, mats, road, v, p, temperature=[20.0, 40.0])
+    T = xr.DataArray([20.0, 40.0], dims="temperature", coords={"temperature": [20.0, 40.0]})
+    res = quiet(persson, mats, road, v, p, temperature=T)
     assert set(res.mu_visc.dims) == {"filler", "substrate", "temperature", "pressure", "velocity"}
     one = quiet(persson, mats.isel(filler=1), road.isel(substrate=0), 1e-2, 0.3e6, temperature=40.0)
     got = res.mu_visc.sel(filler=40.0, substrate="granite", temperature=40.0, pressure=0.3e6).isel(velocity=1)
@@ -159,10 +161,15 @@ def test_flags_instead_of_nan(compound, road):
     ({"velocity": [0.0, 1e-3]}, "velocity"),
     ({"poisson": 0.6}, "poisson"),
     ({"q0": 1e5, "q1": 1e4}, "q1"),
-    ({"temperature": 40.0}, "shift"),
+    ({"temperature": -300.0}, "temperature"),
+    ({"temperature": 40.0, "shifts": "table"}, "shift table range"),
 ])
 def test_bad_input_raises_model_error(compound, road, kwargs, match):
     args = {"velocity": [1e-3], "pressure": 0.3e6, "temperature": 20.0} | kwargs
+    if args.get("shifts") == "table":
+        args["shifts"] = xr.Dataset({"log_aT": ("temperature", [1.0, 0.0], {"units": "1"})},
+                                    coords={"temperature": ("temperature", [0.0, 20.0], {"units": "degC"})},
+                                    attrs={"reference_temperature": 20.0})
     with pytest.raises(ModelError, match=match):
         quiet(persson, compound, road, args.pop("velocity"), args.pop("pressure"), **args)
 
