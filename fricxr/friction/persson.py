@@ -240,7 +240,7 @@ def persson(material, psd, velocity, pressure, *, temperature=None, shifts=None,
 
     G, P, mu_q, mu = xr.apply_ufunc(kernel, qc4, phi_g, phi_mu, e_s, input_core_dims=[["qnode"]] * 3 + [[]],
                                     output_core_dims=[["qedge"], ["qedge"], ["qedge"], []])
-    slope = np.sqrt(2 * np.pi * xr.apply_ufunc(lambda f: _pk.cumulative_gl(f, half)[1][..., -1], qc4,
+    slope = np.sqrt(2 * np.pi * xr.apply_ufunc(lambda f: _pk.cumulative_gl(f, half, nodes=False)[1][..., -1], qc4,
                                                 input_core_dims=[["qnode"]]))
     ds = xr.Dataset({"mu_visc": schema.set_attrs(mu, "mu_visc"),
                      "contact_area_ratio": schema.set_attrs(P.isel(qedge=-1), "contact_area_ratio",
@@ -268,20 +268,22 @@ def persson(material, psd, velocity, pressure, *, temperature=None, shifts=None,
                                                              "gamma": gam, **t_info})
 
 
-def _attach_flags(ds, psd_ext, lq, v, ln_aT, table, assumed):
+def _attach_flags(ds, psd_ext, edges, v, ln_aT, table, assumed):
     fmin = float(table.attrs.get("frequency_min", 0.0) or 0.0)
     fmax = float(table.attrs.get("frequency_max", np.inf))
-    w_lo = np.exp(lq[0] + np.log(v) + ln_aT)
-    w_hi = np.exp(lq[-1] + np.log(v) + ln_aT)
-    mc = (w_lo < 2 * np.pi * fmin * (1 - 1e-9)) | (w_hi > 2 * np.pi * fmax * (1 + 1e-9))
+    lw = np.log(v) + ln_aT
+    mc = (np.exp(edges[0] + lw) < 2 * np.pi * fmin * (1 - 1e-9)) | (np.exp(edges[-1] + lw) > 2 * np.pi * fmax * (1 + 1e-9))
     bits = {"psd_extrapolated": psd_ext, "master_curve_extrapolated": mc,
             "contact_area_tiny": ds["contact_area_ratio"] < TINY_CONTACT,
-            "rms_slope_large": ds["rms_slope"] > LARGE_SLOPE,
-            "temperature_assumed": xr.DataArray(bool(assumed))}
-    total = xr.zeros_like(ds["mu_visc"], dtype=np.int32)
+            "rms_slope_large": ds["rms_slope"] > LARGE_SLOPE}
+    dims = ds["mu_visc"].dims
+    total = np.zeros(ds["mu_visc"].shape, dtype=np.int32)
     for name, cond in bits.items():
-        total = total | xr.where(cond, PERSSON_FLAGS.bit(name), 0).astype(np.int32)
-    ds = PERSSON_FLAGS.attach(ds, total)
+        cond = cond.broadcast_like(ds["mu_visc"]).transpose(*dims).values
+        total |= np.where(cond, PERSSON_FLAGS.bit(name), 0).astype(np.int32)
+    if assumed:
+        total |= PERSSON_FLAGS.bit("temperature_assumed")
+    ds = PERSSON_FLAGS.attach(ds, xr.DataArray(total, dims=dims, coords=ds["mu_visc"].coords))
     if bool(np.any(np.asarray(mc.values))):
         warnings.warn("persson: the master curve is used outside the frequencies of its data "
                       "(flag_master_curve_extrapolated).", ExtrapolationWarning, stacklevel=3)

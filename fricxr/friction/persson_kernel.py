@@ -180,20 +180,22 @@ def q_grid(ln_q_psd, ln_q0, ln_q1, per_decade):
     return edges, nodes, half
 
 
-def cumulative_gl(f, half):
+def cumulative_gl(f, half, nodes=True):
     """Integral of f (at the Gauss–Legendre nodes, last axis 3 M) up to every node and every edge.
 
-    Returns (at_nodes (..., 3M), at_edges (..., M + 1)); exact for quintics per
-    sub-interval at the edges, for quadratics within a sub-interval.
+    Returns (at_nodes (..., 3M) or None when ``nodes`` is False, at_edges (..., M + 1));
+    exact for quintics per sub-interval at the edges, for quadratics within a sub-interval.
     """
     M = half.size
     fm = f.reshape(f.shape[:-1] + (M, 3))
-    full = (fm * _GL_W).sum(axis=-1) * half
+    full = (fm @ _GL_W) * half
     edges = np.zeros(f.shape[:-1] + (M + 1,))
     np.cumsum(full, axis=-1, out=edges[..., 1:])
-    within = np.einsum("...mj,kj->...mk", fm, _GL_A) * half[:, None]
-    nodes = (edges[..., :-1, None] + within).reshape(f.shape)
-    return nodes, edges
+    if not nodes:
+        return None, edges
+    within = (fm @ _GL_A.T) * half[:, None]
+    within += edges[..., :-1, None]
+    return within.reshape(f.shape), edges
 
 
 def persson_integrals(qc4, phi_g, phi_mu, half, e_s, gamma=None):
@@ -225,6 +227,6 @@ def persson_integrals(qc4, phi_g, phi_mu, half, e_s, gamma=None):
         p_edges = scipy.special.erf(0.5 / np.sqrt(g_edges * scale))
     p_edges[..., 0] = 1.0
     weight = p_nodes if gamma is None else p_nodes * (gamma + (1.0 - gamma) * p_nodes * p_nodes)
-    _, mu_edges = cumulative_gl(qc4 * weight * phi_mu, half)
+    _, mu_edges = cumulative_gl(qc4 * weight * phi_mu, half, nodes=False)
     mu_edges = mu_edges / (2.0 * e_s)
     return g_edges * scale, p_edges, mu_edges, mu_edges[..., -1]
