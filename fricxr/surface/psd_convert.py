@@ -212,6 +212,8 @@ def hdc_from_psd_arrays(lag, q, c, dimension, per_decade=200):
     ln q on a fine grid from the PSD's first to its last wavenumber (flat below, nothing above).
     """
     q, c, lag = np.asarray(q, float), np.asarray(c, float), np.asarray(lag, float)
+    ok = np.isfinite(c) & (c > 0)           # masked points are bridged by the interpolant
+    q, c = q[ok], c[ok]
     ip = _LogLog(q, c)
     lq = np.linspace(math.log(q[0]), math.log(q[-1]), int(per_decade * math.log10(q[-1] / q[0])) + 1)
     qq = np.exp(lq)
