@@ -15,7 +15,15 @@ Hurst exponents ``hurst1``/``hurst2`` (H = 3 − D), the roll-off
 * ``method="spectrum"``: log-space least squares of the PSD itself against
   :func:`bifractal_psd_arrays` (roll-off q0, Hurst exponents, cross-over),
   started from the ``"hdc"`` result and from a grid search of the piecewise
-  power law in log-log space (the better fit is kept).  The sharp-cornered HDC model and the
+  power law in log-log space (the better fit is kept).
+
+On the spectrum of a synthetic bifractal profile (``synthetic_profile``, whose
+HDC follows the sharp-cornered model) the ``"hdc"`` route returns the
+generating descriptors (D within 0.02, lengths within 6 %); on the idealised
+per-range spectrum of :func:`bifractal_psd` the ``"spectrum"`` route returns its
+parameters exactly, while the ``"hdc"`` route returns the descriptors of that
+spectrum's (rounder) HDC, e.g. D1 = 2.44, D2 = 2.20 for the reference granite
+(2.37, 2.14).  The sharp-cornered HDC model and the
   piecewise power-law PSD are not exact transforms of each other near the
   corners, so the lengths differ somewhat from the ``"hdc"`` route.
 """
