@@ -102,7 +102,7 @@ def log_axis(ax, which="both"):
     Minor ticks (at 2 and 5 × 10^k) are drawn only where the axis spans at most
     three decades; each tick costs matplotlib a few artists to build and lay out.
     """
-    from matplotlib.ticker import FuncFormatter, LogLocator, NullFormatter
+    from matplotlib.ticker import FuncFormatter, LogLocator
 
     for name in ("x", "y") if which == "both" else (which,):
         axis = getattr(ax, f"{name}axis")
@@ -110,8 +110,25 @@ def log_axis(ax, which="both"):
         axis.set_major_locator(LogLocator(base=10.0, numticks=7))
         axis.set_major_formatter(FuncFormatter(_power_of_ten))
         axis.set_minor_locator(_SparseMinor())
-        axis.set_minor_formatter(NullFormatter())
+        axis.set_minor_formatter(_MinorLabels())
     return ax
+
+
+def _minor_labels_class():
+    from matplotlib.ticker import Formatter
+
+    class MinorLabels(Formatter):
+        """Labels at the minor ticks only when the axis spans less than ~1.5 decades (else one label or none)."""
+
+        def __call__(self, x, pos=None):
+            lo, hi = sorted(self.axis.get_view_interval())
+            return f"{x:g}" if lo > 0 and hi / lo < 30 else ""
+
+    return MinorLabels
+
+
+def _MinorLabels():
+    return _minor_labels_class()()
 
 
 class _SparseMinor:
