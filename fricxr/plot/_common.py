@@ -184,6 +184,27 @@ def decimate(x, y, max_points=MAX_POINTS, *, log_x=False):
     return np.asarray(xo), np.asarray(yo)
 
 
+#: beyond this many curves in one panel (lines of an areal scan, …) the mean and a min–max band are drawn
+MAX_CURVES = 12
+
+
+def curves(da, dim):
+    """Rows of ``da`` along ``dim`` as an array (k, n), and an envelope (min, max) when there are too many.
+
+    With at most :data:`MAX_CURVES` rows: ``(rows, None)``.  Beyond: the row
+    mean (ignoring NaN) as the one row and ``(min, max)`` over the rows as the
+    envelope, so a 1000-line areal scan draws as one curve and one band.
+    """
+    values = np.asarray(da.transpose(..., dim).values, dtype=float).reshape(-1, da.sizes[dim])
+    if values.shape[0] <= MAX_CURVES:
+        return values, None
+    import warnings
+
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", RuntimeWarning)     # all-NaN columns stay NaN
+        return np.nanmean(values, axis=0)[None, :], (np.nanmin(values, axis=0), np.nanmax(values, axis=0))
+
+
 def grid(draw, items, *, pairs=False, panel=(5.0, 3.6), colorbar=False, sharex=False, titles=None):
     """A sheet with one panel per item (one row of two panels per item when ``pairs``).
 

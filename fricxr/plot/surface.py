@@ -10,7 +10,7 @@ from __future__ import annotations
 import numpy as np
 
 from ..errors import FricxrTypeError
-from ._common import decimate, log_axis, new_axes, subplots
+from ._common import curves, decimate, log_axis, new_axes, subplots
 
 __all__ = ["profile", "distributions", "hdc", "psd", "overview"]
 
@@ -92,8 +92,9 @@ def hdc(h, fit=None, *, ax=None):
     _need(h, ["hdc", "lag"], "hdc")
     ax = _axes(ax)
     lag = h["lag"].values * _MM
-    c = h["hdc"]
-    rows = c.values.reshape(-1, c.sizes["lag"]) if c.ndim > 1 else c.values[None, :]
+    rows, band = curves(h["hdc"], "lag")
+    if band is not None:
+        ax.fill_between(lag, band[0] * _UM**2, band[1] * _UM**2, color="C0", alpha=0.2, lw=0, label="range of the lines")
     for i, r in enumerate(rows):
         ax.plot(lag, r * _UM**2, "o", ms=3, color="C0", alpha=1 if len(rows) == 1 else 0.4,
                   label="measured" if i == 0 else None)
@@ -148,8 +149,11 @@ def psd(spectrum, *, ax=None, model=None, label="measured", per_decade=10):
     _need(spectrum, ["psd", "wavenumber"], "psd")
     ax = _axes(ax)
     q = spectrum["wavenumber"].values / _MM
-    c = spectrum["psd"]
-    rows = c.values.reshape(-1, c.sizes["wavenumber"]) if c.ndim > 1 else c.values[None, :]
+    rows, band = curves(spectrum["psd"], "wavenumber")
+    if band is not None:
+        lo, hi = (decimate(q, b * _UM**2 * _MM, log_x=True) for b in band)
+        ax.fill_between(lo[0], lo[1], np.interp(lo[0], hi[0], hi[1]), color="C0", alpha=0.2, lw=0,
+                        label="range of the lines")
     for i, r in enumerate(rows):
         ax.plot(*decimate(q, r * _UM**2 * _MM, log_x=True), lw=0.5, color="C0", alpha=0.5,
                 label=label if i == 0 else None)

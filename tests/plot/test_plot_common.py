@@ -58,3 +58,19 @@ def test_fixed_layout_sizes_follow_the_panels():
     box = axs[0, 0].get_position()
     assert box.width * fig.get_figwidth() == np.float64(4.0) or abs(box.width * fig.get_figwidth() - 4.0) < 1e-9
     plt.close(fig)
+
+
+def test_many_lines_draw_as_mean_and_band():
+    import xarray as xr
+
+    q = np.linspace(1e3, 1e6, 5000)
+    scale = np.linspace(0.5, 1.5, 40)[:, None]
+    c = xr.DataArray(scale * q**-3.0, dims=("line", "wavenumber"))
+    spec = xr.Dataset({"psd": c.T}, coords={"wavenumber": q})                    # line not the last dim
+    ax = psurf.psd(spec, per_decade=None)
+    assert len(ax.lines) == 1 and len(ax.collections) == 1                         # the mean and one band
+    x, y = ax.lines[0].get_data()
+    np.testing.assert_allclose(y, np.interp(x, q / 1e3, q**-3.0 * 1e12 * 1e3), rtol=1e-9)   # mean of the scales = 1
+    plt.close(ax.figure)
+    rows, band = _common.curves(c.isel(line=slice(0, 5)), "wavenumber")
+    assert rows.shape == (5, q.size) and band is None
