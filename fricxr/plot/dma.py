@@ -10,7 +10,7 @@ from __future__ import annotations
 import numpy as np
 
 from ..errors import FricxrTypeError
-from ._common import colorbar, decimate, log_axis, new_axes
+from ._common import colorbar, log_axis, new_axes
 
 __all__ = ["isotherms", "shift_factors", "vertical_shifts", "master_curve", "master_curves", "relaxation_spectrum"]
 

@@ -8,7 +8,6 @@ import numpy as np  # noqa: E402
 import pytest  # noqa: E402
 import xarray as xr  # noqa: E402
 
-from fricxr import schema  # noqa: E402
 from fricxr.datasets import load  # noqa: E402
 from fricxr.dma.synthetic import busse2010_series  # noqa: E402
 from fricxr.errors import FricxrTypeError, SchemaError  # noqa: E402
