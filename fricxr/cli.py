@@ -27,6 +27,13 @@ from pathlib import Path
 from .errors import FricxrError
 
 
+class _Parser(argparse.ArgumentParser):
+    """argparse with usage errors as one line ``fricxr: error: …`` (exit code 2)."""
+
+    def error(self, message):
+        self.exit(2, f"fricxr: error: {self.prog}: {message} (see '{self.prog} --help')\n")
+
+
 def _add_out(p, default):
     p.add_argument("--out", type=Path, default=Path(default), help=f"output folder (default: {default})")
     p.add_argument("--overwrite", action="store_true", help="replace existing outputs (default: stop with an error)")
@@ -205,7 +212,7 @@ COMMANDS = [_add_demo, _add_mastercurve, _add_roughness, _add_simulate, _add_fit
 def _parser() -> argparse.ArgumentParser:
     from . import __version__
 
-    parser = argparse.ArgumentParser(
+    parser = _Parser(
         prog="fricxr",
         description="Elastomer friction on rough surfaces: DMA master curves, roughness descriptors "
         "and the DIK (Klüppel) friction model.",

@@ -268,3 +268,10 @@ def test_a_spectrum_comes_from_a_profile_file_or_a_psd_archive(profile_file, tmp
     fricxr.io.to_netcdf(xr.Dataset({"mu": ("v", [1.0])}), tmp_path / "other.nc")
     with pytest.raises(fricxr.ReadError, match="neither a PSD"):
         runners.open_spectrum(tmp_path / "other.nc")
+
+
+def test_usage_errors_are_one_line(capsys):
+    with pytest.raises(SystemExit) as exc:
+        cli.main(["fit", "mu.csv", "--condition", "damp", "--material", "m.nc", "--surface", "s.nc"])
+    assert exc.value.code == 2
+    _one_line_error(capsys, "invalid choice: 'damp'")
