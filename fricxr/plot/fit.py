@@ -209,7 +209,9 @@ def fit_case(fitted, *, filler=None, substrate=None, band=True, figsize=None, ax
         colour, marker = styles.get(cond, ("k", "o"))
         cc = case.sel(condition=cond)
         ax.plot(v, cc["mu"].values, marker, color=colour, ms=4, ls="none", label=f"{cond} measured")
-        ax.plot(v, cc["mu_simulated"].values, "-", color=colour, label=f"{cond} simulated")
+        model = _dense_model(cc, 200)
+        mx, my = (v, cc["mu_simulated"].values) if model is None else (model[0] * _V_SCALE, model[1])
+        ax.plot(mx, my, "-", color=colour, label=f"{cond} simulated")
         if band and "mu_lower" in cc:
             ax.fill_between(v, cc["mu_lower"].values, cc["mu_upper"].values, color=colour, alpha=0.2, lw=0)
         if cond == "dry":
