@@ -1,6 +1,6 @@
 """Material input of the friction model: modulus tables from Prony Datasets.
 
-The contact mechanics (MODEL.md §4) needs |E*(omega)| and the hysteresis
+The contact mechanics (THEORY.md §4) needs |E*(omega)| and the hysteresis
 integral (§5) E''(omega) at many frequencies per velocity.  Both are tabulated
 once per compound on a uniform ln(omega) grid from the exact Prony sums (E = 3G
 for shear data, A26) and interpolated with 4-point Lagrange cubics in
@@ -14,6 +14,7 @@ import xarray as xr
 
 from ..errors import FricxrTypeError, ModelError, SchemaError
 from ..dma.prony import prony_moduli
+from ._numba import prony_table_nb
 
 __all__ = ["TABLE_LOG10_RANGE", "TABLE_PER_DECADE", "as_prony", "modulus_table", "interp_uniform"]
 
@@ -35,11 +36,8 @@ def as_prony(material):
             raise SchemaError("material: attrs['deformation'] must be 'shear' (G) or 'tensile' (E).")
         return material
     if "storage_modulus" in material and "frequency" in material.dims:
-        try:
-            from ..dma import fit_prony
-        except ImportError as exc:  # DMA stage not installed yet
-            raise ModelError("material: a tabulated master curve needs fricxr.dma.fit_prony to become a Prony "
-                             "Dataset, which is not available; pass a Prony Dataset (fricxr.dma.synthetic_compound).") from exc
+        from ..dma import fit_prony
+
         return fit_prony(material)
     raise SchemaError("material: neither a Prony Dataset (relaxation_strength over relaxation_time) nor a master curve "
                       "(storage_modulus, loss_modulus over frequency).")
@@ -48,7 +46,6 @@ def as_prony(material):
 def _table_kernel(tau, g, ge, factor, log10_range, per_decade):
     lw = _grid(log10_range, per_decade)
     if tau.ndim == 1:
-        from ._numba import prony_table_nb
         lead = np.broadcast_shapes(g.shape[:-1], ge.shape)
         g2 = np.ascontiguousarray(np.broadcast_to(g, lead + g.shape[-1:]).reshape(-1, g.shape[-1]), dtype=float)
         ge2 = np.ascontiguousarray(np.broadcast_to(ge, lead).reshape(-1), dtype=float)
