@@ -14,7 +14,7 @@ import xarray as xr
 import fricxr
 from fricxr import pipeline
 from fricxr.pipeline import demo as demo_module
-from fricxr.pipeline.output import OutputExistsError, write_netcdf
+from fricxr.pipeline.output import OutputExistsError
 
 FILLERS = list(demo_module.QUICK_FILLERS)
 
@@ -101,23 +101,27 @@ def test_demo_refuses_to_overwrite_before_computing(demo, monkeypatch):
     assert (out / "summary.md").read_bytes() == before
 
 
-def test_a_failed_write_keeps_the_old_file_and_leaves_no_stub(tmp_path, monkeypatch):
-    path = tmp_path / "a.nc"
-    good = xr.Dataset({"mu": ("velocity", [0.5, 0.6])}, coords={"velocity": [1e-3, 1e-2]})
-    write_netcdf(good, path)
-    original = path.read_bytes()
-    with pytest.raises(OutputExistsError):
-        write_netcdf(good, path)
+def test_a_failed_write_keeps_the_old_file_and_leaves_no_stub(tmp_path):
+    import matplotlib.pyplot as plt
 
-    def half_written(ds, target, **kwargs):
-        open(target, "wb").write(b"CDF\x01 truncated")
+    path = tmp_path / "a.png"
+    pipeline.save_figure(plt.figure(), path)
+    original = path.read_bytes()
+    with pytest.raises(OutputExistsError, match="--overwrite"):
+        pipeline.save_figure(plt.figure(), path)
+
+    fig = plt.figure()
+
+    def half_written(target, **kwargs):
+        open(target, "wb").write(b"PNG truncated")
         raise OSError("disk full")
 
-    monkeypatch.setattr(fricxr.io, "to_netcdf", half_written)
+    fig.savefig = half_written
     with pytest.raises(OSError, match="disk full"):
-        write_netcdf(good, path, overwrite=True)
+        pipeline.save_figure(fig, path, overwrite=True)
     assert path.read_bytes() == original
-    assert sorted(p.name for p in tmp_path.iterdir()) == ["a.nc"]
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["a.png"]
+    assert not plt.fignum_exists(fig.number)                   # closed even when the write failed
 
 
 def test_nearest_isotherm_is_the_default_reference_temperature():

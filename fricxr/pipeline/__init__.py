@@ -22,7 +22,7 @@ import importlib
 _NAMES = {
     "DEMO_STAGES": "demo", "DemoRun": "demo", "run_demo": "demo", "run_real": "demo", "run_real_demo": "demo",
     "demo_figures": "figures", "render": "figures",
-    "OutputExistsError": "output", "OutputFolderError": "output", "save_figure": "output",
+    "OutputExistsError": "output", "WriteError": "output", "save_figure": "output",
     "write_archive": "output", "write_netcdf": "output", "write_text": "output",
     "Progress": "progress", "quiet": "progress",
     "flag_summary": "report", "summary_table": "report",

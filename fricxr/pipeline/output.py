@@ -1,10 +1,12 @@
 """Writing results without losing data: temp file in the same folder, then rename; no silent overwrite.
 
 Every product of the demo and the CLI runners goes through :func:`write_netcdf`,
-:func:`write_archive`, :func:`save_figure` or :func:`write_text`.  Each writes
-to a temporary file beside the target and renames it into place only when
-complete, so a failed write leaves an existing file intact and no stub; an
-existing target is an :class:`OutputExistsError` unless ``overwrite=True``.
+:func:`write_archive` (both :func:`fricxr.io.to_netcdf`), :func:`save_figure` or
+:func:`write_text`.  Each writes to a temporary file beside the target and
+renames it into place only when complete, so a failed write leaves an existing
+file intact and no stub; an existing target is an
+:class:`~fricxr.errors.OutputExistsError` unless ``overwrite=True``.
+:func:`check_free` checks all outputs of a run before anything is computed.
 """
 
 from __future__ import annotations
@@ -14,37 +16,33 @@ import os
 import tempfile
 from pathlib import Path
 
-from ..errors import FricxrError
+from ..errors import OutputExistsError, WriteError
 
-
-class OutputExistsError(FricxrError, FileExistsError):
-    """An output file exists and ``overwrite`` was not asked for."""
-
-
-class OutputFolderError(FricxrError, OSError):
-    """The output folder cannot be created or written."""
+__all__ = ["OutputExistsError", "WriteError", "check_folder", "check_free", "write_netcdf", "write_archive",
+           "save_figure", "write_text"]
 
 
 def check_folder(folder) -> None:
-    """Raise :class:`OutputFolderError` when ``folder`` cannot be created or written (nothing is created here)."""
+    """Raise :class:`~fricxr.errors.WriteError` when ``folder`` cannot be created or written (nothing is created)."""
     folder = Path(folder)
     probe = folder
     while not probe.exists() and probe != probe.parent:
         probe = probe.parent
     if not probe.is_dir():
-        raise OutputFolderError(f"output folder {str(folder)!r}: {str(probe)!r} is a file, not a folder; "
-                                "choose another --out.")
+        raise WriteError(f"output folder {str(folder)!r}: {str(probe)!r} is a file, not a folder; "
+                         "choose another --out.")
     if not os.access(probe, os.W_OK | os.X_OK):
-        raise OutputFolderError(f"output folder {str(folder)!r}: {str(probe)!r} is not writable; "
-                                "choose another --out or fix its permissions.")
+        raise WriteError(f"output folder {str(folder)!r}: {str(probe)!r} is not writable; "
+                         "choose another --out or fix its permissions.")
 
 
 def check_free(paths, overwrite: bool) -> None:
     """Check that every output of ``paths`` can be written before a run starts.
 
-    Raises :class:`OutputFolderError` when a folder cannot be created or
-    written, and :class:`OutputExistsError` naming the first path that exists
-    (unless ``overwrite``); nothing is computed for outputs that cannot be written.
+    Raises :class:`~fricxr.errors.WriteError` when a folder cannot be created
+    or written, and :class:`~fricxr.errors.OutputExistsError` naming the first
+    path that exists (unless ``overwrite``): nothing is computed for outputs
+    that cannot be written.
     """
     for folder in {Path(p).parent for p in paths}:
         check_folder(folder)
@@ -54,6 +52,12 @@ def check_free(paths, overwrite: bool) -> None:
         if Path(path).exists():
             raise OutputExistsError(f"output {str(path)!r} exists; pass --overwrite (overwrite=True) to replace it, "
                                     "or choose another --out folder.")
+
+
+def _umask() -> int:
+    mask = os.umask(0)
+    os.umask(mask)
+    return mask
 
 
 @contextlib.contextmanager
@@ -74,33 +78,28 @@ def _replacing(path, overwrite: bool):
             tmp.unlink()
 
 
-def _umask() -> int:
-    mask = os.umask(0)
-    os.umask(mask)
-    return mask
-
-
 def write_netcdf(ds, path, *, overwrite: bool = False) -> Path:
-    """One Dataset as a fricxr netCDF file (:func:`fricxr.io.to_netcdf`), written safely."""
+    """One Dataset as a fricxr netCDF file (:func:`fricxr.io.to_netcdf`, atomic)."""
     from ..io import to_netcdf
 
-    with _replacing(path, overwrite) as tmp:
-        tmp.unlink()                      # let the writer create it
-        to_netcdf(ds, tmp)
+    check_free([path], overwrite)
+    Path(path).parent.mkdir(parents=True, exist_ok=True)
+    to_netcdf(ds, path, overwrite=overwrite)
     return Path(path)
 
 
 def write_archive(products: dict, path, *, overwrite: bool = False) -> Path:
-    """Several Datasets in one netCDF file, one group per product (``"dma/shifts"`` …), written safely.
+    """Several Datasets in one netCDF file, one group per product (``"dma/shifts"``, ...), atomic.
 
-    Read back with ``xarray.open_datatree(path)`` or
+    Opens as a tree of stage -> product with ``fricxr.open_datatree(path)`` or
+    ``xarray.open_datatree(path)``; one product with
     ``fricxr.open_dataset(path, group="dma/shifts")``.
     """
-    from ..io.netcdf import encode
+    from ..io import to_netcdf
 
-    with _replacing(path, overwrite) as tmp:
-        for i, (group, ds) in enumerate(products.items()):
-            encode(ds).to_netcdf(tmp, mode="w" if i == 0 else "a", group=group, engine="netcdf4")
+    check_free([path], overwrite)
+    Path(path).parent.mkdir(parents=True, exist_ok=True)
+    to_netcdf(dict(products), path, overwrite=overwrite)
     return Path(path)
 
 
