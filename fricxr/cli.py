@@ -45,7 +45,18 @@ def _csv_list(text):
     return [part.strip() for part in text.split(",") if part.strip()]
 
 
-def _add_reader_options(p, *, units=False, columns=True, log=False, velocity_unit=False):
+def _unit_map(text):
+    """``"frequency=rad/s,modulus=MPa"`` -> ``{"frequency": "rad/s", "modulus": "MPa"}``."""
+    out = {}
+    for part in _csv_list(text):
+        key, sep, unit = part.partition("=")
+        if not sep or not key.strip() or not unit.strip():
+            raise argparse.ArgumentTypeError(f"{part!r}: give QUANTITY=UNIT pairs, e.g. frequency=rad/s,modulus=MPa")
+        out[key.strip()] = unit.strip()
+    return out
+
+
+def _add_reader_options(p, *, units=False, columns=True, log=False, velocity_unit=False, unit_map=False):
     """The reader options of ``fricxr.io``; each is passed on only when given."""
     g = p.add_argument_group("reading the input files (passed to the fricxr.io reader only when given)")
     g.add_argument("--encoding", default=None, help="text encoding of the files (default: detected)")
@@ -55,6 +66,9 @@ def _add_reader_options(p, *, units=False, columns=True, log=False, velocity_uni
     if units:
         g.add_argument("--x-unit", default=None, help="unit of the positions (e.g. mm, um)")
         g.add_argument("--height-unit", default=None, help="unit of the heights (e.g. um, nm)")
+    if unit_map:
+        g.add_argument("--units", type=_unit_map, default=None, metavar="Q=UNIT,Q=UNIT",
+                       help="units of columns the file states none for, e.g. frequency=rad/s,modulus=MPa")
     if velocity_unit:
         g.add_argument("--velocity-unit", default=None, help="unit of the velocities (e.g. mm/s)")
     if log:
@@ -94,7 +108,7 @@ def _add_mastercurve(sub):
     p.add_argument("--reference-temperature", "-T", type=float, default=None,
                    help="reference temperature [degC] (default: the isotherm nearest 20 degC)")
     p.add_argument("--vertical", action="store_true", help="also fit vertical shifts (filled rubber)")
-    _add_reader_options(p)
+    _add_reader_options(p, unit_map=True)
     _add_out(p, "fricxr-mastercurve")
 
     def run(args):
@@ -102,7 +116,7 @@ def _add_mastercurve(sub):
 
         pipeline.run_mastercurve(args.files, args.out, reference_temperature=args.reference_temperature,
                                  vertical=args.vertical, overwrite=args.overwrite,
-                                 **_options(args, "encoding", "columns"))
+                                 **_options(args, "encoding", "columns", "units"))
 
     p.set_defaults(func=run)
 

@@ -34,7 +34,7 @@ def test_help_lists_the_subcommands(capsys):
 
 @pytest.mark.parametrize("command, options", [
     ("demo", ["--quick", "--overwrite"]),
-    ("mastercurve", ["--encoding", "--columns", "--overwrite"]),
+    ("mastercurve", ["--encoding", "--columns", "--units", "--overwrite"]),
     ("roughness", ["--x-unit", "--height-unit", "--encoding", "--columns", "--overwrite"]),
     ("simulate", ["--temperature", "--shifts", "--overwrite"]),
     ("fit", ["--b", "--b-range", "--condition", "--log-columns", "--velocity-unit", "--overwrite"]),
@@ -275,3 +275,17 @@ def test_usage_errors_are_one_line(capsys):
         cli.main(["fit", "mu.csv", "--condition", "damp", "--material", "m.nc", "--surface", "s.nc"])
     assert exc.value.code == 2
     _one_line_error(capsys, "invalid choice: 'damp'")
+
+
+def test_mastercurve_passes_a_unit_map_to_the_reader(tmp_path, monkeypatch):
+    seen = {}
+
+    def fake_reader(reader, path, **options):
+        seen.update(options)
+        raise fricxr.ReadError("stop here")
+
+    monkeypatch.setattr(runners, "call_reader", fake_reader)
+    assert cli.main(["mastercurve", "sweep.csv", "--units", "frequency=rad/s, modulus=MPa", "--columns",
+                     "temperature,frequency,E',E''", "--out", str(tmp_path)]) == 2
+    assert seen == {"units": {"frequency": "rad/s", "modulus": "MPa"},
+                    "columns": ["temperature", "frequency", "E'", "E''"]}
