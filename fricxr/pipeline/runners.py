@@ -211,9 +211,9 @@ def run_fit(friction, material, surface, out, *, pressure, modulus_ratio=None, n
     out = Path(out)
     check_free([out / name for name in FIT_OUTPUTS], overwrite)
     measured = call_reader(read_friction, friction, **read_options)
-    options = {k: v for k, v in {"modulus_ratio": modulus_ratio, "n": n, "b": b,
-                                 "b_range": None if b_range is None else tuple(b_range),
-                                 "condition": condition}.items() if v is not None or k in ("modulus_ratio", "n")}
+    options = {"modulus_ratio": modulus_ratio, "n": n}
+    given = {"b": b, "b_range": None if b_range is None else tuple(b_range), "condition": condition}
+    options.update({k: v for k, v in given.items() if v is not None})
     _check_fit_options(options)
     res = fit_stage(measured, open_material(material), open_product(surface, "surface"), pressure, **options)["fit"]
     write_netcdf(res, out / "fit.nc", overwrite=overwrite)
