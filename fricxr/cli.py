@@ -125,13 +125,15 @@ def _add_roughness(sub):
     p = sub.add_parser("roughness", help="profile files -> HDC, PSD, bifractal descriptors, summit parameter s")
     p.add_argument("files", nargs="+", type=Path, help="profiles (CAPTIF .dat, Dektak .csv, plain x z text)")
     _add_reader_options(p, units=True)
+    p.add_argument("--resample", action="store_const", const=True, default=None,
+                   help="interpolate a non-uniform x grid (e.g. a stylus scan) onto a uniform one")
     _add_out(p, "fricxr-roughness")
 
     def run(args):
         from . import pipeline
 
         pipeline.run_roughness(args.files, args.out, overwrite=args.overwrite,
-                               **_options(args, "x_unit", "height_unit", "encoding", "columns"))
+                               **_options(args, "x_unit", "height_unit", "encoding", "columns", "resample"))
 
     p.set_defaults(func=run)
 

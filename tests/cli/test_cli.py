@@ -35,7 +35,7 @@ def test_help_lists_the_subcommands(capsys):
 @pytest.mark.parametrize("command, options", [
     ("demo", ["--quick", "--overwrite"]),
     ("mastercurve", ["--encoding", "--columns", "--units", "--overwrite"]),
-    ("roughness", ["--x-unit", "--height-unit", "--encoding", "--columns", "--overwrite"]),
+    ("roughness", ["--x-unit", "--height-unit", "--encoding", "--columns", "--resample", "--overwrite"]),
     ("simulate", ["--temperature", "--shifts", "--overwrite"]),
     ("fit", ["--b", "--b-range", "--condition", "--log-columns", "--velocity-unit", "--overwrite"]),
 ])
