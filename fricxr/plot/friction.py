@@ -69,7 +69,11 @@ def _panels(ds, variables, hue, col, figsize, log_y, ax=None):
         if figsize is not None:
             fig.set_size_inches(*figsize)
     else:
-        axes = np.asarray(ax, dtype=object).reshape(len(variables), len(cols))
+        axes = np.asarray(ax, dtype=object)
+        if axes.size != len(variables) * len(cols):
+            raise FricxrTypeError(f"friction plot: ax= needs {len(variables)} × {len(cols)} Axes (variables × "
+                                  f"{col}); got {axes.size}.")
+        axes = axes.reshape(len(variables), len(cols))
         fig = axes[0, 0].figure
     cmap = plt.get_cmap("viridis")
     colours = [cmap(x) for x in np.linspace(0.0, 0.85, max(len(hues), 1))]

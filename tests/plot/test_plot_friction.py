@@ -59,3 +59,18 @@ def test_single_case_and_errors(sim):
         friction_curves(sim, variables=("nope",))
     with pytest.raises(FricxrTypeError):
         contact_curves(sim.mu)
+
+
+def test_friction_plots_draw_on_the_axes_given(sim):
+    import matplotlib.pyplot as plt
+
+    fig, axs = plt.subplots(2, 2)
+    out = friction_curves(sim.isel(filler=2, substrate=0), variables=("mu",), ax=axs[0, 0])
+    assert out is fig and len(axs[0, 0].lines) == 1
+    np.testing.assert_allclose(axs[0, 0].lines[0].get_ydata(), sim.mu.isel(filler=2, substrate=0).values)
+    assert contact_curves(sim.isel(filler=0, substrate=1), ax=axs[:, 1:]) is fig
+    assert axs[0, 1].get_yscale() == "log" and "µm" in axs[1, 1].get_ylabel()
+    assert len(fig.axes) == 4
+    with pytest.raises(FricxrTypeError, match="2 × 2 Axes"):
+        contact_curves(sim.isel(filler=0), ax=axs[:, 1:])
+    plt.close(fig)
