@@ -102,7 +102,7 @@ def fit_figures(fitted, name="fit_overview.png") -> list:
 def render(specs, folder, *, overwrite: bool = False, timings: dict | None = None) -> list[Path]:
     """Draw every ``(file name, maker)`` and write it into ``folder``; returns the paths written.
 
-    ``timings``, when given, receives the seconds each figure took (drawing and writing).
+    ``timings``, when given, receives the CPU seconds each figure took (drawing and writing).
     """
     import time
 
