@@ -27,6 +27,13 @@ from pathlib import Path
 from .errors import FricxrError
 
 
+class _Parser(argparse.ArgumentParser):
+    """argparse with usage errors as one line ``fricxr: error: …`` (exit code 2)."""
+
+    def error(self, message):
+        self.exit(2, f"fricxr: error: {self.prog}: {message} (see '{self.prog} --help')\n")
+
+
 def _add_out(p, default):
     p.add_argument("--out", type=Path, default=Path(default), help=f"output folder (default: {default})")
     p.add_argument("--overwrite", action="store_true", help="replace existing outputs (default: stop with an error)")
@@ -38,7 +45,18 @@ def _csv_list(text):
     return [part.strip() for part in text.split(",") if part.strip()]
 
 
-def _add_reader_options(p, *, units=False, columns=True, log=False, velocity_unit=False):
+def _unit_map(text):
+    """``"frequency=rad/s,modulus=MPa"`` -> ``{"frequency": "rad/s", "modulus": "MPa"}``."""
+    out = {}
+    for part in _csv_list(text):
+        key, sep, unit = part.partition("=")
+        if not sep or not key.strip() or not unit.strip():
+            raise argparse.ArgumentTypeError(f"{part!r}: give QUANTITY=UNIT pairs, e.g. frequency=rad/s,modulus=MPa")
+        out[key.strip()] = unit.strip()
+    return out
+
+
+def _add_reader_options(p, *, units=False, columns=True, log=False, velocity_unit=False, unit_map=False):
     """The reader options of ``fricxr.io``; each is passed on only when given."""
     g = p.add_argument_group("reading the input files (passed to the fricxr.io reader only when given)")
     g.add_argument("--encoding", default=None, help="text encoding of the files (default: detected)")
@@ -48,6 +66,9 @@ def _add_reader_options(p, *, units=False, columns=True, log=False, velocity_uni
     if units:
         g.add_argument("--x-unit", default=None, help="unit of the positions (e.g. mm, um)")
         g.add_argument("--height-unit", default=None, help="unit of the heights (e.g. um, nm)")
+    if unit_map:
+        g.add_argument("--units", type=_unit_map, default=None, metavar="Q=UNIT,Q=UNIT",
+                       help="units of columns the file states none for, e.g. frequency=rad/s,modulus=MPa")
     if velocity_unit:
         g.add_argument("--velocity-unit", default=None, help="unit of the velocities (e.g. mm/s)")
     if log:
@@ -87,7 +108,7 @@ def _add_mastercurve(sub):
     p.add_argument("--reference-temperature", "-T", type=float, default=None,
                    help="reference temperature [degC] (default: the isotherm nearest 20 degC)")
     p.add_argument("--vertical", action="store_true", help="also fit vertical shifts (filled rubber)")
-    _add_reader_options(p)
+    _add_reader_options(p, unit_map=True)
     _add_out(p, "fricxr-mastercurve")
 
     def run(args):
@@ -95,7 +116,7 @@ def _add_mastercurve(sub):
 
         pipeline.run_mastercurve(args.files, args.out, reference_temperature=args.reference_temperature,
                                  vertical=args.vertical, overwrite=args.overwrite,
-                                 **_options(args, "encoding", "columns"))
+                                 **_options(args, "encoding", "columns", "units"))
 
     p.set_defaults(func=run)
 
@@ -104,13 +125,15 @@ def _add_roughness(sub):
     p = sub.add_parser("roughness", help="profile files -> HDC, PSD, bifractal descriptors, summit parameter s")
     p.add_argument("files", nargs="+", type=Path, help="profiles (CAPTIF .dat, Dektak .csv, plain x z text)")
     _add_reader_options(p, units=True)
+    p.add_argument("--resample", action="store_const", const=True, default=None,
+                   help="interpolate a non-uniform x grid (e.g. a stylus scan) onto a uniform one")
     _add_out(p, "fricxr-roughness")
 
     def run(args):
         from . import pipeline
 
         pipeline.run_roughness(args.files, args.out, overwrite=args.overwrite,
-                               **_options(args, "x_unit", "height_unit", "encoding", "columns"))
+                               **_options(args, "x_unit", "height_unit", "encoding", "columns", "resample"))
 
     p.set_defaults(func=run)
 
@@ -205,7 +228,7 @@ COMMANDS = [_add_demo, _add_mastercurve, _add_roughness, _add_simulate, _add_fit
 def _parser() -> argparse.ArgumentParser:
     from . import __version__
 
-    parser = argparse.ArgumentParser(
+    parser = _Parser(
         prog="fricxr",
         description="Elastomer friction on rough surfaces: DMA master curves, roughness descriptors "
         "and the DIK (Klüppel) friction model.",

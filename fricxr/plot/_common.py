@@ -102,7 +102,7 @@ def log_axis(ax, which="both"):
     Minor ticks (at 2 and 5 × 10^k) are drawn only where the axis spans at most
     three decades; each tick costs matplotlib a few artists to build and lay out.
     """
-    from matplotlib.ticker import FuncFormatter, LogLocator, NullFormatter
+    from matplotlib.ticker import FuncFormatter, LogLocator
 
     for name in ("x", "y") if which == "both" else (which,):
         axis = getattr(ax, f"{name}axis")
@@ -110,8 +110,25 @@ def log_axis(ax, which="both"):
         axis.set_major_locator(LogLocator(base=10.0, numticks=7))
         axis.set_major_formatter(FuncFormatter(_power_of_ten))
         axis.set_minor_locator(_SparseMinor())
-        axis.set_minor_formatter(NullFormatter())
+        axis.set_minor_formatter(_MinorLabels())
     return ax
+
+
+def _minor_labels_class():
+    from matplotlib.ticker import Formatter
+
+    class MinorLabels(Formatter):
+        """Labels at the minor ticks only when the axis spans less than ~1.5 decades (else one label or none)."""
+
+        def __call__(self, x, pos=None):
+            lo, hi = sorted(self.axis.get_view_interval())
+            return f"{x:g}" if lo > 0 and hi / lo < 30 else ""
+
+    return MinorLabels
+
+
+def _MinorLabels():
+    return _minor_labels_class()()
 
 
 class _SparseMinor:
@@ -165,6 +182,27 @@ def decimate(x, y, max_points=MAX_POINTS, *, log_x=False):
             xo.append(x[e - 1])
             yo.append(np.nan)
     return np.asarray(xo), np.asarray(yo)
+
+
+#: beyond this many curves in one panel (lines of an areal scan, …) the mean and a min–max band are drawn
+MAX_CURVES = 12
+
+
+def curves(da, dim):
+    """Rows of ``da`` along ``dim`` as an array (k, n), and an envelope (min, max) when there are too many.
+
+    With at most :data:`MAX_CURVES` rows: ``(rows, None)``.  Beyond: the row
+    mean (ignoring NaN) as the one row and ``(min, max)`` over the rows as the
+    envelope, so a 1000-line areal scan draws as one curve and one band.
+    """
+    values = np.asarray(da.transpose(..., dim).values, dtype=float).reshape(-1, da.sizes[dim])
+    if values.shape[0] <= MAX_CURVES:
+        return values, None
+    import warnings
+
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", RuntimeWarning)     # all-NaN columns stay NaN
+        return np.nanmean(values, axis=0)[None, :], (np.nanmin(values, axis=0), np.nanmax(values, axis=0))
 
 
 def grid(draw, items, *, pairs=False, panel=(5.0, 3.6), colorbar=False, sharex=False, titles=None):
