@@ -32,7 +32,7 @@ MAX_FRACTION = 0.25
 #: points per block of the summation kernel (fits the L1/L2 cache)
 BLOCK = 16384
 #: below this many pair operations (points x lags) a line is summed by numpy, not numba
-SMALL_WORK = 4_000_000
+SMALL_WORK = 3_000_000
 
 # numba's default "workqueue" threading layer must not be entered from two threads at once
 # (dask's threaded scheduler would do so); the kernels themselves run in parallel.

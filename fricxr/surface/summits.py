@@ -124,7 +124,7 @@ def _spread(z, what):
 def _edges(z, bins, sigma):
     if bins is None:  # bin width σ/25 (THEORY.md §2.2: σ/20 ... σ/50)
         width = sigma / 25
-        count = int(min(np.ceil((z.max() - z.min()) / width), MAX_BINS + 1)) + 1
+        count = max(int(min(np.ceil((z.max() - z.min()) / width), MAX_BINS + 1)), 1)   # bins
         if count > MAX_BINS:
             raise SchemaError(f"height distribution: width sigma/25 = {width:.3g} m gives more than {MAX_BINS} bins "
                               "(a few outliers far from the surface?); give bins explicitly or remove them.")
