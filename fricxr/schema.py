@@ -139,6 +139,9 @@ VARIABLES: dict[str, tuple[str, str]] = {
     "eq13_residual": ("1", "relative residual of Eq. (13) against Eq. (14) (DIK contact check)"),
     "flags": ("1", "model flags (bit mask)"),
     # --- dma additions (names added by the DMA stage)
+    "parameter_flag": ("1", "DMA material-parameter flags (bit mask)"),
+    "no_glassy_plateau": ("1", "no glassy plateau in the data (modulus ratio is a lower bound)"),
+    "outside_range": ("1", "parameter outside its model range"),
     # --- surface additions (levelling, HDC, summits, roughness fits)
     "summit_height": ("m", "summit height"),
     "summit_x": ("m", "summit position"),
@@ -150,7 +153,6 @@ VARIABLES: dict[str, tuple[str, str]] = {
     "mu_visc_q": ("1", "Persson's mu_visc from the wavenumbers up to q"),
     "contact_area_ratio_q": ("1", "P(q): contact area ratio at magnification q (Persson)"),
     "persson_G": ("1", "G(q) of Persson's contact theory"),
-    "rms_slope": ("1", "root-mean-square slope"),
     "count": ("1", "number of periodogram values averaged in a wavenumber bin"),
     "roll_off_wavenumber": ("1/m", "roll-off wavenumber q0 of a bifractal PSD"),
     "crossover_wavenumber": ("1/m", "cross-over wavenumber q2 of a bifractal PSD"),
@@ -586,6 +588,7 @@ PHYSICAL_RANGES: dict[str, tuple[float, float, bool, bool, str]] = {
     "sigma_hd": (0.0, _INF, False, False, "standard deviation of the height distribution [m]"),
     "poisson": (0.0, 0.5, True, True, "Poisson ratio"),
     "wavenumber": (0.0, _INF, False, False, "wavenumber [1/m]"),
+    "gamma": (0.0, 1.0, True, True, "weight of Persson's area correction S = gamma + (1 - gamma) P^2"),
     # surface: sampling, lags and the fixed point of the summit map
     "dx": (0.0, _INF, False, False, "sampling step [m]"),
     "lag": (0.0, _INF, False, False, "lateral lag [m]"),

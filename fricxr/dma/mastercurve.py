@@ -146,7 +146,13 @@ def unshift(master, shifts, frequency):
     shifts = conform(shifts, "shifts", "unshift")
     lf = np.log10(master["frequency"].values)
     la = shifts["log_aT"].values
-    lg = np.log10(np.asarray(frequency, dtype=float))
+    try:
+        f_test = np.atleast_1d(np.asarray(frequency, dtype=float))
+    except (TypeError, ValueError):
+        raise SchemaError(f"unshift: frequency={frequency!r} is not numeric; give the test frequencies [Hz].") from None
+    if f_test.size == 0 or not np.all(np.isfinite(f_test) & (f_test > 0)):
+        raise SchemaError("unshift: the test frequencies must be finite and positive [Hz].")
+    lg = np.log10(f_test)
     dist = np.abs((lf[:, None] - la[None, :])[:, :, None] - lg[None, None, :])
     k_t = dist.min(-1).argmin(1)
     k_f = dist[np.arange(lf.size), k_t].argmin(-1)
@@ -267,5 +273,10 @@ def rereference(shifts, reference_temperature) -> xr.Dataset:
         out.attrs.update(wlf_C1=float(c1), wlf_C2=float(shifts.attrs["wlf_C2"] + new - old))
     return schema.add_provenance(out, "rereference", parameters={"from": old, "to": new})
 
+
+# the representations lived here before the split by topic; kept importable from here
+from .conversions import to_shear, to_tensile  # noqa: E402,F401
+from .parameters import modulus_ratio  # noqa: E402,F401
+from .representations import evaluate, fit_polynomial, fit_prony, prony_nnls  # noqa: E402,F401
 
 __all__ = ["master_curve", "unshift", "rereference"]

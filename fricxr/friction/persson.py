@@ -23,11 +23,12 @@ import numpy as np
 import xarray as xr
 
 from .. import schema
-from .. import units as _units
-from ..errors import DataQualityWarning, ExtrapolationWarning, FricxrTypeError, ModelError, SchemaError
+from ..errors import ExtrapolationWarning, FricxrTypeError, ModelError, SchemaError
 from ..flags import Flags
 from . import persson_kernel as _pk
-from .material import as_prony, modulus_table
+from .inputs import as_pressure, as_velocity, resolve_material
+from .material import modulus_table
+from .options import WLF_CHAPTER
 
 __all__ = ["persson", "compare_theories", "PERSSON_FLAGS", "PERSSON_DEFAULTS"]
 
@@ -48,77 +49,23 @@ TINY_CONTACT = 1e-4
 LARGE_SLOPE = 1.3
 
 
-def _as_da(value, name, dim=None):
-    if isinstance(value, xr.Dataset):
-        raise FricxrTypeError(f"persson: {name} must be a number, array or DataArray, got a Dataset.")
-    if isinstance(value, xr.DataArray):
-        out = value.astype(float)
-        unit = out.attrs.get("units")
-        canon = schema.VARIABLES[name][0]
-        if unit is not None and not _units.same_unit(unit, canon):
-            out = out.copy(data=_units.to_canonical(out.values, unit, canon, what=name))
-            out.attrs["units"] = canon
-        for c in list(out.coords):
-            if c in schema.VARIABLES and "units" in out[c].attrs:
-                cc = schema.VARIABLES[c][0]
-                if not _units.same_unit(out[c].attrs["units"], cc):
-                    out = out.assign_coords({c: (out[c].dims, _units.to_canonical(out[c].values, out[c].attrs["units"], cc, what=c),
-                                                 {**out[c].attrs, "units": cc})})
-        if out.dims == (name,) and name not in out.coords:     # label the dim by its (SI) values
-            out = out.assign_coords({name: (name, out.values, {"units": schema.VARIABLES[name][0]})})
-        return out
-    arr = np.asarray(value, dtype=float)
-    if arr.ndim == 0:
-        return xr.DataArray(arr)
-    if dim is None or arr.ndim != 1:
-        raise ModelError(f"persson: give {name} as a number or a DataArray with named dims "
-                         "(only velocity and temperature may be plain 1-D arrays).")
-    return xr.DataArray(arr, dims=(dim,), coords={dim: (dim, arr, {"units": schema.VARIABLES[dim][0]})})
-
-
-def _log_shift(prony, temperature, shifts, wlf):
-    """ln a_T (DataArray) and a description, with the rules of ``simulate`` (THEORY.md §3)."""
-    reference = float(prony.attrs.get("reference_temperature", np.nan))
-    if temperature is None:
-        warnings.warn(f"persson: no temperature given; the material's reference temperature ({reference:g} degC) "
-                      "is used (flag_temperature_assumed).", DataQualityWarning, stacklevel=3)
-        return xr.DataArray(0.0), {"temperature": "reference (assumed)"}
-    T = _as_da(temperature, "temperature", dim="temperature")
-    schema.check_parameter("temperature", T, what="persson")
-    if not np.isfinite(reference):
-        raise ModelError("persson: material attrs['reference_temperature'] is missing; it is needed to shift to "
-                         "the test temperature.")
-    if shifts is None and wlf is None and np.all(np.asarray(T.values, float) == reference):
-        return xr.zeros_like(T), {"temperature": "reference"}
-    if shifts is not None:
-        shifts = schema.conform(shifts, "shifts")
-        if abs(float(shifts.attrs["reference_temperature"]) - reference) > 1e-9:
-            raise ModelError(f"persson: the shift table is referenced to {shifts.attrs['reference_temperature']} degC, "
-                             f"the material to {reference} degC; re-reference one of them.")
-        tt = shifts["temperature"].values
-        tv = np.asarray(T.values, float)
-        if np.any((tv < tt.min()) | (tv > tt.max())):
-            raise ModelError(f"persson: temperature {tv.ravel()[:3]} degC lies outside the shift table "
-                             f"[{tt.min():g}, {tt.max():g}] degC; extend the table or use WLF.")
-        lat = shifts["log_aT"].interp(temperature=T) if "temperature" in T.dims else \
-            shifts["log_aT"].interp(temperature=float(T)).drop_vars("temperature", errors="ignore")
-        return lat * math.log(10.0), {"temperature": "shift table"}
-    if wlf is None and "wlf_C1" in prony.attrs and "wlf_C2" in prony.attrs:
-        wlf = (float(prony.attrs["wlf_C1"]), float(prony.attrs["wlf_C2"]))
-    if wlf is None:
-        raise ModelError("persson: a temperature other than the reference needs shift factors: pass shifts= (a shift "
-                         "table, fricxr.dma.shift_factors) or wlf=(C1, C2), or use a material whose attrs carry "
-                         "wlf_C1, wlf_C2.")
-    from ..dma.laws import wlf_log_aT
-    lat = xr.apply_ufunc(wlf_log_aT, T, float(wlf[0]), float(wlf[1]), reference)
-    if np.any(~np.isfinite(np.asarray(lat.values, float))):
-        raise ModelError("persson: the WLF shift is undefined at this temperature (T - T_ref <= -C2); give a shift table.")
-    return lat * math.log(10.0), {"temperature": "WLF", "wlf_C1": float(wlf[0]), "wlf_C2": float(wlf[1])}
+def _labelled(da, name):
+    """Give a 1-D DataArray over ``name`` without a coordinate its (SI) values as coordinate."""
+    if da.dims == (name,) and name not in da.coords:
+        da = da.assign_coords({name: (name, da.values, {"units": schema.VARIABLES[name][0]})})
+    return da
 
 
 def _areal_psd(psd):
     from ..surface.psd_convert import psd_of, psd_2d
 
+    if isinstance(psd, xr.Dataset) and "height" in psd and "psd" not in psd:
+        from ..surface import level
+        from ..surface.psd import psd as profile_psd
+
+        one = profile_psd(level(psd), bins=10)
+        c = psd_2d(one, method="abel")["psd"]
+        return c, "profile levelled, PSD binned (10 per decade) and converted with psd_2d(method='abel')"
     c, dim = psd_of(psd, what="persson")
     note = "areal PSD as given"
     if dim == 1:
@@ -161,8 +108,28 @@ def _lookup(values, s0, hs, shift, lq, rows):
     return xr.DataArray(vals.reshape(s_b.shape), dims=s_b.dims, coords=s_b.coords)
 
 
-def persson(material, psd, velocity, pressure, *, temperature=None, shifts=None, wlf=None, poisson=0.5,
-            q0=None, q1=None, detail=False, q_per_decade=24, angle_nodes=24, angle_per_decade=8,
+def _angular_tables(prony, s_lo, s_hi, nu, numerics):
+    """Modulus table over the frequencies needed, the Φ_μ, Φ_G tables per compound and the row index DataArray."""
+    rng = (math.floor((s_lo + math.log(_pk.X_MIN)) / math.log(10)) - 1.0, math.ceil(s_hi / math.log(10)) + 1.0)
+    table = modulus_table(prony, log10_range=rng, per_decade=numerics["modulus_per_decade"])
+    shear = prony.attrs["deformation"] == "shear"
+    ln_factor = math.log(2.0 * (1.0 + nu) / table.attrs["deformation_factor"]) if shear else 0.0
+    mdims = [d for d in table["ln_abs_modulus"].dims if d != "omega_node"]
+    shape = [table.sizes[d] for d in mdims]
+    R = int(np.prod(shape, dtype=np.int64)) if mdims else 1
+    ln_abs = table["ln_abs_modulus"].transpose(*mdims, "omega_node").values.reshape(R, -1)
+    ln_loss = table["ln_loss_modulus"].transpose(*mdims, "omega_node").values.reshape(R, -1)
+    tabs = _pk.phi_tables(ln_abs, ln_loss, table.attrs["ln_omega0"], table.attrs["ln_omega_step"], s_lo, s_hi,
+                          per_decade=numerics["table_per_decade"], n_angle=numerics["angle_nodes"],
+                          angle_per_decade=numerics["angle_per_decade"], ln_factor=ln_factor)
+    rows = xr.DataArray(np.arange(R).reshape(shape), dims=mdims,
+                        coords={k: table[k] for k in table["ln_abs_modulus"].coords if k != "omega_node"
+                                and set(table[k].dims) <= set(mdims)})
+    return table, tabs, rows
+
+
+def persson(material, psd, velocity, pressure, *, temperature=None, shifts=None, wlf=WLF_CHAPTER, poisson=0.5,
+            q0=None, q1=None, gamma=None, detail=False, q_per_decade=24, angle_nodes=24, angle_per_decade=8,
             table_per_decade=64, modulus_per_decade=128) -> xr.Dataset:
     """Persson's viscoelastic friction μ and contact area P(q1) (THEORY.md §16.2, §16.3).
 
@@ -180,24 +147,29 @@ def persson(material, psd, velocity, pressure, *, temperature=None, shifts=None,
         Isotropic areal PSD C(q) [m^4] (``psd_dimension = 2``, e.g. from
         :func:`fricxr.surface.bifractal_psd` or :func:`fricxr.io.read_psd`); a
         profile PSD (``psd_dimension = 1``) is converted with
-        :func:`fricxr.surface.psd_2d` (``method='abel'``).  Dims such as
-        ``substrate`` broadcast.
+        :func:`fricxr.surface.psd_2d` (``method='abel'``); a profile (``height``
+        over ``x``) is levelled, its PSD binned (10 per decade) and converted the
+        same way.  Dims such as ``substrate`` broadcast.
     velocity : array_like or DataArray
         Sliding velocity v [m/s] (> 0); a plain 1-D array becomes the ``velocity`` dim.
     pressure : float or DataArray
         Nominal pressure σ0 [Pa] (> 0).
-    temperature : float, 1-D array or DataArray, optional
+    temperature : float or DataArray, optional
         Test temperature [degC]; None uses the material's reference temperature
         (with a DataQualityWarning and ``flag_temperature_assumed``).  Other
-        temperatures are shifted by ``shifts`` (a shift table), else by WLF
-        (``wlf=(C1, C2)`` or the material's attrs ``wlf_C1``, ``wlf_C2``).
+        temperatures are shifted by ``shifts`` (a shift table), else by WLF with
+        ``wlf=(C1, C2)`` (Ferry constants, default the chapter's) — the rules of
+        :func:`fricxr.friction.simulate` (:func:`fricxr.friction.inputs.resolve_material`).
     poisson : float
         Poisson ratio ν in [0, 0.5] (rubber: 0.5).
     q0, q1 : float, optional
         Smallest and largest wavenumber of the integrals [1/m] (default: the
-        PSD's first and last; beyond them the PSD is continued flat below and
+        PSD's first and last with a positive value; beyond them the PSD is continued flat below and
         as the power law of its last decade above, flagged).  q1 controls the
         result when the surface is rough at small scales: report it.
+    gamma : float, optional
+        Switch on the literature's correction factor S(q) = γ + (1 − γ) P(q)² in μ
+        (γ ≈ 0.5; default None: S = 1, Persson's basic theory).
     detail : bool
         Also return P(q) (``contact_area_ratio_q``), G(q) (``persson_G``) and the
         running μ(q) (``mu_visc_q``) over ``wavenumber``.
@@ -228,43 +200,33 @@ def persson(material, psd, velocity, pressure, *, temperature=None, shifts=None,
     if min(numerics.values()) < 2:
         raise ModelError(f"persson: numerical node counts must be >= 2, got {numerics}.")
     nu = float(schema.check_parameter("poisson", poisson, what="persson"))
-    prony = as_prony(material)
-    if "reference_temperature" in prony.attrs:
-        prony = schema.conform(prony, "prony")
-    v = _as_da(velocity, "velocity", dim="velocity")
-    schema.check_parameter("velocity", v, what="persson")
-    p = _as_da(pressure, "pressure", dim="pressure")
-    schema.check_parameter("pressure", p, what="persson")
+    gam = None if gamma is None else float(schema.check_parameter("gamma", gamma, what="persson"))
+    prony = resolve_material(material, temperature, shifts, wlf=wlf, what="persson")
+    ln_aT = prony["log_aT"].drop_attrs() * math.log(10.0)
+    prony = prony.drop_vars("log_aT")
+    t_info = {k: prony.attrs[k] for k in ("test_temperature_source", "shift_source", "wlf_C1", "wlf_C2")
+              if k in prony.attrs}
+    v = _labelled(as_velocity(velocity, what="persson"), "velocity")
+    p = _labelled(as_pressure(pressure, what="persson"), "pressure")
     c, psd_note = _areal_psd(psd)
-    ln_aT, t_info = _log_shift(prony, temperature, shifts, wlf)
+    c, v, p = c.compute(), v.compute(), p.compute()      # small inputs: dask-chunked ones are loaded here
 
     qd = c["wavenumber"].values
-    lo = float(qd[0]) if q0 is None else float(schema.check_parameter("wavenumber", q0, what="persson q0"))
-    hi = float(qd[-1]) if q1 is None else float(schema.check_parameter("wavenumber", q1, what="persson q1"))
+    valid = np.asarray((np.isfinite(c) & (c > 0)).any([d for d in c.dims if d != "wavenumber"]).values)
+    if valid.sum() < 3:
+        raise ModelError("persson: the PSD has fewer than 3 positive values.")
+    lo = float(qd[valid][0]) if q0 is None else float(schema.check_parameter("wavenumber", q0, what="persson q0"))
+    hi = float(qd[valid][-1]) if q1 is None else float(schema.check_parameter("wavenumber", q1, what="persson q1"))
     if not hi > lo:
         raise ModelError(f"persson: q1 = {hi:g} must exceed q0 = {lo:g} [1/m].")
     edges, lq, half = _pk.q_grid(np.log(qd), math.log(lo), math.log(hi), numerics["q_per_decade"])
     qc4, psd_ext = _psd_on_grid(c, lq)
 
-    # modulus and angular tables over the frequencies needed
     lv = np.log(np.asarray(v.values, float))
     la = np.asarray(ln_aT.values, float)
     s_lo, s_hi = lq[0] + lv.min() + la.min(), lq[-1] + lv.max() + la.max()
-    rng = (math.floor((s_lo + math.log(_pk.X_MIN)) / math.log(10)) - 1.0, math.ceil(s_hi / math.log(10)) + 1.0)
-    table = modulus_table(prony, log10_range=rng, per_decade=numerics["modulus_per_decade"])
+    table, (s0, hs, tab_mu, tab_g), rows = _angular_tables(prony, s_lo, s_hi, nu, numerics)
     shear = prony.attrs["deformation"] == "shear"
-    ln_factor = math.log(2.0 * (1.0 + nu) / table.attrs["deformation_factor"]) if shear else 0.0
-    mdims = [d for d in table["ln_abs_modulus"].dims if d != "omega_node"]
-    R = int(np.prod([table.sizes[d] for d in mdims], dtype=np.int64)) if mdims else 1
-    ln_abs = table["ln_abs_modulus"].transpose(*mdims, "omega_node").values.reshape(R, -1)
-    ln_loss = table["ln_loss_modulus"].transpose(*mdims, "omega_node").values.reshape(R, -1)
-    s0, hs, tab_mu, tab_g = _pk.phi_tables(ln_abs, ln_loss, table.attrs["ln_omega0"], table.attrs["ln_omega_step"],
-                                           s_lo, s_hi, per_decade=numerics["table_per_decade"],
-                                           n_angle=numerics["angle_nodes"],
-                                           angle_per_decade=numerics["angle_per_decade"], ln_factor=ln_factor)
-    rows = xr.DataArray(np.arange(R).reshape([table.sizes[d] for d in mdims]), dims=mdims,
-                        coords={k: table[k] for k in table["ln_abs_modulus"].coords if k != "omega_node"
-                                and set(table[k].dims) <= set(mdims)})
     shift = np.log(v) + ln_aT
     phi_mu = _lookup(tab_mu, s0, hs, shift, lq, rows)
     phi_g = _lookup(tab_g, s0, hs, shift, lq, rows)
@@ -274,11 +236,11 @@ def persson(material, psd, velocity, pressure, *, temperature=None, shifts=None,
         lead = np.broadcast_shapes(qc4_.shape[:-1], pg.shape[:-1], pm.shape[:-1], np.shape(es))
         qc4_, pg, pm = (np.broadcast_to(a, lead + a.shape[-1:]) for a in (qc4_, pg, pm))
         es = np.broadcast_to(es, lead)
-        return _pk.persson_integrals(qc4_, pg, pm, half, es)
+        return _pk.persson_integrals(qc4_, pg, pm, half, es, gamma=gam)
 
     G, P, mu_q, mu = xr.apply_ufunc(kernel, qc4, phi_g, phi_mu, e_s, input_core_dims=[["qnode"]] * 3 + [[]],
                                     output_core_dims=[["qedge"], ["qedge"], ["qedge"], []])
-    slope = np.sqrt(2 * np.pi * xr.apply_ufunc(lambda f: _pk.cumulative_gl(f, half)[1][..., -1], qc4,
+    slope = np.sqrt(2 * np.pi * xr.apply_ufunc(lambda f: _pk.cumulative_gl(f, half, nodes=False)[1][..., -1], qc4,
                                                 input_core_dims=[["qnode"]]))
     ds = xr.Dataset({"mu_visc": schema.set_attrs(mu, "mu_visc"),
                      "contact_area_ratio": schema.set_attrs(P.isel(qedge=-1), "contact_area_ratio",
@@ -297,27 +259,31 @@ def persson(material, psd, velocity, pressure, *, temperature=None, shifts=None,
         "model": "Persson viscoelastic friction (Persson 2001, 2006), THEORY.md section 16",
         "modulus_conversion": f"E = 2(1 + nu) G = {2 * (1 + nu):g} G" if shear else "tensile (E) as given",
         "poisson": nu, "q0": lo, "q1": hi, "psd": psd_note,
+        "area_correction": "none (S = 1)" if gam is None else f"S(q) = {gam:g} + {1 - gam:g} P(q)^2",
         "reference_temperature": float(prony.attrs.get("reference_temperature", np.nan)),
-        "temperature_source": t_info["temperature"], "flash_temperature": "not included (isothermal)",
+        **t_info, "flash_temperature": "not included (isothermal)",
         "contact_area_ratio_note": "P(q1) = A(q1)/A0, Persson's contact theory (THEORY.md 16.2)",
     })
-    return schema.add_provenance(ds, "persson", parameters={**numerics, "poisson": nu, "q0": lo, "q1": hi, **t_info})
+    return schema.add_provenance(ds, "persson", parameters={**numerics, "poisson": nu, "q0": lo, "q1": hi,
+                                                             "gamma": gam, **t_info})
 
 
-def _attach_flags(ds, psd_ext, lq, v, ln_aT, table, assumed):
+def _attach_flags(ds, psd_ext, edges, v, ln_aT, table, assumed):
     fmin = float(table.attrs.get("frequency_min", 0.0) or 0.0)
     fmax = float(table.attrs.get("frequency_max", np.inf))
-    w_lo = np.exp(lq[0] + np.log(v) + ln_aT)
-    w_hi = np.exp(lq[-1] + np.log(v) + ln_aT)
-    mc = (w_lo < 2 * np.pi * fmin * (1 - 1e-9)) | (w_hi > 2 * np.pi * fmax * (1 + 1e-9))
+    lw = np.log(v) + ln_aT
+    mc = (np.exp(edges[0] + lw) < 2 * np.pi * fmin * (1 - 1e-9)) | (np.exp(edges[-1] + lw) > 2 * np.pi * fmax * (1 + 1e-9))
     bits = {"psd_extrapolated": psd_ext, "master_curve_extrapolated": mc,
             "contact_area_tiny": ds["contact_area_ratio"] < TINY_CONTACT,
-            "rms_slope_large": ds["rms_slope"] > LARGE_SLOPE,
-            "temperature_assumed": xr.DataArray(bool(assumed))}
-    total = xr.zeros_like(ds["mu_visc"], dtype=np.int32)
+            "rms_slope_large": ds["rms_slope"] > LARGE_SLOPE}
+    dims = ds["mu_visc"].dims
+    total = np.zeros(ds["mu_visc"].shape, dtype=np.int32)
     for name, cond in bits.items():
-        total = total | xr.where(cond, PERSSON_FLAGS.bit(name), 0).astype(np.int32)
-    ds = PERSSON_FLAGS.attach(ds, total)
+        cond = cond.broadcast_like(ds["mu_visc"]).transpose(*dims).values
+        total |= np.where(cond, PERSSON_FLAGS.bit(name), 0).astype(np.int32)
+    if assumed:
+        total |= PERSSON_FLAGS.bit("temperature_assumed")
+    ds = PERSSON_FLAGS.attach(ds, xr.DataArray(total, dims=dims, coords=ds["mu_visc"].coords))
     if bool(np.any(np.asarray(mc.values))):
         warnings.warn("persson: the master curve is used outside the frequencies of its data "
                       "(flag_master_curve_extrapolated).", ExtrapolationWarning, stacklevel=3)

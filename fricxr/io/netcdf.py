@@ -6,7 +6,9 @@ arrays are one-dimensional (a one-element array comes back as a scalar), strings
 at a NUL character, fixed-width numpy strings (``<U3``) come back as ``object`` and
 Python scalars as numpy scalars; variable attributes such as ``_FillValue`` or
 ``scale_factor`` are taken by xarray as encoding instructions (a ``_FillValue = 1.0``
-attribute would turn every 1.0 into NaN).  :func:`to_netcdf` encodes all of that and
+attribute would turn every 1.0 into NaN); there is no complex type.  :func:`to_netcdf`
+encodes all of that (a complex variable as its real and imaginary parts along an extra
+dimension ``fricxr_complex_part``) and
 writes one global attribute ``fricxr_encoding`` (JSON) per group saying what was
 encoded; :func:`open_dataset` and :func:`open_datatree` decode it, so that
 ``open_dataset(p).identical(ds)`` holds and attribute types are the original ones.
@@ -42,6 +44,7 @@ _RESERVED = ("_FillValue", "missing_value", "scale_factor", "add_offset", "_Unsi
              "shuffle", "fletcher32", "endian", "least_significant_digit", "_NCProperties", "_Netcdf4Dimid",
              "_Netcdf4Coordinates", "_nc3_strict", "flag_values_", "units_")
 _ESCAPE = "fricxr_attr__"
+_COMPLEX_DIM = "fricxr_complex_part"
 #: numpy dtypes that netCDF-4 attributes hold natively
 _NATIVE = {np.dtype(t) for t in ("i1", "u1", "i2", "u2", "i4", "u4", "i8", "u8", "f4", "f8")}
 
@@ -200,6 +203,11 @@ def _legal_name(name: str) -> bool:
     return _utf8(name) and unicodedata.normalize("NFC", name) == name
 
 
+def _needs_json(text: str) -> bool:
+    """netCDF strings end at NUL and must be UTF-8: such strings are stored JSON-escaped."""
+    return "\x00" in text or not _utf8(text)
+
+
 def _utf8(text):
     try:
         text.encode("utf-8")
@@ -273,15 +281,26 @@ def encode(ds: xr.Dataset, *, where: str = "to_netcdf") -> xr.Dataset:
     if not isinstance(ds, xr.Dataset):
         raise FricxrTypeError(f"{where}: expected an xarray Dataset, DataTree or dict of them, got {type(ds).__name__}.")
     record = {"format": 2, "variables": {}, "attrs": {}}
+    for dim, index in ds.indexes.items():
+        if type(index).__name__ == "MultiIndex":
+            raise FricxrTypeError(f"{where}: coordinate {dim!r} is a multi-index ({list(index.names)}), which netCDF "
+                                  f"cannot hold; write ds.reset_index({dim!r}) and rebuild it with set_index after "
+                                  "reading.")
     new_vars = {}
     for name, var in ds.variables.items():
         entry = {}
         kind = var.dtype.kind
         w = f"{where}: variable {name!r}"
         data = None
-        if kind == "c":
-            raise FricxrTypeError(f"{w} is complex ({var.dtype}); netCDF has no complex type. Store the real "
-                                  "and imaginary parts as two variables (e.g. storage_modulus and loss_modulus).")
+        dims = var.dims
+        if kind == "c":  # netCDF has no complex type: real and imaginary parts along an extra dimension
+            if var.dims and var.dims[-1] == _COMPLEX_DIM:
+                raise FricxrTypeError(f"{w}: the dimension name {_COMPLEX_DIM!r} is reserved by fricxr.")
+            values = np.asarray(var.values)
+            entry["dtype"] = var.dtype.str
+            entry["complex"] = True
+            data = np.stack([values.real, values.imag], axis=-1)
+            dims = var.dims + (_COMPLEX_DIM,)
         if kind == "V":
             raise FricxrTypeError(f"{w} has a structured dtype {var.dtype}; netCDF cannot hold it.")
         if var.dtype == np.float16:
@@ -290,8 +309,9 @@ def encode(ds: xr.Dataset, *, where: str = "to_netcdf") -> xr.Dataset:
         elif kind in "US":
             entry["dtype"] = var.dtype.str
             values = var.values
-            if kind == "U" and any("\x00" in str(v) for v in values.ravel()):
-                raise FricxrTypeError(f"{w} holds strings with NUL characters, which netCDF strings cannot hold.")
+            if kind == "U" and any(_needs_json(str(v)) for v in values.ravel()):
+                entry["json"] = True
+                data = np.array([json.dumps(str(v)) for v in values.ravel()], dtype=object).reshape(var.shape)
         elif kind == "O":
             entry["dtype"] = "object"
             flat = var.values.ravel()
@@ -305,12 +325,14 @@ def encode(ds: xr.Dataset, *, where: str = "to_netcdf") -> xr.Dataset:
                     raise FricxrTypeError(f"{w}: object arrays can be stored only when they hold strings (and "
                                           f"None/NaN); found a {type(v).__name__}. Convert it to a numeric or "
                                           "string array.")
-                elif "\x00" in v:
-                    raise FricxrTypeError(f"{w} holds strings with NUL characters, which netCDF strings cannot hold.")
             for key, idx in missing.items():
                 if idx:
                     entry[key] = idx
-            if missing["none"] or missing["nan"]:
+            if any(isinstance(v, str) and _needs_json(v) for v in flat):  # NUL or lone surrogates
+                entry["json"] = True
+                data = np.array([json.dumps(v) if isinstance(v, str) else "" for v in flat],
+                                dtype=object).reshape(var.shape)
+            elif missing["none"] or missing["nan"]:
                 data = np.array([v if isinstance(v, str) else "" for v in flat], dtype=object).reshape(var.shape)
         attrs, tags = _encode_attrs(var.attrs, w, variable=True)
         if tags:
@@ -318,7 +340,7 @@ def encode(ds: xr.Dataset, *, where: str = "to_netcdf") -> xr.Dataset:
         if entry:
             record["variables"][str(name)] = entry
         # encoding of a previously read file is dropped: xarray picks a lossless one
-        new_vars[name] = xr.Variable(var.dims, var.data if data is None else data, attrs)
+        new_vars[name] = xr.Variable(dims, var.data if data is None else data, attrs)
     out = xr.Dataset({k: v for k, v in new_vars.items() if k not in ds.coords},
                      coords={k: v for k, v in new_vars.items() if k in ds.coords})
     attrs, tags = _encode_attrs(ds.attrs, where, variable=False)
@@ -362,25 +384,47 @@ def decode(ds: xr.Dataset, *, where: str = "netCDF file") -> xr.Dataset:
         values = None
         if plain and var.dtype.kind == "O" and _all_str(var):
             dtype = "str"
+        dims = var.dims
         try:
-            if (isinstance(entry.get("none"), list) or isinstance(entry.get("nan"), list)):
-                values = np.array(var.values, dtype=object).ravel()
-                for key, fill in (("none", None), ("nan", np.nan)):
-                    for i in entry.get(key) or []:
-                        values[int(i)] = fill
-                values = values.reshape(var.shape)
-            elif dtype and dtype != "object" and var.dtype != (np.dtype("U") if dtype == "str" else _safe_dtype(dtype)):
-                values = np.asarray(var.values).astype(str if dtype == "str" else _safe_dtype(dtype))
-        except (ValueError, TypeError, IndexError) as exc:
+            values = _restore_values(var, entry, dtype)
+            if entry.get("complex") is True and values is not None:
+                dims = var.dims[:-1]
+        except (ValueError, TypeError, IndexError, KeyError) as exc:
             warnings.warn(f"{where}: variable {name!r}: stored type {dtype!r} could not be restored ({exc}).",
                           DataQualityWarning, stacklevel=3)
             values = None
-        new = xr.Variable(var.dims, var.data if values is None else values, attrs, var.encoding)
+        new = xr.Variable(dims, var.data if values is None else values, attrs, var.encoding)
         (coords if name in ds.coords else data)[name] = new
     out = xr.Dataset({k: v for k, v in data.items()}, coords=coords)
     attrs = {k: v for k, v in ds.attrs.items() if k != ENCODING_ATTR}
     out.attrs = _plain_attrs(attrs) if plain else _decode_attrs(attrs, record.get("attrs"), where)
     return out
+
+
+def _restore_values(var, entry, dtype):
+    """The original values of a variable from its stored form (None: keep as read)."""
+    if entry.get("complex") is True and var.dims and var.dims[-1] == _COMPLEX_DIM and var.shape[-1] == 2:
+        parts = np.asarray(var.values)
+        return (parts[..., 0] + 1j * parts[..., 1]).astype(_safe_dtype(dtype or "<c16"))
+    values = None
+    if entry.get("json") is True:
+        values = np.array([json.loads(v) if v else "" for v in np.asarray(var.values, dtype=object).ravel()],
+                          dtype=object).reshape(var.shape)
+    if isinstance(entry.get("none"), list) or isinstance(entry.get("nan"), list):
+        values = np.array(var.values if values is None else values, dtype=object).ravel()
+        for key, fill in (("none", None), ("nan", np.nan)):
+            for i in entry.get(key) or []:
+                values[int(i)] = fill
+        values = values.reshape(var.shape)
+    if dtype == "object" and (var.dtype if values is None else values.dtype) != object:
+        values = np.asarray(var.values if values is None else values).astype(object)
+    elif dtype and dtype != "object":
+        target = np.dtype("U") if dtype == "str" else _safe_dtype(dtype)
+        current = var.dtype if values is None else values.dtype
+        if current != target:
+            values = np.asarray(var.values if values is None else values).astype(
+                str if dtype == "str" else target)
+    return values
 
 
 def _plain_attrs(attrs):
@@ -415,8 +459,11 @@ def _groups(obj, prefix="", where="to_netcdf"):
     if isinstance(obj, dict):
         out = []
         for key, val in obj.items():
+            if key == "/" and not prefix and isinstance(val, xr.Dataset):  # the root group's own content
+                out.insert(0, ("/", val))
+                continue
             if not isinstance(key, str) or not key.strip("/") or "\x00" in key:
-                raise FricxrTypeError(f"{where}: group name {key!r} must be a non-empty string.")
+                raise FricxrTypeError(f"{where}: group name {key!r} must be a non-empty string ('/' for the root).")
             out.extend(_groups(val, prefix.rstrip("/") + "/" + key.strip("/"), where))
         return out
     raise FricxrTypeError(f"{where}: expected an xarray Dataset, DataTree or a dict of stage -> Dataset/DataTree, "
@@ -429,7 +476,7 @@ def to_netcdf(obj, path, *, overwrite: bool = False, **kwargs):
     :func:`open_dataset` (a single Dataset) and :func:`open_datatree` (a tree) give the
     content back identically: bool, None, dict/tuple/list, complex, datetime,
     float16 and numpy-scalar attributes, fixed-width strings, object arrays of strings
-    and None, and variable attributes that xarray would take as encoding
+    and None, complex and float16 variables, and variable attributes that xarray would take as encoding
     (``_FillValue``, ``scale_factor`` ...) are encoded (record in the attribute
     ``fricxr_encoding`` of each group).  The file is written under a temporary name
     in the same folder and renamed into place only when complete.

@@ -212,6 +212,8 @@ def hdc_from_psd_arrays(lag, q, c, dimension, per_decade=200):
     ln q on a fine grid from the PSD's first to its last wavenumber (flat below, nothing above).
     """
     q, c, lag = np.asarray(q, float), np.asarray(c, float), np.asarray(lag, float)
+    ok = np.isfinite(c) & (c > 0)           # masked points are bridged by the interpolant
+    q, c = q[ok], c[ok]
     ip = _LogLog(q, c)
     lq = np.linspace(math.log(q[0]), math.log(q[-1]), int(per_decade * math.log10(q[-1] / q[0])) + 1)
     qq = np.exp(lq)
@@ -236,8 +238,10 @@ def psd_of(obj, *, what="psd"):
         obj = obj.rename("psd").to_dataset()
         obj.attrs = dict(obj["psd"].attrs)
     if not isinstance(obj, xr.Dataset) or "psd" not in obj:
+        hint = (" This looks like a profile: make its PSD with fricxr.surface.psd(profile, bins=10)."
+                if isinstance(obj, xr.Dataset) and "height" in obj else "")
         raise SchemaError(f"{what}: expected a PSD Dataset with variable 'psd' over 'wavenumber' "
-                          "(fricxr.surface.psd, fricxr.io.read_psd).")
+                          f"(fricxr.surface.psd, fricxr.io.read_psd).{hint}")
     dim = obj.attrs.get("psd_dimension", obj["psd"].attrs.get("psd_dimension"))
     if dim is None:
         raise SchemaError(f"{what}: attrs['psd_dimension'] is missing; set 1 (profile PSD, m^3) or "

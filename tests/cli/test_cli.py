@@ -34,8 +34,8 @@ def test_help_lists_the_subcommands(capsys):
 
 @pytest.mark.parametrize("command, options", [
     ("demo", ["--quick", "--overwrite"]),
-    ("mastercurve", ["--encoding", "--columns", "--overwrite"]),
-    ("roughness", ["--x-unit", "--height-unit", "--encoding", "--columns", "--overwrite"]),
+    ("mastercurve", ["--encoding", "--columns", "--units", "--overwrite"]),
+    ("roughness", ["--x-unit", "--height-unit", "--encoding", "--columns", "--resample", "--overwrite"]),
     ("simulate", ["--temperature", "--shifts", "--overwrite"]),
     ("fit", ["--b", "--b-range", "--condition", "--log-columns", "--velocity-unit", "--overwrite"]),
 ])
@@ -268,3 +268,24 @@ def test_a_spectrum_comes_from_a_profile_file_or_a_psd_archive(profile_file, tmp
     fricxr.io.to_netcdf(xr.Dataset({"mu": ("v", [1.0])}), tmp_path / "other.nc")
     with pytest.raises(fricxr.ReadError, match="neither a PSD"):
         runners.open_spectrum(tmp_path / "other.nc")
+
+
+def test_usage_errors_are_one_line(capsys):
+    with pytest.raises(SystemExit) as exc:
+        cli.main(["fit", "mu.csv", "--condition", "damp", "--material", "m.nc", "--surface", "s.nc"])
+    assert exc.value.code == 2
+    _one_line_error(capsys, "invalid choice: 'damp'")
+
+
+def test_mastercurve_passes_a_unit_map_to_the_reader(tmp_path, monkeypatch):
+    seen = {}
+
+    def fake_reader(reader, path, **options):
+        seen.update(options)
+        raise fricxr.ReadError("stop here")
+
+    monkeypatch.setattr(runners, "call_reader", fake_reader)
+    assert cli.main(["mastercurve", "sweep.csv", "--units", "frequency=rad/s, modulus=MPa", "--columns",
+                     "temperature,frequency,E',E''", "--out", str(tmp_path)]) == 2
+    assert seen == {"units": {"frequency": "rad/s", "modulus": "MPa"},
+                    "columns": ["temperature", "frequency", "E'", "E''"]}

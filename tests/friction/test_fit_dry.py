@@ -49,9 +49,8 @@ def test_dry_only_recovers_b_tau0_vc_from_simulate(s4k):
     for seed in range(5):
         noisy = mu * (1 + 0.03 * rng.standard_normal(mu.size))
         if seed == 0:  # once through material and surface (simulate inside fit)
-            with warnings.catch_warnings():
-                warnings.simplefilter("ignore", DeprecationWarning)
-                out = F.fit(dry(noisy), material, surface, P0, modulus_ratio=R4, n=N4)
+            measured_at = dry(noisy).assign_coords(temperature=((), 20.0, {"units": "degC"}))
+            out = F.fit(measured_at, material, surface, P0, modulus_ratio=R4, n=N4)
         else:
             out = F.fit(dry(noisy), pressure=P0, basis=basis, modulus_ratio=R4, n=N4)
         assert int(out["fit_flag"].sel(condition="dry")) == 0, str(out["fit_message"].sel(condition="dry").values)
@@ -188,3 +187,36 @@ def test_vc_bounds_default_reach_tyre_speeds_and_are_stated():
     assert hi == 100.0 and lo <= 1e-4 * v[0]
     with pytest.warns(FitWarning, match="bound"):
         F.fit(meas, pressure=P0, basis=standin_basis(mu1, ac, v), modulus_ratio=400.0, n=0.3, vc_bounds=(1e-9, 1.0))
+
+
+def test_temperature_dim_simulates_the_basis_at_each_temperature(s4k):
+    """fit(measured over temperature, material, surface): simulate() runs at the measured temperatures."""
+    material, surface, _, _ = s4k
+    from fricxr.friction import simulate
+
+    temps = xr.DataArray([10.0, 30.0], dims="temperature", coords={"temperature": [10.0, 30.0]})
+    v = np.logspace(-6, 0, 12)
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        sim = simulate(material, surface, v, P0, b=7.0, tau0=15.4e3, vc=1.9e-3, modulus_ratio=R4, n=N4,
+                       temperature=temps)
+        meas = schema.friction(v, sim["mu"].transpose("temperature", "velocity").values[None],
+                               dims=("condition", "temperature", "velocity"),
+                               coords={"condition": ["dry"], "temperature": [10.0, 30.0]})
+        out = F.fit(meas, material, surface, P0, modulus_ratio=R4, n=N4, b=7.0)
+    assert out["tau0"].dims == ("temperature",)
+    np.testing.assert_allclose(out["tau0"], 15.4e3, rtol=1e-4)
+    hys = out["mu_hys"].transpose("temperature", "velocity").values
+    assert not np.allclose(hys[0], hys[1])  # a different hysteresis basis at each temperature
+
+
+def test_dry_only_band_uses_the_full_covariance(s4k):
+    _, _, mu, basis = s4k
+    meas = dry(mu * (1 + 0.03 * np.random.default_rng(4).standard_normal(mu.size)))
+    out = F.fit(meas, pressure=P0, basis=basis, modulus_ratio=R4, n=N4, band=0.95)
+    corr = out["correlation"].values
+    assert np.all(np.isfinite(corr)) and abs(corr[0, 1]) > 0.1  # b and tau0 are estimated together, correlated
+    sim = out["mu_simulated"].sel(condition="dry")
+    lo, hi = out["mu_lower"].sel(condition="dry"), out["mu_upper"].sel(condition="dry")
+    assert np.all(lo < sim) and np.all(sim < hi)
+    assert float(((hi - lo) / sim).max()) < 0.1  # a few percent wide with 3 % noise on 25 points

@@ -81,7 +81,15 @@ def plausible_files(draw):
         if head == "":
             kwargs = {"x_unit": "mm", "height_unit": "um"}
         n = draw(st.integers(12, 60))  # at least 16 points are needed: a few short files stay
-        xs = np.cumsum(draw(st.lists(st.sampled_from([0.1] * 30 + [0.0, -0.05]), min_size=n, max_size=n)))
+        xs = 0.1 * np.arange(n)
+        fault = draw(st.sampled_from(["none", "none", "none", "repeat", "step back", "reversed"]))
+        k = draw(st.integers(1, n - 1))
+        if fault == "repeat":
+            xs[k] = xs[k - 1]
+        elif fault == "step back":
+            xs[k] = xs[k - 1] - 0.05
+        elif fault == "reversed":
+            xs = xs[::-1]
         rows = [f"{x:.3f}{sep}{draw(st.one_of(num, st.just('NaN')))}" for x in xs]
     elif kind in ("read_dma", "read_master_curve"):
         temps = draw(st.lists(st.sampled_from([-20, 0, 20, 40]), min_size=1, max_size=3, unique=True))
@@ -169,6 +177,45 @@ def _fuzz_readers_random_bytes(data, tmp_path_factory):
     _readers(data, tmp_path_factory.mktemp("fb"), next(_counter), "random bytes")
 
 
+# -------------------------------------------------------------------- real files, mutated
+
+_ROOT = __import__("pathlib").Path(__file__).parents[2] / "datasets"
+REAL = {
+    "captif": ("read_profile", _ROOT / "captif_station0" / "20211011_aylesbury_dec_station_0.dat"),
+    "dektak": ("read_profile", _ROOT / "dektak" / "dektak-1.csv"),
+    "trios": ("read_dma", _ROOT / "ares_3m468mp" / "test_frequency_sweep_tts_ARES.txt"),
+    "eplexor": ("read_dma", _ROOT / "eplexor_raw" / "freq_Eplexor_raw.xls"),
+    "eplexor master": ("read_master_curve", _ROOT / "eplexor_master" / "freq_Eplexor_master.xls"),
+}
+_REAL_BYTES: dict = {}
+
+
+def _real(name):
+    if name not in _REAL_BYTES:
+        _REAL_BYTES[name] = REAL[name][1].read_bytes()
+    return _REAL_BYTES[name]
+
+
+def _fuzz_mutated_real_files(name, edits, tmp_path_factory):
+    raw = bytearray(_real(name))
+    for kind, pos, length, byte in edits:
+        pos %= len(raw)
+        if kind == "flip":
+            raw[pos] = byte
+        elif kind == "delete":
+            del raw[pos:pos + length]
+        elif kind == "insert":
+            raw[pos:pos] = bytes([byte]) * length
+        elif kind == "truncate":
+            del raw[max(1, pos):]
+        if not raw:
+            raw = bytearray(b"x")
+    reader, src = REAL[name]
+    path = tmp_path_factory.mktemp("fm") / src.name
+    path.write_bytes(bytes(raw))
+    _run(f"mutated {name} file -> {reader}", READERS[reader], path)
+
+
 # -------------------------------------------------------------------- archive attributes
 
 _leaf = st.one_of(
@@ -218,6 +265,29 @@ def _roundtrip(attrs, var_attrs, tmp_path, n):
 
 def _fuzz_archive_attrs(attrs, var_attrs, tmp_path_factory):
     _roundtrip(attrs, var_attrs, tmp_path_factory.mktemp("fa"), next(_counter))
+
+
+_arrays = st.one_of(
+    st.lists(st.floats(width=16, allow_nan=False), min_size=3, max_size=3).map(lambda v: np.array(v, "f2")),
+    st.lists(st.complex_numbers(allow_infinity=False, max_magnitude=1e300), min_size=3, max_size=3).map(np.array),
+    st.lists(st.text(max_size=6), min_size=3, max_size=3).map(np.array),
+    st.lists(st.one_of(st.none(), st.text(max_size=6)), min_size=3, max_size=3).map(lambda v: np.array(v, object)),
+    st.lists(st.booleans(), min_size=3, max_size=3).map(np.array),
+    st.lists(st.integers(0, 2 ** 64 - 1), min_size=3, max_size=3).map(lambda v: np.array(v, "u8")),
+    st.lists(st.integers(-128, 127), min_size=3, max_size=3).map(lambda v: np.array(v, "i1")),
+    st.lists(st.floats(allow_nan=True), min_size=3, max_size=3).map(np.array),
+)
+
+
+def _fuzz_archive_variables(arrays, tmp_path_factory):
+    ds = xr.Dataset({f"v{i}": ("x", a) for i, a in enumerate(arrays)}, coords={"x": [0, 1, 2]})
+    path = tmp_path_factory.mktemp("fv") / "v.nc"
+    if _run("random variables -> to_netcdf", to_netcdf, ds, path) is None:
+        return
+    back = _run("random variables -> open_dataset", open_dataset, path)
+    xr.testing.assert_identical(back, ds)
+    for name in ds:
+        assert back[name].dtype == ds[name].dtype, name
 
 
 # -------------------------------------------------------------------- damaged archives
@@ -270,9 +340,15 @@ def _make(body, fast, **strategies):
 test_fuzz_readers_tables, test_fuzz_readers_tables_slow = _make(_fuzz_readers_tables, FAST, data=table_files())
 test_fuzz_readers_plausible, test_fuzz_readers_plausible_slow = _make(_fuzz_readers_plausible, FAST, case=plausible_files())
 test_fuzz_readers_random_bytes, test_fuzz_readers_random_bytes_slow = _make(_fuzz_readers_random_bytes, FAST // 2, data=st.binary(max_size=400))
+test_fuzz_mutated_real_files, test_fuzz_mutated_real_files_slow = _make(
+    _fuzz_mutated_real_files, FAST // 2, name=st.sampled_from(sorted(REAL)), edits=st.lists(st.tuples(
+        st.sampled_from(["flip", "flip", "delete", "insert", "truncate"]), st.integers(0, 10 ** 6),
+        st.integers(1, 200), st.integers(0, 255)), min_size=1, max_size=4))
 test_fuzz_archive_attrs, test_fuzz_archive_attrs_slow = _make(_fuzz_archive_attrs, FAST, attrs=st.dictionaries(_names, _values, max_size=4), var_attrs=st.dictionaries(
     st.one_of(_names, st.sampled_from(["_FillValue", "scale_factor", "missing_value", "units", "calendar"])),
     _values, max_size=3))
+test_fuzz_archive_variables, test_fuzz_archive_variables_slow = _make(
+    _fuzz_archive_variables, FAST // 2, arrays=st.lists(_arrays, min_size=1, max_size=4))
 test_fuzz_damaged_archives, test_fuzz_damaged_archives_slow = _make(_fuzz_damaged_archives, FAST, cut=st.integers(0, 20000), flips=st.lists(st.tuples(st.integers(0, 20000), st.integers(0, 255)), max_size=6))
 test_fuzz_encoding_records, test_fuzz_encoding_records_slow = _make(_fuzz_encoding_records, FAST, record=st.one_of(_json.map(json.dumps), st.text(max_size=30),
                         st.fixed_dictionaries({"variables": st.dictionaries(st.sampled_from(["v", "x"]), _json),

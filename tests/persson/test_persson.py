@@ -62,7 +62,9 @@ def test_constant_loss_full_contact_closed_form():
 
 def test_real_constant_modulus_closed_forms():
     E, nu, p = 5e7, 0.5, 1e3
-    res = quiet(persson, prony([1.0], [0.0], E), power_psd(), [1e-2], p, temperature=20.0, poisson=nu, detail=True)
+    # one negligible mode far above all frequencies (a Prony series needs one): E = E_e to 1e-12
+    res = quiet(persson, prony([1e-30], [1e-12 * E], E), power_psd(), [1e-2], p, temperature=20.0, poisson=nu,
+                detail=True)
     hrms2 = slope2()
     G_exact = (E / ((1 - nu**2) * p)) ** 2 * hrms2 / 8
     G = float(res.persson_G.isel(wavenumber=-1, velocity=0))
@@ -73,7 +75,7 @@ def test_real_constant_modulus_closed_forms():
     # large G: A/A0 -> sqrt(8/pi) (1 - nu^2) sigma0 / (E h'_rms), up to 1/(12 G)
     asym = math.sqrt(8 / math.pi) * (1 - nu**2) * p / (E * math.sqrt(hrms2))
     assert G_exact > 1e4 and area == pytest.approx(asym, rel=2 / (12 * G_exact))
-    assert float(res.mu_visc.squeeze()) < 1e-12          # no loss, no friction
+    assert float(res.mu_visc.squeeze()) < 1e-15          # no loss, no friction
 
 
 def test_shear_material_is_converted_with_poisson():
@@ -128,10 +130,10 @@ def test_agrees_with_scalar_quad_reference():
 def test_broadcasting_units_and_temperature(compound, road):
     mats = fricxr.dma.synthetic_compound(xr.DataArray([100.0, 300.0], dims="filler", coords={"filler": [0.0, 40.0]}),
                                          0.45, 1e6, per_decade=10)
-    mats.attrs.update(wlf_C1=3.85, wlf_C2=91.2)
     v = xr.DataArray([1.0, 10.0], dims="velocity", attrs={"units": "mm/s"})
     p = xr.DataArray([0.1, 0.3], dims="pressure", attrs={"units": "MPa"})
-    res = quiet(persson, mats, road, v, p, temperature=[20.0, 40.0])
+    T = xr.DataArray([20.0, 40.0], dims="temperature", coords={"temperature": [20.0, 40.0]})
+    res = quiet(persson, mats, road, v, p, temperature=T)
     assert set(res.mu_visc.dims) == {"filler", "substrate", "temperature", "pressure", "velocity"}
     one = quiet(persson, mats.isel(filler=1), road.isel(substrate=0), 1e-2, 0.3e6, temperature=40.0)
     got = res.mu_visc.sel(filler=40.0, substrate="granite", temperature=40.0, pressure=0.3e6).isel(velocity=1)
@@ -159,10 +161,15 @@ def test_flags_instead_of_nan(compound, road):
     ({"velocity": [0.0, 1e-3]}, "velocity"),
     ({"poisson": 0.6}, "poisson"),
     ({"q0": 1e5, "q1": 1e4}, "q1"),
-    ({"temperature": 40.0}, "shift"),
+    ({"temperature": -300.0}, "temperature"),
+    ({"temperature": 40.0, "shifts": "table"}, "shift table range"),
 ])
 def test_bad_input_raises_model_error(compound, road, kwargs, match):
     args = {"velocity": [1e-3], "pressure": 0.3e6, "temperature": 20.0} | kwargs
+    if args.get("shifts") == "table":
+        args["shifts"] = xr.Dataset({"log_aT": ("temperature", [1.0, 0.0], {"units": "1"})},
+                                    coords={"temperature": ("temperature", [0.0, 20.0], {"units": "degC"})},
+                                    attrs={"reference_temperature": 20.0})
     with pytest.raises(ModelError, match=match):
         quiet(persson, compound, road, args.pop("velocity"), args.pop("pressure"), **args)
 
@@ -206,3 +213,41 @@ def test_compare_theories_table(compound, road):
         fricxr.friction.compare_theories(dik, per, velocities=(1.0,))
     with pytest.raises(SchemaError, match="mu_visc"):
         fricxr.friction.compare_theories(dik, dik)
+
+
+def test_area_correction_factor(compound, road):
+    v = [1e-4, 1e-2]
+    base = quiet(persson, compound, road, v, 0.3e6, temperature=20.0)
+    one = quiet(persson, compound, road, v, 0.3e6, temperature=20.0, gamma=1.0)
+    half = quiet(persson, compound, road, v, 0.3e6, temperature=20.0, gamma=0.5)
+    np.testing.assert_allclose(one.mu_visc, base.mu_visc, rtol=1e-13)
+    # S = 0.5 + 0.5 P^2 lies in [0.5, 1]: mu drops, but by at most a half; the contact is unchanged
+    assert bool((half.mu_visc < base.mu_visc).all() and (half.mu_visc > 0.5 * base.mu_visc).all())
+    np.testing.assert_allclose(half.contact_area_ratio, base.contact_area_ratio, rtol=1e-13)
+    with pytest.raises(ModelError, match="gamma"):
+        persson(compound, road, v, 0.3e6, temperature=20.0, gamma=1.5)
+
+
+def test_dask_chunked_psd_gives_the_same_result(compound, road):
+    a = quiet(persson, compound, road.chunk({"substrate": 1}), [1e-3], 0.3e6, temperature=20.0)
+    b = quiet(persson, compound, road, [1e-3], 0.3e6, temperature=20.0)
+    np.testing.assert_array_equal(a.mu_visc.values, b.mu_visc.values)
+
+
+def test_profile_input_goes_through_the_binned_abel_psd(compound):
+    prof = fricxr.datasets.load("virtual_lab_profiles").sel(substrate="granite")[["height"]]
+    a = quiet(persson, compound, prof, [1e-3], 12.3e3, temperature=20.0)
+    two = quiet(fricxr.surface.psd_2d, fricxr.surface.psd(fricxr.surface.level(prof), bins=10))
+    b = quiet(persson, compound, two, [1e-3], 12.3e3, temperature=20.0)
+    np.testing.assert_allclose(a.mu_visc, b.mu_visc, rtol=1e-12)
+    assert "binned" in a.attrs["psd"]
+
+
+def test_psd_units_are_converted(compound, road):
+    g = road.isel(substrate=0)[["psd"]]
+    other = g.assign_coords(wavenumber=("wavenumber", g.wavenumber.values * 1e-6, {"units": "1/um"}))
+    other["psd"] = other["psd"] * 1e24
+    other["psd"].attrs.update(units="um^4")
+    a = quiet(persson, compound, g, [1e-3], 0.3e6, temperature=20.0)
+    b = quiet(persson, compound, other, [1e-3], 0.3e6, temperature=20.0)
+    np.testing.assert_allclose(b.mu_visc, a.mu_visc, rtol=1e-10)

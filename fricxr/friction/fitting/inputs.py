@@ -6,8 +6,8 @@ import numpy as np
 import xarray as xr
 
 from ... import schema
-from ... import units as _units
 from ...errors import FitError, FricxrError, FricxrTypeError, ModelError, SchemaError
+from ..inputs import as_parameter as _model_parameter
 
 CONDITIONS = ("wet", "dry")
 #: dims of the measurement over which b, tau0 and v_c are shared (fitted together), not separate cases
@@ -40,34 +40,32 @@ def as_measured(measured):
     return ds.sortby("velocity")
 
 
-def as_parameter(name, value, unit=None):
-    """A checked parameter as a DataArray (units converted when it carries ``units``), or None."""
+def as_parameter(name, value):
+    """A parameter of the fit as a checked float DataArray (units converted), or None.
+
+    The friction models' own resolution (:func:`fricxr.friction.inputs.as_parameter`): ``units``
+    attrs converted to the canonical unit, range checked with ``schema.check_parameter`` (ModelError).
+    """
     if value is None:
         return None
-    da = value if isinstance(value, xr.DataArray) else xr.DataArray(np.asarray(value, dtype=float) if np.ndim(value)
-                                                                     else _float(name, value))
-    if unit is not None and "units" in da.attrs and not _units.same_unit(da.attrs["units"], unit):
-        da = da.copy(data=_units.to_canonical(da.values, da.attrs["units"], unit, what=name)).assign_attrs(units=unit)
-    check_parameter(name, da.values)
-    return da
-
-
-def _float(name, value):
-    try:
-        return float(value)
-    except (TypeError, ValueError):
-        raise FitError(f"fit: {name}={value!r} is not a number; give a float or an xarray.DataArray.") from None
+    return _model_parameter(value, name, what="fit")
 
 
 def pressure_of(pressure, ds):
     """The nominal pressure [Pa] (argument, else the measurement's ``pressure`` coordinate), checked."""
     if pressure is None:
-        if "pressure" in ds.coords:
-            return ds["pressure"]
-        raise FitError("fit: give the nominal pressure [Pa] (the reference study used 12.3e3 Pa), or a 'pressure' "
-                       "coordinate in the measurement.")
+        if "pressure" not in ds.coords:
+            raise FitError("fit: give the nominal pressure [Pa] (the reference study used 12.3e3 Pa), or a 'pressure' "
+                           "coordinate in the measurement.")
+        pressure = ds["pressure"]
+        if "pressure" in pressure.dims:  # the coordinate of a pressure dim (converted to Pa by conform)
+            try:
+                check_parameter("pressure", pressure.values)
+            except ModelError as exc:
+                raise FitError(f"fit: the measurement's pressure coordinate: {exc}") from None
+            return pressure
     try:
-        return as_parameter("pressure", pressure, "Pa")
+        return as_parameter("pressure", pressure)
     except ModelError as exc:
         raise FitError(f"fit: pressure must be positive and finite [Pa]: {exc}") from None
 
@@ -110,8 +108,7 @@ def resolve_dma(name, value, material, measured):
         return as_parameter(name, value), "argument"
     if material is not None:
         if name in getattr(material, "data_vars", {}):
-            da = material[name]
-            return da, "material"
+            return _on_measured_dims(material[name], measured, name), "material"
         if name in getattr(material, "attrs", {}):
             return as_parameter(name, material.attrs[name]), "material attrs"
         if name == "n" and "m" in getattr(material, "data_vars", {}):
@@ -132,6 +129,29 @@ def resolve_dma(name, value, material, measured):
             pass
     raise FitError(f"fit: {name} (Eq. 16) is not known; pass {name}=... (from the DMA analysis, Table 3), or give a "
                    f"material with a '{name}' variable.")
+
+
+def _on_measured_dims(da, measured, name):
+    """A material variable on the measurement's dims: a label dim such as ``sample`` selected along its
+    coordinate (e.g. ``sample`` over ``filler``); a dim the measurement lacks is an error."""
+    for dim in da.dims:
+        if dim in measured.dims:
+            continue
+        if dim in measured.coords and dim in da.coords:
+            try:
+                da = da.sel({dim: measured[dim]})
+            except KeyError:
+                raise FitError(f"fit: the material's {name} lacks some measured {dim} values "
+                               f"{list(measured[dim].values)}.") from None
+            continue
+        raise FitError(f"fit: the material's {name} has a {dim!r} dim ({da.sizes[dim]} values) that the measurement "
+                       f"lacks; select the compound, e.g. material.sel({dim}=...).")
+    return da
+
+
+def shared_material_dims(basis, ds):
+    """Compound or surface dims of the measurement that the simulation basis lacks (one material for all)."""
+    return [d for d in ("filler", "sample", "substrate") if d in ds.dims and ds.sizes[d] > 1 and d not in basis.dims]
 
 
 def source_detail(da):
