@@ -98,11 +98,12 @@ def test_shift_table_linear_aT_and_tref_where_aT_is_one():
 
 def test_shift_table_interpolated_reference_and_log_names(tmp_path):
     p = tmp_path / "s.txt"
-    p.write_text("# T [K]  log(aT)\n263.15 3.0\n283.15 1.0\n303.15 -1.0\n")
+    p.write_text("# WLF C1: 8.86\n# C2 = 101.6 K\n# T [K]  log(aT)\n263.15 3.0\n283.15 1.0\n303.15 -1.0\n")
     with pytest.warns(DataQualityWarning, match="interpolated"):
         sh = read_shift_table(p)
     assert sh.attrs["reference_temperature"] == pytest.approx(20.0, abs=1e-9)
     np.testing.assert_allclose(sh.temperature.values, [-10.0, 10.0, 30.0], atol=1e-9)
+    assert sh.attrs["wlf_C1"] == 8.86 and sh.attrs["wlf_C2"] == 101.6
     q = tmp_path / "lin.csv"
     q.write_text("T,aT\n10,-1\n20,1\n")
     with pytest.raises(ReadError, match="log=True"):
