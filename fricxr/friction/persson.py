@@ -279,8 +279,10 @@ def _attach_flags(ds, psd_ext, edges, v, ln_aT, table, assumed):
     dims = ds["mu_visc"].dims
     total = np.zeros(ds["mu_visc"].shape, dtype=np.int32)
     for name, cond in bits.items():
-        cond = cond.broadcast_like(ds["mu_visc"]).transpose(*dims).values
-        total |= np.where(cond, PERSSON_FLAGS.bit(name), 0).astype(np.int32)
+        own = [d for d in dims if d in cond.dims]
+        arr = np.asarray(cond.transpose(*own).values).reshape(
+            [ds.sizes[d] if d in own else 1 for d in dims])
+        total |= np.where(arr, np.int32(PERSSON_FLAGS.bit(name)), np.int32(0))
     if assumed:
         total |= PERSSON_FLAGS.bit("temperature_assumed")
     ds = PERSSON_FLAGS.attach(ds, xr.DataArray(total, dims=dims, coords=ds["mu_visc"].coords))
