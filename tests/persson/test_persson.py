@@ -57,7 +57,7 @@ def test_constant_loss_full_contact_closed_form():
     res = quiet(persson, constant_loss(e2), power_psd(), [1e-3, 1.0], p, temperature=20.0, poisson=nu)
     expected = e2 * slope2() / (math.pi * (1 - nu**2) * p)
     assert float(res.contact_area_ratio.min()) > 1 - 1e-9
-    np.testing.assert_allclose(res.mu_visc.values, expected, rtol=1e-7)
+    np.testing.assert_allclose(res.mu_visc.values, expected, rtol=3e-9)     # measured 5.7e-10
 
 
 def test_real_constant_modulus_closed_forms():
@@ -68,13 +68,13 @@ def test_real_constant_modulus_closed_forms():
     hrms2 = slope2()
     G_exact = (E / ((1 - nu**2) * p)) ** 2 * hrms2 / 8
     G = float(res.persson_G.isel(wavenumber=-1, velocity=0))
-    assert G == pytest.approx(G_exact, rel=1e-8)    # measured 1.0e-9 (quadrature)
+    assert G == pytest.approx(G_exact, rel=2e-9)    # measured 4.1e-10 (quadrature)
     assert float(res.rms_slope) == pytest.approx(math.sqrt(hrms2), rel=1e-10)
     area = float(res.contact_area_ratio.squeeze())
-    assert area == pytest.approx(math.erf(1 / (2 * math.sqrt(G_exact))), rel=1e-9)
+    assert area == pytest.approx(math.erf(1 / (2 * math.sqrt(G_exact))), rel=1e-9)   # measured 2e-10
     # large G: A/A0 -> sqrt(8/pi) (1 - nu^2) sigma0 / (E h'_rms), up to 1/(12 G)
     asym = math.sqrt(8 / math.pi) * (1 - nu**2) * p / (E * math.sqrt(hrms2))
-    assert G_exact > 1e4 and area == pytest.approx(asym, rel=2 / (12 * G_exact))
+    assert G_exact > 1e4 and area / asym - 1 == pytest.approx(-1 / (12 * G_exact), rel=1e-3)
     assert float(res.mu_visc.squeeze()) < 1e-15          # no loss, no friction
 
 
