@@ -39,6 +39,9 @@ from numba import njit
 __all__ = ["angle_rule", "phi_tables", "lookup", "q_grid", "cumulative_gl", "simpson_weights", "persson_integrals",
            "X_MIN"]
 
+#: a PSD with more wavenumbers per decade than this is not cut at every one of them (bounded cost)
+MAX_CUTS_PER_DECADE = 100
+
 #: smallest cos φ of the angular rule (the rest of the circle weighs < 1e-10 of Φ_G)
 X_MIN = 1e-10
 
@@ -156,7 +159,8 @@ def q_grid(ln_q_psd, ln_q0, ln_q1, per_decade):
     """Sub-intervals in ln q and their 3-point Gauss–Legendre nodes.
 
     The interval [ln q0, ln q1] is cut at every PSD wavenumber inside it (so the
-    log-log interpolated PSD is a pure power law on each piece) and each piece
+    log-log interpolated PSD is a pure power law on each piece; not for a PSD
+    denser than ``MAX_CUTS_PER_DECADE``, e.g. a raw periodogram) and each piece
     into equal sub-intervals of at most 1/``per_decade`` decade.
 
     Returns
@@ -169,6 +173,9 @@ def q_grid(ln_q_psd, ln_q0, ln_q1, per_decade):
         Half-widths of the sub-intervals.
     """
     inner = ln_q_psd[(ln_q_psd > ln_q0 + 1e-12) & (ln_q_psd < ln_q1 - 1e-12)]
+    decades = (ln_q1 - ln_q0) / math.log(10.0)
+    if inner.size > MAX_CUTS_PER_DECADE * max(decades, 1e-9):
+        inner = inner[:0]      # a dense (raw) PSD: uniform sub-intervals, its many small corners unresolved
     cuts = np.r_[ln_q0, inner, ln_q1]
     hmax = math.log(10.0) / per_decade
     pieces = [np.linspace(a, b, max(1, int(math.ceil((b - a) / hmax - 1e-9))) + 1)[:-1]
