@@ -84,12 +84,20 @@ def isotherms(sweeps, shifts=None, *, quantity="storage_modulus", ax=None):
     scale = 1.0 if quantity == "tan_delta" else _MPA
     f = sweeps.frequency.values
     values = y.transpose("temperature", "frequency").values * scale
-    for T, yy in zip(sweeps.temperature.values, values):
-        if raw is not None:
-            raw.plot(f, yy, "o-", ms=3, lw=0.8, color=cmap(norm(T)))
-        if shifted is not None:
-            a, b = _shift_of(shifts.sel(temperature=T, method="nearest"), quantity)
-            shifted.plot(a * f, yy / b, "o", ms=3, color=cmap(norm(T)))
+    temps = sweeps.temperature.values
+    # one collection per panel (not one Line2D per isotherm): the same picture with far fewer artists
+    colour_of_point = np.repeat(temps, f.size)
+    if raw is not None:
+        from matplotlib.collections import LineCollection
+
+        segments = [np.column_stack([f, yy]) for yy in values]
+        raw.add_collection(LineCollection(segments, colors=cmap(norm(temps)), linewidths=0.8))
+        raw.scatter(np.tile(f, temps.size), values.ravel(), s=9, c=colour_of_point, cmap=cmap, norm=norm)
+        raw.autoscale_view()
+    if shifted is not None:
+        ab = np.array([_shift_of(shifts.sel(temperature=T, method="nearest"), quantity) for T in temps])
+        shifted.scatter((ab[:, :1] * f).ravel(), (values / ab[:, 1:]).ravel(), s=9, c=colour_of_point, cmap=cmap,
+                        norm=norm)
     unit = "" if quantity == "tan_delta" else " [MPa]"
     label = f"{_symbol(sweeps, quantity)}{unit}"
     if raw is not None:

@@ -72,7 +72,14 @@ def test_every_dma_plot_draws_on_the_axes_given(chain):
     out = pdma.master_curve(master, rep, ax=axs[1, :2])
     assert list(out) == list(axs[1, :2]) and out[1].get_ylabel() == r"tan $\delta$"
     assert pdma.isotherms(sweeps, sh, ax=axs[0, 1]) is axs[0, 1]                 # one Axes: the shifted panel
-    assert "reduced" in axs[0, 1].get_xlabel() and len(axs[0, 1].lines) == sweeps.sizes["temperature"]
+    assert "reduced" in axs[0, 1].get_xlabel() and len(axs[0, 1].collections) == 1     # one scatter of all points
+    xy = axs[0, 1].collections[0].get_offsets()
+    assert len(xy) == sweeps.storage_modulus.size
+    a = 10.0 ** sh["log_aT"].values[:, None] * sweeps.frequency.values[None, :]
+    b = 10.0 ** sh["log_bT_storage"].values[:, None]
+    np.testing.assert_allclose(xy[:, 0], a.ravel())
+    np.testing.assert_allclose(xy[:, 1], (sweeps.storage_modulus.transpose("temperature", "frequency").values / b
+                                          * 1e-6).ravel())
     assert pdma.shift_factors(sh, ax=axs[0, 2]) is axs[0, 2]
     assert pdma.vertical_shifts(sh, ax=axs[1, 2]) is axs[1, 2]
     assert pdma.relaxation_spectrum(sp, m, ax=axs[1, 2]) is axs[1, 2]
