@@ -209,6 +209,34 @@ def _add_fit(sub):
     p.set_defaults(func=run)
 
 
+def _add_persson(sub):
+    p = sub.add_parser("persson", help="master curve + PSD or profile -> Persson's viscoelastic friction mu(v)")
+    p.add_argument("material", type=Path, help="netCDF master curve or Prony representation (from 'fricxr mastercurve')")
+    p.add_argument("spectrum", type=Path,
+                   help="PSD (netCDF, or a two-column q, C(q) text file) or a profile file (its PSD is used)")
+    p.add_argument("--pressure", type=float, required=True, help="nominal pressure [Pa]")
+    p.add_argument("--temperature", type=float, default=None,
+                   help="test temperature [degC] (default: the material's reference temperature, with a warning)")
+    p.add_argument("--shifts", type=Path, default=None, help="shift table taking the material to --temperature")
+    p.add_argument("--vmin", type=float, default=1e-5, help="lowest velocity [m/s]")
+    p.add_argument("--vmax", type=float, default=3e-2, help="highest velocity [m/s]")
+    p.add_argument("--q1", type=float, default=None, help="largest wavenumber [1/m] (default: the PSD's last)")
+    p.add_argument("--psd-dimension", type=int, choices=(1, 2), default=None,
+                   help="1: profile PSD [m^3], 2: areal PSD [m^4] (for text PSD files that do not say)")
+    _add_reader_options(p, units=True)
+    _add_out(p, "fricxr-persson")
+
+    def run(args):
+        from . import pipeline
+
+        pipeline.run_persson(args.material, args.spectrum, args.out, pressure=args.pressure,
+                             temperature=args.temperature, shifts=args.shifts, vmin=args.vmin, vmax=args.vmax,
+                             q1=args.q1, overwrite=args.overwrite,
+                             **_options(args, "psd_dimension", "x_unit", "height_unit", "encoding", "columns"))
+
+    p.set_defaults(func=run)
+
+
 def _add_datasets(sub):
     p = sub.add_parser("datasets", help="list the bundled datasets")
 
@@ -222,7 +250,7 @@ def _add_datasets(sub):
 
 
 #: the subcommands, in the order ``--help`` lists them
-COMMANDS = [_add_demo, _add_mastercurve, _add_roughness, _add_simulate, _add_fit, _add_datasets]
+COMMANDS = [_add_demo, _add_mastercurve, _add_roughness, _add_simulate, _add_fit, _add_persson, _add_datasets]
 
 
 def _parser() -> argparse.ArgumentParser:

@@ -35,7 +35,8 @@ def test_quick_demo_writes_every_product_archive_summary_and_figure(demo):
     figures = {p.name for p in result["figures"]}
     assert figures == {"dma_isotherms_80f.png", "dma_shift_factors.png", "dma_vertical_shifts.png",
                        "dma_master_curves.png", "dma_relaxation_spectrum.png", "surface_granite.png",
-                       "surface_asphalt.png", "friction_mu.png", "friction_contact.png", "fit_overview.png"}
+                       "surface_asphalt.png", "friction_mu.png", "friction_contact.png", "fit_overview.png",
+                       "persson_vs_dik.png"}
     for p in result["figures"]:
         assert p.stat().st_size > 10_000, p
     assert not list(out.rglob("*.part*"))          # no temporary files left behind
@@ -48,7 +49,7 @@ def test_quick_demo_writes_every_product_archive_summary_and_figure(demo):
 def test_demo_archive_opens_as_a_tree_of_stages(demo):
     out, result = demo
     tree = xr.open_datatree(out / "fricxr-demo.nc")
-    assert set(tree.children) == {"dma", "surface", "friction", "fit"}
+    assert set(tree.children) == {"dma", "surface", "friction", "fit", "persson"}
     assert set(tree["fit"].children) == {"end_to_end", "generating_inputs"}
     back = fricxr.open_dataset(out / "netcdf" / "fit_end_to_end.nc")
     xr.testing.assert_identical(back, result["products"]["fit/end_to_end"])
@@ -143,3 +144,21 @@ def test_full_demo_recovers_the_generating_parameters(tmp_path):
     ok = table4.b.notnull()
     np.testing.assert_allclose(oracle.b.where(ok), table4.b.where(ok), rtol=0.03)
     np.testing.assert_allclose(oracle.tau0.where(ok), table4.tau0.where(ok), rtol=0.12)
+
+
+def test_demo_puts_persson_beside_the_dik_model(demo):
+    out, result = demo
+    comp = result["products"]["persson/comparison"]
+    assert set(comp["spectrum"].values) == {"descriptors", "profiles"}
+    np.testing.assert_allclose(comp.velocity.values, [1e-5, 1e-3, 3e-2])
+    np.testing.assert_allclose(comp.mu_ratio.values, (comp.mu_dik / comp.mu_persson).values, rtol=1e-12)
+    assert np.all((comp.contact_area_persson > 0) & (comp.contact_area_persson < 1))
+    # the model and the measured areal spectrum of one surface give Persson μ within 30 % of each other
+    mp = comp.mu_persson
+    rel = np.abs(mp.sel(spectrum="profiles") - mp.sel(spectrum="descriptors")) / mp.sel(spectrum="descriptors")
+    assert float(rel.max()) < 0.3
+    # Persson's μ_visc stays in the range of measured rubber friction while the DIK μ_hys with the fitted b
+    # exceeds it several times (THEORY.md §16): the ratio is > 1 wherever the fit had data
+    assert float(mp.max()) < 2.0 and float(comp.mu_ratio.min()) > 1.0
+    text = (out / "summary.md").read_text(encoding="utf-8")
+    assert "## DIK beside Persson" in text and "ratio 30 mm/s" in text

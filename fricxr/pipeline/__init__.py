@@ -27,9 +27,10 @@ _NAMES = {
     "Progress": "progress", "quiet": "progress",
     "flag_summary": "report", "summary_table": "report",
     "output_stems": "runners", "run_fit": "runners", "run_mastercurve": "runners", "run_roughness": "runners",
-    "run_simulate": "runners",
+    "run_simulate": "runners", "run_persson": "runners",
     "STUDY_PRESSURE": "stages", "STUDY_TEMPERATURE": "stages", "dma_stage": "stages", "fit_stage": "stages",
     "friction_stage": "stages", "nearest_isotherm": "stages", "surface_stage": "stages",
+    "persson_stage": "stages", "persson_section": "report",
 }
 __all__ = sorted(_NAMES)
 

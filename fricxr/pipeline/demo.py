@@ -32,7 +32,7 @@ from pathlib import Path
 from . import figures as figs, report
 from .output import check_free, write_archive, write_netcdf, write_text
 from .progress import Progress, quiet
-from .stages import dma_stage, fit_stage, friction_stage, surface_stage
+from .stages import dma_stage, fit_stage, friction_stage, persson_stage, surface_stage
 
 #: the quick demo (tests, a first look): two compounds, one scan per substrate
 QUICK_FILLERS = (0.0, 80.0)
@@ -134,6 +134,20 @@ def fit_demo(run: DemoRun) -> None:
     run.section(report.flag_summary(run.get("friction", "simulation")))
 
 
+def persson_demo(run: DemoRun) -> None:
+    """Persson's μ_visc beside the DIK μ_hys with the fitted b and the wet measurements."""
+    import numpy as np
+
+    fitted_b = run.get("fit", "end_to_end")["b"]
+    velocity = np.logspace(-5, np.log10(3e-2), 36)
+    out = persson_stage(run.get("dma", "prony"), run.get("surface", "descriptors"), run.get("surface", "levelled"),
+                        velocity, b=fitted_b)
+    run.add("persson", **out)
+    wet = run.inputs["measured"]["mu"].sel(condition="wet")
+    run.figure(figs.persson_figures(out, wet))
+    run.section(report.persson_section(out["comparison"]))
+
+
 #: (progress label, stage function) in the order they run; each stage may use the products of those before it
 DEMO_STAGES = [
     ("load the bundled virtual laboratory (SYNTHETIC data)", load_stage),
@@ -141,7 +155,7 @@ DEMO_STAGES = [
     ("surface: levelling, HDC, PSD, bifractal descriptors, summit parameter s", surface_demo),
     ("friction: DIK simulation of the recovered compounds on the recovered surfaces", friction_demo),
     ("fit: b from wet, tau0 and v_c from dry friction (end to end, and with the generating inputs)", fit_demo),
-    # further stages (e.g. Persson's theory beside the DIK fit) go here
+    ("Persson: viscoelastic friction from the areal PSDs beside the DIK model with the fitted b", persson_demo),
 ]
 
 

@@ -99,6 +99,24 @@ def fit_figures(fitted, name="fit_overview.png") -> list:
     return [(name, lambda: pfit.fit_overview(fitted))]
 
 
+def persson_figures(persson_out, measured_wet, name="persson_vs_dik.png") -> list:
+    """Persson's μ_visc (PSD of the profiles) beside the DIK μ_hys, with the wet measurements."""
+    from ..plot import persson as pper
+
+    theory = persson_out["persson"].sel(spectrum="profiles")
+
+    def draw():
+        axes = pper.theories(theory, persson_out["dik_wet"], measured=measured_wet)
+        top = max(float(ax.get_ylim()[1]) for ax in axes)
+        for ax in axes:                      # the theories differ by decades: one shared log scale
+            ax.set_yscale("log")
+            ax.set_ylim(1e-2, top)
+        axes[0].figure.subplots_adjust(bottom=0.15)
+        return axes
+
+    return [(name, draw)]
+
+
 def render(specs, folder, *, overwrite: bool = False, timings: dict | None = None) -> list[Path]:
     """Draw every ``(file name, maker)`` and write it into ``folder``; returns the paths written.
 

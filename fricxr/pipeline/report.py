@@ -94,6 +94,35 @@ def fit_section(measured, end_to_end, oracle) -> str:
     return "\n".join(lines) + "\n"
 
 
+def persson_section(comparison) -> str:
+    """DIK μ_hys / Persson μ_visc and both contact areas at 0.01, 1 and 30 mm/s, per compound, surface and PSD."""
+    vel = comparison["velocity"].values
+    heads = [f"{v * 1e3:g} mm/s" for v in vel]
+    rows = []
+    for f in comparison["filler"].values:
+        for sub in comparison["substrate"].values:
+            for spec in comparison["spectrum"].values:
+                c = comparison.sel(filler=f, substrate=sub, spectrum=spec)
+                sample = str(c["sample"].values) if "sample" in c.coords else f"{f:g} phr"
+                ratios = [fmt(c.mu_ratio.sel(velocity=v)) for v in vel]
+                areas = [f"{fmt(c.contact_area_dik.sel(velocity=v), 2)} / {fmt(c.contact_area_persson.sel(velocity=v), 2)}"
+                         for v in vel]
+                mus = [f"{fmt(c.mu_dik.sel(velocity=v), 2)} / {fmt(c.mu_persson.sel(velocity=v), 2)}" for v in vel]
+                rows.append([sample, str(sub), str(spec)] + ratios + mus + areas)
+    lines = ["## DIK beside Persson (wet, hysteresis only)", "",
+             "DIK μ_hys with the fitted b (end to end) against Persson's μ_visc on the areal PSD of the bifractal "
+             "descriptors or of the levelled profiles (inverse Abel transform), same master curves, 12.3 kPa, 20 °C. "
+             "Ratios μ_DIK/μ_Persson, then both μ and both real-contact-area ratios (DIK A_c/A_0 / Persson P(q1)).", ""]
+    lines += _table(["sample", "substrate", "PSD from"] + [f"ratio {h}" for h in heads]
+                    + [f"μ DIK / P {h}" for h in heads] + [f"A DIK / P {h}" for h in heads], rows)
+    ratio = comparison["mu_ratio"].values
+    finite = ratio[np.isfinite(ratio)]
+    if finite.size:
+        lines += ["", f"Over all cases the ratio spans {fmt(finite.min())}–{fmt(finite.max())} "
+                      "(see docs/THEORY.md §16 for where the two theories differ)."]
+    return "\n".join(lines) + "\n"
+
+
 def flag_summary(simulation) -> str:
     """Markdown lines counting the points of a simulation that carry each flag."""
     names = [v for v in simulation.data_vars if v.startswith("flag_")]

@@ -232,3 +232,61 @@ def _check_fit_options(options):
     if unknown:
         raise FricxrError(", ".join("--" + k.replace("_", "-") for k in unknown)
                           + ": not supported by fricxr.friction.fit in this fricxr version; leave it out or update fricxr.")
+
+
+PERSSON_OUTPUTS = ("persson.nc", "persson_mu.png", "persson_contact.png")
+
+
+def run_persson(material, spectrum, out, *, pressure, temperature=None, shifts=None, vmin=1e-5, vmax=3e-2,
+                q1=None, overwrite=False, velocities=60, shift_options=None, **read_options):
+    """``fricxr persson``: material + PSD (or profile) → Persson's μ_visc(v) and P(q1) (netCDF + PNG).
+
+    ``spectrum`` is a PSD file (netCDF ``psd`` or any file :func:`fricxr.io.read_psd`
+    reads) or a profile (levelled, then its PSD); a profile PSD is made areal with
+    :func:`fricxr.surface.psd_2d` (isotropic surface).
+    """
+    from .. import surface
+    from ..friction import persson
+    from ..plot import persson as pper
+
+    out = Path(out)
+    check_free([out / name for name in PERSSON_OUTPUTS], overwrite)
+    if not (0 < vmin < vmax):
+        raise FricxrError(f"--vmin {vmin:g} and --vmax {vmax:g}: give 0 < vmin < vmax [m/s].")
+    mat = open_material(material)
+    psd = _open_psd(spectrum, **read_options)
+    if int(psd.attrs.get("psd_dimension", psd["psd"].attrs.get("psd_dimension", 1))) == 1:
+        if "bins_per_decade" not in psd.attrs and psd.sizes["wavenumber"] > 200:
+            from ..surface.psd import bin_psd
+
+            psd = bin_psd(psd, 10)            # a raw periodogram is too noisy for the inverse Abel transform
+        psd = surface.psd_2d(psd)
+    velocity = np.logspace(np.log10(vmin), np.log10(vmax), velocities)
+    kwargs = {"q1": q1} if q1 is not None else {}
+    if temperature is not None:
+        kwargs["temperature"] = temperature
+    if shifts is not None:
+        kwargs["shifts"] = open_shifts(shifts, **(shift_options or {}))
+    res = persson(mat, psd, velocity, pressure, detail=True, **kwargs)
+    write_netcdf(res, out / "persson.nc", overwrite=overwrite)
+    figs.render([("persson_mu.png", lambda: pper.theories(res)), ("persson_contact.png", lambda: pper.contact(res))],
+                out, overwrite=overwrite)
+    at = f" at {temperature:g} degC" if temperature is not None else ""
+    print(f"Persson: {velocity.size} velocities {vmin:g}-{vmax:g} m/s at {pressure:g} Pa{at}; "
+          f"mu_visc {float(res.mu_visc.min()):.3g}-{float(res.mu_visc.max()):.3g}; wrote {out}/persson.nc")
+
+
+def _open_psd(path, **read_options):
+    """A PSD from a fricxr netCDF file or a two-column PSD text file, else the PSD of a profile file."""
+    from ..io import read_psd
+
+    path = Path(path)
+    if path.suffix.lower() in (".nc", ".nc4", ".netcdf"):
+        return open_spectrum(path, **read_options)
+    try:
+        return call_reader(read_psd, path, **{k: v for k, v in read_options.items() if k in ("encoding", "psd_dimension")})
+    except ReadError as psd_error:
+        try:
+            return open_spectrum(path, **{k: v for k, v in read_options.items() if k != "psd_dimension"})
+        except FricxrError as profile_error:
+            raise ReadError(f"{str(path)!r} is neither a PSD file ({psd_error}) nor a profile ({profile_error}).") from None

@@ -154,3 +154,33 @@ def fit_stage(measured, material, descriptors, pressure=None, **options) -> dict
     from ..friction.fitting import fit
 
     return {"fit": fit(measured, material, descriptors, _study("STUDY_PRESSURE", pressure), **options)}
+
+
+def persson_stage(material, descriptors, levelled, velocity, pressure=None, *, b, temperature=None,
+                  psd_bins: int = 10) -> dict:
+    """Persson's theory beside the DIK model on the same compounds and surfaces.
+
+    Persson's μ_visc is computed on two areal spectra of each surface: the one of
+    the bifractal ``descriptors`` (:func:`fricxr.surface.bifractal_psd`) and the
+    one of the ``levelled`` profiles (profile PSD, log-binned, inverse Abel
+    transform :func:`fricxr.surface.psd_2d`), stacked over a ``spectrum`` dim.
+    The DIK μ_hys (wet: no adhesion) uses the excitation-depth factor ``b``
+    (e.g. the fitted one).  ``pressure`` [Pa] and ``temperature`` [degC]
+    default to the study's 12.3 kPa and 20 °C.
+    """
+    from .. import surface
+    from ..friction import compare_theories, persson, simulate
+
+    pressure = _study("STUDY_PRESSURE", pressure)
+    temperature = _study("STUDY_TEMPERATURE", temperature)
+    measured_psd = surface.psd_2d(surface.psd(levelled, bins=psd_bins))
+    model_psd = surface.bifractal_psd(descriptors, measured_psd["wavenumber"].values)
+    spectra = xr.concat([model_psd[["psd"]], measured_psd[["psd"]]], dim="spectrum", join="override",
+                        combine_attrs="drop_conflicts")
+    spectra = spectra.assign_coords(spectrum=("spectrum", ["descriptors", "profiles"],
+                                              {"long_name": "source of the areal PSD"}))
+    spectra.attrs["psd_dimension"] = 2
+    theory = persson(material, spectra, velocity, pressure, temperature=temperature)
+    dik = simulate(material, descriptors, velocity, pressure, b=b, temperature=temperature)
+    comparison = compare_theories(dik, theory, velocities=(1e-5, 1e-3, 3e-2))
+    return {"spectra": spectra, "persson": theory, "dik_wet": dik, "comparison": comparison}

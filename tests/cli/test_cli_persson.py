@@ -1,0 +1,55 @@
+"""``fricxr persson``: Persson's theory on the user's material and PSD or profile files."""
+
+import numpy as np
+import pytest
+
+import fricxr
+from fricxr.cli import main
+
+
+@pytest.fixture(scope="module")
+def material_file(tmp_path_factory):
+    path = tmp_path_factory.mktemp("mat") / "prony.nc"
+    fricxr.io.to_netcdf(fricxr.dma.synthetic_compound(300.0, 0.45, deformation="shear"), path)
+    return path
+
+
+def _areal_psd_file(folder):
+    q = np.logspace(2, 6, 50)
+    c = 1e-12 * (q / 1e2) ** -3.6                      # H = 0.8 self-affine areal PSD [m^4]
+    path = folder / "road_psd.txt"
+    np.savetxt(path, np.c_[q, c], header="q (1/m)  C (m^4)")
+    return path, q, c
+
+
+def test_cli_persson_on_a_psd_file_matches_the_python_api(material_file, tmp_path):
+    path, q, c = _areal_psd_file(tmp_path)
+    out = tmp_path / "out"
+    rc = main(["persson", str(material_file), str(path), "--pressure", "3e5", "--temperature", "20",
+               "--psd-dimension", "2", "--vmin", "1e-4", "--vmax", "1e-2", "--out", str(out)])
+    assert rc in (0, None)
+    res = fricxr.open_dataset(out / "persson.nc")
+    assert res.mu_visc.attrs["units"] == "1" and res.sizes["velocity"] == 60
+    psd = fricxr.io.read_psd(path, psd_dimension=2)
+    direct = fricxr.friction.persson(fricxr.open_dataset(material_file), psd, res.velocity.values, 3e5, temperature=20.0)
+    np.testing.assert_allclose(res.mu_visc.values, direct.mu_visc.values, rtol=1e-12)
+    assert np.all(np.diff(res.mu_visc.values) > 0)        # below the loss peak μ_visc rises with velocity
+    assert (out / "persson_mu.png").stat().st_size > 5000 and (out / "persson_contact.png").exists()
+    # an existing output is never replaced silently
+    assert main(["persson", str(material_file), str(path), "--pressure", "3e5", "--psd-dimension", "2",
+                 "--out", str(out)]) == 2
+
+
+def test_cli_persson_on_a_profile_uses_its_areal_psd(material_file, tmp_path, capsys):
+    profile = fricxr.datasets.path("captif_station0")
+    rc = main(["persson", str(material_file), str(profile), "--pressure", "3e5", "--temperature", "20",
+               "--out", str(tmp_path / "p")])
+    assert rc in (0, None)
+    res = fricxr.open_dataset(tmp_path / "p" / "persson.nc")
+    assert np.all(np.isfinite(res.mu_visc)) and np.all((res.contact_area_ratio > 0) & (res.contact_area_ratio < 1))
+
+
+def test_cli_persson_needs_a_pressure(material_file, tmp_path):
+    with pytest.raises(SystemExit) as exc:
+        main(["persson", str(material_file), str(tmp_path / "none.txt")])
+    assert exc.value.code == 2
