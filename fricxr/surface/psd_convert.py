@@ -333,9 +333,12 @@ def psd_2d(psd_1d, *, method: str = "abel", hurst=None) -> xr.Dataset:
         info = {"hurst": "local log-log slope" if hurst is None else "given"}
     neg = np.asarray(out.values) < 0
     if np.any(neg):
-        warnings.warn(f"psd_2d: {int(neg.sum())} negative values of the Abel inversion (a noisy PSD); they are set "
-                      "to 0 — bin the profile PSD first (fricxr.surface.psd(profile, bins=10)).",
-                      DataQualityWarning, stacklevel=2)
+        qneg = c["wavenumber"].values[np.asarray(neg).reshape(-1, q.size).any(axis=0)]
+        hint = ("" if isinstance(psd_1d, xr.Dataset) and "count" in psd_1d else
+                "; a raw periodogram should be binned first (fricxr.surface.psd(profile, bins=10))")
+        warnings.warn(f"psd_2d: the Abel inversion gives no areal power at {int(neg.sum())} point(s) "
+                      f"(q = {qneg.min():.3g} ... {qneg.max():.3g} 1/m), where the profile PSD rises with q as an "
+                      f"isotropic surface cannot; they are set to 0{hint}.", DataQualityWarning, stacklevel=2)
         out = out.clip(min=0.0)
     return psd_dataset(out.transpose(..., "wavenumber"), 2, step="surface.psd_2d",
                        parameters={"method": method, **info}, conversion=method, **info)
