@@ -1,6 +1,6 @@
 """Benchmark of the friction fit (issue 6): all 10 compound x substrate pairs, wet then dry.
 
-Synthetic S0K-S8K master curves (MODEL.md 11.2, Table 3), Table 1 surfaces,
+Synthetic S0K-S8K master curves (THEORY.md §11.2, Table 3), Table 1 surfaces,
 20 log-spaced velocities 0.01-30 mm/s at 12.3 kPa, Table 4 truth with 3 %
 multiplicative noise. S0K on asphalt has no Table 4 entry; it borrows the
 S2K asphalt values so that all 10 pairs are fitted. Target: < 5 s in total,

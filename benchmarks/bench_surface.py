@@ -5,7 +5,7 @@ Run from the checkout with SurfaceTopography installed (the ``bench`` extra):
     PYTHONPATH=$PWD python benchmarks/bench_surface.py [--sizes 16 20 22] [--repeat 7]
 
 Profiles: fricxr.surface.synthetic_profile with the granite descriptors of
-MODEL Table 1 at 1 µm sampling (2^16, 2^20, 2^22 points).  fricxr computes
+THEORY.md §0.1, Table 1 at 1 µm sampling (2^16, 2^20, 2^22 points).  fricxr computes
 the HDC by exact direct summation at its default lags (15 per decade from dx
 to L/4); SurfaceTopography's ``autocorrelation_from_profile`` (non-periodic,
 no resampling) computes A(r) = C_z/2 at every lag by FFT.  Errors are relative

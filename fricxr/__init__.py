@@ -17,20 +17,26 @@ from .errors import (  # noqa: E402
     ReadError,
     SchemaError,
     UnitError,
+    OutputExistsError,
+    WriteError,
 )
-from .schema import validate, to_canonical_units  # noqa: E402
+from .schema import check_parameter, conform, validate, to_canonical_units  # noqa: E402
 from . import schema, units  # noqa: E402
 from .accessor import register as _register_accessor  # noqa: E402
+from .io import _fast  # noqa: E402
 
 _register_accessor()
+_fast.install()   # the first Dataset of a process must not import dask just to check for dask arrays
 
 __all__ = [
-    "__version__", "validate", "to_canonical_units", "schema", "units",
+    "__version__", "validate", "conform", "check_parameter", "to_canonical_units", "schema", "units",
+    "open_dataset", "open_datatree", "to_netcdf", "WriteError", "OutputExistsError",
     "FricxrError", "FricxrValueError", "FricxrTypeError", "SchemaError", "UnitError",
     "ReadError", "FitError", "ModelError", "FricxrWarning", "DataQualityWarning",
     "ExtrapolationWarning", "FitWarning",
 ]
 
+_IO_ALIASES = {"open_dataset", "open_datatree", "to_netcdf"}
 _SUBMODULES = {"io", "dma", "surface", "friction", "plot", "datasets", "fitresult", "pipeline", "accessor", "cli"}
 
 
@@ -40,12 +46,12 @@ def __getattr__(name):
 
     if name in _SUBMODULES:
         return importlib.import_module(f".{name}", __name__)
-    if name == "open_dataset":
-        from .io import open_dataset
+    if name in _IO_ALIASES:
+        from . import io
 
-        return open_dataset
+        return getattr(io, name)
     raise AttributeError(f"module 'fricxr' has no attribute {name!r}")
 
 
 def __dir__():
-    return sorted(set(globals()) | _SUBMODULES | {"open_dataset"})
+    return sorted(set(globals()) | _SUBMODULES | _IO_ALIASES)

@@ -30,6 +30,7 @@ def _forward(module: str, name: str):
 FORWARDS = {
     # data model and archive
     "validate": "schema",
+    "conform": "schema",
     "to_canonical_units": "schema",
     "to_netcdf": "io",
     # DMA
@@ -47,6 +48,8 @@ FORWARDS = {
     "adhesion_exponent": "dma",
     "to_tensile": "dma",
     "to_shear": "dma",
+    "rereference": "dma",
+    "characterise": "dma",
     # surface
     "level": "surface",
     "height_distribution": "surface",
@@ -61,11 +64,17 @@ FORWARDS = {
     "rms_slope": "surface",
     "to_surfacetopography": "surface",
     "to_velocity_frame": "surface",
+    "psd_2d": "surface",
+    "psd_1d": "surface",
+    "bifractal_psd": "surface",
+    "fit_psd": "surface",
     # friction
     "simulate": "friction",
     "fit": "friction",
     "confidence_band": "friction",
     "confidence_intervals": "friction",
+    "friction_master_curve": "friction",
+    "persson": "friction",
 }
 
 

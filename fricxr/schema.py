@@ -198,6 +198,9 @@ NON_NEGATIVE = {"storage_modulus", "hdc", "pair_count", "xi_perp", "xi_par", "la
 
 DEFORMATIONS = ("shear", "tensile")
 
+#: Largest |height| a profile may have [m]: beyond it the unit is wrong (and squares overflow).
+MAX_PROFILE_HEIGHT = 1e3
+
 
 def canonical_unit(name: str) -> str:
     """Canonical unit string of a canonical variable or coordinate name."""
@@ -448,8 +451,13 @@ def validate(obj, kind: str):
         n = obj_ds.sizes["x"]
         if n < spec["min_points"]:
             raise SchemaError(f"profile: only {n} points along x; at least {spec['min_points']} are needed.")
-        if not np.any(np.isfinite(obj_ds["height"].values)):
+        heights = np.asarray(obj_ds["height"].values, dtype=float)
+        if not np.any(np.isfinite(heights)):
             raise SchemaError("profile: 'height' is all NaN; nothing to analyse (check the reader's trimming and dropouts).")
+        peak = float(np.nanmax(np.abs(np.where(np.isinf(heights), np.nan, heights))))
+        if peak > MAX_PROFILE_HEIGHT:
+            raise SchemaError(f"profile: heights reach {peak:.3g} m; no surface profile is that rough "
+                              f"(limit {MAX_PROFILE_HEIGHT:g} m) — check attrs['units'] of 'height'.")
     for name in list(obj_ds.data_vars) + list(obj_ds.coords):
         var = obj_ds[name]
         if name in VARIABLES:

@@ -2,7 +2,7 @@
 
 ``load("busse2010_surfaces")``, ``load("busse2010_materials")`` and
 ``load("busse2010_friction_parameters")`` give the parameter tables of the reference
-study (Busse, Le Gal, Klüppel 2010; MODEL.md section 0.1, Tables 1, 3, 4) as labelled
+study (Busse, Le Gal, Klüppel 2010; THEORY.md §0.1, Tables 1, 3, 4) as labelled
 Datasets in SI units.  The other names give real instrument files (with their licenses
 in the package) parsed by the :mod:`fricxr.io` readers.  :func:`available` lists them.
 
@@ -155,7 +155,7 @@ def _column(dims, cols, units, name):
 
 def _attrs(name, relative):
     return {"title": _TABLES[name][1], "citation": CITATION, "source": f"{_TABLES[name][1].split(':')[0]} of the chapter",
-            "source_file": relative, "transcribed_in": "fricxr datasets/SOURCE.md, MODEL.md section 0.1"}
+            "source_file": relative, "transcribed_in": "fricxr datasets/SOURCE.md, THEORY.md §0.1"}
 
 
 def _load_table(name):
@@ -166,14 +166,14 @@ def _load_table(name):
         ds = xr.Dataset(data, coords={"substrate": ("substrate", np.array(cols["substrate"]),
                                                     {"long_name": schema.VARIABLES["substrate"][1]})},
                         attrs={**_attrs(name, rel), "note": "printed xi_par/xi_perp 7.96 (granite) is not stored; "
-                               "2490/310 = 8.03 (MODEL.md A19)"})
+                               "2490/310 = 8.03 (THEORY.md §10, A19)"})
         return schema.validate(ds, "descriptors")
     filler, _ = _numeric(cols, units, "filler")
     if name == "busse2010_materials":
         data = {v: _column(("filler",), cols, units, v) for v in ("modulus_ratio_tsweep", "modulus_ratio_fsweep", "m", "n")}
         ds = xr.Dataset(data, coords=_filler_coords(filler, cols["sample"]),
                         attrs={**_attrs(name, rel), "note": "n as printed; differs from (1 - m)/(2 - m) by up to "
-                               "0.013 (MODEL.md A13)"})
+                               "0.013 (THEORY.md §10, A13)"})
         return ds
     # friction parameters: long table -> filler x substrate
     levels_f, idx_f = np.unique(filler, return_index=True)

@@ -1,12 +1,12 @@
 """A synthetic "virtual laboratory" replica of the reference study (SYNTHETIC DATA).
 
 Busse, Le Gal and Klüppel (2010) publish no raw data, only parameter tables
-and trends (MODEL.md §0.1, §14).  This module manufactures measurements that
+and trends (THEORY.md §0.1, §14).  This module manufactures measurements that
 are consistent with them so that the whole fricxr chain can be run, and its
 recovery checked, on data whose generating parameters are known:
 
 * DMA temperature/frequency sweeps of S0K…S8K (shear, −50…60 °C in 5 K steps,
-  0.1–100 Hz, 4 points per decade, 1 % noise) from MODEL.md §11.2 master
+  0.1–100 Hz, 4 points per decade, 1 % noise) from THEORY.md §11.2 master
   curves with the Table 3 E∞/E0 (T-sweep) and m, shifted horizontally by WLF
   (C1 = 3.85, C2 = 91.2 K at 20 °C, Ferry sign) above −40 °C and by a
   slope-continuous Arrhenius law below (the chapter: "the increments become
@@ -28,7 +28,7 @@ import xarray as xr
 from .. import schema
 from ..dma.laws import T0_KELVIN as KELVIN
 
-#: WLF constants of the chapter (MODEL.md 3.2), Ferry's sign: C1 > 0.
+#: WLF constants of the chapter (THEORY.md §3.2), Ferry's sign: C1 > 0.
 WLF_C1, WLF_C2, REFERENCE_TEMPERATURE = 3.85, 91.2, 20.0
 #: Below this temperature the horizontal shift continues as Arrhenius [degC].
 WLF_LOWER_LIMIT = -40.0
@@ -74,7 +74,7 @@ def vertical_log_bT(temperature, filler):
 def materials():
     """The generating Prony master curves of S0K…S8K at 20 °C (shear) from Table 3.
 
-    :func:`fricxr.dma.busse2010_series`: MODEL.md §11.2 spectra with the
+    :func:`fricxr.dma.busse2010_series`: THEORY.md §11.2 spectra with the
     T-sweep E∞/E0 and m, a rubbery plateau that rises with filler (Guth–Gold)
     and the glassy modulus G_e·E∞/E0.
     """
@@ -122,7 +122,7 @@ def make_dma_sweeps(seed: int = 20100, noise: float = 0.01, temperatures=None, f
     return schema.add_provenance(ds, "virtual_lab.make_dma_sweeps", parameters={"seed": seed, "noise": noise})
 
 
-#: Study conditions (MODEL.md §0.1).
+#: Study conditions (THEORY.md §0.1).
 PRESSURE = 12.3e3
 VELOCITIES = np.logspace(-5, np.log10(3e-2), 19)
 

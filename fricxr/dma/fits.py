@@ -214,7 +214,7 @@ def fit_wlf(shifts, *, temperature_range="auto", reference_temperature=None, wei
 
 def fit_arrhenius(shifts, *, variable="log_aT", temperature_range=None, free_offset=None, weighted=True,
                   stderr_floor=0.01) -> xr.Dataset:
-    """Fit log10 a = A (1/T - 1/Tr) + offset (T in K; MODEL.md 3.2) -> activation energy.
+    """Fit log10 a = A (1/T - 1/Tr) + offset (T in K; THEORY.md §3.2) -> activation energy.
 
     Parameters
     ----------

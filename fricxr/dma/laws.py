@@ -1,15 +1,15 @@
-"""Shift-factor laws (kernels on plain arrays; MODEL.md 3.2).
+"""Shift-factor laws (kernels on plain arrays; THEORY.md §3.2).
 
 Conventions
 -----------
 * Horizontal: reduced frequency = a_T · f, a_T < 1 above the reference
-  temperature.  WLF in Ferry's form with C1 > 0 (MODEL.md 3.2)::
+  temperature.  WLF in Ferry's form with C1 > 0 (THEORY.md §3.2)::
 
       log10 a_T = -C1 (T - Tr) / (C2 + T - Tr)
 
   The chapter writes the same law with the sign absorbed, C1_signed = -C1;
   :func:`wlf_from_signed` / :func:`wlf_to_signed` convert.
-* Arrhenius (horizontal below Tg, or the vertical shifts of MODEL.md 3.2)::
+* Arrhenius (horizontal below Tg, or the vertical shifts of THEORY.md §3.2)::
 
       log10 a = A (1/T - 1/Tr),  T in K,  A = E_a / (R ln 10)  [K]
 
@@ -27,7 +27,7 @@ T0_KELVIN = 273.15
 
 
 def wlf_log_aT(temperature, C1, C2, reference_temperature):
-    """WLF horizontal shift, Ferry's convention (MODEL.md 3.2).
+    """WLF horizontal shift, Ferry's convention (THEORY.md §3.2).
 
     Parameters
     ----------
@@ -73,7 +73,7 @@ def wlf_shift_reference(C1, C2, reference_temperature, new_reference):
 
 
 def arrhenius_log(temperature, slope, reference_temperature):
-    """Arrhenius law log10 a = A (1/T - 1/Tr) with T in K (MODEL.md 3.2).
+    """Arrhenius law log10 a = A (1/T - 1/Tr) with T in K (THEORY.md §3.2).
 
     Parameters
     ----------

@@ -1,12 +1,12 @@
 """Prony (generalized Maxwell) representation of a linear viscoelastic solid.
 
-This is the material currency of fricxr: the friction model (MODEL.md §5, §4)
+This is the material currency of fricxr: the friction model (THEORY.md §5, §4)
 evaluates storage and loss moduli from it at any angular frequency.
 
     G'(w)  = G_e + sum_i g_i w^2 tau_i^2 / (1 + w^2 tau_i^2)
     G''(w) =       sum_i g_i w tau_i   / (1 + w^2 tau_i^2)
 
-(MODEL.md §11.2; w in rad/s, tau in s, g and G_e in Pa.)
+(THEORY.md §11.2; w in rad/s, tau in s, g and G_e in Pa.)
 """
 
 from __future__ import annotations
@@ -40,7 +40,7 @@ def decade_grid(tau_min, tau_max, per_decade):
 
 
 def prony_moduli(omega, tau, g, ge, *, chunk: int = 2_000_000):
-    """Storage and loss modulus of a Prony series (MODEL.md §11.2).
+    """Storage and loss modulus of a Prony series (THEORY.md §11.2).
 
     Parameters
     ----------

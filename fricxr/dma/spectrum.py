@@ -1,4 +1,4 @@
-"""Williams-Ferry relaxation spectrum and its flank slope (MODEL.md 3.4, Eqs. 17-19)."""
+"""Williams-Ferry relaxation spectrum and its flank slope (THEORY.md §3.4, Eqs. 17-19)."""
 
 from __future__ import annotations
 
@@ -17,13 +17,13 @@ from .representations import evaluate, fit_polynomial, fit_prony, polynomial_log
 
 
 def correction_factor(m):
-    """A(m) = (2 - m) / [2 Gamma(2 - m/2) Gamma(1 + m/2)] = 2 sin(pi m/2)/(pi m) (MODEL.md 3.4, Eq. 19)."""
+    """A(m) = (2 - m) / [2 Gamma(2 - m/2) Gamma(1 + m/2)] = 2 sin(pi m/2)/(pi m) (THEORY.md §3.4, Eq. 19)."""
     m = np.asarray(m, dtype=float)
     return (2.0 - m) / (2.0 * gamma(2.0 - m / 2.0) * gamma(1.0 + m / 2.0))
 
 
 def williams_ferry(log_omega, storage, dlog_storage, iterations=2):
-    """Williams-Ferry spectrum H(tau = 1/omega) per d ln tau, iterated (MODEL.md 3.4, Eq. 18).
+    """Williams-Ferry spectrum H(tau = 1/omega) per d ln tau, iterated (THEORY.md §3.4, Eq. 18).
 
     Parameters
     ----------
@@ -34,7 +34,7 @@ def williams_ferry(log_omega, storage, dlog_storage, iterations=2):
     dlog_storage : ndarray (..., K)
         d log10 G' / d log10 omega.
     iterations : int
-        Number of A(m) corrections (MODEL.md: two).
+        Number of A(m) corrections (two in THEORY.md §3.4).
 
     Returns
     -------
@@ -54,7 +54,7 @@ def williams_ferry(log_omega, storage, dlog_storage, iterations=2):
 
 
 def relaxation_spectrum(master, *, smoothing="prony", degree=8, per_decade=20, iterations=2) -> xr.Dataset:
-    """Relaxation spectrum H(tau) per d ln tau by Williams-Ferry with A(m), iterated (MODEL.md 3.4).
+    """Relaxation spectrum H(tau) per d ln tau by Williams-Ferry with A(m), iterated (THEORY.md §3.4).
 
     Parameters
     ----------
@@ -69,7 +69,7 @@ def relaxation_spectrum(master, *, smoothing="prony", degree=8, per_decade=20, i
     per_decade : int
         Points per decade of the log-uniform evaluation grid (>= 20).
     iterations : int
-        Number of A(m) iteration steps (MODEL.md: two).
+        Number of A(m) iteration steps (two in THEORY.md §3.4).
 
     Returns
     -------
@@ -291,7 +291,7 @@ def _range_flag(da, name, bounds, hint, upper_closed=False):
 
 
 def adhesion_exponent(m) -> xr.DataArray:
-    """n = (1 - m)/(2 - m) (MODEL.md 3.4, Eq. 17)."""
+    """n = (1 - m)/(2 - m) (THEORY.md §3.4, Eq. 17)."""
     from ..friction.adhesion import adhesion_exponent as eq17   # the one kernel of Eq. (17)
 
     if isinstance(m, xr.DataArray):

@@ -1,4 +1,4 @@
-"""Synthetic SBR-like master curves (MODEL.md §11.2) as Prony Datasets.
+"""Synthetic SBR-like master curves (THEORY.md §11.2) as Prony Datasets.
 
 The relaxation spectrum per d ln tau at the reference temperature is
 
@@ -23,7 +23,7 @@ __all__ = ["synthetic_spectrum", "synthetic_compound", "busse2010_series"]
 
 def synthetic_spectrum(tau, modulus_ratio, m, equilibrium_modulus, *, tan_delta_tail=0.1,
                        tau_g=3e-8, tau_c=1e-3, per_decade=None):
-    """Prony strengths of the MODEL.md §11.2 spectrum (kernel, plain numpy).
+    """Prony strengths of the THEORY.md §11.2 spectrum (kernel, plain numpy).
 
     Parameters
     ----------
@@ -64,7 +64,7 @@ def _as_da(value, name):
 def synthetic_compound(modulus_ratio, m, equilibrium_modulus=1.0e6, *, tan_delta_tail=0.1,
                        tau_g=3e-8, tau_c=1e-3, tau_range=(1e-13, 1e11), per_decade=20,
                        deformation="shear", reference_temperature=20.0) -> xr.Dataset:
-    """SBR-like generalized Maxwell material (MODEL.md §11.2) as a Prony Dataset.
+    """SBR-like generalized Maxwell material (THEORY.md §11.2) as a Prony Dataset.
 
     Parameters
     ----------
@@ -93,7 +93,7 @@ def synthetic_compound(modulus_ratio, m, equilibrium_modulus=1.0e6, *, tan_delta
         ``relaxation_strength`` over (..., ``relaxation_time``) and
         ``equilibrium_modulus`` over (...), where (...) are the broadcast dims of
         the inputs (for example ``filler`` with its ``sample`` coordinate);
-        attrs as in the Prony interface of CONTRACT.md.  The frequency range
+        attrs as in the Prony interface of THEORY.md §11.1.  The frequency range
         attrs span the tau grid (the synthetic curve is exact there).
     """
     if deformation not in schema.DEFORMATIONS:
@@ -130,7 +130,7 @@ def synthetic_compound(modulus_ratio, m, equilibrium_modulus=1.0e6, *, tan_delta
             "reference_temperature": float(reference_temperature),
             "frequency_min": float(1.0 / (2 * np.pi * tau[-1])),
             "frequency_max": float(1.0 / (2 * np.pi * tau[0])),
-            "source": "synthetic_compound (MODEL.md 11.2)",
+            "source": "synthetic_compound (THEORY.md §11.2)",
         },
     )
     ds = schema.annotate(ds)
@@ -139,7 +139,7 @@ def synthetic_compound(modulus_ratio, m, equilibrium_modulus=1.0e6, *, tan_delta
         "per_decade": per_decade})
 
 
-#: Table 3 of the chapter (MODEL.md §0.1), used when fricxr.datasets is unavailable
+#: Table 3 of the chapter (THEORY.md §0.1), used when fricxr.datasets is unavailable
 
 
 def _table3():
@@ -150,7 +150,7 @@ def _table3():
 
 def busse2010_series(*, modulus_ratio="tsweep", unfilled_modulus=0.8e6, filler_density=2.0,
                      rubber_density=0.94, **kwargs) -> xr.Dataset:
-    """Synthetic S0K-S8K compound series (MODEL.md §11.2 with the Table 3 values).
+    """Synthetic S0K-S8K compound series (THEORY.md §11.2 with the Table 3 values).
 
     The rubbery plateau of each compound is reinforced with the Guth-Gold law
     G_e = G_e0 (1 + 2.5 phi + 14.1 phi^2), phi the silica volume fraction from

@@ -214,7 +214,7 @@ def prony_table_nb(omega, tau, g, ge):
 
 @njit(cache=True)
 def empirical_half_orders_nb(x_sorted, grid):
-    """F_1/2 and F_3/2 of the empirical distribution of sorted samples at the grid points (MODEL.md §2.9)."""
+    """F_1/2 and F_3/2 of the empirical distribution of sorted samples at the grid points (THEORY.md §2.9)."""
     N = x_sorted.shape[0]
     K = grid.shape[0]
     f12 = np.zeros(K)

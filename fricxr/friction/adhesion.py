@@ -1,4 +1,4 @@
-"""Adhesion friction, MODEL.md §6 (chapter Eqs. 15-17).  Plain numpy kernels."""
+"""Adhesion friction, THEORY.md §6 (chapter Eqs. 15-17).  Plain numpy kernels."""
 
 from __future__ import annotations
 

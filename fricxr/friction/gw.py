@@ -1,13 +1,13 @@
-"""Greenwood-Williamson functions F_n(t), MODEL.md §2.9 (chapter Eq. 12).
+"""Greenwood-Williamson functions F_n(t), THEORY.md §2.9 (chapter Eq. 12).
 
     F_n(t) = int_t^inf (x - t)^n phi(x) dx      (phi a standardised pdf)
 
 Gaussian phi, two methods:
 
 * ``"pbdv"``: the closed form F_n(t) = Gamma(n+1)/sqrt(2 pi) exp(-t^2/4)
-  D_{-n-1}(t) with scipy.special.pbdv (MODEL.md §2.9), used on [-20, 35], a
+  D_{-n-1}(t) with scipy.special.pbdv (THEORY.md §2.9), used on [-20, 35], a
   six-term asymptotic expansion below -20, the large-t asymptote above 35.
-  Note: MODEL.md quotes ~1e-13 accuracy on [-8, 35]; with scipy 1.17 pbdv has
+  Note: the pbdv route is often quoted at ~1e-13 accuracy on [-8, 35]; with scipy 1.17 it has
   relative errors up to 3.4e-9 on 5 < t < 6.5 and up to 9e-9 (n = -1/2) on
   -8 < t < -5 (checked against two independent quadratures).
 * ``"quadrature"`` (default for n other than 0 and 1): after the substitution
@@ -16,7 +16,7 @@ Gaussian phi, two methods:
   relative for all t >= -20 and finite in log form for any t.
 
 F_0 and F_1 use erfc closed forms.  :func:`gw_gaussian` returns 0 for t > 35
-(F_n < 1e-260, MODEL.md §2.9); :func:`log_gw_gaussian` stays finite for the
+(F_n < 1e-260, THEORY.md §2.9); :func:`log_gw_gaussian` stays finite for the
 root solvers.  Empirical phi:
 F_n(t) = mean(max(x_i - t, 0)^n) over standardised samples.
 """
@@ -69,7 +69,7 @@ def _log_gw_quadrature(n, t, chunk=20_000):
 
 
 def log_gw_gaussian(n, t, method="quadrature"):
-    """ln F_n(t) for a standard normal pdf (MODEL.md §2.9), finite for all finite t.
+    """ln F_n(t) for a standard normal pdf (THEORY.md §2.9), finite for all finite t.
 
     Parameters
     ----------
@@ -110,7 +110,7 @@ def log_gw_gaussian(n, t, method="quadrature"):
 
 
 def gw_gaussian(n, t, method="quadrature"):
-    """F_n(t) for a standard normal pdf (MODEL.md §2.9); 0 for t > 35 (F_n < 1e-260 there)."""
+    """F_n(t) for a standard normal pdf (THEORY.md §2.9); 0 for t > 35 (F_n < 1e-260 there)."""
     t = np.asarray(t, dtype=float)
     if n == 0:
         return np.where(t > _T_ZERO, 0.0, special.ndtr(-t))
@@ -131,7 +131,7 @@ def _standardise(samples):
 
 
 def gw_empirical(n, t, samples, *, standardise=True, chunk=4_000_000):
-    """Exact F_n(t) of the empirical distribution of ``samples`` (MODEL.md §2.9).
+    """Exact F_n(t) of the empirical distribution of ``samples`` (THEORY.md §2.9).
 
     F_n(t) = (1/N) sum_i max(x_i - t, 0)^n  (n = 0 counts x_i > t).
 
@@ -222,7 +222,7 @@ def gaussian_log_table(n, lo=-8.0, hi=30.0, h=5e-3):
 
 
 def greenwood_williamson(n, t, samples=None, *, standardise=True, method="quadrature"):
-    """Greenwood-Williamson function F_n(t), MODEL.md §2.9 (chapter Eq. 12).
+    """Greenwood-Williamson function F_n(t), THEORY.md §2.9 (chapter Eq. 12).
 
     Parameters
     ----------

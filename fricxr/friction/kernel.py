@@ -1,4 +1,4 @@
-"""Vectorised kernels of the DIK friction model (MODEL.md §4.6, §4.7, §5-7).
+"""Vectorised kernels of the DIK friction model (THEORY.md §4.6, §4.7, §5-7).
 
 Everything works on flat arrays of P independent points (one point = one
 compound x surface x pressure x velocity ...); root solves are vectorised
@@ -130,7 +130,7 @@ class Modulus:
 
 
 def solve_load_balance(log_target, gw, *, tol=1e-12, maxiter=40):
-    """Solve ln F_3/2(t) = log_target for t (MODEL.md §4.6 step 2), vectorised.
+    """Solve ln F_3/2(t) = log_target for t (THEORY.md §4.6 step 2), vectorised.
 
     Returns (t, outside) where ``outside`` marks targets outside the bracket
     [gw.t_low, gw.t_high] (t is clamped to the bracket there).
@@ -195,7 +195,7 @@ def _illinois(fun, a, fa, b, fb, tol, maxiter=200):
 
 
 def solve_cutoff(log_B0, modulus, ln_wfac, ln_xi, ln_l2, D1, D2, ln_floor, *, per_decade=20, tol=1e-12):
-    """Solve Eq. (11) Psi(lambda) = B(lambda) for lambda_min (MODEL.md §4.3, §4.6 step 5).
+    """Solve Eq. (11) Psi(lambda) = B(lambda) for lambda_min (THEORY.md §4.3, §4.6 step 5).
 
     g(u) = ln Psi(e^u) - ln B(e^u), u = ln lambda, with
     ln B(u) = log_B0 + ln|E*(2 pi v e^-u)| - ln|E*(2 pi v/xi_par)|.
@@ -270,7 +270,7 @@ def solve_cutoff(log_B0, modulus, ln_wfac, ln_xi, ln_l2, D1, D2, ln_floor, *, pe
 
 
 def penetration_depth(kind, t, t_s_shifted, sigma_hd, sigma_shd, gw):
-    """Mean penetration depth <z_p> [m] (MODEL.md §4.7, A9).
+    """Mean penetration depth <z_p> [m] (THEORY.md §4.7, A9).
 
     kind = 'nominal' : sigma_HD F_1(t) (default), 'conditional' : sigma_HD F_1(t)/F_0(t),
     'summit' : sigma_SHD F_1^(s)(t_s).

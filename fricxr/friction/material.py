@@ -23,7 +23,7 @@ TABLE_PER_DECADE = 128
 
 
 def as_prony(material):
-    """Return ``material`` as a Prony Dataset (CONTRACT.md); tabulated master curves go through fit_prony."""
+    """Return ``material`` as a Prony Dataset (THEORY.md §11.1); tabulated master curves go through fit_prony."""
     if not isinstance(material, xr.Dataset):
         raise FricxrTypeError(f"material: expected an xarray Dataset (Prony representation or master curve), got {type(material).__name__}.")
     if material.attrs.get("representation") == "prony" or "relaxation_strength" in material:
@@ -70,7 +70,7 @@ def modulus_table(material: xr.Dataset, *, log10_range=TABLE_LOG10_RANGE, per_de
     Parameters
     ----------
     material : xarray.Dataset
-        Prony Dataset (CONTRACT.md); shear moduli are converted E = 3G (A26).
+        Prony Dataset (THEORY.md §11.1); shear moduli are converted E = 3G (A26).
     log10_range : (float, float)
         log10 of the angular-frequency range [rad/s].
     per_decade : int

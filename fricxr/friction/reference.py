@@ -2,7 +2,7 @@
 
 One velocity point at a time: exact Prony moduli, scipy ``brentq`` for the
 load balance and Eq. (11), scipy ``quad`` for Eq. (9) — the textbook route of
-MODEL.md §4.6 without any tabulation or vectorisation.  It is the baseline of
+THEORY.md §4.6 without any tabulation or vectorisation.  It is the baseline of
 ``benchmarks/bench_friction.py`` and the brute-force reference of the tests.
 """
 
@@ -23,7 +23,7 @@ __all__ = ["simulate_point"]
 
 def simulate_point(v, sigma0, surface, tau, g, ge, *, factor=3.0, b=1.0, tau0=0.0, vc=1.0, modulus_ratio=0.0,
                    n=0.0, log_aT=0.0, s_exponents=(1.5, 1.5), lambda_floor=1e-9, epsrel=1e-10):
-    """DIK friction at one velocity (MODEL.md §4.6 steps 1-8, §5-7), scalar reference.
+    """DIK friction at one velocity (THEORY.md §4.6 steps 1-8, §5-7), scalar reference.
 
     Parameters
     ----------

@@ -14,7 +14,7 @@ Formats
     plain long-format CSV: temperature, frequency, storage and loss columns (units from
     a units row under the header or from the ``units`` argument).
 
-All give a ``dma_sweep`` Dataset (MODEL.md section 3.1): moduli [Pa] over nominal
+All give a ``dma_sweep`` Dataset (THEORY.md §3.1): moduli [Pa] over nominal
 isotherm ``temperature`` [degC] x ``frequency`` [Hz], ``measured_temperature`` kept.
 Moduli are never converted between shear and tensile here.
 """
@@ -197,7 +197,7 @@ def read_shift_table(path, *, encoding: str | None = None, reference_temperature
     xarray.Dataset
         ``log_aT`` over ascending ``temperature`` [degC]; attrs ``reference_temperature``
         [degC] and, when the file has a WLF fit, ``wlf_C1`` [1] and ``wlf_C2`` [K]
-        (Ferry convention log a_T = -C1 (T - Tr)/(C2 + T - Tr), MODEL.md section 3.2).
+        (Ferry convention log a_T = -C1 (T - Tr)/(C2 + T - Tr), THEORY.md §3.2).
         Reduced frequency is a_T * f (a_T > 1 below the reference temperature).
     """
     p = C.check_path(path)

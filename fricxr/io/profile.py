@@ -13,7 +13,7 @@ Formats
     plain two- or three-column text: x, z [, line]; header and units row optional.
 
 All give a ``profile`` Dataset (``height`` [m] over ``x`` [m], optionally ``line``).
-Dropouts stay NaN; nothing is levelled or filtered (MODEL.md section 2.1 is a later step).
+Dropouts stay NaN; nothing is levelled or filtered (THEORY.md §2.1 is a later step).
 """
 
 from __future__ import annotations

@@ -89,7 +89,12 @@ def load_stage(run: DemoRun) -> None:
 def dma_demo(run: DemoRun) -> None:
     """Shift factors from S0K, WLF/Arrhenius, master curves, Prony fits, spectra, m, n, E∞/E0."""
     sweeps = run.inputs["sweeps"]
-    out = dma_stage(sweeps[["storage_modulus", "loss_modulus"]], horizontal_from={"filler": 0.0})   # at 20 °C
+    from ..datasets import virtual_lab
+
+    # WLF above the generating law's change of branch (as the chapter chose its range above T_g), Arrhenius below
+    wlf_range = (virtual_lab.WLF_LOWER_LIMIT, float(sweeps["temperature"].max()))
+    out = dma_stage(sweeps[["storage_modulus", "loss_modulus"]], horizontal_from={"filler": 0.0},   # at 20 °C
+                    wlf_range=wlf_range)
     run.add("dma", **out)
     run.figure(figs.dma_figures(sweeps, out))
     run.section(report.dma_section(sweeps, out))

@@ -84,19 +84,22 @@ def dma_stage(sweeps: xr.Dataset, reference_temperature: float | None = None, *,
         "modulus_ratio_tsweep": dma.modulus_ratio(sweeps),
         "modulus_ratio_fsweep": dma.modulus_ratio(master),
     })
-    products.update(master=master, prony=dma.fit_prony(master), spectrum=spectrum, material_parameters=params)
+    prony = dma.characterise(dma.fit_prony(master), master, spectrum_window=spectrum_window)
+    products.update(master=master, prony=prony, spectrum=spectrum, material_parameters=params)
     return products
 
 
 def _laws(shifts, reference_temperature, wlf_range, arrhenius_range) -> dict:
-    """WLF over the warm isotherms (at most 60 K below T_ref), Arrhenius below when ≥ 3 isotherms are left."""
+    """WLF over the range :func:`fricxr.dma.fit_wlf` finds above the glass transition, Arrhenius below it
+    when ≥ 3 isotherms are left (either range can be given)."""
     from .. import dma
 
     temps = shifts["temperature"].values
-    wlf_range = wlf_range or (max(temps.min(), reference_temperature - 60.0), temps.max())
-    out = {"wlf": dma.fit_wlf(shifts, temperature_range=wlf_range)}
-    if arrhenius_range is None and np.count_nonzero(temps <= wlf_range[0]) >= 3:
-        arrhenius_range = (temps.min(), wlf_range[0])
+    wlf = dma.fit_wlf(shifts, temperature_range=wlf_range or "auto")
+    out = {"wlf": wlf}
+    low = float(np.min(wlf.attrs["temperature_min"])) if "temperature_min" in wlf.attrs else temps.min()
+    if arrhenius_range is None and np.count_nonzero(temps <= low) >= 3:
+        arrhenius_range = (temps.min(), low)
     if arrhenius_range is not None:
         out["arrhenius"] = dma.fit_arrhenius(shifts, temperature_range=arrhenius_range)
     return out

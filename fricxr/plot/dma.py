@@ -1,4 +1,4 @@
-"""Plots of the viscoelastic stage (MODEL.md 3): isotherms, shift factors, master curves, spectrum.
+"""Plots of the viscoelastic stage (THEORY.md §3): isotherms, shift factors, master curves, spectrum.
 
 Moduli are shown in MPa (display only), frequencies in Hz, on log axes.
 Every function takes the labelled output of :mod:`fricxr.dma` and returns the

@@ -57,7 +57,7 @@ def profile(prof, *, line=0, ax=None, x_range=None):
 
 
 def distributions(sfit, *, ax=None):
-    """Height density φ, summit density φ_s and the s-transformed φ (MODEL Eq. 7).
+    """Height density φ, summit density φ_s and the s-transformed φ (THEORY.md §2.7, Eq. 7).
 
     ``sfit`` is the output of :func:`fricxr.surface.fit_s_parameter` (or of
     ``summit_height_distribution`` with ``s`` given).

@@ -38,7 +38,6 @@ i.e. C1D = π C (:func:`to_surfacetopography`); it refuses dropouts.
 from __future__ import annotations
 
 import numpy as np
-import scipy.signal
 import xarray as xr
 
 from .. import schema
@@ -47,9 +46,14 @@ from ._common import dask_kwargs, height_of, pooled_dims, spacing
 
 
 def _window(name, n):
+    """Periodic window of ``n`` points (the form SurfaceTopography uses)."""
     if name is None or name == "none":
         return np.ones(n)
-    return scipy.signal.get_window(name, n)  # periodic form, as SurfaceTopography
+    if name in ("hann", "hanning"):                  # the default, without importing scipy.signal (0.8 s)
+        return 0.5 - 0.5 * np.cos(2.0 * np.pi * np.arange(n) / n)
+    import scipy.signal
+
+    return scipy.signal.get_window(name, n)
 
 
 def fill_gaps(z):
@@ -155,7 +159,7 @@ def bin_psd(out: xr.Dataset, per_decade: int) -> xr.Dataset:
 
 def psd(profile, *, window: str | None = "hann", dropouts: str = "interpolate", average: bool = True,
         axis: str = "x", bins: int | None = None) -> xr.Dataset:
-    """One-sided 1-D PSD ``psd`` [m^3] over ``wavenumber`` q = 2π/λ [1/m] (MODEL §2.6).
+    """One-sided 1-D PSD ``psd`` [m^3] over ``wavenumber`` q = 2π/λ [1/m] (THEORY.md §2.6).
 
     Normalisation ∫_0^∞ C dq = σ² (Parseval exact for the windowed heights);
     window and dropout handling as described in :mod:`fricxr.surface.psd`.  Level the profile first to remove a tilt.
@@ -236,7 +240,7 @@ def to_surfacetopography(obj):
 
 
 def to_velocity_frame(spectrum, velocity, xi_par) -> xr.DataArray:
-    """Velocity-frame spectrum S(ω) [s] of z/ξ∥ from a PSD, MODEL.md §2.6.
+    """Velocity-frame spectrum S(ω) [s] of z/ξ∥ from a PSD, THEORY.md §2.6.
 
     With ω = v q and ∫ S dω = ∫ C dq / ξ∥² (one-sided both),
 
@@ -265,7 +269,7 @@ def to_velocity_frame(spectrum, velocity, xi_par) -> xr.DataArray:
     out = (c / (v * xi * xi)).rename({"wavenumber": "omega"}).assign_coords(
         omega=("omega", omega, {"units": "rad/s", "long_name": "angular frequency"}))
     out.name = "velocity_spectrum"
-    out.attrs = {"units": "s", "long_name": "velocity-frame spectrum of z/xi_par per rad/s (MODEL 2.6)",
+    out.attrs = {"units": "s", "long_name": "velocity-frame spectrum of z/xi_par per rad/s (THEORY.md §2.6)",
                  "velocity": v, "xi_par": xi}
     return out
 

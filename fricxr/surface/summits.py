@@ -83,7 +83,19 @@ def fit_s_arrays(z, height_pdf, summit_pdf, z_max, s0=1.25):
         return s_transform_density(z, z, height_pdf, s, z_max) - summit_pdf
 
     grid = np.r_[np.geomspace(0.25, 8.0, 61), min(max(float(s0), 0.25), 8.0)]
-    start = grid[np.argmin([np.sum(res(g) ** 2) for g in grid])]
+    cost = np.array([np.sum(res(g) ** 2) for g in grid])
+    if not np.any(np.isfinite(cost)):
+        from ..errors import FitError
+
+        raise FitError(f"fit_s_parameter: the s-transformed height density is not finite on the {np.size(z)} "
+                       "bin(s) for any s in 0.25-8 (too few bins, or z_max outside the heights); give more bins "
+                       "or another z_max.")
+    start = grid[np.nanargmin(np.where(np.isfinite(cost), cost, np.nan))]
+    if not np.all(np.isfinite(res(start))):
+        from ..errors import FitError
+
+        raise FitError(f"fit_s_parameter: the densities have NaN on some of the {np.size(z)} bin(s) "
+                       "(too few bins?); give more bins.")
     p = lmfit.Parameters()
     p.add("s", value=float(start), min=0.2, max=20.0)
     return lmfit.minimize(lambda par: res(par["s"].value), p)

@@ -12,7 +12,7 @@ from fricxr.dma.synthetic import synthetic_compound
 
 
 def material(modulus_ratio=300.0, m=0.6, ge=1e6):
-    """SBR-like Prony material of MODEL.md 11.2 at 20 degC."""
+    """SBR-like Prony material of THEORY.md §11.2 at 20 degC."""
     return synthetic_compound(modulus_ratio, m, ge, per_decade=10)
 
 

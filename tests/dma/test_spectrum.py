@@ -1,4 +1,4 @@
-"""Williams-Ferry spectrum (MODEL.md 3.4): A(m), exactness on a power law, flank slope, n."""
+"""Williams-Ferry spectrum (THEORY.md §3.4): A(m), exactness on a power law, flank slope, n."""
 
 import numpy as np
 import pytest
@@ -39,7 +39,7 @@ def test_flank_slope_of_synthetic_pipeline():
     for rep in (dma.fit_polynomial(master, degree=10), dma.fit_prony(master)):
         sp = dma.relaxation_spectrum(rep)
         m = dma.spectrum_slope(sp, window=(1e-7, 1e-4))
-        assert float(m) == pytest.approx(0.6, abs=0.06)  # MODEL.md 3.4: sliding max overestimates by 0.02-0.04
+        assert float(m) == pytest.approx(0.6, abs=0.06)  # THEORY.md §3.4: sliding max overestimates by 0.02-0.04
         assert m.attrs["window_min"] == pytest.approx(1e-7, rel=0.2)
     sp_truth = dma.relaxation_spectrum(material().assign_attrs(frequency_min=1e-2, frequency_max=1e9))
     assert float(dma.spectrum_slope(sp_truth, window=(1e-7, 1e-4))) == pytest.approx(0.62, abs=0.03)
@@ -62,7 +62,7 @@ def test_spectrum_vectorised_over_filler():
     sp = dma.relaxation_spectrum(rep)
     m = dma.spectrum_slope(sp, window=(1e-7, 1e-4))
     assert m.dims == ("filler",)
-    assert float(m.sel(filler=0.0)) > float(m.sel(filler=80.0))  # MODEL.md 14: m falls with filler
+    assert float(m.sel(filler=0.0)) > float(m.sel(filler=80.0))  # THEORY.md §14: m falls with filler
 
 
 def test_virtual_lab_flank_slopes_follow_table3():
@@ -77,6 +77,6 @@ def test_virtual_lab_flank_slopes_follow_table3():
         assert float(np.sqrt(((sh.log_aT - lab.true_log_aT) ** 2).mean())) < 0.02
         ms.append(float(dma.spectrum_slope(dma.relaxation_spectrum(dma.master_curve(sub, sh)))))
     ms = np.array(ms)
-    # MODEL.md 3.4: the sliding-window maximum overestimates the flank slope slightly
+    # THEORY.md §3.4: the sliding-window maximum overestimates the flank slope slightly
     assert np.all(np.abs(ms - table.m.values) < 0.1)
-    assert ms[0] > ms[2] > ms[3] > ms[4]  # MODEL.md 14: m falls with filler
+    assert ms[0] > ms[2] > ms[3] > ms[4]  # THEORY.md §14: m falls with filler

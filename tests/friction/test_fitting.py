@@ -1,8 +1,8 @@
-"""Tests of the b / tau0 / v_c identification (MODEL.md section 8, issue 6).
+"""Tests of the b / tau0 / v_c identification (THEORY.md §8, issue 6).
 
 Kernels are tested on analytic stand-ins for mu1(v) = mu_Hys(v; b=1) and
 A_c/A0(v); the labelled API is tested in closed loop on the synthetic S0K-S8K
-series with the Table 4 parameters (MODEL.md 0.1) when the model is present.
+series with the Table 4 parameters (THEORY.md §0.1) when the model is present.
 """
 
 from __future__ import annotations
@@ -20,7 +20,7 @@ V = np.logspace(-5, np.log10(3e-2), 20)  # 0.01-30 mm/s
 
 
 def standins(v=V, scale_hys=0.1, scale_ac=2e-3):
-    """Analytic stand-ins: mu1 rises with v, A_c/A0 falls with v (MODEL 14 trends)."""
+    """Analytic stand-ins: mu1 rises with v, A_c/A0 falls with v (THEORY.md §14 trends)."""
     mu1 = scale_hys * (v / 1e-3) ** 0.1
     ac = scale_ac * (v / 1e-3) ** -0.15
     return mu1, ac

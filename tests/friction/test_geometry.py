@@ -1,4 +1,4 @@
-"""Surface geometry of the DIK model: Eqs. (3)-(6), Psi, n_s, Lambda, K_L (MODEL.md §2.5-2.8, §4.3-4.5)."""
+"""Surface geometry of the DIK model: Eqs. (3)-(6), Psi, n_s, Lambda, K_L (THEORY.md §2.5-2.8, §4.3-4.5)."""
 
 import numpy as np
 import pytest
@@ -16,7 +16,7 @@ def test_constants():
     assert geo.summit_density(2.09) == pytest.approx(0.08257, abs=5e-6)
     assert geo.bifractal_factor(2490e-6, 93e-6, 2.37, 2.14) == pytest.approx(9.6633, abs=5e-5)
     assert geo.bifractal_factor(1440e-6, 332e-6, 2.39, 2.09) == pytest.approx(3.7454, abs=5e-5)
-    # n_s = (3 - beta2)/(5 - beta2) with beta2 = 7 - 2 D2 (MODEL.md 2.8)
+    # n_s = (3 - beta2)/(5 - beta2) with beta2 = 7 - 2 D2 (THEORY.md §2.8)
     b2 = 7 - 2 * 2.14
     assert geo.summit_density(2.14) == pytest.approx((3 - b2) / (5 - b2), rel=1e-14)
 

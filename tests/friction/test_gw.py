@@ -1,4 +1,4 @@
-"""Greenwood-Williamson functions (MODEL.md §2.9)."""
+"""Greenwood-Williamson functions (THEORY.md §2.9)."""
 
 import numpy as np
 import pytest
@@ -23,7 +23,7 @@ def _quad(n, t):
 @pytest.mark.parametrize("n,t,ref", CHECK)
 @pytest.mark.parametrize("method", ["quadrature", "pbdv"])
 def test_check_values(n, t, ref, method):
-    # MODEL.md values are printed with 10 decimals (F_3/2(-1) = 1.40459747047 is rounded down there)
+    # check values of THEORY.md §2.9, printed with 10 decimals (F_3/2(-1) = 1.40459747047 is rounded down there)
     assert greenwood_williamson(n, t, method=method) == pytest.approx(ref, abs=6e-10)
 
 

@@ -1,4 +1,4 @@
-"""The DIK contact solution and friction model (MODEL.md §4-7, 11.3)."""
+"""The DIK contact solution and friction model (THEORY.md §4-7, §11.3)."""
 
 import warnings
 
@@ -182,7 +182,7 @@ def test_s_exponent_alternative_A10(dik_series, dik_surfaces, dik_velocity, base
     s = dik_surfaces.s.values[None, :, None]
     np.testing.assert_allclose(gw_gaussian(1.5, alt.t_s.values), gw_gaussian(1.5, base.t_s.values) * s**2,
                                rtol=1e-10)
-    # MODEL.md 4.5: lambda_min x 2.6-2.8, d x 0.55-0.85, A_c x 1.4 (holds at low speed on granite;
+    # THEORY.md §4.5: lambda_min x 2.6-2.8, d x 0.55-0.85, A_c x 1.4 (holds at low speed on granite;
     # at higher speed e(lambda) changes too and the lambda_min ratio drops to ~1.3, asphalt reaches ~3.9)
     low = dict(substrate="granite", velocity=float(dik_velocity[0]))
     r_l = (alt.lambda_min / base.lambda_min).sel(low)

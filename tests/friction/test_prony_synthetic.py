@@ -1,4 +1,4 @@
-"""Prony kernel and the synthetic compounds of MODEL.md 11.2."""
+"""Prony kernel and the synthetic compounds of THEORY.md §11.2."""
 
 import numpy as np
 import pytest
@@ -47,7 +47,7 @@ def test_synthetic_compound_series():
     assert ds.relaxation_strength.attrs["units"] == "Pa"
     g = ds.relaxation_strength.values
     ge = ds.equilibrium_modulus.values
-    # G'(inf)/G'(0) = modulus ratio (MODEL 11.2)
+    # G'(inf)/G'(0) = modulus ratio (THEORY.md §11.2)
     np.testing.assert_allclose((ge + g.sum(-1)) / ge, CHAPTER_T3["modulus_ratio_tsweep"].values, rtol=1e-12)
     w = np.logspace(-2, 12, 141)
     s, l = prony_moduli(w, ds.relaxation_time.values, g, ge)

@@ -1,6 +1,6 @@
-"""Qualitative findings of the reference study (MODEL.md §14) on the synthetic S0K-S8K series.
+"""Qualitative findings of the reference study (THEORY.md §14) on the synthetic S0K-S8K series.
 
-Synthetic master curves (MODEL.md 11.2 with Table 3 values, Guth-Gold plateau), Table 1
+Synthetic master curves (THEORY.md §11.2 with Table 3 values, Guth-Gold plateau), Table 1
 surfaces, Table 4 parameters, sigma_0 = 12.3 kPa, 0.01-30 mm/s.  Shape and direction only.
 """
 

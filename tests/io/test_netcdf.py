@@ -188,7 +188,7 @@ def test_roundtrip_property(tmp_path_factory, subs, conds, nv, seed, flag, nan_f
 
 
 def test_prony_and_time_like_units(tmp_path):
-    """Prony representation (CONTRACT.md); variables in 's'/'seconds'/'days' stay floats, not timedeltas."""
+    """Prony representation (THEORY.md §11.1); variables in 's'/'seconds'/'days' stay floats, not timedeltas."""
     ds = xr.Dataset(
         {"relaxation_strength": (("filler", "relaxation_time"), np.ones((2, 3)), {"units": "Pa"}),
          "equilibrium_modulus": (("filler",), [1e6, 2e6], {"units": "Pa"}),

@@ -1,4 +1,4 @@
-"""Closed-form checks of the bifractal model kernels (MODEL.md §2.5, §2.6, §11.3)."""
+"""Closed-form checks of the bifractal model kernels (THEORY.md §2.5, §2.6, §11.3)."""
 
 import numpy as np
 from scipy import integrate
@@ -45,7 +45,7 @@ def test_spectrum_continuity_and_normalisation():
     assert np.isclose(a, b, rtol=1e-9)
     w_min = 2 * np.pi * v / p["xi_par"]
     assert spectrum_velocity_frame(0.5 * w_min, velocity=v, **p) == 0.0
-    # monofractal normalisation: integral of S = xi_perp^2 / (2 xi_par^2)  (MODEL §2.6)
+    # monofractal normalisation: integral of S = xi_perp^2 / (2 xi_par^2)  (THEORY.md §2.6)
     mono = dict(p, D2=p["D1"])
     val, _ = integrate.quad(lambda w: spectrum_velocity_frame(w, velocity=v, **mono), w_min, np.inf, limit=200)
     assert np.isclose(val, p["xi_perp"] ** 2 / (2 * p["xi_par"] ** 2), rtol=1e-6)

@@ -22,7 +22,7 @@ FFT = 1e-12
 
 
 def brute_double_loop(z, k):
-    """The estimator of MODEL §2.3 written as the plain double loop (valid pairs only)."""
+    """The estimator of THEORY.md §2.3 written as the plain double loop (valid pairs only)."""
     terms = []
     for i in range(len(z) - k):
         a, b = z[i], z[i + k]

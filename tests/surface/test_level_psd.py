@@ -1,4 +1,4 @@
-"""Levelling (MODEL §2.1), rms values, PSD normalisation and converters (§2.6)."""
+"""Levelling (THEORY.md §2.1), rms values, PSD normalisation and converters (§2.6)."""
 
 import numpy as np
 import pytest
@@ -112,7 +112,7 @@ def test_converters():
 
 
 def test_velocity_frame_of_model_psd_is_eq5():
-    # MODEL Eq. (5) in q: C(q) = v ξ∥² S(vq); back-converting reproduces S (monofractal)
+    # THEORY.md §2.6, Eq. (5) in q: C(q) = v ξ∥² S(vq); back-converting reproduces S (monofractal)
     v, xi_par, xi_perp, D = 1e-3, 2.49e-3, 310e-6, 2.37
     q = np.logspace(np.log10(2 * np.pi / xi_par) + 0.01, 6, 50)
     S_model = spectrum_velocity_frame(v * q, D, D, xi_perp, xi_par, 1e-6, v)

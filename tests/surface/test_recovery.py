@@ -1,4 +1,4 @@
-"""Recovery of the Table-1 descriptors from synthetic profiles (MODEL §0.1, §2.5).
+"""Recovery of the Table-1 descriptors from synthetic profiles (THEORY.md §0.1, §2.5).
 
 Granite: 2 µm sampling, 4 lines of 2^18 points (0.52 m, 210 ξ∥ each).  Asphalt:
 5 µm sampling, 4 lines of 2^18 points (1.31 m, 910 ξ∥).  Lines of one seed are pooled

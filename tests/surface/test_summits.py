@@ -1,4 +1,4 @@
-"""Height and summit distributions, the s-map of MODEL Eq. (7)."""
+"""Height and summit distributions, the s-map of THEORY.md §2.7, Eq. (7)."""
 
 import numpy as np
 import pytest
@@ -17,7 +17,7 @@ def test_summit_mask_strict_and_nan():
 
 
 def test_s_map_closed_form_gaussian():
-    # φ Gaussian (σ), z_max = 0: φ_s is Gaussian with σ/s and integrates to 1 (MODEL §2.7)
+    # φ Gaussian (σ), z_max = 0: φ_s is Gaussian with σ/s and integrates to 1 (THEORY.md §2.7)
     z = np.linspace(-8, 8, 4001)
     phi = stats.norm.pdf(z)
     for s in (1.0, 1.25, 2.0):
