@@ -125,7 +125,8 @@ def test_bundled_bytes_exact():
 
     assert fricxr.schema.file_sha256(datasets.path("captif_station0")).startswith("ea097ad4")  # CRLF kept
     assert fricxr.schema.file_sha256(datasets.path("dektak")).startswith("8f621601")
-    files = {spec[0] for spec in datasets._FILES.values() if not spec[0].startswith("virtual_lab/")}
+    synthetic = ("virtual_lab/", "lab_example/")  # made by datasets/make_*.py, no external original
+    files = {spec[0] for spec in datasets._FILES.values() if not spec[0].startswith(synthetic)}
     assert {src for src, _ in BUNDLED.values()} == files  # every bundled file has its external place
     for ext_rel, (src, sha) in BUNDLED.items():
         path = REPO / "datasets" / src

@@ -20,7 +20,8 @@ import pytest
 
 NOTEBOOKS = sorted((Path(__file__).resolve().parents[1] / "notebooks").glob("*.ipynb"))
 TUTORIALS = ("01", "02", "03", "04")  # built by notebooks/build_notebooks.py, checked one by one below
-OTHERS = [p for p in NOTEBOOKS if p.stem[:2] not in TUTORIALS]  # e.g. 05, built by build_persson_notebook.py
+CHECKED = TUTORIALS + ("06",)  # 06 (build_lab_notebook.py) has its own test below
+OTHERS = [p for p in NOTEBOOKS if p.stem[:2] not in CHECKED]  # e.g. 05, built by build_persson_notebook.py
 GRANITE = {"D1": 2.37, "D2": 2.14, "xi_perp": 310e-6, "xi_par": 2490e-6, "lambda2": 93e-6}  # Table 1
 
 
@@ -120,6 +121,18 @@ def test_comparison_notebook(tmp_path, monkeypatch):
     assert np.max(np.abs(np.array(r["b_ratio"]) - 1)) < 0.04
     assert r["roundtrip_identical"] is True
     assert r["dask_was_lazy"] is True and r["dask_max_rel_diff"] < 1e-12
+
+
+def test_lab_files_notebook(tmp_path, monkeypatch):
+    """Raw synthetic lab files to a dry-only fit (datasets/lab_example/SOURCE.md: b = 6, tau0 = 25 kPa, vc = 0.1 m/s).
+
+    The fixed-seed run gives b -2.2 %, tau0 +2.0 %, vc x1.14; tolerances about 3x that."""
+    r = run(notebook("06"), tmp_path, monkeypatch)
+    assert r["fit_flag"] == 0
+    assert r["b"] == pytest.approx(r["truth_b"], rel=0.07)
+    assert r["tau0"] == pytest.approx(r["truth_tau0"], rel=0.08)
+    assert 1 / 1.5 < r["vc"] / r["truth_vc"] < 1.5
+    assert abs(r["b"] - r["truth_b"]) < 3 * r["b_stderr"]  # an honest interval
 
 
 @pytest.mark.parametrize("path", OTHERS, ids=[p.stem for p in OTHERS])

@@ -55,6 +55,15 @@ _FILES = {
                              "SYNTHETIC granite/asphalt profiles with the Table 1 descriptors (virtual lab)"),
     "virtual_lab_friction": ("virtual_lab/friction.nc", "open_dataset", {},
                              "SYNTHETIC wet/dry friction, condition x filler x substrate x velocity (virtual lab)"),
+    # SYNTHETIC lab exports, raw text as labs write them (datasets/lab_example/SOURCE.md)
+    "lab_master_curve": ("lab_example/tread_master_curve.txt", "read_master_curve", {},
+                         "SYNTHETIC tensile tread master curve at 40 degC, CP1252, '#' header (lab example)"),
+    "lab_shifts": ("lab_example/tread_shifts.txt", "read_shift_table", {},
+                   "SYNTHETIC shift table with linear aT, aT = 1 at 40 degC (lab example)"),
+    "lab_profile": ("lab_example/replica_road_profile.txt", "read_profile", {},
+                    "SYNTHETIC replica road profile in um with a metadata preamble and dropouts (lab example)"),
+    "lab_dry_friction": ("lab_example/dry_friction_20C.txt", "read_friction", {},
+                         "SYNTHETIC dry friction at 20 degC, 12.3 kPa, log10 v and mu (lab example)"),
 }
 
 def available() -> list[str]:
