@@ -1,0 +1,130 @@
+"""Constructors of the fricxr kinds from plain arrays, with units given explicitly.
+
+``dma_sweep``, ``master_curve``, ``profile``, ``areal_profile`` and
+``friction`` convert what they are given to SI here and only here, attach the
+canonical units and long names of :mod:`fricxr.schema` and validate the result.
+They are re-exported by :mod:`fricxr.schema` (``fricxr.schema.profile(...)``).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import xarray as xr
+
+from . import units as _units
+from .errors import SchemaError, UnitError
+from .schema import DEFORMATIONS, VARIABLES, canonical_unit, validate
+
+__all__ = ["dma_sweep", "master_curve", "profile", "areal_profile", "friction"]
+
+
+def _array(name, values, unit, what=None):
+    what = what or name
+    values = np.asarray(values, dtype=float)
+    canon = canonical_unit(name)
+    if unit is None:
+        raise UnitError(f"{what}: give its unit explicitly (for example units={{'{name}': '{canon}'}}).")
+    return _units.to_canonical(values, unit, canon, what=what)
+
+
+def _var(name, dims, values, unit=None):
+    unit = canonical_unit(name) if unit is None else unit
+    data = _array(name, values, unit)
+    return xr.Variable(dims, data, {"units": canonical_unit(name), "long_name": VARIABLES[name][1]})
+
+
+def dma_sweep(temperature, frequency, storage_modulus, loss_modulus, *, deformation="shear",
+              temperature_unit="degC", frequency_unit="Hz", modulus_unit="Pa", attrs=None) -> xr.Dataset:
+    """Build a DMA sweep Dataset from a temperature × frequency grid.
+
+    Parameters
+    ----------
+    temperature : array_like, shape (nT,)
+        Isotherm temperatures in ``temperature_unit``.
+    frequency : array_like, shape (nf,)
+        Test frequencies in ``frequency_unit`` ('Hz' or 'rad/s').
+    storage_modulus, loss_modulus : array_like, shape (nT, nf)
+        Moduli in ``modulus_unit``; NaN marks missing points.
+    deformation : {'shear', 'tensile'}
+        What the moduli are: G (shear) or E (tensile).  No conversion is made.
+    """
+    if deformation not in DEFORMATIONS:
+        raise SchemaError(f"deformation={deformation!r}: use 'shear' or 'tensile'.")
+    t = _var("temperature", ("temperature",), temperature, temperature_unit)
+    f = _var("frequency", ("frequency",), frequency, frequency_unit)
+    ds = xr.Dataset(
+        {
+            "storage_modulus": _var("storage_modulus", ("temperature", "frequency"), storage_modulus, modulus_unit),
+            "loss_modulus": _var("loss_modulus", ("temperature", "frequency"), loss_modulus, modulus_unit),
+        },
+        coords={"temperature": t, "frequency": f},
+        attrs={"deformation": deformation, **(attrs or {})},
+    )
+    return validate(ds, "dma_sweep")
+
+
+def master_curve(frequency, storage_modulus, loss_modulus, *, reference_temperature, deformation="shear",
+                 frequency_unit="Hz", modulus_unit="Pa", temperature_unit="degC", attrs=None) -> xr.Dataset:
+    """Build a master-curve Dataset over reduced frequency at a reference temperature."""
+    if deformation not in DEFORMATIONS:
+        raise SchemaError(f"deformation={deformation!r}: use 'shear' or 'tensile'.")
+    f = _var("frequency", ("frequency",), frequency, frequency_unit)
+    tref = float(_units.to_canonical(reference_temperature, temperature_unit, "degC", what="reference_temperature"))
+    ds = xr.Dataset(
+        {
+            "storage_modulus": _var("storage_modulus", ("frequency",), storage_modulus, modulus_unit),
+            "loss_modulus": _var("loss_modulus", ("frequency",), loss_modulus, modulus_unit),
+        },
+        coords={"frequency": f},
+        attrs={"deformation": deformation, "reference_temperature": tref, **(attrs or {})},
+    )
+    ds = ds.sortby("frequency")
+    return validate(ds, "master_curve")
+
+
+def profile(height, x=None, *, dx=None, height_unit="m", x_unit="m", lines=None, attrs=None) -> xr.Dataset:
+    """Build a line-profile Dataset (``height`` over ``x``, optionally over ``line``).
+
+    Give either the positions ``x`` or the uniform spacing ``dx``.  A 2-D
+    ``height`` of shape (n_lines, n_x) gives a ``line`` dim.
+    """
+    h = np.asarray(height, dtype=float)
+    if h.ndim not in (1, 2):
+        raise SchemaError(f"height: expected 1-D (x) or 2-D (line, x) values, got shape {h.shape}.")
+    nx = h.shape[-1]
+    if x is None:
+        if dx is None:
+            raise SchemaError("profile: give the positions x or the spacing dx.")
+        x = np.arange(nx) * float(dx)
+    dims = ("x",) if h.ndim == 1 else ("line", "x")
+    coords = {"x": _var("x", ("x",), x, x_unit)}
+    if h.ndim == 2:
+        coords["line"] = ("line", np.arange(h.shape[0]) if lines is None else np.asarray(lines))
+    ds = xr.Dataset({"height": _var("height", dims, h, height_unit)}, coords=coords, attrs=dict(attrs or {}))
+    return validate(ds, "profile")
+
+
+def areal_profile(height, x, y, *, height_unit="m", x_unit="m", y_unit="m", attrs=None) -> xr.Dataset:
+    """Build an areal scan (``height`` over ``y``, ``x``)."""
+    ds = xr.Dataset(
+        {"height": _var("height", ("y", "x"), height, height_unit)},
+        coords={"x": _var("x", ("x",), x, x_unit), "y": _var("y", ("y",), y, y_unit)},
+        attrs=dict(attrs or {}),
+    )
+    return validate(ds, "profile")
+
+
+def friction(velocity, mu, *, velocity_unit="m/s", dims=("velocity",), coords=None, attrs=None) -> xr.Dataset:
+    """Build a friction Dataset (``mu`` over ``velocity`` and optional extra dims).
+
+    ``dims`` names the axes of ``mu`` (``velocity`` among them); ``coords``
+    gives the other coordinates, for example ``{"filler": [0, 40],
+    "substrate": ["granite"], "condition": ["wet", "dry"]}``.
+    """
+    coords = dict(coords or {})
+    c = {"velocity": _var("velocity", ("velocity",), velocity, velocity_unit)}
+    for key, values in coords.items():
+        values = np.asarray(values)
+        c[key] = xr.Variable((key,), values, {"units": VARIABLES.get(key, ("1",))[0]} if values.dtype.kind in "fiu" else {})
+    ds = xr.Dataset({"mu": _var("mu", dims, mu, "1")}, coords=c, attrs=dict(attrs or {}))
+    return validate(ds, "friction")
