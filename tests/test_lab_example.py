@@ -3,7 +3,9 @@ readers without keywords, and the short chain of the README recovers the generat
 
 from __future__ import annotations
 
+import re
 import warnings
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -61,23 +63,10 @@ def test_every_lab_file_loads_by_name():
         assert "SYNTHETIC" in ds.attrs["dataset_description"]
 
 
-# The README's lab-files script, exactly as printed there (a change here belongs in README.md too).
-README_SCRIPT = '''
-import fricxr
-from fricxr.datasets import path
-
-master = fricxr.io.read_master_curve(path("lab_master_curve"))      # CP1252, '#' header, Tref from the shift table
-shifts = fricxr.io.read_shift_table(path("lab_shifts"))             # linear aT, Tref where aT = 1
-material = fricxr.dma.characterise(fricxr.dma.fit_prony(master), master)  # Prony + E_inf/E0, m, n
-road = fricxr.surface.level(fricxr.io.read_profile(path("lab_profile")))  # preamble, um, dropouts
-surface = fricxr.surface.fit_bifractal(fricxr.surface.hdc(road))
-surface["s"] = fricxr.surface.fit_s_parameter(road)["s"]
-measured = fricxr.io.read_friction(path("lab_dry_friction")).assign_coords(temperature=((), 20.0, {"units": "degC"}))
-fitted = fricxr.friction.fit(measured, material, surface, pressure=12.3e3, condition="dry",
-                             simulate_kwargs={"shifts": shifts})   # dry only: b profiled
-print(f"b = {float(fitted.b):.2f}, tau0 = {float(fitted.tau0):.3g} Pa, vc = {float(fitted.vc):.3g} m/s")
-fricxr.plot.fit.fit_overview(fitted).savefig("lab_fit.png", bbox_inches="tight")
-'''
+# The README's lab-files script, read from README.md so that the printed text is what runs.
+README = Path(__file__).resolve().parents[1] / "README.md"
+README_SCRIPT = re.search(r"## From raw lab files to a fitted result.*?```python\n(.*?)```",
+                          README.read_text(encoding="utf-8"), re.S).group(1)
 
 
 def test_the_readme_chain_recovers_the_truth(tmp_path, monkeypatch):
