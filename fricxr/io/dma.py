@@ -31,11 +31,11 @@ import xarray as xr
 from .. import schema
 from .. import units as _units
 from ..errors import DataQualityWarning, ReadError, SchemaError, UnitError
-from . import _common as C
+from . import _columns, _encoding, _files, _table
 
 FORMATS = ("trios", "eplexor", "pyvisco", "csv")
 
-# column-name aliases (normalised with _common.normalise_name)
+# column-name aliases (normalised with _columns.normalise_name)
 _ROLE_ALIASES = {
     "temperature": ("temperature", "temp", "t", "nominal_temperature", "t_nominal"),
     "measured_temperature": ("measured_temperature", "t_measured", "temperature_measured"),
@@ -101,14 +101,14 @@ def read_dma(path, format: str | None = None, *, encoding: str | None = None, co
     ReadError, UnitError, SchemaError
         Missing/empty/unreadable file, missing or unknown units, duplicated isotherms.
     """
-    p = C.check_path(path)
+    p = _files.check_path(path)
     fmt = format or detect_dma_format(p)
     if fmt not in FORMATS:
         raise ReadError(f"{p}: unknown DMA format {fmt!r}; use one of {FORMATS}.")
     if fmt == "eplexor":
         blocks, meta = _eplexor_blocks(p, temperature_resolution)
     else:
-        text, used = C.read_text(p, encoding)
+        text, used = _encoding.read_text(p, encoding)
         if fmt == "trios":
             blocks, meta = _trios_blocks(p, text, temperature_resolution)
         else:
@@ -136,15 +136,15 @@ def read_dma(path, format: str | None = None, *, encoding: str | None = None, co
 
 def detect_dma_format(path) -> str:
     """Guess the DMA export format of ``path`` from its first bytes."""
-    p = C.check_path(path)
-    head = C.read_bytes(p)[:4096]
+    p = _files.check_path(path)
+    head = _files.read_bytes(p)[:4096]
     if head.startswith(b"\xd0\xcf\x11\xe0") or p.suffix.lower() in (".xls", ".xlsx"):
         return "eplexor"
     text = head.decode("latin-1")
     if "[Step]" in text or text.lstrip("\ufeff\xef\xbb\xbf").startswith("[Version]") or "TRIOS" in text.upper()[:200]:
         return "trios"
     first = text.lstrip("\ufeff").replace("\xef\xbb\xbf", "").split("\n", 1)[0]
-    names = {C.normalise_name(c) for c in re.split(r"[,;\t]", first)}
+    names = {_columns.normalise_name(c) for c in re.split(r"[,;\t]", first)}
     if {"e_stor", "e_loss"} <= names or {"g_stor", "g_loss"} <= names:
         return "pyvisco"
     return "csv"
@@ -160,7 +160,7 @@ def _tref_from_meta(meta, p):
     """(reference temperature [degC], key) from preamble lines such as 'Tref: 40 °C' (None if absent)."""
     for key in _TREF_KEYS:
         if key in meta:
-            value, unit = C.number_and_unit(meta[key])
+            value, unit = _columns.number_and_unit(meta[key])
             if value is not None:
                 return float(_units.to_canonical(value, unit or "degC", "degC", what=f"{p}: {key}")), key
     return None, None
@@ -200,19 +200,19 @@ def read_shift_table(path, *, encoding: str | None = None, reference_temperature
         (Ferry convention log a_T = -C1 (T - Tr)/(C2 + T - Tr), THEORY.md §3.2).
         Reduced frequency is a_T * f (a_T > 1 below the reference temperature).
     """
-    p = C.check_path(path)
+    p = _files.check_path(path)
     attrs: dict = {}
-    if C.read_bytes(p)[:4] == b"\xd0\xcf\x11\xe0" or p.suffix.lower() == ".xls":
+    if _files.read_bytes(p)[:4] == b"\xd0\xcf\x11\xe0" or p.suffix.lower() == ".xls":
         temps, log_at, attrs = _eplexor_shiftlist(p)
         res = 2.5 if temperature_resolution is None else temperature_resolution
         if "reference_temperature" in attrs:
             attrs["reference_temperature_source"] = "Shiftlist sheet"
     else:
-        text, used = C.read_text(p, encoding)
+        text, used = _encoding.read_text(p, encoding)
         tables: list = []
-        names, unit_row, data = C.parse_table(text, p, table_out=tables)
+        names, unit_row, data = _table.parse_table(text, p, table_out=tables)
         table = tables[0]
-        parsed = [C.parse_column(n) for n in names]
+        parsed = [_columns.parse_column(n) for n in names]
         keys = [k for k, _, _ in parsed]
         it = _find(keys, _ROLE_ALIASES["temperature"])
         ia = next((j for j, (k, _, lg) in enumerate(parsed) if k in _LOG_AT_KEYS
@@ -230,7 +230,7 @@ def read_shift_table(path, *, encoding: str | None = None, reference_temperature
         try:
             temps = _units.to_canonical(data[:, it], t_unit, "degC", what=f"{p}: {names[it]}")
         except UnitError as exc:
-            raise UnitError(f"{exc}{C.encoding_hint(t_unit, used)}") from None
+            raise UnitError(f"{exc}{_encoding.encoding_hint(t_unit, used)}") from None
         raw = data[:, ia]
         if linear:
             bad = np.isfinite(raw) & (raw <= 0)
@@ -250,7 +250,7 @@ def read_shift_table(path, *, encoding: str | None = None, reference_temperature
         attrs.update({f"meta_{k}": str(v) for k, v in table.meta.items()})
         for c in ("C1", "C2"):  # WLF constants stated in the preamble ('C1: 8.86', 'WLF C2 = 101.6 K')
             key = next((k for k in (c.lower(), f"wlf_{c.lower()}") if k in table.meta), None)
-            value, unit = C.number_and_unit(table.meta[key]) if key else (None, None)
+            value, unit = _columns.number_and_unit(table.meta[key]) if key else (None, None)
             if value is not None and (c == "C1" or unit in (None, "K", "degC", "°C")):
                 attrs[f"wlf_{c}"] = float(value)
         if table.notes:
@@ -340,10 +340,10 @@ def read_master_curve(path, *, encoding: str | None = None, columns=None, units:
         ``master_curve`` kind: moduli [Pa] over reduced ``frequency`` [Hz], attrs
         ``reference_temperature`` [degC] and ``deformation``.
     """
-    p = C.check_path(path)
+    p = _files.check_path(path)
     attrs: dict = {}
     logs: dict = {}
-    if C.read_bytes(p)[:4] == b"\xd0\xcf\x11\xe0" or p.suffix.lower() == ".xls":
+    if _files.read_bytes(p)[:4] == b"\xd0\xcf\x11\xe0" or p.suffix.lower() == ".xls":
         book = _open_xls(p)
         names, unit_row, data = _xls_table(p, book)
         if "Shiftlist" in book.sheet_names():
@@ -355,9 +355,9 @@ def read_master_curve(path, *, encoding: str | None = None, columns=None, units:
         unit_of = {role: unit_row[j] for role, j in cols.items()}
         used = None
     else:
-        text, used = C.read_text(p, encoding)
+        text, used = _encoding.read_text(p, encoding)
         tables: list = []
-        names, unit_row, data = C.parse_table(text, p, columns=columns, table_out=tables)
+        names, unit_row, data = _table.parse_table(text, p, columns=columns, table_out=tables)
         table = tables[0]
         cols = _dma_columns(p, names, require_temperature=False)
         logs = _logs(names, cols)
@@ -503,7 +503,7 @@ def _trios_step(p, lines, line0, resolution):
         for r, (lineno, cells) in enumerate(rows):
             cell = cells[j].strip() if j < len(cells) else ""
             try:
-                col[r] = C.to_float(cell)
+                col[r] = _table.to_float(cell)
             except ValueError:
                 raise ReadError(f"{p}: line {lineno}, column {var_row[j]!r}: {cell!r} is not a number.") from None
         unit = unit_row[j] if j < len(unit_row) else ""
@@ -540,7 +540,7 @@ def _open_xls(p):
 
     import io
 
-    raw = C.read_bytes(p)
+    raw = _files.read_bytes(p)
     log = io.StringIO()  # xlrd prints its complaints to stdout by default
     try:
         return xlrd.open_workbook(file_contents=raw, logfile=log)
@@ -566,7 +566,7 @@ def _xls_table(p, book, sheet="Exported Data"):
                 data[i - 2, j] = v
             else:
                 try:
-                    data[i - 2, j] = C.to_float(str(v))
+                    data[i - 2, j] = _table.to_float(str(v))
                 except ValueError:
                     pass  # text cells in non-numeric columns
     return names, unit_row, data
@@ -620,7 +620,7 @@ def _eplexor_blocks(p, resolution):
 
 def _csv_blocks(p, text, units, resolution, fmt, columns=None, used=None):
     tables: list = []
-    names, unit_row, data = C.parse_table(text, p, columns=columns, table_out=tables)
+    names, unit_row, data = _table.parse_table(text, p, columns=columns, table_out=tables)
     cols = _dma_columns(p, names)
     logs = _logs(names, cols)
     unit_of = {role: (unit_row[j] if unit_row else None) for role, j in cols.items()}
@@ -632,7 +632,7 @@ def _csv_blocks(p, text, units, resolution, fmt, columns=None, used=None):
     measured = temp
     if "measured_temperature" in cols:
         measured = _units.to_canonical(data[:, cols["measured_temperature"]],
-                                       C.resolve_unit(names[cols["measured_temperature"]], "temperature",
+                                       _columns.resolve_unit(names[cols["measured_temperature"]], "temperature",
                                                       unit_of["measured_temperature"], units, p, "degC"),
                                        "degC", what="measured_temperature")
     _check_coords_finite(p, f, temp)
@@ -667,11 +667,11 @@ def _find(keys, aliases):
 
 def _logs(names, cols):
     """{role: 'log10' | 'ln'} for the columns whose names say they hold logarithms."""
-    return {role: C.parse_column(names[j])[2] for role, j in cols.items() if C.parse_column(names[j])[2]}
+    return {role: _columns.parse_column(names[j])[2] for role, j in cols.items() if _columns.parse_column(names[j])[2]}
 
 
 def _dma_columns(p, names, require_temperature=True):
-    keys = [C.parse_column(n)[0] for n in names]
+    keys = [_columns.parse_column(n)[0] for n in names]
     cols = {}
     for role in ("temperature", "measured_temperature", "frequency", "omega", "storage_modulus", "loss_modulus", "block"):
         j = _find(keys, _ROLE_ALIASES[role])
@@ -714,12 +714,12 @@ def _converted(p, names, cols, unit_of, given, data, logs=None, used=None):
             out.append(None)
             continue
         j = cols[role]
-        file_unit = unit_of.get(role) or C.parse_column(names[j])[1]
+        file_unit = unit_of.get(role) or _columns.parse_column(names[j])[1]
         try:
-            unit = C.resolve_unit(names[j], role, file_unit, given, p, canon)
+            unit = _columns.resolve_unit(names[j], role, file_unit, given, p, canon)
         except UnitError as exc:
-            raise UnitError(f"{exc}{C.encoding_hint(file_unit, used)}") from None
-        values = C.unlog(data[:, j], logs.get(role))
+            raise UnitError(f"{exc}{_encoding.encoding_hint(file_unit, used)}") from None
+        values = _columns.unlog(data[:, j], logs.get(role))
         out.append(_units.to_canonical(values, unit, canon, what=f"{p}: column {names[j]!r}"))
     return out
 

@@ -14,7 +14,7 @@ import xarray as xr
 from .. import schema
 from .. import units as _units
 from ..errors import FricxrError, ReadError, SchemaError, UnitError
-from . import _common as C
+from . import _columns, _encoding, _files, _table
 
 _ALIASES = {
     "velocity": ("velocity", "v", "speed", "sliding_velocity", "sliding_speed", "vel", "velocity_m_s"),
@@ -63,11 +63,11 @@ def read_friction(path, *, encoding: str | None = None, columns=None, velocity_u
         ``mu`` [1] over the case dims present and ``velocity`` [m/s]; NaN where a case
         was not measured at a velocity.
     """
-    p = C.check_path(path)
-    text, used = C.read_text(p, encoding)
+    p = _files.check_path(path)
+    text, used = _encoding.read_text(p, encoding)
     table = _read(p, text, delimiter, columns)
-    names, unit_row, cols = table.names, table.units, _columns(table)
-    parsed = [C.parse_column(n) for n in names]
+    names, unit_row, cols = table.names, table.units, _column_values(table)
+    parsed = [_columns.parse_column(n) for n in names]
     keys = [k for k, _, _ in parsed]
     role = {}
     for r, aliases in _ALIASES.items():
@@ -88,26 +88,26 @@ def read_friction(path, *, encoding: str | None = None, columns=None, velocity_u
     if v_log and not file_unit and "velocity" not in given:
         file_unit = "m/s"  # log10 v without a unit: m/s, as the schema
     try:
-        v_unit = C.resolve_unit(names[jv], "velocity", file_unit, given, p, "m/s")
+        v_unit = _columns.resolve_unit(names[jv], "velocity", file_unit, given, p, "m/s")
     except UnitError as exc:
-        raise UnitError(f"{exc}{C.encoding_hint(file_unit, used)}") from None
-    v = C.unlog(_floats(p, cols[jv], names[jv], table), v_log)
+        raise UnitError(f"{exc}{_encoding.encoding_hint(file_unit, used)}") from None
+    v = _columns.unlog(_floats(p, cols[jv], names[jv], table), v_log)
     v = _units.to_canonical(v, v_unit, "m/s", what=f"{p}: velocity")
     jm = role["mu"]
-    mu_unit = C.resolve_unit(names[jm], "mu", unit_row[jm] if unit_row else None, given, p, "1")
+    mu_unit = _columns.resolve_unit(names[jm], "mu", unit_row[jm] if unit_row else None, given, p, "1")
     mu = _units.to_canonical(_floats(p, cols[jm], names[jm], table), mu_unit, "1", what=f"{p}: mu")
     bad = ~np.isfinite(v) | (v <= 0)
     if bad.any():
         rows = (np.flatnonzero(bad)[:5] + 1).tolist()
         raise ReadError(f"{p}: velocity missing, infinite or <= 0 in data row(s) {rows}; velocities must be positive"
                         + ("" if v_log else " (if the column holds log10 v, pass log_velocity=True)") + ".")
-    mu = C.mask_nonfinite(mu, "mu", p, where=lambda idx: [f"row {i[0] + 1}" for i in idx])
+    mu = _columns.mask_nonfinite(mu, "mu", p, where=lambda idx: [f"row {i[0] + 1}" for i in idx])
     case = {}
     for dim in _CASE_DIMS:
         if dim in role:
             raw = cols[role[dim]]
             if dim == "filler":
-                unit = C.resolve_unit(names[role[dim]], "filler", unit_row[role[dim]] if unit_row else None,
+                unit = _columns.resolve_unit(names[role[dim]], "filler", unit_row[role[dim]] if unit_row else None,
                                       given or {"filler": "phr"}, p, "phr")
                 case[dim] = _units.to_canonical(_floats(p, raw, names[role[dim]], table), unit, "phr",
                                                 what=f"{p}: filler")
@@ -133,14 +133,14 @@ def read_friction(path, *, encoding: str | None = None, columns=None, velocity_u
 
 
 def _read(p, text, delimiter, columns):
-    table = C.read_table(text, p, delimiter=delimiter, columns=columns, mixed=True)
+    table = _table.read_table(text, p, delimiter=delimiter, columns=columns, mixed=True)
     if len(table.names) < 2:
         raise ReadError(f"{p}: the header {table.names} has one column for the delimiter {table.delimiter!r}; "
                         "pass delimiter=',' or ';' or '\\t'.")
     return table
 
 
-def _columns(table):
+def _column_values(table):
     rows = table.cells()
     return [[r[j] for r in rows] for j in range(table.ncols)]
 
@@ -150,7 +150,7 @@ def _floats(p, cells, name, table=None):
     first = table.first_line if table is not None else 1
     for i, c in enumerate(cells):
         try:
-            out[i] = C.to_float(c)
+            out[i] = _table.to_float(c)
         except ValueError:
             raise ReadError(f"{p}: data row {i + 1} (line {first + i}), column {name!r}: {c!r} is not a "
                             "number.") from None

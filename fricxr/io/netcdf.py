@@ -33,7 +33,7 @@ import numpy as np
 import xarray as xr
 
 from ..errors import DataQualityWarning, FricxrError, FricxrTypeError, ReadError, WriteError
-from . import _common as C
+from . import _files
 
 ENCODING_ATTR = "fricxr_encoding"
 ENGINE = "netcdf4"
@@ -534,7 +534,7 @@ def to_netcdf(obj, path, *, overwrite: bool = False, **kwargs):
         for i, (group, ds) in enumerate(encoded):
             ds.to_netcdf(tmp, mode="w" if i == 0 else "a", group=None if group == "/" else group, **kwargs)
 
-    return C.atomic_write(path, writer, overwrite=overwrite)
+    return _files.atomic_write(path, writer, overwrite=overwrite)
 
 
 def _open_error(p, exc, group=None):
@@ -599,7 +599,7 @@ def open_dataset(path, *, group: str | None = None, chunks=None, **kwargs) -> xr
     >>> back.identical(ds), back.attrs["meta"]
     (True, {1: 'a'})
     """
-    p = C.check_path(path)
+    p = _files.check_path(path)
     kwargs.setdefault("engine", ENGINE)
     if group is not None:
         kwargs["group"] = group
@@ -643,7 +643,7 @@ def open_datatree(path, **kwargs) -> xr.DataTree:
     >>> tree["dma/shifts"].to_dataset().identical(dma)
     True
     """
-    p = C.check_path(path)
+    p = _files.check_path(path)
     kwargs.setdefault("engine", ENGINE)
     try:
         groups = xr.open_groups(p, **kwargs)

@@ -29,7 +29,7 @@ import xarray as xr
 from .. import schema
 from .. import units as _units
 from ..errors import DataQualityWarning, FricxrError, ReadError, SchemaError, UnitError
-from . import _common as C
+from . import _columns, _encoding, _files, _table
 
 log = logging.getLogger("fricxr.io")
 
@@ -98,8 +98,8 @@ def read_profile(path, format: str | None = None, *, x_unit: str | None = None, 
     >>> ds.attrs["meta_name"], float(ds.x[1]), ds.height.attrs["units"]
     ('road A', 0.0001, 'm')
     """
-    p = C.check_path(path)
-    text, used = C.read_text(p, encoding)
+    p = _files.check_path(path)
+    text, used = _encoding.read_text(p, encoding)
     fmt = format or _detect(text)
     if fmt not in FORMATS:
         raise ReadError(f"{p}: unknown profile format {fmt!r}; use one of {FORMATS}.")
@@ -129,7 +129,7 @@ def _to_m(values, unit, p, what, arg, used):
     try:
         return _units.to_canonical(values, unit, "m", what=f"{p}: {what}")
     except UnitError as exc:
-        raise UnitError(f"{exc} Pass {arg}= to state the unit.{C.encoding_hint(unit, used)}") from None
+        raise UnitError(f"{exc} Pass {arg}= to state the unit.{_encoding.encoding_hint(unit, used)}") from None
 
 
 def _detect(text):
@@ -155,7 +155,7 @@ def _numeric_block(p, lines, first_line, ncols, names, text=None):
 
     delim = "\t" if "\t" in lines[0] else ("," if "," in lines[0] else None)
     if text is not None:
-        lines = C._drop_cut_row(lines, text, delim, ncols, p, [])
+        lines = _table._drop_cut_row(lines, text, delim, ncols, p, [])
     body = "\n".join(lines)
     try:
         df = pd.read_csv(io.StringIO(body), sep=delim if delim else r"\s+", header=None, usecols=range(ncols),
@@ -196,8 +196,8 @@ def _captif(p, text):
         jz = next(j for j, c in enumerate(header) if c.lower().startswith(("depth", "height")))
     except StopIteration:
         raise ReadError(f"{p}: header {header} lacks 'Distance (mm)' and 'Depth (mm)' columns.") from None
-    xu = C.unit_from_name(header[jx]) or "mm"
-    hu = C.unit_from_name(header[jz]) or "mm"
+    xu = _columns.unit_from_name(header[jx]) or "mm"
+    hu = _columns.unit_from_name(header[jz]) or "mm"
     rows = [ln for ln in lines[k + 2:] if ln.strip()]
     if not rows:
         raise ReadError(f"{p}: no data rows after the CAPTIF header (truncated file?).")
@@ -305,13 +305,13 @@ def _dektak_unit(p, name):
         if word.lower() in _UNIT_WORDS:
             return _UNIT_WORDS[word.lower()]
     raise UnitError(f"{p}: cannot find a length unit in the column name {name!r}; pass x_unit= and height_unit=."
-                    + C.encoding_hint(name, None))
+                    + _encoding.encoding_hint(name, None))
 
 
 _X_NAMES = ("x", "distance", "position", "lateral", "pos", "length", "s", "x_position", "scan_length")
 _H_NAMES = ("z", "h", "height", "depth", "heights", "raw", "profile", "y", "z_height", "높이")
 _LINE_NAMES = ("line", "scan", "profile_no", "line_no", "track", "run")
-#: preamble keys stating units (normalised by _common._meta)
+#: preamble keys stating units (normalised by _table._meta)
 _X_UNIT_KEYS = ("x_unit", "unit_x", "xunit", "x_units", "lateral_unit", "distance_unit", "x")
 _H_UNIT_KEYS = ("height_unit", "z_unit", "h_unit", "unit_z", "unit_h", "zunit", "height_units", "z_units", "z", "height")
 _BOTH_UNIT_KEYS = ("unit", "units", "length_unit", "unit_of_length")
@@ -324,15 +324,15 @@ _N_KEYS = ("n", "points", "number_of_points", "n_points", "npoints", "samples", 
 
 def _plain(p, text, x_unit, height_unit, columns, used):
     try:
-        table = C.read_table(text, p, columns=columns, default_columns=("x", "z", "line"))
+        table = _table.read_table(text, p, columns=columns, default_columns=("x", "z", "line"))
     except ReadError:
-        single = C.read_table(text, p, columns=columns, default_columns=("height",), min_cols=1)
+        single = _table.read_table(text, p, columns=columns, default_columns=("height",), min_cols=1)
         if single.ncols != 1:
             raise
         return _heights_only(p, single, x_unit, height_unit, used)
     _check_count(p, table)
     names, unit_row = table.names, table.units
-    parsed = [C.parse_column(n) for n in names]
+    parsed = [_columns.parse_column(n) for n in names]
     keys = [k for k, _, _ in parsed]
     jx = _pick(keys, _X_NAMES, 0)
     jh = _pick(keys, _H_NAMES + ("height",), 1 if jx != 1 else 0)
@@ -358,11 +358,11 @@ def _plain(p, text, x_unit, height_unit, columns, used):
         try:
             _units.check_convertible(unit, "m", what=f"{p}: {what} column")
         except UnitError as exc:
-            raise UnitError(f"{exc} Pass {arg}= to state the unit.{C.encoding_hint(unit, used)}") from None
+            raise UnitError(f"{exc} Pass {arg}= to state the unit.{_encoding.encoding_hint(unit, used)}") from None
         units.append(unit)
     xu, hu = units
     data = table.data
-    x, h = C.unlog(data[:, jx], parsed[jx][2]), C.unlog(data[:, jh], parsed[jh][2])
+    x, h = _columns.unlog(data[:, jx], parsed[jx][2]), _columns.unlog(data[:, jh], parsed[jh][2])
     lines = data[:, jl] if jl is not None else None
     attrs = {f"meta_{k}": str(v) for k, v in meta.items()}
     if table.notes:
@@ -374,7 +374,7 @@ def _check_count(p, table):
     """Warn when a preamble announces another number of points than the file holds."""
     for key in _N_KEYS:
         if key in table.meta:
-            value, _ = C.number_and_unit(table.meta[key])
+            value, _ = _columns.number_and_unit(table.meta[key])
             if value is not None and value == int(value) and int(value) != len(table.rows):
                 warnings.warn(f"{p}: the preamble announces {key} = {int(value)} points but the file holds "
                               f"{len(table.rows)} rows; the file may be cut or the preamble wrong.",
@@ -385,16 +385,16 @@ def _check_count(p, table):
 def _heights_only(p, table, x_unit, height_unit, used):
     """A single column of heights with the spacing stated in the preamble (``dx: 0.01 mm``)."""
     meta = table.meta
-    key = next((k for k in _DX_KEYS if k in meta and C.number_and_unit(meta[k])[0] is not None), None)
+    key = next((k for k in _DX_KEYS if k in meta and _columns.number_and_unit(meta[k])[0] is not None), None)
     if key is None:
         raise ReadError(f"{p}: the table has one column (heights) and the preamble states no spacing; add a line "
                         "such as 'dx: 0.01 mm' before the data, or an x column.")
-    dx, unit = C.number_and_unit(meta[key])
+    dx, unit = _columns.number_and_unit(meta[key])
     if not dx > 0:
         raise ReadError(f"{p}: the spacing {key} = {meta[key]!r} must be positive.")
     xu = x_unit or unit or next((str(meta[k]) for k in _X_UNIT_KEYS + _BOTH_UNIT_KEYS if k in meta), None)
     hu = height_unit or (table.units[0] if table.units and table.units[0] else None)
-    hu = hu or C.parse_column(table.names[0])[1] or next(
+    hu = hu or _columns.parse_column(table.names[0])[1] or next(
         (str(meta[k]).strip("[]() ") for k in _H_UNIT_KEYS + _BOTH_UNIT_KEYS if k in meta), None)
     for unit_, what, arg in ((xu, "x", "x_unit"), (hu, "height", "height_unit")):
         if unit_ is None:
@@ -419,7 +419,7 @@ def _pick(keys, names, default):
 # --------------------------------------------------------------------------
 
 def _build(p, x, h, lines, attrs, resample, rtol):
-    h = C.mask_nonfinite(h, "height", p, where=lambda idx: [f"x = {x[i[0]]:.6g} m" for i in idx])
+    h = _columns.mask_nonfinite(h, "height", p, where=lambda idx: [f"x = {x[i[0]]:.6g} m" for i in idx])
     if lines is None:
         vals, counts = np.unique(x, return_counts=True)
         if (counts > 1).any():
@@ -517,7 +517,7 @@ def read_topography(path, **kwargs) -> xr.Dataset:
     ReadError
         If it cannot read the file.
     """
-    p = C.check_path(path)
+    p = _files.check_path(path)
     try:
         import SurfaceTopography as st
     except ImportError:

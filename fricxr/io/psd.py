@@ -28,7 +28,9 @@ import xarray as xr
 from .. import schema
 from .. import units as _units
 from ..errors import DataQualityWarning, ReadError, UnitError
-from ._common import check_path, is_numeric_row, read_text, sniff_delimiter, split, to_float
+from ._encoding import read_text
+from ._files import check_path
+from ._table import is_numeric_row, sniff_delimiter, split, to_float
 
 __all__ = ["read_psd"]
 

@@ -9,7 +9,7 @@ import pytest
 
 from fricxr.errors import DataQualityWarning, ReadError, SchemaError, UnitError
 from fricxr.io import read_dma, read_friction, read_master_curve, read_profile, read_shift_table
-from fricxr.io import _common as C
+from fricxr.io import _encoding
 
 DATA = Path(__file__).parent / "data"
 X = np.arange(200) * 0.05  # mm, the grid of both profile files
@@ -172,7 +172,7 @@ def _quiet_not(fn, *a):
                                        ("위치 (μm),높이 (μm)\n", "euc-kr"), ("x (°C),– €\n", "cp1252")])
 def test_encoding_detection(text, enc):
     body = text + "1,2\n" * 30
-    got, used = C.decode_bytes(body.encode(enc), "f")
+    got, used = _encoding.decode_bytes(body.encode(enc), "f")
     # latin-1 and cp1252 agree on bytes 0xA0-0xFF; cp1252 is chosen only for bytes 0x80-0x9F
     allowed = {"latin-1", "cp1252"} if enc in ("latin-1", "cp1252") and "€" not in text else {enc.replace("euc-kr", "cp949")}
     assert got == body and used in allowed

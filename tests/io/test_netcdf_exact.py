@@ -9,7 +9,7 @@ import pytest
 import xarray as xr
 
 from fricxr.errors import DataQualityWarning, FricxrTypeError, OutputExistsError, ReadError, WriteError
-from fricxr.io import _common as C
+from fricxr.io import _files
 from fricxr.io import open_dataset, open_datatree, to_netcdf
 
 ATTRS = {
@@ -121,7 +121,7 @@ def test_output_folder_errors(tmp_path, monkeypatch):
     monkeypatch.setattr(tempfile, "mkstemp", read_only)
     with pytest.raises(WriteError, match="Read-only file system"):
         to_netcdf(_dataset(), tmp_path / "a.nc")
-    monkeypatch.setattr(C.os, "access", lambda *a, **k: False)
+    monkeypatch.setattr(_files.os, "access", lambda *a, **k: False)
     with pytest.raises(WriteError, match="not writable"):
         to_netcdf(_dataset(), tmp_path / "a.nc")
 
@@ -135,7 +135,7 @@ def test_read_errors_name_the_cause(tmp_path, monkeypatch):
     with pytest.raises(ReadError, match="no such file"):
         open_dataset(tmp_path / "b.nc")
     xr.testing.assert_identical(open_dataset(p, group="surface/psd"), _dataset())
-    monkeypatch.setattr(C.os, "access", lambda *a, **k: False)
+    monkeypatch.setattr(_files.os, "access", lambda *a, **k: False)
     with pytest.raises(ReadError, match="permission denied"):
         open_dataset(p)
 
@@ -149,7 +149,7 @@ def test_unreadable_bytes_are_a_read_error(tmp_path, monkeypatch):
 
     monkeypatch.setattr(type(p), "read_bytes", deny)
     with pytest.raises(ReadError, match="permission denied"):
-        C.read_bytes(p)
+        _files.read_bytes(p)
 
 
 @pytest.mark.parametrize("record", ["{not json", "[1, 2]", '{"variables": 3}'])

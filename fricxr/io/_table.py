@@ -1,0 +1,433 @@
+"""The shared text-table engine: delimiters, headers, units rows, preambles, log10 columns (:class:`Table`, :func:`read_table`)."""
+
+from __future__ import annotations
+
+import re
+import warnings
+
+import numpy as np
+
+from ..errors import DataQualityWarning, ReadError
+from .. import units as _units
+
+
+def sniff_delimiter(lines: list[str], path) -> str | None:
+    """Delimiter of a small table: tab, comma, semicolon or white space (None)."""
+    sample = [ln for ln in lines[:50] if ln.strip()]
+    for delim in ("\t", ",", ";"):
+        counts = [ln.count(delim) for ln in sample]
+        if counts and min(counts) >= 1:
+            return delim
+    if sample and all(len(ln.split()) >= 2 for ln in sample):
+        return None
+    raise ReadError(
+        f"{path}: cannot find the column delimiter (tried tab, comma, semicolon and white space); "
+        "every data row needs at least two columns separated by one of these."
+    )
+
+
+def to_float(cell: str) -> float:
+    """Parse a number cell; empty or 'NaN' gives NaN, a non-number raises ValueError."""
+    c = cell.strip()
+    if c == "" or c.lower() in ("nan", "na", "n/a", "--"):
+        return np.nan
+    return float(c)
+
+
+def is_numeric_row(cells: list[str]) -> bool:
+    """True if every non-empty cell of a row is a number (or NaN)."""
+    seen = False
+    for c in cells:
+        if c == "":
+            continue
+        try:
+            to_float(c)
+        except ValueError:
+            return False
+        seen = True
+    return seen
+
+
+_COMMENT = ("#", "%", "//")
+_META_LINE = re.compile(r"^\s*([^:=\t,;]{1,60}?)\s*(?::|=|\t|,|;)\s*(.*?)\s*$")
+
+
+class Table:
+    """A parsed text table: header, optional units row, data rows, preamble metadata.
+
+    Attributes
+    ----------
+    names : list of str
+        Column names (from the header row, a ``#`` comment header, or ``columns=``).
+    units : list of str or None
+        The units row, None when the file has none.
+    data : ndarray (nrows, ncols) of float
+        NaN for empty or non-numeric cells (see :meth:`floats` for strict parsing).
+    meta : dict
+        ``key: value`` / ``key = value`` lines of the preamble before the table.
+    notes : list of str
+        What the parser did that a user should know (comment header, truncated row).
+    """
+
+    def __init__(self, path, names, units, rows, first_line, delimiter, meta, notes, header_line):
+        self.path, self.names, self.units, self.rows = path, names, units, rows
+        self.first_line, self.delimiter, self.meta, self.notes = first_line, delimiter, meta, notes
+        self.header_line = header_line
+        self._data = None
+
+    @property
+    def ncols(self):
+        return len(self.names)
+
+    def cells(self):
+        """Data rows as lists of stripped strings (padded to ``ncols``)."""
+        n = self.ncols
+        return [(split(r, self.delimiter) + [""] * n)[:n] for r in self.rows]
+
+    @property
+    def data(self) -> np.ndarray:
+        if self._data is None:
+            self._data = self._parse()
+        return self._data
+
+    def _parse(self):
+        n = self.ncols
+        fast = _fast_numeric(self.rows, self.delimiter, n)
+        if fast is not None:
+            return fast
+        out = np.full((len(self.rows), n), np.nan)
+        for i, raw in enumerate(self.rows):
+            cells = split(raw, self.delimiter)
+            if len(cells) > n and any(c for c in cells[n:]):
+                raise ReadError(f"{self.path}: line {self.first_line + i}: {len(cells)} cells for {n} columns "
+                                f"{self.names}; check the delimiter or the header.")
+            for j, c in enumerate(cells[:n]):
+                try:
+                    out[i, j] = to_float(c)
+                except ValueError:
+                    hint = ("it looks like a decimal comma; replace decimal commas by points (fricxr reads '.' "
+                            "as the decimal mark)" if re.fullmatch(r"[-+]?\d+,\d+", c) else
+                            "fix the cell or remove the row (a units row must come right after the header)")
+                    raise ReadError(f"{self.path}: line {self.first_line + i}, column {self.names[j]!r}: {c!r} is not "
+                                    f"a number; {hint}.") from None
+        return out
+
+    def column(self, j) -> np.ndarray:
+        return self.data[:, j]
+
+
+def _fast_numeric(rows, delim, n):
+    """All rows as floats through pandas' C parser (None when a cell is not a number)."""
+    if not rows:
+        return np.empty((0, n))
+    import io as _io
+
+    import pandas as pd
+
+    try:
+        df = pd.read_csv(_io.StringIO("\n".join(rows)), sep=r"\s+" if delim is None else delim, header=None,
+                         names=list(range(n)), usecols=range(n), dtype=float, engine="c", quotechar='"',
+                         na_values=["NaN", "nan", "NA", "N/A", "n/a", "--", ""], keep_default_na=True,
+                         skip_blank_lines=False, index_col=False)
+    except (ValueError, TypeError, IndexError, pd.errors.ParserError):
+        return None
+    if len(df) != len(rows):
+        return None
+    return df.to_numpy(float)
+
+
+def split(line: str, delim: str | None) -> list[str]:
+    """Split a table line, stripping each cell (and surrounding quotes)."""
+    cells = line.split(delim) if delim is not None else line.split()
+    return [c.strip().strip('"').strip() for c in cells]
+
+
+def _is_comment(line: str) -> bool:
+    return line.lstrip().startswith(_COMMENT)
+
+
+def _uncomment(line: str) -> str:
+    s = line.lstrip()
+    for c in _COMMENT:
+        if s.startswith(c):
+            return s.lstrip(c[0]).lstrip("/").strip()
+    return s.strip()
+
+
+def _numeric_cells(line, delim, mixed=False):
+    """Number of cells of a data row (0 if the line is not one).
+
+    A data row is all numbers (first cell not empty); with ``mixed``, rows with at
+    least two numbers and text labels (sample names, conditions) count too.
+    """
+    cells = split(line, delim)
+    if delim is not None and len(cells) > 1 and cells[-1] == "":
+        cells = cells[:-1]  # trailing delimiter
+    if not cells or cells[0] == "":
+        return 0
+    if mixed:
+        numbers = 0
+        for c in cells:
+            try:
+                float(c)
+                numbers += 1
+            except ValueError:
+                pass
+        return len(cells) if numbers >= 2 else 0
+    return len(cells) if is_numeric_row(cells) else 0
+
+
+def _find_data(lines, min_cols, mixed=False):
+    """(index of the first data line, delimiter, ncols): the first run of numeric rows of equal width."""
+    content = [i for i, ln in enumerate(lines) if ln.strip() and not _is_comment(ln)]
+    for pos, i in enumerate(content):
+        for delim in ("\t", ",", ";", None):
+            if delim is not None and delim not in lines[i]:
+                continue
+            n = _numeric_cells(lines[i], delim, mixed)
+            if n < min_cols:
+                continue
+            ok = True
+            for k in content[pos + 1: pos + 3]:
+                m = _numeric_cells(lines[k], delim, mixed)
+                if m != n and not (k == content[-1] and 0 < m <= n):  # a cut last row may be shorter
+                    ok = False
+                    break
+            if ok:
+                return i, delim, n
+    return None
+
+
+def split_header(line: str, delim, n: int):
+    """Split a header line into ``n`` names (None when it does not fit).
+
+    Tries the data delimiter, then tabs/two spaces, then words where a bracketed unit
+    joins the word before it and ``log10``/``log``/``ln`` the word after it
+    (``# freq (Hz)  E' (Pa)`` or ``log10 v (m/s) mu``).
+    """
+    text = _uncomment(line) if _is_comment(line) else line.strip()
+    tries = []
+    if delim is not None:
+        cells = split(text, delim)
+        if len(cells) == n + 1 and cells[-1] == "":
+            cells = cells[:-1]
+        if len(cells) == n and any(cells):  # empty cells allowed here (units rows such as 'mm/s,,phr,,')
+            return [c.strip('"').strip() for c in cells]
+    for d in ("\t", ",", ";"):
+        if d != delim and d in text:
+            tries.append(split(text, d))
+    tries.append([c.strip() for c in re.split(r"\t|\s{2,}", text.strip()) if c.strip()])
+    words = text.split()
+    merged: list[str] = []
+    join_next = False
+    for w in words:
+        if merged and (join_next or w[:1] in "([" or w in ("/", "in")):
+            merged[-1] += " " + w
+            join_next = w in ("/", "in")
+        else:
+            merged.append(w)
+            join_next = bool(re.fullmatch(r"(?i)log10|log_10|log|lg|ln", w))
+    tries.append(merged)
+    for cells in tries:
+        if len(cells) == n and all(c for c in cells):
+            return [c.strip('"').strip() for c in cells]
+    return None
+
+
+def looks_like_units(cells, share: float = 1.0) -> bool:
+    """True if at least ``share`` of the non-empty cells are units (``mm``, ``[Pa]``, ``°C``, ``1/s``, ``-``, ``1``)
+    and at least one is a real unit."""
+    known = total = real = 0
+    for c in cells:
+        c = c.strip().strip("[]()").strip()
+        if c == "":
+            continue
+        total += 1
+        if c in ("1", "-", "--"):
+            known += 1
+        elif not is_numeric_row([c]) and _units.is_known(c):
+            known += 1
+            real += 1
+    return real > 0 and known >= share * total
+
+
+def _meta(lines) -> dict:
+    """``key: value`` / ``key = value`` / ``key<TAB>value`` lines of a preamble as a dict."""
+    out = {}
+    free = []
+    for ln in lines:
+        text = _uncomment(ln) if _is_comment(ln) else ln.strip()
+        if not text:
+            continue
+        m = _META_LINE.match(text)
+        if m and m.group(2) != "":
+            key = re.sub(r"\W+", "_", m.group(1).strip().lower()).strip("_") or "field"
+            base, k = key, 2
+            while key in out:
+                key, k = f"{base}_{k}", k + 1
+            out[key] = m.group(2).strip().strip('"')
+        else:
+            free.append(text)
+    if free:
+        out["preamble"] = "\n".join(free)[:2000]
+    return out
+
+
+def read_table(text: str, path, *, delimiter="auto", columns=None, min_cols: int = 2,
+               default_columns=None, mixed: bool = False) -> Table:
+    """Parse a delimited text table as labs export it.
+
+    * a header row, or the last ``#`` comment line before the data when it has one
+      name per column (``# freq (Hz)  E' (Pa)  E'' (Pa)``);
+    * an optional units row right under the header;
+    * any preamble before the header (``name: road A``, ``N = 1024``, ``dx, 0.01 mm``)
+      is kept in :attr:`Table.meta`;
+    * headerless numeric files when ``columns`` names the columns;
+    * a last row cut inside its last number (no final newline, fewer digits than every
+      value above it, or missing cells) is dropped with a
+      :class:`~fricxr.DataQualityWarning`.
+
+    Raises
+    ------
+    ReadError
+        No numeric rows, no header (and no ``columns``), an unknown delimiter.
+    """
+    lines = text.split("\n")
+    if delimiter != "auto":
+        found = _find_data_with(lines, delimiter, min_cols, mixed)
+    else:
+        found = _find_data(lines, min_cols, mixed)
+    if found is None:
+        _no_table_error(lines, path, delimiter, min_cols)
+    start, delim, n = found
+    before = [i for i in range(start) if lines[i].strip()]
+    names = units = None
+    header_line = None
+    notes = []
+    pre_end = start
+    if before:
+        last = before[-1]
+        cand = _header_candidate(lines[last], delim, n)
+        prev = before[-2] if len(before) > 1 else None
+        prev_cand = _header_candidate(lines[prev], delim, n) if prev is not None else None
+        if (cand is not None and prev_cand is not None and looks_like_units(cand, 0.5)
+                and not looks_like_units(prev_cand, 0.5) and not is_numeric_row(prev_cand)):
+            names, units, header_line, pre_end = prev_cand, cand, prev, prev
+        elif cand is not None and not is_numeric_row(cand) and not looks_like_units(cand):
+            names, header_line, pre_end = cand, last, last
+        elif cand is not None and looks_like_units(cand) and prev_cand is None:
+            units, pre_end = cand, last
+        if header_line is not None and _is_comment(lines[header_line]):
+            notes.append(f"column names taken from the comment line {header_line + 1}")
+    if columns is not None:
+        cols = [str(c) for c in columns]
+        if len(cols) != n:
+            raise ReadError(f"{path}: columns={cols} names {len(cols)} columns but the table has {n}"
+                            + (f" ({names})" if names else "") + ".")
+        if names is not None:
+            notes.append(f"header {names} replaced by columns={cols}")
+        names = cols
+    if names is None and default_columns is not None and n <= len(default_columns):
+        names = list(default_columns[:n])
+        notes.append(f"no header row: columns taken as {names}")
+    if names is None:
+        first = lines[start].strip()[:60]
+        raise ReadError(f"{path}: the table has no header row (first data line {start + 1}: {first!r}); pass "
+                        f"columns= with {n} names (and the units), or add a header row.")
+    meta = _meta([lines[i] for i in range(pre_end)])
+    rows = [ln for ln in lines[start:] if ln.strip() and not _is_comment(ln)]
+    rows = _drop_cut_row(rows, text, delim, n, path, notes)
+    if not rows:
+        raise ReadError(f"{path}: no data rows after the header; the file holds no measurements.")
+    return Table(path, names, units, rows, start + 1, delim, meta, notes, header_line)
+
+
+def _header_candidate(line, delim, n):
+    cells = split_header(line, delim, n)
+    if cells is not None and n == 1 and re.search(r"\S\s*[:=]\s*\S", cells[0]):
+        return None  # 'unit: um' above a single column is metadata, not a column name
+    return cells
+
+
+def _no_table_error(lines, path, delimiter, min_cols):
+    content = [(i, ln) for i, ln in enumerate(lines) if ln.strip() and not _is_comment(ln)]
+    if len(content) < 2:
+        raise ReadError(f"{path}: needs a header row and at least one data row; found {len(content)} "
+                        "non-empty line(s).")
+    for i, ln in content:
+        for d in (";", "\t", None):
+            for j, c in enumerate(split(ln, d)):
+                if re.fullmatch(r"[-+]?\d+,\d+", c):
+                    raise ReadError(f"{path}: line {i + 1}, column {j + 1}: {c!r} is not a number; it looks like a "
+                                    "decimal comma; replace decimal commas by points (fricxr reads '.' as the "
+                                    "decimal mark).")
+    if delimiter != "auto":
+        raise ReadError(f"{path}: with delimiter={delimiter!r} no row has {min_cols} or more numeric columns (the "
+                        f"header {content[0][1][:60]!r} has one column for the delimiter {delimiter!r}); pass "
+                        "another delimiter= or leave it out to detect it.")
+    raise ReadError(
+        f"{path}: cannot find the column delimiter or a table of numbers (tried tab, comma, semicolon and white "
+        f"space; every data row needs at least {min_cols} numeric columns separated by one of these).")
+
+
+def _find_data_with(lines, delim, min_cols, mixed=False):
+    for i, ln in enumerate(lines):
+        if ln.strip() and not _is_comment(ln):
+            n = _numeric_cells(ln, delim, mixed)
+            if n >= min_cols:
+                return i, delim, n
+    return None
+
+
+def _parses(cell):
+    try:
+        to_float(cell)
+        return True
+    except ValueError:
+        return False
+
+
+def _digits(cell):
+    return len(re.sub(r"[^0-9]", "", cell.split("e")[0].split("E")[0]))
+
+
+def _drop_cut_row(rows, text, delim, n, path, notes):
+    """Drop a last row that the end of the file cut (with a warning)."""
+    if len(rows) < 3 or text.endswith("\n") or text.endswith("\r"):
+        return rows
+    last = split(rows[-1], delim)
+    if delim is not None and len(last) > n and last[-1] == "":
+        last = last[:-1]
+    cut = None
+    if len(last) < n:
+        cut = f"{len(last)} of {n} cells"
+    elif last[-1] and not _parses(last[-1]) and any(_parses(c) for c in split(rows[-2], delim)[len(last) - 1:len(last)]):
+        cut = f"its last cell {last[-1]!r} is a fragment, not a number"
+    else:
+        j = len(last) - 1
+        above = [cells[j] for cells in (split(r, delim) for r in rows[-21:-1])
+                 if len(cells) > j and cells[j] and _digits(cells[j]) > 0]
+        d = _digits(last[-1])
+        if above and d < min(_digits(c) for c in above) and ("e" in last[-1].lower()) == all(
+                "e" in c.lower() for c in above):
+            cut = f"its last number {last[-1]!r} has fewer digits than every value above it"
+    if cut is None:
+        return rows
+    warnings.warn(f"{path}: the file ends without a line break inside its last row ({cut}); the file looks cut "
+                  f"off, so that row ({rows[-1].strip()[:60]!r}) was dropped. Re-export the file if data are missing.",
+                  DataQualityWarning, stacklevel=4)
+    notes.append(f"last row {rows[-1].strip()[:60]!r} dropped: file cut ({cut})")
+    return rows[:-1]
+
+
+def parse_table(text: str, path, *, delimiter="auto", expect_units: bool | None = None, columns=None,
+                table_out: list | None = None):
+    """Parse a table (see :func:`read_table`); return ``(names, units_row_or_None, data)``.
+
+    ``table_out``, when a list, receives the :class:`Table` (for its metadata and notes).
+    """
+    table = read_table(text, path, delimiter=delimiter, columns=columns)
+    if table_out is not None:
+        table_out.append(table)
+    units = None if expect_units is False else table.units
+    return table.names, units, table.data
