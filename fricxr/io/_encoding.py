@@ -1,4 +1,6 @@
-"""Text decoding of instrument exports: encoding detection, ``decode_bytes``, ``read_text``, encoding hints."""
+"""Text decoding of instrument exports: encoding detection, ``decode_bytes``, ``read_text``, encoding
+hints.
+"""
 
 from __future__ import annotations
 

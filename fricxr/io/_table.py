@@ -1,4 +1,6 @@
-"""The shared text-table engine: delimiters, headers, units rows, preambles, log10 columns (:class:`Table`, :func:`read_table`)."""
+"""The shared text-table engine: delimiters, headers, units rows, preambles, log10 columns
+(:class:`Table`, :func:`read_table`).
+"""
 
 from __future__ import annotations
 
