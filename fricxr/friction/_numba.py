@@ -18,7 +18,8 @@ from numba import njit
 
 
 @njit(cache=True, inline="always")
-def _interp(tab, row, x, x0, h):
+def interp_table(tab, row, x, x0, h):
+    """Four-point (cubic Lagrange) interpolation of row ``row`` of a table on the uniform grid x0 + k h."""
     K = tab.shape[1]
     u = (x - x0) / h
     i = int(math.floor(u))
@@ -67,7 +68,7 @@ def hysteresis_integral_nb(ln_wmin, ln_w2, ln_wmax, ln_S0, beta1, beta2, rows, l
                     lns = ls0 - b1 * (u - lo)
                 else:
                     lns = ls0 - b1 * (lw2 - lo) - b2 * (u - lw2)
-                f = math.exp(2.0 * u + _interp(tab_loss, row, u + laT, x0, h) + lns)
+                f = math.exp(2.0 * u + interp_table(tab_loss, row, u + laT, x0, h) + lns)
                 if k == 0 or k == m:
                     wk = 1.0
                 elif k % 2 == 1:
@@ -87,7 +88,7 @@ def _g(u, lb0, lwf, lxi, ll2, d1, d2, row, tab_abs, x0, h, ln_E_xi):
         lpsi = (3.0 * d1 - 6.0) * (ll2 - lxi) + (3.0 * d2 - 6.0) * (u - ll2)
     else:
         lpsi = (3.0 * d1 - 6.0) * (u - lxi)
-    return lpsi - lb0 - _interp(tab_abs, row, lwf - u, x0, h) + ln_E_xi
+    return lpsi - lb0 - interp_table(tab_abs, row, lwf - u, x0, h) + ln_E_xi
 
 
 @njit(cache=True)
@@ -105,7 +106,7 @@ def solve_cutoff_nb(log_B0, ln_wfac, ln_xi, ln_l2, D1, D2, ln_floor, rows, ln_aT
     for p in range(P):
         lb0, lxi, ll2, d1, d2, row = log_B0[p], ln_xi[p], ln_l2[p], D1[p], D2[p], rows[p]
         lwf = ln_wfac[p] + ln_aT[p]
-        ln_E_xi = _interp(tab_abs, row, lwf - lxi, x0, h)
+        ln_E_xi = interp_table(tab_abs, row, lwf - lxi, x0, h)
         g_top = -log_B0[p]
         if not g_top > 0.0:
             u_out[p] = ln_xi[p]

@@ -35,6 +35,8 @@ import numpy as np
 import scipy.special
 from numba import njit
 
+from ._numba import interp_table
+
 
 __all__ = ["angle_rule", "phi_tables", "lookup", "q_grid", "cumulative_gl", "simpson_weights", "persson_integrals",
            "X_MIN"]
@@ -100,22 +102,10 @@ def phi_tables(ln_abs, ln_loss, x0, h, s_lo, s_hi, *, per_decade=64, n_angle=24,
 
 @njit(cache=True)
 def _lookup_nb(table, rows, s, s0, hs, out):
-    K = table.shape[1]
     for p in range(s.shape[0]):
         r = rows[p]
         for j in range(s.shape[1]):
-            u = (s[p, j] - s0) / hs
-            i = int(math.floor(u))
-            if i < 1:
-                i = 1
-            elif i > K - 3:
-                i = K - 3
-            w = u - i
-            wm1 = w + 1.0
-            w1 = w - 1.0
-            w2 = w - 2.0
-            out[p, j] = math.exp((-w * w1 * w2 / 6.0) * table[r, i - 1] + (wm1 * w1 * w2 / 2.0) * table[r, i]
-                                 - (wm1 * w * w2 / 2.0) * table[r, i + 1] + (wm1 * w * w1 / 6.0) * table[r, i + 2])
+            out[p, j] = math.exp(interp_table(table, r, s[p, j], s0, hs))
 
 
 def lookup(table, rows, s, s0, hs):
