@@ -4,7 +4,6 @@ from __future__ import annotations
 
 import warnings
 
-import lmfit
 import numpy as np
 import xarray as xr
 
@@ -182,6 +181,8 @@ def fit_wlf(shifts, *, temperature_range="auto", reference_temperature=None, wei
                        f"{3 + offset_free}. Widen the range.")
     c2_min = max(tref - t.min(), 0.0) + 1e-3
     slope = np.polyfit(t - tref, y, 1)[0]
+    import lmfit   # on first fit only: lmfit (with scipy.stats) costs ~0.5 s at import
+
     params = lmfit.Parameters()
     params.add("C2", value=max(100.0, c2_min + 20.0), min=c2_min, max=1e5)
     params.add("C1", value=max(-slope * params["C2"].value, 0.1), min=0.0, max=1e4)
@@ -244,6 +245,8 @@ def fit_arrhenius(shifts, *, variable="log_aT", temperature_range=None, free_off
         raise FitError(f"fit_arrhenius: only {t.size} isotherms in temperature_range={temperature_range}; "
                        "widen the range.")
     u = 1.0 / (t + laws.T0_KELVIN) - 1.0 / (tref + laws.T0_KELVIN)
+    import lmfit   # on first fit only: lmfit (with scipy.stats) costs ~0.5 s at import
+
     params = lmfit.Parameters()
     params.add("slope", value=np.polyfit(u, y, 1)[0] if u.size > 1 and np.ptp(u) > 0 else 1000.0)
     params.add("offset", value=0.0, vary=free_offset)
