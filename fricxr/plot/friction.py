@@ -4,6 +4,9 @@
   quantity, one column per substrate, one colour per filler.
 * :func:`contact_curves` — real contact area ratio A_c/A_0 and gap distance d
   against velocity, like Figs. 16-17 of the reference study.
+* :func:`master_curve` — a friction master curve
+  (:func:`fricxr.friction.friction_master_curve`): μ over the reduced
+  velocity, one colour per measured temperature.
 
 Velocities are shown in mm/s, lengths in um and the area ratio in % (display
 only; the data stay SI).  Flagged points (lambda_min held at xi_par or at the
@@ -18,7 +21,7 @@ import xarray as xr
 from ..errors import FricxrTypeError, SchemaError
 from ._common import decimate, log_axis, subplots
 
-__all__ = ["friction_curves", "contact_curves"]
+__all__ = ["friction_curves", "contact_curves", "master_curve"]
 
 _V_SCALE = 1e3  # m/s -> mm/s
 
@@ -155,3 +158,48 @@ def contact_curves(ds, *, variables=("contact_area_ratio", "gap_distance"), hue=
 def _pressure(ds):
     p = ds.attrs.get("pressure")
     return f"{float(p) / 1e3:g} kPa" if p is not None else "see data"
+
+
+def master_curve(shifted, *, ax=None, measured=True):
+    """μ over the reduced velocity a_T v, one colour per measured temperature (THEORY.md §8.6).
+
+    Parameters
+    ----------
+    shifted : xarray.Dataset
+        Output of :func:`fricxr.friction.friction_master_curve` (``mu`` over
+        ``velocity`` with the ``source_temperature`` and ``measured_velocity``
+        of each point).
+    ax : matplotlib Axes, optional
+        Draw into it (otherwise a new figure).
+    measured : bool
+        Also draw each temperature's points at their measured velocity (light),
+        to show the shift.
+
+    Returns
+    -------
+    matplotlib Axes
+    """
+    _check(shifted, ("mu",))
+    if "source_temperature" not in shifted.coords:
+        raise SchemaError("plot.friction.master_curve: 'source_temperature' is missing; give the output of "
+                          "fricxr.friction.friction_master_curve.")
+    if ax is None:
+        ax = subplots(1, 1)[1][0, 0]
+    import matplotlib
+
+    temps = np.unique(shifted["source_temperature"].values)
+    cmap = matplotlib.colormaps["coolwarm"]
+    for k, t in enumerate(temps):
+        sel = shifted["source_temperature"].values == t
+        colour = cmap(k / max(len(temps) - 1, 1))
+        v = shifted["velocity"].values[sel] * _V_SCALE
+        ax.plot(v, shifted["mu"].values[sel], "o", ms=4, color=colour, label=f"{t:g} °C")
+        if measured and "measured_velocity" in shifted.coords:
+            ax.plot(shifted["measured_velocity"].values[sel] * _V_SCALE, shifted["mu"].values[sel], ".",
+                    ms=3, color=colour, alpha=0.3)
+    tref = shifted.attrs.get("reference_temperature")
+    log_axis(ax, "x")
+    ax.set_xlabel(r"reduced velocity $a_T v$ [mm/s]" + (f" at {float(tref):g} °C" if tref is not None else ""))
+    ax.set_ylabel(r"$\mu$ [1]")
+    ax.legend(fontsize=7, title="measured at", title_fontsize=7)
+    return ax

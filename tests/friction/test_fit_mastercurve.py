@@ -84,3 +84,20 @@ def test_other_dims_are_kept_and_kelvin_converted():
     np.testing.assert_allclose(mc["mu"].sel(condition="dry"), 1.1 * mu_ref(mc["velocity"].values), rtol=1e-12)
     with pytest.raises(FitError, match="temperature"):
         friction_master_curve(m.isel(temperature=0, drop=True), shift_table())
+
+
+def test_master_curve_plot_draws_each_temperature_at_its_reduced_velocity():
+    import matplotlib
+
+    matplotlib.use("Agg")
+    from fricxr.plot.friction import master_curve
+
+    mc = friction_master_curve(measured(), shift_table())
+    ax = master_curve(mc)
+    shifted_lines = [ln for ln in ax.get_lines() if ln.get_marker() == "o"]
+    assert [ln.get_label() for ln in shifted_lines] == ["0 °C", "20 °C", "40 °C"]
+    for line, t in zip(shifted_lines, TEMPS):
+        pts = mc.where(mc["source_temperature"] == t, drop=True)
+        np.testing.assert_allclose(line.get_xdata(), pts["velocity"].values * 1e3, rtol=1e-12)
+        np.testing.assert_allclose(line.get_ydata(), pts["mu"].values, rtol=1e-12)
+    assert "reduced velocity" in ax.get_xlabel() and "20" in ax.get_xlabel()
