@@ -9,20 +9,7 @@ tests/test_notebooks.py executes it and checks the RESULTS line against the trut
 
 from __future__ import annotations
 
-from pathlib import Path
-
-import nbformat
-from nbformat.v4 import new_code_cell, new_markdown_cell, new_notebook
-
-HERE = Path(__file__).resolve().parent
-
-
-def md(text):
-    return new_markdown_cell(text.strip())
-
-
-def code(text):
-    return new_code_cell(text.strip())
+from build_notebooks import code, md, write_notebook
 
 
 CELLS = [
@@ -117,11 +104,7 @@ print("RESULTS " + json.dumps(results))
 
 
 def main() -> None:
-    nb = new_notebook(cells=CELLS, metadata={"kernelspec": {"name": "python3", "display_name": "Python 3",
-                                                            "language": "python"}})
-    out = HERE / "06_lab_files_to_fitted_friction.ipynb"
-    nbformat.write(nb, out)
-    print(f"wrote {out}")
+    write_notebook("06_lab_files_to_fitted_friction.ipynb", CELLS)
 
 
 if __name__ == "__main__":

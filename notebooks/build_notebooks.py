@@ -11,6 +11,7 @@ key numbers in a dict ``results`` and its last cell prints them as one line
 
 from __future__ import annotations
 
+import copy
 from pathlib import Path
 
 import nbformat
@@ -274,12 +275,28 @@ NOTEBOOKS = {
 }
 
 
+def write_notebook(name: str, cells) -> Path:
+    """Write ``notebooks/<name>`` (outputs stripped, Python 3 kernel, cell ids by position so rebuilds are stable)."""
+    cells = [copy.deepcopy(c) for c in cells]
+    for i, cell in enumerate(cells):
+        cell["id"] = f"cell-{i:02d}"
+    nb = new_notebook(cells=cells, metadata={"kernelspec": {"name": "python3", "display_name": "Python 3",
+                                                            "language": "python"}})
+    path = HERE / name
+    nbformat.write(nb, path)
+    print("wrote", path)
+    return path
+
+
 def main() -> None:
+    """Write every notebook: the four tutorials here, 05 (Persson) and 06 (lab files) from their builders."""
+    import build_lab_notebook
+    import build_persson_notebook
+
     for name, cells in NOTEBOOKS.items():
-        nb = new_notebook(cells=cells, metadata={"kernelspec": {"name": "python3", "display_name": "Python 3",
-                                                                "language": "python"}})
-        nbformat.write(nb, HERE / name)
-        print("wrote", HERE / name)
+        write_notebook(name, cells)
+    build_persson_notebook.main()
+    build_lab_notebook.main()
 
 
 if __name__ == "__main__":

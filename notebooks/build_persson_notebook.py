@@ -8,20 +8,7 @@ theory; tests/test_notebooks.py executes it.
 
 from __future__ import annotations
 
-from pathlib import Path
-
-import nbformat
-from nbformat.v4 import new_code_cell, new_markdown_cell, new_notebook
-
-HERE = Path(__file__).resolve().parent
-
-
-def md(text):
-    return new_markdown_cell(text.strip())
-
-
-def code(text):
-    return new_code_cell(text.strip())
+from build_notebooks import code, md, write_notebook
 
 
 CELLS = [
@@ -138,9 +125,7 @@ for q1 in (1e5, 3e5, 1e6):
 
 
 def main() -> None:
-    nb = new_notebook(cells=CELLS, metadata={"kernelspec": {"name": "python3", "display_name": "Python 3",
-                                                            "language": "python"}})
-    nbformat.write(nb, HERE / "05_dik_and_persson.ipynb")
+    write_notebook("05_dik_and_persson.ipynb", CELLS)
 
 
 if __name__ == "__main__":
