@@ -39,6 +39,18 @@ class DryPoints:
         return b * self.x + tau0 * adhesion_basis(self.v, self.a, 10.0 ** lv, self.modulus_ratio, self.n, self.pressure)
 
 
+
+def dry_points(velocity, mu, mu1, ac, pressure, *, modulus_ratio, n, weights=None, velocity_range=None,
+               residual="log"):
+    """Mask of the usable dry points (as :func:`prepare`, and A_c > 0) and those points as :class:`DryPoints`."""
+    v = np.asarray(velocity, dtype=float)
+    mask, w = prepare(v, mu, mu1, ac, weights=weights, velocity_range=velocity_range, residual=residual)
+    mask &= np.asarray(ac, dtype=float) > 0
+    pm = np.broadcast_to(np.asarray(pressure, dtype=float), v.shape)[mask] if np.ndim(pressure) else float(pressure)
+    pts = DryPoints(v[mask], np.asarray(mu, float)[mask], np.asarray(mu1, float)[mask], np.asarray(ac, float)[mask],
+                    w[mask], pm, modulus_ratio, n)
+    return mask, pts
+
 def profile_tau0(log10_vc, velocity, y, ac, modulus_ratio, n, pressure, weights=None):
     """tau0 and the residual sum of squares profiled over log10 v_c (THEORY.md §8.3).
 
@@ -153,16 +165,14 @@ def fit_adhesion(velocity, mu, mu1, ac, *, b, modulus_ratio, n, pressure, residu
         return empty(names, FLAG_NO_DATA, f"dry fit: b = {b} is not a valid excitation-depth factor; fit b on wet data "
                      "first or give b.", None, residual, 0, None)
     llo, lhi = np.log10(check_vc_bounds(vc_bounds))
-    mask, w = prepare(v, mu, mu1, ac, weights=weights, velocity_range=velocity_range, residual=residual)
-    mask &= np.asarray(ac, dtype=float) > 0
+    mask, pts = dry_points(v, mu, mu1, ac, pressure, modulus_ratio=modulus_ratio, n=n, weights=weights,
+                           velocity_range=velocity_range, residual=residual)
     ndata = int(mask.sum())
     need = max(min_points, 3)
     if ndata < need:
         return empty(names, FLAG_TOO_FEW_POINTS, f"dry fit of tau0, vc: {ndata} usable point(s), at least {need} "
                      "needed; widen the velocity range or add measurements.", mask, residual, ndata, v)
-    vm = v[mask]
-    ym, x, a, wm = np.asarray(mu, float)[mask], np.asarray(mu1, float)[mask], np.asarray(ac, float)[mask], w[mask]
-    pm = np.broadcast_to(np.asarray(pressure, dtype=float), v.shape)[mask] if np.ndim(pressure) else float(pressure)
+    vm, ym, x, a, wm, pm = pts.v, pts.y, pts.x, pts.a, pts.w, pts.pressure
     target = ym - b * x
     wp = wm / ym if residual == "log" else wm
     grid = log10_vc_grid(vc_bounds, grid_per_decade)
@@ -183,7 +193,7 @@ def fit_adhesion(velocity, mu, mu1, ac, *, b, modulus_ratio, n, pressure, residu
     params.add("log10_vc", value=float(np.clip(lv_start, llo, lhi)), min=llo, max=lhi)
     out = finish(names, minimize(resid, params), mask, v, residual)
     if b_stderr is not None and np.isfinite(b_stderr) and b_stderr > 0 and np.all(np.isfinite(out.covariance)):
-        propagate_b(out, DryPoints(vm, ym, x, a, wm, pm, modulus_ratio, n), b, b_stderr, residual)
+        propagate_b(out, pts, b, b_stderr, residual)
     check_bounds(out, "log10_vc", llo, lhi, rel=1e-4)
     if grid_bound and not out.flag & FLAG_AT_BOUND:
         out.note(FLAG_AT_BOUND, f"the tau0 profile has its minimum at the end of vc_bounds {tuple(vc_bounds)} m/s; "
@@ -231,4 +241,4 @@ def propagate_b(out, pts: DryPoints, b, b_stderr, residual):
     return out
 
 
-__all__ = ["profile_tau0", "fit_adhesion", "VC_BOUNDS", "DryPoints"]
+__all__ = ["profile_tau0", "fit_adhesion", "VC_BOUNDS", "DryPoints", "dry_points"]

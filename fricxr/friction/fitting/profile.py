@@ -16,9 +16,10 @@ import dataclasses
 import numpy as np
 from scipy import stats
 
-from .dry import VC_BOUNDS, DryPoints, _signal_or_blank, check_vc_bounds, log10_vc_grid, profile_tau0, refine_profile
+from .dry import (VC_BOUNDS, DryPoints, _signal_or_blank, check_vc_bounds, dry_points, log10_vc_grid,
+                  profile_tau0, refine_profile)
 from .flags import FATAL_FLAGS, FLAG_B_NOT_IDENTIFIABLE, FLAG_NO_ADHESION_SIGNAL, FLAG_TOO_FEW_POINTS
-from .kernelfit import KernelFit, check_bounds, empty, finish, minimize, prepare
+from .kernelfit import KernelFit, check_bounds, empty, finish, minimize
 from .model import adhesion_basis, residuals
 
 #: default range of b searched by the dry-only fit [1]
@@ -199,19 +200,16 @@ def fit_dry(velocity, mu, mu1, ac, *, modulus_ratio, n, pressure, residual="log"
     names = ["b", "tau0", "log10_vc"]
     v = np.asarray(velocity, dtype=float)
     llo, lhi = np.log10(check_vc_bounds(vc_bounds))
-    mask, w = prepare(v, mu, mu1, ac, weights=weights, velocity_range=velocity_range, residual=residual)
-    mask &= np.asarray(ac, dtype=float) > 0
+    mask, pts = dry_points(v, mu, mu1, ac, pressure, modulus_ratio=modulus_ratio, n=n, weights=weights,
+                           velocity_range=velocity_range, residual=residual)
     ndata = int(mask.sum())
     need = max(min_points, 4)
     if ndata < need:
         return empty(names, FLAG_TOO_FEW_POINTS, f"dry-only fit of b, tau0, vc: {ndata} usable point(s), at least "
                      f"{need} needed; widen the velocity range or add measurements.", mask, residual, ndata, v), None
-    vm, ym, x, a, wm = v[mask], np.asarray(mu, float)[mask], np.asarray(mu1, float)[mask], \
-        np.asarray(ac, float)[mask], w[mask]
-    pm = np.broadcast_to(np.asarray(pressure, dtype=float), v.shape)[mask] if np.ndim(pressure) else float(pressure)
+    vm, ym, x, a, wm, pm = pts.v, pts.y, pts.x, pts.a, pts.w, pts.pressure
     prof = profile_b(b_grid(b_range), vm, ym, x, a, modulus_ratio=modulus_ratio, n=n, pressure=pm, weights=wm,
                      residual=residual, vc_bounds=vc_bounds, grid_per_decade=grid_per_decade)
-    pts = DryPoints(vm, ym, x, a, wm, pm, modulus_ratio, n)
     start = _start(prof, pts, residual, log10_vc_grid(vc_bounds, 2 * grid_per_decade), b_range)
     if start is None:
         return empty(names, FLAG_NO_ADHESION_SIGNAL, "dry-only fit: the best fit has no adhesion (tau0 = 0); the "
