@@ -119,8 +119,9 @@ def _states_from_text(text: str, what: str) -> list[dict]:
     if not isinstance(doc, dict) or not isinstance(doc.get("params"), list):
         raise ReadError(f"{what}: the stored fit parameters have no 'params' list; the archive is damaged.")
     if "unique_symbols" in doc:  # lmfit's dumps(): the symbol table may hold dill pickles: never decoded
-        if any(isinstance(v, dict) for v in (doc["unique_symbols"] or {}).values()) if isinstance(
-                doc["unique_symbols"], dict) else True:
+        symbols = doc["unique_symbols"]
+        encoded = not isinstance(symbols, dict) or any(isinstance(v, dict) for v in symbols.values())
+        if encoded:
             warnings.warn(f"{what}: the stored lmfit state holds pickled objects (dill-encoded functions); they "
                           "were ignored, only plain values, bounds, stderr and correlations were read.",
                           FitWarning, stacklevel=4)

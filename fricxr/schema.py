@@ -351,19 +351,13 @@ def validate(obj, kind: str):
     return obj
 
 
-def _affine(unit: str, canon: str, what: str):
-    """(factor, offset) with canonical = factor * value + offset (every fricxr unit is affine)."""
-    zero, one = _units.to_canonical(np.array([0.0, 1.0]), unit, canon, what=what)
-    return float(one - zero), float(zero)
-
-
 def _converted(var: xr.DataArray, name: str, canon: str, kind: str) -> xr.DataArray:
     unit = var.attrs["units"]
     if not isinstance(unit, str):
         raise UnitError(f"{kind}: {name!r} has a non-text attrs['units'] ({unit!r}); set a unit string such as {canon!r}.")
     if _units.same_unit(unit, canon):
         return var
-    factor, offset = _affine(unit, canon, f"{kind}: {name!r}")
+    factor, offset = _units.affine_map(unit, canon, what=f"{kind}: {name!r}")
     if var.dtype.kind not in "fiu":
         raise UnitError(f"{kind}: {name!r} has units {unit!r} but holds {var.dtype} values; give numbers.")
     out = var.astype(float) * factor + offset if offset else var.astype(float) * factor

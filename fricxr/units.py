@@ -237,6 +237,16 @@ def convert(values, from_unit: str, to_unit: str, *, what: str = "value"):
     return _pint(values, from_unit, to_unit, what)
 
 
+def affine_map(from_unit: str, to_unit: str, *, what: str = "value") -> tuple[float, float]:
+    """(factor, offset) with value_in_to_unit = factor * value_in_from_unit + offset.
+
+    Every unit fricxr converts is affine (scale, plus an offset for temperatures),
+    so this pair converts arrays lazily, e.g. dask arrays, without touching their values.
+    """
+    zero, one = to_canonical(np.array([0.0, 1.0]), from_unit, to_unit, what=what)
+    return float(one - zero), float(zero)
+
+
 def _affine(values, a, b):
     si = values * a[1] + a[2] if (a[1] != 1.0 or a[2] != 0.0) else values.copy()
     if b[1] == 1.0 and b[2] == 0.0:
@@ -298,5 +308,5 @@ def same_unit(a: str, b: str) -> bool:
         return False
 
 
-__all__ = ["CANONICAL", "TABLE", "convert", "is_known", "to_canonical", "check_convertible", "same_unit", "is_angular",
+__all__ = ["CANONICAL", "TABLE", "affine_map", "convert", "is_known", "to_canonical", "check_convertible", "same_unit", "is_angular",
            "normalise", "registry"]

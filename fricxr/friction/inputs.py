@@ -34,12 +34,6 @@ __all__ = ["resolve_material", "as_parameter", "as_velocity", "as_pressure", "RE
 REFERENCE_TOLERANCE = 0.1
 
 
-def _affine(unit, canon, what):
-    """(factor, offset) with canonical = factor * value + offset."""
-    zero, one = _units.to_canonical(np.array([0.0, 1.0]), unit, canon, what=what)
-    return float(one - zero), float(zero)
-
-
 def _needs_conversion(var, name):
     unit = var.attrs.get("units")
     return unit is not None and name in schema.VARIABLES and unit != schema.VARIABLES[name][0]
@@ -58,7 +52,7 @@ def _converted(da: xr.DataArray, name: str, what: str) -> xr.DataArray:
     if not isinstance(unit, str):
         raise UnitError(f"{what}: {name} has a non-text attrs['units'] ({unit!r}); set a unit string such as {canon!r}.")
     if not _units.same_unit(unit, canon):
-        factor, offset = _affine(unit, canon, f"{what}: {name}")
+        factor, offset = _units.affine_map(unit, canon, what=f"{what}: {name}")
         out = out.astype(float) * factor + offset if offset else out.astype(float) * factor
     out.attrs = {**da.attrs, "units": canon}
     return out
