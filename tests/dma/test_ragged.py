@@ -26,7 +26,8 @@ def test_ragged_file_reads_with_one_grid_per_isotherm(ragged):
     assert ragged.sizes["temperature"] == 11 and ragged.attrs["deformation"] == "shear"
     counts = ragged.storage_modulus.notnull().sum("frequency").values
     assert counts.min() >= 8 and counts.max() <= 14 and np.unique(counts).size > 3     # ragged grids
-    assert float(ragged.frequency.min()) == pytest.approx(10 ** -1.3, rel=0.6)       # rad/s converted to Hz
+    omega = np.loadtxt(RAGGED, delimiter=",", skiprows=2, usecols=1, encoding="utf-8")
+    assert float(ragged.frequency.min()) == pytest.approx(omega.min() / (2 * np.pi), rel=1e-9)  # rad/s -> Hz
 
 
 def test_ragged_tts_with_vertical_shifts_recovers_the_truth_quickly(ragged):

@@ -12,6 +12,7 @@ import warnings
 import numpy as np
 import pytest
 
+import fricxr
 from fricxr.errors import FitError
 from fricxr.friction import fitting as F
 
@@ -521,7 +522,7 @@ def table3_da(name):
 @pytest.fixture(scope="module")
 def series():
     """Synthetic compound series, Table 1 surfaces, and mu_hys(b=1), A_c/A0 from one simulate call."""
-    model = pytest.importorskip("fricxr.friction.model")
+    from fricxr.friction import model
     if not hasattr(model, "simulate"):
         pytest.skip("fricxr.friction.simulate is not available yet")
     from fricxr.dma.synthetic import synthetic_compound
@@ -645,7 +646,7 @@ def test_fit_takes_dma_parameters_from_material(series):
     assert out.attrs["n_source"].startswith("Eq. 17")
     np.testing.assert_allclose(out["n"].isel(substrate=0), [(1 - 0.594) / (2 - 0.594), (1 - 0.358) / (2 - 0.358)])
     # no material, no arguments: Table 3 via fricxr.datasets (T-sweep E_inf/E0, A12; printed n)
-    pytest.importorskip("fricxr.datasets").load("busse2010_materials")
+    fricxr.datasets.load("busse2010_materials")
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", FitWarning)
         tab = F.fit(meas, pressure=P0, basis=basis)
@@ -656,7 +657,7 @@ def test_fit_takes_dma_parameters_from_material(series):
 
 
 def test_table4_conversion_matches_bundled_table():
-    datasets = pytest.importorskip("fricxr.datasets")
+    from fricxr import datasets
     table = datasets.load("busse2010_friction_parameters")
     for (smp, sub), (b, t0, vc) in table4_si().items():
         row = table.sel(substrate=sub).isel(filler=SAMPLES.index(smp))
@@ -705,7 +706,7 @@ def test_fit_independent_of_order_and_input_type():
 
 
 def test_fit_round_trip_through_fricxr_io(labelled, tmp_path):
-    fio = pytest.importorskip("fricxr.io")
+    import fricxr.io as fio
     _, _, out = labelled
     path = tmp_path / "fit_io.nc"
     fio.to_netcdf(out, path)

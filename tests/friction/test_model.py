@@ -318,7 +318,6 @@ def test_user_closure(dik_series, dik_surfaces, dik_velocity, base):
 
 
 def test_tabulated_master_curve_goes_through_fit_prony(dik_surfaces, dik_velocity):
-    pytest.importorskip("fricxr.dma.mastercurve")
     from fricxr import schema
     mat = synthetic_compound(450.0, 0.6, 1.2e6)
     f = np.logspace(-4, 9, 131)
