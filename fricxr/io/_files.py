@@ -8,6 +8,16 @@ from pathlib import Path
 from ..errors import FricxrError, OutputExistsError, ReadError, WriteError
 
 
+def _as_path(path, error, what):
+    """``path`` (str, bytes or os.PathLike) as a Path; ``error`` naming ``what`` was expected otherwise."""
+    if isinstance(path, (bytes, bytearray)):
+        path = os.fsdecode(path)
+    try:
+        return Path(os.fspath(path))
+    except TypeError:
+        raise error(f"expected {what} (str or os.PathLike), got {type(path).__name__}.") from None
+
+
 def check_path(path) -> Path:
     """Return ``path`` as a Path after checking that it is a readable, non-empty file.
 
@@ -16,12 +26,7 @@ def check_path(path) -> Path:
     ReadError
         For a missing file, a directory or an empty file (the message names the path).
     """
-    if isinstance(path, (bytes, bytearray)):
-        path = os.fsdecode(path)
-    try:
-        p = Path(os.fspath(path))
-    except TypeError:
-        raise ReadError(f"expected a file path (str or os.PathLike), got {type(path).__name__}.") from None
+    p = _as_path(path, ReadError, "a file path")
     try:
         exists, is_dir = p.exists(), p.is_dir()
     except OSError as exc:  # e.g. a path through a folder without search permission
@@ -74,12 +79,7 @@ def output_path(path, *, overwrite: bool = False) -> Path:
     OutputExistsError
         The file exists and ``overwrite`` is False.
     """
-    if isinstance(path, (bytes, bytearray)):
-        path = os.fsdecode(path)
-    try:
-        p = Path(os.fspath(path))
-    except TypeError:
-        raise WriteError(f"expected an output file path (str or os.PathLike), got {type(path).__name__}.") from None
+    p = _as_path(path, WriteError, "an output file path")
     if p.is_dir():
         raise WriteError(f"{p}: is a directory; give a file name such as {str(p / 'data.nc')!r}.")
     folder = p.absolute().parent
