@@ -69,3 +69,43 @@ def case_coords(ds, dims):
 
 __all__ = ["MODULI", "log10_positive", "modulus_symbol", "label_moduli", "conform", "case_dims", "iter_cases",
            "case_coords"]
+
+
+def find_peaks(y, *, prominence=None, height=None):
+    """Indices of the local maxima of ``y`` that reach ``height`` and stand out by ``prominence``.
+
+    The definitions are scipy.signal.find_peaks' (a plateau counts once, at its
+    middle; the prominence is the peak's height above the higher of the lowest
+    points on either side before a higher point or the end of the data), written
+    here so that the spectrum analysis does not import scipy.signal (0.1-0.3 s).
+    """
+    y = np.asarray(y, dtype=float)
+    peaks = []
+    i = 1
+    while i < y.size - 1:
+        if y[i - 1] < y[i]:
+            ahead = i + 1
+            while ahead < y.size - 1 and y[ahead] == y[i]:
+                ahead += 1
+            if y[ahead] < y[i]:
+                peaks.append((i + ahead - 1) // 2)
+                i = ahead
+        i += 1
+    peaks = np.array(peaks, dtype=int)
+    if height is not None:
+        peaks = peaks[y[peaks] >= height]
+    if prominence is not None:
+        peaks = peaks[[_prominence(y, p) >= prominence for p in peaks]] if peaks.size else peaks
+    return peaks
+
+
+def _prominence(y, p):
+    """Topographic prominence of the peak ``y[p]`` (see :func:`find_peaks`)."""
+    left = y[:p + 1][::-1]
+    right = y[p:]
+    lowest = []
+    for side in (left, right):
+        higher = np.flatnonzero(side > y[p])
+        stop = higher[0] if higher.size else side.size
+        lowest.append(side[:stop].min())
+    return y[p] - max(lowest)

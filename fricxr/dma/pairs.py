@@ -12,7 +12,6 @@ from __future__ import annotations
 from typing import NamedTuple
 
 import numpy as np
-from scipy.interpolate import CubicSpline
 from scipy.linalg import solve_banded
 
 from ..errors import ModelError
@@ -353,6 +352,8 @@ def reference_weights(temps, tref):
     if t.size < 4:
         w[order] = np.interp(tref, t[order], np.eye(t.size))
         return w
+    from scipy.interpolate import CubicSpline   # on use: scipy.interpolate costs 0.15 s at import
+
     w[order] = CubicSpline(t[order], np.eye(t.size))(tref)
     return w
 

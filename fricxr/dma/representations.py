@@ -15,7 +15,6 @@ import warnings
 
 import numpy as np
 import xarray as xr
-from scipy.optimize import nnls
 
 from .. import schema
 from ..errors import ExtrapolationWarning, FitError, ModelError, SchemaError
@@ -133,6 +132,8 @@ def prony_nnls(omega, storage, loss, tau, *, equilibrium=True, smoothing=0.0):
         D = np.diff(np.eye(tau.size), 2, axis=0)
         Ms = np.vstack([Ms, np.hstack([smoothing * D, np.zeros((D.shape[0], 1))])])
         b = np.concatenate([b, np.zeros(D.shape[0])])
+    from scipy.optimize import nnls   # on use: scipy.optimize costs 0.1 s at import
+
     sol, _ = nnls(Ms, b, maxiter=50 * M.shape[1])
     sol = sol / scale
     return sol[:-1], float(sol[-1])

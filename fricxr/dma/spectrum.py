@@ -7,12 +7,11 @@ from typing import NamedTuple
 
 import numpy as np
 import xarray as xr
-from scipy.signal import find_peaks
 from scipy.special import gamma
 
 from .. import schema
 from ..errors import FitError, FitWarning, SchemaError
-from .common import log10_positive
+from .common import find_peaks, log10_positive
 from .representations import evaluate, fit_polynomial, fit_prony, polynomial_log_moduli
 
 
@@ -172,10 +171,10 @@ def _flank_window(log_tau, log_h, width=1.0, prominence=0.1):
         raise FitError(f"spectrum_slope: only {int(finite.sum())} positive spectrum values; the flank slope needs "
                        "a relaxation spectrum over several decades.")
     y = _smooth(np.where(finite, log_h, np.nanmin(log_h)), log_tau)
-    peaks, _ = find_peaks(np.r_[-np.inf, y, -np.inf], prominence=prominence)
+    peaks = find_peaks(np.r_[-np.inf, y, -np.inf], prominence=prominence)
     k = int(peaks[np.argmax(y[peaks - 1])] - 1) if peaks.size else int(np.argmax(y))
     lo = log_tau[k] + 1.0
-    minima, _ = find_peaks(-y[k:], prominence=prominence)
+    minima = find_peaks(-y[k:], prominence=prominence)
     for j in minima:
         if log_tau[k + j] - 1.0 - lo >= width - 1e-9:
             return FlankWindow(lo, log_tau[k + j] - 1.0, "minimum")
@@ -189,7 +188,7 @@ def _flank_window(log_tau, log_h, width=1.0, prominence=0.1):
             "window=(tau_min, tau_max) [s] or a smaller width.")
     broad = y
     curv = np.gradient(np.gradient(broad, log_tau), log_tau)
-    candidates, _ = find_peaks(curv, height=0.5)
+    candidates = find_peaks(curv, height=0.5)
     for knee in candidates[np.argsort(-curv[candidates])]:          # the sharpest knee first
         t = log_tau[knee]
         span = min(1.0, log_tau[-1] - t)
@@ -290,9 +289,14 @@ def _range_flag(da, name, bounds, hint, upper_closed=False):
     return out
 
 
+def exponent_from_slope(m):
+    """Eq. (17): n = (1 - m)/(2 - m) [1] from the spectrum slope m [1] (plain numpy kernel)."""
+    m = np.asarray(m, dtype=float)
+    return (1.0 - m) / (2.0 - m)
+
+
 def adhesion_exponent(m) -> xr.DataArray:
-    """n = (1 - m)/(2 - m) (THEORY.md §3.4, Eq. 17)."""
-    from ..friction.adhesion import adhesion_exponent as eq17   # the one kernel of Eq. (17)
+    """n = (1 - m)/(2 - m) (THEORY.md §3.4, Eq. 17), labelled and flagged outside (0, 0.5]."""
 
     if isinstance(m, xr.DataArray):
         da = m
@@ -302,7 +306,7 @@ def adhesion_exponent(m) -> xr.DataArray:
         except (TypeError, ValueError):
             raise SchemaError(f"adhesion_exponent: m={m!r} is not numeric; give the flank slope(s) m.") from None
     da = da.drop_vars("outside_range", errors="ignore")
-    n = schema.set_attrs(xr.apply_ufunc(eq17, da, dask="parallelized", output_dtypes=[float]).rename("n"), "n")
+    n = schema.set_attrs(xr.apply_ufunc(exponent_from_slope, da, dask="parallelized", output_dtypes=[float]).rename("n"), "n")
     if isinstance(n.data, np.ndarray):
         n = _range_flag(n, "n", (0.0, 0.5), "the adhesion exponent of THEORY.md §3.4 lies in (0, 0.5]; m is outside "
                         "(0, 1)", upper_closed=True)
@@ -310,4 +314,4 @@ def adhesion_exponent(m) -> xr.DataArray:
 
 
 __all__ = ["correction_factor", "williams_ferry", "relaxation_spectrum", "sliding_slopes", "spectrum_slope",
-           "adhesion_exponent", "FlankWindow"]
+           "adhesion_exponent", "exponent_from_slope", "FlankWindow"]

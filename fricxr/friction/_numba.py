@@ -1,12 +1,16 @@
-"""Numba versions of the two hot loops of the DIK kernel (THEORY.md §4.6 step 5, §5).
+"""Compiled (numba) loops of the friction models, used where a problem is large enough to pay for them.
 
-Same mathematics as the numpy versions in :mod:`fricxr.friction.kernel`
-(which stay as the reference); each point is handled independently, so the
-per-point node counts can adapt to the point's frequency range.  Every kernel
-is ``njit(cache=True)``: compiled once per machine, loaded from the cache in
-later processes.  Loading the first cached kernel of a process initialises
-numba's CPU target (~0.3 s); :func:`_warm` does that once at import, so the
-first :func:`fricxr.friction.simulate` call of a process runs at warm speed.
+The DIK kernel's two hot loops (THEORY.md §4.6 step 5, §5), the Prony modulus
+table, the empirical Greenwood-Williamson integrals and Persson's table
+look-ups.  Same mathematics as the numpy versions in
+:mod:`fricxr.friction.kernel`, :mod:`~fricxr.friction.material` and
+:mod:`~fricxr.friction.persson_kernel` (which stay as the reference and run
+small problems); each point is handled independently, so the per-point node
+counts can adapt to the point's frequency range.  Every kernel is
+``njit(cache=True)``: compiled once per machine, loaded from the cache in
+later processes.  This module is imported only when a compiled loop is
+needed; importing it initialises numba's CPU target (:func:`_warm`, ~0.15 s
+after numba's own import of ~0.13 s), so its kernels then run at warm speed.
 """
 
 from __future__ import annotations
@@ -235,6 +239,15 @@ def empirical_half_orders_nb(x_sorted, grid):
         f12[k] = a12 / N
         f32[k] = a32 / N
     return f12, f32
+
+
+@njit(cache=True)
+def lookup_exp_nb(table, rows, s, s0, hs, out):
+    """out[p, j] = exp(interp_table(table, rows[p], s[p, j], s0, hs)) (the angular tables of Persson's theory)."""
+    for p in range(s.shape[0]):
+        r = rows[p]
+        for j in range(s.shape[1]):
+            out[p, j] = math.exp(interp_table(table, r, s[p, j], s0, hs))
 
 
 @njit(cache=True)

@@ -4,6 +4,9 @@ from __future__ import annotations
 
 import numpy as np
 
+# Eq. (17) relates the spectrum's flank slope to n; its one kernel lives with the spectrum analysis
+from ..dma.spectrum import exponent_from_slope as adhesion_exponent  # noqa: F401
+
 __all__ = ["shear_strength", "adhesion_friction", "adhesion_exponent"]
 
 
@@ -50,9 +53,3 @@ def adhesion_friction(shear, contact_area_ratio, pressure):
         Nominal pressure sigma_0 [Pa].
     """
     return np.asarray(shear, dtype=float) * np.asarray(contact_area_ratio, dtype=float) / np.asarray(pressure, dtype=float)
-
-
-def adhesion_exponent(m):
-    """Eq. (17): n = (1 - m)/(2 - m) [1] from the spectrum slope m."""
-    m = np.asarray(m, dtype=float)
-    return (1.0 - m) / (2.0 - m)

@@ -30,7 +30,6 @@ import numpy as np
 from scipy import special
 
 from ..errors import ModelError
-from ._numba import empirical_half_orders_nb
 
 __all__ = ["gw_gaussian", "log_gw_gaussian", "gw_empirical", "EmpiricalGW", "greenwood_williamson"]
 
@@ -184,6 +183,8 @@ class EmpiricalGW:
         self.h = h
         self.grid = np.arange(self.t0, self.t_max + h, h)
         # grid is increasing, xq sorted
+        from ._numba import empirical_half_orders_nb   # compiled on use: a sample can hold millions of heights
+
         self.f12, self.f32 = empirical_half_orders_nb(np.ascontiguousarray(np.sort(xq)), self.grid)
         self._csum = np.concatenate([[0.0], np.cumsum(self.x[::-1])])[::-1]
 

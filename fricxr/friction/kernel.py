@@ -14,7 +14,6 @@ from typing import NamedTuple
 import numpy as np
 
 from ..flags import Flags
-from . import _numba
 from . import geometry as geo
 from .gw import _f32_table, f1_gaussian, gw_gaussian, log_f32_fast
 from .material import interp_uniform
@@ -294,8 +293,10 @@ def hysteresis_integral(ln_wmin, ln_w2, ln_wmax, ln_S0, beta1, beta2, modulus, *
 
     Composite Simpson in u = ln omega on two segments [w_min, min(w2, w_max)]
     and [min(w2, w_max), w_max] (omega2 is a node; the S2 term vanishes when
-    lambda_min >= lambda2, A22).  Every point uses the same odd number of
-    nodes per segment, set by the widest segment at ``per_decade``.
+    lambda_min >= lambda2, A22).  Each point's segment gets its own even number
+    of intervals, ``max(8, ceil(per_decade * decades))`` (the rule of the
+    compiled loop), so a point's value does not depend on the points computed
+    with it (dask chunks give the in-memory result).
     """
     P = ln_wmin.size
     out = np.zeros(P)
@@ -304,26 +305,29 @@ def hysteresis_integral(ln_wmin, ln_w2, ln_wmax, ln_S0, beta1, beta2, modulus, *
     segments = ((ln_wmin, ln_wc, 1), (ln_wc, ln_wmax, 2))
     for lo, hi, which in segments:
         width = np.maximum(hi - lo, 0.0)
-        wmax = float(np.max(width)) if P else 0.0
-        if wmax <= 0:
-            continue
-        m = max(8, int(np.ceil(per_decade * wmax / ln10)))
+        m = np.maximum(8, np.ceil(per_decade * width / ln10)).astype(np.int64)
         m += m % 2
-        nodes = np.arange(m + 1)
-        wts = np.where((nodes == 0) | (nodes == m), 1.0, np.where(nodes % 2 == 1, 4.0, 2.0)) / 3.0
-        step = max(1, chunk // (m + 1))
+        m_max = int(m[width > 0].max()) if np.any(width > 0) else 0
+        if m_max == 0:
+            continue
+        nodes = np.arange(m_max + 1)
+        step = max(1, chunk // (m_max + 1))
         for s in range(0, P, step):
             sl = slice(s, min(P, s + step))
             idx = np.arange(sl.start, sl.stop)
-            hstep = width[sl] / m
-            u = lo[sl, None] + hstep[:, None] * nodes[None, :]
+            ms = m[sl, None]
+            hstep = width[sl] / m[sl]
+            # nodes beyond a point's own m get weight 0 (and stay at its upper end, so exp cannot overflow)
+            wts = np.where((nodes == 0) | (nodes == ms), 1.0, np.where(nodes % 2 == 1, 4.0, 2.0)) / 3.0
+            wts = np.where(nodes <= ms, wts, 0.0)
+            u = np.minimum(lo[sl, None] + hstep[:, None] * nodes[None, :], hi[sl, None])
             if which == 1:
                 lns = ln_S0[sl, None] - beta1[sl, None] * (u - ln_wmin[sl, None])
             else:
                 lns = (ln_S0[sl, None] - beta1[sl, None] * (ln_w2[sl, None] - ln_wmin[sl, None])
                        - beta2[sl, None] * (u - ln_w2[sl, None]))
             f = np.exp(2.0 * u + modulus.log_loss(u, idx) + lns)
-            out[sl] += hstep * (f @ wts)
+            out[sl] += np.where(width[sl] > 0, hstep * np.einsum("pk,pk->p", f, wts), 0.0)
     return out
 
 
@@ -345,7 +349,8 @@ def friction_kernel(points: Points, modulus: Modulus, gw, options=None, *, frequ
     options : SimulateOptions, optional
         Model choices and numerics (defaults of :mod:`fricxr.friction.options`).  ``engine`` =
         'numba' runs the Eq. (11) solve and the Eq. (9) quadrature in compiled per-point loops
-        with per-point node counts; 'numpy' uses the array versions of this module.
+        with per-point node counts; 'numpy' uses the array versions of this module; 'auto'
+        chooses by the number of points (:func:`~fricxr.friction.options.resolved_engine`).
     frequency_range : (float, float)
         Frequency range of the master curve's data [Hz] (flag ``master_curve_extrapolated``).
 
@@ -354,8 +359,12 @@ def friction_kernel(points: Points, modulus: Modulus, gw, options=None, *, frequ
     dict
         Flat arrays named as :data:`OUTPUTS`.
     """
-    if options is None:
-        from .options import DEFAULTS as options
+    import dataclasses
+
+    from .options import DEFAULTS, resolved_engine
+
+    options = DEFAULTS if options is None else options
+    options = dataclasses.replace(options, engine=resolved_engine(options.engine, points.velocity.size))
     contact = _contact(points, modulus, gw, options)
     u_min, flags = _cutoff(points, modulus, contact, options)
     out = _friction(points, modulus, gw, contact, u_min, options)
@@ -406,6 +415,8 @@ def _cutoff(pt, modulus, c, options):
               - np.log(c["F32"]))
     ln_floor = np.full_like(c["ln_xi"], np.log(options.lambda_floor))
     if options.engine == "numba":
+        from . import _numba
+
         u_min, code = _numba.solve_cutoff_nb(log_B0, c["ln_wfac"], c["ln_xi"], np.log(pt.lambda2), pt.D1, pt.D2,
                                              ln_floor, modulus.rows, modulus.ln_aT, modulus.ln_abs, modulus.x0,
                                              modulus.h, options.scan_per_decade, 1e-12)
@@ -433,6 +444,8 @@ def _friction(pt, modulus, gw, c, u_min, options):
     ln_S0 = np.log((3.0 - pt.D1) * pt.xi_perp**2 / (2.0 * np.pi * pt.velocity * pt.xi_par))
     beta1, beta2 = 7.0 - 2.0 * pt.D1, 7.0 - 2.0 * pt.D2
     if options.engine == "numba":
+        from . import _numba
+
         integral = _numba.hysteresis_integral_nb(ln_wmin, ln_w2, ln_wmax, ln_S0, beta1, beta2, modulus.rows,
                                                  modulus.ln_aT, modulus.ln_loss, modulus.x0, modulus.h,
                                                  options.hysteresis_per_decade)

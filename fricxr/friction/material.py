@@ -14,12 +14,14 @@ import xarray as xr
 
 from ..errors import FricxrTypeError, ModelError, SchemaError
 from ..dma.prony import prony_moduli
-from ._numba import prony_table_nb
 
 __all__ = ["TABLE_LOG10_RANGE", "TABLE_PER_DECADE", "as_prony", "modulus_table", "interp_uniform"]
 
 TABLE_LOG10_RANGE = (-16.0, 20.0)
 TABLE_PER_DECADE = 128
+#: from this many (material x Prony term) pairs on, the table is summed by the compiled one-pass loop;
+#: below, by numpy's matrix products (5 compounds x 80 terms: 0.011 s, not worth numba's 0.3 s start-up)
+COMPILED_TABLE_TERMS = 2000
 
 
 def as_prony(material):
@@ -45,8 +47,10 @@ def as_prony(material):
 
 def _table_kernel(tau, g, ge, factor, log10_range, per_decade):
     lw = _grid(log10_range, per_decade)
-    if tau.ndim == 1:
-        lead = np.broadcast_shapes(g.shape[:-1], ge.shape)
+    lead = np.broadcast_shapes(g.shape[:-1], ge.shape)
+    if tau.ndim == 1 and int(np.prod(lead)) * tau.size >= COMPILED_TABLE_TERMS:
+        from ._numba import prony_table_nb
+
         g2 = np.ascontiguousarray(np.broadcast_to(g, lead + g.shape[-1:]).reshape(-1, g.shape[-1]), dtype=float)
         ge2 = np.ascontiguousarray(np.broadcast_to(ge, lead).reshape(-1), dtype=float)
         st, lo = prony_table_nb(np.exp(lw), np.ascontiguousarray(tau, dtype=float), g2, ge2)

@@ -13,13 +13,17 @@ from typing import Any, Callable, Union
 
 from ..errors import ModelError
 
-__all__ = ["SimulateOptions", "DEFAULTS", "DEFAULT_OPTIONS", "WLF_CHAPTER"]
+__all__ = ["SimulateOptions", "DEFAULTS", "DEFAULT_OPTIONS", "WLF_CHAPTER", "NUMBA_MIN_POINTS", "resolved_engine"]
 
 #: chapter's WLF constants in Ferry's convention (C1 > 0, C2 [K]), T_ref = 20 degC (THEORY.md §3.2, A11)
 WLF_CHAPTER = (3.85, 91.2)
 
 _PENETRATION = ("nominal", "conditional", "summit")
-_ENGINES = ("numba", "numpy")
+_ENGINES = ("auto", "numba", "numpy")
+#: with engine="auto", problems of at least this many points run the compiled loops; smaller ones the
+#: numpy arrays (same results to ~1e-15), which spares numba's start-up of ~0.3 s per process where
+#: the compiled loops cannot win it back (at 1000 points numpy takes ~0.04 s, numba ~0.02 s)
+NUMBA_MIN_POINTS = 1000
 _SOURCES = ("tsweep", "fsweep")
 
 
@@ -46,8 +50,9 @@ class SimulateOptions:
         Profile resolution lambda_c [m] (flag only).
     scan_per_decade, hysteresis_per_decade, table_per_decade : int
         Nodes per decade of the Eq. (11) scan, the Eq. (9) Simpson rule and the modulus table.
-    engine : {'numba', 'numpy'}
-        Compiled per-point loops or numpy arrays.
+    engine : {'auto', 'numba', 'numpy'}
+        Compiled per-point loops, numpy arrays, or (default) numba from
+        :data:`NUMBA_MIN_POINTS` points on and numpy below.
     wlf : (float, float)
         Ferry WLF constants (C1 [1], C2 [K]) used when a temperature is given without ``shifts``.
     """
@@ -62,7 +67,7 @@ class SimulateOptions:
     scan_per_decade: int = 20
     hysteresis_per_decade: int = 64
     table_per_decade: int = 128
-    engine: str = "numba"
+    engine: str = "auto"
     wlf: tuple = WLF_CHAPTER
 
     def __post_init__(self):
@@ -74,7 +79,7 @@ class SimulateOptions:
         if not _choice(self.penetration, _PENETRATION):
             raise ModelError(f"penetration={self.penetration!r}: use 'nominal' (default, A9), 'conditional' or 'summit'.")
         if not _choice(self.engine, _ENGINES):
-            raise ModelError(f"engine={self.engine!r}: use 'numba' or 'numpy'.")
+            raise ModelError(f"engine={self.engine!r}: use 'auto', 'numba' or 'numpy'.")
         if not _choice(self.modulus_ratio_source, _SOURCES):
             raise ModelError(f"modulus_ratio_source={self.modulus_ratio_source!r}: use 'tsweep' (A12 default) or 'fsweep'.")
         set_(self, "s_exponents", _pair(self.s_exponents, "s_exponents"))
@@ -145,3 +150,10 @@ DEFAULTS = SimulateOptions()
 
 #: the defaults as a plain dict (public since issue 5)
 DEFAULT_OPTIONS = {k: v for k, v in dataclasses.asdict(DEFAULTS).items() if k != "wlf"}
+
+
+def resolved_engine(engine: str, points: int) -> str:
+    """'numba' or 'numpy' for a problem of ``points`` independent points ('auto': by size)."""
+    if engine != "auto":
+        return engine
+    return "numba" if points >= NUMBA_MIN_POINTS else "numpy"

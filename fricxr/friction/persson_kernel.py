@@ -33,9 +33,7 @@ import math
 
 import numpy as np
 import scipy.special
-from numba import njit
-
-from ._numba import interp_table
+from .material import interp_uniform
 
 
 __all__ = ["angle_rule", "phi_tables", "lookup", "q_grid", "cumulative_gl", "simpson_weights", "persson_integrals",
@@ -43,6 +41,10 @@ __all__ = ["angle_rule", "phi_tables", "lookup", "q_grid", "cumulative_gl", "sim
 
 #: a PSD with more wavenumbers per decade than this is not cut at every one of them (bounded cost)
 MAX_CUTS_PER_DECADE = 100
+
+#: from this many table look-ups on, :func:`lookup` runs compiled (numba's start-up, ~0.3 s once per
+#: process, is then won back); below, numpy arrays give the same values to a few ulp
+COMPILED_LOOKUPS = 500_000
 
 #: smallest cos φ of the angular rule (the rest of the circle weighs < 1e-10 of Φ_G)
 X_MIN = 1e-10
@@ -100,23 +102,20 @@ def phi_tables(ln_abs, ln_loss, x0, h, s_lo, s_hi, *, per_decade=64, n_angle=24,
     return s0, hs, out_mu, out_g
 
 
-@njit(cache=True)
-def _lookup_nb(table, rows, s, s0, hs, out):
-    for p in range(s.shape[0]):
-        r = rows[p]
-        for j in range(s.shape[1]):
-            out[p, j] = math.exp(interp_table(table, r, s[p, j], s0, hs))
-
-
 def lookup(table, rows, s, s0, hs):
     """exp of the 4-point Lagrange interpolation of ``table[rows[p]]`` at ``s[p, :]`` (shape (P, N)).
 
-    Same rule as :func:`fricxr.friction.material.interp_uniform` (compiled).
+    The rule of :func:`fricxr.friction.material.interp_uniform`: by numpy arrays up to
+    :data:`COMPILED_LOOKUPS` values, beyond by a compiled loop (no temporaries).
     """
     s = np.ascontiguousarray(s, dtype=float)
+    rows = np.ascontiguousarray(rows, dtype=np.int64)
+    if s.size < COMPILED_LOOKUPS:
+        return np.exp(interp_uniform(np.asarray(table, dtype=float), rows, s, float(s0), float(hs)))
+    from ._numba import lookup_exp_nb
+
     out = np.empty(s.shape)
-    _lookup_nb(np.ascontiguousarray(table, dtype=float), np.ascontiguousarray(rows, dtype=np.int64), s,
-               float(s0), float(hs), out)
+    lookup_exp_nb(np.ascontiguousarray(table, dtype=float), rows, s, float(s0), float(hs), out)
     return out
 
 

@@ -102,6 +102,7 @@ def fit_figures(fitted, name="fit_overview.png") -> list:
 def persson_figures(persson_out, measured_wet, name="persson_vs_dik.png") -> list:
     """Persson's μ_visc (PSD of the profiles) beside the DIK μ_hys, with the wet measurements."""
     from ..plot import persson as pper
+    from ..plot._common import log_axis
 
     theory = persson_out["persson"].sel(spectrum="profiles")
 
@@ -109,9 +110,8 @@ def persson_figures(persson_out, measured_wet, name="persson_vs_dik.png") -> lis
         axes = pper.theories(theory, persson_out["dik_wet"], measured=measured_wet)
         top = max(float(ax.get_ylim()[1]) for ax in axes)
         for ax in axes:                      # the theories differ by decades: one shared log scale
-            ax.set_yscale("log")
+            log_axis(ax, "y")
             ax.set_ylim(1e-2, top)
-        axes[0].figure.subplots_adjust(bottom=0.15)
         return axes
 
     return [(name, draw)]

@@ -112,19 +112,38 @@ def run_roughness(files, out, *, overwrite=False, **read_options):
               + f"; wrote {out}/{stem}_*")
 
 
-def open_product(path, what):
-    """A netCDF file written by fricxr, with a clear error when it is missing or not a file."""
+def open_product(path, what, groups=()):
+    """A netCDF file written by fricxr, with a clear error when it is missing or not a file.
+
+    For a grouped archive whose root is empty (``*_roughness.nc``, ``fricxr-demo.nc``),
+    the first group whose name is one of ``groups`` is opened instead (e.g. ``"psd"``
+    finds ``/psd`` or ``/surface/psd``).
+    """
     from ..io import open_dataset
+    from ..io.netcdf import list_groups
 
     path = Path(path)
     if not path.is_file():
         raise ReadError(f"{what} file {str(path)!r} does not exist or is not a file; give a netCDF file written by fricxr.")
+    if groups:
+        available = list_groups(path) or []
+        for name in groups:
+            match = next((g for g in available if g.rsplit("/", 1)[-1] == name), None)
+            if match is not None and _root_is_empty(path):
+                return open_dataset(path, group=match)
     return open_dataset(path)
+
+
+def _root_is_empty(path) -> bool:
+    import netCDF4
+
+    with netCDF4.Dataset(str(path)) as nc:
+        return not nc.variables
 
 
 def open_material(path):
     """A Prony representation, or a master curve converted to one with :func:`fricxr.dma.fit_prony`."""
-    ds = open_product(path, "material")
+    ds = open_product(path, "material", groups=("prony", "master"))
     if ds.attrs.get("representation") == "prony" or "relaxation_strength" in ds:
         return ds
     from ..dma import fit_prony
@@ -135,7 +154,7 @@ def open_material(path):
 def open_shifts(path, **read_options):
     """A shift table: a fricxr netCDF file, or any file :func:`fricxr.io.read_shift_table` reads."""
     if Path(path).suffix.lower() in (".nc", ".nc4", ".netcdf"):
-        return open_product(path, "shift table")
+        return open_product(path, "shift table", groups=("shifts",))
     from ..io import read_shift_table
 
     return call_reader(read_shift_table, path, **read_options)
@@ -150,7 +169,7 @@ def open_spectrum(path, **read_options):
     from .. import surface
 
     if Path(path).suffix.lower() in (".nc", ".nc4", ".netcdf"):
-        ds = open_product(path, "surface")
+        ds = open_product(path, "surface", groups=("psd", "levelled"))
         if "psd" in ds:
             return ds
         if "height" not in ds:
@@ -178,7 +197,7 @@ def run_simulate(material, surface, out, *, pressure, vmin, vmax, b, tau0, vc, m
     check_free([out / name for name in SIMULATE_OUTPUTS], overwrite)
     if not (0 < vmin < vmax):
         raise FricxrError(f"--vmin {vmin:g} and --vmax {vmax:g}: give 0 < vmin < vmax [m/s].")
-    mat, sur = open_material(material), open_product(surface, "surface")
+    mat, sur = open_material(material), open_product(surface, "surface", groups=("descriptors",))
     velocity = np.logspace(np.log10(vmin), np.log10(vmax), velocities)
     kwargs = {"b": b}
     if tau0 > 0:
@@ -215,7 +234,7 @@ def run_fit(friction, material, surface, out, *, pressure, modulus_ratio=None, n
     given = {"b": b, "b_range": None if b_range is None else tuple(b_range), "condition": condition}
     options.update({k: v for k, v in given.items() if v is not None})
     _check_fit_options(options)
-    res = fit_stage(measured, open_material(material), open_product(surface, "surface"), pressure, **options)["fit"]
+    res = fit_stage(measured, open_material(material), open_product(surface, "surface", groups=("descriptors",)), pressure, **options)["fit"]
     write_netcdf(res, out / "fit.nc", overwrite=overwrite)
     figs.render(figs.fit_figures(res), out, overwrite=overwrite)
     for name in ("b", "tau0", "vc"):

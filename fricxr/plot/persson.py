@@ -5,7 +5,9 @@
 * :func:`spectrum` — a PSD (1-D or 2-D) in log-log axes.
 
 Velocities in mm/s, wavenumbers in 1/m (display only; the data stay SI).
-Every function takes ``ax=`` (or ``axes=``) and returns the axes it drew on.
+Every function takes ``ax=`` (``axes=`` is the same) and returns the axes it
+drew on; new figures use the fixed layout and light log axes of
+:mod:`fricxr.plot._common`.
 """
 
 from __future__ import annotations
@@ -14,16 +16,18 @@ import numpy as np
 import xarray as xr
 
 from ..errors import FricxrTypeError, SchemaError
+from ._common import colorbar, decimate, log_axis, new_axes
 
 __all__ = ["theories", "contact", "spectrum"]
 
 _V = 1e3  # m/s -> mm/s
 
 
-def _plt():
-    import matplotlib.pyplot as plt
-
-    return plt
+def _axes(ax, axes, ncols):
+    """The Axes to draw on: ``ax`` or its alias ``axes``, else new ones in the fixed layout."""
+    if ax is not None and axes is not None:
+        raise FricxrTypeError("give ax= or its alias axes=, not both.")
+    return np.atleast_1d(new_axes(ax if ax is not None else axes, ncols, panel=(4.4, 3.3)))
 
 
 def _need(ds, names, what):
@@ -49,7 +53,7 @@ def _cases(da, keep):
     return out
 
 
-def theories(persson_result, dik_result=None, *, measured=None, axes=None):
+def theories(persson_result, dik_result=None, *, measured=None, ax=None, axes=None):
     """μ(v): Persson's μ_visc (left) and the DIK model's μ_Hys (right), same cases, same colours.
 
     Parameters
@@ -60,19 +64,16 @@ def theories(persson_result, dik_result=None, *, measured=None, axes=None):
         :func:`fricxr.friction.simulate` output (``mu_hys``).
     measured : xarray.DataArray, optional
         Measured wet μ over ``velocity`` (and the case dims), drawn as markers on both panels.
-    axes : sequence of two matplotlib Axes, optional
+    ax, axes : matplotlib Axes, optional
+        One Axes (Persson only) or two (with ``dik_result``); new ones when not given.
 
     Returns
     -------
     numpy.ndarray of Axes
     """
     _need(persson_result, ("mu_visc",), "plot.persson.theories")
-    plt = _plt()
     n = 1 if dik_result is None else 2
-    if axes is None:
-        _, axes = plt.subplots(1, n, figsize=(5.2 * n, 4), sharey=False, squeeze=False)
-        axes = axes[0]
-    axes = np.atleast_1d(axes)
+    axes = _axes(ax, axes, n)
     colours = {}
     for label, da in _cases(persson_result["mu_visc"], "velocity"):
         line, = axes[0].plot(da["velocity"] * _V, da, label=label or "Persson")
@@ -87,16 +88,16 @@ def theories(persson_result, dik_result=None, *, measured=None, axes=None):
         for label, da in _cases(measured, "velocity"):
             for ax in axes[:n]:
                 ax.plot(da["velocity"] * _V, da, "o", ms=3, mfc="none", color=colours.get(label, "k"))
-    for ax in axes[:n]:
-        ax.set_xscale("log")
-        ax.set_xlabel("sliding velocity [mm/s]")
-        ax.set_ylabel("friction coefficient [1]")
-        ax.grid(True, which="both", alpha=0.3)
+    for one in axes[:n]:
+        log_axis(one, "x")
+        one.set_xlabel("sliding velocity [mm/s]")
+        one.set_ylabel("friction coefficient [1]")
+        one.grid(True, which="major", alpha=0.3)
     axes[0].legend(fontsize=7)
     return axes
 
 
-def contact(persson_result, *, axes=None):
+def contact(persson_result, *, ax=None, axes=None):
     """P(q) (left) and G(q) (right) of Persson's contact theory; needs ``persson(..., detail=True)``.
 
     Returns
@@ -104,38 +105,53 @@ def contact(persson_result, *, axes=None):
     numpy.ndarray of two Axes
     """
     _need(persson_result, ("contact_area_ratio_q", "persson_G"), "plot.persson.contact (use detail=True)")
-    plt = _plt()
-    if axes is None:
-        _, axes = plt.subplots(1, 2, figsize=(10, 4))
-    axes = np.atleast_1d(axes)
+    axes = _axes(ax, axes, 2)
+    by_velocity = _velocity_colours(persson_result["persson_G"])
     for i, (name, ylabel) in enumerate((("contact_area_ratio_q", "$P(q) = A(q)/A_0$ [1]"),
                                         ("persson_G", "$G(q)$ [1]"))):
-        for label, da in _cases(persson_result[name], "wavenumber"):
-            axes[i].plot(da["wavenumber"], da, label=label)
-        axes[i].set_xscale("log")
-        axes[i].set_yscale("log")
+        cases = _cases(persson_result[name], "wavenumber")
+        for k, (label, da) in enumerate(cases):
+            colour = by_velocity[0](by_velocity[1](k)) if by_velocity else None
+            axes[i].plot(*decimate(da["wavenumber"].values, da.values, log_x=True), label=label, color=colour)
+        log_axis(axes[i])
         axes[i].set_xlabel("wavenumber q [1/m]")
         axes[i].set_ylabel(ylabel)
-        axes[i].grid(True, which="both", alpha=0.3)
-    if len(_cases(persson_result["persson_G"], "wavenumber")) <= 12:
+        axes[i].grid(True, which="major", alpha=0.3)
+    if by_velocity:
+        import matplotlib.cm
+
+        cmap, _, norm = by_velocity
+        colorbar(axes[-1].figure, matplotlib.cm.ScalarMappable(norm=norm, cmap=cmap), "log10 velocity [mm/s]",
+                 ax=axes[-1])
+    elif len(_cases(persson_result["persson_G"], "wavenumber")) <= 12:
         axes[0].legend(fontsize=7)
     return axes
+
+
+def _velocity_colours(da):
+    """(cmap, case index -> position in [0, 1], Normalize) when the cases are velocities only, else None."""
+    other = [d for d in da.dims if d != "wavenumber"]
+    if other != ["velocity"] or da.sizes["velocity"] < 2:
+        return None
+    import matplotlib
+    from matplotlib.colors import Normalize
+
+    log_v = np.log10(da["velocity"].values * _V)
+    norm = Normalize(log_v.min(), log_v.max())
+    return matplotlib.colormaps["viridis"], lambda k: float(norm(log_v[k])), norm
 
 
 def spectrum(psd, *, ax=None, label=None):
     """A PSD over wavenumber in log-log axes (unit and dimension from its attrs); returns the Axes."""
     _need(psd, ("psd",), "plot.persson.spectrum")
-    plt = _plt()
-    if ax is None:
-        _, ax = plt.subplots(figsize=(5, 4))
+    ax = new_axes(ax, 1, panel=(4.4, 3.3))
     for lab, da in _cases(psd["psd"], "wavenumber"):
-        ax.plot(da["wavenumber"], da, label=label or lab or None)
+        ax.plot(*decimate(da["wavenumber"].values, da.values, log_x=True), label=label or lab or None)
     dim = psd.attrs.get("psd_dimension", psd["psd"].attrs.get("psd_dimension"))
-    ax.set_xscale("log")
-    ax.set_yscale("log")
+    log_axis(ax)
     ax.set_xlabel("wavenumber q [1/m]")
     ax.set_ylabel(f"{'areal' if dim == 2 else 'profile'} PSD C(q) [{psd['psd'].attrs.get('units', '')}]")
-    ax.grid(True, which="both", alpha=0.3)
+    ax.grid(True, which="major", alpha=0.3)
     if ax.get_legend_handles_labels()[0]:
         ax.legend(fontsize=7)
     return ax

@@ -66,7 +66,9 @@ def distributions(sfit, *, ax=None):
     ax = _axes(ax)
     z = sfit["z"].values * _UM
     w = np.diff(z).mean()
-    ax.bar(z, sfit["height_pdf"].values / _UM, width=w, color="C0", alpha=0.35, label="heights φ(z)")
+    # one filled outline, not a bar patch per bin (a bar each costs matplotlib an artist to draw)
+    ax.stairs(sfit["height_pdf"].values / _UM, np.r_[z - w / 2, z[-1] + w / 2], fill=True, color="C0", alpha=0.35,
+              label="heights φ(z)")
     ax.step(z, sfit["summit_pdf"].values / _UM, where="mid", color="C3", lw=1.2, label="summits φ_s(z)")
     s = float(sfit["s"]) if "s" in sfit else sfit["height_pdf_transformed"].attrs.get("s", np.nan)
     ax.plot(z, sfit["height_pdf_transformed"].values / _UM, color="k", lw=1.5,
@@ -110,9 +112,14 @@ def hdc(h, fit=None, *, ax=None):
         for a, b, name, text, colour in regimes:
             if text is None or b <= a:
                 continue
-            ax.axvspan(max(a, x0), min(b, x1), color=colour, alpha=0.12, lw=0)
-            ax.text(np.sqrt(max(a, x0) * min(b, x1)), 0.04, f"{name}\n{text}", transform=ax.get_xaxis_transform(),
-                    ha="center", va="bottom", fontsize="small")
+            lo, hi = max(a, x0), min(b, x1)
+            ax.axvspan(lo, hi, color=colour, alpha=0.12, lw=0)
+            # the label of a narrow regime (under half a decade) goes higher, clear of its neighbour's,
+            # and ends at the axis when the regime is the last one
+            narrow = hi / lo < 10**0.5
+            x, ha = (hi, "right") if narrow and hi >= x1 else (np.sqrt(lo * hi), "center")
+            ax.text(x, 0.17 if narrow else 0.04, f"{name}\n{text}", transform=ax.get_xaxis_transform(), ha=ha,
+                    va="bottom", fontsize="small")
         if bi:
             text = f"{l2:.3g} mm" if l2 >= 1 else f"{l2 * 1e3:.3g} µm"
             ax.axvline(l2, color="C2", ls="--", lw=1, label=f"λ2 = {text}")

@@ -37,7 +37,6 @@ import math
 import warnings
 
 import numpy as np
-import scipy.interpolate
 import scipy.special
 import xarray as xr
 
@@ -87,6 +86,8 @@ class _LogLog:
         if ok.sum() < 3:
             raise SchemaError("psd: fewer than 3 positive, finite values; nothing to convert.")
         self.lq, self.lc = np.log(q[ok]), np.log(c[ok])
+        import scipy.interpolate   # on use: 0.15 s at import
+
         self.f = scipy.interpolate.PchipInterpolator(self.lq, self.lc, extrapolate=False)
         self.df = self.f.derivative()
         self.slope_hi = tail_slope(q[ok], c[ok]) if slope_hi is None else slope_hi

@@ -31,8 +31,6 @@ import functools
 import math
 
 import numpy as np
-import scipy.fft
-import scipy.optimize
 import scipy.special
 import xarray as xr
 
@@ -76,6 +74,8 @@ def _asymptotic_start(D1, D2, xi_perp, xi_par, lambda2):
     if f(lo) * f(hi) > 0:  # meso range too short for the matching: start without it
         q0 = q2 * (1 - 1e-9)
         return [xi_perp**2 / 2 / _variance(1.0, q0, q2, b1, b2), q0, q2, b1, b2]
+    import scipy.optimize
+
     q0 = math.exp(scipy.optimize.brentq(f, lo, hi))
     return [K * q0 ** (-b1), q0, q2, b1, b2]
 
@@ -106,6 +106,8 @@ def _design(D1, D2, xi_perp, xi_par, lambda2, n, dx, theta0=None, per_decade=16,
     def jac(th):
         c = np.exp(P @ th)
         return np.vstack([(G * c[None, :]) @ P / (G @ c)[:, None], D2m])
+
+    import scipy.optimize   # here, not at import: scipy.optimize costs 0.1 s and most users never synthesise
 
     with _one_blas_thread():
         res = scipy.optimize.least_squares(fun, theta0, jac=jac, method="trf")
@@ -184,6 +186,8 @@ def synthetic_heights(D1, D2, xi_perp, xi_par, lambda2, n, dx, seed=None, lines=
     """Kernel of :func:`synthetic_profile`: array (n,) or (lines, n) of heights [m]."""
     D1, D2, xi_perp, xi_par, lambda2, n, dx, lines = _checked(D1, D2, xi_perp, xi_par, lambda2, n, dx, lines)
     qp, theta, _ = _calibrated(float(D1), float(D2), float(xi_perp), float(xi_par), float(lambda2), n, float(dx))
+    import scipy.fft
+
     M = scipy.fft.next_fast_len(2 * n, real=True)
     dq = 2 * math.pi / (M * dx)
     q = dq * np.arange(M // 2 + 1)

@@ -53,3 +53,27 @@ def test_cli_persson_needs_a_pressure(material_file, tmp_path):
     with pytest.raises(SystemExit) as exc:
         main(["persson", str(material_file), str(tmp_path / "none.txt")])
     assert exc.value.code == 2
+
+
+def test_cli_chain_roughness_archive_into_persson_and_simulate(material_file, tmp_path):
+    """The archive 'fricxr roughness' writes (groups, empty root) feeds 'persson' (its /psd group) and
+    'simulate' (its /descriptors group), as its error message promised."""
+    rough = tmp_path / "rough"
+    assert main(["roughness", str(fricxr.datasets.path("dektak")), "--resample", "--out", str(rough)]) in (0, None)
+    archive = rough / "dektak-1_roughness.nc"
+    assert main(["persson", str(material_file), str(archive), "--pressure", "12.3e3", "--temperature", "20",
+                 "--out", str(tmp_path / "p")]) in (0, None)
+    res = fricxr.open_dataset(tmp_path / "p" / "persson.nc")
+    from fricxr.surface.psd import bin_psd
+
+    areal = fricxr.surface.psd_2d(bin_psd(fricxr.open_dataset(archive, group="psd"), 10))
+    direct = fricxr.friction.persson(fricxr.open_dataset(material_file), areal, res.velocity.values, 12.3e3,
+                                     temperature=20.0)
+    np.testing.assert_allclose(res.mu_visc.values, direct.mu_visc.values, rtol=1e-12)
+    assert main(["simulate", "--material", str(material_file), "--surface", str(archive), "--temperature", "20",
+                 "--out", str(tmp_path / "s")]) in (0, None)
+    sim = fricxr.open_dataset(tmp_path / "s" / "simulation.nc")
+    descriptors = fricxr.open_dataset(rough / "dektak-1_descriptors.nc")
+    direct = fricxr.friction.simulate(fricxr.open_dataset(material_file), descriptors, sim.velocity.values, 12.3e3,
+                                      b=10.0, temperature=20.0)         # the CLI's default b
+    np.testing.assert_allclose(sim.mu_hys.values, direct.mu_hys.values, rtol=1e-12)

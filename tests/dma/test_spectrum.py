@@ -2,6 +2,8 @@
 
 import numpy as np
 import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
 import xarray as xr
 
 import fricxr.dma as dma
@@ -80,3 +82,20 @@ def test_virtual_lab_flank_slopes_follow_table3():
     # THEORY.md §3.4: the sliding-window maximum overestimates the flank slope slightly
     assert np.all(np.abs(ms - table.m.values) < 0.1)
     assert ms[0] > ms[2] > ms[3] > ms[4]  # THEORY.md §14: m falls with filler
+
+
+@settings(max_examples=300, deadline=None)
+@given(st.lists(st.integers(-3, 3), min_size=3, max_size=40), st.sampled_from([None, 0.5, 1.0, 2.5]),
+       st.sampled_from([None, 0.0, 1.5]))
+def test_find_peaks_matches_scipy(values, prominence, height):
+    """Our peak finder (used to avoid importing scipy.signal) agrees with scipy's, plateaus and ties included."""
+    from scipy.signal import find_peaks as scipy_find_peaks
+
+    from fricxr.dma.common import find_peaks
+
+    y = np.asarray(values, dtype=float)
+    expected, _ = scipy_find_peaks(y, prominence=prominence, height=height)
+    np.testing.assert_array_equal(find_peaks(y, prominence=prominence, height=height), expected)
+    padded = np.r_[-np.inf, y, -np.inf]
+    np.testing.assert_array_equal(find_peaks(padded, prominence=prominence),
+                                  scipy_find_peaks(padded, prominence=prominence)[0])

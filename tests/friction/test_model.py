@@ -142,11 +142,22 @@ def test_hysteresis_converged_under_doubling(dik_series, dik_surfaces, dik_veloc
 
 
 def test_numba_equals_numpy(base, dik_series, dik_surfaces, dik_velocity):
-    b = simulate(dik_series, dik_surfaces, dik_velocity, P0, engine="numpy", hysteresis_per_decade=256)
-    for k in ("lambda_min", "gap_distance", "contact_area_ratio"):
-        np.testing.assert_allclose(b[k].values, base[k].values, rtol=1e-10)
-    np.testing.assert_allclose(b.mu_hys.values, base.mu_hys.values, rtol=1e-6)
-    np.testing.assert_array_equal(b.flags.values, base.flags.values)
+    """The compiled loops and the numpy arrays use the same nodes per point: same values to rounding."""
+    compiled = simulate(dik_series, dik_surfaces, dik_velocity, P0, engine="numba")
+    arrays = simulate(dik_series, dik_surfaces, dik_velocity, P0, engine="numpy")
+    for k in ("lambda_min", "gap_distance", "contact_area_ratio", "mu_hys"):
+        np.testing.assert_allclose(arrays[k].values, compiled[k].values, rtol=1e-12)
+    np.testing.assert_array_equal(arrays.flags.values, compiled.flags.values)
+    # engine="auto" runs this small grid (250 points) by numpy
+    xr.testing.assert_equal(base, arrays)
+
+
+def test_auto_engine_by_size():
+    from fricxr.friction.options import NUMBA_MIN_POINTS, resolved_engine
+
+    assert resolved_engine("auto", NUMBA_MIN_POINTS - 1) == "numpy"
+    assert resolved_engine("auto", NUMBA_MIN_POINTS) == "numba"
+    assert resolved_engine("numpy", 10**6) == "numpy" and resolved_engine("numba", 1) == "numba"
 
 
 def test_b_linear_and_adhesion(dik_series, dik_surfaces, dik_velocity, dik_table4, base):

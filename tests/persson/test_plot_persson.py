@@ -41,3 +41,18 @@ def test_theories_and_contact(results):
     with pytest.raises(SchemaError, match="detail"):
         fricxr.plot.persson.contact(per[["mu_visc"]])
     plt.close("all")
+
+
+def test_contact_colours_by_velocity(results):
+    """One substrate: the curves are coloured in velocity order (viridis) and a colour bar names them."""
+    per, _, _ = results
+    one = per.isel(substrate=0)
+    axes = fricxr.plot.persson.contact(one)
+    colours = [line.get_color() for line in axes[1].lines]
+    cmap = matplotlib.colormaps["viridis"]
+    np.testing.assert_allclose(colours[0], cmap(0.0))
+    np.testing.assert_allclose(colours[-1], cmap(1.0))
+    np.testing.assert_allclose(axes[1].lines[2].get_ydata(), one.persson_G.isel(velocity=2))
+    labels = [a.get_ylabel() for a in axes[0].figure.axes]
+    assert "log10 velocity [mm/s]" in labels
+    plt.close("all")

@@ -7,7 +7,8 @@ import numba
 import numpy as np
 import pytest
 
-from fricxr.surface.hdc import _sums_dense, _sums_masked, _interleaved, default_lags, hdc_sums
+from fricxr.surface._hdc_numba import _sums_dense, _sums_masked
+from fricxr.surface.hdc import _interleaved, default_lags, hdc_sums
 
 #: relative error allowed against exactly rounded sums (achieved ~4e-16 at 2^18 points)
 EXACT = 2e-15

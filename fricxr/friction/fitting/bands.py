@@ -4,7 +4,6 @@ from __future__ import annotations
 
 import numpy as np
 import xarray as xr
-from scipy import stats
 
 from ...errors import FitError
 from .model import friction_model, jacobian_dry
@@ -14,6 +13,8 @@ PARAMETERS = ("b", "tau0", "log10_vc")
 
 def quantile(level=0.95, dof=None):
     """Two-sided Student-t (or normal when ``dof`` is None) quantile for a confidence level."""
+    from scipy import stats
+
     return float(stats.norm.ppf(0.5 + level / 2) if dof is None or dof <= 0 else stats.t.ppf(0.5 + level / 2, dof))
 
 
@@ -90,6 +91,8 @@ def confidence_intervals(fitted, level=0.95):
     """
     out = xr.Dataset()
     conds = [str(c) for c in fitted["condition"].values]
+
+    from scipy import stats   # on use: scipy.stats costs 0.25 s at import
 
     def q(cond):
         if cond not in conds:

@@ -10,7 +10,6 @@ from __future__ import annotations
 import dataclasses
 
 import numpy as np
-from scipy import optimize
 
 from ...errors import FitError
 from .flags import FATAL_FLAGS, FLAG_AT_BOUND, FLAG_NO_ADHESION_SIGNAL, FLAG_NO_DATA, FLAG_TOO_FEW_POINTS
@@ -100,6 +99,8 @@ def refine_profile(grid, ssr_grid, v, y, ac, modulus_ratio, n, pressure, w):
 
     def f(lv):
         return float(profile_tau0(np.array([lv]), v, y, ac, modulus_ratio, n, pressure, w)[1][0])
+
+    from scipy import optimize   # on use: scipy.optimize costs 0.1 s at import
 
     res = optimize.minimize_scalar(f, bounds=(max(grid[i] - step, grid[0]), min(grid[i] + step, grid[-1])),
                                    method="bounded", options={"xatol": 1e-5})

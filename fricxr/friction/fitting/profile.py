@@ -14,7 +14,6 @@ from __future__ import annotations
 import dataclasses
 
 import numpy as np
-from scipy import stats
 
 from .dry import (VC_BOUNDS, DryPoints, _signal_or_blank, check_vc_bounds, dry_points, log10_vc_grid,
                   profile_tau0, refine_profile)
@@ -142,6 +141,8 @@ def profile_interval(chisqr_of, b_hat, chisqr_min, dof, b_range, level=0.95):
 
     if dof <= 0 or not np.isfinite(chisqr_min) or not np.isfinite(b_hat):
         return np.nan, np.nan, False
+    from scipy import stats   # on use: scipy.stats costs 0.25 s at import
+
     limit = chisqr_min * (1.0 + stats.f.ppf(level, 1, dof) / dof)
 
     def excess(lb):
