@@ -291,6 +291,10 @@ def main(argv=None) -> int:
     shown = warnings.formatwarning
     if not getattr(args, "debug", False):
         warnings.formatwarning = _one_line_warning
+    from . import _startup
+
+    preload = _startup.PRELOAD_COMPILED
+    _startup.PRELOAD_COMPILED = False    # small inputs take the numpy paths: start numba only if a kernel needs it
     try:
         args.func(args)
     except FricxrError as exc:
@@ -307,6 +311,7 @@ def main(argv=None) -> int:
                       "and report it)")
     finally:
         warnings.formatwarning = shown
+        _startup.PRELOAD_COMPILED = preload
     return 0
 
 

@@ -26,3 +26,7 @@ __all__ += ["fit", "confidence_band", "confidence_intervals", "fit_parameters", 
 from .persson import PERSSON_FLAGS, compare_theories, persson  # noqa: E402
 
 __all__ += ["persson", "compare_theories", "PERSSON_FLAGS"]
+
+from .._startup import preload_compiled  # noqa: E402
+
+preload_compiled()   # numba started now, so that a first large call runs at warm speed (not at the CLI)

@@ -9,8 +9,7 @@ small problems); each point is handled independently, so the per-point node
 counts can adapt to the point's frequency range.  Every kernel is
 ``njit(cache=True)``: compiled once per machine, loaded from the cache in
 later processes.  This module is imported only when a compiled loop is
-needed; importing it initialises numba's CPU target (:func:`_warm`, ~0.15 s
-after numba's own import of ~0.13 s), so its kernels then run at warm speed.
+needed; numba itself is started by :mod:`fricxr._startup`.
 """
 
 from __future__ import annotations
@@ -248,16 +247,3 @@ def lookup_exp_nb(table, rows, s, s0, hs, out):
         r = rows[p]
         for j in range(s.shape[1]):
             out[p, j] = math.exp(interp_table(table, r, s[p, j], s0, hs))
-
-
-@njit(cache=True)
-def _warm_kernel(x):
-    return x + 1.0
-
-
-def _warm():
-    """Initialise numba's CPU target by loading a trivial cached kernel (once per process)."""
-    _warm_kernel(1.0)
-
-
-_warm()

@@ -44,7 +44,7 @@ MAX_CUTS_PER_DECADE = 100
 
 #: from this many table look-ups on, :func:`lookup` runs compiled (numba's start-up, ~0.3 s once per
 #: process, is then won back); below, numpy arrays give the same values to a few ulp
-COMPILED_LOOKUPS = 500_000
+COMPILED_LOOKUPS = 50_000
 
 #: smallest cos φ of the angular rule (the rest of the circle weighs < 1e-10 of Φ_G)
 X_MIN = 1e-10

@@ -22,3 +22,7 @@ __all__ += ["psd_2d", "psd_1d", "bifractal_psd"]
 from .psd_fit import fit_psd  # noqa: E402
 
 __all__ += ["fit_psd"]
+
+from .._startup import preload_compiled  # noqa: E402
+
+preload_compiled()   # numba started now, so that a first large call runs at warm speed (not at the CLI)

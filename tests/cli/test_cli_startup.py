@@ -1,0 +1,38 @@
+"""Start-up: the command line on small files loads neither numba nor scipy.stats; a session preloads numba.
+
+Measured in a fresh interpreter each (``benchmarks/bench_cli.py`` has the timings): numba's start-up
+(~0.3 s) and scipy.stats (~0.5 s, with lmfit) are what a small ``fricxr simulate`` used to wait for.
+"""
+
+import os
+import subprocess
+import sys
+from pathlib import Path
+
+import fricxr
+
+ROOT = Path(__file__).parents[2]
+
+
+def _run(code, *args):
+    out = subprocess.run([sys.executable, "-c", code, *map(str, args)], capture_output=True, text=True, check=True,
+                         env={**os.environ, "PYTHONPATH": str(ROOT)}, cwd=ROOT)
+    return out.stdout.split()
+
+
+def test_small_simulate_from_the_cli_loads_neither_numba_nor_scipy_stats(tmp_path):
+    material, surface = tmp_path / "prony.nc", tmp_path / "descriptors.nc"
+    fricxr.io.to_netcdf(fricxr.dma.synthetic_compound(300.0, 0.45, deformation="shear"), material)
+    fricxr.io.to_netcdf(fricxr.datasets.load("busse2010_surfaces").isel(substrate=0), surface)
+    code = ("import sys, warnings; warnings.simplefilter('ignore'); from fricxr.cli import main; "
+            "rc = main(['simulate', '--material', sys.argv[1], '--surface', sys.argv[2], '--temperature', '20', "
+            "'--out', sys.argv[3]]); "
+            "print(rc, int('numba' in sys.modules), int('scipy.stats' in sys.modules), "
+            "int('fricxr.friction' in sys.modules))")
+    assert _run(code, material, surface, tmp_path / "out")[-4:] == ["0", "0", "0", "1"]
+    assert (tmp_path / "out" / "simulation.nc").is_file()
+
+
+def test_a_python_session_starts_numba_with_the_friction_package():
+    code = "import sys, fricxr; n0 = 'numba' in sys.modules; import fricxr.friction; print(int(n0), int('numba' in sys.modules))"
+    assert _run(code) == ["0", "1"]
