@@ -1,21 +1,25 @@
-"""When numba is started: with the stage packages in a Python session, on first need at the command line.
+"""What the stage packages load at import: everything their first call would wait for in a session, nothing at the CLI.
 
-Starting numba (its import and the initialisation of its CPU target) costs
-about 0.3 s once per process; the compiled kernels themselves come from the
-on-disk cache.  In a Python session :mod:`fricxr.friction` and
-:mod:`fricxr.surface` start it when they are imported, so that their first
-large call runs at warm speed.  The command line sets :data:`PRELOAD_COMPILED`
-to False before importing them: its inputs are usually small and take the
-numpy paths, and a large one starts numba when it reaches a compiled kernel.
+Two start-up costs do not depend on the data: numba's (its import and CPU
+target, ~0.3 s; the compiled kernels come from the on-disk cache) and lmfit's
+(with scipy.stats and scipy.optimize, ~0.5 s).  In a Python session
+:mod:`fricxr.friction` and :mod:`fricxr.surface` pay both when imported and
+:mod:`fricxr.dma` (which has no compiled kernels) lmfit's, so that their functions' first calls run at warm speed.  The
+command line sets :data:`PRELOAD` to False before it imports them: a command
+then loads only what its input needs (small inputs take the numpy paths and
+never start numba; a command without fits never imports lmfit).
 """
 
 from __future__ import annotations
 
-#: start numba at the import of fricxr.friction / fricxr.surface (the CLI sets False)
-PRELOAD_COMPILED = True
+#: load numba and lmfit at the import of a stage package (the CLI sets False)
+PRELOAD = True
 
 
-def preload_compiled() -> None:
-    """Start numba now (once per process), unless :data:`PRELOAD_COMPILED` is False."""
-    if PRELOAD_COMPILED:
-        from . import _numba_start  # noqa: F401
+def preload(*, numba: bool = True) -> None:
+    """Import lmfit and (``numba=True``) start numba now, once per process, unless :data:`PRELOAD` is False."""
+    if PRELOAD:
+        import lmfit  # noqa: F401
+
+        if numba:
+            from . import _numba_start  # noqa: F401

@@ -293,8 +293,8 @@ def main(argv=None) -> int:
         warnings.formatwarning = _one_line_warning
     from . import _startup
 
-    preload = _startup.PRELOAD_COMPILED
-    _startup.PRELOAD_COMPILED = False    # small inputs take the numpy paths: start numba only if a kernel needs it
+    preload = _startup.PRELOAD
+    _startup.PRELOAD = False    # load numba and lmfit only when the command's input needs them
     try:
         args.func(args)
     except FricxrError as exc:
@@ -311,7 +311,7 @@ def main(argv=None) -> int:
                       "and report it)")
     finally:
         warnings.formatwarning = shown
-        _startup.PRELOAD_COMPILED = preload
+        _startup.PRELOAD = preload
     return 0
 
 

@@ -27,6 +27,6 @@ from .persson import PERSSON_FLAGS, compare_theories, persson  # noqa: E402
 
 __all__ += ["persson", "compare_theories", "PERSSON_FLAGS"]
 
-from .._startup import preload_compiled  # noqa: E402
+from .._startup import preload  # noqa: E402
 
-preload_compiled()   # numba started now, so that a first large call runs at warm speed (not at the CLI)
+preload()   # numba and lmfit now, so that first calls run at warm speed (not at the CLI)

@@ -23,6 +23,6 @@ from .psd_fit import fit_psd  # noqa: E402
 
 __all__ += ["fit_psd"]
 
-from .._startup import preload_compiled  # noqa: E402
+from .._startup import preload  # noqa: E402
 
-preload_compiled()   # numba started now, so that a first large call runs at warm speed (not at the CLI)
+preload()   # numba and lmfit now, so that first calls run at warm speed (not at the CLI)

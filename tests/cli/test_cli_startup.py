@@ -1,4 +1,4 @@
-"""Start-up: the command line on small files loads neither numba nor scipy.stats; a session preloads numba.
+"""Start-up: the command line on small files loads neither numba nor scipy.stats; a session preloads both.
 
 Measured in a fresh interpreter each (``benchmarks/bench_cli.py`` has the timings): numba's start-up
 (~0.3 s) and scipy.stats (~0.5 s, with lmfit) are what a small ``fricxr simulate`` used to wait for.
@@ -33,6 +33,8 @@ def test_small_simulate_from_the_cli_loads_neither_numba_nor_scipy_stats(tmp_pat
     assert (tmp_path / "out" / "simulation.nc").is_file()
 
 
-def test_a_python_session_starts_numba_with_the_friction_package():
-    code = "import sys, fricxr; n0 = 'numba' in sys.modules; import fricxr.friction; print(int(n0), int('numba' in sys.modules))"
-    assert _run(code) == ["0", "1"]
+def test_a_python_session_loads_numba_and_lmfit_with_the_stage_packages():
+    code = ("import sys, fricxr; before = [m in sys.modules for m in ('numba', 'lmfit')]; import fricxr.dma; "
+            "dma = [m in sys.modules for m in ('numba', 'lmfit')]; import fricxr.friction; "
+            "print(*map(int, before + dma + [m in sys.modules for m in ('numba', 'lmfit')]))")
+    assert _run(code) == ["0", "0", "0", "1", "1", "1"]
