@@ -295,17 +295,18 @@ def read_table(text: str, path, *, delimiter="auto", columns=None, min_cols: int
         No numeric rows, no header (and no ``columns``), an unknown delimiter.
     """
     lines = text.split("\n")
-    if delimiter != "auto":
-        found = _find_data_with(lines, delimiter, min_cols, mixed)
-    else:
-        found = _find_data(lines, min_cols, mixed)
+    notes = []
+    comma_lines = _points_for_decimal_commas(lines, delimiter)
+    found = _locate(lines if comma_lines is None else comma_lines, delimiter, min_cols, mixed)
     if found is None:
         _no_table_error(lines, path, delimiter, min_cols)
+    if comma_lines is not None:
+        lines = comma_lines
+        notes.append("decimal commas read as decimal points")
     start, delim, n = found
     before = [i for i in range(start) if lines[i].strip()]
     names = units = None
     header_line = None
-    notes = []
     pre_end = start
     if before:
         last = before[-1]
@@ -342,6 +343,50 @@ def read_table(text: str, path, *, delimiter="auto", columns=None, min_cols: int
     if not rows:
         raise ReadError(f"{path}: no data rows after the header; the file holds no measurements.")
     return Table(path, names, units, rows, start + 1, delim, meta, notes, header_line)
+
+
+def _locate(lines, delimiter, min_cols, mixed):
+    if delimiter != "auto":
+        return _find_data_with(lines, delimiter, min_cols, mixed)
+    return _find_data(lines, min_cols, mixed)
+
+
+#: a number written with a decimal comma: 12,5  -0,003  ,5  1,5E-03 (not '1,' and not 1.234,5: thousands marks
+#: stay an error)
+_COMMA_NUMBER = re.compile(r"[-+]?\d*,\d+(?:[eE][-+]?\d+)?")
+
+
+def _points_for_decimal_commas(lines, delimiter):
+    """The lines with decimal commas turned into points, or None when the file does not use them.
+
+    Only for tables whose columns are separated by semicolons, tabs or white space
+    (with comma-separated columns a comma cannot also be the decimal mark), and
+    only when at least two rows hold two or more such numbers.  A cell changes
+    only when it is a number with a decimal comma as a whole, so text cells of the
+    header and preamble stay as they are.
+    """
+    candidates = [delimiter] if delimiter != "auto" else [";", "\t", None]
+    best, best_count = None, 0
+    for delim in candidates:
+        if delim == ",":
+            continue
+        count = sum(sum(bool(_COMMA_NUMBER.fullmatch(c)) for c in split(ln, delim)) >= 2
+                    for ln in lines if ln.strip() and not _is_comment(ln))
+        if count > best_count:
+            best, best_count = delim, count
+    if best_count < 2:          # two rows of two such numbers each: evidence, not a stray cell
+        return None
+
+    def convert(line):
+        if not line.strip() or _is_comment(line):
+            return line
+        cells = line.split(best) if best is not None else line.split()
+        if not any(_COMMA_NUMBER.fullmatch(c.strip().strip('"').strip()) for c in cells):
+            return line
+        out = [c.replace(",", ".") if _COMMA_NUMBER.fullmatch(c.strip().strip('"').strip()) else c for c in cells]
+        return (best if best is not None else "\t").join(out)
+
+    return [convert(ln) for ln in lines]
 
 
 def _header_candidate(line, delim, n):

@@ -58,9 +58,26 @@ def test_wrong_delimiter(tmp_path):
         read_friction(_w(tmp_path, "velocity;mu\n0.1;0.5\n"), delimiter=",")
 
 
-def test_decimal_comma(tmp_path):
-    text = HEAD.replace(",", ";") + _rows().replace(",", ";").replace(".", ",")
-    with pytest.raises(ReadError, match=r"'0,1' is not a number; it looks like a decimal comma"):
+def test_decimal_comma_files_read_as_their_decimal_point_twins(tmp_path):
+    """European exports: ';' or tab columns with decimal commas give the values of the '.' file."""
+    plain = read_dma(_w(tmp_path, HEAD + _rows(), "plain.csv"), deformation="shear")
+    for name, sep in (("semicolon.csv", ";"), ("tabs.txt", "\t")):
+        text = HEAD.replace(",", sep) + _rows().replace(",", sep).replace(".", ",")
+        comma = read_dma(_w(tmp_path, text, name), deformation="shear")
+        xr.testing.assert_equal(comma, plain)
+        assert "decimal commas" in comma.attrs["reader_notes"]
+    friction = read_friction(_w(tmp_path, "velocity;mu\nm/s;1\n0,001;0,55\n0,01;0,61\n0,1;0,72\n", "mu.csv"))
+    np.testing.assert_array_equal(friction["mu"].values, [0.55, 0.61, 0.72])
+    profile = read_profile(_w(tmp_path, "x  height\nmm  um\n" + "".join(f"{i * 0.01:.2f}  {np.sin(i):.4f}\n"
+                                                                           .replace(".", ",") for i in range(64)),
+                              "profile.txt"))
+    np.testing.assert_allclose(profile["height"].values, np.round(np.sin(np.arange(64)), 4) * 1e-6, rtol=1e-12)
+    np.testing.assert_allclose(profile["x"].values, np.arange(64) * 1e-5, rtol=1e-12)
+
+
+def test_decimal_comma_with_thousands_marks_is_a_clear_error(tmp_path):
+    text = HEAD.replace(",", ";") + "0;0,1;1.234,5;0,1\n0;1;1.300,5;0,2\n20;0,1;1.100,0;0,3\n"
+    with pytest.raises(ReadError, match=r"is not a number"):
         read_dma(_w(tmp_path, text), deformation="shear")
 
 
