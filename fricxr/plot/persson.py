@@ -106,10 +106,14 @@ def contact(persson_result, *, ax=None, axes=None):
     """
     _need(persson_result, ("contact_area_ratio_q", "persson_G"), "plot.persson.contact (use detail=True)")
     axes = _axes(ax, axes, 2)
-    by_velocity = _velocity_colours(persson_result["persson_G"])
+    shown = _fewer_velocities(persson_result[["contact_area_ratio_q", "persson_G"]])
+    if shown.sizes.get("velocity", 0) < persson_result.sizes.get("velocity", 0):
+        axes[0].set_title(f"{shown.sizes['velocity']} of {persson_result.sizes['velocity']} velocities shown",
+                          fontsize="small")
+    by_velocity = _velocity_colours(shown["persson_G"])
     for i, (name, ylabel) in enumerate((("contact_area_ratio_q", "$P(q) = A(q)/A_0$ [1]"),
                                         ("persson_G", "$G(q)$ [1]"))):
-        cases = _cases(persson_result[name], "wavenumber")
+        cases = _cases(shown[name], "wavenumber")
         for k, (label, da) in enumerate(cases):
             colour = by_velocity[0](by_velocity[1](k)) if by_velocity else None
             axes[i].plot(*decimate(da["wavenumber"].values, da.values, log_x=True), label=label, color=colour)
@@ -123,9 +127,26 @@ def contact(persson_result, *, ax=None, axes=None):
         cmap, _, norm = by_velocity
         colorbar(axes[-1].figure, matplotlib.cm.ScalarMappable(norm=norm, cmap=cmap), "log10 velocity [mm/s]",
                  ax=axes[-1])
-    elif len(_cases(persson_result["persson_G"], "wavenumber")) <= 12:
+    elif len(_cases(shown["persson_G"], "wavenumber")) <= 12:
         axes[0].legend(fontsize=7)
     return axes
+
+
+#: at most this many curves per panel of :func:`contact`: beyond, velocities are thinned (evenly over the grid)
+MAX_LINES = 60
+
+
+def _fewer_velocities(ds):
+    """``ds`` with at most :data:`MAX_LINES` curves: every case, velocities thinned evenly when there are too many."""
+    if "velocity" not in ds.dims:
+        return ds
+    others = int(np.prod([n for d, n in ds.sizes.items() if d not in ("velocity", "wavenumber")]))
+    keep = max(1, MAX_LINES // max(others, 1))
+    if keep >= ds.sizes["velocity"]:
+        return ds
+    order = np.argsort(ds["velocity"].values)
+    picks = order[np.unique(np.round(np.linspace(0, ds.sizes["velocity"] - 1, keep)).astype(int))]
+    return ds.isel(velocity=np.sort(picks))
 
 
 def _velocity_colours(da):

@@ -56,3 +56,20 @@ def test_contact_colours_by_velocity(results):
     labels = [a.get_ylabel() for a in axes[0].figure.axes]
     assert "log10 velocity [mm/s]" in labels
     plt.close("all")
+
+
+def test_contact_thins_velocities_beyond_sixty_curves(results):
+    """2 substrates x 80 velocities: 30 velocities per substrate are drawn, the slowest and the fastest among them."""
+    _, _, road = results
+    mat = fricxr.dma.synthetic_compound(300.0, 0.45, 1e6, per_decade=10)
+    v = np.logspace(-5, -2, 80)
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        per = fricxr.friction.persson(mat, road, v, 12.3e3, temperature=20.0, detail=True)
+    axes = fricxr.plot.persson.contact(per)
+    assert len(axes[1].lines) == 60 and "30 of 80 velocities" in axes[0].get_title()
+    first = per.persson_G.isel(substrate=0, velocity=0).values
+    last = per.persson_G.isel(substrate=0, velocity=-1).values
+    drawn = [line.get_ydata() for line in axes[1].lines]
+    assert any(np.array_equal(d, first) for d in drawn) and any(np.array_equal(d, last) for d in drawn)
+    plt.close("all")
