@@ -184,7 +184,11 @@ def _add_fit(sub):
     p.add_argument("friction", type=Path, help="CSV of velocity, mu [, condition, filler, substrate]")
     p.add_argument("--material", type=Path, required=True, help="netCDF master curve or Prony representation")
     p.add_argument("--surface", type=Path, required=True, help="netCDF surface descriptors")
-    p.add_argument("--pressure", type=float, default=12.3e3, help="nominal pressure [Pa]")
+    p.add_argument("--pressure", type=float, default=None,
+                   help="nominal pressure [Pa] (default: the file's preamble, else 12.3e3 with a warning)")
+    p.add_argument("--temperature", type=float, default=None,
+                   help="test temperature [degC] (default: the file's preamble, else the material's reference "
+                        "temperature with a warning)")
     p.add_argument("--modulus-ratio", type=float, default=None, help="E_inf/E_0 (default: from the material)")
     p.add_argument("--n", type=float, default=None, help="adhesion exponent n (default: from the material)")
     p.add_argument("--b", type=float, default=None, help="fix b instead of fitting it (e.g. for dry-only data)")
@@ -203,6 +207,7 @@ def _add_fit(sub):
             read["log_velocity"] = any(c.lower() in ("velocity", "v", "log_velocity", "log10_v")
                                        for c in args.log_columns)
         pipeline.run_fit(args.friction, args.material, args.surface, args.out, pressure=args.pressure,
+                         temperature=args.temperature,
                          modulus_ratio=args.modulus_ratio, n=args.n, b=args.b, b_range=args.b_range,
                          condition=args.condition, overwrite=args.overwrite, **read)
 

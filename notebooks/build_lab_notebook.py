@@ -71,15 +71,16 @@ fricxr.plot.surface.hdc(h, surface)
     md("""
 ## Dry friction alone: b, τ0 and v_c together
 
-The test ran at 20 °C, the master curve is at 40 °C: the shift table carries the
-frequencies to the test temperature. Without wet data the excitation-depth factor b is
+The test ran at 20 °C and 12.3 kPa (the file says so in its comment line, and
+`read_friction` took both as the `temperature` and `pressure` coordinates); the master
+curve is at 40 °C: the shift table carries the frequencies to the test temperature.
+Without wet data the excitation-depth factor b is
 found by profiling it (τ0 and v_c solved inside, THEORY.md §8); the profile is in the
 result.
 """),
     code("""
-measured = measured.assign_coords(temperature=((), 20.0, {"units": "degC"}))
-fitted = fricxr.friction.fit(measured, material, surface, pressure=12.3e3, condition="dry",
-                             simulate_kwargs={"shifts": shifts})
+print(float(measured.temperature), "degC,", float(measured.pressure), "Pa:", measured.pressure.attrs["source"])
+fitted = fricxr.friction.fit(measured, material, surface, condition="dry", simulate_kwargs={"shifts": shifts})
 print(fitted.attrs["b_method"], "| flags:", fricxr.friction.fitting.flag_names(int(fitted.fit_flag.sel(condition="dry"))))
 fig = fricxr.plot.fit.fit_overview(fitted)
 fig, ax = plt.subplots(figsize=(5, 3.4))

@@ -15,6 +15,7 @@ from .. import schema
 from .. import units as _units
 from ..errors import FricxrError, ReadError, SchemaError, UnitError
 from . import _columns, _encoding, _files, _table
+from ._conditions import preamble_conditions
 
 _ALIASES = {
     "velocity": ("velocity", "v", "speed", "sliding_velocity", "sliding_speed", "vel", "velocity_m_s"),
@@ -28,6 +29,24 @@ _ALIASES = {
 _CASE_DIMS = ("filler", "sample", "substrate", "condition")
 
 
+def _with_preamble_conditions(ds, meta):
+    """Scalar ``temperature`` [degC] and ``pressure`` [Pa] coordinates from the preamble, when it states them once."""
+    found = preamble_conditions(meta)
+    notes = [ds.attrs["reader_notes"]] if "reader_notes" in ds.attrs else []
+    for name, unit, long_name in (("temperature", "degC", "test temperature"), ("pressure", "Pa", "nominal pressure")):
+        if name in found and name not in ds.coords:
+            ds = ds.assign_coords({name: found[name]})
+            ds[name].attrs = {"units": unit, "long_name": long_name,
+                              "source": f"file preamble: {found[f'{name}_text']!r}"}
+            notes.append(f"{long_name} {found[name]:g} {unit} from the preamble")
+        elif f"{name}_ambiguous" in found:
+            notes.append(f"the preamble states several values of the {long_name} "
+                         f"({', '.join(f'{v:g}' for v in found[f'{name}_ambiguous'])} {unit}); none was taken")
+    if notes:
+        ds.attrs["reader_notes"] = "; ".join(notes)
+    return ds
+
+
 def read_friction(path, *, encoding: str | None = None, columns=None, velocity_unit: str | None = None,
                   log_velocity: bool | None = None, units: dict | None = None, aggregate: str | None = None,
                   delimiter: str = "auto") -> xr.Dataset:
@@ -39,7 +58,10 @@ def read_friction(path, *, encoding: str | None = None, columns=None, velocity_u
         Text table with a header row (``velocity``, ``mu`` and optionally ``filler``,
         ``sample``, ``substrate``, ``condition``; a ``#`` comment line works too) and,
         under it, an optional units row (for example ``mm/s, 1, phr, , , ``).  A
-        preamble before the table is kept in attrs (``meta_<key>``).
+        preamble before the table is kept in attrs (``meta_<key>``); a test
+        temperature and a nominal pressure it states once (``temperature: 20 °C``,
+        ``# dry, 20 °C, 12.3 kPa``) become the scalar coordinates ``temperature``
+        [°C] and ``pressure`` [Pa], which :func:`fricxr.friction.fit` uses.
     encoding : str, optional
         Text encoding; detected when omitted.
     columns : sequence of str, optional
@@ -123,6 +145,7 @@ def read_friction(path, *, encoding: str | None = None, columns=None, velocity_u
         ds.attrs["reader_notes"] = "; ".join(table.notes)
     if v_log:
         ds.attrs["velocity_column"] = f"{names[jv]} (log10 of the velocity in {v_unit}, converted)"
+    ds = _with_preamble_conditions(ds, table.meta)
     try:
         schema.validate(ds, "friction")
     except FricxrError as exc:

@@ -11,11 +11,12 @@ when given, so each reader keeps its own defaults.
 from __future__ import annotations
 
 import inspect
+import warnings
 from pathlib import Path
 
 import numpy as np
 
-from ..errors import FricxrError, ReadError
+from ..errors import DataQualityWarning, FricxrError, ReadError
 from . import figures as figs
 from .output import check_free, write_archive, write_netcdf
 from .stages import dma_stage, fit_stage, friction_stage, nearest_isotherm, surface_stage
@@ -216,14 +217,17 @@ def run_simulate(material, surface, out, *, pressure, vmin, vmax, b, tau0, vc, m
 FIT_OUTPUTS = ("fit.nc", "fit_overview.png")
 
 
-def run_fit(friction, material, surface, out, *, pressure, modulus_ratio=None, n=None, b=None, b_range=None,
-            condition=None, overwrite=False, **read_options):
+def run_fit(friction, material, surface, out, *, pressure=None, temperature=None, modulus_ratio=None, n=None,
+            b=None, b_range=None, condition=None, overwrite=False, **read_options):
     """``fricxr fit``: measured friction file → b, τ0, v_c (netCDF + PNG).
 
-    ``b`` fixes b, ``b_range`` bounds its search, ``condition`` ('wet' or
-    'dry') labels a file without a condition column; they are passed to
-    :func:`fricxr.friction.fit` only when given.  ``read_options`` go to
-    :func:`fricxr.io.read_friction`.
+    ``pressure`` [Pa] and ``temperature`` [degC] default to what the file's
+    preamble states (see :func:`fricxr.io.read_friction`); without either, the
+    study's 12.3 kPa is used with a warning (and :func:`fricxr.friction.fit`
+    warns about the missing temperature).  ``b`` fixes b, ``b_range`` bounds its
+    search, ``condition`` ('wet' or 'dry') labels a file without a condition
+    column; they are passed to :func:`fricxr.friction.fit` only when given.
+    ``read_options`` go to :func:`fricxr.io.read_friction`.
     """
     from ..io import read_friction
 
@@ -234,6 +238,11 @@ def run_fit(friction, material, surface, out, *, pressure, modulus_ratio=None, n
     given = {"b": b, "b_range": None if b_range is None else tuple(b_range), "condition": condition}
     options.update({k: v for k, v in given.items() if v is not None})
     _check_fit_options(options)
+    if pressure is None and "pressure" not in measured.coords:
+        warnings.warn(f"fit: {friction}: no --pressure given and the file states none: the reference study's 12.3 kPa "
+                      "is used; pass --pressure [Pa].", DataQualityWarning, stacklevel=2)
+    if temperature is not None:
+        options["simulate_kwargs"] = {"temperature": temperature}
     res = fit_stage(measured, open_material(material), open_product(surface, "surface", groups=("descriptors",)), pressure, **options)["fit"]
     write_netcdf(res, out / "fit.nc", overwrite=overwrite)
     figs.render(figs.fit_figures(res), out, overwrite=overwrite)

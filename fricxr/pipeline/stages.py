@@ -152,11 +152,14 @@ def friction_stage(material, descriptors, velocity, pressure=None, **parameters)
 def fit_stage(measured, material, descriptors, pressure=None, **options) -> dict:
     """Measured wet/dry friction → b, τ0, v_c with simulation beside measurement (``options`` go to fit).
 
-    ``pressure`` [Pa] defaults to the study's 12.3 kPa.
+    ``pressure`` [Pa] defaults to the measurement's ``pressure`` coordinate (e.g. read
+    from the file's preamble), else to the study's 12.3 kPa.
     """
     from ..friction.fitting import fit
 
-    return {"fit": fit(measured, material, descriptors, _study("STUDY_PRESSURE", pressure), **options)}
+    if pressure is None and "pressure" not in getattr(measured, "coords", {}):
+        pressure = _study("STUDY_PRESSURE", None)
+    return {"fit": fit(measured, material, descriptors, pressure, **options)}
 
 
 def persson_stage(material, descriptors, levelled, velocity, pressure=None, *, b, temperature=None,

@@ -219,6 +219,27 @@ def test_fit_recovers_b_from_a_simulated_wet_curve(stage_files, tmp_path):
     assert (tmp_path / "fit" / "fit_overview.png").stat().st_size > 10_000
 
 
+def test_fit_takes_temperature_and_pressure_from_the_file_preamble(stage_files, tmp_path):
+    """A wet run at 40 °C and 50 kPa, said only in the file's comment line: b comes back exact only if both are used."""
+    paths, material, surface, _ = stage_files
+    v = np.logspace(-5, np.log10(3e-2), 12)
+    mu = fricxr.friction.simulate(material, surface, v, 50e3, b=5.0, temperature=40.0)["mu_hys"].values
+    csv = tmp_path / "wet_40C.txt"
+    csv.write_text("# wet run, rubber block on granite, 40 °C, 50 kPa\nvelocity;mu;condition\nm/s;1;\n"
+                   + "".join(f"{a:.17g};{b:.17g};wet\n" for a, b in zip(v, mu)))
+    assert cli.main(["fit", str(csv), "--material", str(paths["material"]), "--surface", str(paths["surface"]),
+                     "--out", str(tmp_path / "fit")]) == 0
+    fitted = fricxr.open_dataset(tmp_path / "fit" / "fit.nc")
+    assert float(fitted.b.squeeze()) == pytest.approx(5.0, rel=1e-6)
+    measured = fricxr.io.read_friction(csv)
+    assert float(measured["temperature"]) == 40.0 and float(measured["pressure"]) == 50e3
+    assert "preamble" in measured["pressure"].attrs["source"]
+    # an explicit --pressure wins over the preamble (and then b no longer fits exactly)
+    assert cli.main(["fit", str(csv), "--material", str(paths["material"]), "--surface", str(paths["surface"]),
+                     "--pressure", "12.3e3", "--out", str(tmp_path / "fit2")]) == 0
+    assert float(fricxr.open_dataset(tmp_path / "fit2" / "fit.nc").b.squeeze()) != pytest.approx(5.0, rel=1e-3)
+
+
 def test_fit_options_are_passed_through(stage_files, tmp_path, monkeypatch):
     paths, *_ = stage_files
     seen = {}

@@ -1,0 +1,67 @@
+"""Test conditions written in a friction file's preamble: the temperature and the nominal pressure.
+
+Labs write them as ``temperature: 20 °C`` / ``pressure = 12.3 kPa`` lines or in a
+free comment (``# dry friction, 20 °C, replica road R1, 12.3 kPa``).  A value is
+taken only when it is stated once (or always the same); a number counts as a
+temperature only with °C, degC, ℃, °F or a spaced ``K`` (so that compound names
+such as S4K are not read as 4 K), and as a pressure only with a pressure unit.
+"""
+
+from __future__ import annotations
+
+import re
+
+from .. import units as _units
+
+_NUMBER = r"(?<![\w.,])([-+]?\d+(?:\.\d+)?(?:[eE][-+]?\d+)?)"
+_TEMPERATURE = re.compile(_NUMBER + r"\s*(°\s*C|deg\s*C|℃|°\s*F|deg\s*F)(?![A-Za-z])|" + _NUMBER + r"\s+(K)\b")
+_PRESSURE = re.compile(_NUMBER + r"\s*(kPa|MPa|GPa|Pa|mbar|bar|psi|N/mm²|N/mm2)(?![A-Za-z])")
+_UNIT_SPELLING = {"°C": "degC", "degC": "degC", "℃": "degC", "°F": "degF", "degF": "degF", "K": "K"}
+
+
+def _temperatures(text):
+    out = []
+    for m in _TEMPERATURE.finditer(text):
+        value, unit = (m.group(1), m.group(2)) if m.group(1) is not None else (m.group(3), m.group(4))
+        unit = _UNIT_SPELLING[re.sub(r"\s+", "", unit)]
+        out.append(float(_units.to_canonical(float(value), unit, "degC", what="preamble temperature")))
+    return out
+
+
+def _pressures(text):
+    out = []
+    for m in _PRESSURE.finditer(text):
+        unit = {"N/mm²": "MPa", "N/mm2": "MPa"}.get(m.group(2), m.group(2))
+        out.append(float(_units.to_canonical(float(m.group(1)), unit, "Pa", what="preamble pressure")))
+    return out
+
+
+def _one(values):
+    """The value when all agree (to 1e-9 relative), else None."""
+    if not values or any(abs(v - values[0]) > 1e-9 * max(abs(values[0]), 1.0) for v in values):
+        return None
+    return values[0]
+
+
+def preamble_conditions(meta: dict) -> dict:
+    """``{'temperature': degC, 'pressure': Pa, 'temperature_text': ..., 'pressure_text': ...}`` from preamble metadata.
+
+    ``meta`` is a table's preamble (``key: value`` lines and the free ``preamble``
+    text); keys are present only for a value stated once (or always the same),
+    and ``*_ambiguous`` lists the values when the preamble states different ones.
+    """
+    texts = [f"{k}: {v}" for k, v in meta.items()]
+    found = {}
+    for name, parse in (("temperature", _temperatures), ("pressure", _pressures)):
+        values, where = [], []
+        for text in texts:
+            got = parse(text)
+            values += got
+            where += [text] * len(got)
+        one = _one(values)
+        if one is not None:
+            found[name] = one
+            found[f"{name}_text"] = where[0][:120]
+        elif values:
+            found[f"{name}_ambiguous"] = values
+    return found
