@@ -4,7 +4,8 @@ Labs write them as ``temperature: 20 °C`` / ``pressure = 12.3 kPa`` lines or in
 free comment (``# dry friction, 20 °C, replica road R1, 12.3 kPa``).  A value is
 taken only when it is stated once (or always the same); a number counts as a
 temperature only with °C, degC, ℃, °F or a spaced ``K`` (so that compound names
-such as S4K are not read as 4 K), and as a pressure only with a pressure unit.
+such as S4K are not read as 4 K), and as a pressure only with a pressure unit;
+a range (``20-40 °C``) is no single value and is not taken.
 """
 
 from __future__ import annotations
@@ -13,7 +14,8 @@ import re
 
 from .. import units as _units
 
-_NUMBER = r"(?<![\w.,])([-+]?\d+(?:\.\d+)?(?:[eE][-+]?\d+)?)"
+# a number that is not the tail of a word, a longer number or a range (S4K, 1.5, 20-40 °C)
+_NUMBER = r"(?<![\w.,\-–])([-+]?\d+(?:\.\d+)?(?:[eE][-+]?\d+)?)"
 _TEMPERATURE = re.compile(_NUMBER + r"\s*(°\s*C|deg\s*C|℃|°\s*F|deg\s*F)(?![A-Za-z])|" + _NUMBER + r"\s+(K)\b")
 _PRESSURE = re.compile(_NUMBER + r"\s*(kPa|MPa|GPa|Pa|mbar|bar|psi|N/mm²|N/mm2)(?![A-Za-z])")
 _UNIT_SPELLING = {"°C": "degC", "degC": "degC", "℃": "degC", "°F": "degF", "degF": "degF", "K": "K"}

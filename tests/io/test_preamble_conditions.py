@@ -21,7 +21,7 @@ def test_stated_once_is_taken_in_canonical_units(meta, temperature, pressure):
 
 def test_compound_names_loads_and_other_units_are_not_conditions():
     found = preamble_conditions({"compound": "S4K (40 phr silica)", "load": "50 N", "thickness": "2 mm",
-                                 "header": "E' (MPa)", "run": "T1"})
+                                 "header": "E' (MPa)", "run": "T1", "range": "20-40 °C, 10–20 kPa"})
     assert found == {}
 
 
