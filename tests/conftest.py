@@ -3,8 +3,9 @@
 The tests address the real files by their place in ``shared/datasets/external`` (the layout of the
 upstream repositories). Beside this workspace that tree is ``../shared/datasets/external``; on a fresh
 clone it is absent, and the ``external`` fixture builds the same layout in a session temporary directory
-from the byte-identical copies bundled in ``datasets/`` (table ``BUNDLED``, checked by SHA-256 in
-``tests/test_datasets.py``). A test whose file is not bundled is then skipped, naming the file.
+from the byte-identical copies bundled in ``datasets/`` (table ``BUNDLED``) and, for files only the tests
+use, in ``tests/data/external/`` (table ``TEST_BUNDLED``), all checked by SHA-256 in
+``tests/test_datasets.py``. A test whose file is not bundled is then skipped, naming the file.
 
 ``FRICXR_EXTERNAL_DATA=DIR`` points the fixture at another external tree; a directory that does not exist
 (e.g. ``FRICXR_EXTERNAL_DATA=/nonexistent``) simulates a fresh clone and selects the bundled copies.
@@ -41,6 +42,29 @@ BUNDLED = {
 }
 
 
+#: test-only copies in tests/data/external (same relative paths as the external tree, with each source's
+#: LICENSE and SOURCE.md; not installed with the package): external path -> SHA-256
+TEST_DATA = REPO / "tests" / "data" / "external"
+TEST_BUNDLED = {
+    "captif-slp-road-profiles/20211011_aylesbury_dec_station_1.dat":
+        "2f0170a7b92b7efa080b8b45ea69c05b14f470e7a60d3c1b6b5e89af7990efc5",
+    "captif-slp-road-profiles/20211011_aylesbury_dec_station_10.dat":
+        "07ff322005cdb6936aeb5ae37c977e37a2c58acda4a69b8a2d42b25f653950e4",
+    "pyvisco-eplexor-tts/examples/freq_Eplexor_master_shear.xls":
+        "0183690a8edc23378a44c4b6c6d7d91572d79e25696b42e75cc7677ff1391bf3",
+    "pyvisco-eplexor-tts/examples/freq_user_master.csv":
+        "bd8d877ba95bba874ec927afcc5ddc64373688738acb03b6ae661497dc764810",
+    "pyvisco-eplexor-tts/examples/freq_user_master__shift_factors.csv":
+        "61347b02bf8ea0f77c8fc110487c7fa8627d851c5eddb4073cb49677ab2fc3d5",
+    "pyvisco-eplexor-tts/examples/freq_user_raw.csv":
+        "313a663bcb8c0602773902f06cddf8e5150028d29577e717d70ea932bb708a1d",
+    "pyvisco-eplexor-tts/verification/freq_raw/freq_Eplexor_raw.xls":
+        "f50c5a911490666ccb99fd0977595c8f02dc3f2f640af9c3971e64dbddbd37de",
+    "pyvisco-eplexor-tts/verification/freq_raw/freq_Eplexor_raw__shift_factors.csv":
+        "31b6650af016bf9fccb8839bd911ca057017551a57bad6111a6fff837b556a02",
+}
+
+
 def _external_root() -> Path:
     env = os.environ.get("FRICXR_EXTERNAL_DATA")
     if env:
@@ -58,14 +82,17 @@ _FALLBACK: list[Path] = []  # the session's bundled tree, once built
 
 
 def bundled_tree(root: Path) -> Path:
-    """Lay out the bundled copies under ``root`` with the external tree's relative paths."""
-    for rel, (src, _sha) in BUNDLED.items():
+    """Lay out the bundled copies (datasets/ and tests/data/external) under ``root`` with the external tree's
+    relative paths."""
+    sources = {rel: DATASETS / src for rel, (src, _sha) in BUNDLED.items()}
+    sources.update({rel: TEST_DATA / rel for rel in TEST_BUNDLED})
+    for rel, src in sources.items():
         dst = root / rel
         dst.parent.mkdir(parents=True, exist_ok=True)
         try:
-            dst.symlink_to(DATASETS / src)
+            dst.symlink_to(src)
         except OSError:  # no symlinks on this file system
-            shutil.copyfile(DATASETS / src, dst)
+            shutil.copyfile(src, dst)
     return root
 
 

@@ -157,3 +157,20 @@ def test_fresh_clone_tree_serves_the_bundled_copies(tmp_path):
     with pytest.warns(DataQualityWarning, match="-40 degC"):  # the one negative G'' point of the file
         ares = fricxr.io.read_dma(root / "hermes-3m468mp-ares-tts" / "test_frequency_sweep_tts_ARES.txt")
     assert ares.sizes == {"temperature": 20, "frequency": 17}
+
+
+def test_test_only_copies_bytes_exact_with_licence_and_source():
+    """tests/data/external: byte-identical to the external files (SHA-256), each source folder with its
+    LICENSE and SOURCE.md, and served by the fresh-clone tree."""
+    conftest = _conftest()
+    for rel, sha in conftest.TEST_BUNDLED.items():
+        path = conftest.TEST_DATA / rel
+        assert fricxr.schema.file_sha256(path) == sha, rel
+        source = conftest.TEST_DATA / rel.split("/")[0]
+        assert (source / "LICENSE").is_file() and sha in (source / "SOURCE.md").read_text(encoding="utf-8"), rel
+        if conftest.EXTERNAL.is_dir():
+            assert fricxr.schema.file_sha256(conftest.EXTERNAL / rel) == sha, rel
+    files = {str(p.relative_to(conftest.TEST_DATA)) for p in conftest.TEST_DATA.rglob("*") if p.is_file()}
+    assert files - set(conftest.TEST_BUNDLED) == {f"{d}/{n}" for d in ("captif-slp-road-profiles", "pyvisco-eplexor-tts")
+                                                 for n in ("LICENSE", "SOURCE.md")} | {"README.md"}
+
