@@ -365,20 +365,27 @@ def _points_for_decimal_commas(lines, delimiter):
     only when it is a number with a decimal comma as a whole, so text cells of the
     header and preamble stay as they are.
     """
+    # the evidence is sought in (at most) 200 lines with a comma among the first 2000: a file
+    # without commas, or a comma-separated one, costs next to nothing however long it is
+    sample = []
+    for ln in lines[:2000]:
+        if "," in ln and ln.strip() and not _is_comment(ln):
+            sample.append(ln)
+            if len(sample) == 200:
+                break
     candidates = [delimiter] if delimiter != "auto" else [";", "\t", None]
     best, best_count = None, 0
     for delim in candidates:
         if delim == ",":
             continue
-        count = sum(sum(bool(_COMMA_NUMBER.fullmatch(c)) for c in split(ln, delim)) >= 2
-                    for ln in lines if ln.strip() and not _is_comment(ln))
+        count = sum(sum(bool(_COMMA_NUMBER.fullmatch(c)) for c in split(ln, delim)) >= 2 for ln in sample)
         if count > best_count:
             best, best_count = delim, count
     if best_count < 2:          # two rows of two such numbers each: evidence, not a stray cell
         return None
 
     def convert(line):
-        if not line.strip() or _is_comment(line):
+        if "," not in line or _is_comment(line):
             return line
         cells = line.split(best) if best is not None else line.split()
         if not any(_COMMA_NUMBER.fullmatch(c.strip().strip('"').strip()) for c in cells):
