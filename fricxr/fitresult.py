@@ -128,33 +128,39 @@ def _states_from_text(text: str, what: str) -> list[dict]:
     states = []
     for k, item in enumerate(doc["params"]):
         try:
-            if isinstance(item, dict):
-                st = dict(item)
-            elif isinstance(item, list) and len(item) >= 6:  # lmfit Parameter.__getstate__ order
-                keys = ("name", "value", "vary", "expr", "min", "max", "brute_step", "stderr", "correl",
-                        "init_value")
-                st = dict(zip(keys, item))
-            else:
-                raise ValueError("not a parameter record")
-            name = st.get("name")
-            if not isinstance(name, str) or not name.isidentifier():
-                raise ValueError(f"name {name!r} is not an identifier")
-            correl = st.get("correl") or {}
-            if not isinstance(correl, dict):
-                raise ValueError("correl is not a mapping")
-            states.append({
-                "name": name, "value": _num(st.get("value")), "vary": bool(st.get("vary", True)) if isinstance(
-                    st.get("vary", True), (bool, int)) else True,
-                "expr": st.get("expr") if isinstance(st.get("expr"), str) else None,
-                "min": _num(st.get("min"), -np.inf), "max": _num(st.get("max"), np.inf),
-                "brute_step": None if st.get("brute_step") is None else _num(st.get("brute_step")),
-                "stderr": None if st.get("stderr") is None else _num(st.get("stderr")),
-                "init_value": None if st.get("init_value") is None else _num(st.get("init_value")),
-                "correl": {str(a): _num(b) for a, b in correl.items()},
-            })
+            if isinstance(item, list) and len(item) >= 6:  # lmfit Parameter.__getstate__ order
+                item = dict(zip(("name", "value", "vary", "expr", "min", "max", "brute_step", "stderr", "correl",
+                                 "init_value"), item))
+            states.append(_state(item))
         except (ValueError, TypeError) as exc:
             raise ReadError(f"{what}: fit parameter record {k} is malformed ({exc}); the archive is damaged.") from None
     return states
+
+
+def _state(st) -> dict:
+    """One parameter record checked to plain data: an identifier name, numbers, a bool, a string expression.
+
+    Raises ValueError or TypeError for anything else (the callers name the record).
+    """
+    if not isinstance(st, dict):
+        raise ValueError("not a parameter record")
+    name = st.get("name")
+    if not isinstance(name, str) or not name.isidentifier():
+        raise ValueError(f"name {name!r} is not an identifier")
+    correl = st.get("correl") or {}
+    if not isinstance(correl, dict):
+        raise ValueError("correl is not a mapping")
+    vary = st.get("vary", True)
+    return {
+        "name": name, "value": _num(st.get("value")),
+        "vary": bool(vary) if isinstance(vary, (bool, int, np.integer)) else True,
+        "expr": st.get("expr") if isinstance(st.get("expr"), str) else None,
+        "min": _num(st.get("min"), -np.inf), "max": _num(st.get("max"), np.inf),
+        "brute_step": None if st.get("brute_step") is None else _num(st.get("brute_step")),
+        "stderr": None if st.get("stderr") is None else _num(st.get("stderr")),
+        "init_value": None if st.get("init_value") is None else _num(st.get("init_value")),
+        "correl": {str(a): _num(b) for a, b in correl.items()},
+    }
 
 
 def parameters_from_json(text: str, *, what: str = "fit result"):
@@ -272,13 +278,32 @@ def parameters(ds: xr.Dataset):
         return parameters_from_json(ds.attrs[PARAMS_ATTR])
     states = []
     for name in _names(ds):
-        var = ds[name]
-        states.append({"name": name, "value": float(var), "vary": bool(var.attrs.get("vary", 1)),
-                       "expr": var.attrs.get("expr") if isinstance(var.attrs.get("expr"), str) else None,
-                       "min": float(var.attrs.get("min", -np.inf)), "max": float(var.attrs.get("max", np.inf)),
-                       "brute_step": None, "stderr": float(ds[f"{name}_stderr"]) if f"{name}_stderr" in ds else None,
-                       "init_value": None, "correl": {}})
+        try:       # the same checks as the JSON records: identifiers, numbers, a string expression
+            attrs = ds[name].attrs if name in ds else {}
+            states.append(_state({"name": name, "value": _scalar(ds, name), "vary": attrs.get("vary", 1),
+                                  "expr": attrs.get("expr"), "min": _scalar_attr(attrs, "min", -np.inf),
+                                  "max": _scalar_attr(attrs, "max", np.inf),
+                                  "stderr": _scalar(ds, f"{name}_stderr") if f"{name}_stderr" in ds else None}))
+        except (ValueError, TypeError, KeyError) as exc:
+            raise ReadError(f"fit result: parameter {name!r} is malformed ({exc}); the archive is damaged.") from None
     return _build(states, "fit result")
+
+
+def _scalar(ds, name) -> float:
+    """A scalar variable as a float (ValueError when it is not one number)."""
+    values = np.asarray(ds[name].values)
+    if values.size != 1 or not np.issubdtype(values.dtype, np.number):
+        raise ValueError(f"{name!r} is not one number")
+    return float(values.reshape(()))
+
+
+def _scalar_attr(attrs, key, default) -> float:
+    value = attrs.get(key, default)
+    if isinstance(value, np.ndarray) and value.size == 1:
+        value = value.reshape(())[()]
+    if isinstance(value, (bool, np.bool_)) or not isinstance(value, (int, float, np.integer, np.floating)):
+        raise ValueError(f"attribute {key!r} = {value!r} is not a number")
+    return float(value)
 
 
 def _names(ds):

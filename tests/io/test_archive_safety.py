@@ -139,3 +139,36 @@ def test_roundtrip_of_bounds_vary_expr():
 def test_damaged_parameter_text_is_a_read_error(text):
     with pytest.raises(ReadError, match="damaged"):
         fitresult.parameters_from_json(text)
+
+
+def test_archive_without_the_json_record_is_read_from_its_variables(tmp_path):
+    """The fallback path (no attrs['lmfit_params']) gives the stored values and applies the same checks."""
+    ds = _fit_ds()
+    ds["intercept"].attrs["expr"] = "2*slope + 1"
+    bare = ds.copy()
+    del bare.attrs["lmfit_params"]
+    back = open_dataset(to_netcdf(bare, tmp_path / "bare.nc"))
+    p = fitresult.parameters(back)
+    assert p["slope"].value == float(ds.slope) and p["slope"].stderr == float(ds.slope_stderr)
+    assert p["slope"].min == -np.inf and p["intercept"].expr == "2*slope + 1"
+    assert p["intercept"].value == pytest.approx(2 * float(ds.slope) + 1, rel=1e-15)
+    # a constraint that would create a file is dropped unevaluated
+    target = tmp_path / "pwned"
+    bare["intercept"].attrs["expr"] = f"open({str(target)!r}, 'w')"
+    with pytest.warns(FitWarning, match="not plain arithmetic"):
+        p = fitresult.parameters(bare)
+    assert not target.exists() and p["intercept"].expr is None and not p["intercept"].vary
+
+
+@pytest.mark.parametrize("damage", ["name", "value", "bound"])
+def test_archive_variables_that_are_not_plain_numbers_are_a_read_error(damage):
+    ds = _fit_ds()
+    del ds.attrs["lmfit_params"]
+    if damage == "name":
+        ds = ds.assign_coords(parameter=["__import__('os')", "intercept"], parameter_2=["slope", "intercept"])
+    elif damage == "value":
+        ds["slope"] = xr.DataArray("2.0; import os")
+    else:
+        ds["slope"].attrs["min"] = "0 or __import__('os')"
+    with pytest.raises(ReadError, match="malformed"):
+        fitresult.parameters(ds)
