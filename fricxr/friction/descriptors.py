@@ -16,6 +16,7 @@ import xarray as xr
 
 from .. import schema
 from ..errors import FricxrTypeError, ModelError, SchemaError
+from .geometry import sigma_from_xi_perp
 from .gw import EmpiricalGW
 from .inputs import as_parameter, assume_canonical
 
@@ -133,7 +134,7 @@ def resolve_surface(surface, heights=None, z_max="mode", *, what="simulate") -> 
             gw, std, mode = _empirical(h.values, what)
             std_da, mode_da = xr.DataArray(std), xr.DataArray(mode)
     if sigma_hd is None:
-        sigma_hd = std_da if std_da is not None else desc["xi_perp"] / np.sqrt(2.0)  # A3
+        sigma_hd = std_da if std_da is not None else xr.apply_ufunc(sigma_from_xi_perp, desc["xi_perp"])  # A3
     if z_max == "mode":
         if surf_zmax is not None:
             zmax_hat = surf_zmax / sigma_hd

@@ -11,18 +11,20 @@ options and provenance in attrs).
 
 from __future__ import annotations
 
+import dataclasses
 import warnings
 
 import numpy as np
 import xarray as xr
 
 from .. import schema
+from ..dma.spectrum import exponent_from_slope
 from ..errors import DataQualityWarning, ExtrapolationWarning, ModelError
 from . import kernel as _k
 from .descriptors import resolve_surface
 from .inputs import as_parameter, as_pressure, as_velocity, material_parameter, resolve_material
 from .material import modulus_table
-from .options import DEFAULT_OPTIONS, DEFAULTS, WLF_CHAPTER, SimulateOptions
+from .options import DEFAULT_OPTIONS, DEFAULTS, WLF_CHAPTER, SimulateOptions, resolved_engine
 
 __all__ = ["simulate", "DEFAULT_OPTIONS", "SimulateOptions", "flag_names", "FLAGS", "WLF_CHAPTER"]
 
@@ -48,7 +50,7 @@ def _adhesion(prony, tau0, vc, modulus_ratio, n, options, allow):
         n = modulus_ratio["n"]  # the printed n of Table 3 (A13)
     n_da, n_src = material_parameter(n, prony, "n")
     if n_da is None and "m" in prony:
-        n_da, n_src = (1.0 - prony["m"]) / (2.0 - prony["m"]), "Eq. (17) from material m"
+        n_da, n_src = xr.apply_ufunc(exponent_from_slope, prony["m"]), "Eq. (17) from material m"
     if tau0 is None:
         if vc is not None:
             raise ModelError("simulate: vc is given without tau0; adhesion (Eq. 16) needs both (or neither for wet "
@@ -280,8 +282,9 @@ def simulate(material, surface, velocity, pressure, b=1.0, tau0=None, vc=None, m
         Numerical floor of lambda_min and the profile resolution lambda_c [m] (flags).
     scan_per_decade, hysteresis_per_decade, table_per_decade : int
         Numerics (>= 1): Eq. (11) scan, Simpson nodes of Eq. (9), modulus table.
-    engine : {'numba', 'numpy'}
-        Compiled per-point loops (default) or pure numpy arrays for Eq. (11) and Eq. (9).
+    engine : {'auto', 'numba', 'numpy'}
+        Compiled per-point loops or pure numpy arrays for Eq. (11) and Eq. (9); 'auto'
+        (default) takes numba from 1000 points of the whole grid on (same values to 1e-12).
     modulus_ratio_source : {'tsweep', 'fsweep'}
         Which E_inf/E_0 of a materials table to use (A12; the chapter does not say, T-sweep default).
     allow : dict, optional
@@ -321,6 +324,9 @@ def simulate(material, surface, velocity, pressure, b=1.0, tau0=None, vc=None, m
                                            vc=vc, modulus_ratio=modulus_ratio, n=n, temperature=temperature,
                                            heights=heights, shifts=shifts, options=options,
                                            allow={} if allow is None else allow)
+    # 'auto' is decided once on the whole grid (not per dask chunk) and recorded as what ran
+    sizes = {dim: n for da in points.values() for dim, n in da.sizes.items()}
+    options = dataclasses.replace(options, engine=resolved_engine(options.engine, int(np.prod(list(sizes.values())))))
     table = _table(prony, points, options)
     ds = _annotate(_run(points, table, surf, options), prony, surf, points, options, sources)
     _warn_flags(ds)

@@ -129,8 +129,10 @@ def _angular_tables(prony, s_lo, s_hi, nu, numerics):
 
 
 def persson(material, psd, velocity, pressure, *, temperature=None, shifts=None, wlf=WLF_CHAPTER, poisson=0.5,
-            q0=None, q1=None, gamma=None, detail=False, q_per_decade=24, angle_nodes=24, angle_per_decade=8,
-            table_per_decade=64, modulus_per_decade=128) -> xr.Dataset:
+            q0=None, q1=None, gamma=None, detail=False, q_per_decade=PERSSON_DEFAULTS["q_per_decade"],
+            angle_nodes=PERSSON_DEFAULTS["angle_nodes"], angle_per_decade=PERSSON_DEFAULTS["angle_per_decade"],
+            table_per_decade=PERSSON_DEFAULTS["table_per_decade"],
+            modulus_per_decade=PERSSON_DEFAULTS["modulus_per_decade"]) -> xr.Dataset:
     """Persson's viscoelastic friction μ and contact area P(q1) (THEORY.md §16.2, §16.3).
 
     μ = ½ ∫_{q0}^{q1} q³ C(q) P(q) ∫_0^{2π} cos φ Im E(q v cos φ) dφ / ((1 − ν²) σ0) dq,

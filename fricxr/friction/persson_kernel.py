@@ -36,7 +36,7 @@ import scipy.special
 from .material import interp_uniform
 
 
-__all__ = ["angle_rule", "phi_tables", "lookup", "q_grid", "cumulative_gl", "simpson_weights", "persson_integrals",
+__all__ = ["angle_rule", "phi_tables", "lookup", "q_grid", "cumulative_gl", "persson_integrals",
            "X_MIN"]
 
 #: a PSD with more wavenumbers per decade than this is not cut at every one of them (bounded cost)
@@ -117,14 +117,6 @@ def lookup(table, rows, s, s0, hs):
     out = np.empty(s.shape)
     lookup_exp_nb(np.ascontiguousarray(table, dtype=float), rows, s, float(s0), float(hs), out)
     return out
-
-
-def simpson_weights(n):
-    """Simpson weights (times h) of n + 1 equally spaced nodes, n even."""
-    w = np.full(n + 1, 2.0)
-    w[1::2] = 4.0
-    w[0] = w[-1] = 1.0
-    return w / 3.0
 
 
 _GL_T, _GL_W = np.polynomial.legendre.leggauss(3)

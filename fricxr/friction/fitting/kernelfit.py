@@ -42,8 +42,8 @@ class KernelFit:
     velocity_min, velocity_max : float
         Velocity range of the points used [m/s].
     result : lmfit.minimizer.MinimizerResult or None
-        The lmfit result of the final refinement (``chisqr``, ``redchi``,
-        ``aic``, ``bic`` and ``success`` are read from it).
+        The lmfit result of the final refinement (``chisqr`` and ``success`` are
+        read from it; the labelled layer computes the goodness of fit per condition).
     profile : BProfile or None
         The profile of b of a dry-only fit.
     """
@@ -67,14 +67,7 @@ class KernelFit:
         return float(getattr(self.result, name)) if self.result is not None else np.nan
 
     chisqr = property(lambda self: self._stat("chisqr"))
-    redchi = property(lambda self: self._stat("redchi"))
-    aic = property(lambda self: self._stat("aic"))
-    bic = property(lambda self: self._stat("bic"))
     success = property(lambda self: bool(self.result is not None and self.result.success))
-
-    @property
-    def rmse(self) -> float:
-        return float(np.sqrt(self.chisqr / self.ndata)) if self.ndata else np.nan
 
     @property
     def dof(self) -> int:
