@@ -169,8 +169,9 @@ def _add_simulate(sub):
         shift_options = _options(args, "encoding")
         if args.shift_reference is not None:
             shift_options["reference_temperature"] = args.shift_reference
-        if args.log_columns is not None:
-            shift_options["log"] = any(c.lower() in ("at", "log_at", "a_t", "log10_at") for c in args.log_columns)
+        if args.log_columns is not None and any(c.lower() in ("at", "log_at", "a_t", "log10_at")
+                                                 for c in args.log_columns):
+            shift_options["log"] = True      # naming other columns leaves the detection on
         pipeline.run_simulate(args.material, args.surface, args.out, pressure=args.pressure, vmin=args.vmin,
                               vmax=args.vmax, b=args.b, tau0=args.tau0, vc=args.vc,
                               modulus_ratio=args.modulus_ratio, n=args.n, temperature=args.temperature,
@@ -203,9 +204,9 @@ def _add_fit(sub):
         from . import pipeline
 
         read = _options(args, "encoding", "columns", "velocity_unit")
-        if args.log_columns is not None:
-            read["log_velocity"] = any(c.lower() in ("velocity", "v", "log_velocity", "log10_v")
-                                       for c in args.log_columns)
+        if args.log_columns is not None and any(c.lower() in ("velocity", "v", "log_velocity", "log10_v")
+                                                 for c in args.log_columns):
+            read["log_velocity"] = True      # naming other columns leaves the velocity's detection on
         pipeline.run_fit(args.friction, args.material, args.surface, args.out, pressure=args.pressure,
                          temperature=args.temperature,
                          modulus_ratio=args.modulus_ratio, n=args.n, b=args.b, b_range=args.b_range,

@@ -79,10 +79,17 @@ def _to_tagged(obj, where):
         "None, numpy arrays, or lists/tuples/dicts of those.")
 
 
+#: widest element a stored dtype may declare [bytes]: '<U100000000' in a 40-byte record would
+#: otherwise allocate 800 MB per element on reading
+MAX_ITEMSIZE = 1 << 20
+
+
 def _safe_dtype(text):
     dt = np.dtype(str(text))
     if dt.kind not in "biufcUSMm":
         raise ValueError(f"dtype {text!r} not allowed")
+    if dt.itemsize > MAX_ITEMSIZE:
+        raise ValueError(f"dtype {text!r} declares {dt.itemsize} bytes per element (at most {MAX_ITEMSIZE})")
     return dt
 
 

@@ -141,7 +141,7 @@ def read_shift_table(path, *, encoding: str | None = None, reference_temperature
     ds = xr.Dataset(
         {"log_aT": schema.set_attrs(xr.DataArray(log_at, dims="temperature"), "log_aT")},
         coords={"temperature": schema.set_attrs(xr.DataArray(nominal, dims="temperature"), "temperature")},
-        attrs={"source_format": "eplexor" if "wlf_C1" in attrs or p.suffix.lower() == ".xls" else "csv", **attrs},
+        attrs={"source_format": "eplexor" if p.suffix.lower() == ".xls" else "csv", **attrs},
     )
     if res:
         ds["measured_temperature"] = schema.set_attrs(xr.DataArray(temps, dims="temperature"), "measured_temperature")

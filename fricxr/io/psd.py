@@ -7,7 +7,8 @@ white space.  What the reader looks for:
 * **log10 columns**: a column name with ``log`` (``log10(q)``, ``log q``,
   ``lg C``), or ``log=True``; values are then 10**x.
 * **units**: in brackets in the column name (``q [1/um]``, ``C (um^4)``,
-  ``log10(C/m^4)``), in a comment ``# wavenumber_unit: 1/mm`` /
+  ``log10(C/m^4)``; the names may stand in a ``#`` comment line right above the
+  data), in a units row under the header, in a comment ``# wavenumber_unit: 1/mm`` /
   ``# psd_unit: m^3``, or given as keywords.  Without any, q is taken in 1/m
   and C in m^3 or m^4 by its dimension, and the provenance says so.
 * **dimension** (1: one-sided profile PSD [m^3]; 2: isotropic areal PSD
@@ -30,7 +31,7 @@ from .. import units as _units
 from ..errors import DataQualityWarning, ReadError, UnitError
 from ._encoding import read_text
 from ._files import check_path
-from ._table import is_numeric_row, sniff_delimiter, split, to_float
+from ._table import is_numeric_row, looks_like_units, sniff_delimiter, split, split_header, to_float
 
 __all__ = ["read_psd"]
 
@@ -47,6 +48,19 @@ def _unit_in(name):
         return m.group(1).strip() or None
     m = re.search(r"[\[]\s*([^\[\]]*?)\s*[\]]", name)
     return m.group(1).strip() if m else None
+
+
+def _comment_header(lines, first_data):
+    """Column names from the last ``#`` comment line above the data, when it names two columns (else None)."""
+    above = lines[:lines.index(first_data)] if first_data in lines else []
+    for ln in reversed(above):
+        if not ln.strip():
+            continue
+        if not ln.lstrip().startswith("#") or _KEY.match(ln):
+            return None
+        names = split_header(ln, None, 2)
+        return names if names is not None and not is_numeric_row(names) else None
+    return None
 
 
 def _length_power(unit, path):
@@ -120,9 +134,13 @@ def read_psd(path, *, psd_dimension: int | None = None, wavenumber_unit: str | N
     if not body:
         raise ReadError(f"{p}: no data rows (only comments); the file holds no spectrum.")
     delim = sniff_delimiter(body, p)
-    header = None
+    header = row_units = None
     if not is_numeric_row(split(body[0], delim)):
         header, body = split(body[0], delim), body[1:]
+        if body and not is_numeric_row(split(body[0], delim)) and looks_like_units(split(body[0], delim), 0.5):
+            row_units, body = split(body[0], delim), body[1:]        # a units row under the header
+    else:
+        header = _comment_header(lines, body[0])
     rows = []
     for i, ln in enumerate(body):
         cells = [c for c in split(ln, delim) if c != ""]
@@ -142,8 +160,9 @@ def read_psd(path, *, psd_dimension: int | None = None, wavenumber_unit: str | N
         log = log or any(re.match(r"^\s*(log|lg)", n, re.I) for n in names)
     q, c = (10.0**data[:, 0], 10.0**data[:, 1]) if log else (data[:, 0], data[:, 1])
 
-    q_unit = wavenumber_unit or keys.get("wavenumber_unit") or _unit_in(names[0])
-    c_unit = psd_unit or keys.get("psd_unit") or _unit_in(names[1])
+    row_units = (row_units or []) + [None, None]
+    q_unit = wavenumber_unit or keys.get("wavenumber_unit") or row_units[0] or _unit_in(names[0])
+    c_unit = psd_unit or keys.get("psd_unit") or row_units[1] or _unit_in(names[1])
     dim = psd_dimension
     source = "argument"
     if dim is None and "psd_dimension" in keys:

@@ -172,3 +172,17 @@ def test_archive_variables_that_are_not_plain_numbers_are_a_read_error(damage):
         ds["slope"].attrs["min"] = "0 or __import__('os')"
     with pytest.raises(ReadError, match="malformed"):
         fitresult.parameters(ds)
+
+
+def test_encoding_record_cannot_declare_huge_elements(tmp_path):
+    """A 40-byte record declaring '<U100000000' (800 MB per element) is refused, not allocated."""
+    ds = xr.Dataset({"a": ("x", [1.0, 2.0])}, attrs={"p": json.dumps({"__np__": "<U100000000", "v": "a"}),
+                                                     "q": np.array([1, 2])})
+    path = tmp_path / "huge.nc"
+    ds.attrs["fricxr_encoding"] = json.dumps({"format": 2, "attrs": {"p": "tjson", "q": "array:<U100000000"},
+                                              "variables": {}})
+    ds.to_netcdf(path, engine="netcdf4")
+    with pytest.warns(Warning, match="could not be decoded"):
+        back = open_dataset(path)
+    assert back.attrs["p"] == ds.attrs["p"]             # kept as the stored text
+    np.testing.assert_array_equal(back.attrs["q"], [1, 2])

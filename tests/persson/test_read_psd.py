@@ -62,3 +62,13 @@ def test_masks_bad_values(tmp_path):
     with pytest.warns(DataQualityWarning, match="masked"):
         ds = fricxr.io.read_psd(p)
     assert np.isnan(ds.psd.values[1]) and np.isfinite(ds.psd.values[[0, 2, 3]]).all()
+
+
+@pytest.mark.parametrize("text", ["# q (1/um)  C (um^4)\n1e-3  1e6\n1e-2  1e2\n1e-1  1e-2\n",
+                                  "q;C\n1/um;um^4\n1e-3;1e6\n1e-2;1e2\n1e-1;1e-2\n"])
+def test_units_in_a_comment_header_or_a_units_row(tmp_path, text):
+    """Units written above the data as a '#' name line or as a units row are used (were taken as 1/m, m^4)."""
+    ds = fricxr.io.read_psd(write(tmp_path, text, "um.txt"))
+    np.testing.assert_allclose(ds.wavenumber.values, [1e3, 1e4, 1e5], rtol=1e-12)
+    np.testing.assert_allclose(ds.psd.values, [1e-18, 1e-22, 1e-26], rtol=1e-12)
+    assert ds.attrs["psd_dimension"] == 2 and ds.attrs["units_assumed"] == "none"
