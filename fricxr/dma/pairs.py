@@ -358,6 +358,13 @@ def reference_weights(temps, tref):
     return w
 
 
+def spline_at(temps, values, targets):
+    """``values`` given at ``temps`` interpolated at each of ``targets`` by :func:`reference_weights`
+    (the cubic spline the shift-factor stage uses; exact at the tabulated temperatures)."""
+    t, v = np.asarray(temps, dtype=float), np.asarray(values, dtype=float)
+    return np.array([reference_weights(t, float(x)) @ v for x in np.ravel(targets)]).reshape(np.shape(targets))
+
+
 def solve_network(n, pairs, tref_weights, pinned=None):
     """Weighted least-squares shifts from pair constraints (THEORY.md §3.2, step 3).
 
@@ -397,6 +404,6 @@ def solve_network(n, pairs, tref_weights, pinned=None):
     return s, se
 
 
-__all__ = ["Curve", "curves", "make_curve", "spline_slopes", "CurveSet", "curve_set", "batch_mismatch", "PairShift",
+__all__ = ["Curve", "curves", "make_curve", "spline_slopes", "spline_at", "CurveSet", "curve_set", "batch_mismatch", "PairShift",
            "pair_mismatch", "pair_shift", "pair_shifts", "reference_weights", "solve_network",
            "SHIFT_FLAGS", "FLAGS", "GRID_STEP"]

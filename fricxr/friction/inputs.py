@@ -225,7 +225,9 @@ def _shift_table(shifts, temperature, reference, what, stacklevel):
     if np.any((T < tt.min()) | (T > tt.max())):
         raise ModelError(f"{what}: temperature: outside the shift table range [{tt.min():g}, {tt.max():g}] degC; "
                          "extend the table or use WLF (shifts=None, wlf=(C1, C2)).")
-    return xr.DataArray(np.interp(T, tt, la), dims=temperature.dims, coords=temperature.coords), note
+    from ..dma.pairs import spline_at   # the interpolation of the DMA stage, so every route agrees
+
+    return xr.DataArray(spline_at(tt, la, T), dims=temperature.dims, coords=temperature.coords), note
 
 
 def resolve_material(material, temperature=None, shifts=None, *, wlf=WLF_CHAPTER, what="simulate", stacklevel=2):

@@ -271,6 +271,22 @@ def test_resolve_material_gives_the_shift_to_the_test_temperature(mat):
     assert r2.log_aT.dims == ("temperature",) and float(r2.log_aT[0]) > 0 > float(r2.log_aT[1])
 
 
+def test_shift_table_between_its_temperatures_is_interpolated_as_the_dma_stage_does(mat):
+    """simulate/persson and friction_master_curve read a coarse table the same way (the DMA's cubic spline):
+    at 30 degC on a 20 K grid of a WLF law it lies within 0.004 decades of the law (a straight line: 0.065)."""
+    from fricxr.friction.fitting.mastercurve import _shift_at
+
+    T = np.arange(0.0, 81.0, 20.0)
+    table = xr.Dataset({"log_aT": ("temperature", wlf_log_aT(T, 8.86, 101.6, 20.0), {"units": "1"})},
+                       coords={"temperature": ("temperature", T, {"units": "degC"})},
+                       attrs={"reference_temperature": 20.0})
+    at30 = float(resolve_material(mat, 30.0, table).log_aT)
+    assert at30 == pytest.approx(float(_shift_at(table, 30.0, "temperature")[0]), abs=1e-15)
+    assert abs(at30 - float(wlf_log_aT(30.0, 8.86, 101.6, 20.0))) < 0.004
+    assert float(resolve_material(mat, 40.0, table).log_aT) == pytest.approx(float(table.log_aT.sel(temperature=40.0)),
+                                                                           abs=1e-15)
+
+
 # --------------------------------------------------------------------------
 # temperatures are explicit (issue 11)
 # --------------------------------------------------------------------------

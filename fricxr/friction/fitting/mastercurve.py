@@ -19,7 +19,7 @@ from .inputs import reraise
 def _shift_at(shifts, temperature, what):
     """log10 a_T at ``temperature`` [degC], interpolated over the table as the DMA stage does
     (cubic spline, exact at tabulated temperatures; :func:`fricxr.dma.pairs.reference_weights`)."""
-    from ...dma.pairs import reference_weights
+    from ...dma.pairs import spline_at
 
     t = np.asarray(shifts["temperature"].values, dtype=float)
     la = np.asarray(shifts["log_aT"].values, dtype=float)
@@ -32,7 +32,7 @@ def _shift_at(shifts, temperature, what):
     if outside.size:
         raise FitError(f"friction_master_curve: {what} {list(outside)} degC lie outside the shift table "
                        f"({t.min():g} to {t.max():g} degC); extend the DMA shift table or drop those temperatures.")
-    return np.array([reference_weights(t, x) @ la for x in temperature])
+    return spline_at(t, la, temperature)
 
 
 def friction_master_curve(mu, shifts, reference_temperature=None):
