@@ -137,3 +137,31 @@ def pytest_runtest_makereport(item, call):
             rep.longrepr = (str(item.path), item.location[1] or 0,
                             f"Skipped: external file {rel} is not bundled in datasets/ "
                             f"(set FRICXR_EXTERNAL_DATA to the shared/datasets/external tree)")
+
+
+class _FileCreatingPayload:
+    """Unpickling this object creates the file ``target`` (what a crafted archive would do)."""
+
+    def __init__(self, target):
+        self.target = str(target)
+
+    def __reduce__(self):
+        return (open, (self.target, "w"))
+
+
+@pytest.fixture
+def pickled_symbol():
+    """``make(target)`` -> an lmfit ``unique_symbols`` entry whose dill/pickle blob would create ``target``.
+
+    The tests never unpickle it: ``tests/io/test_archive_safety.py`` shows that lmfit's own loader
+    would hand the blob to ``dill.loads`` (intercepted there), and every fricxr reader must leave
+    ``target`` absent.
+    """
+    import base64
+    import pickle
+
+    def make(target):
+        blob = base64.b64encode(pickle.dumps(_FileCreatingPayload(target))).decode()
+        return {"__class__": "Callable", "__name__": "evil", "pyversion": "3.11", "value": blob, "importer": None}
+
+    return make

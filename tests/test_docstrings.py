@@ -55,7 +55,8 @@ def test_the_examples_were_collected(capsys):
     with capsys.disabled():
         print(f"\ndocstring examples: {sum(with_examples.values())} in {len(with_examples)} of "
               f"{len(MODULES)} modules" + ("" if with_examples else " (no module has examples yet)"))
-    assert all(v >= 0 for v in counts.values())
+    # 145 examples in 20 modules when this was written: a collection that silently finds none fails
+    assert sum(with_examples.values()) >= 100 and len(with_examples) >= 15, with_examples
 
 
 @pytest.mark.parametrize("name", MODULES)

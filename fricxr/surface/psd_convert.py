@@ -302,7 +302,7 @@ def psd_2d(psd_1d, *, method: str = "abel", hurst=None) -> xr.Dataset:
     ...                  coords={"wavenumber": ("wavenumber", q, {"units": "1/m"})}, attrs={"psd_dimension": 1})
     >>> a = fricxr.surface.psd_2d(one).psd
     >>> b = fricxr.surface.psd_2d(one, method="self_affine").psd
-    >>> bool(np.allclose(a, b, rtol=1e-3))
+    >>> bool(np.allclose(a, b, rtol=1e-12))
     True
     """
     c, dim = psd_of(psd_1d, what="psd_2d")

@@ -215,7 +215,7 @@ def test_fit_recovers_b_from_a_simulated_wet_curve(stage_files, tmp_path):
     assert cli.main(["fit", str(csv), "--material", str(paths["material"]), "--surface", str(paths["surface"]),
                      "--out", str(tmp_path / "fit")]) == 0
     fitted = fricxr.open_dataset(tmp_path / "fit" / "fit.nc")
-    assert float(fitted.b.squeeze()) == pytest.approx(5.0, rel=1e-6)
+    assert float(fitted.b.squeeze()) == pytest.approx(5.0, rel=1e-9)
     assert (tmp_path / "fit" / "fit_overview.png").stat().st_size > 10_000
 
 
@@ -230,7 +230,7 @@ def test_fit_takes_temperature_and_pressure_from_the_file_preamble(stage_files, 
     assert cli.main(["fit", str(csv), "--material", str(paths["material"]), "--surface", str(paths["surface"]),
                      "--out", str(tmp_path / "fit")]) == 0
     fitted = fricxr.open_dataset(tmp_path / "fit" / "fit.nc")
-    assert float(fitted.b.squeeze()) == pytest.approx(5.0, rel=1e-6)
+    assert float(fitted.b.squeeze()) == pytest.approx(5.0, rel=1e-9)
     measured = fricxr.io.read_friction(csv)
     assert float(measured["temperature"]) == 40.0 and float(measured["pressure"]) == 50e3
     assert "preamble" in measured["pressure"].attrs["source"]

@@ -27,7 +27,7 @@ def test_cli_persson_on_a_psd_file_matches_the_python_api(material_file, tmp_pat
     out = tmp_path / "out"
     rc = main(["persson", str(material_file), str(path), "--pressure", "3e5", "--temperature", "20",
                "--psd-dimension", "2", "--vmin", "1e-4", "--vmax", "1e-2", "--out", str(out)])
-    assert rc in (0, None)
+    assert rc == 0
     res = fricxr.open_dataset(out / "persson.nc")
     assert res.mu_visc.attrs["units"] == "1" and res.sizes["velocity"] == 60
     psd = fricxr.io.read_psd(path, psd_dimension=2)
@@ -44,7 +44,7 @@ def test_cli_persson_on_a_profile_uses_its_areal_psd(material_file, tmp_path, ca
     profile = fricxr.datasets.path("captif_station0")
     rc = main(["persson", str(material_file), str(profile), "--pressure", "3e5", "--temperature", "20",
                "--out", str(tmp_path / "p")])
-    assert rc in (0, None)
+    assert rc == 0
     res = fricxr.open_dataset(tmp_path / "p" / "persson.nc")
     assert np.all(np.isfinite(res.mu_visc)) and np.all((res.contact_area_ratio > 0) & (res.contact_area_ratio < 1))
 
@@ -59,10 +59,10 @@ def test_cli_chain_roughness_archive_into_persson_and_simulate(material_file, tm
     """The archive 'fricxr roughness' writes (groups, empty root) feeds 'persson' (its /psd group) and
     'simulate' (its /descriptors group), as its error message promised."""
     rough = tmp_path / "rough"
-    assert main(["roughness", str(fricxr.datasets.path("dektak")), "--resample", "--out", str(rough)]) in (0, None)
+    assert main(["roughness", str(fricxr.datasets.path("dektak")), "--resample", "--out", str(rough)]) == 0
     archive = rough / "dektak-1_roughness.nc"
     assert main(["persson", str(material_file), str(archive), "--pressure", "12.3e3", "--temperature", "20",
-                 "--out", str(tmp_path / "p")]) in (0, None)
+                 "--out", str(tmp_path / "p")]) == 0
     res = fricxr.open_dataset(tmp_path / "p" / "persson.nc")
     from fricxr.surface.psd import bin_psd
 
@@ -71,7 +71,7 @@ def test_cli_chain_roughness_archive_into_persson_and_simulate(material_file, tm
                                      temperature=20.0)
     np.testing.assert_allclose(res.mu_visc.values, direct.mu_visc.values, rtol=1e-12)
     assert main(["simulate", "--material", str(material_file), "--surface", str(archive), "--temperature", "20",
-                 "--out", str(tmp_path / "s")]) in (0, None)
+                 "--out", str(tmp_path / "s")]) == 0
     sim = fricxr.open_dataset(tmp_path / "s" / "simulation.nc")
     descriptors = fricxr.open_dataset(rough / "dektak-1_descriptors.nc")
     direct = fricxr.friction.simulate(fricxr.open_dataset(material_file), descriptors, sim.velocity.values, 12.3e3,

@@ -48,16 +48,18 @@ def test_crafted_expression_is_refused(fitted, tmp_path):
     assert not marker.exists() and not p["tau0"].vary
 
 
-def test_pickled_symbols_are_ignored(fitted, tmp_path):
-    """lmfit's own loads would decode dill-encoded callables from unique_symbols; here they are never read."""
+def test_pickled_symbols_are_ignored(fitted, tmp_path, pickled_symbol):
+    """lmfit's own loads would decode dill-encoded callables from unique_symbols (a live payload that creates
+    a file, see tests/io/test_archive_safety.py); fit_parameters never reads them."""
+    marker = tmp_path / "pwned"
     state = json.loads(str(fitted["lmfit_params"].sel(condition="dry").values))
     state["params"] = [[p["name"], p["value"], p["vary"], p["expr"], p["min"], p["max"], None, p["stderr"],
                         p["correl"], p["init_value"]] for p in state["params"]]  # lmfit's dumps() layout
-    state["unique_symbols"] = {"evil": {"__class__": "Callable", "__name__": "evil", "pyname": "os.system",
-                                        "value": "gANjcG9zaXgKc3lzdGVtCnEAWAQAAAB0cnVlcQGFcQJScQMu"}}
+    state["unique_symbols"] = {"evil": pickled_symbol(marker)}
     with pytest.warns(FitWarning, match="pickled"):
         p = F.fit_parameters(crafted(fitted, json.dumps(state)), "dry")
-    assert "evil" not in p and p["tau0"].value == pytest.approx(float(fitted["tau0"]))
+    assert not marker.exists()
+    assert "evil" not in p and p["tau0"].value == pytest.approx(float(fitted["tau0"]), rel=1e-15)
 
 
 @pytest.mark.parametrize("text", ["not json", "{}", json.dumps({"params": [["tau0"]]}),

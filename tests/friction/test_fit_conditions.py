@@ -38,14 +38,14 @@ def test_wet_at_one_pressure_dry_at_another():
     for joint in (False, True):
         out = F.fit(meas, pressure=pressure, basis=basis, modulus_ratio=R, n=N, joint=joint)
         assert int(out["fit_flag"].max()) == 0, out["fit_message"].values
-        assert float(out["b"]) == pytest.approx(B, rel=1e-6)
-        assert float(out["tau0"]) == pytest.approx(TAU0, rel=1e-5)
-        assert float(out["vc"]) == pytest.approx(VC, rel=1e-4)
+        assert float(out["b"]) == pytest.approx(B, rel=1e-9)
+        assert float(out["tau0"]) == pytest.approx(TAU0, rel=1e-9)
+        assert float(out["vc"]) == pytest.approx(VC, rel=1e-9)
         np.testing.assert_allclose(out["pressure"].values, [pw, pd])
-        np.testing.assert_allclose(out["mu_simulated"].sel(condition="dry"), dry, rtol=1e-6)
+        np.testing.assert_allclose(out["mu_simulated"].sel(condition="dry"), dry, rtol=1e-9)
     # one pressure for both would be wrong: the dry fit then misses the truth
     wrong = F.fit(meas, pressure=pw, basis=basis, modulus_ratio=R, n=N)
-    assert float(wrong["tau0"]) == pytest.approx(TAU0 * pw / pd, rel=1e-4)
+    assert float(wrong["tau0"]) == pytest.approx(TAU0 * pw / pd, rel=1e-9)
 
 
 def test_several_pressures_fitted_together():
@@ -84,7 +84,7 @@ def test_temperature_dim_is_a_case_dim():
     basis = xr.Dataset({"mu_hys": ("velocity", mu1), "contact_area_ratio": ("velocity", ac)}, coords={"velocity": V})
     out = F.fit(meas, pressure=12.3e3, basis=basis, modulus_ratio=R, n=N)
     assert out["vc"].dims == ("temperature",)
-    np.testing.assert_allclose(out["vc"], vcs, rtol=1e-4)
+    np.testing.assert_allclose(out["vc"], vcs, rtol=1e-9)
     assert out["temperature"].attrs["units"] == "degC"
 
 
@@ -103,7 +103,7 @@ def test_dma_constants_from_the_material_with_their_source():
     with pytest.warns(DataQualityWarning, match="same mu_hys"):  # one stand-in basis for both fillers
         out = F.fit(meas, material, pressure=12.3e3, basis=basis, b=B)
     assert out.attrs["basis_shared_over"] == "filler"
-    np.testing.assert_allclose(out["tau0"], TAU0, rtol=1e-5)
+    np.testing.assert_allclose(out["tau0"], TAU0, rtol=1e-9)
     assert out.attrs["modulus_ratio_source"] == "material" and out.attrs["n_source"] == "material"
     assert out.attrs["modulus_ratio_source_detail"] == "modulus_ratio(master curve)"
     assert out.attrs["n_source_detail"] == "Eq. 17 of spectrum_slope"
@@ -131,7 +131,7 @@ def test_units_attrs_are_converted():
     mm = ref.assign_coords(velocity=("velocity", V * 1e3, {"units": "mm/s"}))
     kpa = xr.DataArray(12.3, attrs={"units": "kPa"})
     out = F.fit(mm, pressure=kpa, basis=basis, modulus_ratio=R, n=N)
-    assert float(out["vc"]) == pytest.approx(VC, rel=1e-4) and float(out["tau0"]) == pytest.approx(TAU0, rel=1e-5)
+    assert float(out["vc"]) == pytest.approx(VC, rel=1e-9) and float(out["tau0"]) == pytest.approx(TAU0, rel=1e-9)
     np.testing.assert_allclose(out["velocity"], V)
     assert out["velocity"].attrs["units"] == "m/s"
 
@@ -143,7 +143,7 @@ def test_condition_keyword_labels_or_selects():
     basis = xr.Dataset({"mu_hys": ("velocity", mu1), "contact_area_ratio": ("velocity", ac)}, coords={"velocity": V})
     plain = schema.friction(V, dry)  # no condition coordinate
     out = F.fit(plain, pressure=12.3e3, basis=basis, modulus_ratio=R, n=N, condition="dry", b=B)
-    assert list(out["condition"].values) == ["dry"] and float(out["tau0"]) == pytest.approx(TAU0, rel=1e-5)
+    assert list(out["condition"].values) == ["dry"] and float(out["tau0"]) == pytest.approx(TAU0, rel=1e-9)
     both = schema.friction(V, np.stack([B * mu1, dry]), dims=("condition", "velocity"),
                            coords={"condition": ["wet", "dry"]})
     only_wet = F.fit(both, pressure=12.3e3, basis=basis, condition="wet")
@@ -166,4 +166,4 @@ def test_unphysical_dma_constant_of_the_material_names_its_source():
     with pytest.raises(ModelError, match="source: material.*pass n="):
         F.fit(meas, material, pressure=12.3e3, basis=basis, b=B)
     out = F.fit(meas, material, pressure=12.3e3, basis=basis, b=B, n=N)  # the keyword overrides
-    assert float(out["tau0"]) == pytest.approx(TAU0, rel=1e-5)
+    assert float(out["tau0"]) == pytest.approx(TAU0, rel=1e-9)

@@ -165,7 +165,7 @@ def test_b_below_one_warns_and_flags():
     mu = F.friction_model(V_WIDE, mu1, ac, 0.4, 15e3, 2e-3, 400.0, 0.3, P0)[0]
     with pytest.warns(FitWarning, match="b = 0.4 < 1"):
         out = F.fit(dry(mu), pressure=P0, basis=standin_basis(mu1, ac), modulus_ratio=400.0, n=0.3)
-    assert float(out["b"]) == pytest.approx(0.4, rel=1e-3)
+    assert float(out["b"]) == pytest.approx(0.4, rel=1e-9)
     assert int(out["fit_flag"].sel(condition="dry")) & F.FLAG_B_BELOW_ONE
     wet = schema.friction(V_WIDE, (0.4 * mu1)[None], dims=("condition", "velocity"), coords={"condition": ["wet"]})
     with pytest.warns(FitWarning, match="< 1"):
@@ -182,7 +182,7 @@ def test_vc_bounds_default_reach_tyre_speeds_and_are_stated():
     meas = schema.friction(v, np.stack([7.0 * mu1, mu]), dims=("condition", "velocity"),
                            coords={"condition": ["wet", "dry"]})
     out = F.fit(meas, pressure=P0, basis=standin_basis(mu1, ac, v), modulus_ratio=400.0, n=0.3)
-    assert float(out["vc"]) == pytest.approx(vc, rel=1e-4)
+    assert float(out["vc"]) == pytest.approx(vc, rel=1e-9)
     lo, hi = out.attrs["vc_bounds"]
     assert hi == 100.0 and lo <= 1e-4 * v[0]
     with pytest.warns(FitWarning, match="bound"):
@@ -205,7 +205,7 @@ def test_temperature_dim_simulates_the_basis_at_each_temperature(s4k):
                                coords={"condition": ["dry"], "temperature": [10.0, 30.0]})
         out = F.fit(meas, material, surface, P0, modulus_ratio=R4, n=N4, b=7.0)
     assert out["tau0"].dims == ("temperature",)
-    np.testing.assert_allclose(out["tau0"], 15.4e3, rtol=1e-4)
+    np.testing.assert_allclose(out["tau0"], 15.4e3, rtol=1e-9)
     hys = out["mu_hys"].transpose("temperature", "velocity").values
     assert not np.allclose(hys[0], hys[1])  # a different hysteresis basis at each temperature
 

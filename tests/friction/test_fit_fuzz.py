@@ -50,7 +50,7 @@ def check_physical(p):
     assert np.all(np.isfinite(out["mu_simulated"].sel(condition="dry")))
     if flag == 0 and p["noise"] == 0:  # a clean fit of exact data is the truth
         truth = (p["b"], p["tau0"], 10.0 ** p["log10_vc"])
-        np.testing.assert_allclose(values, truth, rtol=2e-2)
+        np.testing.assert_allclose(values, truth, rtol=1e-7)   # achieved <= 3.4e-12 over 150 clean fits
     if flag == 0:
         assert str(out["fit_message"].sel(condition="dry").values) == ""
 

@@ -89,7 +89,7 @@ def test_fit_b_closed_form_equals_lmfit(residual):
     mu = 7.0 * mu1 * (1 + 0.03 * rng.standard_normal(V.size))
     b, se = F.fit_b_closed_form(mu, mu1, residual=residual)
     fit = F.fit_b(V, mu, mu1, residual=residual)
-    assert fit.values["b"] == pytest.approx(b, rel=1e-6)
+    assert fit.values["b"] == pytest.approx(b, rel=1e-9)
     # lmfit's stderr (Jacobian, scaled by redchi) equals the residual-variance formula
     assert fit.stderr["b"] == pytest.approx(se, rel=1e-3)
     assert fit.ndata == V.size and fit.nvarys == 1
@@ -138,7 +138,7 @@ def test_profile_tau0_is_the_least_squares_tau0():
         beta = F.adhesion_basis(V, ac, 10 ** lv, R, n, P0)
         res = minimize_scalar(lambda s: np.sum((y - s * beta) ** 2), bounds=(0, 1e6), method="bounded",
                               options={"xatol": 1e-6})
-        assert tk == pytest.approx(res.x, rel=1e-6)
+        assert tk == pytest.approx(res.x, rel=1e-9)
         assert sk == pytest.approx(res.fun, rel=1e-8)
 
 
@@ -149,8 +149,8 @@ def test_fit_adhesion_exact_noiseless(case, residual):
     mu1, ac, wet, dry = truth(case)
     fit = F.fit_adhesion(V, dry, mu1, ac, b=b, modulus_ratio=R, n=n, pressure=P0, residual=residual)
     assert fit.flag == 0, fit.message
-    assert fit.values["tau0"] == pytest.approx(tau0, rel=1e-5)
-    assert fit.values["vc"] == pytest.approx(vc, rel=1e-4)
+    assert fit.values["tau0"] == pytest.approx(tau0, rel=1e-9)
+    assert fit.values["vc"] == pytest.approx(vc, rel=1e-9)
 
 
 def test_fit_adhesion_no_signal():
@@ -205,9 +205,9 @@ def test_fit_joint_exact_noiseless():
     mu1, ac, wet, dry = truth(CASES[1])
     fit = F.fit_joint(V, wet, dry, mu1, ac, modulus_ratio=R, n=n, pressure=P0)
     assert fit.flag & ~F.FLAG_NO_STDERR == 0, fit.message
-    assert fit.values["b"] == pytest.approx(b, rel=1e-6)
-    assert fit.values["tau0"] == pytest.approx(tau0, rel=1e-5)
-    assert fit.values["vc"] == pytest.approx(vc, rel=1e-4)
+    assert fit.values["b"] == pytest.approx(b, rel=1e-9)
+    assert fit.values["tau0"] == pytest.approx(tau0, rel=1e-9)
+    assert fit.values["vc"] == pytest.approx(vc, rel=1e-9)
     assert fit.covariance.shape == (3, 3)
 
 
@@ -396,8 +396,8 @@ def test_fit_linear_residuals_and_ranges():
     for (f, s), (b, t0, vc) in TABLE4.items():
         case = out.sel(filler=f, substrate=s)
         assert float(case["b"]) == pytest.approx(b, rel=1e-8)
-        assert float(case["tau0"]) == pytest.approx(t0, rel=1e-5)
-        assert float(case["vc"]) == pytest.approx(vc, rel=1e-4)
+        assert float(case["tau0"]) == pytest.approx(t0, rel=1e-9)
+        assert float(case["vc"]) == pytest.approx(vc, rel=1e-9)
 
 
 def test_fit_joint_option():
@@ -454,11 +454,11 @@ def test_fit_dry_only_profiles_b_or_takes_it():
     meas = measured_from(basis, noise=0.0).sel(condition=["dry"])
     free = F.fit(meas, pressure=P0, basis=basis, modulus_ratio=R_DA, n=N_DA)
     assert free.attrs["b_method"] == "dry profile" and "b_profile_chisqr" in free
-    assert float(free["b"].sel(filler=80.0, substrate="granite")) == pytest.approx(7.5, rel=1e-3)
+    assert float(free["b"].sel(filler=80.0, substrate="granite")) == pytest.approx(7.5, rel=1e-9)
     b = xr.DataArray([[7.0, 4.5], [7.5, 7.0]], dims=("filler", "substrate"),
                      coords={"filler": FILLER, "substrate": SUBSTRATES})
     out = F.fit(meas, pressure=P0, basis=basis, modulus_ratio=R_DA, n=N_DA, b=b)
-    assert float(out["tau0"].sel(filler=80.0, substrate="granite")) == pytest.approx(48.8e3, rel=1e-5)
+    assert float(out["tau0"].sel(filler=80.0, substrate="granite")) == pytest.approx(48.8e3, rel=1e-9)
     assert list(out["condition"].values) == ["dry"]
 
 

@@ -67,7 +67,7 @@ def test_labelled_inputs_in_other_units_give_the_si_result(mat, granite, ref):
     s_mm = _scaled(s_mm, "lambda2", 1e6, "µm")
     out = simulate(m_mpa, s_mm, v_mm, p_kpa, b=7.0, tau0=tau_kpa, vc=vc_mm, n=0.3, temperature=T_K)
     for name in ("mu", "mu_hys", "contact_area_ratio", "lambda_min", "gap_distance"):
-        np.testing.assert_allclose(out[name].values, ref[name].values, rtol=1e-9, err_msg=name)
+        np.testing.assert_allclose(out[name].values, ref[name].values, rtol=1e-12, err_msg=name)
     np.testing.assert_allclose(out.velocity.values, V, rtol=1e-14)
     assert out.velocity.attrs["units"] == "m/s" and out.lambda_min.attrs["units"] == "m"
     # the caller's objects are untouched
@@ -247,7 +247,7 @@ def test_ragged_stack_with_zero_modes_equals_each_compound(granite):
     for label, single in (("A", a), ("B", b)):
         one = simulate(single, granite, V, P0, temperature=20.0, **DRY)
         for name in ("mu", "mu_hys", "lambda_min", "contact_area_ratio"):
-            np.testing.assert_allclose(s[name].sel(sample=label).values, one[name].values, rtol=1e-9)
+            np.testing.assert_allclose(s[name].sel(sample=label).values, one[name].values, rtol=1e-12)
 
 
 def test_materials_stacked_by_the_dma_stage_simulate_like_each_compound(granite):
@@ -311,7 +311,7 @@ def test_shift_table_referenced_within_0p1_K_is_accepted_with_a_warning(mat, gra
         near = simulate(mat, granite, V, P0, temperature=40.0, shifts=_shifts(19.96), **DRY)
     assert "19.96" in near.attrs["temperature_note"] and "rereference" in near.attrs["temperature_note"]
     # re-referenced to the material by fricxr.dma.rereference: within the interpolation of a 5 K table
-    np.testing.assert_allclose(near.mu.values, exact.mu.values, rtol=2e-3)
+    np.testing.assert_allclose(near.mu.values, exact.mu.values, rtol=2e-4)
     assert not np.allclose(near.mu.values, exact.mu.values, rtol=1e-9)  # it was a different table
 
 

@@ -2,7 +2,6 @@
 
 import base64
 import json
-import pickle
 import warnings
 
 import lmfit
@@ -16,22 +15,10 @@ from fricxr.errors import FitWarning, ReadError
 from fricxr.io import open_dataset, open_datatree, to_netcdf
 
 
-class _Payload:
-    """Unpickling this creates the file ``target`` (the attack of issue 12, item 1)."""
-
-    def __init__(self, target):
-        self.target = str(target)
-
-    def __reduce__(self):
-        return (open, (self.target, "w"))
-
-
-def _evil_dumps(target):
-    """lmfit ``Parameters.dumps`` text whose symbol table holds a dill/pickle payload."""
-    blob = base64.b64encode(pickle.dumps(_Payload(target))).decode()
+def _evil_dumps(symbol):
+    """lmfit ``Parameters.dumps`` text whose symbol table holds ``symbol`` (a pickled payload)."""
     return json.dumps({
-        "unique_symbols": {"evil": {"__class__": "Callable", "__name__": "evil", "pyversion": "3.11",
-                                    "value": blob, "importer": None}},
+        "unique_symbols": {"evil": symbol},
         "params": [["tau0", 2.5e6, True, None, 0.0, 1e9, None, 1e5, {"vc": -0.3}, 2e6, None],
                    ["vc", 0.01, True, None, 1e-6, 100.0, None, 0.002, {"tau0": -0.3}, 0.1, None]],
     })
@@ -44,16 +31,29 @@ def _fit_ds():
     return fitresult.to_dataset(res, units={"slope": "Pa", "intercept": "Pa"})
 
 
-def test_payload_is_real(tmp_path):
-    """The crafted text does create a file through lmfit's own loader: the tests below mean something."""
-    target = tmp_path / "pwned"
+def test_payload_is_real(tmp_path, pickled_symbol, monkeypatch):
+    """lmfit's own loader would unpickle the crafted blob: the tests below mean something.
+
+    dill.loads is intercepted (it records its argument and raises), so nothing is run here either.
+    """
+    import lmfit.jsonutils
+
+    symbol = pickled_symbol(tmp_path / "pwned")
+    seen = []
+
+    def intercept(data):
+        seen.append(data)
+        raise RuntimeError("intercepted")
+
+    monkeypatch.setattr(lmfit.jsonutils.dill, "loads", intercept)
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")
         try:
-            lmfit.Parameters().loads(_evil_dumps(target))
-        except Exception:  # noqa: BLE001 - lmfit may fail after unpickling
+            lmfit.Parameters().loads(_evil_dumps(symbol))
+        except Exception:  # noqa: BLE001 - lmfit reports the failed decode in several ways
             pass
-    assert target.exists()
+    assert seen == [base64.b64decode(symbol["value"])]
+    assert not (tmp_path / "pwned").exists()
 
 
 def test_new_results_hold_no_pickle():
@@ -68,11 +68,11 @@ def test_new_results_hold_no_pickle():
     assert p["slope"].correl["intercept"] == pytest.approx(c, rel=1e-15)
 
 
-def test_crafted_archive_runs_nothing(tmp_path):
+def test_crafted_archive_runs_nothing(tmp_path, pickled_symbol):
     target = tmp_path / "pwned"
     ds = _fit_ds()
-    ds.attrs["lmfit_params"] = _evil_dumps(target)
-    ds.attrs["fricxr_note"] = _evil_dumps(target)
+    ds.attrs["lmfit_params"] = _evil_dumps(pickled_symbol(target))
+    ds.attrs["fricxr_note"] = _evil_dumps(pickled_symbol(target))
     path = to_netcdf(ds, tmp_path / "evil.nc")
     with pytest.warns(FitWarning, match="pickled objects"):
         back = open_dataset(path)
@@ -88,10 +88,10 @@ def test_crafted_archive_runs_nothing(tmp_path):
     assert summary["slope"][0] == pytest.approx(float(ds.slope))
 
 
-def test_payload_in_encoding_record_is_not_decoded(tmp_path):
+def test_payload_in_encoding_record_is_not_decoded(tmp_path, pickled_symbol):
     """A crafted fricxr_encoding record with unknown tags or object dtypes: warnings, no code."""
     target = tmp_path / "pwned"
-    blob = base64.b64encode(pickle.dumps(_Payload(target))).decode()
+    blob = pickled_symbol(target)["value"]
     ds = xr.Dataset({"a": ("x", [1.0, 2.0])}, attrs={"p": blob})
     path = tmp_path / "c.nc"
     enc = {"format": 2, "attrs": {"p": "pickle"}, "variables": {"a": {"dtype": "O", "attrs": {}}}}

@@ -1,7 +1,6 @@
 """netCDF archive: exact attribute round trips, atomic writes, clear errors, trees."""
 
 import datetime
-import json
 import os
 
 import numpy as np
@@ -210,4 +209,3 @@ def test_open_datatree_of_a_flat_file_and_bad_inputs(tmp_path):
     junk.write_bytes(b"\x89HDF\r\n\x1a\n" + bytes(range(200)))
     with pytest.raises(ReadError, match="truncated"):
         open_datatree(junk)
-    assert json.loads(json.dumps({"ok": 1}))  # json import used by the damaged-record test

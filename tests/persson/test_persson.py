@@ -124,7 +124,7 @@ def test_agrees_with_scalar_quad_reference():
     mu, area = persson_point(q, psd.psd.values, 1e-2, 0.3e6, mat.relaxation_time.values,
                              mat.relaxation_strength.values, float(mat.equilibrium_modulus), factor=3.0, rtol=1e-8)
     assert float(res.mu_visc) == pytest.approx(mu, rel=1e-6)
-    assert float(res.contact_area_ratio) == pytest.approx(area, rel=1e-6)
+    assert float(res.contact_area_ratio) == pytest.approx(area, rel=1e-9)
 
 
 def test_broadcasting_units_and_temperature(compound, road):

@@ -56,7 +56,7 @@ def test_self_affine_factor_and_abel_agree_on_power_law():
     b = fricxr.surface.psd_2d(one, method="self_affine")
     c = fricxr.surface.psd_2d(one, method="self_affine", hurst=H)
     assert a.psd.attrs["units"] == "m^4" and a.attrs["psd_dimension"] == 2
-    np.testing.assert_allclose(a.psd, c.psd, rtol=1e-6)       # measured 1e-14 (power-law continuation exact)
+    np.testing.assert_allclose(a.psd, c.psd, rtol=1e-12)      # measured 9e-15 (power-law continuation exact)
     np.testing.assert_allclose(b.psd, c.psd, rtol=1e-9)
 
 
@@ -137,13 +137,13 @@ def test_fit_psd_spectrum_recovers_its_model_over_substrates(table):
     assert fit.D1.dims == ("substrate",)
     g = fit.sel(substrate="granite")
     for k in NAMES:
-        assert float(g[k]) == pytest.approx(float(table[k].sel(substrate="granite")), rel=1e-5)
-    assert float(g.hurst1) == pytest.approx(3 - 2.37, rel=1e-5)
+        assert float(g[k]) == pytest.approx(float(table[k].sel(substrate="granite")), rel=1e-9)
+    assert float(g.hurst1) == pytest.approx(3 - 2.37, rel=1e-9)
     # asphalt's mesoscopic range spans only 0.09 decade of q in this PSD (q0 = 829, q2 = 1023 1/m): D1 is not
     # identifiable from the spectrum, the rest is
     a = fit.sel(substrate="asphalt")
-    assert float(a.D2) == pytest.approx(2.09, abs=0.005)
-    assert float(a.xi_perp) == pytest.approx(430e-6, rel=0.01)
+    assert float(a.D2) == pytest.approx(2.09, abs=5e-4)
+    assert float(a.xi_perp) == pytest.approx(430e-6, rel=5e-4)
     mono = fricxr.surface.fit_psd(c.sel(substrate="granite"), model="monofractal")
     assert 2.0 < float(mono.D1) < 3.0 and "D2" not in mono
     with pytest.raises(ModelError, match="model"):

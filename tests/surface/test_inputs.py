@@ -36,7 +36,7 @@ def test_length_units_give_the_si_results(walk, unit, factor):
     assert float(S.rms_height(other)) == pytest.approx(float(S.rms_height(si)), rel=1e-12)
     assert float(S.height_distribution(other)["sigma_hd"]) == pytest.approx(float(np.std(walk)), rel=1e-12)
     fa, fb = S.fit_s_parameter(a), S.fit_s_parameter(b)
-    assert float(fb["s"]) == pytest.approx(float(fa["s"]), rel=1e-6)
+    assert float(fb["s"]) == pytest.approx(float(fa["s"]), rel=1e-10)
 
 
 def test_hdc_in_other_units_fits_the_same(walk):
@@ -48,7 +48,7 @@ def test_hdc_in_other_units_fits_the_same(walk):
     a, b = S.fit_bifractal(si), S.fit_bifractal(mm)
     for k in truth:
         assert float(b[k]) == pytest.approx(float(a[k]), rel=1e-9)
-        assert float(a[k]) == pytest.approx(truth[k], rel=1e-6)     # exact model data: the truth comes back
+        assert float(a[k]) == pytest.approx(truth[k], rel=1e-10)     # exact model data: the truth comes back
 
 
 def test_wrong_units_name_the_variable(walk):
@@ -146,8 +146,8 @@ def test_bifractal_and_monofractal_share_one_model():
     m = log_model(S.monofractal_hdc)
     assert m.param_names == ["D1", "xi_perp", "xi_par"]
     lag = np.array([1e-5, 1e-4])
-    assert np.allclose(m.eval(lag=lag, D1=2.3, xi_perp=3e-4, xi_par=2e-3),
-                       np.log10(S.monofractal_hdc(lag, 2.3, 3e-4, 2e-3)), rtol=1e-15)
+    np.testing.assert_allclose(m.eval(lag=lag, D1=2.3, xi_perp=3e-4, xi_par=2e-3),
+                               np.log10(S.monofractal_hdc(lag, 2.3, 3e-4, 2e-3)), rtol=1e-15, atol=0)
 
 
 @pytest.mark.parametrize(("name", "value"), [("D1", np.nan), ("D1", 3.0), ("D2", 2.0), ("xi_perp", 0.0),
