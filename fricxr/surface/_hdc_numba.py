@@ -178,14 +178,10 @@ def block_sums(line, lags, block, order, dense):
     """Sums [m^2] and pair counts of one line at ``lags`` (all < n), by the dense or the masked kernel."""
     n = line.size
     with _LOCK:
-        threads = numba.get_num_threads()
-        try:
-            if dense:
-                part = _sums_dense(line, lags, block, order)
-                cnt = (n - lags).astype(float)
-            else:
-                part, cnt_b = _sums_masked(line, lags, block, order)
-                cnt = cnt_b.sum(axis=0).astype(float)
-        finally:
-            numba.set_num_threads(threads)
+        if dense:
+            part = _sums_dense(line, lags, block, order)
+            cnt = (n - lags).astype(float)
+        else:
+            part, cnt_b = _sums_masked(line, lags, block, order)
+            cnt = cnt_b.sum(axis=0).astype(float)
     return part.sum(axis=0), cnt

@@ -145,10 +145,15 @@ def bin_psd(out: xr.Dataset, per_decade: int) -> xr.Dataset:
         raise SchemaError(f"psd: bins={per_decade!r}; give the number of logarithmic bins per decade (e.g. 10).")
     q = out["wavenumber"].values
     idx, nb, centre, counts = log_bin(q, int(per_decade))
-    W = np.zeros((nb, q.size))
-    W[idx, np.arange(q.size)] = 1.0 / counts[idx]
-    weights = xr.DataArray(W, dims=("bin", "wavenumber"))
-    value = xr.dot(out["psd"], weights, dim="wavenumber").rename(bin="wavenumber")
+    order = np.argsort(idx, kind="stable")
+    starts = np.searchsorted(idx[order], np.arange(nb))
+
+    def bin_means(values):   # sums over each bin's run of wavenumbers (no bins x wavenumbers matrix)
+        return np.add.reduceat(values[..., order], starts, axis=-1) / counts
+
+    value = xr.apply_ufunc(bin_means, out["psd"], input_core_dims=[["wavenumber"]], output_core_dims=[["bin"]],
+                           dask="parallelized", output_dtypes=[float],
+                           dask_gufunc_kwargs={"output_sizes": {"bin": nb}}).rename(bin="wavenumber")
     value.attrs = dict(out["psd"].attrs, binning=f"{per_decade} logarithmic bins per decade")
     coord = ("wavenumber", centre, dict(out["wavenumber"].attrs))
     res = xr.Dataset({"psd": value.assign_coords(wavenumber=coord).transpose(..., "wavenumber")}, attrs=dict(out.attrs))

@@ -148,3 +148,22 @@ def test_fit_psd_spectrum_recovers_its_model_over_substrates(table):
     assert 2.0 < float(mono.D1) < 3.0 and "D2" not in mono
     with pytest.raises(ModelError, match="model"):
         fricxr.surface.fit_psd(c, model="trifractal")
+
+
+def test_log_bins_are_the_mean_of_their_periodogram_values_per_line():
+    """psd(bins=) against a per-bin mean computed by hand, on a stack of lines (one line with a NaN bin value)."""
+    from fricxr.surface.psd import bin_psd, log_bin
+
+    rng = np.random.default_rng(3)
+    q = np.linspace(10.0, 1e5, 3000)
+    values = rng.lognormal(size=(2, q.size))
+    values[1, 2500] = np.nan
+    raw = xr.Dataset({"psd": (("line", "wavenumber"), values, {"units": "m^3"})},
+                     coords={"wavenumber": ("wavenumber", q, {"units": "1/m"})})
+    binned = bin_psd(raw, 10)
+    idx, nb, centre, counts = log_bin(q, 10)
+    expected = np.array([[row[idx == k].mean() for k in range(nb)] for row in values])
+    np.testing.assert_allclose(binned.psd.values, expected, rtol=1e-13)
+    assert np.isnan(binned.psd.values[1, idx[2500]]) and np.isfinite(binned.psd.values[0]).all()
+    np.testing.assert_array_equal(binned["count"].values, counts)
+    np.testing.assert_allclose(binned.wavenumber.values, centre, rtol=0)
