@@ -3,7 +3,8 @@
 Every product of the demo and the CLI runners goes through :func:`write_netcdf`,
 :func:`write_archive` (both :func:`fricxr.io.to_netcdf`), :func:`save_figure` or
 :func:`write_text`.  Each writes to a temporary file beside the target and
-renames it into place only when complete, so a failed write leaves an existing
+renames it into place only when complete (:func:`fricxr.io._files.atomic_write`,
+the one mechanism of every writer), so a failed write leaves an existing
 file intact and no stub; an existing target is an
 :class:`~fricxr.errors.OutputExistsError` unless ``overwrite=True``.
 :func:`check_free` checks all outputs of a run before anything is computed.
@@ -11,12 +12,11 @@ file intact and no stub; an existing target is an
 
 from __future__ import annotations
 
-import contextlib
 import os
-import tempfile
 from pathlib import Path
 
 from ..errors import OutputExistsError, WriteError
+from ..io._files import atomic_write
 
 __all__ = ["OutputExistsError", "WriteError", "check_folder", "check_free", "write_netcdf", "write_archive",
            "save_figure", "write_text"]
@@ -54,37 +54,18 @@ def check_free(paths, overwrite: bool) -> None:
                                     "or choose another --out folder.")
 
 
-def _umask() -> int:
-    mask = os.umask(0)
-    os.umask(mask)
-    return mask
-
-
-@contextlib.contextmanager
-def _replacing(path, overwrite: bool):
-    """Yield a temporary path beside ``path``; rename it onto ``path`` when the block succeeds."""
-    path = Path(path)
+def _prepared(path, overwrite: bool) -> Path:
+    """``path`` checked (:func:`check_free`) with its folder created, ready for :func:`fricxr.io._files.atomic_write`."""
     check_free([path], overwrite)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".part" + path.suffix, dir=path.parent)
-    os.close(fd)
-    tmp = Path(tmp)
-    try:
-        yield tmp
-        os.chmod(tmp, 0o666 & ~_umask())          # mkstemp makes 0600; give the usual permissions
-        os.replace(tmp, path)
-    finally:
-        if tmp.exists():
-            tmp.unlink()
+    Path(path).parent.mkdir(parents=True, exist_ok=True)
+    return Path(path)
 
 
 def write_netcdf(ds, path, *, overwrite: bool = False) -> Path:
     """One Dataset as a fricxr netCDF file (:func:`fricxr.io.to_netcdf`, atomic)."""
     from ..io import to_netcdf
 
-    check_free([path], overwrite)
-    Path(path).parent.mkdir(parents=True, exist_ok=True)
-    to_netcdf(ds, path, overwrite=overwrite)
+    to_netcdf(ds, _prepared(path, overwrite), overwrite=overwrite)
     return Path(path)
 
 
@@ -97,9 +78,7 @@ def write_archive(products: dict, path, *, overwrite: bool = False) -> Path:
     """
     from ..io import to_netcdf
 
-    check_free([path], overwrite)
-    Path(path).parent.mkdir(parents=True, exist_ok=True)
-    to_netcdf(dict(products), path, overwrite=overwrite)
+    to_netcdf(dict(products), _prepared(path, overwrite), overwrite=overwrite)
     return Path(path)
 
 
@@ -107,12 +86,12 @@ def save_figure(fig, path, *, overwrite: bool = False, dpi: int = 110) -> Path:
     """A Figure as PNG (fixed layout, no tight bounding box), written safely; the Figure is closed."""
     import matplotlib.pyplot as plt
 
+    fmt = Path(path).suffix.lstrip(".").lower() or "png"
+    # zlib level 1: a third of the encoding time of the default, files ~20 % larger
+    extra = {"pil_kwargs": {"compress_level": 1}} if fmt == "png" else {}
     try:
-        with _replacing(path, overwrite) as tmp:
-            fmt = Path(path).suffix.lstrip(".").lower() or "png"
-            # zlib level 1: a third of the encoding time of the default, files ~20 % larger
-            extra = {"pil_kwargs": {"compress_level": 1}} if fmt == "png" else {}
-            fig.savefig(tmp, dpi=dpi, format=fmt, **extra)
+        atomic_write(_prepared(path, overwrite), lambda tmp: fig.savefig(tmp, dpi=dpi, format=fmt, **extra),
+                     overwrite=overwrite)
     finally:
         plt.close(fig)
     return Path(path)
@@ -120,6 +99,5 @@ def save_figure(fig, path, *, overwrite: bool = False, dpi: int = 110) -> Path:
 
 def write_text(text: str, path, *, overwrite: bool = False) -> Path:
     """A UTF-8 text file (the summary table), written safely."""
-    with _replacing(path, overwrite) as tmp:
-        tmp.write_text(text, encoding="utf-8")
+    atomic_write(_prepared(path, overwrite), lambda tmp: tmp.write_text(text, encoding="utf-8"), overwrite=overwrite)
     return Path(path)
