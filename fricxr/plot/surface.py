@@ -132,13 +132,11 @@ def hdc(h, fit=None, *, ax=None):
 
 
 def _log_binned(q, c, per_decade):
-    """Geometric-mean q and mean C over log-spaced bins (``per_decade`` per decade); empty bins dropped."""
-    edges = np.logspace(np.log10(q[0]), np.log10(q[-1]) + 1e-12, int(np.log10(q[-1] / q[0]) * per_decade) + 2)
-    idx = np.digitize(q, edges)
-    count = np.bincount(idx)
-    used = count > 0
-    logq = np.bincount(idx, weights=np.log(q))[used] / count[used]
-    return np.exp(logq), np.bincount(idx, weights=c)[used] / count[used]
+    """Geometric-mean q [1/m] and mean C of the bins of ``psd(bins=per_decade)`` (decade-aligned, in 1/m)."""
+    from ..surface.psd import log_bin
+
+    idx, _, centre, counts = log_bin(q, per_decade)
+    return centre, np.bincount(idx, weights=c) / counts
 
 
 def psd(spectrum, *, ax=None, model=None, label="measured", per_decade=10):
@@ -166,8 +164,8 @@ def psd(spectrum, *, ax=None, model=None, label="measured", per_decade=10):
                 label=label if i == 0 else None)
         if per_decade:
             ok = np.isfinite(r) & (r > 0)
-            qb, cb = _log_binned(q[ok], r[ok], per_decade)
-            ax.plot(qb, cb * _UM**2 * _MM, "o-", ms=3, lw=1, color="C3",
+            qb, cb = _log_binned(spectrum["wavenumber"].values[ok], r[ok], per_decade)
+            ax.plot(qb / _MM, cb * _UM**2 * _MM, "o-", ms=3, lw=1, color="C3",
                       label=f"log-bin mean ({per_decade}/decade)" if i == 0 else None)
     if model is not None:
         ax.plot(*decimate(np.asarray(model[0]) / _MM, np.asarray(model[1]) * _UM**2 * _MM, log_x=True),

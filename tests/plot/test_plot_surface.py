@@ -45,3 +45,16 @@ def test_wrong_input(data):
     p, h, *_ = data
     with pytest.raises(FricxrTypeError, match="hdc"):
         P.hdc(p)
+
+
+def test_psd_panel_draws_the_binned_psd_the_analysis_uses(data):
+    """The 'log-bin mean' points are psd(bins=10) itself (decade-aligned bins in 1/m), in display units."""
+    p, _, _, c, _ = data
+    ax = P.psd(c, per_decade=10)
+    line = next(ln for ln in ax.lines if "log-bin" in str(ln.get_label()))
+    binned = S.psd(p, bins=10)
+    np.testing.assert_allclose(line.get_xdata() * 1e3, binned.wavenumber.values, rtol=1e-14)
+    np.testing.assert_allclose(line.get_ydata(), binned.psd.values * 1e12 * 1e3, rtol=1e-12)
+    import matplotlib.pyplot as plt
+
+    plt.close("all")
