@@ -107,7 +107,7 @@ def modulus_ratio(data, *, frequency=None) -> xr.DataArray:
     return r
 
 
-def characterise(material, master=None, *, spectrum_window=None, width=1.0) -> xr.Dataset:
+def characterise(material, master=None, *, spectrum_window=None, width=1.0, spectrum=None) -> xr.Dataset:
     """The Prony material with its E_inf/E_0, m and n attached (THEORY.md §3.3, §3.4).
 
     Parameters
@@ -122,6 +122,9 @@ def characterise(material, master=None, *, spectrum_window=None, width=1.0) -> x
         Flank window of the spectrum slope [s] (default: found automatically).
     width : float
         Width of the sliding windows of the spectrum slope [decades].
+    spectrum : xarray.Dataset, optional
+        The relaxation spectrum of ``master`` (or of the material) when it is already
+        at hand (:func:`fricxr.dma.relaxation_spectrum`); computed otherwise.
 
     Returns
     -------
@@ -140,7 +143,7 @@ def characterise(material, master=None, *, spectrum_window=None, width=1.0) -> x
     with warnings.catch_warnings(record=True) as caught:
         warnings.simplefilter("always")
         ratio = modulus_ratio(basis)
-        spectrum = relaxation_spectrum(basis)
+        spectrum = relaxation_spectrum(basis) if spectrum is None else spectrum
         try:
             m = spectrum_slope(spectrum, window=spectrum_window, width=width)
             message = ""

@@ -77,14 +77,10 @@ def dma_stage(sweeps: xr.Dataset, reference_temperature: float | None = None, *,
     products.update(_laws(base, reference_temperature, wlf_range, arrhenius_range))
     master = dma.master_curve(sweeps, shifts)
     spectrum = dma.relaxation_spectrum(master)
-    m = _spectrum_slope(spectrum, spectrum_window)
-    params = xr.Dataset({
-        "m": m,
-        "n": dma.adhesion_exponent(m),
-        "modulus_ratio_tsweep": dma.modulus_ratio(sweeps),
-        "modulus_ratio_fsweep": dma.modulus_ratio(master),
-    })
-    prony = dma.characterise(dma.fit_prony(master), master, spectrum_window=spectrum_window)
+    # m, n and the f-sweep E_inf/E_0 once, by characterise (NaN m with its message when no flank is found)
+    prony = dma.characterise(dma.fit_prony(master), master, spectrum_window=spectrum_window, spectrum=spectrum)
+    params = xr.Dataset({"m": prony["m"], "n": prony["n"], "modulus_ratio_tsweep": dma.modulus_ratio(sweeps),
+                         "modulus_ratio_fsweep": prony["modulus_ratio"]})
     products.update(master=master, prony=prony, spectrum=spectrum, material_parameters=params)
     return products
 
@@ -104,18 +100,6 @@ def _laws(shifts, reference_temperature, wlf_range, arrhenius_range) -> dict:
         out["arrhenius"] = dma.fit_arrhenius(shifts, temperature_range=arrhenius_range)
     return out
 
-
-def _spectrum_slope(spectrum, window):
-    """m from :func:`fricxr.dma.spectrum_slope`, or NaN with the reason when the flank is not found."""
-    from .. import dma
-    from ..errors import FricxrValueError
-
-    try:
-        return dma.spectrum_slope(spectrum, window=window)
-    except FricxrValueError as exc:
-        template = spectrum["relaxation_spectrum"].isel(relaxation_time=0, drop=True)
-        return xr.full_like(template, np.nan).rename("m").assign_attrs(
-            units="1", long_name="negative slope of the relaxation spectrum", message=str(exc))
 
 
 def surface_stage(profiles: xr.Dataset) -> dict:
