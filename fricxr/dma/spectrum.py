@@ -11,6 +11,7 @@ from scipy.special import gamma
 
 from .. import schema
 from ..errors import FitError, FitWarning, SchemaError
+from ..ranges import PHYSICAL_RANGES
 from .common import find_peaks, log10_positive
 from .representations import evaluate, fit_polynomial, fit_prony, polynomial_log_moduli
 
@@ -272,16 +273,19 @@ def spectrum_slope(spectrum, *, window=None, width=1.0) -> xr.DataArray:
                    window_end=ends[0] if len(set(ends)) == 1 else ",".join(ends))
     steep = [(w[2], w[3]) for w in wins]
     m.attrs["steepest_window"] = [float(v) for v in steep[0]] if len(steep) == 1 else [float(v) for w in steep for v in w]
-    return _range_flag(m, "m", (0.0, 1.0), "the flank slope of THEORY.md §3.4 lies in (0, 1); check the window")
+    return _range_flag(m, "m", "the flank slope of THEORY.md §3.4 lies in (0, 1); check the window")
 
 
-def _range_flag(da, name, bounds, hint, upper_closed=False):
-    """Attach the boolean coordinate ``outside_range`` and warn (FitWarning) where ``da`` leaves ``bounds``."""
+def _range_flag(da, name, hint):
+    """Attach the boolean coordinate ``outside_range`` and warn (FitWarning) where ``da`` leaves the model range
+    of ``name`` (:data:`fricxr.ranges.PHYSICAL_RANGES`)."""
+    low, high, low_closed, high_closed = PHYSICAL_RANGES[name][:4]
     v = da.values
-    above = v > bounds[1] if upper_closed else v >= bounds[1]
-    bad = np.isfinite(v) & ((v <= bounds[0]) | above)
+    below = v < low if low_closed else v <= low
+    above = v > high if high_closed else v >= high
+    bad = np.isfinite(v) & (below | above)
     if bad.any():
-        rng = f"({bounds[0]:g}, {bounds[1]:g}{']' if upper_closed else ')'}"
+        rng = f"{'[' if low_closed else '('}{low:g}, {high:g}{']' if high_closed else ')'}"
         warnings.warn(f"{name} = {np.round(v[bad], 3).tolist()} outside {rng} (flag outside_range): {hint}.",
                       FitWarning, stacklevel=3)
     out = da.assign_coords(outside_range=(da.dims, bad))
@@ -297,7 +301,6 @@ def exponent_from_slope(m):
 
 def adhesion_exponent(m) -> xr.DataArray:
     """n = (1 - m)/(2 - m) (THEORY.md §3.4, Eq. 17), labelled and flagged outside (0, 0.5]."""
-
     if isinstance(m, xr.DataArray):
         da = m
     else:
@@ -308,8 +311,7 @@ def adhesion_exponent(m) -> xr.DataArray:
     da = da.drop_vars("outside_range", errors="ignore")
     n = schema.set_attrs(xr.apply_ufunc(exponent_from_slope, da, dask="parallelized", output_dtypes=[float]).rename("n"), "n")
     if isinstance(n.data, np.ndarray):
-        n = _range_flag(n, "n", (0.0, 0.5), "the adhesion exponent of THEORY.md §3.4 lies in (0, 0.5]; m is outside "
-                        "(0, 1)", upper_closed=True)
+        n = _range_flag(n, "n", "the adhesion exponent of THEORY.md §3.4 lies in (0, 0.5]; m is outside (0, 1)")
     return n
 
 
