@@ -186,8 +186,7 @@ def fit_adhesion(velocity, mu, mu1, ac, *, b, modulus_ratio, n, pressure, residu
                      mask, residual, ndata, v)
 
     def resid(p):
-        model = b * x + p["tau0"].value * adhesion_basis(vm, a, 10.0 ** p["log10_vc"].value, modulus_ratio, n, pm)
-        return residuals(ym, model, wm, residual)
+        return residuals(ym, pts.model(b, p["tau0"].value, p["log10_vc"].value), wm, residual)
 
     params = lmfit.Parameters()
     params.add("tau0", value=tau_start, min=0.0)

@@ -217,9 +217,7 @@ def fit_dry(velocity, mu, mu1, ac, *, modulus_ratio, n, pressure, residual="log"
                      "data look like hysteresis friction alone: fit them as wet.", mask, residual, ndata, v), prof
 
     def resid(p):
-        model = p["b"].value * x + p["tau0"].value * adhesion_basis(vm, a, 10.0 ** p["log10_vc"].value,
-                                                                    modulus_ratio, n, pm)
-        return residuals(ym, model, wm, residual)
+        return residuals(ym, pts.model(p["b"].value, p["tau0"].value, p["log10_vc"].value), wm, residual)
 
     params = lmfit.Parameters()
     params.add("b", value=start[0], min=float(b_range[0]), max=float(b_range[1]))
