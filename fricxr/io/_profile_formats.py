@@ -185,10 +185,7 @@ def _plain(p, text, x_unit, height_unit, columns, used):
     data = table.data
     x, h = _columns.unlog(data[:, jx], parsed[jx][2]), _columns.unlog(data[:, jh], parsed[jh][2])
     lines = data[:, jl] if jl is not None else None
-    attrs = {f"meta_{k}": str(v) for k, v in meta.items()}
-    if table.notes:
-        attrs["reader_notes"] = "; ".join(table.notes)
-    return x, h, lines, attrs, xu, hu
+    return x, h, lines, table.attrs(), xu, hu
 
 
 def _check_count(p, table):
@@ -223,9 +220,7 @@ def _heights_only(p, table, x_unit, height_unit, used):
     _check_count(p, table)
     h = table.data[:, 0]
     x = np.arange(h.size) * dx
-    attrs = {f"meta_{k}": str(v) for k, v in meta.items()}
-    attrs["reader_notes"] = "; ".join(table.notes + [f"x built from {key} = {meta[key]}"])
-    return x, h, None, attrs, xu, hu
+    return x, h, None, table.attrs([f"x built from {key} = {meta[key]}"]), xu, hu
 
 
 def _pick(keys, names, default):

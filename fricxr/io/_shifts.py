@@ -114,14 +114,12 @@ def read_shift_table(path, *, encoding: str | None = None, reference_temperature
         if tref is not None:
             attrs["reference_temperature"] = tref
             attrs["reference_temperature_source"] = f"file preamble ({key})"
-        attrs.update({f"meta_{k}": str(v) for k, v in table.meta.items()})
+        attrs.update(table.attrs())
         for c in ("C1", "C2"):  # WLF constants stated in the preamble ('C1: 8.86', 'WLF C2 = 101.6 K')
             key = next((k for k in (c.lower(), f"wlf_{c.lower()}") if k in table.meta), None)
             value, unit = _columns.number_and_unit(table.meta[key]) if key else (None, None)
             if value is not None and (c == "C1" or unit in (None, "K", "degC", "°C")):
                 attrs[f"wlf_{c}"] = float(value)
-        if table.notes:
-            attrs["reader_notes"] = "; ".join(table.notes)
         attrs["encoding"] = used
         res = temperature_resolution
     if reference_temperature is not None:

@@ -36,9 +36,7 @@ def _csv_blocks(p, text, units, resolution, fmt, columns=None, used=None):
     logs = _logs(names, cols)
     unit_of = {role: (unit_row[j] if unit_row else None) for role, j in cols.items()}
     meta = {"source_format": fmt, "deformation": _deformation_from_names([names[cols["storage_modulus"]]])}
-    meta.update({f"meta_{k}": str(v) for k, v in tables[0].meta.items()})
-    if tables[0].notes:
-        meta["reader_notes"] = "; ".join(tables[0].notes)
+    meta.update(tables[0].attrs())
     f, e1, e2, temp = _converted(p, names, cols, unit_of, units, data, logs, used)
     measured = temp
     if "measured_temperature" in cols:

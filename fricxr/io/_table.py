@@ -114,8 +114,13 @@ class Table:
                                     f"a number; {hint}.") from None
         return out
 
-    def column(self, j) -> np.ndarray:
-        return self.data[:, j]
+    def attrs(self, extra_notes=()) -> dict:
+        """The preamble as ``meta_<key>`` attrs and the reader's notes as ``reader_notes`` (when there are any)."""
+        out = {f"meta_{k}": str(v) for k, v in self.meta.items()}
+        notes = list(self.notes) + list(extra_notes)
+        if notes:
+            out["reader_notes"] = "; ".join(notes)
+        return out
 
 
 def _fast_numeric(rows, delim, n):

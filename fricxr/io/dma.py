@@ -206,9 +206,7 @@ def read_master_curve(path, *, encoding: str | None = None, columns=None, units:
         if tref is not None:
             attrs["reference_temperature"] = tref
             attrs["reference_temperature_source"] = f"file preamble ({key})"
-        attrs.update({f"meta_{k}": str(v) for k, v in table.meta.items()})
-        if table.notes:
-            attrs["reader_notes"] = "; ".join(table.notes)
+        attrs.update(table.attrs())
         attrs["encoding"] = used
     if reference_temperature is not None:
         attrs["reference_temperature"] = float(reference_temperature)

@@ -140,9 +140,7 @@ def read_friction(path, *, encoding: str | None = None, columns=None, velocity_u
                 case[dim] = vals
     ds = _grid(p, v, mu, case, aggregate)
     ds.attrs.update(source_format="csv", encoding=used)
-    ds.attrs.update({f"meta_{k}": str(val) for k, val in table.meta.items()})
-    if table.notes:
-        ds.attrs["reader_notes"] = "; ".join(table.notes)
+    ds.attrs.update(table.attrs())
     if v_log:
         ds.attrs["velocity_column"] = f"{names[jv]} (log10 of the velocity in {v_unit}, converted)"
     ds = _with_preamble_conditions(ds, table.meta)
