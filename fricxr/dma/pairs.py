@@ -120,6 +120,9 @@ class PairShift(NamedTuple):
 def pair_mismatch(a, b, d, vshift=None):
     """Mean squared log-log mismatch of isotherm ``b`` shifted by ``d`` decades onto isotherm ``a``.
 
+    The one-pair reference of :func:`batch_mismatch` (which the shift search uses; the
+    tests check that both agree).
+
     Parameters
     ----------
     a, b : Curve

@@ -173,3 +173,25 @@ def test_fixed_horizontal_with_fitted_vertical_law():
     np.testing.assert_allclose(sh.log_aT, truth, atol=1e-12)
     assert sh.attrs["arrhenius_slope_storage"] == pytest.approx(300.0, rel=0.05)
     assert sh.attrs["arrhenius_slope_loss"] == pytest.approx(500.0, rel=0.05)
+
+
+def test_batched_mismatch_equals_the_one_pair_reference():
+    """pairs.batch_mismatch (all pairs at once, padded) gives pairs.pair_mismatch pair by pair, ragged grids too."""
+    from fricxr.dma.pairs import batch_mismatch, curve_set, curves, pair_mismatch
+
+    rng = np.random.default_rng(5)
+    logs, quantities = [], []
+    for k in range(4):                                   # four isotherms, each on its own frequency grid
+        lf = np.sort(rng.uniform(-1.0, 2.0, 9 + 2 * k))
+        logs.append(lf)
+        quantities.append(np.vstack([0.3 * (lf + 0.7 * k) + 0.05 * np.sin(3 * lf), 0.2 * (lf + 0.7 * k)]))
+    cs_list = [curves(lf, q[:, None, :])[0] for lf, q in zip(logs, quantities)]
+    cs = curve_set(cs_list)
+    I, J = np.array([0, 1, 2, 0]), np.array([1, 2, 3, 3])
+    D = np.linspace(-4.0, 4.0, 9)[None, :].repeat(I.size, axis=0)   # the outer shifts leave no overlap
+    F, count = batch_mismatch(cs, I, J, D)
+    for p, (i, j) in enumerate(zip(I, J)):
+        Fr, cr = pair_mismatch(cs_list[i], cs_list[j], D[p])
+        np.testing.assert_array_equal(count[p], cr)
+        np.testing.assert_allclose(F[p], Fr, rtol=1e-12)
+    assert np.isfinite(F).any() and np.isinf(F).any()    # overlapping and non-overlapping trial shifts
