@@ -15,6 +15,7 @@ import xarray as xr
 from .. import schema
 from ..errors import DataQualityWarning, ModelError, SchemaError
 from .common import MODULI, case_dims, conform, label_moduli
+from .laws import wlf_shift_reference
 from .pairs import reference_weights
 
 
@@ -269,8 +270,8 @@ def rereference(shifts, reference_temperature) -> xr.Dataset:
     old = float(shifts.attrs["reference_temperature"])
     out.attrs["reference_temperature"] = new
     if "wlf_C1" in shifts.attrs and "wlf_C2" in shifts.attrs:
-        c1 = shifts.attrs["wlf_C1"] * shifts.attrs["wlf_C2"] / (shifts.attrs["wlf_C2"] + new - old)
-        out.attrs.update(wlf_C1=float(c1), wlf_C2=float(shifts.attrs["wlf_C2"] + new - old))
+        c1, c2 = wlf_shift_reference(shifts.attrs["wlf_C1"], shifts.attrs["wlf_C2"], old, new)
+        out.attrs.update(wlf_C1=float(c1), wlf_C2=float(c2))
     return schema.add_provenance(out, "rereference", parameters={"from": old, "to": new})
 
 

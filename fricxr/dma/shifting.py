@@ -6,8 +6,8 @@ Algorithm (data-driven, global over all temperatures)
    storage modulus, the loss modulus and tan delta (:mod:`fricxr.dma.pairs`).
 2. For every pair of neighbouring isotherms (first and second neighbours)
    the relative horizontal shift d_ij = s_j - s_i minimising the mean squared
-   mismatch of the overlapping parts (both curves linearly interpolated into
-   each other, all quantities together, a whole grid of trial shifts in one
+   mismatch of the overlapping parts (both curves interpolated into each other
+   by cubic Hermite splines, all quantities together, a whole grid of trial shifts in one
    vectorised evaluation) is found and refined by a parabola.  Its standard
    error follows from the curvature of the mismatch at the minimum.
 3. The pair shifts form an over-determined linear network s_j - s_i = d_ij,
