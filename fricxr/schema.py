@@ -398,22 +398,26 @@ def conform(obj, kind: str):
         return conform(obj.to_dataset(), kind)[obj.name]
     if not isinstance(obj, xr.Dataset):
         raise FricxrTypeError(f"{kind}: expected an xarray Dataset or DataArray, got {type(obj).__name__}.")
-    out = obj.copy(deep=False)
+    return validate(_in_canonical_units(obj, kind), kind)
+
+
+def _in_canonical_units(ds: xr.Dataset, what: str) -> xr.Dataset:
+    """A shallow copy of ``ds`` with every canonical variable and coordinate that has units converted."""
+    out = ds.copy(deep=False)
     new_coords, new_vars = {}, {}
     for name in list(out.variables):
         var = out[name]
         canon = canonical_unit_in(out, name)
         if canon is None or "units" not in var.attrs:
             continue
-        converted = _converted(var, name, canon, kind)
-        if converted is var:
-            continue
-        (new_coords if name in out.coords else new_vars)[name] = converted
+        converted = _converted(var, name, canon, what)
+        if converted is not var:
+            (new_coords if name in out.coords else new_vars)[name] = converted
     for name, var in new_vars.items():
         out[name] = var.variable
     if new_coords:
         out = out.assign_coords({k: (v.dims, v.data, v.attrs) for k, v in new_coords.items()})
-    return validate(out, kind)
+    return out
 
 
 def to_canonical_units(ds):
@@ -422,18 +426,7 @@ def to_canonical_units(ds):
     Like :func:`conform` without the validation (lazy for dask arrays).
     """
     is_da = isinstance(ds, xr.DataArray)
-    out = ds.to_dataset(name=ds.name or "_value") if is_da else ds.copy(deep=False)
-    for name in list(out.variables):
-        canon = canonical_unit_in(out, name)
-        if canon is None or "units" not in out[name].attrs:
-            continue
-        converted = _converted(out[name], name, canon, "to_canonical_units")
-        if converted is out[name]:
-            continue
-        if name in out.coords:
-            out = out.assign_coords({name: (converted.dims, converted.data, converted.attrs)})
-        else:
-            out[name] = converted.variable
+    out = _in_canonical_units(ds.to_dataset(name=ds.name or "_value") if is_da else ds, "to_canonical_units")
     return out[ds.name or "_value"] if is_da else out
 
 
