@@ -13,12 +13,12 @@ import dataclasses
 import numpy as np
 
 from .bands import PARAMETERS
-from .dry import fit_adhesion
+from .dry import VC_BOUNDS, fit_adhesion
 from .flags import FATAL_FLAGS, FLAG_B_BELOW_ONE, FLAG_NONPOSITIVE_DATA
 from .joint import fit_joint
 from .kernelfit import KernelFit
 from .model import adhesion_basis, residuals
-from .profile import fit_dry
+from .profile import B_RANGE, fit_dry
 from .wet import fit_b
 
 #: how b is determined, by the conditions present and the options
@@ -40,8 +40,8 @@ class FitOptions:
     method: str
     residual: str = "log"
     velocity_range: object = None
-    vc_bounds: tuple = (1e-9, 100.0)
-    b_range: tuple = (0.1, 1000.0)
+    vc_bounds: tuple = VC_BOUNDS
+    b_range: tuple = B_RANGE
     grid_per_decade: int = 20
     min_signal: float = 2.0
     propagate_b: bool = True
@@ -106,15 +106,14 @@ def _fit_stages(case, opts):
     has = set(case.conditions)
     fits = {}
     if opts.method == "joint":
-        vw, yw, ww, xw, aw, pw = case.points("wet")
-        vd, yd, wd, xd, ad, pd = case.points("dry")
-        if vw.shape == vd.shape and np.array_equal(vw, vd):
-            j = fit_joint(vw, yw, yd, xw, aw, modulus_ratio=R, n=n, pressure=pw, weights_wet=ww, weights_dry=wd,
-                          velocity_range=range_for(opts.velocity_range, "wet"),
-                          velocity_range_dry=range_for(opts.velocity_range, "dry"), mu1_dry=xd, ac_dry=ad,
-                          pressure_dry=pd, **common)
-            fits["wet"] = fits["dry"] = j
-            return fits
+        v, yw, ww, xw, aw, pw = case.points("wet")      # both conditions share the case's velocity grid
+        _, yd, wd, xd, ad, pd = case.points("dry")
+        j = fit_joint(v, yw, yd, xw, aw, modulus_ratio=R, n=n, pressure=pw, weights_wet=ww, weights_dry=wd,
+                      velocity_range=range_for(opts.velocity_range, "wet"),
+                      velocity_range_dry=range_for(opts.velocity_range, "dry"), mu1_dry=xd, ac_dry=ad,
+                      pressure_dry=pd, **common)
+        fits["wet"] = fits["dry"] = j
+        return fits
     if opts.method == "dry profile":
         v, y, w, x, a, p = case.points("dry")
         fd, _ = fit_dry(v, y, x, a, modulus_ratio=R, n=n, pressure=p, weights=w, b_range=opts.b_range,
