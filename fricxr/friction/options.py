@@ -11,7 +11,7 @@ from __future__ import annotations
 import dataclasses
 from typing import Any, Callable, Union
 
-from ..errors import ModelError
+from ..errors import FricxrError, ModelError
 
 __all__ = ["SimulateOptions", "DEFAULTS", "DEFAULT_OPTIONS", "WLF_CHAPTER", "NUMBA_MIN_POINTS", "resolved_engine"]
 
@@ -87,14 +87,15 @@ class SimulateOptions:
         if not self.wlf[1] > 0:
             raise ModelError(f"wlf={self.wlf}: C2 must be positive [K] (Ferry's convention, THEORY.md §3.2).")
         if not (isinstance(self.z_max, str) and self.z_max == "mode"):
-            set_(self, "z_max", _finite(self.z_max, "z_max", "'mode' or z_max/sigma_HD as a finite number"))
+            set_(self, "z_max", _finite(_in_unit(self.z_max, "z_max", "1"), "z_max",
+                                        "'mode' or z_max/sigma_HD as a finite number"))
         for name in ("lambda_floor", "resolution"):
-            value = _finite(getattr(self, name), name, "a positive length [m]")
+            value = _finite(_in_unit(getattr(self, name), name, "m"), name, "a positive length [m]")
             if not value > 0:
                 raise ModelError(f"{name}={value}: must be a positive length [m].")
             set_(self, name, value)
         for name in ("scan_per_decade", "hysteresis_per_decade", "table_per_decade"):
-            set_(self, name, _count(getattr(self, name), name))
+            set_(self, name, _count(_in_unit(getattr(self, name), name, "1"), name))
 
     @property
     def closure_label(self) -> str:
@@ -112,6 +113,26 @@ class SimulateOptions:
 
 def _choice(value, allowed):
     return isinstance(value, str) and value in allowed
+
+
+def _in_unit(value, name, unit):
+    """``value`` as a plain number in ``unit`` when it carries ``attrs['units']`` (a labelled scalar), else as given."""
+    units = getattr(value, "attrs", {}).get("units") if hasattr(value, "attrs") else None
+    if units is None:
+        return value
+    from .. import units as _units
+
+    try:
+        number = float(value)
+    except (TypeError, ValueError):
+        raise ModelError(f"{name}: give one number (got an array of shape {getattr(value, 'shape', '?')}).") from None
+    try:
+        return float(_units.to_canonical(number, str(units), unit, what=name))
+    except FricxrError as exc:
+        raise ModelError(str(exc)) from None
+    except Exception:  # noqa: BLE001 - pint raises several classes for a unit of the wrong kind
+        raise ModelError(f"{name}: its unit {units!r} is not {'dimensionless' if unit == '1' else 'a ' + unit + ' unit'}; "
+                         f"give a number in {unit}.") from None
 
 
 def _finite(value, name, what):

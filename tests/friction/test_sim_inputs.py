@@ -341,3 +341,16 @@ def test_signature_defaults_are_the_options_defaults():
     for name, value in DEFAULT_OPTIONS.items():
         assert sig[name].default == value == getattr(DEFAULTS, name), name
     assert sig["wlf"].default == DEFAULTS.wlf == (3.85, 91.2)
+
+
+def test_labelled_options_are_converted_or_refused():
+    """Options given as labelled scalars: lengths converted to m, counts must be dimensionless."""
+    from fricxr.friction.options import SimulateOptions
+
+    assert SimulateOptions(lambda_floor=xr.DataArray(2.0, attrs={"units": "nm"})).lambda_floor == pytest.approx(2e-9,
+                                                                                                              rel=1e-15)
+    assert SimulateOptions(scan_per_decade=xr.DataArray(40, attrs={"units": "1"})).scan_per_decade == 40
+    with pytest.raises(ModelError, match="scan_per_decade.*'furlong'"):
+        SimulateOptions(scan_per_decade=xr.DataArray(1.0, attrs={"units": "furlong"}))
+    with pytest.raises(ModelError, match="resolution.*'s'"):
+        SimulateOptions(resolution=xr.DataArray(2.5, attrs={"units": "s"}))
