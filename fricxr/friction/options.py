@@ -13,7 +13,8 @@ from typing import Any, Callable, Union
 
 from ..errors import FricxrError, ModelError
 
-__all__ = ["SimulateOptions", "DEFAULTS", "DEFAULT_OPTIONS", "WLF_CHAPTER", "NUMBA_MIN_POINTS", "resolved_engine"]
+__all__ = ["SimulateOptions", "PerssonOptions", "DEFAULTS", "PERSSON_DEFAULT_OPTIONS", "DEFAULT_OPTIONS", "WLF_CHAPTER",
+           "NUMBA_MIN_POINTS", "resolved_engine"]
 
 #: chapter's WLF constants in Ferry's convention (C1 > 0, C2 [K]), T_ref = 20 degC (THEORY.md §3.2, A11)
 WLF_CHAPTER = (3.85, 91.2)
@@ -166,8 +167,61 @@ def _count(value, name):
     return out
 
 
+@dataclasses.dataclass(frozen=True)
+class PerssonOptions:
+    """Model choices and numerics of one :func:`~fricxr.friction.persson` call (THEORY.md §16).
+
+    Attributes
+    ----------
+    gamma : float or None
+        Contact-area correction S(q) = gamma + (1 - gamma) P(q)^2 in mu (None: S = 1).
+    q_per_decade : int
+        Gauss-Legendre panels per decade of the wavenumber integrals.
+    angle_nodes, angle_per_decade : int
+        Nodes of the angular integrals (fixed, and extra per decade of the integrand's range).
+    table_per_decade : int
+        Nodes per decade of the angular tables Phi_mu, Phi_G over ln(q v a_T).
+    modulus_per_decade : int
+        Nodes per decade of the modulus table E(omega).
+    wlf : (float, float)
+        Ferry WLF constants (C1 [1], C2 [K]) used when a temperature is given without ``shifts``.
+    """
+
+    gamma: Any = None
+    q_per_decade: int = 24
+    angle_nodes: int = 24
+    angle_per_decade: int = 8
+    table_per_decade: int = 64
+    modulus_per_decade: int = 128
+    wlf: tuple = WLF_CHAPTER
+
+    def __post_init__(self):
+        set_ = object.__setattr__
+        set_(self, "wlf", _pair(self.wlf, "wlf"))
+        if not self.wlf[1] > 0:
+            raise ModelError(f"wlf={self.wlf}: C2 must be positive [K] (Ferry's convention, THEORY.md §3.2).")
+        for name in ("q_per_decade", "angle_nodes", "angle_per_decade", "table_per_decade", "modulus_per_decade"):
+            value = _count(_in_unit(getattr(self, name), name, "1"), name)
+            if value < 2:
+                raise ModelError(f"{name}={value}: Persson's numerics need at least 2 nodes.")
+            set_(self, name, value)
+
+    def numerics(self) -> dict:
+        """The node counts as a plain dict (the kernel's arguments)."""
+        return {k: getattr(self, k) for k in ("q_per_decade", "angle_nodes", "angle_per_decade", "table_per_decade",
+                                              "modulus_per_decade")}
+
+    def record(self) -> dict:
+        """JSON-friendly dict of the options (recorded in the result's provenance)."""
+        out = dataclasses.asdict(self)
+        return {k: (list(v) if isinstance(v, tuple) else v) for k, v in out.items()}
+
+
 #: the defaults (one instance; ``simulate``'s signature reads them from here)
 DEFAULTS = SimulateOptions()
+
+#: Persson's defaults (one instance; ``persson``'s signature reads them from here)
+PERSSON_DEFAULT_OPTIONS = PerssonOptions()
 
 #: the defaults as a plain dict (public since issue 5)
 DEFAULT_OPTIONS = {k: v for k, v in dataclasses.asdict(DEFAULTS).items() if k != "wlf"}

@@ -28,7 +28,8 @@ from ..flags import Flags
 from . import persson_kernel as _pk
 from .inputs import as_pressure, as_velocity, resolve_material
 from .material import modulus_table
-from .options import WLF_CHAPTER
+from .options import PERSSON_DEFAULT_OPTIONS as _PD
+from .options import PerssonOptions
 
 __all__ = ["persson", "compare_theories", "PERSSON_FLAGS", "PERSSON_DEFAULTS"]
 
@@ -41,9 +42,9 @@ PERSSON_FLAGS = Flags("flags", "Persson model flags", [
     "temperature_assumed",         # no temperature given: material's reference temperature used
 ])
 
-#: Numerical defaults (THEORY.md §16.4); changing them by 2x moves mu by < 1e-6 relative.
-PERSSON_DEFAULTS = {"q_per_decade": 24, "angle_nodes": 24, "angle_per_decade": 8, "table_per_decade": 64,
-                    "modulus_per_decade": 128}
+#: Numerical defaults (THEORY.md §16.4; held in :class:`~fricxr.friction.options.PerssonOptions`);
+#: changing them by 2x moves mu by < 1e-6 relative.
+PERSSON_DEFAULTS = _PD.numerics()
 
 TINY_CONTACT = 1e-4
 LARGE_SLOPE = 1.3
@@ -128,11 +129,10 @@ def _angular_tables(prony, s_lo, s_hi, nu, numerics):
     return table, tabs, rows
 
 
-def persson(material, psd, velocity, pressure, *, temperature=None, shifts=None, wlf=WLF_CHAPTER, poisson=0.5,
-            q0=None, q1=None, gamma=None, detail=False, q_per_decade=PERSSON_DEFAULTS["q_per_decade"],
-            angle_nodes=PERSSON_DEFAULTS["angle_nodes"], angle_per_decade=PERSSON_DEFAULTS["angle_per_decade"],
-            table_per_decade=PERSSON_DEFAULTS["table_per_decade"],
-            modulus_per_decade=PERSSON_DEFAULTS["modulus_per_decade"]) -> xr.Dataset:
+def persson(material, psd, velocity, pressure, *, temperature=None, shifts=None, wlf=_PD.wlf, poisson=0.5,
+            q0=None, q1=None, gamma=_PD.gamma, detail=False, q_per_decade=_PD.q_per_decade,
+            angle_nodes=_PD.angle_nodes, angle_per_decade=_PD.angle_per_decade,
+            table_per_decade=_PD.table_per_decade, modulus_per_decade=_PD.modulus_per_decade) -> xr.Dataset:
     """Persson's viscoelastic friction μ and contact area P(q1) (THEORY.md §16.2, §16.3).
 
     μ = ½ ∫_{q0}^{q1} q³ C(q) P(q) ∫_0^{2π} cos φ Im E(q v cos φ) dφ / ((1 − ν²) σ0) dq,
@@ -196,14 +196,13 @@ def persson(material, psd, velocity, pressure, *, temperature=None, shifts=None,
     >>> bool((res.mu_visc > 0).all() and (res.contact_area_ratio < 1).all())
     True
     """
-    numerics = dict(q_per_decade=int(q_per_decade), angle_nodes=int(angle_nodes),
-                    angle_per_decade=int(angle_per_decade), table_per_decade=int(table_per_decade),
-                    modulus_per_decade=int(modulus_per_decade))
-    if min(numerics.values()) < 2:
-        raise ModelError(f"persson: numerical node counts must be >= 2, got {numerics}.")
+    options = PerssonOptions(gamma=gamma, q_per_decade=q_per_decade, angle_nodes=angle_nodes,
+                             angle_per_decade=angle_per_decade, table_per_decade=table_per_decade,
+                             modulus_per_decade=modulus_per_decade, wlf=wlf)
+    numerics = options.numerics()
     nu = float(schema.check_parameter("poisson", poisson, what="persson"))
     gam = None if gamma is None else float(schema.check_parameter("gamma", gamma, what="persson"))
-    prony = resolve_material(material, temperature, shifts, wlf=wlf, what="persson")
+    prony = resolve_material(material, temperature, shifts, wlf=options.wlf, what="persson")
     ln_aT = prony["log_aT"].drop_attrs() * math.log(10.0)
     prony = prony.drop_vars("log_aT")
     t_info = {k: prony.attrs[k] for k in ("test_temperature_source", "shift_source", "wlf_C1", "wlf_C2")
