@@ -37,12 +37,29 @@ def _convert(ds, factor, target, what):
 
 
 def to_tensile(ds) -> xr.Dataset:
-    """E = 3 G (incompressible, nu = 1/2; THEORY.md §3.1) for sweeps, master curves and representations."""
+    """E = 3 G (incompressible, nu = 1/2; THEORY.md §3.1) for sweeps, master curves and representations.
+
+    Examples
+    --------
+    >>> import fricxr
+    >>> shear = fricxr.dma.synthetic_compound(300.0, 0.45, 1.0e6)
+    >>> tensile = fricxr.dma.to_tensile(shear)
+    >>> tensile.attrs["deformation"], float(tensile["equilibrium_modulus"])
+    ('tensile', 3000000.0)
+    """
     return _convert(ds, 3.0, "tensile", "to_tensile")
 
 
 def to_shear(ds) -> xr.Dataset:
-    """G = E / 3 (incompressible, nu = 1/2; THEORY.md §3.1) for sweeps, master curves and representations."""
+    """G = E / 3 (incompressible, nu = 1/2; THEORY.md §3.1) for sweeps, master curves and representations.
+
+    Examples
+    --------
+    >>> import fricxr
+    >>> tensile = fricxr.dma.to_tensile(fricxr.dma.synthetic_compound(300.0, 0.45, 1.0e6))
+    >>> float(fricxr.dma.to_shear(tensile)["equilibrium_modulus"])
+    1000000.0
+    """
     return _convert(ds, 1.0 / 3.0, "shear", "to_shear")
 
 

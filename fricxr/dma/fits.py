@@ -155,6 +155,14 @@ def fit_wlf(shifts, *, temperature_range="auto", reference_temperature=None, wei
         ``ill_conditioned``; any of them warns with a FitWarning and sets
         attrs ``fit_success`` = 0), attrs ``reference_temperature``,
         ``temperature_min``, ``temperature_max``, ``temperature_range_method``.
+
+    Examples
+    --------
+    >>> import fricxr
+    >>> sweeps = fricxr.datasets.load("virtual_lab_dma").isel(filler=0)[["storage_modulus", "loss_modulus"]]
+    >>> law = fricxr.dma.fit_wlf(fricxr.dma.shift_factors(sweeps, 20.0))
+    >>> round(float(law["C1"]), 2), round(float(law["C2"]), 1), int(law["fit_flag"])   # C1 [1], C2 [K]
+    (4.39, 96.8, 0)
     """
     if _case_dims(shifts, "log_aT"):
         return _per_case(fit_wlf, shifts, "log_aT", temperature_range=temperature_range,
@@ -234,6 +242,14 @@ def fit_arrhenius(shifts, *, variable="log_aT", temperature_range=None, free_off
     xarray.Dataset
         Fit result with ``slope`` A [K], ``offset`` [1], ``activation_energy``
         E_a = A R ln 10 [J/mol] and its stderr.
+
+    Examples
+    --------
+    >>> import fricxr
+    >>> sweeps = fricxr.datasets.load("virtual_lab_dma").isel(filler=0)[["storage_modulus", "loss_modulus"]]
+    >>> law = fricxr.dma.fit_arrhenius(fricxr.dma.shift_factors(sweeps, 20.0))
+    >>> round(float(law["activation_energy"]) / 1e3)                  # kJ/mol
+    140
     """
     if _case_dims(shifts, variable):
         return _per_case(fit_arrhenius, shifts, variable, variable=variable, temperature_range=temperature_range,
@@ -269,9 +285,23 @@ def fit_arrhenius(shifts, *, variable="log_aT", temperature_range=None, free_off
 
 
 def wlf_shifts(temperature, fit) -> xr.DataArray:
-    """log a_T of a :func:`fit_wlf` result at ``temperature`` [degC] (DataArray or array)."""
-    t = temperature if isinstance(temperature, xr.DataArray) else xr.DataArray(np.asarray(temperature, float),
-                                                                               dims="temperature")
+    """log a_T of a :func:`fit_wlf` result at ``temperature`` [degC] (DataArray, array or number).
+
+    Examples
+    --------
+    >>> import fricxr
+    >>> sweeps = fricxr.datasets.load("virtual_lab_dma").isel(filler=0)[["storage_modulus", "loss_modulus"]]
+    >>> law = fricxr.dma.fit_wlf(fricxr.dma.shift_factors(sweeps, 20.0))
+    >>> float(fricxr.dma.wlf_shifts(20.0, law))                 # a_T = 1 at the reference temperature
+    0.0
+    >>> fricxr.dma.wlf_shifts([0.0, 40.0], law).round(2).values.tolist()
+    [1.14, -0.75]
+    """
+    if isinstance(temperature, xr.DataArray):
+        t = temperature
+    else:
+        values = np.asarray(temperature, float)
+        t = xr.DataArray(values, dims=("temperature",) if values.ndim else ())
     vals = laws.wlf_log_aT(t.values, float(fit["C1"]), float(fit["C2"]), fit.attrs["reference_temperature"])
     vals = vals + float(fit["offset"]) if "offset" in fit else vals
     return schema.set_attrs(t.copy(data=vals).rename("log_aT"), "log_aT")

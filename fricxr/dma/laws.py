@@ -45,6 +45,13 @@ def wlf_log_aT(temperature, C1, C2, reference_temperature):
     ndarray
         log10 a_T = -C1 (T - Tr)/(C2 + T - Tr) [1]; NaN where T - Tr <= -C2
         (beyond the WLF singularity, where the law has no meaning).
+
+    Examples
+    --------
+    >>> round(float(wlf_log_aT(40.0, 3.85, 91.2, 20.0)), 4)           # the chapter's constants, 20 K above Tr
+    -0.6924
+    >>> abs(float(wlf_log_aT(20.0, 3.85, 91.2, 20.0)))
+    0.0
     """
     dt = np.asarray(temperature, dtype=float) - np.asarray(reference_temperature, dtype=float)
     denom = np.asarray(C2, dtype=float) + dt
@@ -54,12 +61,26 @@ def wlf_log_aT(temperature, C1, C2, reference_temperature):
 
 
 def wlf_from_signed(C1_signed, C2):
-    """Convert the chapter's signed WLF constants (log a_T = C1 ΔT/(C2+ΔT)) to Ferry's (C1 > 0)."""
+    """Convert the chapter's signed WLF constants (log a_T = C1 ΔT/(C2+ΔT)) to Ferry's (C1 > 0).
+
+    Examples
+    --------
+    >>> c1, c2 = wlf_from_signed(-3.85, 91.2)
+    >>> float(c1), float(c2)
+    (3.85, 91.2)
+    """
     return -np.asarray(C1_signed, dtype=float), np.asarray(C2, dtype=float)
 
 
 def wlf_to_signed(C1, C2):
-    """Convert Ferry's WLF constants (C1 > 0) to the chapter's signed form (C1_signed = -C1)."""
+    """Convert Ferry's WLF constants (C1 > 0) to the chapter's signed form (C1_signed = -C1).
+
+    Examples
+    --------
+    >>> c1, c2 = wlf_to_signed(3.85, 91.2)
+    >>> float(c1), float(c2)
+    (-3.85, 91.2)
+    """
     return -np.asarray(C1, dtype=float), np.asarray(C2, dtype=float)
 
 

@@ -142,6 +142,17 @@ def unshift(master, shifts, frequency):
     -------
     xarray.Dataset
         DMA sweep over (temperature, frequency); NaN where no master point maps.
+
+    Examples
+    --------
+    >>> import fricxr
+    >>> sweeps = fricxr.datasets.load("virtual_lab_dma").isel(filler=0)[["storage_modulus", "loss_modulus"]]
+    >>> shifts = fricxr.dma.shift_factors(sweeps, 20.0)
+    >>> master = fricxr.dma.master_curve(sweeps, shifts)
+    >>> back = fricxr.dma.unshift(master, shifts, sweeps["frequency"])
+    >>> ratio = back["storage_modulus"] / sweeps["storage_modulus"]
+    >>> bool(abs(ratio - 1).max() < 1e-6)                           # the isotherms again
+    True
     """
     master = conform(master, "master_curve", "unshift")
     shifts = conform(shifts, "shifts", "unshift")

@@ -66,6 +66,13 @@ def modulus_ratio(data, *, frequency=None) -> xr.DataArray:
         ``no_glassy_plateau``: True (with a DataQualityWarning) where G' still
         rises by more than 0.1 decade per decade of frequency at the
         high-frequency (cold) end, so the ratio is only a lower bound.
+
+    Examples
+    --------
+    >>> import fricxr
+    >>> material = fricxr.dma.synthetic_compound(300.0, 0.45)
+    >>> round(float(fricxr.dma.modulus_ratio(material)))
+    300
     """
     if isinstance(data, xr.Dataset) and data.attrs.get("representation") in REPRESENTATIONS:
         fmin, fmax = float(data.attrs["frequency_min"]), float(data.attrs["frequency_max"])
@@ -134,6 +141,15 @@ def characterise(material, master=None, *, spectrum_window=None, width=1.0, spec
         ``parameter_flag`` (``no_glassy_plateau``, ``m_outside_range``,
         ``n_outside_range``, ``no_flank_window``).  Where m cannot be found
         it is NaN, flagged and ``m.attrs["message"]`` says why.
+
+    Examples
+    --------
+    >>> import fricxr
+    >>> sweeps = fricxr.datasets.load("virtual_lab_dma").isel(filler=0)[["storage_modulus", "loss_modulus"]]
+    >>> master = fricxr.dma.master_curve(sweeps, fricxr.dma.shift_factors(sweeps, 20.0))
+    >>> material = fricxr.dma.characterise(fricxr.dma.fit_prony(master), master)
+    >>> round(float(material["m"]), 2), round(float(material["n"]), 2), int(material["parameter_flag"])
+    (0.71, 0.22, 0)
     """
     from .spectrum import adhesion_exponent, relaxation_spectrum, spectrum_slope
 

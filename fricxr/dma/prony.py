@@ -60,6 +60,13 @@ def prony_moduli(omega, tau, g, ge, *, chunk: int = 2_000_000):
     -------
     storage, loss : ndarray, shape broadcast(omega.shape, ge.shape + (K,))
         G'(w), G''(w) [Pa] (or E', E'' if the strengths are tensile).
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> storage, loss = prony_moduli(np.array([1e3]), np.array([1e-3]), np.array([1e6]), 1e5)
+    >>> float(storage[0]), float(loss[0])                           # omega tau = 1: g/2 each
+    (600000.0, 500000.0)
     """
     omega = np.asarray(omega, dtype=float)
     tau = np.asarray(tau, dtype=float)

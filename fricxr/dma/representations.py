@@ -55,6 +55,15 @@ def fit_polynomial(master, degree=8) -> xr.Dataset:
         attrs ``representation="loglog_polynomial"``, ``frequency_min``,
         ``frequency_max``, ``log_frequency_center``, ``log_frequency_scale``,
         ``reference_temperature``, ``deformation``.
+
+    Examples
+    --------
+    >>> import fricxr
+    >>> sweeps = fricxr.datasets.load("virtual_lab_dma").isel(filler=0)[["storage_modulus", "loss_modulus"]]
+    >>> master = fricxr.dma.master_curve(sweeps, fricxr.dma.shift_factors(sweeps, 20.0))
+    >>> poly = fricxr.dma.fit_polynomial(master, degree=8)
+    >>> poly.sizes["degree"], poly.attrs["representation"]
+    (9, 'loglog_polynomial')
     """
     master = conform(master, "master_curve", "fit_polynomial")
     if not (isinstance(degree, (int, np.integer)) and degree >= 1):
@@ -275,6 +284,14 @@ def evaluate(representation, frequency, *, extrapolation="raise") -> xr.Dataset:
     xarray.Dataset
         ``storage_modulus``, ``loss_modulus``, ``complex_modulus``,
         ``tan_delta`` over (..., frequency dim) and boolean ``extrapolated``.
+
+    Examples
+    --------
+    >>> import fricxr
+    >>> material = fricxr.dma.synthetic_compound(300.0, 0.45, 1.0e6)    # E_inf/E_0, m, E_0 [Pa]
+    >>> moduli = fricxr.dma.evaluate(material, [1e-12, 1.0, 1e12], extrapolation="model")
+    >>> (moduli["storage_modulus"] / 1e6).round(1).values.tolist()     # MPa: rubbery ... glassy
+    [1.0, 1.7, 300.0]
     """
     kind = representation_kind(representation)
     if kind == "prony":

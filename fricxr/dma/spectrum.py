@@ -17,7 +17,15 @@ from .representations import evaluate, fit_polynomial, fit_prony, polynomial_log
 
 
 def correction_factor(m):
-    """A(m) = (2 - m) / [2 Gamma(2 - m/2) Gamma(1 + m/2)] = 2 sin(pi m/2)/(pi m) (THEORY.md §3.4, Eq. 19)."""
+    """A(m) = (2 - m) / [2 Gamma(2 - m/2) Gamma(1 + m/2)] = 2 sin(pi m/2)/(pi m) (THEORY.md §3.4, Eq. 19).
+
+    Examples
+    --------
+    >>> round(float(correction_factor(0.5)), 4)                      # 2 sin(pi m/2)/(pi m)
+    0.9003
+    >>> round(float(correction_factor(1e-9)), 6)                      # -> 1 as m -> 0
+    1.0
+    """
     m = np.asarray(m, dtype=float)
     return (2.0 - m) / (2.0 * gamma(2.0 - m / 2.0) * gamma(1.0 + m / 2.0))
 
@@ -76,6 +84,15 @@ def relaxation_spectrum(master, *, smoothing="prony", degree=8, per_decade=20, i
     xarray.Dataset
         ``relaxation_spectrum`` [Pa] and ``local_slope`` m(tau) over
         ``relaxation_time`` [s] (ascending), covering the data range only.
+
+    Examples
+    --------
+    >>> import fricxr
+    >>> sweeps = fricxr.datasets.load("virtual_lab_dma").isel(filler=0)[["storage_modulus", "loss_modulus"]]
+    >>> master = fricxr.dma.master_curve(sweeps, fricxr.dma.shift_factors(sweeps, 20.0))
+    >>> spectrum = fricxr.dma.relaxation_spectrum(master)
+    >>> spectrum["relaxation_spectrum"].dims, spectrum["relaxation_spectrum"].attrs["units"]
+    (('relaxation_time',), 'Pa')
     """
     if not (np.isfinite(per_decade) and per_decade >= 1) or int(iterations) != iterations or iterations < 0:
         raise SchemaError(f"relaxation_spectrum: per_decade={per_decade!r}, iterations={iterations!r}; give "
@@ -232,6 +249,14 @@ def spectrum_slope(spectrum, *, window=None, width=1.0) -> xr.DataArray:
     ------
     FitError
         When no window of ``width`` decades fits, saying why.
+
+    Examples
+    --------
+    >>> import fricxr
+    >>> sweeps = fricxr.datasets.load("virtual_lab_dma").isel(filler=0)[["storage_modulus", "loss_modulus"]]
+    >>> master = fricxr.dma.master_curve(sweeps, fricxr.dma.shift_factors(sweeps, 20.0))
+    >>> round(float(fricxr.dma.spectrum_slope(fricxr.dma.relaxation_spectrum(master))), 2)
+    0.71
     """
     H = spectrum["relaxation_spectrum"] if isinstance(spectrum, xr.Dataset) else spectrum
     if not isinstance(H, xr.DataArray) or "relaxation_time" not in H.dims:
@@ -300,7 +325,15 @@ def exponent_from_slope(m):
 
 
 def adhesion_exponent(m) -> xr.DataArray:
-    """n = (1 - m)/(2 - m) (THEORY.md §3.4, Eq. 17), labelled and flagged outside (0, 0.5]."""
+    """n = (1 - m)/(2 - m) (THEORY.md §3.4, Eq. 17), labelled and flagged outside (0, 0.5].
+
+    Examples
+    --------
+    >>> round(float(adhesion_exponent(0.5)), 4)                      # n = (1 - m)/(2 - m)
+    0.3333
+    >>> adhesion_exponent(0.5).attrs["units"]
+    '1'
+    """
     if isinstance(m, xr.DataArray):
         da = m
     else:

@@ -58,6 +58,14 @@ def stack_materials(materials, dim="sample") -> xr.Dataset:
         Over (``dim``, ...); attrs of the first, with the common
         ``reference_temperature`` and ``deformation`` (SchemaError when they
         differ) and, for materials, the frequency range valid for all.
+
+    Examples
+    --------
+    >>> import fricxr
+    >>> soft, stiff = fricxr.dma.synthetic_compound(100.0, 0.5), fricxr.dma.synthetic_compound(300.0, 0.45)
+    >>> both = fricxr.dma.stack_materials([soft, stiff], dim="sample")
+    >>> both.sizes["sample"], both["modulus_ratio"].values.tolist()
+    (2, [100.0, 300.0])
     """
     labels, items = _labelled(materials)
     if not items:

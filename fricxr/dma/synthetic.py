@@ -95,6 +95,12 @@ def synthetic_compound(modulus_ratio, m, equilibrium_modulus=1.0e6, *, tan_delta
         the inputs (for example ``filler`` with its ``sample`` coordinate);
         attrs as in the Prony interface of THEORY.md §11.1.  The frequency range
         attrs span the tau grid (the synthetic curve is exact there).
+
+    Examples
+    --------
+    >>> material = synthetic_compound(300.0, 0.45, 1.0e6)          # E_inf/E_0, m, E_0 [Pa]
+    >>> material.attrs["representation"], material.attrs["deformation"], float(material["m"])
+    ('prony', 'shear', 0.45)
     """
     if deformation not in schema.DEFORMATIONS:
         raise ModelError(f"synthetic_compound: deformation={deformation!r}; use 'shear' or 'tensile'.")
@@ -174,6 +180,12 @@ def busse2010_series(*, modulus_ratio="tsweep", unfilled_modulus=0.8e6, filler_d
     xarray.Dataset
         Prony Dataset over ``filler`` (with ``sample``), also holding
         ``modulus_ratio``, ``m`` and the printed ``n`` (A13).
+
+    Examples
+    --------
+    >>> series = busse2010_series()
+    >>> series["sample"].values.tolist()
+    ['S0K', 'S2K', 'S4K', 'S6K', 'S8K']
     """
     if modulus_ratio not in ("tsweep", "fsweep"):
         raise ModelError(f"busse2010_series: modulus_ratio={modulus_ratio!r}; use 'tsweep' or 'fsweep' (A12).")
