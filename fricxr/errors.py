@@ -10,7 +10,17 @@ from __future__ import annotations
 
 
 class FricxrError(Exception):
-    """Base class of every error raised by fricxr."""
+    """Base class of every error raised by fricxr.
+
+    Examples
+    --------
+    >>> import fricxr
+    >>> try:
+    ...     fricxr.dma.synthetic_compound(-1.0, 0.5)
+    ... except fricxr.errors.FricxrError as exc:             # every fricxr error, one handler
+    ...     print(type(exc).__name__, isinstance(exc, ValueError))
+    ModelError True
+    """
 
 
 class FricxrValueError(FricxrError, ValueError):
@@ -42,7 +52,17 @@ class ModelError(FricxrValueError):
 
 
 class FricxrWarning(UserWarning):
-    """Base class of fricxr warnings: suspicious but usable data or results."""
+    """Base class of fricxr warnings: suspicious but usable data or results.
+
+    Examples
+    --------
+    >>> import warnings, fricxr
+    >>> with warnings.catch_warnings(record=True) as caught:
+    ...     warnings.simplefilter("always")
+    ...     warnings.warn("3 dropouts", fricxr.errors.DataQualityWarning)
+    >>> issubclass(caught[0].category, fricxr.errors.FricxrWarning)
+    True
+    """
 
 
 class DataQualityWarning(FricxrWarning):

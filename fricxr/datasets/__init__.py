@@ -67,12 +67,24 @@ _FILES = {
 }
 
 def available() -> list[str]:
-    """Names accepted by :func:`load`."""
+    """Names accepted by :func:`load`.
+
+    Examples
+    --------
+    >>> "busse2010_surfaces" in available() and "ares_3m468mp" in available()
+    True
+    """
     return sorted(_TABLES) + sorted(_FILES)
 
 
 def describe() -> dict[str, str]:
-    """One-line description of every bundled dataset."""
+    """One-line description of every bundled dataset.
+
+    Examples
+    --------
+    >>> describe()["busse2010_surfaces"]
+    'Table 1: surface descriptors of granite and asphalt'
+    """
     out = {name: desc for name, (_, desc) in _TABLES.items()}
     out.update({name: spec[3] for name, spec in _FILES.items()})
     return out
@@ -104,7 +116,13 @@ def _file(relative: str):
 
 
 def path(name: str) -> Path:
-    """Filesystem path of a bundled real-data file (for passing to a reader yourself)."""
+    """Filesystem path of a bundled real-data file (for passing to a reader yourself).
+
+    Examples
+    --------
+    >>> path("dektak").name
+    'dektak-1.csv'
+    """
     if name not in _FILES:
         raise ReadError(f"{name!r} is not a bundled file; files are {sorted(_FILES)}.")
     with _file(_FILES[name][0]) as p:
@@ -123,6 +141,12 @@ def load(name: str) -> xr.Dataset:
         ``sample``.  ``busse2010_friction_parameters``: b [1], tau0 [Pa], vc [m/s] over
         ``filler`` x ``substrate`` (NaN where the chapter has no value).  Real-file
         names: the reader's Dataset (with its warnings, e.g. masked points).
+
+    Examples
+    --------
+    >>> surfaces = load("busse2010_surfaces")
+    >>> surfaces["substrate"].values.tolist(), surfaces["xi_par"].attrs["units"]
+    (['granite', 'asphalt'], 'm')
     """
     if name in _TABLES:
         return _load_table(name)

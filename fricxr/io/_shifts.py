@@ -66,6 +66,13 @@ def read_shift_table(path, *, encoding: str | None = None, reference_temperature
         [degC] and, when the file has a WLF fit, ``wlf_C1`` [1] and ``wlf_C2`` [K]
         (Ferry convention log a_T = -C1 (T - Tr)/(C2 + T - Tr), THEORY.md §3.2).
         Reduced frequency is a_T * f (a_T > 1 below the reference temperature).
+
+    Examples
+    --------
+    >>> import fricxr
+    >>> shifts = fricxr.io.read_shift_table(fricxr.datasets.path("lab_shifts"))   # linear a_T column
+    >>> shifts.sizes["temperature"], shifts.attrs["reference_temperature"]      # T_ref where a_T = 1
+    (12, 40.0)
     """
     p = _files.check_path(path)
     attrs: dict = {}

@@ -96,6 +96,13 @@ def read_dma(path, format: str | None = None, *, encoding: str | None = None, co
     ------
     ReadError, UnitError, SchemaError
         Missing/empty/unreadable file, missing or unknown units, duplicated isotherms.
+
+    Examples
+    --------
+    >>> import fricxr
+    >>> sweeps = fricxr.io.read_dma(fricxr.datasets.path("ares_3m468mp"))     # a TA TRIOS export
+    >>> dict(sweeps.sizes), sweeps["storage_modulus"].attrs["units"]
+    ({'temperature': 20, 'frequency': 17}, 'Pa')
     """
     p = _files.check_path(path)
     fmt = format or detect_dma_format(p)
@@ -131,7 +138,14 @@ def read_dma(path, format: str | None = None, *, encoding: str | None = None, co
 
 
 def detect_dma_format(path) -> str:
-    """Guess the DMA export format of ``path`` from its first bytes."""
+    """Guess the DMA export format of ``path`` from its first bytes.
+
+    Examples
+    --------
+    >>> import fricxr
+    >>> detect_dma_format(fricxr.datasets.path("ares_3m468mp")), detect_dma_format(fricxr.datasets.path("eplexor_raw"))
+    ('trios', 'eplexor')
+    """
     p = _files.check_path(path)
     head = _files.read_bytes(p)[:4096]
     if head.startswith(b"\xd0\xcf\x11\xe0") or p.suffix.lower() in (".xls", ".xlsx"):
@@ -179,6 +193,13 @@ def read_master_curve(path, *, encoding: str | None = None, columns=None, units:
     xarray.Dataset
         ``master_curve`` kind: moduli [Pa] over reduced ``frequency`` [Hz], attrs
         ``reference_temperature`` [degC] and ``deformation``.
+
+    Examples
+    --------
+    >>> import fricxr
+    >>> master = fricxr.io.read_master_curve(fricxr.datasets.path("lab_master_curve"))   # CP1252, '#' header
+    >>> master.sizes["frequency"], master.attrs["reference_temperature"]
+    (121, 40.0)
     """
     p = _files.check_path(path)
     attrs: dict = {}

@@ -84,6 +84,13 @@ def read_friction(path, *, encoding: str | None = None, columns=None, velocity_u
     xarray.Dataset
         ``mu`` [1] over the case dims present and ``velocity`` [m/s]; NaN where a case
         was not measured at a velocity.
+
+    Examples
+    --------
+    >>> import fricxr
+    >>> dry = fricxr.io.read_friction(fricxr.datasets.path("lab_dry_friction"))   # log10 v column
+    >>> dry.sizes["velocity"], float(dry["temperature"]), float(dry["pressure"])  # from the preamble
+    (25, 20.0, 12300.0)
     """
     p = _files.check_path(path)
     text, used = _encoding.read_text(p, encoding)

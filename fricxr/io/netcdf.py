@@ -151,7 +151,17 @@ def _open_error(p, exc, group=None):
 
 
 def list_groups(path):
-    """Paths of every group in a netCDF-4 file (``[]`` for a root-only file, None if unreadable)."""
+    """Paths of every group in a netCDF-4 file (``[]`` for a root-only file, None if unreadable).
+
+    Examples
+    --------
+    >>> import fricxr
+    >>> tree = xr.DataTree.from_dict({"surface": fricxr.datasets.load("busse2010_surfaces"),
+    ...                               "material": fricxr.dma.synthetic_compound(300.0, 0.45)})
+    >>> _ = fricxr.io.to_netcdf(tree, "study.nc")
+    >>> list_groups("study.nc")
+    ['/surface', '/material']
+    """
     try:
         import netCDF4
 

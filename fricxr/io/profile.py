@@ -156,6 +156,14 @@ def find_plates(x, h, threshold=PLATE_THRESHOLD_MM, buffer=PLATE_BUFFER_MM):
     Returns
     -------
     (start, end) : floats or None where no plate edge was found.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> x = np.arange(100.0)
+    >>> h = np.where((x < 10) | (x > 89), 50.0, 0.0)                 # plates at both ends
+    >>> find_plates(x, h)
+    (12.0, 88.0)
     """
     h = np.asarray(h, float)
     valid = ~np.isnan(h)
