@@ -31,6 +31,13 @@ def bifractal_hdc(lag, D1, D2, xi_perp, xi_par, lambda2):
     -------
     numpy.ndarray
         C_z(λ) [m^2], broadcast over all arguments.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> c = bifractal_hdc(np.array([1e-3, 1.0]), 2.3, 2.6, 1e-4, 1e-3, 1e-5)
+    >>> bool(np.isclose(c[0], 1e-8) and np.isclose(c[1], 1e-8))     # xi_perp^2 from xi_par on
+    True
     """
     lag = np.asarray(lag, dtype=float)
     H1 = 3.0 - np.asarray(D1, dtype=float)
@@ -50,6 +57,13 @@ def monofractal_hdc(lag, D1, xi_perp, xi_par):
 
     One scaling range; the dimension is named ``D1`` as in :func:`bifractal_hdc`
     (so both fits report the same names).
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> c = monofractal_hdc(np.array([1e-5, 1e-3]), 2.5, 1e-4, 1e-3)
+    >>> (c / 1e-8).round(6).tolist()                                 # (1e-2)^(2(3-D1)) = 1e-2 below xi_par
+    [0.01, 1.0]
     """
     lag = np.asarray(lag, dtype=float)
     H = 3.0 - np.asarray(D1, dtype=float)

@@ -45,6 +45,11 @@ def default_lags(n: int, per_decade: int = PER_DECADE, max_fraction: float = MAX
     rounded to whole samples; duplicates at small lags are removed, so the
     smallest lags 1, 2, 3, ... are all present.  For n = 2^22, 15/decade and
     L/4 this gives 85 lags.
+
+    Examples
+    --------
+    >>> default_lags(1001, per_decade=2).tolist()                   # up to a quarter of the line
+    [1, 3, 9, 27, 83, 250]
     """
     kmax = int(math.floor(max_fraction * (n - 1)))
     if kmax < 1:

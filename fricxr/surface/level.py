@@ -164,12 +164,31 @@ def rms_height(profile) -> xr.DataArray:
 
     No levelling is applied here (call :func:`level` first if wanted); the
     mean is removed.  See :func:`piecewise_linear_rms`.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from fricxr import schema
+    >>> x = np.linspace(0.0, 1e-3, 4001)                           # 1 mm, one sine of 1 µm amplitude
+    >>> p = schema.profile(1e-6 * np.sin(2 * np.pi * x / 1e-3), dx=x[1])
+    >>> round(float(rms_height(p)) * 1e6, 4)                          # A/sqrt(2) [µm]
+    0.7071
     """
     return _rms(profile, 0, "rms_height")
 
 
 def rms_slope(profile) -> xr.DataArray:
-    """RMS slope [1] of each line from the piecewise-linear profile (works on non-uniform x)."""
+    """RMS slope [1] of each line from the piecewise-linear profile (works on non-uniform x).
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from fricxr import schema
+    >>> x = np.linspace(0.0, 1e-3, 4001)
+    >>> p = schema.profile(1e-6 * np.sin(2 * np.pi * x / 1e-3), dx=x[1])
+    >>> round(float(rms_slope(p) / (2 * np.pi * 1e-3 / np.sqrt(2))), 4)  # A k/sqrt(2)
+    1.0
+    """
     return _rms(profile, 1, "rms_slope")
 
 

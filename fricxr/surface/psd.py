@@ -194,6 +194,20 @@ def psd(profile, *, window: str | None = "hann", dropouts: str = "interpolate", 
     xarray.Dataset
         ``psd`` [m^3] over ``wavenumber`` [1/m] (attrs ``psd_dimension = 1``),
         with ``count`` when binned.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from fricxr import schema
+    >>> n, dx = 4096, 1e-6
+    >>> h = 1e-6 * np.sin(2 * np.pi * 64 * np.arange(n) / n)           # one sine: all power at q = 2 pi 64/(n dx)
+    >>> spectrum = fricxr.surface.psd(schema.profile(h, dx=dx), window=None)
+    >>> q_peak = float(spectrum["psd"].idxmax("wavenumber"))
+    >>> round(q_peak * n * dx / (2 * np.pi))
+    64
+    >>> area = float(spectrum["psd"].integrate("wavenumber"))         # Parseval: = h_rms^2
+    >>> round(area / 0.5e-12, 3)
+    1.0
     """
     height = height_of(profile)
     if axis not in height.dims:

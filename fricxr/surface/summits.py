@@ -235,6 +235,16 @@ def height_distribution(profile, bins=None, *, z_max="mode") -> xr.Dataset:
     xarray.Dataset
         ``height_pdf`` [1/m] over ``z`` [m] (bin centres), scalars
         ``sigma_hd`` and ``z_max`` [m]; attrs ``n_samples``, ``skewness``.
+
+    Examples
+    --------
+    >>> import fricxr
+    >>> road = fricxr.surface.level(fricxr.datasets.load("dektak"))
+    >>> phi = fricxr.surface.height_distribution(road)
+    >>> round(float(phi["height_pdf"].integrate("z")), 2)                      # a probability density [1/m]
+    1.0
+    >>> bool(abs(float(phi["sigma_hd"]) / float(road["height"].std()) - 1) < 1e-6)
+    True
     """
     _, z = _pooled(profile)
     sigma = _spread(z, "height_distribution")
@@ -266,6 +276,15 @@ def summits(profile, *, min_height=None) -> xr.Dataset:
     xarray.Dataset
         Over dim ``summit``: ``summit_height`` [m], ``summit_x`` [m] and the
         index of the line/row (``summit_line``) for stacks and areal scans.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from fricxr import schema
+    >>> p = schema.profile(np.tile([0.0, 2.0, 0.0, 1.0, 3.0, 1.0, 0.0, 0.5], 2), dx=1.0, height_unit="um",
+    ...                    x_unit="um")
+    >>> (fricxr.surface.summits(p)["summit_height"] * 1e6).round(3).values.tolist()   # strict three-point maxima
+    [2.0, 3.0, 0.5, 2.0, 3.0]
     """
     h = height_of(profile).transpose(..., "x")
     z = np.asarray(h.values, float)
@@ -291,6 +310,14 @@ def summit_height_distribution(profile, bins=None, *, s=None, z_max="mode", min_
     :func:`height_distribution`), ``height_pdf`` and, if ``s`` is given,
     ``height_pdf_transformed`` = s φ(z_max + s (z − z_max)), plus scalars
     ``sigma_hd``, ``z_max`` and attrs ``n_summits``, ``sigma_summits``.
+
+    Examples
+    --------
+    >>> import fricxr
+    >>> road = fricxr.surface.level(fricxr.datasets.load("dektak"))
+    >>> phi_s = fricxr.surface.summit_height_distribution(road)
+    >>> phi_s["summit_pdf"].attrs["units"], phi_s.attrs["n_summits"]
+    ('1/m', 3068)
     """
     if s is not None:
         s = float(schema.check_parameter("s", s, what="summit_height_distribution"))

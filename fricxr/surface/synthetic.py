@@ -226,6 +226,12 @@ def synthetic_profile(D1, D2, xi_perp, xi_par, lambda2, n, dx, seed=None, *, lin
         A ``profile`` with ``height`` [m] whose expected HDC, fitted with the
         bifractal model over dx … L/4, returns the given descriptors (module
         docstring); they are stored in attrs ``true_*``.
+
+    Examples
+    --------
+    >>> p = synthetic_profile(2.3, 2.6, 100e-6, 1e-3, 1e-5, 2**14, 1e-6, seed=1)
+    >>> p.sizes["x"], p["height"].attrs["units"]
+    (16384, 'm')
     """
     D1, D2, xi_perp, xi_par, lambda2, n, dx, lines = _checked(D1, D2, xi_perp, xi_par, lambda2, n, dx, lines)
     z = synthetic_heights(D1, D2, xi_perp, xi_par, lambda2, n, dx, seed, lines)
