@@ -91,6 +91,15 @@ def spectrum_velocity_frame(omega, D1, D2, xi_perp, xi_par, lambda2, velocity):
     -------
     numpy.ndarray
         S(ω) [s] (per rad/s), broadcast over the arguments.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> v, xi_par = 0.01, 1e-3
+    >>> omega_min = 2 * np.pi * v / xi_par
+    >>> s = spectrum_velocity_frame(np.array([0.5, 2.0]) * omega_min, 2.3, 2.6, 1e-4, xi_par, 1e-5, v)
+    >>> float(s[0]), bool(s[1] > 0)                                  # nothing below omega_min
+    (0.0, True)
     """
     omega = np.asarray(omega, dtype=float)
     v = np.asarray(velocity, dtype=float)

@@ -166,6 +166,16 @@ def fit_monofractal(hdc, *, lag_min: float | None = None, lag_max: float | None 
 
     Same inputs, implementation and outputs as :func:`fit_bifractal`, with the
     parameters ``D1``, ``xi_perp``, ``xi_par``.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> lag = np.logspace(-6, -2, 30)
+    >>> c = xr.Dataset({"hdc": ("lag", fricxr.surface.monofractal_hdc(lag, 2.4, 1e-4, 1e-3), {"units": "m^2"})},
+    ...                coords={"lag": ("lag", lag, {"units": "m"})})                   # exact data
+    >>> fit = fricxr.surface.fit_monofractal(c)
+    >>> round(float(fit["D1"]), 3), round(float(fit["xi_par"]) * 1e3, 3)            # D1, xi_par [mm]
+    (2.4, 1.0)
     """
     return _fit(hdc, monofractal_hdc, "fit_monofractal", lag_min, lag_max)
 

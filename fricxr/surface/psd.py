@@ -246,6 +246,15 @@ def to_surfacetopography(obj):
 
     Accepts the Dataset returned by :func:`fricxr.surface.hdc` or :func:`psd`
     and returns a DataArray named ``acf`` or ``psd_st``.
+
+    Examples
+    --------
+    >>> import fricxr
+    >>> road = fricxr.surface.synthetic_profile(2.3, 2.6, 1e-4, 1e-3, 1e-5, 2**14, 1e-6, seed=0)
+    >>> c = fricxr.surface.hdc(road)
+    >>> acf = fricxr.surface.to_surfacetopography(c)                  # A(r) = C_z/2
+    >>> bool(abs(acf * 2 / c["hdc"] - 1).max() < 1e-12)
+    True
     """
     if "hdc" in obj:
         out = obj["hdc"] / 2.0
@@ -278,6 +287,17 @@ def to_velocity_frame(spectrum, velocity, xi_par) -> xr.DataArray:
     -------
     xarray.DataArray
         ``velocity_spectrum`` [s] over ``omega`` [rad/s].
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from fricxr import schema
+    >>> h = 1e-6 * np.random.default_rng(0).standard_normal(2048)
+    >>> spectrum = fricxr.surface.psd(schema.profile(h, dx=1e-6), window=None)
+    >>> s = fricxr.surface.to_velocity_frame(spectrum, 0.01, 1e-3)   # v = 1 cm/s, xi_par = 1 mm
+    >>> ratio = float(s.integrate("omega")) / float(spectrum["psd"].integrate("wavenumber") / 1e-3**2)
+    >>> round(ratio, 6)                                              # same variance in both frames
+    1.0
     """
     v = float(velocity)
     xi = float(xi_par)

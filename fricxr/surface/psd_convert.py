@@ -347,7 +347,17 @@ def psd_2d(psd_1d, *, method: str = "abel", hurst=None) -> xr.Dataset:
 
 def psd_1d(psd_2d_ds) -> xr.Dataset:
     """One-sided profile PSD [m^3] of an isotropic surface from its 2-D PSD (exact projection,
-    C1(q_x) = ∫ C(√(q_x² + q_y²)) dq_y, C⁺ = 2 C1; THEORY.md §16.1)."""
+    C1(q_x) = ∫ C(√(q_x² + q_y²)) dq_y, C⁺ = 2 C1; THEORY.md §16.1).
+
+    Examples
+    --------
+    >>> import numpy as np, fricxr
+    >>> q = np.logspace(2, 6, 161)
+    >>> areal = fricxr.surface.bifractal_psd(fricxr.datasets.load("busse2010_surfaces").sel(substrate="granite"), q)
+    >>> line = fricxr.surface.psd_1d(areal)
+    >>> line["psd"].attrs["units"], line.attrs["psd_dimension"]
+    ('m^3', 1)
+    """
     c, dim = psd_of(psd_2d_ds, what="psd_1d")
     if dim != 2:
         raise SchemaError("psd_1d: the input is already a profile PSD (psd_dimension = 1).")
