@@ -33,6 +33,13 @@ def shear_strength(velocity, tau0, vc, modulus_ratio, n):
     ndarray
         tau_s [Pa], broadcast over all inputs.  Computed as
         (v/(v+v_c))^n to stay finite for v -> 0 and v -> inf.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> tau = shear_strength(np.array([1e-40, 1e-3, 1e30]), 2e4, 1e-3, 400.0, 0.3)  # tau0 [Pa], vc [m/s], E_inf/E_0, n
+    >>> (tau / 2e4).round(1).tolist()                # tau0 ... tau0 (1 + E_inf/E_0 / 2^n) ... tau0 (1 + E_inf/E_0)
+    [1.0, 325.9, 401.0]
     """
     v = np.asarray(velocity, dtype=float)
     vc = np.asarray(vc, dtype=float)
@@ -51,5 +58,10 @@ def adhesion_friction(shear, contact_area_ratio, pressure):
         A_c/A_0 [1].
     pressure : array_like
         Nominal pressure sigma_0 [Pa].
+
+    Examples
+    --------
+    >>> float(adhesion_friction(1.0e5, 0.02, 12.3e3))                 # tau_s A_c/A_0 / sigma_0
+    0.16260162601626016
     """
     return np.asarray(shear, dtype=float) * np.asarray(contact_area_ratio, dtype=float) / np.asarray(pressure, dtype=float)

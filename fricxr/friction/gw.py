@@ -244,6 +244,13 @@ def greenwood_williamson(n, t, samples=None, *, standardise=True, method="quadra
     -------
     ndarray or DataArray (like ``t``)
         F_n(t) [1].
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> f0, f1 = greenwood_williamson(0, 0.0), greenwood_williamson(1, 0.0)
+    >>> round(float(f0), 6), round(float(f1 * np.sqrt(2 * np.pi)), 6)   # Gaussian: 1/2 and 1/sqrt(2 pi) at t = 0
+    (0.5, 1.0)
     """
     import xarray as xr
 

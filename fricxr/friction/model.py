@@ -35,7 +35,15 @@ _D = DEFAULTS  # the defaults of the signature below come from here (one source)
 
 
 def flag_names(flag: int) -> list[str]:
-    """Names of the bits set in a ``flags`` value of :func:`simulate`."""
+    """Names of the bits set in a ``flags`` value of :func:`simulate`.
+
+    Examples
+    --------
+    >>> flag_names(0)
+    []
+    >>> flag_names(FLAGS.bit("mu_above_bound") | FLAGS.bit("master_curve_extrapolated"))
+    ['master_curve_extrapolated', 'mu_above_bound']
+    """
     return FLAGS.names_of(flag)
 
 

@@ -88,6 +88,23 @@ def confidence_intervals(fitted, level=0.95):
     -------
     xarray.Dataset
         ``<name>_lower``, ``<name>_upper`` for b, tau0, vc over the case dims.
+
+    Examples
+    --------
+    >>> import numpy as np, xarray as xr
+    >>> from fricxr import schema
+    >>> from fricxr.friction.fitting import fit, friction_model
+    >>> v = np.logspace(-6, 0, 25)
+    >>> mu1, ac = 0.1 * (v / 1e-3) ** 0.15, 2e-3 * (v / 1e-3) ** -0.1            # mu_hys per unit b, A_c/A_0
+    >>> mu = friction_model(v, mu1, ac, 7.0, 15e3, 2e-3, 400.0, 0.3, 12.3e3)[0]   # b, tau0, vc, E_inf/E_0, n, sigma0
+    >>> noisy = mu * np.exp(0.02 * np.random.default_rng(1).standard_normal(v.size))
+    >>> meas = schema.friction(v, noisy[None], dims=("condition", "velocity"), coords={"condition": ["dry"]})
+    >>> basis = xr.Dataset({"mu_hys": ("velocity", mu1), "contact_area_ratio": ("velocity", ac)},
+    ...                    coords={"velocity": v})
+    >>> fitted = fit(meas, pressure=12.3e3, basis=basis, modulus_ratio=400.0, n=0.3, b=7.0)
+    >>> limits = fricxr.friction.confidence_intervals(fitted)
+    >>> bool(limits["tau0_lower"] < 15e3 < limits["tau0_upper"])       # the truth inside its 95 % interval
+    True
     """
     out = xr.Dataset()
     conds = [str(c) for c in fitted["condition"].values]
@@ -118,10 +135,31 @@ def confidence_band(fitted, level=0.95, method="delta", samples=2000, seed=0):
     Uses the stored ``mu_hys``/b (= mu1), ``contact_area_ratio``, standard
     errors and ``correlation`` of a :func:`fit` result (Eqs. 8, 15, 16);
     ``method`` is 'delta' (default) or 'sampling' (see :func:`friction_band`).
+
+    Examples
+    --------
+    >>> import numpy as np, xarray as xr
+    >>> from fricxr import schema
+    >>> from fricxr.friction.fitting import fit, friction_model
+    >>> v = np.logspace(-6, 0, 25)
+    >>> mu1, ac = 0.1 * (v / 1e-3) ** 0.15, 2e-3 * (v / 1e-3) ** -0.1            # mu_hys per unit b, A_c/A_0
+    >>> mu = friction_model(v, mu1, ac, 7.0, 15e3, 2e-3, 400.0, 0.3, 12.3e3)[0]   # b, tau0, vc, E_inf/E_0, n, sigma0
+    >>> noisy = mu * np.exp(0.02 * np.random.default_rng(1).standard_normal(v.size))
+    >>> meas = schema.friction(v, noisy[None], dims=("condition", "velocity"), coords={"condition": ["dry"]})
+    >>> basis = xr.Dataset({"mu_hys": ("velocity", mu1), "contact_area_ratio": ("velocity", ac)},
+    ...                    coords={"velocity": v})
+    >>> fitted = fit(meas, pressure=12.3e3, basis=basis, modulus_ratio=400.0, n=0.3, b=7.0)
+    >>> band = fricxr.friction.confidence_band(fitted)
+    >>> inside = (band["mu_lower"] <= band["mu_simulated"]) & (band["mu_simulated"] <= band["mu_upper"])
+    >>> bool(inside.all()), bool((band["mu_upper"] - band["mu_lower"]).max() < 0.2)
+    (True, True)
     """
     if method not in ("delta", "sampling"):
         raise FitError(f"method={method!r}: use 'delta' or 'sampling'.")
-    sd = xr.concat([fitted[f"{k}_stderr"] for k in PARAMETERS], dim="parameter").assign_coords(parameter=list(PARAMETERS))
+    errors = [fitted[f"{k}_stderr"] for k in PARAMETERS]
+    if int(fitted.attrs.get("b_fixed", 0)):
+        errors[0] = errors[0].fillna(0.0)           # b given by the user: exact, it adds no width to the band
+    sd = xr.concat(errors, dim="parameter").assign_coords(parameter=list(PARAMETERS))
     corr = fitted["correlation"].fillna(0.0)
     cov = corr * sd * sd.rename(parameter="parameter_2").assign_coords(parameter_2=list(PARAMETERS))
     dof = fitted["ndata"] - fitted["nvarys"]

@@ -43,7 +43,15 @@ FATAL_FLAGS = FLAG_TOO_FEW_POINTS | FLAG_NO_ADHESION_SIGNAL | FLAG_AT_BOUND | FL
 
 
 def flag_names(flag: int) -> list[str]:
-    """Names of the bits set in a ``fit_flag`` value."""
+    """Names of the bits set in a ``fit_flag`` value.
+
+    Examples
+    --------
+    >>> flag_names(0)
+    []
+    >>> flag_names(FIT_FLAGS.bit("parameter_at_bound") | FIT_FLAGS.bit("poorly_determined"))
+    ['parameter_at_bound', 'poorly_determined']
+    """
     return FIT_FLAGS.names_of(int(flag))
 
 

@@ -16,6 +16,23 @@ def fit_parameters(fitted, condition="dry", **indexers):
     """lmfit ``Parameters`` of one case and condition of a :func:`fit` result (also after netCDF I/O).
 
     Example: ``fit_parameters(fitted, "dry", filler=40.0, substrate="granite")``.
+
+    Examples
+    --------
+    >>> import numpy as np, xarray as xr
+    >>> from fricxr import schema
+    >>> from fricxr.friction.fitting import fit, friction_model
+    >>> v = np.logspace(-6, 0, 25)
+    >>> mu1, ac = 0.1 * (v / 1e-3) ** 0.15, 2e-3 * (v / 1e-3) ** -0.1            # mu_hys per unit b, A_c/A_0
+    >>> mu = friction_model(v, mu1, ac, 7.0, 15e3, 2e-3, 400.0, 0.3, 12.3e3)[0]   # b, tau0, vc, E_inf/E_0, n, sigma0
+    >>> noisy = mu * np.exp(0.02 * np.random.default_rng(1).standard_normal(v.size))
+    >>> meas = schema.friction(v, noisy[None], dims=("condition", "velocity"), coords={"condition": ["dry"]})
+    >>> basis = xr.Dataset({"mu_hys": ("velocity", mu1), "contact_area_ratio": ("velocity", ac)},
+    ...                    coords={"velocity": v})
+    >>> fitted = fit(meas, pressure=12.3e3, basis=basis, modulus_ratio=400.0, n=0.3, b=7.0)
+    >>> params = fricxr.friction.fit_parameters(fitted, condition="dry")     # lmfit Parameters, also after netCDF I/O
+    >>> list(params), round(params["tau0"].value / 15e3, 1)          # b was given: tau0 and v_c were fitted
+    (['tau0', 'log10_vc', 'vc'], 1.0)
     """
     da = fitted["lmfit_params"].sel(condition=condition, **indexers)
     if da.ndim:
@@ -33,6 +50,23 @@ def fit_result(fitted, condition="dry", **indexers):
     The stored parameters and goodness of fit go through :func:`fricxr.fitresult.to_dataset`
     itself: one variable per fitted parameter with ``_stderr``, a ``correlation`` over
     (parameter, parameter_2), and the goodness of fit in attrs.
+
+    Examples
+    --------
+    >>> import numpy as np, xarray as xr
+    >>> from fricxr import schema
+    >>> from fricxr.friction.fitting import fit, friction_model
+    >>> v = np.logspace(-6, 0, 25)
+    >>> mu1, ac = 0.1 * (v / 1e-3) ** 0.15, 2e-3 * (v / 1e-3) ** -0.1            # mu_hys per unit b, A_c/A_0
+    >>> mu = friction_model(v, mu1, ac, 7.0, 15e3, 2e-3, 400.0, 0.3, 12.3e3)[0]   # b, tau0, vc, E_inf/E_0, n, sigma0
+    >>> noisy = mu * np.exp(0.02 * np.random.default_rng(1).standard_normal(v.size))
+    >>> meas = schema.friction(v, noisy[None], dims=("condition", "velocity"), coords={"condition": ["dry"]})
+    >>> basis = xr.Dataset({"mu_hys": ("velocity", mu1), "contact_area_ratio": ("velocity", ac)},
+    ...                    coords={"velocity": v})
+    >>> fitted = fit(meas, pressure=12.3e3, basis=basis, modulus_ratio=400.0, n=0.3, b=7.0)
+    >>> one = fricxr.friction.fit_result(fitted, condition="dry")
+    >>> round(float(one["tau0"]) / 15e3, 1), one["tau0"].attrs["units"]
+    (1.0, 'Pa')
     """
     params = fit_parameters(fitted, condition, **indexers)
     sel = fitted.sel(condition=condition, **indexers)

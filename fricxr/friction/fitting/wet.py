@@ -74,6 +74,15 @@ def fit_b(velocity, mu, mu1, *, residual="log", weights=None, velocity_range=Non
     -------
     KernelFit
         ``values["b"]``, ``stderr["b"]``, goodness of fit, velocity range used.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> v = np.logspace(-5, -1, 12)
+    >>> mu1 = 0.05 * (v / 1e-3) ** 0.2                                 # mu_hys per unit b
+    >>> out = fit_b(v, 6.5 * mu1, mu1)                                 # exact wet data with b = 6.5
+    >>> round(out.values["b"], 6), out.stderr["b"] < 1e-9
+    (6.5, True)
     """
     import lmfit
 
