@@ -69,6 +69,15 @@ def isotherms(sweeps, shifts=None, *, quantity="storage_modulus", ax=None):
     Returns
     -------
     Axes, or an array of two Axes (unshifted, shifted)
+
+    Examples
+    --------
+    >>> import fricxr
+    >>> sweeps = fricxr.datasets.load("virtual_lab_dma").isel(filler=0)[["storage_modulus", "loss_modulus"]]
+    >>> shifts = fricxr.dma.shift_factors(sweeps, 20.0)
+    >>> axes = isotherms(sweeps, shifts)                            # as measured | shifted
+    >>> [ax.get_xlabel() for ax in axes]
+    ['frequency f [Hz]', 'reduced frequency $a_T f$ [Hz]']
     """
     _need(sweeps, ("storage_modulus", "loss_modulus"), "isotherms", "shift_factors input (a DMA sweep)")
     panels = _n_panels(ax, 2 if shifts is not None else 1)
@@ -125,7 +134,17 @@ def _shift_of(s, quantity):
 
 
 def shift_factors(shifts, *, wlf=None, arrhenius=None, ax=None):
-    """log a_T vs temperature with error bars, and the WLF / Arrhenius fits (results of fit_wlf, fit_arrhenius)."""
+    """log a_T vs temperature with error bars, and the WLF / Arrhenius fits (results of fit_wlf, fit_arrhenius).
+
+    Examples
+    --------
+    >>> import fricxr
+    >>> sweeps = fricxr.datasets.load("virtual_lab_dma").isel(filler=0)[["storage_modulus", "loss_modulus"]]
+    >>> shifts = fricxr.dma.shift_factors(sweeps, 20.0)
+    >>> ax = shift_factors(shifts, wlf=fricxr.dma.fit_wlf(shifts))
+    >>> ax.get_xlabel(), len(ax.lines)                                # data, WLF, reference
+    ('temperature T [°C]', 3)
+    """
     from ..dma.laws import arrhenius_log, wlf_log_aT
 
     _need(shifts, ("log_aT",), "shift_factors", "shift_factors")
@@ -156,7 +175,17 @@ def shift_factors(shifts, *, wlf=None, arrhenius=None, ax=None):
 
 
 def vertical_shifts(shifts, *, ax=None):
-    """log b_T of storage and loss modulus vs 1000/T [1/K] with the fitted Arrhenius lines."""
+    """log b_T of storage and loss modulus vs 1000/T [1/K] with the fitted Arrhenius lines.
+
+    Examples
+    --------
+    >>> import fricxr
+    >>> sweeps = fricxr.datasets.load("virtual_lab_dma").isel(filler=0)[["storage_modulus", "loss_modulus"]]
+    >>> shifts = fricxr.dma.shift_factors(sweeps, 20.0)
+    >>> ax = vertical_shifts(fricxr.dma.shift_factors(sweeps, 20.0, vertical=True))
+    >>> ax.get_ylabel()
+    'log$_{10}$ $b_T$'
+    """
     _need(shifts, ("log_bT_storage", "log_bT_loss"), "vertical_shifts", "shift_factors(..., vertical=True)")
     ax = _axes(ax)
     x = 1000.0 / (shifts.temperature.values + 273.15)
@@ -187,6 +216,15 @@ def master_curve(master, representation=None, *, ax=None):
     Returns
     -------
     array of Axes (moduli, tan delta), or the single Axes given
+
+    Examples
+    --------
+    >>> import fricxr
+    >>> sweeps = fricxr.datasets.load("virtual_lab_dma").isel(filler=0)[["storage_modulus", "loss_modulus"]]
+    >>> shifts = fricxr.dma.shift_factors(sweeps, 20.0)
+    >>> axes = master_curve(fricxr.dma.master_curve(sweeps, shifts))
+    >>> len(axes), axes[0].get_xlabel()
+    (2, 'reduced frequency [Hz]')
     """
     _need(master, ("storage_modulus", "loss_modulus"), "master_curve", "master_curve")
     panels = _n_panels(ax, 2)
@@ -236,6 +274,16 @@ def relaxation_spectrum(spectrum, m=None, *, slope=None, ax=None):
     """H(tau) on log-log axes; with ``m`` (or ``slope``; from spectrum_slope) the slope line over its window.
 
     Returns the Axes drawn on (``ax`` when given).
+
+    Examples
+    --------
+    >>> import fricxr
+    >>> sweeps = fricxr.datasets.load("virtual_lab_dma").isel(filler=0)[["storage_modulus", "loss_modulus"]]
+    >>> shifts = fricxr.dma.shift_factors(sweeps, 20.0)
+    >>> spectrum = fricxr.dma.relaxation_spectrum(fricxr.dma.master_curve(sweeps, shifts))
+    >>> ax = relaxation_spectrum(spectrum)
+    >>> ax.get_ylabel().endswith("[MPa]"), ax.get_xscale()
+    (True, 'log')
     """
     m = slope if m is None else m
     _need(spectrum, ("relaxation_spectrum",), "relaxation_spectrum", "relaxation_spectrum")

@@ -131,6 +131,16 @@ def friction_curves(ds, *, variables=("mu_hys", "mu_adh", "mu"), hue="filler", c
     Returns
     -------
     matplotlib.figure.Figure
+
+    Examples
+    --------
+    >>> import numpy as np, fricxr
+    >>> material = fricxr.dma.synthetic_compound(300.0, 0.45)
+    >>> surfaces = fricxr.datasets.load("busse2010_surfaces")
+    >>> result = fricxr.friction.simulate(material, surfaces, np.logspace(-5, -2, 12), 12.3e3, b=7.0, temperature=20.0)
+    >>> fig = friction_curves(result)
+    >>> len(fig.axes)
+    6
     """
     _check(ds, variables)
     fig = _panels(ds, list(variables), hue, col, figsize, set(log_y), ax)
@@ -147,6 +157,16 @@ def contact_curves(ds, *, variables=("contact_area_ratio", "gap_distance"), hue=
     Returns
     -------
     matplotlib.figure.Figure
+
+    Examples
+    --------
+    >>> import numpy as np, fricxr
+    >>> material = fricxr.dma.synthetic_compound(300.0, 0.45)
+    >>> surfaces = fricxr.datasets.load("busse2010_surfaces")
+    >>> result = fricxr.friction.simulate(material, surfaces, np.logspace(-5, -2, 12), 12.3e3, b=7.0, temperature=20.0)
+    >>> fig = contact_curves(result)                                  # A_c/A_0 and d over v, one column per substrate
+    >>> len(fig.axes)
+    4
     """
     _check(ds, variables)
     fig = _panels(ds, list(variables), hue, col, figsize, set(log_y), ax)

@@ -70,6 +70,19 @@ def theories(persson_result, dik_result=None, *, measured=None, ax=None, axes=No
     Returns
     -------
     numpy.ndarray of Axes
+
+    Examples
+    --------
+    >>> import numpy as np, fricxr
+    >>> material = fricxr.dma.synthetic_compound(300.0, 0.45)
+    >>> surfaces = fricxr.datasets.load("busse2010_surfaces")
+    >>> road = fricxr.surface.bifractal_psd(surfaces, np.logspace(2, 6, 41))
+    >>> v = np.logspace(-5, -2, 6)
+    >>> persson_result = fricxr.friction.persson(material, road, v, 12.3e3, temperature=20.0)
+    >>> dik = fricxr.friction.simulate(material, surfaces, v, 12.3e3, b=7.0, temperature=20.0)
+    >>> axes = theories(persson_result, dik)
+    >>> len(axes) >= 1
+    True
     """
     _need(persson_result, ("mu_visc",), "plot.persson.theories")
     n = 1 if dik_result is None else 2
@@ -103,6 +116,17 @@ def contact(persson_result, *, ax=None, axes=None):
     Returns
     -------
     numpy.ndarray of two Axes
+
+    Examples
+    --------
+    >>> import numpy as np, fricxr
+    >>> material = fricxr.dma.synthetic_compound(300.0, 0.45)
+    >>> surfaces = fricxr.datasets.load("busse2010_surfaces")
+    >>> road = fricxr.surface.bifractal_psd(surfaces, np.logspace(2, 6, 41))
+    >>> result = fricxr.friction.persson(material, road, np.logspace(-5, -2, 6), 12.3e3, temperature=20.0, detail=True)
+    >>> axes = contact(result)
+    >>> len(axes) >= 2
+    True
     """
     _need(persson_result, ("contact_area_ratio_q", "persson_G"), "plot.persson.contact (use detail=True)")
     axes = _axes(ax, axes, 2)
@@ -163,7 +187,18 @@ def _velocity_colours(da):
 
 
 def spectrum(psd, *, ax=None, label=None):
-    """A PSD over wavenumber in log-log axes (unit and dimension from its attrs); returns the Axes."""
+    """A PSD over wavenumber in log-log axes (unit and dimension from its attrs); returns the Axes.
+
+    Examples
+    --------
+    >>> import numpy as np, fricxr
+    >>> material = fricxr.dma.synthetic_compound(300.0, 0.45)
+    >>> surfaces = fricxr.datasets.load("busse2010_surfaces")
+    >>> road = fricxr.surface.bifractal_psd(surfaces, np.logspace(2, 6, 41))
+    >>> ax = spectrum(road)
+    >>> ax.get_xscale(), ax.get_yscale()
+    ('log', 'log')
+    """
     _need(psd, ("psd",), "plot.persson.spectrum")
     ax = new_axes(ax, 1, panel=(4.4, 3.3))
     for lab, da in _cases(psd["psd"], "wavenumber"):

@@ -39,6 +39,14 @@ def profile(prof, *, line=0, ax=None, x_range=None):
         Index of the line (or y row) shown.
     x_range : (float, float), optional
         Window [m] along x.
+
+    Examples
+    --------
+    >>> import fricxr
+    >>> road = fricxr.surface.synthetic_profile(2.3, 2.6, 1e-4, 1e-3, 1e-5, 2**14, 1e-6, seed=0)
+    >>> ax = profile(road, x_range=(0.0, 2e-3))                      # the first 2 mm [m]
+    >>> ax.get_xlabel(), ax.get_ylabel()
+    ('x [mm]', 'height [µm]')
     """
     _need(prof, ["height"], "profile")
     h = prof["height"]
@@ -61,6 +69,14 @@ def distributions(sfit, *, ax=None):
 
     ``sfit`` is the output of :func:`fricxr.surface.fit_s_parameter` (or of
     ``summit_height_distribution`` with ``s`` given).
+
+    Examples
+    --------
+    >>> import fricxr
+    >>> road = fricxr.surface.synthetic_profile(2.3, 2.6, 1e-4, 1e-3, 1e-5, 2**14, 1e-6, seed=0)
+    >>> ax = distributions(fricxr.surface.fit_s_parameter(road))
+    >>> ax.get_xlabel()
+    'height z [µm]'
     """
     _need(sfit, ["height_pdf", "summit_pdf", "height_pdf_transformed", "z"], "distributions")
     ax = _axes(ax)
@@ -90,6 +106,15 @@ def hdc(h, fit=None, *, ax=None):
         Output of :func:`fricxr.surface.hdc` (one curve, or ``line`` dims: all drawn thin).
     fit : xarray.Dataset, optional
         Output of :func:`fricxr.surface.fit_bifractal` or ``fit_monofractal``.
+
+    Examples
+    --------
+    >>> import fricxr
+    >>> road = fricxr.surface.synthetic_profile(2.3, 2.6, 1e-4, 1e-3, 1e-5, 2**14, 1e-6, seed=0)
+    >>> c = fricxr.surface.hdc(road)
+    >>> ax = hdc(c, fricxr.surface.fit_bifractal(c))
+    >>> ax.get_xlabel(), ax.get_ylabel()
+    ('lag λ [mm]', 'C_z(λ) [µm²]')
     """
     _need(h, ["hdc", "lag"], "hdc")
     ax = _axes(ax)
@@ -150,6 +175,14 @@ def psd(spectrum, *, ax=None, model=None, label="measured", per_decade=10):
         ``(q [1/m], C [m^3])`` drawn as a line (e.g. the designed spectrum of a synthetic profile).
     per_decade : int or None
         Also draw the average over log-spaced bins (this many per decade).
+
+    Examples
+    --------
+    >>> import fricxr
+    >>> road = fricxr.surface.synthetic_profile(2.3, 2.6, 1e-4, 1e-3, 1e-5, 2**14, 1e-6, seed=0)
+    >>> ax = psd(fricxr.surface.psd(road, bins=10))
+    >>> ax.get_xlabel()
+    'wavenumber q = 2π/λ [1/mm]'
     """
     _need(spectrum, ["psd", "wavenumber"], "psd")
     ax = _axes(ax)
@@ -183,6 +216,15 @@ def overview(prof, h, fit, spectrum, sfit=None, *, figsize=None, ax=None):
 
     ``ax`` may give the four Axes (a 2 × 2 array or a sequence in that order).
     Returns the Figure drawn on.
+
+    Examples
+    --------
+    >>> import fricxr
+    >>> road = fricxr.surface.synthetic_profile(2.3, 2.6, 1e-4, 1e-3, 1e-5, 2**14, 1e-6, seed=0)
+    >>> c = fricxr.surface.hdc(road)
+    >>> fig = overview(road, c, fricxr.surface.fit_bifractal(c), fricxr.surface.psd(road, bins=10))
+    >>> len(fig.axes)
+    4
     """
     if ax is None:
         fig, axs = subplots(2, 2, panel=(5.2, 3.4), wgap=0.95)
