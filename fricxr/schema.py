@@ -298,6 +298,19 @@ def validate(obj, kind: str):
     ------
     SchemaError, UnitError
         With a message naming the variable, the problem and the fix.
+
+    Examples
+    --------
+    >>> import numpy as np, xarray as xr, fricxr
+    >>> good = fricxr.schema.profile(np.zeros(32), dx=1e-6)
+    >>> fricxr.validate(good, "profile") is good
+    True
+    >>> bad = good.assign(height=good["height"].assign_attrs(units="furlong"))
+    >>> try:
+    ...     fricxr.validate(bad, "profile")
+    ... except fricxr.FricxrError as exc:
+    ...     print(type(exc).__name__)
+    UnitError
     """
     if kind not in KINDS:
         raise SchemaError(f"unknown kind {kind!r}; use one of {sorted(KINDS)}.")
@@ -424,6 +437,14 @@ def to_canonical_units(ds):
     """Return a copy of ``ds`` with every canonical variable and coordinate in its canonical unit.
 
     Like :func:`conform` without the validation (lazy for dask arrays).
+
+    Examples
+    --------
+    >>> import numpy as np, xarray as xr, fricxr
+    >>> mm = xr.Dataset({"height": ("x", np.ones(4), {"units": "um"})}, coords={"x": ("x", np.arange(4.0), {"units": "mm"})})
+    >>> si = fricxr.to_canonical_units(mm)
+    >>> float(si["height"][0]), si["x"].values.tolist(), si["x"].attrs["units"]
+    (1e-06, [0.0, 0.001, 0.002, 0.003], 'm')
     """
     is_da = isinstance(ds, xr.DataArray)
     out = _in_canonical_units(ds.to_dataset(name=ds.name or "_value") if is_da else ds, "to_canonical_units")

@@ -313,6 +313,21 @@ def compare_theories(dik_result, persson_result, velocities=(1e-5, 1e-3, 3e-2)) 
     xarray.Dataset
         ``mu_ratio`` = μ_Hys(DIK)/μ_visc(Persson), ``mu_dik``, ``mu_persson``,
         ``contact_area_dik``, ``contact_area_persson`` over the common case dims and ``velocity``.
+
+    Examples
+    --------
+    >>> import numpy as np, fricxr
+    >>> material = fricxr.dma.synthetic_compound(300.0, 0.45)
+    >>> surfaces = fricxr.datasets.load("busse2010_surfaces")
+    >>> v = np.logspace(-5, -2, 7)
+    >>> dik = fricxr.friction.simulate(material, surfaces, v, 12.3e3, b=7.0, temperature=20.0)
+    >>> per = fricxr.friction.persson(material, fricxr.surface.bifractal_psd(surfaces, np.logspace(2, 6, 41)), v, 12.3e3,
+    ...                               temperature=20.0)
+    >>> table = compare_theories(dik, per, velocities=(1e-4, 1e-3))
+    >>> bool((table["mu_persson"] > 0).all() and (table["contact_area_persson"] < 1).all())
+    True
+    >>> dict(table["mu_ratio"].sizes)
+    {'substrate': 2, 'velocity': 2}
     """
     for name, ds, need in (("dik_result", dik_result, ("mu_hys", "contact_area_ratio")),
                            ("persson_result", persson_result, ("mu_visc", "contact_area_ratio"))):
