@@ -1,9 +1,22 @@
-"""File checks shared by the readers and the archive: readable paths, bytes, output paths, atomic writes."""
+"""File checks shared by the readers and the archive: readable paths, bytes, output paths, atomic writes.
+
+Writes keep what they replace: a file replaced with ``overwrite=True`` keeps its
+permission bits (and its owner and group where the user may set them); a symbolic
+link at the output path counts as an existing file, dangling or looping ones
+included, and ``overwrite=True`` replaces the link itself by a regular file (the
+file the link pointed to is left untouched; the new file takes its permission
+bits when it exists).  SIGINT and SIGTERM during a write remove the temporary file
+(:mod:`._interrupts`).  The temporary name is shortened to fit the file system's
+name limit.  ``~`` at the start of a path is the user's home folder.
+"""
 
 from __future__ import annotations
 
 import os
+import stat
 from pathlib import Path
+
+from . import _interrupts
 
 from ..errors import FricxrError, OutputExistsError, ReadError, WriteError
 
@@ -13,7 +26,7 @@ def _as_path(path, error, what):
     if isinstance(path, (bytes, bytearray)):
         path = os.fsdecode(path)
     try:
-        return Path(os.fspath(path))
+        return Path(os.path.expanduser(os.fspath(path)))
     except TypeError:
         raise error(f"expected {what} (str or os.PathLike), got {type(path).__name__}.") from None
 
@@ -90,10 +103,70 @@ def output_path(path, *, overwrite: bool = False) -> Path:
     if not os.access(folder, os.W_OK | os.X_OK):
         raise WriteError(f"{p}: permission denied: the folder {str(folder)!r} is not writable; "
                          "choose another output folder.")
-    if p.exists() and not overwrite:
-        raise OutputExistsError(f"{p}: the file already exists; pass overwrite=True to replace it "
+    if os.path.lexists(p) and not overwrite:
+        what = "a symbolic link" + ("" if p.exists() else " (dangling)") if p.is_symlink() else "the file"
+        raise OutputExistsError(f"{p}: {what} already exists; pass overwrite=True to replace it "
                                 "(CLI: --overwrite) or choose another name.")
     return p
+
+
+def _temporary_prefix(p: Path) -> str:
+    """``.<name>.`` shortened so that the temporary name (prefix, 8 random characters, ``.part``) fits."""
+    try:
+        limit = os.pathconf(p.absolute().parent, "PC_NAME_MAX")
+    except (OSError, ValueError, AttributeError):
+        limit = 255
+    room = max(limit - len(".") - len(".") - 8 - len(".part"), 1)
+    name = p.name
+    while len(os.fsencode(name)) > room:
+        name = name[:-1]
+    return f".{name}."
+
+
+def _kept_status(p: Path):
+    """The status to give the new file: that of the file (or the link's target) it replaces, else None."""
+    try:
+        st = os.stat(p)
+    except OSError:  # nothing there, a dangling or looping link
+        return None
+    return st if stat.S_ISREG(st.st_mode) else None
+
+
+def _apply_status(tmp, st):
+    """Permission bits of ``st`` (or the umask default) on ``tmp``; its owner and group where allowed."""
+    if st is None:
+        umask = os.umask(0)
+        os.umask(umask)
+        os.chmod(tmp, 0o666 & ~umask)
+        return
+    if hasattr(os, "chown"):
+        mine = os.stat(tmp)
+        if (mine.st_uid, mine.st_gid) != (st.st_uid, st.st_gid):
+            for uid, gid in ((st.st_uid, st.st_gid), (-1, st.st_gid)):
+                try:
+                    os.chown(tmp, uid, gid)
+                    break
+                except OSError:  # not root and not a member of the group: keep ours
+                    continue
+    os.chmod(tmp, stat.S_IMODE(st.st_mode))  # after chown, which may clear set-id bits
+
+
+def _move_into_place(tmp, p: Path, overwrite: bool):
+    """Rename ``tmp`` to ``p``; without ``overwrite`` never replace a file that appeared meanwhile."""
+    if overwrite:
+        os.replace(tmp, p)  # replaces a symbolic link itself, not its target
+        return
+    try:
+        os.link(tmp, p)  # fails if anything (a file, a link) has appeared at p
+    except FileExistsError:
+        raise OutputExistsError(f"{p}: the file appeared while writing; pass overwrite=True to replace it.") from None
+    except OSError:  # no hard links on this file system: check, then rename
+        if os.path.lexists(p):
+            raise OutputExistsError(f"{p}: the file appeared while writing; pass overwrite=True to replace it.") \
+                from None
+        os.replace(tmp, p)
+        return
+    os.unlink(tmp)
 
 
 def atomic_write(path, writer, *, overwrite: bool = False) -> Path:
@@ -111,27 +184,28 @@ def atomic_write(path, writer, *, overwrite: bool = False) -> Path:
     import tempfile
 
     p = output_path(path, overwrite=overwrite)
-    try:
-        fd, tmp = tempfile.mkstemp(dir=p.absolute().parent, prefix=f".{p.name}.", suffix=".part")
-    except OSError as exc:  # read-only file system, quota, ...
-        raise WriteError(f"{p}: cannot create a file in {str(p.absolute().parent)!r} ({exc.strerror or exc}); "
-                         "choose another output folder.") from None
-    os.close(fd)
-    try:
-        writer(Path(tmp))
-        umask = os.umask(0)
-        os.umask(umask)
-        os.chmod(tmp, 0o666 & ~umask)
-        if p.exists() and not overwrite:  # created meanwhile by someone else
-            raise OutputExistsError(f"{p}: the file appeared while writing; pass overwrite=True to replace it.")
-        os.replace(tmp, p)
-    except BaseException as exc:
+    folder = p.absolute().parent
+    tmp = None
+    with _interrupts.deferred_interrupts():
         try:
-            os.unlink(tmp)
-        except OSError:
-            pass
-        if isinstance(exc, FricxrError) or not isinstance(exc, Exception):
-            raise
-        raise WriteError(f"{p}: could not be written ({type(exc).__name__}: {exc}); "
-                         + ("the existing file was left unchanged." if p.exists() else "no file was created.")) from exc
+            try:
+                fd, tmp = tempfile.mkstemp(dir=folder, prefix=_temporary_prefix(p), suffix=".part")
+            except OSError as exc:  # read-only file system, quota, ...
+                raise WriteError(f"{p}: cannot create a file in {str(folder)!r} ({exc.strerror or exc}); "
+                                 "choose another output folder.") from None
+            os.close(fd)
+            writer(Path(tmp))
+            _apply_status(tmp, _kept_status(p) if overwrite else None)
+            _move_into_place(tmp, p, overwrite)
+        except BaseException as exc:
+            if tmp is not None:
+                try:
+                    os.unlink(tmp)
+                except OSError:
+                    pass
+            if isinstance(exc, FricxrError) or not isinstance(exc, Exception):
+                raise
+            raise WriteError(f"{p}: could not be written ({type(exc).__name__}: {exc}); "
+                             + ("the existing file was left unchanged." if os.path.lexists(p)
+                                else "no file was created.")) from exc
     return p

@@ -31,7 +31,7 @@ import warnings
 import xarray as xr
 
 from ..errors import DataQualityWarning, FricxrTypeError, ReadError
-from . import _files
+from . import _files, _interrupts
 from ._encode import ENCODING_ATTR, ENGINE, decode, encode  # noqa: F401  (ENCODING_ATTR re-exported)
 
 
@@ -129,11 +129,47 @@ def to_netcdf(obj, path, *, overwrite: bool = False, **kwargs):
         raise FricxrTypeError("to_netcdf: nothing to write (an empty tree or dict).")
     encoded = [(g, encode(ds, where=f"to_netcdf: group {g!r}" if g != "/" else "to_netcdf")) for g, ds in groups]
 
-    def writer(tmp):
-        for i, (group, ds) in enumerate(encoded):
-            ds.to_netcdf(tmp, mode="w" if i == 0 else "a", group=None if group == "/" else group, **kwargs)
+    if kwargs["engine"] == ENGINE and set(kwargs) <= {"engine", "format", "encoding", "unlimited_dims"}:
+        def writer(tmp):
+            _write_groups(tmp, encoded, kwargs)
+    else:  # other engines or options: xarray's own writer, one group after the other
+        def writer(tmp):
+            for i, (group, ds) in enumerate(encoded):
+                ds.to_netcdf(tmp, mode="w" if i == 0 else "a", group=None if group == "/" else group, **kwargs)
 
     return _files.atomic_write(path, writer, overwrite=overwrite)
+
+
+def _library_lock():
+    """xarray's lock around the netCDF/HDF5 libraries (they are not thread-safe), made interrupt-safe."""
+    try:
+        from xarray.backends.netCDF4_ import NETCDF4_PYTHON_LOCK as base
+    except ImportError:  # a later xarray: serialise fricxr's own writes at least
+        base = None
+    return _interrupts.CriticalLock(base)
+
+
+def _write_groups(tmp, encoded, kwargs):
+    """Every group through one open file (reopening it per group cost time growing with the groups).
+
+    The store holds a :class:`~fricxr.io._interrupts.CriticalLock` instead of xarray's lock
+    chain, so that SIGINT/SIGTERM never leave the library lock held (see :mod:`._interrupts`).
+    """
+    from xarray.backends import NetCDF4DataStore
+    from xarray.backends.common import ArrayWriter
+
+    store = NetCDF4DataStore.open(os.fspath(tmp), mode="w", format=kwargs.get("format", "NETCDF4"),
+                                  lock=_library_lock())
+    unlimited = set(kwargs.get("unlimited_dims") or ())
+    try:
+        for group, ds in encoded:
+            target = store if group == "/" else store.get_child_store(group.strip("/"))
+            arrays = ArrayWriter()
+            ds.dump_to_store(target, writer=arrays, encoding=kwargs.get("encoding"),
+                             unlimited_dims=unlimited & set(ds.dims))
+            arrays.sync()
+    finally:
+        store.close()
 
 
 def _open_error(p, exc, group=None):
@@ -201,6 +237,9 @@ def open_dataset(path, *, group: str | None = None, chunks=None, **kwargs) -> xr
     p = _files.check_path(path)
     kwargs.setdefault("engine", ENGINE)
     if group is not None:
+        if not isinstance(group, str) or "\x00" in group:
+            raise ReadError(f"{p}: group={group!r} is not a group path; pass a string such as 'dma/shifts' "
+                            f"(the file's groups: {list_groups(p)}), or omit group= for the root.")
         kwargs["group"] = group
     try:
         if chunks is None:
@@ -248,13 +287,17 @@ def open_datatree(path, **kwargs) -> xr.DataTree:
         groups = xr.open_groups(p, **kwargs)
     except (OSError, RuntimeError, ValueError, KeyError, IndexError, TypeError) as exc:
         raise _open_error(p, exc) from None
+    # every group is loaded before any is closed: the groups share one open file, and closing
+    # it after each group made the next group reopen it (a cost that grows with the number of
+    # groups: quadratic in total)
     try:
-        decoded = {}
-        for g, ds in groups.items():
-            with ds:
-                decoded[g] = decode(ds.load(), where=f"{p} (group {g!r})")
+        loaded = {g: ds.load() for g, ds in groups.items()}
     except (OSError, RuntimeError, ValueError) as exc:
         raise _open_error(p, exc) from None
+    finally:
+        for ds in groups.values():
+            ds.close()
+    decoded = {g: decode(ds, where=f"{p} (group {g!r})") for g, ds in loaded.items()}
     try:
         return xr.DataTree.from_dict(decoded)
     except (ValueError, KeyError) as exc:

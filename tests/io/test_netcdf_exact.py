@@ -92,13 +92,13 @@ def test_existing_file_is_never_replaced_silently(tmp_path):
 def test_failed_write_halfway_keeps_old_file_and_leaves_no_stub(tmp_path, monkeypatch):
     p = to_netcdf(_dataset(), tmp_path / "a.nc")
     before = p.read_bytes()
-    real = xr.Dataset.to_netcdf
+    real = xr.Dataset.dump_to_store
 
-    def half(self, path, *a, **k):  # writes part of the file, then fails like a full disk
-        real(self, path, *a, **k)
+    def half(self, store, *a, **k):  # writes part of the file, then fails like a full disk
+        real(self, store, *a, **k)
         raise OSError(28, "No space left on device")
 
-    monkeypatch.setattr(xr.Dataset, "to_netcdf", half)
+    monkeypatch.setattr(xr.Dataset, "dump_to_store", half)
     with pytest.raises(WriteError, match="left unchanged"):
         to_netcdf({"a": _dataset(), "b": _dataset()}, p, overwrite=True)
     with pytest.raises(WriteError, match="no file was created"):
