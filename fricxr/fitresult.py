@@ -25,15 +25,16 @@ is ignored with a :class:`~fricxr.FitWarning`.
 
 from __future__ import annotations
 
-import ast
 import json
+import keyword
 import math
+import re
 import warnings
 
 import numpy as np
 import xarray as xr
 
-from . import schema
+from . import _expressions, _json, schema
 from .errors import FitWarning, ReadError
 
 #: attrs key of the plain-JSON parameter state (older archives hold lmfit's ``dumps`` text
@@ -41,11 +42,12 @@ from .errors import FitWarning, ReadError
 PARAMS_ATTR = "lmfit_params"
 
 #: functions allowed inside a constraint expression
-SAFE_FUNCTIONS = frozenset({"sqrt", "exp", "log", "log10", "sin", "cos", "tan", "arcsin", "arccos", "arctan",
-                            "arctan2", "sinh", "cosh", "tanh", "abs", "fabs", "min", "max", "pow", "hypot"})
-_SAFE_CONSTANTS = frozenset({"pi", "e", "inf", "nan"})
-_SAFE_NODES = (ast.Expression, ast.BinOp, ast.UnaryOp, ast.Constant, ast.Name, ast.Load, ast.Call,
-               ast.Add, ast.Sub, ast.Mult, ast.Div, ast.Pow, ast.Mod, ast.FloorDiv, ast.USub, ast.UAdd)
+SAFE_FUNCTIONS = frozenset(_expressions.FUNCTIONS)
+#: parameter names: ASCII identifiers that are no Python keyword, no dunder, and not the name of an
+#: allowed function or constant (which a constraint could not tell apart from the parameter)
+_NAME = re.compile(r"[A-Za-z_][A-Za-z0-9_]{0,127}\Z")
+_RESERVED_NAMES = frozenset(_expressions.FUNCTIONS) | frozenset(_expressions.CONSTANTS) | {
+    "exec", "eval", "execfile", "print", "nonlocal"}
 
 
 def _param_units(name, units):
@@ -64,7 +66,10 @@ def _num(x, default=np.nan):
         return default
     if isinstance(x, bool) or not isinstance(x, (int, float)):
         raise ValueError(f"expected a number, got {type(x).__name__}")
-    return float(x)
+    try:
+        return float(x)
+    except OverflowError:
+        raise ValueError(f"the number {str(x)[:20]}... ({len(str(x))} digits) is beyond floating point") from None
 
 
 def parameters_to_json(params) -> str:
@@ -88,31 +93,23 @@ def parameters_to_json(params) -> str:
 
 
 def safe_expression(expr: str, names) -> bool:
-    """True if ``expr`` is plain arithmetic of ``names``, numbers and :data:`SAFE_FUNCTIONS`."""
-    if not isinstance(expr, str) or len(expr) > 500:
-        return False
+    """True if ``expr`` is plain arithmetic of ``names``, numbers and :data:`SAFE_FUNCTIONS`.
+
+    Checked on the syntax tree (:mod:`fricxr._expressions`), never evaluated by Python.
+    """
     try:
-        tree = ast.parse(expr, mode="eval")
-    except (SyntaxError, ValueError):
+        _expressions.parse(expr, names)
+    except _expressions.ExpressionError:
         return False
-    allowed = set(names) | _SAFE_CONSTANTS
-    for node in ast.walk(tree):
-        if not isinstance(node, _SAFE_NODES):
-            return False
-        if isinstance(node, ast.Constant) and (isinstance(node.value, bool) or not isinstance(node.value, (int, float))):
-            return False
-        if isinstance(node, ast.Call):
-            if not (isinstance(node.func, ast.Name) and node.func.id in SAFE_FUNCTIONS) or node.keywords:
-                return False
-        elif isinstance(node, ast.Name) and node.id not in allowed and node.id not in SAFE_FUNCTIONS:
-            return False
     return True
 
 
 def _states_from_text(text: str, what: str) -> list[dict]:
     """Parameter states (dicts) from fricxr's JSON or lmfit's ``dumps`` text; never unpickles."""
     try:
-        doc = json.loads(text)
+        doc = _json.loads(text)
+    except _json.JSONDepthError as exc:
+        raise ReadError(f"{what}: the stored fit parameters are damaged: {exc}.") from None
     except (TypeError, ValueError) as exc:
         raise ReadError(f"{what}: the stored fit parameters are not valid JSON ({exc}); the archive is damaged. "
                         "Refit, or read the values from the per-parameter variables.") from None
@@ -132,7 +129,7 @@ def _states_from_text(text: str, what: str) -> list[dict]:
                 item = dict(zip(("name", "value", "vary", "expr", "min", "max", "brute_step", "stderr", "correl",
                                  "init_value"), item))
             states.append(_state(item))
-        except (ValueError, TypeError) as exc:
+        except (ValueError, TypeError, OverflowError) as exc:
             raise ReadError(f"{what}: fit parameter record {k} is malformed ({exc}); the archive is damaged.") from None
     return states
 
@@ -145,14 +142,21 @@ def _state(st) -> dict:
     if not isinstance(st, dict):
         raise ValueError("not a parameter record")
     name = st.get("name")
-    if not isinstance(name, str) or not name.isidentifier():
-        raise ValueError(f"name {name!r} is not an identifier")
+    if not isinstance(name, str) or not _NAME.match(name):
+        raise ValueError(f"name {str(name)[:40]!r} is not a parameter name (ASCII letters, digits and _, "
+                         "at most 128 characters)")
+    if keyword.iskeyword(name) or name in _RESERVED_NAMES or name.startswith("__"):
+        raise ValueError(f"name {name!r} is reserved (a Python keyword or a function/constant of the "
+                         "constraint expressions)")
     correl = st.get("correl") or {}
     if not isinstance(correl, dict):
         raise ValueError("correl is not a mapping")
     vary = st.get("vary", True)
+    value = _num(st.get("value"))
+    if math.isinf(value):
+        raise ValueError(f"the value of {name!r} is infinite (or beyond floating point)")
     return {
-        "name": name, "value": _num(st.get("value")),
+        "name": name, "value": value,
         "vary": bool(vary) if isinstance(vary, (bool, int, np.integer)) else True,
         "expr": st.get("expr") if isinstance(st.get("expr"), str) else None,
         "min": _num(st.get("min"), -np.inf), "max": _num(st.get("max"), np.inf),
@@ -191,25 +195,55 @@ def _build(states, what):
         params[s["name"]].value = s["value"] if math.isfinite(s["value"]) else params[s["name"]].value
         if s["expr"]:
             exprs[s["name"]] = s["expr"]
-    for name, expr in exprs.items():
-        if safe_expression(expr, names):
-            try:
-                params[name].expr = expr
-            except Exception:  # noqa: BLE001 - lmfit/asteval raise several classes for bad expressions
-                params[name].set(expr="")
-                params[name].vary = False
-                warnings.warn(f"{what}: the constraint {name} = {expr!r} could not be set up; kept as a fixed value.",
-                              FitWarning, stacklevel=3)
-        else:
+    usable = _checked_constraints(exprs, names, {s["name"]: s["value"] for s in states}, what)
+    for name in set(exprs) - set(usable):
+        params[name].vary = False
+    for name in usable:
+        try:
+            params[name].expr = exprs[name]
+        except Exception:  # noqa: BLE001 - lmfit/asteval raise several classes for bad expressions
+            params[name].set(expr="")
             params[name].vary = False
-            warnings.warn(f"{what}: the constraint {name} = {expr!r} is not plain arithmetic of the parameters; "
-                          "it was ignored (the parameter keeps its stored value, fixed).", FitWarning, stacklevel=3)
+            warnings.warn(f"{what}: the constraint {name} = {exprs[name]!r} could not be set up; kept as a fixed "
+                          "value.", FitWarning, stacklevel=3)
     for s in states:
         p = params[s["name"]]
         p.stderr = s["stderr"]
         p.init_value = s["init_value"]
         p.correl = dict(s["correl"]) or None
     return params
+
+
+def _checked_constraints(exprs, names, values, what) -> list:
+    """The constraints to set, in dependency order, each evaluated once here under limits.
+
+    One that is not plain arithmetic of the parameters is dropped (its parameter fixed
+    at the stored value) with a :class:`~fricxr.FitWarning`; a constraint that uses
+    itself, directly or in a loop, or that does not give a finite number for the stored
+    values is a :class:`~fricxr.errors.ReadError` (:mod:`fricxr._expressions`).
+    """
+    trees = {}
+    for name, expr in exprs.items():
+        try:
+            trees[name] = _expressions.parse(expr, names)
+        except _expressions.ExpressionError as exc:
+            warnings.warn(f"{what}: the constraint {name} = {str(expr)[:80]!r} is not plain arithmetic of the "
+                          f"parameters ({exc}); it was ignored (the parameter keeps its stored value, fixed).",
+                          FitWarning, stacklevel=4)
+    try:
+        ordered = _expressions.order(exprs, trees)
+    except _expressions.ExpressionError as exc:
+        raise ReadError(f"{what}: the stored constraints cannot be used ({exc}); the archive is damaged. Refit, or "
+                        "read the values from the per-parameter variables.") from None
+    values = dict(values)
+    for name in ordered:
+        try:
+            values[name] = _expressions.evaluate(trees[name], values)
+        except _expressions.ExpressionError as exc:
+            raise ReadError(f"{what}: the stored constraint {name} = {exprs[name]!r} does not give a finite number "
+                            f"({exc}); the archive is damaged. Refit, or read the values from the per-parameter "
+                            "variables.") from None
+    return ordered
 
 
 # --------------------------------------------------------------------------
@@ -284,7 +318,7 @@ def parameters(ds: xr.Dataset):
                                   "expr": attrs.get("expr"), "min": _scalar_attr(attrs, "min", -np.inf),
                                   "max": _scalar_attr(attrs, "max", np.inf),
                                   "stderr": _scalar(ds, f"{name}_stderr") if f"{name}_stderr" in ds else None}))
-        except (ValueError, TypeError, KeyError) as exc:
+        except (ValueError, TypeError, KeyError, OverflowError) as exc:
             raise ReadError(f"fit result: parameter {name!r} is malformed ({exc}); the archive is damaged.") from None
     return _build(states, "fit result")
 
@@ -292,8 +326,8 @@ def parameters(ds: xr.Dataset):
 def _scalar(ds, name) -> float:
     """A scalar variable as a float (ValueError when it is not one number)."""
     values = np.asarray(ds[name].values)
-    if values.size != 1 or not np.issubdtype(values.dtype, np.number):
-        raise ValueError(f"{name!r} is not one number")
+    if values.size != 1 or not np.issubdtype(values.dtype, np.number) or np.iscomplexobj(values):
+        raise ValueError(f"{name!r} is not one real number (dims {ds[name].dims}, dtype {values.dtype})")
     return float(values.reshape(()))
 
 
@@ -313,11 +347,33 @@ def _names(ds):
 
 
 def summary(ds: xr.Dataset) -> dict:
-    """Plain dict {name: (value, stderr)} of a fit-result Dataset."""
+    """Plain dict {name: (value, stderr)} of a fit-result Dataset of one fit (no extra dims).
+
+    Raises
+    ------
+    ReadError
+        Not a fit result, or a damaged one (a parameter missing, not one number, a
+        name that is not a parameter name), as :func:`parameters` does.
+
+    Examples
+    --------
+    >>> import lmfit
+    >>> p = lmfit.Parameters(); p.add("b", value=2.5); p["b"].stderr = 0.1
+    >>> class Fit: params = p
+    >>> summary(to_dataset(Fit()))
+    {'b': (2.5, 0.1)}
+    """
     out = {}
     for name in _names(ds):
-        stderr = float(ds[f"{name}_stderr"]) if f"{name}_stderr" in ds else float("nan")
-        out[name] = (float(ds[name]), stderr)
+        try:
+            _state({"name": name, "value": 0.0})  # the same name rule as parameters()
+            if name not in ds:
+                raise ValueError("its variable is missing")
+            stderr = _scalar(ds, f"{name}_stderr") if f"{name}_stderr" in ds else float("nan")
+            out[name] = (_scalar(ds, name), stderr)
+        except (ValueError, TypeError) as exc:
+            raise ReadError(f"fit result: parameter {name!r} is malformed ({exc}); the archive is damaged, or holds "
+                            "several fits (select one first, e.g. ds.sel(condition='dry')).") from None
     return out
 
 

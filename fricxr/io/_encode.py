@@ -13,7 +13,8 @@ import warnings
 import numpy as np
 import xarray as xr
 
-from ..errors import DataQualityWarning, FricxrTypeError
+from .. import _json
+from ..errors import DataQualityWarning, FricxrTypeError, ReadError
 
 
 ENCODING_ATTR = "fricxr_encoding"
@@ -34,14 +35,17 @@ _NATIVE = {np.dtype(t) for t in ("i1", "u1", "i2", "u2", "i4", "u4", "i8", "u8",
 # typed JSON: exact for nested Python / numpy values
 # --------------------------------------------------------------------------
 
-def _to_tagged(obj, where):
+def _to_tagged(obj, where, depth=0):
     """JSON-able form of ``obj`` that :func:`_from_tagged` turns back into an identical value."""
+    if depth > _json.MAX_VALUE_DEPTH:
+        raise FricxrTypeError(f"{where}: the value is nested deeper than {_json.MAX_VALUE_DEPTH} levels of "
+                              "containers; netCDF archives hold shallower values (flatten it or store it as text).")
     if isinstance(obj, np.generic):  # first: np.str_ and np.float64 are also str and float
         if obj.dtype.kind in "Mm":
             return {"__np__": obj.dtype.str, "v": str(obj)}
         if obj.dtype.kind in "OV":
             raise FricxrTypeError(f"{where}: numpy {obj.dtype} value cannot be stored in netCDF.")
-        return {"__np__": obj.dtype.str, "v": _to_tagged(obj.item(), where)}
+        return {"__np__": obj.dtype.str, "v": _to_tagged(obj.item(), where, depth + 1)}
     if obj is None or isinstance(obj, (bool, str)):
         return obj
     if isinstance(obj, int) and not isinstance(obj, np.generic):
@@ -55,21 +59,21 @@ def _to_tagged(obj, where):
             if obj.dtype.kind in "Mm":
                 return {"__np__": obj.dtype.str, "v": str(obj)}
             raise FricxrTypeError(f"{where}: numpy {obj.dtype} value cannot be stored in netCDF.")
-        return {"__np__": obj.dtype.str, "v": _to_tagged(obj.item(), where)}
+        return {"__np__": obj.dtype.str, "v": _to_tagged(obj.item(), where, depth + 1)}
     if isinstance(obj, np.ndarray):
         if obj.dtype.kind in "OV":
             raise FricxrTypeError(f"{where}: numpy {obj.dtype} arrays cannot be stored as attributes; "
                                   "convert to a numeric or string array.")
-        vals = [str(v) for v in obj.ravel()] if obj.dtype.kind in "Mm" else [_to_tagged(v, where) for v in obj.ravel().tolist()]
+        vals = [str(v) for v in obj.ravel()] if obj.dtype.kind in "Mm" else [_to_tagged(v, where, depth + 1) for v in obj.ravel().tolist()]
         return {"__nd__": obj.dtype.str, "shape": list(obj.shape), "v": vals}
     if isinstance(obj, tuple):
-        return {"__tuple__": [_to_tagged(v, where) for v in obj]}
+        return {"__tuple__": [_to_tagged(v, where, depth + 1) for v in obj]}
     if isinstance(obj, list):
-        return [_to_tagged(v, where) for v in obj]
+        return [_to_tagged(v, where, depth + 1) for v in obj]
     if isinstance(obj, dict):
         if all(isinstance(k, str) for k in obj) and not any(k.startswith("__") for k in obj):
-            return {k: _to_tagged(v, where) for k, v in obj.items()}
-        return {"__dict__": [[_to_tagged(k, where), _to_tagged(v, where)] for k, v in obj.items()]}
+            return {k: _to_tagged(v, where, depth + 1) for k, v in obj.items()}
+        return {"__dict__": [[_to_tagged(k, where, depth + 1), _to_tagged(v, where, depth + 1)] for k, v in obj.items()]}
     if isinstance(obj, _dt.datetime):
         return {"__datetime__": obj.isoformat()}
     if isinstance(obj, _dt.date):
@@ -131,7 +135,7 @@ def _hashable(k):
 # --------------------------------------------------------------------------
 
 def _tjson(value, where):
-    return json.dumps(_to_tagged(value, where), allow_nan=False)
+    return json.dumps(_to_tagged(value, where), allow_nan=False)  # at most 3 JSON levels per container level
 
 
 def _encode_attrs(attrs: dict, where: str, variable: bool) -> tuple[dict, dict]:
@@ -216,19 +220,19 @@ def _decode_value(value, tag):
     if tag == "float":
         return float(value)
     if tag == "np_str":
-        return np.str_(json.loads(value))
+        return np.str_(_json.loads(value))
     if isinstance(tag, str) and tag.startswith("array:"):
         return np.atleast_1d(np.asarray(value)).astype(_safe_dtype(tag[6:]))
     if tag == "bool_array":
         return np.atleast_1d(np.asarray(value)).astype(bool)
     if tag == "str_array":  # files of fricxr <= 0.1
-        return np.array(json.loads(value))
+        return np.array(_json.loads(value))
     if tag == "json":
-        return json.loads(value)
+        return _json.loads(value)
     if tag == "tuple":
-        return tuple(json.loads(value))
+        return tuple(_json.loads(value))
     if tag == "tjson":
-        return _from_tagged(json.loads(value))
+        return _from_tagged(_json.loads(value))
     raise ValueError(f"unknown tag {tag!r}")
 
 
@@ -342,7 +346,7 @@ def _record(ds, where):
     if raw is None:
         return None
     try:
-        record = json.loads(raw)
+        record = _json.loads(raw)
         if not isinstance(record, dict) or not isinstance(record.get("variables", {}), dict):
             raise ValueError("not a JSON object with a 'variables' mapping")
         return record
@@ -357,8 +361,17 @@ def decode(ds: xr.Dataset, *, where: str = "netCDF file") -> xr.Dataset:
     """Undo :func:`encode` on a Dataset read from netCDF (or tidy a plain xarray file).
 
     A damaged record gives a :class:`~fricxr.DataQualityWarning` and a plain reading.
-    Only JSON and numbers are read; nothing is unpickled or evaluated.
+    Only JSON and numbers are read; nothing is unpickled or evaluated.  JSON nested
+    deeper than fricxr writes (a stack-exhaustion attempt) is a :class:`~fricxr.errors.ReadError`.
     """
+    try:
+        return _decode(ds, where)
+    except _json.JSONDepthError as exc:
+        raise ReadError(f"{where}: {exc} (fricxr writes at most {_json.MAX_DEPTH}); the file is damaged or "
+                        "crafted and was not read.") from None
+
+
+def _decode(ds, where):
     record = _record(ds, where)
     plain = record is None or record.get("damaged")
     variables = {} if plain else record.get("variables", {})
@@ -396,7 +409,7 @@ def _restore_values(var, entry, dtype):
         return (parts[..., 0] + 1j * parts[..., 1]).astype(_safe_dtype(dtype or "<c16"))
     values = None
     if entry.get("json") is True:
-        values = np.array([json.loads(v) if v else "" for v in np.asarray(var.values, dtype=object).ravel()],
+        values = np.array([_json.loads(v) if v else "" for v in np.asarray(var.values, dtype=object).ravel()],
                           dtype=object).reshape(var.shape)
     if isinstance(entry.get("none"), list) or isinstance(entry.get("nan"), list):
         values = np.array(var.values if values is None else values, dtype=object).ravel()
