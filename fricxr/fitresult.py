@@ -206,6 +206,8 @@ def _build(states, what):
             params[name].vary = False
             warnings.warn(f"{what}: the constraint {name} = {exprs[name]!r} could not be set up; kept as a fixed "
                           "value.", FitWarning, stacklevel=3)
+    if usable:
+        params.update_constraints()  # lmfit evaluates each constraint with the others' current values
     for s in states:
         p = params[s["name"]]
         p.stderr = s["stderr"]

@@ -44,29 +44,30 @@ def check_free(paths, overwrite: bool) -> None:
     path that exists (unless ``overwrite``): nothing is computed for outputs
     that cannot be written.
     """
-    for folder in {Path(p).parent for p in paths}:
+    paths = [Path(os.path.expanduser(os.fspath(p))) for p in paths]
+    for folder in {p.parent for p in paths}:
         check_folder(folder)
     if overwrite:
         return
     for path in paths:
-        if Path(path).exists():
+        if os.path.lexists(path):  # a symbolic link, even dangling, counts as existing
             raise OutputExistsError(f"output {str(path)!r} exists; pass --overwrite (overwrite=True) to replace it, "
                                     "or choose another --out folder.")
 
 
 def _prepared(path, overwrite: bool) -> Path:
     """``path`` checked (:func:`check_free`) with its folder created, ready for :func:`fricxr.io._files.atomic_write`."""
+    path = Path(os.path.expanduser(os.fspath(path)))
     check_free([path], overwrite)
-    Path(path).parent.mkdir(parents=True, exist_ok=True)
-    return Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    return path
 
 
 def write_netcdf(ds, path, *, overwrite: bool = False) -> Path:
     """One Dataset as a fricxr netCDF file (:func:`fricxr.io.to_netcdf`, atomic)."""
     from ..io import to_netcdf
 
-    to_netcdf(ds, _prepared(path, overwrite), overwrite=overwrite)
-    return Path(path)
+    return to_netcdf(ds, _prepared(path, overwrite), overwrite=overwrite)
 
 
 def write_archive(products: dict, path, *, overwrite: bool = False) -> Path:
@@ -78,8 +79,7 @@ def write_archive(products: dict, path, *, overwrite: bool = False) -> Path:
     """
     from ..io import to_netcdf
 
-    to_netcdf(dict(products), _prepared(path, overwrite), overwrite=overwrite)
-    return Path(path)
+    return to_netcdf(dict(products), _prepared(path, overwrite), overwrite=overwrite)
 
 
 def save_figure(fig, path, *, overwrite: bool = False, dpi: int = 110) -> Path:
@@ -90,14 +90,13 @@ def save_figure(fig, path, *, overwrite: bool = False, dpi: int = 110) -> Path:
     # zlib level 1: a third of the encoding time of the default, files ~20 % larger
     extra = {"pil_kwargs": {"compress_level": 1}} if fmt == "png" else {}
     try:
-        atomic_write(_prepared(path, overwrite), lambda tmp: fig.savefig(tmp, dpi=dpi, format=fmt, **extra),
-                     overwrite=overwrite)
+        return atomic_write(_prepared(path, overwrite), lambda tmp: fig.savefig(tmp, dpi=dpi, format=fmt, **extra),
+                            overwrite=overwrite)
     finally:
         plt.close(fig)
-    return Path(path)
 
 
 def write_text(text: str, path, *, overwrite: bool = False) -> Path:
     """A UTF-8 text file (the summary table), written safely."""
-    atomic_write(_prepared(path, overwrite), lambda tmp: tmp.write_text(text, encoding="utf-8"), overwrite=overwrite)
-    return Path(path)
+    return atomic_write(_prepared(path, overwrite), lambda tmp: tmp.write_text(text, encoding="utf-8"),
+                        overwrite=overwrite)

@@ -186,3 +186,162 @@ def test_encoding_record_cannot_declare_huge_elements(tmp_path):
         back = open_dataset(path)
     assert back.attrs["p"] == ds.attrs["p"]             # kept as the stored text
     np.testing.assert_array_equal(back.attrs["q"], [1, 2])
+
+
+# --------------------------------------------------------------------------
+# stored constraints: loops, limits, finite results (issue 21 item 5)
+# --------------------------------------------------------------------------
+
+def _three(**exprs):
+    """A fit result of a=2, b=3, c=5 whose records carry the given constraint expressions."""
+    params = lmfit.Parameters()
+    for name, value in (("a", 2.0), ("b", 3.0), ("c", 5.0)):
+        params.add(name, value=value)
+
+    class Fit:
+        pass
+    Fit.params = params
+    ds = fitresult.to_dataset(Fit())
+    doc = json.loads(ds.attrs["lmfit_params"])
+    for st in doc["params"]:
+        st["expr"] = exprs.get(st["name"])
+    ds.attrs["lmfit_params"] = json.dumps(doc)
+    return ds
+
+
+@pytest.mark.parametrize("exprs, loop", [({"b": "b+b+b"}, "b = 'b+b+b' -> b: the constraint uses itself"),
+                                         ({"b": "c*2", "c": "b+1"}, "the constraints form a loop"),
+                                         ({"a": "b", "b": "c", "c": "a/2"}, "the constraints form a loop"),
+                                         ({"a": "sqrt(a**2)"}, "uses itself")])
+def test_constraints_that_use_themselves_are_refused(exprs, loop):
+    with pytest.raises(ReadError, match="damaged") as err:
+        fitresult.parameters(_three(**exprs))
+    assert loop in str(err.value)
+
+
+@pytest.mark.parametrize("expr, why", [("9**9**9**9", "exponent"), ("1/0", "division by zero"),
+                                       ("2.0**2000", "exponent"), ("10.0**300*10.0**300", "not a finite"),
+                                       ("log(-1)", "math error"), ("sqrt(-b)", "math error"),
+                                       ("(-8)**(1/3)", "not a real number"), ("inf - inf", "not a finite"),
+                                       ("1" + "0" * 400, "too large"), ("b % 0", "division by zero")])
+def test_constraints_that_give_no_finite_number_are_read_errors(expr, why):
+    with pytest.raises(ReadError, match="does not give a finite number") as err:
+        fitresult.parameters(_three(a=expr))
+    assert why in str(err.value)
+
+
+@pytest.mark.parametrize("exprs, expected", [({"c": "a*b - 1"}, {"c": 5.0}),
+                                             ({"a": "c - b", "c": "2*b"}, {"a": 3.0, "c": 6.0}),
+                                             ({"a": "max(b, c, 1) + min(b, 0.5)"}, {"a": 5.5}),
+                                             ({"a": "pow(b, 2) - hypot(3, 4) + arctan2(0, 1)"}, {"a": 4.0}),
+                                             ({"a": "b**-2 + 7//2 + 7 % 4"}, {"a": 1 / 9 + 6})])
+def test_chained_constraints_are_evaluated_in_order(exprs, expected):
+    """Values against hand arithmetic; lmfit's own evaluator agrees with ours."""
+    p = fitresult.parameters(_three(**exprs))
+    for name, value in expected.items():
+        assert p[name].value == pytest.approx(value, rel=1e-12) and p[name].expr == exprs[name]
+    assert p["b"].value == 3.0
+
+
+def test_too_deep_or_too_long_expressions_are_ignored_with_a_warning():
+    for expr in ["(" * 40 + "b" + ")" * 40 + "+" + "-" * 40 + "b", "b+" * 300 + "b"]:
+        with pytest.warns(FitWarning, match="not plain arithmetic"):
+            p = fitresult.parameters(_three(a=expr))
+        assert p["a"].expr is None and p["a"].value == 2.0 and not p["a"].vary
+
+
+# --------------------------------------------------------------------------
+# damaged records: every path a ReadError (issue 21 item 8)
+# --------------------------------------------------------------------------
+
+def _renamed(name):
+    ds = _fit_ds()
+    doc = json.loads(ds.attrs["lmfit_params"])
+    doc["params"][0]["name"] = name
+    ds.attrs["lmfit_params"] = json.dumps(doc)
+    return ds
+
+
+@pytest.mark.parametrize("name", ["lambda", "class", "None", "sqrt", "pi", "__class__", "τ0", "a" * 200, "", 3])
+def test_parameter_names_that_lmfit_or_expressions_cannot_hold_are_read_errors(name):
+    with pytest.raises(ReadError, match="malformed"):
+        fitresult.parameters(_renamed(name))
+
+
+@pytest.mark.parametrize("number", ["1" + "0" * 400, "1e400", "-1e400"])
+def test_values_beyond_floating_point_are_read_errors(number):
+    ds = _fit_ds()
+    text = ds.attrs["lmfit_params"]
+    doc = json.loads(text)
+    doc["params"][0]["value"] = "@"
+    ds.attrs["lmfit_params"] = json.dumps(doc).replace('"@"', number)
+    with pytest.raises(ReadError, match="malformed.*(floating point|infinite)"):
+        fitresult.parameters(ds)
+
+
+@pytest.mark.parametrize("where", ["attribute", "record", "parameters"])
+def test_deeply_nested_json_is_a_read_error(tmp_path, where):
+    deep = "[" * 50_000 + "]" * 50_000
+    ds = xr.Dataset({"a": ("x", [1.0])}, attrs={"p": deep if where == "attribute" else "x"})
+    if where == "parameters":
+        fit = _fit_ds()
+        fit.attrs["lmfit_params"] = deep
+        with pytest.raises(ReadError, match="nested deeper than 100"):
+            fitresult.parameters(fit)
+        return
+    ds.attrs["fricxr_encoding"] = (json.dumps({"format": 2, "attrs": {"p": "tjson"}, "variables": {}})
+                                   if where == "attribute" else deep)
+    path = tmp_path / "deep.nc"
+    ds.to_netcdf(path, engine="netcdf4")
+    with pytest.raises(ReadError, match="nested deeper than 100"):
+        open_dataset(path)
+    with pytest.raises(ReadError, match="nested deeper than 100"):
+        open_datatree(path)
+
+
+def test_nesting_fricxr_writes_is_read_back_and_deeper_is_refused_on_writing(tmp_path):
+    from fricxr._json import MAX_VALUE_DEPTH
+    from fricxr.errors import FricxrTypeError
+
+    def nested(levels):
+        value = 1
+        for k in range(levels):
+            value = {1: value} if k % 2 else [value]
+        return value
+
+    ds = xr.Dataset({"a": ("x", [1.0])}, attrs={"deep": nested(MAX_VALUE_DEPTH)})
+    assert open_dataset(to_netcdf(ds, tmp_path / "ok.nc")).attrs["deep"] == ds.attrs["deep"]
+    ds.attrs["deep"] = nested(MAX_VALUE_DEPTH + 2)
+    with pytest.raises(FricxrTypeError, match="nested deeper"):
+        to_netcdf(ds, tmp_path / "deep.nc")
+    ds.attrs["deep"] = nested(5000)          # would have been a RecursionError
+    with pytest.raises(FricxrTypeError, match="nested deeper"):
+        to_netcdf(ds, tmp_path / "deep.nc")
+
+
+@pytest.mark.parametrize("group", [5, 1.5, b"dma", ["dma"], "a\x00b"])
+def test_group_of_the_wrong_type_is_a_read_error(tmp_path, group):
+    path = to_netcdf({"dma": xr.Dataset({"a": ("x", [1.0])})}, tmp_path / "g.nc")
+    with pytest.raises(ReadError, match="is not a group path.*'/dma'"):
+        open_dataset(path, group=group)
+    assert open_dataset(path, group="dma").a.values.tolist() == [1.0]
+
+
+@pytest.mark.parametrize("damage", ["text value", "missing", "array value", "array stderr", "complex", "name"])
+def test_summary_of_a_damaged_record_is_a_read_error(damage):
+    ds = _fit_ds()
+    assert fitresult.summary(ds) == {n: (float(ds[n]), float(ds[f"{n}_stderr"])) for n in ("slope", "intercept")}
+    if damage == "text value":
+        ds["slope"] = xr.DataArray("2.0")
+    elif damage == "missing":
+        ds = ds.drop_vars("slope")
+    elif damage == "array value":
+        ds["slope"] = xr.DataArray([1.0, 2.0])
+    elif damage == "array stderr":
+        ds["slope_stderr"] = xr.DataArray([1.0, 2.0])
+    elif damage == "complex":
+        ds["slope"] = xr.DataArray(1 + 2j)
+    else:
+        ds = ds.assign_coords(parameter=["lambda", "intercept"])
+    with pytest.raises(ReadError, match="malformed"):
+        fitresult.summary(ds)
