@@ -155,11 +155,14 @@ def _state(st) -> dict:
     value = _num(st.get("value"))
     if math.isinf(value):
         raise ValueError(f"the value of {name!r} is infinite (or beyond floating point)")
+    lo, hi = _num(st.get("min"), -np.inf), _num(st.get("max"), np.inf)
+    if not lo < hi or math.isclose(lo, hi, rel_tol=1e-13, abs_tol=1e-13):  # lmfit's own test of equal bounds
+        raise ValueError(f"the bounds [{lo}, {hi}] of {name!r} are empty or not numbers")
     return {
         "name": name, "value": value,
         "vary": bool(vary) if isinstance(vary, (bool, int, np.integer)) else True,
         "expr": st.get("expr") if isinstance(st.get("expr"), str) else None,
-        "min": _num(st.get("min"), -np.inf), "max": _num(st.get("max"), np.inf),
+        "min": lo, "max": hi,
         "brute_step": None if st.get("brute_step") is None else _num(st.get("brute_step")),
         "stderr": None if st.get("stderr") is None else _num(st.get("stderr")),
         "init_value": None if st.get("init_value") is None else _num(st.get("init_value")),
@@ -188,8 +191,6 @@ def _build(states, what):
         if not math.isfinite(value):
             value = 0.0 if not math.isfinite(s["min"]) else s["min"]
         lo, hi = s["min"], s["max"]
-        if lo > hi:
-            lo, hi = -np.inf, np.inf
         params.add(s["name"], value=min(max(value, lo), hi), vary=s["vary"], min=lo, max=hi,
                    brute_step=s["brute_step"])
         params[s["name"]].value = s["value"] if math.isfinite(s["value"]) else params[s["name"]].value
