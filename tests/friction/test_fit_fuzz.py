@@ -131,9 +131,9 @@ def test_fuzz_junk_inputs_slow(kw):
 
 def test_unphysical_parameters_are_model_errors():
     for bad in (-1.0, 0.0, np.nan, np.inf):
-        with pytest.raises(ModelError, match="b"):
+        with pytest.raises(ModelError, match=r"fit: b (=|contains) .*excitation-depth factor"):
             F.fit(GOOD, pressure=P0, basis=BASIS, modulus_ratio=400.0, n=0.3, b=bad)
-    with pytest.raises(ModelError, match="n"):
+    with pytest.raises(ModelError, match=r"fit: n = 0\.7 is outside .*adhesion exponent"):
         F.fit(GOOD, pressure=P0, basis=BASIS, modulus_ratio=400.0, n=0.7)
     with pytest.raises(ModelError, match="modulus_ratio"):
         F.fit(GOOD, pressure=P0, basis=BASIS, modulus_ratio=-3.0, n=0.3)

@@ -656,14 +656,29 @@ def test_fit_takes_dma_parameters_from_material(series):
     np.testing.assert_allclose(tab["tau0"], out["tau0"], rtol=0.2)
 
 
+#: Busse, Le Gal & Klüppel (2010), Table 4, converted to SI by hand (tau0 kPa -> Pa, vc mm/s -> m/s):
+#: an independent transcription against which the loader's unit conversion is checked
+TABLE4_SI_BY_HAND = {
+    ("S0K", "granite"): (70.0, 5910.0, 2.0e-5), ("S2K", "granite"): (27.0, 6560.0, 4.5e-5),
+    ("S4K", "granite"): (7.0, 15400.0, 1.9e-3), ("S6K", "granite"): (6.8, 18800.0, 9.0e-4),
+    ("S8K", "granite"): (7.5, 48800.0, 3.3e-4), ("S2K", "asphalt"): (10.0, 64000.0, 6.2e-4),
+    ("S4K", "asphalt"): (4.5, 150000.0, 9.0e-3), ("S6K", "asphalt"): (5.5, 110000.0, 6.0e-4),
+    ("S8K", "asphalt"): (7.0, 420000.0, 1.0e-3),
+}
+
+
 def test_table4_conversion_matches_bundled_table():
+    """load() gives Table 4 in SI: against the hand conversion above, with the units it declares."""
     from fricxr import datasets
     table = datasets.load("busse2010_friction_parameters")
-    for (smp, sub), (b, t0, vc) in table4_si().items():
+    assert (table["tau0"].attrs["units"], table["vc"].attrs["units"], table["b"].attrs["units"]) == ("Pa", "m/s", "1")
+    assert set(table4_si()) == set(TABLE4_SI_BY_HAND)
+    for (smp, sub), (b, t0, vc) in TABLE4_SI_BY_HAND.items():
         row = table.sel(substrate=sub).isel(filler=SAMPLES.index(smp))
         assert str(row["sample"].values) == smp
-        assert float(row["b"]) == pytest.approx(b) and float(row["tau0"]) == pytest.approx(t0)
-        assert float(row["vc"]) == pytest.approx(vc)
+        assert float(row["b"]) == pytest.approx(b, rel=1e-12)
+        assert float(row["tau0"]) == pytest.approx(t0, rel=1e-12)
+        assert float(row["vc"]) == pytest.approx(vc, rel=1e-12)
     assert np.isnan(float(table["b"].sel(substrate="asphalt", filler=0.0)))
 
 

@@ -19,6 +19,13 @@ TABLE1 = {
 }
 SAMPLING = {"granite": (2**18, 2e-6, 4), "asphalt": (2**18, 5e-6, 4)}
 TOL = {"D1": 0.03, "D2": 0.03, "xi_perp": 0.10, "xi_par": 0.10, "lambda2": 0.25}
+#: tolerances of the two fixed seeds, from the seed-to-seed spread sigma measured over seeds 11, 12, 20-25
+#: (8 seeds; granite / asphalt sigma: D1 0.011/0.011, D2 0.0009/0.0014, xi_perp 0.032/0.009,
+#: xi_par 0.025/0.028, lambda2 0.022/0.029): about 4 sigma, and at most the issue's tolerances above
+FAST_TOL = {
+    "granite": {"D1": 0.03, "D2": 0.005, "xi_perp": 0.10, "xi_par": 0.10, "lambda2": 0.09},
+    "asphalt": {"D1": 0.03, "D2": 0.006, "xi_perp": 0.04, "xi_par": 0.10, "lambda2": 0.12},
+}
 
 
 def _errors(surface, seed):
@@ -33,9 +40,9 @@ def _errors(surface, seed):
     return err
 
 
-def _check(err):
+def _check(err, tol=TOL):
     for k, e in err.items():
-        assert abs(e) <= TOL[k], f"{k}: error {e:+.3f} beyond {TOL[k]} ({err})"
+        assert abs(e) <= tol[k], f"{k}: error {e:+.4f} beyond {tol[k]} ({err})"
 
 
 @pytest.mark.parametrize("surface", ["granite", "asphalt"])
@@ -51,7 +58,7 @@ def test_designed_hdc_follows_the_model(surface):
 @pytest.mark.parametrize("surface", ["granite", "asphalt"])
 @pytest.mark.parametrize("seed", [11, 12])
 def test_recovery_fast(surface, seed):
-    _check(_errors(surface, seed))
+    _check(_errors(surface, seed), FAST_TOL[surface])
 
 
 @pytest.mark.slow
