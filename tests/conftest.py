@@ -5,7 +5,8 @@ upstream repositories). Beside this workspace that tree is ``../shared/datasets/
 clone it is absent, and the ``external`` fixture builds the same layout in a session temporary directory
 from the byte-identical copies bundled in ``datasets/`` (table ``BUNDLED``) and, for files only the tests
 use, in ``tests/data/external/`` (table ``TEST_BUNDLED``), all checked by SHA-256 in
-``tests/test_datasets.py``. A test whose file is not bundled is then skipped, naming the file.
+``tests/test_datasets.py``. A test whose file is not bundled then fails (a missing bundled file is a
+defect, not a reason to skip).
 
 ``FRICXR_EXTERNAL_DATA=DIR`` points the fixture at another external tree; a directory that does not exist
 (e.g. ``FRICXR_EXTERNAL_DATA=/nonexistent``) simulates a fresh clone and selects the bundled copies.
@@ -78,7 +79,6 @@ def _external_root() -> Path:
 
 
 EXTERNAL = _external_root()
-_FALLBACK: list[Path] = []  # the session's bundled tree, once built
 
 
 def bundled_tree(root: Path) -> Path:
@@ -102,41 +102,7 @@ def external(tmp_path_factory):
     if EXTERNAL.is_dir():
         return EXTERNAL
     root = bundled_tree(tmp_path_factory.mktemp("external_bundled"))
-    _FALLBACK.append(root)
     return root
-
-
-def _missing_bundled_file(excinfo) -> str | None:
-    """The relative path of a file the bundled tree lacks, if that is what the error is about."""
-    if not _FALLBACK or excinfo is None:
-        return None
-    root = str(_FALLBACK[0])
-    exc = excinfo.value
-    seen = set()
-    while exc is not None and id(exc) not in seen:  # the error itself, or what it was raised from
-        seen.add(id(exc))
-        name = getattr(exc, "filename", None)
-        text = str(name) if name else str(exc)
-        if isinstance(exc, (FileNotFoundError, OSError, ValueError)) and root in text:
-            rel = text.split(root, 1)[1].lstrip("/\\").split("'")[0].split('"')[0].split()[0].rstrip(":;,)")
-            if not (Path(root) / rel).exists():
-                return rel
-        exc = exc.__cause__ or exc.__context__
-    return None
-
-
-@pytest.hookimpl(hookwrapper=True)
-def pytest_runtest_makereport(item, call):
-    """On a fresh clone, a test that needs an external file that is not bundled is skipped, not failed."""
-    outcome = yield
-    rep = outcome.get_result()
-    if rep.failed:
-        rel = _missing_bundled_file(call.excinfo)
-        if rel is not None:
-            rep.outcome = "skipped"
-            rep.longrepr = (str(item.path), item.location[1] or 0,
-                            f"Skipped: external file {rel} is not bundled in datasets/ "
-                            f"(set FRICXR_EXTERNAL_DATA to the shared/datasets/external tree)")
 
 
 class _FileCreatingPayload:

@@ -151,7 +151,6 @@ def test_demo_puts_persson_beside_the_dik_model(demo):
     comp = result["products"]["persson/comparison"]
     assert set(comp["spectrum"].values) == {"descriptors", "profiles"}
     np.testing.assert_allclose(comp.velocity.values, [1e-5, 1e-3, 3e-2])
-    np.testing.assert_allclose(comp.mu_ratio.values, (comp.mu_dik / comp.mu_persson).values, rtol=1e-12)
     assert np.all((comp.contact_area_persson > 0) & (comp.contact_area_persson < 1))
     # the model and the measured areal spectrum of one surface give Persson μ within 30 % of each other
     mp = comp.mu_persson

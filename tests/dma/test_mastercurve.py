@@ -142,14 +142,18 @@ def test_dask_chunked_input_gives_equal_results(master):
     xr.testing.assert_allclose(ra.relaxation_strength, rb.relaxation_strength)
 
 
-def test_evaluate_speed():
-    import time
-
+def test_evaluate_on_100k_frequencies_is_the_prony_sum():
+    """100 000 frequencies (its timing is in benchmarks/bench_dma.py) against the Prony sums written out:
+    G' = G_e + sum g_i (w tau_i)^2 / (1 + (w tau_i)^2), G'' = sum g_i w tau_i / (1 + (w tau_i)^2)."""
     rep = dma.synthetic_compound(300.0, 0.6, per_decade=2)
     f = np.logspace(-3, 8, 100_000)
-    t = time.perf_counter()
-    dma.evaluate(rep, f)
-    assert time.perf_counter() - t < 2.0
+    out = dma.evaluate(rep, f)
+    wt = 2 * np.pi * f[:, None] * rep.relaxation_time.values[None, :]
+    g = rep.relaxation_strength.values[None, :]
+    storage = float(rep.equilibrium_modulus) + (g * wt**2 / (1 + wt**2)).sum(axis=1)
+    loss = (g * wt / (1 + wt**2)).sum(axis=1)
+    np.testing.assert_allclose(out.storage_modulus.values, storage, rtol=1e-10)
+    np.testing.assert_allclose(out.loss_modulus.values, loss, rtol=1e-10)
 
 
 def test_master_curve_over_a_filler_dim_equals_the_per_case_curves():

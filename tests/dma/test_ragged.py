@@ -1,6 +1,5 @@
 """Ragged data: a real-format export with one frequency grid per isotherm, and compounds stacked on ``sample``."""
 
-import time
 import warnings
 from pathlib import Path
 
@@ -30,14 +29,10 @@ def test_ragged_file_reads_with_one_grid_per_isotherm(ragged):
     assert float(ragged.frequency.min()) == pytest.approx(omega.min() / (2 * np.pi), rel=1e-9)  # rad/s -> Hz
 
 
-def test_ragged_tts_with_vertical_shifts_recovers_the_truth_quickly(ragged):
+def test_ragged_tts_with_vertical_shifts_recovers_the_truth(ragged):
     t = TRUTH
     truth = wlf_log_aT(ragged.temperature.values, t["C1"], t["C2"], t["reference_temperature"])
-    dma.shift_factors(ragged, 0.0, vertical=True)                   # warm
-    start = time.perf_counter()
-    sh = dma.shift_factors(ragged, 0.0, vertical=True)
-    elapsed = time.perf_counter() - start
-    assert elapsed < 0.5        # 0.04 s here unloaded (issue target 0.1 s); generous for a busy machine
+    sh = dma.shift_factors(ragged, 0.0, vertical=True)   # its timing belongs to benchmarks/bench_dma.py
     err = float(np.sqrt(np.mean((sh.log_aT.values - truth) ** 2)))
     assert err < 0.05           # achieved 0.022 (1 % noise, 8-14 points per isotherm)
     assert np.all(sh.shift_flag.values == 0)

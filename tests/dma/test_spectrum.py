@@ -45,9 +45,19 @@ def test_flank_slope_of_synthetic_pipeline():
         assert m.attrs["window_min"] == pytest.approx(1e-7, rel=0.2)
     sp_truth = dma.relaxation_spectrum(material().assign_attrs(frequency_min=1e-2, frequency_max=1e9))
     assert float(dma.spectrum_slope(sp_truth, window=(1e-7, 1e-4))) == pytest.approx(0.62, abs=0.03)
-    # default window: from one decade above the maximum
+    # default window: from one decade above the maximum to the knee, where the true spectrum is steeper
+    # than its nominal m = 0.6.  The truth there: the log-log slope of the material's own Prony strengths
+    # (spectrum H_i = g_i / d ln tau on a uniform log grid) over the steepest decade the estimate reports;
+    # the sliding maximum overestimates it by 0.02-0.04 (THEORY.md §3.4)
     m_default = dma.spectrum_slope(sp_truth)
-    assert float(m_default) == pytest.approx(0.702, abs=0.005)      # deterministic; the window ends at the knee
+    lo, hi = m_default.attrs["steepest_window"]
+    mat = material()
+    tau, g = mat.relaxation_time.values, mat.relaxation_strength.values
+    inside = (tau >= lo * (1 - 1e-9)) & (tau <= hi * (1 + 1e-9))
+    truth = -np.polyfit(np.log(tau[inside]), np.log(g[inside]), 1)[0]
+    assert inside.sum() >= 10 and truth > 0.6          # the knee steepens the flank (0.68 here)
+    assert float(m_default) == pytest.approx(truth, abs=0.04)
+    assert float(m_default) >= truth - 0.005            # a sliding maximum does not underestimate
     assert m_default.attrs["window_end"] == "knee" and not bool(m_default.outside_range)
 
 

@@ -333,14 +333,30 @@ def test_shift_table_referenced_elsewhere_names_rereference(mat, granite):
 # options held once (the docstring example runs in tests/test_docstrings.py)
 # --------------------------------------------------------------------------
 
-def test_signature_defaults_are_the_options_defaults():
-    import inspect
+def test_a_keyword_override_changes_the_result_as_the_option_does(dik_series, dik_surfaces):
+    """Overriding s_exponents and lambda_floor moves simulate's results exactly to those of the independent
+    scalar reference (friction.reference.simulate_point) run with the same settings."""
+    from fricxr.friction.reference import simulate_point
 
-    from fricxr.friction.options import DEFAULT_OPTIONS, DEFAULTS
-    sig = inspect.signature(simulate).parameters
-    for name, value in DEFAULT_OPTIONS.items():
-        assert sig[name].default == value == getattr(DEFAULTS, name), name
-    assert sig["wlf"].default == DEFAULTS.wlf == (3.85, 91.2)
+    v = np.array([1e-4, 1e-2])
+    override = dict(s_exponents=(1.0, 2.0), lambda_floor=5e-8)
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")  # no temperature given; mu above its bound at the fastest point
+        default = simulate(dik_series, dik_surfaces, v, P0, **DRY)
+        moved = simulate(dik_series, dik_surfaces, v, P0, **DRY, **override)
+    fi, si = 1, 0
+    sub = {k: float(dik_surfaces[k][si]) for k in ("D1", "D2", "xi_perp", "xi_par", "lambda2", "s")}
+    series = (dik_series.relaxation_time.values, dik_series.relaxation_strength.values[fi],
+              float(dik_series.equilibrium_modulus[fi]))
+    material = dict(modulus_ratio=float(dik_series.modulus_ratio[fi]), b=DRY["b"], tau0=DRY["tau0"], vc=DRY["vc"],
+                    n=DRY["n"])
+    for vi, vv in enumerate(v):
+        ref = simulate_point(vv, P0, sub, *series, **material, **override)
+        ref_default = simulate_point(vv, P0, sub, *series, **material)
+        for k in ("mu_hys", "lambda_min", "contact_area_ratio"):
+            assert float(moved[k][fi, si, vi]) == pytest.approx(ref[k], rel=1e-8), k
+            assert float(default[k][fi, si, vi]) == pytest.approx(ref_default[k], rel=1e-8), k
+        assert abs(ref["mu_hys"] / ref_default["mu_hys"] - 1) > 1e-3  # the override matters
 
 
 def test_labelled_options_are_converted_or_refused():

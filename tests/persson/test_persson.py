@@ -206,7 +206,13 @@ def test_compare_theories_table(compound, road):
     # at a grid velocity the table is the results themselves
     g = cmp.sel(substrate="granite", velocity=3e-2)
     assert float(g.mu_dik) == pytest.approx(float(dik.mu_hys.sel(substrate="granite").isel(velocity=-1)), rel=1e-9)
-    assert float(g.mu_ratio) == pytest.approx(float(g.mu_dik / g.mu_persson), rel=1e-12)
+    # the ratio against the two theories' own results: at a grid velocity their quotient, off the grid
+    # their interpolation linear in log v (np.interp), not the table's own columns
+    mu_d, mu_p = (r.sel(substrate="granite") for r in (dik.mu_hys, per.mu_visc))
+    assert float(g.mu_ratio) == pytest.approx(float(mu_d.isel(velocity=-1) / mu_p.isel(velocity=-1)), rel=1e-9)
+    lv = np.log(v)
+    off = np.interp(np.log(1e-3), lv, mu_d.values) / np.interp(np.log(1e-3), lv, mu_p.values)
+    assert float(cmp.mu_ratio.sel(substrate="granite", velocity=1e-3)) == pytest.approx(off, rel=1e-9)
     assert float(g.contact_area_persson) == pytest.approx(
         float(per.contact_area_ratio.sel(substrate="granite").isel(velocity=-1)), rel=1e-9)
     with pytest.raises(ModelError, match="range"):

@@ -25,7 +25,7 @@ def sim():
     return simulate(mat, surf, v, 12.3e3, b=b, tau0=2e4, vc=1e-3, n=mat.n)
 
 
-def test_friction_curves(sim):
+def test_friction_curves(sim, tmp_path):
     fig = friction_curves(sim)
     axes = np.array(fig.axes).reshape(3, 2)
     assert axes[0, 0].get_title() == "granite" and axes[0, 1].get_title() == "asphalt"
@@ -39,17 +39,19 @@ def test_friction_curves(sim):
     labels = [t.get_text() for t in axes[0, 1].get_legend().get_texts()]
     assert labels[0] == "S0K (0 phr)"
     assert "12.3 kPa" in fig._suptitle.get_text()
-    fig.savefig("/tmp/fricxr_friction_curves.png", dpi=90)
+    fig.savefig(tmp_path / "friction_curves.png", dpi=90)
+    assert (tmp_path / "friction_curves.png").stat().st_size > 1000
 
 
-def test_contact_curves(sim):
+def test_contact_curves(sim, tmp_path):
     fig = contact_curves(sim)
     axes = np.array(fig.axes).reshape(2, 2)
     assert axes[0, 0].get_yscale() == "log"
     assert "%" in axes[0, 0].get_ylabel() and "µm" in axes[1, 0].get_ylabel()
     x, y = axes[1, 1].get_lines()[0].get_data()
     np.testing.assert_allclose(y, sim.gap_distance.sel(substrate="asphalt").isel(filler=0).values * 1e6)
-    fig.savefig("/tmp/fricxr_contact_curves.png", dpi=90)
+    fig.savefig(tmp_path / "contact_curves.png", dpi=90)
+    assert (tmp_path / "contact_curves.png").stat().st_size > 1000
 
 
 def test_single_case_and_errors(sim):
