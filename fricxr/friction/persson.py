@@ -64,6 +64,10 @@ def _areal_psd(psd):
         from ..surface import level
         from ..surface.psd import psd as profile_psd
 
+        if "y" in psd["height"].dims:   # a map: its areal PSD directly (THEORY.md §16.1a)
+            from ..surface.psd_areal import areal_psd
+
+            return areal_psd(level(psd), bins=10)["psd"], "map levelled (plane), areal PSD by 2-D FFT (10 bins per decade)"
         one = profile_psd(level(psd), bins=10)
         c = psd_2d(one, method="abel")["psd"]
         return c, "profile levelled, PSD binned (10 per decade) and converted with psd_2d(method='abel')"

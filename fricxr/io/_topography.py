@@ -1,6 +1,16 @@
-"""Reader of areal topographies through SurfaceTopography (:func:`read_topography`)."""
+"""Reader of areal topographies through SurfaceTopography (:func:`read_topography`).
+
+Undefined pixels (instrument masks: non-measured points of a Digital Surf
+``.sur``, the invalid marker of a Wyko ``.opd``, NaN in an x3p) arrive from
+SurfaceTopography as a masked array.  They become NaN dropouts here: the fill
+value behind the mask is never read as a height.  Their number is written to
+``attrs["undefined_count"]`` (and the fraction to ``attrs["dropout_fraction"]``),
+so every surface function treats them as it treats profile dropouts.
+"""
 
 from __future__ import annotations
+
+import logging
 
 import numpy as np
 import xarray as xr
@@ -9,6 +19,16 @@ from .. import schema
 from .. import units as _units
 from ..errors import FricxrError, ReadError, UnitError
 from . import _files
+
+log = logging.getLogger("fricxr.io")
+
+
+def defined_heights(topo) -> np.ndarray:
+    """Heights of a SurfaceTopography topography as floats, undefined (masked) pixels as NaN."""
+    h = topo.heights()
+    if np.ma.isMaskedArray(h):
+        return np.ma.filled(h.astype(float), np.nan)
+    return np.array(h, dtype=float)
 
 
 def read_topography(path, **kwargs) -> xr.Dataset:
@@ -25,7 +45,9 @@ def read_topography(path, **kwargs) -> xr.Dataset:
     -------
     xarray.Dataset
         ``profile`` kind: ``height`` [m] over ``x`` [m] for line scans (uniform or not),
-        over (``y``, ``x``) for areal scans.
+        over (``y``, ``x``) for areal scans.  Undefined (masked) pixels are NaN;
+        attrs ``undefined_count`` (their number), ``dropout_fraction``,
+        ``source_format``, ``topography_unit``.
 
     Raises
     ------
@@ -33,6 +55,19 @@ def read_topography(path, **kwargs) -> xr.Dataset:
         If SurfaceTopography is not installed (``pip install 'fricxr[topography]'``).
     ReadError
         If it cannot read the file.
+
+    Examples
+    --------
+    >>> import pathlib, tempfile, numpy as np
+    >>> from SurfaceTopography import Topography
+    >>> from fricxr.io import read_topography
+    >>> h = np.ma.masked_array(np.arange(320.0).reshape(20, 16), mask=np.zeros((20, 16), bool))
+    >>> h.mask[2, 3] = True                                       # x index 2, y index 3
+    >>> path = pathlib.Path(tempfile.mkdtemp()) / "map.x3p"
+    >>> Topography(h, (20.0, 16.0), unit="um").to_x3p(str(path))
+    >>> ds = read_topography(path)
+    >>> ds.height.dims, ds.attrs["undefined_count"], bool(np.isnan(ds.height[3, 2]))
+    (('y', 'x'), 1, True)
     """
     p = _files.check_path(path)
     try:
@@ -51,14 +86,17 @@ def read_topography(path, **kwargs) -> xr.Dataset:
     if unit is None:
         raise UnitError(f"{p}: the file states no length unit; pass unit='um' (or 'nm', 'mm', 'm').")
     to_m = float(_units.convert(1.0, str(unit), "m", what=f"{p}: unit"))
-    attrs = {"source_format": f"SurfaceTopography:{type(reader).__name__}", "topography_unit": str(unit)}
+    h = defined_heights(topo)
+    undefined = int(np.count_nonzero(~np.isfinite(h)))
+    attrs = {"source_format": f"SurfaceTopography:{type(reader).__name__}", "topography_unit": str(unit),
+             "undefined_count": undefined, "dropout_fraction": undefined / max(h.size, 1)}
+    if undefined:
+        log.info("%s: %d of %d pixels are undefined (masked); kept as NaN dropouts.", p.name, undefined, h.size)
     if topo.dim == 1:
-        x, h = topo.positions_and_heights()
-        ds = xr.Dataset({"height": ("x", np.asarray(h, float) * to_m)}, coords={"x": ("x", np.asarray(x, float) * to_m)},
-                        attrs=attrs)
+        x, _ = topo.positions_and_heights()
+        ds = xr.Dataset({"height": ("x", h * to_m)}, coords={"x": ("x", np.asarray(x, float) * to_m)}, attrs=attrs)
     else:
         x, y = topo.positions()
-        h = np.asarray(topo.heights(), float)  # shape (nx, ny)
         ds = xr.Dataset({"height": (("y", "x"), h.T * to_m)},
                         coords={"x": ("x", np.asarray(x, float)[:, 0] * to_m), "y": ("y", np.asarray(y, float)[0, :] * to_m)},
                         attrs=attrs)

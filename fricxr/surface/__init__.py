@@ -26,3 +26,8 @@ __all__ += ["fit_psd"]
 from .._startup import preload  # noqa: E402
 
 preload()   # numba and lmfit now, so that first calls run at warm speed (not at the CLI)
+
+# issue 18: the areal PSD of a map (2-D FFT, radially averaged) and synthetic isotropic maps
+from .psd_areal import areal_psd, synthetic_map  # noqa: E402
+
+__all__ += ["areal_psd", "synthetic_map"]

@@ -14,7 +14,7 @@ import numpy as np
 import xarray as xr
 
 from .. import fitresult, schema
-from ..errors import FitWarning
+from ..errors import FitWarning, SchemaError
 from ..flags import Flags
 from .bifractal import bifractal_hdc, fit_law_arrays, law_parameters, monofractal_hdc
 
@@ -24,6 +24,13 @@ FIT_FLAGS = Flags("fit_flag", schema.VARIABLES["fit_flag"][1],
 
 #: shortest mesoscopic range ξ∥/λ2 accepted as a second scaling range (0.3 decade)
 MIN_RANGE_RATIO = 2.0
+
+#: automatic lag window (``lag_max=None``): a local log-log HDC slope below this is a plateau
+PLATEAU_SLOPE = 0.25
+#: ... and the fit runs up to at most this many times the lag where the first plateau starts
+PLATEAU_FACTOR = 4.0
+#: lags averaged in the running mean of the local slope
+SLOPE_SMOOTHING = 5
 
 BIFRACTAL = tuple(law_parameters(bifractal_hdc))
 MONOFRACTAL = tuple(law_parameters(monofractal_hdc))
@@ -77,13 +84,60 @@ def degenerate_flags(result, names, *, what: str, fit_range: str = "") -> tuple[
     return flag, notes
 
 
+def auto_lag_max(lag, value):
+    """Upper end [m] of the automatic fit window of an HDC, and the rule applied (THEORY.md §2.5).
+
+    The local slope d ln C_z / d ln λ (running mean over :data:`SLOPE_SMOOTHING`
+    lags) falls below :data:`PLATEAU_SLOPE` where the first plateau starts
+    (λ_p, near ξ∥).  The window ends where the slope rises above it again (a
+    longer-wave component: megatexture, unevenness, form), at least 1.25 λ_p,
+    at most :data:`PLATEAU_FACTOR` λ_p and the largest lag.  Without a plateau
+    every lag is used (None).  A 20 m road profile at 1 mm is so fitted on
+    its macro- and microtexture, not on its unevenness.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from fricxr.surface import bifractal_hdc
+    >>> from fricxr.surface.fit import auto_lag_max
+    >>> lag = np.logspace(-3, 0.5, 60)                   # 1 mm ... 3 m
+    >>> c = bifractal_hdc(lag, 2.3, 2.15, 1e-3, 0.04, 0.01) + 2e-5 * lag ** 2   # + a long wave
+    >>> end, rule = auto_lag_max(lag, c)
+    >>> round(end, 4)                                    # m: past ξ∥ = 0.04, before the long wave
+    0.0907
+    """
+    ok = np.isfinite(value) & (value > 0)
+    lag, value = np.asarray(lag, float)[ok], np.asarray(value, float)[ok]
+    if lag.size < 2 * SLOPE_SMOOTHING:
+        return None, "all lags (too few to look for a plateau)"
+    slope = np.gradient(np.log(value), np.log(lag))
+    pad = SLOPE_SMOOTHING // 2
+    smooth = np.convolve(np.pad(slope, pad, mode="edge"), np.ones(SLOPE_SMOOTHING) / SLOPE_SMOOTHING, mode="valid")
+    flat = np.flatnonzero(smooth < PLATEAU_SLOPE)
+    if flat.size == 0:
+        return None, "all lags (no plateau: local slope never below %g)" % PLATEAU_SLOPE
+    i = int(flat[0])
+    rise = np.flatnonzero((smooth > PLATEAU_SLOPE) & (np.arange(lag.size) > i))
+    end = lag[rise[0]] if rise.size else lag[-1]
+    end = float(min(max(end, 1.25 * lag[i]), PLATEAU_FACTOR * lag[i], lag[-1]))
+    rule = (f"auto: plateau from {lag[i]:.4g} m (local slope < {PLATEAU_SLOPE:g}); fit up to {end:.4g} m "
+            f"(the slope rises again, or {PLATEAU_FACTOR:g} x the plateau start, or the largest lag)")
+    return end, rule
+
+
 def _one(lag, value, law, lag_min, lag_max):
     names = law_parameters(law)
+    rule = "all lags" if lag_max == "all" else f"given: {lag_max} m"
+    if lag_max is None:
+        lag_max, rule = auto_lag_max(lag, value)
+    elif lag_max == "all":
+        lag_max = None
     result = fit_law_arrays(law, lag, value, lag_min=lag_min, lag_max=lag_max)
     ds = named(fitresult.to_dataset(result, names=names), names)
     used = result.fit_lag
     ds["hdc_fit"] = schema.set_attrs(xr.DataArray(law(lag, **result.best_values), dims="lag"), "hdc_fit")
-    ds.attrs.update(fit_lag_min=float(used[0]), fit_lag_max=float(used[-1]), fit_npoints=int(used.size))
+    ds.attrs.update(fit_lag_min=float(used[0]), fit_lag_max=float(used[-1]), fit_npoints=int(used.size),
+                    lag_window=rule)
     what = f"fit_{'bi' if 'lambda2' in names else 'mono'}fractal"
     flag, notes = degenerate_flags(result, names, what=what, fit_range=f"in [{used[0]:.3g}, {used[-1]:.3g}] m ")
     if "lambda2" in names and not result.params["xi_par"].value >= MIN_RANGE_RATIO * result.params["lambda2"].value:
@@ -96,8 +150,10 @@ def _one(lag, value, law, lag_min, lag_max):
 
 
 def _fit(obj, law, step, lag_min, lag_max):
+    if isinstance(lag_max, str) and lag_max != "all":
+        raise SchemaError(f"{step}: lag_max={lag_max!r}; give a length in m, None (automatic window) or 'all'.")
     for name, v in (("lag_min", lag_min), ("lag_max", lag_max)):
-        if v is not None:
+        if v is not None and not isinstance(v, str):
             schema.check_parameter("lambda2", v, what=f"{step}: {name}")  # a length: finite, > 0
     h = _hdc_of(obj)
     lag = h["lag"].values
@@ -108,7 +164,7 @@ def _fit(obj, law, step, lag_min, lag_max):
         stacked = h.stack(case=rest).transpose("case", "lag").compute()
         parts = [_one(lag, stacked.isel(case=i).values, law, lag_min, lag_max)
                  for i in range(stacked.sizes["case"])]
-        attrs = {k: [p.attrs[k] for p in parts] for k in ("fit_lag_min", "fit_lag_max", "chisqr")}
+        attrs = {k: [p.attrs[k] for p in parts] for k in ("fit_lag_min", "fit_lag_max", "chisqr", "lag_window")}
         out = xr.concat(parts, dim="case", combine_attrs="drop").assign_coords(case=stacked["case"]).unstack("case")
         out.attrs.update({k: str(v) for k, v in attrs.items()})
     out = out.assign_coords(lag=h["lag"])
@@ -117,7 +173,7 @@ def _fit(obj, law, step, lag_min, lag_max):
     return schema.add_provenance(out, f"surface.{step}", parameters={"lag_min": lag_min, "lag_max": lag_max})
 
 
-def fit_bifractal(hdc, *, lag_min: float | None = None, lag_max: float | None = None) -> xr.Dataset:
+def fit_bifractal(hdc, *, lag_min: float | None = None, lag_max: float | str | None = None) -> xr.Dataset:
     """Fit the three-regime bifractal HDC (THEORY.md §2.5, Eqs. 3-4) in log space.
 
     Parameters
@@ -126,8 +182,14 @@ def fit_bifractal(hdc, *, lag_min: float | None = None, lag_max: float | None = 
         ``hdc`` [m^2] over ``lag`` [m] (from :func:`fricxr.surface.hdc`; other
         length units in ``attrs["units"]`` are converted); other dims (e.g.
         ``line``) are fitted case by case.
-    lag_min, lag_max : float, optional
-        Fit range [m] (default: all lags with a positive, finite HDC).
+    lag_min : float, optional
+        Smallest lag fitted [m] (default: the smallest with a positive, finite HDC).
+    lag_max : float, None or 'all'
+        Largest lag fitted [m].  None (default): the automatic window of
+        :func:`auto_lag_max` — up to the end of the first plateau (at most
+        4 × its start), so a long profile (a 20 m road at 1 mm) is fitted on
+        its macro/microtexture and not on megatexture or unevenness; 'all':
+        every lag (the HDC's own lags reach L/4 of the profile).
 
     Returns
     -------
@@ -139,7 +201,8 @@ def fit_bifractal(hdc, *, lag_min: float | None = None, lag_max: float | None = 
         bound or not moved from its start, poorly determined, no second
         range — ξ∥/λ2 below :data:`MIN_RANGE_RATIO`; each raised flag also
         gives a FitWarning) and attrs
-        ``fit_lag_min``, ``fit_lag_max`` [m] (the range actually used).
+        ``fit_lag_min``, ``fit_lag_max`` [m] (the range actually used) and
+        ``lag_window`` (the rule that chose it).
 
     Raises
     ------
@@ -161,7 +224,7 @@ def fit_bifractal(hdc, *, lag_min: float | None = None, lag_max: float | None = 
     return _fit(hdc, bifractal_hdc, "fit_bifractal", lag_min, lag_max)
 
 
-def fit_monofractal(hdc, *, lag_min: float | None = None, lag_max: float | None = None) -> xr.Dataset:
+def fit_monofractal(hdc, *, lag_min: float | None = None, lag_max: float | str | None = None) -> xr.Dataset:
     """Fit ``ξ⊥² min(λ/ξ∥, 1)^{2(3-D1)}`` (one scaling range, THEORY.md §2.5) in log space.
 
     Same inputs, implementation and outputs as :func:`fit_bifractal`, with the
@@ -170,4 +233,4 @@ def fit_monofractal(hdc, *, lag_min: float | None = None, lag_max: float | None 
     return _fit(hdc, monofractal_hdc, "fit_monofractal", lag_min, lag_max)
 
 
-__all__ = ["fit_bifractal", "fit_monofractal", "FIT_FLAGS", "degenerate_flags", "named"]
+__all__ = ["fit_bifractal", "fit_monofractal", "auto_lag_max", "FIT_FLAGS", "degenerate_flags", "named"]

@@ -54,12 +54,12 @@ def test_descriptors(levelled):
         sigma = float(p["height"].std())
         # the HDC saturates near 2 σ² (THEORY.md §2.2, A3)
         assert float(h["hdc"][-10:].mean()) == pytest.approx(2 * sigma**2, rel=0.25)
-        mono = S.fit_monofractal(h)
+        mono = S.fit_monofractal(h, lag_max="all")   # the values above: every lag to L/4
         assert float(mono["D1"]) == pytest.approx(want["mono_D1"], abs=0.01)
         assert float(mono["xi_par"]) == pytest.approx(want["mono_xi_par"], rel=0.05)
         assert float(mono["xi_perp"]) / np.sqrt(2) == pytest.approx(sigma, rel=0.25)
         assert int(mono["fit_flag"]) == 0
-        bi = S.fit_bifractal(h)
+        bi = S.fit_bifractal(h, lag_max="all")
         assert float(bi["D2"]) == pytest.approx(want["bi_D2"], abs=0.01)      # the rising (microscopic) range
         assert float(bi["lambda2"]) == pytest.approx(want["bi_lambda2"], rel=0.05)
         assert bi.attrs["redchi"] < 2e-3
@@ -68,6 +68,22 @@ def test_descriptors(levelled):
         sel = (q > 2 * np.pi / 2e-3) & (q < 2 * np.pi / 0.3e-3)
         beta = -np.polyfit(np.log(q[sel]), np.log(c["psd"].values[sel]), 1)[0]
         assert beta == pytest.approx(7 - 2 * float(bi["D2"]), abs=0.5)
+
+
+@pytest.mark.filterwarnings("ignore::fricxr.errors.FitWarning")
+def test_automatic_lag_window(levelled):
+    """The default window ends near the first plateau (8.8-13.8 mm here), so the bifractal fit is
+    determined (all lags: station 0 puts xi_par at 0.52 m with a 'poorly determined' flag)."""
+    for key, p in levelled.items():
+        h = S.hdc(p)
+        bi = S.fit_bifractal(h)
+        assert bi.attrs["lag_window"].startswith("auto: plateau from")
+        assert 0.02 < bi.attrs["fit_lag_max"] < 0.06
+        assert int(bi["fit_flag"]) == 0
+        assert 5e-3 < float(bi["xi_par"]) < 2e-2
+        assert float(bi["D2"]) == pytest.approx(CAPTIF_FITS[key]["bi_D2"], abs=0.01)
+        mono = S.fit_monofractal(h)
+        assert float(mono["xi_par"]) == pytest.approx(CAPTIF_FITS[key]["mono_xi_par"], rel=0.15)
 
 
 def test_hdc_twice_surfacetopography_acf(levelled):
@@ -83,9 +99,10 @@ def test_hdc_twice_surfacetopography_acf(levelled):
 
 def test_flat_meso_range_is_flagged(levelled):
     from fricxr.errors import FitWarning
-    # station 0: above λ2 ≈ 5 mm the HDC barely rises (D1 ≈ 2.93) and reaches no plateau by L/4,
-    # so ξ∥ and ξ⊥ of the three-regime model are not determined; the fit says so
+    # station 0 over every lag to L/4: above λ2 ≈ 5 mm the HDC barely rises (D1 ≈ 2.93) up to the
+    # megatexture, so ξ∥ and ξ⊥ of the three-regime model are not determined; the fit says so
+    # (the default window stops after the plateau at ~14 mm: test_automatic_lag_window)
     with pytest.warns(FitWarning, match="poorly determined"):
-        fit = S.fit_bifractal(S.hdc(levelled["0"]))
+        fit = S.fit_bifractal(S.hdc(levelled["0"]), lag_max="all")
     assert float(fit["D1"]) > 2.85
     assert bool(fit["flag_poorly_determined"]) and int(fit["fit_flag"]) == S.fit.FIT_FLAGS.bit("poorly_determined")

@@ -1,0 +1,205 @@
+"""Isotropic areal PSD computed directly from a topography map, THEORY.md §16.1a.
+
+Estimator (the route of contact.engineering / SurfaceTopography's
+``power_spectrum_from_area``, in fricxr's normalisation): the heights of a
+map over (y, x), minus the mean of the defined pixels, are multiplied by a
+rotationally symmetric Hann window
+
+    w(r) = [1 + cos(π r / r_max)] / 2   for r < r_max = min(L_x, L_y)/2, else 0,
+
+(r the distance from the grid point (n_x//2, n_y//2)), transformed by a 2-D FFT,
+
+    C(q) = Δx Δy / ((2π)² U) · |Σ_ij w_ij z_ij e^{-i q·r_ij}|²,    U = Σ_ij m_ij w_ij²,
+
+and averaged over the wavevectors whose modulus |q| falls in each
+logarithmic bin (``bins`` per decade, aligned to decades, up to the Nyquist
+wavenumber of the coarser axis, π/max(Δx, Δy)).  With this U Parseval holds
+for the windowed heights, Σ_q C Δq_x Δq_y = Σ (w z)²/U, so the result obeys
+fricxr's areal convention ⟨h²⟩ = 2π ∫ q C(q) dq; SurfaceTopography's areal
+PSD is (2π)² times it.
+
+Undefined pixels (NaN, m_ij = 0) are set to the mean of the defined pixels
+(they then carry no power) and left out of U; their number is
+``attrs["undefined_count"]``.  This is a masked estimate: the mask's own
+spectrum spreads a little power across q, negligible for scattered dropouts
+of a few per cent (a DataQualityWarning is given above 5 %).
+"""
+
+from __future__ import annotations
+
+import math
+import warnings
+
+import numpy as np
+import xarray as xr
+
+from .. import schema
+from ..errors import DataQualityWarning, SchemaError
+from ._common import height_of, spacing
+from .psd import log_bin
+from .psd_convert import psd_dataset
+
+#: undefined-pixel fraction above which the areal PSD warns (mask leakage)
+UNDEFINED_WARN_FRACTION = 0.05
+
+
+def radial_hann(ny, nx, dy, dx):
+    """Rotationally symmetric Hann window (ny, nx) of radius min(L_x, L_y)/2 (module docstring)."""
+    y = (np.arange(ny) - ny // 2) * dy
+    x = (np.arange(nx) - nx // 2) * dx
+    r = np.hypot(y[:, None], x[None, :])
+    r_max = min(nx * dx, ny * dy) / 2.0
+    return np.where(r < r_max, 0.5 * (1.0 + np.cos(np.pi * r / r_max)), 0.0)
+
+
+def _window(name, ny, nx, dy, dx):
+    if name is None or name == "none":
+        return np.ones((ny, nx))
+    if name in ("hann", "hanning"):
+        return radial_hann(ny, nx, dy, dx)
+    raise SchemaError(f"areal_psd: window={name!r}; use 'hann' (radial, default) or None.")
+
+
+def wavevector_bins(ny, nx, dy, dx, per_decade):
+    """Bin index of each 2-D FFT wavevector (-1: outside 0 < |q| <= q_Nyquist), centres [1/m], counts."""
+    qy = 2 * np.pi * np.fft.fftfreq(ny, dy)
+    qx = 2 * np.pi * np.fft.fftfreq(nx, dx)
+    qabs = np.hypot(qy[:, None], qx[None, :])
+    keep = (qabs > 0) & (qabs <= np.pi / max(dx, dy) * (1 + 1e-12))
+    idx = np.full(qabs.shape, -1, np.int64)
+    sel, nb, centre, counts = log_bin(qabs[keep], per_decade)
+    idx[keep] = sel
+    return idx, nb, centre, counts
+
+
+def areal_psd_arrays(z, dx, dy, idx, nb, window="hann"):
+    """Radially averaged areal PSD [m^4] of one map ``z`` (ny, nx) on the bins ``idx`` (module docstring)."""
+    z = np.asarray(z, dtype=float)
+    ny, nx = z.shape
+    m = np.isfinite(z)
+    if not m.any():
+        return np.full(nb, np.nan)
+    w = _window(window, ny, nx, dy, dx)
+    g = np.where(m, (z - z[m].mean()) * w, 0.0)
+    U = float((w * w * m).sum())
+    power = dx * dy / ((2 * np.pi) ** 2 * U) * np.abs(np.fft.fft2(g)) ** 2
+    keep = idx >= 0
+    sums = np.bincount(idx[keep], weights=power[keep], minlength=nb)
+    return sums / np.bincount(idx[keep], minlength=nb)
+
+
+def areal_psd(profile, *, window: str | None = "hann", bins: int = 10) -> xr.Dataset:
+    """Isotropic areal PSD ``psd`` [m^4] of a map by 2-D FFT, radially averaged (THEORY.md §16.1a).
+
+    The direct route beside :func:`fricxr.surface.psd_2d` (line PSD + Abel
+    inversion); both give ``psd_dimension = 2`` with ⟨h²⟩ = 2π ∫ q C dq.
+    Level the map first (:func:`fricxr.surface.level`): a tilt leaks into
+    every wavenumber.
+
+    Parameters
+    ----------
+    profile : xarray.Dataset or DataArray
+        ``height`` over (``y``, ``x``) [m; other length units converted]; NaN
+        pixels are undefined (module docstring); other dims (``substrate``)
+        are kept.
+    window : {'hann', None}
+        Radial Hann window (default) or none (periodic maps only).
+    bins : int
+        Logarithmic bins per decade of |q|.
+
+    Returns
+    -------
+    xarray.Dataset
+        ``psd`` [m^4] and ``count`` (wavevectors per bin) over ``wavenumber``
+        [1/m] (geometric mean of |q| in each bin); attrs ``psd_dimension = 2``,
+        ``estimator``, ``window``, ``sampling_step``, ``undefined_count``.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from fricxr import schema
+    >>> from fricxr.surface import areal_psd, synthetic_map
+    >>> m = synthetic_map(128, 1e-6, hurst=0.8, rms_height=1e-6, seed=1)
+    >>> c = areal_psd(m)
+    >>> q = c.wavenumber.values
+    >>> var = 2 * np.pi * np.trapezoid(q * c.psd.values, q)   # close to the variance
+    >>> c.attrs["psd_dimension"], bool(0.5 < var / float(m.height.var()) < 1.5)
+    (2, True)
+    """
+    height = height_of(profile)
+    if not {"x", "y"} <= set(height.dims):
+        raise SchemaError(f"areal_psd: needs a map over (y, x); height has dims {height.dims}. "
+                          "For a line profile use fricxr.surface.psd and psd_2d (Abel route).")
+    if not (isinstance(bins, (int, np.integer)) and not isinstance(bins, bool) and bins > 0):
+        raise SchemaError(f"areal_psd: bins={bins!r}; give the number of logarithmic bins per decade (e.g. 10).")
+    dx, dy = spacing(height, "x"), spacing(height, "y")
+    ny, nx = height.sizes["y"], height.sizes["x"]
+    _window(window, 1, 1, 1.0, 1.0)   # validate the name before any work
+    idx, nb, centre, counts = wavevector_bins(ny, nx, dy, dx, int(bins))
+    value = xr.apply_ufunc(lambda z: areal_psd_arrays(z, dx, dy, idx, nb, window), height,
+                           input_core_dims=[["y", "x"]], output_core_dims=[["wavenumber"]], vectorize=True,
+                           dask="parallelized", output_dtypes=[float],
+                           dask_gufunc_kwargs={"output_sizes": {"wavenumber": nb}, "allow_rechunk": True})
+    value = value.assign_coords(wavenumber=("wavenumber", centre))
+    undefined = int(np.count_nonzero(~np.isfinite(height.values)))
+    fraction = undefined / height.size
+    if fraction > UNDEFINED_WARN_FRACTION:
+        warnings.warn(f"areal_psd: {100 * fraction:.1f} % of the pixels are undefined (NaN); they are set to the "
+                      "mean of the defined pixels, and the mask's spectrum spreads some power over all "
+                      "wavenumbers. Crop the map to a well-measured region if you can.",
+                      DataQualityWarning, stacklevel=2)
+    out = psd_dataset(value.transpose(..., "wavenumber"), 2, step="surface.areal_psd",
+                      parameters={"window": window, "bins": int(bins)},
+                      estimator="2-D FFT, radially averaged in logarithmic bins", window=str(window),
+                      sampling_step=max(dx, dy), bins_per_decade=int(bins), undefined_count=undefined,
+                      dropouts="undefined pixels set to the mean of the defined pixels, left out of U")
+    out["count"] = xr.DataArray(counts, dims="wavenumber",
+                                attrs={"units": "1", "long_name": "wavevectors averaged in the bin"})
+    return out
+
+
+def synthetic_map(n, dx, *, hurst=0.8, rms_height=1e-6, rolloff=4.0, seed=None) -> xr.Dataset:
+    """A periodic, isotropic self-affine map (n × n, step ``dx`` [m]) with a known areal PSD.
+
+    C(q) ∝ q^{-2(1+H)} between the roll-off q0 = ``rolloff`` · 2π/L and the
+    Nyquist wavenumber π/dx (flat below q0, zero above), scaled so that the
+    expected rms height is ``rms_height`` [m]; Fourier filtering of complex
+    Gaussian noise.  The expected areal PSD is
+    ``true_psd_amplitude · min(1, (q/q0)^{-2(1+H)})`` [m^4] (fricxr's
+    convention, THEORY.md §16.1); H, q0 and the amplitude are in attrs
+    ``true_hurst``, ``true_q0``, ``true_psd_amplitude``.
+
+    Examples
+    --------
+    >>> from fricxr.surface import synthetic_map
+    >>> m = synthetic_map(64, 1e-6, seed=0)
+    >>> m.height.dims, bool(0.7e-6 < float(m.height.std()) < 1.3e-6)
+    (('y', 'x'), True)
+    """
+    n = int(n)
+    if n < 16:
+        raise SchemaError(f"synthetic_map: n = {n}; at least 16 points per side are needed.")
+    L = n * dx
+    q = 2 * np.pi * np.fft.fftfreq(n, dx)
+    qabs = np.hypot(q[:, None], q[None, :])
+    q0 = rolloff * 2 * np.pi / L
+    shape = np.where(qabs < q0, 1.0, (np.maximum(qabs, q0) / q0) ** (-2.0 * (1.0 + hurst)))
+    shape[(qabs == 0) | (qabs > np.pi / dx)] = 0.0
+    rng = np.random.default_rng(seed)
+    noise = rng.standard_normal((n, n)) + 1j * rng.standard_normal((n, n))
+    dq = 2 * np.pi / L
+    amplitude = rms_height ** 2 / (shape.sum() * dq * dq)   # C(q) = amplitude * shape: Σ C Δq² = rms²
+    # E|noise|² = 2 and the real part keeps half: E z² = Σ amplitude·shape·dq² = rms² per pixel
+    z = np.fft.ifft2(noise * np.sqrt(amplitude * shape) * dq * n * n).real
+    coords = {"x": ("x", np.arange(n) * dx, {"units": "m"}), "y": ("y", np.arange(n) * dx, {"units": "m"})}
+    ds = xr.Dataset({"height": (("y", "x"), z, {"units": "m"})}, coords=coords,
+                    attrs={"true_hurst": float(hurst), "true_q0": float(q0), "true_psd_amplitude": float(amplitude),
+                           "periodic": 1})
+    ds = schema.annotate(ds)
+    return schema.add_provenance(ds, "surface.synthetic_map",
+                                 parameters={"n": n, "dx": float(dx), "hurst": float(hurst),
+                                             "rms_height": float(rms_height), "rolloff": float(rolloff),
+                                             "seed": seed if isinstance(seed, (int, type(None))) else repr(seed)})
+
+
+__all__ = ["areal_psd", "areal_psd_arrays", "radial_hann", "wavevector_bins", "synthetic_map"]
