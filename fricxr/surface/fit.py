@@ -20,17 +20,59 @@ from .bifractal import bifractal_hdc, fit_law_arrays, law_parameters, monofracta
 
 #: flags of the roughness fits (``fit_flag``); one FitWarning per raised flag
 FIT_FLAGS = Flags("fit_flag", schema.VARIABLES["fit_flag"][1],
-                  ["not_converged", "at_bound", "not_moved", "poorly_determined", "no_second_range"])
+                  ["not_converged", "at_bound", "not_moved", "poorly_determined", "no_second_range",
+                   "outside_sampled_band"])
 
 #: shortest mesoscopic range ξ∥/λ2 accepted as a second scaling range (0.3 decade)
 MIN_RANGE_RATIO = 2.0
 
-#: automatic lag window (``lag_max=None``): a local log-log HDC slope below this is a plateau
-PLATEAU_SLOPE = 0.25
-#: ... and the fit runs up to at most this many times the lag where the first plateau starts
+#: automatic lag window (``lag_max=None``): the HDC bends into its first plateau where the local
+#: log-log slope falls below PLATEAU_SLOPE (meso slopes 2(3 - D1) stay above it for D1 < 2.75);
+#: the window ends where it rises above it again (a longer-wave component) ...
+PLATEAU_SLOPE = 0.5
+#: ... between 1.25 and PLATEAU_FACTOR times the lag where the slope fell below PLATEAU_SLOPE
 PLATEAU_FACTOR = 4.0
-#: lags averaged in the running mean of the local slope
-SLOPE_SMOOTHING = 5
+
+
+def auto_lag_max(lag, value):
+    """Upper end [m] of the automatic fit window of an HDC, and the rule applied (THEORY.md §2.5).
+
+    The local slope d ln C_z / d ln λ first falls below :data:`PLATEAU_SLOPE`
+    where the HDC bends into its first plateau (λ_p, near ξ∥).  The window
+    ends where the slope rises above it again (a longer-wave component:
+    megatexture, unevenness, form), at least 1.25 λ_p, at most
+    :data:`PLATEAU_FACTOR` λ_p and the largest lag.  Without a bend every
+    lag is used (None).  A 20 m road profile at 1 mm is so fitted on its
+    macro- and microtexture, not on its unevenness.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from fricxr.surface import bifractal_hdc
+    >>> from fricxr.surface.fit import auto_lag_max
+    >>> lag = np.logspace(-3, 0.5, 60)                   # 1 mm ... 3 m
+    >>> c = bifractal_hdc(lag, 2.3, 2.15, 1e-3, 0.04, 0.01) + 2e-5 * lag ** 2   # + a long wave
+    >>> end, rule = auto_lag_max(lag, c)
+    >>> round(end, 4)                                    # m: past ξ∥ = 0.04, before the long wave
+    0.1366
+    """
+    ok = np.isfinite(value) & (value > 0)
+    lag, value = np.asarray(lag, float)[ok], np.asarray(value, float)[ok]
+    if lag.size < 8:
+        return None, "all lags (too few to look for a plateau)"
+    slope = np.gradient(np.log(value), np.log(lag))
+    bend = np.flatnonzero(slope < PLATEAU_SLOPE)
+    if bend.size == 0:
+        return None, f"all lags (no plateau: the local slope never falls below {PLATEAU_SLOPE:g})"
+    i = int(bend[0])
+    rise = np.flatnonzero((slope > PLATEAU_SLOPE) & (np.arange(lag.size) > i))
+    end = lag[rise[0]] if rise.size else lag[-1]
+    end = float(min(max(end, 1.25 * lag[i]), PLATEAU_FACTOR * lag[i], lag[-1]))
+    rule = (f"auto: plateau from {lag[i]:.4g} m (local slope < {PLATEAU_SLOPE:g}); fit up to {end:.4g} m "
+            f"(where the slope rises above {PLATEAU_SLOPE:g} again, within 1.25-{PLATEAU_FACTOR:g} x the plateau "
+            "start and the largest lag)")
+    return end, rule
+
 
 BIFRACTAL = tuple(law_parameters(bifractal_hdc))
 MONOFRACTAL = tuple(law_parameters(monofractal_hdc))
@@ -82,47 +124,6 @@ def degenerate_flags(result, names, *, what: str, fit_range: str = "") -> tuple[
         notes.append(f"{what}: {poor} poorly determined (standard error above half the value or not "
                      f"estimable); a scaling range {fit_range}is probably too short or missing.")
     return flag, notes
-
-
-def auto_lag_max(lag, value):
-    """Upper end [m] of the automatic fit window of an HDC, and the rule applied (THEORY.md §2.5).
-
-    The local slope d ln C_z / d ln λ (running mean over :data:`SLOPE_SMOOTHING`
-    lags) falls below :data:`PLATEAU_SLOPE` where the first plateau starts
-    (λ_p, near ξ∥).  The window ends where the slope rises above it again (a
-    longer-wave component: megatexture, unevenness, form), at least 1.25 λ_p,
-    at most :data:`PLATEAU_FACTOR` λ_p and the largest lag.  Without a plateau
-    every lag is used (None).  A 20 m road profile at 1 mm is so fitted on
-    its macro- and microtexture, not on its unevenness.
-
-    Examples
-    --------
-    >>> import numpy as np
-    >>> from fricxr.surface import bifractal_hdc
-    >>> from fricxr.surface.fit import auto_lag_max
-    >>> lag = np.logspace(-3, 0.5, 60)                   # 1 mm ... 3 m
-    >>> c = bifractal_hdc(lag, 2.3, 2.15, 1e-3, 0.04, 0.01) + 2e-5 * lag ** 2   # + a long wave
-    >>> end, rule = auto_lag_max(lag, c)
-    >>> round(end, 4)                                    # m: past ξ∥ = 0.04, before the long wave
-    0.0907
-    """
-    ok = np.isfinite(value) & (value > 0)
-    lag, value = np.asarray(lag, float)[ok], np.asarray(value, float)[ok]
-    if lag.size < 2 * SLOPE_SMOOTHING:
-        return None, "all lags (too few to look for a plateau)"
-    slope = np.gradient(np.log(value), np.log(lag))
-    pad = SLOPE_SMOOTHING // 2
-    smooth = np.convolve(np.pad(slope, pad, mode="edge"), np.ones(SLOPE_SMOOTHING) / SLOPE_SMOOTHING, mode="valid")
-    flat = np.flatnonzero(smooth < PLATEAU_SLOPE)
-    if flat.size == 0:
-        return None, "all lags (no plateau: local slope never below %g)" % PLATEAU_SLOPE
-    i = int(flat[0])
-    rise = np.flatnonzero((smooth > PLATEAU_SLOPE) & (np.arange(lag.size) > i))
-    end = lag[rise[0]] if rise.size else lag[-1]
-    end = float(min(max(end, 1.25 * lag[i]), PLATEAU_FACTOR * lag[i], lag[-1]))
-    rule = (f"auto: plateau from {lag[i]:.4g} m (local slope < {PLATEAU_SLOPE:g}); fit up to {end:.4g} m "
-            f"(the slope rises again, or {PLATEAU_FACTOR:g} x the plateau start, or the largest lag)")
-    return end, rule
 
 
 def _one(lag, value, law, lag_min, lag_max):

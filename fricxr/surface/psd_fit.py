@@ -35,15 +35,41 @@ import math
 import numpy as np
 import xarray as xr
 
+import warnings
+
 from .. import fitresult, schema
-from ..errors import FitError, ModelError
+from ..errors import FitError, FitWarning, ModelError
 from .bifractal import fit_bifractal_arrays, fit_monofractal_arrays
+from .fit import FIT_FLAGS, auto_lag_max
 from .psd_convert import bifractal_psd_arrays, hdc_from_psd_arrays, psd_of
 
-__all__ = ["fit_psd", "psd_hdc_lags"]
+__all__ = ["fit_psd", "psd_hdc_lags", "band_flag"]
 
 BIFRACTAL = ("D1", "D2", "xi_perp", "xi_par", "lambda2")
 MONOFRACTAL = ("D1", "xi_perp", "xi_par")
+
+#: a fitted length more than this factor outside the sampled wavelengths 2π/q_max … 2π/q_min is flagged
+BAND_TOLERANCE = 2.0
+
+
+def band_flag(values, q):
+    """``(flag, notes)``: ``outside_sampled_band`` when λ2 or ξ∥ lies beyond the sampled wavelengths.
+
+    The PSD samples wavelengths 2π/q_max … 2π/q_min; a cross-over λ2 below
+    (2π/q_max)/:data:`BAND_TOLERANCE` or a cut-off ξ∥ above
+    :data:`BAND_TOLERANCE`·2π/q_min is an extrapolation of the fitted law, not
+    a property of the data (e.g. λ2 = 12 nm from a profile sampled at 1 mm).
+    """
+    lo, hi = 2 * np.pi / float(q[-1]), 2 * np.pi / float(q[0])
+    notes = []
+    if "lambda2" in values and values["lambda2"] < lo / BAND_TOLERANCE:
+        notes.append(f"fit_psd: lambda2 = {values['lambda2']:.3g} m lies below the shortest sampled wavelength "
+                     f"{lo:.3g} m (2 pi/q_max); it is an extrapolation: treat it as 'below {lo:.3g} m' or fit the "
+                     "monofractal model (model='monofractal').")
+    if values["xi_par"] > BAND_TOLERANCE * hi:
+        notes.append(f"fit_psd: xi_par = {values['xi_par']:.3g} m lies beyond the longest sampled wavelength "
+                     f"{hi:.3g} m (2 pi/q_min); measure a longer profile or fix the range with q_min.")
+    return (FIT_FLAGS.bit("outside_sampled_band") if notes else 0), notes
 
 
 def psd_hdc_lags(q, per_decade=15):
@@ -134,7 +160,8 @@ def _one(q, c, dimension, model, method, roll_off):
     lag = psd_hdc_lags(q)
     cz = hdc_from_psd_arrays(lag, q, c, dimension)
     kernel = fit_bifractal_arrays if model == "bifractal" else fit_monofractal_arrays
-    res = kernel(lag, cz)
+    lag_max, _ = auto_lag_max(lag, cz)         # the fit window of fit_bifractal's default (roads: no megatexture)
+    res = kernel(lag, cz, lag_max=lag_max)
     if method == "spectrum":
         start = {k: res.params[k].value for k in names}
         start.setdefault("D2", start["D1"])
@@ -153,7 +180,10 @@ def _one(q, c, dimension, model, method, roll_off):
         ds["crossover_wavenumber"] = xr.DataArray(float(q2), attrs={"units": "1/m", "long_name": "cross-over wavenumber q2"})
     ds["roll_off_wavenumber"] = xr.DataArray(float(q0), attrs={"units": "1/m",
                                                                "long_name": f"roll-off wavenumber q0 ({roll_off})"})
-    return ds
+    flag, notes = band_flag({k: float(res.params[k].value) for k in names}, q)
+    for note in notes:
+        warnings.warn(note, FitWarning, stacklevel=4)
+    return FIT_FLAGS.attach(ds, xr.DataArray(np.int32(flag)))
 
 
 def fit_psd(psd, *, model: str = "bifractal", method: str = "hdc", roll_off: str = "variance",
@@ -180,8 +210,11 @@ def fit_psd(psd, *, model: str = "bifractal", method: str = "hdc", roll_off: str
     xarray.Dataset
         As :func:`fit_bifractal`: ``D1``, ``D2``, ``xi_perp``, ``xi_par``,
         ``lambda2`` with ``_stderr`` and ``correlation``; plus ``hurst1``,
-        ``hurst2``, ``roll_off_wavenumber``, ``crossover_wavenumber`` [1/m].  Feed it to :func:`fricxr.friction.simulate`
-        together with a summit parameter ``s``.
+        ``hurst2``, ``roll_off_wavenumber``, ``crossover_wavenumber`` [1/m];
+        ``fit_flag`` with ``flag_outside_sampled_band`` (λ2 or ξ∥ more than a
+        factor 2 outside the sampled wavelengths 2π/q_max … 2π/q_min, with a
+        :class:`~fricxr.errors.FitWarning`, :func:`band_flag`).  Feed it to
+        :func:`fricxr.friction.simulate` together with a summit parameter ``s``.
 
     Examples
     --------
