@@ -20,7 +20,7 @@ from .geometry import sigma_from_xi_perp
 from .gw import EmpiricalGW
 from .inputs import as_parameter, assume_canonical
 
-__all__ = ["Surface", "resolve_surface", "DESCRIPTORS"]
+__all__ = ["Surface", "resolve_surface", "sampling_step_of", "DESCRIPTORS"]
 
 #: the descriptors the DIK model needs (plus optional sigma_hd, z_max)
 DESCRIPTORS = ("D1", "D2", "xi_perp", "xi_par", "lambda2", "s")
@@ -67,6 +67,26 @@ def _checked_descriptors(surface, what):
             raise ModelError(f"{what}: surface: z_max contains NaN or inf; give the fixed point of Eq. (7) [m].")
         out["z_max"] = z
     return out
+
+
+def sampling_step_of(surface, heights=None):
+    """``(step [m], source)``: the sampling step of the data behind a surface, or (None, reason).
+
+    Read from ``attrs["sampling_step"]`` of the descriptors (set by
+    :func:`fricxr.surface.fit_bifractal` and :func:`fricxr.surface.fit_psd`)
+    or from the spacing of the ``x`` coordinate of measured ``heights``; the
+    λ_min resolution flag of :func:`fricxr.friction.simulate` uses it as the
+    profile's resolution when none is given.
+    """
+    attrs = getattr(surface, "attrs", {}) or {}
+    if "sampling_step" in attrs and np.isfinite(float(attrs["sampling_step"])) and float(attrs["sampling_step"]) > 0:
+        return float(attrs["sampling_step"]), "sampling step of the fitted data (descriptors attrs)"
+    if isinstance(heights, (xr.Dataset, xr.DataArray)) and "x" in heights.coords and heights.sizes.get("x", 0) > 1:
+        x = schema.to_canonical_units(heights)["x"] if isinstance(heights, xr.Dataset) else heights["x"]
+        step = float((x[-1] - x[0]) / (x.size - 1))
+        if step > 0:
+            return step, "sampling step of the measured heights"
+    return None, "not known"
 
 
 def _height_values(heights, what):

@@ -218,7 +218,7 @@ def _warn_flags(ds):
 def simulate(material, surface, velocity, pressure, b=1.0, tau0=None, vc=None, modulus_ratio=None, n=None,
              temperature=None, *, heights=None, shifts=None, wlf=_D.wlf, closure=_D.closure,
              s_exponents=_D.s_exponents, penetration=_D.penetration, z_max=_D.z_max, lambda_floor=_D.lambda_floor,
-             resolution=_D.resolution, scan_per_decade=_D.scan_per_decade,
+             resolution=None, scan_per_decade=_D.scan_per_decade,
              hysteresis_per_decade=_D.hysteresis_per_decade, table_per_decade=_D.table_per_decade,
              engine=_D.engine, modulus_ratio_source=_D.modulus_ratio_source, allow=None) -> xr.Dataset:
     """Simulate DIK rubber friction (THEORY.md §4-7) over all broadcast dimensions.
@@ -279,7 +279,9 @@ def simulate(material, surface, velocity, pressure, b=1.0, tau0=None, vc=None, m
     z_max : 'mode' or float
         Fixed point of Eq. (7) (A5): the mode of the height distribution, or z_max/sigma_HD.
     lambda_floor, resolution : float
-        Numerical floor of lambda_min and the profile resolution lambda_c [m] (flags).
+        Numerical floor of lambda_min and the profile resolution lambda_c [m] (flags); resolution
+        None (default): the sampling step of the surface's data when known
+        (:func:`fricxr.friction.descriptors.sampling_step_of`), else 1 µm.
     scan_per_decade, hysteresis_per_decade, table_per_decade : int
         Numerics (>= 1): Eq. (11) scan, Simpson nodes of Eq. (9), modulus table.
     engine : {'auto', 'numba', 'numpy'}
@@ -315,6 +317,10 @@ def simulate(material, surface, velocity, pressure, b=1.0, tau0=None, vc=None, m
     >>> (dry.mu - dry.mu_hys).round(2).values.tolist()               # adhesion, Eq. (16)
     [1.93, 2.91, 2.91]
     """
+    if resolution is None:   # the profile's own sampling step when the surface carries it (issue 18)
+        from .descriptors import sampling_step_of
+
+        resolution = sampling_step_of(surface, heights)[0] or _D.resolution
     options = SimulateOptions(closure=closure, s_exponents=s_exponents, penetration=penetration, z_max=z_max,
                               modulus_ratio_source=modulus_ratio_source, lambda_floor=lambda_floor,
                               resolution=resolution, scan_per_decade=scan_per_decade,

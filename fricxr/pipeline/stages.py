@@ -118,7 +118,8 @@ def surface_stage(profiles: xr.Dataset) -> dict:
     for k in ("s", "s_stderr", "sigma_hd"):
         descriptors[k] = summit[k]
     descriptors = schema.annotate(descriptors)
-    descriptors.attrs = {"source": "fricxr.surface.fit_bifractal + fit_s_parameter"}
+    descriptors.attrs = {"source": "fricxr.surface.fit_bifractal + fit_s_parameter",
+                         **({"sampling_step": hdc.attrs["sampling_step"]} if "sampling_step" in hdc.attrs else {})}
     return {"levelled": levelled, "hdc": hdc, "psd": surface.psd(levelled), "bifractal": bifractal,
             "summits": summit, "descriptors": descriptors}
 

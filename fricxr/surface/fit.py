@@ -171,6 +171,8 @@ def _fit(obj, law, step, lag_min, lag_max):
     out = out.assign_coords(lag=h["lag"])
     out = schema.annotate(out)
     out.attrs["model"] = step
+    if "sampling_step" in h.attrs or "sampling_step" in getattr(obj, "attrs", {}):
+        out.attrs["sampling_step"] = float(h.attrs.get("sampling_step", obj.attrs.get("sampling_step")))
     return schema.add_provenance(out, f"surface.{step}", parameters={"lag_min": lag_min, "lag_max": lag_max})
 
 

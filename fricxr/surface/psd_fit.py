@@ -245,5 +245,7 @@ def fit_psd(psd, *, model: str = "bifractal", method: str = "hdc", roll_off: str
     out = schema.annotate(out)
     out.attrs.update(model=f"fit_psd {model}", fit_method=method, roll_off=roll_off, psd_dimension=dim,
                      fit_wavenumber_min=float(q[0]), fit_wavenumber_max=float(q[-1]))
+    if "sampling_step" in getattr(psd, "attrs", {}):
+        out.attrs["sampling_step"] = float(psd.attrs["sampling_step"])
     return schema.add_provenance(out, "surface.fit_psd", parameters={"model": model, "method": method,
                                                                       "roll_off": roll_off})

@@ -339,6 +339,9 @@ def test_signature_defaults_are_the_options_defaults():
     from fricxr.friction.options import DEFAULT_OPTIONS, DEFAULTS
     sig = inspect.signature(simulate).parameters
     for name, value in DEFAULT_OPTIONS.items():
+        if name == "resolution":   # None: the surface's own sampling step, else DEFAULTS.resolution (issue 18)
+            assert sig[name].default is None and value == DEFAULTS.resolution == 1e-6
+            continue
         assert sig[name].default == value == getattr(DEFAULTS, name), name
     assert sig["wlf"].default == DEFAULTS.wlf == (3.85, 91.2)
 
