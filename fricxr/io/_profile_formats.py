@@ -12,7 +12,7 @@ import numpy as np
 
 from .. import units as _units
 from ..errors import DataQualityWarning, ReadError, UnitError
-from . import _columns, _encoding, _table
+from . import _areal_text, _columns, _encoding, _table
 
 
 # --------------------------------------------------------------------------
@@ -143,7 +143,7 @@ _DX_KEYS = ("dx", "spacing", "x_spacing", "sampling_interval", "step", "x_step",
 _N_KEYS = ("n", "points", "number_of_points", "n_points", "npoints", "samples", "number_of_samples")
 
 
-def _plain(p, text, x_unit, height_unit, columns, used):
+def _plain(p, text, x_unit, height_unit, columns, used, y_unit=None):
     try:
         table = _table.read_table(text, p, columns=columns, default_columns=("x", "z", "line"))
     except ReadError:
@@ -155,6 +155,13 @@ def _plain(p, text, x_unit, height_unit, columns, used):
     names, unit_row = table.names, table.units
     parsed = [_columns.parse_column(n) for n in names]
     keys = [k for k, _, _ in parsed]
+    areal = _areal_text.areal_columns(keys)
+    if areal is not None:           # x, y, z columns: a map (issue 18)
+        return _areal(table, areal, parsed, (x_unit, y_unit, height_unit))
+    if columns is None and table.ncols == 3 and _areal_text.looks_areal(table.data):
+        raise ReadError(f"{p}: the first two columns form a regular grid: this looks like an areal x, y, z map "
+                        f"({len(table.rows)} rows), not a profile with a line column; pass columns=['x', 'y', 'z'] "
+                        "(and x_unit=, y_unit=, height_unit= if the file states no units).")
     jx = _pick(keys, _X_NAMES, 0)
     jh = _pick(keys, _H_NAMES + ("height",), 1 if jx != 1 else 0)
     jl = _pick(keys, _LINE_NAMES, 2 if table.ncols == 3 and {0, 1} == {jx, jh} else None)
@@ -186,6 +193,19 @@ def _plain(p, text, x_unit, height_unit, columns, used):
     x, h = _columns.unlog(data[:, jx], parsed[jx][2]), _columns.unlog(data[:, jh], parsed[jh][2])
     lines = data[:, jl] if jl is not None else None
     return x, h, lines, table.attrs(), xu, hu
+
+
+def _areal(table, cols, parsed, given):
+    """The columns of an areal x, y, z table with a unit per axis (y defaults to the unit of x)."""
+    meta, unit_row = table.meta, table.units
+    both = next((str(meta[k]).strip("[]() ") for k in _BOTH_UNIT_KEYS if k in meta), None)
+    units = []
+    for j, unit in zip(cols, given):
+        units.append(unit or (unit_row[j] if unit_row and unit_row[j] else None) or parsed[j][1] or both)
+    if units[1] is None:
+        units[1] = units[0]
+    data = table.data
+    return _areal_text.ArealColumns(data[:, cols[0]], data[:, cols[1]], data[:, cols[2]], tuple(units), table.attrs())
 
 
 def _check_count(p, table):

@@ -39,7 +39,9 @@ def read_topography(path, **kwargs) -> xr.Dataset:
     path : str or path-like
     **kwargs
         Passed to ``reader.topography(...)`` (for example ``unit='um'``,
-        ``physical_sizes=...``, ``channel_index=...``).
+        ``physical_sizes=...``, ``channel_index=...``).  Text tables (x, z
+        profiles, x, y, z maps) go to :func:`fricxr.io.read_profile` unless
+        ``unit`` is given: it reads a unit per column from the header.
 
     Returns
     -------
@@ -82,6 +84,11 @@ def read_topography(path, **kwargs) -> xr.Dataset:
         topo = reader.topography(**kwargs)
     except Exception as exc:  # the library raises many reader-specific classes
         raise ReadError(f"{p}: SurfaceTopography cannot read it ({type(exc).__name__}: {exc}).") from None
+    if type(reader).__name__ == "XYZReader" and "unit" not in kwargs:
+        # a text table: fricxr's reader knows a unit per column (x, y in mm, z in µm) and columns=
+        from .profile import read_profile
+
+        return read_profile(p)
     unit = topo.unit
     if unit is None:
         raise UnitError(f"{p}: the file states no length unit; pass unit='um' (or 'nm', 'mm', 'm').")

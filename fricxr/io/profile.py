@@ -31,7 +31,7 @@ import xarray as xr
 from .. import schema
 from .. import units as _units
 from ..errors import DataQualityWarning, FricxrError, ReadError, SchemaError, UnitError
-from . import _columns, _encoding, _files
+from . import _areal_text, _columns, _encoding, _files
 from ._profile_formats import _captif, _dektak, _plain
 from ._topography import read_topography  # noqa: F401  (public here)
 
@@ -46,7 +46,7 @@ PLATE_BUFFER_MM = 2.0
 
 
 def read_profile(path, format: str | None = None, *, x_unit: str | None = None, height_unit: str | None = None,
-                 encoding: str | None = None, columns=None, trim_plates: bool = True,
+                 y_unit: str | None = None, encoding: str | None = None, columns=None, trim_plates: bool = True,
                  plate_threshold: float = PLATE_THRESHOLD_MM, plate_buffer: float = PLATE_BUFFER_MM,
                  resample: bool = False, uniform_rtol: float = 0.05) -> xr.Dataset:
     """Read a line profile into a ``profile`` Dataset.
@@ -60,6 +60,8 @@ def read_profile(path, format: str | None = None, *, x_unit: str | None = None, 
         Units of the columns (e.g. ``'mm'``, ``'um'``); override the file's.  Needed
         for plain text that states no units (in a units row, in the header such as
         ``height (µm)``, or in a preamble line such as ``unit: um``).
+    y_unit : str, optional
+        Areal x, y, z text: unit of the y column (default: the file's, else that of x).
     encoding : str, optional
         Text encoding; detected when omitted (UTF-8 with or without BOM, UTF-16,
         CP949/EUC-KR, CP1252, Latin-1).
@@ -67,7 +69,10 @@ def read_profile(path, format: str | None = None, *, x_unit: str | None = None, 
         Plain text: names of the columns of a headerless file (or replacing its
         header), in file order, from ``'x'``, ``'height'`` (or ``'z'``) and
         ``'line'``; other names are ignored columns.  Default for headerless files:
-        x, z[, line].
+        x, z[, line].  ``columns=['x', 'y', 'z']`` (or a header naming x, y and z)
+        reads an areal export, one pixel per row, as a map over (y, x) (positions
+        on a regular grid; missing pixels are NaN, counted in
+        ``attrs['undefined_count']``).
     trim_plates : bool
         CAPTIF only: detect the raised reference plates (forward-filled height above
         ``plate_threshold`` [mm]) and keep the range between them, ``plate_buffer`` [mm]
@@ -87,7 +92,8 @@ def read_profile(path, format: str | None = None, *, x_unit: str | None = None, 
     Returns
     -------
     xarray.Dataset
-        ``height`` [m] over ``x`` [m] (and ``line`` for several scans in one text file);
+        ``height`` [m] over ``x`` [m] (and ``line`` for several scans in one text file,
+        or over (``y``, ``x``) for an areal x, y, z export);
         attrs ``dropout_fraction``, ``dx`` [m] (mean spacing), ``uniform_grid`` (0/1),
         the metadata of a plain-text preamble as ``meta_<key>`` (e.g. ``meta_n``,
         ``meta_dx``) and provenance.
@@ -122,7 +128,11 @@ def read_profile(path, format: str | None = None, *, x_unit: str | None = None, 
         xu, hu = x_unit or xu, height_unit or hu
         lines = None
     else:
-        x, h, lines, attrs, xu, hu = _plain(p, text, x_unit, height_unit, columns, used)
+        parsed = _plain(p, text, x_unit, height_unit, columns, used, y_unit)
+        if isinstance(parsed, _areal_text.ArealColumns):          # x, y, z rows: a map over (y, x)
+            parsed.attrs.update(encoding=used)
+            return _areal_text.build(p, parsed, {**params, "y_unit": y_unit})
+        x, h, lines, attrs, xu, hu = parsed
     attrs.update(source_format=fmt, encoding=used)
     x = _to_m(x, xu, p, "x", "x_unit", used)
     h = _to_m(h, hu, p, "height", "height_unit", used)
