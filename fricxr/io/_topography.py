@@ -17,7 +17,7 @@ import xarray as xr
 
 from .. import schema
 from .. import units as _units
-from ..errors import FricxrError, ReadError, UnitError
+from ..errors import FricxrError, ReadError, SchemaError, UnitError
 from . import _files
 
 log = logging.getLogger("fricxr.io")
@@ -31,6 +31,13 @@ def defined_heights(topo) -> np.ndarray:
     return np.array(h, dtype=float)
 
 
+def _is_text(p) -> bool:
+    """A UTF-16 BOM, or no NUL byte in the first 8 kB (binary instrument formats all have them)."""
+    with open(p, "rb") as f:
+        head = f.read(8192)
+    return head[:2] in (b"\xff\xfe", b"\xfe\xff") or (b"\x00" not in head and len(head) > 0)
+
+
 def read_topography(path, **kwargs) -> xr.Dataset:
     """Read any topography format known to SurfaceTopography (optional dependency).
 
@@ -39,9 +46,10 @@ def read_topography(path, **kwargs) -> xr.Dataset:
     path : str or path-like
     **kwargs
         Passed to ``reader.topography(...)`` (for example ``unit='um'``,
-        ``physical_sizes=...``, ``channel_index=...``).  Text tables (x, z
-        profiles, x, y, z maps) go to :func:`fricxr.io.read_profile` unless
-        ``unit`` is given: it reads a unit per column from the header.
+        ``physical_sizes=...``, ``channel_index=...``).  Without them a text
+        table (x, z profile, x, y, z map) goes first to
+        :func:`fricxr.io.read_profile`, which reads a unit per column from the
+        header; SurfaceTopography reads it when read_profile cannot.
 
     Returns
     -------
@@ -79,16 +87,20 @@ def read_topography(path, **kwargs) -> xr.Dataset:
             f"{p}: read_topography needs the optional package SurfaceTopography, which is not installed; "
             "install it with pip install 'fricxr[topography]' (or pip install SurfaceTopography), "
             "or use fricxr.io.read_profile for CAPTIF, Dektak and plain-text files.") from None
+    if not kwargs and _is_text(p):
+        # a text table: fricxr's reader knows a unit per column (x, y in mm, z in µm); a table it
+        # cannot read (a height matrix, ...) goes on to SurfaceTopography
+        from .profile import read_profile
+
+        try:
+            return read_profile(p)
+        except (ReadError, SchemaError, UnitError) as exc:
+            log.info("%s: read_profile cannot read it (%s); trying SurfaceTopography.", p.name, exc)
     try:
         reader = st.open_topography(str(p))
         topo = reader.topography(**kwargs)
     except Exception as exc:  # the library raises many reader-specific classes
         raise ReadError(f"{p}: SurfaceTopography cannot read it ({type(exc).__name__}: {exc}).") from None
-    if type(reader).__name__ == "XYZReader" and "unit" not in kwargs:
-        # a text table: fricxr's reader knows a unit per column (x, y in mm, z in µm) and columns=
-        from .profile import read_profile
-
-        return read_profile(p)
     unit = topo.unit
     if unit is None:
         raise UnitError(f"{p}: the file states no length unit; pass unit='um' (or 'nm', 'mm', 'm').")

@@ -103,3 +103,18 @@ SCAN_DIMS = ("line", "x", "y")
 def pooled_dims(da: xr.DataArray, core: str, out_core: str) -> list[str]:
     """The scan dims of ``da`` to pool when averaging along ``core`` (not ``out_core``)."""
     return [d for d in da.dims if d in SCAN_DIMS and d not in (core, out_core)]
+
+
+def undefined_count(height: xr.DataArray):
+    """Number of undefined (NaN) heights, or None for a lazy (dask) array (not computed here)."""
+    if height.chunks is not None:
+        return None
+    return int(np.count_nonzero(~np.isfinite(np.asarray(height.values))))
+
+
+def note_undefined(out: xr.Dataset, height: xr.DataArray) -> xr.Dataset:
+    """``out`` with ``attrs["undefined_count"]``: the NaN heights (dropouts, masked pixels) it skipped."""
+    n = undefined_count(height)
+    if n is not None:
+        out.attrs["undefined_count"] = n
+    return out

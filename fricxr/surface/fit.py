@@ -171,8 +171,10 @@ def _fit(obj, law, step, lag_min, lag_max):
     out = out.assign_coords(lag=h["lag"])
     out = schema.annotate(out)
     out.attrs["model"] = step
-    if "sampling_step" in h.attrs or "sampling_step" in getattr(obj, "attrs", {}):
-        out.attrs["sampling_step"] = float(h.attrs.get("sampling_step", obj.attrs.get("sampling_step")))
+    source = {**h.attrs, **getattr(obj, "attrs", {})}
+    for key in ("sampling_step", "undefined_count"):   # of the data behind the HDC
+        if key in source:
+            out.attrs[key] = source[key]
     return schema.add_provenance(out, f"surface.{step}", parameters={"lag_min": lag_min, "lag_max": lag_max})
 
 

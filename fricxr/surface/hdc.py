@@ -21,7 +21,7 @@ import xarray as xr
 
 from .. import schema
 from ..errors import DataQualityWarning, SchemaError
-from ._common import dask_kwargs, height_of, other_dims, pooled_dims, spacing
+from ._common import dask_kwargs, height_of, note_undefined, other_dims, pooled_dims, spacing
 
 #: default number of lags per decade of the log-spaced grid
 PER_DECADE = 15
@@ -345,6 +345,7 @@ def hdc(profile, lags=None, *, axis: str = "x", average: bool = True, per_decade
     if out["pair_count"].chunks is None and np.any(out["pair_count"].values == 0):
         warnings.warn("hdc: some lags have no valid pair (dropouts); their hdc is NaN.",
                       DataQualityWarning, stacklevel=2)
+    note_undefined(out, height)
     return schema.add_provenance(out, "surface.hdc", parameters={
         "lags": "default" if lags is None else ("all" if isinstance(lags, str) else "given"),
         "axis": axis, "average": average, "per_decade": per_decade, "max_fraction": max_fraction,

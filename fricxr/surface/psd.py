@@ -42,7 +42,7 @@ import xarray as xr
 
 from .. import schema
 from ..errors import SchemaError
-from ._common import dask_kwargs, height_of, pooled_dims, spacing
+from ._common import dask_kwargs, height_of, note_undefined, pooled_dims, spacing
 
 
 def _window(name, n):
@@ -217,6 +217,7 @@ def psd(profile, *, window: str | None = "hann", dropouts: str = "interpolate", 
     out = xr.Dataset({"psd": schema.set_attrs(value, "psd", convention="one-sided, integral over q = variance",
                                               window=str(window), dropouts=dropouts)}).transpose(..., "wavenumber")
     out.attrs.update(sampling_step=dx, window=str(window), dropouts=dropouts, psd_dimension=1)
+    note_undefined(out, height)
     out["psd"].attrs["psd_dimension"] = 1
     if bins is not None:
         out = bin_psd(out, bins)

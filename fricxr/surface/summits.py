@@ -236,7 +236,7 @@ def height_distribution(profile, bins=None, *, z_max="mode") -> xr.Dataset:
         ``height_pdf`` [1/m] over ``z`` [m] (bin centres), scalars
         ``sigma_hd`` and ``z_max`` [m]; attrs ``n_samples``, ``skewness``.
     """
-    _, z = _pooled(profile)
+    h, z = _pooled(profile)
     sigma = _spread(z, "height_distribution")
     edges = _edges(z, bins, sigma)
     centres = 0.5 * (edges[1:] + edges[:-1])
@@ -246,7 +246,7 @@ def height_distribution(profile, bins=None, *, z_max="mode") -> xr.Dataset:
         {"height_pdf": ("z", pdf), "sigma_hd": ((), sigma), "z_max": ((), zm)},
         coords={"z": ("z", centres)},
         attrs={"n_samples": int(z.size), "skewness": float(np.mean((z - z.mean()) ** 3) / sigma**3),
-               "mean": float(z.mean())}))
+               "mean": float(z.mean()), "undefined_count": int(h.size - z.size)}))
     return schema.add_provenance(out, "surface.height_distribution", parameters={"z_max": z_max})
 
 
@@ -279,7 +279,8 @@ def summits(profile, *, min_height=None) -> xr.Dataset:
         keep = heights >= thr
         heights, xs, line = heights[keep], xs[keep], line[keep]
     out = schema.annotate(xr.Dataset({"summit_height": ("summit", heights), "summit_x": ("summit", xs),
-                                      "summit_line": ("summit", line)}))
+                                      "summit_line": ("summit", line)},
+                                     attrs={"undefined_count": int(np.count_nonzero(~np.isfinite(z)))}))
     return schema.add_provenance(out, "surface.summits", parameters={"min_height": min_height})
 
 
@@ -377,7 +378,8 @@ def fit_s_parameter(profile, bins=None, *, z_max="mode", min_height=None, s0=Non
     out = fit.merge(d[["height_pdf", "summit_pdf", "sigma_hd", "z_max"]], combine_attrs="override")
     out["height_pdf_transformed"] = schema.set_attrs(
         xr.DataArray(s_transform_density(z, z, phi, float(fit["s"]), zm), dims="z"), "height_pdf_transformed")
-    out.attrs.update(fit.attrs, s0=start, z_max_rule=str(z_max), n_summits=d.attrs["n_summits"])
+    out.attrs.update(fit.attrs, s0=start, z_max_rule=str(z_max), n_summits=d.attrs["n_summits"],
+                     undefined_count=d.attrs["undefined_count"])
     flag, notes = degenerate_flags(res, ["s"], what="fit_s_parameter", fit_range=f"(z_max = {zm:.3g} m) ")
     for note in notes:
         warnings.warn(note, FitWarning, stacklevel=3)
