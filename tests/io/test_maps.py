@@ -47,15 +47,17 @@ def test_undefined_pixels_are_nan_and_counted(tmp_path, heights, ext):
     WRITERS[ext](path, h, mask)
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", RuntimeWarning)     # scipy's netcdf mmap note
+        warnings.simplefilter("ignore", DeprecationWarning)  # inside SurfaceTopography's rms
         ds = read_topography(path)
         topo = st.open_topography(str(path)).topography()
+        st_rms = float(topo.rms_height_from_area())            # SurfaceTopography on its masked array
     z = ds["height"].values                                   # (y, x) [m]
     assert ds.attrs["undefined_count"] == len(UNDEFINED)
     assert ds.attrs["dropout_fraction"] == pytest.approx(len(UNDEFINED) / h.size)
     assert np.array_equal(np.isnan(z), mask.T)                # the same pixels, in (y, x) order
     to_m = {"mm": 1e-3, "µm": 1e-6, "m": 1.0}[str(topo.unit)]
     assert np.nanmax(np.abs(z)) < 1.01 * np.abs(h[~mask]).max() * 1e-6   # no fill value read as a height
-    st_rms = float(topo.rms_height_from_area()) * to_m          # SurfaceTopography on its masked array
+    st_rms *= to_m
     assert float(np.nanstd(z)) == pytest.approx(st_rms, rel=0.01)
     assert float(np.nanstd(z)) == pytest.approx(h[~mask].std() * 1e-6, rel=1e-3)   # the written heights
 
