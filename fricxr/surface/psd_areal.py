@@ -61,19 +61,32 @@ def _window(name, ny, nx, dy, dx):
 
 
 def wavevector_bins(ny, nx, dy, dx, per_decade):
-    """Bin index of each 2-D FFT wavevector (-1: outside 0 < |q| <= q_Nyquist), centres [1/m], counts."""
+    """Bins of the half-plane wavevectors of ``numpy.fft.rfft2`` (module docstring).
+
+    Returns (bin index per wavevector, -1 outside 0 < |q| <= q_Nyquist; multiplicity 1 or 2 —
+    a half-plane column stands for its mirror too; number of bins; centres [1/m]; wavevectors
+    of the full plane per bin).
+    """
     qy = 2 * np.pi * np.fft.fftfreq(ny, dy)
-    qx = 2 * np.pi * np.fft.fftfreq(nx, dx)
+    qx = 2 * np.pi * np.fft.rfftfreq(nx, dx)
     qabs = np.hypot(qy[:, None], qx[None, :])
+    mult = np.full(qabs.shape, 2.0)
+    mult[:, 0] = 1.0
+    if nx % 2 == 0:
+        mult[:, -1] = 1.0          # the Nyquist column is its own mirror
     keep = (qabs > 0) & (qabs <= np.pi / max(dx, dy) * (1 + 1e-12))
     idx = np.full(qabs.shape, -1, np.int64)
-    sel, nb, centre, counts = log_bin(qabs[keep], per_decade)
+    sel, nb, _, _ = log_bin(qabs[keep], per_decade)
     idx[keep] = sel
-    return idx, nb, centre, counts
+    w = mult[keep]
+    counts = np.bincount(sel, weights=w, minlength=nb)
+    centre = np.exp(np.bincount(sel, weights=w * np.log(qabs[keep]), minlength=nb) / counts)
+    return idx, mult, nb, centre, counts
 
 
-def areal_psd_arrays(z, dx, dy, idx, nb, window="hann"):
-    """Radially averaged areal PSD [m^4] of one map ``z`` (ny, nx) on the bins ``idx`` (module docstring)."""
+def areal_psd_arrays(z, dx, dy, bins, window="hann"):
+    """Radially averaged areal PSD [m^4] of one map ``z`` (ny, nx) on ``bins`` (:func:`wavevector_bins`)."""
+    idx, mult, nb, _, counts = bins
     z = np.asarray(z, dtype=float)
     ny, nx = z.shape
     m = np.isfinite(z)
@@ -82,10 +95,9 @@ def areal_psd_arrays(z, dx, dy, idx, nb, window="hann"):
     w = _window(window, ny, nx, dy, dx)
     g = np.where(m, (z - z[m].mean()) * w, 0.0)
     U = float((w * w * m).sum())
-    power = dx * dy / ((2 * np.pi) ** 2 * U) * np.abs(np.fft.fft2(g)) ** 2
+    power = dx * dy / ((2 * np.pi) ** 2 * U) * np.abs(np.fft.rfft2(g)) ** 2
     keep = idx >= 0
-    sums = np.bincount(idx[keep], weights=power[keep], minlength=nb)
-    return sums / np.bincount(idx[keep], minlength=nb)
+    return np.bincount(idx[keep], weights=(power * mult)[keep], minlength=nb) / counts
 
 
 def areal_psd(profile, *, window: str | None = "hann", bins: int = 10) -> xr.Dataset:
@@ -135,8 +147,9 @@ def areal_psd(profile, *, window: str | None = "hann", bins: int = 10) -> xr.Dat
     dx, dy = spacing(height, "x"), spacing(height, "y")
     ny, nx = height.sizes["y"], height.sizes["x"]
     _window(window, 1, 1, 1.0, 1.0)   # validate the name before any work
-    idx, nb, centre, counts = wavevector_bins(ny, nx, dy, dx, int(bins))
-    value = xr.apply_ufunc(lambda z: areal_psd_arrays(z, dx, dy, idx, nb, window), height,
+    grid = wavevector_bins(ny, nx, dy, dx, int(bins))
+    _, _, nb, centre, counts = grid
+    value = xr.apply_ufunc(lambda z: areal_psd_arrays(z, dx, dy, grid, window), height,
                            input_core_dims=[["y", "x"]], output_core_dims=[["wavenumber"]], vectorize=True,
                            dask="parallelized", output_dtypes=[float],
                            dask_gufunc_kwargs={"output_sizes": {"wavenumber": nb}, "allow_rechunk": True})
