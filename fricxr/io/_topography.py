@@ -66,18 +66,10 @@ def read_topography(path, **kwargs) -> xr.Dataset:
     ReadError
         If it cannot read the file.
 
-    Examples
-    --------
-    >>> import pathlib, tempfile, numpy as np
-    >>> from SurfaceTopography import Topography
-    >>> from fricxr.io import read_topography
-    >>> h = np.ma.masked_array(np.arange(320.0).reshape(20, 16), mask=np.zeros((20, 16), bool))
-    >>> h.mask[2, 3] = True                                       # x index 2, y index 3
-    >>> path = pathlib.Path(tempfile.mkdtemp()) / "map.x3p"
-    >>> Topography(h, (20.0, 16.0), unit="um").to_x3p(str(path))
-    >>> ds = read_topography(path)
-    >>> ds.height.dims, ds.attrs["undefined_count"], bool(np.isnan(ds.height[3, 2]))
-    (('y', 'x'), 1, True)
+    Notes
+    -----
+    Importing SurfaceTopography takes several seconds; tests/io/test_maps.py shows
+    the masked-pixel round trip for x3p, gwy, netCDF, Digital Surf .sur and Wyko .opd.
     """
     p = _files.check_path(path)
     try:
