@@ -68,6 +68,7 @@ FORWARDS = {
     "psd_1d": "surface",
     "bifractal_psd": "surface",
     "fit_psd": "surface",
+    "areal_psd": "surface",
     # friction
     "simulate": "friction",
     "fit": "friction",

@@ -98,6 +98,14 @@ def test_dik_descriptors_from_a_map():
     # a self-affine map with H = 0.7 between q0 and Nyquist: D1 = 3 - H (HDC slope 2H)
     assert float(mono["D1"]) == pytest.approx(2.3, abs=0.1)
     assert 0.5 < float(s["s"]) < 3.0
+    from fricxr.pipeline.stages import surface_stage
+
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        stage = surface_stage(m)                     # the pipeline's surface stage on a map
+    assert float(stage["descriptors"]["s"]) == pytest.approx(float(s["s"]), rel=1e-12)
+    assert stage["descriptors"].attrs["sampling_step"] == pytest.approx(1e-6)
+    assert m.fricxr.areal_psd()["psd"].attrs["psd_dimension"] == 2   # the accessor forwards it
 
 
 def test_bad_inputs():
