@@ -35,7 +35,7 @@ import xarray as xr
 
 from .. import schema
 from ..errors import DataQualityWarning, SchemaError
-from ._common import height_of, spacing
+from ._common import height_of, spacing, undefined_count
 from .psd import log_bin
 from .psd_convert import psd_dataset
 
@@ -154,9 +154,9 @@ def areal_psd(profile, *, window: str | None = "hann", bins: int = 10) -> xr.Dat
                            dask="parallelized", output_dtypes=[float],
                            dask_gufunc_kwargs={"output_sizes": {"wavenumber": nb}, "allow_rechunk": True})
     value = value.assign_coords(wavenumber=("wavenumber", centre))
-    undefined = int(np.count_nonzero(~np.isfinite(height.values)))
-    fraction = undefined / height.size
-    if fraction > UNDEFINED_WARN_FRACTION:
+    undefined = undefined_count(height)       # None for a lazy (dask) map: not computed here
+    if undefined is not None and undefined / height.size > UNDEFINED_WARN_FRACTION:
+        fraction = undefined / height.size
         warnings.warn(f"areal_psd: {100 * fraction:.1f} % of the pixels are undefined (NaN); they are set to the "
                       "mean of the defined pixels, and the mask's spectrum spreads some power over all "
                       "wavenumbers. Crop the map to a well-measured region if you can.",
@@ -164,8 +164,9 @@ def areal_psd(profile, *, window: str | None = "hann", bins: int = 10) -> xr.Dat
     out = psd_dataset(value.transpose(..., "wavenumber"), 2, step="surface.areal_psd",
                       parameters={"window": window, "bins": int(bins)},
                       estimator="2-D FFT, radially averaged in logarithmic bins", window=str(window),
-                      sampling_step=max(dx, dy), bins_per_decade=int(bins), undefined_count=undefined,
-                      dropouts="undefined pixels set to the mean of the defined pixels, left out of U")
+                      sampling_step=max(dx, dy), bins_per_decade=int(bins),
+                      dropouts="undefined pixels set to the mean of the defined pixels, left out of U",
+                      **({} if undefined is None else {"undefined_count": undefined}))
     out["count"] = xr.DataArray(counts, dims="wavenumber",
                                 attrs={"units": "1", "long_name": "wavevectors averaged in the bin"})
     return out
