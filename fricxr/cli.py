@@ -34,8 +34,44 @@ class _Parser(argparse.ArgumentParser):
         self.exit(2, f"fricxr: error: {self.prog}: {message} (see '{self.prog} --help')\n")
 
 
+class Ranged:
+    """argparse type: a number checked against :data:`fricxr.ranges.PHYSICAL_RANGES` ``[key]``.
+
+    The same table and check as the API (:func:`fricxr.ranges.check_parameter`), at
+    parse time: ``--tau0 -1`` is a usage error naming the flag, the range and the
+    quantity, before any file is read.
+    """
+
+    def __init__(self, key: str, integer: bool = False):
+        self.key, self.integer = key, integer
+        self.__name__ = "integer" if integer else "number"     # argparse names the type in its messages
+
+    def __call__(self, text):
+        from .ranges import PHYSICAL_RANGES, _range_text, check_parameter
+
+        try:
+            value = int(text) if self.integer else float(text)
+        except ValueError:
+            raise argparse.ArgumentTypeError(f"{text!r} is not {'an integer' if self.integer else 'a number'}") from None
+        low, high, low_inc, high_inc, meaning = PHYSICAL_RANGES[self.key]
+        try:
+            check_parameter(self.key, value)
+        except FricxrError:
+            raise argparse.ArgumentTypeError(
+                f"{text} is outside {_range_text(low, high, low_inc, high_inc)} ({meaning}); check the value and "
+                "its unit") from None
+        return value
+
+
+def _path(text):
+    """A path with ``~`` expanded."""
+    if not text.strip():
+        raise argparse.ArgumentTypeError("give a path")
+    return Path(text).expanduser()
+
+
 def _add_out(p, default):
-    p.add_argument("--out", type=Path, default=Path(default), help=f"output folder (default: {default})")
+    p.add_argument("--out", type=_path, default=Path(default), help=f"output folder (default: {default})")
     p.add_argument("--overwrite", action="store_true", help="replace existing outputs (default: stop with an error)")
     p.add_argument("--debug", action="store_true", default=argparse.SUPPRESS,
                    help="show the traceback of an unexpected error")
@@ -56,15 +92,18 @@ def _unit_map(text):
     return out
 
 
-def _add_reader_options(p, *, units=False, columns=True, log=False, velocity_unit=False, unit_map=False):
-    """The reader options of ``fricxr.io``; each is passed on only when given."""
+def _add_reader_options(p, *, units=False, columns=None, log=False, velocity_unit=False, unit_map=False):
+    """The reader options of ``fricxr.io``; each is passed on only when given.
+
+    ``columns`` is the example of ``--columns`` for this command's files (None: no ``--columns``).
+    """
     g = p.add_argument_group("reading the input files (passed to the fricxr.io reader only when given)")
-    g.add_argument("--encoding", default=None, help="text encoding of the files (default: detected)")
+    g.add_argument("--encoding", default=None, help="text encoding of the text files (default: detected)")
     if columns:
         g.add_argument("--columns", type=_csv_list, default=None, metavar="NAME,NAME",
-                       help="column names in file order, for files without a usable header (e.g. x,height)")
+                       help=f"column names in file order, for files without a usable header (e.g. {columns})")
     if units:
-        g.add_argument("--x-unit", default=None, help="unit of the positions (e.g. mm, um)")
+        g.add_argument("--x-unit", default=None, help="unit of the positions (e.g. mm, um; see README 'Units')")
         g.add_argument("--height-unit", default=None, help="unit of the heights (e.g. um, nm)")
     if unit_map:
         g.add_argument("--units", type=_unit_map, default=None, metavar="Q=UNIT,Q=UNIT",
@@ -74,6 +113,94 @@ def _add_reader_options(p, *, units=False, columns=True, log=False, velocity_uni
     if log:
         g.add_argument("--log-columns", type=_csv_list, default=None, metavar="NAME,NAME",
                        help="columns that hold log10 values (e.g. velocity)")
+
+
+def _add_material_options(p, what="the material"):
+    """``--material`` as netCDF or text master curve, and the options of a text one."""
+    g = p.add_argument_group("a text master curve as --material (passed to fricxr.io.read_master_curve)")
+    g.add_argument("--reference-temperature", type=Ranged("reference_temperature"), default=None,
+                   help="reference temperature of a text master curve [degC] when the file states none "
+                        "(else: the file, then the --shifts table, then a shift table beside the file)")
+    g.add_argument("--material-units", type=_unit_map, default=None, metavar="Q=UNIT,Q=UNIT",
+                   help="units of its columns when the file states none, e.g. frequency=rad/s,modulus=MPa")
+    g.add_argument("--material-columns", type=_csv_list, default=None, metavar="NAME,NAME",
+                   help="its column names in file order, e.g. frequency,E',E''")
+    g.add_argument("--deformation", choices=("shear", "tensile"), default=None,
+                   help="shear (G) or tensile (E) moduli, when the column names do not say")
+
+
+def _material_options(args):
+    return {"reference_temperature": args.reference_temperature, "units": args.material_units,
+            "columns": args.material_columns, "deformation": args.deformation,
+            **_options(args, "encoding")}
+
+
+def _add_conditions(p, *, pressure_default=None, pressure_required=False, pressure_help=None, temperature_help=None):
+    p.add_argument("--pressure", type=Ranged("pressure"), default=pressure_default, required=pressure_required,
+                   help=pressure_help or "nominal pressure sigma0 [Pa]"
+                   + (f" (default {pressure_default:g})" if pressure_default else ""))
+    p.add_argument("--temperature", type=Ranged("temperature"), default=None,
+                   help=temperature_help or "test temperature [degC] (default: the material's reference temperature, "
+                                            "with a warning)")
+    p.add_argument("--shifts", type=_path, default=None,
+                   help="shift table (netCDF from 'fricxr mastercurve' or a lab text file) taking the material to "
+                        "--temperature (needs --temperature; default: the WLF law)")
+    g = p.add_argument_group("reading the --shifts table (passed to fricxr.io.read_shift_table only when given)")
+    g.add_argument("--shifts-reference-temperature", dest="shift_reference", type=Ranged("reference_temperature"),
+                   default=None, help="reference temperature of the shift table [degC] when the file does not state it")
+
+
+_AT_NAMES = ("at", "log_at", "a_t", "log10_at", "log_a_t")
+_VELOCITY_NAMES = ("velocity", "v", "log_velocity", "log10_v", "log_v")
+
+
+def _log_columns(args, allowed):
+    """``--log-columns`` split by file: {'velocity': bool, 'aT': bool}; a name no file of the command has is an error."""
+    names = [c.lower() for c in (getattr(args, "log_columns", None) or [])]
+    known = {"velocity": _VELOCITY_NAMES, "aT": _AT_NAMES}
+    unknown = [n for n in names if not any(n in known[k] for k in allowed)]
+    if unknown:
+        raise FricxrError(f"--log-columns {','.join(unknown)}: not a column of this command's files; name "
+                          + " or ".join({"velocity": "velocity (the friction file)", "aT": "aT (the --shifts table)"}[k]
+                                        for k in allowed) + ".")
+    return {k: any(n in known[k] for n in names) for k in allowed}
+
+
+def _shift_options(args):
+    out = _options(args, "encoding")
+    if args.shift_reference is not None:
+        out["reference_temperature"] = args.shift_reference
+    if _log_columns(args, _LOG_FILES[args.command]).get("aT"):
+        out["log"] = True
+    return out
+
+
+#: which files of each command can hold log10 columns
+_LOG_FILES = {"simulate": ("aT",), "persson": ("aT",), "fit": ("velocity", "aT")}
+
+
+def _add_velocities(p):
+    p.add_argument("--vmin", type=Ranged("velocity"), default=1e-5, help="lowest velocity [m/s] (default 1e-5)")
+    p.add_argument("--vmax", type=Ranged("velocity"), default=3e-2, help="highest velocity [m/s] (default 3e-2)")
+
+
+def _refuse(args, *rules):
+    """Contradictory or ineffective options: each rule is (condition, message); the first that holds is an error."""
+    for condition, message in rules:
+        if condition:
+            raise FricxrError(message)
+
+
+def _shift_rules(args):
+    return [
+        (args.shifts is not None and args.temperature is None,
+         "--shifts takes the material to a test temperature: give --temperature too (without both, the material is "
+         "used at its reference temperature)."),
+        (args.shifts is None and args.shift_reference is not None,
+         "--shifts-reference-temperature describes the --shifts table: give --shifts or leave it out."),
+        (args.shifts is None and _log_columns(args, _LOG_FILES[args.command]).get("aT", False),
+         "--log-columns aT describes the --shifts table: give --shifts or leave it out."),
+    ]
 
 
 def _options(args, *names):
@@ -104,11 +231,11 @@ def _add_demo(sub):
 
 def _add_mastercurve(sub):
     p = sub.add_parser("mastercurve", help="DMA sweep files -> shift factors, WLF/Arrhenius, master curve, spectrum")
-    p.add_argument("files", nargs="+", type=Path, help="DMA exports (TRIOS .txt, Eplexor .xls/.csv, long CSV)")
-    p.add_argument("--reference-temperature", "-T", type=float, default=None,
+    p.add_argument("files", nargs="+", type=_path, help="DMA exports (TRIOS .txt, Eplexor .xls/.csv, long CSV)")
+    p.add_argument("--reference-temperature", "-T", type=Ranged("reference_temperature"), default=None,
                    help="reference temperature [degC] (default: the isotherm nearest 20 degC)")
     p.add_argument("--vertical", action="store_true", help="also fit vertical shifts (filled rubber)")
-    _add_reader_options(p, unit_map=True)
+    _add_reader_options(p, unit_map=True, columns="temperature,frequency,E',E''")
     _add_out(p, "fricxr-mastercurve")
 
     def run(args):
@@ -122,122 +249,149 @@ def _add_mastercurve(sub):
 
 
 def _add_roughness(sub):
-    p = sub.add_parser("roughness", help="profile files -> HDC, PSD, bifractal descriptors, summit parameter s")
-    p.add_argument("files", nargs="+", type=Path, help="profiles (CAPTIF .dat, Dektak .csv, plain x z text)")
-    _add_reader_options(p, units=True)
+    p = sub.add_parser("roughness", help="profile or map files -> HDC, PSD, bifractal descriptors, summit parameter s")
+    p.add_argument("files", nargs="+", type=_path,
+                   help="profiles (CAPTIF .dat, Dektak .csv, plain x z text) or instrument maps (x3p, sur, opd, ... "
+                        "through SurfaceTopography: pip install 'fricxr[topography]')")
+    _add_reader_options(p, units=True, columns="x,height")
     p.add_argument("--resample", action="store_const", const=True, default=None,
                    help="interpolate a non-uniform x grid (e.g. a stylus scan) onto a uniform one")
+    g = p.add_argument_group("the bifractal fit (fricxr.surface.fit_bifractal)")
+    g.add_argument("--lag-min", type=Ranged("lag"), default=None, help="smallest lag of the fit [m] (default: dx)")
+    g.add_argument("--lag-max", type=Ranged("lag"), default=None,
+                   help="largest lag of the fit [m] (default: all computed lags, up to a quarter of the profile)")
     _add_out(p, "fricxr-roughness")
 
     def run(args):
         from . import pipeline
 
+        lo, hi = args.lag_min or 0.0, args.lag_max or float("inf")
+        _refuse(args, (not lo < hi, f"--lag-min {lo:g} and --lag-max {hi:g}: give --lag-min < --lag-max [m]."))
         pipeline.run_roughness(args.files, args.out, overwrite=args.overwrite,
-                               **_options(args, "x_unit", "height_unit", "encoding", "columns", "resample"))
+                               **_options(args, "x_unit", "height_unit", "encoding", "columns", "resample",
+                                          "lag_min", "lag_max"))
 
     p.set_defaults(func=run)
 
 
 def _add_simulate(sub):
     p = sub.add_parser("simulate", help="master curve + descriptors -> friction mu(v) (DIK model)")
-    p.add_argument("--material", type=Path, required=True,
-                   help="netCDF master curve or Prony representation (from 'fricxr mastercurve')")
-    p.add_argument("--surface", type=Path, required=True, help="netCDF surface descriptors (from 'fricxr roughness')")
-    p.add_argument("--pressure", type=float, default=12.3e3, help="nominal pressure [Pa] (default 12.3e3)")
-    p.add_argument("--temperature", type=float, default=None,
-                   help="test temperature [degC] (default: the material's reference temperature, with a warning)")
-    p.add_argument("--shifts", type=Path, default=None,
-                   help="shift table (netCDF from 'fricxr mastercurve' or a lab file) taking the material to --temperature")
-    p.add_argument("--vmin", type=float, default=1e-5, help="lowest velocity [m/s]")
-    p.add_argument("--vmax", type=float, default=3e-2, help="highest velocity [m/s]")
-    p.add_argument("--b", type=float, default=10.0, help="excitation-depth factor b")
-    p.add_argument("--tau0", type=float, default=0.0, help="tau0 [Pa] (0: wet, hysteresis only)")
-    p.add_argument("--vc", type=float, default=1e-3, help="critical velocity [m/s]")
-    p.add_argument("--modulus-ratio", type=float, default=None, help="E_inf/E_0 (default: from the material)")
-    p.add_argument("--n", type=float, default=None, help="adhesion exponent n (default: from the material)")
-    g = p.add_argument_group("reading the --shifts file (passed to fricxr.io.read_shift_table only when given)")
-    g.add_argument("--encoding", default=None, help="text encoding (default: detected)")
-    g.add_argument("--shifts-reference-temperature", dest="shift_reference", type=float, default=None,
-                   help="reference temperature of the shift table [degC] when the file does not state it")
-    g.add_argument("--log-columns", type=_csv_list, default=None, metavar="NAME",
-                   help="'aT' when the table holds log10 aT under a plain header (default: detected)")
+    p.add_argument("--material", type=_path, required=True,
+                   help="master curve or Prony representation: netCDF from 'fricxr mastercurve', or a text master "
+                        "curve (frequency, E', E'')")
+    p.add_argument("--surface", type=_path, required=True, help="netCDF surface descriptors (from 'fricxr roughness')")
+    _add_conditions(p, pressure_default=12.3e3)
+    _add_velocities(p)
+    p.add_argument("--b", type=Ranged("b"), default=10.0, help="excitation-depth factor b (default 10)")
+    p.add_argument("--tau0", type=Ranged("tau0"), default=None,
+                   help="interfacial shear strength tau0 [Pa] for dry friction (default: none, wet: hysteresis only)")
+    p.add_argument("--vc", type=Ranged("vc"), default=None, help="critical velocity [m/s] (with --tau0; default 1e-3)")
+    p.add_argument("--modulus-ratio", type=Ranged("modulus_ratio"), default=None,
+                   help="E_inf/E_0 (with --tau0; default: from the material)")
+    p.add_argument("--n", type=Ranged("n"), default=None, help="adhesion exponent n (with --tau0; default: from the material)")
+    p.add_argument("--resolution", type=Ranged("dx"), default=None,
+                   help="profile resolution lambda_c [m] of the lambda_min flag (default 1e-6)")
+    p.add_argument("--encoding", default=None, help="text encoding of the text files (default: detected)")
+    p.add_argument("--log-columns", type=_csv_list, default=None, metavar="NAME",
+                   help="'aT' when the --shifts table holds log10 aT under a plain header (default: detected)")
+    _add_material_options(p)
     _add_out(p, "fricxr-simulate")
 
     def run(args):
         from . import pipeline
 
-        shift_options = _options(args, "encoding")
-        if args.shift_reference is not None:
-            shift_options["reference_temperature"] = args.shift_reference
-        if args.log_columns is not None and any(c.lower() in ("at", "log_at", "a_t", "log10_at")
-                                                 for c in args.log_columns):
-            shift_options["log"] = True      # naming other columns leaves the detection on
+        adhesion = [flag for flag, v in (("--vc", args.vc), ("--modulus-ratio", args.modulus_ratio), ("--n", args.n))
+                    if v is not None]
+        _refuse(args, *_shift_rules(args),
+                (args.tau0 is None and bool(adhesion),
+                 f"{', '.join(adhesion)}: adhesion parameters, used only for dry friction; give --tau0 too (or leave "
+                 "them out for wet friction)."),
+                (not args.vmin < args.vmax, f"--vmin {args.vmin:g} and --vmax {args.vmax:g}: give --vmin < --vmax [m/s]."))
         pipeline.run_simulate(args.material, args.surface, args.out, pressure=args.pressure, vmin=args.vmin,
                               vmax=args.vmax, b=args.b, tau0=args.tau0, vc=args.vc,
                               modulus_ratio=args.modulus_ratio, n=args.n, temperature=args.temperature,
-                              shifts=args.shifts, shift_options=shift_options, overwrite=args.overwrite)
+                              shifts=args.shifts, shift_options=_shift_options(args),
+                              material_options=_material_options(args), resolution=args.resolution,
+                              overwrite=args.overwrite)
 
     p.set_defaults(func=run)
 
 
 def _add_fit(sub):
     p = sub.add_parser("fit", help="measured wet/dry friction -> b, tau0, v_c with uncertainties")
-    p.add_argument("friction", type=Path, help="CSV of velocity, mu [, condition, filler, substrate]")
-    p.add_argument("--material", type=Path, required=True, help="netCDF master curve or Prony representation")
-    p.add_argument("--surface", type=Path, required=True, help="netCDF surface descriptors")
-    p.add_argument("--pressure", type=float, default=None,
-                   help="nominal pressure [Pa] (default: the file's preamble, else 12.3e3 with a warning)")
-    p.add_argument("--temperature", type=float, default=None,
-                   help="test temperature [degC] (default: the file's preamble, else the material's reference "
-                        "temperature with a warning)")
-    p.add_argument("--modulus-ratio", type=float, default=None, help="E_inf/E_0 (default: from the material)")
-    p.add_argument("--n", type=float, default=None, help="adhesion exponent n (default: from the material)")
-    p.add_argument("--b", type=float, default=None, help="fix b instead of fitting it (e.g. for dry-only data)")
-    p.add_argument("--b-range", type=float, nargs=2, default=None, metavar=("LO", "HI"),
-                   help="bounds of b when it is fitted")
+    p.add_argument("friction", type=_path, help="CSV of velocity, mu [, condition, filler, substrate]")
+    p.add_argument("--material", type=_path, required=True,
+                   help="master curve or Prony representation (netCDF, or a text master curve)")
+    p.add_argument("--surface", type=_path, required=True, help="netCDF surface descriptors")
+    _add_conditions(p, pressure_help="nominal pressure sigma0 [Pa] (default: the file's preamble, else 12.3e3 with a "
+                                     "warning)",
+                    temperature_help="test temperature [degC] (default: the file's preamble, else the material's "
+                                     "reference temperature with a warning)")
+    p.add_argument("--modulus-ratio", type=Ranged("modulus_ratio"), default=None,
+                   help="E_inf/E_0 (default: from the material)")
+    p.add_argument("--n", type=Ranged("n"), default=None, help="adhesion exponent n (default: from the material)")
+    p.add_argument("--b", type=Ranged("b"), default=None, help="fix b instead of fitting it (e.g. for dry-only data)")
+    p.add_argument("--b-range", type=Ranged("b"), nargs=2, default=None, metavar=("LO", "HI"),
+                   help="bounds of b when it is fitted (not with --b)")
     p.add_argument("--condition", choices=("wet", "dry"), default=None,
                    help="condition of a file without a condition column")
-    _add_reader_options(p, log=True, velocity_unit=True)
+    p.add_argument("--resolution", type=Ranged("dx"), default=None,
+                   help="profile resolution lambda_c [m] of the lambda_min flag (default 1e-6)")
+    _add_reader_options(p, log=True, velocity_unit=True, columns="velocity,mu")
+    _add_material_options(p)
     _add_out(p, "fricxr-fit")
 
     def run(args):
         from . import pipeline
 
+        b_range = args.b_range
+        lo, hi = b_range or (0.0, 1.0)
+        _refuse(args, *_shift_rules(args),
+                (args.b is not None and b_range is not None,
+                 f"--b {args.b:g} fixes b, --b-range bounds it when it is fitted: give one of them."),
+                (not lo < hi, f"--b-range {lo:g} {hi:g}: give LO < HI."))
         read = _options(args, "encoding", "columns", "velocity_unit")
-        if args.log_columns is not None and any(c.lower() in ("velocity", "v", "log_velocity", "log10_v")
-                                                 for c in args.log_columns):
-            read["log_velocity"] = True      # naming other columns leaves the velocity's detection on
+        if _log_columns(args, _LOG_FILES["fit"])["velocity"]:
+            read["log_velocity"] = True
         pipeline.run_fit(args.friction, args.material, args.surface, args.out, pressure=args.pressure,
-                         temperature=args.temperature,
-                         modulus_ratio=args.modulus_ratio, n=args.n, b=args.b, b_range=args.b_range,
-                         condition=args.condition, overwrite=args.overwrite, **read)
+                         temperature=args.temperature, modulus_ratio=args.modulus_ratio, n=args.n, b=args.b,
+                         b_range=b_range, condition=args.condition, shifts=args.shifts,
+                         shift_options=_shift_options(args), material_options=_material_options(args),
+                         resolution=args.resolution, overwrite=args.overwrite, **read)
 
     p.set_defaults(func=run)
 
 
 def _add_persson(sub):
     p = sub.add_parser("persson", help="master curve + PSD or profile -> Persson's viscoelastic friction mu(v)")
-    p.add_argument("material", type=Path, help="netCDF master curve or Prony representation (from 'fricxr mastercurve')")
-    p.add_argument("spectrum", type=Path,
-                   help="PSD (netCDF, or a two-column q, C(q) text file) or a profile file (its PSD is used)")
-    p.add_argument("--pressure", type=float, required=True, help="nominal pressure [Pa]")
-    p.add_argument("--temperature", type=float, default=None,
-                   help="test temperature [degC] (default: the material's reference temperature, with a warning)")
-    p.add_argument("--shifts", type=Path, default=None, help="shift table taking the material to --temperature")
-    p.add_argument("--vmin", type=float, default=1e-5, help="lowest velocity [m/s]")
-    p.add_argument("--vmax", type=float, default=3e-2, help="highest velocity [m/s]")
-    p.add_argument("--q1", type=float, default=None, help="largest wavenumber [1/m] (default: the PSD's last)")
+    p.add_argument("material", type=_path,
+                   help="master curve or Prony representation: netCDF from 'fricxr mastercurve', or a text master curve")
+    p.add_argument("spectrum", type=_path,
+                   help="PSD (netCDF, or a two-column q, C(q) text file), a profile file or an instrument map "
+                        "(its PSD is used)")
+    _add_conditions(p, pressure_required=True)
+    _add_velocities(p)
+    p.add_argument("--q1", type=Ranged("wavenumber"), default=None,
+                   help="largest wavenumber [1/m] (default: the PSD's last)")
+    p.add_argument("--gamma", type=Ranged("gamma"), default=None,
+                   help="weight of the area correction S = gamma + (1 - gamma) P^2 (default: Persson's choice)")
     p.add_argument("--psd-dimension", type=int, choices=(1, 2), default=None,
                    help="1: profile PSD [m^3], 2: areal PSD [m^4] (for text PSD files that do not say)")
-    _add_reader_options(p, units=True)
+    p.add_argument("--log-columns", type=_csv_list, default=None, metavar="NAME",
+                   help="'aT' when the --shifts table holds log10 aT under a plain header (default: detected)")
+    _add_reader_options(p, units=True, columns="x,height")
+    _add_material_options(p)
     _add_out(p, "fricxr-persson")
 
     def run(args):
         from . import pipeline
 
+        _refuse(args, *_shift_rules(args),
+                (not args.vmin < args.vmax, f"--vmin {args.vmin:g} and --vmax {args.vmax:g}: give --vmin < --vmax [m/s]."))
         pipeline.run_persson(args.material, args.spectrum, args.out, pressure=args.pressure,
                              temperature=args.temperature, shifts=args.shifts, vmin=args.vmin, vmax=args.vmax,
-                             q1=args.q1, overwrite=args.overwrite,
+                             q1=args.q1, gamma=args.gamma, overwrite=args.overwrite,
+                             shift_options=_shift_options(args), material_options=_material_options(args),
                              **_options(args, "psd_dimension", "x_unit", "height_unit", "encoding", "columns"))
 
     p.set_defaults(func=run)
@@ -282,7 +436,19 @@ def _error(message) -> int:
 
 
 def _one_line_warning(message, category, filename, lineno, line=None):
-    return f"fricxr: warning: {category.__name__}: {' '.join(str(message).split())}\n"
+    from .pipeline.hints import as_flags
+
+    text = as_flags(" ".join(str(message).split()), _FLAGS_SHOWN)
+    return f"fricxr: warning: {category.__name__}: {text}\n"
+
+
+#: the flags of the running subcommand (the hints of warnings and errors name only those)
+_FLAGS_SHOWN: set = set()
+
+
+def _flags_of(parser, command) -> set:
+    sub = next(a for a in parser._actions if isinstance(a, argparse._SubParsersAction)).choices[command]
+    return {s for a in sub._actions for s in a.option_strings}
 
 
 def main(argv=None) -> int:
@@ -294,6 +460,10 @@ def main(argv=None) -> int:
     if args.command is None:
         parser.print_help()
         return 0
+    from .pipeline.hints import as_flags
+
+    global _FLAGS_SHOWN
+    _FLAGS_SHOWN = _flags_of(parser, args.command)
     shown = warnings.formatwarning
     if not getattr(args, "debug", False):
         warnings.formatwarning = _one_line_warning
@@ -304,7 +474,7 @@ def main(argv=None) -> int:
     try:
         args.func(args)
     except FricxrError as exc:
-        return _error(f"{args.command}: {exc}")
+        return _error(f"{args.command}: {as_flags(str(exc), _FLAGS_SHOWN)}")
     except OSError as exc:
         where = f" {exc.filename!r}" if getattr(exc, "filename", None) else ""
         return _error(f"{args.command}:{where} {exc.strerror or exc}; check the path and its permissions.")

@@ -69,8 +69,11 @@ def dma_figures(sweeps, dma_out, prefix="dma_") -> list:
     return specs
 
 
-def surface_figures(surf_out, name="surface") -> list:
-    """One overview sheet (profile, distributions, HDC, PSD) per substrate (or one without the dim)."""
+def surface_figures(surf_out, name="surface", source=None) -> list:
+    """One overview sheet (profile, distributions, HDC, PSD) per substrate (or one without the dim).
+
+    ``source`` (e.g. the file name) goes into the sheet's title.
+    """
     from ..plot import surface as psurf
 
     keys = ("levelled", "hdc", "bifractal", "psd", "summits")
@@ -79,7 +82,8 @@ def surface_figures(surf_out, name="surface") -> list:
 
     def one(sub):
         sel = {"substrate": sub} if sub is not None else {}
-        return lambda: psurf.overview(*(pick(surf_out[k], sel) for k in keys))
+        title = ", ".join(str(t) for t in (source, sub) if t is not None) or None
+        return lambda: psurf.overview(*(pick(surf_out[k], sel) for k in keys), title=title)
 
     return [(f"{name}_{sub}.png" if sub is not None else f"{name}.png", one(sub)) for sub in subs]
 

@@ -102,16 +102,17 @@ def _laws(shifts, reference_temperature, wlf_range, arrhenius_range) -> dict:
 
 
 
-def surface_stage(profiles: xr.Dataset) -> dict:
+def surface_stage(profiles: xr.Dataset, *, fit_options: dict | None = None) -> dict:
     """Profiles → levelled heights, HDC, PSD, bifractal descriptors and summit parameter s.
 
     Scans (``line``) are pooled; cases such as ``substrate`` stay separate.
+    ``fit_options`` (``lag_min``, ``lag_max`` [m]) go to :func:`fricxr.surface.fit_bifractal`.
     """
     from .. import surface
 
     levelled = surface.level(profiles)
     hdc = surface.hdc(levelled)
-    bifractal = surface.fit_bifractal(hdc)
+    bifractal = surface.fit_bifractal(hdc, **(fit_options or {}))
     summit = surface.fit_s_parameter(levelled)
     names = ["D1", "D2", "xi_perp", "xi_par", "lambda2"]
     descriptors = xr.Dataset({k: bifractal[k] for k in names + [f"{k}_stderr" for k in names] if k in bifractal})
