@@ -185,10 +185,13 @@ def _add_velocities(p):
 
 
 def _refuse(args, *rules):
-    """Contradictory or ineffective options: each rule is (condition, message); the first that holds is an error."""
+    """Contradictory or ineffective options: each rule is (condition, message); the first that holds is an error.
+
+    ``message`` may be a function without arguments (for texts that format values only set when the rule holds).
+    """
     for condition, message in rules:
         if condition:
-            raise FricxrError(message)
+            raise FricxrError(message() if callable(message) else message)
 
 
 def _shift_rules(args):
@@ -304,7 +307,7 @@ def _add_simulate(sub):
                     if v is not None]
         _refuse(args, *_shift_rules(args),
                 (args.tau0 is None and bool(adhesion),
-                 f"{', '.join(adhesion)}: adhesion parameters, used only for dry friction; give --tau0 too (or leave "
+                 lambda: f"{', '.join(adhesion)}: adhesion parameters, used only for dry friction; give --tau0 too (or leave "
                  "them out for wet friction)."),
                 (not args.vmin < args.vmax, f"--vmin {args.vmin:g} and --vmax {args.vmax:g}: give --vmin < --vmax [m/s]."))
         pipeline.run_simulate(args.material, args.surface, args.out, pressure=args.pressure, vmin=args.vmin,
@@ -348,7 +351,7 @@ def _add_fit(sub):
         lo, hi = b_range or (0.0, 1.0)
         _refuse(args, *_shift_rules(args),
                 (args.b is not None and b_range is not None,
-                 f"--b {args.b:g} fixes b, --b-range bounds it when it is fitted: give one of them."),
+                 lambda: f"--b {args.b:g} fixes b, --b-range bounds it when it is fitted: give one of them."),
                 (not lo < hi, f"--b-range {lo:g} {hi:g}: give LO < HI."))
         read = _options(args, "encoding", "columns", "velocity_unit")
         if _log_columns(args, _LOG_FILES["fit"])["velocity"]:

@@ -29,6 +29,7 @@ import dataclasses
 from pathlib import Path
 
 
+from ..plot._common import conditions_text
 from . import figures as figs, report
 from .output import check_free, write_archive, write_netcdf, write_text
 from .progress import Progress, quiet
@@ -118,7 +119,8 @@ def friction_demo(run: DemoRun) -> None:
                          virtual_lab.PRESSURE, b=gen["b"], tau0=gen["tau0"], vc=gen["vc"],
                          modulus_ratio=matp["modulus_ratio_tsweep"], n=matp["n"])["simulation"]
     run.add("friction", simulation=sim)
-    run.figure(figs.friction_figures(sim))
+    state = conditions_text(virtual_lab.PRESSURE, virtual_lab.REFERENCE_TEMPERATURE) + ", generating b, τ0, v_c"
+    run.figure(figs.friction_figures(sim, conditions=state))
 
 
 def fit_demo(run: DemoRun) -> None:
@@ -134,7 +136,8 @@ def fit_demo(run: DemoRun) -> None:
     oracle = fit_stage(measured[["mu"]], virtual_lab.materials().sel(filler=fillers), virtual_lab.surfaces(),
                        virtual_lab.PRESSURE, modulus_ratio=gen["modulus_ratio_tsweep"], n=gen["n"])["fit"]
     run.add("fit", end_to_end=end_to_end, generating_inputs=oracle)
-    run.figure(figs.fit_figures(end_to_end))
+    run.figure(figs.fit_figures(end_to_end, state=conditions_text(virtual_lab.PRESSURE,
+                                                                  virtual_lab.REFERENCE_TEMPERATURE)))
     run.section(report.fit_section(measured, end_to_end, oracle))
     run.section(report.flag_summary(run.get("friction", "simulation")))
 

@@ -88,30 +88,31 @@ def surface_figures(surf_out, name="surface", source=None) -> list:
     return [(f"{name}_{sub}.png" if sub is not None else f"{name}.png", one(sub)) for sub in subs]
 
 
-def friction_figures(simulation, prefix="friction_") -> list:
-    """μ_hys, μ_adh, μ and the contact quantities against velocity."""
+def friction_figures(simulation, prefix="friction_", conditions=None) -> list:
+    """μ_hys, μ_adh, μ and the contact quantities against velocity (``conditions``: text for the titles)."""
     from ..plot import friction as pfric
 
-    return [(f"{prefix}mu.png", lambda: pfric.friction_curves(simulation)),
-            (f"{prefix}contact.png", lambda: pfric.contact_curves(simulation))]
+    return [(f"{prefix}mu.png", lambda: pfric.friction_curves(simulation, conditions=conditions)),
+            (f"{prefix}contact.png", lambda: pfric.contact_curves(simulation, conditions=conditions))]
 
 
-def fit_figures(fitted, name="fit_overview.png") -> list:
-    """Measured beside fitted friction with residual panels."""
+def fit_figures(fitted, name="fit_overview.png", state=None) -> list:
+    """Measured beside fitted friction with residual panels (``state``: the test conditions for the title)."""
     from ..plot import fit as pfit
 
-    return [(name, lambda: pfit.fit_overview(fitted))]
+    return [(name, lambda: pfit.fit_overview(fitted, state=state))]
 
 
 def persson_figures(persson_out, measured_wet, name="persson_vs_dik.png") -> list:
     """Persson's μ_visc (PSD of the profiles) beside the DIK μ_hys, with the wet measurements."""
     from ..plot import persson as pper
     from ..plot._common import log_axis
+    from .stages import STUDY_PRESSURE
 
     theory = persson_out["persson"].sel(spectrum="profiles")
 
     def draw():
-        axes = pper.theories(theory, persson_out["dik_wet"], measured=measured_wet)
+        axes = pper.theories(theory, persson_out["dik_wet"], measured=measured_wet, pressure=STUDY_PRESSURE)
         top = max(float(ax.get_ylim()[1]) for ax in axes)
         for ax in axes:                      # the theories differ by decades: one shared log scale
             log_axis(ax, "y")

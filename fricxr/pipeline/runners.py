@@ -17,6 +17,7 @@ from pathlib import Path
 import numpy as np
 
 from ..errors import DataQualityWarning, FricxrError
+from ..plot._common import conditions_text
 from . import figures as figs
 from .inputs import (call_reader, open_material, open_product, open_psd, open_shifts,  # noqa: F401 - open_spectrum
                      open_spectrum, read_surface_file)                            # is part of this module's API
@@ -124,9 +125,25 @@ def run_simulate(material, surface, out, *, pressure, vmin, vmax, b, tau0=None, 
                    if v is not None})
     res = friction_stage(mat, sur, velocity, pressure, **kwargs)["simulation"]
     write_netcdf(res, out / "simulation.nc", overwrite=overwrite)
-    figs.render(figs.friction_figures(res), out, overwrite=overwrite)
+    state = conditions_text(pressure, _temperature_text(temperature, mat), b=b, tau0=tau0)
+    figs.render(figs.friction_figures(res, conditions=state), out, overwrite=overwrite)
     at = f" at {temperature:g} degC" if temperature is not None else ""
     print(f"simulated {velocity.size} velocities {vmin:g}-{vmax:g} m/s at {pressure:g} Pa{at}; wrote {out}/simulation.nc")
+
+
+def _temperature_text(temperature, material):
+    """The test temperature for a title: the given one, else the material's reference temperature (said so)."""
+    if temperature is not None:
+        return float(temperature)
+    tref = material.attrs.get("reference_temperature")
+    return None if tref is None else f"{float(tref):g} °C (reference)"
+
+
+def _one_pressure(fitted):
+    if "pressure" not in fitted:
+        return None
+    values = np.unique(np.asarray(fitted["pressure"].values, dtype=float))
+    return float(values[0]) if values.size == 1 and np.isfinite(values[0]) else None
 
 
 def _check_velocities(vmin, vmax):
@@ -173,7 +190,11 @@ def run_fit(friction, material, surface, out, *, pressure=None, temperature=None
     mat = open_material(material, shifts=table, **(material_options or {}))
     res = fit_stage(measured, mat, open_product(surface, "surface", groups=("descriptors",)), pressure, **options)["fit"]
     write_netcdf(res, out / "fit.nc", overwrite=overwrite)
-    figs.render(figs.fit_figures(res), out, overwrite=overwrite)
+    if temperature is None and "temperature" in measured.coords and measured["temperature"].size == 1:
+        temperature = float(measured["temperature"])
+    state = conditions_text(pressure if pressure is not None else _one_pressure(res),
+                            _temperature_text(temperature, mat))
+    figs.render(figs.fit_figures(res, state=state), out, overwrite=overwrite)
     for name in ("b", "tau0", "vc"):
         if name in res:
             print(f"{name} = {np.round(res[name].values, 6).tolist()}")
@@ -226,8 +247,8 @@ def run_persson(material, spectrum, out, *, pressure, temperature=None, shifts=N
               if v is not None}
     res = persson(mat, psd, velocity, pressure, detail=True, **kwargs)
     write_netcdf(res, out / "persson.nc", overwrite=overwrite)
-    figs.render([("persson_mu.png", lambda: pper.theories(res)), ("persson_contact.png", lambda: pper.contact(res))],
-                out, overwrite=overwrite)
+    figs.render([("persson_mu.png", lambda: pper.theories(res, pressure=pressure)),
+                 ("persson_contact.png", lambda: pper.contact(res, pressure=pressure))], out, overwrite=overwrite)
     at = f" at {temperature:g} degC" if temperature is not None else ""
     print(f"Persson: {velocity.size} velocities {vmin:g}-{vmax:g} m/s at {pressure:g} Pa{at}; "
           f"mu_visc {float(res.mu_visc.min()):.3g}-{float(res.mu_visc.max()):.3g}; wrote {out}/persson.nc")

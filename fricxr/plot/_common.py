@@ -49,7 +49,64 @@ def subplots(nrows=1, ncols=1, *, panel=(5.0, 3.6), colorbar=False, height_ratio
     fig.subplots_adjust(left=m["left"] / width, right=1 - right / width, bottom=m["bottom"] / height,
                         top=1 - m["top"] / height, wspace=m["wgap"] / w, hspace=m["hgap"] / h)
     fig._fricxr_colorbar_room = colorbar
+    fig._fricxr_top = m["top"]
     return fig, axs
+
+
+#: velocities on every plot are shown in this unit, the unit of the CLI's --vmin/--vmax (display only)
+VELOCITY_UNIT = "m/s"
+
+
+def conditions_text(pressure=None, temperature=None, **named) -> str:
+    """``"σ0 = 12.3 kPa, T = 20 °C, b = 5"``: the conditions a figure's title states (None entries left out).
+
+    ``pressure`` [Pa] and ``temperature`` [degC] (a number or a text such as ``"20 °C (reference)"``); other
+    ``named`` values (``b``, ``q1`` …) are shown as ``name = value`` with 3 significant digits.
+
+    Examples
+    --------
+    >>> conditions_text(12.3e3, 20.0, b=5.0)
+    'σ0 = 12.3 kPa, T = 20 °C, b = 5'
+    """
+    parts = []
+    if pressure is not None:
+        p = float(pressure)
+        parts.append(f"σ0 = {p / 1e3:.3g} kPa" if p < 1e6 else f"σ0 = {p / 1e6:.3g} MPa")
+    if temperature is not None:
+        parts.append(f"T = {temperature}" if isinstance(temperature, str) else f"T = {float(temperature):g} °C")
+    symbols = {"tau0": "τ0", "gamma": "γ"}
+    for name, value in named.items():
+        if value is None:
+            continue
+        shown = value if isinstance(value, str) else f"{float(value):.3g}"
+        parts.append(f"{symbols.get(name, name)} = {shown}")
+    return ", ".join(parts)
+
+
+def title(fig, text, *, fontsize=10.0):
+    """A figure title wrapped to the figure's width; the figure grows at the top when it needs more room.
+
+    Long titles are never cut at the figure's edges (as one-column sheets did):
+    the text is wrapped at about the width of the figure, and when its lines
+    do not fit above the panels the figure is made taller there (panel sizes
+    stay the same).
+    """
+    import textwrap
+
+    width, height = fig.get_size_inches()
+    chars = max(int(width * 72 / (0.58 * fontsize)), 20)      # average glyph ~0.58 em of DejaVu Sans
+    lines = [part for block in str(text).split("\n") for part in (textwrap.wrap(block, chars) or [""])]
+    need = 0.12 + len(lines) * 1.25 * fontsize / 72 + 0.3       # title lines + room for the panels' own titles
+    top = getattr(fig, "_fricxr_top", None)
+    if top is not None and need > top:
+        extra = need - top
+        pars = fig.subplotpars
+        bottom_in, top_in = pars.bottom * height, (1 - pars.top) * height + extra
+        fig.set_size_inches(width, height + extra)
+        height += extra
+        fig.subplots_adjust(bottom=bottom_in / height, top=1 - top_in / height)
+        fig._fricxr_top = need
+    return fig.suptitle("\n".join(lines), fontsize=fontsize, y=1 - 0.1 / height, va="top")
 
 
 def new_axes(ax, ncols=1, *, panel=(5.0, 3.6), colorbar=False):

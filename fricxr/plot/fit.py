@@ -4,7 +4,8 @@ Layout of :func:`fit_overview` (like Figs. 14-15 of the reference study):
 one column per substrate, for each condition (wet, dry) a friction panel
 mu(v) with one colour per filler (measured as markers, simulated as lines,
 optional confidence band) and below it a residual panel (measured minus
-simulated). Velocities are shown in mm/s, the unit of the study.
+simulated). Velocities are shown in m/s, the unit of the CLI's options; the
+title states the conditions (σ0, T) and the fitted b.
 """
 
 from __future__ import annotations
@@ -12,11 +13,11 @@ from __future__ import annotations
 import numpy as np
 
 from ..errors import FricxrTypeError
-from ._common import log_axis, subplots
+from ._common import VELOCITY_UNIT, conditions_text, log_axis, subplots, title
 
 __all__ = ["fit_overview", "fit_case"]
 
-_V_SCALE = 1e3  # m/s -> mm/s for display only
+_V_SCALE = 1.0  # velocities shown in m/s
 
 
 def _plt():
@@ -48,7 +49,7 @@ def _sel(fitted, **idx):
 
 
 def fit_overview(fitted, *, conditions=None, substrates=None, fillers=None, band=True, residual="auto", figsize=None,
-                 dense=200, ax=None):
+                 dense=200, ax=None, state=None):
     """mu vs v, measured and simulated, per substrate (columns) and condition (rows), with residual panels.
 
     Parameters
@@ -72,6 +73,9 @@ def fit_overview(fitted, *, conditions=None, substrates=None, fillers=None, band
         (Eq. 16) exact; 0 draws it through the measured velocities only.
     ax : array of Axes, optional
         (2 × conditions) × substrates Axes: each friction row followed by its residual row.
+    state : str, optional
+        The test conditions for the title (e.g. ``"σ0 = 12.3 kPa, T = 40 °C"``); default σ0 and T
+        from ``fitted``.  The fitted b follows them.
 
     Returns
     -------
@@ -107,20 +111,50 @@ def fit_overview(fitted, *, conditions=None, substrates=None, fillers=None, band
             for colour, fil in zip(colours, fills):
                 case = _sel(fitted, condition=cond, substrate=sub, filler=fil)
                 _draw_case(ax, axr, case, v, colour, _filler_label(fitted, fil), band, relative, dense)
-            title = cond if sub is None else f"{sub}, {cond}"
-            ax.set_title(title, fontsize="medium")
+            ax.set_title(cond if sub is None else f"{sub}, {cond}", fontsize="medium")
             log_axis(ax, "x")
             ax.set_ylabel("friction coefficient $\\mu$ [1]")
             ax.tick_params(labelbottom=False)
             axr.axhline(0.0, color="0.5", lw=0.8)
             axr.set_ylabel("residual [%]" if relative else "residual [1]")
             if r == len(conds) - 1:
-                axr.set_xlabel("sliding velocity $v$ [mm/s]")
+                axr.set_xlabel(f"sliding velocity $v$ [{VELOCITY_UNIT}]")
             if r == 0 and c == ncol - 1:
                 ax.legend(fontsize="small", frameon=False)
-    fig.suptitle("measured (markers; open = outside the fit range) and simulated (lines) friction",
-                 fontsize="medium", y=1 - 0.12 / fig.get_figheight())
+    head = ", ".join(t for t in (state or _state(fitted), _fitted_b(fitted)) if t)
+    title(fig, f"Fit: {head}\nmarkers measured (open: outside the fit range), lines simulated")
     return fig
+
+
+def _state(fitted) -> str:
+    """σ0 (the ``pressure`` variable, when one value) and T (the reference one when no test temperature was given)."""
+    pressure = None
+    if "pressure" in fitted:
+        values = np.unique(np.asarray(fitted["pressure"].values, dtype=float))
+        values = values[np.isfinite(values)]
+        pressure = float(values[0]) if values.size == 1 else None
+    temperature = None
+    if "temperature" in fitted.coords and fitted["temperature"].size == 1:
+        temperature = float(fitted["temperature"])
+    elif str(fitted.attrs.get("simulate_test_temperature_source", "")).startswith("reference"):
+        tref = fitted.attrs.get("simulate_reference_temperature")
+        temperature = None if tref is None else f"{float(tref):g} °C (reference)"
+    return conditions_text(pressure, temperature)
+
+
+def _fitted_b(fitted) -> str:
+    """``b = 5.02 ± 0.03`` (one case), ``b = 5.0, 7.1`` (up to four cases) or ''."""
+    if "b" not in fitted:
+        return ""
+    b = np.atleast_1d(np.asarray(fitted["b"].values, dtype=float)).ravel()
+    err = np.atleast_1d(np.asarray(fitted["b_stderr"].values, dtype=float)).ravel() if "b_stderr" in fitted else None
+    fixed = str(fitted.attrs.get("b_fixed", "0")) in ("1", "True", "true")
+    if b.size == 1:
+        if not np.isfinite(b[0]):
+            return "b undetermined"
+        shown = f"b = {b[0]:.3g}" + (f" ± {err[0]:.2g}" if err is not None and np.isfinite(err[0]) and not fixed else "")
+        return shown + (" (fixed)" if fixed else "")
+    return "b = " + ", ".join(f"{x:.3g}" for x in b) if b.size <= 4 else ""
 
 
 def _relative(fitted, residual):
@@ -229,5 +263,5 @@ def fit_case(fitted, *, filler=None, substrate=None, band=True, figsize=None, ax
     ax.legend(fontsize="small", frameon=False)
     axr.axhline(0.0, color="0.5", lw=0.8)
     axr.set_ylabel("residual [1]")
-    axr.set_xlabel("sliding velocity $v$ [mm/s]")
+    axr.set_xlabel(f"sliding velocity $v$ [{VELOCITY_UNIT}]")
     return fig

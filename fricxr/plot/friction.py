@@ -8,8 +8,10 @@
   (:func:`fricxr.friction.friction_master_curve`): μ over the reduced
   velocity, one colour per measured temperature.
 
-Velocities are shown in mm/s, lengths in um and the area ratio in % (display
-only; the data stay SI).  Flagged points (lambda_min held at xi_par or at the
+Velocities are shown in m/s (the unit of the CLI's ``--vmin``/``--vmax``),
+lengths in µm and the area ratio in % (display only; the data stay SI).
+Each figure's title states the conditions (σ0, T and the parameters given as
+``conditions=``); a wet run (no adhesion anywhere) draws μ_Hys alone and says so.  Flagged points (lambda_min held at xi_par or at the
 numerical floor, no contact solution) are drawn as open markers.
 """
 
@@ -19,11 +21,11 @@ import numpy as np
 import xarray as xr
 
 from ..errors import FricxrTypeError, SchemaError
-from ._common import decimate, log_axis, subplots
+from ._common import VELOCITY_UNIT, conditions_text, decimate, log_axis, subplots, title
 
 __all__ = ["friction_curves", "contact_curves", "master_curve"]
 
-_V_SCALE = 1e3  # m/s -> mm/s
+_V_SCALE = 1.0  # velocities shown in m/s
 
 _LABELS = {
     "mu_hys": (r"$\mu_\mathrm{Hys}$ [1]", 1.0),
@@ -105,14 +107,17 @@ def _panels(ds, variables, hue, col, figsize, log_y, ax=None):
             ax.grid(True, which="major", alpha=0.25)
             if i == 0 and c is not None:
                 ax.set_title(str(c))
-        axes[-1, j].set_xlabel("velocity [mm/s]")
+        axes[-1, j].set_xlabel(f"velocity [{VELOCITY_UNIT}]")
     if hues != [None]:
         axes[0, -1].legend(fontsize=8, loc="best")
     return fig
 
 
-def friction_curves(ds, *, variables=("mu_hys", "mu_adh", "mu"), hue="filler", col="substrate", figsize=None,
-                    log_y=(), ax=None):
+_DEFAULT_FRICTION = ("mu_hys", "mu_adh", "mu")
+
+
+def friction_curves(ds, *, variables=_DEFAULT_FRICTION, hue="filler", col="substrate", figsize=None,
+                    log_y=(), ax=None, conditions=None):
     """mu_hys, mu_adh and mu vs velocity per substrate (columns) and filler (colours).
 
     Parameters
@@ -127,19 +132,42 @@ def friction_curves(ds, *, variables=("mu_hys", "mu_adh", "mu"), hue="filler", c
         Variables drawn on a log y axis.
     ax : array of Axes, optional
         ``len(variables)`` × (number of columns) Axes to draw on.
+    conditions : str, optional
+        Conditions for the title (e.g. ``"σ0 = 12.3 kPa, T = 0 °C, b = 5"``); default σ0 and T from ``ds``.
 
     Returns
     -------
     matplotlib.figure.Figure
+        With the default ``variables``, a wet run (μ_Adh zero everywhere) has the μ_Hys row only.
     """
     _check(ds, variables)
+    wet = tuple(variables) == _DEFAULT_FRICTION and _no_adhesion(ds)
+    if wet:
+        variables = ("mu_hys",)
     fig = _panels(ds, list(variables), hue, col, figsize, set(log_y), ax)
-    fig.suptitle(f"DIK friction, σ0 = {_pressure(ds)}", fontsize=10)
+    text = f"DIK friction, {conditions or _conditions(ds)}"
+    title(fig, text + (" — wet (no adhesion): μ = μ_Hys" if wet else ""))
     return fig
 
 
+def _no_adhesion(ds) -> bool:
+    adh = np.asarray(ds["mu_adh"].values, dtype=float)
+    return bool(np.all((adh == 0) | np.isnan(adh)))
+
+
+def _conditions(ds) -> str:
+    """σ0 and T as ``ds`` records them (the test temperature is the reference one when none was given)."""
+    temperature = None
+    if "temperature" in ds.coords and ds["temperature"].size == 1:
+        temperature = float(ds["temperature"])
+    elif str(ds.attrs.get("test_temperature_source", "")).startswith("reference") and "reference_temperature" in ds.attrs:
+        temperature = f"{float(ds.attrs['reference_temperature']):g} °C (reference)"
+    pressure = ds.attrs.get("pressure")
+    return conditions_text(pressure, temperature) or "conditions: see data"
+
+
 def contact_curves(ds, *, variables=("contact_area_ratio", "gap_distance"), hue="filler", col="substrate",
-                   figsize=None, log_y=("contact_area_ratio",), ax=None):
+                   figsize=None, log_y=("contact_area_ratio",), ax=None, conditions=None):
     """Real contact area ratio and gap distance vs velocity (Figs. 16-17 of the study).
 
     Parameters as in :func:`friction_curves`; the area ratio is drawn on a log axis by default.
@@ -150,14 +178,8 @@ def contact_curves(ds, *, variables=("contact_area_ratio", "gap_distance"), hue=
     """
     _check(ds, variables)
     fig = _panels(ds, list(variables), hue, col, figsize, set(log_y), ax)
-    fig.suptitle(f"DIK contact mechanics ({ds.attrs.get('closure', 'chapter')} closure), σ0 = {_pressure(ds)}",
-                 fontsize=10)
+    title(fig, f"DIK contact mechanics ({ds.attrs.get('closure', 'chapter')} closure), {conditions or _conditions(ds)}")
     return fig
-
-
-def _pressure(ds):
-    p = ds.attrs.get("pressure")
-    return f"{float(p) / 1e3:g} kPa" if p is not None else "see data"
 
 
 def master_curve(shifted, *, ax=None, measured=True):
@@ -199,7 +221,7 @@ def master_curve(shifted, *, ax=None, measured=True):
                     ms=3, color=colour, alpha=0.3)
     tref = shifted.attrs.get("reference_temperature")
     log_axis(ax, "x")
-    ax.set_xlabel(r"reduced velocity $a_T v$ [mm/s]" + (f" at {float(tref):g} °C" if tref is not None else ""))
+    ax.set_xlabel(rf"reduced velocity $a_T v$ [{VELOCITY_UNIT}]" + (f" at {float(tref):g} °C" if tref is not None else ""))
     ax.set_ylabel(r"$\mu$ [1]")
     ax.legend(fontsize=7, title="measured at", title_fontsize=7)
     return ax

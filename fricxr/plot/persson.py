@@ -4,7 +4,8 @@
 * :func:`contact` — P(q) and G(q) of Persson's contact theory against wavenumber.
 * :func:`spectrum` — a PSD (1-D or 2-D) in log-log axes.
 
-Velocities in mm/s, wavenumbers in 1/m (display only; the data stay SI).
+Velocities in m/s (the unit of the CLI's options), wavenumbers in 1/m (display only; the data stay SI).
+A new figure's title states the conditions (σ0 when given, T, q1).
 Every function takes ``ax=`` (``axes=`` is the same) and returns the axes it
 drew on; new figures use the fixed layout and light log axes of
 :mod:`fricxr.plot._common`.
@@ -16,11 +17,11 @@ import numpy as np
 import xarray as xr
 
 from ..errors import FricxrTypeError, SchemaError
-from ._common import colorbar, decimate, log_axis, new_axes
+from ._common import VELOCITY_UNIT, colorbar, conditions_text, decimate, log_axis, new_axes, title
 
 __all__ = ["theories", "contact", "spectrum"]
 
-_V = 1e3  # m/s -> mm/s
+_V = 1.0  # velocities shown in m/s
 
 
 def _axes(ax, axes, ncols):
@@ -53,7 +54,7 @@ def _cases(da, keep):
     return out
 
 
-def theories(persson_result, dik_result=None, *, measured=None, ax=None, axes=None):
+def theories(persson_result, dik_result=None, *, measured=None, ax=None, axes=None, pressure=None):
     """μ(v): Persson's μ_visc (left) and the DIK model's μ_Hys (right), same cases, same colours.
 
     Parameters
@@ -66,6 +67,8 @@ def theories(persson_result, dik_result=None, *, measured=None, ax=None, axes=No
         Measured wet μ over ``velocity`` (and the case dims), drawn as markers on both panels.
     ax, axes : matplotlib Axes, optional
         One Axes (Persson only) or two (with ``dik_result``); new ones when not given.
+    pressure : float, optional
+        Nominal pressure σ0 [Pa] for the title of a new figure (the result does not record it).
 
     Returns
     -------
@@ -73,7 +76,10 @@ def theories(persson_result, dik_result=None, *, measured=None, ax=None, axes=No
     """
     _need(persson_result, ("mu_visc",), "plot.persson.theories")
     n = 1 if dik_result is None else 2
+    new = ax is None and axes is None
     axes = _axes(ax, axes, n)
+    if new:
+        title(axes[0].figure, "Persson's viscoelastic friction, " + _conditions(persson_result, pressure))
     colours = {}
     for label, da in _cases(persson_result["mu_visc"], "velocity"):
         line, = axes[0].plot(da["velocity"] * _V, da, label=label or "Persson")
@@ -90,22 +96,27 @@ def theories(persson_result, dik_result=None, *, measured=None, ax=None, axes=No
                 ax.plot(da["velocity"] * _V, da, "o", ms=3, mfc="none", color=colours.get(label, "k"))
     for one in axes[:n]:
         log_axis(one, "x")
-        one.set_xlabel("sliding velocity [mm/s]")
+        one.set_xlabel(f"sliding velocity [{VELOCITY_UNIT}]")
         one.set_ylabel("friction coefficient [1]")
         one.grid(True, which="major", alpha=0.3)
     axes[0].legend(fontsize=7)
     return axes
 
 
-def contact(persson_result, *, ax=None, axes=None):
+def contact(persson_result, *, ax=None, axes=None, pressure=None):
     """P(q) (left) and G(q) (right) of Persson's contact theory; needs ``persson(..., detail=True)``.
+
+    ``pressure`` [Pa] goes into the title of a new figure.
 
     Returns
     -------
     numpy.ndarray of two Axes
     """
     _need(persson_result, ("contact_area_ratio_q", "persson_G"), "plot.persson.contact (use detail=True)")
+    new = ax is None and axes is None
     axes = _axes(ax, axes, 2)
+    if new:
+        title(axes[0].figure, "Persson's contact mechanics, " + _conditions(persson_result, pressure))
     shown = _fewer_velocities(persson_result[["contact_area_ratio_q", "persson_G"]])
     if shown.sizes.get("velocity", 0) < persson_result.sizes.get("velocity", 0):
         axes[0].set_title(f"{shown.sizes['velocity']} of {persson_result.sizes['velocity']} velocities shown",
@@ -125,11 +136,23 @@ def contact(persson_result, *, ax=None, axes=None):
         import matplotlib.cm
 
         cmap, _, norm = by_velocity
-        colorbar(axes[-1].figure, matplotlib.cm.ScalarMappable(norm=norm, cmap=cmap), "log10 velocity [mm/s]",
+        colorbar(axes[-1].figure, matplotlib.cm.ScalarMappable(norm=norm, cmap=cmap), f"log10 velocity [{VELOCITY_UNIT}]",
                  ax=axes[-1])
     elif len(_cases(shown["persson_G"], "wavenumber")) <= 12:
         axes[0].legend(fontsize=7)
     return axes
+
+
+def _conditions(res, pressure) -> str:
+    """σ0 (given), T (the test or the reference temperature) and q1 [1/m] of a Persson result."""
+    temperature = None
+    if "temperature" in res.coords and res["temperature"].size == 1:
+        temperature = float(res["temperature"])
+    elif str(res.attrs.get("test_temperature_source", "")).startswith("reference") and "reference_temperature" in res.attrs:
+        temperature = f"{float(res.attrs['reference_temperature']):g} °C (reference)"
+    q1 = res.attrs.get("q1")
+    shown_q1 = None if q1 is None or np.ndim(q1) else f"{float(q1):.3g} 1/m"
+    return conditions_text(pressure, temperature, q1=shown_q1) or "conditions: see data"
 
 
 #: at most this many curves per panel of :func:`contact`: beyond, velocities are thinned (evenly over the grid)

@@ -1,6 +1,7 @@
 """Plots of surface roughness: profile, height/summit distributions, HDC with the bifractal fit, PSD.
 
-Lengths are shown in mm or µm (display only); HDC and PSD on log-log axes.
+Lateral lengths are shown in mm; heights in nm, µm or mm, whichever keeps the
+tick labels short (display only); HDC and PSD on log-log axes.
 Every function takes the labelled output of :mod:`fricxr.surface` and
 returns the matplotlib Axes it drew on (a new Figure when ``ax`` is None).
 """
@@ -15,6 +16,18 @@ from ._common import curves, decimate, log_axis, new_axes, subplots
 __all__ = ["profile", "distributions", "hdc", "psd", "overview"]
 
 _MM, _UM = 1e3, 1e6
+
+
+def height_unit(values) -> tuple[float, str]:
+    """(factor from m, label) of the display unit of heights: mm from 1 mm on, nm below 1 µm, else µm.
+
+    Short tick labels ("-6" mm rather than "-6000" µm) keep the axis label inside the figure.
+    """
+    with np.errstate(invalid="ignore"):
+        top = float(np.nanmax(np.abs(np.asarray(values, dtype=float)))) if np.size(values) else 0.0
+    if not np.isfinite(top) or 1e-6 <= top < 1e-3:
+        return _UM, "µm"
+    return (1e3, "mm") if top >= 1e-3 else (1e9, "nm")
 
 
 def _axes(ax, panel=(5.0, 3.6)):
@@ -48,9 +61,10 @@ def profile(prof, *, line=0, ax=None, x_range=None):
     if x_range is not None:
         h = h.sel(x=slice(*x_range))
     ax = _axes(ax, (8, 3))
-    ax.plot(*decimate(h["x"].values * _MM, h.values * _UM), lw=0.6, color="0.2")
+    scale, unit = height_unit(h.values)
+    ax.plot(*decimate(h["x"].values * _MM, h.values * scale), lw=0.6, color="0.2")
     ax.set_xlabel("x [mm]")
-    ax.set_ylabel("height [µm]")
+    ax.set_ylabel(f"height [{unit}]")
     frac = float(np.isnan(h.values).mean())
     ax.set_title(f"profile ({h.sizes['x']} points, {100 * frac:.1f} % dropouts)", fontsize="medium")
     return ax
@@ -64,19 +78,21 @@ def distributions(sfit, *, ax=None):
     """
     _need(sfit, ["height_pdf", "summit_pdf", "height_pdf_transformed", "z"], "distributions")
     ax = _axes(ax)
-    z = sfit["z"].values * _UM
+    scale, unit = height_unit(sfit["z"].values)
+    z = sfit["z"].values * scale
     w = np.diff(z).mean()
     # one filled outline, not a bar patch per bin (a bar each costs matplotlib an artist to draw)
-    ax.stairs(sfit["height_pdf"].values / _UM, np.r_[z - w / 2, z[-1] + w / 2], fill=True, color="C0", alpha=0.35,
+    ax.stairs(sfit["height_pdf"].values / scale, np.r_[z - w / 2, z[-1] + w / 2], fill=True, color="C0", alpha=0.35,
               label="heights φ(z)")
-    ax.step(z, sfit["summit_pdf"].values / _UM, where="mid", color="C3", lw=1.2, label="summits φ_s(z)")
+    ax.step(z, sfit["summit_pdf"].values / scale, where="mid", color="C3", lw=1.2, label="summits φ_s(z)")
     s = float(sfit["s"]) if "s" in sfit else sfit["height_pdf_transformed"].attrs.get("s", np.nan)
-    ax.plot(z, sfit["height_pdf_transformed"].values / _UM, color="k", lw=1.5,
+    ax.plot(z, sfit["height_pdf_transformed"].values / scale, color="k", lw=1.5,
             label=f"s-transform of φ, s = {s:.3f}")
     if "z_max" in sfit:
-        ax.axvline(float(sfit["z_max"]) * _UM, color="0.5", ls=":", lw=1, label="z_max (fixed point)")
-    ax.set_xlabel("height z [µm]")
-    ax.set_ylabel("probability density [1/µm]")
+        ax.axvline(float(sfit["z_max"]) * scale, color="0.5", ls=":", lw=1, label="z_max (fixed point)")
+    ax.set_xlabel(f"height z [{unit}]")
+    ax.set_ylabel(f"probability density [1/{unit}]")
+    ax.ticklabel_format(axis="y", style="sci", scilimits=(-2, 3))   # 2e-4, not 0.00020, beside the label
     ax.legend(fontsize="small")
     return ax
 
@@ -95,40 +111,44 @@ def hdc(h, fit=None, *, ax=None):
     ax = _axes(ax)
     lag = h["lag"].values * _MM
     rows, band = curves(h["hdc"], "lag")
+    scale, unit = height_unit(np.sqrt(np.nanmax(rows)) if np.isfinite(rows).any() else 0.0)
+    area = scale**2
     if band is not None:
-        ax.fill_between(lag, band[0] * _UM**2, band[1] * _UM**2, color="C0", alpha=0.2, lw=0, label="range of the lines")
+        ax.fill_between(lag, band[0] * area, band[1] * area, color="C0", alpha=0.2, lw=0, label="range of the lines")
     for i, r in enumerate(rows):
-        ax.plot(lag, r * _UM**2, "o", ms=3, color="C0", alpha=1 if len(rows) == 1 else 0.4,
-                  label="measured" if i == 0 else None)
+        ax.plot(lag, r * area, "o", ms=3, color="C0", alpha=1 if len(rows) == 1 else 0.4,
+                label="measured" if i == 0 else None)
     if fit is not None:
         _need(fit, ["hdc_fit", "D1", "xi_perp", "xi_par"], "fit_bifractal")
-        ax.plot(fit["lag"].values * _MM, fit["hdc_fit"].values * _UM**2, color="k", lw=1.5, label="fit")
-        xi, x0, x1 = float(fit["xi_par"]) * _MM, lag[0], lag[-1]
-        bi = "lambda2" in fit
-        l2 = float(fit["lambda2"]) * _MM if bi else x0
-        regimes = [(x0, l2, "micro", f"D2 = {float(fit['D2']):.3f}" if bi else None, "C2"),
-                   (l2, xi, "meso", f"D1 = {float(fit['D1']):.3f}", "C1"),
-                   (xi, x1, "macro", f"ξ⊥ = {float(fit['xi_perp']) * _UM:.3g} µm", "C7")]
-        for a, b, name, text, colour in regimes:
-            if text is None or b <= a:
-                continue
-            lo, hi = max(a, x0), min(b, x1)
-            ax.axvspan(lo, hi, color=colour, alpha=0.12, lw=0)
-            # the label of a narrow regime (under half a decade) goes higher, clear of its neighbour's,
-            # and ends at the axis when the regime is the last one
-            narrow = hi / lo < 10**0.5
-            x, ha = (hi, "right") if narrow and hi >= x1 else (np.sqrt(lo * hi), "center")
-            ax.text(x, 0.17 if narrow else 0.04, f"{name}\n{text}", transform=ax.get_xaxis_transform(), ha=ha,
-                    va="bottom", fontsize="small")
-        if bi:
-            text = f"{l2:.3g} mm" if l2 >= 1 else f"{l2 * 1e3:.3g} µm"
-            ax.axvline(l2, color="C2", ls="--", lw=1, label=f"λ2 = {text}")
-        ax.axvline(xi, color="C1", ls="--", lw=1, label=f"ξ∥ = {xi:.3g} mm")
+        ax.plot(fit["lag"].values * _MM, fit["hdc_fit"].values * area, color="k", lw=1.5, label="fit")
+        _regimes(ax, fit, lag[0], lag[-1])
     log_axis(ax)
     ax.set_xlabel("lag λ [mm]")
-    ax.set_ylabel("C_z(λ) [µm²]")
+    ax.set_ylabel(f"C_z(λ) [{unit}²]")
     ax.legend(fontsize="small", loc="upper left")
     return ax
+
+
+def _length_text(metres) -> str:
+    return f"{metres * 1e3:.3g} mm" if metres >= 1e-3 else f"{metres * 1e6:.3g} µm"
+
+
+def _regimes(ax, fit, x0, x1):
+    """The micro, meso and macro ranges as shaded spans named in the legend (no text in the panel to collide)."""
+    xi = float(fit["xi_par"]) * _MM
+    bi = "lambda2" in fit
+    l2 = float(fit["lambda2"]) * _MM if bi else x0
+    regimes = [(x0, l2, f"micro: D2 = {float(fit['D2']):.3f}" if bi else None, "C2"),
+               (l2, xi, f"meso: D1 = {float(fit['D1']):.3f}", "C1"),
+               (xi, x1, f"macro: ξ⊥ = {_length_text(float(fit['xi_perp']))}", "C7")]
+    for a, b, text, colour in regimes:
+        lo, hi = max(a, x0), min(b, x1)
+        if text is None or hi <= lo:
+            continue
+        ax.axvspan(lo, hi, color=colour, alpha=0.12, lw=0, label=text)
+    if bi:
+        ax.axvline(l2, color="C2", ls="--", lw=1, label=f"λ2 = {_length_text(l2 / _MM)}")
+    ax.axvline(xi, color="C1", ls="--", lw=1, label=f"ξ∥ = {_length_text(xi / _MM)}")
 
 
 def _log_binned(q, c, per_decade):
@@ -178,14 +198,14 @@ def psd(spectrum, *, ax=None, model=None, label="measured", per_decade=10):
     return ax
 
 
-def overview(prof, h, fit, spectrum, sfit=None, *, figsize=None, ax=None):
+def overview(prof, h, fit, spectrum, sfit=None, *, figsize=None, ax=None, title=None):
     """Four panels: profile, distributions (if ``sfit``), HDC with fit, PSD.
 
-    ``ax`` may give the four Axes (a 2 × 2 array or a sequence in that order).
-    Returns the Figure drawn on.
+    ``ax`` may give the four Axes (a 2 × 2 array or a sequence in that order);
+    ``title`` (e.g. the file name) heads the sheet.  Returns the Figure drawn on.
     """
     if ax is None:
-        fig, axs = subplots(2, 2, panel=(5.2, 3.4), wgap=0.95)
+        fig, axs = subplots(2, 2, panel=(5.2, 3.4), left=0.95, wgap=1.1, top=0.7 if title else 0.45)
         if figsize is not None:
             fig.set_size_inches(*figsize)
     else:
@@ -198,4 +218,6 @@ def overview(prof, h, fit, spectrum, sfit=None, *, figsize=None, ax=None):
         axs[0, 1].set_axis_off()
     hdc(h, fit, ax=axs[1, 0])
     psd(spectrum, ax=axs[1, 1])
+    if title:
+        fig.suptitle(title, fontsize="medium", y=1 - 0.12 / fig.get_figheight(), va="top")
     return fig
