@@ -83,7 +83,7 @@ def test_unexpected_errors_are_one_line_unless_debug(tmp_path, monkeypatch, caps
         raise RuntimeError("boom")
 
     monkeypatch.setattr(runners, "surface_stage", broken)
-    monkeypatch.setattr(runners, "call_reader", lambda *a, **k: xr.Dataset({"height": ("x", [0.0])}))
+    monkeypatch.setattr(runners, "read_surface_file", lambda *a, **k: xr.Dataset({"height": ("x", [0.0])}))
     assert cli.main(["roughness", "any.txt", "--out", str(tmp_path / "o")]) == 2
     _one_line_error(capsys, "RuntimeError: boom")
     with pytest.raises(RuntimeError, match="boom"):
@@ -245,15 +245,18 @@ def test_fit_options_are_passed_through(stage_files, tmp_path, monkeypatch):
     seen = {}
 
     def fake_fit(measured, material, surface, pressure=None, *, modulus_ratio=None, n=None, b=None, b_range=None,
-                 condition=None):
+                 condition=None, simulate_kwargs=None):
         seen.update(b=b, b_range=b_range, condition=condition)
         raise fricxr.FitError("stop here")
 
     monkeypatch.setattr("fricxr.friction.fitting.fit", fake_fit)
     monkeypatch.setattr(runners, "call_reader", lambda *a, **k: xr.Dataset())
-    code = cli.main(["fit", "dry.csv", "--material", str(paths["material"]), "--surface", str(paths["surface"]),
-                     "--b", "8", "--b-range", "2", "40", "--condition", "dry", "--out", str(tmp_path)])
-    assert code == 2 and seen == {"b": 8.0, "b_range": (2.0, 40.0), "condition": "dry"}
+    base = ["fit", "dry.csv", "--material", str(paths["material"]), "--surface", str(paths["surface"]),
+            "--out", str(tmp_path)]
+    assert cli.main(base + ["--b", "8", "--condition", "dry"]) == 2
+    assert seen == {"b": 8.0, "b_range": None, "condition": "dry"}
+    assert cli.main(base + ["--b-range", "2", "40"]) == 2
+    assert seen == {"b": None, "b_range": (2.0, 40.0), "condition": None}
 
 
 # --------------------------------------------------------------------------

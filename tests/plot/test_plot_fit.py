@@ -38,13 +38,13 @@ def test_fit_overview_layout(fitted, tmp_path):
         assert ax.get_xscale() == "log" and "[1]" in ax.get_ylabel()
         assert ax.residual_axis.get_ylabel() and ax.residual_axis.get_xscale() == "log"
         assert ax.residual_axis.get_ylabel() == "residual [%]"  # log-residual fit: relative residuals
-    assert all("mm/s" in a.residual_axis.get_xlabel() for a in main[2:])     # the bottom row only
+    assert all("[m/s]" in a.residual_axis.get_xlabel() for a in main[2:])    # the bottom row only, the CLI's unit
     assert fig._suptitle.get_window_extent().y1 <= fig.bbox.y1                   # the title is not clipped
-    # measured points of S4K on granite, dry, are on the axis in mm/s
+    # measured points of S4K on granite, dry, are on the axis in m/s
     ax = main[2]
     x, y = ax.lines[0].get_data()
     case = fitted.sel(condition="dry", filler=40.0, substrate="granite")
-    np.testing.assert_allclose(x, fitted["velocity"].values * 1e3)
+    np.testing.assert_allclose(x, fitted["velocity"].values)
     np.testing.assert_allclose(y, case["mu"].values)
     # out-of-range wet points drawn open
     wet = main[0]
@@ -60,12 +60,25 @@ def test_fit_overview_layout(fitted, tmp_path):
     plt.close(fig)
 
 
+def test_fit_overview_title_fits_one_column_and_states_the_conditions(fitted, tmp_path):
+    """A one-column sheet (the CLI's usual case) wraps its title inside the figure, left and right and top."""
+    fig = PF.fit_overview(fitted, substrates=["granite"], fillers=[40.0], state="σ0 = 12.3 kPa, T = 40 °C")
+    fig.canvas.draw()
+    box, page = fig._suptitle.get_window_extent(), fig.bbox
+    assert page.x0 <= box.x0 and box.x1 <= page.x1 and box.y1 <= page.y1
+    text = fig._suptitle.get_text()
+    assert "σ0 = 12.3 kPa, T = 40 °C" in text and "b = " in text
+    top_panel = max(ax.get_window_extent().y1 for ax in fig.axes)
+    assert box.y0 > top_panel                                                   # above the panels, not on them
+    plt.close(fig)
+
+
 def test_fit_overview_draws_the_model_between_the_measured_velocities(fitted):
     """The simulated line is the fitted model on 200 log-spaced velocities; at the measured ones it is mu_simulated."""
     fig = PF.fit_overview(fitted, conditions=["dry"], substrates=["granite"], fillers=[40.0])
     ax = fig.axes[0]
     x, y = ax.lines[2].get_data()
-    v = fitted["velocity"].values * 1e3
+    v = fitted["velocity"].values
     assert len(x) == 200 and x[0] == pytest.approx(v[0]) and x[-1] == pytest.approx(v[-1])
     case = fitted.sel(condition="dry", filler=40.0, substrate="granite")
     at_measured = np.exp(np.interp(np.log(v), np.log(x), np.log(y)))

@@ -25,21 +25,34 @@ def sim():
     return simulate(mat, surf, v, 12.3e3, b=b, tau0=2e4, vc=1e-3, n=mat.n)
 
 
-def test_friction_curves(sim):
+def test_friction_curves(sim, tmp_path):
     fig = friction_curves(sim)
     axes = np.array(fig.axes).reshape(3, 2)
     assert axes[0, 0].get_title() == "granite" and axes[0, 1].get_title() == "asphalt"
-    assert axes[-1, 0].get_xlabel() == "velocity [mm/s]"
+    assert axes[-1, 0].get_xlabel() == "velocity [m/s]"             # the CLI's unit
     assert axes[0, 0].get_xscale() == "log"
     assert "Hys" in axes[0, 0].get_ylabel()
     assert len(axes[2, 1].get_lines()) >= 5
     x, y = axes[2, 0].get_lines()[0].get_data()
-    np.testing.assert_allclose(x, sim.velocity.values * 1e3)
+    np.testing.assert_allclose(x, sim.velocity.values)
     np.testing.assert_allclose(y, sim.mu.sel(substrate="granite").isel(filler=0).values)
     labels = [t.get_text() for t in axes[0, 1].get_legend().get_texts()]
     assert labels[0] == "S0K (0 phr)"
-    assert "12.3 kPa" in fig._suptitle.get_text()
-    fig.savefig("/tmp/fricxr_friction_curves.png", dpi=90)
+    assert "σ0 = 12.3 kPa" in fig._suptitle.get_text() and "T = 20 °C (reference)" in fig._suptitle.get_text()
+    fig.savefig(tmp_path / "friction_curves.png", dpi=90)
+
+
+def test_a_wet_run_draws_mu_hys_alone_and_says_so(tmp_path):
+    surf = load("busse2010_surfaces")
+    mat = busse2010_series()
+    v = np.logspace(-5, np.log10(3e-2), 12)
+    wet = simulate(mat, surf, v, 12.3e3, b=7.0, temperature=20.0)
+    fig = friction_curves(wet, conditions="σ0 = 12.3 kPa, T = 20 °C, b = 7")
+    assert len(fig.axes) == 2 and all("Hys" in ax.get_ylabel() for ax in fig.axes)    # no empty mu_Adh row
+    text = fig._suptitle.get_text()
+    assert "b = 7" in text and "wet" in text and "μ = μ_Hys" in text
+    dry = simulate(mat, surf, v, 12.3e3, b=7.0, tau0=2e4, vc=1e-3, n=mat.n, temperature=20.0)
+    assert len(friction_curves(dry).axes) == 6
 
 
 def test_contact_curves(sim):

@@ -4,6 +4,7 @@ import matplotlib
 
 matplotlib.use("Agg")
 
+import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 import pytest  # noqa: E402
 
@@ -27,7 +28,10 @@ def test_panels(data, tmp_path):
     ax = P.hdc(h, fit)
     assert ax.get_xscale() == "log" and ax.get_yscale() == "log"
     assert "[mm]" in ax.get_xlabel() and "[µm²]" in ax.get_ylabel()
-    assert any("micro" in t.get_text() for t in ax.texts) and any("macro" in t.get_text() for t in ax.texts)
+    legend = [t.get_text() for t in ax.get_legend().get_texts()]
+    assert any(t.startswith("micro: D2 = ") for t in legend) and any(t.startswith("meso: D1 = ") for t in legend)
+    assert any(t.startswith("macro: ξ⊥ = ") for t in legend)
+    assert not ax.texts                                            # no text inside the panel that could collide
     ax = P.psd(c)
     assert "[1/mm]" in ax.get_xlabel()
     ax = P.distributions(sfit)
@@ -39,6 +43,24 @@ def test_panels(data, tmp_path):
     assert (tmp_path / "surface.png").stat().st_size > 10000
     mono = S.fit_monofractal(h)
     P.hdc(h, mono)
+
+
+def test_heights_of_a_road_are_shown_in_mm_and_labels_stay_inside(data, tmp_path):
+    """mm-high road texture: short tick labels (-6, not -6000) keep each y label inside the sheet."""
+    p, *_ = data
+    road = p.copy(data={"height": p["height"].values * 300.0})           # ~ +-6 mm
+    h = S.hdc(road)
+    fig = P.overview(road, h, S.fit_bifractal(h), S.psd(road), S.fit_s_parameter(road), title="road.dat")
+    fig.canvas.draw()
+    profile_ax, dist_ax, hdc_ax = fig.axes[0], fig.axes[1], fig.axes[2]
+    assert profile_ax.get_ylabel() == "height [mm]" and "[mm²]" in hdc_ax.get_ylabel()
+    assert dist_ax.get_ylabel() == "probability density [1/mm]"
+    for ax in fig.axes:
+        label = ax.yaxis.label.get_window_extent()
+        assert label.x0 >= 0 and label.x1 <= fig.bbox.x1
+    assert fig._suptitle.get_text() == "road.dat"
+    plt.close(fig)
+    assert P.height_unit([3e-9, -2e-7])[1] == "nm" and P.height_unit([5e-5])[1] == "µm"
 
 
 def test_wrong_input(data):
