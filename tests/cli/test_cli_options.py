@@ -375,3 +375,14 @@ def test_lag_options_reach_the_bifractal_fit(monkeypatch, tmp_path):
     monkeypatch.setattr(runners, "read_surface_file", lambda *a, **k: xr.Dataset({"height": ("x", [0.0])}))
     assert cli.main(["roughness", "a.txt", "--lag-min", "1e-5", "--lag-max", "2e-3", "--out", str(tmp_path)]) == 2
     assert seen == {"fit_options": {"lag_min": 1e-5, "lag_max": 2e-3}}
+
+
+@pytest.mark.parametrize("command, example", [("mastercurve", "temperature,frequency,E',E''"),
+                                              ("roughness", "x,height"), ("fit", "velocity,mu")])
+def test_each_command_shows_its_own_columns_example(command, example, capsys):
+    with pytest.raises(SystemExit):
+        cli.main([command, "--help"])
+    text = " ".join(capsys.readouterr().out.split())
+    assert f"(e.g. {example})" in text
+    if command == "mastercurve":
+        assert "x,height" not in text
