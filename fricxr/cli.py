@@ -14,16 +14,23 @@ Adding a subcommand: a function ``_add_<name>(sub)`` that builds its parser
 (``p.set_defaults(func=run)``, called with the parsed arguments), plus its
 name in :data:`COMMANDS`.  The work goes into a runner in
 :mod:`fricxr.pipeline.runners` (check the outputs first with ``check_free``,
-read with ``call_reader`` / ``open_material`` / ``open_spectrum``, write with
-``write_netcdf`` and ``figures.render``).
+read with ``call_reader`` / ``open_material`` / ``open_spectrum`` of
+:mod:`fricxr.pipeline.inputs`, which recognise files by content, write with
+``write_netcdf`` and ``figures.render``).  Numeric options take a
+:class:`Ranged` type (the API's physical ranges, checked at parse time);
+options that contradict each other are refused in the subcommand's ``run``
+(:func:`_refuse`); error and warning hints are rewritten as this command's
+flags (:mod:`fricxr.pipeline.hints`).
 """
 
 from __future__ import annotations
 
 import argparse
 import sys
-from pathlib import Path
 
+from ._cli_options import (_LOG_FILES, Ranged, _add_conditions, _add_material_options, _add_out,  # noqa: F401
+                           _add_reader_options, _add_velocities, _csv_list, _log_columns, _material_options, _options,
+                           _path, _refuse, _shift_options, _shift_rules)
 from .errors import FricxrError
 
 
@@ -32,183 +39,6 @@ class _Parser(argparse.ArgumentParser):
 
     def error(self, message):
         self.exit(2, f"fricxr: error: {self.prog}: {message} (see '{self.prog} --help')\n")
-
-
-class Ranged:
-    """argparse type: a number checked against :data:`fricxr.ranges.PHYSICAL_RANGES` ``[key]``.
-
-    The same table and check as the API (:func:`fricxr.ranges.check_parameter`), at
-    parse time: ``--tau0 -1`` is a usage error naming the flag, the range and the
-    quantity, before any file is read.
-    """
-
-    def __init__(self, key: str, integer: bool = False):
-        self.key, self.integer = key, integer
-        self.__name__ = "integer" if integer else "number"     # argparse names the type in its messages
-
-    def __call__(self, text):
-        from .ranges import PHYSICAL_RANGES, _range_text, check_parameter
-
-        try:
-            value = int(text) if self.integer else float(text)
-        except ValueError:
-            raise argparse.ArgumentTypeError(f"{text!r} is not {'an integer' if self.integer else 'a number'}") from None
-        low, high, low_inc, high_inc, meaning = PHYSICAL_RANGES[self.key]
-        try:
-            check_parameter(self.key, value)
-        except FricxrError:
-            raise argparse.ArgumentTypeError(
-                f"{text} is outside {_range_text(low, high, low_inc, high_inc)} ({meaning}); check the value and "
-                "its unit") from None
-        return value
-
-
-def _path(text):
-    """A path with ``~`` expanded."""
-    if not text.strip():
-        raise argparse.ArgumentTypeError("give a path")
-    return Path(text).expanduser()
-
-
-def _add_out(p, default):
-    p.add_argument("--out", type=_path, default=Path(default), help=f"output folder (default: {default})")
-    p.add_argument("--overwrite", action="store_true", help="replace existing outputs (default: stop with an error)")
-    p.add_argument("--debug", action="store_true", default=argparse.SUPPRESS,
-                   help="show the traceback of an unexpected error")
-
-
-def _csv_list(text):
-    return [part.strip() for part in text.split(",") if part.strip()]
-
-
-def _unit_map(text):
-    """``"frequency=rad/s,modulus=MPa"`` -> ``{"frequency": "rad/s", "modulus": "MPa"}``."""
-    out = {}
-    for part in _csv_list(text):
-        key, sep, unit = part.partition("=")
-        if not sep or not key.strip() or not unit.strip():
-            raise argparse.ArgumentTypeError(f"{part!r}: give QUANTITY=UNIT pairs, e.g. frequency=rad/s,modulus=MPa")
-        out[key.strip()] = unit.strip()
-    return out
-
-
-def _add_reader_options(p, *, units=False, columns=None, log=False, velocity_unit=False, unit_map=False):
-    """The reader options of ``fricxr.io``; each is passed on only when given.
-
-    ``columns`` is the example of ``--columns`` for this command's files (None: no ``--columns``).
-    """
-    g = p.add_argument_group("reading the input files (passed to the fricxr.io reader only when given)")
-    g.add_argument("--encoding", default=None, help="text encoding of the text files (default: detected)")
-    if columns:
-        g.add_argument("--columns", type=_csv_list, default=None, metavar="NAME,NAME",
-                       help=f"column names in file order, for files without a usable header (e.g. {columns})")
-    if units:
-        g.add_argument("--x-unit", default=None, help="unit of the positions (e.g. mm, um; see README 'Units')")
-        g.add_argument("--height-unit", default=None, help="unit of the heights (e.g. um, nm)")
-    if unit_map:
-        g.add_argument("--units", type=_unit_map, default=None, metavar="Q=UNIT,Q=UNIT",
-                       help="units of columns the file states none for, e.g. frequency=rad/s,modulus=MPa")
-    if velocity_unit:
-        g.add_argument("--velocity-unit", default=None, help="unit of the velocities (e.g. mm/s)")
-    if log:
-        g.add_argument("--log-columns", type=_csv_list, default=None, metavar="NAME,NAME",
-                       help="columns that hold log10 values (e.g. velocity)")
-
-
-def _add_material_options(p, what="the material"):
-    """``--material`` as netCDF or text master curve, and the options of a text one."""
-    g = p.add_argument_group("a text master curve as --material (passed to fricxr.io.read_master_curve)")
-    g.add_argument("--reference-temperature", type=Ranged("reference_temperature"), default=None,
-                   help="reference temperature of a text master curve [degC] when the file states none "
-                        "(else: the file, then the --shifts table, then a shift table beside the file)")
-    g.add_argument("--material-units", type=_unit_map, default=None, metavar="Q=UNIT,Q=UNIT",
-                   help="units of its columns when the file states none, e.g. frequency=rad/s,modulus=MPa")
-    g.add_argument("--material-columns", type=_csv_list, default=None, metavar="NAME,NAME",
-                   help="its column names in file order, e.g. frequency,E',E''")
-    g.add_argument("--deformation", choices=("shear", "tensile"), default=None,
-                   help="shear (G) or tensile (E) moduli, when the column names do not say")
-
-
-def _material_options(args):
-    return {"reference_temperature": args.reference_temperature, "units": args.material_units,
-            "columns": args.material_columns, "deformation": args.deformation,
-            **_options(args, "encoding")}
-
-
-def _add_conditions(p, *, pressure_default=None, pressure_required=False, pressure_help=None, temperature_help=None):
-    p.add_argument("--pressure", type=Ranged("pressure"), default=pressure_default, required=pressure_required,
-                   help=pressure_help or "nominal pressure sigma0 [Pa]"
-                   + (f" (default {pressure_default:g})" if pressure_default else ""))
-    p.add_argument("--temperature", type=Ranged("temperature"), default=None,
-                   help=temperature_help or "test temperature [degC] (default: the material's reference temperature, "
-                                            "with a warning)")
-    p.add_argument("--shifts", type=_path, default=None,
-                   help="shift table (netCDF from 'fricxr mastercurve' or a lab text file) taking the material to "
-                        "--temperature (needs --temperature; default: the WLF law)")
-    g = p.add_argument_group("reading the --shifts table (passed to fricxr.io.read_shift_table only when given)")
-    g.add_argument("--shifts-reference-temperature", dest="shift_reference", type=Ranged("reference_temperature"),
-                   default=None, help="reference temperature of the shift table [degC] when the file does not state it")
-
-
-_AT_NAMES = ("at", "log_at", "a_t", "log10_at", "log_a_t")
-_VELOCITY_NAMES = ("velocity", "v", "log_velocity", "log10_v", "log_v")
-
-
-def _log_columns(args, allowed):
-    """``--log-columns`` split by file: {'velocity': bool, 'aT': bool}; a name no file of the command has is an error."""
-    names = [c.lower() for c in (getattr(args, "log_columns", None) or [])]
-    known = {"velocity": _VELOCITY_NAMES, "aT": _AT_NAMES}
-    unknown = [n for n in names if not any(n in known[k] for k in allowed)]
-    if unknown:
-        raise FricxrError(f"--log-columns {','.join(unknown)}: not a column of this command's files; name "
-                          + " or ".join({"velocity": "velocity (the friction file)", "aT": "aT (the --shifts table)"}[k]
-                                        for k in allowed) + ".")
-    return {k: any(n in known[k] for n in names) for k in allowed}
-
-
-def _shift_options(args):
-    out = _options(args, "encoding")
-    if args.shift_reference is not None:
-        out["reference_temperature"] = args.shift_reference
-    if _log_columns(args, _LOG_FILES[args.command]).get("aT"):
-        out["log"] = True
-    return out
-
-
-#: which files of each command can hold log10 columns
-_LOG_FILES = {"simulate": ("aT",), "persson": ("aT",), "fit": ("velocity", "aT")}
-
-
-def _add_velocities(p):
-    p.add_argument("--vmin", type=Ranged("velocity"), default=1e-5, help="lowest velocity [m/s] (default 1e-5)")
-    p.add_argument("--vmax", type=Ranged("velocity"), default=3e-2, help="highest velocity [m/s] (default 3e-2)")
-
-
-def _refuse(args, *rules):
-    """Contradictory or ineffective options: each rule is (condition, message); the first that holds is an error.
-
-    ``message`` may be a function without arguments (for texts that format values only set when the rule holds).
-    """
-    for condition, message in rules:
-        if condition:
-            raise FricxrError(message() if callable(message) else message)
-
-
-def _shift_rules(args):
-    return [
-        (args.shifts is not None and args.temperature is None,
-         "--shifts takes the material to a test temperature: give --temperature too (without both, the material is "
-         "used at its reference temperature)."),
-        (args.shifts is None and args.shift_reference is not None,
-         "--shifts-reference-temperature describes the --shifts table: give --shifts or leave it out."),
-        (args.shifts is None and _log_columns(args, _LOG_FILES[args.command]).get("aT", False),
-         "--log-columns aT describes the --shifts table: give --shifts or leave it out."),
-    ]
-
-
-def _options(args, *names):
-    """``{name: value}`` of the given argparse attributes that were set."""
-    return {n: getattr(args, n) for n in names if getattr(args, n, None) is not None}
 
 
 # --------------------------------------------------------------------------
@@ -349,7 +179,7 @@ def _add_fit(sub):
 
         b_range = args.b_range
         lo, hi = b_range or (0.0, 1.0)
-        _refuse(args, *_shift_rules(args),
+        _refuse(args, *_shift_rules(args, file_temperature=True),
                 (args.b is not None and b_range is not None,
                  lambda: f"--b {args.b:g} fixes b, --b-range bounds it when it is fitted: give one of them."),
                 (not lo < hi, f"--b-range {lo:g} {hi:g}: give LO < HI."))

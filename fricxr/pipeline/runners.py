@@ -182,6 +182,9 @@ def run_fit(friction, material, surface, out, *, pressure=None, temperature=None
     if pressure is None and "pressure" not in measured.coords:
         warnings.warn(f"fit: {friction}: no --pressure given and the file states none: the reference study's 12.3 kPa "
                       "is used; pass --pressure [Pa].", DataQualityWarning, stacklevel=2)
+    if shifts is not None and temperature is None and "temperature" not in measured.coords:
+        raise FricxrError(f"--shifts takes the material to a test temperature: {friction} states none; give "
+                          "--temperature too.")
     table = None if shifts is None else open_shifts(shifts, **(shift_options or {}))
     simulate_kwargs = {k: v for k, v in (("temperature", temperature), ("shifts", table), ("resolution", resolution))
                        if v is not None}

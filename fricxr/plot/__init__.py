@@ -11,7 +11,7 @@ ticks, long curves reduced to a min/max envelope at figure resolution).
 * :mod:`fricxr.plot.friction` — μ(v) and contact quantities of a simulation.
 * :mod:`fricxr.plot.fit` — measured vs simulated friction with residual panels.
 
-Axes show display units (µm, mm/s, MPa); the data stay SI.
+Axes show display units (µm or mm, MPa; velocities in m/s like the CLI); the data stay SI.
 """
 
 from __future__ import annotations

@@ -151,7 +151,6 @@ def test_tau0_minus_one_fails_instead_of_running_wet(capsys):
     (BASE["fit"] + ["--b-range", "10", "1"], "--b-range 10 1: give LO < HI"),
     (BASE["simulate"] + ["--shifts", "t.csv"], "--shifts takes the material to a test temperature: give --temperature"),
     (BASE["persson"] + ["--shifts", "t.csv"], "give --temperature"),
-    (BASE["fit"] + ["--shifts", "t.csv"], "give --temperature"),
     (BASE["simulate"] + ["--shifts-reference-temperature", "20"], "give --shifts or leave it out"),
     (BASE["simulate"] + ["--temperature", "0", "--log-columns", "aT"], "--log-columns aT describes the --shifts table"),
     (BASE["simulate"] + ["--log-columns", "velocity"], "--log-columns velocity: not a column of this command's files"),
@@ -386,3 +385,25 @@ def test_each_command_shows_its_own_columns_example(command, example, capsys):
     assert f"(e.g. {example})" in text
     if command == "mastercurve":
         assert "x,height" not in text
+
+
+def test_fit_takes_the_test_temperature_for_shifts_from_the_file_or_refuses(tmp_path, stage, capsys):
+    """--shifts without --temperature: fine when the friction file states its temperature, refused when not."""
+    temps = np.arange(-10.0, 41.0, 5.0)
+    table = xr.Dataset({"log_aT": ("temperature", virtual_lab.horizontal_log_aT(temps), {"units": "1"})},
+                       coords={"temperature": ("temperature", temps, {"units": "degC"})},
+                       attrs={"reference_temperature": 20.0})
+    fricxr.io.to_netcdf(table, tmp_path / "shifts.nc")
+    material = fricxr.open_dataset(stage["material"])
+    v = np.logspace(-5, -2, 8)
+    mu = fricxr.friction.simulate(material, stage["surface_ds"], v, 12.3e3, b=5.0, temperature=0.0,
+                                  shifts=table)["mu_hys"].values
+    rows = "velocity,mu,condition\nm/s,1,\n" + "".join(f"{a:.17g},{b:.17g},wet\n" for a, b in zip(v, mu))
+    (tmp_path / "plain.csv").write_text(rows)
+    (tmp_path / "at0.csv").write_text("# wet run at 0 °C, 12.3 kPa\n" + rows)
+    base = ["--material", str(stage["material"]), "--surface", str(stage["surface"]), "--shifts",
+            str(tmp_path / "shifts.nc")]
+    assert cli.main(["fit", str(tmp_path / "plain.csv"), *base, "--out", str(tmp_path / "a")]) == 2
+    assert "states none; give --temperature too" in _err(capsys)
+    assert cli.main(["fit", str(tmp_path / "at0.csv"), *base, "--out", str(tmp_path / "b")]) == 0
+    assert float(fricxr.open_dataset(tmp_path / "b" / "fit.nc")["b"].squeeze()) == pytest.approx(5.0, rel=1e-6)
