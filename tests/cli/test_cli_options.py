@@ -400,7 +400,7 @@ def test_fit_takes_the_test_temperature_for_shifts_from_the_file_or_refuses(tmp_
                                   shifts=table)["mu_hys"].values
     rows = "velocity,mu,condition\nm/s,1,\n" + "".join(f"{a:.17g},{b:.17g},wet\n" for a, b in zip(v, mu))
     (tmp_path / "plain.csv").write_text(rows)
-    (tmp_path / "at0.csv").write_text("# wet run at 0 °C, 12.3 kPa\n" + rows)
+    (tmp_path / "at0.csv").write_text("# wet run, 0 °C, 12.3 kPa\n" + rows)
     base = ["--material", str(stage["material"]), "--surface", str(stage["surface"]), "--shifts",
             str(tmp_path / "shifts.nc")]
     assert cli.main(["fit", str(tmp_path / "plain.csv"), *base, "--out", str(tmp_path / "a")]) == 2

@@ -98,6 +98,6 @@ def test_master_curve_plot_draws_each_temperature_at_its_reduced_velocity():
     assert [ln.get_label() for ln in shifted_lines] == ["0 °C", "20 °C", "40 °C"]
     for line, t in zip(shifted_lines, TEMPS):
         pts = mc.where(mc["source_temperature"] == t, drop=True)
-        np.testing.assert_allclose(line.get_xdata(), pts["velocity"].values * 1e3, rtol=1e-12)
+        np.testing.assert_allclose(line.get_xdata(), pts["velocity"].values, rtol=1e-12)     # m/s, the CLI's unit
         np.testing.assert_allclose(line.get_ydata(), pts["mu"].values, rtol=1e-12)
     assert "reduced velocity" in ax.get_xlabel() and "20" in ax.get_xlabel()

@@ -54,7 +54,7 @@ def test_contact_colours_by_velocity(results):
     np.testing.assert_allclose(colours[-1], cmap(1.0))
     np.testing.assert_allclose(axes[1].lines[2].get_ydata(), one.persson_G.isel(velocity=2))
     labels = [a.get_ylabel() for a in axes[0].figure.axes]
-    assert "log10 velocity [mm/s]" in labels
+    assert "log10 velocity [m/s]" in labels
     plt.close("all")
 
 
