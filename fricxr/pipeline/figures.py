@@ -107,12 +107,13 @@ def persson_figures(persson_out, measured_wet, name="persson_vs_dik.png") -> lis
     """Persson's μ_visc (PSD of the profiles) beside the DIK μ_hys, with the wet measurements."""
     from ..plot import persson as pper
     from ..plot._common import log_axis
-    from .stages import STUDY_PRESSURE
+    from .stages import STUDY_PRESSURE, STUDY_TEMPERATURE
 
     theory = persson_out["persson"].sel(spectrum="profiles")
 
     def draw():
-        axes = pper.theories(theory, persson_out["dik_wet"], measured=measured_wet, pressure=STUDY_PRESSURE)
+        axes = pper.theories(theory, persson_out["dik_wet"], measured=measured_wet, pressure=STUDY_PRESSURE,
+                             temperature=STUDY_TEMPERATURE)
         top = max(float(ax.get_ylim()[1]) for ax in axes)
         for ax in axes:                      # the theories differ by decades: one shared log scale
             log_axis(ax, "y")

@@ -250,8 +250,9 @@ def run_persson(material, spectrum, out, *, pressure, temperature=None, shifts=N
               if v is not None}
     res = persson(mat, psd, velocity, pressure, detail=True, **kwargs)
     write_netcdf(res, out / "persson.nc", overwrite=overwrite)
-    figs.render([("persson_mu.png", lambda: pper.theories(res, pressure=pressure)),
-                 ("persson_contact.png", lambda: pper.contact(res, pressure=pressure))], out, overwrite=overwrite)
+    figs.render([("persson_mu.png", lambda: pper.theories(res, pressure=pressure, temperature=temperature)),
+                 ("persson_contact.png", lambda: pper.contact(res, pressure=pressure, temperature=temperature))],
+                out, overwrite=overwrite)
     at = f" at {temperature:g} degC" if temperature is not None else ""
     print(f"Persson: {velocity.size} velocities {vmin:g}-{vmax:g} m/s at {pressure:g} Pa{at}; "
           f"mu_visc {float(res.mu_visc.min()):.3g}-{float(res.mu_visc.max()):.3g}; wrote {out}/persson.nc")

@@ -54,7 +54,7 @@ def _cases(da, keep):
     return out
 
 
-def theories(persson_result, dik_result=None, *, measured=None, ax=None, axes=None, pressure=None):
+def theories(persson_result, dik_result=None, *, measured=None, ax=None, axes=None, pressure=None, temperature=None):
     """μ(v): Persson's μ_visc (left) and the DIK model's μ_Hys (right), same cases, same colours.
 
     Parameters
@@ -67,8 +67,9 @@ def theories(persson_result, dik_result=None, *, measured=None, ax=None, axes=No
         Measured wet μ over ``velocity`` (and the case dims), drawn as markers on both panels.
     ax, axes : matplotlib Axes, optional
         One Axes (Persson only) or two (with ``dik_result``); new ones when not given.
-    pressure : float, optional
-        Nominal pressure σ0 [Pa] for the title of a new figure (the result does not record it).
+    pressure, temperature : float, optional
+        Nominal pressure σ0 [Pa] and test temperature [degC] for the title of a new figure (the result
+        records neither; without ``temperature`` the reference temperature is named when it was used).
 
     Returns
     -------
@@ -79,7 +80,8 @@ def theories(persson_result, dik_result=None, *, measured=None, ax=None, axes=No
     new = ax is None and axes is None
     axes = _axes(ax, axes, n)
     if new:
-        title(axes[0].figure, "Persson's viscoelastic friction, " + _conditions(persson_result, pressure))
+        title(axes[0].figure, "Persson's viscoelastic friction, " + _conditions(persson_result, pressure, temperature)
+              + ("; DIK with the fitted b" if dik_result is not None else ""))
     colours = {}
     for label, da in _cases(persson_result["mu_visc"], "velocity"):
         line, = axes[0].plot(da["velocity"] * _V, da, label=label or "Persson")
@@ -103,10 +105,10 @@ def theories(persson_result, dik_result=None, *, measured=None, ax=None, axes=No
     return axes
 
 
-def contact(persson_result, *, ax=None, axes=None, pressure=None):
+def contact(persson_result, *, ax=None, axes=None, pressure=None, temperature=None):
     """P(q) (left) and G(q) (right) of Persson's contact theory; needs ``persson(..., detail=True)``.
 
-    ``pressure`` [Pa] goes into the title of a new figure.
+    ``pressure`` [Pa] and ``temperature`` [degC] go into the title of a new figure.
 
     Returns
     -------
@@ -116,7 +118,7 @@ def contact(persson_result, *, ax=None, axes=None, pressure=None):
     new = ax is None and axes is None
     axes = _axes(ax, axes, 2)
     if new:
-        title(axes[0].figure, "Persson's contact mechanics, " + _conditions(persson_result, pressure))
+        title(axes[0].figure, "Persson's contact mechanics, " + _conditions(persson_result, pressure, temperature))
     shown = _fewer_velocities(persson_result[["contact_area_ratio_q", "persson_G"]])
     if shown.sizes.get("velocity", 0) < persson_result.sizes.get("velocity", 0):
         axes[0].set_title(f"{shown.sizes['velocity']} of {persson_result.sizes['velocity']} velocities shown",
@@ -143,10 +145,11 @@ def contact(persson_result, *, ax=None, axes=None, pressure=None):
     return axes
 
 
-def _conditions(res, pressure) -> str:
-    """σ0 (given), T (the test or the reference temperature) and q1 [1/m] of a Persson result."""
-    temperature = None
-    if "temperature" in res.coords and res["temperature"].size == 1:
+def _conditions(res, pressure, temperature=None) -> str:
+    """σ0 (given), T (given, else the test or the reference temperature) and q1 [1/m] of a Persson result."""
+    if temperature is not None:
+        pass
+    elif "temperature" in res.coords and res["temperature"].size == 1:
         temperature = float(res["temperature"])
     elif str(res.attrs.get("test_temperature_source", "")).startswith("reference") and "reference_temperature" in res.attrs:
         temperature = f"{float(res.attrs['reference_temperature']):g} °C (reference)"
