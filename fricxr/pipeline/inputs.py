@@ -32,15 +32,22 @@ def is_netcdf(path) -> bool:
 
 
 def is_binary(path) -> bool:
-    """True when the file's first 4 KiB hold a NUL byte without a UTF-16/32 byte-order mark (or a zip archive)."""
+    """True for a zip archive (x3p) or a file whose first 4 KiB hold NUL bytes that are not UTF-16 text.
+
+    UTF-16 text (with a byte-order mark, or without one: NULs in every other byte) is text.
+    """
     try:
         with open(path, "rb") as fh:
             head = fh.read(4096)
     except OSError:
         return False
-    if head.startswith((b"\xff\xfe", b"\xfe\xff", b"\xef\xbb\xbf")):
+    if head.startswith(b"PK\x03\x04"):
+        return True
+    if head.startswith((b"\xff\xfe", b"\xfe\xff", b"\xef\xbb\xbf")) or b"\x00" not in head:
         return False
-    return head.startswith(b"PK\x03\x04") or b"\x00" in head
+    even, odd = head[0::2].count(b"\x00"), head[1::2].count(b"\x00")
+    utf16 = head.count(b"\x00") >= len(head) // 4 and (odd > 3 * max(even, 1) or even > 3 * max(odd, 1))
+    return not utf16
 
 
 def call_reader(reader, path, *, flags=None, **options):

@@ -407,3 +407,18 @@ def test_fit_takes_the_test_temperature_for_shifts_from_the_file_or_refuses(tmp_
     assert "states none; give --temperature too" in _err(capsys)
     assert cli.main(["fit", str(tmp_path / "at0.csv"), *base, "--out", str(tmp_path / "b")]) == 0
     assert float(fricxr.open_dataset(tmp_path / "b" / "fit.nc")["b"].squeeze()) == pytest.approx(5.0, rel=1e-6)
+
+
+def test_binary_detection_keeps_utf16_text_as_text(tmp_path):
+    from fricxr.pipeline.inputs import is_binary, is_netcdf
+
+    text = "x,height\n0,1\n1,2\n" * 20
+    for name, data in (("le.txt", text.encode("utf-16-le")), ("be.txt", text.encode("utf-16-be")),
+                       ("bom.txt", text.encode("utf-16")), ("utf8.txt", text.encode())):
+        (tmp_path / name).write_bytes(data)
+        assert not is_binary(tmp_path / name), name
+    (tmp_path / "scan.x3p").write_bytes(b"PK\x03\x04" + bytes(100))
+    (tmp_path / "scan.sur").write_bytes(b"DIGITAL SURF" + bytes([0, 7, 0, 0, 1, 2, 3]) * 40)
+    assert is_binary(tmp_path / "scan.x3p") and is_binary(tmp_path / "scan.sur")
+    fricxr.io.to_netcdf(xr.Dataset({"a": ("x", [1.0])}), tmp_path / "a.nc")
+    assert is_netcdf(tmp_path / "a.nc") and not is_netcdf(tmp_path / "utf8.txt") and not is_netcdf(tmp_path / "nope")
