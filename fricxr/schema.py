@@ -159,6 +159,9 @@ VARIABLES: dict[str, tuple[str, str]] = {
     "mu_ratio": ("1", "mu_hys (DIK) over mu_visc (Persson)"),
     "contact_area_dik": ("1", "DIK real contact area ratio A_c/A_0"),
     "contact_area_persson": ("1", "Persson contact area ratio P(q1)"),
+    "mean_separation": ("m", "mean interfacial separation (Persson)"),
+    "contact_stiffness": ("Pa/m", "normal contact stiffness -d sigma0/d u_bar per nominal area"),
+    "separation_decay_length": ("m", "u0 of sigma0 ~ exp(-u_bar/u0) at small load (Persson)"),
     # --- io additions (readers and archives)
     # --- friction model additions (simulate)
     # --- fit additions (friction fits)
