@@ -27,6 +27,11 @@ from .persson import PERSSON_FLAGS, compare_theories, persson  # noqa: E402
 
 __all__ += ["persson", "compare_theories", "PERSSON_FLAGS"]
 
+# issues 19/20: Persson's mean interfacial separation (shared by the DIK 'persson' closure and Persson's theory)
+from .separation import mean_separation  # noqa: E402
+
+__all__ += ["mean_separation"]
+
 from .._startup import preload  # noqa: E402
 
 preload()   # numba and lmfit now, so that first calls run at warm speed (not at the CLI)

@@ -33,7 +33,10 @@ FLAGS = Flags("flags", "DIK model flags", [
     "mu_above_bound",                # mu > MU_BOUND or not finite
     "non_finite_output",             # an output is NaN or inf although every input is finite
     "parameter_missing",             # a parameter is NaN (a masked case): outputs NaN
+    "gap_below_summits",             # d below the lowest summits (>= 99 % of summits above d): GW picture fails
 ])
+#: the summit fraction above d from which ``gap_below_summits`` is set
+SUMMITS_ALL_ABOVE = 0.99
 #: bit of each flag in the ``flags`` mask (name -> bit)
 FLAG_BITS = FLAGS.bits
 #: friction coefficients above this are flagged as unphysical (dry rubber rarely exceeds 3)
@@ -369,6 +372,8 @@ def friction_kernel(points: Points, modulus: Modulus, gw, options=None, *, frequ
     u_min, flags = _cutoff(points, modulus, contact, options)
     out = _friction(points, modulus, gw, contact, u_min, options)
     flags["no_contact_solution"] = contact["no_contact"]
+    with np.errstate(invalid="ignore"):
+        flags["gap_below_summits"] = gw(0, contact["t_sh"]) >= SUMMITS_ALL_ABOVE
     flags.update(_output_flags(points, out, u_min, frequency_range, options))
     mask = np.zeros(points.velocity.shape, dtype=np.int32)
     for name, bit in FLAG_BITS.items():
@@ -393,20 +398,32 @@ def _contact(pt, modulus, gw, options):
                       - ln_E_xi)
         t_sh, no_contact = solve_load_balance(log_target, gw)
     else:
-        surf = {"D1": pt.D1, "D2": pt.D2, "xi_perp": pt.xi_perp, "xi_par": pt.xi_par, "lambda2": pt.lambda2,
-                "s": pt.s, "sigma_hd": pt.sigma_hd}
-        d_user = np.broadcast_to(np.asarray(options.closure(pt.pressure, np.exp(ln_E_xi), surf), dtype=float),
-                                 pt.pressure.shape)
-        t_raw = d_user / sigma_shd - shift
-        no_contact = ~np.isfinite(t_raw) | (t_raw < gw.t_low) | (t_raw > gw.t_high)
-        t_sh = np.clip(np.nan_to_num(t_raw, nan=gw.t_high), gw.t_low, gw.t_high)
+        t_sh, no_contact = _closed_gap(pt, ln_E_xi, sigma_shd, shift, gw, options)
     t_s = t_sh + shift
+
     d = t_s * sigma_shd
     t = d / pt.sigma_hd
     return {"ln_xi": ln_xi, "ln_wfac": ln_wfac, "ln_E_xi": ln_E_xi, "r": r, "ln_s": ln_s, "sigma_shd": sigma_shd,
             "t_sh": t_sh, "t_s": t_s, "d": d, "t": t, "no_contact": no_contact,
             "F0": np.maximum(gw(0, t), 1e-300), "F32": np.maximum(gw(1.5, t_sh), 1e-300),
             "n_s": geo.summit_density(pt.D2)}
+
+
+def _closed_gap(pt, ln_E_xi, sigma_shd, shift, gw, options):
+    """Steps 2-3 with a given gap law: 'persson' (ū of THEORY.md §16.6) or the user's callable; t_s - shift, flag."""
+    if options.closure == "persson":
+        from .separation import closure_gap
+
+        d = closure_gap(pt.D1, pt.D2, pt.xi_perp, pt.xi_par, pt.lambda2, np.exp(ln_E_xi), pt.pressure,
+                        q_max=2.0 * np.pi / options.resolution)
+    else:
+        surf = {"D1": pt.D1, "D2": pt.D2, "xi_perp": pt.xi_perp, "xi_par": pt.xi_par, "lambda2": pt.lambda2,
+                "s": pt.s, "sigma_hd": pt.sigma_hd}
+        d = np.broadcast_to(np.asarray(options.closure(pt.pressure, np.exp(ln_E_xi), surf), dtype=float),
+                            pt.pressure.shape)
+    t_raw = d / sigma_shd - shift
+    no_contact = ~np.isfinite(t_raw) | (t_raw < gw.t_low) | (t_raw > gw.t_high)
+    return np.clip(np.nan_to_num(t_raw, nan=gw.t_high), gw.t_low, gw.t_high), no_contact
 
 
 def _cutoff(pt, modulus, c, options):

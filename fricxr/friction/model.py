@@ -175,8 +175,7 @@ def _annotate(outs, prony, surf, points, options, sources):
         "adhesion_exponent_source": str(sources[1]) if sources else "none (no adhesion)",
         "resolution": options.resolution,
         **({"pressure": float(p.values)} if p.ndim == 0 else {}),
-        "gap_distance_note": "d is the model's gap from the implied load balance (THEORY.md §4.5, §15), not an "
-                             "exact elastic mean separation",
+        "gap_distance_note": _GAP_NOTES.get(options.closure_label, "d from the user's closure (A28)"),
         "mu_bound": _k.MU_BOUND,
     })
     for key in ("test_temperature_source", "shift_source", "temperature_note"):
@@ -188,6 +187,14 @@ def _annotate(outs, prony, surf, points, options, sources):
         t_info.update(wlf_C1=prony.attrs["wlf_C1"], wlf_C2=prony.attrs["wlf_C2"])
     return schema.add_provenance(ds, "simulate", parameters=options.record() | t_info)
 
+
+_GAP_NOTES = {
+    "chapter": "d is the model's gap from the implied load balance (THEORY.md §4.5, §15), not an exact elastic mean "
+               "separation",
+    "persson": "d is Persson's mean interfacial separation u_bar(sigma0) with gamma = 0.45 on the bifractal PSD of "
+               "the descriptors (q from a quarter of the roll-off to 2 pi/resolution) and |E*(2 pi v/xi_par)|/(1 - "
+               "nu^2); Eq. (13) no longer holds by construction, see eq13_residual (THEORY.md §15)",
+}
 
 _WARNED = {
     "master_curve_extrapolated": (ExtrapolationWarning, "the master curve is evaluated outside the frequency range "
@@ -264,13 +271,17 @@ def simulate(material, surface, velocity, pressure, b=1.0, tau0=None, vc=None, m
     shifts : xarray.Dataset, optional
         Shift table; its reference temperature must agree with the material's within 0.1 K
         (else re-reference it with ``fricxr.dma.rereference``).
-    closure : 'chapter' or callable
-        Closure for the gap distance (A10/A28).  'chapter': the implied load balance of §4.5
-        (Eq. 13 then holds to machine precision).  A callable
+    closure : 'chapter', 'persson' or callable
+        Closure for the gap distance (A10/A28).  'chapter' (default): the implied load balance of §4.5
+        (Eq. 13 then holds to machine precision).  'persson': d = Persson's mean interfacial separation
+        ū(σ0) (:func:`fricxr.friction.mean_separation`, Yang & Persson's γ = 0.45) on the bifractal PSD
+        of the descriptors from a quarter of its roll-off wavenumber to 2π/``resolution``, with the
+        contact modulus |E*(2π v/ξ∥)|/(1 − ν²), ν = ½ (THEORY.md §15); flag ``gap_below_summits`` where
+        d lies below the lowest summits.  A callable
         ``closure(pressure, modulus, surface) -> d [m]`` (numpy, broadcasting; ``modulus`` =
         |E*(2 pi v/xi_par)| [Pa], ``surface`` a dict of D1, D2, xi_perp, xi_par, lambda2, s,
         sigma_hd arrays) supplies another load-gap relation; ``eq13_residual`` reports how far
-        Eq. (13) is then violated.  The built-in 'elastic' closure of A28 is not implemented.
+        Eq. (13) is then violated.
     s_exponents : (float, float)
         Exponents a, b of s in the denominators of Eqs. (11) and (14) (A10; (1.5, 1.5) as printed,
         (-1.5, 1.5) is the GW alternative with s^{3/2} in the numerator of Eq. 11).

@@ -13,7 +13,7 @@ from typing import Any, Callable, Union
 
 from ..errors import FricxrError, ModelError
 
-__all__ = ["SimulateOptions", "PerssonOptions", "DEFAULTS", "PERSSON_DEFAULT_OPTIONS", "DEFAULT_OPTIONS", "WLF_CHAPTER",
+__all__ = ["CLOSURES", "SimulateOptions", "PerssonOptions", "DEFAULTS", "PERSSON_DEFAULT_OPTIONS", "DEFAULT_OPTIONS", "WLF_CHAPTER",
            "NUMBA_MIN_POINTS", "resolved_engine"]
 
 #: chapter's WLF constants in Ferry's convention (C1 > 0, C2 [K]), T_ref = 20 degC (THEORY.md §3.2, A11)
@@ -26,6 +26,8 @@ _ENGINES = ("auto", "numba", "numpy")
 #: the compiled loops cannot win it back (at 1000 points numpy takes ~0.04 s, numba ~0.02 s)
 NUMBA_MIN_POINTS = 1000
 _SOURCES = ("tsweep", "fsweep")
+#: the built-in closures for the gap distance (A10, A28)
+CLOSURES = ("chapter", "persson")
 
 
 @dataclasses.dataclass(frozen=True)
@@ -34,8 +36,9 @@ class SimulateOptions:
 
     Attributes
     ----------
-    closure : 'chapter' or callable
+    closure : 'chapter', 'persson' or callable
         Closure for the gap distance (A10/A28): the implied load balance of THEORY.md §4.5,
+        Persson's mean separation ū(σ0) on the bifractal PSD of the descriptors (§15, §16.6),
         or ``closure(pressure, modulus, surface) -> d [m]``.
     s_exponents : (float, float)
         Exponents of s in the denominators of Eqs. (11) and (14) (A10).
@@ -73,10 +76,10 @@ class SimulateOptions:
 
     def __post_init__(self):
         set_ = object.__setattr__
-        if not ((isinstance(self.closure, str) and self.closure == "chapter") or callable(self.closure)):
-            raise ModelError(f"closure={self.closure!r}: use 'chapter' (the implied load balance, THEORY.md §4.5) or a "
-                             "callable closure(pressure, modulus, surface) -> gap distance [m]; a built-in 'elastic' "
-                             "closure (A28) is not implemented.")
+        if not ((isinstance(self.closure, str) and self.closure in CLOSURES) or callable(self.closure)):
+            raise ModelError(f"closure={self.closure!r}: use 'chapter' (the implied load balance, THEORY.md §4.5), "
+                             "'persson' (Persson's exact-elastic mean separation, §15) or a callable "
+                             "closure(pressure, modulus, surface) -> gap distance [m].")
         if not _choice(self.penetration, _PENETRATION):
             raise ModelError(f"penetration={self.penetration!r}: use 'nominal' (default, A9), 'conditional' or 'summit'.")
         if not _choice(self.engine, _ENGINES):

@@ -297,3 +297,48 @@ def mean_separation(psd, modulus, pressure, *, poisson=0.5, q0=None, q1=None, ga
     return schema.add_provenance(ds, "friction.mean_separation",
                                  parameters={"q0": float(grid[0]), "q1": float(grid[-1]), "poisson": float(poisson),
                                              "gamma": gamma, "pressure_limit": pressure_limit})
+
+
+# --------------------------------------------------------------------------
+# the DIK gap closure (THEORY.md §4.5, A28): ū on the bifractal PSD of the descriptors
+# --------------------------------------------------------------------------
+
+#: the sample spans this many roll-off wavelengths (ū is converged to 3 % beyond it, THEORY.md §15)
+CLOSURE_BOX_ROLL_OFFS = 4.0
+#: nodes of the bifractal PSD per decade of q in the closure
+CLOSURE_PER_DECADE = 24
+
+
+def closure_gap(D1, D2, xi_perp, xi_par, lambda2, modulus, pressure, *, q_max, poisson=0.5,
+                gamma=GAMMA_YANG_PERSSON):
+    """Gap d = ū [m] of the 'persson' closure at flat points (numpy, THEORY.md §4.6 steps 2-3).
+
+    ū of :func:`mean_separation_arrays` with Yang & Persson's γ on the bifractal PSD of the descriptors
+    (``roll_off="variance"``) from a quarter of the roll-off wavenumber up to ``q_max`` [1/m];
+    ``modulus`` is the tensile |E*| [Pa] at the closure's frequency.  Points with the same surface share
+    one quadrature; NaN descriptors or loads give NaN.
+    """
+    from ..surface.psd_convert import bifractal_psd_arrays
+
+    arrays = np.broadcast_arrays(*(np.asarray(a, dtype=float) for a in (D1, D2, xi_perp, xi_par, lambda2,
+                                                                         modulus, pressure)))
+    surf = np.stack(arrays[:5], axis=-1).reshape(-1, 5)
+    estar = arrays[5].reshape(-1) / (1.0 - poisson**2)
+    p = arrays[6].reshape(-1)
+    out = np.full(p.shape, np.nan)
+    ok = np.all(np.isfinite(surf), axis=1) & np.isfinite(estar) & np.isfinite(p) & (estar > 0) & (p > 0)
+    if not ok.any():
+        return out.reshape(arrays[0].shape)
+    uniq, inverse = np.unique(surf[ok], axis=0, return_inverse=True)
+    idx = np.flatnonzero(ok)
+    for k, row in enumerate(uniq):
+        q_roll = float(bifractal_psd_arrays(np.array([1.0]), *row)[1])
+        lo = q_roll / CLOSURE_BOX_ROLL_OFFS
+        hi = max(float(q_max), 10.0 * lo)
+        q = np.geomspace(lo, hi, max(8, int(math.ceil(CLOSURE_PER_DECADE * math.log10(hi / lo)))))
+        q = np.unique(np.concatenate([q, [q_roll]]))
+        c = bifractal_psd_arrays(q, *row)[0]
+        sel = idx[inverse.reshape(-1) == k]
+        ubar = _u_bar(*_nodes(q, c[None]), ratio=(p[sel] / estar[sel])[None], gamma=gamma, limit="nominal")
+        out[sel] = ubar.reshape(-1)
+    return out.reshape(arrays[0].shape)
