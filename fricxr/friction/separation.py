@@ -39,6 +39,7 @@ import functools
 import math
 
 import numpy as np
+import scipy.interpolate
 import scipy.special
 import xarray as xr
 
@@ -69,8 +70,11 @@ def _k_table():
     # cumulative Simpson from the top end, pairwise (values at every other node, then midpoints by trapezoid+)
     seg = h / 6.0 * (f[:-1] + 4.0 * scipy.special.erf(np.exp(u[:-1] + h / 2)) ** 2
                      * np.exp(-np.exp(2 * (u[:-1] + h / 2))) + f[1:])
-    tail = np.concatenate([np.cumsum(seg[::-1])[::-1], [0.0]])
-    return u, tail
+    tail = np.cumsum(seg[::-1])[::-1]
+
+
+    # ln K as a cubic spline in ln x (K falls like exp(-x^2)); ~1e-9 relative
+    return u[0], u[-2], scipy.interpolate.CubicSpline(u[:-1], np.log(tail))
 
 
 def separation_integral_J(x, gamma=1.0):
@@ -86,9 +90,9 @@ def separation_integral_J(x, gamma=1.0):
     with np.errstate(divide="ignore", over="ignore"):
         out = 0.5 * gamma * scipy.special.exp1(x * x)
     if gamma != 1.0:
-        u, tail = _k_table()
-        lx = np.log(np.maximum(x, 1e-300))
-        k = np.interp(lx, u, tail, left=tail[0], right=0.0)
+        lo, hi, spline = _k_table()
+        lx = np.clip(np.log(np.maximum(x, 1e-300)), lo, None)
+        k = np.where(lx < hi, np.exp(spline(np.minimum(lx, hi))), 0.0)
         out = out + 3.0 * (1.0 - gamma) * k
     return out
 
