@@ -153,6 +153,39 @@ def persson_demo(run: DemoRun) -> None:
     run.section(report.persson_section(out["comparison"]))
 
 
+def closure_demo(run: DemoRun) -> None:
+    """Both gap closures side by side (THEORY.md §15): μ_Hys per unit b, refitted b, wet μ with Table 4's b."""
+    import numpy as np
+    import xarray as xr
+
+    from ..datasets import load, virtual_lab
+    from ..friction import simulate
+
+    measured = run.inputs["measured"]["mu"].sel(condition="wet")
+    fillers = measured["filler"].values
+    prony, desc = run.get("dma", "prony"), run.get("surface", "descriptors")
+    velocity = measured["velocity"].values
+    b4 = load("busse2010_friction_parameters")["b"].sel(filler=fillers)
+    theory = run.get("persson", "persson")["mu_visc"].sel(spectrum="descriptors")
+    parts = {}
+    for closure in ("chapter", "persson"):
+        per_b = simulate(prony, desc, velocity, virtual_lab.PRESSURE, b=1.0, temperature=20.0, closure=closure)
+        mu1 = per_b["mu_hys"]
+        # μ_Hys is linear in b (A18): the least-squares b of the wet data is Σ μ μ1 / Σ μ1²
+        ok = np.isfinite(measured) & np.isfinite(mu1)
+        b_fit = (measured * mu1).where(ok).sum("velocity") / (mu1**2).where(ok).sum("velocity")
+        fast = per_b.sel(velocity=velocity.max(), method="nearest")
+        persson_fast = theory.sel(velocity=velocity.max(), method="nearest")
+        parts[closure] = xr.Dataset({"mu_hys_per_b": fast["mu_hys"], "b_refitted": b_fit,
+                                     "mu_table4_b": fast["mu_hys"] * b4, "contact_area_ratio": fast["contact_area_ratio"],
+                                     "penetration_depth": fast["penetration_depth"],
+                                     "t": fast["t"], "dik_over_persson_table4_b": fast["mu_hys"] * b4 / persson_fast})
+    table = xr.concat([parts["chapter"], parts["persson"]], dim="closure", coords="minimal", compat="override")
+    table = table.assign_coords(closure=("closure", ["chapter", "persson"]))
+    run.add("closures", comparison=table)
+    run.section(report.closure_section(table, float(velocity.max())))
+
+
 #: (progress label, stage function) in the order they run; each stage may use the products of those before it
 DEMO_STAGES = [
     ("load the bundled virtual laboratory (SYNTHETIC data)", load_stage),
@@ -161,6 +194,7 @@ DEMO_STAGES = [
     ("friction: DIK simulation of the recovered compounds on the recovered surfaces", friction_demo),
     ("fit: b from wet, tau0 and v_c from dry friction (end to end, and with the generating inputs)", fit_demo),
     ("Persson: viscoelastic friction from the areal PSDs beside the DIK model with the fitted b", persson_demo),
+    ("closures: the chapter's gap closure beside Persson's exact-elastic mean separation", closure_demo),
 ]
 
 

@@ -123,6 +123,32 @@ def persson_section(comparison) -> str:
     return "\n".join(lines) + "\n"
 
 
+def closure_section(table, velocity) -> str:
+    """Both DIK gap closures side by side at the fastest velocity (THEORY.md §15)."""
+    rows = []
+    for f in table["filler"].values:
+        for sub in table["substrate"].values:
+            c = table.sel(filler=f, substrate=sub)
+            sample = str(c["sample"].values) if "sample" in c.coords else f"{f:g} phr"
+            cells = []
+            for name, digits in (("mu_hys_per_b", 3), ("b_refitted", 3), ("mu_table4_b", 3), ("contact_area_ratio", 2),
+                                 ("penetration_depth", 2), ("dik_over_persson_table4_b", 3)):
+                scale = 1e6 if name == "penetration_depth" else 1.0
+                cells.append(" / ".join(fmt(c[name].sel(closure=k) * scale, digits) for k in ("chapter", "persson")))
+            rows.append([sample, str(sub)] + cells)
+    lines = ["## Gap closures: the chapter's load balance beside Persson's mean separation", "",
+             f"Wet DIK friction at {velocity * 1e3:g} mm/s, 12.3 kPa, 20 °C under closure='chapter' / closure='persson' "
+             "(d from Persson's exact-elastic mean separation, THEORY.md §15). Nothing is tuned: μ_Hys per unit b, "
+             "the b refitted to the virtual laboratory's wet data (linear least squares), the wet μ with Table 4's b, "
+             "A_c/A_0, ⟨z_p⟩ [µm] and DIK (Table 4 b) over Persson's μ_visc.", ""]
+    lines += _table(["sample", "substrate", "μ_Hys/b", "b refitted", "μ (Table 4 b)", "A_c/A_0", "⟨z_p⟩ µm",
+                     "DIK/Persson"], rows)
+    lines += ["", "The physical closure raises d to 2-2.5 σ_HD, which shrinks ⟨z_p⟩ and μ_Hys per unit b by one to two "
+                  "orders of magnitude: with Table 4's b the wet μ drops far below measured levels and the refitted b "
+                  "rises in proportion; see THEORY.md §15 for what remains unexplained."]
+    return "\n".join(lines) + "\n"
+
+
 def flag_summary(simulation) -> str:
     """Markdown lines counting the points of a simulation that carry each flag."""
     names = [v for v in simulation.data_vars if v.startswith("flag_")]
