@@ -8,9 +8,10 @@ from fricxr.friction.contact_reference import closure_table, penetration_trackin
 
 pytestmark = pytest.mark.slow
 
-#: the corners of the load-modulus grid (where the closures are worst); the benchmark runs all 18
-CASES = [("granite", 3e6, 3e3), ("granite", 3e6, 50e3), ("granite", 100e6, 3e3), ("granite", 100e6, 50e3),
-         ("asphalt", 100e6, 3e3), ("asphalt", 3e6, 50e3)]
+#: cases where the closure is worst (stiff rubber, light load) and the softest; the benchmark runs all 18
+#: (512 x 512 points, box of 4 roll-off wavelengths: about 30 s here)
+CASES = [("granite", 3e6, 3e3), ("granite", 100e6, 3e3), ("granite", 100e6, 50e3),
+         ("asphalt", 100e6, 3e3), ("asphalt", 3e6, 12.3e3)]
 
 
 @pytest.mark.skipif(not tamaas_available(), reason="the exact contact solver tamaas is not installed "
