@@ -373,7 +373,8 @@ def friction_kernel(points: Points, modulus: Modulus, gw, options=None, *, frequ
     out = _friction(points, modulus, gw, contact, u_min, options)
     flags["no_contact_solution"] = contact["no_contact"]
     with np.errstate(invalid="ignore"):
-        flags["gap_below_summits"] = gw(0, contact["t_sh"]) >= SUMMITS_ALL_ABOVE
+        # set for the gap laws of A28 only: the chapter's results keep their flags (reproduction)
+        flags["gap_below_summits"] = (gw(0, contact["t_sh"]) >= SUMMITS_ALL_ABOVE) & (options.closure != "chapter")
     flags.update(_output_flags(points, out, u_min, frequency_range, options))
     mask = np.zeros(points.velocity.shape, dtype=np.int32)
     for name, bit in FLAG_BITS.items():

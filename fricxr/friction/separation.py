@@ -273,9 +273,9 @@ def mean_separation(psd, modulus, pressure, *, poisson=0.5, q0=None, q1=None, ga
     >>> import numpy as np, fricxr
     >>> granite = fricxr.datasets.load("busse2010_surfaces").sel(substrate="granite")
     >>> c = fricxr.surface.bifractal_psd(granite, np.logspace(2, 6, 81))
-    >>> out = mean_separation(c, 10e6, [3e3, 12.3e3, 50e3])
+    >>> out = mean_separation(c, 10e6, [3e3, 12.3e3, 50e3], gamma=0.45)
     >>> (out.mean_separation / 0.31e-3 * np.sqrt(2)).round(2).values.tolist()    # over sigma = xi_perp/sqrt(2)
-    [1.67, 1.32, 0.99]
+    [3.3, 2.5, 1.71]
     """
     if not 0.0 <= float(poisson) < 1.0:
         raise ModelError(f"mean_separation: poisson = {poisson}; give 0 <= nu < 1 (rubber: 0.5).")
