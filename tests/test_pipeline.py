@@ -49,7 +49,7 @@ def test_quick_demo_writes_every_product_archive_summary_and_figure(demo):
 def test_demo_archive_opens_as_a_tree_of_stages(demo):
     out, result = demo
     tree = xr.open_datatree(out / "fricxr-demo.nc")
-    assert set(tree.children) == {"dma", "surface", "friction", "fit", "persson"}
+    assert set(tree.children) == {"dma", "surface", "friction", "fit", "persson", "closures"}
     assert set(tree["fit"].children) == {"end_to_end", "generating_inputs"}
     back = fricxr.open_dataset(out / "netcdf" / "fit_end_to_end.nc")
     xr.testing.assert_identical(back, result["products"]["fit/end_to_end"])
