@@ -31,6 +31,7 @@ and the S4K compound go through both.
     code("""
 import warnings
 import numpy as np
+import xarray as xr
 import matplotlib.pyplot as plt
 import fricxr
 from fricxr.datasets import virtual_lab
@@ -120,6 +121,34 @@ for q1 in (1e5, 3e5, 1e6):
 * **Roughness description.** The bifractal descriptors and the measured PSD
   agree on the slopes that dominate friction, so the two Persson curves
   (measured PSD, PSD from the descriptors) lie close together.
+"""),
+    md("""
+## The gap: the chapter's load balance or Persson's mean separation
+
+The DIK gap d comes from a load balance implied by the chapter's equations
+(`closure="chapter"`, THEORY.md §4.5), which behaves as if the rubber were far
+too soft. `closure="persson"` takes d from Persson's mean interfacial
+separation ū(σ0) (`fricxr.friction.mean_separation`, Yang & Persson's γ = 0.45)
+on the descriptors' PSD, which agrees with exact boundary-element contact
+within 0.93–1.24 (THEORY.md §15). Steps 5–8 of the model are unchanged.
+"""),
+    code("""
+sigma = float(descriptors.xi_perp) / np.sqrt(2)
+load = xr.DataArray([3e3, 12.3e3, 50e3], dims="pressure", attrs={"units": "Pa"})
+sep = fricxr.friction.mean_separation(model_psd, 10e6, load, gamma=0.45)
+print("u_bar/sigma at E = 10 MPa:", (sep.mean_separation / sigma).round(2).values,
+      " stiffness [MPa/mm]:", (sep.contact_stiffness * 1e-9).round(3).values)
+for closure in ("chapter", "persson"):
+    ds = fricxr.friction.simulate(compound, descriptors, velocity, pressure, b=b, temperature=20.0, closure=closure)
+    fast = ds.isel(velocity=-1)
+    print(f"closure={closure}: d/sigma = {float(fast.t):.2f}, mu_hys(30 mm/s) = {float(fast.mu_hys):.3f}, "
+          f"A_c/A0 = {float(fast.contact_area_ratio):.2e}, eq13_residual = {float(fast.eq13_residual):.3g}")
+"""),
+    md("""
+With the physical gap the profile reaches far less deeply into the rubber, and
+μ_Hys with the same b falls by one to two orders of magnitude: the chapter's b
+was fitted on top of the too-soft closure. THEORY.md §15 lists what this leaves
+unexplained.
 """),
 ]
 

@@ -147,3 +147,9 @@ def test_other_notebooks(path, tmp_path, monkeypatch):
         assert np.all(np.diff(mu) > 0) and np.all(np.diff(area) < 0)  # more roughness: more friction, less area
         assert 0.02 < mu[0] and mu[-1] < 1.0                         # order of measured wet friction (THEORY.md §16)
         assert 0 < area[-1] and area[0] < 0.05
+        # "closure=chapter: d/sigma = 1.08, mu_hys(30 mm/s) = 3.790, ..." then closure=persson
+        gaps = {m.group(1): (float(m.group(2)), float(m.group(3))) for m in
+                (re.search(r"closure=(\w+): d/sigma = (\S+), mu_hys\(30 mm/s\) = ([^,]+),", line) for line in lines) if m}
+        assert set(gaps) == {"chapter", "persson"}
+        assert gaps["persson"][0] > gaps["chapter"][0] + 0.5      # the physical gap is wider (THEORY.md §15)
+        assert gaps["persson"][1] < 0.2 * gaps["chapter"][1]
