@@ -338,7 +338,8 @@ OUTPUTS = ("lambda_min", "gap_distance", "penetration_depth", "t", "t_s", "conta
            "shear_strength", "mu_hys", "mu_adh", "mu", "eq13_residual", "flags")
 
 
-def friction_kernel(points: Points, modulus: Modulus, gw, options=None, *, frequency_range=(0.0, np.inf)):
+def friction_kernel(points: Points, modulus: Modulus, gw, options=None, *, frequency_range=(0.0, np.inf),
+                    spectrum=None):
     """DIK friction at P points (flat arrays), THEORY.md §4.6 steps 1-8, §5, §6, §7.
 
     Parameters
@@ -356,6 +357,9 @@ def friction_kernel(points: Points, modulus: Modulus, gw, options=None, *, frequ
         chooses by the number of points (:func:`~fricxr.friction.options.resolved_engine`).
     frequency_range : (float, float)
         Frequency range of the master curve's data [Hz] (flag ``master_curve_extrapolated``).
+    spectrum : (ndarray (K,), ndarray (P, K)), optional
+        Wavenumbers [1/m] and areal PSD [m^4] of each point for ``closure='persson'`` (default:
+        the bifractal PSD of the descriptors).
 
     Returns
     -------
@@ -368,7 +372,7 @@ def friction_kernel(points: Points, modulus: Modulus, gw, options=None, *, frequ
 
     options = DEFAULTS if options is None else options
     options = dataclasses.replace(options, engine=resolved_engine(options.engine, points.velocity.size))
-    contact = _contact(points, modulus, gw, options)
+    contact = _contact(points, modulus, gw, options, spectrum)
     u_min, flags = _cutoff(points, modulus, contact, options)
     out = _friction(points, modulus, gw, contact, u_min, options)
     flags["no_contact_solution"] = contact["no_contact"]
@@ -383,7 +387,7 @@ def friction_kernel(points: Points, modulus: Modulus, gw, options=None, *, frequ
     return out
 
 
-def _contact(pt, modulus, gw, options):
+def _contact(pt, modulus, gw, options, spectrum=None):
     """Steps 1-4 of THEORY.md §4.6: the load balance (A10, A28) and the GW functions at the gap."""
     a_exp, b_exp = options.s_exponents
     ln_xi = np.log(pt.xi_par)
@@ -399,7 +403,7 @@ def _contact(pt, modulus, gw, options):
                       - ln_E_xi)
         t_sh, no_contact = solve_load_balance(log_target, gw)
     else:
-        t_sh, no_contact = _closed_gap(pt, ln_E_xi, sigma_shd, shift, gw, options)
+        t_sh, no_contact = _closed_gap(pt, ln_E_xi, sigma_shd, shift, gw, options, spectrum)
     t_s = t_sh + shift
 
     d = t_s * sigma_shd
@@ -410,9 +414,13 @@ def _contact(pt, modulus, gw, options):
             "n_s": geo.summit_density(pt.D2)}
 
 
-def _closed_gap(pt, ln_E_xi, sigma_shd, shift, gw, options):
+def _closed_gap(pt, ln_E_xi, sigma_shd, shift, gw, options, spectrum=None):
     """Steps 2-3 with a given gap law: 'persson' (ū of THEORY.md §16.6) or the user's callable; t_s - shift, flag."""
-    if options.closure == "persson":
+    if options.closure == "persson" and spectrum is not None:
+        from .separation import closure_gap_spectrum
+
+        d = closure_gap_spectrum(spectrum[0], spectrum[1], np.exp(ln_E_xi), pt.pressure)
+    elif options.closure == "persson":
         from .separation import closure_gap
 
         d = closure_gap(pt.D1, pt.D2, pt.xi_perp, pt.xi_par, pt.lambda2, np.exp(ln_E_xi), pt.pressure,

@@ -109,44 +109,74 @@ def _table(prony, points, options):
 # step 3: the kernel, called by name
 # --------------------------------------------------------------------------
 
-def _run_kernel(*arrays, names, ln_abs_index, x0, step, options, frequency_range, gw):
+def _run_kernel(*arrays, names, ln_abs_index, x0, step, options, frequency_range, gw, spectrum_q=None):
     """numpy side of ``apply_ufunc``: broadcast the named point arrays, flatten, run the kernel, reshape."""
     fields = dict(zip(names, arrays))
     ln_abs, ln_loss = arrays[ln_abs_index], arrays[ln_abs_index + 1]
-    lead = np.broadcast_shapes(*(np.shape(fields[k]) for k in _k.Points._fields), ln_abs.shape[:-1])
+    psd = arrays[ln_abs_index + 2] if spectrum_q is not None else None
+    shapes = [np.shape(fields[k]) for k in _k.Points._fields] + [ln_abs.shape[:-1]]
+    lead = np.broadcast_shapes(*shapes, *([] if psd is None else [psd.shape[:-1]]))
     flat = {k: np.broadcast_to(np.asarray(fields[k], dtype=float), lead).ravel() for k in _k.Points._fields}
     K = ln_abs.shape[-1]
     tlead = ln_abs.shape[:-1]
     rows = np.broadcast_to(np.arange(int(np.prod(tlead, dtype=np.int64))).reshape(tlead), lead).ravel()
     mod = _k.Modulus(np.ascontiguousarray(ln_abs).reshape(-1, K), np.ascontiguousarray(ln_loss).reshape(-1, K),
                      rows, x0, step, flat["ln_aT"])
-    res = _k.friction_kernel(_k.Points(**flat), mod, gw, options, frequency_range=frequency_range)
+    spectrum = None if psd is None else (spectrum_q, np.broadcast_to(psd, lead + psd.shape[-1:]).reshape(-1, psd.shape[-1]))
+    res = _k.friction_kernel(_k.Points(**flat), mod, gw, options, frequency_range=frequency_range, spectrum=spectrum)
     return tuple(res[name].reshape(lead) for name in _k.OUTPUTS)
 
 
-def _apply(points, table, gw, options):
+def _apply(points, table, gw, options, spectrum=None):
     names = list(points)
     args = list(points.values()) + [table["ln_abs_modulus"], table["ln_loss_modulus"]]
     core = [[]] * len(names) + [["omega_node"], ["omega_node"]]
     kwargs = dict(names=names, ln_abs_index=len(names), x0=table.attrs["ln_omega0"], step=table.attrs["ln_omega_step"],
                   options=options, frequency_range=(table.attrs["frequency_min"], table.attrs["frequency_max"]), gw=gw)
+    if spectrum is not None:
+        args.append(spectrum)
+        core.append(["psd_wavenumber"])
+        kwargs["spectrum_q"] = spectrum["psd_wavenumber"].values
     outs = xr.apply_ufunc(_run_kernel, *args, input_core_dims=core, output_core_dims=[[]] * len(_k.OUTPUTS),
                           kwargs=kwargs, dask="parallelized", vectorize=False,
                           output_dtypes=[float] * (len(_k.OUTPUTS) - 1) + [np.int32])
     return dict(zip(_k.OUTPUTS, outs))
 
 
-def _run(points, table, surf, options):
+def _run(points, table, surf, options, spectrum=None):
     """The kernel over all points; one call per substrate when each has its own measured heights."""
     if surf.gw is None:
-        return _apply(points, table, _k.GaussianGW(), options)
+        return _apply(points, table, _k.GaussianGW(), options, spectrum)
     if not isinstance(surf.gw, dict):
-        return _apply(points, table, _k.EmpiricalAdapter(surf.gw), options)
+        return _apply(points, table, _k.EmpiricalAdapter(surf.gw), options, spectrum)
     parts = []
     for sub, emp in surf.gw.items():
         sel = {k: (x.sel(substrate=sub) if "substrate" in x.dims else x) for k, x in points.items()}
-        parts.append(_apply(sel, table, _k.EmpiricalAdapter(emp), options))
+        spec = spectrum.sel(substrate=sub) if spectrum is not None and "substrate" in spectrum.dims else spectrum
+        parts.append(_apply(sel, table, _k.EmpiricalAdapter(emp), options, spec))
     return {name: xr.concat([p[name] for p in parts], dim="substrate") for name in _k.OUTPUTS}
+
+
+def _closure_spectrum(psd, options):
+    """The measured areal PSD of ``closure='persson'`` over ``psd_wavenumber`` (positive part), or None."""
+    if psd is None:
+        return None
+    if options.closure != "persson":
+        raise ModelError(f"simulate: psd is used only by closure='persson' (got closure={options.closure_label!r}); "
+                         "drop psd or set closure='persson'.")
+    from .persson import _areal_psd
+
+    c, _ = _areal_psd(psd)
+    c = c.astype(float).transpose(..., "wavenumber")
+    positive = np.all(np.asarray(c.values) > 0, axis=tuple(range(c.ndim - 1)))
+    if positive.sum() < 3 or not np.all(np.isfinite(c.values)):
+        raise ModelError("simulate: psd must be finite with at least 3 positive values at common wavenumbers.")
+    first = int(np.argmax(positive))       # an Abel-inverted profile PSD may have zeros at its lowest wavenumbers
+    if not np.all(positive[first:]):
+        raise ModelError("simulate: psd has zero or negative values above its lowest wavenumbers; bin or smooth it.")
+    c = c.isel(wavenumber=slice(first, None))
+    c = c.drop_vars([k for k in c.coords if "wavenumber" in c[k].dims and k != "wavenumber"])
+    return c.rename(wavenumber="psd_wavenumber")
 
 
 # --------------------------------------------------------------------------
@@ -227,7 +257,7 @@ def simulate(material, surface, velocity, pressure, b=1.0, tau0=None, vc=None, m
              s_exponents=_D.s_exponents, penetration=_D.penetration, z_max=_D.z_max, lambda_floor=_D.lambda_floor,
              resolution=_D.resolution, scan_per_decade=_D.scan_per_decade,
              hysteresis_per_decade=_D.hysteresis_per_decade, table_per_decade=_D.table_per_decade,
-             engine=_D.engine, modulus_ratio_source=_D.modulus_ratio_source, allow=None) -> xr.Dataset:
+             engine=_D.engine, modulus_ratio_source=_D.modulus_ratio_source, allow=None, psd=None) -> xr.Dataset:
     """Simulate DIK rubber friction (THEORY.md §4-7) over all broadcast dimensions.
 
     Inputs in SI, or labelled DataArrays/Datasets whose ``units`` attrs are converted
@@ -300,6 +330,10 @@ def simulate(material, surface, velocity, pressure, b=1.0, tau0=None, vc=None, m
         Which E_inf/E_0 of a materials table to use (A12; the chapter does not say, T-sweep default).
     allow : dict, optional
         Explicitly allowed ranges replacing the physical ones, e.g. ``{"n": (0, 1)}``.
+    psd : xarray.Dataset, optional
+        Measured areal PSD (``psd`` over ``wavenumber``, optionally over ``substrate``; a profile PSD
+        is converted with ``psd_2d``) for ``closure='persson'`` instead of the descriptors' bifractal
+        PSD; its first positive wavenumber is taken as the system size 2π/L.
 
     Returns
     -------
@@ -338,7 +372,11 @@ def simulate(material, surface, velocity, pressure, b=1.0, tau0=None, vc=None, m
     # 'auto' is decided once on the whole grid (not per dask chunk) and recorded as what ran
     sizes = {dim: n for da in points.values() for dim, n in da.sizes.items()}
     options = dataclasses.replace(options, engine=resolved_engine(options.engine, int(np.prod(list(sizes.values())))))
+    spectrum = _closure_spectrum(psd, options)
     table = _table(prony, points, options)
-    ds = _annotate(_run(points, table, surf, options), prony, surf, points, options, sources)
+    ds = _annotate(_run(points, table, surf, options, spectrum), prony, surf, points, options, sources)
+    if spectrum is not None:
+        ds.attrs["closure_psd"] = (f"measured areal PSD, q = {float(spectrum['psd_wavenumber'][0]):.4g} ... "
+                                   f"{float(spectrum['psd_wavenumber'][-1]):.4g} 1/m")
     _warn_flags(ds)
     return ds

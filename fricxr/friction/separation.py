@@ -346,3 +346,25 @@ def closure_gap(D1, D2, xi_perp, xi_par, lambda2, modulus, pressure, *, q_max, p
         ubar = _u_bar(*_nodes(q, c[None]), ratio=(p[sel] / estar[sel])[None], gamma=gamma, limit="nominal")
         out[sel] = ubar.reshape(-1)
     return out.reshape(arrays[0].shape)
+
+
+def closure_gap_spectrum(q, c, modulus, pressure, *, poisson=0.5, gamma=GAMMA_YANG_PERSSON):
+    """Gap d = ū [m] of the 'persson' closure on a given areal PSD: ``c`` (P, K) at ``q`` (K,), flat points.
+
+    Points with the same spectrum share one quadrature; the wavenumber range is the spectrum's own
+    (its first wavenumber is the system size 2π/L).
+    """
+    c = np.asarray(c, dtype=float)
+    estar = np.asarray(modulus, dtype=float).reshape(-1) / (1.0 - poisson**2)
+    p = np.asarray(pressure, dtype=float).reshape(-1)
+    out = np.full(p.shape, np.nan)
+    ok = np.all(np.isfinite(c) & (c > 0), axis=1) & np.isfinite(estar) & np.isfinite(p) & (estar > 0) & (p > 0)
+    if not ok.any():
+        return out
+    uniq, inverse = np.unique(c[ok], axis=0, return_inverse=True)
+    idx = np.flatnonzero(ok)
+    for k, row in enumerate(uniq):
+        sel = idx[inverse.reshape(-1) == k]
+        out[sel] = _u_bar(*_nodes(q, row[None]), ratio=(p[sel] / estar[sel])[None], gamma=gamma,
+                          limit="nominal").reshape(-1)
+    return out

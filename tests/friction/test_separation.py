@@ -155,3 +155,23 @@ def test_unknown_closure_is_refused():
 
     with pytest.raises(ModelError, match="persson"):
         SimulateOptions(closure="elastic")
+
+
+def test_persson_closure_on_a_measured_psd():
+    from fricxr.dma.synthetic import synthetic_compound
+    from fricxr.surface.psd_convert import bifractal_psd_arrays
+
+    material = synthetic_compound(450.0, 0.6, 1.2e6)
+    g = load("busse2010_surfaces").sel(substrate="granite")
+    v = np.array([1e-4, 1e-2])
+    builtin = simulate(material, g, v, 12.3e3, b=7.0, temperature=20.0, closure="persson")
+    # the same spectrum given as data: the descriptors' PSD from a quarter of the roll-off to 2 pi/resolution
+    q_roll = float(bifractal_psd_arrays(np.array([1.0]), *(float(g[k]) for k in ("D1", "D2", "xi_perp", "xi_par",
+                                                                                   "lambda2")))[1])
+    q = np.unique(np.concatenate([np.geomspace(q_roll / 4, 2 * np.pi / 1e-6, 400), [q_roll]]))
+    given = simulate(material, g, v, 12.3e3, b=7.0, temperature=20.0, closure="persson",
+                     psd=fricxr.surface.bifractal_psd(g, q))
+    np.testing.assert_allclose(given.gap_distance, builtin.gap_distance, rtol=2e-3)
+    assert "measured areal PSD" in given.attrs["closure_psd"]
+    with pytest.raises(ModelError, match="closure='persson'"):
+        simulate(material, g, v, 12.3e3, temperature=20.0, psd=fricxr.surface.bifractal_psd(g, q))
