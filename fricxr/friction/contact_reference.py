@@ -26,7 +26,13 @@ DESCRIPTOR_KEYS = ("D1", "D2", "xi_perp", "xi_par", "lambda2")
 
 
 def tamaas_available() -> bool:
-    """True if the exact solver (tamaas) can be imported."""
+    """True if the exact solver (tamaas) can be imported.
+
+    Examples
+    --------
+    >>> isinstance(tamaas_available(), bool)
+    True
+    """
     try:
         import tamaas  # noqa: F401
     except ImportError:
@@ -39,6 +45,12 @@ def synthetic_areal_heights(D1, D2, xi_perp, xi_par, lambda2, *, n, length, seed
 
     Each Fourier coefficient is complex Gaussian with variance C(|q|) Δq² (Δq = 2π/length), so
     the expected variance is Σ C Δq² = 2π ∫ q C dq over the box's wavenumbers; the mean is 0.
+
+    Examples
+    --------
+    >>> h = synthetic_areal_heights(2.37, 2.14, 0.31e-3, 2.49e-3, 93e-6, n=64, length=0.047, seed=1)
+    >>> h.shape, bool(abs(h.mean()) < 1e-12)
+    ((64, 64), True)
     """
     from ..surface.psd_convert import bifractal_psd_arrays
 
@@ -59,6 +71,13 @@ def exact_contact(heights, length, modulus, pressure, *, poisson=0.5, tol=1e-8):
     Returns a dict: ``mean_separation`` ū = ⟨gap⟩ [m] (from the surface's mean plane),
     ``contact_area_ratio`` [1] (share of grid points carrying pressure), ``z_low`` [m] (lowest point of
     the deformed rubber surface), ``mean_indentation`` ū − z_low [m].
+
+    Examples
+    --------
+    >>> h = synthetic_areal_heights(2.37, 2.14, 0.31e-3, 2.49e-3, 93e-6, n=32, length=0.047, seed=1)
+    >>> r = exact_contact(h, 0.047, 10e6, 12.3e3) if tamaas_available() else {"mean_separation": 1.0}
+    >>> r["mean_separation"] > 0
+    True
     """
     import tamaas as tm
 
@@ -81,6 +100,12 @@ def dik_elastic(D1, D2, xi_perp, xi_par, lambda2, s, modulus, pressure, *, closu
 
     Returns a dict with ``gap_distance`` d [m], ``t``, ``contact_area_ratio`` (Eq. 14 at λ_min of
     Eq. 11), ``lambda_min`` [m] and the A9 penetration depths ``penetration_<nominal|conditional|summit>`` [m].
+
+    Examples
+    --------
+    >>> r = dik_elastic(2.37, 2.14, 0.31e-3, 2.49e-3, 93e-6, 1.251, 3e6, 50e3)     # granite, 3 MPa, 50 kPa
+    >>> round(r["t"], 2)                                                         # the chapter's gap: below the mean
+    -0.29
     """
     from . import kernel as _k
     from .options import SimulateOptions
@@ -122,7 +147,8 @@ def closure_table(surfaces, *, n=512, box_roll_offs=4.0, seed=0, pressures=PRESS
     For each substrate of ``surfaces`` (Table 1 descriptors), one periodic surface of
     ``box_roll_offs`` roll-off wavelengths and n × n points; for every pressure and modulus the
     exact ū, area and mean indentation, the DIK d, area and A9 depths under both closures, and
-    Persson's P(q1) on the box's wavenumbers.  ``cases``: optional (substrate, E, p) triples to run
+    Persson's P(q1) on the box's wavenumbers (run by ``benchmarks/bench_closure.py`` and the slow test).
+    ``cases``: optional (substrate, E, p) triples to run
     (default: all).  Returns a list of dicts (σ = σ_HD = ξ⊥/√2).
     """
     from ..surface.psd_convert import bifractal_psd_arrays

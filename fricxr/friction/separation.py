@@ -174,6 +174,15 @@ def mean_separation_arrays(q, c, modulus_star, pressure, *, gamma=1.0, limit="no
         Area-correction constant (1: Persson 2007; about 0.45: Yang & Persson 2008).
     limit : {'nominal', 'magnification'}
         Lower limit p(q) of the inner integral: p0, or p0 P(q1)/P(q).
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> q = np.geomspace(1e3, 1e5, 21)
+    >>> c = 1e-16 * (q / 1e3) ** -3.6                       # self-affine, H = 0.8 [m^4]
+    >>> u, k, area, u0 = mean_separation_arrays(q, c, 1e7, np.array([1e3, 1e4]), gamma=0.45)
+    >>> bool(u[0] > u[1] > 0 and np.all(k > 0) and area[1] > area[0])
+    True
     """
     if limit not in LIMITS:
         raise ModelError(f"mean_separation: pressure_limit={limit!r}; use one of {LIMITS}.")
@@ -353,6 +362,15 @@ def closure_gap_spectrum(q, c, modulus, pressure, *, poisson=0.5, gamma=GAMMA_YA
 
     Points with the same spectrum share one quadrature; the wavenumber range is the spectrum's own
     (its first wavenumber is the system size 2π/L).
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> q = np.geomspace(1e3, 1e5, 21)
+    >>> c = 1e-16 * (q / 1e3) ** -3.6
+    >>> d = closure_gap_spectrum(q, np.tile(c, (2, 1)), np.array([1e7, 1e7]), np.array([1e3, 1e4]))
+    >>> bool(d[0] > d[1] > 0)
+    True
     """
     c = np.asarray(c, dtype=float)
     estar = np.asarray(modulus, dtype=float).reshape(-1) / (1.0 - poisson**2)
