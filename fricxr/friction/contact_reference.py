@@ -115,7 +115,7 @@ def dik_elastic(D1, D2, xi_perp, xi_par, lambda2, s, modulus, pressure, *, closu
     ln_e = math.log(float(modulus))
     table = np.full((1, 64), ln_e)
     mod = _k.Modulus(table, table + math.log(1e-6), np.zeros(1, dtype=np.intp), -20.0, 1.0, np.zeros(1))
-    zmax_hat = float(_mode_zmax())
+    zmax_hat = 0.0                      # z_max/σ_HD at the mode of Gaussian heights (A5 default)
     pt = _k.Points(*(np.array([float(v)]) for v in (1e-3, pressure, D1, D2, xi_perp, xi_par, lambda2, s, sigma,
                                                       zmax_hat, 1.0, 0.0, 1.0, 0.0, 0.0, 0.0)))
     options = SimulateOptions(closure=closure, resolution=resolution, engine="numpy")
@@ -129,11 +129,6 @@ def dik_elastic(D1, D2, xi_perp, xi_par, lambda2, s, modulus, pressure, *, closu
         zp = _k.penetration_depth(kind, t, t_s - shift, sigma, sigma / s, gw)
         result[f"penetration_{kind}"] = float(zp[0])
     return result
-
-
-def _mode_zmax():
-    """z_max/σ_HD of the Gaussian height distribution's mode (A5 default): 0."""
-    return 0.0
 
 
 #: the 18 elastic cases of THEORY.md §15
