@@ -129,8 +129,9 @@ The DIK gap d comes from a load balance implied by the chapter's equations
 (`closure="chapter"`, THEORY.md §4.5), which behaves as if the rubber were far
 too soft. `closure="persson"` takes d from Persson's mean interfacial
 separation ū(σ0) (`fricxr.friction.mean_separation`, Yang & Persson's γ = 0.45)
-on the descriptors' PSD, which agrees with exact boundary-element contact
-within 0.93–1.24 (THEORY.md §15). Steps 5–8 of the model are unchanged.
+on the descriptors' PSD, which gives 0.93–1.24 times the exact mean separation
+of boundary-element contact on synthetic Table 1 surfaces (up to 1.5 at the lightest
+contact on other realisations, THEORY.md §15). Steps 5–8 of the model are unchanged.
 """),
     code("""
 sigma = float(descriptors.xi_perp) / np.sqrt(2)

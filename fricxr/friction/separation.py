@@ -265,8 +265,9 @@ def mean_separation(psd, modulus, pressure, *, poisson=0.5, q0=None, q1=None, ga
     gamma : float, optional
         None: Persson's 2007 form; a number (Yang & Persson: :data:`GAMMA_YANG_PERSSON` = 0.45)
         applies the correction γ + 3(1 − γ) P² in the inner integral.  Against exact
-        boundary-element contact on the Table 1 surfaces the corrected form is within
-        22 % (THEORY.md §15), the uncorrected one 2–3 times too large.
+        boundary-element contact on the Table 1 surfaces the corrected form gives 0.93–1.24
+        times the exact ū (up to 1.5 at the lightest contact on other realisations, THEORY.md §15),
+        the uncorrected one 2–3 times.
     pressure_limit : {'nominal', 'magnification'}
         Lower limit of the inner integral: p0 (default) or p0 P(q1)/P(q) (module docstring).
 
