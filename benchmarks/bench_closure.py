@@ -26,7 +26,8 @@ def main(n=512):
     boxes = sorted({f"{r['substrate']} L = {r['length'] * 1e3:.1f} mm, dx = {r['length'] / n * 1e6:.0f} um" for r in rows})
     print("box: " + ", ".join(boxes))
     print(f"{'substrate':8s} {'E/MPa':>6s} {'p/kPa':>6s} | {'exact':>6s} {'chapter':>8s} {'ratio':>6s} {'persson':>8s} {'ratio':>6s} |"
-          f" {'A exact':>8s} {'A chap':>8s} {'A pers':>8s} {'P(q1)':>8s}")
+          f" {'A exact':>8s} {'A chap':>8s} {'A p-cl':>8s} {'P(q1)':>8s}")
+    print("(A chap, A p-cl: DIK Eq. 14 area under the chapter / persson closure; P(q1): Persson's area on the box)")
     worst = 0.0
     for r in rows:
         rc, rp = r["chapter_d"] / r["exact_ubar"], r["persson_d"] / r["exact_ubar"]
