@@ -33,7 +33,10 @@ FLAGS = Flags("flags", "DIK model flags", [
     "mu_above_bound",                # mu > MU_BOUND or not finite
     "non_finite_output",             # an output is NaN or inf although every input is finite
     "parameter_missing",             # a parameter is NaN (a masked case): outputs NaN
+    "gap_below_summits",             # d below the lowest summits (>= 99 % of summits above d): GW picture fails
 ])
+#: the summit fraction above d from which ``gap_below_summits`` is set
+SUMMITS_ALL_ABOVE = 0.99
 #: bit of each flag in the ``flags`` mask (name -> bit)
 FLAG_BITS = FLAGS.bits
 #: friction coefficients above this are flagged as unphysical (dry rubber rarely exceeds 3)
@@ -335,7 +338,8 @@ OUTPUTS = ("lambda_min", "gap_distance", "penetration_depth", "t", "t_s", "conta
            "shear_strength", "mu_hys", "mu_adh", "mu", "eq13_residual", "flags")
 
 
-def friction_kernel(points: Points, modulus: Modulus, gw, options=None, *, frequency_range=(0.0, np.inf)):
+def friction_kernel(points: Points, modulus: Modulus, gw, options=None, *, frequency_range=(0.0, np.inf),
+                    spectrum=None):
     """DIK friction at P points (flat arrays), THEORY.md §4.6 steps 1-8, §5, §6, §7.
 
     Parameters
@@ -353,6 +357,9 @@ def friction_kernel(points: Points, modulus: Modulus, gw, options=None, *, frequ
         chooses by the number of points (:func:`~fricxr.friction.options.resolved_engine`).
     frequency_range : (float, float)
         Frequency range of the master curve's data [Hz] (flag ``master_curve_extrapolated``).
+    spectrum : (ndarray (K,), ndarray (P, K)), optional
+        Wavenumbers [1/m] and areal PSD [m^4] of each point for ``closure='persson'`` (default:
+        the bifractal PSD of the descriptors).
 
     Returns
     -------
@@ -365,10 +372,13 @@ def friction_kernel(points: Points, modulus: Modulus, gw, options=None, *, frequ
 
     options = DEFAULTS if options is None else options
     options = dataclasses.replace(options, engine=resolved_engine(options.engine, points.velocity.size))
-    contact = _contact(points, modulus, gw, options)
+    contact = _contact(points, modulus, gw, options, spectrum)
     u_min, flags = _cutoff(points, modulus, contact, options)
     out = _friction(points, modulus, gw, contact, u_min, options)
     flags["no_contact_solution"] = contact["no_contact"]
+    with np.errstate(invalid="ignore"):
+        # set for the gap laws of A28 only: the chapter's results keep their flags (reproduction)
+        flags["gap_below_summits"] = (gw(0, contact["t_sh"]) >= SUMMITS_ALL_ABOVE) & (options.closure != "chapter")
     flags.update(_output_flags(points, out, u_min, frequency_range, options))
     mask = np.zeros(points.velocity.shape, dtype=np.int32)
     for name, bit in FLAG_BITS.items():
@@ -377,7 +387,7 @@ def friction_kernel(points: Points, modulus: Modulus, gw, options=None, *, frequ
     return out
 
 
-def _contact(pt, modulus, gw, options):
+def _contact(pt, modulus, gw, options, spectrum=None):
     """Steps 1-4 of THEORY.md §4.6: the load balance (A10, A28) and the GW functions at the gap."""
     a_exp, b_exp = options.s_exponents
     ln_xi = np.log(pt.xi_par)
@@ -393,20 +403,36 @@ def _contact(pt, modulus, gw, options):
                       - ln_E_xi)
         t_sh, no_contact = solve_load_balance(log_target, gw)
     else:
-        surf = {"D1": pt.D1, "D2": pt.D2, "xi_perp": pt.xi_perp, "xi_par": pt.xi_par, "lambda2": pt.lambda2,
-                "s": pt.s, "sigma_hd": pt.sigma_hd}
-        d_user = np.broadcast_to(np.asarray(options.closure(pt.pressure, np.exp(ln_E_xi), surf), dtype=float),
-                                 pt.pressure.shape)
-        t_raw = d_user / sigma_shd - shift
-        no_contact = ~np.isfinite(t_raw) | (t_raw < gw.t_low) | (t_raw > gw.t_high)
-        t_sh = np.clip(np.nan_to_num(t_raw, nan=gw.t_high), gw.t_low, gw.t_high)
+        t_sh, no_contact = _closed_gap(pt, ln_E_xi, sigma_shd, shift, gw, options, spectrum)
     t_s = t_sh + shift
+
     d = t_s * sigma_shd
     t = d / pt.sigma_hd
     return {"ln_xi": ln_xi, "ln_wfac": ln_wfac, "ln_E_xi": ln_E_xi, "r": r, "ln_s": ln_s, "sigma_shd": sigma_shd,
             "t_sh": t_sh, "t_s": t_s, "d": d, "t": t, "no_contact": no_contact,
             "F0": np.maximum(gw(0, t), 1e-300), "F32": np.maximum(gw(1.5, t_sh), 1e-300),
             "n_s": geo.summit_density(pt.D2)}
+
+
+def _closed_gap(pt, ln_E_xi, sigma_shd, shift, gw, options, spectrum=None):
+    """Steps 2-3 with a given gap law: 'persson' (ū of THEORY.md §16.6) or the user's callable; t_s - shift, flag."""
+    if options.closure == "persson" and spectrum is not None:
+        from .separation import closure_gap_spectrum
+
+        d = closure_gap_spectrum(spectrum[0], spectrum[1], np.exp(ln_E_xi), pt.pressure)
+    elif options.closure == "persson":
+        from .separation import closure_gap
+
+        d = closure_gap(pt.D1, pt.D2, pt.xi_perp, pt.xi_par, pt.lambda2, np.exp(ln_E_xi), pt.pressure,
+                        q_max=2.0 * np.pi / options.resolution)
+    else:
+        surf = {"D1": pt.D1, "D2": pt.D2, "xi_perp": pt.xi_perp, "xi_par": pt.xi_par, "lambda2": pt.lambda2,
+                "s": pt.s, "sigma_hd": pt.sigma_hd}
+        d = np.broadcast_to(np.asarray(options.closure(pt.pressure, np.exp(ln_E_xi), surf), dtype=float),
+                            pt.pressure.shape)
+    t_raw = d / sigma_shd - shift
+    no_contact = ~np.isfinite(t_raw) | (t_raw < gw.t_low) | (t_raw > gw.t_high)
+    return np.clip(np.nan_to_num(t_raw, nan=gw.t_high), gw.t_low, gw.t_high), no_contact
 
 
 def _cutoff(pt, modulus, c, options):
