@@ -31,7 +31,7 @@ _ALIASES = {
     "° c": "degC", "degree celsius": "degC", "degrees celsius": "degC", "oc": "degC",
     "°f": "degF", "degf": "degF", "ºf": "degF", "fahrenheit": "degF",
     "k": "K", "kelvin": "K", "°k": "K",
-    "µm": "um", "μm": "um", "micron": "um", "microns": "um", "micrometer": "um", "micrometre": "um",
+    "µm": "um", "μm": "um", "㎛": "um", "㎜": "mm", "µs": "us", "μs": "us", "℃": "degC", "° c.": "degC", "micron": "um", "microns": "um", "micrometer": "um", "micrometre": "um",
     "mm/sec": "mm/s", "m/sec": "m/s", "km/hr": "km/h", "kph": "km/h", "kmh": "km/h", "km/hour": "km/h",
     "-": "1", "": "1", "1": "1", "dimensionless": "1", "%": "percent", "phr": "phr",
     "rad/sec": "rad/s", "hz": "Hz", "khz": "kHz", "pa": "Pa", "kpa": "kPa", "mpa": "MPa", "gpa": "GPa",
@@ -91,6 +91,9 @@ TABLE: dict[str, tuple[str, float, float]] = {
     # temperature (canonical degC)
     "degC": ("temperature", 1.0, 0.0), "K": ("temperature", 1.0, -273.15),
     "degF": ("temperature", 5 / 9, -32 * 5 / 9),
+    # force and angle (other columns of DMA exports: force, phase), so that their units rows are recognised
+    "N": ("force", 1.0, 0.0), "kN": ("force", 1e3, 0.0), "mN": ("force", 1e-3, 0.0),
+    "deg": ("angle", 1.0, 0.0),
     # dimensionless
     "1": ("dimensionless", 1.0, 0.0), "percent": ("dimensionless", 1e-2, 0.0),
     "phr": ("filler", 1.0, 0.0),

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import re
 import warnings
+from typing import NamedTuple
 
 import numpy as np
 
@@ -11,27 +12,122 @@ from ..errors import DataQualityWarning, UnitError
 from .. import units as _units
 
 
-_LOG_PREFIX = re.compile(r"(?i)^\s*(log10|log_10|log|lg|ln)(?:\s*[\(\[]\s*([^\)\]]+?)\s*[\)\]](.*)|[\s_\-]+(.+))$")
+_LOG_PREFIX = re.compile(r"(?i)^\s*(log10|log_10|log|lg|ln)(?:\s*[\(\[]\s*(.+?)\s*[\)\]](.*)|[\s_\-]+(.+))$")
+#: condition words a column name may end with (``mu_dry``, ``μ wet``, ``mu (wet)``)
+_CONDITION = re.compile(r"(?i)^(?P<name>.*?\S)[\s_\-]*[\(\[]?\s*(?P<cond>dry|wet)\s*[\)\]]?$")
 
 
-def parse_column(name: str):
-    """Key, unit and log kind of a column name.
+class ColumnName(NamedTuple):
+    """What a column name says: ``key`` (normalised name), ``unit`` (or None), ``log`` ('log10', 'ln' or None),
+    ``condition`` ('dry', 'wet' or None) and ``bare`` (the name without unit, log marker and condition, case kept)."""
 
-    ``'log10 v (m/s)'`` -> ``('v', 'm/s', 'log10')``; ``'log(aT)'`` -> ``('at', None, 'log10')``;
-    ``'ln f'`` -> ``('f', None, 'ln')``; ``"E' (MPa)"`` -> ``("e'", 'MPa', None)``.  ``log`` and
-    ``lg`` mean log10.
+    key: str
+    unit: str | None
+    log: str | None
+    condition: str | None
+    bare: str
+
+
+def describe_column(name: str) -> ColumnName:
+    """Key, unit, log kind and condition of a column name as people write them.
+
+    Units are read from brackets (``x (µm)``, ``E' [MPa]``, ``E' Storage Modulus (MPa)``),
+    from ``in`` (``x in µm``), from a ``/`` (``z / nm``, ``v/(m/s)``) and from a
+    ``_<unit>`` suffix (``Distance_m``, ``Profile_mm``, ``v_m_s``) when the suffix is a
+    known unit.  ``log10``, ``log``, ``lg`` (log10) and ``ln`` mark a column of
+    logarithms (``log10(v_m/s)``, ``log v``, ``lg(f/Hz)``).  ``_dry``/``wet``
+    suffixes give the condition (``mu_dry``, ``μ wet``).
+
+    Examples
+    --------
+    >>> describe_column("log10(v_m/s)")[:4]
+    ('v', 'm/s', 'log10', None)
+    >>> describe_column("Profile_mm")[:2], describe_column("x in µm")[:2]
+    (('profile', 'mm'), ('x', 'µm'))
+    >>> describe_column("mu_dry")[:4]
+    ('mu', None, None, 'dry')
     """
     text = str(name).strip()
     log = None
     m = _LOG_PREFIX.match(text)
     if m:
-        kind = m.group(1).lower()
-        log = "ln" if kind == "ln" else "log10"
-        inner = m.group(2) if m.group(2) is not None else m.group(4)
-        rest = m.group(3) or ""
-        unit = unit_from_name(rest) if rest.strip() else unit_from_name(inner)
-        return normalise_name(inner), unit, log
-    return normalise_name(text), unit_from_name(text), None
+        log = "ln" if m.group(1).lower() == "ln" else "log10"
+        if m.group(2) is not None:
+            inner, rest = m.group(2), (m.group(3) or "").strip()
+            text = inner + (" " + rest if rest else "")
+        else:
+            text = m.group(4)
+    condition = None
+    b = re.search(r"(?i)\s*[\(\[]\s*(dry|wet)\s*[\)\]]", text)
+    if b and text[:b.start()].strip():
+        condition, text = b.group(1).lower(), (text[:b.start()] + text[b.end():]).strip()
+    bare, unit = _split_unit(text)
+    c = _CONDITION.match(bare) if condition is None else None
+    if c and normalise_name(c.group("name")):
+        bare, condition = c.group("name"), c.group("cond").lower()
+        if unit is None:
+            bare, unit = _split_unit(bare)
+    return ColumnName(normalise_name(bare), unit, log, condition, bare.strip())
+
+
+def _split_unit(text):
+    """(name, unit or None): the unit in brackets, after ``in`` or ``/``, or as a ``_unit`` suffix."""
+    text = text.strip()
+    m = re.search(r"[\(\[]\s*([^\)\]]*?)\s*[\)\]]\s*$", text)
+    if m and text[:m.start()].strip():
+        inner = m.group(1)
+        # 'v/(m/s)': the brackets belong to the unit after the slash
+        head = text[:m.start()].rstrip()
+        if head.endswith("/") and head[:-1].strip():
+            return head[:-1].strip(), inner or None
+        return head, inner or None
+    m = re.search(r"[\(\[]\s*([^\)\]]*?)\s*[\)\]]", text)
+    if m and text[:m.start()].strip():   # 'E' (MPa) storage': unit in brackets inside the name
+        return (text[:m.start()] + text[m.end():]).strip(), m.group(1) or None
+    m = re.match(r"^(.*?\S)\s+in\s+(\S.*)$", text)
+    if m and _is_unit(m.group(2)):
+        return m.group(1), m.group(2).strip()
+    parts = text.split("_")
+    for k in range(min(3, len(parts) - 1), 0, -1):   # 'v_m_s' -> m/s, 'Distance_m' -> m, 'v_m/s' -> m/s
+        head, tail = "_".join(parts[:-k]), parts[-k:]
+        if not normalise_name(head):
+            continue
+        for unit in ("/".join(tail), "_".join(tail)) if k > 1 else (tail[0],):
+            if _is_suffix_unit(unit):
+                return head, unit
+    m = re.match(r"^([^/]*?[^\s/])\s*/\s*(\S.*)$", text)
+    if m and _is_unit(m.group(2)) and not _table_unit(text):
+        return m.group(1), m.group(2).strip()
+    return text, None
+
+
+def _is_unit(text):
+    text = text.strip()
+    return bool(text) and text not in ("1",) and _units.is_known(text)
+
+
+def _table_unit(text):
+    """True for a unit of the conversion table or a rotation rate ('m/s', '1/m', 'rad/s'), not a pint compound."""
+    try:
+        return _units._lookup(text) is not None
+    except UnitError:
+        return False
+
+
+def _is_suffix_unit(text):
+    """A ``_unit`` suffix: a known unit other than a bare number, percent-free word or ``in``/``h``-like clash."""
+    return text not in ("1", "in", "h", "s", "c", "C", "k", "K", "min", "percent", "-", "") and _is_unit(text)
+
+
+def parse_column(name: str):
+    """Key, unit and log kind of a column name (see :func:`describe_column`).
+
+    ``'log10 v (m/s)'`` -> ``('v', 'm/s', 'log10')``; ``'log(aT)'`` -> ``('at', None, 'log10')``;
+    ``'ln f'`` -> ``('f', None, 'ln')``; ``"E' (MPa)"`` -> ``("e'", 'MPa', None)``.  ``log`` and
+    ``lg`` mean log10.
+    """
+    d = describe_column(name)
+    return d.key, d.unit, d.log
 
 
 def unlog(values, log):

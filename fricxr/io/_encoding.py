@@ -18,9 +18,11 @@ def decode_bytes(raw: bytes, path, encoding: str | None = None) -> tuple[str, st
     Without ``encoding``: a BOM decides (UTF-8, UTF-16 LE/BE, UTF-32); UTF-16 without
     BOM is recognised from its NUL bytes; then strict UTF-8; then UTF-8 when only a
     few bytes at the end are broken (a :class:`~fricxr.DataQualityWarning` names
-    them); then Korean CP949/EUC-KR when the text decodes to Hangul; then CP1252 when
-    it uses bytes 0x80-0x9F; else Latin-1 (instrument software often writes
-    ISO-8859-1, e.g. the Dektak's µ byte 0xB5 or a degree sign 0xB0).
+    them); then the one of CP949/EUC-KR, Shift-JIS (CP932), CP1252 and Latin-1 under which
+    the text reads best (unit marks such as ``µm``, ``°C``, ``m²`` decode as such,
+    no stray control or glued accented characters; see :func:`_score`): instrument
+    software often writes ISO-8859-1 (the Dektak's µ byte 0xB5, a degree sign 0xB0),
+    Korean and Japanese labs CP949 and Shift-JIS (μ as 0xA5EC and 0x83CA).
     """
     if encoding is not None:
         try:
@@ -56,15 +58,66 @@ def decode_bytes(raw: bytes, path, encoding: str | None = None) -> tuple[str, st
     except UnicodeDecodeError as exc:
         if len(raw) - exc.start <= 16 and exc.start >= 32:  # valid UTF-8 up to a few broken bytes at the end
             return _broken_tail(raw, "utf-8", path)
-    korean = _try_korean(raw)
-    if korean is not None:
-        return korean, "cp949"
-    if re.search(rb"[\x80-\x9f]", raw):
+    return _best_single_byte_or_cjk(raw)
+
+
+#: unit spellings whose characters tell a right decoding from a wrong one
+_UNIT_MARKS = re.compile(r"[µμ㎛][mMsSlL]|[°º℃]\s?[CFK]?|[²³]|㎛|Å|[(\[][µμ]")
+_CANDIDATES = ("cp949", "cp932", "cp1252", "latin-1")
+
+
+def _best_single_byte_or_cjk(raw: bytes):
+    """The decoding (CP949/EUC-KR, Shift-JIS/CP932, CP1252, Latin-1) under which the text reads best.
+
+    Each candidate that decodes is scored: unit marks such as ``µm``, ``°C``, ``m²``
+    and words of Hangul (KS X 1001) or Japanese count for it; C1 control characters,
+    half-width katakana, rare Hangul syllables outside KS X 1001 and runs of accented
+    letters (``¥ìm``, what CP949 ``μm`` looks like in Latin-1) count against it.  Ties
+    go to the order above with Latin-1 before CP1252 unless bytes 0x80-0x9F occur.
+    """
+    sample = raw[:65536]
+    scored = []
+    for rank, enc in enumerate(_CANDIDATES):
         try:
-            return raw.decode("cp1252"), "cp1252"
+            text = sample.decode(enc)
         except UnicodeDecodeError:
-            pass
-    return raw.decode("latin-1"), "latin-1"
+            if len(sample) < len(raw):     # the cut may split a two-byte character: retry without the tail
+                try:
+                    text = sample[:-1].decode(enc)
+                except UnicodeDecodeError:
+                    continue
+            else:
+                continue
+        if enc == "latin-1" and not re.search(rb"[\x80-\x9f]", sample):
+            rank = 1.5                      # plain ISO-8859-1 before CP1252 when nothing needs CP1252
+        scored.append((_score(text, enc), -rank, enc))
+    enc = max(scored)[2]
+    try:
+        return raw.decode(enc), enc
+    except UnicodeDecodeError:
+        return raw.decode("latin-1"), "latin-1"
+
+
+def _score(text, enc):
+    good = 3 * len(_UNIT_MARKS.findall(text))
+    bad = 0
+    for c in text:
+        o = ord(c)
+        if o < 128:
+            continue
+        if 0x80 <= o <= 0x9F or c == "\ufffd" or 0xFF61 <= o <= 0xFF9F:
+            bad += 2
+        elif 0xAC00 <= o <= 0xD7A3:
+            code = c.encode("cp949", errors="replace")
+            if len(code) == 2 and code[0] >= 0xB0 and code[1] >= 0xA1:
+                good += 1
+            else:
+                bad += 2                    # a rare syllable: bytes of another encoding read as Korean
+        elif 0x3040 <= o <= 0x30FF or 0x4E00 <= o <= 0x9FFF:
+            good += 1 if enc in ("cp932", "cp949") else 0
+    # accented letters glued together ('Ã©', '¥ì'): the bytes of a multi-byte character read one by one
+    bad += 2 * len(re.findall(r"[\u00a0-\u00ff\u0152-\u02dc\u2013-\u2122]{2,}", text))
+    return good - bad
 
 
 def _broken_tail(raw, enc, path):
@@ -74,27 +127,6 @@ def _broken_tail(raw, enc, path):
                   "(the file may be cut or padded); the text before them was read as " + enc + ".",
                   DataQualityWarning, stacklevel=4)
     return text.lstrip("\ufeff"), enc
-
-
-def _try_korean(raw: bytes):
-    """CP949 text if the non-ASCII bytes decode mainly to Hangul (None otherwise)."""
-    try:
-        text = raw.decode("cp949")
-    except UnicodeDecodeError:
-        return None
-    wide = [c for c in text if ord(c) > 127]
-    if not wide:
-        return None
-    hangul = sum(1 for c in wide if "\uac00" <= c <= "\ud7a3" or "\u3131" <= c <= "\u318e")
-    if hangul < 0.5 * len(wide):
-        return None
-    # most characters in the common KS X 1001 set: rules out Latin-1 such as 'µm' (0xB5 0x6D), which
-    # CP949 would decode to a rare extension syllable
-    ks = 0
-    for c in wide:
-        code = c.encode("cp949")
-        ks += len(code) == 2 and code[0] >= 0xA1 and code[1] >= 0xA1
-    return text if ks >= 0.5 * len(wide) else None
 
 
 def read_text(path: Path, encoding: str | None = None) -> tuple[str, str]:

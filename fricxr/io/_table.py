@@ -144,9 +144,20 @@ def _fast_numeric(rows, delim, n):
 
 
 def split(line: str, delim: str | None) -> list[str]:
-    """Split a table line, stripping each cell (and surrounding quotes)."""
+    """Split a table line, stripping each cell and the quotes around it (a ``"`` inside a name stays: ``E"``)."""
     cells = line.split(delim) if delim is not None else line.split()
-    return [c.strip().strip('"').strip() for c in cells]
+    return [unquote(c) for c in cells]
+
+
+def unquote(cell: str) -> str:
+    """A cell without the quotes that enclose it: ``"X(μm)"`` -> ``X(μm)``; a doubled quote inside is one quote
+    and a quote inside a name stays (``E"`` is the loss modulus)."""
+    c = cell.strip()
+    if len(c) >= 2 and c[0] == '"' and c[-1] == '"':
+        c = c[1:-1].replace('""', '"')
+    elif c.startswith('"') and c.count('"') == 1:
+        c = c[1:]            # an opening quote whose closing one went with the delimiter
+    return c.strip()
 
 
 def _is_comment(line: str) -> bool:
@@ -219,7 +230,7 @@ def split_header(line: str, delim, n: int):
         if len(cells) == n + 1 and cells[-1] == "":
             cells = cells[:-1]
         if len(cells) == n and any(cells):  # empty cells allowed here (units rows such as 'mm/s,,phr,,')
-            return [c.strip('"').strip() for c in cells]
+            return cells
     for d in ("\t", ",", ";"):
         if d != delim and d in text:
             tries.append(split(text, d))
@@ -237,7 +248,10 @@ def split_header(line: str, delim, n: int):
     tries.append(merged)
     for cells in tries:
         if len(cells) == n and all(c for c in cells):
-            return [c.strip('"').strip() for c in cells]
+            return [unquote(c) for c in cells]
+    bracketed = re.findall(r"\[[^\[\]]*\]", text)
+    if len(bracketed) == n - 1 and re.fullmatch(r"\s*(\[[^\[\]]*\]\s*)+", text):
+        return [""] + bracketed   # a units row with no unit for the first (index) column
     return None
 
 
@@ -344,6 +358,7 @@ def read_table(text: str, path, *, delimiter="auto", columns=None, min_cols: int
                         f"columns= with {n} names (and the units), or add a header row.")
     meta = _meta([lines[i] for i in range(pre_end)])
     rows = [ln for ln in lines[start:] if ln.strip() and not _is_comment(ln)]
+    rows = _drop_footer(rows, delim, n, mixed, notes)
     rows = _drop_cut_row(rows, text, delim, n, path, notes)
     if not rows:
         raise ReadError(f"{path}: no data rows after the header; the file holds no measurements.")
@@ -436,6 +451,17 @@ def _find_data_with(lines, delim, min_cols, mixed=False):
             if n >= min_cols:
                 return i, delim, n
     return None
+
+
+def _drop_footer(rows, delim, n, mixed, notes):
+    """Drop trailing lines that hold no number (an export's footer such as ``]5[JAL03-01_Freq0.1-100_``)."""
+    k = len(rows)
+    while k > 1 and not any(_parses(c) for c in split(rows[k - 1], delim) if c):
+        k -= 1
+    if k < len(rows):
+        footer = [r.strip()[:60] for r in rows[k:]]
+        notes.append(f"{len(footer)} trailing footer line(s) without numbers ignored: {footer[:3]}")
+    return rows[:k]
 
 
 def _parses(cell):
