@@ -18,12 +18,17 @@ from . import _columns, _encoding, _table
 # column-name aliases (normalised with _columns.normalise_name)
 _ROLE_ALIASES = {
     "temperature": ("temperature", "temp", "t", "nominal_temperature", "t_nominal"),
-    "measured_temperature": ("measured_temperature", "t_measured", "temperature_measured"),
+    # set (programmed) temperature: GABO/Eplexor ASCII 'Ts' (German 'T soll', the set point), TRIOS-like names
+    "set_temperature": ("ts", "t_set", "t_soll", "tsoll", "set_temperature", "temperature_set", "setpoint",
+                        "set_point", "t_setpoint", "temperature_setpoint", "nominal_temperature", "t_nominal"),
+    # measured temperature: GABO/Eplexor ASCII 'Tr' ('T real', the sensor's reading), sample temperature
+    "measured_temperature": ("measured_temperature", "t_measured", "temperature_measured", "tr", "t_real", "t_ist",
+                             "t_sample", "sample_temperature", "t_actual", "actual_temperature"),
     "frequency": ("frequency", "freq", "f"),
     "omega": ("omega", "angular_frequency", "w", "angular_freq"),
     "storage_modulus": ("storage_modulus", "storage", "e'", "g'", "e_stor", "g_stor", "e_storage", "g_storage",
                         "e1", "g1", "e_prime", "g_prime"),
-    "loss_modulus": ("loss_modulus", "loss", "e''", "g''", "e_loss", "g_loss", "e2", "g2", "e_double_prime",
+    "loss_modulus": ("loss_modulus", "loss", "e''", "g''", 'e"', 'g"', "e_loss", "g_loss", "e2", "g2", "e_double_prime",
                      "g_double_prime"),
     "block": ("set", "block", "step", "isotherm", "segment"),
 }
@@ -32,19 +37,24 @@ _ROLE_ALIASES = {
 def _csv_blocks(p, text, units, resolution, fmt, columns=None, used=None):
     tables: list = []
     names, unit_row, data = _table.parse_table(text, p, columns=columns, table_out=tables)
-    cols = _dma_columns(p, names)
+    cols = _dma_columns(p, names, unit_row=unit_row)
     logs = _logs(names, cols)
     unit_of = {role: (unit_row[j] if unit_row else None) for role, j in cols.items()}
     meta = {"source_format": fmt, "deformation": _deformation_from_names([names[cols["storage_modulus"]]])}
     meta.update(tables[0].attrs())
     f, e1, e2, temp = _converted(p, names, cols, unit_of, units, data, logs, used)
     measured = temp
-    if "measured_temperature" in cols:
+    if "measured_temperature" in cols and cols["measured_temperature"] != cols["temperature"]:
         measured = _units.to_canonical(data[:, cols["measured_temperature"]],
                                        _columns.resolve_unit(names[cols["measured_temperature"]], "temperature",
                                                       unit_of["measured_temperature"], units, p, "degC"),
                                        "degC", what="measured_temperature")
     _check_coords_finite(p, f, temp)
+    if measured is not temp and _looks_swapped(temp, measured):
+        temp, measured = measured, temp
+        meta["reader_notes"] = "; ".join(filter(None, [meta.get("reader_notes"), (
+            f"{names[cols['temperature']]!r} varies from row to row and {names[cols['measured_temperature']]!r} "
+            "does not: the latter was taken as the set temperature")]))
     blocks = []
     if "block" in cols:
         ids = data[:, cols["block"]]
@@ -63,6 +73,37 @@ def _csv_blocks(p, text, units, resolution, fmt, columns=None, used=None):
     return blocks, meta
 
 
+def _looks_swapped(set_t, measured):
+    """True when the 'set' column changes from row to row while the 'measured' one holds a few steps."""
+    n = set_t.size
+    distinct = lambda v: np.unique(np.round(v[np.isfinite(v)], 2)).size  # noqa: E731
+    return n >= 4 and distinct(set_t) > max(3, n // 2) and distinct(measured) <= max(1, n // 4)
+
+
+#: [K] a measured temperature farther than this from its isotherm's set temperature is flagged
+TEMPERATURE_MISMATCH = 2.0
+
+
+def _temperature_mismatch(p, blocks, attrs):
+    """Warn (and record in attrs) where the measured temperature is more than 2 K from the set temperature."""
+    worst = {}
+    for b in blocks:
+        m = np.asarray(b["measured"], float)
+        if m.size and np.isfinite(m).any():
+            d = float(np.nanmax(np.abs(m - b["temperature"])))
+            if d > TEMPERATURE_MISMATCH:
+                worst[b["label"]] = round(d, 3)
+    attrs["flag_temperature_mismatch"] = int(bool(worst))
+    if worst:
+        attrs["temperature_mismatch"] = json.dumps(worst)
+        listed = "; ".join(f"{k}: {v:g} K" for k, v in list(worst.items())[:5])
+        warnings.warn(f"{p}: the measured temperature is more than {TEMPERATURE_MISMATCH:g} K away from the set "
+                      f"temperature in {len(worst)} isotherm(s) ({listed}); the isotherms are placed at the set "
+                      "temperature, the measured one is kept in 'measured_temperature'. Check the sample's "
+                      "thermocouple or the equilibration time. Recorded in attrs['temperature_mismatch'].",
+                      DataQualityWarning, stacklevel=4)
+
+
 # --------------------------------------------------------------------------
 # shared pieces
 # --------------------------------------------------------------------------
@@ -79,13 +120,75 @@ def _logs(names, cols):
     return {role: _columns.parse_column(names[j])[2] for role, j in cols.items() if _columns.parse_column(names[j])[2]}
 
 
-def _dma_columns(p, names, require_temperature=True):
-    keys = [_columns.parse_column(n)[0] for n in names]
-    cols = {}
-    for role in ("temperature", "measured_temperature", "frequency", "omega", "storage_modulus", "loss_modulus", "block"):
-        j = _find(keys, _ROLE_ALIASES[role])
-        if j is not None:
-            cols[role] = j
+#: names of time columns: never a temperature (lower-case 't' is time in DMA exports, 'T' temperature)
+_TIME_NAMES = ("time", "zeit", "elapsed_time", "step_time", "time_elapsed", "test_time")
+#: the dimension a role's unit must have (a column whose stated unit has another dimension is not that role)
+_ROLE_DIMENSION = {"temperature": "temperature", "set_temperature": "temperature",
+                   "measured_temperature": "temperature", "frequency": "frequency", "omega": "frequency",
+                   "storage_modulus": "pressure", "loss_modulus": "pressure"}
+
+
+def _dimension(unit):
+    if unit in (None, ""):
+        return None
+    try:
+        found = _units._lookup(unit)
+    except UnitError:
+        return None
+    return found[0] if found is not None else None
+
+
+def _fits(role, d, dim):
+    """Whether a described column can hold ``role`` (its unit's dimension, the case of one-letter names)."""
+    want = _ROLE_DIMENSION.get(role)
+    if want is not None and dim is not None and dim != want and len(d.key) <= 2:
+        return False            # a short name ('t', 'f', 'Ts') whose unit is of another kind is another quantity
+    if role in ("temperature", "set_temperature", "measured_temperature"):
+        if d.key in _TIME_NAMES or dim == "time":
+            return False
+        if d.key == "t" and d.bare != "T" and dim != "temperature":
+            return False        # 't' is time unless its unit says temperature
+    if role == "frequency" and d.key == "f" and d.bare == "F" and dim != "frequency":
+        return False            # 'F' is force
+    return True
+
+
+def _dma_columns(p, names, require_temperature=True, unit_row=None):
+    """Column index of each role found among ``names`` (units from ``unit_row`` or the names decide ties).
+
+    A set-temperature column (``Ts``, ``T_set``) is the isotherm temperature and a
+    measured one (``Tr``, ``T_measured``) becomes ``measured_temperature``; time
+    columns (``t``, ``time``) are never taken for a temperature, nor ``F`` (force)
+    for the frequency.
+    """
+    described = [_columns.describe_column(n) for n in names]
+    dims = [_dimension((unit_row[j] if unit_row and j < len(unit_row) and unit_row[j] else None) or d.unit)
+            for j, d in enumerate(described)]
+    keys = [d.key for d in described]
+    firsts = [k.split("_")[0] for k in keys]
+    cols, taken = {}, set()
+    for role in ("set_temperature", "temperature", "measured_temperature", "frequency", "omega", "storage_modulus",
+                 "loss_modulus", "block"):
+        for alias in _ROLE_ALIASES[role]:
+            j = next((j for j, k in enumerate(keys) if k == alias and j not in taken
+                      and _fits(role, described[j], dims[j])), None)
+            if j is not None:
+                cols[role] = j
+                taken.add(j)
+                break
+    for role in ("storage_modulus", "loss_modulus"):    # "E' Storage Modulus (MPa)": the symbol leads the name
+        if role not in cols:
+            j = next((j for j, k in enumerate(firsts) if k in _ROLE_ALIASES[role] and j not in taken
+                      and _fits(role, described[j], dims[j])), None)
+            if j is not None:
+                cols[role] = j
+                taken.add(j)
+    if "set_temperature" in cols:
+        if "temperature" in cols and "measured_temperature" not in cols:
+            cols["measured_temperature"] = cols["temperature"]
+        cols["temperature"] = cols.pop("set_temperature")
+    if "temperature" not in cols and "measured_temperature" in cols:
+        cols["temperature"] = cols["measured_temperature"]      # only a measured temperature: it names the isotherm
     if "frequency" not in cols and "omega" in cols:
         cols["frequency"] = cols.pop("omega")
     cols.pop("omega", None)
@@ -228,6 +331,7 @@ def _assemble(p, blocks, meta):
     temps, e1, e2, tm = temps[order], e1[order], e2[order], tm[order]
     e1, e2, masked = _mask_moduli(p, e1, e2, temps, grid)
     attrs = {k: v for k, v in meta.items() if k != "deformation" and v is not None}
+    _temperature_mismatch(p, blocks, attrs)
     if masked:
         attrs["masked_points"] = json.dumps(masked)
     ds = schema.dma_sweep(temps, grid, e1, e2, deformation=meta["deformation"], attrs=attrs)

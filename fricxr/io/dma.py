@@ -28,6 +28,7 @@ from __future__ import annotations
 import json
 import re
 import warnings
+from pathlib import Path
 
 import numpy as np
 import xarray as xr
@@ -56,10 +57,15 @@ def read_dma(path, format: str | None = None, *, encoding: str | None = None, co
 
     Parameters
     ----------
-    path : str or path-like
-        The export file.
+    path : str, path-like, or a list of them
+        The export file; a list of files, or a glob pattern such as ``'T*.txt'``, for a
+        study exported one file per isotherm (GABO/Eplexor ASCII, one sweep per file):
+        their isotherms are combined on ``temperature`` (the frequency grids may differ;
+        a frequency missing in an isotherm is NaN), the file names are in
+        ``attrs['source_files']``.  Two files with the same isotherm temperature are an
+        error.
     format : {'trios', 'eplexor', 'pyvisco', 'csv'}, optional
-        File format; detected from the content when omitted.
+        File format; detected from the content (of each file) when omitted.
     units : dict, optional
         Units of the columns when the file has no units row, with keys
         ``'temperature'``, ``'frequency'`` (``'Hz'`` or ``'rad/s'``) and ``'modulus'``
@@ -83,6 +89,17 @@ def read_dma(path, format: str | None = None, *, encoding: str | None = None, co
     reference_temperature : float, optional
         [degC] Stored in ``attrs['reference_temperature']`` for later stages.
 
+    Set and measured temperature: a set-temperature column (``Ts``, read as GABO's
+    "T soll", the set point; ``T_set``, ``setpoint``) places the isotherms and a
+    measured one (``Tr``, "T real", the sensor's reading; ``T_measured``,
+    ``T_sample``) is kept as ``measured_temperature``; when the "set" column varies
+    from row to row and the "measured" one does not, the two are swapped (with a
+    note).  A measured temperature more than 2 K from its set temperature gives a
+    :class:`~fricxr.DataQualityWarning`, ``attrs['flag_temperature_mismatch'] = 1``
+    and the worst difference per isotherm in ``attrs['temperature_mismatch']``.
+    Time columns (``t``, ``time``) are never a temperature; trailing footer lines
+    without numbers are ignored (noted in ``attrs['reader_notes']``).
+
     Returns
     -------
     xarray.Dataset
@@ -97,19 +114,17 @@ def read_dma(path, format: str | None = None, *, encoding: str | None = None, co
     ReadError, UnitError, SchemaError
         Missing/empty/unreadable file, missing or unknown units, duplicated isotherms.
     """
-    p = _files.check_path(path)
-    fmt = format or detect_dma_format(p)
-    if fmt not in FORMATS:
-        raise ReadError(f"{p}: unknown DMA format {fmt!r}; use one of {FORMATS}.")
-    if fmt == "eplexor":
-        blocks, meta = _eplexor_blocks(p, temperature_resolution)
-    else:
-        text, used = _encoding.read_text(p, encoding)
-        if fmt == "trios":
-            blocks, meta = _trios_blocks(p, text, temperature_resolution)
-        else:
-            blocks, meta = _csv_blocks(p, text, units, temperature_resolution, fmt, columns, used)
-        meta["encoding"] = used
+    paths = _dma_paths(path)
+    blocks, metas = [], []
+    for p in paths:
+        b, m, fmt = _read_blocks(p, format, encoding, units, temperature_resolution, columns)
+        if len(paths) > 1:
+            for block in b:
+                block["label"] = f"{p.name}: {block['label']}"
+        blocks += b
+        metas.append(m)
+    p = paths[0] if len(paths) == 1 else paths[0].parent
+    meta = metas[0] if len(paths) == 1 else _combined_meta(paths, metas)
     if reference_temperature is not None:
         meta["reference_temperature"] = float(reference_temperature)
     if deformation is not None:
@@ -124,10 +139,61 @@ def read_dma(path, format: str | None = None, *, encoding: str | None = None, co
             f"{p}: cannot tell whether the moduli are shear (G) or tensile (E) from the column names; "
             "pass deformation='shear' or deformation='tensile'.")
     ds = _assemble(p, blocks, meta)
-    return schema.add_provenance(ds, "read_dma", source=p, parameters={
-        "format": fmt, "units": units, "deformation": deformation, "encoding": encoding,
+    return schema.add_provenance(ds, "read_dma", source=p if len(paths) == 1 else ", ".join(map(str, paths)),
+                                 parameters={
+        "format": format or fmt, "units": units, "deformation": deformation, "encoding": encoding,
         "columns": None if columns is None else list(columns), "reference_temperature": reference_temperature,
         "temperature_resolution": temperature_resolution})
+
+
+def _dma_paths(path):
+    """The files to read: one path, a list of paths, or a glob pattern (``'T*.txt'``), sorted."""
+    if isinstance(path, (list, tuple)):
+        if not path:
+            raise ReadError("read_dma: the list of files is empty; give one file per isotherm (or a pattern).")
+        return [_files.check_path(q) for q in path]
+    text = str(path)
+    if any(c in text for c in "*?[") and not Path(text).expanduser().exists():
+        pattern = Path(text).expanduser()
+        found = sorted(q for q in pattern.parent.glob(pattern.name) if q.is_file())
+        if not found:
+            raise ReadError(f"{text}: no file matches this pattern; check the folder and the pattern.")
+        return [_files.check_path(q) for q in found]
+    return [_files.check_path(path)]
+
+
+def _read_blocks(p, format, encoding, units, temperature_resolution, columns):
+    fmt = format or detect_dma_format(p)
+    if fmt not in FORMATS:
+        raise ReadError(f"{p}: unknown DMA format {fmt!r}; use one of {FORMATS}.")
+    if fmt == "eplexor":
+        blocks, meta = _eplexor_blocks(p, temperature_resolution)
+    else:
+        text, used = _encoding.read_text(p, encoding)
+        if fmt == "trios":
+            blocks, meta = _trios_blocks(p, text, temperature_resolution)
+        else:
+            blocks, meta = _csv_blocks(p, text, units, temperature_resolution, fmt, columns, used)
+        meta["encoding"] = used
+    return blocks, meta, fmt
+
+
+def _combined_meta(paths, metas):
+    """One metadata dict for files read together: what they agree on, the per-file rest under its file name."""
+    deformations = {m.get("deformation") for m in metas} - {None}
+    if len(deformations) > 1:
+        which = {p.name: m.get("deformation") for p, m in zip(paths, metas)}
+        raise SchemaError(f"the files mix shear and tensile moduli ({which}); read them separately.")
+    out = {"source_files": json.dumps([str(p) for p in paths]), "deformation": next(iter(deformations), None)}
+    keys = set().union(*metas) - {"deformation", "reader_notes"}
+    for k in sorted(keys):
+        values = [m.get(k) for m in metas]
+        if all(v == values[0] for v in values):
+            out[k] = values[0]
+    notes = [f"{p.name}: {m['reader_notes']}" for p, m in zip(paths, metas) if m.get("reader_notes")]
+    notes.insert(0, f"{len(paths)} files combined on temperature")
+    out["reader_notes"] = "; ".join(notes)
+    return out
 
 
 def detect_dma_format(path) -> str:
