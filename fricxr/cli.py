@@ -104,10 +104,15 @@ def _add_demo(sub):
 
 def _add_mastercurve(sub):
     p = sub.add_parser("mastercurve", help="DMA sweep files -> shift factors, WLF/Arrhenius, master curve, spectrum")
-    p.add_argument("files", nargs="+", type=Path, help="DMA exports (TRIOS .txt, Eplexor .xls/.csv, long CSV)")
+    p.add_argument("files", nargs="+", type=Path,
+                   help="DMA exports (TRIOS .txt, Eplexor .xls/.csv or ASCII, long CSV); a study exported one file "
+                        "per isotherm is given as all its files (e.g. T*.txt) and combined into one master curve")
     p.add_argument("--reference-temperature", "-T", type=float, default=None,
                    help="reference temperature [degC] (default: the isotherm nearest 20 degC)")
     p.add_argument("--vertical", action="store_true", help="also fit vertical shifts (filled rubber)")
+    p.add_argument("--combine", action=argparse.BooleanOptionalAction, default=None,
+                   help="read all files as one study combined on temperature (--no-combine: one master curve per "
+                        "file; default: combine when each file holds one isotherm)")
     _add_reader_options(p, unit_map=True)
     _add_out(p, "fricxr-mastercurve")
 
@@ -115,7 +120,7 @@ def _add_mastercurve(sub):
         from . import pipeline
 
         pipeline.run_mastercurve(args.files, args.out, reference_temperature=args.reference_temperature,
-                                 vertical=args.vertical, overwrite=args.overwrite,
+                                 vertical=args.vertical, overwrite=args.overwrite, combine=args.combine,
                                  **_options(args, "encoding", "columns", "units"))
 
     p.set_defaults(func=run)

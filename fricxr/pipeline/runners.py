@@ -65,17 +65,39 @@ def _outputs(out: Path, stems, suffixes) -> list[Path]:
 MASTERCURVE_OUTPUTS = ("_mastercurve.nc", "_prony.nc", "_master_curves.png", "_shift_factors.png")
 
 
-def run_mastercurve(files, out, *, reference_temperature=None, vertical=False, overwrite=False, **read_options):
+def run_mastercurve(files, out, *, reference_temperature=None, vertical=False, overwrite=False, combine=None,
+                    **read_options):
     """``fricxr mastercurve``: DMA files → shifts, laws, master curve, Prony, spectrum (netCDF + PNG).
 
     ``read_options`` (encoding, columns, units …) go to :func:`fricxr.io.read_dma`.
+    ``combine``: True reads all files as one study (one file per isotherm, combined
+    on temperature, one master curve); False gives one master curve per file; None
+    (default) combines when there are several files and each holds one isotherm.
     """
     from ..io import read_dma
 
-    out, stems = Path(out), output_stems(files)
-    check_free(_outputs(out, stems, MASTERCURVE_OUTPUTS), overwrite)
-    for path, stem in zip(files, stems):
-        sweeps = call_reader(read_dma, path, **read_options)
+    files = [Path(f) for f in files]
+    if combine is None and len(files) > 1:
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore", DataQualityWarning)   # the reading below warns once
+            counts = [call_reader(read_dma, path, **read_options).sizes["temperature"] for path in files]
+        combine = all(n == 1 for n in counts)
+    if combine and len(files) > 1:
+        studies = [(files, _combined_stem(files))]
+    else:
+        studies = [([path], stem) for path, stem in zip(files, output_stems(files))]
+    out = Path(out)
+    check_free(_outputs(out, [stem for _, stem in studies], MASTERCURVE_OUTPUTS), overwrite)
+    for paths, stem in studies:
+        if len(paths) == 1:
+            sweeps = call_reader(read_dma, paths[0], **read_options)
+        else:
+            given = {k: v for k, v in read_options.items() if v is not None}
+            sweeps = read_dma(paths, **given)
+        if sweeps.sizes["temperature"] < 3:
+            raise FricxrError(f"{', '.join(map(str, paths))}: {sweeps.sizes['temperature']} isotherm(s); a master "
+                              "curve needs at least 3. Give all the files of the study in one call "
+                              "(fricxr mastercurve T*.txt), one file per isotherm.")
         tref = nearest_isotherm(sweeps) if reference_temperature is None else reference_temperature
         res = dma_stage(sweeps[["storage_modulus", "loss_modulus"]], tref, vertical=vertical)
         write_archive(res, out / f"{stem}_mastercurve.nc", overwrite=overwrite)
@@ -85,8 +107,19 @@ def run_mastercurve(files, out, *, reference_temperature=None, vertical=False, o
         figs.render(specs, out, overwrite=overwrite)
         w = res["wlf"]
         m = res["material_parameters"]["m"]
-        print(f"{path}: {sweeps.sizes['temperature']} isotherms, Tref = {tref:g} degC, WLF C1 = {float(w['C1']):.4g}, "
+        what = str(paths[0]) if len(paths) == 1 else f"{len(paths)} files ({paths[0].name} … {paths[-1].name})"
+        print(f"{what}: {sweeps.sizes['temperature']} isotherms, Tref = {tref:g} degC, WLF C1 = {float(w['C1']):.4g}, "
               f"C2 = {float(w['C2']):.4g} K; m = {float(m.mean()):.3f}; wrote {out}/{stem}_*")
+
+
+def _combined_stem(files):
+    """Output stem of files read as one study: their common name prefix, else their folder's name."""
+    import os
+
+    prefix = os.path.commonprefix([p.stem for p in files]).rstrip("_-+ .")
+    if len(prefix) < 3:
+        prefix = files[0].resolve().parent.name or "study"
+    return prefix.replace("/", "_").replace("\\", "_")
 
 
 ROUGHNESS_OUTPUTS = ("_roughness.nc", "_descriptors.nc", "_surface.png")
