@@ -84,8 +84,45 @@ def _words_dimension(text):
     return None
 
 
+_LOG_NAME = re.compile(r"^\s*(log10|log_10|log|lg)\b|^\s*(log10|log|lg)\s*[\(\[]", re.I)
+#: a first column of spatial frequency f = 1/λ (cycles per length) rather than q = 2π/λ
+_SPATIAL_FREQUENCY = re.compile(r"(?i)(^|[\s(])f\s*=\s*1\s*/\s*(λ|lambda)|^\s*1\s*/\s*(λ|lambda)|spatial[\s_-]*freq"
+                                r"|^\s*(log10|log|lg)?[\s(]*f\s*([\[(/]|$)|^\s*(log10|log|lg)?[\s(]*f_?x?\s*\[")
+_ANGULAR = re.compile(r"(?i)2\s*(π|pi)\s*/\s*(λ|lambda)|^\s*(log10|log|lg)?[\s(]*(q|k|wavenumber|wave_number)\b")
+_WAVELENGTH = re.compile(r"(?i)^\s*(log10|log|lg)?[\s(]*(λ|lambda|wavelength)\s*([\[(/]|$)")
+
+
+def _dimension_key(value, path):
+    """1 or 2 from a ``# psd_dimension:`` comment (``2``, ``2D``, ``2-D``, ``areal``, ``1d``, ``profile``)."""
+    v = value.strip().lower()
+    m = re.fullmatch(r"([12])\s*(-?\s*d)?", v)
+    if m:
+        return int(m.group(1))
+    words = _words_dimension(v)
+    if words is None:
+        raise ReadError(f"{path}: the comment 'psd_dimension: {value}' is not understood; write "
+                        "'# psd_dimension: 1' (profile PSD, m^3) or '# psd_dimension: 2' (isotropic areal, m^4).")
+    return words
+
+
+def _abscissa(name, given, path):
+    """'q' (q = 2π/λ) or 'f' (f = 1/λ) for the first column (``given`` wins), or a ReadError for a wavelength."""
+    if given is not None:
+        if given not in ("q", "f"):
+            raise ReadError(f"{path}: abscissa={given!r}; use 'q' (q = 2π/λ) or 'f' (spatial frequency 1/λ).")
+        return given
+    if _WAVELENGTH.search(name or ""):
+        raise ReadError(f"{path}: the first column {name!r} is a wavelength; give the PSD over q = 2π/λ "
+                        "(or f = 1/λ with abscissa='f'): a PSD density per wavelength cannot be converted "
+                        "without knowing how it was normalised.")
+    if _SPATIAL_FREQUENCY.search(name or "") and not _ANGULAR.search(name or ""):
+        return "f"
+    return "q"
+
+
 def read_psd(path, *, psd_dimension: int | None = None, wavenumber_unit: str | None = None,
-             psd_unit: str | None = None, log: bool | None = None, encoding: str | None = None) -> xr.Dataset:
+             psd_unit: str | None = None, log: bool | None = None, encoding: str | None = None,
+             abscissa: str | None = None) -> xr.Dataset:
     """Read a two-column PSD file (q, C(q)) into a PSD Dataset (module docstring).
 
     Parameters
@@ -98,7 +135,17 @@ def read_psd(path, *, psd_dimension: int | None = None, wavenumber_unit: str | N
     wavenumber_unit, psd_unit : str, optional
         Units of the columns (after undoing log10), overriding the file.
     log : bool, optional
-        Whether both columns hold log10 values (default: detected from the header).
+        Whether both columns hold log10 values.  Default: detected per column, from
+        the column that carries the marker (``log10 q, C [m^4]`` takes log10 of q only).
+    abscissa : {'q', 'f'}, optional
+        What the first column is: ``'q'``, the wavenumber 2π/λ, or ``'f'``, the
+        spatial frequency 1/λ.  Default: from the header (``f = 1/λ [1/m]``,
+        ``spatial frequency``, ``f (1/um)`` give ``'f'``; ``q``, ``k``, ``2π/λ`` or no
+        header ``'q'``).  A spatial-frequency file is converted to q = 2π f with the
+        PSD converted so that the variance is kept: C(q) = C_f(f) / (2π) for a
+        profile PSD (C dq = C_f df) and C(q) = C_f(f) / (2π)² for an isotropic areal
+        one (q C dq = f C_f df); ``attrs['abscissa']`` records it.  A wavelength column
+        is refused.
     encoding : str, optional
         Text encoding (default UTF-8, then Latin-1).
 
@@ -155,10 +202,13 @@ def read_psd(path, *, psd_dimension: int | None = None, wavenumber_unit: str | N
     data = np.array(rows, dtype=float)
     names = header[:2] if header is not None and len(header) >= 2 else ["", ""]
 
-    if log is None:
-        log = "log" in keys and keys["log"].lower() in ("1", "true", "yes", "log10")
-        log = log or any(re.match(r"^\s*(log|lg)", n, re.I) for n in names)
-    q, c = (10.0**data[:, 0], 10.0**data[:, 1]) if log else (data[:, 0], data[:, 1])
+    if log is None and "log" in keys and keys["log"].lower() in ("1", "true", "yes", "log10"):
+        log = True
+    logs = (bool(log), bool(log)) if log is not None else tuple(bool(_LOG_NAME.match(n)) for n in names)
+    with np.errstate(over="ignore"):
+        q = 10.0 ** data[:, 0] if logs[0] else data[:, 0]
+        c = 10.0 ** data[:, 1] if logs[1] else data[:, 1]
+    kind = _abscissa(names[0], abscissa, p)
 
     row_units = (row_units or []) + [None, None]
     q_unit = wavenumber_unit or keys.get("wavenumber_unit") or row_units[0] or _unit_in(names[0])
@@ -166,7 +216,7 @@ def read_psd(path, *, psd_dimension: int | None = None, wavenumber_unit: str | N
     dim = psd_dimension
     source = "argument"
     if dim is None and "psd_dimension" in keys:
-        dim, source = int(keys["psd_dimension"]), "file comment"
+        dim, source = _dimension_key(keys["psd_dimension"], p), "file comment"
     if dim is None and c_unit is not None:
         dim, source = {3: 1, 4: 2}.get(_length_power(c_unit, p)), "PSD unit"
     if dim is None:
@@ -187,6 +237,8 @@ def read_psd(path, *, psd_dimension: int | None = None, wavenumber_unit: str | N
         assumed.append(f"psd in {canon}")
     q = _units.to_canonical(q, q_unit, "1/m", what=f"{p}: wavenumber")
     c = _units.to_canonical(c, c_unit, canon, what=f"{p}: psd")
+    if kind == "f":      # f = 1/λ -> q = 2π f, keeping the variance: C dq = C_f df (1-D), q C dq = f C_f df (2-D)
+        q, c = 2 * np.pi * q, c / (2 * np.pi) ** dim
 
     good_q = np.isfinite(q) & (q > 0)
     if not good_q.all():
@@ -206,9 +258,12 @@ def read_psd(path, *, psd_dimension: int | None = None, wavenumber_unit: str | N
                  "isotropic areal PSD (2 pi integral q C dq = variance)")
     ds = xr.Dataset({"psd": ("wavenumber", c, {"units": canon, "long_name": long_name, "psd_dimension": dim})},
                     coords={"wavenumber": ("wavenumber", q, {"units": "1/m", "long_name": "wavenumber q = 2 pi / wavelength"})},
-                    attrs={"psd_dimension": dim, "psd_dimension_source": source, "log10_columns": int(bool(log)),
+                    attrs={"psd_dimension": dim, "psd_dimension_source": source,
+                           "log10_columns": ",".join(n for n, lg in zip(("wavenumber", "psd"), logs) if lg) or "none",
+                           "abscissa": ("q = 2 pi / wavelength" if kind == "q" else
+                                        "read as f = 1 / wavelength, converted to q = 2 pi f (psd / (2 pi)^dim)"),
                            "encoding": used, "units_assumed": ", ".join(assumed) or "none"})
     ds = schema.conform(ds, "psd")
     return schema.add_provenance(ds, "io.read_psd", source=p,
                                  parameters={"psd_dimension": dim, "wavenumber_unit": q_unit, "psd_unit": c_unit,
-                                             "log": bool(log)})
+                                             "log": log, "abscissa": kind})
