@@ -259,7 +259,8 @@ def read_psd(path, *, psd_dimension: int | None = None, wavenumber_unit: str | N
     ds = xr.Dataset({"psd": ("wavenumber", c, {"units": canon, "long_name": long_name, "psd_dimension": dim})},
                     coords={"wavenumber": ("wavenumber", q, {"units": "1/m", "long_name": "wavenumber q = 2 pi / wavelength"})},
                     attrs={"psd_dimension": dim, "psd_dimension_source": source,
-                           "log10_columns": ",".join(n for n, lg in zip(("wavenumber", "psd"), logs) if lg) or "none",
+                           "log10_columns": int(any(logs)),
+                           "log10_of": ",".join(n for n, lg in zip(("wavenumber", "psd"), logs) if lg) or "none",
                            "abscissa": ("q = 2 pi / wavelength" if kind == "q" else
                                         "read as f = 1 / wavelength, converted to q = 2 pi f (psd / (2 pi)^dim)"),
                            "encoding": used, "units_assumed": ", ".join(assumed) or "none"})
