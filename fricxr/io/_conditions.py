@@ -15,10 +15,20 @@ import re
 from .. import units as _units
 
 # a number that is not the tail of a word, a longer number or a range (S4K, 1.5, 20-40 °C)
-_NUMBER = r"(?<![\w.,\-–])([-+]?\d+(?:\.\d+)?(?:[eE][-+]?\d+)?)"
+_NUMBER = r"(?<![\w.\-–])(?<!\d,)([-+]?\d+(?:[.,]\d+)?(?:[eE][-+]?\d+)?)"
 _TEMPERATURE = re.compile(_NUMBER + r"\s*(°\s*C|deg\s*C|℃|°\s*F|deg\s*F)(?![A-Za-z])|" + _NUMBER + r"\s+(K)\b")
 _PRESSURE = re.compile(_NUMBER + r"\s*(kPa|MPa|GPa|Pa|mbar|bar|psi|N/mm²|N/mm2)(?![A-Za-z])")
 _UNIT_SPELLING = {"°C": "degC", "degC": "degC", "℃": "degC", "°F": "degF", "degF": "degF", "K": "K"}
+
+
+#: words that announce a condition: a line with one of them and a number that gives no value is reported
+_MENTIONS = {"temperature": re.compile(r"(?i)\b(temp(erature)?|t_?test)\b|(^|[\s,;(])T\s*[=:]"),
+             "pressure": re.compile(r"(?i)\b(pressure|nominal[\s_]+pressure|contact[\s_]+pressure)\b|"
+                                    r"(^|[\s,;(])(p|p0|σ0|σ|sigma0?)\s*[=:]")}
+
+
+def _float(text):
+    return float(text.replace(",", "."))     # '12,3 kPa': a decimal comma
 
 
 def _temperatures(text):
@@ -26,7 +36,7 @@ def _temperatures(text):
     for m in _TEMPERATURE.finditer(text):
         value, unit = (m.group(1), m.group(2)) if m.group(1) is not None else (m.group(3), m.group(4))
         unit = _UNIT_SPELLING[re.sub(r"\s+", "", unit)]
-        out.append(float(_units.to_canonical(float(value), unit, "degC", what="preamble temperature")))
+        out.append(float(_units.to_canonical(_float(value), unit, "degC", what="preamble temperature")))
     return out
 
 
@@ -34,7 +44,7 @@ def _pressures(text):
     out = []
     for m in _PRESSURE.finditer(text):
         unit = {"N/mm²": "MPa", "N/mm2": "MPa"}.get(m.group(2), m.group(2))
-        out.append(float(_units.to_canonical(float(m.group(1)), unit, "Pa", what="preamble pressure")))
+        out.append(float(_units.to_canonical(_float(m.group(1)), unit, "Pa", what="preamble pressure")))
     return out
 
 
@@ -45,25 +55,33 @@ def _one(values):
     return values[0]
 
 
-def preamble_conditions(meta: dict) -> dict:
-    """``{'temperature': degC, 'pressure': Pa, 'temperature_text': ..., 'pressure_text': ...}`` from preamble metadata.
+def preamble_conditions(meta: dict, lines=None) -> dict:
+    """``{'temperature': degC, 'pressure': Pa, 'temperature_text': ..., 'pressure_text': ...}`` from a preamble.
 
-    ``meta`` is a table's preamble (``key: value`` lines and the free ``preamble``
-    text); keys are present only for a value stated once (or always the same),
-    and ``*_ambiguous`` lists the values when the preamble states different ones.
+    ``lines`` are the preamble's lines as written (any order and spelling:
+    ``# 20 °C, 12.3 kPa``, ``12,3 kPa`` with a decimal comma, ``℃``); without them the
+    ``meta`` dict of ``key: value`` lines is read.  Keys are present only for a value
+    stated once (or always the same); ``*_ambiguous`` lists the values when the
+    preamble states different ones, and ``not_understood`` the lines that name a
+    condition with a number that gives no value (``T = 20``, ``pressure: 12.3``).
     """
-    texts = [f"{k}: {v}" for k, v in meta.items()]
+    texts = [str(t) for t in lines if str(t).strip()] if lines is not None else [f"{k}: {v}" for k, v in meta.items()]
     found = {}
+    unread = []
     for name, parse in (("temperature", _temperatures), ("pressure", _pressures)):
         values, where = [], []
         for text in texts:
             got = parse(text)
             values += got
             where += [text] * len(got)
+            if not got and _MENTIONS[name].search(text) and re.search(r"\d", text):
+                unread.append(f"{name}: {text.strip()[:80]!r}")
         one = _one(values)
         if one is not None:
             found[name] = one
             found[f"{name}_text"] = where[0][:120]
         elif values:
             found[f"{name}_ambiguous"] = values
+    if unread:
+        found["not_understood"] = unread
     return found

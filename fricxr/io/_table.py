@@ -69,12 +69,15 @@ class Table:
         ``key: value`` / ``key = value`` lines of the preamble before the table.
     notes : list of str
         What the parser did that a user should know (comment header, truncated row).
+    preamble : list of str
+        The lines before the header as written (comment marks removed).
     """
 
     def __init__(self, path, names, units, rows, first_line, delimiter, meta, notes, header_line):
         self.path, self.names, self.units, self.rows = path, names, units, rows
         self.first_line, self.delimiter, self.meta, self.notes = first_line, delimiter, meta, notes
         self.header_line = header_line
+        self.preamble: list[str] = []
         self._data = None
 
     @property
@@ -362,7 +365,10 @@ def read_table(text: str, path, *, delimiter="auto", columns=None, min_cols: int
     rows = _drop_cut_row(rows, text, delim, n, path, notes)
     if not rows:
         raise ReadError(f"{path}: no data rows after the header; the file holds no measurements.")
-    return Table(path, names, units, rows, start + 1, delim, meta, notes, header_line)
+    table = Table(path, names, units, rows, start + 1, delim, meta, notes, header_line)
+    table.preamble = [_uncomment(lines[i]) if _is_comment(lines[i]) else lines[i].strip()
+                      for i in range(pre_end) if lines[i].strip()]
+    return table
 
 
 def _locate(lines, delimiter, min_cols, mixed):

@@ -7,13 +7,14 @@ Optional columns ``filler`` [phr], ``sample`` (label such as S4K), ``substrate``
 
 from __future__ import annotations
 
+import warnings
 
 import numpy as np
 import xarray as xr
 
 from .. import schema
 from .. import units as _units
-from ..errors import FricxrError, ReadError, SchemaError, UnitError
+from ..errors import DataQualityWarning, FricxrError, ReadError, SchemaError, UnitError
 from . import _columns, _encoding, _files, _table
 from ._conditions import preamble_conditions
 
@@ -29,10 +30,17 @@ _ALIASES = {
 _CASE_DIMS = ("filler", "sample", "substrate", "condition")
 
 
-def _with_preamble_conditions(ds, meta):
+def _with_preamble_conditions(ds, meta, lines=None, path=None):
     """Scalar ``temperature`` [degC] and ``pressure`` [Pa] coordinates from the preamble, when it states them once."""
-    found = preamble_conditions(meta)
+    found = preamble_conditions(meta, lines)
     notes = [ds.attrs["reader_notes"]] if "reader_notes" in ds.attrs else []
+    if found.get("not_understood"):
+        said = "; ".join(found["not_understood"][:4])
+        warnings.warn(f"{path}: the preamble names a test condition that was not understood ({said}); write it with "
+                      "its unit (e.g. '20 °C', '293.15 K', '12.3 kPa', '0.2 MPa') or give temperature=/pressure= "
+                      "to the fit.", DataQualityWarning, stacklevel=3)
+        notes.append(f"condition(s) not understood in the preamble: {said}")
+        ds.attrs["flag_condition_not_understood"] = 1
     for name, unit, long_name in (("temperature", "degC", "test temperature"), ("pressure", "Pa", "nominal pressure")):
         if name in found and name not in ds.coords:
             ds = ds.assign_coords({name: found[name]})
@@ -115,15 +123,25 @@ def read_friction(path, *, encoding: str | None = None, columns=None, velocity_u
         raise UnitError(f"{exc}{_encoding.encoding_hint(file_unit, used)}") from None
     v = _columns.unlog(_floats(p, cols[jv], names[jv], table), v_log)
     v = _units.to_canonical(v, v_unit, "m/s", what=f"{p}: velocity")
-    jm = role["mu"]
-    mu_unit = _columns.resolve_unit(names[jm], "mu", unit_row[jm] if unit_row else None, given, p, "1")
-    mu = _units.to_canonical(_floats(p, cols[jm], names[jm], table), mu_unit, "1", what=f"{p}: mu")
+    conditions = [d.condition for d in map(_columns.describe_column, names)]
+    mu_cols = [j for j, k in enumerate(keys) if k in _ALIASES["mu"]]
+    if len(mu_cols) > 1 and (len({conditions[j] for j in mu_cols}) < len(mu_cols) or "condition" in role):
+        raise ReadError(f"{p}: several friction columns {[names[j] for j in mu_cols]}; name them by condition "
+                        "(mu_dry, mu_wet) or keep one and pass columns= to rename the others.")
+    if len(mu_cols) > 1 or (conditions[role["mu"]] and "condition" not in role):
+        mu_cols = mu_cols if len(mu_cols) > 1 else [role["mu"]]
+    else:
+        mu_cols = [role["mu"]]
+    mus = []
+    for jm in mu_cols:
+        mu_unit = _columns.resolve_unit(names[jm], "mu", unit_row[jm] if unit_row else None, given, p, "1")
+        mus.append(_units.to_canonical(_floats(p, cols[jm], names[jm], table), mu_unit, "1", what=f"{p}: mu"))
     bad = ~np.isfinite(v) | (v <= 0)
     if bad.any():
         rows = (np.flatnonzero(bad)[:5] + 1).tolist()
         raise ReadError(f"{p}: velocity missing, infinite or <= 0 in data row(s) {rows}; velocities must be positive"
                         + ("" if v_log else " (if the column holds log10 v, pass log_velocity=True)") + ".")
-    mu = _columns.mask_nonfinite(mu, "mu", p, where=lambda idx: [f"row {i[0] + 1}" for i in idx])
+    mus = [_columns.mask_nonfinite(mu, "mu", p, where=lambda idx: [f"row {i[0] + 1}" for i in idx]) for mu in mus]
     case = {}
     for dim in _CASE_DIMS:
         if dim in role:
@@ -138,12 +156,21 @@ def read_friction(path, *, encoding: str | None = None, columns=None, velocity_u
                 if dim == "condition":
                     vals = np.array([s.lower() for s in vals], dtype=object)
                 case[dim] = vals
+    if conditions[mu_cols[0]] and "condition" not in role:
+        # the condition stated in the friction column's name (mu_dry, μ wet): one block of rows per column
+        n = v.size
+        case = {d: np.concatenate([vals] * len(mu_cols)) for d, vals in case.items()}
+        case["condition"] = np.array([conditions[j] for j in mu_cols for _ in range(n)], dtype=object)
+        v = np.concatenate([v] * len(mu_cols))
+    mu = np.concatenate(mus)
     ds = _grid(p, v, mu, case, aggregate)
     ds.attrs.update(source_format="csv", encoding=used)
     ds.attrs.update(table.attrs())
+    if conditions[mu_cols[0]] and "condition" not in role:
+        ds.attrs["condition_from"] = "the friction column name(s) " + ", ".join(repr(names[j]) for j in mu_cols)
     if v_log:
         ds.attrs["velocity_column"] = f"{names[jv]} (log10 of the velocity in {v_unit}, converted)"
-    ds = _with_preamble_conditions(ds, table.meta)
+    ds = _with_preamble_conditions(ds, table.meta, table.preamble, p)
     try:
         schema.validate(ds, "friction")
     except FricxrError as exc:
