@@ -351,6 +351,7 @@ def read_table(text: str, path, *, delimiter="auto", columns=None, min_cols: int
                             + (f" ({names})" if names else "") + ".")
         if names is not None:
             notes.append(f"header {names} replaced by columns={cols}")
+            units = _units_kept(names, cols, units, notes)
         names = cols
     if names is None and default_columns is not None and n <= len(default_columns):
         names = list(default_columns[:n])
@@ -369,6 +370,20 @@ def read_table(text: str, path, *, delimiter="auto", columns=None, min_cols: int
     table.preamble = [_uncomment(lines[i]) if _is_comment(lines[i]) else lines[i].strip()
                       for i in range(pre_end) if lines[i].strip()]
     return table
+
+
+def _units_kept(header, cols, units, notes):
+    """The units row for names given by ``columns=``: the file's units row, else the units the header's names state
+    (``Distance_m`` -> m) for the columns whose new name states none."""
+    if units is not None:
+        return units
+    from ._columns import describe_column
+
+    kept = [describe_column(h).unit if describe_column(c).unit is None else None for h, c in zip(header, cols)]
+    if not any(kept):
+        return None
+    notes.append("units of the header kept: " + ", ".join(f"{c}: {u}" for c, u in zip(cols, kept) if u))
+    return [u or "" for u in kept]
 
 
 def _locate(lines, delimiter, min_cols, mixed):

@@ -183,7 +183,7 @@ def read_psd(path, *, psd_dimension: int | None = None, wavenumber_unit: str | N
     delim = sniff_delimiter(body, p)
     header = row_units = None
     if not is_numeric_row(split(body[0], delim)):
-        header, body = split(body[0], delim), body[1:]
+        header, body = split_header(body[0], delim, 2) or split(body[0], delim), body[1:]
         if body and not is_numeric_row(split(body[0], delim)) and looks_like_units(split(body[0], delim), 0.5):
             row_units, body = split(body[0], delim), body[1:]        # a units row under the header
     else:

@@ -68,3 +68,91 @@ def main():
 
 if __name__ == "__main__":
     main()
+
+
+# ---------------------------------------------------------------- units in names, encodings, friction, PSD
+X = [i * 0.5 for i in range(40)]                            # positions in the file's unit
+Z = [round(((i * 7) % 11 - 5) * 0.1, 3) for i in range(40)]  # heights in the file's unit
+
+
+def profile_rows(sep=","):
+    return "".join(f"{x:g}{sep}{z:g}\n" for x, z in zip(X, Z))
+
+
+def names_files():
+    d = HERE / "names"
+    d.mkdir(exist_ok=True)
+    (d / "distance_m_profile_mm.csv").write_text("Distance_m,Profile_mm\n" + profile_rows())
+    (d / "x_in_um.txt").write_text("x in µm\tz in µm\n" + profile_rows("\t"), encoding="utf-8")
+    (d / "units_line.txt").write_text("x z\nµm µm\n" + profile_rows(" "), encoding="utf-8")
+    (d / "xz_cp949.csv").write_bytes(('"X(μm)","Z(μm)"\n' + profile_rows()).encode("cp949"))
+    # one file per encoding, with µ, ° and (where the encoding has it) ² in the header and preamble
+    header = "# sample area 25 mm², measured at 20 °C\nx (µm),z (µm)\n"
+    for enc, name in (("cp949", "enc_cp949.csv"), ("euc_kr", "enc_euckr.csv"), ("cp1252", "enc_cp1252.csv"),
+                      ("latin-1", "enc_latin1.csv"), ("utf-16-le", "enc_utf16le_nobom.csv"),
+                      ("utf-16-be", "enc_utf16be_nobom.csv")):
+        (d / name).write_bytes((header.replace("µ", "μ") if enc.startswith(("cp949", "euc")) else header
+                                ).encode(enc) + profile_rows().encode(enc))
+    # Shift-JIS has no superscript two: the area is written mm^2 there
+    (d / "enc_shiftjis.csv").write_bytes(("# 試料 25 mm^2, 20 °C で測定\nx (μm),z (μm)\n" + profile_rows()).encode("shift_jis"))
+    (d / "enc_cp1252_dash.csv").write_bytes(("# sample – 25 mm², 20 °C\nx (µm),z (µm)\n" + profile_rows()).encode("cp1252"))
+    # DMA long CSV with units in long names, quoted names with a quote inside, and a log10 frequency
+    rows = []
+    for t in (-10.0, 0.0, 10.0):
+        for f in FREQS[:4]:
+            e1, e2 = moduli(f, t)
+            rows.append(f"{t:g},{math.log10(f):.10f},{e1:.10g},{e2 * 1e6:.10g}")
+    (d / "dma_long_names.csv").write_text(
+        "Temperature (°C),log10(f/Hz),E' Storage Modulus (MPa),E'' Loss Modulus (Pa)\n" + "\n".join(rows) + "\n",
+        encoding="utf-8")
+    quoted = []
+    for t in (-10.0, 0.0, 10.0):
+        for f in FREQS[:4]:
+            e1, e2 = moduli(f, t)
+            quoted.append(f'{t:g},{f:.10g},{e1:.10g},{e2:.10g}')
+    (d / "dma_quoted.csv").write_text('"T [°C]","f [Hz]","E\' [MPa]","E"" [MPa]"\n' + "\n".join(quoted) + "\n",
+                                      encoding="latin-1")
+    # Ts varying and Tr constant: the two columns swapped by the exporting program
+    lines = ["Index\tTs\tt\tf\tTr\tE'\tE\"", "\t[°C]\t[s]\t[Hz]\t[°C]\t[MPa]\t[MPa]"]
+    for i, f in enumerate(FREQS[:8]):
+        e1, e2 = moduli(f, 0.0)
+        lines.append(f"{i + 1}\t{0.03 * i - 0.1:.2f}\t{10.0 * i:.1f}\t{f:.6g}\t0.0\t{e1:.8g}\t{e2:.8g}")
+    (d / "gabo_swapped.txt").write_text("\n".join(lines) + "\n", encoding="latin-1")
+
+
+def friction_files():
+    d = HERE / "names"
+    v = [1e-4, 1e-3, 1e-2, 1e-1]
+    mu = [1.10, 1.35, 1.52, 1.41]
+    body = "".join(f"{math.log10(a):g},{b}\n" for a, b in zip(v, mu))
+    (d / "friction_dry_log10.csv").write_text("# lab dry friction, 20 °C, 12.3 kPa\nlog10(v_m/s),mu_dry\n" + body)
+    (d / "friction_pressure_first.csv").write_text("# 12.3 kPa, 20 ℃, replica R1\nlog10(v_m/s),mu_dry\n" + body)
+    (d / "friction_decimal_comma.txt").write_text(
+        "# Prüfbedingungen: 12,3 kPa; 20 °C\nv [mm/s];μ wet;μ dry\n"
+        + "".join(f"{a * 1e3:g};{str(b * 0.5).replace('.', ',')};{str(b).replace('.', ',')}\n" for a, b in zip(v, mu)),
+        encoding="utf-8")
+    (d / "friction_not_understood.csv").write_text("# T = 20, pressure: 12.3\nv (m/s),mu\n"
+                                                    + "".join(f"{a},{b}\n" for a, b in zip(v, mu)))
+
+
+def psd_files():
+    d = HERE / "names"
+    q = [10 ** (3 + 0.5 * k) for k in range(7)]
+    c2 = [1e-18 * (a / 1e3) ** -3.6 for a in q]     # m^4
+    c1 = [2e-12 * (a / 1e3) ** -2.6 for a in q]     # m^3
+    (d / "psd_log_q_only.csv").write_text("log10 q, C [m^4]\n" + "".join(f"{math.log10(a):.6f}, {b:.10g}\n"
+                                                                        for a, b in zip(q, c2)))
+    (d / "psd_spatial_frequency_1d.csv").write_text(
+        "f = 1/λ [1/m], C [m^3]\n" + "".join(f"{a / (2 * math.pi):.12g}, {b * 2 * math.pi:.12g}\n"
+                                           for a, b in zip(q, c1)))
+    (d / "psd_spatial_frequency_2d.csv").write_text(
+        "# psd_dimension: 2D\nf (1/um)\tC (um^4)\n" + "".join(
+            f"{a / (2 * math.pi) * 1e-6:.12g}\t{b * (2 * math.pi) ** 2 * 1e24:.12g}\n" for a, b in zip(q, c2)))
+    (d / "psd_dimension_2d.txt").write_text("# psd_dimension: 2D\nq [1/m]  C\n" + "".join(
+        f"{a:.10g}  {b:.10g}\n" for a, b in zip(q, c2)))
+
+
+if __name__ == "__main__":
+    names_files()
+    friction_files()
+    psd_files()
