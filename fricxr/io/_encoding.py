@@ -56,7 +56,10 @@ def decode_bytes(raw: bytes, path, encoding: str | None = None) -> tuple[str, st
     try:
         return raw.decode("utf-8"), "utf-8"
     except UnicodeDecodeError as exc:
-        if len(raw) - exc.start <= 16 and exc.start >= 32:  # valid UTF-8 up to a few broken bytes at the end
+        tail = raw[exc.start:]
+        # valid UTF-8 up to a few broken bytes at the very end (a cut character, padding) and no text after them;
+        # a non-UTF-8 byte followed by text ('µm),y' in Latin-1) is another encoding
+        if len(tail) <= 16 and exc.start >= 32 and not re.search(rb"[!-~]", tail):
             return _broken_tail(raw, "utf-8", path)
     return _best_single_byte_or_cjk(raw)
 

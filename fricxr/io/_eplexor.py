@@ -74,7 +74,7 @@ def _eplexor_blocks(p, resolution):
         raise ReadError(f"{p}: is an Eplexor master-curve workbook (it has a Shiftlist sheet); "
                         "read it with fricxr.io.read_master_curve (and read_shift_table for its shifts).")
     names, unit_row, data = _xls_table(p, book)
-    cols = _dma_columns(p, names)
+    cols = _dma_columns(p, names, unit_row=unit_row)
     unit_of = {role: unit_row[j] for role, j in cols.items()}
     meta = {"source_format": "eplexor", **_eplexor_header(book),
             "deformation": _deformation_from_names([names[cols["storage_modulus"]]])}

@@ -257,7 +257,7 @@ def read_master_curve(path, *, encoding: str | None = None, columns=None, units:
             if "reference_temperature" in attrs:
                 attrs["reference_temperature_source"] = "Shiftlist sheet"
         attrs.update(_eplexor_header(book))
-        cols = _dma_columns(p, names, require_temperature=False)
+        cols = _dma_columns(p, names, require_temperature=False, unit_row=unit_row)
         unit_of = {role: unit_row[j] for role, j in cols.items()}
         used = None
     else:
@@ -265,7 +265,7 @@ def read_master_curve(path, *, encoding: str | None = None, columns=None, units:
         tables: list = []
         names, unit_row, data = _table.parse_table(text, p, columns=columns, table_out=tables)
         table = tables[0]
-        cols = _dma_columns(p, names, require_temperature=False)
+        cols = _dma_columns(p, names, require_temperature=False, unit_row=unit_row)
         logs = _logs(names, cols)
         unit_of = {role: (unit_row[j] if unit_row else None) for role, j in cols.items()}
         tref, key = _tref_from_meta(table.meta, p)
