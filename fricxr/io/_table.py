@@ -476,12 +476,19 @@ def _find_data_with(lines, delim, min_cols, mixed=False):
 
 def _drop_footer(rows, delim, n, mixed, notes):
     """Drop trailing lines that hold no number (an export's footer such as ``]5[JAL03-01_Freq0.1-100_``)."""
+    def footer(row):
+        cells = [c for c in split(row, delim) if c]
+        if not any(_parses(c) for c in cells):
+            return True
+        # 'End of data: 5 points': text first; a table with text columns (mixed) keeps such rows
+        return not mixed and not _parses(cells[0]) and len(cells) < n
+
     k = len(rows)
-    while k > 1 and not any(_parses(c) for c in split(rows[k - 1], delim) if c):
+    while k > 1 and footer(rows[k - 1]):
         k -= 1
     if k < len(rows):
         footer = [r.strip()[:60] for r in rows[k:]]
-        notes.append(f"{len(footer)} trailing footer line(s) without numbers ignored: {footer[:3]}")
+        notes.append(f"{len(footer)} trailing footer line(s) that are no data rows ignored: {footer[:3]}")
     return rows[:k]
 
 
