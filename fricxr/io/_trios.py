@@ -1,4 +1,5 @@
-"""TA TRIOS text exports of DMA sweeps: one block per temperature step."""
+"""TA Instruments text exports of DMA sweeps: TRIOS (one block per temperature step) and Universal Analysis
+(``Sig1  Temperature (°C)`` lines, then ``StartOfData``)."""
 
 from __future__ import annotations
 
@@ -120,3 +121,33 @@ def _trios_step(p, lines, line0, resolution):
         nominal = _round(np.nanmean(vals["measured"]), resolution or 1.0)
     return {"temperature": nominal, "frequency": vals["frequency"], "storage": vals["storage_modulus"],
             "loss": vals["loss_modulus"], "measured": vals["measured"], "label": name or f"step at line {line0}"}
+
+
+_UA_SIGNAL = re.compile(r"^\s*Sig(\d+)\s+(.+?)\s*$")
+
+
+def universal_analysis_table(text):
+    """A TA Universal Analysis text export rewritten as a plain table (header of signal names, then the data),
+    or None when ``text`` is not one.
+
+    UA writes its signals as ``Sig1<TAB>Time (min)``, ``Sig2<TAB>Temperature (°C)`` …
+    lines in the header and the numbers after a line ``StartOfData``; the header's
+    other lines (``Instrument``, ``Sample`` …) are kept as a preamble.
+    """
+    lines = text.split("\n")
+    start = next((i for i, ln in enumerate(lines) if ln.strip().lower() == "startofdata"), None)
+    if start is None:
+        return None
+    signals = {}
+    preamble = []
+    for ln in lines[:start]:
+        m = _UA_SIGNAL.match(ln)
+        if m:
+            signals[int(m.group(1))] = m.group(2)
+        elif ln.strip():
+            preamble.append(ln.strip())
+    if not signals or sorted(signals) != list(range(1, len(signals) + 1)):
+        return None
+    header = "\t".join(signals[k] for k in sorted(signals))
+    body = ["\t".join(ln.split()) for ln in lines[start + 1:] if ln.strip()]
+    return "\n".join(preamble + [header] + body) + "\n"

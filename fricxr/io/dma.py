@@ -12,7 +12,13 @@ Formats
     pyvisco's CSV form of the same data (``f, E_stor, E_loss, T, Set`` + units row).
 ``"csv"``
     plain long-format CSV: temperature, frequency, storage and loss columns (units from
-    a units row under the header or from the ``units`` argument).
+    a units row under the header, from the column names, or from the ``units``
+    argument).  The same path reads GABO/Eplexor-style ASCII exports (``Ts``/``Tr``,
+    units row, footer), TA Universal Analysis text (``Sig1 Temperature (°C)`` lines
+    then ``StartOfData``), NETZSCH Proteus ASCII (``##Temp./°C;Freq./Hz;E'/MPa``),
+    Anton Paar RheoCompass-style single-interval text and RepTate-style ``.osc``.
+    Measured temperatures that change from row to row are grouped into one isotherm
+    per frequency sweep (a note says so).
 
 All give a ``dma_sweep`` Dataset (THEORY.md §3.1): moduli [Pa] over nominal
 isotherm ``temperature`` [degC] x ``frequency`` [Hz], ``measured_temperature`` kept.
@@ -40,7 +46,7 @@ from ._eplexor import _eplexor_blocks, _eplexor_header, _eplexor_shiftlist, _ope
 from ._shifts import _tref_from_meta, read_shift_table
 from ._sweep import (_assemble, _check_unique, _converted, _csv_blocks, _deformation_from_names, _dma_columns, _logs,
                      _mask_moduli)
-from ._trios import _trios_blocks
+from ._trios import _trios_blocks, universal_analysis_table
 
 
 FORMATS = ("trios", "eplexor", "pyvisco", "csv")
@@ -173,7 +179,15 @@ def _read_blocks(p, format, encoding, units, temperature_resolution, columns):
         if fmt == "trios":
             blocks, meta = _trios_blocks(p, text, temperature_resolution)
         else:
-            blocks, meta = _csv_blocks(p, text, units, temperature_resolution, fmt, columns, used)
+            ua = universal_analysis_table(text) if fmt == "csv" else None
+            blocks, meta = _csv_blocks(p, ua or text, units, temperature_resolution, fmt, columns, used)
+            if ua is not None:
+                meta["source_format"] = "ta-universal-analysis"
+                instrument = str(meta.get("meta_instrument", ""))
+                if meta.get("deformation") is None and re.search(r"DMA|RSA", instrument):
+                    meta["deformation"] = "tensile"        # a DMA (Q800, RSA): Young's moduli, as for TRIOS
+                elif meta.get("deformation") is None and re.search(r"\bAR|ARES|rheometer", instrument, re.I):
+                    meta["deformation"] = "shear"
         meta["encoding"] = used
     return blocks, meta, fmt
 

@@ -120,3 +120,18 @@ def test_cli_mastercurve_combines_one_file_per_isotherm(tmp_path, capsys):
     shifts = xr.open_dataset(tmp_path / "gabo_mastercurve.nc", group="shifts")
     ref = [truth.log_at(t) for t in shifts.temperature.values]
     np.testing.assert_allclose(shifts.log_aT, ref, atol=0.03)   # WLF truth, Tref = 0 degC
+
+
+@pytest.mark.parametrize("name, fmt", [("ta_universal_analysis.txt", "ta-universal-analysis"),
+                                       ("netzsch_proteus_dma.txt", "csv")])
+def test_temperature_step_exports_with_a_measured_temperature_per_row(name, fmt):
+    ds = _quiet(DATA / "names" / name)
+    assert ds.attrs["source_format"] == fmt and ds.attrs["deformation"] == "tensile"
+    assert ds.temperature.values.tolist() == [-10.0, 0.0, 10.0]      # one isotherm per sweep, not per row
+    assert "where the frequency sweep starts again" in ds.attrs["reader_notes"]
+    np.testing.assert_allclose(ds.frequency, truth.FREQS[:5], rtol=1e-5)
+    for i, t in enumerate((-10.0, 0.0, 10.0)):
+        ref = np.array([truth.moduli(f, t) for f in truth.FREQS[:5]]) * 1e6
+        np.testing.assert_allclose(ds.storage_modulus[i], ref[:, 0], rtol=1e-6)
+        np.testing.assert_allclose(ds.loss_modulus[i], ref[:, 1], rtol=1e-6)
+        np.testing.assert_allclose(ds.measured_temperature[i], t + 0.15 * (-1.0) ** np.arange(5))

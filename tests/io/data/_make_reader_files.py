@@ -152,7 +152,29 @@ def psd_files():
         f"{a:.10g}  {b:.10g}\n" for a, b in zip(q, c2)))
 
 
+def stepped_files():
+    """Temperature-step frequency sweeps with a measured temperature per row: TA Universal Analysis and
+    NETZSCH Proteus ASCII layouts as their public descriptions give them."""
+    d = HERE / "names"
+    rows = []
+    for k, t in enumerate((-10.0, 0.0, 10.0)):
+        for i, f in enumerate(FREQS[:5]):
+            e1, e2 = moduli(f, t)
+            rows.append((2.0 * k + 0.1 * i, t + 0.15 * ((-1) ** i), f, e1, e2))
+    ua = ["Filename\tC:\\TA\\Data\\DMA\\compound_A.001", "Instrument\tDMA Q800 V21.3", "Sample\tcompound A",
+          "Nsig\t5", "Sig1\tTime (min)", "Sig2\tTemperature (°C)", "Sig3\tFrequency (Hz)",
+          "Sig4\tStorage Modulus (MPa)", "Sig5\tLoss Modulus (MPa)", "StartOfData"]
+    ua += [f"{a:.4f}\t{b:.3f}\t{c:.6g}\t{e:.8g}\t{g:.8g}" for a, b, c, e, g in rows]
+    (d / "ta_universal_analysis.txt").write_bytes(("\r\n".join(ua) + "\r\n").encode("cp1252"))
+    nz = ["#EXPORTTYPE:;DATA ALL", "#FORMAT:;NETZSCH5", "#FTYPE:;ANSI", "#DECIMAL:;COMMA", "#SEPARATOR:;SEMICOLON",
+          "#MTYPE:;DMA", "#INSTRUMENT:;NETZSCH DMA 242 E", "#SAMPLE:;compound A", "##Temp./°C;Time/min;Freq./Hz;"
+          "E'/MPa;E''/MPa;tan delta"]
+    nz += [f"{b:.3f};{a:.4f};{c:.6g};{e:.8g};{g:.8g};{g / e:.6g}".replace(".", ",") for a, b, c, e, g in rows]
+    (d / "netzsch_proteus_dma.txt").write_bytes(("\r\n".join(nz) + "\r\n").encode("cp1252"))
+
+
 if __name__ == "__main__":
+    stepped_files()
     names_files()
     friction_files()
     psd_files()
