@@ -61,6 +61,7 @@ def describe_column(name: str) -> ColumnName:
     b = re.search(r"(?i)\s*[\(\[]\s*(dry|wet)\s*[\)\]]", text)
     if b and text[:b.start()].strip():
         condition, text = b.group(1).lower(), (text[:b.start()] + text[b.end():]).strip()
+    text = re.sub(r"(?i)\b(re|im)\s*\(\s*([eg])\s*\)", r"\1_\2", text)    # 'Re(E)' -> 'Re_E'
     bare, unit = _split_unit(text)
     c = _CONDITION.match(bare) if condition is None else None
     if c and normalise_name(c.group("name")):

@@ -5,6 +5,7 @@ assembly of temperature blocks into one sweep Dataset.
 from __future__ import annotations
 
 import json
+import re
 import warnings
 
 import numpy as np
@@ -25,10 +26,12 @@ _ROLE_ALIASES = {
     "measured_temperature": ("measured_temperature", "t_measured", "temperature_measured", "tr", "t_real", "t_ist",
                              "t_sample", "sample_temperature", "t_actual", "actual_temperature"),
     "frequency": ("frequency", "freq", "f"),
-    "omega": ("omega", "angular_frequency", "w", "angular_freq"),
+    "omega": ("omega", "angular_frequency", "w", "angular_freq", "ω"),
     "storage_modulus": ("storage_modulus", "storage", "e'", "g'", "e_stor", "g_stor", "e_storage", "g_storage",
-                        "e1", "g1", "e_prime", "g_prime"),
-    "loss_modulus": ("loss_modulus", "loss", "e''", "g''", 'e"', 'g"', "e_loss", "g_loss", "e2", "g2", "e_double_prime",
+                        "e1", "g1", "e_prime", "g_prime", "re_e", "re_g", "ree", "reg", "e_re", "e_real", "real_e",
+                        "g_real", "storage_modulus_e'", "storage_modulus_g'"),
+    "loss_modulus": ("loss_modulus", "loss", "e''", "g''", 'e"', 'g"', "im_e", "im_g", "ime", "img", "e_im",
+                     "e_imag", "imag_e", "g_imag", "loss_modulus_e''", "loss_modulus_g''", "e_loss", "g_loss", "e2", "g2", "e_double_prime",
                      "g_double_prime"),
     "block": ("set", "block", "step", "isotherm", "segment"),
 }
@@ -89,7 +92,7 @@ def _looks_swapped(set_t, measured):
     """True when the 'set' column changes from row to row while the 'measured' one holds a few steps."""
     n = set_t.size
     distinct = lambda v: np.unique(np.round(v[np.isfinite(v)], 2)).size  # noqa: E731
-    return n >= 4 and distinct(set_t) > max(3, n // 2) and distinct(measured) <= max(1, n // 4)
+    return n >= 4 and distinct(set_t) > distinct(measured) and distinct(measured) <= max(1, n // 4)
 
 
 #: [K] a measured temperature farther than this from its isotherm's set temperature is flagged
@@ -217,8 +220,10 @@ def _dma_columns(p, names, require_temperature=True, unit_row=None):
 
 
 def _deformation_from_names(names):
+    """'tensile' for E (Young's), 'shear' for G, from the modulus column's name (``E'``, ``Re E``, ``log G'``)."""
     for n in names:
-        n = str(n).strip().lower()
+        n = re.sub(r"(?i)^\s*(log10|log|lg|ln)\b[\s(_]*", "", str(n).strip())
+        n = re.sub(r"(?i)^\s*(re|im|real|imag)\b[\s(_]*", "", n).strip().lower()
         if n.startswith("e"):
             return "tensile"
         if n.startswith("g"):

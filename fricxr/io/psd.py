@@ -39,7 +39,12 @@ _KEY = re.compile(r"^\s*#\s*(psd_dimension|wavenumber_unit|psd_unit|log)\s*[:=]\
 
 
 def _unit_in(name):
-    """Unit inside brackets or after a '/' in a log10(x/unit) name."""
+    """Unit inside brackets or after a '/' in a log10(x/unit) name (``C(q)`` states none)."""
+    unit = _unit_candidate(name)
+    return unit if unit is not None and _units.is_known(unit) else None
+
+
+def _unit_candidate(name):
     m = re.search(r"log\w*\s*\(\s*[^/()]+/\s*\(?([^()]+?)\)?\s*\)", name, re.I)
     if m:
         return m.group(1).strip()

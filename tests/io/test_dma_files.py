@@ -135,3 +135,13 @@ def test_temperature_step_exports_with_a_measured_temperature_per_row(name, fmt)
         np.testing.assert_allclose(ds.storage_modulus[i], ref[:, 0], rtol=1e-6)
         np.testing.assert_allclose(ds.loss_modulus[i], ref[:, 1], rtol=1e-6)
         np.testing.assert_allclose(ds.measured_temperature[i], t + 0.15 * (-1.0) ** np.arange(5))
+
+
+def test_master_curve_over_log_omega_with_re_and_im_e():
+    ds = fricxr.io.read_master_curve(DATA / "names" / "master_log_omega_re_im.txt")
+    assert ds.attrs["reference_temperature"] == 0.0 and ds.attrs["deformation"] == "tensile"
+    f = 10 ** (-4 + 0.5 * np.arange(25))
+    np.testing.assert_allclose(ds.frequency, f, rtol=1e-8)                      # log10 ω [rad/s] -> Hz
+    ref = np.array([truth.moduli(x, 0.0) for x in f]) * 1e6
+    np.testing.assert_allclose(ds.storage_modulus, ref[:, 0], rtol=1e-8)
+    np.testing.assert_allclose(ds.loss_modulus, ref[:, 1], rtol=1e-8)

@@ -197,3 +197,11 @@ def test_psd_dimension_comment_words_and_refusals(tmp_path):
     lam.write_text("wavelength [m], C [m^3]\n" + "".join(f"{2 * math.pi / a}, {b}\n" for a, b in zip(Q, C1)))
     with pytest.raises(ReadError, match="wavelength"):
         fricxr.io.read_psd(lam)
+
+
+def test_psd_header_c_of_q_states_no_unit(tmp_path):
+    p = tmp_path / "cq.txt"
+    p.write_text("q (1/m)\tC(q)\n" + "".join(f"{a:.10g}\t{b:.10g}\n" for a, b in zip(Q, C2)))
+    ds = fricxr.io.read_psd(p, psd_dimension=2)
+    np.testing.assert_allclose(ds.psd, C2, rtol=1e-9)
+    assert ds.attrs["units_assumed"] == "psd in m^4"

@@ -173,7 +173,20 @@ def stepped_files():
     (d / "netzsch_proteus_dma.txt").write_bytes(("\r\n".join(nz) + "\r\n").encode("cp1252"))
 
 
+def master_curve_file():
+    """A tread compound's master curve as a Persson-theory program's user holds it: log10 of ω and of Re/Im E."""
+    d = HERE / "names"
+    lines = ["# master curve, compound T1", "# Reference temperature: 0 °C",
+             "log10 ω (rad/s)\tlog10 Re(E) (Pa)\tlog10 Im(E) (Pa)"]
+    for k in range(25):
+        f = 10 ** (-4 + 0.5 * k)
+        e1, e2 = moduli(f, TREF)
+        lines.append(f"{math.log10(2 * math.pi * f):.10f}\t{math.log10(e1 * 1e6):.10f}\t{math.log10(e2 * 1e6):.10f}")
+    (d / "master_log_omega_re_im.txt").write_text("\n".join(lines) + "\n", encoding="utf-8")
+
+
 if __name__ == "__main__":
+    master_curve_file()
     stepped_files()
     names_files()
     friction_files()
