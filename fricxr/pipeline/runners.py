@@ -76,7 +76,7 @@ def run_mastercurve(files, out, *, reference_temperature=None, vertical=False, o
     """
     from ..io import read_dma
 
-    files = [Path(f) for f in files]
+    files = _expand_patterns(files)
     if combine is None and len(files) > 1:
         with warnings.catch_warnings():
             warnings.simplefilter("ignore", DataQualityWarning)   # the reading below warns once
@@ -110,6 +110,21 @@ def run_mastercurve(files, out, *, reference_temperature=None, vertical=False, o
         what = str(paths[0]) if len(paths) == 1 else f"{len(paths)} files ({paths[0].name} … {paths[-1].name})"
         print(f"{what}: {sweeps.sizes['temperature']} isotherms, Tref = {tref:g} degC, WLF C1 = {float(w['C1']):.4g}, "
               f"C2 = {float(w['C2']):.4g} K; m = {float(m.mean()):.3f}; wrote {out}/{stem}_*")
+
+
+def _expand_patterns(files):
+    """The files, with a glob pattern the shell did not expand (``'T*.txt'`` quoted, or on Windows) expanded."""
+    out = []
+    for f in files:
+        path = Path(f).expanduser()
+        if not path.exists() and any(c in str(f) for c in "*?["):
+            found = sorted(q for q in path.parent.glob(path.name) if q.is_file())
+            if not found:
+                raise ReadError(f"{str(f)!r}: no file matches this pattern; check the folder and the pattern.")
+            out += found
+        else:
+            out.append(path)
+    return out
 
 
 def _combined_stem(files):

@@ -145,3 +145,15 @@ def test_master_curve_over_log_omega_with_re_and_im_e():
     ref = np.array([truth.moduli(x, 0.0) for x in f]) * 1e6
     np.testing.assert_allclose(ds.storage_modulus, ref[:, 0], rtol=1e-8)
     np.testing.assert_allclose(ds.loss_modulus, ref[:, 1], rtol=1e-8)
+
+
+def test_mastercurve_runner_expands_patterns_and_needs_three_isotherms(tmp_path):
+    from fricxr.errors import FricxrError
+    from fricxr.pipeline.runners import _expand_patterns, run_mastercurve
+
+    assert _expand_patterns([str(GABO / "T*.txt")]) == sorted(GABO.glob("T*.txt"))
+    with pytest.raises(ReadError, match="no file matches"):
+        _expand_patterns([str(tmp_path / "X*.txt")])
+    with pytest.raises(FricxrError, match="at least 3"):
+        run_mastercurve([GABO / "T+10.txt", GABO / "T+20.txt"], tmp_path / "out")
+    assert not (tmp_path / "out").exists() or not any((tmp_path / "out").iterdir())
