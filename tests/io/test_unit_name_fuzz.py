@@ -119,3 +119,78 @@ def test_dma_temperature_spellings_in_a_units_row(tmp_path, spelling):
                  encoding="utf-8")
     ds = fricxr.io.read_dma(p)
     np.testing.assert_allclose(ds.temperature, np.sort(units.convert(np.array([20.0, 40.0]), spelling, "degC")))
+
+
+@st.composite
+def dma_files(draw):
+    tu = draw(st.sampled_from(SPELLINGS["temperature"]))
+    fu = draw(st.sampled_from(["Hz", "hz", "kHz", "rad/s", "1/s", "rpm"]))
+    mu = draw(st.sampled_from(["Pa", "kPa", "MPa", "GPa", "psi", "N/mm²", "mpa"]))
+    style = draw(st.sampled_from(["name", "units_row"]))
+    sep = draw(st.sampled_from([",", "\t", ";"]))
+    names = [draw(st.sampled_from(["T", "Temperature", "Temp"])), draw(st.sampled_from(["f", "Freq", "frequency"])),
+             draw(st.sampled_from(["E'", "E' Storage Modulus", "storage"])),
+             draw(st.sampled_from(["E''", 'E"', "E'' Loss Modulus", "loss"]))]
+    log_f = draw(st.booleans())
+    if log_f:
+        names[1] = "log10 " + names[1]
+    if style == "name":
+        pats = [draw(st.sampled_from(_patterns(u)[:5])) for u in (tu, fu, mu, mu)]
+        header = sep.join(p.format(n=n, u=u) for p, n, u in zip(pats, names, (tu, fu, mu, mu)))
+    else:
+        header = sep.join(names) + "\n" + sep.join((tu, fu, mu, mu))
+    if sep == "," and draw(st.booleans()):            # CSV's way: the cell quoted, a quote inside doubled
+        lines = header.split("\n")
+        lines[0] = sep.join('"' + c.replace('"', '""') + '"' for c in lines[0].split(sep))
+        header = "\n".join(lines)
+    return tu, fu, mu, header, sep, log_f
+
+
+@settings(max_examples=40, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(dma_files())
+def test_dma_headers_give_si_values(case):
+    tu, fu, mu, header, sep, log_f = case
+    temps, freqs = (20.0, 40.0), (1.0, 2.0, 5.0)
+    rows = [(t, f, 10.0 + t / 10 + f, 1.0 + f / 10) for t in temps for f in freqs]
+    text = header + "\n" + "".join(sep.join(f"{v:.12g}" for v in (t, np.log10(f) if log_f else f, e1, e2)) + "\n"
+                                   for t, f, e1, e2 in rows)
+    with tempfile.TemporaryDirectory() as d:
+        path = Path(d) / "d.txt"
+        path.write_text(text, encoding="utf-8")
+        ds = fricxr.io.read_dma(path, deformation="tensile")
+    np.testing.assert_allclose(ds.temperature, np.sort(units.convert(np.array(temps), tu, "degC")), rtol=1e-12)
+    np.testing.assert_allclose(ds.frequency, np.sort(units.convert(np.array(freqs), fu, "Hz")), rtol=1e-9)
+    e1 = np.array([r[2] for r in rows]).reshape(2, 3)
+    order = np.argsort(units.convert(np.array(temps), tu, "degC"))
+    np.testing.assert_allclose(ds.storage_modulus, units.convert(e1, mu, "Pa")[order], rtol=1e-9)
+
+
+@st.composite
+def preambles(draw):
+    t = draw(st.sampled_from([-10.0, 0.0, 20.0, 23.5, 40.0]))
+    p_kpa = draw(st.sampled_from([5.0, 12.3, 50.0, 200.0]))
+    t_text = draw(st.sampled_from(["{t:g} °C", "{t:g}°C", "{t:g} ℃", "{t:g} degC", "{k:g} K", "{f:g} °F"])).format(
+        t=t, k=t + 273.15, f=t * 9 / 5 + 32)
+    p_text = draw(st.sampled_from(["{p:g} kPa", "{m:g} MPa", "{pa:g} Pa", "{b:g} bar"])).format(
+        p=p_kpa, m=p_kpa / 1e3, pa=p_kpa * 1e3, b=p_kpa / 100)
+    comma = draw(st.booleans())
+    if comma:
+        t_text, p_text = (x.replace(".", ",") for x in (t_text, p_text))
+    parts = [draw(st.sampled_from(["T: ", "temperature = ", "", "at "])) + t_text,
+             draw(st.sampled_from(["p = ", "pressure: ", "", "nominal pressure "])) + p_text]
+    if draw(st.booleans()):
+        parts.reverse()
+    sep = draw(st.sampled_from([", ", "; ", " | ", "\n"]))
+    extra = draw(st.sampled_from(["", "dry friction, replica R1, ", "compound S4K, "]))
+    return t, p_kpa * 1e3, (extra + sep.join(parts)).split("\n")
+
+
+@settings(max_examples=200, deadline=None)
+@given(preambles())
+def test_preamble_conditions_any_order_unit_and_decimal_mark(case):
+    from fricxr.io._conditions import preamble_conditions
+
+    t, p, lines = case
+    found = preamble_conditions({}, lines)
+    assert found["temperature"] == pytest.approx(t, abs=1e-6), lines
+    assert found["pressure"] == pytest.approx(p, rel=1e-9), lines
