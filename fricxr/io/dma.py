@@ -145,8 +145,7 @@ def read_dma(path, format: str | None = None, *, encoding: str | None = None, co
             f"{p}: cannot tell whether the moduli are shear (G) or tensile (E) from the column names; "
             "pass deformation='shear' or deformation='tensile'.")
     ds = _assemble(p, blocks, meta)
-    return schema.add_provenance(ds, "read_dma", source=p if len(paths) == 1 else ", ".join(map(str, paths)),
-                                 parameters={
+    return schema.add_provenance(ds, "read_dma", source=p if len(paths) == 1 else None, parameters={
         "format": format or fmt, "units": units, "deformation": deformation, "encoding": encoding,
         "columns": None if columns is None else list(columns), "reference_temperature": reference_temperature,
         "temperature_resolution": temperature_resolution})
@@ -198,7 +197,10 @@ def _combined_meta(paths, metas):
     if len(deformations) > 1:
         which = {p.name: m.get("deformation") for p, m in zip(paths, metas)}
         raise SchemaError(f"the files mix shear and tensile moduli ({which}); read them separately.")
-    out = {"source_files": json.dumps([str(p) for p in paths]), "deformation": next(iter(deformations), None)}
+    from ..provenance import file_sha256
+
+    out = {"source_files": json.dumps([str(p) for p in paths]),
+           "source_sha256": json.dumps([file_sha256(p) for p in paths]), "deformation": next(iter(deformations), None)}
     keys = set().union(*metas) - {"deformation", "reader_notes"}
     for k in sorted(keys):
         values = [m.get(k) for m in metas]

@@ -97,7 +97,8 @@ def run_mastercurve(files, out, *, reference_temperature=None, vertical=False, o
         if sweeps.sizes["temperature"] < 3:
             raise FricxrError(f"{', '.join(map(str, paths))}: {sweeps.sizes['temperature']} isotherm(s); a master "
                               "curve needs at least 3. Give all the files of the study in one call "
-                              "(fricxr mastercurve T*.txt), one file per isotherm.")
+                              "(fricxr mastercurve T*.txt), one file per isotherm, and --combine when some of "
+                              "them hold several isotherms.")
         tref = nearest_isotherm(sweeps) if reference_temperature is None else reference_temperature
         res = dma_stage(sweeps[["storage_modulus", "loss_modulus"]], tref, vertical=vertical)
         write_archive(res, out / f"{stem}_mastercurve.nc", overwrite=overwrite)

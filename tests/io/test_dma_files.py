@@ -53,7 +53,7 @@ def test_files_of_one_study_combine_on_temperature(how):
             assert np.isnan(got[-1])
             got, ref = got[:-1], ref[:-1]
         np.testing.assert_allclose(got, ref[:, 0], rtol=1e-5)
-    assert len(json.loads(ds.attrs["source_files"])) == 5
+    assert len(json.loads(ds.attrs["source_files"])) == 5 and len(json.loads(ds.attrs["source_sha256"])) == 5
     assert ds.attrs["reader_notes"].startswith("5 files combined on temperature")
 
 
