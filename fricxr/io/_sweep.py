@@ -70,14 +70,14 @@ def _csv_blocks(p, text, units, resolution, fmt, columns=None, used=None):
         sweeps = np.cumsum(np.r_[0, np.diff(f) < 0])          # a new sweep starts where the frequency drops back
         split = [np.unique(temp[sweeps == b]).size > 1 for b in np.unique(sweeps)]
         spread = max(float(np.ptp(temp[sweeps == b])) for b in np.unique(sweeps))
-        if resolution is None and sweeps[-1] >= 1 and any(split) and spread < 3.0:
+        if resolution is None and any(split) and spread < 3.0:
             # measured temperatures (changing within a sweep, by less than 3 K) with repeated frequency sweeps:
             # one isotherm per sweep, named by its mean temperature rounded to 0.5 K
             res = 0.5
             groups = [(sweeps == b, None) for b in np.unique(sweeps)]
             meta["reader_notes"] = "; ".join(filter(None, [meta.get("reader_notes"), (
-                f"the temperature differs from row to row: {len(groups)} isotherms taken where the frequency sweep "
-                "starts again, each at its mean temperature rounded to 0.5 K (pass temperature_resolution= to "
+                f"the temperature differs from row to row: one isotherm per frequency sweep ({len(groups)} in all), "
+                "each at its mean temperature rounded to 0.5 K (pass temperature_resolution= to "
                 "group by temperature instead)")]))
     for sel, t in groups:
         nominal = t if t is not None else _round(np.mean(temp[sel]), res)

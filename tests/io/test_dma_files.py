@@ -128,7 +128,7 @@ def test_temperature_step_exports_with_a_measured_temperature_per_row(name, fmt)
     ds = _quiet(DATA / "names" / name)
     assert ds.attrs["source_format"] == fmt and ds.attrs["deformation"] == "tensile"
     assert ds.temperature.values.tolist() == [-10.0, 0.0, 10.0]      # one isotherm per sweep, not per row
-    assert "where the frequency sweep starts again" in ds.attrs["reader_notes"]
+    assert "one isotherm per frequency sweep (3 in all)" in ds.attrs["reader_notes"]
     np.testing.assert_allclose(ds.frequency, truth.FREQS[:5], rtol=1e-5)
     for i, t in enumerate((-10.0, 0.0, 10.0)):
         ref = np.array([truth.moduli(f, t) for f in truth.FREQS[:5]]) * 1e6
@@ -157,3 +157,11 @@ def test_mastercurve_runner_expands_patterns_and_needs_three_isotherms(tmp_path)
     with pytest.raises(FricxrError, match="at least 3"):
         run_mastercurve([GABO / "T+10.txt", GABO / "T+20.txt"], tmp_path / "out")
     assert not (tmp_path / "out").exists() or not any((tmp_path / "out").iterdir())
+
+
+def test_only_a_measured_temperature_gives_one_isotherm_per_sweep():
+    ds = _quiet(DATA / "gabo_tr_only_T-10.txt")
+    assert ds.temperature.values.tolist() == [-10.0] and ds.sizes["frequency"] == 10
+    np.testing.assert_allclose(ds.measured_temperature[0], [-9.9 if i % 2 == 0 else -10.1 for i in range(10)])
+    ref = np.array([truth.moduli(f, -10.0) for f in truth.FREQS]) * 1e6
+    np.testing.assert_allclose(ds.storage_modulus[0], ref[:, 0], rtol=1e-5)

@@ -49,6 +49,11 @@ def main():
         freqs = FREQS if t != 10.0 else FREQS[:-1]          # one isotherm misses 100 Hz: a ragged grid
         gabo(HERE / "gabo" / f"T{int(t):+d}.txt", t, freqs=freqs)
     gabo(HERE / "gabo_offset_T40.txt", 40.0, offset=19.0)
+    # only the measured temperature (Tr) exported: the isotherm is the file's one sweep
+    rows = (HERE / "gabo" / "T-10.txt").read_bytes().decode("latin-1").split("\r\n")
+    rows = ["\t".join(c for j, c in enumerate(r.split("\t")) if j != 1) if 3 <= i < len(rows) - 2 else r
+            for i, r in enumerate(rows)]
+    (HERE / "gabo_tr_only_T-10.txt").write_bytes("\r\n".join(rows).encode("latin-1"))
     # Anton Paar RheoCompass-like single interval: UTF-16 LE without BOM, tab separated, decimal commas
     rows = ["Project:\tcompound A", "Test:\tfrequency sweep 0 °C", "Result:\tinterval 1", "",
             "Point No.\tInterval Time\tTemperature\tAngular Frequency\tStorage Modulus\tLoss Modulus",
