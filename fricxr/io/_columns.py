@@ -116,7 +116,7 @@ def _table_unit(text):
 
 
 def _is_suffix_unit(text):
-    """A ``_unit`` suffix: a known unit other than a bare number, percent-free word or ``in``/``h``-like clash."""
+    """A ``_unit`` suffix: a known unit, except the short ones that end ordinary names (``mu_s``, ``T_C``, ``x_in``)."""
     return text not in ("1", "in", "h", "s", "c", "C", "k", "K", "min", "percent", "-", "") and _is_unit(text)
 
 

@@ -39,7 +39,13 @@ _ROLE_ALIASES = {
 
 def _csv_blocks(p, text, units, resolution, fmt, columns=None, used=None):
     tables: list = []
-    names, unit_row, data = _table.parse_table(text, p, columns=columns, table_out=tables)
+    try:
+        names, unit_row, data = _table.parse_table(text, p, columns=columns, table_out=tables)
+    except ReadError as first:
+        try:        # rows with text labels (an action or step name): those columns are left out
+            names, unit_row, data = _table.parse_table(text, p, columns=columns, table_out=tables, mixed=True)
+        except ReadError:
+            raise first from None
     cols = _dma_columns(p, names, unit_row=unit_row)
     logs = _logs(names, cols)
     unit_of = {role: (unit_row[j] if unit_row else None) for role, j in cols.items()}
@@ -191,10 +197,15 @@ def _dma_columns(p, names, require_temperature=True, unit_row=None):
                 cols[role] = j
                 taken.add(j)
                 break
-    for role in ("storage_modulus", "loss_modulus"):    # "E' Storage Modulus (MPa)": the symbol leads the name
-        if role not in cols:
+    words = {"storage_modulus": ("storage modulus", "elastic component", "elastic modulus"),
+             "loss_modulus": ("loss modulus", "viscous component", "viscous modulus")}
+    for role in ("storage_modulus", "loss_modulus"):
+        if role not in cols:        # "E' Storage Modulus (MPa)": the symbol leads the name; or the words say it
             j = next((j for j, k in enumerate(firsts) if k in _ROLE_ALIASES[role] and j not in taken
                       and _fits(role, described[j], dims[j])), None)
+            if j is None:
+                j = next((j for j, n in enumerate(names) if j not in taken and not re.search(r"(?i)tan|factor", n)
+                          and any(w in " ".join(str(n).lower().split()) for w in words[role])), None)
             if j is not None:
                 cols[role] = j
                 taken.add(j)
@@ -224,9 +235,9 @@ def _deformation_from_names(names):
     for n in names:
         n = re.sub(r"(?i)^\s*(log10|log|lg|ln)\b[\s(_]*", "", str(n).strip())
         n = re.sub(r"(?i)^\s*(re|im|real|imag)\b[\s(_]*", "", n).strip().lower()
-        if n.startswith("e"):
+        if n.startswith("e") or re.match(r"(young|tensile|elongation)", n):
             return "tensile"
-        if n.startswith("g"):
+        if n.startswith("g") or n.startswith("shear"):
             return "shear"
     return None
 

@@ -56,6 +56,7 @@ class Table:
         self.first_line, self.delimiter, self.meta, self.notes = first_line, delimiter, meta, notes
         self.header_line = header_line
         self.preamble: list[str] = []
+        self.mixed = False          # text columns (labels) allowed: they read as NaN
         self._data = None
 
     @property
@@ -79,12 +80,15 @@ class Table:
         if fast is not None:
             return fast
         out = np.full((len(self.rows), n), np.nan)
+        text_cols = self._text_columns() if self.mixed else set()
         for i, raw in enumerate(self.rows):
             cells = split(raw, self.delimiter)
             if len(cells) > n and any(c for c in cells[n:]):
                 raise ReadError(f"{self.path}: line {self.first_line + i}: {len(cells)} cells for {n} columns "
                                 f"{self.names}; check the delimiter or the header.")
             for j, c in enumerate(cells[:n]):
+                if j in text_cols:
+                    continue
                 try:
                     out[i, j] = to_float(c)
                 except ValueError:
@@ -95,6 +99,11 @@ class Table:
                                     f"a number; {hint}.") from None
         return out
 
+    def _text_columns(self):
+        """Columns where no cell is a number (labels such as an action or sample name)."""
+        rows = self.cells()
+        return {j for j in range(self.ncols) if not any(_is_number(r[j]) for r in rows if r[j])}
+
     def attrs(self, extra_notes=()) -> dict:
         """The preamble as ``meta_<key>`` attrs and the reader's notes as ``reader_notes`` (when there are any)."""
         out = {f"meta_{k}": str(v) for k, v in self.meta.items()}
@@ -102,6 +111,14 @@ class Table:
         if notes:
             out["reader_notes"] = "; ".join(notes)
         return out
+
+
+def _is_number(cell):
+    try:
+        to_float(cell)
+        return True
+    except ValueError:
+        return False
 
 
 def _fast_numeric(rows, delim, n):
@@ -379,12 +396,14 @@ def _find_data_with(lines, delim, min_cols, mixed=False):
 
 
 def parse_table(text: str, path, *, delimiter="auto", expect_units: bool | None = None, columns=None,
-                table_out: list | None = None):
+                table_out: list | None = None, mixed: bool = False):
     """Parse a table (see :func:`read_table`); return ``(names, units_row_or_None, data)``.
 
     ``table_out``, when a list, receives the :class:`Table` (for its metadata and notes).
+    ``mixed``: rows may hold text labels; columns of text only read as NaN.
     """
-    table = read_table(text, path, delimiter=delimiter, columns=columns)
+    table = read_table(text, path, delimiter=delimiter, columns=columns, mixed=mixed)
+    table.mixed = mixed
     if table_out is not None:
         table_out.append(table)
     units = None if expect_units is False else table.units

@@ -165,3 +165,12 @@ def test_only_a_measured_temperature_gives_one_isotherm_per_sweep():
     np.testing.assert_allclose(ds.measured_temperature[0], [-9.9 if i % 2 == 0 else -10.1 for i in range(10)])
     ref = np.array([truth.moduli(f, -10.0) for f in truth.FREQS]) * 1e6
     np.testing.assert_allclose(ds.storage_modulus[0], ref[:, 0], rtol=1e-5)
+
+
+def test_malvern_like_long_names_semicolons_and_decimal_commas():
+    ds = fricxr.io.read_dma(DATA / "names" / "malvern_rspace.csv")
+    assert ds.attrs["deformation"] == "shear" and ds.temperature.values.tolist() == [20.0, 40.0]
+    for i, t in enumerate((20.0, 40.0)):
+        ref = np.array([truth.moduli(f, t) for f in truth.FREQS[:4]]) * 1e6 / 3
+        np.testing.assert_allclose(ds.storage_modulus[i], ref[:, 0], rtol=1e-7)
+        np.testing.assert_allclose(ds.loss_modulus[i], ref[:, 1], rtol=1e-7)

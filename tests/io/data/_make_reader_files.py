@@ -190,7 +190,21 @@ def master_curve_file():
     (d / "master_log_omega_re_im.txt").write_text("\n".join(lines) + "\n", encoding="utf-8")
 
 
+def malvern_file():
+    """A Malvern rSpace-style CSV: ';' columns, decimal commas, units glued to long names."""
+    d = HERE / "names"
+    lines = ["Action Name;Time (action)(s);Temperature(°C);Frequency(Hz);Shear modulus (elastic component)(Pa);"
+             "Shear modulus (viscous component)(Pa)"]
+    for t in (20.0, 40.0):
+        for i, f in enumerate(FREQS[:4]):
+            e1, e2 = moduli(f, t)
+            lines.append(f"Frequency sweep {t:g} C;{5.0 * i:.1f};{t:.1f};{f:.6g};{e1 * 1e6 / 3:.8g};{e2 * 1e6 / 3:.8g}"
+                         .replace(".", ","))
+    (d / "malvern_rspace.csv").write_text("\n".join(lines) + "\n", encoding="utf-8")
+
+
 if __name__ == "__main__":
+    malvern_file()
     master_curve_file()
     stepped_files()
     names_files()
