@@ -39,14 +39,18 @@ _ROLE_ALIASES = {
 
 def _csv_blocks(p, text, units, resolution, fmt, columns=None, used=None):
     tables: list = []
+    first = None
     try:
         names, unit_row, data = _table.parse_table(text, p, columns=columns, table_out=tables)
-    except ReadError as first:
+    except ReadError as exc:
+        first = exc
         try:        # rows with text labels (an action or step name): those columns are left out
             names, unit_row, data = _table.parse_table(text, p, columns=columns, table_out=tables, mixed=True)
         except ReadError:
             raise first from None
     cols = _dma_columns(p, names, unit_row=unit_row)
+    if first is not None and set(cols.values()) & tables[-1]._text_columns():
+        raise first         # a column the sweep needs holds no number: the strict reading's error says why
     logs = _logs(names, cols)
     unit_of = {role: (unit_row[j] if unit_row else None) for role, j in cols.items()}
     meta = {"source_format": fmt, "deformation": _deformation_from_names([names[cols["storage_modulus"]]])}
