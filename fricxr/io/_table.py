@@ -5,12 +5,13 @@
 from __future__ import annotations
 
 import re
-import warnings
 
 import numpy as np
 
-from ..errors import DataQualityWarning, ReadError
+from ..errors import ReadError
 from .. import units as _units
+from ._cells import _COMMENT, _is_comment, _uncomment, is_numeric_row, split, to_float, unquote  # noqa: F401
+from ._rows import _drop_cut_row, _drop_footer, _points_for_decimal_commas
 
 
 def sniff_delimiter(lines: list[str], path) -> str | None:
@@ -28,29 +29,6 @@ def sniff_delimiter(lines: list[str], path) -> str | None:
     )
 
 
-def to_float(cell: str) -> float:
-    """Parse a number cell; empty or 'NaN' gives NaN, a non-number raises ValueError."""
-    c = cell.strip()
-    if c == "" or c.lower() in ("nan", "na", "n/a", "--"):
-        return np.nan
-    return float(c)
-
-
-def is_numeric_row(cells: list[str]) -> bool:
-    """True if every non-empty cell of a row is a number (or NaN)."""
-    seen = False
-    for c in cells:
-        if c == "":
-            continue
-        try:
-            to_float(c)
-        except ValueError:
-            return False
-        seen = True
-    return seen
-
-
-_COMMENT = ("#", "%", "//")
 _META_LINE = re.compile(r"^\s*([^:=\t,;]{1,60}?)\s*(?::|=|\t|,|;)\s*(.*?)\s*$")
 
 
@@ -69,12 +47,16 @@ class Table:
         ``key: value`` / ``key = value`` lines of the preamble before the table.
     notes : list of str
         What the parser did that a user should know (comment header, truncated row).
+    preamble : list of str
+        The lines before the header as written (comment marks removed).
     """
 
     def __init__(self, path, names, units, rows, first_line, delimiter, meta, notes, header_line):
         self.path, self.names, self.units, self.rows = path, names, units, rows
         self.first_line, self.delimiter, self.meta, self.notes = first_line, delimiter, meta, notes
         self.header_line = header_line
+        self.preamble: list[str] = []
+        self.mixed = False          # text columns (labels) allowed: they read as NaN
         self._data = None
 
     @property
@@ -98,12 +80,15 @@ class Table:
         if fast is not None:
             return fast
         out = np.full((len(self.rows), n), np.nan)
+        text_cols = self._text_columns() if self.mixed else set()
         for i, raw in enumerate(self.rows):
             cells = split(raw, self.delimiter)
             if len(cells) > n and any(c for c in cells[n:]):
                 raise ReadError(f"{self.path}: line {self.first_line + i}: {len(cells)} cells for {n} columns "
                                 f"{self.names}; check the delimiter or the header.")
             for j, c in enumerate(cells[:n]):
+                if j in text_cols:
+                    continue
                 try:
                     out[i, j] = to_float(c)
                 except ValueError:
@@ -114,6 +99,11 @@ class Table:
                                     f"a number; {hint}.") from None
         return out
 
+    def _text_columns(self):
+        """Columns where no cell is a number (labels such as an action or sample name)."""
+        rows = self.cells()
+        return {j for j in range(self.ncols) if not any(_is_number(r[j]) for r in rows if r[j])}
+
     def attrs(self, extra_notes=()) -> dict:
         """The preamble as ``meta_<key>`` attrs and the reader's notes as ``reader_notes`` (when there are any)."""
         out = {f"meta_{k}": str(v) for k, v in self.meta.items()}
@@ -121,6 +111,14 @@ class Table:
         if notes:
             out["reader_notes"] = "; ".join(notes)
         return out
+
+
+def _is_number(cell):
+    try:
+        to_float(cell)
+        return True
+    except ValueError:
+        return False
 
 
 def _fast_numeric(rows, delim, n):
@@ -141,24 +139,6 @@ def _fast_numeric(rows, delim, n):
     if len(df) != len(rows):
         return None
     return df.to_numpy(float)
-
-
-def split(line: str, delim: str | None) -> list[str]:
-    """Split a table line, stripping each cell (and surrounding quotes)."""
-    cells = line.split(delim) if delim is not None else line.split()
-    return [c.strip().strip('"').strip() for c in cells]
-
-
-def _is_comment(line: str) -> bool:
-    return line.lstrip().startswith(_COMMENT)
-
-
-def _uncomment(line: str) -> str:
-    s = line.lstrip()
-    for c in _COMMENT:
-        if s.startswith(c):
-            return s.lstrip(c[0]).lstrip("/").strip()
-    return s.strip()
 
 
 def _numeric_cells(line, delim, mixed=False):
@@ -219,7 +199,7 @@ def split_header(line: str, delim, n: int):
         if len(cells) == n + 1 and cells[-1] == "":
             cells = cells[:-1]
         if len(cells) == n and any(cells):  # empty cells allowed here (units rows such as 'mm/s,,phr,,')
-            return [c.strip('"').strip() for c in cells]
+            return cells
     for d in ("\t", ",", ";"):
         if d != delim and d in text:
             tries.append(split(text, d))
@@ -237,7 +217,10 @@ def split_header(line: str, delim, n: int):
     tries.append(merged)
     for cells in tries:
         if len(cells) == n and all(c for c in cells):
-            return [c.strip('"').strip() for c in cells]
+            return [unquote(c) for c in cells]
+    bracketed = re.findall(r"\[[^\[\]]*\]", text)
+    if len(bracketed) == n - 1 and re.fullmatch(r"\s*(\[[^\[\]]*\]\s*)+", text):
+        return [""] + bracketed   # a units row with no unit for the first (index) column
     return None
 
 
@@ -334,6 +317,7 @@ def read_table(text: str, path, *, delimiter="auto", columns=None, min_cols: int
                             + (f" ({names})" if names else "") + ".")
         if names is not None:
             notes.append(f"header {names} replaced by columns={cols}")
+            units = _units_kept(names, cols, units, notes)
         names = cols
     if names is None and default_columns is not None and n <= len(default_columns):
         names = list(default_columns[:n])
@@ -344,61 +328,34 @@ def read_table(text: str, path, *, delimiter="auto", columns=None, min_cols: int
                         f"columns= with {n} names (and the units), or add a header row.")
     meta = _meta([lines[i] for i in range(pre_end)])
     rows = [ln for ln in lines[start:] if ln.strip() and not _is_comment(ln)]
+    rows = _drop_footer(rows, delim, n, mixed, notes)
     rows = _drop_cut_row(rows, text, delim, n, path, notes)
     if not rows:
         raise ReadError(f"{path}: no data rows after the header; the file holds no measurements.")
-    return Table(path, names, units, rows, start + 1, delim, meta, notes, header_line)
+    table = Table(path, names, units, rows, start + 1, delim, meta, notes, header_line)
+    table.preamble = [_uncomment(lines[i]) if _is_comment(lines[i]) else lines[i].strip()
+                      for i in range(pre_end) if lines[i].strip()]
+    return table
+
+
+def _units_kept(header, cols, units, notes):
+    """The units row for names given by ``columns=``: the file's units row, else the units the header's names state
+    (``Distance_m`` -> m) for the columns whose new name states none."""
+    if units is not None:
+        return units
+    from ._columns import describe_column
+
+    kept = [describe_column(h).unit if describe_column(c).unit is None else None for h, c in zip(header, cols)]
+    if not any(kept):
+        return None
+    notes.append("units of the header kept: " + ", ".join(f"{c}: {u}" for c, u in zip(cols, kept) if u))
+    return [u or "" for u in kept]
 
 
 def _locate(lines, delimiter, min_cols, mixed):
     if delimiter != "auto":
         return _find_data_with(lines, delimiter, min_cols, mixed)
     return _find_data(lines, min_cols, mixed)
-
-
-#: a number written with a decimal comma: 12,5  -0,003  ,5  1,5E-03 (not '1,' and not 1.234,5: thousands marks
-#: stay an error)
-_COMMA_NUMBER = re.compile(r"[-+]?\d*,\d+(?:[eE][-+]?\d+)?")
-
-
-def _points_for_decimal_commas(lines, delimiter):
-    """The lines with decimal commas turned into points, or None when the file does not use them.
-
-    Only for tables whose columns are separated by semicolons, tabs or white space
-    (with comma-separated columns a comma cannot also be the decimal mark), and
-    only when at least two rows hold two or more such numbers.  A cell changes
-    only when it is a number with a decimal comma as a whole, so text cells of the
-    header and preamble stay as they are.
-    """
-    # the evidence is sought in (at most) 200 lines with a comma among the first 2000: a file
-    # without commas, or a comma-separated one, costs next to nothing however long it is
-    sample = []
-    for ln in lines[:2000]:
-        if "," in ln and ln.strip() and not _is_comment(ln):
-            sample.append(ln)
-            if len(sample) == 200:
-                break
-    candidates = [delimiter] if delimiter != "auto" else [";", "\t", None]
-    best, best_count = None, 0
-    for delim in candidates:
-        if delim == ",":
-            continue
-        count = sum(sum(bool(_COMMA_NUMBER.fullmatch(c)) for c in split(ln, delim)) >= 2 for ln in sample)
-        if count > best_count:
-            best, best_count = delim, count
-    if best_count < 2:          # two rows of two such numbers each: evidence, not a stray cell
-        return None
-
-    def convert(line):
-        if "," not in line or _is_comment(line):
-            return line
-        cells = line.split(best) if best is not None else line.split()
-        if not any(_COMMA_NUMBER.fullmatch(c.strip().strip('"').strip()) for c in cells):
-            return line
-        out = [c.replace(",", ".") if _COMMA_NUMBER.fullmatch(c.strip().strip('"').strip()) else c for c in cells]
-        return (best if best is not None else "\t").join(out)
-
-    return [convert(ln) for ln in lines]
 
 
 def _header_candidate(line, delim, n):
@@ -438,54 +395,15 @@ def _find_data_with(lines, delim, min_cols, mixed=False):
     return None
 
 
-def _parses(cell):
-    try:
-        to_float(cell)
-        return True
-    except ValueError:
-        return False
-
-
-def _digits(cell):
-    return len(re.sub(r"[^0-9]", "", cell.split("e")[0].split("E")[0]))
-
-
-def _drop_cut_row(rows, text, delim, n, path, notes):
-    """Drop a last row that the end of the file cut (with a warning)."""
-    if len(rows) < 3 or text.endswith("\n") or text.endswith("\r"):
-        return rows
-    last = split(rows[-1], delim)
-    if delim is not None and len(last) > n and last[-1] == "":
-        last = last[:-1]
-    cut = None
-    if len(last) < n:
-        cut = f"{len(last)} of {n} cells"
-    elif last[-1] and not _parses(last[-1]) and any(_parses(c) for c in split(rows[-2], delim)[len(last) - 1:len(last)]):
-        cut = f"its last cell {last[-1]!r} is a fragment, not a number"
-    else:
-        j = len(last) - 1
-        above = [cells[j] for cells in (split(r, delim) for r in rows[-21:-1])
-                 if len(cells) > j and cells[j] and _digits(cells[j]) > 0]
-        d = _digits(last[-1])
-        if above and d < min(_digits(c) for c in above) and ("e" in last[-1].lower()) == all(
-                "e" in c.lower() for c in above):
-            cut = f"its last number {last[-1]!r} has fewer digits than every value above it"
-    if cut is None:
-        return rows
-    warnings.warn(f"{path}: the file ends without a line break inside its last row ({cut}); the file looks cut "
-                  f"off, so that row ({rows[-1].strip()[:60]!r}) was dropped. Re-export the file if data are missing.",
-                  DataQualityWarning, stacklevel=4)
-    notes.append(f"last row {rows[-1].strip()[:60]!r} dropped: file cut ({cut})")
-    return rows[:-1]
-
-
 def parse_table(text: str, path, *, delimiter="auto", expect_units: bool | None = None, columns=None,
-                table_out: list | None = None):
+                table_out: list | None = None, mixed: bool = False):
     """Parse a table (see :func:`read_table`); return ``(names, units_row_or_None, data)``.
 
     ``table_out``, when a list, receives the :class:`Table` (for its metadata and notes).
+    ``mixed``: rows may hold text labels; columns of text only read as NaN.
     """
-    table = read_table(text, path, delimiter=delimiter, columns=columns)
+    table = read_table(text, path, delimiter=delimiter, columns=columns, mixed=mixed)
+    table.mixed = mixed
     if table_out is not None:
         table_out.append(table)
     units = None if expect_units is False else table.units
