@@ -97,7 +97,8 @@ def _add_roughness(sub):
     g = p.add_argument_group("the bifractal fit (fricxr.surface.fit_bifractal)")
     g.add_argument("--lag-min", type=Ranged("lag"), default=None, help="smallest lag of the fit [m] (default: dx)")
     g.add_argument("--lag-max", type=Ranged("lag"), default=None,
-                   help="largest lag of the fit [m] (default: all computed lags, up to a quarter of the profile)")
+                   help="largest lag of the fit [m] (default: the window fit_bifractal chooses from the HDC's slope, "
+                        "recorded in the descriptors' lag_window attribute)")
     _add_out(p, "fricxr-roughness")
 
     def run(args):

@@ -16,7 +16,7 @@ from pathlib import Path
 
 import numpy as np
 
-from ..errors import DataQualityWarning, FricxrError
+from ..errors import DataQualityWarning, FricxrError, ReadError
 from ..plot._common import conditions_text
 from . import figures as figs
 from .inputs import (call_reader, open_material, open_product, open_psd, open_shifts,  # noqa: F401 - open_spectrum
