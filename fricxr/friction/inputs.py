@@ -154,12 +154,57 @@ def _in_memory(material):
     return material
 
 
-def _checked_prony(material, what):
+def _checked_material(material, representation, check_dik, what):
+    """The material checked in SI (a master curve or a Prony Dataset), attrs ``material_representation``."""
+    from .tabulated import REPRESENTATIONS, _checked_master, is_tabulated
+
+    if not isinstance(material, xr.Dataset):
+        raise FricxrTypeError(f"{what}: material: expected a Prony Dataset or a master curve, "
+                              f"got {type(material).__name__}.")
+    tabulated = is_tabulated(material)
+    if representation is not None and representation not in REPRESENTATIONS:
+        raise ModelError(f"{what}: material_representation={representation!r}: use 'tabulated' (the master curve "
+                         "as given, THEORY.md §16.6), 'prony' (fit_prony) or None (tabulated for master curves, a "
+                         "Prony Dataset as it is).")
+    if representation == "tabulated" and not tabulated:
+        raise ModelError(f"{what}: material_representation='tabulated' needs a tabulated master curve (storage_modulus, "
+                         "loss_modulus over frequency); a Prony Dataset is used as it is (material_representation=None).")
+    if not tabulated or representation == "prony":
+        prony, missing = _checked_prony(material, what, check_dik)
+        if tabulated:
+            master = _checked_master(_in_memory(material), what)[0]
+            prony = prony.copy()
+            prony["measured_storage_modulus"] = master["storage_modulus"]
+            prony["measured_loss_modulus"] = master["loss_modulus"]
+            prony.attrs["material_representation"] = "prony (fricxr.dma.fit_prony of the tabulated master curve)"
+        else:
+            prony.attrs["material_representation"] = "prony (as given)"
+        return prony, missing
+    master, missing = _checked_master(_in_memory(material), what)
+    if check_dik:
+        _check_dik_parameters(master, what)
+    master = master.copy()
+    master.attrs["material_representation"] = "tabulated"
+    return master, missing
+
+
+def _check_dik_parameters(material, what):
+    """Range checks of the DIK-only parameters a material may carry (THEORY.md §6, Eq. 16-17)."""
+    for name in ("modulus_ratio", "m", "n"):
+        if name in material:
+            if material[name].dtype.kind not in "fiub":
+                raise ModelError(f"{what}: material: {name} holds {material[name].dtype} values; give numbers.")
+            vals = np.asarray(material[name].values, dtype=float)
+            if np.any(np.isfinite(vals)):
+                schema.check_parameter(name, vals[np.isfinite(vals)], what=f"{what}: material {name}")
+
+
+def _checked_prony(material, what, check_dik=True):
     if not isinstance(material, xr.Dataset):
         raise FricxrTypeError(f"{what}: material: expected a Prony Dataset or a master curve, "
                               f"got {type(material).__name__}.")
     prony = as_prony(_in_memory(material))
-    for name in ("relaxation_strength", "equilibrium_modulus", "relaxation_time", "modulus_ratio", "m", "n"):
+    for name in ("relaxation_strength", "equilibrium_modulus", "relaxation_time"):
         if name in prony.variables and prony[name].dtype.kind not in "fiub":
             raise ModelError(f"{what}: material: {name} holds {prony[name].dtype} values; give numbers.")
     missing_reference = "reference_temperature" not in prony.attrs
@@ -173,11 +218,8 @@ def _checked_prony(material, what):
     if not np.all(prony["relaxation_strength"].sum("relaxation_time").values > 0):
         raise ModelError(f"{what}: material: a compound has no relaxation mode (all relaxation_strength zero); "
                          "refit the Prony series (fricxr.dma.fit_prony).")
-    for name in ("modulus_ratio", "m", "n"):
-        if name in prony:
-            vals = np.asarray(prony[name].values, dtype=float)
-            if np.any(np.isfinite(vals)):
-                schema.check_parameter(name, vals[np.isfinite(vals)], what=f"{what}: material {name}")
+    if check_dik:
+        _check_dik_parameters(prony, what)
     if not missing_reference:
         schema.check_parameter("reference_temperature", prony.attrs["reference_temperature"], what=f"{what}: material")
     return prony, missing_reference
@@ -230,12 +272,14 @@ def _shift_table(shifts, temperature, reference, what, stacklevel):
     return xr.DataArray(spline_at(tt, la, T), dims=temperature.dims, coords=temperature.coords), note
 
 
-def resolve_material(material, temperature=None, shifts=None, *, wlf=WLF_CHAPTER, what="simulate", stacklevel=2):
+def resolve_material(material, temperature=None, shifts=None, *, wlf=WLF_CHAPTER, what="simulate", stacklevel=2,
+                     representation=None, check_dik=True):
     """The material at the test temperature: a checked SI Prony Dataset with its shift ``log_aT``.
 
     Every friction theory evaluates the moduli of a compound at the temperature of the
     friction test; this function resolves the material once (THEORY.md §3.2, A27):
-    master curves go through ``fricxr.dma.fit_prony``; units are converted
+    master curves are kept as tabulated (or fitted with ``fricxr.dma.fit_prony`` when
+    ``representation='prony'``); units are converted
     (``schema.conform(material, "prony")``: relaxation_strength in MPa, relaxation_time
     in ms ... become Pa, s); dask chunks are computed; the Prony strengths, relaxation
     times, equilibrium modulus (> 0) and any ``modulus_ratio``, ``m``, ``n`` carried are
@@ -258,6 +302,15 @@ def resolve_material(material, temperature=None, shifts=None, *, wlf=WLF_CHAPTER
         re-referenced; otherwise ``fricxr.dma.rereference`` is named as the fix.
     wlf : (float, float)
         Ferry WLF constants (C1, C2 [K]) used when ``shifts`` is not given.
+    representation : {None, 'tabulated', 'prony'}
+        How a tabulated master curve is used (THEORY.md §16.6): 'tabulated' (default for
+        master curves) keeps the data, checked and in SI, for
+        :func:`fricxr.friction.tabulated.tabulated_table`; 'prony' fits ``fricxr.dma.fit_prony``
+        and keeps the data as ``measured_storage_modulus``, ``measured_loss_modulus`` (over
+        ``frequency``) for the deviation report.  A Prony Dataset is used as it is.
+    check_dik : bool
+        Range-check the DIK-only parameters a material may carry (``modulus_ratio``, ``m``,
+        ``n``); Persson's theory does not use them and passes False.
     what : str
         Name of the calling model for messages.
     stacklevel : int
@@ -284,7 +337,7 @@ def resolve_material(material, temperature=None, shifts=None, *, wlf=WLF_CHAPTER
     >>> round(float(material.log_aT), 4), material.attrs["shift_source"]
     (-0.6924, 'WLF')
     """
-    prony, missing_reference = _checked_prony(material, what)
+    prony, missing_reference = _checked_material(material, representation, check_dik, what)
     reference = float(prony.attrs["reference_temperature"])
     attrs = {}
     if temperature is None:

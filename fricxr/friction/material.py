@@ -1,4 +1,4 @@
-"""Material input of the friction model: modulus tables from Prony Datasets.
+"""Material input of the friction model: modulus tables from Prony Datasets or tabulated master curves.
 
 The contact mechanics (THEORY.md §4) needs |E*(omega)| and the hysteresis
 integral (§5) E''(omega) at many frequencies per velocity.  Both are tabulated
@@ -68,13 +68,18 @@ def _grid(log10_range, per_decade):
     return np.linspace(lo, hi, k) * np.log(10.0)
 
 
-def modulus_table(material: xr.Dataset, *, log10_range=TABLE_LOG10_RANGE, per_decade=TABLE_PER_DECADE) -> xr.Dataset:
-    """Tabulate ln|E*| and ln E'' of a Prony material on a uniform ln(omega) grid.
+def modulus_table(material: xr.Dataset, *, log10_range=TABLE_LOG10_RANGE, per_decade=TABLE_PER_DECADE,
+                  smoothing=None) -> xr.Dataset:
+    """Tabulate ln|E*| and ln E'' of a material on a uniform ln(omega) grid.
 
     Parameters
     ----------
     material : xarray.Dataset
-        Prony Dataset (THEORY.md §11.1); shear moduli are converted E = 3G (A26).
+        Prony Dataset (THEORY.md §11.1), or a tabulated master curve in SI, used as given by
+        monotone log-log interpolation (:func:`fricxr.friction.tabulated.tabulated_table`,
+        THEORY.md §16.6); shear moduli are converted E = 3G (A26).
+    smoothing : float, optional
+        Tabulated master curves only: width of the robust smoothing [decades] (None: as given).
     log10_range : (float, float)
         log10 of the angular-frequency range [rad/s].
     per_decade : int
@@ -86,6 +91,10 @@ def modulus_table(material: xr.Dataset, *, log10_range=TABLE_LOG10_RANGE, per_de
         ``ln_abs_modulus``, ``ln_loss_modulus`` over (..., ``omega_node``);
         attrs ``ln_omega0``, ``ln_omega_step`` (grid), ``deformation_factor``.
     """
+    from .tabulated import is_tabulated, tabulated_table
+
+    if is_tabulated(material) and material.attrs.get("representation") != "prony":
+        return tabulated_table(material, log10_range=log10_range, per_decade=per_decade, smoothing=smoothing)
     material = as_prony(material)
     factor = 3.0 if material.attrs["deformation"] == "shear" else 1.0
     g = material["relaxation_strength"]
@@ -103,7 +112,8 @@ def modulus_table(material: xr.Dataset, *, log10_range=TABLE_LOG10_RANGE, per_de
                      deformation=material.attrs["deformation"],
                      frequency_min=float(material.attrs.get("frequency_min", 0.0)),
                      frequency_max=float(material.attrs.get("frequency_max", np.inf)),
-                     reference_temperature=float(material.attrs.get("reference_temperature", np.nan)))
+                     reference_temperature=float(material.attrs.get("reference_temperature", np.nan)),
+                     representation="prony")
     return out
 
 

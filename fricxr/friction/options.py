@@ -185,6 +185,26 @@ class PerssonOptions:
         Nodes per decade of the modulus table E(omega).
     wlf : (float, float)
         Ferry WLF constants (C1 [1], C2 [K]) used when a temperature is given without ``shifts``.
+    material_representation : {None, 'tabulated', 'prony'}
+        How a tabulated master curve enters (THEORY.md §16.6): None (default) = 'tabulated' for a
+        master curve (monotone log-log interpolation of the data as given), a Prony Dataset as it is;
+        'prony' = refit with ``fricxr.dma.fit_prony``.
+    material_smoothing : float or None
+        Width [decades of frequency] of the robust local-linear smoothing of a tabulated curve
+        (None: no smoothing).
+    q1_from_slope : float or None
+        Choose q1 per surface so that the rms slope h'_rms(q1) equals this value [1] (THEORY.md §16.3).
+    flash_temperature : bool
+        Include the flash temperature T(q, v) (THEORY.md §16.7; default off: isothermal).
+    thermal_conductivity, density, heat_capacity : float
+        Rubber's kappa [W/(m K)], rho [kg/m^3], c [J/(kg K)] for the flash temperature
+        (defaults: a carbon-black filled SBR, 0.25, 1150, 1600).
+    flash_tolerance, flash_max_iterations, flash_max_rise : float, int, float
+        Fixed-point tolerance [K], iteration cap and the cap of the temperature rise [K] (flagged).
+    strain_softening : xarray.Dataset or None
+        f(strain), g(strain) of E' and E'' (THEORY.md §16.8): ``storage_factor``/``loss_factor`` or a
+        measured ``storage_modulus``/``loss_modulus`` amplitude sweep over ``strain`` [1], e.g.
+        :func:`fricxr.friction.strain_softening.kraus_softening` (default None: off).
     """
 
     gamma: Any = None
@@ -194,9 +214,44 @@ class PerssonOptions:
     table_per_decade: int = 64
     modulus_per_decade: int = 128
     wlf: tuple = WLF_CHAPTER
+    material_representation: Any = None
+    material_smoothing: Any = None
+    q1_from_slope: Any = None
+    flash_temperature: bool = False
+    thermal_conductivity: float = 0.25
+    density: float = 1150.0
+    heat_capacity: float = 1600.0
+    flash_tolerance: float = 0.01
+    flash_max_iterations: int = 60
+    flash_max_rise: float = 500.0
+    strain_softening: Any = None
 
     def __post_init__(self):
         set_ = object.__setattr__
+        if self.material_representation not in (None, "tabulated", "prony"):
+            raise ModelError(f"material_representation={self.material_representation!r}: use 'tabulated' (the master "
+                             "curve as given), 'prony' (fit_prony) or None (tabulated for master curves).")
+        for name in ("material_smoothing", "q1_from_slope"):
+            value = getattr(self, name)
+            if value is not None:
+                value = _finite(_in_unit(value, name, "1"), name, "a positive number or None")
+                if not value > 0:
+                    raise ModelError(f"{name}={value}: give a positive number or None.")
+                set_(self, name, value)
+        if not isinstance(self.flash_temperature, (bool, int)) or self.flash_temperature not in (0, 1):
+            raise ModelError(f"flash_temperature={self.flash_temperature!r}: give True or False.")
+        set_(self, "flash_temperature", bool(self.flash_temperature))
+        for name, unit in (("thermal_conductivity", "W/(m K)"), ("density", "kg/m^3"), ("heat_capacity", "J/(kg K)"),
+                           ("flash_tolerance", "K"), ("flash_max_rise", "K")):
+            value = _finite(getattr(self, name), name, f"a positive number [{unit}]")
+            if not value > 0:
+                raise ModelError(f"{name}={value}: must be positive [{unit}].")
+            set_(self, name, value)
+        set_(self, "flash_max_iterations", _count(self.flash_max_iterations, "flash_max_iterations"))
+        if self.strain_softening is not None:
+            from .strain_softening import softening_table
+
+            set_(self, "strain_softening", softening_table(self.strain_softening))
         set_(self, "wlf", _pair(self.wlf, "wlf"))
         if not self.wlf[1] > 0:
             raise ModelError(f"wlf={self.wlf}: C2 must be positive [K] (Ferry's convention, THEORY.md §3.2).")
@@ -211,9 +266,17 @@ class PerssonOptions:
         return {k: getattr(self, k) for k in ("q_per_decade", "angle_nodes", "angle_per_decade", "table_per_decade",
                                               "modulus_per_decade")}
 
+    @property
+    def diffusivity(self) -> float:
+        """Thermal diffusivity D = kappa/(rho c) [m^2/s]."""
+        return self.thermal_conductivity / (self.density * self.heat_capacity)
+
     def record(self) -> dict:
         """JSON-friendly dict of the options (recorded in the result's provenance)."""
-        out = dataclasses.asdict(self)
+        out = {f.name: getattr(self, f.name) for f in dataclasses.fields(self)}
+        if out["strain_softening"] is not None:
+            law = out["strain_softening"].attrs.get("law")
+            out["strain_softening"] = f"{law} {out['strain_softening'].attrs}" if law else "measured amplitude sweep"
         return {k: (list(v) if isinstance(v, tuple) else v) for k, v in out.items()}
 
 

@@ -4,14 +4,17 @@
 diffusion-like G(q)) and his hysteresis friction μ over every broadcast
 dimension of the material (``filler``), the surface PSD (``substrate``),
 velocity, pressure and temperature.  The numerics live in
-:mod:`fricxr.friction.persson_kernel`.  :func:`compare_theories` puts a DIK
-simulation and a Persson result side by side at a few velocities.
+:mod:`fricxr.friction.persson_kernel`; the surface side (PSD on the grid, q1
+from an rms slope) in :mod:`fricxr.friction.persson_psd`.  :func:`compare_theories`
+puts a DIK simulation and a Persson result side by side at a few velocities.
 
-Flash temperature (Persson 2006) is not included: the compound is at the test
-temperature everywhere.  The place for it is the shift ln a_T, which enters
-only through ω = q v a_T in the lookup of the angular tables, so a
-temperature field T(q, v) needs nothing but ``ln_aT`` over (``wavenumber``,
-``velocity``).
+The material enters as given (a tabulated master curve by monotone log-log
+interpolation, :mod:`fricxr.friction.tabulated`) or as a Prony series.  The
+shift ln a_T enters only through ω = q v a_T in the lookup of the angular
+tables, so the flash temperature T(q, v) of :mod:`fricxr.friction.persson_flash`
+is an ln a_T over (case, ``wavenumber``); strain softening
+(:mod:`fricxr.friction.strain_softening`) scales E′ and E″ per wavenumber.
+All cases are evaluated flattened, rows × wavenumber nodes.
 """
 
 from __future__ import annotations
@@ -23,13 +26,16 @@ import numpy as np
 import xarray as xr
 
 from .. import schema
-from ..errors import ExtrapolationWarning, FricxrTypeError, ModelError, SchemaError
+from ..errors import DataQualityWarning, ExtrapolationWarning, FricxrTypeError, ModelError, SchemaError
 from ..flags import Flags
+from . import persson_flash as _pf
 from . import persson_kernel as _pk
-from .inputs import as_pressure, as_velocity, resolve_material
+from .inputs import as_parameter, as_pressure, as_velocity, resolve_material
 from .material import modulus_table
 from .options import PERSSON_DEFAULT_OPTIONS as _PD
 from .options import PerssonOptions
+from .persson_psd import areal_psd, psd_on_grid, q1_for_slope
+from .tabulated import DEVIATION_LIMIT, is_tabulated, representation_deviation
 
 __all__ = ["persson", "compare_theories", "PERSSON_FLAGS", "PERSSON_DEFAULTS"]
 
@@ -40,6 +46,10 @@ PERSSON_FLAGS = Flags("flags", "Persson model flags", [
     "contact_area_tiny",           # P(q1) < 1e-4: result hinges on the large-q spectrum and q1
     "rms_slope_large",             # h'_rms(q1) > 1.3: beyond the small-slope theory
     "temperature_assumed",         # no temperature given: material's reference temperature used
+    "material_deviates",           # the material representation departs > 5 % from the data it sampled
+    "flash_not_converged",         # the flash-temperature iteration hit its cap
+    "flash_rise_capped",           # a flash-temperature rise reached flash_max_rise
+    "strain_beyond_softening",     # the scale strain exceeds the strains of the softening input
 ])
 
 #: Numerical defaults (THEORY.md §16.4; held in :class:`~fricxr.friction.options.PerssonOptions`);
@@ -57,63 +67,13 @@ def _labelled(da, name):
     return da
 
 
-def _areal_psd(psd):
-    from ..surface.psd_convert import psd_of, psd_2d
-
-    if isinstance(psd, xr.Dataset) and "height" in psd and "psd" not in psd:
-        from ..surface import level
-        from ..surface.psd import psd as profile_psd
-
-        one = profile_psd(level(psd), bins=10)
-        c = psd_2d(one, method="abel")["psd"]
-        return c, "profile levelled, PSD binned (10 per decade) and converted with psd_2d(method='abel')"
-    c, dim = psd_of(psd, what="persson")
-    note = "areal PSD as given"
-    if dim == 1:
-        c = psd_2d(psd if isinstance(psd, xr.Dataset) else c.to_dataset(), method="abel")["psd"]
-        note = "profile PSD converted with psd_2d(method='abel') (isotropic surface)"
-    return c, note
-
-
-def _psd_on_grid(c, lq):
-    """q^4 C(q) on the ln q grid (log-log interpolation, power-law continuation) and extrapolation flags."""
-    from ..surface.psd_convert import tail_slope
-
-    q = c["wavenumber"].values
-
-    def one(v):
-        ok = np.isfinite(v) & (v > 0)
-        if ok.sum() < 3:
-            raise ModelError("persson: a PSD case has fewer than 3 positive values.")
-        qv, lv = np.log(q[ok]), np.log(v[ok])
-        slope = tail_slope(q[ok], v[ok])
-        out = np.interp(lq, qv, lv)
-        hi = lq > qv[-1]
-        out[hi] = lv[-1] + slope * (lq[hi] - qv[-1])
-        extrap = bool(lq[0] < qv[0] - 1e-9 or lq[-1] > qv[-1] + 1e-9)
-        return np.exp(out + 4.0 * lq), extrap
-
-    qc4, ext = xr.apply_ufunc(one, c, input_core_dims=[["wavenumber"]], output_core_dims=[["qnode"], []],
-                              vectorize=True)
-    return qc4, ext
-
-
-def _lookup(values, s0, hs, shift, lq, rows):
-    """exp of the angular table ``values`` at s = ln q + ln v + ln a_T over the broadcast dims (qnode last)."""
-    s = shift + xr.DataArray(lq, dims="qnode")
-    rows_b, s_b = xr.broadcast(rows, s)
-    s_b = s_b.transpose(..., "qnode")
-    rows_b = rows_b.transpose(*s_b.dims)
-    flat_rows = np.ascontiguousarray(rows_b.values[..., 0]).reshape(-1).astype(np.intp)
-    vals = _pk.lookup(values, flat_rows, s_b.values.reshape(-1, lq.size), s0, hs)
-    return xr.DataArray(vals.reshape(s_b.shape), dims=s_b.dims, coords=s_b.coords)
-
-
-def _angular_tables(prony, s_lo, s_hi, nu, numerics):
-    """Modulus table over the frequencies needed, the Φ_μ, Φ_G tables per compound and the row index DataArray."""
+def _angular_tables(material, s_lo, s_hi, nu, options, split):
+    """Modulus table over the frequencies needed, the Φ tables per compound and the row index DataArray."""
+    numerics = options.numerics()
     rng = (math.floor((s_lo + math.log(_pk.X_MIN)) / math.log(10)) - 1.0, math.ceil(s_hi / math.log(10)) + 1.0)
-    table = modulus_table(prony, log10_range=rng, per_decade=numerics["modulus_per_decade"])
-    shear = prony.attrs["deformation"] == "shear"
+    table = modulus_table(material, log10_range=rng, per_decade=numerics["modulus_per_decade"],
+                          smoothing=options.material_smoothing)
+    shear = material.attrs.get("deformation", "shear") == "shear"
     ln_factor = math.log(2.0 * (1.0 + nu) / table.attrs["deformation_factor"]) if shear else 0.0
     mdims = [d for d in table["ln_abs_modulus"].dims if d != "omega_node"]
     shape = [table.sizes[d] for d in mdims]
@@ -122,17 +82,122 @@ def _angular_tables(prony, s_lo, s_hi, nu, numerics):
     ln_loss = table["ln_loss_modulus"].transpose(*mdims, "omega_node").values.reshape(R, -1)
     tabs = _pk.phi_tables(ln_abs, ln_loss, table.attrs["ln_omega0"], table.attrs["ln_omega_step"], s_lo, s_hi,
                           per_decade=numerics["table_per_decade"], n_angle=numerics["angle_nodes"],
-                          angle_per_decade=numerics["angle_per_decade"], ln_factor=ln_factor)
+                          angle_per_decade=numerics["angle_per_decade"], ln_factor=ln_factor, split=split)
     rows = xr.DataArray(np.arange(R).reshape(shape), dims=mdims,
                         coords={k: table[k] for k in table["ln_abs_modulus"].coords if k != "omega_node"
                                 and set(table[k].dims) <= set(mdims)})
     return table, tabs, rows
 
 
+def _shift_function(material, shifts, options):
+    """ln a_T(T) [T in degC] for the flash temperature: the shift table (linear beyond it) or WLF."""
+    reference = float(material.attrs.get("reference_temperature", np.nan))
+    if not np.isfinite(reference):
+        raise ModelError("persson: flash_temperature needs the material's reference temperature "
+                         "(attrs['reference_temperature'] [degC]) to shift the moduli to the heated temperature.")
+    if material.attrs.get("shift_source") == "shift table":
+        from .inputs import _shift_table
+
+        ds = shifts if isinstance(shifts, xr.Dataset) else shifts.to_dataset(name=shifts.name or "log_aT")
+        tt = np.asarray(schema.conform(ds, "shifts")["temperature"].values, float)
+        grid = np.linspace(np.nanmin(tt), np.nanmax(tt), 401)
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore")
+            la, _ = _shift_table(shifts, xr.DataArray(grid, dims="t"), reference, "persson", 2)
+        la = np.asarray(la.values, float) * math.log(10.0)
+        lo_slope, hi_slope = (la[1] - la[0]) / (grid[1] - grid[0]), (la[-1] - la[-2]) / (grid[-1] - grid[-2])
+
+        def table_shift(T):
+            out = np.interp(T, grid, la)
+            out = np.where(T > grid[-1], la[-1] + hi_slope * (T - grid[-1]), out)
+            return np.where(T < grid[0], la[0] + lo_slope * (T - grid[0]), out)
+
+        return table_shift, "shift table (linear in T beyond it)"
+    from ..dma.laws import wlf_log_aT
+
+    C1 = float(material.attrs.get("wlf_C1", options.wlf[0]))
+    C2 = float(material.attrs.get("wlf_C2", options.wlf[1]))
+    return (lambda T: math.log(10.0) * wlf_log_aT(T, C1, C2, reference)), f"WLF (C1 = {C1:g}, C2 = {C2:g} K)"
+
+
+def _softening(table, qc4, half):
+    """Scale strain ε(q) = ½ h'_rms(q) and f, g of E', E'' over (PSD dims, qnode); whether ε leaves the data."""
+    from .strain_softening import scale_strain, softening_factors
+
+    eps = xr.apply_ufunc(scale_strain, qc4, kwargs=dict(half=half), input_core_dims=[["qnode"]],
+                         output_core_dims=[["qnode"]])
+    f, g = softening_factors(table, eps.values)
+    beyond = eps.max("qnode") > float(table["strain"].values[-1])
+    return eps.copy(data=f), eps.copy(data=g), beyond
+
+
+class _Cases:
+    """Every input broadcast over the case dims and flattened to rows (P) × wavenumber nodes (N)."""
+
+    def __init__(self, qc4, rows, v, ln_aT, p, T0, extra):
+        parts = xr.broadcast(qc4.isel(qnode=0, drop=True), rows, v, ln_aT, p, T0, *extra)
+        self.template = parts[0]
+        self.dims, self.shape = parts[0].dims, parts[0].shape
+        self.P = int(np.prod(self.shape, dtype=np.int64))
+
+    def flat(self, da):
+        """(P,) values of a DataArray without ``qnode``, (P, N) with it."""
+        b = xr.broadcast(da, self.template)[0]
+        if "qnode" in b.dims:
+            return np.ascontiguousarray(b.transpose(*self.dims, "qnode").values.reshape(self.P, -1))
+        return np.ascontiguousarray(b.transpose(*self.dims).values.reshape(self.P))
+
+    def wrap(self, arr, core=None):
+        """A DataArray over the case dims (and ``core``) of (P,) or (P, K) values."""
+        dims = self.dims + ((core,) if core else ())
+        shape = self.shape + ((arr.shape[-1],) if core else ())
+        return xr.DataArray(arr.reshape(shape), dims=dims, coords=self.template.coords)
+
+
+def _evaluate(cases, qc4, rows, lq, half, lv, la0, T0, e_s, sigma0, tabs, soft, options, gamma, ln_aT_of):
+    """G, P, running μ at the edges, the node shift ln a_T and the flash diagnostics (flattened)."""
+    s0, hs = tabs[0], tabs[1]
+
+    def moduli(sel, s):
+        r = rows[sel]
+        if soft is None:
+            return _pk.lookup(tabs[3], r, s, s0, hs), _pk.lookup(tabs[2], r, s, s0, hs)
+        f, g = soft[0][sel], soft[1][sel]
+        phi_g = f * f * _pk.lookup(tabs[4], r, s, s0, hs) + g * g * _pk.lookup(tabs[5], r, s, s0, hs)
+        return phi_g, g * _pk.lookup(tabs[2], r, s, s0, hs)
+
+    flash = {}
+    if options.flash_temperature:
+        T, conv, capped, its = _pf.flash_solve(
+            qc4=qc4, lq=lq, half=half, ln_v=lv, T0=T0, e_s=e_s, sigma0=sigma0, moduli=moduli, ln_aT_of=ln_aT_of,
+            conductivity=options.thermal_conductivity, diffusivity=options.diffusivity, gamma=gamma,
+            tol=options.flash_tolerance, max_iter=options.flash_max_iterations, max_rise=options.flash_max_rise)
+        la = ln_aT_of(T)
+        flash = {"T_nodes": T, "converged": conv, "capped": capped, "iterations": its}
+    else:
+        la = la0[:, None]
+    s = lq[None, :] + lv[:, None] + la
+    phi_g, phi_mu = moduli(np.arange(cases.P), s)
+    G, P, mu_q, _ = _pk.persson_integrals(qc4, phi_g, phi_mu, half, e_s, gamma=gamma)
+    if flash:
+        p_n, dmu = _pf.nodes(qc4, phi_g, phi_mu, half, e_s, gamma)
+        resp = _pf.thermal_response(np.exp(lq)[None, :], np.exp(lv)[:, None], options.thermal_conductivity,
+                                    options.diffusivity)
+        _, rise_edges = _pf.flash_rise(p_n, dmu, half, sigma0 * np.exp(lv), resp)
+        _, weighted = _pk.cumulative_gl(flash["T_nodes"] * dmu, half, nodes=False)
+        flash.update(T_edges=T0[:, None] + np.minimum(rise_edges, options.flash_max_rise), weighted=weighted)
+    return G, P, mu_q, s, flash
+
+
 def persson(material, psd, velocity, pressure, *, temperature=None, shifts=None, wlf=_PD.wlf, poisson=0.5,
             q0=None, q1=None, gamma=_PD.gamma, detail=False, q_per_decade=_PD.q_per_decade,
             angle_nodes=_PD.angle_nodes, angle_per_decade=_PD.angle_per_decade,
-            table_per_decade=_PD.table_per_decade, modulus_per_decade=_PD.modulus_per_decade) -> xr.Dataset:
+            table_per_decade=_PD.table_per_decade, modulus_per_decade=_PD.modulus_per_decade,
+            material_representation=_PD.material_representation, material_smoothing=_PD.material_smoothing,
+            q1_from_slope=_PD.q1_from_slope, flash_temperature=_PD.flash_temperature,
+            thermal_conductivity=_PD.thermal_conductivity, density=_PD.density, heat_capacity=_PD.heat_capacity,
+            flash_tolerance=_PD.flash_tolerance, flash_max_iterations=_PD.flash_max_iterations,
+            flash_max_rise=_PD.flash_max_rise, strain_softening=_PD.strain_softening) -> xr.Dataset:
     """Persson's viscoelastic friction μ and contact area P(q1) (THEORY.md §16.2, §16.3).
 
     μ = ½ ∫_{q0}^{q1} q³ C(q) P(q) ∫_0^{2π} cos φ Im E(q v cos φ) dφ / ((1 − ν²) σ0) dq,
@@ -142,9 +207,11 @@ def persson(material, psd, velocity, pressure, *, temperature=None, shifts=None,
     Parameters
     ----------
     material : xarray.Dataset
-        Prony Dataset or tabulated master curve, as for :func:`fricxr.friction.simulate`
-        (extra dims such as ``filler`` broadcast).  Shear moduli are converted to
-        Young's moduli with E = 2(1 + ν) G (= 3G for ν = 0.5).
+        Tabulated master curve (``storage_modulus``, ``loss_modulus`` over ``frequency``), used
+        as given (THEORY.md §16.6), or a Prony Dataset, used as it is (extra dims such as
+        ``filler`` broadcast).  Shear moduli are converted to Young's moduli with
+        E = 2(1 + ν) G (= 3G for ν = 0.5).  Only the moduli, the reference temperature and
+        the deformation are used (DIK parameters such as ``m`` are not checked).
     psd : xarray.Dataset
         Isotropic areal PSD C(q) [m^4] (``psd_dimension = 2``, e.g. from
         :func:`fricxr.surface.bifractal_psd` or :func:`fricxr.io.read_psd`); a
@@ -157,7 +224,7 @@ def persson(material, psd, velocity, pressure, *, temperature=None, shifts=None,
     pressure : float or DataArray
         Nominal pressure σ0 [Pa] (> 0).
     temperature : float or DataArray, optional
-        Test temperature [degC]; None uses the material's reference temperature
+        Test (background) temperature [degC]; None uses the material's reference temperature
         (with a DataQualityWarning and ``flag_temperature_assumed``).  Other
         temperatures are shifted by ``shifts`` (a shift table), else by WLF with
         ``wlf=(C1, C2)`` (Ferry constants, default the chapter's) — the rules of
@@ -173,17 +240,40 @@ def persson(material, psd, velocity, pressure, *, temperature=None, shifts=None,
         Switch on the literature's correction factor S(q) = γ + (1 − γ) P(q)² in μ
         (γ ≈ 0.5; default None: S = 1, Persson's basic theory).
     detail : bool
-        Also return P(q) (``contact_area_ratio_q``), G(q) (``persson_G``) and the
-        running μ(q) (``mu_visc_q``) over ``wavenumber``.
+        Also return P(q) (``contact_area_ratio_q``), G(q) (``persson_G``), the
+        running μ(q) (``mu_visc_q``) and, with the flash temperature, T(q)
+        (``flash_temperature_q``) over ``wavenumber``.
     q_per_decade, angle_nodes, angle_per_decade, table_per_decade, modulus_per_decade : int
         Numerics (THEORY.md §16.4, :mod:`fricxr.friction.persson_kernel`).
+    material_representation : {None, 'tabulated', 'prony'}
+        None (default): a master curve as given (monotone log-log interpolation), a Prony
+        Dataset as it is; 'prony': refit a master curve with ``fricxr.dma.fit_prony``.  The
+        result records the representation and its largest deviation from the data at the
+        frequencies sampled (``material_deviation``; > 5 %: warning and flag).
+    material_smoothing : float, optional
+        Robust smoothing width of a tabulated curve [decades] (THEORY.md §16.6; default none).
+    q1_from_slope : float, optional
+        Target rms slope h'_rms(q1) [1] (e.g. 1.0): q1 is solved per surface on the PSD
+        (ModelError if the PSD cannot reach it; not together with ``q1``).
+    flash_temperature : bool
+        Self-consistent flash temperature T(q, v) (THEORY.md §16.7; default False).
+    thermal_conductivity, density, heat_capacity : float
+        κ [W/(m K)], ρ [kg/m^3], c [J/(kg K)] of the rubber (defaults for filled SBR: 0.25, 1150, 1600).
+    flash_tolerance, flash_max_iterations, flash_max_rise : float, int, float
+        Fixed-point tolerance [K], iteration cap, cap of the rise [K].
+    strain_softening : xarray.Dataset, optional
+        f(ε), g(ε) over ``strain`` (THEORY.md §16.8; e.g.
+        :func:`fricxr.friction.strain_softening.kraus_softening`); default None: off.
 
     Returns
     -------
     xarray.Dataset
         ``mu_visc`` [1], ``contact_area_ratio`` P(q1) [1], ``rms_slope`` h'_rms up to
-        q1 [1], ``flags`` with ``flag_<name>`` booleans (:data:`PERSSON_FLAGS`),
-        over the broadcast dims; options and conventions in attrs.
+        q1 [1], ``material_deviation`` [1], ``flags`` with ``flag_<name>`` booleans
+        (:data:`PERSSON_FLAGS`), over the broadcast dims; with the flash temperature also
+        ``flash_temperature`` T(q1) and ``flash_temperature_mean`` (dissipation-weighted) [degC]
+        and ``frictional_power`` σ0 v μ [W/m^2]; with ``q1_from_slope`` the ``q1`` per surface;
+        options and conventions in attrs.
 
     Examples
     --------
@@ -196,20 +286,25 @@ def persson(material, psd, velocity, pressure, *, temperature=None, shifts=None,
     >>> bool((res.mu_visc > 0).all() and (res.contact_area_ratio < 1).all())
     True
     """
-    options = PerssonOptions(gamma=gamma, q_per_decade=q_per_decade, angle_nodes=angle_nodes,
-                             angle_per_decade=angle_per_decade, table_per_decade=table_per_decade,
-                             modulus_per_decade=modulus_per_decade, wlf=wlf)
+    options = PerssonOptions(
+        gamma=gamma, q_per_decade=q_per_decade, angle_nodes=angle_nodes, angle_per_decade=angle_per_decade,
+        table_per_decade=table_per_decade, modulus_per_decade=modulus_per_decade, wlf=wlf,
+        material_representation=material_representation, material_smoothing=material_smoothing,
+        q1_from_slope=q1_from_slope, flash_temperature=flash_temperature, thermal_conductivity=thermal_conductivity,
+        density=density, heat_capacity=heat_capacity, flash_tolerance=flash_tolerance,
+        flash_max_iterations=flash_max_iterations, flash_max_rise=flash_max_rise, strain_softening=strain_softening)
     numerics = options.numerics()
     nu = float(schema.check_parameter("poisson", poisson, what="persson"))
     gam = None if gamma is None else float(schema.check_parameter("gamma", gamma, what="persson"))
-    prony = resolve_material(material, temperature, shifts, wlf=options.wlf, what="persson")
-    ln_aT = prony["log_aT"].drop_attrs() * math.log(10.0)
-    prony = prony.drop_vars("log_aT")
-    t_info = {k: prony.attrs[k] for k in ("test_temperature_source", "shift_source", "wlf_C1", "wlf_C2")
-              if k in prony.attrs}
+    mat = resolve_material(material, temperature, shifts, wlf=options.wlf, what="persson",
+                           representation=options.material_representation, check_dik=False)
+    ln_aT = mat["log_aT"].drop_attrs() * math.log(10.0)
+    mat = mat.drop_vars("log_aT")
+    t_info = {k: mat.attrs[k] for k in ("test_temperature_source", "shift_source", "wlf_C1", "wlf_C2")
+              if k in mat.attrs}
     v = _labelled(as_velocity(velocity, what="persson"), "velocity")
     p = _labelled(as_pressure(pressure, what="persson"), "pressure")
-    c, psd_note = _areal_psd(psd)
+    c, psd_note = areal_psd(psd)
     c, v, p = c.compute(), v.compute(), p.compute()      # small inputs: dask-chunked ones are loaded here
 
     qd = c["wavenumber"].values
@@ -217,82 +312,201 @@ def persson(material, psd, velocity, pressure, *, temperature=None, shifts=None,
     if valid.sum() < 3:
         raise ModelError("persson: the PSD has fewer than 3 positive values.")
     lo = float(qd[valid][0]) if q0 is None else float(schema.check_parameter("wavenumber", q0, what="persson q0"))
-    hi = float(qd[valid][-1]) if q1 is None else float(schema.check_parameter("wavenumber", q1, what="persson q1"))
+    q1_case = None
+    if options.q1_from_slope is not None:
+        if q1 is not None:
+            raise ModelError("persson: give q1 or q1_from_slope, not both.")
+        q1_case = q1_for_slope(c, lo, options.q1_from_slope)
+        hi = float(q1_case.max())
+    else:
+        hi = float(qd[valid][-1]) if q1 is None else float(schema.check_parameter("wavenumber", q1,
+                                                                                  what="persson q1"))
     if not hi > lo:
         raise ModelError(f"persson: q1 = {hi:g} must exceed q0 = {lo:g} [1/m].")
-    edges, lq, half = _pk.q_grid(np.log(qd), math.log(lo), math.log(hi), numerics["q_per_decade"])
-    qc4, psd_ext = _psd_on_grid(c, lq)
+    cuts = np.log(qd) if q1_case is None else np.r_[np.log(qd), np.log(np.ravel(q1_case.values))]
+    edges, lq, half = _pk.q_grid(np.unique(cuts), math.log(lo), math.log(hi), numerics["q_per_decade"])
+    qc4, psd_ext = psd_on_grid(c, lq)
+    if q1_case is not None:     # q1 per surface: the edge at which each case ends
+        q1_edge = xr.apply_ufunc(lambda x: np.abs(edges - np.log(x)).argmin(), q1_case, vectorize=True)
+        psd_ext = psd_ext | (q1_case > qd[valid][-1] * (1 + 1e-9))
 
+    if options.flash_temperature:
+        ln_aT_of, flash_shift = _shift_function(mat, shifts, options)
+    T0 = (xr.DataArray(float(mat.attrs.get("reference_temperature", np.nan))) if temperature is None
+          else as_parameter(temperature, "temperature", what="persson"))
     lv = np.log(np.asarray(v.values, float))
     la = np.asarray(ln_aT.values, float)
-    s_lo, s_hi = lq[0] + lv.min() + la.min(), lq[-1] + lv.max() + la.max()
-    table, (s0, hs, tab_mu, tab_g), rows = _angular_tables(prony, s_lo, s_hi, nu, numerics)
-    shear = prony.attrs["deformation"] == "shear"
-    shift = np.log(v) + ln_aT
-    phi_mu = _lookup(tab_mu, s0, hs, shift, lq, rows)
-    phi_g = _lookup(tab_g, s0, hs, shift, lq, rows)
-    e_s = (1.0 - nu * nu) * p
-
-    def kernel(qc4_, pg, pm, es):
-        lead = np.broadcast_shapes(qc4_.shape[:-1], pg.shape[:-1], pm.shape[:-1], np.shape(es))
-        qc4_, pg, pm = (np.broadcast_to(a, lead + a.shape[-1:]) for a in (qc4_, pg, pm))
-        es = np.broadcast_to(es, lead)
-        return _pk.persson_integrals(qc4_, pg, pm, half, es, gamma=gam)
-
-    G, P, mu_q, mu = xr.apply_ufunc(kernel, qc4, phi_g, phi_mu, e_s, input_core_dims=[["qnode"]] * 3 + [[]],
-                                    output_core_dims=[["qedge"], ["qedge"], ["qedge"], []])
-    slope = np.sqrt(2 * np.pi * xr.apply_ufunc(lambda f: _pk.cumulative_gl(f, half, nodes=False)[1][..., -1], qc4,
-                                                input_core_dims=[["qnode"]]))
-    ds = xr.Dataset({"mu_visc": schema.set_attrs(mu, "mu_visc"),
-                     "contact_area_ratio": schema.set_attrs(P.isel(qedge=-1), "contact_area_ratio",
-                                                            note="P(q1) of Persson's contact theory"),
-                     "rms_slope": slope.assign_attrs(units="1", long_name="rms slope of the surface up to q1")})
-    ds = _attach_flags(ds, psd_ext, edges, v, ln_aT, table, temperature is None)
+    la_min = la.min()
+    if options.flash_temperature:
+        la_min = min(la_min, float(np.min(ln_aT_of(np.asarray(T0.values, float) + options.flash_max_rise))))
+    s_lo, s_hi = lq[0] + lv.min() + la_min, lq[-1] + lv.max() + la.max()
+    soft = options.strain_softening
+    table, tabs, rows = _angular_tables(mat, s_lo, s_hi, nu, options, split=soft is not None)
+    extra = []
+    if soft is not None:
+        f_soft, g_soft, strain_beyond = _softening(soft, qc4, half)
+        extra = [strain_beyond]
+    cases = _Cases(qc4, rows, v, ln_aT, p, T0, extra)
+    fq = cases.flat(qc4)
+    sigma0 = cases.flat(p)
+    lvf = np.log(cases.flat(v))
+    soft_flat = None if soft is None else (cases.flat(f_soft), cases.flat(g_soft))
+    G, P, mu_q, s_nodes, flash = _evaluate(
+        cases, fq, cases.flat(rows).astype(np.intp), lq, half, lvf, cases.flat(ln_aT), cases.flat(T0).astype(float),
+        (1.0 - nu * nu) * sigma0, sigma0, tabs, soft_flat, options, gam,
+        ln_aT_of if options.flash_temperature else None)
+    slope_edges = np.sqrt(2 * np.pi * xr.apply_ufunc(lambda f: _pk.cumulative_gl(f, half, nodes=False)[1], qc4,
+                                                      input_core_dims=[["qnode"]], output_core_dims=[["qedge"]]))
+    slope = slope_edges.isel(qedge=-1) if q1_case is None else slope_edges.isel(qedge=q1_edge)
+    if q1_case is None:
+        idx = np.full(cases.P, edges.size - 1)
+    else:
+        idx = cases.flat(q1_edge).astype(np.intp)
+    at = np.arange(cases.P)
+    outs = {"mu_visc": mu_q[at, idx], "contact_area_ratio": P[at, idx]}
+    beyond_q1 = edges[None, :] > edges[idx][:, None] + 1e-12
+    for arr in (G, P, mu_q):
+        arr[beyond_q1] = np.nan
+    ds = xr.Dataset({
+        "mu_visc": schema.set_attrs(cases.wrap(outs["mu_visc"]), "mu_visc"),
+        "contact_area_ratio": schema.set_attrs(cases.wrap(outs["contact_area_ratio"]), "contact_area_ratio",
+                                               note="P(q1) of Persson's contact theory"),
+        "rms_slope": slope.assign_attrs(units="1", long_name="rms slope of the surface up to q1")})
+    qcoord = {"wavenumber": ("wavenumber", np.exp(edges), {"units": "1/m", "long_name": "wavenumber"})}
+    if flash:
+        t_q1 = flash["T_edges"][at, idx]
+        with np.errstate(invalid="ignore", divide="ignore"):
+            t_mean = np.where(outs["mu_visc"] > 0, flash["weighted"][at, idx] / outs["mu_visc"], t_q1)
+        ds["flash_temperature"] = cases.wrap(t_q1).assign_attrs(
+            units="degC", long_name="flash temperature T(q1) of the smallest contact spots")
+        ds["flash_temperature_mean"] = cases.wrap(t_mean).assign_attrs(
+            units="degC", long_name="temperature of the rubber weighted by the dissipation dmu(q)")
+        ds["frictional_power"] = cases.wrap(sigma0 * np.exp(lvf) * outs["mu_visc"]).assign_attrs(
+            units="W/m^2", long_name="frictional power per nominal area sigma0 v mu_visc")
+        if detail:
+            T_e = flash["T_edges"].copy()
+            T_e[beyond_q1] = np.nan
+            ds["flash_temperature_q"] = cases.wrap(T_e, "wavenumber").assign_coords(qcoord).assign_attrs(
+                units="degC", long_name="T(q): temperature of the contact spots at magnification q")
+    if q1_case is not None:
+        ds["q1"] = q1_case.assign_attrs(units="1/m", long_name=f"q1 at which h'_rms = {options.q1_from_slope:g}")
+    deviation = _material_deviation(mat, table, s_nodes, lq, edges, idx)
+    ds["material_deviation"] = deviation
+    bits = _flag_conditions(ds, psd_ext, s_nodes, lq, edges, idx, table, cases, flash,
+                            strain_beyond if soft is not None else None, deviation)
+    ds = _attach_flags(ds, bits, temperature is None)
     if detail:
-        qcoord = {"wavenumber": ("wavenumber", np.exp(edges), {"units": "1/m", "long_name": "wavenumber"})}
-        for name, da, lname in (("contact_area_ratio_q", P, "P(q): contact area ratio at magnification q"),
-                                ("persson_G", G, "G(q) of Persson's contact theory"),
-                                ("mu_visc_q", mu_q, "mu_visc from the wavenumbers up to q")):
-            ds[name] = da.rename(qedge="wavenumber").assign_coords(qcoord).assign_attrs(units="1", long_name=lname)
+        for name, arr, lname in (("contact_area_ratio_q", P, "P(q): contact area ratio at magnification q"),
+                                 ("persson_G", G, "G(q) of Persson's contact theory"),
+                                 ("mu_visc_q", mu_q, "mu_visc from the wavenumbers up to q")):
+            ds[name] = cases.wrap(arr, "wavenumber").assign_coords(qcoord).assign_attrs(units="1", long_name=lname)
     order = [d for d in ("filler", "substrate", "temperature", "pressure", "velocity") if d in ds.dims]
     ds = schema.annotate(ds.transpose(*order, ...))
+    shear = mat.attrs.get("deformation", "shear") == "shear"
     ds.attrs.update({
         "model": "Persson viscoelastic friction (Persson 2001, 2006), THEORY.md section 16",
         "modulus_conversion": f"E = 2(1 + nu) G = {2 * (1 + nu):g} G" if shear else "tensile (E) as given",
-        "poisson": nu, "q0": lo, "q1": hi, "psd": psd_note,
+        "poisson": nu, "q0": lo, "q1": hi if q1_case is None else "per surface (variable q1)", "psd": psd_note,
         "area_correction": "none (S = 1)" if gam is None else f"S(q) = {gam:g} + {1 - gam:g} P(q)^2",
-        "reference_temperature": float(prony.attrs.get("reference_temperature", np.nan)),
-        **t_info, "flash_temperature": "not included (isothermal)",
+        "reference_temperature": float(mat.attrs.get("reference_temperature", np.nan)),
+        **t_info,
+        "material_representation": _representation_label(mat, options),
+        "material_deviation_max": float(np.nanmax(deviation.values)) if np.isfinite(deviation.values).any()
+        else "not known (a Prony Dataset without its data)",
+        "flash_temperature": "not included (isothermal)" if not flash else
+        f"self-consistent T(q, v) (THEORY.md 16.7), shift {flash_shift}, kappa = {options.thermal_conductivity:g} "
+        f"W/(m K), rho = {options.density:g} kg/m^3, c = {options.heat_capacity:g} J/(kg K), "
+        f"{flash['iterations']} iteration(s)",
+        "strain_softening": "off" if soft is None else "E' f(eps), E'' g(eps) with eps(q) = h'_rms(q)/2 "
+        "(THEORY.md 16.8)",
         "contact_area_ratio_note": "P(q1) = A(q1)/A0, Persson's contact theory (THEORY.md 16.2)",
     })
-    return schema.add_provenance(ds, "persson", parameters={**numerics, "poisson": nu, "q0": lo, "q1": hi,
-                                                             "gamma": gam, **t_info})
+    return schema.add_provenance(ds, "persson", parameters={**options.record(), "poisson": nu, "q0": lo,
+                                                             "q1": hi, "gamma": gam, **t_info})
 
 
-def _attach_flags(ds, psd_ext, edges, v, ln_aT, table, assumed):
+def _representation_label(mat, options):
+    label = mat.attrs.get("material_representation", "prony (as given)")
+    if label == "tabulated":
+        smooth = options.material_smoothing
+        label = ("tabulated: PCHIP of ln E', ln E'' over ln omega, power-law continuation of the end decades "
+                 "(THEORY.md 16.6); " + ("no smoothing" if smooth is None else f"robust smoothing {smooth:g} decades"))
+    return label
+
+
+def _material_deviation(mat, table, s_nodes, lq, edges, idx):
+    """Largest deviation of the representation from the data at the frequencies the model sampled."""
+    valid = lq[None, :] <= edges[idx][:, None] + 1e-12
+    s_min, s_max = float(np.min(np.where(valid, s_nodes, np.inf))), float(np.max(np.where(valid, s_nodes, -np.inf)))
+    omega = (math.exp(s_min) * 0.1, math.exp(s_max))     # cos(phi) down to 0.1 carries the angular weight
+    data = None
+    if is_tabulated(mat):
+        data = mat
+    elif "measured_storage_modulus" in mat:
+        data = xr.Dataset({"storage_modulus": mat["measured_storage_modulus"],
+                           "loss_modulus": mat["measured_loss_modulus"]})
+    if data is None:
+        mdims = [d for d in table["ln_abs_modulus"].dims if d != "omega_node"]
+        dev = xr.full_like(table["ln_abs_modulus"].isel(omega_node=0, drop=True), np.nan)
+        dev = dev.drop_vars([k for k in dev.coords if k not in mdims])
+    else:
+        dev = representation_deviation(table, data, omega)
+    return dev.assign_attrs(units="1", long_name="largest relative deviation of E' or E'' of the material "
+                            "representation from the data at the frequencies sampled",
+                            frequency_range_sampled=[omega[0] / (2 * math.pi), omega[1] / (2 * math.pi)])
+
+
+def _flag_conditions(ds, psd_ext, s_nodes, lq, edges, idx, table, cases, flash, strain_beyond, deviation):
     fmin = float(table.attrs.get("frequency_min", 0.0) or 0.0)
     fmax = float(table.attrs.get("frequency_max", np.inf))
-    lw = np.log(v) + ln_aT
-    mc = (np.exp(edges[0] + lw) < 2 * np.pi * fmin * (1 - 1e-9)) | (np.exp(edges[-1] + lw) > 2 * np.pi * fmax * (1 + 1e-9))
-    bits = {"psd_extrapolated": psd_ext, "master_curve_extrapolated": mc,
+    valid = lq[None, :] <= edges[idx][:, None] + 1e-12
+    lo_w = np.min(np.where(valid, s_nodes, np.inf), axis=1)
+    hi_w = np.max(np.where(valid, s_nodes, -np.inf), axis=1)
+    # the integration edges lie 1/2 panel beyond the outer nodes: extend by that half panel
+    lo_w, hi_w = lo_w - (lq[0] - edges[0]), hi_w + (edges[idx] - lq[np.minimum(3 * idx - 1, lq.size - 1)])
+    mc = (np.exp(lo_w) < 2 * np.pi * fmin * (1 - 1e-9)) | (np.exp(hi_w) > 2 * np.pi * fmax * (1 + 1e-9))
+    bits = {"psd_extrapolated": psd_ext, "master_curve_extrapolated": cases.wrap(mc),
             "contact_area_tiny": ds["contact_area_ratio"] < TINY_CONTACT,
-            "rms_slope_large": ds["rms_slope"] > LARGE_SLOPE}
+            "rms_slope_large": ds["rms_slope"] > LARGE_SLOPE,
+            "material_deviates": deviation.fillna(0.0) > DEVIATION_LIMIT}
+    if flash:
+        bits["flash_not_converged"] = cases.wrap(~flash["converged"])
+        bits["flash_rise_capped"] = cases.wrap(flash["capped"])
+    if strain_beyond is not None:
+        bits["strain_beyond_softening"] = strain_beyond
+    return bits
+
+
+_WARNINGS = {
+    "master_curve_extrapolated": ("the master curve is used outside the frequencies of its data "
+                                  "(flag_master_curve_extrapolated)", ExtrapolationWarning),
+    "psd_extrapolated": ("q0/q1 reach beyond the PSD's wavenumbers; it is continued flat below and as the power "
+                         "law of its last decade above (flag_psd_extrapolated)", ExtrapolationWarning),
+    "material_deviates": (f"the material representation departs by more than {DEVIATION_LIMIT:.0%} from the "
+                          "master curve's data at the frequencies sampled (flag_material_deviates; see "
+                          "material_deviation); use material_representation='tabulated'", DataQualityWarning),
+    "flash_not_converged": ("the flash-temperature iteration did not converge (flag_flash_not_converged); raise "
+                            "flash_max_iterations", DataQualityWarning),
+    "flash_rise_capped": ("flash-temperature rises reached flash_max_rise (flag_flash_rise_capped): far outside "
+                          "the data of any master curve", ExtrapolationWarning),
+    "strain_beyond_softening": ("the strain of the scales exceeds the strains of the softening input; its last "
+                                "factors are held (flag_strain_beyond_softening)", ExtrapolationWarning),
+}
+
+
+def _attach_flags(ds, bits, assumed):
     dims = ds["mu_visc"].dims
     total = np.zeros(ds["mu_visc"].shape, dtype=np.int32)
     for name, cond in bits.items():
         own = [d for d in dims if d in cond.dims]
-        arr = np.asarray(cond.transpose(*own).values).reshape(
-            [ds.sizes[d] if d in own else 1 for d in dims])
+        arr = np.asarray(cond.transpose(*own).values).reshape([ds.sizes[d] if d in own else 1 for d in dims])
         total |= np.where(arr, np.int32(PERSSON_FLAGS.bit(name)), np.int32(0))
     if assumed:
         total |= PERSSON_FLAGS.bit("temperature_assumed")
     ds = PERSSON_FLAGS.attach(ds, xr.DataArray(total, dims=dims, coords=ds["mu_visc"].coords))
-    if bool(np.any(np.asarray(mc.values))):
-        warnings.warn("persson: the master curve is used outside the frequencies of its data "
-                      "(flag_master_curve_extrapolated).", ExtrapolationWarning, stacklevel=3)
-    if bool(np.any(np.asarray(psd_ext.values))):
-        warnings.warn("persson: q0/q1 reach beyond the PSD's wavenumbers; it is continued flat below and as the power "
-                      "law of its last decade above (flag_psd_extrapolated).", ExtrapolationWarning, stacklevel=3)
+    for name, (text, category) in _WARNINGS.items():
+        if name in bits and bool(np.any(np.asarray(bits[name].values))):
+            warnings.warn(f"persson: {text}.", category, stacklevel=3)
     return ds
 
 

@@ -66,7 +66,7 @@ def angle_rule(n_angle: int = 24, per_decade: int = 8, x_min: float = X_MIN):
 
 
 def phi_tables(ln_abs, ln_loss, x0, h, s_lo, s_hi, *, per_decade=64, n_angle=24, angle_per_decade=8,
-               ln_factor=0.0):
+               ln_factor=0.0, split=False):
     """ln Φ_μ and ln Φ_G [ln Pa, ln Pa²] on a uniform s = ln ω grid (module docstring).
 
     Parameters
@@ -77,6 +77,9 @@ def phi_tables(ln_abs, ln_loss, x0, h, s_lo, s_hi, *, per_decade=64, n_angle=24,
         Range of ln ω to tabulate; the modulus table must reach ``s_lo + ln X_MIN``.
     ln_factor : float or ndarray (R,)
         ln of a factor applied to the moduli (deformation conversion).
+    split : bool
+        Also return ln Φ_S = ln 4 ∫ E'² dφ and ln Φ_L = ln 4 ∫ E''² dφ (Φ_G = Φ_S + Φ_L), for the
+        strain-softened |E|² = f² E'² + g² E''² (THEORY.md §16.8).
 
     Returns
     -------
@@ -99,7 +102,12 @@ def phi_tables(ln_abs, ln_loss, x0, h, s_lo, s_hi, *, per_decade=64, n_angle=24,
     f = np.exp(lf)[:, None]
     out_mu = np.log(4.0 * f * (loss @ (xs * ws)))
     out_g = np.log(4.0 * f * f * ((absm * absm) @ ws))
-    return s0, hs, out_mu, out_g
+    if not split:
+        return s0, hs, out_mu, out_g
+    lsq = loss * loss
+    out_l = np.log(4.0 * f * f * (lsq @ ws))
+    out_s = np.log(np.maximum(4.0 * f * f * ((absm * absm - lsq) @ ws), 1e-300))
+    return s0, hs, out_mu, out_g, out_s, out_l
 
 
 def lookup(table, rows, s, s0, hs):

@@ -1,0 +1,138 @@
+"""Flash temperature of Persson's friction: the self-consistent T(q, v) (THEORY.md §16.7).
+
+Plain numpy on flattened cases (rows P, wavenumber nodes N).  The frictional
+power of the band d ln q, σ0 v dμ/d ln q [W/m²], is released in the contact
+patches seen at magnification q (area fraction P(q)).  Subtracting its mean
+(the uniform part heats the bulk: the background temperature T0), the
+patches carry the excess flux (1/P − 1) σ0 v dμ/d ln q.  A surface flux mode
+of wavenumber k moving at v over a half-space of conductivity κ and
+diffusivity D = κ/(ρ c) raises the surface temperature by the flux times
+
+    R(k, v) = ρ(v/(D k)) / (κ k),  ρ(Pe) = (2/π) ∫_0^{π/2} (1 + Pe² cos² φ)^(-1/4) dφ,
+
+the magnitude of the steady response of the heat equation averaged over the
+direction of the mode (ρ → 1 for slow sliding, ρ → 1.669 Pe^(-1/2) for fast).
+The rubber at magnification q is heated by every coarser scale:
+
+    T(q) = T0 + ∫_{q0}^{q} σ0 v (dμ/d ln q') (1/P(q') − 1) R(q', v) d ln q'
+
+(the structure of Persson 2006, J. Phys.: Condens. Matter 18, 7789, in which
+the temperature at a scale sums the heat of the larger scales).  μ and P
+depend on T(q) through ω = q v a_T(T(q)), so T is iterated to a fixed point
+(under-relaxed; cases leave the iteration once their largest change is below
+the tolerance).
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import scipy.special
+
+from . import persson_kernel as _pk
+
+__all__ = ["spreading", "thermal_response", "flash_solve", "FLASH_DEFAULTS", "FAST_LIMIT"]
+
+#: stated defaults for a carbon-black filled SBR tread (thermal conductivity [W/(m K)], density [kg/m³],
+#: specific heat [J/(kg K)]): typical handbook values of filled SBR, e.g. as used by Persson (2006)
+FLASH_DEFAULTS = {"thermal_conductivity": 0.25, "density": 1150.0, "heat_capacity": 1600.0}
+
+#: ρ(Pe) Pe^(1/2) for Pe → ∞: (2/π) ∫_0^{π/2} cos^(-1/2) φ dφ = B(1/2, 1/4)/π
+FAST_LIMIT = scipy.special.beta(0.5, 0.25) / math.pi
+
+def _spreading_exact(pe):
+    """ρ(Pe) = ₂F₁(1/4, 1/2; 1; −Pe²), evaluated by Pfaff's transformation on z = Pe²/(1 + Pe²) ∈ [0, 1)."""
+    pe2 = np.asarray(pe, float) ** 2
+    return (1.0 + pe2) ** -0.25 * scipy.special.hyp2f1(0.25, 0.5, 1.0, pe2 / (1.0 + pe2))
+
+
+_LOG_PE = np.linspace(-6.0, 12.0, 18 * 32 + 1) * math.log(10.0)
+_LOG_RHO = np.log(_spreading_exact(np.exp(_LOG_PE)))
+
+
+def spreading(pe):
+    """ρ(Pe) of the module docstring (closed form ₂F₁(1/4, 1/2; 1; −Pe²), tabulated in ln Pe, 32 per decade).
+
+    Examples
+    --------
+    >>> round(float(spreading(1e-9)), 6), round(float(spreading(1e14) * 1e7), 4)   # slow limit 1, fast FAST_LIMIT
+    (1.0, 1.6693)
+    """
+    lp = np.log(np.asarray(pe, float))
+    out = np.interp(lp, _LOG_PE, _LOG_RHO)
+    out = np.where(lp > _LOG_PE[-1], math.log(FAST_LIMIT) - 0.5 * lp, out)
+    return np.exp(out)
+
+
+def thermal_response(q, velocity, conductivity, diffusivity):
+    """R(q, v) [K m²/W]: surface temperature per unit flux of a mode of wavenumber q moving at v."""
+    q = np.asarray(q, float)
+    return spreading(velocity / (diffusivity * q)) / (conductivity * q)
+
+
+def nodes(qc4, phi_g, phi_mu, half, e_s, gamma=None):
+    """P(q) and dμ/d ln q at the Gauss–Legendre nodes (rows P, nodes N; ``e_s`` (P,))."""
+    g_nodes, _ = _pk.cumulative_gl(qc4 * phi_g, half)
+    with np.errstate(divide="ignore"):
+        p = scipy.special.erf(0.5 / np.sqrt(g_nodes / (8.0 * e_s[:, None] ** 2)))
+    weight = p if gamma is None else p * (gamma + (1.0 - gamma) * p * p)
+    return p, qc4 * weight * phi_mu / (2.0 * e_s[:, None])
+
+
+def flash_rise(p, dmu, half, power_scale, resp):
+    """Temperature rise [K] at the nodes and the edges from P(q), dμ/d ln q, σ0 v (P,) and R(q, v) (P, N)."""
+    heat = power_scale[:, None] * dmu
+    with np.errstate(divide="ignore", invalid="ignore"):
+        excess = np.where(p > 0, 1.0 / p - 1.0, 0.0)
+    return _pk.cumulative_gl(heat * excess * resp, half)
+
+
+def flash_solve(*, qc4, lq, half, ln_v, T0, e_s, sigma0, moduli, ln_aT_of, conductivity, diffusivity,
+                gamma=None, tol=0.01, max_iter=60, relax=0.6, max_rise=500.0):
+    """Self-consistent node temperatures T (P, N) [degC] of the module docstring.
+
+    Parameters
+    ----------
+    qc4 : ndarray (P, N)
+        q⁴ C(q) at the nodes ``lq`` (ln q) of :func:`fricxr.friction.persson_kernel.q_grid`.
+    ln_v, T0, e_s, sigma0 : ndarray (P,)
+        ln v, background temperature [degC], (1 − ν²) σ0 and σ0 [Pa].
+    moduli : callable
+        ``moduli(sel, s) -> (phi_g, phi_mu)`` at s = ln(q v a_T) for the rows ``sel`` (P', N).
+    ln_aT_of : callable
+        ln a_T of a temperature array [degC].
+    conductivity, diffusivity : float
+        κ [W/(m K)], D [m²/s].
+    tol, max_iter, relax : float, int, float
+        Stop when no node temperature changes by more than ``tol`` [K]; iteration cap; under-relaxation.
+    max_rise : float
+        Temperature rises are capped here [K] (flagged).
+
+    Returns
+    -------
+    T : ndarray (P, N); converged, capped : ndarray bool (P,); iterations : int
+    """
+    P = qc4.shape[0]
+    resp = thermal_response(np.exp(lq)[None, :], np.exp(ln_v)[:, None], conductivity, diffusivity)
+    power_scale = sigma0 * np.exp(ln_v)
+    T = np.repeat(np.asarray(T0, float)[:, None], lq.size, axis=1)
+    converged = np.zeros(P, bool)
+    capped = np.zeros(P, bool)
+    active = np.arange(P)
+    it = 0
+    for it in range(1, max_iter + 1):
+        Ta = T[active]
+        phi_g, phi_mu = moduli(active, lq[None, :] + ln_v[active, None] + ln_aT_of(Ta))
+        p, dmu = nodes(qc4[active], phi_g, phi_mu, half, e_s[active], gamma)
+        rise, _ = flash_rise(p, dmu, half, power_scale[active], resp[active])
+        capped[active] = (rise > max_rise).any(axis=1)
+        new = T0[active, None] + np.minimum(rise, max_rise)
+        done = np.abs(new - Ta).max(axis=1) < tol
+        converged[active[done]] = True
+        step = relax if it > 1 else 1.0
+        T[active[~done]] = Ta[~done] + step * (new[~done] - Ta[~done])
+        active = active[~done]
+        if active.size == 0:
+            break
+    return T, converged, capped, it
