@@ -221,7 +221,7 @@ class PerssonOptions:
     thermal_conductivity: float = 0.25
     density: float = 1150.0
     heat_capacity: float = 1600.0
-    flash_tolerance: float = 0.01
+    flash_tolerance: float = 0.02
     flash_max_iterations: int = 60
     flash_max_rise: float = 500.0
     strain_softening: Any = None

@@ -141,11 +141,13 @@ class _Cases:
         self.P = int(np.prod(self.shape, dtype=np.int64))
 
     def flat(self, da):
-        """(P,) values of a DataArray without ``qnode``, (P, N) with it."""
-        b = xr.broadcast(da, self.template)[0]
-        if "qnode" in b.dims:
-            return np.ascontiguousarray(b.transpose(*self.dims, "qnode").values.reshape(self.P, -1))
-        return np.ascontiguousarray(b.transpose(*self.dims).values.reshape(self.P))
+        """(P,) values of a DataArray without ``qnode``, (P, N) with it (numpy broadcasting)."""
+        own = [d for d in self.dims if d in da.dims]
+        core = ["qnode"] if "qnode" in da.dims else []
+        arr = np.asarray(da.transpose(*own, *core).values)
+        lead = [self.shape[i] if d in own else 1 for i, d in enumerate(self.dims)]
+        arr = np.broadcast_to(arr.reshape(lead + list(arr.shape[len(own):])), self.shape + arr.shape[len(own):])
+        return np.ascontiguousarray(arr.reshape((self.P, -1) if core else (self.P,)))
 
     def wrap(self, arr, core=None):
         """A DataArray over the case dims (and ``core``) of (P,) or (P, K) values."""
@@ -166,27 +168,17 @@ def _evaluate(cases, qc4, rows, lq, half, lv, la0, T0, e_s, sigma0, tabs, soft, 
         phi_g = f * f * _pk.lookup(tabs[4], r, s, s0, hs) + g * g * _pk.lookup(tabs[5], r, s, s0, hs)
         return phi_g, g * _pk.lookup(tabs[2], r, s, s0, hs)
 
-    flash = {}
     if options.flash_temperature:
-        T, conv, capped, its = _pf.flash_solve(
+        flash = _pf.flash_solve(
             qc4=qc4, lq=lq, half=half, ln_v=lv, T0=T0, e_s=e_s, sigma0=sigma0, moduli=moduli, ln_aT_of=ln_aT_of,
             conductivity=options.thermal_conductivity, diffusivity=options.diffusivity, gamma=gamma,
             tol=options.flash_tolerance, max_iter=options.flash_max_iterations, max_rise=options.flash_max_rise)
-        la = ln_aT_of(T)
-        flash = {"T_nodes": T, "converged": conv, "capped": capped, "iterations": its}
-    else:
-        la = la0[:, None]
-    s = lq[None, :] + lv[:, None] + la
+        s = lq[None, :] + lv[:, None] + ln_aT_of(flash["T_nodes"])
+        return flash["G"], flash["P"], flash["mu_q"], s, flash
+    s = lq[None, :] + lv[:, None] + la0[:, None]
     phi_g, phi_mu = moduli(np.arange(cases.P), s)
     G, P, mu_q, _ = _pk.persson_integrals(qc4, phi_g, phi_mu, half, e_s, gamma=gamma)
-    if flash:
-        p_n, dmu = _pf.nodes(qc4, phi_g, phi_mu, half, e_s, gamma)
-        resp = _pf.thermal_response(np.exp(lq)[None, :], np.exp(lv)[:, None], options.thermal_conductivity,
-                                    options.diffusivity)
-        _, rise_edges = _pf.flash_rise(p_n, dmu, half, sigma0 * np.exp(lv), resp)
-        _, weighted = _pk.cumulative_gl(flash["T_nodes"] * dmu, half, nodes=False)
-        flash.update(T_edges=T0[:, None] + np.minimum(rise_edges, options.flash_max_rise), weighted=weighted)
-    return G, P, mu_q, s, flash
+    return G, P, mu_q, s, {}
 
 
 def persson(material, psd, velocity, pressure, *, temperature=None, shifts=None, wlf=_PD.wlf, poisson=0.5,

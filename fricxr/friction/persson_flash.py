@@ -88,9 +88,43 @@ def flash_rise(p, dmu, half, power_scale, resp):
     return _pk.cumulative_gl(heat * excess * resp, half)
 
 
+def _pass(qc4, phi_g, phi_mu, half, e_s, gamma, power_scale, resp, T0, max_rise):
+    """One evaluation at given moduli: G, P, running μ (edges), node rise, edge temperature, ∫T dμ."""
+    g_nodes, g_edges = _pk.cumulative_gl(qc4 * phi_g, half)
+    scale = 1.0 / (8.0 * e_s[:, None] ** 2)
+    with np.errstate(divide="ignore"):
+        p = scipy.special.erf(0.5 / np.sqrt(g_nodes * scale))
+        p_edges = scipy.special.erf(0.5 / np.sqrt(g_edges * scale))
+    p_edges[:, 0] = 1.0
+    weight = p if gamma is None else p * (gamma + (1.0 - gamma) * p * p)
+    dmu = qc4 * weight * phi_mu / (2.0 * e_s[:, None])
+    rise, rise_edges = flash_rise(p, dmu, half, power_scale, resp)
+    T_nodes = T0[:, None] + np.minimum(rise, max_rise)
+    _, mu_edges = _pk.cumulative_gl(dmu, half, nodes=False)
+    _, weighted = _pk.cumulative_gl(T_nodes * dmu, half, nodes=False)
+    out = {"G": g_edges * scale, "P": p_edges, "mu_q": mu_edges, "weighted": weighted,
+           "T_edges": T0[:, None] + np.minimum(rise_edges, max_rise)}
+    return out, T_nodes, (rise > max_rise).any(axis=1)
+
+
+def _anderson(xs, rs, relax):
+    """Anderson-mixed next iterate per case from the histories xs, rs (lists of (P, N), newest last)."""
+    x, r = xs[-1], rs[-1]
+    if len(xs) == 1:
+        return x + relax * r
+    dX = np.stack([xs[k + 1] - xs[k] for k in range(len(xs) - 1)], axis=1)     # (P, m, N)
+    dR = np.stack([rs[k + 1] - rs[k] for k in range(len(rs) - 1)], axis=1)
+    A = np.einsum("pin,pjn->pij", dR, dR)
+    b = np.einsum("pin,pn->pi", dR, r)
+    m = A.shape[1]
+    A = A + 1e-12 * np.trace(A, axis1=1, axis2=2)[:, None, None] * np.eye(m) + 1e-300 * np.eye(m)
+    gam = np.linalg.solve(A, b[..., None])[..., 0]
+    return x + relax * r - np.einsum("pi,pin->pn", gam, dX + relax * dR)
+
+
 def flash_solve(*, qc4, lq, half, ln_v, T0, e_s, sigma0, moduli, ln_aT_of, conductivity, diffusivity,
-                gamma=None, tol=0.01, max_iter=60, relax=0.6, max_rise=500.0):
-    """Self-consistent node temperatures T (P, N) [degC] of the module docstring.
+                gamma=None, tol=0.02, max_iter=60, relax=1.0, max_rise=500.0, depth=1):
+    """Self-consistent node temperatures and the results at them (module docstring).
 
     Parameters
     ----------
@@ -105,34 +139,56 @@ def flash_solve(*, qc4, lq, half, ln_v, T0, e_s, sigma0, moduli, ln_aT_of, condu
     conductivity, diffusivity : float
         κ [W/(m K)], D [m²/s].
     tol, max_iter, relax : float, int, float
-        Stop when no node temperature changes by more than ``tol`` [K]; iteration cap; under-relaxation.
+        Stop a case when none of its node temperatures changes by more than ``tol`` [K]; iteration cap;
+        relaxation of the update (accelerated by Anderson mixing of depth 1 per case).
     max_rise : float
         Temperature rises are capped here [K] (flagged).
 
+    depth : int
+        Residuals remembered by the Anderson mixing.
+
     Returns
     -------
-    T : ndarray (P, N); converged, capped : ndarray bool (P,); iterations : int
+    dict
+        ``G``, ``P``, ``mu_q`` (running μ), ``T_edges`` [degC], ``weighted`` (∫ T dμ) over (P, M + 1),
+        ``T_nodes`` (P, N) — all at the temperatures T_nodes used — ``converged``, ``capped`` (P,) and
+        ``iterations``.
     """
     P = qc4.shape[0]
     resp = thermal_response(np.exp(lq)[None, :], np.exp(ln_v)[:, None], conductivity, diffusivity)
     power_scale = sigma0 * np.exp(ln_v)
     T = np.repeat(np.asarray(T0, float)[:, None], lq.size, axis=1)
+    result = None
     converged = np.zeros(P, bool)
     capped = np.zeros(P, bool)
+    hist_x, hist_r = [], []            # Anderson history of the active cases (compacted with them)
     active = np.arange(P)
     it = 0
     for it in range(1, max_iter + 1):
         Ta = T[active]
         phi_g, phi_mu = moduli(active, lq[None, :] + ln_v[active, None] + ln_aT_of(Ta))
-        p, dmu = nodes(qc4[active], phi_g, phi_mu, half, e_s[active], gamma)
-        rise, _ = flash_rise(p, dmu, half, power_scale[active], resp[active])
-        capped[active] = (rise > max_rise).any(axis=1)
-        new = T0[active, None] + np.minimum(rise, max_rise)
-        done = np.abs(new - Ta).max(axis=1) < tol
+        out, new, cap = _pass(qc4[active], phi_g, phi_mu, half, e_s[active], gamma, power_scale[active],
+                              resp[active], T0[active], max_rise)
+        r = new - Ta
+        done = np.abs(r).max(axis=1) < tol
+        if result is None:
+            result = {k: np.empty((P,) + v.shape[1:]) for k, v in out.items()}
+        for k, v in out.items():
+            result[k][active[done]] = v[done]
+        capped[active] = cap
         converged[active[done]] = True
-        step = relax if it > 1 else 1.0
-        T[active[~done]] = Ta[~done] + step * (new[~done] - Ta[~done])
-        active = active[~done]
+        hist_x.append(Ta)
+        hist_r.append(r)
+        hist_x, hist_r = hist_x[-(depth + 1):], hist_r[-(depth + 1):]
+        nxt = _anderson(hist_x, hist_r, relax)
+        keep = active[~done]
+        T[keep] = np.clip(nxt[~done], T0[keep, None], T0[keep, None] + max_rise)
+        hist_x, hist_r = [h[~done] for h in hist_x], [h[~done] for h in hist_r]
+        active = keep
         if active.size == 0:
             break
-    return T, converged, capped, it
+    if active.size:
+        for k, v in out.items():
+            result[k][active] = v[~done]
+    result.update(T_nodes=T, converged=converged, capped=capped, iterations=it)
+    return result
