@@ -33,6 +33,7 @@ FLAGS = Flags("flags", "DIK model flags", [
     "mu_above_bound",                # mu > MU_BOUND or not finite
     "non_finite_output",             # an output is NaN or inf although every input is finite
     "parameter_missing",             # a parameter is NaN (a masked case): outputs NaN
+    "material_deviates",             # the material representation departs > 5 % from the data it sampled
 ])
 #: bit of each flag in the ``flags`` mask (name -> bit)
 FLAG_BITS = FLAGS.bits
@@ -372,7 +373,8 @@ def friction_kernel(points: Points, modulus: Modulus, gw, options=None, *, frequ
     flags.update(_output_flags(points, out, u_min, frequency_range, options))
     mask = np.zeros(points.velocity.shape, dtype=np.int32)
     for name, bit in FLAG_BITS.items():
-        mask |= np.where(flags[name], bit, 0).astype(np.int32)
+        if name in flags:           # material_deviates is set by simulate from the material alone
+            mask |= np.where(flags[name], bit, 0).astype(np.int32)
     out["flags"] = mask
     return out
 

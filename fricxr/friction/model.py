@@ -72,7 +72,8 @@ def _points(material, surface, *, velocity, pressure, b, tau0, vc, modulus_ratio
     """Every kernel input as a named DataArray (SI), the resolved material and surface."""
     if not isinstance(allow, dict):
         raise ModelError(f"simulate: allow={allow!r}: give a dict parameter -> (low, high), e.g. allow={{'n': (0, 1)}}.")
-    prony = resolve_material(material, temperature, shifts, wlf=options.wlf, stacklevel=4)
+    prony = resolve_material(material, temperature, shifts, wlf=options.wlf, stacklevel=4,
+                             representation=options.material_representation)
     surf = resolve_surface(surface, heights, options.z_max)
     if np.any(surf.descriptors["xi_par"].values <= options.lambda_floor):
         raise ModelError(f"simulate: lambda_floor = {options.lambda_floor:g} m is not below xi_par; the numerical floor "
@@ -102,7 +103,23 @@ def _table(prony, points, options):
     if not (np.all(np.isfinite(rng)) and 0 < rng[1] - rng[0] <= 200):
         raise ModelError(f"simulate: the frequencies needed span log10 omega = {rng} rad/s, beyond any master curve; "
                          "check the units of velocity, temperature and the descriptors.")
-    return modulus_table(prony.drop_vars("log_aT"), log10_range=rng, per_decade=options.table_per_decade)
+    table = modulus_table(prony.drop_vars("log_aT"), log10_range=rng, per_decade=options.table_per_decade,
+                          smoothing=options.material_smoothing)
+    table.attrs["omega_sampled"] = (float(wmin), float(wmax))
+    return table
+
+
+def _material_deviation(prony, table):
+    """Largest deviation of the material representation from its data over the frequencies sampled (§16.6)."""
+    from .tabulated import is_tabulated, representation_deviation
+
+    data = prony if is_tabulated(prony) else None
+    if data is None and "measured_storage_modulus" in prony:
+        data = xr.Dataset({"storage_modulus": prony["measured_storage_modulus"],
+                           "loss_modulus": prony["measured_loss_modulus"]})
+    if data is None:
+        return None
+    return representation_deviation(table, data, table.attrs["omega_sampled"])
 
 
 # --------------------------------------------------------------------------
@@ -202,6 +219,9 @@ _WARNED = {
                           "(flag_non_finite_output)"),
     "parameter_missing": (DataQualityWarning, "{count} point(s) have NaN (masked) parameters b, tau0, vc, "
                           "modulus_ratio or n; their outputs are NaN (flag_parameter_missing)"),
+    "material_deviates": (DataQualityWarning, "the material representation departs by more than 5 % from the "
+                          "master curve's data at the frequencies sampled at {count} point(s) "
+                          "(flag_material_deviates; see material_deviation)"),
 }
 
 
@@ -220,7 +240,9 @@ def simulate(material, surface, velocity, pressure, b=1.0, tau0=None, vc=None, m
              s_exponents=_D.s_exponents, penetration=_D.penetration, z_max=_D.z_max, lambda_floor=_D.lambda_floor,
              resolution=_D.resolution, scan_per_decade=_D.scan_per_decade,
              hysteresis_per_decade=_D.hysteresis_per_decade, table_per_decade=_D.table_per_decade,
-             engine=_D.engine, modulus_ratio_source=_D.modulus_ratio_source, allow=None) -> xr.Dataset:
+             engine=_D.engine, modulus_ratio_source=_D.modulus_ratio_source, allow=None,
+             material_representation=_D.material_representation,
+             material_smoothing=_D.material_smoothing) -> xr.Dataset:
     """Simulate DIK rubber friction (THEORY.md §4-7) over all broadcast dimensions.
 
     Inputs in SI, or labelled DataArrays/Datasets whose ``units`` attrs are converted
@@ -232,8 +254,10 @@ def simulate(material, surface, velocity, pressure, b=1.0, tau0=None, vc=None, m
     Parameters
     ----------
     material : xarray.Dataset
-        Prony Dataset (kind ``"prony"``; e.g. :func:`fricxr.dma.synthetic.synthetic_compound`) or a
-        tabulated master curve (converted with ``fricxr.dma.fit_prony``).  Shear moduli are
+        Prony Dataset (kind ``"prony"``; e.g. :func:`fricxr.dma.synthetic.synthetic_compound`), used as
+        it is, or a tabulated master curve, used as given by monotone log-log interpolation
+        (THEORY.md §16.6; ``material_representation='prony'`` refits it with ``fricxr.dma.fit_prony``;
+        the result then carries ``material_deviation``, flagged above 5 %).  Shear moduli are
         converted with E = 3G (A26).  Extra dims (``filler``, ``sample``) broadcast; zero Prony
         strengths (ragged compounds on a common grid) are allowed; dask chunks are computed.
         Variables ``modulus_ratio``, ``m``/``n`` in it serve as defaults for Eq. (16).
@@ -289,6 +313,10 @@ def simulate(material, surface, velocity, pressure, b=1.0, tau0=None, vc=None, m
         Which E_inf/E_0 of a materials table to use (A12; the chapter does not say, T-sweep default).
     allow : dict, optional
         Explicitly allowed ranges replacing the physical ones, e.g. ``{"n": (0, 1)}``.
+    material_representation : {None, 'tabulated', 'prony'}
+        How a tabulated master curve enters (None: tabulated; a Prony Dataset as it is).
+    material_smoothing : float, optional
+        Robust smoothing width of a tabulated curve [decades] (default: none).
 
     Returns
     -------
@@ -319,7 +347,8 @@ def simulate(material, surface, velocity, pressure, b=1.0, tau0=None, vc=None, m
                               modulus_ratio_source=modulus_ratio_source, lambda_floor=lambda_floor,
                               resolution=resolution, scan_per_decade=scan_per_decade,
                               hysteresis_per_decade=hysteresis_per_decade, table_per_decade=table_per_decade,
-                              engine=engine, wlf=wlf)
+                              engine=engine, wlf=wlf, material_representation=material_representation,
+                              material_smoothing=material_smoothing)
     points, prony, surf, sources = _points(material, surface, velocity=velocity, pressure=pressure, b=b, tau0=tau0,
                                            vc=vc, modulus_ratio=modulus_ratio, n=n, temperature=temperature,
                                            heights=heights, shifts=shifts, options=options,
@@ -328,6 +357,17 @@ def simulate(material, surface, velocity, pressure, b=1.0, tau0=None, vc=None, m
     sizes = {dim: n for da in points.values() for dim, n in da.sizes.items()}
     options = dataclasses.replace(options, engine=resolved_engine(options.engine, int(np.prod(list(sizes.values())))))
     table = _table(prony, points, options)
-    ds = _annotate(_run(points, table, surf, options), prony, surf, points, options, sources)
+    outs = _run(points, table, surf, options)
+    deviation = _material_deviation(prony, table)
+    if deviation is not None:
+        from .tabulated import DEVIATION_LIMIT
+
+        bad = (deviation > DEVIATION_LIMIT).astype(np.int32) * np.int32(FLAGS.bit("material_deviates"))
+        outs["flags"] = (outs["flags"] | bad).astype(np.int32).transpose(*outs["flags"].dims, ...)
+    ds = _annotate(outs, prony, surf, points, options, sources)
+    ds.attrs["material_representation"] = prony.attrs.get("material_representation", "prony (as given)")
+    if deviation is not None:
+        ds["material_deviation"] = deviation
+        ds.attrs["material_deviation_max"] = float(deviation.max())
     _warn_flags(ds)
     return ds

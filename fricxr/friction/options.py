@@ -56,6 +56,11 @@ class SimulateOptions:
         :data:`NUMBA_MIN_POINTS` points on and numpy below.
     wlf : (float, float)
         Ferry WLF constants (C1 [1], C2 [K]) used when a temperature is given without ``shifts``.
+    material_representation : {None, 'tabulated', 'prony'}
+        How a tabulated master curve enters (THEORY.md §16.6): None (default) = 'tabulated' for a
+        master curve, a Prony Dataset as it is; 'prony' = refit with ``fricxr.dma.fit_prony``.
+    material_smoothing : float or None
+        Robust smoothing width of a tabulated curve [decades of frequency] (None: none).
     """
 
     closure: Union[str, Callable] = "chapter"
@@ -70,9 +75,12 @@ class SimulateOptions:
     table_per_decade: int = 128
     engine: str = "auto"
     wlf: tuple = WLF_CHAPTER
+    material_representation: Any = None
+    material_smoothing: Any = None
 
     def __post_init__(self):
         set_ = object.__setattr__
+        _check_representation(self)
         if not ((isinstance(self.closure, str) and self.closure == "chapter") or callable(self.closure)):
             raise ModelError(f"closure={self.closure!r}: use 'chapter' (the implied load balance, THEORY.md §4.5) or a "
                              "callable closure(pressure, modulus, surface) -> gap distance [m]; a built-in 'elastic' "
@@ -110,6 +118,19 @@ class SimulateOptions:
         out = dataclasses.asdict(self)
         out["closure"] = self.closure if isinstance(self.closure, str) else "user"
         return {k: (list(v) if isinstance(v, tuple) else v) for k, v in out.items()}
+
+
+def _check_representation(opts):
+    """Validate (and normalise) ``material_representation`` and ``material_smoothing`` of an options object."""
+    if opts.material_representation not in (None, "tabulated", "prony"):
+        raise ModelError(f"material_representation={opts.material_representation!r}: use 'tabulated' (the master "
+                         "curve as given), 'prony' (fit_prony) or None (tabulated for master curves).")
+    if opts.material_smoothing is not None:
+        value = _finite(_in_unit(opts.material_smoothing, "material_smoothing", "1"), "material_smoothing",
+                        "a positive width in decades or None")
+        if not value > 0:
+            raise ModelError(f"material_smoothing={value}: give a positive width in decades or None.")
+        object.__setattr__(opts, "material_smoothing", value)
 
 
 def _choice(value, allowed):
@@ -228,10 +249,8 @@ class PerssonOptions:
 
     def __post_init__(self):
         set_ = object.__setattr__
-        if self.material_representation not in (None, "tabulated", "prony"):
-            raise ModelError(f"material_representation={self.material_representation!r}: use 'tabulated' (the master "
-                             "curve as given), 'prony' (fit_prony) or None (tabulated for master curves).")
-        for name in ("material_smoothing", "q1_from_slope"):
+        _check_representation(self)
+        for name in ("q1_from_slope",):
             value = getattr(self, name)
             if value is not None:
                 value = _finite(_in_unit(value, name, "1"), name, "a positive number or None")
@@ -287,7 +306,8 @@ DEFAULTS = SimulateOptions()
 PERSSON_DEFAULT_OPTIONS = PerssonOptions()
 
 #: the defaults as a plain dict (public since issue 5)
-DEFAULT_OPTIONS = {k: v for k, v in dataclasses.asdict(DEFAULTS).items() if k != "wlf"}
+DEFAULT_OPTIONS = {k: v for k, v in dataclasses.asdict(DEFAULTS).items()
+                   if k not in ("wlf", "material_representation", "material_smoothing")}
 
 
 def resolved_engine(engine: str, points: int) -> str:
