@@ -17,7 +17,7 @@ import numpy as np
 import xarray as xr
 
 from .. import schema
-from ..errors import ExtrapolationWarning, FitError, ModelError, SchemaError
+from ..errors import DataQualityWarning, ExtrapolationWarning, FitError, ModelError, SchemaError
 from .common import case_coords, case_dims, conform, iter_cases, label_moduli, log10_positive
 from .prony import decade_grid, prony_kernels, prony_moduli
 
@@ -139,6 +139,53 @@ def prony_nnls(omega, storage, loss, tau, *, equilibrium=True, smoothing=0.0):
     return sol[:-1], float(sol[-1])
 
 
+#: fit_prony warns when the rms relative residual of E', E'' or tan delta in a frequency decade exceeds this
+PRONY_FOLLOW_LIMIT = 0.10
+_QUALITY = (("storage", "E'"), ("loss", "E''"), ("tan_delta", "tan delta"))
+
+
+def _band_residuals(f, edges, storage, loss, ms, ml):
+    """rms relative residual model/data - 1 of E', E'', tan delta per decade of frequency (NaN: no data)."""
+    with np.errstate(divide="ignore", invalid="ignore"):
+        rel = {"storage": ms / storage - 1.0, "loss": ml / loss - 1.0,
+               "tan_delta": (ml / ms) / (loss / storage) - 1.0}
+    band = np.clip(np.searchsorted(edges, np.log10(f), side="right") - 1, 0, edges.size - 2)
+    out = {}
+    for key, r in rel.items():
+        vals = np.full(edges.size - 1, np.nan)
+        for b in range(edges.size - 1):
+            sel = (band == b) & np.isfinite(r)
+            if sel.any():
+                vals[b] = float(np.sqrt(np.mean(r[sel] ** 2)))
+        out[key] = vals
+    return out
+
+
+def _attach_quality(ds, dims, shape, edges, bands_all):
+    """Per-decade residuals as variables ``fit_residual_<storage|loss|tan_delta>`` over ``frequency_band``."""
+    centre = 10.0 ** (0.5 * (edges[:-1] + edges[1:]))
+    worst = 0.0
+    for key, label in _QUALITY:
+        arr = np.array([b[key] for b in bands_all]).reshape(shape + [centre.size])
+        ds[f"fit_residual_{key}"] = (dims + ["frequency_band"], arr,
+                                     {"units": "1", "long_name": f"rms relative residual of {label} of the Prony "
+                                                                 "fit per decade of frequency"})
+        if np.isfinite(arr).any():
+            worst = max(worst, float(np.nanmax(arr)))
+    ds = ds.assign_coords(frequency_band=("frequency_band", centre,
+                                          {"units": "Hz", "long_name": "centre of the decade of frequency"}))
+    ds.attrs["fit_residual_max"] = worst
+    if worst > PRONY_FOLLOW_LIMIT:
+        bad = [f"{label} {float(np.nanmax(ds[f'fit_residual_{key}'])):.0%}" for key, label in _QUALITY
+               if np.isfinite(ds[f"fit_residual_{key}"].values).any()]
+        warnings.warn(f"fit_prony: the Prony series cannot follow the master curve: the rms residual of a decade "
+                      f"reaches {', '.join(bad)} (limit {PRONY_FOLLOW_LIMIT:.0%}; see fit_residual_*); the data may be "
+                      "noisy or not Kramers-Kronig consistent — use the tabulated curve as given "
+                      "(material_representation='tabulated') in the friction models.", DataQualityWarning,
+                      stacklevel=3)
+    return ds
+
+
 def fit_prony(master, *, per_decade=2.0, tau_range=None, equilibrium=True, smoothing=0.0) -> xr.Dataset:
     """Fit a Kramers-Kronig-consistent generalized Maxwell (Prony) series to a master curve (THEORY.md §11.2).
 
@@ -166,7 +213,11 @@ def fit_prony(master, *, per_decade=2.0, tau_range=None, equilibrium=True, smoot
         over (..., ``relaxation_time``), ``equilibrium_modulus`` over (...),
         attrs ``representation="prony"``, ``deformation``,
         ``reference_temperature``, ``frequency_min``, ``frequency_max``,
-        ``fit_rms_log`` (largest rms log10 misfit of G', G'' over the cases).
+        ``fit_rms_log`` (largest rms log10 misfit of G', G'' over the cases); the quality
+        report ``fit_residual_storage``, ``fit_residual_loss``, ``fit_residual_tan_delta``
+        (rms relative residual per decade of frequency, over ``frequency_band`` [Hz]) and
+        attrs ``fit_residual_max``; a DataQualityWarning when a decade's residual exceeds
+        :data:`PRONY_FOLLOW_LIMIT` (10 %).
 
     Examples
     --------
@@ -198,7 +249,10 @@ def fit_prony(master, *, per_decade=2.0, tau_range=None, equilibrium=True, smoot
     dims, coords, shape = _cases_of(master)
     g_all = np.empty(shape + [tau.size])
     ge_all = np.empty(shape)
-    rms_all = []
+    rms_all, bands_all = [], []
+    edges = np.arange(np.floor(np.log10(f.min())), np.ceil(np.log10(f.max())) + 1.0)
+    if edges.size < 2:
+        edges = np.array([np.floor(np.log10(f.min())), np.floor(np.log10(f.min())) + 1.0])
     S = master["storage_modulus"].transpose(*dims, "frequency")
     L = master["loss_modulus"].transpose(*dims, "frequency")
     for (sel, s_vals), (_, l_vals) in zip(iter_cases(S, "frequency"), iter_cases(L, "frequency")):
@@ -210,6 +264,7 @@ def fit_prony(master, *, per_decade=2.0, tau_range=None, equilibrium=True, smoot
         ms, ml = prony_moduli(omega, tau, g, ge)
         r = np.concatenate([log10_positive(ms / s_vals), log10_positive(ml / l_vals)])
         rms_all.append(float(np.sqrt(np.mean(r[np.isfinite(r)] ** 2))))
+        bands_all.append(_band_residuals(f, edges, s_vals, l_vals, ms, ml))
     ds = xr.Dataset(
         {"relaxation_strength": (dims + ["relaxation_time"], g_all),
          "equilibrium_modulus": (dims, ge_all)},
@@ -220,6 +275,7 @@ def fit_prony(master, *, per_decade=2.0, tau_range=None, equilibrium=True, smoot
                "fit_rms_log": float(max(rms_all)), "tau_per_decade": per_decade},
     )
     ds = label_moduli(schema.annotate(ds))
+    ds = _attach_quality(ds, dims, shape, edges, bands_all)
     return schema.add_provenance(ds, "fit_prony", parameters={"per_decade": per_decade, "tau_range": list(tau_range),
                                                               "equilibrium": equilibrium, "smoothing": smoothing})
 

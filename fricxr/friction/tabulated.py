@@ -3,9 +3,9 @@
 A tabulated master curve (``storage_modulus``, ``loss_modulus`` over reduced
 ``frequency``) is used without a model fitted to it.  Per compound:
 
-1. the points with finite, positive E′ and E″ are sorted by frequency; points at
-   the same frequency (overlapping temperature segments) are merged by the mean
-   of their logarithms;
+1. the points with finite, positive E′ and E″ are sorted by frequency; runs of
+   points less than 0.01 decade apart (overlapping temperature segments) are
+   merged into one at the mean of their logarithms (frequency and modulus);
 2. optionally (``smoothing`` = a width w in decades) ln E′ and ln E″ are
    smoothed by a local-linear regression in log f with Gaussian weights of
    standard deviation w and one robust (bisquare) reweighting, so isolated
@@ -39,6 +39,8 @@ __all__ = ["is_tabulated", "tabulated_table", "representation_deviation", "smoot
 DEVIATION_LIMIT = 0.05
 #: power-law slopes d ln E / d ln ω allowed beyond the data (linear viscoelastic solid)
 END_SLOPE_BOUNDS = {"storage": (0.0, 2.0), "loss": (-1.0, 1.0)}
+#: points of a master curve closer than this [decades of frequency] are merged (overlapping segments)
+MERGE_DECADES = 0.01
 #: the choices of ``material_representation``
 REPRESENTATIONS = ("tabulated", "prony")
 
@@ -94,15 +96,15 @@ def _end_slope(lw, ly, end, bounds):
 
 
 def _clean(f, y):
-    """Sorted unique ln ω and the mean ln y of the points with finite, positive y."""
+    """ln ω and ln y of the finite, positive points, sorted; points closer than MERGE_DECADES merged (mean logs)."""
     ok = np.isfinite(f) & (f > 0) & np.isfinite(y) & (y > 0)
     lw, ly = np.log(2 * np.pi * f[ok]), np.log(y[ok])
     order = np.argsort(lw, kind="stable")
     lw, ly = lw[order], ly[order]
-    uniq, inv = np.unique(np.round(lw, 12), return_inverse=True)
-    if uniq.size < lw.size:
-        ly = np.bincount(inv, ly) / np.bincount(inv)
-        lw = uniq
+    group = np.r_[0, np.cumsum(np.diff(lw) >= MERGE_DECADES * np.log(10.0))]
+    if group[-1] + 1 < lw.size:
+        n = np.bincount(group)
+        lw, ly = np.bincount(group, lw) / n, np.bincount(group, ly) / n
     return lw, ly
 
 
@@ -187,6 +189,9 @@ def tabulated_table(master: xr.Dataset, *, log10_range, per_decade, smoothing=No
 def representation_deviation(table: xr.Dataset, data: xr.Dataset, omega_range) -> xr.DataArray:
     """Largest relative deviation |E_table/E_data − 1| of E′ and E″ at the data frequencies in ``omega_range``.
 
+    The data are taken as the table's rule takes them (points < 0.01 decade apart merged), so the
+    scatter between overlapping segments is not counted as a deviation of the representation.
+
     Parameters
     ----------
     table : xarray.Dataset
@@ -208,19 +213,22 @@ def representation_deviation(table: xr.Dataset, data: xr.Dataset, omega_range) -
     lw_lo, lw_hi = np.log(omega_range[0]), np.log(omega_range[1])
 
     def one(ln_abs, ln_loss, storage, loss, f):
-        ok = np.isfinite(storage) & (storage > 0) & np.isfinite(loss) & (loss > 0) & (f > 0)
-        lw = np.log(2 * np.pi * f[ok])
-        inside = (lw >= lw_lo) & (lw <= lw_hi)
-        if not inside.any():
-            return 0.0
-        lw = lw[inside]
-        rows = np.zeros(lw.size, np.intp)
-        a = np.exp(interp_uniform(ln_abs[None, :], rows, lw, x0, h)) / factor
-        e2 = np.exp(interp_uniform(ln_loss[None, :], rows, lw, x0, h)) / factor
-        e1 = np.sqrt(np.maximum(a * a - e2 * e2, 0.0))
-        d1 = np.abs(e1 / storage[ok][inside] - 1.0)
-        d2 = np.abs(e2 / loss[ok][inside] - 1.0)
-        return float(max(d1.max(), d2.max()))
+        worst = 0.0
+        for y, is_loss in ((storage, False), (loss, True)):
+            lw, ly = _clean(f, y)
+            inside = (lw >= lw_lo) & (lw <= lw_hi)
+            if not inside.any():
+                continue
+            lw, ly = lw[inside], ly[inside]
+            rows = np.zeros(lw.size, np.intp)
+            e2 = np.exp(interp_uniform(ln_loss[None, :], rows, lw, x0, h)) / factor
+            if is_loss:
+                model = e2
+            else:
+                a = np.exp(interp_uniform(ln_abs[None, :], rows, lw, x0, h)) / factor
+                model = np.sqrt(np.maximum(a * a - e2 * e2, 0.0))
+            worst = max(worst, float(np.abs(model / np.exp(ly) - 1.0).max()))
+        return worst
 
     dev = xr.apply_ufunc(one, table["ln_abs_modulus"], table["ln_loss_modulus"],
                          data["storage_modulus"].astype(float), data["loss_modulus"].astype(float),
