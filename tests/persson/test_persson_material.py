@@ -141,5 +141,5 @@ def test_simulate_uses_the_tabulated_curve(curve):
                material_representation="prony")
     assert tab.attrs["material_representation"] == "tabulated"
     assert float(tab.material_deviation) < 0.02 and float(pr.material_deviation) > 0.05
-    assert bool((pr.flags & fricxr.friction.FLAGS.bit("material_deviates")).all())
+    assert bool((pr.flags & fricxr.friction.model.FLAGS.bit("material_deviates")).all())
     assert np.isfinite(tab.mu_hys).all() and not np.allclose(tab.mu_hys, pr.mu_hys, rtol=1e-3)
