@@ -6,6 +6,10 @@ scipy quad_vec over the angle, G and mu integrated as an ODE in ln q), run on a
 few points and extrapolated to the grid.  Prints both times, their ratio and the
 largest relative difference of mu and P(q1) on the reference points.
 
+Issue 19: the same grid with the flash temperature (THEORY.md §16.7) within 3x the isothermal time,
+timed on the benchmark's velocities (1e-5 ... 3e-2 m/s) and on road speeds (1e-5 ... 30 m/s), in the
+same process; and the tabulated master curve (a fit_prony-free route) against the Prony series.
+
 Run:  PYTHONPATH=. python benchmarks/bench_persson.py [--baseline-points N] [--repeat R]
 """
 
@@ -49,6 +53,9 @@ def main(argv=None):
     print(f"fricxr.friction.persson: {n_points} points ({dict(res.mu_visc.sizes)}) in {t_vec:.3f} s "
           f"(best of {args.repeat}; median {np.median(times):.3f} s)")
 
+    _flash_and_tabulated(mat, road, v, p0, args.repeat)
+    if args.baseline_points < 1:
+        return
     rng = np.random.default_rng(0)
     picks = [(int(rng.integers(5)), int(rng.integers(2)), int(rng.integers(200))) for _ in range(args.baseline_points)]
     q = road.wavenumber.values
@@ -69,6 +76,35 @@ def main(argv=None):
     print(f"speed-up: {t_base / t_vec:.0f}x;  max relative difference on the reference points: "
           f"mu {max(diffs_mu):.1e}, P(q1) {max(diffs_a):.1e}")
     print(f"target <= 0.3 s: {'met' if t_vec <= 0.3 else 'NOT met'}")
+
+
+def _best(fn, repeat):
+    times = []
+    for _ in range(repeat):
+        t = time.perf_counter()
+        fn()
+        times.append(time.perf_counter() - t)
+    return min(times)
+
+
+def _flash_and_tabulated(mat, road, v, p0, repeat):
+    import fricxr
+    from fricxr.friction import persson
+
+    for label, vel in (("1e-5..3e-2 m/s", v), ("1e-5..30 m/s", np.logspace(-5, np.log10(30.0), v.size))):
+        persson(mat, road, vel, p0, temperature=20.0, flash_temperature=True)      # warm-up
+        t_plain = _best(lambda: persson(mat, road, vel, p0, temperature=20.0), repeat)
+        t_flash = _best(lambda: persson(mat, road, vel, p0, temperature=20.0, flash_temperature=True), repeat)
+        print(f"flash temperature, {label}: {t_flash:.3f} s vs isothermal {t_plain:.3f} s -> ratio "
+              f"{t_flash / t_plain:.2f} (target <= 3: {'met' if t_flash <= 3 * t_plain else 'NOT met'})")
+    f = np.logspace(-4, 9, 131)
+    ev = fricxr.dma.evaluate(mat, f)
+    master = ev[["storage_modulus", "loss_modulus"]].drop_attrs().assign_attrs(reference_temperature=20.0,
+                                                                  deformation=mat.attrs["deformation"])
+    t_tab = _best(lambda: persson(master, road, v, p0, temperature=20.0), repeat)
+    t_pr = _best(lambda: persson(mat, road, v, p0, temperature=20.0), repeat)
+    print(f"tabulated master curve (131 points): {t_tab:.3f} s vs the Prony series {t_pr:.3f} s "
+          f"(ratio {t_tab / t_pr:.2f})")
 
 
 if __name__ == "__main__":

@@ -93,7 +93,7 @@ def modulus_table(material: xr.Dataset, *, log10_range=TABLE_LOG10_RANGE, per_de
     """
     from .tabulated import is_tabulated, tabulated_table
 
-    if is_tabulated(material) and material.attrs.get("representation") != "prony":
+    if is_tabulated(material):
         return tabulated_table(material, log10_range=log10_range, per_decade=per_decade, smoothing=smoothing)
     material = as_prony(material)
     factor = 3.0 if material.attrs["deformation"] == "shear" else 1.0

@@ -123,10 +123,10 @@ def q1_for_slope(c, q0, target):
     >>> import numpy as np, xarray as xr
     >>> q = np.logspace(3, 6, 31)
     >>> c = xr.DataArray(1e-19 * (q / 1e3) ** -3.6, dims="wavenumber", coords={"wavenumber": q})
-    >>> q1 = float(q1_for_slope(c, 1e3, 0.05))
+    >>> q1 = float(q1_for_slope(c, 1e3, 0.005))
     >>> e = 0.4                                         # closed form: 2π K (q1^e - q0^e)/e with K = 1e-19 1e3^3.6
     >>> round(float(np.sqrt(2 * np.pi * 1e-19 * 1e3**3.6 * (q1**e - 1e3**e) / e)), 6)
-    0.05
+    0.005
     """
     target = float(target)
     if not (math.isfinite(target) and target > 0):

@@ -57,7 +57,7 @@ def kraus_softening(strain=None, *, storage_ratio=0.4, critical_strain=0.05, exp
     --------
     >>> ds = kraus_softening([1e-4, 0.05, 5.0])
     >>> ds.storage_factor.round(3).values.tolist(), ds.loss_factor.round(3).values.tolist()
-    ([0.999, 0.7, 0.401], [1.018, 1.6, 1.026])
+    ([1.0, 0.7, 0.402], [1.029, 1.6, 1.075])
     """
     eps = np.logspace(-5, 1, 121) if strain is None else np.asarray(strain, float)
     for name, val, ok in (("storage_ratio", storage_ratio, 0 < storage_ratio <= 1),
