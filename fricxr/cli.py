@@ -227,6 +227,15 @@ def _add_persson(sub):
     p.add_argument("--vmin", type=float, default=1e-5, help="lowest velocity [m/s]")
     p.add_argument("--vmax", type=float, default=3e-2, help="highest velocity [m/s]")
     p.add_argument("--q1", type=float, default=None, help="largest wavenumber [1/m] (default: the PSD's last)")
+    p.add_argument("--q1-slope", type=float, default=None,
+                   help="choose q1 where the rms slope h'_rms(q1) reaches this value [1] (e.g. 1.0; not with --q1)")
+    p.add_argument("--flash-temperature", action="store_true",
+                   help="include the self-consistent flash temperature T(q, v) (THEORY.md 16.7)")
+    p.add_argument("--strain-softening", type=Path, default=None,
+                   help="strain-softening file: netCDF (storage_factor, loss_factor or storage_modulus, loss_modulus "
+                        "over strain) or text columns strain [1], f = E'(strain)/E'(0), g = E''(strain)/E''(0)")
+    p.add_argument("--material-representation", choices=("tabulated", "prony"), default=None,
+                   help="a master curve as given (tabulated, default) or refitted as a Prony series")
     p.add_argument("--psd-dimension", type=int, choices=(1, 2), default=None,
                    help="1: profile PSD [m^3], 2: areal PSD [m^4] (for text PSD files that do not say)")
     _add_reader_options(p, units=True)
@@ -237,7 +246,9 @@ def _add_persson(sub):
 
         pipeline.run_persson(args.material, args.spectrum, args.out, pressure=args.pressure,
                              temperature=args.temperature, shifts=args.shifts, vmin=args.vmin, vmax=args.vmax,
-                             q1=args.q1, overwrite=args.overwrite,
+                             q1=args.q1, q1_slope=args.q1_slope, flash_temperature=args.flash_temperature,
+                             strain_softening=args.strain_softening,
+                             material_representation=args.material_representation, overwrite=args.overwrite,
                              **_options(args, "psd_dimension", "x_unit", "height_unit", "encoding", "columns"))
 
     p.set_defaults(func=run)

@@ -265,13 +265,37 @@ def _check_fit_options(options):
 PERSSON_OUTPUTS = ("persson.nc", "persson_mu.png", "persson_contact.png")
 
 
+def open_softening(path):
+    """A strain-softening input: a fricxr/xarray netCDF over ``strain`` or a text file of columns strain, f, g."""
+    path = Path(path)
+    if not path.is_file():
+        raise ReadError(f"strain-softening file {str(path)!r} does not exist or is not a file.")
+    if path.suffix.lower() in (".nc", ".nc4", ".netcdf"):
+        return open_product(path, "strain-softening")
+    try:
+        rows = np.loadtxt(path, delimiter="," if path.read_text(errors="replace").count(",") else None,
+                          comments="#", ndmin=2)
+    except ValueError as exc:
+        raise ReadError(f"strain-softening file {str(path)!r}: give three numeric columns strain [1], "
+                        f"f = E'(strain)/E'(0), g = E''(strain)/E''(0) ({exc}).") from None
+    if rows.shape[1] != 3:
+        raise ReadError(f"strain-softening file {str(path)!r} has {rows.shape[1]} columns; give strain, f, g.")
+    import xarray as xr
+
+    return xr.Dataset({"storage_factor": ("strain", rows[:, 1]), "loss_factor": ("strain", rows[:, 2])},
+                      coords={"strain": ("strain", rows[:, 0], {"units": "1"})})
+
+
 def run_persson(material, spectrum, out, *, pressure, temperature=None, shifts=None, vmin=1e-5, vmax=3e-2,
-                q1=None, overwrite=False, velocities=60, shift_options=None, **read_options):
+                q1=None, overwrite=False, velocities=60, shift_options=None, q1_slope=None,
+                flash_temperature=False, strain_softening=None, material_representation=None, **read_options):
     """``fricxr persson``: material + PSD (or profile) → Persson's μ_visc(v) and P(q1) (netCDF + PNG).
 
     ``spectrum`` is a PSD file (netCDF ``psd`` or any file :func:`fricxr.io.read_psd`
     reads) or a profile (levelled, then its PSD); a profile PSD is made areal with
-    :func:`fricxr.surface.psd_2d` (isotropic surface).
+    :func:`fricxr.surface.psd_2d` (isotropic surface).  ``q1_slope``, ``flash_temperature``,
+    ``strain_softening`` (a file, :func:`open_softening`) and ``material_representation`` are
+    the options of :func:`fricxr.friction.persson` (THEORY.md §16.3, §16.6–16.8).
     """
     from .. import surface
     from ..friction import persson
@@ -291,6 +315,10 @@ def run_persson(material, spectrum, out, *, pressure, temperature=None, shifts=N
         psd = surface.psd_2d(psd)
     velocity = np.logspace(np.log10(vmin), np.log10(vmax), velocities)
     kwargs = {"q1": q1} if q1 is not None else {}
+    kwargs.update(q1_from_slope=q1_slope, flash_temperature=flash_temperature,
+                  material_representation=material_representation)
+    if strain_softening is not None:
+        kwargs["strain_softening"] = open_softening(strain_softening)
     if temperature is not None:
         kwargs["temperature"] = temperature
     if shifts is not None:
@@ -300,7 +328,10 @@ def run_persson(material, spectrum, out, *, pressure, temperature=None, shifts=N
     figs.render([("persson_mu.png", lambda: pper.theories(res)), ("persson_contact.png", lambda: pper.contact(res))],
                 out, overwrite=overwrite)
     at = f" at {temperature:g} degC" if temperature is not None else ""
-    print(f"Persson: {velocity.size} velocities {vmin:g}-{vmax:g} m/s at {pressure:g} Pa{at}; "
+    extras = ("; flash temperature" if flash_temperature else "") + \
+        (f"; q1 at h'_rms = {q1_slope:g}" if q1_slope is not None else "") + \
+        ("; strain softening" if strain_softening is not None else "")
+    print(f"Persson: {velocity.size} velocities {vmin:g}-{vmax:g} m/s at {pressure:g} Pa{at}{extras}; "
           f"mu_visc {float(res.mu_visc.min()):.3g}-{float(res.mu_visc.max()):.3g}; wrote {out}/persson.nc")
 
 

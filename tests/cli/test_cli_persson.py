@@ -77,3 +77,26 @@ def test_cli_chain_roughness_archive_into_persson_and_simulate(material_file, tm
     direct = fricxr.friction.simulate(fricxr.open_dataset(material_file), descriptors, sim.velocity.values, 12.3e3,
                                       b=10.0, temperature=20.0)         # the CLI's default b
     np.testing.assert_allclose(sim.mu_hys.values, direct.mu_hys.values, rtol=1e-12)
+
+
+def test_cli_persson_flash_q1_slope_and_strain_softening(material_file, tmp_path):
+    path, q, c = _areal_psd_file(tmp_path)
+    soft = tmp_path / "payne.csv"
+    from fricxr.friction.strain_softening import kraus_softening
+
+    law = kraus_softening(np.logspace(-4, 1, 11))
+    np.savetxt(soft, np.c_[law.strain, law.storage_factor, law.loss_factor], delimiter=",",
+               header="strain,f,g")
+    out = tmp_path / "out2"
+    rc = main(["persson", str(material_file), str(path), "--pressure", "3e5", "--temperature", "20",
+               "--psd-dimension", "2", "--vmin", "1e-5", "--vmax", "30", "--flash-temperature", "--q1-slope", "0.3",
+               "--strain-softening", str(soft), "--out", str(out)])
+    assert rc == 0
+    res = fricxr.open_dataset(out / "persson.nc")
+    psd = fricxr.io.read_psd(path, psd_dimension=2)
+    direct = fricxr.friction.persson(fricxr.open_dataset(material_file), psd, res.velocity.values, 3e5,
+                                     temperature=20.0, flash_temperature=True, q1_from_slope=0.3,
+                                     strain_softening=law)
+    np.testing.assert_allclose(res.mu_visc.values, direct.mu_visc.values, rtol=1e-12)
+    np.testing.assert_allclose(res.rms_slope.values, 0.3, rtol=1e-6)
+    assert float(res.flash_temperature.max()) > 25.0 and "flash_temperature_q" in res
