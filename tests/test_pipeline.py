@@ -36,7 +36,7 @@ def test_quick_demo_writes_every_product_archive_summary_and_figure(demo):
     assert figures == {"dma_isotherms_80f.png", "dma_shift_factors.png", "dma_vertical_shifts.png",
                        "dma_master_curves.png", "dma_relaxation_spectrum.png", "surface_granite.png",
                        "surface_asphalt.png", "friction_mu.png", "friction_contact.png", "fit_overview.png",
-                       "persson_vs_dik.png"}
+                       "persson_vs_dik.png", "persson_options.png"}
     for p in result["figures"]:
         assert p.stat().st_size > 10_000, p
     assert not list(out.rglob("*.part*"))          # no temporary files left behind
@@ -162,3 +162,12 @@ def test_demo_puts_persson_beside_the_dik_model(demo):
     assert float(mp.max()) < 2.0 and float(comp.mu_ratio.min()) > 1.0
     text = (out / "summary.md").read_text(encoding="utf-8")
     assert "## DIK beside Persson" in text and "ratio 30 mm/s" in text
+
+
+def test_demo_shows_persson_options_side_by_side(demo):
+    _, result = demo
+    opts = result["products"]["persson/options"]
+    assert list(opts["variant"].values)[:2] == ["basic", "flash temperature"]
+    assert float(opts.velocity.min()) == pytest.approx(1e-5) and float(opts.velocity.max()) == pytest.approx(30.0)
+    basic, hot = opts.mu_visc.sel(variant="basic"), opts.mu_visc.sel(variant="flash temperature")
+    assert abs(float(hot[0] / basic[0]) - 1) < 0.01 and float(hot[-1]) < float(basic[-1])

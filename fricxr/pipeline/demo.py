@@ -32,7 +32,7 @@ from pathlib import Path
 from . import figures as figs, report
 from .output import check_free, write_archive, write_netcdf, write_text
 from .progress import Progress, quiet
-from .stages import dma_stage, fit_stage, friction_stage, persson_stage, surface_stage
+from .stages import dma_stage, fit_stage, friction_stage, persson_options_stage, persson_stage, surface_stage
 
 #: the quick demo (tests, a first look): two compounds, one scan per substrate
 QUICK_FILLERS = (0.0, 80.0)
@@ -147,10 +147,15 @@ def persson_demo(run: DemoRun) -> None:
     velocity = np.logspace(-5, np.log10(3e-2), 36)
     out = persson_stage(run.get("dma", "prony"), run.get("surface", "descriptors"), run.get("surface", "levelled"),
                         velocity, b=fitted_b)
-    run.add("persson", **out)
+    master = run.get("dma", "master")
+    one = {d: 0 for d in master["storage_modulus"].dims if d != "frequency"}
+    spectrum = out["spectra"].sel(spectrum="profiles").isel(substrate=0)
+    options = persson_options_stage(master.isel(one), spectrum)      # the measured master curve as given
+    run.add("persson", **out, options=options)
     wet = run.inputs["measured"]["mu"].sel(condition="wet")
-    run.figure(figs.persson_figures(out, wet))
+    run.figure(figs.persson_figures(out, wet) + figs.persson_option_figures(options))
     run.section(report.persson_section(out["comparison"]))
+    run.section(report.persson_options_section(options))
 
 
 #: (progress label, stage function) in the order they run; each stage may use the products of those before it

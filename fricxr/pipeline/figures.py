@@ -117,6 +117,28 @@ def persson_figures(persson_out, measured_wet, name="persson_vs_dik.png") -> lis
     return [(name, draw)]
 
 
+def persson_option_figures(options, name="persson_options.png") -> list:
+    """μ_visc(v) at 1e-5 … 30 m/s for each Persson option side by side, and the flash temperature."""
+
+    def draw():
+        import matplotlib.pyplot as plt
+
+        fig, (a, b) = plt.subplots(1, 2, figsize=(10, 4))
+        for variant in options["variant"].values:
+            one = options.sel(variant=variant)
+            a.plot(one["velocity"], one["mu_visc"], label=str(variant))
+            b.plot(one["velocity"], one["flash_temperature"], label=str(variant))
+        for ax, ylabel in ((a, "mu_visc [1]"), (b, "flash temperature T(q1) [degC]")):
+            ax.set_xscale("log")
+            ax.set_xlabel("sliding velocity [m/s]")
+            ax.set_ylabel(ylabel)
+        a.legend(fontsize=8)
+        a.set_title(f"Persson options at {options.attrs['pressure'] / 1e6:g} MPa")
+        return [a, b]
+
+    return [(name, draw)]
+
+
 def render(specs, folder, *, overwrite: bool = False, timings: dict | None = None) -> list[Path]:
     """Draw every ``(file name, maker)`` and write it into ``folder``; returns the paths written.
 

@@ -123,6 +123,24 @@ def persson_section(comparison) -> str:
     return "\n".join(lines) + "\n"
 
 
+def persson_options_section(options) -> str:
+    """μ_visc of each Persson option (THEORY.md §16.6–16.8) at a few velocities from 1e-5 to 30 m/s."""
+    vel = options["velocity"].values
+    picks = [vel[0], vel[len(vel) // 2], vel[-4], vel[-1]]
+    rows = []
+    for variant in options["variant"].values:
+        one = options.sel(variant=variant)
+        rows.append([str(variant)] + [fmt(one.mu_visc.sel(velocity=v), 3) for v in picks]
+                    + [fmt(one.flash_temperature.sel(velocity=picks[-1]), 3)])
+    lines = ["## Persson's options side by side", "",
+             f"One compound's measured master curve as given (tabulated), the profiles' areal PSD, "
+             f"{options.attrs['pressure'] / 1e6:g} MPa, {options.attrs['temperature']:g} °C: the basic theory, the "
+             "flash temperature, q1 where the rms slope reaches "
+             f"{options.attrs['q1_from_slope']:g}, strain softening (Kraus) and all three.", ""]
+    lines += _table(["option"] + [f"μ at {v:.3g} m/s" for v in picks] + [f"T(q1) at {picks[-1]:.3g} m/s [°C]"], rows)
+    return "\n".join(lines) + "\n"
+
+
 def flag_summary(simulation) -> str:
     """Markdown lines counting the points of a simulation that carry each flag."""
     names = [v for v in simulation.data_vars if v.startswith("flag_")]

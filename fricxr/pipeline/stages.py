@@ -174,3 +174,51 @@ def persson_stage(material, descriptors, levelled, velocity, pressure=None, *, b
     dik = simulate(material, descriptors, velocity, pressure, b=b, temperature=temperature)
     comparison = compare_theories(dik, theory, velocities=(1e-5, 1e-3, 3e-2))
     return {"spectra": spectra, "persson": theory, "dik_wet": dik, "comparison": comparison}
+
+
+#: the Persson variants the demo puts side by side (label -> persson keywords; THEORY.md §16.3, §16.6-16.8)
+PERSSON_VARIANTS = {
+    "basic": {},
+    "flash temperature": {"flash_temperature": True},
+    "q1 from rms slope": {"q1_from_slope": None},           # filled in: half the rms slope of the PSD
+    "strain softening (Kraus)": {"strain_softening": "kraus"},
+    "all three": {"flash_temperature": True, "q1_from_slope": None, "strain_softening": "kraus"},
+}
+
+
+def persson_options_stage(material, spectrum, *, pressure=0.3e6, temperature=None, velocities=25) -> xr.Dataset:
+    """Persson's μ_visc(v) at 1e-5 … 30 m/s with each option of :data:`PERSSON_VARIANTS` side by side.
+
+    One compound and one areal PSD (``spectrum``) at a tyre-like pressure (default 0.3 MPa):
+    the basic theory, the flash temperature, q1 where the rms slope reaches half the PSD's
+    own, strain softening by Kraus' law (filled SBR parameters of
+    :func:`fricxr.friction.strain_softening.kraus_softening`) and all three.  Returns
+    ``mu_visc`` and ``flash_temperature`` over (``variant``, ``velocity``).
+    """
+    import numpy as np
+
+    from ..friction import persson
+    from ..friction.strain_softening import kraus_softening
+
+    temperature = _study("STUDY_TEMPERATURE", temperature)
+    velocity = np.logspace(-5, np.log10(30.0), velocities)
+    base = persson(material, spectrum, velocity[:1], pressure, temperature=temperature)
+    target = round(0.5 * float(base["rms_slope"].min()), 3)
+    mus, temps = [], []
+    for label, options in PERSSON_VARIANTS.items():
+        kw = dict(options)
+        if "q1_from_slope" in kw:
+            kw["q1_from_slope"] = target
+        if kw.get("strain_softening") == "kraus":
+            kw["strain_softening"] = kraus_softening()
+        res = persson(material, spectrum, velocity, pressure, temperature=temperature, **kw)
+        mus.append(res["mu_visc"])
+        temps.append(res["flash_temperature"] if "flash_temperature" in res else xr.full_like(res["mu_visc"],
+                                                                                                temperature))
+    variant = ("variant", list(PERSSON_VARIANTS), {"long_name": "Persson option"})
+    out = xr.Dataset({"mu_visc": xr.concat(mus, "variant", coords="minimal", compat="override"),
+                      "flash_temperature": xr.concat(temps, "variant", coords="minimal", compat="override")})
+    out = out.assign_coords(variant=variant)
+    out["flash_temperature"].attrs.update(units="degC", long_name="flash temperature T(q1) (background where off)")
+    out.attrs.update(pressure=pressure, temperature=temperature, q1_from_slope=target)
+    return out
