@@ -103,6 +103,51 @@ for q1 in (1e5, 3e5, 1e6):
           f"P(q1) = {float(r.contact_area_ratio.squeeze()):.4f}")
 """),
     md("""
+## Persson's options at road speeds: measured curve as given, flash heating, q1 from a slope, Payne softening
+
+A tyre lab's Persson program evaluates the *measured* master curve directly
+(no Prony refit), heats the contact spots (flash temperature, Persson 2006),
+chooses q1 from a target rms slope and softens the filled compound with the
+strain of each scale (THEORY.md §16.6–16.8). Here the S4K master curve is used
+as a table (its sampled points, monotone log-log interpolation), at a
+tyre-like 0.3 MPa from 1e-5 to 30 m/s; `material_deviation` says how far the
+representation departs from the data at the frequencies sampled.
+"""),
+    code("""
+from fricxr.friction.strain_softening import kraus_softening
+
+f = np.logspace(-4, 9, 105)
+ev = fricxr.dma.evaluate(compound, f)                          # stands in for a measured table
+master = fricxr.schema.master_curve(f, ev.storage_modulus.values, ev.loss_modulus.values,
+                                    reference_temperature=20.0)
+fast = np.logspace(-5, np.log10(30.0), 30)
+variants = {
+    "basic": {},
+    "flash temperature": {"flash_temperature": True},
+    "q1 at h'_rms = 0.5": {"q1_from_slope": 0.5},
+    "Kraus softening": {"strain_softening": kraus_softening()},
+    "all three": {"flash_temperature": True, "q1_from_slope": 0.5, "strain_softening": kraus_softening()},
+}
+fig, (a, b) = plt.subplots(1, 2, figsize=(11, 4))
+results = {}
+for label, kw in variants.items():
+    r = fricxr.friction.persson(master, areal_psd, fast, 0.3e6, temperature=20.0, **kw)
+    results[label] = r
+    a.semilogx(fast, r.mu_visc.squeeze(), label=label)
+    if "flash_temperature" in r:
+        b.semilogx(fast, r.flash_temperature.squeeze(), label=label)
+a.set(xlabel="v [m/s]", ylabel="mu_visc"); a.legend(fontsize=8)
+b.set(xlabel="v [m/s]", ylabel="flash temperature T(q1) [degC]"); b.legend(fontsize=8)
+{k: round(float(r.mu_visc.squeeze()[-1]), 3) for k, r in results.items()}, \
+    float(results["basic"].material_deviation)
+"""),
+    md("""
+Heating changes nothing at 1e-5 m/s and lowers μ where the spots get hot
+(the maximum moves to lower velocity and μ falls beyond it); softening lowers
+|E|, so P(q) and μ change with the strain ½ h′_rms(q) of each scale; a
+smaller q1 drops the contribution of the finest roughness.
+"""),
+    md("""
 ## Where they differ
 
 * **Magnitude.** With the chapter's parameters the DIK μ_Hys is about ten times
