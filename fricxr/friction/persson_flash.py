@@ -66,21 +66,20 @@ def spreading(pe):
 
 
 def thermal_response(q, velocity, conductivity, diffusivity):
-    """R(q, v) [K m²/W]: surface temperature per unit flux of a mode of wavenumber q moving at v."""
+    """R(q, v) [K m²/W]: surface temperature per unit flux of a mode of wavenumber q [1/m] moving at v [m/s].
+
+    Examples
+    --------
+    >>> r_slow = thermal_response(1e4, 1e-9, 0.25, 1.36e-7)      # static: 1/(kappa q)
+    >>> r_fast = thermal_response(1e4, 10.0, 0.25, 1.36e-7)      # penetration depth sqrt(D/(q v))
+    >>> round(float(r_slow * 0.25 * 1e4), 6), bool(r_fast < r_slow / 10)
+    (1.0, True)
+    """
     q = np.asarray(q, float)
     return spreading(velocity / (diffusivity * q)) / (conductivity * q)
 
 
-def nodes(qc4, phi_g, phi_mu, half, e_s, gamma=None):
-    """P(q) and dμ/d ln q at the Gauss–Legendre nodes (rows P, nodes N; ``e_s`` (P,))."""
-    g_nodes, _ = _pk.cumulative_gl(qc4 * phi_g, half)
-    with np.errstate(divide="ignore"):
-        p = scipy.special.erf(0.5 / np.sqrt(g_nodes / (8.0 * e_s[:, None] ** 2)))
-    weight = p if gamma is None else p * (gamma + (1.0 - gamma) * p * p)
-    return p, qc4 * weight * phi_mu / (2.0 * e_s[:, None])
-
-
-def flash_rise(p, dmu, half, power_scale, resp):
+def _flash_rise(p, dmu, half, power_scale, resp):
     """Temperature rise [K] at the nodes and the edges from P(q), dμ/d ln q, σ0 v (P,) and R(q, v) (P, N)."""
     heat = power_scale[:, None] * dmu
     with np.errstate(divide="ignore", invalid="ignore"):
@@ -98,7 +97,7 @@ def _pass(qc4, phi_g, phi_mu, half, e_s, gamma, power_scale, resp, T0, max_rise)
     p_edges[:, 0] = 1.0
     weight = p if gamma is None else p * (gamma + (1.0 - gamma) * p * p)
     dmu = qc4 * weight * phi_mu / (2.0 * e_s[:, None])
-    rise, rise_edges = flash_rise(p, dmu, half, power_scale, resp)
+    rise, rise_edges = _flash_rise(p, dmu, half, power_scale, resp)
     T_nodes = T0[:, None] + np.minimum(rise, max_rise)
     _, mu_edges = _pk.cumulative_gl(dmu, half, nodes=False)
     _, weighted = _pk.cumulative_gl(T_nodes * dmu, half, nodes=False)
@@ -146,6 +145,19 @@ def flash_solve(*, qc4, lq, half, ln_v, T0, e_s, sigma0, moduli, ln_aT_of, condu
 
     depth : int
         Residuals remembered by the Anderson mixing.
+
+    Examples
+    --------
+    A modulus that does not depend on temperature: the second pass confirms the first.
+
+    >>> from fricxr.friction.persson_kernel import q_grid
+    >>> edges, lq, half = q_grid(np.log([1e3, 1e5]), np.log(1e3), np.log(1e5), 4)
+    >>> moduli = lambda sel, s: (np.full(s.shape, 4e12), np.full(s.shape, 1e7))   # Phi_G [Pa^2], Phi_mu [Pa]
+    >>> out = flash_solve(qc4=np.full((1, lq.size), 1e-3), lq=lq, half=half, ln_v=np.log([10.0]), T0=np.array([20.0]),
+    ...                   e_s=np.array([0.75e5]), sigma0=np.array([1e5]), moduli=moduli, ln_aT_of=lambda T: 0 * T,
+    ...                   conductivity=0.25, diffusivity=1.4e-7)
+    >>> out["iterations"], bool(out["converged"][0]), bool(out["T_edges"][0, -1] > out["T_edges"][0, 0] == 20.0)
+    (2, True, True)
 
     Returns
     -------

@@ -78,7 +78,16 @@ def kraus_softening(strain=None, *, storage_ratio=0.4, critical_strain=0.05, exp
 
 
 def softening_table(softening) -> xr.Dataset:
-    """The checked factors (``storage_factor``, ``loss_factor`` over ``strain`` [1], sorted) of a softening input."""
+    """The checked factors (``storage_factor``, ``loss_factor`` over ``strain`` [1], sorted) of a softening input.
+
+    Examples
+    --------
+    >>> sweep = xr.Dataset({"storage_modulus": ("strain", [2e6, 1.5e6]), "loss_modulus": ("strain", [4e5, 5e5])},
+    ...                    coords={"strain": ("strain", [0.1, 10.0], {"units": "%"})})
+    >>> t = softening_table(sweep)
+    >>> t.strain.values.tolist(), t.storage_factor.values.tolist(), t.loss_factor.values.tolist()
+    ([0.001, 0.1], [1.0, 0.75], [1.0, 1.25])
+    """
     if not isinstance(softening, xr.Dataset):
         raise FricxrTypeError("strain_softening: give a Dataset over 'strain' (storage_factor, loss_factor or a "
                               f"measured amplitude sweep storage_modulus, loss_modulus), got {type(softening).__name__}.")
@@ -114,14 +123,30 @@ def softening_table(softening) -> xr.Dataset:
 
 
 def softening_factors(table: xr.Dataset, strain):
-    """f(ε), g(ε) at strains ``strain`` (ndarray) by linear interpolation in ln ε (held constant beyond the ends)."""
+    """f(ε), g(ε) at strains ``strain`` (ndarray) by linear interpolation in ln ε (held constant beyond the ends).
+
+    Examples
+    --------
+    >>> f, g = softening_factors(softening_table(kraus_softening()), np.array([1e-7, 0.05]))
+    >>> np.round(f, 3).tolist(), np.round(g, 3).tolist()
+    ([1.0, 0.7], [1.007, 1.6])
+    """
     le = np.log(table["strain"].values)
     x = np.log(np.maximum(np.asarray(strain, float), 1e-300))
     return (np.interp(x, le, table["storage_factor"].values), np.interp(x, le, table["loss_factor"].values))
 
 
 def scale_strain(qc4, half):
-    """ε(q) = ½ h′_rms(q) at the Gauss–Legendre nodes from q⁴ C(q) (last axis, as in persson_kernel)."""
+    """ε(q) = ½ h′_rms(q) at the Gauss–Legendre nodes from q⁴ C(q) (last axis, as in persson_kernel).
+
+    Examples
+    --------
+    >>> from fricxr.friction.persson_kernel import q_grid
+    >>> edges, lq, half = q_grid(np.log([1e3, 1e4]), np.log(1e3), np.log(1e4), 8)
+    >>> eps = scale_strain(np.full(lq.size, 1.0 / (2 * np.pi)), half)   # q^4 C = 1/(2 pi): h'^2 = ln(q/q0)
+    >>> round(float(eps[-1] ** 2 * 4), 3), round(float(lq[-1] - np.log(1e3)), 3)
+    (2.27, 2.27)
+    """
     from .persson_kernel import cumulative_gl
 
     m2, _ = cumulative_gl(qc4, half)

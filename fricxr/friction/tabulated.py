@@ -62,6 +62,14 @@ def smooth_loglog(x, y, width, *, robust=True):
         Standard deviation of the Gaussian weights [decades] (> 0).
     robust : bool
         One bisquare reweighting on the residuals (6 median absolute deviations) against outliers.
+
+    Examples
+    --------
+    >>> x = np.linspace(0.0, 4.0, 41); y = 0.3 * x
+    >>> y[20] += 1.0                                           # one outlier
+    >>> sm = smooth_loglog(x, y, 0.3)
+    >>> bool(abs(sm[20] - 0.3 * x[20]) < 0.05), bool(np.allclose(sm[:10], y[:10], atol=1e-6))
+    (True, True)
     """
     x, y = np.asarray(x, float), np.asarray(y, float)
     d = (x[:, None] - x[None, :]) / width
@@ -205,6 +213,14 @@ def representation_deviation(table: xr.Dataset, data: xr.Dataset, omega_range) -
     -------
     xarray.DataArray
         ``material_deviation`` [1] over the compound dims (0 where no data point lies in the range).
+
+    Examples
+    --------
+    >>> f = np.logspace(-2, 6, 33)
+    >>> mc = fricxr.schema.master_curve(f, 1e6 * (1 + f**0.3), 3e5 * f**0.3, reference_temperature=20.0)
+    >>> tab = tabulated_table(mc, log10_range=(-3.0, 9.0), per_decade=128)
+    >>> bool(representation_deviation(tab, mc, (1.0, 1e5)) < 1e-3)
+    True
     """
     from .material import interp_uniform
 
