@@ -88,22 +88,29 @@ def _flash_rise(p, dmu, half, power_scale, resp):
 
 
 def _pass(qc4, phi_g, phi_mu, half, e_s, gamma, power_scale, resp, T0, max_rise):
-    """One evaluation at given moduli: G, P, running μ (edges), node rise, edge temperature, ∫T dμ."""
+    """One evaluation at given moduli: what the residual needs (node rise) and what the results need later."""
     g_nodes, g_edges = _pk.cumulative_gl(qc4 * phi_g, half)
     scale = 1.0 / (8.0 * e_s[:, None] ** 2)
     with np.errstate(divide="ignore"):
         p = scipy.special.erf(0.5 / np.sqrt(g_nodes * scale))
-        p_edges = scipy.special.erf(0.5 / np.sqrt(g_edges * scale))
-    p_edges[:, 0] = 1.0
     weight = p if gamma is None else p * (gamma + (1.0 - gamma) * p * p)
     dmu = qc4 * weight * phi_mu / (2.0 * e_s[:, None])
     rise, rise_edges = _flash_rise(p, dmu, half, power_scale, resp)
     T_nodes = T0[:, None] + np.minimum(rise, max_rise)
+    state = {"g_edges": g_edges, "scale": scale, "dmu": dmu, "rise_edges": rise_edges, "T_nodes": T_nodes}
+    return state, T_nodes, (rise > max_rise).any(axis=1)
+
+
+def _finish(state, sel, half, T0, max_rise):
+    """G, P, running μ, edge temperature and ∫T dμ at the edges for the rows ``sel`` of a pass."""
+    g, scale, dmu = state["g_edges"][sel], state["scale"][sel], state["dmu"][sel]
+    with np.errstate(divide="ignore"):
+        p_edges = scipy.special.erf(0.5 / np.sqrt(g * scale))
+    p_edges[:, 0] = 1.0
     _, mu_edges = _pk.cumulative_gl(dmu, half, nodes=False)
-    _, weighted = _pk.cumulative_gl(T_nodes * dmu, half, nodes=False)
-    out = {"G": g_edges * scale, "P": p_edges, "mu_q": mu_edges, "weighted": weighted,
-           "T_edges": T0[:, None] + np.minimum(rise_edges, max_rise)}
-    return out, T_nodes, (rise > max_rise).any(axis=1)
+    _, weighted = _pk.cumulative_gl(state["T_nodes"][sel] * dmu, half, nodes=False)
+    return {"G": g * scale, "P": p_edges, "mu_q": mu_edges, "weighted": weighted,
+            "T_edges": T0[:, None] + np.minimum(state["rise_edges"][sel], max_rise)}
 
 
 def _anderson(xs, rs, relax):
@@ -179,16 +186,20 @@ def flash_solve(*, qc4, lq, half, ln_v, T0, e_s, sigma0, moduli, ln_aT_of, condu
     for it in range(1, max_iter + 1):
         Ta = T[active]
         phi_g, phi_mu = moduli(active, lq[None, :] + ln_v[active, None] + ln_aT_of(Ta))
-        out, new, cap = _pass(qc4[active], phi_g, phi_mu, half, e_s[active], gamma, power_scale[active],
-                              resp[active], T0[active], max_rise)
+        state, new, cap = _pass(qc4[active], phi_g, phi_mu, half, e_s[active], gamma, power_scale[active],
+                                resp[active], T0[active], max_rise)
         r = new - Ta
         done = np.abs(r).max(axis=1) < tol
-        if result is None:
-            result = {k: np.empty((P,) + v.shape[1:]) for k, v in out.items()}
-        for k, v in out.items():
-            result[k][active[done]] = v[done]
+        if it == max_iter:
+            done[:] = True          # the last pass: its results are kept, flagged not converged
+        if done.any():
+            out = _finish(state, done, half, T0[active[done]], max_rise)
+            if result is None:
+                result = {k: np.empty((P,) + v.shape[1:]) for k, v in out.items()}
+            for k, v in out.items():
+                result[k][active[done]] = v
+        converged[active[done]] = np.abs(r[done]).max(axis=1) < tol
         capped[active] = cap
-        converged[active[done]] = True
         hist_x.append(Ta)
         hist_r.append(r)
         hist_x, hist_r = hist_x[-(depth + 1):], hist_r[-(depth + 1):]
@@ -199,8 +210,5 @@ def flash_solve(*, qc4, lq, half, ln_v, T0, e_s, sigma0, moduli, ln_aT_of, condu
         active = keep
         if active.size == 0:
             break
-    if active.size:
-        for k, v in out.items():
-            result[k][active] = v[~done]
     result.update(T_nodes=T, converged=converged, capped=capped, iterations=it)
     return result
