@@ -26,38 +26,23 @@ import numpy as np
 import xarray as xr
 
 from .. import schema
-from ..errors import DataQualityWarning, ExtrapolationWarning, FricxrTypeError, ModelError, SchemaError
-from ..flags import Flags
+from ..errors import ModelError
 from . import persson_flash as _pf
 from . import persson_kernel as _pk
 from .inputs import as_parameter, as_pressure, as_velocity, resolve_material
 from .material import modulus_table
 from .options import PERSSON_DEFAULT_OPTIONS as _PD
 from .options import PerssonOptions
+from .persson_compare import compare_theories
+from .persson_flags import PERSSON_FLAGS, _attach_flags, _flag_conditions, _material_deviation
 from .persson_psd import areal_psd, psd_on_grid, q1_for_slope
-from .tabulated import DEVIATION_LIMIT, is_tabulated, representation_deviation
 
 __all__ = ["persson", "compare_theories", "PERSSON_FLAGS", "PERSSON_DEFAULTS"]
-
-#: Flag table of :func:`persson` (bit i = 1 << i).
-PERSSON_FLAGS = Flags("flags", "Persson model flags", [
-    "psd_extrapolated",            # q0 or q1 beyond the PSD's wavenumbers (power-law continuation)
-    "master_curve_extrapolated",   # q v a_T outside the material's measured (reduced) frequencies
-    "contact_area_tiny",           # P(q1) < 1e-4: result hinges on the large-q spectrum and q1
-    "rms_slope_large",             # h'_rms(q1) > 1.3: beyond the small-slope theory
-    "temperature_assumed",         # no temperature given: material's reference temperature used
-    "material_deviates",           # the material representation departs > 5 % from the data it sampled
-    "flash_not_converged",         # the flash-temperature iteration hit its cap
-    "flash_rise_capped",           # a flash-temperature rise reached flash_max_rise
-    "strain_beyond_softening",     # the scale strain exceeds the strains of the softening input
-])
 
 #: Numerical defaults (THEORY.md §16.4; held in :class:`~fricxr.friction.options.PerssonOptions`);
 #: changing them by 2x moves mu by < 1e-6 relative.
 PERSSON_DEFAULTS = _PD.numerics()
 
-TINY_CONTACT = 1e-4
-LARGE_SLOPE = 1.3
 
 
 def _labelled(da, name):
@@ -424,134 +409,3 @@ def _representation_label(mat, options):
         label = ("tabulated: PCHIP of ln E', ln E'' over ln omega, power-law continuation of the end decades "
                  "(THEORY.md 16.6); " + ("no smoothing" if smooth is None else f"robust smoothing {smooth:g} decades"))
     return label
-
-
-def _material_deviation(mat, table, s_nodes, lq, edges, idx):
-    """Largest deviation of the representation from the data at the frequencies the model sampled."""
-    valid = lq[None, :] <= edges[idx][:, None] + 1e-12
-    s_min, s_max = float(np.min(np.where(valid, s_nodes, np.inf))), float(np.max(np.where(valid, s_nodes, -np.inf)))
-    omega = (math.exp(s_min) * 0.1, math.exp(s_max))     # cos(phi) down to 0.1 carries the angular weight
-    data = None
-    if is_tabulated(mat):
-        data = mat
-    elif "measured_storage_modulus" in mat:
-        data = xr.Dataset({"storage_modulus": mat["measured_storage_modulus"],
-                           "loss_modulus": mat["measured_loss_modulus"]})
-    if data is None:
-        mdims = [d for d in table["ln_abs_modulus"].dims if d != "omega_node"]
-        dev = xr.full_like(table["ln_abs_modulus"].isel(omega_node=0, drop=True), np.nan)
-        dev = dev.drop_vars([k for k in dev.coords if k not in mdims])
-    else:
-        dev = representation_deviation(table, data, omega)
-    return dev.assign_attrs(units="1", long_name="largest relative deviation of E' or E'' of the material "
-                            "representation from the data at the frequencies sampled",
-                            frequency_range_sampled=[omega[0] / (2 * math.pi), omega[1] / (2 * math.pi)])
-
-
-def _flag_conditions(ds, psd_ext, s_nodes, lq, edges, idx, table, cases, flash, strain_beyond, deviation):
-    fmin = float(table.attrs.get("frequency_min", 0.0) or 0.0)
-    fmax = float(table.attrs.get("frequency_max", np.inf))
-    valid = lq[None, :] <= edges[idx][:, None] + 1e-12
-    lo_w = np.min(np.where(valid, s_nodes, np.inf), axis=1)
-    hi_w = np.max(np.where(valid, s_nodes, -np.inf), axis=1)
-    # the integration edges lie 1/2 panel beyond the outer nodes: extend by that half panel
-    lo_w, hi_w = lo_w - (lq[0] - edges[0]), hi_w + (edges[idx] - lq[np.minimum(3 * idx - 1, lq.size - 1)])
-    mc = (np.exp(lo_w) < 2 * np.pi * fmin * (1 - 1e-9)) | (np.exp(hi_w) > 2 * np.pi * fmax * (1 + 1e-9))
-    bits = {"psd_extrapolated": psd_ext, "master_curve_extrapolated": cases.wrap(mc),
-            "contact_area_tiny": ds["contact_area_ratio"] < TINY_CONTACT,
-            "rms_slope_large": ds["rms_slope"] > LARGE_SLOPE,
-            "material_deviates": deviation.fillna(0.0) > DEVIATION_LIMIT}
-    if flash:
-        bits["flash_not_converged"] = cases.wrap(~flash["converged"])
-        bits["flash_rise_capped"] = cases.wrap(flash["capped"])
-    if strain_beyond is not None:
-        bits["strain_beyond_softening"] = strain_beyond
-    return bits
-
-
-_WARNINGS = {
-    "master_curve_extrapolated": ("the master curve is used outside the frequencies of its data "
-                                  "(flag_master_curve_extrapolated)", ExtrapolationWarning),
-    "psd_extrapolated": ("q0/q1 reach beyond the PSD's wavenumbers; it is continued flat below and as the power "
-                         "law of its last decade above (flag_psd_extrapolated)", ExtrapolationWarning),
-    "material_deviates": (f"the material representation departs by more than {DEVIATION_LIMIT:.0%} from the "
-                          "master curve's data at the frequencies sampled (flag_material_deviates; see "
-                          "material_deviation); use material_representation='tabulated'", DataQualityWarning),
-    "flash_not_converged": ("the flash-temperature iteration did not converge (flag_flash_not_converged); raise "
-                            "flash_max_iterations", DataQualityWarning),
-    "flash_rise_capped": ("flash-temperature rises reached flash_max_rise (flag_flash_rise_capped): far outside "
-                          "the data of any master curve", ExtrapolationWarning),
-    "strain_beyond_softening": ("the strain of the scales exceeds the strains of the softening input; its last "
-                                "factors are held (flag_strain_beyond_softening)", ExtrapolationWarning),
-}
-
-
-def _attach_flags(ds, bits, assumed):
-    dims = ds["mu_visc"].dims
-    total = np.zeros(ds["mu_visc"].shape, dtype=np.int32)
-    for name, cond in bits.items():
-        own = [d for d in dims if d in cond.dims]
-        arr = np.asarray(cond.transpose(*own).values).reshape([ds.sizes[d] if d in own else 1 for d in dims])
-        total |= np.where(arr, np.int32(PERSSON_FLAGS.bit(name)), np.int32(0))
-    if assumed:
-        total |= PERSSON_FLAGS.bit("temperature_assumed")
-    ds = PERSSON_FLAGS.attach(ds, xr.DataArray(total, dims=dims, coords=ds["mu_visc"].coords))
-    for name, (text, category) in _WARNINGS.items():
-        if name in bits and bool(np.any(np.asarray(bits[name].values))):
-            warnings.warn(f"persson: {text}.", category, stacklevel=3)
-    return ds
-
-
-def compare_theories(dik_result, persson_result, velocities=(1e-5, 1e-3, 3e-2)) -> xr.Dataset:
-    """DIK and Persson side by side at a few velocities (for the demo table).
-
-    Parameters
-    ----------
-    dik_result : xarray.Dataset
-        :func:`fricxr.friction.simulate` output (``mu_hys``, ``contact_area_ratio``).
-    persson_result : xarray.Dataset
-        :func:`persson` output (``mu_visc``, ``contact_area_ratio``).
-    velocities : sequence of float
-        Velocities [m/s]; both results are interpolated in log v (within their ranges).
-
-    Returns
-    -------
-    xarray.Dataset
-        ``mu_ratio`` = μ_Hys(DIK)/μ_visc(Persson), ``mu_dik``, ``mu_persson``,
-        ``contact_area_dik``, ``contact_area_persson`` over the common case dims and ``velocity``.
-    """
-    for name, ds, need in (("dik_result", dik_result, ("mu_hys", "contact_area_ratio")),
-                           ("persson_result", persson_result, ("mu_visc", "contact_area_ratio"))):
-        if not isinstance(ds, xr.Dataset):
-            raise FricxrTypeError(f"compare_theories: {name} must be a Dataset, got {type(ds).__name__}.")
-        for k in need:
-            if k not in ds:
-                raise SchemaError(f"compare_theories: {name} lacks {k!r}.")
-        if "velocity" not in ds.dims:
-            raise SchemaError(f"compare_theories: {name} has no 'velocity' dimension.")
-    vel = np.asarray(velocities, float)
-    schema.check_parameter("velocity", vel, what="compare_theories")
-
-    def at(da):
-        lv = np.log(da["velocity"])
-        lo, hi = float(lv.min()), float(lv.max())
-        if np.any((np.log(vel) < lo - 1e-9) | (np.log(vel) > hi + 1e-9)):
-            raise ModelError(f"compare_theories: velocities {vel} leave the result's range "
-                             f"[{math.exp(lo):.3g}, {math.exp(hi):.3g}] m/s.")
-        out = da.assign_coords(log_v=("velocity", lv.values)).swap_dims(velocity="log_v").drop_vars("velocity")
-        out = out.interp(log_v=np.log(vel)).rename(log_v="velocity")
-        return out.assign_coords(velocity=("velocity", vel, {"units": "m/s", "long_name": "sliding velocity"}))
-
-    def clean(da):
-        return da.drop_vars([k for k in da.coords if k not in da.dims and k not in ("sample",)])
-
-    mu_d, mu_p = clean(at(dik_result["mu_hys"])), clean(at(persson_result["mu_visc"]))
-    a_d, a_p = clean(at(dik_result["contact_area_ratio"])), clean(at(persson_result["contact_area_ratio"]))
-    out = xr.Dataset({
-        "mu_dik": mu_d.assign_attrs(units="1", long_name="DIK hysteresis friction mu_hys"),
-        "mu_persson": mu_p.assign_attrs(units="1", long_name="Persson viscoelastic friction mu_visc"),
-        "mu_ratio": (mu_d / mu_p).assign_attrs(units="1", long_name="mu_hys (DIK) / mu_visc (Persson)"),
-        "contact_area_dik": a_d.assign_attrs(units="1", long_name="DIK real contact area ratio A_c/A_0"),
-        "contact_area_persson": a_p.assign_attrs(units="1", long_name="Persson contact area ratio P(q1)"),
-    })
-    return schema.add_provenance(out, "compare_theories", parameters={"velocities": vel.tolist()})
