@@ -214,6 +214,15 @@ def _add_persson(sub):
                    help="largest wavenumber [1/m] (default: the PSD's last)")
     p.add_argument("--gamma", type=Ranged("gamma"), default=None,
                    help="weight of the area correction S = gamma + (1 - gamma) P^2 (default: Persson's choice)")
+    p.add_argument("--q1-slope", type=Ranged("rms_slope"), default=None,
+                   help="choose q1 where the rms slope h'_rms(q1) reaches this value [1] (e.g. 1.0; not with --q1)")
+    p.add_argument("--flash-temperature", action="store_true",
+                   help="include the self-consistent flash temperature T(q, v) (THEORY.md 16.7)")
+    p.add_argument("--strain-softening", type=_path, default=None,
+                   help="strain-softening file: netCDF (storage_factor, loss_factor or storage_modulus, loss_modulus "
+                        "over strain) or text columns strain [1], f = E'(strain)/E'(0), g = E''(strain)/E''(0)")
+    p.add_argument("--material-representation", choices=("tabulated", "prony"), default=None,
+                   help="a master curve as given (tabulated, default) or refitted as a Prony series")
     p.add_argument("--psd-dimension", type=int, choices=(1, 2), default=None,
                    help="1: profile PSD [m^3], 2: areal PSD [m^4] (for text PSD files that do not say)")
     p.add_argument("--log-columns", type=_csv_list, default=None, metavar="NAME",
@@ -226,11 +235,16 @@ def _add_persson(sub):
         from . import pipeline
 
         _refuse(args, *_shift_rules(args),
-                (not args.vmin < args.vmax, f"--vmin {args.vmin:g} and --vmax {args.vmax:g}: give --vmin < --vmax [m/s]."))
+                (not args.vmin < args.vmax, f"--vmin {args.vmin:g} and --vmax {args.vmax:g}: give --vmin < --vmax [m/s]."),
+                (args.q1 is not None and args.q1_slope is not None,
+                 "--q1 and --q1-slope both choose q1: give one of them."))
         pipeline.run_persson(args.material, args.spectrum, args.out, pressure=args.pressure,
                              temperature=args.temperature, shifts=args.shifts, vmin=args.vmin, vmax=args.vmax,
                              q1=args.q1, gamma=args.gamma, overwrite=args.overwrite,
                              shift_options=_shift_options(args), material_options=_material_options(args),
+                             q1_slope=args.q1_slope, flash_temperature=args.flash_temperature,
+                             strain_softening=args.strain_softening,
+                             material_representation=args.material_representation,
                              **_options(args, "psd_dimension", "x_unit", "height_unit", "encoding", "columns"))
 
     p.set_defaults(func=run)

@@ -48,6 +48,7 @@ PHYSICAL_RANGES: dict[str, tuple[float, float, bool, bool, str]] = {
     "wavenumber": (0.0, _INF, False, False, "wavenumber [1/m]"),
     "gamma": (0.0, 1.0, True, True, "weight of Persson's area correction S = gamma + (1 - gamma) P^2"),
     # surface: sampling, lags and the fixed point of the summit map
+    "rms_slope": (0.0, _INF, False, False, "rms slope of the surface [1]"),
     "dx": (0.0, _INF, False, False, "sampling step [m]"),
     "lag": (0.0, _INF, False, False, "lateral lag [m]"),
     "z_max": (-_INF, _INF, False, False, "fixed point of the summit map [m]"),

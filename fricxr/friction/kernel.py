@@ -34,6 +34,7 @@ FLAGS = Flags("flags", "DIK model flags", [
     "non_finite_output",             # an output is NaN or inf although every input is finite
     "parameter_missing",             # a parameter is NaN (a masked case): outputs NaN
     "gap_below_summits",             # d below the lowest summits (>= 99 % of summits above d): GW picture fails
+    "material_deviates",             # the material representation departs > 5 % from the data it sampled
 ])
 #: the summit fraction above d from which ``gap_below_summits`` is set
 SUMMITS_ALL_ABOVE = 0.99
@@ -382,7 +383,8 @@ def friction_kernel(points: Points, modulus: Modulus, gw, options=None, *, frequ
     flags.update(_output_flags(points, out, u_min, frequency_range, options))
     mask = np.zeros(points.velocity.shape, dtype=np.int32)
     for name, bit in FLAG_BITS.items():
-        mask |= np.where(flags[name], bit, 0).astype(np.int32)
+        if name in flags:           # material_deviates is set by simulate from the material alone
+            mask |= np.where(flags[name], bit, 0).astype(np.int32)
     out["flags"] = mask
     return out
 

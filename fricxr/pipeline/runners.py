@@ -266,8 +266,30 @@ def _check_fit_options(options):
 PERSSON_OUTPUTS = ("persson.nc", "persson_mu.png", "persson_contact.png")
 
 
+def open_softening(path):
+    """A strain-softening input: a fricxr/xarray netCDF over ``strain`` or a text file of columns strain, f, g."""
+    path = Path(path)
+    if not path.is_file():
+        raise ReadError(f"strain-softening file {str(path)!r} does not exist or is not a file.")
+    if path.suffix.lower() in (".nc", ".nc4", ".netcdf"):
+        return open_product(path, "strain-softening")
+    try:
+        rows = np.loadtxt(path, delimiter="," if path.read_text(errors="replace").count(",") else None,
+                          comments="#", ndmin=2)
+    except ValueError as exc:
+        raise ReadError(f"strain-softening file {str(path)!r}: give three numeric columns strain [1], "
+                        f"f = E'(strain)/E'(0), g = E''(strain)/E''(0) ({exc}).") from None
+    if rows.shape[1] != 3:
+        raise ReadError(f"strain-softening file {str(path)!r} has {rows.shape[1]} columns; give strain, f, g.")
+    import xarray as xr
+
+    return xr.Dataset({"storage_factor": ("strain", rows[:, 1]), "loss_factor": ("strain", rows[:, 2])},
+                      coords={"strain": ("strain", rows[:, 0], {"units": "1"})})
+
+
 def run_persson(material, spectrum, out, *, pressure, temperature=None, shifts=None, vmin=1e-5, vmax=3e-2,
                 q1=None, gamma=None, overwrite=False, velocities=60, shift_options=None, material_options=None,
+                q1_slope=None, flash_temperature=False, strain_softening=None, material_representation=None,
                 **read_options):
     """``fricxr persson``: material + PSD (or profile) → Persson's μ_visc(v) and P(q1) (netCDF + PNG).
 
@@ -275,8 +297,10 @@ def run_persson(material, spectrum, out, *, pressure, temperature=None, shifts=N
     go to :func:`fricxr.io.read_master_curve`).  ``spectrum`` is a PSD file (netCDF
     ``psd`` or any file :func:`fricxr.io.read_psd` reads) or a profile (levelled,
     then its PSD); a profile PSD is made areal with :func:`fricxr.surface.psd_2d`
-    (isotropic surface).  ``q1`` [1/m] and ``gamma`` go to
-    :func:`fricxr.friction.persson` when given.
+    (isotropic surface).  ``q1`` [1/m] and ``gamma`` go to :func:`fricxr.friction.persson`
+    when given; ``q1_slope``, ``flash_temperature``, ``strain_softening`` (a file,
+    :func:`open_softening`) and ``material_representation`` are its options too
+    (THEORY.md §16.3, §16.6–16.8).
     """
     from .. import surface
     from ..friction import persson
@@ -297,11 +321,18 @@ def run_persson(material, spectrum, out, *, pressure, temperature=None, shifts=N
     velocity = np.logspace(np.log10(vmin), np.log10(vmax), velocities)
     kwargs = {k: v for k, v in (("q1", q1), ("gamma", gamma), ("temperature", temperature), ("shifts", table))
               if v is not None}
+    kwargs.update(q1_from_slope=q1_slope, flash_temperature=flash_temperature,
+                  material_representation=material_representation)
+    if strain_softening is not None:
+        kwargs["strain_softening"] = open_softening(strain_softening)
     res = persson(mat, psd, velocity, pressure, detail=True, **kwargs)
     write_netcdf(res, out / "persson.nc", overwrite=overwrite)
     figs.render([("persson_mu.png", lambda: pper.theories(res, pressure=pressure, temperature=temperature)),
                  ("persson_contact.png", lambda: pper.contact(res, pressure=pressure, temperature=temperature))],
                 out, overwrite=overwrite)
     at = f" at {temperature:g} degC" if temperature is not None else ""
-    print(f"Persson: {velocity.size} velocities {vmin:g}-{vmax:g} m/s at {pressure:g} Pa{at}; "
+    extras = ("; flash temperature" if flash_temperature else "") + \
+        (f"; q1 at h'_rms = {q1_slope:g}" if q1_slope is not None else "") + \
+        ("; strain softening" if strain_softening is not None else "")
+    print(f"Persson: {velocity.size} velocities {vmin:g}-{vmax:g} m/s at {pressure:g} Pa{at}{extras}; "
           f"mu_visc {float(res.mu_visc.min()):.3g}-{float(res.mu_visc.max()):.3g}; wrote {out}/persson.nc")
