@@ -177,8 +177,12 @@ def _conditions(res, pressure, temperature=None) -> str:
         temperature = float(res["temperature"])
     elif str(res.attrs.get("test_temperature_source", "")).startswith("reference") and "reference_temperature" in res.attrs:
         temperature = f"{float(res.attrs['reference_temperature']):g} °C (reference)"
-    q1 = res.attrs.get("q1")
-    shown_q1 = None if q1 is None or np.ndim(q1) else f"{float(q1):.3g} 1/m"
+    q1 = res["q1"] if "q1" in res.data_vars else res.attrs.get("q1")    # a variable when chosen per surface
+    shown_q1 = None
+    if q1 is not None and not isinstance(q1, str) and np.size(q1) == 1:
+        shown_q1 = f"{float(q1):.3g} 1/m"
+    elif q1 is not None and not isinstance(q1, str):
+        shown_q1 = f"{float(np.min(q1)):.3g}–{float(np.max(q1)):.3g} 1/m"
     return conditions_text(pressure, temperature, q1=shown_q1) or "conditions: see data"
 
 
