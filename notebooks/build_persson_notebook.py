@@ -129,16 +129,16 @@ variants = {
     "Kraus softening": {"strain_softening": kraus_softening()},
     "all three": {"flash_temperature": True, "q1_from_slope": 0.5, "strain_softening": kraus_softening()},
 }
-fig, (a, b) = plt.subplots(1, 2, figsize=(11, 4))
+fig, (ax_mu, ax_t) = plt.subplots(1, 2, figsize=(11, 4))
 results = {}
 for label, kw in variants.items():
     r = fricxr.friction.persson(master, areal_psd, fast, 0.3e6, temperature=20.0, **kw)
     results[label] = r
-    a.semilogx(fast, r.mu_visc.squeeze(), label=label)
+    ax_mu.semilogx(fast, r.mu_visc.squeeze(), label=label)
     if "flash_temperature" in r:
-        b.semilogx(fast, r.flash_temperature.squeeze(), label=label)
-a.set(xlabel="v [m/s]", ylabel="mu_visc"); a.legend(fontsize=8)
-b.set(xlabel="v [m/s]", ylabel="flash temperature T(q1) [degC]"); b.legend(fontsize=8)
+        ax_t.semilogx(fast, r.flash_temperature.squeeze(), label=label)
+ax_mu.set(xlabel="v [m/s]", ylabel="mu_visc"); ax_mu.legend(fontsize=8)
+ax_t.set(xlabel="v [m/s]", ylabel="flash temperature T(q1) [degC]"); ax_t.legend(fontsize=8)
 {k: round(float(r.mu_visc.squeeze()[-1]), 3) for k, r in results.items()}, \
     float(results["basic"].material_deviation)
 """),

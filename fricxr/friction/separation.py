@@ -221,7 +221,7 @@ def _modulus(modulus):
 
 
 def _psd_range(psd, q0, q1):
-    from .persson import _areal_psd
+    from .persson_psd import areal_psd as _areal_psd
 
     c, note = _areal_psd(psd)
     q = c["wavenumber"].values
