@@ -12,9 +12,9 @@ from __future__ import annotations
 import numpy as np
 import xarray as xr
 
-from .errors import ModelError, SchemaError
+from .errors import FricxrTypeError, ModelError, SchemaError
 
-__all__ = ["PHYSICAL_RANGES", "check_parameter"]
+__all__ = ["PHYSICAL_RANGES", "PARAMETER_UNITS", "PLAUSIBLE_RANGES", "MU_BOUND", "check_parameter", "implausible"]
 
 
 _INF = float("inf")
@@ -55,11 +55,49 @@ PHYSICAL_RANGES: dict[str, tuple[float, float, bool, bool, str]] = {
 }
 
 
+#: canonical unit of each parameter of :data:`PHYSICAL_RANGES` (what a plain number means;
+#: a labelled scalar, a DataArray with ``attrs["units"]`` or a string such as ``"12.3 kPa"``
+#: is converted to it by :func:`check_parameter`).
+PARAMETER_UNITS: dict[str, str] = {
+    "b": "1", "tau0": "Pa", "vc": "m/s", "modulus_ratio": "1", "n": "1", "m": "1",
+    "storage_modulus": "Pa", "equilibrium_modulus": "Pa", "relaxation_strength": "Pa", "relaxation_time": "s",
+    "temperature": "degC", "reference_temperature": "degC", "pressure": "Pa", "velocity": "m/s",
+    "D1": "1", "D2": "1", "D": "1", "xi_perp": "m", "xi_par": "m", "lambda2": "m", "s": "1", "sigma_hd": "m",
+    "poisson": "1", "wavenumber": "1/m", "gamma": "1", "dx": "m", "lag": "m", "z_max": "m", "max_fraction": "1",
+}
+
+#: Plausible ranges of fitted parameters (low, high) [canonical unit]: a best value outside
+#: them is physically possible but implausible for rubber on a road or lab track and is
+#: flagged (``parameter_implausible``) with a warning.  b: Table 4 of the reference study
+#: spans 4.5-70 (THEORY.md §0.1); tau0: 5.9e3-4.2e5 Pa there, and no interfacial shear
+#: strength of rubber exceeds its ~100 MPa glassy modulus; vc: 2e-5-9e-3 m/s there.
+PLAUSIBLE_RANGES: dict[str, tuple[float, float]] = {
+    "b": (1.0, 300.0),
+    "tau0": (10.0, 1e8),
+    "vc": (1e-12, 100.0),
+}
+
+#: Largest friction coefficient fricxr reports without a flag (every model and fit).
+MU_BOUND = 10.0
+
+
+def implausible(name: str, value) -> bool:
+    """True if a finite ``value`` of ``name`` lies outside :data:`PLAUSIBLE_RANGES` (NaN: False).
+
+    >>> implausible("b", 758.0), implausible("b", 7.0), implausible("b", float("nan"))
+    (True, False, False)
+    """
+    low, high = PLAUSIBLE_RANGES[name]
+    arr = np.asarray(value, dtype=float)
+    return bool(np.any(np.isfinite(arr) & ((arr < low) | (arr > high))))
+
+
 def _range_text(low, high, low_inc, high_inc):
     return f"{'[' if low_inc else '('}{low:g}, {high:g}{']' if high_inc else ')'}"
 
 
-def check_parameter(name: str, value, *, allow: tuple[float, float] | None = None, what: str | None = None):
+def check_parameter(name: str, value, *, allow: tuple[float, float] | None = None, what: str | None = None,
+                    scalar: bool = False):
     """Check a model or fit parameter against :data:`PHYSICAL_RANGES`.
 
     Parameters
@@ -73,11 +111,14 @@ def check_parameter(name: str, value, *, allow: tuple[float, float] | None = Non
         ``allow=(0, 1)`` for an adhesion exponent outside the model's range).
     what : str, optional
         Context for the message (e.g. ``"simulate"``).
+    scalar : bool
+        Require one number and return it as a float.
 
     Returns
     -------
-    numpy.ndarray or DataArray
-        ``value`` as float (a DataArray stays a DataArray).
+    numpy.ndarray, DataArray or float
+        ``value`` as float in the canonical unit of :data:`PARAMETER_UNITS` (a DataArray
+        stays a DataArray; units attrs and strings such as ``"50 degF"`` are converted).
 
     Raises
     ------
@@ -87,6 +128,8 @@ def check_parameter(name: str, value, *, allow: tuple[float, float] | None = Non
     Examples
     --------
     >>> float(check_parameter("b", 10.0))
+    10.0
+    >>> check_parameter("reference_temperature", "50 degF", scalar=True)
     10.0
     >>> check_parameter("n", 0.7)
     Traceback (most recent call last):
@@ -100,10 +143,19 @@ def check_parameter(name: str, value, *, allow: tuple[float, float] | None = Non
     if allow is not None:
         low, high, low_inc, high_inc = float(allow[0]), float(allow[1]), True, True
     is_da = isinstance(value, xr.DataArray)
+    from .quantity import as_dataarray, magnitude
+
+    unit = PARAMETER_UNITS.get(name, "1")
     try:
-        arr = np.asarray(value.values if is_da else value, dtype=float)
-    except (TypeError, ValueError):
+        if is_da:
+            value = as_dataarray(value, name, unit, what=what or "check_parameter")
+            arr = np.asarray(value.values, dtype=float)
+        else:
+            arr = magnitude(value, unit, name=name, what=what or "check_parameter")
+    except FricxrTypeError:
         raise ModelError(f"{label}{name} = {value!r} is not a number; give a float ({meaning}).") from None
+    if scalar and arr.size != 1:
+        raise ModelError(f"{label}{name}: give one number ({meaning}), not {arr.size} values {arr.ravel()[:3].tolist()}.")
     bad = ~np.isfinite(arr)
     if np.any(bad):
         raise ModelError(f"{label}{name} contains NaN or inf ({arr[bad].ravel()[:3]}); give finite values ({meaning}).")
@@ -116,4 +168,6 @@ def check_parameter(name: str, value, *, allow: tuple[float, float] | None = Non
         fix = " or pass allow=(low, high) to accept it explicitly" if name in ("n", "m") else ""
         raise ModelError(f"{label}{name} = {shown} is outside {_range_text(low, high, low_inc, high_inc)} ({meaning}); "
                          f"check the value and its unit{fix}.")
-    return value.astype(float) if is_da else arr
+    if scalar:
+        return float(arr.reshape(()))
+    return value if is_da else arr

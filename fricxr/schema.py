@@ -232,23 +232,67 @@ def annotate(ds: xr.Dataset | xr.DataArray):
 # validation
 # --------------------------------------------------------------------------
 
+#: canonical coordinates that are labels: text allowed (every other canonical name holds numbers)
+LABELS = frozenset({"substrate", "condition", "sample", "line"})
+
+#: values per block of the O(n) scans below (a block stays in the CPU cache; no full-size temporaries)
+_BLOCK = 1 << 16
+
+
+def _diff_extremes(values):
+    """(min, max) of np.diff(values) in cache-sized blocks; NaN if any difference is NaN."""
+    lo, hi = np.inf, -np.inf
+    for i in range(0, values.size - 1, _BLOCK):
+        d = np.diff(values[i:i + _BLOCK + 1])
+        lo, hi = min(lo, d.min()), max(hi, d.max())
+        if lo != lo or hi != hi:
+            return np.nan, np.nan
+    return lo, hi
+
+
+def extremes(values):
+    """(min, max) of the finite-or-infinite values of an array, NaN ignored; (nan, nan) if all NaN.
+
+    Two passes without temporaries (``np.fmin``/``np.fmax`` skip NaN but not inf).
+    """
+    flat = np.ravel(values)
+    if flat.size == 0:
+        return np.nan, np.nan
+    return float(np.fmin.reduce(flat)), float(np.fmax.reduce(flat))
+
+
+def _coordinate_problem(values, dim, kind):
+    """The SchemaError of a coordinate that failed the fast monotonicity scan (slow path, errors only)."""
+    if not np.all(np.isfinite(values)):
+        return SchemaError(f"{kind}: coordinate {dim!r} has NaN or inf values; drop or fix those entries.")
+    ordered = np.sort(values)
+    dup = ordered[1:][np.diff(ordered) == 0]
+    if dup.size:
+        return SchemaError(f"{kind}: coordinate {dim!r} has duplicated values {np.unique(dup)[:5]}; average or drop "
+                           f"duplicates (e.g. ds.groupby('{dim}').mean()).")
+    return SchemaError(f"{kind}: coordinate {dim!r} is not monotonic; sort it with ds.sortby('{dim}').")
+
+
 def _check_coordinate(ds, dim, kind, positive):
+    """Finite, strictly monotonic (hence unique) and, where required, positive: O(n), no sort."""
     if dim not in ds.coords:
         raise SchemaError(f"{kind}: dimension {dim!r} has no coordinate; assign one with .assign_coords({dim}=...).")
     coord = ds[dim]
+    if dim not in LABELS:
+        from .quantity import check_dtype
+
+        check_dtype(coord.dtype, f"coordinate {dim!r}", kind)
     if coord.dtype.kind not in "fiu":
         return
-    values = np.asarray(coord.values, dtype=float)
-    if not np.all(np.isfinite(values)):
-        raise SchemaError(f"{kind}: coordinate {dim!r} has NaN or inf values; drop or fix those entries.")
-    if np.unique(values).size != values.size:
-        ordered = np.sort(values)
-        dup = ordered[1:][np.diff(ordered) == 0]
-        raise SchemaError(f"{kind}: coordinate {dim!r} has duplicated values {np.unique(dup)[:5]}; average or drop duplicates (e.g. ds.groupby('{dim}').mean()).")
-    d = np.diff(values)
-    if values.size > 1 and not (np.all(d > 0) or np.all(d < 0)):
-        raise SchemaError(f"{kind}: coordinate {dim!r} is not monotonic; sort it with ds.sortby('{dim}').")
-    if dim in positive and np.any(values <= 0):
+    values = np.asarray(coord.values)
+    if values.dtype.kind != "f":
+        values = values.astype(float)
+    if values.size == 0:
+        return
+    lo, hi = _diff_extremes(values) if values.size > 1 else (1.0, 1.0)
+    if not (np.isfinite(values[0]) and np.isfinite(lo) and np.isfinite(hi) and (lo > 0 or hi < 0)):
+        raise _coordinate_problem(values, dim, kind)
+    if dim in positive and min(values[0], values[-1]) <= 0:
         raise SchemaError(f"{kind}: coordinate {dim!r} must be positive; found {values[values <= 0][:5]}.")
 
 
@@ -310,6 +354,7 @@ def validate(obj, kind: str):
     else:
         raise FricxrTypeError(f"{kind}: expected an xarray Dataset or DataArray, got {type(obj).__name__}.")
     spec = KINDS[kind]
+    known = {}  # (min, max) of variables already scanned
     for name in spec["vars"]:
         if name not in obj_ds.data_vars and name not in obj_ds.coords:
             raise SchemaError(f"{kind}: variable {name!r} is missing; present are {list(obj_ds.data_vars)}.")
@@ -331,22 +376,29 @@ def validate(obj, kind: str):
         n = obj_ds.sizes["x"]
         if n < spec["min_points"]:
             raise SchemaError(f"profile: only {n} points along x; at least {spec['min_points']} are needed.")
-        heights = np.asarray(obj_ds["height"].values, dtype=float)
-        if not np.any(np.isfinite(heights)):
+        heights = obj_ds["height"].values
+        lo, hi = known["height"] = extremes(heights) if heights.dtype.kind == "f" else extremes(heights.astype(float))
+        if lo != lo:
             raise SchemaError("profile: 'height' is all NaN; nothing to analyse (check the reader's trimming and dropouts).")
-        peak = float(np.nanmax(np.abs(np.where(np.isinf(heights), np.nan, heights))))
+        peak = max(abs(lo), abs(hi))
+        if np.isinf(peak):
+            raise SchemaError("profile: 'height' contains inf values; replace them with NaN to mask or fix the source.")
         if peak > MAX_PROFILE_HEIGHT:
             raise SchemaError(f"profile: heights reach {peak:.3g} m; no surface profile is that rough "
                               f"(limit {MAX_PROFILE_HEIGHT:g} m) — check attrs['units'] of 'height'.")
     for name in list(obj_ds.data_vars) + list(obj_ds.coords):
         var = obj_ds[name]
         if name in VARIABLES:
+            if name not in LABELS:
+                from .quantity import check_dtype
+
+                check_dtype(var.dtype, repr(name), kind)
             _check_units(var, name, kind, canonical_unit_in(obj_ds, name))
-        if var.dtype.kind == "f":
-            values = np.asarray(var.values)
-            if np.any(np.isinf(values)):
+        if var.dtype.kind == "f" and name not in spec["dims"]:  # dims were checked finite above
+            lo, hi = known[name] if name in known else extremes(var.values)
+            if np.isinf(lo) or np.isinf(hi):
                 raise SchemaError(f"{kind}: {name!r} contains inf values; replace them with NaN to mask or fix the source.")
-            if name in NON_NEGATIVE and np.any(values[np.isfinite(values)] < 0):
+            if name in NON_NEGATIVE and lo < 0:
                 raise SchemaError(f"{kind}: {name!r} has negative values; it must be >= 0 (mask bad points with NaN).")
     return obj
 

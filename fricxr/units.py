@@ -308,5 +308,41 @@ def same_unit(a: str, b: str) -> bool:
         return False
 
 
-__all__ = ["CANONICAL", "TABLE", "affine_map", "convert", "is_known", "to_canonical", "check_convertible", "same_unit", "is_angular",
+__all__ = ["CANONICAL", "TABLE", "affine_map", "parse_quantity", "convert", "is_known", "to_canonical", "check_convertible", "same_unit", "is_angular",
            "normalise", "registry"]
+
+
+# --------------------------------------------------------------------------
+# quantities written as text: "50 degF", "12.3 kPa", "1/mm"
+# --------------------------------------------------------------------------
+
+_QUANTITY = re.compile(r"^\s*(?P<number>[-+]?(?:\d+\.?\d*|\.\d+)(?:[eE][-+]?\d+)?)\s*(?P<unit>.*?)\s*$")
+
+
+def parse_quantity(text: str, *, what: str = "value") -> tuple[float, str]:
+    """``(number, unit)`` of a quantity written as text, e.g. ``"50 degF"``, ``"12.3 kPa"``, ``"1/mm"``.
+
+    A leading number is required; a unit starting with ``/`` belongs to it (``"1/mm"`` is one
+    per millimetre); no unit means the canonical unit of the argument (returned as ``None``).
+
+    Raises
+    ------
+    UnitError
+        If the text does not start with a number or its unit is unknown.
+
+    Examples
+    --------
+    >>> parse_quantity("50 degF"), parse_quantity("1/mm"), parse_quantity("3e-3")
+    ((50.0, 'degF'), (1.0, '1/mm'), (0.003, None))
+    """
+    m = _QUANTITY.match(str(text))
+    if m is None:
+        raise UnitError(f"{what}: {text!r} is not a quantity; write a number and a unit, e.g. '12.3 kPa' or '50 degC'.")
+    number, unit = float(m.group("number")), m.group("unit")
+    if unit.startswith("/"):
+        unit = "1" + unit
+    if not unit:
+        return number, None
+    if not is_known(unit) and _lookup(unit) is None:
+        raise UnitError(f"{what}: unknown unit {unit!r} in {text!r}; use a unit such as 'Pa', 'mm/s', 'degC' or '1/m'.")
+    return number, unit

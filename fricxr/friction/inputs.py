@@ -22,7 +22,7 @@ import numpy as np
 import xarray as xr
 
 from .. import schema
-from .. import units as _units
+from ..quantity import as_dataarray, magnitude
 from ..errors import DataQualityWarning, FricxrTypeError, ModelError, SchemaError, UnitError
 from .material import as_prony
 from .options import WLF_CHAPTER
@@ -32,30 +32,6 @@ __all__ = ["resolve_material", "as_parameter", "as_velocity", "as_pressure", "RE
 #: reference temperatures of a material and its shift table that differ by less than this [K]
 #: are taken as equal (with a DataQualityWarning), THEORY.md §3.2
 REFERENCE_TOLERANCE = 0.1
-
-
-def _needs_conversion(var, name):
-    unit = var.attrs.get("units")
-    return unit is not None and name in schema.VARIABLES and unit != schema.VARIABLES[name][0]
-
-
-def _converted(da: xr.DataArray, name: str, what: str) -> xr.DataArray:
-    """``da`` in the canonical unit of ``name`` (lazy for dask); its coordinates with units converted too."""
-    if any(_needs_conversion(c, k) for k, c in da.coords.items()):
-        out = schema.to_canonical_units(da.to_dataset(name="_value"))["_value"].rename(da.name)
-    else:
-        out = da
-    unit = da.attrs.get("units")
-    if unit is None or name not in schema.VARIABLES:
-        return out
-    canon = schema.VARIABLES[name][0]
-    if not isinstance(unit, str):
-        raise UnitError(f"{what}: {name} has a non-text attrs['units'] ({unit!r}); set a unit string such as {canon!r}.")
-    if not _units.same_unit(unit, canon):
-        factor, offset = _units.affine_map(unit, canon, what=f"{what}: {name}")
-        out = out.astype(float) * factor + offset if offset else out.astype(float) * factor
-    out.attrs = {**da.attrs, "units": canon}
-    return out
 
 
 def assume_canonical(ds: xr.Dataset) -> xr.Dataset:
@@ -79,8 +55,10 @@ def as_parameter(value, name, *, dim=None, check=True, allow=None, mask=False, w
 
     Parameters
     ----------
-    value : float, array_like or DataArray
-        A DataArray's ``attrs["units"]`` is converted (e.g. mm/s, kPa, K); numbers are canonical.
+    value : float, array_like, str or DataArray
+        A DataArray's ``attrs["units"]`` (or its own coordinate's) is converted (e.g. mm/s,
+        kPa, K) under the labelled-input rule of :mod:`fricxr.quantity`; a string is a
+        quantity such as ``"12.3 kPa"``; numbers are canonical.
         Only when ``dim`` is given may a plain 1-D array stand for that dimension.
     name : str
         Canonical name (``schema.VARIABLES``) and ``schema.PHYSICAL_RANGES`` key.
@@ -95,21 +73,19 @@ def as_parameter(value, name, *, dim=None, check=True, allow=None, mask=False, w
     ------
     ModelError, UnitError, FricxrTypeError
     """
+    unit = schema.VARIABLES[name][0] if name in schema.VARIABLES else "1"
     if isinstance(value, xr.Dataset):
         raise FricxrTypeError(f"{what}: {name} must be a number, array or DataArray, got a Dataset.")
     if isinstance(value, xr.DataArray):
-        if value.dtype.kind not in "fiub":
-            raise ModelError(f"{what}: {name} holds {value.dtype} values; give numbers.")
-        da = _converted(value, name, what).astype(float)
+        da = as_dataarray(value, name, unit, what=what)
     else:
         try:
-            arr = np.asarray(value, dtype=float)
-        except (TypeError, ValueError):
-            raise ModelError(f"{what}: {name} = {value!r} is not a number.") from None
+            arr = magnitude(value, unit, name=name, what=what)
+        except FricxrTypeError as exc:
+            raise ModelError(str(exc)) from None
         if arr.ndim == 0:
             da = xr.DataArray(arr)
         elif dim is not None and arr.ndim == 1:
-            unit = schema.VARIABLES.get(dim, ("1",))[0]
             da = xr.DataArray(arr, dims=(dim,), coords={dim: (dim, arr, {"units": unit})})
         else:
             raise ModelError(f"{what}: {name}: give an array as a DataArray with named dims "

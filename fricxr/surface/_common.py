@@ -65,13 +65,13 @@ def spacing(height: xr.DataArray, dim: str) -> float:
     """
     if dim not in height.coords:
         raise SchemaError(f"profile: dimension {dim!r} has no coordinate; assign positions in m.")
-    x = np.asarray(height[dim].values, dtype=float)
+    x = np.asarray(height[dim].values, dtype=float)  # no copy of a float coordinate
     if x.size < 2:
         raise SchemaError(f"profile: only {x.size} point(s) along {dim!r}.")
     dx = (x[-1] - x[0]) / (x.size - 1)
     if not dx > 0:
         raise SchemaError(f"profile: {dim!r} must increase; sort with ds.sortby('{dim}').")
-    dev = np.max(np.abs(x - (x[0] + dx * np.arange(x.size)))) / dx
+    dev = _grid_deviation(x, dx) / dx
     if dev > UNIFORM_RTOL_MAX:
         raise SchemaError(
             f"profile: {dim!r} is not uniformly spaced (a point lies {dev:.2f} steps off the uniform grid); "
@@ -82,6 +82,23 @@ def spacing(height: xr.DataArray, dim: str) -> float:
             f"uniform with step {dx:.6g} m. Resample with ds.interp({dim}=...) if that matters.",
             DataQualityWarning, stacklevel=3)
     return float(dx)
+
+
+def _grid_deviation(x, dx, block=1 << 16):
+    """max |x_i - (x_0 + i dx)| in cache-sized blocks (O(n), no full-size temporaries).
+
+    Long coordinates (those whose HDC is summed by numba anyway) take the compiled single pass.
+    """
+    if x.size >= 1 << 18:
+        from ._hdc_numba import grid_deviation
+
+        return float(grid_deviation(x, dx))
+    steps = dx * np.arange(min(block, x.size))
+    dev = 0.0
+    for i in range(0, x.size, block):
+        part = x[i:i + block]
+        dev = max(dev, float(np.max(np.abs(part - (x[0] + i * dx) - steps[:part.size]))))
+    return dev
 
 
 def other_dims(da: xr.DataArray, core: str) -> list[str]:

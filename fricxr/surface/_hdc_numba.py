@@ -185,3 +185,15 @@ def block_sums(line, lags, block, order, dense):
             part, cnt_b = _sums_masked(line, lags, block, order)
             cnt = cnt_b.sum(axis=0).astype(float)
     return part.sum(axis=0), cnt
+
+
+@numba.njit(cache=True)
+def grid_deviation(x, dx):  # pragma: no cover - compiled
+    """max |x_i - (x_0 + i dx)| in one pass (the uniform-grid check of long profiles)."""
+    dev = 0.0
+    x0 = x[0]
+    for i in range(x.size):
+        d = abs(x[i] - (x0 + i * dx))
+        if d > dev:
+            dev = d
+    return dev
