@@ -29,9 +29,19 @@ def _select(shifts, variable, temperature_range, what):
     se = shifts[f"{variable}_stderr"].values.astype(float) if f"{variable}_stderr" in shifts else np.full(t.size, np.nan)
     keep = np.isfinite(y)
     if temperature_range is not None:
-        lo, hi = temperature_range
+        lo, hi = temperature_range_in_degC(temperature_range, what)
         keep &= (t >= (-np.inf if lo is None else lo)) & (t <= (np.inf if hi is None else hi))
     return t[keep], y[keep], se[keep]
+
+
+def temperature_range_in_degC(pair, what):
+    """(lo, hi) [degC] of a temperature range (None for an open side; units attrs and '300 K' converted)."""
+    try:
+        lo, hi = pair
+    except (TypeError, ValueError):
+        raise SchemaError(f"{what}: temperature_range={pair!r}; give (low, high) in degC, None for an open side.") from None
+    return tuple(None if t is None else schema.check_parameter("temperature", t, what=f"{what}: temperature_range",
+                                                               scalar=True) for t in (lo, hi))
 
 
 def _weights(se, floor):
@@ -270,8 +280,11 @@ def fit_arrhenius(shifts, *, variable="log_aT", temperature_range=None, free_off
 
 def wlf_shifts(temperature, fit) -> xr.DataArray:
     """log a_T of a :func:`fit_wlf` result at ``temperature`` [degC] (DataArray or array)."""
-    t = temperature if isinstance(temperature, xr.DataArray) else xr.DataArray(np.asarray(temperature, float),
-                                                                               dims="temperature")
+    from ..quantity import as_dataarray, magnitude
+
+    t = (as_dataarray(temperature, "temperature", "degC", what="wlf_shifts") if isinstance(temperature, xr.DataArray)
+         else xr.DataArray(np.atleast_1d(magnitude(temperature, "degC", name="temperature", what="wlf_shifts")),
+                           dims="temperature"))
     vals = laws.wlf_log_aT(t.values, float(fit["C1"]), float(fit["C2"]), fit.attrs["reference_temperature"])
     vals = vals + float(fit["offset"]) if "offset" in fit else vals
     return schema.set_attrs(t.copy(data=vals).rename("log_aT"), "log_aT")

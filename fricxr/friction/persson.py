@@ -164,8 +164,9 @@ def persson(material, psd, velocity, pressure, *, temperature=None, shifts=None,
         :func:`fricxr.friction.simulate` (:func:`fricxr.friction.inputs.resolve_material`).
     poisson : float
         Poisson ratio ν in [0, 0.5] (rubber: 0.5).
-    q0, q1 : float, optional
-        Smallest and largest wavenumber of the integrals [1/m] (default: the
+    q0, q1 : float, DataArray or str, optional
+        Smallest and largest wavenumber of the integrals [1/m]; units attrs and
+        strings such as ``"1/mm"`` are converted (default: the
         PSD's first and last with a positive value; beyond them the PSD is continued flat below and
         as the power law of its last decade above, flagged).  q1 controls the
         result when the surface is rough at small scales: report it.
@@ -216,8 +217,8 @@ def persson(material, psd, velocity, pressure, *, temperature=None, shifts=None,
     valid = np.asarray((np.isfinite(c) & (c > 0)).any([d for d in c.dims if d != "wavenumber"]).values)
     if valid.sum() < 3:
         raise ModelError("persson: the PSD has fewer than 3 positive values.")
-    lo = float(qd[valid][0]) if q0 is None else float(schema.check_parameter("wavenumber", q0, what="persson q0"))
-    hi = float(qd[valid][-1]) if q1 is None else float(schema.check_parameter("wavenumber", q1, what="persson q1"))
+    lo = float(qd[valid][0]) if q0 is None else schema.check_parameter("wavenumber", q0, what="persson q0", scalar=True)
+    hi = float(qd[valid][-1]) if q1 is None else schema.check_parameter("wavenumber", q1, what="persson q1", scalar=True)
     if not hi > lo:
         raise ModelError(f"persson: q1 = {hi:g} must exceed q0 = {lo:g} [1/m].")
     edges, lq, half = _pk.q_grid(np.log(qd), math.log(lo), math.log(hi), numerics["q_per_decade"])
@@ -323,8 +324,9 @@ def compare_theories(dik_result, persson_result, velocities=(1e-5, 1e-3, 3e-2)) 
                 raise SchemaError(f"compare_theories: {name} lacks {k!r}.")
         if "velocity" not in ds.dims:
             raise SchemaError(f"compare_theories: {name} has no 'velocity' dimension.")
-    vel = np.asarray(velocities, float)
-    schema.check_parameter("velocity", vel, what="compare_theories")
+    vel = np.atleast_1d(schema.check_parameter("velocity", velocities, what="compare_theories"))  # units converted
+    if isinstance(vel, xr.DataArray):
+        vel = np.atleast_1d(vel.values)
 
     def at(da):
         lv = np.log(da["velocity"])

@@ -96,9 +96,8 @@ def _one(lag, value, law, lag_min, lag_max):
 
 
 def _fit(obj, law, step, lag_min, lag_max):
-    for name, v in (("lag_min", lag_min), ("lag_max", lag_max)):
-        if v is not None:
-            schema.check_parameter("lambda2", v, what=f"{step}: {name}")  # a length: finite, > 0
+    lag_min, lag_max = (None if v is None else schema.check_parameter("lag", v, what=f"{step}: {name}", scalar=True)
+                        for name, v in (("lag_min", lag_min), ("lag_max", lag_max)))  # lengths [m], converted
     h = _hdc_of(obj)
     lag = h["lag"].values
     rest = [d for d in h.dims if d != "lag"]

@@ -20,7 +20,8 @@ import numpy as np
 import xarray as xr
 
 from .. import schema
-from ..errors import DataQualityWarning, SchemaError
+from ..errors import DataQualityWarning, FricxrTypeError, SchemaError
+from ..quantity import magnitude
 from ._common import dask_kwargs, height_of, other_dims, pooled_dims, spacing
 
 #: default number of lags per decade of the log-spaced grid
@@ -207,15 +208,14 @@ def _check_options(per_decade, max_fraction):
 def _sample_lags(lags, n, dx, per_decade, max_fraction):
     if lags is None:
         return default_lags(n, per_decade, max_fraction)
-    if isinstance(lags, str):
-        if lags != "all":
-            raise SchemaError(f"hdc: lags={lags!r}; use None (log-spaced), 'all' or lag values in m.")
+    if isinstance(lags, str) and lags.strip() == "all":
         kmax = int(math.floor(max_fraction * (n - 1)))
         return np.arange(1, max(kmax, 1) + 1, dtype=np.int64)
     try:
-        values = np.atleast_1d(np.asarray(lags, dtype=float))
-    except (TypeError, ValueError):
-        raise SchemaError(f"hdc: lags={lags!r} are not numbers; give lag lengths in m, None or 'all'.") from None
+        values = np.atleast_1d(magnitude(lags, "m", name="lags", what="hdc"))  # units attrs, '10 um' strings
+    except FricxrTypeError:
+        raise SchemaError(f"hdc: lags={lags!r}; use None (log-spaced), 'all' or lag lengths in m "
+                          "(numbers, a DataArray with units or a quantity such as '10 um').") from None
     if values.ndim != 1 or values.size == 0:
         raise SchemaError("hdc: lags must be a non-empty 1-D sequence of lengths in m (or None, 'all').")
     if np.any(~np.isfinite(values)) or np.any(values <= 0):
@@ -260,11 +260,12 @@ def hdc(profile, lags=None, *, axis: str = "x", average: bool = True, per_decade
         (``attrs["units"]`` such as mm, um, nm) are converted to m.  Level
         it first (:func:`fricxr.surface.level`) if the raw data are tilted;
         C_z is insensitive to the mean only.
-    lags : None, 'all' or array_like
+    lags : None, 'all', array_like, DataArray or str
         None: log-spaced, ``per_decade`` per decade from the sampling step dx to
         ``max_fraction`` of the line length (default 15 per decade up to L/4);
         'all': every multiple of dx up to that length; array: lags in m
-        (rounded to multiples of dx).
+        (rounded to multiples of dx); a DataArray's ``attrs["units"]`` and a
+        quantity string such as ``"10 um"`` are converted to m.
     axis : {'x', 'y', 'both'}
         Direction of the differences for areal scans; 'both' pools the two
         directions (isotropy, THEORY.md §2.3) and needs dx = dy.
@@ -337,7 +338,7 @@ def hdc(profile, lags=None, *, axis: str = "x", average: bool = True, per_decade
     out = out.assign_coords(lag=lag).transpose(..., "lag")
     out.attrs.update(sampling_step=dx, lag_rule=(
         f"{per_decade}/decade log-spaced from dx to {max_fraction} L" if lags is None else
-        ("every multiple of dx" if isinstance(lags, str) else "user lags rounded to multiples of dx")),
+        ("every multiple of dx" if isinstance(lags, str) and lags.strip() == "all" else "user lags rounded to multiples of dx")),
         method=method, axis=axis)
     if out["hdc"].chunks is None and np.any(~np.isfinite(out["hdc"].values) & (out["pair_count"].values > 0)):
         raise SchemaError("hdc: squared height differences overflow (heights beyond ~1e150 m); "
@@ -346,7 +347,7 @@ def hdc(profile, lags=None, *, axis: str = "x", average: bool = True, per_decade
         warnings.warn("hdc: some lags have no valid pair (dropouts); their hdc is NaN.",
                       DataQualityWarning, stacklevel=2)
     return schema.add_provenance(out, "surface.hdc", parameters={
-        "lags": "default" if lags is None else ("all" if isinstance(lags, str) else "given"),
+        "lags": "default" if lags is None else ("all" if isinstance(lags, str) and lags.strip() == "all" else "given"),
         "axis": axis, "average": average, "per_decade": per_decade, "max_fraction": max_fraction,
         "method": method})
 

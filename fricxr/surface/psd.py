@@ -255,20 +255,18 @@ def to_velocity_frame(spectrum, velocity, xi_par) -> xr.DataArray:
     ----------
     spectrum : xarray.Dataset
         Output of :func:`psd` (``psd`` over ``wavenumber``).
-    velocity : float
-        Sliding velocity v [m/s].
-    xi_par : float
-        Lateral cut-off ξ∥ [m] used to make heights dimensionless.
+    velocity : float, DataArray or str
+        Sliding velocity v [m/s] (units attrs and strings such as ``"1 mm/s"`` converted).
+    xi_par : float, DataArray or str
+        Lateral cut-off ξ∥ [m] used to make heights dimensionless (units converted).
 
     Returns
     -------
     xarray.DataArray
         ``velocity_spectrum`` [s] over ``omega`` [rad/s].
     """
-    v = float(velocity)
-    xi = float(xi_par)
-    if not (v > 0 and xi > 0):
-        raise SchemaError(f"to_velocity_frame: velocity ({v}) and xi_par ({xi}) must be positive.")
+    v = schema.check_parameter("velocity", velocity, what="to_velocity_frame", scalar=True)   # units converted
+    xi = schema.check_parameter("xi_par", xi_par, what="to_velocity_frame", scalar=True)
     c = spectrum["psd"]
     omega = c["wavenumber"].values * v
     out = (c / (v * xi * xi)).rename({"wavenumber": "omega"}).assign_coords(

@@ -197,6 +197,8 @@ def fit_psd(psd, *, model: str = "bifractal", method: str = "hdc", roll_off: str
     if method not in ("hdc", "spectrum"):
         raise ModelError(f"fit_psd: method={method!r}; use 'hdc' or 'spectrum'.")
     c, dim = psd_of(psd, what="fit_psd")
+    q_min, q_max = (None if q is None else schema.check_parameter("wavenumber", q, what=f"fit_psd: {name}", scalar=True)
+                    for name, q in (("q_min", q_min), ("q_max", q_max)))  # [1/m]; '1/mm', units attrs converted
     if q_min is not None or q_max is not None:
         c = c.sel(wavenumber=slice(q_min, q_max))
     q = c["wavenumber"].values

@@ -7,6 +7,7 @@ import xarray as xr
 
 from ... import schema
 from ...errors import FitError, FricxrError, FricxrTypeError, ModelError, SchemaError
+from ...quantity import magnitude
 from ..inputs import as_parameter as _model_parameter
 
 CONDITIONS = ("wet", "dry")
@@ -27,6 +28,8 @@ def as_measured(measured):
         raise FricxrTypeError(f"fit: measured must be an xarray Dataset with 'mu' over 'velocity', got "
                               f"{type(measured).__name__}.")
     ds = schema.conform(measured, "friction")
+    if ds.sizes["velocity"] == 0:
+        raise FitError("fit: measured has no velocity points; give mu over at least a few velocities.")
     if "condition" not in ds.coords:
         raise SchemaError("fit: measured has no 'condition' coordinate; add one with "
                           "ds.expand_dims(condition=['wet']) (or 'dry').")
@@ -70,11 +73,12 @@ def pressure_of(pressure, ds):
         raise FitError(f"fit: pressure must be positive and finite [Pa]: {exc}") from None
 
 
-def check_range(name, pair, what):
-    """A (lo, hi) pair of finite, positive, increasing floats."""
+def check_range(name, pair, what, unit="1"):
+    """A (lo, hi) pair of finite, positive, increasing floats in ``unit`` (labelled scalars, '1 mm/s' converted)."""
     try:
-        lo, hi = (float(x) for x in pair)
-    except (TypeError, ValueError):
+        lo, hi = pair
+        lo, hi = (float(magnitude(x, unit, name=name, what="fit").reshape(())) for x in (lo, hi))
+    except (TypeError, ValueError, FricxrTypeError):
         raise FitError(f"fit: {name}={pair!r}: give two numbers (lo, hi) {what}.") from None
     if not (np.isfinite(lo) and np.isfinite(hi) and 0 < lo < hi):
         raise FitError(f"fit: {name}={pair!r}: give finite 0 < lo < hi {what}.")
@@ -85,7 +89,14 @@ def check_weights(weights, mu):
     """Weights broadcast against ``mu``; ModelError-free FitError naming the weights when negative or not finite."""
     if weights is None:
         return xr.ones_like(mu)
-    w = weights if isinstance(weights, xr.DataArray) else xr.DataArray(np.asarray(weights, dtype=float))
+    try:
+        w = weights if isinstance(weights, xr.DataArray) else xr.DataArray(magnitude(weights, "1", name="weights",
+                                                                                      what="fit"))
+    except FricxrTypeError:
+        raise FitError(f"fit: weights={weights!r} are not numbers; give finite weights >= 0 (a DataArray "
+                       "broadcasting against mu, or a number).") from None
+    if w.dtype.kind not in "fiub":
+        raise FitError(f"fit: weights hold {w.dtype} values; give finite numbers >= 0.")
     try:
         w = xr.broadcast(mu, w)[1]
     except ValueError as exc:
@@ -208,14 +219,6 @@ def _select(basis, dim, want_da):
     except KeyError:
         raise FitError(f"fit: the simulation lacks some measured {dim} values {list(want)}; "
                        f"it has {list(basis[dim].values)}.") from None
-
-
-def reraise(exc, what="fit"):
-    """Turn a raw exception from bad input into a FitError naming the cause (FricxrErrors pass through)."""
-    if isinstance(exc, FricxrError):
-        return exc
-    return FitError(f"{what}: the inputs could not be used ({type(exc).__name__}: {exc}); check the dims, "
-                    "coordinates and values of the measurement, material, surface and parameters.")
 
 
 __all__ = ["simulate_basis"]

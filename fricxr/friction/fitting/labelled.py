@@ -8,13 +8,14 @@ import numpy as np
 import xarray as xr
 
 from ... import schema
-from ...errors import DataQualityWarning, FitError, FitWarning, ModelError
+from ...errors import DataQualityWarning, FitError, FitWarning, FricxrTypeError, ModelError
+from ...quantity import magnitude
 from .bands import PARAMETERS, confidence_band
 from .cases import METHODS, Case, FitOptions, fit_case
 from .dry import VC_BOUNDS
 from .flags import FATAL_FLAGS, FIT_FLAGS
 from .inputs import SHARED_DIMS, align_basis, as_measured, as_parameter, check_range, check_weights, \
-    pressure_of, reraise, resolve_dma, shared_material_dims, simulate_basis, source_detail
+    pressure_of, resolve_dma, shared_material_dims, simulate_basis, source_detail
 from .model import RESIDUALS
 from .profile import B_RANGE, b_grid
 
@@ -146,18 +147,8 @@ def fit(measured, material=None, surface=None, pressure=None, *, modulus_ratio=N
     >>> out.attrs["b_method"]
     'dry profile'
     """
-    try:
-        return _fit(measured, material, surface, pressure, modulus_ratio=modulus_ratio, n=n, b=b, residual=residual,
-                    velocity_range=velocity_range, weights=weights, joint=joint, vc_bounds=vc_bounds, b_range=b_range,
-                    condition=condition, grid_per_decade=grid_per_decade, min_signal=min_signal,
-                    propagate_b=propagate_b, band=band, basis=basis, errors=errors, simulate_kwargs=simulate_kwargs)
-    except (TypeError, ValueError, KeyError, IndexError, AttributeError, ZeroDivisionError) as exc:
-        raise reraise(exc) from exc
-
-
-def _fit(measured, material, surface, pressure, *, modulus_ratio, n, b, residual, velocity_range, weights, joint,
-         vc_bounds, b_range, condition, grid_per_decade, min_signal, propagate_b, band, basis, errors,
-         simulate_kwargs):
+    # inputs are validated explicitly at the door (FricxrErrors naming the argument); anything else that
+    # escapes is a bug of fricxr and passes through unchanged
     _check_options(errors, residual, grid_per_decade, min_signal, band)
     velocity_range = _velocity_range(velocity_range)
     ds = _with_condition(as_measured(_label_condition(measured, condition)), condition)
@@ -189,6 +180,9 @@ def _fit(measured, material, surface, pressure, *, modulus_ratio, n, b, residual
 
 def _basis(basis, material, surface, ds, pressure_da, simulate_kwargs):
     """The simulation basis on the measured coordinates, its attrs, and the compound dims it is shared over."""
+    if basis is not None and not isinstance(basis, xr.Dataset):
+        raise FitError(f"fit: basis must be a Dataset with mu_hys and contact_area_ratio over velocity "
+                       f"(see simulate_basis), got {type(basis).__name__}.")
     if basis is None:
         if material is None or surface is None:
             raise FitError("fit: give material and surface (to simulate mu_hys and A_c/A0) or a precomputed basis.")
@@ -232,17 +226,28 @@ def _report(issues, errors):
         warnings.warn(msg, FitWarning, stacklevel=4)
 
 
+def _option_number(value, message):
+    """A plain real number option as float (FitError with ``message`` otherwise; NaN is returned as NaN)."""
+    if isinstance(value, (bool, np.bool_)) or not isinstance(value, (int, float, np.integer, np.floating)):
+        raise FitError(message)
+    return float(value)
+
+
 def _check_options(errors, residual, grid_per_decade, min_signal, band):
-    if errors not in ("warn", "raise"):
+    if not isinstance(errors, str) or errors not in ("warn", "raise"):
         raise FitError(f"errors={errors!r}: use 'warn' or 'raise'.")
-    if residual not in RESIDUALS:
+    if not isinstance(residual, str) or residual not in RESIDUALS:
         raise FitError(f"residual={residual!r}: use 'log' or 'linear'.")
-    if not (np.isfinite(float(grid_per_decade)) and 1 <= float(grid_per_decade) <= 1000):
-        raise FitError(f"grid_per_decade={grid_per_decade!r}: give a number of grid points per decade in [1, 1000].")
-    if not (np.isfinite(float(min_signal)) and float(min_signal) >= 0):
-        raise FitError(f"min_signal={min_signal!r}: give a finite number of standard errors >= 0 (default 2).")
-    if band is not None and not (0 < float(band) < 1):
-        raise FitError(f"band={band!r}: give a confidence level between 0 and 1, e.g. 0.95.")
+    text = f"grid_per_decade={grid_per_decade!r}: give a whole number of grid points per decade in [1, 1000]."
+    g = _option_number(grid_per_decade, text)
+    if not (1 <= g <= 1000 and g == int(g)):
+        raise FitError(text)
+    text = f"min_signal={min_signal!r}: give a finite number of standard errors >= 0 (default 2)."
+    if not (np.isfinite(_option_number(min_signal, text)) and float(min_signal) >= 0):
+        raise FitError(text)
+    text = f"band={band!r}: give a confidence level between 0 and 1, e.g. 0.95."
+    if band is not None and not (0 < _option_number(band, text) < 1):
+        raise FitError(text)
 
 
 def _velocity_range(velocity_range):
@@ -256,8 +261,12 @@ def _velocity_range(velocity_range):
         return {k: _velocity_range(v) for k, v in velocity_range.items()}
     try:
         lo, hi = velocity_range
-        lo, hi = (None if x is None else float(x) for x in (lo, hi))
     except (TypeError, ValueError):
+        raise FitError(f"velocity_range={velocity_range!r}: give (vmin, vmax) in m/s, None for an open side.") from None
+    try:   # each side a number [m/s], a labelled scalar or a quantity such as '1 mm/s'
+        lo, hi = (None if x is None else float(magnitude(x, "m/s", name="velocity_range", what="fit").reshape(()))
+                  for x in (lo, hi))
+    except (FricxrTypeError, ValueError):
         raise FitError(f"velocity_range={velocity_range!r}: give (vmin, vmax) in m/s, None for an open side.") from None
     if any(x is not None and not (np.isfinite(x) and x > 0) for x in (lo, hi)) or (
             lo is not None and hi is not None and lo >= hi):
@@ -265,8 +274,18 @@ def _velocity_range(velocity_range):
     return (lo, hi)
 
 
+def _conditions(condition):
+    """``condition=`` as a list of condition names (FitError unless a string or a sequence of strings)."""
+    conds = [condition] if isinstance(condition, str) else condition
+    if not isinstance(conds, (list, tuple)) or not all(isinstance(c, str) for c in conds):
+        raise FitError(f"fit: condition={condition!r}: give 'wet', 'dry' or a list of them.")
+    return list(conds)
+
+
 def _label_condition(measured, condition):
     """Attach ``condition`` to a measurement that has no condition coordinate."""
+    if condition is not None:
+        _conditions(condition)
     if condition is None or not isinstance(measured, (xr.Dataset, xr.DataArray)) or "condition" in measured.coords:
         return measured
     conds = [condition] if isinstance(condition, str) else list(condition)
@@ -291,7 +310,7 @@ def _vc_bounds(vc_bounds, ds):
     if vc_bounds is None:
         vmin = float(np.nanmin(ds["velocity"].values))
         return (min(VC_BOUNDS[0], 1e-4 * vmin), VC_BOUNDS[1])
-    return check_range("vc_bounds", vc_bounds, "in m/s, e.g. (1e-9, 100)")
+    return check_range("vc_bounds", vc_bounds, "in m/s, e.g. (1e-9, 100)", unit="m/s")
 
 
 def _method(conds, b_given, joint):

@@ -12,8 +12,8 @@ import xarray as xr
 
 from ...errors import FitError, FricxrTypeError
 from ...dma import rereference
+from ... import schema
 from ...schema import conform
-from .inputs import reraise
 
 
 def _shift_at(shifts, temperature, what):
@@ -86,14 +86,13 @@ def friction_master_curve(mu, shifts, reference_temperature=None):
     >>> np.log10(mc["velocity"].values).round(1).tolist()
     [-6.5, -5.5, -4.5, -4.0, -3.5, -3.0, -2.0, -1.0]
     """
-    try:
-        return _master_curve(_as_friction(mu), _as_shifts(shifts), reference_temperature)
-    except (TypeError, ValueError, KeyError, IndexError) as exc:
-        raise reraise(exc, "friction_master_curve") from exc
+    return _master_curve(_as_friction(mu), _as_shifts(shifts), reference_temperature)
 
 
 def _master_curve(ds, table, reference_temperature):
-    t_ref = float(table.attrs["reference_temperature"]) if reference_temperature is None else float(reference_temperature)
+    t_ref = float(table.attrs["reference_temperature"]) if reference_temperature is None else \
+        schema.check_parameter("reference_temperature", reference_temperature, what="friction_master_curve",
+                               scalar=True)
     if not np.isfinite(t_ref) or t_ref <= -273.15:
         raise FitError(f"friction_master_curve: reference_temperature={reference_temperature!r} is not a temperature "
                        "above absolute zero [degC].")
