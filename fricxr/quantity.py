@@ -121,7 +121,8 @@ def _own_coordinate(da, dim, canonical, name, what):
                           f"its own dimension must carry one unit (set both to {canonical!r}, or drop the "
                           f"coordinate with da.drop_vars({dim!r})).")
     unit = du if du is not None else cu
-    data = np.asarray(_convert(da.values.astype(float), unit, canonical, name, what))
+    lazy = _convert(da.variable.data.astype(float), unit, canonical, name, what)   # dask stays dask
+    data = np.asarray(lazy)
     cvals = np.asarray(_convert(coord.values.astype(float), unit, canonical, name, what))
     same = np.isclose(data, cvals, rtol=SAME_VALUES_RTOL, atol=0.0) | (np.isnan(data) & np.isnan(cvals))
     if not np.all(same):
@@ -130,7 +131,7 @@ def _own_coordinate(da, dim, canonical, name, what):
             f"{what}: {name} values {data[bad][:3].tolist()} differ from its own coordinate {dim!r} "
             f"{cvals[bad][:3].tolist()} ({canonical}); fricxr computes with the values it labels, so give one: "
             f"drop the coordinate (da.drop_vars({dim!r})) or make the data equal to it.")
-    return data
+    return lazy, data   # the coordinate: the values computed with
 
 
 def as_dataarray(value: xr.DataArray, name: str, canonical: str, *, what: str = "fricxr") -> xr.DataArray:
@@ -156,11 +157,11 @@ def as_dataarray(value: xr.DataArray, name: str, canonical: str, *, what: str = 
     check_dtype(value.dtype, name, what)
     attrs = {**value.attrs, "units": canonical}
     if value.ndim == 1 and value.dims[0] == name and name in value.coords:
-        data = _own_coordinate(value, name, canonical, name, what)
+        data, coord = _own_coordinate(value, name, canonical, name, what)
         coord_attrs = {**value[name].attrs, "units": canonical}
         rest = {k: c for k, c in value.coords.items() if k != name}
         out = xr.DataArray(data, dims=(name,), coords=rest, name=value.name, attrs=attrs)
-        return out.assign_coords({name: (name, data, coord_attrs)})
+        return out.assign_coords({name: (name, coord, coord_attrs)})
     for key, coord in value.coords.items():
         if key in schema.VARIABLES and schema.VARIABLES[key][0] != "1":
             check_dtype(coord.dtype, f"{name}'s coordinate {key!r}", what)

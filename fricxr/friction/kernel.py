@@ -13,6 +13,7 @@ from typing import NamedTuple
 
 import numpy as np
 
+from .. import ranges as _ranges
 from ..flags import Flags
 from . import geometry as geo
 from .gw import _f32_table, f1_gaussian, gw_gaussian, log_f32_fast
@@ -33,11 +34,13 @@ FLAGS = Flags("flags", "DIK model flags", [
     "mu_above_bound",                # mu > MU_BOUND or not finite
     "non_finite_output",             # an output is NaN or inf although every input is finite
     "parameter_missing",             # a parameter is NaN (a masked case): outputs NaN
+    "parameter_implausible",         # b, tau0 or vc outside ranges.PLAUSIBLE_RANGES (possible, not plausible)
 ])
 #: bit of each flag in the ``flags`` mask (name -> bit)
 FLAG_BITS = FLAGS.bits
-#: friction coefficients above this are flagged as unphysical (dry rubber rarely exceeds 3)
-MU_BOUND = 10.0
+#: friction coefficients above this are flagged as unphysical (dry rubber rarely exceeds 3); one bound for
+#: every model and fit (:data:`fricxr.ranges.MU_BOUND`)
+MU_BOUND = _ranges.MU_BOUND
 
 
 class Points(NamedTuple):
@@ -479,4 +482,16 @@ def _output_flags(pt, out, u_min, frequency_range, options):
                                           | (~np.isfinite(out["contact_area_ratio"]) & given),
                 "mu_above_bound": (out["mu"] > MU_BOUND) | (~np.isfinite(out["mu"]) & given),
                 "non_finite_output": ~finite & given,
-                "parameter_missing": ~given}
+                "parameter_missing": ~given,
+                "parameter_implausible": _implausible(pt)}
+
+
+def _outside(name, values):
+    low, high = _ranges.PLAUSIBLE_RANGES[name]
+    return np.isfinite(values) & ((values < low) | (values > high))
+
+
+def _implausible(pt):
+    """b, and tau0 and v_c where adhesion is on (tau0 > 0), outside their plausible ranges."""
+    adhesion = pt.tau0 > 0
+    return _outside("b", pt.b) | (adhesion & (_outside("tau0", pt.tau0) | _outside("vc", pt.vc)))

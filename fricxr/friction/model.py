@@ -200,6 +200,10 @@ _WARNED = {
                        "beyond a physical friction coefficient; check tau0/pressure and b"),
     "non_finite_output": (ExtrapolationWarning, "NaN or inf outputs at {count} point(s) with finite inputs "
                           "(flag_non_finite_output)"),
+    "parameter_implausible": (ExtrapolationWarning, "b, tau0 or vc lie outside their plausible ranges "
+                              "(fricxr.ranges.PLAUSIBLE_RANGES) at {count} point(s) (flag_parameter_implausible): "
+                              "possible in the model but not for rubber on a road or track; check the values and "
+                              "their units"),
     "parameter_missing": (DataQualityWarning, "{count} point(s) have NaN (masked) parameters b, tau0, vc, "
                           "modulus_ratio or n; their outputs are NaN (flag_parameter_missing)"),
 }

@@ -25,6 +25,7 @@ import xarray as xr
 from .. import schema
 from ..errors import ExtrapolationWarning, FricxrTypeError, ModelError, SchemaError
 from ..flags import Flags
+from ..ranges import MU_BOUND
 from . import persson_kernel as _pk
 from .inputs import as_pressure, as_velocity, resolve_material
 from .material import modulus_table
@@ -40,6 +41,8 @@ PERSSON_FLAGS = Flags("flags", "Persson model flags", [
     "contact_area_tiny",           # P(q1) < 1e-4: result hinges on the large-q spectrum and q1
     "rms_slope_large",             # h'_rms(q1) > 1.3: beyond the small-slope theory
     "temperature_assumed",         # no temperature given: material's reference temperature used
+    "mu_above_bound",              # mu_visc > ranges.MU_BOUND or not finite: beyond a friction coefficient
+    "contact_area_above_one",      # P(q1) > 1 or not finite: outside the contact theory
 ])
 
 #: Numerical defaults (THEORY.md §16.4; held in :class:`~fricxr.friction.options.PerssonOptions`);
@@ -277,7 +280,9 @@ def _attach_flags(ds, psd_ext, edges, v, ln_aT, table, assumed):
     mc = (np.exp(edges[0] + lw) < 2 * np.pi * fmin * (1 - 1e-9)) | (np.exp(edges[-1] + lw) > 2 * np.pi * fmax * (1 + 1e-9))
     bits = {"psd_extrapolated": psd_ext, "master_curve_extrapolated": mc,
             "contact_area_tiny": ds["contact_area_ratio"] < TINY_CONTACT,
-            "rms_slope_large": ds["rms_slope"] > LARGE_SLOPE}
+            "rms_slope_large": ds["rms_slope"] > LARGE_SLOPE,
+            "mu_above_bound": (ds["mu_visc"] > MU_BOUND) | ~np.isfinite(ds["mu_visc"]),
+            "contact_area_above_one": (ds["contact_area_ratio"] > 1.0) | ~np.isfinite(ds["contact_area_ratio"])}
     dims = ds["mu_visc"].dims
     total = np.zeros(ds["mu_visc"].shape, dtype=np.int32)
     for name, cond in bits.items():
@@ -288,6 +293,13 @@ def _attach_flags(ds, psd_ext, edges, v, ln_aT, table, assumed):
     if assumed:
         total |= PERSSON_FLAGS.bit("temperature_assumed")
     ds = PERSSON_FLAGS.attach(ds, xr.DataArray(total, dims=dims, coords=ds["mu_visc"].coords))
+    for name, text in (("mu_above_bound", f"mu_visc > {MU_BOUND:g} (or not finite)"),
+                       ("contact_area_above_one", "P(q1) > 1 (or not finite)")):
+        count = int(np.count_nonzero(np.asarray(bits[name].values)))
+        if count:
+            warnings.warn(f"persson: {text} at {count} point(s) (flag_{name}): beyond a physical result; check the "
+                          "PSD's units and range (q1), the pressure and the material.", ExtrapolationWarning,
+                          stacklevel=3)
     if bool(np.any(np.asarray(mc.values))):
         warnings.warn("persson: the master curve is used outside the frequencies of its data "
                       "(flag_master_curve_extrapolated).", ExtrapolationWarning, stacklevel=3)

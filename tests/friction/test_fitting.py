@@ -15,6 +15,7 @@ import pytest
 import fricxr
 from fricxr.errors import FitError
 from fricxr.friction import fitting as F
+from fricxr.friction.fitting.flags import FIT_FLAGS
 
 P0 = 12.3e3  # Pa, nominal pressure of the reference study
 V = np.logspace(-5, np.log10(3e-2), 20)  # 0.01-30 mm/s
@@ -563,7 +564,10 @@ def test_closed_loop_labelled_fit_with_simulate(series):
     ci = F.confidence_intervals(out)
     for (smp, sub), (b, t0, vc) in table4_si().items():
         case = out.sel(substrate=sub).isel(filler=SAMPLES.index(smp))
-        assert int(case["fit_flag"].sel(condition="wet")) == 0 and int(case["fit_flag"].sel(condition="dry")) == 0
+        for cond in ("wet", "dry"):  # clean, except where the model itself exceeds the mu bound (as simulate flags)
+            flag = int(case["fit_flag"].sel(condition=cond))
+            above = bool(case["mu_simulated"].sel(condition=cond).max() > 10.0)
+            assert flag == (FIT_FLAGS.bit("mu_above_bound") if above else 0), (smp, sub, cond, flag)
         assert float(case["b"]) == pytest.approx(b, rel=0.03)
         assert float(case["tau0"]) == pytest.approx(t0, rel=0.10)
         assert 1 / 1.5 < float(case["vc"]) / vc < 1.5, (smp, sub)

@@ -20,6 +20,9 @@ FIT_FLAGS = Flags("fit_flag", "fit quality flags", [
     "b_below_one",            # 256: b < 1 has no meaning in the DIK model (THEORY.md §8)
     "not_moved",              # 512: the optimiser ended at its start values
     "nonpositive_data",       # 1024: mu <= 0 points dropped (log residuals) or sign-reversed data
+    "parameter_implausible",  # 2048: a best value outside ranges.PLAUSIBLE_RANGES (b, tau0, vc)
+    "mu_above_bound",         # 4096: simulated mu beyond ranges.MU_BOUND (or not finite) at a fitted velocity
+    "contact_area_above_one",  # 8192: A_c/A0 > 1 in the basis: full contact, outside the DIK model
 ])
 
 FLAG_OK = 0
@@ -34,6 +37,9 @@ FLAG_B_NOT_IDENTIFIABLE = FIT_FLAGS.bit("b_not_identifiable")
 FLAG_B_BELOW_ONE = FIT_FLAGS.bit("b_below_one")
 FLAG_NOT_MOVED = FIT_FLAGS.bit("not_moved")
 FLAG_NONPOSITIVE_DATA = FIT_FLAGS.bit("nonpositive_data")
+FLAG_PARAMETER_IMPLAUSIBLE = FIT_FLAGS.bit("parameter_implausible")
+FLAG_MU_ABOVE_BOUND = FIT_FLAGS.bit("mu_above_bound")
+FLAG_CONTACT_AREA_ABOVE_ONE = FIT_FLAGS.bit("contact_area_above_one")
 
 #: bit -> name, in bit order (the ``flag_meanings`` of ``fit_flag``)
 FLAG_MEANINGS = {bit: name for name, bit in FIT_FLAGS.bits.items()}

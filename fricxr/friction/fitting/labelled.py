@@ -13,7 +13,9 @@ from ...quantity import magnitude
 from .bands import PARAMETERS, confidence_band
 from .cases import METHODS, Case, FitOptions, fit_case
 from .dry import VC_BOUNDS
-from .flags import FATAL_FLAGS, FIT_FLAGS
+from ...ranges import MU_BOUND, PLAUSIBLE_RANGES
+from .flags import FATAL_FLAGS, FIT_FLAGS, FLAG_CONTACT_AREA_ABOVE_ONE, FLAG_MU_ABOVE_BOUND, \
+    FLAG_PARAMETER_IMPLAUSIBLE
 from .inputs import SHARED_DIMS, align_basis, as_measured, as_parameter, check_range, check_weights, \
     pressure_of, resolve_dma, shared_material_dims, simulate_basis, source_detail
 from .model import RESIDUALS
@@ -166,6 +168,8 @@ def fit(measured, material=None, surface=None, pressure=None, *, modulus_ratio=N
     inputs = _inputs(ds, basis, pressure_da, check_weights(weights, ds["mu"]), dma, b_da)
     out, issues = _fit_all(inputs, ds, opts, conds)
     out = _annotate(out, ds, inputs, opts, dma, basis_attrs, joint)
+    out, found = output_bounds(out)
+    issues += found
     if shared_dims:
         out.attrs["basis_shared_over"] = " ".join(shared_dims)
     out = schema.add_provenance(out, "fit", parameters={
@@ -214,6 +218,60 @@ def _dma_constants(conds, material, ds, modulus_ratio, n):
             raise ModelError(f"{exc} (source: {dma[name + '_source']}); pass {name}=... to fit with another "
                              "value.") from None
     return dma
+
+
+def _outside(name, da):
+    low, high = PLAUSIBLE_RANGES[name]
+    return np.isfinite(da) & ((da < low) | (da > high))
+
+
+def output_bounds(out):
+    """Flag (and describe for a FitWarning) implausible best values, mu beyond the bound and A_c/A0 > 1.
+
+    The same bounds as :func:`fricxr.friction.simulate` and :func:`fricxr.friction.persson`:
+    :data:`fricxr.ranges.PLAUSIBLE_RANGES` for b (every condition), tau0 and v_c (dry),
+    :data:`fricxr.ranges.MU_BOUND` for the simulated mu of each condition at the fitted points.
+    """
+    flag = out["fit_flag"]
+    conds = [str(c) for c in out["condition"].values]
+    dry = xr.DataArray([c == "dry" for c in conds], dims="condition", coords={"condition": out["condition"]})
+    used = out["fit_mask"] > 0 if "fit_mask" in out else True
+    over = [d for d in out["mu_simulated"].dims if d not in flag.dims]
+    mu = out["mu_simulated"].where(used)
+    checks = {
+        FLAG_PARAMETER_IMPLAUSIBLE: (_outside("b", out["b"]) | (dry & (_outside("tau0", out["tau0"])
+                                                                     | _outside("vc", out["vc"]))),
+                                     "a best value lies outside its plausible range (b in [{:g}, {:g}], tau0 in "
+                                     "[{:g}, {:g}] Pa, vc in [{:g}, {:g}] m/s; fricxr.ranges.PLAUSIBLE_RANGES): check "
+                                     "the units of mu (a percent column?) and of the basis".format(
+                                         *PLAUSIBLE_RANGES["b"], *PLAUSIBLE_RANGES["tau0"], *PLAUSIBLE_RANGES["vc"])),
+        FLAG_MU_ABOVE_BOUND: (((mu > MU_BOUND) | (used & ~np.isfinite(out["mu_simulated"]))).any(over),
+                              f"the simulated mu exceeds {MU_BOUND:g} (or is not finite) at fitted points: beyond a "
+                              "physical friction coefficient; check the units of mu"),
+    }
+    if "contact_area_ratio" in out:
+        ac = out["contact_area_ratio"]
+        checks[FLAG_CONTACT_AREA_ABOVE_ONE] = ((ac > 1).any([d for d in ac.dims if d not in flag.dims]),
+                                               "A_c/A0 > 1 in the simulation basis: full contact, outside the DIK "
+                                               "model; lower the pressure or check the descriptors")
+    total = np.asarray(flag.values).copy()
+    messages = np.asarray(out["fit_message"].values).astype(object).copy()
+    issues = []
+    for bit, (bad, text) in checks.items():
+        mask = np.asarray(xr.broadcast(bad, flag)[0].transpose(*flag.dims).values, dtype=bool)
+        total[mask] |= bit
+        for index in zip(*np.nonzero(mask)):
+            where = ", ".join(f"{d}={out[d].values[i]!s}" for d, i in zip(flag.dims, index) if d in out.coords)
+            if bit == FLAG_PARAMETER_IMPLAUSIBLE:
+                values = {k: float(xr.broadcast(out[k], flag)[0].transpose(*flag.dims).values[index])
+                          for k in ("b", "tau0", "vc")}
+                text = ", ".join(f"{k} = {x:.4g}" for k, x in values.items() if np.isfinite(x)) + ": " + checks[bit][1]
+            messages[index] = f"{messages[index]}; {text}".lstrip("; ")
+            issues.append((bit, f"fit ({where}): {text} (fit_flag {FIT_FLAGS.names_of(bit)[0]})."))
+    out = out.copy()
+    out["fit_flag"] = flag.copy(data=total.astype(flag.dtype))
+    out["fit_message"] = out["fit_message"].copy(data=messages.astype(str))
+    return out, issues
 
 
 def _report(issues, errors):
