@@ -55,10 +55,18 @@ def synthetic_spectrum(tau, modulus_ratio, m, equilibrium_modulus, *, tan_delta_
     return a_g * glassy * dlog + g_r
 
 
+_UNITS = {"equilibrium_modulus": "Pa"}
+
+
 def _as_da(value, name):
+    """A parameter as a DataArray in its canonical unit (units attrs and strings such as '1 MPa' converted)."""
+    from ..quantity import as_dataarray, magnitude
+
+    unit = _UNITS.get(name, "1")
     if isinstance(value, xr.DataArray):
-        return value.drop_attrs() if hasattr(value, "drop_attrs") else value.copy(data=value.values)
-    return xr.DataArray(np.asarray(value, dtype=float), name=name)
+        out = as_dataarray(value, name, unit, what="synthetic_compound")
+        return out.drop_attrs() if hasattr(out, "drop_attrs") else out.copy(data=out.values)
+    return xr.DataArray(magnitude(value, unit, name=name, what="synthetic_compound"), name=name)
 
 
 def synthetic_compound(modulus_ratio, m, equilibrium_modulus=1.0e6, *, tan_delta_tail=0.1,
@@ -108,7 +116,11 @@ def synthetic_compound(modulus_ratio, m, equilibrium_modulus=1.0e6, *, tan_delta
         raise ModelError("synthetic_compound: m must lie in (-1, 2) (Table 3 values are 0.36-0.71).")
     if np.any(ge.values <= 0):
         raise ModelError("synthetic_compound: equilibrium_modulus must be positive [Pa].")
-    lo, hi = np.log10(tau_range[0]), np.log10(tau_range[1])
+    from ..quantity import magnitude
+
+    tau_g, tau_c = (float(magnitude(t, "s", name=k, what="synthetic_compound")) for k, t in
+                    (("tau_g", tau_g), ("tau_c", tau_c)))
+    lo, hi = np.log10(magnitude(tau_range, "s", name="tau_range", what="synthetic_compound"))
     n_tau = int(round((hi - lo) * per_decade)) + 1
     tau = np.logspace(lo, hi, n_tau)
     g = synthetic_spectrum(tau, R.values, mm.values, ge.values, tan_delta_tail=tdt.values,
@@ -127,7 +139,8 @@ def synthetic_compound(modulus_ratio, m, equilibrium_modulus=1.0e6, *, tan_delta
         attrs={
             "representation": "prony",
             "deformation": deformation,
-            "reference_temperature": float(reference_temperature),
+            "reference_temperature": schema.check_parameter("reference_temperature", reference_temperature,
+                                                            what="synthetic_compound", scalar=True),
             "frequency_min": float(1.0 / (2 * np.pi * tau[-1])),
             "frequency_max": float(1.0 / (2 * np.pi * tau[0])),
             "source": "synthetic_compound (THEORY.md §11.2)",
