@@ -171,3 +171,71 @@ def test_magnitude_of_a_bad_string_is_a_fricxr_error(text):
 def test_scalar_dataarray_with_units():
     out = as_dataarray(xr.DataArray(50.0, attrs={"units": "degF"}), "reference_temperature", "degC")
     assert float(out) == pytest.approx(10.0) and out.attrs["units"] == "degC"
+
+
+# --------------------------------------------------------------------------- bounds (issue 21, item 3)
+
+
+@pytest.mark.parametrize("name, value", [("q_per_decade", 10 ** 7), ("angle_nodes", 10 ** 5), ("angle_per_decade", 10 ** 5),
+                                         ("modulus_per_decade", 10 ** 5), ("table_per_decade", 10 ** 5)])
+def test_persson_node_counts_have_upper_bounds(name, value):
+    from fricxr.errors import ModelError
+    from fricxr.friction.options import MAX_NODES, PerssonOptions
+
+    with pytest.raises(ModelError, match=name):
+        PerssonOptions(**{name: value})
+    assert getattr(PerssonOptions(**{name: MAX_NODES[name]}), name) == MAX_NODES[name]
+
+
+@pytest.mark.parametrize("name", ["scan_per_decade", "hysteresis_per_decade", "table_per_decade"])
+def test_simulate_node_counts_have_upper_bounds(name):
+    from fricxr.errors import ModelError
+    from fricxr.friction.options import SimulateOptions
+
+    with pytest.raises(ModelError, match=name):
+        SimulateOptions(**{name: 10 ** 5})
+
+
+def test_persson_mu_of_a_psd_read_as_one_m4_everywhere_is_flagged_and_warned():
+    """The issue's read_psd example: C = 1 m^4 at every q gives mu ~ 1e12 — flagged, not silent."""
+    from fricxr.errors import ExtrapolationWarning
+    from fricxr.friction import PERSSON_FLAGS, persson
+
+    q = np.logspace(2, 6, 41)
+    psd = xr.Dataset({"psd": ("wavenumber", np.ones(q.size), {"units": "m^4"})},
+                     coords={"wavenumber": ("wavenumber", q, {"units": "1/m"})}, attrs={"psd_dimension": 2})
+    with pytest.warns(ExtrapolationWarning, match="mu_above_bound"):
+        res = persson(synthetic_compound(300.0, 0.45), psd, [1e-3, 1e-1], 0.3e6, temperature=20.0)
+    assert float(res["mu_visc"].min()) > 1e3
+    assert np.all(PERSSON_FLAGS.any(res["flags"].values, "mu_above_bound"))
+    assert np.all(res["flag_mu_above_bound"].values)
+
+
+def test_fit_of_mu_in_percent_is_flagged_with_the_implausible_value_named():
+    from fricxr.errors import FitWarning
+    from fricxr.friction import fitting as F
+    from fricxr.friction.fitting.flags import FIT_FLAGS
+
+    v = np.logspace(-6, 0, 25)
+    mu1, ac = 0.1 * (v / 1e-3) ** 0.15, 2e-3 * (v / 1e-3) ** -0.1
+    dry = F.friction_model(v, mu1, ac, 7.0, 15e3, 2e-3, 400.0, 0.3, 12.3e3)[0]
+    meas = schema.friction(v, 100 * np.stack([7 * mu1, dry]), dims=("condition", "velocity"),
+                           coords={"condition": ["wet", "dry"]})
+    basis = xr.Dataset({"mu_hys": ("velocity", mu1), "contact_area_ratio": ("velocity", ac)}, coords={"velocity": v})
+    with pytest.warns(FitWarning, match=r"b = 700"):
+        out = F.fit(meas, pressure=12.3e3, basis=basis, modulus_ratio=400.0, n=0.3)
+    assert float(out["b"]) == pytest.approx(700.0, rel=1e-6)   # the value is kept, and flagged
+    for cond in ("wet", "dry"):
+        names = FIT_FLAGS.names_of(int(out["fit_flag"].sel(condition=cond)))
+        assert names == ["parameter_implausible", "mu_above_bound"], (cond, names)
+
+
+def test_simulate_flags_an_implausible_b_and_keeps_a_plausible_one_clean(dik_inputs):
+    from fricxr.errors import ExtrapolationWarning
+    from fricxr.friction.model import FLAGS
+
+    with pytest.warns(ExtrapolationWarning, match="parameter_implausible"):
+        bad = simulate(*dik_inputs, [1e-3], 12.3e3, b=3e7, temperature=20.0)
+    assert FLAGS.names_of(int(bad["flags"].max())) == ["mu_above_bound", "parameter_implausible"]
+    good = run(*dik_inputs, [1e-3])
+    assert int(good["flags"].max()) == 0

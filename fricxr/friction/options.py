@@ -154,6 +154,12 @@ def _pair(value, name):
     return (_finite(a, name, "two finite numbers"), _finite(b, name, "two finite numbers"))
 
 
+#: Upper bounds of the node counts (about 30-100x the defaults, far past any accuracy gain: doubling a
+#: default moves the results by < 1e-6), so that a typo cannot allocate gigabytes or run for minutes.
+MAX_NODES = {"scan_per_decade": 4096, "hysteresis_per_decade": 4096, "table_per_decade": 1024,
+             "q_per_decade": 2048, "angle_nodes": 512, "angle_per_decade": 128, "modulus_per_decade": 1024}
+
+
 def _count(value, name):
     try:
         out = int(value)
@@ -161,9 +167,10 @@ def _count(value, name):
         raise ModelError(f"{name}={value!r}: give a whole number of nodes per decade (>= 1).") from None
     if out != value or out < 1:
         raise ModelError(f"{name}={value!r}: give a whole number of nodes per decade (>= 1).")
-    if out > 100_000:
-        raise ModelError(f"{name}={value!r}: more than 100000 nodes per decade is beyond any accuracy gain; "
-                         "use the default.")
+    high = MAX_NODES.get(name, 100_000)
+    if out > high:
+        raise ModelError(f"{name}={value!r}: more than {high} nodes is far beyond any accuracy gain (and costs "
+                         "minutes or gigabytes); use the default.")
     return out
 
 
