@@ -62,7 +62,11 @@ def bench_size(p2, repeat, st, dropouts=0.0, every_lag=False, st_repeat=2):
         z[np.random.default_rng(p2).random(n) < dropouts] = np.nan
     lags = default_lags(n)
     hdc_sums(z[:50000], lags[lags < 50000])                      # warm-up (compiled, cached)
+    profile = schema.profile(z, dx=dx)
+    S.hdc(profile)                                               # warm-up of the labelled path
     t_fx, (s, c) = best(lambda: hdc_sums(z, lags), repeat)
+    t_pub, h = best(lambda: S.hdc(profile), repeat)             # the call users make: validation + kernel + labels
+    assert np.allclose(h["hdc"].values, s / c, rtol=1e-12, equal_nan=True)
     c_fx = s / c
     t_fft, (s2, c2) = best(lambda: hdc_sums_fft(z, lags), repeat)
     c_fft = s2 / c2
@@ -73,7 +77,7 @@ def bench_size(p2, repeat, st, dropouts=0.0, every_lag=False, st_repeat=2):
     err_fx = np.max(np.abs(c_fx[sub] / ref - 1))
     err_fft = np.max(np.abs(c_fft[sub] / ref - 1))
     row = dict(n=n, nlags=lags.size, t_fx=t_fx[0], t_fx_med=t_fx[1], err_fx=err_fx, t_fft=t_fft[0],
-               err_fft=err_fft)
+               err_fft=err_fft, t_pub=t_pub[0], t_pub_med=t_pub[1], pub_over_kernel=t_pub[0] / t_fx[0])
     t_psd, _ = best(lambda: psd_kernel(z, dx), repeat)
     row["t_psd_fx"] = t_psd[0]
     if st is not None:
@@ -83,6 +87,7 @@ def bench_size(p2, repeat, st, dropouts=0.0, every_lag=False, st_repeat=2):
         acf = np.asarray(acf)
         err_st = np.max(np.abs(2 * acf[lags[sub]] / ref - 1))
         row.update(t_st=t_st[0], t_st_med=t_st[1], err_st=err_st, ratio=t_st[0] / t_fx[0],
+                   pub_ratio=t_st[0] / t_pub[0],
                    fx_vs_st=np.max(np.abs(c_fx / (2 * acf[lags]) - 1)))
         if dropouts:  # SurfaceTopography refuses a PSD with missing points
             return row
@@ -144,9 +149,11 @@ def main():
           " ST max rel err | ST/fricxr (min) |"
           " fricxr FFT [s] | FFT err | fricxr vs 2 ST | PSD fricxr [s] | PSD ST [s] | π C_fx / C_ST - 1 |")
     print("|---|---|---|---|---|---|---|---|---|---|---|---|---|")
+    rows = []
     for p2 in args.sizes:
         r = bench_size(p2, args.repeat, st, every_lag=args.every_lag and p2 == max(args.sizes),
                        st_repeat=args.st_repeat)
+        rows.append(r)
         dense_min = r["t_fx"]
         print(f"| 2^{p2} | {r['nlags']} | {r['t_fx']:.4f} / {r['t_fx_med']:.4f} | {r['err_fx']:.1e} | "
               f"{r.get('t_st', float('nan')):.4f} / {r.get('t_st_med', float('nan')):.4f} | "
@@ -163,6 +170,14 @@ def main():
               f"{r.get('ratio', float('nan')):.1f} | {r['t_fft']:.4f} | {r['err_fft']:.1e} | "
               f"{r.get('fx_vs_st', float('nan')):.1e} | {r['t_psd_fx']:.4f} | (refused) | – |", flush=True)
         print(f"\nmasked / dense fricxr HDC at 2^{p2} (minimum times): {r['t_fx'] / dense_min:.2f}")
+    print("\nPublic labelled call surface.hdc(profile) (schema validation, uniform-grid check, kernel, labels) "
+          "beside its kernel hdc_sums and SurfaceTopography, minimum times [s]:")
+    print("| n | public hdc | kernel | public / kernel | ST ACF | ST / public | ST / kernel |")
+    print("|---|---|---|---|---|---|---|")
+    for r in rows:
+        print(f"| {r['n']} | {r['t_pub']:.4f} | {r['t_fx']:.4f} | {r['pub_over_kernel']:.2f} | "
+              f"{r.get('t_st', float('nan')):.4f} | {r.get('pub_ratio', float('nan')):.1f} | "
+              f"{r.get('ratio', float('nan')):.1f} |", flush=True)
     c = captif_check(st)
     if c:
         print(f"\nCAPTIF station 0 ({c['n']} points, dropouts masked, all {c['nlags']} lags to L/4): "

@@ -239,15 +239,15 @@ LABELS = frozenset({"substrate", "condition", "sample", "line"})
 _BLOCK = 1 << 16
 
 
-def _diff_extremes(values):
-    """(min, max) of np.diff(values) in cache-sized blocks; NaN if any difference is NaN."""
-    lo, hi = np.inf, -np.inf
+def _strictly(compare, values):
+    """True if ``compare(values[i+1], values[i])`` holds for every i (blocks of one reused buffer; NaN fails)."""
+    out = np.empty(min(_BLOCK, values.size - 1), dtype=bool)
     for i in range(0, values.size - 1, _BLOCK):
-        d = np.diff(values[i:i + _BLOCK + 1])
-        lo, hi = min(lo, d.min()), max(hi, d.max())
-        if lo != lo or hi != hi:
-            return np.nan, np.nan
-    return lo, hi
+        later = values[i + 1:i + 1 + _BLOCK]
+        part = out[:later.size]
+        if not compare(later, values[i:i + later.size], out=part).all():
+            return False
+    return True
 
 
 def extremes(values):
@@ -289,8 +289,9 @@ def _check_coordinate(ds, dim, kind, positive):
         values = values.astype(float)
     if values.size == 0:
         return
-    lo, hi = _diff_extremes(values) if values.size > 1 else (1.0, 1.0)
-    if not (np.isfinite(values[0]) and np.isfinite(lo) and np.isfinite(hi) and (lo > 0 or hi < 0)):
+    # strictly monotonic with finite end points means finite everywhere (and unique); NaN fails the comparison
+    monotonic = values.size == 1 or _strictly(np.greater, values) or _strictly(np.less, values)
+    if not (monotonic and np.isfinite(values[0]) and np.isfinite(values[-1])):
         raise _coordinate_problem(values, dim, kind)
     if dim in positive and min(values[0], values[-1]) <= 0:
         raise SchemaError(f"{kind}: coordinate {dim!r} must be positive; found {values[values <= 0][:5]}.")

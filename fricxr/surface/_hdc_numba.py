@@ -187,13 +187,12 @@ def block_sums(line, lags, block, order, dense):
     return part.sum(axis=0), cnt
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, fastmath=True)
 def grid_deviation(x, dx):  # pragma: no cover - compiled
-    """max |x_i - (x_0 + i dx)| in one pass (the uniform-grid check of long profiles)."""
+    """max |x_i - (x_0 + i dx)| in one vectorised pass (the uniform-grid check of long profiles; x is finite,
+    checked by schema.validate before)."""
     dev = 0.0
     x0 = x[0]
     for i in range(x.size):
-        d = abs(x[i] - (x0 + i * dx))
-        if d > dev:
-            dev = d
+        dev = max(dev, abs(x[i] - (x0 + i * dx)))
     return dev
