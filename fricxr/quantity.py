@@ -19,6 +19,9 @@ plain numbers are in the canonical unit.
 
 from __future__ import annotations
 
+import math
+from fractions import Fraction
+
 import numpy as np
 import xarray as xr
 
@@ -55,7 +58,21 @@ def _convert(values, unit, canonical, name, what):
     if unit is None or _units.same_unit(unit, canonical):
         return values
     factor, offset = _units.affine_map(unit, canonical, what=f"{what}: {name}")
+    if offset and factor != 1.0:
+        ratio = _small_ratio(factor, offset)
+        if ratio is not None:   # e.g. degF -> degC as (5 x - 160) / 9: exact at whole degrees
+            num, off, den = ratio
+            return (values * num + off) / den
     return values * factor + offset if offset else values * factor
+
+
+def _small_ratio(factor, offset):
+    """(num, off, den) with factor = num/den and offset = off/den in small integers, or None."""
+    f, o = Fraction(factor).limit_denominator(1000), Fraction(offset).limit_denominator(1000)
+    if not (math.isclose(float(f), factor, rel_tol=1e-14) and math.isclose(float(o), offset, rel_tol=1e-14)):
+        return None
+    den = math.lcm(f.denominator, o.denominator)
+    return float(f * den), float(o * den), float(den)
 
 
 def _text(value, canonical, name, what):

@@ -193,7 +193,8 @@ def busse2010_series(*, modulus_ratio="tsweep", unfilled_modulus=0.8e6, filler_d
     table = _table3()
     phr = table["filler"]
     phi = (phr / filler_density) / (100.0 / rubber_density + phr / filler_density)
-    ge = unfilled_modulus * (1.0 + 2.5 * phi + 14.1 * phi**2)
+    ge = (unfilled_modulus * (1.0 + 2.5 * phi + 14.1 * phi**2)).rename("equilibrium_modulus")
+    ge.attrs = {"units": "Pa"}   # a modulus (the arithmetic kept the filler coordinate's 'phr')
     ds = synthetic_compound(table[f"modulus_ratio_{modulus_ratio}"], table["m"], ge, **kwargs)
     ds["n"] = table["n"].astype(float)
     ds = schema.annotate(ds)
