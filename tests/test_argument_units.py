@@ -273,3 +273,12 @@ def test_check_parameter_converts(name, value, expected):
 def test_check_parameter_refuses_a_unit_of_the_wrong_kind():
     with pytest.raises(FricxrError, match="pressure"):
         schema.check_parameter("pressure", "12 mm/s")
+
+
+@pytest.mark.parametrize("kw, si", [(dict(lambda_floor="1 nm", resolution="1 um"), dict(lambda_floor=1e-9, resolution=1e-6)),
+                                    (dict(lambda_floor=q(1e-3, "um")), dict(lambda_floor=1e-9))])
+def test_simulate_length_options(material, granite, kw, si):
+    got = quiet(fricxr.friction.simulate, material, granite, [1e-3], 12.3e3, b=7.0, temperature=20.0, **kw)
+    ref = quiet(fricxr.friction.simulate, material, granite, [1e-3], 12.3e3, b=7.0, temperature=20.0, **si)
+    same(got, ref)
+    assert got.attrs["lambda_floor"] == si["lambda_floor"]

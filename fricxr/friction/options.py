@@ -118,6 +118,13 @@ def _choice(value, allowed):
 
 def _in_unit(value, name, unit):
     """``value`` as a plain number in ``unit`` when it carries ``attrs['units']`` (a labelled scalar), else as given."""
+    if isinstance(value, str) and value[:1].isdigit() or isinstance(value, str) and value[:1] in "+-.":
+        from ..quantity import magnitude  # a quantity such as '1 um' (the labelled-input rule, CONVENTIONS.md)
+
+        try:
+            return float(magnitude(value, unit, name=name, what=name))
+        except FricxrError as exc:
+            raise ModelError(str(exc)) from None
     units = getattr(value, "attrs", {}).get("units") if hasattr(value, "attrs") else None
     if units is None:
         return value

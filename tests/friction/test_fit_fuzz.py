@@ -113,7 +113,15 @@ def check_junk(kw):
         except FricxrError as exc:
             assert str(exc)
             return
+    # accepted: never a silent NaN or a silently implausible value — a NaN or out-of-range parameter carries a flag
     assert isinstance(out, xr.Dataset) and "fit_flag" in out
+    clean = np.asarray(out["fit_flag"].values == 0)
+    for name in ("b", "tau0", "vc"):
+        value = xr.broadcast(out[name], out["fit_flag"])[0].transpose(*out["fit_flag"].dims).values
+        dry_only_param = name != "b"
+        rows = np.asarray([str(c) == "dry" for c in out["condition"].values]) if dry_only_param else True
+        rows = np.broadcast_to(np.reshape(rows, (-1,) + (1,) * (clean.ndim - 1)) if clean.ndim else rows, clean.shape)
+        assert np.all(np.isfinite(value) | ~clean | ~rows), (name, kw)
 
 
 @settings(max_examples=40, deadline=None, suppress_health_check=[HealthCheck.too_slow])
