@@ -239,3 +239,34 @@ def test_simulate_flags_an_implausible_b_and_keeps_a_plausible_one_clean(dik_inp
     assert FLAGS.names_of(int(bad["flags"].max())) == ["mu_above_bound", "parameter_implausible"]
     good = run(*dik_inputs, [1e-3])
     assert int(good["flags"].max()) == 0
+
+
+def test_inputs_that_disagree_on_a_shared_dimension_are_a_model_error(dik_inputs):
+    from fricxr.errors import ModelError
+
+    b = xr.DataArray([7.0, 8.0], dims="velocity", coords={"velocity": [1e-3, 2e-3]})
+    with pytest.raises(ModelError, match="b and velocity|velocity and b"):
+        simulate(*dik_inputs, [1e-3, 5e-3], 12.3e3, b=b, temperature=20.0)
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        same = simulate(*dik_inputs, [1e-3, 2e-3], 12.3e3, b=b, temperature=20.0)   # the same velocities: fine
+    np.testing.assert_allclose(same["mu_hys"].values[1] / same["mu_hys"].values[0],
+                               8.0 / 7.0 * run(*dik_inputs, [2e-3])["mu"].values[0] / run(*dik_inputs, [1e-3])["mu"].values[0])
+
+
+@pytest.mark.parametrize("tref", [[20.0, 30.0], np.array([20.0, 30.0]), xr.DataArray([20.0, 30.0], dims="t")])
+def test_a_reference_temperature_that_is_not_one_number_is_a_model_error(tref):
+    from fricxr.dma import shift_factors
+    from fricxr.errors import ModelError
+
+    sweeps = load("virtual_lab_dma").isel(filler=0)[["storage_modulus", "loss_modulus"]]
+    with pytest.raises(ModelError, match="reference_temperature"):
+        shift_factors(sweeps, tref)
+
+
+def test_dask_temperature_is_accepted(dik_inputs):
+    t = xr.DataArray([20.0, 40.0], dims="temperature", coords={"temperature": [20.0, 40.0]}).chunk()
+    got = run(*dik_inputs, [1e-3], temperature=t)
+    ref = run(*dik_inputs, [1e-3], temperature=xr.DataArray([20.0, 40.0], dims="temperature",
+                                                           coords={"temperature": [20.0, 40.0]}))
+    np.testing.assert_allclose(got["mu"].values, ref["mu"].values, rtol=1e-12)

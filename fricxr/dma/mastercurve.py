@@ -250,7 +250,7 @@ def rereference(shifts, reference_temperature) -> xr.Dataset:
     True
     """
     shifts = conform(shifts, "shifts", "rereference")
-    new = float(schema.check_parameter("reference_temperature", reference_temperature, what="rereference"))
+    new = schema.check_parameter("reference_temperature", reference_temperature, what="rereference", scalar=True)
     t = shifts["temperature"].values.astype(float)
     out = shifts.copy()
     for name in ("log_aT", "log_bT_storage", "log_bT_loss"):

@@ -332,7 +332,7 @@ def shift_factors(sweeps, reference_temperature, vertical=False, *, quantities=Q
     if bad_q or not quantities:
         raise SchemaError(f"shift_factors: unknown quantities {bad_q}; choose from {QUANTITIES}.")
     _check_options(bounds, min_overlap, neighbours)
-    tref = float(schema.check_parameter("reference_temperature", reference_temperature, what="shift_factors"))
+    tref = schema.check_parameter("reference_temperature", reference_temperature, what="shift_factors", scalar=True)
     if density is not None and (not isinstance(density, dict)
                                 or set(density) - {"density", "reference_density", "expansion_coefficient"}):
         raise SchemaError(f"shift_factors: density={density!r}; give a dict with 'density' and 'reference_density' "

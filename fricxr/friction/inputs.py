@@ -27,7 +27,7 @@ from ..errors import DataQualityWarning, FricxrTypeError, ModelError, SchemaErro
 from .material import as_prony
 from .options import WLF_CHAPTER
 
-__all__ = ["resolve_material", "as_parameter", "as_velocity", "as_pressure", "REFERENCE_TOLERANCE"]
+__all__ = ["resolve_material", "as_parameter", "as_velocity", "as_pressure", "check_aligned", "REFERENCE_TOLERANCE"]
 
 #: reference temperatures of a material and its shift table that differ by less than this [K]
 #: are taken as equal (with a DataQualityWarning), THEORY.md §3.2
@@ -103,6 +103,33 @@ def as_parameter(value, name, *, dim=None, check=True, allow=None, mask=False, w
     return da
 
 
+def _same_labels(a, b):
+    if a.dtype.kind in "fiu" and b.dtype.kind in "fiu":
+        return bool(np.allclose(a.astype(float), b.astype(float), rtol=1e-12, atol=0))
+    return bool(np.array_equal(a.astype(str), b.astype(str)))
+
+
+def check_aligned(arrays: dict, what="simulate"):
+    """ModelError unless the named inputs agree on every dimension they share (size and coordinate labels).
+
+    Inputs broadcast against each other by dimension name; two that share a dim must hold the same
+    coordinate there (e.g. ``b`` over ``velocity`` needs the velocities of ``velocity``).
+    """
+    items = [(k, v) for k, v in arrays.items() if isinstance(v, xr.DataArray)]
+    for i, (name, da) in enumerate(items):
+        for other, db in items[i + 1:]:
+            for dim in set(da.dims) & set(db.dims):
+                same_size = da.sizes[dim] == db.sizes[dim]
+                a = da[dim].values if dim in da.coords else None
+                b = db[dim].values if dim in db.coords else None
+                same_labels = a is None or b is None or (same_size and _same_labels(a, b))
+                if not (same_size and same_labels):
+                    raise ModelError(f"{what}: {name} and {other} disagree along {dim!r} ({da.sizes[dim]} vs "
+                                     f"{db.sizes[dim]} values, coordinates "
+                                     f"{None if a is None else a[:3].tolist()} vs {None if b is None else b[:3].tolist()}); "
+                                     f"give them the same {dim} coordinate or different dim names.")
+
+
 def as_velocity(velocity, what="simulate"):
     """Sliding velocity [m/s] as a DataArray (a plain 1-D array becomes the ``velocity`` dim)."""
     v = as_parameter(velocity, "velocity", dim="velocity", check=False, what=what)
@@ -167,8 +194,8 @@ def _shift_table(shifts, temperature, reference, what, stacklevel):
         raise FricxrTypeError(f"{what}: shifts must be a shift-table Dataset (log_aT over temperature), "
                               f"got {type(shifts).__name__}.")
     shifts = schema.conform(assume_canonical(shifts), "shifts")
-    t_ref = float(schema.check_parameter("reference_temperature", shifts.attrs["reference_temperature"],
-                                         what=f"{what}: shifts"))
+    t_ref = schema.check_parameter("reference_temperature", shifts.attrs["reference_temperature"],
+                                         what=f"{what}: shifts", scalar=True)
     note = None
     if abs(t_ref - reference) > 1e-9:
         if not abs(t_ref - reference) <= REFERENCE_TOLERANCE:
@@ -275,7 +302,7 @@ def resolve_material(material, temperature=None, shifts=None, *, wlf=WLF_CHAPTER
         if missing_reference:
             raise ModelError(f"{what}: material: attrs['reference_temperature'] is missing; it is needed to shift "
                              "to the test temperature (set it in degC).")
-        T = as_parameter(temperature, "temperature", what=what)
+        T = as_parameter(temperature, "temperature", what=what).compute()   # a few values: loaded (dask too)
         attrs["test_temperature_source"] = "argument"
         if shifts is not None:
             log_aT, note = _shift_table(shifts, T, reference, what, stacklevel + 1)

@@ -22,7 +22,7 @@ from ..dma.spectrum import exponent_from_slope
 from ..errors import DataQualityWarning, ExtrapolationWarning, ModelError
 from . import kernel as _k
 from .descriptors import resolve_surface
-from .inputs import as_parameter, as_pressure, as_velocity, material_parameter, resolve_material
+from .inputs import as_parameter, as_pressure, as_velocity, check_aligned, material_parameter, resolve_material
 from .material import modulus_table
 from .options import DEFAULT_OPTIONS, DEFAULTS, WLF_CHAPTER, SimulateOptions, resolved_engine
 
@@ -81,6 +81,7 @@ def _points(material, surface, *, velocity, pressure, b, tau0, vc, modulus_ratio
     points = {"velocity": as_velocity(velocity), "pressure": as_pressure(pressure), **surf.descriptors,
               "sigma_hd": surf.sigma_hd, "zmax_hat": surf.zmax_hat, "b": as_parameter(b, "b", allow=allow.get("b"), mask=True),
               **adhesion, "ln_aT": prony["log_aT"] * np.log(10.0)}
+    check_aligned(points)
     return points, prony, surf, sources
 
 

@@ -27,7 +27,7 @@ from ..errors import ExtrapolationWarning, FricxrTypeError, ModelError, SchemaEr
 from ..flags import Flags
 from ..ranges import MU_BOUND
 from . import persson_kernel as _pk
-from .inputs import as_pressure, as_velocity, resolve_material
+from .inputs import as_pressure, as_velocity, check_aligned, resolve_material
 from .material import modulus_table
 from .options import PERSSON_DEFAULT_OPTIONS as _PD
 from .options import PerssonOptions
@@ -204,8 +204,8 @@ def persson(material, psd, velocity, pressure, *, temperature=None, shifts=None,
                              angle_per_decade=angle_per_decade, table_per_decade=table_per_decade,
                              modulus_per_decade=modulus_per_decade, wlf=wlf)
     numerics = options.numerics()
-    nu = float(schema.check_parameter("poisson", poisson, what="persson"))
-    gam = None if gamma is None else float(schema.check_parameter("gamma", gamma, what="persson"))
+    nu = schema.check_parameter("poisson", poisson, what="persson", scalar=True)
+    gam = None if gamma is None else schema.check_parameter("gamma", gamma, what="persson", scalar=True)
     prony = resolve_material(material, temperature, shifts, wlf=options.wlf, what="persson")
     ln_aT = prony["log_aT"].drop_attrs() * math.log(10.0)
     prony = prony.drop_vars("log_aT")
@@ -215,6 +215,7 @@ def persson(material, psd, velocity, pressure, *, temperature=None, shifts=None,
     p = _labelled(as_pressure(pressure, what="persson"), "pressure")
     c, psd_note = _areal_psd(psd)
     c, v, p = c.compute(), v.compute(), p.compute()      # small inputs: dask-chunked ones are loaded here
+    check_aligned({"psd": c, "velocity": v, "pressure": p, "log_aT": ln_aT}, what="persson")
 
     qd = c["wavenumber"].values
     valid = np.asarray((np.isfinite(c) & (c > 0)).any([d for d in c.dims if d != "wavenumber"]).values)

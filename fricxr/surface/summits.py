@@ -169,7 +169,7 @@ def _z_max(z, z_max, sigma):
                 return k * sigma
         raise SchemaError(f"z_max={z_max!r}: use 'mode' (default, A5), 'highest', a height in m "
                           "or a multiple of sigma_HD such as '1.5sigma'.")
-    value = float(schema.check_parameter("z_max", z_max, what="summit map"))
+    value = schema.check_parameter("z_max", z_max, what="summit map", scalar=True)
     if abs(value - float(np.mean(z))) > MAX_Z_MAX_SIGMAS * sigma:
         raise ModelError(f"summit map: z_max = {value:.4g} m lies more than {MAX_Z_MAX_SIGMAS:g} sigma_HD "
                          f"({sigma:.3g} m) from the mean height; choose a fixed point near the surface "
@@ -182,7 +182,7 @@ def _min_height(z, min_height):
         if min_height != "mode":
             raise SchemaError(f"summits: min_height={min_height!r}; use None, 'mode' or a height in m.")
         return mode_of(z[np.isfinite(z)])
-    return float(schema.check_parameter("z_max", min_height, what="summits: min_height"))
+    return schema.check_parameter("z_max", min_height, what="summits: min_height", scalar=True)
 
 
 def _over_cases(func):
@@ -293,7 +293,7 @@ def summit_height_distribution(profile, bins=None, *, s=None, z_max="mode", min_
     ``sigma_hd``, ``z_max`` and attrs ``n_summits``, ``sigma_summits``.
     """
     if s is not None:
-        s = float(schema.check_parameter("s", s, what="summit_height_distribution"))
+        s = schema.check_parameter("s", s, what="summit_height_distribution", scalar=True)
     hd = height_distribution(profile, bins, z_max=z_max)
     sm = summits(profile, min_height=min_height)["summit_height"].values
     if sm.size < 10:
@@ -364,7 +364,7 @@ def fit_s_parameter(profile, bins=None, *, z_max="mode", min_height=None, s0=Non
     from .fit import FIT_FLAGS, degenerate_flags, named
 
     if s0 is not None:
-        s0 = float(schema.check_parameter("s", s0, what="fit_s_parameter: s0"))
+        s0 = schema.check_parameter("s", s0, what="fit_s_parameter: s0", scalar=True)
     d = summit_height_distribution(profile, bins, z_max=z_max, min_height=min_height)
     z = d["z"].values
     zm = float(d["z_max"])

@@ -164,7 +164,7 @@ def _whole(name, value, low):
 def _checked(D1, D2, xi_perp, xi_par, lambda2, n, dx, lines):
     """Descriptors checked by :func:`fricxr.schema.check_parameter` and the resolution rule (module docstring)."""
     what = "synthetic_profile"
-    vals = {k: float(schema.check_parameter(k, v, what=what)) for k, v in
+    vals = {k: schema.check_parameter(k, v, what=what, scalar=True) for k, v in
             (("D1", D1), ("D2", D2), ("xi_perp", xi_perp), ("xi_par", xi_par), ("lambda2", lambda2), ("dx", dx))}
     for name in ("D1", "D2"):
         if not vals[name] > 2.0:
