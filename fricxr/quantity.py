@@ -39,7 +39,16 @@ SAME_VALUES_RTOL = 1e-9
 
 
 def check_dtype(dtype, name: str, what: str) -> None:
-    """Refuse non-numeric values of a physical quantity (FricxrTypeError naming it)."""
+    """Refuse non-numeric values of a physical quantity (FricxrTypeError naming it).
+
+    Examples
+    --------
+    >>> check_dtype(np.dtype(float), "velocity", "simulate")
+    >>> check_dtype(np.dtype("datetime64[ns]"), "velocity", "simulate")
+    Traceback (most recent call last):
+    ...
+    fricxr.errors.FricxrTypeError: simulate: velocity holds datetime values (datetime64[ns]); ...
+    """
     kind = np.dtype(dtype).kind
     if kind in NON_NUMERIC_KINDS:
         raise FricxrTypeError(f"{what}: {name} holds {NON_NUMERIC_KINDS[kind]} values ({dtype}); give real numbers "

@@ -250,7 +250,7 @@ def _strictly(compare, values):
     return True
 
 
-def extremes(values):
+def _extremes(values):
     """(min, max) of the finite-or-infinite values of an array, NaN ignored; (nan, nan) if all NaN.
 
     Two passes without temporaries (``np.fmin``/``np.fmax`` skip NaN but not inf).
@@ -378,7 +378,7 @@ def validate(obj, kind: str):
         if n < spec["min_points"]:
             raise SchemaError(f"profile: only {n} points along x; at least {spec['min_points']} are needed.")
         heights = obj_ds["height"].values
-        lo, hi = known["height"] = extremes(heights) if heights.dtype.kind == "f" else extremes(heights.astype(float))
+        lo, hi = known["height"] = _extremes(heights) if heights.dtype.kind == "f" else _extremes(heights.astype(float))
         if lo != lo:
             raise SchemaError("profile: 'height' is all NaN; nothing to analyse (check the reader's trimming and dropouts).")
         peak = max(abs(lo), abs(hi))
@@ -396,7 +396,7 @@ def validate(obj, kind: str):
                 check_dtype(var.dtype, repr(name), kind)
             _check_units(var, name, kind, canonical_unit_in(obj_ds, name))
         if var.dtype.kind == "f" and name not in spec["dims"]:  # dims were checked finite above
-            lo, hi = known[name] if name in known else extremes(var.values)
+            lo, hi = known[name] if name in known else _extremes(var.values)
             if np.isinf(lo) or np.isinf(hi):
                 raise SchemaError(f"{kind}: {name!r} contains inf values; replace them with NaN to mask or fix the source.")
             if name in NON_NEGATIVE and lo < 0:

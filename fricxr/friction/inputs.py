@@ -114,6 +114,15 @@ def check_aligned(arrays: dict, what="simulate"):
 
     Inputs broadcast against each other by dimension name; two that share a dim must hold the same
     coordinate there (e.g. ``b`` over ``velocity`` needs the velocities of ``velocity``).
+
+    Examples
+    --------
+    >>> v = xr.DataArray([1e-3, 2e-3], dims="velocity", coords={"velocity": [1e-3, 2e-3]})
+    >>> check_aligned({"velocity": v, "b": xr.DataArray([7.0, 8.0], dims="velocity")})
+    >>> check_aligned({"velocity": v, "b": xr.DataArray([7.0], dims="velocity", coords={"velocity": [5e-3]})})
+    Traceback (most recent call last):
+    ...
+    fricxr.errors.ModelError: simulate: velocity and b disagree along 'velocity' (2 vs 1 values, ...
     """
     items = [(k, v) for k, v in arrays.items() if isinstance(v, xr.DataArray)]
     for i, (name, da) in enumerate(items):

@@ -168,7 +168,7 @@ def fit(measured, material=None, surface=None, pressure=None, *, modulus_ratio=N
     inputs = _inputs(ds, basis, pressure_da, check_weights(weights, ds["mu"]), dma, b_da)
     out, issues = _fit_all(inputs, ds, opts, conds)
     out = _annotate(out, ds, inputs, opts, dma, basis_attrs, joint)
-    out, found = output_bounds(out)
+    out, found = _output_bounds(out)
     issues += found
     if shared_dims:
         out.attrs["basis_shared_over"] = " ".join(shared_dims)
@@ -225,7 +225,7 @@ def _outside(name, da):
     return np.isfinite(da) & ((da < low) | (da > high))
 
 
-def output_bounds(out):
+def _output_bounds(out):
     """Flag (and describe for a FitWarning) implausible best values, mu beyond the bound and A_c/A0 > 1.
 
     The same bounds as :func:`fricxr.friction.simulate` and :func:`fricxr.friction.persson`:
