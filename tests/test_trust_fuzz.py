@@ -13,7 +13,7 @@ import warnings
 import numpy as np
 import pytest
 import xarray as xr
-from hypothesis import HealthCheck, given, settings
+from hypothesis import HealthCheck, example, given, settings
 from hypothesis import strategies as st
 
 from fricxr import schema
@@ -179,6 +179,8 @@ def test_fuzz_persson_mu_bound(persson_inputs, decades):
 
 @SLOW
 @given(st.sampled_from([0.5, 3.0, 7.0, 70.0, 299.0, 400.0, 758.0, 3e7]), st.sampled_from([None, 5.0, 2e4, 2e8]))
+@example(7.0, None)
+@example(7.0, 2e4)
 def test_fuzz_simulate_parameter_plausibility(b, tau0):
     from fricxr.datasets import load
     from fricxr.dma.synthetic import synthetic_compound
