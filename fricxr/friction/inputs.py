@@ -22,40 +22,16 @@ import numpy as np
 import xarray as xr
 
 from .. import schema
-from .. import units as _units
+from ..quantity import as_dataarray, magnitude
 from ..errors import DataQualityWarning, FricxrTypeError, ModelError, SchemaError, UnitError
 from .material import as_prony
 from .options import WLF_CHAPTER
 
-__all__ = ["resolve_material", "as_parameter", "as_velocity", "as_pressure", "REFERENCE_TOLERANCE"]
+__all__ = ["resolve_material", "as_parameter", "as_velocity", "as_pressure", "check_aligned", "REFERENCE_TOLERANCE"]
 
 #: reference temperatures of a material and its shift table that differ by less than this [K]
 #: are taken as equal (with a DataQualityWarning), THEORY.md §3.2
 REFERENCE_TOLERANCE = 0.1
-
-
-def _needs_conversion(var, name):
-    unit = var.attrs.get("units")
-    return unit is not None and name in schema.VARIABLES and unit != schema.VARIABLES[name][0]
-
-
-def _converted(da: xr.DataArray, name: str, what: str) -> xr.DataArray:
-    """``da`` in the canonical unit of ``name`` (lazy for dask); its coordinates with units converted too."""
-    if any(_needs_conversion(c, k) for k, c in da.coords.items()):
-        out = schema.to_canonical_units(da.to_dataset(name="_value"))["_value"].rename(da.name)
-    else:
-        out = da
-    unit = da.attrs.get("units")
-    if unit is None or name not in schema.VARIABLES:
-        return out
-    canon = schema.VARIABLES[name][0]
-    if not isinstance(unit, str):
-        raise UnitError(f"{what}: {name} has a non-text attrs['units'] ({unit!r}); set a unit string such as {canon!r}.")
-    if not _units.same_unit(unit, canon):
-        factor, offset = _units.affine_map(unit, canon, what=f"{what}: {name}")
-        out = out.astype(float) * factor + offset if offset else out.astype(float) * factor
-    out.attrs = {**da.attrs, "units": canon}
-    return out
 
 
 def assume_canonical(ds: xr.Dataset) -> xr.Dataset:
@@ -79,8 +55,10 @@ def as_parameter(value, name, *, dim=None, check=True, allow=None, mask=False, w
 
     Parameters
     ----------
-    value : float, array_like or DataArray
-        A DataArray's ``attrs["units"]`` is converted (e.g. mm/s, kPa, K); numbers are canonical.
+    value : float, array_like, str or DataArray
+        A DataArray's ``attrs["units"]`` (or its own coordinate's) is converted (e.g. mm/s,
+        kPa, K) under the labelled-input rule of :mod:`fricxr.quantity`; a string is a
+        quantity such as ``"12.3 kPa"``; numbers are canonical.
         Only when ``dim`` is given may a plain 1-D array stand for that dimension.
     name : str
         Canonical name (``schema.VARIABLES``) and ``schema.PHYSICAL_RANGES`` key.
@@ -95,21 +73,19 @@ def as_parameter(value, name, *, dim=None, check=True, allow=None, mask=False, w
     ------
     ModelError, UnitError, FricxrTypeError
     """
+    unit = schema.VARIABLES[name][0] if name in schema.VARIABLES else "1"
     if isinstance(value, xr.Dataset):
         raise FricxrTypeError(f"{what}: {name} must be a number, array or DataArray, got a Dataset.")
     if isinstance(value, xr.DataArray):
-        if value.dtype.kind not in "fiub":
-            raise ModelError(f"{what}: {name} holds {value.dtype} values; give numbers.")
-        da = _converted(value, name, what).astype(float)
+        da = as_dataarray(value, name, unit, what=what)
     else:
         try:
-            arr = np.asarray(value, dtype=float)
-        except (TypeError, ValueError):
-            raise ModelError(f"{what}: {name} = {value!r} is not a number.") from None
+            arr = magnitude(value, unit, name=name, what=what)
+        except FricxrTypeError as exc:
+            raise ModelError(str(exc)) from None
         if arr.ndim == 0:
             da = xr.DataArray(arr)
         elif dim is not None and arr.ndim == 1:
-            unit = schema.VARIABLES.get(dim, ("1",))[0]
             da = xr.DataArray(arr, dims=(dim,), coords={dim: (dim, arr, {"units": unit})})
         else:
             raise ModelError(f"{what}: {name}: give an array as a DataArray with named dims "
@@ -125,6 +101,42 @@ def as_parameter(value, name, *, dim=None, check=True, allow=None, mask=False, w
             vals = vals[~np.isnan(vals)]  # NaN entries mask cases (e.g. a gap in Table 4); flagged by the kernel
         schema.check_parameter(name, vals, allow=allow, what=what)
     return da
+
+
+def _same_labels(a, b):
+    if a.dtype.kind in "fiu" and b.dtype.kind in "fiu":
+        return bool(np.allclose(a.astype(float), b.astype(float), rtol=1e-12, atol=0))
+    return bool(np.array_equal(a.astype(str), b.astype(str)))
+
+
+def check_aligned(arrays: dict, what="simulate"):
+    """ModelError unless the named inputs agree on every dimension they share (size and coordinate labels).
+
+    Inputs broadcast against each other by dimension name; two that share a dim must hold the same
+    coordinate there (e.g. ``b`` over ``velocity`` needs the velocities of ``velocity``).
+
+    Examples
+    --------
+    >>> v = xr.DataArray([1e-3, 2e-3], dims="velocity", coords={"velocity": [1e-3, 2e-3]})
+    >>> check_aligned({"velocity": v, "b": xr.DataArray([7.0, 8.0], dims="velocity")})
+    >>> check_aligned({"velocity": v, "b": xr.DataArray([7.0], dims="velocity", coords={"velocity": [5e-3]})})
+    Traceback (most recent call last):
+    ...
+    fricxr.errors.ModelError: simulate: velocity and b disagree along 'velocity' (2 vs 1 values, ...
+    """
+    items = [(k, v) for k, v in arrays.items() if isinstance(v, xr.DataArray)]
+    for i, (name, da) in enumerate(items):
+        for other, db in items[i + 1:]:
+            for dim in set(da.dims) & set(db.dims):
+                same_size = da.sizes[dim] == db.sizes[dim]
+                a = da[dim].values if dim in da.coords else None
+                b = db[dim].values if dim in db.coords else None
+                same_labels = a is None or b is None or (same_size and _same_labels(a, b))
+                if not (same_size and same_labels):
+                    raise ModelError(f"{what}: {name} and {other} disagree along {dim!r} ({da.sizes[dim]} vs "
+                                     f"{db.sizes[dim]} values, coordinates "
+                                     f"{None if a is None else a[:3].tolist()} vs {None if b is None else b[:3].tolist()}); "
+                                     f"give them the same {dim} coordinate or different dim names.")
 
 
 def as_velocity(velocity, what="simulate"):
@@ -233,8 +245,8 @@ def _shift_table(shifts, temperature, reference, what, stacklevel):
         raise FricxrTypeError(f"{what}: shifts must be a shift-table Dataset (log_aT over temperature), "
                               f"got {type(shifts).__name__}.")
     shifts = schema.conform(assume_canonical(shifts), "shifts")
-    t_ref = float(schema.check_parameter("reference_temperature", shifts.attrs["reference_temperature"],
-                                         what=f"{what}: shifts"))
+    t_ref = schema.check_parameter("reference_temperature", shifts.attrs["reference_temperature"],
+                                         what=f"{what}: shifts", scalar=True)
     note = None
     if abs(t_ref - reference) > 1e-9:
         if not abs(t_ref - reference) <= REFERENCE_TOLERANCE:
@@ -352,7 +364,7 @@ def resolve_material(material, temperature=None, shifts=None, *, wlf=WLF_CHAPTER
         if missing_reference:
             raise ModelError(f"{what}: material: attrs['reference_temperature'] is missing; it is needed to shift "
                              "to the test temperature (set it in degC).")
-        T = as_parameter(temperature, "temperature", what=what)
+        T = as_parameter(temperature, "temperature", what=what).compute()   # a few values: loaded (dask too)
         attrs["test_temperature_source"] = "argument"
         if shifts is not None:
             log_aT, note = _shift_table(shifts, T, reference, what, stacklevel + 1)

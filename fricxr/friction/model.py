@@ -22,7 +22,7 @@ from ..dma.spectrum import exponent_from_slope
 from ..errors import DataQualityWarning, ExtrapolationWarning, ModelError
 from . import kernel as _k
 from .descriptors import resolve_surface
-from .inputs import as_parameter, as_pressure, as_velocity, material_parameter, resolve_material
+from .inputs import as_parameter, as_pressure, as_velocity, check_aligned, material_parameter, resolve_material
 from .material import modulus_table
 from .options import DEFAULT_OPTIONS, DEFAULTS, WLF_CHAPTER, SimulateOptions, resolved_engine
 
@@ -90,6 +90,7 @@ def _points(material, surface, *, velocity, pressure, b, tau0, vc, modulus_ratio
     points = {"velocity": as_velocity(velocity), "pressure": as_pressure(pressure), **surf.descriptors,
               "sigma_hd": surf.sigma_hd, "zmax_hat": surf.zmax_hat, "b": as_parameter(b, "b", allow=allow.get("b"), mask=True),
               **adhesion, "ln_aT": prony["log_aT"] * np.log(10.0)}
+    check_aligned(points)
     return points, prony, surf, sources
 
 
@@ -262,6 +263,10 @@ _WARNED = {
                        "beyond a physical friction coefficient; check tau0/pressure and b"),
     "non_finite_output": (ExtrapolationWarning, "NaN or inf outputs at {count} point(s) with finite inputs "
                           "(flag_non_finite_output)"),
+    "parameter_implausible": (ExtrapolationWarning, "b, tau0 or vc lie outside their plausible ranges "
+                              "(fricxr.ranges.PLAUSIBLE_RANGES) at {count} point(s) (flag_parameter_implausible): "
+                              "possible in the model but not for rubber on a road or track; check the values and "
+                              "their units"),
     "parameter_missing": (DataQualityWarning, "{count} point(s) have NaN (masked) parameters b, tau0, vc, "
                           "modulus_ratio or n; their outputs are NaN (flag_parameter_missing)"),
     "material_deviates": (DataQualityWarning, "the material representation departs by more than 5 % from the "

@@ -29,7 +29,7 @@ from .. import schema
 from ..errors import ModelError
 from . import persson_flash as _pf
 from . import persson_kernel as _pk
-from .inputs import as_parameter, as_pressure, as_velocity, resolve_material
+from .inputs import as_parameter, as_pressure, as_velocity, check_aligned, resolve_material
 from .material import modulus_table
 from .options import PERSSON_DEFAULT_OPTIONS as _PD
 from .options import PerssonOptions
@@ -208,8 +208,9 @@ def persson(material, psd, velocity, pressure, *, temperature=None, shifts=None,
         :func:`fricxr.friction.simulate` (:func:`fricxr.friction.inputs.resolve_material`).
     poisson : float
         Poisson ratio ν in [0, 0.5] (rubber: 0.5).
-    q0, q1 : float, optional
-        Smallest and largest wavenumber of the integrals [1/m] (default: the
+    q0, q1 : float, DataArray or str, optional
+        Smallest and largest wavenumber of the integrals [1/m]; units attrs and
+        strings such as ``"1/mm"`` are converted (default: the
         PSD's first and last with a positive value; beyond them the PSD is continued flat below and
         as the power law of its last decade above, flagged).  q1 controls the
         result when the surface is rough at small scales: report it.
@@ -271,8 +272,8 @@ def persson(material, psd, velocity, pressure, *, temperature=None, shifts=None,
         density=density, heat_capacity=heat_capacity, flash_tolerance=flash_tolerance,
         flash_max_iterations=flash_max_iterations, flash_max_rise=flash_max_rise, strain_softening=strain_softening)
     numerics = options.numerics()
-    nu = float(schema.check_parameter("poisson", poisson, what="persson"))
-    gam = None if gamma is None else float(schema.check_parameter("gamma", gamma, what="persson"))
+    nu = schema.check_parameter("poisson", poisson, what="persson", scalar=True)
+    gam = None if gamma is None else schema.check_parameter("gamma", gamma, what="persson", scalar=True)
     mat = resolve_material(material, temperature, shifts, wlf=options.wlf, what="persson",
                            representation=options.material_representation, check_dik=False)
     ln_aT = mat["log_aT"].drop_attrs() * math.log(10.0)
@@ -283,12 +284,13 @@ def persson(material, psd, velocity, pressure, *, temperature=None, shifts=None,
     p = _labelled(as_pressure(pressure, what="persson"), "pressure")
     c, psd_note = areal_psd(psd)
     c, v, p = c.compute(), v.compute(), p.compute()      # small inputs: dask-chunked ones are loaded here
+    check_aligned({"psd": c, "velocity": v, "pressure": p, "log_aT": ln_aT}, what="persson")
 
     qd = c["wavenumber"].values
     valid = np.asarray((np.isfinite(c) & (c > 0)).any([d for d in c.dims if d != "wavenumber"]).values)
     if valid.sum() < 3:
         raise ModelError("persson: the PSD has fewer than 3 positive values.")
-    lo = float(qd[valid][0]) if q0 is None else float(schema.check_parameter("wavenumber", q0, what="persson q0"))
+    lo = float(qd[valid][0]) if q0 is None else schema.check_parameter("wavenumber", q0, what="persson q0", scalar=True)
     q1_case = None
     if options.q1_from_slope is not None:
         if q1 is not None:
@@ -296,8 +298,8 @@ def persson(material, psd, velocity, pressure, *, temperature=None, shifts=None,
         q1_case = q1_for_slope(c, lo, options.q1_from_slope)
         hi = float(q1_case.max())
     else:
-        hi = float(qd[valid][-1]) if q1 is None else float(schema.check_parameter("wavenumber", q1,
-                                                                                  what="persson q1"))
+        hi = float(qd[valid][-1]) if q1 is None else schema.check_parameter("wavenumber", q1, what="persson q1",
+                                                                            scalar=True)
     if not hi > lo:
         raise ModelError(f"persson: q1 = {hi:g} must exceed q0 = {lo:g} [1/m].")
     cuts = np.log(qd) if q1_case is None else np.r_[np.log(qd), np.log(np.ravel(q1_case.values))]
@@ -400,6 +402,7 @@ def persson(material, psd, velocity, pressure, *, temperature=None, shifts=None,
     })
     return schema.add_provenance(ds, "persson", parameters={**options.record(), "poisson": nu, "q0": lo,
                                                              "q1": hi, "gamma": gam, **t_info})
+
 
 
 def _representation_label(mat, options):

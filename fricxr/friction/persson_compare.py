@@ -55,8 +55,9 @@ def compare_theories(dik_result, persson_result, velocities=(1e-5, 1e-3, 3e-2)) 
                 raise SchemaError(f"compare_theories: {name} lacks {k!r}.")
         if "velocity" not in ds.dims:
             raise SchemaError(f"compare_theories: {name} has no 'velocity' dimension.")
-    vel = np.asarray(velocities, float)
-    schema.check_parameter("velocity", vel, what="compare_theories")
+    vel = np.atleast_1d(schema.check_parameter("velocity", velocities, what="compare_theories"))  # units converted
+    if isinstance(vel, xr.DataArray):
+        vel = np.atleast_1d(vel.values)
 
     def at(da):
         lv = np.log(da["velocity"])

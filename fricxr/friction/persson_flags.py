@@ -10,6 +10,7 @@ import xarray as xr
 
 from ..errors import DataQualityWarning, ExtrapolationWarning
 from ..flags import Flags
+from ..ranges import MU_BOUND
 from .tabulated import DEVIATION_LIMIT, is_tabulated, representation_deviation
 
 __all__ = ["PERSSON_FLAGS", "TINY_CONTACT", "LARGE_SLOPE"]
@@ -25,6 +26,8 @@ PERSSON_FLAGS = Flags("flags", "Persson model flags", [
     "flash_not_converged",         # the flash-temperature iteration hit its cap
     "flash_rise_capped",           # a flash-temperature rise reached flash_max_rise
     "strain_beyond_softening",     # the scale strain exceeds the strains of the softening input
+    "mu_above_bound",              # mu_visc > ranges.MU_BOUND or not finite: beyond a friction coefficient
+    "contact_area_above_one",      # P(q1) > 1 or not finite: outside the contact theory
 ])
 
 TINY_CONTACT = 1e-4
@@ -65,7 +68,9 @@ def _flag_conditions(ds, psd_ext, s_nodes, lq, edges, idx, table, cases, flash, 
     bits = {"psd_extrapolated": psd_ext, "master_curve_extrapolated": cases.wrap(mc),
             "contact_area_tiny": ds["contact_area_ratio"] < TINY_CONTACT,
             "rms_slope_large": ds["rms_slope"] > LARGE_SLOPE,
-            "material_deviates": deviation.fillna(0.0) > DEVIATION_LIMIT}
+            "material_deviates": deviation.fillna(0.0) > DEVIATION_LIMIT,
+            "mu_above_bound": (ds["mu_visc"] > MU_BOUND) | ~np.isfinite(ds["mu_visc"]),
+            "contact_area_above_one": (ds["contact_area_ratio"] > 1.0) | ~np.isfinite(ds["contact_area_ratio"])}
     if flash:
         bits["flash_not_converged"] = cases.wrap(~flash["converged"])
         bits["flash_rise_capped"] = cases.wrap(flash["capped"])
@@ -88,6 +93,11 @@ _WARNINGS = {
                           "the data of any master curve", ExtrapolationWarning),
     "strain_beyond_softening": ("the strain of the scales exceeds the strains of the softening input; its last "
                                 "factors are held (flag_strain_beyond_softening)", ExtrapolationWarning),
+    "mu_above_bound": (f"mu_visc > {MU_BOUND:g} (or not finite) (flag_mu_above_bound): beyond a physical result; "
+                       "check the PSD's units and range (q1), the pressure and the material", ExtrapolationWarning),
+    "contact_area_above_one": ("P(q1) > 1 (or not finite) (flag_contact_area_above_one): beyond a physical result; "
+                               "check the PSD's units and range (q1), the pressure and the material",
+                               ExtrapolationWarning),
 }
 
 

@@ -153,9 +153,9 @@ def _one(lag, value, law, lag_min, lag_max):
 def _fit(obj, law, step, lag_min, lag_max):
     if isinstance(lag_max, str) and lag_max != "all":
         raise SchemaError(f"{step}: lag_max={lag_max!r}; give a length in m, None (automatic window) or 'all'.")
-    for name, v in (("lag_min", lag_min), ("lag_max", lag_max)):
-        if v is not None and not isinstance(v, str):
-            schema.check_parameter("lambda2", v, what=f"{step}: {name}")  # a length: finite, > 0
+    lag_min, lag_max = (v if v is None or (isinstance(v, str) and v == "all")
+                        else schema.check_parameter("lag", v, what=f"{step}: {name}", scalar=True)
+                        for name, v in (("lag_min", lag_min), ("lag_max", lag_max)))  # lengths [m], converted
     h = _hdc_of(obj)
     lag = h["lag"].values
     rest = [d for d in h.dims if d != "lag"]

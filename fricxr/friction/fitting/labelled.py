@@ -8,13 +8,16 @@ import numpy as np
 import xarray as xr
 
 from ... import schema
-from ...errors import DataQualityWarning, FitError, FitWarning, ModelError
+from ...errors import DataQualityWarning, FitError, FitWarning, FricxrTypeError, ModelError
+from ...quantity import magnitude
 from .bands import PARAMETERS, confidence_band
 from .cases import METHODS, Case, FitOptions, fit_case
 from .dry import VC_BOUNDS
-from .flags import FATAL_FLAGS, FIT_FLAGS
+from ...ranges import MU_BOUND, PLAUSIBLE_RANGES
+from .flags import FATAL_FLAGS, FIT_FLAGS, FLAG_CONTACT_AREA_ABOVE_ONE, FLAG_MU_ABOVE_BOUND, \
+    FLAG_PARAMETER_IMPLAUSIBLE
 from .inputs import SHARED_DIMS, align_basis, as_measured, as_parameter, check_range, check_weights, \
-    pressure_of, reraise, resolve_dma, shared_material_dims, simulate_basis, source_detail
+    pressure_of, resolve_dma, shared_material_dims, simulate_basis, source_detail
 from .model import RESIDUALS
 from .profile import B_RANGE, b_grid
 
@@ -146,18 +149,8 @@ def fit(measured, material=None, surface=None, pressure=None, *, modulus_ratio=N
     >>> out.attrs["b_method"]
     'dry profile'
     """
-    try:
-        return _fit(measured, material, surface, pressure, modulus_ratio=modulus_ratio, n=n, b=b, residual=residual,
-                    velocity_range=velocity_range, weights=weights, joint=joint, vc_bounds=vc_bounds, b_range=b_range,
-                    condition=condition, grid_per_decade=grid_per_decade, min_signal=min_signal,
-                    propagate_b=propagate_b, band=band, basis=basis, errors=errors, simulate_kwargs=simulate_kwargs)
-    except (TypeError, ValueError, KeyError, IndexError, AttributeError, ZeroDivisionError) as exc:
-        raise reraise(exc) from exc
-
-
-def _fit(measured, material, surface, pressure, *, modulus_ratio, n, b, residual, velocity_range, weights, joint,
-         vc_bounds, b_range, condition, grid_per_decade, min_signal, propagate_b, band, basis, errors,
-         simulate_kwargs):
+    # inputs are validated explicitly at the door (FricxrErrors naming the argument); anything else that
+    # escapes is a bug of fricxr and passes through unchanged
     _check_options(errors, residual, grid_per_decade, min_signal, band)
     velocity_range = _velocity_range(velocity_range)
     ds = _with_condition(as_measured(_label_condition(measured, condition)), condition)
@@ -175,6 +168,8 @@ def _fit(measured, material, surface, pressure, *, modulus_ratio, n, b, residual
     inputs = _inputs(ds, basis, pressure_da, check_weights(weights, ds["mu"]), dma, b_da)
     out, issues = _fit_all(inputs, ds, opts, conds)
     out = _annotate(out, ds, inputs, opts, dma, basis_attrs, joint)
+    out, found = _output_bounds(out)
+    issues += found
     if shared_dims:
         out.attrs["basis_shared_over"] = " ".join(shared_dims)
     out = schema.add_provenance(out, "fit", parameters={
@@ -189,6 +184,9 @@ def _fit(measured, material, surface, pressure, *, modulus_ratio, n, b, residual
 
 def _basis(basis, material, surface, ds, pressure_da, simulate_kwargs):
     """The simulation basis on the measured coordinates, its attrs, and the compound dims it is shared over."""
+    if basis is not None and not isinstance(basis, xr.Dataset):
+        raise FitError(f"fit: basis must be a Dataset with mu_hys and contact_area_ratio over velocity "
+                       f"(see simulate_basis), got {type(basis).__name__}.")
     if basis is None:
         if material is None or surface is None:
             raise FitError("fit: give material and surface (to simulate mu_hys and A_c/A0) or a precomputed basis.")
@@ -222,6 +220,60 @@ def _dma_constants(conds, material, ds, modulus_ratio, n):
     return dma
 
 
+def _outside(name, da):
+    low, high = PLAUSIBLE_RANGES[name]
+    return np.isfinite(da) & ((da < low) | (da > high))
+
+
+def _output_bounds(out):
+    """Flag (and describe for a FitWarning) implausible best values, mu beyond the bound and A_c/A0 > 1.
+
+    The same bounds as :func:`fricxr.friction.simulate` and :func:`fricxr.friction.persson`:
+    :data:`fricxr.ranges.PLAUSIBLE_RANGES` for b (every condition), tau0 and v_c (dry),
+    :data:`fricxr.ranges.MU_BOUND` for the simulated mu of each condition at the fitted points.
+    """
+    flag = out["fit_flag"]
+    conds = [str(c) for c in out["condition"].values]
+    dry = xr.DataArray([c == "dry" for c in conds], dims="condition", coords={"condition": out["condition"]})
+    used = out["fit_mask"] > 0 if "fit_mask" in out else True
+    over = [d for d in out["mu_simulated"].dims if d not in flag.dims]
+    mu = out["mu_simulated"].where(used)
+    checks = {
+        FLAG_PARAMETER_IMPLAUSIBLE: (_outside("b", out["b"]) | (dry & (_outside("tau0", out["tau0"])
+                                                                     | _outside("vc", out["vc"]))),
+                                     "a best value lies outside its plausible range (b in [{:g}, {:g}], tau0 in "
+                                     "[{:g}, {:g}] Pa, vc in [{:g}, {:g}] m/s; fricxr.ranges.PLAUSIBLE_RANGES): check "
+                                     "the units of mu (a percent column?) and of the basis".format(
+                                         *PLAUSIBLE_RANGES["b"], *PLAUSIBLE_RANGES["tau0"], *PLAUSIBLE_RANGES["vc"])),
+        FLAG_MU_ABOVE_BOUND: (((mu > MU_BOUND) | (used & ~np.isfinite(out["mu_simulated"]))).any(over),
+                              f"the simulated mu exceeds {MU_BOUND:g} (or is not finite) at fitted points: beyond a "
+                              "physical friction coefficient; check the units of mu"),
+    }
+    if "contact_area_ratio" in out:
+        ac = out["contact_area_ratio"]
+        checks[FLAG_CONTACT_AREA_ABOVE_ONE] = ((ac > 1).any([d for d in ac.dims if d not in flag.dims]),
+                                               "A_c/A0 > 1 in the simulation basis: full contact, outside the DIK "
+                                               "model; lower the pressure or check the descriptors")
+    total = np.asarray(flag.values).copy()
+    messages = np.asarray(out["fit_message"].values).astype(object).copy()
+    issues = []
+    for bit, (bad, text) in checks.items():
+        mask = np.asarray(xr.broadcast(bad, flag)[0].transpose(*flag.dims).values, dtype=bool)
+        total[mask] |= bit
+        for index in zip(*np.nonzero(mask)):
+            where = ", ".join(f"{d}={out[d].values[i]!s}" for d, i in zip(flag.dims, index) if d in out.coords)
+            if bit == FLAG_PARAMETER_IMPLAUSIBLE:
+                values = {k: float(xr.broadcast(out[k], flag)[0].transpose(*flag.dims).values[index])
+                          for k in ("b", "tau0", "vc")}
+                text = ", ".join(f"{k} = {x:.4g}" for k, x in values.items() if np.isfinite(x)) + ": " + checks[bit][1]
+            messages[index] = f"{messages[index]}; {text}".lstrip("; ")
+            issues.append((bit, f"fit ({where}): {text} (fit_flag {FIT_FLAGS.names_of(bit)[0]})."))
+    out = out.copy()
+    out["fit_flag"] = flag.copy(data=total.astype(flag.dtype))
+    out["fit_message"] = out["fit_message"].copy(data=messages.astype(str))
+    return out, issues
+
+
 def _report(issues, errors):
     """FitError for the first undeterminable case (errors='raise'), else one FitWarning per flagged case."""
     if errors == "raise":
@@ -232,17 +284,28 @@ def _report(issues, errors):
         warnings.warn(msg, FitWarning, stacklevel=4)
 
 
+def _option_number(value, message):
+    """A plain real number option as float (FitError with ``message`` otherwise; NaN is returned as NaN)."""
+    if isinstance(value, (bool, np.bool_)) or not isinstance(value, (int, float, np.integer, np.floating)):
+        raise FitError(message)
+    return float(value)
+
+
 def _check_options(errors, residual, grid_per_decade, min_signal, band):
-    if errors not in ("warn", "raise"):
+    if not isinstance(errors, str) or errors not in ("warn", "raise"):
         raise FitError(f"errors={errors!r}: use 'warn' or 'raise'.")
-    if residual not in RESIDUALS:
+    if not isinstance(residual, str) or residual not in RESIDUALS:
         raise FitError(f"residual={residual!r}: use 'log' or 'linear'.")
-    if not (np.isfinite(float(grid_per_decade)) and 1 <= float(grid_per_decade) <= 1000):
-        raise FitError(f"grid_per_decade={grid_per_decade!r}: give a number of grid points per decade in [1, 1000].")
-    if not (np.isfinite(float(min_signal)) and float(min_signal) >= 0):
-        raise FitError(f"min_signal={min_signal!r}: give a finite number of standard errors >= 0 (default 2).")
-    if band is not None and not (0 < float(band) < 1):
-        raise FitError(f"band={band!r}: give a confidence level between 0 and 1, e.g. 0.95.")
+    text = f"grid_per_decade={grid_per_decade!r}: give a whole number of grid points per decade in [1, 1000]."
+    g = _option_number(grid_per_decade, text)
+    if not (1 <= g <= 1000 and g == int(g)):
+        raise FitError(text)
+    text = f"min_signal={min_signal!r}: give a finite number of standard errors >= 0 (default 2)."
+    if not (np.isfinite(_option_number(min_signal, text)) and float(min_signal) >= 0):
+        raise FitError(text)
+    text = f"band={band!r}: give a confidence level between 0 and 1, e.g. 0.95."
+    if band is not None and not (0 < _option_number(band, text) < 1):
+        raise FitError(text)
 
 
 def _velocity_range(velocity_range):
@@ -256,8 +319,12 @@ def _velocity_range(velocity_range):
         return {k: _velocity_range(v) for k, v in velocity_range.items()}
     try:
         lo, hi = velocity_range
-        lo, hi = (None if x is None else float(x) for x in (lo, hi))
     except (TypeError, ValueError):
+        raise FitError(f"velocity_range={velocity_range!r}: give (vmin, vmax) in m/s, None for an open side.") from None
+    try:   # each side a number [m/s], a labelled scalar or a quantity such as '1 mm/s'
+        lo, hi = (None if x is None else float(magnitude(x, "m/s", name="velocity_range", what="fit").reshape(()))
+                  for x in (lo, hi))
+    except (FricxrTypeError, ValueError):
         raise FitError(f"velocity_range={velocity_range!r}: give (vmin, vmax) in m/s, None for an open side.") from None
     if any(x is not None and not (np.isfinite(x) and x > 0) for x in (lo, hi)) or (
             lo is not None and hi is not None and lo >= hi):
@@ -265,8 +332,18 @@ def _velocity_range(velocity_range):
     return (lo, hi)
 
 
+def _conditions(condition):
+    """``condition=`` as a list of condition names (FitError unless a string or a sequence of strings)."""
+    conds = [condition] if isinstance(condition, str) else condition
+    if not isinstance(conds, (list, tuple)) or not all(isinstance(c, str) for c in conds):
+        raise FitError(f"fit: condition={condition!r}: give 'wet', 'dry' or a list of them.")
+    return list(conds)
+
+
 def _label_condition(measured, condition):
     """Attach ``condition`` to a measurement that has no condition coordinate."""
+    if condition is not None:
+        _conditions(condition)
     if condition is None or not isinstance(measured, (xr.Dataset, xr.DataArray)) or "condition" in measured.coords:
         return measured
     conds = [condition] if isinstance(condition, str) else list(condition)
@@ -291,7 +368,7 @@ def _vc_bounds(vc_bounds, ds):
     if vc_bounds is None:
         vmin = float(np.nanmin(ds["velocity"].values))
         return (min(VC_BOUNDS[0], 1e-4 * vmin), VC_BOUNDS[1])
-    return check_range("vc_bounds", vc_bounds, "in m/s, e.g. (1e-9, 100)")
+    return check_range("vc_bounds", vc_bounds, "in m/s, e.g. (1e-9, 100)", unit="m/s")
 
 
 def _method(conds, b_given, joint):
