@@ -309,9 +309,11 @@ def wlf_shifts(temperature, fit) -> xr.DataArray:
     """
     from ..quantity import as_dataarray, magnitude
 
-    t = (as_dataarray(temperature, "temperature", "degC", what="wlf_shifts") if isinstance(temperature, xr.DataArray)
-         else xr.DataArray(np.atleast_1d(magnitude(temperature, "degC", name="temperature", what="wlf_shifts")),
-                           dims="temperature"))
+    if isinstance(temperature, xr.DataArray):
+        t = as_dataarray(temperature, "temperature", "degC", what="wlf_shifts")
+    else:
+        values = np.asarray(magnitude(temperature, "degC", name="temperature", what="wlf_shifts"), float)
+        t = xr.DataArray(values, dims=("temperature",) if values.ndim else ())   # a number gives a number
     vals = laws.wlf_log_aT(t.values, float(fit["C1"]), float(fit["C2"]), fit.attrs["reference_temperature"])
     vals = vals + float(fit["offset"]) if "offset" in fit else vals
     return schema.set_attrs(t.copy(data=vals).rename("log_aT"), "log_aT")
