@@ -1,13 +1,14 @@
 """Gap closures of the DIK model against exact elastic contact (THEORY.md §15; issue 20).
 
-Exact: tamaas boundary elements (extra ``check``) on one synthetic periodic surface per Table 1
+Exact: ContactMechanics' periodic FFT boundary elements with the Polonsky-Keer constrained
+conjugate gradient (MIT; extra ``check``) on one synthetic periodic surface per Table 1
 substrate (box of 4 roll-off wavelengths: granite 46.8 mm, asphalt 30.3 mm; N x N points), at
 sigma0 = 3, 12.3, 50 kPa and E = 3, 10, 100 MPa (nu = 1/2).  Prints d/sigma of both closures
 against the exact mean separation, A_c/A0 (DIK at its lambda_min, Persson's P(q1) on the box's
 wavenumbers, exact at the grid), and which A9 penetration depth tracks the exact mean
 indentation (u_bar - z_low) with the most constant factor.
 
-    python benchmarks/bench_closure.py [N]      (default N = 512; the slow test uses 256)
+    python benchmarks/bench_closure.py [N]      (default N = 512; the slow test: 5 cases at 512)
 """
 
 import sys

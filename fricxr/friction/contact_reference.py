@@ -4,10 +4,11 @@
   expected PSD is the bifractal PSD of the descriptors (:func:`fricxr.surface.bifractal_psd`,
   ``roll_off="variance"``) on the box's wavenumbers (random phases, Gaussian amplitudes).
 * :func:`exact_contact` — frictionless, non-adhesive contact of an elastic half-space with
-  that rigid surface under a nominal pressure, solved by the boundary-element (FFT) solver
-  of tamaas (Frérot, Anciaux & Molinari 2020, J. Open Source Softw. 5, 2121; the
-  Polonsky–Keer constrained conjugate gradient, Polonsky & Keer 1999, Wear 231, 206).
-  tamaas is an optional dependency (extra ``check``).
+  that rigid surface under a nominal pressure, solved by the periodic FFT boundary-element
+  half-space of ContactMechanics (MIT licence; the SurfaceTopography group's package, Pastewka
+  et al., https://github.com/ContactEngineering/ContactMechanics) with its Polonsky–Keer
+  constrained conjugate gradient (Polonsky & Keer 1999, Wear 231, 206).
+  ContactMechanics is an optional dependency (extra ``check``).
 * :func:`dik_elastic` — the DIK contact quantities (§4.6 steps 1-8) for a purely elastic
   rubber (constant modulus), under either built-in closure and every A9 variant.
 """
@@ -20,21 +21,22 @@ import numpy as np
 
 from .geometry import sigma_from_xi_perp
 
-__all__ = ["synthetic_areal_heights", "exact_contact", "dik_elastic", "tamaas_available", "DESCRIPTOR_KEYS"]
+__all__ = ["synthetic_areal_heights", "exact_contact", "dik_elastic", "exact_solver_available", "DESCRIPTOR_KEYS"]
 
 DESCRIPTOR_KEYS = ("D1", "D2", "xi_perp", "xi_par", "lambda2")
 
 
-def tamaas_available() -> bool:
-    """True if the exact solver (tamaas) can be imported.
+def exact_solver_available() -> bool:
+    """True if the exact contact solver (ContactMechanics, extra ``check``) can be imported.
 
     Examples
     --------
-    >>> isinstance(tamaas_available(), bool)
+    >>> isinstance(exact_solver_available(), bool)
     True
     """
     try:
-        import tamaas  # noqa: F401
+        import ContactMechanics  # noqa: F401
+        import SurfaceTopography  # noqa: F401
     except ImportError:
         return False
     return True
@@ -65,33 +67,48 @@ def synthetic_areal_heights(D1, D2, xi_perp, xi_par, lambda2, *, n, length, seed
     return np.fft.ifft2(np.sqrt(c) * dq * n * n * noise).real
 
 
-def exact_contact(heights, length, modulus, pressure, *, poisson=0.5, tol=1e-8):
+def exact_contact(heights, length, modulus, pressure, *, poisson=0.5, tol=1e-6):
     """Exact elastic contact of a half-space (E, ν) on a rigid periodic surface under ``pressure`` [Pa].
 
-    Returns a dict: ``mean_separation`` ū = ⟨gap⟩ [m] (from the surface's mean plane),
-    ``contact_area_ratio`` [1] (share of grid points carrying pressure), ``z_low`` [m] (lowest point of
-    the deformed rubber surface), ``mean_indentation`` ū − z_low [m].
+    ``heights`` (n, n) [m] on a square periodic box of side ``length`` [m]; the half-space has the
+    contact modulus E* = E/(1 − ν²). ``tol``: convergence of the Polonsky–Keer iteration, as the
+    largest penetration relative to the rms height and the largest tensile force relative to the
+    mean force per grid point.
+
+    Returns a dict: ``mean_separation`` ū = ⟨gap⟩ [m] (mean of the gap field, i.e. from the surface's
+    mean plane to the deformed rubber's), ``contact_area_ratio`` [1] (share of grid points carrying
+    pressure), ``z_low`` [m] (lowest point of the deformed rubber surface, heights' frame),
+    ``mean_indentation`` ū − z_low [m].
 
     Examples
     --------
     >>> h = synthetic_areal_heights(2.37, 2.14, 0.31e-3, 2.49e-3, 93e-6, n=32, length=0.047, seed=1)
-    >>> r = exact_contact(h, 0.047, 10e6, 12.3e3) if tamaas_available() else {"mean_separation": 1.0}
+    >>> r = exact_contact(h, 0.047, 10e6, 12.3e3) if exact_solver_available() else {"mean_separation": 1.0}
     >>> r["mean_separation"] > 0
     True
     """
-    import tamaas as tm
+    from ContactMechanics import PeriodicFFTElasticHalfSpace
+    from ContactMechanics.Systems import NonSmoothContactSystem
+    from SurfaceTopography import Topography
 
-    tm.set_log_level(tm.LogLevel.error)
-    h = np.ascontiguousarray(heights - np.mean(heights), dtype=float)
-    n = h.shape[0]
-    model = tm.ModelFactory.createModel(tm.model_type.basic_2d, [length, length], [n, n])
-    model.E, model.nu = float(modulus), float(poisson)
-    solver = tm.PolonskyKeerRey(model, h, tol)
-    solver.solve(float(pressure))
-    surface = np.array(model.displacement, dtype=float)      # the rubber's surface; gap = surface - h >= 0
-    ubar = float(np.mean(surface - h))
-    z_low = float(surface.min())
-    return {"mean_separation": ubar, "contact_area_ratio": float(np.mean(np.array(model.traction) > 0)),
+    h = np.array(heights, dtype=float)
+    h -= h.mean()
+    n = h.shape
+    box = (float(length), float(length))
+    contact_modulus = float(modulus) / (1.0 - float(poisson) ** 2)
+    substrate = PeriodicFFTElasticHalfSpace(n, contact_modulus, box)       # young = E* when ν is not given
+    system = NonSmoothContactSystem(substrate, Topography(h, box, periodic=True))
+    force = float(pressure) * box[0] * box[1]
+    result = system.minimize_proxy(external_force=force, pentol=tol * float(np.std(h)),
+                                   forcetol=tol * force / h.size)
+    if not result.success:
+        raise RuntimeError(f"exact contact did not converge: {result.message}")
+    # the solver's convention: gap = displacement − (heights + offset) ≥ 0, so the deformed rubber
+    # surface in the heights' frame is displacement − offset
+    rubber = result.x - result.offset
+    ubar = float(np.mean(rubber - h))
+    z_low = float(rubber.min())
+    return {"mean_separation": ubar, "contact_area_ratio": float(system.compute_relative_contact_area()),
             "z_low": z_low, "mean_indentation": ubar - z_low}
 
 

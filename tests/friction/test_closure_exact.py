@@ -1,10 +1,10 @@
-"""The 'persson' gap closure against exact elastic contact (tamaas boundary elements, THEORY.md §15)."""
+"""The 'persson' gap closure against exact elastic contact (ContactMechanics boundary elements, THEORY.md §15)."""
 
 import numpy as np
 import pytest
 
 from fricxr.datasets import load
-from fricxr.friction.contact_reference import closure_table, penetration_tracking, tamaas_available
+from fricxr.friction.contact_reference import closure_table, penetration_tracking, exact_solver_available
 
 pytestmark = pytest.mark.slow
 
@@ -14,7 +14,7 @@ CASES = [("granite", 3e6, 3e3), ("granite", 100e6, 3e3), ("granite", 100e6, 50e3
          ("asphalt", 100e6, 3e3), ("asphalt", 3e6, 12.3e3)]
 
 
-@pytest.mark.skipif(not tamaas_available(), reason="the exact contact solver tamaas is not installed "
+@pytest.mark.skipif(not exact_solver_available(), reason="the exact contact solver ContactMechanics is not installed "
                     "(pip install 'fricxr[check]')")
 def test_persson_closure_within_30_percent_of_exact_contact():
     rows = closure_table(load("busse2010_surfaces"), n=512, cases=CASES)
