@@ -24,15 +24,12 @@ from . import kernel as _k
 from .descriptors import resolve_surface
 from .inputs import as_parameter, as_pressure, as_velocity, material_parameter, resolve_material
 from .material import modulus_table
-from .options import DEFAULT_OPTIONS, DEFAULTS, WLF_CHAPTER, SimulateOptions, resolved_engine
+from .options import DEFAULT_OPTIONS, WLF_CHAPTER, SimulateOptions, resolve_options, resolved_engine
 
 __all__ = ["simulate", "DEFAULT_OPTIONS", "SimulateOptions", "flag_names", "FLAGS", "WLF_CHAPTER"]
 
 #: the flag table of :func:`simulate` (variable ``flags``)
 FLAGS = _k.FLAGS
-
-_D = DEFAULTS  # the defaults of the signature below come from here (one source)
-
 
 def flag_names(flag: int) -> list[str]:
     """Names of the bits set in a ``flags`` value of :func:`simulate`."""
@@ -68,10 +65,9 @@ def _adhesion(prony, tau0, vc, modulus_ratio, n, options, allow):
 
 
 def _points(material, surface, *, velocity, pressure, b, tau0, vc, modulus_ratio, n, temperature, heights, shifts,
-            options, allow):
+            options):
     """Every kernel input as a named DataArray (SI), the resolved material and surface."""
-    if not isinstance(allow, dict):
-        raise ModelError(f"simulate: allow={allow!r}: give a dict parameter -> (low, high), e.g. allow={{'n': (0, 1)}}.")
+    allow = options.allow or {}
     prony = resolve_material(material, temperature, shifts, wlf=options.wlf, stacklevel=4)
     surf = resolve_surface(surface, heights, options.z_max)
     if np.any(surf.descriptors["xi_par"].values <= options.lambda_floor):
@@ -216,11 +212,7 @@ def _warn_flags(ds):
 
 
 def simulate(material, surface, velocity, pressure, b=1.0, tau0=None, vc=None, modulus_ratio=None, n=None,
-             temperature=None, *, heights=None, shifts=None, wlf=_D.wlf, closure=_D.closure,
-             s_exponents=_D.s_exponents, penetration=_D.penetration, z_max=_D.z_max, lambda_floor=_D.lambda_floor,
-             resolution=_D.resolution, scan_per_decade=_D.scan_per_decade,
-             hysteresis_per_decade=_D.hysteresis_per_decade, table_per_decade=_D.table_per_decade,
-             engine=_D.engine, modulus_ratio_source=_D.modulus_ratio_source, allow=None) -> xr.Dataset:
+             temperature=None, *, heights=None, shifts=None, options=None, **overrides) -> xr.Dataset:
     """Simulate DIK rubber friction (THEORY.md §4-7) over all broadcast dimensions.
 
     Inputs in SI, or labelled DataArrays/Datasets whose ``units`` attrs are converted
@@ -264,6 +256,12 @@ def simulate(material, surface, velocity, pressure, b=1.0, tau0=None, vc=None, m
     shifts : xarray.Dataset, optional
         Shift table; its reference temperature must agree with the material's within 0.1 K
         (else re-reference it with ``fricxr.dma.rereference``).
+    options : SimulateOptions or dict, optional
+        Model choices and numerics (:class:`~fricxr.friction.options.SimulateOptions`, its
+        defaults when None).
+    **overrides
+        Any field of :class:`~fricxr.friction.options.SimulateOptions` as a keyword, replacing
+        the value in ``options`` (an unknown keyword is a ModelError listing the fields):
     closure : 'chapter' or callable
         Closure for the gap distance (A10/A28).  'chapter': the implied load balance of §4.5
         (Eq. 13 then holds to machine precision).  A callable
@@ -287,6 +285,8 @@ def simulate(material, surface, velocity, pressure, b=1.0, tau0=None, vc=None, m
         (default) takes numba from 1000 points of the whole grid on (same values to 1e-12).
     modulus_ratio_source : {'tsweep', 'fsweep'}
         Which E_inf/E_0 of a materials table to use (A12; the chapter does not say, T-sweep default).
+    wlf : (float, float)
+        Ferry WLF constants (C1, C2 [K]) for a temperature without ``shifts`` (default the chapter's).
     allow : dict, optional
         Explicitly allowed ranges replacing the physical ones, e.g. ``{"n": (0, 1)}``.
 
@@ -315,15 +315,10 @@ def simulate(material, surface, velocity, pressure, b=1.0, tau0=None, vc=None, m
     >>> (dry.mu - dry.mu_hys).round(2).values.tolist()               # adhesion, Eq. (16)
     [1.93, 2.91, 2.91]
     """
-    options = SimulateOptions(closure=closure, s_exponents=s_exponents, penetration=penetration, z_max=z_max,
-                              modulus_ratio_source=modulus_ratio_source, lambda_floor=lambda_floor,
-                              resolution=resolution, scan_per_decade=scan_per_decade,
-                              hysteresis_per_decade=hysteresis_per_decade, table_per_decade=table_per_decade,
-                              engine=engine, wlf=wlf)
+    options = resolve_options(SimulateOptions, options, overrides, what="simulate")
     points, prony, surf, sources = _points(material, surface, velocity=velocity, pressure=pressure, b=b, tau0=tau0,
                                            vc=vc, modulus_ratio=modulus_ratio, n=n, temperature=temperature,
-                                           heights=heights, shifts=shifts, options=options,
-                                           allow={} if allow is None else allow)
+                                           heights=heights, shifts=shifts, options=options)
     # 'auto' is decided once on the whole grid (not per dask chunk) and recorded as what ran
     sizes = {dim: n for da in points.values() for dim, n in da.sizes.items()}
     options = dataclasses.replace(options, engine=resolved_engine(options.engine, int(np.prod(list(sizes.values())))))

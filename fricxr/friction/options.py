@@ -1,9 +1,12 @@
-"""The options of :func:`fricxr.friction.simulate`, held once.
+"""The options of the friction theories, held once: :class:`SimulateOptions` and :class:`PerssonOptions`.
 
-:class:`SimulateOptions` is the single source of every default: the signature
-of ``simulate`` takes its defaults from :data:`DEFAULTS`, and the dict
-:data:`DEFAULT_OPTIONS` (kept for the public API) is derived from it.  The
-model choices are the switchable ones of THEORY.md §10 (A5, A9, A10, A12, A28).
+Each dataclass is the single source of its defaults.  :func:`simulate`,
+:func:`persson` and :func:`fit` take ``options=`` (an instance, or a dict of
+fields) and keyword overrides (``simulate(..., penetration="summit")``), which
+:func:`resolve_options` checks against the dataclass's fields: a new field needs
+no signature edit.  Numerical defaults that mean the same thing in both theories
+(the modulus-table density, the WLF constants) are module constants read by both.
+The model choices are the switchable ones of THEORY.md §10 (A5, A9, A10, A12, A28).
 """
 
 from __future__ import annotations
@@ -14,10 +17,13 @@ from typing import Any, Callable, Union
 from ..errors import FricxrError, ModelError
 
 __all__ = ["SimulateOptions", "PerssonOptions", "DEFAULTS", "PERSSON_DEFAULT_OPTIONS", "DEFAULT_OPTIONS", "WLF_CHAPTER",
-           "NUMBA_MIN_POINTS", "resolved_engine"]
+           "MODULUS_PER_DECADE", "NUMBA_MIN_POINTS", "resolved_engine", "resolve_options"]
 
 #: chapter's WLF constants in Ferry's convention (C1 > 0, C2 [K]), T_ref = 20 degC (THEORY.md §3.2, A11)
 WLF_CHAPTER = (3.85, 91.2)
+
+#: nodes per decade of the modulus table E(omega) (THEORY.md §4.6), the same for both theories
+MODULUS_PER_DECADE = 128
 
 _PENETRATION = ("nominal", "conditional", "summit")
 _ENGINES = ("auto", "numba", "numpy")
@@ -56,6 +62,16 @@ class SimulateOptions:
         :data:`NUMBA_MIN_POINTS` points on and numpy below.
     wlf : (float, float)
         Ferry WLF constants (C1 [1], C2 [K]) used when a temperature is given without ``shifts``.
+    allow : dict or None
+        Explicitly allowed ranges replacing the physical ones, e.g. ``{"n": (0, 1)}``.
+
+    Examples
+    --------
+    >>> opts = SimulateOptions(penetration="summit")
+    >>> opts.penetration, opts.table_per_decade
+    ('summit', 128)
+    >>> resolve_options(SimulateOptions, opts, {"engine": "numpy"}, what="simulate").engine
+    'numpy'
     """
 
     closure: Union[str, Callable] = "chapter"
@@ -67,12 +83,14 @@ class SimulateOptions:
     resolution: float = 1e-6
     scan_per_decade: int = 20
     hysteresis_per_decade: int = 64
-    table_per_decade: int = 128
+    table_per_decade: int = MODULUS_PER_DECADE
     engine: str = "auto"
     wlf: tuple = WLF_CHAPTER
+    allow: Any = None
 
     def __post_init__(self):
         set_ = object.__setattr__
+        set_(self, "allow", _allow(self.allow))
         if not ((isinstance(self.closure, str) and self.closure == "chapter") or callable(self.closure)):
             raise ModelError(f"closure={self.closure!r}: use 'chapter' (the implied load balance, THEORY.md §4.5) or a "
                              "callable closure(pressure, modulus, surface) -> gap distance [m]; a built-in 'elastic' "
@@ -109,7 +127,20 @@ class SimulateOptions:
         """JSON-friendly dict of the options (``simulate_parameters`` of the result)."""
         out = dataclasses.asdict(self)
         out["closure"] = self.closure if isinstance(self.closure, str) else "user"
+        if out["allow"] is None:
+            del out["allow"]   # the physical ranges (as recorded before ``allow`` was an option)
+        else:
+            out["allow"] = {k: list(v) for k, v in out["allow"].items()}
         return {k: (list(v) if isinstance(v, tuple) else v) for k, v in out.items()}
+
+
+def _allow(allow):
+    """``allow`` as a fresh dict parameter -> (low, high), or None."""
+    if allow is None:
+        return None
+    if not isinstance(allow, dict):
+        raise ModelError(f"simulate: allow={allow!r}: give a dict parameter -> (low, high), e.g. allow={{'n': (0, 1)}}.")
+    return {str(k): tuple(v) if isinstance(v, (list, tuple)) else v for k, v in allow.items()}
 
 
 def _choice(value, allowed):
@@ -175,6 +206,8 @@ class PerssonOptions:
     ----------
     gamma : float or None
         Contact-area correction S(q) = gamma + (1 - gamma) P(q)^2 in mu (None: S = 1).
+    poisson : float
+        Poisson ratio nu in [0, 0.5] (rubber: 0.5); E = 2(1 + nu) G for shear moduli.
     q_per_decade : int
         Gauss-Legendre panels per decade of the wavenumber integrals.
     angle_nodes, angle_per_decade : int
@@ -185,18 +218,31 @@ class PerssonOptions:
         Nodes per decade of the modulus table E(omega).
     wlf : (float, float)
         Ferry WLF constants (C1 [1], C2 [K]) used when a temperature is given without ``shifts``.
+
+    Examples
+    --------
+    >>> PerssonOptions(gamma=0.5).modulus_per_decade == SimulateOptions().table_per_decade
+    True
     """
 
     gamma: Any = None
+    poisson: float = 0.5
     q_per_decade: int = 24
     angle_nodes: int = 24
     angle_per_decade: int = 8
     table_per_decade: int = 64
-    modulus_per_decade: int = 128
+    modulus_per_decade: int = MODULUS_PER_DECADE
     wlf: tuple = WLF_CHAPTER
 
     def __post_init__(self):
+        from ..ranges import check_parameter
+
         set_ = object.__setattr__
+        set_(self, "poisson", float(check_parameter("poisson", _in_unit(self.poisson, "poisson", "1"),
+                                                           what="persson")))
+        if self.gamma is not None:
+            set_(self, "gamma", float(check_parameter("gamma", _in_unit(self.gamma, "gamma", "1"),
+                                                             what="persson")))
         set_(self, "wlf", _pair(self.wlf, "wlf"))
         if not self.wlf[1] > 0:
             raise ModelError(f"wlf={self.wlf}: C2 must be positive [K] (Ferry's convention, THEORY.md §3.2).")
@@ -225,6 +271,80 @@ PERSSON_DEFAULT_OPTIONS = PerssonOptions()
 
 #: the defaults as a plain dict (public since issue 5)
 DEFAULT_OPTIONS = {k: v for k, v in dataclasses.asdict(DEFAULTS).items() if k != "wlf"}
+
+
+def resolve_options(cls, options=None, overrides=None, *, what: str):
+    """One ``cls`` instance from ``options=`` and keyword ``overrides`` (the one mechanism of every entry point).
+
+    Parameters
+    ----------
+    cls : dataclass type
+        The options class (:class:`SimulateOptions`, :class:`PerssonOptions`, ``FitOptions``).
+    options : cls instance, dict or None
+        The starting options (None: the defaults; a dict: field -> value).  An
+        instance of the type of one of ``cls``'s dataclass-valued fields (e.g. a
+        :class:`SimulateOptions` given to ``fit``) fills that field.
+    overrides : dict, optional
+        Keyword overrides: fields of ``cls`` or of its dataclass-valued fields.
+    what : str
+        The calling function, for messages.
+
+    Returns
+    -------
+    cls instance
+        Validated (``__post_init__`` of every class involved runs again).
+
+    Raises
+    ------
+    ModelError
+        For an ``options`` of another type, or keywords that are not fields (the
+        message lists the valid ones).
+
+    Examples
+    --------
+    >>> resolve_options(SimulateOptions, {"z_max": 2.0}, {"penetration": "summit"}, what="simulate").z_max
+    2.0
+    >>> resolve_options(SimulateOptions, None, {"penetraton": "summit"}, what="simulate")
+    Traceback (most recent call last):
+    ...
+    fricxr.errors.ModelError: simulate: unknown keyword 'penetraton'; the options are ...
+    """
+    nested = {f.name: type(f.default) for f in dataclasses.fields(cls) if dataclasses.is_dataclass(f.default)}
+    if options is None:
+        base = cls()
+    elif isinstance(options, cls):
+        base = options
+    elif isinstance(options, dict):
+        base = _replace(cls(), dict(options), cls, nested, what, "options field")
+    else:
+        into = next((name for name, typ in nested.items() if isinstance(options, typ)), None)
+        if into is None:
+            kinds = " or ".join([cls.__name__] + [t.__name__ for t in nested.values()])
+            raise ModelError(f"{what}: options={type(options).__name__}: give a {kinds}, or a dict of its fields.")
+        base = dataclasses.replace(cls(), **{into: options})
+    return _replace(base, dict(overrides or {}), cls, nested, what, "keyword") if overrides else base
+
+
+def _replace(base, changes, cls, nested, what, kind):
+    own = {f.name for f in dataclasses.fields(cls)}
+    inner = {name: {f.name for f in dataclasses.fields(typ)} for name, typ in nested.items()}
+    unknown = [k for k in changes if k not in own and not any(k in fields for fields in inner.values())]
+    if unknown:
+        valid = sorted(own - set(nested) | set().union(*inner.values())) if inner else sorted(own)
+        names = ", ".join(repr(k) for k in unknown)
+        raise ModelError(f"{what}: unknown {kind}{'s' if len(unknown) > 1 else ''} {names}; the options are "
+                         f"{', '.join(valid)} ({cls.__name__}).")
+    mine = {k: v for k, v in changes.items() if k in own}
+    for name, fields in inner.items():
+        sub = {k: v for k, v in changes.items() if k in fields and k not in own}
+        if sub:
+            start = mine.pop(name, getattr(base, name))
+            if isinstance(start, dict):
+                start = resolve_options(nested[name], start, None, what=what)
+            mine[name] = dataclasses.replace(start, **sub)
+        elif isinstance(mine.get(name), dict):
+            mine[name] = resolve_options(nested[name], mine[name], None, what=what)
+    return dataclasses.replace(base, **mine)
 
 
 def resolved_engine(engine: str, points: int) -> str:

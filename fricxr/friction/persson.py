@@ -29,7 +29,7 @@ from . import persson_kernel as _pk
 from .inputs import as_pressure, as_velocity, resolve_material
 from .material import modulus_table
 from .options import PERSSON_DEFAULT_OPTIONS as _PD
-from .options import PerssonOptions
+from .options import PerssonOptions, resolve_options
 
 __all__ = ["persson", "compare_theories", "PERSSON_FLAGS", "PERSSON_DEFAULTS"]
 
@@ -129,10 +129,8 @@ def _angular_tables(prony, s_lo, s_hi, nu, numerics):
     return table, tabs, rows
 
 
-def persson(material, psd, velocity, pressure, *, temperature=None, shifts=None, wlf=_PD.wlf, poisson=0.5,
-            q0=None, q1=None, gamma=_PD.gamma, detail=False, q_per_decade=_PD.q_per_decade,
-            angle_nodes=_PD.angle_nodes, angle_per_decade=_PD.angle_per_decade,
-            table_per_decade=_PD.table_per_decade, modulus_per_decade=_PD.modulus_per_decade) -> xr.Dataset:
+def persson(material, psd, velocity, pressure, *, temperature=None, shifts=None, q0=None, q1=None, detail=False,
+            options=None, **overrides) -> xr.Dataset:
     """Persson's viscoelastic friction μ and contact area P(q1) (THEORY.md §16.2, §16.3).
 
     μ = ½ ∫_{q0}^{q1} q³ C(q) P(q) ∫_0^{2π} cos φ Im E(q v cos φ) dφ / ((1 − ν²) σ0) dq,
@@ -162,19 +160,27 @@ def persson(material, psd, velocity, pressure, *, temperature=None, shifts=None,
         temperatures are shifted by ``shifts`` (a shift table), else by WLF with
         ``wlf=(C1, C2)`` (Ferry constants, default the chapter's) — the rules of
         :func:`fricxr.friction.simulate` (:func:`fricxr.friction.inputs.resolve_material`).
-    poisson : float
-        Poisson ratio ν in [0, 0.5] (rubber: 0.5).
     q0, q1 : float, optional
         Smallest and largest wavenumber of the integrals [1/m] (default: the
         PSD's first and last with a positive value; beyond them the PSD is continued flat below and
         as the power law of its last decade above, flagged).  q1 controls the
         result when the surface is rough at small scales: report it.
-    gamma : float, optional
-        Switch on the literature's correction factor S(q) = γ + (1 − γ) P(q)² in μ
-        (γ ≈ 0.5; default None: S = 1, Persson's basic theory).
     detail : bool
         Also return P(q) (``contact_area_ratio_q``), G(q) (``persson_G``) and the
         running μ(q) (``mu_visc_q``) over ``wavenumber``.
+    options : PerssonOptions or dict, optional
+        Model choices and numerics (:class:`~fricxr.friction.options.PerssonOptions`, its
+        defaults when None).
+    **overrides
+        Any field of :class:`~fricxr.friction.options.PerssonOptions` as a keyword, replacing
+        the value in ``options`` (an unknown keyword is a ModelError listing the fields):
+    gamma : float, optional
+        Switch on the literature's correction factor S(q) = γ + (1 − γ) P(q)² in μ
+        (γ ≈ 0.5; default None: S = 1, Persson's basic theory).
+    poisson : float
+        Poisson ratio ν in [0, 0.5] (rubber: 0.5).
+    wlf : (float, float)
+        Ferry WLF constants (C1, C2 [K]) for a temperature without ``shifts``.
     q_per_decade, angle_nodes, angle_per_decade, table_per_decade, modulus_per_decade : int
         Numerics (THEORY.md §16.4, :mod:`fricxr.friction.persson_kernel`).
 
@@ -196,12 +202,9 @@ def persson(material, psd, velocity, pressure, *, temperature=None, shifts=None,
     >>> bool((res.mu_visc > 0).all() and (res.contact_area_ratio < 1).all())
     True
     """
-    options = PerssonOptions(gamma=gamma, q_per_decade=q_per_decade, angle_nodes=angle_nodes,
-                             angle_per_decade=angle_per_decade, table_per_decade=table_per_decade,
-                             modulus_per_decade=modulus_per_decade, wlf=wlf)
+    options = resolve_options(PerssonOptions, options, overrides, what="persson")
     numerics = options.numerics()
-    nu = float(schema.check_parameter("poisson", poisson, what="persson"))
-    gam = None if gamma is None else float(schema.check_parameter("gamma", gamma, what="persson"))
+    nu, gam = options.poisson, options.gamma
     prony = resolve_material(material, temperature, shifts, wlf=options.wlf, what="persson")
     ln_aT = prony["log_aT"].drop_attrs() * math.log(10.0)
     prony = prony.drop_vars("log_aT")
@@ -265,8 +268,7 @@ def persson(material, psd, velocity, pressure, *, temperature=None, shifts=None,
         **t_info, "flash_temperature": "not included (isothermal)",
         "contact_area_ratio_note": "P(q1) = A(q1)/A0, Persson's contact theory (THEORY.md 16.2)",
     })
-    return schema.add_provenance(ds, "persson", parameters={**numerics, "poisson": nu, "q0": lo, "q1": hi,
-                                                             "gamma": gam, **t_info})
+    return schema.add_provenance(ds, "persson", parameters={**options.record(), "q0": lo, "q1": hi, **t_info})
 
 
 def _attach_flags(ds, psd_ext, edges, v, ln_aT, table, assumed):

@@ -333,16 +333,6 @@ def test_shift_table_referenced_elsewhere_names_rereference(mat, granite):
 # options held once (the docstring example runs in tests/test_docstrings.py)
 # --------------------------------------------------------------------------
 
-def test_signature_defaults_are_the_options_defaults():
-    import inspect
-
-    from fricxr.friction.options import DEFAULT_OPTIONS, DEFAULTS
-    sig = inspect.signature(simulate).parameters
-    for name, value in DEFAULT_OPTIONS.items():
-        assert sig[name].default == value == getattr(DEFAULTS, name), name
-    assert sig["wlf"].default == DEFAULTS.wlf == (3.85, 91.2)
-
-
 def test_labelled_options_are_converted_or_refused():
     """Options given as labelled scalars: lengths converted to m, counts must be dimensionless."""
     from fricxr.friction.options import SimulateOptions

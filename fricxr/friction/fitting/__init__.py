@@ -9,6 +9,7 @@ Layout
     ``profile``     b, tau0, v_c from dry friction alone by profiling b
     ``bands``       confidence intervals and bands
     ``flags``       the ``fit_flag`` bit table
+    ``options``     :class:`FitOptions` (how to fit; the model options of the basis inside)
     ``inputs``      measurement, parameters, DMA constants and simulation basis of the labelled fit
     ``cases``       one case of the labelled fit -> one small Dataset
     ``labelled``    :func:`fit` (cases stacked with concat/unstack)
@@ -36,6 +37,7 @@ from .kernelfit import KernelFit
 from .labelled import fit
 from .mastercurve import friction_master_curve
 from .model import LN10, RESIDUALS, adhesion_basis, friction_model
+from .options import FitOptions
 from .model import jacobian_dry as _jacobian_dry  # noqa: F401  (kept for the finite-difference test)
 from .params import fit_parameters, fit_result
 from .profile import B_RANGE, BProfile, fit_dry, profile_b
@@ -44,7 +46,7 @@ from .wet import fit_b, fit_b_closed_form
 __all__ = [
     "FLAG_MEANINGS", "KernelFit", "adhesion_basis", "friction_model",
     "fit_b_closed_form", "fit_b", "profile_tau0", "fit_adhesion", "fit_joint", "friction_band",
-    "quantile", "flag_names", "fit", "simulate_basis", "fit_parameters", "fit_result", "confidence_intervals",
+    "quantile", "flag_names", "fit", "FitOptions", "simulate_basis", "fit_parameters", "fit_result", "confidence_intervals",
     "confidence_band", "PARAMETERS",
     # issue 11: dry-only fits and friction master curves
     "fit_dry", "profile_b", "BProfile", "friction_master_curve", "FIT_FLAGS", "B_RANGE", "VC_BOUNDS",

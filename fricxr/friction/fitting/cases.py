@@ -34,8 +34,8 @@ METHODS = {
 
 
 @dataclasses.dataclass(frozen=True)
-class FitOptions:
-    """The options of one :func:`fit` call, shared by all cases."""
+class CaseOptions:
+    """What every case of one :func:`fit` call shares (built from its FitOptions)."""
 
     method: str
     residual: str = "log"
@@ -79,7 +79,7 @@ def range_for(velocity_range, cond):
     return tuple(velocity_range)
 
 
-def fit_case(case: Case, opts: FitOptions):
+def fit_case(case: Case, opts: CaseOptions):
     """Fit one case.
 
     Returns

@@ -10,13 +10,14 @@ import xarray as xr
 from ... import schema
 from ...errors import DataQualityWarning, FitError, FitWarning, ModelError
 from .bands import PARAMETERS, confidence_band
-from .cases import METHODS, Case, FitOptions, fit_case
+from ..options import resolve_options
+from .cases import METHODS, Case, CaseOptions, fit_case
 from .dry import VC_BOUNDS
 from .flags import FATAL_FLAGS, FIT_FLAGS
-from .inputs import SHARED_DIMS, align_basis, as_measured, as_parameter, check_range, check_weights, \
+from .inputs import SHARED_DIMS, align_basis, as_measured, as_parameter, check_weights, \
     pressure_of, reraise, resolve_dma, shared_material_dims, simulate_basis, source_detail
-from .model import RESIDUALS
-from .profile import B_RANGE, b_grid
+from .options import FitOptions
+from .profile import b_grid
 
 _UNITS = {"b": "1", "tau0": "Pa", "log10_vc": "1", "vc": "m/s"}
 _LONG = {"b": "excitation-depth factor", "tau0": "interfacial shear strength at low velocity",
@@ -29,10 +30,8 @@ _LONG = {"b": "excitation-depth factor", "tau0": "interfacial shear strength at 
          "fit_mask": "1 where the point was used in the fit"}
 
 
-def fit(measured, material=None, surface=None, pressure=None, *, modulus_ratio=None, n=None, b=None,
-        residual="log", velocity_range=None, weights=None, joint=False, vc_bounds=None, b_range=B_RANGE,
-        condition=None, grid_per_decade=20, min_signal=2.0, propagate_b=True, band=None, basis=None,
-        errors="warn", simulate_kwargs=None):
+def fit(measured, material=None, surface=None, pressure=None, *, modulus_ratio=None, n=None, b=None, weights=None,
+        basis=None, simulate_kwargs=None, options=None, **overrides):
     """Fit b, tau0 and v_c of the DIK model to measured friction (THEORY.md §8, parameter identification).
 
     b comes from wet friction (closed form + lmfit); tau0 and v_c from dry
@@ -67,13 +66,26 @@ def fit(measured, material=None, surface=None, pressure=None, *, modulus_ratio=N
         ``attrs['n_source']``.
     b : float or xarray.DataArray, optional
         Fixed excitation-depth factor (then only tau0, v_c are fitted).
+    weights : xarray.DataArray, optional
+        Finite weights >= 0 multiplying each residual, broadcast against
+        ``measured.mu`` (for example 1/sigma); 0 drops a point.
+    basis : xarray.Dataset, optional
+        Precomputed ``mu_hys`` (with b = 1) and ``contact_area_ratio`` on the
+        measured velocities (see :func:`simulate_basis`); skips the simulation.
+    simulate_kwargs : dict, optional
+        Further inputs passed to ``simulate`` (e.g. ``shifts``, ``heights``).
+    options : FitOptions, SimulateOptions or dict, optional
+        How to fit (:class:`~fricxr.friction.fitting.FitOptions`; a
+        :class:`~fricxr.friction.options.SimulateOptions` sets its ``model``,
+        the options of the simulation behind the basis).
+    **overrides
+        Any field of :class:`~fricxr.friction.fitting.FitOptions` or of
+        :class:`~fricxr.friction.options.SimulateOptions` as a keyword (an unknown
+        keyword is a ModelError listing the fields):
     residual : {'log', 'linear'}
         Residuals ``ln mu_meas - ln mu_model`` (default) or ``mu_meas - mu_model``.
     velocity_range : (vmin, vmax) or dict {'wet': (...), 'dry': (...)}, optional
         Fit range [m/s]; None entries leave that side open.
-    weights : xarray.DataArray, optional
-        Finite weights >= 0 multiplying each residual, broadcast against
-        ``measured.mu`` (for example 1/sigma); 0 drops a point.
     joint : bool
         Fit b, tau0, v_c together (on wet and dry data, or on dry alone).
     vc_bounds : (float, float), optional
@@ -92,14 +104,11 @@ def fit(measured, material=None, surface=None, pressure=None, *, modulus_ratio=N
         Add the uncertainty of b into the errors of tau0, v_c (sequential fit).
     band : float, optional
         Confidence level of a delta-method band ``mu_lower``/``mu_upper``.
-    basis : xarray.Dataset, optional
-        Precomputed ``mu_hys`` (with b = 1) and ``contact_area_ratio`` on the
-        measured velocities (see :func:`simulate_basis`); skips the simulation.
     errors : {'warn', 'raise'}
         Undeterminable fits give NaN values, a flag and a FitWarning
         ('warn') or raise FitError ('raise').
-    simulate_kwargs : dict, optional
-        Further model options passed to ``simulate`` (e.g. ``shifts``).
+    penetration, z_max, engine, ... :
+        The model options of the simulation (fields of ``SimulateOptions``).
 
     Returns
     -------
@@ -146,48 +155,40 @@ def fit(measured, material=None, surface=None, pressure=None, *, modulus_ratio=N
     >>> out.attrs["b_method"]
     'dry profile'
     """
+    opts = resolve_options(FitOptions, options, overrides, what="fit")
     try:
-        return _fit(measured, material, surface, pressure, modulus_ratio=modulus_ratio, n=n, b=b, residual=residual,
-                    velocity_range=velocity_range, weights=weights, joint=joint, vc_bounds=vc_bounds, b_range=b_range,
-                    condition=condition, grid_per_decade=grid_per_decade, min_signal=min_signal,
-                    propagate_b=propagate_b, band=band, basis=basis, errors=errors, simulate_kwargs=simulate_kwargs)
+        return _fit(measured, material, surface, pressure, modulus_ratio=modulus_ratio, n=n, b=b, weights=weights,
+                    basis=basis, simulate_kwargs=simulate_kwargs, opts=opts)
     except (TypeError, ValueError, KeyError, IndexError, AttributeError, ZeroDivisionError) as exc:
         raise reraise(exc) from exc
 
 
-def _fit(measured, material, surface, pressure, *, modulus_ratio, n, b, residual, velocity_range, weights, joint,
-         vc_bounds, b_range, condition, grid_per_decade, min_signal, propagate_b, band, basis, errors,
-         simulate_kwargs):
-    _check_options(errors, residual, grid_per_decade, min_signal, band)
-    velocity_range = _velocity_range(velocity_range)
-    ds = _with_condition(as_measured(_label_condition(measured, condition)), condition)
+def _fit(measured, material, surface, pressure, *, modulus_ratio, n, b, weights, basis, simulate_kwargs, opts):
+    ds = _with_condition(as_measured(_label_condition(measured, opts.condition)), opts.condition)
     pressure_da = pressure_of(pressure, ds)
-    b_range = check_range("b_range", b_range, "for b [1], e.g. (0.1, 1000)")
-    vc_bounds = _vc_bounds(vc_bounds, ds)
+    vc_bounds = _vc_bounds(opts.vc_bounds, ds)
     conds = [str(c) for c in ds["condition"].values]
     b_da = as_parameter("b", b)
-    method = _method(conds, b_da is not None, joint)
-    basis, basis_attrs, shared_dims = _basis(basis, material, surface, ds, pressure_da, simulate_kwargs)
+    method = _method(conds, b_da is not None, opts.joint)
+    basis, basis_attrs, shared_dims = _basis(basis, material, surface, ds, pressure_da, opts.model, simulate_kwargs)
     dma = _dma_constants(conds, material, ds, modulus_ratio, n)
-    opts = FitOptions(method=method, residual=residual, velocity_range=velocity_range, vc_bounds=vc_bounds,
-                      b_range=b_range, grid_per_decade=int(grid_per_decade), min_signal=float(min_signal),
-                      propagate_b=bool(propagate_b))
+    case_opts = CaseOptions(method=method, residual=opts.residual, velocity_range=opts.velocity_range,
+                            vc_bounds=vc_bounds, b_range=opts.b_range, grid_per_decade=int(opts.grid_per_decade),
+                            min_signal=float(opts.min_signal), propagate_b=opts.propagate_b)
     inputs = _inputs(ds, basis, pressure_da, check_weights(weights, ds["mu"]), dma, b_da)
-    out, issues = _fit_all(inputs, ds, opts, conds)
-    out = _annotate(out, ds, inputs, opts, dma, basis_attrs, joint)
+    out, issues = _fit_all(inputs, ds, case_opts, conds)
+    out = _annotate(out, ds, inputs, case_opts, dma, basis_attrs, opts.joint)
     if shared_dims:
         out.attrs["basis_shared_over"] = " ".join(shared_dims)
-    out = schema.add_provenance(out, "fit", parameters={
-        "residual": residual, "velocity_range": velocity_range, "joint": joint, "vc_bounds": vc_bounds,
-        "b_range": b_range, "grid_per_decade": grid_per_decade, "min_signal": min_signal, "propagate_b": propagate_b,
-        "simulate_kwargs": simulate_kwargs or {}})
-    if band is not None:
-        out = confidence_band(out, level=band)
-    _report(issues, errors)
+    out = schema.add_provenance(out, "fit", parameters={**opts.record(), "vc_bounds": vc_bounds,
+                                                         "simulate_kwargs": simulate_kwargs or {}})
+    if opts.band is not None:
+        out = confidence_band(out, level=opts.band)
+    _report(issues, opts.errors)
     return out
 
 
-def _basis(basis, material, surface, ds, pressure_da, simulate_kwargs):
+def _basis(basis, material, surface, ds, pressure_da, model, simulate_kwargs):
     """The simulation basis on the measured coordinates, its attrs, and the compound dims it is shared over."""
     if basis is None:
         if material is None or surface is None:
@@ -195,7 +196,7 @@ def _basis(basis, material, surface, ds, pressure_da, simulate_kwargs):
         kw = dict(simulate_kwargs or {})
         if "temperature" in ds.coords and "temperature" not in kw:  # the measured test temperature(s)
             kw["temperature"] = ds["temperature"]
-        basis = simulate_basis(material, surface, ds["velocity"], pressure_da, **kw)
+        basis = simulate_basis(material, surface, ds["velocity"], pressure_da, options=model, **kw)
     attrs = dict(basis.attrs)
     basis = align_basis(basis, ds)
     shared = shared_material_dims(basis, ds)
@@ -232,39 +233,6 @@ def _report(issues, errors):
         warnings.warn(msg, FitWarning, stacklevel=4)
 
 
-def _check_options(errors, residual, grid_per_decade, min_signal, band):
-    if errors not in ("warn", "raise"):
-        raise FitError(f"errors={errors!r}: use 'warn' or 'raise'.")
-    if residual not in RESIDUALS:
-        raise FitError(f"residual={residual!r}: use 'log' or 'linear'.")
-    if not (np.isfinite(float(grid_per_decade)) and 1 <= float(grid_per_decade) <= 1000):
-        raise FitError(f"grid_per_decade={grid_per_decade!r}: give a number of grid points per decade in [1, 1000].")
-    if not (np.isfinite(float(min_signal)) and float(min_signal) >= 0):
-        raise FitError(f"min_signal={min_signal!r}: give a finite number of standard errors >= 0 (default 2).")
-    if band is not None and not (0 < float(band) < 1):
-        raise FitError(f"band={band!r}: give a confidence level between 0 and 1, e.g. 0.95.")
-
-
-def _velocity_range(velocity_range):
-    """``(vmin, vmax)`` [m/s] with None for an open side, or ``{'wet': ..., 'dry': ...}``; checked."""
-    if velocity_range is None:
-        return None
-    if isinstance(velocity_range, dict):
-        bad = sorted(set(map(str, velocity_range)) - {"wet", "dry"})
-        if bad:
-            raise FitError(f"velocity_range: keys {bad} are not conditions; use 'wet' and 'dry'.")
-        return {k: _velocity_range(v) for k, v in velocity_range.items()}
-    try:
-        lo, hi = velocity_range
-        lo, hi = (None if x is None else float(x) for x in (lo, hi))
-    except (TypeError, ValueError):
-        raise FitError(f"velocity_range={velocity_range!r}: give (vmin, vmax) in m/s, None for an open side.") from None
-    if any(x is not None and not (np.isfinite(x) and x > 0) for x in (lo, hi)) or (
-            lo is not None and hi is not None and lo >= hi):
-        raise FitError(f"velocity_range={velocity_range!r}: give 0 < vmin < vmax in m/s (None for an open side).")
-    return (lo, hi)
-
-
 def _label_condition(measured, condition):
     """Attach ``condition`` to a measurement that has no condition coordinate."""
     if condition is None or not isinstance(measured, (xr.Dataset, xr.DataArray)) or "condition" in measured.coords:
@@ -291,7 +259,7 @@ def _vc_bounds(vc_bounds, ds):
     if vc_bounds is None:
         vmin = float(np.nanmin(ds["velocity"].values))
         return (min(VC_BOUNDS[0], 1e-4 * vmin), VC_BOUNDS[1])
-    return check_range("vc_bounds", vc_bounds, "in m/s, e.g. (1e-9, 100)")
+    return vc_bounds
 
 
 def _method(conds, b_given, joint):
