@@ -297,11 +297,7 @@ def main(argv=None) -> int:
     shown = warnings.formatwarning
     if not getattr(args, "debug", False):
         warnings.formatwarning = _one_line_warning
-    from . import _startup
-
-    preload = _startup.PRELOAD
-    _startup.PRELOAD = False    # load numba and lmfit only when the command's input needs them
-    try:
+    try:   # numba and lmfit are loaded only when the command's input needs them (no warm_up here)
         args.func(args)
     except FricxrError as exc:
         return _error(f"{args.command}: {exc}")
@@ -317,7 +313,6 @@ def main(argv=None) -> int:
                       "and report it)")
     finally:
         warnings.formatwarning = shown
-        _startup.PRELOAD = preload
     return 0
 
 

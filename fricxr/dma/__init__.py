@@ -31,7 +31,3 @@ __all__ = [
     "relaxation_spectrum", "spectrum_slope", "adhesion_exponent", "correction_factor", "prony_moduli",
     "synthetic_compound", "busse2010_series",
 ]
-
-from .._startup import preload  # noqa: E402
-
-preload(numba=False)   # lmfit now, so that a first fit runs at warm speed (not at the CLI)

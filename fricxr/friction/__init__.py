@@ -27,7 +27,3 @@ __all__ += ["fit", "FitOptions", "confidence_band", "confidence_intervals", "fit
 from .persson import PERSSON_FLAGS, compare_theories, persson  # noqa: E402
 
 __all__ += ["persson", "compare_theories", "PERSSON_FLAGS"]
-
-from .._startup import preload  # noqa: E402
-
-preload()   # numba and lmfit now, so that first calls run at warm speed (not at the CLI)

@@ -9,7 +9,7 @@ small problems); each point is handled independently, so the per-point node
 counts can adapt to the point's frequency range.  Every kernel is
 ``njit(cache=True)``: compiled once per machine, loaded from the cache in
 later processes.  This module is imported only when a compiled loop is
-needed; numba itself is started by :mod:`fricxr._startup`.
+needed (or by :func:`fricxr.warm_up`).
 """
 
 from __future__ import annotations

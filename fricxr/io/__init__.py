@@ -12,15 +12,11 @@ product atomically (``overwrite=True`` to replace a file); :func:`open_dataset` 
 :func:`open_datatree` read it back exactly, without deserialising anything but JSON.
 """
 
-from . import _fast
-
-_fast.install()  # before anything builds a Dataset: the first one would import dask.array
-
-from .dma import detect_dma_format, read_dma, read_master_curve, read_shift_table  # noqa: E402
-from .profile import find_plates, read_profile, read_topography  # noqa: E402
-from .friction import read_friction  # noqa: E402
-from .netcdf import list_groups, open_dataset, open_datatree, to_netcdf  # noqa: E402
-from .psd import read_psd  # noqa: E402  (issue 10)
+from .dma import detect_dma_format, read_dma, read_master_curve, read_shift_table
+from .profile import find_plates, read_profile, read_topography
+from .friction import read_friction
+from .netcdf import list_groups, open_dataset, open_datatree, to_netcdf
+from .psd import read_psd
 
 __all__ = ["read_dma", "read_shift_table", "read_master_curve", "detect_dma_format",
            "read_profile", "read_topography", "find_plates", "read_friction",

@@ -28,7 +28,7 @@ from __future__ import annotations
 import dataclasses
 from pathlib import Path
 
-
+from .._warmup import warm_up
 from . import figures as figs, report
 from .output import check_free, write_archive, write_netcdf, write_text
 from .progress import Progress, quiet
@@ -200,6 +200,7 @@ def run_demo(out, *, real: bool = False, progress: bool = True, quick: bool = Fa
     stages = DEMO_STAGES if stages is None else stages
     prog = Progress(len(stages) + 2, progress)
     run = DemoRun(quick=quick)
+    warm_up()   # every stage fits or runs compiled kernels: numba and lmfit start once, before the first stage's timer
     for label, stage in stages:
         with prog.step(label), quiet():
             stage(run)

@@ -188,11 +188,12 @@ SIMULATE_OUTPUTS = ("simulation.nc", "friction_mu.png", "friction_contact.png")
 
 
 def run_simulate(material, surface, out, *, pressure, vmin, vmax, b, tau0, vc, modulus_ratio=None, n=None,
-                 temperature=None, shifts=None, overwrite=False, shift_options=None, velocities=60):
+                 temperature=None, shifts=None, overwrite=False, shift_options=None, velocities=60, options=None):
     """``fricxr simulate``: material + descriptors → μ(v) at ``temperature`` (netCDF + PNG).
 
     ``shifts`` is a shift-table file (its a_T take the material to ``temperature``);
-    ``shift_options`` go to :func:`fricxr.io.read_shift_table`.
+    ``shift_options`` go to :func:`fricxr.io.read_shift_table`; ``options`` (a
+    :class:`~fricxr.friction.SimulateOptions` or dict) to :func:`fricxr.friction.simulate`.
     """
     out = Path(out)
     check_free([out / name for name in SIMULATE_OUTPUTS], overwrite)
@@ -200,7 +201,7 @@ def run_simulate(material, surface, out, *, pressure, vmin, vmax, b, tau0, vc, m
         raise FricxrError(f"--vmin {vmin:g} and --vmax {vmax:g}: give 0 < vmin < vmax [m/s].")
     mat, sur = open_material(material), open_product(surface, "surface", groups=("descriptors",))
     velocity = np.logspace(np.log10(vmin), np.log10(vmax), velocities)
-    kwargs = {"b": b}
+    kwargs = {"b": b, "options": options}
     if tau0 > 0:
         kwargs.update(tau0=tau0, vc=vc, modulus_ratio=modulus_ratio, n=n)
     if temperature is not None:
@@ -218,7 +219,7 @@ FIT_OUTPUTS = ("fit.nc", "fit_overview.png")
 
 
 def run_fit(friction, material, surface, out, *, pressure=None, temperature=None, modulus_ratio=None, n=None,
-            b=None, b_range=None, condition=None, overwrite=False, **read_options):
+            b=None, b_range=None, condition=None, overwrite=False, options=None, **read_options):
     """``fricxr fit``: measured friction file → b, τ0, v_c (netCDF + PNG).
 
     ``pressure`` [Pa] and ``temperature`` [degC] default to what the file's
@@ -226,24 +227,26 @@ def run_fit(friction, material, surface, out, *, pressure=None, temperature=None
     study's 12.3 kPa is used with a warning (and :func:`fricxr.friction.fit`
     warns about the missing temperature).  ``b`` fixes b, ``b_range`` bounds its
     search, ``condition`` ('wet' or 'dry') labels a file without a condition
-    column; they are passed to :func:`fricxr.friction.fit` only when given.
-    ``read_options`` go to :func:`fricxr.io.read_friction`.
+    column; they are passed to :func:`fricxr.friction.fit` only when given,
+    as overrides of ``options`` (a :class:`~fricxr.friction.FitOptions`,
+    :class:`~fricxr.friction.SimulateOptions` or dict).  ``read_options`` go to
+    :func:`fricxr.io.read_friction`.
     """
     from ..io import read_friction
 
     out = Path(out)
     check_free([out / name for name in FIT_OUTPUTS], overwrite)
     measured = call_reader(read_friction, friction, **read_options)
-    options = {"modulus_ratio": modulus_ratio, "n": n}
+    kwargs = {"modulus_ratio": modulus_ratio, "n": n, "options": options}
     given = {"b": b, "b_range": None if b_range is None else tuple(b_range), "condition": condition}
-    options.update({k: v for k, v in given.items() if v is not None})
-    _check_fit_options(options)
+    kwargs.update({k: v for k, v in given.items() if v is not None})
     if pressure is None and "pressure" not in measured.coords:
         warnings.warn(f"fit: {friction}: no --pressure given and the file states none: the reference study's 12.3 kPa "
                       "is used; pass --pressure [Pa].", DataQualityWarning, stacklevel=2)
     if temperature is not None:
-        options["simulate_kwargs"] = {"temperature": temperature}
-    res = fit_stage(measured, open_material(material), open_product(surface, "surface", groups=("descriptors",)), pressure, **options)["fit"]
+        kwargs["simulate_kwargs"] = {"temperature": temperature}
+    res = fit_stage(measured, open_material(material), open_product(surface, "surface", groups=("descriptors",)),
+                    pressure, **kwargs)["fit"]
     write_netcdf(res, out / "fit.nc", overwrite=overwrite)
     figs.render(figs.fit_figures(res), out, overwrite=overwrite)
     for name in ("b", "tau0", "vc"):
@@ -252,26 +255,17 @@ def run_fit(friction, material, surface, out, *, pressure=None, temperature=None
     print(f"wrote {out}/fit.nc")
 
 
-def _check_fit_options(options):
-    from ..friction.fitting import fit
-
-    params = inspect.signature(fit).parameters
-    unknown = [k for k in ("b_range", "condition") if k in options and k not in params]
-    if unknown:
-        raise FricxrError(", ".join("--" + k.replace("_", "-") for k in unknown)
-                          + ": not supported by fricxr.friction.fit in this fricxr version; leave it out or update fricxr.")
-
-
 PERSSON_OUTPUTS = ("persson.nc", "persson_mu.png", "persson_contact.png")
 
 
 def run_persson(material, spectrum, out, *, pressure, temperature=None, shifts=None, vmin=1e-5, vmax=3e-2,
-                q1=None, overwrite=False, velocities=60, shift_options=None, **read_options):
+                q1=None, overwrite=False, velocities=60, shift_options=None, options=None, **read_options):
     """``fricxr persson``: material + PSD (or profile) → Persson's μ_visc(v) and P(q1) (netCDF + PNG).
 
     ``spectrum`` is a PSD file (netCDF ``psd`` or any file :func:`fricxr.io.read_psd`
     reads) or a profile (levelled, then its PSD); a profile PSD is made areal with
-    :func:`fricxr.surface.psd_2d` (isotropic surface).
+    :func:`fricxr.surface.psd_2d` (isotropic surface).  ``options`` (a
+    :class:`~fricxr.friction.PerssonOptions` or dict) go to :func:`fricxr.friction.persson`.
     """
     from .. import surface
     from ..friction import persson
@@ -295,7 +289,7 @@ def run_persson(material, spectrum, out, *, pressure, temperature=None, shifts=N
         kwargs["temperature"] = temperature
     if shifts is not None:
         kwargs["shifts"] = open_shifts(shifts, **(shift_options or {}))
-    res = persson(mat, psd, velocity, pressure, detail=True, **kwargs)
+    res = persson(mat, psd, velocity, pressure, detail=True, options=options, **kwargs)
     write_netcdf(res, out / "persson.nc", overwrite=overwrite)
     figs.render([("persson_mu.png", lambda: pper.theories(res)), ("persson_contact.png", lambda: pper.contact(res))],
                 out, overwrite=overwrite)

@@ -22,7 +22,3 @@ __all__ += ["psd_2d", "psd_1d", "bifractal_psd"]
 from .psd_fit import fit_psd  # noqa: E402
 
 __all__ += ["fit_psd"]
-
-from .._startup import preload  # noqa: E402
-
-preload()   # numba and lmfit now, so that first calls run at warm speed (not at the CLI)

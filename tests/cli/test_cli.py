@@ -244,9 +244,9 @@ def test_fit_options_are_passed_through(stage_files, tmp_path, monkeypatch):
     paths, *_ = stage_files
     seen = {}
 
-    def fake_fit(measured, material, surface, pressure=None, *, modulus_ratio=None, n=None, b=None, b_range=None,
-                 condition=None):
-        seen.update(b=b, b_range=b_range, condition=condition)
+    def fake_fit(measured, material, surface, pressure=None, *, modulus_ratio=None, n=None, b=None, options=None,
+                 **overrides):
+        seen.update(b=b, **overrides)
         raise fricxr.FitError("stop here")
 
     monkeypatch.setattr("fricxr.friction.fitting.fit", fake_fit)

@@ -1,4 +1,4 @@
-"""Start-up: the command line on small files loads neither numba nor scipy.stats; a session preloads both.
+"""Start-up: importing fricxr or a stage package loads neither numba nor lmfit; ``fricxr.warm_up()`` loads both.
 
 Measured in a fresh interpreter each (``benchmarks/bench_cli.py`` has the timings): numba's start-up
 (~0.3 s) and scipy.stats (~0.5 s, with lmfit) are what a small ``fricxr simulate`` used to wait for.
@@ -33,8 +33,10 @@ def test_small_simulate_from_the_cli_loads_neither_numba_nor_scipy_stats(tmp_pat
     assert (tmp_path / "out" / "simulation.nc").is_file()
 
 
-def test_a_python_session_loads_numba_and_lmfit_with_the_stage_packages():
-    code = ("import sys, fricxr; before = [m in sys.modules for m in ('numba', 'lmfit')]; import fricxr.dma; "
-            "dma = [m in sys.modules for m in ('numba', 'lmfit')]; import fricxr.friction; "
-            "print(*map(int, before + dma + [m in sys.modules for m in ('numba', 'lmfit')]))")
-    assert _run(code) == ["0", "0", "0", "1", "1", "1"]
+def test_imports_load_neither_numba_nor_lmfit_and_warm_up_loads_both():
+    code = ("import sys, fricxr, fricxr.dma, fricxr.surface, fricxr.friction, fricxr.pipeline; "
+            "before = [m in sys.modules for m in ('numba', 'lmfit')]; spent = fricxr.warm_up(); "
+            "again = fricxr.warm_up(); "
+            "print(*map(int, before + [m in sys.modules for m in ('numba', 'lmfit')]), int(spent['numba'] > 0), "
+            "int(spent['fits'] > 0), int(again['numba'] == again['fits'] == 0))")
+    assert _run(code) == ["0", "0", "1", "1", "1", "1", "1"]
