@@ -10,6 +10,9 @@ table gives first, warm (the faster of the two) and their difference, the cost a
 person pays once per session (the target is at most 0.3 s).  The compiled
 kernels come from numba's on-disk cache (a warm-up run fills it).  ``--repeat``
 runs every case in that many processes and keeps the smallest difference.
+``--warm-up`` calls :func:`fricxr.warm_up` in the set-up (untimed): importing
+fricxr starts neither numba nor lmfit, so without it a first call that needs
+them pays their start (~0.3 s and ~0.5 s), as a session without ``warm_up`` does.
 """
 
 from __future__ import annotations
@@ -88,8 +91,8 @@ CASES = {
 }
 
 
-def run_case(setup, call, data):
-    code = (PRELUDE + setup + "\n"
+def run_case(setup, call, data, warm_up=False):
+    code = (PRELUDE + ("fricxr.warm_up()\n" if warm_up else "") + setup + "\n"
             f"t = time.perf_counter(); {call}; t1 = time.perf_counter(); {call}; t2 = time.perf_counter(); "
             f"{call}; t3 = time.perf_counter()\n"
             "print(t1 - t, min(t2 - t1, t3 - t2))\n")
@@ -105,11 +108,12 @@ def run_case(setup, call, data):
 def main():
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--repeat", type=int, default=2)
+    ap.add_argument("--warm-up", action="store_true", help="call fricxr.warm_up() before each case (untimed)")
     args = ap.parse_args()
     print(f"{'function':42s} {'first [s]':>9s} {'warm [s]':>9s} {'first - warm [s]':>17s}")
     for name, (setup, call) in CASES.items():
         run_case(setup, call, DATA)                     # fills numba's cache where it is still empty
-        runs = [run_case(setup, call, DATA) for _ in range(args.repeat)]
+        runs = [run_case(setup, call, DATA, args.warm_up) for _ in range(args.repeat)]
         ok = [r for r, _ in runs if r is not None]
         if not ok:
             print(f"{name:42s} failed: {runs[0][1]}")
