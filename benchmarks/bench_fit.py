@@ -25,7 +25,7 @@ import warnings
 import numpy as np
 import xarray as xr
 
-from fricxr import schema
+from fricxr import constructors, schema
 from fricxr.datasets import load
 from fricxr.dma.synthetic import synthetic_compound
 from fricxr.friction import fitting as F
@@ -63,7 +63,7 @@ def measurement(basis, rng):
             mu[0, i, j] = b * m1
             mu[1, i, j] = F.friction_model(V, m1, ac, b, t0 * 1e3, vc * 1e-3, R[i], N[i], P0)[0]
     mu *= 1 + 0.03 * rng.standard_normal(mu.shape)
-    ds = schema.friction(V, mu, dims=("condition", "filler", "substrate", "velocity"),
+    ds = constructors.friction_dataset(V, mu, dims=("condition", "filler", "substrate", "velocity"),
                          coords={"condition": ["wet", "dry"], "filler": FILLER, "substrate": subs})
     return ds.assign_coords(sample=("filler", SAMPLES))
 
@@ -170,7 +170,7 @@ def dry_only(material, surface, seeds=20):
     rng = np.random.default_rng(11)
     rel, hits, times = [], np.zeros(4), []
     for _ in range(seeds):
-        meas = schema.friction(v, (mu * (1 + 0.03 * rng.standard_normal(v.size)))[None], dims=("condition", "velocity"),
+        meas = constructors.friction_dataset(v, (mu * (1 + 0.03 * rng.standard_normal(v.size)))[None], dims=("condition", "velocity"),
                                coords={"condition": ["dry"]})
         t = time.perf_counter()
         out = F.fit(meas, pressure=P0, basis=basis, modulus_ratio=R[i], n=N[i])

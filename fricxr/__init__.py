@@ -21,14 +21,14 @@ from .errors import (  # noqa: E402
     WriteError,
 )
 from .schema import check_parameter, conform, validate, to_canonical_units  # noqa: E402
-from . import schema, units  # noqa: E402
+from . import constructors, schema, units  # noqa: E402
 from .accessor import register as _register_accessor  # noqa: E402
 from ._warmup import warm_up  # noqa: E402
 
 _register_accessor()
 
 __all__ = [
-    "__version__", "warm_up", "validate", "conform", "check_parameter", "to_canonical_units", "schema", "units",
+    "__version__", "warm_up", "validate", "conform", "check_parameter", "to_canonical_units", "schema", "constructors", "units",
     "open_dataset", "open_datatree", "to_netcdf", "WriteError", "OutputExistsError",
     "FricxrError", "FricxrValueError", "FricxrTypeError", "SchemaError", "UnitError",
     "ReadError", "FitError", "ModelError", "FricxrWarning", "DataQualityWarning",

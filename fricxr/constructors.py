@@ -1,9 +1,12 @@
 """Constructors of the fricxr kinds from plain arrays, with units given explicitly.
 
-``dma_sweep``, ``master_curve``, ``profile``, ``areal_profile`` and
-``friction`` convert what they are given to SI here and only here, attach the
-canonical units and long names of :mod:`fricxr.schema` and validate the result.
-They are re-exported by :mod:`fricxr.schema` (``fricxr.schema.profile(...)``).
+``dma_sweep_dataset``, ``master_curve_dataset``, ``profile_dataset``,
+``areal_profile_dataset`` and ``friction_dataset`` convert what they are given
+to SI here and only here, attach the canonical units and long names of the
+registry :mod:`fricxr.schema` and validate the result.  The ``_dataset`` names
+do not shadow :func:`fricxr.dma.master_curve`, the :mod:`fricxr.friction`
+package or :mod:`fricxr.io.profile`.  The registry does not import this module;
+its old names (``fricxr.profile_dataset(...)``) remain as deprecated aliases.
 """
 
 from __future__ import annotations
@@ -15,7 +18,7 @@ from . import units as _units
 from .errors import SchemaError, UnitError
 from .schema import DEFORMATIONS, VARIABLES, canonical_unit, validate
 
-__all__ = ["dma_sweep", "master_curve", "profile", "areal_profile", "friction"]
+__all__ = ["dma_sweep_dataset", "master_curve_dataset", "profile_dataset", "areal_profile_dataset", "friction_dataset"]
 
 
 def _array(name, values, unit, what=None):
@@ -33,7 +36,7 @@ def _var(name, dims, values, unit=None):
     return xr.Variable(dims, data, {"units": canonical_unit(name), "long_name": VARIABLES[name][1]})
 
 
-def dma_sweep(temperature, frequency, storage_modulus, loss_modulus, *, deformation="shear",
+def dma_sweep_dataset(temperature, frequency, storage_modulus, loss_modulus, *, deformation="shear",
               temperature_unit="degC", frequency_unit="Hz", modulus_unit="Pa", attrs=None) -> xr.Dataset:
     """Build a DMA sweep Dataset from a temperature × frequency grid.
 
@@ -63,7 +66,7 @@ def dma_sweep(temperature, frequency, storage_modulus, loss_modulus, *, deformat
     return validate(ds, "dma_sweep")
 
 
-def master_curve(frequency, storage_modulus, loss_modulus, *, reference_temperature, deformation="shear",
+def master_curve_dataset(frequency, storage_modulus, loss_modulus, *, reference_temperature, deformation="shear",
                  frequency_unit="Hz", modulus_unit="Pa", temperature_unit="degC", attrs=None) -> xr.Dataset:
     """Build a master-curve Dataset over reduced frequency at a reference temperature."""
     if deformation not in DEFORMATIONS:
@@ -82,7 +85,7 @@ def master_curve(frequency, storage_modulus, loss_modulus, *, reference_temperat
     return validate(ds, "master_curve")
 
 
-def profile(height, x=None, *, dx=None, height_unit="m", x_unit="m", lines=None, attrs=None) -> xr.Dataset:
+def profile_dataset(height, x=None, *, dx=None, height_unit="m", x_unit="m", lines=None, attrs=None) -> xr.Dataset:
     """Build a line-profile Dataset (``height`` over ``x``, optionally over ``line``).
 
     Give either the positions ``x`` or the uniform spacing ``dx``.  A 2-D
@@ -104,7 +107,7 @@ def profile(height, x=None, *, dx=None, height_unit="m", x_unit="m", lines=None,
     return validate(ds, "profile")
 
 
-def areal_profile(height, x, y, *, height_unit="m", x_unit="m", y_unit="m", attrs=None) -> xr.Dataset:
+def areal_profile_dataset(height, x, y, *, height_unit="m", x_unit="m", y_unit="m", attrs=None) -> xr.Dataset:
     """Build an areal scan (``height`` over ``y``, ``x``)."""
     ds = xr.Dataset(
         {"height": _var("height", ("y", "x"), height, height_unit)},
@@ -114,7 +117,7 @@ def areal_profile(height, x, y, *, height_unit="m", x_unit="m", y_unit="m", attr
     return validate(ds, "profile")
 
 
-def friction(velocity, mu, *, velocity_unit="m/s", dims=("velocity",), coords=None, attrs=None) -> xr.Dataset:
+def friction_dataset(velocity, mu, *, velocity_unit="m/s", dims=("velocity",), coords=None, attrs=None) -> xr.Dataset:
     """Build a friction Dataset (``mu`` over ``velocity`` and optional extra dims).
 
     ``dims`` names the axes of ``mu`` (``velocity`` among them); ``coords``

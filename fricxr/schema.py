@@ -167,6 +167,18 @@ VARIABLES: dict[str, tuple[str, str]] = {
     "b_profile_lower": ("1", "lower limit of the profile-likelihood interval of b"),
     "b_profile_upper": ("1", "upper limit of the profile-likelihood interval of b"),
     "measured_velocity": ("m/s", "sliding velocity at which a friction master-curve point was measured"),
+    "chisqr": ("1", "chi-square of the fit"),
+    "redchi": ("1", "reduced chi-square"),
+    "rmse": ("1", "root-mean-square residual"),
+    "aic": ("1", "Akaike information criterion"),
+    "bic": ("1", "Bayesian information criterion"),
+    "velocity_min": ("m/s", "lowest velocity used in the fit"),
+    "velocity_max": ("m/s", "highest velocity used in the fit"),
+    "ndata": ("1", "number of points used"),
+    "nvarys": ("1", "number of fitted parameters"),
+    "fit_success": ("1", "lmfit success flag"),
+    "fit_message": ("1", "what went wrong and what to do ('' for a clean fit)"),
+    "fit_mask": ("1", "1 where the point was used in the fit"),
     # --- pipeline additions (demo, report)
 }
 
@@ -431,17 +443,33 @@ def to_canonical_units(ds):
 
 
 # --------------------------------------------------------------------------
-# constructors, parameter ranges and provenance live in their own modules (re-exported here)
+# parameter ranges and provenance live in their own leaf modules (re-exported here; they import
+# nothing of fricxr but errors); the constructors are built on this registry in fricxr.constructors
 # --------------------------------------------------------------------------
 
-from .constructors import areal_profile, dma_sweep, friction, master_curve, profile  # noqa: E402
 from .provenance import add_provenance, file_sha256  # noqa: E402
 from .ranges import PHYSICAL_RANGES, check_parameter  # noqa: E402
+
+#: the constructors' old names here -> their names in :mod:`fricxr.constructors` (deprecated aliases)
+_RENAMED = {name: f"{name}_dataset" for name in ("dma_sweep", "master_curve", "profile", "areal_profile", "friction")}
+
+
+def __getattr__(name):
+    """``schema.profile(...)`` and the other old constructor names: a DeprecationWarning, then the constructor."""
+    if name in _RENAMED:
+        import warnings
+
+        from . import constructors
+
+        warnings.warn(f"fricxr.schema.{name} is deprecated; use fricxr.constructors.{_RENAMED[name]} (it does not "
+                      f"shadow fricxr.dma.master_curve or the fricxr.friction package).", DeprecationWarning,
+                      stacklevel=2)
+        return getattr(constructors, _RENAMED[name])
+    raise AttributeError(f"module 'fricxr.schema' has no attribute {name!r}")
 
 
 __all__ = [
     "VARIABLES", "KINDS", "DEFORMATIONS", "canonical_unit", "set_attrs", "annotate",
-    "dma_sweep", "master_curve", "profile", "areal_profile", "friction",
     "validate", "conform", "to_canonical_units", "add_provenance", "file_sha256",
     "PHYSICAL_RANGES", "check_parameter", "canonical_unit_in", "PSD_UNITS",
 ]

@@ -35,7 +35,7 @@ def test_every_forward_calls_its_function_with_the_object_first(name, module, mo
 @pytest.fixture(scope="module")
 def profile():
     z = np.random.default_rng(1).standard_normal(4096) * 1e-5
-    return fricxr.schema.profile(z, dx=1e-6)
+    return fricxr.constructors.profile_dataset(z, dx=1e-6)
 
 
 @pytest.mark.parametrize("name", ["level", "hdc", "psd", "rms_height", "rms_slope"])
@@ -53,7 +53,7 @@ def test_accessor_equals_function_on_a_dma_sweep():
     red = f[None, :] * 10.0 ** fricxr.dma.wlf_log_aT(temps, 3.85, 91.2, 20.0)[:, None]
     s, l = fricxr.dma.prony_moduli(2 * np.pi * red, rep.relaxation_time.values, rep.relaxation_strength.values,
                                    float(rep.equilibrium_modulus))
-    sweeps = fricxr.schema.dma_sweep(temps, f, s, l)
+    sweeps = fricxr.constructors.dma_sweep_dataset(temps, f, s, l)
     via_accessor = sweeps.fricxr.shift_factors(20.0)
     via_function = fricxr.dma.shift_factors(sweeps, 20.0)
     xr.testing.assert_identical(via_accessor.drop_attrs(), via_function.drop_attrs())

@@ -8,7 +8,7 @@ import pytest
 import xarray as xr
 
 import fricxr
-from fricxr import FricxrTypeError, SchemaError, UnitError, fitresult, schema, units
+from fricxr import constructors, FricxrTypeError, SchemaError, UnitError, fitresult, schema, units
 
 
 # ------------------------------------------------------------------ units
@@ -76,18 +76,18 @@ def test_same_unit_and_angular():
 # ------------------------------------------------------------------ constructors
 
 def test_dma_sweep_constructor_converts():
-    ds = schema.dma_sweep([293.15, 273.15], [2 * np.pi, 20 * np.pi], [[1, 2], [3, 4]], [[0.1, 0.2], [0.3, 0.4]],
+    ds = constructors.dma_sweep_dataset([293.15, 273.15], [2 * np.pi, 20 * np.pi], [[1, 2], [3, 4]], [[0.1, 0.2], [0.3, 0.4]],
                           temperature_unit="K", frequency_unit="rad/s", modulus_unit="MPa", deformation="tensile")
     np.testing.assert_allclose(ds.temperature, [20, 0], atol=1e-12)
     np.testing.assert_allclose(ds.frequency, [1, 10])
     assert float(ds.storage_modulus[1, 1]) == 4e6 and ds.attrs["deformation"] == "tensile"
     assert ds.storage_modulus.attrs == {"units": "Pa", "long_name": "storage modulus"}
     with pytest.raises(SchemaError, match="use 'shear' or 'tensile'"):
-        schema.dma_sweep([0], [1], [[1]], [[1]], deformation="bulk")
+        constructors.dma_sweep_dataset([0], [1], [[1]], [[1]], deformation="bulk")
 
 
 def test_master_curve_sorted():
-    m = schema.master_curve([10, 1, 100], [2, 1, 3], [0.2, 0.1, 0.3], reference_temperature=293.15,
+    m = constructors.master_curve_dataset([10, 1, 100], [2, 1, 3], [0.2, 0.1, 0.3], reference_temperature=293.15,
                             temperature_unit="K")
     np.testing.assert_array_equal(m.frequency, [1, 10, 100])
     np.testing.assert_array_equal(m.storage_modulus, [1, 2, 3])
@@ -95,20 +95,20 @@ def test_master_curve_sorted():
 
 
 def test_profile_constructors():
-    p = schema.profile(np.zeros(20), dx=37.5, x_unit="um", height_unit="mm")
+    p = constructors.profile_dataset(np.zeros(20), dx=37.5, x_unit="um", height_unit="mm")
     assert float(p.x[-1]) == pytest.approx(19 * 37.5e-6)
-    lines = schema.profile(np.zeros((3, 20)), dx=1e-6)
+    lines = constructors.profile_dataset(np.zeros((3, 20)), dx=1e-6)
     assert lines.height.dims == ("line", "x") and list(lines.line.values) == [0, 1, 2]
     with pytest.raises(SchemaError, match="give the positions x or the spacing dx"):
-        schema.profile(np.zeros(20))
+        constructors.profile_dataset(np.zeros(20))
     with pytest.raises(SchemaError, match="expected 1-D"):
-        schema.profile(np.zeros((2, 2, 20)), dx=1.0)
-    a = schema.areal_profile(np.zeros((4, 20)), np.arange(20.0), np.arange(4.0), x_unit="um", y_unit="um")
+        constructors.profile_dataset(np.zeros((2, 2, 20)), dx=1.0)
+    a = constructors.areal_profile_dataset(np.zeros((4, 20)), np.arange(20.0), np.arange(4.0), x_unit="um", y_unit="um")
     assert a.height.dims == ("y", "x") and a.y.attrs["units"] == "m"
 
 
 def test_friction_constructor():
-    ds = schema.friction([0.01, 0.1], [[0.5, 0.6], [0.7, 0.8]], velocity_unit="mm/s", dims=("substrate", "velocity"),
+    ds = constructors.friction_dataset([0.01, 0.1], [[0.5, 0.6], [0.7, 0.8]], velocity_unit="mm/s", dims=("substrate", "velocity"),
                          coords={"substrate": ["granite", "asphalt"]})
     np.testing.assert_allclose(ds.velocity, [1e-5, 1e-4])
     assert ds.substrate.dtype.kind == "U"
@@ -117,7 +117,7 @@ def test_friction_constructor():
 # ------------------------------------------------------------------ validate
 
 def _sweep():
-    return schema.dma_sweep([0, 20], [1, 10], np.ones((2, 2)), np.ones((2, 2)))
+    return constructors.dma_sweep_dataset([0, 20], [1, 10], np.ones((2, 2)), np.ones((2, 2)))
 
 
 def test_validate_passes_and_returns_same():
@@ -152,7 +152,7 @@ def test_validate_duplicate_message_names_the_duplicate():
     ds = _sweep().assign_coords(temperature=("temperature", [20.0, 20.0], {"units": "degC"}))
     with pytest.raises(SchemaError, match=r"duplicated values \[20.\]"):
         fricxr.validate(ds, "dma_sweep")
-    three = schema.dma_sweep([0, 10, 20], [1, 10], np.ones((3, 2)), np.ones((3, 2)))
+    three = constructors.dma_sweep_dataset([0, 10, 20], [1, 10], np.ones((3, 2)), np.ones((3, 2)))
     bad = three.assign_coords(temperature=("temperature", [30.0, 10.0, 10.0], {"units": "degC"}))
     with pytest.raises(SchemaError, match=r"duplicated values \[10.\]"):
         fricxr.validate(bad, "dma_sweep")
@@ -188,9 +188,9 @@ def test_validate_types_and_kinds():
     with pytest.raises(SchemaError, match="has no name"):
         fricxr.validate(xr.DataArray(np.ones(20), dims="x"), "profile")
     with pytest.raises(SchemaError, match="at least 16"):
-        schema.profile(np.ones(15), dx=1.0)
+        constructors.profile_dataset(np.ones(15), dx=1.0)
     with pytest.raises(SchemaError, match="all NaN"):
-        schema.profile(np.full(20, np.nan), dx=1.0)
+        constructors.profile_dataset(np.full(20, np.nan), dx=1.0)
 
 
 def test_shifts_kind_requires_reference_temperature():

@@ -33,7 +33,7 @@ def _convert(ds, factor, target, what):
             out[key] = c
     out.attrs = {**ds.attrs, "deformation": target}
     out = label_moduli(out)
-    return schema.add_provenance(out, what, parameters={"factor": factor, "poisson_ratio": 0.5})
+    return schema.add_provenance(out, f"dma.{what}", parameters={"factor": factor, "poisson_ratio": 0.5})
 
 
 def to_tensile(ds) -> xr.Dataset:

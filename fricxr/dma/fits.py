@@ -208,7 +208,7 @@ def fit_wlf(shifts, *, temperature_range="auto", reference_temperature=None, wei
     out.attrs.update(reference_temperature=tref, temperature_min=float(t.min()), temperature_max=float(t.max()),
                      temperature_range_method=method, law="wlf",
                      convention="Ferry: log aT = -C1 (T-Tr)/(C2+T-Tr), C1 > 0")
-    return schema.add_provenance(out, "fit_wlf", parameters={"temperature_range": list(temperature_range)
+    return schema.add_provenance(out, "dma.fit_wlf", parameters={"temperature_range": list(temperature_range)
                                                               if temperature_range is not None else None,
                                                               "weighted": weighted})
 
@@ -264,7 +264,7 @@ def fit_arrhenius(shifts, *, variable="log_aT", temperature_range=None, free_off
     out["activation_energy_stderr"] = xr.DataArray(float(out["slope_stderr"]) * fac, attrs={"units": "J/mol"})
     out.attrs.update(reference_temperature=tref, temperature_min=float(t.min()), temperature_max=float(t.max()),
                      law="arrhenius", variable=variable)
-    return schema.add_provenance(out, "fit_arrhenius", parameters={"variable": variable,
+    return schema.add_provenance(out, "dma.fit_arrhenius", parameters={"variable": variable,
                                                                     "temperature_range": temperature_range})
 
 

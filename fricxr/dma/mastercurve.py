@@ -12,7 +12,7 @@ import warnings
 import numpy as np
 import xarray as xr
 
-from .. import schema
+from .. import constructors, schema
 from ..errors import DataQualityWarning, ModelError, SchemaError
 from .common import MODULI, case_dims, conform, label_moduli
 from .laws import wlf_shift_reference
@@ -119,7 +119,7 @@ def master_curve(sweeps, shifts) -> xr.Dataset:
                   "deformation": sweeps.attrs.get("deformation", "shear")}
     flat = label_moduli(schema.annotate(flat))
     schema.validate(flat, "master_curve")
-    return schema.add_provenance(flat, "master_curve", parameters={"vertical": "log_bT_storage" in shifts})
+    return schema.add_provenance(flat, "dma.master_curve", parameters={"vertical": "log_bT_storage" in shifts})
 
 
 def unshift(master, shifts, frequency):
@@ -160,7 +160,7 @@ def unshift(master, shifts, frequency):
     grids = {name: np.full((la.size, lg.size), np.nan) for name in MODULI}
     for name, grid in grids.items():
         grid[k_t, k_f] = master[name].values
-    return schema.dma_sweep(shifts["temperature"].values, 10.0**lg, grids["storage_modulus"], grids["loss_modulus"],
+    return constructors.dma_sweep_dataset(shifts["temperature"].values, 10.0**lg, grids["storage_modulus"], grids["loss_modulus"],
                             deformation=master.attrs.get("deformation", "shear"))
 
 
@@ -272,7 +272,7 @@ def rereference(shifts, reference_temperature) -> xr.Dataset:
     if "wlf_C1" in shifts.attrs and "wlf_C2" in shifts.attrs:
         c1, c2 = wlf_shift_reference(shifts.attrs["wlf_C1"], shifts.attrs["wlf_C2"], old, new)
         out.attrs.update(wlf_C1=float(c1), wlf_C2=float(c2))
-    return schema.add_provenance(out, "rereference", parameters={"from": old, "to": new})
+    return schema.add_provenance(out, "dma.rereference", parameters={"from": old, "to": new})
 
 
 # the representations lived here before the split by topic; kept importable from here

@@ -171,7 +171,7 @@ def characterise(material, master=None, *, spectrum_window=None, width=1.0, spec
         out["m"].attrs["message"] = message
     out["n"].attrs["source"] = "n = (1 - m)/(2 - m) from m (THEORY.md §3.4, Eq. 17)"
     out = PARAMETER_FLAGS.attach(out, flag.reset_coords(drop=True))
-    return schema.add_provenance(out, "characterise", parameters={"spectrum_window": spectrum_window, "width": width,
+    return schema.add_provenance(out, "dma.characterise", parameters={"spectrum_window": spectrum_window, "width": width,
                                                                    "from_master_curve": master is not None})
 
 

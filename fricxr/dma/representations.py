@@ -76,7 +76,7 @@ def fit_polynomial(master, degree=8) -> xr.Dataset:
                 "log_frequency_scale": float(scale),
                 "reference_temperature": float(master.attrs["reference_temperature"]),
                 "deformation": master.attrs.get("deformation", "shear")}
-    return schema.add_provenance(ds, "fit_polynomial", parameters={"degree": degree})
+    return schema.add_provenance(ds, "dma.fit_polynomial", parameters={"degree": degree})
 
 
 def polynomial_log_moduli(rep, logf, derivative=False):
@@ -174,7 +174,7 @@ def fit_prony(master, *, per_decade=2.0, tau_range=None, equilibrium=True, smoot
     >>> truth = fricxr.dma.synthetic_compound(300.0, 0.6, per_decade=10)
     >>> f = np.logspace(-2, 8, 60)
     >>> ev = fricxr.dma.evaluate(truth, f)
-    >>> master = fricxr.schema.master_curve(f, ev.storage_modulus.values, ev.loss_modulus.values,
+    >>> master = fricxr.constructors.master_curve_dataset(f, ev.storage_modulus.values, ev.loss_modulus.values,
     ...                                     reference_temperature=20.0)
     >>> prony = fricxr.dma.fit_prony(master)
     >>> bool(prony.attrs["fit_rms_log"] < 0.01)
@@ -220,7 +220,7 @@ def fit_prony(master, *, per_decade=2.0, tau_range=None, equilibrium=True, smoot
                "fit_rms_log": float(max(rms_all)), "tau_per_decade": per_decade},
     )
     ds = label_moduli(schema.annotate(ds))
-    return schema.add_provenance(ds, "fit_prony", parameters={"per_decade": per_decade, "tau_range": list(tau_range),
+    return schema.add_provenance(ds, "dma.fit_prony", parameters={"per_decade": per_decade, "tau_range": list(tau_range),
                                                               "equilibrium": equilibrium, "smoothing": smoothing})
 
 

@@ -351,7 +351,7 @@ def shift_factors(sweeps, reference_temperature, vertical=False, *, quantities=Q
     out.attrs = _attrs(results, ds, tref, opt, wlf, extra)
     _warn_flags(out)
     out = schema.validate(out, "shifts")
-    return schema.add_provenance(out, "shift_factors", parameters={
+    return schema.add_provenance(out, "dma.shift_factors", parameters={
         "reference_temperature": tref, "vertical": vertical or "none", "quantities": list(quantities),
         "bounds": list(bounds), "min_overlap": min_overlap, "neighbours": neighbours,
         "overrides": {str(k): v for k, v in (overrides or {}).items()}, "wlf": wlf})

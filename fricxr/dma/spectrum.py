@@ -113,7 +113,7 @@ def relaxation_spectrum(master, *, smoothing="prony", degree=8, per_decade=20, i
                 "deformation": rep.attrs.get("deformation", "shear"), "method": "Williams-Ferry, A(m) iterated",
                 "iterations": iterations, "representation": kind}
     ds = schema.annotate(ds)
-    return schema.add_provenance(ds, "relaxation_spectrum", parameters={"smoothing": smoothing, "degree": degree,
+    return schema.add_provenance(ds, "dma.relaxation_spectrum", parameters={"smoothing": smoothing, "degree": degree,
                                                                          "per_decade": per_decade,
                                                                          "iterations": iterations})
 

@@ -89,7 +89,7 @@ def stack_materials(materials, dim="sample") -> xr.Dataset:
         out.attrs.update(frequency_min=lo, frequency_max=hi)
     out[dim].attrs = {"long_name": schema.VARIABLES.get(dim, ("1", dim))[1]}
     out = label_moduli(schema.annotate(out))
-    return schema.add_provenance(out, "stack_materials", parameters={"dim": dim, "labels": [str(v) for v in labels]})
+    return schema.add_provenance(out, "dma.stack_materials", parameters={"dim": dim, "labels": [str(v) for v in labels]})
 
 
 __all__ = ["stack_materials", "REFERENCE_TOLERANCE"]

@@ -134,7 +134,7 @@ def synthetic_compound(modulus_ratio, m, equilibrium_modulus=1.0e6, *, tan_delta
         },
     )
     ds = schema.annotate(ds)
-    return schema.add_provenance(ds, "synthetic_compound", parameters={
+    return schema.add_provenance(ds, "dma.synthetic_compound", parameters={
         "tan_delta_tail": tdt.values, "tau_g": tau_g, "tau_c": tau_c, "tau_range": list(tau_range),
         "per_decade": per_decade})
 

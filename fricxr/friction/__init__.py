@@ -6,14 +6,14 @@ The fitting helpers live in :mod:`fricxr.friction.fitting`; the input
 resolution shared by the friction theories in :mod:`fricxr.friction.inputs`.
 """
 
-from .adhesion import adhesion_exponent, adhesion_friction, shear_strength
+from .adhesion import adhesion_friction, shear_strength
 from .geometry import K_L, bifractal_factor, cascade, summit_density
 from .gw import greenwood_williamson
 from .inputs import resolve_material
 from .model import DEFAULT_OPTIONS, SimulateOptions, flag_names, simulate
 from .options import PerssonOptions
 
-__all__ = ["simulate", "greenwood_williamson", "shear_strength", "adhesion_friction", "adhesion_exponent",
+__all__ = ["simulate", "greenwood_williamson", "shear_strength", "adhesion_friction",
            "K_L", "cascade", "summit_density", "bifractal_factor",
            "DEFAULT_OPTIONS", "SimulateOptions", "PerssonOptions", "flag_names", "resolve_material"]
 

@@ -4,10 +4,9 @@ from __future__ import annotations
 
 import numpy as np
 
-# Eq. (17) relates the spectrum's flank slope to n; its one kernel lives with the spectrum analysis
-from ..dma.spectrum import exponent_from_slope as adhesion_exponent  # noqa: F401
+# Eq. (17), n from the flank slope m, is fricxr.dma.adhesion_exponent (labelled; kernel dma.spectrum.exponent_from_slope)
 
-__all__ = ["shear_strength", "adhesion_friction", "adhesion_exponent"]
+__all__ = ["shear_strength", "adhesion_friction"]
 
 
 def shear_strength(velocity, tau0, vc, modulus_ratio, n):

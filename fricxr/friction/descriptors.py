@@ -76,7 +76,7 @@ def _height_values(heights, what):
             raise SchemaError(f"{what}: heights: a Dataset must hold 'height' (a levelled profile).")
         return schema.to_canonical_units(heights)["height"]
     if isinstance(heights, xr.DataArray):
-        return as_parameter(heights, "height", check=False, what=what)
+        return as_parameter("height", heights, check=False, what=what)
     try:
         return xr.DataArray(np.asarray(heights, dtype=float).ravel())
     except (TypeError, ValueError):

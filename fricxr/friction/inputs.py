@@ -74,16 +74,18 @@ def assume_canonical(ds: xr.Dataset) -> xr.Dataset:
     return out
 
 
-def as_parameter(value, name, *, dim=None, check=True, allow=None, mask=False, what="simulate"):
+def as_parameter(name, value, *, dim=None, check=True, allow=None, mask=False, what="simulate"):
     """``value`` as a float DataArray in the canonical unit of ``name``, range-checked.
+
+    The argument order is that of :func:`fricxr.check_parameter`: name first.
 
     Parameters
     ----------
+    name : str
+        Canonical name (``schema.VARIABLES``) and ``schema.PHYSICAL_RANGES`` key.
     value : float, array_like or DataArray
         A DataArray's ``attrs["units"]`` is converted (e.g. mm/s, kPa, K); numbers are canonical.
         Only when ``dim`` is given may a plain 1-D array stand for that dimension.
-    name : str
-        Canonical name (``schema.VARIABLES``) and ``schema.PHYSICAL_RANGES`` key.
     check : bool
         Check the values against ``schema.PHYSICAL_RANGES[name]`` (NaN and inf rejected).
     allow : (low, high), optional
@@ -95,6 +97,9 @@ def as_parameter(value, name, *, dim=None, check=True, allow=None, mask=False, w
     ------
     ModelError, UnitError, FricxrTypeError
     """
+    if not isinstance(name, str):
+        raise FricxrTypeError(f"as_parameter(name, value): the name comes first (got name={name!r}); "
+                              "e.g. as_parameter('tau0', 2e4).")
     if isinstance(value, xr.Dataset):
         raise FricxrTypeError(f"{what}: {name} must be a number, array or DataArray, got a Dataset.")
     if isinstance(value, xr.DataArray):
@@ -129,7 +134,7 @@ def as_parameter(value, name, *, dim=None, check=True, allow=None, mask=False, w
 
 def as_velocity(velocity, what="simulate"):
     """Sliding velocity [m/s] as a DataArray (a plain 1-D array becomes the ``velocity`` dim)."""
-    v = as_parameter(velocity, "velocity", dim="velocity", check=False, what=what)
+    v = as_parameter("velocity", velocity, dim="velocity", check=False, what=what)
     vals = np.asarray(v.values, dtype=float)
     if not np.all(np.isfinite(vals) & (vals > 0)):
         raise ModelError(f"{what}: velocity: sliding velocities must be positive and finite [m/s]; zero or negative "
@@ -140,7 +145,7 @@ def as_velocity(velocity, what="simulate"):
 
 def as_pressure(pressure, what="simulate"):
     """Nominal pressure [Pa] (> 0, finite) as a DataArray."""
-    return as_parameter(pressure, "pressure", what=what)
+    return as_parameter("pressure", pressure, what=what)
 
 
 # --------------------------------------------------------------------------
@@ -299,7 +304,7 @@ def resolve_material(material, temperature=None, shifts=None, *, wlf=WLF_CHAPTER
         if missing_reference:
             raise ModelError(f"{what}: material: attrs['reference_temperature'] is missing; it is needed to shift "
                              "to the test temperature (set it in degC).")
-        T = as_parameter(temperature, "temperature", what=what)
+        T = as_parameter("temperature", temperature, what=what)
         attrs["test_temperature_source"] = "argument"
         if shifts is not None:
             log_aT, note = _shift_table(shifts, T, reference, what, stacklevel + 1)
@@ -332,7 +337,7 @@ def material_parameter(value, material, name, source="tsweep", what="simulate"):
                               "(e.g. fricxr.datasets.load('busse2010_materials')).")
         return value[key].astype(float), f"table {key}"
     if value is not None:
-        return as_parameter(value, name, check=False, what=what), "argument"
+        return as_parameter(name, value, check=False, what=what), "argument"
     if name in material:
         return material[name].astype(float), f"material {name}"
     return None, None

@@ -57,10 +57,10 @@ def _adhesion(prony, tau0, vc, modulus_ratio, n, options, allow):
     if vc is None or R is None or n_da is None:
         raise ModelError("simulate: adhesion (tau0 given) also needs vc, modulus_ratio and n "
                          "(or a material carrying modulus_ratio and m).")
-    out = {"tau0": as_parameter(tau0, "tau0", allow=allow.get("tau0"), mask=True),
-           "vc": as_parameter(vc, "vc", allow=allow.get("vc"), mask=True),
-           "modulus_ratio": as_parameter(R, "modulus_ratio", allow=allow.get("modulus_ratio"), mask=True),
-           "n": as_parameter(n_da, "n", allow=allow.get("n"), mask=True)}
+    out = {"tau0": as_parameter("tau0", tau0, allow=allow.get("tau0"), mask=True),
+           "vc": as_parameter("vc", vc, allow=allow.get("vc"), mask=True),
+           "modulus_ratio": as_parameter("modulus_ratio", R, allow=allow.get("modulus_ratio"), mask=True),
+           "n": as_parameter("n", n_da, allow=allow.get("n"), mask=True)}
     return out, (r_src, n_src)
 
 
@@ -75,7 +75,7 @@ def _points(material, surface, *, velocity, pressure, b, tau0, vc, modulus_ratio
                          "of lambda_min must be far below the lateral cut-off (default 1e-9 m).")
     adhesion, sources = _adhesion(prony, tau0, vc, modulus_ratio, n, options, allow)
     points = {"velocity": as_velocity(velocity), "pressure": as_pressure(pressure), **surf.descriptors,
-              "sigma_hd": surf.sigma_hd, "zmax_hat": surf.zmax_hat, "b": as_parameter(b, "b", allow=allow.get("b"), mask=True),
+              "sigma_hd": surf.sigma_hd, "zmax_hat": surf.zmax_hat, "b": as_parameter("b", b, allow=allow.get("b"), mask=True),
               **adhesion, "ln_aT": prony["log_aT"] * np.log(10.0)}
     return points, prony, surf, sources
 
@@ -182,7 +182,7 @@ def _annotate(outs, prony, surf, points, options, sources):
     t_info = {"temperature": None if source == "none" else source}
     if source == "WLF":
         t_info.update(wlf_C1=prony.attrs["wlf_C1"], wlf_C2=prony.attrs["wlf_C2"])
-    return schema.add_provenance(ds, "simulate", parameters=options.record() | t_info)
+    return schema.add_provenance(ds, "friction.simulate", parameters=options.record() | t_info)
 
 
 _WARNED = {

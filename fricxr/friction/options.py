@@ -124,7 +124,7 @@ class SimulateOptions:
         return f"user: {getattr(self.closure, '__name__', repr(self.closure))}"
 
     def record(self) -> dict:
-        """JSON-friendly dict of the options (``simulate_parameters`` of the result)."""
+        """JSON-friendly dict of the options (``friction.simulate_parameters`` of the result)."""
         out = dataclasses.asdict(self)
         out["closure"] = self.closure if isinstance(self.closure, str) else "user"
         if out["allow"] is None:

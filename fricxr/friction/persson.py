@@ -268,7 +268,7 @@ def persson(material, psd, velocity, pressure, *, temperature=None, shifts=None,
         **t_info, "flash_temperature": "not included (isothermal)",
         "contact_area_ratio_note": "P(q1) = A(q1)/A0, Persson's contact theory (THEORY.md 16.2)",
     })
-    return schema.add_provenance(ds, "persson", parameters={**options.record(), "q0": lo, "q1": hi, **t_info})
+    return schema.add_provenance(ds, "friction.persson", parameters={**options.record(), "q0": lo, "q1": hi, **t_info})
 
 
 def _attach_flags(ds, psd_ext, edges, v, ln_aT, table, assumed):
@@ -350,4 +350,4 @@ def compare_theories(dik_result, persson_result, velocities=(1e-5, 1e-3, 3e-2)) 
         "contact_area_dik": a_d.assign_attrs(units="1", long_name="DIK real contact area ratio A_c/A_0"),
         "contact_area_persson": a_p.assign_attrs(units="1", long_name="Persson contact area ratio P(q1)"),
     })
-    return schema.add_provenance(out, "compare_theories", parameters={"velocities": vel.tolist()})
+    return schema.add_provenance(out, "friction.compare_theories", parameters={"velocities": vel.tolist()})

@@ -144,7 +144,7 @@ def read_shift_table(path, *, encoding: str | None = None, reference_temperature
     if res:
         ds["measured_temperature"] = schema.set_attrs(xr.DataArray(temps, dims="temperature"), "measured_temperature")
     schema.validate(ds, "shifts")
-    return schema.add_provenance(ds, "read_shift_table", source=p, parameters={
+    return schema.add_provenance(ds, "io.read_shift_table", source=p, parameters={
         "reference_temperature": reference_temperature, "temperature_resolution": temperature_resolution,
         "encoding": encoding, "log": log})
 

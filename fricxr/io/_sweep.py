@@ -9,7 +9,7 @@ import warnings
 
 import numpy as np
 
-from .. import schema
+from .. import constructors, schema
 from .. import units as _units
 from ..errors import DataQualityWarning, ReadError, SchemaError, UnitError
 from . import _columns, _encoding, _table
@@ -230,7 +230,7 @@ def _assemble(p, blocks, meta):
     attrs = {k: v for k, v in meta.items() if k != "deformation" and v is not None}
     if masked:
         attrs["masked_points"] = json.dumps(masked)
-    ds = schema.dma_sweep(temps, grid, e1, e2, deformation=meta["deformation"], attrs=attrs)
+    ds = constructors.dma_sweep_dataset(temps, grid, e1, e2, deformation=meta["deformation"], attrs=attrs)
     ds["measured_temperature"] = (("temperature", "frequency"), tm,
                                   {"units": "degC", "long_name": schema.VARIABLES["measured_temperature"][1]})
     return ds

@@ -67,4 +67,4 @@ def read_topography(path, **kwargs) -> xr.Dataset:
         schema.validate(ds, "profile")
     except FricxrError as exc:
         raise type(exc)(f"{p}: {exc}") from None
-    return schema.add_provenance(ds, "read_topography", source=p, parameters=kwargs)
+    return schema.add_provenance(ds, "io.read_topography", source=p, parameters=kwargs)

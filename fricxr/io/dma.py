@@ -32,7 +32,7 @@ import warnings
 import numpy as np
 import xarray as xr
 
-from .. import schema
+from .. import constructors, schema
 from ..errors import DataQualityWarning, ReadError, SchemaError, UnitError
 from . import _columns, _encoding, _files, _table
 from ._eplexor import _eplexor_blocks, _eplexor_header, _eplexor_shiftlist, _open_xls, _xls_table
@@ -124,7 +124,7 @@ def read_dma(path, format: str | None = None, *, encoding: str | None = None, co
             f"{p}: cannot tell whether the moduli are shear (G) or tensile (E) from the column names; "
             "pass deformation='shear' or deformation='tensile'.")
     ds = _assemble(p, blocks, meta)
-    return schema.add_provenance(ds, "read_dma", source=p, parameters={
+    return schema.add_provenance(ds, "io.read_dma", source=p, parameters={
         "format": fmt, "units": units, "deformation": deformation, "encoding": encoding,
         "columns": None if columns is None else list(columns), "reference_temperature": reference_temperature,
         "temperature_resolution": temperature_resolution})
@@ -241,9 +241,9 @@ def read_master_curve(path, *, encoding: str | None = None, columns=None, units:
     _check_unique(f[order], p, "frequency")
     if masked:
         attrs["masked_points"] = json.dumps(masked)
-    ds = schema.master_curve(f[order], e1[order], e2[order], reference_temperature=attrs.pop("reference_temperature"),
+    ds = constructors.master_curve_dataset(f[order], e1[order], e2[order], reference_temperature=attrs.pop("reference_temperature"),
                              deformation=deformation, attrs={"source_format": "eplexor" if p.suffix.lower() == ".xls" else "csv", **attrs})
-    return schema.add_provenance(ds, "read_master_curve", source=p, parameters={
+    return schema.add_provenance(ds, "io.read_master_curve", source=p, parameters={
         "reference_temperature": reference_temperature, "units": units, "deformation": requested,
         "encoding": encoding, "columns": None if columns is None else list(columns),
         "shifts": None if shifts is None or isinstance(shifts, xr.Dataset) else str(shifts)})

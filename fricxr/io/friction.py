@@ -148,7 +148,7 @@ def read_friction(path, *, encoding: str | None = None, columns=None, velocity_u
         schema.validate(ds, "friction")
     except FricxrError as exc:
         raise type(exc)(f"{p}: {exc}") from None
-    return schema.add_provenance(ds, "read_friction", source=p, parameters={
+    return schema.add_provenance(ds, "io.read_friction", source=p, parameters={
         "units": units, "aggregate": aggregate, "encoding": encoding, "velocity_unit": velocity_unit,
         "log_velocity": log_velocity, "columns": None if columns is None else list(columns)})
 

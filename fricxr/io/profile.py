@@ -127,7 +127,7 @@ def read_profile(path, format: str | None = None, *, x_unit: str | None = None, 
     x = _to_m(x, xu, p, "x", "x_unit", used)
     h = _to_m(h, hu, p, "height", "height_unit", used)
     ds = _build(p, x, h, lines, attrs, resample, uniform_rtol)
-    return schema.add_provenance(ds, "read_profile", source=p, parameters=params)
+    return schema.add_provenance(ds, "io.read_profile", source=p, parameters=params)
 
 
 def _to_m(values, unit, p, what, arg, used):

@@ -2,7 +2,7 @@
 
 Both fits run through one implementation, :func:`fricxr.surface.bifractal.fit_law_arrays`
 (an ``lmfit.Model`` of ``log10 C_z`` whose parameter names are those of the
-law's signature).  Every result carries ``fit_flag`` (:data:`FIT_FLAGS`) and a
+law's signature).  Every result carries ``fit_flag`` (:data:`ROUGHNESS_FIT_FLAGS`) and a
 :class:`~fricxr.errors.FitWarning` for each flag raised.
 """
 
@@ -19,7 +19,7 @@ from ..flags import Flags
 from .bifractal import bifractal_hdc, fit_law_arrays, law_parameters, monofractal_hdc
 
 #: flags of the roughness fits (``fit_flag``); one FitWarning per raised flag
-FIT_FLAGS = Flags("fit_flag", schema.VARIABLES["fit_flag"][1],
+ROUGHNESS_FIT_FLAGS = Flags("fit_flag", schema.VARIABLES["fit_flag"][1],
                   ["not_converged", "at_bound", "not_moved", "poorly_determined", "no_second_range"])
 
 #: shortest mesoscopic range ξ∥/λ2 accepted as a second scaling range (0.3 decade)
@@ -44,7 +44,7 @@ def named(ds: xr.Dataset, names) -> xr.Dataset:
 
 
 def degenerate_flags(result, names, *, what: str, fit_range: str = "") -> tuple[int, list[str]]:
-    """Flag value (:data:`FIT_FLAGS`) and one message per problem of an lmfit result.
+    """Flag value (:data:`ROUGHNESS_FIT_FLAGS`) and one message per problem of an lmfit result.
 
     Checks convergence, parameters at a bound (relative 1e-6 of the range end)
     or not moved from their start (relative 1e-9), and standard errors above
@@ -52,7 +52,7 @@ def degenerate_flags(result, names, *, what: str, fit_range: str = "") -> tuple[
     """
     flag, notes = 0, []
     if not getattr(result, "success", False):
-        flag |= FIT_FLAGS.bit("not_converged")
+        flag |= ROUGHNESS_FIT_FLAGS.bit("not_converged")
         notes.append(f"{what}: the optimiser did not converge ({getattr(result, 'message', '')}).")
     init = getattr(result, "init_values", {}) or {}
     for k in names:
@@ -60,18 +60,18 @@ def degenerate_flags(result, names, *, what: str, fit_range: str = "") -> tuple[
         if not p.vary:
             continue
         if np.isclose(p.value, p.min, rtol=1e-6) or np.isclose(p.value, p.max, rtol=1e-6):
-            flag |= FIT_FLAGS.bit("at_bound")
+            flag |= ROUGHNESS_FIT_FLAGS.bit("at_bound")
             notes.append(f"{what}: parameter {k} = {p.value:.4g} sits at its bound [{p.min:.4g}, {p.max:.4g}]; "
                          f"the data {fit_range}may not contain that regime.")
         if k in init and np.isclose(p.value, init[k], rtol=1e-9, atol=0):
-            flag |= FIT_FLAGS.bit("not_moved")
+            flag |= ROUGHNESS_FIT_FLAGS.bit("not_moved")
             notes.append(f"{what}: parameter {k} = {p.value:.4g} did not move from its start; "
                          "the data do not constrain it.")
     poor = [k for k in names if result.params[k].vary and (
         result.params[k].stderr is None or not np.isfinite(result.params[k].stderr)
         or abs(result.params[k].stderr) > 0.5 * abs(result.params[k].value))]
     if poor:
-        flag |= FIT_FLAGS.bit("poorly_determined")
+        flag |= ROUGHNESS_FIT_FLAGS.bit("poorly_determined")
         notes.append(f"{what}: {poor} poorly determined (standard error above half the value or not "
                      f"estimable); a scaling range {fit_range}is probably too short or missing.")
     return flag, notes
@@ -87,12 +87,12 @@ def _one(lag, value, law, lag_min, lag_max):
     what = f"fit_{'bi' if 'lambda2' in names else 'mono'}fractal"
     flag, notes = degenerate_flags(result, names, what=what, fit_range=f"in [{used[0]:.3g}, {used[-1]:.3g}] m ")
     if "lambda2" in names and not result.params["xi_par"].value >= MIN_RANGE_RATIO * result.params["lambda2"].value:
-        flag |= FIT_FLAGS.bit("no_second_range")
+        flag |= ROUGHNESS_FIT_FLAGS.bit("no_second_range")
         notes.append(f"{what}: xi_par / lambda2 = {result.params['xi_par'].value / result.params['lambda2'].value:.3g} "
                      f"< {MIN_RANGE_RATIO:g}; the HDC shows no second scaling range (use fit_monofractal).")
     for note in notes:
         warnings.warn(note, FitWarning, stacklevel=5)
-    return FIT_FLAGS.attach(ds, xr.DataArray(np.int32(flag)))
+    return ROUGHNESS_FIT_FLAGS.attach(ds, xr.DataArray(np.int32(flag)))
 
 
 def _fit(obj, law, step, lag_min, lag_max):
@@ -135,7 +135,7 @@ def fit_bifractal(hdc, *, lag_min: float | None = None, lag_max: float | None = 
         ``D1``, ``D2`` [1], ``xi_perp``, ``xi_par``, ``lambda2`` [m] with
         ``<name>_stderr``, ``correlation`` (fricxr.fitresult convention), the
         fitted curve ``hdc_fit`` over ``lag``, ``fit_flag`` with the booleans
-        ``flag_<name>`` (:data:`FIT_FLAGS`: not converged, a parameter at a
+        ``flag_<name>`` (:data:`ROUGHNESS_FIT_FLAGS`: not converged, a parameter at a
         bound or not moved from its start, poorly determined, no second
         range — ξ∥/λ2 below :data:`MIN_RANGE_RATIO`; each raised flag also
         gives a FitWarning) and attrs
@@ -170,4 +170,4 @@ def fit_monofractal(hdc, *, lag_min: float | None = None, lag_max: float | None 
     return _fit(hdc, monofractal_hdc, "fit_monofractal", lag_min, lag_max)
 
 
-__all__ = ["fit_bifractal", "fit_monofractal", "FIT_FLAGS", "degenerate_flags", "named"]
+__all__ = ["fit_bifractal", "fit_monofractal", "ROUGHNESS_FIT_FLAGS", "degenerate_flags", "named"]

@@ -296,9 +296,9 @@ def hdc(profile, lags=None, *, axis: str = "x", average: bool = True, per_decade
     A line that alternates 0, 1 µm: every odd lag pairs opposite heights.
 
     >>> import numpy as np
-    >>> from fricxr import schema
+    >>> from fricxr import constructors
     >>> from fricxr.surface import hdc
-    >>> p = schema.profile(np.tile([0.0, 1.0], 50), dx=1.0, height_unit="um", x_unit="um")
+    >>> p = constructors.profile_dataset(np.tile([0.0, 1.0], 50), dx=1.0, height_unit="um", x_unit="um")
     >>> c = hdc(p, lags=[1e-6, 2e-6, 3e-6])
     >>> (c.hdc.values * 1e12).round(12).tolist(), c.pair_count.values.tolist()
     ([1.0, 0.0, 1.0], [99.0, 98.0, 97.0])

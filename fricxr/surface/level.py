@@ -133,10 +133,10 @@ def level(profile, *, plane: bool | None = None) -> xr.Dataset:
     A tilted straight line in mm levels to zero; the result is in m:
 
     >>> import numpy as np
-    >>> from fricxr import schema
+    >>> from fricxr import constructors
     >>> from fricxr.surface import level
     >>> x = np.arange(20) * 0.1                          # mm
-    >>> flat = level(schema.profile(2.0 + 0.5 * x, x, height_unit="mm", x_unit="mm"))
+    >>> flat = level(constructors.profile_dataset(2.0 + 0.5 * x, x, height_unit="mm", x_unit="mm"))
     >>> flat.height.attrs["units"], bool(np.abs(flat.height).max() < 1e-15)
     ('m', True)
     """

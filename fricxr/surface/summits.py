@@ -339,7 +339,7 @@ def fit_s_parameter(profile, bins=None, *, z_max="mode", min_height=None, s0=Non
         ``s`` with ``s_stderr`` and ``correlation`` (fricxr.fitresult), ``sigma_hd``,
         ``z_max`` [m], the densities ``height_pdf`` (histogram), ``summit_pdf``,
         ``height_pdf_transformed`` (s-map of the kernel density of the heights)
-        over ``z``, and ``fit_flag`` (:data:`fricxr.surface.fit.FIT_FLAGS`:
+        over ``z``, and ``fit_flag`` (:data:`fricxr.surface.fit.ROUGHNESS_FIT_FLAGS`:
         not converged, s at a bound or not moved from its start, poorly
         determined), each raised flag with a FitWarning.
 
@@ -354,14 +354,14 @@ def fit_s_parameter(profile, bins=None, *, z_max="mode", min_height=None, s0=Non
     Gaussian white noise with heights and positions in µm:
 
     >>> import numpy as np
-    >>> from fricxr import schema
+    >>> from fricxr import constructors, schema
     >>> from fricxr.surface import fit_s_parameter
     >>> z = np.random.default_rng(0).standard_normal(20000)
-    >>> fit = fit_s_parameter(schema.profile(z, dx=1.0, height_unit="um", x_unit="um"))
+    >>> fit = fit_s_parameter(constructors.profile_dataset(z, dx=1.0, height_unit="um", x_unit="um"))
     >>> round(float(fit.s), 1), int(fit.fit_flag)
     (0.8, 0)
     """
-    from .fit import FIT_FLAGS, degenerate_flags, named
+    from .fit import ROUGHNESS_FIT_FLAGS, degenerate_flags, named
 
     if s0 is not None:
         s0 = float(schema.check_parameter("s", s0, what="fit_s_parameter: s0"))
@@ -381,7 +381,7 @@ def fit_s_parameter(profile, bins=None, *, z_max="mode", min_height=None, s0=Non
     flag, notes = degenerate_flags(res, ["s"], what="fit_s_parameter", fit_range=f"(z_max = {zm:.3g} m) ")
     for note in notes:
         warnings.warn(note, FitWarning, stacklevel=3)
-    out = FIT_FLAGS.attach(out, xr.DataArray(np.int32(flag)))
+    out = ROUGHNESS_FIT_FLAGS.attach(out, xr.DataArray(np.int32(flag)))
     return schema.add_provenance(schema.annotate(out), "surface.fit_s_parameter",
                                  parameters={"z_max": z_max, "min_height": min_height})
 

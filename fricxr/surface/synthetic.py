@@ -34,7 +34,7 @@ import numpy as np
 import scipy.special
 import xarray as xr
 
-from .. import schema
+from .. import constructors, schema
 from ..errors import ModelError
 from .bifractal import bifractal_hdc, fit_bifractal_arrays
 from .hdc import default_lags
@@ -233,7 +233,7 @@ def synthetic_profile(D1, D2, xi_perp, xi_par, lambda2, n, dx, seed=None, *, lin
     truth = dict(D1=float(D1), D2=float(D2), xi_perp=float(xi_perp), xi_par=float(xi_par), lambda2=float(lambda2))
     attrs = {f"true_{k}": v for k, v in truth.items()}
     attrs.update(calibration_error=err)
-    ds = schema.profile(z, dx=dx, attrs=attrs)
+    ds = constructors.profile_dataset(z, dx=dx, attrs=attrs)
     return schema.add_provenance(ds, "surface.synthetic_profile",
                                  parameters={**truth, "n": int(n), "dx": float(dx),
                                              "seed": seed if isinstance(seed, (int, type(None))) else repr(seed),

@@ -121,7 +121,7 @@ def test_roughness_takes_the_units_from_the_command_line(tmp_path, profile_file,
     levelled = fricxr.open_dataset(tmp_path / "road_roughness.nc", group="levelled")
     assert float(levelled["x"].diff("x").mean()) == pytest.approx(DX_MM * 1e-3, rel=1e-9)
     x_mm, z_um = np.loadtxt(profile_file).T
-    expected = fricxr.surface.level(fricxr.schema.profile(z_um * 1e-6, x=x_mm * 1e-3))
+    expected = fricxr.surface.level(fricxr.constructors.profile_dataset(z_um * 1e-6, x=x_mm * 1e-3))
     np.testing.assert_allclose(levelled["height"].values, expected["height"].values, rtol=1e-9, atol=1e-15)
     assert (tmp_path / "road_surface.png").stat().st_size > 10_000
 
@@ -282,7 +282,7 @@ def test_real_demo_path(tmp_path):
 def test_a_spectrum_comes_from_a_profile_file_or_a_psd_archive(profile_file, tmp_path):
     psd = runners.open_spectrum(profile_file, x_unit="mm", height_unit="um")
     x_mm, z_um = np.loadtxt(profile_file).T
-    expected = fricxr.surface.psd(fricxr.surface.level(fricxr.schema.profile(z_um * 1e-6, x=x_mm * 1e-3)))
+    expected = fricxr.surface.psd(fricxr.surface.level(fricxr.constructors.profile_dataset(z_um * 1e-6, x=x_mm * 1e-3)))
     np.testing.assert_allclose(psd["psd"].values, expected["psd"].values, rtol=1e-9)
     fricxr.io.to_netcdf(expected, tmp_path / "psd.nc")
     np.testing.assert_array_equal(runners.open_spectrum(tmp_path / "psd.nc")["psd"].values, expected["psd"].values)

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from fricxr import schema
+from fricxr import constructors, schema
 from fricxr.dma.laws import arrhenius_log, wlf_log_aT
 from fricxr.dma.prony import prony_moduli
 from fricxr.dma.synthetic import synthetic_compound
@@ -34,4 +34,4 @@ def synthetic_sweeps(temperature, *, C1=3.85, C2=91.2, tref=20.0, arrhenius=(0.0
     rng = np.random.default_rng(seed)
     s = s * (1 + noise * rng.standard_normal(s.shape))
     l = l * (1 + noise * rng.standard_normal(l.shape))
-    return schema.dma_sweep(temperature, frequency, s, l), la
+    return constructors.dma_sweep_dataset(temperature, frequency, s, l), la

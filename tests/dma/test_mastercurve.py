@@ -177,12 +177,12 @@ def test_unshift_inverts_master_curve():
 
 
 def test_modulus_ratio_of_a_curve_without_glassy_plateau_warns_and_flags():
-    from fricxr import schema
+    from fricxr import constructors, schema
 
     truth = material()
     f = np.logspace(-2, 4, 40)                     # stops on the transition, G' still rising
     ev = dma.evaluate(truth, f)
-    cut = schema.master_curve(f, ev.storage_modulus.values, ev.loss_modulus.values, reference_temperature=20.0)
+    cut = constructors.master_curve_dataset(f, ev.storage_modulus.values, ev.loss_modulus.values, reference_temperature=20.0)
     with pytest.warns(DataQualityWarning, match="no glassy plateau"):
         r = dma.modulus_ratio(cut)
     with pytest.warns(DataQualityWarning, match="E' still rises"):

@@ -61,8 +61,8 @@ def test_fit_prony_grid_is_decade_aligned(ragged):
 def _master(truth, fmin, fmax, n):
     f = np.logspace(np.log10(fmin), np.log10(fmax), n)
     ev = dma.evaluate(truth, f)
-    from fricxr import schema
-    return schema.master_curve(f, ev.storage_modulus.values, ev.loss_modulus.values, reference_temperature=20.0)
+    from fricxr import constructors, schema
+    return constructors.master_curve_dataset(f, ev.storage_modulus.values, ev.loss_modulus.values, reference_temperature=20.0)
 
 
 def test_stack_materials_with_different_grids_is_exact():

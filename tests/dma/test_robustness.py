@@ -89,8 +89,8 @@ def test_spectrum_without_room_for_a_window_says_why():
     f = np.logspace(5, 8, 40)      # only the glassy end: the maximum lies at the edge of the data
     truth = dma.synthetic_compound(300.0, 0.6, per_decade=10)
     ev = dma.evaluate(truth, f)
-    from fricxr import schema
-    master = schema.master_curve(f, ev.storage_modulus.values, ev.loss_modulus.values, reference_temperature=20.0)
+    from fricxr import constructors, schema
+    master = constructors.master_curve_dataset(f, ev.storage_modulus.values, ev.loss_modulus.values, reference_temperature=20.0)
     with pytest.raises(FricxrError) as info:
         dma.spectrum_slope(dma.relaxation_spectrum(master))
     text = str(info.value)

@@ -89,8 +89,8 @@ def test_non_overlapping_isotherms_are_flagged():
     f = np.logspace(-1, 2, 10)
     temps = np.array([0.0, 10.0, 20.0])
     S = np.array([1e9, 1e8, 1e7])[:, None] * f[None, :] ** 0.05
-    from fricxr import schema
-    sw = schema.dma_sweep(temps, f, S, 0.1 * S)
+    from fricxr import constructors, schema
+    sw = constructors.dma_sweep_dataset(temps, f, S, 0.1 * S)
     with pytest.warns(FitWarning, match="no overlap"):
         sh = dma.shift_factors(sw, 10.0, quantities=("storage",))
     assert np.all(sh.shift_flag.values & dma.shifting.FLAGS["no_overlap"])

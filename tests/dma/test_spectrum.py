@@ -7,7 +7,7 @@ from hypothesis import strategies as st
 import xarray as xr
 
 import fricxr.dma as dma
-from fricxr import schema
+from fricxr import constructors, schema
 
 from ._data import material, synthetic_sweeps
 
@@ -27,7 +27,7 @@ def test_williams_ferry_exact_on_power_law(m):
     w = 2 * np.pi * f
     gp = H0 * w ** m * np.pi / (2 * np.sin(np.pi * m / 2))
     gpp = gp * np.tan(np.pi * m / 2)
-    master = schema.master_curve(f, gp, gpp, reference_temperature=20.0)
+    master = constructors.master_curve_dataset(f, gp, gpp, reference_temperature=20.0)
     sp = dma.relaxation_spectrum(master, smoothing="polynomial", degree=3)
     tau = sp.relaxation_time.values
     np.testing.assert_allclose(sp.relaxation_spectrum, H0 * tau ** (-m), rtol=1e-6)

@@ -1,6 +1,7 @@
 import numpy as np
 
-from fricxr.friction.adhesion import adhesion_exponent, adhesion_friction, shear_strength
+from fricxr.dma.spectrum import exponent_from_slope
+from fricxr.friction.adhesion import adhesion_friction, shear_strength
 
 
 def test_shear_strength_limits_and_vc():
@@ -24,4 +25,4 @@ def test_broadcasting():
 
 def test_eq15_eq17():
     assert adhesion_friction(1e5, 1e-3, 1e4) == 1e-2
-    np.testing.assert_allclose(adhesion_exponent(0.714), 0.286 / 1.286)
+    np.testing.assert_allclose(exponent_from_slope(0.714), 0.286 / 1.286)

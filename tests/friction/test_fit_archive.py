@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 import xarray as xr
 
-from fricxr import schema
+from fricxr import constructors, schema
 from fricxr.errors import FitWarning, FricxrError
 from fricxr.friction import fitting as F
 
@@ -19,7 +19,7 @@ MU1, AC = 0.1 * (V / 1e-3) ** 0.15, 2e-3 * (V / 1e-3) ** -0.1
 @pytest.fixture(scope="module")
 def fitted():
     mu = np.stack([7.0 * MU1, F.friction_model(V, MU1, AC, 7.0, 15e3, 2e-3, 400.0, 0.3, 12.3e3)[0]])
-    meas = schema.friction(V, mu, dims=("condition", "velocity"), coords={"condition": ["wet", "dry"]})
+    meas = constructors.friction_dataset(V, mu, dims=("condition", "velocity"), coords={"condition": ["wet", "dry"]})
     basis = xr.Dataset({"mu_hys": ("velocity", MU1), "contact_area_ratio": ("velocity", AC)}, coords={"velocity": V})
     return F.fit(meas, pressure=12.3e3, basis=basis, modulus_ratio=400.0, n=0.3)
 

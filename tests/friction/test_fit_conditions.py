@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 import xarray as xr
 
-from fricxr import schema
+from fricxr import constructors, schema
 from fricxr.errors import DataQualityWarning
 from fricxr.friction import fitting as F
 
@@ -30,7 +30,7 @@ def test_wet_at_one_pressure_dry_at_another():
     wet = B * m1w[0]
     dry = F.friction_model(V, m1d[0], acd[0], B, TAU0, VC, R, N, pd)[0]
     cond = {"condition": ["wet", "dry"]}
-    meas = schema.friction(V, np.stack([wet, dry]), dims=("condition", "velocity"), coords=cond)
+    meas = constructors.friction_dataset(V, np.stack([wet, dry]), dims=("condition", "velocity"), coords=cond)
     basis = xr.Dataset({"mu_hys": (("condition", "velocity"), np.stack([m1w[0], m1d[0]])),
                         "contact_area_ratio": (("condition", "velocity"), np.stack([acw[0], acd[0]]))},
                        coords={"velocity": V, **cond})
@@ -55,7 +55,7 @@ def test_several_pressures_fitted_together():
     dry = np.stack([F.friction_model(V, mu1[i], ac[i], B, TAU0, VC, R, N, p)[0] for i, p in enumerate(ps)])
     rng = np.random.default_rng(2)
     mu = np.stack([wet, dry]) * (1 + 0.03 * rng.standard_normal((2,) + wet.shape))
-    meas = schema.friction(V, mu, dims=("condition", "pressure", "velocity"),
+    meas = constructors.friction_dataset(V, mu, dims=("condition", "pressure", "velocity"),
                            coords={"condition": ["wet", "dry"], "pressure": ps})
     basis = xr.Dataset({"mu_hys": (("pressure", "velocity"), mu1), "contact_area_ratio": (("pressure", "velocity"), ac)},
                        coords={"velocity": V, "pressure": ps})
@@ -78,7 +78,7 @@ def test_temperature_dim_is_a_case_dim():
     mu1, ac = basis_at(12.3e3)
     mu1, ac = mu1[0], ac[0]
     dry = np.stack([F.friction_model(V, mu1, ac, B, TAU0, vc, R, N, 12.3e3)[0] for vc in vcs])
-    meas = schema.friction(V, np.stack([np.broadcast_to(B * mu1, dry.shape), dry]),
+    meas = constructors.friction_dataset(V, np.stack([np.broadcast_to(B * mu1, dry.shape), dry]),
                            dims=("condition", "temperature", "velocity"),
                            coords={"condition": ["wet", "dry"], "temperature": temps})
     basis = xr.Dataset({"mu_hys": ("velocity", mu1), "contact_area_ratio": ("velocity", ac)}, coords={"velocity": V})
@@ -94,7 +94,7 @@ def test_dma_constants_from_the_material_with_their_source():
     filler = [40.0, 80.0]
     Rs, ns = np.array([475.2, 291.7]), np.array([0.283, 0.39])
     dry = np.stack([F.friction_model(V, mu1, ac, B, TAU0, VC, r, nn, 12.3e3)[0] for r, nn in zip(Rs, ns)])
-    meas = schema.friction(V, dry[None], dims=("condition", "filler", "velocity"),
+    meas = constructors.friction_dataset(V, dry[None], dims=("condition", "filler", "velocity"),
                            coords={"condition": ["dry"], "filler": filler})
     basis = xr.Dataset({"mu_hys": ("velocity", mu1), "contact_area_ratio": ("velocity", ac)}, coords={"velocity": V})
     material = xr.Dataset({"modulus_ratio": ("filler", Rs, {"units": "1", "source": "modulus_ratio(master curve)"}),
@@ -126,7 +126,7 @@ def test_units_attrs_are_converted():
     mu1, ac = basis_at(12.3e3)
     mu1, ac = mu1[0], ac[0]
     mu = np.stack([B * mu1, F.friction_model(V, mu1, ac, B, TAU0, VC, R, N, 12.3e3)[0]])
-    ref = schema.friction(V, mu, dims=("condition", "velocity"), coords={"condition": ["wet", "dry"]})
+    ref = constructors.friction_dataset(V, mu, dims=("condition", "velocity"), coords={"condition": ["wet", "dry"]})
     basis = xr.Dataset({"mu_hys": ("velocity", mu1), "contact_area_ratio": ("velocity", ac)}, coords={"velocity": V})
     mm = ref.assign_coords(velocity=("velocity", V * 1e3, {"units": "mm/s"}))
     kpa = xr.DataArray(12.3, attrs={"units": "kPa"})
@@ -141,10 +141,10 @@ def test_condition_keyword_labels_or_selects():
     mu1, ac = mu1[0], ac[0]
     dry = F.friction_model(V, mu1, ac, B, TAU0, VC, R, N, 12.3e3)[0]
     basis = xr.Dataset({"mu_hys": ("velocity", mu1), "contact_area_ratio": ("velocity", ac)}, coords={"velocity": V})
-    plain = schema.friction(V, dry)  # no condition coordinate
+    plain = constructors.friction_dataset(V, dry)  # no condition coordinate
     out = F.fit(plain, pressure=12.3e3, basis=basis, modulus_ratio=R, n=N, condition="dry", b=B)
     assert list(out["condition"].values) == ["dry"] and float(out["tau0"]) == pytest.approx(TAU0, rel=1e-9)
-    both = schema.friction(V, np.stack([B * mu1, dry]), dims=("condition", "velocity"),
+    both = constructors.friction_dataset(V, np.stack([B * mu1, dry]), dims=("condition", "velocity"),
                            coords={"condition": ["wet", "dry"]})
     only_wet = F.fit(both, pressure=12.3e3, basis=basis, condition="wet")
     assert list(only_wet["condition"].values) == ["wet"] and float(only_wet["b"]) == pytest.approx(B)
@@ -160,7 +160,7 @@ def test_unphysical_dma_constant_of_the_material_names_its_source():
     mu1, ac = basis_at(12.3e3)
     mu1, ac = mu1[0], ac[0]
     dry = F.friction_model(V, mu1, ac, B, TAU0, VC, R, N, 12.3e3)[0]
-    meas = schema.friction(V, dry[None], dims=("condition", "velocity"), coords={"condition": ["dry"]})
+    meas = constructors.friction_dataset(V, dry[None], dims=("condition", "velocity"), coords={"condition": ["dry"]})
     basis = xr.Dataset({"mu_hys": ("velocity", mu1), "contact_area_ratio": ("velocity", ac)}, coords={"velocity": V})
     material = xr.Dataset({"modulus_ratio": ((), R), "n": ((), -0.27, {"source": "spectrum_slope"})})
     with pytest.raises(ModelError, match="source: material.*pass n="):

@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 import xarray as xr
 
-from fricxr import schema
+from fricxr import constructors, schema
 from fricxr.datasets import load
 from fricxr.errors import FitWarning
 from fricxr.friction import fitting as F
@@ -37,7 +37,7 @@ def s4k():
 
 
 def dry(mu, v=V_WIDE):
-    return schema.friction(v, np.asarray(mu)[None], dims=("condition", "velocity"), coords={"condition": ["dry"]})
+    return constructors.friction_dataset(v, np.asarray(mu)[None], dims=("condition", "velocity"), coords={"condition": ["dry"]})
 
 
 def test_dry_only_recovers_b_tau0_vc_from_simulate(s4k):
@@ -167,7 +167,7 @@ def test_b_below_one_warns_and_flags():
         out = F.fit(dry(mu), pressure=P0, basis=standin_basis(mu1, ac), modulus_ratio=400.0, n=0.3)
     assert float(out["b"]) == pytest.approx(0.4, rel=1e-9)
     assert int(out["fit_flag"].sel(condition="dry")) & F.FLAG_B_BELOW_ONE
-    wet = schema.friction(V_WIDE, (0.4 * mu1)[None], dims=("condition", "velocity"), coords={"condition": ["wet"]})
+    wet = constructors.friction_dataset(V_WIDE, (0.4 * mu1)[None], dims=("condition", "velocity"), coords={"condition": ["wet"]})
     with pytest.warns(FitWarning, match="< 1"):
         out = F.fit(wet, pressure=P0, basis=standin_basis(mu1, ac))
     assert int(out["fit_flag"].sel(condition="wet")) & F.FLAG_B_BELOW_ONE
@@ -179,7 +179,7 @@ def test_vc_bounds_default_reach_tyre_speeds_and_are_stated():
     v = np.logspace(-3, 1.5, 20)
     mu1, ac = standin(v)
     mu = F.friction_model(v, mu1, ac, 7.0, 15e3, vc, 400.0, 0.3, P0)[0]
-    meas = schema.friction(v, np.stack([7.0 * mu1, mu]), dims=("condition", "velocity"),
+    meas = constructors.friction_dataset(v, np.stack([7.0 * mu1, mu]), dims=("condition", "velocity"),
                            coords={"condition": ["wet", "dry"]})
     out = F.fit(meas, pressure=P0, basis=standin_basis(mu1, ac, v), modulus_ratio=400.0, n=0.3)
     assert float(out["vc"]) == pytest.approx(vc, rel=1e-9)
@@ -200,7 +200,7 @@ def test_temperature_dim_simulates_the_basis_at_each_temperature(s4k):
         warnings.simplefilter("ignore")
         sim = simulate(material, surface, v, P0, b=7.0, tau0=15.4e3, vc=1.9e-3, modulus_ratio=R4, n=N4,
                        temperature=temps)
-        meas = schema.friction(v, sim["mu"].transpose("temperature", "velocity").values[None],
+        meas = constructors.friction_dataset(v, sim["mu"].transpose("temperature", "velocity").values[None],
                                dims=("condition", "temperature", "velocity"),
                                coords={"condition": ["dry"], "temperature": [10.0, 30.0]})
         out = F.fit(meas, material, surface, P0, modulus_ratio=R4, n=N4, b=7.0)

@@ -10,7 +10,7 @@ import xarray as xr
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
-from fricxr import schema
+from fricxr import constructors, schema
 from fricxr.errors import FitError, FricxrError, ModelError
 from fricxr.friction import fitting as F
 
@@ -31,7 +31,7 @@ def _measurement(p):
     vc = 10.0 ** p["log10_vc"]
     dry = F.friction_model(V, MU1, AC, p["b"], p["tau0"], vc, p["modulus_ratio"], p["n"], P0)[0]
     mu = np.stack([p["b"] * MU1, dry]) * (1 + p["noise"] * np.random.default_rng(p["seed"]).standard_normal((2, V.size)))
-    ds = schema.friction(V, mu, dims=("condition", "velocity"), coords={"condition": ["wet", "dry"]})
+    ds = constructors.friction_dataset(V, mu, dims=("condition", "velocity"), coords={"condition": ["wet", "dry"]})
     return ds.sel(condition=["dry"]) if p["dry_only"] else ds
 
 

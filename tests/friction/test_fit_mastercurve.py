@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 import xarray as xr
 
-from fricxr import schema
+from fricxr import constructors, schema
 from fricxr.errors import FitError
 from fricxr.friction import friction_master_curve
 
@@ -33,7 +33,7 @@ def shift_table(temps=np.arange(-10.0, 61.0, 5.0)):
 def measured(v=np.logspace(-5, -1, 9)):
     """mu(T, v) = mu_ref(a_T v), at three temperatures, from the one reference curve."""
     mu = np.stack([mu_ref(10.0 ** wlf(t) * v) for t in TEMPS])
-    return schema.friction(v, mu, dims=("temperature", "velocity"), coords={"temperature": TEMPS})
+    return constructors.friction_dataset(v, mu, dims=("temperature", "velocity"), coords={"temperature": TEMPS})
 
 
 def test_three_temperatures_collapse_onto_the_reference_curve():

@@ -275,7 +275,7 @@ def test_band_delta_method_matches_sampling():
 
 import xarray as xr  # noqa: E402
 
-from fricxr import schema  # noqa: E402
+from fricxr import constructors, schema  # noqa: E402
 from fricxr.errors import FitWarning, SchemaError  # noqa: E402
 
 from fricxr.datasets import load  # noqa: E402
@@ -314,7 +314,7 @@ def measured_from(basis, noise=0.03, seed=0, table=TABLE4):
             mu[0, i, j] = b * m1
             mu[1, i, j] = F.friction_model(v, m1, ac, b, t0, vc, float(R_DA[i]), float(N_DA[i]), P0)[0]
     mu *= 1 + noise * rng.standard_normal(mu.shape)
-    ds = schema.friction(v, mu, dims=("condition", "filler", "substrate", "velocity"),
+    ds = constructors.friction_dataset(v, mu, dims=("condition", "filler", "substrate", "velocity"),
                          coords={"condition": ["wet", "dry"], "filler": FILLER, "substrate": SUBSTRATES})
     return ds.assign_coords(sample=("filler", ["S4K", "S8K"]))
 
@@ -550,7 +550,7 @@ def synthetic_measurement(basis, rng, noise=0.03):
             mu[0, i, j] = b * m1
             mu[1, i, j] = F.friction_model(V_STUDY, m1, ac, b, t0, vc, float(CHAPTER_T3.modulus_ratio_tsweep[i]), float(CHAPTER_T3.n[i]), P0)[0]
     mu *= 1 + noise * rng.standard_normal(mu.shape)
-    ds = schema.friction(V_STUDY, mu, dims=("condition", "filler", "substrate", "velocity"),
+    ds = constructors.friction_dataset(V_STUDY, mu, dims=("condition", "filler", "substrate", "velocity"),
                          coords={"condition": ["wet", "dry"], "filler": FILL5, "substrate": subs})
     return ds.assign_coords(sample=("filler", SAMPLES))
 

@@ -37,7 +37,7 @@ def test_outputs_units_and_dims(base):
         assert base[k].attrs["units"] == u
     assert base.attrs["closure"] == "chapter" and base.attrs["penetration_depth_definition"] == "nominal"
     assert "E = 3G" in base.attrs["modulus_conversion"]
-    assert "simulate_parameters" in base.attrs
+    assert "friction.simulate_parameters" in base.attrs
     for name in ("mu", "lambda_min", "gap_distance", "contact_area_ratio"):
         assert np.all(np.isfinite(base[name].values))
     np.testing.assert_array_equal(base.mu_adh.values, 0.0)
@@ -329,12 +329,12 @@ def test_user_closure(dik_series, dik_surfaces, dik_velocity, base):
 
 
 def test_tabulated_master_curve_goes_through_fit_prony(dik_surfaces, dik_velocity):
-    from fricxr import schema
+    from fricxr import constructors, schema
     mat = synthetic_compound(450.0, 0.6, 1.2e6)
     f = np.logspace(-4, 9, 131)
     st, lo = prony_moduli(2 * np.pi * f, mat.relaxation_time.values, mat.relaxation_strength.values,
                           float(mat.equilibrium_modulus))
-    master = schema.master_curve(f, st, lo, reference_temperature=20.0)
+    master = constructors.master_curve_dataset(f, st, lo, reference_temperature=20.0)
     a = simulate(master, dik_surfaces, dik_velocity, P0)
     b = simulate(mat, dik_surfaces, dik_velocity, P0)
     for k, tol in (("gap_distance", 1e-3), ("contact_area_ratio", 1e-3), ("lambda_min", 3e-3), ("mu_hys", 3e-3)):

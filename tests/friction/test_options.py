@@ -43,7 +43,7 @@ def test_options_object_dict_and_keywords_give_the_same_result(mat, granite):
     np.testing.assert_array_equal(by_kw.mu.values, by_dict.mu.values)
     assert not np.allclose(by_kw.mu.values, default.mu.values, rtol=1e-3)   # the option did change the model
     assert by_obj.attrs["penetration_depth_definition"] == "summit"
-    recorded = json.loads(by_obj.attrs["simulate_parameters"])
+    recorded = json.loads(by_obj.attrs["friction.simulate_parameters"])
     assert recorded["penetration"] == "summit" and recorded["z_max"] == 2.5
     assert recorded["table_per_decade"] == MODULUS_PER_DECADE
 
@@ -52,7 +52,7 @@ def test_keyword_overrides_win_over_the_options_object(mat, granite):
     base = SimulateOptions(penetration="summit", engine="numpy")
     out = _sim(mat, granite, V, P0, temperature=30.0, options=base, penetration="conditional")
     assert out.attrs["penetration_depth_definition"] == "conditional"
-    assert json.loads(out.attrs["simulate_parameters"])["engine"] == "numpy"
+    assert json.loads(out.attrs["friction.simulate_parameters"])["engine"] == "numpy"
     assert base.penetration == "summit"     # the caller's object is not modified
 
 
@@ -80,7 +80,7 @@ def test_allow_is_an_option(mat, granite):
     with pytest.raises(ModelError, match="n"):
         _sim(mat, granite, V, P0, temperature=30.0, b=7.0, tau0=2e4, vc=1e-3, n=0.8)
     out = _sim(mat, granite, V, P0, temperature=30.0, b=7.0, tau0=2e4, vc=1e-3, n=0.8, allow={"n": (0, 1)})
-    assert json.loads(out.attrs["simulate_parameters"])["allow"] == {"n": [0, 1]}
+    assert json.loads(out.attrs["friction.simulate_parameters"])["allow"] == {"n": [0, 1]}
     assert np.all(np.isfinite(out.mu.values))
 
 
@@ -105,7 +105,7 @@ def test_persson_options_and_overrides(mat):
     np.testing.assert_array_equal(a.mu_visc.values, c.mu_visc.values)
     # S(q) = gamma + (1 - gamma) P^2 <= 1 lowers mu
     assert np.all(a.mu_visc.values < basic.mu_visc.values)
-    rec = json.loads(a.attrs["persson_parameters"])
+    rec = json.loads(a.attrs["friction.persson_parameters"])
     assert rec["gamma"] == 0.5 and rec["q_per_decade"] == 12 and rec["poisson"] == 0.5
     with pytest.raises(ModelError, match="persson: unknown keyword 'penetration'.*PerssonOptions"):
         persson(mat, road, [1e-3], 0.3e6, penetration="summit", **kw)

@@ -178,7 +178,7 @@ def test_inf_height_masked(tmp_path):
 
 
 def test_truncated_netcdf(tmp_path):
-    ds = fricxr.schema.profile(np.arange(40.0), dx=1e-6)
+    ds = fricxr.constructors.profile_dataset(np.arange(40.0), dx=1e-6)
     p = tmp_path / "p.nc"
     to_netcdf(ds, p)
     raw = p.read_bytes()

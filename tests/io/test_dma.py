@@ -55,7 +55,7 @@ def test_trios_provenance(ares_ds, ares):
     a = ares_ds.attrs
     assert a["source_file"] == ares.name
     assert a["source_sha256"] == "4a2d1d4ac4a91a94ef787a448818e82ee4d2d5a2449b6908e880e42e9e966aa1"
-    assert "read_dma" in a["history"] and a["fricxr_version"] == fricxr.__version__
+    assert "io.read_dma" in a["history"] and a["fricxr_version"] == fricxr.__version__
     assert a["trios_instrument_type"] == "AresG2"
 
 

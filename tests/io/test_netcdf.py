@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 import xarray as xr
 
-from fricxr import ReadError, fitresult, schema
+from fricxr import constructors, ReadError, fitresult, schema
 from fricxr.io import open_dataset, read_dma, read_friction, read_profile, read_shift_table, to_netcdf
 from fricxr.io.netcdf import ENCODING_ATTR
 
@@ -39,7 +39,7 @@ def test_dma_sweep_with_nan_mask_and_provenance(ares, tmp_path):
     assert int(back.loss_modulus.isnull().sum()) == 1
     assert back.attrs["source_sha256"] == ds.attrs["source_sha256"]
     assert json.loads(back.attrs["masked_points"])[0]["temperature"] == -40.0
-    assert json.loads(back.attrs["read_dma_parameters"])["format"] == "trios"
+    assert json.loads(back.attrs["io.read_dma_parameters"])["format"] == "trios"
 
 
 def test_shifts_and_master(pyvisco, tmp_path):
@@ -57,16 +57,16 @@ def test_profile_with_dropouts(captif, tmp_path):
 
 def test_areal_profile_and_lines(tmp_path):
     rng = np.random.default_rng(0)
-    a = schema.areal_profile(rng.normal(size=(4, 20)), np.arange(20) * 1e-6, np.arange(4) * 2e-6)
+    a = constructors.areal_profile_dataset(rng.normal(size=(4, 20)), np.arange(20) * 1e-6, np.arange(4) * 2e-6)
     _roundtrip(a, tmp_path, "a.nc")
-    b = schema.profile(rng.normal(size=(3, 20)), dx=1e-6, lines=[0, 1, 2])
+    b = constructors.profile_dataset(rng.normal(size=(3, 20)), dx=1e-6, lines=[0, 1, 2])
     _roundtrip(b, tmp_path, "b.nc")
 
 
 def test_friction_string_coords_and_bools(tmp_path):
     mu = np.arange(2 * 2 * 2 * 3, dtype=float).reshape(2, 2, 2, 3) / 30
     mu[0, 1, 0, 2] = np.nan
-    ds = schema.friction([1e-5, 1e-3, 3e-2], mu, dims=("filler", "substrate", "condition", "velocity"),
+    ds = constructors.friction_dataset([1e-5, 1e-3, 3e-2], mu, dims=("filler", "substrate", "condition", "velocity"),
                          coords={"filler": [0.0, 40.0], "substrate": ["granite", "asphalt"],
                                  "condition": ["wet", "dry"]})
     ds = ds.assign_coords(sample=("filler", np.array(["S0K", "S4K"])))
@@ -122,7 +122,7 @@ def test_plain_xarray_roundtrip(ares, tmp_path):
 
 
 def test_input_not_modified(tmp_path):
-    ds = schema.profile(np.ones(20), dx=1.0, attrs={"flag": True})
+    ds = constructors.profile_dataset(np.ones(20), dx=1.0, attrs={"flag": True})
     to_netcdf(ds, tmp_path / "p.nc")
     assert ds.attrs == {"flag": True}
 
@@ -176,7 +176,7 @@ def test_roundtrip_property(tmp_path_factory, subs, conds, nv, seed, flag, nan_f
     rng = np.random.default_rng(seed)
     mu = rng.uniform(0, 2, size=(len(subs), len(conds), nv))
     mu[rng.uniform(size=mu.shape) < nan_frac] = np.nan
-    ds = schema.friction(np.sort(rng.uniform(1e-6, 1, nv)) + np.arange(nv), mu,
+    ds = constructors.friction_dataset(np.sort(rng.uniform(1e-6, 1, nv)) + np.arange(nv), mu,
                          dims=("substrate", "condition", "velocity"),
                          coords={"substrate": subs, "condition": conds})
     ds.attrs.update(flag=flag, count=int(seed), label=subs[0], weights=list(rng.uniform(size=2)))

@@ -9,7 +9,7 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
-from fricxr import schema  # noqa: E402
+from fricxr import constructors, schema  # noqa: E402
 from fricxr.plot import _common, surface as psurf  # noqa: E402
 
 
@@ -39,7 +39,7 @@ def test_decimate_in_log_x_keeps_every_low_wavenumber():
 
 def test_a_million_point_profile_plots_fast_and_decimated():
     z = np.random.default_rng(0).standard_normal(1_000_000) * 1e-5
-    prof = schema.profile(z, dx=1e-6)
+    prof = constructors.profile_dataset(z, dx=1e-6)
     t0 = time.perf_counter()
     ax = psurf.profile(prof)
     ax.figure.savefig("/dev/null", format="png", dpi=100)

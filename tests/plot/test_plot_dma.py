@@ -12,7 +12,7 @@ import fricxr.dma as dma  # noqa: E402
 from fricxr.errors import FricxrTypeError  # noqa: E402
 from fricxr.plot import dma as pdma  # noqa: E402
 
-from fricxr import schema  # noqa: E402
+from fricxr import constructors, schema  # noqa: E402
 from fricxr.dma.laws import arrhenius_log  # noqa: E402
 
 
@@ -26,7 +26,7 @@ def synthetic_sweeps(temps, noise, seed, arrhenius):
     rng = np.random.default_rng(seed)
     s = s * 10.0 ** arrhenius_log(temps, arrhenius[0], 20.0)[:, None] * (1 + noise * rng.standard_normal(s.shape))
     l = l * 10.0 ** arrhenius_log(temps, arrhenius[1], 20.0)[:, None] * (1 + noise * rng.standard_normal(l.shape))
-    return schema.dma_sweep(temps, f, s, l), None
+    return constructors.dma_sweep_dataset(temps, f, s, l), None
 
 
 @pytest.fixture(scope="module")

@@ -88,4 +88,4 @@ def test_flat_meso_range_is_flagged(levelled):
     with pytest.warns(FitWarning, match="poorly determined"):
         fit = S.fit_bifractal(S.hdc(levelled["0"]))
     assert float(fit["D1"]) > 2.85
-    assert bool(fit["flag_poorly_determined"]) and int(fit["fit_flag"]) == S.fit.FIT_FLAGS.bit("poorly_determined")
+    assert bool(fit["flag_poorly_determined"]) and int(fit["fit_flag"]) == S.fit.ROUGHNESS_FIT_FLAGS.bit("poorly_determined")

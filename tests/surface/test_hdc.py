@@ -10,7 +10,7 @@ import numpy as np
 import pytest
 import xarray as xr
 
-from fricxr import schema
+from fricxr import constructors, schema
 from fricxr.errors import SchemaError
 from fricxr.surface import hdc
 from fricxr.surface.hdc import default_lags, hdc_bruteforce, hdc_sums, hdc_sums_fft
@@ -65,7 +65,7 @@ def test_block_boundaries_and_long_dropout_runs():
 
 
 def test_all_lags_mode_and_fft(walk):
-    p = schema.profile(walk, dx=2e-6)
+    p = constructors.profile_dataset(walk, dx=2e-6)
     out = hdc(p, lags="all", max_fraction=0.5)
     assert out.sizes["lag"] == int(0.5 * (walk.size - 1))
     assert np.allclose(out["lag"].values, 2e-6 * np.arange(1, out.sizes["lag"] + 1))
@@ -98,7 +98,7 @@ def test_lines_weighted_by_pairs():
     rng = np.random.default_rng(1)
     z = np.cumsum(rng.standard_normal((3, 800)), axis=1)
     z[0, rng.random(800) < 0.5] = np.nan   # a line with many dropouts weighs less
-    p = schema.profile(z * 1e-6, dx=1e-6)
+    p = constructors.profile_dataset(z * 1e-6, dx=1e-6)
     out = hdc(p)
     k = np.rint(out["lag"].values / 1e-6).astype(int)
     s, c = hdc_sums(z * 1e-6, k)
@@ -110,7 +110,7 @@ def test_lines_weighted_by_pairs():
 
 
 def test_user_lags_in_metres(walk):
-    p = schema.profile(walk, dx=2e-6)
+    p = constructors.profile_dataset(walk, dx=2e-6)
     out = hdc(p, lags=[2e-6, 10e-6, 1e-4])
     assert np.allclose(out["lag"].values, [2e-6, 10e-6, 1e-4])
     ref, _ = hdc_bruteforce(walk, [1, 5, 50])
@@ -123,7 +123,7 @@ def test_areal_both_axes():
     z = np.cumsum(np.cumsum(rng.standard_normal((60, 80)), axis=0), axis=1) * 1e-7
     z[rng.random(z.shape) < 0.05] = np.nan
     x, y = np.arange(80) * 1e-6, np.arange(60) * 1e-6
-    p = schema.areal_profile(z, x, y)
+    p = constructors.areal_profile_dataset(z, x, y)
     hx, hy = hdc(p, axis="x", lags=[1e-6, 5e-6]), hdc(p, axis="y", lags=[1e-6, 5e-6])
     sx, cx = hdc_sums(z, np.array([1, 5]))
     sy, cy = hdc_sums(z.T, np.array([1, 5]))
@@ -137,7 +137,7 @@ def test_dask_chunked_equal():
     rng = np.random.default_rng(4)
     z = np.cumsum(rng.standard_normal((6, 3000)), axis=1) * 1e-6
     z[rng.random(z.shape) < 0.05] = np.nan
-    p = schema.profile(z, dx=1e-6)
+    p = constructors.profile_dataset(z, dx=1e-6)
     eager = hdc(p)
     lazy = hdc(p.chunk(line=2))
     assert lazy["hdc"].chunks is not None
@@ -150,7 +150,7 @@ def test_dask_chunked_equal():
 def test_input_not_modified_and_errors(walk):
     z = walk.copy()
     z[5] = np.nan
-    p = schema.profile(z, dx=1e-6)
+    p = constructors.profile_dataset(z, dx=1e-6)
     before = p.copy(deep=True)
     hdc(p)
     xr.testing.assert_identical(p, before)
@@ -165,7 +165,7 @@ def test_input_not_modified_and_errors(walk):
 
 
 def test_dataarray_input_and_schema(walk):
-    p = schema.profile(walk, dx=1e-6)
+    p = constructors.profile_dataset(walk, dx=1e-6)
     a = hdc(p["height"])
     b = hdc(p)
     xr.testing.assert_identical(a["hdc"], b["hdc"])

@@ -8,7 +8,7 @@ import xarray as xr
 import fricxr.surface as S
 from fricxr import schema
 from fricxr.errors import FitError, FitWarning, ModelError, SchemaError, UnitError
-from fricxr.surface.fit import FIT_FLAGS
+from fricxr.surface.fit import ROUGHNESS_FIT_FLAGS
 
 
 def line(h, *, hu="m", xu="m", dx=1e-6):
@@ -121,9 +121,9 @@ def test_degenerate_fits_are_flagged():
 
     assert degenerate_flags(fit(3.0), ["a"], what="t") == (0, [])
     flag, notes = degenerate_flags(fit(30.0), ["a"], what="t")   # wants a = 30 > 10
-    assert FIT_FLAGS.names_of(flag)[0] == "at_bound" and "bound" in notes[0]
+    assert ROUGHNESS_FIT_FLAGS.names_of(flag)[0] == "at_bound" and "bound" in notes[0]
     flag, _ = degenerate_flags(fit(3.0, dead=True), ["a", "b"], what="t")
-    assert FIT_FLAGS.names_of(flag) == ["not_moved", "poorly_determined"]
+    assert ROUGHNESS_FIT_FLAGS.names_of(flag) == ["not_moved", "poorly_determined"]
 
 
 def test_monofractal_data_flag_the_bifractal_fit():
@@ -136,7 +136,7 @@ def test_monofractal_data_flag_the_bifractal_fit():
     mono = S.fit_monofractal(hd)
     assert int(mono["fit_flag"]) == 0
     assert float(mono["D1"]) == pytest.approx(2.3, abs=1e-9)
-    assert mono["fit_flag"].attrs["flag_meanings"] == " ".join(FIT_FLAGS)
+    assert mono["fit_flag"].attrs["flag_meanings"] == " ".join(ROUGHNESS_FIT_FLAGS)
 
 
 def test_bifractal_and_monofractal_share_one_model():

@@ -4,7 +4,7 @@ import numpy as np
 import pytest
 import xarray as xr
 
-from fricxr import schema
+from fricxr import constructors, schema
 import fricxr.surface as S
 
 dask = pytest.importorskip("dask")
@@ -43,7 +43,7 @@ def test_areal_scan_dask_and_axes(stack):
     z = stack["height"].values
     x = stack["x"].values
     y = np.arange(z.shape[0]) * 5e-6
-    areal = schema.areal_profile(z, x, y)
+    areal = constructors.areal_profile_dataset(z, x, y)
     lv = S.level(areal)
     assert lv["height"].dims == ("y", "x")
     h = S.hdc(lv, lags=[5e-6, 10e-6])

@@ -5,7 +5,7 @@ import pytest
 import xarray as xr
 from scipy import integrate
 
-from fricxr import schema
+from fricxr import constructors, schema
 from fricxr.surface import level, psd, rms_height, rms_slope, to_surfacetopography, to_velocity_frame
 from fricxr.surface.bifractal import spectrum_velocity_frame
 from fricxr.surface.synthetic import designed_psd
@@ -18,7 +18,7 @@ def test_level_lines_zero_mean_and_slope():
     x = np.arange(500) * 1e-5
     z = rng.standard_normal((3, 500)) * 1e-6 + 2e-3 + np.array([[1e-2], [-3e-2], [0.0]]) * x
     z[1, rng.random(500) < 0.2] = np.nan
-    p = schema.profile(z, x)
+    p = constructors.profile_dataset(z, x)
     out = level(p)
     for row in out["height"].values:
         ok = np.isfinite(row)
@@ -33,12 +33,12 @@ def test_level_plane_and_dask():
     x, y = np.arange(40) * 1e-6, np.arange(30) * 1e-6
     X, Y = np.meshgrid(x, y)
     z = 1e-3 + 0.02 * X - 0.05 * Y + rng.standard_normal(X.shape) * 1e-7
-    out = level(schema.areal_profile(z, x, y))["height"].values
+    out = level(constructors.areal_profile_dataset(z, x, y))["height"].values
     A = np.column_stack([np.ones(z.size), X.ravel(), Y.ravel()])
     coef = np.linalg.lstsq(A, out.ravel(), rcond=None)[0]
     assert np.all(np.abs(coef) < 1e-13)   # removed slopes were 0.02 and 0.05
     pytest.importorskip("dask")
-    lines = schema.profile(rng.standard_normal((4, 100)) + np.arange(100) * 0.1, dx=1e-6)
+    lines = constructors.profile_dataset(rng.standard_normal((4, 100)) + np.arange(100) * 0.1, dx=1e-6)
     xr.testing.assert_allclose(level(lines.chunk(line=1)).compute(), level(lines))
 
 
@@ -52,13 +52,13 @@ def test_psd_parseval_and_dropouts():
     rng = np.random.default_rng(2)
     z = np.cumsum(rng.standard_normal(4096)) * 1e-6
     z -= z.mean()
-    p = schema.profile(z, dx=1e-6)
+    p = constructors.profile_dataset(z, dx=1e-6)
     c = psd(p, window=None)
     dq = float(c["wavenumber"][1] - c["wavenumber"][0])
     assert float(c["psd"].sum()) * dq == pytest.approx(z.var(), rel=1e-12)
     zn = z.copy()
     zn[rng.random(z.size) < 0.08] = np.nan
-    cn = psd(schema.profile(zn, dx=1e-6), window=None)   # gaps bridged: Parseval of the bridged line
+    cn = psd(constructors.profile_dataset(zn, dx=1e-6), window=None)   # gaps bridged: Parseval of the bridged line
     from fricxr.surface.psd import fill_gaps
     assert float(cn["psd"].sum()) * dq == pytest.approx(np.var(fill_gaps(zn)), rel=1e-12)
 
@@ -126,7 +126,7 @@ def test_empty_line_in_a_stack_stays_nan():
     rng = np.random.default_rng(5)
     z = np.cumsum(rng.standard_normal((3, 256)), axis=1) * 1e-6
     z[1] = np.nan
-    p = schema.profile(z, dx=1e-6)
+    p = constructors.profile_dataset(z, dx=1e-6)
     with pytest.warns(DataQualityWarning, match="fewer than two"):
         lv = level(p)
     assert np.isnan(lv["height"].values[1]).all() and np.isfinite(lv["height"].values[[0, 2]]).all()

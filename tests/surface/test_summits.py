@@ -4,7 +4,7 @@ import numpy as np
 import pytest
 from scipy import stats
 
-from fricxr import schema
+from fricxr import constructors, schema
 from fricxr.errors import SchemaError
 from fricxr.surface import fit_s_parameter, height_distribution, summit_height_distribution, summits
 from fricxr.surface.summits import fit_s_arrays, histogram_density, s_transform_density, summit_mask
@@ -41,7 +41,7 @@ def test_labelled_distributions_on_a_profile():
     rng = np.random.default_rng(1)
     z = rng.standard_normal((2, 5000)) * 1e-4
     z[0, :10] = np.nan
-    p = schema.profile(z, dx=1e-5)
+    p = constructors.profile_dataset(z, dx=1e-5)
     hd = height_distribution(p)
     assert hd["height_pdf"].attrs["units"] == "1/m"
     assert float(hd["height_pdf"].integrate("z")) == pytest.approx(1.0, abs=0.02)
@@ -72,7 +72,7 @@ def test_labelled_distributions_on_a_profile():
 
 def test_z_max_options():
     rng = np.random.default_rng(3)
-    p = schema.profile(rng.standard_normal(4000) * 1e-4, dx=1e-5)
+    p = constructors.profile_dataset(rng.standard_normal(4000) * 1e-4, dx=1e-5)
     sigma = float(height_distribution(p)["sigma_hd"])
     assert float(height_distribution(p, z_max="1.5sigma")["z_max"]) == pytest.approx(1.5 * sigma)
     assert float(height_distribution(p, z_max=2e-5)["z_max"]) == 2e-5

@@ -11,7 +11,7 @@ from ...flags import Flags
 FIT_FLAGS = Flags("fit_flag", "fit quality flags", [
     "too_few_points",         # 1
     "no_adhesion_signal",     # 2
-    "parameter_at_bound",     # 4
+    "at_bound",               # 4 (a parameter at a bound; "parameter_at_bound" before issue 22)
     "not_converged",          # 8
     "poorly_determined",      # 16
     "no_data",                # 32
@@ -25,7 +25,7 @@ FIT_FLAGS = Flags("fit_flag", "fit quality flags", [
 FLAG_OK = 0
 FLAG_TOO_FEW_POINTS = FIT_FLAGS.bit("too_few_points")
 FLAG_NO_ADHESION_SIGNAL = FIT_FLAGS.bit("no_adhesion_signal")
-FLAG_AT_BOUND = FIT_FLAGS.bit("parameter_at_bound")
+FLAG_AT_BOUND = FIT_FLAGS.bit("at_bound")
 FLAG_NOT_CONVERGED = FIT_FLAGS.bit("not_converged")
 FLAG_POORLY_DETERMINED = FIT_FLAGS.bit("poorly_determined")
 FLAG_NO_DATA = FIT_FLAGS.bit("no_data")

@@ -40,7 +40,7 @@ def as_measured(measured):
     return ds.sortby("velocity")
 
 
-def as_parameter(name, value):
+def as_fit_parameter(name, value):
     """A parameter of the fit as a checked float DataArray (units converted), or None.
 
     The friction models' own resolution (:func:`fricxr.friction.inputs.as_parameter`): ``units``
@@ -48,7 +48,7 @@ def as_parameter(name, value):
     """
     if value is None:
         return None
-    return _model_parameter(value, name, what="fit")
+    return _model_parameter(name, value, what="fit")
 
 
 def pressure_of(pressure, ds):
@@ -65,7 +65,7 @@ def pressure_of(pressure, ds):
                 raise FitError(f"fit: the measurement's pressure coordinate: {exc}") from None
             return pressure
     try:
-        return as_parameter("pressure", pressure)
+        return as_fit_parameter("pressure", pressure)
     except ModelError as exc:
         raise FitError(f"fit: pressure must be positive and finite [Pa]: {exc}") from None
 
@@ -105,16 +105,16 @@ def resolve_dma(name, value, material, measured):
     ``busse2010_materials`` table (Table 3, T-sweep E_inf/E0 by A12) matched by filler.
     """
     if value is not None:
-        return as_parameter(name, value), "argument"
+        return as_fit_parameter(name, value), "argument"
     if material is not None:
         if name in getattr(material, "data_vars", {}):
             return _on_measured_dims(material[name], measured, name), "material"
         if name in getattr(material, "attrs", {}):
-            return as_parameter(name, material.attrs[name]), "material attrs"
+            return as_fit_parameter(name, material.attrs[name]), "material attrs"
         if name == "n" and "m" in getattr(material, "data_vars", {}):
-            from ..adhesion import adhesion_exponent
+            from ...dma.spectrum import exponent_from_slope
 
-            return xr.apply_ufunc(adhesion_exponent, material["m"]).assign_attrs(material["m"].attrs), \
+            return xr.apply_ufunc(exponent_from_slope, material["m"]).assign_attrs(material["m"].attrs), \
                 "Eq. 17 from the material's m"
     if "filler" in measured.dims:
         try:

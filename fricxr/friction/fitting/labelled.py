@@ -14,20 +14,15 @@ from ..options import resolve_options
 from .cases import METHODS, Case, CaseOptions, fit_case
 from .dry import VC_BOUNDS
 from .flags import FATAL_FLAGS, FIT_FLAGS
-from .inputs import SHARED_DIMS, align_basis, as_measured, as_parameter, check_weights, \
+from .inputs import SHARED_DIMS, align_basis, as_fit_parameter, as_measured, check_weights, \
     pressure_of, reraise, resolve_dma, shared_material_dims, simulate_basis, source_detail
 from .options import FitOptions
 from .profile import b_grid
 
-_UNITS = {"b": "1", "tau0": "Pa", "log10_vc": "1", "vc": "m/s"}
-_LONG = {"b": "excitation-depth factor", "tau0": "interfacial shear strength at low velocity",
-         "log10_vc": "log10 of the critical velocity in m/s", "vc": "critical velocity of adhesion",
-         "chisqr": "chi-square of the fit", "redchi": "reduced chi-square", "rmse": "root-mean-square residual",
-         "aic": "Akaike information criterion", "bic": "Bayesian information criterion",
-         "velocity_min": "lowest velocity used in the fit", "velocity_max": "highest velocity used in the fit",
-         "ndata": "number of points used", "nvarys": "number of fitted parameters",
-         "fit_success": "lmfit success flag", "fit_message": "what went wrong and what to do ('' for a clean fit)",
-         "fit_mask": "1 where the point was used in the fit"}
+#: the fitted parameters (units and long names from ``schema.VARIABLES``)
+_FITTED = ("b", "tau0", "log10_vc", "vc")
+#: variables that carry a long name but no unit (labels, masks, strings)
+_UNITLESS = ("fit_success", "fit_message", "fit_mask")
 
 
 def fit(measured, material=None, surface=None, pressure=None, *, modulus_ratio=None, n=None, b=None, weights=None,
@@ -128,7 +123,7 @@ def fit(measured, material=None, surface=None, pressure=None, *, modulus_ratio=N
     Notes
     -----
     ``fit_flag`` bits (CF ``flag_masks``/``flag_meanings``; each with a
-    FitWarning): too_few_points, no_adhesion_signal, parameter_at_bound,
+    FitWarning): too_few_points, no_adhesion_signal, at_bound,
     no_data (values NaN), not_converged, poorly_determined, no_stderr,
     b_not_identifiable (flat or open profile of b), b_below_one (b < 1 has no
     meaning in the DIK model), not_moved (optimiser stuck at its start),
@@ -141,12 +136,12 @@ def fit(measured, material=None, surface=None, pressure=None, *, modulus_ratio=N
     Dry friction alone, on a stand-in basis (mu_hys with b = 1 and A_c/A0):
 
     >>> import numpy as np, xarray as xr
-    >>> from fricxr import schema
+    >>> from fricxr import constructors
     >>> from fricxr.friction.fitting import fit, friction_model
     >>> v = np.logspace(-6, 0, 25)
     >>> mu1, ac = 0.1 * (v / 1e-3) ** 0.15, 2e-3 * (v / 1e-3) ** -0.1
     >>> mu = friction_model(v, mu1, ac, 7.0, 15e3, 2e-3, 400.0, 0.3, 12.3e3)[0]
-    >>> meas = schema.friction(v, mu[None], dims=("condition", "velocity"), coords={"condition": ["dry"]})
+    >>> meas = constructors.friction_dataset(v, mu[None], dims=("condition", "velocity"), coords={"condition": ["dry"]})
     >>> basis = xr.Dataset({"mu_hys": ("velocity", mu1), "contact_area_ratio": ("velocity", ac)},
     ...                    coords={"velocity": v})
     >>> out = fit(meas, pressure=12.3e3, basis=basis, modulus_ratio=400.0, n=0.3)
@@ -168,7 +163,7 @@ def _fit(measured, material, surface, pressure, *, modulus_ratio, n, b, weights,
     pressure_da = pressure_of(pressure, ds)
     vc_bounds = _vc_bounds(opts.vc_bounds, ds)
     conds = [str(c) for c in ds["condition"].values]
-    b_da = as_parameter("b", b)
+    b_da = as_fit_parameter("b", b)
     method = _method(conds, b_da is not None, opts.joint)
     basis, basis_attrs, shared_dims = _basis(basis, material, surface, ds, pressure_da, opts.model, simulate_kwargs)
     dma = _dma_constants(conds, material, ds, modulus_ratio, n)
@@ -180,7 +175,7 @@ def _fit(measured, material, surface, pressure, *, modulus_ratio, n, b, weights,
     out = _annotate(out, ds, inputs, case_opts, dma, basis_attrs, opts.joint)
     if shared_dims:
         out.attrs["basis_shared_over"] = " ".join(shared_dims)
-    out = schema.add_provenance(out, "fit", parameters={**opts.record(), "vc_bounds": vc_bounds,
+    out = schema.add_provenance(out, "friction.fit", parameters={**opts.record(), "vc_bounds": vc_bounds,
                                                          "simulate_kwargs": simulate_kwargs or {}})
     if opts.band is not None:
         out = confidence_band(out, level=opts.band)
@@ -216,7 +211,7 @@ def _dma_constants(conds, material, ds, modulus_ratio, n):
             continue
         dma[name], dma[f"{name}_source"] = resolve_dma(name, value, material, ds)
         try:
-            as_parameter(name, dma[name])  # physical range, finite
+            as_fit_parameter(name, dma[name])  # physical range, finite
         except ModelError as exc:
             raise ModelError(f"{exc} (source: {dma[name + '_source']}); pass {name}=... to fit with another "
                              "value.") from None
@@ -387,32 +382,23 @@ def _varies(inputs, name, dim):
 
 
 def _variable_attrs(out):
-    """Units and long names, set in place on the variables of ``out``."""
-    attrs = {k: {"units": _UNITS[k], "long_name": _LONG[k]} for k in _UNITS}
-    attrs.update({f"{k}_stderr": {"units": _UNITS[k], "long_name": f"standard error of {k}"} for k in _UNITS})
+    """Units and long names (from ``schema.VARIABLES``), set in place on the variables of ``out``."""
+    table = schema.VARIABLES
+    attrs = {k: {"units": unit, "long_name": long_name} for k, (unit, long_name) in table.items()
+             if k in out.data_vars and k not in _UNITLESS and k != "fit_flag"}   # fit_flag: its CF flag table
+    attrs.update({k: {"long_name": table[k][1]} for k in _UNITLESS})
+    attrs.update({f"{k}_stderr": {"units": table[k][0], "long_name": f"standard error of {k}"} for k in _FITTED})
     attrs["vc_stderr"]["comment"] = "delta method vc ln(10) se(log10_vc); build intervals for vc in log10 space"
     attrs["tau0_vc_correlation"] = {"units": "1", "long_name": "correlation of tau0 and log10 vc"}
     attrs["correlation"] = {"units": "1", "long_name": "parameter correlation",
                             "comment": "NaN between parameters of separate fits (b from wet, tau0 and vc from dry)"}
-    for k in ("chisqr", "redchi", "rmse", "aic", "bic", "ndata", "nvarys"):
-        attrs[k] = {"units": "1", "long_name": _LONG[k]}
-    for k in ("velocity_min", "velocity_max"):
-        attrs[k] = {"units": "m/s", "long_name": _LONG[k]}
-    for k in ("fit_success", "fit_message", "fit_mask"):
-        attrs[k] = {"long_name": _LONG[k]}
     attrs["lmfit_params"] = {"long_name": "lmfit Parameters (plain JSON) of the fit",
                              "comment": "restore with fricxr.friction.fitting.fit_parameters"}
-    for k in ("mu_simulated", "mu_hys", "mu_adh", "residual", "contact_area_ratio", "modulus_ratio", "n", "pressure"):
-        unit, long_name = schema.VARIABLES[k]
-        attrs[k] = {"units": unit, "long_name": long_name}
-    attrs["b_profile_chisqr"] = {"units": "1", "long_name": "profile of b: chi-square with tau0 and vc re-optimised at b"}
-    for s in ("lower", "upper"):
-        attrs[f"b_profile_{s}"] = {"units": "1", "long_name": f"{s} limit of the 95 % profile interval of b"}
     for k, a in attrs.items():
         if k in out.data_vars:
             out.variables[k].attrs = {**out.variables[k].attrs, **a}
     if "units" not in out["mu"].attrs:
-        out.variables["mu"].attrs = {**out["mu"].attrs, "units": "1", "long_name": schema.VARIABLES["mu"][1]}
+        out.variables["mu"].attrs = {**out["mu"].attrs, "units": "1", "long_name": table["mu"][1]}
 
 
 __all__ = ["fit"]

@@ -74,10 +74,10 @@ def friction_master_curve(mu, shifts, reference_temperature=None):
     Examples
     --------
     >>> import numpy as np, xarray as xr
-    >>> from fricxr import schema
+    >>> from fricxr import constructors
     >>> from fricxr.friction import friction_master_curve
     >>> v = np.logspace(-4, -1, 4)
-    >>> mu = schema.friction(v, np.ones((2, 4)), dims=("temperature", "velocity"),
+    >>> mu = constructors.friction_dataset(v, np.ones((2, 4)), dims=("temperature", "velocity"),
     ...                      coords={"temperature": [20.0, 40.0]})
     >>> shifts = xr.Dataset({"log_aT": ("temperature", [0.0, -2.5], {"units": "1"})},
     ...                     coords={"temperature": ("temperature", [20.0, 40.0], {"units": "degC"})},
