@@ -206,6 +206,17 @@ def test_simulate_at_a_test_temperature_through_a_shift_table(stage_files, tmp_p
     assert {"friction_mu.png", "friction_contact.png"} <= {p.name for p in tmp_path.iterdir()}
 
 
+def test_simulate_runner_takes_model_options(stage_files, tmp_path):
+    paths, material, surface, _ = stage_files
+    runners.run_simulate(paths["material"], paths["surface"], tmp_path, pressure=12.3e3, vmin=1e-4, vmax=1e-2, b=5.0,
+                         tau0=0.0, vc=1e-3, temperature=20.0, velocities=5, options={"penetration": "summit"})
+    sim = fricxr.open_dataset(tmp_path / "simulation.nc")
+    assert sim.attrs["penetration_depth_definition"] == "summit"
+    expected = fricxr.friction.simulate(material, surface, sim["velocity"].values, 12.3e3, b=5.0, temperature=20.0,
+                                        penetration="summit")
+    np.testing.assert_allclose(sim["mu_hys"].values, expected["mu_hys"].values, rtol=1e-12)
+
+
 def test_fit_recovers_b_from_a_simulated_wet_curve(stage_files, tmp_path):
     paths, material, surface, _ = stage_files
     v = np.logspace(-5, np.log10(3e-2), 12)

@@ -128,3 +128,30 @@ def test_no_field_name_is_shared_between_fit_and_model_options():
     fit_fields = {f.name for f in dataclasses.fields(FitOptions)}
     model_fields = {f.name for f in dataclasses.fields(SimulateOptions)}
     assert not fit_fields & model_fields
+
+
+def test_fit_passes_its_model_options_to_the_simulation_of_the_basis(monkeypatch, mat, granite):
+    """fit(..., penetration=...) and fit(options=SimulateOptions(...)) reach simulate through simulate_basis."""
+    from fricxr import constructors
+    from fricxr.errors import FitError
+    from fricxr.friction import fit
+    from fricxr.friction.fitting import labelled
+
+    seen = []
+
+    def fake_basis(material, surface, velocity, pressure, *, options, **kwargs):
+        seen.append((options, kwargs))
+        raise FitError("stop here")
+
+    monkeypatch.setattr(labelled, "simulate_basis", fake_basis)
+    meas = constructors.friction_dataset(V, np.full((1, V.size), 0.5), dims=("condition", "velocity"),
+                                         coords={"condition": ["wet"]})
+    for call in (dict(penetration="summit", residual="linear"),
+                 dict(options=SimulateOptions(penetration="summit"), residual="linear"),
+                 dict(options={"model": {"penetration": "summit"}, "residual": "linear"})):
+        with pytest.raises(FitError, match="stop here"):
+            fit(meas, mat, granite, P0, simulate_kwargs={"shifts": None}, **call)
+    assert [opts.penetration for opts, _ in seen] == ["summit"] * 3
+    assert all(kw == {"shifts": None} for _, kw in seen)
+    with pytest.raises(ModelError, match="fit: unknown keyword 'residuals'.*residual"):
+        fit(meas, mat, granite, P0, residuals="linear")
