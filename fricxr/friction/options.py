@@ -15,6 +15,7 @@ import dataclasses
 from typing import Any, Callable, Union
 
 from ..errors import FricxrError, ModelError
+from ..ranges import check_parameter
 
 __all__ = ["SimulateOptions", "PerssonOptions", "DEFAULTS", "PERSSON_DEFAULT_OPTIONS", "DEFAULT_OPTIONS", "WLF_CHAPTER",
            "MODULUS_PER_DECADE", "NUMBA_MIN_POINTS", "resolved_engine", "resolve_options"]
@@ -235,14 +236,10 @@ class PerssonOptions:
     wlf: tuple = WLF_CHAPTER
 
     def __post_init__(self):
-        from ..ranges import check_parameter
-
         set_ = object.__setattr__
-        set_(self, "poisson", float(check_parameter("poisson", _in_unit(self.poisson, "poisson", "1"),
-                                                           what="persson")))
+        set_(self, "poisson", float(check_parameter("poisson", _in_unit(self.poisson, "poisson", "1"), what="persson")))
         if self.gamma is not None:
-            set_(self, "gamma", float(check_parameter("gamma", _in_unit(self.gamma, "gamma", "1"),
-                                                             what="persson")))
+            set_(self, "gamma", float(check_parameter("gamma", _in_unit(self.gamma, "gamma", "1"), what="persson")))
         set_(self, "wlf", _pair(self.wlf, "wlf"))
         if not self.wlf[1] > 0:
             raise ModelError(f"wlf={self.wlf}: C2 must be positive [K] (Ferry's convention, THEORY.md §3.2).")
@@ -270,7 +267,7 @@ DEFAULTS = SimulateOptions()
 PERSSON_DEFAULT_OPTIONS = PerssonOptions()
 
 #: the defaults as a plain dict (public since issue 5)
-DEFAULT_OPTIONS = {k: v for k, v in dataclasses.asdict(DEFAULTS).items() if k != "wlf"}
+DEFAULT_OPTIONS = {k: v for k, v in dataclasses.asdict(DEFAULTS).items() if k not in ("wlf", "allow")}
 
 
 def resolve_options(cls, options=None, overrides=None, *, what: str):
@@ -332,8 +329,9 @@ def _replace(base, changes, cls, nested, what, kind):
     if unknown:
         valid = sorted(own - set(nested) | set().union(*inner.values())) if inner else sorted(own)
         names = ", ".join(repr(k) for k in unknown)
+        owners = " and ".join([cls.__name__] + [t.__name__ for t in nested.values()])
         raise ModelError(f"{what}: unknown {kind}{'s' if len(unknown) > 1 else ''} {names}; the options are "
-                         f"{', '.join(valid)} ({cls.__name__}).")
+                         f"{', '.join(valid)} ({owners}).")
     mine = {k: v for k, v in changes.items() if k in own}
     for name, fields in inner.items():
         sub = {k: v for k, v in changes.items() if k in fields and k not in own}
