@@ -250,3 +250,30 @@ def test_fitresult_roundtrip_params():
     q = fitresult.parameters(without)
     assert q["decay"].stderr == pytest.approx(float(ds.decay_stderr))
     assert json.loads(fitresult.dumps_report({"b": 2, "a": [1, 2]})) == {"a": [1, 2], "b": 2}
+
+
+def _fricxr_imports(module):
+    """The fricxr modules a module imports when it is imported (its module-level relative imports)."""
+    import ast
+    import inspect
+
+    found = set()
+    for node in ast.parse(inspect.getsource(module)).body:
+        if isinstance(node, ast.ImportFrom) and node.level:
+            found |= {node.module} if node.module else {a.name for a in node.names}
+    return found
+
+
+def test_the_registry_imports_only_leaf_modules_and_old_names_are_deprecated_aliases():
+    from fricxr import constructors, errors, provenance, ranges
+
+    leaves = {"errors", "units", "ranges", "provenance"}
+    assert _fricxr_imports(schema) <= leaves   # not constructors (built on it; the deprecated aliases load them lazily)
+    for leaf in (errors, units, ranges, provenance):
+        assert _fricxr_imports(leaf) <= {"errors"}, leaf.__name__
+    assert "schema" in _fricxr_imports(constructors)
+    with pytest.warns(DeprecationWarning, match="fricxr.constructors.friction_dataset"):
+        old = schema.friction
+    assert old is constructors.friction_dataset
+    with pytest.raises(AttributeError, match="no attribute 'frictions'"):
+        schema.frictions  # noqa: B018
