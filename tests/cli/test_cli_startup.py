@@ -35,8 +35,8 @@ def test_small_simulate_from_the_cli_loads_neither_numba_nor_scipy_stats(tmp_pat
 
 def test_imports_load_neither_numba_nor_lmfit_and_warm_up_loads_both():
     code = ("import sys, fricxr, fricxr.dma, fricxr.surface, fricxr.friction, fricxr.pipeline; "
-            "before = [m in sys.modules for m in ('numba', 'lmfit')]; spent = fricxr.warm_up(); "
-            "again = fricxr.warm_up(); "
-            "print(*map(int, before + [m in sys.modules for m in ('numba', 'lmfit')]), int(spent['numba'] > 0), "
-            "int(spent['fits'] > 0), int(again['numba'] == again['fits'] == 0))")
-    assert _run(code) == ["0", "0", "1", "1", "1", "1", "1"]
+            "names = ('numba', 'lmfit', 'dask.array'); before = [m in sys.modules for m in names]; "
+            "spent = fricxr.warm_up(); again = fricxr.warm_up(); "
+            "print(*map(int, before + [m in sys.modules for m in names]), int(min(spent.values()) > 0), "
+            "int(max(again.values()) == 0))")
+    assert _run(code) == ["0", "0", "0", "1", "1", "1", "1", "1"]
