@@ -21,7 +21,8 @@ __all__ = ["simulate", "greenwood_williamson", "shear_strength", "adhesion_frict
 from .fitting import FitOptions, confidence_band, confidence_intervals, fit, fit_parameters, fit_result  # noqa: E402
 from .fitting import friction_master_curve  # noqa: E402  (issue 11)
 
-__all__ += ["fit", "FitOptions", "confidence_band", "confidence_intervals", "fit_parameters", "fit_result", "friction_master_curve"]
+__all__ += ["fit", "FitOptions", "confidence_band", "confidence_intervals", "fit_parameters", "fit_result",
+            "friction_master_curve"]
 
 # issue 10: Persson's theory beside the DIK model
 from .persson import PERSSON_FLAGS, compare_theories, persson  # noqa: E402
