@@ -11,9 +11,9 @@ person pays once per session (the target is at most 0.3 s).  The compiled
 kernels come from numba's on-disk cache (a warm-up run fills it).  ``--repeat``
 runs every case in that many processes and keeps the smallest difference.
 ``--warm-up`` calls :func:`fricxr.warm_up` in the set-up (untimed): importing
-fricxr starts neither numba nor lmfit nor dask.array (which xarray imports at
-the first Dataset), so without it a first call that needs them pays their start
-(~0.3, ~0.5 and ~0.4 s), as a session without ``warm_up`` does.
+fricxr starts neither numba nor lmfit nor the array libraries xarray imports at
+the first Dataset (dask.array, pint), so without it a first call that needs
+them pays their start (~0.3, ~0.5 and ~0.5 s), as a session without ``warm_up`` does.
 """
 
 from __future__ import annotations

@@ -2,9 +2,9 @@
 
 Three costs do not depend on the data: numba's start (its import and CPU
 target, ~0.3 s; the compiled kernels themselves come from the on-disk cache),
-lmfit's import (with scipy.stats and scipy.optimize, ~0.5 s) and, with dask
-installed, ``dask.array``, which xarray imports when the first Dataset of a
-process is built (its check for dask arrays, ~0.4 s).  Importing fricxr or a
+lmfit's import (with scipy.stats and scipy.optimize, ~0.5 s) and the array
+libraries xarray imports when the first Dataset of a process is built (its
+checks for duck arrays: ``dask.array``, ``pint`` ... when installed, ~0.5 s).  Importing fricxr or a
 stage package pays none of them: a function pays them at its first call that
 needs them (small problems take the numpy paths and never start numba; a
 command without fits never imports lmfit).  A session that wants its first
@@ -14,15 +14,14 @@ calls at warm speed (a notebook, the demo) calls :func:`warm_up` once.
 from __future__ import annotations
 
 import importlib
-import importlib.util
 import sys
 import time
 
 __all__ = ["warm_up"]
 
 
-def warm_up(*, numba: bool = True, fits: bool = True, dask: bool = True) -> dict:
-    """Start numba, import lmfit and dask.array now, so that the first calls of this process run at warm speed.
+def warm_up(*, numba: bool = True, fits: bool = True, xarray: bool = True) -> dict:
+    """Start numba, import lmfit, build a first Dataset now, so that the first calls of this process run at warm speed.
 
     Nothing is patched or configured: the libraries are imported as the first
     calls would import them.
@@ -33,8 +32,9 @@ def warm_up(*, numba: bool = True, fits: bool = True, dask: bool = True) -> dict
         Start numba (import and CPU target, by loading one trivial cached kernel).
     fits : bool
         Import lmfit (and with it scipy.optimize and scipy.stats), used by every fit.
-    dask : bool
-        Import ``dask.array`` when dask is installed (xarray imports it at the first Dataset).
+    xarray : bool
+        Build one tiny Dataset: xarray then imports the duck-array libraries it checks for
+        (``dask.array``, ``pint`` ... when installed), as the first real Dataset would.
 
     Returns
     -------
@@ -46,14 +46,23 @@ def warm_up(*, numba: bool = True, fits: bool = True, dask: bool = True) -> dict
     >>> import fricxr
     >>> spent = fricxr.warm_up(numba=False)
     >>> sorted(spent), spent["numba"]
-    (['dask', 'fits', 'numba'], 0.0)
+    (['fits', 'numba', 'xarray'], 0.0)
     """
-    spent = {"numba": 0.0, "fits": 0.0, "dask": 0.0}
-    parts = (("fits", fits, "lmfit"), ("numba", numba, "fricxr._numba_start"),
-             ("dask", dask and importlib.util.find_spec("dask") is not None, "dask.array"))
-    for part, wanted, module in parts:
+    global _XARRAY_DONE
+    spent = {"numba": 0.0, "fits": 0.0, "xarray": 0.0}
+    for part, wanted, module in (("fits", fits, "lmfit"), ("numba", numba, "fricxr._numba_start")):
         if wanted and module not in sys.modules:
             start = time.perf_counter()
             importlib.import_module(module)
             spent[part] = time.perf_counter() - start
+    if xarray and not _XARRAY_DONE:
+        import xarray as xr
+
+        start = time.perf_counter()
+        xr.Dataset({"warm_up": ("x", [0.0])})
+        spent["xarray"] = time.perf_counter() - start
+        _XARRAY_DONE = True
     return spent
+
+
+_XARRAY_DONE = False
