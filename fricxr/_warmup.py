@@ -33,8 +33,9 @@ def warm_up(*, numba: bool = True, fits: bool = True, xarray: bool = True) -> di
     fits : bool
         Import lmfit (and with it scipy.optimize and scipy.stats), used by every fit.
     xarray : bool
-        Build one tiny Dataset: xarray then imports the duck-array libraries it checks for
-        (``dask.array``, ``pint`` ... when installed), as the first real Dataset would.
+        Build one tiny Dataset (xarray then imports the duck-array libraries it checks for,
+        ``dask.array`` ... when installed, as the first real Dataset would) and fricxr's pint
+        unit registry (the readers' conversions).
 
     Returns
     -------
@@ -56,10 +57,14 @@ def warm_up(*, numba: bool = True, fits: bool = True, xarray: bool = True) -> di
             importlib.import_module(module)
             spent[part] = time.perf_counter() - start
     if xarray and not _XARRAY_DONE:
+        import numpy as np
         import xarray as xr
 
+        from . import units
+
         start = time.perf_counter()
-        xr.Dataset({"warm_up": ("x", [0.0])})
+        xr.Dataset({"warm_up": ("x", np.zeros(2), {"units": "m"})}).mean()
+        units.registry()   # the readers' unit conversions (pint)
         spent["xarray"] = time.perf_counter() - start
         _XARRAY_DONE = True
     return spent
