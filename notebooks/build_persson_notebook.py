@@ -119,7 +119,7 @@ from fricxr.friction.strain_softening import kraus_softening
 
 f = np.logspace(-4, 9, 105)
 ev = fricxr.dma.evaluate(compound, f)                          # stands in for a measured table
-master = fricxr.schema.master_curve(f, ev.storage_modulus.values, ev.loss_modulus.values,
+master = fricxr.constructors.master_curve_dataset(f, ev.storage_modulus.values, ev.loss_modulus.values,
                                     reference_temperature=20.0)
 fast = np.logspace(-5, np.log10(30.0), 30)
 variants = {

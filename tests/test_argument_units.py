@@ -225,7 +225,7 @@ def test_resolve_material_temperature(material):
 V = np.logspace(-6, 0, 25)
 MU1, AC = 0.1 * (V / 1e-3) ** 0.15, 2e-3 * (V / 1e-3) ** -0.1
 BASIS = xr.Dataset({"mu_hys": ("velocity", MU1), "contact_area_ratio": ("velocity", AC)}, coords={"velocity": V})
-DRY = schema.friction(V, F.friction_model(V, MU1, AC, 7.0, 15e3, 2e-3, 400.0, 0.3, 12.3e3)[0][None],
+DRY = fricxr.constructors.friction_dataset(V, F.friction_model(V, MU1, AC, 7.0, 15e3, 2e-3, 400.0, 0.3, 12.3e3)[0][None],
                       dims=("condition", "velocity"), coords={"condition": ["dry"]})
 FIT_SI = dict(pressure=12.3e3, basis=BASIS, modulus_ratio=400.0, n=0.3, velocity_range=(1e-5, None),
               vc_bounds=(1e-9, 1.0))
@@ -252,7 +252,7 @@ def test_fit_velocity_coordinate_in_mm_per_s():
 @pytest.mark.parametrize("tref", ["293.15 K", q(68.0, "degF")])
 def test_friction_master_curve_reference_temperature(tref):
     v = np.logspace(-4, -1, 4)
-    mu = schema.friction(v, np.ones((2, 4)), dims=("temperature", "velocity"), coords={"temperature": [20.0, 40.0]})
+    mu = fricxr.constructors.friction_dataset(v, np.ones((2, 4)), dims=("temperature", "velocity"), coords={"temperature": [20.0, 40.0]})
     tab = xr.Dataset({"log_aT": ("temperature", [0.0, -2.5], {"units": "1"})},
                      coords={"temperature": ("temperature", [20.0, 40.0], {"units": "degC"})},
                      attrs={"reference_temperature": 20.0})

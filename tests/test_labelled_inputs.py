@@ -11,6 +11,7 @@ import numpy as np
 import pytest
 import xarray as xr
 
+import fricxr
 from fricxr import schema
 from fricxr.datasets import load
 from fricxr.dma.synthetic import synthetic_compound
@@ -134,9 +135,9 @@ def test_other_coordinates_are_converted_and_the_input_is_not_modified():
 ])
 def test_non_numeric_arrays_are_refused(values):
     with pytest.raises(FricxrError):
-        as_parameter(xr.DataArray(values, dims="filler"), "pressure")
+        as_parameter("pressure", xr.DataArray(values, dims="filler"))
     with pytest.raises(FricxrError):
-        as_parameter(values, "velocity", dim="velocity")
+        as_parameter("velocity", values, dim="velocity")
 
 
 @pytest.mark.parametrize("dtype", ["<U3", "datetime64[ns]", "complex128", "object"])
@@ -219,7 +220,7 @@ def test_fit_of_mu_in_percent_is_flagged_with_the_implausible_value_named():
     v = np.logspace(-6, 0, 25)
     mu1, ac = 0.1 * (v / 1e-3) ** 0.15, 2e-3 * (v / 1e-3) ** -0.1
     dry = F.friction_model(v, mu1, ac, 7.0, 15e3, 2e-3, 400.0, 0.3, 12.3e3)[0]
-    meas = schema.friction(v, 100 * np.stack([7 * mu1, dry]), dims=("condition", "velocity"),
+    meas = fricxr.constructors.friction_dataset(v, 100 * np.stack([7 * mu1, dry]), dims=("condition", "velocity"),
                            coords={"condition": ["wet", "dry"]})
     basis = xr.Dataset({"mu_hys": ("velocity", mu1), "contact_area_ratio": ("velocity", ac)}, coords={"velocity": v})
     with pytest.warns(FitWarning, match=r"b = 700"):

@@ -12,6 +12,8 @@ import warnings
 
 import numpy as np
 import pytest
+
+import fricxr
 import xarray as xr
 from hypothesis import HealthCheck, example, given, settings
 from hypothesis import strategies as st
@@ -69,7 +71,7 @@ def test_fuzz_labelled_input_disagreement(case):
     name, canon, da, du, cu, values, coord = case
     before = da.copy(deep=True)
     try:
-        out = as_parameter(da, name, dim=name, check=False)
+        out = as_parameter(name, da, dim=name, check=False)
     except FricxrError as exc:
         units_clash = du is not None and cu is not None and not U.same_unit(du, cu)
         wrong = WRONG[name] in (du, cu)
@@ -101,7 +103,7 @@ bad_arrays = st.sampled_from([
 def test_fuzz_non_numeric_inputs_are_refused(values, name, labelled):
     value = xr.DataArray(values, dims=name) if labelled else values
     with pytest.raises(FricxrError):
-        as_parameter(value, name, dim=name)
+        as_parameter(name, value, dim=name)
     ds = xr.Dataset({"mu": ("velocity", np.ones(values.size))},
                     coords={"velocity": ("velocity", values, {"units": "m/s"})})
     with pytest.raises(FricxrError):
@@ -214,7 +216,7 @@ def test_fuzz_fit_bounds(scale, dry_only):
     mu1, ac = 0.1 * (v / 1e-3) ** 0.15, 2e-3 * (v / 1e-3) ** -0.1
     dry = F.friction_model(v, mu1, ac, 7.0, 15e3, 2e-3, 400.0, 0.3, 12.3e3)[0]
     mu = np.stack([7.0 * mu1, dry]) * scale
-    meas = schema.friction(v, mu, dims=("condition", "velocity"), coords={"condition": ["wet", "dry"]})
+    meas = fricxr.constructors.friction_dataset(v, mu, dims=("condition", "velocity"), coords={"condition": ["wet", "dry"]})
     if dry_only:
         meas = meas.sel(condition=["dry"])
     basis = xr.Dataset({"mu_hys": ("velocity", mu1), "contact_area_ratio": ("velocity", ac)}, coords={"velocity": v})

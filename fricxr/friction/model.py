@@ -24,15 +24,12 @@ from . import kernel as _k
 from .descriptors import resolve_surface
 from .inputs import as_parameter, as_pressure, as_velocity, check_aligned, material_parameter, resolve_material
 from .material import modulus_table
-from .options import DEFAULT_OPTIONS, DEFAULTS, WLF_CHAPTER, SimulateOptions, resolved_engine
+from .options import DEFAULT_OPTIONS, DEFAULT_RESOLUTION, WLF_CHAPTER, SimulateOptions, resolve_options, resolved_engine
 
 __all__ = ["simulate", "DEFAULT_OPTIONS", "SimulateOptions", "flag_names", "FLAGS", "WLF_CHAPTER"]
 
 #: the flag table of :func:`simulate` (variable ``flags``)
 FLAGS = _k.FLAGS
-
-_D = DEFAULTS  # the defaults of the signature below come from here (one source)
-
 
 def flag_names(flag: int) -> list[str]:
     """Names of the bits set in a ``flags`` value of :func:`simulate`.
@@ -68,18 +65,17 @@ def _adhesion(prony, tau0, vc, modulus_ratio, n, options, allow):
     if vc is None or R is None or n_da is None:
         raise ModelError("simulate: adhesion (tau0 given) also needs vc, modulus_ratio and n "
                          "(or a material carrying modulus_ratio and m).")
-    out = {"tau0": as_parameter(tau0, "tau0", allow=allow.get("tau0"), mask=True),
-           "vc": as_parameter(vc, "vc", allow=allow.get("vc"), mask=True),
-           "modulus_ratio": as_parameter(R, "modulus_ratio", allow=allow.get("modulus_ratio"), mask=True),
-           "n": as_parameter(n_da, "n", allow=allow.get("n"), mask=True)}
+    out = {"tau0": as_parameter("tau0", tau0, allow=allow.get("tau0"), mask=True),
+           "vc": as_parameter("vc", vc, allow=allow.get("vc"), mask=True),
+           "modulus_ratio": as_parameter("modulus_ratio", R, allow=allow.get("modulus_ratio"), mask=True),
+           "n": as_parameter("n", n_da, allow=allow.get("n"), mask=True)}
     return out, (r_src, n_src)
 
 
 def _points(material, surface, *, velocity, pressure, b, tau0, vc, modulus_ratio, n, temperature, heights, shifts,
-            options, allow):
+            options):
     """Every kernel input as a named DataArray (SI), the resolved material and surface."""
-    if not isinstance(allow, dict):
-        raise ModelError(f"simulate: allow={allow!r}: give a dict parameter -> (low, high), e.g. allow={{'n': (0, 1)}}.")
+    allow = options.allow or {}
     prony = resolve_material(material, temperature, shifts, wlf=options.wlf, stacklevel=4,
                              representation=options.material_representation)
     surf = resolve_surface(surface, heights, options.z_max)
@@ -88,7 +84,7 @@ def _points(material, surface, *, velocity, pressure, b, tau0, vc, modulus_ratio
                          "of lambda_min must be far below the lateral cut-off (default 1e-9 m).")
     adhesion, sources = _adhesion(prony, tau0, vc, modulus_ratio, n, options, allow)
     points = {"velocity": as_velocity(velocity), "pressure": as_pressure(pressure), **surf.descriptors,
-              "sigma_hd": surf.sigma_hd, "zmax_hat": surf.zmax_hat, "b": as_parameter(b, "b", allow=allow.get("b"), mask=True),
+              "sigma_hd": surf.sigma_hd, "zmax_hat": surf.zmax_hat, "b": as_parameter("b", b, allow=allow.get("b"), mask=True),
               **adhesion, "ln_aT": prony["log_aT"] * np.log(10.0)}
     check_aligned(points)
     return points, prony, surf, sources
@@ -241,7 +237,7 @@ def _annotate(outs, prony, surf, points, options, sources):
     t_info = {"temperature": None if source == "none" else source}
     if source == "WLF":
         t_info.update(wlf_C1=prony.attrs["wlf_C1"], wlf_C2=prony.attrs["wlf_C2"])
-    return schema.add_provenance(ds, "simulate", parameters=options.record() | t_info)
+    return schema.add_provenance(ds, "friction.simulate", parameters=options.record() | t_info)
 
 
 _GAP_NOTES = {
@@ -286,13 +282,7 @@ def _warn_flags(ds):
 
 
 def simulate(material, surface, velocity, pressure, b=1.0, tau0=None, vc=None, modulus_ratio=None, n=None,
-             temperature=None, *, heights=None, shifts=None, wlf=_D.wlf, closure=_D.closure,
-             s_exponents=_D.s_exponents, penetration=_D.penetration, z_max=_D.z_max, lambda_floor=_D.lambda_floor,
-             resolution=None, scan_per_decade=_D.scan_per_decade,
-             hysteresis_per_decade=_D.hysteresis_per_decade, table_per_decade=_D.table_per_decade,
-             engine=_D.engine, modulus_ratio_source=_D.modulus_ratio_source, allow=None, psd=None,
-             material_representation=_D.material_representation,
-             material_smoothing=_D.material_smoothing) -> xr.Dataset:
+             temperature=None, *, heights=None, shifts=None, psd=None, options=None, **overrides) -> xr.Dataset:
     """Simulate DIK rubber friction (THEORY.md §4-7) over all broadcast dimensions.
 
     Inputs in SI, or labelled DataArrays/Datasets whose ``units`` attrs are converted
@@ -338,6 +328,16 @@ def simulate(material, surface, velocity, pressure, b=1.0, tau0=None, vc=None, m
     shifts : xarray.Dataset, optional
         Shift table; its reference temperature must agree with the material's within 0.1 K
         (else re-reference it with ``fricxr.dma.rereference``).
+    psd : xarray.Dataset, optional
+        Measured areal PSD (``psd`` over ``wavenumber``, optionally over ``substrate``; a profile PSD
+        is converted with ``psd_2d``) for ``closure='persson'`` instead of the descriptors' bifractal
+        PSD; its first positive wavenumber is taken as the system size 2π/L.
+    options : SimulateOptions or dict, optional
+        Model choices and numerics (:class:`~fricxr.friction.options.SimulateOptions`, its
+        defaults when None).
+    **overrides
+        Any field of :class:`~fricxr.friction.options.SimulateOptions` as a keyword, replacing
+        the value in ``options`` (an unknown keyword is a ModelError listing the fields):
     closure : 'chapter', 'persson' or callable
         Closure for the gap distance (A10/A28).  'chapter' (default): the implied load balance of §4.5
         (Eq. 13 then holds to machine precision).  'persson': d = Persson's mean interfacial separation
@@ -367,12 +367,10 @@ def simulate(material, surface, velocity, pressure, b=1.0, tau0=None, vc=None, m
         (default) takes numba from 1000 points of the whole grid on (same values to 1e-12).
     modulus_ratio_source : {'tsweep', 'fsweep'}
         Which E_inf/E_0 of a materials table to use (A12; the chapter does not say, T-sweep default).
+    wlf : (float, float)
+        Ferry WLF constants (C1, C2 [K]) for a temperature without ``shifts`` (default the chapter's).
     allow : dict, optional
         Explicitly allowed ranges replacing the physical ones, e.g. ``{"n": (0, 1)}``.
-    psd : xarray.Dataset, optional
-        Measured areal PSD (``psd`` over ``wavenumber``, optionally over ``substrate``; a profile PSD
-        is converted with ``psd_2d``) for ``closure='persson'`` instead of the descriptors' bifractal
-        PSD; its first positive wavenumber is taken as the system size 2π/L.
     material_representation : {None, 'tabulated', 'prony'}
         How a tabulated master curve enters (None: tabulated; a Prony Dataset as it is).
     material_smoothing : float, optional
@@ -403,20 +401,15 @@ def simulate(material, surface, velocity, pressure, b=1.0, tau0=None, vc=None, m
     >>> (dry.mu - dry.mu_hys).round(2).values.tolist()               # adhesion, Eq. (16)
     [1.93, 2.91, 2.91]
     """
-    if resolution is None:   # the profile's own sampling step when the surface carries it (issue 18)
+    options = resolve_options(SimulateOptions, options, overrides, what="simulate")
+    if options.resolution is None:   # the profile's own sampling step when the surface carries it
         from .descriptors import sampling_step_of
 
-        resolution = sampling_step_of(surface, heights)[0] or _D.resolution
-    options = SimulateOptions(closure=closure, s_exponents=s_exponents, penetration=penetration, z_max=z_max,
-                              modulus_ratio_source=modulus_ratio_source, lambda_floor=lambda_floor,
-                              resolution=resolution, scan_per_decade=scan_per_decade,
-                              hysteresis_per_decade=hysteresis_per_decade, table_per_decade=table_per_decade,
-                              engine=engine, wlf=wlf, material_representation=material_representation,
-                              material_smoothing=material_smoothing)
+        step = sampling_step_of(surface, heights)[0]
+        options = dataclasses.replace(options, resolution=step or DEFAULT_RESOLUTION)
     points, prony, surf, sources = _points(material, surface, velocity=velocity, pressure=pressure, b=b, tau0=tau0,
                                            vc=vc, modulus_ratio=modulus_ratio, n=n, temperature=temperature,
-                                           heights=heights, shifts=shifts, options=options,
-                                           allow={} if allow is None else allow)
+                                           heights=heights, shifts=shifts, options=options)
     # 'auto' is decided once on the whole grid (not per dask chunk) and recorded as what ran
     sizes = {dim: n for da in points.values() for dim, n in da.sizes.items()}
     options = dataclasses.replace(options, engine=resolved_engine(options.engine, int(np.prod(list(sizes.values())))))

@@ -32,7 +32,7 @@ from . import persson_kernel as _pk
 from .inputs import as_parameter, as_pressure, as_velocity, check_aligned, resolve_material
 from .material import modulus_table
 from .options import PERSSON_DEFAULT_OPTIONS as _PD
-from .options import PerssonOptions
+from .options import PerssonOptions, resolve_options
 from .persson_compare import compare_theories
 from .persson_flags import PERSSON_FLAGS, _attach_flags, _flag_conditions, _material_deviation
 from .persson_psd import areal_psd, psd_on_grid, q1_for_slope
@@ -166,15 +166,8 @@ def _evaluate(cases, qc4, rows, lq, half, lv, la0, T0, e_s, sigma0, tabs, soft, 
     return G, P, mu_q, s, {}
 
 
-def persson(material, psd, velocity, pressure, *, temperature=None, shifts=None, wlf=_PD.wlf, poisson=0.5,
-            q0=None, q1=None, gamma=_PD.gamma, detail=False, q_per_decade=_PD.q_per_decade,
-            angle_nodes=_PD.angle_nodes, angle_per_decade=_PD.angle_per_decade,
-            table_per_decade=_PD.table_per_decade, modulus_per_decade=_PD.modulus_per_decade,
-            material_representation=_PD.material_representation, material_smoothing=_PD.material_smoothing,
-            q1_from_slope=_PD.q1_from_slope, flash_temperature=_PD.flash_temperature,
-            thermal_conductivity=_PD.thermal_conductivity, density=_PD.density, heat_capacity=_PD.heat_capacity,
-            flash_tolerance=_PD.flash_tolerance, flash_max_iterations=_PD.flash_max_iterations,
-            flash_max_rise=_PD.flash_max_rise, strain_softening=_PD.strain_softening) -> xr.Dataset:
+def persson(material, psd, velocity, pressure, *, temperature=None, shifts=None, q0=None, q1=None, detail=False,
+            options=None, **overrides) -> xr.Dataset:
     """Persson's viscoelastic friction μ and contact area P(q1) (THEORY.md §16.2, §16.3).
 
     μ = ½ ∫_{q0}^{q1} q³ C(q) P(q) ∫_0^{2π} cos φ Im E(q v cos φ) dφ / ((1 − ν²) σ0) dq,
@@ -206,21 +199,29 @@ def persson(material, psd, velocity, pressure, *, temperature=None, shifts=None,
         temperatures are shifted by ``shifts`` (a shift table), else by WLF with
         ``wlf=(C1, C2)`` (Ferry constants, default the chapter's) — the rules of
         :func:`fricxr.friction.simulate` (:func:`fricxr.friction.inputs.resolve_material`).
-    poisson : float
-        Poisson ratio ν in [0, 0.5] (rubber: 0.5).
     q0, q1 : float, DataArray or str, optional
         Smallest and largest wavenumber of the integrals [1/m]; units attrs and
         strings such as ``"1/mm"`` are converted (default: the
         PSD's first and last with a positive value; beyond them the PSD is continued flat below and
         as the power law of its last decade above, flagged).  q1 controls the
         result when the surface is rough at small scales: report it.
-    gamma : float, optional
-        Switch on the literature's correction factor S(q) = γ + (1 − γ) P(q)² in μ
-        (γ ≈ 0.5; default None: S = 1, Persson's basic theory).
     detail : bool
         Also return P(q) (``contact_area_ratio_q``), G(q) (``persson_G``), the
         running μ(q) (``mu_visc_q``) and, with the flash temperature, T(q)
         (``flash_temperature_q``) over ``wavenumber``.
+    options : PerssonOptions or dict, optional
+        Model choices and numerics (:class:`~fricxr.friction.options.PerssonOptions`, its
+        defaults when None).
+    **overrides
+        Any field of :class:`~fricxr.friction.options.PerssonOptions` as a keyword, replacing
+        the value in ``options`` (an unknown keyword is a ModelError listing the fields):
+    gamma : float, optional
+        Switch on the literature's correction factor S(q) = γ + (1 − γ) P(q)² in μ
+        (γ ≈ 0.5; default None: S = 1, Persson's basic theory).
+    poisson : float
+        Poisson ratio ν in [0, 0.5] (rubber: 0.5).
+    wlf : (float, float)
+        Ferry WLF constants (C1, C2 [K]) for a temperature without ``shifts``.
     q_per_decade, angle_nodes, angle_per_decade, table_per_decade, modulus_per_decade : int
         Numerics (THEORY.md §16.4, :mod:`fricxr.friction.persson_kernel`).
     material_representation : {None, 'tabulated', 'prony'}
@@ -264,16 +265,9 @@ def persson(material, psd, velocity, pressure, *, temperature=None, shifts=None,
     >>> bool((res.mu_visc > 0).all() and (res.contact_area_ratio < 1).all())
     True
     """
-    options = PerssonOptions(
-        gamma=gamma, q_per_decade=q_per_decade, angle_nodes=angle_nodes, angle_per_decade=angle_per_decade,
-        table_per_decade=table_per_decade, modulus_per_decade=modulus_per_decade, wlf=wlf,
-        material_representation=material_representation, material_smoothing=material_smoothing,
-        q1_from_slope=q1_from_slope, flash_temperature=flash_temperature, thermal_conductivity=thermal_conductivity,
-        density=density, heat_capacity=heat_capacity, flash_tolerance=flash_tolerance,
-        flash_max_iterations=flash_max_iterations, flash_max_rise=flash_max_rise, strain_softening=strain_softening)
+    options = resolve_options(PerssonOptions, options, overrides, what="persson")
     numerics = options.numerics()
-    nu = schema.check_parameter("poisson", poisson, what="persson", scalar=True)
-    gam = None if gamma is None else schema.check_parameter("gamma", gamma, what="persson", scalar=True)
+    nu, gam = options.poisson, options.gamma
     mat = resolve_material(material, temperature, shifts, wlf=options.wlf, what="persson",
                            representation=options.material_representation, check_dik=False)
     ln_aT = mat["log_aT"].drop_attrs() * math.log(10.0)
@@ -312,7 +306,7 @@ def persson(material, psd, velocity, pressure, *, temperature=None, shifts=None,
     if options.flash_temperature:
         ln_aT_of, flash_shift = _shift_function(mat, shifts, options)
     T0 = (xr.DataArray(float(mat.attrs.get("reference_temperature", np.nan))) if temperature is None
-          else as_parameter(temperature, "temperature", what="persson"))
+          else as_parameter("temperature", temperature, what="persson"))
     lv = np.log(np.asarray(v.values, float))
     la = np.asarray(ln_aT.values, float)
     la_min = la.min()
@@ -400,8 +394,7 @@ def persson(material, psd, velocity, pressure, *, temperature=None, shifts=None,
         "(THEORY.md 16.8)",
         "contact_area_ratio_note": "P(q1) = A(q1)/A0, Persson's contact theory (THEORY.md 16.2)",
     })
-    return schema.add_provenance(ds, "persson", parameters={**options.record(), "poisson": nu, "q0": lo,
-                                                             "q1": hi, "gamma": gam, **t_info})
+    return schema.add_provenance(ds, "friction.persson", parameters={**options.record(), "q0": lo, "q1": hi, **t_info})
 
 
 

@@ -81,4 +81,4 @@ def compare_theories(dik_result, persson_result, velocities=(1e-5, 1e-3, 3e-2)) 
         "contact_area_dik": a_d.assign_attrs(units="1", long_name="DIK real contact area ratio A_c/A_0"),
         "contact_area_persson": a_p.assign_attrs(units="1", long_name="Persson contact area ratio P(q1)"),
     })
-    return schema.add_provenance(out, "compare_theories", parameters={"velocities": vel.tolist()})
+    return schema.add_provenance(out, "friction.compare_theories", parameters={"velocities": vel.tolist()})

@@ -292,7 +292,7 @@ def mean_separation(psd, modulus, pressure, *, poisson=0.5, q0=None, q1=None, ga
     gam = 1.0 if gamma is None else float(gamma)
     if not 0.0 <= gam <= 1.0:
         raise ModelError(f"mean_separation: gamma = {gamma}; give a number in [0, 1] (Yang & Persson: 0.45) or None.")
-    p = as_parameter(pressure, "pressure", dim="pressure", what="mean_separation")
+    p = as_parameter("pressure", pressure, dim="pressure", what="mean_separation")
     E = _modulus(modulus)
     grid, c, note = _psd_range(psd, q0, q1)
     estar = E / (1.0 - float(poisson) ** 2)

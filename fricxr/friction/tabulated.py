@@ -164,7 +164,7 @@ def tabulated_table(master: xr.Dataset, *, log10_range, per_decade, smoothing=No
     --------
     >>> import numpy as np, fricxr
     >>> f = np.logspace(-2, 6, 33)
-    >>> mc = fricxr.schema.master_curve(f, 1e6 * (1 + f**0.3), 3e5 * f**0.3, reference_temperature=20.0)
+    >>> mc = fricxr.constructors.master_curve_dataset(f, 1e6 * (1 + f**0.3), 3e5 * f**0.3, reference_temperature=20.0)
     >>> tab = tabulated_table(mc, log10_range=(-3.0, 9.0), per_decade=16)
     >>> w = 2 * np.pi * 100.0                                   # a data frequency: the data returned
     >>> k = round((np.log(w) - tab.attrs["ln_omega0"]) / tab.attrs["ln_omega_step"])
@@ -217,7 +217,7 @@ def representation_deviation(table: xr.Dataset, data: xr.Dataset, omega_range) -
     Examples
     --------
     >>> f = np.logspace(-2, 6, 33)
-    >>> mc = fricxr.schema.master_curve(f, 1e6 * (1 + f**0.3), 3e5 * f**0.3, reference_temperature=20.0)
+    >>> mc = fricxr.constructors.master_curve_dataset(f, 1e6 * (1 + f**0.3), 3e5 * f**0.3, reference_temperature=20.0)
     >>> tab = tabulated_table(mc, log10_range=(-3.0, 9.0), per_decade=128)
     >>> bool(representation_deviation(tab, mc, (1.0, 1e5)) < 1e-3)
     True

@@ -150,7 +150,7 @@ SIMULATE_OUTPUTS = ("simulation.nc", "friction_mu.png", "friction_contact.png")
 
 def run_simulate(material, surface, out, *, pressure, vmin, vmax, b, tau0=None, vc=None, modulus_ratio=None, n=None,
                  temperature=None, shifts=None, overwrite=False, shift_options=None, material_options=None,
-                 resolution=None, velocities=60):
+                 resolution=None, velocities=60, options=None):
     """``fricxr simulate``: material + descriptors → μ(v) at ``temperature`` (netCDF + PNG).
 
     ``material`` is a fricxr netCDF file or a text master curve (``material_options``
@@ -158,7 +158,8 @@ def run_simulate(material, surface, out, *, pressure, vmin, vmax, b, tau0=None, 
     a_T take the material to ``temperature``; ``shift_options`` go to
     :func:`fricxr.io.read_shift_table`).  ``tau0`` None is wet friction (hysteresis
     only); with ``tau0``, ``vc`` defaults to 1e-3 m/s.  ``resolution`` [m] is the
-    profile resolution of the λ_min flag.
+    profile resolution of the λ_min flag; ``options`` (a
+    :class:`~fricxr.friction.SimulateOptions` or dict) go to :func:`fricxr.friction.simulate`.
     """
     out = Path(out)
     check_free([out / name for name in SIMULATE_OUTPUTS], overwrite)
@@ -167,7 +168,7 @@ def run_simulate(material, surface, out, *, pressure, vmin, vmax, b, tau0=None, 
     mat = open_material(material, shifts=table, **(material_options or {}))
     sur = open_product(surface, "surface", groups=("descriptors",))
     velocity = np.logspace(np.log10(vmin), np.log10(vmax), velocities)
-    kwargs = {"b": b}
+    kwargs = {"b": b, "options": options}
     if tau0 is not None:
         kwargs.update(tau0=tau0, vc=1e-3 if vc is None else vc, modulus_ratio=modulus_ratio, n=n)
     kwargs.update({k: v for k, v in (("temperature", temperature), ("shifts", table), ("resolution", resolution))
@@ -205,7 +206,7 @@ FIT_OUTPUTS = ("fit.nc", "fit_overview.png")
 
 def run_fit(friction, material, surface, out, *, pressure=None, temperature=None, modulus_ratio=None, n=None,
             b=None, b_range=None, condition=None, overwrite=False, shifts=None, shift_options=None,
-            material_options=None, resolution=None, **read_options):
+            material_options=None, resolution=None, options=None, **read_options):
     """``fricxr fit``: measured friction file → b, τ0, v_c (netCDF + PNG).
 
     ``pressure`` [Pa] and ``temperature`` [degC] default to what the file's
@@ -213,21 +214,21 @@ def run_fit(friction, material, surface, out, *, pressure=None, temperature=None
     study's 12.3 kPa is used with a warning (and :func:`fricxr.friction.fit`
     warns about the missing temperature).  ``b`` fixes b, ``b_range`` bounds its
     search, ``condition`` ('wet' or 'dry') labels a file without a condition
-    column; they are passed to :func:`fricxr.friction.fit` only when given.
-    ``shifts`` (a shift-table file), ``resolution`` [m] and ``temperature`` go to
-    the simulations of the fit; ``material_options`` to
-    :func:`fricxr.io.read_master_curve` for a text master curve;
-    ``read_options`` to :func:`fricxr.io.read_friction`.
+    column; they are passed to :func:`fricxr.friction.fit` only when given,
+    as overrides of ``options`` (a :class:`~fricxr.friction.FitOptions`,
+    :class:`~fricxr.friction.SimulateOptions` or dict).  ``shifts`` (a shift-table
+    file), ``resolution`` [m] and ``temperature`` go to the simulations of the fit;
+    ``material_options`` to :func:`fricxr.io.read_master_curve` for a text master
+    curve; ``read_options`` to :func:`fricxr.io.read_friction`.
     """
     from ..io import read_friction
 
     out = Path(out)
     check_free([out / name for name in FIT_OUTPUTS], overwrite)
     measured = call_reader(read_friction, friction, **read_options)
-    options = {"modulus_ratio": modulus_ratio, "n": n}
+    kwargs = {"modulus_ratio": modulus_ratio, "n": n, "options": options}
     given = {"b": b, "b_range": None if b_range is None else tuple(b_range), "condition": condition}
-    options.update({k: v for k, v in given.items() if v is not None})
-    _check_fit_options(options)
+    kwargs.update({k: v for k, v in given.items() if v is not None})
     if pressure is None and "pressure" not in measured.coords:
         warnings.warn(f"fit: {friction}: no --pressure given and the file states none: the reference study's 12.3 kPa "
                       "is used; pass --pressure [Pa].", DataQualityWarning, stacklevel=2)
@@ -238,9 +239,9 @@ def run_fit(friction, material, surface, out, *, pressure=None, temperature=None
     simulate_kwargs = {k: v for k, v in (("temperature", temperature), ("shifts", table), ("resolution", resolution))
                        if v is not None}
     if simulate_kwargs:
-        options["simulate_kwargs"] = simulate_kwargs
+        kwargs["simulate_kwargs"] = simulate_kwargs
     mat = open_material(material, shifts=table, **(material_options or {}))
-    res = fit_stage(measured, mat, open_product(surface, "surface", groups=("descriptors",)), pressure, **options)["fit"]
+    res = fit_stage(measured, mat, open_product(surface, "surface", groups=("descriptors",)), pressure, **kwargs)["fit"]
     write_netcdf(res, out / "fit.nc", overwrite=overwrite)
     if temperature is None and "temperature" in measured.coords and measured["temperature"].size == 1:
         temperature = float(measured["temperature"])
@@ -251,16 +252,6 @@ def run_fit(friction, material, surface, out, *, pressure=None, temperature=None
         if name in res:
             print(f"{name} = {np.round(res[name].values, 6).tolist()}")
     print(f"wrote {out}/fit.nc")
-
-
-def _check_fit_options(options):
-    from ..friction.fitting import fit
-
-    params = inspect.signature(fit).parameters
-    unknown = [k for k in ("b_range", "condition") if k in options and k not in params]
-    if unknown:
-        raise FricxrError(", ".join("--" + k.replace("_", "-") for k in unknown)
-                          + ": not supported by fricxr.friction.fit in this fricxr version; leave it out or update fricxr.")
 
 
 PERSSON_OUTPUTS = ("persson.nc", "persson_mu.png", "persson_contact.png")
@@ -290,7 +281,7 @@ def open_softening(path):
 def run_persson(material, spectrum, out, *, pressure, temperature=None, shifts=None, vmin=1e-5, vmax=3e-2,
                 q1=None, gamma=None, overwrite=False, velocities=60, shift_options=None, material_options=None,
                 q1_slope=None, flash_temperature=False, strain_softening=None, material_representation=None,
-                **read_options):
+                options=None, **read_options):
     """``fricxr persson``: material + PSD (or profile) → Persson's μ_visc(v) and P(q1) (netCDF + PNG).
 
     ``material`` is a fricxr netCDF file or a text master curve (``material_options``
@@ -300,7 +291,8 @@ def run_persson(material, spectrum, out, *, pressure, temperature=None, shifts=N
     (isotropic surface).  ``q1`` [1/m] and ``gamma`` go to :func:`fricxr.friction.persson`
     when given; ``q1_slope``, ``flash_temperature``, ``strain_softening`` (a file,
     :func:`open_softening`) and ``material_representation`` are its options too
-    (THEORY.md §16.3, §16.6–16.8).
+    (THEORY.md §16.3, §16.6–16.8); ``options`` (a :class:`~fricxr.friction.PerssonOptions` or
+    dict) holds the rest.
     """
     from .. import surface
     from ..friction import persson
@@ -325,7 +317,7 @@ def run_persson(material, spectrum, out, *, pressure, temperature=None, shifts=N
                   material_representation=material_representation)
     if strain_softening is not None:
         kwargs["strain_softening"] = open_softening(strain_softening)
-    res = persson(mat, psd, velocity, pressure, detail=True, **kwargs)
+    res = persson(mat, psd, velocity, pressure, detail=True, options=options, **kwargs)
     write_netcdf(res, out / "persson.nc", overwrite=overwrite)
     figs.render([("persson_mu.png", lambda: pper.theories(res, pressure=pressure, temperature=temperature)),
                  ("persson_contact.png", lambda: pper.contact(res, pressure=pressure, temperature=temperature))],

@@ -133,10 +133,10 @@ def level(profile, *, plane: bool | None = None) -> xr.Dataset:
     A tilted straight line in mm levels to zero; the result is in m:
 
     >>> import numpy as np
-    >>> from fricxr import schema
+    >>> from fricxr import constructors
     >>> from fricxr.surface import level
     >>> x = np.arange(20) * 0.1                          # mm
-    >>> flat = level(schema.profile(2.0 + 0.5 * x, x, height_unit="mm", x_unit="mm"))
+    >>> flat = level(constructors.profile_dataset(2.0 + 0.5 * x, x, height_unit="mm", x_unit="mm"))
     >>> flat.height.attrs["units"], bool(np.abs(flat.height).max() < 1e-15)
     ('m', True)
     """
@@ -170,7 +170,7 @@ def rms_height(profile) -> xr.DataArray:
     >>> import numpy as np
     >>> from fricxr import schema
     >>> x = np.linspace(0.0, 1e-3, 4001)                           # 1 mm, one sine of 1 µm amplitude
-    >>> p = schema.profile(1e-6 * np.sin(2 * np.pi * x / 1e-3), dx=x[1])
+    >>> p = constructors.profile_dataset(1e-6 * np.sin(2 * np.pi * x / 1e-3), dx=x[1])
     >>> round(float(rms_height(p)) * 1e6, 4)                          # A/sqrt(2) [µm]
     0.7071
     """
@@ -185,7 +185,7 @@ def rms_slope(profile) -> xr.DataArray:
     >>> import numpy as np
     >>> from fricxr import schema
     >>> x = np.linspace(0.0, 1e-3, 4001)
-    >>> p = schema.profile(1e-6 * np.sin(2 * np.pi * x / 1e-3), dx=x[1])
+    >>> p = constructors.profile_dataset(1e-6 * np.sin(2 * np.pi * x / 1e-3), dx=x[1])
     >>> round(float(rms_slope(p) / (2 * np.pi * 1e-3 / np.sqrt(2))), 4)  # A k/sqrt(2)
     1.0
     """

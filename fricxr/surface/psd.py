@@ -201,7 +201,7 @@ def psd(profile, *, window: str | None = "hann", dropouts: str = "interpolate", 
     >>> from fricxr import schema
     >>> n, dx = 4096, 1e-6
     >>> h = 1e-6 * np.sin(2 * np.pi * 64 * np.arange(n) / n)           # one sine: all power at q = 2 pi 64/(n dx)
-    >>> spectrum = fricxr.surface.psd(schema.profile(h, dx=dx), window=None)
+    >>> spectrum = fricxr.surface.psd(fricxr.constructors.profile_dataset(h, dx=dx), window=None)
     >>> q_peak = float(spectrum["psd"].idxmax("wavenumber"))
     >>> round(q_peak * n * dx / (2 * np.pi))
     64
@@ -294,7 +294,7 @@ def to_velocity_frame(spectrum, velocity, xi_par) -> xr.DataArray:
     >>> import numpy as np
     >>> from fricxr import schema
     >>> h = 1e-6 * np.random.default_rng(0).standard_normal(2048)
-    >>> spectrum = fricxr.surface.psd(schema.profile(h, dx=1e-6), window=None)
+    >>> spectrum = fricxr.surface.psd(fricxr.constructors.profile_dataset(h, dx=1e-6), window=None)
     >>> s = fricxr.surface.to_velocity_frame(spectrum, 0.01, 1e-3)   # v = 1 cm/s, xi_par = 1 mm
     >>> ratio = float(s.integrate("omega")) / float(spectrum["psd"].integrate("wavenumber") / 1e-3**2)
     >>> round(ratio, 6)                                              # same variance in both frames

@@ -40,7 +40,7 @@ import warnings
 from .. import fitresult, schema
 from ..errors import FitError, FitWarning, ModelError
 from .bifractal import fit_bifractal_arrays, fit_monofractal_arrays
-from .fit import FIT_FLAGS, auto_lag_max
+from .fit import ROUGHNESS_FIT_FLAGS as FIT_FLAGS, auto_lag_max
 from .psd_convert import bifractal_psd_arrays, hdc_from_psd_arrays, psd_of
 
 __all__ = ["fit_psd", "psd_hdc_lags", "band_flag"]

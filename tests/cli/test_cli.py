@@ -121,7 +121,7 @@ def test_roughness_takes_the_units_from_the_command_line(tmp_path, profile_file,
     levelled = fricxr.open_dataset(tmp_path / "road_roughness.nc", group="levelled")
     assert float(levelled["x"].diff("x").mean()) == pytest.approx(DX_MM * 1e-3, rel=1e-9)
     x_mm, z_um = np.loadtxt(profile_file).T
-    expected = fricxr.surface.level(fricxr.schema.profile(z_um * 1e-6, x=x_mm * 1e-3))
+    expected = fricxr.surface.level(fricxr.constructors.profile_dataset(z_um * 1e-6, x=x_mm * 1e-3))
     np.testing.assert_allclose(levelled["height"].values, expected["height"].values, rtol=1e-9, atol=1e-15)
     assert (tmp_path / "road_surface.png").stat().st_size > 10_000
 
@@ -206,6 +206,17 @@ def test_simulate_at_a_test_temperature_through_a_shift_table(stage_files, tmp_p
     assert {"friction_mu.png", "friction_contact.png"} <= {p.name for p in tmp_path.iterdir()}
 
 
+def test_simulate_runner_takes_model_options(stage_files, tmp_path):
+    paths, material, surface, _ = stage_files
+    runners.run_simulate(paths["material"], paths["surface"], tmp_path, pressure=12.3e3, vmin=1e-4, vmax=1e-2, b=5.0,
+                         tau0=0.0, vc=1e-3, temperature=20.0, velocities=5, options={"penetration": "summit"})
+    sim = fricxr.open_dataset(tmp_path / "simulation.nc")
+    assert sim.attrs["penetration_depth_definition"] == "summit"
+    expected = fricxr.friction.simulate(material, surface, sim["velocity"].values, 12.3e3, b=5.0, temperature=20.0,
+                                        penetration="summit")
+    np.testing.assert_allclose(sim["mu_hys"].values, expected["mu_hys"].values, rtol=1e-12)
+
+
 def test_fit_recovers_b_from_a_simulated_wet_curve(stage_files, tmp_path):
     paths, material, surface, _ = stage_files
     v = np.logspace(-5, np.log10(3e-2), 12)
@@ -244,9 +255,9 @@ def test_fit_options_are_passed_through(stage_files, tmp_path, monkeypatch):
     paths, *_ = stage_files
     seen = {}
 
-    def fake_fit(measured, material, surface, pressure=None, *, modulus_ratio=None, n=None, b=None, b_range=None,
-                 condition=None, simulate_kwargs=None):
-        seen.update(b=b, b_range=b_range, condition=condition)
+    def fake_fit(measured, material, surface, pressure=None, *, modulus_ratio=None, n=None, b=None, options=None,
+                 **overrides):
+        seen.update(b=b, **overrides)
         raise fricxr.FitError("stop here")
 
     monkeypatch.setattr("fricxr.friction.fitting.fit", fake_fit)
@@ -285,7 +296,7 @@ def test_real_demo_path(tmp_path):
 def test_a_spectrum_comes_from_a_profile_file_or_a_psd_archive(profile_file, tmp_path):
     psd = runners.open_spectrum(profile_file, x_unit="mm", height_unit="um")
     x_mm, z_um = np.loadtxt(profile_file).T
-    expected = fricxr.surface.psd(fricxr.surface.level(fricxr.schema.profile(z_um * 1e-6, x=x_mm * 1e-3)))
+    expected = fricxr.surface.psd(fricxr.surface.level(fricxr.constructors.profile_dataset(z_um * 1e-6, x=x_mm * 1e-3)))
     np.testing.assert_allclose(psd["psd"].values, expected["psd"].values, rtol=1e-9)
     fricxr.io.to_netcdf(expected, tmp_path / "psd.nc")
     np.testing.assert_array_equal(runners.open_spectrum(tmp_path / "psd.nc")["psd"].values, expected["psd"].values)

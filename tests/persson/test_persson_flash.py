@@ -129,7 +129,7 @@ def test_strain_softening_neutral_constant_and_kraus(compound, road):
     const = xr.Dataset({"storage_factor": ("strain", [0.6, 0.6]), "loss_factor": ("strain", [0.8, 0.8])},
                        coords={"strain": ("strain", [1e-6, 10.0], {"units": "1"})})
     soft = quiet(persson, compound, road, [1e-3, 1e-1], 0.3e6, temperature=20.0, strain_softening=const)
-    scaled = fricxr.schema.master_curve(f, 0.6 * st, 0.8 * lo, reference_temperature=20.0)
+    scaled = fricxr.constructors.master_curve_dataset(f, 0.6 * st, 0.8 * lo, reference_temperature=20.0)
     want = quiet(persson, scaled, road, [1e-3, 1e-1], 0.3e6, temperature=20.0)
     np.testing.assert_allclose(soft.mu_visc, want.mu_visc, rtol=2e-3)
     np.testing.assert_allclose(soft.contact_area_ratio, want.contact_area_ratio, rtol=2e-3)

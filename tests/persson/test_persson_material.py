@@ -36,7 +36,7 @@ def real_like_curve(seed=0, noise=0.04, scatter=0.08, outliers=4):
     bad = rng.choice(f.size, outliers, replace=False)
     l_[bad] *= 1.6
     s[bad[:2]] *= 0.7
-    return fricxr.schema.master_curve(f, s, l_, reference_temperature=20.0)
+    return fricxr.constructors.master_curve_dataset(f, s, l_, reference_temperature=20.0)
 
 
 @pytest.fixture(scope="module")
@@ -102,7 +102,7 @@ def test_fit_prony_quality_report(curve):
     truth = fricxr.dma.synthetic_compound(300.0, 0.45, per_decade=10)
     f = np.logspace(-2, 7, 60)
     ev = fricxr.dma.evaluate(truth, f)
-    clean = fricxr.schema.master_curve(f, ev.storage_modulus.values, ev.loss_modulus.values, reference_temperature=20.0)
+    clean = fricxr.constructors.master_curve_dataset(f, ev.storage_modulus.values, ev.loss_modulus.values, reference_temperature=20.0)
     with warnings.catch_warnings():
         warnings.simplefilter("error", DataQualityWarning)
         good = fricxr.dma.fit_prony(clean)

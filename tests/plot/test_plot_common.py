@@ -10,7 +10,7 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
-from fricxr import schema  # noqa: E402
+from fricxr import constructors, schema  # noqa: E402
 from fricxr.plot import _common, surface as psurf  # noqa: E402
 
 
@@ -40,7 +40,7 @@ def test_decimate_in_log_x_keeps_every_low_wavenumber():
 
 def test_a_million_point_profile_plots_decimated():
     z = np.random.default_rng(0).standard_normal(1_000_000) * 1e-5
-    prof = schema.profile(z, dx=1e-6)
+    prof = constructors.profile_dataset(z, dx=1e-6)
     ax = psurf.profile(prof)
     ax.figure.savefig(io.BytesIO(), format="png", dpi=100)
     assert ax.lines[0].get_xdata().size <= _common.MAX_POINTS + 2

@@ -11,31 +11,25 @@ from ... import schema
 from ...errors import DataQualityWarning, FitError, FitWarning, FricxrTypeError, ModelError
 from ...quantity import magnitude
 from .bands import PARAMETERS, confidence_band
-from .cases import METHODS, Case, FitOptions, fit_case
+from ..options import resolve_options
+from .cases import METHODS, Case, CaseOptions, fit_case
 from .dry import VC_BOUNDS
 from ...ranges import MU_BOUND, PLAUSIBLE_RANGES
 from .flags import FATAL_FLAGS, FIT_FLAGS, FLAG_CONTACT_AREA_ABOVE_ONE, FLAG_MU_ABOVE_BOUND, \
     FLAG_PARAMETER_IMPLAUSIBLE
-from .inputs import SHARED_DIMS, align_basis, as_measured, as_parameter, check_range, check_weights, \
+from .inputs import SHARED_DIMS, align_basis, as_fit_parameter, as_measured, check_weights, \
     pressure_of, resolve_dma, shared_material_dims, simulate_basis, source_detail
-from .model import RESIDUALS
-from .profile import B_RANGE, b_grid
+from .options import FitOptions
+from .profile import b_grid
 
-_UNITS = {"b": "1", "tau0": "Pa", "log10_vc": "1", "vc": "m/s"}
-_LONG = {"b": "excitation-depth factor", "tau0": "interfacial shear strength at low velocity",
-         "log10_vc": "log10 of the critical velocity in m/s", "vc": "critical velocity of adhesion",
-         "chisqr": "chi-square of the fit", "redchi": "reduced chi-square", "rmse": "root-mean-square residual",
-         "aic": "Akaike information criterion", "bic": "Bayesian information criterion",
-         "velocity_min": "lowest velocity used in the fit", "velocity_max": "highest velocity used in the fit",
-         "ndata": "number of points used", "nvarys": "number of fitted parameters",
-         "fit_success": "lmfit success flag", "fit_message": "what went wrong and what to do ('' for a clean fit)",
-         "fit_mask": "1 where the point was used in the fit"}
+#: the fitted parameters (units and long names from ``schema.VARIABLES``)
+_FITTED = ("b", "tau0", "log10_vc", "vc")
+#: variables that carry a long name but no unit (labels, masks, strings)
+_UNITLESS = ("fit_success", "fit_message", "fit_mask")
 
 
-def fit(measured, material=None, surface=None, pressure=None, *, modulus_ratio=None, n=None, b=None,
-        residual="log", velocity_range=None, weights=None, joint=False, vc_bounds=None, b_range=B_RANGE,
-        condition=None, grid_per_decade=20, min_signal=2.0, propagate_b=True, band=None, basis=None,
-        errors="warn", simulate_kwargs=None):
+def fit(measured, material=None, surface=None, pressure=None, *, modulus_ratio=None, n=None, b=None, weights=None,
+        basis=None, simulate_kwargs=None, options=None, **overrides):
     """Fit b, tau0 and v_c of the DIK model to measured friction (THEORY.md §8, parameter identification).
 
     b comes from wet friction (closed form + lmfit); tau0 and v_c from dry
@@ -70,13 +64,26 @@ def fit(measured, material=None, surface=None, pressure=None, *, modulus_ratio=N
         ``attrs['n_source']``.
     b : float or xarray.DataArray, optional
         Fixed excitation-depth factor (then only tau0, v_c are fitted).
+    weights : xarray.DataArray, optional
+        Finite weights >= 0 multiplying each residual, broadcast against
+        ``measured.mu`` (for example 1/sigma); 0 drops a point.
+    basis : xarray.Dataset, optional
+        Precomputed ``mu_hys`` (with b = 1) and ``contact_area_ratio`` on the
+        measured velocities (see :func:`simulate_basis`); skips the simulation.
+    simulate_kwargs : dict, optional
+        Further inputs passed to ``simulate`` (e.g. ``shifts``, ``heights``).
+    options : FitOptions, SimulateOptions or dict, optional
+        How to fit (:class:`~fricxr.friction.fitting.FitOptions`; a
+        :class:`~fricxr.friction.options.SimulateOptions` sets its ``model``,
+        the options of the simulation behind the basis).
+    **overrides
+        Any field of :class:`~fricxr.friction.fitting.FitOptions` or of
+        :class:`~fricxr.friction.options.SimulateOptions` as a keyword (an unknown
+        keyword is a ModelError listing the fields):
     residual : {'log', 'linear'}
         Residuals ``ln mu_meas - ln mu_model`` (default) or ``mu_meas - mu_model``.
     velocity_range : (vmin, vmax) or dict {'wet': (...), 'dry': (...)}, optional
         Fit range [m/s]; None entries leave that side open.
-    weights : xarray.DataArray, optional
-        Finite weights >= 0 multiplying each residual, broadcast against
-        ``measured.mu`` (for example 1/sigma); 0 drops a point.
     joint : bool
         Fit b, tau0, v_c together (on wet and dry data, or on dry alone).
     vc_bounds : (float, float), optional
@@ -95,14 +102,11 @@ def fit(measured, material=None, surface=None, pressure=None, *, modulus_ratio=N
         Add the uncertainty of b into the errors of tau0, v_c (sequential fit).
     band : float, optional
         Confidence level of a delta-method band ``mu_lower``/``mu_upper``.
-    basis : xarray.Dataset, optional
-        Precomputed ``mu_hys`` (with b = 1) and ``contact_area_ratio`` on the
-        measured velocities (see :func:`simulate_basis`); skips the simulation.
     errors : {'warn', 'raise'}
         Undeterminable fits give NaN values, a flag and a FitWarning
         ('warn') or raise FitError ('raise').
-    simulate_kwargs : dict, optional
-        Further model options passed to ``simulate`` (e.g. ``shifts``).
+    penetration, z_max, engine, ... :
+        The model options of the simulation (fields of ``SimulateOptions``).
 
     Returns
     -------
@@ -122,7 +126,7 @@ def fit(measured, material=None, surface=None, pressure=None, *, modulus_ratio=N
     Notes
     -----
     ``fit_flag`` bits (CF ``flag_masks``/``flag_meanings``; each with a
-    FitWarning): too_few_points, no_adhesion_signal, parameter_at_bound,
+    FitWarning): too_few_points, no_adhesion_signal, at_bound,
     no_data (values NaN), not_converged, poorly_determined, no_stderr,
     b_not_identifiable (flat or open profile of b), b_below_one (b < 1 has no
     meaning in the DIK model), not_moved (optimiser stuck at its start),
@@ -135,12 +139,12 @@ def fit(measured, material=None, surface=None, pressure=None, *, modulus_ratio=N
     Dry friction alone, on a stand-in basis (mu_hys with b = 1 and A_c/A0):
 
     >>> import numpy as np, xarray as xr
-    >>> from fricxr import schema
+    >>> from fricxr import constructors
     >>> from fricxr.friction.fitting import fit, friction_model
     >>> v = np.logspace(-6, 0, 25)
     >>> mu1, ac = 0.1 * (v / 1e-3) ** 0.15, 2e-3 * (v / 1e-3) ** -0.1
     >>> mu = friction_model(v, mu1, ac, 7.0, 15e3, 2e-3, 400.0, 0.3, 12.3e3)[0]
-    >>> meas = schema.friction(v, mu[None], dims=("condition", "velocity"), coords={"condition": ["dry"]})
+    >>> meas = constructors.friction_dataset(v, mu[None], dims=("condition", "velocity"), coords={"condition": ["dry"]})
     >>> basis = xr.Dataset({"mu_hys": ("velocity", mu1), "contact_area_ratio": ("velocity", ac)},
     ...                    coords={"velocity": v})
     >>> out = fit(meas, pressure=12.3e3, basis=basis, modulus_ratio=400.0, n=0.3)
@@ -149,40 +153,41 @@ def fit(measured, material=None, surface=None, pressure=None, *, modulus_ratio=N
     >>> out.attrs["b_method"]
     'dry profile'
     """
-    # inputs are validated explicitly at the door (FricxrErrors naming the argument); anything else that
-    # escapes is a bug of fricxr and passes through unchanged
-    _check_options(errors, residual, grid_per_decade, min_signal, band)
-    velocity_range = _velocity_range(velocity_range)
-    ds = _with_condition(as_measured(_label_condition(measured, condition)), condition)
+    # options and inputs are validated explicitly at the door (FricxrErrors naming the argument); anything
+    # else that escapes is a bug of fricxr and passes through unchanged
+    opts = resolve_options(FitOptions, options, overrides, what="fit")
+    return _fit(measured, material, surface, pressure, modulus_ratio=modulus_ratio, n=n, b=b, weights=weights,
+                basis=basis, simulate_kwargs=simulate_kwargs, opts=opts)
+
+
+def _fit(measured, material, surface, pressure, *, modulus_ratio, n, b, weights, basis, simulate_kwargs, opts):
+    ds = _with_condition(as_measured(_label_condition(measured, opts.condition)), opts.condition)
     pressure_da = pressure_of(pressure, ds)
-    b_range = check_range("b_range", b_range, "for b [1], e.g. (0.1, 1000)")
-    vc_bounds = _vc_bounds(vc_bounds, ds)
+    vc_bounds = _vc_bounds(opts.vc_bounds, ds)
     conds = [str(c) for c in ds["condition"].values]
-    b_da = as_parameter("b", b)
-    method = _method(conds, b_da is not None, joint)
-    basis, basis_attrs, shared_dims = _basis(basis, material, surface, ds, pressure_da, simulate_kwargs)
+    b_da = as_fit_parameter("b", b)
+    method = _method(conds, b_da is not None, opts.joint)
+    basis, basis_attrs, shared_dims = _basis(basis, material, surface, ds, pressure_da, opts.model, simulate_kwargs)
     dma = _dma_constants(conds, material, ds, modulus_ratio, n)
-    opts = FitOptions(method=method, residual=residual, velocity_range=velocity_range, vc_bounds=vc_bounds,
-                      b_range=b_range, grid_per_decade=int(grid_per_decade), min_signal=float(min_signal),
-                      propagate_b=bool(propagate_b))
+    case_opts = CaseOptions(method=method, residual=opts.residual, velocity_range=opts.velocity_range,
+                            vc_bounds=vc_bounds, b_range=opts.b_range, grid_per_decade=int(opts.grid_per_decade),
+                            min_signal=float(opts.min_signal), propagate_b=opts.propagate_b)
     inputs = _inputs(ds, basis, pressure_da, check_weights(weights, ds["mu"]), dma, b_da)
-    out, issues = _fit_all(inputs, ds, opts, conds)
-    out = _annotate(out, ds, inputs, opts, dma, basis_attrs, joint)
+    out, issues = _fit_all(inputs, ds, case_opts, conds)
+    out = _annotate(out, ds, inputs, case_opts, dma, basis_attrs, opts.joint)
     out, found = _output_bounds(out)
     issues += found
     if shared_dims:
         out.attrs["basis_shared_over"] = " ".join(shared_dims)
-    out = schema.add_provenance(out, "fit", parameters={
-        "residual": residual, "velocity_range": velocity_range, "joint": joint, "vc_bounds": vc_bounds,
-        "b_range": b_range, "grid_per_decade": grid_per_decade, "min_signal": min_signal, "propagate_b": propagate_b,
-        "simulate_kwargs": simulate_kwargs or {}})
-    if band is not None:
-        out = confidence_band(out, level=band)
-    _report(issues, errors)
+    out = schema.add_provenance(out, "friction.fit", parameters={**opts.record(), "vc_bounds": vc_bounds,
+                                                         "simulate_kwargs": simulate_kwargs or {}})
+    if opts.band is not None:
+        out = confidence_band(out, level=opts.band)
+    _report(issues, opts.errors)
     return out
 
 
-def _basis(basis, material, surface, ds, pressure_da, simulate_kwargs):
+def _basis(basis, material, surface, ds, pressure_da, model, simulate_kwargs):
     """The simulation basis on the measured coordinates, its attrs, and the compound dims it is shared over."""
     if basis is not None and not isinstance(basis, xr.Dataset):
         raise FitError(f"fit: basis must be a Dataset with mu_hys and contact_area_ratio over velocity "
@@ -193,7 +198,7 @@ def _basis(basis, material, surface, ds, pressure_da, simulate_kwargs):
         kw = dict(simulate_kwargs or {})
         if "temperature" in ds.coords and "temperature" not in kw:  # the measured test temperature(s)
             kw["temperature"] = ds["temperature"]
-        basis = simulate_basis(material, surface, ds["velocity"], pressure_da, **kw)
+        basis = simulate_basis(material, surface, ds["velocity"], pressure_da, options=model, **kw)
     attrs = dict(basis.attrs)
     basis = align_basis(basis, ds)
     shared = shared_material_dims(basis, ds)
@@ -213,7 +218,7 @@ def _dma_constants(conds, material, ds, modulus_ratio, n):
             continue
         dma[name], dma[f"{name}_source"] = resolve_dma(name, value, material, ds)
         try:
-            as_parameter(name, dma[name])  # physical range, finite
+            as_fit_parameter(name, dma[name])  # physical range, finite
         except ModelError as exc:
             raise ModelError(f"{exc} (source: {dma[name + '_source']}); pass {name}=... to fit with another "
                              "value.") from None
@@ -284,54 +289,6 @@ def _report(issues, errors):
         warnings.warn(msg, FitWarning, stacklevel=4)
 
 
-def _option_number(value, message):
-    """A plain real number option as float (FitError with ``message`` otherwise; NaN is returned as NaN)."""
-    if isinstance(value, (bool, np.bool_)) or not isinstance(value, (int, float, np.integer, np.floating)):
-        raise FitError(message)
-    return float(value)
-
-
-def _check_options(errors, residual, grid_per_decade, min_signal, band):
-    if not isinstance(errors, str) or errors not in ("warn", "raise"):
-        raise FitError(f"errors={errors!r}: use 'warn' or 'raise'.")
-    if not isinstance(residual, str) or residual not in RESIDUALS:
-        raise FitError(f"residual={residual!r}: use 'log' or 'linear'.")
-    text = f"grid_per_decade={grid_per_decade!r}: give a whole number of grid points per decade in [1, 1000]."
-    g = _option_number(grid_per_decade, text)
-    if not (1 <= g <= 1000 and g == int(g)):
-        raise FitError(text)
-    text = f"min_signal={min_signal!r}: give a finite number of standard errors >= 0 (default 2)."
-    if not (np.isfinite(_option_number(min_signal, text)) and float(min_signal) >= 0):
-        raise FitError(text)
-    text = f"band={band!r}: give a confidence level between 0 and 1, e.g. 0.95."
-    if band is not None and not (0 < _option_number(band, text) < 1):
-        raise FitError(text)
-
-
-def _velocity_range(velocity_range):
-    """``(vmin, vmax)`` [m/s] with None for an open side, or ``{'wet': ..., 'dry': ...}``; checked."""
-    if velocity_range is None:
-        return None
-    if isinstance(velocity_range, dict):
-        bad = sorted(set(map(str, velocity_range)) - {"wet", "dry"})
-        if bad:
-            raise FitError(f"velocity_range: keys {bad} are not conditions; use 'wet' and 'dry'.")
-        return {k: _velocity_range(v) for k, v in velocity_range.items()}
-    try:
-        lo, hi = velocity_range
-    except (TypeError, ValueError):
-        raise FitError(f"velocity_range={velocity_range!r}: give (vmin, vmax) in m/s, None for an open side.") from None
-    try:   # each side a number [m/s], a labelled scalar or a quantity such as '1 mm/s'
-        lo, hi = (None if x is None else float(magnitude(x, "m/s", name="velocity_range", what="fit").reshape(()))
-                  for x in (lo, hi))
-    except (FricxrTypeError, ValueError):
-        raise FitError(f"velocity_range={velocity_range!r}: give (vmin, vmax) in m/s, None for an open side.") from None
-    if any(x is not None and not (np.isfinite(x) and x > 0) for x in (lo, hi)) or (
-            lo is not None and hi is not None and lo >= hi):
-        raise FitError(f"velocity_range={velocity_range!r}: give 0 < vmin < vmax in m/s (None for an open side).")
-    return (lo, hi)
-
-
 def _conditions(condition):
     """``condition=`` as a list of condition names (FitError unless a string or a sequence of strings)."""
     conds = [condition] if isinstance(condition, str) else condition
@@ -368,7 +325,7 @@ def _vc_bounds(vc_bounds, ds):
     if vc_bounds is None:
         vmin = float(np.nanmin(ds["velocity"].values))
         return (min(VC_BOUNDS[0], 1e-4 * vmin), VC_BOUNDS[1])
-    return check_range("vc_bounds", vc_bounds, "in m/s, e.g. (1e-9, 100)", unit="m/s")
+    return vc_bounds                       # checked and converted to m/s by FitOptions
 
 
 def _method(conds, b_given, joint):
@@ -496,32 +453,23 @@ def _varies(inputs, name, dim):
 
 
 def _variable_attrs(out):
-    """Units and long names, set in place on the variables of ``out``."""
-    attrs = {k: {"units": _UNITS[k], "long_name": _LONG[k]} for k in _UNITS}
-    attrs.update({f"{k}_stderr": {"units": _UNITS[k], "long_name": f"standard error of {k}"} for k in _UNITS})
+    """Units and long names (from ``schema.VARIABLES``), set in place on the variables of ``out``."""
+    table = schema.VARIABLES
+    attrs = {k: {"units": unit, "long_name": long_name} for k, (unit, long_name) in table.items()
+             if k in out.data_vars and k not in _UNITLESS and k != "fit_flag"}   # fit_flag: its CF flag table
+    attrs.update({k: {"long_name": table[k][1]} for k in _UNITLESS})
+    attrs.update({f"{k}_stderr": {"units": table[k][0], "long_name": f"standard error of {k}"} for k in _FITTED})
     attrs["vc_stderr"]["comment"] = "delta method vc ln(10) se(log10_vc); build intervals for vc in log10 space"
     attrs["tau0_vc_correlation"] = {"units": "1", "long_name": "correlation of tau0 and log10 vc"}
     attrs["correlation"] = {"units": "1", "long_name": "parameter correlation",
                             "comment": "NaN between parameters of separate fits (b from wet, tau0 and vc from dry)"}
-    for k in ("chisqr", "redchi", "rmse", "aic", "bic", "ndata", "nvarys"):
-        attrs[k] = {"units": "1", "long_name": _LONG[k]}
-    for k in ("velocity_min", "velocity_max"):
-        attrs[k] = {"units": "m/s", "long_name": _LONG[k]}
-    for k in ("fit_success", "fit_message", "fit_mask"):
-        attrs[k] = {"long_name": _LONG[k]}
     attrs["lmfit_params"] = {"long_name": "lmfit Parameters (plain JSON) of the fit",
                              "comment": "restore with fricxr.friction.fitting.fit_parameters"}
-    for k in ("mu_simulated", "mu_hys", "mu_adh", "residual", "contact_area_ratio", "modulus_ratio", "n", "pressure"):
-        unit, long_name = schema.VARIABLES[k]
-        attrs[k] = {"units": unit, "long_name": long_name}
-    attrs["b_profile_chisqr"] = {"units": "1", "long_name": "profile of b: chi-square with tau0 and vc re-optimised at b"}
-    for s in ("lower", "upper"):
-        attrs[f"b_profile_{s}"] = {"units": "1", "long_name": f"{s} limit of the 95 % profile interval of b"}
     for k, a in attrs.items():
         if k in out.data_vars:
             out.variables[k].attrs = {**out.variables[k].attrs, **a}
     if "units" not in out["mu"].attrs:
-        out.variables["mu"].attrs = {**out["mu"].attrs, "units": "1", "long_name": schema.VARIABLES["mu"][1]}
+        out.variables["mu"].attrs = {**out["mu"].attrs, "units": "1", "long_name": table["mu"][1]}
 
 
 __all__ = ["fit"]

@@ -26,7 +26,7 @@ def fit_parameters(fitted, condition="dry", **indexers):
     >>> mu1, ac = 0.1 * (v / 1e-3) ** 0.15, 2e-3 * (v / 1e-3) ** -0.1            # mu_hys per unit b, A_c/A_0
     >>> mu = friction_model(v, mu1, ac, 7.0, 15e3, 2e-3, 400.0, 0.3, 12.3e3)[0]   # b, tau0, vc, E_inf/E_0, n, sigma0
     >>> noisy = mu * np.exp(0.02 * np.random.default_rng(1).standard_normal(v.size))
-    >>> meas = schema.friction(v, noisy[None], dims=("condition", "velocity"), coords={"condition": ["dry"]})
+    >>> meas = fricxr.constructors.friction_dataset(v, noisy[None], dims=("condition", "velocity"), coords={"condition": ["dry"]})
     >>> basis = xr.Dataset({"mu_hys": ("velocity", mu1), "contact_area_ratio": ("velocity", ac)},
     ...                    coords={"velocity": v})
     >>> fitted = fit(meas, pressure=12.3e3, basis=basis, modulus_ratio=400.0, n=0.3, b=7.0)
@@ -60,7 +60,7 @@ def fit_result(fitted, condition="dry", **indexers):
     >>> mu1, ac = 0.1 * (v / 1e-3) ** 0.15, 2e-3 * (v / 1e-3) ** -0.1            # mu_hys per unit b, A_c/A_0
     >>> mu = friction_model(v, mu1, ac, 7.0, 15e3, 2e-3, 400.0, 0.3, 12.3e3)[0]   # b, tau0, vc, E_inf/E_0, n, sigma0
     >>> noisy = mu * np.exp(0.02 * np.random.default_rng(1).standard_normal(v.size))
-    >>> meas = schema.friction(v, noisy[None], dims=("condition", "velocity"), coords={"condition": ["dry"]})
+    >>> meas = fricxr.constructors.friction_dataset(v, noisy[None], dims=("condition", "velocity"), coords={"condition": ["dry"]})
     >>> basis = xr.Dataset({"mu_hys": ("velocity", mu1), "contact_area_ratio": ("velocity", ac)},
     ...                    coords={"velocity": v})
     >>> fitted = fit(meas, pressure=12.3e3, basis=basis, modulus_ratio=400.0, n=0.3, b=7.0)
