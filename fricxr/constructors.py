@@ -50,6 +50,13 @@ def dma_sweep_dataset(temperature, frequency, storage_modulus, loss_modulus, *, 
         Moduli in ``modulus_unit``; NaN marks missing points.
     deformation : {'shear', 'tensile'}
         What the moduli are: G (shear) or E (tensile).  No conversion is made.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> s = dma_sweep_dataset([0.0, 20.0], [1.0, 10.0], np.full((2, 2), 2.0), np.full((2, 2), 0.2), modulus_unit="MPa")
+    >>> dict(s.sizes), float(s["storage_modulus"][0, 0])
+    ({'temperature': 2, 'frequency': 2}, 2000000.0)
     """
     if deformation not in DEFORMATIONS:
         raise SchemaError(f"deformation={deformation!r}: use 'shear' or 'tensile'.")
@@ -68,7 +75,16 @@ def dma_sweep_dataset(temperature, frequency, storage_modulus, loss_modulus, *, 
 
 def master_curve_dataset(frequency, storage_modulus, loss_modulus, *, reference_temperature, deformation="shear",
                  frequency_unit="Hz", modulus_unit="Pa", temperature_unit="degC", attrs=None) -> xr.Dataset:
-    """Build a master-curve Dataset over reduced frequency at a reference temperature."""
+    """Build a master-curve Dataset over reduced frequency at a reference temperature.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> f = np.logspace(-2, 6, 9)
+    >>> m = master_curve_dataset(f, 1e6 * (1 + f**0.3), 2e5 * f**0.3, reference_temperature=20.0)
+    >>> m.attrs["reference_temperature"], m["storage_modulus"].attrs["units"]
+    (20.0, 'Pa')
+    """
     if deformation not in DEFORMATIONS:
         raise SchemaError(f"deformation={deformation!r}: use 'shear' or 'tensile'.")
     f = _var("frequency", ("frequency",), frequency, frequency_unit)
@@ -90,6 +106,13 @@ def profile_dataset(height, x=None, *, dx=None, height_unit="m", x_unit="m", lin
 
     Give either the positions ``x`` or the uniform spacing ``dx``.  A 2-D
     ``height`` of shape (n_lines, n_x) gives a ``line`` dim.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> p = profile_dataset(np.array([0.0, 1.5, -0.5] * 6), dx=2.0, height_unit="um", x_unit="um")
+    >>> p["height"].attrs["units"], float(p["x"][1]), float(p["height"][1])     # SI inside
+    ('m', 2e-06, 1.5e-06)
     """
     h = np.asarray(height, dtype=float)
     if h.ndim not in (1, 2):
@@ -108,7 +131,16 @@ def profile_dataset(height, x=None, *, dx=None, height_unit="m", x_unit="m", lin
 
 
 def areal_profile_dataset(height, x, y, *, height_unit="m", x_unit="m", y_unit="m", attrs=None) -> xr.Dataset:
-    """Build an areal scan (``height`` over ``y``, ``x``)."""
+    """Build an areal scan (``height`` over ``y``, ``x``).
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> x, y = np.arange(32.0), np.arange(20.0)
+    >>> m = areal_profile_dataset(np.zeros((20, 32)), x, y, height_unit="nm", x_unit="um", y_unit="um")
+    >>> m["height"].dims, float(m["x"][1])
+    (('y', 'x'), 1e-06)
+    """
     ds = xr.Dataset(
         {"height": _var("height", ("y", "x"), height, height_unit)},
         coords={"x": _var("x", ("x",), x, x_unit), "y": _var("y", ("y",), y, y_unit)},
@@ -123,6 +155,13 @@ def friction_dataset(velocity, mu, *, velocity_unit="m/s", dims=("velocity",), c
     ``dims`` names the axes of ``mu`` (``velocity`` among them); ``coords``
     gives the other coordinates, for example ``{"filler": [0, 40],
     "substrate": ["granite"], "condition": ["wet", "dry"]}``.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> f = friction_dataset([1.0, 10.0, 100.0], [0.8, 1.0, 1.2], velocity_unit="mm/s")
+    >>> f["velocity"].values.tolist(), f["velocity"].attrs["units"]
+    ([0.001, 0.01, 0.1], 'm/s')
     """
     coords = dict(coords or {})
     c = {"velocity": _var("velocity", ("velocity",), velocity, velocity_unit)}

@@ -1,35 +1,39 @@
-"""fricxr.friction: the DIK rubber-friction model (THEORY.md §4-7).
+"""fricxr.friction: rubber friction on rough surfaces, the DIK model and Persson's theory side by side.
 
-Public API: :func:`simulate`, :func:`greenwood_williamson`, the adhesion
-kernels (:func:`shear_strength`, Eq. 16) and the surface-geometry kernels.
-The fitting helpers live in :mod:`fricxr.friction.fitting`; the input
-resolution shared by the friction theories in :mod:`fricxr.friction.inputs`.
+What a user calls (THEORY.md §4-8, §15-16):
+
+* :func:`simulate` — the DIK model (gap distance, λ_min, contact area, hysteresis and adhesion
+  friction) over every broadcast dimension; :class:`SimulateOptions` holds its choices.
+* :func:`persson` — Persson's viscoelastic friction and contact area; :class:`PerssonOptions`.
+* :func:`mean_separation` — Persson's mean interfacial separation ū(σ0) and contact stiffness,
+  shared by the DIK ``closure='persson'`` and Persson's theory.
+* :func:`fit` — b, τ0 and v_c from measured wet and dry friction, with :func:`confidence_band`,
+  :func:`confidence_intervals`, :func:`fit_parameters`, :func:`fit_result`,
+  :func:`friction_master_curve`; :class:`FitOptions`.
+* :func:`compare_theories`, :func:`resolve_material` (the material at the test temperature, as
+  every theory uses it), :func:`flag_names`; the Eq. 12 and Eq. 15-16 functions
+  :func:`greenwood_williamson`, :func:`shear_strength`, :func:`adhesion_friction`.
+
+Kernels sit one level down: :mod:`~fricxr.friction.geometry` (K_L, the cascade, summit density),
+:mod:`~fricxr.friction.kernel`, :mod:`~fricxr.friction.persson_kernel`, the array-level fits of
+:mod:`fricxr.friction.fitting` and the scalar references (:mod:`~fricxr.friction.reference`,
+:mod:`~fricxr.friction.persson_reference`).
 """
 
 from .adhesion import adhesion_friction, shear_strength
-from .geometry import K_L, bifractal_factor, cascade, summit_density
+from .fitting import (FitOptions, confidence_band, confidence_intervals, fit, fit_parameters, fit_result,
+                      friction_master_curve)
 from .gw import greenwood_williamson
 from .inputs import resolve_material
-from .model import DEFAULT_OPTIONS, SimulateOptions, flag_names, simulate
-from .options import PerssonOptions
+from .model import FLAGS, flag_names, simulate
+from .options import PerssonOptions, SimulateOptions
+from .persson import PERSSON_FLAGS, compare_theories, persson
+from .separation import mean_separation
 
-__all__ = ["simulate", "greenwood_williamson", "shear_strength", "adhesion_friction",
-           "K_L", "cascade", "summit_density", "bifractal_factor",
-           "DEFAULT_OPTIONS", "SimulateOptions", "PerssonOptions", "flag_names", "resolve_material"]
-
-# issue 6: fitting the model to measured wet and dry friction
-from .fitting import FitOptions, confidence_band, confidence_intervals, fit, fit_parameters, fit_result  # noqa: E402
-from .fitting import friction_master_curve  # noqa: E402  (issue 11)
-
-__all__ += ["fit", "FitOptions", "confidence_band", "confidence_intervals", "fit_parameters", "fit_result",
-            "friction_master_curve"]
-
-# issue 10: Persson's theory beside the DIK model
-from .persson import PERSSON_FLAGS, compare_theories, persson  # noqa: E402
-
-__all__ += ["persson", "compare_theories", "PERSSON_FLAGS"]
-
-# Persson's mean interfacial separation (shared by the DIK 'persson' closure and Persson's theory)
-from .separation import mean_separation  # noqa: E402
-
-__all__ += ["mean_separation"]
+__all__ = [
+    "simulate", "SimulateOptions", "FLAGS", "flag_names",
+    "persson", "PerssonOptions", "PERSSON_FLAGS", "mean_separation", "compare_theories",
+    "fit", "FitOptions", "confidence_band", "confidence_intervals", "fit_parameters", "fit_result",
+    "friction_master_curve",
+    "resolve_material", "greenwood_williamson", "shear_strength", "adhesion_friction",
+]

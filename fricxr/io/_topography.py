@@ -70,6 +70,16 @@ def read_topography(path, **kwargs) -> xr.Dataset:
     -----
     Importing SurfaceTopography takes several seconds; tests/io/test_maps.py shows
     the masked-pixel round trip for x3p, gwy, netCDF, Digital Surf .sur and Wyko .opd.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from pathlib import Path
+    >>> x = np.arange(64) * 2.0
+    >>> _ = Path("scan.txt").write_text("x (um),z (nm)\\n" + "".join(f"{a},{10 * np.sin(a / 9):.6f}\\n" for a in x))
+    >>> scan = fricxr.io.read_topography("scan.txt")       # a text table: read_profile reads its units
+    >>> scan["height"].attrs["units"], float(scan["x"][1])
+    ('m', 2e-06)
     """
     p = _files.check_path(path)
     try:

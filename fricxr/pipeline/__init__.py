@@ -32,7 +32,9 @@ _NAMES = {
     "friction_stage": "stages", "nearest_isotherm": "stages", "surface_stage": "stages",
     "persson_stage": "stages", "persson_section": "report",
 }
-__all__ = sorted(_NAMES)
+#: what a user calls besides the command line (the whole demo chain); the stages, runners, writers and
+#: progress lines are the CLI's machinery, reached through their modules and the names above
+__all__ = ["run_demo", "run_real", "DEMO_STAGES"]
 
 
 def __getattr__(name):

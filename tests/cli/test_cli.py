@@ -209,7 +209,7 @@ def test_simulate_at_a_test_temperature_through_a_shift_table(stage_files, tmp_p
 def test_simulate_runner_takes_model_options(stage_files, tmp_path):
     paths, material, surface, _ = stage_files
     runners.run_simulate(paths["material"], paths["surface"], tmp_path, pressure=12.3e3, vmin=1e-4, vmax=1e-2, b=5.0,
-                         tau0=0.0, vc=1e-3, temperature=20.0, velocities=5, options={"penetration": "summit"})
+                         tau0=None, vc=None, temperature=20.0, velocities=5, options={"penetration": "summit"})
     sim = fricxr.open_dataset(tmp_path / "simulation.nc")
     assert sim.attrs["penetration_depth_definition"] == "summit"
     expected = fricxr.friction.simulate(material, surface, sim["velocity"].values, 12.3e3, b=5.0, temperature=20.0,

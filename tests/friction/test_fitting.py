@@ -61,7 +61,9 @@ def test_jacobian_matches_finite_differences():
     b, tau0, vc, R, n = CASES[0]
     mu1, ac = standins()
     lv = np.log10(vc)
-    jac = F._jacobian_dry(V, mu1, ac, b, tau0, lv, R, n, P0)
+    from fricxr.friction.fitting.model import jacobian_dry
+
+    jac = jacobian_dry(V, mu1, ac, b, tau0, lv, R, n, P0)
     base = np.array([b, tau0, lv])
     for k in range(3):
         h = 1e-6 * max(abs(base[k]), 1.0)

@@ -25,29 +25,29 @@ as ``log10_vc`` (its uncertainty is multiplicative) and ``vc_stderr`` is the
 delta-method value.
 """
 
-from .bands import PARAMETERS, confidence_band, confidence_intervals, friction_band, quantile
-from .cases import METHODS
-from .dry import VC_BOUNDS, fit_adhesion, profile_tau0
-from .flags import (FATAL_FLAGS, FIT_FLAGS, FLAG_AT_BOUND, FLAG_B_BELOW_ONE, FLAG_B_NOT_IDENTIFIABLE, FLAG_MEANINGS,
-                    FLAG_NO_ADHESION_SIGNAL, FLAG_NO_DATA, FLAG_NO_STDERR, FLAG_NONPOSITIVE_DATA, FLAG_NOT_CONVERGED,
-                    FLAG_NOT_MOVED, FLAG_OK, FLAG_POORLY_DETERMINED, FLAG_TOO_FEW_POINTS, flag_names)
-from .inputs import CONDITIONS, simulate_basis
-from .joint import fit_joint
-from .kernelfit import KernelFit
+# the labelled fit and what reads its results (the public API)
+from .bands import confidence_band, confidence_intervals
+from .flags import FIT_FLAGS, flag_names
 from .labelled import fit
 from .mastercurve import friction_master_curve
-from .model import LN10, RESIDUALS, adhesion_basis, friction_model
 from .options import FitOptions
-from .model import jacobian_dry as _jacobian_dry  # noqa: F401  (kept for the finite-difference test)
 from .params import fit_parameters, fit_result
-from .profile import B_RANGE, BProfile, fit_dry, profile_b
-from .wet import fit_b, fit_b_closed_form
+
+# the array-level kernels, one case at a time (documented in their modules; kept importable here)
+from .bands import PARAMETERS, friction_band, quantile  # noqa: F401
+from .cases import METHODS  # noqa: F401
+from .dry import VC_BOUNDS, fit_adhesion, profile_tau0  # noqa: F401
+from .flags import (FATAL_FLAGS, FLAG_AT_BOUND, FLAG_B_BELOW_ONE, FLAG_B_NOT_IDENTIFIABLE, FLAG_MEANINGS,  # noqa: F401
+                    FLAG_NO_ADHESION_SIGNAL, FLAG_NO_DATA, FLAG_NO_STDERR, FLAG_NONPOSITIVE_DATA, FLAG_NOT_CONVERGED,
+                    FLAG_NOT_MOVED, FLAG_OK, FLAG_POORLY_DETERMINED, FLAG_TOO_FEW_POINTS)
+from .inputs import CONDITIONS, simulate_basis  # noqa: F401
+from .joint import fit_joint  # noqa: F401
+from .kernelfit import KernelFit  # noqa: F401
+from .model import LN10, RESIDUALS, adhesion_basis, friction_model  # noqa: F401
+from .profile import B_RANGE, BProfile, fit_dry, profile_b  # noqa: F401
+from .wet import fit_b, fit_b_closed_form  # noqa: F401
 
 __all__ = [
-    "FLAG_MEANINGS", "KernelFit", "adhesion_basis", "friction_model",
-    "fit_b_closed_form", "fit_b", "profile_tau0", "fit_adhesion", "fit_joint", "friction_band",
-    "quantile", "flag_names", "fit", "FitOptions", "simulate_basis", "fit_parameters", "fit_result", "confidence_intervals",
-    "confidence_band", "PARAMETERS",
-    # issue 11: dry-only fits and friction master curves
-    "fit_dry", "profile_b", "BProfile", "friction_master_curve", "FIT_FLAGS", "B_RANGE", "VC_BOUNDS",
+    "fit", "FitOptions", "confidence_band", "confidence_intervals", "fit_parameters", "fit_result",
+    "friction_master_curve", "flag_names", "FIT_FLAGS",
 ]
