@@ -168,7 +168,7 @@ def rms_height(profile) -> xr.DataArray:
     Examples
     --------
     >>> import numpy as np
-    >>> from fricxr import schema
+    >>> from fricxr import constructors
     >>> x = np.linspace(0.0, 1e-3, 4001)                           # 1 mm, one sine of 1 µm amplitude
     >>> p = constructors.profile_dataset(1e-6 * np.sin(2 * np.pi * x / 1e-3), dx=x[1])
     >>> round(float(rms_height(p)) * 1e6, 4)                          # A/sqrt(2) [µm]
@@ -183,7 +183,7 @@ def rms_slope(profile) -> xr.DataArray:
     Examples
     --------
     >>> import numpy as np
-    >>> from fricxr import schema
+    >>> from fricxr import constructors
     >>> x = np.linspace(0.0, 1e-3, 4001)
     >>> p = constructors.profile_dataset(1e-6 * np.sin(2 * np.pi * x / 1e-3), dx=x[1])
     >>> round(float(rms_slope(p) / (2 * np.pi * 1e-3 / np.sqrt(2))), 4)  # A k/sqrt(2)

@@ -280,7 +280,7 @@ def summits(profile, *, min_height=None) -> xr.Dataset:
     Examples
     --------
     >>> import numpy as np
-    >>> from fricxr import schema
+    >>> from fricxr import constructors
     >>> p = constructors.profile_dataset(np.tile([0.0, 2.0, 0.0, 1.0, 3.0, 1.0, 0.0, 0.5], 2), dx=1.0, height_unit="um",
     ...                    x_unit="um")
     >>> (fricxr.surface.summits(p)["summit_height"] * 1e6).round(3).values.tolist()   # strict three-point maxima

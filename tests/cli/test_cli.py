@@ -257,6 +257,7 @@ def test_fit_options_are_passed_through(stage_files, tmp_path, monkeypatch):
 
     def fake_fit(measured, material, surface, pressure=None, *, modulus_ratio=None, n=None, b=None, options=None,
                  **overrides):
+        seen.clear()
         seen.update(b=b, **overrides)
         raise fricxr.FitError("stop here")
 
@@ -265,9 +266,9 @@ def test_fit_options_are_passed_through(stage_files, tmp_path, monkeypatch):
     base = ["fit", "dry.csv", "--material", str(paths["material"]), "--surface", str(paths["surface"]),
             "--out", str(tmp_path)]
     assert cli.main(base + ["--b", "8", "--condition", "dry"]) == 2
-    assert seen == {"b": 8.0, "b_range": None, "condition": "dry"}
+    assert seen == {"b": 8.0, "condition": "dry"}                  # only what was given overrides the options
     assert cli.main(base + ["--b-range", "2", "40"]) == 2
-    assert seen == {"b": None, "b_range": (2.0, 40.0), "condition": None}
+    assert seen == {"b": None, "b_range": (2.0, 40.0)}
 
 
 # --------------------------------------------------------------------------

@@ -301,7 +301,7 @@ def test_persson_and_fit_take_a_text_master_curve(tmp_path, stage):
     assert cli.main(["persson", master, str(psd), "--pressure", "1e5", "--reference-temperature", "40",
                      "--gamma", "0.4", "--vmin", "1e-4", "--vmax", "1e-2", "--out", str(tmp_path / "p")]) == 0
     res = fricxr.open_dataset(tmp_path / "p" / "persson.nc")
-    assert float(res.attrs["reference_temperature"]) == 40.0 and "0.4" in str(res.attrs["persson_parameters"])
+    assert float(res.attrs["reference_temperature"]) == 40.0 and "0.4" in str(res.attrs["friction.persson_parameters"])
     prony = fricxr.dma.fit_prony(fricxr.io.read_master_curve(master, reference_temperature=40.0))
     v = np.logspace(-5, -2, 8)
     mu = fricxr.friction.simulate(prony, stage["surface_ds"], v, 12.3e3, b=4.0)["mu_hys"].values

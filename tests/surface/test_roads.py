@@ -77,7 +77,7 @@ def test_band_flag_on_lengths_outside_the_sampled_wavelengths():
 
     q = np.logspace(2, 3.5, 20)                 # wavelengths 2 pi/10^3.5 = 2.0 mm ... 63 mm
     flag, notes = band_flag({"lambda2": 12e-9, "xi_par": 0.02}, q)
-    assert flag == S.fit.FIT_FLAGS.bit("outside_sampled_band") and "lambda2 = 1.2e-08" in notes[0]
+    assert flag == S.fit.ROUGHNESS_FIT_FLAGS.bit("outside_sampled_band") and "lambda2 = 1.2e-08" in notes[0]
     flag, notes = band_flag({"lambda2": 5e-3, "xi_par": 0.5}, q)
     assert flag and "xi_par" in notes[0]
     assert band_flag({"lambda2": 1.5e-3, "xi_par": 0.1}, q) == (0, [])   # within a factor 2 of the band

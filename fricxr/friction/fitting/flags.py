@@ -55,8 +55,8 @@ def flag_names(flag: int) -> list[str]:
     --------
     >>> flag_names(0)
     []
-    >>> flag_names(FIT_FLAGS.bit("parameter_at_bound") | FIT_FLAGS.bit("poorly_determined"))
-    ['parameter_at_bound', 'poorly_determined']
+    >>> flag_names(FIT_FLAGS.bit("at_bound") | FIT_FLAGS.bit("poorly_determined"))
+    ['at_bound', 'poorly_determined']
     """
     return FIT_FLAGS.names_of(int(flag))
 
