@@ -29,7 +29,7 @@ from pathlib import Path
 import numpy as np
 
 import fricxr.surface as S
-from fricxr import schema
+from fricxr import constructors, schema
 from fricxr.surface.hdc import default_lags, hdc_sums, hdc_sums_fft
 from fricxr.surface.psd import psd_kernel
 
@@ -62,7 +62,7 @@ def bench_size(p2, repeat, st, dropouts=0.0, every_lag=False, st_repeat=2):
         z[np.random.default_rng(p2).random(n) < dropouts] = np.nan
     lags = default_lags(n)
     hdc_sums(z[:50000], lags[lags < 50000])                      # warm-up (compiled, cached)
-    profile = fricxr.constructors.profile_dataset(z, dx=dx)
+    profile = constructors.profile_dataset(z, dx=dx)
     S.hdc(profile)                                               # warm-up of the labelled path
     t_fx, (s, c) = best(lambda: hdc_sums(z, lags), repeat)
     t_pub, h = best(lambda: S.hdc(profile), repeat)             # the call users make: validation + kernel + labels
