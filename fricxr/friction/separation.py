@@ -39,7 +39,6 @@ import functools
 import math
 
 import numpy as np
-import scipy.interpolate
 import scipy.special
 import xarray as xr
 
@@ -74,7 +73,9 @@ def _k_table():
 
 
     # ln K as a cubic spline in ln x (K falls like exp(-x^2)); ~1e-9 relative
-    return u[0], u[-2], scipy.interpolate.CubicSpline(u[:-1], np.log(tail))
+    from scipy.interpolate import CubicSpline   # here, not at import: the CLI's start-up does not pay for it
+
+    return u[0], u[-2], CubicSpline(u[:-1], np.log(tail))
 
 
 def separation_integral_J(x, gamma=1.0):
