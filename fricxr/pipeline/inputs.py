@@ -108,29 +108,25 @@ def _root_is_empty(path) -> bool:
 
 
 def open_material(path, *, shifts=None, **read_options):
-    """A Prony representation: from a fricxr netCDF file, or a text master curve converted with fit_prony.
+    """The material a model takes: a Prony representation or a master curve, from netCDF or a text table.
 
-    A file that is not netCDF is read by :func:`fricxr.io.read_master_curve`
-    with ``read_options`` (``reference_temperature``, ``units``, ``columns``,
-    ``deformation``, ``encoding``) and ``shifts`` (a shift-table Dataset that
-    belongs to the curve: its reference temperature serves when the file states
-    none).  Those options describe a text table: given with a netCDF material
+    A master curve is returned as given: the models evaluate it directly (tabulated, THEORY.md
+    §16.6) unless ``material_representation='prony'`` asks for the refit.  A file that is not
+    netCDF is read by :func:`fricxr.io.read_master_curve` with ``read_options``
+    (``reference_temperature``, ``units``, ``columns``, ``deformation``, ``encoding``) and
+    ``shifts`` (a shift-table Dataset that belongs to the curve: its reference temperature serves
+    when the file states none).  Those options describe a text table: given with a netCDF material
     they are refused (a reference temperature is accepted when it is the file's).
     """
-    from ..dma import fit_prony
-
     path = Path(path)
     given = {k: v for k, v in read_options.items() if v is not None}
     if not path.is_file() or is_netcdf(path):
         ds = open_product(path, "material", groups=("prony", "master"))
         _refuse_text_options(path, ds, given)
-        if ds.attrs.get("representation") == "prony" or "relaxation_strength" in ds:
-            return ds
-        return fit_prony(ds)
+        return ds
     from ..io import read_master_curve
 
-    master = call_reader(read_master_curve, path, shifts=shifts, flags=hints.MATERIAL_FLAGS, **given)
-    return fit_prony(master)
+    return call_reader(read_master_curve, path, shifts=shifts, flags=hints.MATERIAL_FLAGS, **given)
 
 
 def _refuse_text_options(path, ds, given):

@@ -269,15 +269,15 @@ def test_a_text_master_curve_is_read_by_content(tmp_path, stage, capsys):
     assert "--reference-temperature <degC>" in err and "reference_temperature=" not in err
     sim = _simulate(base + ["--reference-temperature", "40"], tmp_path / "a")
     master = fricxr.io.read_master_curve(stage["master"], reference_temperature=40.0)
-    expected = fricxr.friction.simulate(fricxr.dma.fit_prony(master), stage["surface_ds"], sim["velocity"].values,
-                                        12.3e3, b=5.0)
+    expected = fricxr.friction.simulate(master, stage["surface_ds"], sim["velocity"].values,
+                                        12.3e3, b=5.0)                   # the curve as given (THEORY.md §16.6)
     np.testing.assert_allclose(sim["mu_hys"].values, expected["mu_hys"].values, rtol=1e-10)
     assert sim.attrs["reference_temperature"] == 40.0
     # the same curve referenced by its shift table (aT = 1 at 39.96 degC), taken to 20 degC
     at_20 = _simulate(base + ["--shifts", str(stage["shifts"]), "--temperature", "20"], tmp_path / "b")
     table = fricxr.io.read_shift_table(stage["shifts"])
     referenced = fricxr.io.read_master_curve(stage["master"], shifts=table)
-    expected = fricxr.friction.simulate(fricxr.dma.fit_prony(referenced), stage["surface_ds"],
+    expected = fricxr.friction.simulate(referenced, stage["surface_ds"],
                                         at_20["velocity"].values, 12.3e3, b=5.0, temperature=20.0, shifts=table)
     np.testing.assert_allclose(at_20["mu_hys"].values, expected["mu_hys"].values, rtol=1e-10)
     assert not np.allclose(at_20["mu_hys"].values, sim["mu_hys"].values, rtol=0.05)
@@ -302,9 +302,9 @@ def test_persson_and_fit_take_a_text_master_curve(tmp_path, stage):
                      "--gamma", "0.4", "--vmin", "1e-4", "--vmax", "1e-2", "--out", str(tmp_path / "p")]) == 0
     res = fricxr.open_dataset(tmp_path / "p" / "persson.nc")
     assert float(res.attrs["reference_temperature"]) == 40.0 and "0.4" in str(res.attrs["friction.persson_parameters"])
-    prony = fricxr.dma.fit_prony(fricxr.io.read_master_curve(master, reference_temperature=40.0))
+    curve = fricxr.io.read_master_curve(master, reference_temperature=40.0)      # used as given
     v = np.logspace(-5, -2, 8)
-    mu = fricxr.friction.simulate(prony, stage["surface_ds"], v, 12.3e3, b=4.0)["mu_hys"].values
+    mu = fricxr.friction.simulate(curve, stage["surface_ds"], v, 12.3e3, b=4.0)["mu_hys"].values
     csv = tmp_path / "wet.csv"
     csv.write_text("velocity,mu,condition\nm/s,1,\n" + "".join(f"{a:.17g},{b:.17g},wet\n" for a, b in zip(v, mu)))
     assert cli.main(["fit", str(csv), "--material", master, "--surface", surface, "--reference-temperature", "40",
