@@ -17,12 +17,16 @@ from .. import units as _units
 # a number that is not the tail of a word, a longer number or a range (S4K, 1.5, 20-40 °C)
 _NUMBER = r"(?<![\w.\-–])(?<!\d,)([-+]?\d+(?:[.,]\d+)?(?:[eE][-+]?\d+)?)"
 _TEMPERATURE = re.compile(_NUMBER + r"\s*(°\s*C|deg\s*C|℃|°\s*F|deg\s*F)(?![A-Za-z])|" + _NUMBER + r"\s+(K)\b")
-_PRESSURE = re.compile(_NUMBER + r"\s*(kPa|MPa|GPa|Pa|mbar|bar|psi|N/mm²|N/mm2)(?![A-Za-z])")
+_PRESSURE = re.compile(_NUMBER + r"\s*(kPa|MPa|GPa|hPa|Pa|mbar|bar|psi|N/mm²|N/mm2|N/mm\^2|N/cm²|N/cm2|N/cm\^2|"
+                                 r"N/m²|N/m2|N/m\^2)(?![A-Za-z\d])")
+# a minus sign typed as U+2212 (or a hyphen look-alike) is a minus: '−20 °C' is not 20 °C
+_MINUS = str.maketrans({"\u2212": "-", "\u2010": "-", "\u2011": "-", "\ufe63": "-", "\uff0d": "-"})
 _UNIT_SPELLING = {"°C": "degC", "degC": "degC", "℃": "degC", "°F": "degF", "degF": "degF", "K": "K"}
 
 
 #: words that announce a condition: a line with one of them and a number that gives no value is reported
-_MENTIONS = {"temperature": re.compile(r"(?i)\b(temp(erature)?|t_?test)\b|(^|[\s,;(])T\s*[=:]"),
+_MENTIONS = {"temperature": re.compile(r"(?i)\b(temp(erature)?|t_?test)\b|(^|[\s,;(])T\s*[=:]|"
+                                       r"(?<![\w.])\d+(?:[.,]\d+)?\s*C\b"),   # '20 C': a bare C is no unit
              "pressure": re.compile(r"(?i)\b(pressure|nominal[\s_]+pressure|contact[\s_]+pressure)\b|"
                                     r"(^|[\s,;(])(p|p0|σ0|σ|sigma0?)\s*[=:]")}
 
@@ -43,7 +47,8 @@ def _temperatures(text):
 def _pressures(text):
     out = []
     for m in _PRESSURE.finditer(text):
-        unit = {"N/mm²": "MPa", "N/mm2": "MPa"}.get(m.group(2), m.group(2))
+        unit = m.group(2).replace("²", "^2")
+        unit = unit[:-1] + "^2" if unit.endswith(("mm2", "cm2", "/m2")) else unit
         out.append(float(_units.to_canonical(_float(m.group(1)), unit, "Pa", what="preamble pressure")))
     return out
 
@@ -66,6 +71,7 @@ def preamble_conditions(meta: dict, lines=None) -> dict:
     condition with a number that gives no value (``T = 20``, ``pressure: 12.3``).
     """
     texts = [str(t) for t in lines if str(t).strip()] if lines is not None else [f"{k}: {v}" for k, v in meta.items()]
+    texts = [t.translate(_MINUS) for t in texts]
     found = {}
     unread = []
     for name, parse in (("temperature", _temperatures), ("pressure", _pressures)):

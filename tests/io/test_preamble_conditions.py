@@ -41,3 +41,21 @@ def test_read_friction_gives_scalar_coordinates_fit_can_use(tmp_path):
     plain = tmp_path / "plain.txt"
     plain.write_text("velocity mu\nmm/s 1\n0.1 0.8\n1 0.9\n10 1.0\n")
     assert {"temperature", "pressure"}.isdisjoint(fricxr.io.read_friction(plain).coords)
+
+
+@pytest.mark.parametrize("minus", ["\u2212", "\u2010", "\uff0d"])
+def test_a_typographic_minus_is_a_minus(minus):
+    # '−20 °C' (U+2212, as word processors write it) was read as +20 °C
+    found = preamble_conditions({"preamble": f"dry, {minus}20 °C, 12.3 kPa"})
+    assert found["temperature"] == -20.0 and found["pressure"] == 12.3e3
+
+
+@pytest.mark.parametrize("text, pressure", [("1.23 N/cm²", 12.3e3), ("1.23 N/cm2", 12.3e3), ("12300 N/m²", 12.3e3),
+                                            ("123 hPa", 12.3e3), ("0.0123 N/mm^2", 12.3e3)])
+def test_force_per_area_spellings_are_pressures(text, pressure):
+    assert preamble_conditions({"pressure": text})["pressure"] == pytest.approx(pressure, rel=1e-12)
+
+
+def test_a_bare_c_after_a_number_is_reported_not_ignored():
+    found = preamble_conditions({"preamble": "dry, 20 C"})
+    assert "temperature" not in found and found["not_understood"]
