@@ -26,6 +26,8 @@ _Y_KEYS = ("y", "y_position", "ypos", "pos_y")
 _Z_KEYS = ("z", "h", "height", "heights", "depth", "z_height", "topography")
 #: largest deviation of a position from its grid point, in steps
 GRID_RTOL = 0.05
+#: largest fraction of an axis's grid positions that may hold no pixel at all (whole missing columns)
+MAX_EMPTY_POSITIONS = 0.25
 
 
 @dataclasses.dataclass
@@ -58,6 +60,13 @@ def _axis(values, name, p):
     if off.max() > GRID_RTOL:
         raise SchemaError(f"{p}: the {name} positions are not on a regular grid (a position lies {off.max():.2f} "
                           f"steps off x0 + i*{step:.4g}); resample the map onto a grid before exporting it.")
+    n = int(k.max()) + 1
+    if u.size < (1 - MAX_EMPTY_POSITIONS) * n:
+        # a stray position between grid lines halves the smallest step: the map would be mostly holes
+        raise SchemaError(f"{p}: the {name} positions are not on a regular grid: with the smallest spacing "
+                          f"{step:.4g} only {u.size} of {n} grid positions hold a pixel (a position off the "
+                          "others' step?); check the rows whose position is not a multiple of the step, or "
+                          "resample the map onto a grid before exporting it.")
     step = float((u[-1] - u[0]) / k.max())         # the mean step: rounded positions average out
     return u[0] + step * np.arange(int(k.max()) + 1), k, step
 

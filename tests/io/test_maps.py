@@ -103,6 +103,21 @@ def test_irregular_xyz_positions_are_refused(tmp_path):
         read_profile(tmp_path / "scatter.txt")
 
 
+def test_a_stray_position_between_grid_lines_is_refused(tmp_path):
+    # one pixel at x = 0.55 mm on a 0.1 mm grid used to halve the step: a map of 49 % holes, no word said
+    from fricxr.errors import SchemaError
+
+    rows = [f"{x:.6g},{y:.6g},{x + 10 * y:.6g}" for y in np.arange(17) * 0.2 for x in np.arange(20) * 0.1]
+    path = tmp_path / "stray.csv"
+    path.write_text("x (mm),y (mm),z (µm)\n" + "\n".join(rows) + "\n0.55,0.2,99\n")
+    with pytest.raises(SchemaError, match=r"x positions are not on a regular grid.*21 of 39"):
+        read_profile(path)
+    path.write_text("x (mm),y (mm),z (µm)\n" + "\n".join(rows) + "\n")
+    ds = read_profile(path)                                 # the same map without it reads exactly
+    assert ds["height"].shape == (17, 20) and ds.attrs["undefined_count"] == 0
+    assert float(ds["height"].sel(x=1.9e-3, y=3.2e-3, method="nearest")) == pytest.approx((1.9 + 32) * 1e-6)
+
+
 @pytest.fixture(scope="module")
 def masked_map(tmp_path_factory, heights):
     h, mask = heights
