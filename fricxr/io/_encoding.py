@@ -135,11 +135,12 @@ def _broken_tail(raw, enc, path):
 def read_text(path: Path, encoding: str | None = None) -> tuple[str, str]:
     """Read and decode a text file (see :func:`decode_bytes`); return ``(text, encoding_used)``.
 
-    Line ends (CRLF, LF, CR, even CR CR LF) are normalised to LF.
+    Line ends (CRLF, LF, CR, even CR CR LF) are normalised to LF, and the minus sign
+    U+2212 (``−20``, as typeset exports and word processors write it) to ``-``.
     """
     raw = read_bytes(path)
     text, used = decode_bytes(raw, path, encoding)
-    text = text.lstrip("\ufeff")
+    text = text.lstrip("\ufeff").replace("\u2212", "-")
     if "\r" in text:
         text = re.sub(r"\r+\n", "\n", text).replace("\r", "\n")
     if not text.strip():

@@ -33,6 +33,16 @@ def _tref_from_meta(meta, p):
     return None, None
 
 
+def _tref_argument(value, reader: str) -> float:
+    """A ``reference_temperature=`` argument [degC] as a float: one finite number above absolute zero."""
+    if isinstance(value, (str, bytes, bool)) or np.ndim(value) != 0:
+        raise SchemaError(f"{reader}: reference_temperature = {value!r} is not one number; give the reference "
+                          "temperature in degC as a float (e.g. reference_temperature=40.0).")
+    if isinstance(value, xr.DataArray) and value.attrs.get("units"):
+        value = _units.to_canonical(float(value), value.attrs["units"], "degC", what=f"{reader}: reference_temperature")
+    return float(schema.check_parameter("reference_temperature", value, what=reader))
+
+
 def read_shift_table(path, *, encoding: str | None = None, reference_temperature: float | None = None,
                      log: bool | None = None, temperature_resolution: float | None = None) -> xr.Dataset:
     """Read tabulated shift factors (Eplexor ``Shiftlist`` sheet, pyvisco CSV, lab tables).
@@ -130,7 +140,7 @@ def read_shift_table(path, *, encoding: str | None = None, reference_temperature
         attrs["encoding"] = used
         res = temperature_resolution
     if reference_temperature is not None:
-        attrs["reference_temperature"] = float(reference_temperature)
+        attrs["reference_temperature"] = _tref_argument(reference_temperature, "read_shift_table")
         attrs["reference_temperature_source"] = "argument reference_temperature"
     good = np.isfinite(temps) & np.isfinite(log_at)
     if not good.all():

@@ -43,7 +43,7 @@ from .. import schema
 from ..errors import DataQualityWarning, ReadError, SchemaError, UnitError
 from . import _columns, _encoding, _files, _table
 from ._eplexor import _eplexor_blocks, _eplexor_header, _eplexor_shiftlist, _open_xls, _xls_table
-from ._shifts import _tref_from_meta, read_shift_table
+from ._shifts import _tref_argument, _tref_from_meta, read_shift_table
 from ._sweep import (_assemble, _check_unique, _converted, _csv_blocks, _deformation_from_names, _dma_columns, _logs,
                      _mask_moduli)
 from ._trios import _trios_blocks, universal_analysis_table
@@ -139,7 +139,7 @@ def read_dma(path, format: str | None = None, *, encoding: str | None = None, co
     p = paths[0] if len(paths) == 1 else paths[0].parent
     meta = metas[0] if len(paths) == 1 else _combined_meta(paths, metas)
     if reference_temperature is not None:
-        meta["reference_temperature"] = float(reference_temperature)
+        meta["reference_temperature"] = _tref_argument(reference_temperature, "read_dma")
     if deformation is not None:
         found = meta.get("deformation")
         if fmt != "trios" and found is not None and found != deformation:
@@ -312,7 +312,7 @@ def read_master_curve(path, *, encoding: str | None = None, columns=None, units:
         attrs.update(table.attrs())
         attrs["encoding"] = used
     if reference_temperature is not None:
-        attrs["reference_temperature"] = float(reference_temperature)
+        attrs["reference_temperature"] = _tref_argument(reference_temperature, "read_master_curve")
         attrs["reference_temperature_source"] = "argument reference_temperature"
     if "reference_temperature" not in attrs and shifts is not None:
         sh = shifts if isinstance(shifts, xr.Dataset) else read_shift_table(shifts)

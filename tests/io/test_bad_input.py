@@ -247,3 +247,36 @@ def test_garbage_cell_in_captif(captif, tmp_path):
     p = _w(tmp_path, "\n".join(lines), "garbage.dat")
     with pytest.raises(ReadError, match=r"garbage\.dat: line 501, column 'Depth \(mm\)': 'x.y' is not a number"):
         read_profile(p)
+
+
+@pytest.mark.parametrize("value, match", [("40 degC", "not one number"), (float("nan"), "NaN or inf"),
+                                          (-300.0, "outside"), ([20.0, 40.0], "not one number"), (True, "not one")])
+def test_reference_temperature_argument_is_checked(tmp_path, value, match):
+    # '40 degC' raised a raw ValueError from float(); NaN and -300 °C were stored as the master curve's T_ref
+    curve = _w(tmp_path, "f (Hz),E' (MPa),E'' (MPa)\n0.1,1,0.1\n1,2,0.2\n10,3,0.3\n")
+    shifts = _w(tmp_path, "T (°C),log_aT\n0,2\n20,0\n40,-2\n", name="s.csv")
+    dma = _w(tmp_path, HEAD + _rows(), name="d.csv")
+    for call in (lambda: fricxr.io.read_master_curve(curve, reference_temperature=value),
+                 lambda: read_shift_table(shifts, reference_temperature=value),
+                 lambda: read_dma(dma, reference_temperature=value)):
+        with pytest.raises(FricxrError, match=match):
+            call()
+
+
+def test_reference_temperature_dataarray_with_units_is_converted(tmp_path):
+    curve = _w(tmp_path, "f (Hz),E' (MPa),E'' (MPa)\n0.1,1,0.1\n1,2,0.2\n10,3,0.3\n")
+    tref = xr.DataArray(104.0, attrs={"units": "degF"})
+    ds = fricxr.io.read_master_curve(curve, reference_temperature=tref)
+    assert ds.attrs["reference_temperature"] == pytest.approx(40.0)
+
+
+def test_a_typographic_minus_in_cells_and_preambles_is_a_minus(tmp_path):
+    # '−20' (U+2212) made whole tables unreadable ("looks like a decimal comma") and '# Tref: −10 °C' was not found
+    ds = read_dma(_w(tmp_path, "T (°C),f (Hz),E' (MPa),E'' (MPa)\n\u221220,1,10,2\n\u221220,10,12,3\n"
+                               "20,1,5,1\n20,10,6,1.5\n"))
+    assert ds["temperature"].values.tolist() == [-20.0, 20.0]
+    mu = read_friction(_w(tmp_path, "log10 v (m/s),mu\n\u22123,1\n\u22122,1.1\n\u22121,1.2\n", name="mu.csv"))
+    assert np.allclose(mu["velocity"].values, [1e-3, 1e-2, 1e-1])
+    curve = fricxr.io.read_master_curve(_w(tmp_path, "# T_ref: \u221210 °C\nf (Hz),E' (MPa),E'' (MPa)\n"
+                                                      "0.1,1,0.1\n1,2,0.2\n10,3,0.3\n", name="m.csv"))
+    assert curve.attrs["reference_temperature"] == -10.0
