@@ -45,6 +45,9 @@ _KEYWORD = re.compile(rf"(?<![\w.\-])([a-z][a-z0-9_]*)=({_VALUE})?")
 _CALLS = [
     (re.compile(r"ds\.expand_dims\(condition=\[\s*['\"](\w+)['\"]\s*\]\)(?:\s*\(or '(\w+)'\))?"),
      lambda m: f"--condition {m.group(1)}" + (f" (or --condition {m.group(2)})" if m.group(2) else "")),
+    # the friction table's velocity unit: `fricxr fit` has --velocity-unit, not --units
+    (re.compile(r"units=\{\s*['\"]velocity['\"]\s*:\s*['\"]([^'\"]*)['\"]\s*\}"),
+     lambda m: f"--velocity-unit {m.group(1)}"),
     (re.compile(r"(?:e\.g\.\s*)?ds\.interp\(x=np\.linspace\([^()]*\)\)"), lambda m: "e.g. with --resample"),
 ]
 _CALL = re.compile(r"[A-Za-z_][\w.]*\((?:[^()]|\([^()]*\))*\)")

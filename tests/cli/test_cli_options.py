@@ -191,6 +191,17 @@ def test_python_hints_become_flags(python, flags):
     assert hints.as_flags(python) == flags
 
 
+def test_a_friction_unit_hint_names_velocity_unit(tmp_path, capsys):
+    # `fricxr fit --velocity-unit kg` answered "pass units={'velocity': '<unit>'}", a Python keyword fit has no flag for
+    assert hints.as_flags("pass units={'velocity': '<unit>'}.", {"--velocity-unit"}) == "pass --velocity-unit <unit>."
+    mu = tmp_path / "mu.csv"
+    mu.write_text("v (m/s),mu\n0.001,0.5\n0.01,0.6\n0.1,0.7\n")
+    assert cli.main(["fit", str(mu), "--velocity-unit", "kg", "--material", str(mu), "--surface", str(mu),
+                     "--out", str(tmp_path / "o")]) == 2
+    err = capsys.readouterr().err
+    assert "--velocity-unit <unit>" in err and "units={" not in err
+
+
 def test_only_the_commands_own_flags_are_named():
     assert hints.as_flags("pass x_unit='um' or temperature=20.", {"--x-unit"}) == "pass --x-unit um or temperature=20."
     shift = hints.as_flags("pass reference_temperature=<degC>.", extra=hints.SHIFT_TABLE_FLAGS)
