@@ -195,6 +195,19 @@ def _legal_name(name: str) -> bool:
     return _utf8(name) and unicodedata.normalize("NFC", name) == name
 
 
+def _check_stored_name(name, where: str, what: str) -> None:
+    """Refuse a variable, dimension or group name netCDF-4 cannot store, before the library fails on it."""
+    text = str(name)
+    if _legal_name(text) and len(text.encode("utf-8")) <= 256:
+        return
+    fix = text.strip().replace("/", "_").lstrip(" -.+@#") or "name"
+    raise FricxrTypeError(
+        f"{where}: {what} name {text[:80]!r} cannot be stored in netCDF (a name starts with a letter, digit, '_' or a "
+        "non-ASCII character, has no '/' or control characters, does not end with a space and has at most 256 "
+        + (f"bytes); rename it, e.g. {fix[:40]!r}." if what.startswith("group") else
+           f"bytes); rename it, e.g. ds.rename({{{text[:40]!r}: {fix[:40]!r}}})."))
+
+
 def _needs_json(text: str) -> bool:
     """netCDF strings end at NUL and must be UTF-8: such strings are stored JSON-escaped."""
     return "\x00" in text or not _utf8(text)
@@ -278,6 +291,8 @@ def encode(ds: xr.Dataset, *, where: str = "to_netcdf") -> xr.Dataset:
             raise FricxrTypeError(f"{where}: coordinate {dim!r} is a multi-index ({list(index.names)}), which netCDF "
                                   f"cannot hold; write ds.reset_index({dim!r}) and rebuild it with set_index after "
                                   "reading.")
+    for name in list(ds.variables) + [d for d in ds.dims if d not in ds.variables]:
+        _check_stored_name(name, where, "variable" if name in ds.variables else "dimension")
     new_vars = {}
     for name, var in ds.variables.items():
         entry = {}

@@ -32,7 +32,7 @@ import xarray as xr
 
 from ..errors import DataQualityWarning, FricxrTypeError, ReadError
 from . import _files, _interrupts
-from ._encode import ENCODING_ATTR, ENGINE, decode, encode  # noqa: F401  (ENCODING_ATTR re-exported)
+from ._encode import ENCODING_ATTR, ENGINE, _check_stored_name, decode, encode  # noqa: F401  (ENCODING_ATTR re-exported)
 
 
 # --------------------------------------------------------------------------
@@ -63,6 +63,8 @@ def _groups(obj, prefix="", where="to_netcdf"):
                 continue
             if not isinstance(key, str) or not key.strip("/") or "\x00" in key:
                 raise FricxrTypeError(f"{where}: group name {key!r} must be a non-empty string ('/' for the root).")
+            for part in key.strip("/").split("/"):
+                _check_stored_name(part, where, f"group {key!r}:")
             out.extend(_groups(val, prefix.rstrip("/") + "/" + key.strip("/"), where))
         return out
     raise FricxrTypeError(f"{where}: expected an xarray Dataset, DataTree or a dict of stage -> Dataset/DataTree, "

@@ -199,3 +199,25 @@ def test_prony_and_time_like_units(tmp_path):
                "frequency_min": 0.1, "frequency_max": 100.0})
     back = _roundtrip(ds, tmp_path)
     assert back.duration.dtype == np.float64 and back.age.dtype == np.float64
+
+
+@pytest.mark.parametrize("name", ["a/b", " lead", "trail ", "x" * 300, "-dash", "tab\there"])
+def test_names_netcdf_cannot_store_are_refused_before_writing(tmp_path, name):
+    # these reached the netCDF library and came back as its RuntimeError/ValueError inside a WriteError
+    from fricxr.errors import FricxrTypeError
+
+    ds = xr.Dataset({name: ("x", [1.0, 2.0])})
+    with pytest.raises(FricxrTypeError, match=r"cannot be stored in netCDF.*rename it"):
+        to_netcdf(ds, tmp_path / "a.nc")
+    with pytest.raises(FricxrTypeError, match="cannot be stored"):
+        to_netcdf(xr.Dataset({"v": (name, [1.0])}), tmp_path / "b.nc")     # as a dimension
+    assert not list(tmp_path.iterdir())                                               # nothing left behind
+
+
+def test_group_names_netcdf_cannot_store_are_refused(tmp_path):
+    from fricxr.errors import FricxrTypeError
+
+    with pytest.raises(FricxrTypeError, match=r"group 'a/\.\./c': name '\.\.' cannot be stored"):
+        to_netcdf({"a/../c": xr.Dataset({"v": ("x", [1.0])})}, tmp_path / "t.nc")
+    to_netcdf({"µ_stage": xr.Dataset({"v": ("x", [1.0])})}, tmp_path / "ok.nc")
+    assert float(open_dataset(tmp_path / "ok.nc", group="µ_stage")["v"][0]) == 1.0
