@@ -131,6 +131,11 @@ def _states_from_text(text: str, what: str) -> list[dict]:
             states.append(_state(item))
         except (ValueError, TypeError, OverflowError) as exc:
             raise ReadError(f"{what}: fit parameter record {k} is malformed ({exc}); the archive is damaged.") from None
+    seen: set = set()
+    repeated = sorted({s["name"] for s in states if s["name"] in seen or seen.add(s["name"])})
+    if repeated:      # two records of one parameter: which of them is the fit's is unknowable
+        raise ReadError(f"{what}: the stored fit parameters name {repeated[:5]} more than once; the archive is "
+                        "damaged. Refit, or read the values from the per-parameter variables.")
     return states
 
 

@@ -135,7 +135,9 @@ def test_roundtrip_of_bounds_vary_expr():
 
 
 @pytest.mark.parametrize("text", ["not json", "[]", '{"params": 3}', '{"params": [["a b", 1, true, null, 0, 1]]}',
-                                  '{"params": [["a", {"__class__": "Callable"}, true, null, 0, 1]]}'])
+                                  '{"params": [["a", {"__class__": "Callable"}, true, null, 0, 1]]}',
+                                  # one parameter twice: the second record silently replaced the first
+                                  '{"params": [["b", 1, true, null, 0, 10], ["b", 7, true, null, 0, 10]]}'])
 def test_damaged_parameter_text_is_a_read_error(text):
     with pytest.raises(ReadError, match="damaged"):
         fitresult.parameters_from_json(text)
