@@ -160,7 +160,9 @@ def _numeric_cells(line, delim, mixed=False):
                 numbers += 1
             except ValueError:
                 pass
-        return len(cells) if numbers >= 2 else 0
+        blank = sum(c == "" for c in cells)
+        # text labels need two numbers beside them; a row of one number and empty cells is a row with missing values
+        return len(cells) if numbers >= 2 or (numbers and numbers + blank == len(cells)) else 0
     return len(cells) if is_numeric_row(cells) else 0
 
 
@@ -171,18 +173,30 @@ def _find_data(lines, min_cols, mixed=False):
         for delim in ("\t", ",", ";", None):
             if delim is not None and delim not in lines[i]:
                 continue
-            n = _numeric_cells(lines[i], delim, mixed)
-            if n < min_cols:
+            widths = _widths(lines[i], delim, mixed)
+            if not widths or max(widths) < min_cols:
                 continue
-            ok = True
             for k in content[pos + 1: pos + 3]:
-                m = _numeric_cells(lines[k], delim, mixed)
-                if m != n and not (k == content[-1] and 0 < m <= n):  # a cut last row may be shorter
-                    ok = False
+                row = _widths(lines[k], delim, mixed)
+                if widths & row:
+                    widths = widths & row
+                elif not (k == content[-1] and row and 0 < min(row) <= min(widths)):  # a cut last row may be shorter
+                    widths = set()
                     break
-            if ok:
-                return i, delim, n
+            if widths and min(widths) >= min_cols:
+                return i, delim, min(widths)
     return None
+
+
+def _widths(line, delim, mixed):
+    """The column counts a data row may stand for: its cell count, and one more when its last cell is empty
+    (``0,10,12,`` is a trailing delimiter, or a row whose last value is missing: the rows around tell)."""
+    n = _numeric_cells(line, delim, mixed)
+    if not n:
+        return set()
+    if delim is not None and line.rstrip("\r\n").rstrip(" ").endswith(delim) and len(split(line, delim)) == n + 1:
+        return {n, n + 1}
+    return {n}
 
 
 def split_header(line: str, delim, n: int):

@@ -280,3 +280,19 @@ def test_a_typographic_minus_in_cells_and_preambles_is_a_minus(tmp_path):
     curve = fricxr.io.read_master_curve(_w(tmp_path, "# T_ref: \u221210 °C\nf (Hz),E' (MPa),E'' (MPa)\n"
                                                       "0.1,1,0.1\n1,2,0.2\n10,3,0.3\n", name="m.csv"))
     assert curve.attrs["reference_temperature"] == -10.0
+
+
+@pytest.mark.parametrize("sep", ["\t", ",", ";"])
+def test_an_empty_last_cell_is_a_missing_value_not_a_shorter_table(tmp_path, sep):
+    # '0,10,12,' (no loss modulus measured) looked like a 3-column row: the table start moved below it and the
+    # reader answered "the table has no header row"
+    rows = [["T (°C)", "f (Hz)", "E' (MPa)", "E'' (MPa)"], ["0", "1", "10", ""], ["0", "10", "12", ""],
+            ["0", "100", "14", "4"], ["20", "1", "5", "1"], ["20", "10", "6", "1.5"], ["20", "100", "7", "2"]]
+    ds = read_dma(_w(tmp_path, "\n".join(sep.join(r) for r in rows) + "\n"))
+    assert np.array_equal(ds["loss_modulus"].values, [[np.nan, np.nan, 4e6], [1e6, 1.5e6, 2e6]], equal_nan=True)
+    assert ds["storage_modulus"].values.tolist() == [[10e6, 12e6, 14e6], [5e6, 6e6, 7e6]]
+    mu = read_friction(_w(tmp_path, sep.join(["v (m/s)", "mu"]) + "\n0.001" + sep + "1\n0.01" + sep + "\n0.1" + sep
+                          + "1.2\n", name="mu.csv"))
+    assert np.array_equal(mu["mu"].values.ravel(), [1.0, np.nan, 1.2], equal_nan=True)
+    trailing = "".join(sep.join(r) + sep + "\n" for r in rows[:1] + [["0", "1", "10", "2"], ["0", "10", "12", "3"]])
+    assert read_dma(_w(tmp_path, trailing, name="t.csv"))["loss_modulus"].values.tolist() == [[2e6, 3e6]]
