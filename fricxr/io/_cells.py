@@ -2,13 +2,23 @@
 
 from __future__ import annotations
 
+import re
+
 import numpy as np
 
 
+#: cells that mean "no value" (pandas' default missing-value markers, which the fast parser of a table
+#: applies, and '--'/'---'): the row-by-row reading and the search for the data rows must agree with it
+MISSING = frozenset(["", "#N/A", "#N/A N/A", "#NA", "-1.#IND", "-1.#QNAN", "-NaN", "-nan", "1.#IND", "1.#QNAN",
+                     "<NA>", "N/A", "NA", "NULL", "NaN", "None", "n/a", "nan", "null", "--", "---"])
+_MISSING_LOWER = frozenset(m.lower() for m in MISSING)
+
+
 def to_float(cell: str) -> float:
-    """Parse a number cell; empty or 'NaN' gives NaN, a non-number raises ValueError."""
+    """Parse a number cell; empty or a missing-value marker ('NaN', 'NA', '#N/A', 'null', '--') gives NaN,
+    a non-number raises ValueError."""
     c = cell.strip()
-    if c == "" or c.lower() in ("nan", "na", "n/a", "--"):
+    if c.lower() in _MISSING_LOWER:
         return np.nan
     return float(c)
 
@@ -47,8 +57,13 @@ def unquote(cell: str) -> str:
     return c.strip()
 
 
+#: a row that starts with a spreadsheet's missing-value cell is data, not a '#' comment
+_LEADING_NA = re.compile(r"#(N/A|NA)(?=$|[\s,;])")
+
+
 def _is_comment(line: str) -> bool:
-    return line.lstrip().startswith(_COMMENT)
+    s = line.lstrip()
+    return s.startswith(_COMMENT) and not _LEADING_NA.match(s)
 
 
 def _uncomment(line: str) -> str:

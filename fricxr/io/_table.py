@@ -10,7 +10,7 @@ import numpy as np
 
 from ..errors import ReadError
 from .. import units as _units
-from ._cells import _COMMENT, _is_comment, _uncomment, is_numeric_row, split, to_float, unquote  # noqa: F401
+from ._cells import MISSING, _COMMENT, _is_comment, _uncomment, is_numeric_row, split, to_float, unquote  # noqa: F401
 from ._rows import _drop_cut_row, _drop_footer, _points_for_decimal_commas
 
 
@@ -132,7 +132,7 @@ def _fast_numeric(rows, delim, n):
     try:
         df = pd.read_csv(_io.StringIO("\n".join(rows)), sep=r"\s+" if delim is None else delim, header=None,
                          names=list(range(n)), usecols=range(n), dtype=float, engine="c", quotechar='"',
-                         na_values=["NaN", "nan", "NA", "N/A", "n/a", "--", ""], keep_default_na=True,
+                         na_values=sorted(MISSING), keep_default_na=True,
                          skip_blank_lines=False, index_col=False)
     except (ValueError, TypeError, IndexError, pd.errors.ParserError):
         return None

@@ -296,3 +296,21 @@ def test_an_empty_last_cell_is_a_missing_value_not_a_shorter_table(tmp_path, sep
     assert np.array_equal(mu["mu"].values.ravel(), [1.0, np.nan, 1.2], equal_nan=True)
     trailing = "".join(sep.join(r) + sep + "\n" for r in rows[:1] + [["0", "1", "10", "2"], ["0", "10", "12", "3"]])
     assert read_dma(_w(tmp_path, trailing, name="t.csv"))["loss_modulus"].values.tolist() == [[2e6, 3e6]]
+
+
+@pytest.mark.parametrize("marker", ["null", "NULL", "#N/A", "#NA", "None", "---", "N/A", "-nan"])
+@pytest.mark.parametrize("row", [0, 1, 4])
+def test_missing_value_markers_read_as_nan_in_any_row(tmp_path, marker, row):
+    # pandas' markers were NaN in the fast parser but "not a number" to the row search: in the first rows they
+    # moved the table start ("cannot find the column(s)"), and a row opening with '#N/A' was dropped as a comment
+    rows = [["0", "1", "10", "2"], ["0", "10", "12", "3"], ["0", "100", "14", "4"], ["20", "1", "5", "1"],
+            ["20", "10", "6", "1.5"], ["20", "100", "7", "2"]]
+    rows[row][3] = marker
+    ds = read_dma(_w(tmp_path, "T (°C),f (Hz),E' (MPa),E'' (MPa)\n" + "\n".join(",".join(r) for r in rows) + "\n"))
+    loss = ds["loss_modulus"].values.ravel()
+    assert np.isnan(loss[row]) and np.isfinite(np.delete(loss, row)).all()
+    rows[row][3] = "2"
+    rows[row][0] = marker                      # a missing temperature: named, not a comment line skipped
+    with pytest.raises(ReadError, match="temperature is missing"):
+        read_dma(_w(tmp_path, "T (°C),f (Hz),E' (MPa),E'' (MPa)\n" + "\n".join(",".join(r) for r in rows) + "\n",
+                    name="t.csv"))
