@@ -150,7 +150,7 @@ def _numeric_cells(line, delim, mixed=False):
     cells = split(line, delim)
     if delim is not None and len(cells) > 1 and cells[-1] == "":
         cells = cells[:-1]  # trailing delimiter
-    if not cells or cells[0] == "":
+    if not cells or (cells[0] == "" and delim is None):
         return 0
     if mixed:
         numbers = 0

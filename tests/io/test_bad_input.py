@@ -314,3 +314,13 @@ def test_missing_value_markers_read_as_nan_in_any_row(tmp_path, marker, row):
     with pytest.raises(ReadError, match="temperature is missing"):
         read_dma(_w(tmp_path, "T (°C),f (Hz),E' (MPa),E'' (MPa)\n" + "\n".join(",".join(r) for r in rows) + "\n",
                     name="t.csv"))
+
+
+@pytest.mark.parametrize("sep", ["\t", ",", ";"])
+def test_an_empty_first_cell_is_named_as_a_missing_value(tmp_path, sep):
+    # ',10,12,3' in the first data row was no data row: "the table has no header row (first data line 3 ...)"
+    rows = [["", "1", "10", "2"], ["0", "10", "12", "3"], ["0", "100", "14", "4"], ["20", "1", "5", "1"]]
+    path = _w(tmp_path, sep.join(["T (°C)", "f (Hz)", "E' (MPa)", "E'' (MPa)"]) + "\n"
+              + "\n".join(sep.join(r) for r in rows) + "\n")
+    with pytest.raises(ReadError, match=r"temperature is missing \(NaN/inf\) in data row\(s\) \[1\]"):
+        read_dma(path)
