@@ -138,6 +138,11 @@ def registry():
     return ureg
 
 
+#: superscript exponents as people type them in headers (m², µm³, m⁴, mm⁻¹)
+_SUPERSCRIPT = str.maketrans("⁰¹²³⁴⁵⁶⁷⁸⁹⁻", "0123456789-")
+_SUPERSCRIPT_POWER = re.compile("⁻?[⁰¹²³⁴⁵⁶⁷⁸⁹]+")
+
+
 def normalise(unit: str) -> str:
     """Return the canonical spelling of a unit string met in a file or argument."""
     if unit is None:
@@ -150,7 +155,8 @@ def normalise(unit: str) -> str:
     if key in _ALIASES:
         return _ALIASES[key]
     text = bare.replace("µ", "u").replace("μ", "u").replace("°C", "degC").replace("°F", "degF")
-    text = text.replace("**", "^").replace("²", "^2").replace("⁻¹", "^-1").replace("·", "*")
+    text = text.replace("**", "^").replace("·", "*")
+    text = _SUPERSCRIPT_POWER.sub(lambda m: "^" + m.group(0).translate(_SUPERSCRIPT), text)   # 'µm³' -> 'um^3'
     text = re.sub(r"\s*/\s*", "/", text)
     if text in TABLE:
         return text

@@ -112,3 +112,12 @@ def test_arrays_not_modified():
     out = units.convert(a, "cycles/min", "Hz")
     np.testing.assert_allclose(out, [1 / 60, 2 / 60], rtol=1e-15)
     assert a.tolist() == [1.0, 2.0]
+
+
+@pytest.mark.parametrize("typed, plain, factor", [("µm³", "um^3", 1e-18), ("m⁴", "m^4", 1.0), ("mm⁻¹", "mm^-1", 1e3),
+                                                  ("m⁻²", "m^-2", 1.0), ("N/mm²", "N/mm^2", 1e6)])
+def test_superscript_exponents(typed, plain, factor):
+    # only ² and ⁻¹ were translated: 'µm³' or 'm⁴' in a PSD header was an unknown unit
+    assert units.normalise(typed) == plain
+    canonical = {"um^3": "m^3", "m^4": "m^4", "mm^-1": "1/m", "m^-2": "1/m^2", "N/mm^2": "Pa"}[plain]
+    assert float(units.to_canonical(1.0, typed, canonical)) == pytest.approx(factor, rel=1e-12)

@@ -28,7 +28,7 @@ import xarray as xr
 
 from .. import schema
 from .. import units as _units
-from ..errors import DataQualityWarning, ReadError, UnitError
+from ..errors import DataQualityWarning, ReadError, SchemaError, UnitError
 from ._encoding import read_text
 from ._files import check_path
 from ._table import is_numeric_row, looks_like_units, sniff_delimiter, split, split_header, to_float
@@ -49,7 +49,8 @@ def _unit_candidate(name):
     if m:
         return m.group(1).strip()
     m = re.search(r"[\[\(]\s*([^\[\]\(\)]*?)\s*[\]\)]\s*$", name)
-    if m and not re.match(r"^log", name.strip(), re.I):
+    # 'log10(C)' is the log's argument, 'log10 C (m^3)' a unit after the quantity's name
+    if m and (not re.match(r"^log", name.strip(), re.I) or re.match(r"(?i)^\s*(log10|log_10|log|lg)\s+[^\s(\[]", name)):
         return m.group(1).strip() or None
     m = re.search(r"[\[]\s*([^\[\]]*?)\s*[\]]", name)
     return m.group(1).strip() if m else None
@@ -173,6 +174,12 @@ def read_psd(path, *, psd_dimension: int | None = None, wavenumber_unit: str | N
     >>> c.attrs["psd_dimension"], c.psd.attrs["units"], c.sizes["wavenumber"]
     (2, 'm^4', 3)
     """
+    if psd_dimension is not None and (isinstance(psd_dimension, bool) or psd_dimension not in (1, 2)):
+        raise SchemaError(f"read_psd: psd_dimension={psd_dimension!r}; use 1 (profile PSD, m^3) or 2 (isotropic "
+                          "areal PSD, m^4), or omit it to take it from the file.")
+    if log is not None and not isinstance(log, (bool, np.bool_)):
+        raise SchemaError(f"read_psd: log={log!r}; use True (both columns hold log10 values), False, or omit it to "
+                          "detect it per column from the header.")
     p = check_path(path)
     text, used = read_text(p, encoding)
     lines = text.split("\n")

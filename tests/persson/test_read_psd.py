@@ -72,3 +72,23 @@ def test_units_in_a_comment_header_or_a_units_row(tmp_path, text):
     np.testing.assert_allclose(ds.wavenumber.values, [1e3, 1e4, 1e5], rtol=1e-12)
     np.testing.assert_allclose(ds.psd.values, [1e-18, 1e-22, 1e-26], rtol=1e-12)
     assert ds.attrs["psd_dimension"] == 2 and ds.attrs["units_assumed"] == "none"
+
+
+@pytest.mark.parametrize("header, dim, scale", [("q (1/m),log10 C (m^3)", 1, 1.0), ("q (1/m),lg C [m^4]", 2, 1.0),
+                                                ("q (1/m),C (µm³)", 1, 1e-18), ("q (1/m),C (m⁴)", 2, 1.0)])
+def test_psd_unit_after_a_log_name_or_with_superscripts_gives_the_dimension(tmp_path, header, dim, scale):
+    # 'log10 C (m^3)' and 'C (µm³)' gave "cannot tell whether this is a profile or an areal PSD"
+    log = "log" in header.split(",")[1] or "lg" in header.split(",")[1]
+    rows = "".join(f"{q:g},{(-20 - i) if log else 10.0 ** (-20 - i)}\n" for i, q in enumerate((1e3, 1e4, 1e5)))
+    ds = fricxr.io.read_psd(write(tmp_path, header + "\n" + rows))
+    assert ds.attrs["psd_dimension"] == dim
+    assert np.allclose(ds["psd"].values, np.array([1e-20, 1e-21, 1e-22]) * (1.0 if log else scale), rtol=1e-12)
+
+
+@pytest.mark.parametrize("kwargs", [{"psd_dimension": 3}, {"psd_dimension": "1"}, {"psd_dimension": True},
+                                    {"log": "yes"}])
+def test_read_psd_arguments_are_checked(tmp_path, kwargs):
+    from fricxr.errors import SchemaError
+
+    with pytest.raises(SchemaError, match=f"{next(iter(kwargs))}="):
+        fricxr.io.read_psd(write(tmp_path, "q (1/m),C (m^3)\n1,1\n2,0.5\n3,0.3\n"), **kwargs)
