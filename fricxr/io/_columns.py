@@ -2,13 +2,15 @@
 
 from __future__ import annotations
 
+import math
+import numbers
 import re
 import warnings
 from typing import NamedTuple
 
 import numpy as np
 
-from ..errors import DataQualityWarning, UnitError
+from ..errors import DataQualityWarning, SchemaError, UnitError
 from .. import units as _units
 
 
@@ -158,6 +160,30 @@ def unit_from_name(name: str) -> str | None:
     """Unit in brackets inside a column name, e.g. 'velocity (mm/s)' -> 'mm/s'."""
     m = re.search(r"[\(\[]\s*([^\)\]]*?)\s*[\)\]]", str(name))
     return m.group(1) if m else None
+
+
+def check_units_arg(units, reader: str, example: str):
+    """A reader's ``units=`` argument: None or a dict of quantity or column name -> unit string."""
+    if units is None:
+        return None
+    if not isinstance(units, dict):
+        raise SchemaError(f"{reader}: units={units!r} is not a dict; give the unit of each column, e.g. "
+                          f"units={example}.")
+    for key, value in units.items():
+        if not isinstance(key, str) or not isinstance(value, str) or not value.strip():
+            raise SchemaError(f"{reader}: units={{{key!r}: {value!r}}}: keys are quantity or column names and values "
+                              f"unit strings, e.g. units={example}.")
+    return units
+
+
+def check_resolution_arg(value, reader: str):
+    """A ``temperature_resolution=`` argument [K]: None, or one finite number >= 0 (0: no rounding)."""
+    if value is None:
+        return None
+    if not isinstance(value, numbers.Real) or isinstance(value, bool) or not math.isfinite(value) or value < 0:
+        raise SchemaError(f"{reader}: temperature_resolution={value!r}; give the rounding step of the isotherm "
+                          "temperatures in K as a number >= 0 (e.g. 2.5), or omit it.")
+    return float(value)
 
 
 def resolve_unit(column: str, role: str, file_unit, given: dict | None, path, canonical: str) -> str:

@@ -24,6 +24,9 @@ def decode_bytes(raw: bytes, path, encoding: str | None = None) -> tuple[str, st
     software often writes ISO-8859-1 (the Dektak's µ byte 0xB5, a degree sign 0xB0),
     Korean and Japanese labs CP949 and Shift-JIS (μ as 0xA5EC and 0x83CA).
     """
+    if encoding is not None and not isinstance(encoding, str):
+        raise ReadError(f"{path}: encoding={encoding!r} is not an encoding name; use e.g. encoding='utf-8', "
+                        "'utf-16', 'cp949', 'cp1252' or 'latin-1', or omit it to detect it.")
     if encoding is not None:
         try:
             text = raw.decode(encoding)

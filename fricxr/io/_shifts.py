@@ -84,6 +84,7 @@ def read_shift_table(path, *, encoding: str | None = None, reference_temperature
     >>> shifts.sizes["temperature"], shifts.attrs["reference_temperature"]      # T_ref where a_T = 1
     (12, 40.0)
     """
+    _columns.check_resolution_arg(temperature_resolution, "read_shift_table")
     p = _files.check_path(path)
     attrs: dict = {}
     if _files.read_bytes(p)[:4] == b"\xd0\xcf\x11\xe0" or p.suffix.lower() == ".xls":

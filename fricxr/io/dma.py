@@ -127,6 +127,8 @@ def read_dma(path, format: str | None = None, *, encoding: str | None = None, co
     >>> dict(sweeps.sizes), sweeps["storage_modulus"].attrs["units"]
     ({'temperature': 20, 'frequency': 17}, 'Pa')
     """
+    _columns.check_units_arg(units, "read_dma", "{'frequency': 'rad/s', 'modulus': 'MPa'}")
+    _columns.check_resolution_arg(temperature_resolution, "read_dma")
     paths = _dma_paths(path)
     blocks, metas = [], []
     for p in paths:
@@ -283,6 +285,7 @@ def read_master_curve(path, *, encoding: str | None = None, columns=None, units:
     >>> master.sizes["frequency"], master.attrs["reference_temperature"]
     (121, 40.0)
     """
+    _columns.check_units_arg(units, "read_master_curve", "{'frequency': 'rad/s', 'modulus': 'MPa'}")
     p = _files.check_path(path)
     attrs: dict = {}
     logs: dict = {}

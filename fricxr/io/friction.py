@@ -100,6 +100,10 @@ def read_friction(path, *, encoding: str | None = None, columns=None, velocity_u
     >>> dry.sizes["velocity"], float(dry["temperature"]), float(dry["pressure"])  # from the preamble
     (25, 20.0, 12300.0)
     """
+    _columns.check_units_arg(units, "read_friction", "{'velocity': 'mm/s'}")
+    if aggregate not in (None, "mean"):
+        raise SchemaError(f"read_friction: aggregate={aggregate!r}; use aggregate='mean' to average repeated "
+                          "(case, velocity) rows, or omit it to have them refused.")
     p = _files.check_path(path)
     text, used = _encoding.read_text(p, encoding)
     table = _read(p, text, delimiter, columns)

@@ -324,3 +324,20 @@ def test_an_empty_first_cell_is_named_as_a_missing_value(tmp_path, sep):
               + "\n".join(sep.join(r) for r in rows) + "\n")
     with pytest.raises(ReadError, match=r"temperature is missing \(NaN/inf\) in data row\(s\) \[1\]"):
         read_dma(path)
+
+
+@pytest.mark.parametrize("call, match", [
+    (lambda p: read_dma(p, encoding=5), "encoding=5 is not an encoding name"),               # raw TypeError
+    (lambda p: read_dma(p, units="MPa"), "units='MPa' is not a dict"),                       # raw ValueError
+    (lambda p: read_dma(p, units={"modulus": 5}), "values unit strings"),
+    (lambda p: fricxr.io.read_master_curve(p, units=["MPa"]), "is not a dict"),
+    (lambda p: read_dma(p, temperature_resolution="2"), "temperature_resolution='2'"),       # raw TypeError
+    (lambda p: read_dma(p, temperature_resolution=-1.0), "temperature_resolution=-1.0"),     # was accepted
+    (lambda p: read_shift_table(p, temperature_resolution=float("nan")), "temperature_resolution=nan"),
+    (lambda p: read_friction(p, aggregate="median"), "aggregate='median'"),                  # was ignored
+    (lambda p: read_friction(p, units="mm/s"), "is not a dict"),
+])
+def test_reader_arguments_are_checked(tmp_path, call, match):
+    path = _w(tmp_path, HEAD + _rows())
+    with pytest.raises(FricxrError, match=match):
+        call(path)
