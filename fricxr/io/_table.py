@@ -296,6 +296,10 @@ def read_table(text: str, path, *, delimiter="auto", columns=None, min_cols: int
     ReadError
         No numeric rows, no header (and no ``columns``), an unknown delimiter.
     """
+    if columns is not None and (isinstance(columns, (str, bytes)) or not all(isinstance(c, str) for c in columns)):
+        shown = repr(columns) if len(repr(columns)) < 80 else repr(columns)[:77] + "..."
+        raise ReadError(f"{path}: columns={shown} must be a list of column names (strings) in file order, e.g. "
+                        "columns=['frequency', \"E'\", \"E''\"].")
     lines = text.split("\n")
     notes = []
     comma_lines = _points_for_decimal_commas(lines, delimiter)

@@ -341,3 +341,13 @@ def test_reader_arguments_are_checked(tmp_path, call, match):
     path = _w(tmp_path, HEAD + _rows())
     with pytest.raises(FricxrError, match=match):
         call(path)
+
+
+@pytest.mark.parametrize("columns", ["temperature,frequency,E',E''", [1, 2, 3, 4]])
+def test_columns_must_be_a_list_of_names(tmp_path, columns):
+    # a string was taken character by character ("columns=['T', ',', 'f', ...] names 10 columns")
+    with pytest.raises(ReadError, match="must be a list of column names"):
+        read_dma(_w(tmp_path, _rows()), columns=columns)
+    with pytest.raises(ReadError, match="must be a list of column names"):
+        read_profile(_w(tmp_path, "".join(f"{i},{i % 3}\n" for i in range(20)), name="p.csv"), columns=columns,
+                     x_unit="mm", height_unit="um")
