@@ -29,10 +29,19 @@ def _n_panels(ax, wanted):
     return min(wanted, np.atleast_1d(np.asarray(ax, dtype=object)).size)
 
 
-def _need(ds, names, what, source):
+def _need(ds, names, what, source, dims=None):
+    """Refuse data that is not what the plot draws: variables missing, other dimensions, no points."""
     missing = [n for n in names if n not in ds.variables]
     if missing:
         raise FricxrTypeError(f"plot.dma.{what}: the data lack {missing}; pass the output of fricxr.dma.{source}.")
+    if dims is not None:
+        have = tuple(sorted(ds[names[0]].dims))
+        if have != tuple(sorted(dims)):
+            raise FricxrTypeError(f"plot.dma.{what}: {names[0]!r} has the dimensions {have}, this plot draws data over "
+                                  f"{tuple(dims)}; pass the output of fricxr.dma.{source} (select one curve first "
+                                  "with .sel()/.isel() if there are more).")
+        if ds[names[0]].size == 0:
+            raise FricxrTypeError(f"plot.dma.{what}: {names[0]!r} holds no points; nothing to draw.")
 
 
 def _letter(ds):
@@ -79,7 +88,11 @@ def isotherms(sweeps, shifts=None, *, quantity="storage_modulus", ax=None):
     >>> [ax.get_xlabel() for ax in axes]
     ['frequency f [Hz]', 'reduced frequency $a_T f$ [Hz]']
     """
-    _need(sweeps, ("storage_modulus", "loss_modulus"), "isotherms", "shift_factors input (a DMA sweep)")
+    if quantity not in ("storage_modulus", "loss_modulus", "tan_delta"):
+        raise FricxrTypeError(f"plot.dma.isotherms: quantity={quantity!r}; use 'storage_modulus', 'loss_modulus' or "
+                              "'tan_delta'.")
+    _need(sweeps, ("storage_modulus", "loss_modulus"), "isotherms", "shift_factors input (a DMA sweep)",
+          dims=("temperature", "frequency"))
     panels = _n_panels(ax, 2 if shifts is not None else 1)
     axs = np.atleast_1d(_axes(ax, panels, colorbar=True))
     if shifts is None:
@@ -226,7 +239,7 @@ def master_curve(master, representation=None, *, ax=None):
     >>> len(axes), axes[0].get_xlabel()
     (2, 'reduced frequency [Hz]')
     """
-    _need(master, ("storage_modulus", "loss_modulus"), "master_curve", "master_curve")
+    _need(master, ("storage_modulus", "loss_modulus"), "master_curve", "master_curve", dims=("frequency",))
     panels = _n_panels(ax, 2)
     axs = np.atleast_1d(_axes(ax, panels, colorbar="source_temperature" in master.coords))
     f = master.frequency.values

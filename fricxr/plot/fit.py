@@ -228,6 +228,12 @@ def fit_case(fitted, *, filler=None, substrate=None, band=True, figsize=None, ax
     -------
     matplotlib.figure.Figure
     """
+    import xarray as xr
+
+    if not isinstance(fitted, xr.Dataset) or not {"mu", "mu_simulated", "residual"} <= set(fitted.data_vars) \
+            or "velocity" not in fitted.dims or "condition" not in fitted.dims:
+        raise FricxrTypeError("fit_case: give the Dataset returned by fricxr.friction.fitting.fit (it needs mu, "
+                              "mu_simulated and residual over condition and velocity).")
     case = _sel(fitted, filler=filler, substrate=substrate)
     if ax is None:
         fig, axs = subplots(2, 1, panel=(4.6, 2.2), sharex=True, height_ratios=[3, 1], hgap=0.3)

@@ -100,3 +100,20 @@ def test_tabulated_master_curve_has_no_isotherm_colour_bar_and_tensile_data_say_
     assert axs[0].get_ylabel() == "G', G'' [MPa]" and len(axs[0].figure.axes) == 3
     assert axs[0].figure.axes[2].get_ylabel() == "isotherm [°C]"
     plt.close(axs[0].figure)
+
+
+def test_wrong_shapes_and_quantities_are_refused_by_name():
+    # a master curve given to isotherms raised AttributeError, sweeps given to master_curve a matplotlib ValueError,
+    # an empty master curve numpy's "zero-size array", quantity='zz' a KeyError
+    sweeps = synthetic_sweeps([0.0, 20.0, 40.0], 0.0, 0, False)
+    shifts = dma.shift_factors(sweeps, 20.0)
+    master = dma.master_curve(sweeps, shifts)
+    with pytest.raises(FricxrTypeError, match=r"dimensions \('frequency',\).*\('temperature', 'frequency'\)"):
+        pdma.isotherms(master)
+    with pytest.raises(FricxrTypeError, match="quantity='zz'"):
+        pdma.isotherms(sweeps, quantity="zz")
+    with pytest.raises(FricxrTypeError, match=r"draws data over \('frequency',\)"):
+        pdma.master_curve(sweeps)
+    with pytest.raises(FricxrTypeError, match="holds no points"):
+        pdma.master_curve(master.isel(frequency=slice(0, 0)))
+    plt.close("all")

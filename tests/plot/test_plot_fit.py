@@ -98,3 +98,12 @@ def test_fit_case_and_errors(fitted):
     plt.close(fig)
     with pytest.raises(FricxrTypeError):
         PF.fit_overview(fitted["mu"])
+
+
+def test_fit_case_refuses_what_is_not_a_fit_result():
+    # a master curve gave a raw KeyError ('No variable named velocity')
+    import xarray as xr
+
+    master = xr.Dataset({"storage_modulus": ("frequency", [1e6, 2e6])}, coords={"frequency": [1.0, 10.0]})
+    with pytest.raises(FricxrTypeError, match="fit_case: give the Dataset returned by"):
+        PF.fit_case(master)
