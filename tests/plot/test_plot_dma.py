@@ -105,7 +105,7 @@ def test_tabulated_master_curve_has_no_isotherm_colour_bar_and_tensile_data_say_
 def test_wrong_shapes_and_quantities_are_refused_by_name():
     # a master curve given to isotherms raised AttributeError, sweeps given to master_curve a matplotlib ValueError,
     # an empty master curve numpy's "zero-size array", quantity='zz' a KeyError
-    sweeps = synthetic_sweeps([0.0, 20.0, 40.0], 0.0, 0, False)
+    sweeps, _ = synthetic_sweeps(np.array([0.0, 20.0, 40.0]), 0.0, 0, (0.0, 0.0))
     shifts = dma.shift_factors(sweeps, 20.0)
     master = dma.master_curve(sweeps, shifts)
     with pytest.raises(FricxrTypeError, match=r"dimensions \('frequency',\).*\('temperature', 'frequency'\)"):
