@@ -125,6 +125,13 @@ def _fast_numeric(rows, delim, n):
     """All rows as floats through pandas' C parser (None when a cell is not a number)."""
     if not rows:
         return np.empty((0, n))
+    # pandas' usecols drops cells beyond the n-th silently: rows with more (non-empty) cells than the header
+    # go to the row-by-row parser, which names them
+    if delim is None:
+        if any(len(r.split()) > n for r in rows):
+            return None
+    elif any(r.count(delim) >= n and any(c for c in split(r, delim)[n:]) for r in rows):
+        return None
     import io as _io
 
     import pandas as pd

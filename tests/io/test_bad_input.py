@@ -351,3 +351,14 @@ def test_columns_must_be_a_list_of_names(tmp_path, columns):
     with pytest.raises(ReadError, match="must be a list of column names"):
         read_profile(_w(tmp_path, "".join(f"{i},{i % 3}\n" for i in range(20)), name="p.csv"), columns=columns,
                      x_unit="mm", height_unit="um")
+
+
+def test_a_row_with_more_cells_than_the_header_is_refused_not_cut(tmp_path):
+    # a decimal comma in a comma-separated file ('1,2') made a row of 5 cells: the fast parser kept the first 4
+    # and read E'' = 1 MPa instead of refusing the row
+    rows = "0,1,10,2\n0,10,12,2\n0,100,12,2\n20,1,5,1\n20,10,5,1,2\n20,100,5,1\n"
+    with pytest.raises(ReadError, match=r"line 6: 5 cells for 4 columns"):
+        read_dma(_w(tmp_path, "T (°C),f (Hz),E' (MPa),E'' (MPa)\n" + rows))
+    text = "x (mm) z (um)\n" + "".join(f"{i * 0.01:.2f} {'1 5' if i == 7 else 1}\n" for i in range(30))
+    with pytest.raises(ReadError, match=r"line 9: 3 cells for 2 columns"):
+        read_profile(_w(tmp_path, text, name="p.txt"))
