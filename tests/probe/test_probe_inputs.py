@@ -215,7 +215,12 @@ def test_profile_unit_spellings(tmp_path, x_name, x_scale, h_name, h_scale):
 
 @pytest.mark.parametrize("encoding", ["utf-8-sig", "utf-16", "utf-16-le", "cp949", "shift_jis", "cp1252", "euc-kr"])
 def test_profile_encodings(tmp_path, encoding):
-    path = _write(tmp_path, profile_text().replace("\n", "\r\n"), encoding=encoding)
+    text = profile_text().replace("\n", "\r\n")
+    try:
+        raw = text.encode(encoding)
+    except UnicodeEncodeError:                       # no micro sign in CP949/Shift-JIS: the Greek mu
+        raw = text.replace("µ", "μ").encode(encoding)
+    path = _write(tmp_path, raw)
     assert outcome("profile encoding", lambda: read_profile(path), profile_correct)[0] == "correct"
 
 
@@ -463,7 +468,7 @@ def test_plots_refuse_the_wrong_data_by_name():
 def test_cli_refusals_and_a_study_of_one_file_per_isotherm(tmp_path, capsys):
     from fricxr import cli
 
-    temps = (-20, 0, 20, 40)
+    temps = (-20, -10, 0, 10, 20, 40)
     f = np.logspace(-1, 1.5, 8)
     for t in temps:
         log_at = -8.86 * (t - 20) / (101.6 + t - 20)
@@ -473,7 +478,8 @@ def test_cli_refusals_and_a_study_of_one_file_per_isotherm(tmp_path, capsys):
         _write(tmp_path, "T (°C)\tf (Hz)\tE' (MPa)\tE'' (MPa)\n" + rows, f"T{t}.txt")
     out = tmp_path / "mc"
     assert cli.main(["mastercurve", str(tmp_path / "T*.txt"), "--out", str(out)]) == 0
-    shifts = fricxr.io.open_dataset(out / "cli_mastercurve.nc", group="wlf")
+    archive, = out.glob("*_mastercurve.nc")
+    shifts = fricxr.io.open_dataset(archive, group="wlf")
     assert float(shifts["C1"]) == pytest.approx(8.86, rel=1e-3) and float(shifts["C2"]) == pytest.approx(101.6, rel=1e-3)
     capsys.readouterr()
     for argv, names in ((["mastercurve", str(tmp_path / "T*.txt"), "--out", str(out)], ("--overwrite",)),
@@ -483,7 +489,11 @@ def test_cli_refusals_and_a_study_of_one_file_per_isotherm(tmp_path, capsys):
                         (["mastercurve", str(tmp_path / "zz*.txt"), "--out", str(tmp_path / "o3")], ("pattern",)),
                         (["mastercurve", str(tmp_path / "T*.txt"), "--units", "modulus", "--out", str(tmp_path / "o4")],
                          ("QUANTITY=UNIT",))):
-        assert cli.main(argv) == 2
+        try:
+            code = cli.main(argv)
+        except SystemExit as exc:                # argparse's own refusals exit
+            code = exc.code
+        assert code == 2
         err = capsys.readouterr().err
         assert "Traceback" not in err and any(n in err for n in names), err
         OUTCOMES["cli", "error"] += 1
