@@ -10,7 +10,7 @@ import numpy as np
 
 from ..errors import ReadError
 from .. import units as _units
-from ._cells import MISSING, _COMMENT, _is_comment, _uncomment, is_numeric_row, split, to_float, unquote  # noqa: F401
+from ._cells import _MISSING_LOWER, MISSING, _COMMENT, _is_comment, _uncomment, is_numeric_row, split, to_float, unquote  # noqa: F401
 from ._rows import _drop_cut_row, _drop_footer, _points_for_decimal_commas
 
 
@@ -160,14 +160,16 @@ def _numeric_cells(line, delim, mixed=False):
     if not cells or (cells[0] == "" and delim is None):
         return 0
     if mixed:
-        numbers = 0
+        numbers = blank = 0
         for c in cells:
+            if c.strip().lower() in _MISSING_LOWER:     # '', 'NA', '#N/A', 'null', 'nan': a missing value
+                blank += 1
+                continue
             try:
                 float(c)
                 numbers += 1
             except ValueError:
                 pass
-        blank = sum(c == "" for c in cells)
         # text labels need two numbers beside them; a row of one number and empty cells is a row with missing values
         return len(cells) if numbers >= 2 or (numbers and numbers + blank == len(cells)) else 0
     return len(cells) if is_numeric_row(cells) else 0

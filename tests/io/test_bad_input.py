@@ -362,3 +362,12 @@ def test_a_row_with_more_cells_than_the_header_is_refused_not_cut(tmp_path):
     text = "x (mm) z (um)\n" + "".join(f"{i * 0.01:.2f} {'1 5' if i == 7 else 1}\n" for i in range(30))
     with pytest.raises(ReadError, match=r"line 9: 3 cells for 2 columns"):
         read_profile(_w(tmp_path, text, name="p.txt"))
+
+
+@pytest.mark.parametrize("marker", ["NA", "#N/A", "null", ""])
+def test_a_missing_mu_in_the_first_rows_of_a_friction_table(tmp_path, marker):
+    # the friction reader's row search (text labels allowed) counted only float()-able cells: '0.001,NA' was no
+    # data row and the table "had no header row"
+    path = _w(tmp_path, f"v (m/s),mu\n0.001,{marker}\n0.01,1.1\n0.1,1.2\n", name="mu.csv")
+    mu = read_friction(path)
+    assert np.array_equal(mu["mu"].values.ravel(), [np.nan, 1.1, 1.2], equal_nan=True)
