@@ -135,6 +135,18 @@ def _broken_tail(raw, enc, path):
     return text.lstrip("\ufeff"), enc
 
 
+def looks_binary(path: Path) -> bool:
+    """True when :func:`decode_bytes` would call the file binary: NUL bytes that are no UTF-16/32 text, or a zip."""
+    with open(path, "rb") as fh:
+        head = fh.read(4096)
+    if head.startswith((b"PK\x03\x04", b"\xef\xbb\xbf", b"\xff\xfe", b"\xfe\xff", b"\x00\x00\xfe\xff")):
+        return head.startswith(b"PK\x03\x04")
+    if len(head) >= 4 and head.count(b"\x00") >= len(head) // 4:
+        even, odd = head[0::2].count(b"\x00"), head[1::2].count(b"\x00")
+        return not (odd > 3 * max(even, 1) or even > 3 * max(odd, 1))
+    return b"\x00" in head
+
+
 def read_text(path: Path, encoding: str | None = None) -> tuple[str, str]:
     """Read and decode a text file (see :func:`decode_bytes`); return ``(text, encoding_used)``.
 

@@ -110,6 +110,9 @@ def read_profile(path, format: str | None = None, *, x_unit: str | None = None, 
     ('road A', 0.0001, 'm')
     """
     p = _files.check_path(path)
+    if _encoding.looks_binary(p):
+        raise ReadError(f"{p}: looks like a binary file, not a text profile; an instrument map (x3p, sur, opd, "
+                        "sdf, gwy, ...) is read with fricxr.io.read_topography (pip install 'fricxr[topography]').")
     text, used = _encoding.read_text(p, encoding)
     fmt = format or _detect(text)
     if fmt not in FORMATS:

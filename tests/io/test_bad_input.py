@@ -371,3 +371,17 @@ def test_a_missing_mu_in_the_first_rows_of_a_friction_table(tmp_path, marker):
     path = _w(tmp_path, f"v (m/s),mu\n0.001,{marker}\n0.01,1.1\n0.1,1.2\n", name="mu.csv")
     mu = read_friction(path)
     assert np.array_equal(mu["mu"].values.ravel(), [np.nan, 1.1, 1.2], equal_nan=True)
+
+
+def test_read_profile_of_an_instrument_map_points_to_read_topography(tmp_path):
+    import zipfile
+
+    with zipfile.ZipFile(tmp_path / "scan.x3p", "w") as z:
+        z.writestr("main.xml", "<ISO5436_2/>")
+    (tmp_path / "scan.sur").write_bytes(b"DIGITAL SURF\x00\x00" + bytes(range(256)) * 4)
+    for name in ("scan.x3p", "scan.sur"):
+        with pytest.raises(ReadError, match="read_topography"):
+            read_profile(tmp_path / name)
+    utf16 = _w(tmp_path, "x (mm),z (µm)\n" + "".join(f"{i * 0.01:.2f},{i % 3}\n" for i in range(20)),
+               name="u16.csv", encoding="utf-16-le")                 # UTF-16 without BOM stays text
+    assert read_profile(utf16)["height"].size == 20
