@@ -250,6 +250,10 @@ def _build(p, x, h, lines, attrs, resample, rtol):
     if not np.any(np.isfinite(height)):
         raise SchemaError(f"{p}: every height value is NaN (all dropouts); nothing to analyse. "
                           "Check the file or the trimming range.")
+    if not np.all(np.isfinite(x)):      # before the spacing: NaN positions would pass every comparison below
+        rows = (np.flatnonzero(~np.isfinite(x)) + 1).tolist()
+        raise SchemaError(f"{p}: x is missing (NaN/inf) in data row(s) {rows[:5]}; every row needs a position — fix "
+                          "or delete those rows.")
     dx = np.diff(x)
     if lines is None and n > 1 and np.all(dx < 0):  # a scan recorded backwards: reverse it
         x, height, dx = x[::-1], height[::-1], -dx[::-1]

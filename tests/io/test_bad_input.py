@@ -1,6 +1,7 @@
 """Bad input: each case gives a clear FricxrError (naming file/variable, problem, fix) or a warning; nothing lost."""
 
 import json
+import warnings
 
 import numpy as np
 import pytest
@@ -385,3 +386,14 @@ def test_read_profile_of_an_instrument_map_points_to_read_topography(tmp_path):
     utf16 = _w(tmp_path, "x (mm),z (µm)\n" + "".join(f"{i * 0.01:.2f},{i % 3}\n" for i in range(20)),
                name="u16.csv", encoding="utf-16-le")                 # UTF-16 without BOM stays text
     assert read_profile(utf16)["height"].size == 20
+
+
+@pytest.mark.parametrize("resample", [False, True])
+def test_a_missing_x_position_is_named(tmp_path, resample):
+    # with resample=True the row silently became a dropout; without it a "not uniform (dx from nan to nan)"
+    # warning came before the error
+    text = "x (mm),z (µm)\n" + "".join(f"{'nan' if i == 5 else f'{i * 0.01:.2f}'},{i % 3}\n" for i in range(30))
+    with warnings.catch_warnings():
+        warnings.simplefilter("error", DataQualityWarning)
+        with pytest.raises(SchemaError, match=r"x is missing \(NaN/inf\) in data row\(s\) \[6\]"):
+            read_profile(_w(tmp_path, text), resample=resample)
