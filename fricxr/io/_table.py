@@ -268,6 +268,7 @@ def _meta(lines) -> dict:
     """``key: value`` / ``key = value`` / ``key<TAB>value`` lines of a preamble as a dict."""
     out = {}
     free = []
+    repeats: dict = {}
     for ln in lines:
         text = _uncomment(ln) if _is_comment(ln) else ln.strip()
         if not text:
@@ -275,9 +276,12 @@ def _meta(lines) -> dict:
         m = _META_LINE.match(text)
         if m and m.group(2) != "":
             key = re.sub(r"\W+", "_", m.group(1).strip().lower()).strip("_") or "field"
-            base, k = key, 2
-            while key in out:
-                key, k = f"{base}_{k}", k + 1
+            base = key
+            k = repeats.get(base, 1)
+            while key in out:                     # 'note', 'note_2', ...: counted per name, not searched from 2
+                k += 1
+                key = f"{base}_{k}"
+            repeats[base] = k
             out[key] = m.group(2).strip().strip('"')
         else:
             free.append(text)

@@ -232,8 +232,9 @@ def _grid(p, v, mu, case, aggregate):
     levels = {d: np.unique(case[d]) if d == "filler" else np.array(sorted(set(case[d])), dtype=object) for d in dims}
     vs = np.unique(v)
     shape = [levels[d].size for d in dims] + [vs.size]
+    position = {d: {x: i for i, x in enumerate(levels[d])} for d in dims if d != "filler"}   # one lookup per row
     index = [np.searchsorted(levels[d], case[d]) if d == "filler" else
-             np.array([list(levels[d]).index(x) for x in case[d]]) for d in dims] + [np.searchsorted(vs, v)]
+             np.array([position[d][x] for x in case[d]], dtype=np.int64) for d in dims] + [np.searchsorted(vs, v)]
     flat = np.ravel_multi_index(index, shape)
     counts = np.bincount(flat, minlength=int(np.prod(shape)))
     if counts.max() > 1 and aggregate != "mean":

@@ -397,3 +397,16 @@ def test_a_missing_x_position_is_named(tmp_path, resample):
         warnings.simplefilter("error", DataQualityWarning)
         with pytest.raises(SchemaError, match=r"x is missing \(NaN/inf\) in data row\(s\) \[6\]"):
             read_profile(_w(tmp_path, text), resample=resample)
+
+
+def test_repeated_preamble_keys_and_many_samples(tmp_path):
+    # the numbering of repeated preamble keys searched from 2 for every line (quadratic: 200k 'note:' lines
+    # never finished), and the friction grid looked every sample label up in a fresh list (quadratic in samples)
+    from fricxr.io._table import _meta
+
+    assert _meta(["note: a", "note: b", "note_2: c", "note: d"]) == {"note": "a", "note_2": "b", "note_2_2": "c",
+                                                                    "note_3": "d"}
+    assert len(_meta(["note: x"] * 3000)) == 3000
+    rows = "".join(f"0.{i % 9 + 1},{i % 5},s{i}\n" for i in range(3000))
+    ds = read_friction(_w(tmp_path, "v (m/s),mu,sample\n" + rows, name="cases.csv"))
+    assert ds.sizes["sample"] == 3000 and float(ds["mu"].sel(sample="s7", velocity=0.8)) == 2.0
