@@ -116,6 +116,11 @@ def read_shift_table(path, *, encoding: str | None = None, reference_temperature
             temps = _units.to_canonical(data[:, it], t_unit, "degC", what=f"{p}: {names[it]}")
         except UnitError as exc:
             raise UnitError(f"{exc}{_encoding.encoding_hint(t_unit, used)}") from None
+        cold = np.isfinite(temps) & (temps <= -273.15)
+        if cold.any():
+            raise ReadError(f"{p}: temperature at or below absolute zero (-273.15 degC) in row(s) "
+                            f"{(np.flatnonzero(cold)[:5] + 1).tolist()}; check the temperature column and its unit "
+                            "(a kelvin column needs 'K' in its name or units row).")
         raw = data[:, ia]
         if linear:
             bad = np.isfinite(raw) & (raw <= 0)

@@ -277,6 +277,11 @@ def _check_coords_finite(p, f, temp):
         if what == "frequency" and np.any(v <= 0):
             rows = (np.flatnonzero(v <= 0)[:5] + 1).tolist()
             raise ReadError(f"{p}: frequency <= 0 in data row(s) {rows}; frequencies must be positive.")
+        if what == "temperature" and np.any(v <= -273.15):
+            rows = (np.flatnonzero(v <= -273.15)[:5] + 1).tolist()
+            raise ReadError(f"{p}: temperature at or below absolute zero (-273.15 degC) in data row(s) {rows} "
+                            f"(e.g. {float(v[v <= -273.15][0]):g} degC); check the temperature column and its unit "
+                            "(a kelvin column needs 'K' in its name or units row).")
 
 
 def _unique_in_order(a):

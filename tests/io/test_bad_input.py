@@ -410,3 +410,16 @@ def test_repeated_preamble_keys_and_many_samples(tmp_path):
     rows = "".join(f"0.{i % 9 + 1},{i % 5},s{i}\n" for i in range(3000))
     ds = read_friction(_w(tmp_path, "v (m/s),mu,sample\n" + rows, name="cases.csv"))
     assert ds.sizes["sample"] == 3000 and float(ds["mu"].sel(sample="s7", velocity=0.8)) == 2.0
+
+
+@pytest.mark.parametrize("text", ["T (°C),f (Hz),E' (MPa),E'' (MPa)\n-1000,1,1,1\n-1000,10,1,1\n20,1,1,1\n20,10,1,1\n",
+                                  "T (K),f (Hz),E' (MPa),E'' (MPa)\n-5,1,1,1\n-5,10,1,1\n300,1,1,1\n300,10,1,1\n"])
+def test_dma_temperatures_below_absolute_zero_are_refused(tmp_path, text):
+    # -1000 °C and -5 K were read as isotherms without a word
+    with pytest.raises(ReadError, match="absolute zero"):
+        read_dma(_w(tmp_path, text))
+
+
+def test_shift_table_temperatures_below_absolute_zero_are_refused(tmp_path):
+    with pytest.raises(ReadError, match="absolute zero"):
+        read_shift_table(_w(tmp_path, "T (K),log_aT\n-10,2\n293.15,0\n313.15,-2\n"))
