@@ -154,8 +154,9 @@ def test_long_csv_units_argument(tmp_path):
     p = _write(tmp_path, text)
     with pytest.raises(UnitError, match=r"sweep.csv.*no unit.*units="):
         read_dma(p, deformation="shear")
-    ds = read_dma(p, units={"temperature": "K", "frequency": "Hz", "modulus": "kPa"}, deformation="tensile")
-    np.testing.assert_allclose(ds.temperature, [0 - 273.15, 20 - 273.15])
+    # degF, not K: 0 K is absolute zero, which read_dma refuses as a test temperature
+    ds = read_dma(p, units={"temperature": "degF", "frequency": "Hz", "modulus": "kPa"}, deformation="tensile")
+    np.testing.assert_allclose(ds.temperature, [(0 - 32) / 1.8, (20 - 32) / 1.8])
     assert float(ds.storage_modulus[0, 0]) == 1e3 and ds.attrs["deformation"] == "tensile"
 
 
