@@ -224,12 +224,13 @@ def _dma_columns(p, names, require_temperature=True, unit_row=None):
     cols.pop("omega", None)
     missing = [r for r in ("frequency", "storage_modulus", "loss_modulus") + (("temperature",) if require_temperature else ())
                if r not in cols]
+    shown = names if len(names) <= 30 else names[:30] + [f"... ({len(names)} columns)"]   # a bounded message
     if missing == ["temperature"]:
-        raise ReadError(f"{p}: no temperature column among {names}; a sweep needs one. If this is a master curve "
+        raise ReadError(f"{p}: no temperature column among {shown}; a sweep needs one. If this is a master curve "
                         "over reduced frequency, read it with fricxr.io.read_master_curve.")
     if missing:
         raise ReadError(
-            f"{p}: cannot find the column(s) {missing} among {names}. Name them temperature, frequency, "
+            f"{p}: cannot find the column(s) {missing} among {shown}. Name them temperature, frequency, "
             "storage_modulus, loss_modulus (or T, f, E'/G', E''/G''), with a units row below the header.")
     return cols
 

@@ -423,3 +423,10 @@ def test_dma_temperatures_below_absolute_zero_are_refused(tmp_path, text):
 def test_shift_table_temperatures_below_absolute_zero_are_refused(tmp_path):
     with pytest.raises(ReadError, match="absolute zero"):
         read_shift_table(_w(tmp_path, "T (K),log_aT\n-10,2\n293.15,0\n313.15,-2\n"))
+
+
+def test_a_wide_table_without_the_needed_columns_gives_a_bounded_message(tmp_path):
+    path = _w(tmp_path, ",".join(f"c{i}" for i in range(1000)) + "\n" + ",".join("1" for _ in range(1000)) + "\n")
+    with pytest.raises(ReadError, match=r"\.\.\. \(1000 columns\)") as caught:
+        read_dma(path)
+    assert len(str(caught.value)) < 1000
