@@ -30,6 +30,10 @@ _ALIASES = {
 _CASE_DIMS = ("filler", "sample", "substrate", "condition")
 
 
+#: largest friction coefficient a measured table is taken at face value for (simulate's bound, kernel.MU_BOUND)
+MU_PLAUSIBLE = 10.0
+
+
 def _with_preamble_conditions(ds, meta, lines=None, path=None):
     """Scalar ``temperature`` [degC] and ``pressure`` [Pa] coordinates from the preamble, when it states them once."""
     found = preamble_conditions(meta, lines)
@@ -176,6 +180,13 @@ def read_friction(path, *, encoding: str | None = None, columns=None, velocity_u
     mu = np.concatenate(mus)
     ds = _grid(p, v, mu, case, aggregate)
     ds.attrs.update(source_format="csv", encoding=used)
+    high = np.isfinite(mu) & (mu > MU_PLAUSIBLE)
+    ds.attrs["flag_mu_implausible"] = int(high.any())
+    if high.any():       # a percent column without its unit, or another quantity taken for mu
+        warnings.warn(f"{p}: {int(high.sum())} friction coefficient(s) above {MU_PLAUSIBLE:g} (up to "
+                      f"{float(np.max(mu[high])):.4g}); rubber friction stays below that. If the column is in percent "
+                      "write 'mu (%)' or pass units={'mu': '%'}; check that the column is the friction coefficient.",
+                      DataQualityWarning, stacklevel=2)
     ds.attrs.update(table.attrs())
     if conditions[mu_cols[0]] and "condition" not in role:
         ds.attrs["condition_from"] = "the friction column name(s) " + ", ".join(repr(names[j]) for j in mu_cols)

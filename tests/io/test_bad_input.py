@@ -430,3 +430,12 @@ def test_a_wide_table_without_the_needed_columns_gives_a_bounded_message(tmp_pat
     with pytest.raises(ReadError, match=r"\.\.\. \(1000 columns\)") as caught:
         read_dma(path)
     assert len(str(caught.value)) < 1000
+
+
+def test_an_implausible_friction_coefficient_is_flagged(tmp_path):
+    # mu = 1e6 (another quantity, or percent without its unit) was read without a word
+    with pytest.warns(DataQualityWarning, match="above 10"):
+        ds = read_friction(_w(tmp_path, "v (m/s),mu\n0.1,150\n1,1\n2,1\n", name="mu.csv"))
+    assert ds.attrs["flag_mu_implausible"] == 1 and float(ds["mu"].max()) == 150.0
+    ok = read_friction(_w(tmp_path, "v (m/s),mu (%)\n0.1,100\n1,110\n2,120\n", name="pc.csv"))
+    assert ok.attrs["flag_mu_implausible"] == 0 and np.allclose(ok["mu"].values.ravel(), [1.0, 1.1, 1.2])
