@@ -24,6 +24,9 @@ def decode_bytes(raw: bytes, path, encoding: str | None = None) -> tuple[str, st
     software often writes ISO-8859-1 (the Dektak's µ byte 0xB5, a degree sign 0xB0),
     Korean and Japanese labs CP949 and Shift-JIS (μ as 0xA5EC and 0x83CA).
     """
+    if encoding is not None and not isinstance(encoding, str):
+        raise ReadError(f"{path}: encoding={encoding!r} is not an encoding name; use e.g. encoding='utf-8', "
+                        "'utf-16', 'cp949', 'cp1252' or 'latin-1', or omit it to detect it.")
     if encoding is not None:
         try:
             text = raw.decode(encoding)
@@ -132,14 +135,27 @@ def _broken_tail(raw, enc, path):
     return text.lstrip("\ufeff"), enc
 
 
+def looks_binary(path: Path) -> bool:
+    """True when :func:`decode_bytes` would call the file binary: NUL bytes that are no UTF-16/32 text, or a zip."""
+    with open(path, "rb") as fh:
+        head = fh.read(4096)
+    if head.startswith((b"PK\x03\x04", b"\xef\xbb\xbf", b"\xff\xfe", b"\xfe\xff", b"\x00\x00\xfe\xff")):
+        return head.startswith(b"PK\x03\x04")
+    if len(head) >= 4 and head.count(b"\x00") >= len(head) // 4:
+        even, odd = head[0::2].count(b"\x00"), head[1::2].count(b"\x00")
+        return not (odd > 3 * max(even, 1) or even > 3 * max(odd, 1))
+    return b"\x00" in head
+
+
 def read_text(path: Path, encoding: str | None = None) -> tuple[str, str]:
     """Read and decode a text file (see :func:`decode_bytes`); return ``(text, encoding_used)``.
 
-    Line ends (CRLF, LF, CR, even CR CR LF) are normalised to LF.
+    Line ends (CRLF, LF, CR, even CR CR LF) are normalised to LF, and the minus sign
+    U+2212 (``−20``, as typeset exports and word processors write it) to ``-``.
     """
     raw = read_bytes(path)
     text, used = decode_bytes(raw, path, encoding)
-    text = text.lstrip("\ufeff")
+    text = text.lstrip("\ufeff").replace("\u2212", "-")
     if "\r" in text:
         text = re.sub(r"\r+\n", "\n", text).replace("\r", "\n")
     if not text.strip():

@@ -33,6 +33,16 @@ def _tref_from_meta(meta, p):
     return None, None
 
 
+def _tref_argument(value, reader: str) -> float:
+    """A ``reference_temperature=`` argument [degC] as a float: one finite number above absolute zero."""
+    if isinstance(value, (str, bytes, bool)) or np.ndim(value) != 0:
+        raise SchemaError(f"{reader}: reference_temperature = {value!r} is not one number; give the reference "
+                          "temperature in degC as a float (e.g. reference_temperature=40.0).")
+    if isinstance(value, xr.DataArray) and value.attrs.get("units"):
+        value = _units.to_canonical(float(value), value.attrs["units"], "degC", what=f"{reader}: reference_temperature")
+    return float(schema.check_parameter("reference_temperature", value, what=reader))
+
+
 def read_shift_table(path, *, encoding: str | None = None, reference_temperature: float | None = None,
                      log: bool | None = None, temperature_resolution: float | None = None) -> xr.Dataset:
     """Read tabulated shift factors (Eplexor ``Shiftlist`` sheet, pyvisco CSV, lab tables).
@@ -74,6 +84,7 @@ def read_shift_table(path, *, encoding: str | None = None, reference_temperature
     >>> shifts.sizes["temperature"], shifts.attrs["reference_temperature"]      # T_ref where a_T = 1
     (12, 40.0)
     """
+    _columns.check_resolution_arg(temperature_resolution, "read_shift_table")
     p = _files.check_path(path)
     attrs: dict = {}
     if _files.read_bytes(p)[:4] == b"\xd0\xcf\x11\xe0" or p.suffix.lower() == ".xls":
@@ -105,6 +116,11 @@ def read_shift_table(path, *, encoding: str | None = None, reference_temperature
             temps = _units.to_canonical(data[:, it], t_unit, "degC", what=f"{p}: {names[it]}")
         except UnitError as exc:
             raise UnitError(f"{exc}{_encoding.encoding_hint(t_unit, used)}") from None
+        cold = np.isfinite(temps) & (temps <= -273.15)
+        if cold.any():
+            raise ReadError(f"{p}: temperature at or below absolute zero (-273.15 degC) in row(s) "
+                            f"{(np.flatnonzero(cold)[:5] + 1).tolist()}; check the temperature column and its unit "
+                            "(a kelvin column needs 'K' in its name or units row).")
         raw = data[:, ia]
         if linear:
             bad = np.isfinite(raw) & (raw <= 0)
@@ -130,7 +146,7 @@ def read_shift_table(path, *, encoding: str | None = None, reference_temperature
         attrs["encoding"] = used
         res = temperature_resolution
     if reference_temperature is not None:
-        attrs["reference_temperature"] = float(reference_temperature)
+        attrs["reference_temperature"] = _tref_argument(reference_temperature, "read_shift_table")
         attrs["reference_temperature_source"] = "argument reference_temperature"
     good = np.isfinite(temps) & np.isfinite(log_at)
     if not good.all():

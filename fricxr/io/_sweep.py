@@ -224,12 +224,13 @@ def _dma_columns(p, names, require_temperature=True, unit_row=None):
     cols.pop("omega", None)
     missing = [r for r in ("frequency", "storage_modulus", "loss_modulus") + (("temperature",) if require_temperature else ())
                if r not in cols]
+    shown = names if len(names) <= 30 else names[:30] + [f"... ({len(names)} columns)"]   # a bounded message
     if missing == ["temperature"]:
-        raise ReadError(f"{p}: no temperature column among {names}; a sweep needs one. If this is a master curve "
+        raise ReadError(f"{p}: no temperature column among {shown}; a sweep needs one. If this is a master curve "
                         "over reduced frequency, read it with fricxr.io.read_master_curve.")
     if missing:
         raise ReadError(
-            f"{p}: cannot find the column(s) {missing} among {names}. Name them temperature, frequency, "
+            f"{p}: cannot find the column(s) {missing} among {shown}. Name them temperature, frequency, "
             "storage_modulus, loss_modulus (or T, f, E'/G', E''/G''), with a units row below the header.")
     return cols
 
@@ -277,6 +278,11 @@ def _check_coords_finite(p, f, temp):
         if what == "frequency" and np.any(v <= 0):
             rows = (np.flatnonzero(v <= 0)[:5] + 1).tolist()
             raise ReadError(f"{p}: frequency <= 0 in data row(s) {rows}; frequencies must be positive.")
+        if what == "temperature" and np.any(v <= -273.15):
+            rows = (np.flatnonzero(v <= -273.15)[:5] + 1).tolist()
+            raise ReadError(f"{p}: temperature at or below absolute zero (-273.15 degC) in data row(s) {rows} "
+                            f"(e.g. {float(v[v <= -273.15][0]):g} degC); check the temperature column and its unit "
+                            "(a kelvin column needs 'K' in its name or units row).")
 
 
 def _unique_in_order(a):

@@ -10,7 +10,7 @@ import numpy as np
 
 from ..errors import ReadError
 from .. import units as _units
-from ._cells import _COMMENT, _is_comment, _uncomment, is_numeric_row, split, to_float, unquote  # noqa: F401
+from ._cells import _MISSING_LOWER, MISSING, _COMMENT, _is_comment, _uncomment, is_numeric_row, split, to_float, unquote  # noqa: F401
 from ._rows import _drop_cut_row, _drop_footer, _points_for_decimal_commas
 
 
@@ -125,6 +125,13 @@ def _fast_numeric(rows, delim, n):
     """All rows as floats through pandas' C parser (None when a cell is not a number)."""
     if not rows:
         return np.empty((0, n))
+    # pandas' usecols drops cells beyond the n-th silently: rows with more (non-empty) cells than the header
+    # go to the row-by-row parser, which names them
+    if delim is None:
+        if any(len(r.split()) > n for r in rows):
+            return None
+    elif any(r.count(delim) >= n and any(c for c in split(r, delim)[n:]) for r in rows):
+        return None
     import io as _io
 
     import pandas as pd
@@ -132,7 +139,7 @@ def _fast_numeric(rows, delim, n):
     try:
         df = pd.read_csv(_io.StringIO("\n".join(rows)), sep=r"\s+" if delim is None else delim, header=None,
                          names=list(range(n)), usecols=range(n), dtype=float, engine="c", quotechar='"',
-                         na_values=["NaN", "nan", "NA", "N/A", "n/a", "--", ""], keep_default_na=True,
+                         na_values=sorted(MISSING), keep_default_na=True,
                          skip_blank_lines=False, index_col=False)
     except (ValueError, TypeError, IndexError, pd.errors.ParserError):
         return None
@@ -150,17 +157,21 @@ def _numeric_cells(line, delim, mixed=False):
     cells = split(line, delim)
     if delim is not None and len(cells) > 1 and cells[-1] == "":
         cells = cells[:-1]  # trailing delimiter
-    if not cells or cells[0] == "":
+    if not cells or (cells[0] == "" and delim is None):
         return 0
     if mixed:
-        numbers = 0
+        numbers = blank = 0
         for c in cells:
+            if c.strip().lower() in _MISSING_LOWER:     # '', 'NA', '#N/A', 'null', 'nan': a missing value
+                blank += 1
+                continue
             try:
                 float(c)
                 numbers += 1
             except ValueError:
                 pass
-        return len(cells) if numbers >= 2 else 0
+        # text labels need two numbers beside them; a row of one number and empty cells is a row with missing values
+        return len(cells) if numbers >= 2 or (numbers and numbers + blank == len(cells)) else 0
     return len(cells) if is_numeric_row(cells) else 0
 
 
@@ -171,18 +182,30 @@ def _find_data(lines, min_cols, mixed=False):
         for delim in ("\t", ",", ";", None):
             if delim is not None and delim not in lines[i]:
                 continue
-            n = _numeric_cells(lines[i], delim, mixed)
-            if n < min_cols:
+            widths = _widths(lines[i], delim, mixed)
+            if not widths or max(widths) < min_cols:
                 continue
-            ok = True
             for k in content[pos + 1: pos + 3]:
-                m = _numeric_cells(lines[k], delim, mixed)
-                if m != n and not (k == content[-1] and 0 < m <= n):  # a cut last row may be shorter
-                    ok = False
+                row = _widths(lines[k], delim, mixed)
+                if widths & row:
+                    widths = widths & row
+                elif not (k == content[-1] and row and 0 < min(row) <= min(widths)):  # a cut last row may be shorter
+                    widths = set()
                     break
-            if ok:
-                return i, delim, n
+            if widths and min(widths) >= min_cols:
+                return i, delim, min(widths)
     return None
+
+
+def _widths(line, delim, mixed):
+    """The column counts a data row may stand for: its cell count, and one more when its last cell is empty
+    (``0,10,12,`` is a trailing delimiter, or a row whose last value is missing: the rows around tell)."""
+    n = _numeric_cells(line, delim, mixed)
+    if not n:
+        return set()
+    if delim is not None and line.rstrip("\r\n").rstrip(" ").endswith(delim) and len(split(line, delim)) == n + 1:
+        return {n, n + 1}
+    return {n}
 
 
 def split_header(line: str, delim, n: int):
@@ -245,6 +268,7 @@ def _meta(lines) -> dict:
     """``key: value`` / ``key = value`` / ``key<TAB>value`` lines of a preamble as a dict."""
     out = {}
     free = []
+    repeats: dict = {}
     for ln in lines:
         text = _uncomment(ln) if _is_comment(ln) else ln.strip()
         if not text:
@@ -252,9 +276,12 @@ def _meta(lines) -> dict:
         m = _META_LINE.match(text)
         if m and m.group(2) != "":
             key = re.sub(r"\W+", "_", m.group(1).strip().lower()).strip("_") or "field"
-            base, k = key, 2
-            while key in out:
-                key, k = f"{base}_{k}", k + 1
+            base = key
+            k = repeats.get(base, 1)
+            while key in out:                     # 'note', 'note_2', ...: counted per name, not searched from 2
+                k += 1
+                key = f"{base}_{k}"
+            repeats[base] = k
             out[key] = m.group(2).strip().strip('"')
         else:
             free.append(text)
@@ -282,6 +309,10 @@ def read_table(text: str, path, *, delimiter="auto", columns=None, min_cols: int
     ReadError
         No numeric rows, no header (and no ``columns``), an unknown delimiter.
     """
+    if columns is not None and (isinstance(columns, (str, bytes)) or not all(isinstance(c, str) for c in columns)):
+        shown = repr(columns) if len(repr(columns)) < 80 else repr(columns)[:77] + "..."
+        raise ReadError(f"{path}: columns={shown} must be a list of column names (strings) in file order, e.g. "
+                        "columns=['frequency', \"E'\", \"E''\"].")
     lines = text.split("\n")
     notes = []
     comma_lines = _points_for_decimal_commas(lines, delimiter)

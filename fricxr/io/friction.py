@@ -30,6 +30,10 @@ _ALIASES = {
 _CASE_DIMS = ("filler", "sample", "substrate", "condition")
 
 
+#: largest friction coefficient a measured table is taken at face value for (simulate's bound, kernel.MU_BOUND)
+MU_PLAUSIBLE = 10.0
+
+
 def _with_preamble_conditions(ds, meta, lines=None, path=None):
     """Scalar ``temperature`` [degC] and ``pressure`` [Pa] coordinates from the preamble, when it states them once."""
     found = preamble_conditions(meta, lines)
@@ -100,6 +104,10 @@ def read_friction(path, *, encoding: str | None = None, columns=None, velocity_u
     >>> dry.sizes["velocity"], float(dry["temperature"]), float(dry["pressure"])  # from the preamble
     (25, 20.0, 12300.0)
     """
+    _columns.check_units_arg(units, "read_friction", "{'velocity': 'mm/s'}")
+    if aggregate not in (None, "mean"):
+        raise SchemaError(f"read_friction: aggregate={aggregate!r}; use aggregate='mean' to average repeated "
+                          "(case, velocity) rows, or omit it to have them refused.")
     p = _files.check_path(path)
     text, used = _encoding.read_text(p, encoding)
     table = _read(p, text, delimiter, columns)
@@ -172,6 +180,13 @@ def read_friction(path, *, encoding: str | None = None, columns=None, velocity_u
     mu = np.concatenate(mus)
     ds = _grid(p, v, mu, case, aggregate)
     ds.attrs.update(source_format="csv", encoding=used)
+    high = np.isfinite(mu) & (mu > MU_PLAUSIBLE)
+    ds.attrs["flag_mu_implausible"] = int(high.any())
+    if high.any():       # a percent column without its unit, or another quantity taken for mu
+        warnings.warn(f"{p}: {int(high.sum())} friction coefficient(s) above {MU_PLAUSIBLE:g} (up to "
+                      f"{float(np.max(mu[high])):.4g}); rubber friction stays below that. If the column is in percent "
+                      "write 'mu (%)' or pass units={'mu': '%'}; check that the column is the friction coefficient.",
+                      DataQualityWarning, stacklevel=2)
     ds.attrs.update(table.attrs())
     if conditions[mu_cols[0]] and "condition" not in role:
         ds.attrs["condition_from"] = "the friction column name(s) " + ", ".join(repr(names[j]) for j in mu_cols)
@@ -228,8 +243,9 @@ def _grid(p, v, mu, case, aggregate):
     levels = {d: np.unique(case[d]) if d == "filler" else np.array(sorted(set(case[d])), dtype=object) for d in dims}
     vs = np.unique(v)
     shape = [levels[d].size for d in dims] + [vs.size]
+    position = {d: {x: i for i, x in enumerate(levels[d])} for d in dims if d != "filler"}   # one lookup per row
     index = [np.searchsorted(levels[d], case[d]) if d == "filler" else
-             np.array([list(levels[d]).index(x) for x in case[d]]) for d in dims] + [np.searchsorted(vs, v)]
+             np.array([position[d][x] for x in case[d]], dtype=np.int64) for d in dims] + [np.searchsorted(vs, v)]
     flat = np.ravel_multi_index(index, shape)
     counts = np.bincount(flat, minlength=int(np.prod(shape)))
     if counts.max() > 1 and aggregate != "mean":

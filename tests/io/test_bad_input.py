@@ -1,6 +1,7 @@
 """Bad input: each case gives a clear FricxrError (naming file/variable, problem, fix) or a warning; nothing lost."""
 
 import json
+import warnings
 
 import numpy as np
 import pytest
@@ -247,3 +248,194 @@ def test_garbage_cell_in_captif(captif, tmp_path):
     p = _w(tmp_path, "\n".join(lines), "garbage.dat")
     with pytest.raises(ReadError, match=r"garbage\.dat: line 501, column 'Depth \(mm\)': 'x.y' is not a number"):
         read_profile(p)
+
+
+@pytest.mark.parametrize("value, match", [("40 degC", "not one number"), (float("nan"), "NaN or inf"),
+                                          (-300.0, "outside"), ([20.0, 40.0], "not one number"), (True, "not one")])
+def test_reference_temperature_argument_is_checked(tmp_path, value, match):
+    # '40 degC' raised a raw ValueError from float(); NaN and -300 °C were stored as the master curve's T_ref
+    curve = _w(tmp_path, "f (Hz),E' (MPa),E'' (MPa)\n0.1,1,0.1\n1,2,0.2\n10,3,0.3\n")
+    shifts = _w(tmp_path, "T (°C),log_aT\n0,2\n20,0\n40,-2\n", name="s.csv")
+    dma = _w(tmp_path, HEAD + _rows(), name="d.csv")
+    for call in (lambda: fricxr.io.read_master_curve(curve, reference_temperature=value),
+                 lambda: read_shift_table(shifts, reference_temperature=value),
+                 lambda: read_dma(dma, reference_temperature=value)):
+        with pytest.raises(FricxrError, match=match):
+            call()
+
+
+def test_reference_temperature_dataarray_with_units_is_converted(tmp_path):
+    curve = _w(tmp_path, "f (Hz),E' (MPa),E'' (MPa)\n0.1,1,0.1\n1,2,0.2\n10,3,0.3\n")
+    tref = xr.DataArray(104.0, attrs={"units": "degF"})
+    ds = fricxr.io.read_master_curve(curve, reference_temperature=tref)
+    assert ds.attrs["reference_temperature"] == pytest.approx(40.0)
+
+
+def test_a_typographic_minus_in_cells_and_preambles_is_a_minus(tmp_path):
+    # '−20' (U+2212) made whole tables unreadable ("looks like a decimal comma") and '# Tref: −10 °C' was not found
+    ds = read_dma(_w(tmp_path, "T (°C),f (Hz),E' (MPa),E'' (MPa)\n\u221220,1,10,2\n\u221220,10,12,3\n"
+                               "20,1,5,1\n20,10,6,1.5\n"))
+    assert ds["temperature"].values.tolist() == [-20.0, 20.0]
+    mu = read_friction(_w(tmp_path, "log10 v (m/s),mu\n\u22123,1\n\u22122,1.1\n\u22121,1.2\n", name="mu.csv"))
+    assert np.allclose(mu["velocity"].values, [1e-3, 1e-2, 1e-1])
+    curve = fricxr.io.read_master_curve(_w(tmp_path, "# T_ref: \u221210 °C\nf (Hz),E' (MPa),E'' (MPa)\n"
+                                                      "0.1,1,0.1\n1,2,0.2\n10,3,0.3\n", name="m.csv"))
+    assert curve.attrs["reference_temperature"] == -10.0
+
+
+@pytest.mark.parametrize("sep", ["\t", ",", ";"])
+def test_an_empty_last_cell_is_a_missing_value_not_a_shorter_table(tmp_path, sep):
+    # '0,10,12,' (no loss modulus measured) looked like a 3-column row: the table start moved below it and the
+    # reader answered "the table has no header row"
+    rows = [["T (°C)", "f (Hz)", "E' (MPa)", "E'' (MPa)"], ["0", "1", "10", ""], ["0", "10", "12", ""],
+            ["0", "100", "14", "4"], ["20", "1", "5", "1"], ["20", "10", "6", "1.5"], ["20", "100", "7", "2"]]
+    ds = read_dma(_w(tmp_path, "\n".join(sep.join(r) for r in rows) + "\n"))
+    assert np.array_equal(ds["loss_modulus"].values, [[np.nan, np.nan, 4e6], [1e6, 1.5e6, 2e6]], equal_nan=True)
+    assert ds["storage_modulus"].values.tolist() == [[10e6, 12e6, 14e6], [5e6, 6e6, 7e6]]
+    mu = read_friction(_w(tmp_path, sep.join(["v (m/s)", "mu"]) + "\n0.001" + sep + "1\n0.01" + sep + "\n0.1" + sep
+                          + "1.2\n", name="mu.csv"))
+    assert np.array_equal(mu["mu"].values.ravel(), [1.0, np.nan, 1.2], equal_nan=True)
+    trailing = "".join(sep.join(r) + sep + "\n" for r in rows[:1] + [["0", "1", "10", "2"], ["0", "10", "12", "3"]])
+    assert read_dma(_w(tmp_path, trailing, name="t.csv"))["loss_modulus"].values.tolist() == [[2e6, 3e6]]
+
+
+@pytest.mark.parametrize("marker", ["null", "NULL", "#N/A", "#NA", "None", "---", "N/A", "-nan"])
+@pytest.mark.parametrize("row", [0, 1, 4])
+def test_missing_value_markers_read_as_nan_in_any_row(tmp_path, marker, row):
+    # pandas' markers were NaN in the fast parser but "not a number" to the row search: in the first rows they
+    # moved the table start ("cannot find the column(s)"), and a row opening with '#N/A' was dropped as a comment
+    rows = [["0", "1", "10", "2"], ["0", "10", "12", "3"], ["0", "100", "14", "4"], ["20", "1", "5", "1"],
+            ["20", "10", "6", "1.5"], ["20", "100", "7", "2"]]
+    rows[row][3] = marker
+    ds = read_dma(_w(tmp_path, "T (°C),f (Hz),E' (MPa),E'' (MPa)\n" + "\n".join(",".join(r) for r in rows) + "\n"))
+    loss = ds["loss_modulus"].values.ravel()
+    assert np.isnan(loss[row]) and np.isfinite(np.delete(loss, row)).all()
+    rows[row][3] = "2"
+    rows[row][0] = marker                      # a missing temperature: named, not a comment line skipped
+    with pytest.raises(ReadError, match="temperature is missing"):
+        read_dma(_w(tmp_path, "T (°C),f (Hz),E' (MPa),E'' (MPa)\n" + "\n".join(",".join(r) for r in rows) + "\n",
+                    name="t.csv"))
+
+
+@pytest.mark.parametrize("sep", ["\t", ",", ";"])
+def test_an_empty_first_cell_is_named_as_a_missing_value(tmp_path, sep):
+    # ',10,12,3' in the first data row was no data row: "the table has no header row (first data line 3 ...)"
+    rows = [["", "1", "10", "2"], ["0", "10", "12", "3"], ["0", "100", "14", "4"], ["20", "1", "5", "1"]]
+    path = _w(tmp_path, sep.join(["T (°C)", "f (Hz)", "E' (MPa)", "E'' (MPa)"]) + "\n"
+              + "\n".join(sep.join(r) for r in rows) + "\n")
+    with pytest.raises(ReadError, match=r"temperature is missing \(NaN/inf\) in data row\(s\) \[1\]"):
+        read_dma(path)
+
+
+@pytest.mark.parametrize("call, match", [
+    (lambda p: read_dma(p, encoding=5), "encoding=5 is not an encoding name"),               # raw TypeError
+    (lambda p: read_dma(p, units="MPa"), "units='MPa' is not a dict"),                       # raw ValueError
+    (lambda p: read_dma(p, units={"modulus": 5}), "values unit strings"),
+    (lambda p: fricxr.io.read_master_curve(p, units=["MPa"]), "is not a dict"),
+    (lambda p: read_dma(p, temperature_resolution="2"), "temperature_resolution='2'"),       # raw TypeError
+    (lambda p: read_dma(p, temperature_resolution=-1.0), "temperature_resolution=-1.0"),     # was accepted
+    (lambda p: read_shift_table(p, temperature_resolution=float("nan")), "temperature_resolution=nan"),
+    (lambda p: read_friction(p, aggregate="median"), "aggregate='median'"),                  # was ignored
+    (lambda p: read_friction(p, units="mm/s"), "is not a dict"),
+])
+def test_reader_arguments_are_checked(tmp_path, call, match):
+    path = _w(tmp_path, HEAD + _rows())
+    with pytest.raises(FricxrError, match=match):
+        call(path)
+
+
+@pytest.mark.parametrize("columns", ["temperature,frequency,E',E''", [1, 2, 3, 4]])
+def test_columns_must_be_a_list_of_names(tmp_path, columns):
+    # a string was taken character by character ("columns=['T', ',', 'f', ...] names 10 columns")
+    with pytest.raises(ReadError, match="must be a list of column names"):
+        read_dma(_w(tmp_path, _rows()), columns=columns)
+    with pytest.raises(ReadError, match="must be a list of column names"):
+        read_profile(_w(tmp_path, "".join(f"{i},{i % 3}\n" for i in range(20)), name="p.csv"), columns=columns,
+                     x_unit="mm", height_unit="um")
+
+
+def test_a_row_with_more_cells_than_the_header_is_refused_not_cut(tmp_path):
+    # a decimal comma in a comma-separated file ('1,2') made a row of 5 cells: the fast parser kept the first 4
+    # and read E'' = 1 MPa instead of refusing the row
+    rows = "0,1,10,2\n0,10,12,2\n0,100,12,2\n20,1,5,1\n20,10,5,1,2\n20,100,5,1\n"
+    with pytest.raises(ReadError, match=r"line 6: 5 cells for 4 columns"):
+        read_dma(_w(tmp_path, "T (°C),f (Hz),E' (MPa),E'' (MPa)\n" + rows))
+    text = "x (mm) z (um)\n" + "".join(f"{i * 0.01:.2f} {'1 5' if i == 7 else 1}\n" for i in range(30))
+    with pytest.raises(ReadError, match=r"line 9: 3 cells for 2 columns"):
+        read_profile(_w(tmp_path, text, name="p.txt"))
+
+
+@pytest.mark.parametrize("marker", ["NA", "#N/A", "null", ""])
+def test_a_missing_mu_in_the_first_rows_of_a_friction_table(tmp_path, marker):
+    # the friction reader's row search (text labels allowed) counted only float()-able cells: '0.001,NA' was no
+    # data row and the table "had no header row"
+    path = _w(tmp_path, f"v (m/s),mu\n0.001,{marker}\n0.01,1.1\n0.1,1.2\n", name="mu.csv")
+    mu = read_friction(path)
+    assert np.array_equal(mu["mu"].values.ravel(), [np.nan, 1.1, 1.2], equal_nan=True)
+
+
+def test_read_profile_of_an_instrument_map_points_to_read_topography(tmp_path):
+    import zipfile
+
+    with zipfile.ZipFile(tmp_path / "scan.x3p", "w") as z:
+        z.writestr("main.xml", "<ISO5436_2/>")
+    (tmp_path / "scan.sur").write_bytes(b"DIGITAL SURF\x00\x00" + bytes(range(256)) * 4)
+    for name in ("scan.x3p", "scan.sur"):
+        with pytest.raises(ReadError, match="read_topography"):
+            read_profile(tmp_path / name)
+    utf16 = _w(tmp_path, "x (mm),z (µm)\n" + "".join(f"{i * 0.01:.2f},{i % 3}\n" for i in range(20)),
+               name="u16.csv", encoding="utf-16-le")                 # UTF-16 without BOM stays text
+    assert read_profile(utf16)["height"].size == 20
+
+
+@pytest.mark.parametrize("resample", [False, True])
+def test_a_missing_x_position_is_named(tmp_path, resample):
+    # with resample=True the row silently became a dropout; without it a "not uniform (dx from nan to nan)"
+    # warning came before the error
+    text = "x (mm),z (µm)\n" + "".join(f"{'nan' if i == 5 else f'{i * 0.01:.2f}'},{i % 3}\n" for i in range(30))
+    with warnings.catch_warnings():
+        warnings.simplefilter("error", DataQualityWarning)
+        with pytest.raises(SchemaError, match=r"x is missing \(NaN/inf\) in data row\(s\) \[6\]"):
+            read_profile(_w(tmp_path, text), resample=resample)
+
+
+def test_repeated_preamble_keys_and_many_samples(tmp_path):
+    # the numbering of repeated preamble keys searched from 2 for every line (quadratic: 200k 'note:' lines
+    # never finished), and the friction grid looked every sample label up in a fresh list (quadratic in samples)
+    from fricxr.io._table import _meta
+
+    assert _meta(["note: a", "note: b", "note_2: c", "note: d"]) == {"note": "a", "note_2": "b", "note_2_2": "c",
+                                                                    "note_3": "d"}
+    assert len(_meta(["note: x"] * 3000)) == 3000
+    rows = "".join(f"0.{i % 9 + 1},{i % 5},s{i}\n" for i in range(3000))
+    ds = read_friction(_w(tmp_path, "v (m/s),mu,sample\n" + rows, name="cases.csv"))
+    assert ds.sizes["sample"] == 3000 and float(ds["mu"].sel(sample="s7", velocity=0.8)) == 2.0
+
+
+@pytest.mark.parametrize("text", ["T (°C),f (Hz),E' (MPa),E'' (MPa)\n-1000,1,1,1\n-1000,10,1,1\n20,1,1,1\n20,10,1,1\n",
+                                  "T (K),f (Hz),E' (MPa),E'' (MPa)\n-5,1,1,1\n-5,10,1,1\n300,1,1,1\n300,10,1,1\n"])
+def test_dma_temperatures_below_absolute_zero_are_refused(tmp_path, text):
+    # -1000 °C and -5 K were read as isotherms without a word
+    with pytest.raises(ReadError, match="absolute zero"):
+        read_dma(_w(tmp_path, text))
+
+
+def test_shift_table_temperatures_below_absolute_zero_are_refused(tmp_path):
+    with pytest.raises(ReadError, match="absolute zero"):
+        read_shift_table(_w(tmp_path, "T (K),log_aT\n-10,2\n293.15,0\n313.15,-2\n"))
+
+
+def test_a_wide_table_without_the_needed_columns_gives_a_bounded_message(tmp_path):
+    path = _w(tmp_path, ",".join(f"c{i}" for i in range(1000)) + "\n" + ",".join("1" for _ in range(1000)) + "\n")
+    with pytest.raises(ReadError, match=r"\.\.\. \(1000 columns\)") as caught:
+        read_dma(path)
+    assert len(str(caught.value)) < 1000
+
+
+def test_an_implausible_friction_coefficient_is_flagged(tmp_path):
+    # mu = 1e6 (another quantity, or percent without its unit) was read without a word
+    with pytest.warns(DataQualityWarning, match="above 10"):
+        ds = read_friction(_w(tmp_path, "v (m/s),mu\n0.1,150\n1,1\n2,1\n", name="mu.csv"))
+    assert ds.attrs["flag_mu_implausible"] == 1 and float(ds["mu"].max()) == 150.0
+    ok = read_friction(_w(tmp_path, "v (m/s),mu (%)\n0.1,100\n1,110\n2,120\n", name="pc.csv"))
+    assert ok.attrs["flag_mu_implausible"] == 0 and np.allclose(ok["mu"].values.ravel(), [1.0, 1.1, 1.2])
