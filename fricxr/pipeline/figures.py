@@ -139,7 +139,7 @@ def persson_option_figures(options, name="persson_options.png") -> list:
             ax.set_xlabel("sliding velocity [m/s]")
             ax.set_ylabel(ylabel)
         a.legend(fontsize=8)
-        a.set_title(f"Persson options at {options.attrs['pressure'] / 1e6:g} MPa")
+        a.set_title(f"Persson options: σ0 = {options.attrs['pressure'] / 1e6:g} MPa, T = {options.attrs['temperature']:g} °C")
         return [a, b]
 
     return [(name, draw)]
