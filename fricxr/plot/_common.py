@@ -57,6 +57,27 @@ def subplots(nrows=1, ncols=1, *, panel=(5.0, 3.6), colorbar=False, height_ratio
 VELOCITY_UNIT = "m/s"
 
 
+def temperature_of(ds, prefix: str = ""):
+    """The test temperature a result states, for a title: its scalar ``temperature`` [degC], else
+    ``"<Tref> °C (reference)"`` when the model ran at the material's reference temperature, else None.
+
+    ``prefix`` names the attrs of a nested step (``"simulate_"`` for the simulation behind a fit).
+
+    Examples
+    --------
+    >>> import xarray as xr
+    >>> temperature_of(xr.Dataset(attrs={"test_temperature_source": "reference (none given)",
+    ...                                  "reference_temperature": 20.0}))
+    '20 °C (reference)'
+    """
+    if "temperature" in ds.coords and ds["temperature"].size == 1:
+        return float(ds["temperature"])
+    tref = ds.attrs.get(prefix + "reference_temperature")
+    if str(ds.attrs.get(prefix + "test_temperature_source", "")).startswith("reference") and tref is not None:
+        return f"{float(tref):g} °C (reference)"
+    return None
+
+
 def conditions_text(pressure=None, temperature=None, **named) -> str:
     """``"σ0 = 12.3 kPa, T = 20 °C, b = 5"``: the conditions a figure's title states (None entries left out).
 

@@ -13,7 +13,7 @@ from __future__ import annotations
 import numpy as np
 
 from ..errors import FricxrTypeError
-from ._common import VELOCITY_UNIT, conditions_text, log_axis, subplots, title
+from ._common import VELOCITY_UNIT, conditions_text, log_axis, subplots, temperature_of, title
 
 __all__ = ["fit_overview", "fit_case"]
 
@@ -133,13 +133,7 @@ def _state(fitted) -> str:
         values = np.unique(np.asarray(fitted["pressure"].values, dtype=float))
         values = values[np.isfinite(values)]
         pressure = float(values[0]) if values.size == 1 else None
-    temperature = None
-    if "temperature" in fitted.coords and fitted["temperature"].size == 1:
-        temperature = float(fitted["temperature"])
-    elif str(fitted.attrs.get("simulate_test_temperature_source", "")).startswith("reference"):
-        tref = fitted.attrs.get("simulate_reference_temperature")
-        temperature = None if tref is None else f"{float(tref):g} °C (reference)"
-    return conditions_text(pressure, temperature)
+    return conditions_text(pressure, temperature_of(fitted, prefix="simulate_"))
 
 
 def _fitted_b(fitted) -> str:

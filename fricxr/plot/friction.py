@@ -21,7 +21,7 @@ import numpy as np
 import xarray as xr
 
 from ..errors import FricxrTypeError, SchemaError
-from ._common import VELOCITY_UNIT, conditions_text, decimate, log_axis, subplots, title
+from ._common import VELOCITY_UNIT, conditions_text, decimate, log_axis, subplots, temperature_of, title
 
 __all__ = ["friction_curves", "contact_curves", "master_curve"]
 
@@ -167,13 +167,7 @@ def _no_adhesion(ds) -> bool:
 
 def _conditions(ds) -> str:
     """σ0 and T as ``ds`` records them (the test temperature is the reference one when none was given)."""
-    temperature = None
-    if "temperature" in ds.coords and ds["temperature"].size == 1:
-        temperature = float(ds["temperature"])
-    elif str(ds.attrs.get("test_temperature_source", "")).startswith("reference") and "reference_temperature" in ds.attrs:
-        temperature = f"{float(ds.attrs['reference_temperature']):g} °C (reference)"
-    pressure = ds.attrs.get("pressure")
-    return conditions_text(pressure, temperature) or "conditions: see data"
+    return conditions_text(ds.attrs.get("pressure"), temperature_of(ds)) or "conditions: see data"
 
 
 def contact_curves(ds, *, variables=("contact_area_ratio", "gap_distance"), hue="filler", col="substrate",

@@ -17,7 +17,7 @@ import numpy as np
 import xarray as xr
 
 from ..errors import FricxrTypeError, SchemaError
-from ._common import VELOCITY_UNIT, colorbar, conditions_text, decimate, log_axis, new_axes, title
+from ._common import VELOCITY_UNIT, colorbar, conditions_text, decimate, log_axis, new_axes, temperature_of, title
 
 __all__ = ["theories", "contact", "spectrum"]
 
@@ -171,12 +171,7 @@ def contact(persson_result, *, ax=None, axes=None, pressure=None, temperature=No
 
 def _conditions(res, pressure, temperature=None) -> str:
     """σ0 (given), T (given, else the test or the reference temperature) and q1 [1/m] of a Persson result."""
-    if temperature is not None:
-        pass
-    elif "temperature" in res.coords and res["temperature"].size == 1:
-        temperature = float(res["temperature"])
-    elif str(res.attrs.get("test_temperature_source", "")).startswith("reference") and "reference_temperature" in res.attrs:
-        temperature = f"{float(res.attrs['reference_temperature']):g} °C (reference)"
+    temperature = temperature_of(res) if temperature is None else temperature
     q1 = res["q1"] if "q1" in res.data_vars else res.attrs.get("q1")    # a variable when chosen per surface
     shown_q1 = None
     if q1 is not None and not isinstance(q1, str) and np.size(q1) == 1:
