@@ -184,7 +184,7 @@ def _quantity(unit: str, what: str):
     ureg = registry()
     try:
         return ureg.Quantity(1.0, normalise(unit))
-    except Exception as exc:  # pint raises several unrelated classes
+    except Exception:  # pint raises several unrelated classes
         raise UnitError(
             f"{what}: unknown unit {unit!r}. Use a unit such as 'Pa', 'MPa', 'Hz', "
             "'rad/s', 'm', 'um', 'mm/s' or 'degC'."

@@ -23,7 +23,7 @@ import xarray as xr
 
 from .. import schema
 from ..quantity import as_dataarray, magnitude
-from ..errors import DataQualityWarning, FricxrTypeError, ModelError, SchemaError, UnitError
+from ..errors import DataQualityWarning, FricxrTypeError, ModelError, SchemaError
 from .material import as_prony
 from .options import WLF_CHAPTER
 

@@ -152,20 +152,15 @@ def persson_point_modulus(q, c, velocity, pressure, modulus, *, poisson=0.5, log
         storage, loss = modulus(w)
         return np.array([math.cos(p) * loss, storage * storage + loss * loss])
 
-    if angle == "dense":
-        xs, ws = _dense_angle_rule()
+    xs, ws = _dense_angle_rule() if angle == "dense" else (None, None)
 
-        def phis(omega):
+    def phis(omega):
+        if angle == "dense":
             storage, loss = modulus(omega * xs)
             return 4.0 * float(ws @ (xs * loss)), 4.0 * float(ws @ (storage * storage + loss * loss))
-
-    def phis_adaptive(omega):
         val = scipy.integrate.quad_vec(integrand, 0.0, math.pi / 2, epsabs=0.0, epsrel=max(rtol * 0.1, 1e-12),
                                        args=(omega,), norm="max")[0]
         return 4.0 * val[0], 4.0 * val[1]
-
-    if angle != "dense":
-        phis = phis_adaptive
 
     def rhs(x, y):
         qq = math.exp(x)

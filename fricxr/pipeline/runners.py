@@ -10,7 +10,6 @@ when given, so each reader keeps its own defaults.
 
 from __future__ import annotations
 
-import inspect
 import warnings
 from pathlib import Path
 

@@ -22,7 +22,7 @@ import xarray as xr
 from .. import schema
 from ..errors import DataQualityWarning, FricxrTypeError, SchemaError
 from ..quantity import magnitude
-from ._common import dask_kwargs, height_of, note_undefined, other_dims, pooled_dims, spacing
+from ._common import dask_kwargs, height_of, note_undefined, pooled_dims, spacing
 
 #: default number of lags per decade of the log-spaced grid
 PER_DECADE = 15

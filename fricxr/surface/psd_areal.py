@@ -27,7 +27,6 @@ of a few per cent (a DataQualityWarning is given above 5 %).
 
 from __future__ import annotations
 
-import math
 import warnings
 
 import numpy as np

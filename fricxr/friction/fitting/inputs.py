@@ -6,7 +6,7 @@ import numpy as np
 import xarray as xr
 
 from ... import schema
-from ...errors import FitError, FricxrError, FricxrTypeError, ModelError, SchemaError
+from ...errors import FitError, FricxrTypeError, ModelError, SchemaError
 from ...quantity import magnitude
 from ..inputs import as_parameter as _model_parameter
 

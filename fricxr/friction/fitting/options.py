@@ -114,13 +114,6 @@ def _option_number(value, message):
     return float(value)
 
 
-def _finite(value) -> bool:
-    try:
-        return bool(np.isfinite(float(value)))
-    except (TypeError, ValueError):
-        return False
-
-
 def velocity_range(value):
     """``(vmin, vmax)`` [m/s] with None for an open side, or ``{'wet': ..., 'dry': ...}``; checked."""
     if value is None:
