@@ -8,8 +8,7 @@ import numpy as np
 import xarray as xr
 
 from ... import schema
-from ...errors import DataQualityWarning, FitError, FitWarning, FricxrTypeError, ModelError
-from ...quantity import magnitude
+from ...errors import DataQualityWarning, FitError, FitWarning, ModelError
 from .bands import PARAMETERS, confidence_band
 from ..options import resolve_options
 from .cases import METHODS, Case, CaseOptions, fit_case
@@ -77,36 +76,12 @@ def fit(measured, material=None, surface=None, pressure=None, *, modulus_ratio=N
         :class:`~fricxr.friction.options.SimulateOptions` sets its ``model``,
         the options of the simulation behind the basis).
     **overrides
-        Any field of :class:`~fricxr.friction.fitting.FitOptions` or of
-        :class:`~fricxr.friction.options.SimulateOptions` as a keyword (an unknown
-        keyword is a ModelError listing the fields):
-    residual : {'log', 'linear'}
-        Residuals ``ln mu_meas - ln mu_model`` (default) or ``mu_meas - mu_model``.
-    velocity_range : (vmin, vmax) or dict {'wet': (...), 'dry': (...)}, optional
-        Fit range [m/s]; None entries leave that side open.
-    joint : bool
-        Fit b, tau0, v_c together (on wet and dry data, or on dry alone).
-    vc_bounds : (float, float), optional
-        Search interval of v_c [m/s]; default from well below the data
-        (``min(1e-9, 1e-4 v_min)``) to 100 m/s; stored in ``attrs['vc_bounds']``.
-    b_range : (float, float)
-        Search range of b for dry-only data [1] (default 0.1 to 1000).
-    condition : str or list of str, optional
-        The condition of a measurement without a ``condition`` coordinate
-        ('wet' or 'dry'), or the conditions to fit of one with it.
-    grid_per_decade : int
-        Density of the coarse log10 v_c grid of the profile.
-    min_signal : float
-        tau0 must exceed this many standard errors for an adhesion signal.
-    propagate_b : bool
-        Add the uncertainty of b into the errors of tau0, v_c (sequential fit).
-    band : float, optional
-        Confidence level of a delta-method band ``mu_lower``/``mu_upper``.
-    errors : {'warn', 'raise'}
-        Undeterminable fits give NaN values, a flag and a FitWarning
-        ('warn') or raise FitError ('raise').
-    penetration, z_max, engine, ... :
-        The model options of the simulation (fields of ``SimulateOptions``).
+        Any field of :class:`~fricxr.friction.fitting.FitOptions` (``residual``,
+        ``velocity_range``, ``joint``, ``vc_bounds``, ``b_range``, ``condition``,
+        ``grid_per_decade``, ``min_signal``, ``propagate_b``, ``band``, ``errors``;
+        documented there) or of :class:`~fricxr.friction.options.SimulateOptions`
+        (``penetration``, ``closure``, ``engine`` ...) as a keyword; an unknown keyword
+        is a ModelError listing the fields.
 
     Returns
     -------
@@ -130,7 +105,10 @@ def fit(measured, material=None, surface=None, pressure=None, *, modulus_ratio=N
     no_data (values NaN), not_converged, poorly_determined, no_stderr,
     b_not_identifiable (flat or open profile of b), b_below_one (b < 1 has no
     meaning in the DIK model), not_moved (optimiser stuck at its start),
-    nonpositive_data (mu <= 0 left out of log residuals).  The method is
+    nonpositive_data (mu <= 0 left out of log residuals), parameter_implausible
+    (a best value outside ``fricxr.ranges.PLAUSIBLE_RANGES``), mu_above_bound
+    (simulated mu above ``fricxr.ranges.MU_BOUND`` at fitted points),
+    contact_area_above_one (A_c/A0 > 1 in the basis).  The method is
     THEORY.md §8 (parameter identification); ``attrs['b_method']`` says how b
     was found ('sequential', 'joint', 'dry profile', 'fixed', 'wet').
 
