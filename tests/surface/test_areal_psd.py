@@ -72,7 +72,7 @@ def test_against_surfacetopography(maps):
     q = c["wavenumber"].values
     theirs = np.exp(np.interp(np.log(q), np.log(qs[ok]), np.log(cs[ok]))) / (2 * np.pi) ** 2   # their (2π)² convention
     band = _band(q, m)
-    np.testing.assert_allclose(c["psd"].values[band], theirs[band], rtol=0.15)   # different bin edges
+    np.testing.assert_allclose(c["psd"].values[band], theirs[band], rtol=0.08)   # measured 5.7 %: other bin edges
 
 
 def test_persson_on_a_map_is_persson_on_its_areal_psd():
