@@ -1,0 +1,1 @@
+"""Benchmarks of fricxr; ``python -m benchmarks`` runs every speed budget (see run.py)."""
