@@ -63,6 +63,31 @@ def first_call():
     return out
 
 
+def _first(name):
+    """First against warm call of one function in a fresh process (5 compounds x 2 substrates x 200 velocities)."""
+    import fricxr
+    import fricxr.friction as F
+
+    mat, surf = _series()
+    v = np.logspace(-5, -1.5, 200)
+    if name == "simulate":
+        call = lambda: F.simulate(mat, surf, v, P0, b=10.0, temperature=20.0)  # noqa: E731
+    else:
+        road = fricxr.surface.bifractal_psd(surf, np.logspace(2, 7, 101))
+        call = lambda: F.persson(mat, road, v, P0, temperature=20.0)  # noqa: E731
+    t = time.perf_counter()
+    call()
+    return {"first": time.perf_counter() - t, "warm": _best(call, 2)}
+
+
+def first_simulate():
+    return _first("simulate")
+
+
+def first_persson():
+    return _first("persson")
+
+
 def flash():
     """Persson with and without the flash temperature, 5 x 2 x 200 velocities over 1e-5 ... 30 m/s."""
     import fricxr
@@ -158,7 +183,7 @@ def surface_peers():
     return out
 
 
-CASES = {f.__name__: f for f in (first_call, flash, dik_engine, figures, tts, surface_peers)}
+CASES = {f.__name__: f for f in (first_call, first_simulate, first_persson, flash, dik_engine, figures, tts, surface_peers)}
 
 if __name__ == "__main__":
     print(json.dumps(CASES[sys.argv[1]]()))

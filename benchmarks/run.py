@@ -114,7 +114,7 @@ def medians(runs: list[dict]) -> dict:
 
 def measure(roots: dict, repeat: int, quick: bool, pythons: dict, only=None) -> dict:
     res = {}
-    names = [n for n in ("first_call", "flash", "dik_engine", "figures", "tts", "surface_peers") if not only or n in only]
+    names = [n for n in ("first_simulate", "first_persson", "flash", "dik_engine", "figures", "tts", "surface_peers") if not only or n in only]
     for name in names:
         extra = ("--quick",) if quick and name == "figures" else ()
         for root in roots.values():
@@ -161,11 +161,11 @@ def table(res: dict, roots: dict, pythons: dict) -> list[str]:
             cmp = f"{cli[('today', cmd)] / cli[('base', cmd)]:.2f}" if "base" in roots else None
             row(f"CLI {cmd}", BUDGETS["cli"][0], BUDGETS["cli"][1] if met is not None else "(dask import, context)",
                 vals, met, cmp)
-    fc = res.get("first_call")
-    if fc:
-        for fn in ("simulate", "persson"):
-            r = {c: fc[c][f"{fn}_first"] / fc[c][f"{fn}_warm"] for c in roots}
-            row(f"first call {fn} (5×2×200)", BUDGETS["first_call"][0], BUDGETS["first_call"][1],
+    for fn in ("simulate", "persson"):
+        fc = res.get(f"first_{fn}")
+        if fc:
+            r = {c: fc[c]["first"] / fc[c]["warm"] for c in roots}
+            row(f"first call {fn} (5×2×200, own process)", BUDGETS["first_call"][0], BUDGETS["first_call"][1],
                 {c: f"{v:.2f}" for c, v in r.items()}, BUDGETS["first_call"][2](r["today"]))
     fl = res.get("flash")
     if fl:
@@ -220,7 +220,7 @@ def main(argv=None):
     ap.add_argument("--repeat", type=int, default=3, help="processes per measurement (medians)")
     ap.add_argument("--quick", action="store_true", help="the figures case on `demo --quick`")
     ap.add_argument("--python-nodask", default=None, help="interpreter of an install without dask (CLI rows only)")
-    ap.add_argument("--only", nargs="*", default=None, help="cases to run (cli first_call flash dik_engine figures tts "
+    ap.add_argument("--only", nargs="*", default=None, help="cases to run (cli first_simulate first_persson flash dik_engine figures tts "
                                                            "surface_peers)")
     ap.add_argument("--output", type=Path, default=HERE / "RESULTS.md")
     args = ap.parse_args(argv)

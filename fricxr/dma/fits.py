@@ -199,18 +199,21 @@ def fit_wlf(shifts, *, temperature_range="auto", reference_temperature=None, wei
                        f"{3 + offset_free}. Widen the range.")
     c2_min = max(tref - t.min(), 0.0) + 1e-3
     slope = np.polyfit(t - tref, y, 1)[0]
-    import lmfit   # on first fit only: lmfit (with scipy.stats) costs ~0.5 s at import
+    from .. import _lsq   # a three-parameter law needs no lmfit (whose import costs about a second)
 
-    params = lmfit.Parameters()
-    params.add("C2", value=max(100.0, c2_min + 20.0), min=c2_min, max=1e5)
-    params.add("C1", value=max(-slope * params["C2"].value, 0.1), min=0.0, max=1e4)
-    params.add("offset", value=0.0, vary=offset_free)
+    c2 = max(100.0, c2_min + 20.0)
+    params = _lsq.parameters(("C2", c2, True, c2_min, 1e5), ("C1", max(-slope * c2, 0.1), True, 0.0, 1e4),
+                             ("offset", 0.0, offset_free, -np.inf, np.inf))
     w = _weights(se, stderr_floor) if weighted else np.ones_like(y)
+    x = t - tref
 
-    def resid(p):
-        return w * (laws.wlf_log_aT(t, p["C1"].value, p["C2"].value, tref) + p["offset"].value - y)
+    def model(C1, C2, offset):
+        return laws.wlf_log_aT(t, C1, C2, tref) + offset
 
-    result = lmfit.minimize(resid, params, method="leastsq")
+    def jacobian(C1, C2, offset):          # log aT = -C1 x / (C2 + x) + offset
+        return {"C1": -x / (C2 + x), "C2": C1 * x / (C2 + x) ** 2, "offset": np.ones_like(x)}
+
+    result = _lsq.fit(model, params, y, w, jacobian)
     if not result.success:
         raise FitError(f"fit_wlf: the fit did not converge ({result.message}); restrict temperature_range.")
     _warn_bounds(result, "fit_wlf", only_stderr=True)
@@ -271,17 +274,13 @@ def fit_arrhenius(shifts, *, variable="log_aT", temperature_range=None, free_off
         raise FitError(f"fit_arrhenius: only {t.size} isotherms in temperature_range={temperature_range}; "
                        "widen the range.")
     u = 1.0 / (t + laws.T0_KELVIN) - 1.0 / (tref + laws.T0_KELVIN)
-    import lmfit   # on first fit only: lmfit (with scipy.stats) costs ~0.5 s at import
+    from .. import _lsq   # linear in slope and offset: closed-form least squares, no lmfit
 
-    params = lmfit.Parameters()
-    params.add("slope", value=np.polyfit(u, y, 1)[0] if u.size > 1 and np.ptp(u) > 0 else 1000.0)
-    params.add("offset", value=0.0, vary=free_offset)
+    start = np.polyfit(u, y, 1)[0] if u.size > 1 and np.ptp(u) > 0 else 1000.0
+    params = _lsq.parameters(("slope", start, True, -np.inf, np.inf), ("offset", 0.0, free_offset, -np.inf, np.inf))
     w = _weights(se, stderr_floor) if weighted else np.ones_like(y)
-
-    def resid(p):
-        return w * (p["slope"].value * u + p["offset"].value - y)
-
-    result = lmfit.minimize(resid, params, method="leastsq")
+    result = _lsq.fit(lambda slope, offset: slope * u + offset, params, y, w,
+                      lambda slope, offset: {"slope": u, "offset": np.ones_like(u)}, linear=True)
     _warn_bounds(result, "fit_arrhenius")
     out = fitresult.to_dataset(result, units={"slope": "K", "offset": "1"})
     fac = laws.R_GAS * np.log(10.0)
