@@ -52,6 +52,8 @@ def _path(text):
 def _add_out(p, default):
     p.add_argument("--out", type=_path, default=Path(default), help=f"output folder (default: {default})")
     p.add_argument("--overwrite", action="store_true", help="replace existing outputs (default: stop with an error)")
+    p.add_argument("--no-figures", dest="figures", action="store_false",
+                   help="write the netCDF archives (and the summary) only, no PNG figures (faster; no matplotlib)")
     p.add_argument("--debug", action="store_true", default=argparse.SUPPRESS,
                    help="show the traceback of an unexpected error")
 

@@ -57,7 +57,8 @@ def _add_demo(sub):
     def run(args):
         from . import pipeline
 
-        pipeline.run_demo(args.out, real=args.real, progress=not args.quiet, quick=args.quick, overwrite=args.overwrite)
+        pipeline.run_demo(args.out, real=args.real, progress=not args.quiet, quick=args.quick, overwrite=args.overwrite,
+                         figures=args.figures)
 
     p.set_defaults(func=run)
 
@@ -81,6 +82,7 @@ def _add_mastercurve(sub):
 
         pipeline.run_mastercurve(args.files, args.out, reference_temperature=args.reference_temperature,
                                  vertical=args.vertical, overwrite=args.overwrite, combine=args.combine,
+                                 figures=args.figures,
                                  **_options(args, "encoding", "columns", "units"))
 
     p.set_defaults(func=run)
@@ -106,7 +108,7 @@ def _add_roughness(sub):
 
         lo, hi = args.lag_min or 0.0, args.lag_max or float("inf")
         _refuse(args, (not lo < hi, f"--lag-min {lo:g} and --lag-max {hi:g}: give --lag-min < --lag-max [m]."))
-        pipeline.run_roughness(args.files, args.out, overwrite=args.overwrite,
+        pipeline.run_roughness(args.files, args.out, overwrite=args.overwrite, figures=args.figures,
                                **_options(args, "x_unit", "height_unit", "encoding", "columns", "resample",
                                           "lag_min", "lag_max"))
 
@@ -151,7 +153,7 @@ def _add_simulate(sub):
                               modulus_ratio=args.modulus_ratio, n=args.n, temperature=args.temperature,
                               shifts=args.shifts, shift_options=_shift_options(args),
                               material_options=_material_options(args), resolution=args.resolution,
-                              overwrite=args.overwrite)
+                              overwrite=args.overwrite, figures=args.figures)
 
     p.set_defaults(func=run)
 
@@ -196,7 +198,7 @@ def _add_fit(sub):
                          temperature=args.temperature, modulus_ratio=args.modulus_ratio, n=args.n, b=args.b,
                          b_range=b_range, condition=args.condition, shifts=args.shifts,
                          shift_options=_shift_options(args), material_options=_material_options(args),
-                         resolution=args.resolution, overwrite=args.overwrite, **read)
+                         resolution=args.resolution, overwrite=args.overwrite, figures=args.figures, **read)
 
     p.set_defaults(func=run)
 
@@ -244,7 +246,7 @@ def _add_persson(sub):
                              shift_options=_shift_options(args), material_options=_material_options(args),
                              q1_slope=args.q1_slope, flash_temperature=args.flash_temperature,
                              strain_softening=args.strain_softening,
-                             material_representation=args.material_representation,
+                             material_representation=args.material_representation, figures=args.figures,
                              **_options(args, "psd_dimension", "x_unit", "height_unit", "encoding", "columns"))
 
     p.set_defaults(func=run)

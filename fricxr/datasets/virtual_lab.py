@@ -29,7 +29,8 @@ from .. import schema
 from ..dma.laws import T0_KELVIN as KELVIN
 
 #: WLF constants of the chapter (THEORY.md §3.2), Ferry's sign: C1 > 0.
-WLF_C1, WLF_C2, REFERENCE_TEMPERATURE = 3.85, 91.2, 20.0
+WLF_C1, WLF_C2 = 3.85, 91.2
+from .study import PRESSURE, REFERENCE_TEMPERATURE  # noqa: E402  (the study's conditions, one place)
 #: Below this temperature the horizontal shift continues as Arrhenius [degC].
 WLF_LOWER_LIMIT = -40.0
 #: Vertical-shift slopes of the most filled compound (80 phr) [K]; scaled linearly with filler.
@@ -122,8 +123,7 @@ def make_dma_sweeps(seed: int = 20100, noise: float = 0.01, temperatures=None, f
     return schema.add_provenance(ds, "virtual_lab.make_dma_sweeps", parameters={"seed": seed, "noise": noise})
 
 
-#: Study conditions (THEORY.md §0.1).
-PRESSURE = 12.3e3
+#: Study velocities (THEORY.md §0.1; PRESSURE and REFERENCE_TEMPERATURE: fricxr.datasets.study).
 VELOCITIES = np.logspace(-5, np.log10(3e-2), 19)
 
 

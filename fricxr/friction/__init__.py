@@ -21,8 +21,6 @@ Kernels sit one level down: :mod:`~fricxr.friction.geometry` (K_L, the cascade, 
 """
 
 from .adhesion import adhesion_friction, shear_strength
-from .fitting import (FitOptions, confidence_band, confidence_intervals, fit, fit_parameters, fit_result,
-                      friction_master_curve)
 from .gw import greenwood_williamson
 from .inputs import resolve_material
 from .model import FLAGS, flag_names, simulate
@@ -37,3 +35,20 @@ __all__ = [
     "friction_master_curve",
     "resolve_material", "greenwood_williamson", "shear_strength", "adhesion_friction",
 ]
+
+#: the fits (lmfit, the fitting subpackage) load on first use: ``simulate`` and ``persson`` do not need them
+_FITTING = {"FitOptions", "confidence_band", "confidence_intervals", "fit", "fit_parameters", "fit_result",
+            "friction_master_curve", "fitting"}
+
+
+def __getattr__(name):
+    if name in _FITTING:
+        import importlib
+
+        fitting = importlib.import_module(".fitting", __name__)
+        return fitting if name == "fitting" else getattr(fitting, name)
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
+
+
+def __dir__():
+    return sorted(set(globals()) | _FITTING)

@@ -212,7 +212,7 @@ def _outputs(out: Path, name: str) -> list[Path]:
 
 
 def run_demo(out, *, real: bool = False, progress: bool = True, quick: bool = False, overwrite: bool = False,
-             stages=None) -> dict:
+             stages=None, figures: bool = True) -> dict:
     """Run the reference study end to end on the bundled data and write everything to ``out``.
 
     Parameters
@@ -229,6 +229,8 @@ def run_demo(out, *, real: bool = False, progress: bool = True, quick: bool = Fa
         Replace earlier results in ``out``; otherwise an existing output is an error.
     stages : list, optional
         Replacement for :data:`DEMO_STAGES`.
+    figures : bool
+        Draw the PNG figures (after the archives); False writes archives and summary only.
 
     Returns
     -------
@@ -237,11 +239,11 @@ def run_demo(out, *, real: bool = False, progress: bool = True, quick: bool = Fa
         ``summary`` (path), ``run`` (the :class:`DemoRun`).
     """
     if real:
-        return run_real(out, progress=progress, overwrite=overwrite)
+        return run_real(out, progress=progress, overwrite=overwrite, figures=figures)
     out = Path(out)
-    check_free(_outputs(out, "fricxr-demo"), overwrite)
+    check_free(_outputs(out, "fricxr-demo")[:3 + figures], overwrite)
     stages = DEMO_STAGES if stages is None else stages
-    prog = Progress(len(stages) + 2, progress)
+    prog = Progress(len(stages) + 1 + figures, progress)
     run = DemoRun(quick=quick)
     warm_up()   # every stage fits or runs compiled kernels: numba and lmfit start once, before the first stage's timer
     for label, stage in stages:
@@ -253,8 +255,10 @@ def run_demo(out, *, real: bool = False, progress: bool = True, quick: bool = Fa
         write_text(table, out / "summary.md", overwrite=overwrite)
         if progress:
             print(table)
-    with prog.step("figures of every stage (PNG)"):
-        paths = figs.render(run.figures, out / "figures", overwrite=overwrite)
+    paths = []
+    if figures:
+        with prog.step("figures of every stage (PNG)"):
+            paths = figs.render(run.figures, out / "figures", overwrite=overwrite)
     return {"products": run.products, "figures": paths, "summary": out / "summary.md", "run": run}
 
 
@@ -264,14 +268,14 @@ def _write_products(products: dict, out: Path, archive: str, overwrite: bool) ->
     write_archive(products, out / f"{archive}.nc", overwrite=overwrite)
 
 
-def run_real(out, *, progress: bool = True, overwrite: bool = False) -> dict:
+def run_real(out, *, progress: bool = True, overwrite: bool = False, figures: bool = True) -> dict:
     """DMA and surface stages on the bundled real measurements (ARES-G2, Eplexor, CAPTIF, Dektak)."""
     from .. import datasets, surface
     from .stages import nearest_isotherm
 
     out = Path(out)
-    check_free(_outputs(out, "fricxr-demo-real")[:1] + [out / "netcdf", out / "figures"], overwrite)
-    prog = Progress(4, progress)
+    check_free(_outputs(out, "fricxr-demo-real")[:1] + [out / "netcdf"] + [out / "figures"] * figures, overwrite)
+    prog = Progress(3 + figures, progress)
     products, specs = {}, []
     with prog.step("DMA: TA ARES-G2 sweeps of 3M 468MP (shear) and Eplexor sweeps of EMS-CA (tensile)"), quiet():
         # ARES: the acrylic's spectrum has a double maximum, so the flank window is given;
@@ -296,8 +300,10 @@ def run_real(out, *, progress: bool = True, overwrite: bool = False) -> dict:
         dektak_rms = (float(surface.rms_height(dektak)), float(surface.rms_slope(dektak)))  # untilted, as SOURCE.md
     with prog.step("write netCDF archives"):
         _write_products(products, out, "fricxr-demo-real", overwrite)
-    with prog.step("figures"):
-        paths = figs.render(specs, out / "figures", overwrite=overwrite)
+    paths = []
+    if figures:
+        with prog.step("figures"):
+            paths = figs.render(specs, out / "figures", overwrite=overwrite)
     if progress:
         _print_real(products, dektak_rms)
     return {"products": products, "figures": paths}

@@ -5,7 +5,9 @@ overwrite; ``overwrite=True`` replaces), writes through
 :mod:`fricxr.pipeline.output` (temporary file, then rename) and gives
 several inputs distinct output names (``A/road.csv`` and ``B/road.csv``
 become ``A_road_*`` and ``B_road_*``).  Reader options are passed on only
-when given, so each reader keeps its own defaults.
+when given, so each reader keeps its own defaults.  Figures are drawn after
+the archives are written; ``figures=False`` (``--no-figures``) draws none and
+does not load matplotlib.
 """
 
 from __future__ import annotations
@@ -39,6 +41,17 @@ def output_stems(paths) -> list[str]:
     return [s.replace("/", "_").replace("\\", "_") for s in stems]
 
 
+def _check_free(figures, paths, overwrite):
+    """:func:`check_free` of the outputs, leaving out the PNG files when no figures are drawn."""
+    check_free([p for p in paths if figures or Path(p).suffix != ".png"], overwrite)
+
+
+def _draw(figures, specs, out, *, overwrite):
+    """Draw the figures (after the archives are written), unless ``figures`` is false (``--no-figures``)."""
+    if figures:
+        figs.render(specs, out, overwrite=overwrite)
+
+
 def _outputs(out: Path, stems, suffixes) -> list[Path]:
     return [out / f"{stem}{suffix}" for stem in stems for suffix in suffixes]
 
@@ -47,7 +60,7 @@ MASTERCURVE_OUTPUTS = ("_mastercurve.nc", "_prony.nc", "_master_curves.png", "_s
 
 
 def run_mastercurve(files, out, *, reference_temperature=None, vertical=False, overwrite=False, combine=None,
-                    **read_options):
+                    figures=True, **read_options):
     """``fricxr mastercurve``: DMA files → shifts, laws, master curve, Prony, spectrum (netCDF + PNG).
 
     ``read_options`` (encoding, columns, units …) go to :func:`fricxr.io.read_dma`.
@@ -68,7 +81,7 @@ def run_mastercurve(files, out, *, reference_temperature=None, vertical=False, o
     else:
         studies = [([path], stem) for path, stem in zip(files, output_stems(files))]
     out = Path(out)
-    check_free(_outputs(out, [stem for _, stem in studies], MASTERCURVE_OUTPUTS), overwrite)
+    _check_free(figures, _outputs(out, [stem for _, stem in studies], MASTERCURVE_OUTPUTS), overwrite)
     for paths, stem in studies:
         if len(paths) == 1:
             sweeps = call_reader(read_dma, paths[0], **read_options)
@@ -86,7 +99,7 @@ def run_mastercurve(files, out, *, reference_temperature=None, vertical=False, o
         write_netcdf(res["prony"], out / f"{stem}_prony.nc", overwrite=overwrite)
         specs = [s for s in figs.dma_figures(sweeps, res, prefix=f"{stem}_")
                  if s[0].endswith(("_master_curves.png", "_shift_factors.png"))]
-        figs.render(specs, out, overwrite=overwrite)
+        _draw(figures, specs, out, overwrite=overwrite)
         w = res["wlf"]
         m = res["material_parameters"]["m"]
         what = str(paths[0]) if len(paths) == 1 else f"{len(paths)} files ({paths[0].name} … {paths[-1].name})"
@@ -122,7 +135,7 @@ def _combined_stem(files):
 ROUGHNESS_OUTPUTS = ("_roughness.nc", "_descriptors.nc", "_surface.png")
 
 
-def run_roughness(files, out, *, overwrite=False, lag_min=None, lag_max=None, **read_options):
+def run_roughness(files, out, *, overwrite=False, lag_min=None, lag_max=None, figures=True, **read_options):
     """``fricxr roughness``: profile or map files → HDC, PSD, descriptors (netCDF + PNG).
 
     ``read_options`` (x_unit, height_unit, encoding, columns …) go to :func:`fricxr.io.read_profile`,
@@ -130,14 +143,15 @@ def run_roughness(files, out, *, overwrite=False, lag_min=None, lag_max=None, **
     ``lag_min``, ``lag_max`` [m] bound the bifractal fit (:func:`fricxr.surface.fit_bifractal`).
     """
     out, stems = Path(out), output_stems(files)
-    check_free(_outputs(out, stems, ROUGHNESS_OUTPUTS), overwrite)
+    _check_free(figures, _outputs(out, stems, ROUGHNESS_OUTPUTS), overwrite)
     fit_options = {k: v for k, v in (("lag_min", lag_min), ("lag_max", lag_max)) if v is not None}
     for path, stem in zip(files, stems):
         profile = read_surface_file(path, **read_options)
         res = surface_stage(profile[["height"]], **({"fit_options": fit_options} if fit_options else {}))
         write_archive(res, out / f"{stem}_roughness.nc", overwrite=overwrite)
         write_netcdf(res["descriptors"], out / f"{stem}_descriptors.nc", overwrite=overwrite)
-        figs.render(figs.surface_figures(res, name=f"{stem}_surface", source=Path(path).name), out, overwrite=overwrite)
+        _draw(figures, figs.surface_figures(res, name=f"{stem}_surface", source=Path(path).name), out,
+              overwrite=overwrite)
         d = res["descriptors"]
         print(f"{path}: " + ", ".join(f"{k} = {float(d[k].mean()):.4g}" for k in ("D1", "D2", "xi_perp", "xi_par",
                                                                                  "lambda2", "s"))
@@ -149,7 +163,7 @@ SIMULATE_OUTPUTS = ("simulation.nc", "friction_mu.png", "friction_contact.png")
 
 def run_simulate(material, surface, out, *, pressure, vmin, vmax, b, tau0=None, vc=None, modulus_ratio=None, n=None,
                  temperature=None, shifts=None, overwrite=False, shift_options=None, material_options=None,
-                 resolution=None, velocities=60, options=None):
+                 resolution=None, velocities=60, options=None, figures=True):
     """``fricxr simulate``: material + descriptors → μ(v) at ``temperature`` (netCDF + PNG).
 
     ``material`` is a fricxr netCDF file or a text master curve (``material_options``
@@ -161,7 +175,7 @@ def run_simulate(material, surface, out, *, pressure, vmin, vmax, b, tau0=None, 
     :class:`~fricxr.friction.SimulateOptions` or dict) go to :func:`fricxr.friction.simulate`.
     """
     out = Path(out)
-    check_free([out / name for name in SIMULATE_OUTPUTS], overwrite)
+    _check_free(figures, [out / name for name in SIMULATE_OUTPUTS], overwrite)
     _check_velocities(vmin, vmax)
     table = None if shifts is None else open_shifts(shifts, **(shift_options or {}))
     mat = open_material(material, shifts=table, **(material_options or {}))
@@ -175,7 +189,7 @@ def run_simulate(material, surface, out, *, pressure, vmin, vmax, b, tau0=None, 
     res = friction_stage(mat, sur, velocity, pressure, **kwargs)["simulation"]
     write_netcdf(res, out / "simulation.nc", overwrite=overwrite)
     state = conditions_text(pressure, _temperature_text(temperature, mat), b=b, tau0=tau0)
-    figs.render(figs.friction_figures(res, conditions=state), out, overwrite=overwrite)
+    _draw(figures, figs.friction_figures(res, conditions=state), out, overwrite=overwrite)
     at = f" at {temperature:g} degC" if temperature is not None else ""
     print(f"simulated {velocity.size} velocities {vmin:g}-{vmax:g} m/s at {pressure:g} Pa{at}; wrote {out}/simulation.nc")
 
@@ -205,7 +219,7 @@ FIT_OUTPUTS = ("fit.nc", "fit_overview.png")
 
 def run_fit(friction, material, surface, out, *, pressure=None, temperature=None, modulus_ratio=None, n=None,
             b=None, b_range=None, condition=None, overwrite=False, shifts=None, shift_options=None,
-            material_options=None, resolution=None, options=None, **read_options):
+            material_options=None, resolution=None, options=None, figures=True, **read_options):
     """``fricxr fit``: measured friction file → b, τ0, v_c (netCDF + PNG).
 
     ``pressure`` [Pa] and ``temperature`` [degC] default to what the file's
@@ -223,7 +237,7 @@ def run_fit(friction, material, surface, out, *, pressure=None, temperature=None
     from ..io import read_friction
 
     out = Path(out)
-    check_free([out / name for name in FIT_OUTPUTS], overwrite)
+    _check_free(figures, [out / name for name in FIT_OUTPUTS], overwrite)
     measured = call_reader(read_friction, friction, **read_options)
     kwargs = {"modulus_ratio": modulus_ratio, "n": n, "options": options}
     given = {"b": b, "b_range": None if b_range is None else tuple(b_range), "condition": condition}
@@ -246,7 +260,7 @@ def run_fit(friction, material, surface, out, *, pressure=None, temperature=None
         temperature = float(measured["temperature"])
     state = conditions_text(pressure if pressure is not None else _one_pressure(res),
                             _temperature_text(temperature, mat))
-    figs.render(figs.fit_figures(res, state=state), out, overwrite=overwrite)
+    _draw(figures, figs.fit_figures(res, state=state), out, overwrite=overwrite)
     for name in ("b", "tau0", "vc"):
         if name in res:
             print(f"{name} = {np.round(res[name].values, 6).tolist()}")
@@ -280,7 +294,7 @@ def open_softening(path):
 def run_persson(material, spectrum, out, *, pressure, temperature=None, shifts=None, vmin=1e-5, vmax=3e-2,
                 q1=None, gamma=None, overwrite=False, velocities=60, shift_options=None, material_options=None,
                 q1_slope=None, flash_temperature=False, strain_softening=None, material_representation=None,
-                options=None, **read_options):
+                options=None, figures=True, **read_options):
     """``fricxr persson``: material + PSD (or profile) → Persson's μ_visc(v) and P(q1) (netCDF + PNG).
 
     ``material`` is a fricxr netCDF file or a text master curve (``material_options``
@@ -298,7 +312,7 @@ def run_persson(material, spectrum, out, *, pressure, temperature=None, shifts=N
     from ..plot import persson as pper
 
     out = Path(out)
-    check_free([out / name for name in PERSSON_OUTPUTS], overwrite)
+    _check_free(figures, [out / name for name in PERSSON_OUTPUTS], overwrite)
     _check_velocities(vmin, vmax)
     table = None if shifts is None else open_shifts(shifts, **(shift_options or {}))
     mat = open_material(material, shifts=table, **(material_options or {}))
@@ -318,7 +332,7 @@ def run_persson(material, spectrum, out, *, pressure, temperature=None, shifts=N
         kwargs["strain_softening"] = open_softening(strain_softening)
     res = persson(mat, psd, velocity, pressure, detail=True, options=options, **kwargs)
     write_netcdf(res, out / "persson.nc", overwrite=overwrite)
-    figs.render([("persson_mu.png", lambda: pper.theories(res, pressure=pressure, temperature=temperature)),
+    _draw(figures, [("persson_mu.png", lambda: pper.theories(res, pressure=pressure, temperature=temperature)),
                  ("persson_contact.png", lambda: pper.contact(res, pressure=pressure, temperature=temperature))],
                 out, overwrite=overwrite)
     at = f" at {temperature:g} degC" if temperature is not None else ""

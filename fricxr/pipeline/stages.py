@@ -10,23 +10,17 @@ import numpy as np
 import xarray as xr
 
 from .. import schema
+from ..datasets.study import PRESSURE as STUDY_PRESSURE, REFERENCE_TEMPERATURE as STUDY_TEMPERATURE
 
-#: Conditions of the reference study (THEORY.md §0.1), taken from :mod:`fricxr.datasets.virtual_lab` on
-#: first use: ``STUDY_PRESSURE`` nominal pressure [Pa], ``STUDY_TEMPERATURE`` test temperature [degC].
-_STUDY = {"STUDY_PRESSURE": "PRESSURE", "STUDY_TEMPERATURE": "REFERENCE_TEMPERATURE"}
-
-
-def __getattr__(name):
-    if name in _STUDY:
-        from ..datasets import virtual_lab
-
-        return getattr(virtual_lab, _STUDY[name])
-    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
+#: Conditions of the reference study (THEORY.md §0.1; :mod:`fricxr.datasets.study`, light, so the CLI does not
+#: load the virtual laboratory): ``STUDY_PRESSURE`` nominal pressure [Pa], ``STUDY_TEMPERATURE`` test temperature
+#: [degC].
+_STUDY = {"STUDY_PRESSURE": STUDY_PRESSURE, "STUDY_TEMPERATURE": STUDY_TEMPERATURE}
 
 
 def _study(name, value):
     """``value``, or the study's condition ``name`` when it is None."""
-    return __getattr__(name) if value is None else value
+    return _STUDY[name] if value is None else value
 
 
 def nearest_isotherm(sweeps, target: float | None = None) -> float:
