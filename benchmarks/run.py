@@ -216,6 +216,7 @@ def table(res: dict, roots: dict, pythons: dict) -> list[str]:
 
 def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument("--today", type=Path, default=ROOT, help="checkout timed as today's (default: this one)")
     ap.add_argument("--base", type=Path, default=None, help="checkout of the previous code to time beside today's")
     ap.add_argument("--repeat", type=int, default=3, help="processes per measurement (medians)")
     ap.add_argument("--quick", action="store_true", help="the figures case on `demo --quick`")
@@ -224,7 +225,7 @@ def main(argv=None):
                                                            "surface_peers)")
     ap.add_argument("--output", type=Path, default=HERE / "RESULTS.md")
     args = ap.parse_args(argv)
-    roots = {"today": ROOT}
+    roots = {"today": args.today.resolve()}
     if args.base:
         roots["base"] = args.base.resolve()
     pythons = {"today, no dask": args.python_nodask} if args.python_nodask else {}
@@ -233,7 +234,7 @@ def main(argv=None):
     lines = table(res, roots, pythons)
     text = "\n".join([
         "# Speed budgets (issue 29), measured by `python -m benchmarks`", "",
-        f"Run {started} on this machine ({os.cpu_count()} cores, shared), {args.repeat} processes per number "
+        f"Run {started} on this machine ({os.cpu_count()} cores, shared; today = `{roots['today']}`), {args.repeat} processes per number "
         "(medians), the columns taken in turn process by process. Ratios are against a peer timed in the same run; "
         "✔/✘: the budget met or not (for today's code)." +
         (f" base = `{roots['base']}`." if "base" in roots else ""), "",

@@ -129,13 +129,15 @@ def persson_option_figures(options, name="persson_options.png") -> list:
     def draw():
         import matplotlib.pyplot as plt
 
+        from ..plot._common import log_axis
+
         fig, (a, b) = plt.subplots(1, 2, figsize=(10, 4))
         for variant in options["variant"].values:
             one = options.sel(variant=variant)
             a.plot(one["velocity"], one["mu_visc"], label=str(variant))
             b.plot(one["velocity"], one["flash_temperature"], label=str(variant))
         for ax, ylabel in ((a, "mu_visc [1]"), (b, "flash temperature T(q1) [degC]")):
-            ax.set_xscale("log")
+            log_axis(ax, "x")
             ax.set_xlabel("sliding velocity [m/s]")
             ax.set_ylabel(ylabel)
         a.legend(fontsize=8)
@@ -145,23 +147,67 @@ def persson_option_figures(options, name="persson_options.png") -> list:
     return [(name, draw)]
 
 
-def render(specs, folder, *, overwrite: bool = False, timings: dict | None = None) -> list[Path]:
-    """Draw every ``(file name, maker)`` and write it into ``folder``; returns the paths written.
+#: most worker processes :func:`render` starts (``FRICXR_FIGURE_WORKERS`` overrides; 1 draws in this process)
+MAX_WORKERS = 4
 
-    ``timings``, when given, receives the CPU seconds each figure took (drawing and writing).
-    """
+
+def figure_workers(count: int) -> int:
+    """Processes to draw ``count`` figures: the cores (at most :data:`MAX_WORKERS`), 1 without ``fork``."""
+    import multiprocessing
+    import os
+
+    env = os.environ.get("FRICXR_FIGURE_WORKERS", "").strip()
+    wanted = int(env) if env.isdigit() and int(env) > 0 else min(os.cpu_count() or 1, MAX_WORKERS)
+    if "fork" not in multiprocessing.get_all_start_methods():
+        return 1
+    return max(1, min(wanted, count))
+
+
+#: the figures of the running :func:`render` (the forked workers inherit them; makers are closures)
+_JOBS: list = []
+
+
+def _draw_one(index):
     import time
 
     from ..plot._common import as_figure
 
+    name, make, folder, overwrite = _JOBS[index]
+    t0 = time.process_time()
+    path = save_figure(as_figure(make()), Path(folder) / name, overwrite=overwrite)
+    return index, path, time.process_time() - t0
+
+
+def render(specs, folder, *, overwrite: bool = False, timings: dict | None = None, workers: int | None = None) -> list[Path]:
+    """Draw every ``(file name, maker)`` and write it into ``folder``; returns the paths written (in order).
+
+    Several figures are drawn in parallel, in ``workers`` forked processes
+    (default :func:`figure_workers`): matplotlib's fixed cost per Axes is most
+    of the drawing, and the makers close over data already in memory, which
+    ``fork`` shares without copying or pickling.  ``timings``, when given,
+    receives the CPU seconds each figure took (drawing and writing).
+    """
+    global _JOBS
+
     _agg()
-    paths = []
-    for name, make in specs:
-        t0 = time.process_time()
-        paths.append(save_figure(as_figure(make()), Path(folder) / name, overwrite=overwrite))
-        if timings is not None:
-            timings[name] = time.process_time() - t0
-    return paths
+    import matplotlib.pyplot  # noqa: F401  - loaded once here, shared by the workers
+
+    specs = list(specs)
+    workers = figure_workers(len(specs)) if workers is None else max(1, min(int(workers), len(specs)))
+    _JOBS = [(name, make, folder, overwrite) for name, make in specs]
+    try:
+        if workers == 1:
+            done = [_draw_one(i) for i in range(len(specs))]
+        else:
+            import multiprocessing
+
+            with multiprocessing.get_context("fork").Pool(workers) as pool:
+                done = sorted(pool.imap_unordered(_draw_one, range(len(specs))))
+    finally:
+        _JOBS = []
+    if timings is not None:
+        timings.update({specs[i][0]: cpu for i, _, cpu in done})
+    return [path for _, path, _ in done]
 
 
 def demo_figures(folder, sweeps, dma_out, surf_out, simulation, fitted, levelled=None, *, overwrite=False) -> list[Path]:
