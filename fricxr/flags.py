@@ -28,7 +28,7 @@ import xarray as xr
 
 from .errors import SchemaError
 
-__all__ = ["Flags"]
+__all__ = ["Flags", "derived_booleans", "expand", "restore_booleans"]
 
 
 class Flags:
@@ -108,15 +108,12 @@ class Flags:
         """
         if not isinstance(values, xr.DataArray):
             values = xr.DataArray(np.asarray(values))
-        out = ds.copy(deep=False)
         flag = values.astype(np.int32)
         flag.attrs = self.cf_attrs()
-        out[self.variable] = flag
+        new = {self.variable: flag}
         if booleans:
-            for name, bit in self.bits.items():
-                out[f"flag_{name}"] = ((flag & bit) != 0).assign_attrs(
-                    long_name=f"{self.long_name}: {name.replace('_', ' ')}", units="1")
-        return out
+            new.update(_booleans(flag, self.long_name, self.bits.items()))
+        return ds.assign(new)          # one merge for all of them (one ``__setitem__`` each cost a merge each)
 
     def from_dataset(self, ds: xr.Dataset) -> xr.DataArray:
         """The integer flag variable of ``ds`` (rebuilt from ``flag_<name>`` booleans if needed)."""
@@ -131,3 +128,82 @@ class Flags:
         if total is None:
             raise SchemaError(f"dataset has no {self.variable!r} variable and no flag_<name> booleans.")
         return total
+
+
+def _boolean_attrs(long_name, name) -> dict:
+    return {"long_name": f"{long_name}: {name.replace('_', ' ')}", "units": "1"}
+
+
+def _booleans(flag: xr.DataArray, long_name, bits) -> dict:
+    """``flag_<name>`` boolean DataArrays of an integer flag variable."""
+    out = {}
+    for name, bit in bits:
+        b = flag.copy(data=(flag.data & bit) != 0)
+        b.attrs = _boolean_attrs(long_name, name)          # not the integer's CF attributes
+        out[f"flag_{name}"] = b
+    return out
+
+
+def _cf_bits(var) -> list:
+    """(name, bit) pairs of a CF flag variable (``flag_meanings`` and ``flag_masks``), [] if it is none."""
+    meanings, masks = var.attrs.get("flag_meanings"), var.attrs.get("flag_masks")
+    if not isinstance(meanings, str) or masks is None or var.dtype.kind not in "iu":
+        return []
+    names, masks = meanings.split(), np.atleast_1d(np.asarray(masks))
+    if len(names) != masks.size or masks.dtype.kind not in "iu":
+        return []
+    return [(name, int(bit)) for name, bit in zip(names, masks)]
+
+
+def derived_booleans(ds: xr.Dataset) -> dict:
+    """``{boolean name: (flag variable, bit)}`` of the ``flag_<name>`` variables that repeat a CF flag integer.
+
+    A boolean counts only when it is exactly what :meth:`Flags.attach` makes of the
+    integer (same dims, values and attributes), so dropping it and :func:`expand`-ing
+    the integer gives it back identically.  The archives store the integer only.
+    """
+    out = {}
+    for var_name, var in ds.data_vars.items():
+        long_name = var.attrs.get("long_name", "")
+        for name, bit in _cf_bits(var):
+            key = f"flag_{name}"
+            b = ds.data_vars.get(key)
+            if (b is None or b.dtype != bool or b.dims != var.dims or b.attrs != _boolean_attrs(long_name, name)
+                    or not np.array_equal(np.asarray(b.values), (np.asarray(var.values) & bit) != 0)):
+                continue
+            out[key] = (var_name, bit)
+    return out
+
+
+def expand(ds: xr.Dataset, variables=None) -> xr.Dataset:
+    """``ds`` with a ``flag_<name>`` boolean for every bit of its CF flag integers (those named in ``variables``).
+
+    The inverse of storing the integer only: a file written by fricxr and read with
+    plain xarray holds ``flags`` (with ``flag_meanings``, ``flag_masks``) but not the
+    booleans; ``fricxr.open_dataset`` expands them itself.  Booleans already present
+    are kept.
+    """
+    new = {}
+    for var_name, var in ds.data_vars.items():
+        if variables is not None and var_name not in variables:
+            continue
+        bits = [(n, b) for n, b in _cf_bits(var) if f"flag_{n}" not in ds]
+        new.update(_booleans(var, var.attrs.get("long_name", ""), bits))
+    return ds.assign(new) if new else ds
+
+
+def restore_booleans(ds: xr.Dataset, record: dict) -> xr.Dataset:
+    """The booleans :func:`derived_booleans` listed (``{name: [flag variable, bit]}``), rebuilt from the integers.
+
+    Entries that do not fit the file (no such integer variable, not an integer bit) are skipped.
+    """
+    new = {}
+    for key, entry in record.items():
+        if not (isinstance(key, str) and key.startswith("flag_") and isinstance(entry, list) and len(entry) == 2):
+            continue
+        var_name, bit = entry
+        var = ds.data_vars.get(var_name) if isinstance(var_name, str) else None
+        if var is None or var.dtype.kind not in "iu" or not isinstance(bit, int) or isinstance(bit, bool) or key in ds:
+            continue
+        new.update(_booleans(var, var.attrs.get("long_name", ""), [(key[len("flag_"):], bit)]))
+    return ds.assign(new) if new else ds

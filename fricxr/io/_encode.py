@@ -293,8 +293,15 @@ def encode(ds: xr.Dataset, *, where: str = "to_netcdf") -> xr.Dataset:
                                   "reading.")
     for name in list(ds.variables) + [d for d in ds.dims if d not in ds.variables]:
         _check_stored_name(name, where, "variable" if name in ds.variables else "dimension")
+    from ..flags import derived_booleans
+
+    derived = derived_booleans(ds)       # flag_<name> booleans of a CF flag integer: the integer is stored only
+    if derived:
+        record["flags"] = {k: [v, bit] for k, (v, bit) in derived.items()}
     new_vars = {}
     for name, var in ds.variables.items():
+        if name in derived:
+            continue
         entry = {}
         kind = var.dtype.kind
         w = f"{where}: variable {name!r}"
@@ -412,6 +419,11 @@ def _decode(ds, where):
         new = xr.Variable(dims, var.data if values is None else values, attrs, var.encoding)
         (coords if name in ds.coords else data)[name] = new
     out = xr.Dataset({k: v for k, v in data.items()}, coords=coords)
+    flags = {} if plain else record.get("flags", {})
+    if isinstance(flags, dict) and flags:        # the flag_<name> booleans that the archive leaves to the integer
+        from ..flags import restore_booleans
+
+        out = restore_booleans(out, flags)
     attrs = {k: v for k, v in ds.attrs.items() if k != ENCODING_ATTR}
     out.attrs = _plain_attrs(attrs) if plain else _decode_attrs(attrs, record.get("attrs"), where)
     return out
