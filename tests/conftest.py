@@ -10,6 +10,21 @@ defect, not a reason to skip).
 
 ``FRICXR_EXTERNAL_DATA=DIR`` points the fixture at another external tree; a directory that does not exist
 (e.g. ``FRICXR_EXTERNAL_DATA=/nonexistent``) simulates a fresh clone and selects the bundled copies.
+
+Speed mechanisms for every test (issue 29; the suite's budget is ~120 s on 2 cores):
+
+* **No drawing unless a test looks at figures.** The autouse fixture ``_figures_as_placeholders`` replaces
+  :func:`fricxr.pipeline.figures.render` (what the CLI runners and the demo call) by one that writes a small
+  placeholder file under each figure's name, through the same safe writer (so names, the no-overwrite rule
+  and the output listings are checked as before) without building the figure. A test that inspects the
+  PNGs (size, content) or the drawing itself carries ``@pytest.mark.figures`` and draws for real;
+  module- or session-scoped fixtures (set up before it) always draw for real.
+* **Heavy imports inside the tests that need them** (nbclient, ContactMechanics, SurfaceTopography): a
+  module-level import is paid at collection in every xdist worker.
+* **Notebooks share one kernel** (tests/test_notebooks.py) and ``xdist_group("notebooks")`` keeps them on
+  one worker (``--dist loadgroup`` in addopts); a group name is the mechanism for any set of tests that
+  shares an expensive fixture.
+* **Fresh interpreters** (``subprocess`` of ``python -c``) cost ~1 s each: check several things in one.
 """
 
 from __future__ import annotations
@@ -103,6 +118,32 @@ def external(tmp_path_factory):
         return EXTERNAL
     root = bundled_tree(tmp_path_factory.mktemp("external_bundled"))
     return root
+
+
+def _placeholder_render(specs, folder, *, overwrite=False, timings=None, workers=None):
+    """Stand-in for :func:`fricxr.pipeline.figures.render`: each figure's file, written safely, undrawn."""
+    from fricxr.io._files import atomic_write
+    from fricxr.pipeline.output import _prepared
+
+    paths = []
+    for name, _make in specs:
+        path = _prepared(Path(folder) / name, overwrite)
+        paths.append(atomic_write(path, lambda tmp: tmp.write_bytes(b"placeholder: figure not drawn in this test\n"),
+                                  overwrite=overwrite))
+        if timings is not None:
+            timings[name] = 0.0
+    return paths
+
+
+@pytest.fixture(autouse=True)
+def _figures_as_placeholders(request):
+    """Figures are not drawn in tests that do not inspect them (mark those that do with ``figures``)."""
+    if request.node.get_closest_marker("figures") is not None:
+        yield
+        return
+    with pytest.MonkeyPatch.context() as mp:
+        mp.setattr("fricxr.pipeline.figures.render", _placeholder_render)
+        yield
 
 
 class _FileCreatingPayload:

@@ -5,6 +5,12 @@ it as one ``RESULTS {json}`` line in its last cell; the checks below compare tho
 truth they should reproduce: the generating laws of the virtual laboratory, Table 1 and Table 4 of the
 reference study, exact identities of the model (THEORY.md §4.5, §7) and the real files' known facts.
 Tolerances are a few times what the fixed-seed runs achieve.
+
+Speed (issue 29): all notebooks of this module run in ONE Jupyter kernel (the module-scoped ``kernel``
+fixture; each notebook starts with ``%reset -f`` and a ``chdir`` to its own temporary folder), so the kernel's
+start and the imports are paid once, and the tests carry ``xdist_group("notebooks")`` so that pytest-xdist
+(``--dist loadgroup`` in pyproject's addopts) sends them to one worker. nbclient and nbformat are imported
+inside the tests (not at collection: their jsonschema import costs seconds in every worker).
 """
 
 from __future__ import annotations
@@ -13,10 +19,10 @@ import json
 import re
 from pathlib import Path
 
-import nbclient
-import nbformat
 import numpy as np
 import pytest
+
+pytestmark = pytest.mark.xdist_group("notebooks")
 
 NOTEBOOKS = sorted((Path(__file__).resolve().parents[1] / "notebooks").glob("*.ipynb"))
 TUTORIALS = ("01", "02", "03", "04")  # built by notebooks/build_notebooks.py, checked one by one below
@@ -36,26 +42,53 @@ def test_notebooks_are_numbered_without_gaps():
 
 @pytest.mark.parametrize("path", NOTEBOOKS, ids=[p.stem for p in NOTEBOOKS])
 def test_outputs_are_stripped(path):
+    import nbformat
+
     nb = nbformat.read(path, as_version=4)
     for cell in nb.cells:
         if cell.cell_type == "code":
             assert not cell.outputs and cell.execution_count is None, f"{path.name}: strip outputs before committing"
 
 
-def execute(path, tmp_path, monkeypatch) -> list[str]:
-    """Execute a notebook (nbclient raises on any failing cell); return the printed lines."""
-    monkeypatch.setenv("MPLBACKEND", "Agg")
+@pytest.fixture(scope="module")
+def kernel():
+    """One python3 kernel (matplotlib on Agg) shared by every notebook of this module."""
+    from jupyter_client.manager import KernelManager
+
+    km = KernelManager(kernel_name="python3")
+    with pytest.MonkeyPatch.context() as mp:
+        mp.setenv("MPLBACKEND", "Agg")
+        km.start_kernel()
+    yield km
+    km.shutdown_kernel(now=True)
+
+
+def execute(path, tmp_path, kernel) -> list[str]:
+    """Execute a notebook in the shared kernel (nbclient raises on any failing cell); return the printed lines.
+
+    A first cell (removed again before the checks) clears the previous notebook's names and moves into
+    ``tmp_path``, as a fresh kernel started there would be.
+    """
+    import nbclient
+    import nbformat
+
     nb = nbformat.read(path, as_version=4)
-    nbclient.NotebookClient(nb, timeout=600, kernel_name="python3",
-                            resources={"metadata": {"path": str(tmp_path)}}).execute()
+    nb.cells.insert(0, nbformat.v4.new_code_cell(f"%reset -f\nimport os\nos.chdir({str(tmp_path)!r})"))
+    client = nbclient.NotebookClient(nb, km=kernel, timeout=600, kernel_name="python3")
+    try:
+        client.execute()
+    finally:
+        if client.kc is not None:
+            client.kc.stop_channels()
+    nb.cells.pop(0)
     assert all(c.execution_count for c in nb.cells if c.cell_type == "code"), f"{path.name}: a cell did not run"
     return [line for c in nb.cells if c.cell_type == "code" for o in c.outputs if o.output_type == "stream"
             for line in o.text.splitlines()]
 
 
-def run(path, tmp_path, monkeypatch) -> dict:
+def run(path, tmp_path, kernel) -> dict:
     """Execute a tutorial notebook and return its RESULTS dict."""
-    lines = [line for line in execute(path, tmp_path, monkeypatch) if line.startswith("RESULTS ")]
+    lines = [line for line in execute(path, tmp_path, kernel) if line.startswith("RESULTS ")]
     assert len(lines) == 1, f"{path.name}: expected one RESULTS line, got {len(lines)}"
     return json.loads(lines[0][len("RESULTS "):])
 
@@ -64,8 +97,8 @@ def notebook(stem):
     return next(p for p in NOTEBOOKS if p.stem.startswith(stem))
 
 
-def test_dma_notebook(tmp_path, monkeypatch):
-    r = run(notebook("01"), tmp_path, monkeypatch)
+def test_dma_notebook(tmp_path, kernel):
+    r = run(notebook("01"), tmp_path, kernel)
     # real ARES sweeps: shifts unflagged, monotonic, zero at 20 degC, master curve through Tg
     t, la = np.array(r["ares_temperature"]), np.array(r["ares_log_aT"])
     assert r["ares_flags"] == 0 and np.all(np.diff(la) < 0)
@@ -86,8 +119,8 @@ def test_dma_notebook(tmp_path, monkeypatch):
     assert r["roundtrip_identical"] is True
 
 
-def test_surface_notebook(tmp_path, monkeypatch):
-    r = run(notebook("02"), tmp_path, monkeypatch)
+def test_surface_notebook(tmp_path, kernel):
+    r = run(notebook("02"), tmp_path, kernel)
     # bundled CAPTIF station 0 after the plate trim: 48 229 points, 4.8 % dropouts, levelled to zero mean
     assert r["captif_points"] == 48229
     assert r["captif_dropout_fraction"] == pytest.approx(0.0483, abs=5e-4)
@@ -102,8 +135,8 @@ def test_surface_notebook(tmp_path, monkeypatch):
     assert r["synthetic_s"] == pytest.approx(1.0, abs=0.05)  # Gaussian heights: s ~ 1, not 1.25 (THEORY.md §2.7)
 
 
-def test_friction_notebook(tmp_path, monkeypatch):
-    r = run(notebook("03"), tmp_path, monkeypatch)
+def test_friction_notebook(tmp_path, kernel):
+    r = run(notebook("03"), tmp_path, kernel)
     assert r["sim_total_minus_parts"] < 1e-12       # Eq. (8)
     assert r["sim_eq13_residual"] < 1e-10           # Eq. (13) holds by construction (THEORY.md §4.5)
     assert r["sim_area_falls_with_v"] and r["sim_gap_rises_with_v"]  # THEORY.md §14 trends
@@ -114,8 +147,8 @@ def test_friction_notebook(tmp_path, monkeypatch):
     assert np.nanmax(np.abs(tau0 - 1)) < 0.15
 
 
-def test_comparison_notebook(tmp_path, monkeypatch):
-    r = run(notebook("04"), tmp_path, monkeypatch)
+def test_comparison_notebook(tmp_path, kernel):
+    r = run(notebook("04"), tmp_path, kernel)
     assert r["case_mu_minus_parts"] < 1e-12
     assert r["rms_log_misfit_max"] < 0.06           # 3 % noise gives ~0.03
     assert np.max(np.abs(np.array(r["b_ratio"]) - 1)) < 0.04
@@ -123,11 +156,11 @@ def test_comparison_notebook(tmp_path, monkeypatch):
     assert r["dask_was_lazy"] is True and r["dask_max_rel_diff"] < 1e-12
 
 
-def test_lab_files_notebook(tmp_path, monkeypatch):
+def test_lab_files_notebook(tmp_path, kernel):
     """Raw synthetic lab files to a dry-only fit (datasets/lab_example/SOURCE.md: b = 6, tau0 = 25 kPa, vc = 0.1 m/s).
 
     The fixed-seed run gives b -2.2 %, tau0 +2.0 %, vc x1.14; tolerances about 3x that."""
-    r = run(notebook("06"), tmp_path, monkeypatch)
+    r = run(notebook("06"), tmp_path, kernel)
     assert r["fit_flag"] == 0
     assert r["b"] == pytest.approx(r["truth_b"], rel=0.07)
     assert r["tau0"] == pytest.approx(r["truth_tau0"], rel=0.08)
@@ -136,9 +169,9 @@ def test_lab_files_notebook(tmp_path, monkeypatch):
 
 
 @pytest.mark.parametrize("path", OTHERS, ids=[p.stem for p in OTHERS])
-def test_other_notebooks(path, tmp_path, monkeypatch):
+def test_other_notebooks(path, tmp_path, kernel):
     """Notebooks built elsewhere: they run, and the numbers they print are checked where we know them."""
-    lines = execute(path, tmp_path, monkeypatch)
+    lines = execute(path, tmp_path, kernel)
     if path.stem == "05_dik_and_persson":
         # "q1 = 1e+05 1/m: mu_visc(1 mm/s) = 0.123, P(q1) = 0.0045" for three rising q1 from 1e5
         rows = [re.search(r"q1 = (\S+) 1/m: mu_visc\(1 mm/s\) = (\S+), P\(q1\) = (\S+)", line) for line in lines]

@@ -74,6 +74,7 @@ def test_quick_demo_recovers_the_generating_parameters(demo):
     np.testing.assert_allclose(oracle.tau0.where(ok), table4.tau0.where(ok), rtol=0.05)
 
 
+@pytest.mark.figures
 def test_a_further_stage_is_one_function_and_one_line(tmp_path):
     """A stage added to the list sees the products before it; its product, figure and section are written."""
     def extra(run):

@@ -113,6 +113,7 @@ def profile_file(tmp_path_factory):
     return path
 
 
+@pytest.mark.figures
 def test_roughness_takes_the_units_from_the_command_line(tmp_path, profile_file, capsys):
     assert cli.main(["roughness", str(profile_file), "--out", str(tmp_path)]) == 2
     _one_line_error(capsys, "unit")
@@ -217,6 +218,7 @@ def test_simulate_runner_takes_model_options(stage_files, tmp_path):
     np.testing.assert_allclose(sim["mu_hys"].values, expected["mu_hys"].values, rtol=1e-12)
 
 
+@pytest.mark.figures
 def test_fit_recovers_b_from_a_simulated_wet_curve(stage_files, tmp_path):
     paths, material, surface, _ = stage_files
     v = np.logspace(-5, np.log10(3e-2), 12)
@@ -275,6 +277,7 @@ def test_fit_options_are_passed_through(stage_files, tmp_path, monkeypatch):
 # real files (slower)
 # --------------------------------------------------------------------------
 
+@pytest.mark.figures
 def test_mastercurve_on_the_real_ares_export(tmp_path):
     from fricxr import datasets
 

@@ -22,6 +22,7 @@ def _areal_psd_file(folder):
     return path, q, c
 
 
+@pytest.mark.figures
 def test_cli_persson_on_a_psd_file_matches_the_python_api(material_file, tmp_path):
     path, q, c = _areal_psd_file(tmp_path)
     out = tmp_path / "out"

@@ -1,12 +1,15 @@
 """The 'persson' gap closure against exact elastic contact (ContactMechanics boundary elements, THEORY.md §15)."""
 
+from importlib.util import find_spec
+
 import numpy as np
 import pytest
 
 from fricxr.datasets import load
-from fricxr.friction.contact_reference import closure_table, exact_contact, exact_solver_available, penetration_tracking
+from fricxr.friction.contact_reference import closure_table, exact_contact, penetration_tracking
 
-needs_solver = pytest.mark.skipif(not exact_solver_available(), reason="the exact contact solver ContactMechanics "
+# found, not imported: importing ContactMechanics at collection costs seconds in every xdist worker
+needs_solver = pytest.mark.skipif(not all(find_spec(m) for m in ("ContactMechanics", "SurfaceTopography")), reason="the exact contact solver ContactMechanics "
                                   "is not installed (pip install 'fricxr[check]')")
 
 #: cases where the closure is worst (stiff rubber, light load) and the softest; the benchmark runs all 18
