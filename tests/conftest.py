@@ -25,12 +25,18 @@ Speed mechanisms for every test (issue 29; the suite's budget is ~120 s on 2 cor
   one worker (``--dist loadgroup`` in addopts); a group name is the mechanism for any set of tests that
   shares an expensive fixture.
 * **Fresh interpreters** (``subprocess`` of ``python -c``) cost ~1 s each: check several things in one.
+* **numba's compilation is paid once**: on a cold cache (a fresh clone) ``pytest_configure`` of the xdist
+  controller runs ``tests/_precompile.py`` (the friction and the surface kernels, one process per core)
+  before the workers start, instead of every worker compiling the kernels it meets first. A new compiled
+  kernel belongs in that script.
 """
 
 from __future__ import annotations
 
 import os
 import shutil
+import subprocess
+import sys
 from pathlib import Path
 
 import pytest
@@ -144,6 +150,38 @@ def _figures_as_placeholders(request):
     with pytest.MonkeyPatch.context() as mp:
         mp.setattr("fricxr.pipeline.figures.render", _placeholder_render)
         yield
+
+
+#: (group of tests/_precompile.py, package folder, a kernel's cache-file prefix there): a missing index is a cold cache
+_KERNELS = [("friction", "friction", "_numba.hysteresis_integral_nb-"), ("surface", "surface", "_hdc_numba._sums_dense-")]
+
+
+def _cold_groups() -> list[str]:
+    from importlib.util import find_spec
+
+    spec = find_spec("fricxr")
+    if spec is None or not spec.submodule_search_locations:
+        return []
+    package = Path(list(spec.submodule_search_locations)[0])
+    custom = os.environ.get("NUMBA_CACHE_DIR")
+    cold = []
+    for group, folder, prefix in _KERNELS:
+        where = Path(custom) if custom else package / folder / "__pycache__"
+        if not any(where.rglob(f"{prefix}*.nbi")) if where.is_dir() else True:
+            cold.append(group)
+    return cold
+
+
+def pytest_configure(config):
+    """On a cold numba cache, compile the kernels once in the xdist controller (see the module docstring)."""
+    if hasattr(config, "workerinput") or not getattr(config.option, "numprocesses", None):
+        return
+    groups = _cold_groups()
+    script = Path(__file__).with_name("_precompile.py")
+    procs = [subprocess.Popen([sys.executable, str(script), g], stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+             for g in groups]
+    for p in procs:
+        p.wait()
 
 
 class _FileCreatingPayload:
