@@ -17,7 +17,7 @@ import time
 import numpy as np
 
 from fricxr.datasets import load
-from fricxr.friction.contact_reference import closure_table, penetration_tracking
+from fricxr.friction.dik.contact_reference import closure_table, penetration_tracking
 
 
 def main(n=512):

@@ -71,7 +71,7 @@ def measurement(basis, rng):
 def naive_one_pair(material, surface, meas, i, j):
     """lmfit with simulate() inside the objective: b on wet, then tau0, vc on dry (one pair)."""
     import lmfit
-    from fricxr.friction.model import simulate
+    from fricxr.friction.dik.model import simulate
 
     mat, surf = material.isel(filler=[i]), surface.isel(substrate=[j])
     wet = meas["mu"].isel(condition=0, filler=i, substrate=j).values
@@ -156,7 +156,7 @@ def main():
 
 def dry_only(material, surface, seeds=20):
     """Dry-only fit of S4K on granite: b, tau0, vc recovered without wet data (b profiled)."""
-    from fricxr.friction.model import simulate
+    from fricxr.friction.dik.model import simulate
 
     v = np.logspace(-6, 0, 25)
     i = SAMPLES.index("S4K")

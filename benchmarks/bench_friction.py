@@ -1,7 +1,7 @@
 """Benchmark of fricxr.friction.simulate on the full grid 5 compounds x 2 substrates x 200 velocities.
 
 Target (issue 5): < 0.3 s.  Baseline: the straightforward per-point scalar implementation
-(fricxr.friction.reference.simulate_point: exact Prony moduli, scipy brentq for the load
+(fricxr.friction.dik.reference.simulate_point: exact Prony moduli, scipy brentq for the load
 balance and Eq. 11, scipy quad for Eq. 9), one velocity point at a time.
 
 Also times the first call in fresh processes (issue 14: within 0.3 s of the warm call once the
@@ -20,7 +20,7 @@ import numpy as np
 
 from fricxr.dma.synthetic import busse2010_series
 from fricxr.friction import simulate
-from fricxr.friction.reference import simulate_point
+from fricxr.friction.dik.reference import simulate_point
 
 P0 = 12.3e3
 SURFACES = {"D1": [2.37, 2.39], "D2": [2.14, 2.09], "xi_perp": [310e-6, 430e-6], "xi_par": [2490e-6, 1440e-6],

@@ -1,7 +1,7 @@
 """Benchmark of fricxr.friction.persson on 5 compounds x 2 substrates x 200 velocities at 0.3 MPa.
 
 Target (issue 10): <= 0.3 s.  Baseline: the per-point scalar reference
-(fricxr.friction.persson_reference.persson_point: exact Prony moduli, adaptive
+(fricxr.friction.persson.reference.persson_point: exact Prony moduli, adaptive
 scipy quad_vec over the angle, G and mu integrated as an ODE in ln q), run on a
 few points and extrapolated to the grid.  Prints both times, their ratio and the
 largest relative difference of mu and P(q1) on the reference points.
@@ -38,7 +38,7 @@ def main(argv=None):
     parser.add_argument("--repeat", type=int, default=5)
     args = parser.parse_args(argv)
     from fricxr.friction import persson
-    from fricxr.friction.persson_reference import persson_point
+    from fricxr.friction.persson.reference import persson_point
 
     mat, road, v, p0 = _inputs()
     warnings.simplefilter("ignore")

@@ -115,7 +115,7 @@ tyre-like 0.3 MPa from 1e-5 to 30 m/s; `material_deviation` says how far the
 representation departs from the data at the frequencies sampled.
 """),
     code("""
-from fricxr.friction.strain_softening import kraus_softening
+from fricxr.friction.persson.strain_softening import kraus_softening
 
 f = np.logspace(-4, 9, 105)
 ev = fricxr.dma.evaluate(compound, f)                          # stands in for a measured table

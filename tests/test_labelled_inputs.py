@@ -17,7 +17,7 @@ from fricxr.datasets import load
 from fricxr.dma.synthetic import synthetic_compound
 from fricxr.errors import FricxrError, FricxrTypeError, SchemaError, UnitError
 from fricxr.friction import simulate
-from fricxr.friction.inputs import as_parameter, as_pressure, as_velocity
+from fricxr.friction.material.inputs import as_parameter, as_pressure, as_velocity
 from fricxr.quantity import as_dataarray, magnitude
 
 
@@ -181,7 +181,8 @@ def test_scalar_dataarray_with_units():
                                          ("modulus_per_decade", 10 ** 5), ("table_per_decade", 10 ** 5)])
 def test_persson_node_counts_have_upper_bounds(name, value):
     from fricxr.errors import ModelError
-    from fricxr.friction.options import MAX_NODES, PerssonOptions
+    from fricxr.friction.options import MAX_NODES
+    from fricxr.friction.persson.options import PerssonOptions
 
     with pytest.raises(ModelError, match=name):
         PerssonOptions(**{name: value})
@@ -191,7 +192,7 @@ def test_persson_node_counts_have_upper_bounds(name, value):
 @pytest.mark.parametrize("name", ["scan_per_decade", "hysteresis_per_decade", "table_per_decade"])
 def test_simulate_node_counts_have_upper_bounds(name):
     from fricxr.errors import ModelError
-    from fricxr.friction.options import SimulateOptions
+    from fricxr.friction.dik.options import SimulateOptions
 
     with pytest.raises(ModelError, match=name):
         SimulateOptions(**{name: 10 ** 5})
@@ -200,7 +201,7 @@ def test_simulate_node_counts_have_upper_bounds(name):
 def test_persson_mu_of_a_psd_read_as_one_m4_everywhere_is_flagged_and_warned():
     """The issue's read_psd example: C = 1 m^4 at every q gives mu ~ 1e12 — flagged, not silent."""
     from fricxr.errors import ExtrapolationWarning
-    from fricxr.friction import PERSSON_FLAGS, persson
+    from fricxr.friction import persson, PERSSON_FLAGS
 
     q = np.logspace(2, 6, 41)
     psd = xr.Dataset({"psd": ("wavenumber", np.ones(q.size), {"units": "m^4"})},
@@ -233,7 +234,7 @@ def test_fit_of_mu_in_percent_is_flagged_with_the_implausible_value_named():
 
 def test_simulate_flags_an_implausible_b_and_keeps_a_plausible_one_clean(dik_inputs):
     from fricxr.errors import ExtrapolationWarning
-    from fricxr.friction.model import FLAGS
+    from fricxr.friction.dik.model import FLAGS
 
     with pytest.warns(ExtrapolationWarning, match="parameter_implausible"):
         bad = simulate(*dik_inputs, [1e-3], 12.3e3, b=3e7, temperature=20.0)

@@ -21,7 +21,7 @@ from hypothesis import strategies as st
 from fricxr import schema
 from fricxr import units as U
 from fricxr.errors import FricxrError, FricxrWarning, SchemaError
-from fricxr.friction.inputs import as_parameter
+from fricxr.friction.material.inputs import as_parameter
 
 OUTCOMES: dict[str, collections.Counter] = collections.defaultdict(collections.Counter)
 
@@ -162,7 +162,7 @@ def persson_inputs():
 @given(st.integers(0, 12))
 def test_fuzz_persson_mu_bound(persson_inputs, decades):
     """A PSD too large by 10^k (a unit slip, a log column read as linear): mu flagged and warned beyond the bound."""
-    from fricxr.friction import PERSSON_FLAGS, persson
+    from fricxr.friction import persson, PERSSON_FLAGS
 
     material, psd = persson_inputs
     big = psd.assign(psd=psd["psd"] * 10.0 ** decades)
@@ -187,7 +187,7 @@ def test_fuzz_simulate_parameter_plausibility(b, tau0):
     from fricxr.datasets import load
     from fricxr.dma.synthetic import synthetic_compound
     from fricxr.friction import simulate
-    from fricxr.friction.model import FLAGS
+    from fricxr.friction.dik.model import FLAGS
 
     kw = {} if tau0 is None else dict(tau0=tau0, vc=1e-3, n=0.3)
     with warnings.catch_warnings(record=True) as caught:

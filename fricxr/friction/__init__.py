@@ -14,21 +14,23 @@ What a user calls (THEORY.md §4-8, §15-16):
   every theory uses it), :func:`flag_names`; the Eq. 12 and Eq. 15-16 functions
   :func:`greenwood_williamson`, :func:`shear_strength`, :func:`adhesion_friction`.
 
-Kernels sit one level down: :mod:`~fricxr.friction.geometry` (K_L, the cascade, summit density),
-:mod:`~fricxr.friction.kernel`, :mod:`~fricxr.friction.persson_kernel`, the array-level fits of
-:mod:`fricxr.friction.fitting` and the scalar references (:mod:`~fricxr.friction.reference`,
-:mod:`~fricxr.friction.persson_reference`).
+Kernels sit one level down: :mod:`~fricxr.friction.dik.geometry` (K_L, the cascade, summit density),
+:mod:`~fricxr.friction.dik.kernel`, :mod:`~fricxr.friction.persson.kernel`, the array-level fits of
+:mod:`fricxr.friction.fitting` and the scalar references (:mod:`~fricxr.friction.dik.reference`,
+:mod:`~fricxr.friction.persson.reference`).
 """
 
-from .adhesion import adhesion_friction, shear_strength
+from .dik.adhesion import adhesion_friction, shear_strength
 from .fitting import (FitOptions, confidence_band, confidence_intervals, fit, fit_parameters, fit_result,
                       friction_master_curve)
-from .gw import greenwood_williamson
-from .inputs import resolve_material
-from .model import FLAGS, flag_names, simulate
-from .options import PerssonOptions, SimulateOptions
-from .persson import PERSSON_FLAGS, compare_theories, persson
-from .separation import mean_separation
+from .dik.gw import greenwood_williamson
+from .material.inputs import resolve_material
+from .dik.model import FLAGS, flag_names, simulate
+from .persson.options import PerssonOptions
+from .dik.options import SimulateOptions
+from .persson.model import PERSSON_FLAGS, persson
+from .compare import compare_theories
+from .contact.separation import mean_separation
 
 __all__ = [
     "simulate", "SimulateOptions", "FLAGS", "flag_names",

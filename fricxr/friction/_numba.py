@@ -3,8 +3,8 @@
 The DIK kernel's two hot loops (THEORY.md §4.6 step 5, §5), the Prony modulus
 table, the empirical Greenwood-Williamson integrals and Persson's table
 look-ups.  Same mathematics as the numpy versions in
-:mod:`fricxr.friction.kernel`, :mod:`~fricxr.friction.material` and
-:mod:`~fricxr.friction.persson_kernel` (which stay as the reference and run
+:mod:`fricxr.friction.dik.kernel`, :mod:`~fricxr.friction.material.tables` and
+:mod:`~fricxr.friction.persson.kernel` (which stay as the reference and run
 small problems); each point is handled independently, so the per-point node
 counts can adapt to the point's frequency range.  Every kernel is
 ``njit(cache=True)``: compiled once per machine, loaded from the cache in

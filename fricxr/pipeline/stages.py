@@ -194,13 +194,13 @@ def persson_options_stage(material, spectrum, *, pressure=0.3e6, temperature=Non
     One compound and one areal PSD (``spectrum``) at a tyre-like pressure (default 0.3 MPa):
     the basic theory, the flash temperature, q1 where the rms slope reaches half the PSD's
     own, strain softening by Kraus' law (filled SBR parameters of
-    :func:`fricxr.friction.strain_softening.kraus_softening`) and all three.  Returns
+    :func:`fricxr.friction.persson.strain_softening.kraus_softening`) and all three.  Returns
     ``mu_visc`` and ``flash_temperature`` over (``variant``, ``velocity``).
     """
     import numpy as np
 
     from ..friction import persson
-    from ..friction.strain_softening import kraus_softening
+    from ..friction.persson.strain_softening import kraus_softening
 
     temperature = _study("STUDY_TEMPERATURE", temperature)
     velocity = np.logspace(-5, np.log10(30.0), velocities)

@@ -164,7 +164,7 @@ def _dense_model(case, n):
     fit's velocities; the adhesion term tau0 [1 + R/(1 + v_c/v)^n] A_c/(A0 σ0)
     (THEORY.md §4.6, Eq. 16) is evaluated exactly on the dense grid.
     """
-    from ..friction.adhesion import shear_strength
+    from ..friction.dik.adhesion import shear_strength
 
     v = case["velocity"].values
     hys = case["mu_hys"].values if "mu_hys" in case else None

@@ -82,7 +82,7 @@ def test_cli_chain_roughness_archive_into_persson_and_simulate(material_file, tm
 def test_cli_persson_flash_q1_slope_and_strain_softening(material_file, tmp_path):
     path, q, c = _areal_psd_file(tmp_path)
     soft = tmp_path / "payne.csv"
-    from fricxr.friction.strain_softening import kraus_softening
+    from fricxr.friction.persson.strain_softening import kraus_softening
 
     law = kraus_softening(np.logspace(-4, 1, 11))
     np.savetxt(soft, np.c_[law.strain, law.storage_factor, law.loss_factor], delimiter=",",

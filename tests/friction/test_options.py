@@ -10,8 +10,9 @@ import pytest
 from fricxr.dma.synthetic import synthetic_compound
 from fricxr.errors import ModelError
 from fricxr.friction import persson, simulate
-from fricxr.friction.options import (MODULUS_PER_DECADE, PerssonOptions, SimulateOptions, WLF_CHAPTER,
-                                     resolve_options)
+from fricxr.friction.options import MODULUS_PER_DECADE, WLF_CHAPTER, resolve_options
+from fricxr.friction.persson.options import PerssonOptions
+from fricxr.friction.dik.options import SimulateOptions
 
 P0 = 12.3e3
 V = np.logspace(-4, -2, 4)

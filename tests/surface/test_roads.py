@@ -103,7 +103,7 @@ def test_resolution_flag_from_the_sampling_step():
     import fricxr
     from fricxr.dma.synthetic import synthetic_compound
     from fricxr.friction import simulate
-    from fricxr.friction.descriptors import sampling_step_of
+    from fricxr.friction.dik.descriptors import sampling_step_of
 
     material = synthetic_compound(450.0, 0.6, 1.2e6)
     granite = fricxr.datasets.load("busse2010_surfaces").sel(substrate="granite")

@@ -8,7 +8,7 @@ import xarray as xr
 from ... import schema
 from ...errors import FitError, FricxrTypeError, ModelError, SchemaError
 from ...quantity import magnitude
-from ..inputs import as_parameter as _model_parameter
+from ..material.inputs import as_parameter as _model_parameter
 
 CONDITIONS = ("wet", "dry")
 #: dims of the measurement over which b, tau0 and v_c are shared (fitted together), not separate cases
@@ -46,7 +46,7 @@ def as_measured(measured):
 def as_fit_parameter(name, value):
     """A parameter of the fit as a checked float DataArray (units converted), or None.
 
-    The friction models' own resolution (:func:`fricxr.friction.inputs.as_parameter`): ``units``
+    The friction models' own resolution (:func:`fricxr.friction.material.inputs.as_parameter`): ``units``
     attrs converted to the canonical unit, range checked with ``schema.check_parameter`` (ModelError).
     """
     if value is None:
@@ -179,7 +179,7 @@ def simulate_basis(material, surface, velocity, pressure, **simulate_kwargs):
         ``mu_hys`` (b = 1) and ``contact_area_ratio`` over the broadcast dims of
         the material, surface, ``pressure`` and ``velocity``.
     """
-    from ..model import simulate
+    from ..dik.model import simulate
 
     kw = {k: val for k, val in simulate_kwargs.items() if k not in ("b", "tau0", "vc")}
     sim = simulate(material, surface, velocity, pressure, b=1.0, **kw)  # wet run: mu_hys(b = 1), A_c/A0

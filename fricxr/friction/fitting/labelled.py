@@ -73,13 +73,13 @@ def fit(measured, material=None, surface=None, pressure=None, *, modulus_ratio=N
         Further inputs passed to ``simulate`` (e.g. ``shifts``, ``heights``).
     options : FitOptions, SimulateOptions or dict, optional
         How to fit (:class:`~fricxr.friction.fitting.FitOptions`; a
-        :class:`~fricxr.friction.options.SimulateOptions` sets its ``model``,
+        :class:`~fricxr.friction.dik.options.SimulateOptions` sets its ``model``,
         the options of the simulation behind the basis).
     **overrides
         Any field of :class:`~fricxr.friction.fitting.FitOptions` (``residual``,
         ``velocity_range``, ``joint``, ``vc_bounds``, ``b_range``, ``condition``,
         ``grid_per_decade``, ``min_signal``, ``propagate_b``, ``band``, ``errors``;
-        documented there) or of :class:`~fricxr.friction.options.SimulateOptions`
+        documented there) or of :class:`~fricxr.friction.dik.options.SimulateOptions`
         (``penetration``, ``closure``, ``engine`` ...) as a keyword; an unknown keyword
         is a ModelError listing the fields.
 

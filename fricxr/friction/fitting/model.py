@@ -11,7 +11,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..adhesion import shear_strength
+from ..dik.adhesion import shear_strength
 
 LN10 = np.log(10.0)
 RESIDUALS = ("log", "linear")

@@ -2,7 +2,7 @@
 
 :class:`FitOptions` holds how a fit is done (residuals, ranges, bounds,
 profile grid, what to do with undeterminable cases) and, as ``model``, the
-:class:`~fricxr.friction.options.SimulateOptions` of the simulation behind the
+:class:`~fricxr.friction.dik.options.SimulateOptions` of the simulation behind the
 fitting basis.  ``fit(..., options=..., **overrides)`` goes through
 :func:`fricxr.friction.options.resolve_options`: a keyword names a field of
 either (no name is shared).
@@ -17,7 +17,7 @@ import numpy as np
 
 from ...errors import FitError, FricxrTypeError
 from ...quantity import magnitude
-from ..options import SimulateOptions
+from ..dik.options import SimulateOptions
 from .inputs import check_range
 from .model import RESIDUALS
 from .profile import B_RANGE

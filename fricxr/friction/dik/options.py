@@ -1,0 +1,152 @@
+"""The options of the DIK model: :class:`SimulateOptions`, the single source of :func:`simulate`'s defaults.
+
+The model choices are the switchable ones of THEORY.md §10 (A5, A9, A10, A12, A28); the mechanism that
+resolves ``options=`` and keyword overrides is :func:`fricxr.friction.options.resolve_options`.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+from typing import Any, Callable, Union
+
+from ...errors import ModelError
+from ..options import (MODULUS_PER_DECADE, WLF_CHAPTER, _check_representation, _choice, _count, _finite, _in_unit,
+                       _pair, resolve_options)
+
+__all__ = ["CLOSURES", "SimulateOptions", "DEFAULTS", "DEFAULT_OPTIONS", "DEFAULT_RESOLUTION"]
+
+_PENETRATION = ("nominal", "conditional", "summit")
+_ENGINES = ("auto", "numba", "numpy")
+_SOURCES = ("tsweep", "fsweep")
+#: the built-in closures for the gap distance (A10, A28)
+CLOSURES = ("chapter", "persson")
+
+
+@dataclasses.dataclass(frozen=True)
+class SimulateOptions:
+    """Model choices and numerics of one :func:`~fricxr.friction.simulate` call (THEORY.md §4.6, §10).
+
+    Attributes
+    ----------
+    closure : 'chapter', 'persson' or callable
+        Closure for the gap distance (A10/A28): the implied load balance of THEORY.md §4.5,
+        Persson's mean separation ū(σ0) on the bifractal PSD of the descriptors (§15, §16.6),
+        or ``closure(pressure, modulus, surface) -> d [m]``.
+    s_exponents : (float, float)
+        Exponents of s in the denominators of Eqs. (11) and (14) (A10).
+    penetration : {'nominal', 'conditional', 'summit'}
+        Mean penetration depth (A9).
+    z_max : 'mode' or float
+        Fixed point of Eq. (7) (A5): the mode, or z_max/sigma_HD.
+    modulus_ratio_source : {'tsweep', 'fsweep'}
+        Which E_inf/E_0 of a materials table enters Eq. (16) (A12).
+    lambda_floor : float
+        Numerical floor of lambda_min [m] (THEORY.md §4.6).
+    resolution : float or None
+        Profile resolution lambda_c [m] (flag only; None: the sampling step the surface's
+        descriptors or heights carry, else :data:`DEFAULT_RESOLUTION`).
+    scan_per_decade, hysteresis_per_decade, table_per_decade : int
+        Nodes per decade of the Eq. (11) scan, the Eq. (9) Simpson rule and the modulus table.
+    engine : {'auto', 'numba', 'numpy'}
+        Compiled per-point loops, numpy arrays, or (default) numba from
+        :data:`NUMBA_MIN_POINTS` points on and numpy below.
+    wlf : (float, float)
+        Ferry WLF constants (C1 [1], C2 [K]) used when a temperature is given without ``shifts``.
+    material_representation : {None, 'tabulated', 'prony'}
+        How a tabulated master curve enters (THEORY.md §16.6): None (default) = 'tabulated' for a
+        master curve, a Prony Dataset as it is; 'prony' = refit with ``fricxr.dma.fit_prony``.
+    material_smoothing : float or None
+        Robust smoothing width of a tabulated curve [decades of frequency] (None: none).
+    allow : dict or None
+        Explicitly allowed ranges replacing the physical ones, e.g. ``{"n": (0, 1)}``.
+
+    Examples
+    --------
+    >>> opts = SimulateOptions(penetration="summit")
+    >>> opts.penetration, opts.table_per_decade
+    ('summit', 128)
+    >>> resolve_options(SimulateOptions, opts, {"engine": "numpy"}, what="simulate").engine
+    'numpy'
+    """
+
+    closure: Union[str, Callable] = "chapter"
+    s_exponents: tuple = (1.5, 1.5)
+    penetration: str = "nominal"
+    z_max: Any = "mode"
+    modulus_ratio_source: str = "tsweep"
+    lambda_floor: float = 1e-9
+    resolution: Any = None
+    scan_per_decade: int = 20
+    hysteresis_per_decade: int = 64
+    table_per_decade: int = MODULUS_PER_DECADE
+    engine: str = "auto"
+    wlf: tuple = WLF_CHAPTER
+    material_representation: Any = None
+    material_smoothing: Any = None
+    allow: Any = None
+
+    def __post_init__(self):
+        set_ = object.__setattr__
+        set_(self, "allow", _allow(self.allow))
+        _check_representation(self)
+        if not ((isinstance(self.closure, str) and self.closure in CLOSURES) or callable(self.closure)):
+            raise ModelError(f"closure={self.closure!r}: use 'chapter' (the implied load balance, THEORY.md §4.5), "
+                             "'persson' (Persson's exact-elastic mean separation, §15) or a callable "
+                             "closure(pressure, modulus, surface) -> gap distance [m].")
+        if not _choice(self.penetration, _PENETRATION):
+            raise ModelError(f"penetration={self.penetration!r}: use 'nominal' (default, A9), 'conditional' or 'summit'.")
+        if not _choice(self.engine, _ENGINES):
+            raise ModelError(f"engine={self.engine!r}: use 'auto', 'numba' or 'numpy'.")
+        if not _choice(self.modulus_ratio_source, _SOURCES):
+            raise ModelError(f"modulus_ratio_source={self.modulus_ratio_source!r}: use 'tsweep' (A12 default) or 'fsweep'.")
+        set_(self, "s_exponents", _pair(self.s_exponents, "s_exponents"))
+        set_(self, "wlf", _pair(self.wlf, "wlf"))
+        if not self.wlf[1] > 0:
+            raise ModelError(f"wlf={self.wlf}: C2 must be positive [K] (Ferry's convention, THEORY.md §3.2).")
+        if not (isinstance(self.z_max, str) and self.z_max == "mode"):
+            set_(self, "z_max", _finite(_in_unit(self.z_max, "z_max", "1"), "z_max",
+                                        "'mode' or z_max/sigma_HD as a finite number"))
+        for name in ("lambda_floor", "resolution")[: 1 if self.resolution is None else 2]:
+            value = _finite(_in_unit(getattr(self, name), name, "m"), name, "a positive length [m]")
+            if not value > 0:
+                raise ModelError(f"{name}={value}: must be a positive length [m].")
+            set_(self, name, value)
+        for name in ("scan_per_decade", "hysteresis_per_decade", "table_per_decade"):
+            set_(self, name, _count(_in_unit(getattr(self, name), name, "1"), name))
+
+    @property
+    def closure_label(self) -> str:
+        """The closure as recorded in the result's attrs."""
+        if isinstance(self.closure, str):
+            return self.closure
+        return f"user: {getattr(self.closure, '__name__', repr(self.closure))}"
+
+    def record(self) -> dict:
+        """JSON-friendly dict of the options (``friction.simulate_parameters`` of the result)."""
+        out = dataclasses.asdict(self)
+        out["closure"] = self.closure if isinstance(self.closure, str) else "user"
+        if out["allow"] is None:
+            del out["allow"]   # the physical ranges (as recorded before ``allow`` was an option)
+        else:
+            out["allow"] = {k: list(v) for k, v in out["allow"].items()}
+        return {k: (list(v) if isinstance(v, tuple) else v) for k, v in out.items()}
+
+
+def _allow(allow):
+    """``allow`` as a fresh dict parameter -> (low, high), or None."""
+    if allow is None:
+        return None
+    if not isinstance(allow, dict):
+        raise ModelError(f"simulate: allow={allow!r}: give a dict parameter -> (low, high), e.g. allow={{'n': (0, 1)}}.")
+    return {str(k): tuple(v) if isinstance(v, (list, tuple)) else v for k, v in allow.items()}
+
+
+#: lambda_c [m] of the resolution flag when neither the options nor the surface give a sampling step
+DEFAULT_RESOLUTION = 1e-6
+
+#: the defaults (one instance; ``simulate``'s signature reads them from here)
+DEFAULTS = SimulateOptions()
+
+#: the defaults as a plain dict (public since issue 5)
+DEFAULT_OPTIONS = {k: v for k, v in dataclasses.asdict(DEFAULTS).items()
+                   if k not in ("wlf", "allow", "material_representation", "material_smoothing")}
