@@ -15,9 +15,15 @@ needed (or by :func:`fricxr.warm_up`).
 from __future__ import annotations
 
 import math
+import threading
 
 import numpy as np
-from numba import njit
+from numba import njit, prange
+
+#: the DIK loops run in parallel over points (``prange``; every point independent, so the results do not
+#: depend on the number of threads); numba's default "workqueue" threading layer must not be entered from
+#: two threads at once (dask's threaded scheduler would), so callers hold this lock around them
+LOCK = threading.Lock()
 
 
 @njit(cache=True, inline="always")
@@ -95,93 +101,95 @@ def _g(u, lb0, lwf, lxi, ll2, d1, d2, row, tab_abs, x0, h, ln_E_xi):
 
 
 @njit(cache=True)
+def _cutoff_point(lb0, lwf, lxi, ll2, d1, d2, row, lfloor, tab_abs, x0, h, du, tol):
+    """Eq. (11) of one point: (u_min, code) by the downward scan and Illinois regula falsi."""
+    ln_E_xi = interp_table(tab_abs, row, lwf - lxi, x0, h)
+    g_top = -lb0
+    if not g_top > 0.0:
+        return lxi, 1
+    a = 0.0
+    fa = 0.0
+    b = lxi
+    fb = g_top
+    found = False
+    changes = 0
+    prev_neg = False
+    u_prev = lxi
+    g_prev = g_top
+    k = 1
+    while True:
+        u = lxi - k * du
+        last = False
+        if u <= lfloor:
+            u = lfloor
+            last = True
+        gu = _g(u, lb0, lwf, lxi, ll2, d1, d2, row, tab_abs, x0, h, ln_E_xi)
+        neg = gu <= 0.0
+        if neg != prev_neg:
+            changes += 1
+        prev_neg = neg
+        if neg and not found:
+            found = True
+            a = u
+            fa = gu
+            b = u_prev
+            fb = g_prev
+        g_prev = gu
+        u_prev = u
+        if last:
+            break
+        k += 1
+    if not found:
+        return lfloor, 2
+    flag = 32 if changes > 1 else 0
+    if fa == 0.0:
+        return a, flag
+    # Illinois regula falsi on [a, b], g(a) <= 0 < g(b)
+    side = 0
+    c = a
+    c_prev = 1e300
+    for _ in range(200):
+        den = fb - fa
+        c = (a * fb - b * fa) / den if den != 0.0 else 0.5 * (a + b)
+        if not (min(a, b) < c < max(a, b)):
+            c = 0.5 * (a + b)
+        fc = _g(c, lb0, lwf, lxi, ll2, d1, d2, row, tab_abs, x0, h, ln_E_xi)
+        if fc > 0.0:
+            b = c
+            fb = fc
+            if side == -1:
+                fa *= 0.5
+            side = -1
+        else:
+            a = c
+            fa = fc
+            if side == 1:
+                fb *= 0.5
+            side = 1
+        if fc == 0.0 or abs(c - c_prev) <= tol or abs(b - a) <= tol:
+            break
+        c_prev = c
+    return c, flag
+
+
+@njit(cache=True, parallel=True)
 def solve_cutoff_nb(log_B0, ln_wfac, ln_xi, ln_l2, D1, D2, ln_floor, rows, ln_aT, tab_abs, x0, h,
                     per_decade, tol):
     """Eq. (11) by a downward scan from xi_par (per_decade nodes) and Illinois regula falsi.
 
     Returns u_min = ln lambda_min and a code per point: bit 1 lambda_min at xi_par,
-    bit 2 at the floor, bit 32 several sign changes (largest root taken).
+    bit 2 at the floor, bit 32 several sign changes (largest root taken).  Parallel over points
+    (each independent: the results do not depend on the number of threads).
     """
     P = log_B0.shape[0]
     u_out = np.empty(P)
     code = np.zeros(P, dtype=np.int32)
     du = math.log(10.0) / per_decade
-    for p in range(P):
-        lb0, lxi, ll2, d1, d2, row = log_B0[p], ln_xi[p], ln_l2[p], D1[p], D2[p], rows[p]
-        lwf = ln_wfac[p] + ln_aT[p]
-        ln_E_xi = interp_table(tab_abs, row, lwf - lxi, x0, h)
-        g_top = -log_B0[p]
-        if not g_top > 0.0:
-            u_out[p] = ln_xi[p]
-            code[p] = 1
-            continue
-        a = 0.0
-        fa = 0.0
-        b = ln_xi[p]
-        fb = g_top
-        found = False
-        changes = 0
-        prev_neg = False
-        u_prev = ln_xi[p]
-        g_prev = g_top
-        k = 1
-        while True:
-            u = ln_xi[p] - k * du
-            last = False
-            if u <= ln_floor[p]:
-                u = ln_floor[p]
-                last = True
-            gu = _g(u, lb0, lwf, lxi, ll2, d1, d2, row, tab_abs, x0, h, ln_E_xi)
-            neg = gu <= 0.0
-            if neg != prev_neg:
-                changes += 1
-            prev_neg = neg
-            if neg and not found:
-                found = True
-                a = u
-                fa = gu
-                b = u_prev
-                fb = g_prev
-            g_prev = gu
-            u_prev = u
-            if last:
-                break
-            k += 1
-        if not found:
-            u_out[p] = ln_floor[p]
-            code[p] = 2
-            continue
-        if changes > 1:
-            code[p] |= 32
-        if fa == 0.0:
-            u_out[p] = a
-            continue
-        # Illinois regula falsi on [a, b], g(a) <= 0 < g(b)
-        side = 0
-        c = a
-        c_prev = 1e300
-        for _ in range(200):
-            den = fb - fa
-            c = (a * fb - b * fa) / den if den != 0.0 else 0.5 * (a + b)
-            if not (min(a, b) < c < max(a, b)):
-                c = 0.5 * (a + b)
-            fc = _g(c, lb0, lwf, lxi, ll2, d1, d2, row, tab_abs, x0, h, ln_E_xi)
-            if fc > 0.0:
-                b = c
-                fb = fc
-                if side == -1:
-                    fa *= 0.5
-                side = -1
-            else:
-                a = c
-                fa = fc
-                if side == 1:
-                    fb *= 0.5
-                side = 1
-            if fc == 0.0 or abs(c - c_prev) <= tol or abs(b - a) <= tol:
-                break
-            c_prev = c
-        u_out[p] = c
+    for p in prange(P):
+        u, c = _cutoff_point(log_B0[p], ln_wfac[p] + ln_aT[p], ln_xi[p], ln_l2[p], D1[p], D2[p], rows[p], ln_floor[p],
+                             tab_abs, x0, h, du, tol)
+        u_out[p] = u
+        code[p] = c
     return u_out, code
 
 

@@ -15,7 +15,8 @@ import dataclasses
 
 from ..errors import FricxrError, ModelError
 
-__all__ = ["WLF_CHAPTER", "MODULUS_PER_DECADE", "NUMBA_MIN_POINTS", "MAX_NODES", "resolved_engine", "resolve_options"]
+__all__ = ["WLF_CHAPTER", "MODULUS_PER_DECADE", "NUMBA_MIN_POINTS", "NUMBA_COLD_POINTS", "MAX_NODES", "resolved_engine",
+           "resolve_options", "compiled_pays", "numba_started"]
 
 #: chapter's WLF constants in Ferry's convention (C1 > 0, C2 [K]), T_ref = 20 degC (THEORY.md §3.2, A11)
 WLF_CHAPTER = (3.85, 91.2)
@@ -23,10 +24,26 @@ WLF_CHAPTER = (3.85, 91.2)
 #: nodes per decade of the modulus table E(omega) (THEORY.md §4.6), the same for both theories
 MODULUS_PER_DECADE = 128
 
-#: with engine="auto", problems of at least this many points run the compiled loops; smaller ones the
-#: numpy arrays (same results to ~1e-15), which spares numba's start-up of ~0.3 s per process where
-#: the compiled loops cannot win it back (at 1000 points numpy takes ~0.04 s, numba ~0.02 s)
+#: with engine="auto" the compiled loops run where they save time on the whole grid (every case dim counted;
+#: same results to ~1e-15): from this many points once numba is loaded in the process (at 1000 points numpy
+#: takes ~0.04 s, numba ~0.02 s) ...
 NUMBA_MIN_POINTS = 1000
+#: ... and from this many while its start is still to be paid (numba's import ~0.3 s and loading the cached
+#: kernels ~0.4 s, once per process): measured, the DIK numpy path costs ~3.5e-5 s per point more than the
+#: compiled one, so below ~20 000 points a one-off problem is faster on numpy, start included
+NUMBA_COLD_POINTS = 20_000
+
+
+def numba_started() -> bool:
+    """True once numba is imported in this process (by a compiled loop or :func:`fricxr.warm_up`)."""
+    import sys
+
+    return "numba" in sys.modules
+
+
+def compiled_pays(work: float, warm: float, cold: float) -> bool:
+    """Whether a compiled loop pays for ``work`` units: at least ``warm`` with numba loaded, ``cold`` without."""
+    return work >= (warm if numba_started() else cold)
 
 
 def _check_representation(opts):
@@ -190,7 +207,12 @@ def _replace(base, changes, cls, nested, what, kind):
 
 
 def resolved_engine(engine: str, points: int) -> str:
-    """'numba' or 'numpy' for a problem of ``points`` independent points ('auto': by size)."""
+    """'numba' or 'numpy' for a problem of ``points`` independent points ('auto': where it saves time).
+
+    ``points`` counts every case dimension (compounds x substrates x velocities x pressures ...);
+    the threshold is :data:`NUMBA_MIN_POINTS` once numba runs in this process, else
+    :data:`NUMBA_COLD_POINTS` (a one-off problem does not pay numba's start).
+    """
     if engine != "auto":
         return engine
-    return "numba" if points >= NUMBA_MIN_POINTS else "numpy"
+    return "numba" if compiled_pays(points, NUMBA_MIN_POINTS, NUMBA_COLD_POINTS) else "numpy"

@@ -449,9 +449,10 @@ def _cutoff(pt, modulus, c, options):
     if options.engine == "numba":
         from .. import _numba
 
-        u_min, code = _numba.solve_cutoff_nb(log_B0, c["ln_wfac"], c["ln_xi"], np.log(pt.lambda2), pt.D1, pt.D2,
-                                             ln_floor, modulus.rows, modulus.ln_aT, modulus.ln_abs, modulus.x0,
-                                             modulus.h, options.scan_per_decade, 1e-12)
+        with _numba.LOCK:
+            u_min, code = _numba.solve_cutoff_nb(log_B0, c["ln_wfac"], c["ln_xi"], np.log(pt.lambda2), pt.D1,
+                                                 pt.D2, ln_floor, modulus.rows, modulus.ln_aT, modulus.ln_abs,
+                                                 modulus.x0, modulus.h, options.scan_per_decade, 1e-12)
         names = ("lambda_min_at_xi_par", "lambda_min_at_floor", "multiple_roots")
         return u_min, {name: (code & FLAG_BITS[name]) > 0 for name in names}
     return solve_cutoff(log_B0, modulus, c["ln_wfac"], c["ln_xi"], np.log(pt.lambda2), pt.D1, pt.D2, ln_floor,
@@ -478,9 +479,10 @@ def _friction(pt, modulus, gw, c, u_min, options):
     if options.engine == "numba":
         from .. import _numba
 
-        integral = _numba.hysteresis_integral_nb(ln_wmin, ln_w2, ln_wmax, ln_S0, beta1, beta2, modulus.rows,
-                                                 modulus.ln_aT, modulus.ln_loss, modulus.x0, modulus.h,
-                                                 options.hysteresis_per_decade)
+        with _numba.LOCK:
+            integral = _numba.hysteresis_integral_nb(ln_wmin, ln_w2, ln_wmax, ln_S0, beta1, beta2, modulus.rows,
+                                                     modulus.ln_aT, modulus.ln_loss, modulus.x0, modulus.h,
+                                                     options.hysteresis_per_decade)
     else:
         integral = hysteresis_integral(ln_wmin, ln_w2, ln_wmax, ln_S0, beta1, beta2, modulus,
                                        per_decade=options.hysteresis_per_decade)

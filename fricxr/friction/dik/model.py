@@ -412,11 +412,13 @@ def simulate(material, surface, velocity, pressure, b=1.0, tau0=None, vc=None, m
     points, prony, surf, sources = _points(material, surface, velocity=velocity, pressure=pressure, b=b, tau0=tau0,
                                            vc=vc, modulus_ratio=modulus_ratio, n=n, temperature=temperature,
                                            heights=heights, shifts=shifts, options=options)
-    # 'auto' is decided once on the whole grid (not per dask chunk) and recorded as what ran
-    sizes = {dim: n for da in points.values() for dim, n in da.sizes.items()}
+    table = _table(prony, points, options)
+    # 'auto' is decided once on the whole grid (not per dask chunk; the material's case dims too, e.g. filler)
+    # and recorded as what ran
+    sizes = {dim: n for da in [*points.values(), table["ln_abs_modulus"]] for dim, n in da.sizes.items()
+             if dim != "omega_node"}
     options = dataclasses.replace(options, engine=resolved_engine(options.engine, int(np.prod(list(sizes.values())))))
     spectrum = _closure_spectrum(psd, options)
-    table = _table(prony, points, options)
     outs = _run(points, table, surf, options, spectrum)
     deviation = _material_deviation(prony, table)
     if deviation is not None:

@@ -47,9 +47,14 @@ class SimulateOptions:
         descriptors or heights carry, else :data:`DEFAULT_RESOLUTION`).
     scan_per_decade, hysteresis_per_decade, table_per_decade : int
         Nodes per decade of the Eq. (11) scan, the Eq. (9) Simpson rule and the modulus table.
+        The defaults 10 and 16 keep |Δμ/μ| below 1e-6 of a converged run (512 and 160 per decade;
+        measured 3e-7 on the study's compounds and substrates, 1e-6 … 10 m/s; the test
+        ``test_node_densities_are_converged`` checks it).
     engine : {'auto', 'numba', 'numpy'}
-        Compiled per-point loops, numpy arrays, or (default) numba from
-        :data:`NUMBA_MIN_POINTS` points on and numpy below.
+        Compiled per-point loops, numpy arrays, or (default) the one that saves time on the whole
+        grid of points (every case dimension counted): numba from :data:`NUMBA_MIN_POINTS` points
+        once its loops are loaded in the process, from :data:`NUMBA_COLD_POINTS` points while its
+        start (~0.7 s, once per process) is still to be paid (:func:`~fricxr.friction.options.resolved_engine`).
     wlf : (float, float)
         Ferry WLF constants (C1 [1], C2 [K]) used when a temperature is given without ``shifts``.
     material_representation : {None, 'tabulated', 'prony'}
@@ -76,8 +81,8 @@ class SimulateOptions:
     modulus_ratio_source: str = "tsweep"
     lambda_floor: float = 1e-9
     resolution: Any = None
-    scan_per_decade: int = 20
-    hysteresis_per_decade: int = 64
+    scan_per_decade: int = 10
+    hysteresis_per_decade: int = 16
     table_per_decade: int = MODULUS_PER_DECADE
     engine: str = "auto"
     wlf: tuple = WLF_CHAPTER

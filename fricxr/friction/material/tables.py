@@ -19,9 +19,13 @@ __all__ = ["TABLE_LOG10_RANGE", "TABLE_PER_DECADE", "as_prony", "modulus_table",
 
 TABLE_LOG10_RANGE = (-16.0, 20.0)
 TABLE_PER_DECADE = 128
-#: from this many (material x Prony term) pairs on, the table is summed by the compiled one-pass loop;
-#: below, by numpy's matrix products (5 compounds x 80 terms: 0.011 s, not worth numba's 0.3 s start-up)
+#: from this many (material x Prony term) pairs on, the table is summed by the compiled one-pass loop once
+#: numba runs in the process; below, by numpy's matrix products (5 compounds x 80 terms: 0.011 s) ...
 COMPILED_TABLE_TERMS = 2000
+#: ... and from this many while numba's start (~0.7 s once per process) is still to be paid: measured,
+#: 5 x 481 terms take 0.11 s by numpy and 0.009 s compiled (4e-5 s per term saved), so a one-off table
+#: pays the compiler only from ~17 000 terms on
+COMPILED_TABLE_TERMS_COLD = 20_000
 
 
 def as_prony(material):
@@ -48,7 +52,9 @@ def as_prony(material):
 def _table_kernel(tau, g, ge, factor, log10_range, per_decade):
     lw = _grid(log10_range, per_decade)
     lead = np.broadcast_shapes(g.shape[:-1], ge.shape)
-    if tau.ndim == 1 and int(np.prod(lead)) * tau.size >= COMPILED_TABLE_TERMS:
+    from ..options import compiled_pays
+
+    if tau.ndim == 1 and compiled_pays(int(np.prod(lead)) * tau.size, COMPILED_TABLE_TERMS, COMPILED_TABLE_TERMS_COLD):
         from .._numba import prony_table_nb
 
         g2 = np.ascontiguousarray(np.broadcast_to(g, lead + g.shape[-1:]).reshape(-1, g.shape[-1]), dtype=float)

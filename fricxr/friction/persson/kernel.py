@@ -42,9 +42,13 @@ __all__ = ["angle_rule", "phi_tables", "lookup", "q_grid", "cumulative_gl", "per
 #: a PSD with more wavenumbers per decade than this is not cut at every one of them (bounded cost)
 MAX_CUTS_PER_DECADE = 100
 
-#: from this many table look-ups on, :func:`lookup` runs compiled (numba's start-up, ~0.3 s once per
-#: process, is then won back); below, numpy arrays give the same values to a few ulp
+#: from this many table look-ups on, :func:`lookup` runs compiled once numba runs in the process; below,
+#: numpy arrays give the same values to a few ulp ...
 COMPILED_LOOKUPS = 50_000
+#: ... and from this many while numba's start (~0.7 s once per process) is still to be paid: measured, a
+#: persson call of 5 x 2 x 200 points makes 4 look-ups of 3.0e6 values in all, 0.30 s by numpy and 0.145 s
+#: compiled (5e-8 s per value saved), so a one-off call pays the compiler from ~3e6 values per look-up on
+COMPILED_LOOKUPS_COLD = 3_000_000
 
 #: smallest cos φ of the angular rule (the rest of the circle weighs < 1e-10 of Φ_G)
 X_MIN = 1e-10
@@ -118,7 +122,9 @@ def lookup(table, rows, s, s0, hs):
     """
     s = np.ascontiguousarray(s, dtype=float)
     rows = np.ascontiguousarray(rows, dtype=np.int64)
-    if s.size < COMPILED_LOOKUPS:
+    from ..options import compiled_pays
+
+    if not compiled_pays(s.size, COMPILED_LOOKUPS, COMPILED_LOOKUPS_COLD):
         return np.exp(interp_uniform(np.asarray(table, dtype=float), rows, s, float(s0), float(hs)))
     from .._numba import lookup_exp_nb
 

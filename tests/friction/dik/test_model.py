@@ -7,6 +7,7 @@ import pytest
 import xarray as xr
 from scipy import optimize
 
+import fricxr
 from fricxr.dma.prony import prony_moduli
 from fricxr.dma.synthetic import synthetic_compound
 from fricxr.errors import ExtrapolationWarning, ModelError
@@ -152,12 +153,47 @@ def test_numba_equals_numpy(base, dik_series, dik_surfaces, dik_velocity):
     xr.testing.assert_equal(base, arrays)
 
 
-def test_auto_engine_by_size():
-    from fricxr.friction.options import NUMBA_MIN_POINTS, resolved_engine
+def test_auto_engine_by_size(monkeypatch):
+    """'auto': numba from NUMBA_MIN_POINTS once numba runs in the process, from NUMBA_COLD_POINTS before."""
+    from fricxr.friction import options as opts
+    from fricxr.friction.options import NUMBA_COLD_POINTS, NUMBA_MIN_POINTS, resolved_engine
 
+    monkeypatch.setattr(opts, "numba_started", lambda: True)
     assert resolved_engine("auto", NUMBA_MIN_POINTS - 1) == "numpy"
     assert resolved_engine("auto", NUMBA_MIN_POINTS) == "numba"
+    monkeypatch.setattr(opts, "numba_started", lambda: False)
+    assert NUMBA_COLD_POINTS > NUMBA_MIN_POINTS
+    assert resolved_engine("auto", NUMBA_COLD_POINTS - 1) == "numpy"
+    assert resolved_engine("auto", NUMBA_COLD_POINTS) == "numba"
     assert resolved_engine("numpy", 10**6) == "numpy" and resolved_engine("numba", 1) == "numba"
+
+
+def test_auto_engine_counts_every_case_dim(monkeypatch):
+    """5 compounds x 2 substrates x 200 velocities are 2000 points, though only 200 velocities are given."""
+    import json
+
+    from fricxr.friction import options as opts
+
+    monkeypatch.setattr(opts, "numba_started", lambda: True)
+    mat, surf = fricxr.dma.busse2010_series(), fricxr.datasets.load("busse2010_surfaces")
+    out = simulate(mat, surf, np.logspace(-5, -1.5, 200), P0, b=10.0)
+    assert out.sizes["filler"] * out.sizes["substrate"] * out.sizes["velocity"] == 2000
+    assert json.loads(out.attrs["friction.simulate_parameters"])["engine"] == "numba"
+
+
+def test_node_densities_are_converged():
+    """The default Simpson (16) and scan (10) nodes per decade: |dmu/mu| <= 1e-6 of a converged run (512, 160).
+
+    Measured 2.8e-7 on the study's compounds and substrates over 1e-6 ... 10 m/s (dry, with adhesion); the
+    flags are the same."""
+    mat, surf = fricxr.dma.busse2010_series(), fricxr.datasets.load("busse2010_surfaces")
+    v = np.logspace(-6, 1, 60)
+    run = dict(b=10.0, tau0=2e4, vc=1e-3, temperature=20.0)
+    default = simulate(mat, surf, v, P0, **run)
+    fine = simulate(mat, surf, v, P0, **run, options={"hysteresis_per_decade": 512, "scan_per_decade": 160})
+    for k in ("mu", "mu_hys", "mu_adh", "lambda_min"):
+        assert float(abs(default[k] / fine[k] - 1).max()) <= 1e-6, k
+    xr.testing.assert_equal(default.flags, fine.flags)
 
 
 def test_b_linear_and_adhesion(dik_series, dik_surfaces, dik_velocity, dik_table4, base):
