@@ -42,6 +42,9 @@ FLAGS = Flags("flags", "DIK model flags", [
 SUMMITS_ALL_ABOVE = 0.99
 #: bit of each flag in the ``flags`` mask (name -> bit)
 FLAG_BITS = FLAGS.bits
+
+#: tolerance of the Eq. (11) root in u = ln lambda (both engines)
+CUTOFF_TOL = 1e-12
 #: friction coefficients above this are flagged as unphysical (dry rubber rarely exceeds 3); one bound for
 #: every model and fit (:data:`fricxr.ranges.MU_BOUND`)
 MU_BOUND = _ranges.MU_BOUND
@@ -200,7 +203,7 @@ def _illinois(fun, a, fa, b, fb, tol, maxiter=200):
     return c
 
 
-def solve_cutoff(log_B0, modulus, ln_wfac, ln_xi, ln_l2, D1, D2, ln_floor, *, per_decade=20, tol=1e-12):
+def solve_cutoff(log_B0, modulus, ln_wfac, ln_xi, ln_l2, D1, D2, ln_floor, *, per_decade=20, tol=CUTOFF_TOL):
     """Solve Eq. (11) Psi(lambda) = B(lambda) for lambda_min (THEORY.md §4.3, §4.6 step 5).
 
     g(u) = ln Psi(e^u) - ln B(e^u), u = ln lambda, with
@@ -452,7 +455,7 @@ def _cutoff(pt, modulus, c, options):
         with _numba.LOCK:
             u_min, code = _numba.solve_cutoff_nb(log_B0, c["ln_wfac"], c["ln_xi"], np.log(pt.lambda2), pt.D1,
                                                  pt.D2, ln_floor, modulus.rows, modulus.ln_aT, modulus.ln_abs,
-                                                 modulus.x0, modulus.h, options.scan_per_decade, 1e-12)
+                                                 modulus.x0, modulus.h, options.scan_per_decade, CUTOFF_TOL)
         names = ("lambda_min_at_xi_par", "lambda_min_at_floor", "multiple_roots")
         return u_min, {name: (code & FLAG_BITS[name]) > 0 for name in names}
     return solve_cutoff(log_B0, modulus, c["ln_wfac"], c["ln_xi"], np.log(pt.lambda2), pt.D1, pt.D2, ln_floor,

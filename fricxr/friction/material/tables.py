@@ -20,12 +20,12 @@ __all__ = ["TABLE_LOG10_RANGE", "TABLE_PER_DECADE", "as_prony", "modulus_table",
 TABLE_LOG10_RANGE = (-16.0, 20.0)
 TABLE_PER_DECADE = 128
 #: from this many (material x Prony term) pairs on, the table is summed by the compiled one-pass loop once
-#: numba runs in the process; below, by numpy's matrix products (5 compounds x 80 terms: 0.011 s) ...
+#: numba runs in the process; below (and for a one-off table, below COMPILED_TABLE_TERMS_COLD) by numpy,
+#: term after term, with the same operations in the same order (the same bits: the choice never changes a
+#: result).  Measured on 5 x 481 terms x 2561 frequencies: 0.028 s by numpy, 0.020 s compiled, so a table
+#: pays numba's start (~0.7 s once per process) only from ~200 000 terms on.
 COMPILED_TABLE_TERMS = 2000
-#: ... and from this many while numba's start (~0.7 s once per process) is still to be paid: measured,
-#: 5 x 481 terms take 0.11 s by numpy and 0.009 s compiled (4e-5 s per term saved), so a one-off table
-#: pays the compiler only from ~17 000 terms on
-COMPILED_TABLE_TERMS_COLD = 20_000
+COMPILED_TABLE_TERMS_COLD = 200_000
 
 
 def as_prony(material):
@@ -52,20 +52,37 @@ def as_prony(material):
 def _table_kernel(tau, g, ge, factor, log10_range, per_decade):
     lw = _grid(log10_range, per_decade)
     lead = np.broadcast_shapes(g.shape[:-1], ge.shape)
-    from ..options import compiled_pays
-
-    if tau.ndim == 1 and compiled_pays(int(np.prod(lead)) * tau.size, COMPILED_TABLE_TERMS, COMPILED_TABLE_TERMS_COLD):
-        from .._numba import prony_table_nb
+    if tau.ndim == 1:
+        from ..options import compiled_pays
 
         g2 = np.ascontiguousarray(np.broadcast_to(g, lead + g.shape[-1:]).reshape(-1, g.shape[-1]), dtype=float)
         ge2 = np.ascontiguousarray(np.broadcast_to(ge, lead).reshape(-1), dtype=float)
-        st, lo = prony_table_nb(np.exp(lw), np.ascontiguousarray(tau, dtype=float), g2, ge2)
+        omega, tau1 = np.exp(lw), np.ascontiguousarray(tau, dtype=float)
+        if compiled_pays(g2.size, COMPILED_TABLE_TERMS, COMPILED_TABLE_TERMS_COLD):
+            from .._numba import prony_table_nb
+
+            st, lo = prony_table_nb(omega, tau1, g2, ge2)
+        else:
+            st, lo = _table_by_terms(omega, tau1, g2, ge2)
         storage, loss = st.reshape(lead + lw.shape), lo.reshape(lead + lw.shape)
     else:
         storage, loss = prony_moduli(np.exp(lw), tau, g, ge)
     ln_abs = np.log(factor) + 0.5 * np.log(storage**2 + loss**2)
     ln_loss = np.log(factor) + np.log(np.maximum(loss, 1e-300))
     return ln_abs, ln_loss
+
+
+def _table_by_terms(omega, tau, g, ge):
+    """:func:`~fricxr.friction._numba.prony_table_nb` by numpy, term after term: the same operations in the
+    same order (so the same bits), one (materials x frequencies) array per term and no compiler."""
+    acc_s = np.zeros((g.shape[0], omega.size))
+    acc_l = np.zeros_like(acc_s)
+    for i in range(tau.size):
+        x = omega * tau[i]
+        den = 1.0 / (1.0 + x * x)
+        acc_s += g[:, i:i + 1] * (x * x * den)
+        acc_l += g[:, i:i + 1] * (x * den)
+    return ge[:, None] + acc_s, acc_l
 
 
 def _grid(log10_range, per_decade):

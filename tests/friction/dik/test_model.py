@@ -103,8 +103,11 @@ def test_joint_2d_solve_equals_decoupled(base, dik_series, dik_surfaces):
 
 
 def test_against_scalar_reference(dik_series, dik_surfaces):
+    """The model's equations at 1e-8 of the scalar reference, with 64 Simpson / 20 scan nodes per decade
+    (the default 16 / 10 are within 1e-6 of converged numerics: test_node_densities_are_converged)."""
     v = np.array([1e-5, 1e-3, 3e-2])
-    ds = simulate(dik_series, dik_surfaces, v, P0, b=7.0, tau0=2e4, vc=1e-3)
+    ds = simulate(dik_series, dik_surfaces, v, P0, b=7.0, tau0=2e4, vc=1e-3,
+                  options={"hysteresis_per_decade": 64, "scan_per_decade": 20})
     s = dik_surfaces
     for fi in (1, 3):
         for si in (0, 1):

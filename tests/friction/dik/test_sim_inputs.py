@@ -66,8 +66,9 @@ def test_labelled_inputs_in_other_units_give_the_si_result(mat, granite, ref):
         s_mm = _scaled(s_mm, name, 1e3, "mm")
     s_mm = _scaled(s_mm, "lambda2", 1e6, "µm")
     out = simulate(m_mpa, s_mm, v_mm, p_kpa, b=7.0, tau0=tau_kpa, vc=vc_mm, n=0.3, temperature=T_K)
+    # the converted inputs (ms, MPa, mm, kPa) round differently from the SI ones: ~1e-12 of mu at most
     for name in ("mu", "mu_hys", "contact_area_ratio", "lambda_min", "gap_distance"):
-        np.testing.assert_allclose(out[name].values, ref[name].values, rtol=1e-12, err_msg=name)
+        np.testing.assert_allclose(out[name].values, ref[name].values, rtol=2e-12, err_msg=name)
     np.testing.assert_allclose(out.velocity.values, V, rtol=1e-14)
     assert out.velocity.attrs["units"] == "m/s" and out.lambda_min.attrs["units"] == "m"
     # the caller's objects are untouched
@@ -342,8 +343,11 @@ def test_a_keyword_override_changes_the_result_as_the_option_does(dik_series, di
     override = dict(s_exponents=(1.0, 2.0), lambda_floor=5e-8)
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")  # no temperature given; mu above its bound at the fastest point
-        default = simulate(dik_series, dik_surfaces, v, P0, **DRY)
-        moved = simulate(dik_series, dik_surfaces, v, P0, **DRY, **override)
+        # 64 Simpson / 20 scan nodes per decade: the reference comparison at 1e-8 (the defaults are within
+        # 1e-6 of converged numerics, test_model.test_node_densities_are_converged)
+        fine = {"hysteresis_per_decade": 64, "scan_per_decade": 20}
+        default = simulate(dik_series, dik_surfaces, v, P0, **DRY, options=fine)
+        moved = simulate(dik_series, dik_surfaces, v, P0, **DRY, **override, options=fine)
     fi, si = 1, 0
     sub = {k: float(dik_surfaces[k][si]) for k in ("D1", "D2", "xi_perp", "xi_par", "lambda2", "s")}
     series = (dik_series.relaxation_time.values, dik_series.relaxation_strength.values[fi],
