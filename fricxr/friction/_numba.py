@@ -249,6 +249,17 @@ def empirical_half_orders_nb(x_sorted, grid):
 
 
 @njit(cache=True)
+def lookup_exp_stack_nb(stack, rows, s, s0, hs, out):
+    """out[t, p, j] = exp(interp_table(stack[t], rows[p], s[p, j], s0, hs)): several tables, one pass."""
+    T = stack.shape[0]
+    for p in range(s.shape[0]):
+        r = rows[p]
+        for j in range(s.shape[1]):
+            for t in range(T):
+                out[t, p, j] = math.exp(interp_table(stack[t], r, s[p, j], s0, hs))
+
+
+@njit(cache=True)
 def lookup_exp_nb(table, rows, s, s0, hs, out):
     """out[p, j] = exp(interp_table(table, rows[p], s[p, j], s0, hs)) (the angular tables of Persson's theory)."""
     for p in range(s.shape[0]):

@@ -129,7 +129,7 @@ def _anderson(xs, rs, relax):
 
 
 def flash_solve(*, qc4, lq, half, ln_v, T0, e_s, sigma0, moduli, ln_aT_of, conductivity, diffusivity,
-                gamma=None, tol=0.02, max_iter=60, relax=1.0, max_rise=500.0, depth=1):
+                gamma=None, tol=0.02, max_iter=60, relax=1.0, max_rise=500.0, depth=1, groups=None):
     """Self-consistent node temperatures and the results at them (module docstring).
 
     Parameters
@@ -152,6 +152,11 @@ def flash_solve(*, qc4, lq, half, ln_v, T0, e_s, sigma0, moduli, ln_aT_of, condu
 
     depth : int
         Residuals remembered by the Anderson mixing.
+    groups : ndarray (P,) of int, optional
+        Rows that differ only in velocity share a group id.  Then every :data:`WARM_STEP`-th velocity
+        of a group (and its fastest) is solved first from T0, and the others start from the rise
+        interpolated in ln v between those converged neighbours (a warm start along velocity: fewer
+        passes; every row still iterates to ``tol``).
 
     Examples
     --------
@@ -176,12 +181,72 @@ def flash_solve(*, qc4, lq, half, ln_v, T0, e_s, sigma0, moduli, ln_aT_of, condu
     P = qc4.shape[0]
     resp = thermal_response(np.exp(lq)[None, :], np.exp(ln_v)[:, None], conductivity, diffusivity)
     power_scale = sigma0 * np.exp(ln_v)
-    T = np.repeat(np.asarray(T0, float)[:, None], lq.size, axis=1)
-    result = None
+    T0 = np.asarray(T0, float)
+    T = np.repeat(T0[:, None], lq.size, axis=1)
+    result = {}
     converged = np.zeros(P, bool)
     capped = np.zeros(P, bool)
+    args = (qc4, lq, half, ln_v, T0, e_s, moduli, ln_aT_of, gamma, tol, max_iter, relax, max_rise, depth, resp,
+            power_scale)
+    first, rest = _warm_start_split(groups, ln_v)
+    it = _iterate(first, T, result, converged, capped, *args)
+    if rest.size:
+        T[rest] = _interpolated_start(groups, ln_v, T, T0, first, rest)
+        it = max(it, _iterate(rest, T, result, converged, capped, *args))
+    result.update(T_nodes=T, converged=converged, capped=capped, iterations=it)
+    return result
+
+
+#: rows per group solved first from the background temperature (every WARM_STEP-th velocity and the last);
+#: the others start from the rise interpolated (in ln v) between their converged neighbours
+WARM_STEP = 4
+
+
+def _warm_start_split(groups, ln_v):
+    """(rows solved from T0, rows started from their neighbours) — all rows first without ``groups``."""
+    P = ln_v.size
+    if groups is None:
+        return np.arange(P), np.arange(0)
+    first = np.zeros(P, bool)
+    for g in np.unique(groups):
+        members = np.flatnonzero(groups == g)
+        members = members[np.argsort(ln_v[members], kind="stable")]
+        first[members[::WARM_STEP]] = True
+        first[members[-1]] = True
+    return np.flatnonzero(first), np.flatnonzero(~first)
+
+
+def _interpolated_start(groups, ln_v, T, T0, first, rest):
+    """Start temperatures of the ``rest`` rows: the converged rise of the ``first`` rows of their group,
+    interpolated in ln v node by node (linearly in ln rise where both neighbours rise)."""
+    start = np.empty((rest.size, T.shape[1]))
+    solved = np.zeros(ln_v.size, bool)
+    solved[first] = True
+    for g in np.unique(groups[rest]):
+        mine = rest[groups[rest] == g]
+        known = np.flatnonzero((groups == g) & solved)
+        known = known[np.argsort(ln_v[known], kind="stable")]
+        rise = T[known] - T0[known, None]
+        x = ln_v[known]
+        j = np.clip(np.searchsorted(x, ln_v[mine]), 1, max(x.size - 1, 1))
+        if x.size == 1:
+            r = np.repeat(rise, mine.size, axis=0)
+        else:
+            w = ((ln_v[mine] - x[j - 1]) / (x[j] - x[j - 1]))[:, None]
+            lo, hi = rise[j - 1], rise[j]
+            with np.errstate(divide="ignore", invalid="ignore"):      # a rise grows like a power of v:
+                power = np.exp((1.0 - w) * np.log(lo) + w * np.log(hi))   # linear in ln rise where both > 0
+            r = np.where((lo > 0) & (hi > 0), power, (1.0 - w) * lo + w * hi)
+        start[np.searchsorted(rest, mine)] = T0[mine, None] + np.maximum(r, 0.0)
+    return start
+
+
+def _iterate(rows, T, result, converged, capped, qc4, lq, half, ln_v, T0, e_s, moduli, ln_aT_of, gamma, tol,
+             max_iter, relax, max_rise, depth, resp, power_scale):
+    """The fixed point for ``rows`` (global indices) from their temperatures in ``T``; fills the outputs."""
+    P = qc4.shape[0]
     hist_x, hist_r = [], []            # Anderson history of the active cases (compacted with them)
-    active = np.arange(P)
+    active = rows
     it = 0
     for it in range(1, max_iter + 1):
         Ta = T[active]
@@ -194,9 +259,9 @@ def flash_solve(*, qc4, lq, half, ln_v, T0, e_s, sigma0, moduli, ln_aT_of, condu
             done[:] = True          # the last pass: its results are kept, flagged not converged
         if done.any():
             out = _finish(state, done, half, T0[active[done]], max_rise)
-            if result is None:
-                result = {k: np.empty((P,) + v.shape[1:]) for k, v in out.items()}
             for k, v in out.items():
+                if k not in result:
+                    result[k] = np.empty((P,) + v.shape[1:])
                 result[k][active[done]] = v
         converged[active[done]] = np.abs(r[done]).max(axis=1) < tol
         capped[active] = cap
@@ -210,5 +275,4 @@ def flash_solve(*, qc4, lq, half, ln_v, T0, e_s, sigma0, moduli, ln_aT_of, condu
         active = keep
         if active.size == 0:
             break
-    result.update(T_nodes=T, converged=converged, capped=capped, iterations=it)
-    return result
+    return it

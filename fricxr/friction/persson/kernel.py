@@ -120,17 +120,41 @@ def lookup(table, rows, s, s0, hs):
     The rule of :func:`fricxr.friction.material.tables.interp_uniform`: by numpy arrays up to
     :data:`COMPILED_LOOKUPS` values, beyond by a compiled loop (no temporaries).
     """
+    return lookup_many([table], rows, s, s0, hs)[0]
+
+
+def lookup_many(tables, rows, s, s0, hs, *, repeats=1):
+    """:func:`lookup` of several tables on the same grid at the same points, sharing the weights.
+
+    One pass for all of them (the cell and its weights are found once); ``repeats`` is how often the
+    caller will look up this many values (an iteration), counted in the compiled-or-numpy choice.
+    Returns a list of (P, N) arrays, one per table.
+    """
     s = np.ascontiguousarray(s, dtype=float)
     rows = np.ascontiguousarray(rows, dtype=np.int64)
+    stack = np.ascontiguousarray(np.stack([np.asarray(t, dtype=float) for t in tables]))
     from ..options import compiled_pays
 
-    if not compiled_pays(s.size, COMPILED_LOOKUPS, COMPILED_LOOKUPS_COLD):
-        return np.exp(interp_uniform(np.asarray(table, dtype=float), rows, s, float(s0), float(hs)))
-    from .._numba import lookup_exp_nb
+    if not compiled_pays(s.size * len(tables) * repeats, COMPILED_LOOKUPS, COMPILED_LOOKUPS_COLD):
+        return list(np.exp(_interp_stack(stack, rows, s, float(s0), float(hs))))
+    from .._numba import lookup_exp_stack_nb
 
-    out = np.empty(s.shape)
-    lookup_exp_nb(np.ascontiguousarray(table, dtype=float), rows, s, float(s0), float(hs), out)
-    return out
+    out = np.empty((len(tables),) + s.shape)
+    lookup_exp_stack_nb(stack, rows, s, float(s0), float(hs), out)
+    return list(out)
+
+
+def _interp_stack(stack, rows, x, x0, h):
+    """:func:`~fricxr.friction.material.tables.interp_uniform` of every table of ``stack`` (T, R, K) at once."""
+    K = stack.shape[2]
+    u = (x - x0) / h
+    i = np.clip(np.floor(u).astype(np.intp), 1, K - 3)
+    w = u - i
+    r = rows[:, None]
+    by_cell = np.moveaxis(stack, 0, -1)                        # (R, K, T): the tables of a cell side by side
+    ym, y0, y1, y2 = (np.moveaxis(by_cell[r, i + k], -1, 0) for k in (-1, 0, 1, 2))
+    wm1, w1, w2 = w + 1.0, w - 1.0, w - 2.0
+    return (-w * w1 * w2 / 6.0) * ym + (wm1 * w1 * w2 / 2.0) * y0 - (wm1 * w * w2 / 2.0) * y1 + (wm1 * w * w1 / 6.0) * y2
 
 
 _GL_T, _GL_W = np.polynomial.legendre.leggauss(3)

@@ -43,6 +43,9 @@ __all__ = ["persson", "PERSSON_FLAGS", "PERSSON_DEFAULTS"]
 #: changing them by 2x moves mu by < 1e-6 relative.
 PERSSON_DEFAULTS = _PD.numerics()
 
+#: passes of the flash-temperature fixed point a call typically makes (measured 5-12 over 1e-5 ... 30 m/s):
+#: its look-ups count this many times when choosing the compiled loop
+FLASH_PASSES = 8
 
 
 def _labelled(da, name):
@@ -141,23 +144,36 @@ class _Cases:
         return xr.DataArray(arr.reshape(shape), dims=dims, coords=self.template.coords)
 
 
+def _velocity_groups(cases):
+    """(P,) group id of the flattened cases: the same for rows that differ only in ``velocity`` (None without it)."""
+    if "velocity" not in cases.dims:
+        return None
+    index = np.indices(cases.shape)
+    index[cases.dims.index("velocity")] = 0
+    return np.ravel_multi_index(tuple(index), cases.shape).ravel()
+
+
 def _evaluate(cases, qc4, rows, lq, half, lv, la0, T0, e_s, sigma0, tabs, soft, options, gamma, ln_aT_of):
     """G, P, running μ at the edges, the node shift ln a_T and the flash diagnostics (flattened)."""
     s0, hs = tabs[0], tabs[1]
 
+    # the flash temperature looks the moduli up once per pass: counted in the compiled-or-numpy choice
+    repeats = FLASH_PASSES if options.flash_temperature else 1
+
     def moduli(sel, s):
         r = rows[sel]
         if soft is None:
-            return _pk.lookup(tabs[3], r, s, s0, hs), _pk.lookup(tabs[2], r, s, s0, hs)
+            return tuple(_pk.lookup_many([tabs[3], tabs[2]], r, s, s0, hs, repeats=repeats))
         f, g = soft[0][sel], soft[1][sel]
-        phi_g = f * f * _pk.lookup(tabs[4], r, s, s0, hs) + g * g * _pk.lookup(tabs[5], r, s, s0, hs)
-        return phi_g, g * _pk.lookup(tabs[2], r, s, s0, hs)
+        t4, t5, t2 = _pk.lookup_many([tabs[4], tabs[5], tabs[2]], r, s, s0, hs, repeats=repeats)
+        return f * f * t4 + g * g * t5, g * t2
 
     if options.flash_temperature:
         flash = _pf.flash_solve(
             qc4=qc4, lq=lq, half=half, ln_v=lv, T0=T0, e_s=e_s, sigma0=sigma0, moduli=moduli, ln_aT_of=ln_aT_of,
             conductivity=options.thermal_conductivity, diffusivity=options.diffusivity, gamma=gamma,
-            tol=options.flash_tolerance, max_iter=options.flash_max_iterations, max_rise=options.flash_max_rise)
+            tol=options.flash_tolerance, max_iter=options.flash_max_iterations, max_rise=options.flash_max_rise,
+            groups=_velocity_groups(cases))
         s = lq[None, :] + lv[:, None] + ln_aT_of(flash["T_nodes"])
         return flash["G"], flash["P"], flash["mu_q"], s, flash
     s = lq[None, :] + lv[:, None] + la0[:, None]

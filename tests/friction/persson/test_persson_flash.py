@@ -165,3 +165,21 @@ def test_q1_from_slope(compound):
         persson(compound, road, [1e-2], 0.3e6, temperature=20.0, q1_from_slope=1e6)
     with pytest.raises(ModelError, match="not both"):
         persson(compound, road, [1e-2], 0.3e6, temperature=20.0, q1_from_slope=0.8, q1=1e5)
+
+
+def test_warm_start_along_velocity_keeps_the_tolerance(compound, road, pair, monkeypatch):
+    """Rows started from their velocity neighbours' rise converge as far from a tight solution (tol 1e-4 K) as
+    rows started from T0: both within the 0.02 K tolerance in T and 1e-3 in mu (measured 0.017 K, 9e-4 on the
+    study's 5 x 2 x 200 grid), with the same flags."""
+    import importlib
+
+    model = importlib.import_module("fricxr.friction.persson.model")
+    hot = pair[1]
+    tight = quiet(persson, compound, road, V, 0.3e6, temperature=20.0, flash_temperature=True,
+                  options={"flash_tolerance": 1e-4})
+    monkeypatch.setattr(model, "_velocity_groups", lambda cases: None)
+    cold_start = quiet(persson, compound, road, V, 0.3e6, temperature=20.0, flash_temperature=True)
+    for got in (hot, cold_start):
+        assert float(abs(got.flash_temperature - tight.flash_temperature).max()) < 0.02
+        assert float(abs(got.mu_visc / tight.mu_visc - 1).max()) < 1e-3
+        np.testing.assert_array_equal(got.flags.values, tight.flags.values)
