@@ -51,7 +51,7 @@ def add_provenance(obj, step: str, *, parameters: dict | None = None, source=Non
     records ``source_file``/``source_sha256`` (when ``source`` is a path) and
     ``<step>_parameters`` (JSON) for the step.
     """
-    from . import __version__
+    from ._version import __version__
 
     out = obj.copy(deep=False)
     out.attrs = dict(obj.attrs)

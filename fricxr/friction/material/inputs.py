@@ -171,9 +171,25 @@ def _in_memory(material):
     return material
 
 
+def _checked_master(material, what):
+    """(master curve in SI, checked; True when it has no reference temperature) — for resolve_material."""
+    missing = "reference_temperature" not in material.attrs
+    if missing:
+        material = material.copy()
+        material.attrs["reference_temperature"] = float("nan")
+    master = schema.conform(assume_canonical(material), "master_curve")
+    for name in ("storage_modulus", "loss_modulus"):
+        vals = np.asarray(master[name].values, float)
+        if not np.any(np.isfinite(vals) & (vals > 0)):
+            raise ModelError(f"{what}: material: {name} has no finite positive value; check the master curve.")
+    if not missing:
+        schema.check_parameter("reference_temperature", master.attrs["reference_temperature"], what=f"{what}: material")
+    return master, missing
+
+
 def _checked_material(material, representation, check_dik, what):
     """The material checked in SI (a master curve or a Prony Dataset), attrs ``material_representation``."""
-    from .tabulated import REPRESENTATIONS, _checked_master, is_tabulated
+    from .tabulated import REPRESENTATIONS, is_tabulated
 
     if not isinstance(material, xr.Dataset):
         raise FricxrTypeError(f"{what}: material: expected a Prony Dataset or a master curve, "

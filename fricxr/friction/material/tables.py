@@ -15,7 +15,7 @@ import xarray as xr
 from ...errors import FricxrTypeError, ModelError, SchemaError
 from ...dma.prony import prony_moduli
 
-__all__ = ["TABLE_LOG10_RANGE", "TABLE_PER_DECADE", "as_prony", "modulus_table", "interp_uniform"]
+__all__ = ["TABLE_LOG10_RANGE", "TABLE_PER_DECADE", "as_prony", "modulus_table"]
 
 TABLE_LOG10_RANGE = (-16.0, 20.0)
 TABLE_PER_DECADE = 128
@@ -116,25 +116,3 @@ def modulus_table(material: xr.Dataset, *, log10_range=TABLE_LOG10_RANGE, per_de
                      representation="prony")
     return out
 
-
-def interp_uniform(table, rows, x, x0, h):
-    """4-point Lagrange interpolation on a uniform grid (kernel).
-
-    Parameters
-    ----------
-    table : ndarray, shape (R, K)
-        Tabulated values at x0 + k h.
-    rows : ndarray of int, shape (P,)
-        Table row of each point.
-    x : ndarray, shape (P,) or (P, M)
-        Abscissae; clamped into the table (end values extrapolate linearly
-        from the last cubic).
-    """
-    K = table.shape[1]
-    u = (x - x0) / h
-    i = np.clip(np.floor(u).astype(np.intp), 1, K - 3)
-    w = u - i
-    r = rows if x.ndim == 1 else rows[:, None]
-    ym, y0, y1, y2 = table[r, i - 1], table[r, i], table[r, i + 1], table[r, i + 2]
-    wm1, w1, w2 = w + 1.0, w - 1.0, w - 2.0
-    return (-w * w1 * w2 / 6.0) * ym + (wm1 * w1 * w2 / 2.0) * y0 - (wm1 * w * w2 / 2.0) * y1 + (wm1 * w * w1 / 6.0) * y2

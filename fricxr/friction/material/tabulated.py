@@ -29,8 +29,8 @@ from __future__ import annotations
 import numpy as np
 import xarray as xr
 
-from ... import schema
 from ...errors import ModelError
+from .lookup import interp_uniform
 
 __all__ = ["is_tabulated", "tabulated_table", "representation_deviation", "smooth_loglog", "DEVIATION_LIMIT",
            "END_SLOPE_BOUNDS", "REPRESENTATIONS"]
@@ -222,8 +222,6 @@ def representation_deviation(table: xr.Dataset, data: xr.Dataset, omega_range) -
     >>> bool(representation_deviation(tab, mc, (1.0, 1e5)) < 1e-3)
     True
     """
-    from .tables import interp_uniform
-
     x0, h = table.attrs["ln_omega0"], table.attrs["ln_omega_step"]
     factor = table.attrs["deformation_factor"]
     lw_lo, lw_hi = np.log(omega_range[0]), np.log(omega_range[1])
@@ -255,20 +253,3 @@ def representation_deviation(table: xr.Dataset, data: xr.Dataset, omega_range) -
     return dev.assign_attrs(units="1", long_name="largest relative deviation of E' or E'' of the model's "
                                                  "material representation from the data it sampled")
 
-
-def _checked_master(material, what):
-    """(master curve in SI, checked; True when it has no reference temperature) — for resolve_material."""
-    from .inputs import assume_canonical
-
-    missing = "reference_temperature" not in material.attrs
-    if missing:
-        material = material.copy()
-        material.attrs["reference_temperature"] = float("nan")
-    master = schema.conform(assume_canonical(material), "master_curve")
-    for name in ("storage_modulus", "loss_modulus"):
-        vals = np.asarray(master[name].values, float)
-        if not np.any(np.isfinite(vals) & (vals > 0)):
-            raise ModelError(f"{what}: material: {name} has no finite positive value; check the master curve.")
-    if not missing:
-        schema.check_parameter("reference_temperature", master.attrs["reference_temperature"], what=f"{what}: material")
-    return master, missing

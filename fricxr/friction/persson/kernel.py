@@ -33,7 +33,7 @@ import math
 
 import numpy as np
 import scipy.special
-from ..material.tables import interp_uniform
+from ..material.lookup import interp_uniform
 
 
 __all__ = ["angle_rule", "phi_tables", "lookup", "q_grid", "cumulative_gl", "persson_integrals",
@@ -113,7 +113,7 @@ def phi_tables(ln_abs, ln_loss, x0, h, s_lo, s_hi, *, per_decade=64, n_angle=24,
 def lookup(table, rows, s, s0, hs):
     """exp of the 4-point Lagrange interpolation of ``table[rows[p]]`` at ``s[p, :]`` (shape (P, N)).
 
-    The rule of :func:`fricxr.friction.material.tables.interp_uniform`: by numpy arrays up to
+    The rule of :func:`fricxr.friction.material.lookup.interp_uniform`: by numpy arrays up to
     :data:`COMPILED_LOOKUPS` values, beyond by a compiled loop (no temporaries).
     """
     s = np.ascontiguousarray(s, dtype=float)

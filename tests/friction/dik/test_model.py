@@ -307,7 +307,8 @@ def test_empirical_heights_close_to_gaussian(dik_series, dik_surfaces, dik_veloc
 def test_user_closure(dik_series, dik_surfaces, dik_velocity, base):
     # a closure that returns the chapter's own gap reproduces the default exactly (Eq. 13 still holds)
     def chapter_gap(pressure, modulus, surface):
-        from fricxr.friction.dik.kernel import GaussianGW, solve_load_balance
+        from fricxr.friction.dik.kernel import GaussianGW
+        from fricxr.friction.dik.solvers import solve_load_balance
         r = surface["xi_perp"] / surface["xi_par"]
         lt = np.log(pressure / (geo.K_L * surface["s"] ** 0.5 * r * modulus))
         t_s, _ = solve_load_balance(lt, GaussianGW())
