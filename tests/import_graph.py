@@ -22,15 +22,17 @@ from pathlib import Path
 
 PACKAGE = Path(__file__).resolve().parents[1] / "fricxr"
 
-# declared layers of fricxr/friction/ (lowest first); a module may import only from its own layer (its own
-# sub-folder) or from lower layers; the two wings share the rank but must not import each other
+# declared layers of fricxr/friction/ (lowest first): a module may import from its own folder and from
+# lower layers only; the two wings share a rank, so neither may import the other
 FRICTION_LAYERS = {
-    "shared": 0,      # friction/_numba, friction/options, friction/material/...
-    "dik": 1,         # friction/dik/...
-    "persson": 1,     # friction/persson/...
-    "fitting": 2,     # friction/fitting/... (fits the DIK model)
-    "compare": 3,     # friction/compare
-    "top": 4,         # friction/__init__ (the public face)
+    "base": 0,        # friction/options.py (the shared option mechanism), friction/_numba.py
+    "material": 1,    # friction/material/: resolving a material, inputs, modulus tables
+    "contact": 2,     # friction/contact/: PSD on a grid, Persson's mean separation
+    "dik": 3,         # friction/dik/: the DIK wing
+    "persson": 3,     # friction/persson/: Persson's wing
+    "fitting": 4,     # friction/fitting/: fits of the DIK model
+    "compare": 5,     # friction/compare.py: both wings side by side
+    "top": 6,         # friction/__init__.py: the public face
 }
 
 
@@ -52,6 +54,16 @@ def _resolve(module: str, is_package: bool, node: ast.ImportFrom) -> str:
     return ".".join(base + ([node.module] if node.module else []))
 
 
+def _statements(body):
+    """Every statement, nested ones included (imports are statements: expressions need no visit)."""
+    for node in body:
+        yield node
+        for field in ("body", "orelse", "finalbody", "handlers", "cases"):
+            inner = getattr(node, field, None)
+            if isinstance(inner, list):
+                yield from _statements(inner)
+
+
 def imports(root: Path = PACKAGE) -> dict[str, list[tuple[str, int, bool]]]:
     """Each module of the package -> its imports of the package, as (module, line, at module level)."""
     modules = {module_name(p, root): p for p in sorted(root.rglob("*.py"))}
@@ -60,7 +72,7 @@ def imports(root: Path = PACKAGE) -> dict[str, list[tuple[str, int, bool]]]:
         tree = ast.parse(path.read_text(encoding="utf-8"), filename=str(path))
         top = {id(n) for n in tree.body}
         found = []
-        for node in ast.walk(tree):
+        for node in _statements(tree.body):
             if isinstance(node, ast.Import):
                 targets = [a.name for a in node.names]
             elif isinstance(node, ast.ImportFrom):
@@ -175,9 +187,11 @@ def friction_layer(module: str) -> str:
     if not parts:
         return "top"
     head = parts[0]
-    if head in ("dik", "persson", "fitting", "compare"):
+    if head in FRICTION_LAYERS:
         return head
-    return "shared"
+    if len(parts) == 1 and head in ("options", "_numba"):
+        return "base"
+    raise KeyError(f"{module}: no declared layer; add its folder to FRICTION_LAYERS (docs/ARCHITECTURE.md)")
 
 
 def upward_imports(edges: dict) -> list[tuple[str, str, int]]:
@@ -198,11 +212,11 @@ def upward_imports(edges: dict) -> list[tuple[str, str, int]]:
     return out
 
 
-def by_folder(module: str) -> str:
+def by_folder(module: str, root: Path = PACKAGE) -> str:
     """Group by folder: the modules of a sub-folder are one node; each ``__init__`` (a public face that
     re-exports what its folder holds) is a node of its own; the modules directly in ``fricxr/`` are one
     node each."""
-    path = PACKAGE.parent / Path(*module.split("."))
+    path = root.parent / Path(*module.split("."))
     if path.is_dir():
         return module + ".__init__"
     if module.count(".") <= 1:
@@ -210,9 +224,9 @@ def by_folder(module: str) -> str:
     return module.rpartition(".")[0]
 
 
-def by_folder_with_init(module: str) -> str:
+def by_folder_with_init(module: str, root: Path = PACKAGE) -> str:
     """Coarser grouping: a sub-folder's ``__init__`` joins its folder's node."""
-    return by_folder(module).removesuffix(".__init__")
+    return by_folder(module, root).removesuffix(".__init__")
 
 
 def figures(edges: dict, group=lambda m: m, prefix: str = "fricxr") -> dict:
@@ -229,9 +243,10 @@ def report(root: Path = PACKAGE) -> str:
     edges = imports(root)
     lines = []
     for title, grp, prefix in (("fricxr/friction/ (modules)", lambda m: m, "fricxr.friction"),
-                               ("fricxr (grouped by folder, each __init__ its own node)", by_folder, "fricxr"),
-                               ("fricxr (grouped by folder, __init__ inside its folder)", by_folder_with_init,
-                                "fricxr")):
+                               ("fricxr (grouped by folder, each __init__ its own node)",
+                                lambda m: by_folder(m, root), "fricxr"),
+                               ("fricxr (grouped by folder, __init__ inside its folder)",
+                                lambda m: by_folder_with_init(m, root), "fricxr")):
         f = figures(edges, grp, prefix)
         lines.append(f"{title}: {f['modules']} nodes, {f['imports']} imports between nodes "
                      f"({f['statements']} import statements' targets, {f['in_functions']} of them inside functions), "

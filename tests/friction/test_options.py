@@ -7,12 +7,14 @@ import warnings
 import numpy as np
 import pytest
 
+from fricxr.dma.laws import wlf_log_aT
 from fricxr.dma.synthetic import synthetic_compound
 from fricxr.errors import ModelError
 from fricxr.friction import persson, simulate
 from fricxr.friction.options import MODULUS_PER_DECADE, WLF_CHAPTER, resolve_options
 from fricxr.friction.persson.options import PerssonOptions
 from fricxr.friction.dik.options import SimulateOptions
+from fricxr.friction.dik.reference import simulate_point
 
 P0 = 12.3e3
 V = np.logspace(-4, -2, 4)
@@ -78,11 +80,24 @@ def test_override_values_are_validated_like_fields(mat, granite):
 
 
 def test_allow_is_an_option(mat, granite):
-    with pytest.raises(ModelError, match="n"):
+    # n = 0.8 is outside the physical range of the adhesion exponent: refused, naming the parameter, the
+    # value, the range and the way out
+    with pytest.raises(ModelError, match=r"n = 0\.8 is outside \(0, 0\.5\].*allow="):
         _sim(mat, granite, V, P0, temperature=30.0, b=7.0, tau0=2e4, vc=1e-3, n=0.8)
     out = _sim(mat, granite, V, P0, temperature=30.0, b=7.0, tau0=2e4, vc=1e-3, n=0.8, allow={"n": (0, 1)})
     assert json.loads(out.attrs["friction.simulate_parameters"])["allow"] == {"n": [0, 1]}
-    assert np.all(np.isfinite(out.mu.values))
+    # allowed, n = 0.8 is really used: every output equals the scalar reference (quadrature and brentq,
+    # dik/reference.py) at n = 0.8 and the WLF shift of 30 degC, and mu_adh differs from the n = 0.5 result
+    sub = {k: float(granite[k]) for k in ("D1", "D2", "xi_perp", "xi_par", "lambda2", "s")}
+    log_aT = float(wlf_log_aT(30.0, *WLF_CHAPTER, 20.0))
+    for i, v in enumerate(V):
+        ref = simulate_point(v, P0, sub, mat.relaxation_time.values, mat.relaxation_strength.values,
+                             float(mat.equilibrium_modulus), b=7.0, tau0=2e4, vc=1e-3,
+                             modulus_ratio=float(mat.modulus_ratio), n=0.8, log_aT=log_aT)
+        for k, val in ref.items():
+            assert float(out[k][i]) == pytest.approx(val, rel=1e-8), k
+    half = _sim(mat, granite, V, P0, temperature=30.0, b=7.0, tau0=2e4, vc=1e-3, n=0.5)
+    assert np.all(np.abs(out.mu_adh.values / half.mu_adh.values - 1) > 0.01)
 
 
 def test_shared_numerical_defaults():

@@ -130,7 +130,8 @@ def test_persson_does_not_check_dik_parameters(curve, road1):
     prony = quiet(fricxr.dma.fit_prony, curve).assign(m=xr.DataArray(1.02, attrs={"units": "1"}))
     assert np.isfinite(quiet(persson, prony, road1, [1e-2], 0.3e6, temperature=20.0).mu_visc).all()
     surface = fricxr.datasets.load("busse2010_surfaces").isel(substrate=0)
-    with pytest.raises(ModelError, match="m"):       # the DIK model still checks its own parameter
+    # the DIK model still checks its own parameter: the message names m, its value and the range
+    with pytest.raises(ModelError, match=r"material m: m = 1\.02 is outside \(0, 1\)"):
         quiet(simulate, prony, surface, [1e-2], 0.3e6, temperature=20.0)
 
 
