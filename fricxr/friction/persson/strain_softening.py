@@ -137,7 +137,7 @@ def softening_factors(table: xr.Dataset, strain):
 
 
 def scale_strain(qc4, half):
-    """ε(q) = ½ h′_rms(q) at the Gauss–Legendre nodes from q⁴ C(q) (last axis, as in persson_kernel).
+    """ε(q) = ½ h′_rms(q) at the Gauss–Legendre nodes from q⁴ C(q) (last axis, as in persson/kernel.py).
 
     Examples
     --------
