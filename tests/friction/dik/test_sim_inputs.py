@@ -167,7 +167,14 @@ def test_bad_materials_raise(mat, granite, change, match):
 
 def test_n_outside_the_model_range_is_accepted_when_allowed(mat, granite):
     a = _quiet(mat, granite, V, P0, **(DRY | dict(n=0.7)), allow={"n": (0.0, 1.0)})
-    assert np.all(np.isfinite(a.mu))
+    base = _quiet(mat, granite, V, P0, **DRY)
+    # n enters only Eq. (16): the contact and the hysteresis are those of n = 0.3, and mu_adh is Eq. (15)-(16)
+    # written out here, tau0 [1 + (E_inf/E_0) (v/(v + v_c))^0.7] A_c/A_0 / sigma_0
+    np.testing.assert_array_equal(a.contact_area_ratio.values, base.contact_area_ratio.values)
+    np.testing.assert_array_equal(a.mu_hys.values, base.mu_hys.values)
+    tau_s = 2e4 * (1 + float(mat.modulus_ratio) * (V / (V + 1e-3)) ** 0.7)
+    np.testing.assert_allclose(a.mu_adh.values, tau_s * a.contact_area_ratio.values / P0, rtol=1e-12)
+    assert np.all(a.mu_adh.values < base.mu_adh.values)      # (v/(v+v_c)) < 1: a larger n, a smaller tau_s
 
 
 def test_nan_entries_of_a_parameter_array_are_masked_with_a_flag_and_a_warning(mat, dik_surfaces):
