@@ -7,6 +7,7 @@ import warnings
 import numpy as np
 import pytest
 
+from fricxr.friction.dik.options import FINE_NUMERICS
 from fricxr.dma.laws import wlf_log_aT
 from fricxr.dma.synthetic import synthetic_compound
 from fricxr.errors import ModelError
@@ -84,7 +85,8 @@ def test_allow_is_an_option(mat, granite):
     # value, the range and the way out
     with pytest.raises(ModelError, match=r"n = 0\.8 is outside \(0, 0\.5\].*allow="):
         _sim(mat, granite, V, P0, temperature=30.0, b=7.0, tau0=2e4, vc=1e-3, n=0.8)
-    out = _sim(mat, granite, V, P0, temperature=30.0, b=7.0, tau0=2e4, vc=1e-3, n=0.8, allow={"n": (0, 1)})
+    out = _sim(mat, granite, V, P0, temperature=30.0, b=7.0, tau0=2e4, vc=1e-3, n=0.8, allow={"n": (0, 1)},
+               options=FINE_NUMERICS)   # the reference comparison at 1e-8
     assert json.loads(out.attrs["friction.simulate_parameters"])["allow"] == {"n": [0, 1]}
     # allowed, n = 0.8 is really used: every output equals the scalar reference (quadrature and brentq,
     # dik/reference.py) at n = 0.8 and the WLF shift of 30 degC, and mu_adh differs from the n = 0.5 result

@@ -13,7 +13,7 @@ from ...errors import ModelError
 from ..options import (MODULUS_PER_DECADE, WLF_CHAPTER, _check_representation, _choice, _count, _finite, _in_unit,
                        _pair, resolve_options)
 
-__all__ = ["CLOSURES", "SimulateOptions", "DEFAULTS", "DEFAULT_OPTIONS", "DEFAULT_RESOLUTION"]
+__all__ = ["CLOSURES", "SimulateOptions", "DEFAULTS", "DEFAULT_OPTIONS", "DEFAULT_RESOLUTION", "FINE_NUMERICS"]
 
 _PENETRATION = ("nominal", "conditional", "summit")
 _ENGINES = ("auto", "numba", "numpy")
@@ -151,6 +151,11 @@ DEFAULT_RESOLUTION = 1e-6
 
 #: the defaults (one instance; ``simulate``'s signature reads them from here)
 DEFAULTS = SimulateOptions()
+
+#: denser nodes than the defaults (64 Simpson and 20 scan nodes per decade, the defaults before issue 29):
+#: simulate then matches the scalar quadrature reference (dik/reference.py) to ~1e-9 instead of ~3e-7, at
+#: about 2x the time; pass ``options=FINE_NUMERICS`` where the last digits matter (checks against references)
+FINE_NUMERICS = {"hysteresis_per_decade": 64, "scan_per_decade": 20}
 
 #: the defaults as a plain dict (public since issue 5)
 DEFAULT_OPTIONS = {k: v for k, v in dataclasses.asdict(DEFAULTS).items()

@@ -8,6 +8,7 @@ import xarray as xr
 from scipy import optimize
 
 import fricxr
+from fricxr.friction.dik.options import FINE_NUMERICS
 from fricxr.dma.prony import prony_moduli
 from fricxr.dma.synthetic import synthetic_compound
 from fricxr.errors import ExtrapolationWarning, ModelError
@@ -107,7 +108,7 @@ def test_against_scalar_reference(dik_series, dik_surfaces):
     (the default 16 / 10 are within 1e-6 of converged numerics: test_node_densities_are_converged)."""
     v = np.array([1e-5, 1e-3, 3e-2])
     ds = simulate(dik_series, dik_surfaces, v, P0, b=7.0, tau0=2e4, vc=1e-3,
-                  options={"hysteresis_per_decade": 64, "scan_per_decade": 20})
+                  options=FINE_NUMERICS)
     s = dik_surfaces
     for fi in (1, 3):
         for si in (0, 1):

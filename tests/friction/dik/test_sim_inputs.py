@@ -7,6 +7,7 @@ import numpy as np
 import pytest
 import xarray as xr
 
+from fricxr.friction.dik.options import FINE_NUMERICS
 from fricxr import schema
 from fricxr.dma import rereference, stack_materials
 from fricxr.dma.laws import wlf_log_aT
@@ -352,7 +353,7 @@ def test_a_keyword_override_changes_the_result_as_the_option_does(dik_series, di
         warnings.simplefilter("ignore")  # no temperature given; mu above its bound at the fastest point
         # 64 Simpson / 20 scan nodes per decade: the reference comparison at 1e-8 (the defaults are within
         # 1e-6 of converged numerics, test_model.test_node_densities_are_converged)
-        fine = {"hysteresis_per_decade": 64, "scan_per_decade": 20}
+        fine = FINE_NUMERICS
         default = simulate(dik_series, dik_surfaces, v, P0, **DRY, options=fine)
         moved = simulate(dik_series, dik_surfaces, v, P0, **DRY, **override, options=fine)
     fi, si = 1, 0
