@@ -127,10 +127,13 @@ def _errors(params, names, jac, redchi, dof):
     jtj = jac.T @ jac
     if not np.all(np.isfinite(jtj)) or np.linalg.cond(jtj) > 1e15:
         return
-    cov = np.linalg.inv(jtj) * redchi
+    inv = np.linalg.inv(jtj)
+    cov = inv * redchi
     sd = np.sqrt(np.diag(cov))
-    if not np.all(np.isfinite(sd)) or np.any(sd <= 0):
+    if not np.all(np.isfinite(sd)):
         return
+    # correlations from (JᵀJ)⁻¹ itself: defined also for an exact fit (redchi = 0, stderr 0)
+    unit = np.sqrt(np.diag(inv))
     for i, a in enumerate(names):
         params[a].stderr = float(sd[i])
-        params[a].correl = {b: float(cov[i, j] / (sd[i] * sd[j])) for j, b in enumerate(names) if j != i}
+        params[a].correl = {b: float(inv[i, j] / (unit[i] * unit[j])) for j, b in enumerate(names) if j != i}
