@@ -17,6 +17,7 @@ from __future__ import annotations
 
 import json
 import re
+import signal
 from pathlib import Path
 
 import numpy as np
@@ -50,17 +51,30 @@ def test_outputs_are_stripped(path):
             assert not cell.outputs and cell.execution_count is None, f"{path.name}: strip outputs before committing"
 
 
+class _KeptSignals:
+    """Restore the SIGINT/SIGTERM handlers on exit: the Jupyter client's event loop installs its own, which would
+    otherwise outlive the notebook tests in this worker (a later test's SIGINT must raise KeyboardInterrupt)."""
+
+    def __enter__(self):
+        self.saved = {s: signal.getsignal(s) for s in (signal.SIGINT, signal.SIGTERM)}
+
+    def __exit__(self, *exc):
+        for s, handler in self.saved.items():
+            signal.signal(s, handler)
+
+
 @pytest.fixture(scope="module")
 def kernel():
     """One python3 kernel (matplotlib on Agg) shared by every notebook of this module."""
     from jupyter_client.manager import KernelManager
 
     km = KernelManager(kernel_name="python3")
-    with pytest.MonkeyPatch.context() as mp:
+    with pytest.MonkeyPatch.context() as mp, _KeptSignals():
         mp.setenv("MPLBACKEND", "Agg")
         km.start_kernel()
     yield km
-    km.shutdown_kernel(now=True)
+    with _KeptSignals():
+        km.shutdown_kernel(now=True)
 
 
 def execute(path, tmp_path, kernel) -> list[str]:
@@ -75,11 +89,12 @@ def execute(path, tmp_path, kernel) -> list[str]:
     nb = nbformat.read(path, as_version=4)
     nb.cells.insert(0, nbformat.v4.new_code_cell(f"%reset -f\nimport os\nos.chdir({str(tmp_path)!r})"))
     client = nbclient.NotebookClient(nb, km=kernel, timeout=600, kernel_name="python3")
-    try:
-        client.execute()
-    finally:
-        if client.kc is not None:
-            client.kc.stop_channels()
+    with _KeptSignals():
+        try:
+            client.execute()
+        finally:
+            if client.kc is not None:
+                client.kc.stop_channels()
     nb.cells.pop(0)
     assert all(c.execution_count for c in nb.cells if c.cell_type == "code"), f"{path.name}: a cell did not run"
     return [line for c in nb.cells if c.cell_type == "code" for o in c.outputs if o.output_type == "stream"
