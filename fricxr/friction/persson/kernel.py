@@ -145,16 +145,21 @@ def lookup_many(tables, rows, s, s0, hs, *, repeats=1):
 
 
 def _interp_stack(stack, rows, x, x0, h):
-    """:func:`~fricxr.friction.material.tables.interp_uniform` of every table of ``stack`` (T, R, K) at once."""
-    K = stack.shape[2]
+    """:func:`~fricxr.friction.material.lookup.interp_uniform` of every table of ``stack`` (T, R, K): the cell
+    (a flat index) and the four weights are computed once, then four contiguous gathers per table."""
+    T, R, K = stack.shape
     u = (x - x0) / h
     i = np.clip(np.floor(u).astype(np.intp), 1, K - 3)
     w = u - i
-    r = rows[:, None]
-    by_cell = np.moveaxis(stack, 0, -1)                        # (R, K, T): the tables of a cell side by side
-    ym, y0, y1, y2 = (np.moveaxis(by_cell[r, i + k], -1, 0) for k in (-1, 0, 1, 2))
     wm1, w1, w2 = w + 1.0, w - 1.0, w - 2.0
-    return (-w * w1 * w2 / 6.0) * ym + (wm1 * w1 * w2 / 2.0) * y0 - (wm1 * w * w2 / 2.0) * y1 + (wm1 * w * w1 / 6.0) * y2
+    c = (-w * w1 * w2 / 6.0, wm1 * w1 * w2 / 2.0, -(wm1 * w * w2 / 2.0), wm1 * w * w1 / 6.0)
+    at = rows[:, None] * K + i
+    out = np.empty((T,) + x.shape)
+    for t in range(T):
+        flat = stack[t].ravel()
+        ym, y0, y1, y2 = flat[at - 1], flat[at], flat[at + 1], flat[at + 2]
+        out[t] = c[0] * ym + c[1] * y0 + c[2] * y1 + c[3] * y2
+    return out
 
 
 _GL_T, _GL_W = np.polynomial.legendre.leggauss(3)
