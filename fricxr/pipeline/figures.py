@@ -149,16 +149,19 @@ def persson_option_figures(options, name="persson_options.png") -> list:
 
 #: most worker processes :func:`render` starts (``FRICXR_FIGURE_WORKERS`` overrides; 1 draws in this process)
 MAX_WORKERS = 4
+#: fewer figures than this are drawn in this process (a CLI command's one or two: the workers' start does not pay)
+MIN_PARALLEL_FIGURES = 4
 
 
 def figure_workers(count: int) -> int:
-    """Processes to draw ``count`` figures: the cores (at most :data:`MAX_WORKERS`), 1 without ``fork``."""
+    """Processes to draw ``count`` figures: the cores (at most :data:`MAX_WORKERS`); 1 without ``fork`` or for
+    fewer than :data:`MIN_PARALLEL_FIGURES` figures."""
     import multiprocessing
     import os
 
     env = os.environ.get("FRICXR_FIGURE_WORKERS", "").strip()
     wanted = int(env) if env.isdigit() and int(env) > 0 else min(os.cpu_count() or 1, MAX_WORKERS)
-    if "fork" not in multiprocessing.get_all_start_methods():
+    if "fork" not in multiprocessing.get_all_start_methods() or (not env and count < MIN_PARALLEL_FIGURES):
         return 1
     return max(1, min(wanted, count))
 
