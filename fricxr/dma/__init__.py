@@ -19,13 +19,14 @@ from .mastercurve import master_curve, rereference, unshift
 from .parameters import characterise, modulus_ratio
 from .prony import prony_moduli
 from .representations import evaluate, fit_polynomial, fit_prony
+from .shift_options import ShiftOptions
 from .shifting import shift_factors
 from .spectrum import adhesion_exponent, correction_factor, relaxation_spectrum, spectrum_slope
 from .stacking import stack_materials
 from .synthetic import busse2010_series, synthetic_compound
 
 __all__ = [
-    "shift_factors", "fit_wlf", "fit_arrhenius", "wlf_shifts", "wlf_log_aT", "wlf_from_signed", "wlf_to_signed",
+    "shift_factors", "ShiftOptions", "fit_wlf", "fit_arrhenius", "wlf_shifts", "wlf_log_aT", "wlf_from_signed", "wlf_to_signed",
     "master_curve", "unshift", "rereference", "fit_polynomial", "fit_prony", "evaluate", "modulus_ratio",
     "characterise", "stack_materials", "to_tensile", "to_shear",
     "relaxation_spectrum", "spectrum_slope", "adhesion_exponent", "correction_factor", "prony_moduli",

@@ -18,10 +18,9 @@ from ..errors import ModelError
 from ..flags import Flags
 
 #: bit flags of the ``shift_flag`` variable (CF flag_masks / flag_meanings); bit values are stable.
-#: ``fixed``: every horizontal shift was given (``fixed=`` or ``wlf=``); ``override``: this one was pinned.
+#: ``fixed``: every horizontal shift was given (``fixed=`` or ``fixed_wlf=``); ``override``: this one was pinned.
 SHIFT_FLAGS = Flags("shift_flag", "shift quality flags",
                     ("at_bound", "no_overlap", "override", "fixed", "poorly_determined", "no_data"))
-FLAGS = dict(SHIFT_FLAGS.bits)
 
 #: trial-shift step of the coarse grid search [decades]; three zooms refine it 1000-fold
 #: resolution of the curvature (stderr) and bound tests [decades]
@@ -285,7 +284,7 @@ def pair_shifts(cs, pairs, *, bounds=(-np.inf, np.inf), min_overlap=0.3, step=GR
     lo = np.maximum(fa - lb + min_overlap, bounds[0])
     hi = np.minimum(la - fb - min_overlap, bounds[1])
     ok = (cs.n[I] >= 2) & (cs.n[J] >= 2) & (lo <= hi)
-    out = [PairShift(np.nan, np.nan, np.nan, 0, FLAGS["no_overlap"])] * len(I)
+    out = [PairShift(np.nan, np.nan, np.nan, 0, SHIFT_FLAGS.bit("no_overlap"))] * len(I)
     if not ok.any():
         return out
     I, J, lo, hi = I[ok], J[ok], lo[ok], hi[ok]
@@ -315,7 +314,7 @@ def pair_shifts(cs, pairs, *, bounds=(-np.inf, np.inf), min_overlap=0.3, step=GR
     tol = 1.5 * FINE_STEP
     edge = (d0 - lo < tol) | (hi - d0 < tol)
     at_user = (d0 - bounds[0] < tol) | (bounds[1] - d0 < tol)
-    flag = np.where(edge, np.where(at_user, FLAGS["at_bound"], FLAGS["no_overlap"]), 0)
+    flag = np.where(edge, np.where(at_user, SHIFT_FLAGS.bit("at_bound"), SHIFT_FLAGS.bit("no_overlap")), 0)
     for r, p in enumerate(np.flatnonzero(ok)):
         out[p] = PairShift(float(d0[r]), float(stderr[r]), float(np.sqrt(Fp[r, 0])), int(cp[r, 0]), int(flag[r]))
     return out
@@ -330,7 +329,7 @@ def pair_shift(a, b, *, bounds=(-np.inf, np.inf), min_overlap=0.3, step=GRID_STE
     -------
     PairShift
         ``d`` [decades], ``stderr`` [decades], ``rms`` (root mean squared
-        mismatch at the optimum [decades]), ``count``, ``flag`` (FLAGS bits);
+        mismatch at the optimum [decades]), ``count``, ``flag`` (SHIFT_FLAGS bits);
         ``d = nan`` when the curves cannot overlap by ``min_overlap``.
     """
     if vshift is not None:
@@ -409,4 +408,4 @@ def solve_network(n, pairs, tref_weights, pinned=None):
 
 __all__ = ["Curve", "curves", "make_curve", "spline_slopes", "spline_at", "CurveSet", "curve_set", "batch_mismatch", "PairShift",
            "pair_mismatch", "pair_shift", "pair_shifts", "reference_weights", "solve_network",
-           "SHIFT_FLAGS", "FLAGS", "GRID_STEP"]
+           "SHIFT_FLAGS", "GRID_STEP"]

@@ -39,12 +39,12 @@ from .. import schema
 from ..errors import DataQualityWarning, FitWarning, ModelError, SchemaError
 from . import laws
 from .common import case_dims, conform, log10_positive
-from .pairs import (FLAGS, SHIFT_FLAGS, Curve, batch_mismatch, curve_set, curves, pair_mismatch, pair_shift,
+from .pairs import (SHIFT_FLAGS, Curve, batch_mismatch, curve_set, curves, pair_mismatch, pair_shift,
                     pair_shifts, reference_weights, solve_network)
 from .refine import GlobalRefinement
+from .shift_options import QUANTITIES, ShiftOptions, shift_options  # noqa: F401 - QUANTITIES, ShiftOptions re-exported
 
 
-QUANTITIES = ("storage", "loss", "tan_delta")
 VERTICAL_LAWS = (False, "arrhenius", "density")
 
 #: a shift whose stderr exceeds this is flagged ``poorly_determined`` [decades]
@@ -127,25 +127,19 @@ def _shift_case(x, log_s, log_l, temps, tref, opt: _Options) -> CaseShifts:
             v_storage, v_loss = slopes["storage"][0] * u, slopes["loss"][0] * u
     rms, flag = _residual_and_flags(curves_for(opt.quantities, v_storage, v_loss), s, info)
     for k in pinned:
-        flag[k] |= FLAGS["override"]
+        flag[k] |= SHIFT_FLAGS.bit("override")
     if opt.given_log_aT is not None:
-        flag |= FLAGS["fixed"]
-    flag[np.isfinite(se) & (se > POORLY_DETERMINED)] |= FLAGS["poorly_determined"]
+        flag |= SHIFT_FLAGS.bit("fixed")
+    flag[np.isfinite(se) & (se > POORLY_DETERMINED)] |= SHIFT_FLAGS.bit("poorly_determined")
     return CaseShifts(s, se, rms, flag, np.broadcast_to(v_storage, (n,)).copy(),
                       np.broadcast_to(v_loss, (n,)).copy(), slopes)
 
 
 def _override_indices(temps, overrides):
+    """Isotherm index -> pinned log_aT of ``ShiftOptions.pinned`` (already float pairs)."""
     pinned = {}
     spacing = np.min(np.diff(np.sort(temps))) if temps.size > 1 else np.inf
-    if overrides is not None and not isinstance(overrides, dict):
-        raise SchemaError(f"shift_factors: overrides={overrides!r}; give a dict {{temperature [degC]: log_aT}}.")
     for t_over, val in (overrides or {}).items():
-        try:
-            t_over, val = float(t_over), float(val)
-        except (TypeError, ValueError):
-            raise ModelError(f"shift_factors: override {t_over!r}: {val!r} is not a number pair; give "
-                             "{temperature [degC]: log_aT [decades]}.") from None
         k = int(np.argmin(np.abs(temps - float(t_over))))
         if abs(temps[k] - float(t_over)) > 0.5 * spacing:
             raise ModelError(f"shift_factors: override temperature {t_over} degC is not an isotherm; "
@@ -209,7 +203,7 @@ def _one_case(x, log_s, log_l, temps, tref, opt: _Options) -> CaseShifts:
         out = np.full(temps.size, 0 if arr.dtype.kind == "i" else np.nan, dtype=arr.dtype)
         out[ok] = arr
         full.append(out)
-    full[3][~ok] = FLAGS["no_data"]
+    full[3][~ok] = SHIFT_FLAGS.bit("no_data")
     return CaseShifts(*full, sub.slopes)
 
 
@@ -235,7 +229,7 @@ def _prepare(sweeps):
 def _given_shifts(temps, tref, fixed, wlf):
     """The horizontal shifts given by ``fixed=`` or ``wlf=`` (None when they are to be found)."""
     if fixed is not None and wlf is not None:
-        raise SchemaError("shift_factors: give either fixed= or wlf=, not both.")
+        raise SchemaError("shift_factors: give either fixed= or fixed_wlf=, not both.")
     if wlf is not None:
         vals = laws.wlf_log_aT(temps, wlf[0], wlf[1], tref)
         if not np.all(np.isfinite(vals)):
@@ -254,9 +248,7 @@ def _given_shifts(temps, tref, fixed, wlf):
     return vals
 
 
-def shift_factors(sweeps, reference_temperature, vertical=False, *, quantities=QUANTITIES,
-                  bounds=(-np.inf, np.inf), min_overlap=0.3, neighbours=2, overrides=None,
-                  fixed=None, wlf=None, density=None, refine=True) -> xr.Dataset:
+def shift_factors(sweeps, reference_temperature, vertical=False, *, options=None, **overrides) -> xr.Dataset:
     """Horizontal (and law-constrained vertical) shift factors from DMA sweeps (THEORY.md §3.2).
 
     Parameters
@@ -275,26 +267,13 @@ def shift_factors(sweeps, reference_temperature, vertical=False, *, quantities=Q
         fitted separately for G' and G'' (True is 'arrhenius'); or Ferry's
         b_T = rho T/(rho0 T0) (``density`` gives ``density`` and
         ``reference_density`` arrays or ``expansion_coefficient`` [1/K]).
-    quantities : sequence of {'storage', 'loss', 'tan_delta'}
-        What is matched (log10 of each).
-    bounds : (float, float)
-        Allowed range of each neighbour step s_j - s_i [decades]; default
-        unbounded (limited only by the frequency windows and ``min_overlap``).
-    min_overlap : float
-        Smallest overlap of two frequency windows that counts [decades].
-    neighbours : int
-        Match first (1) or first and second (2) neighbours.
-    overrides : dict {temperature: log_aT}, optional
-        Manual shifts of single isotherms, kept exactly (flag ``override``).
-    fixed : array_like or Dataset, optional
-        All horizontal shifts given (array over temperature, or a shift table);
-        only vertical law and residuals are computed (flag ``fixed``).
-    wlf : (C1, C2), optional
-        Horizontal shifts from a WLF law at ``reference_temperature`` (Ferry
-        convention, C1 > 0); like ``fixed``.
-    refine : bool
-        Refine the pairwise network solution by the global master-curve fit
-        (step 3b); the vertical law is always fitted globally.
+    options : ShiftOptions or dict, optional
+        How the shifts are searched and fitted (:class:`~fricxr.dma.ShiftOptions`: quantities, bounds,
+        min_overlap, neighbours, pinned, fixed, fixed_wlf, density, refine); its defaults when None.
+    **overrides
+        Any field of :class:`~fricxr.dma.ShiftOptions` as a keyword (``quantities=("storage",)``,
+        ``pinned={50.0: -1.0}``, ``fixed_wlf=(3.85, 91.2)`` ...), replacing the value in ``options``; an
+        unknown keyword is a SchemaError listing the fields.
 
     Returns
     -------
@@ -324,23 +303,17 @@ def shift_factors(sweeps, reference_temperature, vertical=False, *, quantities=Q
     >>> bool(abs(shifts["log_aT"] - fricxr.datasets.load("virtual_lab_dma")["true_log_aT"]).max() < 0.05)
     True
     """
+    options = shift_options(options, overrides)
     ds, g1, g2 = _prepare(sweeps)
     vertical = "arrhenius" if vertical is True else (vertical or False)
     if vertical not in VERTICAL_LAWS:
         raise SchemaError(f"shift_factors: vertical={vertical!r}; use False, True/'arrhenius' or 'density'.")
-    bad_q = [q for q in quantities if q not in QUANTITIES]
-    if bad_q or not quantities:
-        raise SchemaError(f"shift_factors: unknown quantities {bad_q}; choose from {QUANTITIES}.")
-    _check_options(bounds, min_overlap, neighbours)
     tref = schema.check_parameter("reference_temperature", reference_temperature, what="shift_factors", scalar=True)
-    if density is not None and (not isinstance(density, dict)
-                                or set(density) - {"density", "reference_density", "expansion_coefficient"}):
-        raise SchemaError(f"shift_factors: density={density!r}; give a dict with 'density' and 'reference_density' "
-                          "(arrays over temperature) or 'expansion_coefficient' [1/K].")
     temps = ds["temperature"].values.astype(float)
     x = np.log10(ds["frequency"].values.astype(float))
-    opt = _Options(vertical, tuple(quantities), tuple(bounds), float(min_overlap), int(neighbours), overrides,
-                   _given_shifts(temps, tref, fixed, wlf), density, bool(refine))
+    wlf = options.fixed_wlf
+    opt = _Options(vertical, options.quantities, options.bounds, options.min_overlap, options.neighbours,
+                   options.pinned, _given_shifts(temps, tref, options.fixed, wlf), options.density, options.refine)
     extra = case_dims(g1, ("temperature", "frequency"))
     stacked1 = g1.stack(_case=extra) if extra else g1.expand_dims("_case")
     stacked2 = g2.stack(_case=extra) if extra else g2.expand_dims("_case")
@@ -352,18 +325,7 @@ def shift_factors(sweeps, reference_temperature, vertical=False, *, quantities=Q
     _warn_flags(out)
     out = schema.validate(out, "shifts")
     return schema.add_provenance(out, "dma.shift_factors", parameters={
-        "reference_temperature": tref, "vertical": vertical or "none", "quantities": list(quantities),
-        "bounds": list(bounds), "min_overlap": min_overlap, "neighbours": neighbours,
-        "overrides": {str(k): v for k, v in (overrides or {}).items()}, "wlf": wlf})
-
-
-def _check_options(bounds, min_overlap, neighbours):
-    if len(bounds) != 2 or not bounds[0] < bounds[1]:
-        raise SchemaError(f"shift_factors: bounds={bounds!r}; give (lower, upper) with lower < upper [decades].")
-    if not (np.isfinite(min_overlap) and min_overlap >= 0):
-        raise SchemaError(f"shift_factors: min_overlap={min_overlap!r}; give a finite overlap >= 0 [decades].")
-    if neighbours not in (1, 2):
-        raise SchemaError(f"shift_factors: neighbours={neighbours!r}; use 1 or 2.")
+        "reference_temperature": tref, "vertical": vertical or "none", **options.record()})
 
 
 def _assemble(results, ds, cases, extra, vertical):
@@ -398,14 +360,14 @@ def _attrs(results, ds, tref, opt, wlf, extra):
 
 _FIXES = {"at_bound": "widen bounds=",
           "no_overlap": "check those isotherms, lower min_overlap or override them",
-          "poorly_determined": "the data are flat there (plateau); fix the shift with overrides= or wlf=",
+          "poorly_determined": "the data are flat there (plateau); fix the shift with pinned= or fixed_wlf=",
           "no_data": "those isotherms have fewer than two valid points and were left out (NaN shift)"}
 
 
 def _warn_flags(out):
     flags = out["shift_flag"]
     for name, fix in _FIXES.items():
-        hit = (flags & FLAGS[name]) != 0
+        hit = (flags & SHIFT_FLAGS.bit(name)) != 0
         if bool(hit.any()):
             temps = np.unique(hit.where(hit, drop=True)["temperature"].values)
             kind = DataQualityWarning if name == "no_data" else FitWarning
@@ -413,5 +375,5 @@ def _warn_flags(out):
                           f"(see shift_flag); {fix}.", kind, stacklevel=3)
 
 
-__all__ = ["shift_factors", "pair_shift", "pair_mismatch", "solve_network", "FLAGS", "SHIFT_FLAGS", "CaseShifts",
-           "Curve"]
+__all__ = ["shift_factors", "ShiftOptions", "pair_shift", "pair_mismatch", "solve_network", "SHIFT_FLAGS",
+           "CaseShifts", "Curve"]

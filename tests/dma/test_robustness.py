@@ -73,7 +73,7 @@ def test_parameters_are_checked(sweeps):
     sw, _ = sweeps
     for kwargs in ({"reference_temperature": np.nan}, {"reference_temperature": 20.0, "min_overlap": -1},
                    {"reference_temperature": 20.0, "bounds": (1, -1)}, {"reference_temperature": 20.0, "neighbours": 0},
-                   {"reference_temperature": 20.0, "overrides": {20.0: np.inf}}):
+                   {"reference_temperature": 20.0, "pinned": {20.0: np.inf}}):
         with pytest.raises(FricxrError):
             dma.shift_factors(sw, **kwargs)
     m = dma.master_curve(sw, dma.shift_factors(sw, 20.0))
@@ -137,7 +137,7 @@ def test_fit_wlf_on_sign_reversed_shifts_does_not_report_success():
 BAD_CALLS = {
     "string reference": lambda sw, sh, m, rep: dma.shift_factors(sw, "hot"),
     "no reference": lambda sw, sh, m, rep: dma.shift_factors(sw, None),
-    "override not numeric": lambda sw, sh, m, rep: dma.shift_factors(sw, 20.0, overrides={"x": 1}),
+    "override not numeric": lambda sw, sh, m, rep: dma.shift_factors(sw, 20.0, pinned={"x": 1}),
     "unknown density key": lambda sw, sh, m, rep: dma.shift_factors(sw, 20.0, vertical="density", density={"foo": 1}),
     "all-NaN sweep": lambda sw, sh, m, rep: dma.shift_factors(sw * np.nan, 20.0),
     "all-NaN shifts": lambda sw, sh, m, rep: dma.master_curve(sw, sh.assign(log_aT=sh.log_aT * np.nan)),

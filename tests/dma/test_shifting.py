@@ -66,13 +66,13 @@ def test_noise_free_is_exact():
 
 def test_fixed_wlf_and_overrides():
     sweeps, truth = synthetic_sweeps(TEMPS, noise=0.01, seed=5)
-    sh = dma.shift_factors(sweeps, 20.0, wlf=(3.85, 91.2))
+    sh = dma.shift_factors(sweeps, 20.0, fixed_wlf=(3.85, 91.2))
     np.testing.assert_allclose(sh.log_aT, truth, atol=1e-12)
-    assert np.all(sh.shift_flag.values & dma.shifting.FLAGS["fixed"])
+    assert np.all(sh.shift_flag.values & dma.shifting.SHIFT_FLAGS.bit("fixed"))
     assert np.all(sh.overlap_residual.values < 0.02)  # only the noise is left
-    sh2 = dma.shift_factors(sweeps, 20.0, overrides={50.0: -1.0})
+    sh2 = dma.shift_factors(sweeps, 20.0, pinned={50.0: -1.0})
     assert float(sh2.log_aT.sel(temperature=50.0)) == pytest.approx(-1.0, abs=1e-6)
-    assert int(sh2.shift_flag.sel(temperature=50.0)) & dma.shifting.FLAGS["override"]
+    assert int(sh2.shift_flag.sel(temperature=50.0)) & dma.shifting.SHIFT_FLAGS.bit("override")
     sh3 = dma.shift_factors(sweeps, 20.0, fixed=truth)
     np.testing.assert_allclose(sh3.log_aT, truth)
 
@@ -81,7 +81,7 @@ def test_bound_hit_is_flagged_not_silent():
     sweeps, _ = synthetic_sweeps(TEMPS, noise=0.01, seed=6)
     with pytest.warns(FitWarning, match="at bound"):
         sh = dma.shift_factors(sweeps, 20.0, bounds=(-0.5, 0.5), refine=False)
-    assert np.any(sh.shift_flag.values & dma.shifting.FLAGS["at_bound"])
+    assert np.any(sh.shift_flag.values & dma.shifting.SHIFT_FLAGS.bit("at_bound"))
 
 
 def test_non_overlapping_isotherms_are_flagged():
@@ -93,7 +93,7 @@ def test_non_overlapping_isotherms_are_flagged():
     sw = constructors.dma_sweep_dataset(temps, f, S, 0.1 * S)
     with pytest.warns(FitWarning, match="no overlap"):
         sh = dma.shift_factors(sw, 10.0, quantities=("storage",))
-    assert np.all(sh.shift_flag.values & dma.shifting.FLAGS["no_overlap"])
+    assert np.all(sh.shift_flag.values & dma.shifting.SHIFT_FLAGS.bit("no_overlap"))
 
 
 def test_reference_outside_raises():
@@ -169,7 +169,7 @@ def test_density_temperature_vertical_law():
 
 def test_fixed_horizontal_with_fitted_vertical_law():
     sweeps, truth = synthetic_sweeps(TEMPS, arrhenius=(300.0, 500.0), noise=0.01, seed=12)
-    sh = dma.shift_factors(sweeps, 20.0, vertical=True, wlf=(3.85, 91.2))
+    sh = dma.shift_factors(sweeps, 20.0, vertical=True, fixed_wlf=(3.85, 91.2))
     np.testing.assert_allclose(sh.log_aT, truth, atol=1e-12)
     assert sh.attrs["arrhenius_slope_storage"] == pytest.approx(300.0, rel=0.05)
     assert sh.attrs["arrhenius_slope_loss"] == pytest.approx(500.0, rel=0.05)

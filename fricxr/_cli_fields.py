@@ -1,0 +1,197 @@
+"""Command-line flags generated from the fields of an options dataclass, so that CLI and API cannot drift.
+
+Each field of an options class (``SimulateOptions``, ``PerssonOptions``,
+``FitOptions`` with its ``model``, ``ShiftOptions``) becomes one flag
+``--field-name``: its type and help come from the class's numpydoc
+``Attributes`` section (``name : type`` then the description), its default
+from the dataclass.  The type line decides the parser:
+
+* ``bool`` -> ``--name`` / ``--no-name``;
+* ``{'a', 'b'}`` or ``'a', 'b' or callable`` -> a choice (``'mode' or float``: either);
+* ``(float, float)`` -> two numbers (``none`` for an open side);
+* ``int`` / ``float`` -> a number (``none`` for a field that may be None);
+* ``xarray.Dataset`` -> a file path, opened by the command (a data-valued field);
+* ``dict``, ``list`` or anything else -> a JSON value.
+
+A flag is set only when given, so flags override an ``--options FILE`` field
+by field, and the options class validates the result (:func:`fricxr._options.resolve_options`).
+Nothing heavy is imported here: the options modules are plain dataclasses.
+"""
+
+from __future__ import annotations
+
+import argparse
+import dataclasses
+import json
+import re
+from pathlib import Path
+
+#: prefix of the argparse ``dest`` of a generated flag (keeps them apart from the command's own arguments)
+DEST = "option:"
+
+
+@dataclasses.dataclass(frozen=True)
+class FieldFlag:
+    """One generated flag: the field, its flag, the argparse keywords and whether it names a file."""
+
+    name: str
+    flag: str
+    kwargs: dict
+    is_file: bool = False
+
+
+def field_docs(cls) -> dict:
+    """``{field: (type text, help text)}`` from the numpydoc ``Attributes`` section of ``cls``."""
+    doc = cls.__doc__ or ""
+    section = re.search(r"Attributes\n\s*-+\n(.*?)(?:\n\s*\n\s*[A-Z][a-z]+\n\s*-+\n|\Z)", doc, re.S)
+    out = {}
+    if section is None:
+        return out
+    entries = re.split(r"\n(?=    \S)", "\n" + section.group(1))
+    for entry in entries:
+        head, _, body = entry.strip("\n").partition("\n")
+        names, sep, types = head.strip().partition(" : ")
+        if not sep:
+            continue
+        help_text = " ".join(body.split())
+        names = [n.strip() for n in names.split(",")]
+        kinds = _split_types(types, len(names))
+        for name, kind in zip(names, kinds):
+            out[name] = (kind.strip(), help_text)
+    return out
+
+
+def _split_types(types, count):
+    """The type text of each of ``count`` names (``float, int, float`` -> three; one text shared otherwise)."""
+    parts = [p.strip() for p in types.split(",")]
+    if count > 1 and len(parts) == count and all(re.fullmatch(r"\w+", p) for p in parts):
+        return parts
+    return [types] * count
+
+
+def field_flags(cls, *, skip=()) -> list[FieldFlag]:
+    """The generated flags of every field of ``cls`` (nested options classes flattened, ``skip`` left out)."""
+    docs = field_docs(cls)
+    out = []
+    for f in dataclasses.fields(cls):
+        if f.name in skip:
+            continue
+        if dataclasses.is_dataclass(f.default):
+            out += field_flags(type(f.default), skip=skip)
+            continue
+        kind, help_text = docs.get(f.name, ("", ""))
+        out.append(_flag(f.name, kind, help_text, f.default))
+    return out
+
+
+def _flag(name, kind, help_text, default) -> FieldFlag:
+    flag = "--" + name.replace("_", "-")
+    shown = "none" if default is None else _shown(default)
+    kw = {"dest": DEST + name, "default": argparse.SUPPRESS,
+          "help": (help_text or name).replace("%", "%%") + f" (default: {shown})"}
+    choices = re.findall(r"'([^']*)'", kind)
+    lowered = kind.lower()
+    if lowered == "bool":
+        return FieldFlag(name, flag, {**kw, "action": argparse.BooleanOptionalAction})
+    if "xarray" in lowered or "dataset" in lowered:
+        return FieldFlag(name, flag, {**kw, "type": _file, "metavar": "FILE"}, is_file=True)
+    if kind.startswith("("):
+        return FieldFlag(name, flag, {**kw, "type": _number_or_none, "nargs": 2, "metavar": ("LO", "HI")})
+    if choices and "list" not in lowered:
+        number = "float" in lowered
+        return FieldFlag(name, flag, {**kw, "type": _choice(choices, number), "metavar": "{" + ",".join(
+            choices + (["NUMBER"] if number else [])) + "}"})
+    if "list of str" in lowered:
+        return FieldFlag(name, flag, {**kw, "nargs": "+", "metavar": "NAME"})
+    if lowered.startswith("int"):
+        return FieldFlag(name, flag, {**kw, "type": _number(int, "none" in lowered), "metavar": "N"})
+    if lowered.startswith("float"):
+        return FieldFlag(name, flag, {**kw, "type": _number(float, "none" in lowered), "metavar": "NUMBER"})
+    return FieldFlag(name, flag, {**kw, "type": _json, "metavar": "JSON"})
+
+
+def _shown(value):
+    if isinstance(value, tuple):
+        return " ".join(map(str, value))
+    return str(value)
+
+
+def _file(text):
+    if not text.strip():
+        raise argparse.ArgumentTypeError("give a path")
+    return Path(text).expanduser()
+
+
+class _choice:
+    """argparse type: one of ``choices`` (or, with ``number``, a number)."""
+
+    def __init__(self, choices, number):
+        self.choices, self.number = choices, number
+        self.__name__ = "choice"
+
+    def __call__(self, text):
+        if text in self.choices:
+            return text
+        if self.number:
+            try:
+                return float(text)
+            except ValueError:
+                pass
+        raise argparse.ArgumentTypeError(f"{text!r}: use {', '.join(self.choices)}"
+                                         + (" or a number" if self.number else ""))
+
+
+class _number:
+    """argparse type: an int or float (``none`` gives None when ``optional``)."""
+
+    def __init__(self, kind, optional):
+        self.kind, self.optional = kind, optional
+        self.__name__ = "integer" if kind is int else "number"
+
+    def __call__(self, text):
+        if self.optional and text.lower() == "none":
+            return None
+        try:
+            return self.kind(text)
+        except ValueError:
+            raise argparse.ArgumentTypeError(f"{text!r} is not {'an integer' if self.kind is int else 'a number'}"
+                                             + (" (or none)" if self.optional else "")) from None
+
+
+def _number_or_none(text):
+    if text.lower() == "none":
+        return None
+    try:
+        return float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"{text!r} is not a number (or none for an open side)") from None
+
+
+def _json(text):
+    try:
+        return json.loads(text)
+    except json.JSONDecodeError:
+        return text       # a plain word stands for itself
+
+
+def add_options(p, cls, *, skip=(), title=None) -> list[FieldFlag]:
+    """Add ``--options FILE``, ``--show-options`` and one generated flag per field of ``cls`` to parser ``p``."""
+    p.add_argument("--options", type=_file, default=None, metavar="FILE",
+                   help=f"a {cls.__name__} as a JSON or TOML file (as --show-options prints it); flags given "
+                        "beside it override its fields")
+    p.add_argument("--show-options", nargs="?", const="json", choices=("json", "toml"), default=None,
+                   metavar="json|toml",
+                   help="print the resolved options (defaults, --options FILE, flags) in the form --options reads "
+                        "and stop")
+    g = p.add_argument_group(title or f"options ({cls.__name__}; the same fields as the Python API)")
+    flags = field_flags(cls, skip=skip)
+    for f in flags:
+        g.add_argument(f.flag, **f.kwargs)
+    p.set_defaults(options_class=cls, options_flags=flags)
+    return flags
+
+
+def given_fields(args) -> dict:
+    """``{field: value}`` of the generated flags given on the command line (lists as tuples)."""
+    return {k[len(DEST):]: (tuple(v) if isinstance(v, list) else v) for k, v in vars(args).items()
+            if k.startswith(DEST)}
