@@ -9,6 +9,7 @@ from the dataclass.  The type line decides the parser:
 * ``bool`` -> ``--name`` / ``--no-name``;
 * ``{'a', 'b'}`` or ``'a', 'b' or callable`` -> a choice (``'mode' or float``: either);
 * ``(float, float)`` -> two numbers (``none`` for an open side);
+* ``list of ...`` -> one or more values (of the choices when the line lists them);
 * ``int`` / ``float`` -> a number (``none`` for a field that may be None);
 * ``xarray.Dataset`` -> a file path, opened by the command (a data-valued field);
 * ``dict``, ``list`` or anything else -> a JSON value.
@@ -25,6 +26,8 @@ import dataclasses
 import json
 import re
 from pathlib import Path
+
+from ._cli_options import Ranged
 
 #: prefix of the argparse ``dest`` of a generated flag (keeps them apart from the command's own arguments)
 DEST = "option:"
@@ -69,18 +72,23 @@ def _split_types(types, count):
     return [types] * count
 
 
-def field_flags(cls, *, skip=()) -> list[FieldFlag]:
-    """The generated flags of every field of ``cls`` (nested options classes flattened, ``skip`` left out)."""
+def field_flags(cls, *, skip=(), base=None) -> list[FieldFlag]:
+    """The generated flags of every field of ``cls`` (nested options classes flattened, ``skip`` left out).
+
+    ``base`` (an instance) supplies the defaults shown in the help (default: the class's own).
+    """
     docs = field_docs(cls)
+    base = cls() if base is None else base
     out = []
     for f in dataclasses.fields(cls):
         if f.name in skip:
             continue
+        value = getattr(base, f.name)
         if dataclasses.is_dataclass(f.default):
-            out += field_flags(type(f.default), skip=skip)
+            out += field_flags(type(f.default), skip=skip, base=value)
             continue
         kind, help_text = docs.get(f.name, ("", ""))
-        out.append(_flag(f.name, kind, help_text, f.default))
+        out.append(_flag(f.name, kind, help_text, value))
     return out
 
 
@@ -96,18 +104,37 @@ def _flag(name, kind, help_text, default) -> FieldFlag:
     if "xarray" in lowered or "dataset" in lowered:
         return FieldFlag(name, flag, {**kw, "type": _file, "metavar": "FILE"}, is_file=True)
     if kind.startswith("("):
-        return FieldFlag(name, flag, {**kw, "type": _number_or_none, "nargs": 2, "metavar": ("LO", "HI")})
-    if choices and "list" not in lowered:
+        key = name[:-len("_range")] if name.endswith("_range") else None
+        return FieldFlag(name, flag, {**kw, "type": _ranged(key, float, True) or _number_or_none, "nargs": 2,
+                                      "metavar": ("LO", "HI")})
+    if "list of" in lowered:
+        extra = {"type": _choice(choices, False)} if choices else {}
+        return FieldFlag(name, flag, {**kw, "nargs": "+", "metavar": "NAME", **extra})
+    if choices:
         number = "float" in lowered
         return FieldFlag(name, flag, {**kw, "type": _choice(choices, number), "metavar": "{" + ",".join(
             choices + (["NUMBER"] if number else [])) + "}"})
-    if "list of str" in lowered:
-        return FieldFlag(name, flag, {**kw, "nargs": "+", "metavar": "NAME"})
     if lowered.startswith("int"):
-        return FieldFlag(name, flag, {**kw, "type": _number(int, "none" in lowered), "metavar": "N"})
-    if lowered.startswith("float"):
-        return FieldFlag(name, flag, {**kw, "type": _number(float, "none" in lowered), "metavar": "NUMBER"})
-    return FieldFlag(name, flag, {**kw, "type": _json, "metavar": "JSON"})
+        kind_ = int
+    elif lowered.startswith("float"):
+        kind_ = float
+    else:
+        return FieldFlag(name, flag, {**kw, "type": _json, "metavar": "JSON"})
+    optional = "none" in lowered
+    return FieldFlag(name, flag, {**kw, "type": _ranged(name, kind_, optional) or _number(kind_, optional),
+                                  "metavar": "N" if kind_ is int else "NUMBER"})
+
+
+def _ranged(key, kind, optional):
+    """A :class:`~fricxr._cli_options.Ranged` type when ``key`` is a quantity of the API's range table, else None.
+
+    The same table the constructors check (``fricxr.ranges.PHYSICAL_RANGES``), applied at parse time.
+    """
+    from .ranges import PHYSICAL_RANGES
+
+    if key is None or key not in PHYSICAL_RANGES:
+        return None
+    return Ranged(key, kind is int, optional=optional)
 
 
 def _shown(value):
@@ -174,8 +201,12 @@ def _json(text):
         return text       # a plain word stands for itself
 
 
-def add_options(p, cls, *, skip=(), title=None) -> list[FieldFlag]:
-    """Add ``--options FILE``, ``--show-options`` and one generated flag per field of ``cls`` to parser ``p``."""
+def add_options(p, cls, *, base=None, aliases=None, title=None) -> list[FieldFlag]:
+    """Add ``--options FILE``, ``--show-options`` and one generated flag per field of ``cls`` to parser ``p``.
+
+    ``base`` is the command's starting options (default ``cls()``); ``aliases`` maps a field to
+    further flag spellings (earlier names of a flag).
+    """
     p.add_argument("--options", type=_file, default=None, metavar="FILE",
                    help=f"a {cls.__name__} as a JSON or TOML file (as --show-options prints it); flags given "
                         "beside it override its fields")
@@ -184,10 +215,10 @@ def add_options(p, cls, *, skip=(), title=None) -> list[FieldFlag]:
                    help="print the resolved options (defaults, --options FILE, flags) in the form --options reads "
                         "and stop")
     g = p.add_argument_group(title or f"options ({cls.__name__}; the same fields as the Python API)")
-    flags = field_flags(cls, skip=skip)
+    flags = field_flags(cls, base=base)
     for f in flags:
-        g.add_argument(f.flag, **f.kwargs)
-    p.set_defaults(options_class=cls, options_flags=flags)
+        g.add_argument(f.flag, *(aliases or {}).get(f.name, ()), **f.kwargs)
+    p.set_defaults(options_class=cls, options_flags=flags, options_base=base)
     return flags
 
 

@@ -21,12 +21,15 @@ class Ranged:
     quantity, before any file is read.
     """
 
-    def __init__(self, key: str, integer: bool = False):
-        self.key, self.integer = key, integer
+    def __init__(self, key: str, integer: bool = False, optional: bool = False):
+        self.key, self.integer, self.optional = key, integer, optional
         self.__name__ = "integer" if integer else "number"     # argparse names the type in its messages
 
     def __call__(self, text):
         from .ranges import PHYSICAL_RANGES, _range_text, check_parameter
+
+        if self.optional and text.strip().lower() == "none":   # an options field that may be None
+            return None
 
         try:
             value = int(text) if self.integer else float(text)
@@ -189,3 +192,64 @@ def _shift_rules(args, *, file_temperature=False):
 def _options(args, *names):
     """``{name: value}`` of the given argparse attributes that were set."""
     return {n: getattr(args, n) for n in names if getattr(args, n, None) is not None}
+
+
+# --------------------------------------------------------------------------
+# the options object of a command: defaults, then --options FILE, then the generated flags
+# --------------------------------------------------------------------------
+
+def _file_fields(args) -> set:
+    return {f.name for f in getattr(args, "options_flags", ()) if f.is_file}
+
+
+def _pop_files(doc, names, files):
+    """``doc`` without its data-valued fields (file paths, collected into ``files``), nested tables too."""
+    out = {}
+    for key, value in doc.items():
+        if key in names:
+            files[key] = None if value is None else _path(str(value))
+        elif isinstance(value, dict) and any(k in names for k in value):
+            out[key] = _pop_files(value, names, files)
+        else:
+            out[key] = value
+    return out
+
+
+def _options_parts(args):
+    """The validated options without their data-valued fields, and those fields' file paths."""
+    from ._cli_fields import given_fields
+    from ._options import read_options_file, resolve_options
+
+    cls, names, files = args.options_class, _file_fields(args), {}
+    doc = _pop_files(read_options_file(args.options), names, files) if args.options else {}
+    given = given_fields(args)
+    files.update({k: given.pop(k) for k in names & set(given)})
+    base = getattr(args, "options_base", None)
+    opts = resolve_options(cls, base, doc, what=args.command) if base is not None else \
+        resolve_options(cls, doc, None, what=args.command)
+    return resolve_options(cls, opts, given, what=args.command), files
+
+
+def _resolved_options(args, openers=None):
+    """The command's options object: data-valued fields read from their files with ``openers[field](path)``."""
+    from ._options import resolve_options
+
+    opts, files = _options_parts(args)
+    opened = {k: (openers or {})[k](path) for k, path in files.items() if path is not None}
+    return resolve_options(args.options_class, opts, opened, what=args.command) if opened else opts
+
+
+def _show_options(args) -> str:
+    """The resolved options as the JSON or TOML text that ``--options`` reads back."""
+    from ._options import dump_options, options_document
+
+    opts, files = _options_parts(args)
+    return dump_options(options_document(opts, files={k: files.get(k) for k in _file_fields(args)}),
+                        args.show_options)
+
+
+def _given(args, name) -> bool:
+    """Whether the generated flag of field ``name`` was given on the command line."""
+    from ._cli_fields import DEST
+
+    return hasattr(args, DEST + name)

@@ -28,9 +28,10 @@ from __future__ import annotations
 import argparse
 import sys
 
+from ._cli_fields import add_options
 from ._cli_options import (_LOG_FILES, Ranged, _add_conditions, _add_material_options, _add_out,  # noqa: F401
-                           _add_reader_options, _add_velocities, _csv_list, _log_columns, _material_options, _options,
-                           _path, _refuse, _shift_options, _shift_rules)
+                           _add_reader_options, _add_velocities, _csv_list, _given, _log_columns, _material_options,
+                           _options, _path, _refuse, _resolved_options, _shift_options, _shift_rules, _show_options)
 from .errors import FricxrError
 
 
@@ -46,7 +47,7 @@ class _Parser(argparse.ArgumentParser):
 # --------------------------------------------------------------------------
 
 def _add_demo(sub):
-    p = sub.add_parser("demo", help="run the whole chain on the bundled data",
+    p = sub.add_parser("demo", help=_HELP["demo"],
                        description="Run the reference study end to end on the bundled synthetic virtual "
                        "laboratory (default) or the DMA and surface stages on the bundled real measurements (--real).")
     _add_out(p, "fricxr-demo")
@@ -63,7 +64,9 @@ def _add_demo(sub):
 
 
 def _add_mastercurve(sub):
-    p = sub.add_parser("mastercurve", help="DMA sweep files -> shift factors, WLF/Arrhenius, master curve, spectrum")
+    from .dma.shift_options import ShiftOptions
+
+    p = sub.add_parser("mastercurve", help=_HELP["mastercurve"])
     p.add_argument("files", nargs="+", type=_path,
                    help="DMA exports (TRIOS .txt, Eplexor .xls/.csv or ASCII, long CSV); a study exported one file "
                         "per isotherm is given as all its files (e.g. T*.txt) and combined into one master curve")
@@ -74,20 +77,24 @@ def _add_mastercurve(sub):
                    help="read all files as one study combined on temperature (--no-combine: one master curve per "
                         "file; default: combine when each file holds one isotherm)")
     _add_reader_options(p, unit_map=True, columns="temperature,frequency,E',E''")
+    add_options(p, ShiftOptions, base=ShiftOptions(refine=False),
+                title="finding the shifts (fricxr.dma.ShiftOptions; --fixed takes a shift table file)")
     _add_out(p, "fricxr-mastercurve")
 
     def run(args):
         from . import pipeline
 
+        options = _resolved_options(args, {"fixed": pipeline.runners.open_shifts})
         pipeline.run_mastercurve(args.files, args.out, reference_temperature=args.reference_temperature,
-                                 vertical=args.vertical, overwrite=args.overwrite, combine=args.combine,
-                                 **_options(args, "encoding", "columns", "units"))
+                                 vertical=args.vertical, combine=args.combine, options=options,
+                                 readers={"dma": _options(args, "encoding", "columns", "units")},
+                                 overwrite=args.overwrite)
 
     p.set_defaults(func=run)
 
 
 def _add_roughness(sub):
-    p = sub.add_parser("roughness", help="profile or map files -> HDC, PSD, bifractal descriptors, summit parameter s")
+    p = sub.add_parser("roughness", help=_HELP["roughness"])
     p.add_argument("files", nargs="+", type=_path,
                    help="profiles (CAPTIF .dat, Dektak .csv, plain x z text) or instrument maps (x3p, sur, opd, ... "
                         "through SurfaceTopography: pip install 'fricxr[topography]')")
@@ -114,7 +121,9 @@ def _add_roughness(sub):
 
 
 def _add_simulate(sub):
-    p = sub.add_parser("simulate", help="master curve + descriptors -> friction mu(v) (DIK model)")
+    from .friction.options import SimulateOptions
+
+    p = sub.add_parser("simulate", help=_HELP["simulate"])
     p.add_argument("--material", type=_path, required=True,
                    help="master curve or Prony representation: netCDF from 'fricxr mastercurve', or a text master "
                         "curve (frequency, E', E'')")
@@ -128,12 +137,11 @@ def _add_simulate(sub):
     p.add_argument("--modulus-ratio", type=Ranged("modulus_ratio"), default=None,
                    help="E_inf/E_0 (with --tau0; default: from the material)")
     p.add_argument("--n", type=Ranged("n"), default=None, help="adhesion exponent n (with --tau0; default: from the material)")
-    p.add_argument("--resolution", type=Ranged("dx"), default=None,
-                   help="profile resolution lambda_c [m] of the lambda_min flag (default 1e-6)")
     p.add_argument("--encoding", default=None, help="text encoding of the text files (default: detected)")
     p.add_argument("--log-columns", type=_csv_list, default=None, metavar="NAME",
                    help="'aT' when the --shifts table holds log10 aT under a plain header (default: detected)")
     _add_material_options(p)
+    add_options(p, SimulateOptions, title="the DIK model's options (fricxr.friction.SimulateOptions)")
     _add_out(p, "fricxr-simulate")
 
     def run(args):
@@ -146,18 +154,18 @@ def _add_simulate(sub):
                  lambda: f"{', '.join(adhesion)}: adhesion parameters, used only for dry friction; give --tau0 too (or leave "
                  "them out for wet friction)."),
                 (not args.vmin < args.vmax, f"--vmin {args.vmin:g} and --vmax {args.vmax:g}: give --vmin < --vmax [m/s]."))
-        pipeline.run_simulate(args.material, args.surface, args.out, pressure=args.pressure, vmin=args.vmin,
-                              vmax=args.vmax, b=args.b, tau0=args.tau0, vc=args.vc,
-                              modulus_ratio=args.modulus_ratio, n=args.n, temperature=args.temperature,
-                              shifts=args.shifts, shift_options=_shift_options(args),
-                              material_options=_material_options(args), resolution=args.resolution,
-                              overwrite=args.overwrite)
+        parameters = {"b": args.b, **_options(args, "tau0", "vc", "modulus_ratio", "n")}
+        pipeline.run_simulate(args.material, args.surface, args.out, conditions=_conditions(args),
+                              parameters=parameters, shifts=args.shifts, options=_resolved_options(args),
+                              readers=_readers(args), overwrite=args.overwrite)
 
     p.set_defaults(func=run)
 
 
 def _add_fit(sub):
-    p = sub.add_parser("fit", help="measured wet/dry friction -> b, tau0, v_c with uncertainties")
+    from .friction.fitting.options import FitOptions
+
+    p = sub.add_parser("fit", help=_HELP["fit"])
     p.add_argument("friction", type=_path, help="CSV of velocity, mu [, condition, filler, substrate]")
     p.add_argument("--material", type=_path, required=True,
                    help="master curve or Prony representation (netCDF, or a text master curve)")
@@ -170,39 +178,33 @@ def _add_fit(sub):
                    help="E_inf/E_0 (default: from the material)")
     p.add_argument("--n", type=Ranged("n"), default=None, help="adhesion exponent n (default: from the material)")
     p.add_argument("--b", type=Ranged("b"), default=None, help="fix b instead of fitting it (e.g. for dry-only data)")
-    p.add_argument("--b-range", type=Ranged("b"), nargs=2, default=None, metavar=("LO", "HI"),
-                   help="bounds of b when it is fitted (not with --b)")
-    p.add_argument("--condition", choices=("wet", "dry"), default=None,
-                   help="condition of a file without a condition column")
-    p.add_argument("--resolution", type=Ranged("dx"), default=None,
-                   help="profile resolution lambda_c [m] of the lambda_min flag (default 1e-6)")
     _add_reader_options(p, log=True, velocity_unit=True, columns="velocity,mu")
     _add_material_options(p)
+    add_options(p, FitOptions, title="the fit's options (fricxr.friction.FitOptions, with the SimulateOptions of "
+                                     "its model)")
     _add_out(p, "fricxr-fit")
 
     def run(args):
         from . import pipeline
 
-        b_range = args.b_range
-        lo, hi = b_range or (0.0, 1.0)
         _refuse(args, *_shift_rules(args, file_temperature=True),
-                (args.b is not None and b_range is not None,
-                 lambda: f"--b {args.b:g} fixes b, --b-range bounds it when it is fitted: give one of them."),
-                (not lo < hi, f"--b-range {lo:g} {hi:g}: give LO < HI."))
+                (args.b is not None and _given(args, "b_range"),
+                 lambda: f"--b {args.b:g} fixes b, --b-range bounds it when it is fitted: give one of them."))
         read = _options(args, "encoding", "columns", "velocity_unit")
         if _log_columns(args, _LOG_FILES["fit"])["velocity"]:
             read["log_velocity"] = True
-        pipeline.run_fit(args.friction, args.material, args.surface, args.out, pressure=args.pressure,
-                         temperature=args.temperature, modulus_ratio=args.modulus_ratio, n=args.n, b=args.b,
-                         b_range=b_range, condition=args.condition, shifts=args.shifts,
-                         shift_options=_shift_options(args), material_options=_material_options(args),
-                         resolution=args.resolution, overwrite=args.overwrite, **read)
+        pipeline.run_fit(args.friction, args.material, args.surface, args.out, conditions=_conditions(args),
+                         parameters=_options(args, "b", "modulus_ratio", "n"), shifts=args.shifts,
+                         options=_resolved_options(args), readers={**_readers(args), "friction": read},
+                         overwrite=args.overwrite)
 
     p.set_defaults(func=run)
 
 
 def _add_persson(sub):
-    p = sub.add_parser("persson", help="master curve + PSD or profile -> Persson's viscoelastic friction mu(v)")
+    from .friction.options import PerssonOptions
+
+    p = sub.add_parser("persson", help=_HELP["persson"])
     p.add_argument("material", type=_path,
                    help="master curve or Prony representation: netCDF from 'fricxr mastercurve', or a text master curve")
     p.add_argument("spectrum", type=_path,
@@ -212,46 +214,52 @@ def _add_persson(sub):
     _add_velocities(p)
     p.add_argument("--q1", type=Ranged("wavenumber"), default=None,
                    help="largest wavenumber [1/m] (default: the PSD's last)")
-    p.add_argument("--gamma", type=Ranged("gamma"), default=None,
-                   help="weight of the area correction S = gamma + (1 - gamma) P^2 (default: Persson's choice)")
-    p.add_argument("--q1-slope", type=Ranged("rms_slope"), default=None,
-                   help="choose q1 where the rms slope h'_rms(q1) reaches this value [1] (e.g. 1.0; not with --q1)")
-    p.add_argument("--flash-temperature", action="store_true",
-                   help="include the self-consistent flash temperature T(q, v) (THEORY.md 16.7)")
-    p.add_argument("--strain-softening", type=_path, default=None,
-                   help="strain-softening file: netCDF (storage_factor, loss_factor or storage_modulus, loss_modulus "
-                        "over strain) or text columns strain [1], f = E'(strain)/E'(0), g = E''(strain)/E''(0)")
-    p.add_argument("--material-representation", choices=("tabulated", "prony"), default=None,
-                   help="a master curve as given (tabulated, default) or refitted as a Prony series")
     p.add_argument("--psd-dimension", type=int, choices=(1, 2), default=None,
                    help="1: profile PSD [m^3], 2: areal PSD [m^4] (for text PSD files that do not say)")
     p.add_argument("--log-columns", type=_csv_list, default=None, metavar="NAME",
                    help="'aT' when the --shifts table holds log10 aT under a plain header (default: detected)")
     _add_reader_options(p, units=True, columns="x,height")
     _add_material_options(p)
+    add_options(p, PerssonOptions, aliases={"q1_from_slope": ("--q1-slope",)},
+                title="Persson's options (fricxr.friction.PerssonOptions; --strain-softening takes a file: netCDF "
+                      "of storage_factor, loss_factor or storage_modulus, loss_modulus over strain, or text columns "
+                      "strain, f = E'(strain)/E'(0), g = E''(strain)/E''(0))")
     _add_out(p, "fricxr-persson")
 
     def run(args):
         from . import pipeline
 
+        options = _resolved_options(args, {"strain_softening": pipeline.runners.open_softening})
         _refuse(args, *_shift_rules(args),
                 (not args.vmin < args.vmax, f"--vmin {args.vmin:g} and --vmax {args.vmax:g}: give --vmin < --vmax [m/s]."),
-                (args.q1 is not None and args.q1_slope is not None,
-                 "--q1 and --q1-slope both choose q1: give one of them."))
-        pipeline.run_persson(args.material, args.spectrum, args.out, pressure=args.pressure,
-                             temperature=args.temperature, shifts=args.shifts, vmin=args.vmin, vmax=args.vmax,
-                             q1=args.q1, gamma=args.gamma, overwrite=args.overwrite,
-                             shift_options=_shift_options(args), material_options=_material_options(args),
-                             q1_slope=args.q1_slope, flash_temperature=args.flash_temperature,
-                             strain_softening=args.strain_softening,
-                             material_representation=args.material_representation,
-                             **_options(args, "psd_dimension", "x_unit", "height_unit", "encoding", "columns"))
+                (args.q1 is not None and options.q1_from_slope is not None,
+                 "--q1 and --q1-from-slope both choose q1: give one of them."))
+        readers = {**_readers(args),
+                   "spectrum": _options(args, "psd_dimension", "x_unit", "height_unit", "encoding", "columns")}
+        pipeline.run_persson(args.material, args.spectrum, args.out, conditions=_conditions(args),
+                             parameters=_options(args, "q1"), shifts=args.shifts, options=options,
+                             readers=readers, overwrite=args.overwrite)
 
     p.set_defaults(func=run)
 
 
+def _conditions(args) -> dict:
+    """pressure [Pa], temperature [degC] and the velocity grid [m/s] of the command (None where not given)."""
+    out = {"pressure": args.pressure, "temperature": args.temperature}
+    if hasattr(args, "vmin"):
+        import numpy as np
+
+        out["velocity"] = np.logspace(np.log10(args.vmin), np.log10(args.vmax), 60)
+    return out
+
+
+def _readers(args) -> dict:
+    """The reader options of the --material and --shifts files."""
+    return {"material": _material_options(args), "shifts": _shift_options(args)}
+
+
 def _add_datasets(sub):
-    p = sub.add_parser("datasets", help="list the bundled datasets")
+    p = sub.add_parser("datasets", help=_HELP["datasets"])
 
     def run(args):
         from . import datasets
@@ -266,7 +274,11 @@ def _add_datasets(sub):
 COMMANDS = [_add_demo, _add_mastercurve, _add_roughness, _add_simulate, _add_fit, _add_persson, _add_datasets]
 
 
-def _parser() -> argparse.ArgumentParser:
+def _parser(command=None, lenient=False) -> argparse.ArgumentParser:
+    """The ``fricxr`` parser; with ``command`` only that subcommand gets its (generated) options, the others a stub.
+
+    ``lenient``: no argument is required (``--show-options`` prints the options without the input files).
+    """
     from . import __version__
 
     parser = _Parser(
@@ -278,8 +290,35 @@ def _parser() -> argparse.ArgumentParser:
     parser.add_argument("--debug", action="store_true", help="show the traceback of an unexpected error")
     sub = parser.add_subparsers(dest="command", metavar="COMMAND")
     for add in COMMANDS:
-        add(sub)
+        name = add.__name__[len("_add_"):]
+        if command is None or name == command:   # command None: all of them (tests walk the whole parser)
+            add(sub)
+        else:   # listed with its help line; its flags (and the options modules) are built only when it runs
+            sub.add_parser(name, help=_HELP[name], add_help=False)
+    if lenient:
+        for action in sub.choices[command]._actions if command in sub.choices else ():
+            action.required = False
+            if not action.option_strings and action.nargs in (None, "+"):
+                action.nargs, action.default = "*", None
     return parser
+
+
+#: the one-line help of each subcommand (the listing of ``fricxr --help``)
+_HELP = {
+    "demo": "run the whole chain on the bundled data",
+    "mastercurve": "DMA sweep files -> shift factors, WLF/Arrhenius, master curve, spectrum",
+    "roughness": "profile or map files -> HDC, PSD, bifractal descriptors, summit parameter s",
+    "simulate": "master curve + descriptors -> friction mu(v) (DIK model)",
+    "fit": "measured wet/dry friction -> b, tau0, v_c with uncertainties",
+    "persson": "master curve + PSD or profile -> Persson's viscoelastic friction mu(v)",
+    "datasets": "list the bundled datasets",
+}
+
+
+def _command_of(argv) -> str | None:
+    """The subcommand named in ``argv`` (the first word that is one), or None."""
+    names = [add.__name__[len("_add_"):] for add in COMMANDS]
+    return next((a for a in argv if a in names), None)
 
 
 def _error(message) -> int:
@@ -291,12 +330,14 @@ def _error(message) -> int:
 def _one_line_warning(message, category, filename, lineno, line=None):
     from .pipeline.hints import as_flags
 
-    text = as_flags(" ".join(str(message).split()), _FLAGS_SHOWN)
+    text = as_flags(" ".join(str(message).split()), _FLAGS_SHOWN, _FIELD_FLAGS)
     return f"fricxr: warning: {category.__name__}: {text}\n"
 
 
 #: the flags of the running subcommand (the hints of warnings and errors name only those)
 _FLAGS_SHOWN: set = set()
+#: options field -> its generated flag, for the running subcommand
+_FIELD_FLAGS: dict = {}
 
 
 def _flags_of(parser, command) -> set:
@@ -308,22 +349,31 @@ def main(argv=None) -> int:
     """Entry point of the ``fricxr`` command; returns the exit code."""
     import warnings
 
-    parser = _parser()
+    argv = sys.argv[1:] if argv is None else list(argv)
+    command = _command_of(argv)
+    parser = _parser(command or "", lenient="--show-options" in argv)
     args = parser.parse_args(argv)
     if args.command is None:
         parser.print_help()
         return 0
     from .pipeline.hints import as_flags
 
-    global _FLAGS_SHOWN
+    global _FLAGS_SHOWN, _FIELD_FLAGS
     _FLAGS_SHOWN = _flags_of(parser, args.command)
+    _FIELD_FLAGS = {f.name: f.flag for f in getattr(args, "options_flags", ())}
+    if getattr(args, "show_options", None):
+        try:
+            print(_show_options(args))
+        except FricxrError as exc:
+            return _error(f"{args.command}: {as_flags(str(exc), _FLAGS_SHOWN, _FIELD_FLAGS)}")
+        return 0
     shown = warnings.formatwarning
     if not getattr(args, "debug", False):
         warnings.formatwarning = _one_line_warning
     try:   # numba and lmfit are loaded only when the command's input needs them (no warm_up here)
         args.func(args)
     except FricxrError as exc:
-        return _error(f"{args.command}: {as_flags(str(exc), _FLAGS_SHOWN)}")
+        return _error(f"{args.command}: {as_flags(str(exc), _FLAGS_SHOWN, _FIELD_FLAGS)}")
     except OSError as exc:
         where = f" {exc.filename!r}" if getattr(exc, "filename", None) else ""
         return _error(f"{args.command}:{where} {exc.strerror or exc}; check the path and its permissions.")

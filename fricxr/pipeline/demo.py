@@ -276,7 +276,7 @@ def run_real(out, *, progress: bool = True, overwrite: bool = False) -> dict:
     with prog.step("DMA: TA ARES-G2 sweeps of 3M 468MP (shear) and Eplexor sweeps of EMS-CA (tensile)"), quiet():
         # ARES: the acrylic's spectrum has a double maximum, so the flank window is given;
         # Eplexor: EMS-CA superposes in E' only (not in E'' or tan δ), so only E' is matched
-        options = {"ares": {"spectrum_window": (1e-6, 1e-1)}, "eplexor": {"quantities": ("storage",)}}
+        options = {"ares": {"spectrum_window": (1e-6, 1e-1)}, "eplexor": {"shift_options": {"quantities": ("storage",)}}}
         for name, key in (("ares", "ares_3m468mp"), ("eplexor", "eplexor_raw")):
             sweeps = datasets.load(key)
             res = dma_stage(sweeps[["storage_modulus", "loss_modulus"]], nearest_isotherm(sweeps), vertical=False,

@@ -46,17 +46,19 @@ def _outputs(out: Path, stems, suffixes) -> list[Path]:
 MASTERCURVE_OUTPUTS = ("_mastercurve.nc", "_prony.nc", "_master_curves.png", "_shift_factors.png")
 
 
-def run_mastercurve(files, out, *, reference_temperature=None, vertical=False, overwrite=False, combine=None,
-                    **read_options):
+def run_mastercurve(files, out, *, reference_temperature=None, vertical=False, combine=None, options=None,
+                    readers=None, overwrite=False):
     """``fricxr mastercurve``: DMA files → shifts, laws, master curve, Prony, spectrum (netCDF + PNG).
 
-    ``read_options`` (encoding, columns, units …) go to :func:`fricxr.io.read_dma`.
-    ``combine``: True reads all files as one study (one file per isotherm, combined
-    on temperature, one master curve); False gives one master curve per file; None
+    ``options`` (a :class:`~fricxr.dma.ShiftOptions` or dict) go to :func:`fricxr.dma.shift_factors`;
+    ``readers`` = ``{"dma": {...}}`` holds the options of :func:`fricxr.io.read_dma` (encoding,
+    columns, units …).  ``combine``: True reads all files as one study (one file per isotherm,
+    combined on temperature, one master curve); False gives one master curve per file; None
     (default) combines when there are several files and each holds one isotherm.
     """
     from ..io import read_dma
 
+    read_options = dict((readers or {}).get("dma") or {})
     files = _expand_patterns(files)
     if combine is None and len(files) > 1:
         with warnings.catch_warnings():
@@ -81,7 +83,7 @@ def run_mastercurve(files, out, *, reference_temperature=None, vertical=False, o
                               "(fricxr mastercurve T*.txt), one file per isotherm, and --combine when some of "
                               "them hold several isotherms.")
         tref = nearest_isotherm(sweeps) if reference_temperature is None else reference_temperature
-        res = dma_stage(sweeps[["storage_modulus", "loss_modulus"]], tref, vertical=vertical)
+        res = dma_stage(sweeps[["storage_modulus", "loss_modulus"]], tref, vertical=vertical, shift_options=options)
         write_archive(res, out / f"{stem}_mastercurve.nc", overwrite=overwrite)
         write_netcdf(res["prony"], out / f"{stem}_prony.nc", overwrite=overwrite)
         specs = [s for s in figs.dma_figures(sweeps, res, prefix=f"{stem}_")
@@ -147,37 +149,54 @@ def run_roughness(files, out, *, overwrite=False, lag_min=None, lag_max=None, **
 SIMULATE_OUTPUTS = ("simulation.nc", "friction_mu.png", "friction_contact.png")
 
 
-def run_simulate(material, surface, out, *, pressure, vmin, vmax, b, tau0=None, vc=None, modulus_ratio=None, n=None,
-                 temperature=None, shifts=None, overwrite=False, shift_options=None, material_options=None,
-                 resolution=None, velocities=60, options=None):
-    """``fricxr simulate``: material + descriptors → μ(v) at ``temperature`` (netCDF + PNG).
+def run_simulate(material, surface, out, *, conditions, parameters=None, shifts=None, options=None, readers=None,
+                 overwrite=False):
+    """``fricxr simulate``: material + descriptors → μ(v) at the test temperature (netCDF + PNG).
 
-    ``material`` is a fricxr netCDF file or a text master curve (``material_options``
-    go to :func:`fricxr.io.read_master_curve`); ``shifts`` is a shift-table file (its
-    a_T take the material to ``temperature``; ``shift_options`` go to
-    :func:`fricxr.io.read_shift_table`).  ``tau0`` None is wet friction (hysteresis
-    only); with ``tau0``, ``vc`` defaults to 1e-3 m/s.  ``resolution`` [m] is the
-    profile resolution of the λ_min flag; ``options`` (a
-    :class:`~fricxr.friction.SimulateOptions` or dict) go to :func:`fricxr.friction.simulate`.
+    Parameters
+    ----------
+    material, surface : path
+        A fricxr netCDF file or a text master curve; netCDF surface descriptors.
+    out : path
+        Output folder.
+    conditions : dict
+        ``pressure`` [Pa], ``velocity`` [m/s] (array) and ``temperature`` [degC] (optional).
+    parameters : dict, optional
+        The model parameters of :func:`fricxr.friction.simulate` (``b``, ``tau0``, ``vc``,
+        ``modulus_ratio``, ``n``); ``tau0`` without ``vc`` takes vc = 1e-3 m/s; no ``tau0`` is wet
+        friction (hysteresis only).
+    shifts : path, optional
+        A shift-table file (its a_T take the material to the temperature).
+    options : SimulateOptions or dict, optional
+        The model's options, passed to :func:`fricxr.friction.simulate` as given.
+    readers : dict, optional
+        Reader options per file: ``{"material": {...}, "shifts": {...}}`` for
+        :func:`fricxr.io.read_master_curve` and :func:`fricxr.io.read_shift_table`.
+    overwrite : bool
+        Replace existing outputs.
     """
-    out = Path(out)
+    out, readers, parameters = Path(out), readers or {}, dict(parameters or {})
     check_free([out / name for name in SIMULATE_OUTPUTS], overwrite)
-    _check_velocities(vmin, vmax)
-    table = None if shifts is None else open_shifts(shifts, **(shift_options or {}))
-    mat = open_material(material, shifts=table, **(material_options or {}))
+    velocity, pressure, temperature = (np.asarray(conditions["velocity"], dtype=float), conditions["pressure"],
+                                       conditions.get("temperature"))
+    _check_velocities(float(velocity.min()), float(velocity.max()))
+    table = None if shifts is None else open_shifts(shifts, **(readers.get("shifts") or {}))
+    mat = open_material(material, shifts=table, **(readers.get("material") or {}))
     sur = open_product(surface, "surface", groups=("descriptors",))
-    velocity = np.logspace(np.log10(vmin), np.log10(vmax), velocities)
-    kwargs = {"b": b, "options": options}
-    if tau0 is not None:
-        kwargs.update(tau0=tau0, vc=1e-3 if vc is None else vc, modulus_ratio=modulus_ratio, n=n)
-    kwargs.update({k: v for k, v in (("temperature", temperature), ("shifts", table), ("resolution", resolution))
-                   if v is not None})
+    if parameters.get("tau0") is not None:
+        parameters.setdefault("vc", 1e-3)
+    else:
+        parameters = {k: v for k, v in parameters.items() if k not in ("tau0", "vc", "modulus_ratio", "n")}
+    kwargs = {**parameters, "options": options}
+    kwargs.update({k: v for k, v in (("temperature", temperature), ("shifts", table)) if v is not None})
     res = friction_stage(mat, sur, velocity, pressure, **kwargs)["simulation"]
     write_netcdf(res, out / "simulation.nc", overwrite=overwrite)
-    state = conditions_text(pressure, _temperature_text(temperature, mat), b=b, tau0=tau0)
+    state = conditions_text(pressure, _temperature_text(temperature, mat), b=parameters.get("b", 1.0),
+                            tau0=parameters.get("tau0"))
     figs.render(figs.friction_figures(res, conditions=state), out, overwrite=overwrite)
     at = f" at {temperature:g} degC" if temperature is not None else ""
-    print(f"simulated {velocity.size} velocities {vmin:g}-{vmax:g} m/s at {pressure:g} Pa{at}; wrote {out}/simulation.nc")
+    print(f"simulated {velocity.size} velocities {velocity.min():g}-{velocity.max():g} m/s at {pressure:g} Pa{at}; "
+          f"wrote {out}/simulation.nc")
 
 
 def _temperature_text(temperature, material):
@@ -203,43 +222,52 @@ def _check_velocities(vmin, vmax):
 FIT_OUTPUTS = ("fit.nc", "fit_overview.png")
 
 
-def run_fit(friction, material, surface, out, *, pressure=None, temperature=None, modulus_ratio=None, n=None,
-            b=None, b_range=None, condition=None, overwrite=False, shifts=None, shift_options=None,
-            material_options=None, resolution=None, options=None, **read_options):
+def run_fit(friction, material, surface, out, *, conditions=None, parameters=None, shifts=None, options=None,
+            readers=None, overwrite=False):
     """``fricxr fit``: measured friction file → b, τ0, v_c (netCDF + PNG).
 
-    ``pressure`` [Pa] and ``temperature`` [degC] default to what the file's
-    preamble states (see :func:`fricxr.io.read_friction`); without either, the
-    study's 12.3 kPa is used with a warning (and :func:`fricxr.friction.fit`
-    warns about the missing temperature).  ``b`` fixes b, ``b_range`` bounds its
-    search, ``condition`` ('wet' or 'dry') labels a file without a condition
-    column; they are passed to :func:`fricxr.friction.fit` only when given,
-    as overrides of ``options`` (a :class:`~fricxr.friction.FitOptions`,
-    :class:`~fricxr.friction.SimulateOptions` or dict).  ``shifts`` (a shift-table
-    file), ``resolution`` [m] and ``temperature`` go to the simulations of the fit;
-    ``material_options`` to :func:`fricxr.io.read_master_curve` for a text master
-    curve; ``read_options`` to :func:`fricxr.io.read_friction`.
+    Parameters
+    ----------
+    friction, material, surface : path
+        The measured friction file (:func:`fricxr.io.read_friction`), the material (netCDF or a text
+        master curve) and the netCDF surface descriptors.
+    out : path
+        Output folder.
+    conditions : dict, optional
+        ``pressure`` [Pa] and ``temperature`` [degC]; each defaults to what the file's preamble states;
+        without a pressure, the study's 12.3 kPa is used with a warning (and
+        :func:`fricxr.friction.fit` warns about a missing temperature).
+    parameters : dict, optional
+        Keyword parameters of :func:`fricxr.friction.fit` that are not options: ``b`` (fixes b),
+        ``modulus_ratio``, ``n``.
+    shifts : path, optional
+        A shift-table file for the simulations of the fit.
+    options : FitOptions or dict, optional
+        How to fit, with the SimulateOptions of the model (``b_range``, ``condition``, ``resolution``
+        ...), passed to :func:`fricxr.friction.fit` as given.
+    readers : dict, optional
+        Reader options per file: ``{"friction": {...}, "material": {...}, "shifts": {...}}``.
+    overwrite : bool
+        Replace existing outputs.
     """
     from ..io import read_friction
 
-    out = Path(out)
+    out, readers, conditions = Path(out), readers or {}, conditions or {}
+    pressure, temperature = conditions.get("pressure"), conditions.get("temperature")
     check_free([out / name for name in FIT_OUTPUTS], overwrite)
-    measured = call_reader(read_friction, friction, **read_options)
-    kwargs = {"modulus_ratio": modulus_ratio, "n": n, "options": options}
-    given = {"b": b, "b_range": None if b_range is None else tuple(b_range), "condition": condition}
-    kwargs.update({k: v for k, v in given.items() if v is not None})
+    measured = call_reader(read_friction, friction, **(readers.get("friction") or {}))
+    kwargs = {**{k: v for k, v in (parameters or {}).items() if v is not None}, "options": options}
     if pressure is None and "pressure" not in measured.coords:
         warnings.warn(f"fit: {friction}: no --pressure given and the file states none: the reference study's 12.3 kPa "
                       "is used; pass --pressure [Pa].", DataQualityWarning, stacklevel=2)
     if shifts is not None and temperature is None and "temperature" not in measured.coords:
         raise FricxrError(f"--shifts takes the material to a test temperature: {friction} states none; give "
                           "--temperature too.")
-    table = None if shifts is None else open_shifts(shifts, **(shift_options or {}))
-    simulate_kwargs = {k: v for k, v in (("temperature", temperature), ("shifts", table), ("resolution", resolution))
-                       if v is not None}
+    table = None if shifts is None else open_shifts(shifts, **(readers.get("shifts") or {}))
+    simulate_kwargs = {k: v for k, v in (("temperature", temperature), ("shifts", table)) if v is not None}
     if simulate_kwargs:
         kwargs["simulate_kwargs"] = simulate_kwargs
-    mat = open_material(material, shifts=table, **(material_options or {}))
+    mat = open_material(material, shifts=table, **(readers.get("material") or {}))
     res = fit_stage(measured, mat, open_product(surface, "surface", groups=("descriptors",)), pressure, **kwargs)["fit"]
     write_netcdf(res, out / "fit.nc", overwrite=overwrite)
     if temperature is None and "temperature" in measured.coords and measured["temperature"].size == 1:
@@ -277,53 +305,65 @@ def open_softening(path):
                       coords={"strain": ("strain", rows[:, 0], {"units": "1"})})
 
 
-def run_persson(material, spectrum, out, *, pressure, temperature=None, shifts=None, vmin=1e-5, vmax=3e-2,
-                q1=None, gamma=None, overwrite=False, velocities=60, shift_options=None, material_options=None,
-                q1_slope=None, flash_temperature=False, strain_softening=None, material_representation=None,
-                options=None, **read_options):
+def run_persson(material, spectrum, out, *, conditions, parameters=None, shifts=None, options=None, readers=None,
+                overwrite=False):
     """``fricxr persson``: material + PSD (or profile) → Persson's μ_visc(v) and P(q1) (netCDF + PNG).
 
-    ``material`` is a fricxr netCDF file or a text master curve (``material_options``
-    go to :func:`fricxr.io.read_master_curve`).  ``spectrum`` is a PSD file (netCDF
-    ``psd`` or any file :func:`fricxr.io.read_psd` reads) or a profile (levelled,
-    then its PSD); a profile PSD is made areal with :func:`fricxr.surface.psd_2d`
-    (isotropic surface).  ``q1`` [1/m] and ``gamma`` go to :func:`fricxr.friction.persson`
-    when given; ``q1_slope``, ``flash_temperature``, ``strain_softening`` (a file,
-    :func:`open_softening`) and ``material_representation`` are its options too
-    (THEORY.md §16.3, §16.6–16.8); ``options`` (a :class:`~fricxr.friction.PerssonOptions` or
-    dict) holds the rest.
+    Parameters
+    ----------
+    material : path
+        A fricxr netCDF file or a text master curve.
+    spectrum : path
+        A PSD file (netCDF ``psd`` or any file :func:`fricxr.io.read_psd` reads) or a profile
+        (levelled, then its PSD); a profile PSD is made areal with :func:`fricxr.surface.psd_2d`
+        (isotropic surface).
+    out : path
+        Output folder.
+    conditions : dict
+        ``pressure`` [Pa], ``velocity`` [m/s] (array) and ``temperature`` [degC] (optional).
+    parameters : dict, optional
+        Keyword parameters of :func:`fricxr.friction.persson` that are not options (``q1`` [1/m]).
+    shifts : path, optional
+        A shift-table file.
+    options : PerssonOptions or dict, optional
+        Persson's options (gamma, q1_from_slope, flash_temperature, strain_softening,
+        material_representation, numerics; THEORY.md §16), passed to :func:`fricxr.friction.persson`
+        as given.
+    readers : dict, optional
+        Reader options per file: ``{"material": {...}, "shifts": {...}, "spectrum": {...}}``.
+    overwrite : bool
+        Replace existing outputs.
     """
     from .. import surface
-    from ..friction import persson
+    from ..friction import PerssonOptions, persson
+    from ..friction.options import resolve_options
     from ..plot import persson as pper
 
-    out = Path(out)
+    out, readers = Path(out), readers or {}
+    options = resolve_options(PerssonOptions, options, None, what="persson")
+    velocity, pressure, temperature = (np.asarray(conditions["velocity"], dtype=float), conditions["pressure"],
+                                       conditions.get("temperature"))
     check_free([out / name for name in PERSSON_OUTPUTS], overwrite)
-    _check_velocities(vmin, vmax)
-    table = None if shifts is None else open_shifts(shifts, **(shift_options or {}))
-    mat = open_material(material, shifts=table, **(material_options or {}))
-    psd = open_psd(spectrum, **read_options)
+    _check_velocities(float(velocity.min()), float(velocity.max()))
+    table = None if shifts is None else open_shifts(shifts, **(readers.get("shifts") or {}))
+    mat = open_material(material, shifts=table, **(readers.get("material") or {}))
+    psd = open_psd(spectrum, **(readers.get("spectrum") or {}))
     if int(psd.attrs.get("psd_dimension", psd["psd"].attrs.get("psd_dimension", 1))) == 1:
         if "bins_per_decade" not in psd.attrs and psd.sizes["wavenumber"] > 200:
             from ..surface.psd import bin_psd
 
             psd = bin_psd(psd, 10)            # a raw periodogram is too noisy for the inverse Abel transform
         psd = surface.psd_2d(psd)
-    velocity = np.logspace(np.log10(vmin), np.log10(vmax), velocities)
-    kwargs = {k: v for k, v in (("q1", q1), ("gamma", gamma), ("temperature", temperature), ("shifts", table))
+    kwargs = {k: v for k, v in {**(parameters or {}), "temperature": temperature, "shifts": table}.items()
               if v is not None}
-    kwargs.update(q1_from_slope=q1_slope, flash_temperature=flash_temperature,
-                  material_representation=material_representation)
-    if strain_softening is not None:
-        kwargs["strain_softening"] = open_softening(strain_softening)
     res = persson(mat, psd, velocity, pressure, detail=True, options=options, **kwargs)
     write_netcdf(res, out / "persson.nc", overwrite=overwrite)
     figs.render([("persson_mu.png", lambda: pper.theories(res, pressure=pressure, temperature=temperature)),
                  ("persson_contact.png", lambda: pper.contact(res, pressure=pressure, temperature=temperature))],
                 out, overwrite=overwrite)
     at = f" at {temperature:g} degC" if temperature is not None else ""
-    extras = ("; flash temperature" if flash_temperature else "") + \
-        (f"; q1 at h'_rms = {q1_slope:g}" if q1_slope is not None else "") + \
-        ("; strain softening" if strain_softening is not None else "")
-    print(f"Persson: {velocity.size} velocities {vmin:g}-{vmax:g} m/s at {pressure:g} Pa{at}{extras}; "
+    extras = ("; flash temperature" if options.flash_temperature else "") + \
+        (f"; q1 at h'_rms = {options.q1_from_slope:g}" if options.q1_from_slope is not None else "") + \
+        ("; strain softening" if options.strain_softening is not None else "")
+    print(f"Persson: {velocity.size} velocities {velocity.min():g}-{velocity.max():g} m/s at {pressure:g} Pa{at}{extras}; "
           f"mu_visc {float(res.mu_visc.min()):.3g}-{float(res.mu_visc.max()):.3g}; wrote {out}/persson.nc")

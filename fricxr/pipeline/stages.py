@@ -37,7 +37,7 @@ def nearest_isotherm(sweeps, target: float | None = None) -> float:
 
 
 def dma_stage(sweeps: xr.Dataset, reference_temperature: float | None = None, *, vertical=True,
-              horizontal_from=None, wlf_range=None, arrhenius_range=None, quantities=None,
+              horizontal_from=None, wlf_range=None, arrhenius_range=None, shift_options=None,
               spectrum_window=None) -> dict:
     """DMA sweeps → shifts, WLF/Arrhenius laws, master curves, Prony fit, spectrum, m, n, E∞/E0.
 
@@ -51,9 +51,10 @@ def dma_stage(sweeps: xr.Dataset, reference_temperature: float | None = None, *,
         Selection of the compound whose horizontal shifts serve all compounds
         (the chapter used the unfilled S0K: ``{"filler": 0.0}``); the others
         then get only law-constrained vertical shifts.
-    quantities : sequence, optional
-        What the shifting matches (default storage, loss and tan δ; materials
-        that are not thermo-rheologically simple in G'' need ``("storage",)``).
+    shift_options : ShiftOptions or dict, optional
+        How the shifts are found (:class:`fricxr.dma.ShiftOptions`; e.g. ``{"quantities": ("storage",)}`` for
+        materials that are not thermo-rheologically simple in G''); ``refine`` defaults to False here
+        (the pairwise network solution), ``fixed`` is set by ``horizontal_from``.
     spectrum_window : (float, float), optional
         Flank window of the spectrum slope [s] (default: found automatically).
         Where m cannot be determined it is NaN and ``m.attrs["message"]`` says why.
@@ -61,15 +62,17 @@ def dma_stage(sweeps: xr.Dataset, reference_temperature: float | None = None, *,
     from .. import dma
 
     reference_temperature = _study("STUDY_TEMPERATURE", reference_temperature)
-    shift_kw = {} if quantities is None else {"quantities": tuple(quantities)}
+    opts = dma.ShiftOptions(refine=False) if shift_options is None else shift_options
+    if isinstance(opts, dict):
+        opts = {"refine": False, **opts}
     if horizontal_from:
-        base = dma.shift_factors(sweeps.sel(horizontal_from), reference_temperature, refine=False, **shift_kw)
-        shifts = dma.shift_factors(sweeps, reference_temperature, vertical=vertical,
-                                   fixed=base["log_aT"].values, **shift_kw)
+        base = dma.shift_factors(sweeps.sel(horizontal_from), reference_temperature, options=opts)
+        shifts = dma.shift_factors(sweeps, reference_temperature, vertical=vertical, options=opts, refine=True,
+                                   fixed=base["log_aT"].values)
         shifts["log_aT_stderr"] = base["log_aT_stderr"].broadcast_like(shifts["log_aT"])
         shifts["overlap_residual_horizontal"] = base["overlap_residual"]
     else:
-        shifts = dma.shift_factors(sweeps, reference_temperature, vertical=vertical, refine=False, **shift_kw)
+        shifts = dma.shift_factors(sweeps, reference_temperature, vertical=vertical, options=opts)
         base = shifts
     products = {"shifts": shifts}
     if horizontal_from:

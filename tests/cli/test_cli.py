@@ -208,8 +208,9 @@ def test_simulate_at_a_test_temperature_through_a_shift_table(stage_files, tmp_p
 
 def test_simulate_runner_takes_model_options(stage_files, tmp_path):
     paths, material, surface, _ = stage_files
-    runners.run_simulate(paths["material"], paths["surface"], tmp_path, pressure=12.3e3, vmin=1e-4, vmax=1e-2, b=5.0,
-                         tau0=None, vc=None, temperature=20.0, velocities=5, options={"penetration": "summit"})
+    runners.run_simulate(paths["material"], paths["surface"], tmp_path,
+                         conditions={"pressure": 12.3e3, "velocity": np.logspace(-4, -2, 5), "temperature": 20.0},
+                         parameters={"b": 5.0}, options=fricxr.friction.SimulateOptions(penetration="summit"))
     sim = fricxr.open_dataset(tmp_path / "simulation.nc")
     assert sim.attrs["penetration_depth_definition"] == "summit"
     expected = fricxr.friction.simulate(material, surface, sim["velocity"].values, 12.3e3, b=5.0, temperature=20.0,
@@ -255,10 +256,9 @@ def test_fit_options_are_passed_through(stage_files, tmp_path, monkeypatch):
     paths, *_ = stage_files
     seen = {}
 
-    def fake_fit(measured, material, surface, pressure=None, *, modulus_ratio=None, n=None, b=None, options=None,
-                 **overrides):
+    def fake_fit(measured, material, surface, pressure=None, *, b=None, options=None, **parameters):
         seen.clear()
-        seen.update(b=b, **overrides)
+        seen.update(b=b, options=options, **parameters)
         raise fricxr.FitError("stop here")
 
     monkeypatch.setattr("fricxr.friction.fitting.fit", fake_fit)
@@ -266,9 +266,11 @@ def test_fit_options_are_passed_through(stage_files, tmp_path, monkeypatch):
     base = ["fit", "dry.csv", "--material", str(paths["material"]), "--surface", str(paths["surface"]),
             "--out", str(tmp_path)]
     assert cli.main(base + ["--b", "8", "--condition", "dry"]) == 2
-    assert seen == {"b": 8.0, "condition": "dry"}                  # only what was given overrides the options
-    assert cli.main(base + ["--b-range", "2", "40"]) == 2
-    assert seen == {"b": None, "b_range": (2.0, 40.0)}
+    # the options object as the flags resolved it, taken as given; b a parameter of fit
+    assert seen == {"b": 8.0, "options": fricxr.friction.FitOptions(condition=("dry",))}
+    assert cli.main(base + ["--b-range", "2", "40", "--closure", "persson"]) == 2
+    assert seen == {"b": None, "options": fricxr.friction.FitOptions(
+        b_range=(2.0, 40.0), model=fricxr.friction.SimulateOptions(closure="persson"))}
 
 
 # --------------------------------------------------------------------------
@@ -308,9 +310,9 @@ def test_a_spectrum_comes_from_a_profile_file_or_a_psd_archive(profile_file, tmp
 
 def test_usage_errors_are_one_line(capsys):
     with pytest.raises(SystemExit) as exc:
-        cli.main(["fit", "mu.csv", "--condition", "damp", "--material", "m.nc", "--surface", "s.nc"])
+        cli.main(["fit", "mu.csv", "--residual", "squared", "--material", "m.nc", "--surface", "s.nc"])
     assert exc.value.code == 2
-    _one_line_error(capsys, "invalid choice: 'damp'")
+    _one_line_error(capsys, "argument --residual: 'squared': use log, linear")
 
 
 def test_mastercurve_passes_a_unit_map_to_the_reader(tmp_path, monkeypatch):

@@ -91,7 +91,7 @@ def test_every_numeric_option_has_a_range_from_the_api_table():
     assert {key for *_, key, _ in found} <= set(PHYSICAL_RANGES)
     flags = {(c, f) for c, f, *_ in found}
     for expected in [("simulate", "--tau0"), ("simulate", "--b"), ("simulate", "--vmin"), ("simulate", "--n"),
-                     ("simulate", "--resolution"), ("fit", "--b-range"), ("fit", "--pressure"),
+                     ("fit", "--b-range"), ("persson", "--poisson"), ("fit", "--pressure"),
                      ("persson", "--q1"), ("persson", "--gamma"), ("roughness", "--lag-max"),
                      ("mastercurve", "--reference-temperature"), ("persson", "--shifts-reference-temperature")]:
         assert expected in flags
@@ -148,7 +148,7 @@ def test_tau0_minus_one_fails_instead_of_running_wet(capsys):
 
 @pytest.mark.parametrize("argv, needle", [
     (BASE["fit"] + ["--b", "5", "--b-range", "1", "10"], "--b 5 fixes b, --b-range bounds it"),
-    (BASE["fit"] + ["--b-range", "10", "1"], "--b-range 10 1: give LO < HI"),
+    (BASE["fit"] + ["--b-range", "10", "1"], "--b-range 10.0 1.0: give finite 0 < lo < hi for b"),
     (BASE["simulate"] + ["--shifts", "t.csv"], "--shifts takes the material to a test temperature: give --temperature"),
     (BASE["persson"] + ["--shifts", "t.csv"], "give --temperature"),
     (BASE["simulate"] + ["--shifts-reference-temperature", "20"], "give --shifts or leave it out"),
