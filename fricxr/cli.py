@@ -121,7 +121,7 @@ def _add_roughness(sub):
 
 
 def _add_simulate(sub):
-    from .friction.options import SimulateOptions
+    from .friction.dik.options import SimulateOptions
 
     p = sub.add_parser("simulate", help=_HELP["simulate"])
     p.add_argument("--material", type=_path, required=True,
@@ -202,7 +202,7 @@ def _add_fit(sub):
 
 
 def _add_persson(sub):
-    from .friction.options import PerssonOptions
+    from .friction.persson.options import PerssonOptions
 
     p = sub.add_parser("persson", help=_HELP["persson"])
     p.add_argument("material", type=_path,

@@ -80,7 +80,7 @@ result.
 """),
     code("""
 print(float(measured.temperature), "degC,", float(measured.pressure), "Pa:", measured.pressure.attrs["source"])
-fitted = fricxr.friction.fit(measured, material, surface, condition="dry", simulate_kwargs={"shifts": shifts})
+fitted = fricxr.friction.fit(measured, material, surface, condition="dry", shifts=shifts)
 print(fitted.attrs["b_method"], "| flags:", fricxr.friction.fitting.flag_names(int(fitted.fit_flag.sel(condition="dry"))))
 fig = fricxr.plot.fit.fit_overview(fitted)
 fig, ax = plt.subplots(figsize=(5, 3.4))

@@ -11,8 +11,8 @@ no signature edit.  Numerical defaults that mean the same thing in both theories
 
 from __future__ import annotations
 
-import dataclasses
 
+from .._options import resolve_options  # noqa: F401 - the one mechanism (a leaf shared with fricxr.dma)
 from ..errors import FricxrError, ModelError
 
 __all__ = ["WLF_CHAPTER", "MODULUS_PER_DECADE", "NUMBA_MIN_POINTS", "MAX_NODES", "resolved_engine", "resolve_options"]
@@ -111,82 +111,6 @@ def _count(value, name):
         raise ModelError(f"{name}={value!r}: more than {high} nodes is far beyond any accuracy gain (and costs "
                          "minutes or gigabytes); use the default.")
     return out
-
-
-def resolve_options(cls, options=None, overrides=None, *, what: str):
-    """One ``cls`` instance from ``options=`` and keyword ``overrides`` (the one mechanism of every entry point).
-
-    Parameters
-    ----------
-    cls : dataclass type
-        The options class (:class:`SimulateOptions`, :class:`PerssonOptions`, ``FitOptions``).
-    options : cls instance, dict or None
-        The starting options (None: the defaults; a dict: field -> value).  An
-        instance of the type of one of ``cls``'s dataclass-valued fields (e.g. a
-        :class:`SimulateOptions` given to ``fit``) fills that field.
-    overrides : dict, optional
-        Keyword overrides: fields of ``cls`` or of its dataclass-valued fields.
-    what : str
-        The calling function, for messages.
-
-    Returns
-    -------
-    cls instance
-        Validated (``__post_init__`` of every class involved runs again).
-
-    Raises
-    ------
-    ModelError
-        For an ``options`` of another type, or keywords that are not fields (the
-        message lists the valid ones).
-
-    Examples
-    --------
-    >>> from fricxr.friction.dik.options import SimulateOptions
-    >>> resolve_options(SimulateOptions, {"z_max": 2.0}, {"penetration": "summit"}, what="simulate").z_max
-    2.0
-    >>> resolve_options(SimulateOptions, None, {"penetraton": "summit"}, what="simulate")
-    Traceback (most recent call last):
-    ...
-    fricxr.errors.ModelError: simulate: unknown keyword 'penetraton'; the options are ...
-    """
-    nested = {f.name: type(f.default) for f in dataclasses.fields(cls) if dataclasses.is_dataclass(f.default)}
-    if options is None:
-        base = cls()
-    elif isinstance(options, cls):
-        base = options
-    elif isinstance(options, dict):
-        base = _replace(cls(), dict(options), cls, nested, what, "options field")
-    else:
-        into = next((name for name, typ in nested.items() if isinstance(options, typ)), None)
-        if into is None:
-            kinds = " or ".join([cls.__name__] + [t.__name__ for t in nested.values()])
-            raise ModelError(f"{what}: options={type(options).__name__}: give a {kinds}, or a dict of its fields.")
-        base = dataclasses.replace(cls(), **{into: options})
-    return _replace(base, dict(overrides or {}), cls, nested, what, "keyword") if overrides else base
-
-
-def _replace(base, changes, cls, nested, what, kind):
-    own = {f.name for f in dataclasses.fields(cls)}
-    inner = {name: {f.name for f in dataclasses.fields(typ)} for name, typ in nested.items()}
-    unknown = [k for k in changes if k not in own and not any(k in fields for fields in inner.values())]
-    if unknown:
-        valid = sorted(own - set(nested) | set().union(*inner.values())) if inner else sorted(own)
-        names = ", ".join(repr(k) for k in unknown)
-        owners = " and ".join([cls.__name__] + [t.__name__ for t in nested.values()])
-        raise ModelError(f"{what}: unknown {kind}{'s' if len(unknown) > 1 else ''} {names}; the options are "
-                         f"{', '.join(valid)} ({owners}).")
-    mine = {k: v for k, v in changes.items() if k in own}
-    for name, fields in inner.items():
-        sub = {k: v for k, v in changes.items() if k in fields and k not in own}
-        if sub:
-            start = mine.pop(name, getattr(base, name))
-            if isinstance(start, dict):
-                start = resolve_options(nested[name], start, None, what=what)
-            mine[name] = dataclasses.replace(start, **sub)
-        elif isinstance(mine.get(name), dict):
-            mine[name] = resolve_options(nested[name], mine[name], None, what=what)
-    return dataclasses.replace(base, **mine)
 
 
 def resolved_engine(engine: str, points: int) -> str:

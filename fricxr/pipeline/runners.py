@@ -264,9 +264,10 @@ def run_fit(friction, material, surface, out, *, conditions=None, parameters=Non
         raise FricxrError(f"--shifts takes the material to a test temperature: {friction} states none; give "
                           "--temperature too.")
     table = None if shifts is None else open_shifts(shifts, **(readers.get("shifts") or {}))
-    simulate_kwargs = {k: v for k, v in (("temperature", temperature), ("shifts", table)) if v is not None}
-    if simulate_kwargs:
-        kwargs["simulate_kwargs"] = simulate_kwargs
+    if table is not None:
+        kwargs["shifts"] = table
+    if temperature is not None and "temperature" not in measured.dims:   # the test temperature of the fit's
+        measured = measured.assign_coords(temperature=float(temperature))   # simulations (a file's own loses)
     mat = open_material(material, shifts=table, **(readers.get("material") or {}))
     res = fit_stage(measured, mat, open_product(surface, "surface", groups=("descriptors",)), pressure, **kwargs)["fit"]
     write_netcdf(res, out / "fit.nc", overwrite=overwrite)

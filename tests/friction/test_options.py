@@ -151,8 +151,8 @@ def test_fit_passes_its_model_options_to_the_simulation_of_the_basis(monkeypatch
                  dict(options=SimulateOptions(penetration="summit"), residual="linear"),
                  dict(options={"model": {"penetration": "summit"}, "residual": "linear"})):
         with pytest.raises(FitError, match="stop here"):
-            fit(meas, mat, granite, P0, simulate_kwargs={"shifts": None}, **call)
+            fit(meas, mat, granite, P0, shifts=None, **call)
     assert [opts.penetration for opts, _ in seen] == ["summit"] * 3
-    assert all(kw == {"shifts": None} for _, kw in seen)
+    assert all(kw == {} for _, kw in seen)                          # no shift table given, none passed
     with pytest.raises(ModelError, match="fit: unknown keyword 'residuals'.*residual"):
         fit(meas, mat, granite, P0, residuals="linear")

@@ -283,8 +283,8 @@ def _warn_flags(ds):
             warnings.warn("simulate: " + text.format(count=count, bound=_k.MU_BOUND) + ".", category, stacklevel=3)
 
 
-def simulate(material, surface, velocity, pressure, b=1.0, tau0=None, vc=None, modulus_ratio=None, n=None,
-             temperature=None, *, heights=None, shifts=None, psd=None, options=None, **overrides) -> xr.Dataset:
+def simulate(material, surface, velocity, pressure, b=1.0, tau0=None, vc=None, temperature=None, *, shifts=None,
+             options=None, **overrides) -> xr.Dataset:
     """Simulate DIK rubber friction (THEORY.md §4-7) over all broadcast dimensions.
 
     Inputs in SI, or labelled DataArrays/Datasets whose ``units`` attrs are converted
@@ -315,31 +315,31 @@ def simulate(material, surface, velocity, pressure, b=1.0, tau0=None, vc=None, m
         Excitation-depth factor, Eq. (10) [1] (> 0).
     tau0, vc : float or DataArray, optional
         Adhesion parameters of Eq. (16) [Pa], [m/s] (> 0); without them mu_adh = 0 (wet friction).
-    modulus_ratio, n : float, DataArray or materials Dataset, optional
-        E_inf/E_0 (> 0) and the adhesion exponent (0 < n <= 0.5) (default: from ``material``;
-        n from Eq. 17 of m).  A materials table such as
-        ``fricxr.datasets.load("busse2010_materials")`` as ``modulus_ratio`` gives
-        ``modulus_ratio_<modulus_ratio_source>`` (A12) and its printed n (A13).
     temperature : float or DataArray, optional
         Test temperature [degC] (A27); other than the material's reference it shifts the
         frequencies by a_T (``shifts`` table, else WLF with ``wlf`` = (C1, C2) Ferry constants).
         Without it the material's reference temperature is used, with a DataQualityWarning.
-    heights : array_like, DataArray or profile Dataset, optional
-        Measured heights: the empirical Greenwood-Williamson functions (THEORY.md §2.9) replace
-        the Gaussian ones and sigma_hd becomes their std (unless ``surface`` gives it).
     shifts : xarray.Dataset, optional
         Shift table; its reference temperature must agree with the material's within 0.1 K
         (else re-reference it with ``fricxr.dma.rereference``).
-    psd : xarray.Dataset, optional
-        Measured areal PSD (``psd`` over ``wavenumber``, optionally over ``substrate``; a profile PSD
-        is converted with ``psd_2d``) for ``closure='persson'`` instead of the descriptors' bifractal
-        PSD; its first positive wavenumber is taken as the system size 2π/L.
     options : SimulateOptions or dict, optional
         Model choices and numerics (:class:`~fricxr.friction.dik.options.SimulateOptions`, its
         defaults when None).
     **overrides
         Any field of :class:`~fricxr.friction.dik.options.SimulateOptions` as a keyword, replacing
         the value in ``options`` (an unknown keyword is a ModelError listing the fields):
+    modulus_ratio, n : float, DataArray or materials Dataset, optional
+        E_inf/E_0 (> 0) and the adhesion exponent (0 < n <= 0.5) (default: from ``material``;
+        n from Eq. 17 of m).  A materials table such as
+        ``fricxr.datasets.load("busse2010_materials")`` as ``modulus_ratio`` gives
+        ``modulus_ratio_<modulus_ratio_source>`` (A12) and its printed n (A13).
+    heights : array_like, DataArray or profile Dataset, optional
+        Measured heights: the empirical Greenwood-Williamson functions (THEORY.md §2.9) replace
+        the Gaussian ones and sigma_hd becomes their std (unless ``surface`` gives it).
+    psd : xarray.Dataset, optional
+        Measured areal PSD (``psd`` over ``wavenumber``, optionally over ``substrate``; a profile PSD
+        is converted with ``psd_2d``) for ``closure='persson'`` instead of the descriptors' bifractal
+        PSD; its first positive wavenumber is taken as the system size 2π/L.
     closure : 'chapter', 'persson' or callable
         Closure for the gap distance (A10/A28).  'chapter' (default): the implied load balance of §4.5
         (Eq. 13 then holds to machine precision).  'persson': d = Persson's mean interfacial separation
@@ -407,15 +407,16 @@ def simulate(material, surface, velocity, pressure, b=1.0, tau0=None, vc=None, m
     if options.resolution is None:   # the profile's own sampling step when the surface carries it
         from .descriptors import sampling_step_of
 
-        step = sampling_step_of(surface, heights)[0]
+        step = sampling_step_of(surface, options.heights)[0]
         options = dataclasses.replace(options, resolution=step or DEFAULT_RESOLUTION)
     points, prony, surf, sources = _points(material, surface, velocity=velocity, pressure=pressure, b=b, tau0=tau0,
-                                           vc=vc, modulus_ratio=modulus_ratio, n=n, temperature=temperature,
-                                           heights=heights, shifts=shifts, options=options)
+                                           vc=vc, modulus_ratio=options.modulus_ratio, n=options.n,
+                                           temperature=temperature, heights=options.heights, shifts=shifts,
+                                           options=options)
     # 'auto' is decided once on the whole grid (not per dask chunk) and recorded as what ran
     sizes = {dim: n for da in points.values() for dim, n in da.sizes.items()}
     options = dataclasses.replace(options, engine=resolved_engine(options.engine, int(np.prod(list(sizes.values())))))
-    spectrum = _closure_spectrum(psd, options)
+    spectrum = _closure_spectrum(options.psd, options)
     table = _table(prony, points, options)
     outs = _run(points, table, surf, options, spectrum)
     deviation = _material_deviation(prony, table)

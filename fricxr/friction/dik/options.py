@@ -59,6 +59,16 @@ class SimulateOptions:
         Robust smoothing width of a tabulated curve [decades of frequency] (None: none).
     allow : dict or None
         Explicitly allowed ranges replacing the physical ones, e.g. ``{"n": (0, 1)}``.
+    modulus_ratio, n : float or None
+        E_inf/E_0 and the adhesion exponent of Eq. (16) (None: from the material; n from Eq. 17 of its m);
+        also a DataArray, or a materials table such as ``fricxr.datasets.load("busse2010_materials")`` as
+        modulus_ratio (its column of modulus_ratio_source and its printed n, A12/A13).
+    heights : xarray.Dataset, DataArray or None
+        Measured heights (a profile): the empirical Greenwood-Williamson functions (THEORY.md §2.9)
+        replace the Gaussian ones and sigma_hd becomes their std (unless the surface gives it).
+    psd : xarray.Dataset or None
+        Measured areal PSD (psd over wavenumber; a profile PSD is converted with psd_2d) for
+        closure='persson' instead of the descriptors' bifractal PSD.
 
     Examples
     --------
@@ -84,6 +94,10 @@ class SimulateOptions:
     material_representation: Any = None
     material_smoothing: Any = None
     allow: Any = None
+    modulus_ratio: Any = None
+    n: Any = None
+    heights: Any = None
+    psd: Any = None
 
     def __post_init__(self):
         set_ = object.__setattr__
@@ -123,7 +137,15 @@ class SimulateOptions:
 
     def record(self) -> dict:
         """JSON-friendly dict of the options (``friction.simulate_parameters`` of the result)."""
-        out = dataclasses.asdict(self)
+        data = ("modulus_ratio", "n", "heights", "psd")      # data-valued: recorded by the result's variables
+        out = dataclasses.asdict(dataclasses.replace(self, **{k: None for k in data}))
+        for k in data:
+            value = getattr(self, k)
+            if value is None or isinstance(value, (int, float)):
+                out[k] = value
+            else:
+                out[k] = "given"
+        out = {k: v for k, v in out.items() if not (k in data and v is None)}
         out["closure"] = self.closure if isinstance(self.closure, str) else "user"
         if out["allow"] is None:
             del out["allow"]   # the physical ranges (as recorded before ``allow`` was an option)
@@ -149,4 +171,5 @@ DEFAULTS = SimulateOptions()
 
 #: the defaults as a plain dict (public since issue 5)
 DEFAULT_OPTIONS = {k: v for k, v in dataclasses.asdict(DEFAULTS).items()
-                   if k not in ("wlf", "allow", "material_representation", "material_smoothing")}
+                   if k not in ("wlf", "allow", "material_representation", "material_smoothing", "modulus_ratio", "n",
+                                "heights", "psd")}

@@ -27,8 +27,8 @@ _FITTED = ("b", "tau0", "log10_vc", "vc")
 _UNITLESS = ("fit_success", "fit_message", "fit_mask")
 
 
-def fit(measured, material=None, surface=None, pressure=None, *, modulus_ratio=None, n=None, b=None, weights=None,
-        basis=None, simulate_kwargs=None, options=None, **overrides):
+def fit(measured, material=None, surface=None, pressure=None, *, b=None, weights=None, basis=None, shifts=None,
+        options=None, **overrides):
     """Fit b, tau0 and v_c of the DIK model to measured friction (THEORY.md §8, parameter identification).
 
     b comes from wet friction (closed form + lmfit); tau0 and v_c from dry
@@ -55,12 +55,6 @@ def fit(measured, material=None, surface=None, pressure=None, *, modulus_ratio=N
         Nominal pressure sigma0 [Pa] (``units`` attrs converted); over
         ``condition`` for wet and dry at different pressures.  Default: the
         measurement's ``pressure`` coordinate.
-    modulus_ratio, n : float or xarray.DataArray, optional
-        E_inf/E0 and the adhesion exponent (not fitted, THEORY.md §8.4).
-        Default: the material's variables, then for n Eq. 17 of the
-        material's m, then the ``busse2010_materials`` table (by filler).
-        The source is recorded in ``attrs['modulus_ratio_source']`` and
-        ``attrs['n_source']``.
     b : float or xarray.DataArray, optional
         Fixed excitation-depth factor (then only tau0, v_c are fitted).
     weights : xarray.DataArray, optional
@@ -69,8 +63,9 @@ def fit(measured, material=None, surface=None, pressure=None, *, modulus_ratio=N
     basis : xarray.Dataset, optional
         Precomputed ``mu_hys`` (with b = 1) and ``contact_area_ratio`` on the
         measured velocities (see :func:`simulate_basis`); skips the simulation.
-    simulate_kwargs : dict, optional
-        Further inputs passed to ``simulate`` (e.g. ``shifts``, ``heights``).
+    shifts : xarray.Dataset, optional
+        Shift table of the simulations behind the basis (with the measured ``temperature`` coordinate;
+        a measurement without one gets it with ``measured.assign_coords(temperature=...)``).
     options : FitOptions, SimulateOptions or dict, optional
         How to fit (:class:`~fricxr.friction.fitting.FitOptions`; a
         :class:`~fricxr.friction.dik.options.SimulateOptions` sets its ``model``,
@@ -82,6 +77,12 @@ def fit(measured, material=None, surface=None, pressure=None, *, modulus_ratio=N
         documented there) or of :class:`~fricxr.friction.dik.options.SimulateOptions`
         (``penetration``, ``closure``, ``engine`` ...) as a keyword; an unknown keyword
         is a ModelError listing the fields.
+    modulus_ratio, n : float or xarray.DataArray, optional (fields of SimulateOptions)
+        E_inf/E0 and the adhesion exponent (not fitted, THEORY.md §8.4).
+        Default: the material's variables, then for n Eq. 17 of the
+        material's m, then the ``busse2010_materials`` table (by filler).
+        The source is recorded in ``attrs['modulus_ratio_source']`` and
+        ``attrs['n_source']``.
 
     Returns
     -------
@@ -134,19 +135,18 @@ def fit(measured, material=None, surface=None, pressure=None, *, modulus_ratio=N
     # options and inputs are validated explicitly at the door (FricxrErrors naming the argument); anything
     # else that escapes is a bug of fricxr and passes through unchanged
     opts = resolve_options(FitOptions, options, overrides, what="fit")
-    return _fit(measured, material, surface, pressure, modulus_ratio=modulus_ratio, n=n, b=b, weights=weights,
-                basis=basis, simulate_kwargs=simulate_kwargs, opts=opts)
+    return _fit(measured, material, surface, pressure, b=b, weights=weights, basis=basis, shifts=shifts, opts=opts)
 
 
-def _fit(measured, material, surface, pressure, *, modulus_ratio, n, b, weights, basis, simulate_kwargs, opts):
+def _fit(measured, material, surface, pressure, *, b, weights, basis, shifts, opts):
     ds = _with_condition(as_measured(_label_condition(measured, opts.condition)), opts.condition)
     pressure_da = pressure_of(pressure, ds)
     vc_bounds = _vc_bounds(opts.vc_bounds, ds)
     conds = [str(c) for c in ds["condition"].values]
     b_da = as_fit_parameter("b", b)
     method = _method(conds, b_da is not None, opts.joint)
-    basis, basis_attrs, shared_dims = _basis(basis, material, surface, ds, pressure_da, opts.model, simulate_kwargs)
-    dma = _dma_constants(conds, material, ds, modulus_ratio, n)
+    basis, basis_attrs, shared_dims = _basis(basis, material, surface, ds, pressure_da, opts.model, shifts)
+    dma = _dma_constants(conds, material, ds, opts.model.modulus_ratio, opts.model.n)
     case_opts = CaseOptions(method=method, residual=opts.residual, velocity_range=opts.velocity_range,
                             vc_bounds=vc_bounds, b_range=opts.b_range, grid_per_decade=int(opts.grid_per_decade),
                             min_signal=float(opts.min_signal), propagate_b=opts.propagate_b)
@@ -158,14 +158,14 @@ def _fit(measured, material, surface, pressure, *, modulus_ratio, n, b, weights,
     if shared_dims:
         out.attrs["basis_shared_over"] = " ".join(shared_dims)
     out = schema.add_provenance(out, "friction.fit", parameters={**opts.record(), "vc_bounds": vc_bounds,
-                                                         "simulate_kwargs": simulate_kwargs or {}})
+                                                                 "shifts": "given" if shifts is not None else None})
     if opts.band is not None:
         out = confidence_band(out, level=opts.band)
     _report(issues, opts.errors)
     return out
 
 
-def _basis(basis, material, surface, ds, pressure_da, model, simulate_kwargs):
+def _basis(basis, material, surface, ds, pressure_da, model, shifts):
     """The simulation basis on the measured coordinates, its attrs, and the compound dims it is shared over."""
     if basis is not None and not isinstance(basis, xr.Dataset):
         raise FitError(f"fit: basis must be a Dataset with mu_hys and contact_area_ratio over velocity "
@@ -173,8 +173,8 @@ def _basis(basis, material, surface, ds, pressure_da, model, simulate_kwargs):
     if basis is None:
         if material is None or surface is None:
             raise FitError("fit: give material and surface (to simulate mu_hys and A_c/A0) or a precomputed basis.")
-        kw = dict(simulate_kwargs or {})
-        if "temperature" in ds.coords and "temperature" not in kw:  # the measured test temperature(s)
+        kw = {} if shifts is None else {"shifts": shifts}
+        if "temperature" in ds.coords:  # the measured test temperature(s)
             kw["temperature"] = ds["temperature"]
         basis = simulate_basis(material, surface, ds["velocity"], pressure_da, options=model, **kw)
     attrs = dict(basis.attrs)
