@@ -134,9 +134,6 @@ def _add_simulate(sub):
     p.add_argument("--tau0", type=Ranged("tau0"), default=None,
                    help="interfacial shear strength tau0 [Pa] for dry friction (default: none, wet: hysteresis only)")
     p.add_argument("--vc", type=Ranged("vc"), default=None, help="critical velocity [m/s] (with --tau0; default 1e-3)")
-    p.add_argument("--modulus-ratio", type=Ranged("modulus_ratio"), default=None,
-                   help="E_inf/E_0 (with --tau0; default: from the material)")
-    p.add_argument("--n", type=Ranged("n"), default=None, help="adhesion exponent n (with --tau0; default: from the material)")
     p.add_argument("--encoding", default=None, help="text encoding of the text files (default: detected)")
     p.add_argument("--log-columns", type=_csv_list, default=None, metavar="NAME",
                    help="'aT' when the --shifts table holds log10 aT under a plain header (default: detected)")
@@ -147,16 +144,17 @@ def _add_simulate(sub):
     def run(args):
         from . import pipeline
 
-        adhesion = [flag for flag, v in (("--vc", args.vc), ("--modulus-ratio", args.modulus_ratio), ("--n", args.n))
-                    if v is not None]
+        options = _resolved_options(args, _DATA_FILES)
+        adhesion = [flag for flag, v in (("--vc", args.vc), ("--modulus-ratio", options.modulus_ratio),
+                                         ("--n", options.n)) if v is not None]
         _refuse(args, *_shift_rules(args),
                 (args.tau0 is None and bool(adhesion),
                  lambda: f"{', '.join(adhesion)}: adhesion parameters, used only for dry friction; give --tau0 too (or leave "
                  "them out for wet friction)."),
                 (not args.vmin < args.vmax, f"--vmin {args.vmin:g} and --vmax {args.vmax:g}: give --vmin < --vmax [m/s]."))
-        parameters = {"b": args.b, **_options(args, "tau0", "vc", "modulus_ratio", "n")}
+        parameters = {"b": args.b, **_options(args, "tau0", "vc")}
         pipeline.run_simulate(args.material, args.surface, args.out, conditions=_conditions(args),
-                              parameters=parameters, shifts=args.shifts, options=_resolved_options(args),
+                              parameters=parameters, shifts=args.shifts, options=options,
                               readers=_readers(args), overwrite=args.overwrite)
 
     p.set_defaults(func=run)
@@ -174,9 +172,6 @@ def _add_fit(sub):
                                      "warning)",
                     temperature_help="test temperature [degC] (default: the file's preamble, else the material's "
                                      "reference temperature with a warning)")
-    p.add_argument("--modulus-ratio", type=Ranged("modulus_ratio"), default=None,
-                   help="E_inf/E_0 (default: from the material)")
-    p.add_argument("--n", type=Ranged("n"), default=None, help="adhesion exponent n (default: from the material)")
     p.add_argument("--b", type=Ranged("b"), default=None, help="fix b instead of fitting it (e.g. for dry-only data)")
     _add_reader_options(p, log=True, velocity_unit=True, columns="velocity,mu")
     _add_material_options(p)
@@ -194,8 +189,8 @@ def _add_fit(sub):
         if _log_columns(args, _LOG_FILES["fit"])["velocity"]:
             read["log_velocity"] = True
         pipeline.run_fit(args.friction, args.material, args.surface, args.out, conditions=_conditions(args),
-                         parameters=_options(args, "b", "modulus_ratio", "n"), shifts=args.shifts,
-                         options=_resolved_options(args), readers={**_readers(args), "friction": read},
+                         parameters=_options(args, "b"), shifts=args.shifts,
+                         options=_resolved_options(args, _DATA_FILES), readers={**_readers(args), "friction": read},
                          overwrite=args.overwrite)
 
     p.set_defaults(func=run)
@@ -241,6 +236,22 @@ def _add_persson(sub):
                              readers=readers, overwrite=args.overwrite)
 
     p.set_defaults(func=run)
+
+
+def _open_heights(path):
+    from .pipeline.runners import read_surface_file
+
+    return read_surface_file(path)
+
+
+def _open_psd(path):
+    from .pipeline.runners import open_psd
+
+    return open_psd(path)
+
+
+#: the openers of the data-valued fields of SimulateOptions (a measured profile, a measured PSD)
+_DATA_FILES = {"heights": _open_heights, "psd": _open_psd}
 
 
 def _conditions(args) -> dict:
