@@ -84,7 +84,9 @@ def _add_mastercurve(sub):
     def run(args):
         from . import pipeline
 
-        options = _resolved_options(args, {"fixed": pipeline.runners.open_shifts})
+        from .pipeline.runners import open_shifts
+
+        options = _resolved_options(args, {"fixed": open_shifts})
         pipeline.run_mastercurve(args.files, args.out, reference_temperature=args.reference_temperature,
                                  vertical=args.vertical, combine=args.combine, options=options,
                                  readers={"dma": _options(args, "encoding", "columns", "units")},
@@ -224,7 +226,9 @@ def _add_persson(sub):
     def run(args):
         from . import pipeline
 
-        options = _resolved_options(args, {"strain_softening": pipeline.runners.open_softening})
+        from .pipeline.runners import open_softening
+
+        options = _resolved_options(args, {"strain_softening": open_softening})
         _refuse(args, *_shift_rules(args),
                 (not args.vmin < args.vmax, f"--vmin {args.vmin:g} and --vmax {args.vmax:g}: give --vmin < --vmax [m/s]."),
                 (args.q1 is not None and options.q1_from_slope is not None,

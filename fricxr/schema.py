@@ -133,7 +133,8 @@ VARIABLES: dict[str, tuple[str, str]] = {
     "mu_lower": ("1", "lower bound of the friction confidence band"),
     "mu_upper": ("1", "upper bound of the friction confidence band"),
     "eq13_residual": ("1", "relative residual of Eq. (13) against Eq. (14) (DIK contact check)"),
-    "flags": ("1", "model flags (bit mask)"),
+    "flags": ("1", "DIK model flags (bit mask)"),
+    "persson_flags": ("1", "Persson model flags (bit mask)"),
     # --- dma additions (names added by the DMA stage)
     "parameter_flag": ("1", "DMA material-parameter flags (bit mask)"),
     "no_glassy_plateau": ("1", "no glassy plateau in the data (modulus ratio is a lower bound)"),

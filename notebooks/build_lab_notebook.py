@@ -81,7 +81,7 @@ result.
     code("""
 print(float(measured.temperature), "degC,", float(measured.pressure), "Pa:", measured.pressure.attrs["source"])
 fitted = fricxr.friction.fit(measured, material, surface, condition="dry", shifts=shifts)
-print(fitted.attrs["b_method"], "| flags:", fricxr.friction.fitting.flag_names(int(fitted.fit_flag.sel(condition="dry"))))
+print(fitted.attrs["b_method"], "| flags:", fricxr.friction.fitting.fit_flag_names(int(fitted.fit_flag.sel(condition="dry"))))
 fig = fricxr.plot.fit.fit_overview(fitted)
 fig, ax = plt.subplots(figsize=(5, 3.4))
 ax.semilogx(fitted.b_grid, fitted.b_profile_chisqr, ".-")

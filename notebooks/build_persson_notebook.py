@@ -82,7 +82,7 @@ axes = fricxr.plot.persson.theories(per, dik, measured=wet)
 axes[0].plot(velocity * 1e3, per_model.mu_visc, "--", label="PSD from the descriptors")
 axes[0].legend(fontsize=7)
 print(f"rms slope up to q1: {float(per.rms_slope):.2f}; flags: "
-      f"{fricxr.friction.PERSSON_FLAGS.names_of(int(per.flags.max()))}")
+      f"{fricxr.friction.PERSSON_FLAGS.names_of(int(per.persson_flags.max()))}")
 """),
     code("""
 table = fricxr.friction.compare_theories(dik, per, velocities=(1e-5, 1e-3, 3e-2))

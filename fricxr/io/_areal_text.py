@@ -111,4 +111,4 @@ def build(p, cols: ArealColumns, params) -> xr.Dataset:
         schema.validate(ds, "profile")
     except FricxrError as exc:
         raise type(exc)(f"{p}: {exc}") from None
-    return schema.add_provenance(ds, "read_profile", source=p, parameters=params)
+    return schema.add_provenance(ds, "io.read_profile", source=p, parameters=params)

@@ -5,7 +5,7 @@ The library's messages tell a Python user how to fix a problem in Python
 ``ds.expand_dims(condition=['wet'])``).  At the command line the same fix is a
 flag (``--x-unit um``, ``--columns x,height``, ``--condition wet``).
 :func:`as_flags` does that rewriting once, at the CLI boundary, from one
-table (:data:`FLAGS`, keyword -> flag); it touches only keywords whose flag
+table (:data:`CLI_FLAGS`, keyword -> flag); it touches only keywords whose flag
 the running subcommand has, and leaves calls such as
 ``fricxr.dma.rereference(shifts, reference_temperature=20)`` alone.  A
 reader whose keywords mean another flag in one subcommand (the shift table's
@@ -17,11 +17,11 @@ from __future__ import annotations
 
 import re
 
-__all__ = ["FLAGS", "MATERIAL_FLAGS", "SHIFT_TABLE_FLAGS", "TOPOGRAPHY_FLAGS", "as_flags", "reworded"]
+__all__ = ["CLI_FLAGS", "MATERIAL_CLI_FLAGS", "SHIFT_TABLE_CLI_FLAGS", "TOPOGRAPHY_CLI_FLAGS", "as_flags", "reworded"]
 
 #: API keyword -> CLI flag; ``{v}`` marks where the value goes when the flag is not simply followed by it,
 #: a flag without ``{v}`` that stands for ``keyword=True`` takes no value
-FLAGS = {
+CLI_FLAGS = {
     "x_unit": "--x-unit", "height_unit": "--height-unit", "columns": "--columns", "units": "--units",
     "encoding": "--encoding", "resample": "--resample", "velocity_unit": "--velocity-unit",
     "log_velocity": "--log-columns velocity", "psd_dimension": "--psd-dimension",
@@ -32,12 +32,12 @@ FLAGS = {
     "deformation": "--deformation",
 }
 #: the text master curve of ``--material`` (simulate, fit, persson)
-MATERIAL_FLAGS = {"units": "--material-units", "columns": "--material-columns",
+MATERIAL_CLI_FLAGS = {"units": "--material-units", "columns": "--material-columns",
                   "shifts": "--shifts {v} with --temperature <degC>"}
 #: the ``--shifts`` table
-SHIFT_TABLE_FLAGS = {"reference_temperature": "--shifts-reference-temperature", "log": "--log-columns aT"}
+SHIFT_TABLE_CLI_FLAGS = {"reference_temperature": "--shifts-reference-temperature", "log": "--log-columns aT"}
 #: instrument files read by SurfaceTopography (one length unit for the file)
-TOPOGRAPHY_FLAGS = {"unit": "--x-unit {v} --height-unit {v}"}
+TOPOGRAPHY_CLI_FLAGS = {"unit": "--x-unit {v} --height-unit {v}"}
 
 _VALUE = r"""'[^']*'|"[^"]*"|\[[^\]]*\]|\{[^}]*\}|\([^()]*\)|<[^<>]*>|True\b|False\b|\.\.\.|-?\d[\w.+-]*"""
 _KEYWORD = re.compile(rf"(?<![\w.\-])([a-z][a-z0-9_]*)=({_VALUE})?")
@@ -78,7 +78,7 @@ def _flag_text(flag: str, value: str | None) -> str:
 
 
 def as_flags(message: str, available=None, extra: dict | None = None) -> str:
-    """``message`` with its Python keyword hints written as the CLI flags of :data:`FLAGS` (and ``extra``).
+    """``message`` with its Python keyword hints written as the CLI flags of :data:`CLI_FLAGS` (and ``extra``).
 
     Parameters
     ----------
@@ -99,7 +99,7 @@ def as_flags(message: str, available=None, extra: dict | None = None) -> str:
     >>> as_flags("use fricxr.dma.rereference(shifts, reference_temperature=20).")
     'use fricxr.dma.rereference(shifts, reference_temperature=20).'
     """
-    table = {**FLAGS, **(extra or {})}
+    table = {**CLI_FLAGS, **(extra or {})}
     for pattern, replace in _CALLS:
         if available is None or _has(replace(_Dummy()), available):
             message = pattern.sub(replace, message)

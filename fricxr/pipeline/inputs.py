@@ -62,7 +62,7 @@ def call_reader(reader, path, *, flags=None, **options):
     params = inspect.signature(reader).parameters
     unknown = [k for k in given if k not in params and not any(p.kind == p.VAR_KEYWORD for p in params.values())]
     if unknown:
-        flagged = ", ".join(hints.FLAGS.get(k, "--" + k.replace("_", "-")) for k in unknown)
+        flagged = ", ".join(hints.CLI_FLAGS.get(k, "--" + k.replace("_", "-")) for k in unknown)
         raise FricxrError(f"{flagged}: not supported by fricxr.io.{reader.__name__} in this fricxr version; "
                           "leave the option out or update fricxr.")
     path = Path(path)
@@ -126,7 +126,7 @@ def open_material(path, *, shifts=None, **read_options):
         return ds
     from ..io import read_master_curve
 
-    return call_reader(read_master_curve, path, shifts=shifts, flags=hints.MATERIAL_FLAGS, **given)
+    return call_reader(read_master_curve, path, shifts=shifts, flags=hints.MATERIAL_CLI_FLAGS, **given)
 
 
 def _refuse_text_options(path, ds, given):
@@ -139,7 +139,7 @@ def _refuse_text_options(path, ds, given):
                           if stated is not None else
                           f"--reference-temperature {tref:g}: {str(path)!r} is a netCDF material without a reference "
                           "temperature; re-create it with 'fricxr mastercurve'.")
-    others = [hints.MATERIAL_FLAGS.get(k, hints.FLAGS.get(k, "--" + k.replace("_", "-"))) for k in given
+    others = [hints.MATERIAL_CLI_FLAGS.get(k, hints.CLI_FLAGS.get(k, "--" + k.replace("_", "-"))) for k in given
               if k != "encoding"]
     if others:
         raise FricxrError(f"{', '.join(others)}: {str(path)!r} is a fricxr netCDF material; these options describe a "
@@ -152,7 +152,7 @@ def open_shifts(path, **read_options):
         return open_product(path, "shift table", groups=("shifts",))
     from ..io import read_shift_table
 
-    return call_reader(read_shift_table, path, flags=hints.SHIFT_TABLE_FLAGS, **read_options)
+    return call_reader(read_shift_table, path, flags=hints.SHIFT_TABLE_CLI_FLAGS, **read_options)
 
 
 def read_surface_file(path, **read_options):
@@ -178,10 +178,10 @@ def read_surface_file(path, **read_options):
     if units:
         options["unit"] = units.pop()
     if given:
-        flags = ", ".join(hints.FLAGS.get(k, "--" + k.replace("_", "-")) for k in given)
+        flags = ", ".join(hints.CLI_FLAGS.get(k, "--" + k.replace("_", "-")) for k in given)
         raise FricxrError(f"{flags}: {str(path)!r} is a binary instrument file read by fricxr.io.read_topography; "
                           "the option applies to text exports only. Leave it out.")
-    return call_reader(read_topography, path, flags=hints.TOPOGRAPHY_FLAGS, **options)
+    return call_reader(read_topography, path, flags=hints.TOPOGRAPHY_CLI_FLAGS, **options)
 
 
 def open_spectrum(path, **read_options):

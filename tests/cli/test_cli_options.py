@@ -204,7 +204,7 @@ def test_a_friction_unit_hint_names_velocity_unit(tmp_path, capsys):
 
 def test_only_the_commands_own_flags_are_named():
     assert hints.as_flags("pass x_unit='um' or temperature=20.", {"--x-unit"}) == "pass --x-unit um or temperature=20."
-    shift = hints.as_flags("pass reference_temperature=<degC>.", extra=hints.SHIFT_TABLE_FLAGS)
+    shift = hints.as_flags("pass reference_temperature=<degC>.", extra=hints.SHIFT_TABLE_CLI_FLAGS)
     assert shift == "pass --shifts-reference-temperature <degC>."
 
 

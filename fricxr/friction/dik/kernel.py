@@ -372,10 +372,10 @@ def friction_kernel(points: Points, modulus: Modulus, gw, options=None, *, frequ
     """
     import dataclasses
 
-    from .options import DEFAULTS
+    from .options import SimulateOptions
     from ..options import resolved_engine
 
-    options = DEFAULTS if options is None else options
+    options = SimulateOptions() if options is None else options
     options = dataclasses.replace(options, engine=resolved_engine(options.engine, points.velocity.size))
     contact = _contact(points, modulus, gw, options, spectrum)
     u_min, flags = _cutoff(points, modulus, contact, options)

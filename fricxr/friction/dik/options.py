@@ -13,7 +13,7 @@ from ...errors import ModelError
 from ..options import (MODULUS_PER_DECADE, WLF_CHAPTER, _check_representation, _choice, _count, _finite, _in_unit,
                        _pair, resolve_options)
 
-__all__ = ["CLOSURES", "SimulateOptions", "DEFAULTS", "DEFAULT_OPTIONS", "DEFAULT_RESOLUTION"]
+__all__ = ["CLOSURES", "SimulateOptions", "DEFAULT_OPTIONS", "DEFAULT_RESOLUTION"]
 
 _PENETRATION = ("nominal", "conditional", "summit")
 _ENGINES = ("auto", "numba", "numpy")
@@ -166,10 +166,7 @@ def _allow(allow):
 #: lambda_c [m] of the resolution flag when neither the options nor the surface give a sampling step
 DEFAULT_RESOLUTION = 1e-6
 
-#: the defaults (one instance; ``simulate``'s signature reads them from here)
-DEFAULTS = SimulateOptions()
-
 #: the defaults as a plain dict (public since issue 5)
-DEFAULT_OPTIONS = {k: v for k, v in dataclasses.asdict(DEFAULTS).items()
+DEFAULT_OPTIONS = {k: v for k, v in dataclasses.asdict(SimulateOptions()).items()
                    if k not in ("wlf", "allow", "material_representation", "material_smoothing", "modulus_ratio", "n",
                                 "heights", "psd")}

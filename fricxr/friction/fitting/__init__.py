@@ -27,7 +27,7 @@ delta-method value.
 
 # the labelled fit and what reads its results (the public API)
 from .bands import confidence_band, confidence_intervals
-from .flags import FIT_FLAGS, flag_names
+from .flags import FIT_FLAGS, fit_flag_names
 from .labelled import fit
 from .mastercurve import friction_master_curve
 from .options import FitOptions
@@ -49,5 +49,5 @@ from .wet import fit_b, fit_b_closed_form  # noqa: F401
 
 __all__ = [
     "fit", "FitOptions", "confidence_band", "confidence_intervals", "fit_parameters", "fit_result",
-    "friction_master_curve", "flag_names", "FIT_FLAGS",
+    "friction_master_curve", "fit_flag_names", "FIT_FLAGS",
 ]

@@ -48,17 +48,17 @@ FLAG_MEANINGS = {bit: name for name, bit in FIT_FLAGS.bits.items()}
 FATAL_FLAGS = FLAG_TOO_FEW_POINTS | FLAG_NO_ADHESION_SIGNAL | FLAG_AT_BOUND | FLAG_NO_DATA
 
 
-def flag_names(flag: int) -> list[str]:
+def fit_flag_names(flag: int) -> list[str]:
     """Names of the bits set in a ``fit_flag`` value.
 
     Examples
     --------
-    >>> flag_names(0)
+    >>> fit_flag_names(0)
     []
-    >>> flag_names(FIT_FLAGS.bit("at_bound") | FIT_FLAGS.bit("poorly_determined"))
+    >>> fit_flag_names(FIT_FLAGS.bit("at_bound") | FIT_FLAGS.bit("poorly_determined"))
     ['at_bound', 'poorly_determined']
     """
     return FIT_FLAGS.names_of(int(flag))
 
 
-__all__ = ["FIT_FLAGS", "FLAG_MEANINGS", "FATAL_FLAGS", "flag_names"] + [k for k in dir() if k.startswith("FLAG_")]
+__all__ = ["FIT_FLAGS", "FLAG_MEANINGS", "FATAL_FLAGS", "fit_flag_names"] + [k for k in dir() if k.startswith("FLAG_")]

@@ -15,7 +15,7 @@ CONDITIONS = ("wet", "dry")
 SHARED_DIMS = ("pressure",)
 
 
-def check_parameter(name, value):
+def check_fit_parameter(name, value):
     """:func:`fricxr.schema.check_parameter` in the context of the fit (ModelError naming the parameter)."""
     return schema.check_parameter(name, value, what="fit")
 
@@ -63,7 +63,7 @@ def pressure_of(pressure, ds):
         pressure = ds["pressure"]
         if "pressure" in pressure.dims:  # the coordinate of a pressure dim (converted to Pa by conform)
             try:
-                check_parameter("pressure", pressure.values)
+                check_fit_parameter("pressure", pressure.values)
             except ModelError as exc:
                 raise FitError(f"fit: the measurement's pressure coordinate: {exc}") from None
             return pressure

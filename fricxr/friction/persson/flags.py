@@ -16,7 +16,7 @@ from ..material.tabulated import DEVIATION_LIMIT, is_tabulated, representation_d
 __all__ = ["PERSSON_FLAGS", "TINY_CONTACT", "LARGE_SLOPE"]
 
 #: Flag table of :func:`persson` (bit i = 1 << i).
-PERSSON_FLAGS = Flags("flags", "Persson model flags", [
+PERSSON_FLAGS = Flags("persson_flags", "Persson model flags", [
     "psd_extrapolated",            # q0 or q1 beyond the PSD's wavenumbers (power-law continuation)
     "master_curve_extrapolated",   # q v a_T outside the material's measured (reduced) frequencies
     "contact_area_tiny",           # P(q1) < 1e-4: result hinges on the large-q spectrum and q1

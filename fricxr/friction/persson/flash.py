@@ -32,11 +32,9 @@ import scipy.special
 
 from . import kernel as _pk
 
-__all__ = ["spreading", "thermal_response", "flash_solve", "FLASH_DEFAULTS", "FAST_LIMIT"]
+__all__ = ["spreading", "thermal_response", "flash_solve", "FAST_LIMIT"]
 
 #: stated defaults for a carbon-black filled SBR tread (thermal conductivity [W/(m K)], density [kg/m³],
-#: specific heat [J/(kg K)]): typical handbook values of filled SBR, e.g. as used by Persson (2006)
-FLASH_DEFAULTS = {"thermal_conductivity": 0.25, "density": 1150.0, "heat_capacity": 1600.0}
 
 #: ρ(Pe) Pe^(1/2) for Pe → ∞: (2/π) ∫_0^{π/2} cos^(-1/2) φ dφ = B(1/2, 1/4)/π
 FAST_LIMIT = scipy.special.beta(0.5, 0.25) / math.pi

@@ -31,17 +31,14 @@ from . import flash as _pf
 from . import kernel as _pk
 from ..material.inputs import as_parameter, as_pressure, as_velocity, check_aligned, resolve_material
 from ..material.tables import modulus_table
-from .options import PERSSON_DEFAULT_OPTIONS as _PD
 from .options import PerssonOptions
 from ..options import resolve_options
 from .flags import PERSSON_FLAGS, _attach_flags, _flag_conditions, _material_deviation
 from ..contact.psd import areal_psd, psd_on_grid, q1_for_slope
 
-__all__ = ["persson", "PERSSON_FLAGS", "PERSSON_DEFAULTS"]
+__all__ = ["persson", "PERSSON_FLAGS"]
 
 #: Numerical defaults (THEORY.md §16.4; held in :class:`~fricxr.friction.persson.options.PerssonOptions`);
-#: changing them by 2x moves mu by < 1e-6 relative.
-PERSSON_DEFAULTS = _PD.numerics()
 
 
 
@@ -248,7 +245,7 @@ def persson(material, psd, velocity, pressure, *, temperature=None, shifts=None,
     -------
     xarray.Dataset
         ``mu_visc`` [1], ``contact_area_ratio`` P(q1) [1], ``rms_slope`` h'_rms up to
-        q1 [1], ``material_deviation`` [1], ``flags`` with ``flag_<name>`` booleans
+        q1 [1], ``material_deviation`` [1], ``persson_flags`` (bit mask, :data:`PERSSON_FLAGS`) with ``flag_<name>`` booleans
         (:data:`PERSSON_FLAGS`), over the broadcast dims; with the flash temperature also
         ``flash_temperature`` T(q1) and ``flash_temperature_mean`` (dissipation-weighted) [degC]
         and ``frictional_power`` σ0 v μ [W/m^2]; with ``q1_from_slope`` the ``q1`` per surface;

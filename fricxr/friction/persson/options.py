@@ -13,7 +13,7 @@ from ...errors import ModelError
 from ...ranges import check_parameter
 from ..options import MODULUS_PER_DECADE, WLF_CHAPTER, _check_representation, _count, _finite, _in_unit, _pair
 
-__all__ = ["PerssonOptions", "PERSSON_DEFAULT_OPTIONS"]
+__all__ = ["PerssonOptions"]
 
 
 @dataclasses.dataclass(frozen=True)
@@ -138,5 +138,3 @@ class PerssonOptions:
         return {k: (list(v) if isinstance(v, tuple) else v) for k, v in out.items()}
 
 
-#: Persson's defaults (one instance; ``persson``'s signature reads them from here)
-PERSSON_DEFAULT_OPTIONS = PerssonOptions()

@@ -146,7 +146,7 @@ def test_collinear_terms_give_a_flat_profile_flag_and_warning():
     with pytest.warns(FitWarning, match="not identified"):
         out = F.fit(dry(mu, v), pressure=P0, basis=standin_basis(mu1, ac, v), modulus_ratio=400.0, n=0.3)
     assert int(out["fit_flag"].sel(condition="dry")) & F.FLAG_B_NOT_IDENTIFIABLE
-    assert "b_not_identifiable" in F.flag_names(int(out["fit_flag"].sel(condition="dry")))
+    assert "b_not_identifiable" in F.fit_flag_names(int(out["fit_flag"].sel(condition="dry")))
     assert "b_not_identifiable" in out["fit_flag"].attrs["flag_meanings"].split()
 
 

@@ -153,7 +153,7 @@ def test_flags_instead_of_nan(compound, road):
     assert bool(res.flag_psd_extrapolated.all()) and np.isfinite(res.mu_visc).all()
     res = quiet(persson, compound, road, [1e-3], 1.0, temperature=20.0)
     assert bool(res.flag_contact_area_tiny.all()) and np.isfinite(res.mu_visc).all()
-    assert fricxr.friction.PERSSON_FLAGS.names_of(int(res.flags.max())) == ["contact_area_tiny"]
+    assert fricxr.friction.PERSSON_FLAGS.names_of(int(res.persson_flags.max())) == ["contact_area_tiny"]
 
 
 @pytest.mark.parametrize("kwargs, match", [
