@@ -59,8 +59,8 @@ def _warn_bounds(result, what, only_stderr=False):
                           stacklevel=3)
 
 
-#: flags of a WLF fit (``fit_flag``)
-WLF_FLAGS = Flags("fit_flag", "WLF fit flags", ("at_bound", "sign_reversed", "unphysical", "ill_conditioned"))
+#: flags of a WLF fit (``wlf_flag``)
+WLF_FLAGS = Flags("wlf_flag", "WLF fit flags", ("at_bound", "sign_reversed", "unphysical", "ill_conditioned"))
 
 #: WLF constants outside these ranges are far from physical for an elastomer above Tg (THEORY.md §3.2)
 WLF_PHYSICAL = {"C1": (1.0, 30.0), "C2": (20.0, 300.0)}
@@ -161,7 +161,7 @@ def fit_wlf(shifts, *, temperature_range="auto", reference_temperature=None, wei
         Fit result (:mod:`fricxr.fitresult` convention; over the case dims of
         ``log_aT``, one fit per case, when it has any) with ``C1`` [1], ``C2``
         [K], their ``_stderr``, ``C1_signed`` (the chapter's form),
-        ``fit_flag`` (``at_bound``, ``sign_reversed``, ``unphysical``,
+        ``wlf_flag`` (``at_bound``, ``sign_reversed``, ``unphysical``,
         ``ill_conditioned``; any of them warns with a FitWarning and sets
         attrs ``fit_success`` = 0), attrs ``reference_temperature``,
         ``temperature_min``, ``temperature_max``, ``temperature_range_method``.
@@ -171,7 +171,7 @@ def fit_wlf(shifts, *, temperature_range="auto", reference_temperature=None, wei
     >>> import fricxr
     >>> sweeps = fricxr.datasets.load("virtual_lab_dma").isel(filler=0)[["storage_modulus", "loss_modulus"]]
     >>> law = fricxr.dma.fit_wlf(fricxr.dma.shift_factors(sweeps, 20.0))
-    >>> round(float(law["C1"]), 2), round(float(law["C2"]), 1), int(law["fit_flag"])   # C1 [1], C2 [K]
+    >>> round(float(law["C1"]), 2), round(float(law["C2"]), 1), int(law["wlf_flag"])   # C1 [1], C2 [K]
     (4.39, 96.8, 0)
     """
     if _case_dims(shifts, "log_aT"):
@@ -218,7 +218,7 @@ def fit_wlf(shifts, *, temperature_range="auto", reference_temperature=None, wei
     c1, c2 = float(out["C1"]), float(out["C2"])
     bits, notes = _wlf_flags(result, t, y, tref, c1, c2)
     if notes:
-        warnings.warn("fit_wlf: " + "; ".join(notes) + " (see fit_flag).", FitWarning, stacklevel=2)
+        warnings.warn("fit_wlf: " + "; ".join(notes) + " (see wlf_flag).", FitWarning, stacklevel=2)
         out.attrs["fit_success"] = 0
         out.attrs["fit_message"] = "; ".join(notes)
     out = WLF_FLAGS.attach(out, xr.DataArray(np.int32(bits)))

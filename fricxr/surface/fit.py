@@ -2,7 +2,7 @@
 
 Both fits run through one implementation, :func:`fricxr.surface.bifractal.fit_law_arrays`
 (an ``lmfit.Model`` of ``log10 C_z`` whose parameter names are those of the
-law's signature).  Every result carries ``fit_flag`` (:data:`ROUGHNESS_FIT_FLAGS`) and a
+law's signature).  Every result carries ``roughness_flag`` (:data:`ROUGHNESS_FIT_FLAGS`) and a
 :class:`~fricxr.errors.FitWarning` for each flag raised.
 """
 
@@ -18,8 +18,8 @@ from ..errors import FitWarning, SchemaError
 from ..flags import Flags
 from .bifractal import bifractal_hdc, fit_law_arrays, law_parameters, monofractal_hdc
 
-#: flags of the roughness fits (``fit_flag``); one FitWarning per raised flag
-ROUGHNESS_FIT_FLAGS = Flags("fit_flag", schema.VARIABLES["fit_flag"][1],
+#: flags of the roughness fits (``roughness_flag``); one FitWarning per raised flag
+ROUGHNESS_FIT_FLAGS = Flags("roughness_flag", schema.VARIABLES["roughness_flag"][1],
                             ["not_converged", "at_bound", "not_moved", "poorly_determined", "no_second_range",
                              "outside_sampled_band"])
 
@@ -201,7 +201,7 @@ def fit_bifractal(hdc, *, lag_min: float | None = None, lag_max: float | str | N
     xarray.Dataset
         ``D1``, ``D2`` [1], ``xi_perp``, ``xi_par``, ``lambda2`` [m] with
         ``<name>_stderr``, ``correlation`` (fricxr.fitresult convention), the
-        fitted curve ``hdc_fit`` over ``lag``, ``fit_flag`` with the booleans
+        fitted curve ``hdc_fit`` over ``lag``, ``roughness_flag`` with the booleans
         ``flag_<name>`` (:data:`ROUGHNESS_FIT_FLAGS`: not converged, a parameter at a
         bound or not moved from its start, poorly determined, no second
         range — ξ∥/λ2 below :data:`MIN_RANGE_RATIO`; each raised flag also
@@ -223,7 +223,7 @@ def fit_bifractal(hdc, *, lag_min: float | None = None, lag_max: float | str | N
     >>> c = xr.Dataset({"hdc": ("lag", bifractal_hdc(lag, **truth), {"units": "m^2"})},
     ...                coords={"lag": ("lag", lag, {"units": "m"})})
     >>> fit = fit_bifractal(c)
-    >>> round(float(fit.D1), 3), round(float(fit.D2), 3), int(fit.fit_flag)
+    >>> round(float(fit.D1), 3), round(float(fit.D2), 3), int(fit.roughness_flag)
     (2.37, 2.14, 0)
     """
     return _fit(hdc, bifractal_hdc, "fit_bifractal", lag_min, lag_max)

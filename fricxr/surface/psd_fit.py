@@ -211,7 +211,7 @@ def fit_psd(psd, *, model: str = "bifractal", method: str = "hdc", roll_off: str
         As :func:`fit_bifractal`: ``D1``, ``D2``, ``xi_perp``, ``xi_par``,
         ``lambda2`` with ``_stderr`` and ``correlation``; plus ``hurst1``,
         ``hurst2``, ``roll_off_wavenumber``, ``crossover_wavenumber`` [1/m];
-        ``fit_flag`` with ``flag_outside_sampled_band`` (λ2 or ξ∥ more than a
+        ``roughness_flag`` with ``flag_outside_sampled_band`` (λ2 or ξ∥ more than a
         factor 2 outside the sampled wavelengths 2π/q_max … 2π/q_min, with a
         :class:`~fricxr.errors.FitWarning`, :func:`band_flag`).  Feed it to
         :func:`fricxr.friction.simulate` together with a summit parameter ``s``.

@@ -367,7 +367,7 @@ def fit_s_parameter(profile, bins=None, *, z_max="mode", min_height=None, s0=Non
         ``s`` with ``s_stderr`` and ``correlation`` (fricxr.fitresult), ``sigma_hd``,
         ``z_max`` [m], the densities ``height_pdf`` (histogram), ``summit_pdf``,
         ``height_pdf_transformed`` (s-map of the kernel density of the heights)
-        over ``z``, and ``fit_flag`` (:data:`fricxr.surface.fit.ROUGHNESS_FIT_FLAGS`:
+        over ``z``, and ``roughness_flag`` (:data:`fricxr.surface.fit.ROUGHNESS_FIT_FLAGS`:
         not converged, s at a bound or not moved from its start, poorly
         determined), each raised flag with a FitWarning.
 
@@ -386,7 +386,7 @@ def fit_s_parameter(profile, bins=None, *, z_max="mode", min_height=None, s0=Non
     >>> from fricxr.surface import fit_s_parameter
     >>> z = np.random.default_rng(0).standard_normal(20000)
     >>> fit = fit_s_parameter(constructors.profile_dataset(z, dx=1.0, height_unit="um", x_unit="um"))
-    >>> round(float(fit.s), 1), int(fit.fit_flag)
+    >>> round(float(fit.s), 1), int(fit.roughness_flag)
     (0.8, 0)
     """
     from .fit import ROUGHNESS_FIT_FLAGS, degenerate_flags, named

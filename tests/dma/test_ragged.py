@@ -110,4 +110,4 @@ def test_wlf_fits_run_per_compound_over_a_case_dim():
     assert fit.C1.dims == ("sample",)
     np.testing.assert_allclose(fit.C1, [3.85, 8.86], rtol=0.01)      # achieved 0.1-0.3 %
     np.testing.assert_allclose(fit.C2, [91.2, 101.6], rtol=0.01)
-    assert fit.fit_flag.values.tolist() == [0, 0]
+    assert fit.wlf_flag.values.tolist() == [0, 0]

@@ -39,7 +39,7 @@ def test_eplexor_shifts_match_the_eplexor_software(eplexor):
     assert np.all(np.diff(sh.log_aT.sel(temperature=slice(None, 80)).values) < 0)
     fit = dma.fit_wlf(sh)
     assert float(fit.C1) == pytest.approx(15.06, rel=0.03) and float(fit.C2) == pytest.approx(156.0, rel=0.03)
-    assert int(fit.fit_flag) == 0 and fit.attrs["fit_success"] == 1
+    assert int(fit.wlf_flag) == 0 and fit.attrs["fit_success"] == 1
     # the WLF law of our shifts reproduces the software's WLF law within 0.5 decades over -50..100 degC
     t = sh.temperature.values
     ours = dma.wlf_log_aT(t, float(fit.C1), float(fit.C2), 25.0)
@@ -96,7 +96,7 @@ def test_ares_master_curve_through_the_glass_transition(ares):
     fit = dma.fit_wlf(sh, temperature_range=(0, None))
     assert float(fit.C1) == pytest.approx(9.17, rel=0.02) and float(fit.C2) == pytest.approx(132.5, rel=0.02)
     auto = dma.fit_wlf(sh)
-    assert float(auto.C1) == pytest.approx(9.00, rel=0.02) and int(auto.fit_flag) == 0
+    assert float(auto.C1) == pytest.approx(9.00, rel=0.02) and int(auto.wlf_flag) == 0
 
 
 def test_ares_negative_loss_point_handled(ares):

@@ -58,7 +58,7 @@ def test_descriptors(levelled):
         assert float(mono["D1"]) == pytest.approx(want["mono_D1"], abs=0.01)
         assert float(mono["xi_par"]) == pytest.approx(want["mono_xi_par"], rel=0.05)
         assert float(mono["xi_perp"]) / np.sqrt(2) == pytest.approx(sigma, rel=0.25)
-        assert int(mono["fit_flag"]) == 0
+        assert int(mono["roughness_flag"]) == 0
         bi = S.fit_bifractal(h, lag_max="all")
         assert float(bi["D2"]) == pytest.approx(want["bi_D2"], abs=0.01)      # the rising (microscopic) range
         assert float(bi["lambda2"]) == pytest.approx(want["bi_lambda2"], rel=0.05)
@@ -79,7 +79,7 @@ def test_automatic_lag_window(levelled):
         bi = S.fit_bifractal(h)
         assert bi.attrs["lag_window"].startswith("auto: plateau from")
         assert 0.02 < bi.attrs["fit_lag_max"] < 0.06
-        assert int(bi["fit_flag"]) == 0
+        assert int(bi["roughness_flag"]) == 0
         assert 5e-3 < float(bi["xi_par"]) < 2e-2
         assert float(bi["D2"]) == pytest.approx(CAPTIF_FITS[key]["bi_D2"], abs=0.01)
         mono = S.fit_monofractal(h)
@@ -105,4 +105,4 @@ def test_flat_meso_range_is_flagged(levelled):
     with pytest.warns(FitWarning, match="poorly determined"):
         fit = S.fit_bifractal(S.hdc(levelled["0"]), lag_max="all")
     assert float(fit["D1"]) > 2.85
-    assert bool(fit["flag_poorly_determined"]) and int(fit["fit_flag"]) == S.fit.ROUGHNESS_FIT_FLAGS.bit("poorly_determined")
+    assert bool(fit["flag_poorly_determined"]) and int(fit["roughness_flag"]) == S.fit.ROUGHNESS_FIT_FLAGS.bit("poorly_determined")

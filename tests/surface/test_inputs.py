@@ -103,7 +103,7 @@ def test_far_fixed_point_is_refused(walk):
     with pytest.raises(ModelError, match="near the surface"):
         S.fit_s_parameter(line(walk), z_max=1.0)                # 1 m above a µm surface: a unit slip
     fit = S.fit_s_parameter(line(walk), z_max="50sigma")        # far but allowed: s -> 1, a proper optimum
-    assert float(fit["s"]) == pytest.approx(1.0, abs=0.01) and int(fit["fit_flag"]) == 0
+    assert float(fit["s"]) == pytest.approx(1.0, abs=0.01) and int(fit["roughness_flag"]) == 0
 
 
 def test_degenerate_fits_are_flagged():
@@ -134,9 +134,9 @@ def test_monofractal_data_flag_the_bifractal_fit():
         fit = S.fit_bifractal(hd)
     assert bool(fit["flag_no_second_range"])
     mono = S.fit_monofractal(hd)
-    assert int(mono["fit_flag"]) == 0
+    assert int(mono["roughness_flag"]) == 0
     assert float(mono["D1"]) == pytest.approx(2.3, abs=1e-9)
-    assert mono["fit_flag"].attrs["flag_meanings"] == " ".join(ROUGHNESS_FIT_FLAGS)
+    assert mono["roughness_flag"].attrs["flag_meanings"] == " ".join(ROUGHNESS_FIT_FLAGS)
 
 
 def test_bifractal_and_monofractal_share_one_model():

@@ -40,7 +40,7 @@ def test_default_window_recovers_the_macrotexture(road):
     assert fit.attrs["lag_window"].startswith("auto: plateau")
     assert 0.05 < fit.attrs["fit_lag_max"] < 0.2            # m: past xi_par = 40 mm, below the megatexture
     _close(fit)
-    assert int(fit["fit_flag"]) == 0
+    assert int(fit["roughness_flag"]) == 0
     assert fit.attrs["sampling_step"] == pytest.approx(1e-3)
 
 
@@ -56,7 +56,7 @@ def test_every_lag_lands_on_the_unevenness(road):
 def test_fit_psd_uses_the_same_window(road):
     fit = S.fit_psd(S.psd(road, bins=10))
     _close(fit)
-    assert int(fit["fit_flag"]) == 0 and not bool(fit["flag_outside_sampled_band"])
+    assert int(fit["roughness_flag"]) == 0 and not bool(fit["flag_outside_sampled_band"])
 
 
 def test_lag_max_option_is_checked(road):

@@ -64,7 +64,7 @@ def test_labelled_distributions_on_a_profile():
         return np.sum((s_transform_density(zz, zz, phi, s, zm) - target) ** 2)
     assert np.sum((fit["height_pdf_transformed"].values - target) ** 2) == pytest.approx(sse(s_fit), rel=1e-12)
     assert sse(s_fit) < min(sse(0.99 * s_fit), sse(1.01 * s_fit), sse(1.0))
-    assert int(fit["fit_flag"]) == 0
+    assert int(fit["roughness_flag"]) == 0
     assert {"s", "s_stderr", "correlation", "sigma_hd", "z_max"} <= set(fit.variables)
     with pytest.raises(SchemaError, match="z_max"):
         height_distribution(p, z_max="top")

@@ -95,7 +95,7 @@ def _check_result(name, out):
         assert not np.any(np.isinf(v)), f"{name}: {var.name} holds inf"
         if name.startswith("hdc"):
             assert np.all(np.isfinite(ds["hdc"].values) | (ds["pair_count"].values == 0)), "silent NaN in hdc"
-    if "fit_flag" in ds:
+    if "roughness_flag" in ds:
         values = [float(ds[k]) for k in ("D1", "D2", "xi_perp", "xi_par", "lambda2", "s") if k in ds]
         assert all(np.isfinite(values)), f"{name}: non-finite parameter"
 
