@@ -58,7 +58,7 @@ descriptors["s"] = 1.25                                      # Table 1
 profile_psd = fricxr.surface.psd(profiles, bins=10)
 areal_psd = fricxr.surface.psd_2d(profile_psd)               # exact for an isotropic surface
 model_psd = fricxr.surface.bifractal_psd(descriptors, areal_psd.wavenumber.values)
-ax = fricxr.plot.persson.spectrum(areal_psd, label="from the profiles (Abel)")
+ax = fricxr.plot.persson.power_spectrum(areal_psd, label="from the profiles (Abel)")
 ax.plot(model_psd.wavenumber, model_psd.psd, "--", label="from the descriptors (bifractal_psd)")
 ax.legend()
 {k: round(float(descriptors[k]), 6) for k in ("D1", "D2", "xi_perp", "xi_par", "lambda2")}

@@ -38,7 +38,7 @@ def label_moduli(ds):
     return ds
 
 
-def conform(obj, kind, what):
+def conform_input(obj, kind, what):
     """Check ``obj`` is a Dataset and return it converted to canonical units (``schema.conform``)."""
     if not isinstance(obj, xr.Dataset):
         raise SchemaError(f"{what}: expected a {kind.replace('_', ' ')} Dataset, got {type(obj).__name__}.")
@@ -67,7 +67,7 @@ def case_coords(ds, dims):
     return {k: v for k, v in ds.coords.items() if set(v.dims) <= set(dims) and v.dims}
 
 
-__all__ = ["MODULI", "log10_positive", "modulus_symbol", "label_moduli", "conform", "case_dims", "iter_cases",
+__all__ = ["MODULI", "log10_positive", "modulus_symbol", "label_moduli", "conform_input", "case_dims", "iter_cases",
            "case_coords"]
 
 

@@ -14,7 +14,7 @@ import xarray as xr
 
 from .. import constructors, schema
 from ..errors import DataQualityWarning, ModelError, SchemaError
-from .common import MODULI, case_dims, conform, label_moduli
+from .common import MODULI, case_dims, conform_input, label_moduli
 from .laws import wlf_shift_reference
 from .pairs import reference_weights
 
@@ -57,8 +57,8 @@ def master_curve(sweeps, shifts) -> xr.Dataset:
     >>> master.attrs["reference_temperature"], master.sizes["frequency"] == sweeps.storage_modulus.size
     (20.0, True)
     """
-    sweeps = conform(sweeps, "dma_sweep", "master_curve")
-    shifts = conform(shifts, "shifts", "master_curve")
+    sweeps = conform_input(sweeps, "dma_sweep", "master_curve")
+    shifts = conform_input(shifts, "shifts", "master_curve")
     cases = case_dims(shifts["log_aT"], "temperature")
     if cases:
         missing = [d for d in cases if d not in sweeps.dims]
@@ -154,8 +154,8 @@ def unshift(master, shifts, frequency):
     >>> bool(abs(ratio - 1).max() < 1e-6)                           # the isotherms again
     True
     """
-    master = conform(master, "master_curve", "unshift")
-    shifts = conform(shifts, "shifts", "unshift")
+    master = conform_input(master, "master_curve", "unshift")
+    shifts = conform_input(shifts, "shifts", "unshift")
     lf = np.log10(master["frequency"].values)
     la = shifts["log_aT"].values
     try:
@@ -260,7 +260,7 @@ def rereference(shifts, reference_temperature) -> xr.Dataset:
     >>> bool(np.allclose(moved.log_aT, fricxr.dma.wlf_log_aT(t, c1, c2, 20.0), atol=1e-12))
     True
     """
-    shifts = conform(shifts, "shifts", "rereference")
+    shifts = conform_input(shifts, "shifts", "rereference")
     new = schema.check_parameter("reference_temperature", reference_temperature, what="rereference", scalar=True)
     t = shifts["temperature"].values.astype(float)
     out = shifts.copy()

@@ -15,7 +15,7 @@ import xarray as xr
 from .. import schema
 from ..errors import DataQualityWarning, FricxrError, SchemaError
 from ..flags import Flags
-from .common import conform, log10_positive, modulus_symbol
+from .common import conform_input, log10_positive, modulus_symbol
 from .representations import REPRESENTATIONS, evaluate
 
 #: flags of the material parameters (``parameter_flag`` of :func:`characterise`)
@@ -82,7 +82,7 @@ def modulus_ratio(data, *, frequency=None) -> xr.DataArray:
         slope = np.log10(s.isel(frequency=-1, drop=True) / s.isel(frequency=1, drop=True))
         method = "representation: G'(f_max)/G'(f_min)"
     elif isinstance(data, xr.Dataset) and "temperature" in data.dims:
-        data = conform(data, "dma_sweep", "modulus_ratio")
+        data = conform_input(data, "dma_sweep", "modulus_ratio")
         f0 = 1.0 if frequency is None else float(frequency)
         if not (np.isfinite(f0) and f0 > 0):
             raise SchemaError(f"modulus_ratio: frequency={frequency!r}; give a positive test frequency [Hz].")
@@ -93,7 +93,7 @@ def modulus_ratio(data, *, frequency=None) -> xr.DataArray:
         method = f"T-sweep: G'(T_min)/G'(T_max) at {float(s['frequency']):.4g} Hz"
         r, slope = r.drop_vars("frequency", errors="ignore"), slope.drop_vars("frequency", errors="ignore")
     elif isinstance(data, xr.Dataset):
-        data = conform(data, "master_curve", "modulus_ratio")
+        data = conform_input(data, "master_curve", "modulus_ratio")
         r, slope = _master_ratio(data["storage_modulus"], np.log10(data["frequency"].values))
         method = "master curve: G'(f_max)/G'(f_min)"
     else:
@@ -153,8 +153,8 @@ def characterise(material, master=None, *, spectrum_window=None, width=1.0, spec
     """
     from .spectrum import adhesion_exponent, relaxation_spectrum, spectrum_slope
 
-    material = conform(material, "prony", "characterise")
-    basis = material if master is None else conform(master, "master_curve", "characterise")
+    material = conform_input(material, "prony", "characterise")
+    basis = material if master is None else conform_input(master, "master_curve", "characterise")
     what = "the Prony material" if master is None else "the master curve"
     with warnings.catch_warnings(record=True) as caught:
         warnings.simplefilter("always")

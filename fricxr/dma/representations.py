@@ -18,7 +18,7 @@ import xarray as xr
 
 from .. import schema
 from ..errors import DataQualityWarning, ExtrapolationWarning, FitError, ModelError, SchemaError
-from .common import case_coords, case_dims, conform, iter_cases, label_moduli, log10_positive
+from .common import case_coords, case_dims, conform_input, iter_cases, label_moduli, log10_positive
 from .prony import decade_grid, prony_kernels, prony_moduli
 
 POLICIES = ("raise", "clamp", "slope", "model")
@@ -65,7 +65,7 @@ def fit_polynomial(master, degree=8) -> xr.Dataset:
     >>> poly.sizes["degree"], poly.attrs["representation"]
     (9, 'loglog_polynomial')
     """
-    master = conform(master, "master_curve", "fit_polynomial")
+    master = conform_input(master, "master_curve", "fit_polynomial")
     if not (isinstance(degree, (int, np.integer)) and degree >= 1):
         raise SchemaError(f"fit_polynomial: degree={degree!r}; give an integer >= 1.")
     f = master["frequency"].values
@@ -242,7 +242,7 @@ def fit_prony(master, *, per_decade=2.0, tau_range=None, equilibrium=True, smoot
     >>> np.log10(prony.relaxation_time.values[:2]).tolist()   # 10^(k/2): decade-aligned
     [-9.5, -9.0]
     """
-    master = conform(master, "master_curve", "fit_prony")
+    master = conform_input(master, "master_curve", "fit_prony")
     per_decade = float(per_decade)
     if not (np.isfinite(per_decade) and per_decade > 0):
         raise SchemaError(f"fit_prony: per_decade={per_decade!r}; give a positive number of terms per decade.")
@@ -351,7 +351,7 @@ def evaluate(representation, frequency, *, extrapolation="raise") -> xr.Dataset:
     """
     kind = representation_kind(representation)
     if kind == "prony":
-        representation = conform(representation, "prony", "evaluate")
+        representation = conform_input(representation, "prony", "evaluate")
     if extrapolation not in POLICIES:
         raise SchemaError(f"evaluate: extrapolation={extrapolation!r}; use one of {POLICIES}.")
     if isinstance(frequency, xr.DataArray):

@@ -38,7 +38,7 @@ import xarray as xr
 from .. import schema
 from ..errors import DataQualityWarning, FitWarning, ModelError, SchemaError
 from . import laws
-from .common import case_dims, conform, log10_positive
+from .common import case_dims, conform_input, log10_positive
 from .pairs import (SHIFT_FLAGS, Curve, batch_mismatch, curve_set, curves, pair_mismatch, pair_shift,
                     pair_shifts, reference_weights, solve_network)
 from .refine import GlobalRefinement
@@ -212,7 +212,7 @@ def _one_case(x, log_s, log_l, temps, tref, opt: _Options) -> CaseShifts:
 # --------------------------------------------------------------------------
 
 def _prepare(sweeps):
-    ds = conform(sweeps, "dma_sweep", "shift_factors").sortby("temperature")
+    ds = conform_input(sweeps, "dma_sweep", "shift_factors").sortby("temperature")
     g1 = ds["storage_modulus"].transpose(..., "temperature", "frequency")
     g2 = ds["loss_modulus"].transpose(..., "temperature", "frequency")
     bad = (np.isfinite(g2.values) & (g2.values <= 0)) | (np.isfinite(g1.values) & (g1.values <= 0))

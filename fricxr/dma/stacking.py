@@ -9,7 +9,7 @@ import xarray as xr
 
 from .. import schema
 from ..errors import SchemaError
-from .common import conform, label_moduli
+from .common import conform_input, label_moduli
 
 #: reference temperatures closer than this are taken as equal [K]
 REFERENCE_TOLERANCE = 0.1
@@ -74,7 +74,7 @@ def stack_materials(materials, dim="sample") -> xr.Dataset:
     if any(prony) and not all(prony):
         raise SchemaError("stack_materials: mix of Prony materials and master curves; stack one kind at a time.")
     kind = "prony" if prony[0] else "master_curve"
-    items = [conform(ds, kind, "stack_materials") for ds in items]
+    items = [conform_input(ds, kind, "stack_materials") for ds in items]
     if any(dim in ds.dims for ds in items):
         raise SchemaError(f"stack_materials: dim {dim!r} exists already; choose another name with dim=.")
     tref = _common_attr(items, "reference_temperature", "stack_materials")

@@ -49,7 +49,7 @@ from ._sweep import (_assemble, _check_unique, _converted, _csv_blocks, _deforma
 from ._trios import _trios_blocks, universal_analysis_table
 
 
-FORMATS = ("trios", "eplexor", "pyvisco", "csv")
+DMA_FORMATS = ("trios", "eplexor", "pyvisco", "csv")
 
 
 # --------------------------------------------------------------------------
@@ -178,8 +178,8 @@ def _dma_paths(path):
 
 def _read_blocks(p, format, encoding, units, temperature_resolution, columns):
     fmt = format or detect_dma_format(p)
-    if fmt not in FORMATS:
-        raise ReadError(f"{p}: unknown DMA format {fmt!r}; use one of {FORMATS}.")
+    if fmt not in DMA_FORMATS:
+        raise ReadError(f"{p}: unknown DMA format {fmt!r}; use one of {DMA_FORMATS}.")
     if fmt == "eplexor":
         blocks, meta = _eplexor_blocks(p, temperature_resolution)
     else:
@@ -371,4 +371,4 @@ def _sibling_shift_tables(p):
     return out
 
 
-__all__ = ["read_dma", "read_shift_table", "read_master_curve", "detect_dma_format", "FORMATS"]
+__all__ = ["read_dma", "read_shift_table", "read_master_curve", "detect_dma_format", "DMA_FORMATS"]

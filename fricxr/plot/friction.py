@@ -4,7 +4,7 @@
   quantity, one column per substrate, one colour per filler.
 * :func:`contact_curves` — real contact area ratio A_c/A_0 and gap distance d
   against velocity, like Figs. 16-17 of the reference study.
-* :func:`master_curve` — a friction master curve
+* :func:`friction_master_curve` — a friction master curve
   (:func:`fricxr.friction.friction_master_curve`): μ over the reduced
   velocity, one colour per measured temperature.
 
@@ -23,7 +23,7 @@ import xarray as xr
 from ..errors import FricxrTypeError, SchemaError
 from ._common import VELOCITY_UNIT, conditions_text, decimate, log_axis, subplots, temperature_of, title
 
-__all__ = ["friction_curves", "contact_curves", "master_curve"]
+__all__ = ["friction_curves", "contact_curves", "friction_master_curve"]
 
 _V_SCALE = 1.0  # velocities shown in m/s
 
@@ -196,7 +196,7 @@ def contact_curves(ds, *, variables=("contact_area_ratio", "gap_distance"), hue=
     return fig
 
 
-def master_curve(shifted, *, ax=None, measured=True):
+def friction_master_curve(shifted, *, ax=None, measured=True):
     """μ over the reduced velocity a_T v, one colour per measured temperature (THEORY.md §8.6).
 
     Parameters
@@ -217,7 +217,7 @@ def master_curve(shifted, *, ax=None, measured=True):
     """
     _check(shifted, ("mu",))
     if "source_temperature" not in shifted.coords:
-        raise SchemaError("plot.friction.master_curve: 'source_temperature' is missing; give the output of "
+        raise SchemaError("plot.friction.friction_master_curve: 'source_temperature' is missing; give the output of "
                           "fricxr.friction.friction_master_curve.")
     if ax is None:
         ax = subplots(1, 1)[1][0, 0]

@@ -2,7 +2,7 @@
 
 * :func:`theories` — μ(v) of both theories side by side, one colour per case.
 * :func:`contact` — P(q) and G(q) of Persson's contact theory against wavenumber.
-* :func:`spectrum` — a PSD (1-D or 2-D) in log-log axes.
+* :func:`power_spectrum` — a PSD (1-D or 2-D) in log-log axes.
 
 Velocities in m/s (the unit of the CLI's options), wavenumbers in 1/m (display only; the data stay SI).
 A new figure's title states the conditions (σ0 when given, T, q1).
@@ -19,7 +19,7 @@ import xarray as xr
 from ..errors import FricxrTypeError, SchemaError
 from ._common import VELOCITY_UNIT, colorbar, conditions_text, decimate, log_axis, new_axes, temperature_of, title
 
-__all__ = ["theories", "contact", "spectrum"]
+__all__ = ["theories", "contact", "power_spectrum"]
 
 _V = 1.0  # velocities shown in m/s
 
@@ -211,7 +211,7 @@ def _velocity_colours(da):
     return matplotlib.colormaps["viridis"], lambda k: float(norm(log_v[k])), norm
 
 
-def spectrum(psd, *, ax=None, label=None):
+def power_spectrum(psd, *, ax=None, label=None):
     """A PSD over wavenumber in log-log axes (unit and dimension from its attrs); returns the Axes.
 
     Examples
@@ -220,11 +220,11 @@ def spectrum(psd, *, ax=None, label=None):
     >>> material = fricxr.dma.synthetic_compound(300.0, 0.45)
     >>> surfaces = fricxr.datasets.load("busse2010_surfaces")
     >>> road = fricxr.surface.bifractal_psd(surfaces, np.logspace(2, 6, 41))
-    >>> ax = spectrum(road)
+    >>> ax = power_spectrum(road)
     >>> ax.get_xscale(), ax.get_yscale()
     ('log', 'log')
     """
-    _need(psd, ("psd",), "plot.persson.spectrum")
+    _need(psd, ("psd",), "plot.persson.power_spectrum")
     ax = new_axes(ax, 1, panel=(4.4, 3.3))
     for lab, da in _cases(psd["psd"], "wavenumber"):
         ax.plot(*decimate(da["wavenumber"].values, da.values, log_x=True), label=label or lab or None)

@@ -36,7 +36,7 @@ def test_theories_and_contact(results):
     np.testing.assert_allclose(axes[0].lines[0].get_ydata(), per.mu_visc.isel(substrate=0))
     out = fricxr.plot.persson.contact(per)
     assert len(out) == 2 and len(out[1].lines) == 10            # 2 substrates x 5 velocities
-    ax = fricxr.plot.persson.spectrum(road)
+    ax = fricxr.plot.persson.power_spectrum(road)
     assert "m^4" in ax.get_ylabel() and len(ax.lines) == 2
     with pytest.raises(SchemaError, match="detail"):
         fricxr.plot.persson.contact(per[["mu_visc"]])

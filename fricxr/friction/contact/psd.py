@@ -20,13 +20,13 @@ import xarray as xr
 
 from ...errors import ModelError
 
-__all__ = ["areal_psd", "psd_on_grid", "q1_for_slope", "Q1_SEARCH_DECADES"]
+__all__ = ["areal_psd_of", "psd_on_grid", "q1_for_slope", "Q1_SEARCH_DECADES"]
 
 #: q1_from_slope looks this many decades beyond the PSD's last wavenumber (power-law continuation) at most
 Q1_SEARCH_DECADES = 3.0
 
 
-def areal_psd(psd):
+def areal_psd_of(psd):
     """The areal PSD C(q) DataArray of a PSD or profile input and a note on how it was obtained."""
     from ...surface.psd_convert import psd_of, psd_2d
 

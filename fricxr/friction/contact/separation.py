@@ -222,7 +222,7 @@ def _modulus(modulus):
 
 
 def _psd_range(psd, q0, q1):
-    from .psd import areal_psd as _areal_psd
+    from .psd import areal_psd_of as _areal_psd
 
     c, note = _areal_psd(psd)
     q = c["wavenumber"].values

@@ -188,7 +188,7 @@ def _closure_spectrum(psd, options):
     if options.closure != "persson":
         raise ModelError(f"simulate: psd is used only by closure='persson' (got closure={options.closure_label!r}); "
                          "drop psd or set closure='persson'.")
-    from ..contact.psd import areal_psd as _areal_psd
+    from ..contact.psd import areal_psd_of as _areal_psd
 
     c, _ = _areal_psd(psd)
     c = c.astype(float).transpose(..., "wavenumber")

@@ -173,13 +173,13 @@ def _in_memory(material):
 
 def _checked_material(material, representation, check_dik, what):
     """The material checked in SI (a master curve or a Prony Dataset), attrs ``material_representation``."""
-    from .tabulated import REPRESENTATIONS, _checked_master, is_tabulated
+    from .tabulated import MATERIAL_REPRESENTATIONS, _checked_master, is_tabulated
 
     if not isinstance(material, xr.Dataset):
         raise FricxrTypeError(f"{what}: material: expected a Prony Dataset or a master curve, "
                               f"got {type(material).__name__}.")
     tabulated = is_tabulated(material)
-    if representation is not None and representation not in REPRESENTATIONS:
+    if representation is not None and representation not in MATERIAL_REPRESENTATIONS:
         raise ModelError(f"{what}: material_representation={representation!r}: use 'tabulated' (the master curve "
                          "as given, THEORY.md §16.6), 'prony' (fit_prony) or None (tabulated for master curves, a "
                          "Prony Dataset as it is).")

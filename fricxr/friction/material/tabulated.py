@@ -33,7 +33,7 @@ from ... import schema
 from ...errors import ModelError
 
 __all__ = ["is_tabulated", "tabulated_table", "representation_deviation", "smooth_loglog", "DEVIATION_LIMIT",
-           "END_SLOPE_BOUNDS", "REPRESENTATIONS"]
+           "END_SLOPE_BOUNDS", "MATERIAL_REPRESENTATIONS"]
 
 #: above this largest relative deviation of E′ or E″ from the data a model warns and flags
 DEVIATION_LIMIT = 0.05
@@ -42,7 +42,7 @@ END_SLOPE_BOUNDS = {"storage": (0.0, 2.0), "loss": (-1.0, 1.0)}
 #: points of a master curve closer than this [decades of frequency] are merged (overlapping segments)
 MERGE_DECADES = 0.01
 #: the choices of ``material_representation``
-REPRESENTATIONS = ("tabulated", "prony")
+MATERIAL_REPRESENTATIONS = ("tabulated", "prony")
 
 
 def is_tabulated(material) -> bool:

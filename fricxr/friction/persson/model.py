@@ -34,7 +34,7 @@ from ..material.tables import modulus_table
 from .options import PerssonOptions
 from ..options import resolve_options
 from .flags import PERSSON_FLAGS, _attach_flags, _flag_conditions, _material_deviation
-from ..contact.psd import areal_psd, psd_on_grid, q1_for_slope
+from ..contact.psd import areal_psd_of, psd_on_grid, q1_for_slope
 
 __all__ = ["persson", "PERSSON_FLAGS"]
 
@@ -273,7 +273,7 @@ def persson(material, psd, velocity, pressure, *, temperature=None, shifts=None,
               if k in mat.attrs}
     v = _labelled(as_velocity(velocity, what="persson"), "velocity")
     p = _labelled(as_pressure(pressure, what="persson"), "pressure")
-    c, psd_note = areal_psd(psd)
+    c, psd_note = areal_psd_of(psd)
     c, v, p = c.compute(), v.compute(), p.compute()      # small inputs: dask-chunked ones are loaded here
     check_aligned({"psd": c, "velocity": v, "pressure": p, "log_aT": ln_aT}, what="persson")
 

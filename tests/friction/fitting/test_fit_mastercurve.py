@@ -90,10 +90,10 @@ def test_master_curve_plot_draws_each_temperature_at_its_reduced_velocity():
     import matplotlib
 
     matplotlib.use("Agg")
-    from fricxr.plot.friction import master_curve
+    from fricxr.plot.friction import friction_master_curve as plot_master_curve
 
     mc = friction_master_curve(measured(), shift_table())
-    ax = master_curve(mc)
+    ax = plot_master_curve(mc)
     shifted_lines = [ln for ln in ax.get_lines() if ln.get_marker() == "o"]
     assert [ln.get_label() for ln in shifted_lines] == ["0 °C", "20 °C", "40 °C"]
     for line, t in zip(shifted_lines, TEMPS):
