@@ -36,6 +36,7 @@ from .params import fit_parameters, fit_result
 # the array-level kernels, one case at a time (documented in their modules; kept importable here)
 from .bands import PARAMETERS, friction_band, quantile  # noqa: F401
 from .cases import METHODS  # noqa: F401
+from .settings import CaseOptions, DryBasis  # noqa: F401
 from .dry import VC_BOUNDS, fit_adhesion, profile_tau0  # noqa: F401
 from .flags import (FATAL_FLAGS, FLAG_AT_BOUND, FLAG_B_BELOW_ONE, FLAG_B_NOT_IDENTIFIABLE, FLAG_MEANINGS,  # noqa: F401
                     FLAG_NO_ADHESION_SIGNAL, FLAG_NO_DATA, FLAG_NO_STDERR, FLAG_NONPOSITIVE_DATA, FLAG_NOT_CONVERGED,

@@ -7,6 +7,7 @@ import xarray as xr
 
 from ...errors import FitError
 from .model import friction_model, jacobian_dry
+from .settings import DryBasis
 
 PARAMETERS = ("b", "tau0", "log10_vc")
 
@@ -18,8 +19,8 @@ def quantile(level=0.95, dof=None):
     return float(stats.norm.ppf(0.5 + level / 2) if dof is None or dof <= 0 else stats.t.ppf(0.5 + level / 2, dof))
 
 
-def friction_band(velocity, mu1, ac, b, tau0, log10_vc, covariance, *, modulus_ratio, n, pressure, level=0.95,
-                  dof=None, method="delta", samples=2000, seed=0):
+def friction_band(velocity, basis, parameters, covariance, *, level=0.95, dof=None, method="delta", samples=2000,
+                  seed=0):
     """Confidence band of the model mu(v) from the parameter covariance (Eqs. 8, 15, 16).
 
     ``method="delta"``: ``var mu(v) = g^T C g`` with ``g = d mu / d(b, tau0,
@@ -29,11 +30,15 @@ def friction_band(velocity, mu1, ac, b, tau0, log10_vc, covariance, *, modulus_r
 
     Parameters
     ----------
+    velocity : ndarray, shape (N,)
+        Velocity [m/s].
+    basis : DryBasis
+        mu_Hys(b = 1), A_c/A0, the pressure [Pa] and E_inf/E0, n of the model.
+    parameters : (b, tau0, log10_vc)
+        The fitted values; tau0 = 0 (or NaN) gives the wet band (hysteresis only).
     covariance : ndarray, shape (3, 3)
         Covariance over (b, tau0, log10_vc); NaN entries count as zero
         correlation where the diagonals are finite (e.g. b from a separate wet fit).
-    tau0 : float
-        0 (or NaN) gives the wet band (hysteresis only).
     level : float
         Two-sided confidence level.
     dof : int, optional
@@ -47,7 +52,9 @@ def friction_band(velocity, mu1, ac, b, tau0, log10_vc, covariance, *, modulus_r
     if method not in ("delta", "sampling"):
         raise FitError(f"method={method!r}: use 'delta' or 'sampling'.")
     v = np.asarray(velocity, dtype=float)
-    mu1, ac = np.asarray(mu1, float), np.asarray(ac, float)
+    b, tau0, log10_vc = parameters
+    mu1, ac = np.asarray(basis.mu1, float), np.asarray(basis.ac, float)
+    modulus_ratio, n, pressure = basis.modulus_ratio, basis.n, basis.pressure
     wet = not np.isfinite(tau0) or tau0 == 0
     t0 = 0.0 if wet else tau0
     lv = log10_vc if np.isfinite(log10_vc) else 0.0
@@ -169,8 +176,8 @@ def confidence_band(fitted, level=0.95, method="delta", samples=2000, seed=0):
         if not np.isfinite(b) or (t0 != 0 and not np.isfinite(t0)):
             nan = np.full(mu1.shape, np.nan)
             return nan, nan.copy()
-        return friction_band(fitted["velocity"].values, mu1, ac, b, t0, lv, c, modulus_ratio=r, n=nn, pressure=p,
-                             level=level, dof=int(d) if d > 0 else None, method=method, samples=samples, seed=seed)
+        return friction_band(fitted["velocity"].values, DryBasis(mu1, ac, p, r, nn), (b, t0, lv), c, level=level,
+                             dof=int(d) if d > 0 else None, method=method, samples=samples, seed=seed)
 
     lower, upper = xr.apply_ufunc(
         one, fitted["mu_hys"] / fitted["b"], fitted["contact_area_ratio"], fitted["b"], tau0, fitted["log10_vc"], cov,

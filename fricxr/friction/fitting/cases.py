@@ -13,12 +13,13 @@ import dataclasses
 import numpy as np
 
 from .bands import PARAMETERS
-from .dry import VC_BOUNDS, fit_adhesion
+from .dry import fit_adhesion
 from .flags import FATAL_FLAGS, FLAG_B_BELOW_ONE, FLAG_NONPOSITIVE_DATA
 from .joint import fit_joint
 from .kernelfit import KernelFit
 from .model import adhesion_basis, residuals
-from .profile import B_RANGE, fit_dry
+from .profile import fit_dry
+from .settings import CaseOptions, DryBasis
 from .wet import fit_b
 
 #: how b is determined, by the conditions present and the options
@@ -31,20 +32,6 @@ METHODS = {
                    "(THEORY.md §8)",
     "wet": "b from wet (closed form + lmfit, THEORY.md §8.2)",
 }
-
-
-@dataclasses.dataclass(frozen=True)
-class CaseOptions:
-    """What every case of one :func:`fit` call shares (built from its FitOptions)."""
-
-    method: str
-    residual: str = "log"
-    velocity_range: object = None
-    vc_bounds: tuple = VC_BOUNDS
-    b_range: tuple = B_RANGE
-    grid_per_decade: int = 20
-    min_signal: float = 2.0
-    propagate_b: bool = True
 
 
 @dataclasses.dataclass
@@ -71,14 +58,6 @@ class Case:
                             for a in (self.mu, self.weights, self.mu1, self.ac, self.pressure))
 
 
-def range_for(velocity_range, cond):
-    if velocity_range is None:
-        return None
-    if isinstance(velocity_range, dict):
-        return velocity_range.get(cond)
-    return tuple(velocity_range)
-
-
 def fit_case(case: Case, opts: CaseOptions):
     """Fit one case.
 
@@ -100,37 +79,31 @@ def fit_case(case: Case, opts: CaseOptions):
 
 def _fit_stages(case, opts):
     """{condition: KernelFit} (the joint fit appears under both conditions)."""
-    common = dict(residual=opts.residual, vc_bounds=opts.vc_bounds, grid_per_decade=opts.grid_per_decade,
-                  min_signal=opts.min_signal)
     R, n = case.modulus_ratio, case.n
     has = set(case.conditions)
     fits = {}
     if opts.method == "joint":
         v, yw, ww, xw, aw, pw = case.points("wet")      # both conditions share the case's velocity grid
         _, yd, wd, xd, ad, pd = case.points("dry")
-        j = fit_joint(v, yw, yd, xw, aw, modulus_ratio=R, n=n, pressure=pw, weights_wet=ww, weights_dry=wd,
-                      velocity_range=range_for(opts.velocity_range, "wet"),
-                      velocity_range_dry=range_for(opts.velocity_range, "dry"), mu1_dry=xd, ac_dry=ad,
-                      pressure_dry=pd, **common)
+        j = fit_joint(v, yw, yd, DryBasis(xw, aw, pw, R, n), DryBasis(xd, ad, pd, R, n), weights_wet=ww,
+                      weights_dry=wd, options=opts)
         fits["wet"] = fits["dry"] = j
         return fits
     if opts.method == "dry profile":
         v, y, w, x, a, p = case.points("dry")
-        fd, _ = fit_dry(v, y, x, a, modulus_ratio=R, n=n, pressure=p, weights=w, b_range=opts.b_range,
-                           velocity_range=range_for(opts.velocity_range, "dry"), **common)
+        fd, _ = fit_dry(v, y, DryBasis(x, a, p, R, n), weights=w, options=opts)
         fits["dry"] = fd
         return fits
     b, b_se = (case.b, np.nan) if opts.method == "fixed" else (np.nan, np.nan)
     if opts.method != "fixed" and "wet" in has:
         v, y, w, x, _, _ = case.points("wet")
-        fw = fit_b(v, y, x, residual=opts.residual, weights=w, velocity_range=range_for(opts.velocity_range, "wet"))
+        fw = fit_b(v, y, x, residual=opts.residual, weights=w, velocity_range=opts.range_for("wet"))
         b, b_se = fw.values["b"], fw.stderr["b"]
         fits["wet"] = fw
     if "dry" in has:
         v, y, w, x, a, p = case.points("dry")
         bse = b_se if opts.propagate_b and np.isfinite(b_se) else None
-        fits["dry"] = fit_adhesion(v, y, x, a, b=b, modulus_ratio=R, n=n, pressure=p, weights=w, b_stderr=bse,
-                                   velocity_range=range_for(opts.velocity_range, "dry"), **common)
+        fits["dry"] = fit_adhesion(v, y, DryBasis(x, a, p, R, n), b=b, weights=w, b_stderr=bse, options=opts)
     return fits
 
 

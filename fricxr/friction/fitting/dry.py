@@ -15,9 +15,7 @@ from ...errors import FitError
 from .flags import FATAL_FLAGS, FLAG_AT_BOUND, FLAG_NO_ADHESION_SIGNAL, FLAG_NO_DATA, FLAG_TOO_FEW_POINTS
 from .kernelfit import blank, check_bounds, empty, finish, minimize, poorly_determined, prepare
 from .model import LN10, adhesion_basis, jacobian_dry, residuals
-
-#: default search interval of v_c [m/s]: far below laboratory speeds up to tyre speeds
-VC_BOUNDS = (1e-9, 100.0)
+from .settings import VC_BOUNDS, CaseOptions, DryBasis
 
 
 @dataclasses.dataclass(frozen=True)
@@ -116,9 +114,7 @@ def check_vc_bounds(vc_bounds):
     return lo, hi
 
 
-def fit_adhesion(velocity, mu, mu1, ac, *, b, modulus_ratio, n, pressure, residual="log", weights=None,
-                 velocity_range=None, vc_bounds=VC_BOUNDS, grid_per_decade=20, min_points=4,
-                 min_signal=2.0, b_stderr=None):
+def fit_adhesion(velocity, mu, basis: DryBasis, *, b, weights=None, b_stderr=None, options: CaseOptions = None):
     """Fit tau0 and v_c to dry friction with b fixed (THEORY.md §8.3, Eqs. 8, 15, 16).
 
     Target ``mu_dry = b mu1 + tau0 beta(v; v_c)``. Start: tau0 profiled in
@@ -131,27 +127,24 @@ def fit_adhesion(velocity, mu, mu1, ac, *, b, modulus_ratio, n, pressure, residu
 
     Parameters
     ----------
-    velocity, mu, mu1, ac : ndarray, shape (N,)
-        Velocity [m/s], measured dry friction, mu_Hys(b = 1), A_c/A0.
+    velocity, mu : ndarray, shape (N,)
+        Velocity [m/s], measured dry friction.
+    basis : DryBasis
+        mu_Hys(b = 1), A_c/A0 (shape (N,)), the nominal pressure sigma0 [Pa] and E_inf/E0, n from DMA
+        (Eqs. 16, 17; not fitted, THEORY.md §8.4).
     b : float
         Excitation-depth factor from the wet fit.
-    modulus_ratio, n : float
-        E_inf/E0 and n from DMA (Eq. 16, 17); not fitted (THEORY.md §8.4).
-    pressure : float or ndarray, shape (N,)
-        Nominal pressure sigma0 [Pa].
-    residual, weights, velocity_range, min_points
-        As in :func:`fit_b`.
-    vc_bounds : (float, float)
-        Search interval of v_c [m/s] (default 1e-9 to 100 m/s); a profile
-        minimum at either end flags the fit (FLAG_AT_BOUND) and v_c, tau0
-        become NaN.
-    min_signal : float
-        The adhesion signal is accepted when tau0 exceeds ``min_signal``
-        standard errors; otherwise FLAG_NO_ADHESION_SIGNAL and NaN values.
+    weights : ndarray, optional
+        Multiplies each residual (as in :func:`fit_b`).
     b_stderr : float, optional
         Standard error of b; when given, it is propagated into the
         covariance of (tau0, log10_vc) (first order, b and the dry noise
         independent).
+    options : CaseOptions, optional
+        The fit settings, taken as given: ``residual``, the dry ``velocity_range``, ``vc_bounds`` (a
+        profile minimum at either end flags the fit, FLAG_AT_BOUND, and v_c, tau0 become NaN),
+        ``grid_per_decade``, ``min_signal`` (tau0 must exceed that many standard errors, else
+        FLAG_NO_ADHESION_SIGNAL and NaN values) and ``min_points`` (default 4).
 
     Returns
     -------
@@ -160,6 +153,9 @@ def fit_adhesion(velocity, mu, mu1, ac, *, b, modulus_ratio, n, pressure, residu
     """
     import lmfit
 
+    opts = CaseOptions() if options is None else options
+    residual, vc_bounds, grid_per_decade = opts.residual, opts.vc_bounds, opts.grid_per_decade
+    mu1, ac, pressure, modulus_ratio, n = basis
     names = ["tau0", "log10_vc"]
     v = np.asarray(velocity, dtype=float)
     if not (np.isfinite(b) and b >= 0):
@@ -167,9 +163,9 @@ def fit_adhesion(velocity, mu, mu1, ac, *, b, modulus_ratio, n, pressure, residu
                      "first or give b.", None, residual, 0, None)
     llo, lhi = np.log10(check_vc_bounds(vc_bounds))
     mask, pts = dry_points(v, mu, mu1, ac, pressure, modulus_ratio=modulus_ratio, n=n, weights=weights,
-                           velocity_range=velocity_range, residual=residual)
+                           velocity_range=opts.range_for("dry"), residual=residual)
     ndata = int(mask.sum())
-    need = max(min_points, 3)
+    need = max(opts.points_for(4), 3)
     if ndata < need:
         return empty(names, FLAG_TOO_FEW_POINTS, f"dry fit of tau0, vc: {ndata} usable point(s), at least {need} "
                      "needed; widen the velocity range or add measurements.", mask, residual, ndata, v)
@@ -198,7 +194,7 @@ def fit_adhesion(velocity, mu, mu1, ac, *, b, modulus_ratio, n, pressure, residu
     if grid_bound and not out.flag & FLAG_AT_BOUND:
         out.note(FLAG_AT_BOUND, f"the tau0 profile has its minimum at the end of vc_bounds {tuple(vc_bounds)} m/s; "
                  "vc is not determined by these data.")
-    return _signal_or_blank(out, names, min_signal)
+    return _signal_or_blank(out, names, opts.min_signal)
 
 
 def _signal_or_blank(out, names, min_signal):

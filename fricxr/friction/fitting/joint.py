@@ -2,18 +2,20 @@
 
 from __future__ import annotations
 
+import dataclasses
+
 import numpy as np
 
-from .dry import VC_BOUNDS, check_vc_bounds, fit_adhesion
+from .dry import check_vc_bounds, fit_adhesion
 from .flags import FATAL_FLAGS
 from .kernelfit import blank_if_fatal, check_bounds, empty, finish, minimize, poorly_determined, prepare
 from .model import adhesion_basis, residuals
+from .settings import CaseOptions, DryBasis
 from .wet import fit_b
 
 
-def fit_joint(velocity, mu_wet, mu_dry, mu1, ac, *, modulus_ratio, n, pressure, residual="log", weights_wet=None,
-              weights_dry=None, velocity_range=None, velocity_range_dry="same", vc_bounds=VC_BOUNDS,
-              grid_per_decade=20, min_signal=2.0, mu1_dry=None, ac_dry=None, pressure_dry=None):
+def fit_joint(velocity, mu_wet, mu_dry, basis: DryBasis, basis_dry: DryBasis = None, *, weights_wet=None,
+              weights_dry=None, options: CaseOptions = None):
     """Fit b, tau0 and v_c together to wet and dry friction (option of THEORY.md §8).
 
     Starts from the sequential estimates (:func:`fit_b` then
@@ -21,10 +23,18 @@ def fit_joint(velocity, mu_wet, mu_dry, mu1, ac, *, modulus_ratio, n, pressure, 
     stacked wet and dry residuals; the covariance then includes the b-tau0-v_c
     correlations.
 
-    ``velocity_range`` applies to the wet data and, unless
-    ``velocity_range_dry`` is given, also to the dry data. ``mu1_dry``,
-    ``ac_dry`` and ``pressure_dry`` give the dry basis when the dry data were
-    measured at another pressure than the wet data (default: the wet ones).
+    Parameters
+    ----------
+    velocity, mu_wet, mu_dry : ndarray, shape (N,)
+        Velocity [m/s] and the measured wet and dry friction on it.
+    basis : DryBasis
+        mu_Hys(b = 1), A_c/A0, pressure and the DMA constants of the wet data (and of the dry data
+        unless ``basis_dry`` is given, e.g. when they were measured at another pressure).
+    weights_wet, weights_dry : ndarray, optional
+        Multiply each residual.
+    options : CaseOptions, optional
+        The fit settings, taken as given (``velocity_range`` may give the wet and dry ranges apart,
+        ``{'wet': ..., 'dry': ...}``).
 
     Returns
     -------
@@ -34,17 +44,17 @@ def fit_joint(velocity, mu_wet, mu_dry, mu1, ac, *, modulus_ratio, n, pressure, 
     """
     import lmfit
 
+    opts = CaseOptions(method="joint") if options is None else options
+    residual = opts.residual
     names = ["b", "tau0", "log10_vc"]
-    mu1_d = mu1 if mu1_dry is None else mu1_dry
-    ac_d = ac if ac_dry is None else ac_dry
-    p_d = pressure if pressure_dry is None else pressure_dry
-    wet = fit_b(velocity, mu_wet, mu1, residual=residual, weights=weights_wet, velocity_range=velocity_range)
+    basis_dry = basis if basis_dry is None else basis_dry
+    mu1, modulus_ratio, n = basis.mu1, basis_dry.modulus_ratio, basis_dry.n
+    mu1_d, ac_d, p_d = basis_dry.mu1, basis_dry.ac, basis_dry.pressure
+    wet = fit_b(velocity, mu_wet, mu1, residual=residual, weights=weights_wet, velocity_range=opts.range_for("wet"))
     if wet.flag & FATAL_FLAGS:
         return empty(names, wet.flag, "joint fit: " + wet.message, None, residual, wet.ndata, None)
-    range_dry = velocity_range if isinstance(velocity_range_dry, str) and velocity_range_dry == "same" else velocity_range_dry
-    dry = fit_adhesion(velocity, mu_dry, mu1_d, ac_d, b=wet.values["b"], modulus_ratio=modulus_ratio, n=n,
-                       pressure=p_d, residual=residual, weights=weights_dry, velocity_range=range_dry,
-                       vc_bounds=vc_bounds, grid_per_decade=grid_per_decade, min_signal=min_signal)
+    dry = fit_adhesion(velocity, mu_dry, basis_dry, b=wet.values["b"], weights=weights_dry,
+                       options=dataclasses.replace(opts, min_points=None))
     if dry.flag & FATAL_FLAGS:
         out = empty(names, dry.flag, "joint fit: " + dry.message, None, residual, dry.ndata, None)
         out.values["b"], out.stderr["b"] = wet.values["b"], wet.stderr["b"]
@@ -56,7 +66,7 @@ def fit_joint(velocity, mu_wet, mu_dry, mu1, ac, *, modulus_ratio, n, pressure, 
     pd = np.broadcast_to(np.asarray(p_d, float), v.shape)[md]
     ww = prepare(v, mu_wet, weights=weights_wet)[1][mw]
     wd = prepare(v, mu_dry, weights=weights_dry)[1][md]
-    llo, lhi = np.log10(check_vc_bounds(vc_bounds))
+    llo, lhi = np.log10(check_vc_bounds(opts.vc_bounds))
 
     def resid(p):
         b, tau0, lv = p["b"].value, p["tau0"].value, p["log10_vc"].value

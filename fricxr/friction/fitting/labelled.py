@@ -11,7 +11,8 @@ from ... import schema
 from ...errors import DataQualityWarning, FitError, FitWarning, ModelError
 from .bands import PARAMETERS, confidence_band
 from ..options import resolve_options
-from .cases import METHODS, Case, CaseOptions, fit_case
+from .cases import METHODS, Case, fit_case
+from .settings import CaseOptions
 from .dry import VC_BOUNDS
 from ...ranges import MU_BOUND, PLAUSIBLE_RANGES
 from .flags import FATAL_FLAGS, FIT_FLAGS, FLAG_CONTACT_AREA_ABOVE_ONE, FLAG_MU_ABOVE_BOUND, \

@@ -15,14 +15,11 @@ import dataclasses
 
 import numpy as np
 
-from .dry import (VC_BOUNDS, DryPoints, _signal_or_blank, check_vc_bounds, dry_points, log10_vc_grid,
-                  profile_tau0, refine_profile)
+from .dry import DryPoints, _signal_or_blank, check_vc_bounds, dry_points, log10_vc_grid, profile_tau0, refine_profile
 from .flags import FATAL_FLAGS, FLAG_B_NOT_IDENTIFIABLE, FLAG_NO_ADHESION_SIGNAL, FLAG_TOO_FEW_POINTS
 from .kernelfit import KernelFit, check_bounds, empty, finish, minimize
 from .model import adhesion_basis, residuals
-
-#: default range of b searched by the dry-only fit [1]
-B_RANGE = (0.1, 1000.0)
+from .settings import B_RANGE, CaseOptions, DryBasis
 #: a 95 % profile interval of b wider than this ratio (upper/lower) flags b as not identifiable
 B_SPREAD = 2.0
 
@@ -59,8 +56,7 @@ def b_grid(b_range=B_RANGE, per_decade=20):
     return np.logspace(lo, hi, max(int(np.ceil((hi - lo) * per_decade)) + 1, 11))
 
 
-def profile_b(b_values, velocity, mu, mu1, ac, *, modulus_ratio, n, pressure, weights=None, residual="log",
-              vc_bounds=VC_BOUNDS, grid_per_decade=20, exact=False):
+def profile_b(b_values, velocity, mu, basis: DryBasis, *, weights=None, options: CaseOptions = None, exact=False):
     """Profile of the dry objective over b (tau0 in closed form, v_c on a grid), THEORY.md §8.
 
     At each b, tau0 is the closed-form least-squares value for each v_c of
@@ -73,19 +69,24 @@ def profile_b(b_values, velocity, mu, mu1, ac, *, modulus_ratio, n, pressure, we
     ----------
     b_values : ndarray, shape (k,)
         Values of b to profile.
-    velocity, mu, mu1, ac : ndarray, shape (N,)
-        Usable dry points only: velocity [m/s], mu_dry, mu_Hys(b = 1), A_c/A0.
-    pressure : float or ndarray, shape (N,)
-        Nominal pressure [Pa].
+    velocity, mu : ndarray, shape (N,)
+        Usable dry points only: velocity [m/s], mu_dry.
+    basis : DryBasis
+        mu_Hys(b = 1), A_c/A0 at those points, the nominal pressure [Pa] and E_inf/E0, n.
     weights : ndarray, optional
         Multiplies each residual.
+    options : CaseOptions, optional
+        ``residual``, ``vc_bounds`` and ``grid_per_decade`` of the fit, taken as given.
 
     Returns
     -------
     BProfile
         Without the interval (see :func:`fit_dry`).
     """
-    v, y, x, a = (np.asarray(t, dtype=float) for t in (velocity, mu, mu1, ac))
+    opts = CaseOptions() if options is None else options
+    residual, vc_bounds, grid_per_decade = opts.residual, opts.vc_bounds, opts.grid_per_decade
+    modulus_ratio, n, pressure = basis.modulus_ratio, basis.n, basis.pressure
+    v, y, x, a = (np.asarray(t, dtype=float) for t in (velocity, mu, basis.mu1, basis.ac))
     w = np.ones_like(y) if weights is None else np.asarray(weights, dtype=float)
     wp = w / y if residual == "log" else w
     grid = log10_vc_grid(vc_bounds, grid_per_decade)
@@ -161,9 +162,7 @@ def profile_interval(chisqr_of, b_hat, chisqr_min, dof, b_range, level=0.95):
     return ends[0], ends[1], bool(np.all(np.isfinite(ends)))
 
 
-def fit_dry(velocity, mu, mu1, ac, *, modulus_ratio, n, pressure, residual="log", weights=None,
-            velocity_range=None, b_range=B_RANGE, vc_bounds=VC_BOUNDS, grid_per_decade=20, min_points=5,
-            min_signal=2.0, level=0.95):
+def fit_dry(velocity, mu, basis: DryBasis, *, weights=None, options: CaseOptions = None):
     """Fit b, tau0 and v_c to dry friction alone by profiling b (THEORY.md §8).
 
     The profile of b (:func:`profile_b`, tau0 and v_c solved inside) gives
@@ -175,20 +174,17 @@ def fit_dry(velocity, mu, mu1, ac, *, modulus_ratio, n, pressure, residual="log"
 
     Parameters
     ----------
-    velocity, mu, mu1, ac : ndarray, shape (N,)
-        Velocity [m/s], measured dry friction, mu_Hys(b = 1), A_c/A0.
-    modulus_ratio, n : float
-        E_inf/E0 and n from DMA (Eqs. 16, 17; not fitted).
-    pressure : float or ndarray, shape (N,)
-        Nominal pressure [Pa].
-    b_range : (float, float)
-        Search range of b [1] (default 0.1 to 1000).
-    vc_bounds : (float, float)
-        Search range of v_c [m/s].
-    level : float
-        Confidence level of the profile interval of b.
-    residual, weights, velocity_range, grid_per_decade, min_points, min_signal
-        As in :func:`fit_adhesion`.
+    velocity, mu : ndarray, shape (N,)
+        Velocity [m/s], measured dry friction.
+    basis : DryBasis
+        mu_Hys(b = 1), A_c/A0, the nominal pressure [Pa] and E_inf/E0, n from DMA (Eqs. 16, 17; not fitted).
+    weights : ndarray, optional
+        Multiplies each residual.
+    options : CaseOptions, optional
+        The fit settings, taken as given: ``residual``, the dry ``velocity_range``, ``b_range`` (search
+        range of b, default 0.1 to 1000), ``vc_bounds``, ``grid_per_decade``, ``min_signal``,
+        ``min_points`` (default 5) and ``level`` (confidence level of the profile interval of b), as in
+        :func:`fit_adhesion`.
 
     Returns
     -------
@@ -198,19 +194,22 @@ def fit_dry(velocity, mu, mu1, ac, *, modulus_ratio, n, pressure, residual="log"
     """
     import lmfit
 
+    opts = CaseOptions() if options is None else options
+    residual, b_range, vc_bounds, grid_per_decade = opts.residual, opts.b_range, opts.vc_bounds, opts.grid_per_decade
+    mu1, ac, pressure, modulus_ratio, n = basis
     names = ["b", "tau0", "log10_vc"]
     v = np.asarray(velocity, dtype=float)
     llo, lhi = np.log10(check_vc_bounds(vc_bounds))
     mask, pts = dry_points(v, mu, mu1, ac, pressure, modulus_ratio=modulus_ratio, n=n, weights=weights,
-                           velocity_range=velocity_range, residual=residual)
+                           velocity_range=opts.range_for("dry"), residual=residual)
     ndata = int(mask.sum())
-    need = max(min_points, 4)
+    need = max(opts.points_for(5), 4)
     if ndata < need:
         return empty(names, FLAG_TOO_FEW_POINTS, f"dry-only fit of b, tau0, vc: {ndata} usable point(s), at least "
                      f"{need} needed; widen the velocity range or add measurements.", mask, residual, ndata, v), None
     vm, ym, x, a, wm, pm = pts.v, pts.y, pts.x, pts.a, pts.w, pts.pressure
-    prof = profile_b(b_grid(b_range), vm, ym, x, a, modulus_ratio=modulus_ratio, n=n, pressure=pm, weights=wm,
-                     residual=residual, vc_bounds=vc_bounds, grid_per_decade=grid_per_decade)
+    points = DryBasis(x, a, pm, modulus_ratio, n)
+    prof = profile_b(b_grid(b_range), vm, ym, points, weights=wm, options=opts)
     start = _start(prof, pts, residual, log10_vc_grid(vc_bounds, 2 * grid_per_decade), b_range)
     if start is None:
         return empty(names, FLAG_NO_ADHESION_SIGNAL, "dry-only fit: the best fit has no adhesion (tau0 = 0); the "
@@ -228,13 +227,12 @@ def fit_dry(velocity, mu, mu1, ac, *, modulus_ratio, n, pressure, residual="log"
     chi_min = np.nanmin([out.chisqr, np.nanmin(prof.chisqr)])
 
     def chisqr_of(b):
-        return float(profile_b([b], vm, ym, x, a, modulus_ratio=modulus_ratio, n=n, pressure=pm, weights=wm,
-                               residual=residual, vc_bounds=vc_bounds, grid_per_decade=grid_per_decade,
-                               exact=True).chisqr[0])
+        return float(profile_b([b], vm, ym, points, weights=wm, options=opts, exact=True).chisqr[0])
 
-    prof.lower, prof.upper, closed = profile_interval(chisqr_of, out.values["b"], chi_min, ndata - 3, b_range, level)
-    _check_b_identified(out, prof, closed, b_range, level)
-    out = _signal_or_blank(out, names, min_signal)
+    prof.lower, prof.upper, closed = profile_interval(chisqr_of, out.values["b"], chi_min, ndata - 3, b_range,
+                                                      opts.level)
+    _check_b_identified(out, prof, closed, b_range, opts.level)
+    out = _signal_or_blank(out, names, opts.min_signal)
     if out.flag & FATAL_FLAGS and not out.flag & FLAG_B_NOT_IDENTIFIABLE:
         out.note(FLAG_B_NOT_IDENTIFIABLE, "b, tau0 and vc are not separately identified by these dry data.")
     out.profile = prof

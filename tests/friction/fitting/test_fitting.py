@@ -150,7 +150,7 @@ def test_profile_tau0_is_the_least_squares_tau0():
 def test_fit_adhesion_exact_noiseless(case, residual):
     b, tau0, vc, R, n = case
     mu1, ac, wet, dry = truth(case)
-    fit = F.fit_adhesion(V, dry, mu1, ac, b=b, modulus_ratio=R, n=n, pressure=P0, residual=residual)
+    fit = F.fit_adhesion(V, dry, F.DryBasis(mu1, ac, P0, R, n), b=b, options=F.CaseOptions(residual=residual))
     assert fit.flag == 0, fit.message
     assert fit.values["tau0"] == pytest.approx(tau0, rel=1e-9)
     assert fit.values["vc"] == pytest.approx(vc, rel=1e-9)
@@ -160,8 +160,7 @@ def test_fit_adhesion_no_signal():
     b, tau0, vc, R, n = CASES[0]
     mu1, ac, wet, dry = truth(CASES[0])
     rng = np.random.default_rng(2)
-    fit = F.fit_adhesion(V, wet * (1 + 0.03 * rng.standard_normal(V.size)), mu1, ac, b=b, modulus_ratio=R, n=n,
-                         pressure=P0)
+    fit = F.fit_adhesion(V, wet * (1 + 0.03 * rng.standard_normal(V.size)), F.DryBasis(mu1, ac, P0, R, n), b=b)
     assert fit.flag & F.FLAG_NO_ADHESION_SIGNAL
     assert np.isnan(fit.values["tau0"]) and np.isnan(fit.values["vc"]) and np.isnan(fit.stderr["tau0"])
     assert "adhesion signal" in fit.message
@@ -172,7 +171,7 @@ def test_fit_adhesion_vc_at_bound():
     b, tau0, _, R, n = CASES[0]
     mu1, ac = standins()
     dry, _, _ = F.friction_model(V, mu1, ac, b, tau0, 1e-12, R, n, P0)
-    fit = F.fit_adhesion(V, dry, mu1, ac, b=b, modulus_ratio=R, n=n, pressure=P0, vc_bounds=(1e-9, 1.0))
+    fit = F.fit_adhesion(V, dry, F.DryBasis(mu1, ac, P0, R, n), b=b, options=F.CaseOptions(vc_bounds=(1e-9, 1.0)))
     assert fit.flag & F.FLAG_AT_BOUND
     assert np.isnan(fit.values["vc"]) and np.isnan(fit.values["tau0"])
     assert "bound" in fit.message and "estimates before blanking" in fit.message
@@ -181,13 +180,14 @@ def test_fit_adhesion_vc_at_bound():
 def test_fit_adhesion_too_few_points():
     b, tau0, vc, R, n = CASES[0]
     mu1, ac, wet, dry = truth(CASES[0])
-    fit = F.fit_adhesion(V, dry, mu1, ac, b=b, modulus_ratio=R, n=n, pressure=P0, velocity_range=(1e-3, 2e-3))
+    fit = F.fit_adhesion(V, dry, F.DryBasis(mu1, ac, P0, R, n), b=b,
+                         options=F.CaseOptions(velocity_range=(1e-3, 2e-3)))
     assert fit.flag & F.FLAG_TOO_FEW_POINTS and np.isnan(fit.values["tau0"])
 
 
 def test_fit_adhesion_invalid_b():
     mu1, ac, wet, dry = truth(CASES[0])
-    fit = F.fit_adhesion(V, dry, mu1, ac, b=np.nan, modulus_ratio=475.2, n=0.283, pressure=P0)
+    fit = F.fit_adhesion(V, dry, F.DryBasis(mu1, ac, P0, 475.2, 0.283), b=np.nan)
     assert fit.flag & F.FLAG_NO_DATA and np.isnan(fit.values["tau0"]) and "wet" in fit.message
 
 
@@ -196,8 +196,8 @@ def test_b_uncertainty_propagates_into_dry_errors():
     mu1, ac, wet, dry = truth(CASES[0])
     rng = np.random.default_rng(4)
     y = dry * (1 + 0.03 * rng.standard_normal(V.size))
-    plain = F.fit_adhesion(V, y, mu1, ac, b=b, modulus_ratio=R, n=n, pressure=P0)
-    prop = F.fit_adhesion(V, y, mu1, ac, b=b, modulus_ratio=R, n=n, pressure=P0, b_stderr=0.05 * b)
+    plain = F.fit_adhesion(V, y, F.DryBasis(mu1, ac, P0, R, n), b=b)
+    prop = F.fit_adhesion(V, y, F.DryBasis(mu1, ac, P0, R, n), b=b, b_stderr=0.05 * b)
     assert prop.values["tau0"] == plain.values["tau0"]
     assert prop.stderr["tau0"] > plain.stderr["tau0"]
     assert prop.stderr["log10_vc"] >= plain.stderr["log10_vc"]
@@ -206,7 +206,7 @@ def test_b_uncertainty_propagates_into_dry_errors():
 def test_fit_joint_exact_noiseless():
     b, tau0, vc, R, n = CASES[1]
     mu1, ac, wet, dry = truth(CASES[1])
-    fit = F.fit_joint(V, wet, dry, mu1, ac, modulus_ratio=R, n=n, pressure=P0)
+    fit = F.fit_joint(V, wet, dry, F.DryBasis(mu1, ac, P0, R, n))
     assert fit.flag & ~F.FLAG_NO_STDERR == 0, fit.message
     assert fit.values["b"] == pytest.approx(b, rel=1e-9)
     assert fit.values["tau0"] == pytest.approx(tau0, rel=1e-9)
@@ -219,7 +219,7 @@ def test_fit_joint_noisy_has_full_covariance():
     mu1, ac, wet, dry = truth(CASES[0])
     rng = np.random.default_rng(5)
     fit = F.fit_joint(V, wet * (1 + 0.03 * rng.standard_normal(V.size)), dry * (1 + 0.03 * rng.standard_normal(V.size)),
-                      mu1, ac, modulus_ratio=R, n=n, pressure=P0)
+                      F.DryBasis(mu1, ac, P0, R, n))
     assert fit.flag == 0, fit.message
     assert np.all(np.isfinite(fit.covariance))
     assert fit.values["b"] == pytest.approx(b, rel=0.03)
@@ -239,8 +239,8 @@ def test_recovery_and_coverage_standins(case):
     est = []
     for _ in range(50):
         fw = F.fit_b(V, wet * (1 + 0.03 * rng.standard_normal(V.size)), mu1)
-        fd = F.fit_adhesion(V, dry * (1 + 0.03 * rng.standard_normal(V.size)), mu1, ac, b=fw.values["b"],
-                            modulus_ratio=R, n=n, pressure=P0, b_stderr=fw.stderr["b"])
+        fd = F.fit_adhesion(V, dry * (1 + 0.03 * rng.standard_normal(V.size)), F.DryBasis(mu1, ac, P0, R, n),
+                            b=fw.values["b"], b_stderr=fw.stderr["b"])
         qw, qd = F.quantile(0.95, fw.dof), F.quantile(0.95, fd.dof)
         hits += [abs(fw.values["b"] - b) <= qw * fw.stderr["b"],
                  abs(fd.values["tau0"] - tau0) <= qd * fd.stderr["tau0"],
@@ -259,9 +259,9 @@ def test_band_delta_method_matches_sampling():
     mu1, ac, wet, dry = truth(CASES[0])
     rng = np.random.default_rng(6)
     fit = F.fit_joint(V, wet * (1 + 0.03 * rng.standard_normal(V.size)), dry * (1 + 0.03 * rng.standard_normal(V.size)),
-                      mu1, ac, modulus_ratio=R, n=n, pressure=P0)
+                      F.DryBasis(mu1, ac, P0, R, n))
     p = [fit.values[k] for k in ("b", "tau0", "log10_vc")]
-    lo, hi = F.friction_band(V, mu1, ac, *p, fit.covariance, modulus_ratio=R, n=n, pressure=P0, level=0.95)
+    lo, hi = F.friction_band(V, F.DryBasis(mu1, ac, P0, R, n), p, fit.covariance, level=0.95)
     draws = rng.multivariate_normal(p, fit.covariance, size=4000)
     sims = np.array([F.friction_model(V, mu1, ac, d[0], d[1], 10 ** d[2], R, n, P0)[0] for d in draws])
     sd_mc = sims.std(axis=0)
@@ -270,7 +270,7 @@ def test_band_delta_method_matches_sampling():
     mu_fit = F.friction_model(V, mu1, ac, p[0], p[1], 10 ** p[2], R, n, P0)[0]
     assert np.all(lo < mu_fit) and np.all(mu_fit < hi)
     # wet band: b only
-    lo_w, hi_w = F.friction_band(V, mu1, ac, p[0], 0.0, np.nan, fit.covariance, modulus_ratio=R, n=n, pressure=P0)
+    lo_w, hi_w = F.friction_band(V, F.DryBasis(mu1, ac, P0, R, n), (p[0], 0.0, np.nan), fit.covariance)
     np.testing.assert_allclose((hi_w - lo_w) / 2, 1.959964 * np.sqrt(fit.covariance[0, 0]) * mu1, rtol=1e-6)
 
 
@@ -611,8 +611,8 @@ def test_closed_loop_recovery_and_coverage_50_repeats(series):
         hits, est = np.zeros(3, int), []
         for _ in range(50):
             fw = F.fit_b(V_STUDY, wet * (1 + 0.03 * rng.standard_normal(V_STUDY.size)), m1)
-            fd = F.fit_adhesion(V_STUDY, dry * (1 + 0.03 * rng.standard_normal(V_STUDY.size)), m1, ac, b=fw.values["b"],
-                                modulus_ratio=R, n=n, pressure=P0, b_stderr=fw.stderr["b"])
+            fd = F.fit_adhesion(V_STUDY, dry * (1 + 0.03 * rng.standard_normal(V_STUDY.size)),
+                                F.DryBasis(m1, ac, P0, R, n), b=fw.values["b"], b_stderr=fw.stderr["b"])
             assert fw.flag == 0 and fd.flag == 0, (smp, sub, fd.message)
             qw, qd = F.quantile(0.95, fw.dof), F.quantile(0.95, fd.dof)
             hits += [abs(fw.values["b"] - b) <= qw * fw.stderr["b"],
@@ -702,8 +702,8 @@ def test_closed_loop_coverage_400_repeats(series):
         hits = np.zeros(3)
         for _ in range(400):
             fw = F.fit_b(V_STUDY, b * m1 * (1 + 0.03 * rng.standard_normal(V_STUDY.size)), m1)
-            fd = F.fit_adhesion(V_STUDY, dry * (1 + 0.03 * rng.standard_normal(V_STUDY.size)), m1, ac, b=fw.values["b"],
-                                modulus_ratio=R, n=n, pressure=P0, b_stderr=fw.stderr["b"])
+            fd = F.fit_adhesion(V_STUDY, dry * (1 + 0.03 * rng.standard_normal(V_STUDY.size)),
+                                F.DryBasis(m1, ac, P0, R, n), b=fw.values["b"], b_stderr=fw.stderr["b"])
             qw, qd = F.quantile(0.95, fw.dof), F.quantile(0.95, fd.dof)
             hits += [abs(fw.values["b"] - b) <= qw * fw.stderr["b"],
                      abs(fd.values["tau0"] - t0) <= qd * fd.stderr["tau0"],
