@@ -27,7 +27,7 @@ import json
 import re
 from pathlib import Path
 
-from ._cli_options import Ranged
+from ._cli_options import Ranged, _path
 
 #: prefix of the argparse ``dest`` of a generated flag (keeps them apart from the command's own arguments)
 DEST = "option:"
@@ -226,3 +226,61 @@ def given_fields(args) -> dict:
     """``{field: value}`` of the generated flags given on the command line (lists as tuples)."""
     return {k[len(DEST):]: (tuple(v) if isinstance(v, list) else v) for k, v in vars(args).items()
             if k.startswith(DEST)}
+
+
+# --------------------------------------------------------------------------
+# the options object of a command: defaults, then --options FILE, then the generated flags
+# --------------------------------------------------------------------------
+
+def _file_fields(args) -> set:
+    return {f.name for f in getattr(args, "options_flags", ()) if f.is_file}
+
+
+def _pop_files(doc, names, files):
+    """``doc`` without its data-valued fields (file paths, collected into ``files``), nested tables too."""
+    out = {}
+    for key, value in doc.items():
+        if key in names:
+            files[key] = None if value is None else _path(str(value))
+        elif isinstance(value, dict) and any(k in names for k in value):
+            out[key] = _pop_files(value, names, files)
+        else:
+            out[key] = value
+    return out
+
+
+def _options_parts(args):
+    """The validated options without their data-valued fields, and those fields' file paths."""
+    from ._options import read_options_file, resolve_options
+
+    cls, names, files = args.options_class, _file_fields(args), {}
+    doc = _pop_files(read_options_file(args.options), names, files) if args.options else {}
+    given = given_fields(args)
+    files.update({k: given.pop(k) for k in names & set(given)})
+    base = getattr(args, "options_base", None)
+    opts = resolve_options(cls, base, doc, what=args.command) if base is not None else \
+        resolve_options(cls, doc, None, what=args.command)
+    return resolve_options(cls, opts, given, what=args.command), files
+
+
+def _resolved_options(args, openers=None):
+    """The command's options object: data-valued fields read from their files with ``openers[field](path)``."""
+    from ._options import resolve_options
+
+    opts, files = _options_parts(args)
+    opened = {k: (openers or {})[k](path) for k, path in files.items() if path is not None}
+    return resolve_options(args.options_class, opts, opened, what=args.command) if opened else opts
+
+
+def _show_options(args) -> str:
+    """The resolved options as the JSON or TOML text that ``--options`` reads back."""
+    from ._options import dump_options, options_document
+
+    opts, files = _options_parts(args)
+    return dump_options(options_document(opts, files={k: files.get(k) for k in _file_fields(args)}),
+                        args.show_options)
+
+
+def _given(args, name) -> bool:
+    """Whether the generated flag of field ``name`` was given on the command line."""
+    return hasattr(args, DEST + name)

@@ -28,10 +28,10 @@ from __future__ import annotations
 import argparse
 import sys
 
-from ._cli_fields import add_options
+from ._cli_fields import _given, _resolved_options, _show_options, add_options
 from ._cli_options import (_LOG_FILES, Ranged, _add_conditions, _add_material_options, _add_out,  # noqa: F401
-                           _add_reader_options, _add_velocities, _csv_list, _given, _log_columns, _material_options,
-                           _options, _path, _refuse, _resolved_options, _shift_options, _shift_rules, _show_options)
+                           _add_reader_options, _add_velocities, _csv_list, _log_columns, _material_options,
+                           _options, _path, _refuse, _shift_options, _shift_rules)
 from .errors import FricxrError
 
 
