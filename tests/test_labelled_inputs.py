@@ -209,7 +209,7 @@ def test_persson_mu_of_a_psd_read_as_one_m4_everywhere_is_flagged_and_warned():
     with pytest.warns(ExtrapolationWarning, match="mu_above_bound"):
         res = persson(synthetic_compound(300.0, 0.45), psd, [1e-3, 1e-1], 0.3e6, temperature=20.0)
     assert float(res["mu_visc"].min()) > 1e3
-    assert np.all(PERSSON_FLAGS.any(res["flags"].values, "mu_above_bound"))
+    assert np.all(PERSSON_FLAGS.any(res["persson_flags"].values, "mu_above_bound"))
     assert np.all(res["flag_mu_above_bound"].values)
 
 

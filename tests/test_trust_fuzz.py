@@ -170,7 +170,7 @@ def test_fuzz_persson_mu_bound(persson_inputs, decades):
         warnings.simplefilter("always")
         res = persson(material, big, [1e-3, 1e-1], 0.3e6, temperature=20.0)
     mu = res["mu_visc"].values
-    flagged = PERSSON_FLAGS.any(res["flags"].values, "mu_above_bound")
+    flagged = PERSSON_FLAGS.any(res["persson_flags"].values, "mu_above_bound")
     np.testing.assert_array_equal(flagged, ~(mu <= 10.0))
     if flagged.any():
         assert any("mu_above_bound" in str(w.message) for w in caught)
