@@ -56,12 +56,18 @@ def field_docs(cls) -> dict:
         names, sep, types = head.strip().partition(" : ")
         if not sep:
             continue
-        help_text = " ".join(body.split())
+        help_text = _plain_text(" ".join(body.split()))
         names = [n.strip() for n in names.split(",")]
         kinds = _split_types(types, len(names))
         for name, kind in zip(names, kinds):
             out[name] = (kind.strip(), help_text)
     return out
+
+
+def _plain_text(text):
+    """Docstring markup as plain text for ``--help``: ````x```` -> x, ``:data:`~a.B``` -> B."""
+    text = re.sub(r"``([^`]*)``", r"\1", text)
+    return re.sub(r":\w+:`~?([^`]*)`", lambda m: m.group(1).rsplit(".", 1)[-1], text)
 
 
 def _split_types(types, count):
@@ -105,8 +111,9 @@ def _flag(name, kind, help_text, default) -> FieldFlag:
         return FieldFlag(name, flag, {**kw, "type": _file, "metavar": "FILE"}, is_file=True)
     if kind.startswith("("):
         key = name[:-len("_range")] if name.endswith("_range") else None
+        pair = ("LO", "HI") if name.endswith(("_range", "bounds")) else ("NUMBER", "NUMBER")
         return FieldFlag(name, flag, {**kw, "type": _ranged(key, float, True) or _number_or_none, "nargs": 2,
-                                      "metavar": ("LO", "HI")})
+                                      "metavar": pair})
     if "list of" in lowered:
         extra = {"type": _choice(choices, False)} if choices else {}
         return FieldFlag(name, flag, {**kw, "nargs": "+", "metavar": "NAME", **extra})
