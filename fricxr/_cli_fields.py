@@ -45,12 +45,14 @@ class FieldFlag:
 
 def field_docs(cls) -> dict:
     """``{field: (type text, help text)}`` from the numpydoc ``Attributes`` section of ``cls``."""
-    doc = cls.__doc__ or ""
-    section = re.search(r"Attributes\n\s*-+\n(.*?)(?:\n\s*\n\s*[A-Z][a-z]+\n\s*-+\n|\Z)", doc, re.S)
+    import inspect
+
+    doc = inspect.cleandoc(cls.__doc__ or "")
+    section = re.search(r"^Attributes\n-+\n(.*?)(?:\n\n[A-Z][a-z]+\n-+\n|\Z)", doc, re.S | re.M)
     out = {}
     if section is None:
         return out
-    entries = re.split(r"\n(?=    \S)", "\n" + section.group(1))
+    entries = re.split(r"\n(?=\S)", "\n" + section.group(1))
     for entry in entries:
         head, _, body = entry.strip("\n").partition("\n")
         names, sep, types = head.strip().partition(" : ")
@@ -96,6 +98,114 @@ def field_flags(cls, *, skip=(), base=None) -> list[FieldFlag]:
         kind, help_text = docs.get(f.name, ("", ""))
         out.append(_flag(f.name, kind, help_text, value))
     return out
+
+
+# --------------------------------------------------------------------------
+# the fields read from the options module's source (no import: parser build stays cheap)
+# --------------------------------------------------------------------------
+
+class _Unknown(Exception):
+    """A default the source reader cannot evaluate: the class is imported instead."""
+
+
+@dataclasses.dataclass(frozen=True)
+class _Nested:
+    target: str      #: "module:Class" of a dataclass-valued field
+
+
+def source_fields(target) -> tuple:
+    """``(docstring, [(field, default or _Nested)])`` of the dataclass ``"module:Class"``, read with :mod:`ast`.
+
+    Importing an options class imports its package (``fricxr.friction`` loads both theories); reading the
+    source costs a few milliseconds.  Defaults are literals, module constants (also imported ones),
+    ``np.inf`` or another options class called without arguments; anything else raises :class:`_Unknown`.
+    """
+    import ast
+
+    module, name = target.split(":")
+    tree = _module_ast(module)
+    cls = next((n for n in tree.body if isinstance(n, ast.ClassDef) and n.name == name), None)
+    if cls is None:
+        raise _Unknown(target)
+    fields = [(stmt.target.id, _value(stmt.value, module, tree)) for stmt in cls.body
+              if isinstance(stmt, ast.AnnAssign) and isinstance(stmt.target, ast.Name) and stmt.value is not None]
+    return ast.get_docstring(cls), fields
+
+
+def _module_ast(module):
+    import ast
+
+    parts = module.split(".")
+    path = Path(__file__).parent.joinpath(*parts[1:])
+    path = path / "__init__.py" if path.is_dir() else path.with_suffix(".py")
+    return ast.parse(path.read_text(encoding="utf-8"))
+
+
+def _value(node, module, tree):
+    import ast
+
+    try:
+        return ast.literal_eval(node)
+    except (ValueError, SyntaxError, TypeError):
+        pass
+    if isinstance(node, ast.Tuple):
+        return tuple(_value(e, module, tree) for e in node.elts)
+    if isinstance(node, ast.UnaryOp) and isinstance(node.op, ast.USub):
+        return -_value(node.operand, module, tree)
+    if isinstance(node, ast.Attribute) and node.attr == "inf" and isinstance(node.value, ast.Name):
+        return float("inf")
+    if isinstance(node, ast.Name):
+        return _constant(node.id, module, tree)
+    if isinstance(node, ast.Call) and isinstance(node.func, ast.Name) and not node.args and not node.keywords:
+        return _Nested(_origin(node.func.id, module, tree) + ":" + node.func.id)
+    raise _Unknown(ast.dump(node))
+
+
+def _constant(name, module, tree):
+    """The value of a module-level constant ``name`` of ``module`` (or of the module it imports it from)."""
+    import ast
+
+    for stmt in tree.body:
+        if isinstance(stmt, ast.Assign) and any(isinstance(t, ast.Name) and t.id == name for t in stmt.targets):
+            return _value(stmt.value, module, tree)
+    origin = _origin(name, module, tree)
+    return _constant(name, origin, _module_ast(origin))
+
+
+def _origin(name, module, tree):
+    """The absolute module ``name`` is imported from in ``module`` (``from .x import name``)."""
+    import ast
+
+    for stmt in tree.body:
+        if isinstance(stmt, ast.ImportFrom) and any((a.asname or a.name) == name for a in stmt.names):
+            base = module.split(".")[: len(module.split(".")) - stmt.level] if stmt.level else []
+            return ".".join(base + ([stmt.module] if stmt.module else []))
+    if any(isinstance(n, ast.ClassDef) and n.name == name for n in tree.body):
+        return module
+    raise _Unknown(f"{module}: {name}")
+
+
+def source_flags(target, *, base=None) -> list[FieldFlag]:
+    """:func:`field_flags` of ``"module:Class"`` from its source (``base``: a dict of the command's own defaults)."""
+    doc, fields = source_fields(target)
+    holder = type("_Doc", (), {"__doc__": doc})
+    docs = field_docs(holder)
+    out = []
+    for name, default in fields:
+        if isinstance(default, _Nested):
+            out += source_flags(default.target, base=base)
+            continue
+        kind, help_text = docs.get(name, ("", ""))
+        out.append(_flag(name, kind, help_text, (base or {}).get(name, default)))
+    return out
+
+
+def options_class(target):
+    """The options class of ``"module:Class"`` (imported: for resolving, not for building the parser)."""
+    import importlib
+
+    module, name = target.split(":")
+    return getattr(importlib.import_module(module), name)
 
 
 def _flag(name, kind, help_text, default) -> FieldFlag:
@@ -208,24 +318,31 @@ def _json(text):
         return text       # a plain word stands for itself
 
 
-def add_options(p, cls, *, base=None, aliases=None, title=None) -> list[FieldFlag]:
-    """Add ``--options FILE``, ``--show-options`` and one generated flag per field of ``cls`` to parser ``p``.
+def add_options(p, target, *, base=None, aliases=None, title=None) -> list[FieldFlag]:
+    """Add ``--options FILE``, ``--show-options`` and one generated flag per field of an options class to ``p``.
 
-    ``base`` is the command's starting options (default ``cls()``); ``aliases`` maps a field to
-    further flag spellings (earlier names of a flag).
+    ``target`` is the class as ``"module:Class"``: its fields and docstring are read from the source
+    (:func:`source_fields`), so building the parser imports no theory; the class is imported when the
+    options are resolved.  ``base`` is a dict of the command's own starting values (default: the class's);
+    ``aliases`` maps a field to further flag spellings (earlier names of a flag).
     """
+    name = target.split(":")[1]
     p.add_argument("--options", type=_file, default=None, metavar="FILE",
-                   help=f"a {cls.__name__} as a JSON or TOML file (as --show-options prints it); flags given "
+                   help=f"a {name} as a JSON or TOML file (as --show-options prints it); flags given "
                         "beside it override its fields")
     p.add_argument("--show-options", nargs="?", const="json", choices=("json", "toml"), default=None,
                    metavar="json|toml",
                    help="print the resolved options (defaults, --options FILE, flags) in the form --options reads "
                         "and stop")
-    g = p.add_argument_group(title or f"options ({cls.__name__}; the same fields as the Python API)")
-    flags = field_flags(cls, base=base)
+    g = p.add_argument_group(title or f"options ({name}; the same fields as the Python API)")
+    try:
+        flags = source_flags(target, base=base)
+    except _Unknown:                      # a default the reader cannot evaluate: ask the class itself
+        cls = options_class(target)
+        flags = field_flags(cls, base=None if base is None else dataclasses.replace(cls(), **base))
     for f in flags:
         g.add_argument(f.flag, *(aliases or {}).get(f.name, ()), **f.kwargs)
-    p.set_defaults(options_class=cls, options_flags=flags, options_base=base)
+    p.set_defaults(options_class=target, options_flags=flags, options_base=base)
     return flags
 
 
@@ -260,13 +377,11 @@ def _options_parts(args):
     """The validated options without their data-valued fields, and those fields' file paths."""
     from ._options import read_options_file, resolve_options
 
-    cls, names, files = args.options_class, _file_fields(args), {}
+    cls, names, files = options_class(args.options_class), _file_fields(args), {}
     doc = _pop_files(read_options_file(args.options), names, files) if args.options else {}
     given = given_fields(args)
     files.update({k: given.pop(k) for k in names & set(given)})
-    base = getattr(args, "options_base", None)
-    opts = resolve_options(cls, base, doc, what=args.command) if base is not None else \
-        resolve_options(cls, doc, None, what=args.command)
+    opts = resolve_options(cls, {**(getattr(args, "options_base", None) or {}), **doc}, None, what=args.command)
     return resolve_options(cls, opts, given, what=args.command), files
 
 
@@ -276,7 +391,7 @@ def _resolved_options(args, openers=None):
 
     opts, files = _options_parts(args)
     opened = {k: (openers or {})[k](path) for k, path in files.items() if path is not None}
-    return resolve_options(args.options_class, opts, opened, what=args.command) if opened else opts
+    return resolve_options(options_class(args.options_class), opts, opened, what=args.command) if opened else opts
 
 
 def _show_options(args) -> str:

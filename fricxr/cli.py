@@ -69,8 +69,6 @@ def _add_demo(sub):
 
 
 def _add_mastercurve(sub):
-    from .dma.shift_options import ShiftOptions
-
     p = sub.add_parser("mastercurve", help=_HELP["mastercurve"])
     p.add_argument("files", nargs="+", type=_path,
                    help="DMA exports (TRIOS .txt, Eplexor .xls/.csv or ASCII, long CSV); a study exported one file "
@@ -82,7 +80,7 @@ def _add_mastercurve(sub):
                    help="read all files as one study combined on temperature (--no-combine: one master curve per "
                         "file; default: combine when each file holds one isotherm)")
     _add_reader_options(p, unit_map=True, columns="temperature,frequency,E',E''")
-    add_options(p, ShiftOptions, base=ShiftOptions(refine=False),
+    add_options(p, "fricxr.dma.shift_options:ShiftOptions", base={"refine": False},
                 title="finding the shifts (fricxr.dma.ShiftOptions; --fixed takes a shift table file)")
     _add_out(p, "fricxr-mastercurve")
 
@@ -128,8 +126,6 @@ def _add_roughness(sub):
 
 
 def _add_simulate(sub):
-    from .friction.dik.options import SimulateOptions
-
     p = sub.add_parser("simulate", help=_HELP["simulate"])
     p.add_argument("--material", type=_path, required=True,
                    help="master curve or Prony representation: netCDF from 'fricxr mastercurve', or a text master "
@@ -145,7 +141,7 @@ def _add_simulate(sub):
     p.add_argument("--log-columns", type=_csv_list, default=None, metavar="NAME",
                    help="'aT' when the --shifts table holds log10 aT under a plain header (default: detected)")
     _add_material_options(p)
-    add_options(p, SimulateOptions, title="the DIK model's options (fricxr.friction.SimulateOptions)")
+    add_options(p, "fricxr.friction.dik.options:SimulateOptions", title="the DIK model's options (fricxr.friction.SimulateOptions)")
     _add_out(p, "fricxr-simulate")
 
     def run(args):
@@ -168,8 +164,6 @@ def _add_simulate(sub):
 
 
 def _add_fit(sub):
-    from .friction.fitting.options import FitOptions
-
     p = sub.add_parser("fit", help=_HELP["fit"])
     p.add_argument("friction", type=_path, help="CSV of velocity, mu [, condition, filler, substrate]")
     p.add_argument("--material", type=_path, required=True,
@@ -182,7 +176,7 @@ def _add_fit(sub):
     p.add_argument("--b", type=Ranged("b"), default=None, help="fix b instead of fitting it (e.g. for dry-only data)")
     _add_reader_options(p, log=True, velocity_unit=True, columns="velocity,mu")
     _add_material_options(p)
-    add_options(p, FitOptions, title="the fit's options (fricxr.friction.FitOptions, with the SimulateOptions of "
+    add_options(p, "fricxr.friction.fitting.options:FitOptions", title="the fit's options (fricxr.friction.FitOptions, with the SimulateOptions of "
                                      "its model)")
     _add_out(p, "fricxr-fit")
 
@@ -204,8 +198,6 @@ def _add_fit(sub):
 
 
 def _add_persson(sub):
-    from .friction.persson.options import PerssonOptions
-
     p = sub.add_parser("persson", help=_HELP["persson"])
     p.add_argument("material", type=_path,
                    help="master curve or Prony representation: netCDF from 'fricxr mastercurve', or a text master curve")
@@ -222,7 +214,7 @@ def _add_persson(sub):
                    help="'aT' when the --shifts table holds log10 aT under a plain header (default: detected)")
     _add_reader_options(p, units=True, columns="x,height")
     _add_material_options(p)
-    add_options(p, PerssonOptions, aliases={"q1_from_slope": ("--q1-slope",)},
+    add_options(p, "fricxr.friction.persson.options:PerssonOptions", aliases={"q1_from_slope": ("--q1-slope",)},
                 title="Persson's options (fricxr.friction.PerssonOptions; --strain-softening takes a file: netCDF "
                       "of storage_factor, loss_factor or storage_modulus, loss_modulus over strain, or text columns "
                       "strain, f = E'(strain)/E'(0), g = E''(strain)/E''(0))")

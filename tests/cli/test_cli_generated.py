@@ -58,6 +58,33 @@ def test_every_options_field_is_a_flag_and_every_field_flag_a_field(command):
         assert "--closure" in sub._option_string_actions
 
 
+@pytest.mark.parametrize("command", COMMANDS)
+def test_the_flags_read_from_the_source_equal_those_of_the_imported_class(command):
+    """The parser is built from the options module's source (no theory imported); it equals the class's flags."""
+    from fricxr import _cli_fields as gen
+
+    cls, _ = COMMANDS[command]
+    target = f"{cls.__module__}:{cls.__name__}"
+    from_source, from_class = gen.source_flags(target), gen.field_flags(cls)
+
+    def plain(f):
+        kw = {k: v for k, v in f.kwargs.items() if k != "type"}
+        return f.name, f.flag, f.is_file, repr(kw), type(f.kwargs.get("type")).__name__
+
+    assert [plain(f) for f in from_source] == [plain(f) for f in from_class]
+
+
+def test_building_a_command_imports_no_theory():
+    import subprocess
+    import sys
+
+    code = ("import sys; from fricxr import cli; cli._parser('simulate'); cli._parser('fit'); "
+            "cli._parser('persson'); cli._parser('mastercurve'); "
+            "print(*[int(m in sys.modules) for m in ('fricxr.friction', 'fricxr.dma', 'scipy', 'numba', 'lmfit')])")
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True).stdout.split()
+    assert out == ["0", "0", "0", "0", "0"]
+
+
 def test_the_flag_types_follow_the_field_types():
     sub = _sub("persson")
     ns = sub.parse_args(["m.nc", "p.txt", "--pressure", "1e4", "--flash-temperature", "--q-per-decade", "30",

@@ -20,7 +20,7 @@ from ...quantity import magnitude
 from ..dik.options import SimulateOptions
 from .inputs import check_range
 from .model import RESIDUALS
-from .profile import B_RANGE
+from .settings import B_RANGE
 
 __all__ = ["FitOptions"]
 
