@@ -13,8 +13,9 @@ Adding a subcommand: a function ``_add_<name>(sub)`` that builds its parser
 ``_add_reader_options`` the reader options) and sets ``func``
 (``p.set_defaults(func=run)``, called with the parsed arguments), plus its
 name in :data:`COMMANDS` and its help line in :data:`_HELP`.  A command with an
-options class calls ``add_options(p, TheOptions)`` (:mod:`fricxr._cli_fields`): one
-flag per field generated from the class (never declare a field's flag by hand),
+options class calls ``add_options(p, "module:TheOptions")`` (:mod:`fricxr._cli_fields`): one
+flag per field generated from the class, read from its source so that no theory is imported
+to build the parser (never declare a field's flag by hand),
 ``--options FILE`` and ``--show-options``; ``run`` passes
 ``_resolved_options(args, openers)`` to the runner as given.  Only the invoked
 subcommand's parser is built (start-up).  The work goes into a runner in
