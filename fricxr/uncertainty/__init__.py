@@ -1,0 +1,14 @@
+"""Uncertainty of friction predictions: μ(v) bands from the inputs' uncertainties (THEORY.md §17).
+
+A layer above :mod:`fricxr.dma`, :mod:`fricxr.surface` and :mod:`fricxr.friction`
+(it uses only their public functions): :func:`propagate` draws the master curve,
+the surface descriptors and the fitted parameters along a ``draw`` dim, runs the
+engine once over it and returns quantiles beside the central value;
+:func:`variance_shares` says which input matters.
+"""
+
+from .propagate import LEVELS, QUANTILES, THEORIES, band, propagate, variance_shares
+from .sources import SOURCES, draw_material, draw_parameters, draw_surface, modulus_level_stderr
+
+__all__ = ["propagate", "variance_shares", "band", "QUANTILES", "LEVELS", "THEORIES", "SOURCES", "draw_material",
+           "draw_parameters", "draw_surface", "modulus_level_stderr"]
