@@ -123,8 +123,13 @@ def _evaluate(theory, mat, surf, velocity, pressure, params, chunks, engine_kwar
     if theory == "dik":
         for k, v in params.items():
             kw.setdefault(k, v)
+        b = kw.get("b", 1.0)
+        if chunks is not None and not (isinstance(b, xr.DataArray) and DRAW in b.dims):
+            # the engine resolves surface and material in memory: b carries the chunks along draw
+            b = b if isinstance(b, xr.DataArray) else xr.DataArray(float(b), attrs={"units": "1"})
+            kw["b"] = b.expand_dims({DRAW: surf.sizes[DRAW]}).copy()
         kw = {k: _chunked(v, chunks) for k, v in kw.items()}
-        return simulate(mat, _chunked(surf, chunks), velocity, pressure, **kw)
+        return simulate(mat, surf, velocity, pressure, **kw)
     from ..surface import bifractal_psd
 
     q = kw.pop("wavenumber", None)
@@ -143,9 +148,10 @@ def _reduce(result, name, draws):
     if sample.chunks is not None:
         sample = sample.chunk({DRAW: -1})
     q = sample.quantile(list(QUANTILES), dim=DRAW).transpose("quantile", ...)
+    spread = (sample - central).std(DRAW, ddof=1)   # deviations from the central value: exactly 0 without spread
     out = xr.Dataset({name: schema.set_attrs(central, name) if name in schema.VARIABLES else central,
                       f"{name}_quantile": q.assign_attrs(units="1", long_name=f"quantiles of {name} over the draws"),
-                      f"{name}_std": sample.std(DRAW, ddof=1).assign_attrs(
+                      f"{name}_std": spread.assign_attrs(
                           units="1", long_name=f"standard deviation of {name} over the draws")})
     if "flags" in result:
         flagged = (result["flags"].isel({DRAW: slice(1, None)}) != 0).mean(DRAW)

@@ -1,0 +1,159 @@
+"""propagate / variance_shares: closed forms, exact collapse, additivity, dask, archive, input rules."""
+
+import numpy as np
+import pytest
+import xarray as xr
+from scipy import stats
+
+from fricxr.errors import FricxrTypeError, ModelError
+from fricxr.uncertainty import QUANTILES, band, draw_parameters, propagate, variance_shares
+
+from .conftest import PRESSURE
+
+V = np.array([1e-4, 1e-3, 1e-2])
+
+
+def _surface(truth, scale=1.0):
+    """Granite descriptors with small standard errors (relative 1 %·scale, D's 0.005·scale)."""
+    _, surf, _ = truth
+    out = surf.copy()
+    for k in ("xi_perp", "xi_par", "lambda2"):
+        out[f"{k}_stderr"] = 0.01 * scale * surf[k]
+    out["D1_stderr"] = out["D2_stderr"] = xr.DataArray(0.005 * scale)
+    out["s_stderr"] = xr.DataArray(0.005 * scale)
+    return out
+
+
+def _material(truth, level):
+    mat, _, _ = truth
+    return mat.assign(modulus_level_stderr=xr.DataArray(level))
+
+
+def _dry(gen, b_se=0.0, tau_se=0.0, lv_se=0.0, rho=0.0):
+    ds = xr.Dataset({"b": gen.b, "tau0": gen.tau0, "log10_vc": np.log10(gen.vc), "b_stderr": b_se,
+                     "tau0_stderr": tau_se, "log10_vc_stderr": lv_se,
+                     "modulus_ratio": gen.modulus_ratio_tsweep, "n": gen.n})
+    corr = np.eye(3)
+    corr[1, 2] = corr[2, 1] = rho
+    names = ["b", "tau0", "log10_vc"]
+    ds["correlation"] = xr.DataArray(corr, dims=("parameter", "parameter_2"),
+                                     coords={"parameter": names, "parameter_2": names})
+    return ds
+
+
+def test_linear_toy_quantiles_match_closed_form(truth):
+    """Wet mu is linear in b (mu = b mu_1): with b ~ N(7, 0.2^2) its quantiles are mu_1 (7 + z_q 0.2)."""
+    mat, surf, gen = truth
+    res = propagate(mat, surf, V, PRESSURE, {"b": 7.0, "b_stderr": 0.2}, sources=["parameters"], draws=4000,
+                    seed=5, temperature=20.0)
+    mu1 = res["mu"] / 7.0
+    z = stats.norm.ppf(QUANTILES)
+    expected = mu1 * xr.DataArray(7.0 + 0.2 * z, dims="quantile", coords={"quantile": list(QUANTILES)})
+    # standard error of a sample quantile: sigma sqrt(q (1 - q) / N) / phi(z_q) (times mu_1); 4 of them allowed
+    q = np.asarray(QUANTILES)
+    se = xr.DataArray(0.2 * np.sqrt(q * (1 - q) / 4000) / stats.norm.pdf(z), dims="quantile",
+                      coords={"quantile": list(QUANTILES)}) * mu1
+    error = abs(res["mu_quantile"] - expected)
+    assert bool((error < 4 * se).all()), (error / se).values
+    np.testing.assert_allclose(res["mu_std"], 0.2 * mu1, rtol=0.04)
+
+
+def test_zero_uncertainty_collapses_exactly(truth):
+    """No standard errors anywhere: every quantile IS the central value (bit for bit), std 0."""
+    mat, surf, gen = truth
+    res = propagate(mat.assign(modulus_level_stderr=xr.DataArray(0.0)), surf, V, PRESSURE, _dry(gen), draws=30,
+                    seed=1, temperature=20.0)
+    assert res.attrs["uncertainty_sources"] == ["dma", "surface", "parameters"]
+    for q in QUANTILES:
+        assert np.array_equal(res["mu_quantile"].sel(quantile=q).values, res["mu"].values)
+    assert np.all(res["mu_std"].values == 0.0)
+
+
+def test_variances_add_up_for_small_independent_sources(truth):
+    mat, _, gen = truth
+    shares = variance_shares(_material(truth, 0.002), _surface(truth, 0.2), V, PRESSURE,
+                             _dry(gen, 0.01, 50.0, 0.005), draws=400, seed=3, temperature=20.0)
+    assert list(shares["source"].values) == ["dma", "surface", "parameters"]
+    np.testing.assert_allclose(shares["additivity"], 1.0, atol=0.10)
+    np.testing.assert_allclose(shares["share"].sum("source"), 1.0, rtol=1e-12)
+    assert np.all(shares["variance"] > 0)
+
+
+def test_each_source_alone_moves_only_what_it_draws(truth):
+    """The DMA level draw scales E', E'' only: with just it the band is non-degenerate; a source with no
+    stored uncertainty (the Table 1 descriptors) gives zero width."""
+    mat, surf, gen = truth
+    alone = propagate(_material(truth, 0.05), surf, V, PRESSURE, {"b": 7.0}, sources="dma", draws=40, seed=2,
+                      temperature=20.0)
+    assert np.all(alone["mu_std"] > 0)
+    none = propagate(mat, surf, V, PRESSURE, {"b": 7.0}, sources="surface", draws=10, seed=2, temperature=20.0)
+    assert np.all(none["mu_std"].values == 0.0)
+
+
+def test_dask_chunked_equals_in_memory(truth):
+    mat, _, gen = truth
+    kw = dict(draws=24, seed=9, temperature=20.0)
+    mem = propagate(_material(truth, 0.01), _surface(truth), V, PRESSURE, _dry(gen, 0.1, 500.0, 0.05, 0.9), **kw)
+    lazy = propagate(_material(truth, 0.01), _surface(truth), V, PRESSURE, _dry(gen, 0.1, 500.0, 0.05, 0.9),
+                     chunks=5, **kw)
+    assert lazy.attrs["uncertainty_scheduler"].startswith("dask")
+    xr.testing.assert_allclose(mem[["mu", "mu_quantile", "mu_std"]], lazy[["mu", "mu_quantile", "mu_std"]],
+                               rtol=1e-12)
+
+
+def test_archive_round_trip(truth, tmp_path):
+    import fricxr
+
+    mat, _, gen = truth
+    res = propagate(mat, _surface(truth), V, PRESSURE, _dry(gen, 0.1, 500.0, 0.05), draws=12, seed=4,
+                    temperature=20.0)
+    path = tmp_path / "band.nc"
+    fricxr.to_netcdf(res, path)
+    back = fricxr.open_dataset(path)
+    xr.testing.assert_identical(back[["mu", "mu_quantile", "mu_std"]].load(), res[["mu", "mu_quantile", "mu_std"]])
+    assert back.attrs["uncertainty_seed"] == 4
+    assert "uncertainty.propagate_parameters" in back.attrs
+
+
+def test_parameter_draws_are_truncated_and_correlated():
+    """b with a stderr as large as itself stays positive; tau0-log10 vc keep their correlation."""
+    ds = xr.Dataset({"b": 1.0, "b_stderr": 1.0, "tau0": 1e4, "tau0_stderr": 1e3, "log10_vc": -3.0,
+                     "log10_vc_stderr": 0.1})
+    names = ["b", "tau0", "log10_vc"]
+    corr = np.array([[1.0, np.nan, np.nan], [np.nan, 1.0, 0.8], [np.nan, 0.8, 1.0]])   # b from a separate wet fit
+    ds["correlation"] = xr.DataArray(corr, dims=("parameter", "parameter_2"),
+                                     coords={"parameter": names, "parameter_2": names})
+    out = draw_parameters(ds, 5000, np.random.default_rng(0))
+    assert float(out["b"].min()) > 0
+    r = np.corrcoef(out["tau0"].values[1:], np.log10(out["vc"].values[1:]))[0, 1]
+    assert abs(r - 0.8) < 0.03
+    assert float(out["b"][0]) == 1.0 and float(out["tau0"][0]) == 1e4
+
+
+def test_persson_band(truth):
+    mat, _, _ = truth
+    res = propagate(mat, _surface(truth), V, PRESSURE, theory="persson", draws=8, seed=1, temperature=20.0)
+    lo, hi = band(res, 0.95)
+    assert res.attrs["uncertainty_sources"] == ["dma", "surface"]
+    assert np.all(lo < hi) and "mu_visc" in res
+
+
+@pytest.mark.parametrize("kw, error, text", [
+    ({"draws": 1}, ModelError, "draws=1"),
+    ({"draws": 2.5}, FricxrTypeError, "draws"),
+    ({"seed": -1}, ModelError, "seed"),
+    ({"sources": ["roughness"]}, ModelError, "roughness"),
+    ({"sources": []}, ModelError, "empty"),
+    ({"theory": "gw"}, ModelError, "theory"),
+])
+def test_bad_arguments_are_refused(truth, kw, error, text):
+    mat, surf, _ = truth
+    with pytest.raises(error, match=text):
+        propagate(mat, surf, V, PRESSURE, {"b": 7.0}, temperature=20.0, **kw)
+
+
+def test_engine_validation_applies(truth):
+    """Inputs go through the engine's own checks: a negative velocity is the engine's error."""
+    mat, surf, _ = truth
+    with pytest.raises(Exception, match="velocity"):
+        propagate(mat, surf, [-1e-3], PRESSURE, {"b": 7.0}, draws=4, temperature=20.0)
