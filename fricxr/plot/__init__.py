@@ -10,6 +10,7 @@ ticks, long curves reduced to a min/max envelope at figure resolution).
 * :mod:`fricxr.plot.surface` — profile, height/summit distributions, HDC with the bifractal fit, PSD.
 * :mod:`fricxr.plot.friction` — μ(v) and contact quantities of a simulation.
 * :mod:`fricxr.plot.fit` — measured vs simulated friction with residual panels.
+* :mod:`fricxr.plot.uncertainty` — μ(v) bands beside the measurement with its scatter; variance shares.
 
 Axes show display units (µm or mm, MPa; velocities in m/s like the CLI); the data stay SI.
 """
@@ -18,7 +19,7 @@ from __future__ import annotations
 
 import importlib
 
-_MODULES = ("dma", "surface", "friction", "fit", "persson")
+_MODULES = ("dma", "surface", "friction", "fit", "persson", "uncertainty")
 
 
 def __getattr__(name):
