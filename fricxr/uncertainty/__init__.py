@@ -7,8 +7,9 @@ engine once over it and returns quantiles beside the central value;
 :func:`variance_shares` says which input matters.
 """
 
-from .propagate import LEVELS, QUANTILES, THEORIES, band, propagate, variance_shares
-from .sources import SOURCES, draw_material, draw_parameters, draw_surface, modulus_level_stderr
+from .propagate import LEVELS, QUANTILES, THEORIES, band, level_route, propagate, variance_shares
+from .sources import (SOURCES, draw_level, draw_material, draw_parameters, draw_surface,
+                      modulus_level_stderr)
 
-__all__ = ["propagate", "variance_shares", "band", "QUANTILES", "LEVELS", "THEORIES", "SOURCES", "draw_material",
-           "draw_parameters", "draw_surface", "modulus_level_stderr"]
+__all__ = ["propagate", "variance_shares", "band", "level_route", "QUANTILES", "LEVELS", "THEORIES", "SOURCES",
+           "draw_level", "draw_material", "draw_parameters", "draw_surface", "modulus_level_stderr"]

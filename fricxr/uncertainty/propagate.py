@@ -17,9 +17,9 @@ import xarray as xr
 
 from .. import schema
 from ..errors import FricxrTypeError, ModelError
-from .sources import DRAW, SOURCES, draw_material, draw_parameters, draw_surface
+from .sources import DRAW, SOURCES, _check_prony, draw_level, draw_material, draw_parameters, draw_surface
 
-__all__ = ["propagate", "variance_shares", "band", "QUANTILES", "LEVELS", "THEORIES"]
+__all__ = ["propagate", "variance_shares", "band", "level_route", "QUANTILES", "LEVELS", "THEORIES"]
 
 #: the quantiles every result carries (central 68 % and 95 % bands and the median)
 QUANTILES = (0.025, 0.16, 0.5, 0.84, 0.975)
@@ -92,11 +92,70 @@ def _parameters(parameters, draws, rng, use):
     return out
 
 
-def _inputs(material, surface, parameters, draws, chosen, gens):
-    mat = draw_material(material, draws, gens["dma"]) if "dma" in chosen else material
+def _option(engine_kwargs, name):
+    options = engine_kwargs.get("options")
+    if name in engine_kwargs:
+        return engine_kwargs[name]
+    return options.get(name) if isinstance(options, dict) else getattr(options, name, None)
+
+
+def _scalar_pressure(pressure):
+    """The nominal pressure [Pa] as a float when it is one value, else None."""
+    from ..quantity import magnitude
+
+    if isinstance(pressure, xr.DataArray) and pressure.ndim:
+        return None
+    p = magnitude(pressure, "Pa", name="pressure", what="propagate")
+    return float(p) if np.ndim(p) == 0 else None
+
+
+def level_route(pressure, engine_kwargs):
+    """How the DMA level enters: ``'pressure'`` (one modulus table) or ``'material'`` (a table per draw).
+
+    Both theories depend on the moduli and the nominal pressure only through E/σ0 (and
+    τ0/σ0 for adhesion), so E·exp(ε) at σ0 is the same run as E at σ0·exp(−ε) with
+    τ0·exp(−ε) (checked to 1e-14 in the tests).  The flash temperature (absolute heat),
+    strain softening, a user's closure and several pressures at once take the material route.
+    """
+    if _option(engine_kwargs, "flash_temperature") or _option(engine_kwargs, "strain_softening") is not None:
+        return "material"
+    if callable(_option(engine_kwargs, "closure")) or _scalar_pressure(pressure) is None:
+        return "material"
+    tau0 = engine_kwargs.get("tau0")
+    if tau0 is not None and not isinstance(tau0, xr.DataArray) and np.ndim(tau0) != 0:
+        return "material"
+    return "pressure"
+
+
+def _inputs(material, surface, parameters, draws, chosen, gens, route):
+    mat, level = material, None
+    if "dma" in chosen:
+        _check_prony(material)
+        if route == "material":
+            mat = draw_material(material, draws, gens["dma"])
+        else:
+            level = draw_level(material, draws, gens["dma"])
     surf = draw_surface(surface if "surface" in chosen else _no_stderr(surface), draws, gens["surface"])
     params = _parameters(parameters, draws, gens["parameters"], "parameters" in chosen)
-    return mat, surf, params
+    return mat, surf, params, level
+
+
+def _equivalent(pressure, params, engine_kwargs, level):
+    """Pressure and tau0 divided by the level factor (the 'pressure' route of :func:`level_route`)."""
+    if level is None:
+        return pressure, params, engine_kwargs
+    p = xr.DataArray(_scalar_pressure(pressure), attrs={"units": "Pa"}) / level
+    params, kw = dict(params), dict(engine_kwargs)
+    from ..quantity import magnitude
+
+    for where in (params, kw):
+        tau0 = where.get("tau0")
+        if isinstance(tau0, xr.DataArray):
+            where["tau0"] = (tau0 / level).assign_attrs(tau0.attrs)
+        elif tau0 is not None:
+            where["tau0"] = (xr.DataArray(float(magnitude(tau0, "Pa", name="tau0", what="propagate"))) / level
+                             ).assign_attrs(units="Pa")
+    return p.assign_attrs(units="Pa"), params, kw
 
 
 def _no_stderr(ds):
@@ -221,18 +280,23 @@ def propagate(material, surface, velocity, pressure, parameters=None, *, theory=
     if theory == "persson" and parameters is not None:
         raise ModelError("propagate: theory='persson' takes no friction parameters (b, tau0, vc); drop parameters.")
     gens = _generators(seed)
-    mat, surf, params = _inputs(material, surface, parameters, draws, chosen, gens)
-    result = _evaluate(theory, mat, surf, velocity, pressure, params, chunks, engine_kwargs)
+    route = level_route(pressure, engine_kwargs) if "dma" in chosen else "none"
+    mat, surf, params, level = _inputs(material, surface, parameters, draws, chosen, gens, route)
+    p, params, kw = _equivalent(pressure, params, engine_kwargs, level)
+    result = _evaluate(theory, mat, surf, velocity, p, params, chunks, kw)
     step, name, _ = THEORIES[theory]
     out = _reduce(result, name, draws)
     scheduler = _scheduler() if chunks is not None else "in memory"
     out.attrs.update({k: v for k, v in result.attrs.items() if k in ("model", "reference_temperature", "closure")})
     out.attrs.update(uncertainty_theory=theory, uncertainty_sources=list(chosen), uncertainty_seed=seed,
                      uncertainty_draws=draws, uncertainty_quantiles=list(QUANTILES), uncertainty_scheduler=scheduler,
-                     uncertainty_engine=step)
+                     uncertainty_engine=step, uncertainty_dma_route=route)
+    scalar = _scalar_pressure(pressure)
+    if scalar is not None:
+        out.attrs["pressure"] = scalar
     return schema.add_provenance(out, "uncertainty.propagate", parameters={
         "theory": theory, "sources": list(chosen), "seed": seed, "draws": draws, "chunks": chunks,
-        "quantiles": list(QUANTILES), "scheduler": scheduler})
+        "quantiles": list(QUANTILES), "scheduler": scheduler, "dma_route": route})
 
 
 def _scheduler():

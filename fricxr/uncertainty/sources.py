@@ -10,9 +10,10 @@ over a new ``draw`` dim (index 0 is the central value, draws 1 … N the random 
   bifractal fit's ``correlation`` where given), truncated to 2 <= D1 < 3,
   2 < D2 < 3 and positive lengths;
 * ``dma``: the level of the master curve, a common factor exp(ε) on every Prony
-  strength and the equilibrium modulus, with ε normal of standard deviation the
-  rms relative residual of the Prony fit (``fit_residual_storage``,
-  ``fit_residual_loss``), or ``modulus_level_stderr`` when the material carries it.
+  strength and the equilibrium modulus (:func:`draw_level`), with ε normal of
+  standard deviation the rms relative residual of the Prony fit
+  (``fit_residual_storage``, ``fit_residual_loss``), or ``modulus_level_stderr``
+  when the material carries it.
 
 A source without stored uncertainties draws its central value N times.
 """
@@ -201,8 +202,20 @@ def modulus_level_stderr(material):
     return np.sqrt(mean_sq)
 
 
+def draw_level(material, draws, rng):
+    """The factor exp(ε) on the moduli of each compound over ``draw`` (entry 0: 1) [1].
+
+    ε is normal with the standard deviation of :func:`modulus_level_stderr`.
+    """
+    sigma = modulus_level_stderr(material)
+    sd = np.asarray(sigma.values, float)
+    eps = np.where(np.isfinite(sd), sd, 0.0) * rng.standard_normal((draws,) + sd.shape)
+    coords = {k: v for k, v in sigma.coords.items() if set(v.dims) <= set(sigma.dims)}
+    return _stack(np.ones(sd.shape), np.exp(eps), sigma.dims, coords).assign_attrs(units="1")
+
+
 def draw_material(material, draws, rng):
-    """The Prony material over ``draw`` with its level drawn (strengths and E_0 times exp(ε)).
+    """The Prony material over ``draw`` with its level drawn (strengths and E_0 times :func:`draw_level`).
 
     Parameters
     ----------
@@ -216,17 +229,17 @@ def draw_material(material, draws, rng):
     -------
     xarray.Dataset
     """
-    if "relaxation_strength" not in material or "equilibrium_modulus" not in material:
-        raise ModelError("propagate: dma: the material must be a Prony Dataset (relaxation_strength, "
-                         "equilibrium_modulus; fricxr.dma.fit_prony) to draw its uncertainty; drop 'dma' from "
-                         "sources for a tabulated master curve.")
-    sigma = modulus_level_stderr(material)
-    sd = np.asarray(sigma.values, float)
-    eps = np.where(np.isfinite(sd), sd, 0.0) * rng.standard_normal((draws,) + sd.shape)
-    factor = _stack(np.ones(sd.shape), np.exp(eps), sigma.dims, {k: v for k, v in sigma.coords.items()
-                                                                  if set(v.dims) <= set(sigma.dims)})
+    _check_prony(material)
+    factor = draw_level(material, draws, rng)
     out = material.copy()
     for k in ("relaxation_strength", "equilibrium_modulus"):
         out[k] = (material[k] * factor).assign_attrs(material[k].attrs)
     out.attrs = dict(material.attrs)
     return out
+
+
+def _check_prony(material):
+    if "relaxation_strength" not in material or "equilibrium_modulus" not in material:
+        raise ModelError("propagate: dma: the material must be a Prony Dataset (relaxation_strength, "
+                         "equilibrium_modulus; fricxr.dma.fit_prony) to draw its uncertainty; drop 'dma' from "
+                         "sources for a tabulated master curve.")

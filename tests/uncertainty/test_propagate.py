@@ -157,3 +157,22 @@ def test_engine_validation_applies(truth):
     mat, surf, _ = truth
     with pytest.raises(Exception, match="velocity"):
         propagate(mat, surf, [-1e-3], PRESSURE, {"b": 7.0}, draws=4, temperature=20.0)
+
+
+def test_dma_level_as_equivalent_pressure_matches_material_draws(truth):
+    """The DMA level enters as sigma0 exp(-eps), tau0 exp(-eps) (one modulus table): the same mu as drawing
+    the Prony strengths themselves (a table per draw), with the same stream of the seed."""
+    from fricxr.friction import simulate
+    from fricxr.uncertainty import draw_material, level_route
+
+    mat, surf, gen = truth
+    material = _material(truth, 0.05)
+    kw = dict(vc=gen.vc, modulus_ratio=gen.modulus_ratio_tsweep, n=gen.n, temperature=20.0)
+    assert level_route(PRESSURE, kw) == "pressure"
+    assert level_route(PRESSURE, {"closure": lambda p, m, s: 1e-5}) == "material"
+    res = propagate(material, surf, V, PRESSURE, {"b": 7.0}, sources="dma", draws=6, seed=8, tau0=gen.tau0, **kw)
+    assert res.attrs["uncertainty_dma_route"] == "pressure"
+    rng = np.random.default_rng(np.random.SeedSequence(8).spawn(3)[0])    # the dma stream (SOURCES order)
+    direct = simulate(draw_material(material, 6, rng), surf, V, PRESSURE, b=7.0, tau0=gen.tau0, **kw)["mu"]
+    np.testing.assert_allclose(res["mu_quantile"], direct.isel(draw=slice(1, None)).quantile(
+        list(QUANTILES), dim="draw").transpose("quantile", ...), rtol=1e-12)

@@ -1,0 +1,98 @@
+"""Throughput along the ``draw`` dim of fricxr.uncertainty.propagate against the engine's own points/s.
+
+Side by side, on the same number of points N = draws x velocities: the engine (``simulate`` or
+``persson``) on one grid of N velocities, and ``propagate`` with N/velocities draws of each source
+(the whole call: draws, one engine call over ``draw``, quantiles).  Target (issue 30): ratio >= 0.8.
+The ``dma`` source changes the moduli per draw, so the engine builds one modulus table per draw;
+that cost is what its ratio measures.
+
+Run:  python benchmarks/bench_uncertainty.py [--draws 200] [--repeat 5]
+Runner:  ``bench_uncertainty.run(draws=200, repeat=5)`` returns a list of rows
+(case, points, engine points/s, propagate points/s, ratio).
+"""
+
+from __future__ import annotations
+
+import argparse
+import time
+import warnings
+
+import numpy as np
+import xarray as xr
+
+PRESSURE = 12.3e3
+
+
+def _inputs():
+    from fricxr.datasets import virtual_lab
+
+    mat = virtual_lab.materials().sel(filler=40.0).assign(modulus_level_stderr=xr.DataArray(0.01))
+    surf = virtual_lab.surfaces().sel(substrate="granite")
+    for k in ("xi_perp", "xi_par", "lambda2"):
+        surf[f"{k}_stderr"] = 0.01 * surf[k]
+    surf["D1_stderr"] = surf["D2_stderr"] = surf["s_stderr"] = xr.DataArray(0.005)
+    gen = virtual_lab.generating_parameters().sel(filler=40.0, substrate="granite")
+    params = xr.Dataset({"b": gen.b, "b_stderr": 0.1, "tau0": gen.tau0, "tau0_stderr": 500.0,
+                         "log10_vc": np.log10(gen.vc), "log10_vc_stderr": 0.05,
+                         "modulus_ratio": gen.modulus_ratio_tsweep, "n": gen.n})
+    return mat, surf, params, virtual_lab.VELOCITIES
+
+
+def _pair(engine, propagated, repeat):
+    """Best of ``repeat`` of each, timed alternately so that a busy machine slows both alike."""
+    engine(), propagated()                   # warm: numba, tables, imports
+    best = [np.inf, np.inf]
+    for _ in range(repeat):
+        for i, fn in enumerate((engine, propagated)):
+            t = time.perf_counter()
+            fn()
+            best[i] = min(best[i], time.perf_counter() - t)
+    return best
+
+
+def run(draws=200, repeat=5):
+    """Rows (case, points, engine points/s, propagate points/s, ratio) for DIK and Persson."""
+    from fricxr.friction import persson, simulate
+    from fricxr.surface import bifractal_psd
+    from fricxr.uncertainty import propagate
+    from fricxr.uncertainty.propagate import _default_wavenumber
+
+    mat, surf, params, v = _inputs()
+    n = (draws + 1) * v.size                  # propagate evaluates the central value beside the draws
+    grid = np.logspace(np.log10(v.min()), np.log10(v.max()), n)
+    kw = dict(b=params.b, tau0=params.tau0, vc=10.0 ** params.log10_vc, modulus_ratio=params.modulus_ratio,
+              n=params.n, temperature=20.0)
+    rows = []
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        for sources in (["parameters"], ["surface"], ["dma"], "all"):
+            engine, t = _pair(lambda: simulate(mat, surf, grid, PRESSURE, **kw),
+                              lambda: propagate(mat, surf, v, PRESSURE, params, sources=sources, draws=draws, seed=1,
+                                                temperature=20.0), repeat)
+            rows.append((f"DIK, {sources if isinstance(sources, str) else sources[0]}", n, n / engine, n / t,
+                         engine / t))
+        vp = v[::3]
+        n_p = (draws + 1) * vp.size
+        grid_p = np.logspace(np.log10(vp.min()), np.log10(vp.max()), n_p)
+        psd = bifractal_psd(surf, _default_wavenumber(surf))
+        engine_p, t = _pair(lambda: persson(mat, psd, grid_p, PRESSURE, temperature=20.0),
+                            lambda: propagate(mat, surf, vp, PRESSURE, theory="persson", sources=["surface"],
+                                              draws=draws, seed=1, temperature=20.0), repeat)
+        rows.append(("Persson, surface", n_p, n_p / engine_p, n_p / t, engine_p / t))
+    return rows
+
+
+def main(argv=None):
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--draws", type=int, default=200)
+    ap.add_argument("--repeat", type=int, default=5)
+    args = ap.parse_args(argv)
+    rows = run(args.draws, args.repeat)
+    print("| case (sources drawn) | points | engine points/s | propagate points/s | ratio |")
+    print("|---|---|---|---|---|")
+    for case, n, e, p, r in rows:
+        print(f"| {case} | {n} | {e:.3g} | {p:.3g} | {r:.2f} |")
+
+
+if __name__ == "__main__":
+    main()
