@@ -113,6 +113,35 @@ def _add_roughness(sub):
     p.set_defaults(func=run)
 
 
+def _at_least(low):
+    def parse(text):
+        try:
+            value = int(text)
+        except ValueError:
+            raise argparse.ArgumentTypeError(f"{text!r} is not an integer") from None
+        if value < low:
+            raise argparse.ArgumentTypeError(f"{value} is below {low}")
+        return value
+    return parse
+
+
+def _add_draws(p):
+    """``--draws N`` and ``--seed``: quantiles of mu from the inputs' uncertainties into the archive."""
+    g = p.add_argument_group("uncertainty band (fricxr.uncertainty, THEORY.md 17)")
+    g.add_argument("--draws", type=_at_least(2), default=None, metavar="N",
+                   help="draw the stored uncertainties N times (master-curve level, descriptor and fit standard "
+                        "errors) and write the quantiles of mu beside it (default: no band)")
+    g.add_argument("--seed", type=_at_least(0), default=None, help="seed of the draws (default 0; with --draws)")
+
+
+def _draw_rule(args):
+    return (args.seed is not None and args.draws is None, "--seed seeds the draws of --draws N: give --draws too.")
+
+
+def _draws(args):
+    return {"draws": args.draws, "seed": 0 if args.seed is None else args.seed}
+
+
 def _add_simulate(sub):
     p = sub.add_parser("simulate", help="master curve + descriptors -> friction mu(v) (DIK model)")
     p.add_argument("--material", type=_path, required=True,
@@ -134,6 +163,7 @@ def _add_simulate(sub):
     p.add_argument("--log-columns", type=_csv_list, default=None, metavar="NAME",
                    help="'aT' when the --shifts table holds log10 aT under a plain header (default: detected)")
     _add_material_options(p)
+    _add_draws(p)
     _add_out(p, "fricxr-simulate")
 
     def run(args):
@@ -145,13 +175,14 @@ def _add_simulate(sub):
                 (args.tau0 is None and bool(adhesion),
                  lambda: f"{', '.join(adhesion)}: adhesion parameters, used only for dry friction; give --tau0 too (or leave "
                  "them out for wet friction)."),
-                (not args.vmin < args.vmax, f"--vmin {args.vmin:g} and --vmax {args.vmax:g}: give --vmin < --vmax [m/s]."))
+                (not args.vmin < args.vmax, f"--vmin {args.vmin:g} and --vmax {args.vmax:g}: give --vmin < --vmax [m/s]."),
+                _draw_rule(args))
         pipeline.run_simulate(args.material, args.surface, args.out, pressure=args.pressure, vmin=args.vmin,
                               vmax=args.vmax, b=args.b, tau0=args.tau0, vc=args.vc,
                               modulus_ratio=args.modulus_ratio, n=args.n, temperature=args.temperature,
                               shifts=args.shifts, shift_options=_shift_options(args),
                               material_options=_material_options(args), resolution=args.resolution,
-                              overwrite=args.overwrite)
+                              overwrite=args.overwrite, **_draws(args))
 
     p.set_defaults(func=run)
 
@@ -178,6 +209,7 @@ def _add_fit(sub):
                    help="profile resolution lambda_c [m] of the lambda_min flag (default 1e-6)")
     _add_reader_options(p, log=True, velocity_unit=True, columns="velocity,mu")
     _add_material_options(p)
+    _add_draws(p)
     _add_out(p, "fricxr-fit")
 
     def run(args):
@@ -188,7 +220,7 @@ def _add_fit(sub):
         _refuse(args, *_shift_rules(args, file_temperature=True),
                 (args.b is not None and b_range is not None,
                  lambda: f"--b {args.b:g} fixes b, --b-range bounds it when it is fitted: give one of them."),
-                (not lo < hi, f"--b-range {lo:g} {hi:g}: give LO < HI."))
+                (not lo < hi, f"--b-range {lo:g} {hi:g}: give LO < HI."), _draw_rule(args))
         read = _options(args, "encoding", "columns", "velocity_unit")
         if _log_columns(args, _LOG_FILES["fit"])["velocity"]:
             read["log_velocity"] = True
@@ -196,7 +228,7 @@ def _add_fit(sub):
                          temperature=args.temperature, modulus_ratio=args.modulus_ratio, n=args.n, b=args.b,
                          b_range=b_range, condition=args.condition, shifts=args.shifts,
                          shift_options=_shift_options(args), material_options=_material_options(args),
-                         resolution=args.resolution, overwrite=args.overwrite, **read)
+                         resolution=args.resolution, overwrite=args.overwrite, **_draws(args), **read)
 
     p.set_defaults(func=run)
 
@@ -229,6 +261,7 @@ def _add_persson(sub):
                    help="'aT' when the --shifts table holds log10 aT under a plain header (default: detected)")
     _add_reader_options(p, units=True, columns="x,height")
     _add_material_options(p)
+    _add_draws(p)
     _add_out(p, "fricxr-persson")
 
     def run(args):
@@ -237,14 +270,14 @@ def _add_persson(sub):
         _refuse(args, *_shift_rules(args),
                 (not args.vmin < args.vmax, f"--vmin {args.vmin:g} and --vmax {args.vmax:g}: give --vmin < --vmax [m/s]."),
                 (args.q1 is not None and args.q1_slope is not None,
-                 "--q1 and --q1-slope both choose q1: give one of them."))
+                 "--q1 and --q1-slope both choose q1: give one of them."), _draw_rule(args))
         pipeline.run_persson(args.material, args.spectrum, args.out, pressure=args.pressure,
                              temperature=args.temperature, shifts=args.shifts, vmin=args.vmin, vmax=args.vmax,
                              q1=args.q1, gamma=args.gamma, overwrite=args.overwrite,
                              shift_options=_shift_options(args), material_options=_material_options(args),
                              q1_slope=args.q1_slope, flash_temperature=args.flash_temperature,
                              strain_softening=args.strain_softening,
-                             material_representation=args.material_representation,
+                             material_representation=args.material_representation, **_draws(args),
                              **_options(args, "psd_dimension", "x_unit", "height_unit", "encoding", "columns"))
 
     p.set_defaults(func=run)

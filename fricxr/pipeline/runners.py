@@ -149,7 +149,7 @@ SIMULATE_OUTPUTS = ("simulation.nc", "friction_mu.png", "friction_contact.png")
 
 def run_simulate(material, surface, out, *, pressure, vmin, vmax, b, tau0=None, vc=None, modulus_ratio=None, n=None,
                  temperature=None, shifts=None, overwrite=False, shift_options=None, material_options=None,
-                 resolution=None, velocities=60, options=None):
+                 resolution=None, velocities=60, options=None, draws=None, seed=0):
     """``fricxr simulate``: material + descriptors → μ(v) at ``temperature`` (netCDF + PNG).
 
     ``material`` is a fricxr netCDF file or a text master curve (``material_options``
@@ -159,6 +159,8 @@ def run_simulate(material, surface, out, *, pressure, vmin, vmax, b, tau0=None, 
     only); with ``tau0``, ``vc`` defaults to 1e-3 m/s.  ``resolution`` [m] is the
     profile resolution of the λ_min flag; ``options`` (a
     :class:`~fricxr.friction.SimulateOptions` or dict) go to :func:`fricxr.friction.simulate`.
+    ``draws`` N (with ``seed``) adds ``mu_quantile``, ``mu_std`` from the stored uncertainties
+    (:func:`fricxr.uncertainty.propagate`, THEORY.md §17).
     """
     out = Path(out)
     check_free([out / name for name in SIMULATE_OUTPUTS], overwrite)
@@ -173,11 +175,27 @@ def run_simulate(material, surface, out, *, pressure, vmin, vmax, b, tau0=None, 
     kwargs.update({k: v for k, v in (("temperature", temperature), ("shifts", table), ("resolution", resolution))
                    if v is not None})
     res = friction_stage(mat, sur, velocity, pressure, **kwargs)["simulation"]
+    if draws is not None:
+        res = with_band(res, mat, sur, velocity, pressure, kwargs, draws, seed)
     write_netcdf(res, out / "simulation.nc", overwrite=overwrite)
     state = conditions_text(pressure, _temperature_text(temperature, mat), b=b, tau0=tau0)
     figs.render(figs.friction_figures(res, conditions=state), out, overwrite=overwrite)
     at = f" at {temperature:g} degC" if temperature is not None else ""
     print(f"simulated {velocity.size} velocities {vmin:g}-{vmax:g} m/s at {pressure:g} Pa{at}; wrote {out}/simulation.nc")
+
+
+def with_band(res, material, surface, velocity, pressure, kwargs, draws, seed, theory="dik"):
+    """``res`` with the quantiles of its μ from :func:`fricxr.uncertainty.propagate` (``--draws``)."""
+    from ..uncertainty import propagate
+
+    kw = dict(kwargs)
+    params = {k: kw.pop(k) for k in ("b", "tau0", "vc") if k in kw} if theory == "dik" else None
+    kw = {k: v for k, v in kw.items() if v is not None and k != "detail"}
+    band = propagate(material, surface, velocity, pressure, params, theory=theory, draws=draws, seed=seed, **kw)
+    name = "mu" if theory == "dik" else "mu_visc"
+    out = res.assign({f"{name}_quantile": band[f"{name}_quantile"], f"{name}_std": band[f"{name}_std"]})
+    out.attrs.update({k: v for k, v in band.attrs.items() if k.startswith("uncertainty")})
+    return out
 
 
 def _temperature_text(temperature, material):
@@ -205,7 +223,7 @@ FIT_OUTPUTS = ("fit.nc", "fit_overview.png")
 
 def run_fit(friction, material, surface, out, *, pressure=None, temperature=None, modulus_ratio=None, n=None,
             b=None, b_range=None, condition=None, overwrite=False, shifts=None, shift_options=None,
-            material_options=None, resolution=None, options=None, **read_options):
+            material_options=None, resolution=None, options=None, draws=None, seed=0, **read_options):
     """``fricxr fit``: measured friction file → b, τ0, v_c (netCDF + PNG).
 
     ``pressure`` [Pa] and ``temperature`` [degC] default to what the file's
@@ -218,7 +236,9 @@ def run_fit(friction, material, surface, out, *, pressure=None, temperature=None
     :class:`~fricxr.friction.SimulateOptions` or dict).  ``shifts`` (a shift-table
     file), ``resolution`` [m] and ``temperature`` go to the simulations of the fit;
     ``material_options`` to :func:`fricxr.io.read_master_curve` for a text master
-    curve; ``read_options`` to :func:`fricxr.io.read_friction`.
+    curve; ``read_options`` to :func:`fricxr.io.read_friction`.  ``draws`` N (with ``seed``) adds
+    ``mu_simulated_quantile`` from the fit's standard errors and correlations and the inputs'
+    uncertainties (:func:`fricxr.uncertainty.fit_band`).
     """
     from ..io import read_friction
 
@@ -240,7 +260,14 @@ def run_fit(friction, material, surface, out, *, pressure=None, temperature=None
     if simulate_kwargs:
         kwargs["simulate_kwargs"] = simulate_kwargs
     mat = open_material(material, shifts=table, **(material_options or {}))
-    res = fit_stage(measured, mat, open_product(surface, "surface", groups=("descriptors",)), pressure, **kwargs)["fit"]
+    sur = open_product(surface, "surface", groups=("descriptors",))
+    res = fit_stage(measured, mat, sur, pressure, **kwargs)["fit"]
+    if draws is not None:
+        from ..uncertainty import fit_band
+
+        band = fit_band(res, mat, sur, pressure=pressure, draws=draws, seed=seed, **simulate_kwargs)
+        res = res.assign(mu_simulated_quantile=band["mu_simulated_quantile"], mu_simulated_std=band["mu_simulated_std"])
+        res.attrs.update({k: v for k, v in band.attrs.items() if k.startswith("uncertainty")})
     write_netcdf(res, out / "fit.nc", overwrite=overwrite)
     if temperature is None and "temperature" in measured.coords and measured["temperature"].size == 1:
         temperature = float(measured["temperature"])
@@ -280,7 +307,7 @@ def open_softening(path):
 def run_persson(material, spectrum, out, *, pressure, temperature=None, shifts=None, vmin=1e-5, vmax=3e-2,
                 q1=None, gamma=None, overwrite=False, velocities=60, shift_options=None, material_options=None,
                 q1_slope=None, flash_temperature=False, strain_softening=None, material_representation=None,
-                options=None, **read_options):
+                options=None, draws=None, seed=0, **read_options):
     """``fricxr persson``: material + PSD (or profile) → Persson's μ_visc(v) and P(q1) (netCDF + PNG).
 
     ``material`` is a fricxr netCDF file or a text master curve (``material_options``
@@ -291,7 +318,8 @@ def run_persson(material, spectrum, out, *, pressure, temperature=None, shifts=N
     when given; ``q1_slope``, ``flash_temperature``, ``strain_softening`` (a file,
     :func:`open_softening`) and ``material_representation`` are its options too
     (THEORY.md §16.3, §16.6–16.8); ``options`` (a :class:`~fricxr.friction.PerssonOptions` or
-    dict) holds the rest.
+    dict) holds the rest.  ``draws`` N (with ``seed``) adds ``mu_visc_quantile`` from the master
+    curve's level uncertainty (a measured PSD stores none; THEORY.md §17).
     """
     from .. import surface
     from ..friction import persson
@@ -317,6 +345,8 @@ def run_persson(material, spectrum, out, *, pressure, temperature=None, shifts=N
     if strain_softening is not None:
         kwargs["strain_softening"] = open_softening(strain_softening)
     res = persson(mat, psd, velocity, pressure, detail=True, options=options, **kwargs)
+    if draws is not None:
+        res = with_band(res, mat, psd, velocity, pressure, {**kwargs, "options": options}, draws, seed, "persson")
     write_netcdf(res, out / "persson.nc", overwrite=overwrite)
     figs.render([("persson_mu.png", lambda: pper.theories(res, pressure=pressure, temperature=temperature)),
                  ("persson_contact.png", lambda: pper.contact(res, pressure=pressure, temperature=temperature))],

@@ -130,12 +130,15 @@ def level_route(pressure, engine_kwargs):
 def _inputs(material, surface, parameters, draws, chosen, gens, route):
     mat, level = material, None
     if "dma" in chosen:
-        _check_prony(material)
         if route == "material":
+            _check_prony(material)
             mat = draw_material(material, draws, gens["dma"])
         else:
             level = draw_level(material, draws, gens["dma"])
-    surf = draw_surface(surface if "surface" in chosen else _no_stderr(surface), draws, gens["surface"])
+    if _is_psd(surface):     # Persson on a measured PSD: no descriptors to draw
+        surf = surface
+    else:
+        surf = draw_surface(surface if "surface" in chosen else _no_stderr(surface), draws, gens["surface"])
     params = _parameters(parameters, draws, gens["parameters"], "parameters" in chosen)
     return mat, surf, params, level
 
@@ -156,6 +159,26 @@ def _equivalent(pressure, params, engine_kwargs, level):
             where["tau0"] = (xr.DataArray(float(magnitude(tau0, "Pa", name="tau0", what="propagate"))) / level
                              ).assign_attrs(units="Pa")
     return p.assign_attrs(units="Pa"), params, kw
+
+
+def _is_psd(surface):
+    return isinstance(surface, xr.Dataset) and "psd" in surface.data_vars
+
+
+def without_uncertainty(chosen, material, surface, parameters):
+    """The selected sources whose inputs store no uncertainty (they draw their central value)."""
+    from .sources import modulus_level_stderr
+
+    out = []
+    if "dma" in chosen and not np.any(np.nan_to_num(np.asarray(modulus_level_stderr(material).values, float)) > 0):
+        out.append("dma")
+    if "surface" in chosen and (_is_psd(surface) or not any(k.endswith("_stderr") for k in surface.data_vars)):
+        out.append("surface")
+    if "parameters" in chosen and (parameters is None or not any(
+            str(k).endswith("_stderr") for k in (parameters.data_vars if isinstance(parameters, xr.Dataset)
+                                                 else parameters))):
+        out.append("parameters")
+    return out
 
 
 def _no_stderr(ds):
@@ -192,7 +215,7 @@ def _evaluate(theory, mat, surf, velocity, pressure, params, chunks, engine_kwar
     from ..surface import bifractal_psd
 
     q = kw.pop("wavenumber", None)
-    psd = bifractal_psd(surf, _default_wavenumber(surf) if q is None else q)
+    psd = surf if _is_psd(surf) else bifractal_psd(surf, _default_wavenumber(surf) if q is None else q)
     return persson(mat, _chunked(psd, chunks), velocity, pressure, **kw)
 
 
@@ -290,7 +313,9 @@ def propagate(material, surface, velocity, pressure, parameters=None, *, theory=
     out.attrs.update({k: v for k, v in result.attrs.items() if k in ("model", "reference_temperature", "closure")})
     out.attrs.update(uncertainty_theory=theory, uncertainty_sources=list(chosen), uncertainty_seed=seed,
                      uncertainty_draws=draws, uncertainty_quantiles=list(QUANTILES), uncertainty_scheduler=scheduler,
-                     uncertainty_engine=step, uncertainty_dma_route=route)
+                     uncertainty_engine=step, uncertainty_dma_route=route,
+                     uncertainty_sources_without_uncertainty=", ".join(
+                         without_uncertainty(chosen, material, surface, parameters)) or "none")
     scalar = _scalar_pressure(pressure)
     if scalar is not None:
         out.attrs["pressure"] = scalar
