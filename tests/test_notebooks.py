@@ -153,3 +153,12 @@ def test_other_notebooks(path, tmp_path, monkeypatch):
         assert set(gaps) == {"chapter", "persson"}
         assert gaps["persson"][0] > gaps["chapter"][0] + 0.5      # the physical gap is wider (THEORY.md §15)
         assert gaps["persson"][1] < 0.2 * gaps["chapter"][1]
+    if path.stem == "07_uncertainty_bands":
+        # "granite: 95 % band holds the generating curve at 19 of 19 velocities, the measurement at 18 of 19"
+        held = [re.search(r"generating curve at (\d+) of (\d+) velocities, the measurement at (\d+) of", line)
+                for line in lines]
+        held = np.array([[int(g) for g in m.groups()] for m in held if m])
+        assert held.shape == (2, 3) and np.all(held[:, 0] >= 0.8 * held[:, 1]) and np.all(held[:, 2] >= 0.7 * held[:, 1])
+        # "granite at 0.85 mm/s: dma 4 %, surface 87 %, parameters 8 %; additivity 1.04"
+        add = [float(m.group(1)) for m in (re.search(r"additivity (\S+)$", line) for line in lines) if m]
+        assert len(add) == 2 and all(0.8 < a < 1.25 for a in add)

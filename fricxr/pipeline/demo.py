@@ -34,7 +34,8 @@ from .._warmup import warm_up
 from . import figures as figs, report
 from .output import check_free, write_archive, write_netcdf, write_text
 from .progress import Progress, quiet
-from .stages import dma_stage, fit_stage, friction_stage, persson_options_stage, persson_stage, surface_stage
+from .stages import (dma_stage, fit_stage, friction_stage, persson_options_stage, persson_stage, surface_stage,
+                     uncertainty_stage)
 
 #: the quick demo (tests, a first look): two compounds, one scan per substrate
 QUICK_FILLERS = (0.0, 80.0)
@@ -195,6 +196,28 @@ def closure_demo(run: DemoRun) -> None:
     run.section(report.closure_section(table, float(velocity.max())))
 
 
+#: draws per propagation in the demo (four runs; enough for the 68 % band, a first look at the 95 % one)
+DEMO_DRAWS = 100
+
+
+def uncertainty_demo(run: DemoRun) -> None:
+    """μ(v) bands of one compound on both substrates from the DMA, surface and fit uncertainties (THEORY.md §17)."""
+    from ..datasets import virtual_lab
+
+    fitted = run.get("fit", "end_to_end")
+    fillers = [float(f) for f in fitted["filler"].values]
+    one = {"filler": [40.0 if 40.0 in fillers else fillers[-1]]}     # S4K, the chapter's middle compound
+    surface = run.get("surface", "descriptors").assign(correlation=run.get("surface", "bifractal")["correlation"])
+    out = uncertainty_stage(run.get("dma", "prony").sel(one), surface, fitted.sel(one), virtual_lab.VELOCITIES,
+                            virtual_lab.PRESSURE, draws=DEMO_DRAWS, seed=0)
+    run.add("uncertainty", **out)
+    measured = run.inputs["measured"]
+    state = conditions_text(virtual_lab.PRESSURE, virtual_lab.REFERENCE_TEMPERATURE)
+    run.figure(figs.uncertainty_figures(out, measured["mu"].sel(condition="dry", **one),
+                                        scatter=float(measured.attrs.get("noise_relative", 0.0)) or None, state=state))
+    run.section(report.uncertainty_section(out))
+
+
 #: (progress label, stage function) in the order they run; each stage may use the products of those before it
 DEMO_STAGES = [
     ("load the bundled virtual laboratory (SYNTHETIC data)", load_stage),
@@ -204,6 +227,8 @@ DEMO_STAGES = [
     ("fit: b from wet, tau0 and v_c from dry friction (end to end, and with the generating inputs)", fit_demo),
     ("Persson: viscoelastic friction from the areal PSDs beside the DIK model with the fitted b", persson_demo),
     ("closures: the chapter's gap closure beside Persson's exact-elastic mean separation", closure_demo),
+    ("uncertainty: mu(v) bands from the DMA, surface and fit uncertainties, and which input matters",
+     uncertainty_demo),
 ]
 
 

@@ -169,3 +169,14 @@ def demo_figures(folder, sweeps, dma_out, surf_out, simulation, fitted, levelled
     specs = (dma_figures(sweeps, dma_out) + surface_figures(surf_out) + friction_figures(simulation)
              + fit_figures(fitted))
     return render(specs, folder, overwrite=overwrite)
+
+
+def uncertainty_figures(out, measured, *, scatter=None, state=None) -> list:
+    """μ(v) with its 68 % / 95 % bands beside the dry measurement (error bars: its scatter); variance shares."""
+    from ..plot import _common, uncertainty as pun
+
+    band, shares = out["band"], out["shares"]
+    substrates = [{"substrate": s} for s in shares["substrate"].values] if "substrate" in shares.dims else [{}]
+    return [("uncertainty_bands.png", lambda: pun.bands(band, measured, scatter=scatter, conditions=state)),
+            ("uncertainty_shares.png", lambda: _common.grid(lambda c, ax: pun.shares(shares, case=c, ax=ax),
+                                                            substrates, titles=lambda c: ", ".join(map(str, c.values()))))]

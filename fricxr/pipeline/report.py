@@ -176,6 +176,33 @@ def flag_summary(simulation) -> str:
     return "\n".join(lines) + "\n"
 
 
+def uncertainty_section(out, velocities=(1e-5, 1e-3, 3e-2)) -> str:
+    """The fitted dry μ with its 95 % band and each source's share of the variance at three velocities."""
+    band, shares = out["band"], out["shares"]
+    rows = []
+    for sub in band["substrate"].values if "substrate" in band.dims else [None]:
+        b = band.sel(substrate=sub) if sub is not None else band
+        s = shares.sel(substrate=sub) if sub is not None else shares
+        for v in velocities:
+            bv, sv = b.sel(velocity=v, method="nearest").squeeze(), s.sel(velocity=v, method="nearest").squeeze()
+            q = bv["mu_quantile"]
+            share = [f"{100 * float(sv['share'].sel(source=src)):.0f} %" for src in sv["source"].values]
+            rows.append([str(sub), f"{float(bv['velocity']) * 1e3:g}", fmt(bv["mu"]),
+                         f"{fmt(q.sel(quantile=0.025))} – {fmt(q.sel(quantile=0.975))}",
+                         f"{100 * float(bv['mu_std'] / bv['mu']):.1f} %"] + share + [fmt(sv["additivity"])])
+    sources = [str(x) for x in shares["source"].values]
+    sample = str(band["sample"].values.ravel()[0]) if "sample" in band.coords else ""
+    lines = ["## Uncertainty of the fitted dry friction (THEORY.md §17)", "",
+             f"{sample}: the end-to-end fit's μ(v) with {band.attrs.get('uncertainty_draws')} draws of the master "
+             "curve's level (Prony fit residuals), the bifractal descriptors (standard errors and correlations) and "
+             "b, τ0, v_c (standard errors and correlations), seed "
+             f"{band.attrs.get('uncertainty_seed')}; each source's share of the variance from one run per source "
+             "(additivity: their sum over the total variance).", ""]
+    lines += _table(["substrate", "v [mm/s]", "μ", "95 % band", "σ/μ"] + [f"share {x}" for x in sources]
+                    + ["additivity"], rows)
+    return "\n".join(lines) + "\n"
+
+
 def summary_table(sweeps, profiles, measured, dma_out, surf_out, end_to_end, oracle) -> str:
     """The whole Markdown summary of the demo's DMA, surface and fit stages (``profiles`` unused, kept for callers)."""
     return "\n".join([TITLE, "", dma_section(sweeps, dma_out), surface_section(surf_out),

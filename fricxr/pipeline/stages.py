@@ -224,3 +224,23 @@ def persson_options_stage(material, spectrum, *, pressure=0.3e6, temperature=Non
     out["flash_temperature"].attrs.update(units="degC", long_name="flash temperature T(q1) (background where off)")
     out.attrs.update(pressure=pressure, temperature=temperature, q1_from_slope=target)
     return out
+
+
+def uncertainty_stage(material, descriptors, fitted, velocity, pressure=None, *, draws=100, seed=0,
+                      temperature=None) -> dict:
+    """The fitted dry μ(v) with its bands from all three sources, and each source's share of the variance.
+
+    ``material`` (a Prony fit, its residuals give the master curve's level uncertainty), ``descriptors``
+    (with standard errors; a ``correlation`` from the bifractal fit is used when attached) and
+    ``fitted`` (a :func:`fricxr.friction.fit` result) go to :func:`fricxr.uncertainty.propagate`;
+    ``draws`` per run (modest: the demo makes four runs).  ``pressure`` [Pa] and ``temperature``
+    [degC] default to the study's.
+    """
+    from ..uncertainty import propagate, variance_shares
+
+    pressure = _study("STUDY_PRESSURE", pressure)
+    temperature = _study("STUDY_TEMPERATURE", temperature)
+    kw = dict(draws=draws, seed=seed, temperature=temperature)
+    band = propagate(material, descriptors, velocity, pressure, fitted, **kw)
+    shares = variance_shares(material, descriptors, velocity, pressure, fitted, **kw)
+    return {"band": band, "shares": shares}

@@ -114,7 +114,7 @@ def bands(result, measured=None, *, scatter=None, replicate_dim="replicate", lev
     ax = _one_axes(ax, axes)
     if new:
         sources = ", ".join(result.attrs.get("uncertainty_sources", []))
-        title(ax.figure, f"{name}(v) with {', '.join(f'{lv:.0%}' for lv in levels)} bands from {sources} "
+        title(ax.figure, f"{'μ' if name == 'mu' else 'μ_visc'}(v) with {', '.join(f'{lv:.0%}' for lv in levels)} bands from {sources} "
                          f"({result.attrs.get('uncertainty_draws', '?')} draws)" + (f"; {conditions}" if conditions else ""))
     q = result[f"{name}_quantile"]
     for label, sel in _cases(result[name], "velocity"):
@@ -164,6 +164,7 @@ def shares(result, *, ax=None, axes=None, case=None):
     ax.stackplot(v, *[np.nan_to_num(share.sel(source=s).values) for s in share["source"].values],
                  labels=[str(s) for s in share["source"].values], alpha=0.8)
     log_axis(ax, "x")
+    ax.set_xlim(float(v.min()), float(v.max()))
     ax.set_ylim(0, 1)
     ax.set_xlabel(f"sliding velocity [{VELOCITY_UNIT}]")
     ax.set_ylabel("share of the variance [1]")

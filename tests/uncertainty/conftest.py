@@ -21,7 +21,7 @@ def replicate_fits(truth, replicates, seed, noise=0.03):
     """Noise redrawn ``replicates`` times on the generating wet and dry curves, each fitted (one call)."""
     from fricxr.datasets import virtual_lab
     from fricxr.friction import simulate
-    from fricxr.friction.fitting import fit
+    from fricxr.friction import fit
 
     mat, surf, gen = truth
     v = virtual_lab.VELOCITIES
