@@ -36,7 +36,8 @@ __all__ = [
 ]
 
 _IO_ALIASES = {"open_dataset", "open_datatree", "to_netcdf"}
-_SUBMODULES = {"io", "dma", "surface", "friction", "plot", "datasets", "fitresult", "pipeline", "accessor", "cli"}
+_SUBMODULES = {"io", "dma", "surface", "friction", "plot", "datasets", "fitresult", "pipeline", "accessor", "cli",
+               "uncertainty"}
 
 
 def __getattr__(name):
