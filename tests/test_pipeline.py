@@ -36,7 +36,7 @@ def test_quick_demo_writes_every_product_archive_summary_and_figure(demo):
     assert figures == {"dma_isotherms_80f.png", "dma_shift_factors.png", "dma_vertical_shifts.png",
                        "dma_master_curves.png", "dma_relaxation_spectrum.png", "surface_granite.png",
                        "surface_asphalt.png", "friction_mu.png", "friction_contact.png", "fit_overview.png",
-                       "persson_vs_dik.png", "persson_options.png"}
+                       "persson_vs_dik.png", "persson_options.png", "uncertainty_bands.png", "uncertainty_shares.png"}
     for p in result["figures"]:
         assert p.stat().st_size > 10_000, p
     assert not list(out.rglob("*.part*"))          # no temporary files left behind
@@ -49,7 +49,11 @@ def test_quick_demo_writes_every_product_archive_summary_and_figure(demo):
 def test_demo_archive_opens_as_a_tree_of_stages(demo):
     out, result = demo
     tree = xr.open_datatree(out / "fricxr-demo.nc")
-    assert set(tree.children) == {"dma", "surface", "friction", "fit", "persson", "closures"}
+    assert set(tree.children) == {"dma", "surface", "friction", "fit", "persson", "closures", "uncertainty"}
+    band = tree["uncertainty"]["band"].to_dataset()
+    assert band["mu_quantile"].dims[0] == "quantile" and band.attrs["uncertainty_seed"] == 0
+    lo, hi = band["mu_quantile"].sel(quantile=0.025), band["mu_quantile"].sel(quantile=0.975)
+    assert bool(((lo <= band["mu"]) & (band["mu"] <= hi)).all())
     assert set(tree["fit"].children) == {"end_to_end", "generating_inputs"}
     back = fricxr.open_dataset(out / "netcdf" / "fit_end_to_end.nc")
     xr.testing.assert_identical(back, result["products"]["fit/end_to_end"])
