@@ -10,6 +10,14 @@ from fricxr.datasets import virtual_lab
 from fricxr.uncertainty import propagate
 
 
+@pytest.fixture(autouse=True)
+def no_figures(monkeypatch):
+    """The archive is what these tests check; the runners' PNG figures are tested with the CLI."""
+    from fricxr.pipeline import runners
+
+    monkeypatch.setattr(runners.figs, "render", lambda specs, out, overwrite=False: [])
+
+
 @pytest.fixture(scope="module")
 def files(tmp_path_factory):
     folder = tmp_path_factory.mktemp("uq_cli")

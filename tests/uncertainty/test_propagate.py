@@ -74,6 +74,7 @@ def test_variances_add_up_for_small_independent_sources(truth):
     shares = variance_shares(_material(truth, 0.002), _surface(truth, 0.2), V, PRESSURE,
                              _dry(gen, 0.01, 50.0, 0.005), draws=400, seed=3, temperature=20.0)
     assert list(shares["source"].values) == ["dma", "surface", "parameters"]
+    # the sample cross-covariances of independent sources scatter by ~1/sqrt(N): N = 400 keeps them < 10 %
     np.testing.assert_allclose(shares["additivity"], 1.0, atol=0.10)
     np.testing.assert_allclose(shares["share"].sum("source"), 1.0, rtol=1e-12)
     assert np.all(shares["variance"] > 0)
