@@ -10,7 +10,8 @@ engine once over it and returns quantiles beside the central value;
 from .fitted import fit_band
 from .propagate import LEVELS, QUANTILES, THEORIES, band, level_route, propagate, variance_shares
 from .sources import (SOURCES, draw_level, draw_material, draw_parameters, draw_surface,
-                      modulus_level_stderr)
+                      modulus_level_stderr, wlf_shift_stderr)
 
 __all__ = ["propagate", "variance_shares", "fit_band", "band", "level_route", "QUANTILES", "LEVELS", "THEORIES", "SOURCES",
-           "draw_level", "draw_material", "draw_parameters", "draw_surface", "modulus_level_stderr"]
+           "draw_level", "draw_material", "draw_parameters", "draw_surface", "modulus_level_stderr",
+           "wlf_shift_stderr"]

@@ -109,16 +109,20 @@ def _scalar_pressure(pressure):
     return float(p) if np.ndim(p) == 0 else None
 
 
-def level_route(pressure, engine_kwargs):
+def level_route(pressure, engine_kwargs, material=None):
     """How the DMA level enters: ``'pressure'`` (one modulus table) or ``'material'`` (a table per draw).
 
     Both theories depend on the moduli and the nominal pressure only through E/σ0 (and
     τ0/σ0 for adhesion), so E·exp(ε) at σ0 is the same run as E at σ0·exp(−ε) with
     τ0·exp(−ε) (checked to 1e-14 in the tests).  The flash temperature (absolute heat),
-    strain softening, a user's closure and several pressures at once take the material route.
+    strain softening, a user's closure, several pressures at once and a drawn frequency shift
+    (``log_aT_stderr`` in ``material``) take the material route.
     """
     if _option(engine_kwargs, "flash_temperature") or _option(engine_kwargs, "strain_softening") is not None:
         return "material"
+    if material is not None and "log_aT_stderr" in material and np.any(
+            np.nan_to_num(np.asarray(material["log_aT_stderr"].values, float)) > 0):
+        return "material"       # a shift of the frequency axis is no change of E/sigma0
     if callable(_option(engine_kwargs, "closure")) or _scalar_pressure(pressure) is None:
         return "material"
     tau0 = engine_kwargs.get("tau0")
@@ -170,7 +174,8 @@ def without_uncertainty(chosen, material, surface, parameters):
     from .sources import modulus_level_stderr
 
     out = []
-    if "dma" in chosen and not np.any(np.nan_to_num(np.asarray(modulus_level_stderr(material).values, float)) > 0):
+    stored = [modulus_level_stderr(material)] + ([material["log_aT_stderr"]] if "log_aT_stderr" in material else [])
+    if "dma" in chosen and not any(np.any(np.nan_to_num(np.asarray(x.values, float)) > 0) for x in stored):
         out.append("dma")
     if "surface" in chosen and (_is_psd(surface) or not any(k.endswith("_stderr") for k in surface.data_vars)):
         out.append("surface")
@@ -303,7 +308,7 @@ def propagate(material, surface, velocity, pressure, parameters=None, *, theory=
     if theory == "persson" and parameters is not None:
         raise ModelError("propagate: theory='persson' takes no friction parameters (b, tau0, vc); drop parameters.")
     gens = _generators(seed)
-    route = level_route(pressure, engine_kwargs) if "dma" in chosen else "none"
+    route = level_route(pressure, engine_kwargs, material) if "dma" in chosen else "none"
     mat, surf, params, level = _inputs(material, surface, parameters, draws, chosen, gens, route)
     p, params, kw = _equivalent(pressure, params, engine_kwargs, level)
     result = _evaluate(theory, mat, surf, velocity, p, params, chunks, kw)

@@ -13,7 +13,9 @@ over a new ``draw`` dim (index 0 is the central value, draws 1 … N the random 
   strength and the equilibrium modulus (:func:`draw_level`), with ε normal of
   standard deviation the rms relative residual of the Prony fit
   (``fit_residual_storage``, ``fit_residual_loss``), or ``modulus_level_stderr``
-  when the material carries it.
+  when the material carries it; and, when the material carries ``log_aT_stderr``
+  (e.g. :func:`wlf_shift_stderr` of the WLF fit at the test temperature), a shift
+  of its frequency axis.
 
 A source without stored uncertainties draws its central value N times.
 """
@@ -214,8 +216,56 @@ def draw_level(material, draws, rng):
     return _stack(np.ones(sd.shape), np.exp(eps), sigma.dims, coords).assign_attrs(units="1")
 
 
+def wlf_shift_stderr(wlf, temperature):
+    """Standard deviation of the WLF log10 a_T at ``temperature`` from a :func:`fricxr.dma.fit_wlf` result [1].
+
+    Delta method on (C1, C2) with their standard errors and correlation:
+    log a_T = −C1 ΔT/(C2 + ΔT), ΔT = T − T_ref; 0 at the reference temperature.
+    Attach it to a material as ``log_aT_stderr`` to draw the shift (THEORY.md §17.2).
+
+    Parameters
+    ----------
+    wlf : xarray.Dataset
+        ``C1``, ``C2`` [K], their ``_stderr`` and ``correlation``; attrs ``reference_temperature`` [degC].
+    temperature : float
+        Test temperature [degC].
+
+    Examples
+    --------
+    >>> import xarray as xr
+    >>> w = xr.Dataset({"C1": 3.85, "C2": 91.2, "C1_stderr": 0.0, "C2_stderr": 1.0},
+    ...                attrs={"reference_temperature": 20.0})
+    >>> float(wlf_shift_stderr(w, 20.0)), round(float(wlf_shift_stderr(w, 0.0)), 5)
+    (0.0, 0.01519)
+    """
+    dT = float(temperature) - float(wlf.attrs["reference_temperature"])
+    c1, c2 = wlf["C1"], wlf["C2"]
+    grad = xr.concat([-dT / (c2 + dT), c1 * dT / (c2 + dT) ** 2], dim="parameter").assign_coords(
+        parameter=["C1", "C2"]).transpose(..., "parameter")
+    cov = _covariance(wlf, ["C1", "C2"], ["C1_stderr", "C2_stderr"])
+    g = np.asarray(grad.values, float)
+    var = np.einsum("...i,...ij,...j->...", g, cov, g)
+    return xr.DataArray(np.sqrt(np.maximum(var, 0.0)), dims=grad.dims[:-1],
+                        attrs={"units": "1", "long_name": "standard deviation of log10 a_T at the test temperature"})
+
+
+def _shifted(strength, delta, *, tau):
+    """Prony strengths (..., K) moved along log10 tau by ``delta`` (...) decades (linear weights)."""
+    x = np.log10(np.asarray(tau, float))
+    g, d = np.broadcast_arrays(np.asarray(strength, float), np.asarray(delta, float)[..., None])
+    out = g.reshape(-1, x.size).copy()
+    for i, di in enumerate(d.reshape(-1, x.size)[:, 0]):
+        if di:
+            out[i] = np.interp(x - di, x, out[i], left=0.0, right=0.0)
+    return out.reshape(g.shape)
+
+
 def draw_material(material, draws, rng):
-    """The Prony material over ``draw`` with its level drawn (strengths and E_0 times :func:`draw_level`).
+    """The Prony material over ``draw`` with its level drawn (strengths and E_0 times :func:`draw_level`)
+    and, when it carries ``log_aT_stderr`` [decades], its frequency axis shifted by a normal δ.
+
+    The shift moves the Prony strengths along log10 τ (τ_i 10^δ, linear weights between the grid
+    points: exact in the first moment, smoothing by less than a grid step).
 
     Parameters
     ----------
@@ -234,6 +284,15 @@ def draw_material(material, draws, rng):
     out = material.copy()
     for k in ("relaxation_strength", "equilibrium_modulus"):
         out[k] = (material[k] * factor).assign_attrs(material[k].attrs)
+    if "log_aT_stderr" in material:
+        sd = material["log_aT_stderr"].astype(float)
+        z = rng.standard_normal((draws,) + sd.shape)
+        delta = _stack(np.zeros(sd.shape), np.nan_to_num(np.asarray(sd.values)) * z, sd.dims,
+                       {k: v for k, v in sd.coords.items() if set(v.dims) <= set(sd.dims)})
+        moved = xr.apply_ufunc(_shifted, out["relaxation_strength"], delta, kwargs={"tau": material["relaxation_time"]},
+                               input_core_dims=[["relaxation_time"], []], output_core_dims=[["relaxation_time"]])
+        out["relaxation_strength"] = moved.assign_attrs(material["relaxation_strength"].attrs)
+        out["frequency_shift"] = delta.assign_attrs(units="1", long_name="drawn error of log10 a_T")
     out.attrs = dict(material.attrs)
     return out
 

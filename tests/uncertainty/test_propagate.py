@@ -177,3 +177,26 @@ def test_dma_level_as_equivalent_pressure_matches_material_draws(truth):
     direct = simulate(draw_material(material, 6, rng), surf, V, PRESSURE, b=7.0, tau0=gen.tau0, **kw)["mu"]
     np.testing.assert_allclose(res["mu_quantile"], direct.isel(draw=slice(1, None)).quantile(
         list(QUANTILES), dim="draw").transpose("quantile", ...), rtol=1e-12)
+
+
+def test_drawn_frequency_shift_is_the_engines_own_shift(truth):
+    """A Prony series moved by delta = -0.5 decades along log tau (10 grid steps) is the material at the
+    temperature where the WLF log a_T is -0.5: the same mu as the engine's own a_T."""
+    from fricxr.friction import simulate
+    from fricxr.uncertainty import wlf_shift_stderr
+    from fricxr.uncertainty.sources import _shifted
+
+    mat, surf, _ = truth
+    moved = mat.copy()
+    moved["relaxation_strength"] = mat["relaxation_strength"].copy(
+        data=_shifted(mat["relaxation_strength"].values, -0.5, tau=mat["relaxation_time"].values))
+    c1, c2 = 3.85, 91.2                                   # the engine's default WLF constants (the chapter's)
+    warm = 20.0 + 0.5 * c2 / (c1 - 0.5)                   # -C1 dT / (C2 + dT) = -0.5
+    a = simulate(moved, surf, V, PRESSURE, b=7.0, temperature=20.0)["mu"]
+    b = simulate(mat, surf, V, PRESSURE, b=7.0, temperature=warm)["mu"]
+    np.testing.assert_allclose(a, b, rtol=1e-9)
+    wlf = xr.Dataset({"C1": c1, "C2": c2, "C1_stderr": 0.05, "C2_stderr": 2.0}, attrs={"reference_temperature": 20.0})
+    sd = float(wlf_shift_stderr(wlf, 0.0))
+    res = propagate(mat.assign(log_aT_stderr=xr.DataArray(sd), modulus_level_stderr=xr.DataArray(0.0)), surf, V,
+                    PRESSURE, {"b": 7.0}, sources="dma", draws=40, seed=2, temperature=20.0)
+    assert res.attrs["uncertainty_dma_route"] == "material" and np.all(res["mu_std"] > 0)
