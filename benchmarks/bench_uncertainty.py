@@ -6,9 +6,10 @@ Side by side, on the same number of points N = draws x velocities: the engine (`
 The ``dma`` source changes the moduli per draw, so the engine builds one modulus table per draw;
 that cost is what its ratio measures.
 
-Run:  python benchmarks/bench_uncertainty.py [--draws 200] [--repeat 5]
-Runner:  ``bench_uncertainty.run(draws=200, repeat=5)`` returns a list of rows
-(case, points, engine points/s, propagate points/s, ratio).
+Run:  python benchmarks/bench_uncertainty.py [--draws 1000] [--repeat 7]
+Runner:  ``bench_uncertainty.run(draws=1000, repeat=7)`` returns a list of rows
+(case, points, engine points/s, propagate points/s, ratio): medians over
+back-to-back pairs, the ratio the median of the per-pair ratios.
 """
 
 from __future__ import annotations
@@ -39,18 +40,22 @@ def _inputs():
 
 
 def _pair(engine, propagated, repeat):
-    """Best of ``repeat`` of each, timed alternately so that a busy machine slows both alike."""
+    """Median engine and propagate times and the median of their ratios over ``repeat`` back-to-back pairs.
+
+    On a shared machine the load drifts; a pair timed back to back sees about the same load, so the
+    median of the per-pair ratios is steadier than a ratio of best times.
+    """
     engine(), propagated()                   # warm: numba, tables, imports
-    best = [np.inf, np.inf]
-    for _ in range(repeat):
+    times = np.empty((repeat, 2))
+    for r in range(repeat):
         for i, fn in enumerate((engine, propagated)):
             t = time.perf_counter()
             fn()
-            best[i] = min(best[i], time.perf_counter() - t)
-    return best
+            times[r, i] = time.perf_counter() - t
+    return float(np.median(times[:, 0])), float(np.median(times[:, 1])), float(np.median(times[:, 0] / times[:, 1]))
 
 
-def run(draws=200, repeat=5):
+def run(draws=1000, repeat=7):
     """Rows (case, points, engine points/s, propagate points/s, ratio) for DIK and Persson."""
     from fricxr.friction import persson, simulate
     from fricxr.surface import bifractal_psd
@@ -66,29 +71,28 @@ def run(draws=200, repeat=5):
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")
         for sources in (["parameters"], ["surface"], ["dma"], "all"):
-            engine, t = _pair(lambda: simulate(mat, surf, grid, PRESSURE, **kw),
-                              lambda: propagate(mat, surf, v, PRESSURE, params, sources=sources, draws=draws, seed=1,
-                                                temperature=20.0), repeat)
-            rows.append((f"DIK, {sources if isinstance(sources, str) else sources[0]}", n, n / engine, n / t,
-                         engine / t))
+            engine, t, ratio = _pair(lambda: simulate(mat, surf, grid, PRESSURE, **kw),
+                                     lambda: propagate(mat, surf, v, PRESSURE, params, sources=sources, draws=draws,
+                                                       seed=1, temperature=20.0), repeat)
+            rows.append((f"DIK, {sources if isinstance(sources, str) else sources[0]}", n, n / engine, n / t, ratio))
         vp = v[::3]
         n_p = (draws + 1) * vp.size
         grid_p = np.logspace(np.log10(vp.min()), np.log10(vp.max()), n_p)
         psd = bifractal_psd(surf, _default_wavenumber(surf))
-        engine_p, t = _pair(lambda: persson(mat, psd, grid_p, PRESSURE, temperature=20.0),
-                            lambda: propagate(mat, surf, vp, PRESSURE, theory="persson", sources=["surface"],
-                                              draws=draws, seed=1, temperature=20.0), repeat)
-        rows.append(("Persson, surface", n_p, n_p / engine_p, n_p / t, engine_p / t))
+        engine_p, t, ratio = _pair(lambda: persson(mat, psd, grid_p, PRESSURE, temperature=20.0),
+                                   lambda: propagate(mat, surf, vp, PRESSURE, theory="persson", sources=["surface"],
+                                                     draws=draws, seed=1, temperature=20.0), repeat)
+        rows.append(("Persson, surface", n_p, n_p / engine_p, n_p / t, ratio))
     return rows
 
 
 def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--draws", type=int, default=200)
-    ap.add_argument("--repeat", type=int, default=5)
+    ap.add_argument("--draws", type=int, default=1000)
+    ap.add_argument("--repeat", type=int, default=7)
     args = ap.parse_args(argv)
     rows = run(args.draws, args.repeat)
-    print("| case (sources drawn) | points | engine points/s | propagate points/s | ratio |")
+    print("| case (sources drawn) | points | engine points/s | propagate points/s | ratio (median of pairs) |")
     print("|---|---|---|---|---|")
     for case, n, e, p, r in rows:
         print(f"| {case} | {n} | {e:.3g} | {p:.3g} | {r:.2f} |")
