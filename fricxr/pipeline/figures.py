@@ -178,5 +178,5 @@ def uncertainty_figures(out, measured, *, scatter=None, state=None) -> list:
     band, shares = out["band"], out["shares"]
     substrates = [{"substrate": s} for s in shares["substrate"].values] if "substrate" in shares.dims else [{}]
     return [("uncertainty_bands.png", lambda: pun.bands(band, measured, scatter=scatter, conditions=state)),
-            ("uncertainty_shares.png", lambda: _common.grid(lambda c, ax: pun.shares(shares, case=c, ax=ax),
-                                                            substrates, titles=lambda c: ", ".join(map(str, c.values()))))]
+            ("uncertainty_shares.png", lambda: _common.grid(lambda c, ax: pun.shares(shares, case=c, ax=ax), substrates,
+                                                            titles=lambda c: ", ".join(map(str, c.values()))))]

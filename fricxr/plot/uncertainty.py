@@ -114,8 +114,11 @@ def bands(result, measured=None, *, scatter=None, replicate_dim="replicate", lev
     ax = _one_axes(ax, axes)
     if new:
         sources = ", ".join(result.attrs.get("uncertainty_sources", []))
-        title(ax.figure, f"{'μ' if name == 'mu' else 'μ_visc'}(v) with {', '.join(f'{lv:.0%}' for lv in levels)} bands from {sources} "
-                         f"({result.attrs.get('uncertainty_draws', '?')} draws)" + (f"; {conditions}" if conditions else ""))
+        symbol = "μ" if name == "mu" else "μ_visc"
+        shown = ", ".join(f"{lv:.0%}" for lv in levels)
+        draws = result.attrs.get("uncertainty_draws", "?")
+        title(ax.figure, f"{symbol}(v) with {shown} bands from {sources} ({draws} draws)"
+              + (f"; {conditions}" if conditions else ""))
     q = result[f"{name}_quantile"]
     for label, sel in _cases(result[name], "velocity"):
         centre = result[name].isel(sel)

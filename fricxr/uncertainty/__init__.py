@@ -12,6 +12,7 @@ from .propagate import LEVELS, QUANTILES, THEORIES, band, level_route, propagate
 from .sources import (SOURCES, draw_level, draw_material, draw_parameters, draw_surface,
                       modulus_level_stderr, wlf_shift_stderr)
 
-__all__ = ["propagate", "variance_shares", "fit_band", "band", "level_route", "QUANTILES", "LEVELS", "THEORIES", "SOURCES",
+__all__ = ["propagate", "variance_shares", "fit_band", "band", "level_route", "QUANTILES", "LEVELS", "THEORIES",
+           "SOURCES",
            "draw_level", "draw_material", "draw_parameters", "draw_surface", "modulus_level_stderr",
            "wlf_shift_stderr"]

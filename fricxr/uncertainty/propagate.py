@@ -371,7 +371,8 @@ def variance_shares(material, surface, velocity, pressure, parameters=None, *, t
     summed = var.sum("source")
     out = xr.Dataset({"variance": var.assign_attrs(units="1", long_name=f"variance of {name} from one source"),
                       "total_variance": total.assign_attrs(units="1", long_name=f"variance of {name}, all sources"),
-                      "share": (var / summed.where(summed > 0)).assign_attrs(units="1", long_name="share of the variance"),
+                      "share": (var / summed.where(summed > 0)).assign_attrs(units="1",
+                                                                             long_name="share of the variance"),
                       "additivity": (summed / total.where(total > 0)).assign_attrs(
                           units="1", long_name="sum of the per-source variances over the total")})
     out.attrs.update(uncertainty_theory=theory, uncertainty_sources=list(chosen), uncertainty_seed=seed,

@@ -64,7 +64,8 @@ def test_fit_and_persson_write_their_bands(files, tmp_path):
     csv = tmp_path / "wet.csv"
     csv.write_text("velocity,mu,condition\nm/s,1,\n" + "".join(f"{a:.17g},{b:.17g},wet\n" for a, b in zip(v, mu)))
     assert cli.main(["fit", str(csv), "--material", str(paths["material"]), "--surface", str(paths["surface"]),
-                     "--pressure", "12.3e3", "--temperature", "20", "--draws", "12", "--out", str(tmp_path / "fit")]) == 0
+                     "--pressure", "12.3e3", "--temperature", "20", "--draws", "12",
+                     "--out", str(tmp_path / "fit")]) == 0
     fitted = fricxr.open_dataset(tmp_path / "fit" / "fit.nc")
     q = fitted["mu_simulated_quantile"]
     assert q.dims[:2] == ("quantile", "condition")
