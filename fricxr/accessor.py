@@ -76,6 +76,10 @@ FORWARDS = {
     "confidence_intervals": "friction",
     "friction_master_curve": "friction",
     "persson": "friction",
+    # uncertainty (the material is the first argument)
+    "propagate": "uncertainty",
+    "variance_shares": "uncertainty",
+    "fit_band": "uncertainty",
 }
 
 
