@@ -187,7 +187,7 @@ def uncertainty_section(out, velocities=(1e-5, 1e-3, 3e-2)) -> str:
             bv, sv = b.sel(velocity=v, method="nearest").squeeze(), s.sel(velocity=v, method="nearest").squeeze()
             q = bv["mu_quantile"]
             share = [f"{100 * float(sv['share'].sel(source=src)):.0f} %" for src in sv["source"].values]
-            rows.append([str(sub), f"{float(bv['velocity']) * 1e3:g}", fmt(bv["mu"]),
+            rows.append([str(sub), fmt(float(bv["velocity"]) * 1e3), fmt(bv["mu"]),
                          f"{fmt(q.sel(quantile=0.025))} – {fmt(q.sel(quantile=0.975))}",
                          f"{100 * float(bv['mu_std'] / bv['mu']):.1f} %"] + share + [fmt(sv["additivity"])])
     sources = [str(x) for x in shares["source"].values]
