@@ -11,6 +11,7 @@ is the central value bit for bit) and reduces the draws to quantiles.
 from __future__ import annotations
 
 import numbers
+import warnings
 
 import numpy as np
 import xarray as xr
@@ -234,7 +235,9 @@ def _reduce(result, name, draws):
     sample = values.isel({DRAW: slice(1, None)})
     if sample.chunks is not None:
         sample = sample.chunk({DRAW: -1})
-    q = sample.quantile(list(QUANTILES), dim=DRAW).transpose("quantile", ...)
+    with warnings.catch_warnings():   # cases the engine masked (and warned about) are NaN in every draw
+        warnings.filterwarnings("ignore", "All-NaN slice", RuntimeWarning)
+        q = sample.quantile(list(QUANTILES), dim=DRAW).transpose("quantile", ...)
     spread = (sample - central).std(DRAW, ddof=1)   # deviations from the central value: exactly 0 without spread
     out = xr.Dataset({name: schema.set_attrs(central, name) if name in schema.VARIABLES else central,
                       f"{name}_quantile": q.assign_attrs(units="1", long_name=f"quantiles of {name} over the draws"),

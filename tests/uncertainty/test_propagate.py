@@ -200,3 +200,22 @@ def test_drawn_frequency_shift_is_the_engines_own_shift(truth):
     res = propagate(mat.assign(log_aT_stderr=xr.DataArray(sd), modulus_level_stderr=xr.DataArray(0.0)), surf, V,
                     PRESSURE, {"b": 7.0}, sources="dma", draws=40, seed=2, temperature=20.0)
     assert res.attrs["uncertainty_dma_route"] == "material" and np.all(res["mu_std"] > 0)
+
+
+def test_a_masked_case_stays_nan_with_the_engines_warning_only(truth):
+    """A case without parameters (asphalt S0K has no Table 4 entry) is NaN in every quantile; the engine's
+    DataQualityWarning says so and no raw numpy warning leaks from the reduction."""
+    import warnings
+
+    from fricxr.datasets import virtual_lab
+    from fricxr.errors import DataQualityWarning
+
+    mat, _, _ = truth
+    b = xr.DataArray([7.0, np.nan], dims="substrate", coords={"substrate": ["granite", "asphalt"]})
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        res = propagate(mat, virtual_lab.surfaces(), V[:1], PRESSURE, {"b": b, "b_stderr": 0.1}, draws=6,
+                        temperature=20.0)
+    assert {type(w.message) for w in caught} == {DataQualityWarning}
+    q = res["mu_quantile"].sel(velocity=V[0])
+    assert np.all(np.isnan(q.sel(substrate="asphalt"))) and np.all(np.isfinite(q.sel(substrate="granite")))
