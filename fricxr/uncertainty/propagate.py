@@ -64,11 +64,6 @@ def _generators(seed):
     return dict(zip(SOURCES, (np.random.default_rng(s) for s in seq.spawn(len(SOURCES)))))
 
 
-def _central(da, draws):
-    """``da`` repeated along ``draw`` (N + 1 entries)."""
-    return da.expand_dims({DRAW: draws + 1}).copy()
-
-
 # --------------------------------------------------------------------------
 # the inputs over draw
 # --------------------------------------------------------------------------
@@ -115,7 +110,7 @@ def level_route(pressure, engine_kwargs, material=None):
 
     Both theories depend on the moduli and the nominal pressure only through E/σ0 (and
     τ0/σ0 for adhesion), so E·exp(ε) at σ0 is the same run as E at σ0·exp(−ε) with
-    τ0·exp(−ε) (checked to 1e-14 in the tests).  The flash temperature (absolute heat),
+    τ0·exp(−ε) (the two routes agree to 1e-12 in the tests).  The flash temperature (absolute heat),
     strain softening, a user's closure, several pressures at once and a drawn frequency shift
     (``log_aT_stderr`` in ``material``) take the material route.
     """
@@ -354,6 +349,8 @@ def band(result, level=0.95):
 def variance_shares(material, surface, velocity, pressure, parameters=None, *, theory="dik", sources="all",
                     draws=200, seed=0, **engine_kwargs) -> xr.Dataset:
     """Each source's share of the variance of μ per velocity (one run per source, one with all).
+
+    Arguments as :func:`propagate` (without ``chunks``).
 
     The draws of a source are the same alone and together (one stream per source from
     ``seed``), so for small independent uncertainties the per-source variances add up
