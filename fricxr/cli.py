@@ -126,6 +126,36 @@ def _add_roughness(sub):
     p.set_defaults(func=run)
 
 
+def _at_least(low):
+    def parse(text):
+        try:
+            value = int(text)
+        except ValueError:
+            raise argparse.ArgumentTypeError(f"{text!r} is not an integer") from None
+        if value < low:
+            raise argparse.ArgumentTypeError(f"{value} is below {low}")
+        return value
+    return parse
+
+
+def _add_draws(p):
+    """``--draws N`` and ``--seed``: quantiles of mu from the inputs' uncertainties into the archive."""
+    g = p.add_argument_group("uncertainty band (fricxr.uncertainty, THEORY.md 17)")
+    g.add_argument("--draws", type=_at_least(2), default=None, metavar="N",
+                   help="draw the stored uncertainties N times (master-curve level, descriptor and fit standard "
+                        "errors) and write the quantiles of mu beside it (default: no band)")
+    g.add_argument("--seed", type=_at_least(0), default=None, help="seed of the draws (default 0; with --draws)")
+
+
+def _draw_rule(args):
+    return (args.seed is not None and args.draws is None, "--seed seeds the draws of --draws N: give --draws too.")
+
+
+def _band(args):
+    """The runners' ``band=``: None, or ``{"draws": N, "seed": S}``."""
+    return None if args.draws is None else {"draws": args.draws, "seed": 0 if args.seed is None else args.seed}
+
+
 def _add_simulate(sub):
     p = sub.add_parser("simulate", help=_HELP["simulate"])
     p.add_argument("--material", type=_path, required=True,
@@ -142,6 +172,7 @@ def _add_simulate(sub):
     p.add_argument("--log-columns", type=_csv_list, default=None, metavar="NAME",
                    help="'aT' when the --shifts table holds log10 aT under a plain header (default: detected)")
     _add_material_options(p)
+    _add_draws(p)
     add_options(p, "fricxr.friction.dik.options:SimulateOptions", title="the DIK model's options (fricxr.friction.SimulateOptions)")
     _add_out(p, "fricxr-simulate")
 
@@ -155,11 +186,12 @@ def _add_simulate(sub):
                 (args.tau0 is None and bool(adhesion),
                  lambda: f"{', '.join(adhesion)}: adhesion parameters, used only for dry friction; give --tau0 too (or leave "
                  "them out for wet friction)."),
-                (not args.vmin < args.vmax, f"--vmin {args.vmin:g} and --vmax {args.vmax:g}: give --vmin < --vmax [m/s]."))
+                (not args.vmin < args.vmax, f"--vmin {args.vmin:g} and --vmax {args.vmax:g}: give --vmin < --vmax [m/s]."),
+                _draw_rule(args))
         parameters = {"b": args.b, **_options(args, "tau0", "vc")}
         pipeline.run_simulate(args.material, args.surface, args.out, conditions=_conditions(args),
-                              parameters=parameters, shifts=args.shifts, options=options,
-                              readers=_readers(args), overwrite=args.overwrite)
+                              parameters=parameters, options=options, readers=_readers(args), band=_band(args),
+                              overwrite=args.overwrite)
 
     p.set_defaults(func=run)
 
@@ -177,6 +209,7 @@ def _add_fit(sub):
     p.add_argument("--b", type=Ranged("b"), default=None, help="fix b instead of fitting it (e.g. for dry-only data)")
     _add_reader_options(p, log=True, velocity_unit=True, columns="velocity,mu")
     _add_material_options(p)
+    _add_draws(p)
     add_options(p, "fricxr.friction.fitting.options:FitOptions", title="the fit's options (fricxr.friction.FitOptions, with the SimulateOptions of "
                                      "its model)")
     _add_out(p, "fricxr-fit")
@@ -186,14 +219,14 @@ def _add_fit(sub):
 
         _refuse(args, *_shift_rules(args, file_temperature=True),
                 (args.b is not None and _given(args, "b_range"),
-                 lambda: f"--b {args.b:g} fixes b, --b-range bounds it when it is fitted: give one of them."))
+                 lambda: f"--b {args.b:g} fixes b, --b-range bounds it when it is fitted: give one of them."),
+                _draw_rule(args))
         read = _options(args, "encoding", "columns", "velocity_unit")
         if _log_columns(args, _LOG_FILES["fit"])["velocity"]:
             read["log_velocity"] = True
         pipeline.run_fit(args.friction, args.material, args.surface, args.out, conditions=_conditions(args),
-                         parameters=_options(args, "b"), shifts=args.shifts,
-                         options=_resolved_options(args, _DATA_FILES), readers={**_readers(args), "friction": read},
-                         overwrite=args.overwrite)
+                         parameters=_options(args, "b"), options=_resolved_options(args, _DATA_FILES),
+                         readers={**_readers(args), "friction": read}, band=_band(args), overwrite=args.overwrite)
 
     p.set_defaults(func=run)
 
@@ -215,6 +248,7 @@ def _add_persson(sub):
                    help="'aT' when the --shifts table holds log10 aT under a plain header (default: detected)")
     _add_reader_options(p, units=True, columns="x,height")
     _add_material_options(p)
+    _add_draws(p)
     add_options(p, "fricxr.friction.persson.options:PerssonOptions", aliases={"q1_from_slope": ("--q1-slope",)},
                 title="Persson's options (fricxr.friction.PerssonOptions; --strain-softening takes a file: netCDF "
                       "of storage_factor, loss_factor or storage_modulus, loss_modulus over strain, or text columns "
@@ -230,12 +264,12 @@ def _add_persson(sub):
         _refuse(args, *_shift_rules(args),
                 (not args.vmin < args.vmax, f"--vmin {args.vmin:g} and --vmax {args.vmax:g}: give --vmin < --vmax [m/s]."),
                 (args.q1 is not None and options.q1_from_slope is not None,
-                 "--q1 and --q1-from-slope both choose q1: give one of them."))
+                 "--q1 and --q1-from-slope both choose q1: give one of them."), _draw_rule(args))
         readers = {**_readers(args),
                    "spectrum": _options(args, "psd_dimension", "x_unit", "height_unit", "encoding", "columns")}
         pipeline.run_persson(args.material, args.spectrum, args.out, conditions=_conditions(args),
-                             parameters=_options(args, "q1"), shifts=args.shifts, options=options,
-                             readers=readers, overwrite=args.overwrite)
+                             parameters=_options(args, "q1"), options=options, readers=readers, band=_band(args),
+                             overwrite=args.overwrite)
 
     p.set_defaults(func=run)
 
@@ -257,8 +291,9 @@ _DATA_FILES = {"heights": _open_heights, "psd": _open_psd}
 
 
 def _conditions(args) -> dict:
-    """pressure [Pa], temperature [degC] and the velocity grid [m/s] of the command (None where not given)."""
-    out = {"pressure": args.pressure, "temperature": args.temperature}
+    """pressure [Pa], temperature [degC], the shift table file taking the material to it and the velocity grid
+    [m/s] of the command (None where not given)."""
+    out = {"pressure": args.pressure, "temperature": args.temperature, "shifts": args.shifts}
     if hasattr(args, "vmin"):
         import numpy as np
 

@@ -149,7 +149,7 @@ def run_roughness(files, out, *, overwrite=False, lag_min=None, lag_max=None, **
 SIMULATE_OUTPUTS = ("simulation.nc", "friction_mu.png", "friction_contact.png")
 
 
-def run_simulate(material, surface, out, *, conditions, parameters=None, shifts=None, options=None, readers=None,
+def run_simulate(material, surface, out, *, conditions, parameters=None, options=None, readers=None, band=None,
                  overwrite=False):
     """``fricxr simulate``: material + descriptors → μ(v) at the test temperature (netCDF + PNG).
 
@@ -160,22 +160,24 @@ def run_simulate(material, surface, out, *, conditions, parameters=None, shifts=
     out : path
         Output folder.
     conditions : dict
-        ``pressure`` [Pa], ``velocity`` [m/s] (array) and ``temperature`` [degC] (optional).
+        ``pressure`` [Pa], ``velocity`` [m/s] (array), and optionally ``temperature`` [degC] and
+        ``shifts``, a shift-table file whose a_T take the material to that temperature.
     parameters : dict, optional
-        The model parameters of :func:`fricxr.friction.simulate` (``b``, ``tau0``, ``vc``,
-        ``modulus_ratio``, ``n``); ``tau0`` without ``vc`` takes vc = 1e-3 m/s; no ``tau0`` is wet
-        friction (hysteresis only).
-    shifts : path, optional
-        A shift-table file (its a_T take the material to the temperature).
+        The model parameters of :func:`fricxr.friction.simulate` (``b``, ``tau0``, ``vc``);
+        ``tau0`` without ``vc`` takes vc = 1e-3 m/s; no ``tau0`` is wet friction (hysteresis only).
     options : SimulateOptions or dict, optional
         The model's options, passed to :func:`fricxr.friction.simulate` as given.
     readers : dict, optional
         Reader options per file: ``{"material": {...}, "shifts": {...}}`` for
         :func:`fricxr.io.read_master_curve` and :func:`fricxr.io.read_shift_table`.
+    band : dict, optional
+        ``{"draws": N, "seed": S}``: add ``mu_quantile``, ``mu_std`` from the stored uncertainties
+        (:func:`fricxr.uncertainty.propagate`, THEORY.md §17).
     overwrite : bool
         Replace existing outputs.
     """
     out, readers, parameters = Path(out), readers or {}, dict(parameters or {})
+    shifts = conditions.get("shifts")
     check_free([out / name for name in SIMULATE_OUTPUTS], overwrite)
     velocity, pressure, temperature = (np.asarray(conditions["velocity"], dtype=float), conditions["pressure"],
                                        conditions.get("temperature"))
@@ -190,6 +192,8 @@ def run_simulate(material, surface, out, *, conditions, parameters=None, shifts=
     kwargs = {**parameters, "options": options}
     kwargs.update({k: v for k, v in (("temperature", temperature), ("shifts", table)) if v is not None})
     res = friction_stage(mat, sur, velocity, pressure, **kwargs)["simulation"]
+    if band is not None:
+        res = with_band(res, mat, sur, velocity, pressure, kwargs, band["draws"], band.get("seed", 0))
     write_netcdf(res, out / "simulation.nc", overwrite=overwrite)
     state = conditions_text(pressure, _temperature_text(temperature, mat), b=parameters.get("b", 1.0),
                             tau0=parameters.get("tau0"))
@@ -197,6 +201,20 @@ def run_simulate(material, surface, out, *, conditions, parameters=None, shifts=
     at = f" at {temperature:g} degC" if temperature is not None else ""
     print(f"simulated {velocity.size} velocities {velocity.min():g}-{velocity.max():g} m/s at {pressure:g} Pa{at}; "
           f"wrote {out}/simulation.nc")
+
+
+def with_band(res, material, surface, velocity, pressure, kwargs, draws, seed, theory="dik"):
+    """``res`` with the quantiles of its μ from :func:`fricxr.uncertainty.propagate` (``--draws``)."""
+    from ..uncertainty import propagate
+
+    kw = dict(kwargs)
+    params = {k: kw.pop(k) for k in ("b", "tau0", "vc") if k in kw} if theory == "dik" else None
+    kw = {k: v for k, v in kw.items() if v is not None and k != "detail"}
+    band = propagate(material, surface, velocity, pressure, params, theory=theory, draws=draws, seed=seed, **kw)
+    name = "mu" if theory == "dik" else "mu_visc"
+    out = res.assign({f"{name}_quantile": band[f"{name}_quantile"], f"{name}_std": band[f"{name}_std"]})
+    out.attrs.update({k: v for k, v in band.attrs.items() if k.startswith("uncertainty")})
+    return out
 
 
 def _temperature_text(temperature, material):
@@ -222,8 +240,8 @@ def _check_velocities(vmin, vmax):
 FIT_OUTPUTS = ("fit.nc", "fit_overview.png")
 
 
-def run_fit(friction, material, surface, out, *, conditions=None, parameters=None, shifts=None, options=None,
-            readers=None, overwrite=False):
+def run_fit(friction, material, surface, out, *, conditions=None, parameters=None, options=None, readers=None,
+            band=None, overwrite=False):
     """``fricxr fit``: measured friction file → b, τ0, v_c (netCDF + PNG).
 
     Parameters
@@ -236,24 +254,26 @@ def run_fit(friction, material, surface, out, *, conditions=None, parameters=Non
     conditions : dict, optional
         ``pressure`` [Pa] and ``temperature`` [degC]; each defaults to what the file's preamble states;
         without a pressure, the study's 12.3 kPa is used with a warning (and
-        :func:`fricxr.friction.fit` warns about a missing temperature).
+        :func:`fricxr.friction.fit` warns about a missing temperature).  ``shifts``: a shift-table
+        file for the simulations of the fit.
     parameters : dict, optional
         Keyword parameters of :func:`fricxr.friction.fit` that are not options: ``b`` (fixes b),
         ``modulus_ratio``, ``n``.
-    shifts : path, optional
-        A shift-table file for the simulations of the fit.
     options : FitOptions or dict, optional
         How to fit, with the SimulateOptions of the model (``b_range``, ``condition``, ``resolution``
         ...), passed to :func:`fricxr.friction.fit` as given.
     readers : dict, optional
         Reader options per file: ``{"friction": {...}, "material": {...}, "shifts": {...}}``.
+    band : dict, optional
+        ``{"draws": N, "seed": S}``: add ``mu_simulated_quantile`` from the fit's standard errors and
+        correlations and the inputs' uncertainties (:func:`fricxr.uncertainty.fit_band`).
     overwrite : bool
         Replace existing outputs.
     """
     from ..io import read_friction
 
     out, readers, conditions = Path(out), readers or {}, conditions or {}
-    pressure, temperature = conditions.get("pressure"), conditions.get("temperature")
+    pressure, temperature, shifts = conditions.get("pressure"), conditions.get("temperature"), conditions.get("shifts")
     check_free([out / name for name in FIT_OUTPUTS], overwrite)
     measured = call_reader(read_friction, friction, **(readers.get("friction") or {}))
     kwargs = {**{k: v for k, v in (parameters or {}).items() if v is not None}, "options": options}
@@ -269,7 +289,10 @@ def run_fit(friction, material, surface, out, *, conditions=None, parameters=Non
     if temperature is not None and "temperature" not in measured.dims:   # the test temperature of the fit's
         measured = measured.assign_coords(temperature=float(temperature))   # simulations (a file's own loses)
     mat = open_material(material, shifts=table, **(readers.get("material") or {}))
-    res = fit_stage(measured, mat, open_product(surface, "surface", groups=("descriptors",)), pressure, **kwargs)["fit"]
+    sur = open_product(surface, "surface", groups=("descriptors",))
+    res = fit_stage(measured, mat, sur, pressure, **kwargs)["fit"]
+    if band is not None:
+        res = _fit_band(res, mat, sur, pressure, band, {"temperature": temperature, "shifts": table})
     write_netcdf(res, out / "fit.nc", overwrite=overwrite)
     if temperature is None and "temperature" in measured.coords and measured["temperature"].size == 1:
         temperature = float(measured["temperature"])
@@ -280,6 +303,17 @@ def run_fit(friction, material, surface, out, *, conditions=None, parameters=Non
         if name in res:
             print(f"{name} = {np.round(res[name].values, 6).tolist()}")
     print(f"wrote {out}/fit.nc")
+
+
+def _fit_band(res, material, surface, pressure, band, simulate_kwargs):
+    """``res`` with ``mu_simulated_quantile``/``_std`` from :func:`fricxr.uncertainty.fit_band` (``--draws``)."""
+    from ..uncertainty import fit_band
+
+    kw = {k: v for k, v in simulate_kwargs.items() if v is not None}
+    q = fit_band(res, material, surface, pressure=pressure, draws=band["draws"], seed=band.get("seed", 0), **kw)
+    res = res.assign(mu_simulated_quantile=q["mu_simulated_quantile"], mu_simulated_std=q["mu_simulated_std"])
+    res.attrs.update({k: v for k, v in q.attrs.items() if k.startswith("uncertainty")})
+    return res
 
 
 PERSSON_OUTPUTS = ("persson.nc", "persson_mu.png", "persson_contact.png")
@@ -306,7 +340,7 @@ def open_softening(path):
                       coords={"strain": ("strain", rows[:, 0], {"units": "1"})})
 
 
-def run_persson(material, spectrum, out, *, conditions, parameters=None, shifts=None, options=None, readers=None,
+def run_persson(material, spectrum, out, *, conditions, parameters=None, options=None, readers=None, band=None,
                 overwrite=False):
     """``fricxr persson``: material + PSD (or profile) → Persson's μ_visc(v) and P(q1) (netCDF + PNG).
 
@@ -321,17 +355,19 @@ def run_persson(material, spectrum, out, *, conditions, parameters=None, shifts=
     out : path
         Output folder.
     conditions : dict
-        ``pressure`` [Pa], ``velocity`` [m/s] (array) and ``temperature`` [degC] (optional).
+        ``pressure`` [Pa], ``velocity`` [m/s] (array), and optionally ``temperature`` [degC] and
+        ``shifts`` (a shift-table file).
     parameters : dict, optional
         Keyword parameters of :func:`fricxr.friction.persson` that are not options (``q1`` [1/m]).
-    shifts : path, optional
-        A shift-table file.
     options : PerssonOptions or dict, optional
         Persson's options (gamma, q1_from_slope, flash_temperature, strain_softening,
         material_representation, numerics; THEORY.md §16), passed to :func:`fricxr.friction.persson`
         as given.
     readers : dict, optional
         Reader options per file: ``{"material": {...}, "shifts": {...}, "spectrum": {...}}``.
+    band : dict, optional
+        ``{"draws": N, "seed": S}``: add ``mu_visc_quantile`` from the master curve's level uncertainty
+        (a measured PSD stores none; THEORY.md §17).
     overwrite : bool
         Replace existing outputs.
     """
@@ -344,6 +380,7 @@ def run_persson(material, spectrum, out, *, conditions, parameters=None, shifts=
     options = resolve_options(PerssonOptions, options, None, what="persson")
     velocity, pressure, temperature = (np.asarray(conditions["velocity"], dtype=float), conditions["pressure"],
                                        conditions.get("temperature"))
+    shifts = conditions.get("shifts")
     check_free([out / name for name in PERSSON_OUTPUTS], overwrite)
     _check_velocities(float(velocity.min()), float(velocity.max()))
     table = None if shifts is None else open_shifts(shifts, **(readers.get("shifts") or {}))
@@ -358,6 +395,9 @@ def run_persson(material, spectrum, out, *, conditions, parameters=None, shifts=
     kwargs = {k: v for k, v in {**(parameters or {}), "temperature": temperature, "shifts": table}.items()
               if v is not None}
     res = persson(mat, psd, velocity, pressure, detail=True, options=options, **kwargs)
+    if band is not None:
+        res = with_band(res, mat, psd, velocity, pressure, {**kwargs, "options": options}, band["draws"],
+                        band.get("seed", 0), "persson")
     write_netcdf(res, out / "persson.nc", overwrite=overwrite)
     figs.render([("persson_mu.png", lambda: pper.theories(res, pressure=pressure, temperature=temperature)),
                  ("persson_contact.png", lambda: pper.contact(res, pressure=pressure, temperature=temperature))],
