@@ -286,8 +286,11 @@ def run_fit(friction, material, surface, out, *, conditions=None, parameters=Non
     table = None if shifts is None else open_shifts(shifts, **(readers.get("shifts") or {}))
     if table is not None:
         kwargs["shifts"] = table
-    if temperature is not None and "temperature" not in measured.dims:   # the test temperature of the fit's
-        measured = measured.assign_coords(temperature=float(temperature))   # simulations (a file's own loses)
+    if temperature is not None and "temperature" not in measured.dims:
+        import xarray as xr
+
+        # the test temperature of the fit's simulations: --temperature wins over the file's preamble
+        measured = measured.assign_coords(temperature=xr.DataArray(float(temperature), attrs={"units": "degC"}))
     mat = open_material(material, shifts=table, **(readers.get("material") or {}))
     sur = open_product(surface, "surface", groups=("descriptors",))
     res = fit_stage(measured, mat, sur, pressure, **kwargs)["fit"]
