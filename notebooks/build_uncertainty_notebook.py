@@ -26,6 +26,7 @@ the measurement it was fitted to and beside the curve that generated it.
     code("""
 import warnings
 import numpy as np
+import xarray as xr
 import matplotlib.pyplot as plt
 import fricxr
 from fricxr.datasets import virtual_lab
@@ -41,8 +42,9 @@ measured = fricxr.datasets.load("virtual_lab_friction").sel(filler=[40.0])
 material = dma["prony"].sel(filler=[40.0])
 descriptors = surf["descriptors"].assign(correlation=surf["bifractal"]["correlation"])
 matp = dma["material_parameters"].sel(filler=[40.0])
-fitted = fit_stage(measured[["mu"]], material, descriptors, virtual_lab.PRESSURE,
-                   modulus_ratio=matp["modulus_ratio_tsweep"], n=matp["n"], simulate_kwargs={"temperature": 20.0})["fit"]
+at_20 = measured[["mu"]].assign_coords(temperature=xr.DataArray(20.0, attrs={"units": "degC"}))   # test temperature
+fitted = fit_stage(at_20, material, descriptors, virtual_lab.PRESSURE,
+                   modulus_ratio=matp["modulus_ratio_tsweep"], n=matp["n"])["fit"]
 fitted[["b", "b_stderr", "tau0", "tau0_stderr", "log10_vc", "log10_vc_stderr"]].squeeze().to_dataframe().round(4)
 """),
     md("""

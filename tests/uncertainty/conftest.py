@@ -31,9 +31,9 @@ def replicate_fits(truth, replicates, seed, noise=0.03):
     noisy = mu.expand_dims(replicate=np.arange(replicates)).copy()
     rng = np.random.default_rng(seed)
     noisy.values = noisy.values * (1.0 + noise * rng.standard_normal(noisy.shape))
-    measured = xr.Dataset({"mu": noisy.assign_attrs(units="1")})
-    fitted = fit(measured, mat, surf, PRESSURE, modulus_ratio=gen.modulus_ratio_tsweep, n=gen.n,
-                 simulate_kwargs={"temperature": 20.0})
+    measured = xr.Dataset({"mu": noisy.assign_attrs(units="1")},
+                          coords={"temperature": xr.DataArray(20.0, attrs={"units": "degC"})})   # the test temperature
+    fitted = fit(measured, mat, surf, PRESSURE, modulus_ratio=gen.modulus_ratio_tsweep, n=gen.n)
     return sim, fitted
 
 
