@@ -71,16 +71,100 @@ def vertical_log_bT(temperature, filler):
     return (VERTICAL_SLOPE_STORAGE_80 * phr / 80.0 * x, VERTICAL_SLOPE_LOSS_80 * phr / 80.0 * x)
 
 
+#: Filler-network loss of the rubbery plateau (tan_delta_tail of THEORY.md §11.2) per compound,
+#: S0K…S8K [1]: lossier with filler (the chapter: G'' rises with filler most at low frequency).
+TAN_DELTA_TAIL = (0.01, 0.04, 0.15, 0.4, 0.8)
+#: End of the relaxation spectrum's flank [s], the same for all compounds (the chapter: the flank
+#: runs from the maximum, below 1e-7 s, to the onset of the minimum, above 1e-3 s).
+FLANK_END = 1e-3
+#: Glassy cut-off of the unfilled compound [s]; the other compounds' cut-offs are moved so that
+#: their G'' maximum sits at the same frequency (the chapter: the maximum does not move).
+GLASSY_CUTOFF_S0K = 3e-10
+
+
+def _loss_peak(material):
+    """Angular frequency of the G'' maximum of a one-compound Prony Dataset [rad/s]."""
+    from ..dma.prony import prony_moduli
+
+    omega = np.logspace(4, 12, 801)
+    _, loss = prony_moduli(omega[None, :], material["relaxation_time"].values,
+                           material["relaxation_strength"].values.reshape(1, -1),
+                           np.atleast_1d(material["equilibrium_modulus"].values))
+    return float(omega[np.argmax(loss[0])])
+
+
+#: The T-sweep of the virtual lab that defines E∞/E0 (THEORY.md §3.3): G' at the coldest over G'
+#: at the warmest temperature at 1 Hz [degC, degC, Hz].
+TSWEEP_ENDS = (-50.0, 60.0, 1.0)
+
+
+def _tsweep_ratio(material, filler):
+    """G'(−50 °C)/G'(60 °C) at 1 Hz of the noise-free sweeps of one compound (vertical shift included) [1]."""
+    from ..dma.prony import prony_moduli
+
+    cold, warm, f = TSWEEP_ENDS
+    omega = 2 * np.pi * f * 10.0 ** horizontal_log_aT(np.array([cold, warm]))
+    storage, _ = prony_moduli(omega[None, :], material["relaxation_time"].values,
+                              material["relaxation_strength"].values.reshape(1, -1),
+                              np.atleast_1d(material["equilibrium_modulus"].values))
+    lb_s, _ = vertical_log_bT(np.array([cold, warm]), filler)
+    g = storage[0] * 10.0 ** np.asarray(lb_s)
+    return float(g[0] / g[1])
+
+
+def _compound(ratio, m, ge, tan_delta, flank_end, filler, peak=None):
+    """One generating compound.
+
+    The modulus step is set so that the lab's own T-sweep (:data:`TSWEEP_ENDS`) measures
+    ``ratio``; with ``peak`` the glassy cut-off is moved until the G'' maximum is there.
+    """
+    from ..dma.synthetic import synthetic_compound
+
+    tau_g, step = GLASSY_CUTOFF_S0K, ratio
+    make = lambda tg, r: synthetic_compound(r, m, ge, tan_delta_tail=tan_delta, tau_g=tg, tau_c=flank_end,
+                                            reference_temperature=REFERENCE_TEMPERATURE)
+    material = make(tau_g, step)
+    for _ in range(5):
+        if peak:
+            tau_g *= _loss_peak(material) / peak
+        step = 1.0 + (step - 1.0) * ratio / _tsweep_ratio(make(tau_g, step), filler)
+        material = make(tau_g, step)
+    return material, tau_g, step
+
+
 def materials():
     """The generating Prony master curves of S0K…S8K at 20 °C (shear) from Table 3.
 
-    :func:`fricxr.dma.busse2010_series`: THEORY.md §11.2 spectra with the
-    T-sweep E∞/E0 and m, a rubbery plateau that rises with filler (Guth–Gold)
-    and the glassy modulus G_e·E∞/E0.
+    THEORY.md §11.2 spectra with the T-sweep E∞/E0 and m of Table 3 and the printed n,
+    a rubbery plateau that rises with filler (Guth–Gold, as :func:`fricxr.dma.busse2010_series`),
+    a plateau loss (:data:`TAN_DELTA_TAIL`) and a flank end (:data:`FLANK_END`) that grow with
+    filler, and glassy cut-offs that keep the G'' maximum of every compound at the frequency of
+    the unfilled one (datasets/virtual_lab/SOURCE.md states the choices).
     """
     from ..dma.synthetic import busse2010_series
 
-    return busse2010_series(unfilled_modulus=RUBBERY_SHEAR_MODULUS_S0K, reference_temperature=REFERENCE_TEMPERATURE)
+    series = busse2010_series(unfilled_modulus=RUBBERY_SHEAR_MODULUS_S0K, reference_temperature=REFERENCE_TEMPERATURE)
+    parts, cutoffs, steps, peak = [], [], [], None
+    for i in range(series.sizes["filler"]):
+        one = series.isel(filler=i)
+        material, tau_g, step = _compound(float(one.modulus_ratio), float(one.m), float(one.equilibrium_modulus),
+                                          TAN_DELTA_TAIL[i], FLANK_END, float(one.filler), peak)
+        peak = peak or _loss_peak(material)
+        parts.append(material[["relaxation_strength", "equilibrium_modulus"]])
+        cutoffs.append(tau_g)
+        steps.append(step)
+    out = series.copy()
+    out["relaxation_strength"] = xr.concat([p["relaxation_strength"] for p in parts], dim="filler").assign_coords(
+        filler=series["filler"])
+    out["tan_delta_tail"] = ("filler", np.array(TAN_DELTA_TAIL), {"units": "1"})
+    out["glassy_cutoff"] = ("filler", np.array(cutoffs), {"units": "s"})
+    out["modulus_step"] = ("filler", np.array(steps), {"units": "1", "long_name": "G'(inf)/G'(0) of the spectrum"})
+    out.attrs["source"] = "virtual_lab.materials (THEORY.md §11.2, datasets/virtual_lab/SOURCE.md)"
+    out.attrs["loss_peak_frequency"] = peak
+    out.attrs.pop("dma.synthetic_compound_parameters", None)   # the series' defaults, replaced per compound
+    return schema.add_provenance(out, "virtual_lab.materials", parameters={
+        "tan_delta_tail": list(TAN_DELTA_TAIL), "tau_c": FLANK_END, "tau_g": cutoffs,
+        "tsweep_ends": list(TSWEEP_ENDS)})
 
 
 def make_dma_sweeps(seed: int = 20100, noise: float = 0.01, temperatures=None, frequencies=None) -> xr.Dataset:

@@ -78,19 +78,24 @@ def test_spectrum_vectorised_over_filler():
 
 
 def test_virtual_lab_flank_slopes_follow_table3():
+    """The chapter's route (THEORY.md §14): horizontal factors from the unfilled compound, shared by the
+    filled ones, which get vertical factors on top.  The filled compounds' flat loss curves make a free
+    horizontal-plus-vertical shift of each one ill-posed (a power law shifted sideways is a power law
+    shifted up), which is why the chapter took S0K's factors; per compound they drift by up to 0.13 decade."""
     from fricxr import datasets
 
     lab = datasets.load("virtual_lab_dma")
     table = datasets.load("busse2010_materials")
+    base = dma.shift_factors(lab.isel(filler=0)[["storage_modulus", "loss_modulus"]], 20.0, vertical=False)
+    assert float(np.sqrt(((base.log_aT - lab.true_log_aT) ** 2).mean())) < 0.012   # measured 0.0086
     ms = []
     for f in lab.filler.values:
         sub = lab.sel(filler=f)[["storage_modulus", "loss_modulus"]]
-        sh = dma.shift_factors(sub, 20.0, vertical=True)
-        assert float(np.sqrt(((sh.log_aT - lab.true_log_aT) ** 2).mean())) < 0.02
+        sh = dma.shift_factors(sub, 20.0, vertical=True, fixed=base["log_aT"].values)
         ms.append(float(dma.spectrum_slope(dma.relaxation_spectrum(dma.master_curve(sub, sh)))))
     ms = np.array(ms)
     # THEORY.md §3.4: the sliding-window maximum overestimates the flank slope slightly
-    assert np.all(np.abs(ms - table.m.values) < 0.1)
+    assert np.all(np.abs(ms - table.m.values) < 0.05)
     assert ms[0] > ms[2] > ms[3] > ms[4]  # THEORY.md §14: m falls with filler
 
 
