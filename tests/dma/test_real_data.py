@@ -121,10 +121,12 @@ def test_spectrum_slope_default_window_is_valid_on_real_curves(name, ares, eplex
     elif name == "eplexor_master":
         master = datasets.load("eplexor_master")
     else:
-        lab = datasets.load("virtual_lab_dma").sel(filler=40.0)[["storage_modulus", "loss_modulus"]]
-        master = dma.master_curve(lab, dma.shift_factors(lab, 20.0, vertical=True))
+        sweeps = datasets.load("virtual_lab_dma")[["storage_modulus", "loss_modulus"]]
+        base = dma.shift_factors(sweeps.sel(filler=0.0), 20.0)          # the chapter's route: S0K's a_T
+        lab = sweeps.sel(filler=40.0)
+        master = dma.master_curve(lab, dma.shift_factors(lab, 20.0, vertical=True, fixed=base["log_aT"].values))
     m = dma.spectrum_slope(dma.relaxation_spectrum(master))
     assert m.attrs["window_max"] / m.attrs["window_min"] >= 10.0     # at least width=1 decade, min < max
-    expected = {"ares": 0.483, "eplexor_master": 0.323, "lab": 0.614}[name]
+    expected = {"ares": 0.483, "eplexor_master": 0.323, "lab": 0.608}[name]   # lab: Table 3 m = 0.594
     assert float(m) == pytest.approx(expected, abs=0.02)
     assert not bool(m.outside_range)

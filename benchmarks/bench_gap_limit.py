@@ -1,0 +1,79 @@
+"""The persson gap closure at light load against exact elastic contact, on several surface realisations.
+
+For issue 27 (THEORY.md §15, "The mean-field limit of the physical gap"): the 18 cases of
+``closure_table`` (σ0 = 3, 12.3, 50 kPa; E = 3, 10, 100 MPa; granite and asphalt, ν = 1/2) on
+independent periodic surfaces (seeds 0-3: box of 4 roll-off wavelengths, 512 × 512 points; seed 4:
+a box of 2 roll-off wavelengths, 256 × 256, the same grid step, a quarter of the nominal area),
+exact boundary elements (ContactMechanics, extra ``check``) beside the persson closure's ū.
+Writes the compact table ``tests/data/bem_gap_limit.csv`` that the fast test reads (it keeps an
+existing file unless ``--overwrite``), and prints the agreement table with the flag
+``gap_mean_field_limit`` of each case.
+
+    python benchmarks/bench_gap_limit.py [--overwrite] [--quick]
+
+About 6 minutes on the shared 2-core machine (90 exact solutions); ``--quick`` runs seed 4 only.
+"""
+
+from __future__ import annotations
+
+import argparse
+import csv
+import os
+import tempfile
+import time
+from pathlib import Path
+
+OUT = Path(__file__).resolve().parents[1] / "tests" / "data" / "bem_gap_limit.csv"
+#: (seed, box in roll-off wavelengths, grid points per side)
+REALISATIONS = ((0, 4.0, 512), (1, 4.0, 512), (2, 4.0, 512), (3, 4.0, 512), (4, 2.0, 256))
+COLUMNS = ("substrate", "seed", "n", "length", "modulus", "pressure", "sigma", "exact_ubar", "persson_d",
+           "exact_area", "persson_area", "surface_rms")
+
+
+def run(realisations=REALISATIONS):
+    from fricxr.datasets import load
+    from fricxr.friction.contact_reference import closure_table
+
+    rows = []
+    for seed, box, n in realisations:
+        for r in closure_table(load("busse2010_surfaces"), n=n, box_roll_offs=box, seed=seed):
+            r["seed"] = seed
+            rows.append({k: r[k] for k in COLUMNS})
+    return rows
+
+
+def write(rows, path=OUT, overwrite=False):
+    """The table as CSV (written to a temporary file and renamed; an existing file only with ``overwrite``)."""
+    if path.exists() and not overwrite:
+        raise SystemExit(f"{path} exists; pass --overwrite to replace it")
+    fd, tmp = tempfile.mkstemp(dir=path.parent, suffix=".part")
+    with os.fdopen(fd, "w", newline="", encoding="utf-8") as fh:
+        w = csv.DictWriter(fh, fieldnames=COLUMNS)
+        w.writeheader()
+        for r in rows:
+            w.writerow({k: (f"{v:.6g}" if isinstance(v, float) else v) for k, v in r.items()})
+    os.replace(tmp, path)
+
+
+def main(argv=None):
+    parser = argparse.ArgumentParser(description="persson closure vs exact contact on several realisations")
+    parser.add_argument("--overwrite", action="store_true")
+    parser.add_argument("--quick", action="store_true", help="seed 4 only; prints, writes nothing")
+    args = parser.parse_args(argv)
+    t0 = time.perf_counter()
+    rows = run(REALISATIONS[-1:] if args.quick else REALISATIONS)
+    elapsed = time.perf_counter() - t0
+    try:
+        from fricxr.friction.gap_limit import report
+        print(report(rows))
+    except ImportError:
+        for r in rows:
+            print(r["substrate"], r["seed"], r["modulus"], r["pressure"], round(r["persson_d"] / r["exact_ubar"], 3))
+    if not args.quick:
+        write(rows, overwrite=args.overwrite)
+        print(f"wrote {OUT}")
+    print(f"{len(rows)} exact solutions in {elapsed:.0f} s")
+
+
+if __name__ == "__main__":
+    main()
