@@ -106,6 +106,8 @@ VARIABLES: dict[str, tuple[str, str]] = {
     "lambda_min": ("m", "cut-off length"),
     "gap_distance": ("m", "gap distance"),
     "penetration_depth": ("m", "mean penetration depth"),
+    "excitation_depth": ("m", "excitation depth b <z_p> (Eq. 10)"),
+    "asperities_above_gap": ("1", "expected number of macro-asperities above the gap in the nominal area"),
     "t": ("1", "gap distance over sigma of the height distribution"),
     "t_s": ("1", "gap distance over sigma of the summit distribution"),
     "contact_area_ratio": ("1", "real over nominal contact area"),

@@ -37,6 +37,8 @@ FLAGS = Flags("flags", "DIK model flags", [
     "gap_below_summits",             # d below the lowest summits (>= 99 % of summits above d): GW picture fails
     "material_deviates",             # the material representation departs > 5 % from the data it sampled
     "parameter_implausible",         # b, tau0 or vc outside ranges.PLAUSIBLE_RANGES (possible, not plausible)
+    "excitation_depth",              # b<z_p> exceeds the sample thickness or xi_par (THEORY.md §5)
+    "gap_mean_field_limit",          # physical gap: too few macro-asperities above d for a mean-field gap (§15)
 ])
 #: the summit fraction above d from which ``gap_below_summits`` is set
 SUMMITS_ALL_ABOVE = 0.99

@@ -21,6 +21,7 @@ from ... import schema
 from ...dma.spectrum import exponent_from_slope
 from ...errors import DataQualityWarning, ExtrapolationWarning, ModelError
 from . import kernel as _k
+from . import levels as _levels
 from .descriptors import resolve_surface
 from ..material.inputs import (as_parameter, as_pressure, as_velocity, check_aligned, material_parameter,
                                resolve_material)
@@ -113,6 +114,9 @@ def _table(prony, points, options):
     table = modulus_table(prony.drop_vars("log_aT"), log10_range=rng, per_decade=options.table_per_decade,
                           smoothing=options.material_smoothing)
     table.attrs["omega_sampled"] = (float(wmin), float(wmax))
+    if options.modulus == "shear":   # G = E/3 in place of E (incompressible, as A26): a reproduction setting
+        for name in ("ln_abs_modulus", "ln_loss_modulus"):
+            table[name] = table[name] - np.log(3.0)
     return table
 
 
@@ -222,7 +226,8 @@ def _annotate(outs, prony, surf, points, options, sources):
         "s_exponent_eq11": options.s_exponents[0], "s_exponent_eq14": options.s_exponents[1],
         "penetration_depth_definition": options.penetration, "z_max": str(options.z_max),
         "height_distribution": surf.height_distribution,
-        "modulus_conversion": "E = 3G (A26)" if prony.attrs["deformation"] == "shear" else "tensile (E) as given",
+        "modulus_conversion": _conversion(prony.attrs["deformation"], options.modulus),
+        "sample_thickness": options.sample_thickness,
         "reference_temperature": float(prony.attrs["reference_temperature"]),
         "lambda_floor": options.lambda_floor,
         "modulus_ratio_source": str(sources[0]) if sources else "none (no adhesion)",
@@ -240,6 +245,14 @@ def _annotate(outs, prony, surf, points, options, sources):
     if source == "WLF":
         t_info.update(wlf_C1=prony.attrs["wlf_C1"], wlf_C2=prony.attrs["wlf_C2"])
     return schema.add_provenance(ds, "friction.simulate", parameters=options.record() | t_info)
+
+
+def _conversion(deformation, modulus):
+    """The attrs' note on which modulus entered the model (A26, ``modulus=``)."""
+    if modulus == "shear":
+        return ("G in place of E (modulus='shear', a reproduction setting): G as measured" if deformation == "shear"
+                else "G in place of E (modulus='shear', a reproduction setting): G = E/3 (nu = 1/2)")
+    return "E = 3G (A26)" if deformation == "shear" else "tensile (E) as given"
 
 
 _GAP_NOTES = {
@@ -267,6 +280,13 @@ _WARNED = {
                               "their units"),
     "parameter_missing": (DataQualityWarning, "{count} point(s) have NaN (masked) parameters b, tau0, vc, "
                           "modulus_ratio or n; their outputs are NaN (flag_parameter_missing)"),
+    "excitation_depth": (DataQualityWarning, "the excitation depth b<z_p> exceeds the sample thickness or xi_par at "
+                         "{count} point(s) (flag_excitation_depth; see excitation_depth): a dissipating layer thicker "
+                         "than the rubber or than the largest roughness scale; check b, the closure and the penetration "
+                         "depth (THEORY.md §5)"),
+    "gap_mean_field_limit": (DataQualityWarning, "fewer than {asperities:.0f} macro-asperities are expected above the "
+                             "physical gap in the nominal area at {count} point(s) (flag_gap_mean_field_limit; see "
+                             "asperities_above_gap): the mean-field gap may be more than 30 % off there (THEORY.md §15)"),
     "material_deviates": (DataQualityWarning, "the material representation departs by more than 5 % from the "
                           "master curve's data at the frequencies sampled at {count} point(s) "
                           "(flag_material_deviates; see material_deviation)"),
@@ -280,7 +300,9 @@ def _warn_flags(ds):
     for name, (category, text) in _WARNED.items():
         count = int(np.count_nonzero(flags & FLAGS.bit(name)))
         if count:
-            warnings.warn("simulate: " + text.format(count=count, bound=_k.MU_BOUND) + ".", category, stacklevel=3)
+            warnings.warn("simulate: " + text.format(count=count, bound=_k.MU_BOUND,
+                                                     asperities=_levels.MEAN_FIELD_MIN_ASPERITIES) + ".",
+                          category, stacklevel=3)
 
 
 def simulate(material, surface, velocity, pressure, b=1.0, tau0=None, vc=None, modulus_ratio=None, n=None,
@@ -404,6 +426,7 @@ def simulate(material, surface, velocity, pressure, b=1.0, tau0=None, vc=None, m
     [1.93, 2.91, 2.91]
     """
     options = resolve_options(SimulateOptions, options, overrides, what="simulate")
+    _levels.warn_closure_of_b(b, options)
     if options.resolution is None:   # the profile's own sampling step when the surface carries it
         from .descriptors import sampling_step_of
 
@@ -418,6 +441,8 @@ def simulate(material, surface, velocity, pressure, b=1.0, tau0=None, vc=None, m
     spectrum = _closure_spectrum(psd, options)
     table = _table(prony, points, options)
     outs = _run(points, table, surf, options, spectrum)
+    level_bits, level_vars = _levels.level_flags(outs, points, options, FLAGS.bit)
+    outs["flags"] = (outs["flags"] | level_bits).astype(np.int32).transpose(*outs["flags"].dims, ...)
     deviation = _material_deviation(prony, table)
     if deviation is not None:
         from ..material.tabulated import DEVIATION_LIMIT
@@ -425,6 +450,8 @@ def simulate(material, surface, velocity, pressure, b=1.0, tau0=None, vc=None, m
         bad = (deviation > DEVIATION_LIMIT).astype(np.int32) * np.int32(FLAGS.bit("material_deviates"))
         outs["flags"] = (outs["flags"] | bad).astype(np.int32).transpose(*outs["flags"].dims, ...)
     ds = _annotate(outs, prony, surf, points, options, sources)
+    for name, da in level_vars.items():
+        ds[name] = da.transpose(*[d for d in ds["flags"].dims if d in da.dims], ...)
     if spectrum is not None:
         ds.attrs["closure_psd"] = (f"measured areal PSD, q = {float(spectrum['psd_wavenumber'][0]):.4g} ... "
                                    f"{float(spectrum['psd_wavenumber'][-1]):.4g} 1/m")

@@ -13,9 +13,15 @@ from ...errors import ModelError
 from ..options import (MODULUS_PER_DECADE, WLF_CHAPTER, _check_representation, _choice, _count, _finite, _in_unit,
                        _pair, resolve_options)
 
-__all__ = ["CLOSURES", "SimulateOptions", "DEFAULTS", "DEFAULT_OPTIONS", "DEFAULT_RESOLUTION"]
+__all__ = ["CLOSURES", "SimulateOptions", "DEFAULTS", "DEFAULT_OPTIONS", "DEFAULT_RESOLUTION", "SAMPLE_THICKNESS",
+           "NOMINAL_AREA"]
 
 _PENETRATION = ("nominal", "conditional", "summit")
+_MODULI = ("young", "shear")
+#: thickness of the chapter's samples (50 × 50 × 2 mm) [m], against which b⟨z_p⟩ is checked
+SAMPLE_THICKNESS = 2e-3
+#: nominal area of the chapter's samples (50 × 50 mm) [m²], the area of the mean-field check
+NOMINAL_AREA = 50e-3 * 50e-3
 _ENGINES = ("auto", "numba", "numpy")
 _SOURCES = ("tsweep", "fsweep")
 #: the built-in closures for the gap distance (A10, A28)
@@ -59,6 +65,17 @@ class SimulateOptions:
         Robust smoothing width of a tabulated curve [decades of frequency] (None: none).
     allow : dict or None
         Explicitly allowed ranges replacing the physical ones, e.g. ``{"n": (0, 1)}``.
+    modulus : {'young', 'shear'}
+        Which modulus enters Eqs. (9), (11), (13), (14) and the load balance: Young's
+        E = 3G (default, A26) or, as a reproduction setting that tests a reading of the
+        chapter, the shear modulus G = E/3 (incompressible, ν = ½, the same assumption
+        as A26; a shear master curve is then used as measured).  THEORY.md §10, A26.
+    sample_thickness : float
+        Rubber thickness [m] against which the excitation depth b⟨z_p⟩ is checked
+        (flag ``excitation_depth``; default 2 mm, the chapter's 50 × 50 × 2 mm samples).
+    nominal_area : float
+        Nominal contact area A0 [m²] of the mean-field check of a physical gap (flag
+        ``gap_mean_field_limit``, THEORY.md §15; default 50 × 50 mm, the chapter's samples).
 
     Examples
     --------
@@ -84,6 +101,14 @@ class SimulateOptions:
     material_representation: Any = None
     material_smoothing: Any = None
     allow: Any = None
+    modulus: str = dataclasses.field(default="young", metadata={
+        "help": "'young' (E = 3G, A26) or 'shear' (G in place of E; a reading of the chapter to test)",
+        "choices": _MODULI})
+    sample_thickness: float = dataclasses.field(default=SAMPLE_THICKNESS, metadata={
+        "help": "rubber thickness against which b<z_p> is checked (flag excitation_depth)", "units": "m"})
+    nominal_area: float = dataclasses.field(default=NOMINAL_AREA, metadata={
+        "help": "nominal area A0 of the mean-field check of a physical gap (flag gap_mean_field_limit)",
+        "units": "m^2"})
 
     def __post_init__(self):
         set_ = object.__setattr__
@@ -95,6 +120,14 @@ class SimulateOptions:
                              "closure(pressure, modulus, surface) -> gap distance [m].")
         if not _choice(self.penetration, _PENETRATION):
             raise ModelError(f"penetration={self.penetration!r}: use 'nominal' (default, A9), 'conditional' or 'summit'.")
+        if not _choice(self.modulus, _MODULI):
+            raise ModelError(f"modulus={self.modulus!r}: use 'young' (default, E = 3G, A26) or 'shear' (G in place "
+                             "of E, a reproduction setting).")
+        for name, unit in (("sample_thickness", "m"), ("nominal_area", "m^2")):
+            value = _finite(_in_unit(getattr(self, name), name, unit), name, f"a positive value [{unit}]")
+            if not value > 0:
+                raise ModelError(f"{name}={value}: must be positive [{unit}].")
+            set_(self, name, value)
         if not _choice(self.engine, _ENGINES):
             raise ModelError(f"engine={self.engine!r}: use 'auto', 'numba' or 'numpy'.")
         if not _choice(self.modulus_ratio_source, _SOURCES):
@@ -149,4 +182,5 @@ DEFAULTS = SimulateOptions()
 
 #: the defaults as a plain dict (public since issue 5)
 DEFAULT_OPTIONS = {k: v for k, v in dataclasses.asdict(DEFAULTS).items()
-                   if k not in ("wlf", "allow", "material_representation", "material_smoothing")}
+                   if k not in ("wlf", "allow", "material_representation", "material_smoothing", "modulus",
+                                "sample_thickness", "nominal_area")}

@@ -176,14 +176,15 @@ def simulate_basis(material, surface, velocity, pressure, **simulate_kwargs):
     Returns
     -------
     xarray.Dataset
-        ``mu_hys`` (b = 1) and ``contact_area_ratio`` over the broadcast dims of
-        the material, surface, ``pressure`` and ``velocity``.
+        ``mu_hys`` (b = 1), ``contact_area_ratio`` and ``penetration_depth`` [m] (for the
+        excitation depth b⟨z_p⟩ of the fitted b) over the broadcast dims of the material,
+        surface, ``pressure`` and ``velocity``.
     """
     from ..dik.model import simulate
 
     kw = {k: val for k, val in simulate_kwargs.items() if k not in ("b", "tau0", "vc")}
     sim = simulate(material, surface, velocity, pressure, b=1.0, **kw)  # wet run: mu_hys(b = 1), A_c/A0
-    out = sim[["mu_hys", "contact_area_ratio"]]
+    out = sim[["mu_hys", "contact_area_ratio", "penetration_depth"]]
     out.attrs = dict(sim.attrs)
     return out
 
@@ -194,7 +195,7 @@ def align_basis(basis, ds):
         if var not in basis:
             raise FitError(f"fit: the simulation basis lacks {var!r}; it must hold mu_hys (computed with b = 1) and "
                            "contact_area_ratio over velocity.")
-    basis = basis[["mu_hys", "contact_area_ratio"]]
+    basis = basis[["mu_hys", "contact_area_ratio"] + (["penetration_depth"] if "penetration_depth" in basis else [])]
     for dim in basis.dims:
         if dim in ds.dims and dim in basis.coords:
             basis = _select(basis, dim, ds[dim])

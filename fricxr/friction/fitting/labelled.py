@@ -153,6 +153,7 @@ def _fit(measured, material, surface, pressure, *, modulus_ratio, n, b, weights,
     inputs = _inputs(ds, basis, pressure_da, check_weights(weights, ds["mu"]), dma, b_da)
     out, issues = _fit_all(inputs, ds, case_opts, conds)
     out = _annotate(out, ds, inputs, case_opts, dma, basis_attrs, opts.joint)
+    out = _with_excitation_depth(out, basis, basis_attrs)
     out, found = _output_bounds(out)
     issues += found
     if shared_dims:
@@ -162,6 +163,21 @@ def _fit(measured, material, surface, pressure, *, modulus_ratio, n, b, weights,
     if opts.band is not None:
         out = confidence_band(out, level=opts.band)
     _report(issues, opts.errors)
+    return out
+
+
+def _with_excitation_depth(out, basis, basis_attrs):
+    """The fitted b's excitation depth b⟨z_p⟩ [m] over the measured velocities (THEORY.md §5), and the closure
+    b was fitted under (``b.attrs['fitted_closure']``, which :func:`simulate` checks)."""
+    closure = basis_attrs.get("closure")
+    if closure is not None:
+        out["b"].attrs["fitted_closure"] = str(closure)
+    if "penetration_depth" not in basis:
+        return out
+    depth = (out["b"] * basis["penetration_depth"]).rename("excitation_depth")
+    out["excitation_depth"] = schema.set_attrs(depth.drop_attrs() if hasattr(depth, "drop_attrs") else depth,
+                                               "excitation_depth", note="b (fitted or fixed) times the basis' "
+                                               "penetration depth")
     return out
 
 
