@@ -143,7 +143,7 @@ def closure_section(table, velocity) -> str:
              "A_c/A_0, ⟨z_p⟩ [µm] and DIK (Table 4 b) over Persson's μ_visc.", ""]
     lines += _table(["sample", "substrate", "μ_Hys/b", "b refitted", "μ (Table 4 b)", "A_c/A_0", "⟨z_p⟩ µm",
                      "DIK/Persson"], rows)
-    lines += ["", "The physical closure raises d to 2-2.5 σ_HD, which shrinks ⟨z_p⟩ and μ_Hys per unit b by one to two "
+    lines += ["", "The physical closure raises d by one to two σ_HD, which shrinks ⟨z_p⟩ and μ_Hys per unit b by one to three "
                   "orders of magnitude: with Table 4's b the wet μ drops far below measured levels and the refitted b "
                   "rises in proportion; see THEORY.md §15 for what remains unexplained."]
     return "\n".join(lines) + "\n"
