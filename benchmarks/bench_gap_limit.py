@@ -55,20 +55,54 @@ def write(rows, path=OUT, overwrite=False):
     os.replace(tmp, path)
 
 
+def agreement(rows):
+    """Per case: ratio persson/exact ū, expected macro-asperities above the gap (A0 = the box) and the flag."""
+    import xarray as xr
+
+    from fricxr.datasets import load
+    from fricxr.friction.dik.levels import MEAN_FIELD_MIN_ASPERITIES, asperities_above_gap
+
+    xi = load("busse2010_surfaces")["xi_par"]
+    out = []
+    for r in rows:
+        count = float(asperities_above_gap(xr.DataArray(float(r["persson_d"])), float(xi.sel(substrate=r["substrate"])),
+                                           float(r["length"]) ** 2))
+        out.append({**r, "ratio": float(r["persson_d"]) / float(r["exact_ubar"]), "asperities": count,
+                    "flagged": count < MEAN_FIELD_MIN_ASPERITIES})
+    return out
+
+
+def report(rows):
+    """The agreement table as text, and the summary line (misses flagged, worst unflagged)."""
+    table = agreement(rows)
+    lines = [f"{'substrate':8s} {'seed':>4s} {'E/MPa':>6s} {'p/kPa':>6s} {'exact':>6s} {'persson':>7s} {'ratio':>6s} "
+             f"{'N':>9s} flagged"]
+    for r in table:
+        lines.append(f"{r['substrate']:8s} {int(r['seed']):4d} {float(r['modulus']) / 1e6:6.0f} "
+                     f"{float(r['pressure']) / 1e3:6.1f} {float(r['exact_ubar']):6.2f} {float(r['persson_d']):7.2f} "
+                     f"{r['ratio']:6.2f} {r['asperities']:9.3g} {'yes' if r['flagged'] else 'no'}")
+    misses = [r for r in table if abs(r["ratio"] - 1) > 0.3]
+    free = [abs(r["ratio"] - 1) for r in table if not r["flagged"]]
+    lines.append(f"outside 30 %: {len(misses)}, of them flagged: {sum(r['flagged'] for r in misses)}; flagged "
+                 f"{sum(r['flagged'] for r in table)} of {len(table)}; worst unflagged |ratio - 1| = "
+                 f"{max(free) if free else float('nan'):.3f}")
+    return "\n".join(lines)
+
+
 def main(argv=None):
     parser = argparse.ArgumentParser(description="persson closure vs exact contact on several realisations")
     parser.add_argument("--overwrite", action="store_true")
     parser.add_argument("--quick", action="store_true", help="seed 4 only; prints, writes nothing")
+    parser.add_argument("--table", action="store_true", help="print the stored table's agreement, solve nothing")
     args = parser.parse_args(argv)
+    if args.table:
+        with OUT.open(encoding="utf-8") as fh:
+            print(report(list(csv.DictReader(fh))))
+        return
     t0 = time.perf_counter()
     rows = run(REALISATIONS[-1:] if args.quick else REALISATIONS)
     elapsed = time.perf_counter() - t0
-    try:
-        from fricxr.friction.gap_limit import report
-        print(report(rows))
-    except ImportError:
-        for r in rows:
-            print(r["substrate"], r["seed"], r["modulus"], r["pressure"], round(r["persson_d"] / r["exact_ubar"], 3))
+    print(report(rows))
     if not args.quick:
         write(rows, overwrite=args.overwrite)
         print(f"wrote {OUT}")

@@ -276,9 +276,15 @@ def test_check_parameter_refuses_a_unit_of_the_wrong_kind():
 
 
 @pytest.mark.parametrize("kw, si", [(dict(lambda_floor="1 nm", resolution="1 um"), dict(lambda_floor=1e-9, resolution=1e-6)),
-                                    (dict(lambda_floor=q(1e-3, "um")), dict(lambda_floor=1e-9))])
+                                    (dict(lambda_floor=q(1e-3, "um")), dict(lambda_floor=1e-9)),
+                                    (dict(sample_thickness="1 nm", nominal_area="25 mm^2", closure="persson"),
+                                     dict(sample_thickness=1e-9, nominal_area=2.5e-5, closure="persson"))])
 def test_simulate_length_options(material, granite, kw, si):
     got = quiet(fricxr.friction.simulate, material, granite, [1e-3], 12.3e3, b=7.0, temperature=20.0, **kw)
     ref = quiet(fricxr.friction.simulate, material, granite, [1e-3], 12.3e3, b=7.0, temperature=20.0, **si)
     same(got, ref)
-    assert got.attrs["lambda_floor"] == si["lambda_floor"]
+    for key in ("lambda_floor", "sample_thickness"):
+        if key in si:
+            assert got.attrs[key] == si[key]
+    if "nominal_area" in si:   # the thin sample and the small area set both flags: the lengths arrived in SI
+        assert bool(got.flag_excitation_depth.all()) and bool(got.flag_gap_mean_field_limit.all())

@@ -49,3 +49,22 @@ def test_persson_closure_within_30_percent_of_exact_contact():
     for sub in ("granite", "asphalt"):
         tr = penetration_tracking(rows, "chapter", sub)
         assert tr["summit"][1] < tr["nominal"][1] and tr["summit"][1] < 0.3
+
+
+@pytest.mark.slow
+@needs_solver
+def test_mean_field_flag_marks_every_miss_on_a_fresh_realisation():
+    """Seed 7 (not among the stored table's seeds), a box of three roll-off wavelengths at 384²: every case where
+    the persson closure is more than 30 % off the exact mean separation carries gap_mean_field_limit (THEORY.md §15)."""
+    import xarray as xr
+
+    from fricxr.friction.dik.levels import MEAN_FIELD_MIN_ASPERITIES, asperities_above_gap
+
+    surfaces = load("busse2010_surfaces")
+    rows = closure_table(surfaces, n=384, box_roll_offs=3.0, seed=7, pressures=(3e3, 12.3e3, 50e3),
+                         moduli=(3e6, 30e6))
+    for r in rows:
+        xi = float(surfaces["xi_par"].sel(substrate=r["substrate"]))
+        count = float(asperities_above_gap(xr.DataArray(r["persson_d"]), xi, r["length"] ** 2))
+        if abs(r["persson_d"] / r["exact_ubar"] - 1) > 0.3:
+            assert count < MEAN_FIELD_MIN_ASPERITIES, r
