@@ -3,7 +3,8 @@
 For issue 27 (THEORY.md §15, "The mean-field limit of the physical gap"): the 18 cases of
 ``closure_table`` (σ0 = 3, 12.3, 50 kPa; E = 3, 10, 100 MPa; granite and asphalt, ν = 1/2) on
 independent periodic surfaces (seeds 0-3: box of 4 roll-off wavelengths, 512 × 512 points; seed 4:
-a box of 2 roll-off wavelengths, 256 × 256, the same grid step, a quarter of the nominal area),
+a box of 2 roll-off wavelengths, 256 × 256, the same grid step, a quarter of the nominal area), and
+the soft, heavily loaded corner (seed 11: E = 1, 3 MPa at 0.1, 0.3, 1 MPa, up to full contact),
 exact boundary elements (ContactMechanics, extra ``check``) beside the persson closure's ū.
 Writes the compact table ``tests/data/bem_gap_limit.csv`` that the fast test reads (it keeps an
 existing file unless ``--overwrite``), and prints the agreement table with the flag
@@ -11,7 +12,8 @@ existing file unless ``--overwrite``), and prints the agreement table with the f
 
     python benchmarks/bench_gap_limit.py [--overwrite] [--quick]
 
-About 6 minutes on the shared 2-core machine (90 exact solutions); ``--quick`` runs seed 4 only.
+About 7 minutes on the shared 2-core machine (102 exact solutions); ``--quick`` runs seed 11 only;
+``--table`` prints the stored table's agreement without solving.
 """
 
 from __future__ import annotations
@@ -24,8 +26,12 @@ import time
 from pathlib import Path
 
 OUT = Path(__file__).resolve().parents[1] / "tests" / "data" / "bem_gap_limit.csv"
-#: (seed, box in roll-off wavelengths, grid points per side)
-REALISATIONS = ((0, 4.0, 512), (1, 4.0, 512), (2, 4.0, 512), (3, 4.0, 512), (4, 2.0, 256))
+#: (seed, box in roll-off wavelengths, grid points per side, pressures [Pa], moduli [Pa]); the last one is the
+#: soft, heavily loaded corner (contact areas 0.09-1), the others the 18 cases of ``closure_table``
+LIGHT = dict(pressures=(3e3, 12.3e3, 50e3), moduli=(3e6, 10e6, 100e6))
+HEAVY = dict(pressures=(100e3, 300e3, 1e6), moduli=(1e6, 3e6))
+REALISATIONS = ((0, 4.0, 512, LIGHT), (1, 4.0, 512, LIGHT), (2, 4.0, 512, LIGHT), (3, 4.0, 512, LIGHT),
+                (4, 2.0, 256, LIGHT), (11, 2.0, 256, HEAVY))
 COLUMNS = ("substrate", "seed", "n", "length", "modulus", "pressure", "sigma", "exact_ubar", "persson_d",
            "exact_area", "persson_area", "surface_rms")
 
@@ -35,8 +41,8 @@ def run(realisations=REALISATIONS):
     from fricxr.friction.contact_reference import closure_table
 
     rows = []
-    for seed, box, n in realisations:
-        for r in closure_table(load("busse2010_surfaces"), n=n, box_roll_offs=box, seed=seed):
+    for seed, box, n, cases in realisations:
+        for r in closure_table(load("busse2010_surfaces"), n=n, box_roll_offs=box, seed=seed, **cases):
             r["seed"] = seed
             rows.append({k: r[k] for k in COLUMNS})
     return rows
@@ -60,7 +66,7 @@ def agreement(rows):
     import xarray as xr
 
     from fricxr.datasets import load
-    from fricxr.friction.dik.levels import MEAN_FIELD_MIN_ASPERITIES, asperities_above_gap
+    from fricxr.friction.dik.levels import FULL_CONTACT_GAP, MEAN_FIELD_MIN_ASPERITIES, asperities_above_gap
 
     xi = load("busse2010_surfaces")["xi_par"]
     out = []
@@ -68,7 +74,7 @@ def agreement(rows):
         count = float(asperities_above_gap(xr.DataArray(float(r["persson_d"])), float(xi.sel(substrate=r["substrate"])),
                                            float(r["length"]) ** 2))
         out.append({**r, "ratio": float(r["persson_d"]) / float(r["exact_ubar"]), "asperities": count,
-                    "flagged": count < MEAN_FIELD_MIN_ASPERITIES})
+                    "flagged": count < MEAN_FIELD_MIN_ASPERITIES or float(r["persson_d"]) < FULL_CONTACT_GAP})
     return out
 
 
@@ -92,7 +98,7 @@ def report(rows):
 def main(argv=None):
     parser = argparse.ArgumentParser(description="persson closure vs exact contact on several realisations")
     parser.add_argument("--overwrite", action="store_true")
-    parser.add_argument("--quick", action="store_true", help="seed 4 only; prints, writes nothing")
+    parser.add_argument("--quick", action="store_true", help="seed 11 only; prints, writes nothing")
     parser.add_argument("--table", action="store_true", help="print the stored table's agreement, solve nothing")
     args = parser.parse_args(argv)
     if args.table:

@@ -104,7 +104,7 @@ def test_theory_keeps_the_reference_numbering():
     expected = {str(i) for i in range(17)} | {f"2.{i}" for i in range(1, 10)} | {f"3.{i}" for i in range(1, 5)} \
         | {f"4.{i}" for i in range(1, 8)} | {f"8.{i}" for i in range(1, 5)} | {"0.1"} | {f"11.{i}" for i in range(1, 5)} | {f"16.{i}" for i in range(1, 5)}
     assert expected <= sections, sorted(expected - sections)
-    assert items == {f"A{i}" for i in range(1, 29)}, sorted(items)
+    assert items == {f"A{i}" for i in range(1, 31)}, sorted(items)   # A29, A30: issue 27
 
 
 def test_every_theory_citation_resolves():

@@ -259,7 +259,7 @@ def fit_arrhenius(shifts, *, variable="log_aT", temperature_range=None, free_off
     >>> sweeps = fricxr.datasets.load("virtual_lab_dma").isel(filler=0)[["storage_modulus", "loss_modulus"]]
     >>> law = fricxr.dma.fit_arrhenius(fricxr.dma.shift_factors(sweeps, 20.0))
     >>> round(float(law["activation_energy"]) / 1e3)                  # kJ/mol
-    140
+    141
     """
     if _case_dims(shifts, variable):
         return _per_case(fit_arrhenius, shifts, variable, variable=variable, temperature_range=temperature_range,

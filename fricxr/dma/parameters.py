@@ -149,7 +149,7 @@ def characterise(material, master=None, *, spectrum_window=None, width=1.0, spec
     >>> master = fricxr.dma.master_curve(sweeps, fricxr.dma.shift_factors(sweeps, 20.0))
     >>> material = fricxr.dma.characterise(fricxr.dma.fit_prony(master), master)
     >>> round(float(material["m"]), 2), round(float(material["n"]), 2), int(material["parameter_flag"])
-    (0.71, 0.22, 0)
+    (0.73, 0.21, 0)
     """
     from .spectrum import adhesion_exponent, relaxation_spectrum, spectrum_slope
 

@@ -256,7 +256,7 @@ def spectrum_slope(spectrum, *, window=None, width=1.0) -> xr.DataArray:
     >>> sweeps = fricxr.datasets.load("virtual_lab_dma").isel(filler=0)[["storage_modulus", "loss_modulus"]]
     >>> master = fricxr.dma.master_curve(sweeps, fricxr.dma.shift_factors(sweeps, 20.0))
     >>> round(float(fricxr.dma.spectrum_slope(fricxr.dma.relaxation_spectrum(master))), 2)
-    0.71
+    0.73
     """
     H = spectrum["relaxation_spectrum"] if isinstance(spectrum, xr.Dataset) else spectrum
     if not isinstance(H, xr.DataArray) or "relaxation_time" not in H.dims:

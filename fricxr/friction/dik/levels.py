@@ -12,7 +12,10 @@
   relative fluctuation 1/√N; the flag ``gap_mean_field_limit`` is set where two standard
   deviations of it exceed the 30 % the closure is meant to meet, N < (2/0.3)² ≈ 44 (two, not
   one, because the sample's own height variance fluctuates too and the check must be
-  conservative).  F_0 is the Gaussian one (an order-of-magnitude count).  This is the extreme-value picture of a finite rough contact: at light
+  conservative).  F_0 is the Gaussian one (an order-of-magnitude count).  The same flag marks the
+  other end, the approach to full contact, where the gap falls below a tenth of σ_HD
+  (:data:`FULL_CONTACT_GAP`): the gap then vanishes, and with it any meaning of a relative
+  error (the boundary elements give 0.8× there and 10× at full contact).  This is the extreme-value picture of a finite rough contact: at light
   load it is carried by the highest summits of the sample (Greenwood & Williamson 1966,
   Proc. R. Soc. A 295, 300), and exact simulations depart from Persson's theory at low
   pressure by a finite-size effect whose onset moves to lower pressure as the system grows
@@ -31,7 +34,7 @@ from scipy.special import erfc
 from ... import schema
 from ...errors import DataQualityWarning
 
-__all__ = ["FLUCTUATION_LIMIT", "FLUCTUATION_SIGMAS", "MEAN_FIELD_MIN_ASPERITIES", "excitation_depth", "asperities_above_gap",
+__all__ = ["FLUCTUATION_LIMIT", "FLUCTUATION_SIGMAS", "MEAN_FIELD_MIN_ASPERITIES", "FULL_CONTACT_GAP", "excitation_depth", "asperities_above_gap",
            "level_flags", "warn_closure_of_b"]
 
 #: relative accuracy the physical gap is checked for (the closure's target against exact contact)
@@ -40,6 +43,8 @@ FLUCTUATION_LIMIT = 0.3
 FLUCTUATION_SIGMAS = 2.0
 #: fewer expected macro-asperities above d than this: 2/sqrt(N) above FLUCTUATION_LIMIT (about 44)
 MEAN_FIELD_MIN_ASPERITIES = (FLUCTUATION_SIGMAS / FLUCTUATION_LIMIT) ** 2
+#: a physical gap below this many sigma_HD is near full contact (flag gap_mean_field_limit as well)
+FULL_CONTACT_GAP = 0.1
 
 
 def excitation_depth(b, penetration_depth) -> xr.DataArray:
@@ -62,7 +67,8 @@ def level_flags(outs, points, options, flag_bit):
     extra = {"excitation_depth": depth}
     if options.closure_label != "chapter":
         count = asperities_above_gap(outs["t"], points["xi_par"], options.nominal_area)
-        flags = flags | ((count < MEAN_FIELD_MIN_ASPERITIES).astype(np.int32) * np.int32(flag_bit("gap_mean_field_limit")))
+        limit = (count < MEAN_FIELD_MIN_ASPERITIES) | (outs["t"] < FULL_CONTACT_GAP)
+        flags = flags | (limit.astype(np.int32) * np.int32(flag_bit("gap_mean_field_limit")))
         count.attrs["threshold"] = MEAN_FIELD_MIN_ASPERITIES
         extra["asperities_above_gap"] = count
     return flags, extra
