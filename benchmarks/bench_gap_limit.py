@@ -38,7 +38,7 @@ COLUMNS = ("substrate", "seed", "n", "length", "modulus", "pressure", "sigma", "
 
 def run(realisations=REALISATIONS):
     from fricxr.datasets import load
-    from fricxr.friction.contact_reference import closure_table
+    from fricxr.friction.dik.contact_reference import closure_table
 
     rows = []
     for seed, box, n, cases in realisations:

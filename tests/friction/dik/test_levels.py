@@ -124,21 +124,22 @@ def test_the_fit_reports_the_excitation_depth_and_its_closure(lab):
 
 
 def test_the_mean_field_flag_marks_every_boundary_element_case_outside_30_percent():
-    """tests/data/bem_gap_limit.csv (benchmarks/bench_gap_limit.py): 90 exact solutions on five realisations
-    (seeds 0-3 in a box of 4 roll-off wavelengths at 512², seed 4 in a quarter of that area at 256²).
-    The nominal area of each case is its box."""
+    """tests/data/bem_gap_limit.csv (benchmarks/bench_gap_limit.py): 102 exact solutions on six realisations
+    (seeds 0-3 in a box of 4 roll-off wavelengths at 512², seed 4 in a quarter of that area at 256², seed 11 the
+    soft heavily loaded corner up to full contact).  The nominal area of each case is its box."""
     import csv
     from pathlib import Path
 
     rows = list(csv.DictReader((Path(__file__).parents[2] / "data" / "bem_gap_limit.csv").open(encoding="utf-8")))
-    assert len(rows) == 90 and len({r["seed"] for r in rows}) == 5
+    assert len(rows) == 102 and len({r["seed"] for r in rows}) == 6
     xi = load("busse2010_surfaces")["xi_par"]
-    ratio = np.array([float(r["persson_d"]) / float(r["exact_ubar"]) for r in rows])
+    gap = np.array([float(r["persson_d"]) for r in rows])                  # d/sigma_HD of the persson closure
+    ratio = gap / np.array([float(r["exact_ubar"]) for r in rows])
     count = np.array([float(levels.asperities_above_gap(xr.DataArray(float(r["persson_d"])),
                                                         float(xi.sel(substrate=r["substrate"])), float(r["length"]) ** 2))
                       for r in rows])
     outside = np.abs(ratio - 1) > 0.3
-    flagged = count < levels.MEAN_FIELD_MIN_ASPERITIES
-    assert outside.sum() == 30 and np.all(flagged[outside])             # every miss is flagged
+    flagged = (count < levels.MEAN_FIELD_MIN_ASPERITIES) | (gap < levels.FULL_CONTACT_GAP)
+    assert outside.sum() == 31 and np.all(flagged[outside])             # every miss is flagged
     assert np.abs(ratio[~flagged] - 1).max() < 0.16                     # unflagged: 0.93-1.16
     assert (~flagged).sum() == 8                                        # 3 MPa at 50 kPa in the large boxes
