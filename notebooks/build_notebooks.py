@@ -81,7 +81,10 @@ fricxr.plot.dma.master_curves(master, representation=prony);
     code("""
 lab = fricxr.datasets.load("virtual_lab_dma")
 s4k = lab.sel(filler=40.0)[["storage_modulus", "loss_modulus"]]
-shifts4 = s4k.fricxr.shift_factors(20.0, vertical=True)      # accessor = fricxr.dma.shift_factors(s4k, ...)
+# the chapter's route: the unfilled compound's horizontal factors for all, vertical factors on top
+# (a filled compound's flat loss curve makes a free horizontal + vertical shift of it alone ill-posed)
+base = lab.sel(filler=0.0)[["storage_modulus", "loss_modulus"]].fricxr.shift_factors(20.0)
+shifts4 = fricxr.dma.shift_factors(s4k, 20.0, vertical=True, fixed=base["log_aT"].values)
 print("generating A_b' = 60 K, A_b'' = 120 K; recovered:",
       round(shifts4.attrs["arrhenius_slope_storage"], 1), round(shifts4.attrs["arrhenius_slope_loss"], 1))
 rms = float(np.sqrt(((shifts4.log_aT - lab.true_log_aT) ** 2).mean()))
@@ -167,16 +170,18 @@ FRICTION = [
 
 The DIK model (THEORY.md §4–7) over a grid of compounds × substrates ×
 velocities, then the parameter identification of §8: *b* from wet, τ0 and
-v_c from dry friction. Material: synthetic SBR-like master curves for S0K…S8K
-built from Table 3 (THEORY.md §11.2); surfaces: Table 1.
+v_c from dry friction. Material: the virtual laboratory's synthetic master curves for
+S0K…S8K, built from Table 3 (THEORY.md §11.2; their choices are stated in
+datasets/virtual_lab/SOURCE.md); surfaces: Table 1.
 """),
     SETUP,
     code("""
 table3 = fricxr.datasets.load("busse2010_materials")
 table4 = fricxr.datasets.load("busse2010_friction_parameters")
 surfaces = fricxr.datasets.load("busse2010_surfaces")
-# THEORY.md §11.2 spectra with Table 3's E_inf/E_0 and m; rubbery plateau rising with filler (Guth-Gold)
-compounds = fricxr.dma.busse2010_series(unfilled_modulus=1e6)
+# THEORY.md §11.2 spectra with Table 3's E_inf/E_0 and m, plateau loss and modulus rising with filler
+from fricxr.datasets import virtual_lab
+compounds = virtual_lab.materials()
 velocity = np.logspace(-5, np.log10(3e-2), 16)            # 0.01-30 mm/s
 sim = fricxr.friction.simulate(compounds, surfaces, velocity, 12.3e3, b=table4.b, tau0=table4.tau0,
                                vc=table4.vc, modulus_ratio=table3.modulus_ratio_tsweep, n=table3.n)
@@ -184,7 +189,9 @@ results.update(sim_total_minus_parts=float(abs(sim.mu - sim.mu_hys - sim.mu_adh)
                sim_eq13_residual=float(abs(sim.eq13_residual).where(sim.flags == 0).max()),
                sim_area_falls_with_v=bool((sim.contact_area_ratio.diff("velocity") < 0).all()),
                sim_gap_rises_with_v=bool((sim.gap_distance.diff("velocity") > 0).all()),
-               sim_wet_mu_max_30mm=float(sim.mu_hys.isel(velocity=-1).max()))
+               sim_wet_mu_max_30mm=float(sim.mu_hys.isel(velocity=-1).max()),
+               sim_wet_mu_max_granite=float(sim.mu_hys.sel(substrate="granite").max()),
+               sim_excitation_depth_s0k_mm=float(sim.excitation_depth.sel(filler=0.0, substrate="granite").min() * 1e3))
 sim[["mu_hys", "mu_adh", "mu", "contact_area_ratio", "gap_distance"]]
 """),
     code("""
