@@ -238,7 +238,8 @@ def test_simulate_flags_an_implausible_b_and_keeps_a_plausible_one_clean(dik_inp
 
     with pytest.warns(ExtrapolationWarning, match="parameter_implausible"):
         bad = simulate(*dik_inputs, [1e-3], 12.3e3, b=3e7, temperature=20.0)
-    assert FLAGS.names_of(int(bad["flags"].max())) == ["mu_above_bound", "parameter_implausible"]
+    # b = 3e7 also makes the excited layer b<z_p> kilometres deep (THEORY.md §5)
+    assert FLAGS.names_of(int(bad["flags"].max())) == ["mu_above_bound", "parameter_implausible", "excitation_depth"]
     good = run(*dik_inputs, [1e-3])
     assert int(good["flags"].max()) == 0
 
