@@ -22,6 +22,8 @@ Everything carries ``attrs["synthetic"] = 1`` and a ``data_origin`` note.
 
 from __future__ import annotations
 
+import functools
+
 import numpy as np
 import xarray as xr
 
@@ -135,12 +137,20 @@ def _compound(ratio, m, ge, tan_delta, flank_end, filler, peak=None):
 def materials():
     """The generating Prony master curves of S0K…S8K at 20 °C (shear) from Table 3.
 
-    THEORY.md §11.2 spectra with the T-sweep E∞/E0 and m of Table 3 and the printed n,
-    a rubbery plateau that rises with filler (Guth–Gold, as :func:`fricxr.dma.busse2010_series`),
-    a plateau loss (:data:`TAN_DELTA_TAIL`) and a flank end (:data:`FLANK_END`) that grow with
-    filler, and glassy cut-offs that keep the G'' maximum of every compound at the frequency of
-    the unfilled one (datasets/virtual_lab/SOURCE.md states the choices).
+    THEORY.md §11.2 spectra with Table 3's m and printed n, a rubbery plateau that rises with
+    filler (Guth–Gold, as :func:`fricxr.dma.busse2010_series`), a plateau loss that grows with
+    filler (:data:`TAN_DELTA_TAIL`), one flank end (:data:`FLANK_END`), glassy cut-offs that keep
+    the G'' maximum of every compound at the frequency of the unfilled one, and a modulus step
+    such that the lab's T-sweep (:data:`TSWEEP_ENDS`) measures Table 3's E∞/E0
+    (datasets/virtual_lab/SOURCE.md states the choices).  Built once per process (about
+    0.5 s); each call returns a fresh deep copy.
     """
+    return _materials().copy(deep=True)
+
+
+@functools.lru_cache(maxsize=1)
+def _materials():
+    """The curves of :func:`materials`, built once (callers get deep copies)."""
     from ..dma.synthetic import busse2010_series
 
     series = busse2010_series(unfilled_modulus=RUBBERY_SHEAR_MODULUS_S0K, reference_temperature=REFERENCE_TEMPERATURE)
