@@ -189,6 +189,7 @@ def closure_demo(run: DemoRun) -> None:
         parts[closure] = xr.Dataset({"mu_hys_per_b": fast["mu_hys"], "b_refitted": b_fit,
                                      "mu_table4_b": fast["mu_hys"] * b4, "contact_area_ratio": fast["contact_area_ratio"],
                                      "penetration_depth": fast["penetration_depth"],
+                                     "excitation_depth_table4_b": fast["penetration_depth"] * b4,
                                      "t": fast["t"], "dik_over_persson_table4_b": fast["mu_hys"] * b4 / persson_fast})
     table = xr.concat([parts["chapter"], parts["persson"]], dim="closure", coords="minimal", compat="override")
     table = table.assign_coords(closure=("closure", ["chapter", "persson"]))

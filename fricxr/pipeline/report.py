@@ -132,20 +132,29 @@ def closure_section(table, velocity) -> str:
             sample = str(c["sample"].values) if "sample" in c.coords else f"{f:g} phr"
             cells = []
             for name, digits in (("mu_hys_per_b", 3), ("b_refitted", 3), ("mu_table4_b", 3), ("contact_area_ratio", 2),
-                                 ("penetration_depth", 2), ("dik_over_persson_table4_b", 3)):
-                scale = 1e6 if name == "penetration_depth" else 1.0
+                                 ("penetration_depth", 2), ("excitation_depth_table4_b", 2),
+                                 ("dik_over_persson_table4_b", 3)):
+                scale = {"penetration_depth": 1e6, "excitation_depth_table4_b": 1e3}.get(name, 1.0)
+                if name not in c:
+                    continue
                 cells.append(" / ".join(fmt(c[name].sel(closure=k) * scale, digits) for k in ("chapter", "persson")))
             rows.append([sample, str(sub)] + cells)
     lines = ["## Gap closures: the chapter's load balance beside Persson's mean separation", "",
              f"Wet DIK friction at {velocity * 1e3:g} mm/s, 12.3 kPa, 20 °C under closure='chapter' / closure='persson' "
              "(d from Persson's exact-elastic mean separation, THEORY.md §15). Nothing is tuned: μ_Hys per unit b, "
              "the b refitted to the virtual laboratory's wet data (linear least squares), the wet μ with Table 4's b, "
-             "A_c/A_0, ⟨z_p⟩ [µm] and DIK (Table 4 b) over Persson's μ_visc.", ""]
-    lines += _table(["sample", "substrate", "μ_Hys/b", "b refitted", "μ (Table 4 b)", "A_c/A_0", "⟨z_p⟩ µm",
-                     "DIK/Persson"], rows)
-    lines += ["", "The physical closure raises d by one to two σ_HD, which shrinks ⟨z_p⟩ and μ_Hys per unit b by one to three "
+             "A_c/A_0, ⟨z_p⟩ [µm], the excitation depth b⟨z_p⟩ with Table 4's b [mm] (the chapter's samples are 2 mm "
+             "thick, THEORY.md §5) and DIK (Table 4 b) over Persson's μ_visc.", ""]
+    header = ["sample", "substrate", "μ_Hys/b", "b refitted", "μ (Table 4 b)", "A_c/A_0", "⟨z_p⟩ µm", "b⟨z_p⟩ mm",
+              "DIK/Persson"]
+    lines += _table([h for h in header if h != "b⟨z_p⟩ mm" or "excitation_depth_table4_b" in table], rows)
+    t = table["t"] if "t" in table else None
+    rise = (f" from {fmt(t.sel(closure='chapter').min(), 2)}–{fmt(t.sel(closure='chapter').max(), 2)} σ_HD to "
+            f"{fmt(t.sel(closure='persson').min(), 2)}–{fmt(t.sel(closure='persson').max(), 2)} σ_HD") if t is not None else ""
+    lines += ["", f"The physical closure raises d{rise}, which shrinks ⟨z_p⟩ and μ_Hys per unit b by one to three "
                   "orders of magnitude: with Table 4's b the wet μ drops far below measured levels and the refitted b "
-                  "rises in proportion; see THEORY.md §15 for what remains unexplained."]
+                  "rises in proportion; under it the gap is also flagged where too few macro-asperities carry it "
+                  "(gap_mean_field_limit); see THEORY.md §15 for what remains unexplained."]
     return "\n".join(lines) + "\n"
 
 
