@@ -76,6 +76,8 @@ class SimulateOptions:
     nominal_area : float
         Nominal contact area A0 [m²] of the mean-field check of a physical gap (flag
         ``gap_mean_field_limit``, THEORY.md §15; default 50 × 50 mm, the chapter's samples).
+        Give the area actually in contact: for a comparison with a periodic boundary-element
+        box, the box's area.
 
     Examples
     --------
