@@ -159,7 +159,9 @@ def closure_table(surfaces, *, n=512, box_roll_offs=4.0, seed=0, pressures=PRESS
     For each substrate of ``surfaces`` (Table 1 descriptors), one periodic surface of
     ``box_roll_offs`` roll-off wavelengths and n × n points; for every pressure and modulus the
     exact ū, area and mean indentation, the DIK d, area and A9 depths under both closures, and
-    Persson's P(q1) on the box's wavenumbers (run by ``benchmarks/bench_closure.py`` and the slow test).
+    Persson's P(q1) on the box's wavenumbers, and the persson closure's mean-field check with A0 = the
+    box (``persson_asperities``, ``persson_gap_mean_field_limit``; THEORY.md §15) (run by
+    ``benchmarks/bench_closure.py``, ``benchmarks/bench_gap_limit.py`` and the slow tests).
     ``cases``: optional (substrate, E, p) triples to run
     (default: all).  Returns a list of dicts (σ = σ_HD = ξ⊥/√2).
     """
@@ -193,8 +195,20 @@ def closure_table(surfaces, *, n=512, box_roll_offs=4.0, seed=0, pressures=PRESS
                     row[f"{closure}_area" if closure == "chapter" else "persson_closure_area"] = dik["contact_area_ratio"]
                     for kind in ("nominal", "conditional", "summit"):
                         row[f"{closure}_{kind}"] = dik[f"penetration_{kind}"]
+                row.update(_mean_field_check(row["persson_d"], desc[3], length))
                 rows.append(row)
     return rows
+
+
+def _mean_field_check(t, xi_par, length):
+    """The flag ``gap_mean_field_limit`` of the persson closure's gap t = d/σ_HD with A0 = the box (THEORY.md §15)."""
+    import xarray as xr
+
+    from .levels import FULL_CONTACT_GAP, MEAN_FIELD_MIN_ASPERITIES, asperities_above_gap
+
+    count = float(asperities_above_gap(xr.DataArray(float(t)), float(xi_par), float(length) ** 2))
+    return {"persson_asperities": count,
+            "persson_gap_mean_field_limit": bool(count < MEAN_FIELD_MIN_ASPERITIES or t < FULL_CONTACT_GAP)}
 
 
 def penetration_tracking(rows, closure, substrate):

@@ -66,5 +66,6 @@ def test_mean_field_flag_marks_every_miss_on_a_fresh_realisation():
     for r in rows:
         xi = float(surfaces["xi_par"].sel(substrate=r["substrate"]))
         count = float(asperities_above_gap(xr.DataArray(r["persson_d"]), xi, r["length"] ** 2))
+        assert r["persson_asperities"] == pytest.approx(count, rel=1e-12)
         if abs(r["persson_d"] / r["exact_ubar"] - 1) > 0.3:
-            assert count < MEAN_FIELD_MIN_ASPERITIES, r
+            assert count < MEAN_FIELD_MIN_ASPERITIES and r["persson_gap_mean_field_limit"], r
