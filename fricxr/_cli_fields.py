@@ -156,6 +156,12 @@ def _value(node, module, tree):
         return float("inf")
     if isinstance(node, ast.Name):
         return _constant(node.id, module, tree)
+    if isinstance(node, ast.Call) and (getattr(node.func, "attr", None) == "field"
+                                       or getattr(node.func, "id", None) == "field"):
+        default = next((k.value for k in node.keywords if k.arg == "default"), None)   # dataclasses.field(default=)
+        if default is None:
+            raise _Unknown("a field without default=")
+        return _value(default, module, tree)
     if isinstance(node, ast.Call) and isinstance(node.func, ast.Name) and not node.args and not node.keywords:
         return _Nested(_origin(node.func.id, module, tree) + ":" + node.func.id)
     raise _Unknown(ast.dump(node))
