@@ -150,6 +150,8 @@ def _value(node, module, tree):
         pass
     if isinstance(node, ast.Tuple):
         return tuple(_value(e, module, tree) for e in node.elts)
+    if isinstance(node, ast.BinOp) and type(node.op) in _ARITHMETIC:     # e.g. 0.05 * 0.05
+        return _ARITHMETIC[type(node.op)](_value(node.left, module, tree), _value(node.right, module, tree))
     if isinstance(node, ast.UnaryOp) and isinstance(node.op, ast.USub):
         return -_value(node.operand, module, tree)
     if isinstance(node, ast.Attribute) and node.attr == "inf" and isinstance(node.value, ast.Name):
@@ -165,6 +167,17 @@ def _value(node, module, tree):
     if isinstance(node, ast.Call) and isinstance(node.func, ast.Name) and not node.args and not node.keywords:
         return _Nested(_origin(node.func.id, module, tree) + ":" + node.func.id)
     raise _Unknown(ast.dump(node))
+
+
+def _arithmetic():
+    import ast
+    import operator
+
+    return {ast.Add: operator.add, ast.Sub: operator.sub, ast.Mult: operator.mul, ast.Div: operator.truediv,
+            ast.Pow: operator.pow}
+
+
+_ARITHMETIC = _arithmetic()
 
 
 def _constant(name, module, tree):
