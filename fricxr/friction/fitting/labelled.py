@@ -22,6 +22,8 @@ from .inputs import SHARED_DIMS, align_basis, as_fit_parameter, as_measured, che
 from .options import FitOptions
 from .profile import b_grid
 
+#: keywords of fit before issue 25 -> what replaces them (named in the error for the old keyword)
+_RENAMED = {"simulate_kwargs": "shifts= (and the test temperature as the measurement's temperature coordinate)"}
 #: the fitted parameters (units and long names from ``schema.VARIABLES``)
 _FITTED = ("b", "tau0", "log10_vc", "vc")
 #: variables that carry a long name but no unit (labels, masks, strings)
@@ -135,7 +137,7 @@ def fit(measured, material=None, surface=None, pressure=None, *, b=None, weights
     """
     # options and inputs are validated explicitly at the door (FricxrErrors naming the argument); anything
     # else that escapes is a bug of fricxr and passes through unchanged
-    opts = resolve_options(FitOptions, options, overrides, what="fit")
+    opts = resolve_options(FitOptions, options, overrides, what="fit", renamed=_RENAMED)
     return _fit(measured, material, surface, pressure, b=b, weights=weights, basis=basis, shifts=shifts, opts=opts)
 
 

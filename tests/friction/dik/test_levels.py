@@ -115,7 +115,8 @@ def test_the_fit_reports_the_excitation_depth_and_its_closure(lab):
     measured = load("virtual_lab_friction").sel(condition=["wet"], substrate="granite").isel(filler=[0, 4])
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")
-        out = fit(measured, material, granite, 12.3e3, simulate_kwargs={"temperature": 20.0})
+        at_20 = measured.assign_coords(temperature=xr.DataArray(20.0, attrs={"units": "degC"}))   # test temperature
+        out = fit(at_20, material, granite, 12.3e3)
     np.testing.assert_allclose(out.b, b, rtol=0.03)                     # the generating b (3 % noise)
     assert out["b"].attrs["fitted_closure"] == "chapter"
     depth = out["excitation_depth"]
