@@ -12,7 +12,13 @@ Adding a subcommand: a function ``_add_<name>(sub)`` that builds its parser
 (``_add_out`` gives ``--out``, ``--overwrite``, ``--debug``;
 ``_add_reader_options`` the reader options) and sets ``func``
 (``p.set_defaults(func=run)``, called with the parsed arguments), plus its
-name in :data:`COMMANDS`.  The work goes into a runner in
+name in :data:`COMMANDS` and its help line in :data:`_HELP`.  A command with an
+options class calls ``add_options(p, "module:TheOptions")`` (:mod:`fricxr._cli_fields`): one
+flag per field generated from the class, read from its source so that no theory is imported
+to build the parser (never declare a field's flag by hand),
+``--options FILE`` and ``--show-options``; ``run`` passes
+``_resolved_options(args, openers)`` to the runner as given.  Only the invoked
+subcommand's parser is built (start-up).  The work goes into a runner in
 :mod:`fricxr.pipeline.runners` (check the outputs first with ``check_free``,
 read with ``call_reader`` / ``open_material`` / ``open_spectrum`` of
 :mod:`fricxr.pipeline.inputs`, which recognise files by content, write with
@@ -28,9 +34,10 @@ from __future__ import annotations
 import argparse
 import sys
 
+from ._cli_fields import _given, _resolved_options, _show_options, add_options
 from ._cli_options import (_LOG_FILES, Ranged, _add_conditions, _add_material_options, _add_out,  # noqa: F401
-                           _add_reader_options, _add_velocities, _csv_list, _log_columns, _material_options, _options,
-                           _path, _refuse, _shift_options, _shift_rules)
+                           _add_reader_options, _add_velocities, _csv_list, _log_columns, _material_options,
+                           _options, _path, _refuse, _shift_options, _shift_rules)
 from .errors import FricxrError
 
 
@@ -46,7 +53,7 @@ class _Parser(argparse.ArgumentParser):
 # --------------------------------------------------------------------------
 
 def _add_demo(sub):
-    p = sub.add_parser("demo", help="run the whole chain on the bundled data",
+    p = sub.add_parser("demo", help=_HELP["demo"],
                        description="Run the reference study end to end on the bundled synthetic virtual "
                        "laboratory (default) or the DMA and surface stages on the bundled real measurements (--real).")
     _add_out(p, "fricxr-demo")
@@ -64,7 +71,7 @@ def _add_demo(sub):
 
 
 def _add_mastercurve(sub):
-    p = sub.add_parser("mastercurve", help="DMA sweep files -> shift factors, WLF/Arrhenius, master curve, spectrum")
+    p = sub.add_parser("mastercurve", help=_HELP["mastercurve"])
     p.add_argument("files", nargs="+", type=_path,
                    help="DMA exports (TRIOS .txt, Eplexor .xls/.csv or ASCII, long CSV); a study exported one file "
                         "per isotherm is given as all its files (e.g. T*.txt) and combined into one master curve")
@@ -75,21 +82,26 @@ def _add_mastercurve(sub):
                    help="read all files as one study combined on temperature (--no-combine: one master curve per "
                         "file; default: combine when each file holds one isotherm)")
     _add_reader_options(p, unit_map=True, columns="temperature,frequency,E',E''")
+    add_options(p, "fricxr.dma.shift_options:ShiftOptions", base={"refine": False},
+                title="finding the shifts (fricxr.dma.ShiftOptions; --fixed takes a shift table file)")
     _add_out(p, "fricxr-mastercurve")
 
     def run(args):
         from . import pipeline
 
+        from .pipeline.runners import open_shifts
+
+        options = _resolved_options(args, {"fixed": open_shifts})
         pipeline.run_mastercurve(args.files, args.out, reference_temperature=args.reference_temperature,
-                                 vertical=args.vertical, overwrite=args.overwrite, combine=args.combine,
-                                 figures=args.figures,
-                                 **_options(args, "encoding", "columns", "units"))
+                                 vertical=args.vertical, combine=args.combine, options=options,
+                                 readers={"dma": _options(args, "encoding", "columns", "units")},
+                                 overwrite=args.overwrite)
 
     p.set_defaults(func=run)
 
 
 def _add_roughness(sub):
-    p = sub.add_parser("roughness", help="profile or map files -> HDC, PSD, bifractal descriptors, summit parameter s")
+    p = sub.add_parser("roughness", help=_HELP["roughness"])
     p.add_argument("files", nargs="+", type=_path,
                    help="profiles (CAPTIF .dat, Dektak .csv, plain x z text) or instrument maps (x3p, sur, opd, ... "
                         "through SurfaceTopography: pip install 'fricxr[topography]')")
@@ -108,15 +120,45 @@ def _add_roughness(sub):
 
         lo, hi = args.lag_min or 0.0, args.lag_max or float("inf")
         _refuse(args, (not lo < hi, f"--lag-min {lo:g} and --lag-max {hi:g}: give --lag-min < --lag-max [m]."))
-        pipeline.run_roughness(args.files, args.out, overwrite=args.overwrite, figures=args.figures,
+        pipeline.run_roughness(args.files, args.out, overwrite=args.overwrite,
                                **_options(args, "x_unit", "height_unit", "encoding", "columns", "resample",
                                           "lag_min", "lag_max"))
 
     p.set_defaults(func=run)
 
 
+def _at_least(low):
+    def parse(text):
+        try:
+            value = int(text)
+        except ValueError:
+            raise argparse.ArgumentTypeError(f"{text!r} is not an integer") from None
+        if value < low:
+            raise argparse.ArgumentTypeError(f"{value} is below {low}")
+        return value
+    return parse
+
+
+def _add_draws(p):
+    """``--draws N`` and ``--seed``: quantiles of mu from the inputs' uncertainties into the archive."""
+    g = p.add_argument_group("uncertainty band (fricxr.uncertainty, THEORY.md 17)")
+    g.add_argument("--draws", type=_at_least(2), default=None, metavar="N",
+                   help="draw the stored uncertainties N times (master-curve level, descriptor and fit standard "
+                        "errors) and write the quantiles of mu beside it (default: no band)")
+    g.add_argument("--seed", type=_at_least(0), default=None, help="seed of the draws (default 0; with --draws)")
+
+
+def _draw_rule(args):
+    return (args.seed is not None and args.draws is None, "--seed seeds the draws of --draws N: give --draws too.")
+
+
+def _band(args):
+    """The runners' ``band=``: None, or ``{"draws": N, "seed": S}``."""
+    return None if args.draws is None else {"draws": args.draws, "seed": 0 if args.seed is None else args.seed}
+
+
 def _add_simulate(sub):
-    p = sub.add_parser("simulate", help="master curve + descriptors -> friction mu(v) (DIK model)")
+    p = sub.add_parser("simulate", help=_HELP["simulate"])
     p.add_argument("--material", type=_path, required=True,
                    help="master curve or Prony representation: netCDF from 'fricxr mastercurve', or a text master "
                         "curve (frequency, E', E'')")
@@ -127,39 +169,36 @@ def _add_simulate(sub):
     p.add_argument("--tau0", type=Ranged("tau0"), default=None,
                    help="interfacial shear strength tau0 [Pa] for dry friction (default: none, wet: hysteresis only)")
     p.add_argument("--vc", type=Ranged("vc"), default=None, help="critical velocity [m/s] (with --tau0; default 1e-3)")
-    p.add_argument("--modulus-ratio", type=Ranged("modulus_ratio"), default=None,
-                   help="E_inf/E_0 (with --tau0; default: from the material)")
-    p.add_argument("--n", type=Ranged("n"), default=None, help="adhesion exponent n (with --tau0; default: from the material)")
-    p.add_argument("--resolution", type=Ranged("dx"), default=None,
-                   help="profile resolution lambda_c [m] of the lambda_min flag (default 1e-6)")
     p.add_argument("--encoding", default=None, help="text encoding of the text files (default: detected)")
     p.add_argument("--log-columns", type=_csv_list, default=None, metavar="NAME",
                    help="'aT' when the --shifts table holds log10 aT under a plain header (default: detected)")
     _add_material_options(p)
+    _add_draws(p)
+    add_options(p, "fricxr.friction.dik.options:SimulateOptions", title="the DIK model's options (fricxr.friction.SimulateOptions)")
     _add_out(p, "fricxr-simulate")
 
     def run(args):
         from . import pipeline
 
-        adhesion = [flag for flag, v in (("--vc", args.vc), ("--modulus-ratio", args.modulus_ratio), ("--n", args.n))
-                    if v is not None]
+        options = _resolved_options(args, _DATA_FILES)
+        adhesion = [flag for flag, v in (("--vc", args.vc), ("--modulus-ratio", options.modulus_ratio),
+                                         ("--n", options.n)) if v is not None]
         _refuse(args, *_shift_rules(args),
                 (args.tau0 is None and bool(adhesion),
                  lambda: f"{', '.join(adhesion)}: adhesion parameters, used only for dry friction; give --tau0 too (or leave "
                  "them out for wet friction)."),
-                (not args.vmin < args.vmax, f"--vmin {args.vmin:g} and --vmax {args.vmax:g}: give --vmin < --vmax [m/s]."))
-        pipeline.run_simulate(args.material, args.surface, args.out, pressure=args.pressure, vmin=args.vmin,
-                              vmax=args.vmax, b=args.b, tau0=args.tau0, vc=args.vc,
-                              modulus_ratio=args.modulus_ratio, n=args.n, temperature=args.temperature,
-                              shifts=args.shifts, shift_options=_shift_options(args),
-                              material_options=_material_options(args), resolution=args.resolution,
-                              overwrite=args.overwrite, figures=args.figures)
+                (not args.vmin < args.vmax, f"--vmin {args.vmin:g} and --vmax {args.vmax:g}: give --vmin < --vmax [m/s]."),
+                _draw_rule(args))
+        parameters = {"b": args.b, **_options(args, "tau0", "vc")}
+        pipeline.run_simulate(args.material, args.surface, args.out, conditions=_conditions(args),
+                              parameters=parameters, options=options, readers=_readers(args), band=_band(args),
+                              overwrite=args.overwrite)
 
     p.set_defaults(func=run)
 
 
 def _add_fit(sub):
-    p = sub.add_parser("fit", help="measured wet/dry friction -> b, tau0, v_c with uncertainties")
+    p = sub.add_parser("fit", help=_HELP["fit"])
     p.add_argument("friction", type=_path, help="CSV of velocity, mu [, condition, filler, substrate]")
     p.add_argument("--material", type=_path, required=True,
                    help="master curve or Prony representation (netCDF, or a text master curve)")
@@ -168,43 +207,33 @@ def _add_fit(sub):
                                      "warning)",
                     temperature_help="test temperature [degC] (default: the file's preamble, else the material's "
                                      "reference temperature with a warning)")
-    p.add_argument("--modulus-ratio", type=Ranged("modulus_ratio"), default=None,
-                   help="E_inf/E_0 (default: from the material)")
-    p.add_argument("--n", type=Ranged("n"), default=None, help="adhesion exponent n (default: from the material)")
     p.add_argument("--b", type=Ranged("b"), default=None, help="fix b instead of fitting it (e.g. for dry-only data)")
-    p.add_argument("--b-range", type=Ranged("b"), nargs=2, default=None, metavar=("LO", "HI"),
-                   help="bounds of b when it is fitted (not with --b)")
-    p.add_argument("--condition", choices=("wet", "dry"), default=None,
-                   help="condition of a file without a condition column")
-    p.add_argument("--resolution", type=Ranged("dx"), default=None,
-                   help="profile resolution lambda_c [m] of the lambda_min flag (default 1e-6)")
     _add_reader_options(p, log=True, velocity_unit=True, columns="velocity,mu")
     _add_material_options(p)
+    _add_draws(p)
+    add_options(p, "fricxr.friction.fitting.options:FitOptions", title="the fit's options (fricxr.friction.FitOptions, with the SimulateOptions of "
+                                     "its model)")
     _add_out(p, "fricxr-fit")
 
     def run(args):
         from . import pipeline
 
-        b_range = args.b_range
-        lo, hi = b_range or (0.0, 1.0)
         _refuse(args, *_shift_rules(args, file_temperature=True),
-                (args.b is not None and b_range is not None,
+                (args.b is not None and _given(args, "b_range"),
                  lambda: f"--b {args.b:g} fixes b, --b-range bounds it when it is fitted: give one of them."),
-                (not lo < hi, f"--b-range {lo:g} {hi:g}: give LO < HI."))
+                _draw_rule(args))
         read = _options(args, "encoding", "columns", "velocity_unit")
         if _log_columns(args, _LOG_FILES["fit"])["velocity"]:
             read["log_velocity"] = True
-        pipeline.run_fit(args.friction, args.material, args.surface, args.out, pressure=args.pressure,
-                         temperature=args.temperature, modulus_ratio=args.modulus_ratio, n=args.n, b=args.b,
-                         b_range=b_range, condition=args.condition, shifts=args.shifts,
-                         shift_options=_shift_options(args), material_options=_material_options(args),
-                         resolution=args.resolution, overwrite=args.overwrite, figures=args.figures, **read)
+        pipeline.run_fit(args.friction, args.material, args.surface, args.out, conditions=_conditions(args),
+                         parameters=_options(args, "b"), options=_resolved_options(args, _DATA_FILES),
+                         readers={**_readers(args), "friction": read}, band=_band(args), overwrite=args.overwrite)
 
     p.set_defaults(func=run)
 
 
 def _add_persson(sub):
-    p = sub.add_parser("persson", help="master curve + PSD or profile -> Persson's viscoelastic friction mu(v)")
+    p = sub.add_parser("persson", help=_HELP["persson"])
     p.add_argument("material", type=_path,
                    help="master curve or Prony representation: netCDF from 'fricxr mastercurve', or a text master curve")
     p.add_argument("spectrum", type=_path,
@@ -214,46 +243,72 @@ def _add_persson(sub):
     _add_velocities(p)
     p.add_argument("--q1", type=Ranged("wavenumber"), default=None,
                    help="largest wavenumber [1/m] (default: the PSD's last)")
-    p.add_argument("--gamma", type=Ranged("gamma"), default=None,
-                   help="weight of the area correction S = gamma + (1 - gamma) P^2 (default: Persson's choice)")
-    p.add_argument("--q1-slope", type=Ranged("rms_slope"), default=None,
-                   help="choose q1 where the rms slope h'_rms(q1) reaches this value [1] (e.g. 1.0; not with --q1)")
-    p.add_argument("--flash-temperature", action="store_true",
-                   help="include the self-consistent flash temperature T(q, v) (THEORY.md 16.7)")
-    p.add_argument("--strain-softening", type=_path, default=None,
-                   help="strain-softening file: netCDF (storage_factor, loss_factor or storage_modulus, loss_modulus "
-                        "over strain) or text columns strain [1], f = E'(strain)/E'(0), g = E''(strain)/E''(0)")
-    p.add_argument("--material-representation", choices=("tabulated", "prony"), default=None,
-                   help="a master curve as given (tabulated, default) or refitted as a Prony series")
     p.add_argument("--psd-dimension", type=int, choices=(1, 2), default=None,
                    help="1: profile PSD [m^3], 2: areal PSD [m^4] (for text PSD files that do not say)")
     p.add_argument("--log-columns", type=_csv_list, default=None, metavar="NAME",
                    help="'aT' when the --shifts table holds log10 aT under a plain header (default: detected)")
     _add_reader_options(p, units=True, columns="x,height")
     _add_material_options(p)
+    _add_draws(p)
+    add_options(p, "fricxr.friction.persson.options:PerssonOptions", aliases={"q1_from_slope": ("--q1-slope",)},
+                title="Persson's options (fricxr.friction.PerssonOptions; --strain-softening takes a file: netCDF "
+                      "of storage_factor, loss_factor or storage_modulus, loss_modulus over strain, or text columns "
+                      "strain, f = E'(strain)/E'(0), g = E''(strain)/E''(0))")
     _add_out(p, "fricxr-persson")
 
     def run(args):
         from . import pipeline
 
+        from .pipeline.runners import open_softening
+
+        options = _resolved_options(args, {"strain_softening": open_softening})
         _refuse(args, *_shift_rules(args),
                 (not args.vmin < args.vmax, f"--vmin {args.vmin:g} and --vmax {args.vmax:g}: give --vmin < --vmax [m/s]."),
-                (args.q1 is not None and args.q1_slope is not None,
-                 "--q1 and --q1-slope both choose q1: give one of them."))
-        pipeline.run_persson(args.material, args.spectrum, args.out, pressure=args.pressure,
-                             temperature=args.temperature, shifts=args.shifts, vmin=args.vmin, vmax=args.vmax,
-                             q1=args.q1, gamma=args.gamma, overwrite=args.overwrite,
-                             shift_options=_shift_options(args), material_options=_material_options(args),
-                             q1_slope=args.q1_slope, flash_temperature=args.flash_temperature,
-                             strain_softening=args.strain_softening,
-                             material_representation=args.material_representation, figures=args.figures,
-                             **_options(args, "psd_dimension", "x_unit", "height_unit", "encoding", "columns"))
+                (args.q1 is not None and options.q1_from_slope is not None,
+                 "--q1 and --q1-from-slope both choose q1: give one of them."), _draw_rule(args))
+        readers = {**_readers(args),
+                   "spectrum": _options(args, "psd_dimension", "x_unit", "height_unit", "encoding", "columns")}
+        pipeline.run_persson(args.material, args.spectrum, args.out, conditions=_conditions(args),
+                             parameters=_options(args, "q1"), options=options, readers=readers, band=_band(args),
+                             overwrite=args.overwrite)
 
     p.set_defaults(func=run)
 
 
+def _open_heights(path):
+    from .pipeline.runners import read_surface_file
+
+    return read_surface_file(path)
+
+
+def _open_psd(path):
+    from .pipeline.runners import open_psd
+
+    return open_psd(path)
+
+
+#: the openers of the data-valued fields of SimulateOptions (a measured profile, a measured PSD)
+_DATA_FILES = {"heights": _open_heights, "psd": _open_psd}
+
+
+def _conditions(args) -> dict:
+    """pressure [Pa], temperature [degC], the shift table file taking the material to it and the velocity grid
+    [m/s] of the command (None where not given)."""
+    out = {"pressure": args.pressure, "temperature": args.temperature, "shifts": args.shifts}
+    if hasattr(args, "vmin"):
+        import numpy as np
+
+        out["velocity"] = np.logspace(np.log10(args.vmin), np.log10(args.vmax), 60)
+    return out
+
+
+def _readers(args) -> dict:
+    """The reader options of the --material and --shifts files."""
+    return {"material": _material_options(args), "shifts": _shift_options(args)}
+
+
 def _add_datasets(sub):
-    p = sub.add_parser("datasets", help="list the bundled datasets")
+    p = sub.add_parser("datasets", help=_HELP["datasets"])
 
     def run(args):
         from . import datasets
@@ -268,7 +323,11 @@ def _add_datasets(sub):
 COMMANDS = [_add_demo, _add_mastercurve, _add_roughness, _add_simulate, _add_fit, _add_persson, _add_datasets]
 
 
-def _parser() -> argparse.ArgumentParser:
+def _parser(command=None, lenient=False) -> argparse.ArgumentParser:
+    """The ``fricxr`` parser; with ``command`` only that subcommand gets its (generated) options, the others a stub.
+
+    ``lenient``: no argument is required (``--show-options`` prints the options without the input files).
+    """
     from . import __version__
 
     parser = _Parser(
@@ -280,8 +339,35 @@ def _parser() -> argparse.ArgumentParser:
     parser.add_argument("--debug", action="store_true", help="show the traceback of an unexpected error")
     sub = parser.add_subparsers(dest="command", metavar="COMMAND")
     for add in COMMANDS:
-        add(sub)
+        name = add.__name__[len("_add_"):]
+        if command is None or name == command:   # command None: all of them (tests walk the whole parser)
+            add(sub)
+        else:   # listed with its help line; its flags (and the options modules) are built only when it runs
+            sub.add_parser(name, help=_HELP[name], add_help=False)
+    if lenient:
+        for action in sub.choices[command]._actions if command in sub.choices else ():
+            action.required = False
+            if not action.option_strings and action.nargs in (None, "+"):
+                action.nargs, action.default = "*", None
     return parser
+
+
+#: the one-line help of each subcommand (the listing of ``fricxr --help``)
+_HELP = {
+    "demo": "run the whole chain on the bundled data",
+    "mastercurve": "DMA sweep files -> shift factors, WLF/Arrhenius, master curve, spectrum",
+    "roughness": "profile or map files -> HDC, PSD, bifractal descriptors, summit parameter s",
+    "simulate": "master curve + descriptors -> friction mu(v) (DIK model)",
+    "fit": "measured wet/dry friction -> b, tau0, v_c with uncertainties",
+    "persson": "master curve + PSD or profile -> Persson's viscoelastic friction mu(v)",
+    "datasets": "list the bundled datasets",
+}
+
+
+def _command_of(argv) -> str | None:
+    """The subcommand named in ``argv`` (the first word that is one), or None."""
+    names = [add.__name__[len("_add_"):] for add in COMMANDS]
+    return next((a for a in argv if a in names), None)
 
 
 def _error(message) -> int:
@@ -293,12 +379,14 @@ def _error(message) -> int:
 def _one_line_warning(message, category, filename, lineno, line=None):
     from .pipeline.hints import as_flags
 
-    text = as_flags(" ".join(str(message).split()), _FLAGS_SHOWN)
+    text = as_flags(" ".join(str(message).split()), _FLAGS_SHOWN, _FIELD_FLAGS)
     return f"fricxr: warning: {category.__name__}: {text}\n"
 
 
 #: the flags of the running subcommand (the hints of warnings and errors name only those)
 _FLAGS_SHOWN: set = set()
+#: options field -> its generated flag, for the running subcommand
+_FIELD_FLAGS: dict = {}
 
 
 def _flags_of(parser, command) -> set:
@@ -310,22 +398,34 @@ def main(argv=None) -> int:
     """Entry point of the ``fricxr`` command; returns the exit code."""
     import warnings
 
-    parser = _parser()
+    argv = sys.argv[1:] if argv is None else list(argv)
+    command = _command_of(argv)
+    parser = _parser(command or "", lenient="--show-options" in argv)
     args = parser.parse_args(argv)
     if args.command is None:
         parser.print_help()
         return 0
     from .pipeline.hints import as_flags
 
-    global _FLAGS_SHOWN
+    global _FLAGS_SHOWN, _FIELD_FLAGS
     _FLAGS_SHOWN = _flags_of(parser, args.command)
+    _FIELD_FLAGS = {f.name: f.flag for f in getattr(args, "options_flags", ())}
+    if getattr(args, "show_options", None):
+        try:
+            print(_show_options(args))
+        except FricxrError as exc:
+            return _error(f"{args.command}: {as_flags(str(exc), _FLAGS_SHOWN, _FIELD_FLAGS)}")
+        return 0
     shown = warnings.formatwarning
     if not getattr(args, "debug", False):
         warnings.formatwarning = _one_line_warning
+    from .pipeline.figures import drawing
+
     try:   # numba and lmfit are loaded only when the command's input needs them (no warm_up here)
-        args.func(args)
+        with drawing(getattr(args, "figures", True)):      # --no-figures: archives only, no matplotlib
+            args.func(args)
     except FricxrError as exc:
-        return _error(f"{args.command}: {as_flags(str(exc), _FLAGS_SHOWN)}")
+        return _error(f"{args.command}: {as_flags(str(exc), _FLAGS_SHOWN, _FIELD_FLAGS)}")
     except OSError as exc:
         where = f" {exc.filename!r}" if getattr(exc, "filename", None) else ""
         return _error(f"{args.command}:{where} {exc.strerror or exc}; check the path and its permissions.")

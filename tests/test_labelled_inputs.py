@@ -209,7 +209,7 @@ def test_persson_mu_of_a_psd_read_as_one_m4_everywhere_is_flagged_and_warned():
     with pytest.warns(ExtrapolationWarning, match="mu_above_bound"):
         res = persson(synthetic_compound(300.0, 0.45), psd, [1e-3, 1e-1], 0.3e6, temperature=20.0)
     assert float(res["mu_visc"].min()) > 1e3
-    assert np.all(PERSSON_FLAGS.any(res["flags"].values, "mu_above_bound"))
+    assert np.all(PERSSON_FLAGS.any(res["persson_flags"].values, "mu_above_bound"))
     assert np.all(res["flag_mu_above_bound"].values)
 
 
@@ -238,7 +238,8 @@ def test_simulate_flags_an_implausible_b_and_keeps_a_plausible_one_clean(dik_inp
 
     with pytest.warns(ExtrapolationWarning, match="parameter_implausible"):
         bad = simulate(*dik_inputs, [1e-3], 12.3e3, b=3e7, temperature=20.0)
-    assert FLAGS.names_of(int(bad["flags"].max())) == ["mu_above_bound", "parameter_implausible"]
+    # b = 3e7 also makes the excited layer b<z_p> kilometres deep (THEORY.md §5)
+    assert FLAGS.names_of(int(bad["flags"].max())) == ["mu_above_bound", "parameter_implausible", "excitation_depth"]
     good = run(*dik_inputs, [1e-3])
     assert int(good["flags"].max()) == 0
 

@@ -155,7 +155,9 @@ def test_friction_notebook(tmp_path, kernel):
     assert r["sim_total_minus_parts"] < 1e-12       # Eq. (8)
     assert r["sim_eq13_residual"] < 1e-10           # Eq. (13) holds by construction (THEORY.md §4.5)
     assert r["sim_area_falls_with_v"] and r["sim_gap_rises_with_v"]  # THEORY.md §14 trends
-    assert 10 < r["sim_wet_mu_max_30mm"] < 25       # the implausible wet mu stated in THEORY.md §14
+    assert 5 < r["sim_wet_mu_max_30mm"] < 15        # asphalt S8K: the asphalt excess of THEORY.md §10 (A25, A30)
+    assert r["sim_wet_mu_max_granite"] < 1.5        # granite: order 1 on the virtual lab's curves (A30)
+    assert r["sim_excitation_depth_s0k_mm"] > 2.0   # b<z_p> of S0K thicker than the 2 mm sample (THEORY.md §5)
     b = np.array(r["b_ratio"], dtype=float)         # fitted / Table 4 (S0K asphalt has no value)
     assert np.isnan(b[0, 1]) and np.nanmax(np.abs(b - 1)) < 0.04
     tau0 = np.array(r["tau0_ratio"], dtype=float)
@@ -201,3 +203,12 @@ def test_other_notebooks(path, tmp_path, kernel):
         assert set(gaps) == {"chapter", "persson"}
         assert gaps["persson"][0] > gaps["chapter"][0] + 0.5      # the physical gap is wider (THEORY.md §15)
         assert gaps["persson"][1] < 0.2 * gaps["chapter"][1]
+    if path.stem == "07_uncertainty_bands":
+        # "granite: 95 % band holds the generating curve at 19 of 19 velocities, the measurement at 18 of 19"
+        held = [re.search(r"generating curve at (\d+) of (\d+) velocities, the measurement at (\d+) of", line)
+                for line in lines]
+        held = np.array([[int(g) for g in m.groups()] for m in held if m])
+        assert held.shape == (2, 3) and np.all(held[:, 0] >= 0.8 * held[:, 1]) and np.all(held[:, 2] >= 0.7 * held[:, 1])
+        # "granite at 0.85 mm/s: dma 4 %, surface 87 %, parameters 8 %; additivity 1.04"
+        add = [float(m.group(1)) for m in (re.search(r"additivity (\S+)$", line) for line in lines) if m]
+        assert len(add) == 2 and all(0.8 < a < 1.25 for a in add)

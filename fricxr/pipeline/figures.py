@@ -8,9 +8,24 @@ use :func:`fricxr.plot._common.grid` (fixed layout, one shared colour bar).
 
 from __future__ import annotations
 
+import contextlib
+import contextvars
 from pathlib import Path
 
 from .output import save_figure
+
+#: whether :func:`render` draws (False inside ``drawing(False)``: the CLI's ``--no-figures``)
+_DRAWING = contextvars.ContextVar("fricxr_drawing", default=True)
+
+
+@contextlib.contextmanager
+def drawing(enabled: bool = True):
+    """Within this block :func:`render` draws (True) or draws nothing and returns [] (False, ``--no-figures``)."""
+    token = _DRAWING.set(bool(enabled))
+    try:
+        yield
+    finally:
+        _DRAWING.reset(token)
 
 
 def _agg():
@@ -192,6 +207,8 @@ def render(specs, folder, *, overwrite: bool = False, timings: dict | None = Non
     """
     global _JOBS
 
+    if not _DRAWING.get():
+        return []
     _agg()
     import matplotlib.pyplot  # noqa: F401  - loaded once here, shared by the workers
 
@@ -218,3 +235,14 @@ def demo_figures(folder, sweeps, dma_out, surf_out, simulation, fitted, levelled
     specs = (dma_figures(sweeps, dma_out) + surface_figures(surf_out) + friction_figures(simulation)
              + fit_figures(fitted))
     return render(specs, folder, overwrite=overwrite)
+
+
+def uncertainty_figures(out, measured, *, scatter=None, state=None) -> list:
+    """μ(v) with its 68 % / 95 % bands beside the dry measurement (error bars: its scatter); variance shares."""
+    from ..plot import _common, uncertainty as pun
+
+    band, shares = out["band"], out["shares"]
+    substrates = [{"substrate": s} for s in shares["substrate"].values] if "substrate" in shares.dims else [{}]
+    return [("uncertainty_bands.png", lambda: pun.bands(band, measured, scatter=scatter, conditions=state)),
+            ("uncertainty_shares.png", lambda: _common.grid(lambda c, ax: pun.shares(shares, case=c, ax=ax), substrates,
+                                                            titles=lambda c: ", ".join(map(str, c.values()))))]

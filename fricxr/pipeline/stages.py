@@ -31,7 +31,7 @@ def nearest_isotherm(sweeps, target: float | None = None) -> float:
 
 
 def dma_stage(sweeps: xr.Dataset, reference_temperature: float | None = None, *, vertical=True,
-              horizontal_from=None, wlf_range=None, arrhenius_range=None, quantities=None,
+              horizontal_from=None, wlf_range=None, arrhenius_range=None, shift_options=None,
               spectrum_window=None) -> dict:
     """DMA sweeps → shifts, WLF/Arrhenius laws, master curves, Prony fit, spectrum, m, n, E∞/E0.
 
@@ -45,9 +45,10 @@ def dma_stage(sweeps: xr.Dataset, reference_temperature: float | None = None, *,
         Selection of the compound whose horizontal shifts serve all compounds
         (the chapter used the unfilled S0K: ``{"filler": 0.0}``); the others
         then get only law-constrained vertical shifts.
-    quantities : sequence, optional
-        What the shifting matches (default storage, loss and tan δ; materials
-        that are not thermo-rheologically simple in G'' need ``("storage",)``).
+    shift_options : ShiftOptions or dict, optional
+        How the shifts are found (:class:`fricxr.dma.ShiftOptions`; e.g. ``{"quantities": ("storage",)}`` for
+        materials that are not thermo-rheologically simple in G''); ``refine`` defaults to False here
+        (the pairwise network solution), ``fixed`` is set by ``horizontal_from``.
     spectrum_window : (float, float), optional
         Flank window of the spectrum slope [s] (default: found automatically).
         Where m cannot be determined it is NaN and ``m.attrs["message"]`` says why.
@@ -55,15 +56,17 @@ def dma_stage(sweeps: xr.Dataset, reference_temperature: float | None = None, *,
     from .. import dma
 
     reference_temperature = _study("STUDY_TEMPERATURE", reference_temperature)
-    shift_kw = {} if quantities is None else {"quantities": tuple(quantities)}
+    opts = dma.ShiftOptions(refine=False) if shift_options is None else shift_options
+    if isinstance(opts, dict):
+        opts = {"refine": False, **opts}
     if horizontal_from:
-        base = dma.shift_factors(sweeps.sel(horizontal_from), reference_temperature, refine=False, **shift_kw)
-        shifts = dma.shift_factors(sweeps, reference_temperature, vertical=vertical,
-                                   fixed=base["log_aT"].values, **shift_kw)
+        base = dma.shift_factors(sweeps.sel(horizontal_from), reference_temperature, options=opts)
+        shifts = dma.shift_factors(sweeps, reference_temperature, vertical=vertical, options=opts, refine=True,
+                                   fixed=base["log_aT"].values)
         shifts["log_aT_stderr"] = base["log_aT_stderr"].broadcast_like(shifts["log_aT"])
         shifts["overlap_residual_horizontal"] = base["overlap_residual"]
     else:
-        shifts = dma.shift_factors(sweeps, reference_temperature, vertical=vertical, refine=False, **shift_kw)
+        shifts = dma.shift_factors(sweeps, reference_temperature, vertical=vertical, options=opts)
         base = shifts
     products = {"shifts": shifts}
     if horizontal_from:
@@ -218,3 +221,23 @@ def persson_options_stage(material, spectrum, *, pressure=0.3e6, temperature=Non
     out["flash_temperature"].attrs.update(units="degC", long_name="flash temperature T(q1) (background where off)")
     out.attrs.update(pressure=pressure, temperature=temperature, q1_from_slope=target)
     return out
+
+
+def uncertainty_stage(material, descriptors, fitted, velocity, pressure=None, *, draws=100, seed=0,
+                      temperature=None) -> dict:
+    """The fitted dry μ(v) with its bands from all three sources, and each source's share of the variance.
+
+    ``material`` (a Prony fit, its residuals give the master curve's level uncertainty), ``descriptors``
+    (with standard errors; a ``correlation`` from the bifractal fit is used when attached) and
+    ``fitted`` (a :func:`fricxr.friction.fit` result) go to :func:`fricxr.uncertainty.propagate`;
+    ``draws`` per run (modest: the demo makes four runs).  ``pressure`` [Pa] and ``temperature``
+    [degC] default to the study's.
+    """
+    from ..uncertainty import propagate, variance_shares
+
+    pressure = _study("STUDY_PRESSURE", pressure)
+    temperature = _study("STUDY_TEMPERATURE", temperature)
+    kw = dict(draws=draws, seed=seed, temperature=temperature)
+    band = propagate(material, descriptors, velocity, pressure, fitted, **kw)
+    shares = variance_shares(material, descriptors, velocity, pressure, fitted, **kw)
+    return {"band": band, "shares": shares}

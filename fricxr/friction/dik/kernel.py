@@ -36,6 +36,8 @@ FLAGS = Flags("flags", "DIK model flags", [
     "gap_below_summits",             # d below the lowest summits (>= 99 % of summits above d): GW picture fails
     "material_deviates",             # the material representation departs > 5 % from the data it sampled
     "parameter_implausible",         # b, tau0 or vc outside ranges.PLAUSIBLE_RANGES (possible, not plausible)
+    "excitation_depth",              # b<z_p> exceeds the sample thickness or xi_par (THEORY.md §5)
+    "gap_mean_field_limit",          # physical gap: too few macro-asperities above d for a mean-field gap (§15)
 ])
 #: the summit fraction above d from which ``gap_below_summits`` is set
 SUMMITS_ALL_ABOVE = 0.99
@@ -234,10 +236,10 @@ def friction_kernel(points: Points, modulus: Modulus, gw, options=None, *, frequ
     """
     import dataclasses
 
-    from .options import DEFAULTS
+    from .options import SimulateOptions
     from ..options import resolved_engine
 
-    options = DEFAULTS if options is None else options
+    options = SimulateOptions() if options is None else options
     options = dataclasses.replace(options, engine=resolved_engine(options.engine, points.velocity.size))
     contact = _contact(points, modulus, gw, options, spectrum)
     u_min, flags = _cutoff(points, modulus, contact, options)

@@ -21,6 +21,7 @@ from ... import schema
 from ...dma.spectrum import exponent_from_slope
 from ...errors import DataQualityWarning, ExtrapolationWarning, ModelError
 from . import kernel as _k
+from . import levels as _levels
 from .descriptors import resolve_surface
 from ..material.inputs import (as_parameter, as_pressure, as_velocity, check_aligned, material_parameter,
                                resolve_material)
@@ -113,6 +114,9 @@ def _table(prony, points, options):
     table = modulus_table(prony.drop_vars("log_aT"), log10_range=rng, per_decade=options.table_per_decade,
                           smoothing=options.material_smoothing)
     table.attrs["omega_sampled"] = (float(wmin), float(wmax))
+    if options.modulus == "shear":   # G = E/3 in place of E (incompressible, as A26): a reproduction setting
+        for name in ("ln_abs_modulus", "ln_loss_modulus"):
+            table[name] = table[name] - np.log(3.0)
     return table
 
 
@@ -188,7 +192,7 @@ def _closure_spectrum(psd, options):
     if options.closure != "persson":
         raise ModelError(f"simulate: psd is used only by closure='persson' (got closure={options.closure_label!r}); "
                          "drop psd or set closure='persson'.")
-    from ..contact.psd import areal_psd as _areal_psd
+    from ..contact.psd import areal_psd_of as _areal_psd
 
     c, _ = _areal_psd(psd)
     c = c.astype(float).transpose(..., "wavenumber")
@@ -222,7 +226,8 @@ def _annotate(outs, prony, surf, points, options, sources):
         "s_exponent_eq11": options.s_exponents[0], "s_exponent_eq14": options.s_exponents[1],
         "penetration_depth_definition": options.penetration, "z_max": str(options.z_max),
         "height_distribution": surf.height_distribution,
-        "modulus_conversion": "E = 3G (A26)" if prony.attrs["deformation"] == "shear" else "tensile (E) as given",
+        "modulus_conversion": _conversion(prony.attrs["deformation"], options.modulus),
+        "sample_thickness": options.sample_thickness,
         "reference_temperature": float(prony.attrs["reference_temperature"]),
         "lambda_floor": options.lambda_floor,
         "modulus_ratio_source": str(sources[0]) if sources else "none (no adhesion)",
@@ -240,6 +245,14 @@ def _annotate(outs, prony, surf, points, options, sources):
     if source == "WLF":
         t_info.update(wlf_C1=prony.attrs["wlf_C1"], wlf_C2=prony.attrs["wlf_C2"])
     return schema.add_provenance(ds, "friction.simulate", parameters=options.record() | t_info)
+
+
+def _conversion(deformation, modulus):
+    """The attrs' note on which modulus entered the model (A26, ``modulus=``)."""
+    if modulus == "shear":
+        return ("G in place of E (modulus='shear', a reproduction setting): G as measured" if deformation == "shear"
+                else "G in place of E (modulus='shear', a reproduction setting): G = E/3 (nu = 1/2)")
+    return "E = 3G (A26)" if deformation == "shear" else "tensile (E) as given"
 
 
 _GAP_NOTES = {
@@ -267,6 +280,13 @@ _WARNED = {
                               "their units"),
     "parameter_missing": (DataQualityWarning, "{count} point(s) have NaN (masked) parameters b, tau0, vc, "
                           "modulus_ratio or n; their outputs are NaN (flag_parameter_missing)"),
+    "excitation_depth": (DataQualityWarning, "the excitation depth b<z_p> exceeds the sample thickness or xi_par at "
+                         "{count} point(s) (flag_excitation_depth; see excitation_depth): a dissipating layer thicker "
+                         "than the rubber or than the largest roughness scale; check b, the closure and the penetration "
+                         "depth (THEORY.md §5)"),
+    "gap_mean_field_limit": (DataQualityWarning, "fewer than {asperities:.0f} macro-asperities are expected above the "
+                             "physical gap in the nominal area at {count} point(s) (flag_gap_mean_field_limit; see "
+                             "asperities_above_gap): the mean-field gap may be more than 30 % off there (THEORY.md §15)"),
     "material_deviates": (DataQualityWarning, "the material representation departs by more than 5 % from the "
                           "master curve's data at the frequencies sampled at {count} point(s) "
                           "(flag_material_deviates; see material_deviation)"),
@@ -280,11 +300,13 @@ def _warn_flags(ds):
     for name, (category, text) in _WARNED.items():
         count = int(np.count_nonzero(flags & FLAGS.bit(name)))
         if count:
-            warnings.warn("simulate: " + text.format(count=count, bound=_k.MU_BOUND) + ".", category, stacklevel=3)
+            warnings.warn("simulate: " + text.format(count=count, bound=_k.MU_BOUND,
+                                                     asperities=_levels.MEAN_FIELD_MIN_ASPERITIES) + ".",
+                          category, stacklevel=3)
 
 
-def simulate(material, surface, velocity, pressure, b=1.0, tau0=None, vc=None, modulus_ratio=None, n=None,
-             temperature=None, *, heights=None, shifts=None, psd=None, options=None, **overrides) -> xr.Dataset:
+def simulate(material, surface, velocity, pressure, b=1.0, tau0=None, vc=None, temperature=None, *, shifts=None,
+             options=None, **overrides) -> xr.Dataset:
     """Simulate DIK rubber friction (THEORY.md §4-7) over all broadcast dimensions.
 
     Inputs in SI, or labelled DataArrays/Datasets whose ``units`` attrs are converted
@@ -315,31 +337,31 @@ def simulate(material, surface, velocity, pressure, b=1.0, tau0=None, vc=None, m
         Excitation-depth factor, Eq. (10) [1] (> 0).
     tau0, vc : float or DataArray, optional
         Adhesion parameters of Eq. (16) [Pa], [m/s] (> 0); without them mu_adh = 0 (wet friction).
-    modulus_ratio, n : float, DataArray or materials Dataset, optional
-        E_inf/E_0 (> 0) and the adhesion exponent (0 < n <= 0.5) (default: from ``material``;
-        n from Eq. 17 of m).  A materials table such as
-        ``fricxr.datasets.load("busse2010_materials")`` as ``modulus_ratio`` gives
-        ``modulus_ratio_<modulus_ratio_source>`` (A12) and its printed n (A13).
     temperature : float or DataArray, optional
         Test temperature [degC] (A27); other than the material's reference it shifts the
         frequencies by a_T (``shifts`` table, else WLF with ``wlf`` = (C1, C2) Ferry constants).
         Without it the material's reference temperature is used, with a DataQualityWarning.
-    heights : array_like, DataArray or profile Dataset, optional
-        Measured heights: the empirical Greenwood-Williamson functions (THEORY.md §2.9) replace
-        the Gaussian ones and sigma_hd becomes their std (unless ``surface`` gives it).
     shifts : xarray.Dataset, optional
         Shift table; its reference temperature must agree with the material's within 0.1 K
         (else re-reference it with ``fricxr.dma.rereference``).
-    psd : xarray.Dataset, optional
-        Measured areal PSD (``psd`` over ``wavenumber``, optionally over ``substrate``; a profile PSD
-        is converted with ``psd_2d``) for ``closure='persson'`` instead of the descriptors' bifractal
-        PSD; its first positive wavenumber is taken as the system size 2π/L.
     options : SimulateOptions or dict, optional
         Model choices and numerics (:class:`~fricxr.friction.dik.options.SimulateOptions`, its
         defaults when None).
     **overrides
         Any field of :class:`~fricxr.friction.dik.options.SimulateOptions` as a keyword, replacing
         the value in ``options`` (an unknown keyword is a ModelError listing the fields):
+    modulus_ratio, n : float, DataArray or materials Dataset, optional
+        E_inf/E_0 (> 0) and the adhesion exponent (0 < n <= 0.5) (default: from ``material``;
+        n from Eq. 17 of m).  A materials table such as
+        ``fricxr.datasets.load("busse2010_materials")`` as ``modulus_ratio`` gives
+        ``modulus_ratio_<modulus_ratio_source>`` (A12) and its printed n (A13).
+    heights : array_like, DataArray or profile Dataset, optional
+        Measured heights: the empirical Greenwood-Williamson functions (THEORY.md §2.9) replace
+        the Gaussian ones and sigma_hd becomes their std (unless ``surface`` gives it).
+    psd : xarray.Dataset, optional
+        Measured areal PSD (``psd`` over ``wavenumber``, optionally over ``substrate``; a profile PSD
+        is converted with ``psd_2d``) for ``closure='persson'`` instead of the descriptors' bifractal
+        PSD; its first positive wavenumber is taken as the system size 2π/L.
     closure : 'chapter', 'persson' or callable
         Closure for the gap distance (A10/A28).  'chapter' (default): the implied load balance of §4.5
         (Eq. 13 then holds to machine precision).  'persson': d = Persson's mean interfacial separation
@@ -404,22 +426,26 @@ def simulate(material, surface, velocity, pressure, b=1.0, tau0=None, vc=None, m
     [1.93, 2.91, 2.91]
     """
     options = resolve_options(SimulateOptions, options, overrides, what="simulate")
+    _levels.warn_closure_of_b(b, options)
     if options.resolution is None:   # the profile's own sampling step when the surface carries it
         from .descriptors import sampling_step_of
 
-        step = sampling_step_of(surface, heights)[0]
+        step = sampling_step_of(surface, options.heights)[0]
         options = dataclasses.replace(options, resolution=step or DEFAULT_RESOLUTION)
     points, prony, surf, sources = _points(material, surface, velocity=velocity, pressure=pressure, b=b, tau0=tau0,
-                                           vc=vc, modulus_ratio=modulus_ratio, n=n, temperature=temperature,
-                                           heights=heights, shifts=shifts, options=options)
+                                           vc=vc, modulus_ratio=options.modulus_ratio, n=options.n,
+                                           temperature=temperature, heights=options.heights, shifts=shifts,
+                                           options=options)
     table = _table(prony, points, options)
     # 'auto' is decided once on the whole grid (not per dask chunk; the material's case dims too, e.g. filler)
     # and recorded as what ran
     sizes = {dim: n for da in [*points.values(), table["ln_abs_modulus"]] for dim, n in da.sizes.items()
              if dim != "omega_node"}
     options = dataclasses.replace(options, engine=resolved_engine(options.engine, int(np.prod(list(sizes.values())))))
-    spectrum = _closure_spectrum(psd, options)
+    spectrum = _closure_spectrum(options.psd, options)
     outs = _run(points, table, surf, options, spectrum)
+    level_bits, level_vars = _levels.level_flags(outs, points, options, FLAGS.bit)
+    outs["flags"] = (outs["flags"] | level_bits).astype(np.int32).transpose(*outs["flags"].dims, ...)
     deviation = _material_deviation(prony, table)
     if deviation is not None:
         from ..material.tabulated import DEVIATION_LIMIT
@@ -427,6 +453,8 @@ def simulate(material, surface, velocity, pressure, b=1.0, tau0=None, vc=None, m
         bad = (deviation > DEVIATION_LIMIT).astype(np.int32) * np.int32(FLAGS.bit("material_deviates"))
         outs["flags"] = (outs["flags"] | bad).astype(np.int32).transpose(*outs["flags"].dims, ...)
     ds = _annotate(outs, prony, surf, points, options, sources)
+    for name, da in level_vars.items():
+        ds[name] = da.transpose(*[d for d in ds["flags"].dims if d in da.dims], ...)
     if spectrum is not None:
         ds.attrs["closure_psd"] = (f"measured areal PSD, q = {float(spectrum['psd_wavenumber'][0]):.4g} ... "
                                    f"{float(spectrum['psd_wavenumber'][-1]):.4g} 1/m")

@@ -13,9 +13,15 @@ from ...errors import ModelError
 from ..options import (MODULUS_PER_DECADE, WLF_CHAPTER, _check_representation, _choice, _count, _finite, _in_unit,
                        _pair, resolve_options)
 
-__all__ = ["CLOSURES", "SimulateOptions", "DEFAULTS", "DEFAULT_OPTIONS", "DEFAULT_RESOLUTION", "FINE_NUMERICS"]
+__all__ = ["CLOSURES", "SimulateOptions", "DEFAULT_OPTIONS", "DEFAULT_RESOLUTION", "SAMPLE_THICKNESS",
+           "NOMINAL_AREA", "FINE_NUMERICS"]
 
 _PENETRATION = ("nominal", "conditional", "summit")
+_MODULI = ("young", "shear")
+#: thickness of the chapter's samples (50 × 50 × 2 mm) [m], against which b⟨z_p⟩ is checked
+SAMPLE_THICKNESS = 2e-3
+#: nominal area of the chapter's samples (50 × 50 mm) [m²], the area of the mean-field check
+NOMINAL_AREA = 50e-3 * 50e-3
 _ENGINES = ("auto", "numba", "numpy")
 _SOURCES = ("tsweep", "fsweep")
 #: the built-in closures for the gap distance (A10, A28)
@@ -64,6 +70,29 @@ class SimulateOptions:
         Robust smoothing width of a tabulated curve [decades of frequency] (None: none).
     allow : dict or None
         Explicitly allowed ranges replacing the physical ones, e.g. ``{"n": (0, 1)}``.
+    modulus_ratio, n : float or None
+        E_inf/E_0 and the adhesion exponent of Eq. (16) (None: from the material; n from Eq. 17 of its m);
+        also a DataArray, or a materials table such as ``fricxr.datasets.load("busse2010_materials")`` as
+        modulus_ratio (its column of modulus_ratio_source and its printed n, A12/A13).
+    heights : xarray.Dataset, DataArray or None
+        Measured heights (a profile): the empirical Greenwood-Williamson functions (THEORY.md §2.9)
+        replace the Gaussian ones and sigma_hd becomes their std (unless the surface gives it).
+    psd : xarray.Dataset or None
+        Measured areal PSD (psd over wavenumber; a profile PSD is converted with psd_2d) for
+        closure='persson' instead of the descriptors' bifractal PSD.
+    modulus : {'young', 'shear'}
+        Which modulus enters Eqs. (9), (11), (13), (14) and the load balance: Young's
+        E = 3G (default, A26) or, as a reproduction setting that tests a reading of the
+        chapter, the shear modulus G = E/3 (incompressible, ν = ½, the same assumption
+        as A26; a shear master curve is then used as measured).  THEORY.md §10, A26.
+    sample_thickness : float
+        Rubber thickness [m] against which the excitation depth b⟨z_p⟩ is checked
+        (flag ``excitation_depth``; default 2 mm, the chapter's 50 × 50 × 2 mm samples).
+    nominal_area : float
+        Nominal contact area A0 [m²] of the mean-field check of a physical gap (flag
+        ``gap_mean_field_limit``, THEORY.md §15; default 50 × 50 mm, the chapter's samples).
+        Give the area actually in contact: for a comparison with a periodic boundary-element
+        box, the box's area.
 
     Examples
     --------
@@ -89,6 +118,18 @@ class SimulateOptions:
     material_representation: Any = None
     material_smoothing: Any = None
     allow: Any = None
+    modulus_ratio: Any = None
+    n: Any = None
+    heights: Any = None
+    psd: Any = None
+    modulus: str = dataclasses.field(default="young", metadata={
+        "help": "'young' (E = 3G, A26) or 'shear' (G in place of E; a reading of the chapter to test)",
+        "choices": _MODULI})
+    sample_thickness: float = dataclasses.field(default=SAMPLE_THICKNESS, metadata={
+        "help": "rubber thickness against which b<z_p> is checked (flag excitation_depth)", "units": "m"})
+    nominal_area: float = dataclasses.field(default=NOMINAL_AREA, metadata={
+        "help": "nominal area A0 of the mean-field check of a physical gap (flag gap_mean_field_limit)",
+        "units": "m^2"})
 
     def __post_init__(self):
         set_ = object.__setattr__
@@ -100,6 +141,14 @@ class SimulateOptions:
                              "closure(pressure, modulus, surface) -> gap distance [m].")
         if not _choice(self.penetration, _PENETRATION):
             raise ModelError(f"penetration={self.penetration!r}: use 'nominal' (default, A9), 'conditional' or 'summit'.")
+        if not _choice(self.modulus, _MODULI):
+            raise ModelError(f"modulus={self.modulus!r}: use 'young' (default, E = 3G, A26) or 'shear' (G in place "
+                             "of E, a reproduction setting).")
+        for name, unit in (("sample_thickness", "m"), ("nominal_area", "m^2")):
+            value = _finite(_in_unit(getattr(self, name), name, unit), name, f"a positive value [{unit}]")
+            if not value > 0:
+                raise ModelError(f"{name}={value}: must be positive [{unit}].")
+            set_(self, name, value)
         if not _choice(self.engine, _ENGINES):
             raise ModelError(f"engine={self.engine!r}: use 'auto', 'numba' or 'numpy'.")
         if not _choice(self.modulus_ratio_source, _SOURCES):
@@ -128,7 +177,15 @@ class SimulateOptions:
 
     def record(self) -> dict:
         """JSON-friendly dict of the options (``friction.simulate_parameters`` of the result)."""
-        out = dataclasses.asdict(self)
+        data = ("modulus_ratio", "n", "heights", "psd")      # data-valued: recorded by the result's variables
+        out = dataclasses.asdict(dataclasses.replace(self, **{k: None for k in data}))
+        for k in data:
+            value = getattr(self, k)
+            if value is None or isinstance(value, (int, float)):
+                out[k] = value
+            else:
+                out[k] = "given"
+        out = {k: v for k, v in out.items() if not (k in data and v is None)}
         out["closure"] = self.closure if isinstance(self.closure, str) else "user"
         if out["allow"] is None:
             del out["allow"]   # the physical ranges (as recorded before ``allow`` was an option)
@@ -149,14 +206,12 @@ def _allow(allow):
 #: lambda_c [m] of the resolution flag when neither the options nor the surface give a sampling step
 DEFAULT_RESOLUTION = 1e-6
 
-#: the defaults (one instance; ``simulate``'s signature reads them from here)
-DEFAULTS = SimulateOptions()
-
 #: denser nodes than the defaults (64 Simpson and 20 scan nodes per decade, the defaults before issue 29):
 #: simulate then matches the scalar quadrature reference (dik/reference.py) to ~1e-9 instead of ~3e-7, at
 #: about 2x the time; pass ``options=FINE_NUMERICS`` where the last digits matter (checks against references)
 FINE_NUMERICS = {"hysteresis_per_decade": 64, "scan_per_decade": 20}
 
 #: the defaults as a plain dict (public since issue 5)
-DEFAULT_OPTIONS = {k: v for k, v in dataclasses.asdict(DEFAULTS).items()
-                   if k not in ("wlf", "allow", "material_representation", "material_smoothing")}
+DEFAULT_OPTIONS = {k: v for k, v in dataclasses.asdict(SimulateOptions()).items()
+                   if k not in ("wlf", "allow", "material_representation", "material_smoothing", "modulus",
+                                "sample_thickness", "nominal_area", "modulus_ratio", "n", "heights", "psd")}
