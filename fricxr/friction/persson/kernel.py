@@ -144,21 +144,28 @@ def lookup_many(tables, rows, s, s0, hs, *, repeats=1):
     return list(out)
 
 
+#: values interpolated per block by :func:`_interp_stack` (its temporaries stay in cache: no large fresh
+#: allocations, whose page faults made a first call 2-3x its repeat)
+BLOCK_VALUES = 1 << 15
+
+
 def _interp_stack(stack, rows, x, x0, h):
     """:func:`~fricxr.friction.material.lookup.interp_uniform` of every table of ``stack`` (T, R, K): the cell
-    (a flat index) and the four weights are computed once, then four contiguous gathers per table."""
+    (a flat index) and the four weights are computed once per block of rows, then four gathers per table."""
     T, R, K = stack.shape
-    u = (x - x0) / h
-    i = np.clip(np.floor(u).astype(np.intp), 1, K - 3)
-    w = u - i
-    wm1, w1, w2 = w + 1.0, w - 1.0, w - 2.0
-    c = (-w * w1 * w2 / 6.0, wm1 * w1 * w2 / 2.0, -(wm1 * w * w2 / 2.0), wm1 * w * w1 / 6.0)
-    at = rows[:, None] * K + i
+    flats = [stack[t].ravel() for t in range(T)]
     out = np.empty((T,) + x.shape)
-    for t in range(T):
-        flat = stack[t].ravel()
-        ym, y0, y1, y2 = flat[at - 1], flat[at], flat[at + 1], flat[at + 2]
-        out[t] = c[0] * ym + c[1] * y0 + c[2] * y1 + c[3] * y2
+    step = max(1, BLOCK_VALUES // max(x.shape[1], 1))
+    for a in range(0, x.shape[0], step):
+        b = min(a + step, x.shape[0])
+        u = (x[a:b] - x0) / h
+        i = np.clip(np.floor(u).astype(np.intp), 1, K - 3)
+        w = u - i
+        wm1, w1, w2 = w + 1.0, w - 1.0, w - 2.0
+        c = (-w * w1 * w2 / 6.0, wm1 * w1 * w2 / 2.0, -(wm1 * w * w2 / 2.0), wm1 * w * w1 / 6.0)
+        at = rows[a:b, None] * K + i
+        for t, flat in enumerate(flats):
+            out[t, a:b] = c[0] * flat[at - 1] + c[1] * flat[at] + c[2] * flat[at + 1] + c[3] * flat[at + 2]
     return out
 
 
