@@ -182,4 +182,4 @@ def test_warm_start_along_velocity_keeps_the_tolerance(compound, road, pair, mon
     for got in (hot, cold_start):
         assert float(abs(got.flash_temperature - tight.flash_temperature).max()) < 0.02
         assert float(abs(got.mu_visc / tight.mu_visc - 1).max()) < 1e-3
-        np.testing.assert_array_equal(got.flags.values, tight.flags.values)
+        np.testing.assert_array_equal(got.persson_flags.values, tight.persson_flags.values)
