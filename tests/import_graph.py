@@ -36,6 +36,42 @@ FRICTION_LAYERS = {
 }
 
 
+# the stages of the package (docs/ARCHITECTURE.md, highest first): a module imports only from its own stage
+# or lower ones; dma/ and surface/ share a rank and do not import each other; everything not listed is the
+# data model and the leaves (schema, constructors, ranges, quantity, units, errors, flags, provenance, ...)
+STAGES = [
+    ("fricxr.cli", 9),
+    ("fricxr.pipeline", 8),
+    ("fricxr.plot", 7),
+    ("fricxr.uncertainty", 6),
+    ("fricxr.datasets.virtual_lab", 5),
+    ("fricxr.friction", 4),
+    ("fricxr.dma", 3), ("fricxr.surface", 3),
+    ("fricxr.datasets", 2), ("fricxr", 2),     # bundled data by name; the package face (__init__.py) only
+    ("fricxr.io", 1),
+]
+
+
+def stage(module: str) -> tuple[int, str]:
+    """(rank, stage name) of a module of fricxr (see :data:`STAGES`)."""
+    for prefix, rank in STAGES:
+        if module == prefix or (prefix != "fricxr" and module.startswith(prefix + ".")):
+            return rank, prefix
+    return 0, "data model"
+
+
+def stage_violations(edges: dict) -> list[tuple[str, str, int]]:
+    """Imports from a lower stage into a higher one, or between two different stages of one rank."""
+    out = []
+    for src, targets in edges.items():
+        rs, ns = stage(src)
+        for t, line, _ in targets:
+            rt, nt = stage(t)
+            if rt > rs or (rt == rs and nt != ns and rs > 0):
+                out.append((src, t, line))
+    return out
+
+
 def module_name(path: Path, root: Path = PACKAGE) -> str:
     rel = path.relative_to(root.parent).with_suffix("")
     parts = list(rel.parts)
@@ -255,6 +291,9 @@ def report(root: Path = PACKAGE) -> str:
             lines.append(f"    back up: {a} -> {b}")
         for c in f["circles"]:
             lines.append(f"    circle: {' <-> '.join(c)}")
+    st = stage_violations(edges)
+    lines.append(f"imports against the declared stages of the package: {len(st)}")
+    lines += [f"    {a} -> {b} (line {n})" for a, b, n in st]
     up = upward_imports(edges)
     lines.append(f"upward imports against the declared friction/ layers: {len(up)}")
     lines += [f"    {a} -> {b} (line {n})" for a, b, n in up]

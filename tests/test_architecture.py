@@ -46,6 +46,15 @@ def test_every_friction_folder_has_a_declared_layer():
         ig.friction_layer(f"fricxr.friction.{stem}")       # raises for an undeclared module
 
 
+def test_stages_import_only_from_the_stages_below(edges):
+    # the drawing of docs/ARCHITECTURE.md: cli/pipeline, plot, uncertainty, virtual lab, friction, dma|surface,
+    # the package face, io|datasets, the data model
+    assert ig.stage_violations(edges) == []
+    assert ig.stage("fricxr.friction.dik.model") == (4, "fricxr.friction")
+    assert ig.stage("fricxr.datasets.virtual_lab") == (5, "fricxr.datasets.virtual_lab")
+    assert ig.stage("fricxr.schema") == (0, "data model")
+
+
 def test_package_has_no_circle_outside_the_registry(edges):
     g = ig.graph(edges, ig.by_folder)
     assert len(g) > 30
@@ -125,10 +134,16 @@ def test_the_analyser_finds_upward_and_cross_wing_imports(tmp_path):
         "friction/dik/model.py": "from ..material import inputs\nfrom ..options import x\n",  # fine
         "friction/persson/__init__.py": "",
         "friction/persson/model.py": "def f():\n    from ..dik.model import simulate\n",  # across the wings
+        "io/__init__.py": "",
+        "io/reader.py": "from ..friction.dik import model\n",                           # a stage upward
+        "surface/__init__.py": "from ..dma import x\n",                                 # across one rank
+        "dma/__init__.py": "",
     })
     up = {(a, b) for a, b, _ in ig.upward_imports(ig.imports(root))}
     assert up == {("fricxr.friction.material.inputs", "fricxr.friction.dik.model"),
                   ("fricxr.friction.persson.model", "fricxr.friction.dik.model")}
+    assert {(a, b) for a, b, _ in ig.stage_violations(ig.imports(root))} == {
+        ("fricxr.io.reader", "fricxr.friction.dik.model"), ("fricxr.surface", "fricxr.dma")}
     # grouped by folder, each __init__ its own node: material <-> dik is a circle of two folders
     assert ig.circles(ig.graph(ig.imports(root), lambda m: ig.by_folder(m, root))) == [
         ["fricxr.friction.dik", "fricxr.friction.material"]]
