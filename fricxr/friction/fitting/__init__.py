@@ -27,7 +27,7 @@ delta-method value.
 
 # the labelled fit and what reads its results (the public API)
 from .bands import confidence_band, confidence_intervals
-from .flags import FIT_FLAGS, flag_names
+from .flags import FIT_FLAGS, fit_flag_names
 from .labelled import fit
 from .mastercurve import friction_master_curve
 from .options import FitOptions
@@ -36,6 +36,7 @@ from .params import fit_parameters, fit_result
 # the array-level kernels, one case at a time (documented in their modules; kept importable here)
 from .bands import PARAMETERS, friction_band, quantile  # noqa: F401
 from .cases import METHODS  # noqa: F401
+from .settings import CaseOptions, DryBasis  # noqa: F401
 from .dry import VC_BOUNDS, fit_adhesion, profile_tau0  # noqa: F401
 from .flags import (FATAL_FLAGS, FLAG_AT_BOUND, FLAG_B_BELOW_ONE, FLAG_B_NOT_IDENTIFIABLE, FLAG_MEANINGS,  # noqa: F401
                     FLAG_NO_ADHESION_SIGNAL, FLAG_NO_DATA, FLAG_NO_STDERR, FLAG_NONPOSITIVE_DATA, FLAG_NOT_CONVERGED,
@@ -49,5 +50,5 @@ from .wet import fit_b, fit_b_closed_form  # noqa: F401
 
 __all__ = [
     "fit", "FitOptions", "confidence_band", "confidence_intervals", "fit_parameters", "fit_result",
-    "friction_master_curve", "flag_names", "FIT_FLAGS",
+    "friction_master_curve", "fit_flag_names", "FIT_FLAGS",
 ]
