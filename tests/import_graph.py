@@ -40,7 +40,7 @@ FRICTION_LAYERS = {
 # or lower ones; dma/ and surface/ share a rank and do not import each other; everything not listed is the
 # data model and the leaves (schema, constructors, ranges, quantity, units, errors, flags, provenance, ...)
 STAGES = [
-    ("fricxr.cli", 9), ("fricxr._cli_options", 9),
+    ("fricxr.cli", 9), ("fricxr._cli_", 9),     # cli.py and its helper modules _cli_*.py
     ("fricxr.pipeline", 8),
     ("fricxr.plot", 7),
     ("fricxr.uncertainty", 6),
@@ -52,14 +52,14 @@ STAGES = [
 ]
 
 
-#: modules that belong to another entry's stage (the command line's option groups belong to the command line)
-SAME_STAGE = {"fricxr._cli_options": "fricxr.cli"}
+#: entries that belong to another entry's stage (the command line's helper modules belong to the command line)
+SAME_STAGE = {"fricxr._cli_": "fricxr.cli"}
 
 
 def stage(module: str) -> tuple[int, str]:
     """(rank, stage name) of a module of fricxr (see :data:`STAGES`)."""
     for prefix, rank in STAGES:
-        if module == prefix or (prefix != "fricxr" and module.startswith(prefix + ".")):
+        if module == prefix or (prefix != "fricxr" and module.startswith(prefix + ("" if prefix.endswith("_") else "."))):
             return rank, SAME_STAGE.get(prefix, prefix)
     return 0, "data model"
 
