@@ -59,7 +59,8 @@ SAME_STAGE = {"fricxr._cli_": "fricxr.cli"}
 def stage(module: str) -> tuple[int, str]:
     """(rank, stage name) of a module of fricxr (see :data:`STAGES`)."""
     for prefix, rank in STAGES:
-        if module == prefix or (prefix != "fricxr" and module.startswith(prefix + ("" if prefix.endswith("_") else "."))):
+        inside = prefix if prefix.endswith("_") else prefix + "."     # "fricxr._cli_" names a family of modules
+        if module == prefix or (prefix != "fricxr" and module.startswith(inside)):
             return rank, SAME_STAGE.get(prefix, prefix)
     return 0, "data model"
 
