@@ -71,11 +71,11 @@ def test_quick_demo_recovers_the_generating_parameters(demo):
     d, t1 = p["surface/descriptors"], fricxr.datasets.load("busse2010_surfaces")
     assert np.all(np.abs(d.D1 - t1.D1) < 0.04) and np.all(np.abs(d.D2 - t1.D2) < 0.004)
     oracle = p["fit/generating_inputs"]
-    table4 = fricxr.datasets.load("busse2010_friction_parameters").sel(filler=FILLERS)
-    ok = table4.b.notnull()
+    gen = fricxr.datasets.virtual_lab.generating_parameters().sel(filler=FILLERS)   # asphalt b: the lab's anchors
+    ok = gen.b.notnull()
     assert int(ok.sum()) == 3                       # asphalt S0K has no Table 4 values
-    np.testing.assert_allclose(oracle.b.where(ok), table4.b.where(ok), rtol=0.015)
-    np.testing.assert_allclose(oracle.tau0.where(ok), table4.tau0.where(ok), rtol=0.05)
+    np.testing.assert_allclose(oracle.b.where(ok), gen.b.where(ok), rtol=0.015)
+    np.testing.assert_allclose(oracle.tau0.where(ok), gen.tau0.where(ok), rtol=0.05)
 
 
 def test_a_further_stage_is_one_function_and_one_line(tmp_path):

@@ -2,12 +2,14 @@
 
 DMA: the filled compounds' loss curves are flatter and lossier over 0.01–1e4 rad/s, the G'' maximum does not
 move, and the lab's T-sweeps measure Table 3's E_inf/E0 (m is recovered in tests/dma/test_spectrum.py).
-Friction: wet μ with the generating (Table 4) b is of order 1 on granite, rises with filler (on granite from
-40 phr on and S8K above S0K, on asphalt steadily), and S8K's μ(v) is flatter than S0K's.
+Friction: wet μ with the generating b (Table 4 on granite, the stated anchors on asphalt) lies in the measured
+order 0.2-1.5 for every compound x substrate, rises with filler (on granite from 40 phr on and S8K above S0K, on
+asphalt steadily), and S8K's μ(v) is flatter than S0K's; fits recover the generating b (and tau0, v_c, slow).
 """
 
 import numpy as np
 import pytest
+import xarray as xr
 
 from fricxr import datasets, dma
 from fricxr.datasets import virtual_lab
@@ -49,17 +51,78 @@ def test_the_lab_tsweeps_measure_table3():
     np.testing.assert_array_equal(material["n"], table["n"])
 
 
-def test_wet_friction_of_the_lab_follows_the_chapter():
-    fr = datasets.load("virtual_lab_friction")
-    wet = fr["true_mu"].sel(condition="wet")
+@pytest.fixture(scope="module")
+def friction():
+    return datasets.load("virtual_lab_friction")
+
+
+def test_every_wet_curve_lies_in_the_measured_band(friction):
+    """All compound x substrate wet curves (true and 3 % noisy) within 0.2-1.5 over 0.01-30 mm/s."""
+    wet = friction["true_mu"].sel(condition="wet")
+    low, high = virtual_lab.WET_LEVEL_BAND
+    cases = wet.notnull().any("velocity")
+    assert int(cases.sum()) == 9                                               # asphalt S0K: no Table 4 values
+    ok = wet.where(cases)
+    assert float(ok.min()) >= low and float(ok.max()) <= high                 # 0.228 ... 1.457
+    measured = friction["mu"].sel(condition="wet").where(cases)
+    assert float(measured.min()) > 0.9 * low and float(measured.max()) < 1.1 * high
+
+
+def test_wet_friction_of_the_lab_follows_the_chapter(friction):
+    wet = friction["true_mu"].sel(condition="wet")
     granite, asphalt = wet.sel(substrate="granite"), wet.sel(substrate="asphalt")
-    assert float(granite.min()) > 0.2 and float(granite.max()) < 1.5          # order 1 with Table 4's b
     assert np.all(granite.sel(filler=80.0) > granite.sel(filler=0.0))
     assert np.all(granite.sel(filler=[40.0, 60.0, 80.0]).diff("filler") > 0)  # from 40 phr on
-    assert np.all(asphalt.sel(filler=[20.0, 40.0, 60.0, 80.0]).diff("filler") > 0)
+    assert np.all(asphalt.sel(filler=[20.0, 40.0, 60.0, 80.0]).diff("filler") > 0)   # at every speed
     for sub in ("granite", "asphalt"):
         span = wet.sel(substrate=sub).isel(velocity=-1) / wet.sel(substrate=sub).isel(velocity=0)
         assert float(span.sel(filler=80.0)) < float(span.sel(filler=[0.0, 20.0]).max()) / 1.4
-    measured = fr["mu"].sel(condition="wet", substrate="granite")
+    measured = friction["mu"].sel(condition="wet", substrate="granite")
     span = measured.isel(velocity=-1) / measured.isel(velocity=0)
     assert float(span.sel(filler=80.0)) < 0.5 * float(span.sel(filler=0.0))  # 1.6x against 5.1x, 3 % noise
+
+
+def test_the_generating_b_follows_the_stated_rule(friction):
+    """Table 4's b where its wet curve is in the band (granite); else the b of the anchor level at 1 mm/s, not
+    below b = 1 (asphalt).  Table 4's b on asphalt gives 0.76-10.2, out of the band for every compound."""
+    import warnings
+
+    from fricxr.errors import DataQualityWarning
+    from fricxr.friction import simulate
+
+    gen = virtual_lab.generating_parameters()
+    np.testing.assert_array_equal(friction["true_b"], gen["b"])
+    np.testing.assert_array_equal(friction["table4_b"], gen["b_table4"])
+    np.testing.assert_array_equal(gen["b"].sel(substrate="granite"), gen["b_table4"].sel(substrate="granite"))
+    fillers = [20.0, 40.0, 60.0, 80.0]
+    b4 = gen["b_table4"].sel(substrate="asphalt", filler=fillers)
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", DataQualityWarning)
+        table4 = simulate(virtual_lab.materials().sel(filler=fillers), virtual_lab.surfaces().sel(substrate="asphalt"),
+                          np.array([virtual_lab.WET_ANCHOR_VELOCITY, 3e-2]), virtual_lab.PRESSURE, b=b4,
+                          temperature=20.0, n=gen["n"].sel(filler=fillers))["mu_hys"]
+    assert np.all(table4.max("velocity") > virtual_lab.WET_LEVEL_BAND[1])     # 1.94, 2.12, 5.86, 10.2
+    per_b = table4.isel(velocity=0) / b4
+    anchor = xr.DataArray([virtual_lab.WET_ANCHOR[f] for f in fillers], dims="filler", coords={"filler": fillers})
+    expected = np.maximum(anchor / per_b, virtual_lab.B_FLOOR)                 # 3.92, 1.75, 1.12, 1 (0.93 floored)
+    np.testing.assert_allclose(gen["b"].sel(substrate="asphalt", filler=fillers), expected, rtol=0.005)
+    assert float(anchor.sel(filler=80.0) / per_b.sel(filler=80.0)) < virtual_lab.B_FLOOR
+
+
+def test_wet_and_dry_fits_recover_the_generating_asphalt_parameters(friction):
+    """b, tau0, v_c of S2K and S8K on asphalt, S8K's b at the floor 1 (measured: b 0.5 %/0.7 %, tau0 0.4 %/1.4 %,
+    v_c 5 %/0.2 %)."""
+    import warnings
+
+    from fricxr.friction import fit
+
+    measured = friction.sel(substrate="asphalt", filler=[20.0, 80.0])
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        out = fit(measured, virtual_lab.materials().sel(filler=[20.0, 80.0]),
+                  virtual_lab.surfaces().sel(substrate="asphalt"), virtual_lab.PRESSURE,
+                  simulate_kwargs={"temperature": 20.0})
+    np.testing.assert_allclose(out.b, measured.true_b, rtol=0.02)
+    assert float(measured.true_b.sel(filler=80.0)) == virtual_lab.B_FLOOR
+    np.testing.assert_allclose(out.tau0, measured.true_tau0, rtol=0.05)
+    np.testing.assert_allclose(out.vc, measured.true_vc, rtol=0.10)

@@ -252,21 +252,48 @@ def make_profiles(seed: int = 2010, n: int = 2**15, dx: float = 2e-6, lines: int
     return schema.add_provenance(ds, "virtual_lab.make_profiles", parameters={"seed": seed, "n": n, "dx": dx, "lines": lines})
 
 
+#: The measured order of magnitude of the chapter's wet friction (issue 27: "about 0.3–1.5"; S8K's 0.27 on granite
+#: counted inside), the band every generating wet curve lies in over 0.01–30 mm/s [1].
+WET_LEVEL_BAND = (0.2, 1.5)
+#: Wet level at 1 mm/s that sets the generating b where Table 4's b puts the wet curve outside
+#: :data:`WET_LEVEL_BAND` (all four asphalt compounds), rising with filler: S2K…S8K [1].
+WET_ANCHOR = {20.0: 0.45, 40.0: 0.60, 60.0: 0.75, 80.0: 0.90}
+#: Velocity of the anchor [m/s].
+WET_ANCHOR_VELOCITY = 1e-3
+#: The generating b is not set below the lower edge of b's plausible range (fricxr.ranges) [1].
+B_FLOOR = 1.0
+#: The generating b over (substrate, filler S0K…S8K) [1]: Table 4 on granite (its wet curves lie in the band);
+#: on asphalt the b that gives :data:`WET_ANCHOR` at 1 mm/s with the generating curves (rounded to three
+#: figures; S8K at :data:`B_FLOOR`, where its level is 0.97).  ``tests/test_virtual_lab.py`` recomputes the rule.
+GENERATING_B = {"granite": (70.0, 27.0, 7.0, 6.8, 7.5), "asphalt": (np.nan, 3.92, 1.75, 1.12, 1.0)}
+
+
 def generating_parameters() -> xr.Dataset:
-    """b, tau0, vc (Table 4) and E_inf/E_0, n (Table 3) used to make the friction curves."""
+    """b, tau0, vc and E_inf/E_0, n used to make the friction curves.
+
+    ``b`` is :data:`GENERATING_B` (Table 4 on granite; on asphalt the b of the stated anchor levels,
+    datasets/virtual_lab/SOURCE.md), ``b_table4`` Table 4's; tau0, vc are Table 4's, E_inf/E_0 and n Table 3's.
+    """
     from . import load
 
     table4 = load("busse2010_friction_parameters")
     table3 = load("busse2010_materials")
-    return xr.merge([table4[["b", "tau0", "vc"]], table3[["modulus_ratio_tsweep", "n"]]], compat="override")
+    out = xr.merge([table4[["b", "tau0", "vc"]], table3[["modulus_ratio_tsweep", "n"]]], compat="override")
+    out = out.rename({"b": "b_table4"})
+    b = xr.zeros_like(out["b_table4"])
+    for sub, values in GENERATING_B.items():
+        b.loc[{"substrate": sub}] = np.asarray(values)
+    b.attrs = {"units": "1", "long_name": "generating b (Table 4 where its wet levels are of the measured order)"}
+    out["b"] = b
+    return out
 
 
 def make_friction(seed: int = 1966, noise: float = 0.03, velocity=None) -> xr.Dataset:
     """Synthetic wet and dry friction curves over (condition, filler, substrate, velocity), 3 % noise.
 
     Simulated with :func:`fricxr.friction.simulate` from the generating master
-    curves, Table 1 surfaces and the Table 4/3 parameters; NaN where Table 4
-    has no value (asphalt S0K), as in the chapter.
+    curves, Table 1 surfaces, the generating b (:func:`generating_parameters`) and the
+    Table 4/3 parameters; NaN where Table 4 has no value (asphalt S0K), as in the chapter.
     """
     from ..friction import simulate
 
@@ -285,6 +312,7 @@ def make_friction(seed: int = 1966, noise: float = 0.03, velocity=None) -> xr.Da
                     coords={k: v for k, v in mu.coords.items() if k in ("condition", "filler", "sample", "substrate", "velocity")})
     for name in ("b", "tau0", "vc"):
         ds[f"true_{name}"] = params[name]
+    ds["table4_b"] = params["b_table4"]
     ds.attrs = {"synthetic": 1, "data_origin": ORIGIN, "seed": seed, "noise_relative": noise,
                 "pressure": PRESSURE, "pressure_units": "Pa", "temperature": REFERENCE_TEMPERATURE}
     ds = schema.annotate(ds)

@@ -74,7 +74,7 @@ def surface_section(surf_out) -> str:
 
 
 def fit_section(measured, end_to_end, oracle) -> str:
-    """b, τ0, v_c: generating (Table 4), fitted with the generating inputs, fitted end to end."""
+    """b, τ0, v_c: generating (Table 4; asphalt b the lab's anchors), fitted with the generating inputs, fitted end to end."""
     rows = []
     for f in measured["filler"].values:
         for sub in measured["substrate"].values:
@@ -90,7 +90,9 @@ def fit_section(measured, end_to_end, oracle) -> str:
     lines += _table(["sample", "substrate", "b gen.", "b (gen. inputs)", "b (end to end)", "τ0 gen. [kPa]",
                      "τ0 (gen. inputs)", "τ0 (end to end)", "v_c gen. [mm/s]", "v_c (gen. inputs)",
                      "v_c (end to end)"], rows)
-    lines += ["", "Generating values are the chapter's Table 4 (Busse, Le Gal, Klüppel 2010); asphalt S0K has none."]
+    lines += ["", "Generating τ0, v_c and the granite b are the chapter's Table 4 (Busse, Le Gal, Klüppel 2010); the asphalt "
+              "b are smaller, chosen so that the wet levels are of the measured order (datasets/virtual_lab/SOURCE.md); "
+              "asphalt S0K has none."]
     return "\n".join(lines) + "\n"
 
 
