@@ -116,7 +116,7 @@ def test_wet_and_dry_fits_recover_the_generating_asphalt_parameters(friction):
 
     from fricxr.friction import fit
 
-    measured = friction.sel(substrate="asphalt", filler=[20.0, 80.0])
+    measured = friction.sel(substrate="asphalt", filler=[20.0, 80.0])   # all 19 points: with 10, v_c of S8K is 16 % off
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")
         out = fit(measured, virtual_lab.materials().sel(filler=[20.0, 80.0]),

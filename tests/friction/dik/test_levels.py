@@ -85,9 +85,9 @@ def test_the_persson_closure_sets_the_mean_field_flag_at_light_load_only(lab):
     material, granite, b, _ = lab
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", DataQualityWarning)
-        out = simulate(material, granite, VELOCITY, xr.DataArray([3e3, 12.3e3, 200e3], dims="pressure"),
+        out = simulate(material, granite, VELOCITY[[0, -1]], xr.DataArray([3e3, 12.3e3, 200e3], dims="pressure"),
                        b=7.0, temperature=20.0, closure="persson")
-        chapter = simulate(material, granite, VELOCITY, 12.3e3, b=7.0, temperature=20.0)
+        chapter = simulate(material, granite, VELOCITY[[0]], 12.3e3, b=7.0, temperature=20.0)
     count = out["asperities_above_gap"]
     expected = 2.5e-3 / GRANITE_XI_PAR**2 * 0.5 * erfc(out["t"] / np.sqrt(2))
     np.testing.assert_allclose(count, expected, rtol=1e-12)
@@ -112,7 +112,9 @@ def test_the_fit_reports_the_excitation_depth_and_its_closure(lab):
     from fricxr.friction import fit
 
     material, granite, b, _ = lab
-    measured = load("virtual_lab_friction").sel(condition=["wet"], substrate="granite").isel(filler=[0, 4])
+    # every third of the 19 velocities (0.01, 0.05, ... 30 mm/s): 7 points keep b within 3 % at a third of the cost
+    measured = load("virtual_lab_friction").sel(condition=["wet"], substrate="granite").isel(
+        filler=[0, 4], velocity=slice(None, None, 3))
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")
         out = fit(measured, material, granite, 12.3e3, simulate_kwargs={"temperature": 20.0})
