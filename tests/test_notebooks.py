@@ -110,7 +110,7 @@ def test_friction_notebook(tmp_path, monkeypatch):
     assert 5 < r["sim_wet_mu_max_30mm"] < 15        # asphalt S8K: the asphalt excess of THEORY.md §10 (A25, A30)
     assert r["sim_wet_mu_max_granite"] < 1.5        # granite: order 1 on the virtual lab's curves (A30)
     assert r["sim_excitation_depth_s0k_mm"] > 2.0   # b<z_p> of S0K thicker than the 2 mm sample (THEORY.md §5)
-    b = np.array(r["b_ratio"], dtype=float)         # fitted / Table 4 (S0K asphalt has no value)
+    b = np.array(r["b_ratio"], dtype=float)         # fitted / generating b (S0K asphalt has no value)
     assert np.isnan(b[0, 1]) and np.nanmax(np.abs(b - 1)) < 0.04
     tau0 = np.array(r["tau0_ratio"], dtype=float)
     assert np.nanmax(np.abs(tau0 - 1)) < 0.15
