@@ -87,7 +87,7 @@ def test_the_generating_b_follows_the_stated_rule(friction):
     below b = 1 (asphalt).  Table 4's b on asphalt gives 0.76-10.2, out of the band for every compound."""
     import warnings
 
-    from fricxr.errors import DataQualityWarning
+    from fricxr.errors import DataQualityWarning, ExtrapolationWarning
     from fricxr.friction import simulate
 
     gen = virtual_lab.generating_parameters()
@@ -96,7 +96,7 @@ def test_the_generating_b_follows_the_stated_rule(friction):
     np.testing.assert_array_equal(gen["b"].sel(substrate="granite"), gen["b_table4"].sel(substrate="granite"))
     fillers = [20.0, 40.0, 60.0, 80.0]
     b4 = gen["b_table4"].sel(substrate="asphalt", filler=fillers)
-    with warnings.catch_warnings():
+    with warnings.catch_warnings(), pytest.warns(ExtrapolationWarning, match="mu > 10"):   # S8K: 10.2 at 30 mm/s
         warnings.simplefilter("ignore", DataQualityWarning)
         table4 = simulate(virtual_lab.materials().sel(filler=fillers), virtual_lab.surfaces().sel(substrate="asphalt"),
                           np.array([virtual_lab.WET_ANCHOR_VELOCITY, 3e-2]), virtual_lab.PRESSURE, b=b4,
