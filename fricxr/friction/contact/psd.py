@@ -59,20 +59,65 @@ def _pieces(q, c):
     return np.log(q[ok]), np.log(c[ok]), tail_slope(q[ok], c[ok])
 
 
+def _grid_one(q, v, lq):
+    """q⁴ C on the ln q nodes for one spectrum (any pattern of missing values) and whether it is continued."""
+    qv, lv, slope = _pieces(q, v)
+    out = np.interp(lq, qv, lv)
+    hi = lq > qv[-1]
+    out[hi] = lv[-1] + slope * (lq[hi] - qv[-1])
+    extrap = bool(lq[0] < qv[0] - 1e-9 or lq[-1] > qv[-1] + 1e-9)
+    return np.exp(out + 4.0 * lq), extrap
+
+
+def _grid_all(q, C, lq):
+    """:func:`_grid_one` for the rows of ``C`` (spectra, wavenumber) whose values are all positive, at once.
+
+    The same arithmetic as ``np.interp`` and the least-squares tail slope of
+    :func:`fricxr.surface.psd_convert.tail_slope` (same points: the last decade), on one shared
+    wavenumber axis: equal to the per-spectrum route to rounding (tested to 1e-12).
+    """
+    x, y = np.log(q), np.log(C)
+    sel = q >= q[-1] / 10.0
+    if sel.sum() < 3:
+        sel = np.zeros(q.size, bool)
+        sel[-min(3, q.size):] = True
+    xs = x[sel] - x[sel].mean()
+    ys = y[:, sel] - y[:, sel].mean(axis=1, keepdims=True)
+    slope = ys @ xs / (xs @ xs)
+    j = np.clip(np.searchsorted(x, lq, side="right") - 1, 0, x.size - 2)
+    w = (lq - x[j]) / (x[j + 1] - x[j])
+    out = y[:, j] + w * (y[:, j + 1] - y[:, j])
+    out[:, lq <= x[0]] = y[:, :1]
+    hi = lq > x[-1]
+    out[:, hi] = y[:, -1:] + slope[:, None] * (lq[hi] - x[-1])
+    at_end = lq == x[-1]
+    out[:, at_end] = y[:, -1:]
+    extrap = bool(lq[0] < x[0] - 1e-9 or lq[-1] > x[-1] + 1e-9)
+    return np.exp(out + 4.0 * lq), extrap
+
+
+def _grid(C, q, lq):
+    """Every spectrum of ``C`` (..., wavenumber) on the nodes: complete rows at once, the others one by one."""
+    flat = C.reshape(-1, q.size)
+    out = np.empty((flat.shape[0], lq.size))
+    ext = np.empty(flat.shape[0], bool)
+    full = np.all(np.isfinite(flat) & (flat > 0), axis=1)
+    if full.any():
+        out[full], ext[full] = _grid_all(q, flat[full], lq)
+    for i in np.flatnonzero(~full):
+        out[i], ext[i] = _grid_one(q, flat[i], lq)
+    return out.reshape(C.shape[:-1] + (lq.size,)), ext.reshape(C.shape[:-1])
+
+
 def psd_on_grid(c, lq):
-    """q⁴ C(q) on the ln q nodes ``lq`` (over ``qnode``) and whether q0/q1 reach beyond the PSD (per case)."""
-    q = c["wavenumber"].values
+    """q⁴ C(q) on the ln q nodes ``lq`` (over ``qnode``) and whether q0/q1 reach beyond the PSD (per case).
 
-    def one(v):
-        qv, lv, slope = _pieces(q, v)
-        out = np.interp(lq, qv, lv)
-        hi = lq > qv[-1]
-        out[hi] = lv[-1] + slope * (lq[hi] - qv[-1])
-        extrap = bool(lq[0] < qv[0] - 1e-9 or lq[-1] > qv[-1] + 1e-9)
-        return np.exp(out + 4.0 * lq), extrap
-
-    return xr.apply_ufunc(one, c, input_core_dims=[["wavenumber"]], output_core_dims=[["qnode"], []],
-                          vectorize=True)
+    Spectra with all their values positive (e.g. the drawn bifractal spectra along ``draw``) are
+    prepared together, array-wise; a spectrum with missing or non-positive values on its own.
+    """
+    q = np.asarray(c["wavenumber"].values, float)
+    return xr.apply_ufunc(_grid, c, kwargs={"q": q, "lq": np.asarray(lq, float)},
+                          input_core_dims=[["wavenumber"]], output_core_dims=[["qnode"], []])
 
 
 def _segment_integral(la, lc, s, lb):
