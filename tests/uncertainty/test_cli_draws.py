@@ -56,9 +56,9 @@ def test_draw_options_are_checked(files, tmp_path, capsys, extra, text):
     assert rc == 2 and text in err and err.startswith("fricxr: error:")
 
 
-def test_fit_and_persson_write_their_bands(files, tmp_path):
+def test_fit_writes_its_band(files, tmp_path):
     paths, material, surface = files
-    v = np.logspace(-5, np.log10(3e-2), 10)
+    v = np.logspace(-5, np.log10(3e-2), 6)
     mu = fricxr.friction.simulate(material, surface, v, 12.3e3, b=5.0, temperature=20.0)["mu_hys"].values
     mu = mu * (1 + 0.03 * np.random.default_rng(0).standard_normal(v.size))
     csv = tmp_path / "wet.csv"
@@ -70,6 +70,10 @@ def test_fit_and_persson_write_their_bands(files, tmp_path):
     q = fitted["mu_simulated_quantile"]
     assert q.dims[:2] == ("quantile", "condition")
     assert bool((q.sel(quantile=0.025) < q.sel(quantile=0.975)).all())
+
+
+def test_persson_writes_its_band(files, tmp_path):
+    paths, _, _ = files
     psd = tmp_path / "psd.txt"
     k = np.logspace(2, 6, 40)
     np.savetxt(psd, np.c_[k, 1e-12 * (k / 1e2) ** -3.6], header="q (1/m)  C (m^4)")

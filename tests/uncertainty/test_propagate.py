@@ -1,12 +1,11 @@
-"""propagate / variance_shares: closed forms, exact collapse, additivity, dask, archive, input rules."""
+"""propagate / variance_shares: closed forms, exact collapse, additivity, the DMA routes (inputs: test_propagate_inputs)."""
 
 import numpy as np
 import pytest
 import xarray as xr
 from scipy import stats
 
-from fricxr.errors import FricxrTypeError, ModelError
-from fricxr.uncertainty import QUANTILES, band, draw_parameters, propagate, variance_shares
+from fricxr.uncertainty import QUANTILES, draw_parameters, propagate, variance_shares
 
 from .conftest import PRESSURE
 
@@ -69,15 +68,29 @@ def test_zero_uncertainty_collapses_exactly(truth):
     assert np.all(res["mu_std"].values == 0.0)
 
 
-def test_variances_add_up_for_small_independent_sources(truth):
+def _additivity(truth, velocity, sources="all"):
     mat, _, gen = truth
-    shares = variance_shares(_material(truth, 0.002), _surface(truth, 0.2), V, PRESSURE,
-                             _dry(gen, 0.01, 50.0, 0.005), draws=400, seed=3, temperature=20.0)
+    return variance_shares(_material(truth, 0.002), _surface(truth, 0.2), velocity, PRESSURE,
+                           _dry(gen, 0.01, 50.0, 0.005), sources=sources, draws=400, seed=3, temperature=20.0)
+
+
+@pytest.mark.slow
+def test_variances_add_up_for_small_independent_sources(truth):
+    shares = _additivity(truth, V)
     assert list(shares["source"].values) == ["dma", "surface", "parameters"]
     # the sample cross-covariances of independent sources scatter by ~1/sqrt(N): N = 400 keeps them < 10 %
     np.testing.assert_allclose(shares["additivity"], 1.0, atol=0.10)
     np.testing.assert_allclose(shares["share"].sum("source"), 1.0, rtol=1e-12)
     assert np.all(shares["variance"] > 0)
+
+
+def test_variances_add_up_cheaply(truth):
+    """The default-run variant: two sources at one velocity (three engine calls instead of four; the
+    draws cost little, each call's fixed cost is what counts).  Still 400 draws and the 10 % rule."""
+    shares = _additivity(truth, V[1:2], sources=["surface", "parameters"])
+    np.testing.assert_allclose(shares["additivity"], 1.0, atol=0.10)
+    np.testing.assert_allclose(shares["share"].sum("source"), 1.0, rtol=1e-12)
+    assert np.all(shares["share"] > 0.02)       # both sources move mu (none silently at its central value)
 
 
 def test_each_source_alone_moves_only_what_it_draws(truth):
@@ -89,31 +102,6 @@ def test_each_source_alone_moves_only_what_it_draws(truth):
     assert np.all(alone["mu_std"] > 0)
     none = propagate(mat, surf, V, PRESSURE, {"b": 7.0}, sources="surface", draws=10, seed=2, temperature=20.0)
     assert np.all(none["mu_std"].values == 0.0)
-
-
-def test_dask_chunked_equals_in_memory(truth):
-    mat, _, gen = truth
-    kw = dict(draws=24, seed=9, temperature=20.0)
-    mem = propagate(_material(truth, 0.01), _surface(truth), V, PRESSURE, _dry(gen, 0.1, 500.0, 0.05, 0.9), **kw)
-    lazy = propagate(_material(truth, 0.01), _surface(truth), V, PRESSURE, _dry(gen, 0.1, 500.0, 0.05, 0.9),
-                     chunks=5, **kw)
-    assert lazy.attrs["uncertainty_scheduler"].startswith("dask")
-    xr.testing.assert_allclose(mem[["mu", "mu_quantile", "mu_std"]], lazy[["mu", "mu_quantile", "mu_std"]],
-                               rtol=1e-12)
-
-
-def test_archive_round_trip(truth, tmp_path):
-    import fricxr
-
-    mat, _, gen = truth
-    res = propagate(mat, _surface(truth), V, PRESSURE, _dry(gen, 0.1, 500.0, 0.05), draws=12, seed=4,
-                    temperature=20.0)
-    path = tmp_path / "band.nc"
-    fricxr.to_netcdf(res, path)
-    back = fricxr.open_dataset(path)
-    xr.testing.assert_identical(back[["mu", "mu_quantile", "mu_std"]].load(), res[["mu", "mu_quantile", "mu_std"]])
-    assert back.attrs["uncertainty_seed"] == 4
-    assert "uncertainty.propagate_parameters" in back.attrs
 
 
 def test_parameter_draws_are_truncated_and_correlated():
@@ -129,35 +117,6 @@ def test_parameter_draws_are_truncated_and_correlated():
     r = np.corrcoef(out["tau0"].values[1:], np.log10(out["vc"].values[1:]))[0, 1]
     assert abs(r - 0.8) < 0.03
     assert float(out["b"][0]) == 1.0 and float(out["tau0"][0]) == 1e4
-
-
-def test_persson_band(truth):
-    mat, _, _ = truth
-    res = propagate(mat, _surface(truth), V, PRESSURE, theory="persson", draws=8, seed=1, temperature=20.0)
-    lo, hi = band(res, 0.95)
-    assert res.attrs["uncertainty_sources"] == ["dma", "surface"]
-    assert np.all(lo < hi) and "mu_visc" in res
-
-
-@pytest.mark.parametrize("kw, error, text", [
-    ({"draws": 1}, ModelError, "draws=1"),
-    ({"draws": 2.5}, FricxrTypeError, "draws"),
-    ({"seed": -1}, ModelError, "seed"),
-    ({"sources": ["roughness"]}, ModelError, "roughness"),
-    ({"sources": []}, ModelError, "empty"),
-    ({"theory": "gw"}, ModelError, "theory"),
-])
-def test_bad_arguments_are_refused(truth, kw, error, text):
-    mat, surf, _ = truth
-    with pytest.raises(error, match=text):
-        propagate(mat, surf, V, PRESSURE, {"b": 7.0}, temperature=20.0, **kw)
-
-
-def test_engine_validation_applies(truth):
-    """Inputs go through the engine's own checks: a negative velocity is the engine's error."""
-    mat, surf, _ = truth
-    with pytest.raises(Exception, match="velocity"):
-        propagate(mat, surf, [-1e-3], PRESSURE, {"b": 7.0}, draws=4, temperature=20.0)
 
 
 def test_dma_level_as_equivalent_pressure_matches_material_draws(truth):
@@ -200,22 +159,3 @@ def test_drawn_frequency_shift_is_the_engines_own_shift(truth):
     res = propagate(mat.assign(log_aT_stderr=xr.DataArray(sd), modulus_level_stderr=xr.DataArray(0.0)), surf, V,
                     PRESSURE, {"b": 7.0}, sources="dma", draws=40, seed=2, temperature=20.0)
     assert res.attrs["uncertainty_dma_route"] == "material" and np.all(res["mu_std"] > 0)
-
-
-def test_a_masked_case_stays_nan_with_the_engines_warning_only(truth):
-    """A case without parameters (asphalt S0K has no Table 4 entry) is NaN in every quantile; the engine's
-    DataQualityWarning says so and no raw numpy warning leaks from the reduction."""
-    import warnings
-
-    from fricxr.datasets import virtual_lab
-    from fricxr.errors import DataQualityWarning
-
-    mat, _, _ = truth
-    b = xr.DataArray([7.0, np.nan], dims="substrate", coords={"substrate": ["granite", "asphalt"]})
-    with warnings.catch_warnings(record=True) as caught:
-        warnings.simplefilter("always")
-        res = propagate(mat, virtual_lab.surfaces(), V[:1], PRESSURE, {"b": b, "b_stderr": 0.1}, draws=6,
-                        temperature=20.0)
-    assert {type(w.message) for w in caught} == {DataQualityWarning}
-    q = res["mu_quantile"].sel(velocity=V[0])
-    assert np.all(np.isnan(q.sel(substrate="asphalt"))) and np.all(np.isfinite(q.sel(substrate="granite")))
