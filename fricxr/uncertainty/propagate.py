@@ -127,20 +127,55 @@ def level_route(pressure, engine_kwargs, material=None):
     return "pressure"
 
 
+def predrawn(obj):
+    """Whether an input already carries its draws (a bootstrap result of :mod:`fricxr.uncertainty.bootstrap`)."""
+    return isinstance(obj, xr.Dataset) and DRAW in obj.dims
+
+
+def _as_drawn(obj, draws, what, use):
+    """A pre-drawn input as it enters the engine: all its draws when its source is drawn, else its entry 0."""
+    extra = [v for v in ("log_aT_draws",) if v in obj]
+    if not use:
+        return obj.drop_vars(extra).isel({DRAW: 0}, drop=True)
+    if obj.sizes[DRAW] != draws + 1:
+        raise ModelError(f"propagate: the {what} carries {obj.sizes[DRAW]} entries along 'draw' (central + "
+                         f"{obj.sizes[DRAW] - 1} resampled); pass draws={obj.sizes[DRAW] - 1} or resample with "
+                         f"draws={draws}.")
+    return obj.drop_vars(extra)
+
+
 def _inputs(material, surface, parameters, draws, chosen, gens, route):
     mat, level = material, None
-    if "dma" in chosen:
+    if predrawn(material):
+        mat = _as_drawn(material, draws, "material", "dma" in chosen)
+    elif "dma" in chosen:
         if route == "material":
             _check_prony(material)
             mat = draw_material(material, draws, gens["dma"])
         else:
             level = draw_level(material, draws, gens["dma"])
-    if _is_psd(surface):     # Persson on a measured PSD: no descriptors to draw
+    if predrawn(surface) and ("surface" in chosen or _is_psd(surface)):
+        surf = _as_drawn(surface, draws, "surface", "surface" in chosen)
+    elif predrawn(surface):   # descriptors at their central entry, constant along draw
+        surf = draw_surface(_no_stderr(_as_drawn(surface, draws, "surface", False)), draws, gens["surface"])
+    elif _is_psd(surface):     # Persson on a measured PSD: no descriptors to draw
         surf = surface
     else:
         surf = draw_surface(surface if "surface" in chosen else _no_stderr(surface), draws, gens["surface"])
     params = _parameters(parameters, draws, gens["parameters"], "parameters" in chosen)
     return mat, surf, params, level
+
+
+def _methods(chosen, material, surface):
+    """How each selected input source is drawn (for attrs and provenance)."""
+    out = {}
+    if "dma" in chosen:
+        out["dma"] = material.attrs.get("uncertainty_method", "bootstrap") if predrawn(material) else (
+            "level (and frequency shift) from stored standard deviations")
+    if "surface" in chosen:
+        out["surface"] = surface.attrs.get("uncertainty_method", "bootstrap") if predrawn(surface) else (
+            "descriptor covariance of the bifractal fit")
+    return out
 
 
 def _equivalent(pressure, params, engine_kwargs, level):
@@ -170,6 +205,10 @@ def without_uncertainty(chosen, material, surface, parameters):
     from .sources import modulus_level_stderr
 
     out = []
+    if predrawn(material):
+        chosen = [c for c in chosen if c != "dma"]
+    if predrawn(surface):
+        chosen = [c for c in chosen if c != "surface"]
     stored = [modulus_level_stderr(material)] + ([material["log_aT_stderr"]] if "log_aT_stderr" in material else [])
     if "dma" in chosen and not any(np.any(np.nan_to_num(np.asarray(x.values, float)) > 0) for x in stored):
         out.append("dma")
@@ -306,17 +345,20 @@ def propagate(material, surface, velocity, pressure, parameters=None, *, theory=
     if theory == "persson" and parameters is not None:
         raise ModelError("propagate: theory='persson' takes no friction parameters (b, tau0, vc); drop parameters.")
     gens = _generators(seed)
-    route = level_route(pressure, engine_kwargs, material) if "dma" in chosen else "none"
+    route = "none" if "dma" not in chosen else (
+        "bootstrap" if predrawn(material) else level_route(pressure, engine_kwargs, material))
     mat, surf, params, level = _inputs(material, surface, parameters, draws, chosen, gens, route)
     p, params, kw = _equivalent(pressure, params, engine_kwargs, level)
     result = _evaluate(theory, mat, surf, velocity, p, params, chunks, kw)
     step, name, _ = THEORIES[theory]
     out = _reduce(result, name, draws)
     scheduler = _scheduler() if chunks is not None else "in memory"
+    methods = _methods(chosen, material, surface)
     out.attrs.update({k: v for k, v in result.attrs.items() if k in ("model", "reference_temperature", "closure")})
     out.attrs.update(uncertainty_theory=theory, uncertainty_sources=list(chosen), uncertainty_seed=seed,
                      uncertainty_draws=draws, uncertainty_quantiles=list(QUANTILES), uncertainty_scheduler=scheduler,
                      uncertainty_engine=step, uncertainty_dma_route=route,
+                     **{f"uncertainty_{k}_method": v for k, v in methods.items()},
                      uncertainty_sources_without_uncertainty=", ".join(
                          without_uncertainty(chosen, material, surface, parameters)) or "none")
     scalar = _scalar_pressure(pressure)
@@ -324,7 +366,7 @@ def propagate(material, surface, velocity, pressure, parameters=None, *, theory=
         out.attrs["pressure"] = scalar
     return schema.add_provenance(out, "uncertainty.propagate", parameters={
         "theory": theory, "sources": list(chosen), "seed": seed, "draws": draws, "chunks": chunks,
-        "quantiles": list(QUANTILES), "scheduler": scheduler, "dma_route": route})
+        "quantiles": list(QUANTILES), "scheduler": scheduler, "dma_route": route, "methods": methods})
 
 
 def _scheduler():
