@@ -6,10 +6,16 @@ Side by side, on the same number of points N = draws x velocities: the engine (`
 The ``dma`` source changes the moduli per draw, so the engine builds one modulus table per draw;
 that cost is what its ratio measures.
 
-Run:  python benchmarks/bench_uncertainty.py [--draws 1000] [--repeat 7]
+The resampling sources (``bootstrap_isotherms``, ``bootstrap_profiles``) are timed
+against ONE build of what they resample (shift factors -> master curve -> Prony fit;
+level -> HDC -> bifractal fit -> s): their cost is that ratio for N draws.
+
+Run:  python benchmarks/bench_uncertainty.py [--draws 1000] [--repeat 7] [--bootstrap-draws 50]
 Runner:  ``bench_uncertainty.run(draws=1000, repeat=7)`` returns a list of rows
 (case, points, engine points/s, propagate points/s, ratio): medians over
-back-to-back pairs, the ratio the median of the per-pair ratios.
+back-to-back pairs, the ratio the median of the per-pair ratios;
+``bench_uncertainty.run_bootstrap(draws=50, repeat=3)`` returns rows
+(case, draws, cost as multiples of one build).
 """
 
 from __future__ import annotations
@@ -86,16 +92,66 @@ def run(draws=1000, repeat=7):
     return rows
 
 
+def _one_dma_build(sweeps):
+    from fricxr import dma
+
+    return dma.fit_prony(dma.master_curve(sweeps, dma.shift_factors(sweeps, 20.0, refine=False)))
+
+
+def _one_surface_build(profiles):
+    from fricxr import surface
+
+    levelled = surface.level(profiles)
+    return surface.fit_bifractal(surface.hdc(levelled)), surface.fit_s_parameter(levelled)
+
+
+def run_bootstrap(draws=50, repeat=3):
+    """Rows (case, draws, cost in builds): the bootstraps against one build of their source, best of ``repeat``."""
+    from fricxr.datasets import virtual_lab
+    from fricxr.surface import synthetic_profile
+    from fricxr.uncertainty import bootstrap_isotherms, bootstrap_profiles, bootstrap_psd
+
+    sweeps = virtual_lab.make_dma_sweeps().sel(filler=40.0, drop=True)[["storage_modulus", "loss_modulus"]]
+    profiles = synthetic_profile(2.37, 2.14, 310e-6, 2490e-6, 93e-6, 2 ** 14, 5e-6, seed=1, lines=8)
+
+    def best(fn):
+        fn()
+        times = []
+        for _ in range(repeat):
+            t = time.perf_counter()
+            fn()
+            times.append(time.perf_counter() - t)
+        return min(times)
+
+    rows = []
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        one = best(lambda: _one_dma_build(sweeps))
+        rows.append(("bootstrap_isotherms (23 isotherms)", draws,
+                     best(lambda: bootstrap_isotherms(sweeps, 20.0, draws=draws)) / one))
+        one = best(lambda: _one_surface_build(profiles))
+        rows.append(("bootstrap_profiles (8 lines x 2^14)", draws, best(lambda: bootstrap_profiles(profiles, draws=draws))
+                     / one))
+        rows.append(("bootstrap_psd (8 lines x 2^14)", draws, best(lambda: bootstrap_psd(profiles, draws=draws)) / one))
+    return rows
+
+
 def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--draws", type=int, default=1000)
     ap.add_argument("--repeat", type=int, default=7)
+    ap.add_argument("--bootstrap-draws", type=int, default=50)
     args = ap.parse_args(argv)
     rows = run(args.draws, args.repeat)
     print("| case (sources drawn) | points | engine points/s | propagate points/s | ratio (median of pairs) |")
     print("|---|---|---|---|---|")
     for case, n, e, p, r in rows:
         print(f"| {case} | {n} | {e:.3g} | {p:.3g} | {r:.2f} |")
+    print()
+    print("| resampling source | draws | cost [one build of the source] |")
+    print("|---|---|---|")
+    for case, n, r in run_bootstrap(args.bootstrap_draws):
+        print(f"| {case} | {n} | {r:.1f} |")
 
 
 if __name__ == "__main__":
