@@ -80,6 +80,9 @@ FORWARDS = {
     "propagate": "uncertainty",
     "variance_shares": "uncertainty",
     "fit_band": "uncertainty",
+    "bootstrap_isotherms": "uncertainty",     # the sweep set first
+    "bootstrap_profiles": "uncertainty",      # the profile set first
+    "bootstrap_psd": "uncertainty",
 }
 
 

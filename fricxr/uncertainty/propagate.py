@@ -292,10 +292,13 @@ def propagate(material, surface, velocity, pressure, parameters=None, *, theory=
     Parameters
     ----------
     material : xarray.Dataset
-        Prony material (e.g. of :func:`fricxr.dma.fit_prony`, its fit residuals give the DMA source).
+        Prony material (e.g. of :func:`fricxr.dma.fit_prony`, its fit residuals give the DMA source),
+        or one already over ``draw`` (:func:`fricxr.uncertainty.bootstrap_isotherms`): used as drawn.
     surface : xarray.Dataset
         Descriptors (D1, D2, xi_perp, xi_par, lambda2 [m], s) with ``<name>_stderr`` and optionally
-        the ``correlation`` of :func:`fricxr.surface.fit_bifractal`.
+        the ``correlation`` of :func:`fricxr.surface.fit_bifractal`, or descriptors / a PSD already
+        over ``draw`` (:func:`fricxr.uncertainty.bootstrap_profiles`, ``bootstrap_psd``): used as drawn
+        (``draws`` must then be their number of draws).
     velocity : array_like or DataArray
         Sliding velocity [m/s].
     pressure : float or DataArray
