@@ -39,9 +39,11 @@ MIN_NEIGHBOUR_OVERLAP = 1.0
 _SUBSET_TRIES = 200
 
 
-def _check_draws(draws):
+def _check_draws(draws, seed=0):
     if isinstance(draws, bool) or not isinstance(draws, (int, np.integer)) or draws < 2:
         raise ModelError(f"bootstrap: draws={draws!r}: give an integer >= 2 (e.g. draws=50).")
+    if isinstance(seed, bool) or not isinstance(seed, (int, np.integer)) or seed < 0:
+        raise ModelError(f"bootstrap: seed={seed!r}: give a non-negative integer (e.g. seed=0).")
     return int(draws)
 
 
@@ -161,9 +163,13 @@ def bootstrap_isotherms(sweeps, reference_temperature, *, draws=50, seed=0, leav
         ``bootstrap_scale`` (√((n − k)/k)), ``bootstrap_clipped`` (fraction of strengths
         clipped at 0 after scaling) and ``bootstrap_seed``.
     """
-    draws = _check_draws(draws)
+    draws = _check_draws(draws, seed)
+    if not isinstance(sweeps, xr.Dataset):
+        raise SchemaError(f"bootstrap_isotherms: expected a DMA sweep Dataset, got {type(sweeps).__name__}.")
+    sweeps = schema.conform(sweeps, "dma_sweep")
     shift_kw.setdefault("refine", False)
-    tref = float(reference_temperature)
+    tref = float(schema.check_parameter("temperature", reference_temperature, what="bootstrap_isotherms",
+                                        scalar=True))
     order = np.argsort(sweeps["temperature"].values)
     sweeps = sweeps.isel(temperature=order)
     shifts0, prony0 = _build(sweeps, tref, shift_kw, None, per_decade)
@@ -260,7 +266,7 @@ def bootstrap_profiles(profiles, *, draws=50, seed=0, dim="line", fit_options=No
     """
     from .. import surface
 
-    draws = _check_draws(draws)
+    draws = _check_draws(draws, seed)
     levelled = surface.level(profiles)
     n = _line_dim(levelled["height"], dim)
     weights = line_weights(n, draws, seed, dim)
@@ -300,7 +306,7 @@ def bootstrap_psd(profiles, *, draws=50, seed=0, dim="line", bins=10) -> xr.Data
     """
     from .. import surface
 
-    draws = _check_draws(draws)
+    draws = _check_draws(draws, seed)
     levelled = surface.level(profiles)
     n = _line_dim(levelled["height"], dim)
     weights = line_weights(n, draws, seed, dim)

@@ -101,9 +101,15 @@ def test_isotherm_draws_enter_propagate_as_drawn(jackknifed):
         propagate(b, surf, v, PRESSURE, {"b": 7.0}, sources=["dma"], draws=5, **kw)
 
 
-def test_isotherm_bootstrap_refuses_a_set_too_sparse():
+def test_isotherm_bootstrap_refuses_bad_arguments():
+    from fricxr.errors import SchemaError
+
     with pytest.raises(ModelError, match="leave_out"):
         bootstrap_isotherms(_sweeps(), 20.0, draws=2, leave_out=50)
+    with pytest.raises(ModelError, match="seed=-1"):
+        bootstrap_isotherms(_sweeps(), 20.0, draws=2, seed=-1)
+    with pytest.raises(SchemaError, match="temperature"):
+        bootstrap_isotherms(_sweeps().rename(temperature="T"), 20.0, draws=2)
 
 
 @pytest.mark.slow
