@@ -58,7 +58,7 @@ descriptors["s"] = 1.25                                      # Table 1
 profile_psd = fricxr.surface.psd(profiles, bins=10)
 areal_psd = fricxr.surface.psd_2d(profile_psd)               # exact for an isotropic surface
 model_psd = fricxr.surface.bifractal_psd(descriptors, areal_psd.wavenumber.values)
-ax = fricxr.plot.persson.spectrum(areal_psd, label="from the profiles (Abel)")
+ax = fricxr.plot.persson.power_spectrum(areal_psd, label="from the profiles (Abel)")
 ax.plot(model_psd.wavenumber, model_psd.psd, "--", label="from the descriptors (bifractal_psd)")
 ax.legend()
 {k: round(float(descriptors[k]), 6) for k in ("D1", "D2", "xi_perp", "xi_par", "lambda2")}
@@ -82,7 +82,7 @@ axes = fricxr.plot.persson.theories(per, dik, measured=wet)
 axes[0].plot(velocity * 1e3, per_model.mu_visc, "--", label="PSD from the descriptors")
 axes[0].legend(fontsize=7)
 print(f"rms slope up to q1: {float(per.rms_slope):.2f}; flags: "
-      f"{fricxr.friction.PERSSON_FLAGS.names_of(int(per.flags.max()))}")
+      f"{fricxr.friction.PERSSON_FLAGS.names_of(int(per.persson_flags.max()))}")
 """),
     code("""
 table = fricxr.friction.compare_theories(dik, per, velocities=(1e-5, 1e-3, 3e-2))
