@@ -119,9 +119,9 @@ def test_wet_and_dry_fits_recover_the_generating_asphalt_parameters(friction):
     measured = friction.sel(substrate="asphalt", filler=[20.0, 80.0])   # all 19 points: with 10, v_c of S8K is 16 % off
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")
-        out = fit(measured, virtual_lab.materials().sel(filler=[20.0, 80.0]),
-                  virtual_lab.surfaces().sel(substrate="asphalt"), virtual_lab.PRESSURE,
-                  simulate_kwargs={"temperature": 20.0})
+        at_20 = measured.assign_coords(temperature=xr.DataArray(20.0, attrs={"units": "degC"}))   # test temperature
+        out = fit(at_20, virtual_lab.materials().sel(filler=[20.0, 80.0]),
+                  virtual_lab.surfaces().sel(substrate="asphalt"), virtual_lab.PRESSURE)
     np.testing.assert_allclose(out.b, measured.true_b, rtol=0.02)
     assert float(measured.true_b.sel(filler=80.0)) == virtual_lab.B_FLOOR
     np.testing.assert_allclose(out.tau0, measured.true_tau0, rtol=0.05)
