@@ -34,7 +34,7 @@ class _Projection(NamedTuple):
 
     resid: np.ndarray     # (q, N)
     coefs: np.ndarray     # (q, K)
-    basis: np.ndarray     # (N, K) dense B-spline design matrix
+    basis: "_Basis"       # sparse B-spline design matrix (4 non-zeros per row)
     factor: tuple         # banded Cholesky factor of B'B + P
 
 
@@ -59,6 +59,53 @@ def uniform_bspline(x, lo, h, n_basis):
     B[rows, cols] = vals
     dB[rows, cols] = ders
     return B, dB
+
+
+class _Basis(NamedTuple):
+    """The design matrix of :func:`uniform_bspline` kept sparse: row n is non-zero in columns j[n] ... j[n] + 3."""
+
+    j: np.ndarray       # first column of each row (N,)
+    vals: np.ndarray    # basis values (N, 4)
+    ders: np.ndarray    # their d/dx (N, 4)
+    K: int
+
+    def gram_banded(self):
+        """B'B in upper banded storage with 3 super-diagonals (4, K)."""
+        ab = np.zeros((4, self.K))
+        for k in range(4):
+            for a in range(4 - k):
+                ab[3 - k] += np.bincount(self.j + a + k, self.vals[:, a] * self.vals[:, a + k], minlength=self.K)
+        return ab
+
+    def rmatmul(self, X):
+        """B' X for X (N, m) -> (K, m)."""
+        m = X.shape[1]
+        out = np.zeros(self.K * m)
+        cols = np.arange(m)[None, :]
+        for a in range(4):
+            out += np.bincount(((self.j + a)[:, None] * m + cols).ravel(), (self.vals[:, a, None] * X).ravel(),
+                               minlength=self.K * m)
+        return out.reshape(self.K, m)
+
+    def matmul(self, C, vals=None):
+        """B C (or dB C with ``vals=ders``) for C (K, m) -> (N, m)."""
+        v = self.vals if vals is None else vals
+        out = v[:, 0, None] * C[self.j]
+        for a in range(1, 4):
+            out += v[:, a, None] * C[self.j + a]
+        return out
+
+
+def _sparse_bspline(x, lo, h, n_basis):
+    """:func:`uniform_bspline` as a :class:`_Basis` (same values, never the dense (N, K) matrices)."""
+    ncell = n_basis - 3
+    t = np.clip((np.asarray(x, dtype=float) - lo) / h, 0.0, ncell)
+    j = np.minimum(np.floor(t).astype(int), ncell - 1)
+    u = t - j
+    u2, u3, v = u * u, u * u * u, 1.0 - u
+    vals = np.stack([v ** 3, 3 * u3 - 6 * u2 + 4, -3 * u3 + 3 * u2 + 3 * u + 1, u3], axis=1) / 6.0
+    ders = np.stack([-v * v, 3 * u2 - 4 * u, -3 * u2 + 2 * u + 1, u2], axis=1) / (2.0 * h)
+    return _Basis(j, vals, ders, n_basis)
 
 
 def _banded(a, u):
@@ -114,6 +161,7 @@ class GlobalRefinement:
         self.K = ncell + 3
         D = np.diff(np.eye(self.K), 2, axis=0)
         self.P = smoothing * (D.T @ D) + 1e-12 * np.eye(self.K)
+        self.P_banded = _banded(self.P, 3)
         self.f_scale = f_scale
         self._last = (None, None)
 
@@ -136,11 +184,11 @@ class GlobalRefinement:
         if self._last[0] == key:
             return self._last[1]
         s, A = self.split(p)
-        B, _ = uniform_bspline(self.X + s[self.idx], self.lo, self.h, self.K)
-        factor = (cholesky_banded(_banded(np.einsum("ni,nj->ij", B, B) + self.P, 3), check_finite=False), False)
+        B = _sparse_bspline(self.X + s[self.idx], self.lo, self.h, self.K)
+        factor = (cholesky_banded(B.gram_banded() + self.P_banded, check_finite=False), False)
         Yc = self.Y - A[:, None] * self.uu[None, :]
-        coefs = cho_solve_banded(factor, np.einsum("nk,qn->kq", B, Yc), check_finite=False).T
-        proj = _Projection(Yc - np.einsum("nk,qk->qn", B, coefs), coefs, B, factor)
+        coefs = cho_solve_banded(factor, B.rmatmul(Yc.T), check_finite=False).T
+        proj = _Projection(Yc - B.matmul(coefs.T).T, coefs, B, factor)
         self._last = (key, proj)
         return proj
 
@@ -151,22 +199,22 @@ class GlobalRefinement:
 
     def jacobian(self, p):
         """Kaufman's variable-projection Jacobian of :meth:`residual` (spline coefficients projected out)."""
-        s, _ = self.split(p)
         proj = self.project(p)
         N, nf = self.X.size, self.free_idx.size
-        _, dB = uniform_bspline(self.X + s[self.idx], self.lo, self.h, self.K)
+        B = proj.basis
         J = np.zeros((self.q * N + 1, self.n_parameters))
         col = np.searchsorted(self.free_idx, self.idx)
         is_free = self.free[self.idx]
         rows = np.flatnonzero(is_free)
-        slope = np.einsum("nk,qk->nq", dB, proj.coefs)             # dM_q/dx at the points (no threaded BLAS)
+        slope = B.matmul(proj.coefs.T, B.ders)                     # dM_q/dx at the points (N, q)
         for k in range(self.q):
             J[k * N + rows, col[is_free]] = -slope[is_free, k]
         for j, k in enumerate(self.vq):
             J[k * N:(k + 1) * N, nf + j] = -self.uu
-        B = proj.basis
         blocks = J[:-1].reshape(self.q, N, -1)
-        blocks -= np.einsum("nk,qkp->qnp", B, self._solve(proj, np.einsum("nk,qnp->qkp", B, blocks)))
+        sol = self._solve(proj, np.stack([B.rmatmul(b) for b in blocks]))
+        for k in range(self.q):
+            blocks[k] -= B.matmul(sol[k])
         J[-1, :nf] = _STIFF * self.w_ref[self.free_idx]
         return J
 
