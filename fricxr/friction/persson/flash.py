@@ -32,7 +32,11 @@ import scipy.special
 
 from . import kernel as _pk
 
-__all__ = ["spreading", "thermal_response", "flash_solve", "FAST_LIMIT"]
+__all__ = ["spreading", "thermal_response", "flash_solve", "FAST_LIMIT", "PSD_NODES_MIN_PER_DECADE"]
+
+#: a log-uniform PSD at least this dense [per decade] gives the flash temperature its wavenumber intervals
+#: unsplit (3 Gauss-Legendre nodes each; see ``test_psd_nodes_keep_the_tolerance``)
+PSD_NODES_MIN_PER_DECADE = 16
 
 #: stated defaults for a carbon-black filled SBR tread (thermal conductivity [W/(m K)], density [kg/m³],
 

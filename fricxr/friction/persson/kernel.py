@@ -186,13 +186,16 @@ def _partial_matrix(t):
 _GL_A = _partial_matrix(_GL_T)
 
 
-def q_grid(ln_q_psd, ln_q0, ln_q1, per_decade):
+def q_grid(ln_q_psd, ln_q0, ln_q1, per_decade, psd_nodes_from=None):
     """Sub-intervals in ln q and their 3-point Gauss–Legendre nodes.
 
     The interval [ln q0, ln q1] is cut at every PSD wavenumber inside it (so the
     log-log interpolated PSD is a pure power law on each piece; not for a PSD
     denser than ``MAX_CUTS_PER_DECADE``, e.g. a raw periodogram) and each piece
-    into equal sub-intervals of at most 1/``per_decade`` decade.
+    into equal sub-intervals of at most 1/``per_decade`` decade.  With
+    ``psd_nodes_from`` (per decade), a PSD whose wavenumbers are log-uniform and
+    at least that dense keeps its own intervals unsplit (a 20-per-decade PSD is
+    not cut into 40 per decade by ``per_decade`` = 24).
 
     Returns
     -------
@@ -209,6 +212,9 @@ def q_grid(ln_q_psd, ln_q0, ln_q1, per_decade):
         inner = inner[:0]      # a dense (raw) PSD: uniform sub-intervals, its many small corners unresolved
     cuts = np.r_[ln_q0, inner, ln_q1]
     hmax = math.log(10.0) / per_decade
+    step = np.diff(inner)
+    if psd_nodes_from and step.size and np.ptp(step) <= 1e-9 * step[0] <= step[0] <= math.log(10.0) / psd_nodes_from:
+        hmax = max(hmax, float(step.max()) * (1.0 + 1e-9))
     pieces = [np.linspace(a, b, max(1, int(math.ceil((b - a) / hmax - 1e-9))) + 1)[:-1]
               for a, b in zip(cuts[:-1], cuts[1:])]
     edges = np.r_[np.concatenate(pieces), ln_q1]

@@ -310,7 +310,8 @@ def persson(material, psd, velocity, pressure, *, temperature=None, shifts=None,
     if not hi > lo:
         raise ModelError(f"persson: q1 = {hi:g} must exceed q0 = {lo:g} [1/m].")
     cuts = np.log(qd) if q1_case is None else np.r_[np.log(qd), np.log(np.ravel(q1_case.values))]
-    edges, lq, half = _pk.q_grid(np.unique(cuts), math.log(lo), math.log(hi), numerics["q_per_decade"])
+    edges, lq, half = _pk.q_grid(np.unique(cuts), math.log(lo), math.log(hi), numerics["q_per_decade"],
+                                 _pf.PSD_NODES_MIN_PER_DECADE if options.flash_temperature else None)
     qc4, psd_ext = psd_on_grid(c, lq)
     if q1_case is not None:     # q1 per surface: the edge at which each case ends
         q1_edge = xr.apply_ufunc(lambda x: np.abs(edges - np.log(x)).argmin(), q1_case, vectorize=True)

@@ -183,3 +183,29 @@ def test_warm_start_along_velocity_keeps_the_tolerance(compound, road, pair, mon
         assert float(abs(got.flash_temperature - tight.flash_temperature).max()) < 0.02
         assert float(abs(got.mu_visc / tight.mu_visc - 1).max()) < 1e-3
         np.testing.assert_array_equal(got.persson_flags.values, tight.persson_flags.values)
+
+
+def test_psd_nodes_keep_the_tolerance(compound, monkeypatch):
+    """A log-uniform 20-per-decade PSD keeps its own intervals for the flash temperature (240 nodes, not the 480
+    that 24 per decade would cut), and the result stays within the 0.02 K / 1e-3 tolerance of a 96-per-decade,
+    1e-4 K solution as the split grid does (measured on 22 velocities: 0.0126 K, 5.5e-4 for both)."""
+    import importlib
+
+    kernel = importlib.import_module("fricxr.friction.persson.kernel")
+    flash = importlib.import_module("fricxr.friction.persson.flash")
+    lq = np.log(np.logspace(2, 6, 81))
+    assert kernel.q_grid(lq, lq[0], lq[-1], 24, flash.PSD_NODES_MIN_PER_DECADE)[1].size == 240
+    assert kernel.q_grid(lq, lq[0], lq[-1], 24)[1].size == 480
+    assert kernel.q_grid(lq[::2], lq[0], lq[-1], 24, flash.PSD_NODES_MIN_PER_DECADE)[1].size == 360   # 10/decade: split
+    road = fricxr.surface.bifractal_psd(fricxr.datasets.load("busse2010_surfaces"), np.exp(lq)).isel(substrate=1)
+    v = V[[4, 12, 17, 21]]
+    run = lambda **o: quiet(persson, compound, road, v, 0.3e6, temperature=20.0, flash_temperature=True,  # noqa: E731
+                            options=o or None)
+    tight = run(q_per_decade=96, flash_tolerance=1e-4)
+    own = run()
+    monkeypatch.setattr(flash, "PSD_NODES_MIN_PER_DECADE", None)
+    split = run()
+    for got in (own, split):
+        assert float(abs(got.flash_temperature - tight.flash_temperature).max()) < 0.02
+        assert float(abs(got.mu_visc / tight.mu_visc - 1).max()) < 1e-3
+        np.testing.assert_array_equal(got.persson_flags.values, tight.persson_flags.values)
