@@ -194,14 +194,19 @@ def _interp_set(cs, c, t):
     base = c[:, None, None]
     j = np.searchsorted(cs.keys, tc + _KEY_OFFSET * base, side="right") - 1 - N * base
     j = np.minimum(np.maximum(j, 0), np.maximum(cs.n[c] - 2, 0)[:, None, None])
-    row = c[:, None, None]
-    x0, x1 = cs.x[row, j], cs.x[row, j + 1]
-    h = x1 - x0
+    flat = (j + N * base).ravel()                 # one flat index into the padded rows, gathered by take
+    flat1 = flat + 1
+    xs = cs.x.ravel()
+    x0 = xs.take(flat).reshape(j.shape)
+    h = xs.take(flat1).reshape(j.shape) - x0
     u = (tc - x0) / h
     u2 = u * u
-    Y0, Y1 = cs.Y[:, row, j], cs.Y[:, row, j + 1]
-    return (Y0 + u2 * (3.0 - 2.0 * u) * (Y1 - Y0) + h * u * (1.0 - u) ** 2 * cs.dY[:, row, j]
-            + h * u2 * (u - 1.0) * cs.dY[:, row, j + 1])
+    q = cs.Y.shape[0]
+    Ys, dYs = cs.Y.reshape(q, -1), cs.dY.reshape(q, -1)
+    shape = (q,) + j.shape
+    Y0, Y1 = Ys.take(flat, axis=1).reshape(shape), Ys.take(flat1, axis=1).reshape(shape)
+    return (Y0 + u2 * (3.0 - 2.0 * u) * (Y1 - Y0) + h * u * (1.0 - u) ** 2 * dYs.take(flat, axis=1).reshape(shape)
+            + h * u2 * (u - 1.0) * dYs.take(flat1, axis=1).reshape(shape))
 
 
 def batch_mismatch(cs, I, J, D):
