@@ -27,8 +27,10 @@ import xarray as xr
 
 from . import units as _units
 from .errors import FricxrTypeError, SchemaError, UnitError
+from .registry import PSD_UNITS, VARIABLES
 
-__all__ = ["magnitude", "as_dataarray", "check_dtype", "NON_NUMERIC_KINDS"]
+__all__ = ["magnitude", "as_dataarray", "check_dtype", "NON_NUMERIC_KINDS", "to_canonical_units",
+           "canonical_unit_in"]
 
 #: numpy dtype kinds that never hold a physical quantity
 NON_NUMERIC_KINDS = {"M": "datetime", "m": "timedelta", "U": "string", "S": "bytes", "c": "complex",
@@ -121,6 +123,8 @@ def magnitude(value, canonical: str, *, name: str = "value", what: str = "fricxr
     """
     if isinstance(value, str):
         return _text(value, canonical, name, what)
+    if isinstance(value, (bool, np.bool_)) or getattr(getattr(value, "dtype", None), "kind", "") == "b":
+        raise FricxrTypeError(f"{what}: {name} = {value!r} is a bool, not a number; give a float in {canonical}.")
     if isinstance(value, xr.DataArray):
         return np.asarray(as_dataarray(value, name, canonical, what=what).values, dtype=float)
     if isinstance(value, xr.Dataset):
@@ -166,7 +170,7 @@ def as_dataarray(value: xr.DataArray, name: str, canonical: str, *, what: str = 
     A 1-D DataArray over its own dimension ``name`` (velocity over ``velocity``)
     follows the rule of this module and comes back with data and coordinate equal,
     in ``canonical``; other coordinates with units are converted to their canonical
-    unit (``fricxr.schema.VARIABLES``).  Lazy (dask) data stay lazy except for the
+    unit (``fricxr.registry.VARIABLES``).  Lazy (dask) data stay lazy except for the
     own-coordinate case, which is small by nature.
 
     Examples
@@ -178,8 +182,6 @@ def as_dataarray(value: xr.DataArray, name: str, canonical: str, *, what: str = 
     >>> out.values.tolist(), out.velocity.values.tolist(), out.attrs["units"]
     ([0.01, 0.02], [0.01, 0.02], 'm/s')
     """
-    from . import schema
-
     check_dtype(value.dtype, name, what)
     attrs = {**value.attrs, "units": canonical}
     if value.ndim == 1 and value.dims[0] == name and name in value.coords:
@@ -189,13 +191,84 @@ def as_dataarray(value: xr.DataArray, name: str, canonical: str, *, what: str = 
         out = xr.DataArray(data, dims=(name,), coords=rest, name=value.name, attrs=attrs)
         return out.assign_coords({name: (name, coord, coord_attrs)})
     for key, coord in value.coords.items():
-        if key in schema.VARIABLES and schema.VARIABLES[key][0] != "1":
+        if key in VARIABLES and VARIABLES[key][0] != "1":
             check_dtype(coord.dtype, f"{name}'s coordinate {key!r}", what)
     out = value
-    if any("units" in c.attrs and k in schema.VARIABLES for k, c in value.coords.items()):
-        out = schema.to_canonical_units(value.to_dataset(name="_value"))["_value"].rename(value.name)
+    if any("units" in c.attrs and k in VARIABLES for k, c in value.coords.items()):
+        out = to_canonical_units(value.to_dataset(name="_value"))["_value"].rename(value.name)
     out = _convert(out.astype(float), _unit_of(value.attrs, name, what), canonical, name, what)
     out.attrs = attrs
     if value.ndim == 1 and value.dims[0] == name:   # over its own dim without a coordinate: label it
         out = out.assign_coords({name: (name, np.asarray(out.values), {"units": canonical})})
     return out
+
+
+def canonical_unit_in(ds, name: str) -> str | None:
+    """Canonical unit of variable ``name`` in the context of ``ds`` (None if not canonical).
+
+    Only ``psd`` depends on its dataset: m^3 for a profile PSD, m^4 for an areal one
+    (``attrs["psd_dimension"]`` of the variable or of the dataset).
+    """
+    if name not in VARIABLES:
+        return None
+    if name == "psd":
+        dim = ds[name].attrs.get("psd_dimension", getattr(ds, "attrs", {}).get("psd_dimension", 1))
+        try:
+            return PSD_UNITS[int(dim)]
+        except (KeyError, TypeError, ValueError):
+            raise SchemaError(f"psd: attrs['psd_dimension'] is {dim!r}; set 1 (profile PSD, m^3) "
+                              "or 2 (isotropic areal PSD, m^4).") from None
+    return VARIABLES[name][0]
+
+
+def _converted(var: xr.DataArray, name: str, canon: str, kind: str) -> xr.DataArray:
+    unit = var.attrs["units"]
+    if not isinstance(unit, str):
+        raise UnitError(f"{kind}: {name!r} has a non-text attrs['units'] ({unit!r}); set a unit string such as {canon!r}.")
+    if _units.same_unit(unit, canon):
+        return var
+    factor, offset = _units.affine_map(unit, canon, what=f"{kind}: {name!r}")
+    if var.dtype.kind not in "fiu":
+        raise UnitError(f"{kind}: {name!r} has units {unit!r} but holds {var.dtype} values; give numbers.")
+    out = var.astype(float) * factor + offset if offset else var.astype(float) * factor
+    out.attrs = {**var.attrs, "units": canon}
+    if unit != canon:
+        out.attrs.setdefault("original_units", unit)
+    return out
+
+
+def _in_canonical_units(ds: xr.Dataset, what: str) -> xr.Dataset:
+    """A shallow copy of ``ds`` with every canonical variable and coordinate that has units converted."""
+    out = ds.copy(deep=False)
+    new_coords, new_vars = {}, {}
+    for name in list(out.variables):
+        var = out[name]
+        canon = canonical_unit_in(out, name)
+        if canon is None or "units" not in var.attrs:
+            continue
+        converted = _converted(var, name, canon, what)
+        if converted is not var:
+            (new_coords if name in out.coords else new_vars)[name] = converted
+    for name, var in new_vars.items():
+        out[name] = var.variable
+    if new_coords:
+        out = out.assign_coords({k: (v.dims, v.data, v.attrs) for k, v in new_coords.items()})
+    return out
+
+
+def to_canonical_units(ds):
+    """Return a copy of ``ds`` with every canonical variable and coordinate in its canonical unit.
+
+    Like :func:`conform` without the validation (lazy for dask arrays).
+
+    Examples
+    --------
+    >>> import numpy as np, xarray as xr, fricxr
+    >>> mm = xr.Dataset({"height": ("x", np.ones(4), {"units": "um"})}, coords={"x": ("x", np.arange(4.0), {"units": "mm"})})
+    >>> si = fricxr.to_canonical_units(mm)
+    >>> float(si["height"][0]), si["x"].values.tolist(), si["x"].attrs["units"]
+    (1e-06, [0.0, 0.001, 0.002, 0.003], 'm')
+    """
+    is_da = isinstance(ds, xr.DataArray)
+    out = _in_canonical_units(ds.to_dataset(name=ds.name or "_value") if is_da else ds, "to_canonical_units")
+    return out[ds.name or "_value"] if is_da else out

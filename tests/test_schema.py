@@ -265,12 +265,15 @@ def _fricxr_imports(module):
 
 
 def test_the_registry_imports_only_leaf_modules_and_old_names_are_deprecated_aliases():
-    from fricxr import constructors, errors, provenance, ranges
+    from fricxr import constructors, errors, provenance, quantity, ranges, registry
 
-    leaves = {"errors", "units", "ranges", "provenance"}
+    assert _fricxr_imports(registry) == set()   # the leaf: nothing of fricxr
+    leaves = {"errors", "units", "ranges", "provenance", "registry", "quantity"}
     assert _fricxr_imports(schema) <= leaves   # not constructors (built on it; the deprecated aliases load them lazily)
-    for leaf in (errors, units, ranges, provenance):
+    for leaf in (errors, units, provenance):
         assert _fricxr_imports(leaf) <= {"errors"}, leaf.__name__
+    assert _fricxr_imports(quantity) <= {"errors", "units", "registry"}
+    assert _fricxr_imports(ranges) <= {"errors", "quantity", "registry"}
     assert "schema" in _fricxr_imports(constructors)
     with pytest.warns(DeprecationWarning, match="fricxr.constructors.friction_dataset"):
         old = schema.friction

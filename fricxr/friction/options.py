@@ -14,8 +14,8 @@ from __future__ import annotations
 import dataclasses
 from typing import Any, Callable, Union
 
-from ..errors import FricxrError, ModelError
-from ..ranges import check_parameter
+from ..errors import ModelError
+from ..rules import check, check_fields
 
 __all__ = ["CLOSURES", "SimulateOptions", "PerssonOptions", "DEFAULTS", "PERSSON_DEFAULT_OPTIONS", "DEFAULT_OPTIONS",
            "WLF_CHAPTER", "MODULUS_PER_DECADE", "NUMBA_MIN_POINTS", "resolved_engine", "resolve_options"]
@@ -114,20 +114,9 @@ class SimulateOptions:
             raise ModelError(f"engine={self.engine!r}: use 'auto', 'numba' or 'numpy'.")
         if not _choice(self.modulus_ratio_source, _SOURCES):
             raise ModelError(f"modulus_ratio_source={self.modulus_ratio_source!r}: use 'tsweep' (A12 default) or 'fsweep'.")
-        set_(self, "s_exponents", _pair(self.s_exponents, "s_exponents"))
-        set_(self, "wlf", _pair(self.wlf, "wlf"))
-        if not self.wlf[1] > 0:
-            raise ModelError(f"wlf={self.wlf}: C2 must be positive [K] (Ferry's convention, THEORY.md §3.2).")
-        if not (isinstance(self.z_max, str) and self.z_max == "mode"):
-            set_(self, "z_max", _finite(_in_unit(self.z_max, "z_max", "1"), "z_max",
-                                        "'mode' or z_max/sigma_HD as a finite number"))
-        for name in ("lambda_floor", "resolution")[: 1 if self.resolution is None else 2]:
-            value = _finite(_in_unit(getattr(self, name), name, "m"), name, "a positive length [m]")
-            if not value > 0:
-                raise ModelError(f"{name}={value}: must be a positive length [m].")
-            set_(self, name, value)
-        for name in ("scan_per_decade", "hysteresis_per_decade", "table_per_decade"):
-            set_(self, name, _count(_in_unit(getattr(self, name), name, "1"), name))
+        check_fields(self, ("s_exponents", "wlf"), what="SimulateOptions")
+        check_fields(self, ("z_max", "lambda_floor", "resolution"), what="SimulateOptions")
+        check_fields(self, ("scan_per_decade", "hysteresis_per_decade", "table_per_decade"), what="SimulateOptions")
 
     @property
     def closure_label(self) -> str:
@@ -152,12 +141,7 @@ def _check_representation(opts):
     if opts.material_representation not in (None, "tabulated", "prony"):
         raise ModelError(f"material_representation={opts.material_representation!r}: use 'tabulated' (the master "
                          "curve as given), 'prony' (fit_prony) or None (tabulated for master curves).")
-    if opts.material_smoothing is not None:
-        value = _finite(_in_unit(opts.material_smoothing, "material_smoothing", "1"), "material_smoothing",
-                        "a positive width in decades or None")
-        if not value > 0:
-            raise ModelError(f"material_smoothing={value}: give a positive width in decades or None.")
-        object.__setattr__(opts, "material_smoothing", value)
+    check_fields(opts, ("material_smoothing",), what=type(opts).__name__)
 
 
 def _allow(allow):
@@ -166,76 +150,23 @@ def _allow(allow):
         return None
     if not isinstance(allow, dict):
         raise ModelError(f"simulate: allow={allow!r}: give a dict parameter -> (low, high), e.g. allow={{'n': (0, 1)}}.")
-    return {str(k): tuple(v) if isinstance(v, (list, tuple)) else v for k, v in allow.items()}
+    check("allow", allow, what="allow")   # unknown parameters are errors listing the known ones
+    out = {}
+    for k, v in allow.items():
+        if isinstance(v, (str, bytes)) or not hasattr(v, "__len__") or len(v) != 2:
+            raise ModelError(f"allow[{k!r}]={v!r}: give (low, high), e.g. allow={{'n': (0, 1)}}.")
+        out[str(k)] = (check("s_exponent", v[0], what=f"allow[{k!r}]"), check("s_exponent", v[1], what=f"allow[{k!r}]"))
+    return out
 
 
 def _choice(value, allowed):
     return isinstance(value, str) and value in allowed
 
 
-def _in_unit(value, name, unit):
-    """``value`` as a plain number in ``unit`` when it carries ``attrs['units']`` (a labelled scalar), else as given."""
-    if isinstance(value, str) and value[:1].isdigit() or isinstance(value, str) and value[:1] in "+-.":
-        from ..quantity import magnitude  # a quantity such as '1 um' (the labelled-input rule, CONVENTIONS.md)
-
-        try:
-            return float(magnitude(value, unit, name=name, what=name))
-        except FricxrError as exc:
-            raise ModelError(str(exc)) from None
-    units = getattr(value, "attrs", {}).get("units") if hasattr(value, "attrs") else None
-    if units is None:
-        return value
-    from .. import units as _units
-
-    try:
-        number = float(value)
-    except (TypeError, ValueError):
-        raise ModelError(f"{name}: give one number (got an array of shape {getattr(value, 'shape', '?')}).") from None
-    try:
-        return float(_units.to_canonical(number, str(units), unit, what=name))
-    except FricxrError as exc:
-        raise ModelError(str(exc)) from None
-    except Exception:  # noqa: BLE001 - pint raises several classes for a unit of the wrong kind
-        raise ModelError(f"{name}: its unit {units!r} is not {'dimensionless' if unit == '1' else 'a ' + unit + ' unit'}; "
-                         f"give a number in {unit}.") from None
-
-
-def _finite(value, name, what):
-    try:
-        out = float(value)
-    except (TypeError, ValueError):
-        raise ModelError(f"{name}={value!r}: give {what}.") from None
-    if out != out or out in (float("inf"), float("-inf")):
-        raise ModelError(f"{name}={value!r}: give {what} (not NaN or inf).")
-    return out
-
-
-def _pair(value, name):
-    try:
-        a, b = value
-    except (TypeError, ValueError):
-        raise ModelError(f"{name}={value!r}: give two numbers.") from None
-    return (_finite(a, name, "two finite numbers"), _finite(b, name, "two finite numbers"))
-
-
 #: Upper bounds of the node counts (about 30-100x the defaults, far past any accuracy gain: doubling a
 #: default moves the results by < 1e-6), so that a typo cannot allocate gigabytes or run for minutes.
 MAX_NODES = {"scan_per_decade": 4096, "hysteresis_per_decade": 4096, "table_per_decade": 1024,
              "q_per_decade": 2048, "angle_nodes": 512, "angle_per_decade": 128, "modulus_per_decade": 1024}
-
-
-def _count(value, name):
-    try:
-        out = int(value)
-    except (TypeError, ValueError, OverflowError):
-        raise ModelError(f"{name}={value!r}: give a whole number of nodes per decade (>= 1).") from None
-    if out != value or out < 1:
-        raise ModelError(f"{name}={value!r}: give a whole number of nodes per decade (>= 1).")
-    high = MAX_NODES.get(name, 100_000)
-    if out > high:
-        raise ModelError(f"{name}={value!r}: more than {high} nodes is far beyond any accuracy gain (and costs "
-                         "minutes or gigabytes); use the default.")
-    return out
 
 
 @dataclasses.dataclass(frozen=True)
@@ -308,35 +239,19 @@ class PerssonOptions:
     def __post_init__(self):
         set_ = object.__setattr__
         _check_representation(self)
-        for name in ("q1_from_slope",):
-            value = getattr(self, name)
-            if value is not None:
-                value = _finite(_in_unit(value, name, "1"), name, "a positive number or None")
-                if not value > 0:
-                    raise ModelError(f"{name}={value}: give a positive number or None.")
-                set_(self, name, value)
-        if not isinstance(self.flash_temperature, (bool, int)) or self.flash_temperature not in (0, 1):
-            raise ModelError(f"flash_temperature={self.flash_temperature!r}: give True or False.")
-        set_(self, "flash_temperature", bool(self.flash_temperature))
-        for name, unit in (("thermal_conductivity", "W/(m K)"), ("density", "kg/m^3"), ("heat_capacity", "J/(kg K)"),
-                           ("flash_tolerance", "K"), ("flash_max_rise", "K")):
-            value = _finite(getattr(self, name), name, f"a positive number [{unit}]")
-            if not value > 0:
-                raise ModelError(f"{name}={value}: must be positive [{unit}].")
-            set_(self, name, value)
-        set_(self, "flash_max_iterations", _count(self.flash_max_iterations, "flash_max_iterations"))
+        # units honoured ('1.15 g/cm^3'), bools real, bounds of the registry (fricxr.rules)
+        check_fields(self, ("q1_from_slope", "flash_temperature", "thermal_conductivity", "density", "heat_capacity",
+                            "flash_tolerance", "flash_max_rise", "flash_max_iterations"), what="PerssonOptions")
         if self.strain_softening is not None:
             from .strain_softening import softening_table
 
             set_(self, "strain_softening", softening_table(self.strain_softening))
-        set_(self, "poisson", float(check_parameter("poisson", _in_unit(self.poisson, "poisson", "1"), what="persson")))
+        set_(self, "poisson", check("poisson", self.poisson, what="PerssonOptions"))
         if self.gamma is not None:
-            set_(self, "gamma", float(check_parameter("gamma", _in_unit(self.gamma, "gamma", "1"), what="persson")))
-        set_(self, "wlf", _pair(self.wlf, "wlf"))
-        if not self.wlf[1] > 0:
-            raise ModelError(f"wlf={self.wlf}: C2 must be positive [K] (Ferry's convention, THEORY.md §3.2).")
+            set_(self, "gamma", check("gamma", self.gamma, what="PerssonOptions"))
+        check_fields(self, ("wlf",), what="PerssonOptions")
         for name in ("q_per_decade", "angle_nodes", "angle_per_decade", "table_per_decade", "modulus_per_decade"):
-            value = _count(_in_unit(getattr(self, name), name, "1"), name)
+            value = check(name, getattr(self, name), what="PerssonOptions")
             if value < 2:
                 raise ModelError(f"{name}={value}: Persson's numerics need at least 2 nodes.")
             set_(self, name, value)

@@ -17,6 +17,7 @@ import numpy as np
 
 from ...errors import FitError, FricxrTypeError
 from ...quantity import magnitude
+from ...rules import check_fields
 from ..options import SimulateOptions
 from .inputs import check_range
 from .model import RESIDUALS
@@ -99,8 +100,7 @@ class FitOptions:
         set_(self, "b_range", check_range("b_range", self.b_range, "for b [1], e.g. (0.1, 1000)"))
         if self.vc_bounds is not None:
             set_(self, "vc_bounds", check_range("vc_bounds", self.vc_bounds, "in m/s, e.g. (1e-9, 100)", unit="m/s"))
-        set_(self, "joint", bool(self.joint))
-        set_(self, "propagate_b", bool(self.propagate_b))
+        check_fields(self, ("joint", "propagate_b"), what="FitOptions", error=FitError)   # real bools only
 
     def record(self) -> dict:
         """JSON-friendly dict of the fit's own options (``model`` is recorded by the simulation)."""
