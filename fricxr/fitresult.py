@@ -130,7 +130,8 @@ def _states_from_text(text: str, what: str) -> list[dict]:
                                  "init_value"), item))
             states.append(_state(item))
         except (ValueError, TypeError, OverflowError) as exc:
-            raise ReadError(f"{what}: fit parameter record {k} is malformed ({exc}); the archive is damaged.") from None
+            raise ReadError(f"{what}: fit parameter record {k} is malformed ({exc}); the archive is damaged. Refit, "
+                            "or read the values from the per-parameter variables.") from None
     seen: set = set()
     repeated = sorted({s["name"] for s in states if s["name"] in seen or seen.add(s["name"])})
     if repeated:      # two records of one parameter: which of them is the fit's is unknowable
@@ -163,15 +164,24 @@ def _state(st) -> dict:
     lo, hi = _num(st.get("min"), -np.inf), _num(st.get("max"), np.inf)
     if not lo < hi or math.isclose(lo, hi, rel_tol=1e-13, abs_tol=1e-13):  # lmfit's own test of equal bounds
         raise ValueError(f"the bounds [{lo}, {hi}] of {name!r} are empty or not numbers")
+    if value < lo or value > hi:      # lmfit keeps every value within its bounds: this one was not written by a fit
+        raise ValueError(f"the value {value!r} of {name!r} lies outside its bounds [{lo}, {hi}]")
+    stderr = None if st.get("stderr") is None else _num(st.get("stderr"))
+    if stderr is not None and (stderr < 0 or math.isinf(stderr)):
+        raise ValueError(f"the standard error {stderr!r} of {name!r} is negative or infinite")
+    correl = {str(a): _num(b) for a, b in correl.items()}
+    bad = {a: c for a, c in correl.items() if not abs(c) <= 1.0 + 1e-12 and not math.isnan(c)}
+    if bad:
+        raise ValueError(f"the correlations {bad} of {name!r} exceed 1 in magnitude")
     return {
         "name": name, "value": value,
         "vary": bool(vary) if isinstance(vary, (bool, int, np.integer)) else True,
         "expr": st.get("expr") if isinstance(st.get("expr"), str) else None,
         "min": lo, "max": hi,
         "brute_step": None if st.get("brute_step") is None else _num(st.get("brute_step")),
-        "stderr": None if st.get("stderr") is None else _num(st.get("stderr")),
+        "stderr": stderr,
         "init_value": None if st.get("init_value") is None else _num(st.get("init_value")),
-        "correl": {str(a): _num(b) for a, b in correl.items()},
+        "correl": correl,
     }
 
 
@@ -192,13 +202,12 @@ def _build(states, what):
     names = [s["name"] for s in states]
     exprs = {}
     for s in states:
-        value = s["value"]
-        if not math.isfinite(value):
-            value = 0.0 if not math.isfinite(s["min"]) else s["min"]
-        lo, hi = s["min"], s["max"]
-        params.add(s["name"], value=min(max(value, lo), hi), vary=s["vary"], min=lo, max=hi,
-                   brute_step=s["brute_step"])
-        params[s["name"]].value = s["value"] if math.isfinite(s["value"]) else params[s["name"]].value
+        # the value as stored: within its bounds (checked by _state), a NaN (not estimated) stays NaN, flagged
+        params.add(s["name"], value=s["value"], vary=s["vary"], min=s["min"], max=s["max"], brute_step=s["brute_step"])
+        if math.isnan(s["value"]):
+            params[s["name"]].user_data = {"flag": "stored_value_nan"}
+            warnings.warn(f"{what}: the stored value of {s['name']!r} is NaN (the fit did not estimate it); it stays "
+                          f"NaN (Parameter.user_data['flag'] = 'stored_value_nan').", FitWarning, stacklevel=3)
         if s["expr"]:
             exprs[s["name"]] = s["expr"]
     usable = _checked_constraints(exprs, names, {s["name"]: s["value"] for s in states}, what)
@@ -316,6 +325,7 @@ def parameters(ds: xr.Dataset):
     the per-parameter variables.  Never unpickles
     or evaluates anything from the file.
     """
+    _check_correlation(ds)
     if PARAMS_ATTR in ds.attrs:
         return parameters_from_json(ds.attrs[PARAMS_ATTR])
     states = []
@@ -329,6 +339,19 @@ def parameters(ds: xr.Dataset):
         except (ValueError, TypeError, KeyError, OverflowError) as exc:
             raise ReadError(f"fit result: parameter {name!r} is malformed ({exc}); the archive is damaged.") from None
     return _build(states, "fit result")
+
+
+def _check_correlation(ds) -> None:
+    """A stored ``correlation`` matrix holds NaN or numbers in [-1, 1] (ReadError 'archive damaged' otherwise)."""
+    if "correlation" not in ds:
+        return
+    values = np.asarray(ds["correlation"].values)
+    if not np.issubdtype(values.dtype, np.number) or np.iscomplexobj(values):
+        raise ReadError(f"fit result: 'correlation' holds {values.dtype} values; the archive is damaged.")
+    finite = values[~np.isnan(values)]
+    if np.any(np.abs(finite) > 1.0 + 1e-12):
+        raise ReadError(f"fit result: 'correlation' has values beyond [-1, 1] ({finite[np.abs(finite) > 1][:3]}); "
+                        "the archive is damaged. Refit, or ignore the correlations.")
 
 
 def _scalar(ds, name) -> float:
@@ -372,13 +395,17 @@ def summary(ds: xr.Dataset) -> dict:
     {'b': (2.5, 0.1)}
     """
     out = {}
+    _check_correlation(ds)
     for name in _names(ds):
         try:
-            _state({"name": name, "value": 0.0})  # the same name rule as parameters()
             if name not in ds:
                 raise ValueError("its variable is missing")
+            attrs = ds[name].attrs
             stderr = _scalar(ds, f"{name}_stderr") if f"{name}_stderr" in ds else float("nan")
-            out[name] = (_scalar(ds, name), stderr)
+            value = _scalar(ds, name)
+            _state({"name": name, "value": value, "stderr": None if math.isnan(stderr) else stderr,   # the same rules
+                    "min": _scalar_attr(attrs, "min", -np.inf), "max": _scalar_attr(attrs, "max", np.inf)})
+            out[name] = (value, stderr)
         except (ValueError, TypeError) as exc:
             raise ReadError(f"fit result: parameter {name!r} is malformed ({exc}); the archive is damaged, or holds "
                             "several fits (select one first, e.g. ds.sel(condition='dry')).") from None
