@@ -26,6 +26,7 @@ import numpy as np
 import xarray as xr
 
 from ..errors import FricxrTypeError, ModelError, SchemaError
+from ..rules import sorted_along
 
 __all__ = ["kraus_softening", "softening_table", "softening_factors", "scale_strain"]
 
@@ -97,12 +98,13 @@ def softening_table(softening) -> xr.Dataset:
     scale = {"1": 1.0, "": 1.0, "%": 0.01, "percent": 0.01}.get(str(unit))
     if scale is None:
         raise SchemaError(f"strain_softening: strain has units {unit!r}; give '1' (a fraction) or '%'.")
+    # sorted once, data with the strains (the one order rule, fricxr.rules): every later step pairs them
+    softening = sorted_along(softening, "strain", name="strain_softening", what="strain_softening")
     if {"storage_factor", "loss_factor"} <= set(softening.data_vars):
         f, g = softening["storage_factor"], softening["loss_factor"]
     elif {"storage_modulus", "loss_modulus"} <= set(softening.data_vars):
-        s = softening.sortby("strain")
-        f = s["storage_modulus"] / s["storage_modulus"].isel(strain=0)
-        g = s["loss_modulus"] / s["loss_modulus"].isel(strain=0)
+        f = softening["storage_modulus"] / softening["storage_modulus"].isel(strain=0)
+        g = softening["loss_modulus"] / softening["loss_modulus"].isel(strain=0)
     else:
         raise SchemaError("strain_softening: give storage_factor and loss_factor (ratios to small strain) or a "
                           "measured sweep with storage_modulus and loss_modulus over strain.")

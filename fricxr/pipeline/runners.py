@@ -257,24 +257,66 @@ PERSSON_OUTPUTS = ("persson.nc", "persson_mu.png", "persson_contact.png")
 
 
 def open_softening(path):
-    """A strain-softening input: a fricxr/xarray netCDF over ``strain`` or a text file of columns strain, f, g."""
+    """A strain-softening input: a fricxr/xarray netCDF over ``strain`` or a text file of columns strain, f, g.
+
+    Header lines (``#`` comments or column names) before the numbers are read for the strain's unit:
+    ``# strain [%], f, g`` or ``strain (%)`` makes the strains percent; without one they are fractions [1].
+    """
     path = Path(path)
     if not path.is_file():
         raise ReadError(f"strain-softening file {str(path)!r} does not exist or is not a file.")
     if path.suffix.lower() in (".nc", ".nc4", ".netcdf"):
         return open_product(path, "strain-softening")
-    try:
-        rows = np.loadtxt(path, delimiter="," if path.read_text(errors="replace").count(",") else None,
-                          comments="#", ndmin=2)
-    except ValueError as exc:
-        raise ReadError(f"strain-softening file {str(path)!r}: give three numeric columns strain [1], "
-                        f"f = E'(strain)/E'(0), g = E''(strain)/E''(0) ({exc}).") from None
-    if rows.shape[1] != 3:
-        raise ReadError(f"strain-softening file {str(path)!r} has {rows.shape[1]} columns; give strain, f, g.")
     import xarray as xr
 
+    rows, unit = _softening_rows(path)
+    if rows.shape[1] != 3:
+        raise ReadError(f"strain-softening file {str(path)!r} has {rows.shape[1]} columns; give strain, f, g.")
     return xr.Dataset({"storage_factor": ("strain", rows[:, 1]), "loss_factor": ("strain", rows[:, 2])},
-                      coords={"strain": ("strain", rows[:, 0], {"units": "1"})})
+                      coords={"strain": ("strain", rows[:, 0], {"units": unit})})
+
+
+#: largest strain-softening text file read [bytes] (a table of f, g is a few kB; no whole-disk reads)
+SOFTENING_MAX_BYTES = 16 * 1024 * 1024
+
+
+def _softening_rows(path):
+    """(rows, strain unit) of a strain-softening text file; the unit from a header naming the strain column."""
+    from ..io._columns import unit_from_name
+
+    with open(path, "rb") as handle:
+        raw = handle.read(SOFTENING_MAX_BYTES + 1)
+    if len(raw) > SOFTENING_MAX_BYTES:
+        raise ReadError(f"strain-softening file {str(path)!r} is larger than {SOFTENING_MAX_BYTES >> 20} MB; a "
+                        "table of strain, f, g is a few kB: check the file.")
+    text = raw.decode("utf-8-sig", errors="replace")
+    lines = text.splitlines()
+    unit, body = "1", []
+    for line in lines:
+        cells = line.replace(",", " ").replace(";", " ").split()
+        if not cells:
+            continue
+        if not line.lstrip().startswith("#"):
+            try:
+                body.append([float(c) for c in cells])
+                continue
+            except ValueError:
+                pass
+        if "strain" in line.lower():
+            named = unit_from_name(line[line.lower().index("strain"):])
+            if named is not None:
+                unit = "%" if named.strip().lower() in ("%", "percent") else named.strip() or "1"
+        if body and not line.lstrip().startswith("#"):
+            raise ReadError(f"strain-softening file {str(path)!r}: the line {line[:60]!r} among the numbers is not "
+                            "three numbers strain, f, g.")
+    if unit not in ("1", "%", "-", ""):
+        raise ReadError(f"strain-softening file {str(path)!r}: the strain column is in {unit!r}; give it as a fraction "
+                        "[1] or in percent [%].")
+    widths = {len(r) for r in body}
+    if not body or len(widths) != 1:
+        raise ReadError(f"strain-softening file {str(path)!r}: give three numeric columns strain [1], "
+                        "f = E'(strain)/E'(0), g = E''(strain)/E''(0) (rows of unequal length or no numbers).")
+    return np.asarray(body, dtype=float), "1" if unit in ("-", "") else unit
 
 
 def run_persson(material, spectrum, out, *, pressure, temperature=None, shifts=None, vmin=1e-5, vmax=3e-2,
