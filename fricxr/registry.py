@@ -20,7 +20,7 @@ import dataclasses
 
 __all__ = ["VARIABLES", "KINDS", "PSD_UNITS", "NON_NEGATIVE", "DEFORMATIONS", "MAX_PROFILE_HEIGHT", "LABELS",
            "PHYSICAL_RANGES", "PARAMETER_UNITS", "PLAUSIBLE_RANGES", "MU_BOUND", "Entry", "ENTRIES", "ORDERED",
-           "ALIGNED_DIMS", "entry"]
+           "ALIGNED_DIMS", "QUANTITY_ATTRS", "entry"]
 
 #: name -> (canonical unit, long_name)
 VARIABLES: dict[str, tuple[str, str]] = {
@@ -374,6 +374,12 @@ _OPTION_ENTRIES = [
 #: coordinates sorted on entry (data with them): an input over one of these in another order is
 #: sorted (a profile's x, a PSD's wavenumber, an amplitude sweep's strain, a master curve's frequency)
 ORDERED = ("frequency", "wavenumber", "strain", "velocity", "temperature", "relaxation_time", "lag", "x", "y")
+
+#: attrs that hold quantities -> (canonical unit, must be finite): read from files and archives as numbers
+#: or quantity strings ('20 degC', '2 um') and converted on entry (:func:`fricxr.schema.conform`)
+QUANTITY_ATTRS = {"reference_temperature": ("degC", True), "sampling_step": ("m", True),
+                  "frequency_min": ("Hz", False), "frequency_max": ("Hz", False), "wlf_C1": ("1", True),
+                  "wlf_C2": ("K", True)}
 
 #: label dims along which two labelled inputs of one call must carry the same labels (in any order)
 ALIGNED_DIMS = ("substrate", "condition", "filler", "sample", "temperature")

@@ -22,9 +22,10 @@ import numpy as np
 import xarray as xr
 
 from .errors import FricxrError, FricxrTypeError, ModelError, SchemaError
-from .registry import ENTRIES, PHYSICAL_RANGES, VARIABLES, Entry
+from .registry import ENTRIES, PHYSICAL_RANGES, QUANTITY_ATTRS, VARIABLES, Entry
 
-__all__ = ["check", "check_fields", "check_keys", "check_bool", "sorted_along", "check_aligned"]
+__all__ = ["check", "check_fields", "check_keys", "check_bool", "sorted_along", "check_aligned", "attr_quantity",
+           "quantity_attrs"]
 
 _KEY_TABLES = {"PHYSICAL_RANGES": PHYSICAL_RANGES, "VARIABLES": VARIABLES}
 
@@ -246,3 +247,43 @@ def known_keys(table: str) -> frozenset:
     if table not in _KEY_TABLES:
         raise FricxrTypeError(f"no registry table {table!r}; known are {sorted(_KEY_TABLES)}.")
     return frozenset(_KEY_TABLES[table])
+
+
+def quantity_attrs(attrs, *, what: str) -> dict:
+    """A copy of ``attrs`` with every quantity attribute of :data:`fricxr.registry.QUANTITY_ATTRS` a float in its unit."""
+    out = dict(attrs)
+    for key, (unit, finite) in QUANTITY_ATTRS.items():
+        if key in out and out[key] is not None:
+            number = attr_quantity(out, key, unit, what=what, finite=finite)
+            if not (isinstance(out[key], float) and out[key] == number):
+                out[key] = number
+    return out
+
+
+def attr_quantity(attrs, key: str, unit: str, *, what: str, finite: bool = True) -> float:
+    """``attrs[key]`` as one finite float in ``unit``: a number, or a quantity string ('2 um', '20 degC').
+
+    Text that is not a quantity, a quantity of another kind, a bool or several values are a SchemaError
+    naming the attribute (values read from files and archives go through here).
+
+    >>> attr_quantity({"sampling_step": "2 um"}, "sampling_step", "m", what="surface")
+    2e-06
+    >>> attr_quantity({"reference_temperature": "20 degC"}, "reference_temperature", "degC", what="master curve")
+    20.0
+    """
+    value = attrs[key]
+    if isinstance(value, np.ndarray) and value.size == 1:
+        value = value.reshape(())[()]
+    if isinstance(value, bytes):
+        value = value.decode("utf-8", errors="replace")
+    if isinstance(value, (bool, np.bool_)):
+        raise SchemaError(f"{what}: attrs[{key!r}] = {value!r} is a bool, not a quantity in {unit}.")
+    from .quantity import magnitude
+
+    try:
+        arr = magnitude(value, unit, name=f"attrs[{key!r}]", what=what)
+    except FricxrError as exc:
+        raise SchemaError(f"{exc} (attrs[{key!r}]: give a number in {unit} or a quantity such as '1 {unit}').") from None
+    if arr.size != 1 or np.any(np.isnan(arr)) or (finite and not np.all(np.isfinite(arr))):
+        raise SchemaError(f"{what}: attrs[{key!r}] = {value!r}: give one {'finite ' if finite else ''}number in {unit}.")
+    return float(arr.reshape(()))

@@ -34,7 +34,8 @@ Kinds of dataset (``kind`` argument of :func:`validate`)
     one-sided profile PSD [m^3], 2 for an isotropic areal PSD [m^4].
 
 Entry points call :func:`conform`, which converts what they are given to the
-canonical units and then validates; :func:`check_parameter` checks scalar
+canonical units, sorts the ordered coordinates of :data:`fricxr.registry.ORDERED` (data with
+them; duplicates refused) and then validates; :func:`check_parameter` checks scalar
 model and fit parameters against one table of physical ranges.
 """
 
@@ -47,8 +48,9 @@ import xarray as xr
 from . import units as _units
 from .errors import FricxrTypeError, SchemaError, UnitError
 from .quantity import _in_canonical_units, canonical_unit_in, check_dtype, to_canonical_units
-from .registry import (DEFORMATIONS, KINDS, LABELS, MAX_PROFILE_HEIGHT, NON_NEGATIVE, PSD_UNITS,  # noqa: F401
-                       VARIABLES)
+from .registry import (DEFORMATIONS, KINDS, LABELS, MAX_PROFILE_HEIGHT, NON_NEGATIVE, ORDERED,  # noqa: F401
+                       PSD_UNITS, QUANTITY_ATTRS, VARIABLES)
+from .rules import quantity_attrs, sorted_along
 
 # the canonical names, kinds and units live in the leaf module fricxr.registry (re-exported here)
 
@@ -211,6 +213,11 @@ def validate(obj, kind: str):
         if attr not in obj_ds.attrs:
             hint = "1 or 2" if attr == "psd_dimension" else "degC"
             raise SchemaError(f"{kind}: attrs[{attr!r}] is missing; set it ({hint}).")
+    for attr, (unit, _) in QUANTITY_ATTRS.items():
+        value = obj_ds.attrs.get(attr)
+        if value is not None and (isinstance(value, (bool, np.bool_, str, bytes)) or np.ndim(value) != 0):
+            raise SchemaError(f"{kind}: attrs[{attr!r}] = {value!r} is not one number in {unit}; convert it with "
+                              f"fricxr.schema.conform(ds, {kind!r}) (which reads quantity strings such as '20 degC').")
     if kind == "prony" and obj_ds.attrs.get("deformation", "shear") not in DEFORMATIONS:
         raise SchemaError(f"prony: attrs['deformation'] is {obj_ds.attrs['deformation']!r}; set 'shear' (G) or 'tensile' (E).")
     if kind in ("dma_sweep", "master_curve"):
@@ -277,7 +284,15 @@ def conform(obj, kind: str):
         return conform(obj.to_dataset(), kind)[obj.name]
     if not isinstance(obj, xr.Dataset):
         raise FricxrTypeError(f"{kind}: expected an xarray Dataset or DataArray, got {type(obj).__name__}.")
-    return validate(_in_canonical_units(obj, kind), kind)
+    out = _in_canonical_units(obj, kind)
+    attrs = quantity_attrs(out.attrs, what=kind)   # '20 degC', '2 um' read from a file: numbers in SI
+    if attrs != out.attrs:
+        out = out.copy(deep=False)
+        out.attrs = attrs
+    for dim in KINDS[kind]["dims"]:   # the order rule: an ordered coordinate in another order is sorted, data with it
+        if dim in ORDERED and dim in out.dims and dim in out.coords and out[dim].dtype.kind in "fiu":
+            out = sorted_along(out, dim, name=kind, what=kind)
+    return validate(out, kind)
 
 
 # --------------------------------------------------------------------------

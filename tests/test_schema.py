@@ -268,7 +268,7 @@ def test_the_registry_imports_only_leaf_modules_and_old_names_are_deprecated_ali
     from fricxr import constructors, errors, provenance, quantity, ranges, registry
 
     assert _fricxr_imports(registry) == set()   # the leaf: nothing of fricxr
-    leaves = {"errors", "units", "ranges", "provenance", "registry", "quantity"}
+    leaves = {"errors", "units", "ranges", "provenance", "registry", "quantity", "rules"}
     assert _fricxr_imports(schema) <= leaves   # not constructors (built on it; the deprecated aliases load them lazily)
     for leaf in (errors, units, provenance):
         assert _fricxr_imports(leaf) <= {"errors"}, leaf.__name__

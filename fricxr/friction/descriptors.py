@@ -17,6 +17,7 @@ import xarray as xr
 from .. import schema
 from ..errors import FricxrTypeError, ModelError, SchemaError
 from .geometry import sigma_from_xi_perp
+from ..rules import attr_quantity
 from .gw import EmpiricalGW
 from .inputs import as_parameter, assume_canonical
 
@@ -44,7 +45,8 @@ def _checked_descriptors(surface, what):
     if not isinstance(surface, xr.Dataset):
         raise FricxrTypeError(f"{what}: surface: expected a descriptors Dataset (D1, D2, xi_perp, xi_par, lambda2, s), "
                               f"got {type(surface).__name__}.")
-    surface = schema.conform(assume_canonical(surface), "descriptors")
+    # a handful of numbers per substrate: dask-backed descriptors are computed here (results equal in-memory ones)
+    surface = schema.conform(assume_canonical(surface), "descriptors").compute()
     if "s" not in surface:
         raise SchemaError(f"{what}: surface: the affine summit parameter 's' is missing (Table 1: 1.25).")
     out = {}
@@ -79,10 +81,12 @@ def sampling_step_of(surface, heights=None):
     profile's resolution when none is given.
     """
     attrs = getattr(surface, "attrs", {}) or {}
-    if "sampling_step" in attrs and np.isfinite(float(attrs["sampling_step"])) and float(attrs["sampling_step"]) > 0:
-        return float(attrs["sampling_step"]), "sampling step of the fitted data (descriptors attrs)"
+    if "sampling_step" in attrs:   # a number [m] or a quantity string such as '2 um' (the attrs rule)
+        step = attr_quantity(attrs, "sampling_step", "m", what="surface")
+        if step > 0:
+            return step, "sampling step of the fitted data (descriptors attrs)"
     if isinstance(heights, (xr.Dataset, xr.DataArray)) and "x" in heights.coords and heights.sizes.get("x", 0) > 1:
-        x = schema.to_canonical_units(heights)["x"] if isinstance(heights, xr.Dataset) else heights["x"]
+        x = schema.to_canonical_units(heights)["x"]    # x in mm counts in m (Dataset or DataArray)
         step = float((x[-1] - x[0]) / (x.size - 1))
         if step > 0:
             return step, "sampling step of the measured heights"

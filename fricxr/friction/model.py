@@ -19,7 +19,7 @@ import xarray as xr
 
 from .. import schema
 from ..dma.spectrum import exponent_from_slope
-from ..errors import DataQualityWarning, ExtrapolationWarning, ModelError
+from ..errors import DataQualityWarning, ExtrapolationWarning, ModelError, SchemaError
 from . import kernel as _k
 from .descriptors import resolve_surface
 from .inputs import as_parameter, as_pressure, as_velocity, check_aligned, material_parameter, resolve_material
@@ -199,6 +199,33 @@ def _closure_spectrum(psd, options):
     c = c.isel(wavenumber=slice(first, None))
     c = c.drop_vars([k for k in c.coords if "wavenumber" in c[k].dims and k != "wavenumber"])
     return c.rename(wavenumber="psd_wavenumber")
+
+
+def _aligned_spectrum(spectrum, points):
+    """The closure's PSD aligned with the surface along every label dim (the one alignment rule, fricxr.rules).
+
+    Same labels in another order are put in the surface's order; other labels, or a PSD over a dim the
+    surface lacks (a two-substrate PSD with a one-substrate surface), are a SchemaError naming both.
+    """
+    if spectrum is None:
+        return None
+    from ..rules import check_aligned as _aligned
+
+    for dim in [d for d in spectrum.dims if d != "psd_wavenumber"]:
+        holder = next(((k, v) for k, v in points.items() if dim in v.dims), None)
+        if holder is not None:
+            spectrum = _aligned(holder[1], spectrum, dim, names=(f"the {holder[0]} of the surface", "psd"),
+                                what="simulate")
+            continue
+        labels = [str(v) for v in spectrum[dim].values] if dim in spectrum.coords else list(range(spectrum.sizes[dim]))
+        scalar = next((str(v[dim].values) for v in points.values() if dim in v.coords and v[dim].ndim == 0), None)
+        if scalar is not None and scalar in labels:
+            spectrum = spectrum.isel({dim: labels.index(scalar)})
+            continue
+        raise SchemaError(f"simulate: psd is over {dim} {labels} but the surface is not (it is "
+                          f"{'one ' + dim + ' ' + repr(scalar) if scalar else 'one surface'}); give the PSD of that "
+                          f"surface (psd.sel({dim}=...)) or a surface over the same {dim} labels.")
+    return spectrum
 
 
 # --------------------------------------------------------------------------
@@ -413,7 +440,7 @@ def simulate(material, surface, velocity, pressure, b=1.0, tau0=None, vc=None, m
     # 'auto' is decided once on the whole grid (not per dask chunk) and recorded as what ran
     sizes = {dim: n for da in points.values() for dim, n in da.sizes.items()}
     options = dataclasses.replace(options, engine=resolved_engine(options.engine, int(np.prod(list(sizes.values())))))
-    spectrum = _closure_spectrum(psd, options)
+    spectrum = _aligned_spectrum(_closure_spectrum(psd, options), points)
     table = _table(prony, points, options)
     outs = _run(points, table, surf, options, spectrum)
     deviation = _material_deviation(prony, table)
