@@ -97,6 +97,7 @@ def _shift_function(material, shifts, options):
             out = np.where(T > grid[-1], la[-1] + hi_slope * (T - grid[-1]), out)
             return np.where(T < grid[0], la[0] + lo_slope * (T - grid[0]), out)
 
+        table_shift.temperature_range = (float(grid[0]), float(grid[-1]))   # beyond it: flagged (persson_flags)
         return table_shift, "shift table (linear in T beyond it)"
     from ..dma.laws import wlf_log_aT
 
@@ -159,6 +160,7 @@ def _evaluate(cases, qc4, rows, lq, half, lv, la0, T0, e_s, sigma0, tabs, soft, 
             conductivity=options.thermal_conductivity, diffusivity=options.diffusivity, gamma=gamma,
             tol=options.flash_tolerance, max_iter=options.flash_max_iterations, max_rise=options.flash_max_rise)
         s = lq[None, :] + lv[:, None] + ln_aT_of(flash["T_nodes"])
+        flash["shift_range"] = getattr(ln_aT_of, "temperature_range", None)
         return flash["G"], flash["P"], flash["mu_q"], s, flash
     s = lq[None, :] + lv[:, None] + la0[:, None]
     phi_g, phi_mu = moduli(np.arange(cases.P), s)
@@ -367,7 +369,7 @@ def persson(material, psd, velocity, pressure, *, temperature=None, shifts=None,
     ds["material_deviation"] = deviation
     bits = _flag_conditions(ds, psd_ext, s_nodes, lq, edges, idx, table, cases, flash,
                             strain_beyond if soft is not None else None, deviation)
-    ds = _attach_flags(ds, bits, temperature is None)
+    ds = _attach_flags(ds, bits, temperature is None, mat.attrs.get("material_representation"))
     if detail:
         for name, arr, lname in (("contact_area_ratio_q", P, "P(q): contact area ratio at magnification q"),
                                  ("persson_G", G, "G(q) of Persson's contact theory"),

@@ -28,6 +28,7 @@ PERSSON_FLAGS = Flags("flags", "Persson model flags", [
     "strain_beyond_softening",     # the scale strain exceeds the strains of the softening input
     "mu_above_bound",              # mu_visc > ranges.MU_BOUND or not finite: beyond a friction coefficient
     "contact_area_above_one",      # P(q1) > 1 or not finite: outside the contact theory
+    "flash_beyond_shift_table",    # heated contact spots leave the temperatures of the shift table (a_T continued)
 ])
 
 TINY_CONTACT = 1e-4
@@ -73,6 +74,10 @@ def _flag_conditions(ds, psd_ext, s_nodes, lq, edges, idx, table, cases, flash, 
             "contact_area_above_one": (ds["contact_area_ratio"] > 1.0) | ~np.isfinite(ds["contact_area_ratio"])}
     if flash:
         bits["flash_not_converged"] = cases.wrap(~flash["converged"])
+        if flash.get("shift_range") is not None:
+            lo, hi = flash["shift_range"]
+            t = np.where(np.isfinite(flash["T_nodes"]), flash["T_nodes"], 0.5 * (lo + hi))   # the temperatures shifted to
+            bits["flash_beyond_shift_table"] = cases.wrap(np.any((t > hi + 1e-9) | (t < lo - 1e-9), axis=1))
         bits["flash_rise_capped"] = cases.wrap(flash["capped"])
     if strain_beyond is not None:
         bits["strain_beyond_softening"] = strain_beyond
@@ -91,6 +96,10 @@ _WARNINGS = {
                             "flash_max_iterations", DataQualityWarning),
     "flash_rise_capped": ("flash-temperature rises reached flash_max_rise (flag_flash_rise_capped): far outside "
                           "the data of any master curve", ExtrapolationWarning),
+    "flash_beyond_shift_table": ("the flash temperature of the contact spots leaves the temperatures of the shift "
+                                 "table, where a_T is continued linearly (flag_flash_beyond_shift_table); an "
+                                 "isothermal call there is refused: give a table reaching those temperatures, or "
+                                 "WLF constants", ExtrapolationWarning),
     "strain_beyond_softening": ("the strain of the scales exceeds the strains of the softening input; its last "
                                 "factors are held (flag_strain_beyond_softening)", ExtrapolationWarning),
     "mu_above_bound": (f"mu_visc > {MU_BOUND:g} (or not finite) (flag_mu_above_bound): beyond a physical result; "
@@ -101,7 +110,12 @@ _WARNINGS = {
 }
 
 
-def _attach_flags(ds, bits, assumed):
+#: the advice of material_deviates when the tabulated curve is already in use (never advise what is in use)
+TABULATED_ADVICE = ("the tabulated curve is in use: lower or drop material_smoothing, or check the scatter between "
+                    "the master curve's segments")
+
+
+def _attach_flags(ds, bits, assumed, representation=None):
     dims = ds["mu_visc"].dims
     total = np.zeros(ds["mu_visc"].shape, dtype=np.int32)
     for name, cond in bits.items():
@@ -112,6 +126,8 @@ def _attach_flags(ds, bits, assumed):
         total |= PERSSON_FLAGS.bit("temperature_assumed")
     ds = PERSSON_FLAGS.attach(ds, xr.DataArray(total, dims=dims, coords=ds["mu_visc"].coords))
     for name, (text, category) in _WARNINGS.items():
+        if name == "material_deviates" and representation == "tabulated":
+            text = text.replace("use material_representation='tabulated'", TABULATED_ADVICE)
         if name in bits and bool(np.any(np.asarray(bits[name].values))):
             warnings.warn(f"persson: {text}.", category, stacklevel=3)
     return ds

@@ -27,7 +27,16 @@ Q1_SEARCH_DECADES = 3.0
 
 
 def areal_psd(psd):
-    """The areal PSD C(q) DataArray of a PSD or profile input and a note on how it was obtained."""
+    """The areal PSD C(q) DataArray of a PSD or profile input and a note on how it was obtained.
+
+    A dask-backed PSD is computed here (a PSD is a few hundred numbers per surface; the results equal
+    those of the in-memory PSD).
+    """
+    c, note = _areal_psd(psd)
+    return c.compute(), note
+
+
+def _areal_psd(psd):
     from ..surface.psd_convert import psd_of, psd_2d
 
     if isinstance(psd, xr.Dataset) and "height" in psd and "psd" not in psd:

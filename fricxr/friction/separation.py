@@ -226,8 +226,9 @@ def _psd_range(psd, q0, q1):
 
     c, note = _areal_psd(psd)
     q = c["wavenumber"].values
-    lo = q[0] if q0 is None else float(q0)
-    hi = q[-1] if q1 is None else float(q1)
+    # q0, q1: numbers [1/m], labelled scalars (1/mm converted) or quantity strings ('2 1/mm'), by the one rule
+    lo = q[0] if q0 is None else schema.check_parameter("wavenumber", q0, scalar=True, what="mean_separation: q0")
+    hi = q[-1] if q1 is None else schema.check_parameter("wavenumber", q1, scalar=True, what="mean_separation: q1")
     if not (q[0] * (1 - 1e-9) <= lo < hi <= q[-1] * (1 + 1e-9)):
         raise ModelError(f"mean_separation: q0 = {lo:g}, q1 = {hi:g} 1/m must satisfy {q[0]:g} <= q0 < q1 <= {q[-1]:g} "
                          "(the PSD's wavenumbers); extend the PSD or narrow the range.")

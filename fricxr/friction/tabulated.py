@@ -3,13 +3,16 @@
 A tabulated master curve (``storage_modulus``, ``loss_modulus`` over reduced
 ``frequency``) is used without a model fitted to it.  Per compound:
 
-1. the points with finite, positive E′ and E″ are sorted by frequency; runs of
-   points less than 0.01 decade apart (overlapping temperature segments) are
-   merged into one at the mean of their logarithms (frequency and modulus);
+1. the points with finite, positive E′ and E″ are sorted by frequency; points
+   less than 0.01 decade beyond the first point of their cluster (overlapping
+   temperature segments) are merged into one at the mean of their logarithms
+   (frequency and modulus) — clusters never chain, so a densely sampled
+   stretch keeps one point per 0.01 decade;
 2. optionally (``smoothing`` = a width w in decades) ln E′ and ln E″ are
-   smoothed by a local-linear regression in log f with Gaussian weights of
+   smoothed by a local-quadratic regression in log f with Gaussian weights of
    standard deviation w and one robust (bisquare) reweighting, so isolated
-   outliers lose their pull;
+   outliers lose their pull; no other point moves by more than three times
+   the data's own scatter, so a clean curve is returned as it is;
 3. ln E′ and ln E″ are interpolated over ln ω by PCHIP (Fritsch–Carlson), which
    is monotone between the points and never overshoots them;
 4. beyond the first and last point each is continued as a power law with the
@@ -52,7 +55,14 @@ def is_tabulated(material) -> bool:
 
 
 def smooth_loglog(x, y, width, *, robust=True):
-    """Local-linear Gaussian-weighted smoothing of y(x) evaluated at x (kernel; x in decades).
+    """Local-quadratic Gaussian-weighted smoothing of y(x) evaluated at x (kernel; x in decades).
+
+    A weighted quadratic about each point (Gaussian weights of standard deviation ``width``) follows
+    the curvature of a loss peak, which a local line flattens; one bisquare reweighting on the residuals
+    (scale: 6 median absolute residuals, at least 6 times the data's own scatter) takes the pull of
+    isolated outliers.  Then no point moves by more than 3 times the scatter of the data (robust
+    spread of its second differences), except an isolated outlier: a clean curve (no scatter) stays
+    as it is, a noisy one is smoothed within its noise.
 
     Parameters
     ----------
@@ -61,7 +71,7 @@ def smooth_loglog(x, y, width, *, robust=True):
     width : float
         Standard deviation of the Gaussian weights [decades] (> 0).
     robust : bool
-        One bisquare reweighting on the residuals (6 median absolute deviations) against outliers.
+        One bisquare reweighting on the residuals against outliers.
 
     Examples
     --------
@@ -72,21 +82,45 @@ def smooth_loglog(x, y, width, *, robust=True):
     (True, True)
     """
     x, y = np.asarray(x, float), np.asarray(y, float)
-    d = (x[:, None] - x[None, :]) / width
-    base = np.exp(-0.5 * d * d)
+    base = np.exp(-0.5 * ((x[:, None] - x[None, :]) / width) ** 2)
+    noise = _scatter(y)
     rw = np.ones_like(y)
-    out = y
+    out, u = y, np.zeros_like(y)
     for _ in range(2 if robust else 1):
-        w = base * rw[None, :]
-        sw, swx, swy = w.sum(1), w @ x, w @ y
-        swxx, swxy = w @ (x * x), w @ (x * y)
-        det = sw * swxx - swx * swx
-        slope = np.where(np.abs(det) > 1e-12 * sw * sw, (sw * swxy - swx * swy) / np.where(det == 0, 1, det), 0.0)
-        out = (swy - slope * swx) / sw + slope * x
+        out = _local_quadratic(x, y, base * rw[None, :])
         resid = y - out
-        scale = 6.0 * np.median(np.abs(resid)) + 1e-300
+        scale = max(6.0 * float(np.median(np.abs(resid))), 6.0 * noise, 1e-12)
         u = np.clip(resid / scale, -1.0, 1.0)
         rw = (1.0 - u * u) ** 2
+    big = np.abs(u) >= 1.0
+    near = np.zeros_like(big)
+    near[1:] |= big[:-1]
+    near[:-1] |= big[1:]
+    isolated = big & ~near                 # an outlier: far off while its neighbours are not
+    band = 3.0 * noise
+    return np.where(isolated, out, y + np.clip(out - y, -band, band))
+
+
+def _scatter(y):
+    """Robust scatter of y about a smooth curve: 1.4826 MAD of the second differences / sqrt(6) (0: clean)."""
+    if y.size < 5:
+        return 0.0
+    d2 = y[2:] - 2.0 * y[1:-1] + y[:-2]
+    return float(1.4826 * np.median(np.abs(d2 - np.median(d2))) / np.sqrt(6.0))
+
+
+def _local_quadratic(x, y, w):
+    """Value at each x_i of the weighted least-squares quadratic in (x - x_i) with weights ``w[i]``."""
+    dx = x[None, :] - x[:, None]
+    m = [(w * dx**k).sum(1) for k in range(5)]
+    t = [(w * dx**k * y[None, :]).sum(1) for k in range(3)]
+    a = np.stack([np.stack(m[r:r + 3], -1) for r in range(3)], -2)
+    b = np.stack(t, -1)
+    ok = np.linalg.cond(a) < 1e10          # too few weighted points for a quadratic: the weighted mean
+    out = t[0] / np.where(m[0] > 0, m[0], 1.0)
+    if ok.any():
+        out = out.copy()
+        out[ok] = np.linalg.solve(a[ok], b[ok][..., None])[:, 0, 0]
     return out
 
 
@@ -109,11 +143,33 @@ def _clean(f, y):
     lw, ly = np.log(2 * np.pi * f[ok]), np.log(y[ok])
     order = np.argsort(lw, kind="stable")
     lw, ly = lw[order], ly[order]
-    group = np.r_[0, np.cumsum(np.diff(lw) >= MERGE_DECADES * np.log(10.0))]
-    if group[-1] + 1 < lw.size:
+    group = merge_groups(lw, MERGE_DECADES * np.log(10.0))
+    if lw.size and group[-1] + 1 < lw.size:
         n = np.bincount(group)
         lw, ly = np.bincount(group, lw) / n, np.bincount(group, ly) / n
     return lw, ly
+
+
+def merge_groups(lw, tol):
+    """Cluster index of each sorted ln ω: a cluster spans less than ``tol`` from its first point (no chaining).
+
+    A new cluster starts at the first point ``tol`` or more beyond the current cluster's first point, so
+    a densely sampled stretch (200 points per decade) is merged pairwise, not into one point.
+
+    >>> merge_groups(np.log(10.0) * np.arange(0, 0.05, 0.005), 0.01 * np.log(10.0)).tolist()
+    [0, 0, 1, 1, 2, 2, 3, 3, 4, 4]
+    """
+    group = np.zeros(lw.size, dtype=np.intp)
+    if lw.size < 2:
+        return group
+    if np.all(np.diff(lw) >= tol):     # the common case: nothing to merge
+        return np.arange(lw.size)
+    start, k = lw[0], 0
+    for i in range(1, lw.size):
+        if lw[i] - start >= tol * (1 - 1e-12):
+            start, k = lw[i], k + 1
+        group[i] = k
+    return group
 
 
 def _one_modulus(f, y, grid, smoothing, bounds):
