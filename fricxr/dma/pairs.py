@@ -352,8 +352,8 @@ def reference_weights(temps, tref):
         w[np.argmax(hit)] = 1.0
         return w
     order = np.argsort(t)
-    if t.size < 4:
-        w[order] = np.interp(tref, t[order], np.eye(t.size))
+    if t.size < 4:   # two or three temperatures: linear between them (np.interp per basis vector; it takes 1-D only)
+        w[order] = [np.interp(tref, t[order], basis) for basis in np.eye(t.size)]
         return w
     from scipy.interpolate import CubicSpline   # on use: scipy.interpolate costs 0.15 s at import
 

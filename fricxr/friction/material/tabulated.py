@@ -129,9 +129,11 @@ def _end_slope(lw, ly, end, bounds):
     span = np.log(10.0)
     sel = lw <= lw[0] + span if end == "lo" else lw >= lw[-1] - span
     if sel.sum() < 3:
-        sel = np.zeros(lw.size, bool)
-        sel[:3] = end == "lo"
-        sel[-3:] = end == "hi"
+        sel = np.zeros(lw.size, bool)   # the outermost three points of that end (all three of a 3-point curve)
+        if end == "lo":
+            sel[:3] = True
+        else:
+            sel[-3:] = True
     x, y = lw[sel], ly[sel]
     slope = np.polyfit(x, y, 1)[0] if np.ptp(x) > 0 else 0.0
     return float(np.clip(slope, *bounds))
