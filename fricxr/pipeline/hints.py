@@ -29,7 +29,7 @@ FLAGS = {
     "shifts": "--shifts", "b": "--b", "b_range": "--b-range", "tau0": "--tau0", "vc": "--vc",
     "modulus_ratio": "--modulus-ratio", "n": "--n", "q1": "--q1", "gamma": "--gamma", "resolution": "--resolution",
     "lag_min": "--lag-min", "lag_max": "--lag-max", "condition": "--condition", "overwrite": "--overwrite",
-    "deformation": "--deformation",
+    "deformation": "--deformation", "wlf": "--wlf",
 }
 #: the text master curve of ``--material`` (simulate, fit, persson)
 MATERIAL_FLAGS = {"units": "--material-units", "columns": "--material-columns",
@@ -39,7 +39,7 @@ SHIFT_TABLE_FLAGS = {"reference_temperature": "--shifts-reference-temperature", 
 #: instrument files read by SurfaceTopography (one length unit for the file)
 TOPOGRAPHY_FLAGS = {"unit": "--x-unit {v} --height-unit {v}"}
 
-_VALUE = r"""'[^']*'|"[^"]*"|\[[^\]]*\]|\{[^}]*\}|\([^()]*\)|<[^<>]*>|True\b|False\b|\.\.\.|-?\d[\w.+-]*"""
+_VALUE = r"""'[^']*'|"[^"]*"|\[[^\]]*\]|\{[^}]*\}|\([^()]*\)|<[^<>]*>|True\b|False\b|None\b|\.\.\.|-?\d[\w.+-]*"""
 _KEYWORD = re.compile(rf"(?<![\w.\-])([a-z][a-z0-9_]*)=({_VALUE})?")
 #: calls that are a flag at the command line
 _CALLS = [
@@ -69,6 +69,8 @@ def _cli_value(text: str) -> str:
 
 
 def _flag_text(flag: str, value: str | None) -> str:
+    if value == "None":          # shifts=None: leave the flag out
+        return f"omit {flag.replace(' {v}', '')}"
     if value is None or value == "False":
         return flag.replace(" {v}", "")
     if value == "True":
@@ -96,6 +98,8 @@ def as_flags(message: str, available=None, extra: dict | None = None) -> str:
     'no unit; pass --x-unit um and --columns x,height.'
     >>> as_flags("add one with ds.expand_dims(condition=['wet']) (or 'dry').")
     'add one with --condition wet (or --condition dry).'
+    >>> as_flags("or use WLF (shifts=None).", available={"--shifts"})
+    'or use WLF (omit --shifts).'
     >>> as_flags("use fricxr.dma.rereference(shifts, reference_temperature=20).")
     'use fricxr.dma.rereference(shifts, reference_temperature=20).'
     """
