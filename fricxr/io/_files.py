@@ -71,15 +71,27 @@ def _missing_folder(p: Path):
     return missing
 
 
-def read_bytes(path: Path) -> bytes:
-    """``path.read_bytes()`` with OS errors turned into a ReadError naming the file."""
+def read_bytes(path: Path, limit: int | None = None) -> bytes:
+    """``path.read_bytes()`` (at most ``limit`` bytes: a bounded prefix to sniff a format) with OS errors turned
+    into a ReadError naming the file."""
     try:
+        if limit is not None:
+            with open(path, "rb") as handle:
+                return handle.read(limit)
         return path.read_bytes()
     except PermissionError:
         raise ReadError(f"{path}: permission denied (the file is not readable by this user); "
                         "change its permissions or copy it somewhere readable.") from None
     except OSError as exc:
         raise ReadError(f"{path}: cannot be read ({exc.strerror or exc}).") from None
+
+
+def _name_limit(p: Path) -> int:
+    """Longest file name [bytes] of the file system holding ``p``'s folder (255 when it cannot be asked)."""
+    try:
+        return int(os.pathconf(p.absolute().parent if p.absolute().parent.exists() else ".", "PC_NAME_MAX"))
+    except (OSError, ValueError, AttributeError):
+        return 255
 
 
 def output_path(path, *, overwrite: bool = False) -> Path:
@@ -93,7 +105,15 @@ def output_path(path, *, overwrite: bool = False) -> Path:
         The file exists and ``overwrite`` is False.
     """
     p = _as_path(path, WriteError, "an output file path")
-    if p.is_dir():
+    limit = _name_limit(p)
+    if len(os.fsencode(p.name)) > limit:
+        raise WriteError(f"{str(p)[:80]}...: the file name is {len(os.fsencode(p.name))} bytes long; this file system "
+                         f"takes at most {limit}: choose a shorter name.")
+    try:
+        is_dir = p.is_dir()
+    except OSError as exc:
+        raise WriteError(f"{str(p)[:80]}: cannot be used as an output path ({exc.strerror or exc}).") from None
+    if is_dir:
         raise WriteError(f"{p}: is a directory; give a file name such as {str(p / 'data.nc')!r}.")
     folder = p.absolute().parent
     if not folder.is_dir():

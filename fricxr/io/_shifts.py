@@ -87,7 +87,7 @@ def read_shift_table(path, *, encoding: str | None = None, reference_temperature
     _columns.check_resolution_arg(temperature_resolution, "read_shift_table")
     p = _files.check_path(path)
     attrs: dict = {}
-    if _files.read_bytes(p)[:4] == b"\xd0\xcf\x11\xe0" or p.suffix.lower() == ".xls":
+    if _files.read_bytes(p, 4) == b"\xd0\xcf\x11\xe0" or p.suffix.lower() == ".xls":
         temps, log_at, attrs = _eplexor_shiftlist(p)
         res = 2.5 if temperature_resolution is None else temperature_resolution
         if "reference_temperature" in attrs:

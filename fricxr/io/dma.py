@@ -231,7 +231,7 @@ def detect_dma_format(path) -> str:
     ('trios', 'eplexor')
     """
     p = _files.check_path(path)
-    head = _files.read_bytes(p)[:4096]
+    head = _files.read_bytes(p, 4096)
     if head.startswith(b"\xd0\xcf\x11\xe0") or p.suffix.lower() in (".xls", ".xlsx"):
         return "eplexor"
     text = head.decode("latin-1")
@@ -289,7 +289,7 @@ def read_master_curve(path, *, encoding: str | None = None, columns=None, units:
     p = _files.check_path(path)
     attrs: dict = {}
     logs: dict = {}
-    if _files.read_bytes(p)[:4] == b"\xd0\xcf\x11\xe0" or p.suffix.lower() == ".xls":
+    if _files.read_bytes(p, 4) == b"\xd0\xcf\x11\xe0" or p.suffix.lower() == ".xls":
         book = _open_xls(p)
         names, unit_row, data = _xls_table(p, book)
         if "Shiftlist" in book.sheet_names():
@@ -315,7 +315,13 @@ def read_master_curve(path, *, encoding: str | None = None, columns=None, units:
         attrs.update(table.attrs())
         attrs["encoding"] = used
     if reference_temperature is not None:
-        attrs["reference_temperature"] = _tref_argument(reference_temperature, "read_master_curve")
+        given = _tref_argument(reference_temperature, "read_master_curve")
+        stated = attrs.get("reference_temperature")
+        if stated is not None and abs(float(stated) - given) > 1e-6:   # a file statement is never silently overridden
+            raise ReadError(f"{p}: reference_temperature={given:g} degC contradicts the file, which states "
+                            f"{float(stated):g} degC ({attrs.get('reference_temperature_source', 'in the file')}); "
+                            "omit reference_temperature to use the file's, or correct the file.")
+        attrs["reference_temperature"] = given
         attrs["reference_temperature_source"] = "argument reference_temperature"
     if "reference_temperature" not in attrs and shifts is not None:
         sh = shifts if isinstance(shifts, xr.Dataset) else read_shift_table(shifts)

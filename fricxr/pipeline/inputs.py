@@ -210,6 +210,11 @@ def open_psd(path, **read_options):
     from ..io import read_psd
 
     path = Path(path)
+    given = {k: v for k, v in read_options.items() if v is not None}
+    if is_netcdf(path) and given:     # a netCDF PSD states its units and dimension: a text option would be ignored
+        flags = ", ".join("--" + k.replace("_", "-") for k in sorted(given))
+        raise ReadError(f"{flags}: {str(path)!r} is a netCDF file, which states its own units and PSD dimension; "
+                        "these options apply to text files only: drop them.")
     if is_netcdf(path) or not path.is_file():
         return open_spectrum(path, **{k: v for k, v in read_options.items() if k != "psd_dimension"})
     if is_binary(path):
