@@ -12,8 +12,10 @@ rotationally symmetric Hann window
     C(q) = Δx Δy / ((2π)² U) · |Σ_ij w_ij z_ij e^{-i q·r_ij}|²,    U = Σ_ij m_ij w_ij²,
 
 and averaged over the wavevectors whose modulus |q| falls in each
-logarithmic bin (``bins`` per decade, aligned to decades, up to the Nyquist
-wavenumber of the coarser axis, π/max(Δx, Δy)).  With this U Parseval holds
+logarithmic bin (``bins`` per decade, aligned to decades) from 2π/min(L_x, L_y)
+(the longest wavelength the window spans; on a non-square map the |q| below it
+lie along the long axis only, inside the window's leakage, and would be biased
+several-fold) up to the Nyquist wavenumber of the coarser axis, π/max(Δx, Δy).  With this U Parseval holds
 for the windowed heights, Σ_q C Δq_x Δq_y = Σ (w z)²/U, so the result obeys
 fricxr's areal convention ⟨h²⟩ = 2π ∫ q C(q) dq; SurfaceTopography's areal
 PSD is (2π)² times it.
@@ -73,7 +75,11 @@ def wavevector_bins(ny, nx, dy, dx, per_decade):
     mult[:, 0] = 1.0
     if nx % 2 == 0:
         mult[:, -1] = 1.0          # the Nyquist column is its own mirror
-    keep = (qabs > 0) & (qabs <= np.pi / max(dx, dy) * (1 + 1e-12))
+    # from the longest wavelength the window resolves (its diameter, the shorter side) to the coarser Nyquist:
+    # on a non-square map the |q| below 2 pi / L_short come from the long axis alone, inside the window's
+    # leakage (biased several-fold), so they are left out
+    q_low = 2 * np.pi / min(nx * dx, ny * dy)
+    keep = (qabs >= q_low * (1 - 1e-9)) & (qabs <= np.pi / max(dx, dy) * (1 + 1e-12))
     idx = np.full(qabs.shape, -1, np.int64)
     sel, nb, _, _ = log_bin(qabs[keep], per_decade)
     idx[keep] = sel
@@ -94,6 +100,9 @@ def areal_psd_arrays(z, dx, dy, bins, window="hann"):
     w = _window(window, ny, nx, dy, dx)
     g = np.where(m, (z - z[m].mean()) * w, 0.0)
     U = float((w * w * m).sum())
+    if not U > 0:   # every defined pixel lies where the window is zero (a map mostly NaN)
+        raise SchemaError("areal_psd: no defined (non-NaN) pixel lies inside the window (the central disk of "
+                          "diameter min(L_x, L_y)); crop the map to its measured region, or use window=None.")
     power = dx * dy / ((2 * np.pi) ** 2 * U) * np.abs(np.fft.rfft2(g)) ** 2
     keep = idx >= 0
     return np.bincount(idx[keep], weights=(power * mult)[keep], minlength=nb) / counts
