@@ -157,7 +157,8 @@ def check(name: str, value, *, what: str, error=ModelError, label: str | None = 
     if "integer" in types:
         return _integer(value, e, label, what, error)
     if "number" in types:
-        if isinstance(value, str) and "choice" in types and not value[:1].isdigit() and value[:1] not in "+-.":
+        numeric_text = bool(value[:1]) and (value[:1].isdigit() or value[:1] in "+-.") if isinstance(value, str) else False
+        if isinstance(value, str) and "choice" in types and not numeric_text:
             raise _fail(error, what, label, value, f"give {_expected(e)}.")
         return _number(value, e, label, what, error)
     raise _fail(error, what, label, value, f"give {_expected(e)}.")
@@ -165,6 +166,8 @@ def check(name: str, value, *, what: str, error=ModelError, label: str | None = 
 
 def _expected(e: Entry) -> str:
     parts = []
+    if "bool" in e.types:
+        parts.append("True or False")
     if "choice" in e.types:
         parts.append(" or ".join(repr(c) for c in e.choices))
     if "number" in e.types:
