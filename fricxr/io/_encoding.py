@@ -147,12 +147,32 @@ def looks_binary(path: Path) -> bool:
     return b"\x00" in head
 
 
+#: bytes read to sniff whether a file is text before it is read whole
+SNIFF_BYTES = 65536
+
+
+def _refuse_binary_prefix(head: bytes, path) -> None:
+    """ReadError for a prefix that is binary by the rule of :func:`decode_bytes` (NULs without a UTF-16/32 BOM)."""
+    if head.startswith((b"\xef\xbb\xbf", b"\xff\xfe", b"\xfe\xff", b"\x00\x00\xfe\xff")):
+        return
+    sample = head[:4096]
+    if len(sample) >= 4 and sample.count(b"\x00") >= len(sample) // 4:
+        even, odd = sample[0::2].count(b"\x00"), sample[1::2].count(b"\x00")
+        if odd > 3 * max(even, 1) or even > 3 * max(odd, 1):
+            return     # UTF-16 without a BOM
+        raise ReadError(f"{path}: looks like a binary file, not a text export; check the file type.")
+    if b"\x00" in sample:
+        raise ReadError(f"{path}: looks like a binary file, not a text export; check the file type.")
+
+
 def read_text(path: Path, encoding: str | None = None) -> tuple[str, str]:
     """Read and decode a text file (see :func:`decode_bytes`); return ``(text, encoding_used)``.
 
     Line ends (CRLF, LF, CR, even CR CR LF) are normalised to LF, and the minus sign
     U+2212 (``−20``, as typeset exports and word processors write it) to ``-``.
     """
+    if encoding is None:   # sniff a bounded prefix first: a binary file is refused without reading all of it
+        _refuse_binary_prefix(read_bytes(path, SNIFF_BYTES), path)
     raw = read_bytes(path)
     text, used = decode_bytes(raw, path, encoding)
     text = text.lstrip("\ufeff").replace("\u2212", "-")
