@@ -16,6 +16,7 @@ import xarray as xr
 
 from . import units as _units
 from .errors import SchemaError, UnitError
+from .rules import numbers
 from .schema import DEFORMATIONS, VARIABLES, canonical_unit, validate
 
 __all__ = ["dma_sweep_dataset", "master_curve_dataset", "profile_dataset", "areal_profile_dataset", "friction_dataset"]
@@ -23,7 +24,7 @@ __all__ = ["dma_sweep_dataset", "master_curve_dataset", "profile_dataset", "area
 
 def _array(name, values, unit, what=None):
     what = what or name
-    values = np.asarray(values, dtype=float)
+    values = numbers(values, name, "constructors")
     canon = canonical_unit(name)
     if unit is None:
         raise UnitError(f"{what}: give its unit explicitly (for example units={{'{name}': '{canon}'}}).")
@@ -33,6 +34,8 @@ def _array(name, values, unit, what=None):
 def _var(name, dims, values, unit=None):
     unit = canonical_unit(name) if unit is None else unit
     data = _array(name, values, unit)
+    if np.ndim(data) != len(dims):
+        raise SchemaError(f"{name}: expected {len(dims)}-D values over {dims}, got shape {np.shape(data)}.")
     return xr.Variable(dims, data, {"units": canonical_unit(name), "long_name": VARIABLES[name][1]})
 
 
@@ -114,7 +117,7 @@ def profile_dataset(height, x=None, *, dx=None, height_unit="m", x_unit="m", lin
     >>> p["height"].attrs["units"], float(p["x"][1]), float(p["height"][1])     # SI inside
     ('m', 2e-06, 1.5e-06)
     """
-    h = np.asarray(height, dtype=float)
+    h = numbers(height, "height", "profile_dataset")
     if h.ndim not in (1, 2):
         raise SchemaError(f"height: expected 1-D (x) or 2-D (line, x) values, got shape {h.shape}.")
     nx = h.shape[-1]

@@ -35,7 +35,7 @@ import numpy as np
 import xarray as xr
 
 from . import _expressions, _json, schema
-from .errors import FitWarning, ReadError
+from .errors import FitWarning, FricxrTypeError, ReadError
 
 #: attrs key of the plain-JSON parameter state (older archives hold lmfit's ``dumps`` text
 #: under the same key; it is read safely, see :func:`parameters_from_json`)
@@ -78,6 +78,9 @@ def parameters_to_json(params) -> str:
     Each parameter is a dict of ``name``, ``value``, ``vary``, ``expr``, ``min``,
     ``max``, ``brute_step``, ``stderr``, ``init_value`` and ``correl`` ({name: float}).
     """
+    if not hasattr(params, "values") or not callable(params.values) or not all(
+            hasattr(p, "name") and hasattr(p, "value") for p in params.values()):
+        raise FricxrTypeError(f"parameters_to_json: expected lmfit Parameters, got {type(params).__name__}.")
     out = []
     for p in params.values():
         out.append({
@@ -278,7 +281,9 @@ def to_dataset(result, *, units: dict | None = None, names=None) -> xr.Dataset:
     names : sequence of str, optional
         Parameters to include (default: all, including fixed ones).
     """
-    params = result.params
+    params = getattr(result, "params", None)
+    if params is None or not hasattr(params, "keys"):
+        raise FricxrTypeError(f"to_dataset: expected an lmfit MinimizerResult or ModelResult, got {type(result).__name__}.")
     names = list(names or params.keys())
     data = {}
     for name in names:
@@ -325,6 +330,7 @@ def parameters(ds: xr.Dataset):
     the per-parameter variables.  Never unpickles
     or evaluates anything from the file.
     """
+    _names(ds)    # a fit-result Dataset
     _check_correlation(ds)
     if PARAMS_ATTR in ds.attrs:
         return parameters_from_json(ds.attrs[PARAMS_ATTR])
@@ -372,6 +378,9 @@ def _scalar_attr(attrs, key, default) -> float:
 
 
 def _names(ds):
+    if not isinstance(ds, xr.Dataset):
+        raise FricxrTypeError(f"fit result: expected a fit-result Dataset (fricxr.fitresult.to_dataset), got "
+                              f"{type(ds).__name__}.")
     if "correlation" not in ds or "parameter" not in ds["correlation"].coords:
         raise ReadError("fit result: no 'correlation' variable over 'parameter'; this is not a fricxr fit result.")
     return [str(n) for n in ds["correlation"]["parameter"].values]
@@ -395,8 +404,9 @@ def summary(ds: xr.Dataset) -> dict:
     {'b': (2.5, 0.1)}
     """
     out = {}
+    names = _names(ds)
     _check_correlation(ds)
-    for name in _names(ds):
+    for name in names:
         try:
             if name not in ds:
                 raise ValueError("its variable is missing")

@@ -86,7 +86,17 @@ class Flags:
 
     def names_of(self, value) -> list[str]:
         """Names of the flags set in the integer ``value``."""
-        value = int(value)
+        if isinstance(value, (bool, np.bool_)) or not isinstance(value, (int, np.integer, float, np.floating, np.ndarray)):
+            from .errors import FricxrTypeError
+
+            raise FricxrTypeError(f"flag_names: {str(value)[:40]!r} is not a flag value; give the integer of a "
+                                  "'flags' variable (e.g. int(ds.flags[0])).")
+        try:
+            value = int(value)
+        except (TypeError, ValueError, OverflowError):
+            from .errors import FricxrTypeError
+
+            raise FricxrTypeError(f"flag_names: {str(value)[:40]!r} is not one finite integer flag value.") from None
         return [name for name, bit in self.bits.items() if value & bit]
 
     def any(self, values, *names: str):

@@ -269,6 +269,8 @@ def to_canonical_units(ds):
     >>> float(si["height"][0]), si["x"].values.tolist(), si["x"].attrs["units"]
     (1e-06, [0.0, 0.001, 0.002, 0.003], 'm')
     """
+    if not isinstance(ds, (xr.Dataset, xr.DataArray)):
+        raise FricxrTypeError(f"to_canonical_units: expected an xarray Dataset or DataArray, got {type(ds).__name__}.")
     is_da = isinstance(ds, xr.DataArray)
     out = _in_canonical_units(ds.to_dataset(name=ds.name or "_value") if is_da else ds, "to_canonical_units")
     return out[ds.name or "_value"] if is_da else out

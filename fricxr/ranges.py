@@ -77,8 +77,8 @@ def check_parameter(name: str, value, *, allow: tuple[float, float] | None = Non
     fricxr.errors.ModelError: n = 0.7 is outside (0, 0.5] (adhesion exponent n = (1 - m)/(2 - m)); ...
     """
     label = f"{what}: " if what else ""
-    if name not in PHYSICAL_RANGES:
-        raise SchemaError(f"{label}no physical range is known for parameter {name!r}; known are {sorted(PHYSICAL_RANGES)}.")
+    if not isinstance(name, str) or name not in PHYSICAL_RANGES:
+        raise SchemaError(f"{label}no physical range is known for parameter {str(name)[:40]!r}; known are {sorted(PHYSICAL_RANGES)}.")
     low, high, low_inc, high_inc, meaning = PHYSICAL_RANGES[name]
     if allow is not None:
         low, high, low_inc, high_inc = float(allow[0]), float(allow[1]), True, True

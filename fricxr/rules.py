@@ -290,3 +290,13 @@ def attr_quantity(attrs, key: str, unit: str, *, what: str, finite: bool = True)
     if arr.size != 1 or np.any(np.isnan(arr)) or (finite and not np.all(np.isfinite(arr))):
         raise SchemaError(f"{what}: attrs[{key!r}] = {value!r}: give one {'finite ' if finite else ''}number in {unit}.")
     return float(arr.reshape(()))
+
+
+def numbers(value, name: str, what: str) -> np.ndarray:
+    """``np.asarray(value, dtype=float)`` for the array kernels, with a FricxrTypeError naming ``name`` for text,
+    None, mappings or objects that are not numbers (the kernels' one conversion)."""
+    try:
+        return np.asarray(value, dtype=float)
+    except (TypeError, ValueError):
+        raise FricxrTypeError(f"{what}: {name} = {str(value)[:40]!r} is not a number or an array of numbers; "
+                              "give floats in the canonical unit.") from None

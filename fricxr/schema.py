@@ -190,8 +190,8 @@ def validate(obj, kind: str):
     ...     print(type(exc).__name__)
     UnitError
     """
-    if kind not in KINDS:
-        raise SchemaError(f"unknown kind {kind!r}; use one of {sorted(KINDS)}.")
+    if not isinstance(kind, str) or kind not in KINDS:
+        raise SchemaError(f"unknown kind {str(kind)[:40]!r}; use one of {sorted(KINDS)}.")
     if isinstance(obj, xr.DataArray):
         if obj.name is None:
             raise SchemaError(f"{kind}: the DataArray has no name; name it, e.g. da.rename('{KINDS[kind]['vars'][0]}').")
@@ -276,8 +276,8 @@ def conform(obj, kind: str):
     >>> conform(mu, "friction").velocity.values.tolist()
     [0.001, 0.01]
     """
-    if kind not in KINDS:
-        raise SchemaError(f"unknown kind {kind!r}; use one of {sorted(KINDS)}.")
+    if not isinstance(kind, str) or kind not in KINDS:
+        raise SchemaError(f"unknown kind {str(kind)[:40]!r}; use one of {sorted(KINDS)}.")
     if isinstance(obj, xr.DataArray):
         if obj.name is None:
             raise SchemaError(f"{kind}: the DataArray has no name; name it, e.g. da.rename('{KINDS[kind]['vars'][0]}').")

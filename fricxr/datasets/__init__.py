@@ -123,8 +123,8 @@ def path(name: str) -> Path:
     >>> path("dektak").name
     'dektak-1.csv'
     """
-    if name not in _FILES:
-        raise ReadError(f"{name!r} is not a bundled file; files are {sorted(_FILES)}.")
+    if not isinstance(name, str) or name not in _FILES:
+        raise ReadError(f"{str(name)[:40]!r} is not a bundled file; files are {sorted(_FILES)}.")
     with _file(_FILES[name][0]) as p:
         return p
 
@@ -148,6 +148,8 @@ def load(name: str) -> xr.Dataset:
     >>> surfaces["substrate"].values.tolist(), surfaces["xi_par"].attrs["units"]
     (['granite', 'asphalt'], 'm')
     """
+    if not isinstance(name, str):
+        raise ReadError(f"load: {str(name)[:40]!r} is not a dataset name; see fricxr.datasets.available().")
     if name in _TABLES:
         return _load_table(name)
     if name in _FILES:

@@ -307,6 +307,8 @@ def wlf_shifts(temperature, fit) -> xr.DataArray:
     >>> fricxr.dma.wlf_shifts([0.0, 40.0], law).round(2).values.tolist()
     [1.14, -0.75]
     """
+    if not isinstance(fit, xr.Dataset) or not {"C1", "C2"} <= set(fit.data_vars):
+        raise SchemaError(f"wlf_shifts: expected the Dataset of fricxr.dma.fit_wlf (C1, C2), got {type(fit).__name__}.")
     from ..quantity import as_dataarray, magnitude
 
     if isinstance(temperature, xr.DataArray):

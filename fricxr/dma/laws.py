@@ -20,6 +20,8 @@ from __future__ import annotations
 
 import numpy as np
 
+from ..rules import numbers
+
 #: Gas constant [J/(mol K)].
 R_GAS = 8.314462618
 #: 0 degC in kelvin.
@@ -53,10 +55,10 @@ def wlf_log_aT(temperature, C1, C2, reference_temperature):
     >>> abs(float(wlf_log_aT(20.0, 3.85, 91.2, 20.0)))
     0.0
     """
-    dt = np.asarray(temperature, dtype=float) - np.asarray(reference_temperature, dtype=float)
-    denom = np.asarray(C2, dtype=float) + dt
+    dt = numbers(temperature, "temperature", "wlf_log_aT") - numbers(reference_temperature, "reference_temperature", "wlf_log_aT")
+    denom = numbers(C2, "C2", "wlf_log_aT") + dt
     with np.errstate(divide="ignore", invalid="ignore"):
-        out = -np.asarray(C1, dtype=float) * dt / denom
+        out = -numbers(C1, "C1", "wlf_log_aT") * dt / denom
     return np.where(denom > 0, out, np.nan)
 
 
@@ -69,7 +71,7 @@ def wlf_from_signed(C1_signed, C2):
     >>> float(c1), float(c2)
     (3.85, 91.2)
     """
-    return -np.asarray(C1_signed, dtype=float), np.asarray(C2, dtype=float)
+    return -numbers(C1_signed, "C1_signed", "wlf_from_signed"), numbers(C2, "C2", "wlf_from_signed")
 
 
 def wlf_to_signed(C1, C2):
@@ -81,7 +83,7 @@ def wlf_to_signed(C1, C2):
     >>> float(c1), float(c2)
     (-3.85, 91.2)
     """
-    return -np.asarray(C1, dtype=float), np.asarray(C2, dtype=float)
+    return -numbers(C1, "C1", "wlf_to_signed"), numbers(C2, "C2", "wlf_to_signed")
 
 
 def wlf_shift_reference(C1, C2, reference_temperature, new_reference):
@@ -89,8 +91,8 @@ def wlf_shift_reference(C1, C2, reference_temperature, new_reference):
 
     C2' = C2 + (T'r - Tr), C1' = C1 C2 / C2'.
     """
-    c2n = np.asarray(C2, dtype=float) + (np.asarray(new_reference, float) - np.asarray(reference_temperature, float))
-    return np.asarray(C1, dtype=float) * np.asarray(C2, dtype=float) / c2n, c2n
+    c2n = numbers(C2, "C2", "wlf_shift_reference") + (np.asarray(new_reference, float) - np.asarray(reference_temperature, float))
+    return numbers(C1, "C1", "wlf_shift_reference") * numbers(C2, "C2", "wlf_shift_reference") / c2n, c2n
 
 
 def arrhenius_log(temperature, slope, reference_temperature):
@@ -103,19 +105,19 @@ def arrhenius_log(temperature, slope, reference_temperature):
     slope : float or array_like
         A = E_a/(R ln 10) [K].
     """
-    tk = np.asarray(temperature, dtype=float) + T0_KELVIN
-    trk = np.asarray(reference_temperature, dtype=float) + T0_KELVIN
-    return np.asarray(slope, dtype=float) * (1.0 / tk - 1.0 / trk)
+    tk = numbers(temperature, "temperature", "arrhenius_log") + T0_KELVIN
+    trk = numbers(reference_temperature, "reference_temperature", "arrhenius_log") + T0_KELVIN
+    return numbers(slope, "slope", "arrhenius_log") * (1.0 / tk - 1.0 / trk)
 
 
 def activation_energy(slope):
     """E_a [J/mol] from the Arrhenius slope A [K] (A = E_a/(R ln 10))."""
-    return np.asarray(slope, dtype=float) * R_GAS * np.log(10.0)
+    return numbers(slope, "slope", "activation_energy") * R_GAS * np.log(10.0)
 
 
 def arrhenius_slope(activation_energy_j_mol):
     """Arrhenius slope A [K] from the activation energy E_a [J/mol]."""
-    return np.asarray(activation_energy_j_mol, dtype=float) / (R_GAS * np.log(10.0))
+    return numbers(activation_energy_j_mol, "activation_energy_j_mol", "arrhenius_slope") / (R_GAS * np.log(10.0))
 
 
 def density_log_bT(temperature, reference_temperature, density=None, reference_density=None,
@@ -126,11 +128,11 @@ def density_log_bT(temperature, reference_temperature, density=None, reference_d
     given directly, or the volumetric ``expansion_coefficient`` alpha [1/K]
     with rho/rho0 = exp(-alpha (T - T0)).  With neither, rho = rho0.
     """
-    tk = np.asarray(temperature, dtype=float) + T0_KELVIN
-    trk = np.asarray(reference_temperature, dtype=float) + T0_KELVIN
+    tk = numbers(temperature, "temperature", "density_log_bT") + T0_KELVIN
+    trk = numbers(reference_temperature, "reference_temperature", "density_log_bT") + T0_KELVIN
     if density is not None:
         rho0 = np.asarray(reference_density if reference_density is not None else 1.0, dtype=float)
-        ratio = np.asarray(density, dtype=float) / rho0
+        ratio = numbers(density, "density", "density_log_bT") / rho0
     elif expansion_coefficient is not None:
         ratio = np.exp(-float(expansion_coefficient) * (tk - trk))
     else:

@@ -13,6 +13,9 @@ from __future__ import annotations
 
 import numpy as np
 
+from ..errors import SchemaError
+from ..rules import numbers
+
 __all__ = ["prony_kernels", "prony_moduli", "prony_complex_modulus", "decade_grid"]
 
 
@@ -68,10 +71,13 @@ def prony_moduli(omega, tau, g, ge, *, chunk: int = 2_000_000):
     >>> float(storage[0]), float(loss[0])                           # omega tau = 1: g/2 each
     (600000.0, 500000.0)
     """
-    omega = np.asarray(omega, dtype=float)
-    tau = np.asarray(tau, dtype=float)
-    g = np.asarray(g, dtype=float)
-    ge = np.asarray(ge, dtype=float)
+    omega = numbers(omega, "omega", "prony_moduli")
+    tau = numbers(tau, "tau", "prony_moduli")
+    g = numbers(g, "g", "prony_moduli")
+    ge = numbers(ge, "ge", "prony_moduli")
+    if tau.ndim == 0 or g.ndim == 0 or tau.shape[-1] != g.shape[-1]:
+        raise SchemaError(f"prony_moduli: tau {tau.shape} and g {g.shape} must hold the same number of Prony terms "
+                          "along their last axis.")
     scalar = omega.ndim == 0
     if scalar:
         omega = omega[None]

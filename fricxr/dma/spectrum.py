@@ -12,6 +12,7 @@ from scipy.special import gamma
 from .. import schema
 from ..errors import FitError, FitWarning, SchemaError
 from ..ranges import PHYSICAL_RANGES
+from ..rules import numbers
 from .common import find_peaks, log10_positive
 from .representations import evaluate, fit_polynomial, fit_prony, polynomial_log_moduli
 
@@ -26,7 +27,7 @@ def correction_factor(m):
     >>> round(float(correction_factor(1e-9)), 6)                      # -> 1 as m -> 0
     1.0
     """
-    m = np.asarray(m, dtype=float)
+    m = numbers(m, "m", "correction_factor")
     return (2.0 - m) / (2.0 * gamma(2.0 - m / 2.0) * gamma(1.0 + m / 2.0))
 
 
@@ -258,6 +259,9 @@ def spectrum_slope(spectrum, *, window=None, width=1.0) -> xr.DataArray:
     >>> round(float(fricxr.dma.spectrum_slope(fricxr.dma.relaxation_spectrum(master))), 2)
     0.71
     """
+    if isinstance(spectrum, xr.Dataset) and "relaxation_spectrum" not in spectrum:
+        raise SchemaError("spectrum_slope: the Dataset has no 'relaxation_spectrum'; give the output of "
+                          "fricxr.dma.relaxation_spectrum.")
     H = spectrum["relaxation_spectrum"] if isinstance(spectrum, xr.Dataset) else spectrum
     if not isinstance(H, xr.DataArray) or "relaxation_time" not in H.dims:
         raise SchemaError("spectrum_slope: expected a spectrum over 'relaxation_time' (from relaxation_spectrum).")
@@ -320,7 +324,7 @@ def _range_flag(da, name, hint):
 
 def exponent_from_slope(m):
     """Eq. (17): n = (1 - m)/(2 - m) [1] from the spectrum slope m [1] (plain numpy kernel)."""
-    m = np.asarray(m, dtype=float)
+    m = numbers(m, "m", "exponent_from_slope")
     return (1.0 - m) / (2.0 - m)
 
 
@@ -338,7 +342,7 @@ def adhesion_exponent(m) -> xr.DataArray:
         da = m
     else:
         try:
-            da = xr.DataArray(np.asarray(m, dtype=float))
+            da = xr.DataArray(numbers(m, "m", "adhesion_exponent"))
         except (TypeError, ValueError):
             raise SchemaError(f"adhesion_exponent: m={m!r} is not numeric; give the flank slope(s) m.") from None
     da = da.drop_vars("outside_range", errors="ignore")

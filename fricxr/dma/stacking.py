@@ -8,7 +8,7 @@ import numpy as np
 import xarray as xr
 
 from .. import schema
-from ..errors import SchemaError
+from ..errors import FricxrTypeError, SchemaError
 from .common import conform, label_moduli
 
 #: reference temperatures closer than this are taken as equal [K]
@@ -18,6 +18,8 @@ REFERENCE_TOLERANCE = 0.1
 def _labelled(materials):
     if isinstance(materials, Mapping):
         return list(materials.keys()), list(materials.values())
+    if isinstance(materials, (str, bytes, xr.Dataset, xr.DataArray)) or not hasattr(materials, "__iter__"):
+        raise FricxrTypeError(f"stack_materials: give a list or dict of material Datasets, got {type(materials).__name__}.")
     items = list(materials)
     return [ds.attrs.get("sample", str(i)) if isinstance(ds, xr.Dataset) else str(i) for i, ds in enumerate(items)], items
 

@@ -31,6 +31,7 @@ import xarray as xr
 from .. import schema
 from .. import units as _units
 from ..errors import DataQualityWarning, FricxrError, ReadError, SchemaError, UnitError
+from ..rules import numbers
 from . import _areal_text, _columns, _encoding, _files
 from ._profile_formats import _captif, _dektak, _plain
 from ._topography import read_topography  # noqa: F401  (public here)
@@ -178,7 +179,9 @@ def find_plates(x, h, threshold=PLATE_THRESHOLD_MM, buffer=PLATE_BUFFER_MM):
     >>> find_plates(x, h)
     (12.0, 88.0)
     """
-    h = np.asarray(h, float)
+    h = numbers(h, "h", "find_plates")
+    if h.ndim != 1:
+        raise SchemaError(f"find_plates: h must be a 1-D profile, got shape {h.shape}.")
     valid = ~np.isnan(h)
     idx = np.where(valid, np.arange(h.size), 0)
     np.maximum.accumulate(idx, out=idx)

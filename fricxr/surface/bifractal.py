@@ -10,6 +10,8 @@ import inspect
 
 import numpy as np
 
+from ..rules import numbers
+
 
 def bifractal_hdc(lag, D1, D2, xi_perp, xi_par, lambda2):
     """Bifractal height-difference correlation, THEORY.md §2.5, Eqs. (3), (4).
@@ -39,12 +41,12 @@ def bifractal_hdc(lag, D1, D2, xi_perp, xi_par, lambda2):
     >>> bool(np.isclose(c[0], 1e-8) and np.isclose(c[1], 1e-8))     # xi_perp^2 from xi_par on
     True
     """
-    lag = np.asarray(lag, dtype=float)
-    H1 = 3.0 - np.asarray(D1, dtype=float)
-    H2 = 3.0 - np.asarray(D2, dtype=float)
-    xi_perp = np.asarray(xi_perp, dtype=float)
-    xi_par = np.asarray(xi_par, dtype=float)
-    lambda2 = np.asarray(lambda2, dtype=float)
+    lag = numbers(lag, "lag", "bifractal_hdc")
+    H1 = 3.0 - numbers(D1, "D1", "bifractal_hdc")
+    H2 = 3.0 - numbers(D2, "D2", "bifractal_hdc")
+    xi_perp = numbers(xi_perp, "xi_perp", "bifractal_hdc")
+    xi_par = numbers(xi_par, "xi_par", "bifractal_hdc")
+    lambda2 = numbers(lambda2, "lambda2", "bifractal_hdc")
     u = np.log(lag)
     log_meso = 2.0 * H1 * (u - np.log(xi_par))
     log_micro = 2.0 * H1 * (np.log(lambda2) - np.log(xi_par)) + 2.0 * H2 * (u - np.log(lambda2))
@@ -65,10 +67,10 @@ def monofractal_hdc(lag, D1, xi_perp, xi_par):
     >>> (c / 1e-8).round(6).tolist()                                 # (1e-2)^(2(3-D1)) = 1e-2 below xi_par
     [0.01, 1.0]
     """
-    lag = np.asarray(lag, dtype=float)
-    H = 3.0 - np.asarray(D1, dtype=float)
-    rel = np.minimum(lag / np.asarray(xi_par, dtype=float), 1.0)
-    return np.asarray(xi_perp, dtype=float) ** 2 * rel ** (2.0 * H)
+    lag = numbers(lag, "lag", "monofractal_hdc")
+    H = 3.0 - numbers(D1, "D1", "monofractal_hdc")
+    rel = np.minimum(lag / numbers(xi_par, "xi_par", "monofractal_hdc"), 1.0)
+    return numbers(xi_perp, "xi_perp", "monofractal_hdc") ** 2 * rel ** (2.0 * H)
 
 
 def spectrum_velocity_frame(omega, D1, D2, xi_perp, xi_par, lambda2, velocity):
@@ -101,14 +103,14 @@ def spectrum_velocity_frame(omega, D1, D2, xi_perp, xi_par, lambda2, velocity):
     >>> float(s[0]), bool(s[1] > 0)                                  # nothing below omega_min
     (0.0, True)
     """
-    omega = np.asarray(omega, dtype=float)
-    v = np.asarray(velocity, dtype=float)
-    b1 = 7.0 - 2.0 * np.asarray(D1, dtype=float)
-    b2 = 7.0 - 2.0 * np.asarray(D2, dtype=float)
-    w_min = 2.0 * np.pi * v / np.asarray(xi_par, dtype=float)
-    w2 = 2.0 * np.pi * v / np.asarray(lambda2, dtype=float)
-    S0 = (3.0 - np.asarray(D1, dtype=float)) * np.asarray(xi_perp, dtype=float) ** 2 / (
-        2.0 * np.pi * v * np.asarray(xi_par, dtype=float))
+    omega = numbers(omega, "omega", "spectrum_velocity_frame")
+    v = numbers(velocity, "velocity", "spectrum_velocity_frame")
+    b1 = 7.0 - 2.0 * numbers(D1, "D1", "spectrum_velocity_frame")
+    b2 = 7.0 - 2.0 * numbers(D2, "D2", "spectrum_velocity_frame")
+    w_min = 2.0 * np.pi * v / numbers(xi_par, "xi_par", "spectrum_velocity_frame")
+    w2 = 2.0 * np.pi * v / numbers(lambda2, "lambda2", "spectrum_velocity_frame")
+    S0 = (3.0 - numbers(D1, "D1", "spectrum_velocity_frame")) * numbers(xi_perp, "xi_perp", "spectrum_velocity_frame") ** 2 / (
+        2.0 * np.pi * v * numbers(xi_par, "xi_par", "spectrum_velocity_frame"))
     with np.errstate(divide="ignore", invalid="ignore"):
         s1 = S0 * (omega / w_min) ** (-b1)
         s2 = S0 * (w_min / w2) ** b1 * (omega / w2) ** (-b2)
@@ -120,8 +122,8 @@ def spectrum_velocity_frame(omega, D1, D2, xi_perp, xi_par, lambda2, velocity):
 # --------------------------------------------------------------------------
 
 def _select(lag, value, lag_min, lag_max):
-    lag = np.asarray(lag, dtype=float)
-    value = np.asarray(value, dtype=float)
+    lag = numbers(lag, "lag", "_select")
+    value = numbers(value, "value", "_select")
     ok = np.isfinite(value) & (value > 0) & np.isfinite(lag) & (lag > 0)
     if lag_min is not None:
         ok &= lag >= lag_min

@@ -52,6 +52,8 @@ def default_lags(n: int, per_decade: int = PER_DECADE, max_fraction: float = MAX
     >>> default_lags(1001, per_decade=2).tolist()                   # up to a quarter of the line
     [1, 3, 9, 27, 83, 250]
     """
+    if isinstance(n, bool) or not isinstance(n, (int, np.integer)) or not isinstance(max_fraction, (int, float, np.number)):
+        raise SchemaError(f"default_lags: n={n!r} must be a whole number of points and max_fraction a number.")
     kmax = int(math.floor(max_fraction * (n - 1)))
     if kmax < 1:
         raise SchemaError(f"hdc: a line of {n} points has no lag up to {max_fraction} of its length; "

@@ -257,6 +257,8 @@ def to_surfacetopography(obj):
     >>> bool(abs(acf * 2 / c["hdc"] - 1).max() < 1e-12)
     True
     """
+    if not isinstance(obj, (xr.Dataset, xr.DataArray)):
+        raise SchemaError(f"to_surfacetopography: expected an HDC or PSD Dataset, got {type(obj).__name__}.")
     if "hdc" in obj:
         out = obj["hdc"] / 2.0
         out.attrs = {"units": "m^2", "long_name": "SurfaceTopography autocorrelation (half the HDC)"}

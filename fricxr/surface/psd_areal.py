@@ -198,6 +198,8 @@ def synthetic_map(n, dx, *, hurst=0.8, rms_height=1e-6, rolloff=4.0, seed=None) 
     >>> m.height.dims, bool(0.7e-6 < float(m.height.std()) < 1.3e-6)
     (('y', 'x'), True)
     """
+    if isinstance(n, bool) or not isinstance(n, (int, np.integer)):
+        raise SchemaError(f"synthetic_map: n={n!r}; give the number of pixels per side as a whole number (>= 16).")
     n = int(n)
     if n < 16:
         raise SchemaError(f"synthetic_map: n = {n}; at least 16 points per side are needed.")

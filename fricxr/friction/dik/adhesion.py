@@ -4,6 +4,8 @@ from __future__ import annotations
 
 import numpy as np
 
+from ...rules import numbers
+
 # Eq. (17), n from the flank slope m, is fricxr.dma.adhesion_exponent (labelled; kernel dma.spectrum.exponent_from_slope)
 
 __all__ = ["shear_strength", "adhesion_friction"]
@@ -40,10 +42,10 @@ def shear_strength(velocity, tau0, vc, modulus_ratio, n):
     >>> (tau / 2e4).round(1).tolist()                # tau0 ... tau0 (1 + E_inf/E_0 / 2^n) ... tau0 (1 + E_inf/E_0)
     [1.0, 325.9, 401.0]
     """
-    v = np.asarray(velocity, dtype=float)
-    vc = np.asarray(vc, dtype=float)
-    frac = np.power(v / (v + vc), n)
-    return np.asarray(tau0, dtype=float) * (1.0 + np.asarray(modulus_ratio, dtype=float) * frac)
+    v = numbers(velocity, "velocity", "shear_strength")
+    vc = numbers(vc, "vc", "shear_strength")
+    frac = np.power(v / (v + vc), numbers(n, "n", "shear_strength"))
+    return numbers(tau0, "tau0", "shear_strength") * (1.0 + numbers(modulus_ratio, "modulus_ratio", "shear_strength") * frac)
 
 
 def adhesion_friction(shear, contact_area_ratio, pressure):
@@ -63,4 +65,4 @@ def adhesion_friction(shear, contact_area_ratio, pressure):
     >>> float(adhesion_friction(1.0e5, 0.02, 12.3e3))                 # tau_s A_c/A_0 / sigma_0
     0.16260162601626016
     """
-    return np.asarray(shear, dtype=float) * np.asarray(contact_area_ratio, dtype=float) / np.asarray(pressure, dtype=float)
+    return numbers(shear, "shear", "adhesion_friction") * numbers(contact_area_ratio, "contact_area_ratio", "adhesion_friction") / numbers(pressure, "pressure", "adhesion_friction")

@@ -254,7 +254,7 @@ def greenwood_williamson(n, t, samples=None, *, standardise=True, method="quadra
     """
     import xarray as xr
 
-    if not (np.isfinite(n) and n > -1):
+    if isinstance(n, bool) or not isinstance(n, (int, float, np.number)) or not (np.isfinite(n) and n > -1):
         raise ModelError(f"greenwood_williamson: order n={n} must be > -1.")
     if samples is not None and n < 0:
         raise ModelError(f"greenwood_williamson: empirical F_n needs n >= 0, got n={n}.")

@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 import xarray as xr
 
-from ...errors import FitError
+from ...errors import FitError, FricxrTypeError
 from .model import friction_model, jacobian_dry
 
 PARAMETERS = ("b", "tau0", "log10_vc")
@@ -106,6 +106,9 @@ def confidence_intervals(fitted, level=0.95):
     >>> bool(limits["tau0_lower"] < 15e3 < limits["tau0_upper"])       # the truth inside its 95 % interval
     True
     """
+    if not isinstance(fitted, xr.Dataset) or "condition" not in fitted.dims:
+        raise FricxrTypeError(f"confidence_intervals: expected the Dataset of fricxr.friction.fit (over 'condition'), got "
+                              f"{type(fitted).__name__}.")
     out = xr.Dataset()
     conds = [str(c) for c in fitted["condition"].values]
 
@@ -154,6 +157,9 @@ def confidence_band(fitted, level=0.95, method="delta", samples=2000, seed=0):
     >>> bool(inside.all()), bool((band["mu_upper"] - band["mu_lower"]).max() < 0.2)
     (True, True)
     """
+    if not isinstance(fitted, xr.Dataset) or "condition" not in fitted.dims:
+        raise FricxrTypeError(f"confidence_band: expected the Dataset of fricxr.friction.fit (over 'condition'), got "
+                              f"{type(fitted).__name__}.")
     if method not in ("delta", "sampling"):
         raise FitError(f"method={method!r}: use 'delta' or 'sampling'.")
     errors = [fitted[f"{k}_stderr"] for k in PARAMETERS]

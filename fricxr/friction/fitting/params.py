@@ -8,7 +8,9 @@ from __future__ import annotations
 
 from types import SimpleNamespace
 
-from ...errors import FitError
+import xarray as xr
+
+from ...errors import FitError, FricxrTypeError
 from ...fitresult import parameters_from_json, to_dataset
 
 
@@ -34,6 +36,9 @@ def fit_parameters(fitted, condition="dry", **indexers):
     >>> list(params), round(params["tau0"].value / 15e3, 1)          # b was given: tau0 and v_c were fitted
     (['tau0', 'log10_vc', 'vc'], 1.0)
     """
+    if not isinstance(fitted, xr.Dataset) or "lmfit_params" not in fitted:
+        raise FricxrTypeError(f"fit_parameters: expected the Dataset of fricxr.friction.fit (with 'lmfit_params'), "
+                              f"got {type(fitted).__name__}.")
     da = fitted["lmfit_params"].sel(condition=condition, **indexers)
     if da.ndim:
         raise FitError(f"fit_parameters: select one case; dims {da.dims} are left (give them as keywords).")
