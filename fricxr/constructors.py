@@ -91,7 +91,11 @@ def master_curve_dataset(frequency, storage_modulus, loss_modulus, *, reference_
     if deformation not in DEFORMATIONS:
         raise SchemaError(f"deformation={deformation!r}: use 'shear' or 'tensile'.")
     f = _var("frequency", ("frequency",), frequency, frequency_unit)
-    tref = float(_units.to_canonical(reference_temperature, temperature_unit, "degC", what="reference_temperature"))
+    tref = _units.to_canonical(numbers(reference_temperature, "reference_temperature", "master_curve_dataset"),
+                               temperature_unit, "degC", what="reference_temperature")
+    if np.size(tref) != 1:
+        raise SchemaError(f"reference_temperature: give one temperature, not {np.size(tref)} values.")
+    tref = float(np.reshape(tref, ()))
     ds = xr.Dataset(
         {
             "storage_modulus": _var("storage_modulus", ("frequency",), storage_modulus, modulus_unit),

@@ -75,8 +75,8 @@ def prony_moduli(omega, tau, g, ge, *, chunk: int = 2_000_000):
     tau = numbers(tau, "tau", "prony_moduli")
     g = numbers(g, "g", "prony_moduli")
     ge = numbers(ge, "ge", "prony_moduli")
-    if tau.ndim == 0 or g.ndim == 0 or tau.shape[-1] != g.shape[-1]:
-        raise SchemaError(f"prony_moduli: tau {tau.shape} and g {g.shape} must hold the same number of Prony terms "
+    if tau.ndim == 0 or g.ndim == 0 or tau.shape[-1] != g.shape[-1] or tau.shape[-1] == 0 or omega.size == 0:
+        raise SchemaError(f"prony_moduli: tau {tau.shape} and g {g.shape} must hold the same number (>= 1) of Prony terms "
                           "along their last axis.")
     scalar = omega.ndim == 0
     if scalar:

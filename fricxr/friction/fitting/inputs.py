@@ -75,6 +75,8 @@ def pressure_of(pressure, ds):
 
 def check_range(name, pair, what, unit="1"):
     """A (lo, hi) pair of finite, positive, increasing floats in ``unit`` (labelled scalars, '1 mm/s' converted)."""
+    if isinstance(pair, (str, bytes, dict)):   # a string is never split into a pair ('15' is not (1, 5))
+        raise FitError(f"fit: {name}={pair!r}: give two numbers (lo, hi) {what}.")
     try:
         lo, hi = pair
         lo, hi = (float(magnitude(x, unit, name=name, what="fit").reshape(())) for x in (lo, hi))

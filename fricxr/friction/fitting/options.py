@@ -97,6 +97,7 @@ class FitOptions:
         if not isinstance(self.model, SimulateOptions):
             raise FitError(f"model={self.model!r}: give a SimulateOptions (or a dict of its fields as options=).")
         set_(self, "velocity_range", velocity_range(self.velocity_range))
+        set_(self, "condition", _condition(self.condition))
         set_(self, "b_range", check_range("b_range", self.b_range, "for b [1], e.g. (0.1, 1000)"))
         if self.vc_bounds is not None:
             set_(self, "vc_bounds", check_range("vc_bounds", self.vc_bounds, "in m/s, e.g. (1e-9, 100)", unit="m/s"))
@@ -114,10 +115,21 @@ def _option_number(value, message):
     return float(value)
 
 
+def _condition(value):
+    """None, one condition name or a list of them (text only: a bool or a number is not a condition)."""
+    if value is None or isinstance(value, str):
+        return value
+    if isinstance(value, (list, tuple)) and value and all(isinstance(v, str) for v in value):
+        return list(value)
+    raise FitError(f"condition={value!r}: give a condition name such as 'dry', a list of names, or None.")
+
+
 def velocity_range(value):
     """``(vmin, vmax)`` [m/s] with None for an open side, or ``{'wet': ..., 'dry': ...}``; checked."""
     if value is None:
         return None
+    if isinstance(value, (str, bytes)):   # a string is never split into (vmin, vmax)
+        raise FitError(f"velocity_range={value!r}: give (vmin, vmax) in m/s, None for an open side.")
     if isinstance(value, dict):
         bad = sorted(set(map(str, value)) - {"wet", "dry"})
         if bad:

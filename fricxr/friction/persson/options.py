@@ -101,9 +101,11 @@ class PerssonOptions:
             from .strain_softening import softening_table
 
             set_(self, "strain_softening", softening_table(self.strain_softening))
-        set_(self, "poisson", float(check_parameter("poisson", _in_unit(self.poisson, "poisson", "1"), what="persson")))
+        set_(self, "poisson", check_parameter("poisson", _in_unit(self.poisson, "poisson", "1"), what="persson",
+                                              scalar=True))
         if self.gamma is not None:
-            set_(self, "gamma", float(check_parameter("gamma", _in_unit(self.gamma, "gamma", "1"), what="persson")))
+            set_(self, "gamma", check_parameter("gamma", _in_unit(self.gamma, "gamma", "1"), what="persson",
+                                                scalar=True))
         set_(self, "wlf", _pair(self.wlf, "wlf"))
         if not self.wlf[1] > 0:
             raise ModelError(f"wlf={self.wlf}: C2 must be positive [K] (Ferry's convention, THEORY.md §3.2).")
