@@ -186,6 +186,17 @@ def check_resolution_arg(value, reader: str):
     return float(value)
 
 
+def check_units_keys(given, roles, names, path, reader: str) -> None:
+    """A ``units=`` key must name a quantity of the reader or a column of the file (SchemaError listing both)."""
+    if not given:
+        return
+    known = set(roles) | {str(n) for n in names} | {parse_column(n)[0] for n in names}
+    unknown = sorted(str(k) for k in given if k not in known)
+    if unknown:
+        raise SchemaError(f"{path}: {reader}: units= has unknown key{'s' if len(unknown) > 1 else ''} {unknown}; the "
+                          f"known keys are the quantities {sorted(set(roles))} and the columns {[str(n) for n in names]}.")
+
+
 def resolve_unit(column: str, role: str, file_unit, given: dict | None, path, canonical: str) -> str:
     """Decide the unit of a column: explicit argument > units row > unit in the header name.
 

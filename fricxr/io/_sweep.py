@@ -249,6 +249,8 @@ def _deformation_from_names(names):
 
 def _converted(p, names, cols, unit_of, given, data, logs=None, used=None):
     logs = logs or {}
+    _columns.check_units_keys(given, ("frequency", "storage_modulus", "loss_modulus", "temperature", "modulus"),
+                              names, p, "DMA reader")
     given = dict(given or {})
     if "modulus" in given:
         given.setdefault("storage_modulus", given["modulus"])

@@ -124,6 +124,7 @@ def read_friction(path, *, encoding: str | None = None, columns=None, velocity_u
         if need not in role:
             raise ReadError(f"{p}: no {need!r} column among {names}; name the columns velocity and mu "
                             "(optional: filler, sample, substrate, condition), or pass columns=['velocity', 'mu'].")
+    _columns.check_units_keys(units, tuple(_ALIASES) + ("mu",), names, p, "read_friction")
     given = dict(units or {})
     if velocity_unit is not None:
         given["velocity"] = velocity_unit

@@ -446,3 +446,17 @@ def test_cli_mastercurve_with_three_isotherm_files(tmp_path, monkeypatch):
         code = cli.main(["mastercurve", *names, "--out", str(tmp_path / "out")])
     assert code in (0, None)
     assert (tmp_path / "out").is_dir() and any((tmp_path / "out").iterdir())
+
+
+def test_unknown_units_keys_are_errors_listing_the_known(tmp_path):
+    path = tmp_path / "mc.csv"
+    path.write_bytes(b"f,E',E''\n0.01,1.0,0.1\n1,2.0,0.5\n100,5.0,1.0\n10000,20.0,4.0\n")
+    mc = fricxr.io.read_master_curve(path, units={"frequency": "Hz", "modulus": "MPa"}, reference_temperature=20)
+    np.testing.assert_allclose(mc.storage_modulus.values, [1e6, 2e6, 5e6, 2e7])
+    with pytest.raises(SchemaError, match="known keys") as info:
+        fricxr.io.read_master_curve(path, units={"modulus": "MPa", "frequncy": "Hz"}, reference_temperature=20)
+    assert "'frequency'" in str(info.value)
+    friction = tmp_path / "fr.csv"
+    friction.write_bytes(b"velocity,mu\n0.001,0.5\n0.01,0.6\n0.1,0.7\n")
+    with pytest.raises(SchemaError, match="known keys"):
+        fricxr.io.read_friction(friction, units={"speed": "mm/s"})
