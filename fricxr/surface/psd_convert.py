@@ -403,7 +403,7 @@ def bifractal_psd(descriptors, wavenumber, *, psd_dimension: int = 2, roll_off: 
     (('substrate', 'wavenumber'), 2)
     """
     schema.validate(descriptors, "descriptors")
-    d = schema.to_canonical_units(descriptors)
+    d = schema.to_canonical_units(descriptors).compute()   # a few numbers per surface (dask: computed, same result)
     q = np.asarray(getattr(wavenumber, "values", wavenumber), dtype=float)
     if isinstance(wavenumber, xr.DataArray) and "units" in wavenumber.attrs:
         from .. import units as _units

@@ -260,3 +260,43 @@ def test_public_functions_hostile_first_values():
 def test_public_functions_hostile_sweep():
     _sweep(_public_functions(), _BAD)
     _verdict("public functions")
+
+
+# ------------------------------------------------------------------------------------------ dask-backed inputs
+
+def _dask_cases(heavy):
+    S, F = fricxr.surface, fricxr.friction
+    prof = fricxr.constructors.profile_dataset(np.random.default_rng(0).standard_normal((3, 256)) * 1e-6, dx=1e-6)
+    surf = fricxr.datasets.load("busse2010_surfaces")
+    psd = S.bifractal_psd(surf, np.logspace(3, 6, 31))
+    cases = {"level": (S.level, [prof], {}, 0), "hdc": (S.hdc, [prof], {}, 0), "psd": (S.psd, [prof], {}, 0),
+             "areal_psd": (S.areal_psd, [S.synthetic_map(64, 1e-6, seed=1)], {}, 0),
+             "bifractal_psd": (S.bifractal_psd, [surf, np.logspace(3, 6, 31)], {}, 0),
+             "mean_separation": (F.mean_separation, [psd, 1e7, 1e4], {}, 0)}
+    if heavy:
+        comp = fricxr.dma.synthetic_compound(300.0, 0.45, per_decade=4)
+        sweeps = fricxr.datasets.load("virtual_lab_dma").isel(filler=0)[["storage_modulus", "loss_modulus"]]
+        cases.update({"simulate(surface)": (F.simulate, [comp, surf, [1e-3], 12.3e3], {"temperature": 20.0}, 1),
+                      "persson(psd)": (F.persson, [comp, psd.isel(substrate=0), [1e-3], 1e5], {"temperature": 20.0}, 1),
+                      "shift_factors": (fricxr.dma.shift_factors, [sweeps, 20.0], {}, 0)})
+    return cases
+
+
+def _first_float(obj):
+    if isinstance(obj, xr.Dataset):
+        obj = obj[[k for k in obj.data_vars if obj[k].dtype.kind == "f"][0]]
+    return np.asarray(obj.values, dtype=float)
+
+
+@pytest.mark.parametrize("heavy", [False, pytest.param(True, marks=pytest.mark.slow)])
+def test_dask_backed_inputs_equal_in_memory(heavy):
+    pytest.importorskip("dask")
+    for label, (f, args, kwargs, which) in _dask_cases(heavy).items():
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore")
+            ref = _first_float(f(*args, **kwargs))
+        lazy = list(args)
+        lazy[which] = lazy[which].chunk()
+        classify("dask", label, lambda: f(*lazy, **kwargs),
+                 lambda out: np.allclose(_first_float(out.compute()), ref, rtol=1e-9, equal_nan=True))
+    _verdict("dask")
