@@ -310,10 +310,12 @@ _RENAMED = {name: f"{name}_dataset" for name in ("dma_sweep", "master_curve", "p
 def __getattr__(name):
     """``schema.profile(...)`` and the other old constructor names: a DeprecationWarning, then the constructor."""
     if name in _RENAMED:
+        import sys
         import warnings
 
-        from . import constructors
-
+        # fricxr/__init__ loads fricxr.constructors (built on this module) before any attribute of it is read:
+        # the deprecated names forward to it without importing the layer above (no circle)
+        constructors = sys.modules["fricxr.constructors"]
         warnings.warn(f"fricxr.schema.{name} is deprecated; use fricxr.constructors.{_RENAMED[name]} (it does not "
                       f"shadow fricxr.dma.master_curve or the fricxr.friction package).", DeprecationWarning,
                       stacklevel=2)

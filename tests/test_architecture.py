@@ -53,8 +53,6 @@ def test_package_has_no_circle_outside_the_registry(edges):
     assert extra == []
 
 
-@pytest.mark.xfail(strict=False, reason="schema <-> quantity <-> ranges <-> constructors: removed by the registry "
-                                         "leaf of issue 26 (trust), merged separately")
 def test_package_has_no_circle(edges):
     assert ig.circles(ig.graph(edges, ig.by_folder)) == []
 
