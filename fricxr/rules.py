@@ -125,7 +125,7 @@ def check(name: str, value, *, what: str, error=ModelError, label: str | None = 
 
     Examples
     --------
-    >>> check("density", "1.15 g/cm^3", what="PerssonOptions")
+    >>> round(check("density", "1.15 g/cm^3", what="PerssonOptions"), 9)
     1150.0
     >>> check("wlf", (3.85, 91.2), what="simulate")
     (3.85, 91.2)
