@@ -35,7 +35,7 @@ import numpy as np
 import xarray as xr
 
 from . import _expressions, _json, schema
-from .errors import FitWarning, FricxrTypeError, ReadError
+from .errors import FitWarning, FricxrTypeError, ReadError, SchemaError
 
 #: attrs key of the plain-JSON parameter state (older archives hold lmfit's ``dumps`` text
 #: under the same key; it is read safely, see :func:`parameters_from_json`)
@@ -285,6 +285,10 @@ def to_dataset(result, *, units: dict | None = None, names=None) -> xr.Dataset:
     if params is None or not hasattr(params, "keys"):
         raise FricxrTypeError(f"to_dataset: expected an lmfit MinimizerResult or ModelResult, got {type(result).__name__}.")
     names = list(names or params.keys())
+    unknown = sorted(str(k) for k in (units or {}) if k not in params)
+    if unknown:   # a misspelt key would leave its parameter labelled '1'
+        raise SchemaError(f"to_dataset: units= has unknown key{'s' if len(unknown) > 1 else ''} {unknown}; the "
+                          f"known keys are the parameters {list(params.keys())}.")
     data = {}
     for name in names:
         p = params[name]
