@@ -443,7 +443,7 @@ def test_cli_mastercurve_with_three_isotherm_files(tmp_path, monkeypatch):
     monkeypatch.chdir(tmp_path)
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")
-        code = cli.main(["mastercurve", *names, "--out", str(tmp_path / "out")])
+        code = cli.main(["mastercurve", *names, "--reference-temperature", "25", "--out", str(tmp_path / "out")])
     assert code in (0, None)
     assert (tmp_path / "out").is_dir() and any((tmp_path / "out").iterdir())
 
