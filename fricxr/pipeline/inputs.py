@@ -146,8 +146,18 @@ def _refuse_text_options(path, ds, given):
                           "text master curve. Leave them out.")
 
 
+def _refuse_text_only(path, read_options, what):
+    """ReadError when options of a text reader are given with a netCDF file (which states its own units)."""
+    given = sorted(k for k, v in read_options.items() if v is not None)
+    if given and is_netcdf(path):
+        flags = ", ".join("--" + k.replace("_", "-") for k in given)
+        raise ReadError(f"{flags}: {str(path)!r} is a netCDF {what}, which states its own units and layout; these "
+                        "options apply to text files only: drop them.")
+
+
 def open_shifts(path, **read_options):
     """A shift table: a fricxr netCDF file, or any file :func:`fricxr.io.read_shift_table` reads."""
+    _refuse_text_only(path, read_options, "shift table")
     if is_netcdf(path) or not Path(path).is_file():
         return open_product(path, "shift table", groups=("shifts",))
     from ..io import read_shift_table
@@ -192,6 +202,7 @@ def open_spectrum(path, **read_options):
     """
     from .. import surface
 
+    _refuse_text_only(path, read_options, "surface")
     if is_netcdf(path) or not Path(path).is_file():
         ds = open_product(path, "surface", groups=("psd", "levelled"))
         if "psd" in ds:
@@ -210,11 +221,7 @@ def open_psd(path, **read_options):
     from ..io import read_psd
 
     path = Path(path)
-    given = {k: v for k, v in read_options.items() if v is not None}
-    if is_netcdf(path) and given:     # a netCDF PSD states its units and dimension: a text option would be ignored
-        flags = ", ".join("--" + k.replace("_", "-") for k in sorted(given))
-        raise ReadError(f"{flags}: {str(path)!r} is a netCDF file, which states its own units and PSD dimension; "
-                        "these options apply to text files only: drop them.")
+    _refuse_text_only(path, read_options, "PSD")   # it states its units and dimension: a text option would be ignored
     if is_netcdf(path) or not path.is_file():
         return open_spectrum(path, **{k: v for k, v in read_options.items() if k != "psd_dimension"})
     if is_binary(path):

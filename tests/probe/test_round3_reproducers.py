@@ -398,6 +398,14 @@ def test_text_psd_options_with_a_netcdf_psd(tmp_path, psd2):
     with pytest.raises(ReadError, match="--x-unit"):
         open_psd(path, x_unit="mm")
     assert "psd" in open_psd(path)
+    from fricxr.pipeline.inputs import open_shifts, open_spectrum
+
+    with pytest.raises(ReadError, match="--height-unit"):
+        open_spectrum(path, height_unit="um")
+    table = tmp_path / "shifts.nc"
+    fricxr.io.to_netcdf(_shift_table([0.0, 20.0, 40.0]), table)
+    with pytest.raises(ReadError, match="--reference-temperature"):
+        open_shifts(table, reference_temperature=40.0)
 
 
 def test_binary_files_are_sniffed_from_a_prefix(tmp_path, monkeypatch):
