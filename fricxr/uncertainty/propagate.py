@@ -89,6 +89,9 @@ def _parameters(parameters, draws, rng, use):
 
 
 def _option(engine_kwargs, name):
+    if not isinstance(engine_kwargs, dict):
+        raise FricxrTypeError(f"level_route: engine_kwargs must be a dict of the engine's keywords, got "
+                              f"{type(engine_kwargs).__name__}.")
     options = engine_kwargs.get("options")
     if name in engine_kwargs:
         return engine_kwargs[name]
@@ -116,6 +119,8 @@ def level_route(pressure, engine_kwargs, material=None):
     """
     if _option(engine_kwargs, "flash_temperature") or _option(engine_kwargs, "strain_softening") is not None:
         return "material"
+    if material is not None and not isinstance(material, xr.Dataset):
+        raise FricxrTypeError(f"propagate: material must be an xarray Dataset, got {type(material).__name__}.")
     if material is not None and "log_aT_stderr" in material and np.any(
             np.nan_to_num(np.asarray(material["log_aT_stderr"].values, float)) > 0):
         return "material"       # a shift of the frequency axis is no change of E/sigma0
@@ -340,6 +345,8 @@ def band(result, level=0.95):
     """(lower, upper) of a :func:`propagate` result at a two-sided level in :data:`LEVELS`."""
     if level not in LEVELS:
         raise ModelError(f"band: level={level!r}: use one of {sorted(LEVELS)}.")
+    if not isinstance(result, xr.Dataset) or "uncertainty_theory" not in result.attrs:
+        raise FricxrTypeError(f"band: give the Dataset of fricxr.uncertainty.propagate, got {type(result).__name__}.")
     name = result.attrs.get("uncertainty_theory", "dik")
     var = f"{THEORIES.get(name, THEORIES['dik'])[1]}_quantile"
     lo, hi = LEVELS[level]

@@ -25,7 +25,7 @@ from __future__ import annotations
 import numpy as np
 import xarray as xr
 
-from ..errors import ModelError
+from ..errors import FricxrTypeError, ModelError
 
 DRAW = "draw"
 #: the sources, in the order their random streams are spawned from the seed
@@ -36,6 +36,21 @@ DESCRIPTOR_BOUNDS = {"D1": (2.0, 3.0), "D2": (2.0, 3.0), "xi_perp": (0.0, np.inf
 #: the summit parameter s is drawn on its own (no covariance with the HDC fit)
 S_BOUNDS = (0.0, np.inf)
 _REJECTION_ROUNDS = 50
+
+
+def _dataset(obj, name, what):
+    """``obj`` if it is an xarray Dataset; a FricxrTypeError naming ``name`` otherwise."""
+    if not isinstance(obj, xr.Dataset):
+        raise FricxrTypeError(f"{what}: {name} must be an xarray Dataset, got {type(obj).__name__}.")
+    return obj
+
+
+def _generator(rng, what="propagate"):
+    """``rng`` if it is a numpy Generator (FricxrTypeError otherwise)."""
+    if not isinstance(rng, np.random.Generator):
+        raise FricxrTypeError(f"{what}: rng must be a numpy.random.Generator (np.random.default_rng(seed)), got "
+                              f"{type(rng).__name__}.")
+    return rng
 
 
 def _case_dims(da):
@@ -109,8 +124,9 @@ def draw_parameters(fitted, draws, rng):
     dict
         ``b`` [1], ``tau0`` [Pa], ``vc`` [m/s] (the last two only when ``fitted`` has tau0).
     """
+    _generator(rng)
     names = ["b", "tau0", "log10_vc"]
-    ds = fitted.copy()
+    ds = _dataset(fitted, "parameters", "propagate").copy()
     if "log10_vc" not in ds and "vc" in ds:
         ds["log10_vc"] = np.log10(ds["vc"])
         if "vc_stderr" in ds and "log10_vc_stderr" not in ds:
@@ -163,7 +179,8 @@ def draw_surface(descriptors, draws, rng):
     xarray.Dataset
         The descriptors with a ``draw`` dim on the drawn variables.
     """
-    names = [k for k in DESCRIPTOR_BOUNDS if k in descriptors]
+    _generator(rng)
+    names = [k for k in DESCRIPTOR_BOUNDS if k in _dataset(descriptors, "surface", "propagate")]
     if len(names) < 5:
         raise ModelError(f"propagate: surface: needs D1, D2, xi_perp, xi_par, lambda2; got {sorted(descriptors)}.")
     means = xr.broadcast(*[descriptors[k] for k in names])
@@ -195,7 +212,7 @@ def modulus_level_stderr(material):
     relative residuals (``fit_residual_storage``, ``fit_residual_loss`` over ``frequency_band``),
     else 0 (no stored uncertainty).
     """
-    if "modulus_level_stderr" in material:
+    if "modulus_level_stderr" in _dataset(material, "material", "propagate"):
         return material["modulus_level_stderr"].astype(float)
     parts = [material[k] ** 2 for k in ("fit_residual_storage", "fit_residual_loss") if k in material]
     if not parts:
@@ -209,6 +226,7 @@ def draw_level(material, draws, rng):
 
     ε is normal with the standard deviation of :func:`modulus_level_stderr`.
     """
+    _generator(rng)
     sigma = modulus_level_stderr(material)
     sd = np.asarray(sigma.values, float)
     eps = np.where(np.isfinite(sd), sd, 0.0) * rng.standard_normal((draws,) + sd.shape)
@@ -238,7 +256,13 @@ def wlf_shift_stderr(wlf, temperature):
     >>> float(wlf_shift_stderr(w, 20.0)), round(float(wlf_shift_stderr(w, 0.0)), 5)
     (0.0, 0.01519)
     """
-    dT = float(temperature) - float(wlf.attrs["reference_temperature"])
+    _dataset(wlf, "wlf", "wlf_shift_stderr")
+    if not {"C1", "C2"} <= set(wlf.data_vars) or "reference_temperature" not in wlf.attrs:
+        raise ModelError("wlf_shift_stderr: give the Dataset of fricxr.dma.fit_wlf (C1, C2, their stderr and "
+                         "attrs['reference_temperature']).")
+    from ..rules import numbers
+
+    dT = float(numbers(temperature, "temperature", "wlf_shift_stderr")) - float(wlf.attrs["reference_temperature"])
     c1, c2 = wlf["C1"], wlf["C2"]
     grad = xr.concat([-dT / (c2 + dT), c1 * dT / (c2 + dT) ** 2], dim="parameter").assign_coords(
         parameter=["C1", "C2"]).transpose(..., "parameter")
@@ -279,6 +303,7 @@ def draw_material(material, draws, rng):
     -------
     xarray.Dataset
     """
+    _generator(rng)
     _check_prony(material)
     factor = draw_level(material, draws, rng)
     out = material.copy()
@@ -298,6 +323,7 @@ def draw_material(material, draws, rng):
 
 
 def _check_prony(material):
+    _dataset(material, "material", "propagate")
     if "relaxation_strength" not in material or "equilibrium_modulus" not in material:
         raise ModelError("propagate: dma: the material must be a Prony Dataset (relaxation_strength, "
                          "equilibrium_modulus; fricxr.dma.fit_prony) to draw its uncertainty; drop 'dma' from "

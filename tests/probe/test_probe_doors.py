@@ -221,7 +221,7 @@ def test_readers_on_hostile_files(reader, tmp_path):
 # ------------------------------------------------------------------------------------------ public functions
 
 _MODULES = ("fricxr", "fricxr.friction", "fricxr.surface", "fricxr.dma", "fricxr.io", "fricxr.fitresult",
-            "fricxr.constructors", "fricxr.datasets")
+            "fricxr.constructors", "fricxr.datasets", "fricxr.uncertainty", "fricxr.plot")
 _BAD = [None, "abc", True, float("nan"), xr.Dataset(), xr.DataArray([1.0, 2.0]), np.array([]), {"a": 1}]
 
 
