@@ -201,10 +201,15 @@ def read_psd(path, *, psd_dimension: int | None = None, wavenumber_unit: str | N
     else:
         header = _comment_header(lines, body[0])
     rows = []
+    width = None
     for i, ln in enumerate(body):
         cells = [c for c in split(ln, delim) if c != ""]
         if len(cells) < 2:
             raise ReadError(f"{p}: data row {i + 1} ({ln[:40]!r}) has fewer than two columns.")
+        width = width or max(len(cells), len(header or ()))
+        if len(cells) > width:    # a stray delimiter or a decimal comma: its q and C would be other numbers
+            raise ReadError(f"{p}: data row {i + 1} ({ln[:40]!r}) has {len(cells)} cells where the table has {width}; "
+                            "check for a decimal comma or a stray delimiter in that row.")
         try:
             rows.append((to_float(cells[0]), to_float(cells[1])))
         except ValueError:

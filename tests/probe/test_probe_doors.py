@@ -300,3 +300,41 @@ def test_dask_backed_inputs_equal_in_memory(heavy):
         classify("dask", label, lambda: f(*lazy, **kwargs),
                  lambda out: np.allclose(_first_float(out.compute()), ref, rtol=1e-9, equal_nan=True))
     _verdict("dask")
+
+
+# ------------------------------------------------------------------------------------------ reader columns
+
+COLUMN_FILES = {
+    "read_master_curve": ("f (Hz),E' (MPa),E'' (MPa)\n", ["0.01,1.0,0.1", "1,2.0,0.5", "100,5.0,1.0", "10000,20.0,4.0"],
+                          {"reference_temperature": 20.0}),
+    "read_friction": ("velocity (m/s),mu\n", ["0.001,0.5", "0.01,0.6", "0.1,0.7", "1,0.8"], {}),
+    "read_psd": ("q (1/m),C (m^4)\n", ["1000,1e-20", "10000,1e-23", "100000,1e-26", "1000000,1e-29"],
+                 {"psd_dimension": 2}),
+    "read_shift_table": ("T (°C),log aT\n", ["0,2.0", "20,0.0", "40,-1.5", "60,-2.5"], {"reference_temperature": 20.0}),
+    "read_profile": ("x (um),height (um)\n", [f"{i},{(i % 7) * 0.1:.1f}" for i in range(40)], {}),
+}
+BAD_CELLS = ["True", "abc", "nan", "inf", "1e400", "", "1,5", "0x10", "--1", "1.2.3"]
+
+
+@pytest.mark.parametrize("reader", sorted(COLUMN_FILES))
+def test_reader_columns_with_bad_cells(reader, tmp_path):
+    """A bad cell is refused, masked (NaN) or its row dropped; no value of the output comes from another cell."""
+    head, rows, kwargs = COLUMN_FILES[reader]
+    written = {float(c) for r in rows for c in r.split(",")}
+    for bad in BAD_CELLS:
+        for col in (0, 1):
+            cells = [r.split(",") for r in rows]
+            cells[1][col] = bad
+            path = tmp_path / f"{reader}.csv"
+            path.write_bytes((head + "\n".join(",".join(c) for c in cells) + "\n").encode("utf-8"))
+
+            def check(out):
+                values = np.concatenate([np.asarray(out[k].values, float).ravel() for k in out.variables
+                                         if out[k].dtype.kind == "f" and out[k].size < 1000])
+                finite = values[np.isfinite(values)]
+                allowed = {w * f for w in written for f in (1.0, 1e-6, 1e6, 1e3, 1e-3)} | {0.0, 1.0, 2.0, 20.0}
+                return all(any(math.isclose(v, a, rel_tol=1e-9, abs_tol=1e-300) for a in allowed) for v in finite)
+
+            classify("reader columns", f"{reader}[{col}]={bad!r}", lambda: getattr(fricxr.io, reader)(path, **kwargs),
+                     check)
+    _verdict("reader columns")

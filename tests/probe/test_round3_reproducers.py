@@ -468,3 +468,10 @@ def test_unknown_units_keys_are_errors_listing_the_known(tmp_path):
     friction.write_bytes(b"velocity,mu\n0.001,0.5\n0.01,0.6\n0.1,0.7\n")
     with pytest.raises(SchemaError, match="known keys"):
         fricxr.io.read_friction(friction, units={"speed": "mm/s"})
+
+
+def test_psd_row_with_a_stray_delimiter_is_refused(tmp_path):
+    path = tmp_path / "psd.csv"
+    path.write_bytes(b"q (1/m),C (m^4)\n1000,1e-20\n1,5,1e-23\n100000,1e-26\n1000000,1e-29\n")
+    with pytest.raises(ReadError, match="3 cells"):
+        fricxr.io.read_psd(path, psd_dimension=2)
