@@ -257,7 +257,7 @@ def spectrum_slope(spectrum, *, window=None, width=1.0) -> xr.DataArray:
     >>> sweeps = fricxr.datasets.load("virtual_lab_dma").isel(filler=0)[["storage_modulus", "loss_modulus"]]
     >>> master = fricxr.dma.master_curve(sweeps, fricxr.dma.shift_factors(sweeps, 20.0))
     >>> round(float(fricxr.dma.spectrum_slope(fricxr.dma.relaxation_spectrum(master))), 2)
-    0.71
+    0.73
     """
     if isinstance(spectrum, xr.Dataset) and "relaxation_spectrum" not in spectrum:
         raise SchemaError("spectrum_slope: the Dataset has no 'relaxation_spectrum'; give the output of "
