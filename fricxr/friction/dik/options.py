@@ -14,7 +14,7 @@ from ...rules import check
 from ..options import (MODULUS_PER_DECADE, WLF_CHAPTER, _check_representation, _choice, _count, _finite, _in_unit,
                        _pair, resolve_options)
 
-__all__ = ["CLOSURES", "SimulateOptions", "DEFAULTS", "DEFAULT_OPTIONS", "DEFAULT_RESOLUTION", "SAMPLE_THICKNESS",
+__all__ = ["CLOSURES", "SimulateOptions", "DEFAULT_OPTIONS", "DEFAULT_RESOLUTION", "SAMPLE_THICKNESS",
            "NOMINAL_AREA"]
 
 _PENETRATION = ("nominal", "conditional", "summit")
@@ -66,6 +66,16 @@ class SimulateOptions:
         Robust smoothing width of a tabulated curve [decades of frequency] (None: none).
     allow : dict or None
         Explicitly allowed ranges replacing the physical ones, e.g. ``{"n": (0, 1)}``.
+    modulus_ratio, n : float or None
+        E_inf/E_0 and the adhesion exponent of Eq. (16) (None: from the material; n from Eq. 17 of its m);
+        also a DataArray, or a materials table such as ``fricxr.datasets.load("busse2010_materials")`` as
+        modulus_ratio (its column of modulus_ratio_source and its printed n, A12/A13).
+    heights : xarray.Dataset, DataArray or None
+        Measured heights (a profile): the empirical Greenwood-Williamson functions (THEORY.md §2.9)
+        replace the Gaussian ones and sigma_hd becomes their std (unless the surface gives it).
+    psd : xarray.Dataset or None
+        Measured areal PSD (psd over wavenumber; a profile PSD is converted with psd_2d) for
+        closure='persson' instead of the descriptors' bifractal PSD.
     modulus : {'young', 'shear'}
         Which modulus enters Eqs. (9), (11), (13), (14) and the load balance: Young's
         E = 3G (default, A26) or, as a reproduction setting that tests a reading of the
@@ -104,6 +114,10 @@ class SimulateOptions:
     material_representation: Any = None
     material_smoothing: Any = None
     allow: Any = None
+    modulus_ratio: Any = None
+    n: Any = None
+    heights: Any = None
+    psd: Any = None
     modulus: str = dataclasses.field(default="young", metadata={
         "help": "'young' (E = 3G, A26) or 'shear' (G in place of E; a reading of the chapter to test)",
         "choices": _MODULI})
@@ -159,7 +173,15 @@ class SimulateOptions:
 
     def record(self) -> dict:
         """JSON-friendly dict of the options (``friction.simulate_parameters`` of the result)."""
-        out = dataclasses.asdict(self)
+        data = ("modulus_ratio", "n", "heights", "psd")      # data-valued: recorded by the result's variables
+        out = dataclasses.asdict(dataclasses.replace(self, **{k: None for k in data}))
+        for k in data:
+            value = getattr(self, k)
+            if value is None or isinstance(value, (int, float)):
+                out[k] = value
+            else:
+                out[k] = "given"
+        out = {k: v for k, v in out.items() if not (k in data and v is None)}
         out["closure"] = self.closure if isinstance(self.closure, str) else "user"
         if out["allow"] is None:
             del out["allow"]   # the physical ranges (as recorded before ``allow`` was an option)
@@ -186,10 +208,7 @@ def _allow(allow):
 #: lambda_c [m] of the resolution flag when neither the options nor the surface give a sampling step
 DEFAULT_RESOLUTION = 1e-6
 
-#: the defaults (one instance; ``simulate``'s signature reads them from here)
-DEFAULTS = SimulateOptions()
-
 #: the defaults as a plain dict (public since issue 5)
-DEFAULT_OPTIONS = {k: v for k, v in dataclasses.asdict(DEFAULTS).items()
+DEFAULT_OPTIONS = {k: v for k, v in dataclasses.asdict(SimulateOptions()).items()
                    if k not in ("wlf", "allow", "material_representation", "material_smoothing", "modulus",
-                                "sample_thickness", "nominal_area")}
+                                "sample_thickness", "nominal_area", "modulus_ratio", "n", "heights", "psd")}

@@ -21,7 +21,7 @@ from ...rules import check_fields
 from ..dik.options import SimulateOptions
 from .inputs import check_range
 from .model import RESIDUALS
-from .profile import B_RANGE
+from .settings import B_RANGE
 
 __all__ = ["FitOptions"]
 
