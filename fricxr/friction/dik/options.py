@@ -131,6 +131,7 @@ class SimulateOptions:
         set_ = object.__setattr__
         set_(self, "allow", _allow(self.allow))
         _check_representation(self)
+        _check_data_fields(self)
         if not ((isinstance(self.closure, str) and self.closure in CLOSURES) or callable(self.closure)):
             raise ModelError(f"closure={self.closure!r}: use 'chapter' (the implied load balance, THEORY.md §4.5), "
                              "'persson' (Persson's exact-elastic mean separation, §15) or a callable "
@@ -188,6 +189,25 @@ class SimulateOptions:
         else:
             out["allow"] = {k: list(v) for k, v in out["allow"].items()}
         return {k: (list(v) if isinstance(v, tuple) else v) for k, v in out.items()}
+
+
+def _check_data_fields(opts):
+    """The data-valued fields at construction: no bool, NaN or inf as modulus_ratio/n, data (not a number) as
+    heights and psd; their values and units are checked by simulate's input rule when it runs."""
+    import math
+
+    import numpy as np
+
+    for name in ("modulus_ratio", "n"):
+        value = getattr(opts, name)
+        if isinstance(value, (bool, np.bool_)) or (isinstance(value, float) and not math.isfinite(value)):
+            raise ModelError(f"{name}={value!r}: give a finite number, a DataArray or a materials table, or None.")
+    for name in ("heights", "psd"):
+        value = getattr(opts, name)
+        if value is not None and (isinstance(value, (bool, np.bool_, int, float, str, dict)) or np.ndim(value) == 0
+                                  if not hasattr(value, "dims") else False):
+            raise ModelError(f"{name}={value!r}: give measured data (a Dataset or DataArray"
+                             f"{', or an array of heights [m]' if name == 'heights' else ''}) or None.")
 
 
 def _allow(allow):
