@@ -5,7 +5,7 @@ returns it normalised (a plain float in the canonical unit, an int, a bool, a tu
 classes call it field by field in ``__post_init__`` (:func:`check_fields`), so a field is checked the same
 way at construction, in ``options=`` dicts, in ``**overrides`` and from the CLI's flags.
 :func:`check_keys` refuses unknown keys listing the known ones; :func:`sorted_along` sorts a labelled
-input along a coordinate the registry orders (or refuses it); :func:`check_aligned` is the one check
+input along a coordinate the registry orders (or refuses it); :func:`align_labels` is the one check
 that two labelled inputs of a call carry the same labels, with an error naming both.
 
 The rules: a bool is never a number and a number never a bool (``'False'`` is an error, not True); a
@@ -24,7 +24,7 @@ import xarray as xr
 from .errors import FricxrError, FricxrTypeError, ModelError, SchemaError
 from .registry import ENTRIES, PHYSICAL_RANGES, QUANTITY_ATTRS, VARIABLES, Entry
 
-__all__ = ["check", "check_fields", "check_keys", "check_bool", "sorted_along", "check_aligned", "attr_quantity",
+__all__ = ["check", "check_fields", "check_keys", "check_bool", "sorted_along", "align_labels", "attr_quantity",
            "quantity_attrs"]
 
 _KEY_TABLES = {"PHYSICAL_RANGES": PHYSICAL_RANGES, "VARIABLES": VARIABLES}
@@ -217,7 +217,7 @@ def sorted_along(obj, dim: str, *, name: str, what: str, descending_ok: bool = T
     return obj.sortby(dim)
 
 
-def check_aligned(a, b, dim: str, *, names: tuple[str, str], what: str):
+def align_labels(a, b, dim: str, *, names: tuple[str, str], what: str):
     """``b`` reindexed to ``a``'s labels along ``dim`` when both carry the same set; a SchemaError naming both otherwise.
 
     An input without ``dim`` (one value for all) aligns with anything; labels in another order are put

@@ -189,11 +189,11 @@ def test_ordered_coordinates_are_sorted_with_their_data(dim, perm):
 def test_alignment_names_both_inputs_and_reorders_labels():
     a = xr.DataArray([1.0, 2.0], dims="substrate", coords={"substrate": ["granite", "asphalt"]})
     b = xr.DataArray([20.0, 10.0], dims="substrate", coords={"substrate": ["asphalt", "granite"]})
-    out = rules.check_aligned(a, b, "substrate", names=("surface", "psd"), what="t")
+    out = rules.align_labels(a, b, "substrate", names=("surface", "psd"), what="t")
     assert out.substrate.values.tolist() == ["granite", "asphalt"] and out.values.tolist() == [10.0, 20.0]
     c = xr.DataArray([1.0], dims="substrate", coords={"substrate": ["granite"]})
     with pytest.raises(SchemaError, match="surface.*psd"):
-        rules.check_aligned(c, b, "substrate", names=("surface", "psd"), what="t")
+        rules.align_labels(c, b, "substrate", names=("surface", "psd"), what="t")
 
 
 @pytest.mark.parametrize("key", sorted(registry.QUANTITY_ATTRS))

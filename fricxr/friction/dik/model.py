@@ -215,7 +215,7 @@ def _aligned_spectrum(spectrum, points):
     """
     if spectrum is None:
         return None
-    from ...rules import check_aligned as _aligned
+    from ...rules import align_labels as _aligned
 
     for dim in [d for d in spectrum.dims if d != "psd_wavenumber"]:
         holder = next(((k, v) for k, v in points.items() if dim in v.dims), None)
