@@ -22,6 +22,18 @@ from fricxr.pipeline.output import write_text
 REPO = Path(__file__).resolve().parents[2]
 
 
+@pytest.fixture(autouse=True)
+def _interactive_sigint():
+    """SIGINT as a terminal delivers it. A test run started in the background of a non-interactive shell
+    inherits SIGINT ignored (POSIX), and Python then installs no KeyboardInterrupt handler; these tests
+    check fricxr's handling of a real interrupt, so they restore Python's default for their duration."""
+    old = signal.getsignal(signal.SIGINT)
+    if old is signal.SIG_IGN:
+        signal.signal(signal.SIGINT, signal.default_int_handler)
+    yield
+    signal.signal(signal.SIGINT, old)
+
+
 def _ds(value=1.0):
     return xr.Dataset({"mu": ("velocity", [value, 2.0])}, coords={"velocity": [0.1, 1.0]})
 
@@ -127,7 +139,8 @@ def test_tilde_is_the_home_folder(tmp_path, monkeypatch):
 # --------------------------------------------------------------------------
 
 CHILD = textwrap.dedent("""
-    import sys, numpy as np, xarray as xr
+    import signal, sys, numpy as np, xarray as xr
+    signal.signal(signal.SIGINT, signal.default_int_handler)  # as in a terminal, even if started with SIGINT ignored
     sys.path.insert(0, sys.argv[1])
     import fricxr.io as fio
     ds = xr.Dataset({f"v{i}": ("x", np.random.default_rng(i).random(20000)) for i in range(300)})
