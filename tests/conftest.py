@@ -10,12 +10,33 @@ defect, not a reason to skip).
 
 ``FRICXR_EXTERNAL_DATA=DIR`` points the fixture at another external tree; a directory that does not exist
 (e.g. ``FRICXR_EXTERNAL_DATA=/nonexistent``) simulates a fresh clone and selects the bundled copies.
+
+Speed mechanisms for every test (issue 29; the suite's budget is ~120 s on 2 cores):
+
+* **No drawing unless a test looks at figures.** The autouse fixture ``_figures_as_placeholders`` replaces
+  :func:`fricxr.pipeline.figures.render` (what the CLI runners and the demo call) by one that writes a small
+  placeholder file under each figure's name, through the same safe writer (so names, the no-overwrite rule
+  and the output listings are checked as before) without building the figure. A test that inspects the
+  PNGs (size, content) or the drawing itself carries ``@pytest.mark.figures`` and draws for real;
+  module- or session-scoped fixtures (set up before it) always draw for real.
+* **Heavy imports inside the tests that need them** (nbclient, ContactMechanics, SurfaceTopography): a
+  module-level import is paid at collection in every xdist worker.
+* **Notebooks share one kernel** (tests/test_notebooks.py) and ``xdist_group("notebooks")`` keeps them on
+  one worker (``--dist loadgroup`` in addopts); a group name is the mechanism for any set of tests that
+  shares an expensive fixture.
+* **Fresh interpreters** (``subprocess`` of ``python -c``) cost ~1 s each: check several things in one.
+* **numba's compilation is paid once**: on a cold cache (a fresh clone) ``pytest_configure`` of the xdist
+  controller runs ``tests/_precompile.py`` (the friction and the surface kernels, one process per core)
+  before the workers start, instead of every worker compiling the kernels it meets first. A new compiled
+  kernel belongs in that script.
 """
 
 from __future__ import annotations
 
 import os
 import shutil
+import subprocess
+import sys
 from pathlib import Path
 
 import pytest
@@ -103,6 +124,64 @@ def external(tmp_path_factory):
         return EXTERNAL
     root = bundled_tree(tmp_path_factory.mktemp("external_bundled"))
     return root
+
+
+def _placeholder_render(specs, folder, *, overwrite=False, timings=None, workers=None):
+    """Stand-in for :func:`fricxr.pipeline.figures.render`: each figure's file, written safely, undrawn."""
+    from fricxr.io._files import atomic_write
+    from fricxr.pipeline.output import _prepared
+
+    paths = []
+    for name, _make in specs:
+        path = _prepared(Path(folder) / name, overwrite)
+        paths.append(atomic_write(path, lambda tmp: tmp.write_bytes(b"placeholder: figure not drawn in this test\n"),
+                                  overwrite=overwrite))
+        if timings is not None:
+            timings[name] = 0.0
+    return paths
+
+
+@pytest.fixture(autouse=True)
+def _figures_as_placeholders(request):
+    """Figures are not drawn in tests that do not inspect them (mark those that do with ``figures``)."""
+    if request.node.get_closest_marker("figures") is not None:
+        yield
+        return
+    with pytest.MonkeyPatch.context() as mp:
+        mp.setattr("fricxr.pipeline.figures.render", _placeholder_render)
+        yield
+
+
+#: (group of tests/_precompile.py, package folder, a kernel's cache-file prefix there): a missing index is a cold cache
+_KERNELS = [("friction", "friction", "_numba.hysteresis_integral_nb-"), ("surface", "surface", "_hdc_numba._sums_dense-")]
+
+
+def _cold_groups() -> list[str]:
+    from importlib.util import find_spec
+
+    spec = find_spec("fricxr")
+    if spec is None or not spec.submodule_search_locations:
+        return []
+    package = Path(list(spec.submodule_search_locations)[0])
+    custom = os.environ.get("NUMBA_CACHE_DIR")
+    cold = []
+    for group, folder, prefix in _KERNELS:
+        where = Path(custom) if custom else package / folder / "__pycache__"
+        if not any(where.rglob(f"{prefix}*.nbi")) if where.is_dir() else True:
+            cold.append(group)
+    return cold
+
+
+def pytest_configure(config):
+    """On a cold numba cache, compile the kernels once in the xdist controller (see the module docstring)."""
+    if hasattr(config, "workerinput") or not getattr(config.option, "numprocesses", None):
+        return
+    groups = _cold_groups()
+    script = Path(__file__).with_name("_precompile.py")
+    procs = [subprocess.Popen([sys.executable, str(script), g], stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+             for g in groups]
+    for p in procs:
+        p.wait()
 
 
 class _FileCreatingPayload:

@@ -463,11 +463,13 @@ def simulate(material, surface, velocity, pressure, b=1.0, tau0=None, vc=None, t
                                            vc=vc, modulus_ratio=options.modulus_ratio, n=options.n,
                                            temperature=temperature, heights=options.heights, shifts=shifts,
                                            options=options)
-    # 'auto' is decided once on the whole grid (not per dask chunk) and recorded as what ran
-    sizes = {dim: n for da in points.values() for dim, n in da.sizes.items()}
+    table = _table(prony, points, options)
+    # 'auto' is decided once on the whole grid (not per dask chunk; the material's case dims too, e.g. filler)
+    # and recorded as what ran
+    sizes = {dim: n for da in [*points.values(), table["ln_abs_modulus"]] for dim, n in da.sizes.items()
+             if dim != "omega_node"}
     options = dataclasses.replace(options, engine=resolved_engine(options.engine, int(np.prod(list(sizes.values())))))
     spectrum = _aligned_spectrum(_closure_spectrum(options.psd, options), points)
-    table = _table(prony, points, options)
     outs = _run(points, table, surf, options, spectrum)
     level_bits, level_vars = _levels.level_flags(outs, points, options, FLAGS.bit)
     outs["flags"] = (outs["flags"] | level_bits).astype(np.int32).transpose(*outs["flags"].dims, ...)

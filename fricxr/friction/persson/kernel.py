@@ -42,9 +42,13 @@ __all__ = ["angle_rule", "phi_tables", "lookup", "q_grid", "cumulative_gl", "per
 #: a PSD with more wavenumbers per decade than this is not cut at every one of them (bounded cost)
 MAX_CUTS_PER_DECADE = 100
 
-#: from this many table look-ups on, :func:`lookup` runs compiled (numba's start-up, ~0.3 s once per
-#: process, is then won back); below, numpy arrays give the same values to a few ulp
+#: from this many table look-ups on, :func:`lookup` runs compiled once numba runs in the process; below,
+#: numpy arrays give the same values to a few ulp ...
 COMPILED_LOOKUPS = 50_000
+#: ... and from this many while numba's start (~0.7 s once per process) is still to be paid: measured, a
+#: persson call of 5 x 2 x 200 points makes 4 look-ups of 3.0e6 values in all, 0.30 s by numpy and 0.145 s
+#: compiled (5e-8 s per value saved), so a one-off call pays the compiler from ~3e6 values per look-up on
+COMPILED_LOOKUPS_COLD = 3_000_000
 
 #: smallest cos φ of the angular rule (the rest of the circle weighs < 1e-10 of Φ_G)
 X_MIN = 1e-10
@@ -116,14 +120,52 @@ def lookup(table, rows, s, s0, hs):
     The rule of :func:`fricxr.friction.material.lookup.interp_uniform`: by numpy arrays up to
     :data:`COMPILED_LOOKUPS` values, beyond by a compiled loop (no temporaries).
     """
+    return lookup_many([table], rows, s, s0, hs)[0]
+
+
+def lookup_many(tables, rows, s, s0, hs, *, repeats=1):
+    """:func:`lookup` of several tables on the same grid at the same points, sharing the weights.
+
+    One pass for all of them (the cell and its weights are found once); ``repeats`` is how often the
+    caller will look up this many values (an iteration), counted in the compiled-or-numpy choice.
+    Returns a list of (P, N) arrays, one per table.
+    """
     s = np.ascontiguousarray(s, dtype=float)
     rows = np.ascontiguousarray(rows, dtype=np.int64)
-    if s.size < COMPILED_LOOKUPS:
-        return np.exp(interp_uniform(np.asarray(table, dtype=float), rows, s, float(s0), float(hs)))
-    from .._numba import lookup_exp_nb
+    stack = np.ascontiguousarray(np.stack([np.asarray(t, dtype=float) for t in tables]))
+    from ..options import compiled_pays
 
-    out = np.empty(s.shape)
-    lookup_exp_nb(np.ascontiguousarray(table, dtype=float), rows, s, float(s0), float(hs), out)
+    if not compiled_pays(s.size * len(tables) * repeats, COMPILED_LOOKUPS, COMPILED_LOOKUPS_COLD):
+        return list(np.exp(_interp_stack(stack, rows, s, float(s0), float(hs))))
+    from .._numba import lookup_exp_stack_nb
+
+    out = np.empty((len(tables),) + s.shape)
+    lookup_exp_stack_nb(stack, rows, s, float(s0), float(hs), out)
+    return list(out)
+
+
+#: values interpolated per block by :func:`_interp_stack` (its temporaries stay in cache: no large fresh
+#: allocations, whose page faults made a first call 2-3x its repeat)
+BLOCK_VALUES = 1 << 15
+
+
+def _interp_stack(stack, rows, x, x0, h):
+    """:func:`~fricxr.friction.material.lookup.interp_uniform` of every table of ``stack`` (T, R, K): the cell
+    (a flat index) and the four weights are computed once per block of rows, then four gathers per table."""
+    T, R, K = stack.shape
+    flats = [stack[t].ravel() for t in range(T)]
+    out = np.empty((T,) + x.shape)
+    step = max(1, BLOCK_VALUES // max(x.shape[1], 1))
+    for a in range(0, x.shape[0], step):
+        b = min(a + step, x.shape[0])
+        u = (x[a:b] - x0) / h
+        i = np.clip(np.floor(u).astype(np.intp), 1, K - 3)
+        w = u - i
+        wm1, w1, w2 = w + 1.0, w - 1.0, w - 2.0
+        c = (-w * w1 * w2 / 6.0, wm1 * w1 * w2 / 2.0, -(wm1 * w * w2 / 2.0), wm1 * w * w1 / 6.0)
+        at = rows[a:b, None] * K + i
+        for t, flat in enumerate(flats):
+            out[t, a:b] = c[0] * flat[at - 1] + c[1] * flat[at] + c[2] * flat[at + 1] + c[3] * flat[at + 2]
     return out
 
 
