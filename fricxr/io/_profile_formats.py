@@ -143,14 +143,17 @@ _DX_KEYS = ("dx", "spacing", "x_spacing", "sampling_interval", "step", "x_step",
 _N_KEYS = ("n", "points", "number_of_points", "n_points", "npoints", "samples", "number_of_samples")
 
 
-def _plain(p, text, x_unit, height_unit, columns, used, y_unit=None):
+def _plain(p, text, x_unit, height_unit, columns, used, y_unit=None, dx=None):
     try:
         table = _table.read_table(text, p, columns=columns, default_columns=("x", "z", "line"))
     except ReadError:
         single = _table.read_table(text, p, columns=columns, default_columns=("height",), min_cols=1)
         if single.ncols != 1:
             raise
-        return _heights_only(p, single, x_unit, height_unit, used)
+        return _heights_only(p, single, x_unit, height_unit, used, dx)
+    if dx is not None:
+        raise ReadError(f"{p}: dx={dx!r} describes a file of heights only; this table has {table.ncols} columns "
+                        f"({table.names}). Leave dx out, or pass columns= naming one column 'height'.")
     _check_count(p, table)
     names, unit_row = table.names, table.units
     parsed = [_columns.parse_column(n) for n in names]
@@ -158,10 +161,12 @@ def _plain(p, text, x_unit, height_unit, columns, used, y_unit=None):
     areal = _areal_text.areal_columns(keys)
     if areal is not None:           # x, y, z columns: a map (issue 18)
         return _areal(table, areal, parsed, (x_unit, y_unit, height_unit))
-    if columns is None and table.ncols == 3 and _areal_text.looks_areal(table.data):
-        raise ReadError(f"{p}: the first two columns form a regular grid: this looks like an areal x, y, z map "
-                        f"({len(table.rows)} rows), not a profile with a line column; pass columns=['x', 'y', 'z'] "
-                        "(and x_unit=, y_unit=, height_unit= if the file states no units).")
+    if columns is None and table.ncols == 3 and areal is None and _areal_text.looks_areal(table.data):
+        # the first two columns form a regular grid and the third is no line number: an x, y, z map
+        table.notes.append("the first two columns form a regular grid: read as an x, y, z map (pass "
+                           "columns=['x', 'height', 'line'] for profiles with a line column)")
+        parsed = [(k, u, lg) for (_, u, lg), k in zip(parsed, ("x", "y", "z"))]
+        return _areal(table, (0, 1, 2), parsed, (x_unit, y_unit, height_unit))
     jx = _pick(keys, _X_NAMES, 0)
     jh = _pick(keys, _H_NAMES + ("height",), 1 if jx != 1 else 0)
     jl = _pick(keys, _LINE_NAMES, 2 if table.ncols == 3 and {0, 1} == {jx, jh} else None)
@@ -220,17 +225,23 @@ def _check_count(p, table):
             return
 
 
-def _heights_only(p, table, x_unit, height_unit, used):
-    """A single column of heights with the spacing stated in the preamble (``dx: 0.01 mm``)."""
+def _heights_only(p, table, x_unit, height_unit, used, given_dx=None):
+    """A single column of heights with the spacing stated in the preamble (``dx: 0.01 mm``) or by ``dx=``."""
     meta = table.meta
     key = next((k for k in _DX_KEYS if k in meta and _columns.number_and_unit(meta[k])[0] is not None), None)
-    if key is None:
-        raise ReadError(f"{p}: the table has one column (heights) and the preamble states no spacing; add a line "
-                        "such as 'dx: 0.01 mm' before the data, or an x column.")
-    dx, unit = _columns.number_and_unit(meta[key])
+    if given_dx is not None:
+        dx, unit = _columns.number_and_unit(given_dx) if isinstance(given_dx, str) else (float(given_dx), None)
+        key = "dx"
+        meta = {**meta, "dx": str(given_dx)}
+    elif key is None:
+        raise ReadError(f"{p}: the table has one column (heights) and the preamble states no spacing; pass dx= "
+                        "(the step, e.g. dx='0.5 um'), or add a line such as 'dx: 0.01 mm' before the data.")
+    else:
+        dx, unit = _columns.number_and_unit(meta[key])
     if not dx > 0:
         raise ReadError(f"{p}: the spacing {key} = {meta[key]!r} must be positive.")
-    xu = x_unit or unit or next((str(meta[k]) for k in _X_UNIT_KEYS + _BOTH_UNIT_KEYS if k in meta), None)
+    xu = x_unit or unit or ("m" if given_dx is not None else None) or next(
+        (str(meta[k]) for k in _X_UNIT_KEYS + _BOTH_UNIT_KEYS if k in meta), None)
     hu = height_unit or (table.units[0] if table.units and table.units[0] else None)
     hu = hu or _columns.parse_column(table.names[0])[1] or next(
         (str(meta[k]).strip("[]() ") for k in _H_UNIT_KEYS + _BOTH_UNIT_KEYS if k in meta), None)

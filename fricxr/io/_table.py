@@ -192,8 +192,9 @@ def _find_data(lines, min_cols, mixed=False):
                 elif not (k == content[-1] and row and 0 < min(row) <= min(widths)):  # a cut last row may be shorter
                     widths = set()
                     break
-            if widths and min(widths) >= min_cols:
-                return i, delim, min(widths)
+            wide = sorted(w for w in widths if w >= min_cols)
+            if wide:        # rows whose last cells are empty ('0.00,') count with the columns they leave empty
+                return i, delim, wide[0]
     return None
 
 
@@ -324,6 +325,10 @@ def read_table(text: str, path, *, delimiter="auto", columns=None, min_cols: int
         notes.append("decimal commas read as decimal points")
     start, delim, n = found
     before = [i for i in range(start) if lines[i].strip()]
+    count = None
+    if before and n >= 2 and re.fullmatch(r"\s*\d+\s*", lines[before[-1]]):
+        count = int(lines[before.pop()])       # a point count between the header (or units line) and the data
+        notes.append(f"line {start} read as the number of points ({count})")
     names = units = None
     header_line = None
     pre_end = start
@@ -358,6 +363,8 @@ def read_table(text: str, path, *, delimiter="auto", columns=None, min_cols: int
         raise ReadError(f"{path}: the table has no header row (first data line {start + 1}: {first!r}); pass "
                         f"columns= with {n} names (and the units), or add a header row.")
     meta = _meta([lines[i] for i in range(pre_end)])
+    if count is not None:
+        meta.setdefault("n", str(count))
     rows = [ln for ln in lines[start:] if ln.strip() and not _is_comment(ln)]
     rows = _drop_footer(rows, delim, n, mixed, notes)
     rows = _drop_cut_row(rows, text, delim, n, path, notes)

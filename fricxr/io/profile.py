@@ -31,37 +31,47 @@ import xarray as xr
 from .. import schema
 from .. import units as _units
 from ..errors import DataQualityWarning, FricxrError, ReadError, SchemaError, UnitError
-from . import _areal_text, _columns, _encoding, _files
+from . import _areal_text, _columns, _encoding, _files, _nodata, _profile_layouts, detect
 from ._profile_formats import _captif, _dektak, _plain
 from ._topography import read_topography  # noqa: F401  (public here)
+from .options import ReadOptions
 
 
 log = logging.getLogger("fricxr.io")
 
-FORMATS = ("captif", "dektak", "text")
+FORMATS = detect.FORMATS["profile"]
 
 #: captif-slp's plate rule: heights above 30 mm are plate, cut 2 mm inside the last/first edge
 PLATE_THRESHOLD_MM = 30.0
 PLATE_BUFFER_MM = 2.0
 
 
-def read_profile(path, format: str | None = None, *, x_unit: str | None = None, height_unit: str | None = None,
-                 y_unit: str | None = None, encoding: str | None = None, columns=None, trim_plates: bool = True,
-                 plate_threshold: float = PLATE_THRESHOLD_MM, plate_buffer: float = PLATE_BUFFER_MM,
-                 resample: bool = False, uniform_rtol: float = 0.05) -> xr.Dataset:
-    """Read a line profile into a ``profile`` Dataset.
+def read_profile(path, options=None, /, **layout) -> xr.Dataset:
+    """Read a line profile (or an x, y, z map) into a ``profile`` Dataset.
 
     Parameters
     ----------
     path : str or path-like
-    format : {'captif', 'dektak', 'text'}, optional
-        Detected from the content when omitted.
-    x_unit, height_unit : str, optional
-        Units of the columns (e.g. ``'mm'``, ``'um'``); override the file's.  Needed
-        for plain text that states no units (in a units row, in the header such as
-        ``height (µm)``, or in a preamble line such as ``unit: um``).
-    y_unit : str, optional
-        Areal x, y, z text: unit of the y column (default: the file's, else that of x).
+    options : fricxr.io.ReadOptions, optional
+        How to read what the file does not state; its fields may also be given as keywords
+        (``read_profile(path, x_unit='mm', dx='0.5 um')``).  The fields this reader takes:
+    format : {'captif', 'dektak', 'text', 'length-n', 'xml', 'topography'}, optional
+        Detected from the content when omitted (:func:`fricxr.io.detect.sniff`): CAPTIF
+        ``*****DATA*****`` files, Dektak CSV, "length, N, values" stylus exports, XML profiles,
+        text tables (also a workbook's sheet); a binary map goes to :func:`read_topography`.
+    x_unit, y_unit, height_unit : str, optional
+        Units of the columns (e.g. ``'mm'``, ``'um'``); override the file's.  Needed for plain
+        text that states no units (in a units row or line such as ``µm µm``, in the header such
+        as ``height (µm)``, or in a preamble line such as ``unit: um``).  ``y_unit``: the y column
+        of an x, y, z map (default: the unit of x).
+    dx : float or str, optional
+        The step of a file of heights only (a number in ``x_unit``, or ``'0.5 um'``); overrides
+        the file's (a preamble ``dx: 0.01 mm``, the length/N of a "length, N, values" export,
+        ``<SPACING>`` of an XML profile).
+    nodata : 'auto', None, float or list
+        Fill values of undefined points (default ``'auto'``: runs of one identical extreme value
+        and known instrument codes such as -25400 µm = -1 inch, 1e38, -999999); they become NaN
+        dropouts, counted in ``attrs['nodata_count']``, with a warning.  None keeps every value.
     encoding : str, optional
         Text encoding; detected when omitted (UTF-8 with or without BOM, UTF-16,
         CP949/EUC-KR, CP1252, Latin-1).
@@ -73,21 +83,22 @@ def read_profile(path, format: str | None = None, *, x_unit: str | None = None, 
         reads an areal export, one pixel per row, as a map over (y, x) (positions
         on a regular grid; missing pixels are NaN, counted in
         ``attrs['undefined_count']``).
-    trim_plates : bool
+    sheet : str or int, optional
+        The sheet of an ``.xlsx``/``.xls`` workbook (default: the first with a table of numbers).
+    trim_plates, plate_threshold, plate_buffer
         CAPTIF only: detect the raised reference plates (forward-filled height above
-        ``plate_threshold`` [mm]) and keep the range between them, ``plate_buffer`` [mm]
-        inside each plate edge (the captif-slp rule).  The kept range is written to
-        ``attrs['trim_start']``, ``attrs['trim_end']`` [m] and logged.
+        ``plate_threshold`` [mm], default 30) and keep the range between them,
+        ``plate_buffer`` [mm] (default 2) inside each plate edge (the captif-slp rule).  The kept
+        range is written to ``attrs['trim_start']``, ``attrs['trim_end']`` [m] and logged.
     resample : bool
-        Interpolate a non-uniform x grid linearly onto a uniform one (same first and
-        last position and number of points).  Default False: the positions are kept
-        and the non-uniformity is reported (``attrs['uniform_grid'] = 0`` and a
-        :class:`~fricxr.DataQualityWarning`).
+        Interpolate a non-uniform x grid (or an irregular x, y, z map) linearly onto a uniform
+        one.  Default False: the positions are kept and the non-uniformity is reported
+        (``attrs['uniform_grid'] = 0`` and a :class:`~fricxr.DataQualityWarning`).
     uniform_rtol : float
         The grid counts as uniform when no position deviates from the uniform grid
-        x0 + i·dx by more than ``uniform_rtol * dx`` (positions rounded in the export,
-        like CAPTIF's 37/38 µm steps, stay uniform; Dektak's 0.1 µm rounding of a
-        0.156 µm step does not).
+        x0 + i·dx (dx the mean step) by more than ``uniform_rtol * dx`` (default 0.05;
+        positions rounded in the export, like CAPTIF's 37/38 µm steps, stay uniform;
+        Dektak's 0.1 µm rounding of a 0.156 µm step does not).
 
     Returns
     -------
@@ -95,8 +106,8 @@ def read_profile(path, format: str | None = None, *, x_unit: str | None = None, 
         ``height`` [m] over ``x`` [m] (and ``line`` for several scans in one text file,
         or over (``y``, ``x``) for an areal x, y, z export);
         attrs ``dropout_fraction``, ``dx`` [m] (mean spacing), ``uniform_grid`` (0/1),
-        the metadata of a plain-text preamble as ``meta_<key>`` (e.g. ``meta_n``,
-        ``meta_dx``) and provenance.
+        ``read_as`` (what the front door decided, one line) and ``detected_*``, the metadata
+        of a plain-text preamble as ``meta_<key>`` (e.g. ``meta_n``, ``meta_dx``) and provenance.
 
     Examples
     --------
@@ -109,38 +120,61 @@ def read_profile(path, format: str | None = None, *, x_unit: str | None = None, 
     >>> ds.attrs["meta_name"], float(ds.x[1]), ds.height.attrs["units"]
     ('road A', 0.0001, 'm')
     """
+    if isinstance(options, str):                 # read_profile(path, 'captif'): the format
+        options, layout = None, {**layout, "format": options}
+    o = ReadOptions.of("read_profile", options, **layout)
     p = _files.check_path(path)
-    if _encoding.looks_binary(p):
-        raise ReadError(f"{p}: looks like a binary file, not a text profile; an instrument map (x3p, sur, opd, "
-                        "sdf, gwy, ...) is read with fricxr.io.read_topography (pip install 'fricxr[topography]').")
-    text, used = _encoding.read_text(p, encoding)
-    fmt = format or _detect(text)
-    if fmt not in FORMATS:
-        raise ReadError(f"{p}: unknown profile format {fmt!r}; use one of {FORMATS}.")
-    params = {"format": fmt, "x_unit": x_unit, "height_unit": height_unit, "resample": resample,
-              "encoding": encoding, "columns": None if columns is None else list(columns)}
+    det = detect.sniff(p, "profile", o.format)
+    if det.format == "topography":
+        from ._topography import read_topography as _map
+
+        return _map(p, o)
+    text, used = detect.read_text(det, o.encoding, o.sheet)
+    fmt = det.format
+    params = {"detection": det.format, **o.given()}
+    _refuse_dx(p, o, fmt)
     if fmt == "captif":
         x, h, attrs, xu, hu = _captif(p, text)
-        params.update(trim_plates=trim_plates, plate_threshold=plate_threshold, plate_buffer=plate_buffer)
-        xu, hu = x_unit or xu, height_unit or hu
-        if trim_plates:
-            x, h, attrs = _trim_plates(p, x, h, attrs, xu, hu, plate_threshold, plate_buffer)
+        xu, hu = o.x_unit or xu, o.height_unit or hu
+        h = _nodata.apply(h, hu, o.nodata, p, attrs)
+        if o.trim_plates:
+            x, h, attrs = _trim_plates(p, x, h, attrs, xu, hu, o.plate_threshold, o.plate_buffer)
         lines = None
     elif fmt == "dektak":
         x, h, attrs, xu, hu = _dektak(p, text)
-        xu, hu = x_unit or xu, height_unit or hu
+        xu, hu = o.x_unit or xu, o.height_unit or hu
+        lines = None
+    elif fmt in ("length-n", "xml"):
+        reader = _profile_layouts.length_n if fmt == "length-n" else _profile_layouts.xml_profile
+        x, h, attrs, xu, hu = reader(p, text, o.x_unit, o.height_unit, o.dx)
         lines = None
     else:
-        parsed = _plain(p, text, x_unit, height_unit, columns, used, y_unit)
+        parsed = _plain(p, text, o.x_unit, o.height_unit, o.columns, used, o.y_unit, o.dx)
         if isinstance(parsed, _areal_text.ArealColumns):          # x, y, z rows: a map over (y, x)
             parsed.attrs.update(encoding=used)
-            return _areal_text.build(p, parsed, {**params, "y_unit": y_unit})
+            ds = _areal_text.build(p, parsed, params, o)
+            return detect.record(ds, det, layout="x-y-z map", units=_units_text(parsed.units, "xyz"), encoding=used)
         x, h, lines, attrs, xu, hu = parsed
+    if fmt != "captif":
+        h = _nodata.apply(h, hu, o.nodata, p, attrs)
     attrs.update(source_format=fmt, encoding=used)
     x = _to_m(x, xu, p, "x", "x_unit", used)
     h = _to_m(h, hu, p, "height", "height_unit", used)
-    ds = _build(p, x, h, lines, attrs, resample, uniform_rtol)
-    return schema.add_provenance(ds, "io.read_profile", source=p, parameters=params)
+    ds = _build(p, x, h, lines, attrs, o.resample, o.uniform_rtol)
+    ds = schema.add_provenance(ds, "io.read_profile", source=p, parameters=params)
+    layout_ = det.layout or ("x-z" + (", line" if lines is not None else "") if "meta_n" not in attrs or fmt == "text"
+                             else "heights")
+    return detect.record(ds, det, layout=layout_, units=_units_text((xu, hu), "xz"), encoding=used)
+
+
+def _units_text(units, axes):
+    return ", ".join(f"{a} {u}" for a, u in zip(axes, units) if u)
+
+
+def _refuse_dx(p, o, fmt):
+    if o.dx is not None and fmt in ("captif", "dektak"):
+        raise ReadError(f"{p}: dx={o.dx!r} describes a file of heights only; this {fmt} profile has an x column. "
+                        "Leave dx out.")
 
 
 def _to_m(values, unit, p, what, arg, used):
@@ -148,15 +182,6 @@ def _to_m(values, unit, p, what, arg, used):
         return _units.to_canonical(values, unit, "m", what=f"{p}: {what}")
     except UnitError as exc:
         raise UnitError(f"{exc} Pass {arg}= to state the unit.{_encoding.encoding_hint(unit, used)}") from None
-
-
-def _detect(text):
-    head = text[:3000]
-    if "*****DATA*****" in head:
-        return "captif"
-    if "Scan Data" in text[:20000] and ("Scan Parameters" in head or "Lateral" in text[:20000]):
-        return "dektak"
-    return "text"
 
 
 def find_plates(x, h, threshold=PLATE_THRESHOLD_MM, buffer=PLATE_BUFFER_MM):
