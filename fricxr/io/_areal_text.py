@@ -78,7 +78,12 @@ def _axis(values, name, p, rtol=GRID_RTOL):
     step, k_u = _grid_indices(u, rtol)
     off = np.abs(u - (u[0] + k_u * step)) / step
     n = int(k_u[-1]) + 1
-    if off.max() > rtol or u.size < (1 - MAX_EMPTY_POSITIONS) * n:
+    if off.max() <= rtol and u.size < (1 - MAX_EMPTY_POSITIONS) * n:
+        # a stray position between grid lines halves the step: the map would be mostly holes
+        raise Irregular(f"{p}: the {name} positions are not on a regular grid: with the step {step:.4g} m only "
+                        f"{u.size} of {n} grid positions hold a pixel (a position off the others' step?); check "
+                        "the rows whose position is not a multiple of the step, or pass resample=True.")
+    if off.max() > rtol:
         raise Irregular(f"{p}: the {name} positions are not on a regular grid: {u.size} distinct positions, a "
                         f"position lies {off.max():.3g} mean steps ({step:.4g} m) off x0 + i*step (tolerance "
                         f"uniform_rtol={rtol:g}); pass resample=True to interpolate the map onto a regular grid.")

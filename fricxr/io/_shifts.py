@@ -44,7 +44,8 @@ def _tref_argument(value, reader: str) -> float:
 
 
 def read_shift_table(path, *, encoding: str | None = None, reference_temperature: float | None = None,
-                     log: bool | None = None, temperature_resolution: float | None = None) -> xr.Dataset:
+                     log: bool | None = None, temperature_resolution: float | None = None, options=None,
+                     **layout) -> xr.Dataset:
     """Read tabulated shift factors (Eplexor ``Shiftlist`` sheet, pyvisco CSV, lab tables).
 
     Parameters
@@ -85,15 +86,24 @@ def read_shift_table(path, *, encoding: str | None = None, reference_temperature
     (12, 40.0)
     """
     _columns.check_resolution_arg(temperature_resolution, "read_shift_table")
+    from . import _workbook, detect
+    from .options import ReadOptions
+
+    o = ReadOptions.of("read_shift_table", options, **layout)
     p = _files.check_path(path)
+    det = detect.sniff(p, "shifts", o.format)
     attrs: dict = {}
-    if _files.read_bytes(p)[:4] == b"\xd0\xcf\x11\xe0" or p.suffix.lower() == ".xls":
+    sheet = used = None
+    if det.container == "xls" and o.sheet is None and {"Shiftlist", "Exported Data"} & set(
+            _workbook.sheet_names(p, "xls")):
         temps, log_at, attrs = _eplexor_shiftlist(p)
         res = 2.5 if temperature_resolution is None else temperature_resolution
         if "reference_temperature" in attrs:
             attrs["reference_temperature_source"] = "Shiftlist sheet"
     else:
-        text, used = _encoding.read_text(p, encoding)
+        text, used = detect.read_text(det, encoding, o.sheet)
+        if det.container in ("xlsx", "xls"):
+            sheet, used = used, None
         tables: list = []
         names, unit_row, data = _table.parse_table(text, p, table_out=tables)
         table = tables[0]
@@ -167,9 +177,10 @@ def read_shift_table(path, *, encoding: str | None = None, reference_temperature
     if res:
         ds["measured_temperature"] = schema.set_attrs(xr.DataArray(temps, dims="temperature"), "measured_temperature")
     schema.validate(ds, "shifts")
-    return schema.add_provenance(ds, "io.read_shift_table", source=p, parameters={
+    ds = schema.add_provenance(ds, "io.read_shift_table", source=p, parameters={
         "reference_temperature": reference_temperature, "temperature_resolution": temperature_resolution,
-        "encoding": encoding, "log": log})
+        "encoding": encoding, "log": log, **o.given()})
+    return detect.record(ds, det, layout="shift table", encoding=used, sheet=sheet)
 
 
 def _tref_from_shifts(p, temps, log_at):

@@ -209,6 +209,6 @@ def _st_failure(st, p, det, exc, first):
     else:
         why = f"{type(exc).__name__}: {' '.join(text.split())[:300]}"
     said = f" (fricxr's text reader: {first})" if first is not None else ""
-    return (f"{p}: SurfaceTopography cannot read it ({why}){said}; check that the file is complete and of the "
-            "format its name says.")
+    return (f"{p}: fricxr.io.read_topography: SurfaceTopography cannot read it ({why}){said}; check that the file "
+            "is complete and of the format its name says.")
 

@@ -241,8 +241,8 @@ def _format(kind, container, raw, encoding, members):
         return "csv" if kind != "profile" else "text", "workbook"
     if container == "xml":
         return ("xml", "xml") if kind == "profile" else ("csv", "xml")
-    if container in ("binary", "zip", "map", "netcdf", "x3p"):
-        return ("topography" if kind == "profile" else "binary"), container
+    if container in ("binary", "zip"):
+        return "binary", container
     text = _decode_prefix(raw, encoding)
     if kind == "profile":
         return _profile_format(text)
@@ -347,7 +347,7 @@ def record(ds, det: Detection, *, layout=None, units=None, encoding=None, sheet=
     attrs.update(detected_reader=det.reader, detected_container=det.container, detected_format=det.format,
                  detected_forced=int(det.forced), detected_layout=layout or det.layout or "",
                  detected_encoding=encoding or det.encoding or "", detected_units=units or "",
-                 detected_sheet="" if sheet is None else str(sheet))
+                 detected_sheet="" if sheet is None else re.sub(r"^xlsx? sheet ", "", str(sheet)))
     if det.notes:
         attrs["detected_notes"] = "; ".join(det.notes)
     attrs["read_as"] = summary(attrs)

@@ -31,6 +31,7 @@ in :mod:`._trios` and :mod:`._eplexor`, the column roles, plain CSV layout and s
 
 from __future__ import annotations
 
+import dataclasses
 import json
 import re
 import warnings
@@ -41,15 +42,16 @@ import xarray as xr
 
 from .. import constructors, schema
 from ..errors import DataQualityWarning, ReadError, SchemaError, UnitError
-from . import _columns, _encoding, _files, _table
+from . import _columns, _encoding, _files, _table, _wide, _workbook, detect
 from ._eplexor import _eplexor_blocks, _eplexor_header, _eplexor_shiftlist, _open_xls, _xls_table
 from ._shifts import _tref_argument, _tref_from_meta, read_shift_table
 from ._sweep import (_assemble, _check_unique, _converted, _csv_blocks, _deformation_from_names, _dma_columns, _logs,
                      _mask_moduli)
 from ._trios import _trios_blocks, universal_analysis_table
+from .options import ReadOptions
 
 
-FORMATS = ("trios", "eplexor", "pyvisco", "csv")
+FORMATS = detect.FORMATS["dma"]
 
 
 # --------------------------------------------------------------------------
@@ -58,7 +60,8 @@ FORMATS = ("trios", "eplexor", "pyvisco", "csv")
 
 def read_dma(path, format: str | None = None, *, encoding: str | None = None, columns=None,
              units: dict | None = None, reference_temperature: float | None = None,
-             deformation: str | None = None, temperature_resolution: float | None = None) -> xr.Dataset:
+             deformation: str | None = None, temperature_resolution: float | None = None, options=None,
+             **layout) -> xr.Dataset:
     """Read a multi-temperature frequency sweep into a ``dma_sweep`` Dataset.
 
     Parameters
@@ -70,8 +73,9 @@ def read_dma(path, format: str | None = None, *, encoding: str | None = None, co
         a frequency missing in an isotherm is NaN), the file names are in
         ``attrs['source_files']``.  Two files with the same isotherm temperature are an
         error.
-    format : {'trios', 'eplexor', 'pyvisco', 'csv'}, optional
-        File format; detected from the content (of each file) when omitted.
+    format : {'trios', 'eplexor', 'pyvisco', 'csv', 'wide'}, optional
+        File format; detected from the content (of each file) when omitted
+        (:func:`fricxr.io.detect.sniff`; ``.xlsx`` workbooks need ``pip install "fricxr[xlsx]"``).
     units : dict, optional
         Units of the columns when the file has no units row, with keys
         ``'temperature'``, ``'frequency'`` (``'Hz'`` or ``'rad/s'``) and ``'modulus'``
@@ -94,6 +98,14 @@ def read_dma(path, format: str | None = None, *, encoding: str | None = None, co
         a ``#`` comment line; ``log10 f (Hz)``-style names are recognised.
     reference_temperature : float, optional
         [degC] Stored in ``attrs['reference_temperature']`` for later stages.
+    options : fricxr.io.ReadOptions, optional
+        The read options; ``layout`` and ``sheet`` may also be given as keywords:
+    layout : {'long', 'wide'}, optional
+        ``'wide'``: one G'/G'' (E'/E'') column group per temperature, the temperatures
+        (``20 °C``) in a row above the column names; detected when omitted.
+    sheet : str or int, optional
+        The sheet of an ``.xlsx``/``.xls`` workbook (name or index from 0; default: the first
+        sheet with a table of numbers; an Eplexor workbook's ``Exported Data``).
 
     Set and measured temperature: a set-temperature column (``Ts``, read as GABO's
     "T soll", the set point; ``T_set``, ``setpoint``) places the isotherms and a
@@ -129,10 +141,11 @@ def read_dma(path, format: str | None = None, *, encoding: str | None = None, co
     """
     _columns.check_units_arg(units, "read_dma", "{'frequency': 'rad/s', 'modulus': 'MPa'}")
     _columns.check_resolution_arg(temperature_resolution, "read_dma")
+    o = ReadOptions.of("read_dma", options, **layout)
     paths = _dma_paths(path)
     blocks, metas = [], []
     for p in paths:
-        b, m, fmt = _read_blocks(p, format, encoding, units, temperature_resolution, columns)
+        b, m, fmt, det = _read_blocks(p, format, encoding, units, temperature_resolution, columns, o)
         if len(paths) > 1:
             for block in b:
                 block["label"] = f"{p.name}: {block['label']}"
@@ -154,10 +167,14 @@ def read_dma(path, format: str | None = None, *, encoding: str | None = None, co
             f"{p}: cannot tell whether the moduli are shear (G) or tensile (E) from the column names; "
             "pass deformation='shear' or deformation='tensile'.")
     ds = _assemble(p, blocks, meta)
-    return schema.add_provenance(ds, "io.read_dma", source=p if len(paths) == 1 else None, parameters={
+    ds = schema.add_provenance(ds, "io.read_dma", source=p if len(paths) == 1 else None, parameters={
         "format": format or fmt, "units": units, "deformation": deformation, "encoding": encoding,
         "columns": None if columns is None else list(columns), "reference_temperature": reference_temperature,
-        "temperature_resolution": temperature_resolution})
+        "temperature_resolution": temperature_resolution, "detection": fmt, **o.given()})
+    sheet = meta.get("sheet")
+    return detect.record(ds, dataclasses.replace(det, format=fmt), layout="wide" if fmt == "wide" else (det.layout or "long"),
+                         encoding=None if sheet else meta.get("encoding"), sheet=sheet,
+                         units=f"{ds.attrs.get('deformation', '')} moduli")
 
 
 def _dma_paths(path):
@@ -176,28 +193,38 @@ def _dma_paths(path):
     return [_files.check_path(path)]
 
 
-def _read_blocks(p, format, encoding, units, temperature_resolution, columns):
-    fmt = format or detect_dma_format(p)
-    if fmt not in FORMATS:
-        raise ReadError(f"{p}: unknown DMA format {fmt!r}; use one of {FORMATS}.")
-    if fmt == "eplexor":
+def _read_blocks(p, format, encoding, units, temperature_resolution, columns, o=None):
+    o = o or ReadOptions()
+    det = detect.sniff(p, "dma", format)
+    fmt = det.format
+    if det.container == "xls" and o.sheet is None and fmt == "eplexor" and "Exported Data" in _workbook.sheet_names(
+            p, "xls"):
         blocks, meta = _eplexor_blocks(p, temperature_resolution)
+        return blocks, meta, fmt, det
+    text, used = detect.read_text(det, encoding, o.sheet)
+    if det.container in ("xlsx", "xls"):
+        fmt = detect._dma_format(text) if format is None else format
+        meta_sheet = {"sheet": used}
     else:
-        text, used = _encoding.read_text(p, encoding)
-        if fmt == "trios":
-            blocks, meta = _trios_blocks(p, text, temperature_resolution)
-        else:
-            ua = universal_analysis_table(text) if fmt == "csv" else None
-            blocks, meta = _csv_blocks(p, ua or text, units, temperature_resolution, fmt, columns, used)
-            if ua is not None:
-                meta["source_format"] = "ta-universal-analysis"
-                instrument = str(meta.get("meta_instrument", ""))
-                if meta.get("deformation") is None and re.search(r"DMA|RSA", instrument):
-                    meta["deformation"] = "tensile"        # a DMA (Q800, RSA): Young's moduli, as for TRIOS
-                elif meta.get("deformation") is None and re.search(r"\bAR|ARES|rheometer", instrument, re.I):
-                    meta["deformation"] = "shear"
-        meta["encoding"] = used
-    return blocks, meta, fmt
+        meta_sheet = {}
+    if fmt == "trios":
+        blocks, meta = _trios_blocks(p, text, temperature_resolution)
+    else:
+        wide = o.layout == "wide" or fmt == "wide" or (o.layout is None and _wide.is_wide(text, p))
+        if wide:
+            text, fmt = _wide.as_long(text, p), "wide"
+        ua = universal_analysis_table(text) if fmt == "csv" else None
+        blocks, meta = _csv_blocks(p, ua or text, units, temperature_resolution, fmt, columns, used)
+        if ua is not None:
+            meta["source_format"] = "ta-universal-analysis"
+            instrument = str(meta.get("meta_instrument", ""))
+            if meta.get("deformation") is None and re.search(r"DMA|RSA", instrument):
+                meta["deformation"] = "tensile"        # a DMA (Q800, RSA): Young's moduli, as for TRIOS
+            elif meta.get("deformation") is None and re.search(r"\bAR|ARES|rheometer", instrument, re.I):
+                meta["deformation"] = "shear"
+    meta["encoding"] = used
+    meta.update(meta_sheet)
+    return blocks, meta, fmt, det
 
 
 def _combined_meta(paths, metas):
@@ -222,7 +249,7 @@ def _combined_meta(paths, metas):
 
 
 def detect_dma_format(path) -> str:
-    """Guess the DMA export format of ``path`` from its first bytes.
+    """Guess the DMA export format of ``path`` from its first bytes (:func:`fricxr.io.detect.sniff`).
 
     Examples
     --------
@@ -230,23 +257,13 @@ def detect_dma_format(path) -> str:
     >>> detect_dma_format(fricxr.datasets.path("ares_3m468mp")), detect_dma_format(fricxr.datasets.path("eplexor_raw"))
     ('trios', 'eplexor')
     """
-    p = _files.check_path(path)
-    head = _files.read_bytes(p)[:4096]
-    if head.startswith(b"\xd0\xcf\x11\xe0") or p.suffix.lower() in (".xls", ".xlsx"):
-        return "eplexor"
-    text = head.decode("latin-1")
-    if "[Step]" in text or text.lstrip("\ufeff\xef\xbb\xbf").startswith("[Version]") or "TRIOS" in text.upper()[:200]:
-        return "trios"
-    first = text.lstrip("\ufeff").replace("\xef\xbb\xbf", "").split("\n", 1)[0]
-    names = {_columns.normalise_name(c) for c in re.split(r"[,;\t]", first)}
-    if {"e_stor", "e_loss"} <= names or {"g_stor", "g_loss"} <= names:
-        return "pyvisco"
-    return "csv"
+    det = detect.sniff(path, "dma")
+    return det.format if det.container != "xlsx" else "csv"
 
 
 def read_master_curve(path, *, encoding: str | None = None, columns=None, units: dict | None = None,
                       reference_temperature: float | None = None, deformation: str | None = None,
-                      shifts=None) -> xr.Dataset:
+                      shifts=None, options=None, **layout) -> xr.Dataset:
     """Read a tabulated master curve (Eplexor master ``.xls`` or a text table f, storage, loss).
 
     The reference temperature comes from, in this order: the argument, the file
@@ -271,6 +288,9 @@ def read_master_curve(path, *, encoding: str | None = None, columns=None, units:
     deformation : {'shear', 'tensile'}, optional
     shifts : str, path-like or xarray.Dataset, optional
         The shift table that belongs to the curve.
+    options : fricxr.io.ReadOptions, optional
+        The read options; ``format`` and ``sheet`` (of an ``.xlsx``/``.xls`` workbook) may also
+        be given as keywords.
 
     Returns
     -------
@@ -286,10 +306,14 @@ def read_master_curve(path, *, encoding: str | None = None, columns=None, units:
     (121, 40.0)
     """
     _columns.check_units_arg(units, "read_master_curve", "{'frequency': 'rad/s', 'modulus': 'MPa'}")
+    o = ReadOptions.of("read_master_curve", options, **layout)
     p = _files.check_path(path)
+    det = detect.sniff(p, "master_curve", o.format)
     attrs: dict = {}
     logs: dict = {}
-    if _files.read_bytes(p)[:4] == b"\xd0\xcf\x11\xe0" or p.suffix.lower() == ".xls":
+    sheet = None
+    if det.container == "xls" and o.sheet is None and {"Shiftlist", "Exported Data"} & set(
+            _workbook.sheet_names(p, "xls")):
         book = _open_xls(p)
         names, unit_row, data = _xls_table(p, book)
         if "Shiftlist" in book.sheet_names():
@@ -301,7 +325,9 @@ def read_master_curve(path, *, encoding: str | None = None, columns=None, units:
         unit_of = {role: unit_row[j] for role, j in cols.items()}
         used = None
     else:
-        text, used = _encoding.read_text(p, encoding)
+        text, used = detect.read_text(det, encoding, o.sheet)
+        if det.container in ("xlsx", "xls"):
+            sheet, used = used, None
         tables: list = []
         names, unit_row, data = _table.parse_table(text, p, columns=columns, table_out=tables)
         table = tables[0]
@@ -347,12 +373,15 @@ def read_master_curve(path, *, encoding: str | None = None, columns=None, units:
     _check_unique(f[order], p, "frequency")
     if masked:
         attrs["masked_points"] = json.dumps(masked)
+    fmt = "eplexor" if det.container == "xls" and sheet is None else "csv"
     ds = constructors.master_curve_dataset(f[order], e1[order], e2[order], reference_temperature=attrs.pop("reference_temperature"),
-                             deformation=deformation, attrs={"source_format": "eplexor" if p.suffix.lower() == ".xls" else "csv", **attrs})
-    return schema.add_provenance(ds, "io.read_master_curve", source=p, parameters={
+                             deformation=deformation, attrs={"source_format": fmt, **attrs})
+    ds = schema.add_provenance(ds, "io.read_master_curve", source=p, parameters={
         "reference_temperature": reference_temperature, "units": units, "deformation": requested,
         "encoding": encoding, "columns": None if columns is None else list(columns),
-        "shifts": None if shifts is None or isinstance(shifts, xr.Dataset) else str(shifts)})
+        "shifts": None if shifts is None or isinstance(shifts, xr.Dataset) else str(shifts), **o.given()})
+    return detect.record(ds, dataclasses.replace(det, format=fmt), layout="master curve", encoding=used, sheet=sheet,
+                         units=f"{deformation} moduli")
 
 
 def _sibling_shift_tables(p):

@@ -15,7 +15,8 @@ import xarray as xr
 from .. import schema
 from .. import units as _units
 from ..errors import DataQualityWarning, FricxrError, ReadError, SchemaError, UnitError
-from . import _columns, _encoding, _files, _table
+from . import _columns, _encoding, _files, _table, detect
+from .options import ReadOptions
 from ._conditions import preamble_conditions
 
 _ALIASES = {
@@ -61,7 +62,7 @@ def _with_preamble_conditions(ds, meta, lines=None, path=None):
 
 def read_friction(path, *, encoding: str | None = None, columns=None, velocity_unit: str | None = None,
                   log_velocity: bool | None = None, units: dict | None = None, aggregate: str | None = None,
-                  delimiter: str = "auto") -> xr.Dataset:
+                  delimiter: str = "auto", options=None, **layout) -> xr.Dataset:
     """Read a friction table into a ``friction`` Dataset.
 
     Parameters
@@ -89,6 +90,9 @@ def read_friction(path, *, encoding: str | None = None, columns=None, velocity_u
     aggregate : {'mean'}, optional
         Repeated (case, velocity) rows raise an error by default; ``'mean'`` averages
         them and stores the count of each point in ``n_repeats``.
+    options : fricxr.io.ReadOptions, optional
+        The read options; ``format`` and ``sheet`` (of an ``.xlsx``/``.xls`` workbook, name or
+        index from 0) may also be given as keywords.
     delimiter : str, optional
 
     Returns
@@ -108,8 +112,11 @@ def read_friction(path, *, encoding: str | None = None, columns=None, velocity_u
     if aggregate not in (None, "mean"):
         raise SchemaError(f"read_friction: aggregate={aggregate!r}; use aggregate='mean' to average repeated "
                           "(case, velocity) rows, or omit it to have them refused.")
+    o = ReadOptions.of("read_friction", options, **layout)
     p = _files.check_path(path)
-    text, used = _encoding.read_text(p, encoding)
+    det = detect.sniff(p, "friction", o.format)
+    text, used = detect.read_text(det, encoding, o.sheet)
+    sheet, used = (used, None) if det.container in ("xlsx", "xls") else (None, used)
     table = _read(p, text, delimiter, columns)
     names, unit_row, cols = table.names, table.units, _column_values(table)
     parsed = [_columns.parse_column(n) for n in names]
@@ -197,9 +204,10 @@ def read_friction(path, *, encoding: str | None = None, columns=None, velocity_u
         schema.validate(ds, "friction")
     except FricxrError as exc:
         raise type(exc)(f"{p}: {exc}") from None
-    return schema.add_provenance(ds, "io.read_friction", source=p, parameters={
+    ds = schema.add_provenance(ds, "io.read_friction", source=p, parameters={
         "units": units, "aggregate": aggregate, "encoding": encoding, "velocity_unit": velocity_unit,
-        "log_velocity": log_velocity, "columns": None if columns is None else list(columns)})
+        "log_velocity": log_velocity, "columns": None if columns is None else list(columns), **o.given()})
+    return detect.record(ds, det, layout="table", encoding=used, sheet=sheet, units=f"velocity {v_unit}")
 
 
 def _read(p, text, delimiter, columns):

@@ -13,7 +13,7 @@ import dataclasses
 import math
 import numbers
 
-from ..errors import SchemaError
+from ..errors import ReadError, SchemaError
 
 #: the fields each reader takes (the others describe other kinds of files)
 APPLIES = {
@@ -92,8 +92,9 @@ class ReadOptions:
     def __post_init__(self):
         if self.columns is not None:
             if isinstance(self.columns, (str, bytes)) or not all(isinstance(c, str) for c in self.columns):
-                raise SchemaError(f"columns={self.columns!r} must be a list of column names (strings) in file "
-                                  "order, e.g. columns=['x', 'height'].")
+                shown = repr(self.columns) if len(repr(self.columns)) < 80 else repr(self.columns)[:77] + "..."
+                raise ReadError(f"columns={shown} must be a list of column names (strings) in file order, e.g. "
+                                "columns=['x', 'height'].")
             object.__setattr__(self, "columns", tuple(self.columns))
         for name in ("x_unit", "y_unit", "height_unit", "encoding", "format"):
             v = getattr(self, name)

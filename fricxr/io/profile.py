@@ -125,6 +125,10 @@ def read_profile(path, options=None, /, **layout) -> xr.Dataset:
     o = ReadOptions.of("read_profile", options, **layout)
     p = _files.check_path(path)
     det = detect.sniff(p, "profile", o.format)
+    if det.format == "binary":
+        raise ReadError(f"{p}: looks like a binary file, not a text profile ({'; '.join(det.notes)}); an instrument "
+                        "map (x3p, sur, opd, sdf, gwy, ...) is read with fricxr.io.read_topography (pip install "
+                        "'fricxr[topography]'); format='topography' tries SurfaceTopography's readers.")
     if det.format == "topography":
         from ._topography import read_topography as _map
 

@@ -128,7 +128,7 @@ def _abscissa(name, given, path):
 
 def read_psd(path, *, psd_dimension: int | None = None, wavenumber_unit: str | None = None,
              psd_unit: str | None = None, log: bool | None = None, encoding: str | None = None,
-             abscissa: str | None = None) -> xr.Dataset:
+             abscissa: str | None = None, options=None, **layout) -> xr.Dataset:
     """Read a two-column PSD file (q, C(q)) into a PSD Dataset (module docstring).
 
     Parameters
@@ -180,8 +180,13 @@ def read_psd(path, *, psd_dimension: int | None = None, wavenumber_unit: str | N
     if log is not None and not isinstance(log, (bool, np.bool_)):
         raise SchemaError(f"read_psd: log={log!r}; use True (both columns hold log10 values), False, or omit it to "
                           "detect it per column from the header.")
+    from . import detect
+    from .options import ReadOptions
+
+    o = ReadOptions.of("read_psd", options, **layout)
     p = check_path(path)
-    text, used = read_text(p, encoding)
+    det = detect.sniff(p, "psd", o.format)
+    text, used = detect.read_text(det, encoding, o.sheet)
     lines = text.split("\n")
     comments = [ln for ln in lines if ln.lstrip().startswith("#")]
     body = [ln for ln in lines if ln.strip() and not ln.lstrip().startswith("#")]
@@ -277,6 +282,9 @@ def read_psd(path, *, psd_dimension: int | None = None, wavenumber_unit: str | N
                                         "read as f = 1 / wavelength, converted to q = 2 pi f (psd / (2 pi)^dim)"),
                            "encoding": used, "units_assumed": ", ".join(assumed) or "none"})
     ds = schema.conform(ds, "psd")
-    return schema.add_provenance(ds, "io.read_psd", source=p,
-                                 parameters={"psd_dimension": dim, "wavenumber_unit": q_unit, "psd_unit": c_unit,
-                                             "log": log, "abscissa": kind})
+    ds = schema.add_provenance(ds, "io.read_psd", source=p,
+                               parameters={"psd_dimension": dim, "wavenumber_unit": q_unit, "psd_unit": c_unit,
+                                           "log": log, "abscissa": kind, **o.given()})
+    return detect.record(ds, det, layout=f"{dim}-D PSD", units=f"q {q_unit}, C {c_unit}",
+                         encoding=None if det.container in ("xlsx", "xls") else used,
+                         sheet=used if det.container in ("xlsx", "xls") else None)

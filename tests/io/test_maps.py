@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 
 import fricxr.surface as S
-from fricxr.errors import ReadError
+from fricxr.errors import ReadError, UnitError
 from fricxr.io import read_profile, read_topography
 
 st = pytest.importorskip("SurfaceTopography")
@@ -79,7 +79,7 @@ def test_areal_xyz_units_per_axis_and_headerless(tmp_path, heights):
     h, mask = heights
     path = tmp_path / "plain.txt"
     write_xyz(path, h, mask, header=None)
-    with pytest.raises(ReadError, match=r"columns=\['x', 'y', 'z'\]"):
+    with pytest.raises(UnitError, match=r"x column has no unit.*x_unit="):   # the grid says: a map (issue 28)
         read_profile(path)
     ds = read_profile(path, columns=["x", "y", "z"], x_unit="mm", height_unit="um")
     assert float(ds["y"][1]) == pytest.approx(1e-5)                          # y takes x's unit
@@ -110,7 +110,7 @@ def test_a_stray_position_between_grid_lines_is_refused(tmp_path):
     rows = [f"{x:.6g},{y:.6g},{x + 10 * y:.6g}" for y in np.arange(17) * 0.2 for x in np.arange(20) * 0.1]
     path = tmp_path / "stray.csv"
     path.write_text("x (mm),y (mm),z (µm)\n" + "\n".join(rows) + "\n0.55,0.2,99\n")
-    with pytest.raises(SchemaError, match=r"x positions are not on a regular grid.*21 of 39"):
+    with pytest.raises(SchemaError, match=r"x positions are not on a regular grid.*21 distinct positions.*resample=True"):
         read_profile(path)
     path.write_text("x (mm),y (mm),z (µm)\n" + "\n".join(rows) + "\n")
     ds = read_profile(path)                                 # the same map without it reads exactly
