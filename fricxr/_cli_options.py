@@ -71,12 +71,76 @@ def _unit_map(text):
     return out
 
 
-def _add_reader_options(p, *, units=False, columns=None, log=False, velocity_unit=False, unit_map=False):
+def _nodata_value(text):
+    """``--nodata``: 'auto', 'off' or fill values '-25400' / '-25400,1e38' (as for the keyword)."""
+    t = text.strip().lower()
+    if t in ("auto", "off", "none"):
+        return t if t == "auto" else "off"
+    try:
+        values = [float(v) for v in t.split(",") if v.strip()]
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"{text!r}: give fill values such as -25400 or -25400,1e38, or auto, "
+                                         "or off") from None
+    return values if len(values) > 1 else values[0]
+
+
+def _sheet(text):
+    return int(text) if text.strip().isdigit() else text
+
+
+#: flags generated from the fields of :class:`fricxr.io.ReadOptions` (same names as the keywords)
+_READ_OPTION_FLAGS = {
+    "format": {"metavar": "FORMAT"},
+    "y_unit": {"metavar": "UNIT"},
+    "dx": {"metavar": "STEP", "help": "sampling step of a file of heights only, e.g. '0.5 um' (default: the "
+                                      "file's, e.g. length/N)"},
+    "nodata": {"type": _nodata_value, "metavar": "VALUES",
+               "help": "fill values of undefined points in the file's height unit, e.g. -25400 (default auto: "
+                       "runs of one identical extreme value and known instrument codes; off: none)"},
+    "layout": {"metavar": "LAYOUT"},
+    "sheet": {"type": _sheet, "metavar": "SHEET", "help": "sheet of an .xlsx/.xls workbook (name or index from 0; "
+                                                         "default: the first with a table of numbers)"},
+}
+
+
+def _add_read_options(g, reader):
+    """The flags of the :class:`fricxr.io.ReadOptions` fields ``reader`` takes (help and choices from the fields)."""
+    import dataclasses
+
+    from .io import detect
+    from .io.options import APPLIES, LAYOUTS, ReadOptions
+
+    kind = {"read_profile": "profile", "read_dma": "dma", "read_friction": "friction"}[reader]
+    choices = {"format": detect.FORMATS[kind], "layout": LAYOUTS}
+    for f in dataclasses.fields(ReadOptions):
+        if f.name not in _READ_OPTION_FLAGS or f.name not in APPLIES[reader]:
+            continue
+        if f.name == "format" and len(choices["format"]) < 2:
+            continue
+        extra = dict(_READ_OPTION_FLAGS[f.name])
+        extra.setdefault("help", f.metadata["help"] + (" (default: detected)" if f.name in ("format", "layout") else ""))
+        if f.name in choices:
+            extra["choices"] = choices[f.name]
+            extra.pop("metavar", None)
+        g.add_argument("--" + f.name.replace("_", "-"), dest=f.name, default=None, **extra)
+
+
+#: the read options a command's file reader takes as flags (see :func:`_add_read_options`)
+READ_OPTION_NAMES = tuple(_READ_OPTION_FLAGS)
+
+
+def _add_reader_options(p, *, units=False, columns=None, log=False, velocity_unit=False, unit_map=False,
+                        reader=None):
     """The reader options of ``fricxr.io``; each is passed on only when given.
 
-    ``columns`` is the example of ``--columns`` for this command's files (None: no ``--columns``).
+    ``columns`` is the example of ``--columns`` for this command's files (None: no ``--columns``);
+    ``reader`` (``'read_profile'``, ``'read_dma'``, ``'read_friction'``) adds the flags of the
+    :class:`fricxr.io.ReadOptions` fields it takes (``--format``, ``--dx``, ``--nodata``, ``--y-unit``,
+    ``--layout``, ``--sheet``).
     """
     g = p.add_argument_group("reading the input files (passed to the fricxr.io reader only when given)")
+    if reader is not None:
+        _add_read_options(g, reader)
     g.add_argument("--encoding", default=None, help="text encoding of the text files (default: detected)")
     if columns:
         g.add_argument("--columns", type=_csv_list, default=None, metavar="NAME,NAME",

@@ -26,9 +26,10 @@ flags (:mod:`fricxr.pipeline.hints`).
 from __future__ import annotations
 
 import argparse
+import logging
 import sys
 
-from ._cli_options import (_LOG_FILES, Ranged, _add_conditions, _add_material_options, _add_out,  # noqa: F401
+from ._cli_options import (_LOG_FILES, READ_OPTION_NAMES, Ranged, _add_conditions, _add_material_options, _add_out,  # noqa: F401
                            _add_reader_options, _add_velocities, _csv_list, _log_columns, _material_options, _options,
                            _path, _refuse, _shift_options, _shift_rules)
 from .errors import FricxrError
@@ -73,7 +74,7 @@ def _add_mastercurve(sub):
     p.add_argument("--combine", action=argparse.BooleanOptionalAction, default=None,
                    help="read all files as one study combined on temperature (--no-combine: one master curve per "
                         "file; default: combine when each file holds one isotherm)")
-    _add_reader_options(p, unit_map=True, columns="temperature,frequency,E',E''")
+    _add_reader_options(p, unit_map=True, columns="temperature,frequency,E',E''", reader="read_dma")
     _add_out(p, "fricxr-mastercurve")
 
     def run(args):
@@ -81,7 +82,7 @@ def _add_mastercurve(sub):
 
         pipeline.run_mastercurve(args.files, args.out, reference_temperature=args.reference_temperature,
                                  vertical=args.vertical, overwrite=args.overwrite, combine=args.combine,
-                                 **_options(args, "encoding", "columns", "units"))
+                                 **_options(args, "encoding", "columns", "units", *READ_OPTION_NAMES))
 
     p.set_defaults(func=run)
 
@@ -91,7 +92,7 @@ def _add_roughness(sub):
     p.add_argument("files", nargs="+", type=_path,
                    help="profiles (CAPTIF .dat, Dektak .csv, plain x z text) or instrument maps (x3p, sur, opd, ... "
                         "through SurfaceTopography: pip install 'fricxr[topography]')")
-    _add_reader_options(p, units=True, columns="x,height")
+    _add_reader_options(p, units=True, columns="x,height", reader="read_profile")
     p.add_argument("--resample", action="store_const", const=True, default=None,
                    help="interpolate a non-uniform x grid (e.g. a stylus scan) onto a uniform one")
     g = p.add_argument_group("the bifractal fit (fricxr.surface.fit_bifractal)")
@@ -108,7 +109,7 @@ def _add_roughness(sub):
         _refuse(args, (not lo < hi, f"--lag-min {lo:g} and --lag-max {hi:g}: give --lag-min < --lag-max [m]."))
         pipeline.run_roughness(args.files, args.out, overwrite=args.overwrite,
                                **_options(args, "x_unit", "height_unit", "encoding", "columns", "resample",
-                                          "lag_min", "lag_max"))
+                                          "lag_min", "lag_max", *READ_OPTION_NAMES))
 
     p.set_defaults(func=run)
 
@@ -176,7 +177,7 @@ def _add_fit(sub):
                    help="condition of a file without a condition column")
     p.add_argument("--resolution", type=Ranged("dx"), default=None,
                    help="profile resolution lambda_c [m] of the lambda_min flag (default 1e-6)")
-    _add_reader_options(p, log=True, velocity_unit=True, columns="velocity,mu")
+    _add_reader_options(p, log=True, velocity_unit=True, columns="velocity,mu", reader="read_friction")
     _add_material_options(p)
     _add_out(p, "fricxr-fit")
 
@@ -189,7 +190,7 @@ def _add_fit(sub):
                 (args.b is not None and b_range is not None,
                  lambda: f"--b {args.b:g} fixes b, --b-range bounds it when it is fitted: give one of them."),
                 (not lo < hi, f"--b-range {lo:g} {hi:g}: give LO < HI."))
-        read = _options(args, "encoding", "columns", "velocity_unit")
+        read = _options(args, "encoding", "columns", "velocity_unit", *READ_OPTION_NAMES)
         if _log_columns(args, _LOG_FILES["fit"])["velocity"]:
             read["log_velocity"] = True
         pipeline.run_fit(args.friction, args.material, args.surface, args.out, pressure=args.pressure,
@@ -227,7 +228,7 @@ def _add_persson(sub):
                    help="1: profile PSD [m^3], 2: areal PSD [m^4] (for text PSD files that do not say)")
     p.add_argument("--log-columns", type=_csv_list, default=None, metavar="NAME",
                    help="'aT' when the --shifts table holds log10 aT under a plain header (default: detected)")
-    _add_reader_options(p, units=True, columns="x,height")
+    _add_reader_options(p, units=True, columns="x,height", reader="read_profile")
     _add_material_options(p)
     _add_out(p, "fricxr-persson")
 
@@ -245,7 +246,8 @@ def _add_persson(sub):
                              q1_slope=args.q1_slope, flash_temperature=args.flash_temperature,
                              strain_softening=args.strain_softening,
                              material_representation=args.material_representation,
-                             **_options(args, "psd_dimension", "x_unit", "height_unit", "encoding", "columns"))
+                             **_options(args, "psd_dimension", "x_unit", "height_unit", "encoding", "columns",
+                                        *READ_OPTION_NAMES))
 
     p.set_defaults(func=run)
 
@@ -320,6 +322,11 @@ def main(argv=None) -> int:
     shown = warnings.formatwarning
     if not getattr(args, "debug", False):
         warnings.formatwarning = _one_line_warning
+    said = _ReadAs()
+    detect_log = logging.getLogger("fricxr.io.detect")
+    level = detect_log.level
+    detect_log.addHandler(said)
+    detect_log.setLevel(logging.INFO)
     try:   # numba and lmfit are loaded only when the command's input needs them (no warm_up here)
         args.func(args)
     except FricxrError as exc:
@@ -336,7 +343,17 @@ def main(argv=None) -> int:
                       "and report it)")
     finally:
         warnings.formatwarning = shown
+        detect_log.removeHandler(said)
+        detect_log.setLevel(level)
     return 0
+
+
+class _ReadAs(logging.Handler):
+    """Prints what the front door decided for each input file, one line each (``fricxr: read FILE: ...``)."""
+
+    def emit(self, record):
+        if record.levelno >= logging.INFO:
+            print(f"fricxr: read {record.getMessage()}", file=sys.stderr)
 
 
 if __name__ == "__main__":  # pragma: no cover

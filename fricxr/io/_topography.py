@@ -115,6 +115,11 @@ def read_topography(path, options=None, /, **kwargs) -> xr.Dataset:
             log.info("%s: read_profile cannot read it (%s); trying SurfaceTopography.", p.name, exc)
     else:
         first = None
+    text_only = [k for k in ("columns", "encoding", "sheet", "dx", "resample") if k in o.given()]
+    if text_only:
+        raise ReadError(f"{p}: {', '.join(f'{k}=' for k in text_only)}: the file is an instrument map read by "
+                        f"SurfaceTopography ({'; '.join(det.notes) or det.container}); the option applies to text "
+                        "exports only. Leave it out.")
     try:
         import SurfaceTopography as st
     except ImportError:

@@ -29,7 +29,8 @@ FLAGS = {
     "shifts": "--shifts", "b": "--b", "b_range": "--b-range", "tau0": "--tau0", "vc": "--vc",
     "modulus_ratio": "--modulus-ratio", "n": "--n", "q1": "--q1", "gamma": "--gamma", "resolution": "--resolution",
     "lag_min": "--lag-min", "lag_max": "--lag-max", "condition": "--condition", "overwrite": "--overwrite",
-    "deformation": "--deformation",
+    "deformation": "--deformation", "y_unit": "--y-unit", "dx": "--dx", "nodata": "--nodata", "format": "--format",
+    "layout": "--layout", "sheet": "--sheet",
 }
 #: the text master curve of ``--material`` (simulate, fit, persson)
 MATERIAL_FLAGS = {"units": "--material-units", "columns": "--material-columns",

@@ -1,10 +1,11 @@
 """The input files of the CLI runners, recognised by their content (not their name).
 
-A material, shift table or spectrum is a fricxr netCDF file when it starts
-with the netCDF-3 or HDF5 signature, else a text (or Eplexor ``.xls``) table
-read by the :mod:`fricxr.io` reader of its kind; a profile is a text export
-(:func:`fricxr.io.read_profile`) or, when it is binary, an instrument file
-read through SurfaceTopography (:func:`fricxr.io.read_topography`).  Reader
+Every file goes through the front door of :mod:`fricxr.io.detect` (a bounded
+prefix decides): a material, shift table or spectrum is a fricxr netCDF file
+when it starts with the netCDF-3 or HDF5 signature, else a text table or a
+workbook read by the :mod:`fricxr.io` reader of its kind; a profile is a text
+export (:func:`fricxr.io.read_profile`) or an instrument map read through
+SurfaceTopography (:func:`fricxr.io.read_topography`).  Reader
 options are passed on only when given; an option that does not apply to the
 file found is refused rather than ignored.
 """
@@ -17,37 +18,28 @@ from pathlib import Path
 from ..errors import FricxrError, ReadError
 from . import hints
 
-#: the first bytes of a netCDF-3 (classic, 64-bit offset, CDF-5) and of a netCDF-4 (HDF5) file
-_NETCDF_MAGIC = (b"CDF\x01", b"CDF\x02", b"CDF\x05", b"\x89HDF\r\n\x1a\n")
+def _container(path):
+    """The container the front door finds (:func:`fricxr.io.detect.sniff`), None when the file cannot be read."""
+    from ..io import detect
+    from ..errors import ReadError
+
+    try:
+        return detect.sniff(path, "profile").container
+    except (ReadError, OSError):
+        return None
 
 
 def is_netcdf(path) -> bool:
     """True when the file at ``path`` starts with a netCDF-3 or HDF5 signature (False when it cannot be read)."""
-    try:
-        with open(path, "rb") as fh:
-            head = fh.read(8)
-    except OSError:
-        return False
-    return head.startswith(_NETCDF_MAGIC)
+    return Path(path).is_file() and _container(path) == "netcdf"
 
 
 def is_binary(path) -> bool:
-    """True for a zip archive (x3p) or a file whose first 4 KiB hold NUL bytes that are not UTF-16 text.
+    """True for a file that is neither text, XML nor a workbook (a zip such as x3p, a binary map, ...).
 
     UTF-16 text (with a byte-order mark, or without one: NULs in every other byte) is text.
     """
-    try:
-        with open(path, "rb") as fh:
-            head = fh.read(4096)
-    except OSError:
-        return False
-    if head.startswith(b"PK\x03\x04"):
-        return True
-    if head.startswith((b"\xff\xfe", b"\xfe\xff", b"\xef\xbb\xbf")) or b"\x00" not in head:
-        return False
-    even, odd = head[0::2].count(b"\x00"), head[1::2].count(b"\x00")
-    utf16 = head.count(b"\x00") >= len(head) // 4 and (odd > 3 * max(even, 1) or even > 3 * max(odd, 1))
-    return not utf16
+    return Path(path).is_file() and _container(path) not in (None, "text", "xml", "xlsx", "xls")
 
 
 def call_reader(reader, path, *, flags=None, **options):
@@ -156,32 +148,18 @@ def open_shifts(path, **read_options):
 
 
 def read_surface_file(path, **read_options):
-    """A profile or map: a text export (:func:`fricxr.io.read_profile`) or an instrument file (read_topography).
-
-    A binary file (x3p, sur, opd, ...) goes to :func:`fricxr.io.read_topography`
-    (needs ``pip install "fricxr[topography]"``): its length unit, when the file
-    states none, comes from ``x_unit``/``height_unit`` (one unit for both
-    unless the installed reader takes them separately); options for text files
-    (columns, resample) are refused there.
+    """A profile or map through the front door: text exports, XML profiles and workbooks go to
+    :func:`fricxr.io.read_profile`, instrument maps (x3p, .mi, sur, opd, ...) to :func:`fricxr.io.read_topography`
+    (needs ``pip install "fricxr[topography]"``), each with the read options given (a unit per axis, ``nodata``,
+    ``format`` ...); an option that does not describe the file found is refused by the reader.
     """
-    from ..io import read_profile, read_topography
+    from ..io import detect, read_profile, read_topography
 
-    if not is_binary(path):
-        return call_reader(read_profile, path, **read_options)
-    given = {k: v for k, v in read_options.items() if v is not None}
-    params = inspect.signature(read_topography).parameters
-    options = {k: given.pop(k) for k in list(given) if k in params and params[k].kind != params[k].VAR_KEYWORD}
-    units = {given.pop(k) for k in ("x_unit", "height_unit") if k in given}
-    if len(units) > 1:
-        raise FricxrError(f"--x-unit and --height-unit differ ({sorted(units)}): {str(path)!r} is an instrument file "
-                          "read by SurfaceTopography, which takes one length unit for the whole file.")
-    if units:
-        options["unit"] = units.pop()
-    if given:
-        flags = ", ".join(hints.FLAGS.get(k, "--" + k.replace("_", "-")) for k in given)
-        raise FricxrError(f"{flags}: {str(path)!r} is a binary instrument file read by fricxr.io.read_topography; "
-                          "the option applies to text exports only. Leave it out.")
-    return call_reader(read_topography, path, flags=hints.TOPOGRAPHY_FLAGS, **options)
+    path = Path(path)
+    det = detect.sniff(path, "profile", read_options.get("format")) if path.is_file() else None
+    binary = det is not None and det.format in ("topography", "binary")
+    reader = read_topography if binary else read_profile
+    return call_reader(reader, path, flags=hints.TOPOGRAPHY_FLAGS if binary else None, **read_options)
 
 
 def open_spectrum(path, **read_options):

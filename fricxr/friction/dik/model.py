@@ -232,7 +232,8 @@ def _annotate(outs, prony, surf, points, options, sources):
         "gap_distance_note": _GAP_NOTES.get(options.closure_label, "d from the user's closure (A28)"),
         "mu_bound": _k.MU_BOUND,
     })
-    for key in ("test_temperature_source", "shift_source", "temperature_note"):
+    for key in ("test_temperature_source", "shift_source", "temperature_note", "shift_law", "flag_default_shift_law",
+                "shift_law_note"):
         if key in prony.attrs:
             ds.attrs[key] = prony.attrs[key]
     source = prony.attrs.get("shift_source")

@@ -289,6 +289,26 @@ def _shift_table(shifts, temperature, reference, what, stacklevel):
     return xr.DataArray(spline_at(tt, la, T), dims=temperature.dims, coords=temperature.coords), note
 
 
+def _default_law_statement(T, reference, wlf, what, stacklevel):
+    """Attrs (and a warning) when the default WLF constants shift the material to another temperature.
+
+    The default constants (C1 = 3.85, C2 = 91.2 K, THEORY.md §3.2) belong to the chapter's compound, not to
+    the user's material; a result computed with them away from the reference temperature says so.
+    """
+    away = np.abs(np.asarray(T.values, dtype=float) - reference) > 1e-9
+    if tuple(wlf) != tuple(WLF_CHAPTER) or not away.any():
+        return {}
+    C1, C2 = wlf
+    shown = ", ".join(f"{t:g}" for t in np.unique(np.asarray(T.values, dtype=float))[:6])
+    note = (f"the test temperature ({shown} degC) differs from the material's reference temperature ({reference:g} "
+            f"degC) and no shift table or law was given: the moduli were shifted with the default WLF law log10 aT "
+            f"= -C1 (T - Tr) / (C2 + T - Tr), C1 = {C1:g}, C2 = {C2:g} K (the constants of another compound, "
+            "THEORY.md §3.2), not this material's own")
+    warnings.warn(f"{what}: {note}; pass shifts= (the material's shift table) or wlf=(C1, C2) to state its law.",
+                  DataQualityWarning, stacklevel=stacklevel)
+    return {"flag_default_shift_law": 1, "shift_law_note": note}
+
+
 def resolve_material(material, temperature=None, shifts=None, *, wlf=WLF_CHAPTER, what="simulate", stacklevel=2,
                      representation=None, check_dik=True):
     """The material at the test temperature: a checked SI Prony Dataset with its shift ``log_aT``.
@@ -380,7 +400,10 @@ def resolve_material(material, temperature=None, shifts=None, *, wlf=WLF_CHAPTER
             C1, C2 = (float(x) for x in wlf)
             from ...dma.laws import wlf_log_aT
             log_aT = xr.apply_ufunc(wlf_log_aT, T, C1, C2, reference)
-            attrs.update(shift_source="WLF", wlf_C1=C1, wlf_C2=C2)
+            attrs.update(shift_source="WLF", wlf_C1=C1, wlf_C2=C2,
+                         shift_law=f"WLF log10 aT = -C1 (T - Tr) / (C2 + T - Tr), C1 = {C1:g}, C2 = {C2:g} K, "
+                                   f"Tr = {reference:g} degC")
+            attrs.update(_default_law_statement(T, reference, (C1, C2), what, stacklevel + 1))
         if not np.all(np.isfinite(np.asarray(log_aT.values, dtype=float))):
             raise ModelError(f"{what}: temperature: the shift factor is undefined (below the WLF singularity "
                              "T - T_ref <= -C2); use a tabulated shift table (shifts=...).")

@@ -272,8 +272,8 @@ def persson(material, psd, velocity, pressure, *, temperature=None, shifts=None,
                            representation=options.material_representation, check_dik=False)
     ln_aT = mat["log_aT"].drop_attrs() * math.log(10.0)
     mat = mat.drop_vars("log_aT")
-    t_info = {k: mat.attrs[k] for k in ("test_temperature_source", "shift_source", "wlf_C1", "wlf_C2")
-              if k in mat.attrs}
+    t_info = {k: mat.attrs[k] for k in ("test_temperature_source", "shift_source", "wlf_C1", "wlf_C2", "shift_law",
+                                        "flag_default_shift_law", "shift_law_note") if k in mat.attrs}
     v = _labelled(as_velocity(velocity, what="persson"), "velocity")
     p = _labelled(as_pressure(pressure, what="persson"), "pressure")
     c, psd_note = areal_psd(psd)
