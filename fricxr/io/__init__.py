@@ -1,6 +1,9 @@
 """fricxr.io: readers of instrument exports and the netCDF archive.
 
-Every reader checks the file (missing, directory, empty, truncated), converts to the
+Every reader goes through one front door (:mod:`fricxr.io.detect`: the content, then the layout,
+decide which reader and format; ``format=`` forces one; what was decided is in ``attrs['read_as']``),
+takes the layout vocabulary of :class:`ReadOptions` (``dx``, ``nodata``, ``x_unit``/``y_unit``/
+``height_unit``, ``layout='wide'``, ``sheet``) for what the file does not state, checks the file (missing, directory, empty, truncated), converts to the
 SI data model of :mod:`fricxr.schema` at the edge, masks bad points with a
 :class:`~fricxr.DataQualityWarning` instead of dropping them, and records
 provenance (source file, SHA-256, parameters) in the attrs.  Text readers detect the
@@ -17,7 +20,9 @@ from .profile import find_plates, read_profile, read_topography
 from .friction import read_friction
 from .netcdf import list_groups, open_dataset, open_datatree, to_netcdf
 from .psd import read_psd
+from . import detect
+from .options import ReadOptions
 
 __all__ = ["read_dma", "read_shift_table", "read_master_curve", "detect_dma_format",
            "read_profile", "read_topography", "find_plates", "read_friction",
-           "open_dataset", "open_datatree", "list_groups", "to_netcdf", "read_psd"]
+           "open_dataset", "open_datatree", "list_groups", "to_netcdf", "read_psd", "ReadOptions", "detect"]

@@ -347,7 +347,7 @@ def record(ds, det: Detection, *, layout=None, units=None, encoding=None, sheet=
     attrs.update(detected_reader=det.reader, detected_container=det.container, detected_format=det.format,
                  detected_forced=int(det.forced), detected_layout=layout or det.layout or "",
                  detected_encoding=encoding or det.encoding or "", detected_units=units or "",
-                 detected_sheet="" if sheet is None else re.sub(r"^xlsx? sheet ", "", str(sheet)))
+                 detected_sheet="" if sheet is None else re.sub(r"^xlsx? sheet ", "", str(sheet)).strip("'"))
     if det.notes:
         attrs["detected_notes"] = "; ".join(det.notes)
     attrs["read_as"] = summary(attrs)

@@ -133,7 +133,7 @@ class ReadOptions:
         if unknown:
             raise SchemaError(f"{reader}: unexpected keyword(s) {unknown}; the read options are "
                               f"{sorted(APPLIES[reader])}.")
-        set_ = {k: v for k, v in given.items() if v is not None}
+        set_ = {k: v for k, v in given.items() if v is not None or k == "nodata"}   # nodata=None: keep every value
         out = dataclasses.replace(base, **set_) if set_ else base
         foreign = [f.name for f in dataclasses.fields(cls) if f.name not in APPLIES[reader]
                    and getattr(out, f.name) != f.default]

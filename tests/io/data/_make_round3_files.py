@@ -105,7 +105,7 @@ def map_rounded():
 def map_irregular():
     """An x, y, z map (µm) on scattered positions (no grid): only resample can read it."""
     rng = np.random.default_rng(8)
-    x, y = rng.uniform(0, 20, 900), rng.uniform(0, 20, 900)
+    x, y = rng.uniform(0, 20, 2500), rng.uniform(0, 20, 2500)
     z = 0.3 * np.sin(x / 3) + 0.2 * np.cos(y / 2.5)
     rows = ["x (um),y (um),z (um)"] + [f"{a:.4f},{b:.4f},{c:.5f}" for a, b, c in zip(x, y, z)]
     (HERE / "map_scattered.csv").write_bytes(("\n".join(rows) + "\n").encode("ascii"))
@@ -129,7 +129,7 @@ def agilent_mi():
 
 def x3p_in_folder():
     """An x3p whose members sit in a folder inside the zip (as a zipped export folder is)."""
-    nx, ny = 32, 24
+    nx, ny = 96, 64
     z = rough(nx * ny, 1.5e-7, 10, corr=3).reshape(ny, nx)         # m
     xml = f"""<?xml version="1.0" encoding="UTF-8"?>
 <p:ISO5436_2 xmlns:p="http://www.opengps.eu/2008/ISO5436_2">

@@ -1,0 +1,429 @@
+"""Issue 28: one front door for every reader and command, the layout vocabulary, fill values as dropouts.
+
+The files are written by tests/io/data/_make_round3_files.py, each a case of the issue byte for byte
+(encodings, quoting, blank cells, fill values).  The reference values are what the instrument's own
+software reports, recomputed here from the numbers in the file with numpy: Rq of the defined points about
+their least-squares line (and the moduli of the generating Maxwell solid for the DMA tables).
+"""
+
+from __future__ import annotations
+
+import inspect
+import math
+import warnings
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+import fricxr
+import fricxr.io as fio
+from fricxr import cli
+from fricxr.errors import DataQualityWarning, FricxrError, ReadError, UnitError
+from fricxr.io import _nodata, detect
+
+DATA = Path(__file__).parent / "data" / "round3"
+sys_path = str(Path(__file__).parent / "data")
+
+
+def _maker():
+    import importlib.util
+
+    spec = importlib.util.spec_from_file_location("_make_round3_files", Path(sys_path) / "_make_round3_files.py")
+    mod = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(mod)
+    return mod
+
+
+def rq(x, z):
+    """Rq [units of z] of the defined points about their least-squares line (the instrument's Rq)."""
+    ok = np.isfinite(z)
+    a, b = np.polyfit(x[ok], z[ok], 1)
+    return float(np.sqrt(np.mean((z[ok] - (a * x[ok] + b)) ** 2)))
+
+
+def fricxr_rq(ds):
+    """Rq [m] as instruments compute it (the mean of the squared levelled heights) from fricxr's levelling;
+    fricxr.surface.rms_height (heights linear between points) agrees within 1 %."""
+    lev = fricxr.surface.level(ds[["height"]])
+    discrete = float(np.sqrt(np.nanmean(lev["height"].values ** 2)))
+    assert float(fricxr.surface.rms_height(lev)) == pytest.approx(discrete, rel=0.01)
+    return discrete
+
+
+def _quiet(call, *args, **kwargs):
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", DataQualityWarning)
+        return call(*args, **kwargs)
+
+
+# --------------------------------------------------------------------------
+# fill values: the stylus profile with -25400 µm on 53 % of its points
+# --------------------------------------------------------------------------
+
+def test_inch_fill_value_becomes_counted_dropouts():
+    raw = np.loadtxt(DATA / "stylus_nodata_inch.txt", skiprows=5)
+    x, z = raw[:, 0], raw[:, 1]
+    assert np.std(z) * 1e-3 == pytest.approx(12.7, abs=0.2)          # what was analysed before: mm, not µm
+    defined = z != -25400.0
+    assert (~defined).mean() == pytest.approx(0.53, abs=0.002)
+    with pytest.warns(DataQualityWarning, match=r"2123 of 4000 points .*-25400 um \(±1 inch"):
+        ds = fio.read_profile(DATA / "stylus_nodata_inch.txt")
+    assert ds.attrs["nodata_count"] == 2123 and ds.attrs["flag_nodata"] == 1
+    assert ds.attrs["dropout_fraction"] == pytest.approx(2123 / 4000)
+    ref = rq(x, np.where(defined, z, np.nan))
+    assert ref == pytest.approx(93.0, rel=0.05)
+    assert fricxr_rq(ds) * 1e6 == pytest.approx(ref, rel=0.01)
+    assert "2123 undefined point(s) (-25400 um)" in ds.attrs["read_as"]
+
+
+@pytest.mark.slow   # SurfaceTopography's import, a CLI run or a plot: seconds
+def test_fill_values_stay_dropouts_downstream():
+    ds = _quiet(fio.read_profile, DATA / "stylus_nodata_inch.txt")
+    lev = fricxr.surface.level(ds[["height"]])
+    h = fricxr.surface.hdc(lev)
+    assert np.all(np.isfinite(h["hdc"].values[:5])) and float(h["hdc"].max()) < (500e-6) ** 2
+    p = fricxr.surface.psd(lev)
+    assert np.isfinite(p["psd"].values).all()
+    import matplotlib
+    matplotlib.use("Agg")
+    ax = fricxr.plot.surface.profile(ds)
+    assert "53.1 % dropouts" in ax.get_title()
+
+
+def test_nodata_keyword_off_and_explicit():
+    with warnings.catch_warnings():
+        warnings.simplefilter("error", DataQualityWarning)
+        kept = fio.read_profile(DATA / "stylus_nodata_inch.txt", nodata=None)
+    assert "nodata_count" not in kept.attrs and np.isfinite(kept["height"].values).all()
+    given = _quiet(fio.read_profile, DATA / "stylus_nodata_inch.txt", nodata=-25400)
+    assert given.attrs["nodata_count"] == 2123
+
+
+@pytest.mark.parametrize("code, unit", [(1e38, "um"), (9.99e37, "nm"), (-999999.0, "nm"), (32767.0, "nm"),
+                                        (-2147483648.0, "nm"), (-25.4, "mm"), (25400.0, "um"), (-0.0254, "m")])
+def test_known_codes_are_found(code, unit):
+    z = np.sin(np.arange(500) / 7.0) * 3.0 * {"um": 1.0, "nm": 1e3, "mm": 1e-3, "m": 1e-6}[unit]    # ±3 µm
+    z[[10, 200]] = code                      # known codes need no run
+    mask, found = _nodata.find(z, unit)
+    assert mask.sum() == 2 and found == [code]
+
+
+def test_runs_of_an_extreme_value_and_real_extremes():
+    rng = np.random.default_rng(3)
+    z = rng.normal(0, 1.0, 1000)
+    z[100:160] = -77.125                      # an unknown fill value: a run, far outside the rest
+    mask, found = _nodata.find(z, "um")
+    assert mask.sum() == 60 and found == [-77.125]
+    z = rng.normal(0, 1.0, 1000)
+    z[z < -2.0] = -2.0                        # a clipped sensor: repeated minimum, but no gap
+    assert _nodata.find(z, "um")[0].sum() == 0
+    z = rng.normal(0, 1.0, 1000)
+    z[5] = -40.0                              # one spike, not a code: kept
+    assert _nodata.find(z, "um")[0].sum() == 0
+
+
+def test_fill_values_in_an_xyz_map(tmp_path):
+    n = 24
+    z = np.sin(np.arange(n * n) / 5.0)
+    z[:40] = 1e38
+    rows = [f"{i * 0.5} {j * 0.5} {z[j * n + i]:.6g}" for j in range(n) for i in range(n)]
+    (tmp_path / "m.txt").write_text("x (um) y (um) z (um)\n" + "\n".join(rows) + "\n")
+    with pytest.warns(DataQualityWarning, match="40 of 576"):
+        ds = fio.read_profile(tmp_path / "m.txt")
+    assert ds.attrs["undefined_count"] == 40 and ds.attrs["nodata_count"] == 40
+
+
+# --------------------------------------------------------------------------
+# layouts the file states
+# --------------------------------------------------------------------------
+
+def test_length_n_values_export():
+    lines = (DATA / "stylus_length_n.txt").read_text().split()
+    assert lines[:2] == ["4.000", "8000"]
+    with pytest.raises(UnitError, match="height_unit='um'"):
+        fio.read_profile(DATA / "stylus_length_n.txt")
+    ds = fio.read_profile(DATA / "stylus_length_n.txt", height_unit="um")
+    assert ds.attrs["detected_format"] == "length-n" and ds.sizes["x"] == 8000
+    assert ds.attrs["dx"] == pytest.approx(0.5e-6, rel=1e-12)
+    z = np.array(lines[2:], float)
+    assert fricxr_rq(ds) * 1e6 == pytest.approx(rq(np.arange(z.size) * 0.5, z), rel=1e-6)
+    forced = fio.read_profile(DATA / "stylus_length_n.txt", height_unit="um", dx="1 um")
+    assert forced.attrs["dx"] == pytest.approx(1e-6)
+
+
+def test_xml_profile_units_spacing_points():
+    ds = fio.read_profile(DATA / "profile_units_spacing.xml")
+    assert ds.attrs["detected_container"] == "xml" and ds.sizes["x"] == 2000
+    assert ds.attrs["dx"] == pytest.approx(0.25e-6) and ds.attrs["meta_name"] == "bead 7, track 2"
+    import re
+    z = np.array(re.findall(r"<P>([^<]+)</P>", (DATA / "profile_units_spacing.xml").read_text()), float)
+    assert fricxr_rq(ds) * 1e6 == pytest.approx(rq(np.arange(z.size) * 0.25, z), rel=1e-6)
+
+
+def test_xml_with_entities_is_refused(tmp_path):
+    p = tmp_path / "bomb.xml"
+    p.write_text('<?xml version="1.0"?><!DOCTYPE l [<!ENTITY a "aaaa">]><PROFILE><DATA>&a;</DATA></PROFILE>')
+    with pytest.raises(ReadError, match="DOCTYPE or entities"):
+        fio.read_profile(p)
+
+
+@pytest.mark.parametrize("name", ["units_line_count.txt", "header_units_count.txt"])
+def test_units_line_above_a_point_count(name):
+    raw = (DATA / name).read_bytes()
+    assert b"\xb5m \xb5m" in raw                                    # U+00B5 in Latin-1
+    with warnings.catch_warnings():
+        warnings.simplefilter("error", DataQualityWarning)          # the count matches: no warning
+        ds = fio.read_profile(DATA / name)
+    assert ds.sizes["x"] == 1500 and ds.attrs["dx"] == pytest.approx(0.5e-6)
+    assert ds.attrs["meta_n"] == "1500" and "number of points" in ds.attrs["reader_notes"]
+    data = np.loadtxt(DATA / name, skiprows=3 if name.startswith("header") else 2, encoding="latin-1")
+    assert fricxr_rq(ds) * 1e6 == pytest.approx(rq(data[:, 0], data[:, 1]), rel=1e-6)
+
+
+def test_cp949_greek_mu_with_empty_first_cells():
+    raw = (DATA / "profile_cp949_greek_mu.csv").read_bytes()
+    assert raw.startswith('"X(\u03bcm)","Z(\u03bcm)"'.encode("cp949")) and b"\xa5\xec" in raw[:12]
+    assert b"\r\n0.00,\r\n" in raw                                  # empty Z cells in the first rows
+    ds = fio.read_profile(DATA / "profile_cp949_greek_mu.csv")
+    assert ds.attrs["detected_encoding"] == "cp949" and ds.sizes["x"] == 1200
+    assert int(np.isnan(ds["height"].values).sum()) == 6 and ds.attrs["dx"] == pytest.approx(0.05e-6)
+    data = np.genfromtxt(DATA / "profile_cp949_greek_mu.csv", delimiter=",", skip_header=1, encoding="cp949")
+    assert fricxr_rq(ds) * 1e6 == pytest.approx(rq(data[:, 0], data[:, 1]), rel=1e-6)
+
+
+def test_micro_sign_and_greek_mu_read_alike(tmp_path):
+    for mu in ("\u00b5", "\u03bc"):
+        p = tmp_path / f"p{ord(mu)}.txt"
+        p.write_text(f"x ({mu}m)\tz ({mu}m)\n" + "".join(f"{i}\t{math.sin(i)}\n" for i in range(40)), "utf-8")
+        assert fio.read_profile(p).attrs["dx"] == pytest.approx(1e-6)
+
+
+# --------------------------------------------------------------------------
+# maps: units per axis, grids within tolerance, resample, routing
+# --------------------------------------------------------------------------
+
+def test_xyz_map_mm_mm_um_through_both_readers():
+    data = np.loadtxt(DATA / "map_xyz_mm_mm_um.xyz")
+    for read in (fio.read_profile, fio.read_topography):
+        ds = _quiet(read, DATA / "map_xyz_mm_mm_um.xyz", x_unit="mm", y_unit="mm", height_unit="um")
+        assert ds.sizes == {"y": 40, "x": 48} and ds.attrs["dx"] == pytest.approx(1e-5)
+        assert float(ds["height"].std()) == pytest.approx(data[:, 2].std() * 1e-6, rel=1e-9)
+
+
+def test_positions_rounded_to_hundredths_stay_on_the_grid():
+    ds = fio.read_profile(DATA / "map_rounded_positions.txt")
+    assert ds.sizes == {"y": 64, "x": 64}
+    assert ds.attrs["dx"] == pytest.approx(15.625e-6, rel=1e-5) and ds.attrs["undefined_count"] == 0
+
+
+@pytest.mark.slow   # SurfaceTopography's import, a CLI run or a plot: seconds
+def test_irregular_map_is_refused_then_resampled():
+    with pytest.raises(fricxr.errors.SchemaError, match="resample=True"):
+        fio.read_profile(DATA / "map_scattered.csv")
+    ds = fio.read_profile(DATA / "map_scattered.csv", resample=True)
+    assert ds.attrs["resampled"] == 1
+    gx, gy = np.meshgrid(ds["x"].values * 1e6, ds["y"].values * 1e6)
+    truth = 0.3 * np.sin(gx / 3) + 0.2 * np.cos(gy / 2.5)
+    ok = np.isfinite(ds["height"].values)
+    assert ok.mean() > 0.9
+    assert np.max(np.abs(ds["height"].values[ok] * 1e6 - truth[ok])) < 0.02    # linear interpolation error
+
+
+@pytest.mark.slow   # SurfaceTopography's import, a CLI run or a plot: seconds
+def test_agilent_mi_routed_to_the_map_reader_by_content():
+    pytest.importorskip("SurfaceTopography")
+    import SurfaceTopography as st
+
+    assert b"\x00" not in (DATA / "agilent_topography.mi").read_bytes()[:4096]   # a long text header
+    det = detect.sniff(DATA / "agilent_topography.mi", "profile")
+    assert det.container == "map" and det.reader == "read_topography"
+    ds = fio.read_profile(DATA / "agilent_topography.mi")          # forwarded, not parsed as text
+    ref = st.open_topography(str(DATA / "agilent_topography.mi")).topography()
+    assert np.allclose(ds["height"].values, ref.heights().T * 1e-6, rtol=1e-12, atol=0)
+
+
+@pytest.mark.slow   # SurfaceTopography's import, a CLI run or a plot: seconds
+def test_x3p_inside_a_folder_of_the_archive():
+    pytest.importorskip("SurfaceTopography")
+    import zipfile
+
+    ds = fio.read_topography(DATA / "zipped_folder.x3p")
+    with zipfile.ZipFile(DATA / "zipped_folder.x3p") as zf:
+        z = np.frombuffer(zf.read("scan_0412/bindata/data.bin"), "<f8").reshape(64, 96)
+    assert ds.sizes == {"y": 64, "x": 96} and float(ds["x"][1] - ds["x"][0]) == pytest.approx(5e-7)
+    assert float(ds["height"].std()) == pytest.approx(z.std(), rel=1e-12)
+
+
+@pytest.mark.slow   # SurfaceTopography's import, a CLI run or a plot: seconds
+def test_one_reason_when_surface_topography_fails(tmp_path):
+    pytest.importorskip("SurfaceTopography")
+    bad = tmp_path / "broken.mi"
+    bad.write_bytes(b"fileType      Image\nxPixels       64\n" + b"\x00\x01" * 100)
+    with pytest.raises(ReadError) as err:
+        fio.read_topography(bad)
+    text = str(err.value)
+    assert "MIReader" in text and "tried" not in text and len(text) < 600
+
+
+# --------------------------------------------------------------------------
+# DMA tables: wide layout, workbooks
+# --------------------------------------------------------------------------
+
+def test_wide_rheometer_table():
+    m = _maker()
+    sweep = fio.read_dma(DATA / "rheometer_wide.csv")
+    assert sweep.attrs["detected_layout"] == "wide" and sweep.attrs["deformation"] == "shear"
+    assert sweep["temperature"].values.tolist() == list(m.WIDE_T)
+    for t in m.WIDE_T:
+        for f in m.FREQS[::3]:
+            e1, e2 = m.moduli(f, t)
+            got = sweep.sel(temperature=t).sel(frequency=f, method="nearest")
+            assert float(got["storage_modulus"]) == pytest.approx(e1 / 3 * 1e6, rel=1e-5)
+            assert float(got["loss_modulus"]) == pytest.approx(e2 / 3 * 1e6, rel=1e-5)
+    with pytest.raises(fricxr.errors.SchemaError, match="layout='wide'"):
+        fio.read_dma(DATA / "rheometer_wide.csv", layout="sideways")
+
+
+def test_workbooks_sweep_master_curve_friction():
+    pytest.importorskip("openpyxl")
+    m = _maker()
+    sweep = fio.read_dma(DATA / "dma_sweep.xlsx")
+    assert sweep.attrs["detected_container"] == "xlsx" and sweep.attrs["detected_sheet"] == "Sweep"
+    e1, _ = m.moduli(m.FREQS[4], 20.0)
+    assert float(sweep["storage_modulus"].sel(temperature=20.0).isel(frequency=4)) == pytest.approx(e1 * 1e6, rel=1e-12)
+    master = fio.read_master_curve(DATA / "master_curve.xlsx")
+    assert master.attrs["reference_temperature"] == 0.0 and master.sizes["frequency"] == 41
+    f = float(master["frequency"][10])
+    assert float(master["loss_modulus"][10]) == pytest.approx(m.moduli(f, 0.0)[1] * 1e6, rel=1e-12)
+    mu = fio.read_friction(DATA / "friction.xlsx", sheet="mu(v)")
+    assert mu.sizes["velocity"] == 12 and mu.attrs["detected_sheet"] == "mu(v)"
+    with pytest.raises(ReadError, match="no sheet 'nope'"):
+        fio.read_friction(DATA / "friction.xlsx", sheet="nope")
+
+
+def test_missing_openpyxl_names_the_extra(monkeypatch):
+    import sys
+
+    monkeypatch.setitem(sys.modules, "openpyxl", None)
+    with pytest.raises(ReadError, match=r"pip install 'fricxr\[xlsx\]'"):
+        fio.read_master_curve(DATA / "master_curve.xlsx")
+
+
+# --------------------------------------------------------------------------
+# the front door itself
+# --------------------------------------------------------------------------
+
+READERS = sorted(n for n in fio.__all__ if n.startswith("read_"))
+#: a small file each reader reads
+FILES = {"read_profile": "units_line_count.txt", "read_topography": "units_line_count.txt",
+         "read_dma": "rheometer_wide.csv", "read_master_curve": "master_curve.xlsx",
+         "read_friction": "friction.xlsx", "read_shift_table": None, "read_psd": None}
+
+
+def test_every_reader_goes_through_the_front_door(monkeypatch, tmp_path):
+    assert set(READERS) == set(FILES)
+    (tmp_path / "shifts.csv").write_text("T (degC),log_aT\n0,1.2\n20,0\n40,-0.7\n")
+    (tmp_path / "psd.csv").write_text("q (1/m),C (m^3)\n" + "".join(f"{10 ** (3 + k / 5)},{1e-20 * 10 ** (-k / 4)}\n"
+                                                                      for k in range(20)))
+    calls = []
+    real = detect.sniff
+
+    def spy(path, kind, format=None):
+        calls.append(Path(path).name)
+        return real(path, kind, format)
+    monkeypatch.setattr(detect, "sniff", spy)
+    for name in READERS:
+        path = DATA / FILES[name] if FILES[name] else tmp_path / ("shifts.csv" if "shift" in name else "psd.csv")
+        calls.clear()
+        ds = _quiet(getattr(fio, name), path)
+        assert calls and calls[0] == path.name, name
+        assert ds.attrs["read_as"].startswith(ds.attrs["detected_reader"]), name
+        assert "detection" in ds.attrs.get(f"io.{name}_parameters", "detection") or "read_as" in ds.attrs
+
+
+class _Sniffed(Exception):
+    pass
+
+
+#: the inputs each command is given (the first file a command reads must go through detect.sniff)
+COMMAND_ARGS = {
+    "mastercurve": [str(DATA / "rheometer_wide.csv")],
+    "roughness": [str(DATA / "units_line_count.txt")],
+    "simulate": ["--material", str(DATA / "master_curve.xlsx"), "--surface", str(DATA / "units_line_count.txt")],
+    "fit": [str(DATA / "friction.xlsx"), "--material", str(DATA / "master_curve.xlsx"), "--surface",
+            str(DATA / "units_line_count.txt")],
+    "persson": [str(DATA / "master_curve.xlsx"), str(DATA / "units_line_count.txt"), "--pressure", "1e5"],
+    "demo": ["--real", "--quick"],          # the synthetic demo reads only fricxr netCDF archives (open_dataset)
+}
+#: commands that read no file
+NO_FILES = {"datasets"}
+
+
+def test_every_command_goes_through_the_front_door(monkeypatch, tmp_path, capsys):
+    names = {add.__name__.removeprefix("_add_") for add in cli.COMMANDS}
+    assert names == set(COMMAND_ARGS) | NO_FILES
+    seen = []
+
+    def stop(path, kind, format=None):
+        seen.append(Path(path))
+        raise _Sniffed(str(path))
+    monkeypatch.setattr(detect, "sniff", stop)
+    for command, args in COMMAND_ARGS.items():
+        seen.clear()
+        rc = cli.main([command, *args, "--out", str(tmp_path / command)])
+        assert rc == 2 and seen, command
+        assert "_Sniffed" in capsys.readouterr().err
+
+
+def test_cli_prints_what_it_decided_in_one_line(tmp_path, capsys):
+    assert cli.main(["roughness", str(DATA / "stylus_nodata_inch.txt"), "--out", str(tmp_path)]) == 0
+    lines = [ln for ln in capsys.readouterr().err.splitlines() if ln.startswith("fricxr: read ")]
+    assert lines == ["fricxr: read stylus_nodata_inch.txt: read_profile, format text, layout x-z, units x mm, z um, "
+                     "encoding utf-8, 2123 undefined point(s) (-25400 um)"]
+
+
+@pytest.mark.slow   # SurfaceTopography's import, a CLI run or a plot: seconds
+def test_cli_flags_and_messages_in_the_callers_spelling(tmp_path, capsys):
+    assert cli.main(["roughness", str(DATA / "stylus_length_n.txt"), "--out", str(tmp_path / "a")]) == 2
+    err = capsys.readouterr().err
+    assert "--height-unit um" in err and "height_unit=" not in err
+    assert cli.main(["roughness", str(DATA / "map_xyz_mm_mm_um.xyz"), "--x-unit", "mm", "--y-unit", "mm",
+                     "--height-unit", "um", "--out", str(tmp_path / "b")]) == 0
+    assert cli.main(["roughness", str(DATA / "stylus_nodata_inch.txt"), "--nodata", "off", "--format", "text",
+                     "--out", str(tmp_path / "c")]) == 0
+    assert "undefined" not in capsys.readouterr().err
+
+
+def test_sniff_reads_a_prefix_only(tmp_path, monkeypatch):
+    import tracemalloc
+
+    big = tmp_path / "big.txt"
+    with open(big, "wb") as fh:
+        fh.write(b"x (um) z (um)\n" + b"".join(b"%d %f\n" % (i, math.sin(i)) for i in range(2000)))
+        fh.truncate(200_000_000)                      # 200 MB (sparse): NULs after the text
+    monkeypatch.setattr(fricxr.io._files, "read_bytes", lambda p: pytest.fail("read the whole file"))
+    tracemalloc.start()
+    det = detect.sniff(big, "profile")
+    peak = tracemalloc.get_traced_memory()[1]
+    tracemalloc.stop()
+    assert det.container == "map" and peak < 2 * detect.SNIFF_BYTES + 200_000
+
+
+def test_format_forces_and_unknown_format_is_named(tmp_path):
+    p = tmp_path / "p.txt"
+    p.write_text("*****DATA*****\n")
+    with pytest.raises(ReadError, match=r"format='nope' is not a format of fricxr.io.read_profile"):
+        fio.read_profile(p, format="nope")
+    det = detect.sniff(DATA / "units_line_count.txt", "profile", "topography")
+    assert det.forced and det.reader == "read_topography"
+
+
+def test_read_profile_takes_at_most_ten_parameters_and_the_options_object():
+    for name in READERS:
+        assert len(inspect.signature(getattr(fio, name)).parameters) <= 10, name
+    o = fio.ReadOptions(height_unit="um", dx="0.5 um")
+    ds = fio.read_profile(DATA / "stylus_length_n.txt", o)
+    assert ds.attrs["dx"] == pytest.approx(0.5e-6)
+    with pytest.raises(FricxrError, match="layout= does not describe"):
+        fio.read_profile(DATA / "stylus_length_n.txt", o, layout="wide")
