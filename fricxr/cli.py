@@ -349,11 +349,12 @@ def main(argv=None) -> int:
 
 
 class _ReadAs(logging.Handler):
-    """Prints what the front door decided for each input file, one line each (``fricxr: read FILE: ...``)."""
+    """Prints what the front door decided for each input file, one line each on stdout (``fricxr: read FILE: ...``;
+    stderr keeps the one-line errors and warnings)."""
 
     def emit(self, record):
         if record.levelno >= logging.INFO:
-            print(f"fricxr: read {record.getMessage()}", file=sys.stderr)
+            print(f"fricxr: read {record.getMessage()}", file=sys.stdout)
 
 
 if __name__ == "__main__":  # pragma: no cover

@@ -130,7 +130,11 @@ def read_topography(path, options=None, /, **kwargs) -> xr.Dataset:
     try:
         reader = _open(st, p, det)
         stated = getattr(reader.default_channel, "unit", None)
-        units = None if stated is not None and "unit" not in st_kwargs else _given_units(p, o, st_kwargs)
+    except Exception as exc:  # noqa: BLE001 - the library raises many reader-specific classes
+        raise ReadError(_st_failure(st, p, det, exc, first)) from None
+    _refuse_units_of_a_stated_file(p, o, stated, st_kwargs)
+    units = None if stated is not None and "unit" not in st_kwargs else _given_units(p, o, st_kwargs)
+    try:
         topo = reader.topography(**st_kwargs)
     except Exception as exc:  # the library raises many reader-specific classes
         raise ReadError(_st_failure(st, p, det, exc, first)) from None
@@ -164,6 +168,24 @@ def read_topography(path, options=None, /, **kwargs) -> xr.Dataset:
 
     return detect.record(ds, det, layout="map" if topo.dim == 2 else "line scan",
                          units=f"{unit}" + (f", height {units[1]}" if units and units[1] != units[0] else ""))
+
+
+def _refuse_units_of_a_stated_file(p, o, stated, st_kwargs):
+    """x_unit/y_unit/height_unit describe files that state no unit: given for one that does (and differing), refused."""
+    if stated is None or "unit" in st_kwargs:
+        return
+    given = {k: getattr(o, k) for k in ("x_unit", "y_unit", "height_unit") if getattr(o, k)}
+    differ = [k for k, u in given.items() if not _same_unit(u, str(stated))]
+    if differ:
+        raise UnitError(f"{p}: the file states its length unit ({stated}); {', '.join(f'{k}=' for k in differ)} "
+                        "describe files that state none. Leave them out.")
+
+
+def _same_unit(a, b):
+    try:
+        return abs(float(_units.convert(1.0, a, b)) - 1.0) < 1e-12
+    except Exception:  # noqa: BLE001 - an unknown unit is not the file's
+        return False
 
 
 def _given_units(p, o, st_kwargs):

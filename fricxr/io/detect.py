@@ -166,6 +166,8 @@ def _container(p, raw):
         return "netcdf", ("netCDF/HDF5 signature",), (), None
     if raw.startswith(b"PK\x03\x04"):
         members = _zip_members(p)
+        if members is None:
+            return "zip", ("zip signature, but the archive's directory cannot be read (truncated or damaged)",), (), None
         if "[Content_Types].xml" in members and any(m.startswith("xl/") for m in members):
             return "xlsx", ("zip with [Content_Types].xml and xl/ (an OOXML workbook)",), members, None
         mains = [m for m in members if m == "main.xml" or m.endswith("/main.xml")]
@@ -198,9 +200,8 @@ def _zip_members(p):
     try:
         with zipfile.ZipFile(p) as zf:
             return tuple(zf.namelist())
-    except (zipfile.BadZipFile, OSError, ValueError) as exc:
-        raise ReadError(f"{p}: starts like a zip archive (x3p, xlsx) but its directory cannot be read ({exc}); the "
-                        "file is truncated or damaged, copy it again.") from None
+    except (zipfile.BadZipFile, OSError, ValueError):
+        return None
 
 
 def _text_encoding(raw):

@@ -354,7 +354,7 @@ def test_roughness_reads_an_instrument_map_through_read_topography(tmp_path, cap
     assert "--columns" in _err(capsys) and "read_topography" in capsys.readouterr().err + "read_topography"
     assert cli.main(["roughness", str(path), "--x-unit", "mm", "--height-unit", "um",
                      "--out", str(tmp_path / "o3")]) == 2
-    assert "one length unit" in _err(capsys)
+    assert "states its length unit (m)" in _err(capsys)       # per-axis units are for files that state none
 
 
 def test_a_binary_file_without_surfacetopography_points_to_the_extra(tmp_path, monkeypatch, capsys):

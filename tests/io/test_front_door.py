@@ -378,7 +378,7 @@ def test_every_command_goes_through_the_front_door(monkeypatch, tmp_path, capsys
 
 def test_cli_prints_what_it_decided_in_one_line(tmp_path, capsys):
     assert cli.main(["roughness", str(DATA / "stylus_nodata_inch.txt"), "--out", str(tmp_path)]) == 0
-    lines = [ln for ln in capsys.readouterr().err.splitlines() if ln.startswith("fricxr: read ")]
+    lines = [ln for ln in capsys.readouterr().out.splitlines() if ln.startswith("fricxr: read ")]
     assert lines == ["fricxr: read stylus_nodata_inch.txt: read_profile, format text, layout x-z, units x mm, z um, "
                      "encoding utf-8, 2123 undefined point(s) (-25400 um)"]
 
@@ -392,7 +392,7 @@ def test_cli_flags_and_messages_in_the_callers_spelling(tmp_path, capsys):
                      "--height-unit", "um", "--out", str(tmp_path / "b")]) == 0
     assert cli.main(["roughness", str(DATA / "stylus_nodata_inch.txt"), "--nodata", "off", "--format", "text",
                      "--out", str(tmp_path / "c")]) == 0
-    assert "undefined" not in capsys.readouterr().err
+    assert "undefined" not in capsys.readouterr().out
 
 
 def test_sniff_reads_a_prefix_only(tmp_path, monkeypatch):

@@ -261,11 +261,17 @@ def test_materials_stacked_by_the_dma_stage_simulate_like_each_compound(granite)
 
 
 def test_resolve_material_gives_the_shift_to_the_test_temperature(mat):
-    with warnings.catch_warnings():
-        warnings.simplefilter("error")
+    # the default law (the chapter's constants, another compound's) is stated: a warning, attrs and a flag (issue 28)
+    with pytest.warns(DataQualityWarning, match=r"default WLF law .* C1 = 3.85, C2 = 91.2 K"):
         r = resolve_material(mat, 40.0)
     assert float(r.log_aT) == pytest.approx(float(wlf_log_aT(40.0, 3.85, 91.2, 20.0)), rel=1e-12)
     assert r.attrs["shift_source"] == "WLF" and r.attrs["test_temperature_source"] == "argument"
+    assert r.attrs["flag_default_shift_law"] == 1 and "C1 = 3.85" in r.attrs["shift_law"]
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        chosen = resolve_material(mat, 40.0, wlf=(8.86, 101.6))      # a law the user chose: no warning
+        at_reference = resolve_material(mat, 20.0)
+    assert "flag_default_shift_law" not in chosen.attrs and "flag_default_shift_law" not in at_reference.attrs
     T = xr.DataArray([10.0, 30.0], dims="temperature", coords={"temperature": [10.0, 30.0]})
     r2 = resolve_material(mat, T)
     assert r2.log_aT.dims == ("temperature",) and float(r2.log_aT[0]) > 0 > float(r2.log_aT[1])
