@@ -108,18 +108,37 @@ def xml_profile(p, text, x_unit, height_unit, dx):
             data = el
         elif value and len(el) == 0:
             tags.setdefault(name, value)
+            unit_attr = next((v for k, v in el.attrib.items() if _local(k) in ("unit", "units")), None)
+            if unit_attr and name in _SPACING_TAGS:          # <SPACING unit="mm">0.25</SPACING>
+                tags.setdefault("spacingunit", unit_attr)
     if data is None:
         raise ReadError(f"{p}: no data element ({'/'.join(_DATA_TAGS[:3])}) in the XML profile; tags found: "
                         f"{sorted(tags)[:12]}.")
-    parts = [c.text for c in data] if len(data) else (data.text or "").split()
+    x_attr = None
+    if len(data):
+        parts = [_point_value(c) for c in data]
+        xs = [next((v for k, v in c.attrib.items() if _local(k) in ("x", "pos", "position")), None) for c in data]
+        x_attr = xs if all(v is not None for v in xs) else None
+    else:
+        parts = re.split(r"[\s,;]+", (data.text or "").strip())
     try:
         h = np.array([float(v) if v is not None and v.strip() else np.nan for v in parts], float)
+        xv = None if x_attr is None else np.array([float(v) for v in x_attr], float)
     except ValueError:
         raise ReadError(f"{p}: a data point of the XML profile is not a number; check the data element.") from None
     unit = next((tags[t] for t in _UNIT_TAGS if t in tags), None)
     hu = height_unit or (_clean(unit) if unit else None)
     xu = x_unit or _clean(next((tags[t] for t in _XUNIT_TAGS if t in tags), None) or unit) if (x_unit or unit) else None
     spacing = next((tags[t] for t in _SPACING_TAGS if t in tags), None)
+    if spacing is not None and "spacingunit" in tags and not _has_unit(spacing):
+        spacing = f"{spacing} {_clean(tags['spacingunit'])}"
+    if xv is not None and dx is None:           # <P x="0.25" z="1.2"/>: the positions are in the file
+        for u, arg in ((xu, "x_unit"), (hu, "height_unit")):
+            if u is None:
+                raise UnitError(f"{p}: the XML profile states no unit (a tag such as <UNITS>um</UNITS>); pass "
+                                f"{arg}='um'.")
+        attrs = {f"meta_{k}": v[:200] for k, v in tags.items()}
+        return xv, h, attrs, xu, hu
     if dx is None and spacing is None:
         raise ReadError(f"{p}: the XML profile states no spacing (a tag such as <SPACING>); pass dx= (a step in "
                         "x_unit).")
@@ -133,6 +152,19 @@ def xml_profile(p, text, x_unit, height_unit, dx):
     attrs = {f"meta_{k}": v[:200] for k, v in tags.items()}
     attrs["reader_notes"] = f"x built from the spacing {step:g} {xu}"
     return np.arange(h.size) * step, h, attrs, xu, hu
+
+
+def _point_value(el):
+    """The height of one data element: its text, else its z/height/value attribute."""
+    if (el.text or "").strip():
+        return el.text
+    return next((v for k, v in el.attrib.items() if _local(k) in ("z", "h", "height", "value", "y")), None)
+
+
+def _has_unit(text):
+    from ._columns import number_and_unit
+
+    return number_and_unit(text)[1] is not None
 
 
 def _clean(unit):

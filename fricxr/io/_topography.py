@@ -203,22 +203,44 @@ def _given_units(p, o, st_kwargs):
     return xu, hu
 
 
-def _open(st, p, det):
-    """SurfaceTopography's reader of ``p``; an x3p with its members in a folder is re-rooted in memory."""
-    if det.container == "x3p" and "main.xml" not in det.members:
-        import io
-        import zipfile
+#: the largest x3p member read from inside another zip archive (bytes)
+MAX_INNER_X3P = 2_000_000_000
 
+
+def _open(st, p, det):
+    """SurfaceTopography's reader of ``p``; an x3p with its members in a folder of the archive is re-rooted in
+    memory, and an x3p file inside a zip archive (a zipped export folder) is opened from it."""
+    import io
+    import zipfile
+
+    if det.container != "x3p" or "main.xml" in det.members:
+        return st.open_topography(str(p))
+    with zipfile.ZipFile(p) as src:
+        if not any(m == "main.xml" or m.endswith("/main.xml") for m in det.members):
+            inner = [m for m in det.members if m.lower().endswith(".x3p")]
+            if len(inner) > 1:
+                raise ReadError(f"{p}: the archive holds {len(inner)} x3p files ({inner[:4]}); extract the one to "
+                                "read.")
+            if src.getinfo(inner[0]).file_size > MAX_INNER_X3P:
+                raise ReadError(f"{p}: the x3p file {inner[0]!r} inside the archive is larger than "
+                                f"{MAX_INNER_X3P // 10**9} GB; extract it first.")
+            log.info("%s: reading the x3p file %r inside the archive.", p.name, inner[0])
+            buf = io.BytesIO(src.read(inner[0]))
+            with zipfile.ZipFile(buf) as x3p:
+                names = tuple(x3p.namelist())
+            if "main.xml" in names:
+                return st.IO.X3PReader(buf)
+            return _open(st, buf, dataclasses.replace(det, members=names))
         folder = next(m for m in det.members if m.endswith("/main.xml"))[: -len("main.xml")]
-        buf = io.BytesIO()
-        with zipfile.ZipFile(p) as src, zipfile.ZipFile(buf, "w") as dst:
+        out = io.BytesIO()
+        with zipfile.ZipFile(out, "w") as dst:
             for name in src.namelist():
                 if name.startswith(folder) and not name.endswith("/"):
                     dst.writestr(name[len(folder):], src.read(name))
-        buf.seek(0)
-        log.info("%s: the x3p members are in the folder %r of the archive; read from there.", p.name, folder)
-        return st.IO.X3PReader(buf)
-    return st.open_topography(str(p))
+    out.seek(0)
+    log.info("%s: the x3p members are in the folder %r of the archive; read from there.", getattr(p, "name", p),
+             folder)
+    return st.IO.X3PReader(out)
 
 
 def _st_failure(st, p, det, exc, first):

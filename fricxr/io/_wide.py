@@ -74,8 +74,24 @@ def _groups(table):
             cols["frequency"] = shared
         # the first group may start one column left of its storage column, on the shared frequency
         groups.append((t, cols))
-    if not all({"storage", "loss", "frequency"} <= set(c) for _, c in groups):
+    if all({"storage", "loss", "frequency"} <= set(c) for _, c in groups):
+        return groups
+    return _groups_in_order(starts, roles)
+
+
+def _groups_in_order(starts, roles):
+    """The i-th temperature with the i-th storage/loss pair when the temperature cells do not sit over the
+    first column of their group (centred or right-aligned over merged cells), each pair with the nearest
+    frequency column left of it; None unless the counts agree."""
+    storage = [j for j, r in enumerate(roles) if r == "storage"]
+    loss = [j for j, r in enumerate(roles) if r == "loss"]
+    freq = [j for j, r in enumerate(roles) if r == "frequency"]
+    if not (len(storage) == len(loss) == len(starts) >= 2) or not freq or freq[0] > storage[0]:
         return None
+    groups = []
+    for (_, t), js, jl in zip(starts, storage, loss):
+        jf = max(j for j in freq if j < js)
+        groups.append((t, {"storage": js, "loss": jl, "frequency": jf}))
     return groups
 
 

@@ -81,31 +81,40 @@ def _xls_sheets(p):
     return book.sheet_names(), rows
 
 
-def sheet_text(p, container: str, sheet=None) -> tuple[str, str]:
-    """(tab-separated text of the chosen sheet, ``"xlsx sheet 'Name'"``)."""
-    names, rows = _xlsx_sheets(p) if container == "xlsx" else _xls_sheets(p)
-    if sheet is not None:
-        name = _chosen(p, names, sheet)
-        table = rows(name)
-    else:
-        best = None
-        for name in names:
-            table = rows(name)
-            count = _numbers(table)
-            if count >= 4 and (best is None or count > best[2]):
-                best = (name, table, count)
-                break                               # the first sheet with a table of numbers
-        if best is None:
-            raise ReadError(f"{p}: no sheet of the workbook holds a table of numbers (sheets: {names}); pass sheet= "
-                            "naming the sheet with the data.")
-        name, table = best[0], best[1]
+def _text(table):
     lines = ["\t".join(_cell(v) for v in r).rstrip("\t") for r in table]
     while lines and not lines[-1].strip():
         lines.pop()
-    if not any(line.strip() for line in lines):
-        raise ReadError(f"{p}: sheet {name!r} is empty; pass sheet= naming the sheet with the data "
-                        f"(sheets: {names}).")
-    return "\n".join(lines) + "\n", f"{container} sheet {name!r}"
+    return "\n".join(lines) + "\n"
+
+
+def sheet_text(p, container: str, sheet=None, prefer=None) -> tuple[str, str]:
+    """(tab-separated text of the chosen sheet, ``"xlsx sheet 'Name'"``).
+
+    Without ``sheet``: the first sheet that holds a table of numbers and, when ``prefer`` (a function of
+    the sheet's text) is given, that it accepts; else the first sheet with numbers.
+    """
+    names, rows = _xlsx_sheets(p) if container == "xlsx" else _xls_sheets(p)
+    if sheet is not None:
+        name = _chosen(p, names, sheet)
+        text = _text(rows(name))
+        if not text.strip():
+            raise ReadError(f"{p}: sheet {name!r} is empty; pass sheet= naming the sheet with the data "
+                            f"(sheets: {names}).")
+        return text, f"{container} sheet {name!r}"
+    first = None
+    for name in names:
+        table = rows(name)
+        if _numbers(table) < 4:
+            continue
+        text = _text(table)
+        if prefer is None or prefer(text):
+            return text, f"{container} sheet {name!r}"
+        first = first or (text, name)
+    if first is None:
+        raise ReadError(f"{p}: no sheet of the workbook holds a table of numbers (sheets: {names}); pass sheet= "
+                        "naming the sheet with the data.")
+    return first[0], f"{container} sheet {first[1]!r}"
 
 
 def _chosen(p, names, sheet):

@@ -171,6 +171,10 @@ def _container(p, raw):
         if "[Content_Types].xml" in members and any(m.startswith("xl/") for m in members):
             return "xlsx", ("zip with [Content_Types].xml and xl/ (an OOXML workbook)",), members, None
         mains = [m for m in members if m == "main.xml" or m.endswith("/main.xml")]
+        inner = [m for m in members if m.lower().endswith(".x3p")]
+        if not mains and inner:
+            return "x3p", (f"zip archive holding the x3p file {inner[0]!r}" + (
+                f" and {len(inner) - 1} more" if len(inner) > 1 else ""),), members, None
         if mains:
             where = "" if "main.xml" in mains else f" (inside the folder {mains[0].rsplit('/', 1)[0]!r})"
             return "x3p", (f"zip with main.xml{where}",), members, None
@@ -301,18 +305,43 @@ def _dma_format(text):
 def read_text(det: Detection, encoding: str | None = None, sheet=None) -> tuple[str, str]:
     """The text a table reader parses: the decoded file, or a workbook sheet as tab-separated rows.
 
-    Returns ``(text, how)``: ``how`` is the encoding used, or ``"xlsx sheet 'Name'"``.
+    Returns ``(text, how)``: ``how`` is the encoding used, or ``"xlsx sheet 'Name'"``.  Without ``sheet``
+    the first sheet whose table has the columns of the reader's kind is taken (:func:`_fits_kind`).
     """
     from . import _encoding, _workbook
 
     if det.container in ("xlsx", "xls"):
-        return _workbook.sheet_text(det.path, det.container, sheet)
+        return _workbook.sheet_text(det.path, det.container, sheet, prefer=lambda t: _fits_kind(t, det))
     if det.container not in ("text", "xml"):
         raise ReadError(_not_text(det))
     if sheet is not None:
         raise ReadError(f"{det.path}: sheet={sheet!r} names a sheet of a workbook, but the file is text; leave "
                         "it out.")
     return _encoding.read_text(det.path, encoding)
+
+
+#: column names (normalised) one of which a sheet must have for a reader's kind
+_KIND_COLUMNS = {
+    "master_curve": ("f", "frequency", "freq", "omega", "reduced_frequency", "f_red", "fr", "a_t_f", "at_f"),
+    "dma": ("t", "temperature", "temp", "ts", "tr", "t_set"),
+    "shifts": ("log_at", "at", "a_t", "log10_at", "log_a_t", "shift"),
+    "friction": ("mu", "cof", "friction_coefficient", "friction", "μ", "µ"),
+    "psd": ("q", "c", "psd", "wavenumber"),
+    "profile": ("x", "z", "height", "h", "distance"),
+}
+
+
+def _fits_kind(text, det):
+    """Whether a sheet's table names a column the reader's kind needs (a cheap look at the header)."""
+    from ._columns import normalise_name
+    from ._table import read_table
+
+    try:
+        names = read_table(text, det.path, mixed=True).names
+    except ReadError:
+        return False
+    keys = {normalise_name(n).split("_(")[0] for n in names} | {normalise_name(n).split("_")[0] for n in names}
+    return bool(keys & set(_KIND_COLUMNS.get(det.kind, ())))
 
 
 def _not_text(det):

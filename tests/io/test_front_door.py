@@ -427,3 +427,62 @@ def test_read_profile_takes_at_most_ten_parameters_and_the_options_object():
     assert ds.attrs["dx"] == pytest.approx(0.5e-6)
     with pytest.raises(FricxrError, match="layout= does not describe"):
         fio.read_profile(DATA / "stylus_length_n.txt", o, layout="wide")
+
+
+# --------------------------------------------------------------------------
+# variants a held-out file may take
+# --------------------------------------------------------------------------
+
+def test_wide_table_with_a_units_row_and_temperatures_over_the_loss_columns(tmp_path):
+    m = _maker()
+    rows = ["\t" + "\t".join(f"\tT = {t:g}°C" for t in m.WIDE_T),               # right-aligned over merged cells
+            "f\t" + "\t".join("G'\tG''" for _ in m.WIDE_T), "Hz\t" + "\t".join("MPa\tMPa" for _ in m.WIDE_T)]
+    for f in m.FREQS:
+        rows.append(f"{f:.6g}\t" + "\t".join(f"{e1 / 3:.7g}\t{e2 / 3:.7g}" for e1, e2 in (m.moduli(f, t)
+                                                                                         for t in m.WIDE_T)))
+    (tmp_path / "w.txt").write_text("\n".join(rows) + "\n", encoding="utf-8")
+    sweep = fio.read_dma(tmp_path / "w.txt")
+    assert sweep["temperature"].values.tolist() == list(m.WIDE_T)
+    e1, _ = m.moduli(m.FREQS[2], 40.0)
+    assert float(sweep["storage_modulus"].sel(temperature=40.0)[2]) == pytest.approx(e1 / 3 * 1e6, rel=1e-6)
+
+
+def test_workbook_sheet_chosen_by_its_columns(tmp_path):
+    openpyxl = pytest.importorskip("openpyxl")
+    m = _maker()
+    wb = openpyxl.Workbook()
+    ws = wb.active
+    ws.title = "Shift factors"
+    ws.append(["T (°C)", "log aT"])
+    for t in (-20, 0, 20, 40):
+        ws.append([t, -8.86 * t / (101.6 + t)])
+    ws = wb.create_sheet("Master")
+    ws.append(["Tref: 0 °C"])
+    ws.append(["f (Hz)", "E' (MPa)", "E'' (MPa)"])
+    for k in range(20):
+        f = 10 ** (-4 + 0.4 * k)
+        ws.append([f, *m.moduli(f, 0.0)])
+    wb.save(tmp_path / "book.xlsx")
+    master = fio.read_master_curve(tmp_path / "book.xlsx")
+    assert master.attrs["detected_sheet"] == "Master" and master.sizes["frequency"] == 20
+    shifts = fio.read_shift_table(tmp_path / "book.xlsx")
+    assert shifts.attrs["detected_sheet"] == "Shift factors" and shifts.attrs["reference_temperature"] == 0.0
+
+
+def test_xml_variants_comma_list_attribute_points_and_spacing_unit(tmp_path):
+    (tmp_path / "a.xml").write_text('<Profile><Header><Units>um</Units><Spacing unit="mm">0.001</Spacing></Header>'
+                                    "<Data>" + ",".join(f"{math.sin(i):.5f}" for i in range(100)) + "</Data></Profile>")
+    assert fio.read_profile(tmp_path / "a.xml").attrs["dx"] == pytest.approx(1e-6)
+    (tmp_path / "b.xml").write_text("<Profile><Units>nm</Units><Data>" + "".join(
+        f'<Point x="{i * 0.5}" z="{math.sin(i):.5f}"/>' for i in range(100)) + "</Data></Profile>")
+    ds = fio.read_profile(tmp_path / "b.xml")
+    assert ds.attrs["dx"] == pytest.approx(0.5e-9) and float(ds["height"].max()) == pytest.approx(1e-9, rel=1e-3)
+
+
+@pytest.mark.slow   # SurfaceTopography's import
+def test_x3p_file_inside_a_zipped_export_folder():
+    pytest.importorskip("SurfaceTopography")
+    a = fio.read_topography(DATA / "export_folder.zip")
+    b = fio.read_topography(DATA / "zipped_folder.x3p")
+    assert "scan_0412.x3p" in a.attrs["detected_notes"]
+    np.testing.assert_array_equal(a["height"].values, b["height"].values)

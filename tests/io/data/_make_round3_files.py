@@ -154,6 +154,14 @@ def x3p_in_folder():
         zf.writestr("scan_0412/bindata/data.bin", z.astype("<f8").tobytes())   # x fastest
         zf.writestr("scan_0412/md5checksum.hex", "0" * 32 + " *main.xml\n")
     (HERE / "zipped_folder.x3p").write_bytes(buf.getvalue())
+    # the same scan as a proper x3p, zipped with its export folder (a .zip holding folder/scan.x3p)
+    flat = io.BytesIO()
+    with zipfile.ZipFile(buf) as src, zipfile.ZipFile(flat, "w", zipfile.ZIP_DEFLATED) as dst:
+        for name in src.namelist():
+            dst.writestr(name.split("/", 1)[1], src.read(name))
+    with zipfile.ZipFile(HERE / "export_folder.zip", "w", zipfile.ZIP_DEFLATED) as zf:
+        zf.writestr("export_2020-01-01/readme.txt", "scan of sample 4\n")
+        zf.writestr("export_2020-01-01/scan_0412.x3p", flat.getvalue())
 
 
 # --- DMA / friction: the twelve-element Maxwell solid of _make_reader_files.py ------------------
