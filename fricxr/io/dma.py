@@ -201,6 +201,9 @@ def _read_blocks(p, format, encoding, units, temperature_resolution, columns, o=
             p, "xls"):
         blocks, meta = _eplexor_blocks(p, temperature_resolution)
         return blocks, meta, fmt, det
+    if fmt == "eplexor" and det.container != "xls":
+        raise ReadError(f"{p}: format='eplexor' reads Netzsch Eplexor .xls workbooks; this file is "
+                        f"{det.container}. Leave format out to detect it.")
     text, used = detect.read_text(det, encoding, o.sheet)
     if det.container in ("xlsx", "xls"):
         fmt = detect._dma_format(text) if format is None else format
