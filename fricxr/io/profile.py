@@ -140,8 +140,7 @@ def read_profile(path, options=None, /, **layout) -> xr.Dataset:
     if fmt == "captif":
         x, h, attrs, xu, hu = _captif(p, text)
         xu, hu = o.x_unit or xu, o.height_unit or hu
-        h = _nodata.apply(h, hu, o.nodata, p, attrs)
-        if o.trim_plates:
+        if o.trim_plates:               # the raised plates first: a level far above the road is not a fill value
             x, h, attrs = _trim_plates(p, x, h, attrs, xu, hu, o.plate_threshold, o.plate_buffer)
         lines = None
     elif fmt == "dektak":
@@ -159,8 +158,7 @@ def read_profile(path, options=None, /, **layout) -> xr.Dataset:
             ds = _areal_text.build(p, parsed, params, o)
             return detect.record(ds, det, layout="x-y-z map", units=_units_text(parsed.units, "xyz"), encoding=used)
         x, h, lines, attrs, xu, hu = parsed
-    if fmt != "captif":
-        h = _nodata.apply(h, hu, o.nodata, p, attrs)
+    h = _nodata.apply(h, hu, o.nodata, p, attrs)
     attrs.update(source_format=fmt, encoding=used)
     x = _to_m(x, xu, p, "x", "x_unit", used)
     h = _to_m(h, hu, p, "height", "height_unit", used)

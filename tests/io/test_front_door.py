@@ -486,3 +486,29 @@ def test_x3p_file_inside_a_zipped_export_folder():
     b = fio.read_topography(DATA / "zipped_folder.x3p")
     assert "scan_0412.x3p" in a.attrs["detected_notes"]
     np.testing.assert_array_equal(a["height"].values, b["height"].values)
+
+
+@pytest.mark.parametrize("command, reader", [("roughness", "read_profile"), ("persson", "read_profile"),
+                                             ("mastercurve", "read_dma"), ("fit", "read_friction")])
+def test_read_option_flags_have_the_keywords_names(command, reader, capsys):
+    from fricxr._cli_options import READ_OPTION_NAMES
+    from fricxr.io.options import APPLIES
+
+    with pytest.raises(SystemExit):
+        cli.main([command, "--help"])
+    text = capsys.readouterr().out
+    for name in READ_OPTION_NAMES:
+        flag = "--" + name.replace("_", "-")
+        wanted = name in APPLIES[reader] and not (name == "format" and len(detect.FORMATS[
+            {"read_profile": "profile", "read_dma": "dma", "read_friction": "friction"}[reader]]) < 2)
+        assert (flag in text) == wanted, (command, flag)
+    from fricxr.pipeline.hints import FLAGS
+    assert all(FLAGS[n] == "--" + n.replace("_", "-") for n in READ_OPTION_NAMES)
+
+
+def test_captif_plates_are_not_taken_for_fill_values(captif):
+    with warnings.catch_warnings():
+        warnings.simplefilter("error", DataQualityWarning)
+        for f in sorted(captif.glob("*.dat"))[:3]:
+            ds = fio.read_profile(f)
+            assert "nodata_count" not in ds.attrs
