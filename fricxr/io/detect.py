@@ -381,6 +381,9 @@ def record(ds, det: Detection, *, layout=None, units=None, encoding=None, sheet=
     if det.notes:
         attrs["detected_notes"] = "; ".join(det.notes)
     attrs["read_as"] = summary(attrs)
+    if attrs.get("history"):            # the provenance line of the read says how the file was read
+        head, _, last = attrs["history"].rpartition("\n")
+        attrs["history"] = (head + "\n" if head else "") + f"{last} (read as: {attrs['read_as']})"
     ds.attrs = attrs
     log.info("%s: %s", det.path.name, attrs["read_as"])
     return ds

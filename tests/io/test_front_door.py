@@ -339,7 +339,7 @@ def test_every_reader_goes_through_the_front_door(monkeypatch, tmp_path):
         ds = _quiet(getattr(fio, name), path)
         assert calls and calls[0] == path.name, name
         assert ds.attrs["read_as"].startswith(ds.attrs["detected_reader"]), name
-        assert "detection" in ds.attrs.get(f"io.{name}_parameters", "detection") or "read_as" in ds.attrs
+        assert ds.attrs["history"].splitlines()[-1].endswith(f"(read as: {ds.attrs['read_as']})"), name
 
 
 class _Sniffed(Exception):
