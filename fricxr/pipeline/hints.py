@@ -30,7 +30,7 @@ FLAGS = {
     "modulus_ratio": "--modulus-ratio", "n": "--n", "q1": "--q1", "gamma": "--gamma", "resolution": "--resolution",
     "lag_min": "--lag-min", "lag_max": "--lag-max", "condition": "--condition", "overwrite": "--overwrite",
     "deformation": "--deformation", "y_unit": "--y-unit", "dx": "--dx", "nodata": "--nodata", "format": "--format",
-    "layout": "--layout", "sheet": "--sheet",
+    "layout": "--layout", "sheet": "--sheet", "wlf": "--wlf",
 }
 #: the text master curve of ``--material`` (simulate, fit, persson)
 MATERIAL_FLAGS = {"units": "--material-units", "columns": "--material-columns",
