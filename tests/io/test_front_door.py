@@ -376,7 +376,14 @@ def test_every_command_goes_through_the_front_door(monkeypatch, tmp_path, capsys
         assert "_Sniffed" in capsys.readouterr().err
 
 
-def test_cli_prints_what_it_decided_in_one_line(tmp_path, capsys):
+def test_cli_prints_what_it_decided_in_one_line(tmp_path, capsys, monkeypatch):
+    from fricxr import pipeline
+    from fricxr.pipeline.inputs import read_surface_file
+
+    def read_only(files, out, **options):       # the command's reading, without the fits and figures
+        keep = {k: v for k, v in options.items() if k not in ("lag_min", "lag_max", "overwrite")}
+        return [read_surface_file(f, **keep) for f in files]
+    monkeypatch.setattr(pipeline, "run_roughness", read_only)
     assert cli.main(["roughness", str(DATA / "stylus_nodata_inch.txt"), "--out", str(tmp_path)]) == 0
     lines = [ln for ln in capsys.readouterr().out.splitlines() if ln.startswith("fricxr: read ")]
     assert lines == ["fricxr: read stylus_nodata_inch.txt: read_profile, format text, layout x-z, units x mm, z um, "
