@@ -39,20 +39,29 @@ def _count_check(p, announced, found, what):
                       "cut or the header wrong.", DataQualityWarning, stacklevel=5)
 
 
-def length_n(p, text, x_unit, height_unit, dx):
-    """(x, h, attrs, x unit, height unit) of a "length, N, values" export."""
+def length_n(p, text, x_unit, height_unit, dx, forced=False):
+    """(x, h, attrs, x unit, height unit) of a "length, N, values" export.
+
+    Detected (not forced), the count must match the values: two numbers heading a column of heights could
+    be heights themselves.
+    """
     lines = [ln.strip() for ln in text.split("\n") if ln.strip()]
     found = length_n_header(lines[:8])
     if found is None:
         raise ReadError(f"{p}: not a 'length, N, values' export (the first two lines are not a length and a "
                         "number of points); pass format='text' for a plain table.")
     length, n = found
+    comma = "," in lines[0] or any("," in v for v in lines[2:12])       # decimal commas (one value per line)
     try:
-        h = np.array([float(v) for v in lines[2:]], float)
+        h = np.array([float(v.replace(",", ".") if comma else v) for v in lines[2:]], float)
     except ValueError:
         bad = next(i for i, v in enumerate(lines[2:]) if not _is_float(v))
         raise ReadError(f"{p}: value {bad + 1} after the length and count lines, {lines[2 + bad]!r}, is not a "
                         "number; a 'length, N, values' export holds one height per line.") from None
+    if not forced and h.size != n:
+        raise ReadError(f"{p}: the first two lines read as an evaluation length ({length:g} mm) and a number of "
+                        f"points ({n}), but {h.size} values follow: a cut 'length, N, values' export (pass "
+                        "format='length-n' to read it anyway) or a column of heights (pass format='text' and dx=).")
     _count_check(p, n, h.size, "second line")
     xu = x_unit or "mm"
     step = _step(p, dx, xu) if dx is not None else length / n
@@ -66,7 +75,7 @@ def length_n(p, text, x_unit, height_unit, dx):
 
 def _is_float(v):
     try:
-        float(v)
+        float(v.replace(",", "."))
         return True
     except ValueError:
         return False

@@ -274,7 +274,7 @@ def _profile_format(text):
     return "text", ""
 
 
-_NUMBER = re.compile(r"^\s*[-+]?(?:\d+\.?\d*|\.\d+)(?:[eE][-+]?\d+)?\s*$")
+_NUMBER = re.compile(r"^\s*[-+]?(?:\d+[.,]?\d*|[.,]\d+)(?:[eE][-+]?\d+)?\s*$")
 
 
 def length_n_header(lines):
@@ -283,8 +283,8 @@ def length_n_header(lines):
     rows = [ln for ln in lines if ln.strip()]
     if len(rows) < 4 or not all(_NUMBER.match(r) for r in rows[:4]):
         return None
-    length, n = float(rows[0]), float(rows[1])
-    if not (length > 0 and n == int(n) and n >= 2 and "." not in rows[1] and "e" not in rows[1].lower()):
+    length, n = float(rows[0].replace(",", ".")), float(rows[1].replace(",", "."))
+    if not (length > 0 and n == int(n) and n >= 2 and not re.search(r"[.,eE]", rows[1])):
         return None
     return length, int(n)
 

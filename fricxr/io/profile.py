@@ -148,8 +148,10 @@ def read_profile(path, options=None, /, **layout) -> xr.Dataset:
         xu, hu = o.x_unit or xu, o.height_unit or hu
         lines = None
     elif fmt in ("length-n", "xml"):
-        reader = _profile_layouts.length_n if fmt == "length-n" else _profile_layouts.xml_profile
-        x, h, attrs, xu, hu = reader(p, text, o.x_unit, o.height_unit, o.dx)
+        if fmt == "length-n":
+            x, h, attrs, xu, hu = _profile_layouts.length_n(p, text, o.x_unit, o.height_unit, o.dx, det.forced)
+        else:
+            x, h, attrs, xu, hu = _profile_layouts.xml_profile(p, text, o.x_unit, o.height_unit, o.dx)
         lines = None
     else:
         parsed = _plain(p, text, o.x_unit, o.height_unit, o.columns, used, o.y_unit, o.dx)

@@ -152,6 +152,15 @@ def test_length_n_values_export():
     assert forced.attrs["dx"] == pytest.approx(1e-6)
 
 
+def test_two_numbers_heading_heights_are_no_length_n_header_unless_the_count_fits(tmp_path):
+    p = tmp_path / "h.txt"
+    p.write_text("0.5\n2\n" + "".join(f"{math.sin(i):.4f}\n" for i in range(40)))      # heights, the 2nd an integer
+    with pytest.raises(ReadError, match=r"2 \(points\).*42|format='text' and dx="):
+        fio.read_profile(p, height_unit="um")
+    ds = fio.read_profile(p, format="text", dx="1 um", height_unit="um")
+    assert ds.sizes["x"] == 42
+
+
 def test_xml_profile_units_spacing_points():
     ds = fio.read_profile(DATA / "profile_units_spacing.xml")
     assert ds.attrs["detected_container"] == "xml" and ds.sizes["x"] == 2000
