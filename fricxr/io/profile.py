@@ -134,6 +134,7 @@ def read_profile(path, options=None, /, **layout) -> xr.Dataset:
 
         return _map(p, o)
     text, used = detect.read_text(det, o.encoding, o.sheet)
+    sheet, used = (used, None) if det.container in ("xlsx", "xls") else (None, used)
     fmt = det.format
     params = {"detection": det.format, **o.given()}
     _refuse_dx(p, o, fmt)
@@ -158,7 +159,8 @@ def read_profile(path, options=None, /, **layout) -> xr.Dataset:
         if isinstance(parsed, _areal_text.ArealColumns):          # x, y, z rows: a map over (y, x)
             parsed.attrs.update(encoding=used)
             ds = _areal_text.build(p, parsed, params, o)
-            return detect.record(ds, det, layout="x-y-z map", units=_units_text(parsed.units, "xyz"), encoding=used)
+            return detect.record(ds, det, layout="x-y-z map", units=_units_text(parsed.units, "xyz"), encoding=used,
+                                 sheet=sheet)
         x, h, lines, attrs, xu, hu = parsed
     h = _nodata.apply(h, hu, o.nodata, p, attrs)
     attrs.update(source_format=fmt, encoding=used)
@@ -166,9 +168,10 @@ def read_profile(path, options=None, /, **layout) -> xr.Dataset:
     h = _to_m(h, hu, p, "height", "height_unit", used)
     ds = _build(p, x, h, lines, attrs, o.resample, o.uniform_rtol)
     ds = schema.add_provenance(ds, "io.read_profile", source=p, parameters=params)
-    layout_ = det.layout or ("x-z" + (", line" if lines is not None else "") if "meta_n" not in attrs or fmt == "text"
-                             else "heights")
-    return detect.record(ds, det, layout=layout_, units=_units_text((xu, hu), "xz"), encoding=used)
+    heights_only = "x built from" in str(attrs.get("reader_notes", ""))
+    layout_ = det.layout if det.layout and det.layout != "workbook" else (
+        "heights" if heights_only else "x-z" + (", line" if lines is not None else ""))
+    return detect.record(ds, det, layout=layout_, units=_units_text((xu, hu), "xz"), encoding=used, sheet=sheet)
 
 
 def _units_text(units, axes):
