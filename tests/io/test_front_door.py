@@ -528,3 +528,18 @@ def test_captif_plates_are_not_taken_for_fill_values(captif):
         for f in sorted(captif.glob("*.dat"))[:3]:
             ds = fio.read_profile(f)
             assert "nodata_count" not in ds.attrs
+
+
+def test_a_profile_in_a_workbook(tmp_path):
+    openpyxl = pytest.importorskip("openpyxl")
+    wb = openpyxl.Workbook()
+    ws = wb.active
+    ws.title = "scan"
+    ws.append(["x (mm)", "z (um)"])
+    z = [math.sin(i / 3) for i in range(50)]
+    for i, v in enumerate(z):
+        ws.append([i * 0.01, v])
+    wb.save(tmp_path / "p.xlsx")
+    ds = fio.read_profile(tmp_path / "p.xlsx")
+    assert ds.attrs["detected_sheet"] == "scan" and ds.attrs["detected_encoding"] == ""
+    assert ds.attrs["dx"] == pytest.approx(1e-5) and float(ds["height"][7]) == pytest.approx(z[7] * 1e-6, rel=1e-12)
