@@ -144,3 +144,16 @@ def test_simulate_uses_the_tabulated_curve(curve):
     assert float(tab.material_deviation) < 0.02 and float(pr.material_deviation) > 0.05
     assert bool((pr.flags & fricxr.friction.dik.model.FLAGS.bit("material_deviates")).all())
     assert np.isfinite(tab.mu_hys).all() and not np.allclose(tab.mu_hys, pr.mu_hys, rtol=1e-3)
+
+
+def test_default_shift_law_is_stated_away_from_the_reference(curve, road1):
+    """Issue 28: at 50 degC without shifts or a chosen law, the chapter's WLF constants are named and flagged."""
+    with pytest.warns(DataQualityWarning, match=r"persson: .* default WLF law .* C1 = 3.85, C2 = 91.2 K"):
+        res = persson(curve, road1, velocity=[1e-2], pressure=2e5, temperature=float(
+            curve.attrs["reference_temperature"]) + 30.0)
+    assert res.attrs["flag_default_shift_law"] == 1 and "C1 = 3.85" in res.attrs["shift_law"]
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        chosen = persson(curve, road1, velocity=[1e-2], pressure=2e5,
+                         temperature=float(curve.attrs["reference_temperature"]) + 30.0, wlf=(8.86, 101.6))
+    assert "flag_default_shift_law" not in chosen.attrs
