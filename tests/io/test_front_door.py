@@ -543,3 +543,17 @@ def test_a_profile_in_a_workbook(tmp_path):
     ds = fio.read_profile(tmp_path / "p.xlsx")
     assert ds.attrs["detected_sheet"] == "scan" and ds.attrs["detected_encoding"] == ""
     assert ds.attrs["dx"] == pytest.approx(1e-5) and float(ds["height"][7]) == pytest.approx(z[7] * 1e-6, rel=1e-12)
+
+
+@pytest.mark.slow   # SurfaceTopography's import
+def test_text_files_surface_topography_reads_agree_with_it():
+    """Where SurfaceTopography reads the file too (its XYZ reader, one unit given for all axes), the heights are
+    the same numbers: fricxr only adds the unit of each axis and the layout it detected."""
+    st = pytest.importorskip("SurfaceTopography")
+    ref = st.open_topography(str(DATA / "map_xyz_mm_mm_um.xyz")).topography(unit="mm")
+    ds = fio.read_profile(DATA / "map_xyz_mm_mm_um.xyz", x_unit="mm", y_unit="mm", height_unit="um")
+    np.testing.assert_allclose(ds["height"].values * 1e6, ref.heights().T, rtol=1e-12)
+    assert float(ds["x"][1]) * 1e3 == pytest.approx(ref.physical_sizes[0] / ref.nb_grid_pts[0], rel=1e-9)
+    ref = st.open_topography(str(DATA / "units_line_count.txt")).topography(unit="um")
+    ds = fio.read_profile(DATA / "units_line_count.txt")
+    np.testing.assert_allclose(ds["height"].values * 1e6, ref.heights(), rtol=1e-12)
