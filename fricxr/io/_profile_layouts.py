@@ -113,13 +113,15 @@ def xml_profile(p, text, x_unit, height_unit, dx):
     for el in root.iter():
         name = _local(el.tag)
         value = (el.text or "").strip()
-        if name in _DATA_TAGS and data is None:
+        if name in _DATA_TAGS and data is None and (len(el) or len((el.text or "").split()) > 1):
             data = el
         elif value and len(el) == 0:
             tags.setdefault(name, value)
             unit_attr = next((v for k, v in el.attrib.items() if _local(k) in ("unit", "units")), None)
             if unit_attr and name in _SPACING_TAGS:          # <SPACING unit="mm">0.25</SPACING>
                 tags.setdefault("spacingunit", unit_attr)
+    if data is None:
+        data = _largest_numeric(root)
     if data is None:
         raise ReadError(f"{p}: no data element ({'/'.join(_DATA_TAGS[:3])}) in the XML profile; tags found: "
                         f"{sorted(tags)[:12]}.")
@@ -161,6 +163,19 @@ def xml_profile(p, text, x_unit, height_unit, dx):
     attrs = {f"meta_{k}": v[:200] for k, v in tags.items()}
     attrs["reader_notes"] = f"x built from the spacing {step:g} {xu}"
     return np.arange(h.size) * step, h, attrs, xu, hu
+
+
+def _largest_numeric(root):
+    """The element holding the most numbers (children with numeric text or attributes, or a numeric list)."""
+    best, count = None, 9               # fewer than ten numbers is a header field, not a profile
+    for el in root.iter():
+        if len(el):
+            n = sum(1 for c in el if _is_float(str(_point_value(c) or "x")))
+        else:
+            n = sum(1 for v in re.split(r"[\s,;]+", (el.text or "").strip()) if v and _is_float(v))
+        if n > count:
+            best, count = el, n
+    return best
 
 
 def _point_value(el):

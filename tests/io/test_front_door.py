@@ -493,6 +493,11 @@ def test_xml_variants_comma_list_attribute_points_and_spacing_unit(tmp_path):
         f'<Point x="{i * 0.5}" z="{math.sin(i):.5f}"/>' for i in range(100)) + "</Data></Profile>")
     ds = fio.read_profile(tmp_path / "b.xml")
     assert ds.attrs["dx"] == pytest.approx(0.5e-9) and float(ds["height"].max()) == pytest.approx(1e-9, rel=1e-3)
+    (tmp_path / "c.xml").write_text("<Export><Header><Unit>µm</Unit><Resolution>0.5</Resolution><Points>60</Points>"
+                                    "</Header><Points>" + "".join(f"<Point>{math.sin(i):.4f}</Point>" for i in range(60))
+                                    + "</Points></Export>", encoding="utf-8")       # data under an unlisted tag
+    ds = fio.read_profile(tmp_path / "c.xml")
+    assert ds.sizes["x"] == 60 and ds.attrs["dx"] == pytest.approx(0.5e-6)
 
 
 @pytest.mark.slow   # SurfaceTopography's import
