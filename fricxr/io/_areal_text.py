@@ -159,4 +159,4 @@ def _finish(p, xs, ys, height, attrs, params, missing):
         schema.validate(ds, "profile")
     except FricxrError as exc:
         raise type(exc)(f"{p}: {exc}") from None
-    return schema.add_provenance(ds, "read_profile", source=p, parameters=params)
+    return schema.add_provenance(ds, "io.read_profile", source=p, parameters=params)
