@@ -562,3 +562,17 @@ def test_text_files_surface_topography_reads_agree_with_it():
     ref = st.open_topography(str(DATA / "units_line_count.txt")).topography(unit="um")
     ds = fio.read_profile(DATA / "units_line_count.txt")
     np.testing.assert_allclose(ds["height"].values * 1e6, ref.heights(), rtol=1e-12)
+
+
+@pytest.mark.slow   # SurfaceTopography's import
+def test_fill_values_in_a_surface_topography_map(tmp_path):
+    """A run of the int16 minimum in an .mi map (scaled by SurfaceTopography to -bufferRange) is undefined."""
+    pytest.importorskip("SurfaceTopography")
+    raw = (DATA / "agilent_topography.mi").read_bytes()
+    start = raw.index(b"BINARY\n") + len(b"BINARY\n")
+    counts = np.frombuffer(raw[start:], "<i2").copy()
+    counts[:300] = -32768
+    (tmp_path / "holes.mi").write_bytes(raw[:start] + counts.tobytes())
+    with pytest.warns(DataQualityWarning, match="300 of 4096"):
+        ds = fio.read_topography(tmp_path / "holes.mi")
+    assert ds.attrs["undefined_count"] == 300 and ds.attrs["nodata_count"] == 300
