@@ -310,15 +310,21 @@ def _frequency_grid(blocks, rtol=2e-3):
     return np.array([np.median(allf[a:b]) for a, b in zip(edges[:-1], edges[1:])])
 
 
+#: [Pa] a modulus above this is an instrument's fill value, no material's (diamond: 1.2e12 Pa)
+MODULUS_FILL = 1e15
+
+
 def _mask_moduli(p, e1, e2, temps, freqs):
-    """NaN-mask negative or infinite moduli with a DataQualityWarning; return a record of them."""
+    """NaN-mask negative, infinite or fill-value moduli (above :data:`MODULUS_FILL` Pa: 1e38 or 9.99e37 written
+    for a missing point) with a DataQualityWarning; return a record of them."""
     masked = []
     e1, e2 = np.array(e1, float), np.array(e2, float)
     for name, arr in (("storage_modulus", e1), ("loss_modulus", e2)):
-        bad = np.isinf(arr) | (arr < 0)
+        bad = np.isinf(arr) | (arr < 0) | (arr > MODULUS_FILL)
         for idx in zip(*np.nonzero(bad)):
-            rec = {"variable": name, "value": float(arr[idx]) if np.isfinite(arr[idx]) else str(arr[idx]),
-                   "reason": "negative" if np.isfinite(arr[idx]) else "infinite"}
+            v = arr[idx]
+            rec = {"variable": name, "value": float(v) if np.isfinite(v) else str(v),
+                   "reason": "negative" if v < 0 else ("infinite" if not np.isfinite(v) else "fill value")}
             if temps is not None:
                 rec["temperature"] = float(temps[idx[0]])
                 rec["frequency"] = float(freqs[idx[-1]])
@@ -331,7 +337,8 @@ def _mask_moduli(p, e1, e2, temps, freqs):
             f"{m['variable']} = {m['value']} at " + (f"T = {m['temperature']:g} degC, " if "temperature" in m else "")
             + f"f = {m['frequency']:.4g} Hz" for m in masked[:5])
         warnings.warn(f"{p}: {len(masked)} point(s) masked to NaN ({where}); "
-                      "a modulus must be finite and >= 0. The values are kept in attrs['masked_points'].",
+                      "a modulus must be finite, >= 0 and not a fill value (1e38, 9.99e37: above 1e15 Pa). The "
+                      "values are kept in attrs['masked_points'].",
                       DataQualityWarning, stacklevel=4)
     return e1, e2, masked
 

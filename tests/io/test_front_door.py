@@ -576,3 +576,14 @@ def test_fill_values_in_a_surface_topography_map(tmp_path):
     with pytest.warns(DataQualityWarning, match="300 of 4096"):
         ds = fio.read_topography(tmp_path / "holes.mi")
     assert ds.attrs["undefined_count"] == 300 and ds.attrs["nodata_count"] == 300
+
+
+def test_fill_values_in_a_dma_table_are_masked(tmp_path):
+    rows = ["T (degC),f (Hz),E' (MPa),E'' (MPa)"] + [f"{t},{f},{10 + t * 0.01 + f},{1 + f * 0.1}"
+                                                     for t in (0, 20, 40) for f in (0.1, 1, 10)]
+    rows[3] = "0,10,1e38,9.99e37"
+    (tmp_path / "fill.csv").write_text("\n".join(rows) + "\n")
+    with pytest.warns(DataQualityWarning, match="not a fill value"):
+        ds = fio.read_dma(tmp_path / "fill.csv")
+    assert np.isnan(ds["storage_modulus"].sel(temperature=0.0, frequency=10.0))
+    assert float(ds["storage_modulus"].sel(temperature=20.0, frequency=10.0)) == pytest.approx(20.2e6)
