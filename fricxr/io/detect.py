@@ -47,6 +47,7 @@ FORMATS = {
     "shifts": ("eplexor", "csv"),
     "friction": ("csv",),
     "psd": ("csv",),
+    "archive": ("netcdf",),
 }
 
 _NETCDF = (b"CDF\x01", b"CDF\x02", b"CDF\x05", b"\x89HDF\r\n\x1a\n")
@@ -110,7 +111,8 @@ class Detection:
         if self.format == "topography":
             return "read_topography"
         return {"profile": "read_profile", "dma": "read_dma", "master_curve": "read_master_curve",
-                "shifts": "read_shift_table", "friction": "read_friction", "psd": "read_psd"}[self.kind]
+                "shifts": "read_shift_table", "friction": "read_friction", "psd": "read_psd",
+                "archive": "open_dataset"}[self.kind]
 
 
 def head(path: Path, n: int = SNIFF_BYTES) -> bytes:
@@ -238,6 +240,8 @@ def _text_encoding(raw):
 
 def _format(kind, container, raw, encoding, members):
     """(format, layout) of the content for the reader's kind."""
+    if kind == "archive":
+        return ("netcdf" if container == "netcdf" else container), ""
     if container in ("x3p", "map", "netcdf") and kind == "profile":
         return "topography", container
     if container == "xls":
@@ -353,6 +357,20 @@ def _not_text(det):
             f"fricxr.io.{det.reader} reads; check that this is the right file.")
 
 
+def not_netcdf(det: Detection) -> str:
+    """Why a file given to the archive readers is not netCDF, and which reader takes it."""
+    what = "; ".join(det.notes) or det.container
+    if det.container in ("x3p", "map"):
+        where = "an instrument map: read it with fricxr.io.read_topography"
+    elif det.container in ("text", "xml", "xlsx", "xls"):
+        kind = {"text": f"a text table ({det.encoding})", "xml": "an XML file"}.get(det.container, "a workbook")
+        where = (f"{kind}: read it with the fricxr.io reader of its kind (read_dma, read_master_curve, "
+                 "read_shift_table, read_profile, read_friction, read_psd)")
+    else:
+        where = "binary data of another kind"
+    return f"{det.path}: is not netCDF ({what}); it is {where}."
+
+
 def summary(attrs: dict) -> str:
     """The one line that says how a file was read (from the ``detected_*`` attrs)."""
     parts = [f"{attrs.get('detected_reader', '?')}"]
@@ -389,5 +407,5 @@ def record(ds, det: Detection, *, layout=None, units=None, encoding=None, sheet=
     return ds
 
 
-__all__ = ["Detection", "FORMATS", "SNIFF_BYTES", "head", "sniff", "read_text", "record", "summary",
+__all__ = ["Detection", "FORMATS", "SNIFF_BYTES", "head", "sniff", "read_text", "record", "summary", "not_netcdf",
            "length_n_header"]

@@ -174,6 +174,17 @@ def _write_groups(tmp, encoded, kwargs):
         store.close()
 
 
+def _archive(path):
+    """The checked path of a netCDF archive: the front door (:func:`fricxr.io.detect.sniff`) says what else it is."""
+    from . import detect
+
+    p = _files.check_path(path)
+    det = detect.sniff(p, "archive")
+    if det.container not in ("netcdf", "binary"):      # binary: let netCDF's own reader say what is wrong
+        raise ReadError(detect.not_netcdf(det))
+    return p
+
+
 def _open_error(p, exc, group=None):
     if group is not None:
         groups = list_groups(p)
@@ -246,7 +257,7 @@ def open_dataset(path, *, group: str | None = None, chunks=None, **kwargs) -> xr
     >>> back.identical(ds), back.attrs["meta"]
     (True, {1: 'a'})
     """
-    p = _files.check_path(path)
+    p = _archive(path)
     kwargs.setdefault("engine", ENGINE)
     if group is not None:
         if not isinstance(group, str) or "\x00" in group:
@@ -293,7 +304,7 @@ def open_datatree(path, **kwargs) -> xr.DataTree:
     >>> tree["dma/shifts"].to_dataset().identical(dma)
     True
     """
-    p = _files.check_path(path)
+    p = _archive(path)
     kwargs.setdefault("engine", ENGINE)
     try:
         groups = xr.open_groups(p, **kwargs)

@@ -330,6 +330,27 @@ FILES = {"read_profile": "units_line_count.txt", "read_topography": "units_line_
          "read_friction": "friction.xlsx", "read_shift_table": None, "read_psd": None}
 
 
+def test_the_archive_readers_go_through_the_front_door(monkeypatch, tmp_path):
+    fio.to_netcdf(_small(), tmp_path / "a.nc")
+    calls = []
+    real = detect.sniff
+    monkeypatch.setattr(detect, "sniff", lambda path, kind, format=None: calls.append(kind) or real(path, kind, format))
+    for name in ("open_dataset", "open_datatree"):
+        calls.clear()
+        getattr(fio, name)(tmp_path / "a.nc")
+        assert calls == ["archive"], name
+    with pytest.raises(ReadError, match=r"is not netCDF .*text table.*read_profile"):
+        fio.open_dataset(DATA / "units_line_count.txt")
+    with pytest.raises(ReadError, match=r"is not netCDF .*workbook"):
+        fio.open_dataset(DATA / "master_curve.xlsx")
+
+
+def _small():
+    import xarray as xr
+
+    return xr.Dataset({"a": ("x", [1.0, 2.0])})
+
+
 def test_every_reader_goes_through_the_front_door(monkeypatch, tmp_path):
     assert set(READERS) == set(FILES)
     (tmp_path / "shifts.csv").write_text("T (degC),log_aT\n0,1.2\n20,0\n40,-0.7\n")
