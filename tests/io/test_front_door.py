@@ -384,7 +384,7 @@ COMMAND_ARGS = {
     "fit": [str(DATA / "friction.xlsx"), "--material", str(DATA / "master_curve.xlsx"), "--surface",
             str(DATA / "units_line_count.txt")],
     "persson": [str(DATA / "master_curve.xlsx"), str(DATA / "units_line_count.txt"), "--pressure", "1e5"],
-    "demo": ["--quick"],                    # its bundled archives go through open_dataset, which sniffs too
+    "demo": ["--real", "--quick"],  # (the synthetic demo reads archives: open_dataset sniffs, tested above; slower)
 }
 #: commands that read no file
 NO_FILES = {"datasets"}
