@@ -21,12 +21,15 @@ class Ranged:
     quantity, before any file is read.
     """
 
-    def __init__(self, key: str, integer: bool = False):
-        self.key, self.integer = key, integer
+    def __init__(self, key: str, integer: bool = False, optional: bool = False):
+        self.key, self.integer, self.optional = key, integer, optional
         self.__name__ = "integer" if integer else "number"     # argparse names the type in its messages
 
     def __call__(self, text):
         from .ranges import PHYSICAL_RANGES, _range_text, check_parameter
+
+        if self.optional and text.strip().lower() == "none":   # an options field that may be None
+            return None
 
         try:
             value = int(text) if self.integer else float(text)
@@ -253,3 +256,4 @@ def _shift_rules(args, *, file_temperature=False):
 def _options(args, *names):
     """``{name: value}`` of the given argparse attributes that were set."""
     return {n: getattr(args, n) for n in names if getattr(args, n, None) is not None}
+

@@ -51,7 +51,7 @@ from ._trios import _trios_blocks, universal_analysis_table
 from .options import ReadOptions
 
 
-FORMATS = detect.FORMATS["dma"]
+DMA_FORMATS = detect.FORMATS["dma"]
 
 
 # --------------------------------------------------------------------------
@@ -403,4 +403,4 @@ def _sibling_shift_tables(p):
     return out
 
 
-__all__ = ["read_dma", "read_shift_table", "read_master_curve", "detect_dma_format", "FORMATS"]
+__all__ = ["read_dma", "read_shift_table", "read_master_curve", "detect_dma_format", "DMA_FORMATS"]

@@ -544,8 +544,8 @@ def test_read_option_flags_have_the_keywords_names(command, reader, capsys):
         wanted = name in APPLIES[reader] and not (name == "format" and len(detect.FORMATS[
             {"read_profile": "profile", "read_dma": "dma", "read_friction": "friction"}[reader]]) < 2)
         assert (flag in text) == wanted, (command, flag)
-    from fricxr.pipeline.hints import FLAGS
-    assert all(FLAGS[n] == "--" + n.replace("_", "-") for n in READ_OPTION_NAMES)
+    from fricxr.pipeline.hints import CLI_FLAGS
+    assert all(CLI_FLAGS[n] == "--" + n.replace("_", "-") for n in READ_OPTION_NAMES)
 
 
 def test_captif_plates_are_not_taken_for_fill_values(captif):
