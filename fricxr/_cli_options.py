@@ -114,7 +114,7 @@ def _add_read_options(g, reader):
     from .io.options import APPLIES, LAYOUTS, ReadOptions
 
     kind = {"read_profile": "profile", "read_dma": "dma", "read_friction": "friction"}[reader]
-    choices = {"format": detect.FORMATS[kind], "layout": LAYOUTS}
+    choices = {"format": detect.KIND_FORMATS[kind], "layout": LAYOUTS}
     for f in dataclasses.fields(ReadOptions):
         if f.name not in _READ_OPTION_FLAGS or f.name not in APPLIES[reader]:
             continue

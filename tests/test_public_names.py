@@ -26,7 +26,6 @@ import fricxr
 
 #: functions over 10 parameters that another change removes (name -> the reason)
 KNOWN_LONG = {
-    "fricxr.io.profile.read_profile": "its reader layout keywords are grouped by the files helper (issue 28)",
     "fricxr.friction.dik.reference.simulate_point": "the scalar reference of the DIK wing: one scalar per kernel "
                                                     "input by design (the independent check of the kernel)",
     "fricxr.friction.persson.reference.persson_point": "the scalar reference of Persson's wing (as simulate_point)",

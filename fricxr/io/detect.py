@@ -40,7 +40,7 @@ log = logging.getLogger("fricxr.io.detect")
 SNIFF_BYTES = 65536
 
 #: the reader kinds and their formats (``format=`` takes one of these)
-FORMATS = {
+KIND_FORMATS = {
     "profile": ("captif", "dektak", "text", "length-n", "xml", "topography"),
     "dma": ("trios", "eplexor", "pyvisco", "csv", "wide"),
     "master_curve": ("eplexor", "csv"),
@@ -82,7 +82,7 @@ class Detection:
         ``'text'``, ``'xml'``, ``'xlsx'``, ``'xls'``, ``'x3p'``, ``'zip'``, ``'netcdf'``, ``'map'`` (an
         instrument map with a known signature or a text header before binary data) or ``'binary'``.
     format : str
-        The reader's format (see :data:`FORMATS`), ``'topography'`` for maps read through SurfaceTopography.
+        The reader's format (see :data:`KIND_FORMATS`), ``'topography'`` for maps read through SurfaceTopography.
     layout : str
         What the content looked like (``'x-z'``, ``'length-n'``, ``'wide'``, ...); completed by the reader.
     encoding : str or None
@@ -131,9 +131,9 @@ def sniff(path, kind: str, format: str | None = None) -> Detection:
     ----------
     path : str or path-like
     kind : str
-        One of the keys of :data:`FORMATS`.
+        One of the keys of :data:`KIND_FORMATS`.
     format : str, optional
-        Force the reader's format (one of ``FORMATS[kind]``).
+        Force the reader's format (one of ``KIND_FORMATS[kind]``).
 
     Returns
     -------
@@ -145,9 +145,9 @@ def sniff(path, kind: str, format: str | None = None) -> Detection:
         Missing, empty or unreadable file; an unknown ``format``.
     """
     p = _files.check_path(path) if not isinstance(path, Path) or not path.is_file() else path
-    if format is not None and format not in FORMATS[kind]:
+    if format is not None and format not in KIND_FORMATS[kind]:
         raise ReadError(f"{p}: format={format!r} is not a format of fricxr.io.{_reader_name(kind)}; use one of "
-                        f"{list(FORMATS[kind])} (or leave it out to detect it).")
+                        f"{list(KIND_FORMATS[kind])} (or leave it out to detect it).")
     raw = head(p)
     container, notes, members, encoding = _container(p, raw)
     fmt, layout = _format(kind, container, raw, encoding, members)
@@ -371,7 +371,7 @@ def not_netcdf(det: Detection) -> str:
     return f"{det.path}: is not netCDF ({what}); it is {where}."
 
 
-def summary(attrs: dict) -> str:
+def read_as_line(attrs: dict) -> str:
     """The one line that says how a file was read (from the ``detected_*`` attrs)."""
     parts = [f"{attrs.get('detected_reader', '?')}"]
     fmt = attrs.get("detected_format")
@@ -398,7 +398,7 @@ def record(ds, det: Detection, *, layout=None, units=None, encoding=None, sheet=
                  detected_sheet="" if sheet is None else re.sub(r"^xlsx? sheet ", "", str(sheet)).strip("'"))
     if det.notes:
         attrs["detected_notes"] = "; ".join(det.notes)
-    attrs["read_as"] = summary(attrs)
+    attrs["read_as"] = read_as_line(attrs)
     if attrs.get("history"):            # the provenance line of the read says how the file was read
         head, _, last = attrs["history"].rpartition("\n")
         attrs["history"] = (head + "\n" if head else "") + f"{last} (read as: {attrs['read_as']})"
@@ -407,5 +407,6 @@ def record(ds, det: Detection, *, layout=None, units=None, encoding=None, sheet=
     return ds
 
 
-__all__ = ["Detection", "FORMATS", "SNIFF_BYTES", "head", "sniff", "read_text", "record", "summary", "not_netcdf",
+__all__ = ["Detection", "KIND_FORMATS", "SNIFF_BYTES", "head", "sniff", "read_text", "record", "read_as_line",
+           "not_netcdf",
            "length_n_header"]

@@ -51,7 +51,7 @@ from ._trios import _trios_blocks, universal_analysis_table
 from .options import ReadOptions
 
 
-DMA_FORMATS = detect.FORMATS["dma"]
+DMA_FORMATS = detect.KIND_FORMATS["dma"]
 
 
 # --------------------------------------------------------------------------

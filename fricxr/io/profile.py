@@ -39,7 +39,7 @@ from .options import ReadOptions
 
 log = logging.getLogger("fricxr.io")
 
-FORMATS = detect.FORMATS["profile"]
+FORMATS = detect.KIND_FORMATS["profile"]
 
 #: captif-slp's plate rule: heights above 30 mm are plate, cut 2 mm inside the last/first edge
 PLATE_THRESHOLD_MM = 30.0

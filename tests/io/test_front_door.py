@@ -541,7 +541,7 @@ def test_read_option_flags_have_the_keywords_names(command, reader, capsys):
     text = capsys.readouterr().out
     for name in READ_OPTION_NAMES:
         flag = "--" + name.replace("_", "-")
-        wanted = name in APPLIES[reader] and not (name == "format" and len(detect.FORMATS[
+        wanted = name in APPLIES[reader] and not (name == "format" and len(detect.KIND_FORMATS[
             {"read_profile": "profile", "read_dma": "dma", "read_friction": "friction"}[reader]]) < 2)
         assert (flag in text) == wanted, (command, flag)
     from fricxr.pipeline.hints import CLI_FLAGS
