@@ -65,7 +65,8 @@ def _add_demo(sub):
     def run(args):
         from . import pipeline
 
-        pipeline.run_demo(args.out, real=args.real, progress=not args.quiet, quick=args.quick, overwrite=args.overwrite)
+        pipeline.run_demo(args.out, real=args.real, progress=not args.quiet, quick=args.quick, overwrite=args.overwrite,
+                         figures=args.figures)
 
     p.set_defaults(func=run)
 
@@ -425,8 +426,11 @@ def main(argv=None) -> int:
     level = detect_log.level
     detect_log.addHandler(said)
     detect_log.setLevel(logging.INFO)
+    from .pipeline.figures import drawing
+
     try:   # numba and lmfit are loaded only when the command's input needs them (no warm_up here)
-        args.func(args)
+        with drawing(getattr(args, "figures", True)):      # --no-figures: archives only, no matplotlib
+            args.func(args)
     except FricxrError as exc:
         return _error(f"{args.command}: {as_flags(str(exc), _FLAGS_SHOWN, _FIELD_FLAGS)}")
     except OSError as exc:

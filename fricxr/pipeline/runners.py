@@ -5,7 +5,9 @@ overwrite; ``overwrite=True`` replaces), writes through
 :mod:`fricxr.pipeline.output` (temporary file, then rename) and gives
 several inputs distinct output names (``A/road.csv`` and ``B/road.csv``
 become ``A_road_*`` and ``B_road_*``).  Reader options are passed on only
-when given, so each reader keeps its own defaults.
+when given, so each reader keeps its own defaults.  Figures are drawn after
+the archives are written; ``--no-figures`` (:func:`fricxr.pipeline.figures.drawing`)
+draws none and does not load matplotlib.
 """
 
 from __future__ import annotations

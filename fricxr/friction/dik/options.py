@@ -14,7 +14,7 @@ from ..options import (MODULUS_PER_DECADE, WLF_CHAPTER, _check_representation, _
                        _pair, resolve_options)
 
 __all__ = ["CLOSURES", "SimulateOptions", "DEFAULT_OPTIONS", "DEFAULT_RESOLUTION", "SAMPLE_THICKNESS",
-           "NOMINAL_AREA"]
+           "NOMINAL_AREA", "FINE_NUMERICS"]
 
 _PENETRATION = ("nominal", "conditional", "summit")
 _MODULI = ("young", "shear")
@@ -53,9 +53,14 @@ class SimulateOptions:
         descriptors or heights carry, else :data:`DEFAULT_RESOLUTION`).
     scan_per_decade, hysteresis_per_decade, table_per_decade : int
         Nodes per decade of the Eq. (11) scan, the Eq. (9) Simpson rule and the modulus table.
+        The defaults 10 and 16 keep |Δμ/μ| below 1e-6 of a converged run (512 and 160 per decade;
+        measured 3e-7 on the study's compounds and substrates, 1e-6 … 10 m/s; the test
+        ``test_node_densities_are_converged`` checks it).
     engine : {'auto', 'numba', 'numpy'}
-        Compiled per-point loops, numpy arrays, or (default) numba from
-        :data:`NUMBA_MIN_POINTS` points on and numpy below.
+        Compiled per-point loops, numpy arrays, or (default) the one that saves time on the whole
+        grid of points (every case dimension counted): numba from :data:`NUMBA_MIN_POINTS` points
+        once its loops are loaded in the process, from :data:`NUMBA_COLD_POINTS` points while its
+        start (~0.7 s, once per process) is still to be paid (:func:`~fricxr.friction.options.resolved_engine`).
     wlf : (float, float)
         Ferry WLF constants (C1 [1], C2 [K]) used when a temperature is given without ``shifts``.
     material_representation : {None, 'tabulated', 'prony'}
@@ -105,8 +110,8 @@ class SimulateOptions:
     modulus_ratio_source: str = "tsweep"
     lambda_floor: float = 1e-9
     resolution: Any = None
-    scan_per_decade: int = 20
-    hysteresis_per_decade: int = 64
+    scan_per_decade: int = 10
+    hysteresis_per_decade: int = 16
     table_per_decade: int = MODULUS_PER_DECADE
     engine: str = "auto"
     wlf: tuple = WLF_CHAPTER
@@ -200,6 +205,11 @@ def _allow(allow):
 
 #: lambda_c [m] of the resolution flag when neither the options nor the surface give a sampling step
 DEFAULT_RESOLUTION = 1e-6
+
+#: denser nodes than the defaults (64 Simpson and 20 scan nodes per decade, the defaults before issue 29):
+#: simulate then matches the scalar quadrature reference (dik/reference.py) to ~1e-9 instead of ~3e-7, at
+#: about 2x the time; pass ``options=FINE_NUMERICS`` where the last digits matter (checks against references)
+FINE_NUMERICS = {"hysteresis_per_decade": 64, "scan_per_decade": 20}
 
 #: the defaults as a plain dict (public since issue 5)
 DEFAULT_OPTIONS = {k: v for k, v in dataclasses.asdict(SimulateOptions()).items()
