@@ -200,14 +200,14 @@ fricxr.plot.friction.friction_curves(sim);
     code("""
 fricxr.plot.friction.contact_curves(sim);
 """),
-    md("## Fitting measured curves\nThe bundled virtual-laboratory friction curves (SYNTHETIC, 3 % noise) were made with Table 4's τ0, v_c and, on granite, its b; on asphalt with smaller b that keep the wet levels of the measured order (`true_b`, datasets/virtual_lab/SOURCE.md). The fit should find the generating values again."),
+    md("## Fitting measured curves\nThe bundled virtual-laboratory friction curves (SYNTHETIC, 3 % noise) were made with Table 4's τ0, v_c and its b, except on asphalt S6K and S8K, where smaller b keep the wet levels of the measured order (`true_b`, datasets/virtual_lab/SOURCE.md). The lab made them on the surface descriptors its own profiles give (`virtual_lab.friction_surfaces()`: the Gaussian profiles have s ≈ 1.0, not Table 1's 1.25), so the fit uses those. It should find the generating values again."),
     code("""
 measured = fricxr.datasets.load("virtual_lab_friction")
 with warnings.catch_warnings():
     warnings.simplefilter("ignore", fricxr.FitWarning)
-    fitted = fricxr.friction.fit(measured[["mu"]], compounds, surfaces, 12.3e3,
+    fitted = fricxr.friction.fit(measured[["mu"]], compounds, virtual_lab.friction_surfaces(), 12.3e3,
                                  modulus_ratio=table3.modulus_ratio_tsweep, n=table3.n)
-ratio = fitted.b / measured.true_b                       # Table 4's b on granite, the lab's anchors on asphalt
+ratio = fitted.b / measured.true_b                       # Table 4's b except asphalt S6K/S8K (the lab's anchors)
 results.update(b_ratio=ratio.values.tolist(), tau0_ratio=(fitted.tau0 / table4.tau0).values.tolist())
 ratio.round(3).to_pandas()
 """),
@@ -233,7 +233,7 @@ measured = fricxr.datasets.load("virtual_lab_friction").sel(filler=[40.0, 80.0])
 materials = virtual_lab.materials().sel(filler=[40.0, 80.0])
 with warnings.catch_warnings():
     warnings.simplefilter("ignore", fricxr.FitWarning)
-    fitted = fricxr.friction.fit(measured[["mu"]], materials, virtual_lab.surfaces(), 12.3e3)
+    fitted = fricxr.friction.fit(measured[["mu"]], materials, virtual_lab.friction_surfaces(), 12.3e3)
 fitted[["mu", "mu_simulated", "residual"]]
 """),
     md("One case, by label:"),

@@ -66,8 +66,9 @@ ax.legend()
     md("""
 ## Predictions
 
-DIK with the virtual laboratory's generating b of S4K on asphalt (1.75; Table 4's 4.5
-puts its wet μ above the measured order, datasets/virtual_lab/SOURCE.md); Persson with the
+DIK with the virtual laboratory's generating b of S4K on asphalt (Table 4's 4.5, which
+on the profiles' own descriptors keeps its wet μ in the measured order,
+datasets/virtual_lab/SOURCE.md); Persson with the
 measured spectrum up to its last wavenumber (q1 ≈ 1.4·10⁶ 1/m, near the
 profiler's resolution π/Δx = 1.6·10⁶ 1/m), where the rms slope reaches about
 1.2. (The Abel inversion finds no areal power at the few lowest wavenumbers,

@@ -76,6 +76,10 @@ def test_quick_demo_recovers_the_generating_parameters(demo):
     assert int(ok.sum()) == 3                       # asphalt S0K has no Table 4 values
     np.testing.assert_allclose(oracle.b.where(ok), gen.b.where(ok), rtol=0.015)
     np.testing.assert_allclose(oracle.tau0.where(ok), gen.tau0.where(ok), rtol=0.05)
+    # end to end (recovered master curves and descriptors from the lab's own files): the lab's friction was made
+    # on its profiles' descriptors, so b comes back within 15 % (measured 1.094 / 1.074 / 1.032, one scan each)
+    end = p["fit/end_to_end"]
+    np.testing.assert_allclose(end.b.where(ok), gen.b.where(ok), rtol=0.15)
 
 
 def test_a_further_stage_is_one_function_and_one_line(tmp_path):
@@ -144,10 +148,12 @@ def test_full_demo_recovers_the_generating_parameters(tmp_path):
     assert float(np.sqrt((err**2).mean())) < 0.012
     d, t1 = p["surface/descriptors"], fricxr.datasets.load("busse2010_surfaces")
     assert np.all(np.abs(d.D1 - t1.D1) < 0.04) and np.all(np.abs(d.D2 - t1.D2) < 0.01)
-    oracle, table4 = p["fit/generating_inputs"], fricxr.datasets.load("busse2010_friction_parameters")
-    ok = table4.b.notnull()
-    np.testing.assert_allclose(oracle.b.where(ok), table4.b.where(ok), rtol=0.03)
-    np.testing.assert_allclose(oracle.tau0.where(ok), table4.tau0.where(ok), rtol=0.12)
+    oracle, gen = p["fit/generating_inputs"], fricxr.datasets.virtual_lab.generating_parameters()
+    ok = gen.b.notnull()
+    np.testing.assert_allclose(oracle.b.where(ok), gen.b.where(ok), rtol=0.03)
+    np.testing.assert_allclose(oracle.tau0.where(ok), gen.tau0.where(ok), rtol=0.12)
+    # end to end, all nine cases: measured 1.056-1.086 (three scans per substrate)
+    np.testing.assert_allclose(p["fit/end_to_end"].b.where(ok), gen.b.where(ok), rtol=0.15)
 
 
 def test_demo_puts_persson_beside_the_dik_model(demo):

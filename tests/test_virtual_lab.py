@@ -2,9 +2,10 @@
 
 DMA: the filled compounds' loss curves are flatter and lossier over 0.01–1e4 rad/s, the G'' maximum does not
 move, and the lab's T-sweeps measure Table 3's E_inf/E0 (m is recovered in tests/dma/test_spectrum.py).
-Friction: wet μ with the generating b (Table 4 on granite, the stated anchors on asphalt) lies in the measured
-order 0.2-1.5 for every compound x substrate, rises with filler (on granite from 40 phr on and S8K above S0K, on
-asphalt steadily), and S8K's μ(v) is flatter than S0K's; fits recover the generating b (and tau0, v_c, slow).
+Friction (made on the descriptors of the lab's own profiles): wet μ with the generating b (Table 4, the stated
+anchors on asphalt S6K/S8K) lies in the measured order 0.2-1.5 for every compound x substrate, rises with filler
+from 40 phr on at every speed on both substrates, and S8K's μ(v) is flatter than S0K's; fits recover the generating
+b, tau0, v_c.
 """
 
 import numpy as np
@@ -71,9 +72,11 @@ def test_every_wet_curve_lies_in_the_measured_band(friction):
 def test_wet_friction_of_the_lab_follows_the_chapter(friction):
     wet = friction["true_mu"].sel(condition="wet")
     granite, asphalt = wet.sel(substrate="granite"), wet.sel(substrate="asphalt")
-    assert np.all(granite.sel(filler=80.0) > granite.sel(filler=0.0))
-    assert np.all(granite.sel(filler=[40.0, 60.0, 80.0]).diff("filler") > 0)  # from 40 phr on
-    assert np.all(asphalt.sel(filler=[20.0, 40.0, 60.0, 80.0]).diff("filler") > 0)   # at every speed
+    slow = wet["velocity"] < 5e-3                                              # 0.01 to ~3 mm/s
+    assert np.all(granite.sel(filler=80.0).where(slow, 2.0) > granite.sel(filler=0.0))  # S8K > S0K up to ~8 mm/s
+    for sub in (granite, asphalt):
+        assert np.all(sub.sel(filler=[40.0, 60.0, 80.0]).diff("filler") > 0)  # from 40 phr on, at every speed
+    assert np.all(asphalt.sel(filler=40.0).where(slow, 2.0) > asphalt.sel(filler=20.0))  # S4K > S2K up to ~3 mm/s
     for sub in ("granite", "asphalt"):
         span = wet.sel(substrate=sub).isel(velocity=-1) / wet.sel(substrate=sub).isel(velocity=0)
         assert float(span.sel(filler=80.0)) < float(span.sel(filler=[0.0, 20.0]).max()) / 1.4
@@ -83,35 +86,39 @@ def test_wet_friction_of_the_lab_follows_the_chapter(friction):
 
 
 def test_the_generating_b_follows_the_stated_rule(friction):
-    """Table 4's b where its wet curve is in the band (granite); else the b of the anchor level at 1 mm/s, not
-    below b = 1 (asphalt).  Table 4's b on asphalt gives 0.76-10.2, out of the band for every compound."""
+    """Table 4's b where its wet curve (on the profiles' own descriptors) is in the band: granite and asphalt S2K,
+    S4K; else the b of the anchor level at 1 mm/s, not below b = 1 (asphalt S6K, S8K: Table 4 gives 2.23, 3.25)."""
     import warnings
 
-    from fricxr.errors import DataQualityWarning, ExtrapolationWarning
+    from fricxr.errors import DataQualityWarning
     from fricxr.friction import simulate
 
     gen = virtual_lab.generating_parameters()
     np.testing.assert_array_equal(friction["true_b"], gen["b"])
     np.testing.assert_array_equal(friction["table4_b"], gen["b_table4"])
-    np.testing.assert_array_equal(gen["b"].sel(substrate="granite"), gen["b_table4"].sel(substrate="granite"))
-    fillers = [20.0, 40.0, 60.0, 80.0]
-    b4 = gen["b_table4"].sel(substrate="asphalt", filler=fillers)
-    with warnings.catch_warnings(), pytest.warns(ExtrapolationWarning, match="mu > 10"):   # S8K: 10.2 at 30 mm/s
+    cases = gen["b_table4"].notnull()
+    with warnings.catch_warnings():
         warnings.simplefilter("ignore", DataQualityWarning)
-        table4 = simulate(virtual_lab.materials().sel(filler=fillers), virtual_lab.surfaces().sel(substrate="asphalt"),
-                          np.array([virtual_lab.WET_ANCHOR_VELOCITY, 3e-2]), virtual_lab.PRESSURE, b=b4,
-                          temperature=20.0, n=gen["n"].sel(filler=fillers))["mu_hys"]
-    assert np.all(table4.max("velocity") > virtual_lab.WET_LEVEL_BAND[1])     # 1.94, 2.12, 5.86, 10.2
-    per_b = table4.isel(velocity=0) / b4
-    anchor = xr.DataArray([virtual_lab.WET_ANCHOR[f] for f in fillers], dims="filler", coords={"filler": fillers})
-    expected = np.maximum(anchor / per_b, virtual_lab.B_FLOOR)                 # 3.92, 1.75, 1.12, 1 (0.93 floored)
-    np.testing.assert_allclose(gen["b"].sel(substrate="asphalt", filler=fillers), expected, rtol=0.005)
-    assert float(anchor.sel(filler=80.0) / per_b.sel(filler=80.0)) < virtual_lab.B_FLOOR
+        table4 = simulate(virtual_lab.materials(), virtual_lab.friction_surfaces(), virtual_lab.VELOCITIES,
+                          virtual_lab.PRESSURE, b=gen["b_table4"], temperature=20.0, n=gen["n"])["mu_hys"]
+    low, high = virtual_lab.WET_LEVEL_BAND
+    fits = (table4.min("velocity") >= low) & (table4.max("velocity") <= high)
+    assert int((cases & ~fits).sum()) == 2                                     # asphalt S6K, S8K
+    np.testing.assert_array_equal(gen["b"].where(fits), gen["b_table4"].where(fits))
+    anchors = list(virtual_lab.WET_ANCHOR)
+    out = table4.sel(substrate="asphalt", filler=anchors)
+    assert not bool(fits.sel(substrate="asphalt", filler=anchors).any())
+    per_b = out.interp(velocity=virtual_lab.WET_ANCHOR_VELOCITY) / gen["b_table4"].sel(substrate="asphalt", filler=anchors)
+    anchor = xr.DataArray(list(virtual_lab.WET_ANCHOR.values()), dims="filler", coords={"filler": anchors})
+    expected = np.maximum(anchor / per_b, virtual_lab.B_FLOOR)                 # 3.16, 2.97
+    np.testing.assert_allclose(gen["b"].sel(substrate="asphalt", filler=anchors), expected, rtol=0.005)
+    # the anchors lie above asphalt S4K's Table 4 level at the anchor speed, so friction rises with filler there
+    s4k = table4.sel(substrate="asphalt", filler=40.0).interp(velocity=virtual_lab.WET_ANCHOR_VELOCITY)
+    assert float(s4k) < min(virtual_lab.WET_ANCHOR.values())
 
 
 def test_wet_and_dry_fits_recover_the_generating_asphalt_parameters(friction):
-    """b, tau0, v_c of S2K and S8K on asphalt, S8K's b at the floor 1 (measured: b 0.5 %/0.7 %, tau0 0.4 %/1.4 %,
-    v_c 5 %/0.2 %)."""
+    """b, tau0, v_c of S2K (Table 4's b) and S8K (an anchor's b) on asphalt, on the descriptors that made the curves."""
     import warnings
 
     from fricxr.friction import fit
@@ -121,8 +128,7 @@ def test_wet_and_dry_fits_recover_the_generating_asphalt_parameters(friction):
         warnings.simplefilter("ignore")
         at_20 = measured.assign_coords(temperature=xr.DataArray(20.0, attrs={"units": "degC"}))   # test temperature
         out = fit(at_20, virtual_lab.materials().sel(filler=[20.0, 80.0]),
-                  virtual_lab.surfaces().sel(substrate="asphalt"), virtual_lab.PRESSURE)
+                  virtual_lab.friction_surfaces().sel(substrate="asphalt"), virtual_lab.PRESSURE)
     np.testing.assert_allclose(out.b, measured.true_b, rtol=0.02)
-    assert float(measured.true_b.sel(filler=80.0)) == virtual_lab.B_FLOOR
     np.testing.assert_allclose(out.tau0, measured.true_tau0, rtol=0.05)
     np.testing.assert_allclose(out.vc, measured.true_vc, rtol=0.10)

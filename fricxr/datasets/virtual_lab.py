@@ -228,6 +228,31 @@ def surfaces():
     return load("busse2010_surfaces")
 
 
+#: Surface descriptors the lab's own profiles give (``fricxr.pipeline.stages.surface_stage`` on all three lines of
+#: profiles.nc: fit_bifractal + fit_s_parameter), three figures; the friction curves are made with these so that
+#: recovery from the lab's files is self-consistent.  They differ from Table 1 mainly in s (the Gaussian profiles
+#: have s ~ 1.0, Table 1 1.25) and asphalt xi_par (1.54 against 1.44 mm); datasets/virtual_lab/SOURCE.md.
+PROFILE_DESCRIPTORS = {
+    "D1": (2.34, 2.39), "D2": (2.14, 2.09), "xi_perp": (3.34e-4, 4.36e-4), "xi_par": (2.48e-3, 1.54e-3),
+    "lambda2": (8.93e-5, 3.22e-4), "s": (1.01, 0.990),
+}
+
+
+def friction_surfaces():
+    """The surface descriptors the friction curves are generated with (:data:`PROFILE_DESCRIPTORS`) over ``substrate``.
+
+    The descriptors recovered from the lab's own profiles, not Table 1 (:func:`surfaces`): the Fourier-filtered
+    Gaussian profiles cannot carry Table 1's summit parameter s = 1.25.
+    """
+    table = surfaces()
+    out = table.copy(deep=True)
+    for name, values in PROFILE_DESCRIPTORS.items():
+        out[name] = ("substrate", np.asarray(values, float), dict(table[name].attrs))
+    out.attrs = {"title": "surface descriptors recovered from the virtual laboratory's profiles (SYNTHETIC)",
+                 "source": "fricxr.datasets.virtual_lab.PROFILE_DESCRIPTORS"}
+    return out
+
+
 def make_profiles(seed: int = 2010, n: int = 2**15, dx: float = 2e-6, lines: int = 3) -> xr.Dataset:
     """Synthetic granite and asphalt line profiles (``height`` over substrate, line, x) [m]."""
     from ..surface import synthetic_profile
@@ -256,16 +281,17 @@ def make_profiles(seed: int = 2010, n: int = 2**15, dx: float = 2e-6, lines: int
 #: counted inside), the band every generating wet curve lies in over 0.01–30 mm/s [1].
 WET_LEVEL_BAND = (0.2, 1.5)
 #: Wet level at 1 mm/s that sets the generating b where Table 4's b puts the wet curve outside
-#: :data:`WET_LEVEL_BAND` (all four asphalt compounds), rising with filler: S2K…S8K [1].
-WET_ANCHOR = {20.0: 0.45, 40.0: 0.60, 60.0: 0.75, 80.0: 0.90}
+#: :data:`WET_LEVEL_BAND` (asphalt S6K and S8K, on the profiles' own descriptors), above asphalt S4K's Table 4
+#: level at that speed (0.77) and rising with filler [1].
+WET_ANCHOR = {60.0: 0.85, 80.0: 0.95}
 #: Velocity of the anchor [m/s].
 WET_ANCHOR_VELOCITY = 1e-3
 #: The generating b is not set below the lower edge of b's plausible range (fricxr.ranges) [1].
 B_FLOOR = 1.0
-#: The generating b over (substrate, filler S0K…S8K) [1]: Table 4 on granite (its wet curves lie in the band);
-#: on asphalt the b that gives :data:`WET_ANCHOR` at 1 mm/s with the generating curves (rounded to three
-#: figures; S8K at :data:`B_FLOOR`, where its level is 0.97).  ``tests/test_virtual_lab.py`` recomputes the rule.
-GENERATING_B = {"granite": (70.0, 27.0, 7.0, 6.8, 7.5), "asphalt": (np.nan, 3.92, 1.75, 1.12, 1.0)}
+#: The generating b over (substrate, filler S0K…S8K) [1]: Table 4 where its wet curve (friction_surfaces, the
+#: profiles' own descriptors) lies in the band, i.e. everywhere except asphalt S6K/S8K; there the b that gives
+#: :data:`WET_ANCHOR` at 1 mm/s, three figures.  ``tests/test_virtual_lab.py`` recomputes the rule.
+GENERATING_B = {"granite": (70.0, 27.0, 7.0, 6.8, 7.5), "asphalt": (np.nan, 10.0, 4.5, 3.16, 2.97)}
 
 
 def generating_parameters() -> xr.Dataset:
@@ -292,7 +318,7 @@ def make_friction(seed: int = 1966, noise: float = 0.03, velocity=None) -> xr.Da
     """Synthetic wet and dry friction curves over (condition, filler, substrate, velocity), 3 % noise.
 
     Simulated with :func:`fricxr.friction.simulate` from the generating master
-    curves, Table 1 surfaces, the generating b (:func:`generating_parameters`) and the
+    curves, the descriptors of the lab's own profiles (:func:`friction_surfaces`), the generating b (:func:`generating_parameters`) and the
     Table 4/3 parameters; NaN where Table 4 has no value (asphalt S0K), as in the chapter.
     """
     from ..friction import simulate
@@ -300,7 +326,7 @@ def make_friction(seed: int = 1966, noise: float = 0.03, velocity=None) -> xr.Da
     velocity = VELOCITIES if velocity is None else np.asarray(velocity, float)
     params = generating_parameters()
     material = materials()
-    result = simulate(material, surfaces(), velocity, PRESSURE, b=params["b"], tau0=params["tau0"],
+    result = simulate(material, friction_surfaces(), velocity, PRESSURE, b=params["b"], tau0=params["tau0"],
                       vc=params["vc"], modulus_ratio=params["modulus_ratio_tsweep"], n=params["n"])
     wet, dry = result["mu_hys"], result["mu"]
     mu = xr.concat([wet, dry], dim=xr.DataArray(["wet", "dry"], dims="condition", name="condition"))

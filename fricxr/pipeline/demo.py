@@ -135,7 +135,7 @@ def fit_demo(run: DemoRun) -> None:
     gen = virtual_lab.generating_parameters().sel(filler=fillers)
     end_to_end = fit_stage(measured[["mu"]], run.get("dma", "prony"), run.get("surface", "descriptors"),
                            virtual_lab.PRESSURE, modulus_ratio=matp["modulus_ratio_tsweep"], n=matp["n"])["fit"]
-    oracle = fit_stage(measured[["mu"]], virtual_lab.materials().sel(filler=fillers), virtual_lab.surfaces(),
+    oracle = fit_stage(measured[["mu"]], virtual_lab.materials().sel(filler=fillers), virtual_lab.friction_surfaces(),
                        virtual_lab.PRESSURE, modulus_ratio=gen["modulus_ratio_tsweep"], n=gen["n"])["fit"]
     run.add("fit", end_to_end=end_to_end, generating_inputs=oracle)
     run.figure(figs.fit_figures(end_to_end, state=conditions_text(virtual_lab.PRESSURE,

@@ -74,7 +74,7 @@ def surface_section(surf_out) -> str:
 
 
 def fit_section(measured, end_to_end, oracle) -> str:
-    """b, τ0, v_c: generating (Table 4; asphalt b the lab's anchors), fitted with the generating inputs, fitted end to end."""
+    """b, τ0, v_c: generating (Table 4; asphalt S6K/S8K b the lab's anchors), fitted with the generating inputs, fitted end to end."""
     rows = []
     for f in measured["filler"].values:
         for sub in measured["substrate"].values:
@@ -85,13 +85,13 @@ def fit_section(measured, end_to_end, oracle) -> str:
                          fmt(o.tau0 / 1e3), fmt(e.tau0 / 1e3), fmt(g.true_vc * 1e3), fmt(o.vc * 1e3), fmt(e.vc * 1e3)])
     lines = ["## Friction fits", "",
              "b from wet, τ0 and v_c from dry friction. *generating inputs*: fitted with the generating master curves "
-             "and Table 1 surfaces (tests the fit); *end to end*: with the master curves and descriptors recovered "
+             "and the surface descriptors the lab's profiles give, which made the curves (tests the fit); *end to end*: with the master curves and descriptors recovered "
              "above.", ""]
     lines += _table(["sample", "substrate", "b gen.", "b (gen. inputs)", "b (end to end)", "τ0 gen. [kPa]",
                      "τ0 (gen. inputs)", "τ0 (end to end)", "v_c gen. [mm/s]", "v_c (gen. inputs)",
                      "v_c (end to end)"], rows)
-    lines += ["", "Generating τ0, v_c and the granite b are the chapter's Table 4 (Busse, Le Gal, Klüppel 2010); the asphalt "
-              "b are smaller, chosen so that the wet levels are of the measured order (datasets/virtual_lab/SOURCE.md); "
+    lines += ["", "Generating τ0, v_c and b are the chapter's Table 4 (Busse, Le Gal, Klüppel 2010) except the b of asphalt "
+              "S6K/S8K, smaller, chosen so that the wet levels are of the measured order (datasets/virtual_lab/SOURCE.md); "
               "asphalt S0K has none."]
     return "\n".join(lines) + "\n"
 
