@@ -118,7 +118,8 @@ def test_the_fit_reports_the_excitation_depth_and_its_closure(lab):
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")
         at_20 = measured.assign_coords(temperature=xr.DataArray(20.0, attrs={"units": "degC"}))   # test temperature
-        out = fit(at_20, material, granite, 12.3e3)
+        made_on = virtual_lab.friction_surfaces().sel(substrate="granite")   # the lab's curves were made on these
+        out = fit(at_20, material, made_on, 12.3e3)
     np.testing.assert_allclose(out.b, b, rtol=0.03)                     # the generating b (3 % noise)
     assert out["b"].attrs["fitted_closure"] == "chapter"
     depth = out["excitation_depth"]
