@@ -77,9 +77,10 @@ def test_quick_demo_recovers_the_generating_parameters(demo):
     np.testing.assert_allclose(oracle.b.where(ok), gen.b.where(ok), rtol=0.015)
     np.testing.assert_allclose(oracle.tau0.where(ok), gen.tau0.where(ok), rtol=0.05)
     # end to end (recovered master curves and descriptors from the lab's own files): the lab's friction was made
-    # on its profiles' descriptors, so b comes back within 15 % (measured 1.094 / 1.074 / 1.032, one scan each)
+    # on its profiles' descriptors, so b comes back (measured 1.024 / 1.005 / 0.964 with one scan per substrate;
+    # 1.07-1.65 and 1.8-3.2 when the lab's friction was made with Table 1's s = 1.25)
     end = p["fit/end_to_end"]
-    np.testing.assert_allclose(end.b.where(ok), gen.b.where(ok), rtol=0.15)
+    np.testing.assert_allclose(end.b.where(ok), gen.b.where(ok), rtol=0.06)
 
 
 def test_a_further_stage_is_one_function_and_one_line(tmp_path):
@@ -152,8 +153,8 @@ def test_full_demo_recovers_the_generating_parameters(tmp_path):
     ok = gen.b.notnull()
     np.testing.assert_allclose(oracle.b.where(ok), gen.b.where(ok), rtol=0.03)
     np.testing.assert_allclose(oracle.tau0.where(ok), gen.tau0.where(ok), rtol=0.12)
-    # end to end, all nine cases: measured 1.056-1.086 (three scans per substrate)
-    np.testing.assert_allclose(p["fit/end_to_end"].b.where(ok), gen.b.where(ok), rtol=0.15)
+    # end to end, all nine cases: measured 0.987-1.014 (three scans per substrate)
+    np.testing.assert_allclose(p["fit/end_to_end"].b.where(ok), gen.b.where(ok), rtol=0.04)
 
 
 def test_demo_puts_persson_beside_the_dik_model(demo):

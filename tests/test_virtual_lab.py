@@ -64,7 +64,7 @@ def test_every_wet_curve_lies_in_the_measured_band(friction):
     cases = wet.notnull().any("velocity")
     assert int(cases.sum()) == 9                                               # asphalt S0K: no Table 4 values
     ok = wet.where(cases)
-    assert float(ok.min()) >= low and float(ok.max()) <= high                 # 0.228 ... 1.457
+    assert float(ok.min()) >= low and float(ok.max()) <= high                 # 0.218 ... 1.380
     measured = friction["mu"].sel(condition="wet").where(cases)
     assert float(measured.min()) > 0.9 * low and float(measured.max()) < 1.1 * high
 
@@ -87,7 +87,7 @@ def test_wet_friction_of_the_lab_follows_the_chapter(friction):
 
 def test_the_generating_b_follows_the_stated_rule(friction):
     """Table 4's b where its wet curve (on the profiles' own descriptors) is in the band: granite and asphalt S2K,
-    S4K; else the b of the anchor level at 1 mm/s, not below b = 1 (asphalt S6K, S8K: Table 4 gives 2.23, 3.25)."""
+    S4K; else the b of the anchor level at 1 mm/s, not below b = 1 (asphalt S6K, S8K: Table 4 gives up to 2.09, 3.04)."""
     import warnings
 
     from fricxr.errors import DataQualityWarning
@@ -110,7 +110,7 @@ def test_the_generating_b_follows_the_stated_rule(friction):
     assert not bool(fits.sel(substrate="asphalt", filler=anchors).any())
     per_b = out.interp(velocity=virtual_lab.WET_ANCHOR_VELOCITY) / gen["b_table4"].sel(substrate="asphalt", filler=anchors)
     anchor = xr.DataArray(list(virtual_lab.WET_ANCHOR.values()), dims="filler", coords={"filler": anchors})
-    expected = np.maximum(anchor / per_b, virtual_lab.B_FLOOR)                 # 3.16, 2.97
+    expected = np.maximum(anchor / per_b, virtual_lab.B_FLOOR)                 # 3.39, 3.18
     np.testing.assert_allclose(gen["b"].sel(substrate="asphalt", filler=anchors), expected, rtol=0.005)
     # the anchors lie above asphalt S4K's Table 4 level at the anchor speed, so friction rises with filler there
     s4k = table4.sel(substrate="asphalt", filler=40.0).interp(velocity=virtual_lab.WET_ANCHOR_VELOCITY)

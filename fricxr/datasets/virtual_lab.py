@@ -229,12 +229,12 @@ def surfaces():
 
 
 #: Surface descriptors the lab's own profiles give (``fricxr.pipeline.stages.surface_stage`` on all three lines of
-#: profiles.nc: fit_bifractal + fit_s_parameter), three figures; the friction curves are made with these so that
+#: profiles.nc: fit_bifractal + fit_s_parameter, and the rms height sigma_hd it measures), three figures; the friction curves are made with these so that
 #: recovery from the lab's files is self-consistent.  They differ from Table 1 mainly in s (the Gaussian profiles
 #: have s ~ 1.0, Table 1 1.25) and asphalt xi_par (1.54 against 1.44 mm); datasets/virtual_lab/SOURCE.md.
 PROFILE_DESCRIPTORS = {
     "D1": (2.34, 2.39), "D2": (2.14, 2.09), "xi_perp": (3.34e-4, 4.36e-4), "xi_par": (2.48e-3, 1.54e-3),
-    "lambda2": (8.93e-5, 3.22e-4), "s": (1.01, 0.990),
+    "lambda2": (8.93e-5, 3.22e-4), "s": (1.01, 0.990), "sigma_hd": (2.21e-4, 2.88e-4),
 }
 
 
@@ -247,7 +247,8 @@ def friction_surfaces():
     table = surfaces()
     out = table.copy(deep=True)
     for name, values in PROFILE_DESCRIPTORS.items():
-        out[name] = ("substrate", np.asarray(values, float), dict(table[name].attrs))
+        attrs = dict(table[name].attrs) if name in table else {"units": "m", "long_name": "rms height of the profiles"}
+        out[name] = ("substrate", np.asarray(values, float), attrs)
     out.attrs = {"title": "surface descriptors recovered from the virtual laboratory's profiles (SYNTHETIC)",
                  "source": "fricxr.datasets.virtual_lab.PROFILE_DESCRIPTORS"}
     return out
@@ -291,7 +292,7 @@ B_FLOOR = 1.0
 #: The generating b over (substrate, filler S0K…S8K) [1]: Table 4 where its wet curve (friction_surfaces, the
 #: profiles' own descriptors) lies in the band, i.e. everywhere except asphalt S6K/S8K; there the b that gives
 #: :data:`WET_ANCHOR` at 1 mm/s, three figures.  ``tests/test_virtual_lab.py`` recomputes the rule.
-GENERATING_B = {"granite": (70.0, 27.0, 7.0, 6.8, 7.5), "asphalt": (np.nan, 10.0, 4.5, 3.16, 2.97)}
+GENERATING_B = {"granite": (70.0, 27.0, 7.0, 6.8, 7.5), "asphalt": (np.nan, 10.0, 4.5, 3.39, 3.18)}
 
 
 def generating_parameters() -> xr.Dataset:
