@@ -32,10 +32,11 @@ flags (:mod:`fricxr.pipeline.hints`).
 from __future__ import annotations
 
 import argparse
+import logging
 import sys
 
 from ._cli_fields import _given, _resolved_options, _show_options, add_options
-from ._cli_options import (_LOG_FILES, Ranged, _add_conditions, _add_material_options, _add_out,  # noqa: F401
+from ._cli_options import (_LOG_FILES, READ_OPTION_NAMES, Ranged, _add_conditions, _add_material_options, _add_out,  # noqa: F401
                            _add_reader_options, _add_velocities, _csv_list, _log_columns, _material_options,
                            _options, _path, _refuse, _shift_options, _shift_rules)
 from .errors import FricxrError
@@ -81,7 +82,7 @@ def _add_mastercurve(sub):
     p.add_argument("--combine", action=argparse.BooleanOptionalAction, default=None,
                    help="read all files as one study combined on temperature (--no-combine: one master curve per "
                         "file; default: combine when each file holds one isotherm)")
-    _add_reader_options(p, unit_map=True, columns="temperature,frequency,E',E''")
+    _add_reader_options(p, unit_map=True, columns="temperature,frequency,E',E''", reader="read_dma")
     add_options(p, "fricxr.dma.shift_options:ShiftOptions", base={"refine": False},
                 title="finding the shifts (fricxr.dma.ShiftOptions; --fixed takes a shift table file)")
     _add_out(p, "fricxr-mastercurve")
@@ -94,7 +95,7 @@ def _add_mastercurve(sub):
         options = _resolved_options(args, {"fixed": open_shifts})
         pipeline.run_mastercurve(args.files, args.out, reference_temperature=args.reference_temperature,
                                  vertical=args.vertical, combine=args.combine, options=options,
-                                 readers={"dma": _options(args, "encoding", "columns", "units")},
+                                 readers={"dma": _options(args, "encoding", "columns", "units", *READ_OPTION_NAMES)},
                                  overwrite=args.overwrite)
 
     p.set_defaults(func=run)
@@ -105,7 +106,7 @@ def _add_roughness(sub):
     p.add_argument("files", nargs="+", type=_path,
                    help="profiles (CAPTIF .dat, Dektak .csv, plain x z text) or instrument maps (x3p, sur, opd, ... "
                         "through SurfaceTopography: pip install 'fricxr[topography]')")
-    _add_reader_options(p, units=True, columns="x,height")
+    _add_reader_options(p, units=True, columns="x,height", reader="read_profile")
     p.add_argument("--resample", action="store_const", const=True, default=None,
                    help="interpolate a non-uniform x grid (e.g. a stylus scan) onto a uniform one")
     g = p.add_argument_group("the bifractal fit (fricxr.surface.fit_bifractal)")
@@ -122,7 +123,7 @@ def _add_roughness(sub):
         _refuse(args, (not lo < hi, f"--lag-min {lo:g} and --lag-max {hi:g}: give --lag-min < --lag-max [m]."))
         pipeline.run_roughness(args.files, args.out, overwrite=args.overwrite,
                                **_options(args, "x_unit", "height_unit", "encoding", "columns", "resample",
-                                          "lag_min", "lag_max"))
+                                          "lag_min", "lag_max", *READ_OPTION_NAMES))
 
     p.set_defaults(func=run)
 
@@ -208,7 +209,7 @@ def _add_fit(sub):
                     temperature_help="test temperature [degC] (default: the file's preamble, else the material's "
                                      "reference temperature with a warning)")
     p.add_argument("--b", type=Ranged("b"), default=None, help="fix b instead of fitting it (e.g. for dry-only data)")
-    _add_reader_options(p, log=True, velocity_unit=True, columns="velocity,mu")
+    _add_reader_options(p, log=True, velocity_unit=True, columns="velocity,mu", reader="read_friction")
     _add_material_options(p)
     _add_draws(p)
     add_options(p, "fricxr.friction.fitting.options:FitOptions", title="the fit's options (fricxr.friction.FitOptions, with the SimulateOptions of "
@@ -222,7 +223,7 @@ def _add_fit(sub):
                 (args.b is not None and _given(args, "b_range"),
                  lambda: f"--b {args.b:g} fixes b, --b-range bounds it when it is fitted: give one of them."),
                 _draw_rule(args))
-        read = _options(args, "encoding", "columns", "velocity_unit")
+        read = _options(args, "encoding", "columns", "velocity_unit", *READ_OPTION_NAMES)
         if _log_columns(args, _LOG_FILES["fit"])["velocity"]:
             read["log_velocity"] = True
         pipeline.run_fit(args.friction, args.material, args.surface, args.out, conditions=_conditions(args),
@@ -247,7 +248,7 @@ def _add_persson(sub):
                    help="1: profile PSD [m^3], 2: areal PSD [m^4] (for text PSD files that do not say)")
     p.add_argument("--log-columns", type=_csv_list, default=None, metavar="NAME",
                    help="'aT' when the --shifts table holds log10 aT under a plain header (default: detected)")
-    _add_reader_options(p, units=True, columns="x,height")
+    _add_reader_options(p, units=True, columns="x,height", reader="read_profile")
     _add_material_options(p)
     _add_draws(p)
     add_options(p, "fricxr.friction.persson.options:PerssonOptions", aliases={"q1_from_slope": ("--q1-slope",)},
@@ -267,7 +268,8 @@ def _add_persson(sub):
                 (args.q1 is not None and options.q1_from_slope is not None,
                  "--q1 and --q1-from-slope both choose q1: give one of them."), _draw_rule(args))
         readers = {**_readers(args),
-                   "spectrum": _options(args, "psd_dimension", "x_unit", "height_unit", "encoding", "columns")}
+                   "spectrum": _options(args, "psd_dimension", "x_unit", "height_unit", "encoding", "columns",
+                                        *READ_OPTION_NAMES)}
         pipeline.run_persson(args.material, args.spectrum, args.out, conditions=_conditions(args),
                              parameters=_options(args, "q1"), options=options, readers=readers, band=_band(args),
                              overwrite=args.overwrite)
@@ -419,6 +421,11 @@ def main(argv=None) -> int:
     shown = warnings.formatwarning
     if not getattr(args, "debug", False):
         warnings.formatwarning = _one_line_warning
+    said = _ReadAs()
+    detect_log = logging.getLogger("fricxr.io.detect")
+    level = detect_log.level
+    detect_log.addHandler(said)
+    detect_log.setLevel(logging.INFO)
     from .pipeline.figures import drawing
 
     try:   # numba and lmfit are loaded only when the command's input needs them (no warm_up here)
@@ -438,7 +445,18 @@ def main(argv=None) -> int:
                       "and report it)")
     finally:
         warnings.formatwarning = shown
+        detect_log.removeHandler(said)
+        detect_log.setLevel(level)
     return 0
+
+
+class _ReadAs(logging.Handler):
+    """Prints what the front door decided for each input file, one line each on stdout (``fricxr: read FILE: ...``;
+    stderr keeps the one-line errors and warnings)."""
+
+    def emit(self, record):
+        if record.levelno >= logging.INFO:
+            print(f"fricxr: read {record.getMessage()}", file=sys.stdout)
 
 
 if __name__ == "__main__":  # pragma: no cover

@@ -35,7 +35,7 @@ import numpy as np
 import xarray as xr
 
 from . import _expressions, _json, schema
-from .errors import FitWarning, ReadError
+from .errors import FitWarning, FricxrTypeError, ReadError, SchemaError
 
 #: attrs key of the plain-JSON parameter state (older archives hold lmfit's ``dumps`` text
 #: under the same key; it is read safely, see :func:`parameters_from_json`)
@@ -78,6 +78,9 @@ def parameters_to_json(params) -> str:
     Each parameter is a dict of ``name``, ``value``, ``vary``, ``expr``, ``min``,
     ``max``, ``brute_step``, ``stderr``, ``init_value`` and ``correl`` ({name: float}).
     """
+    if not hasattr(params, "values") or not callable(params.values) or not all(
+            hasattr(p, "name") and hasattr(p, "value") for p in params.values()):
+        raise FricxrTypeError(f"parameters_to_json: expected lmfit Parameters, got {type(params).__name__}.")
     out = []
     for p in params.values():
         out.append({
@@ -130,7 +133,8 @@ def _states_from_text(text: str, what: str) -> list[dict]:
                                  "init_value"), item))
             states.append(_state(item))
         except (ValueError, TypeError, OverflowError) as exc:
-            raise ReadError(f"{what}: fit parameter record {k} is malformed ({exc}); the archive is damaged.") from None
+            raise ReadError(f"{what}: fit parameter record {k} is malformed ({exc}); the archive is damaged. Refit, "
+                            "or read the values from the per-parameter variables.") from None
     seen: set = set()
     repeated = sorted({s["name"] for s in states if s["name"] in seen or seen.add(s["name"])})
     if repeated:      # two records of one parameter: which of them is the fit's is unknowable
@@ -163,15 +167,24 @@ def _state(st) -> dict:
     lo, hi = _num(st.get("min"), -np.inf), _num(st.get("max"), np.inf)
     if not lo < hi or math.isclose(lo, hi, rel_tol=1e-13, abs_tol=1e-13):  # lmfit's own test of equal bounds
         raise ValueError(f"the bounds [{lo}, {hi}] of {name!r} are empty or not numbers")
+    if value < lo or value > hi:      # lmfit keeps every value within its bounds: this one was not written by a fit
+        raise ValueError(f"the value {value!r} of {name!r} lies outside its bounds [{lo}, {hi}]")
+    stderr = None if st.get("stderr") is None else _num(st.get("stderr"))
+    if stderr is not None and (stderr < 0 or math.isinf(stderr)):
+        raise ValueError(f"the standard error {stderr!r} of {name!r} is negative or infinite")
+    correl = {str(a): _num(b) for a, b in correl.items()}
+    bad = {a: c for a, c in correl.items() if not abs(c) <= 1.0 + 1e-12 and not math.isnan(c)}
+    if bad:
+        raise ValueError(f"the correlations {bad} of {name!r} exceed 1 in magnitude")
     return {
         "name": name, "value": value,
         "vary": bool(vary) if isinstance(vary, (bool, int, np.integer)) else True,
         "expr": st.get("expr") if isinstance(st.get("expr"), str) else None,
         "min": lo, "max": hi,
         "brute_step": None if st.get("brute_step") is None else _num(st.get("brute_step")),
-        "stderr": None if st.get("stderr") is None else _num(st.get("stderr")),
+        "stderr": stderr,
         "init_value": None if st.get("init_value") is None else _num(st.get("init_value")),
-        "correl": {str(a): _num(b) for a, b in correl.items()},
+        "correl": correl,
     }
 
 
@@ -192,13 +205,12 @@ def _build(states, what):
     names = [s["name"] for s in states]
     exprs = {}
     for s in states:
-        value = s["value"]
-        if not math.isfinite(value):
-            value = 0.0 if not math.isfinite(s["min"]) else s["min"]
-        lo, hi = s["min"], s["max"]
-        params.add(s["name"], value=min(max(value, lo), hi), vary=s["vary"], min=lo, max=hi,
-                   brute_step=s["brute_step"])
-        params[s["name"]].value = s["value"] if math.isfinite(s["value"]) else params[s["name"]].value
+        # the value as stored: within its bounds (checked by _state), a NaN (not estimated) stays NaN, flagged
+        params.add(s["name"], value=s["value"], vary=s["vary"], min=s["min"], max=s["max"], brute_step=s["brute_step"])
+        if math.isnan(s["value"]):
+            params[s["name"]].user_data = {"flag": "stored_value_nan"}
+            warnings.warn(f"{what}: the stored value of {s['name']!r} is NaN (the fit did not estimate it); it stays "
+                          f"NaN (Parameter.user_data['flag'] = 'stored_value_nan').", FitWarning, stacklevel=3)
         if s["expr"]:
             exprs[s["name"]] = s["expr"]
     usable = _checked_constraints(exprs, names, {s["name"]: s["value"] for s in states}, what)
@@ -269,8 +281,14 @@ def to_dataset(result, *, units: dict | None = None, names=None) -> xr.Dataset:
     names : sequence of str, optional
         Parameters to include (default: all, including fixed ones).
     """
-    params = result.params
+    params = getattr(result, "params", None)
+    if params is None or not hasattr(params, "keys"):
+        raise FricxrTypeError(f"to_dataset: expected an lmfit MinimizerResult or ModelResult, got {type(result).__name__}.")
     names = list(names or params.keys())
+    unknown = sorted(str(k) for k in (units or {}) if k not in params)
+    if unknown:   # a misspelt key would leave its parameter labelled '1'
+        raise SchemaError(f"to_dataset: units= has unknown key{'s' if len(unknown) > 1 else ''} {unknown}; the "
+                          f"known keys are the parameters {list(params.keys())}.")
     data = {}
     for name in names:
         p = params[name]
@@ -316,6 +334,8 @@ def parameters(ds: xr.Dataset):
     the per-parameter variables.  Never unpickles
     or evaluates anything from the file.
     """
+    _names(ds)    # a fit-result Dataset
+    _check_correlation(ds)
     if PARAMS_ATTR in ds.attrs:
         return parameters_from_json(ds.attrs[PARAMS_ATTR])
     states = []
@@ -329,6 +349,19 @@ def parameters(ds: xr.Dataset):
         except (ValueError, TypeError, KeyError, OverflowError) as exc:
             raise ReadError(f"fit result: parameter {name!r} is malformed ({exc}); the archive is damaged.") from None
     return _build(states, "fit result")
+
+
+def _check_correlation(ds) -> None:
+    """A stored ``correlation`` matrix holds NaN or numbers in [-1, 1] (ReadError 'archive damaged' otherwise)."""
+    if "correlation" not in ds:
+        return
+    values = np.asarray(ds["correlation"].values)
+    if not np.issubdtype(values.dtype, np.number) or np.iscomplexobj(values):
+        raise ReadError(f"fit result: 'correlation' holds {values.dtype} values; the archive is damaged.")
+    finite = values[~np.isnan(values)]
+    if np.any(np.abs(finite) > 1.0 + 1e-12):
+        raise ReadError(f"fit result: 'correlation' has values beyond [-1, 1] ({finite[np.abs(finite) > 1][:3]}); "
+                        "the archive is damaged. Refit, or ignore the correlations.")
 
 
 def _scalar(ds, name) -> float:
@@ -349,6 +382,9 @@ def _scalar_attr(attrs, key, default) -> float:
 
 
 def _names(ds):
+    if not isinstance(ds, xr.Dataset):
+        raise FricxrTypeError(f"fit result: expected a fit-result Dataset (fricxr.fitresult.to_dataset), got "
+                              f"{type(ds).__name__}.")
     if "correlation" not in ds or "parameter" not in ds["correlation"].coords:
         raise ReadError("fit result: no 'correlation' variable over 'parameter'; this is not a fricxr fit result.")
     return [str(n) for n in ds["correlation"]["parameter"].values]
@@ -372,13 +408,18 @@ def summary(ds: xr.Dataset) -> dict:
     {'b': (2.5, 0.1)}
     """
     out = {}
-    for name in _names(ds):
+    names = _names(ds)
+    _check_correlation(ds)
+    for name in names:
         try:
-            _state({"name": name, "value": 0.0})  # the same name rule as parameters()
             if name not in ds:
                 raise ValueError("its variable is missing")
+            attrs = ds[name].attrs
             stderr = _scalar(ds, f"{name}_stderr") if f"{name}_stderr" in ds else float("nan")
-            out[name] = (_scalar(ds, name), stderr)
+            value = _scalar(ds, name)
+            _state({"name": name, "value": value, "stderr": None if math.isnan(stderr) else stderr,   # the same rules
+                    "min": _scalar_attr(attrs, "min", -np.inf), "max": _scalar_attr(attrs, "max", np.inf)})
+            out[name] = (value, stderr)
         except (ValueError, TypeError) as exc:
             raise ReadError(f"fit result: parameter {name!r} is malformed ({exc}); the archive is damaged, or holds "
                             "several fits (select one first, e.g. ds.sel(condition='dry')).") from None

@@ -14,6 +14,7 @@ from __future__ import annotations
 
 from .._options import resolve_options  # noqa: F401 - the one mechanism (a leaf shared with fricxr.dma)
 from ..errors import FricxrError, ModelError
+from ..rules import check, check_fields
 
 __all__ = ["WLF_CHAPTER", "MODULUS_PER_DECADE", "NUMBA_MIN_POINTS", "NUMBA_COLD_POINTS", "MAX_NODES", "resolved_engine",
            "resolve_options", "compiled_pays", "numba_started"]
@@ -51,14 +52,7 @@ def _check_representation(opts):
     if opts.material_representation not in (None, "tabulated", "prony"):
         raise ModelError(f"material_representation={opts.material_representation!r}: use 'tabulated' (the master "
                          "curve as given), 'prony' (fit_prony) or None (tabulated for master curves).")
-    if opts.material_smoothing is not None:
-        value = _finite(_in_unit(opts.material_smoothing, "material_smoothing", "1"), "material_smoothing",
-                        "a positive width in decades or None")
-        if not value > 0:
-            raise ModelError(f"material_smoothing={value}: give a positive width in decades or None.")
-        object.__setattr__(opts, "material_smoothing", value)
-
-
+    check_fields(opts, ("material_smoothing",), what=type(opts).__name__)   # the one input rule (fricxr.rules)
 
 
 def _choice(value, allowed):
@@ -74,6 +68,8 @@ def _in_unit(value, name, unit):
             return float(magnitude(value, unit, name=name, what=name))
         except FricxrError as exc:
             raise ModelError(str(exc)) from None
+    if isinstance(value, bool):
+        raise ModelError(f"{name}={value!r}: a bool is not a number; give a number{'' if unit == '1' else ' in ' + unit}.")
     units = getattr(value, "attrs", {}).get("units") if hasattr(value, "attrs") else None
     if units is None:
         return value
@@ -103,11 +99,8 @@ def _finite(value, name, what):
 
 
 def _pair(value, name):
-    try:
-        a, b = value
-    except (TypeError, ValueError):
-        raise ModelError(f"{name}={value!r}: give two numbers.") from None
-    return (_finite(a, name, "two finite numbers"), _finite(b, name, "two finite numbers"))
+    """A pair field (``wlf``, ``s_exponents``) by the one input rule: two numbers, never a split string."""
+    return check(name, value, what=name)
 
 
 #: Upper bounds of the node counts (about 30-100x the defaults, far past any accuracy gain: doubling a
@@ -117,17 +110,8 @@ MAX_NODES = {"scan_per_decade": 4096, "hysteresis_per_decade": 4096, "table_per_
 
 
 def _count(value, name):
-    try:
-        out = int(value)
-    except (TypeError, ValueError, OverflowError):
-        raise ModelError(f"{name}={value!r}: give a whole number of nodes per decade (>= 1).") from None
-    if out != value or out < 1:
-        raise ModelError(f"{name}={value!r}: give a whole number of nodes per decade (>= 1).")
-    high = MAX_NODES.get(name, 100_000)
-    if out > high:
-        raise ModelError(f"{name}={value!r}: more than {high} nodes is far beyond any accuracy gain (and costs "
-                         "minutes or gigabytes); use the default.")
-    return out
+    """A node count by the one input rule: a whole number (never a bool) within the registry's bounds."""
+    return check(name, value, what=name)
 
 
 def resolved_engine(engine: str, points: int) -> str:

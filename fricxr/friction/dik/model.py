@@ -19,7 +19,7 @@ import xarray as xr
 
 from ... import schema
 from ...dma.spectrum import exponent_from_slope
-from ...errors import DataQualityWarning, ExtrapolationWarning, ModelError
+from ...errors import DataQualityWarning, ExtrapolationWarning, ModelError, SchemaError
 from . import kernel as _k
 from . import levels as _levels
 from .descriptors import resolve_surface
@@ -207,6 +207,33 @@ def _closure_spectrum(psd, options):
     return c.rename(wavenumber="psd_wavenumber")
 
 
+def _aligned_spectrum(spectrum, points):
+    """The closure's PSD aligned with the surface along every label dim (the one alignment rule, fricxr.rules).
+
+    Same labels in another order are put in the surface's order; other labels, or a PSD over a dim the
+    surface lacks (a two-substrate PSD with a one-substrate surface), are a SchemaError naming both.
+    """
+    if spectrum is None:
+        return None
+    from ...rules import align_labels as _aligned
+
+    for dim in [d for d in spectrum.dims if d != "psd_wavenumber"]:
+        holder = next(((k, v) for k, v in points.items() if dim in v.dims), None)
+        if holder is not None:
+            spectrum = _aligned(holder[1], spectrum, dim, names=(f"the {holder[0]} of the surface", "psd"),
+                                what="simulate")
+            continue
+        labels = [str(v) for v in spectrum[dim].values] if dim in spectrum.coords else list(range(spectrum.sizes[dim]))
+        scalar = next((str(v[dim].values) for v in points.values() if dim in v.coords and v[dim].ndim == 0), None)
+        if scalar is not None and scalar in labels:
+            spectrum = spectrum.isel({dim: labels.index(scalar)})
+            continue
+        raise SchemaError(f"simulate: psd is over {dim} {labels} but the surface is not (it is "
+                          f"{'one ' + dim + ' ' + repr(scalar) if scalar else 'one surface'}); give the PSD of that "
+                          f"surface (psd.sel({dim}=...)) or a surface over the same {dim} labels.")
+    return spectrum
+
+
 # --------------------------------------------------------------------------
 # step 4: annotation
 # --------------------------------------------------------------------------
@@ -237,7 +264,8 @@ def _annotate(outs, prony, surf, points, options, sources):
         "gap_distance_note": _GAP_NOTES.get(options.closure_label, "d from the user's closure (A28)"),
         "mu_bound": _k.MU_BOUND,
     })
-    for key in ("test_temperature_source", "shift_source", "temperature_note"):
+    for key in ("test_temperature_source", "shift_source", "temperature_note", "shift_law", "flag_default_shift_law",
+                "shift_law_note"):
         if key in prony.attrs:
             ds.attrs[key] = prony.attrs[key]
     source = prony.attrs.get("shift_source")
@@ -442,7 +470,7 @@ def simulate(material, surface, velocity, pressure, b=1.0, tau0=None, vc=None, t
     sizes = {dim: n for da in [*points.values(), table["ln_abs_modulus"]] for dim, n in da.sizes.items()
              if dim != "omega_node"}
     options = dataclasses.replace(options, engine=resolved_engine(options.engine, int(np.prod(list(sizes.values())))))
-    spectrum = _closure_spectrum(options.psd, options)
+    spectrum = _aligned_spectrum(_closure_spectrum(options.psd, options), points)
     outs = _run(points, table, surf, options, spectrum)
     level_bits, level_vars = _levels.level_flags(outs, points, options, FLAGS.bit)
     outs["flags"] = (outs["flags"] | level_bits).astype(np.int32).transpose(*outs["flags"].dims, ...)

@@ -10,6 +10,7 @@ import dataclasses
 from typing import Any, Callable, Union
 
 from ...errors import ModelError
+from ...rules import check
 from ..options import (MODULUS_PER_DECADE, WLF_CHAPTER, _check_representation, _choice, _count, _finite, _in_unit,
                        _pair, resolve_options)
 
@@ -135,6 +136,7 @@ class SimulateOptions:
         set_ = object.__setattr__
         set_(self, "allow", _allow(self.allow))
         _check_representation(self)
+        _check_data_fields(self)
         if not ((isinstance(self.closure, str) and self.closure in CLOSURES) or callable(self.closure)):
             raise ModelError(f"closure={self.closure!r}: use 'chapter' (the implied load balance, THEORY.md §4.5), "
                              "'persson' (Persson's exact-elastic mean separation, §15) or a callable "
@@ -194,13 +196,38 @@ class SimulateOptions:
         return {k: (list(v) if isinstance(v, tuple) else v) for k, v in out.items()}
 
 
+def _check_data_fields(opts):
+    """The data-valued fields at construction: no bool, NaN or inf as modulus_ratio/n, data (not a number) as
+    heights and psd; their values and units are checked by simulate's input rule when it runs."""
+    import math
+
+    import numpy as np
+
+    for name in ("modulus_ratio", "n"):
+        value = getattr(opts, name)
+        if isinstance(value, (bool, np.bool_)) or (isinstance(value, float) and not math.isfinite(value)):
+            raise ModelError(f"{name}={value!r}: give a finite number, a DataArray or a materials table, or None.")
+    for name in ("heights", "psd"):
+        value = getattr(opts, name)
+        if value is not None and (isinstance(value, (bool, np.bool_, int, float, str, dict)) or np.ndim(value) == 0
+                                  if not hasattr(value, "dims") else False):
+            raise ModelError(f"{name}={value!r}: give measured data (a Dataset or DataArray"
+                             f"{', or an array of heights [m]' if name == 'heights' else ''}) or None.")
+
+
 def _allow(allow):
     """``allow`` as a fresh dict parameter -> (low, high), or None."""
     if allow is None:
         return None
     if not isinstance(allow, dict):
         raise ModelError(f"simulate: allow={allow!r}: give a dict parameter -> (low, high), e.g. allow={{'n': (0, 1)}}.")
-    return {str(k): tuple(v) if isinstance(v, (list, tuple)) else v for k, v in allow.items()}
+    check("allow", allow, what="allow")   # unknown parameters are errors listing the known ones (fricxr.rules)
+    out = {}
+    for k, v in allow.items():
+        if isinstance(v, (str, bytes)) or not hasattr(v, "__len__") or len(v) != 2:
+            raise ModelError(f"allow[{k!r}]={v!r}: give (low, high), e.g. allow={{'n': (0, 1)}}.")
+        out[str(k)] = (check("s_exponent", v[0], what=f"allow[{k!r}]"), check("s_exponent", v[1], what=f"allow[{k!r}]"))
+    return out
 
 
 #: lambda_c [m] of the resolution flag when neither the options nor the surface give a sampling step

@@ -97,6 +97,7 @@ def _shift_function(material, shifts, options):
             out = np.where(T > grid[-1], la[-1] + hi_slope * (T - grid[-1]), out)
             return np.where(T < grid[0], la[0] + lo_slope * (T - grid[0]), out)
 
+        table_shift.temperature_range = (float(grid[0]), float(grid[-1]))   # beyond it: flagged (persson_flags)
         return table_shift, "shift table (linear in T beyond it)"
     from ...dma.laws import wlf_log_aT
 
@@ -172,6 +173,7 @@ def _evaluate(cases, qc4, rows, lq, half, lv, la0, T0, e_s, sigma0, tabs, soft, 
             tol=options.flash_tolerance, max_iter=options.flash_max_iterations, max_rise=options.flash_max_rise,
             groups=_velocity_groups(cases))
         s = lq[None, :] + lv[:, None] + ln_aT_of(flash["T_nodes"])
+        flash["shift_range"] = getattr(ln_aT_of, "temperature_range", None)
         return flash["G"], flash["P"], flash["mu_q"], s, flash
     s = lq[None, :] + lv[:, None] + la0[:, None]
     phi_g, phi_mu = moduli(np.arange(cases.P), s)
@@ -285,8 +287,8 @@ def persson(material, psd, velocity, pressure, *, temperature=None, shifts=None,
                            representation=options.material_representation, check_dik=False)
     ln_aT = mat["log_aT"].drop_attrs() * math.log(10.0)
     mat = mat.drop_vars("log_aT")
-    t_info = {k: mat.attrs[k] for k in ("test_temperature_source", "shift_source", "wlf_C1", "wlf_C2")
-              if k in mat.attrs}
+    t_info = {k: mat.attrs[k] for k in ("test_temperature_source", "shift_source", "wlf_C1", "wlf_C2", "shift_law",
+                                        "flag_default_shift_law", "shift_law_note") if k in mat.attrs}
     v = _labelled(as_velocity(velocity, what="persson"), "velocity")
     p = _labelled(as_pressure(pressure, what="persson"), "pressure")
     c, psd_note = areal_psd_of(psd)
@@ -381,7 +383,7 @@ def persson(material, psd, velocity, pressure, *, temperature=None, shifts=None,
     ds["material_deviation"] = deviation
     bits = _flag_conditions(ds, psd_ext, s_nodes, lq, edges, idx, table, cases, flash,
                             strain_beyond if soft is not None else None, deviation)
-    ds = _attach_flags(ds, bits, temperature is None)
+    ds = _attach_flags(ds, bits, temperature is None, mat.attrs.get("material_representation"))
     if detail:
         for name, arr, lname in (("contact_area_ratio_q", P, "P(q): contact area ratio at magnification q"),
                                  ("persson_G", G, "G(q) of Persson's contact theory"),

@@ -11,6 +11,7 @@ from typing import Any
 
 from ...errors import ModelError
 from ...ranges import check_parameter
+from ...rules import check_fields
 from ..options import MODULUS_PER_DECADE, WLF_CHAPTER, _check_representation, _count, _finite, _in_unit, _pair
 
 __all__ = ["PerssonOptions"]
@@ -93,23 +94,18 @@ class PerssonOptions:
                 if not value > 0:
                     raise ModelError(f"{name}={value}: give a positive number or None.")
                 set_(self, name, value)
-        if not isinstance(self.flash_temperature, (bool, int)) or self.flash_temperature not in (0, 1):
-            raise ModelError(f"flash_temperature={self.flash_temperature!r}: give True or False.")
-        set_(self, "flash_temperature", bool(self.flash_temperature))
-        for name, unit in (("thermal_conductivity", "W/(m K)"), ("density", "kg/m^3"), ("heat_capacity", "J/(kg K)"),
-                           ("flash_tolerance", "K"), ("flash_max_rise", "K")):
-            value = _finite(getattr(self, name), name, f"a positive number [{unit}]")
-            if not value > 0:
-                raise ModelError(f"{name}={value}: must be positive [{unit}].")
-            set_(self, name, value)
-        set_(self, "flash_max_iterations", _count(self.flash_max_iterations, "flash_max_iterations"))
+        # units honoured ('1.15 g/cm^3'), bools real, bounds of the registry (the one input rule, fricxr.rules)
+        check_fields(self, ("flash_temperature", "thermal_conductivity", "density", "heat_capacity", "flash_tolerance",
+                            "flash_max_rise", "flash_max_iterations"), what="PerssonOptions")
         if self.strain_softening is not None:
             from .strain_softening import softening_table
 
             set_(self, "strain_softening", softening_table(self.strain_softening))
-        set_(self, "poisson", float(check_parameter("poisson", _in_unit(self.poisson, "poisson", "1"), what="persson")))
+        set_(self, "poisson", check_parameter("poisson", _in_unit(self.poisson, "poisson", "1"), what="persson",
+                                              scalar=True))
         if self.gamma is not None:
-            set_(self, "gamma", float(check_parameter("gamma", _in_unit(self.gamma, "gamma", "1"), what="persson")))
+            set_(self, "gamma", check_parameter("gamma", _in_unit(self.gamma, "gamma", "1"), what="persson",
+                                                scalar=True))
         set_(self, "wlf", _pair(self.wlf, "wlf"))
         if not self.wlf[1] > 0:
             raise ModelError(f"wlf={self.wlf}: C2 must be positive [K] (Ferry's convention, THEORY.md §3.2).")
