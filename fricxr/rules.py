@@ -85,8 +85,19 @@ def _integer(value, e, name, what, error):
     return int(out)
 
 
+def _is_two_items(value) -> bool:
+    """A sequence of exactly two items: not text or a mapping, and not a 0-d array or DataArray
+    (those have ``__len__`` but raise TypeError from it), nor a ragged or nested sequence."""
+    if isinstance(value, (str, bytes, dict)) or not hasattr(value, "__len__"):
+        return False
+    try:
+        return np.ndim(value) == 1 and len(value) == 2
+    except (TypeError, ValueError):  # ragged sequences: numpy cannot give them a shape
+        return False
+
+
 def _pair(value, e, name, what, error):
-    if isinstance(value, (str, bytes, dict)) or not hasattr(value, "__len__") or len(value) != 2:
+    if not _is_two_items(value):
         raise _fail(error, what, name, value, f"give two numbers as a tuple ({e.meaning}).")
     return tuple(check(item, v, what=what, error=error, label=f"{name}[{i}]")
                  for i, (item, v) in enumerate(zip(e.items, value)))

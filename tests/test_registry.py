@@ -150,7 +150,11 @@ def test_pair_entries(name, u, v):
     a, b = (_inside(registry.ENTRIES[i], x) for i, x in zip(e.items, (u, v)))
     assert rules.check(name, (a, b), what="t") == pytest.approx((a, b))
     assert rules.check(name, [a, b], what="t") == pytest.approx((a, b))
-    for bad in ("15", "1,5", (a,), (a, b, a), a, {"a": a, "b": b}, (True, b)):
+    assert rules.check(name, np.array([a, b]), what="t") == pytest.approx((a, b))
+    # 0-d arrays and DataArrays have __len__ but raise TypeError from it; ragged and nested sequences
+    # have no shape (the slow simulate fuzz found the 0-d DataArray as a raw TypeError)
+    zero_d = (np.array(a), xr.DataArray(a, attrs={"units": "furlong"}), [a, [b, a]], [[a, b], [b, a]])
+    for bad in ("15", "1,5", (a,), (a, b, a), a, {"a": a, "b": b}, (True, b), *zero_d):
         with pytest.raises(FricxrError):
             rules.check(name, bad, what="t")
     first = registry.ENTRIES[e.items[0]]
