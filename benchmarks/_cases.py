@@ -183,7 +183,21 @@ def surface_peers():
     return out
 
 
-CASES = {f.__name__: f for f in (first_call, first_simulate, first_persson, flash, dik_engine, figures, tts, surface_peers)}
+def uncertainty():
+    """Throughput along ``draw`` of fricxr.uncertainty.propagate against the engine on the same number of
+    points (DIK with each source, Persson with surface draws): ratio of points per second (issue 30).
+    Today's code only: the previous code has no uncertainty layer."""
+    sys.path.insert(0, str(Path(__file__).resolve().parent))
+    import bench_uncertainty
+
+    return {case: ratio for case, _n, _engine, _propagated, ratio in bench_uncertainty.run(draws=1000, repeat=3)}
+
+
+CASES = {f.__name__: f for f in (first_call, first_simulate, first_persson, flash, dik_engine, figures, tts, surface_peers,
+                                 uncertainty)}
+
+#: cases that time only today's code (the previous code lacks the capability)
+TODAY_ONLY = {"uncertainty"}
 
 if __name__ == "__main__":
     print(json.dumps(CASES[sys.argv[1]]()))

@@ -44,7 +44,11 @@ BUDGETS = {
     "dik_engine": ("points/s today / base", ">= 3", lambda r: r >= 3.0),
     "figures": ("demo figures stage today / base", "<= 0.5", lambda r: r <= 0.5),
     "tts": ("TTS time today / base", "<= 0.8", lambda r: r <= 0.8),
+    "uncertainty": ("points/s along draw / the engine's on as many points", ">= 0.8", lambda r: r >= 0.8),
 }
+
+#: cases timed on today's code only (the previous code lacks the capability); as in _cases.TODAY_ONLY
+TODAY_ONLY = {"uncertainty"}
 
 
 def _env(root: Path) -> dict:
@@ -114,14 +118,16 @@ def medians(runs: list[dict]) -> dict:
 
 def measure(roots: dict, repeat: int, quick: bool, pythons: dict, only=None) -> dict:
     res = {}
-    names = [n for n in ("first_simulate", "first_persson", "flash", "dik_engine", "figures", "tts", "surface_peers") if not only or n in only]
+    names = [n for n in ("first_simulate", "first_persson", "flash", "dik_engine", "figures", "tts", "surface_peers",
+                         "uncertainty") if not only or n in only]
     for name in names:
         extra = ("--quick",) if quick and name == "figures" else ()
-        for root in roots.values():
+        timed = {"today": roots["today"]} if name in TODAY_ONLY else roots
+        for root in timed.values():
             case(name, root, *extra)                  # untimed: fills numba's on-disk cache
-        runs = {label: [] for label in roots}
+        runs = {label: [] for label in timed}
         for _ in range(repeat):
-            for label, root in roots.items():
+            for label, root in timed.items():
                 runs[label].append(case(name, root, *extra))
         res[name] = {label: medians(r) for label, r in runs.items()}
         print(f"  {name}: {res[name]}", file=sys.stderr, flush=True)
@@ -203,6 +209,11 @@ def table(res: dict, roots: dict, pythons: dict) -> list[str]:
             row("TTS, ARES-G2 (real, ragged)", BUDGETS["tts"][0], BUDGETS["tts"][1], vals, BUDGETS["tts"][2](r), f"{r:.2f}")
         else:
             row("TTS, ARES-G2 (real, ragged)", "mastercurves time / fricxr time", "", vals)
+    uq = res.get("uncertainty")
+    if uq:
+        for sub, r in uq["today"].items():
+            row(f"uncertainty bands, {sub} (1000 draws)", BUDGETS["uncertainty"][0], BUDGETS["uncertainty"][1],
+                {"today": f"{r:.2f}"}, BUDGETS["uncertainty"][2](r))
     sp = res.get("surface_peers")
     if sp:
         for k, label in (("hdc", "HDC 2^18 points"), ("areal_psd", "areal PSD 512²")):
@@ -221,7 +232,7 @@ def main(argv=None):
     ap.add_argument("--repeat", type=int, default=3, help="processes per measurement (medians)")
     ap.add_argument("--quick", action="store_true", help="the figures case on `demo --quick`")
     ap.add_argument("--python-nodask", default=None, help="interpreter of an install without dask (CLI rows only)")
-    ap.add_argument("--only", nargs="*", default=None, help="cases to run (cli first_simulate first_persson flash dik_engine figures tts "
+    ap.add_argument("--only", nargs="*", default=None, help="cases to run (cli first_simulate first_persson flash dik_engine figures tts uncertainty "
                                                            "surface_peers)")
     ap.add_argument("--output", type=Path, default=HERE / "RESULTS.md")
     args = ap.parse_args(argv)
