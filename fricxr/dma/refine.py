@@ -45,19 +45,13 @@ def uniform_bspline(x, lo, h, n_basis):
     functions span every cubic spline with breakpoints lo, lo + h, ... on
     [lo, lo + (n_basis - 3) h].  ``x`` is clipped into that interval.
     """
-    ncell = n_basis - 3
-    t = np.clip((np.asarray(x, dtype=float) - lo) / h, 0.0, ncell)
-    j = np.minimum(np.floor(t).astype(int), ncell - 1)
-    u = t - j
-    u2, u3, v = u * u, u * u * u, 1.0 - u
-    vals = np.stack([v ** 3, 3 * u3 - 6 * u2 + 4, -3 * u3 + 3 * u2 + 3 * u + 1, u3], axis=1) / 6.0
-    ders = np.stack([-v * v, 3 * u2 - 4 * u, -3 * u2 + 2 * u + 1, u2], axis=1) / (2.0 * h)
-    B = np.zeros((t.size, n_basis))
-    dB = np.zeros((t.size, n_basis))
-    rows = np.arange(t.size)[:, None]
-    cols = j[:, None] + np.arange(4)
-    B[rows, cols] = vals
-    dB[rows, cols] = ders
+    sparse = _sparse_bspline(x, lo, h, n_basis)
+    B = np.zeros((sparse.j.size, n_basis))
+    dB = np.zeros((sparse.j.size, n_basis))
+    rows = np.arange(sparse.j.size)[:, None]
+    cols = sparse.j[:, None] + np.arange(4)
+    B[rows, cols] = sparse.vals
+    dB[rows, cols] = sparse.ders
     return B, dB
 
 
@@ -97,7 +91,7 @@ class _Basis(NamedTuple):
 
 
 def _sparse_bspline(x, lo, h, n_basis):
-    """:func:`uniform_bspline` as a :class:`_Basis` (same values, never the dense (N, K) matrices)."""
+    """The cubic B-spline basis of :func:`uniform_bspline` as a :class:`_Basis` (never the dense (N, K) matrices)."""
     ncell = n_basis - 3
     t = np.clip((np.asarray(x, dtype=float) - lo) / h, 0.0, ncell)
     j = np.minimum(np.floor(t).astype(int), ncell - 1)
