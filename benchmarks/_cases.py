@@ -19,17 +19,14 @@ from pathlib import Path
 
 import numpy as np
 
+from _timing import best_time  # the script's folder is on sys.path
+
 warnings.simplefilter("ignore")
 P0 = 12.3e3
 
 
 def _best(fn, repeat=3):
-    times = []
-    for _ in range(repeat):
-        t = time.perf_counter()
-        fn()
-        times.append(time.perf_counter() - t)
-    return min(times)
+    return best_time(fn, repeat)
 
 
 def _data():

@@ -26,16 +26,13 @@ from pathlib import Path
 import fricxr.io as fio
 from fricxr.io import detect
 
+from _timing import best_time
+
 ROUND3 = Path(__file__).parents[1] / "tests" / "io" / "data" / "round3"
 
 
 def _best(fn, repeat=7):
-    times = []
-    for _ in range(repeat):
-        t = time.perf_counter()
-        fn()
-        times.append(time.perf_counter() - t)
-    return min(times)
+    return best_time(fn, repeat)
 
 
 def run(sizes=(50, 500)):

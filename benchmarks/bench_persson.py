@@ -21,6 +21,8 @@ import warnings
 
 import numpy as np
 
+from _timing import best_time
+
 
 def _inputs():
     import fricxr
@@ -78,13 +80,7 @@ def main(argv=None):
     print(f"target <= 0.3 s: {'met' if t_vec <= 0.3 else 'NOT met'}")
 
 
-def _best(fn, repeat):
-    times = []
-    for _ in range(repeat):
-        t = time.perf_counter()
-        fn()
-        times.append(time.perf_counter() - t)
-    return min(times)
+_best = best_time
 
 
 def _flash_and_tabulated(mat, road, v, p0, repeat):
