@@ -168,10 +168,12 @@ def check(name: str, value, *, what: str, error=ModelError, label: str | None = 
     if "integer" in types:
         return _integer(value, e, label, what, error)
     if "number" in types:
-        numeric_text = bool(value[:1]) and (value[:1].isdigit() or value[:1] in "+-.") if isinstance(value, str) else False
-        if isinstance(value, str) and "choice" in types and not numeric_text:
-            raise _fail(error, what, label, value, f"give {_expected(e)}.")
-        return _number(value, e, label, what, error)
+        if not (isinstance(value, str) and "choice" in types):
+            return _number(value, e, label, what, error)
+        try:  # text that is neither a choice nor a number: the message names both
+            return _number(value, e, label, what, error)
+        except FricxrError:
+            raise _fail(error, what, label, value, f"give {_expected(e)}.") from None
     raise _fail(error, what, label, value, f"give {_expected(e)}.")
 
 

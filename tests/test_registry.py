@@ -136,10 +136,18 @@ def test_choice_entries(name, word):
     e = registry.ENTRIES[name]
     for choice in e.choices:
         assert rules.check(name, choice, what="t") == choice
-    if word not in e.choices and not ("number" in e.types and word[:1].isdigit()):
-        with pytest.raises(FricxrError) as info:
-            rules.check(name, word, what="t")
-        assert all(repr(c) in str(info.value) for c in e.choices)
+    if word in e.choices:
+        return
+    try:
+        number = float(word)
+    except ValueError:
+        number = None
+    if "number" in e.types and number is not None and math.isfinite(number) and e.low <= number <= e.high:
+        assert rules.check(name, word, what="t") == pytest.approx(number)   # '.0', '1e3': numbers as text
+        return
+    with pytest.raises(FricxrError) as info:   # neither: the message lists every choice ('.' found by hypothesis)
+        rules.check(name, word, what="t")
+    assert all(repr(c) in str(info.value) for c in e.choices)
 
 
 @pytest.mark.parametrize("name", PAIRS)
